@@ -1,0 +1,76 @@
+cmake_minimum_required(VERSION 3.20)
+project(maskbake VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(MB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MB_BUILD_TESTS "Build the test suite" ON)
+option(MB_BUILD_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra)
+if(MB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(embree 3 REQUIRED)
+find_package(OpenMesh REQUIRED)
+find_package(OpenImageIO REQUIRED)
+# [pack: minimal addition, see report] Debian 12's OpenImageIO 2.4.7 CMake config lists
+# /usr/include/opencv4 in its interface include dirs although libopencv-dev is not installed,
+# which makes CMake's generate step fail. Drop the missing path.
+get_target_property(MB_OIIO_INCLUDES OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+if(MB_OIIO_INCLUDES)
+  list(FILTER MB_OIIO_INCLUDES EXCLUDE REGEX "opencv4")
+  set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${MB_OIIO_INCLUDES}")
+endif()
+find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS C)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+
+# The library: every stage of the pipeline. C11 everywhere except the three library shims
+# (mesh/mesh_openmesh.cpp, mesh/gltf_tinygltf.cpp, pack/image_oiio.cpp).
+file(GLOB MB_LIB_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/core/*.c
+  ${CMAKE_SOURCE_DIR}/mesh/*.c ${CMAKE_SOURCE_DIR}/mesh/*.cpp
+  ${CMAKE_SOURCE_DIR}/bake/*.c
+  ${CMAKE_SOURCE_DIR}/pack/*.c ${CMAKE_SOURCE_DIR}/pack/*.cpp)
+add_library(libmaskbake STATIC ${MB_LIB_SOURCES})
+set_target_properties(libmaskbake PROPERTIES OUTPUT_NAME maskbake POSITION_INDEPENDENT_CODE ON)
+target_include_directories(libmaskbake PUBLIC ${CMAKE_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_definitions(libmaskbake PRIVATE _USE_MATH_DEFINES)
+target_link_libraries(libmaskbake
+  PUBLIC m OpenMP::OpenMP_C
+  PRIVATE embree OpenMeshCore OpenMeshTools OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF
+          nlohmann_json::nlohmann_json)
+
+# Procedural fixtures: a library the tests link and a generator command.
+add_library(mb_fixtures STATIC ${CMAKE_SOURCE_DIR}/fixtures/fixtures.c)
+target_include_directories(mb_fixtures PUBLIC ${CMAKE_SOURCE_DIR}/fixtures)
+target_link_libraries(mb_fixtures PUBLIC libmaskbake)
+add_executable(maskbake-fixtures ${CMAKE_SOURCE_DIR}/fixtures/generate.c)
+target_link_libraries(maskbake-fixtures PRIVATE mb_fixtures)
+
+# The command-line front end.
+file(GLOB MB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.c)
+add_executable(maskbake ${MB_CLI_SOURCES})
+target_include_directories(maskbake PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(maskbake PRIVATE libmaskbake PkgConfig::JANSSON)
+
+if(MB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MB_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

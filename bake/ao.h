@@ -1,0 +1,42 @@
+/* ao.h - ambient occlusion at a high-poly hit: the unoccluded cosine-weighted fraction
+ * A = (1/pi) * integral of V(w) cos(theta) dw, estimated with 0/1 visibility rays
+ * (1 = open, the value HDRP's mask map holds in G) (internal to bake/).
+ *
+ * - Rays leave from the hit point offset along the geometric normal by Waechter and Binder's
+ *   method (ulp-scaled, so it works at any scale; tnear is then 0).
+ * - Directions are cosine-distributed around the shading normal. Where the shading normal tilts
+ *   away from the triangle, part of that lobe points below the geometric surface; those
+ *   directions are REFLECTED about the geometric plane rather than counted as occluded, so
+ *   smooth-shaded convex low-resolution high polys do not darken along their silhouettes
+ *   (the "shadow terminator"). On flat geometry (shading == geometric normal) nothing changes.
+ * - Occluders: the high poly and the optional floor (ray mask -1); tfar = the AO distance
+ *   (INFINITY allowed).
+ */
+#ifndef MB_BAKE_AO_H
+#define MB_BAKE_AO_H
+
+#include "bake/project.h"
+#include "bake/sampler.h"
+
+typedef struct mb_ao_tracer {
+    const mb_scene *scene;      /* built */
+    const mb_sampler *sampler;  /* where sample i of a texel goes */
+    float distance;             /* occluder search distance (INFINITY = unlimited) */
+} mb_ao_tracer;
+
+/* Traces the AO rays with sample indices first .. first+count-1 (of total for this texel) from
+ * hit; returns how many found no occluder. Thread-safe; allocates nothing. */
+uint32_t mb_ao_trace(const mb_ao_tracer *t, const mb_surface_hit *hit, uint64_t texel,
+                     uint32_t first, uint32_t count, uint32_t total);
+
+/* Offsets p along the unit normal n (pointing to the side rays leave) by Waechter and Binder's
+ * method (Ray Tracing Gems ch. 6): about 256 ulps per axis, a fixed tiny step near the origin. */
+void mb_offset_ray_origin(const float p[3], const float n[3], float out[3]);
+
+/* The world direction of AO sample (sample point uv) at hit: cosine lobe around the shading
+ * normal, reflected to the geometric side when it falls below it. t, b complete the shading
+ * normal (mb_orthonormal_basis). */
+void mb_ao_direction(const mb_surface_hit *hit, const float t[3], const float b[3],
+                     const float uv[2], float dir[3]);
+
+#endif

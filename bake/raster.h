@@ -1,0 +1,61 @@
+/* raster.h - UV-space rasterization of the low poly into texel samples (internal to bake/).
+ *
+ * Rules (documented in README, tested in tests/bake_raster.c):
+ * - A sample position is inside a triangle by edge functions evaluated in double precision
+ *   with the top-left rule, so a position on an edge shared by two triangles belongs to one.
+ *   Winding is normalised per triangle, so mirrored UVs rasterize like unmirrored ones.
+ * - Overlap: when several triangles contain a sample position, the lowest triangle index wins
+ *   and the texel counts as overlapping.
+ * - Conservative fallback: a texel whose centre no triangle contains, but which a triangle
+ *   touches (slivers, tiny triangles), takes the nearest point of the lowest-index touching
+ *   triangle, so slivers still get texels.
+ * - Barycentrics are clamped to the triangle and renormalised, never extrapolated.
+ * - Zero-area UV triangles emit no samples.
+ */
+#ifndef MB_BAKE_RASTER_H
+#define MB_BAKE_RASTER_H
+
+#include "maskbake.h"
+
+#define MB_NO_TRIANGLE UINT32_MAX
+
+/* One sample position inside a texel. */
+typedef struct mb_texel_sample {
+    uint32_t triangle;  /* low-poly triangle index, MB_NO_TRIANGLE when the position is uncovered */
+    float bary[3];      /* barycentrics of corners 0, 1, 2; non-negative, sum 1 */
+} mb_texel_sample;
+
+/* Triangles binned by the tiles their UV bounds touch (CSR arrays), built once per bake. */
+typedef struct mb_raster_bins {
+    int width, height, tile_size;
+    int tiles_x, tiles_y;
+    uint32_t *offsets;   /* tiles_x * tiles_y + 1 */
+    uint32_t *triangles; /* offsets[last] triangle indices, ascending within each tile */
+} mb_raster_bins;
+
+/* Bins every low-poly triangle with non-zero UV area by tile; low must have UVs.
+ * Tiles are numbered row-major: tile t covers x in [tx*ts, min(W, tx*ts+ts)), likewise y. */
+mb_result mb_raster_bins_build(const mb_mesh *low, int width, int height, int tile_size,
+                               mb_raster_bins *bins, mb_error *err);
+void mb_raster_bins_free(mb_raster_bins *bins);
+
+typedef struct mb_raster_tile_stats {
+    uint32_t covered_texels;  /* texels with at least one covered sample position */
+    uint32_t overlap_texels;  /* texels with a sample position inside two or more triangles */
+} mb_raster_tile_stats;
+
+/* Rasterizes tile `tile` with K = supersample sub-positions per axis. samples receives
+ * tile_w * tile_h * K * K entries, texel-major (row-major inside the tile), then sub-position
+ * row-major; sub-position (a, b) of texel (x, y) sits at ((x + (a + .5)/K)/W, (y + (b + .5)/K)/H).
+ * Pure function of its inputs; safe to call concurrently for different tiles. */
+void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, int supersample,
+                    mb_texel_sample *samples, mb_raster_tile_stats *stats);
+
+/* Tile rectangle in texels. */
+void mb_raster_tile_rect(const mb_raster_bins *bins, int tile, int *x0, int *y0, int *w, int *h);
+
+/* Fraction of covered texels at resolution res x res that two or more triangles cover
+ * (for `maskbake info`); 0 when nothing is covered. */
+mb_result mb_raster_uv_overlap(const mb_mesh *low, int res, double *fraction, mb_error *err);
+
+#endif

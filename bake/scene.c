@@ -1,0 +1,203 @@
+/* scene.c - the Embree device and the high poly's scene: re-centring, geometry, build. */
+#include "bake/scene.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void scene_error_callback(void *user, enum RTCError code, const char *str)
+{
+    mb_scene *s = user;
+    /* Only the first message is kept: later ones are usually consequences of it. */
+    if (!atomic_flag_test_and_set(&s->error_taken))
+        snprintf(s->device_error, sizeof s->device_error, "embree error %d: %s", (int)code,
+                 str ? str : "(no message)");
+}
+
+static bool scene_memory_callback(void *user, ssize_t bytes, bool post)
+{
+    (void)post;
+    mb_scene *s = user;
+    long long now = atomic_fetch_add(&s->embree_bytes, (long long)bytes) + (long long)bytes;
+    long long peak = atomic_load(&s->embree_peak_bytes);
+    while (now > peak && !atomic_compare_exchange_weak(&s->embree_peak_bytes, &peak, now)) {
+    }
+    return true; /* never refuse an allocation: failures surface as Embree errors */
+}
+
+static bool scene_progress_callback(void *user, double n)
+{
+    mb_scene *s = user;
+    mb_throttle_report(&s->progress, n, 0);
+    return true;
+}
+
+/* The error for a failed Embree call: the device's message if it sent one. */
+static mb_result scene_fail(mb_scene *s, mb_error *err, const char *what)
+{
+    mb_result r = mb_error_set(err, MB_ERR_FAILED, "embree: %s failed: %s", what,
+                               s->device_error[0] ? s->device_error
+                                                  : "no message (out of memory?)");
+    mb_scene_free(s);
+    return r;
+}
+
+static unsigned scene_add_floor(mb_scene *s)
+{
+    RTCGeometry g = rtcNewGeometry(s->device, RTC_GEOMETRY_TYPE_QUAD);
+    if (!g)
+        return RTC_INVALID_GEOMETRY_ID;
+    /* "Infinite" for AO purposes: a ray leaving the high poly at under ~0.06 degrees above the
+     * horizon would miss it, a negligible cosine weight. */
+    float e = (float)(1000.0 * (s->diagonal > 0 ? s->diagonal : 1.0));
+    float y = (float)s->min_y;
+    float *v = rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                       3 * sizeof(float), 4);
+    unsigned *q = rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4,
+                                          4 * sizeof(unsigned), 1);
+    if (!v || !q) {
+        rtcReleaseGeometry(g);
+        return RTC_INVALID_GEOMETRY_ID;
+    }
+    const float corners[12] = {-e, y, -e, -e, y, e, e, y, e, e, y, -e}; /* counter-clockwise from +y */
+    memcpy(v, corners, sizeof corners);
+    q[0] = 0, q[1] = 1, q[2] = 2, q[3] = 3;
+    rtcSetGeometryMask(g, MB_SCENE_MASK_FLOOR);
+    rtcCommitGeometry(g);
+    unsigned id = rtcAttachGeometry(s->scene, g);
+    rtcReleaseGeometry(g);
+    return id;
+}
+
+mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_options *opts,
+                          mb_error *err)
+{
+    mb_scene_options defaults = {0};
+    if (!opts)
+        opts = &defaults;
+    memset(s, 0, sizeof *s);
+    atomic_flag_clear(&s->error_taken);
+    atomic_init(&s->embree_bytes, 0);
+    atomic_init(&s->embree_peak_bytes, 0);
+    s->high_geometry = s->floor_geometry = RTC_INVALID_GEOMETRY_ID;
+    if (!high || high->triangle_count == 0 || high->vertex_count == 0)
+        return mb_error_set(err, MB_ERR_INPUT, "high poly: no triangles");
+    if (high->triangle_count > UINT32_MAX / 4 || high->vertex_count > UINT32_MAX / 4)
+        return mb_error_set(err, MB_ERR_INPUT, "high poly: too many triangles for Embree");
+    s->mesh = high;
+    mb_throttle_start(&s->progress, opts->progress, opts->progress_user, "scene");
+
+    /* Explicit configuration: a user's ~/.embree3 must not change threads or ISA silently. */
+    char config[128];
+    int n = snprintf(config, sizeof config, "threads=%d,verbose=0", opts->threads > 0 ? opts->threads : 0);
+    if (opts->isa && opts->isa[0])
+        snprintf(config + n, sizeof config - (size_t)n, ",isa=%s", opts->isa);
+    s->device = rtcNewDevice(config);
+    if (!s->device)
+        return mb_error_set(err, MB_ERR_FAILED, "embree: cannot create a device with \"%s\" (error %d)",
+                            config, (int)rtcGetDeviceError(NULL));
+    rtcSetDeviceErrorFunction(s->device, scene_error_callback, s);
+    rtcSetDeviceMemoryMonitorFunction(s->device, scene_memory_callback, s);
+
+    /* Re-centre in double, then round once to float. */
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t v = 0; v < high->vertex_count; ++v)
+        for (int c = 0; c < 3; ++c) {
+            double x = high->positions[3 * v + c];
+            lo[c] = x < lo[c] ? x : lo[c];
+            hi[c] = x > hi[c] ? x : hi[c];
+        }
+    double d2 = 0;
+    for (int c = 0; c < 3; ++c) {
+        s->centre[c] = 0.5 * (lo[c] + hi[c]);
+        d2 += (hi[c] - lo[c]) * (hi[c] - lo[c]);
+    }
+    s->diagonal = sqrt(d2);
+    s->min_y = lo[1] - s->centre[1];
+    /* 16 bytes of readable padding after the last float3: Embree loads vertices with SSE. */
+    s->vertices = malloc((3 * high->vertex_count + 4) * sizeof(float));
+    if (!s->vertices) {
+        mb_scene_free(s);
+        return mb_error_set(err, MB_ERR_NOMEM, "high poly: out of memory for %zu vertices",
+                            high->vertex_count);
+    }
+    for (size_t i = 0; i < 3 * high->vertex_count; ++i)
+        s->vertices[i] = (float)(high->positions[i] - s->centre[i % 3]);
+    memset(s->vertices + 3 * high->vertex_count, 0, 4 * sizeof(float));
+
+    if (high->normals) {
+        s->shading_normals = high->normals;
+    } else {
+        s->shading_normals = malloc(3 * high->vertex_count * sizeof(float));
+        if (!s->shading_normals) {
+            mb_scene_free(s);
+            return mb_error_set(err, MB_ERR_NOMEM, "high poly: out of memory for normals");
+        }
+        s->owns_shading_normals = 1;
+        mb_result r = mb_mesh_vertex_normals(high, s->shading_normals, err);
+        if (r != MB_OK) {
+            mb_scene_free(s);
+            return r;
+        }
+    }
+
+    s->scene = rtcNewScene(s->device);
+    if (!s->scene)
+        return scene_fail(s, err, "rtcNewScene");
+    /* Robust: rays must not leak through shared edges of a sculpt (it forces the static builder). */
+    rtcSetSceneFlags(s->scene, opts->not_robust ? RTC_SCENE_FLAG_NONE : RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(s->scene, opts->not_robust ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
+    if (opts->progress)
+        rtcSetSceneProgressMonitorFunction(s->scene, scene_progress_callback, s);
+
+    RTCGeometry g = rtcNewGeometry(s->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    if (!g)
+        return scene_fail(s, err, "rtcNewGeometry");
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s->vertices, 0,
+                               3 * sizeof(float), high->vertex_count);
+    /* The mesh's indices are shared, not copied: 12 bytes a triangle saved. */
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, high->indices, 0,
+                               3 * sizeof(uint32_t), high->triangle_count);
+    rtcSetGeometryMask(g, MB_SCENE_MASK_HIGH);
+    rtcCommitGeometry(g);
+    s->high_geometry = rtcAttachGeometry(s->scene, g);
+    rtcReleaseGeometry(g);
+    if (s->high_geometry == RTC_INVALID_GEOMETRY_ID || s->device_error[0])
+        return scene_fail(s, err, "the high poly's geometry");
+
+    if (opts->floor) {
+        s->floor_geometry = scene_add_floor(s);
+        if (s->floor_geometry == RTC_INVALID_GEOMETRY_ID || s->device_error[0])
+            return scene_fail(s, err, "the floor geometry");
+    }
+    return MB_OK;
+}
+
+mb_result mb_scene_build(mb_scene *s, mb_error *err)
+{
+    if (!s->scene)
+        return mb_error_set(err, MB_ERR_FAILED, "embree: no scene to build");
+    mb_throttle_report(&s->progress, 0, 1);
+    rtcCommitScene(s->scene);
+    if (s->device_error[0] || rtcGetDeviceError(s->device) != RTC_ERROR_NONE)
+        return scene_fail(s, err, "the scene build (rtcCommitScene)");
+    mb_throttle_report(&s->progress, 1, 1);
+    s->built = 1;
+    return MB_OK;
+}
+
+void mb_scene_free(mb_scene *s)
+{
+    if (!s)
+        return;
+    if (s->scene)
+        rtcReleaseScene(s->scene);
+    if (s->device)
+        rtcReleaseDevice(s->device);
+    free(s->vertices);
+    if (s->owns_shading_normals)
+        free(s->shading_normals);
+    memset(s, 0, sizeof *s);
+    s->high_geometry = s->floor_geometry = RTC_INVALID_GEOMETRY_ID;
+}

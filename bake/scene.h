@@ -1,0 +1,82 @@
+/* scene.h - the Embree device and scene of the high poly (internal to bake/).
+ *
+ * The high poly is re-centred before it reaches Embree: its bounding-box centre is subtracted in
+ * double precision and only then converted to float, so float precision (and the size of the
+ * self-intersection offset, which grows with |p|) depends on the mesh's extent, not on where it
+ * sits in the world. Every position exchanged with the scene is in this re-centred frame;
+ * `centre` maps back (world = local + centre).
+ *
+ * The low poly is never part of the scene. An optional floor (a large quad at the high poly's
+ * lowest y, facing +y) occludes AO rays only: it carries geometry mask MB_SCENE_MASK_FLOOR, and
+ * projection rays use MB_SCENE_MASK_HIGH so they never stop on it.
+ */
+#ifndef MB_BAKE_SCENE_H
+#define MB_BAKE_SCENE_H
+
+#include "maskbake.h"
+
+#include "bake/throttle.h"
+
+#include <embree3/rtcore.h>
+#include <stdatomic.h>
+
+#define MB_SCENE_MASK_HIGH 0x1u
+#define MB_SCENE_MASK_FLOOR 0x2u
+
+typedef struct mb_scene_options {
+    int threads;        /* Embree build threads; 0 -> let Embree decide (all cores) */
+    const char *isa;    /* Embree ISA pin ("sse4.2", "avx2", "avx512"...), NULL = best available;
+                           pin it when bit-identical results are compared across machines */
+    int floor;          /* nonzero: add the AO-only floor quad */
+    int not_robust;     /* nonzero: drop RTC_SCENE_FLAG_ROBUST and build with RTC_BUILD_QUALITY_HIGH
+                           (for measurements: robust mode keeps rays from leaking through shared
+                           edges, so the bake always uses it) */
+    /* Build progress (stage "scene"), rate-limited to about 10 calls a second, one at a time. */
+    mb_progress_fn progress;
+    void *progress_user;
+} mb_scene_options;
+
+/* Scene state; create with mb_scene_create, trace after mb_scene_build, release with
+ * mb_scene_free. Read-only (and safe to share between threads) once built. */
+typedef struct mb_scene {
+    RTCDevice device;
+    RTCScene scene;
+    const mb_mesh *mesh;      /* the high poly (caller-owned, must outlive the scene) */
+    double centre[3];         /* bounding-box centre subtracted from every position */
+    double diagonal;          /* bounding-box diagonal of the high poly */
+    double min_y;             /* lowest y of the high poly, re-centred frame */
+    float *vertices;          /* 3 * vertex_count re-centred floats + 16 bytes of padding */
+    float *shading_normals;   /* 3 * vertex_count: mesh normals, or computed vertex normals */
+    int owns_shading_normals;
+    unsigned high_geometry;   /* geomID of the high poly */
+    unsigned floor_geometry;  /* geomID of the floor, RTC_INVALID_GEOMETRY_ID if none */
+    atomic_llong embree_bytes; /* memory Embree holds now (its memory monitor's running sum) */
+    atomic_llong embree_peak_bytes;
+    int built;
+    /* Embree reports errors through a callback (any thread); the first message is kept. */
+    atomic_flag error_taken;
+    char device_error[256];
+    mb_throttle progress;
+} mb_scene;
+
+/* Creates the device ("threads=N[,isa=...]") and the geometry of high (re-centred). high must
+ * have at least one triangle. On failure the scene is released and zeroed. */
+mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_options *opts,
+                          mb_error *err);
+
+/* Commits the scene: the BVH build. Required once before any ray is traced. */
+mb_result mb_scene_build(mb_scene *s, mb_error *err);
+
+/* Releases the scene and device and zeroes *s. Safe on a zeroed scene. */
+void mb_scene_free(mb_scene *s);
+
+/* The vertex (index v) of the re-centred float geometry, widened to double. */
+static inline void mb_scene_vertex(const mb_scene *s, uint32_t v, double out[3])
+{
+    const float *p = s->vertices + 3 * (size_t)v;
+    out[0] = p[0];
+    out[1] = p[1];
+    out[2] = p[2];
+}
+
+#endif

@@ -1,0 +1,26 @@
+/* cli.h - pieces every `maskbake` subcommand shares (front end only: no baking logic here). */
+#ifndef MB_CLI_H
+#define MB_CLI_H
+
+#include "maskbake.h"
+
+/* Subcommands: each returns the process exit code (0 ok, 1 failed, 2 usage, 3 input, 4 output). */
+int mb_cmd_info(int argc, char **argv);
+int mb_cmd_bake(int argc, char **argv);
+int mb_cmd_pack(int argc, char **argv);
+
+/* Prints "maskbake <command>: <message>" on stderr and returns the exit code for r. */
+int mb_cli_fail(const char *command, mb_result r, const mb_error *err);
+
+/* Prints a usage error ("maskbake <command>: <printf message>" plus a --help hint) and returns 2. */
+int mb_cli_usage_error(const char *command, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* Parses a whole decimal number / real number; returns 0 on junk, trailing text or overflow. */
+int mb_cli_parse_int(const char *text, long min, long max, long *out);
+int mb_cli_parse_double(const char *text, double *out);
+
+#endif

@@ -1,0 +1,218 @@
+/* cmd_info.c - `maskbake info FILE`: what a mesh file holds and what is wrong with it, as text
+ * or as one JSON object for build scripts. All facts come from the library (mb_mesh_load,
+ * mb_mesh_compute_stats, mb_raster_uv_overlap); this file only formats them. */
+#define _POSIX_C_SOURCE 200809L
+#include "bake/raster.h"
+#include "cli/cli.h"
+
+#include <getopt.h>
+#include <jansson.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *const cmd = "info";
+
+/* Resolution of the UV overlap estimate: fine enough to see islands a few texels wide at the
+ * atlas sizes maskbake bakes, cheap enough to run on every info call. */
+#define MB_INFO_OVERLAP_RES 1024
+
+static void print_help(void)
+{
+    printf("usage: maskbake info FILE [--json]\n"
+           "\n"
+           "Prints facts about a mesh file: triangle and vertex counts, bounding box, which\n"
+           "attributes it has (UVs, normals, colours, materials), UV bounds, the fraction of\n"
+           "UV-covered texels that more than one triangle covers (at %dx%d), degenerate\n"
+           "triangles in 3D and in UV, boundary and non-manifold edges (vertices welded by\n"
+           "exact position), faces the loader re-added because they were non-manifold,\n"
+           "polygons it triangulated, and the materials.\n"
+           "\n"
+           "FILE         .obj .ply .off .stl .gltf or .glb (by extension, any case)\n"
+           "\n"
+           "options:\n"
+           "  --json     print one JSON object instead of text; keys: file, triangles,\n"
+           "             vertices, has_uv, has_normals, has_colors, has_materials,\n"
+           "             bbox_min, bbox_max, bbox_diagonal, uv_min, uv_max,\n"
+           "             uv_overlap_fraction (null without UVs), degenerate_triangles,\n"
+           "             degenerate_uv_triangles, boundary_edges, nonmanifold_edges,\n"
+           "             nonmanifold_faces, polygons_split, materials (array of name,\n"
+           "             base_color, metallic, roughness)\n"
+           "  -h, --help this text\n"
+           "\n"
+           "UVs are reported in glTF's convention (origin top-left, v down): OBJ, PLY and\n"
+           "OFF UVs are flipped on load (v' = 1 - v).\n"
+           "\n"
+           "exit codes: 0 ok, 2 usage error, 3 the file is missing or not a valid mesh,\n"
+           "4 the output could not be written, 1 other failures\n"
+           "\n"
+           "examples:\n"
+           "  maskbake info sculpt.ply\n"
+           "  maskbake info low.glb --json | python3 -m json.tool\n",
+           MB_INFO_OVERLAP_RES, MB_INFO_OVERLAP_RES);
+}
+
+static json_t *json_vec(const double *v, int n)
+{
+    json_t *a = json_array();
+    for (int i = 0; i < n; ++i)
+        json_array_append_new(a, json_real(v[i]));
+    return a;
+}
+
+static json_t *json_vecf(const float *v, int n)
+{
+    double d[4];
+    for (int i = 0; i < n; ++i)
+        d[i] = v[i];
+    return json_vec(d, n);
+}
+
+static json_t *info_json(const char *path, const mb_mesh *mesh, const mb_mesh_stats *s, int have_overlap,
+                         double overlap)
+{
+    json_t *o = json_object();
+    json_object_set_new(o, "file", json_string(path));
+    json_object_set_new(o, "triangles", json_integer((json_int_t)s->triangles));
+    json_object_set_new(o, "vertices", json_integer((json_int_t)s->vertices));
+    json_object_set_new(o, "has_uv", json_boolean(s->has_uv));
+    json_object_set_new(o, "has_normals", json_boolean(s->has_normals));
+    json_object_set_new(o, "has_colors", json_boolean(s->has_colors));
+    json_object_set_new(o, "has_materials", json_boolean(s->material_count > 0));
+    json_object_set_new(o, "bbox_min", json_vec(s->bbox_min, 3));
+    json_object_set_new(o, "bbox_max", json_vec(s->bbox_max, 3));
+    json_object_set_new(o, "bbox_diagonal", json_real(s->bbox_diagonal));
+    json_object_set_new(o, "uv_min", s->has_uv ? json_vecf(s->uv_min, 2) : json_null());
+    json_object_set_new(o, "uv_max", s->has_uv ? json_vecf(s->uv_max, 2) : json_null());
+    json_object_set_new(o, "uv_overlap_fraction", have_overlap ? json_real(overlap) : json_null());
+    json_object_set_new(o, "degenerate_triangles", json_integer((json_int_t)s->degenerate_triangles));
+    json_object_set_new(o, "degenerate_uv_triangles", json_integer((json_int_t)s->degenerate_uv_triangles));
+    json_object_set_new(o, "boundary_edges", json_integer((json_int_t)s->boundary_edges));
+    json_object_set_new(o, "nonmanifold_edges", json_integer((json_int_t)s->nonmanifold_edges));
+    json_object_set_new(o, "nonmanifold_faces", json_integer((json_int_t)s->nonmanifold_faces));
+    json_object_set_new(o, "polygons_split", json_integer((json_int_t)mesh->polygons_split));
+    json_t *mats = json_array();
+    for (size_t i = 0; i < mesh->material_count; ++i) {
+        const mb_material *m = mesh->materials + i;
+        json_t *jm = json_object();
+        json_object_set_new(jm, "name", json_stringn(m->name, strnlen(m->name, sizeof m->name)));
+        json_object_set_new(jm, "base_color", json_vecf(m->base_color, 4));
+        json_object_set_new(jm, "metallic", json_real(m->metallic));
+        json_object_set_new(jm, "roughness", json_real(m->roughness));
+        json_array_append_new(mats, jm);
+    }
+    json_object_set_new(o, "materials", mats);
+    return o;
+}
+
+static void info_text(const char *path, const mb_mesh *mesh, const mb_mesh_stats *s, int have_overlap,
+                      double overlap)
+{
+    printf("file:             %s\n", path);
+    printf("triangles:        %zu\n", s->triangles);
+    printf("vertices:         %zu\n", s->vertices);
+    printf("bounding box:     min (%g, %g, %g)  max (%g, %g, %g)  diagonal %g\n", s->bbox_min[0], s->bbox_min[1],
+           s->bbox_min[2], s->bbox_max[0], s->bbox_max[1], s->bbox_max[2], s->bbox_diagonal);
+    char attrs[64] = "";
+    if (s->has_uv) strcat(attrs, " uv");
+    if (s->has_normals) strcat(attrs, " normals");
+    if (s->has_colors) strcat(attrs, " colors");
+    if (s->material_count) strcat(attrs, " materials");
+    printf("attributes:       %s\n", attrs[0] ? attrs + 1 : "none");
+    if (s->has_uv) {
+        printf("uv bounds:        (%g, %g) - (%g, %g)\n", s->uv_min[0], s->uv_min[1], s->uv_max[0], s->uv_max[1]);
+        if (have_overlap)
+            printf("uv overlap:       %.2f%% of covered texels (at %dx%d)\n", 100.0 * overlap,
+                   MB_INFO_OVERLAP_RES, MB_INFO_OVERLAP_RES);
+        else
+            printf("uv overlap:       unknown\n");
+    }
+    printf("degenerate:       %zu triangles in 3D", s->degenerate_triangles);
+    if (s->has_uv)
+        printf(", %zu in UV", s->degenerate_uv_triangles);
+    printf("\n");
+    printf("boundary edges:   %zu\n", s->boundary_edges);
+    printf("non-manifold:     %zu edges, %zu faces re-added with duplicated vertices\n", s->nonmanifold_edges,
+           s->nonmanifold_faces);
+    printf("polygons split:   %zu\n", mesh->polygons_split);
+    printf("materials:        %zu\n", mesh->material_count);
+    for (size_t i = 0; i < mesh->material_count; ++i) {
+        const mb_material *m = mesh->materials + i;
+        printf("  [%zu] %-20.*s base colour (%g, %g, %g, %g)  metallic %g  roughness %g\n", i,
+               (int)sizeof m->name, m->name[0] ? m->name : "(unnamed)", m->base_color[0], m->base_color[1],
+               m->base_color[2], m->base_color[3], m->metallic, m->roughness);
+    }
+}
+
+int mb_cmd_info(int argc, char **argv)
+{
+    enum { OPT_JSON = 1000 };
+    static const struct option long_options[] = {
+        {"json", no_argument, NULL, OPT_JSON},
+        {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0},
+    };
+    int json = 0, c;
+    optind = 1;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, ":h", long_options, NULL)) != -1) {
+        switch (c) {
+        case OPT_JSON: json = 1; break;
+        case 'h': print_help(); return 0;
+        case ':': return mb_cli_usage_error(cmd, "option '%s' needs a value", argv[optind - 1]);
+        default: return mb_cli_usage_error(cmd, "unknown option '%s'", argv[optind - 1]);
+        }
+    }
+    if (optind >= argc)
+        return mb_cli_usage_error(cmd, "no mesh file given");
+    if (optind + 1 < argc)
+        return mb_cli_usage_error(cmd, "unexpected argument '%s' (one file at a time)", argv[optind + 1]);
+    const char *path = argv[optind];
+
+    mb_error err = {{0}};
+    mb_mesh mesh;
+    mb_load_options lo = {0};
+    mb_result r = mb_mesh_load(path, &lo, &mesh, &err);
+    if (r != MB_OK)
+        return mb_cli_fail(cmd, r, &err);
+    mb_mesh_stats stats;
+    r = mb_mesh_compute_stats(&mesh, &stats, &err);
+    if (r != MB_OK) {
+        mb_mesh_free(&mesh);
+        return mb_cli_fail(cmd, r, &err);
+    }
+    /* The overlap estimate is a diagnostic: when it cannot be computed, say so and still report
+     * everything else. */
+    int have_overlap = 0;
+    double overlap = 0.0;
+    if (mesh.uvs) {
+        mb_error oerr = {{0}};
+        if (mb_raster_uv_overlap(&mesh, MB_INFO_OVERLAP_RES, &overlap, &oerr) == MB_OK)
+            have_overlap = 1;
+        else
+            fprintf(stderr, "maskbake %s: warning: UV overlap not computed: %s\n", cmd, oerr.message);
+    }
+
+    int code = 0;
+    if (json) {
+        json_t *o = info_json(path, &mesh, &stats, have_overlap, overlap);
+        char *text = o ? json_dumps(o, JSON_INDENT(2)) : NULL;
+        if (!text) {
+            mb_error_set(&err, MB_ERR_NOMEM, "%s: out of memory formatting JSON", path);
+            code = mb_cli_fail(cmd, MB_ERR_NOMEM, &err);
+        } else {
+            fputs(text, stdout);
+            fputc('\n', stdout);
+        }
+        free(text);
+        json_decref(o);
+    } else {
+        info_text(path, &mesh, &stats, have_overlap, overlap);
+    }
+    mb_mesh_free(&mesh);
+    if (code == 0 && (fflush(stdout) != 0 || ferror(stdout))) {
+        mb_error_set(&err, MB_ERR_OUTPUT, "cannot write to standard output");
+        code = mb_cli_fail(cmd, MB_ERR_OUTPUT, &err);
+    }
+    return code;
+}

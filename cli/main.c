@@ -1,0 +1,90 @@
+/* maskbake: the command-line front end. Dispatches to one file per subcommand. */
+#include "cli/cli.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const struct {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *summary;
+} commands[] = {
+    {"bake", mb_cmd_bake, "bake AO (and the mask map) from a high poly onto a low poly's UVs"},
+    {"pack", mb_cmd_pack, "pack grayscale images or constants into a mask, detail or ORM map"},
+    {"info", mb_cmd_info, "print facts about a mesh file (counts, bounds, attributes, defects)"},
+};
+
+static void print_usage(FILE *f)
+{
+    fprintf(f, "usage: maskbake <command> [options]\n\ncommands:\n");
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; ++i)
+        fprintf(f, "  %-6s %s\n", commands[i].name, commands[i].summary);
+    fprintf(f, "\n'maskbake <command> --help' documents every option of a command.\n"
+               "exit codes: 0 ok, 1 work failed, 2 usage error, 3 invalid input, 4 output not written\n");
+}
+
+int mb_cli_fail(const char *command, mb_result r, const mb_error *err)
+{
+    fprintf(stderr, "maskbake %s: %s\n", command,
+            err && err->message[0] ? err->message : mb_result_string(r));
+    return mb_result_exit_code(r);
+}
+
+int mb_cli_usage_error(const char *command, const char *fmt, ...)
+{
+    va_list ap;
+    fprintf(stderr, "maskbake %s: ", command);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, " (see 'maskbake %s --help')\n", command);
+    return 2;
+}
+
+int mb_cli_parse_int(const char *text, long min, long max, long *out)
+{
+    char *end = NULL;
+    errno = 0;
+    long v = strtol(text, &end, 10);
+    if (errno || end == text || *end || v < min || v > max)
+        return 0;
+    *out = v;
+    return 1;
+}
+
+int mb_cli_parse_double(const char *text, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(text, &end);
+    if (errno || end == text || *end || !isfinite(v))
+        return 0;
+    *out = v;
+    return 1;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        print_usage(stderr);
+        return 2;
+    }
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+        print_usage(stdout);
+        return 0;
+    }
+    if (!strcmp(argv[1], "--version")) {
+        printf("maskbake %s\n", MB_VERSION_STRING);
+        return 0;
+    }
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; ++i)
+        if (!strcmp(argv[1], commands[i].name))
+            return commands[i].run(argc - 1, argv + 1);
+    fprintf(stderr, "maskbake: unknown command '%s' (see 'maskbake --help')\n", argv[1]);
+    return 2;
+}

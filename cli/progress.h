@@ -1,0 +1,41 @@
+/* progress.h - renders bake progress on stderr for `maskbake bake` (CLI only).
+ *
+ * Modes: tty draws one bar per stage with percent and ETA, redrawn in place with '\r';
+ * json prints one line per update: {"stage":..,"fraction":..,"elapsed":..,"eta":..}
+ * (eta in seconds, null while unknown); none prints nothing. auto is tty when the stream is a
+ * terminal, else none, so logs of unattended runs stay clean.
+ */
+#ifndef MB_CLI_PROGRESS_H
+#define MB_CLI_PROGRESS_H
+
+#include "maskbake.h"
+
+#include <stdio.h>
+
+typedef enum mb_progress_mode {
+    MB_PROGRESS_AUTO = 0,
+    MB_PROGRESS_TTY,
+    MB_PROGRESS_JSON,
+    MB_PROGRESS_NONE
+} mb_progress_mode;
+
+typedef struct mb_progress {
+    mb_progress_mode mode;  /* resolved: never AUTO after mb_progress_init */
+    FILE *out;
+    char stage[32];         /* stage of the bar being drawn (tty) */
+    int line_open;          /* a tty bar is on screen without its newline */
+} mb_progress;
+
+/* Parses "tty", "json", "none" or "auto"; returns 0 for anything else. */
+int mb_progress_parse(const char *text, mb_progress_mode *mode);
+
+/* Sets up rendering to out (normally stderr), resolving AUTO by isatty. */
+void mb_progress_init(mb_progress *p, mb_progress_mode mode, FILE *out);
+
+/* An mb_progress_fn: user is the mb_progress. Prints one update of stage. */
+void mb_progress_update(void *user, const char *stage, double fraction, double elapsed_seconds);
+
+/* Ends an open tty line (call before printing anything else, and at exit). */
+void mb_progress_finish(mb_progress *p);
+
+#endif

@@ -1,0 +1,145 @@
+/* report.c - report.json, one function per section. */
+#define _POSIX_C_SOURCE 200809L
+#include "cli/report.h"
+
+#include <errno.h>
+#include <jansson.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+/* A section adds its keys to the root object; returns 0 when jansson ran out of memory. */
+typedef int (*report_section_fn)(json_t *root, const mb_report *r);
+
+static int set(json_t *obj, const char *key, json_t *value)
+{
+    return value && json_object_set_new(obj, key, value) == 0;
+}
+
+static json_t *count(uint64_t v) { return json_integer((json_int_t)v); }
+
+/* A distance, or null when unlimited. */
+static json_t *distance(double d) { return isfinite(d) ? json_real(d) : json_null(); }
+
+static json_t *path_or_null(const char *p) { return p ? json_string(p) : json_null(); }
+
+static int section_identity(json_t *root, const mb_report *r)
+{
+    return set(root, "version", json_string(MB_VERSION_STRING)) &&
+           set(root, "seed", count(r->stats->seed)) && set(root, "threads", json_integer(r->stats->threads));
+}
+
+static int section_texels(json_t *root, const mb_report *r)
+{
+    const mb_bake_stats *s = r->stats;
+    return set(root, "texels", count(s->texels)) &&
+           set(root, "covered_texels", count(s->covered_texels)) &&
+           set(root, "miss_texels", count(s->miss_texels)) &&
+           set(root, "overlap_texels", count(s->overlap_texels));
+}
+
+static int section_rays(json_t *root, const mb_report *r)
+{
+    json_t *rays = json_object();
+    return set(root, "rays", rays) && set(rays, "projection", count(r->stats->rays_projection)) &&
+           set(rays, "ao", count(r->stats->rays_ao));
+}
+
+static int section_seconds(json_t *root, const mb_report *r)
+{
+    json_t *t = json_object();
+    const mb_bake_stats *s = r->stats;
+    return set(root, "seconds", t) && set(t, "load", json_real(r->seconds_load)) &&
+           set(t, "scene_build", json_real(s->seconds_scene_build)) &&
+           set(t, "bake", json_real(s->seconds_bake)) && set(t, "padding", json_real(s->seconds_padding)) &&
+           set(t, "write", json_real(r->seconds_write)) && set(t, "total", json_real(r->seconds_total));
+}
+
+static int section_memory(json_t *root, const mb_report *r)
+{
+    return set(root, "peak_rss_bytes", count(r->peak_rss_bytes));
+}
+
+static int section_files(json_t *root, const mb_report *r)
+{
+    json_t *in = json_object(), *out = json_array();
+    if (!set(root, "inputs", in) || !set(root, "outputs", out))
+        return 0;
+    if (!set(in, "low", path_or_null(r->low)) || !set(in, "high", path_or_null(r->high)) ||
+        !set(in, "cage", path_or_null(r->cage)))
+        return 0;
+    for (int i = 0; i < r->output_count; ++i)
+        if (json_array_append_new(out, json_string(r->outputs[i])) != 0)
+            return 0;
+    return 1;
+}
+
+/* A channel's source as the bake resolved it: "ao" or the constant. */
+static json_t *source_json(const mb_bake_options *o, int ch, const mb_channel_set *neutral)
+{
+    mb_source_kind k = o->sources[ch].kind;
+    if (k == MB_SOURCE_AO || (k == MB_SOURCE_DEFAULT && ch == MB_CH_AO))
+        return json_string("ao");
+    return json_real(k == MB_SOURCE_CONSTANT ? o->sources[ch].value : neutral->constants[ch]);
+}
+
+static int section_options(json_t *root, const mb_report *r)
+{
+    const mb_bake_stats *s = r->stats;
+    json_t *o = json_object(), *ch = json_object();
+    if (!set(root, "options", o))
+        return 0;
+    int ok = set(o, "width", json_integer(s->width)) && set(o, "height", json_integer(s->height)) &&
+             set(o, "samples", json_integer(s->samples)) && set(o, "ao_distance", distance(s->ao_distance)) &&
+             set(o, "ray_front", distance(s->ray_front)) && set(o, "ray_back", distance(s->ray_back)) &&
+             set(o, "supersample", json_integer(s->supersample)) &&
+             set(o, "padding", s->padding == MB_PADDING_INFINITE ? json_string("inf")
+                               : json_integer(s->padding == MB_PADDING_NONE ? 0 : s->padding)) &&
+             set(o, "tile_size", json_integer(s->tile_size)) &&
+             set(o, "floor", json_boolean(r->options->floor)) && set(o, "channels", ch);
+    mb_channel_set neutral;
+    mb_channel_set_init(&neutral, 0, 0);
+    for (int c = 0; ok && c < MB_CH_COUNT; ++c)
+        ok = set(ch, mb_channel_name((mb_channel)c), source_json(r->options, c, &neutral));
+    return ok;
+}
+
+static const report_section_fn sections[] = {
+    section_identity, section_texels, section_rays, section_seconds,
+    section_memory, section_files, section_options,
+};
+
+mb_result mb_report_write(const char *path, const mb_report *report, mb_error *err)
+{
+    json_t *root = json_object();
+    int ok = root != NULL;
+    for (size_t i = 0; ok && i < sizeof sections / sizeof sections[0]; ++i)
+        ok = sections[i](root, report);
+    if (!ok) {
+        json_decref(root);
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory building the report", path);
+    }
+    char tmp[4096];
+    if (!mb_temp_path(path, tmp, sizeof tmp)) {
+        json_decref(root);
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", path);
+    }
+    FILE *f = fopen(tmp, "w");
+    if (!f) {
+        int e = errno;
+        json_decref(root);
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write: %s", path, strerror(e));
+    }
+    int bad = json_dumpf(root, f, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10)) != 0;
+    bad |= fputc('\n', f) == EOF;
+    int e = errno;
+    bad |= fclose(f) != 0;
+    json_decref(root);
+    if (bad) {
+        if (!e)
+            e = errno;
+        remove(tmp);
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write: %s", path, strerror(e));
+    }
+    return mb_commit_file(tmp, path, err);
+}

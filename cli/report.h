@@ -1,0 +1,26 @@
+/* report.h - report.json of `maskbake bake`: what was baked, with which resolved settings, how
+ * long each step took and how many rays it cost (CLI only; written through jansson).
+ *
+ * The report is assembled section by section (one function each, in a table in report.c), so a
+ * new pass or stage adds its figures by adding one function.
+ */
+#ifndef MB_CLI_REPORT_H
+#define MB_CLI_REPORT_H
+
+#include "maskbake.h"
+
+typedef struct mb_report {
+    const mb_bake_stats *stats;     /* resolved options and counts of the bake */
+    const mb_bake_options *options; /* as passed to mb_bake (channel sources, floor) */
+    const char *low, *high, *cage;  /* input paths (cage may be NULL) */
+    const char *const *outputs;     /* output paths written, output_count of them */
+    int output_count;
+    double seconds_load, seconds_write, seconds_total;
+    uint64_t peak_rss_bytes;
+} mb_report;
+
+/* Writes the report as JSON to path, atomically (temporary name, then rename).
+ * MB_ERR_OUTPUT when it cannot be written. */
+mb_result mb_report_write(const char *path, const mb_report *report, mb_error *err);
+
+#endif

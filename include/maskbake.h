@@ -1,0 +1,354 @@
+/* maskbake.h - the whole public API of libmaskbake.
+ *
+ * Conventions (hold for every function below):
+ * - Option structs are zero-initialisable: a zero field means "the documented default".
+ * - Every fallible call returns an mb_result and, when err is not NULL, fills err->message
+ *   with one line naming the file (if any) and the problem. The caller owns all memory;
+ *   a struct filled by a call is released with its matching *_free function.
+ * - No hidden global state: nothing here keeps data between calls.
+ * - Units: positions and distances are scene units (whatever the mesh file uses);
+ *   UVs use glTF's convention: origin at the image's top-left, v grows downward.
+ *   Texel (i, j) covers [i, i+1) x [j, j+1) in pixel space; its centre is ((i+.5)/W, (j+.5)/H).
+ */
+#ifndef MASKBAKE_H
+#define MASKBAKE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define MB_VERSION_STRING "0.1.0"
+
+/* ---------------------------------------------------------------- results and errors */
+
+/* One result enum. Values 0..4 equal the CLI exit codes. */
+typedef enum mb_result {
+    MB_OK = 0,
+    MB_ERR_FAILED = 1,   /* the work ran and failed (a comparison differed, a library call failed) */
+    MB_ERR_USAGE = 2,    /* invalid options or arguments */
+    MB_ERR_INPUT = 3,    /* invalid or unreadable input */
+    MB_ERR_OUTPUT = 4,   /* output could not be written */
+    MB_ERR_NOMEM = 5     /* out of memory (exit code 1) */
+} mb_result;
+
+typedef struct mb_error {
+    char message[1024];  /* one line, no trailing newline; empty when no error */
+} mb_error;
+
+/* Sets err->message (printf-style, truncated to fit) when err is not NULL; returns code. */
+mb_result mb_error_set(mb_error *err, mb_result code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/* Exit code a command should return for a result (MB_ERR_NOMEM -> 1). */
+int mb_result_exit_code(mb_result r);
+
+/* Short constant name of a result, e.g. "invalid input". */
+const char *mb_result_string(mb_result r);
+
+/* ---------------------------------------------------------------- mesh model (mesh/) */
+
+typedef struct mb_material {
+    char name[64];
+    float base_color[4]; /* linear RGBA, default (1,1,1,1) */
+    float metallic;      /* [0, 1], default 1 as in glTF */
+    float roughness;     /* perceptual roughness [0, 1], default 1 as in glTF */
+} mb_material;
+
+/* A triangle mesh as structure of arrays. Optional arrays are NULL when absent. */
+typedef struct mb_mesh {
+    size_t vertex_count;
+    double *positions;      /* 3 * vertex_count */
+    float *normals;         /* 3 * vertex_count, unit length, or NULL */
+    float *colors;          /* 4 * vertex_count, linear RGBA in [0, 1], or NULL */
+
+    size_t triangle_count;
+    uint32_t *indices;      /* 3 * triangle_count, counter-clockwise = front */
+    float *uvs;             /* 6 * triangle_count: UV set 0 per corner (u0 v0 u1 v1 u2 v2), or NULL */
+    uint32_t *triangle_materials; /* triangle_count indices into materials, or NULL */
+
+    size_t material_count;
+    mb_material *materials; /* material_count entries, or NULL */
+
+    /* Facts the loader learned (not errors). */
+    size_t nonmanifold_faces;  /* faces the loader had to re-add with duplicated vertices */
+    size_t polygons_split;     /* polygons with more than 3 corners that were triangulated */
+} mb_mesh;
+
+typedef struct mb_load_options {
+    int require_uvs;    /* nonzero: a mesh without UV set 0 is MB_ERR_INPUT */
+} mb_load_options;
+
+/* Loads OBJ, PLY, OFF, STL (OpenMesh) or glTF/GLB (tinygltf), chosen by extension.
+ * Validates: no triangles, NaN/Inf positions or UVs, indices out of range are MB_ERR_INPUT.
+ * UVs of bottom-left-origin formats (OBJ, PLY, OFF) are flipped to glTF's convention.
+ * On failure *out is left zeroed. */
+mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *out, mb_error *err);
+
+/* Writes OBJ, PLY (binary) or OFF through OpenMesh, or glTF/GLB through tinygltf, by extension;
+ * per-corner UVs, normals and colours where the format holds them. Written to a temporary name
+ * and renamed when complete. */
+mb_result mb_mesh_save(const char *path, const mb_mesh *mesh, mb_error *err);
+
+/* Releases every array and zeroes the struct. Safe on a zeroed mesh. */
+void mb_mesh_free(mb_mesh *mesh);
+
+/* Allocates the arrays for the given counts (zeroed); optional arrays only when the flag is set. */
+mb_result mb_mesh_alloc(mb_mesh *mesh, size_t vertex_count, size_t triangle_count,
+                        int with_normals, int with_colors, int with_uvs, mb_error *err);
+
+/* Deep copy. */
+mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err);
+
+/* Applies p' = s * R p + t to positions (and R to normals). rotation is row-major 3x3 or NULL. */
+void mb_mesh_transform(mb_mesh *mesh, double scale, const double rotation[9], const double translation[3]);
+
+/* Checks the invariants mb_mesh_load guarantees; path is used only in the message. */
+mb_result mb_mesh_validate(const mb_mesh *mesh, const char *path, int require_uvs, mb_error *err);
+
+typedef struct mb_mesh_stats {
+    size_t triangles, vertices;
+    double bbox_min[3], bbox_max[3];
+    double bbox_diagonal;
+    int has_uv, has_normals, has_colors;
+    float uv_min[2], uv_max[2];       /* bounds of UV set 0 (zeros if none) */
+    size_t degenerate_triangles;      /* zero area in 3D (area <= 1e-12 * diagonal^2) */
+    size_t degenerate_uv_triangles;   /* zero area in UV */
+    size_t nonmanifold_edges;         /* edges shared by more than two triangles */
+    size_t boundary_edges;            /* edges used by one triangle */
+    size_t nonmanifold_faces;         /* copied from the mesh */
+    size_t material_count;
+} mb_mesh_stats;
+
+/* Fills stats. Edge counts weld vertices by exact position. */
+mb_result mb_mesh_compute_stats(const mb_mesh *mesh, mb_mesh_stats *stats, mb_error *err);
+
+/* Per-vertex normals averaged over every vertex at the same position (welded), weighted by
+ * corner angle, so hard edges and UV seams get one direction. out has 3 * vertex_count floats.
+ * Vertices of only degenerate triangles get (0, 1, 0). */
+mb_result mb_mesh_welded_normals(const mb_mesh *mesh, float *out, mb_error *err);
+
+/* Per-vertex smooth normals from the topology as given (no welding), angle-weighted. */
+mb_result mb_mesh_vertex_normals(const mb_mesh *mesh, float *out, mb_error *err);
+
+/* ---------------------------------------------------------------- images (pack/) */
+
+/* A float image, row-major, top row first, channels interleaved, linear values. */
+typedef struct mb_image {
+    int width, height, channels;
+    float *pixels;  /* width * height * channels */
+} mb_image;
+
+typedef enum mb_pixel_format {
+    MB_FORMAT_DEFAULT = 0, /* U8 for PNG/TGA/TIFF, HALF for EXR */
+    MB_FORMAT_U8,
+    MB_FORMAT_U16,
+    MB_FORMAT_HALF,
+    MB_FORMAT_FLOAT
+} mb_pixel_format;
+
+typedef struct mb_image_write_options {
+    mb_pixel_format format;
+    int no_dither;          /* nonzero: plain rounding for 8-bit output (dither is the default) */
+    uint32_t dither_seed;   /* dither pattern is a pure function of (x, y, seed) */
+} mb_image_write_options;
+
+/* Fills row y (width * channels floats) of the image being written. */
+typedef void (*mb_row_fn)(void *user, int y, float *row);
+
+/* Writes an image whose rows come from a callback, so a full-size float buffer is never held.
+ * Format by extension (.png .exr .tif/.tiff .tga); always linear, no sRGB/gamma, 4-channel
+ * data written as unassociated alpha. Temporary name, renamed when complete. */
+mb_result mb_image_write_rows(const char *path, int width, int height, int channels,
+                              mb_row_fn rows, void *user, const mb_image_write_options *opts,
+                              mb_error *err);
+
+/* Writes a whole in-memory image (same rules as mb_image_write_rows). */
+mb_result mb_image_write(const char *path, const mb_image *image,
+                         const mb_image_write_options *opts, mb_error *err);
+
+/* Reads any format OIIO reads into floats (unassociated alpha, no colour conversion). */
+mb_result mb_image_read(const char *path, mb_image *out, mb_error *err);
+
+void mb_image_free(mb_image *image);
+
+/* Fills every texel whose valid[] is 0 by OIIO's push-pull hole filling; valid texels keep
+ * their exact values. plane is width * height floats. */
+mb_result mb_image_fill_holes(float *plane, const uint8_t *valid, int width, int height, mb_error *err);
+
+/* ---------------------------------------------------------------- channels and layouts (pack/) */
+
+/* What a texel can carry. A layout picks four of these. */
+typedef enum mb_channel {
+    MB_CH_METALLIC = 0,
+    MB_CH_AO,
+    MB_CH_DETAIL_MASK,
+    MB_CH_SMOOTHNESS,
+    MB_CH_ALBEDO_DESATURATED,
+    MB_CH_NORMAL_X,          /* tangent-space normal X remapped to [0, 1] */
+    MB_CH_NORMAL_Y,          /* tangent-space normal Y remapped to [0, 1] */
+    MB_CH_DETAIL_SMOOTHNESS, /* detail-map smoothness variation, 0.5 neutral */
+    MB_CH_COUNT
+} mb_channel;
+
+/* Name of a channel ("metallic", "ao", "detail_mask", "smoothness", ...). */
+const char *mb_channel_name(mb_channel ch);
+
+/* A full set of channel values: a plane (width * height floats) or, where plane is NULL,
+ * the constant. Constants default to each channel's neutral value via mb_channel_set_init. */
+typedef struct mb_channel_set {
+    int width, height;
+    const float *planes[MB_CH_COUNT];
+    float constants[MB_CH_COUNT];
+} mb_channel_set;
+
+/* Sets every plane to NULL and every constant to the channel's neutral value
+ * (0.5 for the mask map's channels as the specification says; 1 for AO). */
+void mb_channel_set_init(mb_channel_set *set, int width, int height);
+
+typedef enum mb_transform {
+    MB_XF_IDENTITY = 0,
+    MB_XF_ONE_MINUS  /* 1 - v, e.g. glTF roughness from smoothness */
+} mb_transform;
+
+typedef struct mb_layout_channel {
+    mb_channel source;
+    mb_transform transform;
+} mb_layout_channel;
+
+/* A packed texture: up to four channels, each a source and a transform. Layouts are data. */
+typedef struct mb_layout {
+    const char *name;         /* "hdrp-mask", "hdrp-detail", "gltf-orm" */
+    int channel_count;        /* 3 or 4 */
+    mb_layout_channel channels[4];
+} mb_layout;
+
+/* The built-in layout of that name, or NULL. */
+const mb_layout *mb_layout_find(const char *name);
+
+/* The built-in layouts, NULL-terminated. */
+const mb_layout *const *mb_layout_list(void);
+
+/* Fills row y of the packed image (width * channel_count floats). */
+void mb_layout_compose_row(const mb_layout *layout, const mb_channel_set *set, int y, float *row);
+
+/* Composes and writes a layout to path, row by row. */
+mb_result mb_layout_write(const char *path, const mb_layout *layout, const mb_channel_set *set,
+                          const mb_image_write_options *opts, mb_error *err);
+
+/* ---------------------------------------------------------------- glTF export (pack/) */
+
+typedef struct mb_gltf_export_options {
+    const char *orm_uri;   /* relative URI of the ORM image, default "orm.png" */
+    const char *mask_uri;  /* relative URI of the HDRP mask map, default "mask.png" */
+    const char *material_name; /* default "maskbake" */
+    int binary;            /* nonzero: write a .glb (the buffer embedded) */
+} mb_gltf_export_options;
+
+/* Writes the low poly as glTF 2.0 (path.gltf + path.bin, or .glb): POSITION, NORMAL (welded
+ * averaged if the mesh has none), TEXCOORD_0, TANGENT (MikkTSpace-compatible), one material
+ * whose occlusion and metallicRoughness textures are the ORM image and whose extras name the
+ * mask map. Vertices are split where per-corner UVs differ. Atomic writes. */
+mb_result mb_gltf_export(const char *path, const mb_mesh *low, const mb_gltf_export_options *opts,
+                         mb_error *err);
+
+/* ---------------------------------------------------------------- bake (bake/) */
+
+/* Where a baked channel comes from. Zero means the channel's default: AO is baked, the other
+ * mask channels take the specification's 0.5. Later: curvature, normal variance, ... */
+typedef enum mb_source_kind {
+    MB_SOURCE_DEFAULT = 0,
+    MB_SOURCE_CONSTANT,
+    MB_SOURCE_AO
+} mb_source_kind;
+
+typedef struct mb_source {
+    mb_source_kind kind;
+    float value;           /* for MB_SOURCE_CONSTANT, in [0, 1] */
+} mb_source;
+
+/* Progress: stage name ("scene", "bake", "padding"), fraction done in [0, 1], seconds since
+ * the stage began. Called from one thread at a time, at most about 10 times a second. */
+typedef void (*mb_progress_fn)(void *user, const char *stage, double fraction, double elapsed_seconds);
+
+#define MB_PADDING_NONE (-1)
+#define MB_PADDING_INFINITE (-2)
+
+typedef struct mb_bake_options {
+    int width, height;      /* texels; 0 -> 2048 */
+    int samples;            /* AO rays per texel; 0 -> 64 */
+    double ao_distance;     /* scene units; 0 -> 10% of the high poly's bbox diagonal; INFINITY = unlimited */
+    double ray_front;       /* projection search outward along the normal; 0 -> 5% of the low poly's bbox diagonal */
+    double ray_back;        /* projection search inward; 0 -> 5% of the low poly's bbox diagonal */
+    const mb_mesh *cage;    /* explicit cage, same topology as the low poly, or NULL */
+    int supersample;        /* K: K x K sub-texel positions; the AO rays are spread over them; 0 -> 1 */
+    int padding;            /* texels of dilation; 0 -> 16; MB_PADDING_NONE; MB_PADDING_INFINITE */
+    uint64_t seed;          /* random stream key; 0 is a valid seed */
+    int threads;            /* 0 -> all cores */
+    int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
+    int tile_size;          /* texels per tile side; 0 -> 64 */
+    mb_source sources[MB_CH_COUNT]; /* per channel; MB_SOURCE_DEFAULT everywhere by default */
+    mb_progress_fn progress;
+    void *progress_user;
+} mb_bake_options;
+
+typedef struct mb_bake_stats {
+    uint64_t texels;            /* width * height */
+    uint64_t covered_texels;    /* texels some low-poly triangle covers */
+    uint64_t miss_texels;       /* covered texels whose projection found no high-poly surface */
+    uint64_t overlap_texels;    /* texels more than one triangle covers (first by index wins) */
+    uint64_t rays_projection;
+    uint64_t rays_ao;
+    double seconds_scene_build;
+    double seconds_bake;
+    double seconds_padding;
+    int threads;
+    uint64_t seed;
+    /* The resolved options (defaults filled in). */
+    int width, height, samples, supersample, padding, tile_size;
+    double ao_distance, ray_front, ray_back;
+} mb_bake_stats;
+
+typedef struct mb_bake_result {
+    int width, height;
+    float *channels[MB_CH_COUNT]; /* baked planes (width * height), NULL where a channel is not baked */
+    uint8_t *coverage;            /* 1 where a low-poly triangle covers the texel */
+    uint8_t *miss;                /* 1 where covered but the projection missed */
+    mb_bake_stats stats;
+} mb_bake_result;
+
+/* Bakes the requested channels of high onto low's UV atlas. low needs UVs. Deterministic:
+ * the same meshes, options and seed give the same bits for any thread count. */
+mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *opts,
+                  mb_bake_result *out, mb_error *err);
+
+/* Fills a channel set from a bake result and the options' constants (for mb_layout_write). */
+void mb_bake_channel_set(const mb_bake_result *result, const mb_bake_options *opts, mb_channel_set *set);
+
+void mb_bake_result_free(mb_bake_result *result);
+
+/* ---------------------------------------------------------------- small shared helpers (core/) */
+
+/* Monotonic seconds. */
+double mb_seconds_now(void);
+
+/* Peak resident set size of this process in bytes (0 if unknown). */
+uint64_t mb_peak_rss_bytes(void);
+
+/* Builds the temporary name used for an atomic write of final_path into buf
+ * ("<dir>/.<name>.tmp-<pid>"); returns 0 when it does not fit. */
+int mb_temp_path(const char *final_path, char *buf, size_t buf_size);
+
+/* Renames tmp_path onto final_path (atomic on one filesystem); on failure removes tmp_path. */
+mb_result mb_commit_file(const char *tmp_path, const char *final_path, mb_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* MASKBAKE_H */

@@ -1,0 +1,74 @@
+/* gltf_tinygltf.h - the only door to tinygltf (implemented in gltf_tinygltf.cpp, the one C++
+ * file that includes tiny_gltf.h). Plain C; used by mesh/load.c and pack/gltf_export.c.
+ *
+ * Loading rules (mb_gltf_load_mesh):
+ * - Scene: the default scene (scene 0 when unset); with no scenes, every root node.
+ * - Every mesh under those nodes, once per node that references it, with the node's world
+ *   transform (matrix or TRS, composed down the hierarchy). Normals use the inverse-transpose;
+ *   a negative determinant (mirror) reverses the winding so front faces stay front faces.
+ * - Modes TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN (strip/fan triangles with a repeated index
+ *   are stitching, dropped); POINTS and LINES* primitives are skipped and counted.
+ * - Attributes POSITION, NORMAL, TEXCOORD_0, COLOR_0 (vec3 -> alpha 1): any component type,
+ *   `normalized` honoured, byteStride, sparse accessors applied. Indices u8/u16/u32.
+ * - Optional attributes across primitives: normals are kept only when every primitive has
+ *   them; UVs when any has them (primitives without get (0,0): zero UV area, so nothing of
+ *   theirs is baked); colours when any has them (the others get glTF's default white).
+ * - Materials: name, baseColorFactor, metallicFactor, roughnessFactor; primitives without a
+ *   material get an extra material "default" when the file has materials.
+ * - Skins, morph targets and instancing extensions are ignored (the bind pose is loaded).
+ *   Required extensions that change how geometry is stored (Draco, meshopt) are MB_ERR_INPUT.
+ * - Buffers are little-endian, as the specification says.
+ */
+#ifndef MB_MESH_GLTF_TINYGLTF_H
+#define MB_MESH_GLTF_TINYGLTF_H
+
+#include "maskbake.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Facts a glTF load learned, beyond what mb_mesh holds. */
+typedef struct mb_gltf_load_info {
+    size_t primitives_loaded;   /* triangle primitives appended (counted once per node instance) */
+    size_t primitives_skipped;  /* points / lines primitives (no triangles to bake) */
+    size_t mesh_instances;      /* nodes with a mesh in the loaded scene */
+} mb_gltf_load_info;
+
+/* Loads every triangle primitive of the default scene (node transforms applied) of a .gltf or
+ * .glb into *out. UVs stay in glTF's convention. Does not run mb_mesh_validate, but every
+ * accessor range and index is checked: MB_ERR_INPUT naming path on any violation, *out zeroed. */
+mb_result mb_gltf_load_mesh(const char *path, mb_mesh *out, mb_error *err);
+
+/* mb_gltf_load_mesh that also fills *info (may be NULL). */
+mb_result mb_gltf_load_mesh_info(const char *path, mb_mesh *out, mb_gltf_load_info *info, mb_error *err);
+
+/* What mb_gltf_write puts in the file besides positions, indices and UVs. Zero = defaults. */
+typedef struct mb_gltf_write_options {
+    const float *corner_normals;  /* 9 * triangle_count (per corner); NULL: mesh->normals per vertex, if any */
+    const float *corner_tangents; /* 12 * triangle_count (xyz, w = +-1) or NULL; needs normals */
+    int write_colors;             /* nonzero: COLOR_0 from mesh->colors (clamped to [0, 1]) */
+    const char *orm_uri;          /* non-NULL: one material whose occlusion and metallicRoughness
+                                     textures are this image (relative URI); mesh materials ignored */
+    const char *mask_uri;         /* with orm_uri: named in the material's extras as hdrp_mask_map */
+    const char *material_name;    /* with orm_uri: the material's name, default "maskbake" */
+    int binary;                   /* nonzero: GLB; also chosen by a ".glb" path */
+} mb_gltf_write_options;
+
+/* Writes mesh as glTF 2.0: one node, one mesh, one primitive per used material (or one). glTF
+ * vertices are the distinct (vertex, normal, UV, tangent) corners, so seams split vertices.
+ * Floats, POSITION min/max, targets, 4-byte alignment; asset.generator "maskbake <version>".
+ * .gltf + .bin (named after the .gltf, URI relative) or .glb. Both files are written under
+ * temporary names and renamed, .bin first. A ".gltf" path with binary set is MB_ERR_USAGE. */
+mb_result mb_gltf_write(const char *path, const mb_mesh *mesh, const mb_gltf_write_options *opts,
+                        mb_error *err);
+
+/* Writes mesh as a minimal glTF/GLB (positions, normals, UV0, colours, material factors), chosen
+ * by extension, for fixtures and round trips: mb_gltf_write with the mesh's own attributes. */
+mb_result mb_gltf_save_mesh(const char *path, const mb_mesh *mesh, mb_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

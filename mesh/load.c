@@ -1,0 +1,126 @@
+/* load.c - mesh files in and out: checks the path, dispatches by extension to the OpenMesh or
+ * tinygltf shim, and validates what came back, so every caller gets the same guarantees
+ * whatever the format. */
+#define _POSIX_C_SOURCE 200809L
+#include "maskbake.h"
+#include "mesh/gltf_tinygltf.h"
+#include "mesh/mesh_format.h"
+#include "mesh/mesh_openmesh.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+mb_mesh_format mb_mesh_format_from_path(const char *path)
+{
+    static const struct {
+        const char *ext;
+        mb_mesh_format format;
+    } table[] = {
+        {"obj", MB_MESH_FORMAT_OBJ}, {"ply", MB_MESH_FORMAT_PLY},   {"off", MB_MESH_FORMAT_OFF},
+        {"stl", MB_MESH_FORMAT_STL}, {"gltf", MB_MESH_FORMAT_GLTF}, {"glb", MB_MESH_FORMAT_GLB},
+    };
+    const char *slash = strrchr(path, '/');
+    const char *dot = strrchr(path, '.');
+    if (!dot || (slash && dot < slash))
+        return MB_MESH_FORMAT_UNKNOWN;
+    for (size_t i = 0; i < sizeof table / sizeof table[0]; ++i)
+        if (!strcasecmp(dot + 1, table[i].ext))
+            return table[i].format;
+    return MB_MESH_FORMAT_UNKNOWN;
+}
+
+/* Loader normals may be missing for some vertices (an OBJ whose faces do not all name a "vn",
+ * PLY zeros): the contract says unit length, so replace those by smooth normals. */
+static mb_result repair_normals(mb_mesh *mesh, const char *path, mb_error *err)
+{
+    size_t bad = 0;
+    for (size_t i = 0; i < mesh->vertex_count; ++i) {
+        float *n = mesh->normals + 3 * i;
+        double len = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+        if (!isfinite(len) || len < 1e-20) {
+            ++bad;
+            continue;
+        }
+        for (int c = 0; c < 3; ++c)
+            n[c] = (float)(n[c] / len);
+    }
+    if (!bad)
+        return MB_OK;
+    float *smooth = malloc(3 * mesh->vertex_count * sizeof(float));
+    if (!smooth)
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory computing normals", path);
+    mb_result r = mb_mesh_vertex_normals(mesh, smooth, err);
+    if (r == MB_OK)
+        for (size_t i = 0; i < mesh->vertex_count; ++i) {
+            float *n = mesh->normals + 3 * i;
+            double len = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+            if (!isfinite(len) || len < 0.5)
+                memcpy(n, smooth + 3 * i, 3 * sizeof(float));
+        }
+    free(smooth);
+    return r;
+}
+
+mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *out, mb_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (!path || !*path)
+        return mb_error_set(err, MB_ERR_INPUT, "(empty path): no mesh file given");
+    struct stat st;
+    if (stat(path, &st) != 0)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot open: %s", path, strerror(errno));
+    if (S_ISDIR(st.st_mode))
+        return mb_error_set(err, MB_ERR_INPUT, "%s: is a directory, not a mesh file", path);
+    if (access(path, R_OK) != 0)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
+    mb_mesh_format format = mb_mesh_format_from_path(path);
+    mb_result r;
+    switch (format) {
+    case MB_MESH_FORMAT_OBJ:
+    case MB_MESH_FORMAT_PLY:
+    case MB_MESH_FORMAT_OFF:
+    case MB_MESH_FORMAT_STL:
+        r = mb_openmesh_load(path, out, err);
+        break;
+    case MB_MESH_FORMAT_GLTF:
+    case MB_MESH_FORMAT_GLB:
+        r = mb_gltf_load_mesh(path, out, err);
+        break;
+    default:
+        return mb_error_set(err, MB_ERR_INPUT,
+                            "%s: unknown mesh format (expected .obj, .ply, .off, .stl, .gltf or .glb)", path);
+    }
+    if (r == MB_OK)
+        r = mb_mesh_validate(out, path, opts ? opts->require_uvs : 0, err);
+    if (r == MB_OK && out->normals)
+        r = repair_normals(out, path, err);
+    if (r != MB_OK)
+        mb_mesh_free(out);
+    return r;
+}
+
+mb_result mb_mesh_save(const char *path, const mb_mesh *mesh, mb_error *err)
+{
+    /* Refuse to write what mb_mesh_load would reject: a file we cannot read back is no output. */
+    mb_result r = mb_mesh_validate(mesh, path, 0, err);
+    if (r != MB_OK)
+        return r;
+    switch (mb_mesh_format_from_path(path)) {
+    case MB_MESH_FORMAT_OBJ:
+    case MB_MESH_FORMAT_PLY:
+    case MB_MESH_FORMAT_OFF:
+    case MB_MESH_FORMAT_STL:
+        return mb_openmesh_save(path, mesh, err);
+    case MB_MESH_FORMAT_GLTF:
+    case MB_MESH_FORMAT_GLB:
+        return mb_gltf_save_mesh(path, mesh, err);
+    default:
+        return mb_error_set(err, MB_ERR_USAGE,
+                            "%s: unknown mesh format (expected .obj, .ply, .off, .stl, .gltf or .glb)", path);
+    }
+}

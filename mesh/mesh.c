@@ -1,0 +1,159 @@
+/* mesh.c - the mb_mesh model: allocation, deep copy, rigid/scale transform and the invariant
+ * check every loader result passes through. */
+#include "maskbake.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void mb_mesh_free(mb_mesh *mesh)
+{
+    if (!mesh)
+        return;
+    free(mesh->positions);
+    free(mesh->normals);
+    free(mesh->colors);
+    free(mesh->indices);
+    free(mesh->uvs);
+    free(mesh->triangle_materials);
+    free(mesh->materials);
+    memset(mesh, 0, sizeof *mesh);
+}
+
+/* calloc of count * size elements that reports overflow as failure (count*size may wrap on
+ * absurd header counts from a hostile file). A zero count still yields a valid pointer. */
+static void *alloc_array(size_t count, size_t size)
+{
+    if (size && count > SIZE_MAX / size)
+        return NULL;
+    return calloc(count ? count : 1, size);
+}
+
+mb_result mb_mesh_alloc(mb_mesh *mesh, size_t vertex_count, size_t triangle_count,
+                        int with_normals, int with_colors, int with_uvs, mb_error *err)
+{
+    memset(mesh, 0, sizeof *mesh);
+    mesh->vertex_count = vertex_count;
+    mesh->triangle_count = triangle_count;
+    int ok = 1;
+    if (vertex_count > SIZE_MAX / 4 || triangle_count > SIZE_MAX / 6)
+        ok = 0;
+    if (ok) {
+        mesh->positions = alloc_array(3 * vertex_count, sizeof(double));
+        mesh->indices = alloc_array(3 * triangle_count, sizeof(uint32_t));
+        ok = mesh->positions && mesh->indices;
+    }
+    if (ok && with_normals)
+        ok = (mesh->normals = alloc_array(3 * vertex_count, sizeof(float))) != NULL;
+    if (ok && with_colors)
+        ok = (mesh->colors = alloc_array(4 * vertex_count, sizeof(float))) != NULL;
+    if (ok && with_uvs)
+        ok = (mesh->uvs = alloc_array(6 * triangle_count, sizeof(float))) != NULL;
+    if (!ok) {
+        mb_mesh_free(mesh);
+        return mb_error_set(err, MB_ERR_NOMEM, "out of memory allocating a mesh of %zu vertices, %zu triangles",
+                            vertex_count, triangle_count);
+    }
+    return MB_OK;
+}
+
+/* Copies an optional array; returns 0 only when a non-NULL source could not be copied. */
+static int dup_array(void **dst, const void *src, size_t count, size_t size)
+{
+    *dst = NULL;
+    if (!src)
+        return 1;
+    *dst = alloc_array(count, size);
+    if (!*dst)
+        return 0;
+    if (count)
+        memcpy(*dst, src, count * size);
+    return 1;
+}
+
+mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err)
+{
+    mb_mesh m;
+    memset(&m, 0, sizeof m);
+    m.vertex_count = src->vertex_count;
+    m.triangle_count = src->triangle_count;
+    m.material_count = src->material_count;
+    m.nonmanifold_faces = src->nonmanifold_faces;
+    m.polygons_split = src->polygons_split;
+    size_t nv = src->vertex_count, nt = src->triangle_count;
+    int ok = dup_array((void **)&m.positions, src->positions, 3 * nv, sizeof(double)) &&
+             dup_array((void **)&m.normals, src->normals, 3 * nv, sizeof(float)) &&
+             dup_array((void **)&m.colors, src->colors, 4 * nv, sizeof(float)) &&
+             dup_array((void **)&m.indices, src->indices, 3 * nt, sizeof(uint32_t)) &&
+             dup_array((void **)&m.uvs, src->uvs, 6 * nt, sizeof(float)) &&
+             dup_array((void **)&m.triangle_materials, src->triangle_materials, nt, sizeof(uint32_t)) &&
+             dup_array((void **)&m.materials, src->materials, src->material_count, sizeof(mb_material));
+    if (!ok) {
+        mb_mesh_free(&m);
+        memset(dst, 0, sizeof *dst);
+        return mb_error_set(err, MB_ERR_NOMEM, "out of memory copying a mesh of %zu triangles", nt);
+    }
+    *dst = m;
+    return MB_OK;
+}
+
+void mb_mesh_transform(mb_mesh *mesh, double scale, const double rotation[9], const double translation[3])
+{
+    static const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    const double *R = rotation ? rotation : identity;
+    const double t[3] = {translation ? translation[0] : 0, translation ? translation[1] : 0,
+                         translation ? translation[2] : 0};
+    for (size_t i = 0; i < mesh->vertex_count; ++i) {
+        double *p = mesh->positions + 3 * i;
+        double x = p[0], y = p[1], z = p[2];
+        for (int r = 0; r < 3; ++r)
+            p[r] = scale * (R[3 * r] * x + R[3 * r + 1] * y + R[3 * r + 2] * z) + t[r];
+    }
+    if (!mesh->normals)
+        return;
+    /* A negative scale mirrors the mesh, which reverses the direction normals must point to
+     * stay consistent with the (now reversed) winding; the magnitude of scale does not matter. */
+    double sign = scale < 0 ? -1.0 : 1.0;
+    for (size_t i = 0; i < mesh->vertex_count; ++i) {
+        float *n = mesh->normals + 3 * i;
+        double x = n[0], y = n[1], z = n[2], q[3];
+        for (int r = 0; r < 3; ++r)
+            q[r] = sign * (R[3 * r] * x + R[3 * r + 1] * y + R[3 * r + 2] * z);
+        double len = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+        if (len > 0)
+            for (int r = 0; r < 3; ++r)
+                n[r] = (float)(q[r] / len);
+    }
+}
+
+mb_result mb_mesh_validate(const mb_mesh *mesh, const char *path, int require_uvs, mb_error *err)
+{
+    const char *name = path ? path : "mesh";
+    if (mesh->triangle_count == 0)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: no triangles", name);
+    if (mesh->vertex_count == 0 || !mesh->positions || !mesh->indices)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: no vertices", name);
+    if (mesh->vertex_count > UINT32_MAX)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: %zu vertices exceed the 32-bit index limit", name,
+                            mesh->vertex_count);
+    for (size_t i = 0; i < 3 * mesh->vertex_count; ++i)
+        if (!isfinite(mesh->positions[i]))
+            return mb_error_set(err, MB_ERR_INPUT, "%s: vertex %zu has a non-finite coordinate", name, i / 3);
+    for (size_t i = 0; i < 3 * mesh->triangle_count; ++i)
+        if (mesh->indices[i] >= mesh->vertex_count)
+            return mb_error_set(err, MB_ERR_INPUT, "%s: triangle %zu uses vertex %u, but there are only %zu vertices",
+                                name, i / 3, (unsigned)mesh->indices[i], mesh->vertex_count);
+    if (mesh->uvs) {
+        for (size_t i = 0; i < 6 * mesh->triangle_count; ++i)
+            if (!isfinite(mesh->uvs[i]))
+                return mb_error_set(err, MB_ERR_INPUT, "%s: triangle %zu has a non-finite UV", name, i / 6);
+    } else if (require_uvs) {
+        return mb_error_set(err, MB_ERR_INPUT, "%s: the mesh has no UVs (a low poly needs UV set 0)", name);
+    }
+    if (mesh->triangle_materials)
+        for (size_t i = 0; i < mesh->triangle_count; ++i)
+            if (mesh->triangle_materials[i] >= mesh->material_count)
+                return mb_error_set(err, MB_ERR_INPUT, "%s: triangle %zu uses material %u, but there are only %zu",
+                                    name, i, (unsigned)mesh->triangle_materials[i], mesh->material_count);
+    return MB_OK;
+}

@@ -1,0 +1,481 @@
+// image_oiio.cpp - every image file maskbake reads or writes goes through here: the one C++
+// file that includes OpenImageIO (2.4). The rules it enforces are listed in image_oiio.h.
+//
+// Two OIIO traps shape this file (see NOTES.md): the PNG writer divides RGB by A on 4-channel
+// data and the PNG reader multiplies RGB by A, unless "oiio:UnassociatedAlpha" is set. A mask
+// map's A is smoothness, so both are set on every write and every read.
+#include "maskbake.h"
+#include "pack/image_oiio.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <sys/stat.h>
+
+using namespace OIIO;
+
+namespace {
+
+// Rows handed to OIIO per write_scanlines call. 16 is the block height of zip-compressed EXR,
+// so a chunk is one compression block; peak extra memory is width * channels * 16 floats.
+const int kRowsPerChunk = 16;
+
+// OIIO keeps messages per thread with embedded newlines; the contract is one line.
+std::string one_line(std::string s)
+{
+    for (char &c : s)
+        if (c == '\n' || c == '\r' || c == '\t')
+            c = ' ';
+    while (!s.empty() && s.back() == ' ')
+        s.pop_back();
+    return s.empty() ? std::string("unknown OpenImageIO error") : s;
+}
+
+struct file_format {
+    const char *oiio_name;  // plugin name (the temporary file's name has no usable extension)
+    TypeDesc type;
+};
+
+bool has_ext(const char *path, const char *ext)
+{
+    size_t n = std::strlen(path), e = std::strlen(ext);
+    if (n <= e)
+        return false;
+    for (size_t i = 0; i < e; ++i)
+        if (std::tolower((unsigned char)path[n - e + i]) != ext[i])
+            return false;
+    return path[n - e - 1] != '/';
+}
+
+// Picks the plugin and the stored type for path and the requested format.
+mb_result resolve_format(const char *path, mb_pixel_format f, file_format *out, mb_error *err)
+{
+    const char *fmt_names[] = {"default", "u8", "u16", "half", "float"};
+    const char *fname = (unsigned)f <= MB_FORMAT_FLOAT ? fmt_names[f] : "unknown";
+    if (has_ext(path, ".png") || has_ext(path, ".tga")) {
+        bool png = has_ext(path, ".png");
+        if (f == MB_FORMAT_DEFAULT || f == MB_FORMAT_U8)
+            *out = {png ? "png" : "targa", TypeDesc::UINT8};
+        else if (png && f == MB_FORMAT_U16)
+            *out = {"png", TypeDesc::UINT16};
+        else
+            return mb_error_set(err, MB_ERR_USAGE, "%s: %s cannot hold %s pixels (%s)", path,
+                                png ? "PNG" : "TGA", fname,
+                                png ? "use u8 or u16, or .exr for half/float"
+                                    : "TGA is 8-bit only; use .png, .tif or .exr");
+    } else if (has_ext(path, ".tif") || has_ext(path, ".tiff")) {
+        if (f == MB_FORMAT_DEFAULT || f == MB_FORMAT_U8)
+            *out = {"tiff", TypeDesc::UINT8};
+        else if (f == MB_FORMAT_U16)
+            *out = {"tiff", TypeDesc::UINT16};
+        else if (f == MB_FORMAT_FLOAT)
+            *out = {"tiff", TypeDesc::FLOAT};
+        else
+            return mb_error_set(err, MB_ERR_USAGE,
+                                "%s: half-float TIFF is poorly supported by importers; use float or .exr",
+                                path);
+    } else if (has_ext(path, ".exr")) {
+        if (f == MB_FORMAT_DEFAULT || f == MB_FORMAT_HALF)
+            *out = {"openexr", TypeDesc::HALF};
+        else if (f == MB_FORMAT_FLOAT)
+            *out = {"openexr", TypeDesc::FLOAT};
+        else
+            return mb_error_set(err, MB_ERR_USAGE, "%s: EXR holds half or float pixels, not %s",
+                                path, fname);
+    } else {
+        return mb_error_set(err, MB_ERR_USAGE,
+                            "%s: unsupported image extension (use .png, .exr, .tif, .tiff or .tga)",
+                            path);
+    }
+    return MB_OK;
+}
+
+// A 32-bit integer hash (a murmur3-style finaliser), so the dither is a pure function of its key.
+uint32_t mix32(uint32_t h)
+{
+    h ^= h >> 16;
+    h *= 0x85ebca6bu;
+    h ^= h >> 13;
+    h *= 0xc2b2ae35u;
+    h ^= h >> 16;
+    return h;
+}
+
+// 8-bit quantisation. Dithered: code = floor(v * 255 + u) with u uniform in (0, 1) from a hash
+// of (x, y, channel, seed), i.e. rounding after a uniform +-1/2-step offset, so the expected
+// code is exactly v * 255 and a value never moves by more than one step. A value within
+// 1/1000 of a step of a code is that code (dither or not), so 8-bit sources and the exact ends
+// 0 and 1 pass through unchanged. We dither here rather than through OIIO's "oiio:dither":
+// OIIO skips the alpha channel, and its PNG writer always makes the fourth channel alpha, so
+// a mask map's smoothness would band in PNG only.
+void quantize_u8_row(const float *in, uint8_t *out, int width, int channels, int y, bool dither,
+                     uint32_t seed)
+{
+    const uint32_t row_key = mix32(mix32(seed ^ 0x6d61736bu) + (uint32_t)y);
+    for (int x = 0; x < width; ++x) {
+        const uint32_t px_key = mix32(row_key ^ mix32((uint32_t)x + 0x9e3779b9u));
+        for (int c = 0; c < channels; ++c) {
+            const size_t i = (size_t)x * (size_t)channels + (size_t)c;
+            double v = in[i];
+            v = v > 0.0 ? (v < 1.0 ? v : 1.0) : 0.0;  // NaN -> 0
+            const double scaled = v * 255.0;
+            const double nearest = std::floor(scaled + 0.5);
+            double code;
+            if (!dither || std::fabs(scaled - nearest) < 1e-3) {
+                code = nearest;
+            } else {
+                const uint32_t h = mix32(px_key + (uint32_t)c * 0x85ebca77u);
+                const double u = ((double)(h >> 8) + 0.5) * (1.0 / 16777216.0);
+                code = std::floor(scaled + u);
+            }
+            out[i] = (uint8_t)(code < 0.0 ? 0.0 : (code > 255.0 ? 255.0 : code));
+        }
+    }
+}
+
+// The file behind an ImageOutput, opened by us so that a short write (disk full, quota, file
+// size limit) is seen: some OIIO writers (PNG in 2.4) ignore fwrite's result and report success.
+class checked_file final : public Filesystem::IOFile {
+public:
+    explicit checked_file(FILE *f) : IOFile(f, IOProxy::Write) {}
+    size_t write(const void *buf, size_t size) override
+    {
+        size_t n = IOFile::write(buf, size);
+        note(n, size);
+        return n;
+    }
+    size_t pwrite(const void *buf, size_t size, int64_t offset) override
+    {
+        size_t n = IOFile::pwrite(buf, size, offset);
+        note(n, size);
+        return n;
+    }
+    bool failed = false;
+    int error_number = 0;  // errno of the first short write
+
+private:
+    void note(size_t written, size_t wanted)
+    {
+        if (written != wanted && !failed) {
+            failed = true;
+            error_number = errno ? errno : EIO;
+        }
+    }
+};
+
+struct remove_on_exit {
+    const char *path;
+    bool armed = true;
+    ~remove_on_exit()
+    {
+        if (armed)
+            std::remove(path);
+    }
+};
+
+}  // namespace
+
+extern "C" {
+
+mb_result mb_image_write_rows(const char *path, int width, int height, int channels,
+                              mb_row_fn rows, void *user, const mb_image_write_options *opts,
+                              mb_error *err)
+{
+    static const mb_image_write_options defaults = {};
+    if (!opts)
+        opts = &defaults;
+    if (!path || !*path)
+        return mb_error_set(err, MB_ERR_USAGE, "image write: empty output path");
+    if (width <= 0 || height <= 0 || channels < 1 || channels > 4 || !rows)
+        return mb_error_set(err, MB_ERR_USAGE, "%s: invalid image (%d x %d, %d channels)", path,
+                            width, height, channels);
+    file_format ff = {"", TypeDesc::UNKNOWN};
+    mb_result r = resolve_format(path, opts->format, &ff, err);
+    if (r != MB_OK)
+        return r;
+    struct stat st;
+    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: is a directory", path);
+
+    char tmp[4096];
+    if (!mb_temp_path(path, tmp, sizeof tmp))
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", path);
+    const bool u8 = ff.type == TypeDesc::UINT8;
+    const bool clamp = u8 || ff.type == TypeDesc::UINT16;
+    const size_t row_values = (size_t)width * (size_t)channels;
+    const int chunk_rows = std::min(kRowsPerChunk, height);
+    std::vector<float> chunk;
+    std::vector<uint8_t> chunk8;
+    try {
+        chunk.resize(row_values * (size_t)chunk_rows);
+        if (u8)
+            chunk8.resize(row_values * (size_t)chunk_rows);
+    } catch (const std::bad_alloc &) {
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for a %d-pixel row chunk", path,
+                            width);
+    }
+
+    FILE *fp = std::fopen(tmp, "wb");
+    if (!fp)
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create: %s", path, std::strerror(errno));
+    remove_on_exit guard{tmp};
+    std::string failure;
+    bool io_failed = false;
+    int io_errno = 0;
+    {
+        checked_file proxy(fp);
+        std::unique_ptr<ImageOutput> out = ImageOutput::create(ff.oiio_name);
+        if (!out) {
+            std::fclose(fp);
+            return mb_error_set(err, MB_ERR_FAILED, "%s: no OpenImageIO writer for %s: %s", path,
+                                ff.oiio_name, one_line(OIIO::geterror()).c_str());
+        }
+        ImageSpec spec(width, height, channels, ff.type);
+        // Unassociated: RGB are stored as given, never divided by A (A is data, e.g.
+        // smoothness). No colour-space attribute, so PNG gets no sRGB/gAMA/iCCP chunk.
+        spec.attribute("oiio:UnassociatedAlpha", 1);
+        if (!std::strcmp(ff.oiio_name, "openexr") || !std::strcmp(ff.oiio_name, "tiff"))
+            spec.attribute("compression", "zip");
+        if (!out->set_ioproxy(&proxy) || !out->open(tmp, spec)) {
+            failure = "cannot create: " + one_line(out->geterror());
+        } else {
+            for (int y0 = 0; y0 < height && failure.empty() && !proxy.failed; y0 += kRowsPerChunk) {
+                const int y1 = std::min(height, y0 + kRowsPerChunk);
+                for (int y = y0; y < y1; ++y)
+                    rows(user, y, chunk.data() + (size_t)(y - y0) * row_values);
+                bool ok;
+                if (u8) {
+                    for (int y = y0; y < y1; ++y)
+                        quantize_u8_row(chunk.data() + (size_t)(y - y0) * row_values,
+                                        chunk8.data() + (size_t)(y - y0) * row_values, width,
+                                        channels, y, !opts->no_dither, opts->dither_seed);
+                    ok = out->write_scanlines(y0, y1, 0, TypeDesc::UINT8, chunk8.data());
+                } else {
+                    if (clamp)
+                        for (size_t i = 0, n = (size_t)(y1 - y0) * row_values; i < n; ++i) {
+                            const float v = chunk[i];
+                            chunk[i] = v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f;  // NaN -> 0
+                        }
+                    ok = out->write_scanlines(y0, y1, 0, TypeDesc::FLOAT, chunk.data());
+                }
+                if (!ok)
+                    failure = "write failed: " + one_line(out->geterror());
+            }
+            if (!out->close() && failure.empty())
+                failure = "write failed: " + one_line(out->geterror());
+        }
+        out.reset();
+        io_failed = proxy.failed;
+        io_errno = proxy.error_number;
+    }
+    errno = 0;
+    if (std::fflush(fp) != 0 || std::ferror(fp)) {
+        io_errno = io_errno ? io_errno : (errno ? errno : EIO);
+        io_failed = true;
+    }
+    if (std::fclose(fp) != 0) {
+        io_errno = io_errno ? io_errno : (errno ? errno : EIO);
+        io_failed = true;
+    }
+    if (io_failed && failure.empty())
+        failure = std::string("write failed: ") + std::strerror(io_errno ? io_errno : EIO);
+    if (!failure.empty())
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: %s", path, failure.c_str());
+    guard.armed = false;  // mb_commit_file removes the temporary itself on failure
+    return mb_commit_file(tmp, path, err);
+}
+
+static void image_row(void *user, int y, float *row)
+{
+    const mb_image *im = (const mb_image *)user;
+    size_t n = (size_t)im->width * (size_t)im->channels;
+    std::memcpy(row, im->pixels + (size_t)y * n, n * sizeof(float));
+}
+
+mb_result mb_image_write(const char *path, const mb_image *image,
+                         const mb_image_write_options *opts, mb_error *err)
+{
+    if (!image || !image->pixels)
+        return mb_error_set(err, MB_ERR_USAGE, "%s: no pixels to write", path ? path : "image");
+    return mb_image_write_rows(path, image->width, image->height, image->channels, image_row,
+                               (void *)image, opts, err);
+}
+
+// Opens path with the unassociated-alpha config and checks it is a flat 2D image.
+static mb_result open_input(const char *path, std::unique_ptr<ImageInput> *in, mb_error *err)
+{
+    if (!path || !*path)
+        return mb_error_set(err, MB_ERR_INPUT, "image read: empty path");
+    struct stat st;
+    if (stat(path, &st) != 0)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read image: %s", path,
+                            std::strerror(errno));
+    if (S_ISDIR(st.st_mode))
+        return mb_error_set(err, MB_ERR_INPUT, "%s: is a directory, not an image", path);
+    ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    *in = ImageInput::open(path, &config);
+    if (!*in)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read image: %s", path,
+                            one_line(OIIO::geterror()).c_str());
+    const ImageSpec &s = (*in)->spec();
+    if (s.deep || s.depth > 1)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: deep or volume images are not supported", path);
+    if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: empty image (%d x %d, %d channels)", path,
+                            s.width, s.height, s.nchannels);
+    return MB_OK;
+}
+
+mb_result mb_image_info(const char *path, int *width, int *height, int *channels, mb_error *err)
+{
+    std::unique_ptr<ImageInput> in;
+    mb_result r = open_input(path, &in, err);
+    if (r != MB_OK)
+        return r;
+    const ImageSpec &s = in->spec();
+    *width = s.width;
+    *height = s.height;
+    *channels = s.nchannels;
+    in->close();
+    return MB_OK;
+}
+
+mb_result mb_image_read_channels(const char *path, int chbegin, int chend, mb_image *out,
+                                 mb_error *err)
+{
+    *out = mb_image{};
+    std::unique_ptr<ImageInput> in;
+    mb_result r = open_input(path, &in, err);
+    if (r != MB_OK)
+        return r;
+    const ImageSpec &s = in->spec();
+    if (chend < 0)
+        chend = s.nchannels;
+    if (chbegin < 0 || chbegin >= chend || chend > s.nchannels)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: has %d channels, channels %d..%d requested",
+                            path, s.nchannels, chbegin, chend - 1);
+    const size_t nch = (size_t)(chend - chbegin);
+    const size_t count = (size_t)s.width * (size_t)s.height;
+    if (count > SIZE_MAX / sizeof(float) / nch)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: image too large (%d x %d)", path, s.width,
+                            s.height);
+    float *pixels = (float *)std::malloc(count * nch * sizeof(float));
+    if (!pixels)
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for %d x %d x %zu floats", path,
+                            s.width, s.height, nch);
+    if (!in->read_image(0, 0, chbegin, chend, TypeDesc::FLOAT, pixels)) {
+        std::free(pixels);
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read pixels: %s", path,
+                            one_line(in->geterror()).c_str());
+    }
+    in->close();
+    out->width = s.width;
+    out->height = s.height;
+    out->channels = (int)nch;
+    out->pixels = pixels;
+    return MB_OK;
+}
+
+mb_result mb_image_read(const char *path, mb_image *out, mb_error *err)
+{
+    return mb_image_read_channels(path, 0, -1, out, err);
+}
+
+void mb_image_free(mb_image *image)
+{
+    if (!image)
+        return;
+    std::free(image->pixels);
+    *image = mb_image{};
+}
+
+mb_result mb_image_resize(const mb_image *src, int width, int height, mb_image *dst, mb_error *err)
+{
+    *dst = mb_image{};
+    if (!src || !src->pixels || width <= 0 || height <= 0)
+        return mb_error_set(err, MB_ERR_USAGE, "resize: invalid image or size %d x %d", width,
+                            height);
+    const size_t count = (size_t)width * (size_t)height * (size_t)src->channels;
+    float *pixels = (float *)std::malloc(count * sizeof(float));
+    if (!pixels)
+        return mb_error_set(err, MB_ERR_NOMEM, "resize: out of memory for %d x %d", width, height);
+    ImageSpec sspec(src->width, src->height, src->channels, TypeDesc::FLOAT);
+    sspec.alpha_channel = -1;  // every channel is data: no alpha-weighted filtering
+    ImageBuf in(sspec, (void *)src->pixels);  // wraps the caller's buffer, no copy
+    ImageSpec dspec(width, height, src->channels, TypeDesc::FLOAT);
+    dspec.alpha_channel = -1;
+    ImageBuf outbuf(dspec, pixels);
+    if (!ImageBufAlgo::resize(outbuf, in)) {
+        std::free(pixels);
+        return mb_error_set(err, MB_ERR_FAILED, "resize to %d x %d failed: %s", width, height,
+                            one_line(outbuf.geterror()).c_str());
+    }
+    dst->width = width;
+    dst->height = height;
+    dst->channels = src->channels;
+    dst->pixels = pixels;
+    return MB_OK;
+}
+
+mb_result mb_image_fill_holes(float *plane, const uint8_t *valid, int width, int height, mb_error *err)
+{
+    if (!plane || !valid || width <= 0 || height <= 0)
+        return mb_error_set(err, MB_ERR_USAGE, "fill holes: invalid plane (%d x %d)", width, height);
+    const size_t n = (size_t)width * (size_t)height;
+    size_t valid_count = 0;
+    for (size_t i = 0; i < n; ++i)
+        valid_count += valid[i] != 0;
+    if (valid_count == n)
+        return MB_OK;
+    if (valid_count == 0) {
+        // Nothing to pull from: a constant is the only plausible filling.
+        std::fill(plane, plane + n, 0.0f);
+        return MB_OK;
+    }
+    // Push-pull works on premultiplied colour ("over" composites): a hole is (0, 0).
+    ImageSpec spec(width, height, 2, TypeDesc::FLOAT);
+    spec.channelnames = {"Y", "A"};
+    spec.alpha_channel = 1;
+    ImageBuf src(spec);
+    std::vector<float> pair;
+    try {
+        pair.resize(2 * n);
+    } catch (const std::bad_alloc &) {
+        return mb_error_set(err, MB_ERR_NOMEM, "fill holes: out of memory (%d x %d)", width, height);
+    }
+    for (size_t i = 0; i < n; ++i) {
+        bool ok = valid[i] != 0;
+        pair[2 * i] = ok ? plane[i] : 0.0f;
+        pair[2 * i + 1] = ok ? 1.0f : 0.0f;
+    }
+    if (!src.set_pixels(src.roi(), TypeDesc::FLOAT, pair.data()))
+        return mb_error_set(err, MB_ERR_FAILED, "fill holes: %s", one_line(src.geterror()).c_str());
+    ImageBuf dst;
+    if (!ImageBufAlgo::fillholes_pushpull(dst, src))
+        return mb_error_set(err, MB_ERR_FAILED, "fill holes: %s", one_line(dst.geterror()).c_str());
+    if (!dst.get_pixels(dst.roi(), TypeDesc::FLOAT, pair.data()))
+        return mb_error_set(err, MB_ERR_FAILED, "fill holes: %s", one_line(dst.geterror()).c_str());
+    for (size_t i = 0; i < n; ++i) {
+        if (valid[i])
+            continue;  // exact original value kept, not the composite's v + b * 0
+        float v = pair[2 * i];
+        plane[i] = std::isfinite(v) ? v : 0.0f;
+    }
+    return MB_OK;
+}
+
+}  // extern "C"

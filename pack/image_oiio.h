@@ -1,0 +1,44 @@
+/* image_oiio.h - internal image helpers beyond the public API, implemented in image_oiio.cpp
+ * (the one C++ file that includes OpenImageIO headers). Plain C; used by pack/pack.c.
+ *
+ * Output formats by extension (anything else is MB_ERR_USAGE):
+ *   .png        U8 (default), U16
+ *   .tga        U8 only (the format has no deeper integer or float depth)
+ *   .tif/.tiff  U8 (default), U16, FLOAT
+ *   .exr        HALF (default), FLOAT; zip compression
+ * A depth the format cannot hold is MB_ERR_USAGE (it is a wrong option, not a broken disk).
+ * Integer formats clamp to [0, 1] (NaN -> 0). Files carry no colour-space metadata (no sRGB,
+ * gAMA or iCCP chunk in PNG): the data are linear and importers must not convert them.
+ * 8-bit output is dithered on every channel, the fourth included (the mask map's A is
+ * smoothness, not coverage): a uniform +-1/2-step offset from a hash of (x, y, channel,
+ * opts->dither_seed) before rounding, so the mean is exact and a value moves at most one step;
+ * values within 1/1000 of a step of a code (8-bit sources, 0, 1) are kept exactly.
+ * Write errors are detected at the file level too (short writes, flush, close).
+ */
+#ifndef MB_PACK_IMAGE_OIIO_H
+#define MB_PACK_IMAGE_OIIO_H
+
+#include "maskbake.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Reads only the header: size and channel count. MB_ERR_INPUT naming path on failure. */
+mb_result mb_image_info(const char *path, int *width, int *height, int *channels, mb_error *err);
+
+/* Reads channels [chbegin, chend) of path into out (out->channels = chend - chbegin), with the
+ * same rules as mb_image_read (unassociated alpha, no colour conversion). chend -1 = all. */
+mb_result mb_image_read_channels(const char *path, int chbegin, int chend, mb_image *out,
+                                 mb_error *err);
+
+/* Resamples src to width x height with OIIO's ImageBufAlgo::resize and its default filter
+ * (blackman-harris up, lanczos3 down: both can overshoot slightly, so callers that need a
+ * range clamp afterwards). dst is allocated; src is unchanged. */
+mb_result mb_image_resize(const mb_image *src, int width, int height, mb_image *dst, mb_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

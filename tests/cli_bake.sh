@@ -1,0 +1,136 @@
+#!/usr/bin/env bash
+# cli_bake.sh - `maskbake bake` end to end on the well fixture: outputs, report, progress,
+# exit codes, overwrite refusal and thread-count independence.
+set -euo pipefail
+: "${MASKBAKE:?}" "${MB_FIXTURES_BIN:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
+T="$MB_TEST_TMP/cli_bake.$$"
+rm -rf "$T"
+mkdir -p "$T"
+trap 'rm -rf "$T"' EXIT
+
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# expect CODE CMD... : runs CMD, checks its exit code, keeps stderr in $T/err.
+expect() {
+    local want=$1; shift
+    set +e
+    "$@" >"$T/out" 2>"$T/err"
+    local got=$?
+    set -e
+    [ "$got" -eq "$want" ] || { cat "$T/err" >&2; fail "exit $got, expected $want: $*"; }
+}
+
+W="$MB_SOURCE_DIR/fixtures/well"
+if [ ! -f "$W/low.obj" ] || [ ! -f "$W/high.ply" ]; then
+    W="$T/well"
+    "$MB_FIXTURES_BIN" well "$W" >/dev/null
+fi
+LOW="$W/low.obj"
+HIGH="$W/high.ply"
+B=(bake --low "$LOW" --high "$HIGH" --size 64 --samples 32 --quiet)
+
+# A plain bake: exit 0, every output present, nothing temporary left behind.
+expect 0 "$MASKBAKE" "${B[@]}" --out "$T/a" --threads 1
+for f in mask.png orm.png model.gltf model.bin report.json; do
+    [ -s "$T/a/$f" ] || fail "missing output $f"
+done
+if ls -a "$T/a" | grep -q '\.tmp-'; then fail "temporary file left behind"; fi
+[ ! -s "$T/out" ] || fail "--quiet printed: $(cat "$T/out")"
+
+# report.json: the documented keys, with values that agree with the options.
+python3 - "$T/a/report.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+for k in ["texels", "covered_texels", "miss_texels", "overlap_texels", "rays", "seconds",
+          "peak_rss_bytes", "threads", "seed", "version", "inputs", "outputs", "options"]:
+    assert k in r, k
+for k in ["projection", "ao"]:
+    assert k in r["rays"], k
+for k in ["load", "scene_build", "bake", "padding", "write", "total"]:
+    assert k in r["seconds"] and r["seconds"][k] >= 0, k
+for k in ["width", "height", "samples", "ao_distance", "ray_front", "ray_back", "supersample",
+          "padding", "floor", "channels"]:
+    assert k in r["options"], k
+o = r["options"]
+assert o["width"] == 64 and o["height"] == 64 and o["samples"] == 32, o
+assert r["texels"] == 64 * 64
+assert 0 < r["covered_texels"] <= r["texels"]
+assert r["miss_texels"] == 0, r["miss_texels"]
+assert r["rays"]["ao"] == 32 * r["covered_texels"], r["rays"]
+assert r["threads"] == 1
+assert o["channels"]["ao"] == "ao" and o["channels"]["metallic"] == 0.5, o["channels"]
+assert o["ao_distance"] > 0
+assert r["inputs"]["low"].endswith("low.obj") and r["inputs"]["cage"] is None
+assert any(p.endswith("mask.png") for p in r["outputs"])
+PY
+
+# Same bake with 2 threads (and another tile size): the same bytes.
+expect 0 "$MASKBAKE" "${B[@]}" --out "$T/b" --threads 2 --tile-size 16
+cmp "$T/a/mask.png" "$T/b/mask.png" || fail "mask.png differs between 1 and 2 threads"
+cmp "$T/a/orm.png" "$T/b/orm.png" || fail "orm.png differs between 1 and 2 threads"
+
+# A constant AO: no AO rays; unlimited AO distance reported as null; EXR channels and GLB.
+expect 0 "$MASKBAKE" "${B[@]}" --out "$T/c" --ao 0.25 --ao-distance 0 --channels-exr --glb
+for f in mask.png orm.png model.glb ao.exr coverage.exr miss.exr report.json; do
+    [ -s "$T/c/$f" ] || fail "missing output $f with --channels-exr --glb"
+done
+python3 - "$T/c/report.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["rays"]["ao"] == 0 and r["rays"]["projection"] == 0, r["rays"]
+assert r["options"]["ao_distance"] is None
+assert r["options"]["channels"]["ao"] == 0.25
+PY
+
+# --progress=json: every line on stderr is a JSON object with the documented fields.
+expect 0 "$MASKBAKE" bake --low "$LOW" --high "$HIGH" --size 64 --samples 32 --out "$T/d" --progress=json
+python3 - "$T/err" <<'PY'
+import json, sys
+lines = [l for l in open(sys.argv[1]).read().splitlines() if l.strip()]
+assert lines, "no progress lines"
+stages = set()
+for l in lines:
+    j = json.loads(l)
+    assert set(j) == {"stage", "fraction", "elapsed", "eta"}, j
+    assert 0 <= j["fraction"] <= 1 and j["elapsed"] >= 0
+    stages.add(j["stage"])
+assert "bake" in stages, stages
+assert any(json.loads(l)["stage"] == "bake" and json.loads(l)["fraction"] == 1 for l in lines)
+PY
+[ -s "$T/out" ] || fail "no summary line without --quiet"
+
+# Usage errors: exit 2.
+expect 2 "$MASKBAKE" bake --high "$HIGH" --out "$T/e"
+grep -q -- "--low" "$T/err" || fail "missing --low not named: $(cat "$T/err")"
+expect 2 "$MASKBAKE" "${B[@]}" --out "$T/e" --samples zero
+expect 2 "$MASKBAKE" "${B[@]}" --out "$T/e" --metallic 2
+expect 2 "$MASKBAKE" "${B[@]}" --out "$T/e" --bogus
+expect 0 "$MASKBAKE" bake --help
+grep -q -- "--supersample" "$T/out" || fail "--help lacks --supersample"
+
+# Bad input: exit 3, one line naming the file.
+expect 3 "$MASKBAKE" bake --low "$LOW" --high "$T/nonexistent.ply" --out "$T/f" --size 16 --quiet
+grep -q "nonexistent.ply" "$T/err" || fail "missing high not named: $(cat "$T/err")"
+[ "$(wc -l < "$T/err")" -eq 1 ] || fail "error is not one line: $(cat "$T/err")"
+expect 3 "$MASKBAKE" "${B[@]}" --out "$T/f" --cage "$HIGH"
+grep -q "high.ply" "$T/err" || fail "bad cage not named: $(cat "$T/err")"
+
+# Unwritable output: exit 4 (a parent that is a regular file; a directory under /proc).
+touch "$T/regular"
+expect 4 "$MASKBAKE" "${B[@]}" --out "$T/regular/sub"
+expect 4 "$MASKBAKE" "${B[@]}" --out /proc/maskbake-test-out
+expect 4 "$MASKBAKE" "${B[@]}" --out "$T/no/such/parent"
+
+# An output that would overwrite an input is refused (exit 2) and the input survives.
+mkdir -p "$T/g"
+cp "$LOW" "$T/g/model.gltf"
+cp "$HIGH" "$T/g/high.ply"
+sum_before=$(cksum < "$T/g/model.gltf")
+expect 2 "$MASKBAKE" bake --low "$T/g/model.gltf" --high "$T/g/high.ply" --out "$T/g" --size 16 --quiet
+grep -q "overwrite" "$T/err" || fail "overwrite refusal not explained: $(cat "$T/err")"
+[ "$(cksum < "$T/g/model.gltf")" = "$sum_before" ] || fail "input was modified"
+# ... also through a symlinked output directory.
+ln -s "$T/g" "$T/glink"
+expect 2 "$MASKBAKE" bake --low "$T/g/model.gltf" --high "$T/g/high.ply" --out "$T/glink" --size 16 --quiet
+
+echo "cli_bake: ok"

@@ -1,0 +1,128 @@
+#!/usr/bin/env bash
+# cli_info.sh - `maskbake info`: text and --json output on hand-written meshes, exit codes.
+set -euo pipefail
+: "${MASKBAKE:?}" "${MB_TEST_TMP:?}"
+dir="$MB_TEST_TMP/mesh-cli-info-$$"
+rm -rf "$dir"
+mkdir -p "$dir"
+trap 'rm -rf "$dir"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# A quad with a UV seam-free layout, plus a triangle whose UV island overlaps the quad's.
+cat > "$dir/low.obj" <<'OBJ'
+v 0 0 0
+v 2 0 0
+v 2 1 0
+v 0 1 -0.5
+v 3 0 0
+v 4 0 0
+v 3 1 0
+vt 0 0
+vt 1 0
+vt 1 1
+vt 0 1
+vt 0 0
+vt 0.5 0
+vt 0 0.5
+f 1/1 2/2 3/3 4/4
+f 5/5 6/6 7/7
+OBJ
+
+json="$dir/low.json"
+"$MASKBAKE" info --json "$dir/low.obj" > "$json" || fail "info --json exited $?"
+python3 - "$json" "$dir/low.obj" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+def check(cond, what):
+    if not cond:
+        sys.exit("FAIL: %s (got %s)" % (what, json.dumps(d)))
+keys = ["triangles", "vertices", "has_uv", "has_normals", "has_colors", "has_materials", "bbox_min",
+        "bbox_max", "bbox_diagonal", "uv_min", "uv_max", "uv_overlap_fraction", "degenerate_triangles",
+        "degenerate_uv_triangles", "boundary_edges", "nonmanifold_edges", "nonmanifold_faces",
+        "polygons_split", "materials", "file"]
+for k in keys:
+    check(k in d, "key %s" % k)
+check(d["file"] == sys.argv[2], "file")
+check(d["triangles"] == 3, "triangles")
+check(d["vertices"] == 7, "vertices")
+check(d["polygons_split"] == 1, "polygons_split")
+check(d["has_uv"] is True and d["has_normals"] is False and d["has_colors"] is False, "attribute flags")
+check(d["has_materials"] is False and d["materials"] == [], "materials")
+check(d["bbox_min"] == [0, 0, -0.5] and d["bbox_max"] == [4, 1, 0], "bbox")
+check(abs(d["bbox_diagonal"] - (16 + 1 + 0.25) ** 0.5) < 1e-12, "diagonal")
+# OBJ v is flipped: v' = 1 - v, so [0, 1] stays [0, 1]
+check(d["uv_min"] == [0, 0] and d["uv_max"] == [1, 1], "uv bounds")
+check(d["boundary_edges"] == 4 + 3 and d["nonmanifold_edges"] == 0 and d["nonmanifold_faces"] == 0, "edges")
+check(d["degenerate_triangles"] == 0 and d["degenerate_uv_triangles"] == 0, "degenerate")
+f = d["uv_overlap_fraction"]
+if f is not None:  # null only while the rasterizer cannot compute it
+    # the small triangle (area 1/8) lies inside the quad's UV square: overlap ~ 1/8 of coverage 1
+    check(0.08 < f < 0.17, "uv overlap fraction")
+PY
+
+# Non-manifold, degenerate and colours through an ASCII PLY.
+cat > "$dir/high.ply" <<'PLY'
+ply
+format ascii 1.0
+element vertex 6
+property float x
+property float y
+property float z
+property uchar red
+property uchar green
+property uchar blue
+element face 4
+property list uchar int vertex_indices
+end_header
+0 0 0 255 0 0
+1 0 0 0 255 0
+0.5 1 0 0 0 255
+0.5 -1 0 9 9 9
+0.5 0 1 9 9 9
+2 2 2 9 9 9
+3 0 1 2
+3 1 0 3
+3 0 1 4
+3 5 5 5
+PLY
+"$MASKBAKE" info --json "$dir/high.ply" > "$json" 2> "$dir/stderr.txt" || fail "info high.ply exited $?"
+[ ! -s "$dir/stderr.txt" ] || fail "info printed on stderr: $(cat "$dir/stderr.txt")"
+python3 - "$json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+ok = (d["triangles"] == 4 and d["nonmanifold_faces"] == 1 and d["nonmanifold_edges"] == 1
+      and d["degenerate_triangles"] == 1 and d["has_colors"] is True and d["has_uv"] is False
+      and d["uv_min"] is None and d["uv_overlap_fraction"] is None)
+if not ok:
+    sys.exit("FAIL: high.ply facts: %s" % json.dumps(d))
+PY
+
+# Text output names the facts.
+out=$("$MASKBAKE" info "$dir/low.obj") || fail "info text exited $?"
+grep -q "^triangles: *3$" <<<"$out" || fail "text output lacks the triangle count: $out"
+grep -q "polygons split: *1" <<<"$out" || fail "text output lacks polygons split: $out"
+
+# --help documents every flag and exits 0.
+help=$("$MASKBAKE" info --help) || fail "--help exited $?"
+for flag in --json --help; do grep -q -- "$flag" <<<"$help" || fail "--help does not document $flag"; done
+
+# Exit codes: 3 for a missing or invalid file (message names it), 2 for usage errors.
+set +e
+"$MASKBAKE" info "$dir/missing.obj" 2> "$dir/err.txt"; rc=$?
+set -e
+[ "$rc" -eq 3 ] || fail "missing file: exit $rc, want 3"
+grep -q "missing.obj" "$dir/err.txt" || fail "missing file message does not name the file"
+printf 'ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nend_header\n' > "$dir/cut.ply"
+set +e
+"$MASKBAKE" info "$dir/cut.ply" 2> "$dir/err.txt"; rc=$?
+set -e
+[ "$rc" -eq 3 ] || fail "truncated file: exit $rc, want 3"
+grep -q "cut.ply" "$dir/err.txt" || fail "truncated file message does not name the file"
+for args in "--bogus $dir/low.obj" "" "$dir/low.obj $dir/low.obj" "--json=1 $dir/low.obj"; do
+    set +e
+    # shellcheck disable=SC2086
+    "$MASKBAKE" info $args 2> /dev/null > /dev/null; rc=$?
+    set -e
+    [ "$rc" -eq 2 ] || fail "info $args: exit $rc, want 2"
+done
+echo "cli_info: ok"
