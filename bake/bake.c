@@ -40,25 +40,19 @@
 #define MB_MAX_SAMPLES (1 << 20)
 #define MB_MAX_SUPERSAMPLE 16
 
-/* What the requested channels need, derived once from the sources. */
-typedef struct bake_plan {
-    int ao;         /* some channel's source is baked AO */
-    int high;       /* some pass reads the high poly: scene build and projection */
-} bake_plan;
-
 static int channel_is_ao(const mb_bake_options *o, int ch)
 {
     mb_source_kind k = o->sources[ch].kind;
     return k == MB_SOURCE_AO || (k == MB_SOURCE_DEFAULT && ch == MB_CH_AO);
 }
 
-static bake_plan plan_passes(const mb_bake_options *o)
+void mb_bake_plan_passes(const mb_bake_options *o, mb_bake_plan *plan)
 {
-    bake_plan p = {0, 0};
+    mb_bake_plan p = {0, 0};
     for (int ch = 0; ch < MB_CH_COUNT; ++ch)
         p.ao |= channel_is_ao(o, ch);
     p.high = p.ao;
-    return p;
+    *plan = p;
 }
 
 static double bbox_diagonal(const mb_mesh *m)
@@ -78,7 +72,7 @@ static double bbox_diagonal(const mb_mesh *m)
 
 /* Fills the resolved options into stats; usage errors for out-of-range values. */
 static mb_result resolve_options(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *o,
-                                 const bake_plan *plan, mb_bake_stats *st, mb_error *err)
+                                 const mb_bake_plan *plan, mb_bake_stats *st, mb_error *err)
 {
     st->width = o->width ? o->width : 2048;
     st->height = o->height ? o->height : 2048;
@@ -128,7 +122,7 @@ typedef struct bake_job {
     const mb_raster_bins *bins;
     const mb_projector *projector;
     const mb_ao_tracer *tracer;
-    bake_plan plan;
+    mb_bake_plan plan;
     int width, supersample;
     uint32_t samples;
     float *ao;          /* width * height, or NULL */
@@ -269,7 +263,8 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     mb_result r = mb_mesh_validate(low, "low poly", 1, err);
     if (r != MB_OK)
         return r;
-    bake_plan plan = plan_passes(opts);
+    mb_bake_plan plan;
+    mb_bake_plan_passes(opts, &plan);
     if (plan.high) {
         if (!high)
             return mb_error_set(err, MB_ERR_USAGE, "bake: the requested channels need a high poly");

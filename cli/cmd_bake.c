@@ -33,10 +33,13 @@ static const char usage_text[] =
     "\n"
     "bake:\n"
     "  --size N | WxH      texture size in texels                                 [2048]\n"
-    "  --samples N         AO rays per texel                                      [64]\n"
+    "  --samples N         AO rays per texel, cosine-weighted around the high poly's shading\n"
+    "                      normal; a direction below the triangle's own plane is reflected\n"
+    "                      above it (not counted as occluded)                     [64]\n"
     "  --ao-distance D     occluder search distance in scene units, 0 = unlimited\n"
     "                                                   [10% of the high poly's bbox diagonal]\n"
-    "  --ray-front D       projection search outward along the averaged normal\n"
+    "  --ray-front D       projection search outward along the averaged normal (unused with\n"
+    "                      --cage); the hit nearest to the low poly wins\n"
     "                                                   [5% of the low poly's bbox diagonal]\n"
     "  --ray-back D        projection search inward (and beyond the low poly with --cage)\n"
     "                                                   [5% of the low poly's bbox diagonal]\n"
@@ -57,6 +60,9 @@ static const char usage_text[] =
     "  --smoothness V      A of the mask map; the ORM map's G is 1 - V            [0.5]\n"
     "\n"
     "output:\n"
+    "  --depth 8|16        bits per channel of mask.png and orm.png                [8]\n"
+    "  --no-dither         plain rounding for 8-bit output; by default 8-bit output is\n"
+    "                      dithered (deterministic, keyed by --seed) so AO does not band\n"
     "  --channels-exr      also write ao.exr, coverage.exr, miss.exr (float)\n"
     "  --glb               write model.glb instead of model.gltf + model.bin\n"
     "  --progress=MODE     tty (bar on stderr), json (one JSON line per update on stderr),\n"
@@ -69,7 +75,7 @@ static const char usage_text[] =
 typedef struct bake_args {
     const char *low, *high, *cage, *out;
     mb_bake_options opts;
-    int channels_exr, glb, quiet;
+    int channels_exr, glb, quiet, no_dither, depth;
     mb_progress_mode progress;
 } bake_args;
 
@@ -147,7 +153,7 @@ static int parse_args(int argc, char **argv, bake_args *a)
         if (eq)
             value = eq + 1;
 
-        static const char *const flags[] = {"--help", "-h", "--floor", "--quiet", "--channels-exr", "--glb"};
+        static const char *const flags[] = {"--help", "-h", "--floor", "--quiet", "--channels-exr", "--glb", "--no-dither"};
         int is_flag = 0;
         for (size_t f = 0; f < sizeof flags / sizeof flags[0]; ++f)
             is_flag |= !strcmp(name, flags[f]);
@@ -166,6 +172,8 @@ static int parse_args(int argc, char **argv, bake_args *a)
                 a->channels_exr = 1;
             else if (!strcmp(name, "--glb"))
                 a->glb = 1;
+            else if (!strcmp(name, "--no-dither"))
+                a->no_dither = 1;
             continue;
         }
         if (!value) {
@@ -224,6 +232,10 @@ static int parse_args(int argc, char **argv, bake_args *a)
             if (!mb_cli_parse_int(value, 1, 4096, &n))
                 return mb_cli_usage_error(CMD, "--tile-size: '%s' is not a whole number in 1..4096", value);
             o->tile_size = (int)n;
+        } else if (!strcmp(name, "--depth")) {
+            if (strcmp(value, "8") && strcmp(value, "16"))
+                return mb_cli_usage_error(CMD, "--depth: '%s' is not 8 or 16", value);
+            a->depth = atoi(value);
         } else if (!strcmp(name, "--progress")) {
             if (!mb_progress_parse(value, &a->progress))
                 return mb_cli_usage_error(CMD, "--progress: '%s' is not tty, json, none or auto", value);
@@ -360,7 +372,8 @@ static mb_result write_outputs(const bake_args *a, const output_files *f, const 
 {
     mb_channel_set set;
     mb_bake_channel_set(res, &a->opts, &set);
-    mb_image_write_options wo = {MB_FORMAT_DEFAULT, 0, (uint32_t)(a->opts.seed ^ (a->opts.seed >> 32))};
+    mb_image_write_options wo = {a->depth == 16 ? MB_FORMAT_U16 : MB_FORMAT_U8, a->no_dither,
+                                 (uint32_t)(a->opts.seed ^ (a->opts.seed >> 32))};
     const char *layouts[2] = {"hdrp-mask", "gltf-orm"};
     for (int i = 0; i < 2; ++i) {
         const mb_layout *layout = mb_layout_find(layouts[i]);
@@ -390,15 +403,6 @@ static mb_result load_mesh(const char *path, int require_uvs, mb_mesh *m, mb_err
 {
     mb_load_options lo = {require_uvs};
     return mb_mesh_load(path, &lo, m, err);
-}
-
-/* Mirrors mb_bake's plan (bake.c): only a channel sourced from AO reads the high poly. */
-static int high_needed(const mb_bake_options *o)
-{
-    for (int ch = 0; ch < MB_CH_COUNT; ++ch)
-        if (o->sources[ch].kind == MB_SOURCE_AO || (ch == MB_CH_AO && o->sources[ch].kind == MB_SOURCE_DEFAULT))
-            return 1;
-    return 0;
 }
 
 int mb_cmd_bake(int argc, char **argv)
@@ -431,7 +435,9 @@ int mb_cmd_bake(int argc, char **argv)
     mb_progress_update(&progress, "load", 0, 0);
     if ((r = load_mesh(a.low, 1, &low, &err)) != MB_OK)
         goto done;
-    if (high_needed(&a.opts)) {
+    mb_bake_plan plan;
+    mb_bake_plan_passes(&a.opts, &plan);
+    if (plan.high) {
         if ((r = load_mesh(a.high, 0, &high, &err)) != MB_OK)
             goto done;
     } else if (access(a.high, R_OK) != 0) {

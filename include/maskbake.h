@@ -322,6 +322,15 @@ typedef struct mb_bake_result {
     mb_bake_stats stats;
 } mb_bake_result;
 
+/* Which passes a bake with these options runs: derived from the channel sources alone, so a
+ * front end can skip loading a high poly nobody needs (and `maskbake plan` can print it). */
+typedef struct mb_bake_plan {
+    int ao;           /* some channel's source is baked AO: the AO pass traces rays */
+    int high;         /* some pass reads the high poly: scene build and projection run */
+} mb_bake_plan;
+
+void mb_bake_plan_passes(const mb_bake_options *opts, mb_bake_plan *plan);
+
 /* Bakes the requested channels of high onto low's UV atlas. low needs UVs. Deterministic:
  * the same meshes, options and seed give the same bits for any thread count. */
 mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *opts,

@@ -64,6 +64,16 @@ assert r["inputs"]["low"].endswith("low.obj") and r["inputs"]["cage"] is None
 assert any(p.endswith("mask.png") for p in r["outputs"])
 PY
 
+# The exported glTF (with its .bin and the two images it references) passes the Khronos
+# validator, when the validator is installed (scripts/node).
+if command -v node >/dev/null; then
+    set +e
+    node "$MB_SOURCE_DIR/scripts/validate_gltf.mjs" "$T/a/model.gltf" >"$T/val" 2>&1
+    rc=$?
+    set -e
+    [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ] || { cat "$T/val" >&2; fail "model.gltf does not validate"; }
+fi
+
 # Same bake with 2 threads (and another tile size): the same bytes.
 expect 0 "$MASKBAKE" "${B[@]}" --out "$T/b" --threads 2 --tile-size 16
 cmp "$T/a/mask.png" "$T/b/mask.png" || fail "mask.png differs between 1 and 2 threads"
@@ -132,5 +142,13 @@ grep -q "overwrite" "$T/err" || fail "overwrite refusal not explained: $(cat "$T
 # ... also through a symlinked output directory.
 ln -s "$T/g" "$T/glink"
 expect 2 "$MASKBAKE" bake --low "$T/g/model.gltf" --high "$T/g/high.ply" --out "$T/glink" --size 16 --quiet
+
+# --depth 16 writes 16-bit PNGs; --no-dither makes a constant channel a single code value.
+expect 0 "$MASKBAKE" "${B[@]}" --out "$T/h" --depth 16 --no-dither --metallic 0.25
+oiiotool --info "$T/h/mask.png" | grep -q "uint16" || fail "--depth 16 did not write uint16"
+oiiotool --iconfig oiio:UnassociatedAlpha 1 "$T/h/mask.png" --printstats > "$T/stats"
+grep "Stats Min" "$T/stats" | grep -q "^ *Stats Min: 16384 " || fail "metallic 0.25 not in R: $(grep Min "$T/stats")"
+grep "Stats Max" "$T/stats" | grep -q "^ *Stats Max: 16384 " || fail "undithered R not constant: $(grep Max "$T/stats")"
+expect 2 "$MASKBAKE" "${B[@]}" --out "$T/h" --depth 12
 
 echo "cli_bake: ok"
