@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# Builds maskbake (scripts/build.sh) and runs every benchmark of bench/ that exists, each under
+# its own timeout and all under one time budget, writing each one's stdout and stderr into
+# bench-results/ and printing a summary. Benchmarks print figures; none of them is a test.
+#
+# usage: bash scripts/bench.sh [--quick] [--no-build]
+#   --quick     small sizes: about 20 s of benchmarks (budget 110 s)
+#   default     each benchmark at its own default size: about 2.5 minutes (budget 540 s)
+#   --no-build  use the binaries already in the build directory
+# env: MB_BUILD_DIR (default build), MB_BENCH_OUT (default bench-results),
+#      MB_BENCH_BUDGET (seconds for all benchmarks together; a cold build is extra).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+
+quick=0
+build=1
+for arg in "$@"; do
+    case "$arg" in
+        --quick) quick=1 ;;
+        --no-build) build=0 ;;
+        *) echo "usage: bash scripts/bench.sh [--quick] [--no-build]" >&2; exit 2 ;;
+    esac
+done
+
+build_dir="${MB_BUILD_DIR:-build}"
+out="${MB_BENCH_OUT:-bench-results}"
+if [ "$quick" = 1 ]; then budget="${MB_BENCH_BUDGET:-110}"; mode=quick; else budget="${MB_BENCH_BUDGET:-540}"; mode=full; fi
+mkdir -p "$out" || exit 4
+scratch="$out/tmp"
+rm -rf "$scratch"
+mkdir -p "$scratch" || exit 4
+
+if [ "$build" = 1 ]; then
+    echo "== build (scripts/build.sh into $build_dir; log $out/build.log)"
+    t0=$(date +%s.%N)
+    if ! MB_BUILD_DIR="$build_dir" bash scripts/build.sh >"$out/build.log" 2>&1; then
+        tail -n 20 "$out/build.log" >&2
+        echo "bench.sh: build failed (see $out/build.log)" >&2
+        exit 1
+    fi
+    printf '   built in %.1f s\n' "$(echo "$(date +%s.%N) - $t0" | bc)"
+fi
+
+# name | timeout (s) | quick arguments | full arguments | summary line patterns (grep -E)
+# Arguments come from each benchmark's usage line; @TMP@ is a scratch directory under $out.
+# Measured here (2 cores, shared): full runs take about 85, 25, 7, 4, 10 and 24 s; quick
+# runs about 18 s together. Timeouts leave 2-3x headroom and sum to the full budget.
+benchmarks=(
+    "bench_accuracy|240|--quick --csv $out/bench_accuracy.csv|--csv $out/bench_accuracy.csv|^- .*slope|^Machine"
+    "bench_ao|90|--triangles 300000 --size 256 --samples 32 --repeat 1||^rates \\(best of [0-9]+, wall\\)|^memory: peak"
+    "bench_mesh_load|45|500000 @TMP@|4000000 @TMP@|mb_mesh_load"
+    "bench_fixtures|30|200000|1000000 4000000|^sculpt"
+    "bench_gltf|40|200000 @TMP@|1000000 @TMP@|^mb_gltf_export .glb|^mb_gltf_load_mesh"
+    "bench_pack_write|75|1024 @TMP@|4096 @TMP@|^png"
+)
+
+start=$(date +%s)
+summary="$out/summary.txt"
+{
+    echo "maskbake benchmarks ($mode), $(date -u +%Y-%m-%dT%H:%M:%SZ)"
+    echo "machine: $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), nproc $(nproc), $(git rev-parse --short HEAD 2>/dev/null || echo 'no git')"
+} >"$summary"
+status=0
+for entry in "${benchmarks[@]}"; do
+    IFS='|' read -r name limit quick_args full_args patterns <<<"$entry"
+    bin="$build_dir/bench/$name"
+    if [ ! -f "bench/$name.c" ] || [ ! -x "$bin" ]; then
+        echo "== $name: skipped (no bench/$name.c or no $bin)" | tee -a "$summary"
+        continue
+    fi
+    left=$((budget - ($(date +%s) - start)))
+    if [ "$left" -le 5 ]; then
+        echo "== $name: skipped (only $left s of the $budget s budget left)" | tee -a "$summary"
+        status=1
+        continue
+    fi
+    [ "$left" -lt "$limit" ] && limit=$left
+    if [ "$quick" = 1 ]; then args="$quick_args"; else args="$full_args"; fi
+    args="${args//@TMP@/$scratch}"
+    echo "== $name $args (timeout $limit s)"
+    t0=$(date +%s.%N)
+    # shellcheck disable=SC2086 # the arguments are word lists on purpose
+    timeout --kill-after=5 "$limit" "$bin" $args >"$out/$name.txt" 2>"$out/$name.err"
+    rc=$?
+    secs=$(printf '%.1f' "$(echo "$(date +%s.%N) - $t0" | bc)")
+    case $rc in
+        0) verdict="ok" ;;
+        124|137) verdict="TIMEOUT after $limit s"; status=1 ;;
+        *) verdict="FAILED (exit $rc; see $out/$name.err)"; status=1 ;;
+    esac
+    {
+        echo "== $name: $verdict, $secs s -> $out/$name.txt"
+        IFS='|' read -ra pats <<<"$patterns"
+        for p in "${pats[@]}"; do
+            grep -E -- "$p" "$out/$name.txt" | sed 's/^/   /'
+        done
+    } | tee -a "$summary"
+done
+rm -rf "$scratch"
+echo "== all benchmarks: $(( $(date +%s) - start )) s (budget $budget s); summary in $summary" | tee -a "$summary"
+exit $status
