@@ -11,12 +11,15 @@
 // - vertex handles from the file are range-checked before any attribute write (the stock importer
 //   writes out of bounds for "f 9 1 2" with normals in a 3-vertex OBJ).
 // The triangle list we record is the output index buffer; the TriMesh supplies vertex attributes.
+// Every file is first walked by mesh_precheck.c, which refuses what OpenMesh's readers would
+// crash on, loop on or misread; what reaches OpenMesh here is known to be well-formed.
 #include "mesh/mesh_openmesh.h"
 #include "mesh/mesh_format.h"
+#include "mesh/mesh_precheck.h"
 
 // OpenMesh's VectorT default constructor leaves its storage uninitialised on purpose, and GCC 12
 // reports every property push_back(T()) it inlines here. The importer below never reads an
-// attribute it did not write (see Importer::set_), so the warning is noise for this file.
+// attribute it did not write (see Importer::was_set), so the warning is noise for this file.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
 #include <OpenMesh/Core/IO/IOManager.hh>
@@ -29,15 +32,14 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iostream>
 #include <limits>
 #include <mutex>
 #include <new>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -100,38 +102,63 @@ template <typename T> struct Buffer {
 };
 
 // OpenMesh's log streams are process-wide; a load must not print "complex edge" noise, and
-// concurrent loads must not re-enable each other's output half-way. The first quiet section
-// remembers the streams' state and the last one restores it.
+// concurrent loads must not re-enable each other's output half-way. Some readers also write to
+// std::cerr directly (the OFF reader's colour parser), so while any load or save runs the C++
+// standard streams point at a buffer that drops everything (C stdio is not affected). The first
+// quiet section saves the state and the last one restores it.
 class QuietOpenMesh {
 public:
     QuietOpenMesh()
     {
-        std::lock_guard<std::mutex> lock(mutex());
-        if (depth()++ == 0) {
-            saved()[0] = omerr().is_enabled();
-            saved()[1] = omlog().is_enabled();
-            saved()[2] = omout().is_enabled();
+        std::lock_guard<std::mutex> lock(state().mutex);
+        State &st = state();
+        if (st.depth++ == 0) {
+            st.enabled[0] = omerr().is_enabled();
+            st.enabled[1] = omlog().is_enabled();
+            st.enabled[2] = omout().is_enabled();
             omerr().disable();
             omlog().disable();
             omout().disable();
+            st.cerr_buf = std::cerr.rdbuf(&st.sink);
+            st.cout_buf = std::cout.rdbuf(&st.sink);
         }
     }
     ~QuietOpenMesh()
     {
-        std::lock_guard<std::mutex> lock(mutex());
-        if (--depth() == 0) {
-            if (saved()[0]) omerr().enable();
-            if (saved()[1]) omlog().enable();
-            if (saved()[2]) omout().enable();
+        std::lock_guard<std::mutex> lock(state().mutex);
+        State &st = state();
+        if (--st.depth == 0) {
+            std::cerr.rdbuf(st.cerr_buf);
+            std::cout.rdbuf(st.cout_buf);
+            if (st.enabled[0]) omerr().enable();
+            if (st.enabled[1]) omlog().enable();
+            if (st.enabled[2]) omout().enable();
         }
     }
+    QuietOpenMesh(const QuietOpenMesh &) = delete;
+    QuietOpenMesh &operator=(const QuietOpenMesh &) = delete;
 
 private:
-    static std::mutex &mutex() { static std::mutex m; return m; }
-    static int &depth() { static int d = 0; return d; }
-    static bool *saved() { static bool s[3]; return s; }
+    struct Sink : public std::streambuf {
+        int_type overflow(int_type c) override { return traits_type::not_eof(c); }
+        std::streamsize xsputn(const char *, std::streamsize n) override { return n; }
+    };
+    struct State {
+        std::mutex mutex;
+        int depth = 0;
+        bool enabled[3] = {true, true, true};
+        std::streambuf *cerr_buf = nullptr, *cout_buf = nullptr;
+        Sink sink;
+    };
+    static State &state()
+    {
+        static State s;
+        return s;
+    }
 };
 
+// The importer OpenMesh's readers talk to: see the file comment for what it changes. Counters
+// are public because the loader reads them back once the reader returns.
 class Importer : public OpenMesh::IO::ImporterT<Mesh> {
     typedef OpenMesh::IO::ImporterT<Mesh> Base;
 
@@ -157,6 +184,8 @@ public:
     size_t polygons_with_uv = 0;
     bool bad_index = false;
     size_t bad_index_face = 0;
+    bool bad_uv = false;
+    size_t bad_uv_face = 0;
     long long bad_index_value = 0;
 
     FH add_face(const VHandles &corners) override
@@ -209,6 +238,12 @@ public:
     // The OBJ reader hands over a polygon's corner UVs right after add_face of that polygon.
     void add_face_texcoords(FH, VH, const std::vector<OpenMesh::Vec2f> &uv) override
     {
+        // Fewer UVs than corners: the reader dropped a "vt" index it could not resolve (out of
+        // range), or the face names UVs for only some corners. More: it removed a repeated corner.
+        if (!uv.empty() && uv.size() < last_corners_ && !bad_uv) {
+            bad_uv = true;
+            bad_uv_face = faces_in - 1;
+        }
         if (uv.size() != last_corners_ || last_tri_count_ == 0)
             return;
         const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -309,300 +344,6 @@ const char *format_name(mb_mesh_format f)
     }
 }
 
-// What a file's header promises, checked against what the reader delivered: OpenMesh's readers
-// stop quietly at the end of a truncated ASCII file and report success.
-struct HeaderFacts {
-    bool known = false;             // vertex and face counts were found
-    unsigned long long vertices = 0, faces = 0;
-    bool binary = false;
-    unsigned long long min_bytes = 0; // binary files: smallest possible complete size
-    // ASCII files: where the counted part starts and the fewest tokens a vertex and a face
-    // (besides its corner list) take, so a file that ends early is caught even when the
-    // reader quietly repeats its last face instead of failing.
-    bool tokens_known = false;
-    unsigned long long token_offset = 0, fixed_tokens = 0, vertex_tokens = 0, face_tokens = 0;
-    // Vertex attributes the header declares (PLY only; other formats: assume all may occur).
-    // Properties are requested only for these, which saves 72 bytes per vertex of a plain sculpt.
-    bool may_have_normals = true, may_have_colors = true, may_have_uvs = true;
-};
-
-unsigned long long file_size_of(const char *path)
-{
-    struct stat st;
-    return stat(path, &st) == 0 ? static_cast<unsigned long long>(st.st_size) : 0;
-}
-
-std::string read_prefix(const char *path, size_t max_bytes)
-{
-    std::string s;
-    FILE *f = std::fopen(path, "rb");
-    if (!f)
-        return s;
-    s.resize(max_bytes);
-    size_t n = std::fread(&s[0], 1, max_bytes, f);
-    std::fclose(f);
-    s.resize(n);
-    return s;
-}
-
-int ply_type_size(const std::string &t)
-{
-    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-    if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32") return 4;
-    if (t == "double" || t == "float64") return 8;
-    return 0;
-}
-
-// Parses a PLY header; returns an empty string or the problem. OpenMesh's own header parser
-// reads tokens without bounds checks: a property before any element indexes an empty vector, a
-// missing end_header or an unparsable count loops forever, and the binary body is assumed to
-// start exactly 12 bytes after the token before "end_header". So this accepts only a strict,
-// line-based subset on which OpenMesh's reading is known to be right.
-std::string parse_ply_header(const char *path, unsigned long long size, HeaderFacts &h)
-{
-    std::string head = read_prefix(path, 1 << 16);
-    static const char *const keywords[] = {"ply", "format", "comment", "element", "property", "end_header"};
-    auto is_keyword = [&](const std::string &t) {
-        for (const char *k : keywords)
-            if (t == k)
-                return true;
-        return false;
-    };
-    static const char *const normal_names[] = {"nx", "ny", "nz"};
-    static const char *const color_names[] = {"red", "green", "blue", "alpha", "diffuse_red", "diffuse_green",
-                                              "diffuse_blue"};
-    static const char *const uv_names[] = {"u", "v", "s", "t"};
-    auto named = [](const std::string &n, const char *const *names, size_t count_names) {
-        for (size_t i = 0; i < count_names; ++i)
-            if (n == names[i])
-                return true;
-        return false;
-    };
-    h.may_have_normals = h.may_have_colors = h.may_have_uvs = false;
-
-    size_t pos = 0, line_no = 0;
-    bool have_format = false, have_element = false, prev_comment = false, ended = false;
-    std::string current;
-    unsigned long long count = 0, elem_fixed = 0, elem_min = 0, elem_tokens = 0;
-    auto close_element = [&]() {
-        if (!have_element)
-            return;
-        h.min_bytes += count * (elem_fixed + elem_min);
-        if (current == "vertex")
-            h.vertices = count, h.vertex_tokens = elem_tokens;
-        else if (current == "face")
-            h.faces = count, h.face_tokens = elem_tokens;
-    };
-    auto bad = [&](const std::string &why) {
-        return "malformed PLY header (line " + std::to_string(line_no) + ": " + why + ")";
-    };
-    while (!ended) {
-        size_t nl = head.find('\n', pos);
-        if (nl == std::string::npos)
-            return line_no == 0 ? "not a PLY file (no 'ply' magic)"
-                                : "malformed PLY header (no end_header in the first 64 KiB)";
-        std::string line = head.substr(pos, nl - pos);
-        const size_t line_start = pos;
-        pos = nl + 1;
-        ++line_no;
-        if (!line.empty() && line.back() == '\r')
-            line.pop_back();
-        std::vector<std::string> tok;
-        {
-            std::istringstream ls(line);
-            std::string t;
-            while (ls >> t)
-                tok.push_back(t);
-        }
-        if (line_no == 1) {
-            if (tok.size() != 1 || (tok[0] != "ply" && tok[0] != "PLY"))
-                return "not a PLY file (no 'ply' magic)";
-            continue;
-        }
-        if (tok.empty())
-            return bad("empty line");
-        const std::string &kw = tok[0];
-        bool comment = false;
-        if (!have_format) {
-            if (kw != "format" || tok.size() != 3)
-                return bad("expected 'format <type> 1.0'");
-            if (tok[1] == "ascii")
-                h.binary = false;
-            else if (tok[1] == "binary_little_endian" || tok[1] == "binary_big_endian")
-                h.binary = true;
-            else
-                return bad("unknown format '" + tok[1] + "'");
-            have_format = true;
-        } else if (kw == "comment") {
-            comment = true;
-        } else if (kw == "element") {
-            if (tok.size() != 3 || tok[2].find_first_not_of("0123456789") != std::string::npos ||
-                tok[2].size() > 10 || std::stoull(tok[2]) > 0xffffffffull)
-                return bad("expected 'element <name> <count>'");
-            close_element();
-            have_element = true;
-            current = tok[1];
-            count = std::stoull(tok[2]);
-            elem_fixed = elem_min = elem_tokens = 0;
-        } else if (kw == "property") {
-            if (!have_element)
-                return bad("property before any element");
-            if (tok.size() == 5 && tok[1] == "list") {
-                const std::string &ct = tok[2], &it = tok[3], &name = tok[4];
-                if (ct != "uchar" && ct != "uint8" && ct != "uint16" && ct != "int")
-                    return bad("unsupported list count type '" + ct + "'");
-                int cs = ply_type_size(ct), is = ply_type_size(it);
-                if (!is || is_keyword(name))
-                    return bad("expected 'property list <type> <type> <name>'");
-                elem_fixed += static_cast<unsigned long long>(cs);
-                if (current == "face" && (name == "vertex_indices" || name == "vertex_index"))
-                    elem_min += 3ull * static_cast<unsigned long long>(is); // its tokens are counted per face
-                else
-                    ++elem_tokens; // at least the list's length
-            } else if (tok.size() == 3) {
-                int sz = ply_type_size(tok[1]);
-                if (!sz || is_keyword(tok[2]))
-                    return bad("expected 'property <type> <name>'");
-                elem_fixed += static_cast<unsigned long long>(sz);
-                ++elem_tokens;
-                if (current == "vertex") {
-                    h.may_have_normals |= named(tok[2], normal_names, 3);
-                    h.may_have_colors |= named(tok[2], color_names, 7);
-                    h.may_have_uvs |= named(tok[2], uv_names, 4);
-                }
-            } else {
-                return bad("expected 'property <type> <name>'");
-            }
-        } else if (kw == "end_header") {
-            if (tok.size() != 1)
-                return bad("text after end_header");
-            if (h.binary) {
-                // OpenMesh seeks to 12 (or, after "\r\n", 14) bytes past the end of the previous
-                // token: true only for "...token\nend_header\n" with nothing else in between.
-                const bool crlf = line_start >= 2 && head[line_start - 2] == '\r';
-                const size_t prev_end = line_start - (crlf ? 2 : 1);
-                const bool tight = line_start >= 2 && !prev_comment && prev_end > 0 &&
-                                   !std::isspace(static_cast<unsigned char>(head[prev_end - 1])) &&
-                                   head.compare(line_start, 10, "end_header") == 0 &&
-                                   nl == line_start + 10 + (crlf ? 1 : 0);
-                if (!tight)
-                    return bad("binary PLY needs 'end_header' right after the previous line, "
-                               "without comments or trailing spaces");
-            }
-            ended = true;
-        } else {
-            // OpenMesh skips unknown keywords token by token: harmless unless a token is a keyword.
-            for (const std::string &t : tok)
-                if (is_keyword(t))
-                    return bad("unexpected '" + t + "'");
-        }
-        prev_comment = comment;
-    }
-    close_element();
-    h.known = true;
-    h.tokens_known = !h.binary;
-    h.token_offset = pos;
-    h.min_bytes += pos;
-    if (h.binary && size < h.min_bytes) {
-        char msg[256];
-        std::snprintf(msg, sizeof msg,
-                      "truncated binary PLY: the header declares %llu vertices and %llu faces "
-                      "(at least %llu bytes), the file has %llu bytes",
-                      h.vertices, h.faces, h.min_bytes, size);
-        return msg;
-    }
-    return "";
-}
-
-// OFF: "[ST][C][N][4][n]OFF [BINARY]", comments, then "vertices faces edges".
-std::string parse_off_header(const char *path, HeaderFacts &h)
-{
-    std::string head = read_prefix(path, 4096);
-    std::istringstream in(head);
-    std::string magic;
-    in >> magic;
-    if (magic.size() < 3 || magic.compare(magic.size() - 3, 3, "OFF") != 0)
-        return "not an OFF file (no OFF magic)";
-    std::string tok;
-    std::vector<long long> counts;
-    while (counts.size() < 2 && in >> tok) {
-        if (tok == "BINARY") {
-            h.binary = true;
-            continue;
-        }
-        if (tok[0] == '#') // OpenMesh's OFF reader misreads the counts after a comment
-            return "OFF comments before the vertex and face counts are not supported";
-        char *endp = nullptr;
-        long long v = std::strtoll(tok.c_str(), &endp, 10);
-        if (*endp || v < 0)
-            return "malformed OFF header (expected vertex and face counts)";
-        counts.push_back(v);
-    }
-    if (counts.size() < 2) {
-        if (h.binary)
-            return ""; // binary counts follow as integers: leave the check to the reader
-        return "malformed OFF header (expected vertex and face counts)";
-    }
-    h.known = !h.binary;
-    h.vertices = static_cast<unsigned long long>(counts[0]);
-    h.faces = static_cast<unsigned long long>(counts[1]);
-    h.tokens_known = h.known;
-    h.fixed_tokens = 3; // magic and the vertex and face counts
-    h.vertex_tokens = 3;
-    h.face_tokens = 0;
-    return "";
-}
-
-// Binary STL is exactly 84 + 50 n bytes. OpenMesh takes any other size for ASCII and then
-// reads nothing from a truncated binary file, so decide here what the file is.
-std::string check_stl(const char *path, unsigned long long size)
-{
-    std::string head = read_prefix(path, 84);
-    size_t p = head.find_first_not_of(" \t\r\n");
-    bool solid = p != std::string::npos && head.compare(p, 5, "solid") == 0;
-    if (head.size() < 84)
-        return solid ? "" : "truncated binary STL (shorter than its 84-byte header)";
-    uint32_t n;
-    std::memcpy(&n, head.data() + 80, 4);
-    unsigned long long expected = 84ull + 50ull * n;
-    if (size == expected || solid)
-        return "";
-    char msg[200];
-    if (size < expected)
-        std::snprintf(msg, sizeof msg, "truncated binary STL: %u triangles need %llu bytes, the file has %llu",
-                      n, expected, size);
-    else
-        std::snprintf(msg, sizeof msg, "malformed binary STL: %u triangles need %llu bytes, the file has %llu",
-                      n, expected, size);
-    return msg;
-}
-
-// Whitespace-separated tokens from offset to the end of the file (one pass, no parsing).
-unsigned long long count_tokens(const char *path, unsigned long long offset)
-{
-    FILE *f = std::fopen(path, "rb");
-    if (!f)
-        return 0;
-    if (offset && std::fseek(f, static_cast<long>(offset), SEEK_SET) != 0) {
-        std::fclose(f);
-        return 0;
-    }
-    unsigned long long tokens = 0;
-    bool in_token = false;
-    static thread_local char buf[1 << 16];
-    size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0)
-        for (size_t i = 0; i < n; ++i) {
-            char c = buf[i];
-            bool space = c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
-            tokens += !space && !in_token;
-            in_token = !space;
-        }
-    std::fclose(f);
-    return tokens;
-}
-
 mb_result convert(const Mesh &m, Importer &imp, const OpenMesh::IO::Options &got, mb_mesh_format fmt,
                   mb_mesh *out, mb_error *err, const char *path)
 {
@@ -697,83 +438,63 @@ mb_result load(const char *path, mb_mesh *out, mb_error *err)
     if (fmt != MB_MESH_FORMAT_OBJ && fmt != MB_MESH_FORMAT_PLY && fmt != MB_MESH_FORMAT_OFF &&
         fmt != MB_MESH_FORMAT_STL)
         return mb_error_set(err, MB_ERR_INPUT, "%s: not an OBJ, PLY, OFF or STL file", path);
-    FILE *probe = std::fopen(path, "rb");
-    if (!probe)
+    struct stat st;
+    if (stat(path, &st) != 0)
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot open: %s", path, std::strerror(errno));
-    std::fclose(probe);
-    const unsigned long long size = file_size_of(path);
-    if (size == 0)
+    if (st.st_size == 0)
         return mb_error_set(err, MB_ERR_INPUT, "%s: empty file", path);
-
-    HeaderFacts header;
-    std::string problem;
-    if (fmt == MB_MESH_FORMAT_PLY)
-        problem = parse_ply_header(path, size, header);
-    else if (fmt == MB_MESH_FORMAT_OFF)
-        problem = parse_off_header(path, header);
-    else if (fmt == MB_MESH_FORMAT_STL)
-        problem = check_stl(path, size);
-    if (problem.empty() && header.tokens_known) {
-        // Each value takes at least two bytes (itself and a separator): a header promising more
-        // would only make the reader spin through the count on a failed stream.
-        unsigned long long least = header.fixed_tokens + header.vertices * header.vertex_tokens +
-                                   header.faces * (header.face_tokens + 4);
-        if (least > size / 2 + 1) {
-            char msg[200];
-            std::snprintf(msg, sizeof msg,
-                          "truncated %s: the header declares %llu vertices and %llu faces, more than "
-                          "%llu bytes can hold", fname, header.vertices, header.faces, size);
-            problem = msg;
-        }
-    }
-    if (!problem.empty())
-        return mb_error_set(err, MB_ERR_INPUT, "%s: %s", path, problem.c_str());
+    mb_mesh_file_facts facts;
+    mb_result checked = mb_mesh_file_check(path, fmt, &facts, err);
+    if (checked != MB_OK)
+        return checked;
 
     // Request the properties before reading, and only with the matching option: the importer
     // writes an attribute only where the mesh has the property, and we read only what it wrote.
     Mesh m;
     OpenMesh::IO::Options opt;
-    if (header.may_have_normals) {
+    if (facts.may_have_normals) {
         m.request_vertex_normals();
         opt += OpenMesh::IO::Options::VertexNormal;
     }
-    if (header.may_have_colors) {
+    if (facts.may_have_colors) {
         m.request_vertex_colors();
         opt += OpenMesh::IO::Options::VertexColor;
     }
-    if (header.may_have_uvs) {
+    if (facts.may_have_uvs) {
         m.request_vertex_texcoords2D();
         opt += OpenMesh::IO::Options::VertexTexCoord | OpenMesh::IO::Options::FaceTexCoord;
     }
-    Importer imp(m, static_cast<size_t>(size));
+    Importer imp(m, static_cast<size_t>(st.st_size));
+    if (!facts.counts_known && facts.faces) {
+        // The OBJ reader reserves nothing: size the mesh from the precheck's counts instead of
+        // growing it (a triangle mesh has about 1.5 edges per triangle).
+        uint64_t tris = facts.corners - 2 * facts.faces;
+        imp.reserve(static_cast<unsigned int>(std::min<uint64_t>(facts.vertices, UINT32_MAX)),
+                    static_cast<unsigned int>(std::min<uint64_t>(tris * 3 / 2 + 16, UINT32_MAX)),
+                    static_cast<unsigned int>(std::min<uint64_t>(tris, UINT32_MAX)));
+    }
     bool ok;
     {
         QuietOpenMesh quiet;
         ok = OpenMesh::IO::IOManager().read(path, imp, opt);
     }
-    // Most specific cause first: a file that ends early also produces stale faces and bad indices.
-    if (header.tokens_known) {
-        unsigned long long need = header.fixed_tokens + header.vertices * header.vertex_tokens +
-                                  header.faces * header.face_tokens + imp.faces_in + imp.corners_in;
-        unsigned long long have = count_tokens(path, header.token_offset);
-        if (have < need)
-            return mb_error_set(err, MB_ERR_INPUT,
-                                "%s: truncated %s: the header declares %llu vertices and %llu faces, "
-                                "the file ends early (%llu of at least %llu values)",
-                                path, fname, header.vertices, header.faces, have, need);
-    }
-    if (header.known) {
-        unsigned long long vertices_read = m.n_vertices() - imp.duplicated_vertices;
-        if (vertices_read != header.vertices || imp.faces_in != header.faces)
-            return mb_error_set(err, MB_ERR_INPUT,
-                                "%s: truncated or malformed %s: the header declares %llu vertices and %llu faces, "
-                                "read %llu and %zu",
-                                path, fname, header.vertices, header.faces, vertices_read, imp.faces_in);
+    // The precheck walked the file as the reader reads it; a disagreement means a reader quirk
+    // the precheck does not model, and the result cannot be trusted.
+    if (facts.counts_known && (imp.faces_in != facts.faces ||
+                               m.n_vertices() - imp.duplicated_vertices != facts.vertices)) {
+        return mb_error_set(err, MB_ERR_INPUT,
+                            "%s: malformed %s: the file declares %llu vertices and %llu faces, the reader found "
+                            "%zu and %zu", path, fname, (unsigned long long)facts.vertices,
+                            (unsigned long long)facts.faces, m.n_vertices() - imp.duplicated_vertices, imp.faces_in);
     }
     if (imp.bad_index)
         return mb_error_set(err, MB_ERR_INPUT, "%s: face %zu uses vertex index %lld, out of range (%zu vertices)",
                             path, imp.bad_index_face, imp.bad_index_value,
                             m.n_vertices() - imp.duplicated_vertices);
+    if (imp.bad_uv)
+        return mb_error_set(err, MB_ERR_INPUT,
+                            "%s: face %zu has a texture coordinate index out of range, or UVs on only some corners",
+                            path, imp.bad_uv_face);
     if (!ok)
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot parse the %s file (malformed or truncated)", path, fname);
     if (imp.short_faces && fmt != MB_MESH_FORMAT_OBJ)

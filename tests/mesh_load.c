@@ -2,7 +2,7 @@
  * seams, the v-flip convention, vertex colours, triangulation, non-manifold faces without noise,
  * round trips, and every kind of bad input giving MB_ERR_INPUT with the file name. The meshes
  * are written by hand here so each expected value is visible next to its input. */
-#define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -10,6 +10,7 @@
 #include <cmocka.h>
 
 #include <fcntl.h>
+#include <ftw.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,6 +29,18 @@ static int setup_dir(void **state)
     snprintf(g_dir, sizeof g_dir, "%s/mesh-load-%ld", base && *base ? base : "/tmp", (long)getpid());
     mkdir(base && *base ? base : "/tmp", 0777);
     return mkdir(g_dir, 0777) == 0 ? 0 : -1;
+}
+
+static int remove_entry(const char *path, const struct stat *st, int flag, struct FTW *ftw)
+{
+    (void)st, (void)flag, (void)ftw;
+    return remove(path);
+}
+
+static int teardown_dir(void **state)
+{
+    (void)state;
+    return nftw(g_dir, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
 }
 
 static const char *path_of(const char *name)
@@ -582,6 +595,48 @@ static void test_errors_garbage(void **state)
                        0, "truncated");
 }
 
+/* Inputs that crashed, aborted or exhausted memory inside OpenMesh's readers before the precheck
+ * (found by mutating the files above). */
+static void test_errors_reader_traps(void **state)
+{
+    (void)state;
+    /* property before any element: OpenMesh indexed an empty element list (SIGSEGV) */
+    expect_input_error(write_text("prop_first.ply", "ply\nformat ascii 1.0\nproperty float x\nelement vertex 1\n"
+                                                    "end_header\n0\n"),
+                       0, "property before any element");
+    /* no end_header / unreadable version: OpenMesh's header loop never ended */
+    expect_input_error(write_text("no_end.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"), 0,
+                       "end_header");
+    expect_input_error(write_text("version.ply", "ply\nformat ascii one\nelement vertex 0\nend_header\n"), 0,
+                       "format");
+    /* a corner without a vertex index: OpenMesh's OBJ reader asserted (abort) */
+    expect_input_error(write_text("corner.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf /1 2/1 3/1\n"), 0, "corner");
+    /* an unparsable "v" line: OpenMesh skipped it and shifted every later index */
+    expect_input_error(write_text("nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\n"), 0, "not a number");
+    /* a face claiming four billion corners: OpenMesh pushed handles until memory ran out */
+    expect_input_error(write_text("corners.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n"), 0,
+                       "truncated");
+    expect_input_error(write_text("corners.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                                 "property float y\nproperty float z\nelement face 1\n"
+                                                 "property list uchar int vertex_indices\nend_header\n"
+                                                 "0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n"),
+                       0, "truncated");
+    /* a list OpenMesh would read as one scalar, and a binary coordinate type it does not consume */
+    expect_input_error(write_text("list.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                                              "property float y\nproperty float z\n"
+                                              "property list uchar float extra\nend_header\n0 0 0 2 1 1\n"),
+                       0, "not supported");
+    expect_input_error(write_text("ucharx.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1\n"
+                                                "property uchar x\nproperty uchar y\nproperty uchar z\n"
+                                                "end_header\nabc"),
+                       0, "float or double");
+    /* a binary body behind a comment line: OpenMesh would start reading one byte late */
+    expect_input_error(write_text("late.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 0\n"
+                                              "property float x\nproperty float y\nproperty float z\n"
+                                              "comment here\nend_header\n"),
+                       0, "end_header");
+}
+
 static void test_errors_truncated(void **state)
 {
     (void)state;
@@ -625,6 +680,8 @@ static void test_errors_content(void **state)
 
     expect_input_error(write_text("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 9//1\n"), 0,
                        "out of range");
+    expect_input_error(write_text("vt_range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nf 1/1 2/2 3/7\n"), 0,
+                       "texture coordinate");
     expect_input_error(write_text("range.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
                                                "property float y\nproperty float z\nelement face 1\n"
                                                "property list uchar int vertex_indices\nend_header\n"
@@ -682,8 +739,9 @@ int main(void)
         cmocka_unit_test(test_save_errors),
         cmocka_unit_test(test_errors_files),
         cmocka_unit_test(test_errors_garbage),
+        cmocka_unit_test(test_errors_reader_traps),
         cmocka_unit_test(test_errors_truncated),
         cmocka_unit_test(test_errors_content),
     };
-    return cmocka_run_group_tests(tests, setup_dir, NULL);
+    return cmocka_run_group_tests(tests, setup_dir, teardown_dir);
 }
