@@ -55,20 +55,6 @@ void mb_bake_plan_passes(const mb_bake_options *o, mb_bake_plan *plan)
     *plan = p;
 }
 
-static double bbox_diagonal(const mb_mesh *m)
-{
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (size_t v = 0; v < m->vertex_count; ++v)
-        for (int c = 0; c < 3; ++c) {
-            double x = m->positions[3 * v + c];
-            lo[c] = x < lo[c] ? x : lo[c];
-            hi[c] = x > hi[c] ? x : hi[c];
-        }
-    if (m->vertex_count == 0)
-        return 0;
-    return sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                (hi[2] - lo[2]) * (hi[2] - lo[2]));
-}
 
 /* Fills the resolved options into stats; usage errors for out-of-range values. */
 static mb_result resolve_options(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *o,
@@ -107,8 +93,9 @@ static mb_result resolve_options(const mb_mesh *low, const mb_mesh *high, const 
     }
     if (!(o->ao_distance >= 0) || !(o->ray_front >= 0) || !(o->ray_back >= 0))
         return mb_error_set(err, MB_ERR_USAGE, "ao distance and ray distances must be >= 0");
-    double low_diag = bbox_diagonal(low);
-    double high_diag = plan->high ? bbox_diagonal(high) : 0;
+    double lo[3], hi[3];
+    double low_diag = mb_mesh_bounds(low, lo, hi);
+    double high_diag = plan->high ? mb_mesh_bounds(high, lo, hi) : 0;
     st->ao_distance = o->ao_distance > 0 ? o->ao_distance : 0.1 * high_diag;
     st->ray_front = o->ray_front > 0 ? o->ray_front : 0.05 * low_diag;
     st->ray_back = o->ray_back > 0 ? o->ray_back : 0.05 * low_diag;

@@ -101,19 +101,10 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
     rtcSetDeviceMemoryMonitorFunction(s->device, scene_memory_callback, s);
 
     /* Re-centre in double, then round once to float. */
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (size_t v = 0; v < high->vertex_count; ++v)
-        for (int c = 0; c < 3; ++c) {
-            double x = high->positions[3 * v + c];
-            lo[c] = x < lo[c] ? x : lo[c];
-            hi[c] = x > hi[c] ? x : hi[c];
-        }
-    double d2 = 0;
-    for (int c = 0; c < 3; ++c) {
+    double lo[3], hi[3];
+    s->diagonal = mb_mesh_bounds(high, lo, hi);
+    for (int c = 0; c < 3; ++c)
         s->centre[c] = 0.5 * (lo[c] + hi[c]);
-        d2 += (hi[c] - lo[c]) * (hi[c] - lo[c]);
-    }
-    s->diagonal = sqrt(d2);
     s->min_y = lo[1] - s->centre[1];
     /* 16 bytes of readable padding after the last float3: Embree loads vertices with SSE. */
     s->vertices = malloc((3 * high->vertex_count + 4) * sizeof(float));

@@ -125,6 +125,10 @@ typedef struct mb_mesh_stats {
     size_t material_count;
 } mb_mesh_stats;
 
+/* Axis-aligned bounds of the positions into lo/hi (zeros for an empty mesh); returns the
+ * diagonal length. */
+double mb_mesh_bounds(const mb_mesh *mesh, double lo[3], double hi[3]);
+
 /* Fills stats. Edge counts weld vertices by exact position. */
 mb_result mb_mesh_compute_stats(const mb_mesh *mesh, mb_mesh_stats *stats, mb_error *err);
 

@@ -80,7 +80,7 @@ static mb_result check_readable(const mb_mesh *mesh, mb_error *err)
     return MB_OK;
 }
 
-static double bbox_diagonal(const mb_mesh *mesh, double lo[3], double hi[3])
+double mb_mesh_bounds(const mb_mesh *mesh, double lo[3], double hi[3])
 {
     for (int c = 0; c < 3; ++c) {
         lo[c] = mesh->vertex_count ? INFINITY : 0.0;
@@ -207,7 +207,7 @@ mb_result mb_mesh_compute_stats(const mb_mesh *mesh, mb_mesh_stats *stats, mb_er
     stats->has_colors = mesh->colors != NULL;
     stats->nonmanifold_faces = mesh->nonmanifold_faces;
     stats->material_count = mesh->material_count;
-    stats->bbox_diagonal = bbox_diagonal(mesh, stats->bbox_min, stats->bbox_max);
+    stats->bbox_diagonal = mb_mesh_bounds(mesh, stats->bbox_min, stats->bbox_max);
 
     for (size_t t = 0; t < mesh->triangle_count; ++t) {
         double n[3];
@@ -253,7 +253,7 @@ static mb_result accumulate_normals(const mb_mesh *mesh, const uint32_t *canon, 
     if (!acc)
         return mb_error_set(err, MB_ERR_NOMEM, "out of memory computing normals of %zu vertices", nv);
     double lo[3], hi[3];
-    double diagonal = bbox_diagonal(mesh, lo, hi);
+    double diagonal = mb_mesh_bounds(mesh, lo, hi);
     for (size_t t = 0; t < mesh->triangle_count; ++t) {
         double n[3];
         triangle_cross(mesh, t, n);
