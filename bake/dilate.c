@@ -31,26 +31,35 @@ static int mb_index_list_push(mb_index_list *list, uint32_t value)
     return 1;
 }
 
-/* Queues every empty 8-neighbour of texel i; returns 0 when out of memory. */
-static int mb_queue_neighbours(uint8_t *state, int width, int height, uint32_t i, mb_index_list *next)
+/* The 8-neighbours of texel i inside the image (not i itself) in scan order; returns how many. */
+static int mb_neighbours(int width, int height, uint32_t i, uint32_t nb[8])
 {
-    int x = (int)(i % (uint32_t)width), y = (int)(i / (uint32_t)width);
+    int x = (int)(i % (uint32_t)width), y = (int)(i / (uint32_t)width), count = 0;
     for (int dy = -1; dy <= 1; ++dy) {
         int ny = y + dy;
         if (ny < 0 || ny >= height)
             continue;
         for (int dx = -1; dx <= 1; ++dx) {
             int nx = x + dx;
-            if (nx < 0 || nx >= width)
+            if ((dx == 0 && dy == 0) || nx < 0 || nx >= width)
                 continue;
-            uint32_t n = (uint32_t)ny * (uint32_t)width + (uint32_t)nx;
-            if (state[n] == MB_TEXEL_EMPTY) {
-                state[n] = MB_TEXEL_QUEUED;
-                if (!mb_index_list_push(next, n))
-                    return 0;
-            }
+            nb[count++] = (uint32_t)ny * (uint32_t)width + (uint32_t)nx;
         }
     }
+    return count;
+}
+
+/* Queues every empty 8-neighbour of texel i; returns 0 when out of memory. */
+static int mb_queue_neighbours(uint8_t *state, int width, int height, uint32_t i, mb_index_list *next)
+{
+    uint32_t nb[8];
+    int count = mb_neighbours(width, height, i, nb);
+    for (int k = 0; k < count; ++k)
+        if (state[nb[k]] == MB_TEXEL_EMPTY) {
+            state[nb[k]] = MB_TEXEL_QUEUED;
+            if (!mb_index_list_push(next, nb[k]))
+                return 0;
+        }
     return 1;
 }
 
@@ -111,23 +120,11 @@ mb_result mb_dilate(float *const *planes, int plane_count, const uint8_t *valid,
         }
         /* Means from the previous pass's state only: queued texels are not yet valid. */
         for (size_t f = 0; f < cur.count; ++f) {
-            uint32_t i = cur.items[f];
-            int x = (int)(i % (uint32_t)width), y = (int)(i / (uint32_t)width);
             uint32_t nb[8];
-            int count = 0;
-            for (int dy = -1; dy <= 1; ++dy) {
-                int ny = y + dy;
-                if (ny < 0 || ny >= height)
-                    continue;
-                for (int dx = -1; dx <= 1; ++dx) {
-                    int nx = x + dx;
-                    if ((dx == 0 && dy == 0) || nx < 0 || nx >= width)
-                        continue;
-                    uint32_t j = (uint32_t)ny * (uint32_t)width + (uint32_t)nx;
-                    if (state[j] == MB_TEXEL_VALID)
-                        nb[count++] = j;
-                }
-            }
+            int around = mb_neighbours(width, height, cur.items[f], nb), count = 0;
+            for (int k = 0; k < around; ++k)
+                if (state[nb[k]] == MB_TEXEL_VALID)
+                    nb[count++] = nb[k];
             for (int p = 0; p < plane_count; ++p) {
                 double sum = 0.0;
                 for (int c = 0; c < count; ++c)

@@ -106,6 +106,16 @@ static int mb_texel_range(double lo, double hi, int n, int *i0, int *i1)
     return *i0 <= *i1;
 }
 
+/* Sets up triangle t and its texel range [*x0, *x1] x [*y0, *y1] in a width x height atlas;
+ * returns 0 when the triangle is degenerate in UV space or touches no texel. */
+static int mb_tri_texel_range(const mb_mesh *low, size_t t, int width, int height, mb_raster_tri *tri,
+                              int *x0, int *x1, int *y0, int *y1)
+{
+    return mb_raster_tri_setup(low, t, width, height, tri) &&
+           mb_texel_range(tri->min_x, tri->max_x, width, x0, x1) &&
+           mb_texel_range(tri->min_y, tri->max_y, height, y0, y1);
+}
+
 /* Writes barycentrics from three non-negative weights (not all zero), normalised in double and
  * rounded once to float: a second normalisation in float would only add rounding error.
  * +0.0 for zero keeps the sign bit free (the overlap flag below uses it). */
@@ -197,9 +207,7 @@ mb_result mb_raster_bins_build(const mb_mesh *low, int width, int height, int ti
         for (size_t t = 0; t < low->triangle_count; ++t) {
             mb_raster_tri tri;
             int x0, x1, y0, y1;
-            if (!mb_raster_tri_setup(low, t, width, height, &tri) ||
-                !mb_texel_range(tri.min_x, tri.max_x, width, &x0, &x1) ||
-                !mb_texel_range(tri.min_y, tri.max_y, height, &y0, &y1))
+            if (!mb_tri_texel_range(low, t, width, height, &tri, &x0, &x1, &y0, &y1))
                 continue;
             for (int ty = y0 / tile_size; ty <= y1 / tile_size; ++ty)
                 for (int tx = x0 / tile_size; tx <= x1 / tile_size; ++tx) {
@@ -259,6 +267,22 @@ void mb_raster_tile_rect(const mb_raster_bins *bins, int tile, int *x0, int *y0,
     *h = bins->height - *y0 < ts ? bins->height - *y0 : ts;
 }
 
+/* mb_tri_texel_range clipped to the rectangle of `tile`; the clipped range may be empty (then
+ * x0 > x1 or y0 > y1 and the callers' loops do nothing). */
+static int mb_tri_tile_range(const mb_mesh *low, const mb_raster_bins *bins, int tile, uint32_t t,
+                             mb_raster_tri *tri, int *x0, int *x1, int *y0, int *y1)
+{
+    int tx0, ty0, tw, th;
+    if (!mb_tri_texel_range(low, t, bins->width, bins->height, tri, x0, x1, y0, y1))
+        return 0;
+    mb_raster_tile_rect(bins, tile, &tx0, &ty0, &tw, &th);
+    if (*x0 < tx0) *x0 = tx0;
+    if (*y0 < ty0) *y0 = ty0;
+    if (*x1 > tx0 + tw - 1) *x1 = tx0 + tw - 1;
+    if (*y1 > ty0 + th - 1) *y1 = ty0 + th - 1;
+    return 1;
+}
+
 void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, int supersample,
                     mb_texel_sample *samples, mb_raster_tile_stats *stats)
 {
@@ -282,14 +306,8 @@ void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, in
         uint32_t t = list[li];
         mb_raster_tri tri;
         int x0, x1, y0, y1;
-        if (!mb_raster_tri_setup(low, t, bins->width, bins->height, &tri) ||
-            !mb_texel_range(tri.min_x, tri.max_x, bins->width, &x0, &x1) ||
-            !mb_texel_range(tri.min_y, tri.max_y, bins->height, &y0, &y1))
+        if (!mb_tri_tile_range(low, bins, tile, t, &tri, &x0, &x1, &y0, &y1))
             continue;
-        if (x0 < tx0) x0 = tx0;
-        if (y0 < ty0) y0 = ty0;
-        if (x1 > tx0 + tw - 1) x1 = tx0 + tw - 1;
-        if (y1 > ty0 + th - 1) y1 = ty0 + th - 1;
         for (int y = y0; y <= y1; ++y)
             for (int b = 0; b < K; ++b) {
                 double py = y + (b + 0.5) / K;
@@ -339,14 +357,8 @@ void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, in
         uint32_t t = list[li];
         mb_raster_tri tri;
         int x0, x1, y0, y1;
-        if (!mb_raster_tri_setup(low, t, bins->width, bins->height, &tri) ||
-            !mb_texel_range(tri.min_x, tri.max_x, bins->width, &x0, &x1) ||
-            !mb_texel_range(tri.min_y, tri.max_y, bins->height, &y0, &y1))
+        if (!mb_tri_tile_range(low, bins, tile, t, &tri, &x0, &x1, &y0, &y1))
             continue;
-        if (x0 < tx0) x0 = tx0;
-        if (y0 < ty0) y0 = ty0;
-        if (x1 > tx0 + tw - 1) x1 = tx0 + tw - 1;
-        if (y1 > ty0 + th - 1) y1 = ty0 + th - 1;
         for (int y = y0; y <= y1; ++y)
             for (int x = x0; x <= x1; ++x) {
                 mb_texel_sample *ts = samples + ((size_t)(y - ty0) * tw + (x - tx0)) * KK;

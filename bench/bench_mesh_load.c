@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -96,13 +97,8 @@ int main(int argc, char **argv)
     size_t made = grid.triangle_count, verts = grid.vertex_count;
     mb_mesh_free(&grid);
     double t1 = mb_seconds_now();
-    FILE *f = fopen(path, "rb");
-    long size = 0;
-    if (f) {
-        fseek(f, 0, SEEK_END);
-        size = ftell(f);
-        fclose(f);
-    }
+    struct stat st;
+    long size = stat(path, &st) == 0 ? (long)st.st_size : 0;
     printf("mesh_load: wrote %zu triangles, %zu vertices as binary PLY, %.1f MB (built+saved in %.2f s)\n", made,
            verts, size / 1e6, t1 - t0);
     fflush(stdout);

@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static void gradient_rows(void *user, int y, float *row)
@@ -54,13 +55,8 @@ int main(int argc, char **argv)
             fprintf(stderr, "%s\n", err.message);
             return 1;
         }
-        FILE *f = fopen(path, "rb");
-        long bytes = 0;
-        if (f) {
-            fseek(f, 0, SEEK_END);
-            bytes = ftell(f);
-            fclose(f);
-        }
+        struct stat st;
+        long bytes = stat(path, &st) == 0 ? (long)st.st_size : 0;
         remove(path);
         static const char *names[] = {"default", "u8", "u16", "half", "float"};
         printf("%-5s %-6s %-9s %8.2f %10.1f %12.1f\n", cases[k].ext, names[cases[k].format],

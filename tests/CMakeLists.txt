@@ -1,9 +1,12 @@
 # Each stage's tests live in their own fragment (tests/<stage>.cmake), mirroring the folders.
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
-# mb_add_unit_test(NAME SOURCES... ) : a cmocka test binary labelled `unit`.
+set(MB_TEST_UTIL_SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/test_util.c)
+
+# mb_add_unit_test(NAME SOURCES... ) : a cmocka test binary labelled `unit`, linked with the
+# shared scaffolding tests/test_util.c (scratch directory, file helpers).
 function(mb_add_unit_test name)
-  add_executable(${name} ${ARGN})
+  add_executable(${name} ${ARGN} ${MB_TEST_UTIL_SOURCE})
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE libmaskbake mb_fixtures PkgConfig::CMOCKA)
   add_test(NAME ${name} COMMAND ${name})

@@ -3,28 +3,10 @@
 # exit codes, overwrite refusal and thread-count independence.
 set -euo pipefail
 : "${MASKBAKE:?}" "${MB_FIXTURES_BIN:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
-T="$MB_TEST_TMP/cli_bake.$$"
-rm -rf "$T"
-mkdir -p "$T"
-trap 'rm -rf "$T"' EXIT
+source "$MB_SOURCE_DIR/tests/lib.sh"
+mb_scratch cli_bake
 
-fail() { echo "FAIL: $*" >&2; exit 1; }
-
-# expect CODE CMD... : runs CMD, checks its exit code, keeps stderr in $T/err.
-expect() {
-    local want=$1; shift
-    set +e
-    "$@" >"$T/out" 2>"$T/err"
-    local got=$?
-    set -e
-    [ "$got" -eq "$want" ] || { cat "$T/err" >&2; fail "exit $got, expected $want: $*"; }
-}
-
-W="$MB_SOURCE_DIR/fixtures/well"
-if [ ! -f "$W/low.obj" ] || [ ! -f "$W/high.ply" ]; then
-    W="$T/well"
-    "$MB_FIXTURES_BIN" well "$W" >/dev/null
-fi
+mb_fixture well
 LOW="$W/low.obj"
 HIGH="$W/high.ply"
 B=(bake --low "$LOW" --high "$HIGH" --size 64 --samples 32 --quiet)

@@ -2,21 +2,9 @@
 # CLI test of maskbake-fixtures: it writes the files it names, lists the fixtures with their
 # answers, and rejects bad usage with exit code 2.
 set -euo pipefail
-: "${MB_FIXTURES_BIN:?}" "${MB_TEST_TMP:?}"
-T="$MB_TEST_TMP/cli_fixtures.$$"
-rm -rf "$T"
-mkdir -p "$T"
-trap 'rm -rf "$T"' EXIT
-
-fail() { echo "FAIL: $*" >&2; exit 1; }
-
-# expect_exit CODE CMD...: runs CMD and checks its exit code.
-expect_exit() {
-    local want=$1; shift
-    local got=0
-    "$@" >"$T/out.txt" 2>"$T/err.txt" || got=$?
-    [ "$got" -eq "$want" ] || { cat "$T/err.txt" >&2; fail "exit $got, want $want: $*"; }
-}
+: "${MB_FIXTURES_BIN:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
+source "$MB_SOURCE_DIR/tests/lib.sh"
+mb_scratch cli_fixtures
 
 # --list names every fixture, each with an answer or a statement that there is none.
 "$MB_FIXTURES_BIN" --list >"$T/list.txt"
@@ -28,16 +16,16 @@ grep -q "^well .*r^2/(r^2+h^2)" "$T/list.txt" || fail "--list lacks the well's a
 "$MB_FIXTURES_BIN" --help | grep -q "^usage: maskbake-fixtures" || fail "--help"
 
 # Usage errors exit 2 and write nothing.
-expect_exit 2 "$MB_FIXTURES_BIN" no-such-fixture "$T/bad"
-grep -q "no-such-fixture" "$T/err.txt" || fail "bad name not named in the message"
+expect 2 "$MB_FIXTURES_BIN" no-such-fixture "$T/bad"
+grep -q "no-such-fixture" "$T/err" || fail "bad name not named in the message"
 [ ! -e "$T/bad" ] || fail "a usage error created the output directory"
-expect_exit 2 "$MB_FIXTURES_BIN"
-expect_exit 2 "$MB_FIXTURES_BIN" well
-expect_exit 2 "$MB_FIXTURES_BIN" well "$T/bad" --format fbx
-expect_exit 2 "$MB_FIXTURES_BIN" sculpt "$T/bad" --triangles lots
-expect_exit 2 "$MB_FIXTURES_BIN" sculpt "$T/bad" --triangles
-expect_exit 2 "$MB_FIXTURES_BIN" well "$T/bad" --triangles 1000
-expect_exit 2 "$MB_FIXTURES_BIN" well "$T/bad" --bogus
+expect 2 "$MB_FIXTURES_BIN"
+expect 2 "$MB_FIXTURES_BIN" well
+expect 2 "$MB_FIXTURES_BIN" well "$T/bad" --format fbx
+expect 2 "$MB_FIXTURES_BIN" sculpt "$T/bad" --triangles lots
+expect 2 "$MB_FIXTURES_BIN" sculpt "$T/bad" --triangles
+expect 2 "$MB_FIXTURES_BIN" well "$T/bad" --triangles 1000
+expect 2 "$MB_FIXTURES_BIN" well "$T/bad" --bogus
 [ ! -e "$T/bad" ] || fail "a usage error created the output directory"
 
 # Default formats: low.obj (with UVs) and binary high.ply, nothing else left behind.
@@ -69,7 +57,7 @@ done
 # An unwritable output directory is an output error (4).
 if [ "$(id -u)" -ne 0 ]; then
     mkdir "$T/ro" && chmod 500 "$T/ro"
-    expect_exit 4 "$MB_FIXTURES_BIN" plane "$T/ro/sub"
+    expect 4 "$MB_FIXTURES_BIN" plane "$T/ro/sub"
     chmod 700 "$T/ro"
 fi
 echo "cli_fixtures: ok"

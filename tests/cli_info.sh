@@ -1,15 +1,12 @@
 #!/usr/bin/env bash
 # cli_info.sh - `maskbake info`: text and --json output on hand-written meshes, exit codes.
 set -euo pipefail
-: "${MASKBAKE:?}" "${MB_TEST_TMP:?}"
-dir="$MB_TEST_TMP/mesh-cli-info-$$"
-rm -rf "$dir"
-mkdir -p "$dir"
-trap 'rm -rf "$dir"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+: "${MASKBAKE:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
+source "$MB_SOURCE_DIR/tests/lib.sh"
+mb_scratch mesh-cli-info
 
 # A quad with a UV seam-free layout, plus a triangle whose UV island overlaps the quad's.
-cat > "$dir/low.obj" <<'OBJ'
+cat > "$T/low.obj" <<'OBJ'
 v 0 0 0
 v 2 0 0
 v 2 1 0
@@ -28,9 +25,9 @@ f 1/1 2/2 3/3 4/4
 f 5/5 6/6 7/7
 OBJ
 
-json="$dir/low.json"
-"$MASKBAKE" info --json "$dir/low.obj" > "$json" || fail "info --json exited $?"
-python3 - "$json" "$dir/low.obj" <<'PY'
+json="$T/low.json"
+"$MASKBAKE" info --json "$T/low.obj" > "$json" || fail "info --json exited $?"
+python3 - "$json" "$T/low.obj" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
 def check(cond, what):
@@ -61,7 +58,7 @@ if f is not None:  # null only while the rasterizer cannot compute it
 PY
 
 # Non-manifold, degenerate and colours through an ASCII PLY.
-cat > "$dir/high.ply" <<'PLY'
+cat > "$T/high.ply" <<'PLY'
 ply
 format ascii 1.0
 element vertex 6
@@ -85,8 +82,8 @@ end_header
 3 0 1 4
 3 5 5 5
 PLY
-"$MASKBAKE" info --json "$dir/high.ply" > "$json" 2> "$dir/stderr.txt" || fail "info high.ply exited $?"
-[ ! -s "$dir/stderr.txt" ] || fail "info printed on stderr: $(cat "$dir/stderr.txt")"
+"$MASKBAKE" info --json "$T/high.ply" > "$json" 2> "$T/stderr.txt" || fail "info high.ply exited $?"
+[ ! -s "$T/stderr.txt" ] || fail "info printed on stderr: $(cat "$T/stderr.txt")"
 python3 - "$json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
@@ -98,7 +95,7 @@ if not ok:
 PY
 
 # Text output names the facts.
-out=$("$MASKBAKE" info "$dir/low.obj") || fail "info text exited $?"
+out=$("$MASKBAKE" info "$T/low.obj") || fail "info text exited $?"
 grep -q "^triangles: *3$" <<<"$out" || fail "text output lacks the triangle count: $out"
 grep -q "polygons split: *1" <<<"$out" || fail "text output lacks polygons split: $out"
 
@@ -107,22 +104,13 @@ help=$("$MASKBAKE" info --help) || fail "--help exited $?"
 for flag in --json --help; do grep -q -- "$flag" <<<"$help" || fail "--help does not document $flag"; done
 
 # Exit codes: 3 for a missing or invalid file (message names it), 2 for usage errors.
-set +e
-"$MASKBAKE" info "$dir/missing.obj" 2> "$dir/err.txt"; rc=$?
-set -e
-[ "$rc" -eq 3 ] || fail "missing file: exit $rc, want 3"
-grep -q "missing.obj" "$dir/err.txt" || fail "missing file message does not name the file"
-printf 'ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nend_header\n' > "$dir/cut.ply"
-set +e
-"$MASKBAKE" info "$dir/cut.ply" 2> "$dir/err.txt"; rc=$?
-set -e
-[ "$rc" -eq 3 ] || fail "truncated file: exit $rc, want 3"
-grep -q "cut.ply" "$dir/err.txt" || fail "truncated file message does not name the file"
-for args in "--bogus $dir/low.obj" "" "$dir/low.obj $dir/low.obj" "--json=1 $dir/low.obj"; do
-    set +e
+expect 3 "$MASKBAKE" info "$T/missing.obj"
+grep -q "missing.obj" "$T/err" || fail "missing file message does not name the file"
+printf 'ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nend_header\n' > "$T/cut.ply"
+expect 3 "$MASKBAKE" info "$T/cut.ply"
+grep -q "cut.ply" "$T/err" || fail "truncated file message does not name the file"
+for args in "--bogus $T/low.obj" "" "$T/low.obj $T/low.obj" "--json=1 $T/low.obj"; do
     # shellcheck disable=SC2086
-    "$MASKBAKE" info $args 2> /dev/null > /dev/null; rc=$?
-    set -e
-    [ "$rc" -eq 2 ] || fail "info $args: exit $rc, want 2"
+    expect 2 "$MASKBAKE" info $args
 done
 echo "cli_info: ok"

@@ -3,25 +3,12 @@
 # sizes are checked, usage errors exit 2, inputs are never overwritten. Read-back goes through
 # oiiotool with unassociated alpha (its default read would multiply RGB by A).
 set -u
-: "${MASKBAKE:?}" "${MB_TEST_TMP:?}"
-T="$MB_TEST_TMP/cli_pack-$$"
-rm -rf "$T"
-mkdir -p "$T"
+: "${MASKBAKE:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
+# Every check runs even after a failure (MB_KEEP_GOING), and the files stay for inspection.
+MB_KEEP_GOING=1
+source "$MB_SOURCE_DIR/tests/lib.sh"
+mb_scratch cli_pack
 cd "$T" || exit 1
-failures=0
-fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
-
-# expect CODE CMD...: runs CMD, checks its exit code, keeps stderr in last.err
-expect() {
-    local want=$1
-    shift
-    "$@" >last.out 2>last.err
-    local got=$?
-    if [ "$got" != "$want" ]; then
-        fail "expected exit $want, got $got: $*"
-        cat last.err >&2
-    fi
-}
 
 # One oiiotool process reads every output (each process costs about a second on a busy box):
 # stats_of FILE... records the 8-bit Min/Max lines; stat_line FILE Min|Max prints one of them.
@@ -68,7 +55,7 @@ expect 0 "$MASKBAKE" pack --layout hdrp-detail --normal normal.png --normal-y-fl
 expect 0 "$MASKBAKE" pack --r metal.png --g ao.exr --format half -o mask.exr
 expect 0 "$MASKBAKE" pack --r metal.png --format u16 -o mask16.png
 expect 3 "$MASKBAKE" pack --r metal.png --g small.png -o mismatch.png
-grep -q "small.png" last.err && grep -q "metal.png" last.err || fail "size error does not name both files"
+grep -q "small.png" "$T/err" && grep -q "metal.png" "$T/err" || fail "size error does not name both files"
 [ -e mismatch.png ] && fail "mismatch.png written despite the error"
 expect 0 "$MASKBAKE" pack --r metal.png --g small.png --resize -o resized.png
 expect 2 "$MASKBAKE" pack --r 0.5 -o nosize.png
@@ -116,15 +103,15 @@ expect 2 "$MASKBAKE" pack --r metal.png -o x.png stray
 expect 0 "$MASKBAKE" pack --help
 for flag in --layout --r --g --b --a --normal --albedo --normal-y-flip --resize --size --format \
     --no-dither --force --output; do
-    grep -q -- "$flag" last.out || fail "--help does not document $flag"
+    grep -q -- "$flag" "$T/out" || fail "--help does not document $flag"
 done
-grep -q "maskbake pack --layout hdrp-mask" last.out || fail "--help has no example"
+grep -q "maskbake pack --layout hdrp-mask" "$T/out" || fail "--help has no example"
 
 # ---------------------------------------------------------------- inputs are never overwritten
 before=$(checksum metal.png)
 expect 2 "$MASKBAKE" pack --r metal.png --g 1 -o metal.png
 expect 2 "$MASKBAKE" pack --r metal.png --g 1 --force -o ./metal.png
-grep -q "input" last.err || fail "refusal does not say why: $(cat last.err)"
+grep -q "input" "$T/err" || fail "refusal does not say why: $(cat "$T/err")"
 [ "$(checksum metal.png)" = "$before" ] || fail "metal.png changed"
 
 # an existing output needs --force
@@ -138,9 +125,5 @@ expect 0 "$MASKBAKE" pack --r 0 -o mask.png --size 16x8 --force
 expect 4 "$MASKBAKE" pack --r 0 --size 4x4 -o no/such/dir/out.png
 ls -a | grep -q '\.tmp-' && fail "temporary files left: $(ls -a | grep '\.tmp-')"
 
-if [ "$failures" -ne 0 ]; then
-    echo "$failures failure(s); files kept in $T" >&2
-    exit 1
-fi
-rm -rf "$T"
+mb_finish
 echo "cli_pack: all checks passed"

@@ -11,10 +11,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include "fixtures.h"
+#include "test_util.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -742,12 +741,9 @@ static void test_analytic(void **state)
 static void test_round_trip(void **state)
 {
     (void)state;
-    const char *tmp = getenv("MB_TEST_TMP");
-    char dir[512], low_path[600], high_path[600];
-    snprintf(dir, sizeof dir, "%s/fixtures_test.%ld", tmp ? tmp : "/tmp", (long)getpid());
-    mkdir(dir, 0777);
-    snprintf(low_path, sizeof low_path, "%s/low.obj", dir);
-    snprintf(high_path, sizeof high_path, "%s/high.ply", dir);
+    const char *dir = mb_test_scratch_dir("fixtures_test");
+    assert_non_null(dir);
+    const char *low_path = mb_test_path("low.obj"), *high_path = mb_test_path("high.ply");
     mb_mesh low, high, low2, high2;
     mb_error err = {{0}};
     assert_int_equal(mb_fixture_well(1.0, 1.0, 48, &low, &high, &err), MB_OK);
@@ -769,9 +765,7 @@ static void test_round_trip(void **state)
     assert_int_equal(high2.triangle_count, high.triangle_count);
     double S = 4.0;
     assert_int_equal(check_closed(&high2, boundary_on_square, &S), check_closed(&high, boundary_on_square, &S));
-    remove(low_path);
-    remove(high_path);
-    rmdir(dir);
+    mb_test_remove_tree(dir);
     mb_mesh_free(&low);
     mb_mesh_free(&high);
     mb_mesh_free(&low2);

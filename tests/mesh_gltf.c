@@ -16,28 +16,14 @@
 
 #include "maskbake.h"
 #include "mesh/gltf_tinygltf.h"
+#include "test_util.h"
 
 /* ------------------------------------------------------------------ helpers */
-
-static char g_dir[1024];
-
-static const char *tmp_path(const char *name)
-{
-    static char buf[8][1200];
-    static int next;
-    char *p = buf[next++ % 8];
-    snprintf(p, sizeof buf[0], "%s/%s", g_dir, name);
-    return p;
-}
 
 static int setup_dir(void **state)
 {
     (void)state;
-    const char *t = getenv("MB_TEST_TMP");
-    snprintf(g_dir, sizeof g_dir, "%s/mesh_gltf", t && *t ? t : "/tmp");
-    mkdir(t && *t ? t : "/tmp", 0777);
-    mkdir(g_dir, 0777);
-    return 0;
+    return mb_test_scratch_dir("mesh_gltf") ? 0 : -1;
 }
 
 /* A binary buffer assembled piece by piece, each piece 4-byte aligned. */
@@ -73,14 +59,6 @@ static char *base64(const unsigned char *p, size_t n)
     return out;
 }
 
-static void write_file(const char *path, const void *data, size_t n)
-{
-    FILE *f = fopen(path, "wb");
-    assert_non_null(f);
-    assert_int_equal(fwrite(data, 1, n, f), n);
-    fclose(f);
-}
-
 /* Writes a .gltf whose JSON is fmt with "%s" replaced by the blob's data URI (once). */
 static const char *write_gltf(const char *name, const char *json_fmt, const blob *b)
 {
@@ -88,8 +66,8 @@ static const char *write_gltf(const char *name, const char *json_fmt, const blob
     size_t cap = strlen(json_fmt) + strlen(b64) + 64;
     char *json = malloc(cap);
     snprintf(json, cap, json_fmt, b->size, b64);
-    const char *path = tmp_path(name);
-    write_file(path, json, strlen(json));
+    const char *path = mb_test_path(name);
+    mb_test_write_file(path, json, strlen(json));
     free(json);
     free(b64);
     return path;
@@ -437,8 +415,8 @@ static void test_glb_and_truncated_glb(void **state)
     (void)state;
     uint32_t total;
     unsigned char *glb = hand_glb(&total);
-    const char *path = tmp_path("hand.glb");
-    write_file(path, glb, total);
+    const char *path = mb_test_path("hand.glb");
+    mb_test_write_file(path, glb, total);
     mb_mesh m;
     mb_error err = {{0}};
     assert_int_equal(mb_gltf_load_mesh(path, &m, &err), MB_OK);
@@ -446,10 +424,10 @@ static void test_glb_and_truncated_glb(void **state)
     expect_position(&m, 2, 0, 2, 0);
     mb_mesh_free(&m);
 
-    const char *cut = tmp_path("truncated.glb");
-    write_file(cut, glb, total - 20); /* the BIN chunk loses its last 20 bytes */
+    const char *cut = mb_test_path("truncated.glb");
+    mb_test_write_file(cut, glb, total - 20); /* the BIN chunk loses its last 20 bytes */
     expect_input_error(cut, NULL);
-    write_file(cut, glb, 30); /* inside the JSON chunk */
+    mb_test_write_file(cut, glb, 30); /* inside the JSON chunk */
     expect_input_error(cut, NULL);
     free(glb);
 }
@@ -463,7 +441,7 @@ static void test_corrupted_files(void **state)
     uint32_t total;
     unsigned char *glb = hand_glb(&total);
     unsigned char *bad = malloc(total);
-    const char *path = tmp_path("corrupt.glb");
+    const char *path = mb_test_path("corrupt.glb");
     uint32_t rng = 12345u;
     size_t ok = 0, failed = 0;
     for (uint32_t trial = 0; trial < total + 400; ++trial) {
@@ -479,7 +457,7 @@ static void test_corrupted_files(void **state)
                 bad[at] = (unsigned char)(rng >> 24);
             }
         }
-        write_file(path, bad, len);
+        mb_test_write_file(path, bad, len);
         mb_mesh m;
         mb_error err = {{0}};
         mb_result r = mb_gltf_load_mesh(path, &m, &err);
@@ -536,9 +514,9 @@ static void test_missing_bin(void **state)
         "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
         "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,1,0]}],"
         "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],\"buffers\":[{\"byteLength\":36,\"uri\":\"gone.bin\"}]}";
-    const char *path = tmp_path("missing_bin.gltf");
-    remove(tmp_path("gone.bin"));
-    write_file(path, json, strlen(json));
+    const char *path = mb_test_path("missing_bin.gltf");
+    remove(mb_test_path("gone.bin"));
+    mb_test_write_file(path, json, strlen(json));
     expect_input_error(path, "gone.bin");
 }
 
@@ -585,10 +563,10 @@ static void test_bad_accessor_ranges(void **state)
         expect_input_error(write_gltf(cases[i].name, fmt, &b), NULL);
     }
     /* Not JSON at all. */
-    const char *junk = tmp_path("junk.gltf");
-    write_file(junk, "{\"asset\": [", 11);
+    const char *junk = mb_test_path("junk.gltf");
+    mb_test_write_file(junk, "{\"asset\": [", 11);
     expect_input_error(junk, NULL);
-    expect_input_error(tmp_path("does_not_exist.gltf"), NULL);
+    expect_input_error(mb_test_path("does_not_exist.gltf"), NULL);
 }
 
 static int file_exists(const char *path)
@@ -631,10 +609,10 @@ static void test_save_roundtrip(void **state)
 
     const char *names[2] = {"roundtrip.gltf", "roundtrip.glb"};
     for (int k = 0; k < 2; ++k) {
-        const char *path = tmp_path(names[k]);
+        const char *path = mb_test_path(names[k]);
         assert_int_equal(mb_gltf_save_mesh(path, &m, &err), MB_OK);
         if (k == 0)
-            assert_true(file_exists(tmp_path("roundtrip.bin")));
+            assert_true(file_exists(mb_test_path("roundtrip.bin")));
         mb_mesh r;
         assert_int_equal(mb_gltf_load_mesh(path, &r, &err), MB_OK);
         assert_int_equal(r.triangle_count, 2);
@@ -665,10 +643,10 @@ static void test_save_roundtrip(void **state)
     /* A binary request on a .gltf name is a usage error, and nothing is left behind. */
     mb_gltf_write_options o = {0};
     o.binary = 1;
-    assert_int_equal(mb_gltf_write(tmp_path("wrong.gltf"), &m, &o, &err), MB_ERR_USAGE);
-    assert_false(file_exists(tmp_path("wrong.gltf")));
+    assert_int_equal(mb_gltf_write(mb_test_path("wrong.gltf"), &m, &o, &err), MB_ERR_USAGE);
+    assert_false(file_exists(mb_test_path("wrong.gltf")));
     /* An unwritable directory fails with MB_ERR_OUTPUT naming the file. */
-    const char *bad = tmp_path("no/such/dir/x.gltf");
+    const char *bad = mb_test_path("no/such/dir/x.gltf");
     assert_int_equal(mb_gltf_save_mesh(bad, &m, &err), MB_ERR_OUTPUT);
     assert_non_null(strstr(err.message, bad));
     mb_mesh_free(&m);
@@ -690,5 +668,5 @@ int main(void)
         cmocka_unit_test(test_bad_accessor_ranges),
         cmocka_unit_test(test_save_roundtrip),
     };
-    return cmocka_run_group_tests(tests, setup_dir, NULL);
+    return cmocka_run_group_tests(tests, setup_dir, mb_test_scratch_teardown);
 }

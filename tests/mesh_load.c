@@ -10,7 +10,6 @@
 #include <cmocka.h>
 
 #include <fcntl.h>
-#include <ftw.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -19,52 +18,29 @@
 #include <unistd.h>
 
 #include "maskbake.h"
-
-static char g_dir[1024];
+#include "test_util.h"
 
 static int setup_dir(void **state)
 {
     (void)state;
-    const char *base = getenv("MB_TEST_TMP");
-    snprintf(g_dir, sizeof g_dir, "%s/mesh-load-%ld", base && *base ? base : "/tmp", (long)getpid());
-    mkdir(base && *base ? base : "/tmp", 0777);
-    return mkdir(g_dir, 0777) == 0 ? 0 : -1;
+    return mb_test_scratch_dir("mesh-load") ? 0 : -1;
 }
 
-static int remove_entry(const char *path, const struct stat *st, int flag, struct FTW *ftw)
-{
-    (void)st, (void)flag, (void)ftw;
-    return remove(path);
-}
-
+/* Unlike the other groups, a scratch directory that cannot be removed fails the run. */
 static int teardown_dir(void **state)
 {
     (void)state;
-    return nftw(g_dir, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
-}
-
-static const char *path_of(const char *name)
-{
-    static char buf[8][1200];
-    static int next;
-    char *p = buf[next++ % 8];
-    snprintf(p, sizeof buf[0], "%s/%s", g_dir, name);
-    return p;
+    return mb_test_remove_tree(mb_test_scratch());
 }
 
 static const char *write_bytes(const char *name, const void *data, size_t size)
 {
-    const char *p = path_of(name);
-    FILE *f = fopen(p, "wb");
-    assert_non_null(f);
-    assert_int_equal(fwrite(data, 1, size, f), size);
-    fclose(f);
-    return p;
+    return mb_test_write_file(mb_test_path(name), data, size);
 }
 
 static const char *write_text(const char *name, const char *text)
 {
-    return write_bytes(name, text, strlen(text));
+    return mb_test_write_text(mb_test_path(name), text);
 }
 
 static int is_zeroed(const mb_mesh *m)
@@ -104,7 +80,7 @@ static void load_ok(const char *path, mb_mesh *m)
 /* Runs a load with stdout and stderr redirected to files; returns how many bytes were printed. */
 static long load_capturing_output(const char *path, mb_mesh *m, mb_result *r)
 {
-    const char *cap = path_of("captured.txt");
+    const char *cap = mb_test_path("captured.txt");
     fflush(stdout);
     fflush(stderr);
     int saved_out = dup(1), saved_err = dup(2);
@@ -459,7 +435,7 @@ static void round_trip(const char *name, int with_colors, float color_tol)
     mb_mesh m, back;
     make_seam_mesh(&m);
     mb_error err = {{0}};
-    const char *p = path_of(name);
+    const char *p = mb_test_path(name);
     mb_result r = mb_mesh_save(p, &m, &err);
     if (r != MB_OK)
         print_error("save %s: %s\n", p, err.message);
@@ -492,7 +468,7 @@ static void test_round_trip_stl(void **state)
     mb_mesh m, back;
     make_seam_mesh(&m);
     mb_error err = {{0}};
-    const char *p = path_of("trip.stl");
+    const char *p = mb_test_path("trip.stl");
     assert_int_equal(mb_mesh_save(p, &m, &err), MB_OK);
     load_ok(p, &back);
     expect_same_corners(&m, &back, 0, 0, 0);
@@ -512,7 +488,7 @@ static void test_round_trip_nonmanifold(void **state)
     const uint32_t idx[9] = {0, 1, 2, 1, 0, 3, 0, 1, 4};
     memcpy(m.positions, p, sizeof p);
     memcpy(m.indices, idx, sizeof idx);
-    const char *path = path_of("nm_trip.ply");
+    const char *path = mb_test_path("nm_trip.ply");
     assert_int_equal(mb_mesh_save(path, &m, &err), MB_OK);
     load_ok(path, &back);
     expect_same_corners(&m, &back, 0, 0, 0);
@@ -528,7 +504,7 @@ static void test_cross_format_uv_convention(void **state)
     mb_mesh m, back;
     load_ok(write_text("cross.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n"), &m);
     mb_error err = {{0}};
-    const char *p = path_of("cross.glb");
+    const char *p = mb_test_path("cross.glb");
     mb_result r = mb_mesh_save(p, &m, &err);
     if (r != MB_OK)
         print_error("save %s: %s\n", p, err.message);
@@ -546,10 +522,10 @@ static void test_save_errors(void **state)
     mb_mesh m;
     make_seam_mesh(&m);
     mb_error err = {{0}};
-    const char *p = path_of("out.xyz");
+    const char *p = mb_test_path("out.xyz");
     assert_int_equal(mb_mesh_save(p, &m, &err), MB_ERR_USAGE);
     assert_non_null(strstr(err.message, p));
-    p = path_of("no-such-dir/out.obj");
+    p = mb_test_path("no-such-dir/out.obj");
     assert_int_equal(mb_mesh_save(p, &m, &err), MB_ERR_OUTPUT);
     assert_non_null(strstr(err.message, p));
     mb_mesh_free(&m);
@@ -560,10 +536,10 @@ static void test_save_errors(void **state)
 static void test_errors_files(void **state)
 {
     (void)state;
-    expect_input_error(path_of("missing.obj"), 0, "cannot open");
-    expect_input_error(g_dir, 0, "directory");
-    mkdir(path_of("dir.obj"), 0777);
-    expect_input_error(path_of("dir.obj"), 0, "directory");
+    expect_input_error(mb_test_path("missing.obj"), 0, "cannot open");
+    expect_input_error(mb_test_scratch(), 0, "directory");
+    mkdir(mb_test_path("dir.obj"), 0777);
+    expect_input_error(mb_test_path("dir.obj"), 0, "directory");
     expect_input_error(write_text("mesh.xyz", "v 0 0 0\n"), 0, "unknown mesh format");
     expect_input_error(write_text("noextension", "v 0 0 0\n"), 0, "unknown mesh format");
     expect_input_error(write_text("empty.obj", ""), 0, "empty");

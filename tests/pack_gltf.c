@@ -8,7 +8,6 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,26 +17,12 @@
 #include "maskbake.h"
 #include "mesh/gltf_tinygltf.h"
 #include "mesh/tangents.h"
-
-static char g_dir[1024];
-
-static const char *tmp_path(const char *name)
-{
-    static char buf[8][1200];
-    static int next;
-    char *p = buf[next++ % 8];
-    snprintf(p, sizeof buf[0], "%s/%s", g_dir, name);
-    return p;
-}
+#include "test_util.h"
 
 static int setup_dir(void **state)
 {
     (void)state;
-    const char *t = getenv("MB_TEST_TMP");
-    snprintf(g_dir, sizeof g_dir, "%s/pack_gltf", t && *t ? t : "/tmp");
-    mkdir(t && *t ? t : "/tmp", 0777);
-    mkdir(g_dir, 0777);
-    return 0;
+    return mb_test_scratch_dir("pack_gltf") ? 0 : -1;
 }
 
 #define CUBE_TRIS 12
@@ -98,31 +83,6 @@ static void build_cube(mb_mesh *m, int with_normals)
 
 static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-static char *read_text(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    assert_non_null(f);
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *s = malloc((size_t)n + 1);
-    assert_int_equal(fread(s, 1, (size_t)n, f), (size_t)n);
-    s[n] = 0;
-    fclose(f);
-    return s;
-}
-
-static int temp_files_left(void)
-{
-    DIR *d = opendir(g_dir);
-    assert_non_null(d);
-    int n = 0;
-    for (struct dirent *e; (e = readdir(d));)
-        n += strstr(e->d_name, ".tmp-") != NULL;
-    closedir(d);
-    return n;
-}
-
 /* Export, load back: same triangles, same per-corner positions and UVs, vertices split at the
  * seams (8 shared cube vertices become 24), unit outward normals. Both .gltf and .glb. */
 static void test_export_roundtrip(void **state)
@@ -135,7 +95,7 @@ static void test_export_roundtrip(void **state)
     for (int k = 0; k < 2; ++k) {
         mb_gltf_export_options o = {0};
         o.binary = k;
-        const char *path = tmp_path(names[k]);
+        const char *path = mb_test_path(names[k]);
         remove(path);
         mb_result r = mb_gltf_export(path, &cube, &o, &err);
         if (r != MB_OK)
@@ -172,17 +132,17 @@ static void test_export_roundtrip(void **state)
     }
     /* The .gltf names its .bin and the images by relative URIs, and says who wrote it. */
     struct stat st;
-    assert_int_equal(stat(tmp_path("model.bin"), &st), 0);
-    char *json = read_text(tmp_path("model.gltf"));
+    assert_int_equal(stat(mb_test_path("model.bin"), &st), 0);
+    char *json = (char *)mb_test_read_file(mb_test_path("model.gltf"), NULL);
     const char *must[] = {"\"model.bin\"", "\"orm.png\"", "\"hdrp_mask_map\"", "\"mask.png\"", "maskbake 0.1.0",
                           "\"TANGENT\"", "\"NORMAL\"", "\"TEXCOORD_0\"", "\"occlusionTexture\"",
                           "\"metallicRoughnessTexture\"", "\"scenes\"", "\"target\""};
     for (size_t i = 0; i < sizeof must / sizeof must[0]; ++i)
         if (!strstr(json, must[i]))
             fail_msg("model.gltf lacks %s", must[i]);
-    assert_null(strstr(json, g_dir)); /* no absolute path anywhere */
+    assert_null(strstr(json, mb_test_scratch())); /* no absolute path anywhere */
     free(json);
-    assert_int_equal(temp_files_left(), 0);
+    assert_int_equal(mb_test_temp_files(mb_test_scratch()), 0);
     mb_mesh_free(&cube);
 }
 
@@ -197,9 +157,9 @@ static void test_export_options(void **state)
     o.orm_uri = "textures/rock_orm.png";
     o.mask_uri = "textures/rock_mask.png";
     o.material_name = "rock";
-    const char *path = tmp_path("options.gltf");
+    const char *path = mb_test_path("options.gltf");
     assert_int_equal(mb_gltf_export(path, &cube, &o, &err), MB_OK);
-    char *json = read_text(path);
+    char *json = (char *)mb_test_read_file(path, NULL);
     assert_non_null(strstr(json, "\"textures/rock_orm.png\""));
     assert_non_null(strstr(json, "\"textures/rock_mask.png\""));
     assert_non_null(strstr(json, "\"options.bin\""));
@@ -217,25 +177,25 @@ static void test_export_options(void **state)
 
     /* Errors: no UVs, an absolute or scheme URI, a binary export on a .gltf name. */
     o.orm_uri = "/abs/orm.png";
-    assert_int_equal(mb_gltf_export(tmp_path("bad1.gltf"), &cube, &o, &err), MB_ERR_USAGE);
+    assert_int_equal(mb_gltf_export(mb_test_path("bad1.gltf"), &cube, &o, &err), MB_ERR_USAGE);
     o.orm_uri = "file:orm.png";
-    assert_int_equal(mb_gltf_export(tmp_path("bad2.gltf"), &cube, &o, &err), MB_ERR_USAGE);
+    assert_int_equal(mb_gltf_export(mb_test_path("bad2.gltf"), &cube, &o, &err), MB_ERR_USAGE);
     o.orm_uri = NULL;
     o.binary = 1;
-    assert_int_equal(mb_gltf_export(tmp_path("bad3.gltf"), &cube, &o, &err), MB_ERR_USAGE);
+    assert_int_equal(mb_gltf_export(mb_test_path("bad3.gltf"), &cube, &o, &err), MB_ERR_USAGE);
     assert_non_null(strstr(err.message, "bad3.gltf"));
     o.binary = 0;
     free(cube.uvs);
     cube.uvs = NULL;
-    assert_int_equal(mb_gltf_export(tmp_path("bad4.gltf"), &cube, &o, &err), MB_ERR_INPUT);
+    assert_int_equal(mb_gltf_export(mb_test_path("bad4.gltf"), &cube, &o, &err), MB_ERR_INPUT);
     assert_non_null(strstr(err.message, "bad4.gltf"));
     struct stat st;
     for (int i = 1; i <= 4; ++i) {
         char name[32];
         snprintf(name, sizeof name, "bad%d.gltf", i);
-        assert_int_not_equal(stat(tmp_path(name), &st), 0);
+        assert_int_not_equal(stat(mb_test_path(name), &st), 0);
     }
-    assert_int_equal(temp_files_left(), 0);
+    assert_int_equal(mb_test_temp_files(mb_test_scratch()), 0);
     mb_mesh_free(&cube);
 }
 
@@ -338,5 +298,5 @@ int main(void)
         cmocka_unit_test(test_export_options),
         cmocka_unit_test(test_tangents),
     };
-    return cmocka_run_group_tests(tests, setup_dir, NULL);
+    return cmocka_run_group_tests(tests, setup_dir, mb_test_scratch_teardown);
 }

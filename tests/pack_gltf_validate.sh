@@ -8,10 +8,9 @@ tool="${MB_GLTF_EXPORT_TOOL:?}"
 validator="${MB_SOURCE_DIR:?}/scripts/validate_gltf.mjs"
 command -v node >/dev/null 2>&1 || { echo "SKIP: node not installed"; exit 77; }
 
-dir="${MB_TEST_TMP:?}/pack_gltf_validate.$$"
-rm -rf "$dir"
-mkdir -p "$dir/in"
-trap 'rm -rf "$dir"' EXIT
+source "$MB_SOURCE_DIR/tests/lib.sh"
+mb_scratch pack_gltf_validate
+mkdir -p "$T/in"
 
 validate() {
   local rc=0
@@ -22,7 +21,7 @@ validate() {
 
 # A hand-written OBJ cube: shared corner vertices, quads, a six-chart atlas with one chart
 # mirrored, and no normals (the export computes welded ones).
-cat > "$dir/in/cube.obj" <<'OBJ'
+cat > "$T/in/cube.obj" <<'OBJ'
 v -1 -1 -1
 v  1 -1 -1
 v -1  1 -1
@@ -65,16 +64,16 @@ OBJ
 
 # Low polys from the fixture generator: the sculpt's cube-sphere (seams, hard edges) as OBJ
 # and as GLB (written by mb_gltf_save_mesh), and the UV sphere (a seam at u = 0/1) as GLB.
-"$MB_FIXTURES_BIN" sculpt "$dir/in/sculpt_obj" --triangles 2000 --format obj >/dev/null
-"$MB_FIXTURES_BIN" sculpt "$dir/in/sculpt_glb" --triangles 2000 --format glb >/dev/null
-"$MB_FIXTURES_BIN" spheres "$dir/in/spheres_glb" --triangles 2000 --format glb >/dev/null
+"$MB_FIXTURES_BIN" sculpt "$T/in/sculpt_obj" --triangles 2000 --format obj >/dev/null
+"$MB_FIXTURES_BIN" sculpt "$T/in/sculpt_glb" --triangles 2000 --format glb >/dev/null
+"$MB_FIXTURES_BIN" spheres "$T/in/spheres_glb" --triangles 2000 --format glb >/dev/null
 
-inputs=("$dir/in/cube.obj" "$dir/in/sculpt_obj/low.obj" "$dir/in/sculpt_glb/low.glb" "$dir/in/spheres_glb/low.glb")
+inputs=("$T/in/cube.obj" "$T/in/sculpt_obj/low.obj" "$T/in/sculpt_glb/low.glb" "$T/in/spheres_glb/low.glb")
 outputs=()
 i=0
 for in in "${inputs[@]}"; do
   for fmt in gltf glb; do
-    out="$dir/out$i-$fmt"
+    out="$T/out$i-$fmt"
     mkdir -p "$out"
     flag=""
     [ "$fmt" = glb ] && flag="--glb"
@@ -83,16 +82,16 @@ for in in "${inputs[@]}"; do
   done
   i=$((i + 1))
 done
-[ -f "$dir/out0-gltf/model.bin" ] || { echo "FAIL: model.bin missing next to model.gltf"; exit 1; }
-if ls -A "$dir"/out* | grep -q '\.tmp-'; then echo "FAIL: temporary files left behind"; exit 1; fi
+[ -f "$T/out0-gltf/model.bin" ] || fail "model.bin missing next to model.gltf"
+if ls -A "$T"/out* | grep -q '\.tmp-'; then fail "temporary files left behind"; fi
 
 # Every export and the fixture GLBs written by mb_gltf_save_mesh: zero errors and warnings.
-validate "${outputs[@]}" "$dir/in/sculpt_glb/low.glb" "$dir/in/spheres_glb/low.glb"
+validate "${outputs[@]}" "$T/in/sculpt_glb/low.glb" "$T/in/spheres_glb/low.glb"
 
 # Negative control: without its ORM image the export must fail validation.
-mkdir -p "$dir/control"
-cp "$dir/out0-gltf/model.gltf" "$dir/out0-gltf/model.bin" "$dir/control/"
+mkdir -p "$T/control"
+cp "$T/out0-gltf/model.gltf" "$T/out0-gltf/model.bin" "$T/control/"
 rc=0
-validate "$dir/control/model.gltf" >/dev/null || rc=$?
-if [ $rc -ne 1 ]; then echo "FAIL: the validator accepted a glTF whose orm.png is missing (rc $rc)"; exit 1; fi
+validate "$T/control/model.gltf" >/dev/null || rc=$?
+if [ $rc -ne 1 ]; then fail "the validator accepted a glTF whose orm.png is missing (rc $rc)"; fi
 echo "pack_gltf_validate: ${#outputs[@]} exports valid"

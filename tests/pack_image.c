@@ -7,81 +7,25 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include <dirent.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
-#include <ftw.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include "pack/image_oiio.h"
+#include "test_util.h"
 
 /* ---------------------------------------------------------------- helpers */
 
-static char tmp_dir[1024];
-
+/* The scratch directory goes when the group ends (tests print what they compared on failure). */
 static int group_setup(void **state)
 {
     (void)state;
-    const char *base = getenv("MB_TEST_TMP");
-    snprintf(tmp_dir, sizeof tmp_dir, "%s/pack_image-%ld", base ? base : "/tmp", (long)getpid());
-    mkdir(base ? base : "/tmp", 0777);
-    return mkdir(tmp_dir, 0777) == 0 ? 0 : -1;
-}
-
-static int remove_entry(const char *path, const struct stat *sb, int flag, struct FTW *ftw)
-{
-    (void)sb, (void)flag, (void)ftw;
-    return remove(path);
-}
-
-/* The scratch directory goes when the group ends (tests print what they compared on failure). */
-static int group_teardown(void **state)
-{
-    (void)state;
-    nftw(tmp_dir, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
-    return 0;
-}
-
-static const char *path_in(const char *name)
-{
-    static char buf[4][1200];
-    static int next;
-    char *p = buf[next++ & 3];
-    snprintf(p, sizeof buf[0], "%s/%s", tmp_dir, name);
-    return p;
-}
-
-static unsigned char *read_bytes(const char *path, size_t *size)
-{
-    FILE *f = fopen(path, "rb");
-    assert_non_null(f);
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    unsigned char *data = malloc((size_t)n + 1);
-    assert_non_null(data);
-    assert_int_equal(fread(data, 1, (size_t)n, f), (size_t)n);
-    fclose(f);
-    *size = (size_t)n;
-    return data;
-}
-
-static int temp_files_in(const char *dir)
-{
-    DIR *d = opendir(dir);
-    if (!d)
-        return 0;
-    int count = 0;
-    struct dirent *e;
-    while ((e = readdir(d)))
-        count += strstr(e->d_name, ".tmp-") != NULL;
-    closedir(d);
-    return count;
+    return mb_test_scratch_dir("pack_image") ? 0 : -1;
 }
 
 static int one_line(const char *s)
@@ -129,7 +73,7 @@ static void test_round_trip_every_format(void **state)
                         im.pixels[(y * W + x) * C + c] = test_value(fc, x, y, c);
             char name[64];
             snprintf(name, sizeof name, "rt_%zu_%d.%s", f, C, fc->ext);
-            const char *path = path_in(name);
+            const char *path = mb_test_path(name);
             mb_image_write_options wo = {fc->format, 1, 0};
             mb_error err = {{0}};
             mb_result r = mb_image_write(path, &im, &wo, &err);
@@ -162,7 +106,7 @@ static void test_round_trip_every_format(void **state)
             free(im.pixels);
         }
     }
-    assert_int_equal(temp_files_in(tmp_dir), 0);
+    assert_int_equal(mb_test_temp_files(mb_test_scratch()), 0);
 }
 
 /* Integer formats clamp to [0, 1] and turn NaN into 0; float formats keep what they get. */
@@ -173,7 +117,7 @@ static void test_integer_formats_clamp(void **state)
     mb_image im = {4, 1, 1, px};
     mb_image_write_options wo = {MB_FORMAT_U16, 1, 0};
     mb_error err = {{0}};
-    const char *path = path_in("clamp.png");
+    const char *path = mb_test_path("clamp.png");
     assert_int_equal(mb_image_write(path, &im, &wo, &err), MB_OK);
     mb_image back = {0};
     assert_int_equal(mb_image_read(path, &back, &err), MB_OK);
@@ -184,7 +128,7 @@ static void test_integer_formats_clamp(void **state)
     mb_image_free(&back);
 
     wo.format = MB_FORMAT_FLOAT;
-    path = path_in("noclamp.exr");
+    path = mb_test_path("noclamp.exr");
     assert_int_equal(mb_image_write(path, &im, &wo, &err), MB_OK);
     assert_int_equal(mb_image_read(path, &back, &err), MB_OK);
     assert_true(back.pixels[0] == -0.5f);
@@ -218,9 +162,9 @@ static void test_alpha_does_not_touch_rgb(void **state)
         snprintf(name, sizeof name, "alpha_%zu.%s", k, cases[k].ext);
         mb_image_write_options wo = {cases[k].format, 1, 0};
         mb_error err = {{0}};
-        assert_int_equal(mb_image_write(path_in(name), &im, &wo, &err), MB_OK);
+        assert_int_equal(mb_image_write(mb_test_path(name), &im, &wo, &err), MB_OK);
         mb_image back = {0};
-        assert_int_equal(mb_image_read(path_in(name), &back, &err), MB_OK);
+        assert_int_equal(mb_image_read(mb_test_path(name), &back, &err), MB_OK);
         assert_int_equal(back.channels, 4);
         for (int i = 0; i < W * H; ++i) {
             for (int c = 0; c < 3; ++c) {
@@ -248,7 +192,7 @@ static uint32_t be32(const unsigned char *p)
 static void check_png_chunks(const char *path, int want_color_type, int want_depth)
 {
     size_t n;
-    unsigned char *d = read_bytes(path, &n);
+    unsigned char *d = mb_test_read_file(path, &n);
     static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     assert_true(n > 8 && !memcmp(d, sig, 8));
     size_t pos = 8;
@@ -294,8 +238,8 @@ static void test_png_has_no_colour_chunks(void **state)
         mb_image_write_options wo = {cases[k].format, 0, 3};
         char name[32];
         snprintf(name, sizeof name, "chunks_%zu.png", k);
-        assert_int_equal(mb_image_write(path_in(name), &im, &wo, &err), MB_OK);
-        check_png_chunks(path_in(name), cases[k].color_type, cases[k].depth);
+        assert_int_equal(mb_image_write(mb_test_path(name), &im, &wo, &err), MB_OK);
+        check_png_chunks(mb_test_path(name), cases[k].color_type, cases[k].depth);
     }
 }
 
@@ -322,20 +266,20 @@ static void test_dither_deterministic_and_unbiased(void **state)
         snprintf(plain, sizeof plain, "plain.%s", exts[e]);
         mb_error err = {{0}};
         mb_image_write_options wo = {MB_FORMAT_U8, 0, 7};
-        assert_int_equal(mb_image_write_rows(path_in(a), 64, 64, 4, fill_constant, (void *)&value, &wo, &err), MB_OK);
-        assert_int_equal(mb_image_write_rows(path_in(b), 64, 64, 4, fill_constant, (void *)&value, &wo, &err), MB_OK);
+        assert_int_equal(mb_image_write_rows(mb_test_path(a), 64, 64, 4, fill_constant, (void *)&value, &wo, &err), MB_OK);
+        assert_int_equal(mb_image_write_rows(mb_test_path(b), 64, 64, 4, fill_constant, (void *)&value, &wo, &err), MB_OK);
         wo.dither_seed = 8;
-        assert_int_equal(mb_image_write_rows(path_in(c), 64, 64, 4, fill_constant, (void *)&value, &wo, &err), MB_OK);
+        assert_int_equal(mb_image_write_rows(mb_test_path(c), 64, 64, 4, fill_constant, (void *)&value, &wo, &err), MB_OK);
         size_t na, nb, nc;
-        unsigned char *da = read_bytes(path_in(a), &na), *db = read_bytes(path_in(b), &nb),
-                      *dc = read_bytes(path_in(c), &nc);
+        unsigned char *da = mb_test_read_file(mb_test_path(a), &na), *db = mb_test_read_file(mb_test_path(b), &nb),
+                      *dc = mb_test_read_file(mb_test_path(c), &nc);
         assert_int_equal(na, nb);
         assert_memory_equal(da, db, na);  /* same input + seed: same bits */
         assert_true(na != nc || memcmp(da, dc, na) != 0);  /* another seed: another pattern */
         free(da), free(db), free(dc);
 
         mb_image back = {0};
-        assert_int_equal(mb_image_read(path_in(a), &back, &err), MB_OK);
+        assert_int_equal(mb_image_read(mb_test_path(a), &back, &err), MB_OK);
         for (int ch = 0; ch < 4; ++ch) {  /* every channel, the fourth (smoothness) included */
             int lo = 0, hi = 0;
             double sum = 0;
@@ -355,8 +299,8 @@ static void test_dither_deterministic_and_unbiased(void **state)
         mb_image_free(&back);
 
         wo.no_dither = 1;
-        assert_int_equal(mb_image_write_rows(path_in(plain), 64, 64, 4, fill_constant, (void *)&value, &wo, &err), MB_OK);
-        assert_int_equal(mb_image_read(path_in(plain), &back, &err), MB_OK);
+        assert_int_equal(mb_image_write_rows(mb_test_path(plain), 64, 64, 4, fill_constant, (void *)&value, &wo, &err), MB_OK);
+        assert_int_equal(mb_image_read(mb_test_path(plain), &back, &err), MB_OK);
         for (int i = 0; i < 64 * 64 * 4; ++i)
             assert_int_equal(lround(back.pixels[i] * 255.0), 128);  /* 127.806 rounds to 128 */
         mb_image_free(&back);
@@ -371,10 +315,10 @@ static void test_dither_keeps_exact_ends(void **state)
     for (int k = 0; k < 2; ++k) {
         mb_error err = {{0}};
         mb_image_write_options wo = {MB_FORMAT_U8, 0, 11};
-        assert_int_equal(mb_image_write_rows(path_in("ends.png"), 64, 64, 4, fill_constant,
+        assert_int_equal(mb_image_write_rows(mb_test_path("ends.png"), 64, 64, 4, fill_constant,
                                              (void *)&values[k], &wo, &err), MB_OK);
         mb_image back = {0};
-        assert_int_equal(mb_image_read(path_in("ends.png"), &back, &err), MB_OK);
+        assert_int_equal(mb_image_read(mb_test_path("ends.png"), &back, &err), MB_OK);
         for (int i = 0; i < 64 * 64 * 4; ++i)
             assert_true(back.pixels[i] == values[k]);
         mb_image_free(&back);
@@ -403,11 +347,11 @@ static void test_rows_streamed_in_order(void **state)
     row_log log = {50, 3, 0, 0, 0};
     mb_error err = {{0}};
     mb_image_write_options wo = {MB_FORMAT_FLOAT, 0, 0};
-    assert_int_equal(mb_image_write_rows(path_in("rows.exr"), 50, 100, 3, logged_rows, &log, &wo, &err), MB_OK);
+    assert_int_equal(mb_image_write_rows(mb_test_path("rows.exr"), 50, 100, 3, logged_rows, &log, &wo, &err), MB_OK);
     assert_int_equal(log.calls, 100);
     assert_int_equal(log.out_of_order, 0);
     mb_image back = {0};
-    assert_int_equal(mb_image_read(path_in("rows.exr"), &back, &err), MB_OK);
+    assert_int_equal(mb_image_read(mb_test_path("rows.exr"), &back, &err), MB_OK);
     for (int y = 0; y < 100; ++y)  /* top row first */
         assert_true(back.pixels[(size_t)y * 50 * 3] == (float)y / 100.0f);
     mb_image_free(&back);
@@ -420,21 +364,21 @@ static void test_bad_output_paths(void **state)
     mb_image im = {2, 2, 1, px};
     mb_error err = {{0}};
 
-    const char *missing = path_in("no/such/dir/out.png");
+    const char *missing = mb_test_path("no/such/dir/out.png");
     assert_int_equal(mb_image_write(missing, &im, NULL, &err), MB_ERR_OUTPUT);
     assert_true(one_line(err.message));
     assert_non_null(strstr(err.message, "out.png"));
     struct stat st;
-    assert_int_not_equal(stat(path_in("no"), &st), 0);
+    assert_int_not_equal(stat(mb_test_path("no"), &st), 0);
 
-    const char *dir = path_in("a_directory.png");
+    const char *dir = mb_test_path("a_directory.png");
     assert_int_equal(mkdir(dir, 0777), 0);
     memset(&err, 0, sizeof err);
     assert_int_equal(mb_image_write(dir, &im, NULL, &err), MB_ERR_OUTPUT);
     assert_non_null(strstr(err.message, "a_directory.png"));
     assert_int_equal(stat(dir, &st), 0);
     assert_true(S_ISDIR(st.st_mode));
-    assert_int_equal(temp_files_in(tmp_dir), 0);
+    assert_int_equal(mb_test_temp_files(mb_test_scratch()), 0);
 
     /* Depths a format cannot hold and unknown extensions are usage errors, named clearly. */
     static const struct {
@@ -446,11 +390,11 @@ static void test_bad_output_paths(void **state)
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; ++k) {
         mb_image_write_options wo = {bad[k].format, 0, 0};
         memset(&err, 0, sizeof err);
-        assert_int_equal(mb_image_write(path_in(bad[k].name), &im, &wo, &err), MB_ERR_USAGE);
+        assert_int_equal(mb_image_write(mb_test_path(bad[k].name), &im, &wo, &err), MB_ERR_USAGE);
         assert_non_null(strstr(err.message, bad[k].name));
-        assert_int_not_equal(stat(path_in(bad[k].name), &st), 0);
+        assert_int_not_equal(stat(mb_test_path(bad[k].name), &st), 0);
     }
-    assert_int_equal(temp_files_in(tmp_dir), 0);
+    assert_int_equal(mb_test_temp_files(mb_test_scratch()), 0);
 }
 
 /* A write that fails half way (the file-size limit makes the OS refuse more bytes) removes its
@@ -460,14 +404,14 @@ static void test_failed_write_keeps_existing_file(void **state)
     (void)state;
     static const char *names[] = {"keep.exr", "keep.png", "keep.tif"};
     for (int k = 0; k < 3; ++k) {
-        const char *path = path_in(names[k]);
+        const char *path = mb_test_path(names[k]);
         float small[4] = {0.25f, 0.5f, 0.75f, 1.0f};
         mb_image im = {2, 2, 1, small};
         mb_error err = {{0}};
         mb_image_write_options wo = {MB_FORMAT_DEFAULT, 1, 0};
         assert_int_equal(mb_image_write(path, &im, &wo, &err), MB_OK);
         size_t n0;
-        unsigned char *before = read_bytes(path, &n0);
+        unsigned char *before = mb_test_read_file(path, &n0);
 
         /* Too-deep request: refused before anything is written. */
         mb_image_write_options bad = {MB_FORMAT_U8, 0, 0};
@@ -499,10 +443,10 @@ static void test_failed_write_keeps_existing_file(void **state)
         assert_non_null(strstr(err.message, names[k]));
 
         size_t n1;
-        unsigned char *after = read_bytes(path, &n1);
+        unsigned char *after = mb_test_read_file(path, &n1);
         assert_int_equal(n0, n1);
         assert_memory_equal(before, after, n0);
-        assert_int_equal(temp_files_in(tmp_dir), 0);
+        assert_int_equal(mb_test_temp_files(mb_test_scratch()), 0);
         free(before), free(after), free(big.pixels);
     }
 }
@@ -512,22 +456,19 @@ static void test_read_errors(void **state)
     (void)state;
     mb_image im = {0};
     mb_error err = {{0}};
-    assert_int_equal(mb_image_read(path_in("missing.png"), &im, &err), MB_ERR_INPUT);
+    assert_int_equal(mb_image_read(mb_test_path("missing.png"), &im, &err), MB_ERR_INPUT);
     assert_non_null(strstr(err.message, "missing.png"));
     assert_true(one_line(err.message));
     assert_null(im.pixels);
 
-    FILE *f = fopen(path_in("junk.png"), "wb");
-    assert_non_null(f);
-    fputs("this is not\na PNG file\n", f);
-    fclose(f);
+    mb_test_write_text(mb_test_path("junk.png"), "this is not\na PNG file\n");
     memset(&err, 0, sizeof err);
-    assert_int_equal(mb_image_read(path_in("junk.png"), &im, &err), MB_ERR_INPUT);
+    assert_int_equal(mb_image_read(mb_test_path("junk.png"), &im, &err), MB_ERR_INPUT);
     assert_non_null(strstr(err.message, "junk.png"));
     assert_true(one_line(err.message));
 
     memset(&err, 0, sizeof err);
-    assert_int_equal(mb_image_read(tmp_dir, &im, &err), MB_ERR_INPUT);
+    assert_int_equal(mb_image_read(mb_test_scratch(), &im, &err), MB_ERR_INPUT);
     assert_true(one_line(err.message));
 }
 
@@ -540,21 +481,21 @@ static void test_info_and_channel_range(void **state)
     mb_image im = {3, 2, 4, px};
     mb_error err = {{0}};
     mb_image_write_options wo = {MB_FORMAT_U8, 1, 0};
-    assert_int_equal(mb_image_write(path_in("info.png"), &im, &wo, &err), MB_OK);
+    assert_int_equal(mb_image_write(mb_test_path("info.png"), &im, &wo, &err), MB_OK);
     int w = 0, h = 0, c = 0;
-    assert_int_equal(mb_image_info(path_in("info.png"), &w, &h, &c, &err), MB_OK);
+    assert_int_equal(mb_image_info(mb_test_path("info.png"), &w, &h, &c, &err), MB_OK);
     assert_int_equal(w, 3);
     assert_int_equal(h, 2);
     assert_int_equal(c, 4);
     mb_image part = {0};
-    assert_int_equal(mb_image_read_channels(path_in("info.png"), 1, 3, &part, &err), MB_OK);
+    assert_int_equal(mb_image_read_channels(mb_test_path("info.png"), 1, 3, &part, &err), MB_OK);
     assert_int_equal(part.channels, 2);
     for (int i = 0; i < 6; ++i) {
         assert_true(fabs(part.pixels[2 * i] - px[4 * i + 1]) < 1e-6);
         assert_true(fabs(part.pixels[2 * i + 1] - px[4 * i + 2]) < 1e-6);
     }
     mb_image_free(&part);
-    assert_int_equal(mb_image_read_channels(path_in("info.png"), 2, 5, &part, &err), MB_ERR_INPUT);
+    assert_int_equal(mb_image_read_channels(mb_test_path("info.png"), 2, 5, &part, &err), MB_ERR_INPUT);
 }
 
 /* ---------------------------------------------------------------- fill holes and resize */
@@ -652,5 +593,5 @@ int main(void)
         cmocka_unit_test(test_fill_holes),
         cmocka_unit_test(test_resize),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, group_setup, mb_test_scratch_teardown);
 }

@@ -10,10 +10,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include "pack/layout.h"
+#include "test_util.h"
 
 static void expect_channels(const mb_layout *l, int count, const mb_channel *ch, const mb_transform *xf)
 {
@@ -210,11 +209,9 @@ static void test_custom_layout_compose_and_write(void **state)
     }
 
     /* Written as a 16-bit PNG and read back within a 16-bit step. */
-    const char *base = getenv("MB_TEST_TMP");
-    char dir[1024], path[1100];
-    snprintf(dir, sizeof dir, "%s/pack_layout-%ld", base ? base : "/tmp", (long)getpid());
-    mkdir(dir, 0777);
-    snprintf(path, sizeof path, "%s/custom.png", dir);
+    const char *dir = mb_test_scratch_dir("pack_layout");
+    assert_non_null(dir);
+    const char *path = mb_test_path("custom.png");
     mb_image_write_options wo = {MB_FORMAT_U16, 0, 0};
     assert_int_equal(mb_custom_layout_write(path, &l, &set, &wo, &err), MB_OK);
     mb_image back = {0};
@@ -229,7 +226,7 @@ static void test_custom_layout_compose_and_write(void **state)
     mb_image_free(&back);
 
     /* mb_layout_write of the built-in ORM: three channels. */
-    snprintf(path, sizeof path, "%s/orm.exr", dir);
+    path = mb_test_path("orm.exr");
     wo.format = MB_FORMAT_FLOAT;
     assert_int_equal(mb_layout_write(path, mb_layout_find("gltf-orm"), &set, &wo, &err), MB_OK);
     assert_int_equal(mb_image_read(path, &back, &err), MB_OK);
@@ -241,10 +238,7 @@ static void test_custom_layout_compose_and_write(void **state)
     }
     mb_image_free(&back);
     assert_int_equal(mb_layout_write(path, NULL, &set, &wo, &err), MB_ERR_USAGE);
-    remove(path);
-    snprintf(path, sizeof path, "%s/custom.png", dir);
-    remove(path);
-    rmdir(dir);
+    mb_test_remove_tree(dir);
 }
 
 int main(void)

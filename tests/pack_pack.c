@@ -11,44 +11,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <ftw.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include "pack/pack.h"
+#include "test_util.h"
 
-static char tmp_dir[1024];
-
+/* The scratch directory goes when the group ends (tests print what they compared on failure). */
 static int group_setup(void **state)
 {
     (void)state;
-    const char *base = getenv("MB_TEST_TMP");
-    snprintf(tmp_dir, sizeof tmp_dir, "%s/pack_pack-%ld", base ? base : "/tmp", (long)getpid());
-    mkdir(base ? base : "/tmp", 0777);
-    return mkdir(tmp_dir, 0777) == 0 ? 0 : -1;
-}
-
-static int remove_entry(const char *path, const struct stat *sb, int flag, struct FTW *ftw)
-{
-    (void)sb, (void)flag, (void)ftw;
-    return remove(path);
-}
-
-/* The scratch directory goes when the group ends (tests print what they compared on failure). */
-static int group_teardown(void **state)
-{
-    (void)state;
-    nftw(tmp_dir, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
-    return 0;
-}
-
-static const char *path_in(const char *name)
-{
-    static char buf[8][1200];
-    static int next;
-    char *p = buf[next++ & 7];
-    snprintf(p, sizeof buf[0], "%s/%s", tmp_dir, name);
-    return p;
+    return mb_test_scratch_dir("pack_pack") ? 0 : -1;
 }
 
 /* Writes a float EXR whose channel c at texel i is f(i, c) (exact floats). */
@@ -60,7 +32,7 @@ static void make_image(const char *name, int w, int h, int channels, float (*f)(
             im.pixels[i * channels + c] = f(i, c);
     mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0};
     mb_error err = {{0}};
-    assert_int_equal(mb_image_write(path_in(name), &im, &wo, &err), MB_OK);
+    assert_int_equal(mb_image_write(mb_test_path(name), &im, &wo, &err), MB_OK);
     free(im.pixels);
 }
 
@@ -91,7 +63,7 @@ static mb_image read_back(const char *name)
 {
     mb_image im = {0};
     mb_error err = {{0}};
-    assert_int_equal(mb_image_read(path_in(name), &im, &err), MB_OK);
+    assert_int_equal(mb_image_read(mb_test_path(name), &im, &err), MB_OK);
     return im;
 }
 
@@ -140,15 +112,15 @@ static void test_mask_from_images_and_constants(void **state)
     make_image("ao.exr", 8, 6, 1, ramp2);
     make_image("rough.exr", 8, 6, 1, gray_rgb);
     mb_pack_options *o = new_options("hdrp-mask");
-    o->sources[0] = src_of(path_in("metal.exr"));
-    o->sources[1] = src_of(path_in("ao.exr"));
+    o->sources[0] = src_of(mb_test_path("metal.exr"));
+    o->sources[1] = src_of(mb_test_path("ao.exr"));
     o->sources[2] = src_of("1");
     char rough[1300];
-    snprintf(rough, sizeof rough, "%s:invert", path_in("rough.exr"));
+    snprintf(rough, sizeof rough, "%s:invert", mb_test_path("rough.exr"));
     o->sources[3] = src_of(rough);
     mb_pack_stats st;
     mb_error err = {{0}};
-    assert_int_equal(mb_pack(path_in("mask.exr"), o, &st, &err), MB_OK);
+    assert_int_equal(mb_pack(mb_test_path("mask.exr"), o, &st, &err), MB_OK);
     assert_int_equal(st.width, 8);
     assert_int_equal(st.height, 6);
     assert_int_equal(st.channels, 4);
@@ -165,8 +137,8 @@ static void test_mask_from_images_and_constants(void **state)
 
     /* Channels not given take the specification's default 0.5. */
     memset(o->sources, 0, sizeof o->sources);
-    o->sources[1] = src_of(path_in("ao.exr"));
-    assert_int_equal(mb_pack(path_in("mask2.exr"), o, NULL, &err), MB_OK);
+    o->sources[1] = src_of(mb_test_path("ao.exr"));
+    assert_int_equal(mb_pack(mb_test_path("mask2.exr"), o, NULL, &err), MB_OK);
     m = read_back("mask2.exr");
     for (int i = 0; i < 48; ++i) {
         assert_true(m.pixels[4 * i + 0] == 0.5f);
@@ -185,13 +157,13 @@ static void test_channel_select_and_desaturation(void **state)
     make_image("grayrgb.exr", 4, 4, 3, gray_rgb);
     mb_pack_options *o = new_options("gltf-orm");
     char g[1300];
-    snprintf(g, sizeof g, "%s:g", path_in("colour.exr"));
+    snprintf(g, sizeof g, "%s:g", mb_test_path("colour.exr"));
     o->sources[0] = src_of(g);                         /* one channel of a colour image */
-    o->sources[1] = src_of(path_in("colour.exr"));     /* luminance */
-    o->sources[2] = src_of(path_in("grayrgb.exr"));    /* gray saved as RGB: exact */
+    o->sources[1] = src_of(mb_test_path("colour.exr"));     /* luminance */
+    o->sources[2] = src_of(mb_test_path("grayrgb.exr"));    /* gray saved as RGB: exact */
     mb_pack_stats st;
     mb_error err = {{0}};
-    assert_int_equal(mb_pack(path_in("orm.exr"), o, &st, &err), MB_OK);
+    assert_int_equal(mb_pack(mb_test_path("orm.exr"), o, &st, &err), MB_OK);
     assert_int_equal(st.channels, 3);
     assert_int_equal(st.images_read, 2);  /* colour.exr decoded once for two channels */
     mb_image m = read_back("orm.exr");
@@ -206,15 +178,15 @@ static void test_channel_select_and_desaturation(void **state)
 
     /* A channel the file does not have is an input error naming the file. */
     char a[1300];
-    snprintf(a, sizeof a, "%s:a", path_in("grayrgb.exr"));
+    snprintf(a, sizeof a, "%s:a", mb_test_path("grayrgb.exr"));
     o->sources[2] = src_of(a);
     memset(&err, 0, sizeof err);
-    assert_int_equal(mb_pack(path_in("orm2.exr"), o, NULL, &err), MB_ERR_INPUT);
+    assert_int_equal(mb_pack(mb_test_path("orm2.exr"), o, NULL, &err), MB_ERR_INPUT);
     assert_non_null(strstr(err.message, "grayrgb.exr"));
     /* gltf-orm has no A. */
     o->sources[2] = src_of("0");
     o->sources[3] = src_of("1");
-    assert_int_equal(mb_pack(path_in("orm3.exr"), o, NULL, &err), MB_ERR_USAGE);
+    assert_int_equal(mb_pack(mb_test_path("orm3.exr"), o, NULL, &err), MB_ERR_USAGE);
     free(o);
 }
 
@@ -225,12 +197,12 @@ static void test_detail_map(void **state)
     make_image("albedo.exr", 4, 2, 3, colour);
     for (int flip = 0; flip < 2; ++flip) {
         mb_pack_options *o = new_options("hdrp-detail");
-        o->normal_map = path_in("normal.exr");
-        o->albedo = path_in("albedo.exr");
+        o->normal_map = mb_test_path("normal.exr");
+        o->albedo = mb_test_path("albedo.exr");
         o->normal_y_flip = flip;
         o->sources[2] = src_of("0.5");
         mb_error err = {{0}};
-        assert_int_equal(mb_pack(path_in("detail.exr"), o, NULL, &err), MB_OK);
+        assert_int_equal(mb_pack(mb_test_path("detail.exr"), o, NULL, &err), MB_OK);
         mb_image m = read_back("detail.exr");
         assert_int_equal(m.channels, 4);
         for (int i = 0; i < 8; ++i) {
@@ -246,18 +218,18 @@ static void test_detail_map(void **state)
     /* Conflicts and misuse are usage errors. */
     mb_error err = {{0}};
     mb_pack_options *o = new_options("hdrp-detail");
-    o->normal_map = path_in("normal.exr");
+    o->normal_map = mb_test_path("normal.exr");
     o->sources[1] = src_of("0.5");
-    assert_int_equal(mb_pack(path_in("d2.exr"), o, NULL, &err), MB_ERR_USAGE);
+    assert_int_equal(mb_pack(mb_test_path("d2.exr"), o, NULL, &err), MB_ERR_USAGE);
     free(o);
     o = new_options("hdrp-mask");
-    o->albedo = path_in("albedo.exr");
-    assert_int_equal(mb_pack(path_in("d3.exr"), o, NULL, &err), MB_ERR_USAGE);
+    o->albedo = mb_test_path("albedo.exr");
+    assert_int_equal(mb_pack(mb_test_path("d3.exr"), o, NULL, &err), MB_ERR_USAGE);
     free(o);
     o = new_options("hdrp-detail");
     o->normal_y_flip = 1;
     o->width = o->height = 4;
-    assert_int_equal(mb_pack(path_in("d4.exr"), o, NULL, &err), MB_ERR_USAGE);
+    assert_int_equal(mb_pack(mb_test_path("d4.exr"), o, NULL, &err), MB_ERR_USAGE);
     free(o);
 }
 
@@ -267,20 +239,20 @@ static void test_sizes(void **state)
     make_image("big.exr", 8, 6, 1, ramp);
     make_image("small.exr", 4, 3, 1, ramp2);
     mb_pack_options *o = new_options("hdrp-mask");
-    o->sources[0] = src_of(path_in("big.exr"));
-    o->sources[1] = src_of(path_in("small.exr"));
+    o->sources[0] = src_of(mb_test_path("big.exr"));
+    o->sources[1] = src_of(mb_test_path("small.exr"));
     mb_error err = {{0}};
-    assert_int_equal(mb_pack(path_in("sized.exr"), o, NULL, &err), MB_ERR_INPUT);
+    assert_int_equal(mb_pack(mb_test_path("sized.exr"), o, NULL, &err), MB_ERR_INPUT);
     assert_non_null(strstr(err.message, "big.exr"));
     assert_non_null(strstr(err.message, "small.exr"));
     assert_non_null(strstr(err.message, "8 x 6"));
     assert_non_null(strstr(err.message, "4 x 3"));
     struct stat st;
-    assert_int_not_equal(stat(path_in("sized.exr"), &st), 0);
+    assert_int_not_equal(stat(mb_test_path("sized.exr"), &st), 0);
 
     o->resize = 1;
     mb_pack_stats ps;
-    assert_int_equal(mb_pack(path_in("sized.exr"), o, &ps, &err), MB_OK);
+    assert_int_equal(mb_pack(mb_test_path("sized.exr"), o, &ps, &err), MB_OK);
     assert_int_equal(ps.width, 8);
     assert_int_equal(ps.height, 6);
     assert_int_equal(ps.images_resized, 1);
@@ -293,10 +265,10 @@ static void test_sizes(void **state)
     /* Every channel constant: the size must be given. */
     memset(o->sources, 0, sizeof o->sources);
     o->sources[0] = src_of("0");
-    assert_int_equal(mb_pack(path_in("const.exr"), o, NULL, &err), MB_ERR_USAGE);
+    assert_int_equal(mb_pack(mb_test_path("const.exr"), o, NULL, &err), MB_ERR_USAGE);
     o->width = 3;
     o->height = 2;
-    assert_int_equal(mb_pack(path_in("const.exr"), o, NULL, &err), MB_OK);
+    assert_int_equal(mb_pack(mb_test_path("const.exr"), o, NULL, &err), MB_OK);
     m = read_back("const.exr");
     assert_int_equal(m.width, 3);
     assert_int_equal(m.height, 2);
@@ -308,8 +280,8 @@ static void test_sizes(void **state)
 
     /* A requested size another image does not have needs resize too. */
     o->resize = 0;
-    o->sources[1] = src_of(path_in("big.exr"));
-    assert_int_equal(mb_pack(path_in("const.exr"), o, NULL, &err), MB_ERR_INPUT);
+    o->sources[1] = src_of(mb_test_path("big.exr"));
+    assert_int_equal(mb_pack(mb_test_path("const.exr"), o, NULL, &err), MB_ERR_INPUT);
     assert_non_null(strstr(err.message, "requested size"));
     free(o);
 }
@@ -330,39 +302,39 @@ static void test_output_rules(void **state)
 {
     (void)state;
     make_image("in.exr", 4, 4, 1, ramp);
-    unsigned long before = checksum(path_in("in.exr"));
+    unsigned long before = checksum(mb_test_path("in.exr"));
     mb_pack_options *o = new_options("hdrp-mask");
-    o->sources[1] = src_of(path_in("in.exr"));
+    o->sources[1] = src_of(mb_test_path("in.exr"));
     mb_error err = {{0}};
     /* The same file under another spelling is still the input, with or without overwrite. */
     char alias[1300];
-    snprintf(alias, sizeof alias, "%s/./in.exr", tmp_dir);
+    snprintf(alias, sizeof alias, "%s/./in.exr", mb_test_scratch());
     assert_int_equal(mb_pack(alias, o, NULL, &err), MB_ERR_USAGE);
     assert_non_null(strstr(err.message, "input"));
     o->overwrite = 0;
-    assert_int_equal(mb_pack(path_in("in.exr"), o, NULL, &err), MB_ERR_USAGE);
-    assert_int_equal(checksum(path_in("in.exr")), before);
+    assert_int_equal(mb_pack(mb_test_path("in.exr"), o, NULL, &err), MB_ERR_USAGE);
+    assert_int_equal(checksum(mb_test_path("in.exr")), before);
 
     /* An existing output is replaced only with overwrite. */
-    assert_int_equal(mb_pack(path_in("out.exr"), o, NULL, &err), MB_OK);
-    unsigned long first = checksum(path_in("out.exr"));
+    assert_int_equal(mb_pack(mb_test_path("out.exr"), o, NULL, &err), MB_OK);
+    unsigned long first = checksum(mb_test_path("out.exr"));
     o->sources[0] = src_of("1");
     memset(&err, 0, sizeof err);
-    assert_int_equal(mb_pack(path_in("out.exr"), o, NULL, &err), MB_ERR_OUTPUT);
+    assert_int_equal(mb_pack(mb_test_path("out.exr"), o, NULL, &err), MB_ERR_OUTPUT);
     assert_non_null(strstr(err.message, "out.exr"));
-    assert_int_equal(checksum(path_in("out.exr")), first);
+    assert_int_equal(checksum(mb_test_path("out.exr")), first);
     o->overwrite = 1;
-    assert_int_equal(mb_pack(path_in("out.exr"), o, NULL, &err), MB_OK);
-    assert_int_not_equal(checksum(path_in("out.exr")), first);
+    assert_int_equal(mb_pack(mb_test_path("out.exr"), o, NULL, &err), MB_OK);
+    assert_int_not_equal(checksum(mb_test_path("out.exr")), first);
 
     /* A missing input names the file. */
-    o->sources[2] = src_of(path_in("absent.png"));
+    o->sources[2] = src_of(mb_test_path("absent.png"));
     memset(&err, 0, sizeof err);
-    assert_int_equal(mb_pack(path_in("out2.exr"), o, NULL, &err), MB_ERR_INPUT);
+    assert_int_equal(mb_pack(mb_test_path("out2.exr"), o, NULL, &err), MB_ERR_INPUT);
     assert_non_null(strstr(err.message, "absent.png"));
     o->sources[2] = src_of("0");
     o->layout = "hdrp-nope";
-    assert_int_equal(mb_pack(path_in("out2.exr"), o, NULL, &err), MB_ERR_USAGE);
+    assert_int_equal(mb_pack(mb_test_path("out2.exr"), o, NULL, &err), MB_ERR_USAGE);
     free(o);
 }
 
@@ -376,5 +348,5 @@ int main(void)
         cmocka_unit_test(test_sizes),
         cmocka_unit_test(test_output_rules),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, group_setup, mb_test_scratch_teardown);
 }

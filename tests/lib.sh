@@ -1,0 +1,63 @@
+# lib.sh - scaffolding shared by the bash CLI tests; source it with
+#   source "$MB_SOURCE_DIR/tests/lib.sh"
+# It works under `set -euo pipefail` and under plain `set -u` alike.
+
+# mb_scratch NAME : makes a fresh scratch directory "$MB_TEST_TMP/NAME.<pid>" as $T and removes
+# it when the script exits, except after counted failures (MB_KEEP_GOING=1), when it is kept
+# for inspection.
+mb_scratch() {
+    : "${MB_TEST_TMP:?}"
+    T="$MB_TEST_TMP/$1.$$"
+    rm -rf "$T"
+    mkdir -p "$T"
+    trap mb_cleanup EXIT
+}
+
+# mb_cleanup : the EXIT trap of mb_scratch.
+mb_cleanup() {
+    if [ "${mb_failures:-0}" -ne 0 ]; then
+        echo "files kept in $T" >&2
+    else
+        rm -rf "$T"
+    fi
+}
+
+# fail MESSAGE... : reports a failed check on stderr and exits 1; with MB_KEEP_GOING=1 it
+# counts the failure in $mb_failures instead and returns, for mb_finish to report at the end.
+mb_failures=0
+fail() {
+    echo "FAIL: $*" >&2
+    if [ "${MB_KEEP_GOING:-0}" = 1 ]; then
+        mb_failures=$((mb_failures + 1))
+        return 0
+    fi
+    exit 1
+}
+
+# mb_finish : ends a MB_KEEP_GOING script: exit 1 when any check failed.
+mb_finish() {
+    if [ "$mb_failures" -ne 0 ]; then
+        echo "$mb_failures failure(s)" >&2
+        exit 1
+    fi
+}
+
+# expect CODE CMD... : runs CMD with stdout in $T/out and stderr in $T/err, and fails (showing
+# the stderr) unless it exits with CODE.
+expect() {
+    local want=$1 got=0
+    shift
+    "$@" >"$T/out" 2>"$T/err" || got=$?
+    [ "$got" -eq "$want" ] || { cat "$T/err" >&2; fail "exit $got, expected $want: $*"; }
+}
+
+# mb_fixture NAME : sets W to a directory holding fixture NAME's low.obj and high.ply: the copy
+# committed under $MB_SOURCE_DIR/fixtures when there is one, else one that $MB_FIXTURES_BIN
+# generates into $T/NAME (call mb_scratch first).
+mb_fixture() {
+    W="$MB_SOURCE_DIR/fixtures/$1"
+    if [ ! -f "$W/low.obj" ] || [ ! -f "$W/high.ply" ]; then
+        W="$T/$1"
+        "${MB_FIXTURES_BIN:?}" "$1" "$W" >/dev/null
+    fi
+}
