@@ -367,6 +367,42 @@ static void test_seam_cube_no_gaps(void **state)
     mb_mesh_free(&high);
 }
 
+/* The hard plane (fixtures.h): slivers of aspect 1e6, zero-area triangles in 3D and in UV, a
+ * duplicated face, mirrored and overlapping UV islands, low == high (coplanar). Everything
+ * covered must be finite and exactly 1 (nothing occludes a plane: no acne from coplanar
+ * surfaces or slivers), the overlap must be counted, and 1 vs 2 threads give the same bits. */
+static void test_hard_plane_is_stable(void **state)
+{
+    (void)state;
+    mb_mesh low = {0}, high = {0};
+    mb_error err = {{0}};
+    check_ok(mb_fixture_hard_plane(&low, &high, &err), &err);
+    mb_bake_result res[2];
+    for (int t = 0; t < 2; ++t) {
+        mb_bake_options o = small_options(96, 32);
+        o.ao_distance = 0;
+        o.padding = 4;
+        o.threads = t + 1;
+        bake(&low, &high, &o, &res[t]);
+    }
+    const float *ao = res[0].channels[MB_CH_AO];
+    assert_true(res[0].stats.covered_texels > 96 * 96 / 2);
+    assert_true(res[0].stats.overlap_texels > 0);
+    assert_int_equal(res[0].stats.miss_texels, 0);
+    for (size_t i = 0; i < 96 * 96; ++i) {
+        if (!isfinite(ao[i]))
+            fail_msg("texel %zu: AO %g is not finite", i, ao[i]);
+        if (res[0].coverage[i] && ao[i] != 1.0f)
+            fail_msg("texel %zu: AO %.9g on an open plane, expected exactly 1", i, ao[i]);
+    }
+    assert_memory_equal(ao, res[1].channels[MB_CH_AO], 96 * 96 * sizeof(float));
+    assert_memory_equal(res[0].coverage, res[1].coverage, 96 * 96);
+    mb_bake_result_free(&res[0]);
+    mb_bake_result_free(&res[1]);
+    mb_mesh_free(&low);
+    mb_mesh_free(&high);
+}
+
 /* ------------------------------------------------------------------ determinism and planning */
 
 static void test_deterministic_across_threads_and_tiles(void **state)
@@ -513,6 +549,7 @@ int main(void)
         cmocka_unit_test(test_ao_distance_under_ceiling),
         cmocka_unit_test(test_floor_occludes),
         cmocka_unit_test(test_seam_cube_no_gaps),
+        cmocka_unit_test(test_hard_plane_is_stable),
         cmocka_unit_test(test_deterministic_across_threads_and_tiles),
         cmocka_unit_test(test_supersample_ray_budget),
         cmocka_unit_test(test_constant_ao_traces_nothing),
