@@ -16,7 +16,9 @@ option(MB_BUILD_BENCH "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra)
 if(MB_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # float-cast-overflow is UB that GCC's -fsanitize=undefined leaves out; texel coordinates and
+  # 8/16-bit quantisation convert floats to integers, so it is checked too.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
