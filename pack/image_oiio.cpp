@@ -340,7 +340,8 @@ static mb_result open_input(const char *path, std::unique_ptr<ImageInput> *in, m
     return MB_OK;
 }
 
-mb_result mb_image_info(const char *path, int *width, int *height, int *channels, mb_error *err)
+mb_result mb_image_info(const char *path, int *width, int *height, int *channels, int *bits,
+                        mb_error *err)
 {
     std::unique_ptr<ImageInput> in;
     mb_result r = open_input(path, &in, err);
@@ -350,6 +351,8 @@ mb_result mb_image_info(const char *path, int *width, int *height, int *channels
     *width = s.width;
     *height = s.height;
     *channels = s.nchannels;
+    if (bits)
+        *bits = s.format.is_floating_point() ? 0 : (int)s.format.size() * 8;
     in->close();
     return MB_OK;
 }

@@ -25,7 +25,9 @@ extern "C" {
 #endif
 
 /* Reads only the header: size and channel count. MB_ERR_INPUT naming path on failure. */
-mb_result mb_image_info(const char *path, int *width, int *height, int *channels, mb_error *err);
+/* bits (may be NULL): bits per channel of an integer format as stored, 0 for half/float. */
+mb_result mb_image_info(const char *path, int *width, int *height, int *channels, int *bits,
+                        mb_error *err);
 
 /* Reads channels [chbegin, chend) of path into out (out->channels = chend - chbegin), with the
  * same rules as mb_image_read (unassociated alpha, no colour conversion). chend -1 = all. */

@@ -116,7 +116,7 @@ static void extract_plane(const mb_image *im, int chbase, int channel, float *pl
 
 typedef struct pack_image_source {
     const char *path;
-    int width, height, channels;
+    int width, height, channels, bits; /* bits per channel as stored */
     struct stat st;
 } pack_image_source;
 
@@ -198,7 +198,7 @@ mb_result mb_pack(const char *out_path, const mb_pack_options *opts, mb_pack_sta
             if (stat(fs->path, &fs->st) != 0)
                 return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read image: %s", fs->path,
                                     strerror(errno));
-            mb_result r = mb_image_info(fs->path, &fs->width, &fs->height, &fs->channels, err);
+            mb_result r = mb_image_info(fs->path, &fs->width, &fs->height, &fs->channels, &fs->bits, err);
             if (r != MB_OK)
                 return r;
             ++file_count;
@@ -240,6 +240,22 @@ mb_result mb_pack(const char *out_path, const mb_pack_options *opts, mb_pack_sta
                                     "%s: is %d x %d but %s is %d x %d (sizes must match, or resize)",
                                     files[f].path, files[f].width, files[f].height, size_from, width,
                                     height);
+
+    /* Mixed integer depths usually mean a source was exported wrongly (an 8-bit mask next to
+     * 16-bit ones): refuse unless the caller asked for conversion. Float sources (EXR) carry no
+     * quantisation and combine with any depth. */
+    const pack_image_source *depth_from = NULL;
+    for (int f = 0; f < file_count && !opts->resize; ++f) {
+        if (files[f].bits == 0)
+            continue;
+        if (!depth_from)
+            depth_from = &files[f];
+        else if (files[f].bits != depth_from->bits)
+            return mb_error_set(err, MB_ERR_INPUT,
+                                "%s: has %d-bit channels but %s has %d-bit (depths must match, "
+                                "or resize)", files[f].path, files[f].bits, depth_from->path,
+                                depth_from->bits);
+    }
 
     /* Decode each file once (only the channel range used), then one plane per output channel. */
     const size_t texels = (size_t)width * (size_t)height;

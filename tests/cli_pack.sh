@@ -33,7 +33,8 @@ checksum() { cksum "$1" | cut -d' ' -f1-2; }
 # ---------------------------------------------------------------- inputs
 oiiotool --pattern fill:color=0.25 16x8 1 -d uint8 -o metal.png \
     --pattern fill:color=0.75 16x8 1 -d half -o ao.exr \
-    --pattern fill:color=0.2 16x8 1 -d uint16 -o rough.png \
+    --pattern fill:color=0.2 16x8 1 -d uint8 -o rough.png \
+    --pattern fill:color=0.2 16x8 1 -d uint16 -o rough16.png \
     --pattern fill:left=0:right=1 16x8 1 -d uint8 -o ramp.png \
     --pattern fill:color=0.5 8x8 1 -d uint8 -o small.png \
     --pattern fill:color=0.3,0.6,1 16x8 3 -d uint8 -o normal.png || exit 1
@@ -58,6 +59,11 @@ expect 3 "$MASKBAKE" pack --r metal.png --g small.png -o mismatch.png
 grep -q "small.png" "$T/err" && grep -q "metal.png" "$T/err" || fail "size error does not name both files"
 [ -e mismatch.png ] && fail "mismatch.png written despite the error"
 expect 0 "$MASKBAKE" pack --r metal.png --g small.png --resize -o resized.png
+# integer sources of different depths: refused unless --resize (float EXR mixes with any depth)
+expect 3 "$MASKBAKE" pack --r metal.png --a rough16.png -o depths.png
+grep -q "rough16.png" "$T/err" && grep -q "8-bit" "$T/err" || fail "depth error unclear: $(cat "$T/err")"
+[ -e depths.png ] && fail "depths.png written despite the error"
+expect 0 "$MASKBAKE" pack --r metal.png --a rough16.png --resize -o depths.png
 expect 2 "$MASKBAKE" pack --r 0.5 -o nosize.png
 
 # ---------------------------------------------------------------- where the channels landed

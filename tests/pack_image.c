@@ -483,7 +483,7 @@ static void test_info_and_channel_range(void **state)
     mb_image_write_options wo = {MB_FORMAT_U8, 1, 0};
     assert_int_equal(mb_image_write(mb_test_path("info.png"), &im, &wo, &err), MB_OK);
     int w = 0, h = 0, c = 0;
-    assert_int_equal(mb_image_info(mb_test_path("info.png"), &w, &h, &c, &err), MB_OK);
+    assert_int_equal(mb_image_info(mb_test_path("info.png"), &w, &h, &c, NULL, &err), MB_OK);
     assert_int_equal(w, 3);
     assert_int_equal(h, 2);
     assert_int_equal(c, 4);
