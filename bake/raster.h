@@ -46,7 +46,8 @@ typedef struct mb_raster_tile_stats {
 
 /* Rasterizes tile `tile` with K = supersample sub-positions per axis. samples receives
  * tile_w * tile_h * K * K entries, texel-major (row-major inside the tile), then sub-position
- * row-major; sub-position (a, b) of texel (x, y) sits at ((x + (a + .5)/K)/W, (y + (b + .5)/K)/H).
+ * row-major: sub-position (a, b) of texel (x, y) has index s = b * K + a and sits at
+ * ((x + (a + .5)/K)/W, (y + (b + .5)/K)/H). Uncovered positions have barycentrics (0, 0, 0).
  * Pure function of its inputs; safe to call concurrently for different tiles. */
 void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, int supersample,
                     mb_texel_sample *samples, mb_raster_tile_stats *stats);

@@ -159,7 +159,7 @@ typedef enum mb_pixel_format {
 typedef struct mb_image_write_options {
     mb_pixel_format format;
     int no_dither;          /* nonzero: plain rounding for 8-bit output (dither is the default) */
-    uint32_t dither_seed;   /* dither pattern is a pure function of (x, y, seed) */
+    uint32_t dither_seed;   /* dither pattern is a pure function of (x, y, channel, seed) */
 } mb_image_write_options;
 
 /* Fills row y (width * channels floats) of the image being written. */
