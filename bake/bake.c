@@ -23,6 +23,7 @@
 #include "bake/scene.h"
 #include "bake/throttle.h"
 
+#include <limits.h>
 #include <math.h>
 #include <omp.h>
 #include <stdatomic.h>
@@ -79,6 +80,11 @@ static mb_result resolve_options(const mb_mesh *low, const mb_mesh *high, const 
     st->tile_size = o->tile_size ? o->tile_size : 64;
     if (st->tile_size < 1 || st->tile_size > 4096)
         return mb_error_set(err, MB_ERR_USAGE, "tile size %d out of range (1..4096)", o->tile_size);
+    /* Tiles are numbered with an int: 2^31 texels in tiles of one texel would overflow it. */
+    if ((uint64_t)((st->width + st->tile_size - 1) / st->tile_size) *
+            (uint64_t)((st->height + st->tile_size - 1) / st->tile_size) > INT_MAX)
+        return mb_error_set(err, MB_ERR_USAGE, "tile size %d too small for %dx%d (over %d tiles)",
+                            st->tile_size, st->width, st->height, INT_MAX);
     st->threads = o->threads > 0 ? o->threads : omp_get_num_procs();
     if (o->threads < 0)
         return mb_error_set(err, MB_ERR_USAGE, "threads %d invalid", o->threads);
@@ -176,8 +182,11 @@ static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn pro
                             tile_counts *sum, mb_error *err)
 {
     const int tile_count = job->bins->tiles_x * job->bins->tiles_y;
-    const size_t ts = (size_t)job->bins->tile_size;
-    const size_t scratch = ts * ts * (size_t)job->supersample * (size_t)job->supersample;
+    /* The largest tile, not tile_size squared: a tile never extends past the image. */
+    const int ts = job->bins->tile_size;
+    const size_t tw = (size_t)(ts < job->bins->width ? ts : job->bins->width);
+    const size_t th = (size_t)(ts < job->bins->height ? ts : job->bins->height);
+    const size_t scratch = tw * th * (size_t)job->supersample * (size_t)job->supersample;
     mb_throttle thr;
     mb_throttle_start(&thr, progress, user, "bake");
     mb_throttle_report(&thr, 0, 1);
@@ -347,10 +356,13 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
             r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for the padding mask");
             goto fail;
         }
+        int any_valid = 0;
         for (size_t i = 0; i < texels; ++i)
-            valid[i] = out->coverage[i] && !out->miss[i];
+            any_valid |= valid[i] = out->coverage[i] && !out->miss[i];
         float *planes[1] = {ao};
-        r = mb_dilate(planes, 1, valid, W, H, st->padding, err);
+        /* Without a valid texel none is within reach of one: all keep the neutral value, also for
+         * infinite padding (push-pull would fill an image without valid texels with 0). */
+        r = any_valid ? mb_dilate(planes, 1, valid, W, H, st->padding, err) : MB_OK;
         free(valid);
         valid = NULL;
         if (r != MB_OK) {

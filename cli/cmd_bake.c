@@ -109,9 +109,12 @@ static int parse_u64(const char *text, uint64_t *out)
 {
     char *end = NULL;
     errno = 0;
-    if (!*text || *text == '-')
+    /* Decimal (a leading 0 is not octal: "08" is 8) or 0x hex; strtoull would skip spaces and
+     * wrap a sign, so the text must start with a digit. */
+    if (!(*text >= '0' && *text <= '9'))
         return 0;
-    unsigned long long v = strtoull(text, &end, 0);
+    int hex = text[0] == '0' && (text[1] == 'x' || text[1] == 'X');
+    unsigned long long v = strtoull(text, &end, hex ? 16 : 10);
     if (errno || *end)
         return 0;
     *out = (uint64_t)v;

@@ -23,10 +23,21 @@ static json_t *distance(double d) { return isfinite(d) ? json_real(d) : json_nul
 
 static json_t *path_or_null(const char *p) { return p ? json_string(p) : json_null(); }
 
+/* The seed as a JSON integer; jansson's integers are signed 64-bit, so a seed of 2^63 or more
+ * (valid: seeds span 0..2^64-1) is written as its decimal string rather than as a negative. */
+static json_t *seed_json(uint64_t seed)
+{
+    char text[24];
+    if (seed <= (uint64_t)INT64_MAX)
+        return count(seed);
+    snprintf(text, sizeof text, "%llu", (unsigned long long)seed);
+    return json_string(text);
+}
+
 static int section_identity(json_t *root, const mb_report *r)
 {
     return set(root, "version", json_string(MB_VERSION_STRING)) &&
-           set(root, "seed", count(r->stats->seed)) && set(root, "threads", json_integer(r->stats->threads));
+           set(root, "seed", seed_json(r->stats->seed)) && set(root, "threads", json_integer(r->stats->threads));
 }
 
 static int section_texels(json_t *root, const mb_report *r)
@@ -130,9 +141,10 @@ mb_result mb_report_write(const char *path, const mb_report *report, mb_error *e
         json_decref(root);
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write: %s", path, strerror(e));
     }
+    errno = 0; /* a stale errno (isatty's ENOTTY) must not become the reason given */
     int bad = json_dumpf(root, f, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10)) != 0;
     bad |= fputc('\n', f) == EOF;
-    int e = errno;
+    int e = bad ? errno : 0;
     bad |= fclose(f) != 0;
     json_decref(root);
     if (bad) {

@@ -1,0 +1,2 @@
+# Regression tests for the findings of the code review (engineer "review").
+mb_add_cli_test(cli_review ${CMAKE_CURRENT_SOURCE_DIR}/cli_review.sh)
