@@ -13,6 +13,7 @@ typedef struct mb_throttle {
     const char *stage;
     double start;      /* stage start, mb_seconds_now() */
     double last;       /* time of the last call; only touched by the thread holding busy */
+    double reported;   /* highest fraction passed on; likewise */
     atomic_flag busy;
 } mb_throttle;
 
@@ -24,11 +25,14 @@ static inline void mb_throttle_start(mb_throttle *t, mb_progress_fn fn, void *us
     t->stage = stage;
     t->start = mb_seconds_now();
     t->last = -1e30;
+    t->reported = 0;
     atomic_flag_clear(&t->busy);
 }
 
 /* Reports fraction if no other thread is reporting and 0.1 s passed since the last report;
- * force reports regardless of the interval (stage ends). Safe to call from any thread. */
+ * force reports regardless of the interval (stage ends). Safe to call from any thread. Threads
+ * read their counts in any order, so the fraction passed on never goes below one already
+ * reported: progress is monotone within a stage. */
 static inline void mb_throttle_report(mb_throttle *t, double fraction, int force)
 {
     if (!t->fn || atomic_flag_test_and_set(&t->busy))
@@ -36,7 +40,10 @@ static inline void mb_throttle_report(mb_throttle *t, double fraction, int force
     double now = mb_seconds_now();
     if (force || now - t->last >= 0.1) {
         t->last = now;
-        t->fn(t->user, t->stage, fraction < 0 ? 0 : fraction > 1 ? 1 : fraction, now - t->start);
+        double f = fraction > 1 ? 1 : fraction;
+        if (f > t->reported)
+            t->reported = f;
+        t->fn(t->user, t->stage, t->reported, now - t->start);
     }
     atomic_flag_clear(&t->busy);
 }

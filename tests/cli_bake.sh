@@ -81,10 +81,13 @@ import json, sys
 lines = [l for l in open(sys.argv[1]).read().splitlines() if l.strip()]
 assert lines, "no progress lines"
 stages = set()
+highest = {}
 for l in lines:
     j = json.loads(l)
     assert set(j) == {"stage", "fraction", "elapsed", "eta"}, j
     assert 0 <= j["fraction"] <= 1 and j["elapsed"] >= 0
+    assert j["fraction"] >= highest.get(j["stage"], 0), ("progress went backwards", j)
+    highest[j["stage"]] = j["fraction"]
     stages.add(j["stage"])
 assert "bake" in stages, stages
 assert any(json.loads(l)["stage"] == "bake" and json.loads(l)["fraction"] == 1 for l in lines)
