@@ -287,8 +287,8 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     out->coverage = calloc(texels, 1);
     out->miss = calloc(texels, 1);
     float *ao = plan.ao ? malloc(texels * sizeof(float)) : NULL;
+    int ao_owned = 0; /* once out->channels holds ao, mb_bake_result_free releases it */
     if (!out->coverage || !out->miss || (plan.ao && !ao)) {
-        free(ao);
         r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for %dx%d output planes", W, H);
         goto fail;
     }
@@ -297,25 +297,21 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         mb_scene_options so = {st->threads, NULL, opts->floor, 0, opts->progress, opts->progress_user};
         if ((r = mb_scene_create(&scene, high, &so, err)) != MB_OK ||
             (r = mb_scene_build(&scene, err)) != MB_OK) {
-            free(ao);
             goto fail;
         }
         st->seconds_scene_build = mb_seconds_now() - t0;
         low_normals = malloc(3 * low->vertex_count * sizeof(float));
         if (!low_normals) {
-            free(ao);
             r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for low-poly normals");
             goto fail;
         }
         if ((r = mb_mesh_welded_normals(low, low_normals, err)) != MB_OK) {
-            free(ao);
             goto fail;
         }
     }
 
     double t_bake = mb_seconds_now();
     if ((r = mb_raster_bins_build(low, W, H, st->tile_size, &bins, err)) != MB_OK) {
-        free(ao);
         goto fail;
     }
     mb_sampler sampler;
@@ -334,10 +330,8 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     mb_scene_free(&scene);
     free(low_normals);
     low_normals = NULL;
-    if (r != MB_OK) {
-        free(ao);
+    if (r != MB_OK)
         goto fail;
-    }
     st->covered_texels = counts.covered;
     st->miss_texels = counts.miss;
     st->overlap_texels = counts.overlap;
@@ -352,7 +346,6 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         mb_throttle_report(&thr, 0, 1);
         valid = malloc(texels);
         if (!valid) {
-            free(ao);
             r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for the padding mask");
             goto fail;
         }
@@ -366,7 +359,6 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         free(valid);
         valid = NULL;
         if (r != MB_OK) {
-            free(ao);
             goto fail;
         }
         mb_throttle_report(&thr, 1, 1);
@@ -374,7 +366,6 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     }
 
     /* Each channel whose source is AO owns a plane: the first takes the bake, the rest copies. */
-    int ao_owned = 0;
     for (int ch = 0; ao && ch < MB_CH_COUNT; ++ch) {
         if (!channel_is_ao(opts, ch))
             continue;
@@ -392,6 +383,8 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     return MB_OK;
 
 fail:
+    if (!ao_owned)
+        free(ao);
     mb_raster_bins_free(&bins);
     mb_scene_free(&scene);
     free(low_normals);
