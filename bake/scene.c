@@ -174,7 +174,6 @@ mb_result mb_scene_build(mb_scene *s, mb_error *err)
     if (s->device_error[0] || rtcGetDeviceError(s->device) != RTC_ERROR_NONE)
         return scene_fail(s, err, "the scene build (rtcCommitScene)");
     mb_throttle_report(&s->progress, 1, 1);
-    s->built = 1;
     return MB_OK;
 }
 

@@ -52,7 +52,6 @@ typedef struct mb_scene {
     unsigned floor_geometry;  /* geomID of the floor, RTC_INVALID_GEOMETRY_ID if none */
     atomic_llong embree_bytes; /* memory Embree holds now (its memory monitor's running sum) */
     atomic_llong embree_peak_bytes;
-    int built;
     /* Embree reports errors through a callback (any thread); the first message is kept. */
     atomic_flag error_taken;
     char device_error[256];
