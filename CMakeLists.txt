@@ -25,7 +25,7 @@ endif()
 find_package(embree 3 REQUIRED)
 find_package(OpenMesh REQUIRED)
 find_package(OpenImageIO REQUIRED)
-# [pack: minimal addition, see report] Debian 12's OpenImageIO 2.4.7 CMake config lists
+# Debian 12's OpenImageIO 2.4.7 CMake config lists
 # /usr/include/opencv4 in its interface include dirs although libopencv-dev is not installed,
 # which makes CMake's generate step fail. Drop the missing path.
 get_target_property(MB_OIIO_INCLUDES OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)

@@ -616,7 +616,7 @@ mb_result save(const char *path, const mb_mesh *mesh, mb_error *err)
                     }
     }
 
-    // [added by engineer "fixtures", minimal, please review] Boundary halfedges belong to no
+    // Boundary halfedges belong to no
     // face, so nothing above sets their texcoords, yet OpenMesh's OBJ writer lists every
     // halfedge's texcoord: uninitialised values (even "-nan") reached the file, which then
     // failed to load. Give them a defined value.

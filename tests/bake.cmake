@@ -1,4 +1,4 @@
-# Tests of the bake core and `maskbake bake` (engineer "bake").
+# Tests of the bake core and `maskbake bake`.
 mb_add_unit_test(bake_ao ${CMAKE_CURRENT_SOURCE_DIR}/bake_ao.c)
 mb_add_cli_test(cli_bake ${CMAKE_CURRENT_SOURCE_DIR}/cli_bake.sh)
 mb_add_unit_test(bake_sampler ${CMAKE_CURRENT_SOURCE_DIR}/bake_sampler.c)

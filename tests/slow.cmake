@@ -1,4 +1,4 @@
-# Slow checks, run with `ctest -L slow` (engineer "sanitize"). The default suite skips them.
+# Slow checks, run with `ctest -L slow`. The default suite skips them.
 
 # An LD_PRELOAD shim that lets Valgrind 3.19 get past libhwy's RDTSCP (see the source).
 add_library(mb_valgrind_hwy_shim MODULE ${CMAKE_CURRENT_SOURCE_DIR}/valgrind_hwy_shim.c)
