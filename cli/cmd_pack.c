@@ -20,6 +20,7 @@ static void print_help(void)
         "  hdrp-mask    R metallic, G ambient occlusion, B detail mask, A smoothness\n"
         "  hdrp-detail  R desaturated albedo, G normal Y, B smoothness, A normal X\n"
         "  gltf-orm     R occlusion, G roughness, B metallic (3 channels)\n"
+        "  normal       R normal X, G normal Y, B normal Z (3 channels, tangent space)\n"
         "\n"
         "sources (SRC):\n"
         "  --r SRC, --g SRC, --b SRC, --a SRC\n"
@@ -30,7 +31,11 @@ static void print_help(void)
         "               A colour image without :r/:g/:b/:a gives its Rec.709 luminance\n"
         "               (0.2126 R + 0.7152 G + 0.0722 B on the stored values; exact when\n"
         "               R = G = B). A channel not given is 0.5, the specification's default.\n"
-        "               Write ./1 for a file named 1.\n"
+        "               Write ./1 for a file named 1, ./name for a file without an\n"
+        "               extension. The functions of 'maskbake bake' sources apply too:\n"
+        "               invert(x) remap(x, lo, hi) smoothstep(x, a, b) gamma(x, g)\n"
+        "               min(a, b) max(a, b) mul(a, b), e.g. 'remap(height.exr, 0.2, 0.8)'\n"
+        "               (quote paths with spaces or commas inside a function).\n"
         "  --normal MAP (hdrp-detail) tangent-space normal map, stored in [0, 1]:\n"
         "               its X (R) goes to A and its Y (G) to G\n"
         "  --albedo IMG (hdrp-detail) albedo, desaturated into R\n"
@@ -124,7 +129,6 @@ int mb_cmd_pack(int argc, char **argv)
         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0},
     };
-    /* The options hold four path buffers: too large for a comfortable stack frame. */
     mb_pack_options *opts = calloc(1, sizeof *opts);
     if (!opts) {
         fprintf(stderr, "maskbake pack: out of memory\n");
@@ -140,7 +144,7 @@ int mb_cmd_pack(int argc, char **argv)
         switch (c) {
         case OPT_LAYOUT:
             if (!mb_layout_find(optarg))
-                code = mb_cli_usage_error(cmd, "unknown layout '%s' (hdrp-mask, hdrp-detail, gltf-orm)",
+                code = mb_cli_usage_error(cmd, "unknown layout '%s' (hdrp-mask, hdrp-detail, gltf-orm, normal)",
                                           optarg);
             opts->layout = optarg;
             break;
@@ -148,11 +152,15 @@ int mb_cmd_pack(int argc, char **argv)
         case OPT_G:
         case OPT_B:
         case OPT_A: {
-            mb_pack_source *s = &opts->sources[c - OPT_R];
-            if (s->is_set)
+            const char **s = &opts->sources[c - OPT_R];
+            mb_source_expr check;
+            const mb_source_parse_options po = {0, 1, NULL};
+            if (*s)
                 code = mb_cli_usage_error(cmd, "--%c given twice", "rgba"[c - OPT_R]);
-            else if (mb_pack_source_parse(optarg, s, &err) != MB_OK)
+            else if (mb_source_parse(optarg, &po, &check, NULL, &err) != MB_OK)
                 code = mb_cli_usage_error(cmd, "--%c: %s", "rgba"[c - OPT_R], err.message);
+            mb_source_free(&check);
+            *s = optarg;
             break;
         }
         case OPT_NORMAL: opts->normal_map = optarg; break;

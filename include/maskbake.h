@@ -197,6 +197,7 @@ typedef enum mb_channel {
     MB_CH_NORMAL_X,          /* tangent-space normal X remapped to [0, 1] */
     MB_CH_NORMAL_Y,          /* tangent-space normal Y remapped to [0, 1] */
     MB_CH_DETAIL_SMOOTHNESS, /* detail-map smoothness variation, 0.5 neutral */
+    MB_CH_NORMAL_Z,          /* tangent-space normal Z remapped to [0, 1] (1 = flat) */
     MB_CH_COUNT
 } mb_channel;
 
@@ -212,7 +213,7 @@ typedef struct mb_channel_set {
 } mb_channel_set;
 
 /* Sets every plane to NULL and every constant to the channel's neutral value
- * (0.5 for the mask map's channels as the specification says; 1 for AO). */
+ * (0.5 for the mask map's channels as the specification says; 1 for AO and normal Z). */
 void mb_channel_set_init(mb_channel_set *set, int width, int height);
 
 typedef enum mb_transform {
@@ -227,7 +228,7 @@ typedef struct mb_layout_channel {
 
 /* A packed texture: up to four channels, each a source and a transform. Layouts are data. */
 typedef struct mb_layout {
-    const char *name;         /* "hdrp-mask", "hdrp-detail", "gltf-orm" */
+    const char *name;         /* "hdrp-mask", "hdrp-detail", "gltf-orm", "normal" */
     int channel_count;        /* 3 or 4 */
     mb_layout_channel channels[4];
 } mb_layout;
@@ -345,6 +346,187 @@ void mb_bake_channel_set(const mb_bake_result *result, const mb_bake_options *op
 
 void mb_bake_result_free(mb_bake_result *result);
 
+/* ---------------------------------------------------------------- signals (bake/)
+ * Until the pass graph lands, this block declares the signal names of PASS_API.md so the
+ * front end can be written against them; the bake section's own declaration (which defines
+ * MB_SIGNAL_BIT first) makes the preprocessor skip it. */
+#ifndef MB_SIGNAL_BIT
+typedef enum mb_signal {
+    MB_SIG_AO = 0,
+    MB_SIG_NORMAL_VARIANCE,
+    MB_SIG_FILTERED_SMOOTHNESS,
+    MB_SIG_CURVATURE,
+    MB_SIG_CAVITY,
+    MB_SIG_VERTEX_COLOR_R, MB_SIG_VERTEX_COLOR_G, MB_SIG_VERTEX_COLOR_B, MB_SIG_VERTEX_COLOR_A,
+    MB_SIG_MATERIAL_METALLIC,
+    MB_SIG_MATERIAL_ROUGHNESS,
+    MB_SIG_LOW_MATERIAL_METALLIC,
+    MB_SIG_LOW_MATERIAL_ROUGHNESS,
+    MB_SIG_NORMAL_X, MB_SIG_NORMAL_Y, MB_SIG_NORMAL_Z,
+    MB_SIG_COUNT
+} mb_signal;
+#define MB_SIGNAL_BIT(s) ((uint32_t)1u << (unsigned)(s))
+const char *mb_signal_name(mb_signal s);
+mb_signal mb_signal_from_name(const char *name);
+float mb_signal_neutral(mb_signal s);
+typedef enum mb_normal_convention { MB_NORMAL_OPENGL = 0, MB_NORMAL_DIRECTX } mb_normal_convention;
+#endif
+
+/* ---------------------------------------------------------------- channel sources (pack/source.c)
+ *
+ * What fills a layout channel: an expression over constants, baked signals and images. One
+ * grammar serves `maskbake bake` (CLI shorthands and job files) and `maskbake pack`:
+ *
+ *   source   := call | primary
+ *   call     := invert(source) | remap(source, lo, hi) | smoothstep(source, a, b)
+ *             | gamma(source, g) | min(source, source) | max(source, source) | mul(source, source)
+ *   primary  := (NUMBER | SIGNAL | IMAGE | 'QUOTED PATH' | "QUOTED PATH") [:r|:g|:b|:a] [:invert]
+ *
+ * - NUMBER is a constant in [0, 1]. lo, hi, a, b and g are plain numbers (any finite value;
+ *   g > 0, lo != hi, a != b).
+ * - SIGNAL is an mb_signal name (ao, curvature, cavity, normal-variance, vertex-color.r, ...).
+ *   On a smoothness channel "normal-variance" reads MB_SIG_FILTERED_SMOOTHNESS (the base
+ *   smoothness with the spread folded in); elsewhere it is the spread itself.
+ * - IMAGE is a path that contains '/' or ends in an image extension (.png .exr .tif .tiff .tga
+ *   .jpg .jpeg .bmp .hdr .webp ...); write ./name for a file without one. Quoted paths are
+ *   always images. :r :g :b :a take one channel; without one, a 1- or 2-channel image gives
+ *   channel 0 and a colour image its Rec.709 luminance. Values are clamped to [0, 1].
+ * - :invert is 1 - v, so the old "rough.png:invert" still reads as smoothness from roughness.
+ * - A whole source that is not a call is one primary, so a top-level path may hold spaces,
+ *   commas and colons ("maps:v2/ao.png"); inside a call, quote such paths.
+ * - invert(x) = 1 - x; remap(x, lo, hi) = clamp((x - lo) / (hi - lo)); smoothstep(x, a, b) is
+ *   Hermite 3t^2 - 2t^3 of t = clamp((x - a) / (b - a)); gamma(x, g) = x^g; min, max, mul as
+ *   named. Results are clamped to [0, 1] (NaN -> 0). Sub-expressions of constants fold to one.
+ */
+typedef enum mb_source_op {
+    MB_SRC_CONSTANT = 0,
+    MB_SRC_SIGNAL,
+    MB_SRC_IMAGE,
+    MB_SRC_INVERT,
+    MB_SRC_REMAP,
+    MB_SRC_SMOOTHSTEP,
+    MB_SRC_GAMMA,
+    MB_SRC_MIN,
+    MB_SRC_MAX,
+    MB_SRC_MUL
+} mb_source_op;
+
+/* One step of an expression. Nodes are stored in evaluation order: operands come first. */
+typedef struct mb_source_node {
+    mb_source_op op;
+    float value;        /* MB_SRC_CONSTANT */
+    mb_signal signal;   /* MB_SRC_SIGNAL */
+    int image;          /* MB_SRC_IMAGE: index into mb_source_expr.images */
+    int args[2];        /* operand node indices (1 for the unary ops, 2 for min/max/mul) */
+    float params[2];    /* remap lo, hi; smoothstep a, b; gamma g */
+} mb_source_node;
+
+typedef struct mb_source_image {
+    char *path;         /* resolved against the parse options' base_dir when relative */
+    int channel;        /* -1 automatic (see above), else 0..3 = r, g, b, a */
+} mb_source_image;
+
+typedef struct mb_source_expr {
+    char *text;                 /* the source as written (report.json states it) */
+    int node_count;
+    mb_source_node *nodes;      /* the last node is the result */
+    int image_count;
+    mb_source_image *images;    /* distinct (path, channel) pairs read */
+    uint32_t signals;           /* MB_SIGNAL_BIT of every signal read */
+} mb_source_expr;
+
+typedef struct mb_source_parse_options {
+    int smoothness;             /* nonzero: the source fills a smoothness channel */
+    int no_signals;             /* nonzero: constants and images only (maskbake pack) */
+    const char *base_dir;       /* relative image paths resolve against it; NULL: as written */
+} mb_source_parse_options;
+
+/* Parses text into out (see the grammar above). Bad text is MB_ERR_USAGE with one line naming
+ * the problem, "did you mean" for a misspelt signal or function name, and, when the text is
+ * more than the bad token, "at column N of 'TEXT'"; *column (may be NULL) gets the 1-based
+ * column (0 when the text parsed). Touches no file. On failure *out is zeroed. */
+mb_result mb_source_parse(const char *text, const mb_source_parse_options *opts, mb_source_expr *out,
+                          int *column, mb_error *err);
+
+/* Sources built without text (their text is written in the grammar): a constant, a signal,
+ * or one channel (or, with -1, the automatic value) of an image. */
+mb_result mb_source_from_constant(float value, mb_source_expr *out, mb_error *err);
+mb_result mb_source_from_signal(mb_signal signal, mb_source_expr *out, mb_error *err);
+mb_result mb_source_from_image(const char *path, int channel, mb_source_expr *out, mb_error *err);
+
+/* Deep copy. */
+mb_result mb_source_copy(const mb_source_expr *src, mb_source_expr *dst, mb_error *err);
+
+/* Wraps e in invert(), folding a constant. */
+mb_result mb_source_invert(mb_source_expr *e, mb_error *err);
+
+/* Nonzero when e reads no signal and no image; *value (may be NULL) gets the constant. */
+int mb_source_is_constant(const mb_source_expr *e, float *value);
+
+void mb_source_free(mb_source_expr *e);
+
+/* The images a set of sources reads, decoded once per file at one size. */
+typedef struct mb_source_plane {
+    char *path;
+    int channel;                /* as in mb_source_image */
+    int file;                   /* index into files */
+    float *plane;               /* width * height values in [0, 1]; NULL until decoded */
+} mb_source_plane;
+
+typedef struct mb_source_file {
+    char *path;
+    int width, height, channels, bits; /* as stored; bits 0 for half/float */
+} mb_source_file;
+
+typedef struct mb_source_image_set {
+    int width, height;          /* the size every plane has */
+    int plane_count;
+    mb_source_plane *planes;
+    int file_count;
+    mb_source_file *files;
+    int files_resized;          /* files resampled to width x height when decoded */
+} mb_source_image_set;
+
+typedef struct mb_source_image_options {
+    int width, height;          /* the planes' size; 0: the first image's size */
+    int resize;                 /* nonzero: resample images of another size (OIIO resize) and
+                                   accept mixed integer bit depths; zero: both are MB_ERR_INPUT */
+} mb_source_image_options;
+
+/* Reads the headers of every image the sources read (each file once): a missing file, too
+ * few channels, another size or another integer depth (without resize) is MB_ERR_INPUT naming
+ * the file. Decodes nothing. *set is zeroed first and released with mb_source_images_free. */
+mb_result mb_source_images_open(mb_source_image_set *set, const mb_source_expr *const *exprs,
+                                int expr_count, const mb_source_image_options *opts, mb_error *err);
+
+/* Decodes every file of an opened set once (only the channels used), resampling as opened. */
+mb_result mb_source_images_decode(mb_source_image_set *set, mb_error *err);
+
+void mb_source_images_free(mb_source_image_set *set);
+
+/* What an expression is evaluated from: baked signal planes and decoded images, one size. */
+typedef struct mb_source_inputs {
+    int width, height;
+    const float *signals[MB_SIG_COUNT];   /* width * height planes, NULL where not baked */
+    const mb_source_image_set *images;    /* decoded at width x height, or NULL */
+} mb_source_inputs;
+
+/* MB_ERR_USAGE naming the first signal e reads that in lacks, or MB_ERR_INPUT naming an image
+ * that is not decoded at in's size. */
+mb_result mb_source_check_inputs(const mb_source_expr *e, const mb_source_inputs *in, mb_error *err);
+
+/* Floats of scratch mb_source_eval_row needs for rows of this width. */
+size_t mb_source_scratch_floats(const mb_source_expr *e, int width);
+
+/* Evaluates row y of e into row (in->width floats). Inputs must pass mb_source_check_inputs
+ * (a missing signal reads its neutral value, a missing image 0). */
+void mb_source_eval_row(const mb_source_expr *e, const mb_source_inputs *in, int y, float *row,
+                        float *scratch);
+
+/* Evaluates every row into plane (width * height floats); checks the inputs first. */
+mb_result mb_source_eval_plane(const mb_source_expr *e, const mb_source_inputs *in, float *plane,
+                               mb_error *err);
+
 /* ---------------------------------------------------------------- small shared helpers (core/) */
 
 /* Monotonic seconds. */
@@ -359,6 +541,14 @@ int mb_temp_path(const char *final_path, char *buf, size_t buf_size);
 
 /* Renames tmp_path onto final_path (atomic on one filesystem); on failure removes tmp_path. */
 mb_result mb_commit_file(const char *tmp_path, const char *final_path, mb_error *err);
+
+/* Edit distance (Levenshtein with adjacent transpositions, ASCII case ignored) between a and b. */
+size_t mb_edit_distance(const char *a, const char *b);
+
+/* The name in names[0..count) closest to word by mb_edit_distance when it is close enough to be
+ * a likely misspelling (at most 1 edit for words under 5 characters, 2 up to 8, else 3, and
+ * fewer than the word's length), else NULL. For "did you mean" hints. */
+const char *mb_closest_name(const char *word, const char *const *names, size_t count);
 
 #ifdef __cplusplus
 }

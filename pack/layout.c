@@ -10,7 +10,8 @@
 
 /* Name and neutral value per channel. Neutral is the value that changes nothing: the
  * specification's 0.5 for the mask and detail channels ("The default expected value of each
- * channel is 0.5"; 0.5 is also a flat normal's X and Y), and 1 for AO, i.e. unoccluded. */
+ * channel is 0.5"; 0.5 is also a flat normal's X and Y), 1 for AO, i.e. unoccluded, and 1 for
+ * normal Z (a flat normal is (0.5, 0.5, 1) encoded). */
 static const struct {
     const char *name;
     float neutral;
@@ -23,6 +24,7 @@ static const struct {
     [MB_CH_NORMAL_X] = {"normal_x", 0.5f},
     [MB_CH_NORMAL_Y] = {"normal_y", 0.5f},
     [MB_CH_DETAIL_SMOOTHNESS] = {"detail_smoothness", 0.5f},
+    [MB_CH_NORMAL_Z] = {"normal_z", 1.0f},
 };
 
 /* The HDRP tables of the specification, and glTF's metallicRoughness + occlusion in one image
@@ -40,8 +42,14 @@ static const mb_layout layout_gltf_orm = {
     {{MB_CH_AO, MB_XF_IDENTITY}, {MB_CH_SMOOTHNESS, MB_XF_ONE_MINUS},
      {MB_CH_METALLIC, MB_XF_IDENTITY}, {MB_CH_METALLIC, MB_XF_IDENTITY}}};
 
+/* A tangent-space normal map: X, Y, Z remapped v * 0.5 + 0.5 (Y per the bake's convention). */
+static const mb_layout layout_normal = {
+    "normal", 3,
+    {{MB_CH_NORMAL_X, MB_XF_IDENTITY}, {MB_CH_NORMAL_Y, MB_XF_IDENTITY},
+     {MB_CH_NORMAL_Z, MB_XF_IDENTITY}, {MB_CH_NORMAL_Z, MB_XF_IDENTITY}}};
+
 static const mb_layout *const builtin_layouts[] = {&layout_hdrp_mask, &layout_hdrp_detail,
-                                                   &layout_gltf_orm, NULL};
+                                                   &layout_gltf_orm, &layout_normal, NULL};
 
 const char *mb_channel_name(mb_channel ch)
 {
@@ -249,7 +257,7 @@ static mb_result parse_entry(const char *text, const char *b, const char *e, mb_
         return mb_error_set(err, MB_ERR_USAGE,
                             "layout '%s': unknown channel '%.*s' (metallic, ao, detail_mask, "
                             "smoothness, roughness, albedo_desaturated, normal_x, normal_y, "
-                            "detail_smoothness, or a constant)",
+                            "normal_z, detail_smoothness, or a constant)",
                             text, (int)(name_end - b), b);
     slot->channel.source = ch;
     slot->channel.transform = xf;

@@ -44,7 +44,7 @@ typedef struct mb_custom_layout {
     mb_custom_slot slots[4];
 } mb_custom_layout;
 
-/* Parses a layout description: a built-in name ("hdrp-mask", "hdrp-detail", "gltf-orm") or
+/* Parses a layout description: a built-in name ("hdrp-mask", "hdrp-detail", "gltf-orm", "normal") or
  * 1 to 4 comma-separated entries, each a channel name (mb_channel_name) optionally followed by
  * ":invert", the alias "roughness" (= "smoothness:invert"), or a constant in [0, 1].
  * Example: "ao,smoothness:invert,metallic,1" is an ORM map with an opaque alpha.

@@ -2,10 +2,12 @@
  * ORM) from grayscale images and constants, one source per output channel.
  *
  * Source rules (documented in `maskbake pack --help`):
- * - A source is a constant in [0, 1] ("0.5", "1") or an image path, optionally followed by
- *   modifiers ":r", ":g", ":b", ":a" (take that channel) and ":invert" (1 - v), e.g.
- *   "rough.png:invert" or "packed.tga:g:invert". Text that reads as a number is a constant: use
- *   "./1" for a file named 1. A trailing ":word" that is not a modifier stays part of the path.
+ * - A source is a channel source expression (the grammar in maskbake.h, pack/source.c) without
+ *   signals: a constant in [0, 1] ("0.5", "1"), an image path with optional modifiers ":r",
+ *   ":g", ":b", ":a" (take that channel) and ":invert" (1 - v), e.g. "rough.png:invert" or
+ *   "packed.tga:g:invert", or a function of those ("remap(height.exr, 0.2, 0.8)",
+ *   "mul(cavity.png, 0.5)"). Text that reads as a number is a constant: use "./1" for a file
+ *   named 1. A trailing ":word" that is not a modifier stays part of the path.
  * - An image without a channel modifier: 1- or 2-channel images give channel 0; colour (3- or
  *   4-channel) images give their Rec.709 luminance 0.2126 R + 0.7152 G + 0.0722 B, computed on
  *   the values as stored (no sRGB decoding: a mask map is linear data, and the detail map's
@@ -15,8 +17,8 @@
  * - Every value is clamped to [0, 1] (NaN -> 0): packed channels are fractions.
  * - All images must have the same size (the output's size), else MB_ERR_INPUT naming both
  *   files and sizes, unless resize is set: then each is resampled with OIIO's resize to the
- *   output size (width/height if given, else the first image's size in R, G, B, A, normal,
- *   albedo order).
+ *   output size (width/height if given, else the first image's size in R, G, B, A order,
+ *   where the albedo counts as R and the normal map as G).
  * - hdrp-detail extras: normal_map gives X (its channel 0) -> A and Y (channel 1) -> G, with
  *   normal_y_flip for DirectX-style maps (G' = 1 - G); the map is read as stored, i.e. already
  *   encoded to [0, 1]. albedo gives R (desaturated as above). They conflict with an explicit
@@ -30,24 +32,10 @@
 
 #include "maskbake.h"
 
-#define MB_PACK_PATH_MAX 4096
-
-typedef struct mb_pack_source {
-    int is_set;          /* 0: the channel takes the default 0.5 */
-    int is_constant;
-    float constant;      /* when is_constant, in [0, 1] */
-    char path[MB_PACK_PATH_MAX];
-    int channel;         /* -1 automatic (see above), else 0..3 = r, g, b, a */
-    int invert;          /* nonzero: 1 - v */
-} mb_pack_source;
-
-/* Parses a source text (see the rules above). A number outside [0, 1] is MB_ERR_USAGE.
- * Does not touch the file system. */
-mb_result mb_pack_source_parse(const char *text, mb_pack_source *out, mb_error *err);
-
 typedef struct mb_pack_options {
     const char *layout;          /* built-in layout name; NULL -> "hdrp-mask" */
-    mb_pack_source sources[4];   /* output channels R, G, B, A (beyond the layout's count: unused) */
+    const char *sources[4];      /* source texts of output channels R, G, B, A, or NULL (0.5);
+                                    beyond the layout's count they must be NULL */
     const char *normal_map;      /* hdrp-detail only, or NULL */
     const char *albedo;          /* hdrp-detail only, or NULL */
     int normal_y_flip;

@@ -38,6 +38,9 @@ static void test_builtin_table(void **state)
     expect_channels(mb_layout_find("gltf-orm"), 3,
                     (mb_channel[]){MB_CH_AO, MB_CH_SMOOTHNESS, MB_CH_METALLIC},
                     (mb_transform[]){MB_XF_IDENTITY, MB_XF_ONE_MINUS, MB_XF_IDENTITY});
+    /* The tangent-space normal map: X, Y, Z. */
+    expect_channels(mb_layout_find("normal"), 3, (mb_channel[]){MB_CH_NORMAL_X, MB_CH_NORMAL_Y, MB_CH_NORMAL_Z},
+                    id4);
     assert_null(mb_layout_find("hdrp-Mask"));
     assert_null(mb_layout_find(""));
     assert_null(mb_layout_find(NULL));
@@ -46,7 +49,7 @@ static void test_builtin_table(void **state)
     int n = 0;
     for (; list[n]; ++n)
         assert_ptr_equal(mb_layout_find(list[n]->name), list[n]);
-    assert_int_equal(n, 3);
+    assert_int_equal(n, 4);
 }
 
 static void test_channel_names_and_neutrals(void **state)
@@ -70,7 +73,7 @@ static void test_channel_names_and_neutrals(void **state)
     assert_int_equal(set.height, 4);
     for (int c = 0; c < MB_CH_COUNT; ++c) {
         assert_null(set.planes[c]);
-        assert_true(set.constants[c] == (c == MB_CH_AO ? 1.0f : 0.5f));
+        assert_true(set.constants[c] == (c == MB_CH_AO || c == MB_CH_NORMAL_Z ? 1.0f : 0.5f));
         assert_true(mb_channel_neutral((mb_channel)c) == set.constants[c]);
     }
 }

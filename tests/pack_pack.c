@@ -1,4 +1,4 @@
-/* pack_pack.c - the library side of `maskbake pack`: source syntax, channel routing,
+/* pack_pack.c - the library side of `maskbake pack`: channel routing,
  * desaturation, the detail map's normal map, size checks, resizing and overwrite rules. */
 #define _XOPEN_SOURCE 700
 #include <stdarg.h>
@@ -41,12 +41,14 @@ static float ramp2(int i, int c) { return (float)((i * 7 + c) % 32) / 32.0f; }
 static float colour(int i, int c) { return c == 0 ? 0.8f : c == 1 ? (float)(i % 4) / 4.0f : 0.1f; }
 static float gray_rgb(int i, int c) { (void)c; return (float)(i % 13) / 13.0f; }
 
-static mb_pack_source src_of(const char *text)
+/* A source text that outlives the call (mb_test_path's buffer does not): copied into a pool. */
+static const char *src_of(const char *text)
 {
-    mb_pack_source s;
-    mb_error err = {{0}};
-    assert_int_equal(mb_pack_source_parse(text, &s, &err), MB_OK);
-    return s;
+    static char pool[16][1400];
+    static int next;
+    char *slot = pool[next++ % 16];
+    snprintf(slot, sizeof pool[0], "%s", text);
+    return slot;
 }
 
 static mb_pack_options *new_options(const char *layout)
@@ -68,42 +70,6 @@ static mb_image read_back(const char *name)
 }
 
 /* ---------------------------------------------------------------- tests */
-
-static void test_source_syntax(void **state)
-{
-    (void)state;
-    mb_pack_source s;
-    mb_error err = {{0}};
-    s = src_of("0.25");
-    assert_true(s.is_set && s.is_constant && s.constant == 0.25f);
-    s = src_of("1");
-    assert_true(s.is_constant && s.constant == 1.0f);
-    s = src_of("rough.png");
-    assert_true(s.is_set && !s.is_constant && s.channel == -1 && !s.invert);
-    assert_string_equal(s.path, "rough.png");
-    s = src_of("rough.png:invert");
-    assert_string_equal(s.path, "rough.png");
-    assert_true(s.invert && s.channel == -1);
-    s = src_of("packed.tga:g:invert");
-    assert_string_equal(s.path, "packed.tga");
-    assert_true(s.invert && s.channel == 1);
-    s = src_of("packed.tga:invert:a");
-    assert_true(s.invert && s.channel == 3);
-    s = src_of("maps:v2/ao.png");  /* a colon inside the path that is no modifier stays */
-    assert_string_equal(s.path, "maps:v2/ao.png");
-    s = src_of("./1");
-    assert_false(s.is_constant);
-
-    static const char *bad[] = {"", "1.5", "-0.1", "x.png:r:g", "x.png:invert:invert", "inf"};
-    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; ++k) {
-        memset(&err, 0, sizeof err);
-        mb_result r = mb_pack_source_parse(bad[k], &s, &err);
-        if (r != MB_ERR_USAGE)
-            print_error("'%s' accepted\n", bad[k]);
-        assert_int_equal(r, MB_ERR_USAGE);
-        assert_true(err.message[0] && !strchr(err.message, '\n'));
-    }
-}
 
 static void test_mask_from_images_and_constants(void **state)
 {
@@ -341,7 +307,6 @@ static void test_output_rules(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_source_syntax),
         cmocka_unit_test(test_mask_from_images_and_constants),
         cmocka_unit_test(test_channel_select_and_desaturation),
         cmocka_unit_test(test_detail_map),

@@ -1,0 +1,2 @@
+# Channel source expressions (pack/source.c, pack/source_images.c).
+mb_add_unit_test(pack_source ${CMAKE_CURRENT_SOURCE_DIR}/pack_source.c)
