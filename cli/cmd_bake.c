@@ -1,5 +1,8 @@
-/* cmd_bake.c - `maskbake bake`: load, bake, write the mask map, ORM map, glTF and report. */
+/* cmd_bake.c - `maskbake bake`: read the settings (flags and job file, cli/bake_args.c), bake
+ * the signals the outputs' sources need, evaluate and write the packed images (pack/outputs.c),
+ * the glTF and the report. */
 #define _XOPEN_SOURCE 700
+#include "cli/bake_args.h"
 #include "cli/cli.h"
 #include "cli/progress.h"
 #include "cli/report.h"
@@ -15,280 +18,72 @@
 
 #define CMD "bake"
 
-static const char usage_text[] =
-    "usage: maskbake bake --low LOW --high HIGH --out DIR [options]\n"
-    "\n"
-    "Bakes ambient occlusion of the high poly onto the low poly's UV atlas and writes, in DIR:\n"
-    "mask.png (HDRP mask map: R metallic, G AO, B detail mask, A smoothness; linear),\n"
-    "orm.png (glTF occlusion/roughness/metallic), model.gltf + model.bin (or model.glb),\n"
-    "report.json, and on request ao.exr, coverage.exr, miss.exr. DIR is created if missing\n"
-    "(its parent must exist). Every file is written under a temporary name, then renamed.\n"
-    "\n"
-    "inputs:\n"
-    "  --low MESH          low poly with UVs (OBJ, PLY, OFF, STL, glTF, GLB)      [required]\n"
-    "  --high MESH         high poly, the surface whose AO is baked               [required]\n"
-    "  --cage MESH         explicit cage with the low poly's topology (same triangle and vertex\n"
-    "                      counts); rays go from the cage through the low poly    [none]\n"
-    "  --out DIR           output directory                                       [required]\n"
-    "\n"
-    "bake:\n"
-    "  --size N | WxH      texture size in texels                                 [2048]\n"
-    "  --samples N         AO rays per texel, cosine-weighted around the high poly's shading\n"
-    "                      normal; a direction below the triangle's own plane is reflected\n"
-    "                      above it (not counted as occluded)                     [64]\n"
-    "  --ao-distance D     occluder search distance in scene units, 0 = unlimited\n"
-    "                                                   [10% of the high poly's bbox diagonal]\n"
-    "  --ray-front D       projection search outward along the averaged normal (unused with\n"
-    "                      --cage); the hit nearest to the low poly wins\n"
-    "                                                   [5% of the low poly's bbox diagonal]\n"
-    "  --ray-back D        projection search inward (and beyond the low poly with --cage)\n"
-    "                                                   [5% of the low poly's bbox diagonal]\n"
-    "  --supersample K     K x K sub-texel positions, each projected on its own; the AO rays\n"
-    "                      are spread over them (samples / K^2 each, the remainder to the first,\n"
-    "                      at least 1 each), not multiplied                       [1]\n"
-    "  --padding N | inf   texels of dilation into the gutter; inf fills every empty texel;\n"
-    "                      0 = none                                               [16]\n"
-    "  --seed S            random stream key (0..2^64-1); same seed, same bits    [0]\n"
-    "  --threads N         worker threads; results do not depend on it            [all cores]\n"
-    "  --tile-size N       texels per tile side; results do not depend on it      [64]\n"
-    "  --floor             add a ground plane at the high poly's lowest y as an AO occluder\n"
-    "\n"
-    "channels (constants in [0, 1]):\n"
-    "  --metallic V        R of the mask map, B of the ORM map                    [0.5]\n"
-    "  --ao V              a constant instead of baking AO: then no AO rays      [baked]\n"
-    "  --detail-mask V     B of the mask map                                      [0.5]\n"
-    "  --smoothness V      A of the mask map; the ORM map's G is 1 - V            [0.5]\n"
-    "\n"
-    "output:\n"
-    "  --depth 8|16        bits per channel of mask.png and orm.png                [8]\n"
-    "  --no-dither         plain rounding for 8-bit output; by default 8-bit output is\n"
-    "                      dithered (deterministic, keyed by --seed) so AO does not band\n"
-    "  --channels-exr      also write ao.exr, coverage.exr, miss.exr (float)\n"
-    "  --glb               write model.glb instead of model.gltf + model.bin\n"
-    "  --progress=MODE     tty (bar on stderr), json (one JSON line per update on stderr),\n"
-    "                      none, or auto (tty when stderr is a terminal)          [auto]\n"
-    "  --quiet             no progress and no summary line\n"
-    "  --help              this text\n"
-    "\n"
-    "exit codes: 0 ok, 1 failed, 2 usage, 3 invalid input, 4 output not writable\n";
+/* ---------------------------------------------------------------- the bake library's side */
 
-typedef struct bake_args {
-    const char *low, *high, *cage, *out;
-    mb_bake_options opts;
-    int channels_exr, glb, quiet, no_dither, depth;
-    mb_progress_mode progress;
-} bake_args;
-
-/* Parses "N" or "WxH". */
-static int parse_size(const char *text, int *w, int *h)
+/* Whether the signals need the high poly (its scene and the projection). */
+static int signals_need_high(uint32_t signals)
 {
-    long a, b;
-    const char *x = strchr(text, 'x');
-    if (!x)
-        x = strchr(text, 'X');
-    if (!x) {
-        if (!mb_cli_parse_int(text, 1, 65536, &a))
-            return 0;
-        *w = *h = (int)a;
-        return 1;
+    return signals != 0;
+}
+
+/* Bakes exactly `signals`; planes[s] is the plane of signal s (NULL where not baked). */
+static mb_result bake_signals(const mb_mesh *low, const mb_mesh *high, bake_args *a, uint32_t signals,
+                              mb_bake_result *res, const float *planes[MB_SIG_COUNT], mb_error *err)
+{
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        if ((signals & MB_SIGNAL_BIT(s)) && s != MB_SIG_AO)
+            return mb_error_set(err, MB_ERR_USAGE, "the signal '%s' is not baked by this build",
+                                mb_signal_name((mb_signal)s));
+    mb_bake_options o = a->opts;
+    for (int c = 0; c < MB_CH_COUNT; ++c) {
+        o.sources[c].kind = MB_SOURCE_CONSTANT;
+        o.sources[c].value = 0.5f;
     }
-    char first[32];
-    size_t n = (size_t)(x - text);
-    if (n == 0 || n >= sizeof first)
-        return 0;
-    memcpy(first, text, n);
-    first[n] = 0;
-    if (!mb_cli_parse_int(first, 1, 65536, &a) || !mb_cli_parse_int(x + 1, 1, 65536, &b))
-        return 0;
-    *w = (int)a;
-    *h = (int)b;
-    return 1;
+    if (signals & MB_SIGNAL_BIT(MB_SIG_AO))
+        o.sources[MB_CH_AO].kind = MB_SOURCE_AO;
+    mb_result r = mb_bake(low, high, &o, res, err);
+    memset(planes, 0, MB_SIG_COUNT * sizeof *planes);
+    if (r == MB_OK)
+        planes[MB_SIG_AO] = res->channels[MB_CH_AO];
+    return r;
 }
 
-static int parse_u64(const char *text, uint64_t *out)
-{
-    char *end = NULL;
-    errno = 0;
-    /* Decimal (a leading 0 is not octal: "08" is 8) or 0x hex; strtoull would skip spaces and
-     * wrap a sign, so the text must start with a digit. */
-    if (!(*text >= '0' && *text <= '9'))
-        return 0;
-    int hex = text[0] == '0' && (text[1] == 'x' || text[1] == 'X');
-    unsigned long long v = strtoull(text, &end, hex ? 16 : 10);
-    if (errno || *end)
-        return 0;
-    *out = (uint64_t)v;
-    return 1;
-}
+/* ---------------------------------------------------------------- files */
 
-static int parse_distance(const char *text, double *out)
-{
-    return mb_cli_parse_double(text, out) && *out >= 0;
-}
+/* Every file a run writes: the packed images, the EXR masks, the model and the report. */
+enum { FILE_COVERAGE_EXR, FILE_MISS_EXR, FILE_MODEL, FILE_MODEL_BIN, FILE_REPORT, FILE_FIXED };
 
-static int parse_unit(const char *text, float *out)
-{
-    double v;
-    if (!mb_cli_parse_double(text, &v) || v < 0 || v > 1)
-        return 0;
-    *out = (float)v;
-    return 1;
-}
+typedef struct run_files {
+    char fixed[FILE_FIXED][PATH_MAX];
+    int wanted[FILE_FIXED];
+    const char *all[BAKE_MAX_OUTPUTS + FILE_FIXED]; /* every path written, in order */
+    int count;
+} run_files;
 
-/* Parses argv into *a; returns 0 to go on, or an exit code (help printed: 0, usage: 2). */
-static int parse_args(int argc, char **argv, bake_args *a)
+static mb_result plan_files(const bake_args *a, run_files *f, mb_error *err)
 {
-    memset(a, 0, sizeof *a);
-    a->progress = MB_PROGRESS_AUTO;
-    for (int i = 1; i < argc; ++i) {
-        char *arg = argv[i];
-        if (strncmp(arg, "--", 2) != 0)
-            return mb_cli_usage_error(CMD, "unexpected argument '%s'", arg);
-        /* Both "--opt value" and "--opt=value". */
-        char name[64];
-        const char *value = NULL;
-        const char *eq = strchr(arg, '=');
-        size_t len = eq ? (size_t)(eq - arg) : strlen(arg);
-        if (len >= sizeof name)
-            return mb_cli_usage_error(CMD, "unknown option '%s'", arg);
-        memcpy(name, arg, len);
-        name[len] = 0;
-        if (eq)
-            value = eq + 1;
-
-        static const char *const flags[] = {"--help", "-h", "--floor", "--quiet", "--channels-exr", "--glb", "--no-dither"};
-        int is_flag = 0;
-        for (size_t f = 0; f < sizeof flags / sizeof flags[0]; ++f)
-            is_flag |= !strcmp(name, flags[f]);
-        if (is_flag) {
-            if (value)
-                return mb_cli_usage_error(CMD, "%s takes no value", name);
-            if (!strcmp(name, "--help")) {
-                fputs(usage_text, stdout);
-                return -1;
-            }
-            if (!strcmp(name, "--floor"))
-                a->opts.floor = 1;
-            else if (!strcmp(name, "--quiet"))
-                a->quiet = 1;
-            else if (!strcmp(name, "--channels-exr"))
-                a->channels_exr = 1;
-            else if (!strcmp(name, "--glb"))
-                a->glb = 1;
-            else if (!strcmp(name, "--no-dither"))
-                a->no_dither = 1;
+    static const char *const names[FILE_FIXED] = {"coverage.exr", "miss.exr", "model.gltf", "model.bin",
+                                                  "report.json"};
+    memset(f, 0, sizeof *f);
+    for (int i = 0; i < FILE_FIXED; ++i) {
+        const char *name = i == FILE_MODEL && a->glb ? "model.glb" : names[i];
+        if (snprintf(f->fixed[i], sizeof f->fixed[i], "%s/%s", a->out.path, name) >= (int)sizeof f->fixed[i])
+            return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", a->out.path);
+    }
+    f->wanted[FILE_COVERAGE_EXR] = f->wanted[FILE_MISS_EXR] = a->channels_exr;
+    f->wanted[FILE_MODEL] = a->want_gltf;
+    f->wanted[FILE_MODEL_BIN] = a->want_gltf && !a->glb;
+    f->wanted[FILE_REPORT] = 1;
+    for (int i = 0; i < a->output_count; ++i)
+        f->all[f->count++] = a->outputs[i].path;
+    for (int i = 0; i < FILE_FIXED; ++i) {
+        if (!f->wanted[i])
             continue;
-        }
-        if (!value) {
-            if (i + 1 >= argc)
-                return mb_cli_usage_error(CMD, "%s needs a value", name);
-            value = argv[++i];
-        }
-        long n;
-        double d;
-        mb_bake_options *o = &a->opts;
-        if (!strcmp(name, "--low"))
-            a->low = value;
-        else if (!strcmp(name, "--high"))
-            a->high = value;
-        else if (!strcmp(name, "--cage"))
-            a->cage = value;
-        else if (!strcmp(name, "--out"))
-            a->out = value;
-        else if (!strcmp(name, "--size")) {
-            if (!parse_size(value, &o->width, &o->height))
-                return mb_cli_usage_error(CMD, "--size: '%s' is not N or WxH (1..65536)", value);
-        } else if (!strcmp(name, "--samples")) {
-            if (!mb_cli_parse_int(value, 1, 1 << 20, &n))
-                return mb_cli_usage_error(CMD, "--samples: '%s' is not a whole number in 1..%d", value, 1 << 20);
-            o->samples = (int)n;
-        } else if (!strcmp(name, "--ao-distance")) {
-            if (!parse_distance(value, &d))
-                return mb_cli_usage_error(CMD, "--ao-distance: '%s' is not a distance >= 0", value);
-            o->ao_distance = d == 0 ? INFINITY : d; /* on the command line 0 means unlimited */
-        } else if (!strcmp(name, "--ray-front") || !strcmp(name, "--ray-back")) {
-            if (!parse_distance(value, &d) || d == 0)
-                return mb_cli_usage_error(CMD, "%s: '%s' is not a distance > 0", name, value);
-            if (!strcmp(name, "--ray-front"))
-                o->ray_front = d;
-            else
-                o->ray_back = d;
-        } else if (!strcmp(name, "--supersample")) {
-            if (!mb_cli_parse_int(value, 1, 16, &n))
-                return mb_cli_usage_error(CMD, "--supersample: '%s' is not a whole number in 1..16", value);
-            o->supersample = (int)n;
-        } else if (!strcmp(name, "--padding")) {
-            if (!strcmp(value, "inf"))
-                o->padding = MB_PADDING_INFINITE;
-            else if (mb_cli_parse_int(value, 0, 65536, &n))
-                o->padding = n == 0 ? MB_PADDING_NONE : (int)n;
-            else
-                return mb_cli_usage_error(CMD, "--padding: '%s' is not a whole number >= 0 or inf", value);
-        } else if (!strcmp(name, "--seed")) {
-            if (!parse_u64(value, &o->seed))
-                return mb_cli_usage_error(CMD, "--seed: '%s' is not a whole number in 0..2^64-1", value);
-        } else if (!strcmp(name, "--threads")) {
-            if (!mb_cli_parse_int(value, 1, 1024, &n))
-                return mb_cli_usage_error(CMD, "--threads: '%s' is not a whole number in 1..1024", value);
-            o->threads = (int)n;
-        } else if (!strcmp(name, "--tile-size")) {
-            if (!mb_cli_parse_int(value, 1, 4096, &n))
-                return mb_cli_usage_error(CMD, "--tile-size: '%s' is not a whole number in 1..4096", value);
-            o->tile_size = (int)n;
-        } else if (!strcmp(name, "--depth")) {
-            if (strcmp(value, "8") && strcmp(value, "16"))
-                return mb_cli_usage_error(CMD, "--depth: '%s' is not 8 or 16", value);
-            a->depth = atoi(value);
-        } else if (!strcmp(name, "--progress")) {
-            if (!mb_progress_parse(value, &a->progress))
-                return mb_cli_usage_error(CMD, "--progress: '%s' is not tty, json, none or auto", value);
-        } else {
-            static const struct { const char *name; mb_channel ch; } constants[] = {
-                {"--metallic", MB_CH_METALLIC}, {"--ao", MB_CH_AO},
-                {"--detail-mask", MB_CH_DETAIL_MASK}, {"--smoothness", MB_CH_SMOOTHNESS}};
-            size_t c = 0;
-            while (c < sizeof constants / sizeof constants[0] && strcmp(name, constants[c].name))
-                ++c;
-            if (c == sizeof constants / sizeof constants[0])
-                return mb_cli_usage_error(CMD, "unknown option '%s'", name);
-            mb_source *s = &o->sources[constants[c].ch];
-            if (!parse_unit(value, &s->value))
-                return mb_cli_usage_error(CMD, "%s: '%s' is not a number in [0, 1]", name, value);
-            s->kind = MB_SOURCE_CONSTANT;
-        }
+        for (int j = 0; j < f->count; ++j)
+            if (!strcmp(f->all[j], f->fixed[i]))
+                return mb_error_set(err, MB_ERR_USAGE, "%s: an output of its own is named like that", f->fixed[i]);
+        f->all[f->count++] = f->fixed[i];
     }
-    if (!a->low)
-        return mb_cli_usage_error(CMD, "--low is required");
-    if (!a->high)
-        return mb_cli_usage_error(CMD, "--high is required");
-    if (!a->out)
-        return mb_cli_usage_error(CMD, "--out is required");
-    if (a->quiet)
-        a->progress = MB_PROGRESS_NONE;
-    return 0;
-}
-
-/* The outputs of one run, in DIR. */
-enum { OUT_MASK, OUT_ORM, OUT_MODEL, OUT_MODEL_BIN, OUT_AO_EXR, OUT_COVERAGE_EXR, OUT_MISS_EXR,
-       OUT_REPORT, OUT_COUNT };
-
-typedef struct output_files {
-    char path[OUT_COUNT][PATH_MAX];
-    int wanted[OUT_COUNT];
-} output_files;
-
-static mb_result plan_outputs(const bake_args *a, output_files *f, mb_error *err)
-{
-    static const char *const names[OUT_COUNT] = {"mask.png", "orm.png", "model.gltf", "model.bin",
-                                                 "ao.exr", "coverage.exr", "miss.exr", "report.json"};
-    for (int i = 0; i < OUT_COUNT; ++i) {
-        const char *name = i == OUT_MODEL && a->glb ? "model.glb" : names[i];
-        if (snprintf(f->path[i], sizeof f->path[i], "%s/%s", a->out, name) >= (int)sizeof f->path[i])
-            return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", a->out);
-        f->wanted[i] = 1;
-    }
-    f->wanted[OUT_MODEL_BIN] = !a->glb;
-    f->wanted[OUT_AO_EXR] = f->wanted[OUT_COVERAGE_EXR] = f->wanted[OUT_MISS_EXR] = a->channels_exr;
     return MB_OK;
 }
 
@@ -322,85 +117,224 @@ static mb_result prepare_out_dir(const char *dir, mb_error *err)
 }
 
 /* Refuses any output that resolves to an input file (realpath compare, symlinks followed). */
-static mb_result check_overwrite(const bake_args *a, const output_files *f, mb_error *err)
+static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_error *err)
 {
-    const char *inputs[3] = {a->low, a->high, a->cage};
+    const char *inputs[3] = {a->low.path, a->high.path, a->cage.path};
     char in_real[3][PATH_MAX], dir_real[PATH_MAX];
     int have[3];
     for (int i = 0; i < 3; ++i)
         have[i] = inputs[i] && realpath(inputs[i], in_real[i]) != NULL;
-    if (!realpath(a->out, dir_real))
+    if (!realpath(a->out.path, dir_real))
         return MB_OK; /* a directory that does not exist yet holds no input */
-    for (int o = 0; o < OUT_COUNT; ++o) {
-        if (!f->wanted[o])
-            continue;
+    for (int o = 0; o < f->count; ++o) {
         char out_real[PATH_MAX];
-        const char *base = strrchr(f->path[o], '/') + 1;
-        if (!realpath(f->path[o], out_real) &&
+        const char *slash = strrchr(f->all[o], '/');
+        const char *base = slash ? slash + 1 : f->all[o];
+        if (!realpath(f->all[o], out_real) &&
             snprintf(out_real, sizeof out_real, "%s/%s", dir_real, base) >= (int)sizeof out_real)
             continue;
         for (int i = 0; i < 3; ++i)
             if (have[i] && !strcmp(out_real, in_real[i]))
                 return mb_error_set(err, MB_ERR_USAGE,
-                                    "%s: the output would overwrite the input %s; choose another --out",
-                                    f->path[o], inputs[i]);
+                                    "%s: the output would overwrite the input %s; choose another --out", f->all[o],
+                                    inputs[i]);
     }
     return MB_OK;
 }
 
-/* One float plane (or bytes widened to floats) streamed to an EXR row by row. */
-typedef struct plane_rows {
-    const float *plane;
-    const uint8_t *bytes;
-    float constant;
-    int width;
-} plane_rows;
-
-static void plane_row(void *user, int y, float *row)
+/* Every input a run reads exists (meshes) or has a readable header (images), named by the flag
+ * or job key that gave it. MB_ERR_INPUT otherwise. */
+static mb_result check_inputs(const bake_args *a, int needs_high, mb_error *err)
 {
-    const plane_rows *p = user;
-    size_t off = (size_t)y * (size_t)p->width;
-    for (int x = 0; x < p->width; ++x)
-        row[x] = p->plane ? p->plane[off + x] : p->bytes ? (float)p->bytes[off + x] : p->constant;
-}
-
-static mb_result write_exr(const char *path, plane_rows rows, int height, mb_error *err)
-{
-    mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0};
-    return mb_image_write_rows(path, rows.width, height, 1, plane_row, &rows, &wo, err);
-}
-
-static mb_result write_outputs(const bake_args *a, const output_files *f, const mb_mesh *low,
-                               const mb_bake_result *res, mb_error *err)
-{
-    mb_channel_set set;
-    mb_bake_channel_set(res, &a->opts, &set);
-    mb_image_write_options wo = {a->depth == 16 ? MB_FORMAT_U16 : MB_FORMAT_U8, a->no_dither,
-                                 (uint32_t)(a->opts.seed ^ (a->opts.seed >> 32))};
-    const char *layouts[2] = {"hdrp-mask", "gltf-orm"};
-    for (int i = 0; i < 2; ++i) {
-        const mb_layout *layout = mb_layout_find(layouts[i]);
-        if (!layout)
-            return mb_error_set(err, MB_ERR_FAILED, "layout '%s' missing from this build", layouts[i]);
-        mb_result r = mb_layout_write(f->path[i == 0 ? OUT_MASK : OUT_ORM], layout, &set, &wo, err);
+    if (needs_high && !a->high.path)
+        return mb_error_set(err, MB_ERR_USAGE, "--high is required: the outputs' sources read signals of the high poly");
+    const bake_path *paths[3] = {&a->low, &a->high, &a->cage};
+    for (int i = 0; i < 3; ++i)
+        if (paths[i]->path && access(paths[i]->path, R_OK) != 0)
+            return mb_error_set(err, MB_ERR_INPUT, "%s: %s: cannot read: %s", paths[i]->origin, paths[i]->path,
+                                strerror(errno));
+    /* Images of every given source, read or not: a missing file is a mistake either way. */
+    for (int c = 0; c < MB_CH_COUNT + BAKE_MAX_OUTPUTS * 4; ++c) {
+        const mb_source_expr *e;
+        const char *origin;
+        char sub[BAKE_ORIGIN_MAX + 16];
+        if (c < MB_CH_COUNT) {
+            e = &a->channels.source[c];
+            origin = a->channel_origin[c];
+        } else {
+            int o = (c - MB_CH_COUNT) / 4, s = (c - MB_CH_COUNT) % 4;
+            if (o >= a->output_count)
+                break;
+            e = &a->outputs[o].overrides[s];
+            snprintf(sub, sizeof sub, "%s.channels.%c", a->output_origin[o], "rgba"[s]);
+            origin = sub;
+        }
+        if (!e->image_count)
+            continue;
+        mb_source_image_set set;
+        const mb_source_image_options io = {0, 0, 1};
+        mb_error e2 = {{0}};
+        mb_result r = mb_source_images_open(&set, &e, 1, &io, &e2);
+        mb_source_images_free(&set);
         if (r != MB_OK)
-            return r;
-    }
-    mb_gltf_export_options go = {"orm.png", "mask.png", "maskbake", a->glb};
-    mb_result r = mb_gltf_export(f->path[OUT_MODEL], low, &go, err);
-    if (r != MB_OK)
-        return r;
-    if (a->channels_exr) {
-        plane_rows ao = {set.planes[MB_CH_AO], NULL, set.constants[MB_CH_AO], res->width};
-        plane_rows cov = {NULL, res->coverage, 0, res->width};
-        plane_rows miss = {NULL, res->miss, 0, res->width};
-        if ((r = write_exr(f->path[OUT_AO_EXR], ao, res->height, err)) != MB_OK ||
-            (r = write_exr(f->path[OUT_COVERAGE_EXR], cov, res->height, err)) != MB_OK ||
-            (r = write_exr(f->path[OUT_MISS_EXR], miss, res->height, err)) != MB_OK)
-            return r;
+            return mb_error_set(err, r, "%s: %s", origin, e2.message);
     }
     return MB_OK;
 }
+
+/* ---------------------------------------------------------------- writing */
+
+/* A note or warning on stderr, once: a line of text, or with --progress=json a JSON object
+ * {"note": ...} / {"warning": ...} so the stream stays machine-readable. */
+static void tell(mb_progress *progress, const char *kind, const char *text)
+{
+    mb_progress_finish(progress);
+    if (progress->mode == MB_PROGRESS_JSON) {
+        json_t *o = json_object();
+        json_object_set_new(o, kind, json_string(text));
+        char *line = json_dumps(o, JSON_COMPACT);
+        if (line)
+            fprintf(stderr, "%s\n", line);
+        free(line);
+        json_decref(o);
+    } else {
+        fprintf(stderr, "maskbake bake: %s: %s\n", kind, text);
+    }
+}
+
+/* One byte mask streamed to an EXR row by row. */
+typedef struct mask_rows {
+    const uint8_t *bytes;
+    int width;
+} mask_rows;
+
+static void mask_row(void *user, int y, float *row)
+{
+    const mask_rows *m = user;
+    const size_t off = (size_t)y * (size_t)m->width;
+    for (int x = 0; x < m->width; ++x)
+        row[x] = (float)m->bytes[off + (size_t)x];
+}
+
+static mb_result write_mask_exr(const char *path, const uint8_t *bytes, int width, int height, mb_error *err)
+{
+    mask_rows rows = {bytes, width};
+    mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0};
+    return mb_image_write_rows(path, width, height, 1, mask_row, &rows, &wo, err);
+}
+
+/* The first output of layout name, or NULL. */
+static const mb_output *output_of_layout(const bake_args *a, const char *layout)
+{
+    for (int i = 0; i < a->exr_first; ++i)
+        if (!strcmp(a->outputs[i].layout.name, layout))
+            return &a->outputs[i];
+    return NULL;
+}
+
+/* The glTF's material follows the same sources as the maps: the ORM map when written, else
+ * the constant metallic and smoothness as factors. */
+static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mesh *low, mb_progress *progress,
+                            mb_error *err)
+{
+    const mb_output *orm = output_of_layout(a, "gltf-orm"), *mask = output_of_layout(a, "hdrp-mask"),
+                    *normal = output_of_layout(a, "normal");
+    mb_gltf_export_options go;
+    memset(&go, 0, sizeof go);
+    go.exact_uris = 1;
+    go.orm_uri = orm ? orm->name : NULL;
+    go.mask_uri = mask ? mask->name : NULL;
+    go.normal_uri = normal ? normal->name : NULL;
+    go.material_name = "maskbake";
+    go.binary = a->glb;
+    if (!orm) {
+        float metallic = 1, smoothness = 0;
+        int m = mb_source_is_constant(&a->channels.source[MB_CH_METALLIC], &metallic);
+        int s = mb_source_is_constant(&a->channels.source[MB_CH_SMOOTHNESS], &smoothness);
+        if (!m || !s) {
+            char text[PATH_MAX + 160];
+            snprintf(text, sizeof text, "%s has no ORM map to carry the varying %s, so its factor is 1; add orm "
+                     "to --outputs", f->fixed[FILE_MODEL], !m ? "metallic" : "smoothness");
+            tell(progress, "warning", text);
+        }
+        go.has_factors = 1;
+        go.metallic_factor = m ? metallic : 1.0f;
+        go.roughness_factor = s ? 1.0f - smoothness : 1.0f;
+    }
+    return mb_gltf_export(f->fixed[FILE_MODEL], low, &go, err);
+}
+
+/* The images the outputs read, decoded at the bake's size (resampled where another). */
+static mb_result write_outputs(const bake_args *a, const run_files *f, const mb_mesh *low,
+                               const mb_bake_result *res, const float *const *planes, mb_progress *progress,
+                               mb_error *err)
+{
+    const mb_source_expr *used[MB_CH_COUNT + 4 * BAKE_MAX_OUTPUTS];
+    int n = mb_outputs_sources(a->outputs, a->output_count, &a->channels, used,
+                               (int)(sizeof used / sizeof used[0]));
+    mb_source_image_set images;
+    const mb_source_image_options io = {res->width, res->height, 1};
+    mb_result r = mb_source_images_open(&images, used, n, &io, err);
+    if (r == MB_OK)
+        r = mb_source_images_decode(&images, err);
+    mb_source_inputs in;
+    memset(&in, 0, sizeof in);
+    in.width = res->width;
+    in.height = res->height;
+    in.images = &images;
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        in.signals[s] = planes[s];
+    if (r == MB_OK)
+        r = mb_outputs_write(a->outputs, a->output_count, &a->channels, &in, err);
+    mb_source_images_free(&images);
+    if (r == MB_OK && a->channels_exr &&
+        ((r = write_mask_exr(f->fixed[FILE_COVERAGE_EXR], res->coverage, res->width, res->height, err)) != MB_OK ||
+         (r = write_mask_exr(f->fixed[FILE_MISS_EXR], res->miss, res->width, res->height, err)) != MB_OK))
+        return r;
+    if (r == MB_OK && a->want_gltf)
+        r = write_gltf(a, f, low, progress, err);
+    return r;
+}
+
+/* ---------------------------------------------------------------- misses */
+
+static double percent(uint64_t part, uint64_t whole)
+{
+    return whole ? 100.0 * (double)part / (double)whole : 0.0;
+}
+
+/* More misses than allowed: the likely cause is two meshes in different units or places, so
+ * the message gives both boxes, their size ratio and the distance between their centres. */
+static mb_result miss_failure(const bake_args *a, const mb_bake_stats *st, const double lo[2][3],
+                              const double hi[2][3], mb_error *err)
+{
+    double diag[2], centre[2][3], dist = 0;
+    for (int m = 0; m < 2; ++m) {
+        double d2 = 0;
+        for (int k = 0; k < 3; ++k) {
+            d2 += (hi[m][k] - lo[m][k]) * (hi[m][k] - lo[m][k]);
+            centre[m][k] = 0.5 * (lo[m][k] + hi[m][k]);
+        }
+        diag[m] = sqrt(d2);
+    }
+    for (int k = 0; k < 3; ++k)
+        dist += (centre[0][k] - centre[1][k]) * (centre[0][k] - centre[1][k]);
+    dist = sqrt(dist);
+    const double ratio = diag[0] > 0 ? diag[1] / diag[0] : INFINITY;
+    const char *cause = (ratio > 3 || ratio < 1.0 / 3) ? "the meshes are probably in different units (scale one)"
+                        : dist > 0.25 * (diag[0] > diag[1] ? diag[0] : diag[1])
+                            ? "the meshes are probably in different places (move one)"
+                            : "the projection search may be too short (--ray-front, --ray-back) or the cage wrong";
+    return mb_error_set(err, MB_ERR_FAILED,
+                        "%.1f%% of the %llu covered texels missed the high poly (more than --max-miss %g): low poly "
+                        "%s spans [%g %g %g]..[%g %g %g], high poly %s spans [%g %g %g]..[%g %g %g]; the high "
+                        "poly's size is %.3gx the low poly's and their centres are %g apart: %s",
+                        percent(st->miss_texels, st->covered_texels), (unsigned long long)st->covered_texels,
+                        a->max_miss, a->low.path, lo[0][0], lo[0][1], lo[0][2], hi[0][0], hi[0][1], hi[0][2],
+                        a->high.path, lo[1][0], lo[1][1], lo[1][2], hi[1][0], hi[1][1], hi[1][2], ratio, dist, cause);
+}
+
+/* ---------------------------------------------------------------- the command */
 
 static mb_result load_mesh(const char *path, int require_uvs, mb_mesh *m, mb_error *err)
 {
@@ -412,49 +346,56 @@ int mb_cmd_bake(int argc, char **argv)
 {
     double t_start = mb_seconds_now();
     bake_args a;
-    int code = parse_args(argc, argv, &a);
-    if (code == -1)
-        return 0;
-    if (code)
-        return code;
+    int code = bake_args_parse(argc, argv, BAKE_CMD_BAKE, &a);
+    if (code) {
+        bake_args_free(&a);
+        return code == -1 ? 0 : code;
+    }
 
     mb_error err = {{0}};
     mb_result r;
-    output_files files;
-    if ((r = plan_outputs(&a, &files, &err)) != MB_OK || (r = check_overwrite(&a, &files, &err)) != MB_OK ||
-        (r = prepare_out_dir(a.out, &err)) != MB_OK)
+    run_files files;
+    const uint32_t signals = mb_outputs_signals(a.outputs, a.output_count, &a.channels);
+    const int needs_high = signals_need_high(signals);
+    if ((r = check_inputs(&a, needs_high, &err)) != MB_OK || (r = plan_files(&a, &files, &err)) != MB_OK ||
+        (r = check_overwrite(&a, &files, &err)) != MB_OK || (r = prepare_out_dir(a.out.path, &err)) != MB_OK) {
+        bake_args_free(&a);
         return mb_cli_fail(CMD, r, &err);
+    }
 
     mb_progress progress;
     mb_progress_init(&progress, a.progress, stderr);
+    const char *notes[2];
+    int note_count = 0;
+    if (a.want_gltf && !a.channels.given[MB_CH_METALLIC]) {
+        notes[note_count++] = "no metallic source was given, so metallic is the specification's 0.5 and the glTF "
+                              "will render half-metallic; set it with --metallic 0 (not a metal), --metallic 1, a "
+                              "source such as material.metallic, or channels.metallic in a job";
+        tell(&progress, "note", notes[0]);
+    }
     a.opts.progress = mb_progress_update;
     a.opts.progress_user = &progress;
 
-    /* Load. The high poly is only read when some channel needs it (a constant AO skips it). */
+    /* Load. The high poly is only read when some output's source needs it. */
     mb_mesh low = {0}, high = {0}, cage = {0};
     mb_bake_result res;
     memset(&res, 0, sizeof res);
+    const float *planes[MB_SIG_COUNT] = {0};
+    double bbox_lo[2][3] = {{0}}, bbox_hi[2][3] = {{0}};
     double t0 = mb_seconds_now();
     mb_progress_update(&progress, "load", 0, 0);
-    if ((r = load_mesh(a.low, 1, &low, &err)) != MB_OK)
+    if ((r = load_mesh(a.low.path, 1, &low, &err)) != MB_OK)
         goto done;
-    mb_bake_plan plan;
-    mb_bake_plan_passes(&a.opts, &plan);
-    if (plan.high) {
-        if ((r = load_mesh(a.high, 0, &high, &err)) != MB_OK)
-            goto done;
-    } else if (access(a.high, R_OK) != 0) {
-        r = mb_error_set(&err, MB_ERR_INPUT, "%s: cannot read: %s", a.high, strerror(errno));
+    if (needs_high && (r = load_mesh(a.high.path, 0, &high, &err)) != MB_OK)
         goto done;
-    }
-    if (a.cage) {
-        if ((r = load_mesh(a.cage, 0, &cage, &err)) != MB_OK)
+    if (a.cage.path) {
+        if ((r = load_mesh(a.cage.path, 0, &cage, &err)) != MB_OK)
             goto done;
         if (cage.triangle_count != low.triangle_count || cage.vertex_count != low.vertex_count) {
             r = mb_error_set(&err, MB_ERR_INPUT,
                              "%s: the cage has %zu triangles and %zu vertices, the low poly %s has %zu "
                              "and %zu (a cage needs the low poly's topology)",
-                             a.cage, cage.triangle_count, cage.vertex_count, a.low, low.triangle_count,
+                             a.cage.path, cage.triangle_count, cage.vertex_count, a.low.path, low.triangle_count,
                              low.vertex_count);
             goto done;
         }
@@ -463,33 +404,64 @@ int mb_cmd_bake(int argc, char **argv)
     double seconds_load = mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
 
-    if ((r = mb_bake(&low, high.triangle_count ? &high : NULL, &a.opts, &res, &err)) != MB_OK)
+    if ((r = bake_signals(&low, high.triangle_count ? &high : NULL, &a, signals, &res, planes, &err)) != MB_OK)
         goto done;
+    mb_mesh_bounds(&low, bbox_lo[0], bbox_hi[0]);
+    mb_mesh_bounds(&high, bbox_lo[1], bbox_hi[1]);
     mb_mesh_free(&high); /* the write step needs only the low poly: return the memory */
+
+    const mb_bake_stats *st = &res.stats;
+    const double miss_fraction = st->covered_texels ? (double)st->miss_texels / (double)st->covered_texels : 0;
+    if (needs_high && miss_fraction > a.max_miss) {
+        r = miss_failure(&a, st, bbox_lo, bbox_hi, &err);
+        goto done;
+    }
+    if (needs_high && miss_fraction > 0.01) {
+        char text[512];
+        snprintf(text, sizeof text,
+                 "%.1f%% of the covered texels (%llu of %llu) missed the high poly; padding filled them (see "
+                 "miss.exr with --channels-exr; widen --ray-front/--ray-back or give a --cage)",
+                 100 * miss_fraction, (unsigned long long)st->miss_texels, (unsigned long long)st->covered_texels);
+        tell(&progress, "warning", text);
+    }
 
     t0 = mb_seconds_now();
     mb_progress_update(&progress, "write", 0, 0);
-    if ((r = write_outputs(&a, &files, &low, &res, &err)) != MB_OK)
+    if ((r = write_outputs(&a, &files, &low, &res, planes, &progress, &err)) != MB_OK)
         goto done;
     double seconds_write = mb_seconds_now() - t0;
 
-    const char *written[OUT_COUNT];
-    int n_written = 0;
-    for (int o = 0; o < OUT_COUNT; ++o)
-        if (files.wanted[o])
-            written[n_written++] = files.path[o];
-    mb_report report = {&res.stats, &a.opts, a.low, a.high, a.cage, written, n_written,
-                        seconds_load, seconds_write, mb_seconds_now() - t_start, mb_peak_rss_bytes()};
-    if ((r = mb_report_write(files.path[OUT_REPORT], &report, &err)) != MB_OK)
+    mb_report report;
+    memset(&report, 0, sizeof report);
+    report.stats = &res.stats;
+    report.options = &a.opts;
+    report.channels = &a.channels;
+    report.images = a.outputs;
+    report.image_count = a.output_count;
+    report.base_smoothness = a.base_smoothness;
+    report.normal_convention = a.normal_convention;
+    report.max_miss = a.max_miss;
+    report.notes = notes;
+    report.note_count = note_count;
+    report.low = a.low.path;
+    report.high = a.high.path;
+    report.cage = a.cage.path;
+    report.outputs = files.all;
+    report.output_count = files.count;
+    report.seconds_load = seconds_load;
+    report.seconds_write = seconds_write;
+    report.seconds_total = mb_seconds_now() - t_start;
+    report.peak_rss_bytes = mb_peak_rss_bytes();
+    if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK)
         goto done;
     mb_progress_update(&progress, "write", 1, mb_seconds_now() - t0);
     mb_progress_finish(&progress);
     if (!a.quiet)
-        printf("maskbake bake: %dx%d, %llu of %llu texels covered, %llu missed, %.2f Mrays in %.2f s -> %s\n",
-               res.width, res.height, (unsigned long long)res.stats.covered_texels,
-               (unsigned long long)res.stats.texels, (unsigned long long)res.stats.miss_texels,
-               (double)(res.stats.rays_ao + res.stats.rays_projection) * 1e-6,
-               mb_seconds_now() - t_start, a.out);
+        printf("maskbake bake: %dx%d, %llu of %llu texels covered (%.1f%% missed, %.1f%% overlapping), %.2f Mrays in "
+               "%.2f s -> %s\n",
+               res.width, res.height, (unsigned long long)st->covered_texels, (unsigned long long)st->texels,
+               percent(st->miss_texels, st->covered_texels), percent(st->overlap_texels, st->covered_texels),
+               (double)(st->rays_ao + st->rays_projection) * 1e-6, mb_seconds_now() - t_start, a.out.path);
 
 done:
     mb_progress_finish(&progress);
@@ -497,5 +469,6 @@ done:
     mb_mesh_free(&low);
     mb_mesh_free(&high);
     mb_mesh_free(&cage);
+    bake_args_free(&a);
     return r == MB_OK ? 0 : mb_cli_fail(CMD, r, &err);
 }

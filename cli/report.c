@@ -85,13 +85,44 @@ static int section_files(json_t *root, const mb_report *r)
     return 1;
 }
 
-/* A channel's source as the bake resolved it: "ao" or the constant. */
-static json_t *source_json(const mb_bake_options *o, int ch, const mb_channel_set *neutral)
+/* A source as report.json states it: a constant as its number, anything else as its text. */
+static json_t *source_json(const mb_source_expr *e, mb_transform transform)
 {
-    mb_source_kind k = o->sources[ch].kind;
-    if (k == MB_SOURCE_AO || (k == MB_SOURCE_DEFAULT && ch == MB_CH_AO))
-        return json_string("ao");
-    return json_real(k == MB_SOURCE_CONSTANT ? o->sources[ch].value : neutral->constants[ch]);
+    float v;
+    if (mb_source_is_constant(e, &v))
+        return json_real(transform == MB_XF_ONE_MINUS ? 1.0 - (double)v : (double)v);
+    if (transform != MB_XF_ONE_MINUS)
+        return json_string(e->text ? e->text : "");
+    char text[1100];
+    snprintf(text, sizeof text, "invert(%.1000s)", e->text ? e->text : "");
+    return json_string(text);
+}
+
+/* Each packed image: its file, layout and what every slot holds. */
+static json_t *images_json(const mb_report *r)
+{
+    json_t *list = json_array();
+    for (int i = 0; list && i < r->image_count; ++i) {
+        const mb_output *o = &r->images[i];
+        json_t *item = json_object(), *slots = json_object();
+        if (!item || !slots || json_array_append_new(list, item) != 0 || !set(item, "file", json_string(o->name)) ||
+            !set(item, "layout", json_string(o->layout.name)) || !set(item, "channels", slots)) {
+            json_decref(slots);
+            json_decref(list);
+            return NULL;
+        }
+        for (int c = 0; c < o->layout.channel_count; ++c) {
+            mb_transform xf;
+            float k;
+            const mb_source_expr *e = mb_output_slot_source(o, c, r->channels, &xf, &k);
+            const char key[2] = {"rgba"[c], 0};
+            if (!set(slots, key, e ? source_json(e, xf) : json_real(k))) {
+                json_decref(list);
+                return NULL;
+            }
+        }
+    }
+    return list;
 }
 
 static int section_options(json_t *root, const mb_report *r)
@@ -107,17 +138,31 @@ static int section_options(json_t *root, const mb_report *r)
              set(o, "padding", s->padding == MB_PADDING_INFINITE ? json_string("inf")
                                : json_integer(s->padding == MB_PADDING_NONE ? 0 : s->padding)) &&
              set(o, "tile_size", json_integer(s->tile_size)) &&
-             set(o, "floor", json_boolean(r->options->floor)) && set(o, "channels", ch);
-    mb_channel_set neutral;
-    mb_channel_set_init(&neutral, 0, 0);
+             set(o, "floor", json_boolean(r->options->floor)) &&
+             set(o, "base_smoothness", r->base_smoothness < 0 ? json_null() : json_real(r->base_smoothness)) &&
+             set(o, "normal_convention",
+                 json_string(r->normal_convention == MB_NORMAL_DIRECTX ? "directx" : "opengl")) &&
+             set(o, "max_miss", json_real(r->max_miss)) && set(o, "channels", ch) &&
+             set(o, "outputs", images_json(r));
     for (int c = 0; ok && c < MB_CH_COUNT; ++c)
-        ok = set(ch, mb_channel_name((mb_channel)c), source_json(r->options, c, &neutral));
+        ok = set(ch, mb_channel_name((mb_channel)c), source_json(&r->channels->source[c], MB_XF_IDENTITY));
     return ok;
+}
+
+static int section_notes(json_t *root, const mb_report *r)
+{
+    json_t *notes = json_array();
+    if (!set(root, "notes", notes))
+        return 0;
+    for (int i = 0; i < r->note_count; ++i)
+        if (json_array_append_new(notes, json_string(r->notes[i])) != 0)
+            return 0;
+    return 1;
 }
 
 static const report_section_fn sections[] = {
     section_identity, section_texels, section_rays, section_seconds,
-    section_memory, section_files, section_options,
+    section_memory, section_files, section_options, section_notes,
 };
 
 mb_result mb_report_write(const char *path, const mb_report *report, mb_error *err)

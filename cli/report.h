@@ -8,11 +8,20 @@
 #define MB_CLI_REPORT_H
 
 #include "maskbake.h"
+#include "pack/outputs.h"
 
 typedef struct mb_report {
     const mb_bake_stats *stats;     /* resolved options and counts of the bake */
-    const mb_bake_options *options; /* as passed to mb_bake (channel sources, floor) */
-    const char *low, *high, *cage;  /* input paths (cage may be NULL) */
+    const mb_bake_options *options; /* as passed to mb_bake (floor) */
+    const mb_channel_sources *channels; /* every layout channel's source */
+    const mb_output *images;        /* the packed images written, image_count of them */
+    int image_count;
+    double base_smoothness;         /* < 0: not given */
+    mb_normal_convention normal_convention;
+    double max_miss;
+    const char *const *notes;       /* things the user was told on stderr, note_count of them */
+    int note_count;
+    const char *low, *high, *cage;  /* input paths (cage, high may be NULL) */
     const char *const *outputs;     /* output paths written, output_count of them */
     int output_count;
     double seconds_load, seconds_write, seconds_total;

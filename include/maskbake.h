@@ -251,14 +251,20 @@ mb_result mb_layout_write(const char *path, const mb_layout *layout, const mb_ch
 typedef struct mb_gltf_export_options {
     const char *orm_uri;   /* relative URI of the ORM image, default "orm.png" */
     const char *mask_uri;  /* relative URI of the HDRP mask map, default "mask.png" */
+    const char *normal_uri; /* relative URI of the tangent-space normal map (normalTexture), or NULL */
+    int exact_uris;        /* nonzero: orm_uri and mask_uri are taken as given, NULL meaning none */
+    int has_factors;       /* nonzero: without an ORM image, these are the material's factors */
+    float metallic_factor, roughness_factor;
     const char *material_name; /* default "maskbake" */
     int binary;            /* nonzero: write a .glb (the buffer embedded) */
 } mb_gltf_export_options;
 
 /* Writes the low poly as glTF 2.0 (path.gltf + path.bin, or .glb): POSITION, NORMAL (welded
  * averaged if the mesh has none), TEXCOORD_0, TANGENT (MikkTSpace-compatible), one material
- * whose occlusion and metallicRoughness textures are the ORM image and whose extras name the
- * mask map. Vertices are split where per-corner UVs differ. Atomic writes. */
+ * whose occlusion and metallicRoughness textures are the ORM image (factors 1), whose
+ * normalTexture is the normal map when given, and whose extras name the mask map. Without an
+ * ORM image the factors are the given ones (or 1). Vertices are split where per-corner UVs
+ * differ. Atomic writes. */
 mb_result mb_gltf_export(const char *path, const mb_mesh *low, const mb_gltf_export_options *opts,
                          mb_error *err);
 
@@ -363,6 +369,7 @@ typedef enum mb_signal {
     MB_SIG_LOW_MATERIAL_METALLIC,
     MB_SIG_LOW_MATERIAL_ROUGHNESS,
     MB_SIG_NORMAL_X, MB_SIG_NORMAL_Y, MB_SIG_NORMAL_Z,
+    MB_SIG_MATERIAL_BASE_COLOR_R, MB_SIG_MATERIAL_BASE_COLOR_G, MB_SIG_MATERIAL_BASE_COLOR_B,
     MB_SIG_COUNT
 } mb_signal;
 #define MB_SIGNAL_BIT(s) ((uint32_t)1u << (unsigned)(s))
@@ -371,6 +378,11 @@ mb_signal mb_signal_from_name(const char *name);
 float mb_signal_neutral(mb_signal s);
 typedef enum mb_normal_convention { MB_NORMAL_OPENGL = 0, MB_NORMAL_DIRECTX } mb_normal_convention;
 #endif
+
+/* The texture sizes mb_bake accepts: at most MB_BAKE_MAX_SIDE texels a side and
+ * MB_BAKE_MAX_TEXELS texels in all (so 65536 x 32768, or 46340 x 46340, not 65536 x 65536). */
+#define MB_BAKE_MAX_SIDE 65536
+#define MB_BAKE_MAX_TEXELS ((uint64_t)1 << 31)
 
 /* ---------------------------------------------------------------- channel sources (pack/source.c)
  *

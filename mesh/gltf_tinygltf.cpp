@@ -887,6 +887,8 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
         return mb_error_set(err, MB_ERR_USAGE, "%s: image URI \"%s\" is not a relative URI", path, o->orm_uri);
     if (o->orm_uri && o->mask_uri && !uri_is_relative(o->mask_uri))
         return mb_error_set(err, MB_ERR_USAGE, "%s: image URI \"%s\" is not a relative URI", path, o->mask_uri);
+    if (o->normal_uri && !uri_is_relative(o->normal_uri))
+        return mb_error_set(err, MB_ERR_USAGE, "%s: image URI \"%s\" is not a relative URI", path, o->normal_uri);
     if (o->corner_tangents && !o->corner_normals && !mesh->normals)
         return mb_error_set(err, MB_ERR_USAGE, "%s: tangents need normals", path);
     for (size_t i = 0; i < 3 * mesh->triangle_count; ++i)
@@ -969,13 +971,15 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
     std::vector<mb_material> mats;
     std::vector<uint32_t> tri_group(nt, 0);
     size_t groups = 1;
-    if (o->orm_uri) {
+    const bool baked_material = o->orm_uri || o->normal_uri || o->has_factors;
+    if (baked_material) {
         mb_material mm{};
         std::snprintf(mm.name, sizeof mm.name, "%s", o->material_name ? o->material_name : "maskbake");
         for (float &c : mm.base_color)
             c = 1;
-        mm.metallic = 1; // the texture drives metallic and roughness: factors are 1
-        mm.roughness = 1;
+        // With the ORM texture the texture drives metallic and roughness: the factors are 1.
+        mm.metallic = o->orm_uri || !o->has_factors ? 1.0f : o->metallic_factor;
+        mm.roughness = o->orm_uri || !o->has_factors ? 1.0f : o->roughness_factor;
         mats.push_back(mm);
     } else if (mesh->materials && mesh->triangle_materials && mesh->material_count) {
         std::vector<int> group_of(mesh->material_count, -1);
@@ -1046,25 +1050,37 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
         gmat.pbrMetallicRoughness.baseColorFactor.assign(mm.base_color, mm.base_color + 4);
         gmat.pbrMetallicRoughness.metallicFactor = mm.metallic;
         gmat.pbrMetallicRoughness.roughnessFactor = mm.roughness;
-        if (o->orm_uri) {
-            tinygltf::Image img;
-            img.uri = o->orm_uri;
-            img.mimeType = "image/png";
-            img.name = "orm";
-            m.images.push_back(img);
-            tinygltf::Sampler s;
-            s.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
-            s.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
-            s.wrapS = s.wrapT = TINYGLTF_TEXTURE_WRAP_REPEAT;
-            m.samplers.push_back(s);
-            tinygltf::Texture tex;
-            tex.source = 0;
-            tex.sampler = 0;
-            m.textures.push_back(tex);
-            gmat.occlusionTexture.index = 0;
-            gmat.pbrMetallicRoughness.metallicRoughnessTexture.index = 0;
+        if (baked_material) {
+            // One image, sampler and texture per baked map; the maps share the sampler.
+            auto add_texture = [&m](const char *uri, const char *name) {
+                if (m.samplers.empty()) {
+                    tinygltf::Sampler s;
+                    s.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+                    s.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+                    s.wrapS = s.wrapT = TINYGLTF_TEXTURE_WRAP_REPEAT;
+                    m.samplers.push_back(s);
+                }
+                tinygltf::Image img;
+                img.uri = uri;
+                img.mimeType = "image/png";
+                img.name = name;
+                m.images.push_back(img);
+                tinygltf::Texture tex;
+                tex.source = int(m.images.size() - 1);
+                tex.sampler = 0;
+                m.textures.push_back(tex);
+                return int(m.textures.size() - 1);
+            };
+            if (o->orm_uri) {
+                int t = add_texture(o->orm_uri, "orm");
+                gmat.occlusionTexture.index = t;
+                gmat.pbrMetallicRoughness.metallicRoughnessTexture.index = t;
+            }
+            if (o->normal_uri)
+                gmat.normalTexture.index = add_texture(o->normal_uri, "normal");
             tinygltf::Value::Object extras;
-            extras["hdrp_mask_map"] = tinygltf::Value(std::string(o->mask_uri ? o->mask_uri : "mask.png"));
+            if (o->mask_uri || o->orm_uri)
+                extras["hdrp_mask_map"] = tinygltf::Value(std::string(o->mask_uri ? o->mask_uri : "mask.png"));
             extras["generator"] = tinygltf::Value(std::string("maskbake"));
             gmat.extras = tinygltf::Value(extras);
         }

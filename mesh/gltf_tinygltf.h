@@ -50,8 +50,15 @@ typedef struct mb_gltf_write_options {
     int write_colors;             /* nonzero: COLOR_0 from mesh->colors (clamped to [0, 1]) */
     const char *orm_uri;          /* non-NULL: one material whose occlusion and metallicRoughness
                                      textures are this image (relative URI); mesh materials ignored */
-    const char *mask_uri;         /* with orm_uri: named in the material's extras as hdrp_mask_map */
-    const char *material_name;    /* with orm_uri: the material's name, default "maskbake" */
+    const char *mask_uri;         /* named in the baked material's extras as hdrp_mask_map (with
+                                     orm_uri and no mask_uri: "mask.png") */
+    const char *normal_uri;       /* non-NULL: the baked material's normalTexture (relative URI) */
+    int has_factors;              /* nonzero without orm_uri: the baked material's metallic and
+                                     roughness factors are these (with orm_uri they are 1) */
+    float metallic_factor, roughness_factor;
+    const char *material_name;    /* the baked material's name, default "maskbake". The baked
+                                     material (replacing the mesh's) exists when orm_uri,
+                                     normal_uri or has_factors is set */
     int binary;                   /* nonzero: GLB; also chosen by a ".glb" path */
 } mb_gltf_write_options;
 

@@ -1,8 +1,9 @@
 /* gltf_export.c - the low poly as a glTF ready for an engine: normals (the mesh's own, else
  * welded averaged ones, the same the bake projected along), MikkTSpace-compatible tangents,
- * UV set 0, and one material whose occlusion and metallicRoughness textures are the ORM image,
- * with the HDRP mask map named in its extras. The file itself is written by the tinygltf shim
- * (vertex splitting at seams, buffers, atomic rename); images are written by the caller (OIIO). */
+ * UV set 0, and one material whose occlusion and metallicRoughness textures are the ORM image
+ * and whose normalTexture is the baked normal map, with the HDRP mask map named in its extras.
+ * The file itself is written by the tinygltf shim (vertex splitting at seams, buffers, atomic
+ * rename); images are written by the caller (OIIO). */
 #include "maskbake.h"
 #include "mesh/gltf_tinygltf.h"
 #include "mesh/tangents.h"
@@ -57,8 +58,12 @@ mb_result mb_gltf_export(const char *path, const mb_mesh *low, const mb_gltf_exp
         memset(&w, 0, sizeof w);
         w.corner_normals = corner_normals;
         w.corner_tangents = corner_tangents;
-        w.orm_uri = opts->orm_uri ? opts->orm_uri : "orm.png";
-        w.mask_uri = opts->mask_uri ? opts->mask_uri : "mask.png";
+        w.orm_uri = opts->orm_uri || opts->exact_uris ? opts->orm_uri : "orm.png";
+        w.mask_uri = opts->mask_uri || opts->exact_uris ? opts->mask_uri : "mask.png";
+        w.normal_uri = opts->normal_uri;
+        w.has_factors = opts->has_factors;
+        w.metallic_factor = opts->metallic_factor;
+        w.roughness_factor = opts->roughness_factor;
         w.material_name = opts->material_name ? opts->material_name : "maskbake";
         w.binary = opts->binary;
         r = mb_gltf_write(path, &view, &w, err);

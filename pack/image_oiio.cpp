@@ -190,6 +190,14 @@ struct remove_on_exit {
 
 extern "C" {
 
+mb_result mb_image_check_format(const char *path, mb_pixel_format format, mb_error *err)
+{
+    file_format ff;
+    if (!path || !*path)
+        return mb_error_set(err, MB_ERR_USAGE, "empty output path");
+    return resolve_format(path, format, &ff, err);
+}
+
 mb_result mb_image_write_rows(const char *path, int width, int height, int channels,
                               mb_row_fn rows, void *user, const mb_image_write_options *opts,
                               mb_error *err)

@@ -24,6 +24,10 @@
 extern "C" {
 #endif
 
+/* MB_OK when path's extension can hold format (the rules above), else the writer's
+ * MB_ERR_USAGE message; so a bad output is refused before any work. */
+mb_result mb_image_check_format(const char *path, mb_pixel_format format, mb_error *err);
+
 /* Reads only the header: size and channel count. MB_ERR_INPUT naming path on failure. */
 /* bits (may be NULL): bits per channel of an integer format as stored, 0 for half/float. */
 mb_result mb_image_info(const char *path, int *width, int *height, int *channels, int *bits,

@@ -23,6 +23,9 @@ static const struct {
     [MB_SIG_NORMAL_X] = {"normal.x", 0.5f},
     [MB_SIG_NORMAL_Y] = {"normal.y", 0.5f},
     [MB_SIG_NORMAL_Z] = {"normal.z", 1.0f},
+    [MB_SIG_MATERIAL_BASE_COLOR_R] = {"material.base-color.r", 0.0f},
+    [MB_SIG_MATERIAL_BASE_COLOR_G] = {"material.base-color.g", 0.0f},
+    [MB_SIG_MATERIAL_BASE_COLOR_B] = {"material.base-color.b", 0.0f},
 };
 
 const char *mb_signal_name(mb_signal s)

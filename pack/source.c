@@ -510,7 +510,7 @@ static int unknown_word(parser *p, const char *s, size_t n, size_t b)
         return fail(p, b, n, "unknown signal '%s' (did you mean '%s'?)", word, near);
     return fail(p, b, n,
                 "unknown source '%s': not a constant in [0, 1], a signal (ao, curvature, cavity, "
-                "normal-variance, vertex-color.r|g|b|a, material.metallic|roughness, "
+                "normal-variance, vertex-color.r|g|b|a, material.metallic|roughness|base-color.r|g|b, "
                 "low-material.metallic|roughness, normal.x|y|z) or an image path (write ./%s for a file "
                 "without an extension)", word, word);
 }

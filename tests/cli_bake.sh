@@ -84,13 +84,15 @@ stages = set()
 highest = {}
 for l in lines:
     j = json.loads(l)
+    if set(j) in ({"note"}, {"warning"}):  # notes and warnings are JSON lines too
+        continue
     assert set(j) == {"stage", "fraction", "elapsed", "eta"}, j
     assert 0 <= j["fraction"] <= 1 and j["elapsed"] >= 0
     assert j["fraction"] >= highest.get(j["stage"], 0), ("progress went backwards", j)
     highest[j["stage"]] = j["fraction"]
     stages.add(j["stage"])
 assert "bake" in stages, stages
-assert any(json.loads(l)["stage"] == "bake" and json.loads(l)["fraction"] == 1 for l in lines)
+assert any(json.loads(l).get("stage") == "bake" and json.loads(l)["fraction"] == 1 for l in lines)
 PY
 [ -s "$T/out" ] || fail "no summary line without --quiet"
 

@@ -37,7 +37,7 @@ done
 # Nothing valid (the high poly is out of every projection ray's reach): every texel keeps AO 1
 # whatever the padding; infinite padding must not fill an image without valid texels with 0.
 printf 'v 1000 1000 1000\nv 1001 1000 1000\nv 1000 1000 1001\nf 1 3 2\n' >"$T/far.obj"
-F=(bake --low "$W/low.obj" --high "$T/far.obj" --quiet --size 16 --samples 4 --no-dither)
+F=(bake --low "$W/low.obj" --high "$T/far.obj" --quiet --size 16 --samples 4 --no-dither --max-miss 1)
 expect 0 "$MASKBAKE" "${F[@]}" --padding 4 --out "$T/far4"
 expect 0 "$MASKBAKE" "${F[@]}" --padding inf --out "$T/farinf"
 python3 - "$T/far4/report.json" <<'PY'

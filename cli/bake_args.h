@@ -1,0 +1,91 @@
+/* bake_args.h - the settings of `maskbake bake` and `maskbake plan`, from command-line flags and
+ * job files alike (cli/bake_args.c, cli/job.c).
+ *
+ * One option table (bake_args.c) names every setting once: its flag (--ao-distance), its job
+ * key (the flag with underscores, ao_distance; channel sources under "channels"), its type and
+ * where it goes. The CLI parser, the job parser and --help all read that table, so a new option
+ * is one table line. Precedence: defaults, then the job file, then the flags.
+ */
+#ifndef MB_CLI_BAKE_ARGS_H
+#define MB_CLI_BAKE_ARGS_H
+
+#include "cli/progress.h"
+#include "pack/outputs.h"
+
+#include <jansson.h>
+
+#define BAKE_MAX_OUTPUTS 32
+#define BAKE_ORIGIN_MAX 96
+
+enum { BAKE_CMD_BAKE = 1, BAKE_CMD_PLAN = 2 };
+
+/* An input path and where it was set ("--high" or "job.json: high"), for messages. */
+typedef struct bake_path {
+    char *path;
+    char origin[BAKE_ORIGIN_MAX];
+} bake_path;
+
+typedef struct bake_args {
+    int command;                    /* BAKE_CMD_BAKE or BAKE_CMD_PLAN */
+    const char *command_name;       /* "bake" or "plan" */
+    bake_path low, high, cage, out;
+    char *job;                      /* --job path, or NULL */
+    char *job_dir;                  /* the folder relative job paths resolve against, or NULL */
+    mb_bake_options opts;           /* sizes, samples, distances, seed, threads, tiles, floor */
+    double max_miss;                /* fraction of covered texels that may miss: 0.5 */
+    double base_smoothness;         /* < 0: not given */
+    mb_normal_convention normal_convention;
+    int channels_exr, glb, quiet, no_dither, depth, json;
+    mb_progress_mode progress;
+
+    mb_channel_sources channels;
+    char channel_origin[MB_CH_COUNT][BAKE_ORIGIN_MAX];
+
+    int outputs_given;              /* --outputs or the job's outputs replaced the default list */
+    int output_count;
+    mb_output outputs[BAKE_MAX_OUTPUTS];
+    char output_origin[BAKE_MAX_OUTPUTS][BAKE_ORIGIN_MAX];
+    int want_gltf;                  /* "gltf" is among the outputs */
+    int exr_first;                  /* index of the first --channels-exr output, or output_count */
+} bake_args;
+
+/* Parses argv (argv[0] is the subcommand) into *a: the job file first when --job is given,
+ * then every flag on top. Returns 0 to go on, -1 after printing --help, or an exit code after
+ * printing the error (2 usage, 3 a bad job file or input). */
+int bake_args_parse(int argc, char **argv, int command, bake_args *a);
+
+/* Releases everything bake_args_parse allocated. */
+void bake_args_free(bake_args *a);
+
+/* Prints the --help text of the command, generated from the option table, to f. */
+void bake_args_usage(int command, FILE *f);
+
+/* The job side (cli/job.c): applies the job file at path to *a. Exit code as above, 0 on
+ * success, the error printed. */
+int bake_job_apply(const char *path, bake_args *a);
+
+/* ---- used by cli/job.c */
+
+typedef struct bake_option bake_option;
+
+/* The option whose job key is key (top level, or under "channels" when in_channels), or NULL. */
+const bake_option *bake_option_for_key(const char *key, int in_channels, int command);
+
+/* Job keys of the top level (in_channels 0) or of "channels", NULL-terminated, for hints. */
+const char *const *bake_job_keys(int in_channels, int command);
+
+/* Applies a job value (its type checked against the option's) to *a. base_dir resolves
+ * relative paths; origin names the key in messages. Returns 0, or fills why and returns -1. */
+int bake_option_apply_json(const bake_option *o, bake_args *a, const json_t *value, const char *base_dir,
+                           const char *origin, char *why, size_t why_size);
+
+/* Parses an output object of a job ({"layout", "file", "format", "depth", "size", "channels"})
+ * or a built-in output name into the next output slot. origin is its key path. */
+int bake_args_add_output_json(bake_args *a, const json_t *value, const char *base_dir, const char *origin,
+                              char *why, size_t why_size);
+
+/* Starts a fresh output list (the first list given replaces the defaults; a later one, from the
+ * flags over a job, replaces the earlier one). */
+void bake_args_reset_outputs(bake_args *a);
+
+#endif

@@ -1,0 +1,253 @@
+/* outputs.c - channel sources onto layouts: slot resolution, the signals a set of outputs
+ * needs, and evaluation (each distinct source once) and writing. The rules are in outputs.h. */
+#define _POSIX_C_SOURCE 200809L
+#include "pack/outputs.h"
+
+#include "pack/image_oiio.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+mb_result mb_channel_sources_init(mb_channel_sources *s, mb_error *err)
+{
+    memset(s, 0, sizeof *s);
+    mb_result r = MB_OK;
+    for (int c = 0; c < MB_CH_COUNT && r == MB_OK; ++c) {
+        switch ((mb_channel)c) {
+        case MB_CH_AO: r = mb_source_from_signal(MB_SIG_AO, &s->source[c], err); break;
+        case MB_CH_NORMAL_X: r = mb_source_from_signal(MB_SIG_NORMAL_X, &s->source[c], err); break;
+        case MB_CH_NORMAL_Y: r = mb_source_from_signal(MB_SIG_NORMAL_Y, &s->source[c], err); break;
+        case MB_CH_NORMAL_Z: r = mb_source_from_signal(MB_SIG_NORMAL_Z, &s->source[c], err); break;
+        default: r = mb_source_from_constant(mb_channel_neutral((mb_channel)c), &s->source[c], err); break;
+        }
+    }
+    if (r != MB_OK)
+        mb_channel_sources_free(s);
+    return r;
+}
+
+void mb_channel_sources_set(mb_channel_sources *s, mb_channel ch, mb_source_expr *e)
+{
+    mb_source_free(&s->source[ch]);
+    s->source[ch] = *e;
+    s->given[ch] = 1;
+    memset(e, 0, sizeof *e);
+}
+
+void mb_channel_sources_free(mb_channel_sources *s)
+{
+    for (int c = 0; c < MB_CH_COUNT; ++c)
+        mb_source_free(&s->source[c]);
+    memset(s, 0, sizeof *s);
+}
+
+void mb_output_free(mb_output *o)
+{
+    free(o->path);
+    free(o->name);
+    for (int c = 0; c < 4; ++c)
+        mb_source_free(&o->overrides[c]);
+    memset(o, 0, sizeof *o);
+}
+
+static const struct {
+    const char *name, *alias, *layout, *file;
+} builtin_outputs[] = {
+    {"mask", "hdrp-mask", "hdrp-mask", "mask.png"},
+    {"orm", "gltf-orm", "gltf-orm", "orm.png"},
+    {"normal", NULL, "normal", "normal.png"},
+    {"detail", "hdrp-detail", "hdrp-detail", "detail.png"},
+};
+#define BUILTIN_COUNT (sizeof builtin_outputs / sizeof builtin_outputs[0])
+
+int mb_output_builtin(const char *name, mb_custom_layout *layout, const char **file_name)
+{
+    for (size_t i = 0; name && i < BUILTIN_COUNT; ++i) {
+        if (strcmp(name, builtin_outputs[i].name) &&
+            (!builtin_outputs[i].alias || strcmp(name, builtin_outputs[i].alias)))
+            continue;
+        if (layout)
+            mb_custom_layout_from(mb_layout_find(builtin_outputs[i].layout), layout);
+        if (file_name)
+            *file_name = builtin_outputs[i].file;
+        return 1;
+    }
+    return 0;
+}
+
+const char *const *mb_output_builtin_names(void)
+{
+    static const char *names[2 * BUILTIN_COUNT + 1];
+    size_t n = 0;
+    for (size_t i = 0; i < BUILTIN_COUNT; ++i) {
+        names[n++] = builtin_outputs[i].name;
+        if (builtin_outputs[i].alias)
+            names[n++] = builtin_outputs[i].alias;
+    }
+    names[n] = NULL;
+    return names;
+}
+
+int mb_output_slot_is_smoothness(const mb_custom_layout *layout, int c)
+{
+    const mb_custom_slot *s = &layout->slots[c];
+    return !s->is_constant && s->channel.source == MB_CH_SMOOTHNESS && s->channel.transform == MB_XF_IDENTITY;
+}
+
+const mb_source_expr *mb_output_slot_source(const mb_output *o, int c, const mb_channel_sources *s,
+                                            mb_transform *transform, float *constant)
+{
+    *transform = MB_XF_IDENTITY;
+    *constant = 0.5f;
+    if (o->overrides[c].node_count)
+        return &o->overrides[c];
+    const mb_custom_slot *slot = &o->layout.slots[c];
+    if (slot->is_constant) {
+        *constant = slot->constant;
+        return NULL;
+    }
+    *transform = slot->channel.transform;
+    return (unsigned)slot->channel.source < MB_CH_COUNT ? &s->source[slot->channel.source] : NULL;
+}
+
+uint32_t mb_outputs_signals(const mb_output *outputs, int count, const mb_channel_sources *s)
+{
+    uint32_t bits = 0;
+    for (int i = 0; i < count; ++i)
+        for (int c = 0; c < outputs[i].layout.channel_count; ++c) {
+            mb_transform xf;
+            float k;
+            const mb_source_expr *e = mb_output_slot_source(&outputs[i], c, s, &xf, &k);
+            if (e)
+                bits |= e->signals;
+        }
+    return bits;
+}
+
+int mb_outputs_sources(const mb_output *outputs, int count, const mb_channel_sources *s,
+                       const mb_source_expr **list, int cap)
+{
+    int n = 0;
+    for (int i = 0; i < count; ++i)
+        for (int c = 0; c < outputs[i].layout.channel_count; ++c) {
+            mb_transform xf;
+            float k;
+            const mb_source_expr *e = mb_output_slot_source(&outputs[i], c, s, &xf, &k);
+            if (!e)
+                continue;
+            int seen = 0;
+            for (int j = 0; j < n && j < cap && !seen; ++j)
+                seen = list[j] == e;
+            if (seen)
+                continue;
+            if (n < cap)
+                list[n] = e;
+            ++n;
+        }
+    return n;
+}
+
+/* The planes evaluated so far, keyed by the source they came from. */
+typedef struct plane_cache {
+    int count;
+    const mb_source_expr **keys;
+    float **planes;
+} plane_cache;
+
+static void cache_free(plane_cache *c)
+{
+    for (int i = 0; i < c->count; ++i)
+        free(c->planes[i]);
+    free(c->keys);
+    free(c->planes);
+    memset(c, 0, sizeof *c);
+}
+
+/* The plane of e, evaluated on first use. */
+static mb_result cache_plane(plane_cache *c, const mb_source_expr *e, const mb_source_inputs *in,
+                             const float **out, mb_error *err)
+{
+    for (int i = 0; i < c->count; ++i)
+        if (c->keys[i] == e) {
+            *out = c->planes[i];
+            return MB_OK;
+        }
+    const mb_source_expr **keys = realloc(c->keys, (size_t)(c->count + 1) * sizeof *keys);
+    if (keys)
+        c->keys = keys;
+    float **planes = realloc(c->planes, (size_t)(c->count + 1) * sizeof *planes);
+    if (planes)
+        c->planes = planes;
+    float *plane = keys && planes ? malloc((size_t)in->width * (size_t)in->height * sizeof *plane) : NULL;
+    if (!plane)
+        return mb_error_set(err, MB_ERR_NOMEM, "out of memory for a %d x %d plane", in->width, in->height);
+    mb_result r = mb_source_eval_plane(e, in, plane, err);
+    if (r != MB_OK) {
+        free(plane);
+        return r;
+    }
+    c->keys[c->count] = e;
+    c->planes[c->count++] = plane;
+    *out = plane;
+    return MB_OK;
+}
+
+static void slots_row(void *user, int y, float *row)
+{
+    mb_slots_compose_row((const mb_slot_image *)user, y, row);
+}
+
+/* Composes the slots at the bake's size, resamples to the output's, and writes. */
+static mb_result write_resized(const mb_output *o, const mb_slot_image *slots, mb_error *err)
+{
+    const size_t w = (size_t)slots->width, n = (size_t)slots->count;
+    mb_image full = {slots->width, slots->height, slots->count, malloc(w * (size_t)slots->height * n * sizeof(float))};
+    if (!full.pixels)
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory composing %d x %d", o->name, slots->width,
+                            slots->height);
+    for (int y = 0; y < slots->height; ++y)
+        slots_row((void *)slots, y, full.pixels + (size_t)y * w * n);
+    mb_image small = {0};
+    mb_result r = mb_image_resize(&full, o->width, o->height, &small, err);
+    mb_image_free(&full);
+    if (r != MB_OK)
+        return r;
+    const size_t values = (size_t)small.width * (size_t)small.height * (size_t)small.channels;
+    for (size_t i = 0; i < values; ++i) {
+        float v = small.pixels[i];
+        small.pixels[i] = v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f; /* the filter rings past [0, 1] */
+    }
+    r = mb_image_write(o->path, &small, &o->write, err);
+    mb_image_free(&small);
+    return r;
+}
+
+mb_result mb_outputs_write(const mb_output *outputs, int count, const mb_channel_sources *s,
+                           const mb_source_inputs *in, mb_error *err)
+{
+    plane_cache cache;
+    memset(&cache, 0, sizeof cache);
+    mb_result r = MB_OK;
+    for (int i = 0; i < count && r == MB_OK; ++i) {
+        const mb_output *o = &outputs[i];
+        mb_slot_image slots;
+        memset(&slots, 0, sizeof slots);
+        slots.width = in->width;
+        slots.height = in->height;
+        slots.count = o->layout.channel_count;
+        for (int c = 0; c < slots.count && r == MB_OK; ++c) {
+            mb_slot *slot = &slots.slots[c];
+            const mb_source_expr *e = mb_output_slot_source(o, c, s, &slot->transform, &slot->constant);
+            if (e && !mb_source_is_constant(e, &slot->constant))
+                r = cache_plane(&cache, e, in, &slot->plane, err);
+        }
+        if (r != MB_OK)
+            break;
+        if (o->width && (o->width != in->width || o->height != in->height))
+            r = write_resized(o, &slots, err);
+        else
+            r = mb_slots_write(o->path, &slots, &o->write, err);
+    }
+    cache_free(&cache);
+    return r;
+}
