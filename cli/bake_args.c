@@ -108,12 +108,12 @@ static const bake_option options[] = {
      "R of the detail map (desaturated albedo)             [0.5]", NULL},
     {"detail-smoothness", T_SOURCE, MB_CH_DETAIL_SMOOTHNESS, 0, 0, W_ALL | W_CHANNELS, "SRC",
      "B of the detail map (smoothness variation, 0.5 neutral)  [0.5]", NULL},
-    {"detail-normal", T_DETAIL_NORMAL, 0, 0, 0, W_ALL | W_CHANNELS, "N",
+    {"detail-normal", T_DETAIL_NORMAL, 0, 0, 0, W_ALL | W_CHANNELS, "SRC",
      "A (X) and G (Y) of the detail map: 'normal' (the baked normal), a\nnormal-map image (X from R, Y from "
      "G) or a constant      [normal]", NULL},
     {"base-smoothness", T_UNIT, F(base_smoothness), 0, 0, W_ALL, "V",
-     "the smoothness normal-variance starts from   [1 - the high poly's\nmaterial roughness at the hit, 0.5 "
-     "without a material]", NULL},
+     "the smoothness normal-variance starts from\n[1 - the high poly's material roughness, 0.5 without one]",
+     NULL},
     {"normal-convention", T_CONVENTION, F(normal_convention), 0, 0, W_ALL, "opengl|directx",
      "green of the normal maps: opengl (+Y, glTF, Unity, Blender) or\ndirectx (-Y)               [opengl]",
      NULL},
@@ -785,14 +785,39 @@ static int takes_value(const bake_option *o)
     return o->type != T_FLAG && o->type != T_HELP;
 }
 
+/* Prints an option's help from column 27; a trailing "[default]" of a line is right-aligned. */
 static void print_wrapped_help(FILE *f, const char *help)
 {
+    enum { HELP_COLUMN = 26, RIGHT_EDGE = 96 };
     const char *line = help;
     int first = 1;
     for (;;) {
         const char *nl = strchr(line, '\n');
         int len = nl ? (int)(nl - line) : (int)strlen(line);
-        fprintf(f, "%s%.*s\n", first ? "" : "                          ", len, line);
+        if (!first)
+            fprintf(f, "%*s", HELP_COLUMN, "");
+        int text = len, bracket = len;
+        if (len > 0 && line[len - 1] == ']') {
+            int open = len - 1;
+            while (open > 0 && line[open] != '[')
+                --open;
+            if (line[open] == '[') {
+                bracket = open;
+                text = open;
+                while (text > 0 && line[text - 1] == ' ')
+                    --text;
+            }
+        }
+        int lead = 0;
+        while (lead < text && line[lead] == ' ')
+            ++lead;
+        fprintf(f, "%.*s", text - lead, line + lead);
+        if (bracket < len) {
+            int used = HELP_COLUMN + (text - lead), width = len - bracket;
+            int pad = RIGHT_EDGE - used - width;
+            fprintf(f, "%*s%.*s", pad > 1 ? pad : 1, "", width, line + bracket);
+        }
+        fputc('\n', f);
         first = 0;
         if (!nl)
             break;
