@@ -1,6 +1,7 @@
 /* cmd_bake.c - `maskbake bake`: load, bake, write the mask map, ORM map, glTF and report. */
 #define _XOPEN_SOURCE 700
 #include "cli/cli.h"
+#include "cli/output_guard.h"
 #include "cli/progress.h"
 #include "cli/report.h"
 
@@ -65,17 +66,21 @@ static const char usage_text[] =
     "                      dithered (deterministic, keyed by --seed) so AO does not band\n"
     "  --channels-exr      also write ao.exr, coverage.exr, miss.exr (float)\n"
     "  --glb               write model.glb instead of model.gltf + model.bin\n"
+    "  --force             replace files in DIR that no earlier bake wrote (without it, only\n"
+    "                      files listed by DIR/report.json and unchanged since are replaced);\n"
+    "                      an input, or a file an input references, is never overwritten\n"
     "  --progress=MODE     tty (bar on stderr), json (one JSON line per update on stderr),\n"
     "                      none, or auto (tty when stderr is a terminal)          [auto]\n"
     "  --quiet             no progress and no summary line\n"
     "  --help              this text\n"
     "\n"
-    "exit codes: 0 ok, 1 failed, 2 usage, 3 invalid input, 4 output not writable\n";
+    "exit codes: 0 ok, 1 failed, 2 usage (or an output would overwrite an input or a file it\n"
+    "references), 3 invalid input, 4 output not writable (or exists without --force)\n";
 
 typedef struct bake_args {
     const char *low, *high, *cage, *out;
     mb_bake_options opts;
-    int channels_exr, glb, quiet, no_dither, depth;
+    int channels_exr, glb, quiet, no_dither, depth, force;
     mb_progress_mode progress;
 } bake_args;
 
@@ -156,7 +161,7 @@ static int parse_args(int argc, char **argv, bake_args *a)
         if (eq)
             value = eq + 1;
 
-        static const char *const flags[] = {"--help", "-h", "--floor", "--quiet", "--channels-exr", "--glb", "--no-dither"};
+        static const char *const flags[] = {"--help", "-h", "--floor", "--quiet", "--channels-exr", "--glb", "--no-dither", "--force"};
         int is_flag = 0;
         for (size_t f = 0; f < sizeof flags / sizeof flags[0]; ++f)
             is_flag |= !strcmp(name, flags[f]);
@@ -177,6 +182,8 @@ static int parse_args(int argc, char **argv, bake_args *a)
                 a->glb = 1;
             else if (!strcmp(name, "--no-dither"))
                 a->no_dither = 1;
+            else if (!strcmp(name, "--force"))
+                a->force = 1;
             continue;
         }
         if (!value) {
@@ -321,31 +328,16 @@ static mb_result prepare_out_dir(const char *dir, mb_error *err)
     return MB_OK;
 }
 
-/* Refuses any output that resolves to an input file (realpath compare, symlinks followed). */
+/* Refuses outputs over the inputs or the files they reference, and (without --force) over
+ * files no previous bake wrote: the rules of cli/output_guard.h. */
 static mb_result check_overwrite(const bake_args *a, const output_files *f, mb_error *err)
 {
-    const char *inputs[3] = {a->low, a->high, a->cage};
-    char in_real[3][PATH_MAX], dir_real[PATH_MAX];
-    int have[3];
-    for (int i = 0; i < 3; ++i)
-        have[i] = inputs[i] && realpath(inputs[i], in_real[i]) != NULL;
-    if (!realpath(a->out, dir_real))
-        return MB_OK; /* a directory that does not exist yet holds no input */
-    for (int o = 0; o < OUT_COUNT; ++o) {
-        if (!f->wanted[o])
-            continue;
-        char out_real[PATH_MAX];
-        const char *base = strrchr(f->path[o], '/') + 1;
-        if (!realpath(f->path[o], out_real) &&
-            snprintf(out_real, sizeof out_real, "%s/%s", dir_real, base) >= (int)sizeof out_real)
-            continue;
-        for (int i = 0; i < 3; ++i)
-            if (have[i] && !strcmp(out_real, in_real[i]))
-                return mb_error_set(err, MB_ERR_USAGE,
-                                    "%s: the output would overwrite the input %s; choose another --out",
-                                    f->path[o], inputs[i]);
-    }
-    return MB_OK;
+    const char *inputs[3] = {a->low, a->high, a->cage}, *outputs[OUT_COUNT];
+    size_t n = 0;
+    for (int o = 0; o < OUT_COUNT; ++o)
+        if (f->wanted[o])
+            outputs[n++] = f->path[o];
+    return mb_output_guard_check(inputs, 3, outputs, n, a->force, err);
 }
 
 /* One float plane (or bytes widened to floats) streamed to an EXR row by row. */

@@ -1,0 +1,35 @@
+/* output_guard.h - decides, before anything is written, whether a command's outputs may replace
+ * what is on disk (CLI only).
+ *
+ * Two rules, checked for every output path:
+ * 1. Never over an input, nor over a file an input references: a glTF's buffers[].uri and
+ *    images[].uri (relative, percent-decoded; data: and other scheme URIs skipped), a GLB's
+ *    JSON chunk's external URIs, an OBJ's `mtllib` files and the texture maps inside them
+ *    (map_*, bump, disp, decal, refl, norm), a PLY's `comment TextureFile` names. Paths are
+ *    compared after realpath (symlinks followed); a path that does not exist yet is compared
+ *    as the place it would be created (its deepest existing ancestor resolved, the rest
+ *    appended), so a missing referenced texture is protected too. -> MB_ERR_USAGE (exit 2).
+ * 2. An existing file is replaced only if a previous maskbake bake wrote it: the report.json
+ *    in the same directory is a maskbake report (a "version" string and an "outputs" array)
+ *    that lists a file of that name, and the file is not newer than that report.json (the
+ *    report is written after every other output, so a file changed since, such as a mask map
+ *    touched up in an editor, is the user's). Otherwise the caller's force flag is needed.
+ *    -> MB_ERR_OUTPUT (exit 4), as `maskbake pack` does for an existing output.
+ * An input that cannot be parsed well enough to list its references (a .gltf that is not
+ * JSON, a truncated .glb) is MB_ERR_INPUT: its references are unknown, so nothing is safe.
+ */
+#ifndef MB_CLI_OUTPUT_GUARD_H
+#define MB_CLI_OUTPUT_GUARD_H
+
+#include "maskbake.h"
+
+#include <stddef.h>
+
+/* Checks outputs[0..output_count) against inputs[0..input_count) (NULL entries are skipped)
+ * with the two rules above; force lifts rule 2 only. Reads files, writes nothing. The error
+ * is one line naming the output and the input (or referencing input) it collides with. */
+mb_result mb_output_guard_check(const char *const *inputs, size_t input_count,
+                                const char *const *outputs, size_t output_count, int force,
+                                mb_error *err);
+
+#endif
