@@ -17,13 +17,14 @@ static const struct {
     {"bake", mb_cmd_bake, "bake AO (and the mask map) from a high poly onto a low poly's UVs"},
     {"pack", mb_cmd_pack, "pack grayscale images or constants into a mask, detail or ORM map"},
     {"info", mb_cmd_info, "print facts about a mesh file (counts, bounds, attributes, defects)"},
+    {"compare", mb_cmd_compare, "compare two images or output folders per channel (regression bakes)"},
 };
 
 static void print_usage(FILE *f)
 {
     fprintf(f, "usage: maskbake <command> [options]\n\ncommands:\n");
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; ++i)
-        fprintf(f, "  %-6s %s\n", commands[i].name, commands[i].summary);
+        fprintf(f, "  %-8s %s\n", commands[i].name, commands[i].summary);
     fprintf(f, "\n'maskbake <command> --help' documents every option of a command.\n"
                "exit codes: 0 ok, 1 work failed, 2 usage error, 3 invalid input, 4 output not written\n");
 }

@@ -406,6 +406,74 @@ void mb_image_free(mb_image *image)
     *image = mb_image{};
 }
 
+mb_result mb_image_compare(const mb_image *a, const mb_image *b, mb_image_channel_diff *diff,
+                           mb_image *absdiff, mb_error *err)
+{
+    if (absdiff)
+        *absdiff = mb_image{};
+    if (!a || !b || !a->pixels || !b->pixels || !diff)
+        return mb_error_set(err, MB_ERR_USAGE, "compare: no pixels");
+    if (a->width != b->width || a->height != b->height)
+        return mb_error_set(err, MB_ERR_INPUT, "sizes differ: %d x %d and %d x %d", a->width,
+                            a->height, b->width, b->height);
+    if (a->channels != b->channels)
+        return mb_error_set(err, MB_ERR_INPUT, "channel counts differ: %d and %d", a->channels,
+                            b->channels);
+    ImageSpec spec(a->width, a->height, a->channels, TypeDesc::FLOAT);
+    spec.alpha_channel = -1;  // every channel is data (the mask map's A is smoothness)
+    const ImageBuf A(spec, (void *)a->pixels), B(spec, (void *)b->pixels);  // wrapped, no copy
+    const ImageBufAlgo::PixelStats sa = ImageBufAlgo::computePixelStats(A, {}, 1);
+    const ImageBufAlgo::PixelStats sb = ImageBufAlgo::computePixelStats(B, {}, 1);
+    if ((int)sa.sum.size() != a->channels || (int)sb.sum.size() != a->channels)
+        return mb_error_set(err, MB_ERR_FAILED, "compare: %s",
+                            one_line(A.geterror() + B.geterror()).c_str());
+    for (int c = 0; c < a->channels; ++c) {
+        const ROI roi(0, a->width, 0, a->height, 0, 1, c, c + 1);
+        // The thresholds only count failures, which we do not use; OIIO sets cr.error when any
+        // value exceeds failthresh, so errors are read from the buffers instead.
+        const ImageBufAlgo::CompareResults cr =
+            ImageBufAlgo::compare(A, B, INFINITY, INFINITY, roi, 1);
+        if (A.has_error() || B.has_error())
+            return mb_error_set(err, MB_ERR_FAILED, "compare: %s",
+                                one_line(A.geterror() + B.geterror()).c_str());
+        mb_image_channel_diff &d = diff[c];
+        d.rmse = cr.rms_error;
+        d.max_abs = cr.maxerror;
+        d.mean_abs = cr.meanerror;
+        d.max_x = cr.maxx;
+        d.max_y = cr.maxy;
+        if (!std::isfinite(d.max_abs)) {
+            // OIIO counts a one-sided NaN or Inf in max_abs only; it is an infinite error.
+            d.rmse = d.mean_abs = INFINITY;
+        }
+        d.psnr = d.rmse > 0 ? 20.0 * std::log10(1.0 / d.rmse) : INFINITY;
+        // Means over the finite values (PixelStats skips NaN and Inf).
+        const double na = (double)sa.finitecount[c], nb = (double)sb.finitecount[c];
+        d.bias = (na > 0 ? sa.sum[c] / na : 0.0) - (nb > 0 ? sb.sum[c] / nb : 0.0);
+    }
+    if (!absdiff)
+        return MB_OK;
+    const size_t count = (size_t)a->width * (size_t)a->height * (size_t)a->channels;
+    float *pixels = (float *)std::malloc(count * sizeof(float));
+    if (!pixels)
+        return mb_error_set(err, MB_ERR_NOMEM, "compare: out of memory for a %d x %d difference",
+                            a->width, a->height);
+    ImageBuf D(spec, pixels);
+    if (!ImageBufAlgo::absdiff(D, A, B, {}, 1)) {
+        std::free(pixels);
+        return mb_error_set(err, MB_ERR_FAILED, "compare: %s", one_line(D.geterror()).c_str());
+    }
+    // absdiff gives NaN for Inf - Inf and NaN - NaN; apply compare's rule instead.
+    for (size_t i = 0; i < count; ++i)
+        if (!std::isfinite(pixels[i])) {
+            const float va = a->pixels[i], vb = b->pixels[i];
+            const bool same = std::isnan(va) == std::isnan(vb) && std::isinf(va) == std::isinf(vb);
+            pixels[i] = same ? 0.0f : INFINITY;
+        }
+    *absdiff = mb_image{a->width, a->height, a->channels, pixels};
+    return MB_OK;
+}
+
 mb_result mb_image_resize(const mb_image *src, int width, int height, mb_image *dst, mb_error *err)
 {
     *dst = mb_image{};

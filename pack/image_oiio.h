@@ -39,6 +39,26 @@ mb_result mb_image_read_channels(const char *path, int chbegin, int chend, mb_im
  * range clamp afterwards). dst is allocated; src is unchanged. */
 mb_result mb_image_resize(const mb_image *src, int width, int height, mb_image *dst, mb_error *err);
 
+/* How one channel of two same-size images differs, in the files' normalised units (8-bit code
+ * / 255, 16-bit / 65535, float as stored). */
+typedef struct mb_image_channel_diff {
+    double rmse;       /* sqrt(mean((a - b)^2)) */
+    double max_abs;    /* largest |a - b|, first found at (max_x, max_y) */
+    double mean_abs;   /* mean |a - b| */
+    double bias;       /* mean(a) - mean(b): a systematic shift that RMSE hides under noise */
+    double psnr;       /* 20 log10(1 / rmse) in dB, peak 1; INFINITY when rmse is 0 */
+    int max_x, max_y;
+} mb_image_channel_diff;
+
+/* Compares a and b channel by channel with ImageBufAlgo::compare and computePixelStats, on one
+ * thread (so the figures do not depend on the machine). diff holds a->channels entries. Sizes
+ * or channel counts that differ are MB_ERR_INPUT. absdiff (may be NULL) receives |a - b|
+ * (ImageBufAlgo::absdiff), allocated. Non-finite values follow compare's rule: NaN matches
+ * NaN and Inf matches Inf (of either sign); any other pairing with a non-finite value makes
+ * that channel's max_abs, mean_abs and rmse infinite (and its absdiff texel Inf). */
+mb_result mb_image_compare(const mb_image *a, const mb_image *b, mb_image_channel_diff *diff,
+                           mb_image *absdiff, mb_error *err);
+
 #ifdef __cplusplus
 }
 #endif
