@@ -1,0 +1,4 @@
+# `maskbake compare` (mb_image_compare in pack/image_oiio.cpp, cli/cmd_compare.c) and the
+# golden bakes of fixtures/golden/ it checks.
+mb_add_unit_test(pack_compare ${CMAKE_CURRENT_SOURCE_DIR}/pack_compare.c)
+mb_add_cli_test(cli_compare ${CMAKE_CURRENT_SOURCE_DIR}/cli_compare.sh)
