@@ -2,3 +2,4 @@
 # golden bakes of fixtures/golden/ it checks.
 mb_add_unit_test(pack_compare ${CMAKE_CURRENT_SOURCE_DIR}/pack_compare.c)
 mb_add_cli_test(cli_compare ${CMAKE_CURRENT_SOURCE_DIR}/cli_compare.sh)
+mb_add_cli_test(cli_golden ${CMAKE_CURRENT_SOURCE_DIR}/cli_golden.sh)
