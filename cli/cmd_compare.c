@@ -74,7 +74,6 @@ typedef struct pair_result {
     char name[NAME_MAX + 1];
     char a[PATH_MAX], b[PATH_MAX];
     pair_status status;
-    mb_result code;               /* of an error */
     int width, height, channels;
     mb_image_channel_diff *diff;  /* channels entries */
     unsigned char *channel_pass;  /* channels entries */
@@ -177,7 +176,6 @@ static mb_result compare_pair(pair_result *pr, const compare_limits *limits, con
     }
     if (r != MB_OK) {
         pr->status = PAIR_ERROR;
-        pr->code = r;
         pr->channels = 0;
         r = MB_OK;
     } else {
@@ -477,9 +475,9 @@ int mb_cmd_compare(int argc, char **argv)
 
     mb_error err = {{0}};
     struct stat sa, sb;
-    if (stat(a, &sa) != 0 || stat(b, &sb) != 0) {
-        const char *missing = stat(a, &sa) != 0 ? a : b;
-        mb_error_set(&err, MB_ERR_INPUT, "%s: cannot read: %s", missing, strerror(errno));
+    const char *unreadable = stat(a, &sa) != 0 ? a : stat(b, &sb) != 0 ? b : NULL;
+    if (unreadable) {
+        mb_error_set(&err, MB_ERR_INPUT, "%s: cannot read: %s", unreadable, strerror(errno));
         return mb_cli_fail(cmd, MB_ERR_INPUT, &err);
     }
     int folders = S_ISDIR(sa.st_mode);
