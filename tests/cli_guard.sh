@@ -121,6 +121,18 @@ mkdir "$T/obj2"
 printf 'newmtl m\nKd 1 1 1\n' > "$T/obj2/report.json"
 refused 2 "$T/obj2" "report.json" "$MASKBAKE" bake --low "$T/obj2/duck.obj" --high "$HIGH" "${Q[@]}" --out "$T/obj2" --force
 
+# --- PLY: MeshLab names its texture in the header (`comment TextureFile orm.png`).
+mkdir "$T/ply"
+python3 - "$HIGH" "$T/ply/scan.ply" <<'PY'
+import sys
+data = open(sys.argv[1], "rb").read()
+first = data.index(b"\n", data.index(b"\n") + 1) + 1  # after "ply" and "format ..."
+open(sys.argv[2], "wb").write(data[:first] + b"comment TextureFile orm.png\n" + data[first:])
+PY
+head -c 300 /dev/urandom > "$T/ply/orm.png"
+refused 2 "$T/ply" "scan.ply" "$MASKBAKE" bake --low "$LOW" --high "$T/ply/scan.ply" "${Q[@]}" --out "$T/ply" --force
+grep -q "orm.png" "$T/err" || fail "the PLY's texture is not named: $(cat "$T/err")"
+
 # --- Re-baking into the same folder is normal: no --force needed.
 expect 0 "$MASKBAKE" bake --low "$LOW" --high "$HIGH" "${Q[@]}" --out "$T/again"
 expect 0 "$MASKBAKE" bake --low "$LOW" --high "$HIGH" "${Q[@]}" --out "$T/again" --samples 8 --channels-exr
