@@ -128,6 +128,9 @@ static const bake_option options[] = {
     {"channels-exr", T_FLAG, F(channels_exr), 0, 0, W_ALL, NULL, "also write ao.exr, coverage.exr, miss.exr (float)",
      NULL},
     {"glb", T_FLAG, F(glb), 0, 0, W_ALL, NULL, "write model.glb instead of model.gltf + model.bin", NULL},
+    {"force", T_FLAG, F(force), 0, 0, W_BAKE | W_JOB, NULL,
+     "replace files in DIR that no earlier bake wrote (without it, only\nfiles listed by DIR/report.json and "
+     "unchanged since are replaced);\nan input, or a file an input references, is never overwritten", NULL},
     {"progress", T_PROGRESS, F(progress), 0, 0, W_BAKE | W_JOB, "MODE",
      "tty (bar on stderr), json (one JSON line per update on stderr),\nnone, or auto (tty when stderr is a "
      "terminal)       [auto]", NULL},
@@ -885,8 +888,9 @@ void bake_args_usage(int command, FILE *f)
     if (command == BAKE_CMD_PLAN)
         fputs("\nexit codes: 0 ok, 2 usage, 3 invalid input (job file, missing file)\n", f);
     else
-        fputs("\nexit codes: 0 ok, 1 failed (incl. more misses than --max-miss), 2 usage, 3 invalid input,\n"
-              "4 output not writable\n",
+        fputs("\nexit codes: 0 ok, 1 failed (incl. more misses than --max-miss), 2 usage (or an output would\n"
+              "overwrite an input or a file it references), 3 invalid input, 4 output not writable (or\n"
+              "exists without --force)\n",
               f);
 }
 

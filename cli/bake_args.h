@@ -35,7 +35,7 @@ typedef struct bake_args {
     double max_miss;                /* fraction of covered texels that may miss: 0.5 */
     double base_smoothness;         /* < 0: not given */
     mb_normal_convention normal_convention;
-    int channels_exr, glb, quiet, no_dither, depth, json;
+    int channels_exr, glb, quiet, no_dither, depth, json, force;
     mb_progress_mode progress;
 
     mb_channel_sources channels;

@@ -4,6 +4,7 @@
 #define _XOPEN_SOURCE 700
 #include "cli/bake_args.h"
 #include "cli/cli.h"
+#include "cli/output_guard.h"
 #include "cli/progress.h"
 #include "cli/report.h"
 
@@ -116,30 +117,27 @@ static mb_result prepare_out_dir(const char *dir, mb_error *err)
     return MB_OK;
 }
 
-/* Refuses any output that resolves to an input file (realpath compare, symlinks followed). */
+/* Refuses outputs over the inputs (meshes and source images) or the files they reference, and
+ * (without --force) over files no previous bake wrote: the rules of cli/output_guard.h. */
 static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_error *err)
 {
-    const char *inputs[3] = {a->low.path, a->high.path, a->cage.path};
-    char in_real[3][PATH_MAX], dir_real[PATH_MAX];
-    int have[3];
-    for (int i = 0; i < 3; ++i)
-        have[i] = inputs[i] && realpath(inputs[i], in_real[i]) != NULL;
-    if (!realpath(a->out.path, dir_real))
-        return MB_OK; /* a directory that does not exist yet holds no input */
-    for (int o = 0; o < f->count; ++o) {
-        char out_real[PATH_MAX];
-        const char *slash = strrchr(f->all[o], '/');
-        const char *base = slash ? slash + 1 : f->all[o];
-        if (!realpath(f->all[o], out_real) &&
-            snprintf(out_real, sizeof out_real, "%s/%s", dir_real, base) >= (int)sizeof out_real)
-            continue;
-        for (int i = 0; i < 3; ++i)
-            if (have[i] && !strcmp(out_real, in_real[i]))
-                return mb_error_set(err, MB_ERR_USAGE,
-                                    "%s: the output would overwrite the input %s; choose another --out", f->all[o],
-                                    inputs[i]);
-    }
-    return MB_OK;
+    const char *inputs[3 + MB_CH_COUNT * 4 + BAKE_MAX_OUTPUTS * 4];
+    size_t n = 0;
+    inputs[n++] = a->low.path;
+    inputs[n++] = a->high.path;
+    inputs[n++] = a->cage.path;
+    const mb_source_expr *used[MB_CH_COUNT + 4 * BAKE_MAX_OUTPUTS];
+    int count = 0;
+    for (int c = 0; c < MB_CH_COUNT; ++c)
+        used[count++] = &a->channels.source[c];
+    for (int o = 0; o < a->output_count; ++o)
+        for (int s = 0; s < 4; ++s)
+            used[count++] = &a->outputs[o].overrides[s];
+    const size_t cap = sizeof inputs / sizeof inputs[0];
+    for (int i = 0; i < count; ++i)
+        for (int k = 0; k < used[i]->image_count && n < cap; ++k)
+            inputs[n++] = used[i]->images[k].path;
+    return mb_output_guard_check(inputs, n, f->all, (size_t)f->count, a->force, err);
 }
 
 /* Every input a run reads exists (meshes) or has a readable header (images), named by the flag

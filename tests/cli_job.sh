@@ -149,4 +149,5 @@ grep -qF "absent.json: cannot read the job" "$T/err" || fail "a missing job: $(c
 printf '{"low": "low.obj", "high": "nope.ply", "size": 16, "samples": 4}\n' > "$T/jobs/fixed.json"
 expect 0 "$MASKBAKE" bake --job "$T/jobs/fixed.json" --high "$MB_SOURCE_DIR/fixtures/well/high.ply" --out "$T/e" --quiet
 
+mb_finish
 echo "cli_job: ok"

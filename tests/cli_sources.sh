@@ -43,7 +43,7 @@ expect 0 "$MASKBAKE" "${B[@]}" --out "$T/b" --channels-exr --outputs mask --meta
 python3 - "$T/raw.exr" "$T/b/ao.exr" <<'PY' || fail "mul(ao, invert(ao)) is not ao * (1 - ao)"
 import subprocess, sys
 def values(path):
-    out = subprocess.run(["oiiotool", "--dumpdata:empty=0", path], capture_output=True, text=True).stdout
+    out = subprocess.run(["oiiotool", "--dumpdata", path], capture_output=True, text=True).stdout
     return [float(l.split(":")[1]) for l in out.splitlines() if ":" in l and "(" in l.split(":")[0]]
 raw, expr = values(sys.argv[1]), values(sys.argv[2])
 assert len(raw) == len(expr) == 32 * 32, (len(raw), len(expr))
@@ -126,4 +126,5 @@ for f in --job --detail-normal --base-smoothness --normal-convention --outputs -
     grep -q -- "$f" "$T/out" || fail "--help lacks $f"
 done
 
+mb_finish
 echo "cli_sources: ok"
