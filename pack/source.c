@@ -171,15 +171,6 @@ static int push_op(mb_source_expr *e, mb_source_op op, const int *args, const fl
     return push_node(e, &c);
 }
 
-static char *dup_text(const char *s)
-{
-    size_t n = strlen(s) + 1;
-    char *d = malloc(n);
-    if (d)
-        memcpy(d, s, n);
-    return d;
-}
-
 mb_result mb_source_from_constant(float value, mb_source_expr *out, mb_error *err)
 {
     memset(out, 0, sizeof *out);
@@ -191,7 +182,7 @@ mb_result mb_source_from_constant(float value, mb_source_expr *out, mb_error *er
     memset(&n, 0, sizeof n);
     n.op = MB_SRC_CONSTANT;
     n.value = value;
-    if (!(out->text = dup_text(text)) || push_node(out, &n) < 0) {
+    if (!(out->text = strdup(text)) || push_node(out, &n) < 0) {
         mb_source_free(out);
         return mb_error_set(err, MB_ERR_NOMEM, "out of memory for a source");
     }
@@ -208,7 +199,7 @@ mb_result mb_source_from_signal(mb_signal signal, mb_source_expr *out, mb_error 
     n.op = MB_SRC_SIGNAL;
     n.signal = signal;
     out->signals = MB_SIGNAL_BIT(signal);
-    if (!(out->text = dup_text(mb_signal_name(signal))) || push_node(out, &n) < 0) {
+    if (!(out->text = strdup(mb_signal_name(signal))) || push_node(out, &n) < 0) {
         mb_source_free(out);
         return mb_error_set(err, MB_ERR_NOMEM, "out of memory for a source");
     }
@@ -244,7 +235,7 @@ mb_result mb_source_copy(const mb_source_expr *src, mb_source_expr *dst, mb_erro
 {
     memset(dst, 0, sizeof *dst);
     dst->signals = src->signals;
-    int ok = (dst->text = dup_text(src->text ? src->text : "")) != NULL;
+    int ok = (dst->text = strdup(src->text ? src->text : "")) != NULL;
     if (ok && src->node_count) {
         dst->nodes = malloc((size_t)src->node_count * sizeof *dst->nodes);
         ok = dst->nodes != NULL;
@@ -734,7 +725,7 @@ mb_result mb_source_parse(const char *text, const mb_source_parse_options *opts,
     p.last = len;
     while (p.last > p.first && isspace((unsigned char)text[p.last - 1]))
         --p.last;
-    if (!(out->text = dup_text(text)))
+    if (!(out->text = strdup(text)))
         return mb_error_set(err, MB_ERR_NOMEM, "out of memory parsing a source");
     if (expression(&p, 1) >= 0) {
         skip_blank(&p);

@@ -31,15 +31,6 @@ void mb_source_images_free(mb_source_image_set *set)
     memset(set, 0, sizeof *set);
 }
 
-static char *dup_path(const char *s)
-{
-    size_t n = strlen(s) + 1;
-    char *d = malloc(n);
-    if (d)
-        memcpy(d, s, n);
-    return d;
-}
-
 /* The file's index in the set, its header read when new; -1 on error (err set). */
 static int open_file(mb_source_image_set *set, const char *path, mb_result *r, mb_error *err)
 {
@@ -56,7 +47,7 @@ static int open_file(mb_source_image_set *set, const char *path, mb_result *r, m
     if ((*r = mb_image_info(path, &file.width, &file.height, &file.channels, &file.bits, err)) != MB_OK)
         return -1;
     mb_source_file *grown = realloc(set->files, (size_t)(set->file_count + 1) * sizeof *grown);
-    if (!grown || !(file.path = dup_path(path))) {
+    if (!grown || !(file.path = strdup(path))) {
         if (grown)
             set->files = grown;
         *r = mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", path);
@@ -86,7 +77,7 @@ static mb_result add_plane(mb_source_image_set *set, const mb_source_image *im, 
     set->planes = grown;
     mb_source_plane *p = &set->planes[set->plane_count];
     memset(p, 0, sizeof *p);
-    if (!(p->path = dup_path(im->path)))
+    if (!(p->path = strdup(im->path)))
         return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", im->path);
     p->channel = im->channel;
     p->file = f;

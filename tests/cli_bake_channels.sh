@@ -13,18 +13,6 @@ expect 0 "$MASKBAKE" bake --low "$T/plane/low.obj" --high "$T/plane/high.ply" --
     --size 32 --samples 16 --quiet --depth 16 --no-dither \
     --metallic 0.25 --detail-mask 0.6 --smoothness 0.8
 
-# channel_codes FILE : prints "min max" per channel, one channel a line, as 16-bit codes.
-channel_codes() {
-    oiiotool --iconfig oiio:UnassociatedAlpha 1 "$1" --printstats > "$T/stats"
-    python3 - "$T/stats" <<'PY'
-import re, sys
-text = open(sys.argv[1]).read()
-mins = re.search(r"Stats Min:([^(]*)", text).group(1).split()
-maxs = re.search(r"Stats Max:([^(]*)", text).group(1).split()
-for lo, hi in zip(mins, maxs):
-    print(lo, hi)
-PY
-}
 
 code() { python3 -c "print(round($1 * 65535))"; }
 
@@ -39,7 +27,7 @@ check_layout() { # FILE NAME VALUE... : each channel is exactly its value everyw
             fail "$name channel $i: codes $lo..$hi, expected $want ($1)"
         shift
         i=$((i + 1))
-    done < <(channel_codes "$file")
+    done < <(mb_channel_ranges "$file")
     [ "$#" -eq 0 ] || fail "$name has $i channels, expected $((i + $#))"
 }
 

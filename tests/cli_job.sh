@@ -9,18 +9,7 @@ mb_scratch cli_job
 J="$MB_SOURCE_DIR/fixtures/jobs"
 cd "$T" # not the job's folder: its relative paths must still resolve
 
-# stats FILE : "min max" per channel, one channel a line (16-bit codes for 16-bit files).
-stats() {
-    oiiotool --iconfig oiio:UnassociatedAlpha 1 "$1" --printstats > "$T/stats"
-    python3 - "$T/stats" <<'PY'
-import re, sys
-text = open(sys.argv[1]).read()
-mins = re.search(r"Stats Min:([^(]*)", text).group(1).split()
-maxs = re.search(r"Stats Max:([^(]*)", text).group(1).split()
-for lo, hi in zip(mins, maxs):
-    print(lo, hi)
-PY
-}
+stats() { mb_channel_ranges "$1"; }
 
 # channel FILE INDEX : "min max" of that channel.
 channel() { stats "$1" | sed -n "$(($2 + 1))p"; }

@@ -11,18 +11,7 @@ mb_scratch cli_sources
 mb_fixture well
 B=(bake --low "$W/low.obj" --high "$W/high.ply" --size 32 --samples 16 --seed 5 --quiet)
 
-# stats FILE : "min max" per channel, one channel a line.
-stats() {
-    oiiotool --iconfig oiio:UnassociatedAlpha 1 "$1" --printstats > "$T/stats"
-    python3 - "$T/stats" <<'PY'
-import re, sys
-text = open(sys.argv[1]).read()
-mins = re.search(r"Stats Min:([^(]*)", text).group(1).split()
-maxs = re.search(r"Stats Max:([^(]*)", text).group(1).split()
-for lo, hi in zip(mins, maxs):
-    print(lo, hi)
-PY
-}
+stats() { mb_channel_ranges "$1"; }
 channel() { stats "$1" | sed -n "$(($2 + 1))p"; }
 
 # An image source: a painted 0.25 mask in B, its inverse as smoothness, at another size than

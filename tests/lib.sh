@@ -61,3 +61,17 @@ mb_fixture() {
         "${MB_FIXTURES_BIN:?}" "$1" "$W" >/dev/null
     fi
 }
+
+# mb_channel_ranges FILE : prints "min max" of each channel of an image, one channel a line, in
+# the file's own units (8- or 16-bit codes for integer files); alpha is read unassociated.
+mb_channel_ranges() {
+    oiiotool --iconfig oiio:UnassociatedAlpha 1 "$1" --printstats > "$T/.ranges"
+    python3 - "$T/.ranges" <<'PY'
+import re, sys
+text = open(sys.argv[1]).read()
+mins = re.search(r"Stats Min:([^(]*)", text).group(1).split()
+maxs = re.search(r"Stats Max:([^(]*)", text).group(1).split()
+for lo, hi in zip(mins, maxs):
+    print(lo, hi)
+PY
+}
