@@ -1,29 +1,26 @@
-/* bake.c - mb_bake: resolve the options, plan the passes the channels need, build the scene,
- * bake every tile in parallel (deterministically), then pad.
+/* bake.c - mb_bake: resolve the options, plan the passes the requested signals need (plan.c),
+ * build the scene only when a planned pass reads the high poly, run the planned passes over
+ * every tile in parallel (deterministically), then pad every baked plane.
  *
- * Supersampling: each texel has K x K sub-positions (raster.h); each covered one is projected on
- * its own. The texel's AO rays are spread over the sub-positions: sub-position j gets
- * samples / (K*K) rays plus one of the remainder if j < samples % (K*K), and at least one, so
- * with fewer samples than sub-positions a texel traces K*K rays. Ray i of a texel (counted over
- * all its sub-positions, covered or not) always uses sample index i of the random stream, keyed
- * by the texel's global index y*W + x, so no result depends on the tile size or thread count.
- * A texel's value is the open fraction over the rays of its covered sub-positions that hit the
- * high poly (the mean over those sub-positions weighted by their ray counts).
+ * The tile loop, per tile: rasterize the K x K sample positions; then row by row, project every
+ * covered position once (when the projection is planned) and run each planned pass's hooks
+ * (pass.h) over the row's texels. Rows keep the projection's hits small (one row of K x K hits)
+ * and let each pass be timed per row rather than per texel. A texel's value depends only on its
+ * own samples, never on the tile size or the thread.
  *
- * Texels that are not valid (uncovered, or covered but every projection missed) hold the
- * channel's neutral value (AO 1) until padding fills those within reach of valid ones.
+ * Validity (what padding grows from): for the passes that read the projection, a texel is valid
+ * when it is covered and some sample position's projection hit; for the others, when the pass's
+ * end hook reported a value from samples. Invalid texels hold the signal's neutral value until
+ * padding fills those within reach of valid ones.
  */
 #include "maskbake.h"
 
-#include "bake/ao.h"
 #include "bake/dilate.h"
-#include "bake/project.h"
-#include "bake/raster.h"
-#include "bake/sampler.h"
+#include "bake/pass.h"
+#include "bake/plan.h"
 #include "bake/scene.h"
 #include "bake/throttle.h"
 
-#include <limits.h>
 #include <math.h>
 #include <omp.h>
 #include <stdatomic.h>
@@ -36,166 +33,178 @@
 #define MB_HAVE_MXCSR 1
 #endif
 
-#define MB_MAX_SIZE 65536
-#define MB_MAX_TEXELS ((uint64_t)1 << 31)
-#define MB_MAX_SAMPLES (1 << 20)
-#define MB_MAX_SUPERSAMPLE 16
-
-static int channel_is_ao(const mb_bake_options *o, int ch)
-{
-    mb_source_kind k = o->sources[ch].kind;
-    return k == MB_SOURCE_AO || (k == MB_SOURCE_DEFAULT && ch == MB_CH_AO);
-}
-
-void mb_bake_plan_passes(const mb_bake_options *o, mb_bake_plan *plan)
-{
-    mb_bake_plan p = {0, 0};
-    for (int ch = 0; ch < MB_CH_COUNT; ++ch)
-        p.ao |= channel_is_ao(o, ch);
-    p.high = p.ao;
-    *plan = p;
-}
-
-
-/* Fills the resolved options into stats; usage errors for out-of-range values. */
-static mb_result resolve_options(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *o,
-                                 const mb_bake_plan *plan, mb_bake_stats *st, mb_error *err)
-{
-    st->width = o->width ? o->width : 2048;
-    st->height = o->height ? o->height : 2048;
-    if (st->width < 1 || st->height < 1 || st->width > MB_MAX_SIZE || st->height > MB_MAX_SIZE ||
-        (uint64_t)st->width * (uint64_t)st->height > MB_MAX_TEXELS)
-        return mb_error_set(err, MB_ERR_USAGE, "size %dx%d out of range (1..%d per side, %llu texels)",
-                            o->width, o->height, MB_MAX_SIZE, (unsigned long long)MB_MAX_TEXELS);
-    st->samples = o->samples ? o->samples : 64;
-    if (st->samples < 1 || st->samples > MB_MAX_SAMPLES)
-        return mb_error_set(err, MB_ERR_USAGE, "samples %d out of range (1..%d)", o->samples, MB_MAX_SAMPLES);
-    st->supersample = o->supersample ? o->supersample : 1;
-    if (st->supersample < 1 || st->supersample > MB_MAX_SUPERSAMPLE)
-        return mb_error_set(err, MB_ERR_USAGE, "supersample %d out of range (1..%d)", o->supersample,
-                            MB_MAX_SUPERSAMPLE);
-    st->padding = o->padding ? o->padding : 16;
-    if (st->padding < 0 && st->padding != MB_PADDING_NONE && st->padding != MB_PADDING_INFINITE)
-        return mb_error_set(err, MB_ERR_USAGE, "padding %d invalid", o->padding);
-    st->tile_size = o->tile_size ? o->tile_size : 64;
-    if (st->tile_size < 1 || st->tile_size > 4096)
-        return mb_error_set(err, MB_ERR_USAGE, "tile size %d out of range (1..4096)", o->tile_size);
-    /* Tiles are numbered with an int: 2^31 texels in tiles of one texel would overflow it. */
-    if ((uint64_t)((st->width + st->tile_size - 1) / st->tile_size) *
-            (uint64_t)((st->height + st->tile_size - 1) / st->tile_size) > INT_MAX)
-        return mb_error_set(err, MB_ERR_USAGE, "tile size %d too small for %dx%d (over %d tiles)",
-                            st->tile_size, st->width, st->height, INT_MAX);
-    st->threads = o->threads > 0 ? o->threads : omp_get_num_procs();
-    if (o->threads < 0)
-        return mb_error_set(err, MB_ERR_USAGE, "threads %d invalid", o->threads);
-    st->seed = o->seed;
-    for (int ch = 0; ch < MB_CH_COUNT; ++ch) {
-        const mb_source *s = &o->sources[ch];
-        if (s->kind != MB_SOURCE_DEFAULT && s->kind != MB_SOURCE_CONSTANT && s->kind != MB_SOURCE_AO)
-            return mb_error_set(err, MB_ERR_USAGE, "channel %d: unknown source kind %d", ch, (int)s->kind);
-        if (s->kind == MB_SOURCE_CONSTANT && !(s->value >= 0.0f && s->value <= 1.0f))
-            return mb_error_set(err, MB_ERR_USAGE, "%s: constant %g outside [0, 1]",
-                                mb_channel_name((mb_channel)ch), (double)s->value);
-    }
-    if (!(o->ao_distance >= 0) || !(o->ray_front >= 0) || !(o->ray_back >= 0))
-        return mb_error_set(err, MB_ERR_USAGE, "ao distance and ray distances must be >= 0");
-    double lo[3], hi[3];
-    double low_diag = mb_mesh_bounds(low, lo, hi);
-    double high_diag = plan->high ? mb_mesh_bounds(high, lo, hi) : 0;
-    st->ao_distance = o->ao_distance > 0 ? o->ao_distance : 0.1 * high_diag;
-    st->ray_front = o->ray_front > 0 ? o->ray_front : 0.05 * low_diag;
-    st->ray_back = o->ray_back > 0 ? o->ray_back : 0.05 * low_diag;
-    st->texels = (uint64_t)st->width * (uint64_t)st->height;
-    return MB_OK;
-}
+/* A planned pass other than the projection, with what its prepare made. */
+typedef struct planned_pass {
+    const mb_pass *pass;
+    uint32_t inputs;
+    void *data;
+    uint8_t *valid;   /* its own validity (passes that do not read the projection), or NULL */
+    size_t scratch;   /* bytes of per-tile scratch */
+} planned_pass;
 
 /* Everything a tile worker reads; shared, read-only during the parallel loop. */
 typedef struct bake_job {
-    const mb_mesh *low;
-    const mb_raster_bins *bins;
-    const mb_projector *projector;
-    const mb_ao_tracer *tracer;
-    mb_bake_plan plan;
+    const mb_bake_setup *setup;
+    int project;                          /* the projection runs */
+    int pass_count;
+    planned_pass passes[MB_MAX_PASSES];
     int width, supersample;
-    uint32_t samples;
-    float *ao;          /* width * height, or NULL */
     uint8_t *coverage, *miss;
 } bake_job;
 
-typedef struct tile_counts {
-    uint64_t covered, miss, overlap, rays_projection, rays_ao;
-} tile_counts;
+typedef struct pass_tally {
+    uint64_t rays, texels;
+    double seconds;
+} pass_tally;
 
-/* AO rays of sub-position j of n: an even share, the remainder to the first ones, at least 1. */
-static inline uint32_t rays_of_sub(uint32_t samples, uint32_t n, uint32_t j)
+/* Counts of one thread (or of the whole bake once summed). */
+typedef struct bake_counts {
+    uint64_t covered, miss, overlap;
+    pass_tally projection;
+    pass_tally passes[MB_MAX_PASSES];
+} bake_counts;
+
+/* A worker's buffers, allocated once per thread. */
+typedef struct worker {
+    mb_texel_sample *samples; /* tile_w * tile_h * K^2 */
+    mb_surface_hit *hits;     /* tile_w * K^2: one row */
+    uint8_t *hit;             /* tile_w * K^2: 1 where hits[] holds a hit */
+    mb_pass_run runs[MB_MAX_PASSES];
+} worker;
+
+static void worker_free(worker *w, int pass_count)
 {
-    uint32_t r = samples / n + (j < samples % n);
-    return r ? r : 1;
+    free(w->samples);
+    free(w->hits);
+    free(w->hit);
+    for (int p = 0; p < pass_count; ++p) {
+        free(w->runs[p].state);
+        free(w->runs[p].scratch);
+    }
 }
 
-static void bake_tile(const bake_job *job, int tile, mb_texel_sample *samples, tile_counts *c)
+static int worker_alloc(worker *w, const bake_job *job, size_t tile_w, size_t tile_h)
 {
+    const size_t kk = (size_t)job->supersample * (size_t)job->supersample;
+    memset(w, 0, sizeof *w);
+    w->samples = malloc(tile_w * tile_h * kk * sizeof *w->samples);
+    w->hits = malloc(tile_w * kk * sizeof *w->hits);
+    w->hit = malloc(tile_w * kk);
+    int ok = w->samples && w->hits && w->hit;
+    for (int p = 0; p < job->pass_count; ++p) {
+        const planned_pass *pp = &job->passes[p];
+        mb_pass_run *run = &w->runs[p];
+        run->setup = job->setup;
+        run->data = pp->data;
+        run->state = malloc(pp->pass->state_size ? pp->pass->state_size : 1);
+        run->scratch = pp->scratch ? malloc(pp->scratch) : NULL;
+        ok &= run->state != NULL && (!pp->scratch || run->scratch != NULL);
+    }
+    return ok;
+}
+
+static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
+{
+    const mb_bake_setup *setup = job->setup;
     mb_raster_tile_stats rs;
-    int x0, y0, w, h;
-    mb_raster_tile(job->low, job->bins, tile, job->supersample, samples, &rs);
-    mb_raster_tile_rect(job->bins, tile, &x0, &y0, &w, &h);
+    mb_pass_tile t;
+    t.index = tile;
+    mb_raster_tile(setup->low, setup->bins, tile, job->supersample, wk->samples, &rs);
+    mb_raster_tile_rect(setup->bins, tile, &t.x0, &t.y0, &t.w, &t.h);
     c->overlap += rs.overlap_texels;
     const uint32_t kk = (uint32_t)(job->supersample * job->supersample);
-    uint32_t total = 0;
-    for (uint32_t j = 0; j < kk; ++j)
-        total += rays_of_sub(job->samples, kk, j);
-    for (int ty = 0; ty < h; ++ty)
-        for (int tx = 0; tx < w; ++tx) {
-            const size_t texel = (size_t)(y0 + ty) * (size_t)job->width + (size_t)(x0 + tx);
-            const mb_texel_sample *sub = samples + ((size_t)ty * (size_t)w + (size_t)tx) * kk;
+    for (int p = 0; p < job->pass_count; ++p)
+        if (job->passes[p].pass->tile_begin) {
+            double t0 = mb_seconds_now();
+            job->passes[p].pass->tile_begin(&wk->runs[p], &t);
+            c->passes[p].seconds += mb_seconds_now() - t0;
+        }
+    for (int ty = 0; ty < t.h; ++ty) {
+        const mb_texel_sample *row = wk->samples + (size_t)ty * (size_t)t.w * kk;
+        const size_t row_texel = (size_t)(t.y0 + ty) * (size_t)job->width + (size_t)t.x0;
+        memset(wk->hit, 0, (size_t)t.w * kk);
+        if (job->project) {
+            double t0 = mb_seconds_now();
+            for (size_t i = 0; i < (size_t)t.w * kk; ++i)
+                if (row[i].triangle != MB_NO_TRIANGLE)
+                    wk->hit[i] = (uint8_t)mb_project_sample(setup->projector, &row[i], &wk->hits[i],
+                                                           &c->projection.rays);
+            c->projection.seconds += mb_seconds_now() - t0;
+        }
+        for (int tx = 0; tx < t.w; ++tx) {
             int covered = 0, hits = 0;
-            uint32_t first = 0, open = 0, traced = 0;
-            for (uint32_t j = 0; j < kk; first += rays_of_sub(job->samples, kk, j), ++j) {
-                if (sub[j].triangle == MB_NO_TRIANGLE)
-                    continue;
-                covered = 1;
-                if (!job->plan.high)
-                    continue;
-                mb_surface_hit hit;
-                if (!mb_project_sample(job->projector, &sub[j], &hit, &c->rays_projection))
-                    continue;
-                ++hits;
-                if (job->plan.ao) {
-                    uint32_t n = rays_of_sub(job->samples, kk, j);
-                    open += mb_ao_trace(job->tracer, &hit, texel, first, n, total);
-                    traced += n;
-                }
+            for (uint32_t j = 0; j < kk; ++j) {
+                covered |= row[(size_t)tx * kk + j].triangle != MB_NO_TRIANGLE;
+                hits |= wk->hit[(size_t)tx * kk + j];
             }
-            int missed = covered && job->plan.high && !hits;
-            job->coverage[texel] = (uint8_t)covered;
-            job->miss[texel] = (uint8_t)missed;
+            int missed = covered && job->project && !hits;
+            job->coverage[row_texel + (size_t)tx] = (uint8_t)covered;
+            job->miss[row_texel + (size_t)tx] = (uint8_t)missed;
             c->covered += (uint64_t)covered;
             c->miss += (uint64_t)missed;
-            c->rays_ao += traced;
-            if (job->ao)
-                job->ao[texel] = traced ? (float)((double)open / (double)traced) : 1.0f;
+            c->projection.texels += (uint64_t)(job->project && hits);
         }
+        for (int p = 0; p < job->pass_count; ++p) {
+            const planned_pass *pp = &job->passes[p];
+            const mb_pass *pass = pp->pass;
+            const int reads_hits = (pp->inputs & MB_INPUT_PROJECTION) != 0;
+            mb_pass_run *run = &wk->runs[p];
+            double t0 = mb_seconds_now();
+            uint64_t texels = 0;
+            run->rays = 0;
+            for (int tx = 0; tx < t.w; ++tx) {
+                mb_pass_texel texel = {row_texel + (size_t)tx, t.x0 + tx, t.y0 + ty, tx, ty};
+                pass->begin(run, &texel);
+                for (uint32_t j = 0; j < kk; ++j) {
+                    const size_t i = (size_t)tx * kk + j;
+                    if (row[i].triangle == MB_NO_TRIANGLE || (reads_hits && !wk->hit[i]))
+                        continue;
+                    mb_pass_sample s = {j, &row[i], reads_hits ? &wk->hits[i] : NULL};
+                    pass->accumulate(run, &texel, &s);
+                }
+                int got = pass->end(run, &texel);
+                texels += (uint64_t)got;
+                if (pp->valid)
+                    pp->valid[texel.index] = (uint8_t)got;
+            }
+            c->passes[p].texels += texels;
+            c->passes[p].rays += run->rays;
+            c->passes[p].seconds += mb_seconds_now() - t0;
+        }
+    }
+}
+
+static void counts_add(bake_counts *sum, const bake_counts *c, int pass_count)
+{
+    sum->covered += c->covered, sum->miss += c->miss, sum->overlap += c->overlap;
+    sum->projection.rays += c->projection.rays;
+    sum->projection.texels += c->projection.texels;
+    sum->projection.seconds += c->projection.seconds;
+    for (int p = 0; p < pass_count; ++p) {
+        sum->passes[p].rays += c->passes[p].rays;
+        sum->passes[p].texels += c->passes[p].texels;
+        sum->passes[p].seconds += c->passes[p].seconds;
+    }
 }
 
 /* Runs every tile; tiles are independent, each writes only its own texels. */
 static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn progress, void *user,
-                            tile_counts *sum, mb_error *err)
+                            bake_counts *sum, mb_error *err)
 {
-    const int tile_count = job->bins->tiles_x * job->bins->tiles_y;
+    const mb_raster_bins *bins = job->setup->bins;
+    const int tile_count = bins->tiles_x * bins->tiles_y;
     /* The largest tile, not tile_size squared: a tile never extends past the image. */
-    const int ts = job->bins->tile_size;
-    const size_t tw = (size_t)(ts < job->bins->width ? ts : job->bins->width);
-    const size_t th = (size_t)(ts < job->bins->height ? ts : job->bins->height);
-    const size_t scratch = tw * th * (size_t)job->supersample * (size_t)job->supersample;
+    const size_t tw = (size_t)(bins->tile_size < bins->width ? bins->tile_size : bins->width);
+    const size_t th = (size_t)(bins->tile_size < bins->height ? bins->tile_size : bins->height);
     mb_throttle thr;
     mb_throttle_start(&thr, progress, user, "bake");
     mb_throttle_report(&thr, 0, 1);
     atomic_int done, failed;
     atomic_init(&done, 0);
     atomic_init(&failed, 0);
-    uint64_t covered = 0, miss = 0, overlap = 0, rays_p = 0, rays_a = 0;
+    memset(sum, 0, sizeof *sum);
 
-#pragma omp parallel num_threads(threads) reduction(+ : covered, miss, overlap, rays_p, rays_a)
+#pragma omp parallel num_threads(threads)
     {
 #ifdef MB_HAVE_MXCSR
         /* Denormals make traversal slow; restore the caller's mode afterwards. */
@@ -203,33 +212,29 @@ static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn pro
         _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
         _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 #endif
-        mb_texel_sample *samples = malloc(scratch * sizeof *samples); /* once per thread */
-        if (!samples)
+        worker wk;
+        if (!worker_alloc(&wk, job, tw, th))
             atomic_store(&failed, 1);
+        bake_counts mine;
+        memset(&mine, 0, sizeof mine);
 #pragma omp for schedule(dynamic, 1)
         for (int tile = 0; tile < tile_count; ++tile) {
             if (atomic_load(&failed))
                 continue;
-            tile_counts c = {0, 0, 0, 0, 0};
-            bake_tile(job, tile, samples, &c);
-            covered += c.covered;
-            miss += c.miss;
-            overlap += c.overlap;
-            rays_p += c.rays_projection;
-            rays_a += c.rays_ao;
+            bake_tile(job, tile, &wk, &mine);
             int d = atomic_fetch_add(&done, 1) + 1;
             mb_throttle_report(&thr, (double)d / tile_count, 0);
         }
-        free(samples);
+#pragma omp critical(mb_bake_counts)
+        counts_add(sum, &mine, job->pass_count);
+        worker_free(&wk, job->pass_count);
 #ifdef MB_HAVE_MXCSR
         _mm_setcsr(csr);
 #endif
     }
     if (atomic_load(&failed))
-        return mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for tile scratch (%zu samples)", scratch);
+        return mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for the tile buffers (%zux%zu texels)", tw, th);
     mb_throttle_report(&thr, 1, 1);
-    sum->covered = covered, sum->miss = miss, sum->overlap = overlap;
-    sum->rays_projection = rays_p, sum->rays_ao = rays_a;
     return MB_OK;
 }
 
@@ -242,6 +247,62 @@ static mb_result check_cage(const mb_mesh *low, const mb_mesh *cage, mb_error *e
                             cage->triangle_count, cage->vertex_count, low->triangle_count,
                             low->vertex_count);
     return mb_mesh_validate(cage, "cage", 0, err);
+}
+
+/* Pads the planes of `signals` with validity `valid` (in place). */
+static mb_result pad_group(mb_bake_result *out, uint32_t signals, const uint8_t *valid, int padding,
+                           mb_error *err)
+{
+    float *planes[MB_SIG_COUNT];
+    int count = 0;
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        if ((signals & MB_SIGNAL_BIT(s)) && out->signals[s])
+            planes[count++] = out->signals[s];
+    const size_t texels = (size_t)out->width * (size_t)out->height;
+    int any_valid = 0;
+    for (size_t i = 0; i < texels && !any_valid; ++i)
+        any_valid = valid[i] != 0;
+    /* Without a valid texel none is within reach of one: all keep the neutral value, also for
+     * infinite padding. */
+    if (!count || !any_valid)
+        return MB_OK;
+    return mb_dilate(planes, count, valid, out->width, out->height, padding, err);
+}
+
+static mb_result pad(mb_bake_result *out, const bake_job *job, const mb_bake_options *opts, mb_error *err)
+{
+    mb_bake_stats *st = &out->stats;
+    if (st->padding == MB_PADDING_NONE)
+        return MB_OK;
+    uint32_t by_projection = 0;
+    for (int p = 0; p < job->pass_count; ++p)
+        if (!job->passes[p].valid)
+            by_projection |= job->passes[p].pass->writes & st->signals;
+    if (!by_projection && job->pass_count == 0)
+        return MB_OK;
+    double t0 = mb_seconds_now();
+    mb_throttle thr;
+    mb_throttle_start(&thr, opts->progress, opts->progress_user, "padding");
+    mb_throttle_report(&thr, 0, 1);
+    mb_result r = MB_OK;
+    if (by_projection) {
+        const size_t texels = (size_t)st->texels;
+        uint8_t *valid = malloc(texels);
+        if (!valid)
+            return mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for the padding mask");
+        for (size_t i = 0; i < texels; ++i)
+            valid[i] = out->coverage[i] && !out->miss[i];
+        r = pad_group(out, by_projection, valid, st->padding, err);
+        free(valid);
+    }
+    for (int p = 0; r == MB_OK && p < job->pass_count; ++p)
+        if (job->passes[p].valid)
+            r = pad_group(out, job->passes[p].pass->writes & st->signals, job->passes[p].valid, st->padding, err);
+    if (r != MB_OK)
+        return r;
+    mb_throttle_report(&thr, 1, 1);
+    st->seconds_padding = mb_seconds_now() - t0;
+    return MB_OK;
 }
 
 mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *opts,
@@ -259,19 +320,28 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     mb_result r = mb_mesh_validate(low, "low poly", 1, err);
     if (r != MB_OK)
         return r;
-    mb_bake_plan plan;
-    mb_bake_plan_passes(opts, &plan);
-    if (plan.high) {
+    mb_bake_stats *st = &out->stats;
+    if ((r = mb_bake_resolve_options(opts, st, err)) != MB_OK)
+        return r;
+    int flags[MB_MAX_PASSES];
+    const uint32_t reads = mb_pass_select(st, flags);
+    const int needs_high = (reads & MB_INPUT_HIGH) != 0;
+    if (needs_high) {
         if (!high)
-            return mb_error_set(err, MB_ERR_USAGE, "bake: the requested channels need a high poly");
+            return mb_error_set(err, MB_ERR_USAGE, "bake: the requested signals need a high poly");
         if ((r = mb_mesh_validate(high, "high poly", 0, err)) != MB_OK)
             return r;
+        if (opts->cage && (r = check_cage(low, opts->cage, err)) != MB_OK)
+            return r;
+    } else {
+        high = NULL; /* never read */
     }
-    if (opts->cage && plan.high && (r = check_cage(low, opts->cage, err)) != MB_OK)
-        return r;
-    mb_bake_stats *st = &out->stats;
-    if ((r = resolve_options(low, high, opts, &plan, st, err)) != MB_OK)
-        return r;
+    double lo[3], hi[3];
+    double low_diag = mb_mesh_bounds(low, lo, hi);
+    double high_diag = high ? mb_mesh_bounds(high, lo, hi) : 0;
+    st->ao_distance = opts->ao_distance > 0 ? opts->ao_distance : 0.1 * high_diag;
+    st->ray_front = opts->ray_front > 0 ? opts->ray_front : 0.05 * low_diag;
+    st->ray_back = opts->ray_back > 0 ? opts->ray_back : 0.05 * low_diag;
 
     const int W = st->width, H = st->height;
     const size_t texels = (size_t)st->texels;
@@ -282,134 +352,137 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     mb_raster_bins bins;
     memset(&bins, 0, sizeof bins);
     float *low_normals = NULL;
-    uint8_t *valid = NULL;
+    mb_bake_setup setup;
+    memset(&setup, 0, sizeof setup);
+    bake_job job;
+    memset(&job, 0, sizeof job);
 
     out->coverage = calloc(texels, 1);
     out->miss = calloc(texels, 1);
-    float *ao = plan.ao ? malloc(texels * sizeof(float)) : NULL;
-    int ao_owned = 0; /* once out->channels holds ao, mb_bake_result_free releases it */
-    if (!out->coverage || !out->miss || (plan.ao && !ao)) {
+    int planes_ok = 1;
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        if (st->signals & MB_SIGNAL_BIT(s))
+            planes_ok &= (out->signals[s] = malloc(texels * sizeof(float))) != NULL;
+    if (!out->coverage || !out->miss || !planes_ok) {
         r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for %dx%d output planes", W, H);
-        goto fail;
+        goto done;
     }
-    if (plan.high) {
+    if (needs_high) {
         double t0 = mb_seconds_now();
         mb_scene_options so = {st->threads, NULL, opts->floor, 0, opts->progress, opts->progress_user};
-        if ((r = mb_scene_create(&scene, high, &so, err)) != MB_OK ||
-            (r = mb_scene_build(&scene, err)) != MB_OK) {
-            goto fail;
-        }
+        if ((r = mb_scene_create(&scene, high, &so, err)) != MB_OK || (r = mb_scene_build(&scene, err)) != MB_OK)
+            goto done;
         st->seconds_scene_build = mb_seconds_now() - t0;
+        st->scene_built = 1;
         low_normals = malloc(3 * low->vertex_count * sizeof(float));
         if (!low_normals) {
             r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for low-poly normals");
-            goto fail;
+            goto done;
         }
-        if ((r = mb_mesh_welded_normals(low, low_normals, err)) != MB_OK) {
-            goto fail;
-        }
+        if ((r = mb_mesh_welded_normals(low, low_normals, err)) != MB_OK)
+            goto done;
     }
 
     double t_bake = mb_seconds_now();
-    if ((r = mb_raster_bins_build(low, W, H, st->tile_size, &bins, err)) != MB_OK) {
-        goto fail;
-    }
+    if ((r = mb_raster_bins_build(low, W, H, st->tile_size, &bins, err)) != MB_OK)
+        goto done;
     mb_sampler sampler;
     mb_sampler_init(&sampler, MB_SAMPLER_RANDOM, st->seed);
-    mb_projector projector = {&scene, low, low_normals, opts->cage, (float)st->ray_front,
-                              (float)st->ray_back};
+    mb_projector projector = {&scene, low, low_normals, opts->cage, (float)st->ray_front, (float)st->ray_back};
     mb_ao_tracer tracer = {&scene, &sampler, (float)st->ao_distance};
-    bake_job job = {low, &bins, &projector, &tracer, plan, W, st->supersample,
-                    (uint32_t)st->samples, ao, out->coverage, out->miss};
-    tile_counts counts = {0, 0, 0, 0, 0};
+    setup.low = low;
+    setup.high = high;
+    setup.opts = opts;
+    setup.resolved = st;
+    setup.bins = &bins;
+    setup.projector = &projector;
+    setup.tracer = &tracer;
+    setup.signals = st->signals;
+    memcpy(setup.planes, out->signals, sizeof setup.planes);
+    job.setup = &setup;
+    job.width = W;
+    job.supersample = st->supersample;
+    job.coverage = out->coverage;
+    job.miss = out->miss;
+
+    /* The planned passes, in table order; each prepared once (timed as its own). */
+    int table_count;
+    const mb_pass *const *table = mb_pass_table(&table_count);
+    double prepare_seconds[MB_MAX_PASSES] = {0};
+    const size_t tw = (size_t)(st->tile_size < W ? st->tile_size : W);
+    const size_t th = (size_t)(st->tile_size < H ? st->tile_size : H);
+    for (int i = 0; i < table_count; ++i) {
+        if (!flags[i])
+            continue;
+        if (table[i]->provides & MB_INPUT_PROJECTION) {
+            job.project = 1;
+            continue;
+        }
+        planned_pass *pp = &job.passes[job.pass_count++];
+        pp->pass = table[i];
+        pp->inputs = mb_pass_inputs(table[i], st);
+        double t0 = mb_seconds_now();
+        if (table[i]->prepare && (r = table[i]->prepare(&setup, &pp->data, err)) != MB_OK)
+            goto done;
+        prepare_seconds[job.pass_count - 1] = mb_seconds_now() - t0;
+        pp->scratch = table[i]->scratch_size ? table[i]->scratch_size(&setup, (int)tw, (int)th) : 0;
+        if (!(pp->inputs & MB_INPUT_PROJECTION) && !(pp->valid = malloc(texels))) {
+            r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for %s's validity", table[i]->name);
+            goto done;
+        }
+    }
+
+    bake_counts counts;
     r = bake_tiles(&job, st->threads, opts->progress, opts->progress_user, &counts, err);
     if (r == MB_OK && scene.device_error[0])
         r = mb_error_set(err, MB_ERR_FAILED, "embree: tracing failed: %s", scene.device_error);
     st->seconds_bake = mb_seconds_now() - t_bake;
-    mb_raster_bins_free(&bins);
-    mb_scene_free(&scene);
-    free(low_normals);
-    low_normals = NULL;
     if (r != MB_OK)
-        goto fail;
+        goto done;
     st->covered_texels = counts.covered;
     st->miss_texels = counts.miss;
     st->overlap_texels = counts.overlap;
-    st->rays_projection = counts.rays_projection;
-    st->rays_ao = counts.rays_ao;
-
-    /* Padding over every baked plane; valid = covered and found on the high poly. */
-    if (ao && st->padding != MB_PADDING_NONE) {
-        double t0 = mb_seconds_now();
-        mb_throttle thr;
-        mb_throttle_start(&thr, opts->progress, opts->progress_user, "padding");
-        mb_throttle_report(&thr, 0, 1);
-        valid = malloc(texels);
-        if (!valid) {
-            r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for the padding mask");
-            goto fail;
-        }
-        int any_valid = 0;
-        for (size_t i = 0; i < texels; ++i)
-            any_valid |= valid[i] = out->coverage[i] && !out->miss[i];
-        float *planes[1] = {ao};
-        /* Without a valid texel none is within reach of one: all keep the neutral value, also for
-         * infinite padding (push-pull would fill an image without valid texels with 0). */
-        r = any_valid ? mb_dilate(planes, 1, valid, W, H, st->padding, err) : MB_OK;
-        free(valid);
-        valid = NULL;
-        if (r != MB_OK) {
-            goto fail;
-        }
-        mb_throttle_report(&thr, 1, 1);
-        st->seconds_padding = mb_seconds_now() - t0;
+    if (job.project) {
+        mb_pass_stats *ps = &st->passes[st->pass_count++];
+        ps->name = mb_pass_projection.name;
+        ps->rays = counts.projection.rays;
+        ps->texels = counts.projection.texels;
+        ps->seconds = counts.projection.seconds;
+        st->rays_projection += ps->rays;
     }
-
-    /* Each channel whose source is AO owns a plane: the first takes the bake, the rest copies. */
-    for (int ch = 0; ao && ch < MB_CH_COUNT; ++ch) {
-        if (!channel_is_ao(opts, ch))
-            continue;
-        if (!ao_owned) {
-            out->channels[ch] = ao;
-            ao_owned = 1;
-            continue;
-        }
-        if (!(out->channels[ch] = malloc(texels * sizeof(float)))) {
-            r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for channel planes");
-            goto fail;
-        }
-        memcpy(out->channels[ch], ao, texels * sizeof(float));
+    for (int p = 0; p < job.pass_count; ++p) {
+        mb_pass_stats *ps = &st->passes[st->pass_count++];
+        ps->name = job.passes[p].pass->name;
+        ps->rays = counts.passes[p].rays;
+        ps->texels = counts.passes[p].texels;
+        ps->seconds = counts.passes[p].seconds + prepare_seconds[p];
+        if (job.passes[p].pass->rays_are_ao)
+            st->rays_ao += ps->rays;
+        else
+            st->rays_projection += ps->rays;
     }
-    return MB_OK;
+    r = pad(out, &job, opts, err);
 
-fail:
-    if (!ao_owned)
-        free(ao);
+done:
+    for (int p = 0; p < job.pass_count; ++p) {
+        if (job.passes[p].pass->release)
+            job.passes[p].pass->release(job.passes[p].data);
+        free(job.passes[p].valid);
+    }
     mb_raster_bins_free(&bins);
     mb_scene_free(&scene);
     free(low_normals);
-    free(valid);
-    mb_bake_result_free(out);
+    if (r != MB_OK)
+        mb_bake_result_free(out);
     return r;
-}
-
-void mb_bake_channel_set(const mb_bake_result *result, const mb_bake_options *opts, mb_channel_set *set)
-{
-    mb_channel_set_init(set, result ? result->width : 0, result ? result->height : 0);
-    for (int ch = 0; ch < MB_CH_COUNT; ++ch) {
-        if (result && result->channels[ch])
-            set->planes[ch] = result->channels[ch];
-        else if (opts && opts->sources[ch].kind == MB_SOURCE_CONSTANT)
-            set->constants[ch] = opts->sources[ch].value;
-    }
 }
 
 void mb_bake_result_free(mb_bake_result *result)
 {
     if (!result)
         return;
-    for (int ch = 0; ch < MB_CH_COUNT; ++ch)
-        free(result->channels[ch]);
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        free(result->signals[s]);
     free(result->coverage);
     free(result->miss);
     memset(result, 0, sizeof *result);

@@ -173,7 +173,7 @@ static mb_result bake_once(const fixture *f, const run_config *cfg, uint64_t see
         size_t n = (size_t)cfg->size * (size_t)cfg->size;
         *ao = malloc(n * sizeof **ao);
         *valid = malloc(n);
-        if (!*ao || !*valid || !res.channels[MB_CH_AO]) {
+        if (!*ao || !*valid || !res.signals[MB_SIG_AO]) {
             free(*ao);
             free(*valid);
             *ao = NULL;
@@ -181,7 +181,7 @@ static mb_result bake_once(const fixture *f, const run_config *cfg, uint64_t see
             mb_bake_result_free(&res);
             return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory (or no AO plane)", f->name);
         }
-        memcpy(*ao, res.channels[MB_CH_AO], n * sizeof **ao);
+        memcpy(*ao, res.signals[MB_SIG_AO], n * sizeof **ao);
         for (size_t i = 0; i < n; ++i)
             (*valid)[i] = res.coverage[i] && !res.miss[i];
         mb_bake_result_free(&res);

@@ -322,7 +322,7 @@ int main(int argc, char **argv)
     /* The raw loop traced exactly the bake's rays: the open counts must agree. */
     uint64_t bake_open = 0;
     for (size_t k = 0; k < n_hits; ++k)
-        bake_open += (uint64_t)llround(res.channels[MB_CH_AO][hits[k].texel] * n);
+        bake_open += (uint64_t)llround(res.signals[MB_SIG_AO][hits[k].texel] * n);
     printf("raw rtcOccluded1: %llu rays in %.2f s (open fraction %.4f; the bake's %.4f)\n",
            (unsigned long long)raw_rays, raw_seconds, (double)raw_open / (double)raw_rays,
            (double)bake_open / (double)(n_hits * n));

@@ -75,6 +75,8 @@ static const char usage_text[] =
 typedef struct bake_args {
     const char *low, *high, *cage, *out;
     mb_bake_options opts;
+    float constants[MB_CH_COUNT];     /* --metallic, --ao, ... when constant_given */
+    int constant_given[MB_CH_COUNT];
     int channels_exr, glb, quiet, no_dither, depth;
     mb_progress_mode progress;
 } bake_args;
@@ -251,11 +253,16 @@ static int parse_args(int argc, char **argv, bake_args *a)
                 ++c;
             if (c == sizeof constants / sizeof constants[0])
                 return mb_cli_usage_error(CMD, "unknown option '%s'", name);
-            mb_source *s = &o->sources[constants[c].ch];
-            if (!parse_unit(value, &s->value))
+            mb_channel ch = constants[c].ch;
+            if (!parse_unit(value, &a->constants[ch]))
                 return mb_cli_usage_error(CMD, "%s: '%s' is not a number in [0, 1]", name, value);
-            s->kind = MB_SOURCE_CONSTANT;
+            a->constant_given[ch] = 1;
         }
+    }
+    /* AO is the one baked channel: a constant AO leaves nothing to bake. */
+    if (a->constant_given[MB_CH_AO]) {
+        a->opts.signals_given = 1;
+        a->opts.signals = 0;
     }
     if (!a->low)
         return mb_cli_usage_error(CMD, "--low is required");
@@ -370,11 +377,29 @@ static mb_result write_exr(const char *path, plane_rows rows, int height, mb_err
     return mb_image_write_rows(path, rows.width, height, 1, plane_row, &rows, &wo, err);
 }
 
+/* The mask-map channels of this run: the baked AO plane, the constants given, the neutral
+ * values elsewhere. sources[ch] names the signal of a baked channel, NULL for a constant. */
+static void channel_set_of(const bake_args *a, const mb_bake_result *res, mb_channel_set *set,
+                           const char *sources[MB_CH_COUNT])
+{
+    mb_channel_set_init(set, res->width, res->height);
+    for (int ch = 0; ch < MB_CH_COUNT; ++ch) {
+        sources[ch] = NULL;
+        if (a->constant_given[ch])
+            set->constants[ch] = a->constants[ch];
+    }
+    if (res->signals[MB_SIG_AO]) {
+        set->planes[MB_CH_AO] = res->signals[MB_SIG_AO];
+        sources[MB_CH_AO] = mb_signal_name(MB_SIG_AO);
+    }
+}
+
 static mb_result write_outputs(const bake_args *a, const output_files *f, const mb_mesh *low,
                                const mb_bake_result *res, mb_error *err)
 {
     mb_channel_set set;
-    mb_bake_channel_set(res, &a->opts, &set);
+    const char *sources[MB_CH_COUNT];
+    channel_set_of(a, res, &set, sources);
     mb_image_write_options wo = {a->depth == 16 ? MB_FORMAT_U16 : MB_FORMAT_U8, a->no_dither,
                                  (uint32_t)(a->opts.seed ^ (a->opts.seed >> 32))};
     const char *layouts[2] = {"hdrp-mask", "gltf-orm"};
@@ -439,8 +464,9 @@ int mb_cmd_bake(int argc, char **argv)
     if ((r = load_mesh(a.low, 1, &low, &err)) != MB_OK)
         goto done;
     mb_bake_plan plan;
-    mb_bake_plan_passes(&a.opts, &plan);
-    if (plan.high) {
+    if ((r = mb_bake_plan_passes(NULL, &a.opts, &plan, &err)) != MB_OK)
+        goto done;
+    if (plan.needs_high) {
         if ((r = load_mesh(a.high, 0, &high, &err)) != MB_OK)
             goto done;
     } else if (access(a.high, R_OK) != 0) {
@@ -478,7 +504,10 @@ int mb_cmd_bake(int argc, char **argv)
     for (int o = 0; o < OUT_COUNT; ++o)
         if (files.wanted[o])
             written[n_written++] = files.path[o];
-    mb_report report = {&res.stats, &a.opts, a.low, a.high, a.cage, written, n_written,
+    mb_channel_set set;
+    const char *sources[MB_CH_COUNT];
+    channel_set_of(&a, &res, &set, sources);
+    mb_report report = {&res.stats, &a.opts, &set, sources, a.low, a.high, a.cage, written, n_written,
                         seconds_load, seconds_write, mb_seconds_now() - t_start, mb_peak_rss_bytes()};
     if ((r = mb_report_write(files.path[OUT_REPORT], &report, &err)) != MB_OK)
         goto done;

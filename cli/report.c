@@ -85,13 +85,28 @@ static int section_files(json_t *root, const mb_report *r)
     return 1;
 }
 
-/* A channel's source as the bake resolved it: "ao" or the constant. */
-static json_t *source_json(const mb_bake_options *o, int ch, const mb_channel_set *neutral)
+/* A channel's source: the signal it was baked from, or its constant. */
+static json_t *source_json(const mb_report *r, int ch)
 {
-    mb_source_kind k = o->sources[ch].kind;
-    if (k == MB_SOURCE_AO || (k == MB_SOURCE_DEFAULT && ch == MB_CH_AO))
-        return json_string("ao");
-    return json_real(k == MB_SOURCE_CONSTANT ? o->sources[ch].value : neutral->constants[ch]);
+    const char *signal = r->channel_sources[ch];
+    return signal ? json_string(signal) : json_real(r->channels->constants[ch]);
+}
+
+/* Each pass that ran: what it cost. */
+static int section_passes(json_t *root, const mb_report *r)
+{
+    json_t *passes = json_array();
+    if (!set(root, "passes", passes))
+        return 0;
+    for (int i = 0; i < r->stats->pass_count; ++i) {
+        const mb_pass_stats *p = &r->stats->passes[i];
+        json_t *o = json_object();
+        if (json_array_append_new(passes, o) != 0 || !set(o, "name", json_string(p->name)) ||
+            !set(o, "rays", count(p->rays)) || !set(o, "texels", count(p->texels)) ||
+            !set(o, "seconds", json_real(p->seconds)))
+            return 0;
+    }
+    return 1;
 }
 
 static int section_options(json_t *root, const mb_report *r)
@@ -108,15 +123,13 @@ static int section_options(json_t *root, const mb_report *r)
                                : json_integer(s->padding == MB_PADDING_NONE ? 0 : s->padding)) &&
              set(o, "tile_size", json_integer(s->tile_size)) &&
              set(o, "floor", json_boolean(r->options->floor)) && set(o, "channels", ch);
-    mb_channel_set neutral;
-    mb_channel_set_init(&neutral, 0, 0);
     for (int c = 0; ok && c < MB_CH_COUNT; ++c)
-        ok = set(ch, mb_channel_name((mb_channel)c), source_json(r->options, c, &neutral));
+        ok = set(ch, mb_channel_name((mb_channel)c), source_json(r, c));
     return ok;
 }
 
 static const report_section_fn sections[] = {
-    section_identity, section_texels, section_rays, section_seconds,
+    section_identity, section_texels, section_rays, section_passes, section_seconds,
     section_memory, section_files, section_options,
 };
 

@@ -11,7 +11,9 @@
 
 typedef struct mb_report {
     const mb_bake_stats *stats;     /* resolved options and counts of the bake */
-    const mb_bake_options *options; /* as passed to mb_bake (channel sources, floor) */
+    const mb_bake_options *options; /* as passed to mb_bake (floor) */
+    const mb_channel_set *channels; /* the channels written: constants where no plane */
+    const char *const *channel_sources; /* MB_CH_COUNT: a baked channel's signal name, NULL for a constant */
     const char *low, *high, *cage;  /* input paths (cage may be NULL) */
     const char *const *outputs;     /* output paths written, output_count of them */
     int output_count;

@@ -181,10 +181,6 @@ mb_result mb_image_read(const char *path, mb_image *out, mb_error *err);
 
 void mb_image_free(mb_image *image);
 
-/* Fills every texel whose valid[] is 0 by OIIO's push-pull hole filling; valid texels keep
- * their exact values. plane is width * height floats. */
-mb_result mb_image_fill_holes(float *plane, const uint8_t *valid, int width, int height, mb_error *err);
-
 /* ---------------------------------------------------------------- channels and layouts (pack/) */
 
 /* What a texel can carry. A layout picks four of these. */
@@ -263,18 +259,54 @@ mb_result mb_gltf_export(const char *path, const mb_mesh *low, const mb_gltf_exp
 
 /* ---------------------------------------------------------------- bake (bake/) */
 
-/* Where a baked channel comes from. Zero means the channel's default: AO is baked, the other
- * mask channels take the specification's 0.5. Later: curvature, normal variance, ... */
-typedef enum mb_source_kind {
-    MB_SOURCE_DEFAULT = 0,
-    MB_SOURCE_CONSTANT,
-    MB_SOURCE_AO
-} mb_source_kind;
+/* Signals: what a bake computes. bake/ knows signals, not channels: which layout channel a
+ * signal lands in is the front end's business. Each baked signal is a plane of width * height
+ * floats. */
+typedef enum mb_signal {
+    MB_SIG_AO = 0,                 /* "ao": unoccluded cosine-weighted fraction, 1 = open */
+    MB_SIG_NORMAL_VARIANCE,        /* "normal-variance": spread of the high poly's shading normals
+                                      over the texel footprint, in [0, 1] (0 = flat): the vMF
+                                      variance doubled, min(1, 2 / (4 kappa)), i.e. the alpha^2
+                                      that filtered-smoothness adds */
+    MB_SIG_FILTERED_SMOOTHNESS,    /* "filtered-smoothness": base smoothness with the spread folded
+                                      in (vMF fit, variances add; HDRP conversions). The front end
+                                      maps the source name "normal-variance" on a SMOOTHNESS
+                                      channel to this signal. */
+    MB_SIG_CURVATURE,              /* "curvature": signed mean curvature of the high poly,
+                                      normalised scale-free to [0, 1]: 0.5 flat, > 0.5 convex */
+    MB_SIG_CAVITY,                 /* "cavity": the concave part, 0 = flat or convex .. 1 */
+    MB_SIG_VERTEX_COLOR_R, MB_SIG_VERTEX_COLOR_G, MB_SIG_VERTEX_COLOR_B, MB_SIG_VERTEX_COLOR_A,
+                                   /* "vertex-color.r" ... the high poly's colours at the hit */
+    MB_SIG_MATERIAL_METALLIC,      /* "material.metallic": the high poly's material at the hit */
+    MB_SIG_MATERIAL_ROUGHNESS,     /* "material.roughness" (perceptual) */
+    MB_SIG_LOW_MATERIAL_METALLIC,  /* "low-material.metallic": the low poly's own material */
+    MB_SIG_LOW_MATERIAL_ROUGHNESS, /* "low-material.roughness" */
+    MB_SIG_NORMAL_X, MB_SIG_NORMAL_Y, MB_SIG_NORMAL_Z,
+                                   /* "normal.x|y|z": tangent-space normal of the high poly in the
+                                      low poly's MikkTSpace frame, remapped v * 0.5 + 0.5 (flat =
+                                      0.5, 0.5, 1); Y per opts.normal_convention */
+    MB_SIG_MATERIAL_BASE_COLOR_R, MB_SIG_MATERIAL_BASE_COLOR_G, MB_SIG_MATERIAL_BASE_COLOR_B,
+                                   /* "material.base-color.r|g|b": the hit's linear base colour */
+    MB_SIG_COUNT
+} mb_signal;
+#define MB_SIGNAL_BIT(s) ((uint32_t)1u << (unsigned)(s))
+#define MB_SIGNAL_ALL (MB_SIGNAL_BIT(MB_SIG_COUNT) - 1u)
 
-typedef struct mb_source {
-    mb_source_kind kind;
-    float value;           /* for MB_SOURCE_CONSTANT, in [0, 1] */
-} mb_source;
+/* The signal's name as above; "unknown" out of range. */
+const char *mb_signal_name(mb_signal s);
+
+/* The signal of that name (exact, case-sensitive); MB_SIG_COUNT when unknown. */
+mb_signal mb_signal_from_name(const char *name);
+
+/* What invalid texels (uncovered, or missed by the projection) hold before padding: ao 1,
+ * normal.x and .y 0.5, normal.z 1, curvature 0.5, filtered-smoothness 0.5 (the default base;
+ * a bake uses its resolved base), others 0. */
+float mb_signal_neutral(mb_signal s);
+
+typedef enum mb_normal_convention {
+    MB_NORMAL_OPENGL = 0,  /* +Y: green points to the top of the image (glTF, Unity, Blender) */
+    MB_NORMAL_DIRECTX      /* -Y: green flipped (Unreal, 3ds Max) */
+} mb_normal_convention;
 
 /* Progress: stage name ("scene", "bake", "padding"), fraction done in [0, 1], seconds since
  * the stage began. Called from one thread at a time, at most about 10 times a second. */
@@ -296,52 +328,92 @@ typedef struct mb_bake_options {
     int threads;            /* 0 -> all cores */
     int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
     int tile_size;          /* texels per tile side; 0 -> 64 */
-    mb_source sources[MB_CH_COUNT]; /* per channel; MB_SOURCE_DEFAULT everywhere by default */
+    uint32_t signals;       /* MB_SIGNAL_BIT set of the signals to bake (see signals_given) */
+    int signals_given;      /* nonzero: `signals` is the exact set, possibly empty (then only the
+                               coverage is rasterized and no high poly is needed); zero: AO only */
+    int has_base_smoothness; /* nonzero: base_smoothness is the base of filtered-smoothness */
+    float base_smoothness;  /* in [0, 1]; default: 1 - the high poly's material roughness at the
+                               hit, 0.5 where the high poly has no material */
+    mb_normal_convention normal_convention; /* of normal.y; default OpenGL (+Y) */
     mb_progress_fn progress;
     void *progress_user;
 } mb_bake_options;
+
+/* The plan: which passes run and why. A pass is a table entry in bake/ (bake/pass.h), one file
+ * per pass. Passes: "projection", "ao", "normal", "normal-variance", "curvature",
+ * "vertex-color", "material", "low-material". */
+#define MB_MAX_PASSES 16
+typedef struct mb_plan_pass {
+    const char *name;           /* static string */
+    uint32_t signals;           /* requested signals this pass writes (MB_SIGNAL_BIT set) */
+    uint32_t needed_by;         /* for "projection": the requested signals that need it; else == signals */
+    int reads_high;             /* needs the high poly (scene + projection) */
+    int traces_rays;            /* casts rays of its own (ao, normal-variance's footprint) or is the projection */
+    uint64_t estimated_rays;    /* upper bound for the given size and samples: every covered
+                                   sample position hits (every texel covered when low is NULL) */
+} mb_plan_pass;
+
+typedef struct mb_bake_plan {
+    int pass_count;
+    mb_plan_pass passes[MB_MAX_PASSES]; /* dependency order: projection first */
+    int needs_high;             /* the high poly must be loaded and a BVH built */
+    int needs_scene;            /* a BVH is built (== needs_high today) */
+    uint64_t estimated_rays;    /* sum over the passes */
+    uint32_t signals;           /* the requested signals (the default set resolved) */
+} mb_bake_plan;
+
+/* Plans the passes the options' signals need: a walk from each requested signal back through
+ * the pass table. low may be NULL (ray estimates then assume every texel is covered); with low,
+ * its coverage is rasterized so the estimates count covered sample positions exactly.
+ * MB_ERR_USAGE for invalid options (sizes, unknown signal bits). */
+mb_result mb_bake_plan_passes(const mb_mesh *low, const mb_bake_options *opts, mb_bake_plan *plan,
+                              mb_error *err);
+
+/* What one pass cost in a bake. seconds are summed over the worker threads (thread-seconds), so
+ * with T threads the passes together take about T times seconds_bake. */
+typedef struct mb_pass_stats {
+    const char *name;           /* static string, as in the plan */
+    uint64_t rays;              /* rays the pass cast itself */
+    uint64_t texels;            /* texels the pass gave a value from samples (not the neutral) */
+    double seconds;
+} mb_pass_stats;
 
 typedef struct mb_bake_stats {
     uint64_t texels;            /* width * height */
     uint64_t covered_texels;    /* texels some low-poly triangle covers */
     uint64_t miss_texels;       /* covered texels whose projection found no high-poly surface */
     uint64_t overlap_texels;    /* texels more than one triangle covers (first by index wins) */
-    uint64_t rays_projection;
+    uint64_t rays_projection;   /* every projection ray (the projection pass and normal-variance's
+                                   own footprint) */
     uint64_t rays_ao;
+    uint64_t backface_hits;     /* projection hits on the back of a high-poly triangle */
     double seconds_scene_build;
     double seconds_bake;
     double seconds_padding;
     int threads;
     uint64_t seed;
+    int scene_built;            /* nonzero when an Embree scene was built (a pass read the high poly) */
+    int pass_count;             /* passes that ran, in plan order */
+    mb_pass_stats passes[MB_MAX_PASSES];
     /* The resolved options (defaults filled in). */
     int width, height, samples, supersample, padding, tile_size;
     double ao_distance, ray_front, ray_back;
+    uint32_t signals;           /* the signals baked */
 } mb_bake_stats;
 
 typedef struct mb_bake_result {
     int width, height;
-    float *channels[MB_CH_COUNT]; /* baked planes (width * height), NULL where a channel is not baked */
+    float *signals[MB_SIG_COUNT]; /* baked planes (width * height), NULL where not baked */
     uint8_t *coverage;            /* 1 where a low-poly triangle covers the texel */
     uint8_t *miss;                /* 1 where covered but the projection missed */
     mb_bake_stats stats;
 } mb_bake_result;
 
-/* Which passes a bake with these options runs: derived from the channel sources alone, so a
- * front end can skip loading a high poly nobody needs (and `maskbake plan` can print it). */
-typedef struct mb_bake_plan {
-    int ao;           /* some channel's source is baked AO: the AO pass traces rays */
-    int high;         /* some pass reads the high poly: scene build and projection run */
-} mb_bake_plan;
-
-void mb_bake_plan_passes(const mb_bake_options *opts, mb_bake_plan *plan);
-
-/* Bakes the requested channels of high onto low's UV atlas. low needs UVs. Deterministic:
- * the same meshes, options and seed give the same bits for any thread count. */
+/* Bakes the requested signals of high onto low's UV atlas. low needs UVs; high may be NULL when
+ * no requested signal reads it (the plan's needs_high). Deterministic: the same meshes, options
+ * and seed give the same bits for any thread count and tile size. */
 mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *opts,
                   mb_bake_result *out, mb_error *err);
-
-/* Fills a channel set from a bake result and the options' constants (for mb_layout_write). */
-void mb_bake_channel_set(const mb_bake_result *result, const mb_bake_options *opts, mb_channel_set *set);
 
 void mb_bake_result_free(mb_bake_result *result);
 

@@ -6,6 +6,7 @@
  * position. Edge counts bucket each welded edge by its smaller endpoint (CSR), so memory stays
  * at one 32-bit word per edge instead of a sorted array of 64-bit keys. */
 #include "maskbake.h"
+#include "mesh/weld.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -32,8 +33,7 @@ static uint64_t hash_position(const double *p)
     return h;
 }
 
-/* canon[v] = the lowest vertex index whose position equals v's. */
-static mb_result weld_by_position(const mb_mesh *mesh, uint32_t *canon, mb_error *err)
+mb_result mb_mesh_weld_by_position(const mb_mesh *mesh, uint32_t *canon, mb_error *err)
 {
     size_t nv = mesh->vertex_count;
     size_t cap = 16;
@@ -238,7 +238,7 @@ mb_result mb_mesh_compute_stats(const mb_mesh *mesh, mb_mesh_stats *stats, mb_er
     uint32_t *canon = malloc((mesh->vertex_count ? mesh->vertex_count : 1) * sizeof *canon);
     if (!canon)
         return mb_error_set(err, MB_ERR_NOMEM, "out of memory analysing %zu vertices", mesh->vertex_count);
-    r = weld_by_position(mesh, canon, err);
+    r = mb_mesh_weld_by_position(mesh, canon, err);
     if (r == MB_OK)
         r = count_edges(mesh, canon, &stats->boundary_edges, &stats->nonmanifold_edges, err);
     free(canon);
@@ -302,7 +302,7 @@ mb_result mb_mesh_welded_normals(const mb_mesh *mesh, float *out, mb_error *err)
     uint32_t *canon = malloc((mesh->vertex_count ? mesh->vertex_count : 1) * sizeof *canon);
     if (!canon)
         return mb_error_set(err, MB_ERR_NOMEM, "out of memory welding %zu vertices", mesh->vertex_count);
-    r = weld_by_position(mesh, canon, err);
+    r = mb_mesh_weld_by_position(mesh, canon, err);
     if (r == MB_OK)
         r = accumulate_normals(mesh, canon, out, err);
     free(canon);

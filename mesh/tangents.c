@@ -247,3 +247,29 @@ mb_result mb_mesh_corner_tangents(const mb_mesh *mesh, const float *corner_norma
     free(group), free(orient), free(sum);
     return MB_OK;
 }
+
+mb_result mb_mesh_corner_frames(const mb_mesh *mesh, float *corner_normals, float *corner_tangents,
+                                mb_error *err)
+{
+    const size_t nt = mesh->triangle_count, nv = mesh->vertex_count;
+    for (size_t c = 0; c < 3 * nt; ++c)
+        if (mesh->indices[c] >= nv)
+            return mb_error_set(err, MB_ERR_USAGE, "tangents: triangle %zu uses vertex %u of %zu", c / 3,
+                                (unsigned)mesh->indices[c], nv);
+    float *welded = NULL;
+    const float *vertex_normals = mesh->normals;
+    mb_result r = MB_OK;
+    if (!vertex_normals) {
+        welded = malloc((nv ? nv : 1) * 3 * sizeof *welded);
+        r = welded ? mb_mesh_welded_normals(mesh, welded, err)
+                   : mb_error_set(err, MB_ERR_NOMEM, "tangents: out of memory for %zu vertices", nv);
+        vertex_normals = welded;
+    }
+    if (r == MB_OK) {
+        for (size_t c = 0; c < 3 * nt; ++c)
+            memcpy(corner_normals + 3 * c, vertex_normals + 3 * (size_t)mesh->indices[c], 3 * sizeof(float));
+        r = mb_mesh_corner_tangents(mesh, corner_normals, corner_tangents, err);
+    }
+    free(welded);
+    return r;
+}

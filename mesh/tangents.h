@@ -29,6 +29,14 @@ extern "C" {
 mb_result mb_mesh_corner_tangents(const mb_mesh *mesh, const float *corner_normals, float *out,
                                   mb_error *err);
 
+/* The tangent frame an engine sees on the exported low poly, per corner: corner_normals
+ * (9 * triangle_count floats) are the mesh's own vertex normals, else welded angle-weighted ones
+ * (mb_mesh_welded_normals), and corner_tangents (12 * triangle_count) their MikkTSpace-compatible
+ * tangents (mb_mesh_corner_tangents). The glTF export writes exactly these; the normal bake
+ * encodes in them. mesh must have UVs. */
+mb_result mb_mesh_corner_frames(const mb_mesh *mesh, float *corner_normals, float *corner_tangents,
+                                mb_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -27,23 +27,12 @@ mb_result mb_gltf_export(const char *path, const mb_mesh *low, const mb_gltf_exp
             return mb_error_set(err, MB_ERR_INPUT, "%s: triangle %zu uses vertex %u of %zu", path, i / 3,
                                 (unsigned)low->indices[i], nv);
 
-    float *welded = NULL;
     float *corner_normals = malloc(9 * nt * sizeof *corner_normals);
     float *corner_tangents = malloc(12 * nt * sizeof *corner_tangents);
     mb_result r = corner_normals && corner_tangents ? MB_OK
                   : mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for %zu triangles", path, nt);
-    const float *vertex_normals = low->normals;
-    if (r == MB_OK && !vertex_normals) {
-        welded = malloc((nv ? nv : 1) * 3 * sizeof *welded);
-        r = welded ? mb_mesh_welded_normals(low, welded, err)
-                   : mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for %zu vertices", path, nv);
-        vertex_normals = welded;
-    }
-    if (r == MB_OK) {
-        for (size_t c = 0; c < 3 * nt; ++c)
-            memcpy(corner_normals + 3 * c, vertex_normals + 3 * (size_t)low->indices[c], 3 * sizeof(float));
-        r = mb_mesh_corner_tangents(low, corner_normals, corner_tangents, err);
-    }
+    if (r == MB_OK)
+        r = mb_mesh_corner_frames(low, corner_normals, corner_tangents, err);
     if (r == MB_OK) {
         /* The exported model carries only what the baked textures assume: vertex colours
          * would tint the base colour and the source materials are replaced by the ORM one. */
@@ -63,7 +52,6 @@ mb_result mb_gltf_export(const char *path, const mb_mesh *low, const mb_gltf_exp
         w.binary = opts->binary;
         r = mb_gltf_write(path, &view, &w, err);
     }
-    free(welded);
     free(corner_normals);
     free(corner_tangents);
     return r;

@@ -64,7 +64,7 @@ static void compare_map(const mb_bake_result *res, int samples, exact_fn exact, 
                         const double (*focus)[2], int focus_count, const char *what)
 {
     const int W = res->width, H = res->height;
-    const float *ao = res->channels[MB_CH_AO];
+    const float *ao = res->signals[MB_SIG_AO];
     assert_non_null(ao);
     double sum_err = 0, sum_var = 0, worst = 0;
     int count = 0;
@@ -219,8 +219,8 @@ static void test_open_plane_is_exactly_one(void **state)
         assert_int_equal(res.stats.miss_texels, 0);
         assert_int_equal(res.stats.covered_texels, 48 * 48);
         for (size_t i = 0; i < 48 * 48; ++i)
-            if (res.channels[MB_CH_AO][i] != 1.0f)
-                fail_msg("floor %d: texel %zu: AO %.9g, not exactly 1", floor, i, res.channels[MB_CH_AO][i]);
+            if (res.signals[MB_SIG_AO][i] != 1.0f)
+                fail_msg("floor %d: texel %zu: AO %.9g, not exactly 1", floor, i, res.signals[MB_SIG_AO][i]);
         mb_bake_result_free(&res);
     }
     mb_mesh_free(&low);
@@ -257,7 +257,7 @@ static void test_ao_distance_under_ceiling(void **state)
         for (size_t i = 0; i < 32 * 32; ++i) {
             if (!res.coverage[i] || res.miss[i])
                 continue;
-            float a = res.channels[MB_CH_AO][i];
+            float a = res.signals[MB_SIG_AO][i];
             if (e == 1.0)
                 assert_true(a == 1.0f);
             else if (fabs(a - e) > 5 * sigma(e, 512) + GEOMETRY_ALLOWANCE)
@@ -301,7 +301,7 @@ static void test_floor_occludes(void **state)
         assert_int_equal(res.stats.covered_texels, 32 * 32);
         double e = floor ? 0.25 : 1.0, sum = 0;
         for (size_t i = 0; i < 32 * 32; ++i) {
-            float a = res.channels[MB_CH_AO][i];
+            float a = res.signals[MB_SIG_AO][i];
             if (!floor)
                 assert_true(a == 1.0f);
             else if (fabs(a - e) > 5 * sigma(e, 512) + GEOMETRY_ALLOWANCE)
@@ -357,9 +357,9 @@ static void test_seam_cube_no_gaps(void **state)
                 if (!res.coverage[i])
                     fail_msg("texel (%d, %d) inside a chart but not covered", x, y);
             }
-            if (res.coverage[i] && res.channels[MB_CH_AO][i] != 1.0f)
+            if (res.coverage[i] && res.signals[MB_SIG_AO][i] != 1.0f)
                 fail_msg("texel (%d, %d): AO %.6f on a convex cube, expected exactly 1", x, y,
-                         res.channels[MB_CH_AO][i]);
+                         res.signals[MB_SIG_AO][i]);
         }
     assert_true(inside > 64 * 64 / 4);
     mb_bake_result_free(&res);
@@ -385,7 +385,7 @@ static void test_hard_plane_is_stable(void **state)
         o.threads = t + 1;
         bake(&low, &high, &o, &res[t]);
     }
-    const float *ao = res[0].channels[MB_CH_AO];
+    const float *ao = res[0].signals[MB_SIG_AO];
     assert_true(res[0].stats.covered_texels > 96 * 96 / 2);
     assert_true(res[0].stats.overlap_texels > 0);
     assert_int_equal(res[0].stats.miss_texels, 0);
@@ -395,7 +395,7 @@ static void test_hard_plane_is_stable(void **state)
         if (res[0].coverage[i] && ao[i] != 1.0f)
             fail_msg("texel %zu: AO %.9g on an open plane, expected exactly 1", i, ao[i]);
     }
-    assert_memory_equal(ao, res[1].channels[MB_CH_AO], 96 * 96 * sizeof(float));
+    assert_memory_equal(ao, res[1].signals[MB_SIG_AO], 96 * 96 * sizeof(float));
     assert_memory_equal(res[0].coverage, res[1].coverage, 96 * 96);
     mb_bake_result_free(&res[0]);
     mb_bake_result_free(&res[1]);
@@ -428,7 +428,7 @@ static void test_deterministic_across_threads_and_tiles(void **state)
             continue;
         }
         size_t n = (size_t)40 * 40;
-        if (memcmp(res.channels[MB_CH_AO], r0->channels[MB_CH_AO], n * sizeof(float)) != 0)
+        if (memcmp(res.signals[MB_SIG_AO], r0->signals[MB_SIG_AO], n * sizeof(float)) != 0)
             fail_msg("run %zu (threads %d, tile %d): AO differs from the reference bake", k,
                      runs[k].threads, runs[k].tile);
         assert_memory_equal(res.coverage, r0->coverage, n);
@@ -444,7 +444,7 @@ static void test_deterministic_across_threads_and_tiles(void **state)
     o.padding = 4;
     mb_bake_result other;
     bake(&low, &high, &o, &other);
-    assert_true(memcmp(other.channels[MB_CH_AO], ref[0].channels[MB_CH_AO], 40 * 40 * sizeof(float)) != 0);
+    assert_true(memcmp(other.signals[MB_SIG_AO], ref[0].signals[MB_SIG_AO], 40 * 40 * sizeof(float)) != 0);
     mb_bake_result_free(&other);
     mb_bake_result_free(&ref[0]);
     mb_bake_result_free(&ref[1]);
@@ -475,8 +475,8 @@ static void test_supersample_ray_budget(void **state)
     mb_mesh_free(&high);
 }
 
-/* A constant AO traces no AO rays; with no channel needing the high poly there is no projection
- * at all (and no high poly is required). */
+/* Nothing to bake (a constant AO in the front end: no signal requested) traces no ray at all,
+ * needs no high poly and builds no scene; the coverage is still rasterized. */
 static void test_constant_ao_traces_nothing(void **state)
 {
     (void)state;
@@ -484,8 +484,8 @@ static void test_constant_ao_traces_nothing(void **state)
     mb_error err = {{0}};
     check_ok(mb_fixture_well(1.0, 1.0, 32, &low, &high, &err), &err);
     mb_bake_options o = small_options(32, 64);
-    o.sources[MB_CH_AO].kind = MB_SOURCE_CONSTANT;
-    o.sources[MB_CH_AO].value = 0.25f;
+    o.signals_given = 1;
+    o.signals = 0;
     for (int with_high = 0; with_high < 2; ++with_high) {
         mb_bake_result res;
         bake(&low, with_high ? &high : NULL, &o, &res);
@@ -493,12 +493,10 @@ static void test_constant_ao_traces_nothing(void **state)
         assert_int_equal(res.stats.rays_projection, 0);
         assert_int_equal(res.stats.miss_texels, 0);
         assert_int_equal(res.stats.covered_texels, 32 * 32);
-        assert_null(res.channels[MB_CH_AO]);
-        mb_channel_set set;
-        mb_bake_channel_set(&res, &o, &set);
-        assert_null(set.planes[MB_CH_AO]);
-        assert_true(set.constants[MB_CH_AO] == 0.25f);
-        assert_true(set.constants[MB_CH_METALLIC] == 0.5f);
+        assert_int_equal(res.stats.scene_built, 0);
+        assert_int_equal(res.stats.pass_count, 0);
+        for (int s = 0; s < MB_SIG_COUNT; ++s)
+            assert_null(res.signals[s]);
         mb_bake_result_free(&res);
     }
     /* Baked AO is the default, and a bad option is a usage error, not a crash. */

@@ -250,6 +250,67 @@ static void test_infinite_fills_everything(void **state)
     free(oa);
 }
 
+/* Push-pull alone: valid texels keep their bits, holes get blends inside the valid range, one
+ * valid texel fills the plane with its value, and nothing valid or nothing missing changes
+ * nothing. */
+static void test_push_pull(void **state)
+{
+    (void)state;
+    const int W = 61, H = 47;
+    float *plane = malloc(sizeof(float) * W * H), *orig = malloc(sizeof(float) * W * H);
+    uint8_t *valid = malloc((size_t)W * H);
+    uint32_t s = 99;
+    float vmin = 1, vmax = 0;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            int i = y * W + x;
+            s = s * 1664525u + 1013904223u;
+            int in_big_hole = x > 10 && x < 40 && y > 5 && y < 30;
+            valid[i] = !in_big_hole && (s >> 24) < 80;
+            orig[i] = 0.2f + 0.6f * (float)((s >> 8) & 0xffff) / 65535.0f;
+            plane[i] = valid[i] ? orig[i] : NAN; /* holes hold garbage on entry */
+            if (valid[i]) {
+                vmin = fminf(vmin, orig[i]);
+                vmax = fmaxf(vmax, orig[i]);
+            }
+        }
+    mb_error err = {{0}};
+    float *planes[1] = {plane};
+    assert_int_equal(mb_dilate(planes, 1, valid, W, H, MB_PADDING_INFINITE, &err), MB_OK);
+    for (int i = 0; i < W * H; ++i) {
+        if (valid[i]) {
+            assert_true(plane[i] == orig[i]); /* bit-exact */
+        } else {
+            assert_true(isfinite(plane[i]));
+            /* push-pull blends valid values: it cannot leave their range */
+            assert_true(plane[i] >= vmin - 1e-5f && plane[i] <= vmax + 1e-5f);
+        }
+    }
+    /* The big hole is filled smoothly: neighbours differ far less than the valid values do. */
+    double worst = 0;
+    for (int y = 12; y < 24; ++y)
+        for (int x = 16; x < 34; ++x)
+            worst = fmax(worst, fabs(plane[y * W + x + 1] - plane[y * W + x]));
+    assert_true(worst < 0.05 * (vmax - vmin));
+
+    /* All valid: nothing changes. None valid: nothing changes either. */
+    memcpy(plane, orig, sizeof(float) * W * H);
+    memset(valid, 1, (size_t)W * H);
+    assert_int_equal(mb_dilate(planes, 1, valid, W, H, MB_PADDING_INFINITE, &err), MB_OK);
+    assert_memory_equal(plane, orig, sizeof(float) * W * H);
+    memset(valid, 0, (size_t)W * H);
+    assert_int_equal(mb_dilate(planes, 1, valid, W, H, MB_PADDING_INFINITE, &err), MB_OK);
+    assert_memory_equal(plane, orig, sizeof(float) * W * H);
+
+    /* One valid texel fills the whole plane with its value. */
+    valid[5 * W + 7] = 1;
+    plane[5 * W + 7] = 0.625f;
+    assert_int_equal(mb_dilate(planes, 1, valid, W, H, MB_PADDING_INFINITE, &err), MB_OK);
+    for (int i = 0; i < W * H; ++i)
+        assert_true(fabsf(plane[i] - 0.625f) < 1e-6f);
+    free(plane), free(orig), free(valid);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -258,6 +319,7 @@ int main(void)
         cmocka_unit_test(test_planes_independent_and_deterministic),
         cmocka_unit_test(test_none_and_errors),
         cmocka_unit_test(test_infinite_fills_everything),
+        cmocka_unit_test(test_push_pull),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,5 +1,5 @@
 /* pack_image.c - image I/O through OIIO: round trips of every format and depth, the alpha
- * traps, linear metadata, dithering, atomic writes, hole filling and resizing. */
+ * traps, linear metadata, dithering, atomic writes, and resizing. */
 #define _XOPEN_SOURCE 700
 #include <stdarg.h>
 #include <stddef.h>
@@ -498,60 +498,7 @@ static void test_info_and_channel_range(void **state)
     assert_int_equal(mb_image_read_channels(mb_test_path("info.png"), 2, 5, &part, &err), MB_ERR_INPUT);
 }
 
-/* ---------------------------------------------------------------- fill holes and resize */
-
-static void test_fill_holes(void **state)
-{
-    (void)state;
-    const int W = 61, H = 47;
-    float *plane = malloc(sizeof(float) * W * H), *orig = malloc(sizeof(float) * W * H);
-    uint8_t *valid = malloc((size_t)W * H);
-    uint32_t s = 99;
-    float vmin = 1, vmax = 0;
-    for (int y = 0; y < H; ++y)
-        for (int x = 0; x < W; ++x) {
-            int i = y * W + x;
-            s = s * 1664525u + 1013904223u;
-            int in_big_hole = x > 10 && x < 40 && y > 5 && y < 30;
-            valid[i] = !in_big_hole && (s >> 24) < 80;
-            orig[i] = 0.2f + 0.6f * (float)((s >> 8) & 0xffff) / 65535.0f;
-            plane[i] = valid[i] ? orig[i] : NAN;  /* holes hold garbage on entry */
-            if (valid[i]) {
-                vmin = fminf(vmin, orig[i]);
-                vmax = fmaxf(vmax, orig[i]);
-            }
-        }
-    mb_error err = {{0}};
-    assert_int_equal(mb_image_fill_holes(plane, valid, W, H, &err), MB_OK);
-    for (int i = 0; i < W * H; ++i) {
-        if (valid[i]) {
-            assert_true(plane[i] == orig[i]);  /* bit-exact */
-        } else {
-            assert_true(isfinite(plane[i]));
-            /* push-pull blends valid values: it cannot leave their range */
-            assert_true(plane[i] >= vmin - 1e-5f && plane[i] <= vmax + 1e-5f);
-        }
-    }
-
-    /* All valid: nothing changes. None valid: a finite constant. */
-    memcpy(plane, orig, sizeof(float) * W * H);
-    memset(valid, 1, (size_t)W * H);
-    assert_int_equal(mb_image_fill_holes(plane, valid, W, H, &err), MB_OK);
-    assert_memory_equal(plane, orig, sizeof(float) * W * H);
-    memset(valid, 0, (size_t)W * H);
-    assert_int_equal(mb_image_fill_holes(plane, valid, W, H, &err), MB_OK);
-    for (int i = 0; i < W * H; ++i)
-        assert_true(isfinite(plane[i]));
-
-    /* One valid texel fills the whole plane with its value. */
-    memset(valid, 0, (size_t)W * H);
-    valid[5 * W + 7] = 1;
-    plane[5 * W + 7] = 0.625f;
-    assert_int_equal(mb_image_fill_holes(plane, valid, W, H, &err), MB_OK);
-    for (int i = 0; i < W * H; ++i)
-        assert_true(fabsf(plane[i] - 0.625f) < 1e-5f);
-    free(plane), free(orig), free(valid);
-}
+/* ---------------------------------------------------------------- resize */
 
 static void test_resize(void **state)
 {
@@ -590,7 +537,6 @@ int main(void)
         cmocka_unit_test(test_failed_write_keeps_existing_file),
         cmocka_unit_test(test_read_errors),
         cmocka_unit_test(test_info_and_channel_range),
-        cmocka_unit_test(test_fill_holes),
         cmocka_unit_test(test_resize),
     };
     return cmocka_run_group_tests(tests, group_setup, mb_test_scratch_teardown);

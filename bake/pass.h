@@ -1,0 +1,200 @@
+/* pass.h - the pass table: what each bake pass reads, which signals it writes, and the hooks the
+ * tile loop calls (internal to bake/).
+ *
+ * A pass is one `const mb_pass` in its own file (bake/pass_<name>.c) plus one line of
+ * MB_PASS_TABLE below. The plan (plan.c) walks from the requested signals back through the
+ * table: the pass that writes a signal runs, and so does every pass that provides an input it
+ * reads. Nothing else runs, so what a bake costs follows from the table's data alone.
+ *
+ * How the tile loop (bake.c) drives a pass, per thread, for each tile:
+ *   tile_begin (optional) once, then for each texel of the tile, row by row:
+ *   begin; accumulate once per covered sample position (for a pass that reads the projection,
+ *   only those whose projection hit); end, which writes the texel into the requested planes.
+ * The projection itself is the table's first entry: the loop projects each covered sample
+ * position once and hands the hit to every pass that reads it.
+ *
+ * Determinism: a hook may depend only on the texel, its samples and the bake's inputs, never on
+ * the tile size, the thread or the order of texels.
+ */
+#ifndef MB_BAKE_PASS_H
+#define MB_BAKE_PASS_H
+
+#include "maskbake.h"
+
+#include "bake/ao.h"
+#include "bake/project.h"
+#include "bake/raster.h"
+#include "bake/sampler.h"
+
+/* Inputs a pass reads (mb_pass.reads) or provides to others (mb_pass.provides). */
+enum {
+    MB_INPUT_HIGH = 1u << 0,       /* the high poly (a scene is built) */
+    MB_INPUT_PROJECTION = 1u << 1, /* each sample position's hit on the high poly */
+    MB_INPUT_LOW = 1u << 2         /* the low poly's own attributes (materials, tangent frames) */
+};
+
+/* Everything the passes share during a bake; read-only while tiles run. */
+typedef struct mb_bake_setup {
+    const mb_mesh *low, *high;     /* high is NULL when no planned pass reads it */
+    const mb_bake_options *opts;   /* as given */
+    const mb_bake_stats *resolved; /* sizes, samples, supersample, distances (defaults filled in) */
+    const mb_raster_bins *bins;
+    const mb_projector *projector; /* scene NULL when nothing reads the high poly */
+    const mb_ao_tracer *tracer;
+    uint32_t signals;              /* the requested signals: planes[s] is non-NULL exactly for them */
+    float *planes[MB_SIG_COUNT];
+} mb_bake_setup;
+
+/* One pass running on one thread. */
+typedef struct mb_pass_run {
+    const mb_bake_setup *setup;
+    const void *data;              /* what the pass's prepare made, or NULL */
+    void *state;                   /* state_size bytes: the current texel's */
+    void *scratch;                 /* scratch_size bytes: the current tile's */
+    uint64_t rays;                 /* rays this pass traced on this thread; hooks add to it */
+} mb_pass_run;
+
+typedef struct mb_pass_texel {
+    size_t index;                  /* y * width + x: the planes' index, the random streams' key */
+    int x, y;                      /* texel coordinates */
+    int tx, ty;                    /* position within the tile */
+} mb_pass_texel;
+
+typedef struct mb_pass_sample {
+    uint32_t sub;                  /* sub-position index s = b * K + a (raster.h) */
+    const mb_texel_sample *low;    /* the low-poly triangle and barycentrics there */
+    const mb_surface_hit *hit;     /* the projection's hit, or NULL for a pass that does not read it */
+} mb_pass_sample;
+
+typedef struct mb_pass_tile {
+    int index;                     /* tile number (mb_raster_tile numbering) */
+    int x0, y0, w, h;              /* its rectangle in texels */
+} mb_pass_tile;
+
+/* What the plan knows when it estimates rays: covered sample positions, per sub-position index. */
+typedef struct mb_pass_estimate {
+    const mb_bake_stats *resolved;
+    const mb_bake_options *opts;
+    const uint64_t *covered_by_sub;  /* K*K counts: texels whose sub-position j is covered */
+    const mb_mesh *low;              /* or NULL: then every position counts as covered */
+} mb_pass_estimate;
+
+/* Covered sample positions of the whole map at k x k sub-positions per texel (rasterized when
+ * e->low is given, else every position). */
+uint64_t mb_pass_estimate_covered(const mb_pass_estimate *e, int k);
+
+typedef struct mb_pass {
+    const char *name;
+    uint32_t reads;                /* MB_INPUT_* it may need */
+    /* Optional: the inputs it needs for these resolved options (a subset of reads); reads
+     * without it. */
+    uint32_t (*inputs)(const mb_bake_stats *resolved);
+    uint32_t provides;             /* MB_INPUT_* it produces for other passes */
+    int traces_rays;               /* casts rays (its own, or the projection's) */
+    int rays_are_ao;               /* its rays count as stats.rays_ao (else rays_projection) */
+    uint32_t writes;               /* MB_SIGNAL_BIT of every signal it can write */
+    size_t state_size;             /* bytes of per-texel state */
+    /* Optional. Bytes of per-tile scratch for tiles up to tile_w x tile_h. */
+    size_t (*scratch_size)(const mb_bake_setup *setup, int tile_w, int tile_h);
+    /* Optional. Once per bake before the tiles: per-mesh work (curvature, tangent frames) and
+     * input checks (a vertex-color bake of a high poly without colours is MB_ERR_INPUT). */
+    mb_result (*prepare)(const mb_bake_setup *setup, void **data, mb_error *err);
+    void (*release)(void *data);
+    void (*tile_begin)(mb_pass_run *run, const mb_pass_tile *tile);                   /* optional */
+    void (*begin)(mb_pass_run *run, const mb_pass_texel *texel);
+    void (*accumulate)(mb_pass_run *run, const mb_pass_texel *texel, const mb_pass_sample *s);
+    /* Writes the texel into setup->planes (those that are non-NULL); returns 1 when the value
+     * came from samples, 0 when the texel got the neutral value. */
+    int (*end)(mb_pass_run *run, const mb_pass_texel *texel);
+    uint64_t (*estimate_rays)(const mb_pass_estimate *e); /* optional: 0 rays without it */
+} mb_pass;
+
+/* The pass table, in dependency order: a pass that provides an input comes before the passes
+ * that read it. */
+#define MB_PASS_TABLE(X) \
+    X(projection)        \
+    X(ao)                \
+    X(normal)            \
+    X(normal_variance)   \
+    X(curvature)         \
+    X(vertex_color)      \
+    X(material)          \
+    X(low_material)
+
+#define MB_PASS_DECLARE(name) extern const mb_pass mb_pass_##name;
+MB_PASS_TABLE(MB_PASS_DECLARE)
+#undef MB_PASS_DECLARE
+
+/* The table: *count entries in dependency order. */
+const mb_pass *const *mb_pass_table(int *count);
+
+/* The inputs pass p needs under the resolved options. */
+static inline uint32_t mb_pass_inputs(const mb_pass *p, const mb_bake_stats *resolved)
+{
+    return p->inputs ? p->inputs(resolved) : p->reads;
+}
+
+/* The passes that bake resolved->signals: flags[i] is 1 for table entry i when it runs.
+ * Returns the MB_INPUT_* set the planned passes read. */
+uint32_t mb_pass_select(const mb_bake_stats *resolved, int flags[MB_MAX_PASSES]);
+
+/* The requested signal set of opts (AO when !signals_given); MB_ERR_USAGE for unknown bits. */
+mb_result mb_pass_requested_signals(const mb_bake_options *opts, uint32_t *signals, mb_error *err);
+
+/* AO rays of sub-position j of n for `samples` per texel: an even share, the remainder to the
+ * first ones, at least 1 (bake.c's supersampling rule). */
+static inline uint32_t mb_rays_of_sub(uint32_t samples, uint32_t n, uint32_t j)
+{
+    uint32_t r = samples / n + (j < samples % n);
+    return r ? r : 1;
+}
+
+/* Writes v into plane s when that plane was requested. */
+static inline void mb_pass_put(const mb_bake_setup *setup, mb_signal s, size_t texel, float v)
+{
+    if (setup->planes[s])
+        setup->planes[s][texel] = v;
+}
+
+/* Per-texel means of up to 8 values: the state of the passes that average their samples. */
+typedef struct mb_pass_mean {
+    double sum[8];
+    uint32_t count;
+} mb_pass_mean;
+
+/* begin hook of a pass whose state is an mb_pass_mean. */
+void mb_pass_mean_begin(mb_pass_run *run, const mb_pass_texel *texel);
+
+/* Adds one sample of n values to the mean in run->state. */
+static inline void mb_pass_mean_add(mb_pass_run *run, const double *values, int n)
+{
+    mb_pass_mean *m = run->state;
+    for (int i = 0; i < n; ++i)
+        m->sum[i] += values[i];
+    m->count++;
+}
+
+/* Writes the mean of value i into signals[i]'s plane (the neutral value without samples);
+ * returns 1 when there were samples. */
+int mb_pass_mean_end(const mb_pass_run *run, const mb_pass_texel *texel, const mb_signal *signals, int n);
+
+/* The barycentric weights of a hit's corners 0, 1, 2 (Embree's u, v are corners 1 and 2). */
+static inline void mb_hit_weights(const mb_surface_hit *hit, double w[3])
+{
+    w[1] = hit->u;
+    w[2] = hit->v;
+    w[0] = 1.0 - w[1] - w[2];
+}
+
+/* MB_ERR_INPUT "<what>: no materials, which <pass> needs" unless mesh has materials
+ * (pass_material.c). */
+mb_result mb_pass_check_materials(const mb_mesh *mesh, const char *what, const char *pass, mb_error *err);
+
+/* The material of triangle t, or NULL when the mesh has none. */
+static inline const mb_material *mb_triangle_material(const mb_mesh *m, uint32_t t)
+{
+    return m->materials && m->triangle_materials && m->material_count ? &m->materials[m->triangle_materials[t]]
+                                                                      : NULL;
+}
+
+#endif

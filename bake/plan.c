@@ -1,0 +1,226 @@
+/* plan.c - the pass table and the plan: from the requested signals back through the table to
+ * the passes that must run, and what they are expected to cost. */
+#include "bake/plan.h"
+
+#include "bake/pass.h"
+#include "bake/raster.h"
+
+#include <limits.h>
+#include <omp.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MB_MAX_SIZE 65536
+#define MB_MAX_TEXELS ((uint64_t)1 << 31)
+#define MB_MAX_SAMPLES (1 << 20)
+#define MB_MAX_SUPERSAMPLE 16
+
+#define MB_PASS_ENTRY(name) &mb_pass_##name,
+static const mb_pass *const pass_table[] = {MB_PASS_TABLE(MB_PASS_ENTRY)};
+#undef MB_PASS_ENTRY
+#define MB_PASS_COUNT ((int)(sizeof pass_table / sizeof pass_table[0]))
+_Static_assert(sizeof pass_table / sizeof pass_table[0] <= MB_MAX_PASSES, "raise MB_MAX_PASSES");
+
+const mb_pass *const *mb_pass_table(int *count)
+{
+    *count = MB_PASS_COUNT;
+    return pass_table;
+}
+
+uint32_t mb_pass_select(const mb_bake_stats *resolved, int flags[MB_MAX_PASSES])
+{
+    const uint32_t signals = resolved->signals;
+    uint32_t reads = 0;
+    memset(flags, 0, MB_MAX_PASSES * sizeof flags[0]);
+    /* The writers of the requested signals, then (backwards, since providers come first in the
+     * table) every provider of an input a selected pass reads. */
+    for (int i = 0; i < MB_PASS_COUNT; ++i)
+        if (pass_table[i]->writes & signals) {
+            flags[i] = 1;
+            reads |= mb_pass_inputs(pass_table[i], resolved);
+        }
+    for (int i = MB_PASS_COUNT - 1; i >= 0; --i)
+        if (!flags[i] && (pass_table[i]->provides & reads)) {
+            flags[i] = 1;
+            reads |= mb_pass_inputs(pass_table[i], resolved);
+        }
+    return reads;
+}
+
+mb_result mb_pass_requested_signals(const mb_bake_options *o, uint32_t *signals, mb_error *err)
+{
+    if (!o->signals_given) {
+        *signals = MB_SIGNAL_BIT(MB_SIG_AO);
+        return MB_OK;
+    }
+    if (o->signals & ~MB_SIGNAL_ALL)
+        return mb_error_set(err, MB_ERR_USAGE, "signals: unknown signal bits 0x%x",
+                            (unsigned)(o->signals & ~MB_SIGNAL_ALL));
+    *signals = o->signals;
+    return MB_OK;
+}
+
+mb_result mb_bake_resolve_options(const mb_bake_options *o, mb_bake_stats *st, mb_error *err)
+{
+    st->width = o->width ? o->width : 2048;
+    st->height = o->height ? o->height : 2048;
+    if (st->width < 1 || st->height < 1 || st->width > MB_MAX_SIZE || st->height > MB_MAX_SIZE ||
+        (uint64_t)st->width * (uint64_t)st->height > MB_MAX_TEXELS)
+        return mb_error_set(err, MB_ERR_USAGE, "size %dx%d out of range (1..%d per side, %llu texels)",
+                            o->width, o->height, MB_MAX_SIZE, (unsigned long long)MB_MAX_TEXELS);
+    st->samples = o->samples ? o->samples : 64;
+    if (st->samples < 1 || st->samples > MB_MAX_SAMPLES)
+        return mb_error_set(err, MB_ERR_USAGE, "samples %d out of range (1..%d)", o->samples, MB_MAX_SAMPLES);
+    st->supersample = o->supersample ? o->supersample : 1;
+    if (st->supersample < 1 || st->supersample > MB_MAX_SUPERSAMPLE)
+        return mb_error_set(err, MB_ERR_USAGE, "supersample %d out of range (1..%d)", o->supersample,
+                            MB_MAX_SUPERSAMPLE);
+    st->padding = o->padding ? o->padding : 16;
+    if (st->padding < 0 && st->padding != MB_PADDING_NONE && st->padding != MB_PADDING_INFINITE)
+        return mb_error_set(err, MB_ERR_USAGE, "padding %d invalid", o->padding);
+    st->tile_size = o->tile_size ? o->tile_size : 64;
+    if (st->tile_size < 1 || st->tile_size > 4096)
+        return mb_error_set(err, MB_ERR_USAGE, "tile size %d out of range (1..4096)", o->tile_size);
+    /* Tiles are numbered with an int: 2^31 texels in tiles of one texel would overflow it. */
+    if ((uint64_t)((st->width + st->tile_size - 1) / st->tile_size) *
+            (uint64_t)((st->height + st->tile_size - 1) / st->tile_size) > INT_MAX)
+        return mb_error_set(err, MB_ERR_USAGE, "tile size %d too small for %dx%d (over %d tiles)",
+                            st->tile_size, st->width, st->height, INT_MAX);
+    if (o->threads < 0)
+        return mb_error_set(err, MB_ERR_USAGE, "threads %d invalid", o->threads);
+    st->threads = o->threads > 0 ? o->threads : omp_get_num_procs();
+    st->seed = o->seed;
+    if (!(o->ao_distance >= 0) || !(o->ray_front >= 0) || !(o->ray_back >= 0))
+        return mb_error_set(err, MB_ERR_USAGE, "ao distance and ray distances must be >= 0");
+    if (o->has_base_smoothness && !(o->base_smoothness >= 0.0f && o->base_smoothness <= 1.0f))
+        return mb_error_set(err, MB_ERR_USAGE, "base smoothness %g outside [0, 1]", (double)o->base_smoothness);
+    if (o->normal_convention != MB_NORMAL_OPENGL && o->normal_convention != MB_NORMAL_DIRECTX)
+        return mb_error_set(err, MB_ERR_USAGE, "normal convention %d unknown", (int)o->normal_convention);
+    st->texels = (uint64_t)st->width * (uint64_t)st->height;
+    return mb_pass_requested_signals(o, &st->signals, err);
+}
+
+void mb_bake_plan_of(const mb_bake_stats *st, mb_bake_plan *plan)
+{
+    memset(plan, 0, sizeof *plan);
+    plan->signals = st->signals;
+    int flags[MB_MAX_PASSES];
+    uint32_t reads = mb_pass_select(st, flags);
+    /* Which requested signals each input serves, for the providers' needed_by. */
+    uint32_t served[3] = {0, 0, 0};
+    for (int i = 0; i < MB_PASS_COUNT; ++i)
+        for (int b = 0; b < 3; ++b)
+            if (flags[i] && (mb_pass_inputs(pass_table[i], st) & (1u << b)))
+                served[b] |= pass_table[i]->writes & st->signals;
+    for (int i = 0; i < MB_PASS_COUNT; ++i) {
+        if (!flags[i])
+            continue;
+        const mb_pass *p = pass_table[i];
+        mb_plan_pass *out = &plan->passes[plan->pass_count++];
+        out->name = p->name;
+        out->signals = p->writes & st->signals;
+        out->needed_by = out->signals;
+        for (int b = 0; b < 3; ++b)
+            if (p->provides & (1u << b))
+                out->needed_by |= served[b];
+        out->reads_high = ((mb_pass_inputs(p, st) | p->provides) & MB_INPUT_HIGH) != 0;
+        out->traces_rays = p->traces_rays;
+    }
+    plan->needs_high = (reads & MB_INPUT_HIGH) != 0;
+    plan->needs_scene = plan->needs_high;
+}
+
+/* Counts covered sample positions of low at K sub-positions per axis, per sub-position index
+ * (covered_by_sub, K*K entries), over every tile. */
+static mb_result count_coverage(const mb_mesh *low, const mb_bake_stats *st, int k, uint64_t *covered_by_sub,
+                                mb_error *err)
+{
+    mb_raster_bins bins;
+    mb_result r = mb_raster_bins_build(low, st->width, st->height, st->tile_size, &bins, err);
+    if (r != MB_OK)
+        return r;
+    const int kk = k * k, tiles = bins.tiles_x * bins.tiles_y;
+    const size_t tw = (size_t)(bins.tile_size < bins.width ? bins.tile_size : bins.width);
+    const size_t th = (size_t)(bins.tile_size < bins.height ? bins.tile_size : bins.height);
+    int failed = 0;
+    memset(covered_by_sub, 0, (size_t)kk * sizeof *covered_by_sub);
+#pragma omp parallel num_threads(st->threads)
+    {
+        mb_texel_sample *samples = malloc(tw * th * (size_t)kk * sizeof *samples);
+        uint64_t *mine = calloc((size_t)kk, sizeof *mine);
+        if (!samples || !mine) {
+#pragma omp atomic write
+            failed = 1;
+        }
+#pragma omp for schedule(dynamic, 1)
+        for (int t = 0; t < tiles; ++t) {
+            if (!samples || !mine)
+                continue;
+            int x0, y0, w, h;
+            mb_raster_tile_stats rs;
+            mb_raster_tile(low, &bins, t, k, samples, &rs);
+            mb_raster_tile_rect(&bins, t, &x0, &y0, &w, &h);
+            for (size_t i = 0; i < (size_t)w * (size_t)h * (size_t)kk; ++i)
+                mine[i % (size_t)kk] += samples[i].triangle != MB_NO_TRIANGLE;
+        }
+#pragma omp critical
+        for (int j = 0; mine && j < kk; ++j)
+            covered_by_sub[j] += mine[j];
+        free(samples);
+        free(mine);
+    }
+    mb_raster_bins_free(&bins);
+    if (failed)
+        return mb_error_set(err, MB_ERR_NOMEM, "plan: out of memory rasterizing the coverage");
+    return MB_OK;
+}
+
+uint64_t mb_pass_estimate_covered(const mb_pass_estimate *e, int k)
+{
+    uint64_t by_sub[16 * 16], covered = 0;
+    const uint64_t all = e->resolved->texels * (uint64_t)k * (uint64_t)k;
+    if (!e->low || k < 1 || k > 16 || count_coverage(e->low, e->resolved, k, by_sub, NULL) != MB_OK)
+        return all; /* the bound without a low poly */
+    for (int j = 0; j < k * k; ++j)
+        covered += by_sub[j];
+    return covered;
+}
+
+mb_result mb_bake_plan_passes(const mb_mesh *low, const mb_bake_options *opts, mb_bake_plan *plan,
+                              mb_error *err)
+{
+    mb_bake_options defaults;
+    memset(&defaults, 0, sizeof defaults);
+    if (!opts)
+        opts = &defaults;
+    if (!plan)
+        return mb_error_set(err, MB_ERR_USAGE, "plan: no plan struct");
+    memset(plan, 0, sizeof *plan);
+    mb_bake_stats st;
+    memset(&st, 0, sizeof st);
+    mb_result r = mb_bake_resolve_options(opts, &st, err);
+    if (r != MB_OK)
+        return r;
+    if (low && (r = mb_mesh_validate(low, "low poly", 1, err)) != MB_OK)
+        return r;
+    mb_bake_plan_of(&st, plan);
+    if (plan->pass_count == 0)
+        return MB_OK;
+
+    const int kk = st.supersample * st.supersample;
+    uint64_t covered_by_sub[16 * 16];
+    if (low && (r = count_coverage(low, &st, st.supersample, covered_by_sub, err)) != MB_OK)
+        return r;
+    for (int j = 0; !low && j < kk; ++j)
+        covered_by_sub[j] = st.texels;
+    mb_pass_estimate e = {&st, opts, covered_by_sub, low};
+    int count;
+    const mb_pass *const *table = mb_pass_table(&count);
+    for (int i = 0; i < plan->pass_count; ++i)
+        for (int t = 0; t < count; ++t)
+            if (table[t]->name == plan->passes[i].name && table[t]->estimate_rays) {
+                plan->passes[i].estimated_rays = table[t]->estimate_rays(&e);
+                plan->estimated_rays += plan->passes[i].estimated_rays;
+            }
+    return MB_OK;
+}
