@@ -8,11 +8,11 @@ mb_scratch cli_fixtures
 
 # --list names every fixture, each with an answer or a statement that there is none.
 "$MB_FIXTURES_BIN" --list >"$T/list.txt"
-for name in plane well trench wall spheres sculpt seam-cube hard-plane; do
+for name in plane well trench wall spheres sculpt seam-cube hard-plane painted-plane two-materials; do
     grep -q "^$name " "$T/list.txt" || fail "--list lacks $name"
 done
 grep -q "^well .*r^2/(r^2+h^2)" "$T/list.txt" || fail "--list lacks the well's answer"
-[ "$(wc -l <"$T/list.txt")" -eq 8 ] || fail "--list has $(wc -l <"$T/list.txt") lines"
+[ "$(wc -l <"$T/list.txt")" -eq 10 ] || fail "--list has $(wc -l <"$T/list.txt") lines"
 "$MB_FIXTURES_BIN" --help | grep -q "^usage: maskbake-fixtures" || fail "--help"
 
 # Usage errors exit 2 and write nothing.

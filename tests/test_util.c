@@ -14,6 +14,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "maskbake.h"
 #include "test_util.h"
 
 /* One scratch directory per test binary: the tests are single-threaded cmocka programs, and
@@ -111,4 +112,10 @@ int mb_test_scratch_teardown(void **state)
     (void)state;
     mb_test_remove_tree(scratch);
     return 0;
+}
+
+void mb_test_check(int result, const struct mb_error *err)
+{
+    if (result != MB_OK)
+        fail_msg("result %d: %s", result, err ? err->message : "");
 }

@@ -40,4 +40,8 @@ int mb_test_remove_tree(const char *dir);
  * already failed is reported as such rather than as a teardown failure. */
 int mb_test_scratch_teardown(void **state);
 
+/* Fails the running test with err's message unless r is MB_OK. */
+struct mb_error;
+void mb_test_check(int result, const struct mb_error *err);
+
 #endif

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# cli_passes.sh - report.json's `passes`: one entry per pass that ran, with rays, texels and
+# seconds, whose rays add up to the `rays` section; a bake with nothing to bake lists none.
+set -euo pipefail
+: "${MASKBAKE:?}" "${MB_FIXTURES_BIN:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
+source "$MB_SOURCE_DIR/tests/lib.sh"
+mb_scratch cli_passes
+
+expect 0 "$MB_FIXTURES_BIN" plane "$T/plane"
+expect 0 "$MASKBAKE" bake --low "$T/plane/low.obj" --high "$T/plane/high.ply" --out "$T/a" \
+    --size 16 --samples 4 --quiet
+python3 - "$T/a/report.json" <<'PY' || fail "report.json passes of the default bake"
+import json, sys
+r = json.load(open(sys.argv[1]))
+p = r["passes"]
+assert [x["name"] for x in p] == ["projection", "ao"], p
+for x in p:
+    assert set(x) == {"name", "rays", "texels", "seconds"}, x
+    assert x["texels"] == 256 and x["seconds"] >= 0, x
+assert p[0]["rays"] == r["rays"]["projection"] == 2 * 256, (p, r["rays"])
+assert p[1]["rays"] == r["rays"]["ao"] == 4 * 256, (p, r["rays"])
+PY
+
+expect 0 "$MASKBAKE" bake --low "$T/plane/low.obj" --high "$T/plane/high.ply" --out "$T/c" \
+    --size 16 --quiet --ao 0.5
+python3 -c "import json,sys; r=json.load(open(sys.argv[1])); assert r['passes']==[], r['passes']" \
+    "$T/c/report.json" || fail "a bake with nothing to bake lists passes"
+
+echo "cli_passes: ok"

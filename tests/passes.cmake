@@ -1,0 +1,4 @@
+# Tests of the pass graph (plan, counters) and of each derived signal against exact answers.
+mb_add_unit_test(bake_plan ${CMAKE_CURRENT_SOURCE_DIR}/bake_plan.c)
+mb_add_unit_test(bake_passes ${CMAKE_CURRENT_SOURCE_DIR}/bake_passes.c)
+mb_add_cli_test(cli_passes ${CMAKE_CURRENT_SOURCE_DIR}/cli_passes.sh)
