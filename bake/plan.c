@@ -221,6 +221,8 @@ mb_result mb_bake_plan_passes(const mb_mesh *low, const mb_bake_options *opts, m
             if (table[t]->name == plan->passes[i].name && table[t]->estimate_rays) {
                 plan->passes[i].estimated_rays = table[t]->estimate_rays(&e);
                 plan->estimated_rays += plan->passes[i].estimated_rays;
+                /* normal-variance traces only with its own footprint */
+                plan->passes[i].traces_rays = plan->passes[i].estimated_rays > 0;
             }
     return MB_OK;
 }

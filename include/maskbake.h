@@ -348,7 +348,8 @@ typedef struct mb_plan_pass {
     uint32_t signals;           /* requested signals this pass writes (MB_SIGNAL_BIT set) */
     uint32_t needed_by;         /* for "projection": the requested signals that need it; else == signals */
     int reads_high;             /* needs the high poly (scene + projection) */
-    int traces_rays;            /* casts rays of its own (ao, normal-variance's footprint) or is the projection */
+    int traces_rays;            /* casts rays: the projection, ao, and normal-variance below supersample 4
+                                   (its own 4 x 4 footprint); 0 when no covered texel needs any */
     uint64_t estimated_rays;    /* upper bound for the given size and samples: every covered
                                    sample position hits (every texel covered when low is NULL) */
 } mb_plan_pass;

@@ -52,6 +52,7 @@ benchmarks=(
     "bench_fixtures|30|200000|1000000 4000000|^sculpt"
     "bench_gltf|40|200000 @TMP@|1000000 @TMP@|^mb_gltf_export .glb|^mb_gltf_load_mesh"
     "bench_pack_write|75|1024 @TMP@|4096 @TMP@|^png"
+    "bench_passes|120|--size 256 --samples 16|--size 1024|^\\| all signals"
 )
 
 start=$(date +%s)

@@ -32,12 +32,7 @@
 
 static mb_bake_options options(int size, uint32_t signals)
 {
-    mb_bake_options o;
-    memset(&o, 0, sizeof o);
-    o.width = o.height = size;
-    o.samples = 4;
-    o.padding = MB_PADDING_NONE;
-    o.threads = 2;
+    mb_bake_options o = mb_test_bake_options(size, 4);
     o.signals_given = 1;
     o.signals = signals;
     return o;

@@ -19,17 +19,7 @@
 
 #define BIT MB_SIGNAL_BIT
 
-static mb_bake_options options(int size)
-{
-    mb_bake_options o;
-    memset(&o, 0, sizeof o);
-    o.width = o.height = size;
-    o.samples = 8;
-    o.padding = MB_PADDING_NONE;
-    o.seed = 7;
-    o.threads = 2;
-    return o;
-}
+static mb_bake_options options(int size) { return mb_test_bake_options(size, 8); }
 
 /* The two-material plane with vertex colours on the high, so every signal has its input. */
 static void everything_fixture(mb_mesh *low, mb_mesh *high)
@@ -131,6 +121,8 @@ static void test_plans_and_counters(void **state)
             assert_string_equal(plan_low.passes[i].name, names[i]);
             written |= plan.passes[i].signals;
             assert_int_equal(plan.passes[i].estimated_rays, plan_low.passes[i].estimated_rays);
+            assert_int_equal(plan.passes[i].traces_rays, plan.passes[i].estimated_rays > 0);
+            assert_int_equal(plan.passes[i].reads_high, strcmp(names[i], "low-material") != 0);
             if (!strcmp(names[i], "projection")) {
                 assert_int_equal(plan.passes[i].signals, 0);
                 assert_true(plan.passes[i].needed_by != 0);

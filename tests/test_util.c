@@ -14,7 +14,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "maskbake.h"
 #include "test_util.h"
 
 /* One scratch directory per test binary: the tests are single-threaded cmocka programs, and
@@ -114,8 +113,20 @@ int mb_test_scratch_teardown(void **state)
     return 0;
 }
 
-void mb_test_check(int result, const struct mb_error *err)
+void mb_test_check(mb_result result, const mb_error *err)
 {
     if (result != MB_OK)
-        fail_msg("result %d: %s", result, err ? err->message : "");
+        fail_msg("result %d: %s", (int)result, err ? err->message : "");
+}
+
+mb_bake_options mb_test_bake_options(int size, int samples)
+{
+    mb_bake_options o;
+    memset(&o, 0, sizeof o);
+    o.width = o.height = size;
+    o.samples = samples;
+    o.padding = MB_PADDING_NONE;
+    o.seed = 7;
+    o.threads = 2;
+    return o;
 }

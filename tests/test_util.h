@@ -6,6 +6,8 @@
 
 #include <stddef.h>
 
+#include "maskbake.h"
+
 /* Creates "$MB_TEST_TMP/<name>-<pid>" ($MB_TEST_TMP defaults to /tmp when unset or empty) and
  * makes it the directory mb_test_path names into. Returns its path (static storage), or NULL
  * when it cannot be created (so a cmocka group setup can return -1). */
@@ -40,8 +42,11 @@ int mb_test_remove_tree(const char *dir);
  * already failed is reported as such rather than as a teardown failure. */
 int mb_test_scratch_teardown(void **state);
 
-/* Fails the running test with err's message unless r is MB_OK. */
-struct mb_error;
-void mb_test_check(int result, const struct mb_error *err);
+/* Fails the running test with err's message unless result is MB_OK. */
+void mb_test_check(mb_result result, const mb_error *err);
+
+/* Options for small test bakes: size x size texels, `samples` AO rays, no padding, 2 threads,
+ * seed 7, defaults elsewhere. */
+mb_bake_options mb_test_bake_options(int size, int samples);
 
 #endif
