@@ -2,7 +2,7 @@
  * reads it: the flag parser, the job-value setter (cli/job.c walks the JSON), the output list
  * and --help. Values are parsed from text in one place; a job value is checked for its JSON
  * type, then turned into the same text a flag would carry. */
-#define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700
 #include "cli/bake_args.h"
 #include "cli/cli.h"
 
@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 typedef enum bake_type {
     T_PATH,          /* a bake_path */
@@ -894,6 +895,55 @@ void bake_args_usage(int command, FILE *f)
               f);
 }
 
+void bake_args_bake_options(const bake_args *a, uint32_t signals, mb_bake_options *opts)
+{
+    if (opts != &a->opts)
+        *opts = a->opts;
+    opts->signals = signals;
+    opts->signals_given = 1;
+    opts->has_base_smoothness = a->base_smoothness >= 0;
+    opts->base_smoothness = a->base_smoothness >= 0 ? (float)a->base_smoothness : 0.0f;
+    opts->normal_convention = a->normal_convention;
+}
+
+mb_result bake_args_check_inputs(const bake_args *a, int needs_high, mb_error *err)
+{
+    const bake_path *paths[3] = {&a->low, &a->high, &a->cage};
+    for (int i = 0; i < 3; ++i)
+        if (paths[i]->path && access(paths[i]->path, R_OK) != 0)
+            return mb_error_set(err, MB_ERR_INPUT, "%s: %s: cannot read: %s", paths[i]->origin, paths[i]->path,
+                                strerror(errno));
+    /* Images of every given source, read or not: a missing file is a mistake either way. */
+    for (int c = 0; c < MB_CH_COUNT + BAKE_MAX_OUTPUTS * 4; ++c) {
+        const mb_source_expr *e;
+        const char *origin;
+        char sub[BAKE_ORIGIN_MAX + 16];
+        if (c < MB_CH_COUNT) {
+            e = &a->channels.source[c];
+            origin = a->channel_origin[c];
+        } else {
+            int o = (c - MB_CH_COUNT) / 4, s = (c - MB_CH_COUNT) % 4;
+            if (o >= a->output_count)
+                break;
+            e = &a->outputs[o].overrides[s];
+            snprintf(sub, sizeof sub, "%s.channels.%c", a->output_origin[o], "rgba"[s]);
+            origin = sub;
+        }
+        if (!e->image_count)
+            continue;
+        mb_source_image_set set;
+        const mb_source_image_options io = {0, 0, 1};
+        mb_error e2 = {{0}};
+        mb_result r = mb_source_images_open(&set, &e, 1, &io, &e2);
+        mb_source_images_free(&set);
+        if (r != MB_OK)
+            return mb_error_set(err, r, "%s: %s", origin, e2.message);
+    }
+    if (needs_high && !a->high.path)
+        return mb_error_set(err, MB_ERR_USAGE, "--high is required: the outputs' sources read signals of the high poly");
+    return MB_OK;
+}
+
 void bake_args_free(bake_args *a)
 {
     bake_path *paths[4] = {&a->low, &a->high, &a->cage, &a->out};
@@ -919,7 +969,7 @@ static int finish(bake_args *a)
     const char *cmd = a->command_name;
     char why[1024];
     if (!a->outputs_given) {
-        static const char *const defaults[] = {"mask", "orm", "gltf"};
+        static const char *const defaults[] = {"mask", "orm", "normal", "gltf"};
         for (size_t i = 0; i < sizeof defaults / sizeof defaults[0]; ++i)
             if (add_named_output(a, defaults[i], "the default outputs", why, sizeof why))
                 return mb_cli_usage_error(cmd, "%s", why);

@@ -57,6 +57,15 @@ int bake_args_parse(int argc, char **argv, int command, bake_args *a);
 /* Releases everything bake_args_parse allocated. */
 void bake_args_free(bake_args *a);
 
+/* The bake options of these settings for exactly `signals` (signals_given set), with the base
+ * smoothness and normal convention; opts may be &a->opts. */
+void bake_args_bake_options(const bake_args *a, uint32_t signals, mb_bake_options *opts);
+
+/* Every input the settings name exists (meshes) or has a readable image header (images of
+ * every given source), reported with the flag or job key that gave it: MB_ERR_INPUT. With
+ * needs_high and no high poly given, MB_ERR_USAGE. */
+mb_result bake_args_check_inputs(const bake_args *a, int needs_high, mb_error *err);
+
 /* Prints the --help text of the command, generated from the option table, to f. */
 void bake_args_usage(int command, FILE *f);
 

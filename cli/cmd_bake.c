@@ -19,36 +19,6 @@
 
 #define CMD "bake"
 
-/* ---------------------------------------------------------------- the bake library's side */
-
-/* Whether the signals need the high poly (its scene and the projection). */
-static int signals_need_high(uint32_t signals)
-{
-    return signals != 0;
-}
-
-/* Bakes exactly `signals`; planes[s] is the plane of signal s (NULL where not baked). */
-static mb_result bake_signals(const mb_mesh *low, const mb_mesh *high, bake_args *a, uint32_t signals,
-                              mb_bake_result *res, const float *planes[MB_SIG_COUNT], mb_error *err)
-{
-    for (int s = 0; s < MB_SIG_COUNT; ++s)
-        if ((signals & MB_SIGNAL_BIT(s)) && s != MB_SIG_AO)
-            return mb_error_set(err, MB_ERR_USAGE, "the signal '%s' is not baked by this build",
-                                mb_signal_name((mb_signal)s));
-    mb_bake_options o = a->opts;
-    for (int c = 0; c < MB_CH_COUNT; ++c) {
-        o.sources[c].kind = MB_SOURCE_CONSTANT;
-        o.sources[c].value = 0.5f;
-    }
-    if (signals & MB_SIGNAL_BIT(MB_SIG_AO))
-        o.sources[MB_CH_AO].kind = MB_SOURCE_AO;
-    mb_result r = mb_bake(low, high, &o, res, err);
-    memset(planes, 0, MB_SIG_COUNT * sizeof *planes);
-    if (r == MB_OK)
-        planes[MB_SIG_AO] = res->channels[MB_CH_AO];
-    return r;
-}
-
 /* ---------------------------------------------------------------- files */
 
 /* Every file a run writes: the packed images, the EXR masks, the model and the report. */
@@ -138,46 +108,6 @@ static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_erro
         for (int k = 0; k < used[i]->image_count && n < cap; ++k)
             inputs[n++] = used[i]->images[k].path;
     return mb_output_guard_check(inputs, n, f->all, (size_t)f->count, a->force, err);
-}
-
-/* Every input a run reads exists (meshes) or has a readable header (images), named by the flag
- * or job key that gave it. MB_ERR_INPUT otherwise. */
-static mb_result check_inputs(const bake_args *a, int needs_high, mb_error *err)
-{
-    if (needs_high && !a->high.path)
-        return mb_error_set(err, MB_ERR_USAGE, "--high is required: the outputs' sources read signals of the high poly");
-    const bake_path *paths[3] = {&a->low, &a->high, &a->cage};
-    for (int i = 0; i < 3; ++i)
-        if (paths[i]->path && access(paths[i]->path, R_OK) != 0)
-            return mb_error_set(err, MB_ERR_INPUT, "%s: %s: cannot read: %s", paths[i]->origin, paths[i]->path,
-                                strerror(errno));
-    /* Images of every given source, read or not: a missing file is a mistake either way. */
-    for (int c = 0; c < MB_CH_COUNT + BAKE_MAX_OUTPUTS * 4; ++c) {
-        const mb_source_expr *e;
-        const char *origin;
-        char sub[BAKE_ORIGIN_MAX + 16];
-        if (c < MB_CH_COUNT) {
-            e = &a->channels.source[c];
-            origin = a->channel_origin[c];
-        } else {
-            int o = (c - MB_CH_COUNT) / 4, s = (c - MB_CH_COUNT) % 4;
-            if (o >= a->output_count)
-                break;
-            e = &a->outputs[o].overrides[s];
-            snprintf(sub, sizeof sub, "%s.channels.%c", a->output_origin[o], "rgba"[s]);
-            origin = sub;
-        }
-        if (!e->image_count)
-            continue;
-        mb_source_image_set set;
-        const mb_source_image_options io = {0, 0, 1};
-        mb_error e2 = {{0}};
-        mb_result r = mb_source_images_open(&set, &e, 1, &io, &e2);
-        mb_source_images_free(&set);
-        if (r != MB_OK)
-            return mb_error_set(err, r, "%s: %s", origin, e2.message);
-    }
-    return MB_OK;
 }
 
 /* ---------------------------------------------------------------- writing */
@@ -353,9 +283,16 @@ int mb_cmd_bake(int argc, char **argv)
     mb_error err = {{0}};
     mb_result r;
     run_files files;
+    /* Exactly the signals the outputs' sources read; the plan says whether the high poly is. */
     const uint32_t signals = mb_outputs_signals(a.outputs, a.output_count, &a.channels);
-    const int needs_high = signals_need_high(signals);
-    if ((r = check_inputs(&a, needs_high, &err)) != MB_OK || (r = plan_files(&a, &files, &err)) != MB_OK ||
+    bake_args_bake_options(&a, signals, &a.opts);
+    mb_bake_plan plan;
+    if ((r = mb_bake_plan_passes(NULL, &a.opts, &plan, &err)) != MB_OK) {
+        bake_args_free(&a);
+        return mb_cli_fail(CMD, r, &err);
+    }
+    const int needs_high = plan.needs_high;
+    if ((r = bake_args_check_inputs(&a, needs_high, &err)) != MB_OK || (r = plan_files(&a, &files, &err)) != MB_OK ||
         (r = check_overwrite(&a, &files, &err)) != MB_OK || (r = prepare_out_dir(a.out.path, &err)) != MB_OK) {
         bake_args_free(&a);
         return mb_cli_fail(CMD, r, &err);
@@ -402,8 +339,10 @@ int mb_cmd_bake(int argc, char **argv)
     double seconds_load = mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
 
-    if ((r = bake_signals(&low, high.triangle_count ? &high : NULL, &a, signals, &res, planes, &err)) != MB_OK)
+    if ((r = mb_bake(&low, needs_high ? &high : NULL, &a.opts, &res, &err)) != MB_OK)
         goto done;
+    for (int sg = 0; sg < MB_SIG_COUNT; ++sg)
+        planes[sg] = res.signals[sg];
     mb_mesh_bounds(&low, bbox_lo[0], bbox_hi[0]);
     mb_mesh_bounds(&high, bbox_lo[1], bbox_hi[1]);
     mb_mesh_free(&high); /* the write step needs only the low poly: return the memory */

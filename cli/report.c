@@ -125,6 +125,23 @@ static json_t *images_json(const mb_report *r)
     return list;
 }
 
+/* Each pass that ran: what it cost. */
+static int section_passes(json_t *root, const mb_report *r)
+{
+    json_t *passes = json_array();
+    if (!set(root, "passes", passes))
+        return 0;
+    for (int i = 0; i < r->stats->pass_count; ++i) {
+        const mb_pass_stats *p = &r->stats->passes[i];
+        json_t *o = json_object();
+        if (json_array_append_new(passes, o) != 0 || !set(o, "name", json_string(p->name)) ||
+            !set(o, "rays", count(p->rays)) || !set(o, "texels", count(p->texels)) ||
+            !set(o, "seconds", json_real(p->seconds)))
+            return 0;
+    }
+    return 1;
+}
+
 static int section_options(json_t *root, const mb_report *r)
 {
     const mb_bake_stats *s = r->stats;
@@ -161,7 +178,7 @@ static int section_notes(json_t *root, const mb_report *r)
 }
 
 static const report_section_fn sections[] = {
-    section_identity, section_texels, section_rays, section_seconds,
+    section_identity, section_texels, section_rays, section_passes, section_seconds,
     section_memory, section_files, section_options, section_notes,
 };
 

@@ -13,7 +13,7 @@ B=(bake --low "$LOW" --high "$HIGH" --size 64 --samples 32 --quiet)
 
 # A plain bake: exit 0, every output present, nothing temporary left behind.
 expect 0 "$MASKBAKE" "${B[@]}" --out "$T/a" --threads 1
-for f in mask.png orm.png model.gltf model.bin report.json; do
+for f in mask.png orm.png normal.png model.gltf model.bin report.json; do
     [ -s "$T/a/$f" ] || fail "missing output $f"
 done
 if ls -a "$T/a" | grep -q '\.tmp-'; then fail "temporary file left behind"; fi
@@ -62,7 +62,7 @@ cmp "$T/a/mask.png" "$T/b/mask.png" || fail "mask.png differs between 1 and 2 th
 cmp "$T/a/orm.png" "$T/b/orm.png" || fail "orm.png differs between 1 and 2 threads"
 
 # A constant AO: no AO rays; unlimited AO distance reported as null; EXR channels and GLB.
-expect 0 "$MASKBAKE" "${B[@]}" --out "$T/c" --ao 0.25 --ao-distance 0 --channels-exr --glb
+expect 0 "$MASKBAKE" "${B[@]}" --out "$T/c" --ao 0.25 --ao-distance 0 --channels-exr --glb --outputs mask,orm,gltf
 for f in mask.png orm.png model.glb ao.exr coverage.exr miss.exr report.json; do
     [ -s "$T/c/$f" ] || fail "missing output $f with --channels-exr --glb"
 done

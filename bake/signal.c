@@ -1,11 +1,11 @@
-/* signal_table.c - names and neutral values of the baked signals (mb_signal). */
+/* signal.c - names and neutral values of the bake's signals (contract: maskbake.h). */
 #include "maskbake.h"
 
 #include <string.h>
 
 static const struct {
     const char *name;
-    float neutral;
+    float neutral;   /* what an invalid texel holds before padding */
 } signal_info[MB_SIG_COUNT] = {
     [MB_SIG_AO] = {"ao", 1.0f},
     [MB_SIG_NORMAL_VARIANCE] = {"normal-variance", 0.0f},

@@ -1,0 +1,167 @@
+/* cmd_plan.c - `maskbake plan`: the passes a bake with these settings would run, which output
+ * channels need each, and their estimated rays; bakes nothing (cli/bake_args.c reads the same
+ * flags and job files as `maskbake bake`). */
+#define _POSIX_C_SOURCE 200809L
+#include "cli/bake_args.h"
+#include "cli/cli.h"
+
+#include <jansson.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define CMD "plan"
+
+/* "mask.png:G orm.png:R" - every output slot whose source reads one of the signals. */
+static void slots_reading(const bake_args *a, uint32_t signals, char *text, size_t n, json_t *list)
+{
+    text[0] = 0;
+    size_t used = 0;
+    for (int i = 0; i < a->output_count; ++i) {
+        const mb_output *o = &a->outputs[i];
+        char slots[5] = "";
+        int k = 0;
+        for (int c = 0; c < o->layout.channel_count; ++c) {
+            mb_transform xf;
+            float constant;
+            const mb_source_expr *e = mb_output_slot_source(o, c, &a->channels, &xf, &constant);
+            if (e && (e->signals & signals))
+                slots[k++] = "RGBA"[c];
+        }
+        slots[k] = 0;
+        if (!k)
+            continue;
+        char item[300];
+        snprintf(item, sizeof item, "%s:%s", o->name, slots);
+        if (list)
+            json_array_append_new(list, json_string(item));
+        int w = snprintf(text + used, n - used, "%s%s", used ? " " : "", item);
+        if (w > 0 && (size_t)w < n - used)
+            used += (size_t)w;
+    }
+}
+
+static json_t *signal_names(uint32_t signals)
+{
+    json_t *list = json_array();
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        if (signals & MB_SIGNAL_BIT(s))
+            json_array_append_new(list, json_string(mb_signal_name((mb_signal)s)));
+    return list;
+}
+
+/* 12,345,678 */
+static const char *grouped(uint64_t v, char *buf, size_t n)
+{
+    char digits[32];
+    snprintf(digits, sizeof digits, "%llu", (unsigned long long)v);
+    size_t len = strlen(digits), at = 0;
+    for (size_t i = 0; i < len && at + 2 < n; ++i) {
+        if (i && (len - i) % 3 == 0)
+            buf[at++] = ',';
+        buf[at++] = digits[i];
+    }
+    buf[at] = 0;
+    return buf;
+}
+
+static int print_json(const bake_args *a, const mb_bake_plan *plan, const mb_bake_options *opts, int low_given)
+{
+    json_t *root = json_object(), *passes = json_array(), *outputs = json_array();
+    json_object_set_new(root, "width", json_integer(opts->width ? opts->width : 2048));
+    json_object_set_new(root, "height", json_integer(opts->height ? opts->height : 2048));
+    json_object_set_new(root, "samples", json_integer(opts->samples ? opts->samples : 64));
+    json_object_set_new(root, "supersample", json_integer(opts->supersample ? opts->supersample : 1));
+    json_object_set_new(root, "low", low_given ? json_string(a->low.path) : json_null());
+    json_object_set_new(root, "signals", signal_names(plan->signals));
+    for (int i = 0; i < a->output_count; ++i)
+        json_array_append_new(outputs, json_string(a->outputs[i].name));
+    if (a->want_gltf)
+        json_array_append_new(outputs, json_string(a->glb ? "model.glb" : "model.gltf"));
+    json_object_set_new(root, "outputs", outputs);
+    json_object_set_new(root, "needs_high", json_boolean(plan->needs_high));
+    json_object_set_new(root, "needs_scene", json_boolean(plan->needs_scene));
+    json_object_set_new(root, "estimated_rays", json_integer((json_int_t)plan->estimated_rays));
+    for (int p = 0; p < plan->pass_count; ++p) {
+        const mb_plan_pass *pp = &plan->passes[p];
+        json_t *o = json_object(), *needed = json_array();
+        char text[2048];
+        slots_reading(a, pp->needed_by, text, sizeof text, needed);
+        json_object_set_new(o, "name", json_string(pp->name));
+        json_object_set_new(o, "signals", signal_names(pp->signals));
+        json_object_set_new(o, "needed_by", needed);
+        json_object_set_new(o, "reads_high", json_boolean(pp->reads_high));
+        json_object_set_new(o, "traces_rays", json_boolean(pp->traces_rays));
+        json_object_set_new(o, "estimated_rays", json_integer((json_int_t)pp->estimated_rays));
+        json_array_append_new(passes, o);
+    }
+    json_object_set_new(root, "passes", passes);
+    int ok = json_dumpf(root, stdout, JSON_INDENT(2) | JSON_PRESERVE_ORDER) == 0;
+    json_decref(root);
+    if (!ok)
+        return mb_cli_fail(CMD, MB_ERR_OUTPUT, NULL);
+    putchar('\n');
+    return 0;
+}
+
+static void print_text(const bake_args *a, const mb_bake_plan *plan, const mb_bake_options *opts, int low_given)
+{
+    char n1[32];
+    printf("maskbake plan: %dx%d, %d samples, supersample %d; %s\n", opts->width ? opts->width : 2048,
+           opts->height ? opts->height : 2048, opts->samples ? opts->samples : 64,
+           opts->supersample ? opts->supersample : 1,
+           low_given ? "rays counted over the low poly's covered texels"
+                     : "no --low: rays counted as if every texel were covered (an upper bound)");
+    printf("outputs:");
+    for (int i = 0; i < a->output_count; ++i)
+        printf(" %s", a->outputs[i].name);
+    if (a->want_gltf)
+        printf(" %s", a->glb ? "model.glb" : "model.gltf");
+    printf("\n");
+    if (!plan->pass_count) {
+        printf("no pass: every source is a constant or an image (only the UV coverage is rasterized)\n");
+        return;
+    }
+    printf("%-16s %-48s %16s\n", "pass", "needed by", "estimated rays");
+    for (int p = 0; p < plan->pass_count; ++p) {
+        const mb_plan_pass *pp = &plan->passes[p];
+        char text[2048];
+        slots_reading(a, pp->needed_by, text, sizeof text, NULL);
+        printf("%-16s %-48s %16s\n", pp->name, text, grouped(pp->estimated_rays, n1, sizeof n1));
+    }
+    printf("%-16s %-48s %16s\n", "total", "", grouped(plan->estimated_rays, n1, sizeof n1));
+    printf("%s\n", plan->needs_high ? "the high poly is loaded and an Embree scene built"
+                                    : "no high poly is loaded and no scene built");
+}
+
+int mb_cmd_plan(int argc, char **argv)
+{
+    bake_args a;
+    int code = bake_args_parse(argc, argv, BAKE_CMD_PLAN, &a);
+    if (code) {
+        bake_args_free(&a);
+        return code == -1 ? 0 : code;
+    }
+    mb_error err = {{0}};
+    mb_bake_options opts;
+    const uint32_t signals = mb_outputs_signals(a.outputs, a.output_count, &a.channels);
+    bake_args_bake_options(&a, signals, &opts);
+    mb_mesh low = {0};
+    mb_result r = bake_args_check_inputs(&a, 0, &err);
+    if (r == MB_OK && a.low.path) {
+        mb_load_options lo = {1};
+        r = mb_mesh_load(a.low.path, &lo, &low, &err);
+    }
+    mb_bake_plan plan;
+    if (r == MB_OK)
+        r = mb_bake_plan_passes(a.low.path ? &low : NULL, &opts, &plan, &err);
+    if (r == MB_OK) {
+        if (a.json)
+            code = print_json(&a, &plan, &opts, a.low.path != NULL);
+        else
+            print_text(&a, &plan, &opts, a.low.path != NULL);
+    }
+    mb_mesh_free(&low);
+    bake_args_free(&a);
+    return r == MB_OK ? code : mb_cli_fail(CMD, r, &err);
+}
