@@ -264,6 +264,22 @@ static mb_result miss_failure(const bake_args *a, const mb_bake_stats *st, const
 
 /* ---------------------------------------------------------------- the command */
 
+/* The library names a mesh by its role ("high poly: no materials, ..."); the user named a file. */
+static void name_mesh(mb_error *err, const bake_args *a)
+{
+    static const char *const roles[2] = {"high poly: ", "low poly: "};
+    const char *paths[2] = {a->high.path, a->low.path};
+    for (int i = 0; i < 2; ++i) {
+        size_t n = strlen(roles[i]);
+        if (paths[i] && !strncmp(err->message, roles[i], n)) {
+            char rest[sizeof err->message];
+            snprintf(rest, sizeof rest, "%s", err->message + n);
+            mb_error_set(err, MB_ERR_INPUT, "%s: %s", paths[i], rest);
+            return;
+        }
+    }
+}
+
 static mb_result load_mesh(const char *path, int require_uvs, mb_mesh *m, mb_error *err)
 {
     mb_load_options lo = {require_uvs};
@@ -339,8 +355,10 @@ int mb_cmd_bake(int argc, char **argv)
     double seconds_load = mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
 
-    if ((r = mb_bake(&low, needs_high ? &high : NULL, &a.opts, &res, &err)) != MB_OK)
+    if ((r = mb_bake(&low, needs_high ? &high : NULL, &a.opts, &res, &err)) != MB_OK) {
+        name_mesh(&err, &a);
         goto done;
+    }
     for (int sg = 0; sg < MB_SIG_COUNT; ++sg)
         planes[sg] = res.signals[sg];
     mb_mesh_bounds(&low, bbox_lo[0], bbox_hi[0]);

@@ -122,14 +122,14 @@ static void print_text(const bake_args *a, const mb_bake_plan *plan, const mb_ba
         printf("no pass: every source is a constant or an image (only the UV coverage is rasterized)\n");
         return;
     }
-    printf("%-16s %-48s %16s\n", "pass", "needed by", "estimated rays");
+    printf("%-16s %16s  %s\n", "pass", "estimated rays", "needed by");
     for (int p = 0; p < plan->pass_count; ++p) {
         const mb_plan_pass *pp = &plan->passes[p];
         char text[2048];
         slots_reading(a, pp->needed_by, text, sizeof text, NULL);
-        printf("%-16s %-48s %16s\n", pp->name, text, grouped(pp->estimated_rays, n1, sizeof n1));
+        printf("%-16s %16s  %s\n", pp->name, grouped(pp->estimated_rays, n1, sizeof n1), text);
     }
-    printf("%-16s %-48s %16s\n", "total", "", grouped(plan->estimated_rays, n1, sizeof n1));
+    printf("%-16s %16s\n", "total", grouped(plan->estimated_rays, n1, sizeof n1));
     printf("%s\n", plan->needs_high ? "the high poly is loaded and an Embree scene built"
                                     : "no high poly is loaded and no scene built");
 }

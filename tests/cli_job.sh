@@ -6,8 +6,9 @@ set -euo pipefail
 : "${MASKBAKE:?}" "${MB_FIXTURES_BIN:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
 source "$MB_SOURCE_DIR/tests/lib.sh"
 mb_scratch cli_job
-J="$MB_SOURCE_DIR/fixtures/jobs"
-cd "$T" # not the job's folder: its relative paths must still resolve
+mb_job_fixtures
+mkdir -p "$T/cwd"
+cd "$T/cwd" # not the job's folder: its relative paths must still resolve
 
 stats() { mb_channel_ranges "$1"; }
 
@@ -34,7 +35,7 @@ assert outs["mask.png"]["layout"] == "hdrp-mask" and outs["mask.png"]["channels"
 # The ORM map reads the same sources: R the AO, G 1 - smoothness, B metallic.
 orm = outs["orm.png"]["channels"]
 assert orm["r"] == "ao" and orm["g"] == 0.75 and orm["b"] == 0, orm
-assert r["inputs"]["low"].endswith("fixtures/jobs/../well/low.obj"), r["inputs"]
+assert r["inputs"]["low"].endswith("/jobs/../well/low.obj"), r["inputs"]
 assert r["notes"] == [], r["notes"]  # metallic was given
 PY
 
@@ -91,7 +92,6 @@ PY
 
 # bad_job NAME JSON EXPECTED : writes the job to $T/jobs/NAME.json, expects exit 3 and EXPECTED
 # (a fixed string) in the one-line error.
-mkdir -p "$T/jobs"
 cp "$MB_SOURCE_DIR/fixtures/well/low.obj" "$T/jobs/low.obj"
 bad_job() {
     printf '%s\n' "$2" > "$T/jobs/$1.json"

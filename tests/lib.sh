@@ -75,3 +75,21 @@ for lo, hi in zip(mins, maxs):
     print(lo, hi)
 PY
 }
+
+# mb_job_fixtures : sets J to "$T/jobs", a copy of fixtures/jobs with what its jobs read next to
+# it: the committed well fixture as "$T/well" (the jobs say ../well) and the generated painted/
+# and materials/ meshes (call mb_scratch first).
+mb_job_fixtures() {
+    J="$T/jobs"
+    mkdir -p "$J"
+    cp "$MB_SOURCE_DIR"/fixtures/jobs/*.json "$J/"
+    ln -sfn "$MB_SOURCE_DIR/fixtures/well" "$T/well"
+    "${MB_FIXTURES_BIN:?}" painted-plane "$J/painted" >/dev/null
+    "$MB_FIXTURES_BIN" two-materials "$J/materials" --format glb >/dev/null
+}
+
+# mb_pixel FILE X Y : prints the values of texel (X, Y) of an image as stored (8- or 16-bit codes
+# for integer files), space-separated; alpha is read unassociated.
+mb_pixel() {
+    oiiotool --iconfig oiio:UnassociatedAlpha 1 --dumpdata "$1" | grep -F "Pixel ($2, $3):" | sed 's/.*: //; s/ (.*//'
+}
