@@ -32,6 +32,7 @@ typedef enum bake_type {
     T_UNIT,          /* a double in [0, 1] */
     T_CONVENTION,    /* an mb_normal_convention */
     T_OUTPUTS,       /* the output list */
+    T_LAYOUT,        /* one more built-in map on top of the output list */
     T_DEPTH,         /* 8 or 16 */
     T_PROGRESS,      /* an mb_progress_mode */
     T_JOB,           /* the job file (flags only) */
@@ -122,6 +123,8 @@ static const bake_option options[] = {
      "files to write, comma-separated: mask (mask.png), orm (orm.png),\nnormal (normal.png), detail "
      "(detail.png, hdrp-detail), gltf (the\nmodel, its textures those of this list)  [mask,orm,normal,gltf]",
      "output"},
+    {"layout", T_LAYOUT, 0, 0, 0, W_BAKE | W_PLAN, "NAME",
+     "also write this layout's map, e.g. hdrp-detail (detail.png); repeatable", NULL},
     {"depth", T_DEPTH, F(depth), 0, 0, W_ALL, "8|16", "bits per channel of the PNG outputs             [8]", NULL},
     {"no-dither", T_FLAG, F(no_dither), 0, 0, W_ALL, NULL,
      "plain rounding for 8-bit output; by default 8-bit output is\ndithered (deterministic, keyed by --seed) "
@@ -501,6 +504,13 @@ static int apply_text(const bake_option *o, bake_args *a, const char *text, cons
         return 0;
     case T_OUTPUTS:
         return apply_outputs_text(a, text, origin, why, n);
+    case T_LAYOUT:
+        if (!mb_output_builtin(text, NULL, NULL))
+            return say(why, n, origin, "'%s' is not a built-in layout (hdrp-mask, gltf-orm, normal, hdrp-detail)", text);
+        if (a->extra_layout_count == BAKE_MAX_OUTPUTS)
+            return say(why, n, origin, "given more than %d times", BAKE_MAX_OUTPUTS);
+        snprintf(a->extra_layouts[a->extra_layout_count++], sizeof a->extra_layouts[0], "%s", text);
+        return 0;
     case T_DEPTH:
         if (strcmp(text, "8") && strcmp(text, "16"))
             return say(why, n, origin, "'%s' is not 8 or 16", text);
@@ -539,6 +549,7 @@ static const struct {
     [T_UNIT] = {J_NUMBER, "a number in [0, 1]"},
     [T_CONVENTION] = {J_STRING, "\"opengl\" or \"directx\""},
     [T_OUTPUTS] = {J_STRING | J_ARRAY, "a list of outputs"},
+    [T_LAYOUT] = {0, "nothing (a job lists its outputs)"},
     [T_DEPTH] = {J_INTEGER, "8 or 16"},
     [T_PROGRESS] = {J_STRING, "\"tty\", \"json\", \"none\" or \"auto\""},
     [T_JOB] = {0, "nothing (a job cannot name another job)"},
@@ -973,6 +984,15 @@ static int finish(bake_args *a)
         for (size_t i = 0; i < sizeof defaults / sizeof defaults[0]; ++i)
             if (add_named_output(a, defaults[i], "the default outputs", why, sizeof why))
                 return mb_cli_usage_error(cmd, "%s", why);
+    }
+    for (int i = 0; i < a->extra_layout_count; ++i) {
+        mb_custom_layout layout;
+        mb_output_builtin(a->extra_layouts[i], &layout, NULL);
+        int present = 0;
+        for (int o = 0; o < a->output_count && !present; ++o)
+            present = !strcmp(a->outputs[o].layout.name, layout.name);
+        if (!present && add_named_output(a, a->extra_layouts[i], "--layout", why, sizeof why))
+            return mb_cli_usage_error(cmd, "%s", why);
     }
     a->exr_first = a->output_count;
     if (a->channels_exr) {

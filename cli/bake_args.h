@@ -46,6 +46,8 @@ typedef struct bake_args {
     mb_output outputs[BAKE_MAX_OUTPUTS];
     char output_origin[BAKE_MAX_OUTPUTS][BAKE_ORIGIN_MAX];
     int want_gltf;                  /* "gltf" is among the outputs */
+    char extra_layouts[BAKE_MAX_OUTPUTS][32]; /* --layout: built-in maps added to the list */
+    int extra_layout_count;
     int exr_first;                  /* index of the first --channels-exr output, or output_count */
 } bake_args;
 

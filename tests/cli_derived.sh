@@ -80,6 +80,10 @@ expect 0 "$MASKBAKE" bake "${M[@]}" --out "$T/f" --depth 16 --no-dither --metall
 at "$T/f/mask.png" 4 16 "65535 65535 65535 49151"  # no base given: 1 - roughness 0.25, so min = 0.75
 at "$T/f/mask.png" 27 16 "0 65535 65535 16384"
 [ ! -e "$T/f/orm.png" ] && [ ! -e "$T/f/model.gltf" ] && [ -s "$T/f/detail.png" ] || fail "--outputs mask,detail: $(ls "$T/f")"
+# --layout adds one built-in map to the list: the HDRP detail map next to the defaults.
+expect 0 "$MASKBAKE" bake "${M[@]}" --out "$T/k" --metallic 0 --layout hdrp-detail
+for f in mask.png orm.png normal.png detail.png model.gltf; do [ -s "$T/k/$f" ] || fail "--layout hdrp-detail: no $f"; done
+expect 2 "$MASKBAKE" bake "${M[@]}" --out "$T/k2" --layout hdrp-nope
 # DirectX and OpenGL agree on a flat normal; the report says which was used.
 expect 0 "$MASKBAKE" bake --job "$J/normal.json" --out "$T/n" --quiet --depth 16 --no-dither
 at "$T/n/normal.png" 10 10 "32768 32768 65535"
