@@ -163,10 +163,16 @@ static void cache_free(plane_cache *c)
     memset(c, 0, sizeof *c);
 }
 
-/* The plane of e, evaluated on first use. */
+/* The plane of e, evaluated on first use. A bare signal is read in place (signals are in
+ * [0, 1] already), so the default outputs hold no copy of the baked planes. */
 static mb_result cache_plane(plane_cache *c, const mb_source_expr *e, const mb_source_inputs *in,
                              const float **out, mb_error *err)
 {
+    if (e->node_count == 1 && e->nodes[0].op == MB_SRC_SIGNAL) {
+        mb_result r = mb_source_check_inputs(e, in, err);
+        *out = in->signals[e->nodes[0].signal];
+        return r;
+    }
     for (int i = 0; i < c->count; ++i)
         if (c->keys[i] == e) {
             *out = c->planes[i];
