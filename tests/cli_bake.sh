@@ -46,15 +46,9 @@ assert r["inputs"]["low"].endswith("low.obj") and r["inputs"]["cage"] is None
 assert any(p.endswith("mask.png") for p in r["outputs"])
 PY
 
-# The exported glTF (with its .bin and the two images it references) passes the Khronos
+# The exported glTF (with its .bin and the three images it references) passes the Khronos
 # validator, when the validator is installed (scripts/node).
-if command -v node >/dev/null; then
-    set +e
-    node "$MB_SOURCE_DIR/scripts/validate_gltf.mjs" "$T/a/model.gltf" >"$T/val" 2>&1
-    rc=$?
-    set -e
-    [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ] || { cat "$T/val" >&2; fail "model.gltf does not validate"; }
-fi
+mb_validate_gltf "$T/a/model.gltf"
 
 # Same bake with 2 threads (and another tile size): the same bytes.
 expect 0 "$MASKBAKE" "${B[@]}" --out "$T/b" --threads 2 --tile-size 16

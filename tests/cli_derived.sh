@@ -43,13 +43,7 @@ assert m["extras"]["hdrp_mask_map"] == "mask.png"
 assert all(a in g["meshes"][0]["primitives"][0]["attributes"] for a in ("NORMAL", "TANGENT", "TEXCOORD_0"))
 PY
 # The exported glTF, its normal map included, passes the Khronos validator where installed.
-if command -v node >/dev/null; then
-    set +e
-    node "$MB_SOURCE_DIR/scripts/validate_gltf.mjs" "$T/d/model.gltf" >"$T/val" 2>&1
-    rc=$?
-    set -e
-    [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ] || { cat "$T/val" >&2; fail "model.gltf with normalTexture does not validate"; }
-fi
+mb_validate_gltf "$T/d/model.gltf"
 # Same bits on 2 threads and another tile size.
 expect 0 "$MASKBAKE" bake --job "$J/derived.json" --out "$T/d2" --quiet --threads 2 --tile-size 7
 for f in mask.png orm.png normal.png detail.png; do

@@ -53,6 +53,7 @@ assert "metallicRoughnessTexture" not in pbr and "occlusionTexture" not in m and
 assert m["extras"]["hdrp_mask_map"] == "mask.png"
 PY
 [ ! -s "$T/err" ] || fail "metallic was given, yet stderr says: $(cat "$T/err")"
+mb_validate_gltf "$T/c/model.gltf"
 
 # Metallic never given (and a glTF written): said once on stderr and in the report.
 expect 0 "$MASKBAKE" "${B[@]}" --out "$T/d" --ao 1

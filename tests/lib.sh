@@ -93,3 +93,12 @@ mb_job_fixtures() {
 mb_pixel() {
     oiiotool --iconfig oiio:UnassociatedAlpha 1 --dumpdata "$1" | grep -F "Pixel ($2, $3):" | sed 's/.*: //; s/ (.*//'
 }
+
+# mb_validate_gltf FILE : fails unless the Khronos validator passes FILE (with the buffers and
+# images it references); does nothing where node or the validator (scripts/node) is missing.
+mb_validate_gltf() {
+    command -v node >/dev/null || return 0
+    local rc=0
+    node "$MB_SOURCE_DIR/scripts/validate_gltf.mjs" "$1" >"$T/.validate" 2>&1 || rc=$?
+    [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ] || { cat "$T/.validate" >&2; fail "$1 does not validate"; }
+}
