@@ -35,6 +35,7 @@ if(MB_OIIO_INCLUDES)
 endif()
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(meshoptimizer REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
@@ -54,7 +55,7 @@ target_compile_definitions(libmaskbake PRIVATE _USE_MATH_DEFINES)
 target_link_libraries(libmaskbake
   PUBLIC m OpenMP::OpenMP_C
   PRIVATE embree OpenMeshCore OpenMeshTools OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF
-          nlohmann_json::nlohmann_json)
+          nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer)
 
 # Procedural fixtures: a library the tests link and a generator command.
 add_library(mb_fixtures STATIC ${CMAKE_SOURCE_DIR}/fixtures/fixtures.c)

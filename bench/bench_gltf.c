@@ -1,11 +1,18 @@
-/* bench_gltf.c - throughput of the glTF path on a plane of about TRIANGLES triangles with UVs.
+/* bench_gltf.c - throughput of the glTF path: export of a plane with UVs, and loading of a
+ * sculpt-sized GLB against the rate at which the same file's bytes can be read.
  *
- * usage: bench_gltf [TRIANGLES] [DIR]   (default 1000000 triangles, $TMPDIR or /tmp)
+ * usage: bench_gltf [TRIANGLES] [DIR] [GLB_TRIANGLES]
+ *        (defaults 1000000, $TMPDIR or /tmp, 4000000)
+ *        bench_gltf --load FILE   (time loading an existing .glb/.gltf)
  *
- * Times, in one process: welded normals + MikkTSpace-compatible tangents, mb_gltf_export to
- * .glb and to .gltf + .bin (vertex splitting, tinygltf serialisation, atomic rename), and
- * mb_gltf_load_mesh of the .glb. Prints wall seconds and million triangles per second for each,
- * the file size, and the process's peak RSS at the end. */
+ * Export part, in one process: welded normals + MikkTSpace-compatible tangents, mb_gltf_export
+ * to .glb and to .gltf + .bin (vertex splitting, tinygltf serialisation, atomic rename), and
+ * mb_gltf_load_mesh of that .glb. Load part: the sculpt fixture of about GLB_TRIANGLES
+ * triangles with smooth vertex normals (what a sculpting tool exports: POSITION, NORMAL, u32
+ * indices) is saved with mb_mesh_save as .glb; a fresh process (so its peak RSS is the load's
+ * own) then times, on the same file, mb_mesh_load (loader + validation), a plain read() of
+ * the file's bytes, and mb_gltf_load_mesh alone, printing MB/s, triangles/s, the ratio to the
+ * raw read and the peak bytes per triangle. Times are wall seconds, best of REPEAT runs. */
 #define _POSIX_C_SOURCE 200809L
 #include "maskbake.h"
 #include "fixtures.h"
@@ -16,7 +23,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+enum { REPEAT = 3 };
 
 static void report(const char *what, double seconds, size_t triangles)
 {
@@ -29,11 +41,8 @@ static int fail(const mb_error *err)
     return 1;
 }
 
-int main(int argc, char **argv)
+static int export_part(long want, const char *dir)
 {
-    long want = argc > 1 ? atol(argv[1]) : 1000000;
-    const char *tmp = getenv("TMPDIR");
-    const char *dir = argc > 2 ? argv[2] : (tmp && *tmp ? tmp : "/tmp");
     int n = (int)ceil(sqrt((double)(want > 2 ? want : 2) / 2.0));
     mb_error err = {{0}};
     mb_mesh plane;
@@ -96,4 +105,144 @@ int main(int argc, char **argv)
     snprintf(bin, sizeof bin, "%s/bench_gltf.bin", dir);
     remove(bin);
     return 0;
+}
+
+/* Seconds to read the whole file with read() into memory the process already touched. */
+static double raw_read_seconds(const char *path, unsigned char *buf, size_t size)
+{
+    int fd = open(path, O_RDONLY);
+    if (fd < 0)
+        return -1;
+    double t0 = mb_seconds_now();
+    size_t got = 0;
+    while (got < size) {
+        ssize_t k = read(fd, buf + got, size - got);
+        if (k <= 0)
+            break;
+        got += (size_t)k;
+    }
+    double t1 = mb_seconds_now();
+    close(fd);
+    return got == size ? t1 - t0 : -1;
+}
+
+/* This process's peak resident set (VmHWM). getrusage's ru_maxrss would not do: Linux keeps
+ * it across execve, so a fresh child would report its parent's peak. */
+static double peak_rss_mb(void)
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    double kb = 0;
+    while (f && fgets(line, sizeof line, f))
+        if (sscanf(line, "VmHWM: %lf kB", &kb) == 1)
+            break;
+    if (f)
+        fclose(f);
+    return kb / 1024.0 * 1.048576;
+}
+
+static void rate(const char *what, double seconds, double bytes, size_t triangles, double raw)
+{
+    printf("%-34s %8.3f s  %8.1f MB/s  %6.2f Mtri/s  %5.1fx raw read\n", what, seconds, bytes / seconds / 1e6,
+           (double)triangles / seconds / 1e6, seconds / raw);
+}
+
+static int load_part(const char *path)
+{
+    mb_error err = {{0}};
+    struct stat st;
+    if (stat(path, &st) != 0) {
+        fprintf(stderr, "bench_gltf: %s: cannot stat\n", path);
+        return 1;
+    }
+    const size_t size = (size_t)st.st_size;
+    const double rss0 = peak_rss_mb();
+    double best_load = 1e30, best_shim = 1e30, best_raw = 1e30;
+    size_t nt = 0, nv = 0;
+    for (int k = 0; k < REPEAT; ++k) {
+        mb_mesh m;
+        double t0 = mb_seconds_now();
+        if (mb_mesh_load(path, NULL, &m, &err) != MB_OK)
+            return fail(&err);
+        double t1 = mb_seconds_now();
+        nt = m.triangle_count, nv = m.vertex_count;
+        mb_mesh_free(&m);
+        best_load = t1 - t0 < best_load ? t1 - t0 : best_load;
+    }
+    const double rss_load = peak_rss_mb(); /* before anything else here touches memory */
+    unsigned char *buf = malloc(size ? size : 1);
+    if (!buf)
+        return 1;
+    memset(buf, 1, size); /* page faults are not part of the read */
+    for (int k = 0; k < REPEAT; ++k) {
+        double s = raw_read_seconds(path, buf, size);
+        if (s < 0) {
+            fprintf(stderr, "bench_gltf: %s: cannot read\n", path);
+            return 1;
+        }
+        best_raw = s < best_raw ? s : best_raw;
+    }
+    free(buf);
+    for (int k = 0; k < REPEAT; ++k) {
+        mb_mesh m;
+        double t0 = mb_seconds_now();
+        if (mb_gltf_load_mesh(path, &m, &err) != MB_OK)
+            return fail(&err);
+        double t1 = mb_seconds_now();
+        mb_mesh_free(&m);
+        best_shim = t1 - t0 < best_shim ? t1 - t0 : best_shim;
+    }
+    printf("glb: %s, %.1f MB, %zu triangles, %zu vertices (best of %d)\n", path, size / 1e6, nt, nv, REPEAT);
+    printf("%-34s %8.3f s  %8.1f MB/s\n", "raw read() of the file", best_raw, size / best_raw / 1e6);
+    rate("mb_mesh_load .glb (+ validation)", best_load, (double)size, nt, best_raw);
+    rate("mb_gltf_load_mesh .glb", best_shim, (double)size, nt, best_raw);
+    printf("%-34s %8.1f MB above start (%.1f bytes/triangle); start-up %.1f MB\n", "mb_mesh_load peak RSS",
+           rss_load - rss0, (rss_load - rss0) * 1e6 / (double)(nt ? nt : 1), rss0);
+    return 0;
+}
+
+/* Writes the sculpt GLB and times its loading in a fresh process. */
+static int glb_part(size_t triangles, const char *dir, const char *self)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/bench_gltf_sculpt-%ld.glb", dir, (long)getpid());
+    mb_error err = {{0}};
+    mb_mesh high;
+    double t0 = mb_seconds_now();
+    if (mb_fixture_sculpt(triangles, NULL, &high, &err) != MB_OK)
+        return fail(&err);
+    high.normals = malloc(3 * high.vertex_count * sizeof(float));
+    if (!high.normals || mb_mesh_vertex_normals(&high, high.normals, &err) != MB_OK ||
+        mb_mesh_save(path, &high, &err) != MB_OK) {
+        mb_mesh_free(&high);
+        return fail(&err);
+    }
+    printf("sculpt glb: %zu triangles, %zu vertices, POSITION + NORMAL + u32 indices, written in %.2f s\n",
+           high.triangle_count, high.vertex_count, mb_seconds_now() - t0);
+    mb_mesh_free(&high);
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid == 0) {
+        execl("/proc/self/exe", self, "--load", path, (char *)NULL);
+        _exit(127);
+    }
+    int status = 1;
+    if (pid > 0)
+        waitpid(pid, &status, 0);
+    remove(path);
+    return pid > 0 && WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc == 3 && !strcmp(argv[1], "--load"))
+        return load_part(argv[2]);
+    long want = argc > 1 ? atol(argv[1]) : 1000000;
+    const char *tmp = getenv("TMPDIR");
+    const char *dir = argc > 2 ? argv[2] : (tmp && *tmp ? tmp : "/tmp");
+    long glb_triangles = argc > 3 ? atol(argv[3]) : 4000000;
+    int r = want > 0 ? export_part(want, dir) : 0;
+    if (r == 0 && glb_triangles > 0)
+        r = glb_part((size_t)glb_triangles, dir, argv[0]);
+    return r;
 }

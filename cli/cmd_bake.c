@@ -404,7 +404,7 @@ static mb_result write_outputs(const bake_args *a, const output_files *f, const 
 
 static mb_result load_mesh(const char *path, int require_uvs, mb_mesh *m, mb_error *err)
 {
-    mb_load_options lo = {require_uvs};
+    mb_load_options lo = {.require_uvs = require_uvs};
     return mb_mesh_load(path, &lo, m, err);
 }
 

@@ -53,11 +53,34 @@ const char *mb_result_string(mb_result r);
 
 /* ---------------------------------------------------------------- mesh model (mesh/) */
 
+/* A material's texture slots, in glTF's terms. */
+typedef enum mb_texture_slot {
+    MB_TEXTURE_NONE = 0,
+    MB_TEXTURE_BASE_COLOR,
+    MB_TEXTURE_METALLIC_ROUGHNESS,
+    MB_TEXTURE_NORMAL,
+    MB_TEXTURE_OCCLUSION,
+    MB_TEXTURE_EMISSIVE
+} mb_texture_slot;
+
+/* glTF's property name of a slot ("baseColorTexture", "metallicRoughnessTexture",
+ * "normalTexture", "occlusionTexture", "emissiveTexture"), or "none". */
+const char *mb_texture_slot_name(mb_texture_slot slot);
+
 typedef struct mb_material {
     char name[64];
     float base_color[4]; /* linear RGBA, default (1,1,1,1) */
     float metallic;      /* [0, 1], default 1 as in glTF */
     float roughness;     /* perceptual roughness [0, 1], default 1 as in glTF */
+    /* The texture whose UV mapping the loaded UVs follow (glTF: baseColorTexture, else the
+     * first of metallicRoughness, normal, occlusion, emissive), the UV set it samples, and
+     * whether its KHR_texture_transform was applied to this material's triangles' UVs:
+     * u' = t[0] u + t[1] v + t[2], v' = t[3] u + t[4] v + t[5]. The transform is applied only
+     * when uv_texture_set is the UV set that was loaded. All zero for formats without textures. */
+    mb_texture_slot uv_texture;
+    int uv_texture_set;
+    int uv_transform_applied;
+    float uv_transform[6];
 } mb_material;
 
 /* A triangle mesh as structure of arrays. Optional arrays are NULL when absent. */
@@ -69,7 +92,8 @@ typedef struct mb_mesh {
 
     size_t triangle_count;
     uint32_t *indices;      /* 3 * triangle_count, counter-clockwise = front */
-    float *uvs;             /* 6 * triangle_count: UV set 0 per corner (u0 v0 u1 v1 u2 v2), or NULL */
+    float *uvs;             /* 6 * triangle_count: the loaded UV set (mb_load_options.uv_set, default 0)
+                               per corner (u0 v0 u1 v1 u2 v2), or NULL */
     uint32_t *triangle_materials; /* triangle_count indices into materials, or NULL */
 
     size_t material_count;
@@ -81,10 +105,15 @@ typedef struct mb_mesh {
 } mb_mesh;
 
 typedef struct mb_load_options {
-    int require_uvs;    /* nonzero: a mesh without UV set 0 is MB_ERR_INPUT */
+    int require_uvs;    /* nonzero: a mesh without the UV set below is MB_ERR_INPUT */
+    int uv_set;         /* which UV set becomes mesh->uvs: glTF TEXCOORD_<uv_set>; 0 = TEXCOORD_0.
+                           A set no primitive has is MB_ERR_INPUT naming it; OBJ, PLY, OFF and
+                           STL hold at most set 0. */
 } mb_load_options;
 
 /* Loads OBJ, PLY, OFF, STL (OpenMesh) or glTF/GLB (tinygltf), chosen by extension.
+ * The path must name a regular, non-empty file: directories, FIFOs, devices and empty files
+ * are MB_ERR_INPUT, checked before the file is opened (a FIFO never blocks a load).
  * Validates: no triangles, NaN/Inf positions or UVs, indices out of range are MB_ERR_INPUT.
  * UVs of bottom-left-origin formats (OBJ, PLY, OFF) are flipped to glTF's convention.
  * On failure *out is left zeroed. */

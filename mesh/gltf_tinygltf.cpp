@@ -2,17 +2,25 @@
 // libtinygltf.so, so TINYGLTF_IMPLEMENTATION is NOT defined here). The rules are documented
 // in gltf_tinygltf.h. Nothing C++ escapes: every entry point catches and returns a result.
 #include "mesh/gltf_tinygltf.h"
+#include "mesh/mesh_format.h"
 
+#include <meshoptimizer.h>
+#include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <cctype>
+#include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <initializer_list>
 #include <fstream>
 #include <map>
 #include <new>
@@ -75,8 +83,12 @@ bool keep_image_uri(const std::string *, const std::string *, const tinygltf::Im
 
 // ------------------------------------------------------------------ accessor decoding
 
+// The bytes of every bufferView: a range of its buffer, or the data an EXT_meshopt_compression
+// view decoded to (which replaces the view's own range in the fallback buffer).
 struct Reader {
     const tinygltf::Model &model;
+    const std::vector<std::vector<unsigned char>> &decoded_views; // per view
+    const std::vector<char> &view_is_decoded;                     // per view
     std::string why; // reason of the last failure, without the file name
 };
 
@@ -106,38 +118,12 @@ int component_size(int ctype)
 
 // One component as a double; integer types map to [0,1] / [-1,1] when normalized, as the
 // specification's conversion table says (signed: max(c / (2^(n-1) - 1), -1)).
-double decode_component(const unsigned char *p, int ctype, bool normalized)
-{
-    switch (ctype) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE: {
-        int8_t x;
-        std::memcpy(&x, p, 1);
-        return normalized ? std::max(x / 127.0, -1.0) : x;
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
-    case TINYGLTF_COMPONENT_TYPE_SHORT: {
-        int16_t x;
-        std::memcpy(&x, p, 2);
-        return normalized ? std::max(x / 32767.0, -1.0) : x;
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-        uint16_t x;
-        std::memcpy(&x, p, 2);
-        return normalized ? x / 65535.0 : x;
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-        uint32_t x;
-        std::memcpy(&x, p, 4);
-        return normalized ? x / 4294967295.0 : x;
-    }
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
-        float x;
-        std::memcpy(&x, p, 4);
-        return x;
-    }
-    }
-    return 0;
-}
+inline double component_value(float x, bool) { return x; }
+inline double component_value(int8_t x, bool n) { return n ? std::max(x / 127.0, -1.0) : x; }
+inline double component_value(uint8_t x, bool n) { return n ? x / 255.0 : x; }
+inline double component_value(int16_t x, bool n) { return n ? std::max(x / 32767.0, -1.0) : x; }
+inline double component_value(uint16_t x, bool n) { return n ? x / 65535.0 : x; }
+inline double component_value(uint32_t x, bool n) { return n ? x / 4294967295.0 : x; }
 
 // Checks that [offset, offset + (count-1)*stride + elem) lies inside a buffer view, and that
 // the view lies inside its buffer; returns a pointer to the view's first byte or NULL.
@@ -150,40 +136,58 @@ const unsigned char *view_range(Reader &r, int view_index, size_t offset, size_t
         return nullptr;
     }
     const tinygltf::BufferView &v = m.bufferViews[size_t(view_index)];
-    if (v.buffer < 0 || size_t(v.buffer) >= m.buffers.size()) {
-        r.why = "bufferView " + std::to_string(view_index) + " names buffer " +
-                std::to_string(v.buffer) + ", which does not exist";
-        return nullptr;
-    }
-    const std::vector<unsigned char> &data = m.buffers[size_t(v.buffer)].data;
-    if (v.byteOffset > data.size() || v.byteLength > data.size() - v.byteOffset) {
-        r.why = "bufferView " + std::to_string(view_index) + " (offset " + std::to_string(v.byteOffset) +
-                ", length " + std::to_string(v.byteLength) + ") exceeds buffer " + std::to_string(v.buffer) +
-                " (" + std::to_string(data.size()) + " bytes)";
-        return nullptr;
+    const unsigned char *start;
+    size_t len = v.byteLength;
+    if (r.view_is_decoded[size_t(view_index)]) {
+        start = r.decoded_views[size_t(view_index)].data(); // its size is byteLength (checked when decoded)
+    } else {
+        if (v.buffer < 0 || size_t(v.buffer) >= m.buffers.size()) {
+            r.why = "bufferView " + std::to_string(view_index) + " names buffer " + std::to_string(v.buffer) +
+                    ", which does not exist";
+            return nullptr;
+        }
+        const std::vector<unsigned char> &data = m.buffers[size_t(v.buffer)].data;
+        if (v.byteOffset > data.size() || v.byteLength > data.size() - v.byteOffset) {
+            r.why = "bufferView " + std::to_string(view_index) + " (offset " + std::to_string(v.byteOffset) +
+                    ", length " + std::to_string(v.byteLength) + ") exceeds buffer " + std::to_string(v.buffer) +
+                    " (" + std::to_string(data.size()) + " bytes)";
+            return nullptr;
+        }
+        start = data.data() + v.byteOffset;
     }
     if (count > 0) {
-        size_t len = v.byteLength;
         bool ok = offset <= len && elem <= len - offset &&
                   (count - 1) <= (len - offset - elem) / (stride ? stride : 1);
         if (!ok) {
             r.why = std::to_string(count) + " elements of " + std::to_string(elem) + " bytes, stride " +
-                    std::to_string(stride) + ", from offset " + std::to_string(offset) +
-                    " exceed bufferView " + std::to_string(view_index) + " (" + std::to_string(len) + " bytes)";
+                    std::to_string(stride) + ", from offset " + std::to_string(offset) + " exceed bufferView " +
+                    std::to_string(view_index) + " (" + std::to_string(len) + " bytes)";
             return nullptr;
         }
     }
-    return data.data() + v.byteOffset;
+    return start;
 }
 
 // An accessor without a bufferView is all zeros plus its sparse values, so its count is not
 // bounded by any data in the file: cap it (16M elements) rather than trust it.
 constexpr size_t MAX_DATALESS_ELEMENTS = size_t(1) << 24;
 
-// Decodes accessor `index` into out (count * ncomp values, converted by decode_component and
-// cast to T), applying sparse substitution. ncomp must match the accessor type.
-template <typename T>
-bool read_accessor(Reader &r, int index, int ncomp_min, int ncomp_max, std::vector<T> &out, int *ncomp_out)
+// Where an accessor's elements are, every range already checked against its data.
+struct Layout {
+    size_t count = 0;
+    int ncomp = 0, ctype = 0;
+    bool normalized = false, is_float = false;
+    const unsigned char *base = nullptr; // first element, or NULL: all zeros
+    size_t stride = 0;
+    size_t sparse_count = 0;
+    int sparse_index_type = 0;
+    const unsigned char *sparse_indices = nullptr, *sparse_values = nullptr;
+};
+
+// Validates accessor `index` (type with ncomp_min..ncomp_max components, a glTF component
+// type, every byte it names inside its buffer view and buffer, sparse indices and values
+// included) and fills its layout. Nothing is allocated, so a hostile count costs nothing.
+bool accessor_layout(Reader &r, int index, int ncomp_min, int ncomp_max, Layout &l)
 {
     const tinygltf::Model &m = r.model;
     if (index < 0 || size_t(index) >= m.accessors.size()) {
@@ -192,8 +196,7 @@ bool read_accessor(Reader &r, int index, int ncomp_min, int ncomp_max, std::vect
     }
     const tinygltf::Accessor &a = m.accessors[size_t(index)];
     const std::string name = "accessor " + std::to_string(index) + ": ";
-    int nc = component_count(a.type);
-    int cs = component_size(a.componentType);
+    const int nc = component_count(a.type), cs = component_size(a.componentType);
     if (nc < ncomp_min || nc > ncomp_max) {
         r.why = name + "type has " + std::to_string(nc) + " components, expected " + std::to_string(ncomp_min) +
                 (ncomp_max != ncomp_min ? ".." + std::to_string(ncomp_max) : "");
@@ -207,43 +210,40 @@ bool read_accessor(Reader &r, int index, int ncomp_min, int ncomp_max, std::vect
         r.why = name + "count " + std::to_string(a.count) + " is too large";
         return false;
     }
+    l = Layout{};
+    l.count = a.count;
+    l.ncomp = nc;
+    l.ctype = a.componentType;
+    l.normalized = a.normalized;
+    l.is_float = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
     const size_t elem = size_t(nc) * size_t(cs);
-    const unsigned char *base = nullptr;
-    int stride = 0;
     if (a.bufferView >= 0) {
         if (size_t(a.bufferView) >= m.bufferViews.size()) {
             r.why = name + "bufferView " + std::to_string(a.bufferView) + " does not exist";
             return false;
         }
-        stride = a.ByteStride(m.bufferViews[size_t(a.bufferView)]);
+        int stride = a.ByteStride(m.bufferViews[size_t(a.bufferView)]);
         if (stride <= 0) {
             r.why = name + "invalid byteStride " + std::to_string(m.bufferViews[size_t(a.bufferView)].byteStride) +
                     " for its component type";
             return false;
         }
-        // Range first, allocation after: a hostile count cannot make us allocate.
-        base = view_range(r, a.bufferView, a.byteOffset, a.count, size_t(stride), elem);
-        if (!base) {
+        const unsigned char *view = view_range(r, a.bufferView, a.byteOffset, a.count, size_t(stride), elem);
+        if (!view) {
             r.why = name + r.why;
             return false;
         }
+        l.base = view + a.byteOffset;
+        l.stride = size_t(stride);
     } else if (a.count > MAX_DATALESS_ELEMENTS) {
         r.why = name + "count " + std::to_string(a.count) + " without a bufferView exceeds the limit of " +
                 std::to_string(MAX_DATALESS_ELEMENTS);
         return false;
     }
-    out.assign(a.count * size_t(nc), T(0)); // no bufferView: zeros (then sparse), per the spec
-    if (base) {
-        base += a.byteOffset;
-        for (size_t i = 0; i < a.count; ++i)
-            for (int c = 0; c < nc; ++c)
-                out[i * size_t(nc) + size_t(c)] =
-                    T(decode_component(base + i * size_t(stride) + size_t(c) * size_t(cs), a.componentType, a.normalized));
-    }
     if (a.sparse.isSparse && a.sparse.count > 0) {
-        size_t n = size_t(a.sparse.count);
-        int ict = a.sparse.indices.componentType;
-        size_t isz = size_t(component_size(ict));
+        const size_t n = size_t(a.sparse.count);
+        const int ict = a.sparse.indices.componentType;
+        const size_t isz = size_t(component_size(ict));
         if (ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
             ict != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
             r.why = name + "sparse indices have componentType " + std::to_string(ict);
@@ -261,23 +261,76 @@ bool read_accessor(Reader &r, int index, int ncomp_min, int ncomp_max, std::vect
             r.why = name + "sparse: " + r.why;
             return false;
         }
-        ib += a.sparse.indices.byteOffset;
-        vb += a.sparse.values.byteOffset;
-        for (size_t k = 0; k < n; ++k) {
-            double target = decode_component(ib + k * isz, ict, false);
-            if (target >= double(a.count)) {
-                r.why = name + "sparse index " + std::to_string(size_t(target)) + " out of range (count " +
-                        std::to_string(a.count) + ")";
-                return false;
-            }
-            size_t t = size_t(target);
-            for (int c = 0; c < nc; ++c)
-                out[t * size_t(nc) + size_t(c)] = T(decode_component(vb + k * elem + size_t(c) * size_t(cs),
-                                                                     a.componentType, a.normalized));
-        }
+        l.sparse_count = n;
+        l.sparse_index_type = ict;
+        l.sparse_indices = ib + a.sparse.indices.byteOffset;
+        l.sparse_values = vb + a.sparse.values.byteOffset;
     }
-    if (ncomp_out)
-        *ncomp_out = nc;
+    return true;
+}
+
+// Calls store(i, v) for elements first..first+count of a run of S-typed components, v holding
+// the element's ncomp values as doubles.
+template <typename S, typename F>
+void visit_run(const unsigned char *base, size_t count, size_t stride, int ncomp, bool normalized, F &store)
+{
+    double v[4] = {0, 0, 0, 0};
+    for (size_t i = 0; i < count; ++i) {
+        const unsigned char *p = base + i * stride;
+        for (int c = 0; c < ncomp; ++c) {
+            S x;
+            std::memcpy(&x, p + size_t(c) * sizeof(S), sizeof(S));
+            v[c] = component_value(x, normalized);
+        }
+        store(i, v);
+    }
+}
+
+template <typename F>
+void visit_typed(int ctype, const unsigned char *base, size_t count, size_t stride, int ncomp, bool normalized, F &store)
+{
+    switch (ctype) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: visit_run<float>(base, count, stride, ncomp, normalized, store); break;
+    case TINYGLTF_COMPONENT_TYPE_BYTE: visit_run<int8_t>(base, count, stride, ncomp, normalized, store); break;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: visit_run<uint8_t>(base, count, stride, ncomp, normalized, store); break;
+    case TINYGLTF_COMPONENT_TYPE_SHORT: visit_run<int16_t>(base, count, stride, ncomp, normalized, store); break;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: visit_run<uint16_t>(base, count, stride, ncomp, normalized, store); break;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: visit_run<uint32_t>(base, count, stride, ncomp, normalized, store); break;
+    }
+}
+
+// Decodes every element of a checked layout in order through store(i, v) (zeros where the
+// accessor has no bufferView), then each sparse substitution through store(target, v), so a
+// store that writes element i to its place ends with the accessor's values. Returns false,
+// with r.why, when a sparse index is out of range (then nothing is substituted).
+template <typename F>
+bool visit_accessor(Reader &r, const Layout &l, F &&store)
+{
+    if (l.base) {
+        visit_typed(l.ctype, l.base, l.count, l.stride, l.ncomp, l.normalized, store);
+    } else {
+        const double zero[4] = {0, 0, 0, 0};
+        for (size_t i = 0; i < l.count; ++i)
+            store(i, zero);
+    }
+    if (!l.sparse_count)
+        return true;
+    std::vector<size_t> targets(l.sparse_count);
+    bool in_range = true;
+    auto target_of = [&](size_t k, const double *v) {
+        targets[k] = size_t(v[0]);
+        if (v[0] >= double(l.count) && in_range) {
+            in_range = false;
+            r.why = "sparse index " + std::to_string(size_t(v[0])) + " out of range (count " + std::to_string(l.count) + ")";
+        }
+    };
+    visit_typed(l.sparse_index_type, l.sparse_indices, l.sparse_count, size_t(component_size(l.sparse_index_type)), 1,
+                false, target_of);
+    if (!in_range)
+        return false;
+    auto substitute = [&](size_t k, const double *v) { store(targets[k], v); };
+    visit_typed(l.ctype, l.sparse_values, l.sparse_count, size_t(l.ncomp) * size_t(component_size(l.ctype)), l.ncomp,
+                l.normalized, substitute);
     return true;
 }
 
@@ -395,105 +448,645 @@ bool collect_instances(const tinygltf::Model &m, int root, std::vector<char> &vi
     return true;
 }
 
-// ------------------------------------------------------------------ loading
+// ------------------------------------------------------------------ reading files
 
-// Mesh under construction (plain vectors, moved into an mb_mesh at the end).
-struct Builder {
-    std::vector<double> positions;
-    std::vector<float> normals, colors, vertex_uvs; // per vertex
-    std::vector<uint32_t> indices;
-    std::vector<uint32_t> triangle_materials;
-    bool all_have_normals = true, any_uvs = false, any_colors = false;
+// Opens a file for reading and checks, on the open descriptor, that it is a regular file with
+// data. O_NONBLOCK keeps open() of a FIFO from waiting for a writer. Returns the descriptor,
+// or -1 with why set ("is a directory", "No such file or directory", ...).
+int open_regular(const std::string &path, size_t &size, std::string &why, int &errnum)
+{
+    errnum = 0;
+    int fd = open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+        errnum = errno;
+        why = std::strerror(errnum);
+        return -1;
+    }
+    struct stat st;
+    const char *problem = fstat(fd, &st) != 0 ? std::strerror(errno) : mb_file_status_problem(&st);
+    if (problem) {
+        why = problem;
+        close(fd);
+        return -1;
+    }
+    size = size_t(st.st_size);
+    return fd;
+}
+
+// Reads n bytes at offset; false on a short read (a file truncated while we read it) or an error.
+bool read_at(int fd, size_t offset, void *dst, size_t n)
+{
+    unsigned char *p = static_cast<unsigned char *>(dst);
+    while (n > 0) {
+        ssize_t k = pread(fd, p, n, off_t(offset));
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k <= 0)
+            return false;
+        p += k, offset += size_t(k), n -= size_t(k);
+    }
+    return true;
+}
+
+// A glTF file split as the loader needs it: the JSON text and, for a GLB, its BIN chunk.
+struct FileParts {
+    std::string json;
+    std::vector<unsigned char> bin;
+    bool glb = false, has_bin = false;
 };
 
-// Extensions that only add material or scene information: geometry reads the same without them.
-bool extension_is_harmless(const std::string &e)
+uint32_t le32(const unsigned char *p)
 {
-    static const char *prefixes[] = {"KHR_materials_", "KHR_texture_", "EXT_texture_", "KHR_lights_punctual",
-                                     "KHR_mesh_quantization", "KHR_xmp", "KHR_animation_pointer"};
+    return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+
+// Reads a .gltf (the JSON) or a .glb (chosen by content, not by name: a .gltf that is really a
+// GLB still loads). The GLB's BIN chunk is read straight into its own vector, which becomes
+// buffer 0's data without a copy.
+mb_result read_gltf_file(const char *path, FileParts &out, mb_error *err)
+{
+    size_t size = 0;
+    std::string why;
+    int errnum;
+    int fd = open_regular(path, size, why, errnum);
+    if (fd < 0)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot open: %s", path, why.c_str());
+    struct Closer {
+        int fd;
+        ~Closer() { close(fd); }
+    } closer{fd};
+    auto short_read = [&]() { return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, errno ? std::strerror(errno) : "the file shrank while it was read"); };
+    unsigned char head[20] = {0};
+    const size_t head_len = std::min(size, sizeof head);
+    if (!read_at(fd, 0, head, head_len))
+        return short_read();
+    out.glb = head_len >= 4 && std::memcmp(head, "glTF", 4) == 0;
+    if (!out.glb) {
+        out.json.resize(size);
+        return read_at(fd, 0, &out.json[0], size) ? MB_OK : short_read();
+    }
+    auto bad = [&](const std::string &what) {
+        return mb_error_set(err, MB_ERR_INPUT, "%s: invalid GLB: %s", path, what.c_str());
+    };
+    if (head_len < 20)
+        return bad("the file ends inside the 20-byte header (" + std::to_string(size) + " bytes)");
+    const uint32_t version = le32(head + 4), length = le32(head + 8);
+    const uint32_t json_length = le32(head + 12), json_type = le32(head + 16);
+    if (version != 2)
+        return bad("container version " + std::to_string(version) + " (maskbake reads version 2)");
+    if (length > size)
+        return bad("the header says " + std::to_string(length) + " bytes but the file has " + std::to_string(size) +
+                   " (truncated?)");
+    if (json_type != 0x4E4F534Au)
+        return bad("the first chunk is not JSON");
+    if (json_length == 0 || uint64_t(json_length) > uint64_t(length) - 20)
+        return bad("the JSON chunk (" + std::to_string(json_length) + " bytes) does not fit in the file's " +
+                   std::to_string(length) + " bytes");
+    out.json.resize(json_length);
+    if (!read_at(fd, 20, &out.json[0], json_length))
+        return short_read();
+    // Chunks start 4-byte aligned; the BIN chunk, when present, comes second. Chunks of other
+    // types are skipped, as the specification asks of readers.
+    const uint64_t at = (20 + uint64_t(json_length) + 3) & ~uint64_t(3);
+    if (at + 8 <= length) {
+        unsigned char ch[8];
+        if (!read_at(fd, size_t(at), ch, 8))
+            return short_read();
+        const uint32_t bin_length = le32(ch), bin_type = le32(ch + 4);
+        if (bin_type == 0x004E4942u) {
+            if (uint64_t(bin_length) > length - at - 8)
+                return bad("the BIN chunk (" + std::to_string(bin_length) + " bytes) runs past the end of the file (" +
+                           std::to_string(length) + " bytes)");
+            out.bin.resize(bin_length);
+            if (bin_length && !read_at(fd, size_t(at + 8), out.bin.data(), bin_length))
+                return short_read();
+            out.has_bin = true;
+        }
+    }
+    return MB_OK;
+}
+
+// ------------------------------------------------------------------ buffers and URIs
+
+// Decodes %XX escapes of a relative URI into the file name it stands for.
+std::string uri_decode(const std::string &s)
+{
+    auto hex = [](char c) {
+        return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+    };
+    std::string r;
+    r.reserve(s.size());
+    for (size_t i = 0; i < s.size(); ++i) {
+        int h, l;
+        if (s[i] == '%' && i + 2 < s.size() && (h = hex(s[i + 1])) >= 0 && (l = hex(s[i + 2])) >= 0) {
+            r += char(h * 16 + l);
+            i += 2;
+        } else {
+            r += s[i];
+        }
+    }
+    return r;
+}
+
+// Decodes RFC 4648 base64 (with or without '=' padding); false on any other character.
+bool base64_decode(const char *s, size_t n, std::vector<unsigned char> &out)
+{
+    auto value = [](unsigned char c) {
+        return c >= 'A' && c <= 'Z' ? c - 'A' : c >= 'a' && c <= 'z' ? c - 'a' + 26 : c >= '0' && c <= '9' ? c - '0' + 52
+             : c == '+' ? 62 : c == '/' ? 63 : -1;
+    };
+    while (n > 0 && s[n - 1] == '=')
+        --n;
+    out.clear();
+    out.reserve(n / 4 * 3 + 3);
+    uint32_t acc = 0;
+    int bits = 0;
+    for (size_t i = 0; i < n; ++i) {
+        int v = value(static_cast<unsigned char>(s[i]));
+        if (v < 0)
+            return false;
+        acc = ((acc << 6) | uint32_t(v)) & 0xFFFFu; // only the bits not yet emitted matter
+        bits += 6;
+        if (bits >= 8) {
+            bits -= 8;
+            out.push_back(static_cast<unsigned char>(acc >> bits));
+        }
+    }
+    return true;
+}
+
+// ------------------------------------------------------------------ what the JSON asks for
+
+using json = nlohmann::json;
+
+// A member that is a non-negative integer.
+bool json_size(const json &o, const char *key, size_t &out)
+{
+    auto it = o.find(key);
+    if (it == o.end() || !it->is_number_unsigned())
+        return false;
+    out = it->get<size_t>();
+    return true;
+}
+
+// o[a][b]... as an object, or NULL.
+const json *json_object(const json &o, std::initializer_list<const char *> keys)
+{
+    const json *at = &o;
+    for (const char *k : keys) {
+        if (!at->is_object())
+            return nullptr;
+        auto it = at->find(k);
+        if (it == at->end())
+            return nullptr;
+        at = &*it;
+    }
+    return at->is_object() ? at : nullptr;
+}
+
+bool json_has_string(const json &doc, const char *array, const char *value)
+{
+    auto it = doc.find(array);
+    if (it == doc.end() || !it->is_array())
+        return false;
+    for (const json &e : *it)
+        if (e.is_string() && e.get_ref<const std::string &>() == value)
+            return true;
+    return false;
+}
+
+// Required extensions maskbake honours: those it decodes, and those that only add shading,
+// lights, texture formats or metadata, so that geometry and UVs read the same without them.
+bool required_extension_supported(const std::string &e)
+{
+    static const char *const exact[] = {"KHR_mesh_quantization", "EXT_meshopt_compression", "KHR_lights_punctual",
+                                        "KHR_xmp", "KHR_xmp_json_ld", "KHR_animation_pointer", "EXT_lights_image_based"};
+    static const char *const prefixes[] = {"KHR_materials_", "KHR_texture_", "EXT_texture_"};
+    for (const char *x : exact)
+        if (e == x)
+            return true;
     for (const char *p : prefixes)
         if (e.compare(0, std::strlen(p), p) == 0)
             return true;
     return false;
 }
 
-// Triangles of one primitive as corner indices into its own vertex range.
-bool primitive_triangles(int mode, const std::vector<uint32_t> &idx, std::vector<uint32_t> &tris)
+// Runs before any buffer is read, so an unsupported file is named as such instead of failing
+// later on the data that extension changed.
+mb_result check_required_extensions(const char *path, const json &doc, mb_error *err)
 {
-    size_t n = idx.size();
-    tris.clear();
-    if (mode == TINYGLTF_MODE_TRIANGLES) {
-        tris.assign(idx.begin(), idx.begin() + long(n - n % 3));
-    } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
-        // p_i = {v_i, v_{i+(1+i%2)}, v_{i+(2-i%2)}} keeps every triangle's winding.
-        for (size_t i = 0; i + 2 < n; ++i) {
-            uint32_t a = idx[i], b = idx[i + 1 + (i % 2)], c = idx[i + 2 - (i % 2)];
-            if (a == b || b == c || a == c)
-                continue; // a stitch between strips, not a surface
-            tris.push_back(a), tris.push_back(b), tris.push_back(c);
-        }
-    } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
-        // p_i = {v_{i+1}, v_{i+2}, v_0}.
-        for (size_t i = 0; i + 2 < n; ++i) {
-            uint32_t a = idx[i + 1], b = idx[i + 2], c = idx[0];
-            if (a == b || b == c || a == c)
-                continue;
-            tris.push_back(a), tris.push_back(b), tris.push_back(c);
-        }
-    } else {
+    auto it = doc.find("extensionsRequired");
+    if (it == doc.end())
+        return MB_OK;
+    if (!it->is_array())
+        return mb_error_set(err, MB_ERR_INPUT, "%s: extensionsRequired is not an array", path);
+    for (const json &e : *it) {
+        if (!e.is_string())
+            return mb_error_set(err, MB_ERR_INPUT, "%s: extensionsRequired holds a non-string", path);
+        const std::string &name = e.get_ref<const std::string &>();
+        if (name == "KHR_draco_mesh_compression")
+            return mb_error_set(err, MB_ERR_INPUT,
+                                "%s: uses KHR_draco_mesh_compression, which maskbake does not decode: re-export the "
+                                "file without Draco compression", path);
+        if (!required_extension_supported(name))
+            return mb_error_set(err, MB_ERR_INPUT,
+                                "%s: uses %s, a required glTF extension that maskbake does not support: re-export "
+                                "the file without it", path, one_line(name).c_str());
+    }
+    return MB_OK;
+}
+
+// tinygltf parses this 4-byte buffer in place of every real one; the data read here is
+// swapped in afterwards, so no buffer is read or copied twice.
+const char *const PLACEHOLDER_URI = "data:application/octet-stream;base64,AAAAAA==";
+
+bool uri_has_scheme(const std::string &uri)
+{
+    size_t colon = uri.find(':');
+    if (colon == std::string::npos || colon == 0)
         return false;
+    for (size_t i = 0; i < colon; ++i) {
+        char c = uri[i];
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '+' || c == '-' || c == '.'))
+            return false;
     }
     return true;
 }
 
-// Appends a primitive's triangles (corner indices relative to base); a mirroring transform
-// swaps two corners so the front side stays counter-clockwise.
-void append_triangles(Builder &b, const std::vector<uint32_t> &tris, uint32_t base, bool mirror, uint32_t mat)
+// Fills data[i] with buffer i's bytes (its GLB BIN chunk, data URI or file, exactly
+// byteLength of them) and replaces its JSON by the placeholder. Buffers that only back
+// EXT_meshopt_compression views (fallbacks) stay empty: they are never read.
+mb_result load_buffers(const char *path, FileParts &parts, json &doc, std::vector<std::vector<unsigned char>> &data,
+                       mb_error *err)
 {
-    for (size_t t = 0; t + 2 < tris.size(); t += 3) {
-        uint32_t c0 = tris[t], c1 = tris[t + 1], c2 = tris[t + 2];
-        if (mirror)
-            std::swap(c1, c2);
-        b.indices.push_back(base + c0);
-        b.indices.push_back(base + c1);
-        b.indices.push_back(base + c2);
-        b.triangle_materials.push_back(mat);
+    auto list = doc.find("buffers");
+    if (list == doc.end() || !list->is_array())
+        return MB_OK; // tinygltf judges whether the file may lack buffers
+    const std::string full(path);
+    const size_t slash = full.rfind('/');
+    const std::string dir = slash == std::string::npos ? "" : full.substr(0, slash + 1);
+    const bool meshopt = json_has_string(doc, "extensionsUsed", "EXT_meshopt_compression") ||
+                         json_has_string(doc, "extensionsRequired", "EXT_meshopt_compression");
+    data.resize(list->size());
+    for (size_t i = 0; i < list->size(); ++i) {
+        json &b = (*list)[i];
+        size_t length;
+        if (!b.is_object() || !json_size(b, "byteLength", length))
+            continue; // tinygltf names the problem
+        auto fail = [&](const std::string &what) {
+            return mb_error_set(err, MB_ERR_INPUT, "%s: buffer %zu %s", path, i, what.c_str());
+        };
+        auto u = b.find("uri");
+        const std::string uri = u != b.end() && u->is_string() ? u->get<std::string>() : "";
+        const json *ext = json_object(b, {"extensions", "EXT_meshopt_compression"});
+        const bool fallback = ext && ext->value("fallback", false);
+        std::vector<unsigned char> &d = data[i];
+        if (fallback) {
+            // never read: each of its views is decoded from its compressed copy
+        } else if (uri.empty()) {
+            if (parts.glb && i == 0) {
+                if (!parts.has_bin)
+                    return fail("refers to the GLB's BIN chunk, which the file does not have");
+                if (length > parts.bin.size())
+                    return fail("has byteLength " + std::to_string(length) + " but the GLB's BIN chunk holds " +
+                                std::to_string(parts.bin.size()) + " bytes");
+                d.swap(parts.bin);
+                d.resize(length);
+            } else if (!meshopt) {
+                return fail("has no uri (only the first buffer of a GLB may omit it)");
+            } // else: EXT_meshopt_compression's placeholder for uncompressed data that is not stored
+        } else if (uri.compare(0, 5, "data:") == 0) {
+            size_t comma = uri.find(',');
+            if (comma == std::string::npos || comma < 7 || uri.compare(comma - 7, 7, ";base64") != 0)
+                return fail("has a data URI that is not base64");
+            if (!base64_decode(uri.data() + comma + 1, uri.size() - comma - 1, d))
+                return fail("has a data URI with invalid base64");
+            if (d.size() < length)
+                return fail("has a data URI of " + std::to_string(d.size()) + " bytes, fewer than its byteLength " +
+                            std::to_string(length));
+            d.resize(length);
+        } else {
+            if (uri_has_scheme(uri))
+                return fail("names \"" + one_line(uri) + "\", which is not a relative file URI");
+            const std::string file = dir + uri_decode(uri);
+            size_t size = 0;
+            std::string why;
+            int errnum;
+            int fd = open_regular(file, size, why, errnum);
+            if (fd < 0)
+                return fail(errnum == ENOENT ? "file " + file + " is missing"
+                                             : "file " + file + (errnum ? " cannot be opened: " : " ") + why);
+            if (size < length) {
+                close(fd);
+                return fail("file " + file + " has " + std::to_string(size) + " bytes, fewer than its byteLength " +
+                            std::to_string(length));
+            }
+            d.resize(length);
+            bool ok = read_at(fd, 0, d.data(), length);
+            close(fd);
+            if (!ok)
+                return fail("file " + file + " cannot be read: " + std::strerror(errno ? errno : EIO));
+        }
+        b["uri"] = PLACEHOLDER_URI;
+        b["byteLength"] = 4;
     }
+    return MB_OK;
 }
 
-mb_result load_model(const char *path, tinygltf::Model &model, mb_error *err)
+// Decodes every bufferView that carries EXT_meshopt_compression with Debian's meshoptimizer
+// (attribute, triangle and index codecs, then the octahedral, quaternion or exponential filter)
+// into decoded[view], after checking the specification's rules for the extension object.
+mb_result decode_meshopt_views(const char *path, const json &doc, const std::vector<std::vector<unsigned char>> &buffers,
+                               std::vector<std::vector<unsigned char>> &decoded, std::vector<char> &is_decoded,
+                               mb_error *err)
 {
-    // Pick the parser by content, not by name: a .gltf that is really a GLB still loads.
-    char magic[4] = {0, 0, 0, 0};
-    FILE *f = std::fopen(path, "rb");
-    if (!f)
-        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot open: %s", path, std::strerror(errno));
-    size_t got = std::fread(magic, 1, 4, f);
-    std::fclose(f);
-    bool glb = got == 4 && std::memcmp(magic, "glTF", 4) == 0;
+    auto views = doc.find("bufferViews");
+    if (views == doc.end() || !views->is_array())
+        return MB_OK;
+    decoded.resize(views->size());
+    is_decoded.assign(views->size(), 0);
+    for (size_t i = 0; i < views->size(); ++i) {
+        const json &v = (*views)[i];
+        const json *e = json_object(v, {"extensions", "EXT_meshopt_compression"});
+        if (!e)
+            continue;
+        auto fail = [&](const std::string &what) {
+            return mb_error_set(err, MB_ERR_INPUT, "%s: bufferView %zu: EXT_meshopt_compression %s", path, i,
+                                what.c_str());
+        };
+        size_t buffer, offset = 0, length, stride, count, view_length, view_stride;
+        if (!json_size(*e, "buffer", buffer) || !json_size(*e, "byteLength", length) ||
+            !json_size(*e, "byteStride", stride) || !json_size(*e, "count", count))
+            return fail("needs non-negative integers buffer, byteLength, byteStride and count");
+        if (e->contains("byteOffset") && !json_size(*e, "byteOffset", offset))
+            return fail("byteOffset is not a non-negative integer");
+        if (!json_size(v, "byteLength", view_length))
+            return fail("sits on a bufferView without a valid byteLength");
+        const std::string mode = e->value("mode", std::string()), filter = e->value("filter", std::string("NONE"));
+        const bool attributes = mode == "ATTRIBUTES", triangles = mode == "TRIANGLES", indices = mode == "INDICES";
+        if (!attributes && !triangles && !indices)
+            return fail("mode \"" + one_line(mode) + "\" is not ATTRIBUTES, TRIANGLES or INDICES");
+        if (filter != "NONE" && filter != "OCTAHEDRAL" && filter != "QUATERNION" && filter != "EXPONENTIAL")
+            return fail("filter \"" + one_line(filter) + "\" is unknown");
+        bool stride_ok = attributes ? stride > 0 && stride % 4 == 0 && stride <= 256 : stride == 2 || stride == 4;
+        if (filter == "OCTAHEDRAL")
+            stride_ok = stride_ok && (stride == 4 || stride == 8);
+        if (filter == "QUATERNION")
+            stride_ok = stride_ok && stride == 8;
+        if (!stride_ok || (!attributes && filter != "NONE") || (triangles && count % 3 != 0))
+            return fail("byteStride " + std::to_string(stride) + ", count " + std::to_string(count) + ", mode " + mode +
+                        " and filter " + filter + " do not fit together");
+        if (json_size(v, "byteStride", view_stride) && view_stride != stride)
+            return fail("byteStride " + std::to_string(stride) + " differs from the bufferView's " +
+                        std::to_string(view_stride));
+        if (count > view_length / stride || count * stride != view_length)
+            return fail("count " + std::to_string(count) + " x byteStride " + std::to_string(stride) +
+                        " differs from the bufferView's byteLength " + std::to_string(view_length));
+        if (buffer >= buffers.size() || offset > buffers[buffer].size() || length > buffers[buffer].size() - offset)
+            return fail("data (offset " + std::to_string(offset) + ", " + std::to_string(length) +
+                        " bytes) is not inside buffer " + std::to_string(buffer) +
+                        (buffer < buffers.size() ? " (" + std::to_string(buffers[buffer].size()) + " bytes)" : ""));
+        // The codecs expand at most 64x (an attribute block of 256 elements costs at least 4
+        // header bytes per byte of stride); a larger claim is corrupt and must not allocate.
+        if (view_length / 64 > length + 64)
+            return fail("claims " + std::to_string(view_length) + " bytes from " + std::to_string(length) +
+                        ", more than the codecs can expand");
+        std::vector<unsigned char> &out = decoded[i];
+        out.resize(view_length);
+        const unsigned char *src = buffers[buffer].data() + offset;
+        int rc = attributes  ? meshopt_decodeVertexBuffer(out.data(), count, stride, src, length)
+                 : triangles ? meshopt_decodeIndexBuffer(out.data(), count, stride, src, length)
+                             : meshopt_decodeIndexSequence(out.data(), count, stride, src, length);
+        if (rc != 0)
+            return fail("data is corrupt (meshoptimizer's " + mode + " decoder returned " + std::to_string(rc) + ")");
+        if (filter == "OCTAHEDRAL")
+            meshopt_decodeFilterOct(out.data(), count, stride);
+        else if (filter == "QUATERNION")
+            meshopt_decodeFilterQuat(out.data(), count, stride);
+        else if (filter == "EXPONENTIAL")
+            meshopt_decodeFilterExp(out.data(), count, stride);
+        is_decoded[i] = 1;
+    }
+    return MB_OK;
+}
+
+// Which texture's UV mapping a material's triangles follow, and its KHR_texture_transform.
+struct MaterialUv {
+    mb_texture_slot slot = MB_TEXTURE_NONE;
+    int texcoord = 0;                  // the UV set that texture samples
+    bool transformed = false;          // it carries KHR_texture_transform
+    double t[6] = {1, 0, 0, 0, 1, 0};  // u' = t0 u + t1 v + t2, v' = t3 u + t4 v + t5
+};
+
+// Picks per material the base-colour texture, else the first of metallicRoughness, normal,
+// occlusion, emissive, and reads its texCoord and KHR_texture_transform (offset, rotation,
+// scale, texCoord override) as the affine map T * R * S. Rotation turns counter-clockwise as
+// seen in the image (v down), which is how the specification's example maps the unit square
+// onto the image's lower-left quadrant.
+mb_result material_uv_choices(const char *path, const json &doc, std::vector<MaterialUv> &out, mb_error *err)
+{
+    auto mats = doc.find("materials");
+    if (mats == doc.end() || !mats->is_array())
+        return MB_OK;
+    out.assign(mats->size(), MaterialUv{});
+    for (size_t i = 0; i < mats->size(); ++i) {
+        const json &m = (*mats)[i];
+        const struct {
+            mb_texture_slot slot;
+            const json *info;
+        } slots[] = {
+            {MB_TEXTURE_BASE_COLOR, json_object(m, {"pbrMetallicRoughness", "baseColorTexture"})},
+            {MB_TEXTURE_METALLIC_ROUGHNESS, json_object(m, {"pbrMetallicRoughness", "metallicRoughnessTexture"})},
+            {MB_TEXTURE_NORMAL, json_object(m, {"normalTexture"})},
+            {MB_TEXTURE_OCCLUSION, json_object(m, {"occlusionTexture"})},
+            {MB_TEXTURE_EMISSIVE, json_object(m, {"emissiveTexture"})},
+        };
+        const json *info = nullptr;
+        MaterialUv &mu = out[i];
+        for (const auto &s : slots)
+            if (s.info) {
+                mu.slot = s.slot;
+                info = s.info;
+                break;
+            }
+        if (!info)
+            continue;
+        auto fail = [&](const std::string &what) {
+            return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu: %s %s", path, i, mb_texture_slot_name(mu.slot),
+                                what.c_str());
+        };
+        auto texcoord = [&](const json &o, int &set) {
+            size_t n = 0;
+            if (!o.contains("texCoord"))
+                return true;
+            if (!json_size(o, "texCoord", n) || n > 255)
+                return false;
+            set = int(n);
+            return true;
+        };
+        if (!texcoord(*info, mu.texcoord))
+            return fail("texCoord is not a UV set number");
+        const json *x = json_object(*info, {"extensions", "KHR_texture_transform"});
+        if (!x)
+            continue;
+        double offset[2] = {0, 0}, scale[2] = {1, 1}, rotation = 0;
+        auto pair = [&](const char *key, double *dst) {
+            auto it = x->find(key);
+            if (it == x->end())
+                return true;
+            if (!it->is_array() || it->size() != 2 || !(*it)[0].is_number() || !(*it)[1].is_number())
+                return false;
+            dst[0] = (*it)[0].get<double>(), dst[1] = (*it)[1].get<double>();
+            return std::isfinite(dst[0]) && std::isfinite(dst[1]);
+        };
+        if (!pair("offset", offset) || !pair("scale", scale))
+            return fail("KHR_texture_transform offset and scale must be two finite numbers");
+        if (x->contains("rotation")) {
+            const json &r = (*x)["rotation"];
+            if (!r.is_number() || !std::isfinite(r.get<double>()))
+                return fail("KHR_texture_transform rotation must be a finite number");
+            rotation = r.get<double>();
+        }
+        if (!texcoord(*x, mu.texcoord))
+            return fail("KHR_texture_transform texCoord is not a UV set number");
+        const double c = std::cos(rotation), s = std::sin(rotation);
+        const double t[6] = {c * scale[0], s * scale[1], offset[0], -s * scale[0], c * scale[1], offset[1]};
+        std::memcpy(mu.t, t, sizeof t);
+        mu.transformed = true;
+    }
+    return MB_OK;
+}
+
+// The model plus what the loader learned outside tinygltf: decoded meshopt views and the UV
+// mapping of each material.
+struct Loaded {
+    tinygltf::Model model;
+    std::vector<std::vector<unsigned char>> decoded_views;
+    std::vector<char> view_is_decoded;
+    std::vector<MaterialUv> material_uvs;
+};
+
+bool no_file_exists(const std::string &, void *) { return false; }
+std::string same_path(const std::string &p, void *) { return p; }
+bool no_file_read(std::vector<unsigned char> *, std::string *why, const std::string &, void *)
+{
+    if (why)
+        *why = "maskbake reads buffers itself";
+    return false;
+}
+bool no_file_write(std::string *, const std::string &, const std::vector<unsigned char> &, void *) { return false; }
+
+mb_result load_model(const char *path, Loaded &L, mb_error *err)
+{
+    FileParts parts;
+    mb_result r = read_gltf_file(path, parts, err);
+    if (r != MB_OK)
+        return r;
+    const char *kind = parts.glb ? "GLB" : "glTF";
+    json doc;
+    try {
+        doc = json::parse(parts.json);
+    } catch (const json::exception &e) {
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot parse %s: %s", path, kind, one_line(e.what()).c_str());
+    }
+    std::string().swap(parts.json);
+    if (!doc.is_object())
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot parse %s: the JSON is not an object", path, kind);
+    std::vector<std::vector<unsigned char>> buffers;
+    if ((r = check_required_extensions(path, doc, err)) != MB_OK || (r = load_buffers(path, parts, doc, buffers, err)) != MB_OK ||
+        (r = decode_meshopt_views(path, doc, buffers, L.decoded_views, L.view_is_decoded, err)) != MB_OK ||
+        (r = material_uv_choices(path, doc, L.material_uvs, err)) != MB_OK)
+        return r;
+    // maskbake needs no pixels: without images tinygltf opens no image file and decodes no
+    // embedded one.
+    doc.erase("images");
+    const std::string text = doc.dump();
+    doc = json();
+    if (text.size() > UINT32_MAX)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: the JSON is larger than 4 GiB", path);
 
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(skip_image, nullptr);
+    loader.SetFsCallbacks(tinygltf::FsCallbacks{no_file_exists, same_path, no_file_read, no_file_write, nullptr});
     std::string terr, twarn;
-    bool ok = glb ? loader.LoadBinaryFromFile(&model, &terr, &twarn, path)
-                  : loader.LoadASCIIFromFile(&model, &terr, &twarn, path);
-    if (!ok) {
+    if (!loader.LoadASCIIFromString(&L.model, &terr, &twarn, text.data(), unsigned(text.size()), "")) {
         std::string msg = one_line(terr);
         std::string w = one_line(twarn);
         if (!w.empty())
             msg += (msg.empty() ? "" : " ") + std::string("(") + w + ")";
-        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot parse %s: %s", path, glb ? "GLB" : "glTF",
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot parse %s: %s", path, kind,
                             msg.empty() ? "unknown error" : msg.c_str());
     }
-    for (const std::string &e : model.extensionsRequired)
-        if (!extension_is_harmless(e))
-            return mb_error_set(err, MB_ERR_INPUT, "%s: requires unsupported glTF extension %s", path, e.c_str());
+    if (L.model.buffers.size() != buffers.size())
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot parse %s: %zu buffers, but %zu were read", path, kind,
+                            L.model.buffers.size(), buffers.size());
+    for (size_t i = 0; i < buffers.size(); ++i)
+        L.model.buffers[i].data.swap(buffers[i]);
+    L.decoded_views.resize(L.model.bufferViews.size());
+    L.view_is_decoded.resize(L.model.bufferViews.size(), 0);
     return MB_OK;
 }
 
-mb_result build_mesh(const char *path, const tinygltf::Model &model, mb_mesh *out, mb_gltf_load_info *info,
+// ------------------------------------------------------------------ building the mesh
+
+// Triangles of a strip or fan as corner indices into its own vertex range.
+void strip_or_fan_triangles(int mode, const std::vector<uint32_t> &idx, std::vector<uint32_t> &tris)
+{
+    const size_t n = idx.size();
+    tris.clear();
+    for (size_t i = 0; i + 2 < n; ++i) {
+        uint32_t a, b, c;
+        if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) // p_i = {v_i, v_{i+(1+i%2)}, v_{i+(2-i%2)}} keeps the winding
+            a = idx[i], b = idx[i + 1 + (i % 2)], c = idx[i + 2 - (i % 2)];
+        else // fan: p_i = {v_{i+1}, v_{i+2}, v_0}
+            a = idx[i + 1], b = idx[i + 2], c = idx[0];
+        if (a == b || b == c || a == c)
+            continue; // a stitch between strips, not a surface
+        tris.push_back(a), tris.push_back(b), tris.push_back(c);
+    }
+}
+
+// One triangle primitive of one node instance, as the planning pass found it.
+struct PrimPlan {
+    size_t instance, prim;
+    int mode;
+    int apos, anrm, auv, acol;
+    Layout pos, nrm, uv, col, idx; // idx.count == 0 and no indices accessor: non-indexed
+    bool indexed;
+    uint32_t base;       // first vertex of its vertex block
+    bool new_vertices;   // false: reuses the block of an earlier primitive with the same attributes
+    uint32_t material;
+};
+
+// Normals transform by the inverse-transpose of the upper 3x3: its cofactor matrix, signed
+// by the determinant (the scale is irrelevant, normals are renormalised).
+struct InstanceFrame {
+    const double *M;
+    double C[9];
+    bool mirror;
+};
+
+InstanceFrame instance_frame(const Instance &in)
+{
+    InstanceFrame f;
+    f.M = in.world.m;
+    auto A = [&](int row, int col) { return f.M[col * 4 + row]; };
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+            f.C[i * 3 + j] = A(i1, j1) * A(i2, j2) - A(i1, j2) * A(i2, j1);
+        }
+    const double det = A(0, 0) * f.C[0] + A(0, 1) * f.C[1] + A(0, 2) * f.C[2];
+    f.mirror = det < 0;
+    for (double &c : f.C)
+        c = f.mirror ? -c : c;
+    return f;
+}
+
+mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out, mb_gltf_load_info *info,
                      mb_error *err)
 {
+    const tinygltf::Model &model = L.model;
     // Which nodes are drawn.
     std::vector<int> roots;
     if (!model.scenes.empty()) {
@@ -518,54 +1111,36 @@ mb_result build_mesh(const char *path, const tinygltf::Model &model, mb_mesh *ou
         if (!collect_instances(model, r, visited, instances, why))
             return mb_error_set(err, MB_ERR_INPUT, "%s: %s", path, why.c_str());
 
-    // Materials: the file's, plus "default" for primitives without one.
-    bool need_default = false;
-    for (const Instance &in : instances) {
-        if (in.mesh < 0 || size_t(in.mesh) >= model.meshes.size())
-            return mb_error_set(err, MB_ERR_INPUT, "%s: mesh %d does not exist", path, in.mesh);
-        for (const tinygltf::Primitive &p : model.meshes[size_t(in.mesh)].primitives) {
-            if (p.material >= 0 && size_t(p.material) >= model.materials.size())
-                return mb_error_set(err, MB_ERR_INPUT, "%s: mesh %d uses material %d, which does not exist", path,
-                                    in.mesh, p.material);
-            if (p.material < 0)
-                need_default = true;
-        }
-    }
     const bool with_materials = !model.materials.empty();
     const uint32_t default_material = uint32_t(model.materials.size());
+    const std::string uv_name = "TEXCOORD_" + std::to_string(uv_set);
 
-    Builder b;
-    Reader r{model, {}};
+    // Pass 1: check every primitive and accessor, and count, so the mesh is allocated once
+    // at its final size and no hostile count allocates anything.
+    Reader r{model, L.decoded_views, L.view_is_decoded, {}};
     mb_gltf_load_info li{};
     li.mesh_instances = instances.size();
-    std::vector<double> pos;
-    std::vector<float> nrm, uv, col;
-    std::vector<uint32_t> idx, tris;
+    std::vector<PrimPlan> plans;
     std::map<std::array<int, 5>, uint32_t> shared; // (instance, attribute accessors) -> first vertex
+    size_t total_vertices = 0, triangle_bound = 0;
+    bool need_default = false, all_have_normals = true, any_uvs = false, any_colors = false;
     for (size_t ii = 0; ii < instances.size(); ++ii) {
         const Instance &in = instances[ii];
+        if (in.mesh < 0 || size_t(in.mesh) >= model.meshes.size())
+            return mb_error_set(err, MB_ERR_INPUT, "%s: mesh %d does not exist", path, in.mesh);
+        for (double x : in.world.m)
+            if (!std::isfinite(x))
+                return mb_error_set(err, MB_ERR_INPUT, "%s: the transform of an instance of mesh %d is not finite",
+                                    path, in.mesh);
         const tinygltf::Mesh &mesh = model.meshes[size_t(in.mesh)];
-        const double *M = in.world.m;
-        // Normals transform by the inverse-transpose of the upper 3x3: its cofactor matrix,
-        // signed by the determinant (the scale is irrelevant, normals are renormalised).
-        double C[9]; // row-major cofactor of A (A[row][col] = M[col*4+row])
-        auto A = [&](int row, int col) { return M[col * 4 + row]; };
-        for (int i = 0; i < 3; ++i)
-            for (int j = 0; j < 3; ++j) {
-                int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
-                C[i * 3 + j] = A(i1, j1) * A(i2, j2) - A(i1, j2) * A(i2, j1);
-            }
-        double det = A(0, 0) * C[0] + A(0, 1) * C[1] + A(0, 2) * C[2];
-        const bool mirror = det < 0;
-        for (double &c : C)
-            c = mirror ? -c : c;
-
         for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
             const tinygltf::Primitive &p = mesh.primitives[pi];
             auto fail = [&](const std::string &what) {
                 return mb_error_set(err, MB_ERR_INPUT, "%s: mesh %d primitive %zu: %s", path, in.mesh, pi, what.c_str());
             };
-            int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
+            if (p.material >= 0 && size_t(p.material) >= model.materials.size())
+                return fail("material " + std::to_string(p.material) + " does not exist");
+            const int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
             if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
                 mode != TINYGLTF_MODE_TRIANGLE_FAN) {
                 if (mode < 0 || mode > TINYGLTF_MODE_TRIANGLE_FAN)
@@ -573,33 +1148,38 @@ mb_result build_mesh(const char *path, const tinygltf::Model &model, mb_mesh *ou
                 ++li.primitives_skipped;
                 continue;
             }
-            auto attr = [&](const char *name) {
+            auto attr = [&](const std::string &name) {
                 auto it = p.attributes.find(name);
                 return it == p.attributes.end() ? -1 : it->second;
             };
-            int apos = attr("POSITION"), anrm = attr("NORMAL"), auv = attr("TEXCOORD_0"), acol = attr("COLOR_0");
-            if (apos < 0)
+            PrimPlan pl{};
+            pl.instance = ii, pl.prim = pi, pl.mode = mode;
+            pl.apos = attr("POSITION"), pl.anrm = attr("NORMAL"), pl.auv = attr(uv_name), pl.acol = attr("COLOR_0");
+            if (pl.apos < 0)
                 return fail("no POSITION attribute");
-            if (!read_accessor(r, apos, 3, 3, pos, nullptr))
+            if (!accessor_layout(r, pl.apos, 3, 3, pl.pos))
                 return fail("POSITION " + r.why);
-            const size_t nv = pos.size() / 3;
-            auto same_count = [&](const char *name, size_t values, int nc) -> bool {
-                if (values / size_t(nc) != nv) {
-                    r.why = std::string(name) + " has " + std::to_string(values / size_t(nc)) +
-                            " elements, POSITION has " + std::to_string(nv);
+            const size_t nv = pl.pos.count;
+            auto check = [&](int a, const char *name, int nmin, int nmax, Layout &l) -> bool {
+                if (a < 0)
+                    return true;
+                if (!accessor_layout(r, a, nmin, nmax, l)) {
+                    r.why = std::string(name) + " " + r.why;
+                    return false;
+                }
+                if (l.count != nv) {
+                    r.why = std::string(name) + " has " + std::to_string(l.count) + " elements, POSITION has " +
+                            std::to_string(nv);
                     return false;
                 }
                 return true;
             };
-            int ncol = 0;
-            nrm.clear(), uv.clear(), col.clear();
-            if (anrm >= 0 && (!read_accessor(r, anrm, 3, 3, nrm, nullptr) || !same_count("NORMAL", nrm.size(), 3)))
+            if (!check(pl.anrm, "NORMAL", 3, 3, pl.nrm) || !check(pl.auv, uv_name.c_str(), 2, 2, pl.uv) ||
+                !check(pl.acol, "COLOR_0", 3, 4, pl.col))
                 return fail(r.why);
-            if (auv >= 0 && (!read_accessor(r, auv, 2, 2, uv, nullptr) || !same_count("TEXCOORD_0", uv.size(), 2)))
-                return fail(r.why);
-            if (acol >= 0 && (!read_accessor(r, acol, 3, 4, col, &ncol) || !same_count("COLOR_0", col.size(), ncol)))
-                return fail(r.why);
-            if (p.indices >= 0) {
+            size_t corners = nv;
+            pl.indexed = p.indices >= 0;
+            if (pl.indexed) {
                 const tinygltf::Accessor *ia =
                     size_t(p.indices) < model.accessors.size() ? &model.accessors[size_t(p.indices)] : nullptr;
                 if (ia && ia->componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
@@ -607,114 +1187,224 @@ mb_result build_mesh(const char *path, const tinygltf::Model &model, mb_mesh *ou
                     ia->componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
                     return fail("indices have componentType " + std::to_string(ia->componentType) +
                                 " (u8, u16 or u32 expected)");
-                if (!read_accessor(r, p.indices, 1, 1, idx, nullptr))
+                if (!accessor_layout(r, p.indices, 1, 1, pl.idx))
                     return fail("indices " + r.why);
-                for (size_t k = 0; k < idx.size(); ++k)
-                    if (idx[k] >= nv)
-                        return fail("index " + std::to_string(idx[k]) + " (element " + std::to_string(k) +
-                                    ") out of range: " + std::to_string(nv) + " vertices");
-            } else {
-                idx.resize(nv);
-                for (size_t k = 0; k < nv; ++k)
-                    idx[k] = uint32_t(k);
+                corners = pl.idx.count;
             }
-            primitive_triangles(mode, idx, tris);
+            triangle_bound += mode == TINYGLTF_MODE_TRIANGLES ? corners / 3 : corners >= 3 ? corners - 2 : 0;
             ++li.primitives_loaded;
-            uint32_t mat = p.material >= 0 ? uint32_t(p.material) : default_material;
+            pl.material = p.material >= 0 ? uint32_t(p.material) : default_material;
+            need_default = need_default || p.material < 0;
             // Primitives that differ only in indices (typically one per material) share their
-            // vertices: append them once per instance, so the topology stays connected.
-            const std::array<int, 5> key = {int(ii), apos, anrm, auv, acol};
+            // vertices: one block per instance, so the topology stays connected.
+            const std::array<int, 5> key = {int(ii), pl.apos, pl.anrm, pl.auv, pl.acol};
             auto seen = shared.find(key);
-            if (seen != shared.end()) {
-                append_triangles(b, tris, seen->second, mirror, mat);
-                continue;
-            }
-            const size_t base = b.positions.size() / 3;
-            if (base + nv > UINT32_MAX)
-                return fail("more than 2^32 vertices in total");
-            shared[key] = uint32_t(base);
-
-            for (size_t v = 0; v < nv; ++v) {
-                const double *q = &pos[3 * v];
-                for (int row = 0; row < 3; ++row)
-                    b.positions.push_back(A(row, 0) * q[0] + A(row, 1) * q[1] + A(row, 2) * q[2] + M[12 + row]);
-            }
-            if (anrm >= 0) {
-                for (size_t v = 0; v < nv; ++v) {
-                    const float *q = &nrm[3 * v];
-                    double t[3];
-                    for (int row = 0; row < 3; ++row)
-                        t[row] = C[row * 3 + 0] * q[0] + C[row * 3 + 1] * q[1] + C[row * 3 + 2] * q[2];
-                    double len = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
-                    for (int row = 0; row < 3; ++row)
-                        b.normals.push_back(len > 0 ? float(t[row] / len) : 0.0f);
-                }
+            pl.new_vertices = seen == shared.end();
+            if (pl.new_vertices) {
+                if (total_vertices + nv > UINT32_MAX)
+                    return fail("more than 2^32 vertices in total");
+                pl.base = uint32_t(total_vertices);
+                shared[key] = pl.base;
+                total_vertices += nv;
+                all_have_normals = all_have_normals && pl.anrm >= 0;
+                any_uvs = any_uvs || pl.auv >= 0;
+                any_colors = any_colors || pl.acol >= 0;
             } else {
-                b.all_have_normals = false;
+                pl.base = seen->second;
             }
-            if (auv >= 0) {
-                if (!b.any_uvs)
-                    b.vertex_uvs.assign(2 * base, 0.0f); // earlier primitives had none
-                b.any_uvs = true;
-                b.vertex_uvs.insert(b.vertex_uvs.end(), uv.begin(), uv.end());
-            } else if (b.any_uvs) {
-                b.vertex_uvs.insert(b.vertex_uvs.end(), 2 * nv, 0.0f);
-            }
-            if (acol >= 0) {
-                if (!b.any_colors)
-                    b.colors.assign(4 * base, 1.0f);
-                b.any_colors = true;
-                for (size_t v = 0; v < nv; ++v)
-                    for (int c = 0; c < 4; ++c)
-                        b.colors.push_back(c < ncol ? col[v * size_t(ncol) + size_t(c)] : 1.0f);
-            } else if (b.any_colors) {
-                b.colors.insert(b.colors.end(), 4 * nv, 1.0f);
-            }
-            append_triangles(b, tris, uint32_t(base), mirror, mat);
+            plans.push_back(pl);
         }
     }
     if (info)
         *info = li;
-    const size_t nv = b.positions.size() / 3, nt = b.indices.size() / 3;
-    if (nt == 0)
+    auto no_triangles = [&]() {
         return mb_error_set(err, MB_ERR_INPUT, "%s: no triangles in the default scene (%zu mesh instances, %zu "
                             "point/line primitives skipped)", path, li.mesh_instances, li.primitives_skipped);
+    };
+    if (triangle_bound == 0)
+        return no_triangles();
+    if (uv_set > 0 && !any_uvs)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: has no UV set %d: no triangle primitive has a %s attribute", path,
+                            uv_set, uv_name.c_str());
 
-    const bool with_normals = b.all_have_normals && !b.normals.empty();
-    mb_result res = mb_mesh_alloc(out, nv, nt, with_normals, b.any_colors, b.any_uvs, err);
+    // Per material: the UV map applied to its corners (NULL: none), when its texture samples
+    // the set being loaded.
+    std::vector<const double *> uv_map(model.materials.size() + 1, nullptr);
+    for (size_t m = 0; m < model.materials.size() && m < L.material_uvs.size(); ++m)
+        if (L.material_uvs[m].transformed && L.material_uvs[m].texcoord == uv_set)
+            uv_map[m] = L.material_uvs[m].t;
+
+    const bool with_normals = all_have_normals;
+    mb_error alloc_err = {{0}};
+    mb_result res = mb_mesh_alloc(out, total_vertices, triangle_bound, with_normals, any_colors, any_uvs, &alloc_err);
     if (res != MB_OK)
-        return res;
-    std::memcpy(out->positions, b.positions.data(), b.positions.size() * sizeof(double));
-    std::memcpy(out->indices, b.indices.data(), b.indices.size() * sizeof(uint32_t));
-    if (with_normals)
-        std::memcpy(out->normals, b.normals.data(), b.normals.size() * sizeof(float));
-    if (b.any_colors)
-        std::memcpy(out->colors, b.colors.data(), b.colors.size() * sizeof(float));
-    if (b.any_uvs)
-        for (size_t i = 0; i < 3 * nt; ++i) {
-            out->uvs[2 * i] = b.vertex_uvs[2 * size_t(b.indices[i])];
-            out->uvs[2 * i + 1] = b.vertex_uvs[2 * size_t(b.indices[i]) + 1];
-        }
+        return mb_error_set(err, res, "%s: %s", path, alloc_err.message);
     if (with_materials) {
-        size_t nm = model.materials.size() + (need_default ? 1 : 0);
+        const size_t nm = model.materials.size() + (need_default ? 1 : 0);
         out->materials = static_cast<mb_material *>(std::calloc(nm, sizeof(mb_material)));
-        out->triangle_materials = static_cast<uint32_t *>(std::calloc(nt, sizeof(uint32_t)));
-        if (!out->materials || !out->triangle_materials) {
-            mb_mesh_free(out);
+        out->triangle_materials = static_cast<uint32_t *>(std::calloc(triangle_bound, sizeof(uint32_t)));
+        if (!out->materials || !out->triangle_materials)
             return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for materials", path);
-        }
         out->material_count = nm;
-        for (size_t i = 0; i < nm; ++i) {
-            mb_material &d = out->materials[i];
-            const tinygltf::Material *s = i < model.materials.size() ? &model.materials[i] : nullptr;
-            std::snprintf(d.name, sizeof d.name, "%s", s ? s->name.c_str() : "default");
-            for (int c = 0; c < 4; ++c)
-                d.base_color[c] = s && s->pbrMetallicRoughness.baseColorFactor.size() == 4
-                                      ? float(s->pbrMetallicRoughness.baseColorFactor[size_t(c)]) : 1.0f;
-            d.metallic = s ? float(s->pbrMetallicRoughness.metallicFactor) : 1.0f;
-            d.roughness = s ? float(s->pbrMetallicRoughness.roughnessFactor) : 1.0f;
+    }
+    std::vector<float> vertex_uvs(any_uvs ? 2 * total_vertices : 0, 0.0f); // corners get theirs at the end
+
+    // Pass 2: decode straight into the mesh.
+    std::vector<uint32_t> idx, strip;
+    size_t nt = 0;
+    for (const PrimPlan &pl : plans) {
+        const Instance &in = instances[pl.instance];
+        const InstanceFrame f = instance_frame(in);
+        auto fail = [&](const std::string &what) {
+            return mb_error_set(err, MB_ERR_INPUT, "%s: mesh %d primitive %zu: %s", path, in.mesh, pl.prim, what.c_str());
+        };
+        const size_t nv = pl.pos.count, base = pl.base;
+        size_t bad = SIZE_MAX; // first element with a non-finite value
+        auto finite = [&](size_t i, const double *v, int n) {
+            for (int c = 0; c < n; ++c)
+                if (!std::isfinite(v[c]) && bad == SIZE_MAX)
+                    bad = i;
+        };
+        auto not_finite = [&](const char *name) {
+            return fail(std::string(name) + " element " + std::to_string(bad) + " is not finite");
+        };
+        if (pl.new_vertices) {
+            double *P = out->positions + 3 * base;
+            const double *M = f.M;
+            if (!visit_accessor(r, pl.pos, [&](size_t i, const double *v) {
+                    finite(i, v, 3);
+                    for (int row = 0; row < 3; ++row)
+                        P[3 * i + size_t(row)] = M[row] * v[0] + M[4 + row] * v[1] + M[8 + row] * v[2] + M[12 + row];
+                }))
+                return fail("POSITION " + r.why);
+            if (bad != SIZE_MAX)
+                return not_finite("POSITION");
+            if (with_normals) {
+                float *N = out->normals + 3 * base;
+                const double *C = f.C;
+                if (!visit_accessor(r, pl.nrm, [&](size_t i, const double *v) {
+                        finite(i, v, 3);
+                        double t[3];
+                        for (int row = 0; row < 3; ++row)
+                            t[row] = C[row * 3 + 0] * v[0] + C[row * 3 + 1] * v[1] + C[row * 3 + 2] * v[2];
+                        const double len = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+                        for (int row = 0; row < 3; ++row)
+                            N[3 * i + size_t(row)] = len > 0 ? float(t[row] / len) : 0.0f;
+                    }))
+                    return fail("NORMAL " + r.why);
+                if (bad != SIZE_MAX)
+                    return not_finite("NORMAL");
+            }
+            if (pl.auv >= 0) {
+                float *U = vertex_uvs.data() + 2 * base;
+                if (!visit_accessor(r, pl.uv, [&](size_t i, const double *v) {
+                        finite(i, v, 2);
+                        U[2 * i] = float(v[0]), U[2 * i + 1] = float(v[1]);
+                    }))
+                    return fail(uv_name + " " + r.why);
+                if (bad != SIZE_MAX)
+                    return not_finite(uv_name.c_str());
+            }
+            if (any_colors) {
+                float *K = out->colors + 4 * base;
+                if (pl.acol < 0) {
+                    std::fill(K, K + 4 * nv, 1.0f); // glTF's default: white
+                } else {
+                    const int nc = pl.col.ncomp;
+                    if (!visit_accessor(r, pl.col, [&](size_t i, const double *v) {
+                            finite(i, v, nc);
+                            for (int c = 0; c < 4; ++c)
+                                K[4 * i + size_t(c)] = c < nc ? float(v[c]) : 1.0f;
+                        }))
+                        return fail("COLOR_0 " + r.why);
+                    if (bad != SIZE_MAX)
+                        return not_finite("COLOR_0");
+                }
+            }
         }
-        std::memcpy(out->triangle_materials, b.triangle_materials.data(), nt * sizeof(uint32_t));
+        // Corner indices, relative to the block, decoded straight into the mesh's index array
+        // (a list's trailing partial triangle is dropped); strips and fans go through idx.
+        uint32_t *O = out->indices + 3 * nt;
+        size_t n = 0; // triangles of this primitive
+        if (pl.mode == TINYGLTF_MODE_TRIANGLES) {
+            n = (pl.indexed ? pl.idx.count : nv) / 3;
+            const size_t used = 3 * n;
+            if (!pl.indexed) {
+                for (size_t c = 0; c < used; ++c)
+                    O[c] = uint32_t(c);
+            } else if (!visit_accessor(r, pl.idx, [&](size_t i, const double *v) {
+                           if (i < used)
+                               O[i] = uint32_t(v[0]);
+                       })) {
+                return fail("indices " + r.why);
+            }
+        } else {
+            idx.resize(pl.indexed ? pl.idx.count : nv);
+            uint32_t *I = idx.data();
+            if (!pl.indexed) {
+                for (size_t k = 0; k < nv; ++k)
+                    I[k] = uint32_t(k);
+            } else if (!visit_accessor(r, pl.idx, [&](size_t i, const double *v) { I[i] = uint32_t(v[0]); })) {
+                return fail("indices " + r.why);
+            }
+            for (size_t k = 0; k < idx.size(); ++k)
+                if (idx[k] >= nv)
+                    return fail("index " + std::to_string(idx[k]) + " (element " + std::to_string(k) +
+                                ") out of range: " + std::to_string(nv) + " vertices");
+            strip_or_fan_triangles(pl.mode, idx, strip);
+            n = strip.size() / 3;
+            std::copy(strip.begin(), strip.end(), O);
+        }
+        // Into the mesh's vertex numbering; a mirroring transform swaps two corners so the
+        // front side stays counter-clockwise.
+        const uint32_t b32 = uint32_t(base);
+        for (size_t t = 0; t < n; ++t) {
+            uint32_t *c = O + 3 * t;
+            for (int k = 0; k < 3; ++k)
+                if (c[k] >= nv)
+                    return fail("index " + std::to_string(c[k]) + " (element " + std::to_string(3 * t + size_t(k)) +
+                                ") out of range: " + std::to_string(nv) + " vertices");
+            const uint32_t c0 = c[0], c1 = c[1], c2 = c[2];
+            c[0] = b32 + c0;
+            c[1] = b32 + (f.mirror ? c2 : c1);
+            c[2] = b32 + (f.mirror ? c1 : c2);
+        }
+        if (out->triangle_materials)
+            std::fill(out->triangle_materials + nt, out->triangle_materials + nt + n, pl.material);
+        if (any_uvs) {
+            const double *t = uv_map[pl.material];
+            float *U = out->uvs + 6 * nt;
+            for (size_t c = 0; c < 3 * n; ++c) {
+                const float *s = vertex_uvs.data() + 2 * size_t(O[c]);
+                if (t) {
+                    U[2 * c] = float(t[0] * s[0] + t[1] * s[1] + t[2]);
+                    U[2 * c + 1] = float(t[3] * s[0] + t[4] * s[1] + t[5]);
+                } else {
+                    U[2 * c] = s[0], U[2 * c + 1] = s[1];
+                }
+            }
+        }
+        nt += n;
+    }
+    out->triangle_count = nt; // strips and fans may drop stitching triangles below the bound
+    if (nt == 0)
+        return no_triangles();
+
+    for (size_t i = 0; i < out->material_count; ++i) {
+        mb_material &d = out->materials[i];
+        const tinygltf::Material *s = i < model.materials.size() ? &model.materials[i] : nullptr;
+        std::snprintf(d.name, sizeof d.name, "%s", s ? s->name.c_str() : "default");
+        for (int c = 0; c < 4; ++c)
+            d.base_color[c] = s && s->pbrMetallicRoughness.baseColorFactor.size() == 4
+                                  ? float(s->pbrMetallicRoughness.baseColorFactor[size_t(c)]) : 1.0f;
+        d.metallic = s ? float(s->pbrMetallicRoughness.metallicFactor) : 1.0f;
+        d.roughness = s ? float(s->pbrMetallicRoughness.roughnessFactor) : 1.0f;
+        const MaterialUv mu = i < L.material_uvs.size() && s ? L.material_uvs[i] : MaterialUv{};
+        d.uv_texture = mu.slot;
+        d.uv_texture_set = mu.texcoord;
+        d.uv_transform_applied = uv_map[i] != nullptr;
+        for (int k = 0; k < 6; ++k)
+            d.uv_transform[k] = float(mu.t[k]);
     }
     return MB_OK;
 }
@@ -1084,7 +1774,8 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
 
 } // namespace
 
-extern "C" mb_result mb_gltf_load_mesh_info(const char *path, mb_mesh *out, mb_gltf_load_info *info, mb_error *err)
+extern "C" mb_result mb_gltf_load_mesh_info(const char *path, const mb_load_options *opts, mb_mesh *out,
+                                            mb_gltf_load_info *info, mb_error *err)
 {
     if (out)
         std::memset(out, 0, sizeof *out);
@@ -1092,11 +1783,14 @@ extern "C" mb_result mb_gltf_load_mesh_info(const char *path, mb_mesh *out, mb_g
         std::memset(info, 0, sizeof *info);
     if (!path || !out)
         return mb_error_set(err, MB_ERR_USAGE, "mb_gltf_load_mesh: path and out are required");
+    const int uv_set = opts ? opts->uv_set : 0;
+    if (uv_set < 0)
+        return mb_error_set(err, MB_ERR_USAGE, "%s: UV set %d does not exist (sets count from 0)", path, uv_set);
     try {
-        tinygltf::Model model;
-        mb_result r = load_model(path, model, err);
+        Loaded loaded;
+        mb_result r = load_model(path, loaded, err);
         if (r == MB_OK)
-            r = build_mesh(path, model, out, info, err);
+            r = build_mesh(path, loaded, uv_set, out, info, err);
         if (r != MB_OK)
             mb_mesh_free(out);
         return r;
@@ -1105,13 +1799,13 @@ extern "C" mb_result mb_gltf_load_mesh_info(const char *path, mb_mesh *out, mb_g
         return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", path);
     } catch (const std::exception &e) {
         mb_mesh_free(out);
-        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot load glTF: %s", path, e.what());
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot load glTF: %s", path, one_line(e.what()).c_str());
     }
 }
 
 extern "C" mb_result mb_gltf_load_mesh(const char *path, mb_mesh *out, mb_error *err)
 {
-    return mb_gltf_load_mesh_info(path, out, nullptr, err);
+    return mb_gltf_load_mesh_info(path, nullptr, out, nullptr, err);
 }
 
 extern "C" mb_result mb_gltf_write(const char *path, const mb_mesh *mesh, const mb_gltf_write_options *opts,

@@ -40,8 +40,10 @@ typedef struct mb_gltf_load_info {
  * accessor range and index is checked: MB_ERR_INPUT naming path on any violation, *out zeroed. */
 mb_result mb_gltf_load_mesh(const char *path, mb_mesh *out, mb_error *err);
 
-/* mb_gltf_load_mesh that also fills *info (may be NULL). */
-mb_result mb_gltf_load_mesh_info(const char *path, mb_mesh *out, mb_gltf_load_info *info, mb_error *err);
+/* mb_gltf_load_mesh with options (NULL: defaults; uv_set picks TEXCOORD_<n>, require_uvs is
+ * mb_mesh_validate's business) that also fills *info (may be NULL). */
+mb_result mb_gltf_load_mesh_info(const char *path, const mb_load_options *opts, mb_mesh *out,
+                                 mb_gltf_load_info *info, mb_error *err);
 
 /* What mb_gltf_write puts in the file besides positions, indices and UVs. Zero = defaults. */
 typedef struct mb_gltf_write_options {

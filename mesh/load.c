@@ -34,6 +34,23 @@ mb_mesh_format mb_mesh_format_from_path(const char *path)
     return MB_MESH_FORMAT_UNKNOWN;
 }
 
+const char *mb_file_status_problem(const struct stat *st)
+{
+    if (S_ISDIR(st->st_mode))
+        return "is a directory";
+    if (S_ISFIFO(st->st_mode))
+        return "is a FIFO (named pipe)";
+    if (S_ISSOCK(st->st_mode))
+        return "is a socket";
+    if (S_ISCHR(st->st_mode) || S_ISBLK(st->st_mode))
+        return "is a device";
+    if (!S_ISREG(st->st_mode))
+        return "is not a regular file";
+    if (st->st_size == 0)
+        return "is empty (0 bytes)";
+    return NULL;
+}
+
 /* Loader normals may be missing for some vertices (an OBJ whose faces do not all name a "vn",
  * PLY zeros): the contract says unit length, so replace those by smooth normals. */
 static mb_result repair_normals(mb_mesh *mesh, const char *path, mb_error *err)
@@ -74,22 +91,29 @@ mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *o
     struct stat st;
     if (stat(path, &st) != 0)
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot open: %s", path, strerror(errno));
-    if (S_ISDIR(st.st_mode))
-        return mb_error_set(err, MB_ERR_INPUT, "%s: is a directory, not a mesh file", path);
+    const char *problem = mb_file_status_problem(&st);
+    if (problem)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: %s, not a mesh file", path, problem);
     if (access(path, R_OK) != 0)
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
     mb_mesh_format format = mb_mesh_format_from_path(path);
+    const int uv_set = opts ? opts->uv_set : 0;
+    if (uv_set < 0)
+        return mb_error_set(err, MB_ERR_USAGE, "%s: UV set %d does not exist (sets count from 0)", path, uv_set);
     mb_result r;
     switch (format) {
     case MB_MESH_FORMAT_OBJ:
     case MB_MESH_FORMAT_PLY:
     case MB_MESH_FORMAT_OFF:
     case MB_MESH_FORMAT_STL:
+        if (uv_set > 0)
+            return mb_error_set(err, MB_ERR_INPUT, "%s: has no UV set %d (this format holds at most UV set 0)",
+                                path, uv_set);
         r = mb_openmesh_load(path, out, err);
         break;
     case MB_MESH_FORMAT_GLTF:
     case MB_MESH_FORMAT_GLB:
-        r = mb_gltf_load_mesh(path, out, err);
+        r = mb_gltf_load_mesh_info(path, opts, out, NULL, err);
         break;
     default:
         return mb_error_set(err, MB_ERR_INPUT,

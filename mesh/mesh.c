@@ -157,3 +157,16 @@ mb_result mb_mesh_validate(const mb_mesh *mesh, const char *path, int require_uv
                                     name, i, (unsigned)mesh->triangle_materials[i], mesh->material_count);
     return MB_OK;
 }
+
+const char *mb_texture_slot_name(mb_texture_slot slot)
+{
+    switch (slot) {
+    case MB_TEXTURE_BASE_COLOR: return "baseColorTexture";
+    case MB_TEXTURE_METALLIC_ROUGHNESS: return "metallicRoughnessTexture";
+    case MB_TEXTURE_NORMAL: return "normalTexture";
+    case MB_TEXTURE_OCCLUSION: return "occlusionTexture";
+    case MB_TEXTURE_EMISSIVE: return "emissiveTexture";
+    case MB_TEXTURE_NONE: break;
+    }
+    return "none";
+}

@@ -3,6 +3,8 @@
 #ifndef MB_MESH_FORMAT_H
 #define MB_MESH_FORMAT_H
 
+#include <sys/stat.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -19,6 +21,12 @@ typedef enum mb_mesh_format {
 
 /* Format from the path's extension, compared case-insensitively ("MESH.OBJ" is OBJ). */
 mb_mesh_format mb_mesh_format_from_path(const char *path);
+
+/* Why a file with this status cannot be read as mesh data: "is a directory", "is a FIFO (named
+ * pipe)", "is a socket", "is a device", "is empty (0 bytes)"; NULL for a regular file with
+ * data. Callers take the status before opening (stat) or from a descriptor opened with
+ * O_NONBLOCK, so that a FIFO can never block a load. */
+const char *mb_file_status_problem(const struct stat *st);
 
 #ifdef __cplusplus
 }

@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 packages=(
   build-essential cmake pkg-config git python3
   libembree-dev libopenmesh-dev libopenimageio-dev openimageio-tools
-  libtinygltf-dev nlohmann-json3-dev libjansson-dev libcmocka-dev
+  libtinygltf-dev nlohmann-json3-dev libmeshoptimizer-dev libjansson-dev libcmocka-dev
 )
 
 SUDO=""

@@ -153,7 +153,7 @@ static void test_node_transforms(void **state)
     mb_mesh m;
     mb_error err = {{0}};
     mb_gltf_load_info info;
-    assert_int_equal(mb_gltf_load_mesh_info(path, &m, &info, &err), MB_OK);
+    assert_int_equal(mb_gltf_load_mesh_info(path, NULL, &m, &info, &err), MB_OK);
     assert_int_equal(m.vertex_count, 9);
     assert_int_equal(m.triangle_count, 3);
     assert_int_equal(info.mesh_instances, 3);
@@ -208,7 +208,7 @@ static void test_modes_and_index_types(void **state)
     mb_mesh m;
     mb_error err = {{0}};
     mb_gltf_load_info info;
-    assert_int_equal(mb_gltf_load_mesh_info(path, &m, &info, &err), MB_OK);
+    assert_int_equal(mb_gltf_load_mesh_info(path, NULL, &m, &info, &err), MB_OK);
     assert_int_equal(info.primitives_loaded, 3);
     assert_int_equal(info.primitives_skipped, 1);
     /* The primitives differ only in indices and mode: they share one vertex range. */

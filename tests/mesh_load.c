@@ -55,7 +55,7 @@ static void expect_input_error(const char *path, int require_uvs, const char *fr
     mb_mesh m;
     memset(&m, 0x5a, sizeof m);
     mb_error err = {{0}};
-    mb_load_options o = {require_uvs};
+    mb_load_options o = {.require_uvs = require_uvs};
     mb_result r = mb_mesh_load(path, &o, &m, &err);
     if (r != MB_ERR_INPUT || !strstr(err.message, path) || (fragment && !strstr(err.message, fragment)))
         print_error("load %s: result %d, message '%s' (wanted '%s')\n", path, r, err.message,
