@@ -19,7 +19,7 @@ static const char *const cmd = "info";
 
 static void print_help(void)
 {
-    printf("usage: maskbake info FILE [--json]\n"
+    printf("usage: maskbake info FILE [--json] [--uv-set N]\n"
            "\n"
            "Prints facts about a mesh file: triangle and vertex counts, bounding box, which\n"
            "attributes it has (UVs, normals, colours, materials), UV bounds, the fraction of\n"
@@ -36,12 +36,18 @@ static void print_help(void)
            "             bbox_min, bbox_max, bbox_diagonal, uv_min, uv_max,\n"
            "             uv_overlap_fraction (null without UVs), degenerate_triangles,\n"
            "             degenerate_uv_triangles, boundary_edges, nonmanifold_edges,\n"
-           "             nonmanifold_faces, polygons_split, materials (array of name,\n"
-           "             base_color, metallic, roughness)\n"
+           "             nonmanifold_faces, polygons_split, uv_set, materials (array of\n"
+           "             name, base_color, metallic, roughness, triangles, uv_texture,\n"
+           "             uv_texture_set, uv_transform: the 2x3 KHR_texture_transform matrix\n"
+           "             applied to the material's UVs, or null)\n"
+           "  --uv-set N which UV set to report (glTF TEXCOORD_N; default 0); a set the\n"
+           "             file does not have is exit 3\n"
            "  -h, --help this text\n"
            "\n"
            "UVs are reported in glTF's convention (origin top-left, v down): OBJ, PLY and\n"
-           "OFF UVs are flipped on load (v' = 1 - v).\n"
+           "OFF UVs are flipped on load (v' = 1 - v). glTF UVs are reported as the bake\n"
+           "uses them: with the KHR_texture_transform of each material's base-colour\n"
+           "texture (else its first texture) applied when that texture samples the set.\n"
            "\n"
            "exit codes: 0 ok, 2 usage error, 3 the file is missing or not a valid mesh,\n"
            "4 the output could not be written, 1 other failures\n"
@@ -62,14 +68,24 @@ static json_t *json_vec(const double *v, int n)
 
 static json_t *json_vecf(const float *v, int n)
 {
-    double d[4];
+    double d[6];
     for (int i = 0; i < n; ++i)
         d[i] = v[i];
     return json_vec(d, n);
 }
 
+
+/* Triangles that use material m. */
+static size_t material_triangles(const mb_mesh *mesh, size_t m)
+{
+    size_t n = 0;
+    for (size_t t = 0; mesh->triangle_materials && t < mesh->triangle_count; ++t)
+        n += mesh->triangle_materials[t] == m;
+    return n;
+}
+
 static json_t *info_json(const char *path, const mb_mesh *mesh, const mb_mesh_stats *s, int have_overlap,
-                         double overlap)
+                         double overlap, int uv_set)
 {
     json_t *o = json_object();
     json_object_set_new(o, "file", json_string(path));
@@ -91,6 +107,7 @@ static json_t *info_json(const char *path, const mb_mesh *mesh, const mb_mesh_st
     json_object_set_new(o, "nonmanifold_edges", json_integer((json_int_t)s->nonmanifold_edges));
     json_object_set_new(o, "nonmanifold_faces", json_integer((json_int_t)s->nonmanifold_faces));
     json_object_set_new(o, "polygons_split", json_integer((json_int_t)mesh->polygons_split));
+    json_object_set_new(o, "uv_set", json_integer(uv_set));
     json_t *mats = json_array();
     for (size_t i = 0; i < mesh->material_count; ++i) {
         const mb_material *m = mesh->materials + i;
@@ -99,6 +116,10 @@ static json_t *info_json(const char *path, const mb_mesh *mesh, const mb_mesh_st
         json_object_set_new(jm, "base_color", json_vecf(m->base_color, 4));
         json_object_set_new(jm, "metallic", json_real(m->metallic));
         json_object_set_new(jm, "roughness", json_real(m->roughness));
+        json_object_set_new(jm, "triangles", json_integer((json_int_t)material_triangles(mesh, i)));
+        json_object_set_new(jm, "uv_texture", m->uv_texture ? json_string(mb_texture_slot_name(m->uv_texture)) : json_null());
+        json_object_set_new(jm, "uv_texture_set", json_integer(m->uv_texture_set));
+        json_object_set_new(jm, "uv_transform", m->uv_transform_applied ? json_vecf(m->uv_transform, 6) : json_null());
         json_array_append_new(mats, jm);
     }
     json_object_set_new(o, "materials", mats);
@@ -106,7 +127,7 @@ static json_t *info_json(const char *path, const mb_mesh *mesh, const mb_mesh_st
 }
 
 static void info_text(const char *path, const mb_mesh *mesh, const mb_mesh_stats *s, int have_overlap,
-                      double overlap)
+                      double overlap, int uv_set)
 {
     printf("file:             %s\n", path);
     printf("triangles:        %zu\n", s->triangles);
@@ -120,6 +141,7 @@ static void info_text(const char *path, const mb_mesh *mesh, const mb_mesh_stats
     if (s->material_count) strcat(attrs, " materials");
     printf("attributes:       %s\n", attrs[0] ? attrs + 1 : "none");
     if (s->has_uv) {
+        printf("uv set:           %d\n", uv_set);
         printf("uv bounds:        (%g, %g) - (%g, %g)\n", s->uv_min[0], s->uv_min[1], s->uv_max[0], s->uv_max[1]);
         if (have_overlap)
             printf("uv overlap:       %.2f%% of covered texels (at %dx%d)\n", 100.0 * overlap,
@@ -138,26 +160,45 @@ static void info_text(const char *path, const mb_mesh *mesh, const mb_mesh_stats
     printf("materials:        %zu\n", mesh->material_count);
     for (size_t i = 0; i < mesh->material_count; ++i) {
         const mb_material *m = mesh->materials + i;
-        printf("  [%zu] %-20.*s base colour (%g, %g, %g, %g)  metallic %g  roughness %g\n", i,
+        printf("  [%zu] %-20.*s base colour (%g, %g, %g, %g)  metallic %g  roughness %g  %zu triangles\n", i,
                (int)sizeof m->name, m->name[0] ? m->name : "(unnamed)", m->base_color[0], m->base_color[1],
-               m->base_color[2], m->base_color[3], m->metallic, m->roughness);
+               m->base_color[2], m->base_color[3], m->metallic, m->roughness, material_triangles(mesh, i));
+        if (m->uv_texture) {
+            printf("       uv: %s (TEXCOORD_%d)", mb_texture_slot_name(m->uv_texture), m->uv_texture_set);
+            if (m->uv_transform_applied)
+                printf(", KHR_texture_transform applied: u' = %g u + %g v + %g, v' = %g u + %g v + %g",
+                       m->uv_transform[0], m->uv_transform[1], m->uv_transform[2], m->uv_transform[3],
+                       m->uv_transform[4], m->uv_transform[5]);
+            else if (m->uv_texture_set != uv_set)
+                printf(", not the set reported (its transform, if any, is not applied)");
+            printf("\n");
+        }
     }
 }
 
 int mb_cmd_info(int argc, char **argv)
 {
-    enum { OPT_JSON = 1000 };
+    enum { OPT_JSON = 1000, OPT_UV_SET };
     static const struct option long_options[] = {
         {"json", no_argument, NULL, OPT_JSON},
+        {"uv-set", required_argument, NULL, OPT_UV_SET},
         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0},
     };
-    int json = 0, c;
+    int json = 0, uv_set = 0, c;
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":h", long_options, NULL)) != -1) {
         switch (c) {
         case OPT_JSON: json = 1; break;
+        case OPT_UV_SET: {
+            char *end = NULL;
+            long v = strtol(optarg, &end, 10);
+            if (!*optarg || *end || v < 0 || v > 255)
+                return mb_cli_usage_error(cmd, "--uv-set needs a UV set number 0..255, got '%s'", optarg);
+            uv_set = (int)v;
+            break;
+        }
         case 'h': print_help(); return 0;
         case ':': return mb_cli_usage_error(cmd, "option '%s' needs a value", argv[optind - 1]);
         default: return mb_cli_usage_error(cmd, "unknown option '%s'", argv[optind - 1]);
@@ -171,7 +212,7 @@ int mb_cmd_info(int argc, char **argv)
 
     mb_error err = {{0}};
     mb_mesh mesh;
-    mb_load_options lo = {0};
+    mb_load_options lo = {.uv_set = uv_set};
     mb_result r = mb_mesh_load(path, &lo, &mesh, &err);
     if (r != MB_OK)
         return mb_cli_fail(cmd, r, &err);
@@ -195,7 +236,7 @@ int mb_cmd_info(int argc, char **argv)
 
     int code = 0;
     if (json) {
-        json_t *o = info_json(path, &mesh, &stats, have_overlap, overlap);
+        json_t *o = info_json(path, &mesh, &stats, have_overlap, overlap, uv_set);
         char *text = o ? json_dumps(o, JSON_INDENT(2)) : NULL;
         if (!text) {
             mb_error_set(&err, MB_ERR_NOMEM, "%s: out of memory formatting JSON", path);
@@ -207,7 +248,7 @@ int mb_cmd_info(int argc, char **argv)
         free(text);
         json_decref(o);
     } else {
-        info_text(path, &mesh, &stats, have_overlap, overlap);
+        info_text(path, &mesh, &stats, have_overlap, overlap, uv_set);
     }
     mb_mesh_free(&mesh);
     if (code == 0 && (fflush(stdout) != 0 || ferror(stdout))) {

@@ -73,10 +73,11 @@ typedef struct mb_material {
     float metallic;      /* [0, 1], default 1 as in glTF */
     float roughness;     /* perceptual roughness [0, 1], default 1 as in glTF */
     /* The texture whose UV mapping the loaded UVs follow (glTF: baseColorTexture, else the
-     * first of metallicRoughness, normal, occlusion, emissive), the UV set it samples, and
-     * whether its KHR_texture_transform was applied to this material's triangles' UVs:
-     * u' = t[0] u + t[1] v + t[2], v' = t[3] u + t[4] v + t[5]. The transform is applied only
-     * when uv_texture_set is the UV set that was loaded. All zero for formats without textures. */
+     * first of metallicRoughness, normal, occlusion, emissive), the UV set it samples, and its
+     * KHR_texture_transform as u' = t[0] u + t[1] v + t[2], v' = t[3] u + t[4] v + t[5]
+     * (identity when it has none). uv_transform_applied: that map was applied to this
+     * material's triangles' UVs, which happens when uv_texture_set is the UV set loaded. All
+     * zero for formats without textures. */
     mb_texture_slot uv_texture;
     int uv_texture_set;
     int uv_transform_applied;

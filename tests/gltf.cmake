@@ -1,7 +1,7 @@
 # glTF through tinygltf: loading (mesh/gltf_tinygltf.cpp), tangents (mesh/tangents.c) and the
 # engine-ready export (pack/gltf_export.c), checked by hand-written files and by the Khronos
 # validator (scripts/validate_gltf.mjs; skipped with code 77 when it is not installed).
-mb_add_unit_test(mesh_gltf ${CMAKE_CURRENT_SOURCE_DIR}/mesh_gltf.c)
+mb_add_unit_test(mesh_gltf ${CMAKE_CURRENT_SOURCE_DIR}/mesh_gltf.c ${CMAKE_CURRENT_SOURCE_DIR}/gltf_synth.c)
 mb_add_unit_test(pack_gltf ${CMAKE_CURRENT_SOURCE_DIR}/pack_gltf.c)
 
 add_executable(mb_test_gltf_export ${CMAKE_CURRENT_SOURCE_DIR}/gltf_export_tool.c)

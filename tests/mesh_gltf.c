@@ -15,6 +15,7 @@
 #include <sys/stat.h>
 
 #include "maskbake.h"
+#include "gltf_synth.h"
 #include "mesh/gltf_tinygltf.h"
 #include "test_util.h"
 
@@ -25,58 +26,6 @@ static int setup_dir(void **state)
     (void)state;
     return mb_test_scratch_dir("mesh_gltf") ? 0 : -1;
 }
-
-/* A binary buffer assembled piece by piece, each piece 4-byte aligned. */
-typedef struct blob {
-    unsigned char data[8192];
-    size_t size;
-} blob;
-
-static size_t blob_add(blob *b, const void *p, size_t n)
-{
-    while (b->size % 4)
-        b->data[b->size++] = 0;
-    size_t at = b->size;
-    assert_true(at + n <= sizeof b->data);
-    memcpy(b->data + at, p, n);
-    b->size += n;
-    return at;
-}
-
-static char *base64(const unsigned char *p, size_t n)
-{
-    static const char *tab = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    char *out = malloc(4 * ((n + 2) / 3) + 1);
-    size_t o = 0;
-    for (size_t i = 0; i < n; i += 3) {
-        uint32_t v = (uint32_t)p[i] << 16 | (i + 1 < n ? (uint32_t)p[i + 1] << 8 : 0) | (i + 2 < n ? p[i + 2] : 0);
-        out[o++] = tab[v >> 18 & 63];
-        out[o++] = tab[v >> 12 & 63];
-        out[o++] = i + 1 < n ? tab[v >> 6 & 63] : '=';
-        out[o++] = i + 2 < n ? tab[v & 63] : '=';
-    }
-    out[o] = 0;
-    return out;
-}
-
-/* Writes a .gltf whose JSON is fmt with "%s" replaced by the blob's data URI (once). */
-static const char *write_gltf(const char *name, const char *json_fmt, const blob *b)
-{
-    char *b64 = base64(b->data, b->size);
-    size_t cap = strlen(json_fmt) + strlen(b64) + 64;
-    char *json = malloc(cap);
-    snprintf(json, cap, json_fmt, b->size, b64);
-    const char *path = mb_test_path(name);
-    mb_test_write_file(path, json, strlen(json));
-    free(json);
-    free(b64);
-    return path;
-}
-
-/* The buffers array, as it appears in a first-stage format (escaped) and as the raw format
- * write_gltf fills with the blob's size and data. */
-#define DATA_URI_BUFFER "\"buffers\":[{\"byteLength\":%%zu,\"uri\":\"data:application/octet-stream;base64,%%s\"}]"
-#define DATA_URI_TAIL "\"buffers\":[{\"byteLength\":%zu,\"uri\":\"data:application/octet-stream;base64,%s\"}]"
 
 static void expect_position(const mb_mesh *m, size_t v, double x, double y, double z)
 {
