@@ -9,11 +9,11 @@
  * to .glb and to .gltf + .bin (vertex splitting, tinygltf serialisation, atomic rename), and
  * mb_gltf_load_mesh of that .glb. Load part: the sculpt fixture of about GLB_TRIANGLES
  * triangles with smooth vertex normals (what a sculpting tool exports: POSITION, NORMAL, u32
- * indices) is saved with mb_mesh_save as .glb; a fresh process (so its peak RSS is the load's
- * own) then times, on the same file, mb_mesh_load (loader + validation), a plain read() of
- * the file's bytes, and mb_gltf_load_mesh alone, printing MB/s, triangles/s, the ratio to the
- * raw read and the peak bytes per triangle. Times are wall seconds, best of REPEAT runs. */
-#define _POSIX_C_SOURCE 200809L
+ * indices) is saved with mb_mesh_save as .glb and freed; then, on the same file, mb_mesh_load
+ * (loader + validation), a plain read() of the file's bytes, and mb_gltf_load_mesh alone are
+ * timed, printing MB/s, triangles/s, the ratio to the raw read, and the load's peak RSS above
+ * what the process held before it, per triangle. Times are wall seconds, best of REPEAT. */
+#define _GNU_SOURCE /* malloc_trim */
 #include "maskbake.h"
 #include "fixtures.h"
 #include "mesh/gltf_tinygltf.h"
@@ -24,8 +24,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <fcntl.h>
+#include <malloc.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 enum { REPEAT = 3 };
@@ -126,8 +126,20 @@ static double raw_read_seconds(const char *path, unsigned char *buf, size_t size
     return got == size ? t1 - t0 : -1;
 }
 
-/* This process's peak resident set (VmHWM). getrusage's ru_maxrss would not do: Linux keeps
- * it across execve, so a fresh child would report its parent's peak. */
+/* Returns freed heap memory to the system (glibc) and restarts this process's peak resident set
+ * (VmHWM) from its current size, so the peak that follows is the load's own and not the
+ * generator's (Linux: clear_refs 5). */
+static int reset_peak_rss(void)
+{
+    malloc_trim(0);
+    FILE *f = fopen("/proc/self/clear_refs", "w");
+    int ok = f && fputs("5", f) >= 0;
+    if (f)
+        ok = fclose(f) == 0 && ok;
+    return ok;
+}
+
+/* This process's peak resident set (VmHWM) in MB. */
 static double peak_rss_mb(void)
 {
     FILE *f = fopen("/proc/self/status", "r");
@@ -156,6 +168,7 @@ static int load_part(const char *path)
         return 1;
     }
     const size_t size = (size_t)st.st_size;
+    const int peak_known = reset_peak_rss();
     const double rss0 = peak_rss_mb();
     double best_load = 1e30, best_shim = 1e30, best_raw = 1e30;
     size_t nt = 0, nv = 0;
@@ -196,13 +209,16 @@ static int load_part(const char *path)
     printf("%-34s %8.3f s  %8.1f MB/s\n", "raw read() of the file", best_raw, size / best_raw / 1e6);
     rate("mb_mesh_load .glb (+ validation)", best_load, (double)size, nt, best_raw);
     rate("mb_gltf_load_mesh .glb", best_shim, (double)size, nt, best_raw);
-    printf("%-34s %8.1f MB above start (%.1f bytes/triangle); start-up %.1f MB\n", "mb_mesh_load peak RSS",
-           rss_load - rss0, (rss_load - rss0) * 1e6 / (double)(nt ? nt : 1), rss0);
+    if (peak_known)
+        printf("%-34s %8.1f MB above the %.1f MB before it (%.1f bytes/triangle)\n", "mb_mesh_load peak RSS",
+               rss_load - rss0, rss0, (rss_load - rss0) * 1e6 / (double)(nt ? nt : 1));
+    else
+        printf("%-34s unknown (/proc/self/clear_refs not writable)\n", "mb_mesh_load peak RSS");
     return 0;
 }
 
-/* Writes the sculpt GLB and times its loading in a fresh process. */
-static int glb_part(size_t triangles, const char *dir, const char *self)
+/* Writes the sculpt GLB, frees everything that built it, and times its loading. */
+static int glb_part(size_t triangles, const char *dir)
 {
     char path[4096];
     snprintf(path, sizeof path, "%s/bench_gltf_sculpt-%ld.glb", dir, (long)getpid());
@@ -220,17 +236,9 @@ static int glb_part(size_t triangles, const char *dir, const char *self)
     printf("sculpt glb: %zu triangles, %zu vertices, POSITION + NORMAL + u32 indices, written in %.2f s\n",
            high.triangle_count, high.vertex_count, mb_seconds_now() - t0);
     mb_mesh_free(&high);
-    fflush(stdout);
-    pid_t pid = fork();
-    if (pid == 0) {
-        execl("/proc/self/exe", self, "--load", path, (char *)NULL);
-        _exit(127);
-    }
-    int status = 1;
-    if (pid > 0)
-        waitpid(pid, &status, 0);
+    int r = load_part(path);
     remove(path);
-    return pid > 0 && WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+    return r;
 }
 
 int main(int argc, char **argv)
@@ -243,6 +251,6 @@ int main(int argc, char **argv)
     long glb_triangles = argc > 3 ? atol(argv[3]) : 4000000;
     int r = want > 0 ? export_part(want, dir) : 0;
     if (r == 0 && glb_triangles > 0)
-        r = glb_part((size_t)glb_triangles, dir, argv[0]);
+        r = glb_part((size_t)glb_triangles, dir);
     return r;
 }

@@ -768,7 +768,8 @@ mb_result load_buffers(const char *path, FileParts &parts, json &doc, std::vecto
         } else {
             if (uri_has_scheme(uri))
                 return fail("names \"" + one_line(uri) + "\", which is not a relative file URI");
-            const std::string file = dir + uri_decode(uri);
+            const std::string name = uri_decode(uri);
+            const std::string file = name[0] == '/' ? name : dir + name;
             size_t size = 0;
             std::string why;
             int errnum;

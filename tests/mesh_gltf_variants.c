@@ -442,26 +442,53 @@ static void test_quantized_like_gltfpack(void **state)
     free(with_normals);
 }
 
-/* One unit quad (UV set 0 = the square, set 1 = half of it) drawn four times with four
- * materials: the spec's example transform on the base colour, a fallback to the normal
- * texture, a base colour without a transform beside an occlusion texture with one, and a
- * transform whose texCoord override points at set 1. */
+/* A unit quad: UV set 0 is the unit square, set 1 half of it. */
+static const float quad_pos[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0};
+static const float quad_uv0[8] = {0, 0, 1, 0, 0, 1, 1, 1};
+static const float quad_uv1[8] = {0, 0, 0.5f, 0, 0, 0.5f, 0.5f, 0.5f};
+static const uint16_t quad_idx[6] = {0, 1, 2, 2, 1, 3};
+
+/* Writes the quad as one mesh whose primitives all use its accessors (POSITION 0, TEXCOORD_0
+ * 1, TEXCOORD_1 2, indices 3): `top` is inserted at the JSON's top level (materials...), and
+ * primitive k gets material materials[k] (-1: none); count primitives in all. */
+static const char *write_quad(const char *name, const char *top, const int *materials, int count)
+{
+    blob b = {{0}, 0};
+    size_t op = blob_add(&b, quad_pos, sizeof quad_pos), o0 = blob_add(&b, quad_uv0, sizeof quad_uv0),
+           o1 = blob_add(&b, quad_uv1, sizeof quad_uv1), oi = blob_add(&b, quad_idx, sizeof quad_idx);
+    char prims[2048] = "";
+    for (int k = 0; k < count; ++k) {
+        size_t n = strlen(prims);
+        snprintf(prims + n, sizeof prims - n, "%s{\"attributes\":{\"POSITION\":0,\"TEXCOORD_0\":1,\"TEXCOORD_1\":2},"
+                 "\"indices\":3%s", k ? "," : "", materials[k] >= 0 ? ",\"material\":" : "}");
+        n = strlen(prims);
+        if (materials[k] >= 0)
+            snprintf(prims + n, sizeof prims - n, "%d}", materials[k]);
+    }
+    char fmt[8192];
+    snprintf(fmt, sizeof fmt,
+             "{\"asset\":{\"version\":\"2.0\"},%s\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+             "\"meshes\":[{\"primitives\":[%s]}],"
+             "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":4,\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,1,0]},"
+             "{\"bufferView\":1,\"componentType\":5126,\"count\":4,\"type\":\"VEC2\"},"
+             "{\"bufferView\":2,\"componentType\":5126,\"count\":4,\"type\":\"VEC2\"},"
+             "{\"bufferView\":3,\"componentType\":5123,\"count\":6,\"type\":\"SCALAR\"}],"
+             "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":48},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":32},"
+             "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":32},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":12}],"
+             DATA_URI_BUFFER "}",
+             top, prims, op, o0, o1, oi);
+    return write_gltf(name, fmt, &b);
+}
+
+/* The quad drawn four times with four materials: the spec's example transform on the base
+ * colour, a fallback to the normal texture, a base colour without a transform beside an
+ * occlusion texture with one, and a transform whose texCoord override points at set 1. */
 static void test_texture_transform_rules(void **state)
 {
     (void)state;
-    const float pos[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0};
-    const float uv0[8] = {0, 0, 1, 0, 0, 1, 1, 1};
-    const float uv1[8] = {0, 0, 0.5f, 0, 0, 0.5f, 0.5f, 0.5f};
-    const uint16_t idx[6] = {0, 1, 2, 2, 1, 3};
-    blob b = {{0}, 0};
-    size_t op = blob_add(&b, pos, sizeof pos), o0 = blob_add(&b, uv0, sizeof uv0), o1 = blob_add(&b, uv1, sizeof uv1),
-           oi = blob_add(&b, idx, sizeof idx);
-    char fmt[8192];
-    const char *prim = "{\"attributes\":{\"POSITION\":0,\"TEXCOORD_0\":1,\"TEXCOORD_1\":2},\"indices\":3,\"material\":";
-    snprintf(fmt, sizeof fmt,
-             "{\"asset\":{\"version\":\"2.0\"},\"extensionsUsed\":[\"KHR_texture_transform\"],"
-             "\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
-             "\"materials\":["
+    const int materials[4] = {0, 1, 2, 3};
+    const char *path = write_quad("transforms.gltf",
+             "\"extensionsUsed\":[\"KHR_texture_transform\"],\"materials\":["
              "{\"name\":\"spec_example\",\"pbrMetallicRoughness\":{\"baseColorTexture\":{\"index\":0,\"extensions\":"
              "{\"KHR_texture_transform\":{\"offset\":[0,1],\"rotation\":1.57079632679489662,\"scale\":[0.5,0.5]}}}}},"
              "{\"name\":\"normal_only\",\"normalTexture\":{\"index\":0,\"extensions\":"
@@ -470,29 +497,20 @@ static void test_texture_transform_rules(void **state)
              "\"occlusionTexture\":{\"index\":0,\"extensions\":{\"KHR_texture_transform\":{\"scale\":[4,4]}}}},"
              "{\"name\":\"set1\",\"pbrMetallicRoughness\":{\"baseColorTexture\":{\"index\":0,\"texCoord\":0,\"extensions\":"
              "{\"KHR_texture_transform\":{\"offset\":[0.5,0.5],\"texCoord\":1}}}}}],"
-             "\"textures\":[{\"source\":0}],\"images\":[{\"uri\":\"a.png\"}],"
-             "\"meshes\":[{\"primitives\":[%s0},%s1},%s2},%s3}]}],"
-             "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":4,\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,1,0]},"
-             "{\"bufferView\":1,\"componentType\":5126,\"count\":4,\"type\":\"VEC2\"},"
-             "{\"bufferView\":2,\"componentType\":5126,\"count\":4,\"type\":\"VEC2\"},"
-             "{\"bufferView\":3,\"componentType\":5123,\"count\":6,\"type\":\"SCALAR\"}],"
-             "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":48},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":32},"
-             "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":32},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":12}],"
-             DATA_URI_BUFFER "}",
-             prim, prim, prim, prim, op, o0, o1, oi);
-    const char *path = write_gltf("transforms.gltf", fmt, &b);
+             "\"textures\":[{\"source\":0}],\"images\":[{\"uri\":\"a.png\"}],",
+             materials, 4);
 
     for (int set = 0; set < 2; ++set) {
         mb_mesh m;
         load_ok(path, set, &m);
         assert_int_equal(m.triangle_count, 8);
         assert_int_equal(m.vertex_count, 4); /* one vertex block: the UVs differ per corner only */
-        const float *src = set ? uv1 : uv0;
+        const float *src = set ? quad_uv1 : quad_uv0;
         for (size_t t = 0; t < 8; ++t) {
             const uint32_t mat = m.triangle_materials[t];
             assert_int_equal(mat, t / 2);
             for (size_t c = 0; c < 3; ++c) {
-                const uint32_t v = idx[3 * (t % 2) + c];
+                const uint32_t v = quad_idx[3 * (t % 2) + c];
                 const double u = src[2 * v], w = src[2 * v + 1];
                 double eu = u, ev = w;
                 if (set == 0 && mat == 0) /* v-down counter-clockwise quarter turn: (u, v) -> (v/2, 1 - u/2) */
@@ -602,25 +620,15 @@ static void test_two_materials_instanced(void **state)
 static void test_uv_set_selection(void **state)
 {
     (void)state;
-    const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0}, uv0[6] = {0, 0, 1, 0, 0, 1}, uv1[6] = {0.5f, 0.5f, 0.75f, 0.5f, 0.5f, 0.75f};
-    blob b = {{0}, 0};
-    size_t op = blob_add(&b, pos, sizeof pos), o0 = blob_add(&b, uv0, sizeof uv0), o1 = blob_add(&b, uv1, sizeof uv1);
-    char fmt[4096];
-    snprintf(fmt, sizeof fmt,
-             "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
-             "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"TEXCOORD_0\":1,\"TEXCOORD_1\":2}}]}],"
-             "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,1,0]},"
-             "{\"bufferView\":1,\"componentType\":5126,\"count\":3,\"type\":\"VEC2\"},"
-             "{\"bufferView\":2,\"componentType\":5126,\"count\":3,\"type\":\"VEC2\"}],"
-             "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":24},"
-             "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":24}]," DATA_URI_BUFFER "}",
-             op, o0, o1);
-    const char *path = write_gltf("lightmap.gltf", fmt, &b);
+    const int no_material[1] = {-1};
+    const char *path = write_quad("lightmap.gltf", "", no_material, 1);
     for (int set = 0; set < 2; ++set) {
         mb_mesh m;
         load_ok(path, set, &m);
-        for (size_t i = 0; i < 6; ++i)
-            assert_float_equal(m.uvs[i], set ? uv1[i] : uv0[i], 0);
+        assert_null(m.materials);
+        for (size_t k = 0; k < 6; ++k)
+            for (int c = 0; c < 2; ++c)
+                assert_float_equal(m.uvs[2 * k + (size_t)c], (set ? quad_uv1 : quad_uv0)[2 * quad_idx[k] + c], 0);
         mb_mesh_free(&m);
     }
     expect_load_error(path, 3, "has no UV set 3: no triangle primitive has a TEXCOORD_3 attribute");
@@ -629,7 +637,7 @@ static void test_uv_set_selection(void **state)
     mb_error err = {{0}};
     mb_load_options o = {.uv_set = 1};
     assert_int_equal(mb_gltf_load_mesh_info(path, &o, &m, NULL, &err), MB_OK);
-    assert_float_equal(m.uvs[2], 0.75f, 0);
+    assert_float_equal(m.uvs[2], 0.5f, 0);
     mb_mesh_free(&m);
     o.uv_set = -1;
     assert_int_equal(mb_mesh_load(path, &o, &m, &err), MB_ERR_USAGE);
