@@ -2,7 +2,7 @@
  * sculpt-sized GLB against the rate at which the same file's bytes can be read.
  *
  * usage: bench_gltf [TRIANGLES] [DIR] [GLB_TRIANGLES]
- *        (defaults 1000000, $TMPDIR or /tmp, 4000000)
+ *        (defaults 1000000, $TMPDIR or /tmp, 4020000: the sculpt fixture's 4,022,892 triangles)
  *        bench_gltf --load FILE   (time loading an existing .glb/.gltf)
  *
  * Export part, in one process: welded normals + MikkTSpace-compatible tangents, mb_gltf_export
@@ -248,7 +248,7 @@ int main(int argc, char **argv)
     long want = argc > 1 ? atol(argv[1]) : 1000000;
     const char *tmp = getenv("TMPDIR");
     const char *dir = argc > 2 ? argv[2] : (tmp && *tmp ? tmp : "/tmp");
-    long glb_triangles = argc > 3 ? atol(argv[3]) : 4000000;
+    long glb_triangles = argc > 3 ? atol(argv[3]) : 4020000;
     int r = want > 0 ? export_part(want, dir) : 0;
     if (r == 0 && glb_triangles > 0)
         r = glb_part((size_t)glb_triangles, dir);

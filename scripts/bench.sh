@@ -50,7 +50,7 @@ benchmarks=(
     "bench_ao|90|--triangles 300000 --size 256 --samples 32 --repeat 1||^rates \\(best of [0-9]+, wall\\)|^memory: peak"
     "bench_mesh_load|45|500000 @TMP@|4000000 @TMP@|mb_mesh_load"
     "bench_fixtures|30|200000|1000000 4000000|^sculpt"
-    "bench_gltf|60|200000 @TMP@ 500000|1000000 @TMP@ 4000000|^mb_gltf_export .glb|^raw read|^mb_mesh_load .glb|^mb_mesh_load peak"
+    "bench_gltf|60|200000 @TMP@ 500000|1000000 @TMP@ 4020000|^mb_gltf_export .glb|^raw read|^mb_mesh_load .glb|^mb_mesh_load peak"
     "bench_pack_write|75|1024 @TMP@|4096 @TMP@|^png"
 )
 
