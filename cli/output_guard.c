@@ -231,6 +231,16 @@ static char *read_bytes(FILE *f, long offset, size_t size)
     return buf;
 }
 
+/* fopen for reading that skips anything but a regular file: opening a FIFO would wait for a
+ * writer, and the mesh loader reports such inputs itself. */
+static FILE *open_regular(const char *path)
+{
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+        return NULL;
+    return fopen(path, "rb");
+}
+
 static uint32_t le32(const unsigned char *p)
 {
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
@@ -238,7 +248,7 @@ static uint32_t le32(const unsigned char *p)
 
 static mb_result add_gltf_files(guard_list *l, const char *input, mb_error *err)
 {
-    FILE *f = fopen(input, "rb");
+    FILE *f = open_regular(input);
     if (!f)
         return MB_OK; /* the loader reports an unreadable input */
     mb_result r = MB_OK;
@@ -262,7 +272,7 @@ done:
 /* A GLB: 12-byte header ("glTF", version 2, length), then the JSON chunk (length, "JSON"). */
 static mb_result add_glb_files(guard_list *l, const char *input, mb_error *err)
 {
-    FILE *f = fopen(input, "rb");
+    FILE *f = open_regular(input);
     if (!f)
         return MB_OK;
     mb_result r = MB_OK;
@@ -296,7 +306,7 @@ enum { CHUNK_BYTES = 1 << 20, LINE_KEEP = 4096 };
  * every statement read here. Returns 0 when the file cannot be opened or memory runs out. */
 static int for_each_line(const char *path, line_fn fn, void *user)
 {
-    FILE *f = fopen(path, "rb");
+    FILE *f = open_regular(path);
     if (!f)
         return 0;
     char *buf = malloc(CHUNK_BYTES + LINE_KEEP);
