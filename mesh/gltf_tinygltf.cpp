@@ -254,9 +254,10 @@ bool accessor_layout(Reader &r, int index, int ncomp_min, int ncomp_max, Layout 
             return false;
         }
         // Sparse indices and values are tightly packed, whatever their views' byteStride.
-        const unsigned char *ib = view_range(r, a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset), n, isz, isz);
-        const unsigned char *vb = ib ? view_range(r, a.sparse.values.bufferView, size_t(a.sparse.values.byteOffset), n, elem, elem)
-                                     : nullptr;
+        const unsigned char *ib =
+            view_range(r, a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset), n, isz, isz);
+        const unsigned char *vb =
+            ib ? view_range(r, a.sparse.values.bufferView, size_t(a.sparse.values.byteOffset), n, elem, elem) : nullptr;
         if (!ib || !vb) {
             r.why = name + "sparse: " + r.why;
             return false;
@@ -269,8 +270,8 @@ bool accessor_layout(Reader &r, int index, int ncomp_min, int ncomp_max, Layout 
     return true;
 }
 
-// Calls store(i, v) for elements first..first+count of a run of S-typed components, v holding
-// the element's ncomp values as doubles.
+// Calls store(i, v) for each of the count elements at base (stride bytes apart) of ncomp
+// S-typed components, v holding the element's values as doubles.
 template <typename S, typename F>
 void visit_run(const unsigned char *base, size_t count, size_t stride, int ncomp, bool normalized, F &store)
 {
@@ -287,15 +288,22 @@ void visit_run(const unsigned char *base, size_t count, size_t stride, int ncomp
 }
 
 template <typename F>
-void visit_typed(int ctype, const unsigned char *base, size_t count, size_t stride, int ncomp, bool normalized, F &store)
+void visit_typed(int ctype, const unsigned char *base, size_t count, size_t stride, int ncomp, bool normalized,
+                 F &store)
 {
     switch (ctype) {
     case TINYGLTF_COMPONENT_TYPE_FLOAT: visit_run<float>(base, count, stride, ncomp, normalized, store); break;
     case TINYGLTF_COMPONENT_TYPE_BYTE: visit_run<int8_t>(base, count, stride, ncomp, normalized, store); break;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: visit_run<uint8_t>(base, count, stride, ncomp, normalized, store); break;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        visit_run<uint8_t>(base, count, stride, ncomp, normalized, store);
+        break;
     case TINYGLTF_COMPONENT_TYPE_SHORT: visit_run<int16_t>(base, count, stride, ncomp, normalized, store); break;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: visit_run<uint16_t>(base, count, stride, ncomp, normalized, store); break;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: visit_run<uint32_t>(base, count, stride, ncomp, normalized, store); break;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+        visit_run<uint16_t>(base, count, stride, ncomp, normalized, store);
+        break;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+        visit_run<uint32_t>(base, count, stride, ncomp, normalized, store);
+        break;
     }
 }
 
@@ -321,7 +329,8 @@ bool visit_accessor(Reader &r, const Layout &l, F &&store)
         targets[k] = size_t(v[0]);
         if (v[0] >= double(l.count) && in_range) {
             in_range = false;
-            r.why = "sparse index " + std::to_string(size_t(v[0])) + " out of range (count " + std::to_string(l.count) + ")";
+            r.why = "sparse index " + std::to_string(size_t(v[0])) + " out of range (count " +
+                    std::to_string(l.count) + ")";
         }
     };
     visit_typed(l.sparse_index_type, l.sparse_indices, l.sparse_count, size_t(component_size(l.sparse_index_type)), 1,
@@ -481,6 +490,8 @@ bool read_at(int fd, size_t offset, void *dst, size_t n)
         ssize_t k = pread(fd, p, n, off_t(offset));
         if (k < 0 && errno == EINTR)
             continue;
+        if (k == 0)
+            errno = 0; // end of file: no system error to report
         if (k <= 0)
             return false;
         p += k, offset += size_t(k), n -= size_t(k);
@@ -515,7 +526,10 @@ mb_result read_gltf_file(const char *path, FileParts &out, mb_error *err)
         int fd;
         ~Closer() { close(fd); }
     } closer{fd};
-    auto short_read = [&]() { return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, errno ? std::strerror(errno) : "the file shrank while it was read"); };
+    auto short_read = [&]() {
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path,
+                            errno ? std::strerror(errno) : "the file shrank while it was read");
+    };
     unsigned char head[20] = {0};
     const size_t head_len = std::min(size, sizeof head);
     if (!read_at(fd, 0, head, head_len))
@@ -534,6 +548,8 @@ mb_result read_gltf_file(const char *path, FileParts &out, mb_error *err)
     const uint32_t json_length = le32(head + 12), json_type = le32(head + 16);
     if (version != 2)
         return bad("container version " + std::to_string(version) + " (maskbake reads version 2)");
+    if (length < 20)
+        return bad("the header says the file has " + std::to_string(length) + " bytes, less than the header");
     if (length > size)
         return bad("the header says " + std::to_string(length) + " bytes but the file has " + std::to_string(size) +
                    " (truncated?)");
@@ -572,7 +588,10 @@ mb_result read_gltf_file(const char *path, FileParts &out, mb_error *err)
 std::string uri_decode(const std::string &s)
 {
     auto hex = [](char c) {
-        return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+        return c >= '0' && c <= '9'   ? c - '0'
+               : c >= 'a' && c <= 'f' ? c - 'a' + 10
+               : c >= 'A' && c <= 'F' ? c - 'A' + 10
+                                      : -1;
     };
     std::string r;
     r.reserve(s.size());
@@ -592,8 +611,12 @@ std::string uri_decode(const std::string &s)
 bool base64_decode(const char *s, size_t n, std::vector<unsigned char> &out)
 {
     auto value = [](unsigned char c) {
-        return c >= 'A' && c <= 'Z' ? c - 'A' : c >= 'a' && c <= 'z' ? c - 'a' + 26 : c >= '0' && c <= '9' ? c - '0' + 52
-             : c == '+' ? 62 : c == '/' ? 63 : -1;
+        return c >= 'A' && c <= 'Z'   ? c - 'A'
+               : c >= 'a' && c <= 'z' ? c - 'a' + 26
+               : c >= '0' && c <= '9' ? c - '0' + 52
+               : c == '+'             ? 62
+               : c == '/'             ? 63
+                                      : -1;
     };
     while (n > 0 && s[n - 1] == '=')
         --n;
@@ -659,8 +682,10 @@ bool json_has_string(const json &doc, const char *array, const char *value)
 // lights, texture formats or metadata, so that geometry and UVs read the same without them.
 bool required_extension_supported(const std::string &e)
 {
-    static const char *const exact[] = {"KHR_mesh_quantization", "EXT_meshopt_compression", "KHR_lights_punctual",
-                                        "KHR_xmp", "KHR_xmp_json_ld", "KHR_animation_pointer", "EXT_lights_image_based"};
+    static const char *const exact[] = {"KHR_mesh_quantization", "EXT_meshopt_compression",
+                                        "KHR_lights_punctual",   "KHR_xmp",
+                                        "KHR_xmp_json_ld",       "KHR_animation_pointer",
+                                        "EXT_lights_image_based"};
     static const char *const prefixes[] = {"KHR_materials_", "KHR_texture_", "EXT_texture_"};
     for (const char *x : exact)
         if (e == x)
@@ -786,7 +811,8 @@ mb_result load_buffers(const char *path, FileParts &parts, json &doc, std::vecto
             bool ok = read_at(fd, 0, d.data(), length);
             close(fd);
             if (!ok)
-                return fail("file " + file + " cannot be read: " + std::strerror(errno ? errno : EIO));
+                return fail("file " + file + " cannot be read: " +
+                            (errno ? std::strerror(errno) : "the file shrank while it was read"));
         }
         b["uri"] = PLACEHOLDER_URI;
         b["byteLength"] = 4;
@@ -797,7 +823,8 @@ mb_result load_buffers(const char *path, FileParts &parts, json &doc, std::vecto
 // Decodes every bufferView that carries EXT_meshopt_compression with Debian's meshoptimizer
 // (attribute, triangle and index codecs, then the octahedral, quaternion or exponential filter)
 // into decoded[view], after checking the specification's rules for the extension object.
-mb_result decode_meshopt_views(const char *path, const json &doc, const std::vector<std::vector<unsigned char>> &buffers,
+mb_result decode_meshopt_views(const char *path, const json &doc,
+                               const std::vector<std::vector<unsigned char>> &buffers,
                                std::vector<std::vector<unsigned char>> &decoded, std::vector<char> &is_decoded,
                                mb_error *err)
 {
@@ -994,7 +1021,8 @@ mb_result load_model(const char *path, Loaded &L, mb_error *err)
     if (!doc.is_object())
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot parse %s: the JSON is not an object", path, kind);
     std::vector<std::vector<unsigned char>> buffers;
-    if ((r = check_required_extensions(path, doc, err)) != MB_OK || (r = load_buffers(path, parts, doc, buffers, err)) != MB_OK ||
+    if ((r = check_required_extensions(path, doc, err)) != MB_OK ||
+        (r = load_buffers(path, parts, doc, buffers, err)) != MB_OK ||
         (r = decode_meshopt_views(path, doc, buffers, L.decoded_views, L.view_is_decoded, err)) != MB_OK ||
         (r = material_uv_choices(path, doc, L.material_uvs, err)) != MB_OK)
         return r;
@@ -1137,7 +1165,8 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
         for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
             const tinygltf::Primitive &p = mesh.primitives[pi];
             auto fail = [&](const std::string &what) {
-                return mb_error_set(err, MB_ERR_INPUT, "%s: mesh %d primitive %zu: %s", path, in.mesh, pi, what.c_str());
+                return mb_error_set(err, MB_ERR_INPUT, "%s: mesh %d primitive %zu: %s", path, in.mesh, pi,
+                                    what.c_str());
             };
             if (p.material >= 0 && size_t(p.material) >= model.materials.size())
                 return fail("material " + std::to_string(p.material) + " does not exist");
@@ -1257,7 +1286,8 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
         const Instance &in = instances[pl.instance];
         const InstanceFrame f = instance_frame(in);
         auto fail = [&](const std::string &what) {
-            return mb_error_set(err, MB_ERR_INPUT, "%s: mesh %d primitive %zu: %s", path, in.mesh, pl.prim, what.c_str());
+            return mb_error_set(err, MB_ERR_INPUT, "%s: mesh %d primitive %zu: %s", path, in.mesh, pl.prim,
+                                what.c_str());
         };
         const size_t nv = pl.pos.count, base = pl.base;
         size_t bad = SIZE_MAX; // first element with a non-finite value
