@@ -749,13 +749,14 @@ static void test_bad_glb_containers(void **state)
     } lies[] = {
         {4, 1, "container version 1"},
         {8, 0xFFFFFFF0u, "(truncated?)"},
+        {8, 12, "less than the header"},
         {12, 0xFFFFFFF0u, "does not fit"},
         {16, 0x12345678u, "not JSON"},
         {0, 0, "runs past the end"}, /* the BIN chunk's length, patched below */
     };
     const size_t json_len = bytes[12] | (size_t)bytes[13] << 8;
-    lies[4].at = 20 + json_len;
-    lies[4].value = 4096;
+    lies[5].at = 20 + json_len;
+    lies[5].value = 4096;
     for (size_t i = 0; i < sizeof lies / sizeof lies[0]; ++i) {
         memcpy(bad, bytes, size);
         for (int k = 0; k < 4; ++k)
