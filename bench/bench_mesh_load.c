@@ -1,16 +1,26 @@
-/* bench_mesh_load.c - how fast a sculpt-sized binary PLY loads through mb_mesh_load.
+/* bench_mesh_load.c - how fast a sculpt-sized mesh loads through mb_mesh_load, per format,
+ * against the rate at which the same file's bytes can merely be read.
  *
- * usage: bench_mesh_load [TRIANGLES] [DIR]   (default 4000000 triangles, $TMPDIR or /tmp)
- *        bench_mesh_load --load FILE            (time loading an existing mesh file)
+ * usage: bench_mesh_load [TRIANGLES] [DIR] [FORMATS]
+ *            TRIANGLES default 4000000; DIR default $TMPDIR or /tmp;
+ *            FORMATS a comma list of obj, ply, glb (default all three)
+ *        bench_mesh_load --load FILE   (time loading an existing mesh file)
  *
- * Builds a displaced grid of about TRIANGLES triangles in memory, writes it once as binary PLY
- * with mb_mesh_save, then re-runs itself with --load on that file, so the load is timed and its
- * peak RSS measured in a fresh process that never held the generated mesh. Prints wall and CPU
- * seconds of mb_mesh_load (which includes validation), triangles per second, peak RSS and peak
- * bytes per triangle. */
+ * Builds the sculpt fixture's displaced subdivided cube-sphere of about TRIANGLES triangles,
+ * gives it smooth normals and a spherical UV map, and writes it as an OBJ with v, vt and vn
+ * (laid out as Blender writes a smooth-shaded sculpt: "%.6f" positions and UVs, "%.4f" normals,
+ * f v/t/n corners), as a binary PLY (mb_mesh_save: double xyz, uchar+int face lists) and as a
+ * GLB (mb_mesh_save). Each file is then loaded by this program re-run with --load, so the load
+ * is timed and its peak RSS measured in a fresh process that never held the generated mesh.
+ * That process first reads the whole file with read() into a 4 MiB buffer (the raw read rate,
+ * the page cache warm from the write), then runs mb_mesh_load (validation included) and prints
+ * MB/s, triangles/s, the ratio to the raw read time and the peak RSS per triangle. The files are
+ * removed at the end. */
 #define _POSIX_C_SOURCE 200809L
 #include "maskbake.h"
+#include "fixtures.h"
 
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,31 +30,9 @@
 #include <time.h>
 #include <unistd.h>
 
-static mb_result make_grid(size_t triangles, mb_mesh *m, mb_error *err)
-{
-    size_t n = (size_t)ceil(sqrt((double)triangles / 2.0)); /* n x n quads */
-    if (n < 1)
-        n = 1;
-    mb_result r = mb_mesh_alloc(m, (n + 1) * (n + 1), 2 * n * n, 0, 0, 0, err);
-    if (r != MB_OK)
-        return r;
-    for (size_t j = 0; j <= n; ++j)
-        for (size_t i = 0; i <= n; ++i) {
-            double x = (double)i / n * 2 - 1, z = (double)j / n * 2 - 1;
-            double *p = m->positions + 3 * (j * (n + 1) + i);
-            p[0] = x;
-            p[1] = 0.05 * sin(17 * x) * cos(13 * z) + 0.01 * sin(91 * x + 57 * z);
-            p[2] = z;
-        }
-    uint32_t *t = m->indices;
-    for (size_t j = 0; j < n; ++j)
-        for (size_t i = 0; i < n; ++i) {
-            uint32_t a = (uint32_t)(j * (n + 1) + i), b = a + 1, c = a + (uint32_t)(n + 1), d = c + 1;
-            *t++ = a; *t++ = c; *t++ = b;
-            *t++ = b; *t++ = c; *t++ = d;
-        }
-    return MB_OK;
-}
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
 
 static double cpu_seconds(void)
 {
@@ -53,29 +41,149 @@ static double cpu_seconds(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* Seconds to read every byte of path with read(); 0 on failure. */
+static double raw_read_seconds(const char *path, size_t *bytes)
+{
+    enum { BLOCK = 4 << 20 };
+    char *buf = malloc(BLOCK);
+    int fd = open(path, O_RDONLY);
+    *bytes = 0;
+    if (!buf || fd < 0) {
+        free(buf);
+        if (fd >= 0)
+            close(fd);
+        return 0;
+    }
+    double t0 = mb_seconds_now();
+    ssize_t n;
+    unsigned sum = 0;
+    while ((n = read(fd, buf, BLOCK)) > 0) {
+        *bytes += (size_t)n;
+        sum += (unsigned char)buf[n - 1]; /* touch the data so the read cannot be elided */
+    }
+    double t = mb_seconds_now() - t0;
+    close(fd);
+    free(buf);
+    return sum == 0xffffffffu ? t + 1e-9 : t;
+}
+
+/* This process's peak resident set (VmHWM) in bytes. Unlike getrusage's ru_maxrss it starts
+ * afresh at exec, so the generating parent's peak does not leak into the loader's figure. */
+static uint64_t peak_rss_of_this_image(void)
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    unsigned long long kb = 0;
+    while (f && fgets(line, sizeof line, f))
+        if (sscanf(line, "VmHWM: %llu kB", &kb) == 1)
+            break;
+    if (f)
+        fclose(f);
+    return (uint64_t)kb * 1024u;
+}
+
 static int load_only(const char *path)
 {
+    const char *dot = strrchr(path, '.');
+    const char *fmt = dot ? dot + 1 : "?";
+    size_t bytes;
+    double raw = raw_read_seconds(path, &bytes);
     mb_error err = {{0}};
     mb_mesh m;
-    uint64_t rss_before = mb_peak_rss_bytes();
+    uint64_t rss_before = peak_rss_of_this_image();
     double t0 = mb_seconds_now(), c0 = cpu_seconds();
     mb_result r = mb_mesh_load(path, NULL, &m, &err);
     double t1 = mb_seconds_now(), c1 = cpu_seconds();
-    uint64_t rss = mb_peak_rss_bytes();
+    uint64_t rss = peak_rss_of_this_image();
     if (r != MB_OK) {
         fprintf(stderr, "bench_mesh_load: %s\n", err.message);
         return 1;
     }
     size_t n = m.triangle_count;
-    size_t mesh_bytes = m.vertex_count * 3 * sizeof(double) + n * 3 * sizeof(uint32_t);
-    printf("mesh_load: %zu triangles, %zu vertices\n", n, m.vertex_count);
-    printf("mesh_load: mb_mesh_load %.3f s wall, %.3f s CPU, %.2f Mtriangles/s (wall)\n", t1 - t0, c1 - c0,
-           n / (t1 - t0) / 1e6);
-    printf("mesh_load: peak RSS %.1f MB (%.1f MB at process start), %.1f bytes/triangle; "
+    double mb = bytes / 1e6, secs = t1 - t0;
+    size_t mesh_bytes = m.vertex_count * 3 * sizeof(double) + n * 3 * sizeof(uint32_t) +
+                        (m.normals ? m.vertex_count * 3 * sizeof(float) : 0) +
+                        (m.colors ? m.vertex_count * 4 * sizeof(float) : 0) + (m.uvs ? n * 6 * sizeof(float) : 0);
+    printf("%s: %zu triangles, %zu vertices, %.1f MB; raw read %.3f s (%.0f MB/s)\n", fmt, n, m.vertex_count, mb,
+           raw, raw > 0 ? mb / raw : 0.0);
+    printf("%s: mb_mesh_load %.3f s wall, %.3f s CPU: %.1f MB/s, %.2f Mtriangles/s, %.1fx the raw read time\n", fmt,
+           secs, c1 - c0, mb / secs, n / secs / 1e6, raw > 0 ? secs / raw : 0.0);
+    printf("%s: peak RSS %.1f MB (%.1f MB before the load): %.1f bytes/triangle above that; "
            "the loaded mesh holds %.1f bytes/triangle\n",
-           rss / 1e6, rss_before / 1e6, (double)rss / n, (double)mesh_bytes / n);
+           fmt, rss / 1e6, rss_before / 1e6, (double)(rss - rss_before) / n, (double)mesh_bytes / n);
     mb_mesh_free(&m);
     return 0;
+}
+
+/* Smooth normals and a spherical UV map (u from longitude, v from latitude), per vertex. */
+static mb_result add_attributes(mb_mesh *m, float *vertex_uv, mb_error *err)
+{
+    m->normals = malloc(3 * m->vertex_count * sizeof(float));
+    if (!m->normals)
+        return mb_error_set(err, MB_ERR_NOMEM, "out of memory for normals");
+    mb_result r = mb_mesh_vertex_normals(m, m->normals, err);
+    if (r != MB_OK)
+        return r;
+    for (size_t v = 0; v < m->vertex_count; ++v) {
+        const double *p = m->positions + 3 * v;
+        double len = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+        vertex_uv[2 * v] = (float)(0.5 + atan2(p[2], p[0]) / (2 * M_PI));
+        vertex_uv[2 * v + 1] = (float)(0.5 + asin(len > 0 ? p[1] / len : 0) / M_PI);
+    }
+    return MB_OK;
+}
+
+/* The OBJ as a smooth-shaded sculpt export: one vt and one vn per vertex, f v/t/n. */
+static int write_obj(const char *path, const mb_mesh *m, const float *vertex_uv)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f)
+        return 0;
+    static char buf[1 << 20];
+    setvbuf(f, buf, _IOFBF, sizeof buf);
+    fprintf(f, "# bench_mesh_load sculpt\nmtllib sculpt.mtl\no sculpt\n");
+    for (size_t v = 0; v < m->vertex_count; ++v) {
+        const double *p = m->positions + 3 * v;
+        fprintf(f, "v %.6f %.6f %.6f\n", p[0], p[1], p[2]);
+    }
+    for (size_t v = 0; v < m->vertex_count; ++v)
+        fprintf(f, "vt %.6f %.6f\n", vertex_uv[2 * v], vertex_uv[2 * v + 1]);
+    for (size_t v = 0; v < m->vertex_count; ++v) {
+        const float *n = m->normals + 3 * v;
+        fprintf(f, "vn %.4f %.4f %.4f\n", n[0], n[1], n[2]);
+    }
+    fprintf(f, "s 1\nusemtl clay\n");
+    for (size_t t = 0; t < m->triangle_count; ++t) {
+        const uint32_t *c = m->indices + 3 * t;
+        fprintf(f, "f %u/%u/%u %u/%u/%u %u/%u/%u\n", c[0] + 1, c[0] + 1, c[0] + 1, c[1] + 1, c[1] + 1, c[1] + 1,
+                c[2] + 1, c[2] + 1, c[2] + 1);
+    }
+    return fclose(f) == 0;
+}
+
+static int write_mtl(const char *dir)
+{
+    char path[1100];
+    snprintf(path, sizeof path, "%s/sculpt.mtl", dir);
+    FILE *f = fopen(path, "wb");
+    if (!f)
+        return 0;
+    fprintf(f, "newmtl clay\nKd 0.8 0.7 0.6\nPm 0\nPr 0.6\n");
+    return fclose(f) == 0;
+}
+
+static int run_child(const char *self, const char *path)
+{
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid == 0) {
+        execl("/proc/self/exe", self, "--load", path, (char *)NULL);
+        _exit(127);
+    }
+    int status = 1;
+    if (pid > 0)
+        waitpid(pid, &status, 0);
+    return pid > 0 && WIFEXITED(status) ? WEXITSTATUS(status) : 1;
 }
 
 int main(int argc, char **argv)
@@ -84,32 +192,73 @@ int main(int argc, char **argv)
         return load_only(argv[2]);
     size_t triangles = argc > 1 ? (size_t)strtoull(argv[1], NULL, 10) : 4000000;
     const char *dir = argc > 2 ? argv[2] : (getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp");
-    char path[1024];
-    snprintf(path, sizeof path, "%s/bench_mesh_load-%ld.ply", dir, (long)getpid());
+    const char *formats = argc > 3 ? argv[3] : "obj,ply,glb";
+    char sub[1024];
+    snprintf(sub, sizeof sub, "%s/bench_mesh_load-%ld", dir, (long)getpid());
+    if (mkdir(sub, 0777) != 0) {
+        perror(sub);
+        return 1;
+    }
 
     mb_error err = {{0}};
-    mb_mesh grid;
+    mb_mesh high;
     double t0 = mb_seconds_now();
-    if (make_grid(triangles, &grid, &err) != MB_OK || mb_mesh_save(path, &grid, &err) != MB_OK) {
+    if (mb_fixture_sculpt(triangles, NULL, &high, &err) != MB_OK) {
         fprintf(stderr, "bench_mesh_load: %s\n", err.message);
         return 1;
     }
-    size_t made = grid.triangle_count, verts = grid.vertex_count;
-    mb_mesh_free(&grid);
-    double t1 = mb_seconds_now();
-    struct stat st;
-    long size = stat(path, &st) == 0 ? (long)st.st_size : 0;
-    printf("mesh_load: wrote %zu triangles, %zu vertices as binary PLY, %.1f MB (built+saved in %.2f s)\n", made,
-           verts, size / 1e6, t1 - t0);
-    fflush(stdout);
-    pid_t pid = fork();
-    if (pid == 0) {
-        execl("/proc/self/exe", argv[0], "--load", path, (char *)NULL);
-        _exit(127);
+    float *vertex_uv = malloc(2 * high.vertex_count * sizeof(float));
+    high.uvs = malloc(6 * high.triangle_count * sizeof(float));
+    if (!vertex_uv || !high.uvs || add_attributes(&high, vertex_uv, &err) != MB_OK) {
+        fprintf(stderr, "bench_mesh_load: %s\n", err.message[0] ? err.message : "out of memory");
+        return 1;
     }
-    int status = 1;
-    if (pid > 0)
-        waitpid(pid, &status, 0);
-    remove(path);
-    return pid > 0 && WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+    for (size_t c = 0; c < 3 * high.triangle_count; ++c) { /* glTF's v-down convention inside */
+        high.uvs[2 * c] = vertex_uv[2 * (size_t)high.indices[c]];
+        high.uvs[2 * c + 1] = 1.0f - vertex_uv[2 * (size_t)high.indices[c] + 1];
+    }
+    printf("mesh_load: sculpt fixture of %zu triangles, %zu vertices (built in %.2f s)\n", high.triangle_count,
+           high.vertex_count, mb_seconds_now() - t0);
+
+    static const char *const all[] = {"obj", "ply", "glb"};
+    char paths[3][1100];
+    int wanted[3] = {0, 0, 0}, status = 0;
+    for (int i = 0; i < 3; ++i) {
+        wanted[i] = strstr(formats, all[i]) != NULL;
+        snprintf(paths[i], sizeof paths[i], "%s/sculpt.%s", sub, all[i]);
+        if (!wanted[i])
+            continue;
+        t0 = mb_seconds_now();
+        int ok;
+        if (i == 0) {
+            ok = write_obj(paths[i], &high, vertex_uv) && write_mtl(sub);
+        } else if (i == 1) {
+            /* a scanned sculpt's PLY: positions and faces only */
+            mb_mesh bare = high;
+            bare.normals = NULL;
+            bare.uvs = NULL;
+            ok = mb_mesh_save(paths[i], &bare, &err) == MB_OK;
+        } else {
+            ok = mb_mesh_save(paths[i], &high, &err) == MB_OK;
+        }
+        if (!ok) {
+            fprintf(stderr, "bench_mesh_load: cannot write %s: %s\n", paths[i], err.message);
+            status = 1;
+            wanted[i] = 0;
+            continue;
+        }
+        printf("mesh_load: wrote %s in %.2f s\n", paths[i], mb_seconds_now() - t0);
+    }
+    free(vertex_uv);
+    mb_mesh_free(&high);
+    for (int i = 0; i < 3; ++i)
+        if (wanted[i] && run_child(argv[0], paths[i]) != 0)
+            status = 1;
+    for (int i = 0; i < 3; ++i)
+        remove(paths[i]);
+    char mtl[1100];
+    snprintf(mtl, sizeof mtl, "%s/sculpt.mtl", sub);
+    remove(mtl);
+    rmdir(sub);
+    return status;
 }
