@@ -1,9 +1,10 @@
 /* bench_mesh_load.c - how fast a sculpt-sized mesh loads through mb_mesh_load, per format,
  * against the rate at which the same file's bytes can merely be read.
  *
- * usage: bench_mesh_load [TRIANGLES] [DIR] [FORMATS]
+ * usage: bench_mesh_load [--keep] [TRIANGLES] [DIR] [FORMATS]
  *            TRIANGLES default 4000000; DIR default $TMPDIR or /tmp;
- *            FORMATS a comma list of obj, ply, glb (default all three)
+ *            FORMATS a comma list of obj, ply, glb (default all three);
+ *            --keep leaves the files in DIR/bench_mesh_load-PID for runs with --load
  *        bench_mesh_load --load FILE   (time loading an existing mesh file)
  *
  * Builds the sculpt fixture's displaced subdivided cube-sphere of about TRIANGLES triangles,
@@ -15,7 +16,7 @@
  * That process first reads the whole file with read() into a 4 MiB buffer (the raw read rate,
  * the page cache warm from the write), then runs mb_mesh_load (validation included) and prints
  * MB/s, triangles/s, the ratio to the raw read time and the peak RSS per triangle. The files are
- * removed at the end. */
+ * removed at the end unless --keep is given. */
 #define _POSIX_C_SOURCE 200809L
 #include "maskbake.h"
 #include "fixtures.h"
@@ -190,6 +191,11 @@ int main(int argc, char **argv)
 {
     if (argc == 3 && !strcmp(argv[1], "--load"))
         return load_only(argv[2]);
+    int keep = argc > 1 && !strcmp(argv[1], "--keep");
+    if (keep) {
+        --argc;
+        ++argv;
+    }
     size_t triangles = argc > 1 ? (size_t)strtoull(argv[1], NULL, 10) : 4000000;
     const char *dir = argc > 2 ? argv[2] : (getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp");
     const char *formats = argc > 3 ? argv[3] : "obj,ply,glb";
@@ -254,6 +260,10 @@ int main(int argc, char **argv)
     for (int i = 0; i < 3; ++i)
         if (wanted[i] && run_child(argv[0], paths[i]) != 0)
             status = 1;
+    if (keep) {
+        printf("mesh_load: files kept in %s\n", sub);
+        return status;
+    }
     for (int i = 0; i < 3; ++i)
         remove(paths[i]);
     char mtl[1100];

@@ -402,9 +402,9 @@ static mb_result write_outputs(const bake_args *a, const output_files *f, const 
     return MB_OK;
 }
 
-static mb_result load_mesh(const char *path, int require_uvs, mb_mesh *m, mb_error *err)
+static mb_result load_mesh(const char *path, int require_uvs, int threads, mb_mesh *m, mb_error *err)
 {
-    mb_load_options lo = {require_uvs};
+    mb_load_options lo = {.require_uvs = require_uvs, .threads = threads};
     return mb_mesh_load(path, &lo, m, err);
 }
 
@@ -436,19 +436,19 @@ int mb_cmd_bake(int argc, char **argv)
     memset(&res, 0, sizeof res);
     double t0 = mb_seconds_now();
     mb_progress_update(&progress, "load", 0, 0);
-    if ((r = load_mesh(a.low, 1, &low, &err)) != MB_OK)
+    if ((r = load_mesh(a.low, 1, a.opts.threads, &low, &err)) != MB_OK)
         goto done;
     mb_bake_plan plan;
     mb_bake_plan_passes(&a.opts, &plan);
     if (plan.high) {
-        if ((r = load_mesh(a.high, 0, &high, &err)) != MB_OK)
+        if ((r = load_mesh(a.high, 0, a.opts.threads, &high, &err)) != MB_OK)
             goto done;
     } else if (access(a.high, R_OK) != 0) {
         r = mb_error_set(&err, MB_ERR_INPUT, "%s: cannot read: %s", a.high, strerror(errno));
         goto done;
     }
     if (a.cage) {
-        if ((r = load_mesh(a.cage, 0, &cage, &err)) != MB_OK)
+        if ((r = load_mesh(a.cage, 0, a.opts.threads, &cage, &err)) != MB_OK)
             goto done;
         if (cage.triangle_count != low.triangle_count || cage.vertex_count != low.vertex_count) {
             r = mb_error_set(&err, MB_ERR_INPUT,

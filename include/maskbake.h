@@ -56,7 +56,7 @@ const char *mb_result_string(mb_result r);
 typedef struct mb_material {
     char name[64];
     float base_color[4]; /* linear RGBA, default (1,1,1,1) */
-    float metallic;      /* [0, 1], default 1 as in glTF */
+    float metallic;      /* [0, 1], default 1 as in glTF (OBJ: 0 without the PBR extension's Pm) */
     float roughness;     /* perceptual roughness [0, 1], default 1 as in glTF */
 } mb_material;
 
@@ -76,18 +76,21 @@ typedef struct mb_mesh {
     mb_material *materials; /* material_count entries, or NULL */
 
     /* Facts the loader learned (not errors). */
-    size_t nonmanifold_faces;  /* faces the loader had to re-add with duplicated vertices */
     size_t polygons_split;     /* polygons with more than 3 corners that were triangulated */
 } mb_mesh;
 
 typedef struct mb_load_options {
     int require_uvs;    /* nonzero: a mesh without UV set 0 is MB_ERR_INPUT */
+    int threads;        /* threads an OBJ is parsed with; 0 -> OpenMP's default. The mesh is the
+                           same for any count. */
 } mb_load_options;
 
-/* Loads OBJ, PLY, OFF, STL (OpenMesh) or glTF/GLB (tinygltf), chosen by extension.
- * Validates: no triangles, NaN/Inf positions or UVs, indices out of range are MB_ERR_INPUT.
- * UVs of bottom-left-origin formats (OBJ, PLY, OFF) are flipped to glTF's convention.
- * On failure *out is left zeroed. */
+/* Loads OBJ, PLY, OFF, STL (maskbake's own readers, mesh/load_*.c) or glTF/GLB (tinygltf),
+ * chosen by extension. Validates: no triangles, NaN/Inf positions or UVs, indices out of range
+ * are MB_ERR_INPUT, with the file (and for text formats the line) in the message.
+ * UVs of bottom-left-origin formats (OBJ, PLY, OFF) are flipped to glTF's convention. OBJ
+ * vertices are split where their corners carry different normals (hard edges); OBJ materials
+ * (usemtl + mtllib) become materials and triangle_materials. On failure *out is left zeroed. */
 mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *out, mb_error *err);
 
 /* Writes OBJ, PLY (binary) or OFF through OpenMesh, or glTF/GLB through tinygltf, by extension;
@@ -121,7 +124,8 @@ typedef struct mb_mesh_stats {
     size_t degenerate_uv_triangles;   /* zero area in UV */
     size_t nonmanifold_edges;         /* edges shared by more than two triangles */
     size_t boundary_edges;            /* edges used by one triangle */
-    size_t nonmanifold_faces;         /* copied from the mesh */
+    size_t nonmanifold_faces;         /* triangles, in order, that a manifold halfedge mesh of the
+                                         welded vertices cannot take (OpenMesh refuses them) */
     size_t material_count;
 } mb_mesh_stats;
 

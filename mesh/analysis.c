@@ -4,8 +4,12 @@
  * Welding is by exact position (bit-equal after folding -0 into +0) through a hash table, so
  * it is linear-time and deterministic: every vertex maps to the lowest-index vertex at its
  * position. Edge counts bucket each welded edge by its smaller endpoint (CSR), so memory stays
- * at one 32-bit word per edge instead of a sorted array of 64-bit keys. */
+ * at one 32-bit word per edge instead of a sorted array of 64-bit keys. Faces that do not fit a
+ * manifold surface are counted by OpenMesh's halfedge structure (mesh_openmesh.cpp), the one
+ * place where its topology is worth building. */
 #include "maskbake.h"
+#include "mesh/mesh_openmesh.h"
+#include "mesh/weld.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -32,19 +36,17 @@ static uint64_t hash_position(const double *p)
     return h;
 }
 
-/* canon[v] = the lowest vertex index whose position equals v's. */
-static mb_result weld_by_position(const mb_mesh *mesh, uint32_t *canon, mb_error *err)
+mb_result mb_weld_positions(const double *positions, size_t count, uint32_t *canon, mb_error *err)
 {
-    size_t nv = mesh->vertex_count;
     size_t cap = 16;
-    while (cap < 2 * nv)
+    while (cap < 2 * count)
         cap <<= 1;
     uint32_t *table = malloc(cap * sizeof *table);
     if (!table)
-        return mb_error_set(err, MB_ERR_NOMEM, "out of memory welding %zu vertices", nv);
+        return mb_error_set(err, MB_ERR_NOMEM, "out of memory welding %zu vertices", count);
     memset(table, 0xff, cap * sizeof *table);
-    for (size_t v = 0; v < nv; ++v) {
-        const double *p = mesh->positions + 3 * v;
+    for (size_t v = 0; v < count; ++v) {
+        const double *p = positions + 3 * v;
         size_t slot = (size_t)hash_position(p) & (cap - 1);
         for (;;) {
             uint32_t e = table[slot];
@@ -53,7 +55,7 @@ static mb_result weld_by_position(const mb_mesh *mesh, uint32_t *canon, mb_error
                 canon[v] = (uint32_t)v;
                 break;
             }
-            const double *q = mesh->positions + 3 * (size_t)e;
+            const double *q = positions + 3 * (size_t)e;
             if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) {
                 canon[v] = e;
                 break;
@@ -205,7 +207,6 @@ mb_result mb_mesh_compute_stats(const mb_mesh *mesh, mb_mesh_stats *stats, mb_er
     stats->has_uv = mesh->uvs != NULL;
     stats->has_normals = mesh->normals != NULL;
     stats->has_colors = mesh->colors != NULL;
-    stats->nonmanifold_faces = mesh->nonmanifold_faces;
     stats->material_count = mesh->material_count;
     stats->bbox_diagonal = mb_mesh_bounds(mesh, stats->bbox_min, stats->bbox_max);
 
@@ -238,9 +239,11 @@ mb_result mb_mesh_compute_stats(const mb_mesh *mesh, mb_mesh_stats *stats, mb_er
     uint32_t *canon = malloc((mesh->vertex_count ? mesh->vertex_count : 1) * sizeof *canon);
     if (!canon)
         return mb_error_set(err, MB_ERR_NOMEM, "out of memory analysing %zu vertices", mesh->vertex_count);
-    r = weld_by_position(mesh, canon, err);
+    r = mb_weld_positions(mesh->positions, mesh->vertex_count, canon, err);
     if (r == MB_OK)
         r = count_edges(mesh, canon, &stats->boundary_edges, &stats->nonmanifold_edges, err);
+    if (r == MB_OK)
+        r = mb_openmesh_count_nonmanifold_faces(mesh, canon, &stats->nonmanifold_faces, err);
     free(canon);
     return r;
 }
@@ -302,7 +305,7 @@ mb_result mb_mesh_welded_normals(const mb_mesh *mesh, float *out, mb_error *err)
     uint32_t *canon = malloc((mesh->vertex_count ? mesh->vertex_count : 1) * sizeof *canon);
     if (!canon)
         return mb_error_set(err, MB_ERR_NOMEM, "out of memory welding %zu vertices", mesh->vertex_count);
-    r = weld_by_position(mesh, canon, err);
+    r = mb_weld_positions(mesh->positions, mesh->vertex_count, canon, err);
     if (r == MB_OK)
         r = accumulate_normals(mesh, canon, out, err);
     free(canon);

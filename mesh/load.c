@@ -1,11 +1,13 @@
-/* load.c - mesh files in and out: checks the path, dispatches by extension to the OpenMesh or
- * tinygltf shim, and validates what came back, so every caller gets the same guarantees
- * whatever the format. */
+/* load.c - mesh files in and out: checks the path, dispatches by extension to maskbake's own
+ * readers (OBJ, PLY, OFF, STL) or the tinygltf shim, and validates what came back, so every
+ * caller gets the same guarantees whatever the format. Writing OBJ, PLY, OFF and STL goes
+ * through the OpenMesh shim. */
 #define _POSIX_C_SOURCE 200809L
 #include "maskbake.h"
 #include "mesh/gltf_tinygltf.h"
 #include "mesh/mesh_format.h"
 #include "mesh/mesh_openmesh.h"
+#include "mesh/reader.h"
 
 #include <errno.h>
 #include <math.h>
@@ -76,16 +78,24 @@ mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *o
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot open: %s", path, strerror(errno));
     if (S_ISDIR(st.st_mode))
         return mb_error_set(err, MB_ERR_INPUT, "%s: is a directory, not a mesh file", path);
+    if (!S_ISREG(st.st_mode)) /* a FIFO would block the reader; devices and sockets are no meshes */
+        return mb_error_set(err, MB_ERR_INPUT, "%s: is not a regular file, not a mesh file", path);
     if (access(path, R_OK) != 0)
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
     mb_mesh_format format = mb_mesh_format_from_path(path);
     mb_result r;
     switch (format) {
     case MB_MESH_FORMAT_OBJ:
+        r = mb_obj_load(path, opts ? opts->threads : 0, out, err);
+        break;
     case MB_MESH_FORMAT_PLY:
+        r = mb_ply_load(path, out, err);
+        break;
     case MB_MESH_FORMAT_OFF:
+        r = mb_off_load(path, out, err);
+        break;
     case MB_MESH_FORMAT_STL:
-        r = mb_openmesh_load(path, out, err);
+        r = mb_stl_load(path, out, err);
         break;
     case MB_MESH_FORMAT_GLTF:
     case MB_MESH_FORMAT_GLB:

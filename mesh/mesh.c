@@ -78,7 +78,6 @@ mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err)
     m.vertex_count = src->vertex_count;
     m.triangle_count = src->triangle_count;
     m.material_count = src->material_count;
-    m.nonmanifold_faces = src->nonmanifold_faces;
     m.polygons_split = src->polygons_split;
     size_t nv = src->vertex_count, nt = src->triangle_count;
     int ok = dup_array((void **)&m.positions, src->positions, 3 * nv, sizeof(double)) &&

@@ -8,13 +8,12 @@
 extern "C" {
 #endif
 
-/* Loads OBJ, PLY, OFF or STL into *out: polygons fan-triangulated (counted in polygons_split),
- * per-corner UVs as the file gives them per face corner, else from vertex UVs (PLY u/v, OFF st),
- * flipped to glTF's v-down convention (v' = 1 - v); vertex colours (RGBA in [0, 1]) and normals
- * where present; non-manifold faces kept with duplicated vertices and counted. Truncated or
- * malformed files are MB_ERR_INPUT naming the file. OpenMesh's log output is silenced.
- * Does not run mb_mesh_validate. On failure *out is zeroed. */
-mb_result mb_openmesh_load(const char *path, mb_mesh *out, mb_error *err);
+/* Counts the triangles that a manifold halfedge mesh built from mesh in triangle order cannot
+ * take: OpenMesh's add_face refuses them (complex vertex, complex edge, no gap to re-link a
+ * patch). Corners are the welded vertices canon[index] (identity when canon is NULL); triangles
+ * degenerate after welding are not offered. Prints nothing. */
+mb_result mb_openmesh_count_nonmanifold_faces(const mb_mesh *mesh, const uint32_t *canon, size_t *count,
+                                              mb_error *err);
 
 /* Writes OBJ (per-corner vt, no colours), PLY (binary, vertex u/v), OFF (vertex st) or STL (binary) by
  * extension, UVs flipped back to bottom-left origin. For PLY and OFF, vertices whose corners

@@ -46,7 +46,7 @@ int main(int argc, char **argv)
     }
     mb_error err = {{0}};
     mb_mesh mesh;
-    mb_load_options lo = {1};
+    mb_load_options lo = {.require_uvs = 1};
     mb_result r = mb_mesh_load(in, &lo, &mesh, &err);
     if (r == MB_OK) {
         mb_gltf_export_options o;

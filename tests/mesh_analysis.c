@@ -225,7 +225,7 @@ static void test_alloc_copy_free(void **state)
     assert_null(m.materials);
     m.positions[4] = 2.5;
     m.indices[2] = 2;
-    m.nonmanifold_faces = 7;
+    m.polygons_split = 7;
     m.material_count = 1;
     m.materials = calloc(1, sizeof(mb_material));
     strcpy(m.materials[0].name, "steel");
@@ -234,7 +234,7 @@ static void test_alloc_copy_free(void **state)
     assert_ptr_not_equal(c.positions, m.positions);
     assert_float_equal(c.positions[4], 2.5, 0.0);
     assert_int_equal(c.indices[2], 2);
-    assert_int_equal(c.nonmanifold_faces, 7);
+    assert_int_equal(c.polygons_split, 7);
     assert_string_equal(c.materials[0].name, "steel");
     assert_non_null(c.triangle_materials);
     assert_null(c.uvs);

@@ -1,7 +1,8 @@
-/* mesh_load.c - mb_mesh_load / mb_mesh_save through OpenMesh: counts, per-corner UVs across
- * seams, the v-flip convention, vertex colours, triangulation, non-manifold faces without noise,
- * round trips, and every kind of bad input giving MB_ERR_INPUT with the file name. The meshes
- * are written by hand here so each expected value is visible next to its input. */
+/* mesh_load.c - mb_mesh_load (maskbake's readers) and mb_mesh_save (OpenMesh's writers): counts,
+ * per-corner UVs across seams, the v-flip convention, vertex colours, triangulation, non-manifold
+ * faces without noise, round trips, and every kind of bad input giving MB_ERR_INPUT with the
+ * file name. The meshes are written by hand here so each expected value is visible next to its
+ * input. The format variants of the readers are tested in mesh_readers.c. */
 #define _XOPEN_SOURCE 700
 #include <stdarg.h>
 #include <stddef.h>
@@ -55,7 +56,7 @@ static void expect_input_error(const char *path, int require_uvs, const char *fr
     mb_mesh m;
     memset(&m, 0x5a, sizeof m);
     mb_error err = {{0}};
-    mb_load_options o = {require_uvs};
+    mb_load_options o = {.require_uvs = require_uvs};
     mb_result r = mb_mesh_load(path, &o, &m, &err);
     if (r != MB_ERR_INPUT || !strstr(err.message, path) || (fragment && !strstr(err.message, fragment)))
         print_error("load %s: result %d, message '%s' (wanted '%s')\n", path, r, err.message,
@@ -77,8 +78,9 @@ static void load_ok(const char *path, mb_mesh *m)
     assert_int_equal(r, MB_OK);
 }
 
-/* Runs a load with stdout and stderr redirected to files; returns how many bytes were printed. */
-static long load_capturing_output(const char *path, mb_mesh *m, mb_result *r)
+/* Runs a load and the mesh's stats (whose non-manifold count builds an OpenMesh halfedge mesh)
+ * with stdout and stderr redirected to files; returns how many bytes were printed. */
+static long load_capturing_output(const char *path, mb_mesh *m, mb_mesh_stats *stats, mb_result *r)
 {
     const char *cap = mb_test_path("captured.txt");
     fflush(stdout);
@@ -90,6 +92,8 @@ static long load_capturing_output(const char *path, mb_mesh *m, mb_result *r)
     dup2(fd, 2);
     mb_error err = {{0}};
     *r = mb_mesh_load(path, NULL, m, &err);
+    if (*r == MB_OK)
+        *r = mb_mesh_compute_stats(m, stats, &err);
     fflush(stdout);
     fflush(stderr);
     dup2(saved_out, 1);
@@ -347,45 +351,43 @@ static void test_stl_ascii_and_binary(void **state)
     mb_mesh_free(&m);
 }
 
-/* Three triangles on one edge: OpenMesh can take two; the third is re-added with duplicated
- * vertices, counted, and nothing is printed. */
+/* Three triangles on one edge: a halfedge mesh can take two; the third is counted by the stats,
+ * the loader keeps the file's vertices as they are, and nothing is printed. */
 static void test_nonmanifold_counted_silently(void **state)
 {
     (void)state;
     const char *obj = "v 0 0 0\nv 1 0 0\nv 0.5 1 0\nv 0.5 -1 0\nv 0.5 0 1\n"
                       "f 1 2 3\nf 2 1 4\nf 1 2 5\n";
     mb_mesh m;
+    mb_mesh_stats s;
     mb_result r;
-    long printed = load_capturing_output(write_text("nonmanifold.obj", obj), &m, &r);
+    long printed = load_capturing_output(write_text("nonmanifold.obj", obj), &m, &s, &r);
     assert_int_equal(r, MB_OK);
     assert_int_equal(printed, 0);
     assert_int_equal(m.triangle_count, 3);
-    assert_int_equal(m.nonmanifold_faces, 1);
-    assert_int_equal(m.vertex_count, 5 + 3);
-    mb_mesh_stats s;
-    mb_error err;
-    assert_int_equal(mb_mesh_compute_stats(&m, &s, &err), MB_OK);
+    assert_int_equal(m.vertex_count, 5);
+    assert_int_equal(s.nonmanifold_faces, 1);
     assert_int_equal(s.nonmanifold_edges, 1);
     assert_int_equal(s.boundary_edges, 6);
     mb_mesh_free(&m);
 
     /* A manifold mesh reports none. */
     printed = load_capturing_output(write_text("manifold.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n"),
-                                    &m, &r);
+                                    &m, &s, &r);
     assert_int_equal(r, MB_OK);
     assert_int_equal(printed, 0);
-    assert_int_equal(m.nonmanifold_faces, 0);
+    assert_int_equal(s.nonmanifold_faces, 0);
     mb_mesh_free(&m);
 
-    /* The same through PLY (whose reader prints its own summary of such faces). */
+    /* The same through PLY. */
     const char *ply = "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\n"
                       "property float z\nelement face 3\nproperty list uchar int vertex_indices\nend_header\n"
                       "0 0 0\n1 0 0\n0.5 1 0\n0.5 -1 0\n0.5 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n";
-    printed = load_capturing_output(write_text("nonmanifold.ply", ply), &m, &r);
+    printed = load_capturing_output(write_text("nonmanifold.ply", ply), &m, &s, &r);
     assert_int_equal(r, MB_OK);
     assert_int_equal(printed, 0);
     assert_int_equal(m.triangle_count, 3);
-    assert_int_equal(m.nonmanifold_faces, 1);
+    assert_int_equal(s.nonmanifold_faces, 1);
     mb_mesh_free(&m);
 }
 
@@ -571,8 +573,8 @@ static void test_errors_garbage(void **state)
                        0, "truncated");
 }
 
-/* Inputs that crashed, aborted or exhausted memory inside OpenMesh's readers before the precheck
- * (found by mutating the files above). */
+/* Inputs that crashed, aborted or exhausted memory inside OpenMesh's readers, which maskbake used
+ * before it had its own (found by mutating the files above): each stays an error. */
 static void test_errors_reader_traps(void **state)
 {
     (void)state;
@@ -597,20 +599,6 @@ static void test_errors_reader_traps(void **state)
                                                  "property list uchar int vertex_indices\nend_header\n"
                                                  "0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n"),
                        0, "truncated");
-    /* a list OpenMesh would read as one scalar, and a binary coordinate type it does not consume */
-    expect_input_error(write_text("list.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
-                                              "property float y\nproperty float z\n"
-                                              "property list uchar float extra\nend_header\n0 0 0 2 1 1\n"),
-                       0, "not supported");
-    expect_input_error(write_text("ucharx.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1\n"
-                                                "property uchar x\nproperty uchar y\nproperty uchar z\n"
-                                                "end_header\nabc"),
-                       0, "float or double");
-    /* a binary body behind a comment line: OpenMesh would start reading one byte late */
-    expect_input_error(write_text("late.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 0\n"
-                                              "property float x\nproperty float y\nproperty float z\n"
-                                              "comment here\nend_header\n"),
-                       0, "end_header");
 }
 
 static void test_errors_truncated(void **state)
@@ -638,9 +626,6 @@ static void test_errors_truncated(void **state)
                                                      "property list uchar int vertex_indices\nend_header\n"
                                                      "0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n"),
                        0, "truncated");
-    /* OpenMesh misreads OFF counts after a comment: refused up front, not misread */
-    expect_input_error(write_text("comment.off", "OFF\n# c\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n"), 0,
-                       "comment");
     expect_input_error(write_text("cut.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n"), 0, "truncated");
     expect_input_error(write_text("cut2.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n"), 0, "truncated");
 }
