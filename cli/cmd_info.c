@@ -25,7 +25,7 @@ static void print_help(void)
            "attributes it has (UVs, normals, colours, materials), UV bounds, the fraction of\n"
            "UV-covered texels that more than one triangle covers (at %dx%d), degenerate\n"
            "triangles in 3D and in UV, boundary and non-manifold edges (vertices welded by\n"
-           "exact position), faces the loader re-added because they were non-manifold,\n"
+           "exact position), faces a manifold surface cannot hold,\n"
            "polygons it triangulated, and the materials.\n"
            "\n"
            "FILE         .obj .ply .off .stl .gltf or .glb (by extension, any case)\n"
@@ -132,7 +132,7 @@ static void info_text(const char *path, const mb_mesh *mesh, const mb_mesh_stats
         printf(", %zu in UV", s->degenerate_uv_triangles);
     printf("\n");
     printf("boundary edges:   %zu\n", s->boundary_edges);
-    printf("non-manifold:     %zu edges, %zu faces re-added with duplicated vertices\n", s->nonmanifold_edges,
+    printf("non-manifold:     %zu edges, %zu faces a manifold surface cannot hold\n", s->nonmanifold_edges,
            s->nonmanifold_faces);
     printf("polygons split:   %zu\n", mesh->polygons_split);
     printf("materials:        %zu\n", mesh->material_count);

@@ -438,31 +438,27 @@ static void chunk_free(obj_chunk *c)
 }
 
 /* Joins one array of every chunk into the first chunk's allocation (so the largest copy, of
- * chunk 0, never happens); elements of chunks that lack the array are filled by fill(). */
+ * chunk 0, never happens) and frees the chunks' arrays. When has is given, chunks for which it
+ * is false lack the array and contribute vertices[k] elements made by fill instead. */
 static void *join(obj_chunk *chunks, size_t n, size_t offset, size_t elem, size_t total, int (*has)(const obj_chunk *),
-                  void (*fill)(void *, size_t))
+                  void (*fill)(void *, size_t), const size_t *vertices)
 {
     mb_grow *first = (mb_grow *)((char *)&chunks[0] + offset);
     mb_grow all = *first;
     memset(first, 0, sizeof *first);
-    if (has && !has(&chunks[0])) {
+    int filled0 = has && !has(&chunks[0]);
+    if (filled0)
         mb_grow_free(&all);
-        all.size = 0;
-    }
     if (!mb_grow_reserve(&all, elem, total ? total : 1)) {
         mb_grow_free(&all);
         return NULL;
     }
-    if (has && !has(&chunks[0])) {
-        fill(all.data, chunks[0].v.size);
-        all.size = chunks[0].v.size;
-    }
-    for (size_t k = 1; k < n; ++k) {
+    for (size_t k = filled0 ? 0 : 1; k < n; ++k) {
         mb_grow *g = (mb_grow *)((char *)&chunks[k] + offset);
         if (has && !has(&chunks[k])) {
-            fill((char *)all.data + all.size * elem, chunks[k].v.size);
-            all.size += chunks[k].v.size;
-        } else {
+            fill((char *)all.data + all.size * elem, vertices[k]);
+            all.size += vertices[k];
+        } else if (g->size) {
             memcpy((char *)all.data + all.size * elem, g->data, g->size * elem);
             all.size += g->size;
         }
@@ -904,8 +900,7 @@ mb_result mb_obj_load(const char *path, int threads, mb_mesh *out, mb_error *err
     obj_chunk *chunks = calloc(nchunks, sizeof *chunks);
     if (!chunks) {
         mb_unmap_file(&file);
-        if (loc)
-            freelocale(loc);
+        mb_c_locale_free(loc);
         return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", path);
     }
     const char *end = file.data + file.size;
@@ -971,10 +966,14 @@ mb_result mb_obj_load(const char *path, int threads, mb_mesh *out, mb_error *err
         m.vertex_count = total[0];
         m.triangle_count = tris;
         m.polygons_split = split;
-        m.positions = join(chunks, nchunks, offsetof(obj_chunk, v), 3 * sizeof(double), total[0], NULL, NULL);
-        float *rgb = has_colors ? join(chunks, nchunks, offsetof(obj_chunk, colors), 3 * sizeof(float), total[0],
-                                       chunk_has_colors, fill_white)
-                                : NULL;
+        size_t *vertices = malloc(nchunks * sizeof *vertices);
+        for (size_t k = 0; vertices && k < nchunks; ++k)
+            vertices[k] = chunks[k].v.size;
+        m.positions = join(chunks, nchunks, offsetof(obj_chunk, v), 3 * sizeof(double), total[0], NULL, NULL, NULL);
+        float *rgb = has_colors && vertices ? join(chunks, nchunks, offsetof(obj_chunk, colors), 3 * sizeof(float),
+                                                   total[0], chunk_has_colors, fill_white, vertices)
+                                            : NULL;
+        free(vertices);
         if (rgb) { /* RGB -> RGBA in place, from the back */
             float *rgba = realloc(rgb, (total[0] ? total[0] : 1) * 4 * sizeof(float));
             if (rgba) {
@@ -989,8 +988,8 @@ mb_result mb_obj_load(const char *path, int threads, mb_mesh *out, mb_error *err
                 free(rgb);
             }
         }
-        vt = any_t ? join(chunks, nchunks, offsetof(obj_chunk, vt), 2 * sizeof(float), total[1], NULL, NULL) : NULL;
-        vn = any_n ? join(chunks, nchunks, offsetof(obj_chunk, vn), 3 * sizeof(float), total[2], NULL, NULL) : NULL;
+        vt = any_t ? join(chunks, nchunks, offsetof(obj_chunk, vt), 2 * sizeof(float), total[1], NULL, NULL, NULL) : NULL;
+        vn = any_n ? join(chunks, nchunks, offsetof(obj_chunk, vn), 3 * sizeof(float), total[2], NULL, NULL, NULL) : NULL;
         m.indices = malloc(3 * tris * sizeof(uint32_t));
         m.uvs = any_t ? malloc(6 * tris * sizeof(float)) : NULL;
         if (!m.positions || (has_colors && !m.colors) || (any_t && (!vt || !m.uvs)) || (any_n && !vn) || !m.indices)
@@ -1032,12 +1031,6 @@ mb_result mb_obj_load(const char *path, int threads, mb_mesh *out, mb_error *err
     free(bases);
     free(tri_base);
     mb_unmap_file(&file);
-    if (loc)
-        freelocale(loc);
-    if (r != MB_OK) {
-        mb_mesh_free(&m);
-        return r;
-    }
-    *out = m;
-    return MB_OK;
+    mb_c_locale_free(loc);
+    return mb_reader_hand_over(r, &m, out);
 }

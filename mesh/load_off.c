@@ -254,13 +254,7 @@ mb_result mb_off_load(const char *path, mb_mesh *out, mb_error *err)
     }
     free(vertex_uv);
     mb_grow_free(&tris);
-    if (loc)
-        freelocale(loc);
+    mb_c_locale_free(loc);
     mb_unmap_file(&f);
-    if (r != MB_OK) {
-        mb_mesh_free(&m);
-        return r;
-    }
-    *out = m;
-    return MB_OK;
+    return mb_reader_hand_over(r, &m, out);
 }

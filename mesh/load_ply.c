@@ -556,6 +556,8 @@ static mb_result read_faces(ply_state *s, const ply_element *el)
 
 static mb_result skip_element(ply_state *s, const ply_element *el)
 {
+    if (el->prop_count == 0) /* records of nothing take no bytes, however many are announced */
+        return MB_OK;
     for (uint64_t r = 0; r < el->count; ++r)
         for (int i = 0; i < el->prop_count; ++i) {
             const ply_prop *pr = &el->props[i];
@@ -670,14 +672,8 @@ mb_result mb_ply_load(const char *path, mb_mesh *out, mb_error *err)
     mb_grow_free(&s.corner_uv);
     mb_grow_free(&s.polygon);
     mb_grow_free(&s.polygon_uv);
-    if (s.body.loc)
-        freelocale(s.body.loc);
+    mb_c_locale_free(s.body.loc);
     free(h);
     mb_unmap_file(&f);
-    if (r != MB_OK) {
-        mb_mesh_free(&m);
-        return r;
-    }
-    *out = m;
-    return MB_OK;
+    return mb_reader_hand_over(r, &m, out);
 }

@@ -80,8 +80,7 @@ static mb_result read_ascii(const mb_mapped_file *f, const char *path, mb_grow *
     }
     if (r == MB_OK && in_facet)
         r = mb_error_set(err, MB_ERR_INPUT, "%s: truncated ASCII STL (the file ends inside a facet)", path);
-    if (loc)
-        freelocale(loc);
+    mb_c_locale_free(loc);
     return r;
 }
 
@@ -147,10 +146,5 @@ mb_result mb_stl_load(const char *path, mb_mesh *out, mb_error *err)
     }
     free(canon);
     mb_grow_free(&corners);
-    if (r != MB_OK) {
-        mb_mesh_free(&m);
-        return r;
-    }
-    *out = m;
-    return MB_OK;
+    return mb_reader_hand_over(r, &m, out);
 }

@@ -72,6 +72,12 @@ void mb_mapped_file_done(const mb_mapped_file *file, size_t from, size_t to)
 
 locale_t mb_c_locale_new(void) { return newlocale(LC_ALL_MASK, "C", (locale_t)0); }
 
+void mb_c_locale_free(locale_t c_locale)
+{
+    if (c_locale)
+        freelocale(c_locale);
+}
+
 static const double exact_pow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
                                        1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 
@@ -214,7 +220,17 @@ void *mb_grow_take(mb_grow *g, size_t elem_size)
     return p;
 }
 
-/* ------------------------------------------------------------------ errors */
+/* ------------------------------------------------------------------ errors and results */
+
+mb_result mb_reader_hand_over(mb_result r, mb_mesh *mesh, mb_mesh *out)
+{
+    if (r != MB_OK) {
+        mb_mesh_free(mesh);
+        return r;
+    }
+    *out = *mesh;
+    return MB_OK;
+}
 
 mb_result mb_read_error_at(mb_error *err, const char *path, uint64_t line, const char *fmt, ...)
 {

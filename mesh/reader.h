@@ -56,6 +56,9 @@ static inline int mb_is_digit(char c) { return (unsigned)(c - '0') < 10u; }
  * (locale_t)0 when it cannot be created. */
 locale_t mb_c_locale_new(void);
 
+/* Frees a locale from mb_c_locale_new; (locale_t)0 is ignored. */
+void mb_c_locale_free(locale_t c_locale);
+
 /* Parses a decimal number starting exactly at p and ending before end:
  * [+-] digits [. digits] [(e|E) [+-] digits], or [+-] . digits ..., at least one mantissa digit
  * ("nan", "inf" and hex are not numbers). Returns the first character after it, or NULL when p
@@ -99,7 +102,11 @@ void mb_grow_free(mb_grow *g);
  * the caller owns the result, which is never NULL unless memory runs out. */
 void *mb_grow_take(mb_grow *g, size_t elem_size);
 
-/* ------------------------------------------------------------------ errors */
+/* ------------------------------------------------------------------ errors and results */
+
+/* A reader's last step: on MB_OK moves *mesh into *out, otherwise frees *mesh (and leaves
+ * *out zeroed, as it was). Returns r. */
+mb_result mb_reader_hand_over(mb_result r, mb_mesh *mesh, mb_mesh *out);
 
 /* MB_ERR_INPUT with "path:line: <message>" (line counts from 1). */
 mb_result mb_read_error_at(mb_error *err, const char *path, uint64_t line, const char *fmt, ...)

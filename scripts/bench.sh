@@ -5,7 +5,7 @@
 #
 # usage: bash scripts/bench.sh [--quick] [--no-build]
 #   --quick     small sizes: about 20 s of benchmarks (budget 110 s)
-#   default     each benchmark at its own default size: about 2.5 minutes (budget 540 s)
+#   default     each benchmark at its own default size: about 3 minutes (budget 620 s)
 #   --no-build  use the binaries already in the build directory
 # env: MB_BUILD_DIR (default build), MB_BENCH_OUT (default bench-results),
 #      MB_BENCH_BUDGET (seconds for all benchmarks together; a cold build is extra).
@@ -24,7 +24,7 @@ done
 
 build_dir="${MB_BUILD_DIR:-build}"
 out="${MB_BENCH_OUT:-bench-results}"
-if [ "$quick" = 1 ]; then budget="${MB_BENCH_BUDGET:-110}"; mode=quick; else budget="${MB_BENCH_BUDGET:-540}"; mode=full; fi
+if [ "$quick" = 1 ]; then budget="${MB_BENCH_BUDGET:-110}"; mode=quick; else budget="${MB_BENCH_BUDGET:-620}"; mode=full; fi
 mkdir -p "$out" || exit 4
 scratch="$out/tmp"
 rm -rf "$scratch"
@@ -43,12 +43,12 @@ fi
 
 # name | timeout (s) | quick arguments | full arguments | summary line patterns (grep -E)
 # Arguments come from each benchmark's usage line; @TMP@ is a scratch directory under $out.
-# Measured here (2 cores, shared): full runs take about 85, 25, 7, 4, 10 and 24 s; quick
-# runs about 18 s together. Timeouts leave 2-3x headroom and sum to the full budget.
+# Measured here (2 cores, shared): full runs take about 85, 25, 40, 4, 10 and 24 s (bench_mesh_load
+# writes a 4M-triangle OBJ, PLY and GLB before timing their loads); quick runs about 25 s together. Timeouts leave 2-3x headroom and sum to the full budget.
 benchmarks=(
     "bench_accuracy|240|--quick --csv $out/bench_accuracy.csv|--csv $out/bench_accuracy.csv|^- .*slope|^Machine"
     "bench_ao|90|--triangles 300000 --size 256 --samples 32 --repeat 1||^rates \\(best of [0-9]+, wall\\)|^memory: peak"
-    "bench_mesh_load|45|500000 @TMP@|4000000 @TMP@|mb_mesh_load"
+    "bench_mesh_load|120|500000 @TMP@|4000000 @TMP@|: raw read|mb_mesh_load|peak RSS"
     "bench_fixtures|30|200000|1000000 4000000|^sculpt"
     "bench_gltf|40|200000 @TMP@|1000000 @TMP@|^mb_gltf_export .glb|^mb_gltf_load_mesh"
     "bench_pack_write|75|1024 @TMP@|4096 @TMP@|^png"

@@ -30,15 +30,7 @@ static int setup(void **state)
 
 static const char *text(const char *name, const char *content) { return mb_test_write_text(mb_test_path(name), content); }
 
-static void load_ok(const char *path, mb_mesh *m)
-{
-    mb_error err = {{0}};
-    mb_result r = mb_mesh_load(path, NULL, m, &err);
-    if (r != MB_OK)
-        print_error("load %s: %s\n", path, err.message);
-    assert_int_equal(r, MB_OK);
-}
-
+/* Loads with that many OBJ reader threads (0: the default), asserting success. */
 static void load_threads(const char *path, int threads, mb_mesh *m)
 {
     mb_error err = {{0}};
@@ -48,6 +40,8 @@ static void load_threads(const char *path, int threads, mb_mesh *m)
         print_error("load %s: %s\n", path, err.message);
     assert_int_equal(r, MB_OK);
 }
+
+static void load_ok(const char *path, mb_mesh *m) { load_threads(path, 0, m); }
 
 /* A load that must fail with MB_ERR_INPUT and a message holding each given fragment. */
 static void expect_error(const char *path, const char *fragment, const char *fragment2)
@@ -247,23 +241,25 @@ static void test_obj_relative_indices(void **state)
 static void test_obj_missing_references(void **state)
 {
     (void)state;
-    const char *p = text("no_vt.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n# faces\nf 1/1 2/2 3/3\n"
-                                      "f 1/4 2/5 3/6\n");
-    expect_error(p, at_line(p, 9), "texture coordinate (vt) 4, out of range (the file has 3)");
-    p = text("no_vn.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//2\n");
-    expect_error(p, at_line(p, 5), "normal (vn) 2, out of range");
-    p = text("no_v.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 3\nf 1 2 4\n");
-    expect_error(p, at_line(p, 6), "vertex 4, out of range");
-    p = text("before.obj", "v 0 0 0\nv 1 0 0\nf -1 -2 -3\n");
-    expect_error(p, at_line(p, 3), "out of range");
-    p = text("mixed.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2 3/1\n");
-    expect_error(p, at_line(p, 5), "mix");
-    p = text("zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n");
-    expect_error(p, at_line(p, 4), "corner");
-    p = text("badv.obj", "v 0 0 0\nv 1 0 0\nv 0 1e999 0\nf 1 2 3\n");
-    expect_error(p, at_line(p, 3), "finite");
-    p = text("short.obj", "v 0 0\nf 1 1 1\n");
-    expect_error(p, at_line(p, 1), "2 values");
+    static const struct {
+        const char *name, *obj;
+        int line;
+        const char *fragment;
+    } cases[] = {
+        {"no_vt.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n# faces\nf 1/1 2/2 3/3\nf 1/4 2/5 3/6\n", 9,
+         "texture coordinate (vt) 4, out of range (the file has 3)"},
+        {"no_vn.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//2\n", 5, "normal (vn) 2, out of range"},
+        {"no_v.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 3\nf 1 2 4\n", 6, "vertex 4, out of range"},
+        {"before.obj", "v 0 0 0\nv 1 0 0\nf -1 -2 -3\n", 3, "out of range"},
+        {"mixed.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2 3/1\n", 5, "mix"},
+        {"zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", 4, "corner"},
+        {"badv.obj", "v 0 0 0\nv 1 0 0\nv 0 1e999 0\nf 1 2 3\n", 3, "finite"},
+        {"short.obj", "v 0 0\nf 1 1 1\n", 1, "2 values"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        const char *p = text(cases[i].name, cases[i].obj);
+        expect_error(p, at_line(p, cases[i].line), cases[i].fragment);
+    }
 }
 
 /* ------------------------------------------------------------------ numbers */
@@ -346,8 +342,13 @@ static char *grid_obj(int n, size_t *size, int bad_face_at)
     int faces = 0;
     for (int j = 0; j <= n; ++j) {
         for (int i = 0; i <= n; ++i) {
-            OUT("v %.6f %.9f %.6f\nvt %.6f %.6f\nvn %.4f %.4f %.4f\n", i * 0.01, 4000000.0 + 0.001 * ((i * j) % 7),
-                j * 0.01, (double)i / n, (double)j / n, 0.0, 1.0, (double)((i + j) % 3) * 0.1);
+            /* the later rows' vertices carry colours, so parts without colours get white */
+            if (j > n / 2)
+                OUT("v %.6f %.9f %.6f %.3f 0.5 1\n", i * 0.01, 4000000.0 + 0.001 * ((i * j) % 7), j * 0.01,
+                    (double)i / n);
+            else
+                OUT("v %.6f %.9f %.6f\n", i * 0.01, 4000000.0 + 0.001 * ((i * j) % 7), j * 0.01);
+            OUT("vt %.6f %.6f\nvn %.4f %.4f %.4f\n", (double)i / n, (double)j / n, 0.0, 1.0, (double)((i + j) % 3) * 0.1);
         }
         if (j == 0)
             continue;
@@ -390,6 +391,11 @@ static void test_obj_same_for_any_thread_count(void **state)
     assert_non_null(one.normals);
     assert_non_null(one.uvs);
     assert_int_equal(one.material_count, 4); /* default, then m2, m1, m0 in order of first use */
+    assert_non_null(one.colors);
+    assert_float_equal(one.colors[0], 1.0f, 0.0f); /* white where the file gave no colour */
+    assert_float_equal(one.colors[4 * (121 * 120 + 120)], 1.0f, 0.0f);
+    assert_float_equal(one.colors[4 * (121 * 120 + 60)], 0.5f, 0.0f);
+    assert_float_equal(one.colors[4 * (121 * 120 + 60) + 1], 0.5f, 0.0f);
     expect_same_mesh(&one, &two);
     expect_same_mesh(&one, &three);
     mb_mesh_free(&one);
@@ -635,6 +641,10 @@ static void test_ply_header_counts(void **state)
     memset(buf + n, 0, 36 + 13);
     expect_error(mb_test_write_file(mb_test_path("faces32.ply"), buf, n + 36 + 13), "truncated", NULL);
     expect_error(text("vneg.ply", "ply\nformat ascii 1.0\nelement vertex -1\nend_header\n"), "element", NULL);
+    /* records without properties take no bytes: skipped at once, however many */
+    expect_error(text("nothing.ply", "ply\nformat ascii 1.0\nelement nothing 4611686018427387904\nelement vertex 3\n"
+                                     PLY_XYZ "end_header\n0 0 0\n1 0 0\n0 1 0\n"),
+                 "no triangles", NULL);
     expect_error(text("noxyz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n"),
                  "x, y and z", NULL);
     expect_error(text("twice.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float x\n"
