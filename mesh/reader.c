@@ -161,25 +161,6 @@ slow:;
     return p;
 }
 
-const char *mb_parse_int(const char *p, const char *end, long long *out)
-{
-    int negative = 0;
-    if (p < end && (*p == '+' || *p == '-')) {
-        negative = *p == '-';
-        ++p;
-    }
-    if (p == end || !mb_is_digit(*p))
-        return NULL;
-    unsigned long long v = 0;
-    for (; p < end && mb_is_digit(*p); ++p) {
-        v = 10 * v + (unsigned)(*p - '0');
-        if (v > (1ull << 62))
-            return NULL;
-    }
-    *out = negative ? -(long long)v : (long long)v;
-    return p;
-}
-
 /* ------------------------------------------------------------------ growable arrays */
 
 int mb_grow_reserve(mb_grow *g, size_t elem_size, size_t n)

@@ -69,8 +69,25 @@ void mb_c_locale_free(locale_t c_locale);
 const char *mb_parse_double(const char *p, const char *end, locale_t c_locale, double *out);
 
 /* Parses [+-] digits at p (before end) into *out; NULL when there is no digit or the value
- * does not fit in [-2^62, 2^62]. */
-const char *mb_parse_int(const char *p, const char *end, long long *out);
+ * does not fit in [-2^62, 2^62]. Inline: an OBJ face line calls it for every index. */
+static inline const char *mb_parse_int(const char *p, const char *end, long long *out)
+{
+    int negative = 0;
+    if (p < end && (*p == '+' || *p == '-')) {
+        negative = *p == '-';
+        ++p;
+    }
+    if (p == end || !mb_is_digit(*p))
+        return NULL;
+    unsigned long long v = 0;
+    for (; p < end && mb_is_digit(*p); ++p) {
+        v = 10 * v + (unsigned)(*p - '0');
+        if (v > (1ull << 62))
+            return NULL;
+    }
+    *out = negative ? -(long long)v : (long long)v;
+    return p;
+}
 
 /* ------------------------------------------------------------------ growable arrays */
 
