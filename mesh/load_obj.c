@@ -884,9 +884,8 @@ static void resolve_chunk(obj_chunk *c, const size_t base[3], size_t tri_base, c
 
 mb_result mb_obj_load(const char *path, int threads, mb_mesh *out, mb_error *err)
 {
-    memset(out, 0, sizeof *out);
     mb_mapped_file file;
-    mb_result r = mb_map_file(path, &file, err);
+    mb_result r = mb_reader_open(path, out, &file, err);
     if (r != MB_OK)
         return r;
     locale_t loc = mb_c_locale_new();

@@ -77,9 +77,8 @@ static int line_numbers(off_lines *c, locale_t loc, double *x, int *is_int, int 
 
 mb_result mb_off_load(const char *path, mb_mesh *out, mb_error *err)
 {
-    memset(out, 0, sizeof *out);
     mb_mapped_file f;
-    mb_result r = mb_map_file(path, &f, err);
+    mb_result r = mb_reader_open(path, out, &f, err);
     if (r != MB_OK)
         return r;
     locale_t loc = mb_c_locale_new();

@@ -585,9 +585,8 @@ static mb_result skip_element(ply_state *s, const ply_element *el)
 
 mb_result mb_ply_load(const char *path, mb_mesh *out, mb_error *err)
 {
-    memset(out, 0, sizeof *out);
     mb_mapped_file f;
-    mb_result r = mb_map_file(path, &f, err);
+    mb_result r = mb_reader_open(path, out, &f, err);
     if (r != MB_OK)
         return r;
     ply_header *h = malloc(sizeof *h);

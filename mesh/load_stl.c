@@ -86,9 +86,8 @@ static mb_result read_ascii(const mb_mapped_file *f, const char *path, mb_grow *
 
 mb_result mb_stl_load(const char *path, mb_mesh *out, mb_error *err)
 {
-    memset(out, 0, sizeof *out);
     mb_mapped_file f;
-    mb_result r = mb_map_file(path, &f, err);
+    mb_result r = mb_reader_open(path, out, &f, err);
     if (r != MB_OK)
         return r;
     const unsigned char *b = (const unsigned char *)f.data;

@@ -203,6 +203,12 @@ void *mb_grow_take(mb_grow *g, size_t elem_size)
 
 /* ------------------------------------------------------------------ errors and results */
 
+mb_result mb_reader_open(const char *path, mb_mesh *out, mb_mapped_file *file, mb_error *err)
+{
+    memset(out, 0, sizeof *out);
+    return mb_map_file(path, file, err);
+}
+
 mb_result mb_reader_hand_over(mb_result r, mb_mesh *mesh, mb_mesh *out)
 {
     if (r != MB_OK) {

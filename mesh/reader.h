@@ -121,6 +121,9 @@ void *mb_grow_take(mb_grow *g, size_t elem_size);
 
 /* ------------------------------------------------------------------ errors and results */
 
+/* A reader's first step: zeroes *out and maps path (mb_map_file). */
+mb_result mb_reader_open(const char *path, mb_mesh *out, mb_mapped_file *file, mb_error *err);
+
 /* A reader's last step: on MB_OK moves *mesh into *out, otherwise frees *mesh (and leaves
  * *out zeroed, as it was). Returns r. */
 mb_result mb_reader_hand_over(mb_result r, mb_mesh *mesh, mb_mesh *out);
