@@ -1,11 +1,13 @@
-/* load.c - mesh files in and out: checks the path, dispatches by extension to the OpenMesh or
- * tinygltf shim, and validates what came back, so every caller gets the same guarantees
- * whatever the format. */
+/* load.c - mesh files in and out: checks the path, dispatches by extension to maskbake's own
+ * readers (OBJ, PLY, OFF, STL) or the tinygltf shim, and validates what came back, so every
+ * caller gets the same guarantees whatever the format. Writing OBJ, PLY, OFF and STL goes
+ * through the OpenMesh shim. */
 #define _POSIX_C_SOURCE 200809L
 #include "maskbake.h"
 #include "mesh/gltf_tinygltf.h"
 #include "mesh/mesh_format.h"
 #include "mesh/mesh_openmesh.h"
+#include "mesh/reader.h"
 
 #include <errno.h>
 #include <math.h>
@@ -100,16 +102,23 @@ mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *o
     const int uv_set = opts ? opts->uv_set : 0;
     if (uv_set < 0)
         return mb_error_set(err, MB_ERR_USAGE, "%s: UV set %d does not exist (sets count from 0)", path, uv_set);
+    if (uv_set > 0 && format != MB_MESH_FORMAT_GLTF && format != MB_MESH_FORMAT_GLB &&
+        format != MB_MESH_FORMAT_UNKNOWN)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: has no UV set %d (this format holds at most UV set 0)",
+                            path, uv_set);
     mb_result r;
     switch (format) {
     case MB_MESH_FORMAT_OBJ:
+        r = mb_obj_load(path, opts ? opts->threads : 0, out, err);
+        break;
     case MB_MESH_FORMAT_PLY:
+        r = mb_ply_load(path, out, err);
+        break;
     case MB_MESH_FORMAT_OFF:
+        r = mb_off_load(path, out, err);
+        break;
     case MB_MESH_FORMAT_STL:
-        if (uv_set > 0)
-            return mb_error_set(err, MB_ERR_INPUT, "%s: has no UV set %d (this format holds at most UV set 0)",
-                                path, uv_set);
-        r = mb_openmesh_load(path, out, err);
+        r = mb_stl_load(path, out, err);
         break;
     case MB_MESH_FORMAT_GLTF:
     case MB_MESH_FORMAT_GLB:
