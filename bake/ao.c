@@ -2,31 +2,15 @@
 #include "bake/ao.h"
 
 #include <math.h>
-#include <string.h>
 
-static inline float float_from_bits(int32_t i)
-{
-    float f;
-    memcpy(&f, &i, sizeof f);
-    return f;
-}
+/* 2^-15: see mb_offset_ray_origin in ao.h. */
+#define MB_OFFSET_RELATIVE (1.0 / 32768.0)
 
-static inline int32_t bits_from_float(float f)
+void mb_offset_ray_origin(const float p[3], const float n[3], float extent, float out[3])
 {
-    int32_t i;
-    memcpy(&i, &f, sizeof i);
-    return i;
-}
-
-void mb_offset_ray_origin(const float p[3], const float n[3], float out[3])
-{
-    const float origin = 1.0f / 32.0f, float_scale = 1.0f / 65536.0f, int_scale = 256.0f;
-    for (int c = 0; c < 3; ++c) {
-        int32_t of = (int32_t)(int_scale * n[c]);
-        /* Moving the bit pattern moves by ulps: away from zero adds for positive values. */
-        float pi = float_from_bits(bits_from_float(p[c]) + (p[c] < 0 ? -of : of));
-        out[c] = fabsf(p[c]) < origin ? p[c] + float_scale * n[c] : pi;
-    }
+    const double d = MB_OFFSET_RELATIVE * (double)extent;
+    for (int c = 0; c < 3; ++c)
+        out[c] = (float)((double)p[c] + d * (double)n[c]);
 }
 
 void mb_ao_direction(const mb_surface_hit *hit, const float t[3], const float b[3],
@@ -48,7 +32,8 @@ uint32_t mb_ao_trace(const mb_ao_tracer *t, const mb_surface_hit *hit, uint64_t 
 {
     float tangent[3], bitangent[3], org[3];
     mb_orthonormal_basis(hit->shading_normal, tangent, bitangent);
-    mb_offset_ray_origin(hit->position, hit->geometric_normal, org);
+    mb_offset_ray_origin(hit->position, hit->geometric_normal, hit->extent, org);
+    const float tfar = mb_scene_local_distance(t->scene, t->distance);
     struct RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     uint32_t open = 0;
@@ -60,7 +45,7 @@ uint32_t mb_ao_trace(const mb_ao_tracer *t, const mb_surface_hit *hit, uint64_t 
         ray.org_x = org[0], ray.org_y = org[1], ray.org_z = org[2];
         ray.dir_x = dir[0], ray.dir_y = dir[1], ray.dir_z = dir[2];
         ray.tnear = 0.0f; /* the offset origin already clears the surface */
-        ray.tfar = t->distance;
+        ray.tfar = tfar;
         ray.time = 0.0f;
         ray.mask = 0xffffffffu;
         ray.id = 0;

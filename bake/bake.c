@@ -97,6 +97,12 @@ static mb_result resolve_options(const mb_mesh *low, const mb_mesh *high, const 
             return mb_error_set(err, MB_ERR_USAGE, "%s: constant %g outside [0, 1]",
                                 mb_channel_name((mb_channel)ch), (double)s->value);
     }
+    if (o->backface != MB_BACKFACE_FLIP && o->backface != MB_BACKFACE_IGNORE && o->backface != MB_BACKFACE_KEEP)
+        return mb_error_set(err, MB_ERR_USAGE, "unknown back-face rule %d", (int)o->backface);
+    if (o->uv_wrap != MB_UV_WRAP_REPEAT && o->uv_wrap != MB_UV_WRAP_CLIP)
+        return mb_error_set(err, MB_ERR_USAGE, "unknown UV wrap rule %d", (int)o->uv_wrap);
+    st->backface = o->backface;
+    st->uv_wrap = o->uv_wrap;
     if (!(o->ao_distance >= 0) || !(o->ray_front >= 0) || !(o->ray_back >= 0))
         return mb_error_set(err, MB_ERR_USAGE, "ao distance and ray distances must be >= 0");
     double lo[3], hi[3];
@@ -124,6 +130,7 @@ typedef struct bake_job {
 
 typedef struct tile_counts {
     uint64_t covered, miss, overlap, rays_projection, rays_ao;
+    uint64_t samples_projected, samples_met, samples_backfacing;
 } tile_counts;
 
 /* AO rays of sub-position j of n: an even share, the remainder to the first ones, at least 1. */
@@ -157,7 +164,11 @@ static void bake_tile(const bake_job *job, int tile, mb_texel_sample *samples, t
                 if (!job->plan.high)
                     continue;
                 mb_surface_hit hit;
-                if (!mb_project_sample(job->projector, &sub[j], &hit, &c->rays_projection))
+                int found = mb_project_sample(job->projector, &sub[j], &hit, &c->rays_projection);
+                c->samples_projected++;
+                c->samples_met += (uint64_t)(found || hit.backfacing);
+                c->samples_backfacing += (uint64_t)hit.backfacing;
+                if (!found)
                     continue;
                 ++hits;
                 if (job->plan.ao) {
@@ -193,9 +204,10 @@ static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn pro
     atomic_int done, failed;
     atomic_init(&done, 0);
     atomic_init(&failed, 0);
-    uint64_t covered = 0, miss = 0, overlap = 0, rays_p = 0, rays_a = 0;
+    uint64_t covered = 0, miss = 0, overlap = 0, rays_p = 0, rays_a = 0, projected = 0, met = 0, backfacing = 0;
 
-#pragma omp parallel num_threads(threads) reduction(+ : covered, miss, overlap, rays_p, rays_a)
+#pragma omp parallel num_threads(threads) \
+    reduction(+ : covered, miss, overlap, rays_p, rays_a, projected, met, backfacing)
     {
 #ifdef MB_HAVE_MXCSR
         /* Denormals make traversal slow; restore the caller's mode afterwards. */
@@ -210,13 +222,16 @@ static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn pro
         for (int tile = 0; tile < tile_count; ++tile) {
             if (atomic_load(&failed))
                 continue;
-            tile_counts c = {0, 0, 0, 0, 0};
+            tile_counts c = {0, 0, 0, 0, 0, 0, 0, 0};
             bake_tile(job, tile, samples, &c);
             covered += c.covered;
             miss += c.miss;
             overlap += c.overlap;
             rays_p += c.rays_projection;
             rays_a += c.rays_ao;
+            projected += c.samples_projected;
+            met += c.samples_met;
+            backfacing += c.samples_backfacing;
             int d = atomic_fetch_add(&done, 1) + 1;
             mb_throttle_report(&thr, (double)d / tile_count, 0);
         }
@@ -230,18 +245,13 @@ static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn pro
     mb_throttle_report(&thr, 1, 1);
     sum->covered = covered, sum->miss = miss, sum->overlap = overlap;
     sum->rays_projection = rays_p, sum->rays_ao = rays_a;
+    sum->samples_projected = projected, sum->samples_met = met, sum->samples_backfacing = backfacing;
     return MB_OK;
 }
 
 static mb_result check_cage(const mb_mesh *low, const mb_mesh *cage, mb_error *err)
 {
-    if (cage->triangle_count != low->triangle_count || cage->vertex_count != low->vertex_count)
-        return mb_error_set(err, MB_ERR_INPUT,
-                            "cage: %zu triangles and %zu vertices, but the low poly has %zu and %zu "
-                            "(a cage needs the low poly's topology)",
-                            cage->triangle_count, cage->vertex_count, low->triangle_count,
-                            low->vertex_count);
-    return mb_mesh_validate(cage, "cage", 0, err);
+    return mb_cage_check(low, cage, err);
 }
 
 mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *opts,
@@ -308,20 +318,23 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         if ((r = mb_mesh_welded_normals(low, low_normals, err)) != MB_OK) {
             goto fail;
         }
+        if (opts->cage)
+            st->cage_vertices_not_enclosing = mb_cage_vertices_not_enclosing(low, opts->cage, low_normals);
     }
 
     double t_bake = mb_seconds_now();
-    if ((r = mb_raster_bins_build(low, W, H, st->tile_size, &bins, err)) != MB_OK) {
+    if ((r = mb_raster_bins_build_wrap(low, W, H, st->tile_size, st->uv_wrap, &bins, err)) != MB_OK) {
         goto fail;
     }
+    st->uv_clipped_triangles = bins.clipped_triangles;
     mb_sampler sampler;
     mb_sampler_init(&sampler, MB_SAMPLER_RANDOM, st->seed);
     mb_projector projector = {&scene, low, low_normals, opts->cage, (float)st->ray_front,
-                              (float)st->ray_back};
+                              (float)st->ray_back, st->backface};
     mb_ao_tracer tracer = {&scene, &sampler, (float)st->ao_distance};
     bake_job job = {low, &bins, &projector, &tracer, plan, W, st->supersample,
                     (uint32_t)st->samples, ao, out->coverage, out->miss};
-    tile_counts counts = {0, 0, 0, 0, 0};
+    tile_counts counts = {0, 0, 0, 0, 0, 0, 0, 0};
     r = bake_tiles(&job, st->threads, opts->progress, opts->progress_user, &counts, err);
     if (r == MB_OK && scene.device_error[0])
         r = mb_error_set(err, MB_ERR_FAILED, "embree: tracing failed: %s", scene.device_error);
@@ -337,6 +350,9 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     st->overlap_texels = counts.overlap;
     st->rays_projection = counts.rays_projection;
     st->rays_ao = counts.rays_ao;
+    st->projection_samples = counts.samples_projected;
+    st->projection_hits = counts.samples_met;
+    st->backface_hits = counts.samples_backfacing;
 
     /* Padding over every baked plane; valid = covered and found on the high poly. */
     if (ao && st->padding != MB_PADDING_NONE) {

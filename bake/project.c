@@ -2,6 +2,7 @@
 #include "bake/project.h"
 
 #include <math.h>
+#include <string.h>
 
 static inline double dot3(const double a[3], const double b[3])
 {
@@ -17,11 +18,12 @@ void mb_surface_hit_from_triangle(const mb_scene *scene, uint32_t triangle, floa
     mb_scene_vertex(scene, t[1], p1);
     mb_scene_vertex(scene, t[2], p2);
     double w = 1.0 - (double)u - (double)v;
-    double e1[3], e2[3], ng[3], ns[3] = {0, 0, 0};
+    double e1[3], e2[3], ng[3], ns[3] = {0, 0, 0}, extent = 0;
     for (int c = 0; c < 3; ++c) {
         hit->position[c] = (float)(w * p0[c] + (double)u * p1[c] + (double)v * p2[c]);
         e1[c] = p1[c] - p0[c];
         e2[c] = p2[c] - p0[c];
+        extent = fmax(extent, fmax(fabs(p0[c]), fmax(fabs(p1[c]), fabs(p2[c]))));
     }
     ng[0] = e1[1] * e2[2] - e1[2] * e2[1];
     ng[1] = e1[2] * e2[0] - e1[0] * e2[2];
@@ -45,18 +47,56 @@ void mb_surface_hit_from_triangle(const mb_scene *scene, uint32_t triangle, floa
     hit->triangle = triangle;
     hit->u = u;
     hit->v = v;
+    hit->extent = (float)extent;
+    hit->backfacing = 0;
     for (int c = 0; c < 3; ++c) {
         hit->shading_normal[c] = (float)(ns[c] / ls);
         hit->geometric_normal[c] = (float)(flip * ng[c] / lg);
     }
 }
 
-/* Nearest high-poly hit along org + t dir, t in [0, tfar]; returns t or INFINITY. */
-static float intersect(const mb_scene *s, const float org[3], const float dir[3], float tfar,
+/* Does the hit's surface normal point away from `toward` (the side the projection comes from)? */
+static int faces_away(const mb_surface_hit *hit, const float toward[3])
+{
+    const float *n = hit->geometric_normal;
+    return n[0] * toward[0] + n[1] * toward[1] + n[2] * toward[2] < 0.0f;
+}
+
+/* A projection query: Embree hands this pointer to the context filter, which reads the rest. */
+typedef struct projection_query {
+    struct RTCIntersectContext ctx; /* first member, so the filter can cast back */
+    const mb_scene *scene;
+    float toward[3];
+    int skipped;                    /* a back-facing hit was passed over */
+} projection_query;
+
+/* Context filter of MB_BACKFACE_IGNORE: rejecting a candidate makes Embree continue the
+ * traversal, so the nearest front-facing hit (if any) is what the query returns. */
+static void skip_back_faces(const struct RTCFilterFunctionNArguments *args)
+{
+    projection_query *q = (projection_query *)args->context;
+    /* RTCHitN is structure-of-arrays: Ng x, y, z, u, v, primID, ... each N wide (rtcore_ray.h's
+     * RTCHitN_* accessors, which exist for C++ only). */
+    const float *f = (const float *)args->hit;
+    const unsigned *w = (const unsigned *)args->hit;
+    const unsigned N = args->N;
+    for (unsigned i = 0; i < N; ++i) {
+        if (!args->valid[i])
+            continue;
+        mb_surface_hit h;
+        mb_surface_hit_from_triangle(q->scene, w[5 * N + i], f[3 * N + i], f[4 * N + i], &h);
+        if (faces_away(&h, q->toward)) {
+            args->valid[i] = 0;
+            q->skipped = 1;
+        }
+    }
+}
+
+/* Nearest high-poly hit along org + t dir, t in [0, tfar] (local frame); returns t or INFINITY. */
+static float intersect(projection_query *q, const float org[3], const float dir[3], float tfar,
                        uint32_t *prim, float *u, float *v)
 {
-    struct RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
+    const mb_scene *s = q->scene;
     struct RTCRayHit rh; /* RTC_ALIGN(16) by declaration */
     rh.ray.org_x = org[0], rh.ray.org_y = org[1], rh.ray.org_z = org[2];
     rh.ray.dir_x = dir[0], rh.ray.dir_y = dir[1], rh.ray.dir_z = dir[2];
@@ -69,7 +109,7 @@ static float intersect(const mb_scene *s, const float org[3], const float dir[3]
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(s->scene, &ctx, &rh);
+    rtcIntersect1(s->scene, &q->ctx, &rh);
     if (rh.hit.geomID != s->high_geometry)
         return INFINITY;
     *prim = rh.hit.primID;
@@ -94,6 +134,7 @@ int mb_project_sample(const mb_projector *p, const mb_texel_sample *sample, mb_s
     const mb_scene *s = p->scene;
     const uint32_t *t = p->low->indices + 3 * (size_t)sample->triangle;
     const float *b = sample->bary;
+    hit->backfacing = 0;
     double pw[3], n[3];
     interpolate_position(p->low, sample->triangle, b, pw);
     for (int c = 0; c < 3; ++c)
@@ -118,13 +159,21 @@ int mb_project_sample(const mb_projector *p, const mb_texel_sample *sample, mb_s
         }
     }
     float org[3], dir[3];
-    for (int c = 0; c < 3; ++c) {
-        org[c] = (float)(pw[c] - s->centre[c]); /* re-centred in double, rounded once */
+    mb_scene_local_point(s, pw, org);
+    for (int c = 0; c < 3; ++c)
         dir[c] = (float)(n[c] / ln);
-    }
 
+    projection_query q;
+    rtcInitIntersectContext(&q.ctx);
+    if (p->backface == MB_BACKFACE_IGNORE)
+        q.ctx.filter = skip_back_faces;
+    q.scene = s;
+    q.skipped = 0;
+    memcpy(q.toward, dir, sizeof dir);
     uint32_t prim = 0;
-    float u = 0, v = 0;
+    float u = 0, v = 0, found;
+    const float front = mb_scene_local_distance(s, p->ray_front);
+    const float back = mb_scene_local_distance(s, p->ray_back);
     if (p->cage) {
         double cw[3], d[3];
         interpolate_position(p->cage, sample->triangle, b, cw);
@@ -133,40 +182,87 @@ int mb_project_sample(const mb_projector *p, const mb_texel_sample *sample, mb_s
         double len = sqrt(dot3(d, d));
         float corg[3], cdir[3], tfar;
         if (len > 1e-9 * (s->diagonal > 0 ? s->diagonal : 1.0)) {
-            for (int c = 0; c < 3; ++c) {
-                corg[c] = (float)(cw[c] - s->centre[c]);
+            mb_scene_local_point(s, cw, corg);
+            for (int c = 0; c < 3; ++c)
                 cdir[c] = (float)(d[c] / len);
-            }
-            tfar = (float)(len + (double)p->ray_back);
+            tfar = mb_scene_local_distance(s, len + (double)p->ray_back);
         } else {
             /* The cage touches the low poly here: search inward along the normal. */
             for (int c = 0; c < 3; ++c) {
                 corg[c] = org[c];
                 cdir[c] = -dir[c];
             }
-            tfar = p->ray_back;
+            tfar = back;
         }
+        /* The projection comes from the cage's side. */
+        for (int c = 0; c < 3; ++c)
+            q.toward[c] = -cdir[c];
         *rays += 1;
-        if (isinf(intersect(s, corg, cdir, tfar, &prim, &u, &v)))
-            return 0;
+        found = intersect(&q, corg, cdir, tfar, &prim, &u, &v);
     } else {
-        float back[3] = {-dir[0], -dir[1], -dir[2]};
+        float rev[3] = {-dir[0], -dir[1], -dir[2]};
         uint32_t prim_b = 0;
         float ub = 0, vb = 0;
-        float tf = p->ray_front > 0 ? intersect(s, org, dir, p->ray_front, &prim, &u, &v) : INFINITY;
+        float tf = front > 0 ? intersect(&q, org, dir, front, &prim, &u, &v) : INFINITY;
         /* Only a nearer back hit can win: the front hit's distance bounds the back ray, which
          * makes it nearly free where the high poly lies on or just outside the low poly. */
-        float back_far = tf < p->ray_back ? tf : p->ray_back;
-        float tb = p->ray_back > 0 ? intersect(s, org, back, back_far, &prim_b, &ub, &vb) : INFINITY;
-        *rays += (p->ray_front > 0) + (p->ray_back > 0);
-        if (isinf(tf) && isinf(tb))
-            return 0;
+        float back_far = tf < back ? tf : back;
+        float tb = back > 0 ? intersect(&q, org, rev, back_far, &prim_b, &ub, &vb) : INFINITY;
+        *rays += (front > 0) + (back > 0);
         if (tb < tf) {
             prim = prim_b;
             u = ub;
             v = vb;
         }
+        found = fminf(tf, tb);
+    }
+    if (isinf(found)) {
+        hit->backfacing = q.skipped;
+        return 0;
     }
     mb_surface_hit_from_triangle(s, prim, u, v, hit);
+    if (p->backface == MB_BACKFACE_IGNORE) {
+        hit->backfacing = q.skipped;
+    } else if (faces_away(hit, q.toward)) {
+        hit->backfacing = 1;
+        if (p->backface == MB_BACKFACE_FLIP)
+            for (int c = 0; c < 3; ++c) {
+                hit->shading_normal[c] = -hit->shading_normal[c];
+                hit->geometric_normal[c] = -hit->geometric_normal[c];
+            }
+    }
     return 1;
+}
+
+mb_result mb_cage_check(const mb_mesh *low, const mb_mesh *cage, mb_error *err)
+{
+    if (cage->triangle_count != low->triangle_count || cage->vertex_count != low->vertex_count)
+        return mb_error_set(err, MB_ERR_INPUT,
+                            "cage: %zu triangles and %zu vertices, but the low poly has %zu and %zu "
+                            "(a cage needs the low poly's topology)",
+                            cage->triangle_count, cage->vertex_count, low->triangle_count,
+                            low->vertex_count);
+    for (size_t f = 0; f < low->triangle_count; ++f) {
+        const uint32_t *a = low->indices + 3 * f, *c = cage->indices + 3 * f;
+        if (a[0] != c[0] || a[1] != c[1] || a[2] != c[2])
+            return mb_error_set(err, MB_ERR_INPUT,
+                                "cage: triangle %zu has vertices %u %u %u, the low poly's has %u %u %u "
+                                "(a cage needs the low poly's vertex order: export both from one mesh)",
+                                f, c[0], c[1], c[2], a[0], a[1], a[2]);
+    }
+    return mb_mesh_validate(cage, "cage", 0, err);
+}
+
+size_t mb_cage_vertices_not_enclosing(const mb_mesh *low, const mb_mesh *cage, const float *low_normals)
+{
+    double lo[3], hi[3];
+    const double tolerance = 1e-6 * mb_mesh_bounds(low, lo, hi);
+    size_t count = 0;
+    for (size_t i = 0; i < low->vertex_count; ++i) {
+        double offset = 0;
+        for (int c = 0; c < 3; ++c)
+            offset += (cage->positions[3 * i + c] - low->positions[3 * i + c]) * low_normals[3 * i + c];
+        count += !(offset > tolerance);
+    }
+    return count;
 }

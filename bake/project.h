@@ -7,6 +7,20 @@
  * welded normals, so the rays of the two sides of a hard edge or a UV seam agree and no gap opens.
  * With a cage, one ray goes from the cage's corresponding point C through P and on by ray_back;
  * its first hit wins. Only the high poly is hit; the floor is invisible to projection rays.
+ *
+ * Scale: rays are traced in the scene's unit frame (scene.h) with tnear = 0; the search
+ * distances are the only lengths, and they are converted from world units. A hit at t = 0
+ * (a high poly coplanar with the low) is found by whichever of the two rays sees t >= 0.
+ *
+ * Back faces: a hit is back-facing when its surface normal (the geometric normal oriented to
+ * the shading normal's side, the normal the AO hemisphere stands on) points away from the side
+ * the projection comes from: the low poly's outward normal N, or with a cage, the cage's side.
+ * The projector's rule (mb_backface_mode) then
+ * - FLIP (default): keeps the hit and negates both normals, so the hemisphere faces that side:
+ *   an inside-out (reversed winding) high poly bakes like the right one;
+ * - IGNORE: skips back-facing surfaces during traversal (an Embree context filter), so the ray
+ *   goes on to the next front-facing one or misses, as xNormal's "ignore back-face hits";
+ * - KEEP: keeps the hit and its normals as they are.
  */
 #ifndef MB_BAKE_PROJECT_H
 #define MB_BAKE_PROJECT_H
@@ -19,10 +33,11 @@ typedef struct mb_projector {
     const mb_mesh *low;        /* the low poly (world positions) */
     const float *low_normals;  /* 3 * low->vertex_count welded averaged normals */
     const mb_mesh *cage;       /* same topology as low, or NULL */
-    float ray_front, ray_back; /* search distances, scene units (INFINITY allowed) */
+    float ray_front, ray_back; /* search distances, world units (INFINITY allowed) */
+    mb_backface_mode backface; /* what a back-facing hit does; zero = MB_BACKFACE_FLIP */
 } mb_projector;
 
-/* Where a projection landed on the high poly, in the scene's re-centred frame. */
+/* Where a projection landed on the high poly, in the scene's unit frame. */
 typedef struct mb_surface_hit {
     uint32_t triangle;          /* high-poly triangle */
     float u, v;                 /* Embree's barycentrics (of corners 1 and 2) */
@@ -30,16 +45,33 @@ typedef struct mb_surface_hit {
                                    triangle, unlike org + t*dir */
     float shading_normal[3];    /* interpolated high-poly vertex normal, unit */
     float geometric_normal[3];  /* triangle normal, unit, flipped to the shading normal's side */
+    float extent;               /* largest |coordinate| of the triangle's corners: the scale of
+                                   the rounding error of everything computed on it (ao.h) */
+    int backfacing;             /* the projection met a back-facing surface (see above) */
 } mb_surface_hit;
 
 /* Projects one covered texel sample (sample->triangle != MB_NO_TRIANGLE). Returns 1 and fills
- * *hit on a hit, 0 on a miss; adds the rays cast (1 or 2) to *rays. Thread-safe. */
+ * *hit on a hit, 0 on a miss; adds the rays cast (1 or 2) to *rays. hit->backfacing is set in
+ * both cases: the returned hit is back-facing (FLIP: its normals are already negated; KEEP), or
+ * with IGNORE, a back-facing surface was passed over (the sample may then miss). Thread-safe. */
 int mb_project_sample(const mb_projector *p, const mb_texel_sample *sample, mb_surface_hit *hit,
                       uint64_t *rays);
 
 /* Fills *hit from a high-poly triangle and Embree's (u, v): position from barycentrics,
- * shading and geometric normals. Exposed so the benchmark and AO tests build hits the same way. */
+ * shading and geometric normals, extent; backfacing 0. Exposed so the benchmark and AO tests
+ * build hits the same way. */
 void mb_surface_hit_from_triangle(const mb_scene *scene, uint32_t triangle, float u, float v,
                                   mb_surface_hit *hit);
+
+/* Checks that cage can stand in for low's positions: the same vertex and triangle counts, the
+ * same index buffer (a cage re-exported with another vertex order would project from the wrong
+ * points), and mb_mesh_validate. MB_ERR_INPUT names the first differing triangle. */
+mb_result mb_cage_check(const mb_mesh *low, const mb_mesh *cage, mb_error *err);
+
+/* Number of cage vertices that do not lie outside the low poly: offset along the welded normal
+ * (low_normals, 3 per vertex) at most 1e-6 of the low poly's bounding-box diagonal. A cage must
+ * enclose the low poly; where it does not, its rays start on or under the surface and miss
+ * or hit the wrong side. low and cage have passed mb_cage_check. */
+size_t mb_cage_vertices_not_enclosing(const mb_mesh *low, const mb_mesh *cage, const float *low_normals);
 
 #endif

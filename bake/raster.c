@@ -1,8 +1,9 @@
 /* raster.c - UV-space rasterization of the low poly into texel samples (contract: raster.h).
  *
  * Conventions (the README's "UV rasterization" section states the same):
- * - Pixel space is (u * W, v * H); UVs already follow glTF (v down, row 0 at the top).
- *   Texel (i, j) covers [i, i+1) x [j, j+1). UVs outside [0, 1] are clipped; no wrapping.
+ * - Pixel space is ((u - tu) * W, (v - tv) * H); UVs already follow glTF (v down, row 0 at
+ *   the top). (tu, tv) is the triangle's UV tile under REPEAT and (0, 0) under CLIP.
+ *   Texel (i, j) covers [i, i+1) x [j, j+1); what lies outside the image is clipped.
  * - Edge functions are evaluated in double precision. Each edge is evaluated with its endpoints
  *   in a canonical (lexicographic) order and the sign applied afterwards, so the two triangles
  *   sharing an edge compute bit-identical magnitudes of opposite sign: a position is never
@@ -50,17 +51,30 @@ static inline int mb_edge_inside(const mb_edge *e, double E)
     return E > 0.0 || (E == 0.0 && e->top_left);
 }
 
-/* Sets up the pixel-space triangle t of low; returns 0 for zero UV area (or non-finite UVs). */
-static int mb_raster_tri_setup(const mb_mesh *low, size_t t, int width, int height, mb_raster_tri *tri)
+void mb_raster_uv_tile(const float uv[6], double tile[2])
+{
+    for (int k = 0; k < 2; ++k)
+        tile[k] = floor(((double)uv[k] + (double)uv[2 + k] + (double)uv[4 + k]) / 3.0);
+}
+
+/* Sets up the pixel-space triangle t of low under the wrap rule; returns 0 for zero UV area
+ * (or non-finite UVs). */
+static int mb_raster_tri_setup(const mb_mesh *low, size_t t, int width, int height, mb_uv_wrap wrap,
+                               mb_raster_tri *tri)
 {
     const float *uv = low->uvs + 6 * t;
-    for (int c = 0; c < 3; ++c) {
-        if (!isfinite(uv[2 * c]) || !isfinite(uv[2 * c + 1]))
+    for (int c = 0; c < 6; ++c)
+        if (!isfinite(uv[c]))
             return 0;
-        /* Exact in double (24-bit mantissa times a size below 2^29), so shared corners of two
-         * triangles land on identical pixel coordinates. */
-        tri->px[c] = (double)uv[2 * c] * width;
-        tri->py[c] = (double)uv[2 * c + 1] * height;
+    double tile[2] = {0.0, 0.0};
+    if (wrap == MB_UV_WRAP_REPEAT)
+        mb_raster_uv_tile(uv, tile);
+    for (int c = 0; c < 3; ++c) {
+        /* The same (uv, tile) always gives the same bits, so the shared corners of two triangles
+         * of one tile land on identical pixel coordinates (exactly, for tile (0, 0): a 24-bit
+         * mantissa times a size below 2^29). */
+        tri->px[c] = ((double)uv[2 * c] - tile[0]) * width;
+        tri->py[c] = ((double)uv[2 * c + 1] - tile[1]) * height;
     }
     double area2 = (tri->px[1] - tri->px[0]) * (tri->py[2] - tri->py[0])
                  - (tri->px[2] - tri->px[0]) * (tri->py[1] - tri->py[0]);
@@ -106,14 +120,20 @@ static int mb_texel_range(double lo, double hi, int n, int *i0, int *i1)
     return *i0 <= *i1;
 }
 
-/* Sets up triangle t and its texel range [*x0, *x1] x [*y0, *y1] in a width x height atlas;
- * returns 0 when the triangle is degenerate in UV space or touches no texel. */
-static int mb_tri_texel_range(const mb_mesh *low, size_t t, int width, int height, mb_raster_tri *tri,
-                              int *x0, int *x1, int *y0, int *y1)
+/* The texel range [*x0, *x1] x [*y0, *y1] of a set-up triangle in a width x height atlas;
+ * returns 0 when it touches no texel. */
+static int mb_tri_texel_range(const mb_raster_tri *tri, int width, int height, int *x0, int *x1,
+                              int *y0, int *y1)
 {
-    return mb_raster_tri_setup(low, t, width, height, tri) &&
-           mb_texel_range(tri->min_x, tri->max_x, width, x0, x1) &&
+    return mb_texel_range(tri->min_x, tri->max_x, width, x0, x1) &&
            mb_texel_range(tri->min_y, tri->max_y, height, y0, y1);
+}
+
+/* Does a set-up triangle reach outside the image (so part or all of it is clipped)? */
+static int mb_tri_clipped(const mb_raster_tri *tri, int width, int height)
+{
+    return tri->min_x < 0.0 || tri->min_y < 0.0 || tri->max_x > (double)width ||
+           tri->max_y > (double)height;
 }
 
 /* Writes barycentrics from three non-negative weights (not all zero), normalised in double and
@@ -183,6 +203,12 @@ static int mb_tri_touches_texel(const mb_raster_tri *tri, int x, int y)
 mb_result mb_raster_bins_build(const mb_mesh *low, int width, int height, int tile_size,
                                mb_raster_bins *bins, mb_error *err)
 {
+    return mb_raster_bins_build_wrap(low, width, height, tile_size, MB_UV_WRAP_REPEAT, bins, err);
+}
+
+mb_result mb_raster_bins_build_wrap(const mb_mesh *low, int width, int height, int tile_size,
+                                    mb_uv_wrap uv_wrap, mb_raster_bins *bins, mb_error *err)
+{
     if (!bins)
         return mb_error_set(err, MB_ERR_USAGE, "raster: no bins given");
     memset(bins, 0, sizeof *bins);
@@ -191,6 +217,8 @@ mb_result mb_raster_bins_build(const mb_mesh *low, int width, int height, int ti
     if (width <= 0 || height <= 0 || tile_size <= 0)
         return mb_error_set(err, MB_ERR_USAGE, "raster: invalid size %dx%d, tile %d", width, height,
                             tile_size);
+    if (uv_wrap != MB_UV_WRAP_REPEAT && uv_wrap != MB_UV_WRAP_CLIP)
+        return mb_error_set(err, MB_ERR_USAGE, "raster: unknown UV wrap rule %d", (int)uv_wrap);
     if (low->triangle_count >= MB_NO_TRIANGLE)
         return mb_error_set(err, MB_ERR_INPUT, "raster: %zu triangles is too many",
                             low->triangle_count);
@@ -203,11 +231,15 @@ mb_result mb_raster_bins_build(const mb_mesh *low, int width, int height, int ti
 
     /* Two passes over the triangles (count, then fill) keep each tile's list ascending without
      * a sort. */
+    uint64_t clipped = 0;
     for (int pass = 0; pass < 2; ++pass) {
         for (size_t t = 0; t < low->triangle_count; ++t) {
             mb_raster_tri tri;
             int x0, x1, y0, y1;
-            if (!mb_tri_texel_range(low, t, width, height, &tri, &x0, &x1, &y0, &y1))
+            if (!mb_raster_tri_setup(low, t, width, height, uv_wrap, &tri))
+                continue;
+            clipped += pass == 0 && mb_tri_clipped(&tri, width, height);
+            if (!mb_tri_texel_range(&tri, width, height, &x0, &x1, &y0, &y1))
                 continue;
             for (int ty = y0 / tile_size; ty <= y1 / tile_size; ++ty)
                 for (int tx = x0 / tile_size; tx <= x1 / tile_size; ++tx) {
@@ -245,6 +277,8 @@ mb_result mb_raster_bins_build(const mb_mesh *low, int width, int height, int ti
     bins->tile_size = tile_size;
     bins->tiles_x = tiles_x;
     bins->tiles_y = tiles_y;
+    bins->uv_wrap = uv_wrap;
+    bins->clipped_triangles = clipped;
     return MB_OK;
 }
 
@@ -273,7 +307,8 @@ static int mb_tri_tile_range(const mb_mesh *low, const mb_raster_bins *bins, int
                              mb_raster_tri *tri, int *x0, int *x1, int *y0, int *y1)
 {
     int tx0, ty0, tw, th;
-    if (!mb_tri_texel_range(low, t, bins->width, bins->height, tri, x0, x1, y0, y1))
+    if (!mb_raster_tri_setup(low, t, bins->width, bins->height, bins->uv_wrap, tri) ||
+        !mb_tri_texel_range(tri, bins->width, bins->height, x0, x1, y0, y1))
         return 0;
     mb_raster_tile_rect(bins, tile, &tx0, &ty0, &tw, &th);
     if (*x0 < tx0) *x0 = tx0;

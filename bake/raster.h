@@ -11,6 +11,11 @@
  *   triangle, so slivers still get texels.
  * - Barycentrics are clamped to the triangle and renormalised, never extrapolated.
  * - Zero-area UV triangles emit no samples.
+ * - UV tiles (mb_uv_wrap): triangle t belongs to the integer tile of its UV centroid
+ *   (mb_raster_uv_tile). REPEAT rasterizes it shifted by that tile, CLIP unshifted; what then
+ *   lies outside [0, 1] is clipped, and the triangle counts in clipped_triangles. A UDIM mode
+ *   (one map per tile) is the same rule with a tile filter: bins_build keeps the triangles of
+ *   the map's tile only, shifted by it, and bakes once per tile that holds any.
  */
 #ifndef MB_BAKE_RASTER_H
 #define MB_BAKE_RASTER_H
@@ -29,14 +34,26 @@ typedef struct mb_texel_sample {
 typedef struct mb_raster_bins {
     int width, height, tile_size;
     int tiles_x, tiles_y;
+    mb_uv_wrap uv_wrap;
+    uint64_t clipped_triangles; /* triangles with non-zero UV area partly or wholly outside
+                                   [0, 1] after the wrap rule */
     uint32_t *offsets;   /* tiles_x * tiles_y + 1 */
     uint32_t *triangles; /* offsets[last] triangle indices, ascending within each tile */
 } mb_raster_bins;
 
-/* Bins every low-poly triangle with non-zero UV area by tile; low must have UVs.
- * Tiles are numbered row-major: tile t covers x in [tx*ts, min(W, tx*ts+ts)), likewise y. */
+/* Bins every low-poly triangle with non-zero UV area by tile under the wrap rule uv_wrap;
+ * low must have UVs. Tiles are numbered row-major: tile t covers x in [tx*ts, min(W, tx*ts+ts)),
+ * likewise y. */
+mb_result mb_raster_bins_build_wrap(const mb_mesh *low, int width, int height, int tile_size,
+                                    mb_uv_wrap uv_wrap, mb_raster_bins *bins, mb_error *err);
+
+/* mb_raster_bins_build_wrap with the default rule, MB_UV_WRAP_REPEAT. */
 mb_result mb_raster_bins_build(const mb_mesh *low, int width, int height, int tile_size,
                                mb_raster_bins *bins, mb_error *err);
+
+/* The integer UV tile (floor of the UV centroid, computed in double) of a triangle's corner
+ * UVs (u0 v0 u1 v1 u2 v2): the shift MB_UV_WRAP_REPEAT subtracts. */
+void mb_raster_uv_tile(const float uv[6], double tile[2]);
 void mb_raster_bins_free(mb_raster_bins *bins);
 
 typedef struct mb_raster_tile_stats {
@@ -56,7 +73,7 @@ void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, in
 void mb_raster_tile_rect(const mb_raster_bins *bins, int tile, int *x0, int *y0, int *w, int *h);
 
 /* Fraction of covered texels at resolution res x res that two or more triangles cover
- * (for `maskbake info`); 0 when nothing is covered. */
+ * (for `maskbake info`; the default wrap rule); 0 when nothing is covered. */
 mb_result mb_raster_uv_overlap(const mb_mesh *low, int res, double *fraction, mb_error *err);
 
 #endif

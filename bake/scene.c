@@ -50,7 +50,7 @@ static unsigned scene_add_floor(mb_scene *s)
         return RTC_INVALID_GEOMETRY_ID;
     /* "Infinite" for AO purposes: a ray leaving the high poly at under ~0.06 degrees above the
      * horizon would miss it, a negligible cosine weight. */
-    float e = (float)(1000.0 * (s->diagonal > 0 ? s->diagonal : 1.0));
+    float e = (float)(1000.0 * (s->diagonal > 0 ? s->diagonal / s->scale : 1.0));
     float y = (float)s->min_y;
     float *v = rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                        3 * sizeof(float), 4);
@@ -100,12 +100,17 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
     rtcSetDeviceErrorFunction(s->device, scene_error_callback, s);
     rtcSetDeviceMemoryMonitorFunction(s->device, scene_memory_callback, s);
 
-    /* Re-centre in double, then round once to float. */
+    /* Re-centre and rescale in double, then round once to float. */
     double lo[3], hi[3];
     s->diagonal = mb_mesh_bounds(high, lo, hi);
     for (int c = 0; c < 3; ++c)
         s->centre[c] = 0.5 * (lo[c] + hi[c]);
-    s->min_y = lo[1] - s->centre[1];
+    int exponent = 0;
+    /* frexp gives diagonal = m * 2^e with m in [0.5, 1): 2^e is the power of two above it. */
+    if (s->diagonal > 0 && isfinite(s->diagonal))
+        frexp(s->diagonal, &exponent);
+    s->scale = ldexp(1.0, exponent);
+    s->min_y = (lo[1] - s->centre[1]) / s->scale;
     /* 16 bytes of readable padding after the last float3: Embree loads vertices with SSE. */
     s->vertices = malloc((3 * high->vertex_count + 4) * sizeof(float));
     if (!s->vertices) {
@@ -114,7 +119,7 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
                             high->vertex_count);
     }
     for (size_t i = 0; i < 3 * high->vertex_count; ++i)
-        s->vertices[i] = (float)(high->positions[i] - s->centre[i % 3]);
+        s->vertices[i] = (float)((high->positions[i] - s->centre[i % 3]) / s->scale);
     memset(s->vertices + 3 * high->vertex_count, 0, 4 * sizeof(float));
 
     if (high->normals) {
@@ -136,8 +141,11 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
     s->scene = rtcNewScene(s->device);
     if (!s->scene)
         return scene_fail(s, err, "rtcNewScene");
-    /* Robust: rays must not leak through shared edges of a sculpt (it forces the static builder). */
-    rtcSetSceneFlags(s->scene, opts->not_robust ? RTC_SCENE_FLAG_NONE : RTC_SCENE_FLAG_ROBUST);
+    /* Robust: rays must not leak through shared edges of a sculpt (it forces the static builder).
+     * Context filters: projection rays may carry one (project.c skips back faces with it); rays
+     * without one (every AO ray) are not affected. */
+    rtcSetSceneFlags(s->scene, (enum RTCSceneFlags)((opts->not_robust ? RTC_SCENE_FLAG_NONE : RTC_SCENE_FLAG_ROBUST) |
+                                                    RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION));
     rtcSetSceneBuildQuality(s->scene, opts->not_robust ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
     if (opts->progress)
         rtcSetSceneProgressMonitorFunction(s->scene, scene_progress_callback, s);

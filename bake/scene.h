@@ -1,10 +1,14 @@
 /* scene.h - the Embree device and scene of the high poly (internal to bake/).
  *
- * The high poly is re-centred before it reaches Embree: its bounding-box centre is subtracted in
- * double precision and only then converted to float, so float precision (and the size of the
- * self-intersection offset, which grows with |p|) depends on the mesh's extent, not on where it
- * sits in the world. Every position exchanged with the scene is in this re-centred frame;
- * `centre` maps back (world = local + centre).
+ * The high poly is traced in a unit frame: local = (world - centre) / scale, where centre is its
+ * bounding-box centre and scale the power of two above its bounding-box diagonal (so the
+ * diagonal is in [scale/2, scale) and every local coordinate within (-1/2, 1/2)). Both steps are
+ * done in double and rounded once to float; dividing by a power of two is exact, so a mesh
+ * scaled by 2^k traces bit for bit like the original. Float precision, Embree's arithmetic and
+ * every offset (ao.h) therefore depend on the mesh's shape only, not on its units or on where it
+ * sits in the world, and no float under- or overflows at any scale a double holds.
+ * Every position exchanged with the scene (mb_surface_hit, mb_scene_vertex) is in this frame;
+ * distances cross with mb_scene_local_distance (world = local * scale + centre).
  *
  * The low poly is never part of the scene. An optional floor (a large quad at the high poly's
  * lowest y, facing +y) occludes AO rays only: it carries geometry mask MB_SCENE_MASK_FLOOR, and
@@ -43,9 +47,10 @@ typedef struct mb_scene {
     RTCScene scene;
     const mb_mesh *mesh;      /* the high poly (caller-owned, must outlive the scene) */
     double centre[3];         /* bounding-box centre subtracted from every position */
-    double diagonal;          /* bounding-box diagonal of the high poly */
-    double min_y;             /* lowest y of the high poly, re-centred frame */
-    float *vertices;          /* 3 * vertex_count re-centred floats + 16 bytes of padding */
+    double scale;             /* power of two > diagonal (1 for a point): local = (world - centre) / scale */
+    double diagonal;          /* bounding-box diagonal of the high poly, world units */
+    double min_y;             /* lowest y of the high poly, local frame */
+    float *vertices;          /* 3 * vertex_count local floats + 16 bytes of padding */
     float *shading_normals;   /* 3 * vertex_count: mesh normals, or computed vertex normals */
     int owns_shading_normals;
     unsigned high_geometry;   /* geomID of the high poly */
@@ -58,7 +63,7 @@ typedef struct mb_scene {
     mb_throttle progress;
 } mb_scene;
 
-/* Creates the device ("threads=N[,isa=...]") and the geometry of high (re-centred). high must
+/* Creates the device ("threads=N[,isa=...]") and the geometry of high (local frame). high must
  * have at least one triangle. On failure the scene is released and zeroed. */
 mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_options *opts,
                           mb_error *err);
@@ -69,13 +74,26 @@ mb_result mb_scene_build(mb_scene *s, mb_error *err);
 /* Releases the scene and device and zeroes *s. Safe on a zeroed scene. */
 void mb_scene_free(mb_scene *s);
 
-/* The vertex (index v) of the re-centred float geometry, widened to double. */
+/* The vertex (index v) of the local float geometry, widened to double. */
 static inline void mb_scene_vertex(const mb_scene *s, uint32_t v, double out[3])
 {
     const float *p = s->vertices + 3 * (size_t)v;
     out[0] = p[0];
     out[1] = p[1];
     out[2] = p[2];
+}
+
+/* A world point in the local frame, rounded once to float. */
+static inline void mb_scene_local_point(const mb_scene *s, const double world[3], float out[3])
+{
+    for (int c = 0; c < 3; ++c)
+        out[c] = (float)((world[c] - s->centre[c]) / s->scale);
+}
+
+/* A world distance (or INFINITY) in local units, as Embree's tfar takes it. */
+static inline float mb_scene_local_distance(const mb_scene *s, double world)
+{
+    return (float)(world / s->scale);
 }
 
 #endif

@@ -246,7 +246,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_ao: setup: %s\n", err.message);
         return 1;
     }
-    mb_projector pr = {&scene, &low, normals, NULL, (float)st->ray_front, (float)st->ray_back};
+    mb_projector pr = {&scene, &low, normals, NULL, (float)st->ray_front, (float)st->ray_back,
+                       MB_BACKFACE_FLIP};
     size_t ts = (size_t)st->tile_size, n_hits = 0;
     raw_hit *hits = malloc((size_t)st->texels * sizeof *hits);
     mb_texel_sample *samples_buf = malloc(ts * ts * sizeof *samples_buf);
@@ -267,17 +268,19 @@ int main(int argc, char **argv)
                 continue;
             rh->texel = (uint64_t)(y0 + i / w) * (uint64_t)st->width + (uint64_t)(x0 + i % w);
             mb_orthonormal_basis(rh->hit.shading_normal, rh->t, rh->b);
-            mb_offset_ray_origin(rh->hit.position, rh->hit.geometric_normal, rh->org);
+            mb_offset_ray_origin(rh->hit.position, rh->hit.geometric_normal, rh->hit.extent, rh->org);
             ++n_hits;
         }
     }
     mb_sampler sampler;
     mb_sampler_init(&sampler, MB_SAMPLER_RANDOM, st->seed);
-    const float tfar = (float)st->ao_distance;
+    const float tfar = mb_scene_local_distance(&scene, st->ao_distance); /* rays run in the unit frame */
     const uint32_t n = (uint32_t)st->samples;
 
     /* Alternate raw and bake runs; the best of each counts (the machine is shared). */
     raw_result raw = raw_trace(&scene, hits, n_hits, &sampler, tfar, n, (int)threads);
+    const uint64_t first_raw_open = raw.open;
+    int unequal_runs = 0; /* raw runs whose open count differs from the first's */
     printf("run 1: mb_bake %.2f s (%.2f CPU s), raw %.2f s (%.2f CPU s)\n", st->seconds_bake,
            clock1.cpu_end - clock1.cpu_start, raw.wall, raw.cpu);
     double best_bake = st->seconds_bake, best_bake_cpu = clock1.cpu_end - clock1.cpu_start;
@@ -294,6 +297,7 @@ int main(int argc, char **argv)
                again.stats.seconds_bake, c.cpu_end - c.cpu_start, r2.wall, r2.cpu);
         best_bake = fmin(best_bake, again.stats.seconds_bake);
         best_bake_cpu = fmin(best_bake_cpu, c.cpu_end - c.cpu_start);
+        unequal_runs += r2.open != first_raw_open;
         raw.wall = fmin(raw.wall, r2.wall);
         raw.cpu = fmin(raw.cpu, r2.cpu);
         mb_bake_result_free(&again);
@@ -326,6 +330,16 @@ int main(int argc, char **argv)
     printf("raw rtcOccluded1: %llu rays in %.2f s (open fraction %.4f; the bake's %.4f)\n",
            (unsigned long long)raw_rays, raw_seconds, (double)raw_open / (double)raw_rays,
            (double)bake_open / (double)(n_hits * n));
+    /* Every raw run traces the same rays, so every run's count must match the bake's. */
+    int open_mismatch = bake_open != raw_open || unequal_runs || st->rays_ao != raw_rays;
+    if (open_mismatch)
+        printf("MISMATCH: the raw loop and mb_bake did not trace the same rays: open %llu (raw) against "
+               "%llu (bake), %d repeated raw run(s) differing; rays %llu (raw) against %llu (bake)\n",
+               (unsigned long long)raw_open, (unsigned long long)bake_open, unequal_runs,
+               (unsigned long long)raw_rays, (unsigned long long)st->rays_ao);
+    else
+        printf("check: open counts agree (%llu of %llu rays)\n", (unsigned long long)raw_open,
+               (unsigned long long)raw_rays);
     printf("rates (best of %ld, wall): mb_bake %.2f Mrays/s (AO rays / bake seconds), raw %.2f Mrays/s, "
            "ratio %.3f (target >= 0.9)\n", repeat, bake_rate * 1e-6, raw_rate * 1e-6, bake_rate / raw_rate);
     printf("rates (best of %ld, per CPU second): mb_bake %.2f Mrays/s, raw %.2f Mrays/s, ratio %.3f\n", repeat,
@@ -352,5 +366,5 @@ int main(int argc, char **argv)
     mb_bake_result_free(&res);
     mb_mesh_free(&low);
     mb_mesh_free(&high);
-    return 0;
+    return open_mismatch ? 1 : 0;
 }

@@ -283,6 +283,26 @@ typedef void (*mb_progress_fn)(void *user, const char *stage, double fraction, d
 #define MB_PADDING_NONE (-1)
 #define MB_PADDING_INFINITE (-2)
 
+/* What a projection hit on a back-facing high-poly surface does. Back-facing: the surface
+ * normal the AO hemisphere stands on (the geometric normal turned to the shading normal's
+ * side) points away from the side the projection comes from (the low poly's outward normal,
+ * or the cage). An inside-out export (reversed winding) makes every hit back-facing. */
+typedef enum mb_backface_mode {
+    MB_BACKFACE_FLIP = 0, /* keep the hit, turn its hemisphere towards the projection's side */
+    MB_BACKFACE_IGNORE,   /* skip back-facing surfaces: the ray goes on to a front face or misses */
+    MB_BACKFACE_KEEP      /* keep the hit and its normals as they are */
+} mb_backface_mode;
+
+/* UVs outside [0, 1]. Each low-poly triangle belongs to the integer UV tile its UV centroid
+ * lies in, (floor(u_c), floor(v_c)). A triangle that still leaves [0, 1] after the rule is
+ * clipped to it and counted (mb_bake_stats.uv_clipped_triangles). */
+typedef enum mb_uv_wrap {
+    MB_UV_WRAP_REPEAT = 0, /* shift every triangle by its tile: all tiles bake into one map,
+                              as a REPEAT sampler reads it; a chart crossing a tile edge stays
+                              whole where each triangle's centroid decides */
+    MB_UV_WRAP_CLIP        /* no shift: only what lies in [0, 1] bakes */
+} mb_uv_wrap;
+
 typedef struct mb_bake_options {
     int width, height;      /* texels; 0 -> 2048 */
     int samples;            /* AO rays per texel; 0 -> 64 */
@@ -296,6 +316,8 @@ typedef struct mb_bake_options {
     int threads;            /* 0 -> all cores */
     int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
     int tile_size;          /* texels per tile side; 0 -> 64 */
+    mb_backface_mode backface; /* back-facing projection hits; 0 -> MB_BACKFACE_FLIP */
+    mb_uv_wrap uv_wrap;     /* UVs outside [0, 1]; 0 -> MB_UV_WRAP_REPEAT */
     mb_source sources[MB_CH_COUNT]; /* per channel; MB_SOURCE_DEFAULT everywhere by default */
     mb_progress_fn progress;
     void *progress_user;
@@ -308,6 +330,12 @@ typedef struct mb_bake_stats {
     uint64_t overlap_texels;    /* texels more than one triangle covers (first by index wins) */
     uint64_t rays_projection;
     uint64_t rays_ao;
+    uint64_t projection_samples;  /* covered sample positions projected (texels x K^2 at most) */
+    uint64_t projection_hits;     /* of those, the ones whose rays met the high poly (with
+                                     MB_BACKFACE_IGNORE also those that met only back faces) */
+    uint64_t backface_hits;       /* of those, the ones that met a back-facing surface */
+    uint64_t uv_clipped_triangles; /* low-poly triangles partly outside [0, 1] after the wrap rule */
+    uint64_t cage_vertices_not_enclosing; /* cage vertices on or under the low poly (no --cage: 0) */
     double seconds_scene_build;
     double seconds_bake;
     double seconds_padding;
@@ -316,6 +344,8 @@ typedef struct mb_bake_stats {
     /* The resolved options (defaults filled in). */
     int width, height, samples, supersample, padding, tile_size;
     double ao_distance, ray_front, ray_back;
+    mb_backface_mode backface;
+    mb_uv_wrap uv_wrap;
 } mb_bake_stats;
 
 typedef struct mb_bake_result {

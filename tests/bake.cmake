@@ -1,5 +1,5 @@
 # Tests of the bake core and `maskbake bake`.
-mb_add_unit_test(bake_ao ${CMAKE_CURRENT_SOURCE_DIR}/bake_ao.c)
+mb_add_unit_test(bake_ao ${CMAKE_CURRENT_SOURCE_DIR}/bake_ao.c ${CMAKE_CURRENT_SOURCE_DIR}/ao_expect.c)
 mb_add_cli_test(cli_bake ${CMAKE_CURRENT_SOURCE_DIR}/cli_bake.sh)
 mb_add_unit_test(bake_sampler ${CMAKE_CURRENT_SOURCE_DIR}/bake_sampler.c)
 mb_add_cli_test(cli_bake_channels ${CMAKE_CURRENT_SOURCE_DIR}/cli_bake_channels.sh)

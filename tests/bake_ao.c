@@ -1,15 +1,8 @@
 /* bake_ao.c - the AO bake against analytic answers, invariances and determinism.
  *
- * Tolerances: a texel's estimate from N independent cosine rays has sigma = sqrt(V(1-V)/N).
- * A single chosen texel must lie within 4 sigma + GEOMETRY_ALLOWANCE of the exact V; every
- * texel of a map within 5 sigma + allowance (a map holds ~1000 texels: 4 sigma would fail one of
- * them by chance a few percent of the time); and the MEAN signed error over the map (texels are
- * independent) within 4 sigma / sqrt(count) + allowance, which catches a bias 30x smaller than
- * the per-texel noise.
- * GEOMETRY_ALLOWANCE = 0.003 covers the fixtures' tessellation (the well is a 128-gon: its
- * opening's area is 4e-4 smaller than the disk's, shifting V by < 2e-4 at these proportions;
- * the trench's closed ends at L/2 = 50 w subtend < 1e-3) and float rounding of positions.
- * Texel centres map to floor positions exactly (supersample 1 samples the centre).
+ * Tolerances: tests/ao_expect.h (per texel 5 sigma, focus texels 4 sigma, the map's mean
+ * 4 sigma of the mean, plus small stated allowances). Scale and placement invariance, back
+ * faces, cages and the hostile fixtures are in tests/bake_numerics.c.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -20,155 +13,32 @@
 #include "bake/raster.h"
 #include "fixtures/fixtures.h"
 #include "maskbake.h"
+#include "tests/ao_expect.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define GEOMETRY_ALLOWANCE 0.003
-
-static void check_ok(mb_result r, const mb_error *err)
-{
-    if (r != MB_OK)
-        fail_msg("result %d: %s", (int)r, err->message);
-}
-
-/* Bakes with the given options (zeroed fields = defaults), asserting success. */
-static void bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *o, mb_bake_result *res)
-{
-    mb_error err = {{0}};
-    check_ok(mb_bake(low, high, o, res, &err), &err);
-}
-
-static mb_bake_options small_options(int size, int samples)
-{
-    mb_bake_options o;
-    memset(&o, 0, sizeof o);
-    o.width = o.height = size;
-    o.samples = samples;
-    o.ao_distance = INFINITY;
-    o.padding = MB_PADDING_NONE;
-    o.seed = 12345;
-    o.threads = 2;
-    return o;
-}
-
-static double sigma(double v, int n) { return sqrt(v * (1 - v) / n); }
-
-/* Compares every valid texel of res with exact(u, v); the texel nearest `focus` (UV) and a few
- * chosen ones get the 4-sigma bound, every texel 5 sigma, the mean 4 sigma / sqrt(count). */
-typedef double (*exact_fn)(const void *ctx, double u, double v);
-
-static void compare_map(const mb_bake_result *res, int samples, exact_fn exact, const void *ctx,
-                        const double (*focus)[2], int focus_count, const char *what)
-{
-    const int W = res->width, H = res->height;
-    const float *ao = res->channels[MB_CH_AO];
-    assert_non_null(ao);
-    double sum_err = 0, sum_var = 0, worst = 0;
-    int count = 0;
-    for (int y = 0; y < H; ++y)
-        for (int x = 0; x < W; ++x) {
-            size_t i = (size_t)y * W + x;
-            if (!res->coverage[i] || res->miss[i])
-                continue;
-            double u = (x + 0.5) / W, v = (y + 0.5) / H;
-            double e = exact(ctx, u, v);
-            double d = ao[i] - e;
-            double tol = 5 * sigma(e, samples) + GEOMETRY_ALLOWANCE;
-            if (fabs(d) > tol)
-                fail_msg("%s: texel (%d, %d): AO %.5f, exact %.5f, |error| %.5f > %.5f", what, x, y,
-                         ao[i], e, fabs(d), tol);
-            worst = fmax(worst, fabs(d) / (sigma(e, samples) + 1e-9));
-            sum_err += d;
-            sum_var += e * (1 - e) / samples;
-            ++count;
-        }
-    assert_true(count > W * H / 2);
-    double mean = sum_err / count;
-    double mean_tol = 4 * sqrt(sum_var / count) / sqrt((double)count) + GEOMETRY_ALLOWANCE;
-    if (fabs(mean) > mean_tol)
-        fail_msg("%s: mean error %.6f over %d texels > %.6f (bias)", what, mean, count, mean_tol);
-    for (int f = 0; f < focus_count; ++f) {
-        int x = (int)(focus[f][0] * W), y = (int)(focus[f][1] * H);
-        size_t i = (size_t)y * W + x;
-        assert_true(res->coverage[i] && !res->miss[i]);
-        double e = exact(ctx, (x + 0.5) / W, (y + 0.5) / H);
-        double tol = 4 * sigma(e, samples) + GEOMETRY_ALLOWANCE;
-        if (fabs(ao[i] - e) > tol)
-            fail_msg("%s: focus texel (%d, %d): AO %.5f, exact %.5f > %.5f", what, x, y, ao[i], e, tol);
-    }
-}
-
 /* ------------------------------------------------------------------ the well */
-
-typedef struct well_ctx { double r, h, s; } well_ctx;
-
-static double well_exact(const void *ctx, double u, double v)
-{
-    const well_ctx *w = ctx;
-    /* fixtures.h: u = x / (2s) + 0.5, v = z / (2s) + 0.5 on the floor square of half-size s. */
-    double x = (u - 0.5) * 2 * w->s, z = (v - 0.5) * 2 * w->s;
-    return mb_fixture_well_ao(w->r, w->h, sqrt(x * x + z * z));
-}
-
-static const double well_focus[][2] = {{0.5, 0.5}, {0.75, 0.5}, {0.5, 0.1}, {0.9, 0.9}};
 
 static void test_well_matches_analytic(void **state)
 {
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    well_ctx w = {1.0, 1.0, 0.7};
-    check_ok(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
-    mb_bake_options o = small_options(32, 1024);
+    ao_well w = {1.0, 1.0, 0.7};
+    ao_check_ok(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
+    mb_bake_options o = ao_small_options(32, 1024);
     mb_bake_result res;
-    bake(&low, &high, &o, &res);
+    ao_bake(&low, &high, &o, &res);
     assert_int_equal(res.stats.miss_texels, 0);
     assert_int_equal(res.stats.covered_texels, 32 * 32);
     assert_int_equal(res.stats.rays_ao, (uint64_t)32 * 32 * 1024);
-    compare_map(&res, 1024, well_exact, &w, well_focus, 4, "well");
+    ao_compare_map(&res, 1024, ao_well_exact, &w, ao_well_focus, 4, "well");
     mb_bake_result_free(&res);
     mb_mesh_free(&low);
     mb_mesh_free(&high);
-}
-
-/* The same well moved far away, rotated, and scaled: re-centring and the ulp-scaled offset make
- * the answer independent of placement and units. */
-static void test_well_invariant_under_transforms(void **state)
-{
-    (void)state;
-    const double c = cos(0.7), s = sin(0.7), c2 = cos(-1.1), s2 = sin(-1.1);
-    /* Rotation about x by -1.1 then about y by 0.7 (row-major). */
-    const double ry[9] = {c, 0, s, 0, 1, 0, -s, 0, c};
-    const double rx[9] = {1, 0, 0, 0, c2, -s2, 0, s2, c2};
-    double rot[9];
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-            rot[3 * i + j] = ry[3 * i] * rx[j] + ry[3 * i + 1] * rx[3 + j] + ry[3 * i + 2] * rx[6 + j];
-    const struct { double scale; const double *rot; double t[3]; const char *name; } cases[] = {
-        {1.0, rot, {1e5, -2e5, 3e5}, "translated 1e5 and rotated"},
-        {1e-3, NULL, {0, 0, 0}, "scaled 1e-3"},
-        {1e3, rot, {0, 0, 0}, "scaled 1e3 and rotated"},
-        {1e-3, NULL, {1e2, 0, 0}, "scaled 1e-3, moved 1e5 well-radii"},
-    };
-    well_ctx w = {1.0, 1.0, 0.7};
-    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
-        mb_mesh low = {0}, high = {0};
-        mb_error err = {{0}};
-        check_ok(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
-        mb_mesh_transform(&low, cases[k].scale, cases[k].rot, cases[k].t);
-        mb_mesh_transform(&high, cases[k].scale, cases[k].rot, cases[k].t);
-        mb_bake_options o = small_options(32, 256);
-        mb_bake_result res;
-        bake(&low, &high, &o, &res);
-        assert_int_equal(res.stats.miss_texels, 0);
-        compare_map(&res, 256, well_exact, &w, well_focus, 4, cases[k].name);
-        mb_bake_result_free(&res);
-        mb_mesh_free(&low);
-        mb_mesh_free(&high);
-    }
 }
 
 /* ------------------------------------------------------------------ the trench */
@@ -188,13 +58,13 @@ static void test_trench_matches_analytic(void **state)
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
     trench_ctx t = {1.0, 0.8};
-    check_ok(mb_fixture_trench(t.w, t.h, 100 * t.w, &low, &high, &err), &err);
-    mb_bake_options o = small_options(32, 1024);
+    ao_check_ok(mb_fixture_trench(t.w, t.h, 100 * t.w, &low, &high, &err), &err);
+    mb_bake_options o = ao_small_options(32, 1024);
     mb_bake_result res;
-    bake(&low, &high, &o, &res);
+    ao_bake(&low, &high, &o, &res);
     assert_int_equal(res.stats.miss_texels, 0);
     static const double focus[][2] = {{0.5, 0.5}, {0.05, 0.5}, {0.95, 0.2}, {0.3, 0.8}};
-    compare_map(&res, 1024, trench_exact, &t, focus, 4, "trench");
+    ao_compare_map(&res, 1024, trench_exact, &t, focus, 4, "trench");
     mb_bake_result_free(&res);
     mb_mesh_free(&low);
     mb_mesh_free(&high);
@@ -209,13 +79,13 @@ static void test_open_plane_is_exactly_one(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    check_ok(mb_fixture_plane(4, &low, &high, &err), &err);
+    ao_check_ok(mb_fixture_plane(4, &low, &high, &err), &err);
     for (int floor = 0; floor < 2; ++floor) {
-        mb_bake_options o = small_options(48, 64);
+        mb_bake_options o = ao_small_options(48, 64);
         o.ao_distance = 0; /* the default distance */
         o.floor = floor;
         mb_bake_result res;
-        bake(&low, &high, &o, &res);
+        ao_bake(&low, &high, &o, &res);
         assert_int_equal(res.stats.miss_texels, 0);
         assert_int_equal(res.stats.covered_texels, 48 * 48);
         for (size_t i = 0; i < 48 * 48; ++i)
@@ -233,13 +103,13 @@ static void test_ao_distance_under_ceiling(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    check_ok(mb_fixture_plane(2, &low, &high, &err), &err);
+    ao_check_ok(mb_fixture_plane(2, &low, &high, &err), &err);
     mb_mesh_free(&high);
     /* high: the plane [-1, 1]^2 at y = 0 facing up, a ceiling [-3, 3]^2 at y = h facing down;
      * rays of length d <= 2h reach at most sqrt(d^2 - h^2) < 2 sideways: the ceiling's edges are
      * out of reach. */
     const double h = 0.5;
-    check_ok(mb_mesh_alloc(&high, 8, 4, 0, 0, 0, &err), &err);
+    ao_check_ok(mb_mesh_alloc(&high, 8, 4, 0, 0, 0, &err), &err);
     const double pos[24] = {-1, 0, -1, -1, 0, 1, 1, 0, 1, 1, 0, -1,
                             -3, h, -3, 3, h, -3, 3, h, 3, -3, h, 3};
     const uint32_t idx[12] = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
@@ -247,10 +117,10 @@ static void test_ao_distance_under_ceiling(void **state)
     memcpy(high.indices, idx, sizeof idx);
     const double d_values[2] = {0.4, 0.8}; /* V = 1 (ceiling out of reach), V = 0.390625 */
     for (int k = 0; k < 2; ++k) {
-        mb_bake_options o = small_options(32, 512);
+        mb_bake_options o = ao_small_options(32, 512);
         o.ao_distance = d_values[k];
         mb_bake_result res;
-        bake(&low, &high, &o, &res);
+        ao_bake(&low, &high, &o, &res);
         double e = fmin(1.0, (h / d_values[k]) * (h / d_values[k]));
         double sum = 0;
         int n = 0;
@@ -260,13 +130,13 @@ static void test_ao_distance_under_ceiling(void **state)
             float a = res.channels[MB_CH_AO][i];
             if (e == 1.0)
                 assert_true(a == 1.0f);
-            else if (fabs(a - e) > 5 * sigma(e, 512) + GEOMETRY_ALLOWANCE)
+            else if (fabs(a - e) > 5 * ao_sigma(e, 512) + AO_TEXEL_ALLOWANCE)
                 fail_msg("d %g: texel %zu: AO %.4f, exact %.4f", d_values[k], i, a, e);
             sum += a;
             ++n;
         }
         assert_int_equal(n, 32 * 32);
-        assert_true(fabs(sum / n - e) <= 4 * sigma(e, 512) / sqrt(n) + GEOMETRY_ALLOWANCE);
+        assert_true(fabs(sum / n - e) <= 4 * ao_sigma(e, 512) / sqrt(n) + AO_MEAN_ALLOWANCE);
         mb_bake_result_free(&res);
     }
     mb_mesh_free(&low);
@@ -281,22 +151,22 @@ static void test_floor_occludes(void **state)
     const double h = 0.5;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    check_ok(mb_fixture_plane(2, &low, NULL, &err), &err);
+    ao_check_ok(mb_fixture_plane(2, &low, NULL, &err), &err);
     const double flip[9] = {1, 0, 0, 0, -1, 0, 0, 0, -1}, up[3] = {0, h, 0};
     mb_mesh_transform(&low, 1.0, flip, up);
     /* high: the same ceiling plus a small triangle at y = 0 far out of reach, which puts the
      * high poly's lowest y (the floor's height) at 0. */
-    check_ok(mb_mesh_alloc(&high, 7, 3, 0, 0, 0, &err), &err);
+    ao_check_ok(mb_mesh_alloc(&high, 7, 3, 0, 0, 0, &err), &err);
     const double pos[21] = {-1, h, -1, 1, h, -1, 1, h, 1, -1, h, 1, 50, 0, 0, 50, 0, 1, 51, 0, 0};
     const uint32_t idx[9] = {0, 1, 2, 0, 2, 3, 4, 5, 6};
     memcpy(high.positions, pos, sizeof pos);
     memcpy(high.indices, idx, sizeof idx);
     for (int floor = 0; floor < 2; ++floor) {
-        mb_bake_options o = small_options(32, 512);
+        mb_bake_options o = ao_small_options(32, 512);
         o.ao_distance = 2 * h;
         o.floor = floor;
         mb_bake_result res;
-        bake(&low, &high, &o, &res);
+        ao_bake(&low, &high, &o, &res);
         assert_int_equal(res.stats.miss_texels, 0);
         assert_int_equal(res.stats.covered_texels, 32 * 32);
         double e = floor ? 0.25 : 1.0, sum = 0;
@@ -304,11 +174,11 @@ static void test_floor_occludes(void **state)
             float a = res.channels[MB_CH_AO][i];
             if (!floor)
                 assert_true(a == 1.0f);
-            else if (fabs(a - e) > 5 * sigma(e, 512) + GEOMETRY_ALLOWANCE)
+            else if (fabs(a - e) > 5 * ao_sigma(e, 512) + AO_TEXEL_ALLOWANCE)
                 fail_msg("texel %zu: AO %.4f over the floor, exact %.4f", i, a, e);
             sum += a;
         }
-        assert_true(fabs(sum / (32 * 32) - e) <= 4 * sigma(e, 512) / 32 + GEOMETRY_ALLOWANCE);
+        assert_true(fabs(sum / (32 * 32) - e) <= 4 * ao_sigma(e, 512) / 32 + AO_MEAN_ALLOWANCE);
         mb_bake_result_free(&res);
     }
     mb_mesh_free(&low);
@@ -342,11 +212,11 @@ static void test_seam_cube_no_gaps(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    check_ok(mb_fixture_seam_cube(&low, &high, &err), &err);
-    mb_bake_options o = small_options(64, 16);
+    ao_check_ok(mb_fixture_seam_cube(&low, &high, &err), &err);
+    mb_bake_options o = ao_small_options(64, 16);
     o.ao_distance = 0;
     mb_bake_result res;
-    bake(&low, &high, &o, &res);
+    ao_bake(&low, &high, &o, &res);
     assert_int_equal(res.stats.miss_texels, 0);
     int inside = 0;
     for (int y = 0; y < 64; ++y)
@@ -376,14 +246,14 @@ static void test_hard_plane_is_stable(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    check_ok(mb_fixture_hard_plane(&low, &high, &err), &err);
+    ao_check_ok(mb_fixture_hard_plane(&low, &high, &err), &err);
     mb_bake_result res[2];
     for (int t = 0; t < 2; ++t) {
-        mb_bake_options o = small_options(96, 32);
+        mb_bake_options o = ao_small_options(96, 32);
         o.ao_distance = 0;
         o.padding = 4;
         o.threads = t + 1;
-        bake(&low, &high, &o, &res[t]);
+        ao_bake(&low, &high, &o, &res[t]);
     }
     const float *ao = res[0].channels[MB_CH_AO];
     assert_true(res[0].stats.covered_texels > 96 * 96 / 2);
@@ -410,18 +280,18 @@ static void test_deterministic_across_threads_and_tiles(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    check_ok(mb_fixture_well(1.0, 1.5, 64, &low, &high, &err), &err);
+    ao_check_ok(mb_fixture_well(1.0, 1.5, 64, &low, &high, &err), &err);
     const struct { int threads, tile, supersample; } runs[] = {{1, 64, 1}, {2, 64, 1}, {2, 16, 1},
                                                                {1, 7, 1}, {1, 64, 2}, {2, 16, 2}};
     mb_bake_result ref[2];
     for (size_t k = 0; k < sizeof runs / sizeof runs[0]; ++k) {
-        mb_bake_options o = small_options(40, 32);
+        mb_bake_options o = ao_small_options(40, 32);
         o.threads = runs[k].threads;
         o.tile_size = runs[k].tile;
         o.supersample = runs[k].supersample;
         o.padding = 4;
         mb_bake_result res;
-        bake(&low, &high, &o, &res);
+        ao_bake(&low, &high, &o, &res);
         mb_bake_result *r0 = &ref[runs[k].supersample - 1];
         if (k == 0 || k == 4) {
             *r0 = res;
@@ -439,11 +309,11 @@ static void test_deterministic_across_threads_and_tiles(void **state)
     }
     /* A different seed gives a different stream (the comparison above could otherwise pass
      * with a constant map). */
-    mb_bake_options o = small_options(40, 32);
-    o.seed = 999;
+    mb_bake_options o = ao_small_options(40, 32);
+    o.seed = ao_test_seed() + 1;
     o.padding = 4;
     mb_bake_result other;
-    bake(&low, &high, &o, &other);
+    ao_bake(&low, &high, &o, &other);
     assert_true(memcmp(other.channels[MB_CH_AO], ref[0].channels[MB_CH_AO], 40 * 40 * sizeof(float)) != 0);
     mb_bake_result_free(&other);
     mb_bake_result_free(&ref[0]);
@@ -458,13 +328,13 @@ static void test_supersample_ray_budget(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    check_ok(mb_fixture_well(1.0, 1.0, 32, &low, &high, &err), &err);
+    ao_check_ok(mb_fixture_well(1.0, 1.0, 32, &low, &high, &err), &err);
     const struct { int k, samples; uint64_t per_texel; } cases[] = {{2, 64, 64}, {3, 64, 64}, {3, 4, 9}, {1, 7, 7}};
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; ++c) {
-        mb_bake_options o = small_options(16, cases[c].samples);
+        mb_bake_options o = ao_small_options(16, cases[c].samples);
         o.supersample = cases[c].k;
         mb_bake_result res;
-        bake(&low, &high, &o, &res);
+        ao_bake(&low, &high, &o, &res);
         /* The low square covers the whole UV square: every sub-position is covered and hits. */
         assert_int_equal(res.stats.covered_texels, 16 * 16);
         assert_int_equal(res.stats.rays_ao, 16 * 16 * cases[c].per_texel);
@@ -482,13 +352,13 @@ static void test_constant_ao_traces_nothing(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    check_ok(mb_fixture_well(1.0, 1.0, 32, &low, &high, &err), &err);
-    mb_bake_options o = small_options(32, 64);
+    ao_check_ok(mb_fixture_well(1.0, 1.0, 32, &low, &high, &err), &err);
+    mb_bake_options o = ao_small_options(32, 64);
     o.sources[MB_CH_AO].kind = MB_SOURCE_CONSTANT;
     o.sources[MB_CH_AO].value = 0.25f;
     for (int with_high = 0; with_high < 2; ++with_high) {
         mb_bake_result res;
-        bake(&low, with_high ? &high : NULL, &o, &res);
+        ao_bake(&low, with_high ? &high : NULL, &o, &res);
         assert_int_equal(res.stats.rays_ao, 0);
         assert_int_equal(res.stats.rays_projection, 0);
         assert_int_equal(res.stats.miss_texels, 0);
@@ -502,7 +372,7 @@ static void test_constant_ao_traces_nothing(void **state)
         mb_bake_result_free(&res);
     }
     /* Baked AO is the default, and a bad option is a usage error, not a crash. */
-    mb_bake_options bad = small_options(32, 64);
+    mb_bake_options bad = ao_small_options(32, 64);
     bad.ray_back = -1;
     mb_bake_result res;
     assert_int_equal(mb_bake(&low, &high, &bad, &res, &err), MB_ERR_USAGE);
@@ -518,21 +388,21 @@ static void test_cage(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0}, cage = {0};
     mb_error err = {{0}};
-    well_ctx w = {1.0, 1.0, 0.7};
-    check_ok(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
-    check_ok(mb_mesh_copy(&low, &cage, &err), &err);
+    ao_well w = {1.0, 1.0, 0.7};
+    ao_check_ok(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
+    ao_check_ok(mb_mesh_copy(&low, &cage, &err), &err);
     const double up[3] = {0, 0.2, 0};
     mb_mesh_transform(&cage, 1.0, NULL, up);
-    mb_bake_options o = small_options(32, 256);
+    mb_bake_options o = ao_small_options(32, 256);
     o.cage = &cage;
     mb_bake_result res;
-    bake(&low, &high, &o, &res);
+    ao_bake(&low, &high, &o, &res);
     assert_int_equal(res.stats.miss_texels, 0);
     assert_int_equal(res.stats.rays_projection, 32 * 32); /* one ray per sample with a cage */
-    compare_map(&res, 256, well_exact, &w, well_focus, 4, "well with cage");
+    ao_compare_map(&res, 256, ao_well_exact, &w, ao_well_focus, 4, "well with cage");
     mb_bake_result_free(&res);
     mb_mesh_free(&cage);
-    check_ok(mb_fixture_plane(3, &cage, NULL, &err), &err);
+    ao_check_ok(mb_fixture_plane(3, &cage, NULL, &err), &err);
     assert_int_equal(mb_bake(&low, &high, &o, &res, &err), MB_ERR_INPUT);
     mb_mesh_free(&cage);
     mb_mesh_free(&low);
@@ -544,7 +414,6 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_open_plane_is_exactly_one),
         cmocka_unit_test(test_well_matches_analytic),
-        cmocka_unit_test(test_well_invariant_under_transforms),
         cmocka_unit_test(test_trench_matches_analytic),
         cmocka_unit_test(test_ao_distance_under_ceiling),
         cmocka_unit_test(test_floor_occludes),

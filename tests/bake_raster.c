@@ -37,11 +37,12 @@ typedef struct atlas {
     uint64_t covered, overlap; /* summed tile stats */
 } atlas;
 
-static void rasterize(const mb_mesh *mesh, int width, int height, int tile_size, int K, atlas *out)
+static void rasterize_wrap(const mb_mesh *mesh, int width, int height, int tile_size, int K,
+                           mb_uv_wrap wrap, atlas *out)
 {
     mb_error err = {{0}};
     mb_raster_bins bins;
-    assert_int_equal(mb_raster_bins_build(mesh, width, height, tile_size, &bins, &err), MB_OK);
+    assert_int_equal(mb_raster_bins_build_wrap(mesh, width, height, tile_size, wrap, &bins, &err), MB_OK);
     int KK = K * K;
     out->width = width;
     out->height = height;
@@ -64,6 +65,12 @@ static void rasterize(const mb_mesh *mesh, int width, int height, int tile_size,
     }
     free(tile_samples);
     mb_raster_bins_free(&bins);
+}
+
+/* rasterize_wrap with the default rule (MB_UV_WRAP_REPEAT). */
+static void rasterize(const mb_mesh *mesh, int width, int height, int tile_size, int K, atlas *out)
+{
+    rasterize_wrap(mesh, width, height, tile_size, K, MB_UV_WRAP_REPEAT, out);
 }
 
 static const mb_texel_sample *texel(const atlas *a, int x, int y, int s)
@@ -557,14 +564,14 @@ static void test_uvs_outside_are_clipped(void **state)
 {
     (void)state;
     const int W = 40, H = 30;
-    /* Partly outside on three sides; a second triangle entirely right of the atlas must not wrap
-     * into it. */
+    /* Partly outside on three sides; under MB_UV_WRAP_CLIP a second triangle entirely right of
+     * the atlas must not wrap into it (tests/bake_numerics.c covers the REPEAT default). */
     float uv[12] = {-0.6f, -0.31f, 1.45f, 0.27f, 0.33f, 1.62f,
                     1.21f, 0.1f, 1.83f, 0.2f, 1.5f, 0.9f};
     mb_mesh mesh;
     make_uv_mesh(&mesh, uv, 2);
     atlas a;
-    rasterize(&mesh, W, H, 16, 1, &a);
+    rasterize_wrap(&mesh, W, H, 16, 1, MB_UV_WRAP_CLIP, &a);
     size_t inside = 0, outside = 0;
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
@@ -587,10 +594,12 @@ static void test_uvs_outside_are_clipped(void **state)
     assert_true(inside > 100 && outside > 20);
     free(a.samples);
 
-    /* Bins hold only tiles inside the atlas, and none for the triangle beyond u = 1. */
+    /* Bins hold only tiles inside the atlas, and none for the triangle beyond u = 1; both count
+     * as clipped. */
     mb_error err = {{0}};
     mb_raster_bins bins;
-    assert_int_equal(mb_raster_bins_build(&mesh, W, H, 16, &bins, &err), MB_OK);
+    assert_int_equal(mb_raster_bins_build_wrap(&mesh, W, H, 16, MB_UV_WRAP_CLIP, &bins, &err), MB_OK);
+    assert_int_equal(bins.clipped_triangles, 2);
     for (int t = 0; t < bins.tiles_x * bins.tiles_y; ++t)
         for (uint32_t i = bins.offsets[t]; i < bins.offsets[t + 1]; ++i)
             assert_int_equal(bins.triangles[i], 0);

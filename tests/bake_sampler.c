@@ -100,20 +100,24 @@ static void test_orthonormal_basis(void **state)
     }
 }
 
-/* The ray origin offset moves to the normal's side by a step that scales with |p|. */
+/* The ray origin offset moves to the normal's side by 2^-15 of the triangle's extent, whatever
+ * the extent and wherever p lies on the triangle (near the origin too: no absolute step). */
 static void test_offset_scales(void **state)
 {
     (void)state;
     const float n[3] = {0, 1, 0};
-    const float scales[] = {1e-3f, 1.0f, 1e4f};
-    for (size_t k = 0; k < 3; ++k) {
-        float p[3] = {scales[k], -scales[k], 0.5f * scales[k]}, o[3];
-        mb_offset_ray_origin(p, n, o);
-        assert_true(o[0] == p[0] && o[2] == p[2]);
-        assert_true(o[1] > p[1]);
-        /* At most ~256 ulps away (or the fixed step near the origin). */
-        assert_true(o[1] - p[1] <= fmaxf(300 * scales[k] * 1.2e-7f, 2e-5f));
-    }
+    const float extents[] = {1e-30f, 1e-6f, 1e-3f, 0.5f};
+    const float where[] = {1.0f, 0.5f, 1e-4f, 0.0f}; /* |p| as a fraction of the extent */
+    for (size_t k = 0; k < sizeof extents / sizeof extents[0]; ++k)
+        for (size_t w = 0; w < sizeof where / sizeof where[0]; ++w) {
+            float e = extents[k], a = where[w] * e;
+            float p[3] = {a, -a, 0.5f * a}, o[3];
+            mb_offset_ray_origin(p, n, e, o);
+            assert_true(o[0] == p[0] && o[2] == p[2]);
+            double step = (double)o[1] - (double)p[1], want = (double)e / 32768.0;
+            if (!(step > 0.99 * want && step < 1.01 * want))
+                fail_msg("extent %g, |p| %g: step %g, want %g", (double)e, (double)a, step, want);
+        }
 }
 
 /* Directions below the geometric surface are reflected to its side. */

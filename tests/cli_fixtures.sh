@@ -8,11 +8,11 @@ mb_scratch cli_fixtures
 
 # --list names every fixture, each with an answer or a statement that there is none.
 "$MB_FIXTURES_BIN" --list >"$T/list.txt"
-for name in plane well trench wall spheres sculpt seam-cube hard-plane; do
+for name in plane well trench wall spheres sculpt seam-cube hard-plane well-inside-out helmet-uvs tiled-box; do
     grep -q "^$name " "$T/list.txt" || fail "--list lacks $name"
 done
 grep -q "^well .*r^2/(r^2+h^2)" "$T/list.txt" || fail "--list lacks the well's answer"
-[ "$(wc -l <"$T/list.txt")" -eq 8 ] || fail "--list has $(wc -l <"$T/list.txt") lines"
+[ "$(wc -l <"$T/list.txt")" -eq 11 ] || fail "--list has $(wc -l <"$T/list.txt") lines"
 "$MB_FIXTURES_BIN" --help | grep -q "^usage: maskbake-fixtures" || fail "--help"
 
 # Usage errors exit 2 and write nothing.
@@ -47,7 +47,7 @@ grep -q "high.glb (3072 triangles)" "$T/out.txt" || fail "unexpected triangle co
 "$MB_FIXTURES_BIN" seam-cube "$T/sculpt" --format obj >/dev/null
 [ "$(grep -c '^f ' "$T/sculpt/high.obj")" -eq 12 ] || fail "seam-cube high.obj does not have 12 faces"
 
-for name in plane trench wall spheres hard-plane; do
+for name in plane trench wall spheres hard-plane well-inside-out helmet-uvs tiled-box; do
     args=()
     [ "$name" = spheres ] && args=(--triangles 2000)
     "$MB_FIXTURES_BIN" "$name" "$T/$name" "${args[@]}" >/dev/null || fail "$name"
