@@ -204,17 +204,32 @@ int mb_project_sample(const mb_projector *p, const mb_texel_sample *sample, mb_s
         uint32_t prim_b = 0;
         float ub = 0, vb = 0;
         float tf = front > 0 ? intersect(&q, org, dir, front, &prim, &u, &v) : INFINITY;
-        /* Only a nearer back hit can win: the front hit's distance bounds the back ray, which
-         * makes it nearly free where the high poly lies on or just outside the low poly. */
-        float back_far = tf < back ? tf : back;
+        /* FLIP prefers a front-facing hit to a back-facing one whatever their distances: the
+         * two sides of a plate thinner than the search are otherwise a tie that rounding
+         * decides, and the wrong side's light leaks into the bake. */
+        const int prefer_front_facing = p->backface == MB_BACKFACE_FLIP;
+        int front_away = 0, back_away = 0;
+        mb_surface_hit h;
+        if (prefer_front_facing && !isinf(tf)) {
+            mb_surface_hit_from_triangle(s, prim, u, v, &h);
+            front_away = faces_away(&h, q.toward);
+        }
+        /* Otherwise only a nearer back hit can win: the front hit's distance bounds the back
+         * ray, which makes it nearly free where the high poly lies on or just outside the low. */
+        float back_far = tf < back && !front_away ? tf : back;
         float tb = back > 0 ? intersect(&q, org, rev, back_far, &prim_b, &ub, &vb) : INFINITY;
         *rays += (front > 0) + (back > 0);
-        if (tb < tf) {
+        if (prefer_front_facing && !isinf(tb)) {
+            mb_surface_hit_from_triangle(s, prim_b, ub, vb, &h);
+            back_away = faces_away(&h, q.toward);
+        }
+        int take_back = isinf(tf) ? 1 : isinf(tb) ? 0 : front_away != back_away ? front_away : tb < tf;
+        if (take_back) {
             prim = prim_b;
             u = ub;
             v = vb;
         }
-        found = fminf(tf, tb);
+        found = take_back ? tb : tf;
     }
     if (isinf(found)) {
         hit->backfacing = q.skipped;

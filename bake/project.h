@@ -3,7 +3,8 @@
  * (internal to bake/).
  *
  * Without a cage, two rays leave the sample point P: along +N up to ray_front and along -N up to
- * ray_back; the hit nearest to P wins (a tie goes to the front ray). N is interpolated from
+ * ray_back; the hit nearest to P wins (a tie goes to the front ray), except that under
+ * MB_BACKFACE_FLIP a front-facing hit beats a back-facing one (below). N is interpolated from
  * welded normals, so the rays of the two sides of a hard edge or a UV seam agree and no gap opens.
  * With a cage, one ray goes from the cage's corresponding point C through P and on by ray_back;
  * its first hit wins. Only the high poly is hit; the floor is invisible to projection rays.
@@ -17,7 +18,9 @@
  * the projection comes from: the low poly's outward normal N, or with a cage, the cage's side.
  * The projector's rule (mb_backface_mode) then
  * - FLIP (default): keeps the hit and negates both normals, so the hemisphere faces that side:
- *   an inside-out (reversed winding) high poly bakes like the right one;
+ *   an inside-out (reversed winding) high poly bakes like the right one. Of the two rays'
+ *   hits, a front-facing one wins over a back-facing one at any distance, so the low poly of
+ *   a thin plate bakes its own side, not whichever side rounding puts nearer;
  * - IGNORE: skips back-facing surfaces during traversal (an Embree context filter), so the ray
  *   goes on to the next front-facing one or misses, as xNormal's "ignore back-face hits";
  * - KEEP: keeps the hit and its normals as they are.

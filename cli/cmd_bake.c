@@ -21,14 +21,16 @@ static const char usage_text[] =
     "Bakes ambient occlusion of the high poly onto the low poly's UV atlas and writes, in DIR:\n"
     "mask.png (HDRP mask map: R metallic, G AO, B detail mask, A smoothness; linear),\n"
     "orm.png (glTF occlusion/roughness/metallic), model.gltf + model.bin (or model.glb),\n"
-    "report.json, and on request ao.exr, coverage.exr, miss.exr. DIR is created if missing\n"
-    "(its parent must exist). Every file is written under a temporary name, then renamed.\n"
+    "report.json, and on request ao.exr, coverage.exr, miss.exr. DIR is created if missing,\n"
+    "with its parents. Every file is written under a temporary name, then renamed.\n"
     "\n"
     "inputs:\n"
     "  --low MESH          low poly with UVs (OBJ, PLY, OFF, STL, glTF, GLB)      [required]\n"
     "  --high MESH         high poly, the surface whose AO is baked               [required]\n"
-    "  --cage MESH         explicit cage with the low poly's topology (same triangle and vertex\n"
-    "                      counts); rays go from the cage through the low poly    [none]\n"
+    "  --cage MESH         explicit cage with the low poly's topology (same vertex order and\n"
+    "                      triangles, exported from the same mesh, pushed outward); rays go\n"
+    "                      from the cage through the low poly; a warning names cage vertices\n"
+    "                      that do not lie outside the low poly                   [none]\n"
     "  --out DIR           output directory                                       [required]\n"
     "\n"
     "bake:\n"
@@ -52,6 +54,15 @@ static const char usage_text[] =
     "  --threads N         worker threads; results do not depend on it            [all cores]\n"
     "  --tile-size N       texels per tile side; results do not depend on it      [64]\n"
     "  --floor             add a ground plane at the high poly's lowest y as an AO occluder\n"
+    "  --backface RULE     projection hits on high-poly faces turned away from the low poly\n"
+    "                      (an inside-out high poly): flip = bake them with the hemisphere\n"
+    "                      turned towards the low poly's side, and prefer a front face when the\n"
+    "                      two search rays disagree; ignore = skip them (rays go on to a front\n"
+    "                      face or miss); keep = bake them as they are. Counted in report.json;\n"
+    "                      above 5%% of hits a warning says the high poly looks inside out [flip]\n"
+    "  --uv-wrap MODE      UVs outside [0, 1]: repeat = each triangle is moved by the integer\n"
+    "                      UV tile its centroid lies in (a REPEAT sampler's view); clip = only\n"
+    "                      [0, 1] bakes. What still leaves [0, 1] is clipped and counted [repeat]\n"
     "\n"
     "channels (constants in [0, 1]):\n"
     "  --metallic V        R of the mask map, B of the ORM map                    [0.5]\n"
@@ -239,6 +250,18 @@ static int parse_args(int argc, char **argv, bake_args *a)
             if (strcmp(value, "8") && strcmp(value, "16"))
                 return mb_cli_usage_error(CMD, "--depth: '%s' is not 8 or 16", value);
             a->depth = atoi(value);
+        } else if (!strcmp(name, "--backface")) {
+            static const char *const rules[] = {"flip", "ignore", "keep"}; /* mb_backface_mode order */
+            size_t k = 0;
+            while (k < 3 && strcmp(value, rules[k]))
+                ++k;
+            if (k == 3)
+                return mb_cli_usage_error(CMD, "--backface: '%s' is not flip, ignore or keep", value);
+            o->backface = (mb_backface_mode)k;
+        } else if (!strcmp(name, "--uv-wrap")) {
+            if (strcmp(value, "repeat") && strcmp(value, "clip"))
+                return mb_cli_usage_error(CMD, "--uv-wrap: '%s' is not repeat or clip", value);
+            o->uv_wrap = strcmp(value, "repeat") ? MB_UV_WRAP_CLIP : MB_UV_WRAP_REPEAT;
         } else if (!strcmp(name, "--progress")) {
             if (!mb_progress_parse(value, &a->progress))
                 return mb_cli_usage_error(CMD, "--progress: '%s' is not tty, json, none or auto", value);
@@ -292,30 +315,32 @@ static mb_result plan_outputs(const bake_args *a, output_files *f, mb_error *err
     return MB_OK;
 }
 
-/* Creates DIR if missing (its parent must exist) and checks that it is a writable directory. */
+/* Creates DIR and any missing parents (mkdir -p) and checks that it is a writable directory.
+ * A component that exists but is not a directory, or cannot be created, is named. */
 static mb_result prepare_out_dir(const char *dir, mb_error *err)
 {
+    char path[PATH_MAX];
+    if (snprintf(path, sizeof path, "%s", dir) >= (int)sizeof path)
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", dir);
     struct stat st;
-    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
-        int e = errno;
-        /* ENOENT usually means a missing parent, but /proc and friends say it too. */
-        char parent[PATH_MAX];
-        snprintf(parent, sizeof parent, "%s", dir);
-        char *slash = strrchr(parent, '/');
-        while (slash && slash > parent && slash[1] == 0) { /* trailing slashes */
-            *slash = 0;
-            slash = strrchr(parent, '/');
+    /* Each prefix ending before a '/' (and the whole path), shortest first; "/" itself and
+     * repeated slashes are skipped. */
+    for (char *p = path + 1;; ++p) {
+        if (*p != '/' && *p != 0)
+            continue;
+        char saved = *p;
+        *p = 0;
+        if (p[-1] != '/' && mkdir(path, 0777) != 0 && errno != EEXIST) {
+            int e = errno;
+            return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create the output directory %s: %s", dir,
+                                path, strerror(e));
         }
-        if (slash)
-            *(slash == parent ? slash + 1 : slash) = 0;
-        else
-            snprintf(parent, sizeof parent, ".");
-        int missing_parent = e == ENOENT && stat(parent, &st) != 0;
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create the output directory: %s", dir,
-                            missing_parent ? "its parent directory does not exist" : strerror(e));
+        if (p[-1] != '/' && (stat(path, &st) != 0 || !S_ISDIR(st.st_mode)))
+            return mb_error_set(err, MB_ERR_OUTPUT, "%s: %s is not a directory", dir, path);
+        *p = saved;
+        if (!saved)
+            break;
     }
-    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: not a directory", dir);
     if (access(dir, W_OK | X_OK) != 0)
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: output directory not writable: %s", dir, strerror(errno));
     return MB_OK;
@@ -402,6 +427,52 @@ static mb_result write_outputs(const bake_args *a, const output_files *f, const 
     return MB_OK;
 }
 
+/* mb_bake names its inputs by role ("low poly: ...", "cage: ..."): add the file, so the one
+ * line names it as every error of this command does. */
+static void name_inputs(const bake_args *a, mb_error *err)
+{
+    const struct { const char *role, *path; } inputs[3] = {
+        {"low poly", a->low}, {"high poly", a->high}, {"cage", a->cage}};
+    for (int i = 0; i < 3; ++i) {
+        size_t n = strlen(inputs[i].role);
+        if (!inputs[i].path || strncmp(err->message, inputs[i].role, n) || err->message[n] != ':')
+            continue;
+        char rest[sizeof err->message];
+        snprintf(rest, sizeof rest, "%s", err->message + n);
+        mb_error_set(err, MB_ERR_INPUT, "%s (%s)%s", inputs[i].path, inputs[i].role, rest); /* truncates */
+        return;
+    }
+}
+
+/* Above this fraction of projection hits on back faces, the high poly looks inside out. */
+#define BACKFACE_WARN_FRACTION 0.05
+
+/* Warnings on stderr (also with --quiet) about a bake that ran but may not be what was meant. */
+static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mesh *low)
+{
+    if (st->projection_hits && (double)st->backface_hits > BACKFACE_WARN_FRACTION * (double)st->projection_hits)
+        fprintf(stderr,
+                "maskbake " CMD ": warning: %s: %llu of %llu projection hits (%.1f%%) met high-poly faces "
+                "turned away from the low poly: the high poly looks inside out (reversed winding or "
+                "normals); they were %s (--backface)\n",
+                a->high, (unsigned long long)st->backface_hits, (unsigned long long)st->projection_hits,
+                100.0 * (double)st->backface_hits / (double)st->projection_hits,
+                st->backface == MB_BACKFACE_FLIP ? "baked facing the low poly"
+                : st->backface == MB_BACKFACE_IGNORE ? "skipped" : "baked as they are");
+    if (a->cage && st->cage_vertices_not_enclosing)
+        fprintf(stderr,
+                "maskbake " CMD ": warning: %s: %llu of %zu cage vertices lie on or under the low poly (zero "
+                "or negative offset along its normal): a cage must enclose the low poly, or its rays "
+                "start inside the surface and miss\n",
+                a->cage, (unsigned long long)st->cage_vertices_not_enclosing, low->vertex_count);
+    if (st->uv_clipped_triangles)
+        fprintf(stderr,
+                "maskbake " CMD ": warning: %s: %llu of %zu triangles reach outside the UV square%s and "
+                "were clipped (--uv-wrap)\n",
+                a->low, (unsigned long long)st->uv_clipped_triangles, low->triangle_count,
+                st->uv_wrap == MB_UV_WRAP_REPEAT ? " even after moving them into their UV tile" : "");
+}
+
 static mb_result load_mesh(const char *path, int require_uvs, mb_mesh *m, mb_error *err)
 {
     mb_load_options lo = {require_uvs};
@@ -450,22 +521,17 @@ int mb_cmd_bake(int argc, char **argv)
     if (a.cage) {
         if ((r = load_mesh(a.cage, 0, &cage, &err)) != MB_OK)
             goto done;
-        if (cage.triangle_count != low.triangle_count || cage.vertex_count != low.vertex_count) {
-            r = mb_error_set(&err, MB_ERR_INPUT,
-                             "%s: the cage has %zu triangles and %zu vertices, the low poly %s has %zu "
-                             "and %zu (a cage needs the low poly's topology)",
-                             a.cage, cage.triangle_count, cage.vertex_count, a.low, low.triangle_count,
-                             low.vertex_count);
-            goto done;
-        }
-        a.opts.cage = &cage;
+        a.opts.cage = &cage; /* mb_bake checks it against the low poly */
     }
     double seconds_load = mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
 
-    if ((r = mb_bake(&low, high.triangle_count ? &high : NULL, &a.opts, &res, &err)) != MB_OK)
+    if ((r = mb_bake(&low, high.triangle_count ? &high : NULL, &a.opts, &res, &err)) != MB_OK) {
+        name_inputs(&a, &err);
         goto done;
-    mb_mesh_free(&high); /* the write step needs only the low poly: return the memory */
+    }
+    mb_mesh_free(&high);
+    warn_about(&a, &res.stats, &low); /* the write step needs only the low poly: return the memory */
 
     t0 = mb_seconds_now();
     mb_progress_update(&progress, "write", 0, 0);

@@ -49,6 +49,18 @@ static int section_texels(json_t *root, const mb_report *r)
            set(root, "overlap_texels", count(s->overlap_texels));
 }
 
+/* How the projection went: samples projected, those that met the high poly, those that met a
+ * back face; triangles clipped at the UV square; cage vertices not outside the low poly. */
+static int section_projection(json_t *root, const mb_report *r)
+{
+    const mb_bake_stats *s = r->stats;
+    return set(root, "projection_samples", count(s->projection_samples)) &&
+           set(root, "projection_hits", count(s->projection_hits)) &&
+           set(root, "backface_hits", count(s->backface_hits)) &&
+           set(root, "uv_clipped_triangles", count(s->uv_clipped_triangles)) &&
+           set(root, "cage_vertices_not_enclosing", count(s->cage_vertices_not_enclosing));
+}
+
 static int section_rays(json_t *root, const mb_report *r)
 {
     json_t *rays = json_object();
@@ -107,7 +119,11 @@ static int section_options(json_t *root, const mb_report *r)
              set(o, "padding", s->padding == MB_PADDING_INFINITE ? json_string("inf")
                                : json_integer(s->padding == MB_PADDING_NONE ? 0 : s->padding)) &&
              set(o, "tile_size", json_integer(s->tile_size)) &&
-             set(o, "floor", json_boolean(r->options->floor)) && set(o, "channels", ch);
+             set(o, "floor", json_boolean(r->options->floor)) &&
+             set(o, "backface", json_string(s->backface == MB_BACKFACE_IGNORE ? "ignore"
+                                            : s->backface == MB_BACKFACE_KEEP ? "keep" : "flip")) &&
+             set(o, "uv_wrap", json_string(s->uv_wrap == MB_UV_WRAP_CLIP ? "clip" : "repeat")) &&
+             set(o, "channels", ch);
     mb_channel_set neutral;
     mb_channel_set_init(&neutral, 0, 0);
     for (int c = 0; ok && c < MB_CH_COUNT; ++c)
@@ -116,7 +132,7 @@ static int section_options(json_t *root, const mb_report *r)
 }
 
 static const report_section_fn sections[] = {
-    section_identity, section_texels, section_rays, section_seconds,
+    section_identity, section_texels, section_projection, section_rays, section_seconds,
     section_memory, section_files, section_options,
 };
 

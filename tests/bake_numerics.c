@@ -309,7 +309,9 @@ static void test_cage_order_and_enclosure(void **state)
 
 /* A plate 1e-4 of the bounding box thick, its low poly at mid-thickness: facing up it bakes the
  * open sky (exactly 1), facing down the ground under it ((h - t/2)/d)^2; no texel takes the
- * other side's light, although both sides are equally near the low poly. */
+ * other side's light, although both sides are equally near the low poly. Axis-aligned the two
+ * distances tie exactly; rotated and moved, rounding breaks the tie texel by texel (before the
+ * front-facing preference, most of the top then baked the plate's inside: AO 0). */
 static void test_thin_plate_does_not_leak(void **state)
 {
     (void)state;
@@ -319,29 +321,40 @@ static void test_thin_plate_does_not_leak(void **state)
     const double t = 1e-4 * diagonal_of(&probe);
     mb_mesh_free(&probe);
     const int samples = 512;
-    for (int down = 0; down < 2; ++down) {
-        mb_mesh low = {0}, high = {0};
-        ao_check_ok(mb_fixture_thin_plate(t, down, &low, &high, &err), &err);
-        assert_true(t <= 1.0001e-4 * diagonal_of(&high));
-        mb_bake_options o = ao_small_options(32, samples);
-        o.ao_distance = MB_FIXTURE_PLATE_AO_DISTANCE;
-        mb_bake_result res;
-        bake_hostile(&low, &high, &o, &res, down ? "thin plate, underside" : "thin plate, top");
-        assert_int_equal(res.stats.miss_texels, 0);
-        assert_int_equal(res.stats.covered_texels, 32 * 32);
-        if (!down) {
-            for (size_t i = 0; i < 32 * 32; ++i)
-                if (res.channels[MB_CH_AO][i] != 1.0f)
-                    fail_msg("top of the plate: texel %zu: AO %.6f, expected exactly 1", i,
-                             (double)res.channels[MB_CH_AO][i]);
-        } else {
-            double g = (MB_FIXTURE_PLATE_HEIGHT - 0.5 * t) / MB_FIXTURE_PLATE_AO_DISTANCE, e = g * g;
-            ao_compare_map(&res, samples, constant_exact, &e, NULL, 0, "underside of the thin plate");
+    double rot[9];
+    rotation(0.3, 0.4, rot);
+    const double shift[3] = {0.1, 0.2, 0.3};
+    for (int placed = 0; placed < 2; ++placed)
+        for (int down = 0; down < 2; ++down) {
+            mb_mesh low = {0}, high = {0};
+            ao_check_ok(mb_fixture_thin_plate(t, down, &low, &high, &err), &err);
+            assert_true(t <= 1.0001e-4 * diagonal_of(&high));
+            const double scale = placed ? 1.3 : 1.0;
+            if (placed) {
+                mb_mesh_transform(&low, scale, rot, shift);
+                mb_mesh_transform(&high, scale, rot, shift);
+            }
+            char what[64];
+            snprintf(what, sizeof what, "thin plate, %s%s", down ? "underside" : "top", placed ? ", rotated" : "");
+            mb_bake_options o = ao_small_options(32, samples);
+            o.ao_distance = scale * MB_FIXTURE_PLATE_AO_DISTANCE;
+            mb_bake_result res;
+            bake_hostile(&low, &high, &o, &res, what);
+            assert_int_equal(res.stats.miss_texels, 0);
+            assert_int_equal(res.stats.covered_texels, 32 * 32);
+            if (!down) {
+                for (size_t i = 0; i < 32 * 32; ++i)
+                    if (res.channels[MB_CH_AO][i] != 1.0f)
+                        fail_msg("%s: texel %zu: AO %.6f, expected exactly 1", what, i,
+                                 (double)res.channels[MB_CH_AO][i]);
+            } else {
+                double g = (MB_FIXTURE_PLATE_HEIGHT - 0.5 * t) / MB_FIXTURE_PLATE_AO_DISTANCE, e = g * g;
+                ao_compare_map(&res, samples, constant_exact, &e, NULL, 0, what);
+            }
+            mb_bake_result_free(&res);
+            mb_mesh_free(&low);
+            mb_mesh_free(&high);
         }
-        mb_bake_result_free(&res);
-        mb_mesh_free(&low);
-        mb_mesh_free(&high);
-    }
 }
 
 /* T-junctions in the high poly leave no crack (no miss); a real crack 2.5 texels wide misses

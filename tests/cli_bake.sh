@@ -110,11 +110,11 @@ grep -q "nonexistent.ply" "$T/err" || fail "missing high not named: $(cat "$T/er
 expect 3 "$MASKBAKE" "${B[@]}" --out "$T/f" --cage "$HIGH"
 grep -q "high.ply" "$T/err" || fail "bad cage not named: $(cat "$T/err")"
 
-# Unwritable output: exit 4 (a parent that is a regular file; a directory under /proc).
+# Unwritable output: exit 4 (a parent that is a regular file; a directory under /proc). Missing
+# parents are created (tests/cli_numerics.sh).
 touch "$T/regular"
 expect 4 "$MASKBAKE" "${B[@]}" --out "$T/regular/sub"
 expect 4 "$MASKBAKE" "${B[@]}" --out /proc/maskbake-test-out
-expect 4 "$MASKBAKE" "${B[@]}" --out "$T/no/such/parent"
 
 # An output that would overwrite an input is refused (exit 2) and the input survives.
 mkdir -p "$T/g"

@@ -1,0 +1,122 @@
+#!/usr/bin/env bash
+# cli_numerics.sh - `maskbake bake` on the hard cases of issues 9 and 13: --out with missing
+# parents, an inside-out high poly (--backface), cage checks, UVs outside [0, 1] (--uv-wrap),
+# and what report.json and stderr say about each.
+set -euo pipefail
+: "${MASKBAKE:?}" "${MB_FIXTURES_BIN:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
+source "$MB_SOURCE_DIR/tests/lib.sh"
+mb_scratch cli_numerics
+
+mb_fixture well
+LOW="$W/low.obj"
+HIGH="$W/high.ply"
+B=(bake --low "$LOW" --size 32 --samples 64 --ao-distance 0 --quiet --no-dither)
+
+# report KEY... : prints report.json values of $T/$1 (first arg: the output directory).
+report() {
+    python3 - "$T/$1/report.json" "${@:2}" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+for k in sys.argv[2:]:
+    v = r
+    for part in k.split("."):
+        v = v[part]
+    print(v)
+PY
+}
+
+# mean_g DIR : the mean of the mask map's G (AO) over the image, in [0, 1].
+mean_g() {
+    oiiotool --iconfig oiio:UnassociatedAlpha 1 "$T/$1/mask.png" --printstats 2>/dev/null |
+        awk '/Stats Avg:/ { print $4 / 255; exit }'
+}
+
+# --out with missing parents: created like mkdir -p; a parent that is a file is named.
+expect 0 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/new/a/b/c"
+[ -s "$T/new/a/b/c/mask.png" ] || fail "--out a/b/c: no mask.png"
+expect 0 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/new/a/b/c/"
+touch "$T/file"
+expect 4 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/file/x/y"
+grep -q "file is not a directory" "$T/err" || fail "parent file not named: $(cat "$T/err")"
+[ "$(wc -l < "$T/err")" -eq 1 ] || fail "error is not one line: $(cat "$T/err")"
+
+# The right well: no back faces, no warning.
+expect 0 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/right"
+[ ! -s "$T/err" ] || fail "warning on the right well: $(cat "$T/err")"
+[ "$(report right backface_hits)" -eq 0 ] || fail "back faces counted on the right well"
+[ "$(report right options.backface)" = flip ] || fail "default --backface is not flip"
+
+# Inside out: counted, warned about, and (flip, the default) baked like the right one.
+"$MB_FIXTURES_BIN" well-inside-out "$T/inv" >/dev/null
+expect 0 "$MASKBAKE" "${B[@]}" --high "$T/inv/high.ply" --out "$T/flip"
+grep -q "looks inside out" "$T/err" || fail "no inside-out warning: $(cat "$T/err")"
+hits=$(report flip projection_hits)
+[ "$hits" -gt 0 ] && [ "$(report flip backface_hits)" -eq "$hits" ] || fail "back-face hits not counted"
+python3 - "$(mean_g right)" "$(mean_g flip)" <<'PY'
+import sys
+a, b = map(float, sys.argv[1:])
+# 1024 texels x 64 rays: the mean's noise is about 0.002; the two bakes share their rays.
+assert abs(a - b) < 0.01, (a, b)
+assert 0.3 < a < 0.6, a
+PY
+expect 0 "$MASKBAKE" "${B[@]}" --high "$T/inv/high.ply" --out "$T/keep" --backface keep
+grep -q "baked as they are" "$T/err" || fail "keep not said: $(cat "$T/err")"
+python3 -c "import sys; assert float(sys.argv[1]) > 0.95, sys.argv[1]" "$(mean_g keep)"
+expect 0 "$MASKBAKE" "${B[@]}" --high "$T/inv/high.ply" --out "$T/ignore" --backface=ignore
+[ "$(report ignore miss_texels)" -eq "$(report ignore covered_texels)" ] || fail "ignore: not every texel missed"
+[ "$(report ignore options.backface)" = ignore ] || fail "ignore not reported"
+expect 2 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/bad" --backface sideways
+grep -q "flip, ignore or keep" "$T/err" || fail "bad --backface not explained"
+
+# Cages: another vertex order is exit 3 naming the cage and the triangle; a cage identical to
+# the low poly bakes, with a warning that it does not enclose it.
+python3 - "$LOW" "$T/renumbered.obj" <<'PY'
+import sys
+lines = open(sys.argv[1]).read().splitlines()
+vs = [l for l in lines if l.startswith("v ")]
+n = len(vs)
+out = [l for l in lines if not l.startswith("v ") and not l.startswith("f ")]
+out += vs[1:] + vs[:1]                  # vertex i (1-based) moves to position i - 1, 1 to n
+for l in lines:
+    if l.startswith("f "):
+        corners = []
+        for c in l.split()[1:]:
+            parts = c.split("/")
+            i = int(parts[0])
+            parts[0] = str(n if i == 1 else i - 1)
+            corners.append("/".join(parts))
+        out.append("f " + " ".join(corners))
+open(sys.argv[2], "w").write("\n".join(out) + "\n")
+PY
+expect 3 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/cage1" --cage "$T/renumbered.obj"
+grep -q "renumbered.obj (cage): triangle 0 " "$T/err" || fail "renumbered cage not explained: $(cat "$T/err")"
+[ ! -e "$T/cage1/mask.png" ] || fail "output written despite the cage error"
+expect 0 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/cage2" --cage "$LOW"
+grep -q "cage vertices lie on or under the low poly" "$T/err" || fail "no enclosure warning: $(cat "$T/err")"
+[ "$(report cage2 cage_vertices_not_enclosing)" -eq 81 ] || fail "not-enclosing count"
+
+# UVs in v 1.0005..1.9987: repeat (default) covers the atlas, clip covers nothing and warns.
+"$MB_FIXTURES_BIN" helmet-uvs "$T/helmet" >/dev/null
+expect 0 "$MASKBAKE" "${B[@]}" --low "$T/helmet/low.obj" --high "$T/helmet/high.ply" --out "$T/rep"
+[ "$(report rep covered_texels)" -ge 960 ] || fail "repeat covered $(report rep covered_texels) of 1024"
+[ "$(report rep uv_clipped_triangles)" -eq 0 ] || fail "repeat clipped triangles"
+[ "$(report rep options.uv_wrap)" = repeat ] || fail "default --uv-wrap is not repeat"
+[ ! -s "$T/err" ] || fail "warning with repeat: $(cat "$T/err")"
+expect 0 "$MASKBAKE" "${B[@]}" --low "$T/helmet/low.obj" --high "$T/helmet/high.ply" --out "$T/clip" --uv-wrap clip
+[ "$(report clip covered_texels)" -eq 0 ] || fail "clip covered texels"
+[ "$(report clip uv_clipped_triangles)" -eq 128 ] || fail "clip did not count 128 triangles"
+grep -q "128 of 128 triangles reach outside the UV square" "$T/err" || fail "no clip warning: $(cat "$T/err")"
+expect 2 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/bad" --uv-wrap mirror
+
+# The box with a chart in each of six UV tiles: repeat bakes all six, clip one (two overlap).
+"$MB_FIXTURES_BIN" tiled-box "$T/box" >/dev/null
+expect 0 "$MASKBAKE" bake --low "$T/box/low.obj" --high "$T/box/high.ply" --size 96 --samples 8 --quiet \
+    --out "$T/box-rep"
+expect 0 "$MASKBAKE" bake --low "$T/box/low.obj" --high "$T/box/high.ply" --size 96 --samples 8 --quiet \
+    --out "$T/box-clip" --uv-wrap clip
+python3 - "$(report box-rep covered_texels)" "$(report box-clip covered_texels)" <<'PY'
+import sys
+rep, clip = map(int, sys.argv[1:])
+assert clip > 0 and rep > 4.5 * clip, (rep, clip)  # five distinct cells against one
+PY
+echo "cli_numerics: ok"
