@@ -249,11 +249,6 @@ static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn pro
     return MB_OK;
 }
 
-static mb_result check_cage(const mb_mesh *low, const mb_mesh *cage, mb_error *err)
-{
-    return mb_cage_check(low, cage, err);
-}
-
 mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *opts,
                   mb_bake_result *out, mb_error *err)
 {
@@ -277,7 +272,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         if ((r = mb_mesh_validate(high, "high poly", 0, err)) != MB_OK)
             return r;
     }
-    if (opts->cage && plan.high && (r = check_cage(low, opts->cage, err)) != MB_OK)
+    if (opts->cage && plan.high && (r = mb_cage_check(low, opts->cage, err)) != MB_OK)
         return r;
     mb_bake_stats *st = &out->stats;
     if ((r = resolve_options(low, high, opts, &plan, st, err)) != MB_OK)
