@@ -529,6 +529,7 @@ static void test_helmet_uvs_repeat(void **state)
     ao_bake(&low, &high, &o, &clipped);
     assert_int_equal(clipped.stats.covered_texels, 0);
     assert_int_equal(clipped.stats.uv_clipped_triangles, low.triangle_count);
+    mb_bake_result_free(&clipped);
     o.uv_wrap = (mb_uv_wrap)9;
     assert_int_equal(mb_bake(&low, &high, &o, &clipped, &err), MB_ERR_USAGE);
     mb_bake_result_free(&res);
