@@ -59,7 +59,7 @@ static const char usage_text[] =
     "                      turned towards the low poly's side, and prefer a front face when the\n"
     "                      two search rays disagree; ignore = skip them (rays go on to a front\n"
     "                      face or miss); keep = bake them as they are. Counted in report.json;\n"
-    "                      above 5%% of hits a warning says the high poly looks inside out [flip]\n"
+    "                      above 5% of hits a warning says the high poly looks inside out [flip]\n"
     "  --uv-wrap MODE      UVs outside [0, 1]: repeat = each triangle is moved by the integer\n"
     "                      UV tile its centroid lies in (a REPEAT sampler's view); clip = only\n"
     "                      [0, 1] bakes. What still leaves [0, 1] is clipped and counted [repeat]\n"
