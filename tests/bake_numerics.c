@@ -192,7 +192,8 @@ static void test_power_of_two_scales_bake_identical_bits(void **state)
 
 /* An inside-out well (reversed winding, negated normals) bakes the right well's AO under the
  * default rule (flip), and every hit counts as back-facing; keep reproduces the silent bug
- * (AO about 1); ignore skips every surface (all miss), and on the right well changes nothing. */
+ * (AO about 1); ignore skips every surface (all miss), and on the right well meets no back
+ * face and bakes the exact AO. */
 static void test_inside_out_well(void **state)
 {
     (void)state;
@@ -230,8 +231,13 @@ static void test_inside_out_well(void **state)
     assert_int_equal(skipped.stats.miss_texels, 32 * 32);
     assert_int_equal(skipped.stats.backface_hits, 32 * 32);
     ao_bake(&low, &right, &o, &ignored_right);
-    assert_memory_equal(ignored_right.channels[MB_CH_AO], ok.channels[MB_CH_AO], 32 * 32 * sizeof(float));
     assert_int_equal(ignored_right.stats.backface_hits, 0);
+    assert_int_equal(ignored_right.stats.miss_texels, 0);
+    /* Not bit for bit: with a filter Embree may round a hit's (u, v) differently, which moves
+     * the odd grazing ray (seen: one ray of 1024 at one texel). */
+    ao_map_error c = ao_compare_map(&ignored_right, samples, ao_well_exact, &w, ao_well_focus, 4,
+                                    "right well, ignore");
+    assert_true(fabs(a.mean - c.mean) <= 4 * sqrt(a.mean_sigma * a.mean_sigma + c.mean_sigma * c.mean_sigma));
 
     o.backface = (mb_backface_mode)7;
     mb_bake_result bad;
