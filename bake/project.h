@@ -60,6 +60,25 @@ typedef struct mb_surface_hit {
 int mb_project_sample(const mb_projector *p, const mb_texel_sample *sample, mb_surface_hit *hit,
                       uint64_t *rays);
 
+/* What a bake's projections met (mb_bake_stats.projection_samples, projection_hits,
+ * backface_hits): sample positions projected, those whose rays met the high poly (under
+ * MB_BACKFACE_IGNORE also those that met only back faces), those that met a back-facing one. */
+typedef struct mb_projection_tally {
+    uint64_t samples, met, backfacing;
+} mb_projection_tally;
+
+/* mb_project_sample, counting the sample into *tally: every projection of a bake goes through
+ * here (the projection pass and normal-variance's own footprint), so the counts cover them all. */
+static inline int mb_project_sample_tallied(const mb_projector *p, const mb_texel_sample *sample,
+                                            mb_surface_hit *hit, uint64_t *rays, mb_projection_tally *tally)
+{
+    int found = mb_project_sample(p, sample, hit, rays);
+    tally->samples++;
+    tally->met += (uint64_t)(found || hit->backfacing);
+    tally->backfacing += (uint64_t)hit->backfacing;
+    return found;
+}
+
 /* Fills *hit from a high-poly triangle and Embree's (u, v): position from barycentrics,
  * shading and geometric normals, extent; backfacing 0. Exposed so the benchmark and AO tests
  * build hits the same way. */

@@ -1,6 +1,7 @@
 /* cmd_bake.c - `maskbake bake`: load, bake, write the mask map, ORM map, glTF and report. */
 #define _XOPEN_SOURCE 700
 #include "cli/cli.h"
+#include "cli/output_guard.h"
 #include "cli/progress.h"
 #include "cli/report.h"
 
@@ -76,17 +77,23 @@ static const char usage_text[] =
     "                      dithered (deterministic, keyed by --seed) so AO does not band\n"
     "  --channels-exr      also write ao.exr, coverage.exr, miss.exr (float)\n"
     "  --glb               write model.glb instead of model.gltf + model.bin\n"
+    "  --force             replace files in DIR that no earlier bake wrote (without it, only\n"
+    "                      files listed by DIR/report.json and unchanged since are replaced);\n"
+    "                      an input, or a file an input references, is never overwritten\n"
     "  --progress=MODE     tty (bar on stderr), json (one JSON line per update on stderr),\n"
     "                      none, or auto (tty when stderr is a terminal)          [auto]\n"
     "  --quiet             no progress and no summary line\n"
     "  --help              this text\n"
     "\n"
-    "exit codes: 0 ok, 1 failed, 2 usage, 3 invalid input, 4 output not writable\n";
+    "exit codes: 0 ok, 1 failed, 2 usage (or an output would overwrite an input or a file it\n"
+    "references), 3 invalid input, 4 output not writable (or exists without --force)\n";
 
 typedef struct bake_args {
     const char *low, *high, *cage, *out;
     mb_bake_options opts;
-    int channels_exr, glb, quiet, no_dither, depth;
+    float constants[MB_CH_COUNT];     /* --metallic, --ao, ... when constant_given */
+    int constant_given[MB_CH_COUNT];
+    int channels_exr, glb, quiet, no_dither, depth, force;
     mb_progress_mode progress;
 } bake_args;
 
@@ -167,7 +174,7 @@ static int parse_args(int argc, char **argv, bake_args *a)
         if (eq)
             value = eq + 1;
 
-        static const char *const flags[] = {"--help", "-h", "--floor", "--quiet", "--channels-exr", "--glb", "--no-dither"};
+        static const char *const flags[] = {"--help", "-h", "--floor", "--quiet", "--channels-exr", "--glb", "--no-dither", "--force"};
         int is_flag = 0;
         for (size_t f = 0; f < sizeof flags / sizeof flags[0]; ++f)
             is_flag |= !strcmp(name, flags[f]);
@@ -188,6 +195,8 @@ static int parse_args(int argc, char **argv, bake_args *a)
                 a->glb = 1;
             else if (!strcmp(name, "--no-dither"))
                 a->no_dither = 1;
+            else if (!strcmp(name, "--force"))
+                a->force = 1;
             continue;
         }
         if (!value) {
@@ -274,11 +283,16 @@ static int parse_args(int argc, char **argv, bake_args *a)
                 ++c;
             if (c == sizeof constants / sizeof constants[0])
                 return mb_cli_usage_error(CMD, "unknown option '%s'", name);
-            mb_source *s = &o->sources[constants[c].ch];
-            if (!parse_unit(value, &s->value))
+            mb_channel ch = constants[c].ch;
+            if (!parse_unit(value, &a->constants[ch]))
                 return mb_cli_usage_error(CMD, "%s: '%s' is not a number in [0, 1]", name, value);
-            s->kind = MB_SOURCE_CONSTANT;
+            a->constant_given[ch] = 1;
         }
+    }
+    /* AO is the one baked channel: a constant AO leaves nothing to bake. */
+    if (a->constant_given[MB_CH_AO]) {
+        a->opts.signals_given = 1;
+        a->opts.signals = 0;
     }
     if (!a->low)
         return mb_cli_usage_error(CMD, "--low is required");
@@ -346,31 +360,16 @@ static mb_result prepare_out_dir(const char *dir, mb_error *err)
     return MB_OK;
 }
 
-/* Refuses any output that resolves to an input file (realpath compare, symlinks followed). */
+/* Refuses outputs over the inputs or the files they reference, and (without --force) over
+ * files no previous bake wrote: the rules of cli/output_guard.h. */
 static mb_result check_overwrite(const bake_args *a, const output_files *f, mb_error *err)
 {
-    const char *inputs[3] = {a->low, a->high, a->cage};
-    char in_real[3][PATH_MAX], dir_real[PATH_MAX];
-    int have[3];
-    for (int i = 0; i < 3; ++i)
-        have[i] = inputs[i] && realpath(inputs[i], in_real[i]) != NULL;
-    if (!realpath(a->out, dir_real))
-        return MB_OK; /* a directory that does not exist yet holds no input */
-    for (int o = 0; o < OUT_COUNT; ++o) {
-        if (!f->wanted[o])
-            continue;
-        char out_real[PATH_MAX];
-        const char *base = strrchr(f->path[o], '/') + 1;
-        if (!realpath(f->path[o], out_real) &&
-            snprintf(out_real, sizeof out_real, "%s/%s", dir_real, base) >= (int)sizeof out_real)
-            continue;
-        for (int i = 0; i < 3; ++i)
-            if (have[i] && !strcmp(out_real, in_real[i]))
-                return mb_error_set(err, MB_ERR_USAGE,
-                                    "%s: the output would overwrite the input %s; choose another --out",
-                                    f->path[o], inputs[i]);
-    }
-    return MB_OK;
+    const char *inputs[3] = {a->low, a->high, a->cage}, *outputs[OUT_COUNT];
+    size_t n = 0;
+    for (int o = 0; o < OUT_COUNT; ++o)
+        if (f->wanted[o])
+            outputs[n++] = f->path[o];
+    return mb_output_guard_check(inputs, 3, outputs, n, a->force, err);
 }
 
 /* One float plane (or bytes widened to floats) streamed to an EXR row by row. */
@@ -395,11 +394,29 @@ static mb_result write_exr(const char *path, plane_rows rows, int height, mb_err
     return mb_image_write_rows(path, rows.width, height, 1, plane_row, &rows, &wo, err);
 }
 
+/* The mask-map channels of this run: the baked AO plane, the constants given, the neutral
+ * values elsewhere. sources[ch] names the signal of a baked channel, NULL for a constant. */
+static void channel_set_of(const bake_args *a, const mb_bake_result *res, mb_channel_set *set,
+                           const char *sources[MB_CH_COUNT])
+{
+    mb_channel_set_init(set, res->width, res->height);
+    for (int ch = 0; ch < MB_CH_COUNT; ++ch) {
+        sources[ch] = NULL;
+        if (a->constant_given[ch])
+            set->constants[ch] = a->constants[ch];
+    }
+    if (res->signals[MB_SIG_AO]) {
+        set->planes[MB_CH_AO] = res->signals[MB_SIG_AO];
+        sources[MB_CH_AO] = mb_signal_name(MB_SIG_AO);
+    }
+}
+
 static mb_result write_outputs(const bake_args *a, const output_files *f, const mb_mesh *low,
                                const mb_bake_result *res, mb_error *err)
 {
     mb_channel_set set;
-    mb_bake_channel_set(res, &a->opts, &set);
+    const char *sources[MB_CH_COUNT];
+    channel_set_of(a, res, &set, sources);
     mb_image_write_options wo = {a->depth == 16 ? MB_FORMAT_U16 : MB_FORMAT_U8, a->no_dither,
                                  (uint32_t)(a->opts.seed ^ (a->opts.seed >> 32))};
     const char *layouts[2] = {"hdrp-mask", "gltf-orm"};
@@ -510,8 +527,9 @@ int mb_cmd_bake(int argc, char **argv)
     if ((r = load_mesh(a.low, 1, &low, &err)) != MB_OK)
         goto done;
     mb_bake_plan plan;
-    mb_bake_plan_passes(&a.opts, &plan);
-    if (plan.high) {
+    if ((r = mb_bake_plan_passes(NULL, &a.opts, &plan, &err)) != MB_OK)
+        goto done;
+    if (plan.needs_high) {
         if ((r = load_mesh(a.high, 0, &high, &err)) != MB_OK)
             goto done;
     } else if (access(a.high, R_OK) != 0) {
@@ -530,8 +548,8 @@ int mb_cmd_bake(int argc, char **argv)
         name_inputs(&a, &err);
         goto done;
     }
-    mb_mesh_free(&high);
-    warn_about(&a, &res.stats, &low); /* the write step needs only the low poly: return the memory */
+    mb_mesh_free(&high); /* the write step needs only the low poly: return the memory */
+    warn_about(&a, &res.stats, &low);
 
     t0 = mb_seconds_now();
     mb_progress_update(&progress, "write", 0, 0);
@@ -544,7 +562,10 @@ int mb_cmd_bake(int argc, char **argv)
     for (int o = 0; o < OUT_COUNT; ++o)
         if (files.wanted[o])
             written[n_written++] = files.path[o];
-    mb_report report = {&res.stats, &a.opts, a.low, a.high, a.cage, written, n_written,
+    mb_channel_set set;
+    const char *sources[MB_CH_COUNT];
+    channel_set_of(&a, &res, &set, sources);
+    mb_report report = {&res.stats, &a.opts, &set, sources, a.low, a.high, a.cage, written, n_written,
                         seconds_load, seconds_write, mb_seconds_now() - t_start, mb_peak_rss_bytes()};
     if ((r = mb_report_write(files.path[OUT_REPORT], &report, &err)) != MB_OK)
         goto done;

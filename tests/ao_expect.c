@@ -7,21 +7,16 @@
 
 #include "fixtures/fixtures.h"
 #include "tests/ao_expect.h"
+#include "tests/test_util.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-void ao_check_ok(mb_result r, const mb_error *err)
-{
-    if (r != MB_OK)
-        fail_msg("result %d: %s", (int)r, err->message);
-}
-
 void ao_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *o, mb_bake_result *res)
 {
     mb_error err = {{0}};
-    ao_check_ok(mb_bake(low, high, o, res, &err), &err);
+    mb_test_check(mb_bake(low, high, o, res, &err), &err);
 }
 
 uint64_t ao_test_seed(void)
@@ -32,14 +27,9 @@ uint64_t ao_test_seed(void)
 
 mb_bake_options ao_small_options(int size, int samples)
 {
-    mb_bake_options o;
-    memset(&o, 0, sizeof o);
-    o.width = o.height = size;
-    o.samples = samples;
+    mb_bake_options o = mb_test_bake_options(size, samples);
     o.ao_distance = INFINITY;
-    o.padding = MB_PADDING_NONE;
     o.seed = ao_test_seed();
-    o.threads = 2;
     return o;
 }
 
@@ -49,7 +39,7 @@ ao_map_error ao_compare_map(const mb_bake_result *res, int samples, ao_exact_fn 
                             const double (*focus)[2], int focus_count, const char *what)
 {
     const int W = res->width, H = res->height;
-    const float *ao = res->channels[MB_CH_AO];
+    const float *ao = res->signals[MB_SIG_AO];
     assert_non_null(ao);
     double sum_err = 0, sum_var = 0, worst = 0;
     int count = 0;

@@ -25,14 +25,11 @@
 #define AO_TEXEL_ALLOWANCE 0.003
 #define AO_MEAN_ALLOWANCE 0.001
 
-/* Fails the test with the message unless r is MB_OK. */
-void ao_check_ok(mb_result r, const mb_error *err);
-
 /* mb_bake with the given options, asserting success. */
 void ao_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *o, mb_bake_result *res);
 
-/* size x size texels, `samples` rays, unlimited AO distance, no padding, 2 threads, the test
- * seed (MB_TEST_SEED or 12345). */
+/* mb_test_bake_options (size x size texels, `samples` rays, no padding, 2 threads) with
+ * unlimited AO distance and the test seed (MB_TEST_SEED or 12345). */
 mb_bake_options ao_small_options(int size, int samples);
 
 /* The test seed (MB_TEST_SEED or 12345). */

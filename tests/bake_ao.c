@@ -14,6 +14,7 @@
 #include "fixtures/fixtures.h"
 #include "maskbake.h"
 #include "tests/ao_expect.h"
+#include "tests/test_util.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -28,7 +29,7 @@ static void test_well_matches_analytic(void **state)
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
     ao_well w = {1.0, 1.0, 0.7};
-    ao_check_ok(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
+    mb_test_check(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
     mb_bake_options o = ao_small_options(32, 1024);
     mb_bake_result res;
     ao_bake(&low, &high, &o, &res);
@@ -58,7 +59,7 @@ static void test_trench_matches_analytic(void **state)
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
     trench_ctx t = {1.0, 0.8};
-    ao_check_ok(mb_fixture_trench(t.w, t.h, 100 * t.w, &low, &high, &err), &err);
+    mb_test_check(mb_fixture_trench(t.w, t.h, 100 * t.w, &low, &high, &err), &err);
     mb_bake_options o = ao_small_options(32, 1024);
     mb_bake_result res;
     ao_bake(&low, &high, &o, &res);
@@ -79,7 +80,7 @@ static void test_open_plane_is_exactly_one(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_plane(4, &low, &high, &err), &err);
+    mb_test_check(mb_fixture_plane(4, &low, &high, &err), &err);
     for (int floor = 0; floor < 2; ++floor) {
         mb_bake_options o = ao_small_options(48, 64);
         o.ao_distance = 0; /* the default distance */
@@ -89,8 +90,8 @@ static void test_open_plane_is_exactly_one(void **state)
         assert_int_equal(res.stats.miss_texels, 0);
         assert_int_equal(res.stats.covered_texels, 48 * 48);
         for (size_t i = 0; i < 48 * 48; ++i)
-            if (res.channels[MB_CH_AO][i] != 1.0f)
-                fail_msg("floor %d: texel %zu: AO %.9g, not exactly 1", floor, i, res.channels[MB_CH_AO][i]);
+            if (res.signals[MB_SIG_AO][i] != 1.0f)
+                fail_msg("floor %d: texel %zu: AO %.9g, not exactly 1", floor, i, res.signals[MB_SIG_AO][i]);
         mb_bake_result_free(&res);
     }
     mb_mesh_free(&low);
@@ -103,13 +104,13 @@ static void test_ao_distance_under_ceiling(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_plane(2, &low, &high, &err), &err);
+    mb_test_check(mb_fixture_plane(2, &low, &high, &err), &err);
     mb_mesh_free(&high);
     /* high: the plane [-1, 1]^2 at y = 0 facing up, a ceiling [-3, 3]^2 at y = h facing down;
      * rays of length d <= 2h reach at most sqrt(d^2 - h^2) < 2 sideways: the ceiling's edges are
      * out of reach. */
     const double h = 0.5;
-    ao_check_ok(mb_mesh_alloc(&high, 8, 4, 0, 0, 0, &err), &err);
+    mb_test_check(mb_mesh_alloc(&high, 8, 4, 0, 0, 0, &err), &err);
     const double pos[24] = {-1, 0, -1, -1, 0, 1, 1, 0, 1, 1, 0, -1,
                             -3, h, -3, 3, h, -3, 3, h, 3, -3, h, 3};
     const uint32_t idx[12] = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
@@ -127,7 +128,7 @@ static void test_ao_distance_under_ceiling(void **state)
         for (size_t i = 0; i < 32 * 32; ++i) {
             if (!res.coverage[i] || res.miss[i])
                 continue;
-            float a = res.channels[MB_CH_AO][i];
+            float a = res.signals[MB_SIG_AO][i];
             if (e == 1.0)
                 assert_true(a == 1.0f);
             else if (fabs(a - e) > 5 * ao_sigma(e, 512) + AO_TEXEL_ALLOWANCE)
@@ -151,12 +152,12 @@ static void test_floor_occludes(void **state)
     const double h = 0.5;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_plane(2, &low, NULL, &err), &err);
+    mb_test_check(mb_fixture_plane(2, &low, NULL, &err), &err);
     const double flip[9] = {1, 0, 0, 0, -1, 0, 0, 0, -1}, up[3] = {0, h, 0};
     mb_mesh_transform(&low, 1.0, flip, up);
     /* high: the same ceiling plus a small triangle at y = 0 far out of reach, which puts the
      * high poly's lowest y (the floor's height) at 0. */
-    ao_check_ok(mb_mesh_alloc(&high, 7, 3, 0, 0, 0, &err), &err);
+    mb_test_check(mb_mesh_alloc(&high, 7, 3, 0, 0, 0, &err), &err);
     const double pos[21] = {-1, h, -1, 1, h, -1, 1, h, 1, -1, h, 1, 50, 0, 0, 50, 0, 1, 51, 0, 0};
     const uint32_t idx[9] = {0, 1, 2, 0, 2, 3, 4, 5, 6};
     memcpy(high.positions, pos, sizeof pos);
@@ -171,7 +172,7 @@ static void test_floor_occludes(void **state)
         assert_int_equal(res.stats.covered_texels, 32 * 32);
         double e = floor ? 0.25 : 1.0, sum = 0;
         for (size_t i = 0; i < 32 * 32; ++i) {
-            float a = res.channels[MB_CH_AO][i];
+            float a = res.signals[MB_SIG_AO][i];
             if (!floor)
                 assert_true(a == 1.0f);
             else if (fabs(a - e) > 5 * ao_sigma(e, 512) + AO_TEXEL_ALLOWANCE)
@@ -212,7 +213,7 @@ static void test_seam_cube_no_gaps(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_seam_cube(&low, &high, &err), &err);
+    mb_test_check(mb_fixture_seam_cube(&low, &high, &err), &err);
     mb_bake_options o = ao_small_options(64, 16);
     o.ao_distance = 0;
     mb_bake_result res;
@@ -227,9 +228,9 @@ static void test_seam_cube_no_gaps(void **state)
                 if (!res.coverage[i])
                     fail_msg("texel (%d, %d) inside a chart but not covered", x, y);
             }
-            if (res.coverage[i] && res.channels[MB_CH_AO][i] != 1.0f)
+            if (res.coverage[i] && res.signals[MB_SIG_AO][i] != 1.0f)
                 fail_msg("texel (%d, %d): AO %.6f on a convex cube, expected exactly 1", x, y,
-                         res.channels[MB_CH_AO][i]);
+                         res.signals[MB_SIG_AO][i]);
         }
     assert_true(inside > 64 * 64 / 4);
     mb_bake_result_free(&res);
@@ -246,7 +247,7 @@ static void test_hard_plane_is_stable(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_hard_plane(&low, &high, &err), &err);
+    mb_test_check(mb_fixture_hard_plane(&low, &high, &err), &err);
     mb_bake_result res[2];
     for (int t = 0; t < 2; ++t) {
         mb_bake_options o = ao_small_options(96, 32);
@@ -255,7 +256,7 @@ static void test_hard_plane_is_stable(void **state)
         o.threads = t + 1;
         ao_bake(&low, &high, &o, &res[t]);
     }
-    const float *ao = res[0].channels[MB_CH_AO];
+    const float *ao = res[0].signals[MB_SIG_AO];
     assert_true(res[0].stats.covered_texels > 96 * 96 / 2);
     assert_true(res[0].stats.overlap_texels > 0);
     assert_int_equal(res[0].stats.miss_texels, 0);
@@ -265,7 +266,7 @@ static void test_hard_plane_is_stable(void **state)
         if (res[0].coverage[i] && ao[i] != 1.0f)
             fail_msg("texel %zu: AO %.9g on an open plane, expected exactly 1", i, ao[i]);
     }
-    assert_memory_equal(ao, res[1].channels[MB_CH_AO], 96 * 96 * sizeof(float));
+    assert_memory_equal(ao, res[1].signals[MB_SIG_AO], 96 * 96 * sizeof(float));
     assert_memory_equal(res[0].coverage, res[1].coverage, 96 * 96);
     mb_bake_result_free(&res[0]);
     mb_bake_result_free(&res[1]);
@@ -280,7 +281,7 @@ static void test_deterministic_across_threads_and_tiles(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_well(1.0, 1.5, 64, &low, &high, &err), &err);
+    mb_test_check(mb_fixture_well(1.0, 1.5, 64, &low, &high, &err), &err);
     const struct { int threads, tile, supersample; } runs[] = {{1, 64, 1}, {2, 64, 1}, {2, 16, 1},
                                                                {1, 7, 1}, {1, 64, 2}, {2, 16, 2}};
     mb_bake_result ref[2];
@@ -298,7 +299,7 @@ static void test_deterministic_across_threads_and_tiles(void **state)
             continue;
         }
         size_t n = (size_t)40 * 40;
-        if (memcmp(res.channels[MB_CH_AO], r0->channels[MB_CH_AO], n * sizeof(float)) != 0)
+        if (memcmp(res.signals[MB_SIG_AO], r0->signals[MB_SIG_AO], n * sizeof(float)) != 0)
             fail_msg("run %zu (threads %d, tile %d): AO differs from the reference bake", k,
                      runs[k].threads, runs[k].tile);
         assert_memory_equal(res.coverage, r0->coverage, n);
@@ -314,7 +315,7 @@ static void test_deterministic_across_threads_and_tiles(void **state)
     o.padding = 4;
     mb_bake_result other;
     ao_bake(&low, &high, &o, &other);
-    assert_true(memcmp(other.channels[MB_CH_AO], ref[0].channels[MB_CH_AO], 40 * 40 * sizeof(float)) != 0);
+    assert_true(memcmp(other.signals[MB_SIG_AO], ref[0].signals[MB_SIG_AO], 40 * 40 * sizeof(float)) != 0);
     mb_bake_result_free(&other);
     mb_bake_result_free(&ref[0]);
     mb_bake_result_free(&ref[1]);
@@ -328,7 +329,7 @@ static void test_supersample_ray_budget(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_well(1.0, 1.0, 32, &low, &high, &err), &err);
+    mb_test_check(mb_fixture_well(1.0, 1.0, 32, &low, &high, &err), &err);
     const struct { int k, samples; uint64_t per_texel; } cases[] = {{2, 64, 64}, {3, 64, 64}, {3, 4, 9}, {1, 7, 7}};
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; ++c) {
         mb_bake_options o = ao_small_options(16, cases[c].samples);
@@ -345,17 +346,17 @@ static void test_supersample_ray_budget(void **state)
     mb_mesh_free(&high);
 }
 
-/* A constant AO traces no AO rays; with no channel needing the high poly there is no projection
- * at all (and no high poly is required). */
+/* Nothing to bake (a constant AO in the front end: no signal requested) traces no ray at all,
+ * needs no high poly and builds no scene; the coverage is still rasterized. */
 static void test_constant_ao_traces_nothing(void **state)
 {
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_well(1.0, 1.0, 32, &low, &high, &err), &err);
+    mb_test_check(mb_fixture_well(1.0, 1.0, 32, &low, &high, &err), &err);
     mb_bake_options o = ao_small_options(32, 64);
-    o.sources[MB_CH_AO].kind = MB_SOURCE_CONSTANT;
-    o.sources[MB_CH_AO].value = 0.25f;
+    o.signals_given = 1;
+    o.signals = 0;
     for (int with_high = 0; with_high < 2; ++with_high) {
         mb_bake_result res;
         ao_bake(&low, with_high ? &high : NULL, &o, &res);
@@ -363,12 +364,10 @@ static void test_constant_ao_traces_nothing(void **state)
         assert_int_equal(res.stats.rays_projection, 0);
         assert_int_equal(res.stats.miss_texels, 0);
         assert_int_equal(res.stats.covered_texels, 32 * 32);
-        assert_null(res.channels[MB_CH_AO]);
-        mb_channel_set set;
-        mb_bake_channel_set(&res, &o, &set);
-        assert_null(set.planes[MB_CH_AO]);
-        assert_true(set.constants[MB_CH_AO] == 0.25f);
-        assert_true(set.constants[MB_CH_METALLIC] == 0.5f);
+        assert_int_equal(res.stats.scene_built, 0);
+        assert_int_equal(res.stats.pass_count, 0);
+        for (int s = 0; s < MB_SIG_COUNT; ++s)
+            assert_null(res.signals[s]);
         mb_bake_result_free(&res);
     }
     /* Baked AO is the default, and a bad option is a usage error, not a crash. */
@@ -389,8 +388,8 @@ static void test_cage(void **state)
     mb_mesh low = {0}, high = {0}, cage = {0};
     mb_error err = {{0}};
     ao_well w = {1.0, 1.0, 0.7};
-    ao_check_ok(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
-    ao_check_ok(mb_mesh_copy(&low, &cage, &err), &err);
+    mb_test_check(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
+    mb_test_check(mb_mesh_copy(&low, &cage, &err), &err);
     const double up[3] = {0, 0.2, 0};
     mb_mesh_transform(&cage, 1.0, NULL, up);
     mb_bake_options o = ao_small_options(32, 256);
@@ -402,7 +401,7 @@ static void test_cage(void **state)
     ao_compare_map(&res, 256, ao_well_exact, &w, ao_well_focus, 4, "well with cage");
     mb_bake_result_free(&res);
     mb_mesh_free(&cage);
-    ao_check_ok(mb_fixture_plane(3, &cage, NULL, &err), &err);
+    mb_test_check(mb_fixture_plane(3, &cage, NULL, &err), &err);
     assert_int_equal(mb_bake(&low, &high, &o, &res, &err), MB_ERR_INPUT);
     mb_mesh_free(&cage);
     mb_mesh_free(&low);

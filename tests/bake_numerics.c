@@ -15,6 +15,7 @@
 #include "fixtures/fixtures.h"
 #include "maskbake.h"
 #include "tests/ao_expect.h"
+#include "tests/test_util.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -35,12 +36,12 @@ static void bake_hostile(const mb_mesh *low, const mb_mesh *high, const mb_bake_
     ao_bake(low, high, &o1, &one);
     ao_bake(low, high, &o2, res);
     const size_t n = (size_t)res->width * (size_t)res->height;
-    const float *ao = res->channels[MB_CH_AO];
+    const float *ao = res->signals[MB_SIG_AO];
     assert_non_null(ao);
     for (size_t i = 0; i < n; ++i)
         if (!isfinite(ao[i]) || ao[i] < 0.0f || ao[i] > 1.0f)
             fail_msg("%s: texel %zu: AO %g is not a finite value in [0, 1]", what, i, (double)ao[i]);
-    if (memcmp(ao, one.channels[MB_CH_AO], n * sizeof *ao) != 0)
+    if (memcmp(ao, one.signals[MB_SIG_AO], n * sizeof *ao) != 0)
         fail_msg("%s: AO differs between 1 and 2 threads", what);
     assert_memory_equal(res->coverage, one.coverage, n);
     assert_memory_equal(res->miss, one.miss, n);
@@ -72,7 +73,7 @@ static void append_up_triangles(mb_mesh *m, const double (*corners)[3][3], size_
 {
     mb_error err = {{0}};
     mb_mesh out = {0};
-    ao_check_ok(mb_mesh_alloc(&out, m->vertex_count + 3 * count, m->triangle_count + count, 1, 0, 0, &err),
+    mb_test_check(mb_mesh_alloc(&out, m->vertex_count + 3 * count, m->triangle_count + count, 1, 0, 0, &err),
                 &err);
     memcpy(out.positions, m->positions, 3 * m->vertex_count * sizeof(double));
     memcpy(out.normals, m->normals, 3 * m->vertex_count * sizeof(float));
@@ -131,7 +132,7 @@ static void test_well_is_scale_free(void **state)
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
         mb_mesh low = {0}, high = {0};
         mb_error err = {{0}};
-        ao_check_ok(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
+        mb_test_check(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
         const double *r = cases[k].rotated ? rot : NULL;
         mb_mesh_transform(&low, cases[k].scale, r, cases[k].t);
         mb_mesh_transform(&high, cases[k].scale, r, cases[k].t);
@@ -166,7 +167,7 @@ static void test_power_of_two_scales_bake_identical_bits(void **state)
     for (size_t k = 0; k < sizeof scales / sizeof scales[0]; ++k) {
         mb_mesh low = {0}, high = {0};
         mb_error err = {{0}};
-        ao_check_ok(mb_fixture_well(1.0, 1.5, 64, &low, &high, &err), &err);
+        mb_test_check(mb_fixture_well(1.0, 1.5, 64, &low, &high, &err), &err);
         mb_mesh_transform(&low, scales[k], NULL, NULL);
         mb_mesh_transform(&high, scales[k], NULL, NULL);
         mb_bake_options o = ao_small_options(32, 32);
@@ -177,7 +178,7 @@ static void test_power_of_two_scales_bake_identical_bits(void **state)
         if (k == 0) {
             ref = res;
         } else {
-            if (memcmp(res.channels[MB_CH_AO], ref.channels[MB_CH_AO], 32 * 32 * sizeof(float)) != 0)
+            if (memcmp(res.signals[MB_SIG_AO], ref.signals[MB_SIG_AO], 32 * 32 * sizeof(float)) != 0)
                 fail_msg("scale 2^%d: AO differs from the unit-scale bake", (int)log2(scales[k]));
             assert_memory_equal(res.coverage, ref.coverage, 32 * 32);
             mb_bake_result_free(&res);
@@ -201,8 +202,8 @@ static void test_inside_out_well(void **state)
     const int samples = 1024;
     mb_mesh low = {0}, right = {0}, inverted = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_well(w.r, w.h, 128, &low, &right, &err), &err);
-    ao_check_ok(mb_fixture_well_inside_out(w.r, w.h, 128, NULL, &inverted, &err), &err);
+    mb_test_check(mb_fixture_well(w.r, w.h, 128, &low, &right, &err), &err);
+    mb_test_check(mb_fixture_well_inside_out(w.r, w.h, 128, NULL, &inverted, &err), &err);
     mb_bake_options o = ao_small_options(32, samples);
     mb_bake_result ok, flipped;
     ao_bake(&low, &right, &o, &ok);
@@ -222,7 +223,7 @@ static void test_inside_out_well(void **state)
     assert_int_equal(kept.stats.backface_hits, 32 * 32);
     double sum = 0;
     for (size_t i = 0; i < 32 * 32; ++i)
-        sum += kept.channels[MB_CH_AO][i];
+        sum += kept.signals[MB_SIG_AO][i];
     assert_true(sum / (32 * 32) > 0.95); /* the hemisphere looks into the void under the floor */
 
     o.backface = MB_BACKFACE_IGNORE;
@@ -252,6 +253,55 @@ static void test_inside_out_well(void **state)
     mb_mesh_free(&inverted);
 }
 
+/* The projections normal-variance makes of its own (supersample below 4: a 4 x 4 footprint per
+ * texel) follow the back-face rule and count in the back-face figures like the projection's:
+ * on the inside-out well every one of them meets a back face; flip bakes the floor's (zero)
+ * variance everywhere, ignore skips every surface, so the pass gets no texel. Baked with AO,
+ * the counts are the two sets together. */
+static void test_normal_variance_footprint_back_faces(void **state)
+{
+    (void)state;
+    const size_t texels = 32 * 32, footprint = 16 * texels;
+    mb_mesh low = {0}, right = {0}, inverted = {0};
+    mb_error err = {{0}};
+    mb_test_check(mb_fixture_well(1.0, 1.0, 128, &low, &right, &err), &err);
+    mb_test_check(mb_fixture_well_inside_out(1.0, 1.0, 128, NULL, &inverted, &err), &err);
+    mb_bake_options o = ao_small_options(32, 16);
+    o.signals_given = 1;
+    o.signals = MB_SIGNAL_BIT(MB_SIG_NORMAL_VARIANCE);
+    const mb_backface_mode rules[2] = {MB_BACKFACE_FLIP, MB_BACKFACE_IGNORE};
+    for (int k = 0; k < 2; ++k) {
+        o.backface = rules[k];
+        for (int inside_out = 0; inside_out < 2; ++inside_out) {
+            mb_bake_result res;
+            ao_bake(&low, inside_out ? &inverted : &right, &o, &res);
+            const mb_bake_stats *st = &res.stats;
+            assert_int_equal(st->pass_count, 1);
+            assert_string_equal(st->passes[0].name, "normal-variance");
+            assert_int_equal(st->projection_samples, footprint);
+            assert_int_equal(st->projection_hits, footprint);
+            assert_int_equal(st->backface_hits, inside_out ? footprint : 0);
+            const int baked = !(inside_out && rules[k] == MB_BACKFACE_IGNORE);
+            assert_int_equal(st->passes[0].texels, baked ? texels : 0);
+            for (size_t i = 0; i < texels; ++i)
+                if (!(res.signals[MB_SIG_NORMAL_VARIANCE][i] >= 0.0f && res.signals[MB_SIG_NORMAL_VARIANCE][i] < 1e-6f))
+                    fail_msg("rule %d, inside out %d: texel %zu: normal variance %g on a flat floor", k, inside_out, i,
+                             (double)res.signals[MB_SIG_NORMAL_VARIANCE][i]);
+            mb_bake_result_free(&res);
+        }
+    }
+    o.backface = MB_BACKFACE_FLIP;
+    o.signals |= MB_SIGNAL_BIT(MB_SIG_AO);
+    mb_bake_result both;
+    ao_bake(&low, &inverted, &o, &both);
+    assert_int_equal(both.stats.projection_samples, texels + footprint);
+    assert_int_equal(both.stats.backface_hits, texels + footprint);
+    mb_bake_result_free(&both);
+    mb_mesh_free(&low);
+    mb_mesh_free(&right);
+    mb_mesh_free(&inverted);
+}
+
 /* ------------------------------------------------------------------ 3. cages */
 
 /* A cage with the low poly's counts but another vertex order is an input error naming the
@@ -261,12 +311,12 @@ static void test_cage_order_and_enclosure(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0}, cage = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_well(1.0, 1.0, 64, &low, &high, &err), &err);
+    mb_test_check(mb_fixture_well(1.0, 1.0, 64, &low, &high, &err), &err);
     mb_bake_options o = ao_small_options(16, 16);
     mb_bake_result res;
 
     /* The same positions renumbered (vertex v becomes v + 1 mod n): a re-export. */
-    ao_check_ok(mb_mesh_copy(&low, &cage, &err), &err);
+    mb_test_check(mb_mesh_copy(&low, &cage, &err), &err);
     const size_t n = low.vertex_count;
     for (size_t v = 0; v < n; ++v)
         memcpy(cage.positions + 3 * ((v + 1) % n), low.positions + 3 * v, 3 * sizeof(double));
@@ -323,7 +373,7 @@ static void test_thin_plate_does_not_leak(void **state)
     (void)state;
     mb_mesh probe = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_thin_plate(0.01, 0, NULL, &probe, &err), &err);
+    mb_test_check(mb_fixture_thin_plate(0.01, 0, NULL, &probe, &err), &err);
     const double t = 1e-4 * diagonal_of(&probe);
     mb_mesh_free(&probe);
     const int samples = 512;
@@ -333,7 +383,7 @@ static void test_thin_plate_does_not_leak(void **state)
     for (int placed = 0; placed < 2; ++placed)
         for (int down = 0; down < 2; ++down) {
             mb_mesh low = {0}, high = {0};
-            ao_check_ok(mb_fixture_thin_plate(t, down, &low, &high, &err), &err);
+            mb_test_check(mb_fixture_thin_plate(t, down, &low, &high, &err), &err);
             assert_true(t <= 1.0001e-4 * diagonal_of(&high));
             const double scale = placed ? 1.3 : 1.0;
             if (placed) {
@@ -350,9 +400,9 @@ static void test_thin_plate_does_not_leak(void **state)
             assert_int_equal(res.stats.covered_texels, 32 * 32);
             if (!down) {
                 for (size_t i = 0; i < 32 * 32; ++i)
-                    if (res.channels[MB_CH_AO][i] != 1.0f)
+                    if (res.signals[MB_SIG_AO][i] != 1.0f)
                         fail_msg("%s: texel %zu: AO %.6f, expected exactly 1", what, i,
-                                 (double)res.channels[MB_CH_AO][i]);
+                                 (double)res.signals[MB_SIG_AO][i]);
             } else {
                 double g = (MB_FIXTURE_PLATE_HEIGHT - 0.5 * t) / MB_FIXTURE_PLATE_AO_DISTANCE, e = g * g;
                 ao_compare_map(&res, samples, constant_exact, &e, NULL, 0, what);
@@ -374,7 +424,7 @@ static void test_cracks_are_counted_and_padded(void **state)
     for (int cracked = 0; cracked < 2; ++cracked) {
         mb_mesh low = {0}, high = {0};
         mb_error err = {{0}};
-        ao_check_ok(mb_fixture_cracked_floor(cracked ? 2.5 * 2.0 / W : 0.0, &low, &high, &err), &err);
+        mb_test_check(mb_fixture_cracked_floor(cracked ? 2.5 * 2.0 / W : 0.0, &low, &high, &err), &err);
         mb_bake_options o = ao_small_options(W, samples);
         o.ao_distance = 0.8;
         o.padding = 4;
@@ -391,7 +441,7 @@ static void test_cracks_are_counted_and_padded(void **state)
                     size_t i = (size_t)y * W + x;
                     int over_crack = x == W / 2 - 1 || x == W / 2;
                     assert_int_equal(res.miss[i], over_crack);
-                    double a = res.channels[MB_CH_AO][i];
+                    double a = res.signals[MB_SIG_AO][i];
                     if (fabs(a - e) > 5 * ao_sigma(e, samples) + AO_TEXEL_ALLOWANCE)
                         fail_msg("cracked floor: texel (%d, %d)%s: AO %.4f, expected %.4f", x, y,
                                  over_crack ? " (padded)" : "", a, e);
@@ -411,7 +461,7 @@ static void test_hard_room(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_hard_room(&low, &high, &err), &err);
+    mb_test_check(mb_fixture_hard_room(&low, &high, &err), &err);
     const double e = (0.5 / 0.8) * (0.5 / 0.8);
     const int samples = 512;
     mb_bake_options o = ao_small_options(64, samples);
@@ -434,7 +484,7 @@ static void test_high_far_larger_than_low(void **state)
     const ao_well w = {1.0, 1.0, 0.7};
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
+    mb_test_check(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
     /* The ring between the ground square (half-size 4) and the plain (half-size R), at y = 0. */
     const double S = 4.0, R = 1e4;
     const double sq[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
@@ -469,7 +519,7 @@ static void test_high_far_smaller_than_low(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_well(1.0, 1.0, 128, &low, &high, &err), &err);
+    mb_test_check(mb_fixture_well(1.0, 1.0, 128, &low, &high, &err), &err);
     const double widen[9] = {100, 0, 0, 0, 1, 0, 0, 0, 100}; /* x and z only: y stays -1 */
     mb_mesh_transform(&low, 1.0, widen, NULL);
     /* Half-size 70 over 280 texels: texel edges every 0.5 units, so the ground square's edges
@@ -489,7 +539,7 @@ static void test_high_far_smaller_than_low(void **state)
             assert_int_equal(res.miss[i], !over_ground);
             if (!over_ground)
                 continue;
-            double a = res.channels[MB_CH_AO][i];
+            double a = res.signals[MB_SIG_AO][i];
             if (d >= 1.0) {
                 if (a != 1.0f)
                     fail_msg("texel (%d, %d) over the open ground: AO %.6f, expected exactly 1", x, y, a);
@@ -516,8 +566,8 @@ static void test_helmet_uvs_repeat(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0}, shifted = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_helmet_uvs(&low, &high, &err), &err);
-    ao_check_ok(mb_mesh_copy(&low, &shifted, &err), &err);
+    mb_test_check(mb_fixture_helmet_uvs(&low, &high, &err), &err);
+    mb_test_check(mb_mesh_copy(&low, &shifted, &err), &err);
     for (size_t i = 1; i < 6 * low.triangle_count; i += 2) {
         assert_true(low.uvs[i] > 1.0f && low.uvs[i] < 2.0f);
         shifted.uvs[i] = low.uvs[i] - 1.0f; /* exact: both in [1, 2) */
@@ -530,7 +580,7 @@ static void test_helmet_uvs_repeat(void **state)
     assert_int_equal(res.stats.covered_texels, ref.stats.covered_texels);
     assert_int_equal(res.stats.uv_clipped_triangles, 0);
     assert_memory_equal(res.coverage, ref.coverage, 32 * 32);
-    assert_memory_equal(res.channels[MB_CH_AO], ref.channels[MB_CH_AO], 32 * 32 * sizeof(float));
+    assert_memory_equal(res.signals[MB_SIG_AO], ref.signals[MB_SIG_AO], 32 * 32 * sizeof(float));
     o.uv_wrap = MB_UV_WRAP_CLIP;
     ao_bake(&low, &high, &o, &clipped);
     assert_int_equal(clipped.stats.covered_texels, 0);
@@ -554,7 +604,7 @@ static void test_tiled_box(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    ao_check_ok(mb_fixture_tiled_box(&low, &high, &err), &err);
+    mb_test_check(mb_fixture_tiled_box(&low, &high, &err), &err);
     const int W = 96;
     mb_bake_options o = ao_small_options(W, 16);
     o.ao_distance = 0;
@@ -565,9 +615,9 @@ static void test_tiled_box(void **state)
         assert_int_equal(res.stats.miss_texels, 0);
         assert_int_equal(res.stats.uv_clipped_triangles, clip ? 10 : 0);
         for (size_t i = 0; i < (size_t)W * W; ++i)
-            if (res.coverage[i] && res.channels[MB_CH_AO][i] != 1.0f)
+            if (res.coverage[i] && res.signals[MB_SIG_AO][i] != 1.0f)
                 fail_msg("texel %zu: AO %.6f on a convex box, expected exactly 1", i,
-                         (double)res.channels[MB_CH_AO][i]);
+                         (double)res.signals[MB_SIG_AO][i]);
         /* Which face each chart's centre texel shows. */
         for (int f = 0; f < 6; ++f) {
             double c[2] = {0, 0}, tile[2];
@@ -606,7 +656,7 @@ static void test_uv_tile_rule(void **state)
     const float uv[18] = {2.1f, -0.9f, 2.4f, -0.9f, 2.1f, -0.6f,
                           0.5f, 0.95f, 0.8f, 1.5f, 0.2f, 1.5f,
                           0.9f, 0.2f, 1.1f, 0.2f, 0.91f, 0.4f};
-    ao_check_ok(mb_mesh_alloc(&m, 9, 3, 0, 0, 1, &err), &err);
+    mb_test_check(mb_mesh_alloc(&m, 9, 3, 0, 0, 1, &err), &err);
     for (int i = 0; i < 9; ++i) {
         m.indices[i] = (uint32_t)i;
         m.positions[3 * i] = uv[2 * i], m.positions[3 * i + 2] = uv[2 * i + 1];
@@ -618,7 +668,7 @@ static void test_uv_tile_rule(void **state)
     mb_raster_uv_tile(uv + 6, tile);
     assert_true(tile[0] == 0 && tile[1] == 1);
     mb_raster_bins bins;
-    ao_check_ok(mb_raster_bins_build_wrap(&m, 64, 64, 16, MB_UV_WRAP_REPEAT, &bins, &err), &err);
+    mb_test_check(mb_raster_bins_build_wrap(&m, 64, 64, 16, MB_UV_WRAP_REPEAT, &bins, &err), &err);
     assert_int_equal(bins.clipped_triangles, 2);
     /* Triangle 0 lands at u 0.1 .. 0.4, v 0.1 .. 0.4: its texels are covered by it. */
     mb_texel_sample samples[16 * 16];
@@ -630,7 +680,7 @@ static void test_uv_tile_rule(void **state)
     int px = (int)(0.15 * 64) - x0, py = (int)(0.15 * 64) - y0;
     assert_int_equal(samples[py * w + px].triangle, 0);
     mb_raster_bins_free(&bins);
-    ao_check_ok(mb_raster_bins_build_wrap(&m, 64, 64, 16, MB_UV_WRAP_CLIP, &bins, &err), &err);
+    mb_test_check(mb_raster_bins_build_wrap(&m, 64, 64, 16, MB_UV_WRAP_CLIP, &bins, &err), &err);
     assert_int_equal(bins.clipped_triangles, 3);
     mb_raster_bins_free(&bins);
     assert_int_equal(mb_raster_bins_build_wrap(&m, 64, 64, 16, (mb_uv_wrap)5, &bins, &err), MB_ERR_USAGE);
@@ -643,6 +693,7 @@ int main(void)
         cmocka_unit_test(test_well_is_scale_free),
         cmocka_unit_test(test_power_of_two_scales_bake_identical_bits),
         cmocka_unit_test(test_inside_out_well),
+        cmocka_unit_test(test_normal_variance_footprint_back_faces),
         cmocka_unit_test(test_cage_order_and_enclosure),
         cmocka_unit_test(test_thin_plate_does_not_leak),
         cmocka_unit_test(test_cracks_are_counted_and_padded),
