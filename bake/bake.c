@@ -60,6 +60,7 @@ typedef struct pass_tally {
 /* Counts of one thread (or of the whole bake once summed). */
 typedef struct bake_counts {
     uint64_t covered, miss, overlap;
+    mb_projection_tally projected; /* every projection's, the passes' own included */
     pass_tally projection;
     pass_tally passes[MB_MAX_PASSES];
 } bake_counts;
@@ -103,6 +104,11 @@ static int worker_alloc(worker *w, const bake_job *job, size_t tile_w, size_t ti
     return ok;
 }
 
+static void projection_tally_add(mb_projection_tally *sum, const mb_projection_tally *t)
+{
+    sum->samples += t->samples, sum->met += t->met, sum->backfacing += t->backfacing;
+}
+
 static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
 {
     const mb_bake_setup *setup = job->setup;
@@ -127,8 +133,8 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             double t0 = mb_seconds_now();
             for (size_t i = 0; i < (size_t)t.w * kk; ++i)
                 if (row[i].triangle != MB_NO_TRIANGLE)
-                    wk->hit[i] = (uint8_t)mb_project_sample(setup->projector, &row[i], &wk->hits[i],
-                                                           &c->projection.rays);
+                    wk->hit[i] = (uint8_t)mb_project_sample_tallied(setup->projector, &row[i], &wk->hits[i],
+                                                                   &c->projection.rays, &c->projected);
             c->projection.seconds += mb_seconds_now() - t0;
         }
         for (int tx = 0; tx < t.w; ++tx) {
@@ -152,6 +158,7 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             double t0 = mb_seconds_now();
             uint64_t texels = 0;
             run->rays = 0;
+            memset(&run->projections, 0, sizeof run->projections);
             for (int tx = 0; tx < t.w; ++tx) {
                 mb_pass_texel texel = {row_texel + (size_t)tx, t.x0 + tx, t.y0 + ty, tx, ty};
                 pass->begin(run, &texel);
@@ -169,6 +176,7 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             }
             c->passes[p].texels += texels;
             c->passes[p].rays += run->rays;
+            projection_tally_add(&c->projected, &run->projections);
             c->passes[p].seconds += mb_seconds_now() - t0;
         }
     }
@@ -177,6 +185,7 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
 static void counts_add(bake_counts *sum, const bake_counts *c, int pass_count)
 {
     sum->covered += c->covered, sum->miss += c->miss, sum->overlap += c->overlap;
+    projection_tally_add(&sum->projected, &c->projected);
     sum->projection.rays += c->projection.rays;
     sum->projection.texels += c->projection.texels;
     sum->projection.seconds += c->projection.seconds;
@@ -236,17 +245,6 @@ static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn pro
         return mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for the tile buffers (%zux%zu texels)", tw, th);
     mb_throttle_report(&thr, 1, 1);
     return MB_OK;
-}
-
-static mb_result check_cage(const mb_mesh *low, const mb_mesh *cage, mb_error *err)
-{
-    if (cage->triangle_count != low->triangle_count || cage->vertex_count != low->vertex_count)
-        return mb_error_set(err, MB_ERR_INPUT,
-                            "cage: %zu triangles and %zu vertices, but the low poly has %zu and %zu "
-                            "(a cage needs the low poly's topology)",
-                            cage->triangle_count, cage->vertex_count, low->triangle_count,
-                            low->vertex_count);
-    return mb_mesh_validate(cage, "cage", 0, err);
 }
 
 /* Pads the planes of `signals` with validity `valid` (in place). */
@@ -331,7 +329,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
             return mb_error_set(err, MB_ERR_USAGE, "bake: the requested signals need a high poly");
         if ((r = mb_mesh_validate(high, "high poly", 0, err)) != MB_OK)
             return r;
-        if (opts->cage && (r = check_cage(low, opts->cage, err)) != MB_OK)
+        if (opts->cage && (r = mb_cage_check(low, opts->cage, err)) != MB_OK)
             return r;
     } else {
         high = NULL; /* never read */
@@ -381,14 +379,18 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         }
         if ((r = mb_mesh_welded_normals(low, low_normals, err)) != MB_OK)
             goto done;
+        if (opts->cage)
+            st->cage_vertices_not_enclosing = mb_cage_vertices_not_enclosing(low, opts->cage, low_normals);
     }
 
     double t_bake = mb_seconds_now();
-    if ((r = mb_raster_bins_build(low, W, H, st->tile_size, &bins, err)) != MB_OK)
+    if ((r = mb_raster_bins_build_wrap(low, W, H, st->tile_size, st->uv_wrap, &bins, err)) != MB_OK)
         goto done;
+    st->uv_clipped_triangles = bins.clipped_triangles;
     mb_sampler sampler;
     mb_sampler_init(&sampler, MB_SAMPLER_RANDOM, st->seed);
-    mb_projector projector = {&scene, low, low_normals, opts->cage, (float)st->ray_front, (float)st->ray_back};
+    mb_projector projector = {&scene, low, low_normals, opts->cage, (float)st->ray_front, (float)st->ray_back,
+                              st->backface};
     mb_ao_tracer tracer = {&scene, &sampler, (float)st->ao_distance};
     setup.low = low;
     setup.high = high;
@@ -442,6 +444,9 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     st->covered_texels = counts.covered;
     st->miss_texels = counts.miss;
     st->overlap_texels = counts.overlap;
+    st->projection_samples = counts.projected.samples;
+    st->projection_hits = counts.projected.met;
+    st->backface_hits = counts.projected.backfacing;
     if (job.project) {
         mb_pass_stats *ps = &st->passes[st->pass_count++];
         ps->name = mb_pass_projection.name;

@@ -52,6 +52,7 @@ typedef struct mb_pass_run {
     void *state;                   /* state_size bytes: the current texel's */
     void *scratch;                 /* scratch_size bytes: the current tile's */
     uint64_t rays;                 /* rays this pass traced on this thread; hooks add to it */
+    mb_projection_tally projections; /* a pass's own projections (mb_project_sample_tallied) */
 } mb_pass_run;
 
 typedef struct mb_pass_texel {

@@ -4,7 +4,8 @@
  * The footprint is a grid of F x F positions per texel with F = max(K, 4): with --supersample
  * K >= 4 the pass reads the projection's K x K hits; below that it rasterizes and projects its
  * own 4 x 4 grid (raster.h sub-positions at K = 4), so the effect needs no supersampling. Those
- * extra projection rays are this pass's own.
+ * extra projection rays are this pass's own; they follow the bake's back-face rule (the same
+ * projector) and count in its projection and back-face figures like the projection's.
  *
  * From the mean l of the unit shading normals of the footprint's hits (l = 1 when flat), the
  * von Mises-Fisher fit gives kappa = (3l - l^3) / (1 - l^2) and variance 1 / (4 kappa), as HDRP's
@@ -94,7 +95,8 @@ static void nv_begin(mb_pass_run *run, const mb_pass_texel *texel)
         sc->samples + ((size_t)texel->ty * (size_t)sc->tile_w + (size_t)texel->tx) * FOOTPRINT * FOOTPRINT;
     for (int j = 0; j < FOOTPRINT * FOOTPRINT; ++j) {
         mb_surface_hit hit;
-        if (sub[j].triangle != MB_NO_TRIANGLE && mb_project_sample(run->setup->projector, &sub[j], &hit, &run->rays))
+        if (sub[j].triangle != MB_NO_TRIANGLE &&
+            mb_project_sample_tallied(run->setup->projector, &sub[j], &hit, &run->rays, &run->projections))
             nv_add(run->setup, s, &hit);
     }
 }

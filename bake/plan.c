@@ -90,6 +90,12 @@ mb_result mb_bake_resolve_options(const mb_bake_options *o, mb_bake_stats *st, m
         return mb_error_set(err, MB_ERR_USAGE, "threads %d invalid", o->threads);
     st->threads = o->threads > 0 ? o->threads : omp_get_num_procs();
     st->seed = o->seed;
+    if (o->backface != MB_BACKFACE_FLIP && o->backface != MB_BACKFACE_IGNORE && o->backface != MB_BACKFACE_KEEP)
+        return mb_error_set(err, MB_ERR_USAGE, "unknown back-face rule %d", (int)o->backface);
+    if (o->uv_wrap != MB_UV_WRAP_REPEAT && o->uv_wrap != MB_UV_WRAP_CLIP)
+        return mb_error_set(err, MB_ERR_USAGE, "unknown UV wrap rule %d", (int)o->uv_wrap);
+    st->backface = o->backface;
+    st->uv_wrap = o->uv_wrap;
     if (!(o->ao_distance >= 0) || !(o->ray_front >= 0) || !(o->ray_back >= 0))
         return mb_error_set(err, MB_ERR_USAGE, "ao distance and ray distances must be >= 0");
     if (o->has_base_smoothness && !(o->base_smoothness >= 0.0f && o->base_smoothness <= 1.0f))
@@ -136,7 +142,7 @@ static mb_result count_coverage(const mb_mesh *low, const mb_bake_stats *st, int
                                 mb_error *err)
 {
     mb_raster_bins bins;
-    mb_result r = mb_raster_bins_build(low, st->width, st->height, st->tile_size, &bins, err);
+    mb_result r = mb_raster_bins_build_wrap(low, st->width, st->height, st->tile_size, st->uv_wrap, &bins, err);
     if (r != MB_OK)
         return r;
     const int kk = k * k, tiles = bins.tiles_x * bins.tiles_y;

@@ -1,4 +1,4 @@
-/* weld.h - welding vertices by exact position (internal to mesh/; implemented in analysis.c,
+/* weld.h - welding vertices by exact position (internal to the library; implemented in analysis.c,
  * which welds for edge counts and normals, and used by the STL reader, whose format has no
  * shared vertices). */
 #ifndef MB_MESH_WELD_H

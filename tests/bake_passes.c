@@ -522,9 +522,10 @@ static void test_normal_round_trip(void **state)
     mb_scene_options so = {2, NULL, 0, 0, NULL, NULL};
     mb_test_check(mb_scene_create(&scene, &high, &so, &err), &err);
     mb_test_check(mb_scene_build(&scene, &err), &err);
-    mb_projector projector = {&scene, &low, welded, NULL, (float)res.stats.ray_front, (float)res.stats.ray_back};
+    mb_projector projector = {&scene, &low, welded, NULL, (float)res.stats.ray_front, (float)res.stats.ray_back,
+                              res.stats.backface};
     mb_raster_bins bins;
-    mb_test_check(mb_raster_bins_build(&low, W, W, W, &bins, &err), &err);
+    mb_test_check(mb_raster_bins_build_wrap(&low, W, W, W, res.stats.uv_wrap, &bins, &err), &err);
     mb_texel_sample *samples = malloc((size_t)W * W * sizeof *samples);
     mb_raster_tile_stats rs;
     mb_raster_tile(&low, &bins, 0, 1, samples, &rs);
