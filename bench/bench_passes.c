@@ -73,7 +73,7 @@ int main(int argc, char **argv)
     snprintf(high_path, sizeof high_path, "%s/high.ply", demo);
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    mb_load_options lo = {1};
+    mb_load_options lo = {.require_uvs = 1};
     if (mb_mesh_load(low_path, &lo, &low, &err) != MB_OK || mb_mesh_load(high_path, NULL, &high, &err) != MB_OK) {
         fprintf(stderr, "bench_passes: %s\n", err.message);
         return 3;

@@ -30,7 +30,7 @@ typedef enum bake_type {
     T_SOURCE,        /* the source of channel `field` */
     T_DETAIL_NORMAL, /* the detail map's normal: both normal channels */
     T_UNIT,          /* a double in [0, 1] */
-    T_CONVENTION,    /* an mb_normal_convention */
+    T_CHOICE,        /* an enum: the index of the text among the option's arg, "a|b|c" */
     T_OUTPUTS,       /* the output list */
     T_LAYOUT,        /* one more built-in map on top of the output list */
     T_DEPTH,         /* 8 or 16 */
@@ -61,8 +61,9 @@ static const bake_option options[] = {
     {"high", T_PATH, F(high), 0, 0, W_ALL, "MESH",
      "high poly, the surface the signals are baked from; needed when\na source reads it (the plan says)", NULL},
     {"cage", T_PATH, F(cage), 0, 0, W_ALL, "MESH",
-     "explicit cage with the low poly's topology (same triangle and vertex\ncounts); rays go from the cage "
-     "through the low poly        [none]", NULL},
+     "explicit cage with the low poly's topology (same vertex order and\ntriangles, exported from the same mesh, "
+     "pushed outward); rays go\nfrom the cage through the low poly; a warning names cage vertices\nthat do not lie "
+     "outside the low poly                           [none]", NULL},
     {"out", T_PATH, F(out), 0, 0, W_ALL, "DIR", "output directory                            [required by bake]", NULL},
     {"job", T_JOB, 0, 0, 0, W_BAKE | W_PLAN, "FILE",
      "a job file (JSON) with any of these settings; flags override it,\nand its relative paths resolve "
@@ -94,6 +95,14 @@ static const bake_option options[] = {
      "texels per tile side; results do not depend on it      [64]", NULL},
     {"floor", T_FLAG, F(opts.floor), 0, 0, W_ALL, NULL, "add a ground plane at the high poly's lowest y as an AO occluder",
      NULL},
+    {"backface", T_CHOICE, F(opts.backface), 0, 0, W_ALL, "flip|ignore|keep",
+     "projection hits on high-poly faces turned away from the low poly\n(an inside-out high poly): flip = bake them "
+     "with the hemisphere\nturned towards the low poly's side, and prefer a front face when the\ntwo search rays "
+     "disagree; ignore = skip them (rays go on to a front\nface or miss); keep = bake them as they are. Counted in "
+     "report.json;\nabove 5% of hits a warning says the high poly looks inside out [flip]", NULL},
+    {"uv-wrap", T_CHOICE, F(opts.uv_wrap), 0, 0, W_ALL, "repeat|clip",
+     "UVs outside [0, 1]: repeat = each triangle is moved by the integer\nUV tile its centroid lies in (a REPEAT "
+     "sampler's view); clip = only\n[0, 1] bakes. What still leaves [0, 1] is clipped and counted [repeat]", NULL},
     {"max-miss", T_UNIT, F(max_miss), 0, 0, W_BAKE | W_JOB, "F",
      "fraction of covered texels whose projection may miss the high poly\nbefore the bake fails (exit 1) "
      "naming the likely cause        [0.5]", NULL},
@@ -116,7 +125,7 @@ static const bake_option options[] = {
     {"base-smoothness", T_UNIT, F(base_smoothness), 0, 0, W_ALL, "V",
      "the smoothness normal-variance starts from\n[1 - the high poly's material roughness, 0.5 without one]",
      NULL},
-    {"normal-convention", T_CONVENTION, F(normal_convention), 0, 0, W_ALL, "opengl|directx",
+    {"normal-convention", T_CHOICE, F(normal_convention), 0, 0, W_ALL, "opengl|directx",
      "green of the normal maps: opengl (+Y, glTF, Unity, Blender) or\ndirectx (-Y)               [opengl]",
      NULL},
     {"outputs", T_OUTPUTS, 0, 0, 0, W_ALL, "LIST",
@@ -494,14 +503,29 @@ static int apply_text(const bake_option *o, bake_args *a, const char *text, cons
             return say(why, n, origin, "'%s' is not a number in [0, 1]", text);
         *(double *)field = d;
         return 0;
-    case T_CONVENTION:
-        if (!strcmp(text, "opengl"))
-            *(mb_normal_convention *)field = MB_NORMAL_OPENGL;
-        else if (!strcmp(text, "directx"))
-            *(mb_normal_convention *)field = MB_NORMAL_DIRECTX;
-        else
-            return say(why, n, origin, "'%s' is not opengl or directx", text);
-        return 0;
+    case T_CHOICE: {
+        /* The choices are the option's value name, "first|second|...", in enum order. */
+        const char *c = o->arg;
+        for (int index = 0; *c; ++index) {
+            const char *bar = strchr(c, '|');
+            size_t len = bar ? (size_t)(bar - c) : strlen(c);
+            if (strlen(text) == len && !strncmp(text, c, len)) {
+                *(int *)field = index;
+                return 0;
+            }
+            c += len + (bar ? 1 : 0);
+        }
+        /* "a|b|c" -> "a, b or c" */
+        char choices[160] = "";
+        for (const char *b = o->arg; *b;) {
+            const char *bar = strchr(b, '|');
+            size_t len = bar ? (size_t)(bar - b) : strlen(b);
+            size_t at = strlen(choices);
+            snprintf(choices + at, sizeof choices - at, "%s%.*s", b == o->arg ? "" : bar ? ", " : " or ", (int)len, b);
+            b += len + (bar ? 1 : 0);
+        }
+        return say(why, n, origin, "'%s' is not %s", text, choices);
+    }
     case T_OUTPUTS:
         return apply_outputs_text(a, text, origin, why, n);
     case T_LAYOUT:
@@ -547,7 +571,7 @@ static const struct {
     [T_SOURCE] = {J_STRING | J_NUMBER, "a source (a string, or a number in [0, 1])"},
     [T_DETAIL_NORMAL] = {J_STRING | J_NUMBER, "\"normal\", a normal-map path or a number"},
     [T_UNIT] = {J_NUMBER, "a number in [0, 1]"},
-    [T_CONVENTION] = {J_STRING, "\"opengl\" or \"directx\""},
+    [T_CHOICE] = {J_STRING, "a string"},
     [T_OUTPUTS] = {J_STRING | J_ARRAY, "a list of outputs"},
     [T_LAYOUT] = {0, "nothing (a job lists its outputs)"},
     [T_DEPTH] = {J_INTEGER, "8 or 16"},
@@ -860,7 +884,7 @@ void bake_args_usage(int command, FILE *f)
               "roughness/metallic), normal.png (tangent-space normals), model.gltf + model.bin (or\n"
               "model.glb), report.json, and on request detail.png (HDRP detail map), ao.exr,\n"
               "coverage.exr, miss.exr. Only the passes the outputs' sources need run. DIR is created\n"
-              "if missing (its parent must exist). Every file is written under a temporary name, then\n"
+              "if missing, with its parents. Every file is written under a temporary name, then\n"
               "renamed.\n",
               f);
     for (size_t i = 0; i < OPTION_COUNT; ++i) {

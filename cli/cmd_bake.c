@@ -58,30 +58,32 @@ static mb_result plan_files(const bake_args *a, run_files *f, mb_error *err)
     return MB_OK;
 }
 
-/* Creates DIR if missing (its parent must exist) and checks that it is a writable directory. */
+/* Creates DIR and any missing parents (mkdir -p) and checks that it is a writable directory.
+ * A component that exists but is not a directory, or cannot be created, is named. */
 static mb_result prepare_out_dir(const char *dir, mb_error *err)
 {
+    char path[PATH_MAX];
+    if (snprintf(path, sizeof path, "%s", dir) >= (int)sizeof path)
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", dir);
     struct stat st;
-    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
-        int e = errno;
-        /* ENOENT usually means a missing parent, but /proc and friends say it too. */
-        char parent[PATH_MAX];
-        snprintf(parent, sizeof parent, "%s", dir);
-        char *slash = strrchr(parent, '/');
-        while (slash && slash > parent && slash[1] == 0) { /* trailing slashes */
-            *slash = 0;
-            slash = strrchr(parent, '/');
+    /* Each prefix ending before a '/' (and the whole path), shortest first; "/" itself and
+     * repeated slashes are skipped. */
+    for (char *p = path + 1;; ++p) {
+        if (*p != '/' && *p != 0)
+            continue;
+        char saved = *p;
+        *p = 0;
+        if (p[-1] != '/' && mkdir(path, 0777) != 0 && errno != EEXIST) {
+            int e = errno;
+            return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create the output directory %s: %s", dir,
+                                path, strerror(e));
         }
-        if (slash)
-            *(slash == parent ? slash + 1 : slash) = 0;
-        else
-            snprintf(parent, sizeof parent, ".");
-        int missing_parent = e == ENOENT && stat(parent, &st) != 0;
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create the output directory: %s", dir,
-                            missing_parent ? "its parent directory does not exist" : strerror(e));
+        if (p[-1] != '/' && (stat(path, &st) != 0 || !S_ISDIR(st.st_mode)))
+            return mb_error_set(err, MB_ERR_OUTPUT, "%s: %s is not a directory", dir, path);
+        *p = saved;
+        if (!saved)
+            break;
     }
-    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: not a directory", dir);
     if (access(dir, W_OK | X_OK) != 0)
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: output directory not writable: %s", dir, strerror(errno));
     return MB_OK;
@@ -264,25 +266,58 @@ static mb_result miss_failure(const bake_args *a, const mb_bake_stats *st, const
 
 /* ---------------------------------------------------------------- the command */
 
-/* The library names a mesh by its role ("high poly: no materials, ..."); the user named a file. */
-static void name_mesh(mb_error *err, const bake_args *a)
+/* mb_bake names its inputs by role ("low poly: ...", "cage: ..."): add the file, so the one
+ * line names it as every error of this command does. */
+static void name_inputs(const bake_args *a, mb_error *err)
 {
-    static const char *const roles[2] = {"high poly: ", "low poly: "};
-    const char *paths[2] = {a->high.path, a->low.path};
-    for (int i = 0; i < 2; ++i) {
-        size_t n = strlen(roles[i]);
-        if (paths[i] && !strncmp(err->message, roles[i], n)) {
-            char rest[sizeof err->message];
-            snprintf(rest, sizeof rest, "%s", err->message + n);
-            mb_error_set(err, MB_ERR_INPUT, "%s: %s", paths[i], rest);
-            return;
-        }
+    const struct { const char *role, *path; } inputs[3] = {
+        {"low poly", a->low.path}, {"high poly", a->high.path}, {"cage", a->cage.path}};
+    for (int i = 0; i < 3; ++i) {
+        size_t n = strlen(inputs[i].role);
+        if (!inputs[i].path || strncmp(err->message, inputs[i].role, n) || err->message[n] != ':')
+            continue;
+        char rest[sizeof err->message];
+        snprintf(rest, sizeof rest, "%s", err->message + n);
+        mb_error_set(err, MB_ERR_INPUT, "%s (%s)%s", inputs[i].path, inputs[i].role, rest); /* truncates */
+        return;
     }
 }
 
-static mb_result load_mesh(const char *path, int require_uvs, mb_mesh *m, mb_error *err)
+/* Above this fraction of projection hits on back faces, the high poly looks inside out. */
+#define BACKFACE_WARN_FRACTION 0.05
+
+/* Warnings (also with --quiet) about a bake that ran but may not be what was meant. */
+static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mesh *low, mb_progress *progress)
 {
-    mb_load_options lo = {require_uvs};
+    char text[PATH_MAX + 400];
+    if (st->projection_hits && (double)st->backface_hits > BACKFACE_WARN_FRACTION * (double)st->projection_hits) {
+        snprintf(text, sizeof text,
+                 "%s: %llu of %llu projection hits (%.1f%%) met high-poly faces turned away from the low poly: the "
+                 "high poly looks inside out (reversed winding or normals); they were %s (--backface)",
+                 a->high.path, (unsigned long long)st->backface_hits, (unsigned long long)st->projection_hits,
+                 100.0 * (double)st->backface_hits / (double)st->projection_hits,
+                 st->backface == MB_BACKFACE_FLIP ? "baked facing the low poly"
+                 : st->backface == MB_BACKFACE_IGNORE ? "skipped" : "baked as they are");
+        tell(progress, "warning", text);
+    }
+    if (a->cage.path && st->cage_vertices_not_enclosing) {
+        snprintf(text, sizeof text,
+                 "%s: %llu of %zu cage vertices lie on or under the low poly (zero or negative offset along its "
+                 "normal): a cage must enclose the low poly, or its rays start inside the surface and miss",
+                 a->cage.path, (unsigned long long)st->cage_vertices_not_enclosing, low->vertex_count);
+        tell(progress, "warning", text);
+    }
+    if (st->uv_clipped_triangles) {
+        snprintf(text, sizeof text, "%s: %llu of %zu triangles reach outside the UV square%s and were clipped (--uv-wrap)",
+                 a->low.path, (unsigned long long)st->uv_clipped_triangles, low->triangle_count,
+                 st->uv_wrap == MB_UV_WRAP_REPEAT ? " even after moving them into their UV tile" : "");
+        tell(progress, "warning", text);
+    }
+}
+
+static mb_result load_mesh(const char *path, int require_uvs, int threads, mb_mesh *m, mb_error *err)
+{
+    mb_load_options lo = {.require_uvs = require_uvs, .threads = threads};
     return mb_mesh_load(path, &lo, m, err);
 }
 
@@ -318,12 +353,10 @@ int mb_cmd_bake(int argc, char **argv)
     mb_progress_init(&progress, a.progress, stderr);
     const char *notes[2];
     int note_count = 0;
-    if (a.want_gltf && !a.channels.given[MB_CH_METALLIC]) {
+    if (a.want_gltf && !a.channels.given[MB_CH_METALLIC])
         notes[note_count++] = "no metallic source was given, so metallic is the specification's 0.5 and the glTF "
                               "will render half-metallic; set it with --metallic 0 (not a metal), --metallic 1, a "
                               "source such as material.metallic, or channels.metallic in a job";
-        tell(&progress, "note", notes[0]);
-    }
     a.opts.progress = mb_progress_update;
     a.opts.progress_user = &progress;
 
@@ -335,32 +368,27 @@ int mb_cmd_bake(int argc, char **argv)
     double bbox_lo[2][3] = {{0}}, bbox_hi[2][3] = {{0}};
     double t0 = mb_seconds_now();
     mb_progress_update(&progress, "load", 0, 0);
-    if ((r = load_mesh(a.low.path, 1, &low, &err)) != MB_OK)
+    if ((r = load_mesh(a.low.path, 1, a.opts.threads, &low, &err)) != MB_OK)
         goto done;
-    if (needs_high && (r = load_mesh(a.high.path, 0, &high, &err)) != MB_OK)
+    if (needs_high && (r = load_mesh(a.high.path, 0, a.opts.threads, &high, &err)) != MB_OK)
         goto done;
     if (a.cage.path) {
-        if ((r = load_mesh(a.cage.path, 0, &cage, &err)) != MB_OK)
+        if ((r = load_mesh(a.cage.path, 0, a.opts.threads, &cage, &err)) != MB_OK)
             goto done;
-        if (cage.triangle_count != low.triangle_count || cage.vertex_count != low.vertex_count) {
-            r = mb_error_set(&err, MB_ERR_INPUT,
-                             "%s: the cage has %zu triangles and %zu vertices, the low poly %s has %zu "
-                             "and %zu (a cage needs the low poly's topology)",
-                             a.cage.path, cage.triangle_count, cage.vertex_count, a.low.path, low.triangle_count,
-                             low.vertex_count);
-            goto done;
-        }
-        a.opts.cage = &cage;
+        a.opts.cage = &cage; /* mb_bake checks it against the low poly */
     }
     double seconds_load = mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
 
     if ((r = mb_bake(&low, needs_high ? &high : NULL, &a.opts, &res, &err)) != MB_OK) {
-        name_mesh(&err, &a);
+        name_inputs(&a, &err);
         goto done;
     }
     for (int sg = 0; sg < MB_SIG_COUNT; ++sg)
         planes[sg] = res.signals[sg];
+    warn_about(&a, &res.stats, &low, &progress);
+    for (int i = 0; i < note_count; ++i) /* said once the bake ran, so a failed run says only why */
+        tell(&progress, "note", notes[i]);
     mb_mesh_bounds(&low, bbox_lo[0], bbox_hi[0]);
     mb_mesh_bounds(&high, bbox_lo[1], bbox_hi[1]);
     mb_mesh_free(&high); /* the write step needs only the low poly: return the memory */

@@ -49,6 +49,18 @@ static int section_texels(json_t *root, const mb_report *r)
            set(root, "overlap_texels", count(s->overlap_texels));
 }
 
+/* How the projection went: samples projected, those that met the high poly, those that met a
+ * back face; triangles clipped at the UV square; cage vertices not outside the low poly. */
+static int section_projection(json_t *root, const mb_report *r)
+{
+    const mb_bake_stats *s = r->stats;
+    return set(root, "projection_samples", count(s->projection_samples)) &&
+           set(root, "projection_hits", count(s->projection_hits)) &&
+           set(root, "backface_hits", count(s->backface_hits)) &&
+           set(root, "uv_clipped_triangles", count(s->uv_clipped_triangles)) &&
+           set(root, "cage_vertices_not_enclosing", count(s->cage_vertices_not_enclosing));
+}
+
 static int section_rays(json_t *root, const mb_report *r)
 {
     json_t *rays = json_object();
@@ -156,6 +168,9 @@ static int section_options(json_t *root, const mb_report *r)
                                : json_integer(s->padding == MB_PADDING_NONE ? 0 : s->padding)) &&
              set(o, "tile_size", json_integer(s->tile_size)) &&
              set(o, "floor", json_boolean(r->options->floor)) &&
+             set(o, "backface", json_string(s->backface == MB_BACKFACE_IGNORE ? "ignore"
+                                            : s->backface == MB_BACKFACE_KEEP ? "keep" : "flip")) &&
+             set(o, "uv_wrap", json_string(s->uv_wrap == MB_UV_WRAP_CLIP ? "clip" : "repeat")) &&
              set(o, "base_smoothness", r->base_smoothness < 0 ? json_null() : json_real(r->base_smoothness)) &&
              set(o, "normal_convention",
                  json_string(r->normal_convention == MB_NORMAL_DIRECTX ? "directx" : "opengl")) &&
@@ -178,7 +193,7 @@ static int section_notes(json_t *root, const mb_report *r)
 }
 
 static const report_section_fn sections[] = {
-    section_identity, section_texels, section_rays, section_passes, section_seconds,
+    section_identity, section_texels, section_projection, section_rays, section_passes, section_seconds,
     section_memory, section_files, section_options, section_notes,
 };
 

@@ -53,11 +53,35 @@ const char *mb_result_string(mb_result r);
 
 /* ---------------------------------------------------------------- mesh model (mesh/) */
 
+/* A material's texture slots, in glTF's terms. */
+typedef enum mb_texture_slot {
+    MB_TEXTURE_NONE = 0,
+    MB_TEXTURE_BASE_COLOR,
+    MB_TEXTURE_METALLIC_ROUGHNESS,
+    MB_TEXTURE_NORMAL,
+    MB_TEXTURE_OCCLUSION,
+    MB_TEXTURE_EMISSIVE
+} mb_texture_slot;
+
+/* glTF's property name of a slot ("baseColorTexture", "metallicRoughnessTexture",
+ * "normalTexture", "occlusionTexture", "emissiveTexture"), or "none". */
+const char *mb_texture_slot_name(mb_texture_slot slot);
+
 typedef struct mb_material {
     char name[64];
     float base_color[4]; /* linear RGBA, default (1,1,1,1) */
-    float metallic;      /* [0, 1], default 1 as in glTF */
+    float metallic;      /* [0, 1], default 1 as in glTF (OBJ: 0 without the PBR extension's Pm) */
     float roughness;     /* perceptual roughness [0, 1], default 1 as in glTF */
+    /* The texture whose UV mapping the loaded UVs follow (glTF: baseColorTexture, else the
+     * first of metallicRoughness, normal, occlusion, emissive), the UV set it samples, and its
+     * KHR_texture_transform as u' = t[0] u + t[1] v + t[2], v' = t[3] u + t[4] v + t[5]
+     * (identity when it has none). uv_transform_applied: that map was applied to this
+     * material's triangles' UVs, which happens when uv_texture_set is the UV set loaded. All
+     * zero for formats without textures. */
+    mb_texture_slot uv_texture;
+    int uv_texture_set;
+    int uv_transform_applied;
+    float uv_transform[6];
 } mb_material;
 
 /* A triangle mesh as structure of arrays. Optional arrays are NULL when absent. */
@@ -69,25 +93,34 @@ typedef struct mb_mesh {
 
     size_t triangle_count;
     uint32_t *indices;      /* 3 * triangle_count, counter-clockwise = front */
-    float *uvs;             /* 6 * triangle_count: UV set 0 per corner (u0 v0 u1 v1 u2 v2), or NULL */
+    float *uvs;             /* 6 * triangle_count: the loaded UV set (mb_load_options.uv_set, default 0)
+                               per corner (u0 v0 u1 v1 u2 v2), or NULL */
     uint32_t *triangle_materials; /* triangle_count indices into materials, or NULL */
 
     size_t material_count;
     mb_material *materials; /* material_count entries, or NULL */
 
     /* Facts the loader learned (not errors). */
-    size_t nonmanifold_faces;  /* faces the loader had to re-add with duplicated vertices */
     size_t polygons_split;     /* polygons with more than 3 corners that were triangulated */
 } mb_mesh;
 
 typedef struct mb_load_options {
-    int require_uvs;    /* nonzero: a mesh without UV set 0 is MB_ERR_INPUT */
+    int require_uvs;    /* nonzero: a mesh without the UV set below is MB_ERR_INPUT */
+    int uv_set;         /* which UV set becomes mesh->uvs: glTF TEXCOORD_<uv_set>; 0 = TEXCOORD_0.
+                           A set no primitive has is MB_ERR_INPUT naming it; OBJ, PLY, OFF and
+                           STL hold at most set 0. */
+    int threads;        /* threads an OBJ is parsed with; 0 -> OpenMP's default. The mesh is the
+                           same for any count. */
 } mb_load_options;
 
-/* Loads OBJ, PLY, OFF, STL (OpenMesh) or glTF/GLB (tinygltf), chosen by extension.
- * Validates: no triangles, NaN/Inf positions or UVs, indices out of range are MB_ERR_INPUT.
- * UVs of bottom-left-origin formats (OBJ, PLY, OFF) are flipped to glTF's convention.
- * On failure *out is left zeroed. */
+/* Loads OBJ, PLY, OFF, STL (maskbake's own readers, mesh/load_*.c) or glTF/GLB (tinygltf),
+ * chosen by extension. The path must name a regular, non-empty file: directories, FIFOs,
+ * devices and empty files are MB_ERR_INPUT, checked before the file is opened (a FIFO never
+ * blocks a load). Validates: no triangles, NaN/Inf positions or UVs, indices out of range are
+ * MB_ERR_INPUT, with the file (and for text formats the line) in the message.
+ * UVs of bottom-left-origin formats (OBJ, PLY, OFF) are flipped to glTF's convention. OBJ
+ * vertices are split where their corners carry different normals (hard edges); OBJ materials
+ * (usemtl + mtllib) become materials and triangle_materials. On failure *out is left zeroed. */
 mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *out, mb_error *err);
 
 /* Writes OBJ, PLY (binary) or OFF through OpenMesh, or glTF/GLB through tinygltf, by extension;
@@ -121,7 +154,8 @@ typedef struct mb_mesh_stats {
     size_t degenerate_uv_triangles;   /* zero area in UV */
     size_t nonmanifold_edges;         /* edges shared by more than two triangles */
     size_t boundary_edges;            /* edges used by one triangle */
-    size_t nonmanifold_faces;         /* copied from the mesh */
+    size_t nonmanifold_faces;         /* triangles, in order, that a manifold halfedge mesh of the
+                                         welded vertices cannot take (OpenMesh refuses them) */
     size_t material_count;
 } mb_mesh_stats;
 
@@ -322,6 +356,26 @@ typedef void (*mb_progress_fn)(void *user, const char *stage, double fraction, d
 #define MB_PADDING_NONE (-1)
 #define MB_PADDING_INFINITE (-2)
 
+/* What a projection hit on a back-facing high-poly surface does. Back-facing: the surface
+ * normal the AO hemisphere stands on (the geometric normal turned to the shading normal's
+ * side) points away from the side the projection comes from (the low poly's outward normal,
+ * or the cage). An inside-out export (reversed winding) makes every hit back-facing. */
+typedef enum mb_backface_mode {
+    MB_BACKFACE_FLIP = 0, /* keep the hit, turn its hemisphere towards the projection's side */
+    MB_BACKFACE_IGNORE,   /* skip back-facing surfaces: the ray goes on to a front face or misses */
+    MB_BACKFACE_KEEP      /* keep the hit and its normals as they are */
+} mb_backface_mode;
+
+/* UVs outside [0, 1]. Each low-poly triangle belongs to the integer UV tile its UV centroid
+ * lies in, (floor(u_c), floor(v_c)). A triangle that still leaves [0, 1] after the rule is
+ * clipped to it and counted (mb_bake_stats.uv_clipped_triangles). */
+typedef enum mb_uv_wrap {
+    MB_UV_WRAP_REPEAT = 0, /* shift every triangle by its tile: all tiles bake into one map,
+                              as a REPEAT sampler reads it; a chart crossing a tile edge stays
+                              whole where each triangle's centroid decides */
+    MB_UV_WRAP_CLIP        /* no shift: only what lies in [0, 1] bakes */
+} mb_uv_wrap;
+
 typedef struct mb_bake_options {
     int width, height;      /* texels; 0 -> 2048 */
     int samples;            /* AO rays per texel; 0 -> 64 */
@@ -335,6 +389,8 @@ typedef struct mb_bake_options {
     int threads;            /* 0 -> all cores */
     int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
     int tile_size;          /* texels per tile side; 0 -> 64 */
+    mb_backface_mode backface; /* back-facing projection hits; 0 -> MB_BACKFACE_FLIP */
+    mb_uv_wrap uv_wrap;     /* UVs outside [0, 1]; 0 -> MB_UV_WRAP_REPEAT */
     uint32_t signals;       /* MB_SIGNAL_BIT set of the signals to bake (see signals_given) */
     int signals_given;      /* nonzero: `signals` is the exact set, possibly empty (then only the
                                coverage is rasterized and no high poly is needed); zero: AO only */
@@ -394,7 +450,13 @@ typedef struct mb_bake_stats {
     uint64_t rays_projection;   /* every projection ray (the projection pass and normal-variance's
                                    own footprint) */
     uint64_t rays_ao;
-    uint64_t backface_hits;     /* projection hits on the back of a high-poly triangle */
+    uint64_t projection_samples;  /* covered sample positions projected: the projection's
+                                     (texels x K^2 at most) plus normal-variance's own footprint */
+    uint64_t projection_hits;     /* of those, the ones whose rays met the high poly (with
+                                     MB_BACKFACE_IGNORE also those that met only back faces) */
+    uint64_t backface_hits;       /* of those, the ones that met a back-facing surface */
+    uint64_t uv_clipped_triangles; /* low-poly triangles partly outside [0, 1] after the wrap rule */
+    uint64_t cage_vertices_not_enclosing; /* cage vertices on or under the low poly (no --cage: 0) */
     double seconds_scene_build;
     double seconds_bake;
     double seconds_padding;
@@ -406,6 +468,8 @@ typedef struct mb_bake_stats {
     /* The resolved options (defaults filled in). */
     int width, height, samples, supersample, padding, tile_size;
     double ao_distance, ray_front, ray_back;
+    mb_backface_mode backface;
+    mb_uv_wrap uv_wrap;
     uint32_t signals;           /* the signals baked */
 } mb_bake_stats;
 

@@ -28,7 +28,7 @@ mb_result mb_mesh_mean_curvature(const mb_mesh *mesh, float *h, double *area, mb
     if (r == MB_OK)
         r = mb_mesh_welded_normals(mesh, normals, err);
     if (r == MB_OK)
-        r = mb_mesh_weld_by_position(mesh, canon, err);
+        r = mb_weld_positions(mesh->positions, mesh->vertex_count, canon, err);
     if (r != MB_OK) {
         free(normals), free(canon), free(sum);
         return r;
