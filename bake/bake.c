@@ -89,6 +89,9 @@ static mb_result resolve_options(const mb_mesh *low, const mb_mesh *high, const 
     if (o->threads < 0)
         return mb_error_set(err, MB_ERR_USAGE, "threads %d invalid", o->threads);
     st->seed = o->seed;
+    if ((unsigned)o->sampler >= MB_SAMPLER_COUNT)
+        return mb_error_set(err, MB_ERR_USAGE, "sampler %d unknown", (int)o->sampler);
+    st->sampler = mb_sampler_resolve(o->sampler);
     for (int ch = 0; ch < MB_CH_COUNT; ++ch) {
         const mb_source *s = &o->sources[ch];
         if (s->kind != MB_SOURCE_DEFAULT && s->kind != MB_SOURCE_CONSTANT && s->kind != MB_SOURCE_AO)
@@ -315,7 +318,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         goto fail;
     }
     mb_sampler sampler;
-    mb_sampler_init(&sampler, MB_SAMPLER_RANDOM, st->seed);
+    mb_sampler_init(&sampler, st->sampler, st->seed);
     mb_projector projector = {&scene, low, low_normals, opts->cage, (float)st->ray_front,
                               (float)st->ray_back};
     mb_ao_tracer tracer = {&scene, &sampler, (float)st->ao_distance};

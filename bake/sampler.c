@@ -1,10 +1,19 @@
-/* sampler.c - counter-based random points and the cosine-weighted hemisphere mapping. */
+/* sampler.c - the random, stratified and Owen-scrambled Sobol samplers, and the
+ * cosine-weighted hemisphere mapping. */
 #include "bake/sampler.h"
 
 #include <math.h>
 
 #define MB_PI_4 0.785398163397448309616f
 #define MB_PI_2 1.57079632679489661923f
+
+/* Dimensions of mb_hash4 keys, so no two uses of one (seed, texel, sample) share bits. */
+enum {
+    DIM_RANDOM = 0,          /* random: both coordinates */
+    DIM_STRATIFIED_JITTER,   /* stratified: position inside the cell */
+    DIM_SOBOL_SCRAMBLE,      /* sobol: the per-texel scramble seeds (sample index unused) */
+    DIM_STRATIFIED_CELLS     /* stratified: the per-texel cell bijection (sample index unused) */
+};
 
 static inline uint64_t mix64(uint64_t z)
 {
@@ -24,27 +33,196 @@ uint64_t mb_hash4(uint64_t seed, uint64_t texel, uint32_t sample, uint32_t dimen
     return h;
 }
 
+/* 24 bits of fixed point (value / 2^32) to a float in [0, 1): exact, never rounds up to 1. */
+static inline float unit_float(uint32_t x) { return (float)(x >> 8) * (1.0f / 16777216.0f); }
+
+/* ---------------------------------------------------------------- random */
+
 static void random_point(const mb_sampler *s, uint64_t texel, uint32_t index, uint32_t count,
                          float out[2])
 {
     (void)count;
-    uint64_t h = mb_hash4(s->seed, texel, index, 0);
+    uint64_t h = mb_hash4(s->seed, texel, index, DIM_RANDOM);
     /* One hash gives both coordinates: 24 bits each from disjoint halves. */
     out[0] = (float)(h >> 40) * (1.0f / 16777216.0f);
     out[1] = (float)((h >> 8) & 0xffffffu) * (1.0f / 16777216.0f);
 }
 
+/* ---------------------------------------------------------------- stratified */
+
+void mb_stratified_grid(uint32_t n, uint32_t *columns, uint32_t *rows)
+{
+    if (n <= 1) {
+        *columns = *rows = 1;
+        return;
+    }
+    uint32_t r = (uint32_t)sqrt((double)n);
+    while ((uint64_t)(r + 1) * (r + 1) <= n) /* floor(sqrt(n)) exactly, whatever the rounding */
+        ++r;
+    while (r * r > n)
+        --r;
+    uint32_t d = r;
+    while (n % d)
+        --d;
+    if (n / d <= 2 * d) {
+        *rows = d;
+        *columns = n / d;
+        return;
+    }
+    uint32_t c = r * r == n ? r : r + 1; /* ceil(sqrt(n)) */
+    *columns = c;
+    *rows = (n + c - 1) / c;
+}
+
+/* A bijection of [0, 2^bits) keyed by k: rounds of xor with key bits, an odd multiply and an
+ * xorshift, each invertible modulo 2^bits. */
+static inline uint32_t keyed_bijection(uint32_t x, uint64_t k, uint32_t bits)
+{
+    const uint32_t mask = bits >= 32 ? 0xffffffffu : (1u << bits) - 1u;
+    const uint32_t shift = bits / 2 + 1;
+    for (int round = 0; round < 3; ++round) {
+        x = (x ^ (uint32_t)(k >> (21 * round))) & mask;
+        x = (x * (0x9e3779b1u | 1u) + (uint32_t)(k >> 40)) & mask;
+        x ^= x >> shift;
+        x = (x * 0x85ebca6bu) & mask;
+        x ^= x >> (shift > 1 ? shift - 1 : 1);
+    }
+    return x & mask;
+}
+
+/* The cell of sample index on a columns x rows grid (see mb_stratified_cell). */
+static uint32_t stratified_cell(uint64_t seed, uint64_t texel, uint32_t index, uint32_t cells)
+{
+    if (cells <= 1)
+        return 0;
+    uint32_t bits = 1;
+    while (bits < 32 && (1u << bits) < cells)
+        ++bits;
+    const uint64_t k = mb_hash4(seed, texel, 0, DIM_STRATIFIED_CELLS);
+    /* Cycle walking turns the bijection of [0, 2^bits) into one of [0, cells) (at most 2x the
+     * domain, so under two steps on average); distinct indices < cells get distinct cells. */
+    uint32_t c = index % cells;
+    do
+        c = keyed_bijection(c, k, bits);
+    while (c >= cells);
+    /* A random rotation makes every sample's cell exactly uniform over the grid whatever the
+     * bijection's quality, so the estimate stays unbiased when cells > count. */
+    uint64_t rotation = mix64(k ^ 0xd1b54a32d192ed03ull) % cells;
+    return (uint32_t)(((uint64_t)c + rotation) % cells);
+}
+
+uint32_t mb_stratified_cell(uint64_t seed, uint64_t texel, uint32_t index, uint32_t count)
+{
+    uint32_t columns, rows;
+    mb_stratified_grid(count, &columns, &rows);
+    return stratified_cell(seed, texel, index, columns * rows);
+}
+
+static void stratified_point(const mb_sampler *s, uint64_t texel, uint32_t index, uint32_t count,
+                             float out[2])
+{
+    uint32_t columns, rows;
+    mb_stratified_grid(count, &columns, &rows);
+    uint32_t cell = stratified_cell(s->seed, texel, index, columns * rows);
+    uint64_t h = mb_hash4(s->seed, texel, index, DIM_STRATIFIED_JITTER);
+    double jx = (double)(h >> 40) * (1.0 / 16777216.0), jy = (double)((h >> 8) & 0xffffffu) * (1.0 / 16777216.0);
+    /* In double, then clamped below 1: (c + j) / n rounded to float could reach 1.0f. */
+    float x = (float)(((double)(cell % columns) + jx) / columns);
+    float y = (float)(((double)(cell / columns) + jy) / rows);
+    out[0] = x < 1.0f ? x : 0x1.fffffep-1f;
+    out[1] = y < 1.0f ? y : 0x1.fffffep-1f;
+}
+
+/* ---------------------------------------------------------------- sobol */
+
+static inline uint32_t reverse_bits(uint32_t x)
+{
+    x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+    x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+    x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
+    x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
+    return (x >> 16) | (x << 16);
+}
+
+void mb_sobol_2d(uint32_t index, uint32_t out[2])
+{
+    /* Dimension 1's direction numbers are the rows of Pascal's triangle mod 2 (primitive
+     * polynomial x + 1, m_1 = 1): v_1 = 2^31, v_k = v_(k-1) ^ (v_(k-1) >> 1). */
+    uint32_t y = 0, v = 0x80000000u;
+    for (uint32_t i = index; i; i >>= 1, v ^= v >> 1)
+        if (i & 1)
+            y ^= v;
+    out[0] = reverse_bits(index);
+    out[1] = y;
+}
+
+/* A nested permutation of the bits of x, least significant first: each step changes bit k by a
+ * function of bits below k only (adding carries upward; x * even depends on lower bits), so
+ * applied to a bit-reversed coordinate it is an Owen scramble. The multipliers are Burley's
+ * (2020), chosen there for good mixing of the Laine-Karras construction. */
+static inline uint32_t nested_permute_low_first(uint32_t x, uint32_t seed)
+{
+    x += seed;
+    x ^= x * 0x6c50b47cu;
+    x ^= x * 0xb82f1e52u;
+    x ^= x * 0xc7afe638u;
+    x ^= x * 0x8d22f6e6u;
+    return x;
+}
+
+uint32_t mb_owen_scramble(uint32_t x, uint32_t seed)
+{
+    return reverse_bits(nested_permute_low_first(reverse_bits(x), seed));
+}
+
+static void sobol_point(const mb_sampler *s, uint64_t texel, uint32_t index, uint32_t count,
+                        float out[2])
+{
+    (void)count;
+    /* One 64-bit hash of (seed, texel) keys both coordinates' scrambles; the sample index does
+     * not enter it, so all of a texel's points share one scramble and stay a net. */
+    uint64_t k = mb_hash4(s->seed, texel, 0, DIM_SOBOL_SCRAMBLE);
+    uint32_t p[2];
+    mb_sobol_2d(index, p);
+    /* Dimension 0 is reverse_bits(index): its scramble needs no reversal of the index first. */
+    uint32_t x = reverse_bits(nested_permute_low_first(index, (uint32_t)k));
+    uint32_t y = mb_owen_scramble(p[1], (uint32_t)(k >> 32));
+    out[0] = unit_float(x);
+    out[1] = unit_float(y);
+}
+
+/* ---------------------------------------------------------------- kinds */
+
+const char *mb_sampler_name(mb_sampler_kind kind)
+{
+    static const char *const names[MB_SAMPLER_COUNT] = {"default", "random", "stratified", "sobol"};
+    return (unsigned)kind < MB_SAMPLER_COUNT ? names[kind] : NULL;
+}
+
+mb_sampler_kind mb_sampler_resolve(mb_sampler_kind kind)
+{
+    return kind > MB_SAMPLER_DEFAULT && kind < MB_SAMPLER_COUNT ? kind : MB_SAMPLER_RANDOM;
+}
+
 void mb_sampler_init(mb_sampler *s, mb_sampler_kind kind, uint64_t seed)
 {
-    s->kind = kind;
+    s->kind = mb_sampler_resolve(kind);
     s->seed = seed;
-    switch (kind) {
+    switch (s->kind) {
+    case MB_SAMPLER_STRATIFIED:
+        s->point = stratified_point;
+        break;
+    case MB_SAMPLER_SOBOL:
+        s->point = sobol_point;
+        break;
     case MB_SAMPLER_RANDOM:
     default:
         s->point = random_point;
         break;
     }
 }
+
+/* ---------------------------------------------------------------- hemisphere */
 
 void mb_cosine_hemisphere(const float p[2], float out[3])
 {

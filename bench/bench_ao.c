@@ -272,7 +272,7 @@ int main(int argc, char **argv)
         }
     }
     mb_sampler sampler;
-    mb_sampler_init(&sampler, MB_SAMPLER_RANDOM, st->seed);
+    mb_sampler_init(&sampler, st->sampler, st->seed); /* the bake's own */
     const float tfar = (float)st->ao_distance;
     const uint32_t n = (uint32_t)st->samples;
 

@@ -36,6 +36,9 @@ static const char usage_text[] =
     "  --samples N         AO rays per texel, cosine-weighted around the high poly's shading\n"
     "                      normal; a direction below the triangle's own plane is reflected\n"
     "                      above it (not counted as occluded)                     [64]\n"
+    "  --sampler NAME      where a texel's AO rays go: sobol (Owen-scrambled Sobol points,\n"
+    "                      scrambled per texel), stratified (jittered grid), random\n"
+    "                      (independent points)                                   [sobol]\n"
     "  --ao-distance D     occluder search distance in scene units, 0 = unlimited\n"
     "                                                   [10% of the high poly's bbox diagonal]\n"
     "  --ray-front D       projection search outward along the averaged normal (unused with\n"
@@ -202,6 +205,13 @@ static int parse_args(int argc, char **argv, bake_args *a)
             if (!mb_cli_parse_int(value, 1, 1 << 20, &n))
                 return mb_cli_usage_error(CMD, "--samples: '%s' is not a whole number in 1..%d", value, 1 << 20);
             o->samples = (int)n;
+        } else if (!strcmp(name, "--sampler")) {
+            int k = MB_SAMPLER_DEFAULT + 1;
+            while (k < MB_SAMPLER_COUNT && strcmp(value, mb_sampler_name((mb_sampler_kind)k)))
+                ++k;
+            if (k == MB_SAMPLER_COUNT)
+                return mb_cli_usage_error(CMD, "--sampler: '%s' is not random, stratified or sobol", value);
+            o->sampler = (mb_sampler_kind)k;
         } else if (!strcmp(name, "--ao-distance")) {
             if (!parse_distance(value, &d))
                 return mb_cli_usage_error(CMD, "--ao-distance: '%s' is not a distance >= 0", value);

@@ -101,7 +101,9 @@ static int section_options(json_t *root, const mb_report *r)
     if (!set(root, "options", o))
         return 0;
     int ok = set(o, "width", json_integer(s->width)) && set(o, "height", json_integer(s->height)) &&
-             set(o, "samples", json_integer(s->samples)) && set(o, "ao_distance", distance(s->ao_distance)) &&
+             set(o, "samples", json_integer(s->samples)) &&
+             set(o, "sampler", json_string(mb_sampler_name(s->sampler))) &&
+             set(o, "ao_distance", distance(s->ao_distance)) &&
              set(o, "ray_front", distance(s->ray_front)) && set(o, "ray_back", distance(s->ray_back)) &&
              set(o, "supersample", json_integer(s->supersample)) &&
              set(o, "padding", s->padding == MB_PADDING_INFINITE ? json_string("inf")

@@ -280,6 +280,21 @@ typedef struct mb_source {
  * the stage began. Called from one thread at a time, at most about 10 times a second. */
 typedef void (*mb_progress_fn)(void *user, const char *stage, double fraction, double elapsed_seconds);
 
+/* Where the AO rays of a texel go on the hemisphere (bake/sampler.h documents each). */
+typedef enum mb_sampler_kind {
+    MB_SAMPLER_DEFAULT = 0, /* sobol: the most accurate per ray on bench_accuracy */
+    MB_SAMPLER_RANDOM,      /* independent random points; error falls as samples^-1/2 */
+    MB_SAMPLER_STRATIFIED,  /* a jittered grid laid out for the sample count */
+    MB_SAMPLER_SOBOL,       /* Owen-scrambled Sobol (0,2)-sequence, scrambled per texel */
+    MB_SAMPLER_COUNT
+} mb_sampler_kind;
+
+/* "random", "stratified", "sobol" ("default" for MB_SAMPLER_DEFAULT); NULL when out of range. */
+const char *mb_sampler_name(mb_sampler_kind kind);
+
+/* The concrete sampler a kind means (MB_SAMPLER_DEFAULT -> MB_SAMPLER_SOBOL); others unchanged. */
+mb_sampler_kind mb_sampler_resolve(mb_sampler_kind kind);
+
 #define MB_PADDING_NONE (-1)
 #define MB_PADDING_INFINITE (-2)
 
@@ -293,6 +308,7 @@ typedef struct mb_bake_options {
     int supersample;        /* K: K x K sub-texel positions; the AO rays are spread over them; 0 -> 1 */
     int padding;            /* texels of dilation; 0 -> 16; MB_PADDING_NONE; MB_PADDING_INFINITE */
     uint64_t seed;          /* random stream key; 0 is a valid seed */
+    mb_sampler_kind sampler; /* AO ray directions; 0 -> MB_SAMPLER_SOBOL */
     int threads;            /* 0 -> all cores */
     int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
     int tile_size;          /* texels per tile side; 0 -> 64 */
@@ -315,6 +331,7 @@ typedef struct mb_bake_stats {
     uint64_t seed;
     /* The resolved options (defaults filled in). */
     int width, height, samples, supersample, padding, tile_size;
+    mb_sampler_kind sampler;    /* never MB_SAMPLER_DEFAULT */
     double ao_distance, ray_front, ray_back;
 } mb_bake_stats;
 
