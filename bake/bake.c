@@ -8,13 +8,16 @@
  * all its sub-positions, covered or not) always uses sample index i of the random stream, keyed
  * by the texel's global index y*W + x, so no result depends on the tile size or thread count.
  * A texel's value is the open fraction over the rays of its covered sub-positions that hit the
- * high poly (the mean over those sub-positions weighted by their ray counts).
+ * high poly (the mean over those sub-positions weighted by their ray counts). With adaptive
+ * sampling (ao_error > 0) that rule does not apply: bake/adaptive.c traces the texel's rays in
+ * batches spread over the sub-positions that hit.
  *
  * Texels that are not valid (uncovered, or covered but every projection missed) hold the
  * channel's neutral value (AO 1) until padding fills those within reach of valid ones.
  */
 #include "maskbake.h"
 
+#include "bake/adaptive.h"
 #include "bake/ao.h"
 #include "bake/dilate.h"
 #include "bake/project.h"
@@ -92,6 +95,15 @@ static mb_result resolve_options(const mb_mesh *low, const mb_mesh *high, const 
     if ((unsigned)o->sampler >= MB_SAMPLER_COUNT)
         return mb_error_set(err, MB_ERR_USAGE, "sampler %d unknown", (int)o->sampler);
     st->sampler = mb_sampler_resolve(o->sampler);
+    if (o->ao_error != 0) {
+        mb_adaptive a;
+        mb_result r = mb_adaptive_init(&a, o->ao_error, o->samples_min, o->samples_max, st->sampler, err);
+        if (r != MB_OK)
+            return r;
+        st->ao_error = a.target;
+        st->samples_min = (int)a.samples_min;
+        st->samples_max = (int)a.samples_max;
+    }
     for (int ch = 0; ch < MB_CH_COUNT; ++ch) {
         const mb_source *s = &o->sources[ch];
         if (s->kind != MB_SOURCE_DEFAULT && s->kind != MB_SOURCE_CONSTANT && s->kind != MB_SOURCE_AO)
@@ -118,11 +130,13 @@ typedef struct bake_job {
     const mb_raster_bins *bins;
     const mb_projector *projector;
     const mb_ao_tracer *tracer;
+    const mb_adaptive *adaptive; /* NULL: a fixed ray count */
     mb_bake_plan plan;
     int width, supersample;
     uint32_t samples;
     float *ao;          /* width * height, or NULL */
     uint8_t *coverage, *miss;
+    float *ao_rays, *ao_error; /* with adaptive */
 } bake_job;
 
 typedef struct tile_counts {
@@ -138,6 +152,7 @@ static inline uint32_t rays_of_sub(uint32_t samples, uint32_t n, uint32_t j)
 
 static void bake_tile(const bake_job *job, int tile, mb_texel_sample *samples, tile_counts *c)
 {
+    mb_surface_hit hit[MB_MAX_SUPERSAMPLE * MB_MAX_SUPERSAMPLE];
     mb_raster_tile_stats rs;
     int x0, y0, w, h;
     mb_raster_tile(job->low, job->bins, tile, job->supersample, samples, &rs);
@@ -159,15 +174,22 @@ static void bake_tile(const bake_job *job, int tile, mb_texel_sample *samples, t
                 covered = 1;
                 if (!job->plan.high)
                     continue;
-                mb_surface_hit hit;
-                if (!mb_project_sample(job->projector, &sub[j], &hit, &c->rays_projection))
+                if (!mb_project_sample(job->projector, &sub[j], &hit[hits], &c->rays_projection))
                     continue;
-                ++hits;
-                if (job->plan.ao) {
+                if (job->plan.ao && !job->adaptive) {
                     uint32_t n = rays_of_sub(job->samples, kk, j);
-                    open += mb_ao_trace(job->tracer, &hit, texel, first, n, total);
+                    open += mb_ao_trace(job->tracer, &hit[hits], texel, first, n, total);
                     traced += n;
                 }
+                ++hits;
+            }
+            if (job->plan.ao && job->adaptive) {
+                mb_adaptive_texel at;
+                mb_adaptive_trace_texel(job->adaptive, job->tracer, hit, (uint32_t)hits, texel, &at);
+                open = at.open;
+                traced = at.rays;
+                job->ao_rays[texel] = (float)at.rays;
+                job->ao_error[texel] = at.half_width;
             }
             int missed = covered && job->plan.high && !hits;
             job->coverage[texel] = (uint8_t)covered;
@@ -291,7 +313,12 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     out->miss = calloc(texels, 1);
     float *ao = plan.ao ? malloc(texels * sizeof(float)) : NULL;
     int ao_owned = 0; /* once out->channels holds ao, mb_bake_result_free releases it */
-    if (!out->coverage || !out->miss || (plan.ao && !ao)) {
+    if (plan.ao && st->ao_error > 0) {
+        out->ao_rays = calloc(texels, sizeof(float));
+        out->ao_error = calloc(texels, sizeof(float));
+    }
+    if (!out->coverage || !out->miss || (plan.ao && !ao) ||
+        (plan.ao && st->ao_error > 0 && (!out->ao_rays || !out->ao_error))) {
         r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for %dx%d output planes", W, H);
         goto fail;
     }
@@ -322,8 +349,10 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     mb_projector projector = {&scene, low, low_normals, opts->cage, (float)st->ray_front,
                               (float)st->ray_back};
     mb_ao_tracer tracer = {&scene, &sampler, (float)st->ao_distance};
-    bake_job job = {low, &bins, &projector, &tracer, plan, W, st->supersample,
-                    (uint32_t)st->samples, ao, out->coverage, out->miss};
+    mb_adaptive adaptive = {st->ao_error, (uint32_t)st->samples_min, (uint32_t)st->samples_max};
+    bake_job job = {low, &bins, &projector, &tracer, st->ao_error > 0 ? &adaptive : NULL, plan, W,
+                    st->supersample, (uint32_t)st->samples, ao, out->coverage, out->miss,
+                    out->ao_rays, out->ao_error};
     tile_counts counts = {0, 0, 0, 0, 0};
     r = bake_tiles(&job, st->threads, opts->progress, opts->progress_user, &counts, err);
     if (r == MB_OK && scene.device_error[0])
@@ -415,5 +444,7 @@ void mb_bake_result_free(mb_bake_result *result)
         free(result->channels[ch]);
     free(result->coverage);
     free(result->miss);
+    free(result->ao_rays);
+    free(result->ao_error);
     memset(result, 0, sizeof *result);
 }

@@ -39,6 +39,11 @@ static const char usage_text[] =
     "  --sampler NAME      where a texel's AO rays go: sobol (Owen-scrambled Sobol points,\n"
     "                      scrambled per texel), stratified (jittered grid), random\n"
     "                      (independent points)                                   [sobol]\n"
+    "  --ao-error E        adaptive sampling: each texel traces --samples-min rays, then\n"
+    "                      doubles until the 95%% confidence half-width of its AO is at most E\n"
+    "                      (or --samples-max); replaces --samples          [off: fixed count]\n"
+    "  --samples-min N     first batch of --ao-error, a power of two >= 8         [16]\n"
+    "  --samples-max N     cap of --ao-error, a power of two                      [1024]\n"
     "  --ao-distance D     occluder search distance in scene units, 0 = unlimited\n"
     "                                                   [10% of the high poly's bbox diagonal]\n"
     "  --ray-front D       projection search outward along the averaged normal (unused with\n"
@@ -66,7 +71,9 @@ static const char usage_text[] =
     "  --depth 8|16        bits per channel of mask.png and orm.png                [8]\n"
     "  --no-dither         plain rounding for 8-bit output; by default 8-bit output is\n"
     "                      dithered (deterministic, keyed by --seed) so AO does not band\n"
-    "  --channels-exr      also write ao.exr, coverage.exr, miss.exr (float)\n"
+    "  --channels-exr      also write ao.exr, coverage.exr, miss.exr (float); with\n"
+    "                      --ao-error also ao_rays.exr (rays per texel) and ao_error.exr\n"
+    "                      (the half-width each texel reached)\n"
     "  --glb               write model.glb instead of model.gltf + model.bin\n"
     "  --progress=MODE     tty (bar on stderr), json (one JSON line per update on stderr),\n"
     "                      none, or auto (tty when stderr is a terminal)          [auto]\n"
@@ -212,6 +219,14 @@ static int parse_args(int argc, char **argv, bake_args *a)
             if (k == MB_SAMPLER_COUNT)
                 return mb_cli_usage_error(CMD, "--sampler: '%s' is not random, stratified or sobol", value);
             o->sampler = (mb_sampler_kind)k;
+        } else if (!strcmp(name, "--ao-error")) {
+            if (!mb_cli_parse_double(value, &d) || !(d > 0 && d < 1))
+                return mb_cli_usage_error(CMD, "--ao-error: '%s' is not a number in (0, 1)", value);
+            o->ao_error = d;
+        } else if (!strcmp(name, "--samples-min") || !strcmp(name, "--samples-max")) {
+            if (!mb_cli_parse_int(value, 8, 1 << 20, &n) || (n & (n - 1)))
+                return mb_cli_usage_error(CMD, "%s: '%s' is not a power of two in 8..%d", name, value, 1 << 20);
+            *(!strcmp(name, "--samples-min") ? &o->samples_min : &o->samples_max) = (int)n;
         } else if (!strcmp(name, "--ao-distance")) {
             if (!parse_distance(value, &d))
                 return mb_cli_usage_error(CMD, "--ao-distance: '%s' is not a distance >= 0", value);
@@ -273,6 +288,10 @@ static int parse_args(int argc, char **argv, bake_args *a)
         return mb_cli_usage_error(CMD, "--high is required");
     if (!a->out)
         return mb_cli_usage_error(CMD, "--out is required");
+    if ((a->opts.samples_min || a->opts.samples_max) && a->opts.ao_error == 0)
+        return mb_cli_usage_error(CMD, "--samples-min and --samples-max need --ao-error");
+    if (a->opts.samples && a->opts.ao_error != 0)
+        return mb_cli_usage_error(CMD, "--samples and --ao-error exclude each other (use --samples-max)");
     if (a->quiet)
         a->progress = MB_PROGRESS_NONE;
     return 0;
@@ -280,7 +299,7 @@ static int parse_args(int argc, char **argv, bake_args *a)
 
 /* The outputs of one run, in DIR. */
 enum { OUT_MASK, OUT_ORM, OUT_MODEL, OUT_MODEL_BIN, OUT_AO_EXR, OUT_COVERAGE_EXR, OUT_MISS_EXR,
-       OUT_REPORT, OUT_COUNT };
+       OUT_AO_RAYS_EXR, OUT_AO_ERROR_EXR, OUT_REPORT, OUT_COUNT };
 
 typedef struct output_files {
     char path[OUT_COUNT][PATH_MAX];
@@ -290,7 +309,8 @@ typedef struct output_files {
 static mb_result plan_outputs(const bake_args *a, output_files *f, mb_error *err)
 {
     static const char *const names[OUT_COUNT] = {"mask.png", "orm.png", "model.gltf", "model.bin",
-                                                 "ao.exr", "coverage.exr", "miss.exr", "report.json"};
+                                                 "ao.exr", "coverage.exr", "miss.exr", "ao_rays.exr",
+                                                 "ao_error.exr", "report.json"};
     for (int i = 0; i < OUT_COUNT; ++i) {
         const char *name = i == OUT_MODEL && a->glb ? "model.glb" : names[i];
         if (snprintf(f->path[i], sizeof f->path[i], "%s/%s", a->out, name) >= (int)sizeof f->path[i])
@@ -299,6 +319,9 @@ static mb_result plan_outputs(const bake_args *a, output_files *f, mb_error *err
     }
     f->wanted[OUT_MODEL_BIN] = !a->glb;
     f->wanted[OUT_AO_EXR] = f->wanted[OUT_COVERAGE_EXR] = f->wanted[OUT_MISS_EXR] = a->channels_exr;
+    mb_bake_plan plan;
+    mb_bake_plan_passes(&a->opts, &plan);
+    f->wanted[OUT_AO_RAYS_EXR] = f->wanted[OUT_AO_ERROR_EXR] = a->channels_exr && plan.ao && a->opts.ao_error > 0;
     return MB_OK;
 }
 
@@ -408,6 +431,12 @@ static mb_result write_outputs(const bake_args *a, const output_files *f, const 
             (r = write_exr(f->path[OUT_COVERAGE_EXR], cov, res->height, err)) != MB_OK ||
             (r = write_exr(f->path[OUT_MISS_EXR], miss, res->height, err)) != MB_OK)
             return r;
+        if (f->wanted[OUT_AO_RAYS_EXR]) {
+            plane_rows rays = {res->ao_rays, NULL, 0, res->width}, half = {res->ao_error, NULL, 0, res->width};
+            if ((r = write_exr(f->path[OUT_AO_RAYS_EXR], rays, res->height, err)) != MB_OK ||
+                (r = write_exr(f->path[OUT_AO_ERROR_EXR], half, res->height, err)) != MB_OK)
+                return r;
+        }
     }
     return MB_OK;
 }
@@ -488,7 +517,7 @@ int mb_cmd_bake(int argc, char **argv)
     for (int o = 0; o < OUT_COUNT; ++o)
         if (files.wanted[o])
             written[n_written++] = files.path[o];
-    mb_report report = {&res.stats, &a.opts, a.low, a.high, a.cage, written, n_written,
+    mb_report report = {&res.stats, &a.opts, &res, a.low, a.high, a.cage, written, n_written,
                         seconds_load, seconds_write, mb_seconds_now() - t_start, mb_peak_rss_bytes()};
     if ((r = mb_report_write(files.path[OUT_REPORT], &report, &err)) != MB_OK)
         goto done;

@@ -117,9 +117,67 @@ static int section_options(json_t *root, const mb_report *r)
     return ok;
 }
 
+/* Adaptive sampling (only when it ran): the settings, rays per valid texel (mean, p50, p99,
+ * max and a histogram by count: every texel stops at a power of two) and the half-widths
+ * reached, with how many texels stopped at samples_max above the target. */
+static int section_adaptive(json_t *root, const mb_report *r)
+{
+    const mb_bake_stats *s = r->stats;
+    const mb_bake_result *res = r->result;
+    if (!(s->ao_error > 0) || !res || !res->ao_rays)
+        return 1;
+    enum { BINS = 21 }; /* 2^0 .. 2^20 rays */
+    uint64_t bins[BINS] = {0}, valid = 0, above = 0;
+    double rays = 0, half = 0, half_max = 0;
+    for (uint64_t i = 0; i < s->texels; ++i) {
+        if (!res->coverage[i] || res->miss[i])
+            continue;
+        uint32_t n = (uint32_t)res->ao_rays[i];
+        int b = 0;
+        while (b + 1 < BINS && (1u << (b + 1)) <= n)
+            ++b;
+        ++bins[b];
+        ++valid;
+        rays += n;
+        half += res->ao_error[i];
+        half_max = fmax(half_max, res->ao_error[i]);
+        above += res->ao_error[i] > s->ao_error;
+    }
+    /* The smallest count with at least q of the texels at or below it. */
+    uint32_t quantile[2] = {0, 0}, most = 0;
+    const double q[2] = {0.5, 0.99};
+    for (int k = 0; k < 2; ++k) {
+        uint64_t cum = 0;
+        for (int b = 0; b < BINS; ++b) {
+            cum += bins[b];
+            if (valid && (double)cum >= q[k] * (double)valid) {
+                quantile[k] = 1u << b;
+                break;
+            }
+        }
+    }
+    json_t *a = json_object(), *per = json_object(), *hist = json_object(), *hw = json_object();
+    if (!set(root, "adaptive", a) || !set(a, "ao_error", json_real(s->ao_error)) ||
+        !set(a, "samples_min", json_integer(s->samples_min)) || !set(a, "samples_max", json_integer(s->samples_max)) ||
+        !set(a, "rays_per_texel", per) || !set(a, "histogram", hist) || !set(a, "half_width", hw))
+        return 0;
+    for (int b = 0; b < BINS; ++b)
+        if (bins[b]) {
+            char key[16];
+            snprintf(key, sizeof key, "%u", 1u << b);
+            if (!set(hist, key, count(bins[b])))
+                return 0;
+            most = 1u << b;
+        }
+    return set(per, "mean", json_real(valid ? rays / (double)valid : 0)) &&
+           set(per, "p50", json_integer(quantile[0])) && set(per, "p99", json_integer(quantile[1])) &&
+           set(per, "max", json_integer(most)) && set(hw, "mean", json_real(valid ? half / (double)valid : 0)) &&
+           set(hw, "max", json_real(half_max)) && set(hw, "texels_above_target", count(above));
+}
+
 static const report_section_fn sections[] = {
     section_identity, section_texels, section_rays, section_seconds,
-    section_memory, section_files, section_options,
+    section_memory, section_files, section_options, section_adaptive,
 };
 
 mb_result mb_report_write(const char *path, const mb_report *report, mb_error *err)

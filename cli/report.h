@@ -12,6 +12,7 @@
 typedef struct mb_report {
     const mb_bake_stats *stats;     /* resolved options and counts of the bake */
     const mb_bake_options *options; /* as passed to mb_bake (channel sources, floor) */
+    const mb_bake_result *result;   /* the planes (adaptive rays per texel), or NULL */
     const char *low, *high, *cage;  /* input paths (cage may be NULL) */
     const char *const *outputs;     /* output paths written, output_count of them */
     int output_count;

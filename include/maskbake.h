@@ -309,6 +309,12 @@ typedef struct mb_bake_options {
     int padding;            /* texels of dilation; 0 -> 16; MB_PADDING_NONE; MB_PADDING_INFINITE */
     uint64_t seed;          /* random stream key; 0 is a valid seed */
     mb_sampler_kind sampler; /* AO ray directions; 0 -> MB_SAMPLER_SOBOL */
+    /* Adaptive AO sampling (off when ao_error is 0): each texel traces samples_min, then doubles
+     * until the 95% confidence half-width of its AO is at most ao_error, or samples_max rays
+     * (bake/adaptive.h). samples and the supersample ray spreading then do not apply. */
+    double ao_error;        /* target half-width, > 0 to enable */
+    int samples_min;        /* power of two >= 8; 0 -> 16 */
+    int samples_max;        /* power of two >= samples_min, <= 2^20; 0 -> 1024 */
     int threads;            /* 0 -> all cores */
     int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
     int tile_size;          /* texels per tile side; 0 -> 64 */
@@ -332,6 +338,8 @@ typedef struct mb_bake_stats {
     /* The resolved options (defaults filled in). */
     int width, height, samples, supersample, padding, tile_size;
     mb_sampler_kind sampler;    /* never MB_SAMPLER_DEFAULT */
+    double ao_error;            /* 0 when adaptive sampling is off */
+    int samples_min, samples_max; /* adaptive bounds (0 when off) */
     double ao_distance, ray_front, ray_back;
 } mb_bake_stats;
 
@@ -340,6 +348,8 @@ typedef struct mb_bake_result {
     float *channels[MB_CH_COUNT]; /* baked planes (width * height), NULL where a channel is not baked */
     uint8_t *coverage;            /* 1 where a low-poly triangle covers the texel */
     uint8_t *miss;                /* 1 where covered but the projection missed */
+    float *ao_rays;               /* adaptive sampling only (else NULL): AO rays per texel */
+    float *ao_error;              /* adaptive sampling only (else NULL): the 95% half-width reached */
     mb_bake_stats stats;
 } mb_bake_result;
 
