@@ -201,7 +201,9 @@ const char *mb_sampler_name(mb_sampler_kind kind)
 
 mb_sampler_kind mb_sampler_resolve(mb_sampler_kind kind)
 {
-    return kind > MB_SAMPLER_DEFAULT && kind < MB_SAMPLER_COUNT ? kind : MB_SAMPLER_RANDOM;
+    /* sobol by measurement: the lowest RMSE of the three at every count from 16 to 4096 on every
+     * fixture of bench_accuracy (NOTES-sampler.md has the tables). */
+    return kind > MB_SAMPLER_DEFAULT && kind < MB_SAMPLER_COUNT ? kind : MB_SAMPLER_SOBOL;
 }
 
 void mb_sampler_init(mb_sampler *s, mb_sampler_kind kind, uint64_t seed)

@@ -1,47 +1,67 @@
-/* bench_accuracy.c - what accuracy costs in time: AO error against exact references versus
- * bake seconds and rays, so a user picks a sample count and supersampling knowingly.
+/* bench_accuracy.c - what accuracy costs in time: AO error against exact or converged references
+ * versus bake seconds and rays, per sampler, sample count, supersampling and adaptive target,
+ * plus the price of the other knobs (AO distance, projection search distances, robust or fast
+ * BVH). Prints figures; asserts nothing about them.
  *
- * Bakes AO with mb_bake (infinite AO distance, no padding, a fixed seed, all cores) on the
- * fixtures with closed-form answers: the well (r = 1, h = 1, 128 segments), the trench
- * (w = 1, h = 1, L = 200) and the wall (H = 1, floor from a = 0.05 to 2.05). Each run is
- * compared, over covered texels whose projection hit, with the analytic AO at the texel
- * centre's floor position (the UV -> position maps documented in fixtures.h, checked here
- * against the low poly's vertices): RMSE, p99 and max absolute error, mean signed error (bias),
- * bake seconds (stats.seconds_bake, which includes rasterization and projection), AO rays and
- * Mrays/s. Also prints, per fixture and size, the least-squares slope of log RMSE against
- * log samples (independent random rays give -0.5), the RMSE pure ray noise would give
- * (sqrt(mean V(1-V) / rays per texel), the estimator being binomial), a model-free estimate of
- * the systematic (raster, projection, geometry) error from two seeds of a separate 64x64 bake
- * with many rays (E[e1 e2] = mean s^2 because the two runs' noise is independent), and the
- * RMSE an 8-bit store adds.
+ * Fixtures (all baked at SIZE x SIZE, no padding, a fixed seed, all cores):
+ * - well (r = 1, h = 1, 128 segments), trench (w = 1, h = 1, L = 200), wall (H = 1, floor
+ *   from a = 0.05 to 2.05), unlimited AO distance: compared with the closed-form AO at the
+ *   texel centre (fixtures.h's UV -> position maps, checked against the low poly's corners);
+ * - sculpt (mb_fixture_sculpt, 200k triangles, default AO distance): compared with a converged
+ *   reference, the mean of two sobol bakes of REF samples with seeds independent of the runs.
+ *   Half their difference estimates the reference's own RMSE, which is printed: it inflates
+ *   the measured RMSE by under 5% at the largest sweep count.
+ * Supersampled bakes estimate the mean AO over the texel's footprint, a different quantity from
+ * the centre value; they are also compared with a footprint reference (analytic: the mean over
+ * 8 x 8 points of the texel; sculpt: two 4 x 4-supersampled bakes), column rmse_footprint.
  *
- * usage: bench_accuracy [--quick] [--csv FILE] [--seed N] [--threads N] [--repeat N]
- *   --quick     size 64, samples 16/64/256, supersample 2 at 64; floor at 1024 samples (~5 s)
- *   default     sizes 64 and 128, samples 16..1024 (powers of 2), supersample 2 at 64 and 256;
- *               floor at 16384 samples (about 80 s on 2 cores, two thirds of it the floor)
- *   --csv FILE  where the CSV goes (default bench-accuracy.csv in the working directory)
- *   --repeat N  bake each point N times and keep the fastest (the result bits are identical)
- * stdout is a Markdown table (README-embeddable) followed by the summary lines; progress goes
- * to stderr. Not a test: it prints figures and asserts nothing about them. */
+ * Per run: RMSE, p99 and max |error|, bias (mean signed error), bake seconds (stats.seconds_bake:
+ * rasterization, projection and AO), AO rays, Mrays/s; for adaptive runs also the fraction of
+ * texels within their own reported half-width and within the target.
+ *
+ * usage: bench_accuracy [--quick] [--out DIR] [--seed N] [--threads N] [--repeat N]
+ *   --quick    SIZE 48, samples 16/64/256/1024, REF 4096, adaptive 0.05/0.02 (under a minute)
+ *   default    SIZE 64, samples 16..4096 (powers of 2), REF 16384, adaptive 0.05..0.005
+ *   --out DIR  writes DIR/accuracy.csv and DIR/accuracy_knobs.csv (default bench-results)
+ *   --repeat N bake each point N times and keep the fastest (the bits are identical)
+ * stdout is Markdown (tables README can embed); progress goes to stderr. bench/accuracy.gp plots
+ * the CSV (scripts/bench_accuracy.sh runs both). */
 #define _GNU_SOURCE /* sched_getaffinity, for the same CPU count `nproc` prints */
+#include "bake/ao.h"
+#include "bake/sampler.h"
+#include "bake/scene.h"
 #include "fixtures.h"
 #include "maskbake.h"
 
+#include <errno.h>
 #include <math.h>
+#include <omp.h>
 #include <sched.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#if defined(__SSE2__) || defined(__x86_64__)
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+#endif
+
+#define SCULPT_TRIANGLES 200000
+#define FOOTPRINT_GRID 8
 
 /* ---------------------------------------------------------------- fixtures and references */
 
-typedef enum fixture_kind { FIX_WELL, FIX_TRENCH, FIX_WALL } fixture_kind;
+typedef enum fixture_kind { FIX_WELL, FIX_TRENCH, FIX_WALL, FIX_SCULPT } fixture_kind;
 
 typedef struct fixture {
     const char *name;
     fixture_kind kind;
-    double p[3];        /* well: r, h, -; trench: w, h, L; wall: H, a0, a1 */
+    double p[3];        /* well: r, h, segments; trench: w, h, L; wall: H, a0, a1 */
+    double ao_distance; /* INFINITY for the analytic fixtures, 0 (the default) for the sculpt */
     mb_mesh low, high;
+    /* Truth per texel (NAN where not valid): the centre value and the footprint mean. */
+    double *centre, *footprint;
+    double ref_rmse[2]; /* sculpt: estimated RMSE of the two references (0 when exact) */
 } fixture;
 
 /* Floor position (x, z) of the low poly's point at (u, v), as fixtures.h documents it. */
@@ -63,11 +83,13 @@ static void fixture_floor_xz(const fixture *f, double u, double v, double *x, do
         *x = f->p[1] + u * (f->p[2] - f->p[1]);
         *z = (v - 0.5) * 2.0 * f->p[0];
         break;
+    case FIX_SCULPT:
+        break;
     }
 }
 
 /* Exact AO (cosine-weighted open fraction, infinite distance) at the floor point under (u, v). */
-static double fixture_reference(const fixture *f, double u, double v)
+static double fixture_exact(const fixture *f, double u, double v)
 {
     double x, z;
     fixture_floor_xz(f, u, v, &x, &z);
@@ -78,6 +100,8 @@ static double fixture_reference(const fixture *f, double u, double v)
         return mb_fixture_trench_ao(f->p[0], f->p[1], x);
     case FIX_WALL:
         return mb_fixture_wall_ao(f->p[0], x);
+    case FIX_SCULPT:
+        break;
     }
     return NAN;
 }
@@ -91,6 +115,8 @@ static mb_result fixture_build(fixture *f, mb_error *err)
         return mb_fixture_trench(f->p[0], f->p[1], f->p[2], &f->low, &f->high, err);
     case FIX_WALL:
         return mb_fixture_wall(f->p[0], f->p[1], f->p[2], &f->low, &f->high, err);
+    case FIX_SCULPT:
+        return mb_fixture_sculpt(SCULPT_TRIANGLES, &f->low, &f->high, err);
     }
     return mb_error_set(err, MB_ERR_USAGE, "unknown fixture");
 }
@@ -100,7 +126,7 @@ static mb_result fixture_build(fixture *f, mb_error *err)
 static mb_result fixture_check_uv_map(const fixture *f, mb_error *err)
 {
     const mb_mesh *m = &f->low;
-    for (size_t c = 0; c < 3 * m->triangle_count; ++c) {
+    for (size_t c = 0; f->kind != FIX_SCULPT && c < 3 * m->triangle_count; ++c) {
         const double *pos = m->positions + 3 * (size_t)m->indices[c];
         double x, z;
         fixture_floor_xz(f, m->uvs[2 * c], m->uvs[2 * c + 1], &x, &z);
@@ -113,51 +139,56 @@ static mb_result fixture_check_uv_map(const fixture *f, mb_error *err)
     return MB_OK;
 }
 
-/* ---------------------------------------------------------------- one run */
-
-typedef struct run_config {
-    int size, supersample, samples;
-} run_config;
-
-typedef struct run_result {
-    run_config cfg;
-    uint64_t texels;      /* texels compared: covered and found on the high poly */
-    uint64_t rays;
-    int threads;          /* as the bake resolved them */
-    double seconds, mrays;
-    double rmse, p99, max, bias;
-    double noise_rmse;    /* RMSE pure binomial ray noise would give */
-    double bias_se;       /* standard error of bias from ray noise alone */
-    double sys_ms, sys_se; /* floor runs: two-seed mean square of the systematic error, its
-                            * standard error; NAN in the sweep */
-} run_result;
+/* ---------------------------------------------------------------- bakes */
 
 typedef struct bench_settings {
+    int size, threads, repeat;
     uint64_t seed;
-    int threads, repeat;
 } bench_settings;
 
-static int compare_double(const void *a, const void *b)
+/* One bake configuration. */
+typedef struct bake_spec {
+    mb_sampler_kind sampler;
+    int supersample, samples;  /* samples unused when ao_error > 0 */
+    double ao_error;           /* > 0: adaptive, samples_min 16, samples_max below */
+    int samples_max;
+    double ao_distance, ray_distance; /* 0: the fixture's own / the default */
+} bake_spec;
+
+/* What a bake left for the comparison. */
+typedef struct bake_output {
+    float *ao, *half_width;    /* half_width NULL unless adaptive */
+    uint8_t *valid;
+    mb_bake_stats stats;       /* seconds_bake is the fastest of the repeats */
+} bake_output;
+
+static void bake_output_free(bake_output *b)
 {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
+    free(b->ao);
+    free(b->half_width);
+    free(b->valid);
+    memset(b, 0, sizeof *b);
 }
 
-/* Bakes one configuration (the fastest of `repeat` bakes counts) and keeps the AO plane in
- * *ao (caller frees) for the cross-seed estimate. */
-static mb_result bake_once(const fixture *f, const run_config *cfg, uint64_t seed, const bench_settings *bs,
-                           float **ao, uint8_t **valid, mb_bake_stats *stats, mb_error *err)
+static mb_result bake_fixture(const fixture *f, const bake_spec *spec, uint64_t seed, const bench_settings *bs,
+                              bake_output *out, mb_error *err)
 {
+    memset(out, 0, sizeof *out);
     mb_bake_options o;
     memset(&o, 0, sizeof o);
-    o.width = o.height = cfg->size;
-    o.samples = cfg->samples;
-    o.supersample = cfg->supersample;
-    o.ao_distance = INFINITY;
+    o.width = o.height = bs->size;
+    o.samples = spec->ao_error > 0 ? 0 : spec->samples;
+    o.sampler = spec->sampler;
+    o.supersample = spec->supersample;
+    o.ao_error = spec->ao_error;
+    o.samples_max = spec->ao_error > 0 ? spec->samples_max : 0;
+    o.ao_distance = spec->ao_distance > 0 ? spec->ao_distance : f->ao_distance;
+    o.ray_front = o.ray_back = spec->ray_distance;
     o.padding = MB_PADDING_NONE;
     o.seed = seed;
     o.threads = bs->threads;
     double best = INFINITY;
+    const size_t n = (size_t)bs->size * (size_t)bs->size;
     for (int rep = 0; rep < bs->repeat; ++rep) {
         mb_bake_result res;
         mb_result r = mb_bake(&f->low, &f->high, &o, &res, err);
@@ -168,124 +199,324 @@ static mb_result bake_once(const fixture *f, const run_config *cfg, uint64_t see
             mb_bake_result_free(&res);
             continue;
         }
-        *stats = res.stats;
-        stats->seconds_bake = best;
-        size_t n = (size_t)cfg->size * (size_t)cfg->size;
-        *ao = malloc(n * sizeof **ao);
-        *valid = malloc(n);
-        if (!*ao || !*valid || !res.channels[MB_CH_AO]) {
-            free(*ao);
-            free(*valid);
-            *ao = NULL;
-            *valid = NULL;
+        out->stats = res.stats;
+        out->stats.seconds_bake = best;
+        out->ao = malloc(n * sizeof *out->ao);
+        out->valid = malloc(n);
+        out->half_width = res.ao_error ? malloc(n * sizeof *out->half_width) : NULL;
+        if (!out->ao || !out->valid || (res.ao_error && !out->half_width) || !res.channels[MB_CH_AO]) {
             mb_bake_result_free(&res);
+            bake_output_free(out);
             return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory (or no AO plane)", f->name);
         }
-        memcpy(*ao, res.channels[MB_CH_AO], n * sizeof **ao);
+        memcpy(out->ao, res.channels[MB_CH_AO], n * sizeof *out->ao);
+        if (res.ao_error)
+            memcpy(out->half_width, res.ao_error, n * sizeof *out->half_width);
         for (size_t i = 0; i < n; ++i)
-            (*valid)[i] = res.coverage[i] && !res.miss[i];
+            out->valid[i] = res.coverage[i] && !res.miss[i];
         mb_bake_result_free(&res);
     }
     return MB_OK;
 }
 
-/* Exact AO at every texel centre, row-major (row j is v in [j/S, (j+1)/S)). */
-static double *reference_plane(const fixture *f, int size)
+/* The truth planes. Analytic fixtures: exact centre values and 8 x 8 footprint means. The
+ * sculpt: the mean of two sobol bakes with seeds no run uses (ss 1 for the centre, ss 4 for
+ * the footprint); each plane's RMSE is estimated as rms(a - b) / 2 (a and b independent). */
+static mb_result fixture_truth(fixture *f, const bench_settings *bs, int ref_samples, mb_error *err)
 {
-    double *ref = malloc((size_t)size * (size_t)size * sizeof *ref);
-    if (!ref)
-        return NULL;
-    for (int j = 0; j < size; ++j)
-        for (int i = 0; i < size; ++i)
-            ref[(size_t)j * size + i] = fixture_reference(f, (i + 0.5) / size, (j + 0.5) / size);
-    return ref;
+    const int S = bs->size;
+    const size_t n = (size_t)S * S;
+    f->centre = malloc(n * sizeof *f->centre);
+    f->footprint = malloc(n * sizeof *f->footprint);
+    if (!f->centre || !f->footprint)
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", f->name);
+    if (f->kind != FIX_SCULPT) {
+        for (int j = 0; j < S; ++j)
+            for (int i = 0; i < S; ++i) {
+                double sum = 0;
+                for (int b = 0; b < FOOTPRINT_GRID; ++b)
+                    for (int a = 0; a < FOOTPRINT_GRID; ++a)
+                        sum += fixture_exact(f, (i + (a + 0.5) / FOOTPRINT_GRID) / S, (j + (b + 0.5) / FOOTPRINT_GRID) / S);
+                f->centre[(size_t)j * S + i] = fixture_exact(f, (i + 0.5) / S, (j + 0.5) / S);
+                f->footprint[(size_t)j * S + i] = sum / (FOOTPRINT_GRID * FOOTPRINT_GRID);
+            }
+        f->ref_rmse[0] = f->ref_rmse[1] = 0;
+        return MB_OK;
+    }
+    bench_settings once = *bs;
+    once.repeat = 1;
+    for (int kind = 0; kind < 2; ++kind) {
+        double *plane = kind ? f->footprint : f->centre;
+        bake_spec spec = {MB_SAMPLER_SOBOL, kind ? 4 : 1, ref_samples, 0, 0, 0, 0};
+        bake_output a, b;
+        fprintf(stderr, "bench_accuracy: sculpt %s reference, 2 x %d samples, supersample %d...\n",
+                kind ? "footprint" : "centre", ref_samples, spec.supersample);
+        mb_result r = bake_fixture(f, &spec, bs->seed ^ 0x5bd1e995u ^ (uint64_t)kind << 40, &once, &a, err);
+        if (r != MB_OK)
+            return r;
+        if ((r = bake_fixture(f, &spec, bs->seed ^ 0xc2b2ae35u ^ (uint64_t)kind << 40, &once, &b, err)) != MB_OK) {
+            bake_output_free(&a);
+            return r;
+        }
+        double d2 = 0;
+        size_t m = 0;
+        for (size_t i = 0; i < n; ++i) {
+            if (!a.valid[i] || !b.valid[i]) {
+                plane[i] = NAN;
+                continue;
+            }
+            double d = (double)a.ao[i] - b.ao[i];
+            plane[i] = 0.5 * ((double)a.ao[i] + b.ao[i]);
+            d2 += d * d;
+            ++m;
+        }
+        f->ref_rmse[kind] = m ? 0.5 * sqrt(d2 / m) : NAN;
+        bake_output_free(&a);
+        bake_output_free(&b);
+    }
+    return MB_OK;
 }
 
-static mb_result run_point(const fixture *f, const run_config *cfg, const double *ref, const bench_settings *bs,
-                           run_result *out, float **keep_ao, uint8_t **keep_valid, mb_error *err)
+/* ---------------------------------------------------------------- errors */
+
+typedef struct run_result {
+    const char *role;      /* sweep, supersample, adaptive, floor */
+    bake_spec spec;
+    uint64_t texels, rays;
+    int threads;
+    double seconds, mrays;
+    double rmse, p99, max, bias;  /* against the centre truth */
+    double rmse_footprint;        /* against the footprint truth */
+    double within_half, within_target; /* adaptive: fractions of texels; NAN otherwise */
+    double sys_ms, sys_se;        /* floor: two-seed mean square of the systematic error */
+} run_result;
+
+static int compare_double(const void *a, const void *b)
 {
-    float *ao = NULL;
-    uint8_t *valid = NULL;
-    mb_bake_stats st;
-    mb_result r = bake_once(f, cfg, bs->seed, bs, &ao, &valid, &st, err);
-    if (r != MB_OK)
-        return r;
-    size_t n = (size_t)cfg->size * (size_t)cfg->size, m = 0;
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Fills the error figures of r from a bake against the fixture's truths. */
+static mb_result measure(const fixture *f, const bake_output *b, const bench_settings *bs, run_result *r,
+                         mb_error *err)
+{
+    const size_t n = (size_t)bs->size * (size_t)bs->size;
     double *abs_err = malloc(n * sizeof *abs_err);
-    if (!abs_err) {
-        free(ao);
-        free(valid);
+    if (!abs_err)
         return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", f->name);
-    }
-    double sum = 0, sum2 = 0, var = 0, mx = 0;
+    double sum = 0, sum2 = 0, fp2 = 0, mx = 0;
+    size_t m = 0, mf = 0, half = 0, target = 0;
     for (size_t i = 0; i < n; ++i) {
-        if (!valid[i])
+        if (!b->valid[i])
             continue;
-        double e = (double)ao[i] - ref[i];
+        if (!isnan(f->footprint[i])) {
+            double e = (double)b->ao[i] - f->footprint[i];
+            fp2 += e * e;
+            ++mf;
+        }
+        if (isnan(f->centre[i]))
+            continue;
+        double e = (double)b->ao[i] - f->centre[i];
         sum += e;
         sum2 += e * e;
-        var += ref[i] * (1.0 - ref[i]);
         mx = fmax(mx, fabs(e));
         abs_err[m++] = fabs(e);
+        if (b->half_width) {
+            half += fabs(e) <= b->half_width[i];
+            target += fabs(e) <= r->spec.ao_error;
+        }
     }
-    memset(out, 0, sizeof *out);
-    out->sys_ms = out->sys_se = NAN;
-    out->cfg = *cfg;
-    out->texels = m;
-    out->rays = st.rays_ao;
-    out->threads = st.threads;
-    out->seconds = st.seconds_bake;
-    out->mrays = st.seconds_bake > 0 ? (double)st.rays_ao / st.seconds_bake * 1e-6 : 0;
+    r->texels = m;
+    r->rays = b->stats.rays_ao;
+    r->threads = b->stats.threads;
+    r->seconds = b->stats.seconds_bake;
+    r->mrays = r->seconds > 0 ? (double)r->rays / r->seconds * 1e-6 : 0;
+    r->rmse = m ? sqrt(sum2 / m) : NAN;
+    r->bias = m ? sum / m : NAN;
+    r->max = mx;
+    r->rmse_footprint = mf ? sqrt(fp2 / mf) : NAN;
+    r->within_half = b->half_width && m ? (double)half / m : NAN;
+    r->within_target = b->half_width && m ? (double)target / m : NAN;
+    r->sys_ms = r->sys_se = NAN;
     if (m) {
         qsort(abs_err, m, sizeof *abs_err, compare_double);
         size_t k = (size_t)ceil(0.99 * (double)m);
-        out->p99 = abs_err[k ? k - 1 : 0];
-        out->rmse = sqrt(sum2 / m);
-        out->max = mx;
-        out->bias = sum / m;
-        double rays_per_texel = (double)st.rays_ao / (double)m;
-        out->noise_rmse = sqrt(var / m / rays_per_texel);
-        out->bias_se = out->noise_rmse / sqrt((double)m);
+        r->p99 = abs_err[k ? k - 1 : 0];
     }
     free(abs_err);
-    if (keep_ao) {
-        *keep_ao = ao;
-        *keep_valid = valid;
-    } else {
-        free(ao);
-        free(valid);
-    }
     return MB_OK;
+}
+
+static mb_result run_point(const fixture *f, const char *role, const bake_spec *spec, const bench_settings *bs,
+                           run_result *r, bake_output *keep, mb_error *err)
+{
+    bake_output b;
+    memset(r, 0, sizeof *r);
+    r->role = role;
+    r->spec = *spec;
+    mb_result res = bake_fixture(f, spec, bs->seed, bs, &b, err);
+    if (res != MB_OK)
+        return res;
+    res = measure(f, &b, bs, r, err);
+    if (keep && res == MB_OK)
+        *keep = b;
+    else
+        bake_output_free(&b);
+    return res;
 }
 
 /* Systematic RMSE from two independent seeds: e1 = s + n1, e2 = s + n2 with independent
  * zero-mean noise, so mean(e1 e2) estimates mean(s^2) without any noise model. */
-static mb_result cross_seed(const fixture *f, const run_config *cfg, const double *ref, const float *ao1,
-                            const uint8_t *valid1, const bench_settings *bs, double *sys_ms, double *sys_se,
-                            mb_error *err)
+static mb_result cross_seed(const fixture *f, const bake_spec *spec, const bake_output *first,
+                            const bench_settings *bs, run_result *r, mb_error *err)
 {
     bench_settings once = *bs;
     once.repeat = 1;
-    float *ao2 = NULL;
-    uint8_t *valid2 = NULL;
-    mb_bake_stats st;
-    mb_result r = bake_once(f, cfg, bs->seed ^ 0x9e3779b97f4a7c15ull, &once, &ao2, &valid2, &st, err);
-    if (r != MB_OK)
-        return r;
-    size_t n = (size_t)cfg->size * (size_t)cfg->size, m = 0;
+    bake_output second;
+    mb_result res = bake_fixture(f, spec, bs->seed ^ 0x9e3779b97f4a7c15ull, &once, &second, err);
+    if (res != MB_OK)
+        return res;
+    const size_t n = (size_t)bs->size * (size_t)bs->size;
     double s = 0, s2 = 0;
+    size_t m = 0;
     for (size_t i = 0; i < n; ++i)
-        if (valid1[i] && valid2[i]) {
-            double p = ((double)ao1[i] - ref[i]) * ((double)ao2[i] - ref[i]);
+        if (first->valid[i] && second.valid[i] && !isnan(f->centre[i])) {
+            double p = ((double)first->ao[i] - f->centre[i]) * ((double)second.ao[i] - f->centre[i]);
             s += p;
             s2 += p * p;
             ++m;
         }
-    *sys_ms = m ? s / m : 0;
-    *sys_se = m > 1 ? sqrt(fmax(0, s2 / m - *sys_ms * *sys_ms) / (double)(m - 1)) : 0;
-    free(ao2);
-    free(valid2);
+    r->sys_ms = m ? s / m : 0;
+    r->sys_se = m > 1 ? sqrt(fmax(0, s2 / m - r->sys_ms * r->sys_ms) / (double)(m - 1)) : 0;
+    bake_output_free(&second);
     return MB_OK;
+}
+
+/* ---------------------------------------------------------------- the other knobs */
+
+typedef struct knob_result {
+    const char *knob;
+    char value[48];
+    double build_seconds, seconds, mrays, mean_ao, mean_abs_diff;
+    uint64_t rays, projection_rays, miss_texels;
+} knob_result;
+
+/* One sculpt bake (sobol, `samples`) with a changed AO or projection distance: seconds, rays,
+ * misses, and the mean |AO difference| from the default bake `base` where both are valid. */
+static mb_result knob_bake(const fixture *f, const char *knob, const char *value, double ao_distance,
+                           double ray_distance, int samples, const bench_settings *bs, const bake_output *base,
+                           knob_result *k, mb_error *err)
+{
+    bake_spec spec = {MB_SAMPLER_SOBOL, 1, samples, 0, 0, ao_distance, ray_distance};
+    bake_output b;
+    mb_result r = bake_fixture(f, &spec, bs->seed, bs, &b, err);
+    if (r != MB_OK)
+        return r;
+    memset(k, 0, sizeof *k);
+    k->knob = knob;
+    snprintf(k->value, sizeof k->value, "%s", value);
+    k->build_seconds = b.stats.seconds_scene_build;
+    k->seconds = b.stats.seconds_bake;
+    k->rays = b.stats.rays_ao;
+    k->projection_rays = b.stats.rays_projection;
+    k->miss_texels = b.stats.miss_texels;
+    k->mrays = k->seconds > 0 ? (double)(k->rays + k->projection_rays) / k->seconds * 1e-6 : 0;
+    const size_t n = (size_t)bs->size * (size_t)bs->size;
+    double sum = 0, diff = 0;
+    size_t m = 0, md = 0;
+    for (size_t i = 0; i < n; ++i) {
+        if (!b.valid[i])
+            continue;
+        sum += b.ao[i];
+        ++m;
+        if (base && base->valid[i]) {
+            diff += fabs((double)b.ao[i] - base->ao[i]);
+            ++md;
+        }
+    }
+    k->mean_ao = m ? sum / m : NAN;
+    k->mean_abs_diff = md ? diff / md : NAN;
+    bake_output_free(&b);
+    return MB_OK;
+}
+
+/* Robust against fast BVH on the sculpt's high poly: scene build seconds, then the same AO rays
+ * (sobol, `samples` per point, the default AO distance) from `points` surface points spread
+ * over the triangles, through mb_ao_trace. Fills two results and the per-point mean |difference|
+ * of the open fraction (rays that leak through shared edges in the fast scene show up there). */
+static mb_result bvh_pair(const fixture *f, int points, int samples, const bench_settings *bs, knob_result out[2],
+                          mb_error *err)
+{
+    const mb_mesh *high = &f->high;
+    uint32_t *open[2] = {malloc((size_t)points * sizeof(uint32_t)), malloc((size_t)points * sizeof(uint32_t))};
+    if (!open[0] || !open[1]) {
+        free(open[0]);
+        free(open[1]);
+        return mb_error_set(err, MB_ERR_NOMEM, "bvh: out of memory");
+    }
+    double lo[3], hi[3];
+    const float distance = (float)(0.1 * mb_mesh_bounds(high, lo, hi)); /* the bake's default */
+    const int threads = bs->threads > 0 ? bs->threads : omp_get_num_procs();
+    mb_result r = MB_OK;
+    for (int fast = 0; fast < 2 && r == MB_OK; ++fast) {
+        mb_scene scene;
+        memset(&scene, 0, sizeof scene);
+        mb_scene_options so = {threads, NULL, 0, fast, NULL, NULL};
+        double t0 = mb_seconds_now();
+        if ((r = mb_scene_create(&scene, high, &so, err)) != MB_OK || (r = mb_scene_build(&scene, err)) != MB_OK) {
+            mb_scene_free(&scene);
+            break;
+        }
+        double build = mb_seconds_now() - t0;
+        mb_sampler sampler;
+        mb_sampler_init(&sampler, MB_SAMPLER_SOBOL, bs->seed);
+        mb_ao_tracer tracer = {&scene, &sampler, distance};
+        uint64_t total_open = 0;
+        t0 = mb_seconds_now();
+#pragma omp parallel num_threads(threads) reduction(+ : total_open)
+        {
+#if defined(__SSE2__) || defined(__x86_64__)
+            unsigned int csr = _mm_getcsr();
+            _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+            _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+#endif
+#pragma omp for schedule(dynamic, 64)
+            for (int p = 0; p < points; ++p) {
+                uint32_t tri = (uint32_t)((uint64_t)p * high->triangle_count / (uint64_t)points);
+                mb_surface_hit hit;
+                mb_surface_hit_from_triangle(&scene, tri, 1.0f / 3, 1.0f / 3, &hit);
+                open[fast][p] = mb_ao_trace(&tracer, &hit, (uint64_t)p, 0, (uint32_t)samples, (uint32_t)samples);
+                total_open += open[fast][p];
+            }
+#if defined(__SSE2__) || defined(__x86_64__)
+            _mm_setcsr(csr);
+#endif
+        }
+        double trace = mb_seconds_now() - t0;
+        knob_result *k = &out[fast];
+        memset(k, 0, sizeof *k);
+        k->knob = "bvh";
+        snprintf(k->value, sizeof k->value, "%s", fast ? "fast (not robust, quality high)" : "robust (default)");
+        k->build_seconds = build;
+        k->seconds = trace;
+        k->rays = (uint64_t)points * (uint64_t)samples;
+        k->mrays = trace > 0 ? (double)k->rays / trace * 1e-6 : 0;
+        k->mean_ao = (double)total_open / (double)k->rays;
+        if (scene.device_error[0])
+            r = mb_error_set(err, MB_ERR_FAILED, "embree: %s", scene.device_error);
+        mb_scene_free(&scene);
+    }
+    if (r == MB_OK) {
+        double diff = 0;
+        for (int p = 0; p < points; ++p)
+            diff += fabs((double)open[0][p] - (double)open[1][p]) / samples;
+        out[0].mean_abs_diff = 0;
+        out[1].mean_abs_diff = diff / points;
+    }
+    free(open[0]);
+    free(open[1]);
+    return r;
 }
 
 /* ---------------------------------------------------------------- output */
@@ -313,60 +544,56 @@ static void machine_line(char *buf, size_t size)
     snprintf(buf, size, "%s, nproc %d", model, cpus);
 }
 
-static void csv_row(FILE *f, const char *fixture, const char *role, const run_result *r, uint64_t seed)
-{
-    fprintf(f, "%s,%s,%d,%d,%d,%llu,%d,%llu,%llu,%.6f,%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,", fixture, role,
-            r->cfg.size, r->cfg.supersample, r->cfg.samples, (unsigned long long)seed, r->threads,
-            (unsigned long long)r->texels, (unsigned long long)r->rays, r->seconds, r->mrays, r->rmse, r->p99,
-            r->max, r->bias, r->noise_rmse, r->bias_se);
-    if (isnan(r->sys_ms))
-        fprintf(f, ",\n"); /* sweep rows have no systematic estimate */
-    else
-        fprintf(f, "%.6g,%.6g\n", r->sys_ms, r->sys_se);
-}
-
-/* One row per run: role "sweep" for the table's runs, "floor" for the two-seed error-floor run. */
-static mb_result write_csv(const char *path, const fixture *fixtures, const run_result *const *runs,
-                           const int *run_counts, const run_result *floor_runs, int fixture_count,
-                           uint64_t seed, mb_error *err)
-{
+/* A CSV written under a temporary name and renamed when complete. */
+typedef struct csv_file {
+    FILE *f;
     char tmp[4096];
-    if (!mb_temp_path(path, tmp, sizeof tmp))
+    const char *path;
+} csv_file;
+
+static mb_result csv_open(csv_file *c, const char *path, const char *header, mb_error *err)
+{
+    c->path = path;
+    if (!mb_temp_path(path, c->tmp, sizeof c->tmp))
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f)
+    if (!(c->f = fopen(c->tmp, "w")))
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create", path);
-    fprintf(f, "fixture,role,size,supersample,samples,seed,threads,texels,rays,seconds,mrays_per_s,rmse,p99,max,"
-               "bias,noise_rmse,bias_se,systematic_ms,systematic_ms_se\n");
-    for (int k = 0; k < fixture_count; ++k) {
-        for (int i = 0; i < run_counts[k]; ++i)
-            csv_row(f, fixtures[k].name, "sweep", &runs[k][i], seed);
-        csv_row(f, fixtures[k].name, "floor", &floor_runs[k], seed);
-    }
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad) {
-        remove(tmp);
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: write failed", path);
-    }
-    return mb_commit_file(tmp, path, err);
+    fputs(header, c->f);
+    return MB_OK;
 }
 
-/* Least-squares slope of log rmse against log samples over the supersample-1 runs of a size. */
-static int convergence_slope(const run_result *runs, int count, int size, double *slope, int *lo, int *hi)
+static mb_result csv_close(csv_file *c, mb_error *err)
+{
+    int bad = ferror(c->f);
+    if (fclose(c->f) != 0 || bad) {
+        remove(c->tmp);
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: write failed", c->path);
+    }
+    return mb_commit_file(c->tmp, c->path, err);
+}
+
+static void csv_run(FILE *f, const fixture *fx, const run_result *r, const bench_settings *bs)
+{
+    fprintf(f, "%s,%s,%s,%d,%d,%.4g,%d,%llu,%d,%llu,%llu,%.2f,%.6f,%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+            fx->name, r->role, mb_sampler_name(r->spec.sampler), r->spec.supersample,
+            r->spec.ao_error > 0 ? 0 : r->spec.samples, r->spec.ao_error, bs->size, (unsigned long long)bs->seed,
+            r->threads, (unsigned long long)r->texels, (unsigned long long)r->rays,
+            r->texels ? (double)r->rays / (double)r->texels : 0, r->seconds, r->mrays, r->rmse, r->p99, r->max,
+            r->bias, r->rmse_footprint, r->within_half, r->within_target, r->sys_ms, r->sys_se);
+}
+
+/* Least-squares slope of log RMSE against log samples over a fixture's sweep runs of a sampler. */
+static int convergence_slope(const run_result *runs, int count, mb_sampler_kind kind, double *slope)
 {
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     int n = 0;
-    *lo = 1 << 30;
-    *hi = 0;
     for (int i = 0; i < count; ++i) {
         const run_result *r = &runs[i];
-        if (r->cfg.size != size || r->cfg.supersample != 1 || !(r->rmse > 0))
+        if (strcmp(r->role, "sweep") || r->spec.sampler != kind || !(r->rmse > 0))
             continue;
-        double x = log((double)r->cfg.samples), y = log(r->rmse);
+        double x = log((double)r->spec.samples), y = log(r->rmse);
         sx += x, sy += y, sxx += x * x, sxy += x * y;
         ++n;
-        *lo = r->cfg.samples < *lo ? r->cfg.samples : *lo;
-        *hi = r->cfg.samples > *hi ? r->cfg.samples : *hi;
     }
     if (n < 2 || n * sxx - sx * sx <= 0)
         return 0;
@@ -374,25 +601,54 @@ static int convergence_slope(const run_result *runs, int count, int size, double
     return n;
 }
 
+static const run_result *find_run(const run_result *runs, int count, const char *role, mb_sampler_kind kind,
+                                  int ss, int samples)
+{
+    for (int i = 0; i < count; ++i)
+        if (!strcmp(runs[i].role, role) && runs[i].spec.sampler == kind && runs[i].spec.supersample == ss &&
+            runs[i].spec.samples == samples)
+            return &runs[i];
+    return NULL;
+}
+
+/* Rays per texel uniform `kind` needs for a given RMSE, interpolated log-log on the sweep. */
+static double rays_for_rmse(const run_result *runs, int count, mb_sampler_kind kind, double rmse)
+{
+    const run_result *prev = NULL; /* sweep runs are stored in increasing sample order */
+    for (int i = 0; i < count; ++i) {
+        const run_result *r = &runs[i];
+        if (strcmp(r->role, "sweep") || r->spec.sampler != kind)
+            continue;
+        if (prev && prev->rmse >= rmse && r->rmse <= rmse) {
+            double t = (log(rmse) - log(prev->rmse)) / (log(r->rmse) - log(prev->rmse));
+            return exp(log((double)prev->spec.samples) + t * log((double)r->spec.samples / prev->spec.samples));
+        }
+        prev = r;
+    }
+    return NAN;
+}
+
 /* ---------------------------------------------------------------- main */
 
 static int usage(void)
 {
-    fprintf(stderr, "usage: bench_accuracy [--quick] [--csv FILE] [--seed N] [--threads N] [--repeat N]\n");
+    fprintf(stderr, "usage: bench_accuracy [--quick] [--out DIR] [--seed N] [--threads N] [--repeat N]\n");
     return 2;
 }
+
+enum { FIXTURES = 4, MAX_RUNS = 128, KNOBS = 16 };
 
 int main(int argc, char **argv)
 {
     int quick = 0;
-    const char *csv = "bench-accuracy.csv";
-    bench_settings bs = {1, 0, 1};
+    const char *out_dir = "bench-results";
+    bench_settings bs = {64, 0, 1, 1};
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
         if (!strcmp(a, "--quick"))
             quick = 1;
-        else if (i + 1 < argc && !strcmp(a, "--csv"))
-            csv = argv[++i];
+        else if (i + 1 < argc && !strcmp(a, "--out"))
+            out_dir = argv[++i];
         else if (i + 1 < argc && !strcmp(a, "--seed"))
             bs.seed = strtoull(argv[++i], NULL, 10);
         else if (i + 1 < argc && !strcmp(a, "--threads"))
@@ -404,151 +660,292 @@ int main(int argc, char **argv)
     }
     if (bs.threads < 0 || bs.repeat < 1)
         return usage();
+    if (mkdir(out_dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "bench_accuracy: %s: cannot create: %s\n", out_dir, strerror(errno));
+        return 4;
+    }
+    bs.size = quick ? 48 : 64;
 
-    static const int sizes_full[] = {64, 128}, sizes_quick[] = {64};
-    static const int samples_full[] = {16, 32, 64, 128, 256, 512, 1024}, samples_quick[] = {16, 64, 256};
-    static const int ss_full[] = {64, 256}, ss_quick[] = {64}; /* sample counts also run at supersample 2 */
-    const int *sizes = quick ? sizes_quick : sizes_full, *samples = quick ? samples_quick : samples_full;
-    const int *ss_samples = quick ? ss_quick : ss_full;
-    const int n_sizes = quick ? 1 : 2, n_samples = quick ? 3 : 7, n_ss = quick ? 1 : 2;
-    /* The error floor: the systematic part is small, so it is measured apart from the table,
-     * with enough rays that the two-seed estimate resolves it below an 8-bit step. */
-    const run_config floor_cfg = {64, 1, quick ? 1024 : 16384};
+    static const int samples_full[] = {16, 32, 64, 128, 256, 512, 1024, 2048, 4096};
+    static const int samples_quick[] = {16, 64, 256, 1024};
+    static const double targets_full[] = {0.05, 0.02, 0.01, 0.005}, targets_quick[] = {0.05, 0.02};
+    static const int ss_samples_full[] = {64, 256}, ss_samples_quick[] = {256};
+    const int *samples = quick ? samples_quick : samples_full;
+    const int n_samples = quick ? 4 : 9;
+    const double *targets = quick ? targets_quick : targets_full;
+    const int n_targets = quick ? 2 : 4;
+    const int *ss_samples = quick ? ss_samples_quick : ss_samples_full;
+    const int n_ss_samples = quick ? 1 : 2;
+    const int max_samples = samples[n_samples - 1];
+    const int ref_samples = quick ? 4096 : 16384;
+    const mb_sampler_kind kinds[3] = {MB_SAMPLER_RANDOM, MB_SAMPLER_STRATIFIED, MB_SAMPLER_SOBOL};
 
-    enum { FIXTURES = 3 };
     fixture fixtures[FIXTURES] = {
-        {"well", FIX_WELL, {1.0, 1.0, 128}, {0}, {0}},
-        {"trench", FIX_TRENCH, {1.0, 1.0, 200.0}, {0}, {0}},
-        {"wall", FIX_WALL, {1.0, 0.05, 2.05}, {0}, {0}},
+        {"well", FIX_WELL, {1.0, 1.0, 128}, INFINITY, {0}, {0}, NULL, NULL, {0, 0}},
+        {"trench", FIX_TRENCH, {1.0, 1.0, 200.0}, INFINITY, {0}, {0}, NULL, NULL, {0, 0}},
+        {"wall", FIX_WALL, {1.0, 0.05, 2.05}, INFINITY, {0}, {0}, NULL, NULL, {0, 0}},
+        {"sculpt", FIX_SCULPT, {0, 0, 0}, 0, {0}, {0}, NULL, NULL, {0, 0}},
     };
-    const int per_fixture = n_sizes * (n_samples + n_ss);
-    run_result *runs[FIXTURES] = {NULL, NULL, NULL};
-    int run_counts[FIXTURES] = {0, 0, 0};
-    /* Per fixture: the error-floor run (with its two-seed systematic estimate) and the mean
-     * V(1-V) over the first size's texels. */
-    run_result floor_runs[FIXTURES];
-    double mean_var[FIXTURES] = {0};
-    memset(floor_runs, 0, sizeof floor_runs);
+    run_result *runs[FIXTURES];
+    int run_counts[FIXTURES] = {0, 0, 0, 0};
+    knob_result knobs[KNOBS];
+    int knob_count = 0;
     mb_error err = {{0}};
-    int status = 0, threads_used = 0;
+    int status = 0;
     double t_start = mb_seconds_now();
 
     for (int k = 0; k < FIXTURES && !status; ++k) {
         fixture *f = &fixtures[k];
-        runs[k] = calloc((size_t)per_fixture, sizeof *runs[k]);
-        if (!runs[k] || fixture_build(f, &err) != MB_OK || fixture_check_uv_map(f, &err) != MB_OK) {
-            fprintf(stderr, "bench_accuracy: %s\n", runs[k] ? err.message : "out of memory");
+        runs[k] = calloc(MAX_RUNS, sizeof *runs[k]);
+        if (!runs[k] || fixture_build(f, &err) != MB_OK || fixture_check_uv_map(f, &err) != MB_OK ||
+            fixture_truth(f, &bs, ref_samples, &err) != MB_OK) {
+            fprintf(stderr, "bench_accuracy: %s: %s\n", f->name, runs[k] ? err.message : "out of memory");
             status = 1;
             break;
         }
-        for (int si = 0; si < n_sizes && !status; ++si) {
-            const int size = sizes[si];
-            double *ref = reference_plane(f, size);
-            if (!ref) {
-                fprintf(stderr, "bench_accuracy: out of memory\n");
-                status = 1;
-                break;
-            }
-            if (si == 0)
-                for (size_t i = 0; i < (size_t)size * size; ++i)
-                    mean_var[k] += ref[i] * (1.0 - ref[i]) / ((double)size * size);
-            for (int pi = 0; pi < n_samples + n_ss && !status; ++pi) {
-                const int sweep = pi < n_samples;
-                run_config cfg = {size, sweep ? 1 : 2, sweep ? samples[pi] : ss_samples[pi - n_samples]};
-                fprintf(stderr, "bench_accuracy: %s %dx%d supersample %d, %d samples...\n", f->name, size, size,
-                        cfg.supersample, cfg.samples);
-                run_result *rr = &runs[k][run_counts[k]];
-                if (run_point(f, &cfg, ref, &bs, rr, NULL, NULL, &err) != MB_OK) {
-                    fprintf(stderr, "bench_accuracy: %s: %s\n", f->name, err.message);
+        run_result *rr = runs[k];
+        int *nr = &run_counts[k];
+        bake_output floor_first;
+        memset(&floor_first, 0, sizeof floor_first);
+        /* Sweep: every sampler at every count, supersample 1. */
+        for (int s = 0; s < 3 && !status; ++s)
+            for (int i = 0; i < n_samples && !status; ++i) {
+                bake_spec spec = {kinds[s], 1, samples[i], 0, 0, 0, 0};
+                int keep = f->kind != FIX_SCULPT && kinds[s] == MB_SAMPLER_SOBOL && i == n_samples - 1;
+                fprintf(stderr, "bench_accuracy: %s %s %d...\n", f->name, mb_sampler_name(kinds[s]), samples[i]);
+                if (run_point(f, "sweep", &spec, &bs, &rr[(*nr)++], keep ? &floor_first : NULL, &err) != MB_OK)
                     status = 1;
-                } else {
-                    ++run_counts[k];
-                    if (rr->texels != (uint64_t)size * size)
-                        fprintf(stderr, "bench_accuracy: %s %d: only %llu of %d texels covered and hit\n", f->name,
-                                size, (unsigned long long)rr->texels, size * size);
-                }
             }
-            free(ref);
+        /* Supersampling: K = 2 and 4 at a few counts (the rays are spread, not multiplied). */
+        for (int s = 0; s < 3 && !status; ++s)
+            for (int i = 0; i < n_ss_samples && !status; ++i)
+                for (int K = 2; K <= 4 && !status; K *= 2) {
+                    bake_spec spec = {kinds[s], K, ss_samples[i], 0, 0, 0, 0};
+                    fprintf(stderr, "bench_accuracy: %s %s %d supersample %d...\n", f->name,
+                            mb_sampler_name(kinds[s]), ss_samples[i], K);
+                    if (run_point(f, "supersample", &spec, &bs, &rr[(*nr)++], NULL, &err) != MB_OK)
+                        status = 1;
+                }
+        /* Adaptive sobol to each target, up to the sweep's largest count. */
+        for (int e = 0; e < n_targets && !status; ++e) {
+            bake_spec spec = {MB_SAMPLER_SOBOL, 1, 0, targets[e], max_samples, 0, 0};
+            fprintf(stderr, "bench_accuracy: %s adaptive %.3f...\n", f->name, targets[e]);
+            if (run_point(f, "adaptive", &spec, &bs, &rr[(*nr)++], NULL, &err) != MB_OK)
+                status = 1;
+        }
+        /* The error floor of the analytic fixtures: a second seed of the largest sobol run. */
+        if (!status && floor_first.ao) {
+            run_result *fr = &rr[(*nr)++];
+            *fr = *find_run(rr, *nr - 1, "sweep", MB_SAMPLER_SOBOL, 1, max_samples);
+            fr->role = "floor";
+            fprintf(stderr, "bench_accuracy: %s error floor (second seed)...\n", f->name);
+            if (cross_seed(f, &fr->spec, &floor_first, &bs, fr, &err) != MB_OK)
+                status = 1;
+        }
+        bake_output_free(&floor_first);
+        /* The other knobs, priced on the sculpt. */
+        if (!status && f->kind == FIX_SCULPT) {
+            const int knob_samples = 256;
+            bench_settings kbs = bs;
+            kbs.size = 2 * bs.size; /* millions of rays per bake, so timings are not all overhead */
+            bake_output base;
+            bake_spec spec = {MB_SAMPLER_SOBOL, 1, knob_samples, 0, 0, 0, 0};
+            fprintf(stderr, "bench_accuracy: sculpt knobs...\n");
+            double lo[3], hi[3];
+            const double high_diag = mb_mesh_bounds(&f->high, lo, hi), low_diag = mb_mesh_bounds(&f->low, lo, hi);
+            if (bake_fixture(f, &spec, kbs.seed, &kbs, &base, &err) != MB_OK) {
+                status = 1;
+            } else {
+                const double ao_fractions[] = {0.05, 0.1, 0.2, 0.5, INFINITY};
+                for (int i = 0; i < 5 && !status; ++i) {
+                    char value[48];
+                    if (isinf(ao_fractions[i]))
+                        snprintf(value, sizeof value, "unlimited");
+                    else
+                        snprintf(value, sizeof value, "%.0f%% of diagonal%s", 100 * ao_fractions[i],
+                                 ao_fractions[i] == 0.1 ? " (default)" : "");
+                    if (knob_bake(f, "ao_distance", value, ao_fractions[i] * high_diag, 0, knob_samples, &kbs, &base,
+                                  &knobs[knob_count++], &err) != MB_OK)
+                        status = 1;
+                }
+                const double ray_fractions[] = {0.01, 0.05, 0.2};
+                for (int i = 0; i < 3 && !status; ++i) {
+                    char value[48];
+                    snprintf(value, sizeof value, "%.0f%% of low diagonal%s", 100 * ray_fractions[i],
+                             ray_fractions[i] == 0.05 ? " (default)" : "");
+                    if (knob_bake(f, "ray_front/back", value, 0, ray_fractions[i] * low_diag, knob_samples, &kbs, &base,
+                                  &knobs[knob_count++], &err) != MB_OK)
+                        status = 1;
+                }
+                bake_output_free(&base);
+                if (!status && bvh_pair(f, quick ? 20000 : 60000, knob_samples, &bs, &knobs[knob_count], &err) != MB_OK)
+                    status = 1;
+                knob_count += status ? 0 : 2;
+            }
         }
         if (status)
-            break;
-        fprintf(stderr, "bench_accuracy: %s error floor, %dx%d, 2 seeds x %d samples...\n", f->name,
-                floor_cfg.size, floor_cfg.size, floor_cfg.samples);
-        bench_settings once = bs;
-        once.repeat = 1;
-        double *ref = reference_plane(f, floor_cfg.size);
-        float *ao = NULL;
-        uint8_t *valid = NULL;
-        if (!ref || run_point(f, &floor_cfg, ref, &once, &floor_runs[k], &ao, &valid, &err) != MB_OK ||
-            cross_seed(f, &floor_cfg, ref, ao, valid, &once, &floor_runs[k].sys_ms, &floor_runs[k].sys_se,
-                       &err) != MB_OK) {
-            fprintf(stderr, "bench_accuracy: %s: %s\n", f->name, ref ? err.message : "out of memory");
-            status = 1;
-        }
-        free(ref);
-        free(ao);
-        free(valid);
-    }
-    if (!status && run_counts[0])
-        threads_used = runs[0][0].threads; /* what threads 0 resolved to */
-    if (!status && write_csv(csv, fixtures, (const run_result *const *)runs, run_counts, floor_runs, FIXTURES,
-                             bs.seed, &err) != MB_OK) {
-        fprintf(stderr, "bench_accuracy: %s\n", err.message);
-        status = 1;
+            fprintf(stderr, "bench_accuracy: %s: %s\n", f->name, err.message);
     }
 
+    /* CSVs. */
+    char path[4096], knob_path[4096];
+    snprintf(path, sizeof path, "%s/accuracy.csv", out_dir);
+    snprintf(knob_path, sizeof knob_path, "%s/accuracy_knobs.csv", out_dir);
+    csv_file c;
+    if (!status && csv_open(&c, path,
+                            "fixture,role,sampler,supersample,samples,ao_error,size,seed,threads,texels,rays,"
+                            "rays_per_texel,seconds,mrays_per_s,rmse,p99,max,bias,rmse_footprint,within_half_width,"
+                            "within_target,systematic_ms,systematic_ms_se\n",
+                            &err) == MB_OK) {
+        for (int k = 0; k < FIXTURES; ++k)
+            for (int i = 0; i < run_counts[k]; ++i)
+                csv_run(c.f, &fixtures[k], &runs[k][i], &bs);
+        if (csv_close(&c, &err) != MB_OK)
+            status = 1;
+    } else if (!status) {
+        status = 1;
+    }
+    if (!status && csv_open(&c, knob_path,
+                            "knob,value,build_seconds,seconds,rays,projection_rays,mrays_per_s,miss_texels,mean_ao,"
+                            "mean_abs_diff\n",
+                            &err) == MB_OK) {
+        for (int i = 0; i < knob_count; ++i) {
+            const knob_result *k = &knobs[i];
+            fprintf(c.f, "%s,%s,%.4f,%.4f,%llu,%llu,%.3f,%llu,%.6f,%.6f\n", k->knob, k->value, k->build_seconds,
+                    k->seconds, (unsigned long long)k->rays, (unsigned long long)k->projection_rays, k->mrays,
+                    (unsigned long long)k->miss_texels, k->mean_ao, k->mean_abs_diff);
+        }
+        if (csv_close(&c, &err) != MB_OK)
+            status = 1;
+    } else if (!status) {
+        status = 1;
+    }
+    if (status)
+        fprintf(stderr, "bench_accuracy: %s\n", err.message);
+
     if (!status) {
-        printf("| fixture | size | supersample | samples | rays | seconds | Mrays/s | RMSE | p99 | max | bias |\n");
+        const int sculpt = FIXTURES - 1;
+        printf("## AO accuracy against time (%dx%d texels, %s run)\n\n", bs.size, bs.size, quick ? "quick" : "full");
+        printf("RMSE against the exact AO at texel centres (well, trench, wall) or a converged reference "
+               "(sculpt: %d-triangle sculpt fixture, 2 x %d sobol samples; its own RMSE is about %.5f). "
+               "Seconds are the bake stage on %d threads.\n\n",
+               SCULPT_TRIANGLES, ref_samples, fixtures[sculpt].ref_rmse[0], runs[0][0].threads);
+        printf("| fixture | sampler | samples | rays | seconds | Mrays/s | RMSE | p99 | max | bias |\n");
+        printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+        for (int k = 0; k < FIXTURES; ++k)
+            for (int i = 0; i < run_counts[k]; ++i) {
+                const run_result *r = &runs[k][i];
+                if (strcmp(r->role, "sweep"))
+                    continue;
+                printf("| %s | %s | %d | %llu | %.3f | %.2f | %.5f | %.5f | %.5f | %+.5f |\n", fixtures[k].name,
+                       mb_sampler_name(r->spec.sampler), r->spec.samples, (unsigned long long)r->rays, r->seconds,
+                       r->mrays, r->rmse, r->p99, r->max, r->bias);
+            }
+        printf("\n### Convergence: fitted slope of log RMSE against log samples (%d..%d)\n\n", samples[0], max_samples);
+        printf("| fixture | random | stratified | sobol |\n|---|---:|---:|---:|\n");
+        for (int k = 0; k < FIXTURES; ++k) {
+            printf("| %s |", fixtures[k].name);
+            for (int s = 0; s < 3; ++s) {
+                double slope;
+                if (convergence_slope(runs[k], run_counts[k], kinds[s], &slope))
+                    printf(" %.3f |", slope);
+                else
+                    printf(" - |");
+            }
+            printf("\n");
+        }
+        printf("\nIndependent random rays give -0.5; on the sculpt the slope flattens where the error nears "
+               "the reference's own.\n");
+
+        printf("\n### Target: sobol at 64 samples at most the RMSE of random at 256\n\n");
+        printf("| fixture | sobol 64 | random 256 | random 64 | rays random needs for sobol-64's RMSE | met |\n");
+        printf("|---|---:|---:|---:|---:|---|\n");
+        for (int k = 0; k < FIXTURES; ++k) {
+            const run_result *s64 = find_run(runs[k], run_counts[k], "sweep", MB_SAMPLER_SOBOL, 1, 64);
+            const run_result *r256 = find_run(runs[k], run_counts[k], "sweep", MB_SAMPLER_RANDOM, 1, 256);
+            const run_result *r64 = find_run(runs[k], run_counts[k], "sweep", MB_SAMPLER_RANDOM, 1, 64);
+            if (!s64 || !r256 || !r64)
+                continue;
+            double need = rays_for_rmse(runs[k], run_counts[k], MB_SAMPLER_RANDOM, s64->rmse);
+            printf("| %s | %.5f | %.5f | %.5f | %.0f | %s |\n", fixtures[k].name, s64->rmse, r256->rmse, r64->rmse,
+                   need, s64->rmse <= r256->rmse ? "yes" : "**missed**");
+        }
+
+        printf("\n### Supersampling: the rays are spread over K x K sub-positions, not multiplied\n\n");
+        printf("RMSE against the centre value and against the footprint mean (analytic: 8 x 8 points per "
+               "texel; sculpt: a 4 x 4-supersampled reference, own RMSE about %.5f).\n\n",
+               fixtures[sculpt].ref_rmse[1]);
+        printf("| fixture | sampler | samples | K | seconds | RMSE centre | RMSE footprint |\n");
+        printf("|---|---|---:|---:|---:|---:|---:|\n");
+        for (int k = 0; k < FIXTURES; ++k)
+            for (int s = 0; s < 3; ++s)
+                for (int i = 0; i < n_ss_samples; ++i)
+                    for (int K = 1; K <= 4; K *= 2) {
+                        const run_result *r = find_run(runs[k], run_counts[k], K == 1 ? "sweep" : "supersample",
+                                                       kinds[s], K, ss_samples[i]);
+                        if (r)
+                            printf("| %s | %s | %d | %d | %.3f | %.5f | %.5f |\n", fixtures[k].name,
+                                   mb_sampler_name(kinds[s]), ss_samples[i], K, r->seconds, r->rmse, r->rmse_footprint);
+                    }
+
+        printf("\n### Adaptive sampling (sobol, --ao-error E, samples 16..%d)\n\n", max_samples);
+        printf("Within h: texels whose error is at most their own reported half-width; within E: at most the "
+               "target. Uniform rays for this RMSE: the sobol sweep's rays per texel at the same RMSE "
+               "(log-log interpolation).\n\n");
+        printf("| fixture | E | rays/texel | seconds | RMSE | p99 | max | within h | within E | uniform sobol rays "
+               "for this RMSE | ratio |\n");
         printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
         for (int k = 0; k < FIXTURES; ++k)
             for (int i = 0; i < run_counts[k]; ++i) {
                 const run_result *r = &runs[k][i];
-                printf("| %s | %d | %d | %d | %llu | %.3f | %.1f | %.5f | %.5f | %.5f | %+.5f |\n", fixtures[k].name,
-                       r->cfg.size, r->cfg.supersample, r->cfg.samples, (unsigned long long)r->rays, r->seconds,
-                       r->mrays, r->rmse, r->p99, r->max, r->bias);
+                if (strcmp(r->role, "adaptive"))
+                    continue;
+                double per = (double)r->rays / (double)r->texels;
+                double uniform = rays_for_rmse(runs[k], run_counts[k], MB_SAMPLER_SOBOL, r->rmse);
+                printf("| %s | %.3f | %.0f | %.3f | %.5f | %.5f | %.5f | %.3f | %.3f | %.0f | %.2f |\n",
+                       fixtures[k].name, r->spec.ao_error, per, r->seconds, r->rmse, r->p99, r->max, r->within_half,
+                       r->within_target, uniform, uniform / per);
             }
-        printf("\nConvergence: least-squares slope of log RMSE against log samples (supersample 1; "
-               "independent random rays give -0.5):\n\n");
-        for (int k = 0; k < FIXTURES; ++k)
-            for (int si = 0; si < n_sizes; ++si) {
-                double slope;
-                int lo, hi, n = convergence_slope(runs[k], run_counts[k], sizes[si], &slope, &lo, &hi);
-                if (n)
-                    printf("- %s %dx%d: slope %.3f over %d points (%d..%d samples)\n", fixtures[k].name, sizes[si],
-                           sizes[si], slope, n, lo, hi);
-            }
-        printf("\nNoise versus systematic error (%dx%d, supersample 1, %d samples): pure ray noise would give "
-               "RMSE sqrt(mean V(1-V)/N); the systematic (raster, projection, geometry) part is estimated from "
-               "two seeds as sqrt(mean e1*e2):\n\n",
-               floor_cfg.size, floor_cfg.size, floor_cfg.samples);
-        for (int k = 0; k < FIXTURES; ++k) {
-            const run_result *r = &floor_runs[k];
-            /* The estimate of mean(s^2) has its own noise: quote a bound when it is within two
-             * standard errors of zero. */
-            double s = r->sys_ms, se = r->sys_se;
-            char sys[96];
-            if (s > 2 * se)
-                snprintf(sys, sizeof sys, "systematic %.5f (+-%.5f)", sqrt(s), se / (2 * sqrt(s)));
-            else
-                snprintf(sys, sizeof sys, "systematic not resolved (< %.5f)", sqrt(fmax(0, s) + 2 * se));
-            printf("- %s: RMSE %.5f, noise-only %.5f, %s; bias %+.5f (+-%.5f from noise alone); max %.5f\n",
-                   fixtures[k].name, r->rmse, r->noise_rmse, sys, r->bias, r->bias_se, r->max);
+
+        printf("\n### The other knobs (sculpt, sobol, 256 samples, %dx%d)\n\n", 2 * bs.size, 2 * bs.size);
+        printf("| knob | value | scene build s | bake/trace s | Mrays/s | misses | mean AO | mean abs diff |\n");
+        printf("|---|---|---:|---:|---:|---:|---:|---:|\n");
+        for (int i = 0; i < knob_count; ++i) {
+            const knob_result *k = &knobs[i];
+            printf("| %s | %s | %.3f | %.3f | %.2f | %llu | %.4f | %.5f |\n", k->knob, k->value, k->build_seconds,
+                   k->seconds, k->mrays, (unsigned long long)k->miss_texels, k->mean_ao, k->mean_abs_diff);
         }
-        const double q = 1.0 / 255.0 / sqrt(12.0);
-        printf("\n8-bit quantisation: storing AO in 8 bits adds RMSE 1/255/sqrt(12) = %.5f (uniform rounding "
-               "error); ray noise falls to that level at about", q);
+        printf("\nao_distance and ray_front/back: whole bakes (Mrays/s counts projection and AO rays); mean abs "
+               "diff against the default bake. bvh: the same AO rays from high-poly surface points through "
+               "mb_ao_trace; mean abs diff is the per-point open-fraction difference from the robust scene.\n");
+
+        printf("\n### Error floor (sobol, %d samples, two seeds)\n\n", max_samples);
         for (int k = 0; k < FIXTURES; ++k)
-            printf("%s %.0f rays (%s)", k ? "," : "", mean_var[k] / (q * q), fixtures[k].name);
-        printf(" per texel.\n");
+            for (int i = 0; i < run_counts[k]; ++i) {
+                const run_result *r = &runs[k][i];
+                if (strcmp(r->role, "floor"))
+                    continue;
+                double s = r->sys_ms, se = r->sys_se;
+                char sys[96];
+                if (s > 2 * se)
+                    snprintf(sys, sizeof sys, "systematic %.5f (+-%.5f)", sqrt(s), se / (2 * sqrt(s)));
+                else
+                    snprintf(sys, sizeof sys, "systematic not resolved (< %.5f)", sqrt(fmax(0, s) + 2 * se));
+                printf("- %s: RMSE %.5f, %s; bias %+.5f\n", fixtures[k].name, r->rmse, sys, r->bias);
+            }
+        printf("\n8-bit storage adds RMSE 1/255/sqrt(12) = %.5f.\n", 1.0 / 255.0 / sqrt(12.0));
         char machine[512];
         machine_line(machine, sizeof machine);
-        printf("\nMachine: %s; bake threads %d; maskbake %s; seed %llu; %s run, %.1f s in total.\n", machine,
-               threads_used, MB_VERSION_STRING, (unsigned long long)bs.seed, quick ? "quick" : "full",
+        printf("\nMachine: %s; bake threads %d; maskbake %s; seed %llu; %s run, %.1f s in total; load average "
+               "shared.\n",
+               machine, runs[0][0].threads, MB_VERSION_STRING, (unsigned long long)bs.seed, quick ? "quick" : "full",
                mb_seconds_now() - t_start);
-        fprintf(stderr, "bench_accuracy: wrote %s\n", csv);
+        fprintf(stderr, "bench_accuracy: wrote %s and %s\n", path, knob_path);
     }
     for (int k = 0; k < FIXTURES; ++k) {
         free(runs[k]);
+        free(fixtures[k].centre);
+        free(fixtures[k].footprint);
         mb_mesh_free(&fixtures[k].low);
         mb_mesh_free(&fixtures[k].high);
     }

@@ -46,7 +46,7 @@ fi
 # Measured here (2 cores, shared): full runs take about 85, 25, 7, 4, 10 and 24 s; quick
 # runs about 18 s together. Timeouts leave 2-3x headroom and sum to the full budget.
 benchmarks=(
-    "bench_accuracy|240|--quick --csv $out/bench_accuracy.csv|--csv $out/bench_accuracy.csv|^- .*slope|^Machine"
+    "bench_accuracy|420|--quick --out $out|--out $out| yes .$|missed[*][*] .$|^Machine"
     "bench_ao|90|--triangles 300000 --size 256 --samples 32 --repeat 1||^rates \\(best of [0-9]+, wall\\)|^memory: peak"
     "bench_mesh_load|45|500000 @TMP@|4000000 @TMP@|mb_mesh_load"
     "bench_fixtures|30|200000|1000000 4000000|^sculpt"
@@ -97,5 +97,6 @@ for entry in "${benchmarks[@]}"; do
     } | tee -a "$summary"
 done
 rm -rf "$scratch"
+[ -f "$out/accuracy.csv" ] && bash scripts/plot_accuracy.sh "$out" | sed 's/^/   /'
 echo "== all benchmarks: $(( $(date +%s) - start )) s (budget $budget s); summary in $summary" | tee -a "$summary"
 exit $status

@@ -1,0 +1,112 @@
+#!/usr/bin/env bash
+# Blender 3.4 Cycles and maskbake side by side: bakes the same high poly onto the same low poly
+# with both tools in one run (Cycles: CPU, AO bake selected-to-active, the same AO distance and
+# cage extrusion, adaptive sampling off and Cycles' default; maskbake: its default sampler) and
+# writes a Markdown report: whole-process and bake-call seconds, peak memory, each tool's RMSE
+# against its own converged bake, and the RMSE between the two converged bakes.
+#
+# usage: bash bench/blender_side_by_side.sh [--quick] [--low LOW.obj --high HIGH.obj|.ply]
+#            [--suzanne LEVEL] [--size N] [--samples "16 64 256"] [--ref N] [--ao-distance D]
+#            [--cage-extrusion E] [--threads N] [--out DIR] [--no-build]
+#   default   the demo sculpt (fixtures/demo: 200k triangles onto 1,200), 512 x 512,
+#             samples 16 64 256, converged references at 4096 samples, AO distance 0.25,
+#             cage extrusion 0.15 (Suzanne: 0.5 and 0.05), 2 threads; report in
+#             bench-results/blender/side_by_side.md
+#   --quick   256 x 256, samples 16 64, references at 1024 (a few minutes on 2 cores)
+#   --suzanne LEVEL  first generates Blender's Suzanne at subdivision LEVEL with cloud
+#             displacement (6: about 4M triangles, a 486 MB OBJ: never commit it) onto a
+#             smart-UV level-1 low poly (bench/blender_make_suzanne.py), and bakes that
+# Exit: 0 done (or skipped: blender not installed), 1 a step failed, 2 usage.
+# Needs: blender (Debian 12: `apt-get install blender`, about 110 MB to download) with numpy
+# in its Python (python3-numpy), /usr/bin/time, and the maskbake build (scripts/build.sh).
+set -uo pipefail
+cd "$(dirname "$0")/.." || exit 1
+
+usage() { echo "usage: bash bench/blender_side_by_side.sh [--quick] [--low L --high H] [--suzanne LEVEL] [--size N] [--samples LIST] [--ref N] [--ao-distance D] [--cage-extrusion E] [--threads N] [--out DIR] [--no-build]" >&2; exit 2; }
+
+low=fixtures/demo/low.obj high=fixtures/demo/high.ply suzanne="" size=512 samples="16 64 256" ref=4096
+ao_distance="" extrusion="" threads=2 out=bench-results/blender build=1
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --quick) size=256 samples="16 64" ref=1024; shift ;;
+        --no-build) build=0; shift ;;
+        --low|--high|--suzanne|--size|--samples|--ref|--ao-distance|--cage-extrusion|--threads|--out)
+            [ $# -ge 2 ] || usage
+            case "$1" in
+                --low) low=$2 ;; --high) high=$2 ;; --suzanne) suzanne=$2 ;; --size) size=$2 ;;
+                --samples) samples=$2 ;; --ref) ref=$2 ;; --ao-distance) ao_distance=$2 ;;
+                --cage-extrusion) extrusion=$2 ;; --threads) threads=$2 ;; --out) out=$2 ;;
+            esac
+            shift 2 ;;
+        *) usage ;;
+    esac
+done
+
+# The demo's high poly lies within about 0.1 of its low poly (diagonal 3.6); Suzanne's within
+# a few hundredths (the issue's measurements used 0.5 and 0.05).
+if [ -n "$suzanne" ]; then : "${ao_distance:=0.5}" "${extrusion:=0.05}"; else : "${ao_distance:=0.25}" "${extrusion:=0.15}"; fi
+
+if ! command -v blender >/dev/null 2>&1; then
+    echo "blender_side_by_side.sh: skipped: blender is not installed (Debian: apt-get install blender python3-numpy)"
+    exit 0
+fi
+[ -x /usr/bin/time ] || { echo "blender_side_by_side.sh: /usr/bin/time is missing (apt-get install time)" >&2; exit 1; }
+
+mkdir -p "$out" || exit 1
+log="$out/side_by_side.log"
+: >"$log"
+build_dir="${MB_BUILD_DIR:-build}"
+if [ "$build" = 1 ]; then
+    MB_BUILD_DIR="$build_dir" bash scripts/build.sh >>"$log" 2>&1 || { echo "blender_side_by_side.sh: build failed (see $log)" >&2; exit 1; }
+fi
+maskbake="$build_dir/maskbake"
+[ -x "$maskbake" ] || { echo "blender_side_by_side.sh: $maskbake missing" >&2; exit 1; }
+
+if [ -n "$suzanne" ]; then
+    echo "== generating Suzanne level $suzanne into $out/suzanne"
+    blender -b --factory-startup -noaudio -P bench/blender_make_suzanne.py -- --level "$suzanne" --out "$out/suzanne" >>"$log" 2>&1 ||
+        { echo "blender_side_by_side.sh: Suzanne generation failed (see $log)" >&2; exit 1; }
+    low="$out/suzanne/low.obj" high="$out/suzanne/high.obj"
+fi
+for f in "$low" "$high"; do [ -f "$f" ] || { echo "blender_side_by_side.sh: $f: no such file" >&2; exit 1; }; done
+
+# maskbake: one process per run, timed whole (wall seconds, peak RSS) by /usr/bin/time.
+echo "== maskbake: $size x $size, samples $samples, converged $ref"
+runs_json=""
+for n in $samples ref; do
+    if [ "$n" = ref ]; then count=$ref seed=2 name=maskbake_ref; else count=$n seed=1 name=maskbake_$n; fi
+    /usr/bin/time -f "%e %M" -o "$out/$name.time" "$maskbake" bake --low "$low" --high "$high" --out "$out/$name" \
+        --size "$size" --samples "$count" --ao-distance "$ao_distance" --ray-front "$extrusion" \
+        --ray-back "$extrusion" --padding 0 --channels-exr --threads "$threads" --seed "$seed" --quiet >>"$log" 2>&1 ||
+        { echo "blender_side_by_side.sh: maskbake failed (see $log)" >&2; exit 1; }
+    read -r wall rss_kb <"$out/$name.time"
+    entry=$(python3 - "$out/$name/report.json" "$name" "$count" "$wall" "$rss_kb" "$n" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+print(json.dumps({"name": sys.argv[2], "samples": int(sys.argv[3]), "sampler": r["options"]["sampler"],
+                  "seconds_process": float(sys.argv[4]), "seconds_bake": r["seconds"]["bake"],
+                  "seconds_load": r["seconds"]["load"], "peak_rss_bytes": int(sys.argv[5]) * 1024,
+                  "ref": sys.argv[6] == "ref"}))
+PY
+    ) || exit 1
+    runs_json="$runs_json${runs_json:+,}$entry"
+    echo "   $name: $wall s whole process"
+done
+echo "{\"ref_samples\": $ref, \"runs\": [$runs_json]}" >"$out/maskbake.json"
+
+# Blender: one process imports once and bakes every configuration.
+configs=""
+for n in $samples; do configs="$configs${configs:+,}off:$n,default:$n"; done
+configs="$configs,ref:$ref"
+echo "== blender: $configs"
+/usr/bin/time -f "%e %M" -o "$out/blender.time" blender -b --factory-startup -noaudio -P bench/blender_bake_ao.py -- bake \
+    --low "$low" --high "$high" --out "$out/blender" --size "$size" --threads "$threads" \
+    --ao-distance "$ao_distance" --cage-extrusion "$extrusion" --configs "$configs" >>"$log" 2>&1 ||
+    { echo "blender_side_by_side.sh: the Blender bake failed (see $log)" >&2; exit 1; }
+echo "   whole Blender process: $(cut -d' ' -f1 "$out/blender.time") s"
+
+blender -b --factory-startup -noaudio -P bench/blender_bake_ao.py -- compare --out "$out" --size "$size" --threads "$threads" --ao-distance "$ao_distance" \
+    --cage-extrusion "$extrusion" --report "$out/side_by_side.md" >>"$log" 2>&1 ||
+    { echo "blender_side_by_side.sh: the comparison failed (see $log)" >&2; exit 1; }
+cat "$out/side_by_side.md"
+echo "blender_side_by_side.sh: report in $out/side_by_side.md"
