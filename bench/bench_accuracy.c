@@ -25,7 +25,7 @@
  *   --out DIR  writes DIR/accuracy.csv and DIR/accuracy_knobs.csv (default bench-results)
  *   --repeat N bake each point N times and keep the fastest (the bits are identical)
  * stdout is Markdown (tables README can embed); progress goes to stderr. bench/accuracy.gp plots
- * the CSV (scripts/bench_accuracy.sh runs both). */
+ * the CSV (`bash scripts/bench.sh --only bench_accuracy [--quick]` runs both). */
 #define _GNU_SOURCE /* sched_getaffinity, for the same CPU count `nproc` prints */
 #include "bake/ao.h"
 #include "bake/sampler.h"
@@ -47,6 +47,7 @@
 #endif
 
 #define SCULPT_TRIANGLES 200000
+enum { FIXTURES = 4, MAX_RUNS = 128, KNOBS = 16 };
 #define FOOTPRINT_GRID 8
 
 /* ---------------------------------------------------------------- fixtures and references */
@@ -582,6 +583,39 @@ static void csv_run(FILE *f, const fixture *fx, const run_result *r, const bench
             r->bias, r->rmse_footprint, r->within_half, r->within_target, r->sys_ms, r->sys_se);
 }
 
+static mb_result write_run_csv(const char *path, const fixture *fixtures, const run_result *const *runs,
+                               const int *run_counts, const bench_settings *bs, mb_error *err)
+{
+    csv_file c;
+    mb_result r = csv_open(&c, path,
+                           "fixture,role,sampler,supersample,samples,ao_error,size,seed,threads,texels,rays,"
+                           "rays_per_texel,seconds,mrays_per_s,rmse,p99,max,bias,rmse_footprint,within_half_width,"
+                           "within_target,systematic_ms,systematic_ms_se\n",
+                           err);
+    if (r != MB_OK)
+        return r;
+    for (int k = 0; k < FIXTURES; ++k)
+        for (int i = 0; i < run_counts[k]; ++i)
+            csv_run(c.f, &fixtures[k], &runs[k][i], bs);
+    return csv_close(&c, err);
+}
+
+static mb_result write_knob_csv(const char *path, const knob_result *knobs, int count, mb_error *err)
+{
+    csv_file c;
+    mb_result r = csv_open(&c, path,
+                           "knob,value,build_seconds,seconds,rays,projection_rays,mrays_per_s,miss_texels,mean_ao,"
+                           "mean_abs_diff\n",
+                           err);
+    if (r != MB_OK)
+        return r;
+    for (const knob_result *k = knobs; k < knobs + count; ++k)
+        fprintf(c.f, "%s,%s,%.4f,%.4f,%llu,%llu,%.3f,%llu,%.6f,%.6f\n", k->knob, k->value, k->build_seconds,
+                k->seconds, (unsigned long long)k->rays, (unsigned long long)k->projection_rays, k->mrays,
+                (unsigned long long)k->miss_texels, k->mean_ao, k->mean_abs_diff);
+    return csv_close(&c, err);
+}
+
 /* Least-squares slope of log RMSE against log samples over a fixture's sweep runs of a sampler. */
 static int convergence_slope(const run_result *runs, int count, mb_sampler_kind kind, double *slope)
 {
@@ -635,8 +669,6 @@ static int usage(void)
     fprintf(stderr, "usage: bench_accuracy [--quick] [--out DIR] [--seed N] [--threads N] [--repeat N]\n");
     return 2;
 }
-
-enum { FIXTURES = 4, MAX_RUNS = 128, KNOBS = 16 };
 
 int main(int argc, char **argv)
 {
@@ -791,35 +823,9 @@ int main(int argc, char **argv)
     char path[4096], knob_path[4096];
     snprintf(path, sizeof path, "%s/accuracy.csv", out_dir);
     snprintf(knob_path, sizeof knob_path, "%s/accuracy_knobs.csv", out_dir);
-    csv_file c;
-    if (!status && csv_open(&c, path,
-                            "fixture,role,sampler,supersample,samples,ao_error,size,seed,threads,texels,rays,"
-                            "rays_per_texel,seconds,mrays_per_s,rmse,p99,max,bias,rmse_footprint,within_half_width,"
-                            "within_target,systematic_ms,systematic_ms_se\n",
-                            &err) == MB_OK) {
-        for (int k = 0; k < FIXTURES; ++k)
-            for (int i = 0; i < run_counts[k]; ++i)
-                csv_run(c.f, &fixtures[k], &runs[k][i], &bs);
-        if (csv_close(&c, &err) != MB_OK)
-            status = 1;
-    } else if (!status) {
+    if (!status && (write_run_csv(path, fixtures, (const run_result *const *)runs, run_counts, &bs, &err) != MB_OK ||
+                    write_knob_csv(knob_path, knobs, knob_count, &err) != MB_OK))
         status = 1;
-    }
-    if (!status && csv_open(&c, knob_path,
-                            "knob,value,build_seconds,seconds,rays,projection_rays,mrays_per_s,miss_texels,mean_ao,"
-                            "mean_abs_diff\n",
-                            &err) == MB_OK) {
-        for (int i = 0; i < knob_count; ++i) {
-            const knob_result *k = &knobs[i];
-            fprintf(c.f, "%s,%s,%.4f,%.4f,%llu,%llu,%.3f,%llu,%.6f,%.6f\n", k->knob, k->value, k->build_seconds,
-                    k->seconds, (unsigned long long)k->rays, (unsigned long long)k->projection_rays, k->mrays,
-                    (unsigned long long)k->miss_texels, k->mean_ao, k->mean_abs_diff);
-        }
-        if (csv_close(&c, &err) != MB_OK)
-            status = 1;
-    } else if (!status) {
-        status = 1;
-    }
     if (status)
         fprintf(stderr, "bench_accuracy: %s\n", err.message);
 

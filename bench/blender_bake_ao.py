@@ -72,6 +72,9 @@ def bake(opts):
     scene = bpy.context.scene
     scene.render.engine = "CYCLES"
     scene.cycles.device = "CPU"
+    # Debian's Blender is built without OpenImageDenoiser; with denoising on (the default) its AO
+    # bake comes out black. maskbake does not denoise either.
+    scene.cycles.use_denoising = False
     scene.render.threads_mode = "FIXED"
     scene.render.threads = int(opts["threads"])
     if scene.world is None:

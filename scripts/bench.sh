@@ -3,10 +3,12 @@
 # its own timeout and all under one time budget, writing each one's stdout and stderr into
 # bench-results/ and printing a summary. Benchmarks print figures; none of them is a test.
 #
-# usage: bash scripts/bench.sh [--quick] [--no-build]
-#   --quick     small sizes: about 20 s of benchmarks (budget 110 s)
-#   default     each benchmark at its own default size: about 2.5 minutes (budget 540 s)
+# usage: bash scripts/bench.sh [--quick] [--no-build] [--only NAME]
+#   --quick     small sizes: under a minute of benchmarks (budget 150 s)
+#   default     each benchmark at its own default size: about 3 minutes unloaded (budget 900 s)
 #   --no-build  use the binaries already in the build directory
+#   --only NAME run one benchmark (e.g. bench_accuracy), under its own timeout alone
+# bench_accuracy's CSV is plotted with gnuplot afterwards (scripts/plot_accuracy.sh).
 # env: MB_BUILD_DIR (default build), MB_BENCH_OUT (default bench-results),
 #      MB_BENCH_BUDGET (seconds for all benchmarks together; a cold build is extra).
 set -uo pipefail
@@ -14,17 +16,20 @@ cd "$(dirname "$0")/.."
 
 quick=0
 build=1
-for arg in "$@"; do
-    case "$arg" in
+only=""
+while [ $# -gt 0 ]; do
+    case "$1" in
         --quick) quick=1 ;;
         --no-build) build=0 ;;
-        *) echo "usage: bash scripts/bench.sh [--quick] [--no-build]" >&2; exit 2 ;;
+        --only) [ $# -ge 2 ] || { echo "bench.sh: --only needs a name" >&2; exit 2; }; only=$2; shift ;;
+        *) echo "usage: bash scripts/bench.sh [--quick] [--no-build] [--only NAME]" >&2; exit 2 ;;
     esac
+    shift
 done
 
 build_dir="${MB_BUILD_DIR:-build}"
 out="${MB_BENCH_OUT:-bench-results}"
-if [ "$quick" = 1 ]; then budget="${MB_BENCH_BUDGET:-110}"; mode=quick; else budget="${MB_BENCH_BUDGET:-540}"; mode=full; fi
+if [ "$quick" = 1 ]; then budget="${MB_BENCH_BUDGET:-150}"; mode=quick; else budget="${MB_BENCH_BUDGET:-900}"; mode=full; fi
 mkdir -p "$out" || exit 4
 scratch="$out/tmp"
 rm -rf "$scratch"
@@ -43,10 +48,11 @@ fi
 
 # name | timeout (s) | quick arguments | full arguments | summary line patterns (grep -E)
 # Arguments come from each benchmark's usage line; @TMP@ is a scratch directory under $out.
-# Measured here (2 cores, shared): full runs take about 85, 25, 7, 4, 10 and 24 s; quick
-# runs about 18 s together. Timeouts leave 2-3x headroom and sum to the full budget.
+# Measured here (2 cores, shared): full runs take about 25, 7, 4, 10 and 24 s, bench_accuracy
+# 140 CPU seconds (75 s on two idle cores, 8.5 minutes at load average 12); quick runs about
+# 50 s together. Timeouts leave headroom for a loaded machine and sum to about the full budget.
 benchmarks=(
-    "bench_accuracy|420|--quick --out $out|--out $out| yes .$|missed[*][*] .$|^Machine"
+    "bench_accuracy|600|--quick --out $out|--out $out| yes .$|missed[*][*] .$|^Machine"
     "bench_ao|90|--triangles 300000 --size 256 --samples 32 --repeat 1||^rates \\(best of [0-9]+, wall\\)|^memory: peak"
     "bench_mesh_load|45|500000 @TMP@|4000000 @TMP@|mb_mesh_load"
     "bench_fixtures|30|200000|1000000 4000000|^sculpt"
@@ -63,6 +69,10 @@ summary="$out/summary.txt"
 status=0
 for entry in "${benchmarks[@]}"; do
     IFS='|' read -r name limit quick_args full_args patterns <<<"$entry"
+    if [ -n "$only" ]; then
+        [ "$name" = "$only" ] || continue
+        budget=$((limit + 5))
+    fi
     bin="$build_dir/bench/$name"
     if [ ! -f "bench/$name.c" ] || [ ! -x "$bin" ]; then
         echo "== $name: skipped (no bench/$name.c or no $bin)" | tee -a "$summary"

@@ -17,6 +17,7 @@
 #include "bake/sampler.h"
 #include "fixtures/fixtures.h"
 #include "maskbake.h"
+#include "test_util.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -224,13 +225,7 @@ static void test_bake_adaptive_well(void **state)
     mb_error err = {{0}};
     if (mb_fixture_well(1.0, 1.0, 128, &low, &high, &err) != MB_OK)
         fail_msg("%s", err.message);
-    mb_bake_options o;
-    memset(&o, 0, sizeof o);
-    o.width = o.height = 48;
-    o.ao_distance = INFINITY;
-    o.padding = MB_PADDING_NONE;
-    o.seed = 7;
-    o.threads = 2;
+    mb_bake_options o = mb_test_bake_options(48, 0, 7);
     o.sampler = MB_SAMPLER_SOBOL;
     o.ao_error = 0.03;
     mb_bake_result res, again;

@@ -20,6 +20,7 @@
 #include "bake/raster.h"
 #include "fixtures/fixtures.h"
 #include "maskbake.h"
+#include "test_util.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -41,18 +42,7 @@ static void bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options 
     check_ok(mb_bake(low, high, o, res, &err), &err);
 }
 
-static mb_bake_options small_options(int size, int samples)
-{
-    mb_bake_options o;
-    memset(&o, 0, sizeof o);
-    o.width = o.height = size;
-    o.samples = samples;
-    o.ao_distance = INFINITY;
-    o.padding = MB_PADDING_NONE;
-    o.seed = 12345;
-    o.threads = 2;
-    return o;
-}
+static mb_bake_options small_options(int size, int samples) { return mb_test_bake_options(size, samples, 12345); }
 
 static double sigma(double v, int n) { return sqrt(v * (1 - v) / n); }
 

@@ -17,6 +17,7 @@
 #include "bake/sampler.h"
 #include "fixtures/fixtures.h"
 #include "maskbake.h"
+#include "test_util.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -314,15 +315,8 @@ static void check_ok(mb_result r, const mb_error *err)
 
 static mb_bake_options well_options(int size, int samples, mb_sampler_kind kind)
 {
-    mb_bake_options o;
-    memset(&o, 0, sizeof o);
-    o.width = o.height = size;
-    o.samples = samples;
+    mb_bake_options o = mb_test_bake_options(size, samples, 4321);
     o.sampler = kind;
-    o.ao_distance = INFINITY;
-    o.padding = MB_PADDING_NONE;
-    o.seed = 4321;
-    o.threads = 2;
     return o;
 }
 

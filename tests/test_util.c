@@ -7,6 +7,7 @@
 #include <cmocka.h>
 
 #include <dirent.h>
+#include <math.h>
 #include <ftw.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -111,4 +112,17 @@ int mb_test_scratch_teardown(void **state)
     (void)state;
     mb_test_remove_tree(scratch);
     return 0;
+}
+
+mb_bake_options mb_test_bake_options(int size, int samples, uint64_t seed)
+{
+    mb_bake_options o;
+    memset(&o, 0, sizeof o);
+    o.width = o.height = size;
+    o.samples = samples;
+    o.ao_distance = INFINITY;
+    o.padding = MB_PADDING_NONE;
+    o.seed = seed;
+    o.threads = 2;
+    return o;
 }

@@ -6,6 +6,8 @@
 
 #include <stddef.h>
 
+#include "maskbake.h"
+
 /* Creates "$MB_TEST_TMP/<name>-<pid>" ($MB_TEST_TMP defaults to /tmp when unset or empty) and
  * makes it the directory mb_test_path names into. Returns its path (static storage), or NULL
  * when it cannot be created (so a cmocka group setup can return -1). */
@@ -39,5 +41,9 @@ int mb_test_remove_tree(const char *dir);
 /* cmocka group teardown: removes the scratch directory. Always returns 0, so a test that
  * already failed is reported as such rather than as a teardown failure. */
 int mb_test_scratch_teardown(void **state);
+
+/* Bake options for the analytic fixtures: size x size texels, `samples` rays, unlimited AO
+ * distance, no padding, the given seed, 2 threads; every other field zero (its default). */
+mb_bake_options mb_test_bake_options(int size, int samples, uint64_t seed);
 
 #endif
