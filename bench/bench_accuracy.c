@@ -205,12 +205,12 @@ static mb_result bake_fixture(const fixture *f, const bake_spec *spec, uint64_t 
         out->ao = malloc(n * sizeof *out->ao);
         out->valid = malloc(n);
         out->half_width = res.ao_error ? malloc(n * sizeof *out->half_width) : NULL;
-        if (!out->ao || !out->valid || (res.ao_error && !out->half_width) || !res.channels[MB_CH_AO]) {
+        if (!out->ao || !out->valid || (res.ao_error && !out->half_width) || !res.signals[MB_SIG_AO]) {
             mb_bake_result_free(&res);
             bake_output_free(out);
             return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory (or no AO plane)", f->name);
         }
-        memcpy(out->ao, res.channels[MB_CH_AO], n * sizeof *out->ao);
+        memcpy(out->ao, res.signals[MB_SIG_AO], n * sizeof *out->ao);
         if (res.ao_error)
             memcpy(out->half_width, res.ao_error, n * sizeof *out->half_width);
         for (size_t i = 0; i < n; ++i)

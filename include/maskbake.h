@@ -53,11 +53,35 @@ const char *mb_result_string(mb_result r);
 
 /* ---------------------------------------------------------------- mesh model (mesh/) */
 
+/* A material's texture slots, in glTF's terms. */
+typedef enum mb_texture_slot {
+    MB_TEXTURE_NONE = 0,
+    MB_TEXTURE_BASE_COLOR,
+    MB_TEXTURE_METALLIC_ROUGHNESS,
+    MB_TEXTURE_NORMAL,
+    MB_TEXTURE_OCCLUSION,
+    MB_TEXTURE_EMISSIVE
+} mb_texture_slot;
+
+/* glTF's property name of a slot ("baseColorTexture", "metallicRoughnessTexture",
+ * "normalTexture", "occlusionTexture", "emissiveTexture"), or "none". */
+const char *mb_texture_slot_name(mb_texture_slot slot);
+
 typedef struct mb_material {
     char name[64];
     float base_color[4]; /* linear RGBA, default (1,1,1,1) */
-    float metallic;      /* [0, 1], default 1 as in glTF */
+    float metallic;      /* [0, 1], default 1 as in glTF (OBJ: 0 without the PBR extension's Pm) */
     float roughness;     /* perceptual roughness [0, 1], default 1 as in glTF */
+    /* The texture whose UV mapping the loaded UVs follow (glTF: baseColorTexture, else the
+     * first of metallicRoughness, normal, occlusion, emissive), the UV set it samples, and its
+     * KHR_texture_transform as u' = t[0] u + t[1] v + t[2], v' = t[3] u + t[4] v + t[5]
+     * (identity when it has none). uv_transform_applied: that map was applied to this
+     * material's triangles' UVs, which happens when uv_texture_set is the UV set loaded. All
+     * zero for formats without textures. */
+    mb_texture_slot uv_texture;
+    int uv_texture_set;
+    int uv_transform_applied;
+    float uv_transform[6];
 } mb_material;
 
 /* A triangle mesh as structure of arrays. Optional arrays are NULL when absent. */
@@ -69,25 +93,34 @@ typedef struct mb_mesh {
 
     size_t triangle_count;
     uint32_t *indices;      /* 3 * triangle_count, counter-clockwise = front */
-    float *uvs;             /* 6 * triangle_count: UV set 0 per corner (u0 v0 u1 v1 u2 v2), or NULL */
+    float *uvs;             /* 6 * triangle_count: the loaded UV set (mb_load_options.uv_set, default 0)
+                               per corner (u0 v0 u1 v1 u2 v2), or NULL */
     uint32_t *triangle_materials; /* triangle_count indices into materials, or NULL */
 
     size_t material_count;
     mb_material *materials; /* material_count entries, or NULL */
 
     /* Facts the loader learned (not errors). */
-    size_t nonmanifold_faces;  /* faces the loader had to re-add with duplicated vertices */
     size_t polygons_split;     /* polygons with more than 3 corners that were triangulated */
 } mb_mesh;
 
 typedef struct mb_load_options {
-    int require_uvs;    /* nonzero: a mesh without UV set 0 is MB_ERR_INPUT */
+    int require_uvs;    /* nonzero: a mesh without the UV set below is MB_ERR_INPUT */
+    int uv_set;         /* which UV set becomes mesh->uvs: glTF TEXCOORD_<uv_set>; 0 = TEXCOORD_0.
+                           A set no primitive has is MB_ERR_INPUT naming it; OBJ, PLY, OFF and
+                           STL hold at most set 0. */
+    int threads;        /* threads an OBJ is parsed with; 0 -> OpenMP's default. The mesh is the
+                           same for any count. */
 } mb_load_options;
 
-/* Loads OBJ, PLY, OFF, STL (OpenMesh) or glTF/GLB (tinygltf), chosen by extension.
- * Validates: no triangles, NaN/Inf positions or UVs, indices out of range are MB_ERR_INPUT.
- * UVs of bottom-left-origin formats (OBJ, PLY, OFF) are flipped to glTF's convention.
- * On failure *out is left zeroed. */
+/* Loads OBJ, PLY, OFF, STL (maskbake's own readers, mesh/load_*.c) or glTF/GLB (tinygltf),
+ * chosen by extension. The path must name a regular, non-empty file: directories, FIFOs,
+ * devices and empty files are MB_ERR_INPUT, checked before the file is opened (a FIFO never
+ * blocks a load). Validates: no triangles, NaN/Inf positions or UVs, indices out of range are
+ * MB_ERR_INPUT, with the file (and for text formats the line) in the message.
+ * UVs of bottom-left-origin formats (OBJ, PLY, OFF) are flipped to glTF's convention. OBJ
+ * vertices are split where their corners carry different normals (hard edges); OBJ materials
+ * (usemtl + mtllib) become materials and triangle_materials. On failure *out is left zeroed. */
 mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *out, mb_error *err);
 
 /* Writes OBJ, PLY (binary) or OFF through OpenMesh, or glTF/GLB through tinygltf, by extension;
@@ -121,7 +154,8 @@ typedef struct mb_mesh_stats {
     size_t degenerate_uv_triangles;   /* zero area in UV */
     size_t nonmanifold_edges;         /* edges shared by more than two triangles */
     size_t boundary_edges;            /* edges used by one triangle */
-    size_t nonmanifold_faces;         /* copied from the mesh */
+    size_t nonmanifold_faces;         /* triangles, in order, that a manifold halfedge mesh of the
+                                         welded vertices cannot take (OpenMesh refuses them) */
     size_t material_count;
 } mb_mesh_stats;
 
@@ -180,10 +214,6 @@ mb_result mb_image_write(const char *path, const mb_image *image,
 mb_result mb_image_read(const char *path, mb_image *out, mb_error *err);
 
 void mb_image_free(mb_image *image);
-
-/* Fills every texel whose valid[] is 0 by OIIO's push-pull hole filling; valid texels keep
- * their exact values. plane is width * height floats. */
-mb_result mb_image_fill_holes(float *plane, const uint8_t *valid, int width, int height, mb_error *err);
 
 /* ---------------------------------------------------------------- channels and layouts (pack/) */
 
@@ -263,18 +293,54 @@ mb_result mb_gltf_export(const char *path, const mb_mesh *low, const mb_gltf_exp
 
 /* ---------------------------------------------------------------- bake (bake/) */
 
-/* Where a baked channel comes from. Zero means the channel's default: AO is baked, the other
- * mask channels take the specification's 0.5. Later: curvature, normal variance, ... */
-typedef enum mb_source_kind {
-    MB_SOURCE_DEFAULT = 0,
-    MB_SOURCE_CONSTANT,
-    MB_SOURCE_AO
-} mb_source_kind;
+/* Signals: what a bake computes. bake/ knows signals, not channels: which layout channel a
+ * signal lands in is the front end's business. Each baked signal is a plane of width * height
+ * floats. */
+typedef enum mb_signal {
+    MB_SIG_AO = 0,                 /* "ao": unoccluded cosine-weighted fraction, 1 = open */
+    MB_SIG_NORMAL_VARIANCE,        /* "normal-variance": spread of the high poly's shading normals
+                                      over the texel footprint, in [0, 1] (0 = flat): the vMF
+                                      variance doubled, min(1, 2 / (4 kappa)), i.e. the alpha^2
+                                      that filtered-smoothness adds */
+    MB_SIG_FILTERED_SMOOTHNESS,    /* "filtered-smoothness": base smoothness with the spread folded
+                                      in (vMF fit, variances add; HDRP conversions). The front end
+                                      maps the source name "normal-variance" on a SMOOTHNESS
+                                      channel to this signal. */
+    MB_SIG_CURVATURE,              /* "curvature": signed mean curvature of the high poly,
+                                      normalised scale-free to [0, 1]: 0.5 flat, > 0.5 convex */
+    MB_SIG_CAVITY,                 /* "cavity": the concave part, 0 = flat or convex .. 1 */
+    MB_SIG_VERTEX_COLOR_R, MB_SIG_VERTEX_COLOR_G, MB_SIG_VERTEX_COLOR_B, MB_SIG_VERTEX_COLOR_A,
+                                   /* "vertex-color.r" ... the high poly's colours at the hit */
+    MB_SIG_MATERIAL_METALLIC,      /* "material.metallic": the high poly's material at the hit */
+    MB_SIG_MATERIAL_ROUGHNESS,     /* "material.roughness" (perceptual) */
+    MB_SIG_LOW_MATERIAL_METALLIC,  /* "low-material.metallic": the low poly's own material */
+    MB_SIG_LOW_MATERIAL_ROUGHNESS, /* "low-material.roughness" */
+    MB_SIG_NORMAL_X, MB_SIG_NORMAL_Y, MB_SIG_NORMAL_Z,
+                                   /* "normal.x|y|z": tangent-space normal of the high poly in the
+                                      low poly's MikkTSpace frame, remapped v * 0.5 + 0.5 (flat =
+                                      0.5, 0.5, 1); Y per opts.normal_convention */
+    MB_SIG_MATERIAL_BASE_COLOR_R, MB_SIG_MATERIAL_BASE_COLOR_G, MB_SIG_MATERIAL_BASE_COLOR_B,
+                                   /* "material.base-color.r|g|b": the hit's linear base colour */
+    MB_SIG_COUNT
+} mb_signal;
+#define MB_SIGNAL_BIT(s) ((uint32_t)1u << (unsigned)(s))
+#define MB_SIGNAL_ALL (MB_SIGNAL_BIT(MB_SIG_COUNT) - 1u)
 
-typedef struct mb_source {
-    mb_source_kind kind;
-    float value;           /* for MB_SOURCE_CONSTANT, in [0, 1] */
-} mb_source;
+/* The signal's name as above; "unknown" out of range. */
+const char *mb_signal_name(mb_signal s);
+
+/* The signal of that name (exact, case-sensitive); MB_SIG_COUNT when unknown. */
+mb_signal mb_signal_from_name(const char *name);
+
+/* What invalid texels (uncovered, or missed by the projection) hold before padding: ao 1,
+ * normal.x and .y 0.5, normal.z 1, curvature 0.5, filtered-smoothness 0.5 (the default base;
+ * a bake uses its resolved base), others 0. */
+float mb_signal_neutral(mb_signal s);
+
+typedef enum mb_normal_convention {
+    MB_NORMAL_OPENGL = 0,  /* +Y: green points to the top of the image (glTF, Unity, Blender) */
+    MB_NORMAL_DIRECTX      /* -Y: green flipped (Unreal, 3ds Max) */
+} mb_normal_convention;
 
 /* Progress: stage name ("scene", "bake", "padding"), fraction done in [0, 1], seconds since
  * the stage began. Called from one thread at a time, at most about 10 times a second. */
@@ -298,6 +364,26 @@ mb_sampler_kind mb_sampler_resolve(mb_sampler_kind kind);
 #define MB_PADDING_NONE (-1)
 #define MB_PADDING_INFINITE (-2)
 
+/* What a projection hit on a back-facing high-poly surface does. Back-facing: the surface
+ * normal the AO hemisphere stands on (the geometric normal turned to the shading normal's
+ * side) points away from the side the projection comes from (the low poly's outward normal,
+ * or the cage). An inside-out export (reversed winding) makes every hit back-facing. */
+typedef enum mb_backface_mode {
+    MB_BACKFACE_FLIP = 0, /* keep the hit, turn its hemisphere towards the projection's side */
+    MB_BACKFACE_IGNORE,   /* skip back-facing surfaces: the ray goes on to a front face or misses */
+    MB_BACKFACE_KEEP      /* keep the hit and its normals as they are */
+} mb_backface_mode;
+
+/* UVs outside [0, 1]. Each low-poly triangle belongs to the integer UV tile its UV centroid
+ * lies in, (floor(u_c), floor(v_c)). A triangle that still leaves [0, 1] after the rule is
+ * clipped to it and counted (mb_bake_stats.uv_clipped_triangles). */
+typedef enum mb_uv_wrap {
+    MB_UV_WRAP_REPEAT = 0, /* shift every triangle by its tile: all tiles bake into one map,
+                              as a REPEAT sampler reads it; a chart crossing a tile edge stays
+                              whole where each triangle's centroid decides */
+    MB_UV_WRAP_CLIP        /* no shift: only what lies in [0, 1] bakes */
+} mb_uv_wrap;
+
 typedef struct mb_bake_options {
     int width, height;      /* texels; 0 -> 2048 */
     int samples;            /* AO rays per texel; 0 -> 64 */
@@ -318,57 +404,111 @@ typedef struct mb_bake_options {
     int threads;            /* 0 -> all cores */
     int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
     int tile_size;          /* texels per tile side; 0 -> 64 */
-    mb_source sources[MB_CH_COUNT]; /* per channel; MB_SOURCE_DEFAULT everywhere by default */
+    mb_backface_mode backface; /* back-facing projection hits; 0 -> MB_BACKFACE_FLIP */
+    mb_uv_wrap uv_wrap;     /* UVs outside [0, 1]; 0 -> MB_UV_WRAP_REPEAT */
+    uint32_t signals;       /* MB_SIGNAL_BIT set of the signals to bake (see signals_given) */
+    int signals_given;      /* nonzero: `signals` is the exact set, possibly empty (then only the
+                               coverage is rasterized and no high poly is needed); zero: AO only */
+    int has_base_smoothness; /* nonzero: base_smoothness is the base of filtered-smoothness */
+    float base_smoothness;  /* in [0, 1]; default: 1 - the high poly's material roughness at the
+                               hit, 0.5 where the high poly has no material */
+    mb_normal_convention normal_convention; /* of normal.y; default OpenGL (+Y) */
     mb_progress_fn progress;
     void *progress_user;
 } mb_bake_options;
+
+/* The plan: which passes run and why. A pass is a table entry in bake/ (bake/pass.h), one file
+ * per pass. Passes: "projection", "ao", "normal", "normal-variance", "curvature",
+ * "vertex-color", "material", "low-material". */
+#define MB_MAX_PASSES 16
+typedef struct mb_plan_pass {
+    const char *name;           /* static string */
+    uint32_t signals;           /* requested signals this pass writes (MB_SIGNAL_BIT set) */
+    uint32_t needed_by;         /* for "projection": the requested signals that need it; else == signals */
+    int reads_high;             /* needs the high poly (scene + projection) */
+    int traces_rays;            /* casts rays: the projection, ao, and normal-variance below supersample 4
+                                   (its own 4 x 4 footprint); 0 when no covered texel needs any */
+    uint64_t estimated_rays;    /* upper bound for the given size and samples: every covered
+                                   sample position hits (every texel covered when low is NULL);
+                                   adaptive AO: samples_max rays per covered texel */
+} mb_plan_pass;
+
+typedef struct mb_bake_plan {
+    int pass_count;
+    mb_plan_pass passes[MB_MAX_PASSES]; /* dependency order: projection first */
+    int needs_high;             /* the high poly must be loaded and a BVH built */
+    int needs_scene;            /* a BVH is built (== needs_high today) */
+    uint64_t estimated_rays;    /* sum over the passes */
+    uint32_t signals;           /* the requested signals (the default set resolved) */
+} mb_bake_plan;
+
+/* Plans the passes the options' signals need: a walk from each requested signal back through
+ * the pass table. low may be NULL (ray estimates then assume every texel is covered); with low,
+ * its coverage is rasterized so the estimates count covered sample positions exactly.
+ * MB_ERR_USAGE for invalid options (sizes, unknown signal bits). */
+mb_result mb_bake_plan_passes(const mb_mesh *low, const mb_bake_options *opts, mb_bake_plan *plan,
+                              mb_error *err);
+
+/* What one pass cost in a bake. seconds are summed over the worker threads (thread-seconds), so
+ * with T threads the passes together take about T times seconds_bake. */
+typedef struct mb_pass_stats {
+    const char *name;           /* static string, as in the plan */
+    uint64_t rays;              /* rays the pass cast itself */
+    uint64_t texels;            /* texels the pass gave a value from samples (not the neutral) */
+    double seconds;
+} mb_pass_stats;
 
 typedef struct mb_bake_stats {
     uint64_t texels;            /* width * height */
     uint64_t covered_texels;    /* texels some low-poly triangle covers */
     uint64_t miss_texels;       /* covered texels whose projection found no high-poly surface */
     uint64_t overlap_texels;    /* texels more than one triangle covers (first by index wins) */
-    uint64_t rays_projection;
+    uint64_t rays_projection;   /* every projection ray (the projection pass and normal-variance's
+                                   own footprint) */
     uint64_t rays_ao;
+    uint64_t projection_samples;  /* covered sample positions projected: the projection's
+                                     (texels x K^2 at most) plus normal-variance's own footprint */
+    uint64_t projection_hits;     /* of those, the ones whose rays met the high poly (with
+                                     MB_BACKFACE_IGNORE also those that met only back faces) */
+    uint64_t backface_hits;       /* of those, the ones that met a back-facing surface */
+    uint64_t uv_clipped_triangles; /* low-poly triangles partly outside [0, 1] after the wrap rule */
+    uint64_t cage_vertices_not_enclosing; /* cage vertices on or under the low poly (no --cage: 0) */
     double seconds_scene_build;
     double seconds_bake;
     double seconds_padding;
     int threads;
     uint64_t seed;
+    int scene_built;            /* nonzero when an Embree scene was built (a pass read the high poly) */
+    int pass_count;             /* passes that ran, in plan order */
+    mb_pass_stats passes[MB_MAX_PASSES];
     /* The resolved options (defaults filled in). */
     int width, height, samples, supersample, padding, tile_size;
     mb_sampler_kind sampler;    /* never MB_SAMPLER_DEFAULT */
     double ao_error;            /* 0 when adaptive sampling is off */
     int samples_min, samples_max; /* adaptive bounds (0 when off) */
     double ao_distance, ray_front, ray_back;
+    mb_backface_mode backface;
+    mb_uv_wrap uv_wrap;
+    uint32_t signals;           /* the signals baked */
 } mb_bake_stats;
 
 typedef struct mb_bake_result {
     int width, height;
-    float *channels[MB_CH_COUNT]; /* baked planes (width * height), NULL where a channel is not baked */
+    float *signals[MB_SIG_COUNT]; /* baked planes (width * height), NULL where not baked */
     uint8_t *coverage;            /* 1 where a low-poly triangle covers the texel */
     uint8_t *miss;                /* 1 where covered but the projection missed */
-    float *ao_rays;               /* adaptive sampling only (else NULL): AO rays per texel */
-    float *ao_error;              /* adaptive sampling only (else NULL): the 95% half-width reached */
+    /* Adaptive AO only (ao_error > 0 and the ao signal baked; else NULL): per texel, the AO rays
+     * traced and the 95% half-width reached; 0 where no projection hit. Not signals: never padded. */
+    float *ao_rays;
+    float *ao_error;
     mb_bake_stats stats;
 } mb_bake_result;
 
-/* Which passes a bake with these options runs: derived from the channel sources alone, so a
- * front end can skip loading a high poly nobody needs (and `maskbake plan` can print it). */
-typedef struct mb_bake_plan {
-    int ao;           /* some channel's source is baked AO: the AO pass traces rays */
-    int high;         /* some pass reads the high poly: scene build and projection run */
-} mb_bake_plan;
-
-void mb_bake_plan_passes(const mb_bake_options *opts, mb_bake_plan *plan);
-
-/* Bakes the requested channels of high onto low's UV atlas. low needs UVs. Deterministic:
- * the same meshes, options and seed give the same bits for any thread count. */
+/* Bakes the requested signals of high onto low's UV atlas. low needs UVs; high may be NULL when
+ * no requested signal reads it (the plan's needs_high). Deterministic: the same meshes, options
+ * and seed give the same bits for any thread count and tile size. */
 mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *opts,
                   mb_bake_result *out, mb_error *err);
-
-/* Fills a channel set from a bake result and the options' constants (for mb_layout_write). */
-void mb_bake_channel_set(const mb_bake_result *result, const mb_bake_options *opts, mb_channel_set *set);
 
 void mb_bake_result_free(mb_bake_result *result);
 

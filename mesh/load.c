@@ -1,11 +1,13 @@
-/* load.c - mesh files in and out: checks the path, dispatches by extension to the OpenMesh or
- * tinygltf shim, and validates what came back, so every caller gets the same guarantees
- * whatever the format. */
+/* load.c - mesh files in and out: checks the path, dispatches by extension to maskbake's own
+ * readers (OBJ, PLY, OFF, STL) or the tinygltf shim, and validates what came back, so every
+ * caller gets the same guarantees whatever the format. Writing OBJ, PLY, OFF and STL goes
+ * through the OpenMesh shim. */
 #define _POSIX_C_SOURCE 200809L
 #include "maskbake.h"
 #include "mesh/gltf_tinygltf.h"
 #include "mesh/mesh_format.h"
 #include "mesh/mesh_openmesh.h"
+#include "mesh/reader.h"
 
 #include <errno.h>
 #include <math.h>
@@ -32,6 +34,23 @@ mb_mesh_format mb_mesh_format_from_path(const char *path)
         if (!strcasecmp(dot + 1, table[i].ext))
             return table[i].format;
     return MB_MESH_FORMAT_UNKNOWN;
+}
+
+const char *mb_file_status_problem(const struct stat *st)
+{
+    if (S_ISDIR(st->st_mode))
+        return "is a directory";
+    if (S_ISFIFO(st->st_mode))
+        return "is a FIFO (named pipe)";
+    if (S_ISSOCK(st->st_mode))
+        return "is a socket";
+    if (S_ISCHR(st->st_mode) || S_ISBLK(st->st_mode))
+        return "is a device";
+    if (!S_ISREG(st->st_mode))
+        return "is not a regular file";
+    if (st->st_size == 0)
+        return "is empty (0 bytes)";
+    return NULL;
 }
 
 /* Loader normals may be missing for some vertices (an OBJ whose faces do not all name a "vn",
@@ -74,22 +93,36 @@ mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *o
     struct stat st;
     if (stat(path, &st) != 0)
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot open: %s", path, strerror(errno));
-    if (S_ISDIR(st.st_mode))
-        return mb_error_set(err, MB_ERR_INPUT, "%s: is a directory, not a mesh file", path);
+    const char *problem = mb_file_status_problem(&st);
+    if (problem)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: %s, not a mesh file", path, problem);
     if (access(path, R_OK) != 0)
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
     mb_mesh_format format = mb_mesh_format_from_path(path);
+    const int uv_set = opts ? opts->uv_set : 0;
+    if (uv_set < 0)
+        return mb_error_set(err, MB_ERR_USAGE, "%s: UV set %d does not exist (sets count from 0)", path, uv_set);
+    if (uv_set > 0 && format != MB_MESH_FORMAT_GLTF && format != MB_MESH_FORMAT_GLB &&
+        format != MB_MESH_FORMAT_UNKNOWN)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: has no UV set %d (this format holds at most UV set 0)",
+                            path, uv_set);
     mb_result r;
     switch (format) {
     case MB_MESH_FORMAT_OBJ:
+        r = mb_obj_load(path, opts ? opts->threads : 0, out, err);
+        break;
     case MB_MESH_FORMAT_PLY:
+        r = mb_ply_load(path, out, err);
+        break;
     case MB_MESH_FORMAT_OFF:
+        r = mb_off_load(path, out, err);
+        break;
     case MB_MESH_FORMAT_STL:
-        r = mb_openmesh_load(path, out, err);
+        r = mb_stl_load(path, out, err);
         break;
     case MB_MESH_FORMAT_GLTF:
     case MB_MESH_FORMAT_GLB:
-        r = mb_gltf_load_mesh(path, out, err);
+        r = mb_gltf_load_mesh_info(path, opts, out, NULL, err);
         break;
     default:
         return mb_error_set(err, MB_ERR_INPUT,

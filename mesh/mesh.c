@@ -78,7 +78,6 @@ mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err)
     m.vertex_count = src->vertex_count;
     m.triangle_count = src->triangle_count;
     m.material_count = src->material_count;
-    m.nonmanifold_faces = src->nonmanifold_faces;
     m.polygons_split = src->polygons_split;
     size_t nv = src->vertex_count, nt = src->triangle_count;
     int ok = dup_array((void **)&m.positions, src->positions, 3 * nv, sizeof(double)) &&
@@ -156,4 +155,17 @@ mb_result mb_mesh_validate(const mb_mesh *mesh, const char *path, int require_uv
                 return mb_error_set(err, MB_ERR_INPUT, "%s: triangle %zu uses material %u, but there are only %zu",
                                     name, i, (unsigned)mesh->triangle_materials[i], mesh->material_count);
     return MB_OK;
+}
+
+const char *mb_texture_slot_name(mb_texture_slot slot)
+{
+    switch (slot) {
+    case MB_TEXTURE_BASE_COLOR: return "baseColorTexture";
+    case MB_TEXTURE_METALLIC_ROUGHNESS: return "metallicRoughnessTexture";
+    case MB_TEXTURE_NORMAL: return "normalTexture";
+    case MB_TEXTURE_OCCLUSION: return "occlusionTexture";
+    case MB_TEXTURE_EMISSIVE: return "emissiveTexture";
+    case MB_TEXTURE_NONE: break;
+    }
+    return "none";
 }

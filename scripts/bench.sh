@@ -4,8 +4,8 @@
 # bench-results/ and printing a summary. Benchmarks print figures; none of them is a test.
 #
 # usage: bash scripts/bench.sh [--quick] [--no-build] [--only NAME]
-#   --quick     small sizes: under a minute of benchmarks (budget 150 s)
-#   default     each benchmark at its own default size: about 3 minutes unloaded (budget 900 s)
+#   --quick     small sizes: about a minute of benchmarks (budget 180 s)
+#   default     each benchmark at its own default size: about 5 minutes unloaded (budget 1150 s)
 #   --no-build  use the binaries already in the build directory
 #   --only NAME run one benchmark (e.g. bench_accuracy), under its own timeout alone
 # bench_accuracy's CSV is plotted with gnuplot afterwards (scripts/plot_accuracy.sh).
@@ -29,7 +29,7 @@ done
 
 build_dir="${MB_BUILD_DIR:-build}"
 out="${MB_BENCH_OUT:-bench-results}"
-if [ "$quick" = 1 ]; then budget="${MB_BENCH_BUDGET:-150}"; mode=quick; else budget="${MB_BENCH_BUDGET:-900}"; mode=full; fi
+if [ "$quick" = 1 ]; then budget="${MB_BENCH_BUDGET:-180}"; mode=quick; else budget="${MB_BENCH_BUDGET:-1150}"; mode=full; fi
 mkdir -p "$out" || exit 4
 scratch="$out/tmp"
 rm -rf "$scratch"
@@ -48,16 +48,18 @@ fi
 
 # name | timeout (s) | quick arguments | full arguments | summary line patterns (grep -E)
 # Arguments come from each benchmark's usage line; @TMP@ is a scratch directory under $out.
-# Measured here (2 cores, shared): full runs take about 25, 7, 4, 10 and 24 s, bench_accuracy
-# 140 CPU seconds (75 s on two idle cores, 8.5 minutes at load average 12); quick runs about
-# 50 s together. Timeouts leave headroom for a loaded machine and sum to about the full budget.
+# Measured here (2 cores, shared): full runs of the benchmarks after bench_accuracy take about 25,
+# 40, 4, 25, 24 and 70 s (bench_mesh_load writes a 4M-triangle OBJ, PLY and GLB first; bench_passes
+# ran under a load of 10), bench_accuracy 140 CPU seconds (75 s on two idle cores, 8.5 minutes at load average 12); quick runs about
+# 75 s together. Timeouts leave headroom for a loaded machine and sum to about the full budget.
 benchmarks=(
     "bench_accuracy|600|--quick --out $out|--out $out| yes .$|missed[*][*] .$|^Machine"
     "bench_ao|90|--triangles 300000 --size 256 --samples 32 --repeat 1||^rates \\(best of [0-9]+, wall\\)|^memory: peak"
-    "bench_mesh_load|45|500000 @TMP@|4000000 @TMP@|mb_mesh_load"
+    "bench_mesh_load|120|500000 @TMP@|4000000 @TMP@|: raw read|mb_mesh_load|peak RSS"
     "bench_fixtures|30|200000|1000000 4000000|^sculpt"
-    "bench_gltf|40|200000 @TMP@|1000000 @TMP@|^mb_gltf_export .glb|^mb_gltf_load_mesh"
+    "bench_gltf|60|200000 @TMP@ 500000|1000000 @TMP@ 4020000|^mb_gltf_export .glb|^raw read|^mb_mesh_load .glb|^mb_mesh_load peak"
     "bench_pack_write|75|1024 @TMP@|4096 @TMP@|^png"
+    "bench_passes|150|--size 256 --samples 16||^demo|^. ao |^. normal-variance |^. all signals "
 )
 
 start=$(date +%s)

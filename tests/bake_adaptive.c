@@ -225,7 +225,8 @@ static void test_bake_adaptive_well(void **state)
     mb_error err = {{0}};
     if (mb_fixture_well(1.0, 1.0, 128, &low, &high, &err) != MB_OK)
         fail_msg("%s", err.message);
-    mb_bake_options o = mb_test_bake_options(48, 0, 7);
+    mb_bake_options o = mb_test_bake_options(48, 0);
+    o.ao_distance = INFINITY; /* the well's exact AO is for an unlimited distance */
     o.sampler = MB_SAMPLER_SOBOL;
     o.ao_error = 0.03;
     mb_bake_result res, again;
@@ -238,7 +239,7 @@ static void test_bake_adaptive_well(void **state)
     const size_t n = 48 * 48;
     assert_non_null(res.ao_rays);
     assert_non_null(res.ao_error);
-    assert_memory_equal(res.channels[MB_CH_AO], again.channels[MB_CH_AO], n * sizeof(float));
+    assert_memory_equal(res.signals[MB_SIG_AO], again.signals[MB_SIG_AO], n * sizeof(float));
     assert_memory_equal(res.ao_rays, again.ao_rays, n * sizeof(float));
     assert_int_equal(res.stats.samples_min, 16);
     assert_int_equal(res.stats.samples_max, 1024);
@@ -253,7 +254,7 @@ static void test_bake_adaptive_well(void **state)
             double px = ((x + 0.5) / 48 - 0.5) * 1.4, pz = ((y + 0.5) / 48 - 0.5) * 1.4;
             double v = mb_fixture_well_ao(1.0, 1.0, hypot(px, pz));
             /* 0.003: the fixtures' geometric allowance (bake_ao.c). */
-            outside += fabs(res.channels[MB_CH_AO][i] - v) > res.ao_error[i] + 0.003;
+            outside += fabs(res.signals[MB_SIG_AO][i] - v) > res.ao_error[i] + 0.003;
             uint32_t r = (uint32_t)res.ao_rays[i];
             assert_true(r >= 16 && r <= 1024 && !(r & (r - 1)));
             assert_true(res.ao_error[i] > 0 && (res.ao_error[i] <= 0.03 || r == 1024));
@@ -280,6 +281,80 @@ static void test_bake_adaptive_well(void **state)
     mb_mesh_free(&high);
 }
 
+/* Adaptive AO inside the pass plan: the plan's AO estimate is samples_max per covered texel (exact
+ * when samples_min == samples_max, an upper bound otherwise), the AO pass's rays are the sum of
+ * ao_rays, supersampled adaptive bakes give the same bits for 1 vs 2 threads and tile sizes 64
+ * vs 7, and a bake without the AO signal traces no AO ray and has no adaptive planes. */
+static void test_adaptive_in_the_plan(void **state)
+{
+    (void)state;
+    mb_mesh low = {0}, high = {0};
+    mb_error err = {{0}};
+    mb_test_check(mb_fixture_well(1.0, 1.0, 64, &low, &high, &err), &err);
+    const int size = 24;
+    const size_t n = (size_t)size * size;
+    static const struct { int k, lo, hi; } cases[] = {{1, 64, 64}, {1, 16, 1024}, {2, 16, 256}, {3, 8, 128}};
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; ++c) {
+        mb_bake_options o = mb_test_bake_options(size, 0);
+        o.ao_distance = INFINITY;
+        o.supersample = cases[c].k;
+        o.ao_error = 0.02;
+        o.samples_min = cases[c].lo;
+        o.samples_max = cases[c].hi;
+        mb_bake_plan plan;
+        mb_test_check(mb_bake_plan_passes(&low, &o, &plan, &err), &err);
+        assert_int_equal(plan.pass_count, 2);
+        assert_string_equal(plan.passes[1].name, "ao");
+        assert_int_equal(plan.passes[1].estimated_rays, (uint64_t)n * (uint64_t)cases[c].hi);
+        mb_bake_result res, again;
+        mb_test_check(mb_bake(&low, &high, &o, &res, &err), &err);
+        assert_int_equal(res.stats.covered_texels, n);
+        assert_int_equal(res.stats.miss_texels, 0);
+        uint64_t rays = 0;
+        for (size_t i = 0; i < n; ++i)
+            rays += (uint64_t)res.ao_rays[i];
+        assert_int_equal(res.stats.passes[1].rays, rays);
+        assert_int_equal(res.stats.rays_ao, rays);
+        assert_true(rays >= (uint64_t)n * (uint64_t)cases[c].lo);
+        assert_true(rays <= plan.passes[1].estimated_rays);
+        if (cases[c].lo == cases[c].hi)
+            assert_int_equal(rays, plan.passes[1].estimated_rays);
+        o.threads = 1;
+        o.tile_size = 7;
+        mb_test_check(mb_bake(&low, &high, &o, &again, &err), &err);
+        assert_memory_equal(res.signals[MB_SIG_AO], again.signals[MB_SIG_AO], n * sizeof(float));
+        assert_memory_equal(res.ao_rays, again.ao_rays, n * sizeof(float));
+        assert_memory_equal(res.ao_error, again.ao_error, n * sizeof(float));
+        mb_bake_result_free(&res);
+        mb_bake_result_free(&again);
+    }
+    /* No AO signal (a constant AO: nothing requested; or the normal map only): no AO pass, no AO
+     * ray, no adaptive planes, though the adaptive settings are still checked. */
+    static const uint32_t without_ao[] = {0, MB_SIGNAL_BIT(MB_SIG_NORMAL_X)};
+    for (size_t c = 0; c < sizeof without_ao / sizeof without_ao[0]; ++c) {
+        mb_bake_options o = mb_test_bake_options(size, 0);
+        o.ao_error = 0.02;
+        o.signals_given = 1;
+        o.signals = without_ao[c];
+        mb_bake_plan plan;
+        mb_test_check(mb_bake_plan_passes(&low, &o, &plan, &err), &err);
+        for (int i = 0; i < plan.pass_count; ++i)
+            assert_string_not_equal(plan.passes[i].name, "ao");
+        mb_bake_result res;
+        mb_test_check(mb_bake(&low, &high, &o, &res, &err), &err);
+        assert_int_equal(res.stats.rays_ao, 0);
+        assert_int_equal(res.stats.scene_built, without_ao[c] != 0);
+        assert_null(res.ao_rays);
+        assert_null(res.ao_error);
+        assert_null(res.signals[MB_SIG_AO]);
+        mb_bake_result_free(&res);
+        o.samples_min = 12;
+        assert_int_equal(mb_bake(&low, &high, &o, &res, &err), MB_ERR_USAGE);
+    }
+    mb_mesh_free(&low);
+    mb_mesh_free(&high);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -289,6 +364,7 @@ int main(void)
         cmocka_unit_test(test_interval_is_honest),
         cmocka_unit_test(test_easy_stop_early_hard_go_on),
         cmocka_unit_test(test_bake_adaptive_well),
+        cmocka_unit_test(test_adaptive_in_the_plan),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -307,15 +307,11 @@ static void test_points_are_pure(void **state)
 
 /* ------------------------------------------------------------------ bakes */
 
-static void check_ok(mb_result r, const mb_error *err)
-{
-    if (r != MB_OK)
-        fail_msg("result %d: %s", (int)r, err->message);
-}
-
 static mb_bake_options well_options(int size, int samples, mb_sampler_kind kind)
 {
-    mb_bake_options o = mb_test_bake_options(size, samples, 4321);
+    mb_bake_options o = mb_test_bake_options(size, samples);
+    o.ao_distance = INFINITY; /* the well's exact AO is for an unlimited distance */
+    o.seed = 4321;
     o.sampler = kind;
     return o;
 }
@@ -327,7 +323,7 @@ static void test_bake_deterministic_per_sampler(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    check_ok(mb_fixture_well(1.0, 1.5, 64, &low, &high, &err), &err);
+    mb_test_check(mb_fixture_well(1.0, 1.5, 64, &low, &high, &err), &err);
     const struct { int threads, tile; } runs[] = {{1, 64}, {2, 64}, {2, 16}, {1, 7}};
     const size_t n = 32 * 32;
     float *first_map[3] = {NULL, NULL, NULL};
@@ -340,13 +336,13 @@ static void test_bake_deterministic_per_sampler(void **state)
                 o.tile_size = runs[r].tile;
                 o.supersample = ss;
                 mb_bake_result res;
-                check_ok(mb_bake(&low, &high, &o, &res, &err), &err);
+                mb_test_check(mb_bake(&low, &high, &o, &res, &err), &err);
                 assert_int_equal(res.stats.sampler, all_kinds[k]);
                 if (!ref) {
                     ref = malloc(n * sizeof *ref);
                     assert_non_null(ref);
-                    memcpy(ref, res.channels[MB_CH_AO], n * sizeof *ref);
-                } else if (memcmp(ref, res.channels[MB_CH_AO], n * sizeof *ref) != 0) {
+                    memcpy(ref, res.signals[MB_SIG_AO], n * sizeof *ref);
+                } else if (memcmp(ref, res.signals[MB_SIG_AO], n * sizeof *ref) != 0) {
                     fail_msg("%s supersample %d: threads %d tile %d differs", mb_sampler_name(all_kinds[k]), ss,
                              runs[r].threads, runs[r].tile);
                 }
@@ -384,7 +380,7 @@ static map_error well_errors(const mb_bake_result *res, double r, double h, int 
             if (!res->coverage[i] || res->miss[i])
                 continue;
             double px = ((x + 0.5) / W - 0.5) * 2 * s, pz = ((y + 0.5) / H - 0.5) * 2 * s;
-            double v = mb_fixture_well_ao(r, h, hypot(px, pz)), e = res->channels[MB_CH_AO][i] - v;
+            double v = mb_fixture_well_ao(r, h, hypot(px, pz)), e = res->signals[MB_SIG_AO][i] - v;
             double sigma = sqrt(v * (1 - v) / samples);
             m.worst_sigma = fmax(m.worst_sigma, fabs(e) / sigma);
             m.binomial_ms += sigma * sigma;
@@ -416,13 +412,13 @@ static void test_well_ao_with_sampler_error(void **state)
     (void)state;
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    check_ok(mb_fixture_well(1.0, 1.0, 128, &low, &high, &err), &err);
+    mb_test_check(mb_fixture_well(1.0, 1.0, 128, &low, &high, &err), &err);
     for (size_t k = 0; k < 3; ++k)
         for (int ss = 1; ss <= 2; ++ss) {
             mb_bake_options o = well_options(64, 64, all_kinds[k]);
             o.supersample = ss;
             mb_bake_result res;
-            check_ok(mb_bake(&low, &high, &o, &res, &err), &err);
+            mb_test_check(mb_bake(&low, &high, &o, &res, &err), &err);
             map_error m = well_errors(&res, 1.0, 1.0, 64);
             const char *name = mb_sampler_name(all_kinds[k]);
             print_message("%s ss %d: rmse %.5f (binomial %.5f, ratio of mean squares %.3f +- %.3f), bias %+.5f +- "

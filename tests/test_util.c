@@ -7,7 +7,6 @@
 #include <cmocka.h>
 
 #include <dirent.h>
-#include <math.h>
 #include <ftw.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -114,15 +113,20 @@ int mb_test_scratch_teardown(void **state)
     return 0;
 }
 
-mb_bake_options mb_test_bake_options(int size, int samples, uint64_t seed)
+void mb_test_check(mb_result result, const mb_error *err)
+{
+    if (result != MB_OK)
+        fail_msg("result %d: %s", (int)result, err ? err->message : "");
+}
+
+mb_bake_options mb_test_bake_options(int size, int samples)
 {
     mb_bake_options o;
     memset(&o, 0, sizeof o);
     o.width = o.height = size;
     o.samples = samples;
-    o.ao_distance = INFINITY;
     o.padding = MB_PADDING_NONE;
-    o.seed = seed;
+    o.seed = 7;
     o.threads = 2;
     return o;
 }

@@ -42,8 +42,11 @@ int mb_test_remove_tree(const char *dir);
  * already failed is reported as such rather than as a teardown failure. */
 int mb_test_scratch_teardown(void **state);
 
-/* Bake options for the analytic fixtures: size x size texels, `samples` rays, unlimited AO
- * distance, no padding, the given seed, 2 threads; every other field zero (its default). */
-mb_bake_options mb_test_bake_options(int size, int samples, uint64_t seed);
+/* Fails the running test with err's message unless result is MB_OK. */
+void mb_test_check(mb_result result, const mb_error *err);
+
+/* Options for small test bakes: size x size texels, `samples` AO rays, no padding, 2 threads,
+ * seed 7, defaults elsewhere. */
+mb_bake_options mb_test_bake_options(int size, int samples);
 
 #endif
