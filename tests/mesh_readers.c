@@ -724,7 +724,7 @@ static void test_not_regular_files(void **state)
     const char *fifo = mb_test_path("pipe.obj");
     unlink(fifo);
     assert_int_equal(mkfifo(fifo, 0600), 0);
-    expect_error(fifo, "not a regular file", NULL); /* and it returns instead of waiting for a writer */
+    expect_error(fifo, "is a FIFO", NULL); /* and it returns instead of waiting for a writer */
     unlink(fifo);
     static const char *const empty[] = {"e.obj", "e.ply", "e.off", "e.stl"};
     for (int i = 0; i < 4; ++i)
