@@ -273,7 +273,7 @@ int main(int argc, char **argv)
         }
     }
     mb_sampler sampler;
-    mb_sampler_init(&sampler, MB_SAMPLER_RANDOM, st->seed);
+    mb_sampler_init(&sampler, st->sampler, st->seed); /* the bake's own */
     const float tfar = mb_scene_local_distance(&scene, st->ao_distance); /* rays run in the unit frame */
     const uint32_t n = (uint32_t)st->samples;
 

@@ -14,6 +14,7 @@ typedef struct mb_report {
     const mb_bake_options *options; /* as passed to mb_bake (floor) */
     const mb_channel_set *channels; /* the channels written: constants where no plane */
     const char *const *channel_sources; /* MB_CH_COUNT: a baked channel's signal name, NULL for a constant */
+    const mb_bake_result *result;   /* the planes (adaptive rays per texel), or NULL */
     const char *low, *high, *cage;  /* input paths (cage may be NULL) */
     const char *const *outputs;     /* output paths written, output_count of them */
     int output_count;
