@@ -361,6 +361,11 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     for (int s = 0; s < MB_SIG_COUNT; ++s)
         if (st->signals & MB_SIGNAL_BIT(s))
             planes_ok &= (out->signals[s] = malloc(texels * sizeof(float))) != NULL;
+    /* Adaptive AO's per-texel diagnostics, when the ao pass runs (it writes the AO signal). */
+    if ((st->signals & mb_pass_ao.writes) && st->ao_error > 0) {
+        planes_ok &= (out->ao_rays = calloc(texels, sizeof(float))) != NULL;
+        planes_ok &= (out->ao_error = calloc(texels, sizeof(float))) != NULL;
+    }
     if (!out->coverage || !out->miss || !planes_ok) {
         r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for %dx%d output planes", W, H);
         goto done;
@@ -388,7 +393,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         goto done;
     st->uv_clipped_triangles = bins.clipped_triangles;
     mb_sampler sampler;
-    mb_sampler_init(&sampler, MB_SAMPLER_RANDOM, st->seed);
+    mb_sampler_init(&sampler, st->sampler, st->seed);
     mb_projector projector = {&scene, low, low_normals, opts->cage, (float)st->ray_front, (float)st->ray_back,
                               st->backface};
     mb_ao_tracer tracer = {&scene, &sampler, (float)st->ao_distance};
@@ -401,6 +406,8 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     setup.tracer = &tracer;
     setup.signals = st->signals;
     memcpy(setup.planes, out->signals, sizeof setup.planes);
+    setup.ao_rays = out->ao_rays;
+    setup.ao_error = out->ao_error;
     job.setup = &setup;
     job.width = W;
     job.supersample = st->supersample;
@@ -490,5 +497,7 @@ void mb_bake_result_free(mb_bake_result *result)
         free(result->signals[s]);
     free(result->coverage);
     free(result->miss);
+    free(result->ao_rays);
+    free(result->ao_error);
     memset(result, 0, sizeof *result);
 }

@@ -22,6 +22,7 @@ typedef enum bake_type {
     T_PATH,          /* a bake_path */
     T_SIZE,          /* N or WxH into opts.width, opts.height */
     T_INT,           /* an int in [min, max] */
+    T_POW2,          /* a power of two in [min, max] */
     T_AO_DISTANCE,   /* a double >= 0; 0 means unlimited */
     T_RAY,           /* a double > 0 */
     T_PADDING,       /* N or inf */
@@ -30,7 +31,8 @@ typedef enum bake_type {
     T_SOURCE,        /* the source of channel `field` */
     T_DETAIL_NORMAL, /* the detail map's normal: both normal channels */
     T_UNIT,          /* a double in [0, 1] */
-    T_CHOICE,        /* an enum: the index of the text among the option's arg, "a|b|c" */
+    T_OPEN_UNIT,     /* a double in (0, 1) */
+    T_CHOICE,        /* an enum: min + the index of the text among the option's arg, "a|b|c" */
     T_OUTPUTS,       /* the output list */
     T_LAYOUT,        /* one more built-in map on top of the output list */
     T_DEPTH,         /* 8 or 16 */
@@ -73,6 +75,16 @@ static const bake_option options[] = {
     {"samples", T_INT, F(opts.samples), 1, 1 << 20, W_ALL, "N",
      "AO rays per texel, cosine-weighted around the high poly's shading\nnormal; a direction below the "
      "triangle's own plane is reflected\nabove it (not counted as occluded)         [64]", NULL},
+    {"sampler", T_CHOICE, F(opts.sampler), MB_SAMPLER_RANDOM, 0, W_ALL, "random|stratified|sobol",
+     "where a texel's AO rays go: sobol (Owen-scrambled Sobol points,\nscrambled per texel), stratified (jittered "
+     "grid), random\n(independent points)                                   [sobol]", NULL},
+    {"ao-error", T_OPEN_UNIT, F(opts.ao_error), 0, 0, W_ALL, "E",
+     "adaptive sampling: each texel traces --samples-min rays, then\ndoubles until the 95% confidence half-width "
+     "of its AO is at most E\n(or --samples-max); replaces --samples          [off: fixed count]", NULL},
+    {"samples-min", T_POW2, F(opts.samples_min), 8, 1 << 20, W_ALL, "N",
+     "first batch of --ao-error, a power of two >= 8         [16]", NULL},
+    {"samples-max", T_POW2, F(opts.samples_max), 8, 1 << 20, W_ALL, "N",
+     "cap of --ao-error, a power of two                      [1024]", NULL},
     {"ao-distance", T_AO_DISTANCE, F(opts.ao_distance), 0, 0, W_ALL, "D",
      "occluder search distance in scene units, 0 = unlimited\n                          [10% of the high "
      "poly's bbox diagonal]", NULL},
@@ -138,8 +150,9 @@ static const bake_option options[] = {
     {"no-dither", T_FLAG, F(no_dither), 0, 0, W_ALL, NULL,
      "plain rounding for 8-bit output; by default 8-bit output is\ndithered (deterministic, keyed by --seed) "
      "so gradients do not band", NULL},
-    {"channels-exr", T_FLAG, F(channels_exr), 0, 0, W_ALL, NULL, "also write ao.exr, coverage.exr, miss.exr (float)",
-     NULL},
+    {"channels-exr", T_FLAG, F(channels_exr), 0, 0, W_ALL, NULL,
+     "also write ao.exr, coverage.exr, miss.exr (float); with\n--ao-error also ao_rays.exr (rays per texel) and "
+     "ao_error.exr\n(the half-width each texel reached)", NULL},
     {"glb", T_FLAG, F(glb), 0, 0, W_ALL, NULL, "write model.glb instead of model.gltf + model.bin", NULL},
     {"force", T_FLAG, F(force), 0, 0, W_BAKE | W_JOB, NULL,
      "replace files in DIR that no earlier bake wrote (without it, only\nfiles listed by DIR/report.json and "
@@ -462,6 +475,11 @@ static int apply_text(const bake_option *o, bake_args *a, const char *text, cons
             return say(why, n, origin, "'%s' is not a whole number in %ld..%ld", text, o->min, o->max);
         *(int *)field = (int)iv;
         return 0;
+    case T_POW2:
+        if (!mb_cli_parse_int(text, o->min, o->max, &iv) || (iv & (iv - 1)))
+            return say(why, n, origin, "'%s' is not a power of two in %ld..%ld", text, o->min, o->max);
+        *(int *)field = (int)iv;
+        return 0;
     case T_AO_DISTANCE:
         if (!mb_cli_parse_double(text, &d) || d < 0)
             return say(why, n, origin, "'%s' is not a distance >= 0", text);
@@ -503,6 +521,11 @@ static int apply_text(const bake_option *o, bake_args *a, const char *text, cons
             return say(why, n, origin, "'%s' is not a number in [0, 1]", text);
         *(double *)field = d;
         return 0;
+    case T_OPEN_UNIT:
+        if (!mb_cli_parse_double(text, &d) || !(d > 0 && d < 1))
+            return say(why, n, origin, "'%s' is not a number in (0, 1)", text);
+        *(double *)field = d;
+        return 0;
     case T_CHOICE: {
         /* The choices are the option's value name, "first|second|...", in enum order. */
         const char *c = o->arg;
@@ -510,7 +533,7 @@ static int apply_text(const bake_option *o, bake_args *a, const char *text, cons
             const char *bar = strchr(c, '|');
             size_t len = bar ? (size_t)(bar - c) : strlen(c);
             if (strlen(text) == len && !strncmp(text, c, len)) {
-                *(int *)field = index;
+                *(int *)field = (int)o->min + index;
                 return 0;
             }
             c += len + (bar ? 1 : 0);
@@ -563,6 +586,7 @@ static const struct {
     [T_PATH] = {J_STRING, "a path (string)"},
     [T_SIZE] = {J_INTEGER | J_STRING, "a whole number or \"WxH\""},
     [T_INT] = {J_INTEGER, "a whole number"},
+    [T_POW2] = {J_INTEGER, "a power of two"},
     [T_AO_DISTANCE] = {J_NUMBER, "a number"},
     [T_RAY] = {J_NUMBER, "a number"},
     [T_PADDING] = {J_INTEGER | J_STRING, "a whole number or \"inf\""},
@@ -571,6 +595,7 @@ static const struct {
     [T_SOURCE] = {J_STRING | J_NUMBER, "a source (a string, or a number in [0, 1])"},
     [T_DETAIL_NORMAL] = {J_STRING | J_NUMBER, "\"normal\", a normal-map path or a number"},
     [T_UNIT] = {J_NUMBER, "a number in [0, 1]"},
+    [T_OPEN_UNIT] = {J_NUMBER, "a number in (0, 1)"},
     [T_CHOICE] = {J_STRING, "a string"},
     [T_OUTPUTS] = {J_STRING | J_ARRAY, "a list of outputs"},
     [T_LAYOUT] = {0, "nothing (a job lists its outputs)"},
@@ -1026,6 +1051,10 @@ static int finish(bake_args *a)
             return mb_cli_usage_error(cmd, "%s", o ? err.message : why);
         o->write.format = MB_FORMAT_FLOAT;
     }
+    if ((a->opts.samples_min || a->opts.samples_max) && a->opts.ao_error == 0)
+        return mb_cli_usage_error(cmd, "--samples-min and --samples-max need --ao-error");
+    if (a->opts.samples && a->opts.ao_error != 0)
+        return mb_cli_usage_error(cmd, "--samples and --ao-error exclude each other (use --samples-max)");
     if (a->command == BAKE_CMD_BAKE && !a->low.path)
         return mb_cli_usage_error(cmd, "--low is required");
     if (a->command == BAKE_CMD_BAKE && !a->out.path)

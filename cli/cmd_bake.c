@@ -22,7 +22,8 @@
 /* ---------------------------------------------------------------- files */
 
 /* Every file a run writes: the packed images, the EXR masks, the model and the report. */
-enum { FILE_COVERAGE_EXR, FILE_MISS_EXR, FILE_MODEL, FILE_MODEL_BIN, FILE_REPORT, FILE_FIXED };
+enum { FILE_COVERAGE_EXR, FILE_MISS_EXR, FILE_AO_RAYS_EXR, FILE_AO_ERROR_EXR, FILE_MODEL, FILE_MODEL_BIN,
+       FILE_REPORT, FILE_FIXED };
 
 typedef struct run_files {
     char fixed[FILE_FIXED][PATH_MAX];
@@ -33,8 +34,8 @@ typedef struct run_files {
 
 static mb_result plan_files(const bake_args *a, run_files *f, mb_error *err)
 {
-    static const char *const names[FILE_FIXED] = {"coverage.exr", "miss.exr", "model.gltf", "model.bin",
-                                                  "report.json"};
+    static const char *const names[FILE_FIXED] = {"coverage.exr", "miss.exr", "ao_rays.exr", "ao_error.exr",
+                                                  "model.gltf", "model.bin", "report.json"};
     memset(f, 0, sizeof *f);
     for (int i = 0; i < FILE_FIXED; ++i) {
         const char *name = i == FILE_MODEL && a->glb ? "model.glb" : names[i];
@@ -42,6 +43,9 @@ static mb_result plan_files(const bake_args *a, run_files *f, mb_error *err)
             return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", a->out.path);
     }
     f->wanted[FILE_COVERAGE_EXR] = f->wanted[FILE_MISS_EXR] = a->channels_exr;
+    /* The adaptive AO's planes exist when the AO signal is baked (no constant AO). */
+    f->wanted[FILE_AO_RAYS_EXR] = f->wanted[FILE_AO_ERROR_EXR] =
+        a->channels_exr && (a->opts.signals & MB_SIGNAL_BIT(MB_SIG_AO)) && a->opts.ao_error > 0;
     f->wanted[FILE_MODEL] = a->want_gltf;
     f->wanted[FILE_MODEL_BIN] = a->want_gltf && !a->glb;
     f->wanted[FILE_REPORT] = 1;
@@ -132,25 +136,27 @@ static void tell(mb_progress *progress, const char *kind, const char *text)
     }
 }
 
-/* One byte mask streamed to an EXR row by row. */
-typedef struct mask_rows {
+/* A float plane, or a byte mask widened to floats, streamed to an EXR row by row. */
+typedef struct plane_rows {
+    const float *plane;
     const uint8_t *bytes;
     int width;
-} mask_rows;
+} plane_rows;
 
-static void mask_row(void *user, int y, float *row)
+static void plane_row(void *user, int y, float *row)
 {
-    const mask_rows *m = user;
-    const size_t off = (size_t)y * (size_t)m->width;
-    for (int x = 0; x < m->width; ++x)
-        row[x] = (float)m->bytes[off + (size_t)x];
+    const plane_rows *p = user;
+    const size_t off = (size_t)y * (size_t)p->width;
+    for (int x = 0; x < p->width; ++x)
+        row[x] = p->plane ? p->plane[off + (size_t)x] : (float)p->bytes[off + (size_t)x];
 }
 
-static mb_result write_mask_exr(const char *path, const uint8_t *bytes, int width, int height, mb_error *err)
+static mb_result write_exr(const char *path, const float *plane, const uint8_t *bytes, int width, int height,
+                           mb_error *err)
 {
-    mask_rows rows = {bytes, width};
+    plane_rows rows = {plane, bytes, width};
     mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0};
-    return mb_image_write_rows(path, width, height, 1, mask_row, &rows, &wo, err);
+    return mb_image_write_rows(path, width, height, 1, plane_row, &rows, &wo, err);
 }
 
 /* The first output of layout name, or NULL. */
@@ -217,9 +223,14 @@ static mb_result write_outputs(const bake_args *a, const run_files *f, const mb_
     if (r == MB_OK)
         r = mb_outputs_write(a->outputs, a->output_count, &a->channels, &in, err);
     mb_source_images_free(&images);
+    const int w = res->width, h = res->height;
     if (r == MB_OK && a->channels_exr &&
-        ((r = write_mask_exr(f->fixed[FILE_COVERAGE_EXR], res->coverage, res->width, res->height, err)) != MB_OK ||
-         (r = write_mask_exr(f->fixed[FILE_MISS_EXR], res->miss, res->width, res->height, err)) != MB_OK))
+        ((r = write_exr(f->fixed[FILE_COVERAGE_EXR], NULL, res->coverage, w, h, err)) != MB_OK ||
+         (r = write_exr(f->fixed[FILE_MISS_EXR], NULL, res->miss, w, h, err)) != MB_OK))
+        return r;
+    if (r == MB_OK && f->wanted[FILE_AO_RAYS_EXR] && res->ao_rays &&
+        ((r = write_exr(f->fixed[FILE_AO_RAYS_EXR], res->ao_rays, NULL, w, h, err)) != MB_OK ||
+         (r = write_exr(f->fixed[FILE_AO_ERROR_EXR], res->ao_error, NULL, w, h, err)) != MB_OK))
         return r;
     if (r == MB_OK && a->want_gltf)
         r = write_gltf(a, f, low, progress, err);
@@ -418,6 +429,7 @@ int mb_cmd_bake(int argc, char **argv)
     memset(&report, 0, sizeof report);
     report.stats = &res.stats;
     report.options = &a.opts;
+    report.result = &res;
     report.channels = &a.channels;
     report.images = a.outputs;
     report.image_count = a.output_count;

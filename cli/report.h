@@ -13,6 +13,7 @@
 typedef struct mb_report {
     const mb_bake_stats *stats;     /* resolved options and counts of the bake */
     const mb_bake_options *options; /* as passed to mb_bake (floor) */
+    const mb_bake_result *result;   /* the planes (adaptive rays per texel), or NULL */
     const mb_channel_sources *channels; /* every layout channel's source */
     const mb_output *images;        /* the packed images written, image_count of them */
     int image_count;

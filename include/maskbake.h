@@ -353,6 +353,21 @@ typedef enum mb_normal_convention {
  * the stage began. Called from one thread at a time, at most about 10 times a second. */
 typedef void (*mb_progress_fn)(void *user, const char *stage, double fraction, double elapsed_seconds);
 
+/* Where the AO rays of a texel go on the hemisphere (bake/sampler.h documents each). */
+typedef enum mb_sampler_kind {
+    MB_SAMPLER_DEFAULT = 0, /* sobol: the most accurate per ray on bench_accuracy */
+    MB_SAMPLER_RANDOM,      /* independent random points; error falls as samples^-1/2 */
+    MB_SAMPLER_STRATIFIED,  /* a jittered grid laid out for the sample count */
+    MB_SAMPLER_SOBOL,       /* Owen-scrambled Sobol (0,2)-sequence, scrambled per texel */
+    MB_SAMPLER_COUNT
+} mb_sampler_kind;
+
+/* "random", "stratified", "sobol" ("default" for MB_SAMPLER_DEFAULT); NULL when out of range. */
+const char *mb_sampler_name(mb_sampler_kind kind);
+
+/* The concrete sampler a kind means (MB_SAMPLER_DEFAULT -> MB_SAMPLER_SOBOL); others unchanged. */
+mb_sampler_kind mb_sampler_resolve(mb_sampler_kind kind);
+
 #define MB_PADDING_NONE (-1)
 #define MB_PADDING_INFINITE (-2)
 
@@ -386,6 +401,13 @@ typedef struct mb_bake_options {
     int supersample;        /* K: K x K sub-texel positions; the AO rays are spread over them; 0 -> 1 */
     int padding;            /* texels of dilation; 0 -> 16; MB_PADDING_NONE; MB_PADDING_INFINITE */
     uint64_t seed;          /* random stream key; 0 is a valid seed */
+    mb_sampler_kind sampler; /* AO ray directions; 0 -> MB_SAMPLER_SOBOL */
+    /* Adaptive AO sampling (off when ao_error is 0): each texel traces samples_min, then doubles
+     * until the 95% confidence half-width of its AO is at most ao_error, or samples_max rays
+     * (bake/adaptive.h). samples and the supersample ray spreading then do not apply. */
+    double ao_error;        /* target half-width, > 0 to enable */
+    int samples_min;        /* power of two >= 8; 0 -> 16 */
+    int samples_max;        /* power of two >= samples_min, <= 2^20; 0 -> 1024 */
     int threads;            /* 0 -> all cores */
     int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
     int tile_size;          /* texels per tile side; 0 -> 64 */
@@ -414,7 +436,8 @@ typedef struct mb_plan_pass {
     int traces_rays;            /* casts rays: the projection, ao, and normal-variance below supersample 4
                                    (its own 4 x 4 footprint); 0 when no covered texel needs any */
     uint64_t estimated_rays;    /* upper bound for the given size and samples: every covered
-                                   sample position hits (every texel covered when low is NULL) */
+                                   sample position hits (every texel covered when low is NULL);
+                                   adaptive AO: samples_max rays per covered texel */
 } mb_plan_pass;
 
 typedef struct mb_bake_plan {
@@ -467,6 +490,9 @@ typedef struct mb_bake_stats {
     mb_pass_stats passes[MB_MAX_PASSES];
     /* The resolved options (defaults filled in). */
     int width, height, samples, supersample, padding, tile_size;
+    mb_sampler_kind sampler;    /* never MB_SAMPLER_DEFAULT */
+    double ao_error;            /* 0 when adaptive sampling is off */
+    int samples_min, samples_max; /* adaptive bounds (0 when off) */
     double ao_distance, ray_front, ray_back;
     mb_backface_mode backface;
     mb_uv_wrap uv_wrap;
@@ -478,6 +504,10 @@ typedef struct mb_bake_result {
     float *signals[MB_SIG_COUNT]; /* baked planes (width * height), NULL where not baked */
     uint8_t *coverage;            /* 1 where a low-poly triangle covers the texel */
     uint8_t *miss;                /* 1 where covered but the projection missed */
+    /* Adaptive AO only (ao_error > 0 and the ao signal baked; else NULL): per texel, the AO rays
+     * traced and the 95% half-width reached; 0 where no projection hit. Not signals: never padded. */
+    float *ao_rays;
+    float *ao_error;
     mb_bake_stats stats;
 } mb_bake_result;
 
