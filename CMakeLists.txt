@@ -13,12 +13,23 @@ endif()
 option(MB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MB_BUILD_TESTS "Build the test suite" ON)
 option(MB_BUILD_BENCH "Build the benchmarks" ON)
+option(MB_FUZZ "Build the libFuzzer targets of fuzz/ (clang; instruments the whole library)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(MB_SANITIZE)
   # float-cast-overflow is UB that GCC's -fsanitize=undefined leaves out; texel coordinates and
   # 8/16-bit quantisation convert floats to integers, so it is checked too.
   add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MB_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID STREQUAL "Clang" OR NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MB_FUZZ needs clang and clang++ (libFuzzer): see scripts/fuzz.sh")
+  endif()
+  # Coverage feedback for libFuzzer in every object; ASan and UBSan make memory errors and
+  # undefined behaviour crashes the fuzzer reports (no recovery, so a report is never lost).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -75,4 +86,7 @@ if(MB_BUILD_TESTS)
 endif()
 if(MB_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(MB_FUZZ)
+  add_subdirectory(fuzz)
 endif()

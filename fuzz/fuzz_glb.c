@@ -1,0 +1,8 @@
+/* fuzz_glb.c - mb_mesh_load on GLB (binary glTF: chunk headers, embedded buffer).
+ * Drives the public entry point, so it stays valid whatever reader implements the format. */
+#include "fuzz/fuzz_util.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    return mb_fuzz_mesh_load(data, size, "glb");
+}

@@ -1,0 +1,8 @@
+/* fuzz_gltf.c - mb_mesh_load on glTF JSON; the bytes after the first NUL are its buffer in.bin.
+ * Drives the public entry point, so it stays valid whatever reader implements the format. */
+#include "fuzz/fuzz_util.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    return mb_fuzz_mesh_load(data, size, "gltf");
+}
