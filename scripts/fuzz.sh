@@ -9,7 +9,9 @@
 # Each target starts from its corpus build-fuzz/corpus/TARGET/ (kept between runs, grown by
 # libFuzzer), the committed seeds fuzz/seeds/TARGET/, the seeds mb_fuzz_seeds generates from the
 # fixtures, and the inputs of tests/regressions/TARGET/ (not pending/).
-# Environment: MB_FUZZ_MAX_LEN (default 16384 bytes per input), MB_FUZZ_JOBS build jobs (2),
+# Environment: MB_FUZZ_RUNS=N stops each target after N executions when that comes before
+# SECONDS (the documented long run: MB_FUZZ_RUNS=1000000 scripts/fuzz.sh 1800),
+# MB_FUZZ_MAX_LEN (default 16384 bytes per input), MB_FUZZ_JOBS build jobs (2),
 # MB_FUZZ_CMAKE_ARGS extra cmake arguments (e.g. a ccache launcher).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -74,10 +76,12 @@ for t in "${targets[@]}"; do
   [ -d "fuzz/seeds/$t" ] && dirs+=("fuzz/seeds/$t")
   opts=(-max_total_time="$seconds" -max_len="$max_len" -timeout=10 -rss_limit_mb=2048
         -print_final_stats=1 -artifact_prefix="$artifacts/")
+  [ -n "${MB_FUZZ_RUNS:-}" ] && opts+=(-runs="$MB_FUZZ_RUNS")
   [ -f "fuzz/dict/$t.dict" ] && opts+=(-dict="fuzz/dict/$t.dict")
   log="$build_dir/fuzz-$t.log"
   echo "fuzz: $t for $seconds s (log $log)"
   status=0
+  t0=$SECONDS
   timeout --signal=TERM --kill-after=30 $((seconds + 300)) \
     nice -n 19 "$build_dir/fuzz/fuzz_$t" "${opts[@]}" "${dirs[@]}" >"$log" 2>&1 || status=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
@@ -95,7 +99,7 @@ for t in "${targets[@]}"; do
     result="FAILED (exit $status) ${artifact:-see $log}"
     grep -E "ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error|fuzz contract violated|SUMMARY" "$log" | head -5 >&2 || true
   fi
-  printf '%-12s %8s %12s %9s %8s  %s\n' "$t" "$seconds" "${execs:-0}" "${rate:-?}" "$units" "$result" >>"$summary"
+  printf '%-12s %8s %12s %9s %8s  %s\n' "$t" "$((SECONDS - t0))" "${execs:-0}" "${rate:-?}" "$units" "$result" >>"$summary"
 done
 cat "$summary"
 echo "fuzz: total $((SECONDS - start)) s, $([ $failed -eq 0 ] && echo "no crash" || echo "CRASHES: see above")"
