@@ -92,6 +92,9 @@ void mb_fuzz_check_error(const mb_error *err, const char *path)
         MB_FUZZ_REQUIRE(strstr(err->message, path) != NULL, "an error message that does not name the file");
 }
 
+/* Inputs up to this size never legitimately exhaust memory (libFuzzer's are at most 16 KiB). */
+#define MB_FUZZ_NOMEM_MIN_BYTES (1u << 20)
+
 static int mesh_is_zeroed(const mb_mesh *m)
 {
     static const mb_mesh zero;  /* every member is a size_t or a pointer: no padding */
@@ -153,6 +156,10 @@ int mb_fuzz_mesh_load(const uint8_t *data, size_t size, const char *ext)
     if (r == MB_OK) {
         check_loaded_mesh(&mesh, path);
     } else {
+        /* Out of memory is no answer for a file of a few kilobytes on this machine: a count
+         * the file cannot back must be refused as input before anything is allocated. */
+        MB_FUZZ_REQUIRE(r != MB_ERR_NOMEM || size > MB_FUZZ_NOMEM_MIN_BYTES,
+                        "mb_mesh_load ran out of memory on a small input");
         MB_FUZZ_REQUIRE(r == MB_ERR_INPUT || r == MB_ERR_NOMEM,
                         "mb_mesh_load failed with a code other than input or out-of-memory");
         mb_fuzz_check_error(&err, path);

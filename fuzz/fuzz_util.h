@@ -35,9 +35,9 @@ void mb_fuzz_check_error(const mb_error *err, const char *path);
 
 /* Writes the input as a mesh file "in.<ext>" and loads it with mb_mesh_load. For "gltf", the
  * bytes after the first NUL (JSON holds none) become "in.bin", the buffer URI the seeds use.
- * Checks: the result is MB_OK, MB_ERR_INPUT or MB_ERR_NOMEM; an error obeys
- * mb_fuzz_check_error and leaves the mesh zeroed; a loaded mesh passes mb_mesh_validate (with
- * require_uvs exactly when it has UVs), has unit normals and colours in [0, 1]. With
+ * Checks: the result is MB_OK, MB_ERR_INPUT or (for inputs over 1 MiB) MB_ERR_NOMEM; an error
+ * obeys mb_fuzz_check_error and leaves the mesh zeroed; a loaded mesh passes mb_mesh_validate
+ * (with require_uvs exactly when it has UVs), has unit normals and colours in [0, 1]. With
  * MB_FUZZ_VERBOSE set in the environment, prints what loaded or the error (for the replays). */
 int mb_fuzz_mesh_load(const uint8_t *data, size_t size, const char *ext);
 

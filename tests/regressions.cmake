@@ -25,13 +25,13 @@ foreach(name ${MB_FUZZ_TARGETS})
   endforeach()
   if(inputs)
     add_test(NAME regression_${name} COMMAND replay_${name} ${inputs})
-    set_tests_properties(regression_${name} PROPERTIES LABELS unit
+    set_tests_properties(regression_${name} PROPERTIES LABELS unit TIMEOUT 120
       ENVIRONMENT "MB_FUZZ_TMP=${CMAKE_BINARY_DIR}/test-tmp")
   endif()
   if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name}/pending)
     add_test(NAME regression_${name}_pending
              COMMAND replay_${name} ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name}/pending)
-    set_tests_properties(regression_${name}_pending PROPERTIES LABELS unit DISABLED TRUE
+    set_tests_properties(regression_${name}_pending PROPERTIES LABELS unit DISABLED TRUE TIMEOUT 120
       ENVIRONMENT "MB_FUZZ_TMP=${CMAKE_BINARY_DIR}/test-tmp")
   endif()
 endforeach()
@@ -41,3 +41,9 @@ string(JOIN " " MB_FUZZ_TARGET_NAMES ${MB_FUZZ_TARGETS})
 add_test(NAME fuzz_seeds_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds_replay.sh)
 set_tests_properties(fuzz_seeds_replay PROPERTIES LABELS unit
   ENVIRONMENT "MB_FUZZ_SEEDS=$<TARGET_FILE:mb_fuzz_seeds>;MB_REPLAY_DIR=$<TARGET_FILE_DIR:mb_fuzz_seeds>;MB_FUZZ_TARGET_NAMES=${MB_FUZZ_TARGET_NAMES};MB_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp;MB_FUZZ_TMP=${CMAKE_BINARY_DIR}/test-tmp;MB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+
+# A glTF buffer URI naming a FIFO blocks the loader today (tinygltf opens it): pending the
+# glTF loader's rewrite.
+add_test(NAME regression_gltf_fifo_pending COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/regression_gltf_fifo.sh)
+set_tests_properties(regression_gltf_fifo_pending PROPERTIES LABELS unit DISABLED TRUE TIMEOUT 60
+  ENVIRONMENT "MASKBAKE=$<TARGET_FILE:maskbake>;MB_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp;MB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
