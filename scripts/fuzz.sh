@@ -11,6 +11,8 @@
 # fixtures, and the inputs of tests/regressions/TARGET/ (not pending/).
 # Environment: MB_FUZZ_RUNS=N stops each target after N executions when that comes before
 # SECONDS (the documented long run: MB_FUZZ_RUNS=1000000 scripts/fuzz.sh 1800),
+# MB_FUZZ_KEEP_GOING=1 runs each target in libFuzzer's fork mode, which records every failing
+# input and goes on (to look past a known bug; slower; -runs does not apply),
 # MB_FUZZ_MAX_LEN (default 16384 bytes per input), MB_FUZZ_JOBS build jobs (2),
 # MB_FUZZ_CMAKE_ARGS extra cmake arguments (e.g. a ccache launcher).
 set -euo pipefail
@@ -26,7 +28,7 @@ build_dir="${MB_BUILD_DIR:-build-fuzz}"
 case "$build_dir" in /*) ;; *) build_dir="$root/$build_dir" ;; esac
 max_len="${MB_FUZZ_MAX_LEN:-16384}"
 
-bash scripts/setup-fuzz.sh
+bash scripts/setup.sh --fuzz
 start=$SECONDS
 # shellcheck disable=SC2086
 CC=clang CXX=clang++ nice -n 19 cmake -S . -B "$build_dir" -DMB_FUZZ=ON -DMB_BUILD_TESTS=OFF \
@@ -76,27 +78,45 @@ for t in "${targets[@]}"; do
   [ -d "fuzz/seeds/$t" ] && dirs+=("fuzz/seeds/$t")
   opts=(-max_total_time="$seconds" -max_len="$max_len" -timeout=10 -rss_limit_mb=2048
         -print_final_stats=1 -artifact_prefix="$artifacts/")
-  [ -n "${MB_FUZZ_RUNS:-}" ] && opts+=(-runs="$MB_FUZZ_RUNS")
+  keep_going=0
+  if [ "${MB_FUZZ_KEEP_GOING:-0}" = 1 ]; then
+    keep_going=1
+    opts+=(-fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1)
+  elif [ -n "${MB_FUZZ_RUNS:-}" ]; then
+    opts+=(-runs="$MB_FUZZ_RUNS")
+  fi
   [ -f "fuzz/dict/$t.dict" ] && opts+=(-dict="fuzz/dict/$t.dict")
   log="$build_dir/fuzz-$t.log"
   echo "fuzz: $t for $seconds s (log $log)"
   status=0
   t0=$SECONDS
+  touch "$artifacts/.started"
   timeout --signal=TERM --kill-after=30 $((seconds + 300)) \
     nice -n 19 "$build_dir/fuzz/fuzz_$t" "${opts[@]}" "${dirs[@]}" >"$log" 2>&1 || status=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+  # Fork mode's parent prints "#N: cov: ... exec/s R oom/timeout/crash: ..." lines instead.
+  if [ $keep_going -eq 1 ]; then
+    last=$(grep -E '^#[0-9]+: cov:' "$log" | tail -1 || true)
+    execs=$(echo "$last" | sed -n 's/^#\([0-9]*\):.*/\1/p')
+    rate=$(echo "$last" | sed -n 's/.* exec\/s \([0-9]*\) .*/\1/p')
+  fi
   # On a crash libFuzzer prints no final stats: take the last status line's count instead.
   if [ -z "$execs" ]; then
     execs=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#' || true)
     rate="?"
   fi
   units=$(find "$corpus" -type f | wc -l)
+  found=$(find "$artifacts" -type f -newer "$artifacts/.started" ! -name '.*' | wc -l)
   result=ok
+  if [ $keep_going -eq 1 ] && [ "$found" -gt 0 ]; then
+    [ "$status" -ne 0 ] || status=1
+    result="FAILED: $found failing inputs in $artifacts"
+  fi
   if [ "$status" -ne 0 ]; then
     failed=1
     artifact=$(grep -oE "Test unit written to [^ ]+" "$log" | tail -1 | sed 's/Test unit written to //' || true)
-    result="FAILED (exit $status) ${artifact:-see $log}"
+    [ "$found" -gt 0 ] && [ $keep_going -eq 1 ] || result="FAILED (exit $status) ${artifact:-see $log}"
     grep -E "ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error|fuzz contract violated|SUMMARY" "$log" | head -5 >&2 || true
   fi
   printf '%-12s %8s %12s %9s %8s  %s\n' "$t" "$((SECONDS - t0))" "${execs:-0}" "${rate:-?}" "$units" "$result" >>"$summary"

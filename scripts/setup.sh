@@ -1,14 +1,20 @@
 #!/usr/bin/env bash
 # Installs every Debian package maskbake needs to build, test and benchmark, and the npm
 # packages of its test tools (the Khronos glTF validator). Idempotent: quick when all is there.
+# --fuzz (used by scripts/fuzz.sh) adds Debian's clang, its compiler-rt (libFuzzer, ASan and
+# UBSan runtimes), clang's OpenMP runtime and llvm-symbolizer, and checks that clang links a
+# libFuzzer target.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+fuzz=0
+[ "${1:-}" = "--fuzz" ] && fuzz=1
 
 packages=(
   build-essential cmake pkg-config git python3
   libembree-dev libopenmesh-dev libopenimageio-dev openimageio-tools
   libtinygltf-dev nlohmann-json3-dev libjansson-dev libcmocka-dev
 )
+[ $fuzz -eq 1 ] && packages+=(clang libclang-rt-dev libomp-dev llvm)
 
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
@@ -33,5 +39,17 @@ if [ -f scripts/node/package.json ]; then
     echo "setup: installing the glTF validator (npm)"
     npm ci --prefix scripts/node --no-audit --no-fund --loglevel=error >/dev/null
   fi
+fi
+if [ $fuzz -eq 1 ]; then
+  # The runtime must be the one of the clang that compiles: link a trivial target to be sure.
+  probe=$(mktemp -d)
+  trap 'rm -rf "$probe"' EXIT
+  printf '#include <stddef.h>\n#include <stdint.h>\nint LLVMFuzzerTestOneInput(const uint8_t *d, size_t n) { (void)d; (void)n; return 0; }\n' >"$probe/t.c"
+  if ! clang -fsanitize=fuzzer,address,undefined "$probe/t.c" -o "$probe/t" 2>"$probe/err"; then
+    cat "$probe/err" >&2
+    echo "setup: clang $(clang -dumpversion) cannot link a libFuzzer target" >&2
+    exit 1
+  fi
+  echo "setup: clang $(clang -dumpversion) with libFuzzer present"
 fi
 echo "setup: all dependencies present"
