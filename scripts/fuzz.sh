@@ -8,7 +8,7 @@
 # tests/regressions/TARGET/).
 # Each target starts from its corpus build-fuzz/corpus/TARGET/ (kept between runs, grown by
 # libFuzzer), the committed seeds fuzz/seeds/TARGET/, the seeds mb_fuzz_seeds generates from the
-# fixtures, and the inputs of tests/regressions/TARGET/ (not pending/).
+# fixtures, and the inputs of tests/regressions/TARGET/.
 # Environment: MB_FUZZ_RUNS=N stops each target after N executions when that comes before
 # SECONDS (the documented long run: MB_FUZZ_RUNS=1000000 scripts/fuzz.sh 1800),
 # MB_FUZZ_KEEP_GOING=1 runs each target in libFuzzer's fork mode, which records every failing
@@ -70,7 +70,7 @@ for t in "${targets[@]}"; do
   corpus="$build_dir/corpus/$t"
   artifacts="$build_dir/artifacts/$t"
   mkdir -p "$corpus" "$artifacts" "$seeds/$t"
-  # Regression inputs seed the run too (pending/ ones are known failures, left out).
+  # Regression inputs seed the run too.
   if [ -d "tests/regressions/$t" ]; then
     find "tests/regressions/$t" -maxdepth 1 -type f ! -name 'README*' -exec cp {} "$seeds/$t/" \;
   fi

@@ -2,8 +2,7 @@
 # regression_NAME feeds fuzz/seeds/NAME/ and tests/regressions/NAME/ (every input a fuzzer
 # once crashed on) through fuzz/fuzz_NAME.c, which checks the same contract as under
 # libFuzzer. fuzz_seeds_replay does the same for the corpus mb_fuzz_seeds generates from the
-# fixtures. Inputs in tests/regressions/NAME/pending/ reproduce failures of code that is being
-# replaced: regression_NAME_pending replays them and is DISABLED until that code lands.
+# fixtures.
 include(${CMAKE_SOURCE_DIR}/fuzz/targets.cmake)
 
 add_library(mb_fuzz_replay STATIC ${CMAKE_SOURCE_DIR}/fuzz/fuzz_util.c)
@@ -28,12 +27,6 @@ foreach(name ${MB_FUZZ_TARGETS})
     set_tests_properties(regression_${name} PROPERTIES LABELS unit TIMEOUT 120
       ENVIRONMENT "MB_FUZZ_TMP=${CMAKE_BINARY_DIR}/test-tmp")
   endif()
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name}/pending)
-    add_test(NAME regression_${name}_pending
-             COMMAND replay_${name} ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name}/pending)
-    set_tests_properties(regression_${name}_pending PROPERTIES LABELS unit DISABLED TRUE TIMEOUT 120
-      ENVIRONMENT "MB_FUZZ_TMP=${CMAKE_BINARY_DIR}/test-tmp")
-  endif()
 endforeach()
 
 # Every replay_NAME lands in one directory, the one the script is given.
@@ -42,8 +35,7 @@ add_test(NAME fuzz_seeds_replay COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_se
 set_tests_properties(fuzz_seeds_replay PROPERTIES LABELS unit
   ENVIRONMENT "MB_FUZZ_SEEDS=$<TARGET_FILE:mb_fuzz_seeds>;MB_REPLAY_DIR=$<TARGET_FILE_DIR:mb_fuzz_seeds>;MB_FUZZ_TARGET_NAMES=${MB_FUZZ_TARGET_NAMES};MB_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp;MB_FUZZ_TMP=${CMAKE_BINARY_DIR}/test-tmp;MB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 
-# A glTF buffer URI naming a FIFO blocks the loader today (tinygltf opens it): pending the
-# glTF loader's rewrite.
-add_test(NAME regression_gltf_fifo_pending COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/regression_gltf_fifo.sh)
-set_tests_properties(regression_gltf_fifo_pending PROPERTIES LABELS unit DISABLED TRUE TIMEOUT 60
+# A glTF buffer URI naming a FIFO once blocked the loader forever.
+add_test(NAME regression_gltf_fifo COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/regression_gltf_fifo.sh)
+set_tests_properties(regression_gltf_fifo PROPERTIES LABELS unit TIMEOUT 60
   ENVIRONMENT "MASKBAKE=$<TARGET_FILE:maskbake>;MB_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp;MB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
