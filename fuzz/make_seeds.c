@@ -233,6 +233,9 @@ static const char *const pack_sources[] = {
     "rough.png", "rough.png:invert", "packed.tga:g:invert", "packed.tga:invert:a", "./1",
     "dir/img.exr:r", "C:/maps/ao.png:g", "a:b:c", "x:r:r", "x:invert:invert", ":r", "img:",
     "img.png:R", "img.png:rgb",
+    "min(normal-variance, invert(material.roughness))", "remap(ao, 0.25, 0.75)", "smoothstep(curvature, 1, 0)",
+    "gamma(ao, 2.2)", "mul(max(ao, 'a b.png':g), invert(0.5))", "normal-varience", "remap(ao, 0.5)", "min(ao, 1",
+    "invert(invert(invert(vertex-color.r)))", "mul(\"x,y.exr\":a:invert, low-material.metallic)",
 };
 
 int main(int argc, char **argv)
