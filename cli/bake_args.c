@@ -180,9 +180,8 @@ static void job_key(const bake_option *o, char *key, size_t n)
             *p = '_';
 }
 
-const bake_option *bake_option_for_key(const char *key, int in_channels, int command)
+const bake_option *bake_option_for_key(const char *key, int in_channels)
 {
-    (void)command; /* a job serves bake and plan alike: every job key is accepted by both */
     for (size_t i = 0; i < OPTION_COUNT; ++i) {
         const bake_option *o = &options[i];
         if (!(o->where & W_JOB) || !!(o->where & W_CHANNELS) != !!in_channels)
@@ -195,11 +194,10 @@ const bake_option *bake_option_for_key(const char *key, int in_channels, int com
     return NULL;
 }
 
-const char *const *bake_job_keys(int in_channels, int command)
+const char *const *bake_job_keys(int in_channels)
 {
     static char keys[2][OPTION_COUNT + 2][32];
     static const char *list[2][OPTION_COUNT + 2];
-    (void)command;
     int n = 0;
     for (size_t i = 0; i < OPTION_COUNT; ++i) {
         const bake_option *o = &options[i];

@@ -79,11 +79,12 @@ int bake_job_apply(const char *path, bake_args *a);
 
 typedef struct bake_option bake_option;
 
-/* The option whose job key is key (top level, or under "channels" when in_channels), or NULL. */
-const bake_option *bake_option_for_key(const char *key, int in_channels, int command);
+/* The option whose job key is key (top level, or under "channels" when in_channels), or NULL.
+ * A job serves bake and plan alike, so every job key is accepted by both. */
+const bake_option *bake_option_for_key(const char *key, int in_channels);
 
 /* Job keys of the top level (in_channels 0) or of "channels", NULL-terminated, for hints. */
-const char *const *bake_job_keys(int in_channels, int command);
+const char *const *bake_job_keys(int in_channels);
 
 /* Applies a job value (its type checked against the option's) to *a. base_dir resolves
  * relative paths; origin names the key in messages. Returns 0, or fills why and returns -1. */

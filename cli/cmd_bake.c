@@ -97,23 +97,29 @@ static mb_result prepare_out_dir(const char *dir, mb_error *err)
  * (without --force) over files no previous bake wrote: the rules of cli/output_guard.h. */
 static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_error *err)
 {
-    const char *inputs[3 + MB_CH_COUNT * 4 + BAKE_MAX_OUTPUTS * 4];
-    size_t n = 0;
-    inputs[n++] = a->low.path;
-    inputs[n++] = a->high.path;
-    inputs[n++] = a->cage.path;
     const mb_source_expr *used[MB_CH_COUNT + 4 * BAKE_MAX_OUTPUTS];
     int count = 0;
+    size_t images = 0;
     for (int c = 0; c < MB_CH_COUNT; ++c)
         used[count++] = &a->channels.source[c];
     for (int o = 0; o < a->output_count; ++o)
         for (int s = 0; s < 4; ++s)
             used[count++] = &a->outputs[o].overrides[s];
-    const size_t cap = sizeof inputs / sizeof inputs[0];
     for (int i = 0; i < count; ++i)
-        for (int k = 0; k < used[i]->image_count && n < cap; ++k)
+        images += (size_t)used[i]->image_count;
+    const char **inputs = malloc((3 + images) * sizeof *inputs);
+    if (!inputs)
+        return mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the inputs");
+    size_t n = 0;
+    inputs[n++] = a->low.path;
+    inputs[n++] = a->high.path;
+    inputs[n++] = a->cage.path;
+    for (int i = 0; i < count; ++i)
+        for (int k = 0; k < used[i]->image_count; ++k)
             inputs[n++] = used[i]->images[k].path;
-    return mb_output_guard_check(inputs, n, f->all, (size_t)f->count, a->force, err);
+    mb_result r = mb_output_guard_check(inputs, n, f->all, (size_t)f->count, a->force, err);
+    free(inputs);
+    return r;
 }
 
 /* ---------------------------------------------------------------- writing */

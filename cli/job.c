@@ -34,7 +34,7 @@ static char *folder_of(const char *path)
 
 static int unknown_key(const bake_args *a, const char *origin, const char *key, int in_channels)
 {
-    const char *const *keys = bake_job_keys(in_channels, a->command);
+    const char *const *keys = bake_job_keys(in_channels);
     size_t n = 0;
     while (keys[n])
         ++n;
@@ -90,7 +90,7 @@ int bake_job_apply(const char *path, bake_args *a)
             json_object_foreach(value, ck, cv) {
                 char sub[BAKE_ORIGIN_MAX];
                 snprintf(sub, sizeof sub, "%s: channels.%s", path, ck);
-                const bake_option *o = bake_option_for_key(ck, 1, a->command);
+                const bake_option *o = bake_option_for_key(ck, 1);
                 if (!o) {
                     code = unknown_key(a, sub, ck, 1);
                     break;
@@ -102,7 +102,7 @@ int bake_job_apply(const char *path, bake_args *a)
             }
             continue;
         }
-        const bake_option *o = bake_option_for_key(key, 0, a->command);
+        const bake_option *o = bake_option_for_key(key, 0);
         if (!o) {
             code = unknown_key(a, origin, key, 0);
             break;

@@ -25,6 +25,14 @@ expect 0 "$MASKBAKE" "${B[@]}" --out "$T/a" --depth 16 --no-dither --ao 1 --meta
 [ "$(stats "$T/a/orm.png" | tr '\n' ' ')" = "65535 65535 16384 16384 16384 16384 " ] ||
     fail "orm from the same sources: $(stats "$T/a/orm.png" | tr '\n' ' ')"
 
+# A source image is an input: an output of the same name next to it is refused, the image kept.
+mkdir -p "$T/p"
+cp "$T/paint.png" "$T/p/orm.png"
+sum=$(cksum < "$T/p/orm.png")
+expect 2 "$MASKBAKE" "${B[@]}" --out "$T/p" --ao 1 --metallic 0 --detail-mask "$T/p/orm.png:r"
+grep -q "orm.png" "$T/err" || fail "the source image is not named: $(cat "$T/err")"
+[ "$(cksum < "$T/p/orm.png")" = "$sum" ] || fail "a source image was overwritten"
+
 # Expressions of the baked AO agree with the AO itself, texel by texel (same seed, same AO).
 expect 0 "$MASKBAKE" "${B[@]}" --out "$T/b" --channels-exr --outputs mask --metallic 0
 oiiotool "$T/b/ao.exr" -o "$T/raw.exr"
