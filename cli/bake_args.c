@@ -1189,5 +1189,11 @@ int bake_args_parse(int argc, char **argv, int command, bake_args *a)
     free(items);
     if (!code)
         code = finish(a);
-    return code;
+    if (code) {
+        bake_args_free(a);
+        return code;
+    }
+    /* Exactly the signals the outputs' sources read. */
+    bake_args_bake_options(a, mb_outputs_signals(a->outputs, a->output_count, &a->channels), &a->opts);
+    return 0;
 }

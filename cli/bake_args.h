@@ -52,8 +52,9 @@ typedef struct bake_args {
 } bake_args;
 
 /* Parses argv (argv[0] is the subcommand) into *a: the job file first when --job is given,
- * then every flag on top. Returns 0 to go on, -1 after printing --help, or an exit code after
- * printing the error (2 usage, 3 a bad job file or input). */
+ * then every flag on top; a->opts then asks for exactly the signals the outputs' sources read
+ * (bake_args_bake_options). Returns 0 to go on, -1 after printing --help, or an exit code
+ * after printing the error (2 usage, 3 a bad job file or input); *a is released unless 0. */
 int bake_args_parse(int argc, char **argv, int command, bake_args *a);
 
 /* Releases everything bake_args_parse allocated. */

@@ -343,17 +343,13 @@ int mb_cmd_bake(int argc, char **argv)
     double t_start = mb_seconds_now();
     bake_args a;
     int code = bake_args_parse(argc, argv, BAKE_CMD_BAKE, &a);
-    if (code) {
-        bake_args_free(&a);
+    if (code)
         return code == -1 ? 0 : code;
-    }
 
     mb_error err = {{0}};
     mb_result r;
     run_files files;
-    /* Exactly the signals the outputs' sources read; the plan says whether the high poly is. */
-    const uint32_t signals = mb_outputs_signals(a.outputs, a.output_count, &a.channels);
-    bake_args_bake_options(&a, signals, &a.opts);
+    /* a.opts asks for exactly the signals the outputs read; the plan says if the high poly is. */
     mb_bake_plan plan;
     if ((r = mb_bake_plan_passes(NULL, &a.opts, &plan, &err)) != MB_OK) {
         bake_args_free(&a);

@@ -138,14 +138,10 @@ int mb_cmd_plan(int argc, char **argv)
 {
     bake_args a;
     int code = bake_args_parse(argc, argv, BAKE_CMD_PLAN, &a);
-    if (code) {
-        bake_args_free(&a);
+    if (code)
         return code == -1 ? 0 : code;
-    }
     mb_error err = {{0}};
-    mb_bake_options opts;
-    const uint32_t signals = mb_outputs_signals(a.outputs, a.output_count, &a.channels);
-    bake_args_bake_options(&a, signals, &opts);
+    const mb_bake_options opts = a.opts;
     mb_mesh low = {0};
     mb_result r = bake_args_check_inputs(&a, 0, &err);
     if (r == MB_OK && a.low.path) {
