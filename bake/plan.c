@@ -11,8 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define MB_MAX_SIZE 65536
-#define MB_MAX_TEXELS ((uint64_t)1 << 31)
+#define MB_MAX_SIZE MB_BAKE_MAX_SIDE
+#define MB_MAX_TEXELS MB_BAKE_MAX_TEXELS
 #define MB_MAX_SAMPLES (1 << 20)
 
 #define MB_PASS_ENTRY(name) &mb_pass_##name,

@@ -97,11 +97,44 @@ static int section_files(json_t *root, const mb_report *r)
     return 1;
 }
 
-/* A channel's source: the signal it was baked from, or its constant. */
-static json_t *source_json(const mb_report *r, int ch)
+/* A source as report.json states it: a constant as its number, anything else as its text. */
+static json_t *source_json(const mb_source_expr *e, mb_transform transform)
 {
-    const char *signal = r->channel_sources[ch];
-    return signal ? json_string(signal) : json_real(r->channels->constants[ch]);
+    float v;
+    if (mb_source_is_constant(e, &v))
+        return json_real(transform == MB_XF_ONE_MINUS ? 1.0 - (double)v : (double)v);
+    if (transform != MB_XF_ONE_MINUS)
+        return json_string(e->text ? e->text : "");
+    char text[1100];
+    snprintf(text, sizeof text, "invert(%.1000s)", e->text ? e->text : "");
+    return json_string(text);
+}
+
+/* Each packed image: its file, layout and what every slot holds. */
+static json_t *images_json(const mb_report *r)
+{
+    json_t *list = json_array();
+    for (int i = 0; list && i < r->image_count; ++i) {
+        const mb_output *o = &r->images[i];
+        json_t *item = json_object(), *slots = json_object();
+        if (!item || !slots || json_array_append_new(list, item) != 0 || !set(item, "file", json_string(o->name)) ||
+            !set(item, "layout", json_string(o->layout.name)) || !set(item, "channels", slots)) {
+            json_decref(slots);
+            json_decref(list);
+            return NULL;
+        }
+        for (int c = 0; c < o->layout.channel_count; ++c) {
+            mb_transform xf;
+            float k;
+            const mb_source_expr *e = mb_output_slot_source(o, c, r->channels, &xf, &k);
+            const char key[2] = {"rgba"[c], 0};
+            if (!set(slots, key, e ? source_json(e, xf) : json_real(k))) {
+                json_decref(list);
+                return NULL;
+            }
+        }
+    }
+    return list;
 }
 
 /* Each pass that ran: what it cost. */
@@ -140,10 +173,25 @@ static int section_options(json_t *root, const mb_report *r)
              set(o, "backface", json_string(s->backface == MB_BACKFACE_IGNORE ? "ignore"
                                             : s->backface == MB_BACKFACE_KEEP ? "keep" : "flip")) &&
              set(o, "uv_wrap", json_string(s->uv_wrap == MB_UV_WRAP_CLIP ? "clip" : "repeat")) &&
-             set(o, "channels", ch);
+             set(o, "base_smoothness", r->base_smoothness < 0 ? json_null() : json_real(r->base_smoothness)) &&
+             set(o, "normal_convention",
+                 json_string(r->normal_convention == MB_NORMAL_DIRECTX ? "directx" : "opengl")) &&
+             set(o, "max_miss", json_real(r->max_miss)) && set(o, "channels", ch) &&
+             set(o, "outputs", images_json(r));
     for (int c = 0; ok && c < MB_CH_COUNT; ++c)
-        ok = set(ch, mb_channel_name((mb_channel)c), source_json(r, c));
+        ok = set(ch, mb_channel_name((mb_channel)c), source_json(&r->channels->source[c], MB_XF_IDENTITY));
     return ok;
+}
+
+static int section_notes(json_t *root, const mb_report *r)
+{
+    json_t *notes = json_array();
+    if (!set(root, "notes", notes))
+        return 0;
+    for (int i = 0; i < r->note_count; ++i)
+        if (json_array_append_new(notes, json_string(r->notes[i])) != 0)
+            return 0;
+    return 1;
 }
 
 /* Adaptive sampling (only when it ran): the settings, rays per valid texel (mean, p50, p99,
@@ -206,7 +254,7 @@ static int section_adaptive(json_t *root, const mb_report *r)
 
 static const report_section_fn sections[] = {
     section_identity, section_texels, section_projection, section_rays, section_passes, section_seconds,
-    section_memory, section_files, section_options, section_adaptive,
+    section_memory, section_files, section_options, section_adaptive, section_notes,
 };
 
 mb_result mb_report_write(const char *path, const mb_report *report, mb_error *err)

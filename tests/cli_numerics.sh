@@ -42,7 +42,7 @@ grep -q "file is not a directory" "$T/err" || fail "parent file not named: $(cat
 
 # The right well: no back faces, no warning.
 expect 0 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/right"
-[ ! -s "$T/err" ] || fail "warning on the right well: $(cat "$T/err")"
+[ -z "$(grep -v ': note: ' "$T/err")" ] || fail "warning on the right well: $(cat "$T/err")"  # the metallic note may stand
 [ "$(report right backface_hits)" -eq 0 ] || fail "back faces counted on the right well"
 [ "$(report right options.backface)" = flip ] || fail "default --backface is not flip"
 
@@ -62,7 +62,7 @@ PY
 expect 0 "$MASKBAKE" "${B[@]}" --high "$T/inv/high.ply" --out "$T/keep" --backface keep
 grep -q "baked as they are" "$T/err" || fail "keep not said: $(cat "$T/err")"
 python3 -c "import sys; assert float(sys.argv[1]) > 0.95, sys.argv[1]" "$(mean_g keep)"
-expect 0 "$MASKBAKE" "${B[@]}" --high "$T/inv/high.ply" --out "$T/ignore" --backface=ignore
+expect 0 "$MASKBAKE" "${B[@]}" --high "$T/inv/high.ply" --out "$T/ignore" --backface=ignore --max-miss 1
 [ "$(report ignore miss_texels)" -eq "$(report ignore covered_texels)" ] || fail "ignore: not every texel missed"
 [ "$(report ignore options.backface)" = ignore ] || fail "ignore not reported"
 expect 2 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/bad" --backface sideways
@@ -106,7 +106,7 @@ expect 0 "$MASKBAKE" "${B[@]}" --low "$T/helmet/low.obj" --high "$T/helmet/high.
 [ "$(report rep covered_texels)" -ge 960 ] || fail "repeat covered $(report rep covered_texels) of 1024"
 [ "$(report rep uv_clipped_triangles)" -eq 0 ] || fail "repeat clipped triangles"
 [ "$(report rep options.uv_wrap)" = repeat ] || fail "default --uv-wrap is not repeat"
-[ ! -s "$T/err" ] || fail "warning with repeat: $(cat "$T/err")"
+[ -z "$(grep -v ': note: ' "$T/err")" ] || fail "warning with repeat: $(cat "$T/err")"
 expect 0 "$MASKBAKE" "${B[@]}" --low "$T/helmet/low.obj" --high "$T/helmet/high.ply" --out "$T/clip" --uv-wrap clip
 [ "$(report clip covered_texels)" -eq 0 ] || fail "clip covered texels"
 [ "$(report clip uv_clipped_triangles)" -eq 128 ] || fail "clip did not count 128 triangles"
