@@ -18,6 +18,7 @@ static const struct {
     {"pack", mb_cmd_pack, "pack grayscale images or constants into a mask, detail or ORM map"},
     {"info", mb_cmd_info, "print facts about a mesh file (counts, bounds, attributes, defects)"},
     {"compare", mb_cmd_compare, "compare two images or output folders per channel (regression bakes)"},
+    {"preview", mb_cmd_preview, "draw a bake's maps, coverage and misses as one labelled sheet (preview.png)"},
 };
 
 static void print_usage(FILE *f)

@@ -186,13 +186,14 @@ struct remove_on_exit {
     }
 };
 
-}  // namespace
+// The text a preview sheet carries in its ImageDescription (PNG: a "Description" tEXt chunk),
+// so that a later run knows the file is its own to replace.
+const char kPreviewSheetDescription[] = "maskbake preview sheet";
 
-extern "C" {
-
-mb_result mb_image_write_rows(const char *path, int width, int height, int channels,
-                              mb_row_fn rows, void *user, const mb_image_write_options *opts,
-                              mb_error *err)
+// mb_image_write_rows, plus an ImageDescription attribute when description is not NULL.
+mb_result write_rows(const char *path, int width, int height, int channels, mb_row_fn rows,
+                     void *user, const mb_image_write_options *opts, const char *description,
+                     mb_error *err)
 {
     static const mb_image_write_options defaults = {};
     if (!opts)
@@ -247,6 +248,8 @@ mb_result mb_image_write_rows(const char *path, int width, int height, int chann
         // Unassociated: RGB are stored as given, never divided by A (A is data, e.g.
         // smoothness). No colour-space attribute, so PNG gets no sRGB/gAMA/iCCP chunk.
         spec.attribute("oiio:UnassociatedAlpha", 1);
+        if (description)
+            spec.attribute("ImageDescription", description);
         if (!std::strcmp(ff.oiio_name, "openexr") || !std::strcmp(ff.oiio_name, "tiff"))
             spec.attribute("compression", "zip");
         if (!out->set_ioproxy(&proxy) || !out->open(tmp, spec)) {
@@ -296,6 +299,17 @@ mb_result mb_image_write_rows(const char *path, int width, int height, int chann
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: %s", path, failure.c_str());
     guard.armed = false;  // mb_commit_file removes the temporary itself on failure
     return mb_commit_file(tmp, path, err);
+}
+
+}  // namespace
+
+extern "C" {
+
+mb_result mb_image_write_rows(const char *path, int width, int height, int channels,
+                              mb_row_fn rows, void *user, const mb_image_write_options *opts,
+                              mb_error *err)
+{
+    return write_rows(path, width, height, channels, rows, user, opts, nullptr, err);
 }
 
 static void image_row(void *user, int y, float *row)
@@ -476,30 +490,313 @@ mb_result mb_image_compare(const mb_image *a, const mb_image *b, mb_image_channe
 
 mb_result mb_image_resize(const mb_image *src, int width, int height, mb_image *dst, mb_error *err)
 {
+    return mb_image_resample(src, width, height, MB_RESAMPLE_DEFAULT, dst, err);
+}
+
+}  // extern "C"
+
+namespace {
+
+// Resamples in (every channel data, no alpha weighting) into a new float dst.
+mb_result resample_buf(const ImageBuf &in, int width, int height, mb_resample filter,
+                       mb_image *dst, mb_error *err)
+{
     *dst = mb_image{};
-    if (!src || !src->pixels || width <= 0 || height <= 0)
-        return mb_error_set(err, MB_ERR_USAGE, "resize: invalid image or size %d x %d", width,
-                            height);
-    const size_t count = (size_t)width * (size_t)height * (size_t)src->channels;
+    const int channels = in.spec().nchannels;
+    if (width <= 0 || height <= 0)
+        return mb_error_set(err, MB_ERR_USAGE, "resize: invalid size %d x %d", width, height);
+    const size_t count = (size_t)width * (size_t)height * (size_t)channels;
     float *pixels = (float *)std::malloc(count * sizeof(float));
     if (!pixels)
         return mb_error_set(err, MB_ERR_NOMEM, "resize: out of memory for %d x %d", width, height);
-    ImageSpec sspec(src->width, src->height, src->channels, TypeDesc::FLOAT);
-    sspec.alpha_channel = -1;  // every channel is data: no alpha-weighted filtering
-    ImageBuf in(sspec, (void *)src->pixels);  // wraps the caller's buffer, no copy
-    ImageSpec dspec(width, height, src->channels, TypeDesc::FLOAT);
+    ImageSpec dspec(width, height, channels, TypeDesc::FLOAT);
     dspec.alpha_channel = -1;
     ImageBuf outbuf(dspec, pixels);
-    if (!ImageBufAlgo::resize(outbuf, in)) {
+    const int sw = in.spec().width, sh = in.spec().height;
+    const bool shrinking = width < sw || height < sh;
+    const char *name = filter == MB_RESAMPLE_BOX     ? "box"
+                       : filter == MB_RESAMPLE_SHARP ? (shrinking ? "lanczos3" : "box")
+                                                     : "";
+    // OIIO 2.4 evaluates the filter in 2D: lanczos3 at 16:1 takes 96 x 96 taps per pixel (4 s
+    // for one 4096^2 channel). A box step to twice the size first keeps it to 12 x 12 taps;
+    // the result is within 0.001 RMSE of the direct filter on a baked AO map.
+    ImageBuf halfway;
+    const ImageBuf *from = &in;
+    if (filter == MB_RESAMPLE_SHARP && sw > 4 * width && sh > 4 * height) {
+        ImageSpec hspec(2 * width, 2 * height, channels, TypeDesc::FLOAT);
+        hspec.alpha_channel = -1;
+        halfway.reset(hspec);
+        if (!ImageBufAlgo::resize(halfway, in, "box")) {
+            std::free(pixels);
+            return mb_error_set(err, MB_ERR_FAILED, "resize to %d x %d failed: %s", 2 * width,
+                                2 * height, one_line(halfway.geterror()).c_str());
+        }
+        from = &halfway;
+    }
+    if (!ImageBufAlgo::resize(outbuf, *from, name)) {
         std::free(pixels);
         return mb_error_set(err, MB_ERR_FAILED, "resize to %d x %d failed: %s", width, height,
                             one_line(outbuf.geterror()).c_str());
     }
-    dst->width = width;
-    dst->height = height;
-    dst->channels = src->channels;
-    dst->pixels = pixels;
+    *dst = mb_image{width, height, channels, pixels};
     return MB_OK;
+}
+
+// Wraps an mb_image (no copy); every channel is data, except a canvas's A.
+ImageBuf wrap_image(const mb_image *im, bool canvas = false)
+{
+    ImageSpec spec(im->width, im->height, im->channels, TypeDesc::FLOAT);
+    spec.alpha_channel = canvas ? 3 : -1;
+    return ImageBuf(spec, (void *)im->pixels);
+}
+
+bool valid_canvas(const mb_image *canvas)
+{
+    return canvas && canvas->pixels && canvas->channels == 4 && canvas->width > 0 &&
+           canvas->height > 0;
+}
+
+bool valid_picture(const mb_image *im)
+{
+    return im && im->pixels && im->channels > 0 && im->width > 0 && im->height > 0;
+}
+
+// Pastes an RGBA picture at (x, y) of the canvas (clipped by paste itself).
+mb_result paste_rgba(mb_image *canvas, int x, int y, const ImageBuf &rgba, mb_error *err)
+{
+    ImageBuf dst = wrap_image(canvas, true);
+    if (!ImageBufAlgo::paste(dst, x, y, 0, 0, rgba))
+        return mb_error_set(err, MB_ERR_FAILED, "preview: paste failed: %s",
+                            one_line(dst.geterror() + rgba.geterror()).c_str());
+    return MB_OK;
+}
+
+// The name render_text searches for under /usr/share/fonts (Debian: fonts-dejavu-core).
+const char kFont[] = "DejaVuSans";
+
+void canvas_row(void *user, int y, float *row)
+{
+    const mb_image *c = (const mb_image *)user;
+    const float *src = c->pixels + (size_t)y * (size_t)c->width * 4;
+    for (int x = 0; x < c->width; ++x)
+        for (int k = 0; k < 3; ++k)
+            row[(size_t)x * 3 + k] = src[(size_t)x * 4 + k];
+}
+
+// Column (or row) of a UV coordinate on a side of n pixels: u = 1 is the last one. Far-off
+// values are limited so the integer conversion stays defined (the line is clipped anyway).
+int uv_pixel(float u, int n)
+{
+    double p = std::floor((double)u * n);
+    if (p == n)
+        p = n - 1;
+    if (!(p > -4.0 * n - 4))
+        p = -4.0 * n - 4;  // also NaN
+    if (p > 5.0 * n + 4)
+        p = 5.0 * n + 4;
+    return (int)p;
+}
+
+}  // namespace
+
+extern "C" {
+
+mb_result mb_image_resample(const mb_image *src, int width, int height, mb_resample filter,
+                            mb_image *dst, mb_error *err)
+{
+    *dst = mb_image{};
+    if (!valid_picture(src))
+        return mb_error_set(err, MB_ERR_USAGE, "resize: invalid image");
+    return resample_buf(wrap_image(src), width, height, filter, dst, err);
+}
+
+mb_result mb_image_read_fit(const char *path, int width, int height, mb_resample filter,
+                            mb_image *out, mb_error *err)
+{
+    *out = mb_image{};
+    std::unique_ptr<ImageInput> in;
+    mb_result r = open_input(path, &in, err);
+    if (r != MB_OK)
+        return r;
+    const ImageSpec &s = in->spec();
+    // One stored type for every channel (EXR may mix half and float: take the widest).
+    TypeDesc type = s.format;
+    for (const TypeDesc &t : s.channelformats)
+        if (t.size() > type.size())
+            type = t;
+    ImageSpec native(s.width, s.height, s.nchannels, type);
+    native.alpha_channel = -1;
+    ImageBuf full;
+    try {
+        full.reset(native, InitializePixels::No);
+    } catch (const std::bad_alloc &) {
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for %d x %d pixels", path,
+                            s.width, s.height);
+    }
+    if (!full.localpixels())
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for %d x %d pixels", path,
+                            s.width, s.height);
+    if (!in->read_image(0, 0, 0, s.nchannels, type, full.localpixels()))
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read pixels: %s", path,
+                            one_line(in->geterror()).c_str());
+    in->close();
+    mb_error resize_err = {};
+    r = resample_buf(full, width, height, filter, out, &resize_err);
+    if (r != MB_OK)
+        return mb_error_set(err, r, "%s: %s", path, resize_err.message);
+    return MB_OK;
+}
+
+mb_result mb_canvas_create(mb_image *canvas, int width, int height, const float rgb[3],
+                           mb_error *err)
+{
+    *canvas = mb_image{};
+    if (width <= 0 || height <= 0)
+        return mb_error_set(err, MB_ERR_USAGE, "preview: invalid sheet size %d x %d", width, height);
+    const size_t count = (size_t)width * (size_t)height * 4;
+    float *pixels = (float *)std::malloc(count * sizeof(float));
+    if (!pixels)
+        return mb_error_set(err, MB_ERR_NOMEM, "preview: out of memory for a %d x %d sheet", width,
+                            height);
+    *canvas = mb_image{width, height, 4, pixels};
+    ImageBuf buf = wrap_image(canvas, true);
+    const float fill[4] = {rgb[0], rgb[1], rgb[2], 1.0f};
+    if (!ImageBufAlgo::fill(buf, fill)) {
+        mb_image_free(canvas);
+        return mb_error_set(err, MB_ERR_FAILED, "preview: %s", one_line(buf.geterror()).c_str());
+    }
+    return MB_OK;
+}
+
+mb_result mb_canvas_paste(mb_image *canvas, int x, int y, const mb_image *src, int channel,
+                          float gain, mb_error *err)
+{
+    if (!valid_canvas(canvas) || !valid_picture(src) || channel >= src->channels)
+        return mb_error_set(err, MB_ERR_USAGE, "preview: invalid paste");
+    const int last = src->channels - 1;
+    const int order[4] = {channel >= 0 ? channel : 0, channel >= 0 ? channel : std::min(1, last),
+                          channel >= 0 ? channel : std::min(2, last), -1};
+    const float values[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    ImageBuf rgba;
+    if (!ImageBufAlgo::channels(rgba, wrap_image(src), 4, order, values) ||
+        !ImageBufAlgo::mul(rgba, rgba, {gain, gain, gain, 1.0f}) ||
+        !ImageBufAlgo::clamp(rgba, rgba, 0.0f, 1.0f))
+        return mb_error_set(err, MB_ERR_FAILED, "preview: %s", one_line(rgba.geterror()).c_str());
+    return paste_rgba(canvas, x, y, rgba, err);
+}
+
+mb_result mb_canvas_heat(mb_image *canvas, int x, int y, const mb_image *src, float value_max,
+                         const char *map, mb_error *err)
+{
+    if (!valid_canvas(canvas) || !valid_picture(src) || !(value_max > 0.0f) || !map)
+        return mb_error_set(err, MB_ERR_USAGE, "preview: invalid heat map");
+    ImageBuf scaled, colours, rgba;
+    const int order[4] = {0, 1, 2, -1};
+    const float values[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    if (!ImageBufAlgo::mul(scaled, wrap_image(src), 1.0f / value_max) ||
+        !ImageBufAlgo::clamp(scaled, scaled, 0.0f, 1.0f) ||
+        !ImageBufAlgo::color_map(colours, scaled, 0, map) ||
+        !ImageBufAlgo::channels(rgba, colours, 4, order, values))
+        return mb_error_set(err, MB_ERR_FAILED, "preview: heat map '%s': %s", map,
+                            one_line(scaled.geterror() + colours.geterror() + rgba.geterror()).c_str());
+    return paste_rgba(canvas, x, y, rgba, err);
+}
+
+mb_result mb_canvas_mark(mb_image *canvas, int x, int y, const mb_image *mask, const float rgb[3],
+                         mb_error *err)
+{
+    if (!valid_canvas(canvas) || !valid_picture(mask))
+        return mb_error_set(err, MB_ERR_USAGE, "preview: invalid mark");
+    // Alpha is 1 where the mask is above 0 (any positive value times 1e30 clamps to 1), else 0;
+    // over() takes associated colour, so the overlay is (rgb * alpha, alpha).
+    ImageBuf overlay, under, marked;
+    const int order[4] = {0, 0, 0, 0};
+    const ROI region(x, x + mask->width, y, y + mask->height, 0, 1, 0, 4);
+    bool ok = ImageBufAlgo::channels(overlay, wrap_image(mask), 4, order) &&
+              ImageBufAlgo::mul(overlay, overlay, 1e30f) && ImageBufAlgo::clamp(overlay, overlay, 0.0f, 1.0f) &&
+              ImageBufAlgo::mul(overlay, overlay, {rgb[0], rgb[1], rgb[2], 1.0f});
+    if (ok) {
+        // Both at the origin (cut moves its result there), so paste_rgba puts it back at (x, y).
+        overlay.specmod().alpha_channel = 3;
+        ok = ImageBufAlgo::cut(under, wrap_image(canvas, true), region) &&
+             ImageBufAlgo::over(marked, overlay, under);
+    }
+    if (!ok)
+        return mb_error_set(err, MB_ERR_FAILED, "preview: %s",
+                            one_line(overlay.geterror() + under.geterror() + marked.geterror()).c_str());
+    return paste_rgba(canvas, x, y, marked, err);
+}
+
+mb_result mb_canvas_lines(mb_image *canvas, int x, int y, int width, int height,
+                          const float *segments, size_t segment_count, const float rgba[4],
+                          mb_error *err)
+{
+    if (!valid_canvas(canvas) || width <= 0 || height <= 0 || (segment_count && !segments))
+        return mb_error_set(err, MB_ERR_USAGE, "preview: invalid lines");
+    ImageBuf dst = wrap_image(canvas, true);
+    const ROI clip(x, x + width, y, y + height, 0, 1, 0, 4);
+    // render_line composites "over" with associated colour.
+    const float colour[4] = {rgba[0] * rgba[3], rgba[1] * rgba[3], rgba[2] * rgba[3], rgba[3]};
+    for (size_t i = 0; i < segment_count; ++i) {
+        const float *s = segments + 4 * i;
+        // One thread: a segment is a few pixels, far less than a thread hand-off costs.
+        if (!ImageBufAlgo::render_line(dst, x + uv_pixel(s[0], width), y + uv_pixel(s[1], height),
+                                       x + uv_pixel(s[2], width), y + uv_pixel(s[3], height),
+                                       colour, false, clip, 1))
+            return mb_error_set(err, MB_ERR_FAILED, "preview: %s", one_line(dst.geterror()).c_str());
+    }
+    return MB_OK;
+}
+
+mb_result mb_canvas_text(mb_image *canvas, int x, int baseline, int size, const char *text,
+                         const float rgb[3], int clip_x, int clip_y, int clip_w, int clip_h,
+                         mb_error *err)
+{
+    if (!valid_canvas(canvas) || !text || size <= 0)
+        return mb_error_set(err, MB_ERR_USAGE, "preview: invalid text");
+    if (!*text || clip_w <= 0 || clip_h <= 0)
+        return MB_OK;
+    // render_text ignores its ROI beyond the channels (OIIO 2.4), so the text is drawn into a
+    // copy of the clip rectangle, whose edges cut it, and pasted back.
+    const float colour[4] = {rgb[0], rgb[1], rgb[2], 1.0f};
+    const ROI clip(clip_x, clip_x + clip_w, clip_y, clip_y + clip_h, 0, 1, 0, 4);
+    // Text wider than the clip rectangle is set smaller (down to 8 px) before it is cut.
+    // The first guess scales by width; hinting makes widths not quite linear, so step down.
+    ROI extent = ImageBufAlgo::text_size(text, size, kFont);
+    if (extent.defined() && extent.width() > clip_w - 2 && size > 8) {
+        size = std::max(8, (int)std::floor((double)size * (clip_w - 2) / extent.width()));
+        while (size > 8 && (extent = ImageBufAlgo::text_size(text, size, kFont)).defined() &&
+               extent.xend > clip_w - 2)
+            --size;
+    }
+    ImageBuf band;
+    if (!ImageBufAlgo::cut(band, wrap_image(canvas, true), clip))
+        return mb_error_set(err, MB_ERR_FAILED, "preview: %s", one_line(band.geterror()).c_str());
+    if (!ImageBufAlgo::render_text(band, x - clip_x, baseline - clip_y, text, size, kFont, colour))
+        return mb_error_set(err, MB_ERR_FAILED,
+                            "preview: cannot draw text with the font %s (Debian package "
+                            "fonts-dejavu-core): %s",
+                            kFont, one_line(band.geterror()).c_str());
+    return paste_rgba(canvas, std::max(clip_x, 0), std::max(clip_y, 0), band, err);
+}
+
+mb_result mb_canvas_write(const char *path, const mb_image *canvas, mb_error *err)
+{
+    if (!valid_canvas(canvas))
+        return mb_error_set(err, MB_ERR_USAGE, "%s: no sheet to write", path ? path : "preview");
+    const mb_image_write_options wo = {MB_FORMAT_DEFAULT, 1, 0};
+    return write_rows(path, canvas->width, canvas->height, 3, canvas_row, (void *)canvas, &wo,
+                      kPreviewSheetDescription, err);
+}
+
+int mb_image_is_preview_sheet(const char *path)
+{
+    std::unique_ptr<ImageInput> in;
+    if (open_input(path, &in, nullptr) != MB_OK)
+        return 0;
+    const bool ours = in->spec().get_string_attribute("ImageDescription") == kPreviewSheetDescription;
+    in->close();
+    return ours ? 1 : 0;
 }
 
 }  // extern "C"

@@ -8,6 +8,7 @@ packages=(
   build-essential cmake pkg-config git python3
   libembree-dev libopenmesh-dev libopenimageio-dev openimageio-tools
   libtinygltf-dev nlohmann-json3-dev libmeshoptimizer-dev libjansson-dev libcmocka-dev
+  fonts-dejavu-core
 )
 
 SUDO=""
