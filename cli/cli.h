@@ -21,6 +21,11 @@ int mb_cli_usage_error(const char *command, const char *fmt, ...)
 #endif
     ;
 
+/* The getopt_long cases every subcommand shares (optstring ":h"): 'h' prints the help and
+ * returns 0; ':' (a missing value) and any other unknown option print a usage error and
+ * return 2. Use it as the `default:` of the option switch. */
+int mb_cli_option_default(const char *command, int c, char **argv, void (*print_help)(void));
+
 /* Parses a whole decimal number / real number; returns 0 on junk, trailing text or overflow. */
 int mb_cli_parse_int(const char *text, long min, long max, long *out);
 int mb_cli_parse_double(const char *text, double *out);

@@ -457,12 +457,7 @@ int mb_cmd_compare(int argc, char **argv)
         case OPT_MAX_BIAS: code = parse_limit("--max-bias", optarg, 0, &limits.max_bias); break;
         case OPT_DIFF: diff = optarg; break;
         case OPT_JSON: json = 1; break;
-        case 'h':
-            print_help();
-            code = 0;
-            break;
-        case ':': code = mb_cli_usage_error(cmd, "option '%s' needs a value", argv[optind - 1]); break;
-        default: code = mb_cli_usage_error(cmd, "unknown option '%s'", argv[optind - 1]); break;
+        default: code = mb_cli_option_default(cmd, c, argv, print_help); break;
         }
     }
     if (code >= 0)

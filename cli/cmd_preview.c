@@ -255,12 +255,7 @@ int mb_cmd_preview(int argc, char **argv)
         case OPT_LOW: low = optarg; break;
         case OPT_FORCE: force = 1; break;
         case OPT_JSON: json = 1; break;
-        case 'h':
-            print_help();
-            code = 0;
-            break;
-        case ':': code = mb_cli_usage_error(cmd, "option '%s' needs a value", argv[optind - 1]); break;
-        default: code = mb_cli_usage_error(cmd, "unknown option '%s'", argv[optind - 1]); break;
+        default: code = mb_cli_option_default(cmd, c, argv, print_help); break;
         }
     }
     if (code >= 0)

@@ -2,6 +2,7 @@
 #include "cli/cli.h"
 
 #include <errno.h>
+#include <getopt.h>
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
@@ -46,6 +47,17 @@ int mb_cli_usage_error(const char *command, const char *fmt, ...)
     va_end(ap);
     fprintf(stderr, " (see 'maskbake %s --help')\n", command);
     return 2;
+}
+
+int mb_cli_option_default(const char *command, int c, char **argv, void (*print_help)(void))
+{
+    if (c == 'h') {
+        print_help();
+        return 0;
+    }
+    if (c == ':')
+        return mb_cli_usage_error(command, "option '%s' needs a value", argv[optind - 1]);
+    return mb_cli_usage_error(command, "unknown option '%s'", argv[optind - 1]);
 }
 
 int mb_cli_parse_int(const char *text, long min, long max, long *out)

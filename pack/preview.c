@@ -288,7 +288,7 @@ mb_result mb_preview_layout(const mb_preview_layout_input *in, mb_preview_sheet 
         p->span = 1;
         if (im->role == MB_PREVIEW_HEAT) {
             p->tile.kind = MB_TILE_HEAT;
-            snprintf(p->tile.label, sizeof p->tile.label, "%s%s%s 0-%g", im->name, im->unit ? " " : "",
+            snprintf(p->tile.label, sizeof p->tile.label, "%s%s%s 0-%.4g", im->name, im->unit ? " " : "",
                      im->unit ? im->unit : "", im->value_max);
         } else { /* MB_PREVIEW_DIFF */
             p->tile.kind = im->channels >= 3 ? MB_TILE_RGB : MB_TILE_GRAY;
