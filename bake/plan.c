@@ -2,6 +2,7 @@
  * the passes that must run, and what they are expected to cost. */
 #include "bake/plan.h"
 
+#include "bake/adaptive.h"
 #include "bake/pass.h"
 #include "bake/raster.h"
 
@@ -10,10 +11,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define MB_MAX_SIZE 65536
-#define MB_MAX_TEXELS ((uint64_t)1 << 31)
+#define MB_MAX_SIZE MB_BAKE_MAX_SIDE
+#define MB_MAX_TEXELS MB_BAKE_MAX_TEXELS
 #define MB_MAX_SAMPLES (1 << 20)
-#define MB_MAX_SUPERSAMPLE 16
 
 #define MB_PASS_ENTRY(name) &mb_pass_##name,
 static const mb_pass *const pass_table[] = {MB_PASS_TABLE(MB_PASS_ENTRY)};
@@ -90,6 +90,18 @@ mb_result mb_bake_resolve_options(const mb_bake_options *o, mb_bake_stats *st, m
         return mb_error_set(err, MB_ERR_USAGE, "threads %d invalid", o->threads);
     st->threads = o->threads > 0 ? o->threads : omp_get_num_procs();
     st->seed = o->seed;
+    if ((unsigned)o->sampler >= MB_SAMPLER_COUNT)
+        return mb_error_set(err, MB_ERR_USAGE, "sampler %d unknown", (int)o->sampler);
+    st->sampler = mb_sampler_resolve(o->sampler);
+    if (o->ao_error != 0) {
+        mb_adaptive a;
+        mb_result r = mb_adaptive_init(&a, o->ao_error, o->samples_min, o->samples_max, st->sampler, err);
+        if (r != MB_OK)
+            return r;
+        st->ao_error = a.target;
+        st->samples_min = (int)a.samples_min;
+        st->samples_max = (int)a.samples_max;
+    }
     if (o->backface != MB_BACKFACE_FLIP && o->backface != MB_BACKFACE_IGNORE && o->backface != MB_BACKFACE_KEEP)
         return mb_error_set(err, MB_ERR_USAGE, "unknown back-face rule %d", (int)o->backface);
     if (o->uv_wrap != MB_UV_WRAP_REPEAT && o->uv_wrap != MB_UV_WRAP_CLIP)

@@ -97,11 +97,44 @@ static int section_files(json_t *root, const mb_report *r)
     return 1;
 }
 
-/* A channel's source: the signal it was baked from, or its constant. */
-static json_t *source_json(const mb_report *r, int ch)
+/* A source as report.json states it: a constant as its number, anything else as its text. */
+static json_t *source_json(const mb_source_expr *e, mb_transform transform)
 {
-    const char *signal = r->channel_sources[ch];
-    return signal ? json_string(signal) : json_real(r->channels->constants[ch]);
+    float v;
+    if (mb_source_is_constant(e, &v))
+        return json_real(transform == MB_XF_ONE_MINUS ? 1.0 - (double)v : (double)v);
+    if (transform != MB_XF_ONE_MINUS)
+        return json_string(e->text ? e->text : "");
+    char text[1100];
+    snprintf(text, sizeof text, "invert(%.1000s)", e->text ? e->text : "");
+    return json_string(text);
+}
+
+/* Each packed image: its file, layout and what every slot holds. */
+static json_t *images_json(const mb_report *r)
+{
+    json_t *list = json_array();
+    for (int i = 0; list && i < r->image_count; ++i) {
+        const mb_output *o = &r->images[i];
+        json_t *item = json_object(), *slots = json_object();
+        if (!item || !slots || json_array_append_new(list, item) != 0 || !set(item, "file", json_string(o->name)) ||
+            !set(item, "layout", json_string(o->layout.name)) || !set(item, "channels", slots)) {
+            json_decref(slots);
+            json_decref(list);
+            return NULL;
+        }
+        for (int c = 0; c < o->layout.channel_count; ++c) {
+            mb_transform xf;
+            float k;
+            const mb_source_expr *e = mb_output_slot_source(o, c, r->channels, &xf, &k);
+            const char key[2] = {"rgba"[c], 0};
+            if (!set(slots, key, e ? source_json(e, xf) : json_real(k))) {
+                json_decref(list);
+                return NULL;
+            }
+        }
+    }
+    return list;
 }
 
 /* Each pass that ran: what it cost. */
@@ -128,7 +161,9 @@ static int section_options(json_t *root, const mb_report *r)
     if (!set(root, "options", o))
         return 0;
     int ok = set(o, "width", json_integer(s->width)) && set(o, "height", json_integer(s->height)) &&
-             set(o, "samples", json_integer(s->samples)) && set(o, "ao_distance", distance(s->ao_distance)) &&
+             set(o, "samples", json_integer(s->samples)) &&
+             set(o, "sampler", json_string(mb_sampler_name(s->sampler))) &&
+             set(o, "ao_distance", distance(s->ao_distance)) &&
              set(o, "ray_front", distance(s->ray_front)) && set(o, "ray_back", distance(s->ray_back)) &&
              set(o, "supersample", json_integer(s->supersample)) &&
              set(o, "padding", s->padding == MB_PADDING_INFINITE ? json_string("inf")
@@ -138,15 +173,88 @@ static int section_options(json_t *root, const mb_report *r)
              set(o, "backface", json_string(s->backface == MB_BACKFACE_IGNORE ? "ignore"
                                             : s->backface == MB_BACKFACE_KEEP ? "keep" : "flip")) &&
              set(o, "uv_wrap", json_string(s->uv_wrap == MB_UV_WRAP_CLIP ? "clip" : "repeat")) &&
-             set(o, "channels", ch);
+             set(o, "base_smoothness", r->base_smoothness < 0 ? json_null() : json_real(r->base_smoothness)) &&
+             set(o, "normal_convention",
+                 json_string(r->normal_convention == MB_NORMAL_DIRECTX ? "directx" : "opengl")) &&
+             set(o, "max_miss", json_real(r->max_miss)) && set(o, "channels", ch) &&
+             set(o, "outputs", images_json(r));
     for (int c = 0; ok && c < MB_CH_COUNT; ++c)
-        ok = set(ch, mb_channel_name((mb_channel)c), source_json(r, c));
+        ok = set(ch, mb_channel_name((mb_channel)c), source_json(&r->channels->source[c], MB_XF_IDENTITY));
     return ok;
+}
+
+static int section_notes(json_t *root, const mb_report *r)
+{
+    json_t *notes = json_array();
+    if (!set(root, "notes", notes))
+        return 0;
+    for (int i = 0; i < r->note_count; ++i)
+        if (json_array_append_new(notes, json_string(r->notes[i])) != 0)
+            return 0;
+    return 1;
+}
+
+/* Adaptive sampling (only when it ran): the settings, rays per valid texel (mean, p50, p99,
+ * max and a histogram by count: every texel stops at a power of two) and the half-widths
+ * reached, with how many texels stopped at samples_max above the target. */
+static int section_adaptive(json_t *root, const mb_report *r)
+{
+    const mb_bake_stats *s = r->stats;
+    const mb_bake_result *res = r->result;
+    if (!(s->ao_error > 0) || !res || !res->ao_rays)
+        return 1;
+    enum { BINS = 21 }; /* 2^0 .. 2^20 rays */
+    uint64_t bins[BINS] = {0}, valid = 0, above = 0;
+    double rays = 0, half = 0, half_max = 0;
+    for (uint64_t i = 0; i < s->texels; ++i) {
+        if (!res->coverage[i] || res->miss[i])
+            continue;
+        uint32_t n = (uint32_t)res->ao_rays[i];
+        int b = 0;
+        while (b + 1 < BINS && (1u << (b + 1)) <= n)
+            ++b;
+        ++bins[b];
+        ++valid;
+        rays += n;
+        half += res->ao_error[i];
+        half_max = fmax(half_max, res->ao_error[i]);
+        above += res->ao_error[i] > s->ao_error;
+    }
+    /* The smallest count with at least q of the texels at or below it. */
+    uint32_t quantile[2] = {0, 0}, most = 0;
+    const double q[2] = {0.5, 0.99};
+    for (int k = 0; k < 2; ++k) {
+        uint64_t cum = 0;
+        for (int b = 0; b < BINS; ++b) {
+            cum += bins[b];
+            if (valid && (double)cum >= q[k] * (double)valid) {
+                quantile[k] = 1u << b;
+                break;
+            }
+        }
+    }
+    json_t *a = json_object(), *per = json_object(), *hist = json_object(), *hw = json_object();
+    if (!set(root, "adaptive", a) || !set(a, "ao_error", json_real(s->ao_error)) ||
+        !set(a, "samples_min", json_integer(s->samples_min)) || !set(a, "samples_max", json_integer(s->samples_max)) ||
+        !set(a, "rays_per_texel", per) || !set(a, "histogram", hist) || !set(a, "half_width", hw))
+        return 0;
+    for (int b = 0; b < BINS; ++b)
+        if (bins[b]) {
+            char key[16];
+            snprintf(key, sizeof key, "%u", 1u << b);
+            if (!set(hist, key, count(bins[b])))
+                return 0;
+            most = 1u << b;
+        }
+    return set(per, "mean", json_real(valid ? rays / (double)valid : 0)) &&
+           set(per, "p50", json_integer(quantile[0])) && set(per, "p99", json_integer(quantile[1])) &&
+           set(per, "max", json_integer(most)) && set(hw, "mean", json_real(valid ? half / (double)valid : 0)) &&
+           set(hw, "max", json_real(half_max)) && set(hw, "texels_above_target", count(above));
 }
 
 static const report_section_fn sections[] = {
     section_identity, section_texels, section_projection, section_rays, section_passes, section_seconds,
-    section_memory, section_files, section_options,
+    section_memory, section_files, section_options, section_adaptive, section_notes,
 };
 
 mb_result mb_report_write(const char *path, const mb_report *report, mb_error *err)

@@ -46,9 +46,9 @@ expect 0 "$M" preview demo --tile 128 --json
 cp "$T/out" demo.json
 tiles demo.json
 [ -f demo/preview.png ] || fail "no demo/preview.png"
-# 4 columns of 128; a title band (26), then 3 rows (mask; orm; coverage + ao.exr), each a
-# two-line label band (12 + 6 + 10 + 4 = 32) over 128: 8 + 26 + 3 * 160 + 2 * 8 + 8.
-oiiotool --info demo/preview.png | grep -q "552 x  *538, 3 channel, uint8 png" ||
+# 4 columns of 128; a title band (26), then 4 rows (mask; orm; normal; coverage + ao.exr),
+# each a two-line label band (12 + 6 + 10 + 4 = 32) over 128: 8 + 26 + 4 * 160 + 3 * 8 + 8.
+oiiotool --info demo/preview.png | grep -q "552 x  *706, 3 channel, uint8 png" ||
     fail "sheet size: $(oiiotool --info demo/preview.png)"
 python3 - demo.json <<'PY' || fail "labels or notes: $(cat demo.json)"
 import json, sys
@@ -57,9 +57,10 @@ got = [(t["label"], t["note"]) for t in d["tiles"]]
 want = [("mask.png R metallic", "constant 0.2"), ("mask.png G ao", ""),
         ("mask.png B detail_mask", "constant 0.4"), ("mask.png A smoothness", "constant 0.8"),
         ("orm.png R ao", ""), ("orm.png G roughness", "constant 0.2"),
-        ("orm.png B metallic", "constant 0.2"),
+        ("orm.png B metallic", "constant 0.2"), ("normal.png R normal.x", ""),
+        ("normal.png G normal.y", ""), ("normal.png B normal.z", ""), ("normal.png RGB", ""),
         ("coverage, misses, UVs", "magenta: miss  cyan: UVs"), ("ao.exr", "")]
-assert (d["width"], d["height"], d["tile"]) == (552, 538, 128), d
+assert (d["width"], d["height"], d["tile"]) == (552, 706, 128), d
 assert got == want, got
 PY
 
@@ -71,6 +72,11 @@ for label in "mask.png G ao" "orm.png R ao" "ao.exr"; do
     worst=$("$PROBE" diff demo/preview.png $(tile demo.json "$label") ao_ref.exr)
     awk -v w="$worst" 'BEGIN { exit !(w <= 0.006) }' || fail "$label differs from ao.exr downsampled by $worst"
 done
+# The normal map's colour tile is normal.png downsampled the same way.
+oiiotool demo/normal.png --resize:filter=lanczos3 128x128 --clamp:min=0:max=1 -o normal_ref.exr
+# shellcheck disable=SC2046
+worst=$("$PROBE" diff demo/preview.png $(tile demo.json "normal.png RGB") normal_ref.exr)
+awk -v w="$worst" 'BEGIN { exit !(w <= 0.006) }' || fail "the RGB tile differs from normal.png downsampled by $worst"
 # shellcheck disable=SC2046
 st=$("$PROBE" stats demo/preview.png $(tile demo.json "mask.png R metallic") $(tile demo.json "mask.png B detail_mask") \
     $(tile demo.json "mask.png A smoothness") $(tile demo.json "orm.png G roughness"))

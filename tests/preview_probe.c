@@ -3,7 +3,8 @@
  *   preview_probe stats IMAGE X Y W H [X Y W H ...]
  *       one line per rectangle: "min v0 v1 v2 max v0 v1 v2" over its first 3 channels;
  *   preview_probe diff IMAGE X Y W H REF
- *       the largest |IMAGE - REF| of channel 0 over the rectangle, REF being W x H.
+ *       the largest |IMAGE - REF| over the rectangle, REF being W x H, in REF's first channels
+ *       (up to 3: a grey tile against a one-channel image, a colour tile against RGB).
  * Exit 0, or 2 with a message for bad arguments or unreadable images. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -56,12 +57,14 @@ int main(int argc, char **argv)
                 code = 2;
                 break;
             }
+            const int channels = ref.channels < 3 ? ref.channels : 3;
             float worst = 0.0f;
             for (int y = 0; y < r[3]; ++y)
-                for (int x = 0; x < r[2]; ++x) {
-                    float d = at(&im, r[0] + x, r[1] + y, 0) - at(&ref, x, y, 0);
-                    worst = d < 0 ? (-d > worst ? -d : worst) : (d > worst ? d : worst);
-                }
+                for (int x = 0; x < r[2]; ++x)
+                    for (int c = 0; c < channels && c < im.channels; ++c) {
+                        float d = at(&im, r[0] + x, r[1] + y, c) - at(&ref, x, y, c);
+                        worst = d < 0 ? (-d > worst ? -d : worst) : (d > worst ? d : worst);
+                    }
             printf("%.6f\n", worst);
             break;
         }
