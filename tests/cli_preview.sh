@@ -195,7 +195,7 @@ expect 4 "$M" preview demo --out notes.png
 expect 0 "$M" preview demo --out notes.png --force
 # An unreadable image names its file; nothing half-written is left behind.
 cp -r demo broken
-head -c 100 demo/mask.png > broken/mask.png
+echo "not an image" > broken/mask.png
 rm -f broken/preview.png
 expect 3 "$M" preview broken
 grep -q "broken/mask.png" "$T/err" || fail "unreadable image not named: $(cat "$T/err")"
