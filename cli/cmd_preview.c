@@ -124,8 +124,9 @@ static void describe_channels(report_view *v, int i, json_t *options)
     json_t *channels = json_object_get(options, "channels");
     if (role != MB_PREVIEW_MAP || (!slots && !channels))
         return;
+    const char *dot = strrchr(name, '.');
     char stem[NAME_MAX + 1];
-    snprintf(stem, sizeof stem, "%.*s", (int)(strrchr(name, '.') ? strrchr(name, '.') - name : (long)strlen(name)), name);
+    snprintf(stem, sizeof stem, "%.*s", (int)(dot ? (size_t)(dot - name) : strlen(name)), name);
     for (int c = 0; c < 4; ++c) {
         const mb_layout_channel *lc = layout && c < layout->channel_count ? &layout->channels[c] : NULL;
         /* A source that only repeats the channel's name (or a one-channel file's stem, ao.exr's
