@@ -10,6 +10,7 @@ int mb_cmd_bake(int argc, char **argv);
 int mb_cmd_pack(int argc, char **argv);
 int mb_cmd_compare(int argc, char **argv);
 int mb_cmd_plan(int argc, char **argv);
+int mb_cmd_preview(int argc, char **argv);
 
 /* Prints "maskbake <command>: <message>" on stderr and returns the exit code for r. */
 int mb_cli_fail(const char *command, mb_result r, const mb_error *err);
@@ -20,6 +21,11 @@ int mb_cli_usage_error(const char *command, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
+
+/* The getopt_long cases every subcommand shares (optstring ":h"): 'h' prints the help and
+ * returns 0; ':' (a missing value) and any other unknown option print a usage error and
+ * return 2. Use it as the `default:` of the option switch. */
+int mb_cli_option_default(const char *command, int c, char **argv, void (*print_help)(void));
 
 /* Parses a whole decimal number / real number; returns 0 on junk, trailing text or overflow. */
 int mb_cli_parse_int(const char *text, long min, long max, long *out);
