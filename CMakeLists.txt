@@ -50,6 +50,7 @@ find_package(meshoptimizer REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
 # The library: every stage of the pipeline. C11 everywhere except the three library shims
 # (mesh/mesh_openmesh.cpp, mesh/gltf_tinygltf.cpp, pack/image_oiio.cpp).
@@ -79,7 +80,7 @@ target_link_libraries(maskbake-fixtures PRIVATE mb_fixtures)
 file(GLOB MB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.c)
 add_executable(maskbake ${MB_CLI_SOURCES})
 target_include_directories(maskbake PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(maskbake PRIVATE libmaskbake PkgConfig::JANSSON)
+target_link_libraries(maskbake PRIVATE libmaskbake PkgConfig::JANSSON PkgConfig::XXHASH)
 
 if(MB_BUILD_TESTS)
   enable_testing()

@@ -9,6 +9,7 @@ int mb_cmd_info(int argc, char **argv);
 int mb_cmd_bake(int argc, char **argv);
 int mb_cmd_pack(int argc, char **argv);
 int mb_cmd_compare(int argc, char **argv);
+int mb_cmd_batch(int argc, char **argv);
 int mb_cmd_plan(int argc, char **argv);
 
 /* Prints "maskbake <command>: <message>" on stderr and returns the exit code for r. */

@@ -3,6 +3,7 @@
  * the glTF and the report. */
 #define _XOPEN_SOURCE 700
 #include "cli/bake_args.h"
+#include "cli/bake_job.h"
 #include "cli/cli.h"
 #include "cli/output_guard.h"
 #include "cli/progress.h"
@@ -64,7 +65,7 @@ static mb_result plan_files(const bake_args *a, run_files *f, mb_error *err)
 
 /* Creates DIR and any missing parents (mkdir -p) and checks that it is a writable directory.
  * A component that exists but is not a directory, or cannot be created, is named. */
-static mb_result prepare_out_dir(const char *dir, mb_error *err)
+mb_result prepare_out_dir(const char *dir, mb_error *err)
 {
     char path[PATH_MAX];
     if (snprintf(path, sizeof path, "%s", dir) >= (int)sizeof path)
@@ -345,20 +346,25 @@ int mb_cmd_bake(int argc, char **argv)
     int code = bake_args_parse(argc, argv, BAKE_CMD_BAKE, &a);
     if (code)
         return code == -1 ? 0 : code;
+    code = mb_bake_job_run(&a, t_start);
+    bake_args_free(&a);
+    return code;
+}
 
+int mb_bake_job_run(bake_args *ap, double t_start)
+{
+    bake_args a = *ap; /* the body reads a.; *ap keeps ownership and is freed by the caller */
     mb_error err = {{0}};
     mb_result r;
     run_files files;
     /* a.opts asks for exactly the signals the outputs read; the plan says if the high poly is. */
     mb_bake_plan plan;
     if ((r = mb_bake_plan_passes(NULL, &a.opts, &plan, &err)) != MB_OK) {
-        bake_args_free(&a);
         return mb_cli_fail(CMD, r, &err);
     }
     const int needs_high = plan.needs_high;
     if ((r = bake_args_check_inputs(&a, needs_high, &err)) != MB_OK || (r = plan_files(&a, &files, &err)) != MB_OK ||
         (r = check_overwrite(&a, &files, &err)) != MB_OK || (r = prepare_out_dir(a.out.path, &err)) != MB_OK) {
-        bake_args_free(&a);
         return mb_cli_fail(CMD, r, &err);
     }
 
@@ -466,6 +472,5 @@ done:
     mb_mesh_free(&low);
     mb_mesh_free(&high);
     mb_mesh_free(&cage);
-    bake_args_free(&a);
     return r == MB_OK ? 0 : mb_cli_fail(CMD, r, &err);
 }

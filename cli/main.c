@@ -18,6 +18,7 @@ static const struct {
     {"plan", mb_cmd_plan, "print the passes a bake would run, which channels need them, and their rays"},
     {"pack", mb_cmd_pack, "pack grayscale images or constants into a mask, detail or ORM map"},
     {"info", mb_cmd_info, "print facts about a mesh file (counts, bounds, attributes, defects)"},
+    {"batch", mb_cmd_batch, "run the bake jobs of a manifest, N at a time, skipping up-to-date ones"},
     {"compare", mb_cmd_compare, "compare two images or output folders per channel (regression bakes)"},
 };
 

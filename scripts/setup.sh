@@ -12,7 +12,7 @@ fuzz=0
 packages=(
   build-essential cmake pkg-config git python3
   libembree-dev libopenmesh-dev libopenimageio-dev openimageio-tools
-  libtinygltf-dev nlohmann-json3-dev libmeshoptimizer-dev libjansson-dev libcmocka-dev
+  libtinygltf-dev nlohmann-json3-dev libmeshoptimizer-dev libjansson-dev libcmocka-dev libxxhash-dev
   gnuplot-nox
 )
 [ $fuzz -eq 1 ] && packages+=(clang libclang-rt-dev libomp-dev llvm)

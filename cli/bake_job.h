@@ -1,0 +1,18 @@
+/* bake_job.h - one bake job from parsed settings, shared by `maskbake bake` and `maskbake batch`
+ * (cli/cmd_bake.c, cli/cmd_batch.c). */
+#ifndef MB_CLI_BAKE_JOB_H
+#define MB_CLI_BAKE_JOB_H
+
+#include "cli/bake_args.h"
+
+/* Runs the bake the settings describe: checks inputs and outputs, loads, bakes, writes the
+ * outputs and report.json, and prints the summary line (unless quiet) or the one-line error on
+ * stderr. Returns the command's exit code. *a stays owned by the caller; t_start is when the
+ * run began (mb_seconds_now), for the report's total seconds. */
+int mb_bake_job_run(bake_args *a, double t_start);
+
+/* Creates DIR and any missing parents (mkdir -p) and checks that it is a writable directory:
+ * MB_ERR_OUTPUT naming the component that is not a directory or cannot be created. */
+mb_result prepare_out_dir(const char *dir, mb_error *err);
+
+#endif

@@ -1,0 +1,140 @@
+/* stamp.c - incremental-bake stamps (cli/stamp.h). XXH3-64 streams each input in 1 MiB reads,
+ * so a 400 MB OBJ costs one sequential read (see NOTES-batch.md for the measured cost). */
+#define _POSIX_C_SOURCE 200809L
+#include "cli/stamp.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <xxhash.h>
+
+static void hex64(uint64_t v, char out[17])
+{
+    snprintf(out, 17, "%016llx", (unsigned long long)v);
+}
+
+/* The XXH3-64 of the file's bytes into *hash; MB_ERR_INPUT naming the file when unreadable. */
+static mb_result hash_file(const char *path, uint64_t *hash, mb_error *err)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
+    XXH3_state_t *st = XXH3_createState();
+    enum { CHUNK = 1 << 20 };
+    unsigned char *buf = malloc(CHUNK);
+    if (!st || !buf) {
+        fclose(f);
+        XXH3_freeState(st);
+        free(buf);
+        return mb_error_set(err, MB_ERR_NOMEM, "out of memory hashing %s", path);
+    }
+    XXH3_64bits_reset(st);
+    size_t n;
+    while ((n = fread(buf, 1, CHUNK, f)) > 0)
+        XXH3_64bits_update(st, buf, n);
+    int bad = ferror(f);
+    fclose(f);
+    *hash = XXH3_64bits_digest(st);
+    XXH3_freeState(st);
+    free(buf);
+    return bad ? mb_error_set(err, MB_ERR_INPUT, "%s: read error", path) : MB_OK;
+}
+
+static mb_result add_input(json_t *inputs, const char *path, XXH3_state_t *all, mb_error *err)
+{
+    if (!path || json_object_get(inputs, path))
+        return MB_OK;
+    uint64_t h = 0;
+    mb_result r = hash_file(path, &h, err);
+    if (r != MB_OK)
+        return r;
+    char hex[17];
+    hex64(h, hex);
+    XXH3_64bits_update(all, path, strlen(path) + 1);
+    XXH3_64bits_update(all, hex, 16);
+    json_object_set_new(inputs, path, json_string(hex));
+    return MB_OK;
+}
+
+json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_result *result, mb_error *err)
+{
+    json_t *inputs = json_object();
+    XXH3_state_t *all = XXH3_createState();
+    XXH3_64bits_reset(all);
+    XXH3_64bits_update(all, MB_VERSION_STRING, sizeof MB_VERSION_STRING);
+    XXH3_64bits_update(all, settings, strlen(settings) + 1);
+    mb_result r = MB_OK;
+    const char *meshes[3] = {a->low.path, a->high.path, a->cage.path};
+    for (int i = 0; i < 3 && r == MB_OK; ++i)
+        r = add_input(inputs, meshes[i], all, err);
+    for (int c = 0; c < MB_CH_COUNT && r == MB_OK; ++c)
+        for (int k = 0; k < a->channels.source[c].image_count && r == MB_OK; ++k)
+            r = add_input(inputs, a->channels.source[c].images[k].path, all, err);
+    for (int o = 0; o < a->output_count && r == MB_OK; ++o)
+        for (int s = 0; s < 4 && r == MB_OK; ++s)
+            for (int k = 0; k < a->outputs[o].overrides[s].image_count && r == MB_OK; ++k)
+                r = add_input(inputs, a->outputs[o].overrides[s].images[k].path, all, err);
+    char settings_hex[17], stamp_hex[17];
+    hex64(XXH3_64bits(settings, strlen(settings)), settings_hex);
+    hex64(XXH3_64bits_digest(all), stamp_hex);
+    XXH3_freeState(all);
+    *result = r;
+    if (r != MB_OK) {
+        json_decref(inputs);
+        return NULL;
+    }
+    return json_pack("{s:s, s:s, s:s, s:o, s:s}", "hash", "xxh3-64", "maskbake", MB_VERSION_STRING, "settings",
+                     settings_hex, "inputs", inputs, "stamp", stamp_hex);
+}
+
+static int join(char *buf, size_t size, const char *dir, const char *name)
+{
+    return snprintf(buf, size, "%s/%s", dir, name) < (int)size;
+}
+
+int mb_stamp_matches(const char *dir, const json_t *stamp)
+{
+    char path[PATH_MAX];
+    if (!join(path, sizeof path, dir, "stamp.json"))
+        return 0;
+    json_t *old = json_load_file(path, 0, NULL);
+    int same = old && json_equal(json_object_get(old, "stamp"), json_object_get(stamp, "stamp"));
+    json_decref(old);
+    if (!same || !join(path, sizeof path, dir, "report.json"))
+        return 0;
+    json_t *report = json_load_file(path, 0, NULL);
+    const json_t *outputs = json_object_get(report, "outputs");
+    size_t i;
+    const json_t *o;
+    struct stat st;
+    same = json_is_array(outputs) && json_array_size(outputs) > 0;
+    json_array_foreach(outputs, i, o) {
+        const char *p = json_string_value(o);
+        if (!p || stat(p, &st) != 0)
+            same = 0;
+    }
+    json_decref(report);
+    return same;
+}
+
+mb_result mb_stamp_write(const char *dir, const json_t *stamp, mb_error *err)
+{
+    char path[PATH_MAX], tmp[PATH_MAX];
+    if (!join(path, sizeof path, dir, "stamp.json") || !mb_temp_path(path, tmp, sizeof tmp))
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", dir);
+    if (json_dump_file(stamp, tmp, JSON_INDENT(2) | JSON_SORT_KEYS) != 0) {
+        remove(tmp);
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write", tmp);
+    }
+    return mb_commit_file(tmp, path, err);
+}
+
+void mb_stamp_remove(const char *dir)
+{
+    char path[PATH_MAX];
+    if (join(path, sizeof path, dir, "stamp.json"))
+        remove(path);
+}

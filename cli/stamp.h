@@ -1,0 +1,27 @@
+/* stamp.h - the stamp of a bake job's outputs (DIR/stamp.json), for incremental batches: an
+ * XXH3-64 (Debian's libxxhash) of every input file's content, of the job's settings and of the
+ * maskbake version. A rerun whose stamp matches, with every recorded output present, is skipped. */
+#ifndef MB_CLI_STAMP_H
+#define MB_CLI_STAMP_H
+
+#include "cli/bake_args.h"
+
+#include <stdint.h>
+
+/* Computes the stamp of the settings in *a (every input file hashed; settings is the canonical
+ * text of the job's settings, which the caller builds) as a JSON object the caller owns:
+ * {"hash", "maskbake", "settings", "inputs": {path: hash}, "stamp"}. NULL with *result and err
+ * set when an input cannot be read. */
+json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_result *result, mb_error *err);
+
+/* 1 when DIR/stamp.json holds the same "stamp" as stamp and every output that DIR/report.json
+ * lists exists; else 0. */
+int mb_stamp_matches(const char *dir, const json_t *stamp);
+
+/* Writes stamp to DIR/stamp.json (temp name + rename). */
+mb_result mb_stamp_write(const char *dir, const json_t *stamp, mb_error *err);
+
+/* Removes DIR/stamp.json, so that a bake that fails or is stopped leaves no stale stamp. */
+void mb_stamp_remove(const char *dir);
+
+#endif
