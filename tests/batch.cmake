@@ -1,0 +1,2 @@
+# `maskbake batch` (cli/cmd_batch.c): manifests, parallel jobs, stamps, JUnit, --shard-jobs, SIGTERM.
+mb_add_cli_test(cli_batch ${CMAKE_CURRENT_SOURCE_DIR}/cli_batch.sh)
