@@ -8,8 +8,9 @@
 /* Runs the bake the settings describe: checks inputs and outputs, loads, bakes, writes the
  * outputs and report.json, and prints the summary line (unless quiet) or the one-line error on
  * stderr. Returns the command's exit code. *a stays owned by the caller; t_start is when the
- * run began (mb_seconds_now), for the report's total seconds. */
-int mb_bake_job_run(bake_args *a, double t_start);
+ * run began (mb_seconds_now), for the report's total seconds. loaded_high, when not NULL, is
+ * the high poly a->high names, already loaded (a batch's shared mesh); it stays the caller's. */
+int mb_bake_job_run(bake_args *a, double t_start, const mb_mesh *loaded_high);
 
 /* Creates DIR and any missing parents (mkdir -p) and checks that it is a writable directory:
  * MB_ERR_OUTPUT naming the component that is not a directory or cannot be created. */

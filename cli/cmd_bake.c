@@ -346,12 +346,12 @@ int mb_cmd_bake(int argc, char **argv)
     int code = bake_args_parse(argc, argv, BAKE_CMD_BAKE, &a);
     if (code)
         return code == -1 ? 0 : code;
-    code = mb_bake_job_run(&a, t_start);
+    code = mb_bake_job_run(&a, t_start, NULL);
     bake_args_free(&a);
     return code;
 }
 
-int mb_bake_job_run(bake_args *ap, double t_start)
+int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high)
 {
     bake_args a = *ap; /* the body reads a.; *ap keeps ownership and is freed by the caller */
     mb_error err = {{0}};
@@ -389,7 +389,8 @@ int mb_bake_job_run(bake_args *ap, double t_start)
     mb_progress_update(&progress, "load", 0, 0);
     if ((r = load_mesh(a.low.path, 1, a.opts.threads, &low, &err)) != MB_OK)
         goto done;
-    if (needs_high && (r = load_mesh(a.high.path, 0, a.opts.threads, &high, &err)) != MB_OK)
+    const mb_mesh *high_mesh = loaded_high ? loaded_high : &high;
+    if (needs_high && !loaded_high && (r = load_mesh(a.high.path, 0, a.opts.threads, &high, &err)) != MB_OK)
         goto done;
     if (a.cage.path) {
         if ((r = load_mesh(a.cage.path, 0, a.opts.threads, &cage, &err)) != MB_OK)
@@ -399,7 +400,7 @@ int mb_bake_job_run(bake_args *ap, double t_start)
     double seconds_load = mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
 
-    if ((r = mb_bake(&low, needs_high ? &high : NULL, &a.opts, &res, &err)) != MB_OK) {
+    if ((r = mb_bake(&low, needs_high ? high_mesh : NULL, &a.opts, &res, &err)) != MB_OK) {
         name_inputs(&a, &err);
         goto done;
     }
@@ -409,7 +410,7 @@ int mb_bake_job_run(bake_args *ap, double t_start)
     for (int i = 0; i < note_count; ++i) /* said once the bake ran, so a failed run says only why */
         tell(&progress, "note", notes[i]);
     mb_mesh_bounds(&low, bbox_lo[0], bbox_hi[0]);
-    mb_mesh_bounds(&high, bbox_lo[1], bbox_hi[1]);
+    mb_mesh_bounds(high_mesh, bbox_lo[1], bbox_hi[1]);
     mb_mesh_free(&high); /* the write step needs only the low poly: return the memory */
 
     const mb_bake_stats *st = &res.stats;

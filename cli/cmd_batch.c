@@ -24,6 +24,8 @@
 
 /* Exit code of a child that found its stamp matching (not an exit code bake uses). */
 #define CHILD_CACHED 10
+/* Exit code of a probing child (one that only checks the stamp) whose job must be baked. */
+#define CHILD_MUST_BAKE 11
 
 typedef struct batch_job {
     char name[128];
@@ -39,6 +41,96 @@ typedef struct batch_job {
     int pipe_fd;
     double t_start;
 } batch_job;
+
+static char *folder_of(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    return slash ? strndup(path, (size_t)(slash == path ? 1 : slash - path)) : strdup(".");
+}
+
+/* High polys shared between jobs: loaded in the batch process before a job's child is forked,
+ * so every child reads the same copy-on-write pages instead of parsing the file again. Keyed
+ * by the file's identity (device, inode, size, mtime); at most HIGH_CACHE_SLOTS meshes and
+ * HIGH_CACHE_BYTES of files, the oldest loaded evicted first. */
+#define HIGH_CACHE_SLOTS 4
+#define HIGH_CACHE_BYTES ((off_t)2 << 30)
+
+typedef struct high_entry {
+    struct stat st;
+    mb_mesh mesh;
+    int used;
+} high_entry;
+
+typedef struct high_cache {
+    high_entry slot[HIGH_CACHE_SLOTS];
+    int next; /* the slot to fill next (round robin: the oldest) */
+    int loads, hits;
+} high_cache;
+
+static int same_file(const struct stat *a, const struct stat *b)
+{
+    return a->st_dev == b->st_dev && a->st_ino == b->st_ino && a->st_size == b->st_size &&
+           a->st_mtim.tv_sec == b->st_mtim.tv_sec && a->st_mtim.tv_nsec == b->st_mtim.tv_nsec;
+}
+
+/* The job's high poly path (its "high" key, resolved as the job resolves it), or 0. */
+static int job_high_path(const batch_job *b, const char *manifest_dir, char *out, size_t size)
+{
+    json_t *job = b->is_inline ? json_incref(b->inline_job) : json_load_file(b->path, 0, NULL);
+    const char *high = json_string_value(json_object_get(job, "high"));
+    int ok = 0;
+    if (high) {
+        char *dir = b->is_inline ? strdup(manifest_dir) : folder_of(b->path);
+        ok = snprintf(out, size, "%s%s%s", high[0] == '/' ? "" : dir, high[0] == '/' ? "" : "/", high) < (int)size;
+        free(dir);
+    }
+    json_decref(job);
+    return ok;
+}
+
+/* The cached mesh of the job's high poly, loading it on first use; NULL when the job names
+ * none, it does not load (the child then reports why), or it is over the byte budget. */
+static const high_entry *high_for_job(high_cache *c, const batch_job *b, const char *manifest_dir)
+{
+    char path[PATH_MAX];
+    struct stat st;
+    if (!job_high_path(b, manifest_dir, path, sizeof path) || stat(path, &st) != 0 || st.st_size > HIGH_CACHE_BYTES)
+        return NULL;
+    for (int i = 0; i < HIGH_CACHE_SLOTS; ++i)
+        if (c->slot[i].used && same_file(&c->slot[i].st, &st)) {
+            ++c->hits;
+            return &c->slot[i];
+        }
+    off_t total = st.st_size;
+    for (int i = 0; i < HIGH_CACHE_SLOTS; ++i)
+        total += c->slot[i].used ? c->slot[i].st.st_size : 0;
+    while (total > HIGH_CACHE_BYTES || c->slot[c->next].used) {
+        high_entry *e = &c->slot[c->next];
+        if (e->used) {
+            total -= e->st.st_size;
+            mb_mesh_free(&e->mesh);
+            e->used = 0;
+        }
+        if (total <= HIGH_CACHE_BYTES)
+            break;
+        c->next = (c->next + 1) % HIGH_CACHE_SLOTS;
+    }
+    high_entry *e = &c->slot[c->next];
+    c->next = (c->next + 1) % HIGH_CACHE_SLOTS;
+    /* One reader thread: the batch process stays without a thread pool, so forked children
+     * start their own threads cleanly. */
+    mb_load_options lo = {.threads = 1};
+    mb_error err = {{0}};
+    memset(&e->mesh, 0, sizeof e->mesh);
+    if (mb_mesh_load(path, &lo, &e->mesh, &err) != MB_OK) {
+        mb_mesh_free(&e->mesh);
+        return NULL;
+    }
+    e->st = st;
+    e->used = 1;
+    ++c->loads;
+    return e;
+}
 
 static volatile sig_atomic_t stop_signal;
 
@@ -61,12 +153,6 @@ static void usage(FILE *f)
           "  --progress=json  one JSON line on stderr per job event (start, done, failed, cached)\n"
           "exit codes: 0 all jobs passed, 1 a job failed, 2 usage error, 3 bad manifest\n",
           f);
-}
-
-static char *folder_of(const char *path)
-{
-    const char *slash = strrchr(path, '/');
-    return slash ? strndup(path, (size_t)(slash == path ? 1 : slash - path)) : strdup(".");
 }
 
 /* Reads the manifest into jobs[]: exit 3 with the key path on any problem, else 0. */
@@ -162,8 +248,10 @@ static char *settings_text(const batch_job *b)
 }
 
 /* The forked child: parses the job, checks its stamp, bakes with stderr in OUT/bake.log, and
- * sends "OUT\n" then a JSON result line through fd. Never returns. */
-static void run_child(batch_job *b, int fd, int threads, int force)
+ * sends "OUT\n" then a JSON result line through fd. A probe stops before baking and exits
+ * CHILD_MUST_BAKE (so the batch loads a shared high poly only for jobs that bake). Never
+ * returns. */
+static void run_child(batch_job *b, int fd, int threads, int force, int probe, const high_entry *shared_high)
 {
     signal(SIGTERM, SIG_DFL);
     signal(SIGINT, SIG_DFL);
@@ -212,6 +300,9 @@ static void run_child(batch_job *b, int fd, int threads, int force)
             json_object_set_new(result, "error", json_string(err.message));
         } else if (!force && mb_stamp_matches(a.out.path, stamp)) {
             code = CHILD_CACHED;
+        } else if (probe) {
+            fclose(pipe_out);
+            _exit(CHILD_MUST_BAKE);
         } else if ((r = prepare_out_dir(a.out.path, &err)) != MB_OK ||
                    snprintf(log, sizeof log, "%s/bake.log", a.out.path) >= (int)sizeof log) {
             code = mb_result_exit_code(r != MB_OK ? r : MB_ERR_OUTPUT);
@@ -221,7 +312,10 @@ static void run_child(batch_job *b, int fd, int threads, int force)
             FILE *lf = fopen(log, "w+");
             if (lf)
                 dup2(fileno(lf), 2);
-            code = mb_bake_job_run(&a, t0);
+            struct stat st;
+            const mb_mesh *high = shared_high && a.high.path && stat(a.high.path, &st) == 0 &&
+                                          same_file(&st, &shared_high->st) ? &shared_high->mesh : NULL;
+            code = mb_bake_job_run(&a, t0, high);
             fflush(stderr);
             if (code == 0 && mb_stamp_write(a.out.path, stamp, &err) != MB_OK) {
                 fprintf(stderr, "maskbake bake: %s\n", err.message);
@@ -309,6 +403,43 @@ static void finish_job(batch_job *b, int ws)
         remove_temp_files(b->out, b->pid);
     if (b->is_inline)
         remove(b->path);
+}
+
+/* Starts the child of job b (a probe, or the bake with the shared high poly): b->pid and
+ * b->pipe_fd, or -1 with the job failed. */
+static pid_t spawn(batch_job *b, int threads, int force, int probe, const high_entry *shared_high)
+{
+    int fds[2];
+    if (pipe(fds) != 0) {
+        b->status = "failed";
+        snprintf(b->error, sizeof b->error, "cannot start: %s", strerror(errno));
+        return -1;
+    }
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0) {
+        close(fds[0]);
+        run_child(b, fds[1], threads, force, probe, shared_high);
+    }
+    close(fds[1]);
+    if (pid < 0) {
+        close(fds[0]);
+        b->status = "failed";
+        snprintf(b->error, sizeof b->error, "cannot start: %s", strerror(errno));
+        return -1;
+    }
+    b->pid = pid;
+    b->pipe_fd = fds[0];
+    return pid;
+}
+
+/* The job's end: a JSON event with --progress=json, else a line on stdout. */
+static void report_job(const batch_job *b, int json_progress)
+{
+    event(json_progress, b, strcmp(b->status, "ok") ? b->status : "done");
+    if (!json_progress)
+        printf("maskbake batch: %-24s %-6s %7.2f s%s%s\n", b->name, b->status, b->seconds, b->error[0] ? "  " : "",
+               b->error);
 }
 
 static void xml_escaped(FILE *f, const char *s)
@@ -444,6 +575,8 @@ int mb_cmd_batch(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
     sigaction(SIGINT, &sa, NULL);
 
+    high_cache cache;
+    memset(&cache, 0, sizeof cache);
     const double t0 = mb_seconds_now();
     size_t next = 0;
     long running = 0;
@@ -452,29 +585,29 @@ int mb_cmd_batch(int argc, char **argv)
             batch_job *b = &jobs[next];
             if ((long)(next++ % (size_t)shard_n) != shard_k - 1)
                 continue;
-            int fds[2];
-            if (pipe(fds) != 0) {
-                fprintf(stderr, "maskbake batch: cannot create a pipe: %s\n", strerror(errno));
-                stop_signal = SIGTERM;
-                break;
-            }
-            fflush(NULL);
             b->t_start = mb_seconds_now();
             event(json_progress, b, "start");
-            pid_t pid = fork();
-            if (pid == 0) {
-                close(fds[0]);
-                run_child(b, fds[1], threads, force);
+            const high_entry *shared_high = NULL;
+            char high_path[PATH_MAX];
+            if (job_high_path(b, dir, high_path, sizeof high_path)) {
+                if (spawn(b, threads, force, 1, NULL) < 0)
+                    continue;
+                int ws;
+                while (waitpid(b->pid, &ws, 0) < 0 && errno == EINTR)
+                    ;
+                if (!WIFEXITED(ws) || WEXITSTATUS(ws) != CHILD_MUST_BAKE) {
+                    finish_job(b, ws);
+                    report_job(b, json_progress);
+                    continue;
+                }
+                close(b->pipe_fd);
+                b->pipe_fd = -1;
+                if (stop_signal)
+                    break;
+                shared_high = high_for_job(&cache, b, dir);
             }
-            close(fds[1]);
-            if (pid < 0) {
-                close(fds[0]);
-                b->status = "failed";
-                snprintf(b->error, sizeof b->error, "cannot start: %s", strerror(errno));
+            if (spawn(b, threads, force, 0, shared_high) < 0)
                 continue;
-            }
-            b->pid = pid;
-            b->pipe_fd = fds[0];
             ++running;
         }
         if (!running)
@@ -492,10 +625,7 @@ int mb_cmd_batch(int argc, char **argv)
             if (jobs[i].pipe_fd >= 0 && jobs[i].pid == pid) {
                 finish_job(&jobs[i], ws);
                 --running;
-                event(json_progress, &jobs[i], strcmp(jobs[i].status, "ok") ? jobs[i].status : "done");
-                if (!json_progress)
-                    printf("maskbake batch: %-24s %-6s %7.2f s%s%s\n", jobs[i].name, jobs[i].status,
-                           jobs[i].seconds, jobs[i].error[0] ? "  " : "", jobs[i].error);
+                report_job(&jobs[i], json_progress);
             }
     }
     const double seconds = mb_seconds_now() - t0;
@@ -516,7 +646,11 @@ int mb_cmd_batch(int argc, char **argv)
     }
     if (stop_signal)
         fprintf(stderr, "maskbake batch: stopped by signal %d; finished outputs kept\n", (int)stop_signal);
-    printf("maskbake batch: %zu jobs, %zu failed, %.2f s -> %s\n", ran, failed, seconds, summary);
+    printf("maskbake batch: %zu jobs, %zu failed, %.2f s, %d high polys loaded for %d jobs -> %s\n", ran, failed,
+           seconds, cache.loads, cache.loads + cache.hits, summary);
+    for (int i = 0; i < HIGH_CACHE_SLOTS; ++i)
+        if (cache.slot[i].used)
+            mb_mesh_free(&cache.slot[i].mesh);
     for (size_t i = 0; i < n; ++i)
         json_decref(jobs[i].outputs);
     free(jobs);

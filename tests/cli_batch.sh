@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # cli_batch.sh - `maskbake batch`: a manifest of small jobs (one failing) gives exit 1, the
-# statuses in batch.json and well-formed JUnit; -j 1 and -j 2 bake the same bytes; a rerun is
+# statuses in batch.json and well-formed JUnit; a shared high poly is loaded once and bakes the
+# bytes of a job run alone; -j 1 and -j 2 bake the same bytes; a rerun is
 # all cached; editing one input rebakes exactly the jobs that read it; --shard-jobs splits the
 # jobs by index; SIGTERM mid-batch keeps finished outputs and leaves no temp files.
 set -euo pipefail
@@ -42,6 +43,12 @@ statuses() { for n in ao1 ao2 flat1 flat2 'jobs[4]' 'jobs[5]'; do printf '%s ' "
 expect 1 "$MASKBAKE" batch "$W/manifest.json" -j 1 --junit "$T/junit.xml"
 [ "$(statuses)" = "ok ok ok ok failed ok " ] || fail "statuses after the first run: $(statuses)"
 grep -q "missing.obj" "$W/batch.json" || fail "the failed job's error does not name its missing mesh"
+# The three jobs reading high.ply share one load of it, and bake the bytes of a job run alone.
+grep -q "1 high polys loaded for 3 jobs" "$T/out" || fail "the shared high poly was not loaded once: $(cat "$T/out")"
+expect 0 "$MASKBAKE" bake --job "$W/jobs/ao1.json" --out "$T/solo" --quiet
+for f in mask.png orm.png model.bin; do
+    cmp -s "$T/solo/$f" "$W/out/ao1/$f" || fail "$f of the batch differs from the job baked alone"
+done
 for d in ao1 flat1 inline; do
     for f in mask.png orm.png model.gltf report.json stamp.json bake.log; do
         [ -f "$W/out/$d/$f" ] || fail "out/$d/$f not written"
