@@ -43,9 +43,11 @@ static mb_result hash_file(const char *path, uint64_t *hash, mb_error *err)
     return bad ? mb_error_set(err, MB_ERR_INPUT, "%s: read error", path) : MB_OK;
 }
 
+/* Adds the input's content hash. The combined stamp takes the hashes in the settings' order,
+ * not the path strings, so the same job run from another working directory matches. */
 static mb_result add_input(json_t *inputs, const char *path, XXH3_state_t *all, mb_error *err)
 {
-    if (!path || json_object_get(inputs, path))
+    if (!path)
         return MB_OK;
     uint64_t h = 0;
     mb_result r = hash_file(path, &h, err);
@@ -53,7 +55,6 @@ static mb_result add_input(json_t *inputs, const char *path, XXH3_state_t *all, 
         return r;
     char hex[17];
     hex64(h, hex);
-    XXH3_64bits_update(all, path, strlen(path) + 1);
     XXH3_64bits_update(all, hex, 16);
     json_object_set_new(inputs, path, json_string(hex));
     return MB_OK;
@@ -112,8 +113,9 @@ int mb_stamp_matches(const char *dir, const json_t *stamp)
     struct stat st;
     same = json_is_array(outputs) && json_array_size(outputs) > 0;
     json_array_foreach(outputs, i, o) {
-        const char *p = json_string_value(o);
-        if (!p || stat(p, &st) != 0)
+        /* every output is a file of dir; report.json names it as the run that wrote it did */
+        const char *p = json_string_value(o), *base = p && strrchr(p, '/') ? strrchr(p, '/') + 1 : p;
+        if (!base || !join(path, sizeof path, dir, base) || stat(path, &st) != 0)
             same = 0;
     }
     json_decref(report);

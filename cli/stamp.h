@@ -15,7 +15,7 @@
 json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_result *result, mb_error *err);
 
 /* 1 when DIR/stamp.json holds the same "stamp" as stamp and every output that DIR/report.json
- * lists exists; else 0. */
+ * lists exists (as a file of DIR, whatever working directory wrote it); else 0. */
 int mb_stamp_matches(const char *dir, const json_t *stamp);
 
 /* Writes stamp to DIR/stamp.json (temp name + rename). */

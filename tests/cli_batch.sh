@@ -80,6 +80,10 @@ done
 expect 1 "$MASKBAKE" batch "$W/manifest.json" -j 2
 [ "$(statuses)" = "cached cached cached cached failed cached " ] || fail "rerun statuses: $(statuses)"
 cmp -s "$W/out/ao1/mask.png" "$T/out-j1/ao1/mask.png" || fail "a cached job's output changed"
+cd "$W/jobs" # the stamps do not depend on the working directory
+expect 1 "$MASKBAKE" batch ../manifest.json
+[ "$(statuses)" = "cached cached cached cached failed cached " ] || fail "rerun from another folder: $(statuses)"
+cd "$T/cwd"
 
 # A new mtime alone changes nothing (the stamp hashes contents); an edit of low2.obj rebakes
 # exactly the two jobs reading it.
