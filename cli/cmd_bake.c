@@ -3,6 +3,7 @@
  * the glTF and the report. */
 #define _XOPEN_SOURCE 700
 #include "cli/bake_args.h"
+#include "cli/bake_job.h"
 #include "cli/cli.h"
 #include "cli/output_guard.h"
 #include "cli/progress.h"
@@ -64,7 +65,7 @@ static mb_result plan_files(const bake_args *a, run_files *f, mb_error *err)
 
 /* Creates DIR and any missing parents (mkdir -p) and checks that it is a writable directory.
  * A component that exists but is not a directory, or cannot be created, is named. */
-static mb_result prepare_out_dir(const char *dir, mb_error *err)
+mb_result prepare_out_dir(const char *dir, mb_error *err)
 {
     char path[PATH_MAX];
     if (snprintf(path, sizeof path, "%s", dir) >= (int)sizeof path)
@@ -345,20 +346,25 @@ int mb_cmd_bake(int argc, char **argv)
     int code = bake_args_parse(argc, argv, BAKE_CMD_BAKE, &a);
     if (code)
         return code == -1 ? 0 : code;
+    code = mb_bake_job_run(&a, t_start, NULL);
+    bake_args_free(&a);
+    return code;
+}
 
+int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high)
+{
+    bake_args a = *ap; /* the body reads a.; *ap keeps ownership and is freed by the caller */
     mb_error err = {{0}};
     mb_result r;
     run_files files;
     /* a.opts asks for exactly the signals the outputs read; the plan says if the high poly is. */
     mb_bake_plan plan;
     if ((r = mb_bake_plan_passes(NULL, &a.opts, &plan, &err)) != MB_OK) {
-        bake_args_free(&a);
         return mb_cli_fail(CMD, r, &err);
     }
     const int needs_high = plan.needs_high;
     if ((r = bake_args_check_inputs(&a, needs_high, &err)) != MB_OK || (r = plan_files(&a, &files, &err)) != MB_OK ||
         (r = check_overwrite(&a, &files, &err)) != MB_OK || (r = prepare_out_dir(a.out.path, &err)) != MB_OK) {
-        bake_args_free(&a);
         return mb_cli_fail(CMD, r, &err);
     }
 
@@ -383,7 +389,8 @@ int mb_cmd_bake(int argc, char **argv)
     mb_progress_update(&progress, "load", 0, 0);
     if ((r = load_mesh(a.low.path, 1, a.opts.threads, &low, &err)) != MB_OK)
         goto done;
-    if (needs_high && (r = load_mesh(a.high.path, 0, a.opts.threads, &high, &err)) != MB_OK)
+    const mb_mesh *high_mesh = loaded_high ? loaded_high : &high;
+    if (needs_high && !loaded_high && (r = load_mesh(a.high.path, 0, a.opts.threads, &high, &err)) != MB_OK)
         goto done;
     if (a.cage.path) {
         if ((r = load_mesh(a.cage.path, 0, a.opts.threads, &cage, &err)) != MB_OK)
@@ -393,7 +400,7 @@ int mb_cmd_bake(int argc, char **argv)
     double seconds_load = mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
 
-    if ((r = mb_bake(&low, needs_high ? &high : NULL, &a.opts, &res, &err)) != MB_OK) {
+    if ((r = mb_bake(&low, needs_high ? high_mesh : NULL, &a.opts, &res, &err)) != MB_OK) {
         name_inputs(&a, &err);
         goto done;
     }
@@ -403,7 +410,7 @@ int mb_cmd_bake(int argc, char **argv)
     for (int i = 0; i < note_count; ++i) /* said once the bake ran, so a failed run says only why */
         tell(&progress, "note", notes[i]);
     mb_mesh_bounds(&low, bbox_lo[0], bbox_hi[0]);
-    mb_mesh_bounds(&high, bbox_lo[1], bbox_hi[1]);
+    mb_mesh_bounds(high_mesh, bbox_lo[1], bbox_hi[1]);
     mb_mesh_free(&high); /* the write step needs only the low poly: return the memory */
 
     const mb_bake_stats *st = &res.stats;
@@ -466,6 +473,5 @@ done:
     mb_mesh_free(&low);
     mb_mesh_free(&high);
     mb_mesh_free(&cage);
-    bake_args_free(&a);
     return r == MB_OK ? 0 : mb_cli_fail(CMD, r, &err);
 }
