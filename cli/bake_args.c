@@ -72,6 +72,10 @@ static const bake_option options[] = {
      "against its folder", NULL},
     {"size", T_SIZE, 0, 0, 0, W_ALL, "N | WxH",
      "texture size in texels, at most 65536 a side and 2^31 in all    [2048]", "bake"},
+    {"quality", T_CHOICE, F(quality), BAKE_QUALITY_DRAFT, 0, W_ALL, "draft|production|reference",
+     "a preset of the AO sampling: draft = 16 samples; production = 256\nsamples over 2 x 2 sub-texel "
+     "positions; reference = 4096 samples\nover 4 x 4 (all sobol); explicit --samples, --supersample,\n"
+     "--sampler or --ao-error override it              [none: 64 samples]", NULL},
     {"samples", T_INT, F(opts.samples), 1, 1 << 20, W_ALL, "N",
      "AO rays per texel, cosine-weighted around the high poly's shading\nnormal; a direction below the "
      "triangle's own plane is reflected\nabove it (not counted as occluded)         [64]", NULL},
@@ -1021,6 +1025,23 @@ static int has_ext(const char *name, const char *ext)
     return n > e && !strcmp(name + n - e, ext);
 }
 
+/* A quality preset fills only what was not set (zero means "not given"), so explicit flags
+ * and job keys override it. Adaptive sampling (--ao-error) replaces the preset's fixed count. */
+static void bake_args_apply_quality(bake_args *a)
+{
+    static const struct { int samples, supersample; } presets[] = {
+        [BAKE_QUALITY_DRAFT] = {16, 1},
+        [BAKE_QUALITY_PRODUCTION] = {256, 2},
+        [BAKE_QUALITY_REFERENCE] = {4096, 4},
+    };
+    if (a->quality < BAKE_QUALITY_DRAFT || a->quality > BAKE_QUALITY_REFERENCE)
+        return;
+    if (!a->opts.samples && a->opts.ao_error == 0)
+        a->opts.samples = presets[a->quality].samples;
+    if (!a->opts.supersample)
+        a->opts.supersample = presets[a->quality].supersample;
+}
+
 /* Defaults, output paths and formats, required inputs: after the job and the flags. */
 static int finish(bake_args *a)
 {
@@ -1049,6 +1070,7 @@ static int finish(bake_args *a)
             return mb_cli_usage_error(cmd, "%s", o ? err.message : why);
         o->write.format = MB_FORMAT_FLOAT;
     }
+    bake_args_apply_quality(a);
     if ((a->opts.samples_min || a->opts.samples_max) && a->opts.ao_error == 0)
         return mb_cli_usage_error(cmd, "--samples-min and --samples-max need --ao-error");
     if (a->opts.samples && a->opts.ao_error != 0)

@@ -19,6 +19,9 @@
 
 enum { BAKE_CMD_BAKE = 1, BAKE_CMD_PLAN = 2 };
 
+/* --quality presets (0: none given). */
+enum { BAKE_QUALITY_NONE = 0, BAKE_QUALITY_DRAFT, BAKE_QUALITY_PRODUCTION, BAKE_QUALITY_REFERENCE };
+
 /* An input path and where it was set ("--high" or "job.json: high"), for messages. */
 typedef struct bake_path {
     char *path;
@@ -33,6 +36,7 @@ typedef struct bake_args {
     char *job_dir;                  /* the folder relative job paths resolve against, or NULL */
     mb_bake_options opts;           /* sizes, samples, distances, seed, threads, tiles, floor */
     double max_miss;                /* fraction of covered texels that may miss: 0.5 */
+    int quality;                    /* BAKE_QUALITY_*: a sampling preset, 0 = none */
     double base_smoothness;         /* < 0: not given */
     mb_normal_convention normal_convention;
     int channels_exr, glb, quiet, no_dither, depth, json, force;

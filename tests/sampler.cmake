@@ -2,3 +2,4 @@
 mb_add_unit_test(bake_samplers ${CMAKE_CURRENT_SOURCE_DIR}/bake_samplers.c)
 mb_add_unit_test(bake_adaptive ${CMAKE_CURRENT_SOURCE_DIR}/bake_adaptive.c)
 mb_add_cli_test(cli_sampler ${CMAKE_CURRENT_SOURCE_DIR}/cli_sampler.sh)
+mb_add_cli_test(cli_quality ${CMAKE_CURRENT_SOURCE_DIR}/cli_quality.sh)
