@@ -49,6 +49,7 @@ typedef struct bake_job {
     int pass_count;
     planned_pass passes[MB_MAX_PASSES];
     int width, supersample;
+    int shard_index, shard_count;         /* the tiles baked (1, 0 unsharded: every tile) */
     uint8_t *coverage, *miss;
 } bake_job;
 
@@ -196,6 +197,12 @@ static void counts_add(bake_counts *sum, const bake_counts *c, int pass_count)
     }
 }
 
+/* Tile t's shard: interleaved, so dense and empty atlas regions spread over every shard. */
+static int shard_of_tile(int tile, int shard_count)
+{
+    return shard_count > 0 ? tile % shard_count + 1 : 1;
+}
+
 /* Runs every tile; tiles are independent, each writes only its own texels. */
 static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn progress, void *user,
                             bake_counts *sum, mb_error *err)
@@ -228,7 +235,7 @@ static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn pro
         memset(&mine, 0, sizeof mine);
 #pragma omp for schedule(dynamic, 1)
         for (int tile = 0; tile < tile_count; ++tile) {
-            if (atomic_load(&failed))
+            if (atomic_load(&failed) || shard_of_tile(tile, job->shard_count) != job->shard_index)
                 continue;
             bake_tile(job, tile, &wk, &mine);
             int d = atomic_fetch_add(&done, 1) + 1;
@@ -267,20 +274,17 @@ static mb_result pad_group(mb_bake_result *out, uint32_t signals, const uint8_t 
     return mb_dilate(planes, count, valid, out->width, out->height, padding, err);
 }
 
-static mb_result pad(mb_bake_result *out, const bake_job *job, const mb_bake_options *opts, mb_error *err)
+mb_result mb_bake_pad(mb_bake_result *out, mb_progress_fn progress, void *progress_user, mb_error *err)
 {
     mb_bake_stats *st = &out->stats;
     if (st->padding == MB_PADDING_NONE)
         return MB_OK;
-    uint32_t by_projection = 0;
-    for (int p = 0; p < job->pass_count; ++p)
-        if (!job->passes[p].valid)
-            by_projection |= job->passes[p].pass->writes & st->signals;
-    if (!by_projection && job->pass_count == 0)
-        return MB_OK;
+    uint32_t by_projection = st->signals;
+    for (int g = 0; g < out->valid_count; ++g)
+        by_projection &= ~out->valid_signals[g];
     double t0 = mb_seconds_now();
     mb_throttle thr;
-    mb_throttle_start(&thr, opts->progress, opts->progress_user, "padding");
+    mb_throttle_start(&thr, progress, progress_user, "padding");
     mb_throttle_report(&thr, 0, 1);
     mb_result r = MB_OK;
     if (by_projection) {
@@ -293,13 +297,50 @@ static mb_result pad(mb_bake_result *out, const bake_job *job, const mb_bake_opt
         r = pad_group(out, by_projection, valid, st->padding, err);
         free(valid);
     }
-    for (int p = 0; r == MB_OK && p < job->pass_count; ++p)
-        if (job->passes[p].valid)
-            r = pad_group(out, job->passes[p].pass->writes & st->signals, job->passes[p].valid, st->padding, err);
+    for (int g = 0; r == MB_OK && g < out->valid_count; ++g)
+        r = pad_group(out, out->valid_signals[g], out->valid[g], st->padding, err);
     if (r != MB_OK)
         return r;
     mb_throttle_report(&thr, 1, 1);
     st->seconds_padding = mb_seconds_now() - t0;
+    return MB_OK;
+}
+
+int mb_bake_shard_of_texel(const mb_bake_stats *st, int x, int y)
+{
+    const int ts = st->tile_size > 0 ? st->tile_size : 64;
+    const int tiles_x = (st->width + ts - 1) / ts;
+    return shard_of_tile((y / ts) * tiles_x + x / ts, st->shard_count);
+}
+
+mb_result mb_bake_shard_merge(mb_bake_result *dst, const mb_bake_result *part, mb_error *err)
+{
+    const mb_bake_stats *ps = &part->stats;
+    int same = dst->width == part->width && dst->height == part->height && dst->valid_count == part->valid_count &&
+               !dst->ao_rays == !part->ao_rays && !dst->ao_error == !part->ao_error && dst->coverage &&
+               dst->miss && part->coverage && part->miss;
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        same &= !dst->signals[s] == !part->signals[s];
+    for (int g = 0; g < part->valid_count; ++g)
+        same &= dst->valid_signals[g] == part->valid_signals[g] && dst->valid[g] && part->valid[g];
+    if (!same)
+        return mb_error_set(err, MB_ERR_INPUT, "shard merge: the part's size, signals or validity differ");
+    const int K = ps->shard_index;
+    for (int y = 0; y < part->height; ++y)
+        for (int x = 0; x < part->width; ++x) {
+            if (mb_bake_shard_of_texel(ps, x, y) != (ps->shard_count ? K : 1))
+                continue;
+            const size_t i = (size_t)y * (size_t)part->width + (size_t)x;
+            for (int s = 0; s < MB_SIG_COUNT; ++s)
+                if (part->signals[s])
+                    dst->signals[s][i] = part->signals[s][i];
+            dst->coverage[i] = part->coverage[i];
+            dst->miss[i] = part->miss[i];
+            for (int g = 0; g < part->valid_count; ++g)
+                dst->valid[g][i] = part->valid[g][i];
+            if (part->ao_rays)
+                dst->ao_rays[i] = part->ao_rays[i], dst->ao_error[i] = part->ao_error[i];
+        }
     return MB_OK;
 }
 
@@ -413,6 +454,11 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     job.supersample = st->supersample;
     job.coverage = out->coverage;
     job.miss = out->miss;
+    job.shard_count = st->shard_count;
+    job.shard_index = st->shard_count ? st->shard_index : 1;
+    st->tiles_total = bins.tiles_x * bins.tiles_y;
+    for (int t = 0; t < st->tiles_total; ++t)
+        st->tiles_baked += shard_of_tile(t, job.shard_count) == job.shard_index;
 
     /* The planned passes, in table order; each prepared once (timed as its own). */
     int table_count;
@@ -473,7 +519,18 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         else
             st->rays_projection += ps->rays;
     }
-    r = pad(out, &job, opts, err);
+    for (int p = 0; p < job.pass_count; ++p)
+        if (job.passes[p].valid) {
+            out->valid_signals[out->valid_count] = job.passes[p].pass->writes & st->signals;
+            out->valid[out->valid_count++] = job.passes[p].valid; /* the result owns it now */
+            job.passes[p].valid = NULL;
+        }
+    if (!st->shard_count) {
+        r = mb_bake_pad(out, opts->progress, opts->progress_user, err);
+        for (int g = 0; g < out->valid_count; ++g)
+            free(out->valid[g]), out->valid[g] = NULL;
+        out->valid_count = 0;
+    }
 
 done:
     for (int p = 0; p < job.pass_count; ++p) {
@@ -499,5 +556,7 @@ void mb_bake_result_free(mb_bake_result *result)
     free(result->miss);
     free(result->ao_rays);
     free(result->ao_error);
+    for (int g = 0; g < result->valid_count; ++g)
+        free(result->valid[g]);
     memset(result, 0, sizeof *result);
 }

@@ -86,6 +86,11 @@ mb_result mb_bake_resolve_options(const mb_bake_options *o, mb_bake_stats *st, m
             (uint64_t)((st->height + st->tile_size - 1) / st->tile_size) > INT_MAX)
         return mb_error_set(err, MB_ERR_USAGE, "tile size %d too small for %dx%d (over %d tiles)",
                             st->tile_size, st->width, st->height, INT_MAX);
+    if (o->shard_count < 0 || (o->shard_count == 0 && o->shard_index != 0) ||
+        (o->shard_count > 0 && (o->shard_index < 1 || o->shard_index > o->shard_count)))
+        return mb_error_set(err, MB_ERR_USAGE, "shard %d/%d invalid (K in 1..N)", o->shard_index, o->shard_count);
+    st->shard_index = o->shard_index;
+    st->shard_count = o->shard_count;
     if (o->threads < 0)
         return mb_error_set(err, MB_ERR_USAGE, "threads %d invalid", o->threads);
     st->threads = o->threads > 0 ? o->threads : omp_get_num_procs();

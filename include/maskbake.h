@@ -420,6 +420,11 @@ typedef struct mb_bake_options {
     float base_smoothness;  /* in [0, 1]; default: 1 - the high poly's material roughness at the
                                hit, 0.5 where the high poly has no material */
     mb_normal_convention normal_convention; /* of normal.y; default OpenGL (+Y) */
+    /* Sharding (both 0: unsharded). Tile t belongs to shard (t mod shard_count) + 1: interleaved
+     * tiles spread dense and empty regions of the atlas evenly over the shards. A sharded bake
+     * bakes only shard shard_index's tiles and skips padding (mb_bake_shard_merge, mb_bake_pad). */
+    int shard_index;        /* K in [1, shard_count] */
+    int shard_count;        /* N */
     mb_progress_fn progress;
     void *progress_user;
 } mb_bake_options;
@@ -497,6 +502,9 @@ typedef struct mb_bake_stats {
     mb_backface_mode backface;
     mb_uv_wrap uv_wrap;
     uint32_t signals;           /* the signals baked */
+    int shard_index, shard_count; /* as asked (0, 0 unsharded) */
+    int tiles_total;            /* tiles of the whole atlas */
+    int tiles_baked;            /* tiles this bake ran (tiles_total unless sharded) */
 } mb_bake_stats;
 
 typedef struct mb_bake_result {
@@ -508,6 +516,12 @@ typedef struct mb_bake_result {
      * traced and the 95% half-width reached; 0 where no projection hit. Not signals: never padded. */
     float *ao_rays;
     float *ao_error;
+    /* Sharded bakes only (else 0 / NULL): the validity padding grows each group of signals from,
+     * for passes that keep their own (valid_signals[i] from valid[i]); every other baked signal
+     * pads from coverage && !miss. */
+    int valid_count;
+    uint32_t valid_signals[MB_MAX_PASSES];
+    uint8_t *valid[MB_MAX_PASSES];
     mb_bake_stats stats;
 } mb_bake_result;
 
@@ -518,6 +532,19 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
                   mb_bake_result *out, mb_error *err);
 
 void mb_bake_result_free(mb_bake_result *result);
+
+/* The shard (1..shard_count) texel (x, y) belongs to under stats' size, tile size and
+ * shard_count; 1 when unsharded. */
+int mb_bake_shard_of_texel(const mb_bake_stats *stats, int x, int y);
+
+/* Copies part's texels of its own shard (every plane, coverage, miss, validity, adaptive
+ * diagnostics) into dst, which has the same size, signals and valid groups (e.g. a zeroed copy
+ * of the first part's shape). MB_ERR_INPUT when the shapes differ. Counts are not touched. */
+mb_result mb_bake_shard_merge(mb_bake_result *dst, const mb_bake_result *part, mb_error *err);
+
+/* Pads the baked planes of an unpadded result in place, exactly as mb_bake pads an unsharded
+ * bake (stats.padding, stats.signals, the valid groups); sets stats.seconds_padding. */
+mb_result mb_bake_pad(mb_bake_result *result, mb_progress_fn progress, void *progress_user, mb_error *err);
 
 /* The texture sizes mb_bake accepts: at most MB_BAKE_MAX_SIDE texels a side and
  * MB_BAKE_MAX_TEXELS texels in all (so 65536 x 32768, or 46340 x 46340, not 65536 x 65536). */
