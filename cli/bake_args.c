@@ -37,6 +37,7 @@ typedef enum bake_type {
     T_LAYOUT,        /* one more built-in map on top of the output list */
     T_DEPTH,         /* 8 or 16 */
     T_PROGRESS,      /* an mb_progress_mode */
+    T_SHARD,         /* K/N into opts.shard_index, opts.shard_count */
     T_JOB,           /* the job file (flags only) */
     T_HELP           /* --help (flags only) */
 } bake_type;
@@ -115,6 +116,9 @@ static const bake_option options[] = {
     {"uv-wrap", T_CHOICE, F(opts.uv_wrap), 0, 0, W_ALL, "repeat|clip",
      "UVs outside [0, 1]: repeat = each triangle is moved by the integer\nUV tile its centroid lies in (a REPEAT "
      "sampler's view); clip = only\n[0, 1] bakes. What still leaves [0, 1] is clipped and counted [repeat]", NULL},
+    {"shard", T_SHARD, 0, 0, 0, W_BAKE | W_JOB, "K/N",
+     "bake only tile set K of N (tile t is in set t mod N + 1) and write\nDIR/part-K-of-N.exr + .json for "
+     "maskbake merge, not the outputs    [off]", NULL},
     {"max-miss", T_UNIT, F(max_miss), 0, 0, W_BAKE | W_JOB, "F",
      "fraction of covered texels whose projection may miss the high poly\nbefore the bake fails (exit 1) "
      "naming the likely cause        [0.5]", NULL},
@@ -503,6 +507,20 @@ static int apply_text(const bake_option *o, bake_args *a, const char *text, cons
     case T_FLAG:
         *(int *)field = strcmp(text, "false") != 0;
         return 0;
+    case T_SHARD: {
+        long k, total;
+        const char *slash = strchr(text, '/');
+        char kt[32];
+        if (!slash || (size_t)(slash - text) >= sizeof kt)
+            return say(why, n, origin, "'%s' is not K/N", text);
+        memcpy(kt, text, (size_t)(slash - text));
+        kt[slash - text] = 0;
+        if (!mb_cli_parse_int(slash + 1, 1, 65536, &total) || !mb_cli_parse_int(kt, 1, total, &k))
+            return say(why, n, origin, "'%s' is not K/N with 1 <= K <= N <= 65536", text);
+        a->opts.shard_index = (int)k;
+        a->opts.shard_count = (int)total;
+        return 0;
+    }
     case T_SOURCE: {
         const mb_channel ch = (mb_channel)o->field;
         mb_source_expr e;
@@ -599,6 +617,7 @@ static const struct {
     [T_LAYOUT] = {0, "nothing (a job lists its outputs)"},
     [T_DEPTH] = {J_INTEGER, "8 or 16"},
     [T_PROGRESS] = {J_STRING, "\"tty\", \"json\", \"none\" or \"auto\""},
+    [T_SHARD] = {J_STRING, "\"K/N\""},
     [T_JOB] = {0, "nothing (a job cannot name another job)"},
     [T_HELP] = {0, "nothing"},
 };

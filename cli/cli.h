@@ -10,6 +10,7 @@ int mb_cmd_bake(int argc, char **argv);
 int mb_cmd_pack(int argc, char **argv);
 int mb_cmd_compare(int argc, char **argv);
 int mb_cmd_plan(int argc, char **argv);
+int mb_cmd_merge(int argc, char **argv);
 
 /* Prints "maskbake <command>: <message>" on stderr and returns the exit code for r. */
 int mb_cli_fail(const char *command, mb_result r, const mb_error *err);

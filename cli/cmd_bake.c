@@ -3,6 +3,7 @@
  * the glTF and the report. */
 #define _XOPEN_SOURCE 700
 #include "cli/bake_args.h"
+#include "cli/shard.h"
 #include "cli/cli.h"
 #include "cli/output_guard.h"
 #include "cli/progress.h"
@@ -338,13 +339,16 @@ static mb_result load_mesh(const char *path, int require_uvs, int threads, mb_me
     return mb_mesh_load(path, &lo, m, err);
 }
 
-int mb_cmd_bake(int argc, char **argv)
+/* The bake, or with parts the merge of a sharded bake's parts in place of mb_bake. */
+static int bake_run(int argc, char **argv, const shard_parts *parts)
 {
     double t_start = mb_seconds_now();
     bake_args a;
     int code = bake_args_parse(argc, argv, BAKE_CMD_BAKE, &a);
     if (code)
         return code == -1 ? 0 : code;
+    if (parts)
+        a.opts.shard_index = a.opts.shard_count = 0;
 
     mb_error err = {{0}};
     mb_result r;
@@ -383,7 +387,7 @@ int mb_cmd_bake(int argc, char **argv)
     mb_progress_update(&progress, "load", 0, 0);
     if ((r = load_mesh(a.low.path, 1, a.opts.threads, &low, &err)) != MB_OK)
         goto done;
-    if (needs_high && (r = load_mesh(a.high.path, 0, a.opts.threads, &high, &err)) != MB_OK)
+    if (needs_high && !parts && (r = load_mesh(a.high.path, 0, a.opts.threads, &high, &err)) != MB_OK)
         goto done;
     if (a.cage.path) {
         if ((r = load_mesh(a.cage.path, 0, a.opts.threads, &cage, &err)) != MB_OK)
@@ -393,7 +397,9 @@ int mb_cmd_bake(int argc, char **argv)
     double seconds_load = mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
 
-    if ((r = mb_bake(&low, needs_high ? &high : NULL, &a.opts, &res, &err)) != MB_OK) {
+    r = parts ? shard_parts_merge(parts, a.opts.progress, a.opts.progress_user, &res, &err)
+              : mb_bake(&low, needs_high ? &high : NULL, &a.opts, &res, &err);
+    if (r != MB_OK) {
         name_inputs(&a, &err);
         goto done;
     }
@@ -404,15 +410,17 @@ int mb_cmd_bake(int argc, char **argv)
         tell(&progress, "note", notes[i]);
     mb_mesh_bounds(&low, bbox_lo[0], bbox_hi[0]);
     mb_mesh_bounds(&high, bbox_lo[1], bbox_hi[1]);
+    if (parts)
+        memcpy(bbox_lo, parts->lo, sizeof bbox_lo), memcpy(bbox_hi, parts->hi, sizeof bbox_hi);
     mb_mesh_free(&high); /* the write step needs only the low poly: return the memory */
 
     const mb_bake_stats *st = &res.stats;
     const double miss_fraction = st->covered_texels ? (double)st->miss_texels / (double)st->covered_texels : 0;
-    if (needs_high && miss_fraction > a.max_miss) {
+    if (needs_high && !a.opts.shard_count && miss_fraction > a.max_miss) { /* a shard's share says nothing */
         r = miss_failure(&a, st, bbox_lo, bbox_hi, &err);
         goto done;
     }
-    if (needs_high && miss_fraction > 0.01) {
+    if (needs_high && !a.opts.shard_count && miss_fraction > 0.01) {
         char text[512];
         snprintf(text, sizeof text,
                  "%.1f%% of the covered texels (%llu of %llu) missed the high poly; padding filled them (see "
@@ -423,6 +431,10 @@ int mb_cmd_bake(int argc, char **argv)
 
     t0 = mb_seconds_now();
     mb_progress_update(&progress, "write", 0, 0);
+    if (a.opts.shard_count) { /* a part for maskbake merge instead of the outputs */
+        r = shard_write_part(&a, argc, argv, &res, (const double(*)[3])bbox_lo, (const double(*)[3])bbox_hi, &err);
+        goto done;
+    }
     if ((r = write_outputs(&a, &files, &low, &res, planes, &progress, &err)) != MB_OK)
         goto done;
     double seconds_write = mb_seconds_now() - t0;
@@ -468,4 +480,14 @@ done:
     mb_mesh_free(&cage);
     bake_args_free(&a);
     return r == MB_OK ? 0 : mb_cli_fail(CMD, r, &err);
+}
+
+int mb_cmd_bake(int argc, char **argv)
+{
+    return bake_run(argc, argv, NULL);
+}
+
+int mb_cmd_bake_from_parts(int argc, char **argv, const shard_parts *parts)
+{
+    return bake_run(argc, argv, parts);
 }

@@ -16,6 +16,7 @@ static const struct {
 } commands[] = {
     {"bake", mb_cmd_bake, "bake AO and derived channels from a high poly into mask, ORM, normal and detail maps"},
     {"plan", mb_cmd_plan, "print the passes a bake would run, which channels need them, and their rays"},
+    {"merge", mb_cmd_merge, "assemble the parts of a sharded bake (bake --shard K/N) into its outputs"},
     {"pack", mb_cmd_pack, "pack grayscale images or constants into a mask, detail or ORM map"},
     {"info", mb_cmd_info, "print facts about a mesh file (counts, bounds, attributes, defects)"},
     {"compare", mb_cmd_compare, "compare two images or output folders per channel (regression bakes)"},

@@ -198,16 +198,16 @@ mb_result mb_image_check_format(const char *path, mb_pixel_format format, mb_err
     return resolve_format(path, format, &ff, err);
 }
 
-mb_result mb_image_write_rows(const char *path, int width, int height, int channels,
-                              mb_row_fn rows, void *user, const mb_image_write_options *opts,
-                              mb_error *err)
+/* mb_image_write_rows; with names, any channel count under that name each. */
+static mb_result write_rows(const char *path, int width, int height, int channels, const char *const *names,
+                            mb_row_fn rows, void *user, const mb_image_write_options *opts, mb_error *err)
 {
     static const mb_image_write_options defaults = {};
     if (!opts)
         opts = &defaults;
     if (!path || !*path)
         return mb_error_set(err, MB_ERR_USAGE, "image write: empty output path");
-    if (width <= 0 || height <= 0 || channels < 1 || channels > 4 || !rows)
+    if (width <= 0 || height <= 0 || channels < 1 || (channels > 4 && !names) || channels > 1024 || !rows)
         return mb_error_set(err, MB_ERR_USAGE, "%s: invalid image (%d x %d, %d channels)", path,
                             width, height, channels);
     file_format ff = {"", TypeDesc::UNKNOWN};
@@ -255,6 +255,11 @@ mb_result mb_image_write_rows(const char *path, int width, int height, int chann
         // Unassociated: RGB are stored as given, never divided by A (A is data, e.g.
         // smoothness). No colour-space attribute, so PNG gets no sRGB/gAMA/iCCP chunk.
         spec.attribute("oiio:UnassociatedAlpha", 1);
+        if (names) {
+            for (int c = 0; c < channels; ++c)
+                spec.channelnames[c] = names[c];
+            spec.alpha_channel = -1; // data channels, none of them alpha
+        }
         if (!std::strcmp(ff.oiio_name, "openexr") || !std::strcmp(ff.oiio_name, "tiff"))
             spec.attribute("compression", "zip");
         if (!out->set_ioproxy(&proxy) || !out->open(tmp, spec)) {
@@ -313,6 +318,20 @@ static void image_row(void *user, int y, float *row)
     std::memcpy(row, im->pixels + (size_t)y * n, n * sizeof(float));
 }
 
+mb_result mb_image_write_rows(const char *path, int width, int height, int channels,
+                              mb_row_fn rows, void *user, const mb_image_write_options *opts,
+                              mb_error *err)
+{
+    return write_rows(path, width, height, channels, NULL, rows, user, opts, err);
+}
+
+mb_result mb_image_write_named_rows(const char *path, int width, int height, int channels,
+                                    const char *const *names, mb_row_fn rows, void *user,
+                                    const mb_image_write_options *opts, mb_error *err)
+{
+    return write_rows(path, width, height, channels, names, rows, user, opts, err);
+}
+
 mb_result mb_image_write(const char *path, const mb_image *image,
                          const mb_image_write_options *opts, mb_error *err)
 {
@@ -361,6 +380,20 @@ mb_result mb_image_info(const char *path, int *width, int *height, int *channels
     *channels = s.nchannels;
     if (bits)
         *bits = s.format.is_floating_point() ? 0 : (int)s.format.size() * 8;
+    in->close();
+    return MB_OK;
+}
+
+mb_result mb_image_channel_names(const char *path, char (*names)[64], int max, int *count, mb_error *err)
+{
+    std::unique_ptr<ImageInput> in;
+    mb_result r = open_input(path, &in, err);
+    if (r != MB_OK)
+        return r;
+    const ImageSpec &s = in->spec();
+    *count = s.nchannels < max ? s.nchannels : max;
+    for (int c = 0; c < *count; ++c)
+        std::snprintf(names[c], 64, "%s", s.channelnames[c].c_str());
     in->close();
     return MB_OK;
 }

@@ -33,6 +33,16 @@ mb_result mb_image_check_format(const char *path, mb_pixel_format format, mb_err
 mb_result mb_image_info(const char *path, int *width, int *height, int *channels, int *bits,
                         mb_error *err);
 
+/* mb_image_write_rows with one name per channel (EXR keeps them) and any channel count: the
+ * multi-channel images of named planes (the parts of sharded bakes). */
+mb_result mb_image_write_named_rows(const char *path, int width, int height, int channels,
+                                    const char *const *names, mb_row_fn rows, void *user,
+                                    const mb_image_write_options *opts, mb_error *err);
+
+/* The names of path's channels in the order mb_image_read returns them: names[i] for i below
+ * *count (at most max; longer names are truncated to 63 bytes). MB_ERR_INPUT naming path. */
+mb_result mb_image_channel_names(const char *path, char (*names)[64], int max, int *count, mb_error *err);
+
 /* Reads channels [chbegin, chend) of path into out (out->channels = chend - chbegin), with the
  * same rules as mb_image_read (unassociated alpha, no colour conversion). chend -1 = all. */
 mb_result mb_image_read_channels(const char *path, int chbegin, int chend, mb_image *out,

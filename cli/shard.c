@@ -1,0 +1,495 @@
+/* shard.c - partial results of sharded bakes and their merge (contract: shard.h).
+ *
+ * The parts carry the bake's arguments, not a copy of every resolved setting: merge parses them
+ * again with the same option table, so the outputs, their channel sources and report.json come
+ * out of the same code as an unsharded bake's. The options hash covers those arguments (minus
+ * --shard, --out, --threads, --progress and --quiet, which change no bit) and the resolved
+ * settings, so parts of different bakes are refused. */
+#define _XOPEN_SOURCE 700
+#include "cli/shard.h"
+
+#include "pack/image_oiio.h"
+
+#include <limits.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* ---------------------------------------------------------------- counts */
+
+enum { K_U64, K_INT, K_DOUBLE };
+/* A field of mb_bake_stats in the part's JSON; sum: merged parts add it up, else it is the
+ * same in every part (resolved settings and whole-atlas counts) and taken from the first. */
+static const struct {
+    const char *name;
+    size_t offset;
+    int kind, sum;
+} stat_fields[] = {
+#define S(f, k, s) {#f, offsetof(mb_bake_stats, f), k, s}
+    S(texels, K_U64, 0), S(covered_texels, K_U64, 1), S(miss_texels, K_U64, 1), S(overlap_texels, K_U64, 1),
+    S(rays_projection, K_U64, 1), S(rays_ao, K_U64, 1), S(projection_samples, K_U64, 1),
+    S(projection_hits, K_U64, 1), S(backface_hits, K_U64, 1), S(uv_clipped_triangles, K_U64, 0),
+    S(cage_vertices_not_enclosing, K_U64, 0), S(seconds_scene_build, K_DOUBLE, 1), S(seconds_bake, K_DOUBLE, 1),
+    S(threads, K_INT, 0), S(seed, K_U64, 0), S(scene_built, K_INT, 0), S(width, K_INT, 0), S(height, K_INT, 0),
+    S(samples, K_INT, 0), S(supersample, K_INT, 0), S(padding, K_INT, 0), S(tile_size, K_INT, 0),
+    S(sampler, K_INT, 0), S(ao_error, K_DOUBLE, 0), S(samples_min, K_INT, 0), S(samples_max, K_INT, 0),
+    S(ao_distance, K_DOUBLE, 0), S(ray_front, K_DOUBLE, 0), S(ray_back, K_DOUBLE, 0), S(backface, K_INT, 0),
+    S(uv_wrap, K_INT, 0), S(signals, K_U64, 0), S(shard_index, K_INT, 0), S(shard_count, K_INT, 0),
+    S(tiles_total, K_INT, 0), S(tiles_baked, K_INT, 1),
+#undef S
+};
+#define STAT_FIELD_COUNT (sizeof stat_fields / sizeof stat_fields[0])
+
+static double stat_get(const mb_bake_stats *st, size_t f, uint64_t *u)
+{
+    const char *p = (const char *)st + stat_fields[f].offset;
+    switch (stat_fields[f].kind) {
+    case K_U64:
+        *u = stat_fields[f].offset == offsetof(mb_bake_stats, signals) ? *(const uint32_t *)p : *(const uint64_t *)p;
+        return (double)*u;
+    case K_INT: *u = (uint64_t)(int64_t) * (const int *)p; return *(const int *)p;
+    default: *u = 0; return *(const double *)p;
+    }
+}
+
+static void stat_set(mb_bake_stats *st, size_t f, uint64_t u, double d)
+{
+    char *p = (char *)st + stat_fields[f].offset;
+    switch (stat_fields[f].kind) {
+    case K_U64:
+        if (stat_fields[f].offset == offsetof(mb_bake_stats, signals))
+            *(uint32_t *)p = (uint32_t)u;
+        else
+            *(uint64_t *)p = u;
+        break;
+    case K_INT: *(int *)p = (int)(int64_t)u; break;
+    default: *(double *)p = d;
+    }
+}
+
+/* Integers go as decimal strings: JSON numbers lose bits above 2^53 (seeds). */
+static json_t *stats_json(const mb_bake_stats *st)
+{
+    json_t *o = json_object();
+    for (size_t f = 0; f < STAT_FIELD_COUNT; ++f) {
+        uint64_t u;
+        double d = stat_get(st, f, &u);
+        char text[32];
+        snprintf(text, sizeof text, "%llu", (unsigned long long)u);
+        json_object_set_new(o, stat_fields[f].name,
+                            stat_fields[f].kind == K_DOUBLE ? json_real(d) : json_string(text));
+    }
+    json_t *passes = json_array();
+    for (int p = 0; p < st->pass_count; ++p)
+        json_array_append_new(passes, json_pack("{s:s, s:I, s:I, s:f}", "name", st->passes[p].name, "rays",
+                                                (json_int_t)st->passes[p].rays, "texels",
+                                                (json_int_t)st->passes[p].texels, "seconds", st->passes[p].seconds));
+    json_object_set_new(o, "passes", passes);
+    return o;
+}
+
+/* Reads stats back; the pass names point into the JSON (kept alive by the parts). */
+static int stats_read(const json_t *o, mb_bake_stats *st)
+{
+    memset(st, 0, sizeof *st);
+    for (size_t f = 0; f < STAT_FIELD_COUNT; ++f) {
+        const json_t *v = json_object_get(o, stat_fields[f].name);
+        if (stat_fields[f].kind == K_DOUBLE) {
+            if (!json_is_number(v))
+                return 0;
+            stat_set(st, f, 0, json_number_value(v));
+        } else {
+            if (!json_is_string(v))
+                return 0;
+            stat_set(st, f, strtoull(json_string_value(v), NULL, 10), 0);
+        }
+    }
+    const json_t *passes = json_object_get(o, "passes");
+    if (!json_is_array(passes) || json_array_size(passes) > MB_MAX_PASSES)
+        return 0;
+    st->pass_count = (int)json_array_size(passes);
+    for (int p = 0; p < st->pass_count; ++p) {
+        const json_t *e = json_array_get(passes, (size_t)p);
+        const json_t *name = json_object_get(e, "name");
+        if (!json_is_string(name))
+            return 0;
+        st->passes[p].name = json_string_value(name);
+        st->passes[p].rays = (uint64_t)json_integer_value(json_object_get(e, "rays"));
+        st->passes[p].texels = (uint64_t)json_integer_value(json_object_get(e, "texels"));
+        st->passes[p].seconds = json_number_value(json_object_get(e, "seconds"));
+    }
+    return 1;
+}
+
+/* ---------------------------------------------------------------- writing a part */
+
+/* The flags that change no bit of a bake (or name where it goes), skipped by the hash. */
+static int arg_is(const char *arg, const char *name)
+{
+    size_t n = strlen(name);
+    return !strncmp(arg, name, n) && (arg[n] == 0 || arg[n] == '=');
+}
+
+/* FNV-1a, 64 bits. */
+static uint64_t fnv(uint64_t h, const char *s, size_t n)
+{
+    for (size_t i = 0; i < n; ++i)
+        h = (h ^ (unsigned char)s[i]) * 1099511628211ull;
+    return h;
+}
+
+static void options_hash(const json_t *args, const mb_bake_stats *st, char out[17])
+{
+    uint64_t h = 14695981039346656037ull;
+    size_t n = json_array_size(args);
+    for (size_t i = 0; i < n; ++i) {
+        const char *arg = json_string_value(json_array_get(args, i));
+        if (arg_is(arg, "--quiet"))
+            continue;
+        if (arg_is(arg, "--threads") || arg_is(arg, "--progress")) {
+            i += strchr(arg, '=') == NULL; /* and its value */
+            continue;
+        }
+        h = fnv(h, arg, strlen(arg) + 1);
+    }
+    char text[512];
+    int len = snprintf(text, sizeof text, "%d %d %d %d %d %d %d %.17g %d %d %.17g %.17g %.17g %d %d %u %llu", st->width,
+                       st->height, st->samples, st->supersample, st->padding, st->tile_size, (int)st->sampler,
+                       st->ao_error, st->samples_min, st->samples_max, st->ao_distance, st->ray_front, st->ray_back,
+                       (int)st->backface, (int)st->uv_wrap, st->signals, (unsigned long long)st->seed);
+    h = fnv(h, text, (size_t)len);
+    snprintf(out, 17, "%016llx", (unsigned long long)h);
+}
+
+typedef struct part_rows {
+    int width, channels;
+    const float *planes[MB_SIG_COUNT + 4 + MB_MAX_PASSES];
+    const uint8_t *bytes[MB_SIG_COUNT + 4 + MB_MAX_PASSES];
+} part_rows;
+
+static void part_row(void *user, int y, float *row)
+{
+    const part_rows *p = user;
+    const size_t base = (size_t)y * (size_t)p->width;
+    for (int x = 0; x < p->width; ++x)
+        for (int c = 0; c < p->channels; ++c)
+            row[(size_t)x * (size_t)p->channels + (size_t)c] =
+                p->planes[c] ? p->planes[c][base + (size_t)x] : (float)p->bytes[c][base + (size_t)x];
+}
+
+static void part_name(const bake_args *a, const mb_bake_stats *st, const char *ext, char *path, size_t n)
+{
+    snprintf(path, n, "%s/part-%d-of-%d.%s", a->out.path, st->shard_index, st->shard_count, ext);
+}
+
+mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_bake_result *res,
+                           const double lo[2][3], const double hi[2][3], mb_error *err)
+{
+    const mb_bake_stats *st = &res->stats;
+    part_rows rows;
+    memset(&rows, 0, sizeof rows);
+    rows.width = res->width;
+    const char *names[MB_SIG_COUNT + 4 + MB_MAX_PASSES];
+    char valid_names[MB_MAX_PASSES][16];
+    int c = 0;
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        if (res->signals[s])
+            names[c] = mb_signal_name((mb_signal)s), rows.planes[c++] = res->signals[s];
+    names[c] = "coverage", rows.bytes[c++] = res->coverage;
+    names[c] = "miss", rows.bytes[c++] = res->miss;
+    for (int g = 0; g < res->valid_count; ++g) {
+        snprintf(valid_names[g], sizeof valid_names[g], "valid.%d", g);
+        names[c] = valid_names[g], rows.bytes[c++] = res->valid[g];
+    }
+    if (res->ao_rays) {
+        names[c] = "ao_rays", rows.planes[c++] = res->ao_rays;
+        names[c] = "ao_error", rows.planes[c++] = res->ao_error;
+    }
+    rows.channels = c;
+    char path[PATH_MAX + 32];
+    part_name(a, st, "exr", path, sizeof path);
+    mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0};
+    mb_result r = mb_image_write_named_rows(path, res->width, res->height, c, names, part_row, &rows, &wo, err);
+    if (r != MB_OK)
+        return r;
+
+    json_t *args = json_array();
+    for (int i = 1; i < argc; ++i) {
+        if (arg_is(argv[i], "--shard") || arg_is(argv[i], "--out")) {
+            i += strchr(argv[i], '=') == NULL;
+            continue;
+        }
+        json_array_append_new(args, json_string(argv[i]));
+    }
+    char cwd[PATH_MAX], hash[17];
+    if (!getcwd(cwd, sizeof cwd))
+        cwd[0] = 0;
+    options_hash(args, st, hash);
+    json_t *groups = json_array();
+    for (int g = 0; g < res->valid_count; ++g)
+        json_array_append_new(groups, json_integer(res->valid_signals[g]));
+    json_t *bounds = json_array();
+    for (int m = 0; m < 2; ++m)
+        json_array_append_new(bounds, json_pack("[ffffff]", lo[m][0], lo[m][1], lo[m][2], hi[m][0], hi[m][1], hi[m][2]));
+    json_t *doc = json_pack("{s:i, s:i, s:s, s:o, s:s, s:o, s:o, s:o}", "shard", st->shard_index, "shards",
+                            st->shard_count, "options_hash", hash, "args", args, "cwd", cwd, "valid_groups", groups,
+                            "bounds", bounds, "counts", stats_json(st));
+    part_name(a, st, "json", path, sizeof path);
+    char tmp[PATH_MAX + 64];
+    if (!doc || !mb_temp_path(path, tmp, sizeof tmp)) {
+        json_decref(doc);
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot build the part's description", path);
+    }
+    if (json_dump_file(doc, tmp, JSON_INDENT(2) | JSON_SORT_KEYS) != 0) {
+        json_decref(doc);
+        remove(tmp);
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write", path);
+    }
+    json_decref(doc);
+    return mb_commit_file(tmp, path, err);
+}
+
+/* ---------------------------------------------------------------- reading and merging */
+
+void shard_parts_free(shard_parts *parts)
+{
+    for (int k = 0; k < parts->count; ++k) {
+        json_decref(parts->docs ? parts->docs[k] : NULL);
+        free(parts->exr ? parts->exr[k] : NULL);
+    }
+    free(parts->docs);
+    free(parts->exr);
+    memset(parts, 0, sizeof *parts);
+}
+
+/* path with its extension (.json or .exr) replaced by ext. */
+static char *with_ext(const char *path, const char *ext)
+{
+    const char *dot = strrchr(path, '.');
+    size_t stem = dot && !strchr(dot, '/') ? (size_t)(dot - path) : strlen(path);
+    char *out = malloc(stem + strlen(ext) + 1);
+    if (out)
+        memcpy(out, path, stem), strcpy(out + stem, ext);
+    return out;
+}
+
+mb_result shard_parts_open(char *const *paths, int count, shard_parts *parts, mb_error *err)
+{
+    memset(parts, 0, sizeof *parts);
+    mb_result r = MB_OK;
+    const char *first_hash = NULL, *first_path = NULL;
+    for (int i = 0; i < count && r == MB_OK; ++i) {
+        char *json_path = with_ext(paths[i], ".json");
+        json_error_t je;
+        json_t *doc = json_path ? json_load_file(json_path, 0, &je) : NULL;
+        json_int_t k = 0, n = 0;
+        const char *hash = NULL;
+        if (!doc)
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: not a readable part: %s", json_path ? json_path : paths[i],
+                             json_path ? je.text : "out of memory");
+        else if (json_unpack(doc, "{s:I, s:I, s:s}", "shard", &k, "shards", &n, "options_hash", &hash) || n < 1 ||
+                 k < 1 || k > n)
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: not a part of a sharded bake (no shard, shards, options_hash)",
+                             json_path);
+        else if (parts->count && n != parts->count)
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: part of %lld shards, but %s is of %d", json_path, (long long)n,
+                             first_path, parts->count);
+        else if (first_hash && strcmp(hash, first_hash))
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: baked with other options than %s (options hash %s, not %s)",
+                             json_path, first_path, hash, first_hash);
+        if (r == MB_OK && !parts->count) {
+            parts->count = (int)n;
+            parts->docs = calloc((size_t)n, sizeof *parts->docs);
+            parts->exr = calloc((size_t)n, sizeof *parts->exr);
+            if (!parts->docs || !parts->exr)
+                r = mb_error_set(err, MB_ERR_NOMEM, "merge: out of memory");
+        }
+        if (r == MB_OK && parts->docs[k - 1])
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: shard %lld of %lld is given twice", json_path, (long long)k,
+                             (long long)n);
+        if (r == MB_OK) {
+            parts->docs[k - 1] = doc;
+            parts->exr[k - 1] = with_ext(paths[i], ".exr");
+            if (!first_hash)
+                first_hash = hash, first_path = paths[i];
+            doc = NULL;
+        }
+        json_decref(doc);
+        free(json_path);
+    }
+    for (int k = 0; r == MB_OK && k < parts->count; ++k)
+        if (!parts->docs[k])
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: shard %d of %d is missing among the parts given", first_path,
+                             k + 1, parts->count);
+    const json_t *bounds = r == MB_OK ? json_object_get(parts->docs[0], "bounds") : NULL;
+    for (int m = 0; bounds && m < 2; ++m)
+        for (int j = 0; j < 6; ++j) {
+            double v = json_number_value(json_array_get(json_array_get(bounds, (size_t)m), (size_t)j));
+            if (j < 3)
+                parts->lo[m][j] = v;
+            else
+                parts->hi[m][j - 3] = v;
+        }
+    if (r != MB_OK)
+        shard_parts_free(parts);
+    return r;
+}
+
+int shard_parts_args(const shard_parts *parts, const char ***args, const char **cwd)
+{
+    const json_t *a = json_object_get(parts->docs[0], "args");
+    size_t n = json_array_size(a);
+    *args = calloc(n + 1, sizeof **args);
+    if (!*args)
+        return -1;
+    for (size_t i = 0; i < n; ++i)
+        (*args)[i] = json_string_value(json_array_get(a, i));
+    *cwd = json_string_value(json_object_get(parts->docs[0], "cwd"));
+    return (int)n;
+}
+
+/* Reads one part's image into a result of its own shape. */
+static mb_result read_part(const char *exr, const json_t *doc, mb_bake_result *part, mb_error *err)
+{
+    memset(part, 0, sizeof *part);
+    if (!stats_read(json_object_get(doc, "counts"), &part->stats))
+        return mb_error_set(err, MB_ERR_INPUT, "%s: the part's counts are incomplete", exr);
+    const mb_bake_stats *st = &part->stats;
+    char names[MB_SIG_COUNT + 4 + MB_MAX_PASSES][64];
+    int count = 0;
+    mb_image img = {0};
+    mb_result r = mb_image_channel_names(exr, names, (int)(sizeof names / sizeof names[0]), &count, err);
+    if (r == MB_OK)
+        r = mb_image_read(exr, &img, err);
+    if (r != MB_OK)
+        return r;
+    if (img.width != st->width || img.height != st->height) {
+        free(img.pixels);
+        return mb_error_set(err, MB_ERR_INPUT, "%s: %dx%d, but the part says %dx%d", exr, img.width, img.height,
+                            st->width, st->height);
+    }
+    const size_t texels = (size_t)img.width * (size_t)img.height;
+    part->width = img.width, part->height = img.height;
+    const json_t *groups = json_object_get(doc, "valid_groups");
+    part->valid_count = (int)json_array_size(groups);
+    if (part->valid_count > MB_MAX_PASSES)
+        part->valid_count = 0;
+    for (int g = 0; g < part->valid_count; ++g)
+        part->valid_signals[g] = (uint32_t)json_integer_value(json_array_get(groups, (size_t)g));
+    int ok = 1;
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        if (st->signals & MB_SIGNAL_BIT(s))
+            ok &= (part->signals[s] = malloc(texels * sizeof(float))) != NULL;
+    ok &= (part->coverage = malloc(texels)) != NULL && (part->miss = malloc(texels)) != NULL;
+    for (int g = 0; g < part->valid_count; ++g)
+        ok &= (part->valid[g] = malloc(texels)) != NULL;
+    int found = 0;
+    for (int c = 0; ok && c < count; ++c) {
+        float *plane = NULL;
+        uint8_t *bytes = NULL;
+        mb_signal s = mb_signal_from_name(names[c]);
+        int g = -1;
+        if (s < MB_SIG_COUNT)
+            plane = part->signals[s];
+        else if (!strcmp(names[c], "coverage"))
+            bytes = part->coverage;
+        else if (!strcmp(names[c], "miss"))
+            bytes = part->miss;
+        else if (sscanf(names[c], "valid.%d", &g) == 1 && g >= 0 && g < part->valid_count)
+            bytes = part->valid[g];
+        else if (!strcmp(names[c], "ao_rays") || !strcmp(names[c], "ao_error")) {
+            float **dst = names[c][3] == 'r' ? &part->ao_rays : &part->ao_error;
+            ok &= (*dst = malloc(texels * sizeof(float))) != NULL;
+            plane = *dst;
+        }
+        if (!plane && !bytes)
+            continue;
+        ++found;
+        for (size_t i = 0; ok && i < texels; ++i) {
+            float v = img.pixels[i * (size_t)img.channels + (size_t)c];
+            if (plane)
+                plane[i] = v;
+            else
+                bytes[i] = (uint8_t)(v != 0);
+        }
+    }
+    free(img.pixels);
+    int want = 2 + part->valid_count + (int)(!!part->ao_rays + !!part->ao_error);
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        want += (st->signals & MB_SIGNAL_BIT(s)) != 0;
+    if (!ok)
+        r = mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for its planes", exr);
+    else if (found != want)
+        r = mb_error_set(err, MB_ERR_INPUT, "%s: %d of the %d planes the part names are in the image", exr, found,
+                         want);
+    if (r != MB_OK)
+        mb_bake_result_free(part);
+    return r;
+}
+
+/* An empty result of part's shape. */
+static int shape_of(const mb_bake_result *part, mb_bake_result *dst)
+{
+    const size_t texels = (size_t)part->width * (size_t)part->height;
+    memset(dst, 0, sizeof *dst);
+    dst->width = part->width, dst->height = part->height;
+    dst->stats = part->stats;
+    int ok = (dst->coverage = calloc(texels, 1)) != NULL && (dst->miss = calloc(texels, 1)) != NULL;
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        if (part->signals[s])
+            ok &= (dst->signals[s] = calloc(texels, sizeof(float))) != NULL;
+    if (part->ao_rays)
+        ok &= (dst->ao_rays = calloc(texels, sizeof(float))) != NULL &&
+              (dst->ao_error = calloc(texels, sizeof(float))) != NULL;
+    dst->valid_count = part->valid_count;
+    for (int g = 0; g < part->valid_count; ++g) {
+        dst->valid_signals[g] = part->valid_signals[g];
+        ok &= (dst->valid[g] = calloc(texels, 1)) != NULL;
+    }
+    return ok;
+}
+
+mb_result shard_parts_merge(const shard_parts *parts, mb_progress_fn progress, void *user, mb_bake_result *res,
+                            mb_error *err)
+{
+    memset(res, 0, sizeof *res);
+    mb_result r = MB_OK;
+    for (int k = 0; k < parts->count && r == MB_OK; ++k) {
+        mb_bake_result part;
+        if ((r = read_part(parts->exr[k], parts->docs[k], &part, err)) != MB_OK)
+            break;
+        if (k == 0 && !shape_of(&part, res))
+            r = mb_error_set(err, MB_ERR_NOMEM, "merge: out of memory for %dx%d planes", part.width, part.height);
+        if (r == MB_OK && (part.stats.shard_index != k + 1 || part.stats.pass_count != res->stats.pass_count))
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: its counts do not belong to shard %d", parts->exr[k], k + 1);
+        if (r == MB_OK && (r = mb_bake_shard_merge(res, &part, err)) != MB_OK) {
+            char why[sizeof err->message];
+            snprintf(why, sizeof why, "%s", err->message);
+            mb_error_set(err, MB_ERR_INPUT, "%s: %s", parts->exr[k], why);
+        }
+        for (size_t f = 0; r == MB_OK && k > 0 && f < STAT_FIELD_COUNT; ++f)
+            if (stat_fields[f].sum) {
+                uint64_t a, b;
+                double da = stat_get(&res->stats, f, &a), db = stat_get(&part.stats, f, &b);
+                stat_set(&res->stats, f, a + b, da + db);
+            }
+        for (int p = 0; r == MB_OK && k > 0 && p < part.stats.pass_count; ++p) {
+            res->stats.passes[p].rays += part.stats.passes[p].rays;
+            res->stats.passes[p].texels += part.stats.passes[p].texels;
+            res->stats.passes[p].seconds += part.stats.passes[p].seconds;
+        }
+        mb_bake_result_free(&part);
+    }
+    if (r == MB_OK) {
+        res->stats.shard_index = res->stats.shard_count = 0; /* the whole */
+        r = mb_bake_pad(res, progress, user, err);
+    }
+    for (int g = 0; g < res->valid_count; ++g)
+        free(res->valid[g]), res->valid[g] = NULL;
+    res->valid_count = 0;
+    if (r != MB_OK)
+        mb_bake_result_free(res);
+    return r;
+}
