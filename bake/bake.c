@@ -50,6 +50,7 @@ typedef struct bake_job {
     planned_pass passes[MB_MAX_PASSES];
     int width, supersample;
     int shard_index, shard_count;         /* the tiles baked (1, 0 unsharded: every tile) */
+    int tiles_baked;                      /* how many: the progress's whole */
     uint8_t *coverage, *miss;
 } bake_job;
 
@@ -239,7 +240,7 @@ static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn pro
                 continue;
             bake_tile(job, tile, &wk, &mine);
             int d = atomic_fetch_add(&done, 1) + 1;
-            mb_throttle_report(&thr, (double)d / tile_count, 0);
+            mb_throttle_report(&thr, (double)d / job->tiles_baked, 0);
         }
 #pragma omp critical(mb_bake_counts)
         counts_add(sum, &mine, job->pass_count);
@@ -311,6 +312,30 @@ int mb_bake_shard_of_texel(const mb_bake_stats *st, int x, int y)
     const int ts = st->tile_size > 0 ? st->tile_size : 64;
     const int tiles_x = (st->width + ts - 1) / ts;
     return shard_of_tile((y / ts) * tiles_x + x / ts, st->shard_count);
+}
+
+mb_result mb_bake_shard_init(mb_bake_result *dst, const mb_bake_result *part, mb_error *err)
+{
+    const size_t texels = (size_t)part->width * (size_t)part->height;
+    memset(dst, 0, sizeof *dst);
+    dst->width = part->width, dst->height = part->height;
+    dst->stats = part->stats;
+    int ok = (dst->coverage = calloc(texels, 1)) != NULL && (dst->miss = calloc(texels, 1)) != NULL;
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        if (part->signals[s])
+            ok &= (dst->signals[s] = calloc(texels, sizeof(float))) != NULL;
+    if (part->ao_rays)
+        ok &= (dst->ao_rays = calloc(texels, sizeof(float))) != NULL &&
+              (dst->ao_error = calloc(texels, sizeof(float))) != NULL;
+    dst->valid_count = part->valid_count;
+    for (int g = 0; g < part->valid_count; ++g) {
+        dst->valid_signals[g] = part->valid_signals[g];
+        ok &= (dst->valid[g] = calloc(texels, 1)) != NULL;
+    }
+    if (ok)
+        return MB_OK;
+    mb_bake_result_free(dst);
+    return mb_error_set(err, MB_ERR_NOMEM, "shard merge: out of memory for %dx%d planes", part->width, part->height);
 }
 
 mb_result mb_bake_shard_merge(mb_bake_result *dst, const mb_bake_result *part, mb_error *err)
@@ -459,6 +484,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     st->tiles_total = bins.tiles_x * bins.tiles_y;
     for (int t = 0; t < st->tiles_total; ++t)
         st->tiles_baked += shard_of_tile(t, job.shard_count) == job.shard_index;
+    job.tiles_baked = st->tiles_baked;
 
     /* The planned passes, in table order; each prepared once (timed as its own). */
     int table_count;

@@ -429,28 +429,6 @@ static mb_result read_part(const char *exr, const json_t *doc, mb_bake_result *p
     return r;
 }
 
-/* An empty result of part's shape. */
-static int shape_of(const mb_bake_result *part, mb_bake_result *dst)
-{
-    const size_t texels = (size_t)part->width * (size_t)part->height;
-    memset(dst, 0, sizeof *dst);
-    dst->width = part->width, dst->height = part->height;
-    dst->stats = part->stats;
-    int ok = (dst->coverage = calloc(texels, 1)) != NULL && (dst->miss = calloc(texels, 1)) != NULL;
-    for (int s = 0; s < MB_SIG_COUNT; ++s)
-        if (part->signals[s])
-            ok &= (dst->signals[s] = calloc(texels, sizeof(float))) != NULL;
-    if (part->ao_rays)
-        ok &= (dst->ao_rays = calloc(texels, sizeof(float))) != NULL &&
-              (dst->ao_error = calloc(texels, sizeof(float))) != NULL;
-    dst->valid_count = part->valid_count;
-    for (int g = 0; g < part->valid_count; ++g) {
-        dst->valid_signals[g] = part->valid_signals[g];
-        ok &= (dst->valid[g] = calloc(texels, 1)) != NULL;
-    }
-    return ok;
-}
-
 mb_result shard_parts_merge(const shard_parts *parts, mb_progress_fn progress, void *user, mb_bake_result *res,
                             mb_error *err)
 {
@@ -460,8 +438,8 @@ mb_result shard_parts_merge(const shard_parts *parts, mb_progress_fn progress, v
         mb_bake_result part;
         if ((r = read_part(parts->exr[k], parts->docs[k], &part, err)) != MB_OK)
             break;
-        if (k == 0 && !shape_of(&part, res))
-            r = mb_error_set(err, MB_ERR_NOMEM, "merge: out of memory for %dx%d planes", part.width, part.height);
+        if (k == 0)
+            r = mb_bake_shard_init(res, &part, err);
         if (r == MB_OK && (part.stats.shard_index != k + 1 || part.stats.pass_count != res->stats.pass_count))
             r = mb_error_set(err, MB_ERR_INPUT, "%s: its counts do not belong to shard %d", parts->exr[k], k + 1);
         if (r == MB_OK && (r = mb_bake_shard_merge(res, &part, err)) != MB_OK) {

@@ -537,6 +537,10 @@ void mb_bake_result_free(mb_bake_result *result);
  * shard_count; 1 when unsharded. */
 int mb_bake_shard_of_texel(const mb_bake_stats *stats, int x, int y);
 
+/* Allocates dst as an empty result of part's shape (size, planes, validity groups, stats
+ * copied), zeroed, for mb_bake_shard_merge. MB_ERR_NOMEM leaves dst empty. */
+mb_result mb_bake_shard_init(mb_bake_result *dst, const mb_bake_result *part, mb_error *err);
+
 /* Copies part's texels of its own shard (every plane, coverage, miss, validity, adaptive
  * diagnostics) into dst, which has the same size, signals and valid groups (e.g. a zeroed copy
  * of the first part's shape). MB_ERR_INPUT when the shapes differ. Counts are not touched. */

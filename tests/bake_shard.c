@@ -50,25 +50,6 @@ static mb_bake_options options(int padding, int threads)
     return o;
 }
 
-/* An empty result of part's shape, to merge the parts into. */
-static void shape_of(const mb_bake_result *part, mb_bake_result *dst)
-{
-    const size_t texels = (size_t)part->width * (size_t)part->height;
-    memset(dst, 0, sizeof *dst);
-    dst->width = part->width, dst->height = part->height;
-    dst->stats = part->stats;
-    dst->coverage = calloc(texels, 1);
-    dst->miss = calloc(texels, 1);
-    for (int s = 0; s < MB_SIG_COUNT; ++s)
-        if (part->signals[s])
-            dst->signals[s] = calloc(texels, sizeof(float));
-    dst->valid_count = part->valid_count;
-    for (int g = 0; g < part->valid_count; ++g) {
-        dst->valid_signals[g] = part->valid_signals[g];
-        dst->valid[g] = calloc(texels, 1);
-    }
-}
-
 static void check_shards(int padding, int n)
 {
     mb_error err = {{0}};
@@ -90,7 +71,7 @@ static void check_shards(int padding, int n)
         covered += part.stats.covered_texels, miss += part.stats.miss_texels;
         rays += part.stats.rays_ao + part.stats.rays_projection;
         if (k == 1)
-            shape_of(&part, &merged);
+            mb_test_check(mb_bake_shard_init(&merged, &part, &err), &err);
         mb_test_check(mb_bake_shard_merge(&merged, &part, &err), &err);
         mb_bake_result_free(&part);
     }
