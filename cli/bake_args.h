@@ -37,6 +37,8 @@ typedef struct bake_args {
     mb_bake_options opts;           /* sizes, samples, distances, seed, threads, tiles, floor */
     double max_miss;                /* fraction of covered texels that may miss: 0.5 */
     int quality;                    /* BAKE_QUALITY_*: a sampling preset, 0 = none */
+    int argc;                       /* the command line these settings came from (a shard part */
+    char **argv;                    /* stores it for maskbake merge), or 0/NULL for a batch job */
     double base_smoothness;         /* < 0: not given */
     mb_normal_convention normal_convention;
     int channels_exr, glb, quiet, no_dither, depth, json, force;

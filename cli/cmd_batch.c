@@ -315,7 +315,7 @@ static void run_child(batch_job *b, int fd, int threads, int force, int probe, c
             struct stat st;
             const mb_mesh *high = shared_high && a.high.path && stat(a.high.path, &st) == 0 &&
                                           same_file(&st, &shared_high->st) ? &shared_high->mesh : NULL;
-            code = mb_bake_job_run(&a, t0, high);
+            code = mb_bake_job_run(&a, t0, high, NULL);
             fflush(stderr);
             if (code == 0 && mb_stamp_write(a.out.path, stamp, &err) != MB_OK) {
                 fprintf(stderr, "maskbake bake: %s\n", err.message);

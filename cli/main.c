@@ -17,6 +17,7 @@ static const struct {
 } commands[] = {
     {"bake", mb_cmd_bake, "bake AO and derived channels from a high poly into mask, ORM, normal and detail maps"},
     {"plan", mb_cmd_plan, "print the passes a bake would run, which channels need them, and their rays"},
+    {"merge", mb_cmd_merge, "assemble the parts of a sharded bake (bake --shard K/N) into its outputs"},
     {"pack", mb_cmd_pack, "pack grayscale images or constants into a mask, detail or ORM map"},
     {"info", mb_cmd_info, "print facts about a mesh file (counts, bounds, attributes, defects)"},
     {"batch", mb_cmd_batch, "run the bake jobs of a manifest, N at a time, skipping up-to-date ones"},
