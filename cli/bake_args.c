@@ -115,6 +115,9 @@ static const bake_option options[] = {
     {"uv-wrap", T_CHOICE, F(opts.uv_wrap), 0, 0, W_ALL, "repeat|clip",
      "UVs outside [0, 1]: repeat = each triangle is moved by the integer\nUV tile its centroid lies in (a REPEAT "
      "sampler's view); clip = only\n[0, 1] bakes. What still leaves [0, 1] is clipped and counted [repeat]", NULL},
+    {"uv-set", T_INT, F(uv_set), 0, 255, W_ALL, "N",
+     "the low poly's (and cage's) UV set to bake onto: glTF TEXCOORD_N,\ne.g. 1 for a lightmap set; the exported "
+     "glTF keeps sets 0..N and its\ntextures use texCoord N                          [0]", NULL},
     {"max-miss", T_UNIT, F(max_miss), 0, 0, W_BAKE | W_JOB, "F",
      "fraction of covered texels whose projection may miss the high poly\nbefore the bake fails (exit 1) "
      "naming the likely cause        [0.5]", NULL},

@@ -33,6 +33,7 @@ typedef struct bake_args {
     char *job_dir;                  /* the folder relative job paths resolve against, or NULL */
     mb_bake_options opts;           /* sizes, samples, distances, seed, threads, tiles, floor */
     double max_miss;                /* fraction of covered texels that may miss: 0.5 */
+    int uv_set;                     /* the low poly's and cage's UV set baked onto (TEXCOORD_N) */
     double base_smoothness;         /* < 0: not given */
     mb_normal_convention normal_convention;
     int channels_exr, glb, quiet, no_dither, depth, json, force;

@@ -189,7 +189,24 @@ static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mes
     go.normal_uri = normal ? normal->name : NULL;
     go.material_name = "maskbake";
     go.binary = a->glb;
-    if (!orm) {
+    /* The file keeps TEXCOORD_0..N-1 next to the baked set N: each is read from the low poly in
+     * the same triangle order, so the model still works with materials that sample them. */
+    float *lower[256] = {0};
+    mb_result r = MB_OK;
+    for (int set = 0; set < a->uv_set && r == MB_OK; ++set) {
+        mb_mesh m = {0};
+        mb_load_options lo = {.uv_set = set, .threads = a->opts.threads};
+        if ((r = mb_mesh_load(a->low.path, &lo, &m, err)) == MB_OK && m.uvs && m.triangle_count == low->triangle_count) {
+            lower[set] = m.uvs;
+            m.uvs = NULL;
+        } else if (r == MB_OK) {
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: has no TEXCOORD_%d for the exported glTF", a->low.path, set);
+        }
+        mb_mesh_free(&m);
+    }
+    go.uv_set = a->uv_set;
+    go.lower_uvs = (const float *const *)lower;
+    if (r == MB_OK && !orm) {
         float metallic = 1, smoothness = 0;
         int m = mb_source_is_constant(&a->channels.source[MB_CH_METALLIC], &metallic);
         int s = mb_source_is_constant(&a->channels.source[MB_CH_SMOOTHNESS], &smoothness);
@@ -203,7 +220,11 @@ static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mes
         go.metallic_factor = m ? metallic : 1.0f;
         go.roughness_factor = s ? 1.0f - smoothness : 1.0f;
     }
-    return mb_gltf_export(f->fixed[FILE_MODEL], low, &go, err);
+    if (r == MB_OK)
+        r = mb_gltf_export(f->fixed[FILE_MODEL], low, &go, err);
+    for (int set = 0; set < a->uv_set; ++set)
+        free(lower[set]);
+    return r;
 }
 
 /* The images the outputs read, decoded at the bake's size (resampled where another). */
@@ -332,9 +353,9 @@ static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mes
     }
 }
 
-static mb_result load_mesh(const char *path, int require_uvs, int threads, mb_mesh *m, mb_error *err)
+static mb_result load_mesh(const char *path, int require_uvs, int uv_set, int threads, mb_mesh *m, mb_error *err)
 {
-    mb_load_options lo = {.require_uvs = require_uvs, .threads = threads};
+    mb_load_options lo = {.require_uvs = require_uvs, .uv_set = uv_set, .threads = threads};
     return mb_mesh_load(path, &lo, m, err);
 }
 
@@ -381,12 +402,12 @@ int mb_cmd_bake(int argc, char **argv)
     double bbox_lo[2][3] = {{0}}, bbox_hi[2][3] = {{0}};
     double t0 = mb_seconds_now();
     mb_progress_update(&progress, "load", 0, 0);
-    if ((r = load_mesh(a.low.path, 1, a.opts.threads, &low, &err)) != MB_OK)
+    if ((r = load_mesh(a.low.path, 1, a.uv_set, a.opts.threads, &low, &err)) != MB_OK)
         goto done;
-    if (needs_high && (r = load_mesh(a.high.path, 0, a.opts.threads, &high, &err)) != MB_OK)
+    if (needs_high && (r = load_mesh(a.high.path, 0, 0, a.opts.threads, &high, &err)) != MB_OK)
         goto done;
     if (a.cage.path) {
-        if ((r = load_mesh(a.cage.path, 0, a.opts.threads, &cage, &err)) != MB_OK)
+        if ((r = load_mesh(a.cage.path, 0, a.uv_set, a.opts.threads, &cage, &err)) != MB_OK)
             goto done;
         a.opts.cage = &cage; /* mb_bake checks it against the low poly */
     }

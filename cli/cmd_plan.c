@@ -145,7 +145,7 @@ int mb_cmd_plan(int argc, char **argv)
     mb_mesh low = {0};
     mb_result r = bake_args_check_inputs(&a, 0, &err);
     if (r == MB_OK && a.low.path) {
-        mb_load_options lo = {.require_uvs = 1, .threads = a.opts.threads};
+        mb_load_options lo = {.require_uvs = 1, .uv_set = a.uv_set, .threads = a.opts.threads};
         r = mb_mesh_load(a.low.path, &lo, &low, &err);
     }
     mb_bake_plan plan;

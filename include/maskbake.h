@@ -287,6 +287,11 @@ typedef struct mb_gltf_export_options {
     float metallic_factor, roughness_factor;
     const char *material_name; /* default "maskbake" */
     int binary;            /* nonzero: write a .glb (the buffer embedded) */
+    int uv_set;            /* > 0 with lower_uvs: low->uvs is TEXCOORD_<uv_set> (the baked set)
+                              and the textures' texCoord is uv_set */
+    const float *const *lower_uvs; /* uv_set arrays of 6 * triangle_count per-corner UVs: the
+                                      low poly's TEXCOORD_0 .. TEXCOORD_<uv_set - 1>, in its
+                                      triangle order, written so the file keeps its sets */
 } mb_gltf_export_options;
 
 /* Writes the low poly as glTF 2.0 (path.gltf + path.bin, or .glb): POSITION, NORMAL (welded

@@ -1448,6 +1448,7 @@ struct CornerKey {
     float normal[3];
     float uv[2];
     float tangent[4];
+    uint32_t lower_uvs; // which distinct tuple of the lower UV sets' values this corner has
     bool operator==(const CornerKey &o) const { return std::memcmp(this, &o, sizeof *this) == 0; }
 };
 
@@ -1622,6 +1623,29 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
     const bool has_uvs = mesh->uvs != nullptr;
     const bool has_tangents = o->corner_tangents != nullptr;
     const bool has_colors = o->write_colors && mesh->colors;
+    const int texcoord = has_uvs && o->texcoord > 0 && o->lower_uvs ? o->texcoord : 0;
+    if (texcoord > 255)
+        return mb_error_set(err, MB_ERR_USAGE, "%s: UV set %d is past TEXCOORD_255", path, texcoord);
+
+    // Corners that share the baked UV but differ in a lower set are distinct glTF vertices: each
+    // corner's lower-set values are numbered, and the number joins the weld key.
+    std::vector<uint32_t> lower_id(texcoord ? 3 * nt : 0, 0);
+    std::vector<std::vector<float>> lower_tuples;
+    if (texcoord) {
+        std::map<std::vector<float>, uint32_t> tuple_ids;
+        std::vector<float> t(2 * size_t(texcoord));
+        for (size_t c = 0; c < 3 * nt; ++c) {
+            for (int set = 0; set < texcoord; ++set)
+                for (int k = 0; k < 2; ++k) {
+                    float x = o->lower_uvs[set][2 * c + size_t(k)];
+                    t[2 * size_t(set) + size_t(k)] = x == 0 ? 0.0f : x;
+                }
+            auto it = tuple_ids.emplace(t, uint32_t(lower_tuples.size()));
+            if (it.second)
+                lower_tuples.push_back(t);
+            lower_id[c] = it.first->second;
+        }
+    }
 
     // Weld corners into glTF vertices.
     std::unordered_map<CornerKey, uint32_t, CornerKeyHash> ids;
@@ -1629,6 +1653,7 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
     std::vector<uint32_t> corner_vertex(3 * nt);
     std::vector<uint32_t> source; // glTF vertex -> mesh vertex
     std::vector<float> pos, nrm, uvs, tan, col;
+    std::vector<std::vector<float>> lower{size_t(texcoord)};
     for (size_t c = 0; c < 3 * nt; ++c) {
         CornerKey k;
         std::memset(&k, 0, sizeof k); // padding bytes take part in hashing and comparison
@@ -1640,6 +1665,8 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
         }
         if (has_uvs)
             std::memcpy(k.uv, mesh->uvs + 2 * c, sizeof k.uv);
+        if (texcoord)
+            k.lower_uvs = lower_id[c];
         if (has_tangents) {
             std::memcpy(k.tangent, o->corner_tangents + 4 * c, sizeof k.tangent);
             normalize3(k.tangent);
@@ -1656,6 +1683,9 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
                 nrm.insert(nrm.end(), k.normal, k.normal + 3);
             if (has_uvs)
                 uvs.insert(uvs.end(), k.uv, k.uv + 2);
+            for (int set = 0; set < texcoord; ++set)
+                lower[size_t(set)].insert(lower[size_t(set)].end(), &lower_tuples[k.lower_uvs][2 * size_t(set)],
+                                          &lower_tuples[k.lower_uvs][2 * size_t(set)] + 2);
             if (has_tangents)
                 tan.insert(tan.end(), k.tangent, k.tangent + 4);
             if (has_colors)
@@ -1683,8 +1713,11 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
         prim.attributes["NORMAL"] = add_float_accessor(m, nrm, 3, TINYGLTF_TYPE_VEC3, false);
     if (has_tangents)
         prim.attributes["TANGENT"] = add_float_accessor(m, tan, 4, TINYGLTF_TYPE_VEC4, false);
+    for (int set = 0; set < texcoord; ++set)
+        prim.attributes["TEXCOORD_" + std::to_string(set)] =
+            add_float_accessor(m, lower[size_t(set)], 2, TINYGLTF_TYPE_VEC2, false);
     if (has_uvs)
-        prim.attributes["TEXCOORD_0"] = add_float_accessor(m, uvs, 2, TINYGLTF_TYPE_VEC2, false);
+        prim.attributes["TEXCOORD_" + std::to_string(texcoord)] = add_float_accessor(m, uvs, 2, TINYGLTF_TYPE_VEC2, false);
     if (has_colors)
         prim.attributes["COLOR_0"] = add_float_accessor(m, col, 4, TINYGLTF_TYPE_VEC4, false);
 
@@ -1795,10 +1828,14 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
             if (o->orm_uri) {
                 int t = add_texture(o->orm_uri, "orm");
                 gmat.occlusionTexture.index = t;
+                gmat.occlusionTexture.texCoord = texcoord;
                 gmat.pbrMetallicRoughness.metallicRoughnessTexture.index = t;
+                gmat.pbrMetallicRoughness.metallicRoughnessTexture.texCoord = texcoord;
             }
-            if (o->normal_uri)
+            if (o->normal_uri) {
                 gmat.normalTexture.index = add_texture(o->normal_uri, "normal");
+                gmat.normalTexture.texCoord = texcoord;
+            }
             tinygltf::Value::Object extras;
             if (o->mask_uri || o->orm_uri)
                 extras["hdrp_mask_map"] = tinygltf::Value(std::string(o->mask_uri ? o->mask_uri : "mask.png"));

@@ -79,6 +79,10 @@ typedef struct mb_gltf_write_options {
                                      material (replacing the mesh's) exists when orm_uri,
                                      normal_uri or has_factors is set */
     int binary;                   /* nonzero: GLB; also chosen by a ".glb" path */
+    int texcoord;                 /* > 0 with lower_uvs: mesh->uvs is TEXCOORD_<texcoord>, the set
+                                     the baked textures sample (their texCoord) */
+    const float *const *lower_uvs; /* texcoord arrays of 6 * triangle_count per-corner UVs,
+                                      written as TEXCOORD_0 .. TEXCOORD_<texcoord - 1> */
 } mb_gltf_write_options;
 
 /* Writes mesh as glTF 2.0: one node, one mesh, one primitive per used material (or one). glTF

@@ -55,6 +55,8 @@ mb_result mb_gltf_export(const char *path, const mb_mesh *low, const mb_gltf_exp
         w.roughness_factor = opts->roughness_factor;
         w.material_name = opts->material_name ? opts->material_name : "maskbake";
         w.binary = opts->binary;
+        w.texcoord = opts->uv_set;
+        w.lower_uvs = opts->lower_uvs;
         r = mb_gltf_write(path, &view, &w, err);
     }
     free(corner_normals);
