@@ -20,6 +20,7 @@
 
 typedef enum bake_type {
     T_PATH,          /* a bake_path */
+    T_NAME,          /* a name or index into a char[BAKE_NAME_MAX] */
     T_SIZE,          /* N or WxH into opts.width, opts.height */
     T_INT,           /* an int in [min, max] */
     T_POW2,          /* a power of two in [min, max] */
@@ -118,6 +119,9 @@ static const bake_option options[] = {
     {"uv-set", T_INT, F(uv_set), 0, 255, W_ALL, "N",
      "the low poly's (and cage's) UV set to bake onto: glTF TEXCOORD_N,\ne.g. 1 for a lightmap set; the exported "
      "glTF keeps sets 0..N and its\ntextures use texCoord N                          [0]", NULL},
+    {"material", T_NAME, F(material), 0, 0, W_ALL, "NAME|INDEX",
+     "bake only the low poly's triangles of this material (a name, or its\nindex in `maskbake info`); the maps "
+     "and the exported glTF hold\nthose triangles                                   [all]", NULL},
     {"max-miss", T_UNIT, F(max_miss), 0, 0, W_BAKE | W_JOB, "F",
      "fraction of covered texels whose projection may miss the high poly\nbefore the bake fails (exit 1) "
      "naming the likely cause        [0.5]", NULL},
@@ -469,6 +473,11 @@ static int apply_text(const bake_option *o, bake_args *a, const char *text, cons
         set_origin(p->origin, origin);
         return 0;
     }
+    case T_NAME:
+        if (!*text || strlen(text) >= BAKE_NAME_MAX)
+            return say(why, n, origin, "a name of 1..%d characters", BAKE_NAME_MAX - 1);
+        snprintf(field, BAKE_NAME_MAX, "%s", text);
+        return 0;
     case T_SIZE:
         return parse_size(text, &a->opts.width, &a->opts.height, origin, why, n);
     case T_INT:
@@ -585,6 +594,7 @@ static const struct {
     const char *expected;
 } type_json[] = {
     [T_PATH] = {J_STRING, "a path (string)"},
+    [T_NAME] = {J_STRING | J_INTEGER, "a name (string) or an index"},
     [T_SIZE] = {J_INTEGER | J_STRING, "a whole number or \"WxH\""},
     [T_INT] = {J_INTEGER, "a whole number"},
     [T_POW2] = {J_INTEGER, "a power of two"},

@@ -16,6 +16,7 @@
 
 #define BAKE_MAX_OUTPUTS 32
 #define BAKE_ORIGIN_MAX 96
+#define BAKE_NAME_MAX 128
 
 enum { BAKE_CMD_BAKE = 1, BAKE_CMD_PLAN = 2 };
 
@@ -34,6 +35,7 @@ typedef struct bake_args {
     mb_bake_options opts;           /* sizes, samples, distances, seed, threads, tiles, floor */
     double max_miss;                /* fraction of covered texels that may miss: 0.5 */
     int uv_set;                     /* the low poly's and cage's UV set baked onto (TEXCOORD_N) */
+    char material[BAKE_NAME_MAX];   /* --material: bake only this low-poly material; "" = all */
     double base_smoothness;         /* < 0: not given */
     mb_normal_convention normal_convention;
     int channels_exr, glb, quiet, no_dither, depth, json, force;

@@ -174,6 +174,56 @@ static const mb_output *output_of_layout(const bake_args *a, const char *layout)
     return NULL;
 }
 
+/* --material: the keep mask (one byte a triangle, caller frees) of the low poly's triangles of
+ * that material, a name or an index; *index is the material's. */
+static mb_result material_mask(const bake_args *a, const mb_mesh *low, size_t *index, unsigned char **keep,
+                               mb_error *err)
+{
+    *keep = NULL;
+    if (!low->triangle_materials || !low->material_count)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: has no materials, so --material %s selects nothing", a->low.path,
+                            a->material);
+    long i = -1;
+    if (!mb_cli_parse_int(a->material, 0, (long)low->material_count - 1, &i))
+        for (size_t m = 0; m < low->material_count && i < 0; ++m)
+            if (!strcmp(low->materials[m].name, a->material))
+                i = (long)m;
+    if (i < 0) {
+        char names[512] = "";
+        for (size_t m = 0, n = 0; m < low->material_count && n + 8 < sizeof names; ++m)
+            n += (size_t)snprintf(names + n, sizeof names - n, "%s%zu '%s'", m ? ", " : "", m, low->materials[m].name);
+        return mb_error_set(err, MB_ERR_INPUT, "%s: has no material '%s' (its materials: %s)", a->low.path,
+                            a->material, names);
+    }
+    *index = (size_t)i;
+    if (!(*keep = malloc(low->triangle_count ? low->triangle_count : 1)))
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", a->low.path);
+    size_t kept = 0;
+    for (size_t t = 0; t < low->triangle_count; ++t)
+        kept += ((*keep)[t] = low->triangle_materials[t] == (uint32_t)i);
+    if (kept)
+        return MB_OK;
+    free(*keep);
+    *keep = NULL;
+    return mb_error_set(err, MB_ERR_INPUT, "%s: material %ld '%s' has no triangles", a->low.path, i,
+                        low->materials[i].name);
+}
+
+/* Replaces *m by its triangles that keep marks. */
+static mb_result keep_triangles(mb_mesh *m, const unsigned char *keep, const char *path, mb_error *err)
+{
+    mb_mesh sub;
+    mb_result r = mb_mesh_select_triangles(m, keep, &sub, err);
+    if (r != MB_OK) {
+        char why[sizeof err->message];
+        snprintf(why, sizeof why, "%s", err->message);
+        return mb_error_set(err, r, "%s: %s", path, why);
+    }
+    mb_mesh_free(m);
+    *m = sub;
+    return MB_OK;
+}
+
 /* The glTF's material follows the same sources as the maps: the ORM map when written, else
  * the constant metallic and smoothness as factors. */
 static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mesh *low, mb_progress *progress,
@@ -187,7 +237,7 @@ static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mes
     go.orm_uri = orm ? orm->name : NULL;
     go.mask_uri = mask ? mask->name : NULL;
     go.normal_uri = normal ? normal->name : NULL;
-    go.material_name = "maskbake";
+    go.material_name = a->material[0] && low->materials ? low->materials[low->triangle_materials[0]].name : "maskbake";
     go.binary = a->glb;
     /* The file keeps TEXCOORD_0..N-1 next to the baked set N: each is read from the low poly in
      * the same triangle order, so the model still works with materials that sample them. */
@@ -196,7 +246,13 @@ static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mes
     for (int set = 0; set < a->uv_set && r == MB_OK; ++set) {
         mb_mesh m = {0};
         mb_load_options lo = {.uv_set = set, .threads = a->opts.threads};
-        if ((r = mb_mesh_load(a->low.path, &lo, &m, err)) == MB_OK && m.uvs && m.triangle_count == low->triangle_count) {
+        unsigned char *keep = NULL;
+        size_t material = 0;
+        if ((r = mb_mesh_load(a->low.path, &lo, &m, err)) == MB_OK && a->material[0] &&
+            (r = material_mask(a, &m, &material, &keep, err)) == MB_OK)
+            r = keep_triangles(&m, keep, a->low.path, err);
+        free(keep);
+        if (r == MB_OK && m.uvs && m.triangle_count == low->triangle_count) {
             lower[set] = m.uvs;
             m.uvs = NULL;
         } else if (r == MB_OK) {
@@ -325,9 +381,30 @@ static void name_inputs(const bake_args *a, mb_error *err)
 #define BACKFACE_WARN_FRACTION 0.05
 
 /* Warnings (also with --quiet) about a bake that ran but may not be what was meant. */
+/* Above this fraction of covered texels overlapping, a warning says how to bake apart. */
+#define OVERLAP_WARN_FRACTION 0.03
+
 static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mesh *low, mb_progress *progress)
 {
     char text[PATH_MAX + 400];
+    /* Several materials each laid out over the whole UV square (FlightHelmet) overlap wholesale;
+     * the first triangle wins each texel, so the maps mix the materials. */
+    if (!a->material[0] && (double)st->overlap_texels > OVERLAP_WARN_FRACTION * (double)st->covered_texels) {
+        const double pct = 100.0 * (double)st->overlap_texels / (double)st->covered_texels;
+        if (low->material_count > 1)
+            snprintf(text, sizeof text,
+                     "%s: %.1f%% of the covered texels (%llu of %llu) are covered by more than one triangle, and its "
+                     "%zu materials may each use the whole UV square: bake one at a time with --material NAME|INDEX "
+                     "(maskbake info lists them)", a->low.path, pct, (unsigned long long)st->overlap_texels,
+                     (unsigned long long)st->covered_texels, low->material_count);
+        else
+            snprintf(text, sizeof text,
+                     "%s: %.1f%% of the covered texels (%llu of %llu) are covered by more than one triangle "
+                     "(overlapping or mirrored UV islands): the first triangle's bake wins each; lay the islands "
+                     "out apart, or bake the parts one by one", a->low.path, pct,
+                     (unsigned long long)st->overlap_texels, (unsigned long long)st->covered_texels);
+        tell(progress, "warning", text);
+    }
     if (st->projection_hits && (double)st->backface_hits > BACKFACE_WARN_FRACTION * (double)st->projection_hits) {
         snprintf(text, sizeof text,
                  "%s: %llu of %llu projection hits (%.1f%%) met high-poly faces turned away from the low poly: the "
@@ -410,6 +487,16 @@ int mb_cmd_bake(int argc, char **argv)
         if ((r = load_mesh(a.cage.path, 0, a.uv_set, a.opts.threads, &cage, &err)) != MB_OK)
             goto done;
         a.opts.cage = &cage; /* mb_bake checks it against the low poly */
+    }
+    if (a.material[0]) { /* the bake sees only that material's triangles, the cage's alike */
+        unsigned char *keep = NULL;
+        size_t material = 0, keep_size = low.triangle_count;
+        if ((r = material_mask(&a, &low, &material, &keep, &err)) == MB_OK &&
+            (r = keep_triangles(&low, keep, a.low.path, &err)) == MB_OK && a.cage.path)
+            r = cage.triangle_count == keep_size ? keep_triangles(&cage, keep, a.cage.path, &err) : MB_OK;
+        free(keep);
+        if (r != MB_OK)
+            goto done;
     }
     double seconds_load = mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);

@@ -138,6 +138,12 @@ mb_result mb_mesh_alloc(mb_mesh *mesh, size_t vertex_count, size_t triangle_coun
 /* Deep copy. */
 mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err);
 
+/* A copy of the triangles t of src with keep[t] nonzero, in their order, and of only the
+ * vertices they use, in their order (so two meshes with one topology stay alike); UVs and
+ * triangle materials follow their triangles, the materials array is copied whole. Keeping no
+ * triangle is MB_ERR_USAGE. */
+mb_result mb_mesh_select_triangles(const mb_mesh *src, const unsigned char *keep, mb_mesh *dst, mb_error *err);
+
 /* Applies p' = s * R p + t to positions (and R to normals). rotation is row-major 3x3 or NULL. */
 void mb_mesh_transform(mb_mesh *mesh, double scale, const double rotation[9], const double translation[3]);
 

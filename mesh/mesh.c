@@ -96,6 +96,64 @@ mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err)
     return MB_OK;
 }
 
+mb_result mb_mesh_select_triangles(const mb_mesh *src, const unsigned char *keep, mb_mesh *dst, mb_error *err)
+{
+    memset(dst, 0, sizeof *dst);
+    size_t nt = 0, nv = 0;
+    for (size_t t = 0; t < src->triangle_count; ++t)
+        nt += keep[t] != 0;
+    if (nt == 0)
+        return mb_error_set(err, MB_ERR_USAGE, "no triangle selected of %zu", src->triangle_count);
+    uint32_t *new_index = alloc_array(src->vertex_count, sizeof *new_index);
+    if (!new_index)
+        return mb_error_set(err, MB_ERR_NOMEM, "out of memory selecting from %zu vertices", src->vertex_count);
+    for (size_t v = 0; v < src->vertex_count; ++v)
+        new_index[v] = UINT32_MAX;
+    for (size_t t = 0; t < src->triangle_count; ++t)
+        for (int k = 0; keep[t] && k < 3; ++k)
+            new_index[src->indices[3 * t + (size_t)k]] = 0;
+    for (size_t v = 0; v < src->vertex_count; ++v)
+        if (new_index[v] == 0)
+            new_index[v] = (uint32_t)nv++;
+    mb_mesh m;
+    mb_result r = mb_mesh_alloc(&m, nv, nt, src->normals != NULL, src->colors != NULL, src->uvs != NULL, err);
+    if (r == MB_OK && src->triangle_materials &&
+        (!(m.triangle_materials = alloc_array(nt, sizeof(uint32_t))) ||
+         !dup_array((void **)&m.materials, src->materials, src->material_count, sizeof(mb_material)))) {
+        mb_mesh_free(&m);
+        r = mb_error_set(err, MB_ERR_NOMEM, "out of memory selecting %zu triangles", nt);
+    }
+    if (r != MB_OK) {
+        free(new_index);
+        return r;
+    }
+    m.material_count = m.materials ? src->material_count : 0;
+    for (size_t v = 0; v < src->vertex_count; ++v) {
+        size_t w = new_index[v];
+        if (w == UINT32_MAX)
+            continue;
+        memcpy(m.positions + 3 * w, src->positions + 3 * v, 3 * sizeof(double));
+        if (src->normals)
+            memcpy(m.normals + 3 * w, src->normals + 3 * v, 3 * sizeof(float));
+        if (src->colors)
+            memcpy(m.colors + 4 * w, src->colors + 4 * v, 4 * sizeof(float));
+    }
+    for (size_t t = 0, o = 0; t < src->triangle_count; ++t) {
+        if (!keep[t])
+            continue;
+        for (int k = 0; k < 3; ++k)
+            m.indices[3 * o + (size_t)k] = new_index[src->indices[3 * t + (size_t)k]];
+        if (src->uvs)
+            memcpy(m.uvs + 6 * o, src->uvs + 6 * t, 6 * sizeof(float));
+        if (m.triangle_materials)
+            m.triangle_materials[o] = src->triangle_materials[t];
+        ++o;
+    }
+    free(new_index);
+    *dst = m;
+    return MB_OK;
+}
+
 void mb_mesh_transform(mb_mesh *mesh, double scale, const double rotation[9], const double translation[3])
 {
     static const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};

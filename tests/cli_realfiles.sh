@@ -26,6 +26,25 @@ doc = {"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh
                        {"buffer": 0, "byteOffset": 80, "byteLength": 32}, {"buffer": 0, "byteOffset": 112, "byteLength": 12}],
        "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}]}
 open(T + "/lightmap.gltf", "w").write(json.dumps(doc))
+
+# Two quads side by side, each its own material laid over the whole UV square, as FlightHelmet's
+# five materials are: one atlas would overlap wholesale.
+pos = struct.pack("<24f", -2, 0, -1, 0, 0, -1, 0, 0, 1, -2, 0, 1, 0, 0, -1, 2, 0, -1, 2, 0, 1, 0, 0, 1)
+uv = struct.pack("<16f", *([0, 0, 1, 0, 1, 1, 0, 1] * 2))
+idx = struct.pack("<12H", 0, 2, 1, 0, 3, 2, 4, 6, 5, 4, 7, 6)
+blob = pos + uv + idx
+doc = {"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+       "materials": [{"name": "left"}, {"name": "right"}],
+       "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0},
+                                  {"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 3, "material": 1}]}],
+       "accessors": [{"bufferView": 0, "componentType": 5126, "count": 8, "type": "VEC3", "min": [-2, 0, -1], "max": [2, 0, 1]},
+                     {"bufferView": 1, "componentType": 5126, "count": 8, "type": "VEC2"},
+                     {"bufferView": 2, "byteOffset": 0, "componentType": 5123, "count": 6, "type": "SCALAR"},
+                     {"bufferView": 2, "byteOffset": 12, "componentType": 5123, "count": 6, "type": "SCALAR"}],
+       "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 96}, {"buffer": 0, "byteOffset": 96, "byteLength": 64},
+                       {"buffer": 0, "byteOffset": 160, "byteLength": 24}],
+       "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}]}
+open(T + "/two_sets.gltf", "w").write(json.dumps(doc))
 PY
 
 # covered FILE : the covered texel count of a bake's summary line.
@@ -80,5 +99,35 @@ expect 3 "$MASKBAKE" bake --low "$T/lightmap.gltf" --high "$T/lightmap.gltf" --o
 grep -q "has no UV set 2" "$T/err" || fail "set 2: $(cat "$T/err")"
 [ ! -e "$T/set2/mask.png" ] || fail "set 2 wrote a mask"
 expect 2 "$MASKBAKE" bake --low "$T/lightmap.gltf" --out "$T/set256" --uv-set 256
+
+# Materials sharing one UV square: without --material the overlap is warned about once, with
+# the fix; --material bakes one material's triangles, by name or index, and exports only them.
+expect 0 "$MASKBAKE" bake --low "$T/two_sets.gltf" --high "$T/two_sets.gltf" --out "$T/mat_all" --size 32 \
+    --samples 4 --metallic 0
+[ "$(grep -c "covered by more than one triangle" "$T/err")" -eq 1 ] || fail "no single overlap warning: $(cat "$T/err")"
+grep -q "2 materials may each use the whole UV square: bake one at a time with --material NAME|INDEX" "$T/err" ||
+    fail "the warning lacks the fix: $(cat "$T/err")"
+grep -q "100.0% overlapping" "$T/out" || fail "summary: $(cat "$T/out")"
+for sel in right 1; do
+    expect 0 "$MASKBAKE" bake --low "$T/two_sets.gltf" --high "$T/two_sets.gltf" --out "$T/mat_$sel" --size 32 \
+        --samples 4 --metallic 0 --material "$sel"
+    ! grep -q "more than one triangle" "$T/err" || fail "--material $sel still warns: $(cat "$T/err")"
+    grep -q "1024 of 1024 texels covered (0.0% missed, 0.0% overlapping)" "$T/out" || fail "--material $sel: $(cat "$T/out")"
+    python3 - "$T/mat_$sel/model.gltf" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+pos = d["accessors"][d["meshes"][0]["primitives"][0]["attributes"]["POSITION"]]
+if not (len(d["materials"]) == 1 and d["materials"][0]["name"] == "right" and pos["min"][0] == 0 and pos["max"][0] == 2
+        and pos["count"] == 4):
+    sys.exit("FAIL: the export should hold the right quad only: %s %s" % (d["materials"], pos))
+PY
+    mb_validate_gltf "$T/mat_$sel/model.gltf"
+done
+cmp -s "$T/mat_right/mask.png" "$T/mat_1/mask.png" || fail "--material right and 1 differ"
+expect 3 "$MASKBAKE" bake --low "$T/two_sets.gltf" --high "$T/two_sets.gltf" --out "$T/mat_x" --size 32 --material nope
+grep -q "has no material 'nope' (its materials: 0 'left', 1 'right')" "$T/err" || fail "unknown material: $(cat "$T/err")"
+[ "$(wc -l <"$T/err")" -eq 1 ] || fail "not one line: $(cat "$T/err")"
+expect 3 "$MASKBAKE" bake --low "$T/lightmap.gltf" --high "$T/lightmap.gltf" --out "$T/mat_y" --size 32 --material 0
+grep -q "has no materials" "$T/err" || fail "material of a mesh without: $(cat "$T/err")"
 
 echo "cli_realfiles: ok"
