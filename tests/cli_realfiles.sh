@@ -94,6 +94,24 @@ for i in range(len(pos) // 3):
 PY
 mb_validate_gltf "$T/set1/model.gltf"
 
+# The PNG maps carry no colour-space chunk (README: "PNG colour space"): glTF says readers must
+# ignore one, and libpng-based importers that honour gAMA 1.0 would re-encode the data.
+python3 - "$T"/set1/*.png <<'PY'
+import struct, sys
+for path in sys.argv[1:]:
+    d = open(path, "rb").read()
+    if d[:8] != b"\x89PNG\r\n\x1a\n":
+        sys.exit("FAIL: %s is not a PNG" % path)
+    i, types = 8, []
+    while i < len(d):
+        n, = struct.unpack(">I", d[i:i + 4])
+        types.append(d[i + 4:i + 8].decode("latin-1"))
+        i += 12 + n
+    bad = [t for t in types if t in ("gAMA", "sRGB", "iCCP", "cHRM", "cICP")]
+    if bad or types[-1] != "IEND":
+        sys.exit("FAIL: %s has chunks %s" % (path, types))
+PY
+
 # A set the file lacks, and a set past glTF's, fail before any output.
 expect 3 "$MASKBAKE" bake --low "$T/lightmap.gltf" --high "$T/lightmap.gltf" --out "$T/set2" --size 32 --uv-set 2
 grep -q "has no UV set 2" "$T/err" || fail "set 2: $(cat "$T/err")"
