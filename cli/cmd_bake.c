@@ -126,6 +126,88 @@ static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_erro
 
 /* A note or warning on stderr, once: a line of text, or with --progress=json a JSON object
  * {"note": ...} / {"warning": ...} so the stream stays machine-readable. */
+/* Every file of a bake is written into a staging folder inside DIR and moved into place only
+ * once all are written, report.json last: a failed write (a full disk, a file-size limit)
+ * leaves the previous bake's files and report as they were, so the next bake still owns them. */
+typedef struct staging {
+    char dir[PATH_MAX];                         /* "" when no staging folder exists */
+    char *final_output[BAKE_MAX_OUTPUTS];       /* the outputs' own paths, while theirs point inside dir */
+    char final_fixed[FILE_FIXED][PATH_MAX];
+    const char *final_all[BAKE_MAX_OUTPUTS + FILE_FIXED]; /* files.all with the final paths */
+} staging;
+
+static const char *base_name(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    return slash ? slash + 1 : path;
+}
+
+static mb_result stage_begin(bake_args *a, run_files *f, staging *s, mb_error *err)
+{
+    memset(s, 0, sizeof *s);
+    if (snprintf(s->dir, sizeof s->dir, "%s/.maskbake-XXXXXX", a->out.path) >= (int)sizeof s->dir)
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", a->out.path);
+    if (!mkdtemp(s->dir)) {
+        int e = errno;
+        s->dir[0] = 0;
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create a staging folder: %s", a->out.path, strerror(e));
+    }
+    int n = 0;
+    for (int i = 0; i < a->output_count; ++i) {
+        size_t len = strlen(s->dir) + strlen(base_name(a->outputs[i].path)) + 2;
+        char *staged = malloc(len);
+        if (!staged)
+            return mb_error_set(err, MB_ERR_NOMEM, "out of memory");
+        snprintf(staged, len, "%s/%s", s->dir, base_name(a->outputs[i].path));
+        s->final_output[i] = a->outputs[i].path;
+        s->final_all[n++] = s->final_output[i];
+        a->outputs[i].path = staged;
+    }
+    for (int i = 0; i < FILE_FIXED; ++i) {
+        memcpy(s->final_fixed[i], f->fixed[i], PATH_MAX);
+        if (snprintf(f->fixed[i], sizeof f->fixed[i], "%s/%s", s->dir, base_name(s->final_fixed[i])) >=
+            (int)sizeof f->fixed[i])
+            return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", s->dir);
+        if (f->wanted[i])
+            s->final_all[n++] = s->final_fixed[i];
+    }
+    return MB_OK;
+}
+
+/* Moves the staged files into place (report.json last) when commit, then removes the staging
+ * folder with whatever is left in it, and gives the outputs their own paths back. */
+static mb_result stage_end(bake_args *a, run_files *f, staging *s, int commit, mb_error *err)
+{
+    mb_result r = MB_OK;
+    if (!s->dir[0])
+        return r;
+    for (int i = 0; i < a->output_count && s->final_output[i]; ++i) {
+        if (commit && r == MB_OK && rename(a->outputs[i].path, s->final_output[i]) != 0)
+            r = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot move into place: %s", s->final_output[i], strerror(errno));
+        unlink(a->outputs[i].path);
+        free(a->outputs[i].path);
+        a->outputs[i].path = s->final_output[i];
+    }
+    for (int i = 0; i < FILE_FIXED; ++i) { /* FILE_REPORT is the last */
+        if (commit && r == MB_OK && f->wanted[i] && access(f->fixed[i], F_OK) == 0 &&
+            rename(f->fixed[i], s->final_fixed[i]) != 0)
+            r = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot move into place: %s", s->final_fixed[i], strerror(errno));
+        unlink(f->fixed[i]);
+        memcpy(f->fixed[i], s->final_fixed[i], PATH_MAX);
+    }
+    rmdir(s->dir);
+    /* A failed write names the file it was writing by its own path, not the staged one. */
+    char *at = commit || !err ? NULL : strstr(err->message, s->dir);
+    size_t dl = strlen(s->dir);
+    if (at && at[dl] == '/') {
+        const size_t ol = strlen(a->out.path);
+        memmove(at + ol, at + dl, strlen(at + dl) + 1);
+        memcpy(at, a->out.path, ol);
+    }
+    s->dir[0] = 0;
+    return r;
+}
+
 static void tell(mb_progress *progress, const char *kind, const char *text)
 {
     mb_progress_finish(progress);
@@ -459,6 +541,12 @@ int mb_cmd_bake(int argc, char **argv)
         bake_args_free(&a);
         return mb_cli_fail(CMD, r, &err);
     }
+    staging stage;
+    if ((r = stage_begin(&a, &files, &stage, &err)) != MB_OK) {
+        stage_end(&a, &files, &stage, 0, &err);
+        bake_args_free(&a);
+        return mb_cli_fail(CMD, r, &err);
+    }
 
     mb_progress progress;
     mb_progress_init(&progress, a.progress, stderr);
@@ -551,13 +639,14 @@ int mb_cmd_bake(int argc, char **argv)
     report.low = a.low.path;
     report.high = a.high.path;
     report.cage = a.cage.path;
-    report.outputs = files.all;
+    report.outputs = stage.final_all;
     report.output_count = files.count;
     report.seconds_load = seconds_load;
     report.seconds_write = seconds_write;
     report.seconds_total = mb_seconds_now() - t_start;
     report.peak_rss_bytes = mb_peak_rss_bytes();
-    if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK)
+    if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK ||
+        (r = stage_end(&a, &files, &stage, 1, &err)) != MB_OK)
         goto done;
     mb_progress_update(&progress, "write", 1, mb_seconds_now() - t0);
     mb_progress_finish(&progress);
@@ -569,6 +658,7 @@ int mb_cmd_bake(int argc, char **argv)
                (double)(st->rays_ao + st->rays_projection) * 1e-6, mb_seconds_now() - t_start, a.out.path);
 
 done:
+    stage_end(&a, &files, &stage, 0, r == MB_OK ? NULL : &err);
     mb_progress_finish(&progress);
     mb_bake_result_free(&res);
     mb_mesh_free(&low);

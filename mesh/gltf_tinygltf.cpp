@@ -1586,7 +1586,8 @@ mb_result write_model(const char *path, tinygltf::Model &model, bool binary, mb_
     ok = ok && stat(tmp_gltf.c_str(), &st) == 0 && st.st_size > 0;
     mb_result res = MB_OK;
     if (!ok)
-        res = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write (temporary files in %s)", path, tdir.c_str());
+        res = mb_error_set(err, MB_ERR_OUTPUT, "%s: write failed: the file came out short or missing (no space left "
+                           "on the device, or a file-size limit)", path);
     if (res == MB_OK)
         res = mb_commit_file(tmp_bin.c_str(), (dir + bin_name).c_str(), err);
     if (res == MB_OK)
