@@ -128,6 +128,88 @@ static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_erro
 
 /* A note or warning on stderr, once: a line of text, or with --progress=json a JSON object
  * {"note": ...} / {"warning": ...} so the stream stays machine-readable. */
+/* Every file of a bake is written into a staging folder inside DIR and moved into place only
+ * once all are written, report.json last: a failed write (a full disk, a file-size limit)
+ * leaves the previous bake's files and report as they were, so the next bake still owns them. */
+typedef struct staging {
+    char dir[PATH_MAX];                         /* "" when no staging folder exists */
+    char *final_output[BAKE_MAX_OUTPUTS];       /* the outputs' own paths, while theirs point inside dir */
+    char final_fixed[FILE_FIXED][PATH_MAX];
+    const char *final_all[BAKE_MAX_OUTPUTS + FILE_FIXED]; /* files.all with the final paths */
+} staging;
+
+static const char *base_name(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    return slash ? slash + 1 : path;
+}
+
+static mb_result stage_begin(bake_args *a, run_files *f, staging *s, mb_error *err)
+{
+    memset(s, 0, sizeof *s);
+    if (snprintf(s->dir, sizeof s->dir, "%s/.maskbake-XXXXXX", a->out.path) >= (int)sizeof s->dir)
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", a->out.path);
+    if (!mkdtemp(s->dir)) {
+        int e = errno;
+        s->dir[0] = 0;
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create a staging folder: %s", a->out.path, strerror(e));
+    }
+    int n = 0;
+    for (int i = 0; i < a->output_count; ++i) {
+        size_t len = strlen(s->dir) + strlen(base_name(a->outputs[i].path)) + 2;
+        char *staged = malloc(len);
+        if (!staged)
+            return mb_error_set(err, MB_ERR_NOMEM, "out of memory");
+        snprintf(staged, len, "%s/%s", s->dir, base_name(a->outputs[i].path));
+        s->final_output[i] = a->outputs[i].path;
+        s->final_all[n++] = s->final_output[i];
+        a->outputs[i].path = staged;
+    }
+    for (int i = 0; i < FILE_FIXED; ++i) {
+        memcpy(s->final_fixed[i], f->fixed[i], PATH_MAX);
+        if (snprintf(f->fixed[i], sizeof f->fixed[i], "%s/%s", s->dir, base_name(s->final_fixed[i])) >=
+            (int)sizeof f->fixed[i])
+            return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", s->dir);
+        if (f->wanted[i])
+            s->final_all[n++] = s->final_fixed[i];
+    }
+    return MB_OK;
+}
+
+/* Moves the staged files into place (report.json last) when commit, then removes the staging
+ * folder with whatever is left in it, and gives the outputs their own paths back. */
+static mb_result stage_end(bake_args *a, run_files *f, staging *s, int commit, mb_error *err)
+{
+    mb_result r = MB_OK;
+    if (!s->dir[0])
+        return r;
+    for (int i = 0; i < a->output_count && s->final_output[i]; ++i) {
+        if (commit && r == MB_OK && rename(a->outputs[i].path, s->final_output[i]) != 0)
+            r = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot move into place: %s", s->final_output[i], strerror(errno));
+        unlink(a->outputs[i].path);
+        free(a->outputs[i].path);
+        a->outputs[i].path = s->final_output[i];
+    }
+    for (int i = 0; i < FILE_FIXED; ++i) { /* FILE_REPORT is the last */
+        if (commit && r == MB_OK && f->wanted[i] && access(f->fixed[i], F_OK) == 0 &&
+            rename(f->fixed[i], s->final_fixed[i]) != 0)
+            r = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot move into place: %s", s->final_fixed[i], strerror(errno));
+        unlink(f->fixed[i]);
+        memcpy(f->fixed[i], s->final_fixed[i], PATH_MAX);
+    }
+    rmdir(s->dir);
+    /* A failed write names the file it was writing by its own path, not the staged one. */
+    char *at = commit || !err ? NULL : strstr(err->message, s->dir);
+    size_t dl = strlen(s->dir);
+    if (at && at[dl] == '/') {
+        const size_t ol = strlen(a->out.path);
+        memmove(at + ol, at + dl, strlen(at + dl) + 1);
+        memcpy(at, a->out.path, ol);
+    }
+    s->dir[0] = 0;
+    return r;
+}
+
 static void tell(mb_progress *progress, const char *kind, const char *text)
 {
     mb_progress_finish(progress);
@@ -176,6 +258,56 @@ static const mb_output *output_of_layout(const bake_args *a, const char *layout)
     return NULL;
 }
 
+/* --material: the keep mask (one byte a triangle, caller frees) of the low poly's triangles of
+ * that material, a name or an index; *index is the material's. */
+static mb_result material_mask(const bake_args *a, const mb_mesh *low, size_t *index, unsigned char **keep,
+                               mb_error *err)
+{
+    *keep = NULL;
+    if (!low->triangle_materials || !low->material_count)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: has no materials, so --material %s selects nothing", a->low.path,
+                            a->material);
+    long i = -1;
+    if (!mb_cli_parse_int(a->material, 0, (long)low->material_count - 1, &i))
+        for (size_t m = 0; m < low->material_count && i < 0; ++m)
+            if (!strcmp(low->materials[m].name, a->material))
+                i = (long)m;
+    if (i < 0) {
+        char names[512] = "";
+        for (size_t m = 0, n = 0; m < low->material_count && n + 8 < sizeof names; ++m)
+            n += (size_t)snprintf(names + n, sizeof names - n, "%s%zu '%s'", m ? ", " : "", m, low->materials[m].name);
+        return mb_error_set(err, MB_ERR_INPUT, "%s: has no material '%s' (its materials: %s)", a->low.path,
+                            a->material, names);
+    }
+    *index = (size_t)i;
+    if (!(*keep = malloc(low->triangle_count ? low->triangle_count : 1)))
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", a->low.path);
+    size_t kept = 0;
+    for (size_t t = 0; t < low->triangle_count; ++t)
+        kept += ((*keep)[t] = low->triangle_materials[t] == (uint32_t)i);
+    if (kept)
+        return MB_OK;
+    free(*keep);
+    *keep = NULL;
+    return mb_error_set(err, MB_ERR_INPUT, "%s: material %ld '%s' has no triangles", a->low.path, i,
+                        low->materials[i].name);
+}
+
+/* Replaces *m by its triangles that keep marks. */
+static mb_result keep_triangles(mb_mesh *m, const unsigned char *keep, const char *path, mb_error *err)
+{
+    mb_mesh sub;
+    mb_result r = mb_mesh_select_triangles(m, keep, &sub, err);
+    if (r != MB_OK) {
+        char why[sizeof err->message];
+        snprintf(why, sizeof why, "%s", err->message);
+        return mb_error_set(err, r, "%s: %s", path, why);
+    }
+    mb_mesh_free(m);
+    *m = sub;
+    return MB_OK;
+}
+
 /* The glTF's material follows the same sources as the maps: the ORM map when written, else
  * the constant metallic and smoothness as factors. */
 static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mesh *low, mb_progress *progress,
@@ -189,9 +321,32 @@ static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mes
     go.orm_uri = orm ? orm->name : NULL;
     go.mask_uri = mask ? mask->name : NULL;
     go.normal_uri = normal ? normal->name : NULL;
-    go.material_name = "maskbake";
+    go.material_name = a->material[0] && low->materials ? low->materials[low->triangle_materials[0]].name : "maskbake";
     go.binary = a->glb;
-    if (!orm) {
+    /* The file keeps TEXCOORD_0..N-1 next to the baked set N: each is read from the low poly in
+     * the same triangle order, so the model still works with materials that sample them. */
+    float *lower[256] = {0};
+    mb_result r = MB_OK;
+    for (int set = 0; set < a->uv_set && r == MB_OK; ++set) {
+        mb_mesh m = {0};
+        mb_load_options lo = {.uv_set = set, .threads = a->opts.threads};
+        unsigned char *keep = NULL;
+        size_t material = 0;
+        if ((r = mb_mesh_load(a->low.path, &lo, &m, err)) == MB_OK && a->material[0] &&
+            (r = material_mask(a, &m, &material, &keep, err)) == MB_OK)
+            r = keep_triangles(&m, keep, a->low.path, err);
+        free(keep);
+        if (r == MB_OK && m.uvs && m.triangle_count == low->triangle_count) {
+            lower[set] = m.uvs;
+            m.uvs = NULL;
+        } else if (r == MB_OK) {
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: has no TEXCOORD_%d for the exported glTF", a->low.path, set);
+        }
+        mb_mesh_free(&m);
+    }
+    go.uv_set = a->uv_set;
+    go.lower_uvs = (const float *const *)lower;
+    if (r == MB_OK && !orm) {
         float metallic = 1, smoothness = 0;
         int m = mb_source_is_constant(&a->channels.source[MB_CH_METALLIC], &metallic);
         int s = mb_source_is_constant(&a->channels.source[MB_CH_SMOOTHNESS], &smoothness);
@@ -205,7 +360,11 @@ static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mes
         go.metallic_factor = m ? metallic : 1.0f;
         go.roughness_factor = s ? 1.0f - smoothness : 1.0f;
     }
-    return mb_gltf_export(f->fixed[FILE_MODEL], low, &go, err);
+    if (r == MB_OK)
+        r = mb_gltf_export(f->fixed[FILE_MODEL], low, &go, err);
+    for (int set = 0; set < a->uv_set; ++set)
+        free(lower[set]);
+    return r;
 }
 
 /* The images the outputs read, decoded at the bake's size (resampled where another). */
@@ -306,9 +465,30 @@ static void name_inputs(const bake_args *a, mb_error *err)
 #define BACKFACE_WARN_FRACTION 0.05
 
 /* Warnings (also with --quiet) about a bake that ran but may not be what was meant. */
+/* Above this fraction of covered texels overlapping, a warning says how to bake apart. */
+#define OVERLAP_WARN_FRACTION 0.03
+
 static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mesh *low, mb_progress *progress)
 {
     char text[PATH_MAX + 400];
+    /* Several materials each laid out over the whole UV square (FlightHelmet) overlap wholesale;
+     * the first triangle wins each texel, so the maps mix the materials. */
+    if (!a->material[0] && (double)st->overlap_texels > OVERLAP_WARN_FRACTION * (double)st->covered_texels) {
+        const double pct = 100.0 * (double)st->overlap_texels / (double)st->covered_texels;
+        if (low->material_count > 1)
+            snprintf(text, sizeof text,
+                     "%s: %.1f%% of the covered texels (%llu of %llu) are covered by more than one triangle, and its "
+                     "%zu materials may each use the whole UV square: bake one at a time with --material NAME|INDEX "
+                     "(maskbake info lists them)", a->low.path, pct, (unsigned long long)st->overlap_texels,
+                     (unsigned long long)st->covered_texels, low->material_count);
+        else
+            snprintf(text, sizeof text,
+                     "%s: %.1f%% of the covered texels (%llu of %llu) are covered by more than one triangle "
+                     "(overlapping or mirrored UV islands): the first triangle's bake wins each; lay the islands "
+                     "out apart, or bake the parts one by one", a->low.path, pct,
+                     (unsigned long long)st->overlap_texels, (unsigned long long)st->covered_texels);
+        tell(progress, "warning", text);
+    }
     if (st->projection_hits && (double)st->backface_hits > BACKFACE_WARN_FRACTION * (double)st->projection_hits) {
         snprintf(text, sizeof text,
                  "%s: %llu of %llu projection hits (%.1f%%) met high-poly faces turned away from the low poly: the "
@@ -334,9 +514,9 @@ static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mes
     }
 }
 
-static mb_result load_mesh(const char *path, int require_uvs, int threads, mb_mesh *m, mb_error *err)
+static mb_result load_mesh(const char *path, int require_uvs, int uv_set, int threads, mb_mesh *m, mb_error *err)
 {
-    mb_load_options lo = {.require_uvs = require_uvs, .threads = threads};
+    mb_load_options lo = {.require_uvs = require_uvs, .uv_set = uv_set, .threads = threads};
     return mb_mesh_load(path, &lo, m, err);
 }
 
@@ -373,6 +553,12 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         (r = check_overwrite(&a, &files, &err)) != MB_OK || (r = prepare_out_dir(a.out.path, &err)) != MB_OK) {
         return mb_cli_fail(CMD, r, &err);
     }
+    staging stage;
+    if ((r = stage_begin(&a, &files, &stage, &err)) != MB_OK) {
+        stage_end(&a, &files, &stage, 0, &err);
+        bake_args_free(&a);
+        return mb_cli_fail(CMD, r, &err);
+    }
 
     mb_progress progress;
     mb_progress_init(&progress, a.progress, stderr);
@@ -393,15 +579,25 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     double bbox_lo[2][3] = {{0}}, bbox_hi[2][3] = {{0}};
     double t0 = mb_seconds_now();
     mb_progress_update(&progress, "load", 0, 0);
-    if ((r = load_mesh(a.low.path, 1, a.opts.threads, &low, &err)) != MB_OK)
+    if ((r = load_mesh(a.low.path, 1, a.uv_set, a.opts.threads, &low, &err)) != MB_OK)
         goto done;
     const mb_mesh *high_mesh = loaded_high ? loaded_high : &high;
-    if (needs_high && !parts && !loaded_high && (r = load_mesh(a.high.path, 0, a.opts.threads, &high, &err)) != MB_OK)
+    if (needs_high && !parts && !loaded_high && (r = load_mesh(a.high.path, 0, 0, a.opts.threads, &high, &err)) != MB_OK)
         goto done;
     if (a.cage.path) {
-        if ((r = load_mesh(a.cage.path, 0, a.opts.threads, &cage, &err)) != MB_OK)
+        if ((r = load_mesh(a.cage.path, 0, a.uv_set, a.opts.threads, &cage, &err)) != MB_OK)
             goto done;
         a.opts.cage = &cage; /* mb_bake checks it against the low poly */
+    }
+    if (a.material[0]) { /* the bake sees only that material's triangles, the cage's alike */
+        unsigned char *keep = NULL;
+        size_t material = 0, keep_size = low.triangle_count;
+        if ((r = material_mask(&a, &low, &material, &keep, &err)) == MB_OK &&
+            (r = keep_triangles(&low, keep, a.low.path, &err)) == MB_OK && a.cage.path)
+            r = cage.triangle_count == keep_size ? keep_triangles(&cage, keep, a.cage.path, &err) : MB_OK;
+        free(keep);
+        if (r != MB_OK)
+            goto done;
     }
     double seconds_load = mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
@@ -469,13 +665,14 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     report.low = a.low.path;
     report.high = a.high.path;
     report.cage = a.cage.path;
-    report.outputs = files.all;
+    report.outputs = stage.final_all;
     report.output_count = files.count;
     report.seconds_load = seconds_load;
     report.seconds_write = seconds_write;
     report.seconds_total = mb_seconds_now() - t_start;
     report.peak_rss_bytes = mb_peak_rss_bytes();
-    if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK)
+    if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK ||
+        (r = stage_end(&a, &files, &stage, 1, &err)) != MB_OK)
         goto done;
     mb_progress_update(&progress, "write", 1, mb_seconds_now() - t0);
     mb_progress_finish(&progress);
@@ -487,6 +684,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
                (double)(st->rays_ao + st->rays_projection) * 1e-6, mb_seconds_now() - t_start, a.out.path);
 
 done:
+    stage_end(&a, &files, &stage, 0, r == MB_OK ? NULL : &err);
     mb_progress_finish(&progress);
     mb_bake_result_free(&res);
     mb_mesh_free(&low);

@@ -138,6 +138,12 @@ mb_result mb_mesh_alloc(mb_mesh *mesh, size_t vertex_count, size_t triangle_coun
 /* Deep copy. */
 mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err);
 
+/* A copy of the triangles t of src with keep[t] nonzero, in their order, and of only the
+ * vertices they use, in their order (so two meshes with one topology stay alike); UVs and
+ * triangle materials follow their triangles, the materials array is copied whole. Keeping no
+ * triangle is MB_ERR_USAGE. */
+mb_result mb_mesh_select_triangles(const mb_mesh *src, const unsigned char *keep, mb_mesh *dst, mb_error *err);
+
 /* Applies p' = s * R p + t to positions (and R to normals). rotation is row-major 3x3 or NULL. */
 void mb_mesh_transform(mb_mesh *mesh, double scale, const double rotation[9], const double translation[3]);
 
@@ -287,6 +293,11 @@ typedef struct mb_gltf_export_options {
     float metallic_factor, roughness_factor;
     const char *material_name; /* default "maskbake" */
     int binary;            /* nonzero: write a .glb (the buffer embedded) */
+    int uv_set;            /* > 0 with lower_uvs: low->uvs is TEXCOORD_<uv_set> (the baked set)
+                              and the textures' texCoord is uv_set */
+    const float *const *lower_uvs; /* uv_set arrays of 6 * triangle_count per-corner UVs: the
+                                      low poly's TEXCOORD_0 .. TEXCOORD_<uv_set - 1>, in its
+                                      triangle order, written so the file keeps its sets */
 } mb_gltf_export_options;
 
 /* Writes the low poly as glTF 2.0 (path.gltf + path.bin, or .glb): POSITION, NORMAL (welded
