@@ -77,10 +77,14 @@ add_executable(maskbake-fixtures ${CMAKE_SOURCE_DIR}/fixtures/generate.c)
 target_link_libraries(maskbake-fixtures PRIVATE mb_fixtures)
 
 # The command-line front end.
+# Its pieces are a static library too, so the job-file fuzz target drives the very parser.
 file(GLOB MB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.c)
-add_executable(maskbake ${MB_CLI_SOURCES})
-target_include_directories(maskbake PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(maskbake PRIVATE libmaskbake PkgConfig::JANSSON PkgConfig::XXHASH)
+list(FILTER MB_CLI_SOURCES EXCLUDE REGEX "/cli/main\\.c$")
+add_library(mb_cli STATIC ${MB_CLI_SOURCES})
+target_include_directories(mb_cli PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(mb_cli PUBLIC libmaskbake PkgConfig::JANSSON PkgConfig::XXHASH)
+add_executable(maskbake ${CMAKE_SOURCE_DIR}/cli/main.c)
+target_link_libraries(maskbake PRIVATE mb_cli)
 
 if(MB_BUILD_TESTS)
   enable_testing()

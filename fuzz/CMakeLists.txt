@@ -5,7 +5,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/targets.cmake)
 
 add_library(mb_fuzz_util STATIC ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_util.c)
 target_include_directories(mb_fuzz_util PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(mb_fuzz_util PUBLIC libmaskbake)
+target_link_libraries(mb_fuzz_util PUBLIC libmaskbake mb_cli)
 
 foreach(name ${MB_FUZZ_TARGETS})
   add_executable(fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.c)

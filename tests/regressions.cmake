@@ -7,7 +7,7 @@ include(${CMAKE_SOURCE_DIR}/fuzz/targets.cmake)
 
 add_library(mb_fuzz_replay STATIC ${CMAKE_SOURCE_DIR}/fuzz/fuzz_util.c)
 target_include_directories(mb_fuzz_replay PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(mb_fuzz_replay PUBLIC libmaskbake)
+target_link_libraries(mb_fuzz_replay PUBLIC libmaskbake mb_cli)
 
 add_executable(mb_fuzz_seeds ${CMAKE_SOURCE_DIR}/fuzz/make_seeds.c)
 target_link_libraries(mb_fuzz_seeds PRIVATE mb_fixtures)

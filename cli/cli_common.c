@@ -1,0 +1,63 @@
+/* cli_common.c - the pieces every subcommand shares (declared in cli/cli.h): the one-line
+ * error and usage-error printers, the shared getopt fallbacks and the number parsers. */
+#include "cli/cli.h"
+
+#include <errno.h>
+#include <getopt.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int mb_cli_fail(const char *command, mb_result r, const mb_error *err)
+{
+    fprintf(stderr, "maskbake %s: %s\n", command,
+            err && err->message[0] ? err->message : mb_result_string(r));
+    return mb_result_exit_code(r);
+}
+
+int mb_cli_usage_error(const char *command, const char *fmt, ...)
+{
+    va_list ap;
+    fprintf(stderr, "maskbake %s: ", command);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, " (see 'maskbake %s --help')\n", command);
+    return 2;
+}
+
+int mb_cli_option_default(const char *command, int c, char **argv, void (*print_help)(void))
+{
+    if (c == 'h') {
+        print_help();
+        return 0;
+    }
+    if (c == ':')
+        return mb_cli_usage_error(command, "option '%s' needs a value", argv[optind - 1]);
+    return mb_cli_usage_error(command, "unknown option '%s'", argv[optind - 1]);
+}
+
+int mb_cli_parse_int(const char *text, long min, long max, long *out)
+{
+    char *end = NULL;
+    errno = 0;
+    long v = strtol(text, &end, 10);
+    if (errno || end == text || *end || v < min || v > max)
+        return 0;
+    *out = v;
+    return 1;
+}
+
+int mb_cli_parse_double(const char *text, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(text, &end);
+    if (errno || end == text || *end || !isfinite(v))
+        return 0;
+    *out = v;
+    return 1;
+}
