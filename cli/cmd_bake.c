@@ -147,7 +147,9 @@ static const char *base_name(const char *path)
 static mb_result stage_begin(bake_args *a, run_files *f, staging *s, mb_error *err)
 {
     memset(s, 0, sizeof *s);
-    if (snprintf(s->dir, sizeof s->dir, "%s/.maskbake-XXXXXX", a->out.path) >= (int)sizeof s->dir)
+    /* The pid in the name lets a batch that stops this process find and remove the folder. */
+    if (snprintf(s->dir, sizeof s->dir, "%s/.maskbake-%ld-XXXXXX", a->out.path, (long)getpid()) >=
+        (int)sizeof s->dir)
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", a->out.path);
     if (!mkdtemp(s->dir)) {
         int e = errno;

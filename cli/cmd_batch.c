@@ -358,20 +358,36 @@ static void event(int json, const batch_job *b, const char *what)
     json_decref(o);
 }
 
-/* Removes the temp files (NAME.tmp-PID, core/files.c) a stopped child left in its folder. */
+/* Removes what a stopped child left in its folder: temp files (NAME.tmp-PID, core/files.c) and
+ * its staging folder (.maskbake-PID-XXXXXX, cli/cmd_bake.c) with the files inside it. */
 static void remove_temp_files(const char *dir, pid_t pid)
 {
     DIR *d = opendir(dir);
     if (!d)
         return;
-    char tail[32], path[PATH_MAX];
+    char tail[32], stage[48], path[PATH_MAX];
     snprintf(tail, sizeof tail, ".tmp-%ld", (long)pid);
+    snprintf(stage, sizeof stage, ".maskbake-%ld-", (long)pid);
     struct dirent *e;
     while ((e = readdir(d))) {
         size_t n = strlen(e->d_name), t = strlen(tail);
-        if (n > t && !strcmp(e->d_name + n - t, tail) && snprintf(path, sizeof path, "%s/%s", dir, e->d_name) <
-                                                             (int)sizeof path)
+        if (snprintf(path, sizeof path, "%s/%s", dir, e->d_name) >= (int)sizeof path)
+            continue;
+        if (n > t && !strcmp(e->d_name + n - t, tail))
             remove(path);
+        else if (!strncmp(e->d_name, stage, strlen(stage))) {
+            remove_temp_files(path, pid); /* the staged files are NAME.tmp-PID or final names */
+            DIR *sd = opendir(path);
+            struct dirent *f;
+            char inner[PATH_MAX];
+            while (sd && (f = readdir(sd)))
+                if (strcmp(f->d_name, ".") && strcmp(f->d_name, "..") &&
+                    snprintf(inner, sizeof inner, "%s/%s", path, f->d_name) < (int)sizeof inner)
+                    remove(inner);
+            if (sd)
+                closedir(sd);
+            rmdir(path);
+        }
     }
     closedir(d);
 }

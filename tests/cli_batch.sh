@@ -137,7 +137,7 @@ wait $pid || rc=$?
 python3 -c 'import json,sys; b=json.load(open(sys.argv[1])); assert b["stopped"] and b["jobs"][0]["status"]=="ok", b' \
     "$W/batch.json" || fail "SIGTERM: batch.json does not say stopped with the first job ok"
 [ -f "$W/slow/s1/mask.png" ] && [ -f "$W/slow/s1/stamp.json" ] || fail "SIGTERM: a finished job's outputs are gone"
-left=$(find "$W" -name '*.tmp-*' -o -name '*#jobs*')
+left=$(find "$W" -name '*.tmp-*' -o -name '*#jobs*' -o -name '.maskbake-*')
 [ -z "$left" ] || fail "SIGTERM left temp files: $left"
 for i in 2 3 4 5 6; do
     [ ! -f "$W/slow/s$i/stamp.json" ] || [ -f "$W/slow/s$i/report.json" ] || fail "s$i: a stamp without its outputs"
