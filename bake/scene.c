@@ -144,9 +144,19 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
     /* Robust: rays must not leak through shared edges of a sculpt (it forces the static builder).
      * Context filters: projection rays may carry one (project.c skips back faces with it); rays
      * without one (every AO ray) are not affected. */
-    rtcSetSceneFlags(s->scene, (enum RTCSceneFlags)((opts->not_robust ? RTC_SCENE_FLAG_NONE : RTC_SCENE_FLAG_ROBUST) |
+    if (opts->bvh & ~(MB_SCENE_NOT_ROBUST | MB_SCENE_COMPACT | MB_SCENE_QUALITY_MASK)) {
+        mb_scene_free(s);
+        return mb_error_set(err, MB_ERR_USAGE, "scene: unknown BVH flags 0x%x", opts->bvh);
+    }
+    rtcSetSceneFlags(s->scene, (enum RTCSceneFlags)(((opts->bvh & MB_SCENE_NOT_ROBUST) ? RTC_SCENE_FLAG_NONE
+                                                                                       : RTC_SCENE_FLAG_ROBUST) |
+                                                    ((opts->bvh & MB_SCENE_COMPACT) ? RTC_SCENE_FLAG_COMPACT
+                                                                                    : RTC_SCENE_FLAG_NONE) |
                                                     RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION));
-    rtcSetSceneBuildQuality(s->scene, opts->not_robust ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
+    const unsigned quality = opts->bvh & MB_SCENE_QUALITY_MASK;
+    rtcSetSceneBuildQuality(s->scene, quality == MB_SCENE_QUALITY_LOW    ? RTC_BUILD_QUALITY_LOW
+                                      : quality == MB_SCENE_QUALITY_HIGH ? RTC_BUILD_QUALITY_HIGH
+                                                                         : RTC_BUILD_QUALITY_MEDIUM);
     if (opts->progress)
         rtcSetSceneProgressMonitorFunction(s->scene, scene_progress_callback, s);
 

@@ -27,14 +27,25 @@
 #define MB_SCENE_MASK_HIGH 0x1u
 #define MB_SCENE_MASK_FLOOR 0x2u
 
+/* mb_scene_options.bvh: how Embree builds the BVH; zero is the default (robust, MEDIUM quality,
+ * leaves holding vertex copies), which NOTES-perf.md measured as the lowest build + trace time.
+ * Under RTC_SCENE_FLAG_ROBUST Embree builds HIGH as MEDIUM (no spatial splits); LOW is its
+ * Morton builder either way. */
+#define MB_SCENE_NOT_ROBUST 0x1u      /* drop RTC_SCENE_FLAG_ROBUST: measurements only, since robust
+                                         mode keeps rays from leaking through shared edges */
+#define MB_SCENE_COMPACT 0x2u         /* RTC_SCENE_FLAG_COMPACT: leaves index the shared vertices
+                                         instead of copying them (less memory, slower rays) */
+#define MB_SCENE_QUALITY_LOW 0x10u    /* RTC_BUILD_QUALITY_LOW */
+#define MB_SCENE_QUALITY_MEDIUM 0x20u /* RTC_BUILD_QUALITY_MEDIUM (also when no quality is set) */
+#define MB_SCENE_QUALITY_HIGH 0x30u   /* RTC_BUILD_QUALITY_HIGH */
+#define MB_SCENE_QUALITY_MASK 0x30u
+
 typedef struct mb_scene_options {
     int threads;        /* Embree build threads; 0 -> let Embree decide (all cores) */
     const char *isa;    /* Embree ISA pin ("sse4.2", "avx2", "avx512"...), NULL = best available;
                            pin it when bit-identical results are compared across machines */
     int floor;          /* nonzero: add the AO-only floor quad */
-    int not_robust;     /* nonzero: drop RTC_SCENE_FLAG_ROBUST and build with RTC_BUILD_QUALITY_HIGH
-                           (for measurements: robust mode keeps rays from leaking through shared
-                           edges, so the bake always uses it) */
+    unsigned bvh;       /* MB_SCENE_* flags above; 0 = the default */
     /* Build progress (stage "scene"), rate-limited to about 10 calls a second, one at a time. */
     mb_progress_fn progress;
     void *progress_user;

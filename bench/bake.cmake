@@ -1,5 +1,7 @@
-# bench_ao: AO throughput of mb_bake against a raw Embree rtcOccluded1 loop on the same scene,
-# plus peak memory per high-poly triangle and texel. Not a test.
+# bench_ao: AO throughput of mb_bake against Embree's query paths (single rays, packets, streams)
+# on the same scene and rays, plus peak memory per high-poly triangle and texel. Not a test.
+add_library(mb_bench_ao_paths STATIC ${CMAKE_CURRENT_SOURCE_DIR}/ao_paths.c)
+target_include_directories(mb_bench_ao_paths PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mb_bench_ao_paths PUBLIC libmaskbake embree)
 add_executable(bench_ao ${CMAKE_CURRENT_SOURCE_DIR}/bench_ao.c)
-target_include_directories(bench_ao PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(bench_ao PRIVATE libmaskbake mb_fixtures embree)
+target_link_libraries(bench_ao PRIVATE mb_bench_ao_paths mb_fixtures)
