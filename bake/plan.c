@@ -2,11 +2,13 @@
  * the passes that must run, and what they are expected to cost. */
 #include "bake/plan.h"
 
+#include "bake/budget.h"
 #include "bake/pass.h"
 #include "bake/raster.h"
 
 #include <limits.h>
 #include <omp.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -103,7 +105,15 @@ mb_result mb_bake_resolve_options(const mb_bake_options *o, mb_bake_stats *st, m
     if (o->normal_convention != MB_NORMAL_OPENGL && o->normal_convention != MB_NORMAL_DIRECTX)
         return mb_error_set(err, MB_ERR_USAGE, "normal convention %d unknown", (int)o->normal_convention);
     st->texels = (uint64_t)st->width * (uint64_t)st->height;
-    return mb_pass_requested_signals(o, &st->signals, err);
+    mb_result r = mb_pass_requested_signals(o, &st->signals, err);
+    if (r != MB_OK)
+        return r;
+    /* Before anything is allocated: a map that cannot fit is refused with what it would need. */
+    mb_memory_estimate need;
+    mb_bake_estimate_memory(st, NULL, &need);
+    char what[64];
+    snprintf(what, sizeof what, "bake: a %dx%d map", st->width, st->height);
+    return mb_memory_check(what, need.total, err);
 }
 
 void mb_bake_plan_of(const mb_bake_stats *st, mb_bake_plan *plan)

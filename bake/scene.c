@@ -1,6 +1,8 @@
 /* scene.c - the Embree device and the high poly's scene: re-centring, geometry, build. */
 #include "bake/scene.h"
 
+#include "bake/budget.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -85,6 +87,12 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
         return mb_error_set(err, MB_ERR_INPUT, "high poly: no triangles");
     if (high->triangle_count > UINT32_MAX / 4 || high->vertex_count > UINT32_MAX / 4)
         return mb_error_set(err, MB_ERR_INPUT, "high poly: too many triangles for Embree");
+    /* Refused before the first allocation of the scene, with what it would need. */
+    char what[96];
+    snprintf(what, sizeof what, "high poly: the scene of %zu triangles", high->triangle_count);
+    mb_result fits = mb_memory_check(what, mb_budget_scene_bytes(high), err);
+    if (fits != MB_OK)
+        return fits;
     s->mesh = high;
     mb_throttle_start(&s->progress, opts->progress, opts->progress_user, "scene");
 
@@ -153,10 +161,11 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
                                                     ((opts->bvh & MB_SCENE_COMPACT) ? RTC_SCENE_FLAG_COMPACT
                                                                                     : RTC_SCENE_FLAG_NONE) |
                                                     RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION));
-    const unsigned quality = opts->bvh & MB_SCENE_QUALITY_MASK;
-    rtcSetSceneBuildQuality(s->scene, quality == MB_SCENE_QUALITY_LOW    ? RTC_BUILD_QUALITY_LOW
-                                      : quality == MB_SCENE_QUALITY_HIGH ? RTC_BUILD_QUALITY_HIGH
-                                                                         : RTC_BUILD_QUALITY_MEDIUM);
+    const unsigned q = opts->bvh & MB_SCENE_QUALITY_MASK;
+    const enum RTCBuildQuality quality = q == MB_SCENE_QUALITY_LOW    ? RTC_BUILD_QUALITY_LOW
+                                         : q == MB_SCENE_QUALITY_HIGH ? RTC_BUILD_QUALITY_HIGH
+                                                                      : RTC_BUILD_QUALITY_MEDIUM;
+    rtcSetSceneBuildQuality(s->scene, quality);
     if (opts->progress)
         rtcSetSceneProgressMonitorFunction(s->scene, scene_progress_callback, s);
 
@@ -169,6 +178,9 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
     rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, high->indices, 0,
                                3 * sizeof(uint32_t), high->triangle_count);
     rtcSetGeometryMask(g, MB_SCENE_MASK_HIGH);
+    /* The scene's quality alone does not reach the builder: with LOW, Embree builds a two-level
+     * BVH whose per-geometry builder follows the geometry's quality. */
+    rtcSetGeometryBuildQuality(g, quality);
     rtcCommitGeometry(g);
     s->high_geometry = rtcAttachGeometry(s->scene, g);
     rtcReleaseGeometry(g);

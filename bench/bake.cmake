@@ -5,3 +5,7 @@ target_include_directories(mb_bench_ao_paths PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_
 target_link_libraries(mb_bench_ao_paths PUBLIC libmaskbake embree)
 add_executable(bench_ao ${CMAKE_CURRENT_SOURCE_DIR}/bench_ao.c)
 target_link_libraries(bench_ao PRIVATE mb_bench_ao_paths mb_fixtures)
+# bench_bvh: build seconds, BVH bytes and build + trace seconds for every Embree build quality,
+# robust on and off, and compact leaves. Not a test.
+add_executable(bench_bvh ${CMAKE_CURRENT_SOURCE_DIR}/bench_bvh.c)
+target_link_libraries(bench_bvh PRIVATE mb_bench_ao_paths mb_fixtures)

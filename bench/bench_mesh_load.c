@@ -19,10 +19,9 @@
  * removed at the end unless --keep is given. */
 #define _POSIX_C_SOURCE 200809L
 #include "maskbake.h"
-#include "fixtures.h"
+#include "sculpt_files.h"
 
 #include <fcntl.h>
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -30,10 +29,6 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
-
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
 
 static double cpu_seconds(void)
 {
@@ -116,63 +111,6 @@ static int load_only(const char *path)
     return 0;
 }
 
-/* Smooth normals and a spherical UV map (u from longitude, v from latitude), per vertex. */
-static mb_result add_attributes(mb_mesh *m, float *vertex_uv, mb_error *err)
-{
-    m->normals = malloc(3 * m->vertex_count * sizeof(float));
-    if (!m->normals)
-        return mb_error_set(err, MB_ERR_NOMEM, "out of memory for normals");
-    mb_result r = mb_mesh_vertex_normals(m, m->normals, err);
-    if (r != MB_OK)
-        return r;
-    for (size_t v = 0; v < m->vertex_count; ++v) {
-        const double *p = m->positions + 3 * v;
-        double len = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-        vertex_uv[2 * v] = (float)(0.5 + atan2(p[2], p[0]) / (2 * M_PI));
-        vertex_uv[2 * v + 1] = (float)(0.5 + asin(len > 0 ? p[1] / len : 0) / M_PI);
-    }
-    return MB_OK;
-}
-
-/* The OBJ as a smooth-shaded sculpt export: one vt and one vn per vertex, f v/t/n. */
-static int write_obj(const char *path, const mb_mesh *m, const float *vertex_uv)
-{
-    FILE *f = fopen(path, "wb");
-    if (!f)
-        return 0;
-    static char buf[1 << 20];
-    setvbuf(f, buf, _IOFBF, sizeof buf);
-    fprintf(f, "# bench_mesh_load sculpt\nmtllib sculpt.mtl\no sculpt\n");
-    for (size_t v = 0; v < m->vertex_count; ++v) {
-        const double *p = m->positions + 3 * v;
-        fprintf(f, "v %.6f %.6f %.6f\n", p[0], p[1], p[2]);
-    }
-    for (size_t v = 0; v < m->vertex_count; ++v)
-        fprintf(f, "vt %.6f %.6f\n", vertex_uv[2 * v], vertex_uv[2 * v + 1]);
-    for (size_t v = 0; v < m->vertex_count; ++v) {
-        const float *n = m->normals + 3 * v;
-        fprintf(f, "vn %.4f %.4f %.4f\n", n[0], n[1], n[2]);
-    }
-    fprintf(f, "s 1\nusemtl clay\n");
-    for (size_t t = 0; t < m->triangle_count; ++t) {
-        const uint32_t *c = m->indices + 3 * t;
-        fprintf(f, "f %u/%u/%u %u/%u/%u %u/%u/%u\n", c[0] + 1, c[0] + 1, c[0] + 1, c[1] + 1, c[1] + 1, c[1] + 1,
-                c[2] + 1, c[2] + 1, c[2] + 1);
-    }
-    return fclose(f) == 0;
-}
-
-static int write_mtl(const char *dir)
-{
-    char path[1100];
-    snprintf(path, sizeof path, "%s/sculpt.mtl", dir);
-    FILE *f = fopen(path, "wb");
-    if (!f)
-        return 0;
-    fprintf(f, "newmtl clay\nKd 0.8 0.7 0.6\nPm 0\nPr 0.6\n");
-    return fclose(f) == 0;
-}
-
 static int run_child(const char *self, const char *path)
 {
     fflush(stdout);
@@ -208,20 +146,11 @@ int main(int argc, char **argv)
 
     mb_error err = {{0}};
     mb_mesh high;
+    float *vertex_uv = NULL;
     double t0 = mb_seconds_now();
-    if (mb_fixture_sculpt(triangles, NULL, &high, &err) != MB_OK) {
+    if (bench_sculpt_with_attributes(triangles, NULL, &high, &vertex_uv, &err) != MB_OK) {
         fprintf(stderr, "bench_mesh_load: %s\n", err.message);
         return 1;
-    }
-    float *vertex_uv = malloc(2 * high.vertex_count * sizeof(float));
-    high.uvs = malloc(6 * high.triangle_count * sizeof(float));
-    if (!vertex_uv || !high.uvs || add_attributes(&high, vertex_uv, &err) != MB_OK) {
-        fprintf(stderr, "bench_mesh_load: %s\n", err.message[0] ? err.message : "out of memory");
-        return 1;
-    }
-    for (size_t c = 0; c < 3 * high.triangle_count; ++c) { /* glTF's v-down convention inside */
-        high.uvs[2 * c] = vertex_uv[2 * (size_t)high.indices[c]];
-        high.uvs[2 * c + 1] = 1.0f - vertex_uv[2 * (size_t)high.indices[c] + 1];
     }
     printf("mesh_load: sculpt fixture of %zu triangles, %zu vertices (built in %.2f s)\n", high.triangle_count,
            high.vertex_count, mb_seconds_now() - t0);
@@ -237,7 +166,7 @@ int main(int argc, char **argv)
         t0 = mb_seconds_now();
         int ok;
         if (i == 0) {
-            ok = write_obj(paths[i], &high, vertex_uv) && write_mtl(sub);
+            ok = bench_write_sculpt_obj(paths[i], sub, &high, vertex_uv);
         } else if (i == 1) {
             /* a scanned sculpt's PLY: positions and faces only */
             mb_mesh bare = high;

@@ -1,4 +1,8 @@
+# The sculpt fixture written as a sculpting tool exports it: shared by the file benchmarks.
+add_library(mb_bench_sculpt_files STATIC ${CMAKE_CURRENT_SOURCE_DIR}/sculpt_files.c)
+target_include_directories(mb_bench_sculpt_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mb_bench_sculpt_files PUBLIC libmaskbake mb_fixtures)
 # Mesh loading benchmark: not a test, run by hand or scripts/bench.sh.
 add_executable(bench_mesh_load ${CMAKE_CURRENT_SOURCE_DIR}/bench_mesh_load.c)
 target_include_directories(bench_mesh_load PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(bench_mesh_load PRIVATE libmaskbake mb_fixtures)
+target_link_libraries(bench_mesh_load PRIVATE mb_bench_sculpt_files)
