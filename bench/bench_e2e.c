@@ -14,7 +14,9 @@
  * fails. The files are removed unless --keep is given.
  *
  * usage: bench_e2e [--triangles N] [--sizes N,N,...] [--samples N] [--threads N] [--dir DIR]
- *                  [--keep] [--maskbake PATH]
+ *                  [--keep] [--files DIR] [--maskbake PATH]
+ * --files DIR bakes DIR/sculpt.obj and DIR/low.obj that an earlier --keep run left (nothing is
+ * generated or removed).
  * (defaults: 4200000 triangles, size 2048, 64 samples, all cores, $TMPDIR or /tmp, the maskbake
  * built with this benchmark)
  */
@@ -44,6 +46,7 @@
 typedef struct stage_mark {
     char name[16];
     uint64_t hwm_at_end; /* the child's VmHWM when the next stage began (or at exit) */
+    uint64_t rss_at_end; /* and its VmRSS then (0 at exit) */
     double seconds_at_start;
 } stage_mark;
 
@@ -139,8 +142,10 @@ static int run_child(char *const argv[], child_run *run)
             stage_mark *last = run->stage_count ? &run->stages[run->stage_count - 1] : NULL;
             if (last && !strcmp(last->name, stage))
                 continue;
-            if (last)
+            if (last) {
                 last->hwm_at_end = status_bytes(pid, "VmHWM");
+                last->rss_at_end = status_bytes(pid, "VmRSS");
+            }
             if (run->stage_count < MAX_STAGES) {
                 stage_mark *m = &run->stages[run->stage_count++];
                 snprintf(m->name, sizeof m->name, "%s", stage);
@@ -171,7 +176,7 @@ int main(int argc, char **argv)
 {
     long triangles = 4200000, samples = 64, threads = 0;
     int sizes[MAX_SIZES] = {2048}, size_count = 1, keep = 0;
-    const char *dir = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp", *maskbake = MB_MASKBAKE;
+    const char *dir = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp", *maskbake = MB_MASKBAKE, *files = NULL;
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "--keep")) {
@@ -184,6 +189,8 @@ int main(int argc, char **argv)
             threads = atol(v), ++i;
         } else if (v && !strcmp(a, "--dir")) {
             dir = v, ++i;
+        } else if (v && !strcmp(a, "--files")) {
+            files = v, keep = 1, ++i;
         } else if (v && !strcmp(a, "--maskbake")) {
             maskbake = v, ++i;
         } else if (v && !strcmp(a, "--sizes")) {
@@ -194,29 +201,38 @@ int main(int argc, char **argv)
             }
         } else {
             fprintf(stderr, "usage: bench_e2e [--triangles N] [--sizes N,N,...] [--samples N] [--threads N] "
-                            "[--dir DIR] [--keep] [--maskbake PATH]\n");
+                            "[--dir DIR] [--keep] [--files DIR] [--maskbake PATH]\n");
             return 2;
         }
     }
     char sub[1024], high_path[1100], low_path[1100], out_path[1100];
-    snprintf(sub, sizeof sub, "%s/bench_e2e-%ld", dir, (long)getpid());
-    if (mkdir(sub, 0777) != 0) {
+    if (files)
+        snprintf(sub, sizeof sub, "%s", files);
+    else
+        snprintf(sub, sizeof sub, "%s/bench_e2e-%ld", dir, (long)getpid());
+    if (!files && mkdir(sub, 0777) != 0) {
         perror(sub);
         return 1;
     }
     snprintf(high_path, sizeof high_path, "%s/sculpt.obj", sub);
     snprintf(low_path, sizeof low_path, "%s/low.obj", sub);
 
-    /* ---- the files */
+    /* ---- the files; their triangle count from maskbake's own loader when reused */
     mb_error err = {{0}};
     mb_mesh low = {0}, high = {0};
     float *vertex_uv = NULL;
     double t0 = mb_seconds_now();
-    if (bench_sculpt_with_attributes((size_t)triangles, &low, &high, &vertex_uv, &err) != MB_OK) {
+    if (files) {
+        if (mb_mesh_load(high_path, NULL, &high, &err) != MB_OK || mb_mesh_load(low_path, NULL, &low, &err) != MB_OK) {
+            fprintf(stderr, "bench_e2e: %s\n", err.message);
+            return 1;
+        }
+    } else if (bench_sculpt_with_attributes((size_t)triangles, &low, &high, &vertex_uv, &err) != MB_OK) {
         fprintf(stderr, "bench_e2e: %s\n", err.message);
         return 1;
     }
-    if (!bench_write_sculpt_obj(high_path, sub, &high, vertex_uv) || mb_mesh_save(low_path, &low, &err) != MB_OK) {
+    if (!files &&
+        (!bench_write_sculpt_obj(high_path, sub, &high, vertex_uv) || mb_mesh_save(low_path, &low, &err) != MB_OK)) {
         fprintf(stderr, "bench_e2e: cannot write the meshes into %s: %s\n", sub, err.message);
         return 1;
     }
@@ -224,8 +240,8 @@ int main(int argc, char **argv)
     struct stat st;
     stat(high_path, &st);
     printf("e2e: %s: %zu triangles, %zu vertices, %.0f MB OBJ with vt and vn; low poly %zu triangles "
-           "(written in %.1f s)\n", high_path, high.triangle_count, high.vertex_count, (double)st.st_size / 1e6,
-           low.triangle_count, mb_seconds_now() - t0);
+           "(%s in %.1f s)\n", high_path, high.triangle_count, high.vertex_count, (double)st.st_size / 1e6,
+           low.triangle_count, files ? "read" : "written", mb_seconds_now() - t0);
     free(vertex_uv);
     mb_mesh_free(&high);
     mb_mesh_free(&low);
@@ -281,12 +297,14 @@ int main(int argc, char **argv)
                report_seconds(report, "scene_build"), report_seconds(report, "bake"),
                report_seconds(report, "padding"), report_seconds(report, "write"));
         printf("e2e: peak RSS %.1f MB; minus the footprint %.1f MB; minus 16 B x %.0f texels: %.1f B per "
-               "high-poly triangle (target <= 150): %s\n", (double)run.maxrss / 1048576.0, data / 1048576.0,
-               texels, per_triangle, per_triangle <= 150 ? "within" : "OVER");
-        printf("e2e: VmHWM at the end of each stage:");
+               "high-poly triangle (target <= 150): %s; or minus 150 B x %zu triangles: %.1f B per texel\n",
+               (double)run.maxrss / 1048576.0, data / 1048576.0, texels, per_triangle,
+               per_triangle <= 150 ? "within" : "OVER", high_triangles,
+               (data - 150.0 * (double)high_triangles) / texels);
+        printf("e2e: at the end of each stage, VmHWM (VmRSS):");
         for (int k = 0; k < run.stage_count; ++k)
-            printf(" %s %.1f MB%s", run.stages[k].name, (double)run.stages[k].hwm_at_end / 1048576.0,
-                   k + 1 < run.stage_count ? "," : "\n");
+            printf(" %s %.1f (%.1f) MB%s", run.stages[k].name, (double)run.stages[k].hwm_at_end / 1048576.0,
+                   (double)run.stages[k].rss_at_end / 1048576.0, k + 1 < run.stage_count ? "," : "\n");
         json_decref(report);
     }
     if (!keep) {

@@ -532,6 +532,8 @@ int mb_cmd_bake(int argc, char **argv)
     if (plan.needs_high) {
         if ((r = load_mesh(a.high, 0, a.opts.threads, &high, &err)) != MB_OK)
             goto done;
+        free(high.uvs); /* only the low poly's atlas is read: 24 bytes a triangle back before the BVH build */
+        high.uvs = NULL;
     } else if (access(a.high, R_OK) != 0) {
         r = mb_error_set(&err, MB_ERR_INPUT, "%s: cannot read: %s", a.high, strerror(errno));
         goto done;

@@ -4,8 +4,8 @@
 # bench-results/ and printing a summary. Benchmarks print figures; none of them is a test.
 #
 # usage: bash scripts/bench.sh [--quick] [--no-build]
-#   --quick     small sizes: about 20 s of benchmarks (budget 110 s)
-#   default     each benchmark at its own default size: about 3 minutes (budget 785 s)
+#   --quick     small sizes: about 40 s of benchmarks (budget 170 s)
+#   default     each benchmark at its own default size: about 8 minutes (budget 1600 s)
 #   --no-build  use the binaries already in the build directory
 # env: MB_BUILD_DIR (default build), MB_BENCH_OUT (default bench-results),
 #      MB_BENCH_BUDGET (seconds for all benchmarks together; a cold build is extra).
@@ -24,7 +24,7 @@ done
 
 build_dir="${MB_BUILD_DIR:-build}"
 out="${MB_BENCH_OUT:-bench-results}"
-if [ "$quick" = 1 ]; then budget="${MB_BENCH_BUDGET:-110}"; mode=quick; else budget="${MB_BENCH_BUDGET:-785}"; mode=full; fi
+if [ "$quick" = 1 ]; then budget="${MB_BENCH_BUDGET:-170}"; mode=quick; else budget="${MB_BENCH_BUDGET:-1600}"; mode=full; fi
 mkdir -p "$out" || exit 4
 scratch="$out/tmp"
 rm -rf "$scratch"
@@ -43,16 +43,19 @@ fi
 
 # name | timeout (s) | quick arguments | full arguments | summary line patterns (grep -E)
 # Arguments come from each benchmark's usage line; @TMP@ is a scratch directory under $out.
-# Measured here (2 cores, shared): full runs take about 85, 25, 40, 4, 25, 24 and 70 s (bench_mesh_load
-# writes a 4M-triangle OBJ, PLY and GLB first; bench_passes ran under a load of 10); quick runs about 25 s together. Timeouts leave 2-3x headroom and sum to the full budget.
+# Measured here (2 cores, shared): full runs take about 85, 60, 40, 4, 25, 24, 70, 150 and 90 s
+# (bench_mesh_load and bench_e2e write a 4M-triangle OBJ first; bench_passes ran under a load of 10);
+# quick runs about 40 s together. Timeouts leave 2-3x headroom and sum to the full budget.
 benchmarks=(
     "bench_accuracy|240|--quick --csv $out/bench_accuracy.csv|--csv $out/bench_accuracy.csv|^- .*slope|^Machine"
-    "bench_ao|90|--triangles 300000 --size 256 --samples 32 --repeat 1||^rates \\(best of [0-9]+, wall\\)|^memory: peak"
+    "bench_ao|240|--triangles 300000 --size 256 --samples 32 --repeat 1||^. mb_bake|^best raw path|^ratio mb_bake|^check|^MISMATCH|^memory: peak"
     "bench_mesh_load|120|500000 @TMP@|4000000 @TMP@|: raw read|mb_mesh_load|peak RSS"
     "bench_fixtures|30|200000|1000000 4000000|^sculpt"
     "bench_gltf|60|200000 @TMP@ 500000|1000000 @TMP@ 4020000|^mb_gltf_export .glb|^raw read|^mb_mesh_load .glb|^mb_mesh_load peak"
     "bench_pack_write|75|1024 @TMP@|4096 @TMP@|^png"
     "bench_passes|150|--size 256 --samples 16||^demo|^. ao |^. normal-variance |^. all signals "
+    "bench_bvh|400|--triangles 300000 --sizes 256,512 --samples 16|--sizes 512,2048 --samples 16|^. robust|^. not robust|^MISMATCH"
+    "bench_e2e|300|--triangles 300000 --sizes 256 --samples 8 --dir @TMP@|--dir @TMP@|^e2e: maskbake bake|^e2e: peak RSS|^e2e: at the end"
 )
 
 start=$(date +%s)
