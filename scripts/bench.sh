@@ -4,7 +4,7 @@
 # bench-results/ and printing a summary. Benchmarks print figures; none of them is a test.
 #
 # usage: bash scripts/bench.sh [--quick] [--no-build]
-#   --quick     small sizes: about 40 s of benchmarks (budget 170 s)
+#   --quick     small sizes: about 55 s of benchmarks (budget 170 s)
 #   default     each benchmark at its own default size: about 8 minutes (budget 1600 s)
 #   --no-build  use the binaries already in the build directory
 # env: MB_BUILD_DIR (default build), MB_BENCH_OUT (default bench-results),
@@ -45,7 +45,7 @@ fi
 # Arguments come from each benchmark's usage line; @TMP@ is a scratch directory under $out.
 # Measured here (2 cores, shared): full runs take about 85, 60, 40, 4, 25, 24, 70, 150 and 90 s
 # (bench_mesh_load and bench_e2e write a 4M-triangle OBJ first; bench_passes ran under a load of 10);
-# quick runs about 40 s together. Timeouts leave 2-3x headroom and sum to the full budget.
+# quick runs about 55 s together. Timeouts leave 2-3x headroom and sum to the full budget.
 benchmarks=(
     "bench_accuracy|240|--quick --csv $out/bench_accuracy.csv|--csv $out/bench_accuracy.csv|^- .*slope|^Machine"
     "bench_ao|240|--triangles 300000 --size 256 --samples 32 --repeat 1||^. mb_bake|^best raw path|^ratio mb_bake|^check|^MISMATCH|^memory: peak"
@@ -54,7 +54,7 @@ benchmarks=(
     "bench_gltf|60|200000 @TMP@ 500000|1000000 @TMP@ 4020000|^mb_gltf_export .glb|^raw read|^mb_mesh_load .glb|^mb_mesh_load peak"
     "bench_pack_write|75|1024 @TMP@|4096 @TMP@|^png"
     "bench_passes|150|--size 256 --samples 16||^demo|^. ao |^. normal-variance |^. all signals "
-    "bench_bvh|400|--triangles 300000 --sizes 256,512 --samples 16|--sizes 512,2048 --samples 16|^. robust|^. not robust|^MISMATCH"
+    "bench_bvh|400|--triangles 300000 --sizes 256,512 --samples 16|--sizes 512,1024 --samples 16|^. robust|^. not robust|^MISMATCH"
     "bench_e2e|300|--triangles 300000 --sizes 256 --samples 8 --dir @TMP@|--dir @TMP@|^e2e: maskbake bake|^e2e: peak RSS|^e2e: at the end"
 )
 
