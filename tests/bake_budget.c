@@ -120,15 +120,22 @@ static void plan_at(const void *arg, child_report *out)
 
 static const int size_16384 = 16384, size_512 = 512, size_128 = 128;
 
+/* fn(16384) under 256 MiB of headroom: refused with the need, naming the map. */
+static child_report refused_at_16384(child_fn fn)
+{
+    child_report r = run_in_child(256 * MIB, fn, &size_16384);
+    assert_int_equal(r.code, MB_ERR_NOMEM);
+    assert_non_null(strstr(r.message, "bake: a 16384x16384 map needs about"));
+    return r;
+}
+
 /* 16384^2 texels of AO need several GiB: refused under 256 MiB of headroom, naming the size,
  * with a need of at least the planes and masks (6 bytes a texel) and no more than 32 a texel. */
 static void test_plan_refuses_a_map_that_cannot_fit(void **state)
 {
     (void)state;
     SKIP_UNDER_ASAN();
-    child_report r = run_in_child(256 * MIB, plan_at, &size_16384);
-    assert_int_equal(r.code, MB_ERR_NOMEM);
-    assert_non_null(strstr(r.message, "bake: a 16384x16384 map needs about"));
+    child_report r = refused_at_16384(plan_at);
     double needs, available;
     needs_and_available(r.message, &needs, &available);
     const double texels = 16384.0 * 16384.0;
@@ -159,15 +166,12 @@ static void bake_plane_at(const void *arg, child_report *out)
     mb_mesh_free(&high);
 }
 
-
 static void test_bake_refuses_before_allocating(void **state)
 {
     (void)state;
     SKIP_UNDER_ASAN();
-    child_report r = run_in_child(256 * MIB, bake_plane_at, &size_16384);
-    assert_int_equal(r.code, MB_ERR_NOMEM);
-    assert_non_null(strstr(r.message, "bake: a 16384x16384 map needs about"));
-    r = run_in_child(256 * MIB, bake_plane_at, &size_128);
+    refused_at_16384(bake_plane_at);
+    child_report r = run_in_child(256 * MIB, bake_plane_at, &size_128);
     assert_int_equal(r.code, MB_OK);
     assert_true(r.figure[0] == 128.0 * 128.0); /* the plane covers the whole map */
 }
