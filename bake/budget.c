@@ -24,7 +24,10 @@ void mb_bake_estimate_memory(const mb_bake_stats *st, const mb_mesh *high, mb_me
     int flags[MB_MAX_PASSES], count;
     const uint32_t reads = mb_pass_select(st, flags);
     const mb_pass *const *table = mb_pass_table(&count);
-    uint64_t per_texel = 4u * (uint64_t)planes + 2u, kk = (uint64_t)st->supersample * (uint64_t)st->supersample;
+    /* the planes, coverage and miss, and adaptive AO's rays and error planes */
+    uint64_t per_texel = 4u * (uint64_t)planes + 2u +
+                         (st->ao_error > 0 && (st->signals & MB_SIGNAL_BIT(MB_SIG_AO)) ? 8u : 0u),
+             kk = (uint64_t)st->supersample * (uint64_t)st->supersample;
     uint64_t per_thread_texel = kk * sizeof(mb_texel_sample);
     for (int i = 0; i < count; ++i)
         if (flags[i] && !(table[i]->provides & MB_INPUT_PROJECTION) &&

@@ -3,7 +3,8 @@
  *
  * The estimate is "about": it counts what grows with the map and with the high poly, the fixed
  * few megabytes of code and buffers every run has are left out. Per texel: 4 bytes per requested
- * signal plane, coverage and miss (2), a validity byte per pass that does not read the
+ * signal plane, coverage and miss (2), adaptive AO's ray and error planes (8), a validity byte
+ * per pass that does not read the
  * projection, and padding's scratch at its peak (the validity mask, frontier dilation's state
  * and frontier lists, or push-pull's pyramid). Per high-poly vertex and triangle: the scene's
  * float vertices, computed shading normals when the mesh has none, Embree's BVH at its build

@@ -26,6 +26,9 @@
 #include "bake/raster.h"
 #include "bake/sampler.h"
 
+/* The largest supersampling factor K (K x K sub-positions per texel). */
+#define MB_MAX_SUPERSAMPLE 16
+
 /* Inputs a pass reads (mb_pass.reads) or provides to others (mb_pass.provides). */
 enum {
     MB_INPUT_HIGH = 1u << 0,       /* the high poly (a scene is built) */
@@ -43,6 +46,9 @@ typedef struct mb_bake_setup {
     const mb_ao_tracer *tracer;
     uint32_t signals;              /* the requested signals: planes[s] is non-NULL exactly for them */
     float *planes[MB_SIG_COUNT];
+    /* Adaptive AO only (else NULL): rays traced and 95% half-width reached per texel, written by
+     * the ao pass for every texel it ends (0 without a hit) and never padded. */
+    float *ao_rays, *ao_error;
 } mb_bake_setup;
 
 /* One pass running on one thread. */

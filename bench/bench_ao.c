@@ -242,7 +242,7 @@ int main(int argc, char **argv)
         return 1;
     }
     mb_sampler sampler;
-    mb_sampler_init(&sampler, MB_SAMPLER_RANDOM, st->seed);
+    mb_sampler_init(&sampler, st->sampler, st->seed); /* the bake's own */
     const float tfar = mb_scene_local_distance(&scene, st->ao_distance); /* rays run in the unit frame */
     const uint32_t n = (uint32_t)st->samples;
     /* The bake's open rays, from its AO plane: every raw path must find exactly as many. */

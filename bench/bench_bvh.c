@@ -91,7 +91,7 @@ int main(int argc, char **argv)
     printf("sculpt fixture: %zu high-poly triangles, %zu vertices; %ld samples, %ld threads\n", high.triangle_count,
            high.vertex_count, samples, threads);
     mb_sampler sampler;
-    mb_sampler_init(&sampler, MB_SAMPLER_RANDOM, 0);
+    mb_sampler_init(&sampler, MB_SAMPLER_DEFAULT, 0); /* the bake's default */
     int path_count;
     const bench_path *paths = bench_paths(&path_count);
     const bench_path *trace_paths[2] = {&paths[0], NULL};

@@ -38,7 +38,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 mkdir -p "$golden"
 
-bake_args=(--size "$SIZE" --samples "$SAMPLES" --no-dither --quiet)
+bake_args=(--size "$SIZE" --samples "$SAMPLES" --no-dither --quiet --outputs mask,orm)
 for entry in "${FIXTURES[@]}"; do
     read -r name source <<<"$entry"
     dir="$source"
@@ -70,7 +70,7 @@ seeds = [int(s) for s in seeds.split()]
 sigmas, rmse_floor, bias_floor = float(sigmas), float(rmse_floor), float(bias_floor)
 doc = {
     "about": "written by scripts/update-golden.sh; read by tests/cli_golden.sh",
-    "bake": ["--size", size, "--samples", samples, "--no-dither", "--seed", "0"],
+    "bake": ["--size", size, "--samples", samples, "--no-dither", "--seed", "0", "--outputs", "mask,orm"],
     "noise_seeds": seeds, "sigmas": sigmas, "rmse_floor": rmse_floor, "bias_floor": bias_floor,
     "fixtures": {},
 }

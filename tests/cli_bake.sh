@@ -13,7 +13,7 @@ B=(bake --low "$LOW" --high "$HIGH" --size 64 --samples 32 --quiet)
 
 # A plain bake: exit 0, every output present, nothing temporary left behind.
 expect 0 "$MASKBAKE" "${B[@]}" --out "$T/a" --threads 1
-for f in mask.png orm.png model.gltf model.bin report.json; do
+for f in mask.png orm.png normal.png model.gltf model.bin report.json; do
     [ -s "$T/a/$f" ] || fail "missing output $f"
 done
 if ls -a "$T/a" | grep -q '\.tmp-'; then fail "temporary file left behind"; fi
@@ -46,15 +46,9 @@ assert r["inputs"]["low"].endswith("low.obj") and r["inputs"]["cage"] is None
 assert any(p.endswith("mask.png") for p in r["outputs"])
 PY
 
-# The exported glTF (with its .bin and the two images it references) passes the Khronos
+# The exported glTF (with its .bin and the three images it references) passes the Khronos
 # validator, when the validator is installed (scripts/node).
-if command -v node >/dev/null; then
-    set +e
-    node "$MB_SOURCE_DIR/scripts/validate_gltf.mjs" "$T/a/model.gltf" >"$T/val" 2>&1
-    rc=$?
-    set -e
-    [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ] || { cat "$T/val" >&2; fail "model.gltf does not validate"; }
-fi
+mb_validate_gltf "$T/a/model.gltf"
 
 # Same bake with 2 threads (and another tile size): the same bytes.
 expect 0 "$MASKBAKE" "${B[@]}" --out "$T/b" --threads 2 --tile-size 16
@@ -62,7 +56,7 @@ cmp "$T/a/mask.png" "$T/b/mask.png" || fail "mask.png differs between 1 and 2 th
 cmp "$T/a/orm.png" "$T/b/orm.png" || fail "orm.png differs between 1 and 2 threads"
 
 # A constant AO: no AO rays; unlimited AO distance reported as null; EXR channels and GLB.
-expect 0 "$MASKBAKE" "${B[@]}" --out "$T/c" --ao 0.25 --ao-distance 0 --channels-exr --glb
+expect 0 "$MASKBAKE" "${B[@]}" --out "$T/c" --ao 0.25 --ao-distance 0 --channels-exr --glb --outputs mask,orm,gltf
 for f in mask.png orm.png model.glb ao.exr coverage.exr miss.exr report.json; do
     [ -s "$T/c/$f" ] || fail "missing output $f with --channels-exr --glb"
 done
@@ -84,13 +78,15 @@ stages = set()
 highest = {}
 for l in lines:
     j = json.loads(l)
+    if set(j) in ({"note"}, {"warning"}):  # notes and warnings are JSON lines too
+        continue
     assert set(j) == {"stage", "fraction", "elapsed", "eta"}, j
     assert 0 <= j["fraction"] <= 1 and j["elapsed"] >= 0
     assert j["fraction"] >= highest.get(j["stage"], 0), ("progress went backwards", j)
     highest[j["stage"]] = j["fraction"]
     stages.add(j["stage"])
 assert "bake" in stages, stages
-assert any(json.loads(l)["stage"] == "bake" and json.loads(l)["fraction"] == 1 for l in lines)
+assert any(json.loads(l).get("stage") == "bake" and json.loads(l)["fraction"] == 1 for l in lines)
 PY
 [ -s "$T/out" ] || fail "no summary line without --quiet"
 

@@ -13,7 +13,7 @@ python3 - "$T/a/report.json" <<'PY' || fail "report.json passes of the default b
 import json, sys
 r = json.load(open(sys.argv[1]))
 p = r["passes"]
-assert [x["name"] for x in p] == ["projection", "ao"], p
+assert [x["name"] for x in p] == ["projection", "ao", "normal"], p  # mask, orm, normal.png
 for x in p:
     assert set(x) == {"name", "rays", "texels", "seconds"}, x
     assert x["texels"] == 256 and x["seconds"] >= 0, x
@@ -22,7 +22,7 @@ assert p[1]["rays"] == r["rays"]["ao"] == 4 * 256, (p, r["rays"])
 PY
 
 expect 0 "$MASKBAKE" bake --low "$T/plane/low.obj" --high "$T/plane/high.ply" --out "$T/c" \
-    --size 16 --quiet --ao 0.5
+    --size 16 --quiet --ao 0.5 --outputs mask,orm,gltf
 python3 -c "import json,sys; r=json.load(open(sys.argv[1])); assert r['passes']==[], r['passes']" \
     "$T/c/report.json" || fail "a bake with nothing to bake lists passes"
 

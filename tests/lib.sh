@@ -61,3 +61,44 @@ mb_fixture() {
         "${MB_FIXTURES_BIN:?}" "$1" "$W" >/dev/null
     fi
 }
+
+# mb_channel_ranges FILE : prints "min max" of each channel of an image, one channel a line, in
+# the file's own units (8- or 16-bit codes for integer files); alpha is read unassociated.
+mb_channel_ranges() {
+    oiiotool --iconfig oiio:UnassociatedAlpha 1 "$1" --printstats > "$T/.ranges"
+    python3 - "$T/.ranges" <<'PY'
+import re, sys
+text = open(sys.argv[1]).read()
+mins = re.search(r"Stats Min:([^(]*)", text).group(1).split()
+maxs = re.search(r"Stats Max:([^(]*)", text).group(1).split()
+for lo, hi in zip(mins, maxs):
+    print(lo, hi)
+PY
+}
+
+# mb_job_fixtures : sets J to "$T/jobs", a copy of fixtures/jobs with what its jobs read next to
+# it: the committed well fixture as "$T/well" (the jobs say ../well) and the generated painted/
+# and materials/ meshes (call mb_scratch first).
+mb_job_fixtures() {
+    J="$T/jobs"
+    mkdir -p "$J"
+    cp "$MB_SOURCE_DIR"/fixtures/jobs/*.json "$J/"
+    ln -sfn "$MB_SOURCE_DIR/fixtures/well" "$T/well"
+    "${MB_FIXTURES_BIN:?}" painted-plane "$J/painted" >/dev/null
+    "$MB_FIXTURES_BIN" two-materials "$J/materials" --format glb >/dev/null
+}
+
+# mb_pixel FILE X Y : prints the values of texel (X, Y) of an image as stored (8- or 16-bit codes
+# for integer files), space-separated; alpha is read unassociated.
+mb_pixel() {
+    oiiotool --iconfig oiio:UnassociatedAlpha 1 --dumpdata "$1" | grep -F "Pixel ($2, $3):" | sed 's/.*: //; s/ (.*//'
+}
+
+# mb_validate_gltf FILE : fails unless the Khronos validator passes FILE (with the buffers and
+# images it references); does nothing where node or the validator (scripts/node) is missing.
+mb_validate_gltf() {
+    command -v node >/dev/null || return 0
+    local rc=0
+    node "$MB_SOURCE_DIR/scripts/validate_gltf.mjs" "$1" >"$T/.validate" 2>&1 || rc=$?
+    [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ] || { cat "$T/.validate" >&2; fail "$1 does not validate"; }
+}
