@@ -18,7 +18,7 @@ for size in 0 1000000 0x64 64x0 -5; do
 done
 # 65536^2 parses but is over 2^31 texels
 expect 2 "$MASKBAKE" "${B[@]}" --size 65536 --out "$T/o"
-grep -q "out of range" "$T/err" || fail "--size 65536: $(cat "$T/err")"
+grep -q "texels" "$T/err" || fail "--size 65536: $(cat "$T/err")"
 
 # AddressSanitizer (scripts/sanitize.sh sets ASAN_OPTIONS) reserves terabytes of address space:
 # no binary of that build starts under an address-space limit.
