@@ -2,6 +2,7 @@
 #include "cli/cli.h"
 
 #include <errno.h>
+#include <getopt.h>
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
@@ -18,7 +19,9 @@ static const struct {
     {"plan", mb_cmd_plan, "print the passes a bake would run, which channels need them, and their rays"},
     {"pack", mb_cmd_pack, "pack grayscale images or constants into a mask, detail or ORM map"},
     {"info", mb_cmd_info, "print facts about a mesh file (counts, bounds, attributes, defects)"},
+    {"batch", mb_cmd_batch, "run the bake jobs of a manifest, N at a time, skipping up-to-date ones"},
     {"compare", mb_cmd_compare, "compare two images or output folders per channel (regression bakes)"},
+    {"preview", mb_cmd_preview, "draw a bake's maps, coverage and misses as one labelled sheet (preview.png)"},
 };
 
 static void print_usage(FILE *f)
@@ -46,6 +49,17 @@ int mb_cli_usage_error(const char *command, const char *fmt, ...)
     va_end(ap);
     fprintf(stderr, " (see 'maskbake %s --help')\n", command);
     return 2;
+}
+
+int mb_cli_option_default(const char *command, int c, char **argv, void (*print_help)(void))
+{
+    if (c == 'h') {
+        print_help();
+        return 0;
+    }
+    if (c == ':')
+        return mb_cli_usage_error(command, "option '%s' needs a value", argv[optind - 1]);
+    return mb_cli_usage_error(command, "unknown option '%s'", argv[optind - 1]);
 }
 
 int mb_cli_parse_int(const char *text, long min, long max, long *out)
