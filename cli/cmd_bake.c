@@ -586,6 +586,8 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     const mb_mesh *high_mesh = loaded_high ? loaded_high : &high;
     if (needs_high && !parts && !loaded_high && (r = load_mesh(a.high.path, 0, 0, a.opts.threads, &high, &err)) != MB_OK)
         goto done;
+    free(high.uvs); /* only the low poly's atlas is read: 24 bytes a triangle back before the BVH build */
+    high.uvs = NULL;
     if (a.cage.path) {
         if ((r = load_mesh(a.cage.path, 0, a.uv_set, a.opts.threads, &cage, &err)) != MB_OK)
             goto done;
