@@ -34,24 +34,34 @@ uint32_t mb_ao_trace(const mb_ao_tracer *t, const mb_surface_hit *hit, uint64_t 
     mb_orthonormal_basis(hit->shading_normal, tangent, bitangent);
     mb_offset_ray_origin(hit->position, hit->geometric_normal, hit->extent, org);
     const float tfar = mb_scene_local_distance(t->scene, t->distance);
+    /* A texel's rays share their origin: traced as one incoherent stream, Embree repacks them
+     * into packets of the native width and walks the upper BVH levels once for all of them
+     * (bench_ao: 1.5x single rays per core; the coherent flag loses on cosine rays). Each ray's
+     * answer is the same as rtcOccluded1's, so the output bits do not change. */
     struct RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
+    enum { MB_AO_BATCH = 64 };
+    struct RTCRay rays[MB_AO_BATCH]; /* RTC_ALIGN(16) by declaration */
     uint32_t open = 0;
-    for (uint32_t i = first; i < first + count; ++i) {
-        float uv[2], dir[3];
-        t->sampler->point(t->sampler, texel, i, total, uv);
-        mb_ao_direction(hit, tangent, bitangent, uv, dir);
-        struct RTCRay ray; /* RTC_ALIGN(16) by declaration */
-        ray.org_x = org[0], ray.org_y = org[1], ray.org_z = org[2];
-        ray.dir_x = dir[0], ray.dir_y = dir[1], ray.dir_z = dir[2];
-        ray.tnear = 0.0f; /* the offset origin already clears the surface */
-        ray.tfar = tfar;
-        ray.time = 0.0f;
-        ray.mask = 0xffffffffu;
-        ray.id = 0;
-        ray.flags = 0;
-        rtcOccluded1(t->scene->scene, &ctx, &ray);
-        open += ray.tfar >= 0.0f; /* -inf on a hit */
+    for (uint32_t b = first; b < first + count; b += MB_AO_BATCH) {
+        const uint32_t m = first + count - b < MB_AO_BATCH ? first + count - b : MB_AO_BATCH;
+        for (uint32_t k = 0; k < m; ++k) {
+            float uv[2], dir[3];
+            t->sampler->point(t->sampler, texel, b + k, total, uv);
+            mb_ao_direction(hit, tangent, bitangent, uv, dir);
+            struct RTCRay *ray = &rays[k];
+            ray->org_x = org[0], ray->org_y = org[1], ray->org_z = org[2];
+            ray->dir_x = dir[0], ray->dir_y = dir[1], ray->dir_z = dir[2];
+            ray->tnear = 0.0f; /* the offset origin already clears the surface */
+            ray->tfar = tfar;
+            ray->time = 0.0f;
+            ray->mask = 0xffffffffu;
+            ray->id = 0;
+            ray->flags = 0;
+        }
+        rtcOccluded1M(t->scene->scene, &ctx, rays, m, sizeof rays[0]);
+        for (uint32_t k = 0; k < m; ++k)
+            open += rays[k].tfar >= 0.0f; /* -inf on a hit */
     }
     return open;
 }
