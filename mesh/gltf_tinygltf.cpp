@@ -240,7 +240,12 @@ bool accessor_layout(Reader &r, int index, int ncomp_min, int ncomp_max, Layout 
                 std::to_string(MAX_DATALESS_ELEMENTS);
         return false;
     }
-    if (a.sparse.isSparse && a.sparse.count > 0) {
+    if (a.sparse.isSparse && (a.sparse.count < 1 || size_t(a.sparse.count) > a.count)) {
+        r.why = name + "sparse count " + std::to_string(a.sparse.count) + " outside 1.." + std::to_string(a.count) +
+                " (the accessor's count)";
+        return false;
+    }
+    if (a.sparse.isSparse) {
         const size_t n = size_t(a.sparse.count);
         const int ict = a.sparse.indices.componentType;
         const size_t isz = size_t(component_size(ict));
@@ -1189,6 +1194,9 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
                 return fail("no POSITION attribute");
             if (!accessor_layout(r, pl.apos, 3, 3, pl.pos))
                 return fail("POSITION " + r.why);
+            /* glTF allows float positions, and KHR_mesh_quantization 8- and 16-bit integers. */
+            if (pl.pos.ctype == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+                return fail("POSITION has componentType 5125 (unsigned int), which glTF does not allow");
             const size_t nv = pl.pos.count;
             auto check = [&](int a, const char *name, int nmin, int nmax, Layout &l) -> bool {
                 if (a < 0)

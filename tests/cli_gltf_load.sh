@@ -112,4 +112,7 @@ expect 0 "$MASKBAKE" info "$T/duck_q.gltf"
 grep -q "uv: baseColorTexture (TEXCOORD_0), KHR_texture_transform applied" "$T/out" || fail "text lacks the transform: $(cat "$T/out")"
 one_line_error 3 "has no UV set 2" "$MASKBAKE" info --uv-set 2 "$T/duck_q.gltf"
 expect 2 "$MASKBAKE" info --uv-set x "$T/duck_q.gltf"
+# A sparse count outside 1..count and unsigned-int positions are invalid glTF (fuzzer finds).
+one_line_error 3 "sparse count" "$MASKBAKE" info "$MB_SOURCE_DIR/tests/regressions/gltf/sparse-count-huge.gltf"
+one_line_error 3 "POSITION has componentType 5125" "$MASKBAKE" info "$MB_SOURCE_DIR/tests/regressions/gltf/component-type-wrong.gltf"
 echo "cli_gltf_load: ok"
