@@ -552,6 +552,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
             job.passes[p].valid = NULL;
         }
     if (!st->shard_count) {
+        mb_scene_free(&scene); /* tracing is over: padding's peak need not hold the BVH too */
         r = mb_bake_pad(out, opts->progress, opts->progress_user, err);
         for (int g = 0; g < out->valid_count; ++g)
             free(out->valid[g]), out->valid[g] = NULL;
