@@ -118,11 +118,11 @@ mb_result bench_collect_hits(const mb_scene *scene, const mb_mesh *low, int widt
 }
 
 static const bench_path paths[] = {
-    {"rtcOccluded1 (the bake's path)", BENCH_PATH_SINGLE, 1, 1, 0, 0},
+    {"rtcOccluded1, one ray at a time", BENCH_PATH_SINGLE, 1, 1, 0, 0},
     {"rtcOccluded4, a texel's rays", BENCH_PATH_PACKET, 4, 1, 0, 0},
     {"rtcOccluded8, a texel's rays", BENCH_PATH_PACKET, 8, 1, 0, 0},
     {"rtcOccluded16, a texel's rays", BENCH_PATH_PACKET, 16, 1, 0, 0},
-    {"rtcOccluded1M, 1 texel, incoherent", BENCH_PATH_STREAM1M, 1, 1, 0, 0},
+    {"rtcOccluded1M, 1 texel, incoherent (the bake's path)", BENCH_PATH_STREAM1M, 1, 1, 0, 0},
     {"rtcOccluded1M, 16 texels, incoherent", BENCH_PATH_STREAM1M, 1, 16, 0, 0},
     {"rtcOccluded1M, 1 texel, coherent", BENCH_PATH_STREAM1M, 1, 1, 1, 0},
     {"rtcOccluded1M, 16 texels, coherent", BENCH_PATH_STREAM1M, 1, 16, 1, 0},
@@ -130,6 +130,14 @@ static const bench_path paths[] = {
     {"rtcOccludedNM, 16-wide, 1 texel, incoherent", BENCH_PATH_STREAMNM, 16, 1, 0, 0},
     {"rtcOccludedNM, 16-wide, 1 texel, coherent", BENCH_PATH_STREAMNM, 16, 1, 1, 0},
 };
+
+int bench_bake_path(void)
+{
+    for (int p = 0; p < (int)(sizeof paths / sizeof paths[0]); ++p)
+        if (paths[p].kind == BENCH_PATH_STREAM1M && paths[p].texels == 1 && !paths[p].coherent)
+            return p;
+    return 0;
+}
 
 const bench_path *bench_paths(int *count)
 {

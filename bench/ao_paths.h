@@ -37,9 +37,10 @@ mb_result bench_collect_hits(const mb_scene *scene, const mb_mesh *low, int widt
 void bench_hits_free(bench_hits *h);
 
 typedef enum bench_path_kind {
-    BENCH_PATH_SINGLE,   /* rtcOccluded1 per ray: the bake's path */
+    BENCH_PATH_SINGLE,   /* rtcOccluded1 per ray */
     BENCH_PATH_PACKET,   /* rtcOccluded4/8/16 over a texel's rays, valid mask for the remainder */
-    BENCH_PATH_STREAM1M, /* rtcOccluded1M over the rays of `texels` texels (AOS stream) */
+    BENCH_PATH_STREAM1M, /* rtcOccluded1M over the rays of `texels` texels (AOS stream); one
+                            texel, incoherent, is the bake's path (bake/ao.c) */
     BENCH_PATH_STREAMNM  /* rtcOccludedNM: a texel's rays as a stream of `width`-wide packets */
 } bench_path_kind;
 
@@ -53,6 +54,9 @@ typedef struct bench_path {
 } bench_path;
 
 /* The paths bench_ao compares, the single-ray loop first. */
+
+/* The index in bench_paths of the bake's own path: one texel's rays as an incoherent stream. */
+int bench_bake_path(void);
 const bench_path *bench_paths(int *count);
 
 typedef struct bench_trace_result {

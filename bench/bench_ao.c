@@ -4,13 +4,15 @@
  *    unavailable) and bakes AO through mb_bake: AO rays / bake seconds (the bake's time includes
  *    rasterization, projection and bookkeeping: that is the overhead measured).
  * 2. On the same mesh, the same Embree scene setup and thread count, traces the same rays through
- *    each of Embree's query paths (ao_paths.h): rtcOccluded1 per ray (the bake's per-ray code),
+ *    each of Embree's query paths (ao_paths.h): rtcOccluded1 per ray, one texel's rays as an
+ *    incoherent rtcOccluded1M stream (the bake's own path, bake/ao.c),
  *    rtcOccluded4/8/16 packets of a texel's rays, rtcOccluded1M streams of one or 16 texels (in
  *    texel order or sorted by direction octant, coherent or incoherent context) and rtcOccludedNM
  *    streams of 16-wide packets: the bake's own hit points (projected beforehand, untimed), the
  *    same cosine directions from the same counter-based stream, the same tfar, in tile order.
  * Prints a Markdown table of Mrays/s per core (rays / CPU seconds) and wall for each path and the
- * bake, the ratio bake / best path (target >= 0.9), and exits 1 unless every path's open count
+ * bake, the ratio bake / best path (target >= 0.9), the same ratio with the projection (timed
+ * alone: the paths start from its hits) added to the path, and exits 1 unless every path's open count
  * equals the bake's. Then the memory: peak RSS of the bake against the target 150 bytes per
  * high-poly triangle + 16 per texel.
  *
@@ -236,11 +238,13 @@ int main(int argc, char **argv)
     }
     long long bvh_bytes = atomic_load(&scene.embree_bytes);
     bench_hits hits;
+    const double project_c0 = bench_cpu_seconds();
     if (bench_collect_hits(&scene, &low, st->width, st->height, st->tile_size, st->ray_front, st->ray_back,
                            (int)threads, &hits, &err) != MB_OK) {
         fprintf(stderr, "bench_ao: %s\n", err.message);
         return 1;
     }
+    const double project_cpu = bench_cpu_seconds() - project_c0; /* the bake's projection, alone */
     mb_sampler sampler;
     mb_sampler_init(&sampler, st->sampler, st->seed); /* the bake's own */
     const float tfar = mb_scene_local_distance(&scene, st->ao_distance); /* rays run in the unit frame */
@@ -302,8 +306,12 @@ int main(int argc, char **argv)
     printf("\nbest raw path: %s, %.2f Mrays/s per core\n", paths[best_path].name, (double)bp->rays / bp->cpu * 1e-6);
     printf("ratio mb_bake / best raw path: %.3f per core, %.3f wall (target >= 0.9)\n",
            bake_core / ((double)bp->rays / bp->cpu), bake_wall / ((double)bp->rays / bp->wall));
-    printf("ratio mb_bake / rtcOccluded1 (the same per-ray code): %.3f per core, %.3f wall\n",
-           bake_core / ((double)best[0].rays / best[0].cpu), bake_wall / ((double)best[0].rays / best[0].wall));
+    printf("the projection alone (%llu rays, as the bake projects): %.2f CPU s; ratio mb_bake / (projection + "
+           "best raw path): %.3f per core\n", (unsigned long long)hits.projection_rays, project_cpu,
+           (project_cpu + bp->cpu) / best_bake_cpu);
+    const path_best *own = &best[bench_bake_path()];
+    printf("ratio mb_bake / %s: %.3f per core, %.3f wall\n", paths[bench_bake_path()].name,
+           bake_core / ((double)own->rays / own->cpu), bake_wall / ((double)own->rays / own->wall));
     if (mismatch)
         printf("MISMATCH: some path's open count differs from the bake's %llu (or from its own earlier run)\n",
                (unsigned long long)bake_open);

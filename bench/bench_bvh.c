@@ -5,8 +5,8 @@
  * (wall and CPU seconds, the bytes Embree holds after the build and at its peak during it), then
  * at each map size the bake's work is traced on it: the projection of every covered texel centre
  * (ao_paths.h, as mb_bake projects) and the AO rays of every hit, once through rtcOccluded1 per
- * ray (the bake's per-ray code) and once through rtcOccluded1M streams of a texel's rays (the
- * fastest path bench_ao measures). The total is build + projection + AO. CPU seconds are the
+ * ray and once through rtcOccluded1M streams of a texel's rays (the bake's own path). The total
+ * is build + projection + AO. CPU seconds are the
  * figure to compare on a shared machine: wall seconds depend on what else runs.
  * Robust configurations must agree on the open count (they test the same triangles
  * watertight); the table marks the non-robust ones that differ from the default's.
@@ -94,14 +94,7 @@ int main(int argc, char **argv)
     mb_sampler_init(&sampler, MB_SAMPLER_DEFAULT, 0); /* the bake's default */
     int path_count;
     const bench_path *paths = bench_paths(&path_count);
-    const bench_path *trace_paths[2] = {&paths[0], NULL};
-    for (int p = 0; p < path_count; ++p)
-        if (paths[p].kind == BENCH_PATH_STREAM1M && paths[p].texels == 1 && !paths[p].coherent)
-            trace_paths[1] = &paths[p];
-    if (!trace_paths[1]) {
-        fprintf(stderr, "bench_bvh: no single-texel incoherent stream path in ao_paths.c\n");
-        return 1;
-    }
+    const bench_path *trace_paths[2] = {&paths[0], &paths[bench_bake_path()]};
 
     config_run runs[CONFIG_COUNT];
     memset(runs, 0, sizeof runs);
