@@ -1136,6 +1136,13 @@ static int finish(bake_args *a)
         if (!(o->path = join_path(dir, o->name)))
             return mb_cli_fail(cmd, MB_ERR_NOMEM, NULL);
     }
+    if (a->command == BAKE_CMD_BAKE && a->output_count > 0) {
+        /* Image outputs need the OpenImageIO module: when it is missing, fail now, not after the
+         * bake. plan never loads it (pack/image_module.c). */
+        mb_error err = {{0}};
+        if (mb_image_module_load(&err) != MB_OK)
+            return mb_cli_fail(cmd, MB_ERR_FAILED, &err);
+    }
     return 0;
 }
 

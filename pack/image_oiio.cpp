@@ -1,10 +1,15 @@
 // image_oiio.cpp - every image file maskbake reads or writes goes through here: the one C++
 // file that includes OpenImageIO (2.4). The rules it enforces are listed in image_oiio.h.
+// It is built as its own module, libmaskbake-oiio.so, which the library loads on the first image
+// call (pack/image_module.c): OpenImageIO's start-up costs 0.6 s and 130 MB, which commands that
+// touch no image should not pay. The output-format rules are pure C (pack/image_format.c).
 //
 // Two OIIO traps shape this file (see NOTES.md): the PNG writer divides RGB by A on 4-channel
 // data and the PNG reader multiplies RGB by A, unless "oiio:UnassociatedAlpha" is set. A mask
 // map's A is smoothness, so both are set on every write and every read.
 #include "maskbake.h"
+#include "pack/image_format.h"
+#include "pack/image_module.h"
 #include "pack/image_oiio.h"
 
 #include <OpenImageIO/imagebuf.h>
@@ -13,7 +18,6 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -44,63 +48,16 @@ std::string one_line(std::string s)
     return s.empty() ? std::string("unknown OpenImageIO error") : s;
 }
 
-struct file_format {
-    const char *oiio_name;  // plugin name (the temporary file's name has no usable extension)
-    TypeDesc type;
-};
-
-bool has_ext(const char *path, const char *ext)
+// OpenImageIO's type for a stored pixel type of pack/image_format.h.
+TypeDesc stored_typedesc(mb_stored_type t)
 {
-    size_t n = std::strlen(path), e = std::strlen(ext);
-    if (n <= e)
-        return false;
-    for (size_t i = 0; i < e; ++i)
-        if (std::tolower((unsigned char)path[n - e + i]) != ext[i])
-            return false;
-    return path[n - e - 1] != '/';
-}
-
-// Picks the plugin and the stored type for path and the requested format.
-mb_result resolve_format(const char *path, mb_pixel_format f, file_format *out, mb_error *err)
-{
-    const char *fmt_names[] = {"default", "u8", "u16", "half", "float"};
-    const char *fname = (unsigned)f <= MB_FORMAT_FLOAT ? fmt_names[f] : "unknown";
-    if (has_ext(path, ".png") || has_ext(path, ".tga")) {
-        bool png = has_ext(path, ".png");
-        if (f == MB_FORMAT_DEFAULT || f == MB_FORMAT_U8)
-            *out = {png ? "png" : "targa", TypeDesc::UINT8};
-        else if (png && f == MB_FORMAT_U16)
-            *out = {"png", TypeDesc::UINT16};
-        else
-            return mb_error_set(err, MB_ERR_USAGE, "%s: %s cannot hold %s pixels (%s)", path,
-                                png ? "PNG" : "TGA", fname,
-                                png ? "use u8 or u16, or .exr for half/float"
-                                    : "TGA is 8-bit only; use .png, .tif or .exr");
-    } else if (has_ext(path, ".tif") || has_ext(path, ".tiff")) {
-        if (f == MB_FORMAT_DEFAULT || f == MB_FORMAT_U8)
-            *out = {"tiff", TypeDesc::UINT8};
-        else if (f == MB_FORMAT_U16)
-            *out = {"tiff", TypeDesc::UINT16};
-        else if (f == MB_FORMAT_FLOAT)
-            *out = {"tiff", TypeDesc::FLOAT};
-        else
-            return mb_error_set(err, MB_ERR_USAGE,
-                                "%s: half-float TIFF is poorly supported by importers; use float or .exr",
-                                path);
-    } else if (has_ext(path, ".exr")) {
-        if (f == MB_FORMAT_DEFAULT || f == MB_FORMAT_HALF)
-            *out = {"openexr", TypeDesc::HALF};
-        else if (f == MB_FORMAT_FLOAT)
-            *out = {"openexr", TypeDesc::FLOAT};
-        else
-            return mb_error_set(err, MB_ERR_USAGE, "%s: EXR holds half or float pixels, not %s",
-                                path, fname);
-    } else {
-        return mb_error_set(err, MB_ERR_USAGE,
-                            "%s: unsupported image extension (use .png, .exr, .tif, .tiff or .tga)",
-                            path);
+    switch (t) {
+    case MB_STORED_U8: return TypeDesc::UINT8;
+    case MB_STORED_U16: return TypeDesc::UINT16;
+    case MB_STORED_HALF: return TypeDesc::HALF;
+    case MB_STORED_FLOAT: return TypeDesc::FLOAT;
     }
-    return MB_OK;
+    return TypeDesc::UNKNOWN;
 }
 
 // A 32-bit integer hash (a murmur3-style finaliser), so the dither is a pure function of its key.
@@ -204,10 +161,11 @@ mb_result write_rows(const char *path, int width, int height, int channels, cons
     if (width <= 0 || height <= 0 || channels < 1 || (channels > 4 && !names) || channels > 1024 || !rows)
         return mb_error_set(err, MB_ERR_USAGE, "%s: invalid image (%d x %d, %d channels)", path,
                             width, height, channels);
-    file_format ff = {"", TypeDesc::UNKNOWN};
-    mb_result r = resolve_format(path, opts->format, &ff, err);
+    mb_file_format ff;
+    mb_result r = mb_image_resolve_format(path, opts->format, &ff, err);
     if (r != MB_OK)
         return r;
+    const TypeDesc stored = stored_typedesc(ff.type);
     struct stat st;
     if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: is a directory", path);
@@ -215,8 +173,8 @@ mb_result write_rows(const char *path, int width, int height, int channels, cons
     char tmp[4096];
     if (!mb_temp_path(path, tmp, sizeof tmp))
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", path);
-    const bool u8 = ff.type == TypeDesc::UINT8;
-    const bool clamp = u8 || ff.type == TypeDesc::UINT16;
+    const bool u8 = stored == TypeDesc::UINT8;
+    const bool clamp = u8 || stored == TypeDesc::UINT16;
     const size_t row_values = (size_t)width * (size_t)channels;
     const int chunk_rows = std::min(kRowsPerChunk, height);
     std::vector<float> chunk;
@@ -239,13 +197,13 @@ mb_result write_rows(const char *path, int width, int height, int channels, cons
     int io_errno = 0;
     {
         checked_file proxy(fp);
-        std::unique_ptr<ImageOutput> out = ImageOutput::create(ff.oiio_name);
+        std::unique_ptr<ImageOutput> out = ImageOutput::create(ff.plugin);
         if (!out) {
             std::fclose(fp);
             return mb_error_set(err, MB_ERR_FAILED, "%s: no OpenImageIO writer for %s: %s", path,
-                                ff.oiio_name, one_line(OIIO::geterror()).c_str());
+                                ff.plugin, one_line(OIIO::geterror()).c_str());
         }
-        ImageSpec spec(width, height, channels, ff.type);
+        ImageSpec spec(width, height, channels, stored);
         // Unassociated: RGB are stored as given, never divided by A (A is data, e.g.
         // smoothness). No colour-space attribute, so PNG gets no sRGB/gAMA/iCCP chunk.
         spec.attribute("oiio:UnassociatedAlpha", 1);
@@ -256,7 +214,7 @@ mb_result write_rows(const char *path, int width, int height, int channels, cons
                 spec.channelnames[c] = names[c];
             spec.alpha_channel = -1; // data channels, none of them alpha
         }
-        if (!std::strcmp(ff.oiio_name, "openexr") || !std::strcmp(ff.oiio_name, "tiff"))
+        if (!std::strcmp(ff.plugin, "openexr") || !std::strcmp(ff.plugin, "tiff"))
             spec.attribute("compression", "zip");
         if (!out->set_ioproxy(&proxy) || !out->open(tmp, spec)) {
             failure = "cannot create: " + one_line(out->geterror());
@@ -310,14 +268,6 @@ mb_result write_rows(const char *path, int width, int height, int channels, cons
 }  // namespace
 
 extern "C" {
-
-mb_result mb_image_check_format(const char *path, mb_pixel_format format, mb_error *err)
-{
-    file_format ff;
-    if (!path || !*path)
-        return mb_error_set(err, MB_ERR_USAGE, "empty output path");
-    return resolve_format(path, format, &ff, err);
-}
 
 static void image_row(void *user, int y, float *row)
 {
@@ -445,14 +395,6 @@ mb_result mb_image_read_channels(const char *path, int chbegin, int chend, mb_im
 mb_result mb_image_read(const char *path, mb_image *out, mb_error *err)
 {
     return mb_image_read_channels(path, 0, -1, out, err);
-}
-
-void mb_image_free(mb_image *image)
-{
-    if (!image)
-        return;
-    std::free(image->pixels);
-    *image = mb_image{};
 }
 
 mb_result mb_image_compare(const mb_image *a, const mb_image *b, mb_image_channel_diff *diff,
@@ -835,3 +777,33 @@ int mb_image_is_preview_sheet(const char *path)
 }
 
 }  // extern "C"
+
+// The module's one exported symbol (pack/image_module.map keeps every other one local, so the
+// names above never meet the library's forwarders of the same names in pack/image_module.c).
+extern "C" const mb_oiio_table *mb_oiio_module_table(void)
+{
+    static const mb_oiio_table table = {
+        MB_OIIO_MODULE_ABI,
+        (uint32_t)sizeof(mb_oiio_table),
+        mb_image_write_rows,
+        mb_image_write_named_rows,
+        mb_image_write,
+        mb_image_read,
+        mb_image_read_channels,
+        mb_image_info,
+        mb_image_channel_names,
+        mb_image_resize,
+        mb_image_resample,
+        mb_image_read_fit,
+        mb_image_compare,
+        mb_image_is_preview_sheet,
+        mb_canvas_create,
+        mb_canvas_paste,
+        mb_canvas_heat,
+        mb_canvas_mark,
+        mb_canvas_lines,
+        mb_canvas_text,
+        mb_canvas_write,
+    };
+    return &table;
+}

@@ -1,5 +1,11 @@
 /* image_oiio.h - internal image helpers beyond the public API, implemented in image_oiio.cpp
- * (the one C++ file that includes OpenImageIO headers). Plain C; used by pack/pack.c.
+ * (the one C++ file that includes OpenImageIO headers), which is built as the module
+ * libmaskbake-oiio.so and loaded on the first call that needs it (pack/image_module.c says
+ * where it is looked for). When it cannot be loaded, every function here returns MB_ERR_FAILED
+ * with a one-line message naming the paths tried (mb_image_is_preview_sheet returns 0), and
+ * image outputs are left empty. mb_image_check_format and mb_image_free never load it
+ * (pack/image_format.c). A new function here needs an entry in pack/image_module.h's table and
+ * a forwarder in pack/image_module.c. Plain C.
  *
  * Output formats by extension (anything else is MB_ERR_USAGE):
  *   .png        U8 (default), U16
@@ -27,6 +33,11 @@ extern "C" {
 /* MB_OK when path's extension can hold format (the rules above), else the writer's
  * MB_ERR_USAGE message; so a bad output is refused before any work. */
 mb_result mb_image_check_format(const char *path, mb_pixel_format format, mb_error *err);
+
+/* Loads the OpenImageIO module now rather than on the first image call, so that a command that
+ * will read or write images fails before its work when the module is missing. MB_ERR_FAILED
+ * with the message above. Thread-safe; the module is loaded once per process. */
+mb_result mb_image_module_load(mb_error *err);
 
 /* Reads only the header: size and channel count. MB_ERR_INPUT naming path on failure. */
 /* bits (may be NULL): bits per channel of an integer format as stored, 0 for half/float. */
