@@ -1035,6 +1035,10 @@ mb_result bake_args_check_inputs(const bake_args *a, int needs_high, mb_error *e
     }
     if (needs_high && !a->high.path)
         return mb_error_set(err, MB_ERR_USAGE, "--high is required: the outputs' sources read signals of the high poly");
+    /* A bake's image outputs need the OpenImageIO module (pack/image_module.c): when it cannot
+     * be loaded, fail here, before the work, not when writing. plan does not load it. */
+    if (a->command == BAKE_CMD_BAKE && a->output_count > 0 && mb_image_module_load(err) != MB_OK)
+        return MB_ERR_FAILED;
     return MB_OK;
 }
 
@@ -1135,13 +1139,6 @@ static int finish(bake_args *a)
         const char *dir = a->out.path ? a->out.path : ".";
         if (!(o->path = join_path(dir, o->name)))
             return mb_cli_fail(cmd, MB_ERR_NOMEM, NULL);
-    }
-    if (a->command == BAKE_CMD_BAKE && a->output_count > 0) {
-        /* Image outputs need the OpenImageIO module: when it is missing, fail now, not after the
-         * bake. plan never loads it (pack/image_module.c). */
-        mb_error err = {{0}};
-        if (mb_image_module_load(&err) != MB_OK)
-            return mb_cli_fail(cmd, MB_ERR_FAILED, &err);
     }
     return 0;
 }

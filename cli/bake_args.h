@@ -75,7 +75,8 @@ void bake_args_bake_options(const bake_args *a, uint32_t signals, mb_bake_option
 
 /* Every input the settings name exists (meshes) or has a readable image header (images of
  * every given source), reported with the flag or job key that gave it: MB_ERR_INPUT. With
- * needs_high and no high poly given, MB_ERR_USAGE. */
+ * needs_high and no high poly given, MB_ERR_USAGE. A bake with outputs loads the OpenImageIO
+ * module here (MB_ERR_FAILED when it cannot), so it fails before its work. */
 mb_result bake_args_check_inputs(const bake_args *a, int needs_high, mb_error *err);
 
 /* Prints the --help text of the command, generated from the option table, to f. */
