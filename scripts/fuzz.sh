@@ -50,7 +50,9 @@ rm -rf "$seeds"
 "$build_dir/fuzz/mb_fuzz_seeds" "$root" "$seeds" 2>"$build_dir/seeds.log" ||
   { cat "$build_dir/seeds.log" >&2; echo "fuzz: mb_fuzz_seeds failed" >&2; exit 1; }
 
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:symbolize=1:${MB_ASAN_EXTRA:-}"
+# intercept_tls_get_addr=0: as in scripts/sanitize.sh (dynamic TLS of the dlopen'd OpenImageIO
+# module's libraries crashes LeakSanitizer's tracer otherwise).
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:symbolize=1:intercept_tls_get_addr=0:${MB_ASAN_EXTRA:-}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
 export OMP_WAIT_POLICY=passive OMP_NUM_THREADS=1

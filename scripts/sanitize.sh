@@ -24,7 +24,11 @@ mkdir -p "$logs"
 # report can hide in a test that expects a non-zero exit. UBSan ignores log_path when it runs
 # inside ASan (GCC): it reports on stderr and then aborts (exit 134, which no test expects).
 # The LSan suppressions name third-party libraries only.
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:log_path=$logs/asan:${MB_ASAN_EXTRA:-}"
+# intercept_tls_get_addr=0: OpenImageIO's libraries are dlopen'd (pack/image_module.c), so their
+# TLS is dynamic, and the __tls_get_addr interceptor of GCC 12's runtime mistakes some of those
+# blocks for a pre-2.25 glibc header: LeakSanitizer's tracer then dies on a bogus range ("Tracer
+# caught signal 11", google/sanitizers#1322). Off, LSan does not scan dynamic TLS for pointers.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:intercept_tls_get_addr=0:log_path=$logs/asan:${MB_ASAN_EXTRA:-}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:abort_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
 # OpenMP worker threads would otherwise spin after each parallel region and slow ASan runs.
