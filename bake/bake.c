@@ -18,6 +18,7 @@
 #include "bake/dilate.h"
 #include "bake/pass.h"
 #include "bake/plan.h"
+#include "bake/high_scene.h"
 #include "bake/scene.h"
 #include "bake/throttle.h"
 
@@ -413,6 +414,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     out->height = H;
     mb_scene scene;
     memset(&scene, 0, sizeof scene);
+    const mb_scene *traced = &scene; /* this bake's own scene, or opts->high_scene's */
     mb_raster_bins bins;
     memset(&bins, 0, sizeof bins);
     float *low_normals = NULL;
@@ -439,10 +441,20 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     if (needs_high) {
         double t0 = mb_seconds_now();
         mb_scene_options so = {st->threads, NULL, opts->floor, 0, opts->progress, opts->progress_user};
-        if ((r = mb_scene_create(&scene, high, &so, err)) != MB_OK || (r = mb_scene_build(&scene, err)) != MB_OK)
+        if (opts->high_scene) { /* built once for several bakes: its build is the caller's to count */
+            if (opts->high_scene->high != high || opts->high_scene->floor != (opts->floor != 0)) {
+                r = mb_error_set(err, MB_ERR_USAGE, "bake: the shared scene is of another high poly or floor");
+                goto done;
+            }
+            traced = &opts->high_scene->scene;
+            st->scene_built = 1;
+        } else if ((r = mb_scene_create(&scene, high, &so, err)) != MB_OK ||
+                   (r = mb_scene_build(&scene, err)) != MB_OK) {
             goto done;
-        st->seconds_scene_build = mb_seconds_now() - t0;
-        st->scene_built = 1;
+        } else {
+            st->seconds_scene_build = mb_seconds_now() - t0;
+            st->scene_built = 1;
+        }
         low_normals = malloc(3 * low->vertex_count * sizeof(float));
         if (!low_normals) {
             r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for low-poly normals");
@@ -460,9 +472,9 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     st->uv_clipped_triangles = bins.clipped_triangles;
     mb_sampler sampler;
     mb_sampler_init(&sampler, st->sampler, st->seed);
-    mb_projector projector = {&scene, low, low_normals, opts->cage, (float)st->ray_front, (float)st->ray_back,
+    mb_projector projector = {traced, low, low_normals, opts->cage, (float)st->ray_front, (float)st->ray_back,
                               st->backface};
-    mb_ao_tracer tracer = {&scene, &sampler, (float)st->ao_distance};
+    mb_ao_tracer tracer = {traced, &sampler, (float)st->ao_distance};
     setup.low = low;
     setup.high = high;
     setup.opts = opts;
@@ -515,8 +527,8 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
 
     bake_counts counts;
     r = bake_tiles(&job, st->threads, opts->progress, opts->progress_user, &counts, err);
-    if (r == MB_OK && scene.device_error[0])
-        r = mb_error_set(err, MB_ERR_FAILED, "embree: tracing failed: %s", scene.device_error);
+    if (r == MB_OK && traced->device_error[0])
+        r = mb_error_set(err, MB_ERR_FAILED, "embree: tracing failed: %s", traced->device_error);
     st->seconds_bake = mb_seconds_now() - t_bake;
     if (r != MB_OK)
         goto done;

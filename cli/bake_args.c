@@ -130,6 +130,10 @@ static const bake_option options[] = {
     {"material", T_NAME, F(material), 0, 0, W_ALL, "NAME|INDEX",
      "bake only the low poly's triangles of this material (a name, or its\nindex in `maskbake info`); the maps "
      "and the exported glTF hold\nthose triangles                                   [all]", NULL},
+    {"per-material", T_FLAG, F(per_material), 0, 0, W_ALL, NULL,
+     "one set of maps per low-poly material (mask_NAME.png, orm_NAME.png,\n...; NAME the material's name made "
+     "a safe file stem), each baked\nfrom that material's triangles alone, and one glTF keeping every\nmaterial, "
+     "each pointing at its own maps; not with --material or\n--shard", NULL},
     {"max-miss", T_UNIT, F(max_miss), 0, 0, W_BAKE | W_JOB, "F",
      "fraction of covered texels whose projection may miss the high poly\nbefore the bake fails (exit 1) "
      "naming the likely cause        [0.5]", NULL},
@@ -1107,6 +1111,12 @@ static int finish(bake_args *a)
         return mb_cli_usage_error(cmd, "--samples-min and --samples-max need --ao-error");
     if (a->opts.samples && a->opts.ao_error != 0)
         return mb_cli_usage_error(cmd, "--samples and --ao-error exclude each other (use --samples-max)");
+    if (a->per_material && a->material[0])
+        return mb_cli_usage_error(cmd, "--per-material and --material exclude each other (--per-material bakes every "
+                                  "material, --material one)");
+    if (a->per_material && a->opts.shard_count)
+        return mb_cli_usage_error(cmd, "--per-material and --shard exclude each other (shard a bake of one material "
+                                  "with --material NAME --shard K/N)");
     if (a->command == BAKE_CMD_BAKE && !a->low.path)
         return mb_cli_usage_error(cmd, "--low is required");
     if (a->command == BAKE_CMD_BAKE && !a->out.path)

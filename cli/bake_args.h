@@ -42,6 +42,7 @@ typedef struct bake_args {
     char **argv;                    /* stores it for maskbake merge), or 0/NULL for a batch job */
     int uv_set;                     /* the low poly's and cage's UV set baked onto (TEXCOORD_N) */
     char material[BAKE_NAME_MAX];   /* --material: bake only this low-poly material; "" = all */
+    int per_material;               /* --per-material: one texture set per low-poly material */
     double base_smoothness;         /* < 0: not given */
     mb_normal_convention normal_convention;
     int channels_exr, glb, quiet, no_dither, depth, json, force;

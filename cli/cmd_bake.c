@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -23,27 +24,89 @@
 
 /* ---------------------------------------------------------------- files */
 
-/* Every file a run writes: the packed images, the EXR masks, the model and the report. */
+/* The files of a run besides its images. Each texture set has its own EXR masks; the model
+ * and the report are the run's. */
 enum { FILE_COVERAGE_EXR, FILE_MISS_EXR, FILE_AO_RAYS_EXR, FILE_AO_ERROR_EXR, FILE_MODEL, FILE_MODEL_BIN,
        FILE_REPORT, FILE_FIXED };
+#define FILE_SET_FIXED FILE_MODEL /* the fixed files before it are per texture set */
 
+/* One set of maps: the whole selection, or (--per-material) one material's triangles, whose
+ * files carry the material's stem (mask.png -> mask_<stem>.png). */
+typedef struct texture_set {
+    long material;                /* index into the low poly's materials, or -1 for the whole selection */
+    char stem[BAKE_NAME_MAX + 24]; /* "" or "_" + the material's safe file stem */
+} texture_set;
+
+/* Every file a run may write, in the order they are moved into place: per texture set its
+ * images then its EXRs, then the model, its buffer and report.json last. */
 typedef struct run_files {
-    char fixed[FILE_FIXED][PATH_MAX];
-    int wanted[FILE_FIXED];
-    const char *all[BAKE_MAX_OUTPUTS + FILE_FIXED]; /* every path written, in order */
-    int count;
+    int set_count;
+    texture_set *sets;            /* set_count entries (owned) */
+    int output_count;             /* images per set (the outputs of the settings) */
+    int wanted[FILE_FIXED];       /* images are always wanted */
+    int total;                    /* entries of path, name, staged */
+    char **path;                  /* final paths (owned) */
+    char **name;                  /* their file names: the glTF's URIs and messages */
+    char **staged;                /* the same inside the staging folder, while one exists */
+    const char **all;             /* every wanted final path, in order */
+    int count;                    /* of all */
 } run_files;
 
-static mb_result plan_files(const bake_args *a, run_files *f, mb_error *err)
+/* Index of image slot (< output_count) or of fixed file output_count + FILE_* of a set; the
+ * run's own files (model, buffer, report) ignore the set. */
+static int file_index(const run_files *f, int set, int slot)
+{
+    const int per_set = f->output_count + FILE_SET_FIXED;
+    if (slot >= f->output_count + FILE_SET_FIXED)
+        return f->set_count * per_set + slot - f->output_count - FILE_SET_FIXED;
+    return set * per_set + slot;
+}
+
+static int file_wanted(const run_files *f, int index)
+{
+    const int per_set = f->output_count + FILE_SET_FIXED;
+    const int slot = index < f->set_count * per_set ? index % per_set : f->output_count + FILE_SET_FIXED +
+                                                                            (index - f->set_count * per_set);
+    return slot < f->output_count || f->wanted[slot - f->output_count];
+}
+
+static void free_files(run_files *f)
+{
+    for (int i = 0; i < f->total; ++i) {
+        free(f->path ? f->path[i] : NULL);
+        free(f->name ? f->name[i] : NULL);
+        free(f->staged ? f->staged[i] : NULL);
+    }
+    free(f->path);
+    free(f->name);
+    free(f->staged);
+    free(f->all);
+    free(f->sets);
+    memset(f, 0, sizeof *f);
+}
+
+/* "dir/name" into a new string, with stem inserted before name's extension. */
+static char *stemmed_path(const char *dir, const char *name, const char *stem)
+{
+    const char *dot = strrchr(name, '.');
+    const size_t base = dot && dot != name ? (size_t)(dot - name) : strlen(name);
+    const size_t len = (dir ? strlen(dir) + 1 : 0) + strlen(name) + strlen(stem) + 1;
+    char *p = malloc(len);
+    if (p)
+        snprintf(p, len, "%s%s%.*s%s%s", dir ? dir : "", dir ? "/" : "", (int)base, name, stem, name + base);
+    return p;
+}
+
+/* Plans every file of the run from the settings and the texture sets (ownership of sets moves
+ * to f). Two files of one name are a usage error. */
+static mb_result plan_files(const bake_args *a, texture_set *sets, int set_count, run_files *f, mb_error *err)
 {
     static const char *const names[FILE_FIXED] = {"coverage.exr", "miss.exr", "ao_rays.exr", "ao_error.exr",
                                                   "model.gltf", "model.bin", "report.json"};
     memset(f, 0, sizeof *f);
-    for (int i = 0; i < FILE_FIXED; ++i) {
-        const char *name = i == FILE_MODEL && a->glb ? "model.glb" : names[i];
-        if (snprintf(f->fixed[i], sizeof f->fixed[i], "%s/%s", a->out.path, name) >= (int)sizeof f->fixed[i])
-            return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", a->out.path);
-    }
+    f->sets = sets;
+    f->set_count = set_count;
+    f->output_count = a->output_count;
     f->wanted[FILE_COVERAGE_EXR] = f->wanted[FILE_MISS_EXR] = a->channels_exr;
     /* The adaptive AO's planes exist when the AO signal is baked (no constant AO). */
     f->wanted[FILE_AO_RAYS_EXR] = f->wanted[FILE_AO_ERROR_EXR] =
@@ -51,16 +114,113 @@ static mb_result plan_files(const bake_args *a, run_files *f, mb_error *err)
     f->wanted[FILE_MODEL] = a->want_gltf;
     f->wanted[FILE_MODEL_BIN] = a->want_gltf && !a->glb;
     f->wanted[FILE_REPORT] = 1;
-    for (int i = 0; i < a->output_count; ++i)
-        f->all[f->count++] = a->outputs[i].path;
-    for (int i = 0; i < FILE_FIXED; ++i) {
-        if (!f->wanted[i])
+    f->total = set_count * (a->output_count + FILE_SET_FIXED) + FILE_FIXED - FILE_SET_FIXED;
+    f->path = calloc((size_t)f->total, sizeof *f->path);
+    f->name = calloc((size_t)f->total, sizeof *f->name);
+    f->staged = calloc((size_t)f->total, sizeof *f->staged);
+    f->all = calloc((size_t)f->total, sizeof *f->all);
+    if (!f->path || !f->name || !f->staged || !f->all)
+        return mb_error_set(err, MB_ERR_NOMEM, "out of memory planning the outputs");
+    for (int k = 0; k < set_count; ++k)
+        for (int slot = 0; slot < a->output_count + FILE_FIXED; ++slot) {
+            if (slot >= a->output_count + FILE_SET_FIXED && k > 0)
+                continue;
+            const int i = file_index(f, k, slot);
+            const char *name = slot < a->output_count ? a->outputs[slot].name : names[slot - a->output_count];
+            if (slot == a->output_count + FILE_MODEL && a->glb)
+                name = "model.glb";
+            const char *stem = slot < a->output_count + FILE_SET_FIXED ? sets[k].stem : "";
+            if (!(f->path[i] = stemmed_path(a->out.path, name, stem)) || !(f->name[i] = stemmed_path(NULL, name, stem)))
+                return mb_error_set(err, MB_ERR_NOMEM, "out of memory planning the outputs");
+            if (strlen(f->path[i]) >= PATH_MAX)
+                return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", f->path[i]);
+        }
+    for (int i = 0; i < f->total; ++i) {
+        if (!file_wanted(f, i))
             continue;
         for (int j = 0; j < f->count; ++j)
-            if (!strcmp(f->all[j], f->fixed[i]))
-                return mb_error_set(err, MB_ERR_USAGE, "%s: an output of its own is named like that", f->fixed[i]);
-        f->all[f->count++] = f->fixed[i];
+            if (!strcmp(f->all[j], f->path[i]))
+                return mb_error_set(err, MB_ERR_USAGE, "%s: two outputs are named like that", f->path[i]);
+        f->all[f->count++] = f->path[i];
     }
+    return MB_OK;
+}
+
+/* A material's name as a file stem: ASCII letters, digits, '-', '_' and '.' kept, anything else
+ * (spaces, slashes, bytes of other scripts) '_', no leading '.', at most 64 bytes; "material"
+ * when nothing is left. */
+static void safe_stem(const char *name, char *out, size_t size)
+{
+    size_t n = 0;
+    for (const char *p = name; *p && n + 1 < size && n < 64; ++p) {
+        const unsigned char c = (unsigned char)*p;
+        const int keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' ||
+                         c == '_' || (c == '.' && n > 0);
+        out[n++] = keep ? (char)c : '_';
+    }
+    out[n] = 0;
+    if (!n)
+        snprintf(out, size, "material");
+}
+
+static int stem_taken(const texture_set *sets, int count, const char *stem)
+{
+    for (int k = 0; k < count; ++k)
+        if (!strcasecmp(sets[k].stem, stem))
+            return 1;
+    return 0;
+}
+
+/* --per-material: a texture set for every material of low that has triangles, in material
+ * order, each with a unique stem: materials whose safe names are alike (case ignored, as some
+ * file systems compare) get "_INDEX" appended, again until unique. The materials without
+ * triangles are listed in skipped ("" when none). */
+static mb_result plan_material_sets(const bake_args *a, const mb_mesh *low, texture_set **out, int *count,
+                                    char *skipped, size_t skipped_size, mb_error *err)
+{
+    *out = NULL;
+    *count = 0;
+    skipped[0] = 0;
+    if (!low->triangle_materials || !low->material_count)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: has no materials, so --per-material has nothing to split",
+                            a->low.path);
+    size_t *used = calloc(low->material_count, sizeof *used);
+    char (*base)[BAKE_NAME_MAX] = calloc(low->material_count, sizeof *base);
+    texture_set *sets = calloc(low->material_count, sizeof *sets);
+    if (!used || !base || !sets) {
+        free(used), free(base), free(sets);
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", a->low.path);
+    }
+    for (size_t t = 0; t < low->triangle_count; ++t)
+        ++used[low->triangle_materials[t]];
+    for (size_t m = 0; m < low->material_count; ++m)
+        safe_stem(low->materials[m].name, base[m], sizeof base[m]);
+    int n = 0;
+    size_t said = 0;
+    for (size_t m = 0; m < low->material_count; ++m) {
+        if (!used[m]) {
+            if (said + 16 < skipped_size)
+                said += (size_t)snprintf(skipped + said, skipped_size - said, "%s%zu '%s'", said ? ", " : "", m,
+                                         low->materials[m].name);
+            continue;
+        }
+        int alike = 0;
+        for (size_t o = 0; o < low->material_count; ++o)
+            alike |= o != m && used[o] && !strcasecmp(base[o], base[m]);
+        char stem[sizeof sets->stem];
+        snprintf(stem, sizeof stem, "_%s", base[m]);
+        for (int tries = alike; (tries || stem_taken(sets, n, stem)) && strlen(stem) + 24 < sizeof stem; tries = 0) {
+            size_t len = strlen(stem);
+            snprintf(stem + len, sizeof stem - len, "_%zu", m);
+        }
+        sets[n].material = (long)m;
+        memcpy(sets[n].stem, stem, sizeof stem);
+        ++n;
+    }
+    free(used);
+    free(base);
+    *out = sets;
+    *count = n;
     return MB_OK;
 }
 
@@ -126,90 +286,72 @@ static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_erro
 
 /* ---------------------------------------------------------------- writing */
 
-/* A note or warning on stderr, once: a line of text, or with --progress=json a JSON object
- * {"note": ...} / {"warning": ...} so the stream stays machine-readable. */
 /* Every file of a bake is written into a staging folder inside DIR and moved into place only
  * once all are written, report.json last: a failed write (a full disk, a file-size limit)
  * leaves the previous bake's files and report as they were, so the next bake still owns them. */
 typedef struct staging {
-    char dir[PATH_MAX];                         /* "" when no staging folder exists */
-    char *final_output[BAKE_MAX_OUTPUTS];       /* the outputs' own paths, while theirs point inside dir */
-    char final_fixed[FILE_FIXED][PATH_MAX];
-    const char *final_all[BAKE_MAX_OUTPUTS + FILE_FIXED]; /* files.all with the final paths */
+    char dir[PATH_MAX]; /* "" when no staging folder exists */
 } staging;
 
-static const char *base_name(const char *path)
-{
-    const char *slash = strrchr(path, '/');
-    return slash ? slash + 1 : path;
-}
-
-static mb_result stage_begin(bake_args *a, run_files *f, staging *s, mb_error *err)
+/* Creates the staging folder and names each planned file inside it (f->staged). */
+static mb_result stage_begin(const char *out_dir, run_files *f, staging *s, mb_error *err)
 {
     memset(s, 0, sizeof *s);
     /* The pid in the name lets a batch that stops this process find and remove the folder. */
-    if (snprintf(s->dir, sizeof s->dir, "%s/.maskbake-%ld-XXXXXX", a->out.path, (long)getpid()) >=
-        (int)sizeof s->dir)
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", a->out.path);
+    if (snprintf(s->dir, sizeof s->dir, "%s/.maskbake-%ld-XXXXXX", out_dir, (long)getpid()) >= (int)sizeof s->dir)
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", out_dir);
     if (!mkdtemp(s->dir)) {
         int e = errno;
         s->dir[0] = 0;
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create a staging folder: %s", a->out.path, strerror(e));
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create a staging folder: %s", out_dir, strerror(e));
     }
-    int n = 0;
-    for (int i = 0; i < a->output_count; ++i) {
-        size_t len = strlen(s->dir) + strlen(base_name(a->outputs[i].path)) + 2;
-        char *staged = malloc(len);
-        if (!staged)
+    for (int i = 0; i < f->total; ++i)
+        if (f->name[i] && !(f->staged[i] = stemmed_path(s->dir, f->name[i], "")))
             return mb_error_set(err, MB_ERR_NOMEM, "out of memory");
-        snprintf(staged, len, "%s/%s", s->dir, base_name(a->outputs[i].path));
-        s->final_output[i] = a->outputs[i].path;
-        s->final_all[n++] = s->final_output[i];
-        a->outputs[i].path = staged;
-    }
-    for (int i = 0; i < FILE_FIXED; ++i) {
-        memcpy(s->final_fixed[i], f->fixed[i], PATH_MAX);
-        if (snprintf(f->fixed[i], sizeof f->fixed[i], "%s/%s", s->dir, base_name(s->final_fixed[i])) >=
-            (int)sizeof f->fixed[i])
-            return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", s->dir);
-        if (f->wanted[i])
-            s->final_all[n++] = s->final_fixed[i];
-    }
     return MB_OK;
 }
 
-/* Moves the staged files into place (report.json last) when commit, then removes the staging
- * folder with whatever is left in it, and gives the outputs their own paths back. */
-static mb_result stage_end(bake_args *a, run_files *f, staging *s, int commit, mb_error *err)
+/* Moves the staged files into place in plan order (report.json last) when commit, then
+ * removes the staging folder with whatever is left in it. */
+static mb_result stage_end(const char *out_dir, run_files *f, staging *s, int commit, mb_error *err)
 {
     mb_result r = MB_OK;
     if (!s->dir[0])
         return r;
-    for (int i = 0; i < a->output_count && s->final_output[i]; ++i) {
-        if (commit && r == MB_OK && rename(a->outputs[i].path, s->final_output[i]) != 0)
-            r = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot move into place: %s", s->final_output[i], strerror(errno));
-        unlink(a->outputs[i].path);
-        free(a->outputs[i].path);
-        a->outputs[i].path = s->final_output[i];
-    }
-    for (int i = 0; i < FILE_FIXED; ++i) { /* FILE_REPORT is the last */
-        if (commit && r == MB_OK && f->wanted[i] && access(f->fixed[i], F_OK) == 0 &&
-            rename(f->fixed[i], s->final_fixed[i]) != 0)
-            r = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot move into place: %s", s->final_fixed[i], strerror(errno));
-        unlink(f->fixed[i]);
-        memcpy(f->fixed[i], s->final_fixed[i], PATH_MAX);
+    for (int i = 0; i < f->total; ++i) {
+        if (!f->staged[i])
+            continue;
+        if (commit && r == MB_OK && file_wanted(f, i) && access(f->staged[i], F_OK) == 0 &&
+            rename(f->staged[i], f->path[i]) != 0)
+            r = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot move into place: %s", f->path[i], strerror(errno));
+        unlink(f->staged[i]);
     }
     rmdir(s->dir);
     /* A failed write names the file it was writing by its own path, not the staged one. */
     char *at = commit || !err ? NULL : strstr(err->message, s->dir);
     size_t dl = strlen(s->dir);
     if (at && at[dl] == '/') {
-        const size_t ol = strlen(a->out.path);
+        const size_t ol = strlen(out_dir);
         memmove(at + ol, at + dl, strlen(at + dl) + 1);
-        memcpy(at, a->out.path, ol);
+        memcpy(at, out_dir, ol);
     }
     s->dir[0] = 0;
     return r;
+}
+
+/* Points the settings' images at texture set k's staged files and names. */
+static void point_outputs(bake_args *a, const run_files *f, int k)
+{
+    for (int i = 0; i < a->output_count; ++i) {
+        a->outputs[i].path = f->staged[file_index(f, k, i)];
+        a->outputs[i].name = f->name[file_index(f, k, i)];
+    }
+}
+
+/* The staged path of texture set k's fixed file id. */
+static const char *staged_fixed(const run_files *f, int k, int id)
+{
+    return f->staged[file_index(f, k, f->output_count + id)];
 }
 
 static void tell(mb_progress *progress, const char *kind, const char *text)
@@ -260,6 +402,19 @@ static const mb_output *output_of_layout(const bake_args *a, const char *layout)
     return NULL;
 }
 
+/* The keep mask (one byte a triangle, caller frees) of low's triangles of material m; *kept
+ * gets how many. */
+static mb_result material_keep(const bake_args *a, const mb_mesh *low, size_t m, unsigned char **keep, size_t *kept,
+                               mb_error *err)
+{
+    *kept = 0;
+    if (!(*keep = malloc(low->triangle_count ? low->triangle_count : 1)))
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", a->low.path);
+    for (size_t t = 0; t < low->triangle_count; ++t)
+        *kept += ((*keep)[t] = low->triangle_materials[t] == (uint32_t)m);
+    return MB_OK;
+}
+
 /* --material: the keep mask (one byte a triangle, caller frees) of the low poly's triangles of
  * that material, a name or an index; *index is the material's. */
 static mb_result material_mask(const bake_args *a, const mb_mesh *low, size_t *index, unsigned char **keep,
@@ -282,13 +437,10 @@ static mb_result material_mask(const bake_args *a, const mb_mesh *low, size_t *i
                             a->material, names);
     }
     *index = (size_t)i;
-    if (!(*keep = malloc(low->triangle_count ? low->triangle_count : 1)))
-        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", a->low.path);
     size_t kept = 0;
-    for (size_t t = 0; t < low->triangle_count; ++t)
-        kept += ((*keep)[t] = low->triangle_materials[t] == (uint32_t)i);
-    if (kept)
-        return MB_OK;
+    mb_result r = material_keep(a, low, (size_t)i, keep, &kept, err);
+    if (r != MB_OK || kept)
+        return r;
     free(*keep);
     *keep = NULL;
     return mb_error_set(err, MB_ERR_INPUT, "%s: material %ld '%s' has no triangles", a->low.path, i,
@@ -311,7 +463,9 @@ static mb_result keep_triangles(mb_mesh *m, const unsigned char *keep, const cha
 }
 
 /* The glTF's material follows the same sources as the maps: the ORM map when written, else
- * the constant metallic and smoothness as factors. */
+ * the constant metallic and smoothness as factors. --per-material: every material of low
+ * keeps its primitive and points at its own texture set's maps (the materials without a set,
+ * having no triangles, are not in the file). */
 static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mesh *low, mb_progress *progress,
                             mb_error *err)
 {
@@ -323,6 +477,19 @@ static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mes
     go.orm_uri = orm ? orm->name : NULL;
     go.mask_uri = mask ? mask->name : NULL;
     go.normal_uri = normal ? normal->name : NULL;
+    mb_gltf_material_maps *maps = NULL;
+    if (a->per_material) {
+        if (!(maps = calloc(low->material_count, sizeof *maps)))
+            return mb_error_set(err, MB_ERR_NOMEM, "out of memory");
+        for (int k = 0; k < f->set_count; ++k) {
+            mb_gltf_material_maps *mm = &maps[f->sets[k].material];
+            mm->orm_uri = orm ? f->name[file_index(f, k, (int)(orm - a->outputs))] : NULL;
+            mm->mask_uri = mask ? f->name[file_index(f, k, (int)(mask - a->outputs))] : NULL;
+            mm->normal_uri = normal ? f->name[file_index(f, k, (int)(normal - a->outputs))] : NULL;
+        }
+        go.material_maps = maps;
+    }
+    const char *model = f->path[file_index(f, 0, f->output_count + FILE_MODEL)];
     go.material_name = a->material[0] && low->materials ? low->materials[low->triangle_materials[0]].name : "maskbake";
     go.binary = a->glb;
     /* The file keeps TEXCOORD_0..N-1 next to the baked set N: each is read from the low poly in
@@ -355,7 +522,7 @@ static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mes
         if (!m || !s) {
             char text[PATH_MAX + 160];
             snprintf(text, sizeof text, "%s has no ORM map to carry the varying %s, so its factor is 1; add orm "
-                     "to --outputs", f->fixed[FILE_MODEL], !m ? "metallic" : "smoothness");
+                     "to --outputs", model, !m ? "metallic" : "smoothness");
             tell(progress, "warning", text);
         }
         go.has_factors = 1;
@@ -363,16 +530,17 @@ static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mes
         go.roughness_factor = s ? 1.0f - smoothness : 1.0f;
     }
     if (r == MB_OK)
-        r = mb_gltf_export(f->fixed[FILE_MODEL], low, &go, err);
+        r = mb_gltf_export(staged_fixed(f, 0, FILE_MODEL), low, &go, err);
     for (int set = 0; set < a->uv_set; ++set)
         free(lower[set]);
+    free(maps);
     return r;
 }
 
-/* The images the outputs read, decoded at the bake's size (resampled where another). */
-static mb_result write_outputs(const bake_args *a, const run_files *f, const mb_mesh *low,
-                               const mb_bake_result *res, const float *const *planes, mb_progress *progress,
-                               mb_error *err)
+/* Texture set k's images (from the signals and the images the outputs read, decoded at the
+ * bake's size, resampled where another) and EXR masks; a->outputs point at set k's files. */
+static mb_result write_set(const bake_args *a, const run_files *f, int k, const mb_bake_result *res,
+                           const float *const *planes, mb_error *err)
 {
     const mb_source_expr *used[MB_CH_COUNT + 4 * BAKE_MAX_OUTPUTS];
     int n = mb_outputs_sources(a->outputs, a->output_count, &a->channels, used,
@@ -394,15 +562,13 @@ static mb_result write_outputs(const bake_args *a, const run_files *f, const mb_
     mb_source_images_free(&images);
     const int w = res->width, h = res->height;
     if (r == MB_OK && a->channels_exr &&
-        ((r = write_exr(f->fixed[FILE_COVERAGE_EXR], NULL, res->coverage, w, h, err)) != MB_OK ||
-         (r = write_exr(f->fixed[FILE_MISS_EXR], NULL, res->miss, w, h, err)) != MB_OK))
+        ((r = write_exr(staged_fixed(f, k, FILE_COVERAGE_EXR), NULL, res->coverage, w, h, err)) != MB_OK ||
+         (r = write_exr(staged_fixed(f, k, FILE_MISS_EXR), NULL, res->miss, w, h, err)) != MB_OK))
         return r;
     if (r == MB_OK && f->wanted[FILE_AO_RAYS_EXR] && res->ao_rays &&
-        ((r = write_exr(f->fixed[FILE_AO_RAYS_EXR], res->ao_rays, NULL, w, h, err)) != MB_OK ||
-         (r = write_exr(f->fixed[FILE_AO_ERROR_EXR], res->ao_error, NULL, w, h, err)) != MB_OK))
+        ((r = write_exr(staged_fixed(f, k, FILE_AO_RAYS_EXR), res->ao_rays, NULL, w, h, err)) != MB_OK ||
+         (r = write_exr(staged_fixed(f, k, FILE_AO_ERROR_EXR), res->ao_error, NULL, w, h, err)) != MB_OK))
         return r;
-    if (r == MB_OK && a->want_gltf)
-        r = write_gltf(a, f, low, progress, err);
     return r;
 }
 
@@ -470,32 +636,36 @@ static void name_inputs(const bake_args *a, mb_error *err)
 /* Above this fraction of covered texels overlapping, a warning says how to bake apart. */
 #define OVERLAP_WARN_FRACTION 0.03
 
-static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mesh *low, mb_progress *progress)
+/* what is "" or, for one texture set of --per-material, "material N 'name': ". */
+static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mesh *low, const char *what,
+                       mb_progress *progress)
 {
-    char text[PATH_MAX + 400];
+    char text[PATH_MAX + 600];
     /* Several materials each laid out over the whole UV square (FlightHelmet) overlap wholesale;
-     * the first triangle wins each texel, so the maps mix the materials. */
+     * the first triangle wins each texel, so the maps mix the materials. Within one material
+     * (--material, a set of --per-material) only overlapping islands are left to say. */
     if (!a->material[0] && (double)st->overlap_texels > OVERLAP_WARN_FRACTION * (double)st->covered_texels) {
         const double pct = 100.0 * (double)st->overlap_texels / (double)st->covered_texels;
-        if (low->material_count > 1)
+        if (low->material_count > 1 && !a->per_material)
             snprintf(text, sizeof text,
                      "%s: %.1f%% of the covered texels (%llu of %llu) are covered by more than one triangle, and its "
-                     "%zu materials may each use the whole UV square: bake one at a time with --material NAME|INDEX "
-                     "(maskbake info lists them)", a->low.path, pct, (unsigned long long)st->overlap_texels,
-                     (unsigned long long)st->covered_texels, low->material_count);
+                     "%zu materials may each use the whole UV square: bake one set of maps per material with "
+                     "--per-material, or one material with --material NAME|INDEX (maskbake info lists them)",
+                     a->low.path, pct, (unsigned long long)st->overlap_texels, (unsigned long long)st->covered_texels,
+                     low->material_count);
         else
             snprintf(text, sizeof text,
-                     "%s: %.1f%% of the covered texels (%llu of %llu) are covered by more than one triangle "
+                     "%s: %s%.1f%% of the covered texels (%llu of %llu) are covered by more than one triangle "
                      "(overlapping or mirrored UV islands): the first triangle's bake wins each; lay the islands "
-                     "out apart, or bake the parts one by one", a->low.path, pct,
+                     "out apart, or bake the parts one by one", a->low.path, what, pct,
                      (unsigned long long)st->overlap_texels, (unsigned long long)st->covered_texels);
         tell(progress, "warning", text);
     }
     if (st->projection_hits && (double)st->backface_hits > BACKFACE_WARN_FRACTION * (double)st->projection_hits) {
         snprintf(text, sizeof text,
-                 "%s: %llu of %llu projection hits (%.1f%%) met high-poly faces turned away from the low poly: the "
-                 "high poly looks inside out (reversed winding or normals); they were %s (--backface)",
-                 a->high.path, (unsigned long long)st->backface_hits, (unsigned long long)st->projection_hits,
+                 "%s: %s%llu of %llu projection hits (%.1f%%) met high-poly faces turned away from the low poly: "
+                 "the high poly looks inside out (reversed winding or normals); they were %s (--backface)",
+                 a->high.path, what, (unsigned long long)st->backface_hits, (unsigned long long)st->projection_hits,
                  100.0 * (double)st->backface_hits / (double)st->projection_hits,
                  st->backface == MB_BACKFACE_FLIP ? "baked facing the low poly"
                  : st->backface == MB_BACKFACE_IGNORE ? "skipped" : "baked as they are");
@@ -503,14 +673,14 @@ static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mes
     }
     if (a->cage.path && st->cage_vertices_not_enclosing) {
         snprintf(text, sizeof text,
-                 "%s: %llu of %zu cage vertices lie on or under the low poly (zero or negative offset along its "
+                 "%s: %s%llu of %zu cage vertices lie on or under the low poly (zero or negative offset along its "
                  "normal): a cage must enclose the low poly, or its rays start inside the surface and miss",
-                 a->cage.path, (unsigned long long)st->cage_vertices_not_enclosing, low->vertex_count);
+                 a->cage.path, what, (unsigned long long)st->cage_vertices_not_enclosing, low->vertex_count);
         tell(progress, "warning", text);
     }
     if (st->uv_clipped_triangles) {
-        snprintf(text, sizeof text, "%s: %llu of %zu triangles reach outside the UV square%s and were clipped (--uv-wrap)",
-                 a->low.path, (unsigned long long)st->uv_clipped_triangles, low->triangle_count,
+        snprintf(text, sizeof text, "%s: %s%llu of %zu triangles reach outside the UV square%s and were clipped "
+                 "(--uv-wrap)", a->low.path, what, (unsigned long long)st->uv_clipped_triangles, low->triangle_count,
                  st->uv_wrap == MB_UV_WRAP_REPEAT ? " even after moving them into their UV tile" : "");
         tell(progress, "warning", text);
     }
@@ -539,60 +709,128 @@ static int bake_run(int argc, char **argv, const shard_parts *parts)
     return code;
 }
 
+/* Adds a texture set's counts and seconds into the run's; the first set's resolved options
+ * stand for all (every set is baked with the same settings). */
+static void stats_add(mb_bake_stats *sum, const mb_bake_stats *st, int first)
+{
+    if (first) {
+        *sum = *st;
+        return;
+    }
+    sum->texels += st->texels;
+    sum->covered_texels += st->covered_texels;
+    sum->miss_texels += st->miss_texels;
+    sum->overlap_texels += st->overlap_texels;
+    sum->rays_projection += st->rays_projection;
+    sum->rays_ao += st->rays_ao;
+    sum->projection_samples += st->projection_samples;
+    sum->projection_hits += st->projection_hits;
+    sum->backface_hits += st->backface_hits;
+    sum->uv_clipped_triangles += st->uv_clipped_triangles;
+    sum->cage_vertices_not_enclosing += st->cage_vertices_not_enclosing;
+    sum->seconds_bake += st->seconds_bake;
+    sum->seconds_padding += st->seconds_padding;
+    sum->tiles_total += st->tiles_total;
+    sum->tiles_baked += st->tiles_baked;
+    for (int p = 0; p < sum->pass_count && p < st->pass_count; ++p) { /* one plan: the same passes */
+        sum->passes[p].rays += st->passes[p].rays;
+        sum->passes[p].texels += st->passes[p].texels;
+        sum->passes[p].seconds += st->passes[p].seconds;
+    }
+}
+
+/* Prefixes err's message with what ("material N 'name': "). */
+static void prefix_error(mb_error *err, const char *what)
+{
+    if (!what[0])
+        return;
+    char rest[sizeof err->message];
+    snprintf(rest, sizeof rest, "%s", err->message);
+    snprintf(err->message, sizeof err->message, "%s%s", what, rest);
+}
+
 int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, const shard_parts *parts)
 {
     bake_args a = *ap; /* the body reads a.; *ap keeps ownership and is freed by the caller */
     mb_error err = {{0}};
     mb_result r;
     run_files files;
-    /* a.opts asks for exactly the signals the outputs read; the plan says if the high poly is. */
-    mb_bake_plan plan;
-    if ((r = mb_bake_plan_passes(NULL, &a.opts, &plan, &err)) != MB_OK) {
-        return mb_cli_fail(CMD, r, &err);
-    }
-    const int needs_high = plan.needs_high;
-    if ((r = bake_args_check_inputs(&a, needs_high, &err)) != MB_OK || (r = plan_files(&a, &files, &err)) != MB_OK ||
-        (r = check_overwrite(&a, &files, &err)) != MB_OK || (r = prepare_out_dir(a.out.path, &err)) != MB_OK) {
-        return mb_cli_fail(CMD, r, &err);
-    }
+    memset(&files, 0, sizeof files);
     staging stage;
-    if ((r = stage_begin(&a, &files, &stage, &err)) != MB_OK) {
-        stage_end(&a, &files, &stage, 0, &err);
-        bake_args_free(&a);
-        return mb_cli_fail(CMD, r, &err);
-    }
-
+    memset(&stage, 0, sizeof stage);
     mb_progress progress;
     mb_progress_init(&progress, a.progress, stderr);
-    const char *notes[2];
+    mb_mesh low = {0}, high = {0}, cage = {0}, set_low = {0}, set_cage = {0};
+    mb_bake_result res;
+    memset(&res, 0, sizeof res);
+    mb_high_scene *shared = NULL;
+    mb_bake_stats *set_stats = NULL, sum;
+    mb_report_material *report_materials = NULL;
+    const char **set_files = NULL;
+    memset(&sum, 0, sizeof sum);
+    texture_set *sets = NULL;
+    int set_count = 1;
+    char skipped[1024], skipped_note[1200];
+    double seconds_load = 0;
+    /* a.opts asks for exactly the signals the outputs read; the plan says if the high poly is. */
+    mb_bake_plan plan;
+    if ((r = mb_bake_plan_passes(NULL, &a.opts, &plan, &err)) != MB_OK)
+        goto done;
+    const int needs_high = plan.needs_high;
+    if (a.per_material && (parts || a.opts.shard_count)) {
+        r = mb_error_set(&err, MB_ERR_USAGE, "%s: --per-material and --shard exclude each other", a.out.path);
+        goto done;
+    }
+    if ((r = bake_args_check_inputs(&a, needs_high, &err)) != MB_OK)
+        goto done;
+    /* --per-material names its files after the low poly's materials: read it before planning. */
+    double t0 = mb_seconds_now();
+    if (a.per_material && ((r = load_mesh(a.low.path, 1, a.uv_set, a.opts.threads, &low, &err)) != MB_OK ||
+                           (r = plan_material_sets(&a, &low, &sets, &set_count, skipped, sizeof skipped, &err)) != MB_OK))
+        goto done;
+    seconds_load = mb_seconds_now() - t0;
+    if (!a.per_material) {
+        skipped[0] = 0;
+        if (!(sets = calloc(1, sizeof *sets))) {
+            r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
+            goto done;
+        }
+        sets[0].material = -1;
+    }
+    r = plan_files(&a, sets, set_count, &files, &err); /* files owns sets now */
+    sets = NULL;
+    if (r != MB_OK || (r = check_overwrite(&a, &files, &err)) != MB_OK ||
+        (r = prepare_out_dir(a.out.path, &err)) != MB_OK || (r = stage_begin(a.out.path, &files, &stage, &err)) != MB_OK)
+        goto done;
+
+    const char *notes[3];
     int note_count = 0;
     if (a.want_gltf && !a.channels.given[MB_CH_METALLIC])
         notes[note_count++] = "no metallic source was given, so metallic is the specification's 0.5 and the glTF "
                               "will render half-metallic; set it with --metallic 0 (not a metal), --metallic 1, a "
                               "source such as material.metallic, or channels.metallic in a job";
+    if (skipped[0]) {
+        snprintf(skipped_note, sizeof skipped_note, "%s: no maps for the materials without triangles: %s", a.low.path,
+                 skipped);
+        notes[note_count++] = skipped_note;
+    }
     a.opts.progress = mb_progress_update;
     a.opts.progress_user = &progress;
 
     /* Load. The high poly is only read when some output's source needs it. */
-    mb_mesh low = {0}, high = {0}, cage = {0};
-    mb_bake_result res;
-    memset(&res, 0, sizeof res);
     const float *planes[MB_SIG_COUNT] = {0};
     double bbox_lo[2][3] = {{0}}, bbox_hi[2][3] = {{0}};
-    double t0 = mb_seconds_now();
+    t0 = mb_seconds_now();
     mb_progress_update(&progress, "load", 0, 0);
-    if ((r = load_mesh(a.low.path, 1, a.uv_set, a.opts.threads, &low, &err)) != MB_OK)
+    if (!a.per_material && (r = load_mesh(a.low.path, 1, a.uv_set, a.opts.threads, &low, &err)) != MB_OK)
         goto done;
     const mb_mesh *high_mesh = loaded_high ? loaded_high : &high;
     if (needs_high && !parts && !loaded_high && (r = load_mesh(a.high.path, 0, 0, a.opts.threads, &high, &err)) != MB_OK)
         goto done;
     free(high.uvs); /* only the low poly's atlas is read: 24 bytes a triangle back before the BVH build */
     high.uvs = NULL;
-    if (a.cage.path) {
-        if ((r = load_mesh(a.cage.path, 0, a.uv_set, a.opts.threads, &cage, &err)) != MB_OK)
-            goto done;
-        a.opts.cage = &cage; /* mb_bake checks it against the low poly */
-    }
+    if (a.cage.path && (r = load_mesh(a.cage.path, 0, a.uv_set, a.opts.threads, &cage, &err)) != MB_OK)
+        goto done;
     if (a.material[0]) { /* the bake sees only that material's triangles, the cage's alike */
         unsigned char *keep = NULL;
         size_t material = 0, keep_size = low.triangle_count;
@@ -603,61 +841,116 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         if (r != MB_OK)
             goto done;
     }
-    double seconds_load = mb_seconds_now() - t0;
+    seconds_load += mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
-
-    r = parts ? shard_parts_merge(parts, a.opts.progress, a.opts.progress_user, &res, &err)
-              : mb_bake(&low, needs_high ? high_mesh : NULL, &a.opts, &res, &err);
-    if (r != MB_OK) {
-        name_inputs(&a, &err);
-        goto done;
-    }
-    for (int sg = 0; sg < MB_SIG_COUNT; ++sg)
-        planes[sg] = res.signals[sg];
-    warn_about(&a, &res.stats, &low, &progress);
-    for (int i = 0; i < note_count; ++i) /* said once the bake ran, so a failed run says only why */
-        tell(&progress, "note", notes[i]);
-    mb_mesh_bounds(&low, bbox_lo[0], bbox_hi[0]);
-    mb_mesh_bounds(high_mesh, bbox_lo[1], bbox_hi[1]);
-    if (parts)
-        memcpy(bbox_lo, parts->lo, sizeof bbox_lo), memcpy(bbox_hi, parts->hi, sizeof bbox_hi);
-    mb_mesh_free(&high); /* the write step needs only the low poly: return the memory */
-
-    const mb_bake_stats *st = &res.stats;
-    const double miss_fraction = st->covered_texels ? (double)st->miss_texels / (double)st->covered_texels : 0;
-    if (needs_high && !a.opts.shard_count && miss_fraction > a.max_miss) { /* a shard's share says nothing */
-        r = miss_failure(&a, st, bbox_lo, bbox_hi, &err);
-        goto done;
-    }
-    if (needs_high && !a.opts.shard_count && miss_fraction > 0.01) {
-        char text[512];
-        snprintf(text, sizeof text,
-                 "%.1f%% of the covered texels (%llu of %llu) missed the high poly; padding filled them (see "
-                 "miss.exr with --channels-exr; widen --ray-front/--ray-back or give a --cage)",
-                 100 * miss_fraction, (unsigned long long)st->miss_texels, (unsigned long long)st->covered_texels);
-        tell(&progress, "warning", text);
-    }
-
-    t0 = mb_seconds_now();
-    mb_progress_update(&progress, "write", 0, 0);
-    if (a.opts.shard_count) { /* a part for maskbake merge instead of the outputs */
-        if (!a.argv) {
-            r = mb_error_set(&err, MB_ERR_USAGE, "%s: a shard of a batch job (use maskbake batch --shard-jobs, "
-                             "or maskbake bake --shard)", a.out.path);
+    /* Every texture set traces one scene of the high poly, built once. */
+    if (files.set_count > 1 && needs_high) {
+        if ((r = mb_high_scene_create(high_mesh, &a.opts, &shared, &err)) != MB_OK) {
+            name_inputs(&a, &err);
             goto done;
         }
-        r = shard_write_part(&a, a.argc, a.argv, &res, (const double(*)[3])bbox_lo, (const double(*)[3])bbox_hi, &err);
+        a.opts.high_scene = shared;
+    }
+    if (!(set_stats = calloc((size_t)files.set_count, sizeof *set_stats))) {
+        r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
         goto done;
     }
-    if ((r = write_outputs(&a, &files, &low, &res, planes, &progress, &err)) != MB_OK)
+
+    double seconds_write = 0;
+    for (int k = 0; k < files.set_count; ++k) {
+        const mb_mesh *set_mesh = &low;
+        char what[BAKE_NAME_MAX + 40] = "";
+        a.opts.cage = a.cage.path ? &cage : NULL; /* mb_bake checks it against the low poly */
+        if (files.sets[k].material >= 0) { /* this material's triangles, and the cage's alike */
+            const size_t m = (size_t)files.sets[k].material;
+            unsigned char *keep = NULL;
+            size_t kept = 0;
+            snprintf(what, sizeof what, "material %zu '%s': ", m, low.materials[m].name);
+            if ((r = material_keep(&a, &low, m, &keep, &kept, &err)) == MB_OK &&
+                (r = mb_mesh_select_triangles(&low, keep, &set_low, &err)) == MB_OK && a.cage.path &&
+                cage.triangle_count == low.triangle_count && (r = mb_mesh_select_triangles(&cage, keep, &set_cage, &err)) == MB_OK)
+                a.opts.cage = &set_cage;
+            free(keep);
+            if (r != MB_OK)
+                goto done;
+            set_mesh = &set_low;
+        }
+        r = parts ? shard_parts_merge(parts, a.opts.progress, a.opts.progress_user, &res, &err)
+                  : mb_bake(set_mesh, needs_high ? high_mesh : NULL, &a.opts, &res, &err);
+        if (r != MB_OK) {
+            name_inputs(&a, &err);
+            prefix_error(&err, what);
+            goto done;
+        }
+        for (int sg = 0; sg < MB_SIG_COUNT; ++sg)
+            planes[sg] = res.signals[sg];
+        warn_about(&a, &res.stats, set_mesh, what, &progress);
+        for (int i = 0; k == 0 && i < note_count; ++i) /* said once the bake ran, so a failed run says only why */
+            tell(&progress, "note", notes[i]);
+        mb_mesh_bounds(set_mesh, bbox_lo[0], bbox_hi[0]);
+        mb_mesh_bounds(high_mesh, bbox_lo[1], bbox_hi[1]);
+        if (parts)
+            memcpy(bbox_lo, parts->lo, sizeof bbox_lo), memcpy(bbox_hi, parts->hi, sizeof bbox_hi);
+
+        const mb_bake_stats *st = &res.stats;
+        const double miss_fraction = st->covered_texels ? (double)st->miss_texels / (double)st->covered_texels : 0;
+        if (needs_high && !a.opts.shard_count && miss_fraction > a.max_miss) { /* a shard's share says nothing */
+            r = miss_failure(&a, st, bbox_lo, bbox_hi, &err);
+            prefix_error(&err, what);
+            goto done;
+        }
+        if (needs_high && !a.opts.shard_count && miss_fraction > 0.01) {
+            char text[BAKE_NAME_MAX + 560];
+            snprintf(text, sizeof text,
+                     "%s%.1f%% of the covered texels (%llu of %llu) missed the high poly; padding filled them (see "
+                     "miss.exr with --channels-exr; widen --ray-front/--ray-back or give a --cage)", what,
+                     100 * miss_fraction, (unsigned long long)st->miss_texels, (unsigned long long)st->covered_texels);
+            tell(&progress, "warning", text);
+        }
+
+        t0 = mb_seconds_now();
+        mb_progress_update(&progress, "write", 0, 0);
+        if (a.opts.shard_count) { /* a part for maskbake merge instead of the outputs */
+            if (!a.argv) {
+                r = mb_error_set(&err, MB_ERR_USAGE, "%s: a shard of a batch job (use maskbake batch --shard-jobs, "
+                                 "or maskbake bake --shard)", a.out.path);
+                goto done;
+            }
+            r = shard_write_part(&a, a.argc, a.argv, &res, (const double(*)[3])bbox_lo, (const double(*)[3])bbox_hi,
+                                 &err);
+            goto done;
+        }
+        if (k == files.set_count - 1) { /* the writes need only the low poly: return the memory */
+            mb_high_scene_free(shared);
+            shared = NULL;
+            mb_mesh_free(&high);
+        }
+        point_outputs(&a, &files, k);
+        if ((r = write_set(&a, &files, k, &res, planes, &err)) != MB_OK)
+            goto done;
+        seconds_write += mb_seconds_now() - t0;
+        set_stats[k] = res.stats;
+        stats_add(&sum, &res.stats, k == 0);
+        if (files.set_count > 1) { /* the next set's bake needs the memory, not these planes */
+            mb_bake_result_free(&res);
+            mb_mesh_free(&set_low);
+            mb_mesh_free(&set_cage);
+        }
+    }
+    t0 = mb_seconds_now();
+    if (a.want_gltf && (r = write_gltf(&a, &files, &low, &progress, &err)) != MB_OK)
         goto done;
-    double seconds_write = mb_seconds_now() - t0;
+    seconds_write += mb_seconds_now() - t0;
+    for (int i = 0; i < a.output_count; ++i) { /* the report names the layouts by their own files */
+        a.outputs[i].path = ap->outputs[i].path;
+        a.outputs[i].name = ap->outputs[i].name;
+    }
 
     mb_report report;
     memset(&report, 0, sizeof report);
-    report.stats = &res.stats;
+    report.stats = &sum;
     report.options = &a.opts;
-    report.result = &res;
+    report.result = files.set_count == 1 ? &res : NULL;
     report.channels = &a.channels;
     report.images = a.outputs;
     report.image_count = a.output_count;
@@ -669,31 +962,63 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     report.low = a.low.path;
     report.high = a.high.path;
     report.cage = a.cage.path;
-    report.outputs = stage.final_all;
+    report.outputs = files.all;
     report.output_count = files.count;
+    if (a.per_material) { /* each material's files and counts */
+        const int per_set = files.output_count + FILE_SET_FIXED;
+        report_materials = calloc((size_t)files.set_count, sizeof *report_materials);
+        set_files = calloc((size_t)(files.set_count * per_set), sizeof *set_files);
+        if (!report_materials || !set_files) {
+            r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
+            goto done;
+        }
+        for (int k = 0; k < files.set_count; ++k) {
+            mb_report_material *rm = &report_materials[k];
+            rm->index = (size_t)files.sets[k].material;
+            rm->name = low.materials[rm->index].name;
+            rm->stats = &set_stats[k];
+            rm->outputs = set_files + k * per_set;
+            for (int slot = 0; slot < per_set; ++slot)
+                if (file_wanted(&files, file_index(&files, k, slot)))
+                    set_files[k * per_set + rm->output_count++] = files.path[file_index(&files, k, slot)];
+        }
+        report.materials = report_materials;
+        report.material_count = files.set_count;
+    }
     report.seconds_load = seconds_load;
     report.seconds_write = seconds_write;
     report.seconds_total = mb_seconds_now() - t_start;
     report.peak_rss_bytes = mb_peak_rss_bytes();
-    if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK ||
-        (r = stage_end(&a, &files, &stage, 1, &err)) != MB_OK)
+    if ((r = mb_report_write(staged_fixed(&files, 0, FILE_REPORT), &report, &err)) != MB_OK ||
+        (r = stage_end(a.out.path, &files, &stage, 1, &err)) != MB_OK)
         goto done;
     mb_progress_update(&progress, "write", 1, mb_seconds_now() - t0);
     mb_progress_finish(&progress);
+    char sets_said[64] = "";
+    if (a.per_material)
+        snprintf(sets_said, sizeof sets_said, "%d materials of ", files.set_count);
     if (!a.quiet)
-        printf("maskbake bake: %dx%d, %llu of %llu texels covered (%.1f%% missed, %.1f%% overlapping), %.2f Mrays in "
+        printf("maskbake bake: %s%dx%d, %llu of %llu texels covered (%.1f%% missed, %.1f%% overlapping), %.2f Mrays in "
                "%.2f s -> %s\n",
-               res.width, res.height, (unsigned long long)st->covered_texels, (unsigned long long)st->texels,
-               percent(st->miss_texels, st->covered_texels), percent(st->overlap_texels, st->covered_texels),
-               (double)(st->rays_ao + st->rays_projection) * 1e-6, mb_seconds_now() - t_start, a.out.path);
+               sets_said, sum.width, sum.height, (unsigned long long)sum.covered_texels, (unsigned long long)sum.texels,
+               percent(sum.miss_texels, sum.covered_texels), percent(sum.overlap_texels, sum.covered_texels),
+               (double)(sum.rays_ao + sum.rays_projection) * 1e-6, mb_seconds_now() - t_start, a.out.path);
 
 done:
-    stage_end(&a, &files, &stage, 0, r == MB_OK ? NULL : &err);
+    stage_end(a.out.path ? a.out.path : ".", &files, &stage, 0, r == MB_OK ? NULL : &err);
     mb_progress_finish(&progress);
+    mb_high_scene_free(shared);
     mb_bake_result_free(&res);
     mb_mesh_free(&low);
     mb_mesh_free(&high);
     mb_mesh_free(&cage);
+    mb_mesh_free(&set_low);
+    mb_mesh_free(&set_cage);
+    free(set_stats);
+    free(report_materials);
+    free(set_files);
+    free(sets);
+    free_files(&files);
     return r == MB_OK ? 0 : mb_cli_fail(CMD, r, &err);
 }
 

@@ -252,9 +252,36 @@ static int section_adaptive(json_t *root, const mb_report *r)
            set(hw, "max", json_real(half_max)) && set(hw, "texels_above_target", count(above));
 }
 
+/* --per-material only: each material's texture set, its counts and files. */
+static int section_materials(json_t *root, const mb_report *r)
+{
+    if (!r->materials)
+        return 1;
+    json_t *list = json_array();
+    if (!set(root, "materials", list))
+        return 0;
+    for (int k = 0; k < r->material_count; ++k) {
+        const mb_report_material *m = &r->materials[k];
+        const mb_bake_stats *s = m->stats;
+        json_t *o = json_object(), *files = json_array();
+        if (json_array_append_new(list, o) != 0 || !set(o, "index", count(m->index)) ||
+            !set(o, "name", json_string(m->name)) || !set(o, "texels", count(s->texels)) ||
+            !set(o, "covered_texels", count(s->covered_texels)) || !set(o, "miss_texels", count(s->miss_texels)) ||
+            !set(o, "overlap_texels", count(s->overlap_texels)) ||
+            !set(o, "coverage", json_real(s->texels ? (double)s->covered_texels / (double)s->texels : 0)) ||
+            !set(o, "ray_front", distance(s->ray_front)) || !set(o, "ray_back", distance(s->ray_back)) ||
+            !set(o, "outputs", files))
+            return 0;
+        for (int i = 0; i < m->output_count; ++i)
+            if (json_array_append_new(files, json_string(m->outputs[i])) != 0)
+                return 0;
+    }
+    return 1;
+}
+
 static const report_section_fn sections[] = {
     section_identity, section_texels, section_projection, section_rays, section_passes, section_seconds,
-    section_memory, section_files, section_options, section_adaptive, section_notes,
+    section_memory, section_files, section_options, section_adaptive, section_materials, section_notes,
 };
 
 mb_result mb_report_write(const char *path, const mb_report *report, mb_error *err)

@@ -10,6 +10,15 @@
 #include "maskbake.h"
 #include "pack/outputs.h"
 
+/* One texture set of a --per-material bake: its material, counts and files. */
+typedef struct mb_report_material {
+    size_t index;                   /* in the low poly's materials */
+    const char *name;
+    const mb_bake_stats *stats;     /* its bake's counts and resolved distances */
+    const char *const *outputs;     /* its files, output_count of them */
+    int output_count;
+} mb_report_material;
+
 typedef struct mb_report {
     const mb_bake_stats *stats;     /* resolved options and counts of the bake */
     const mb_bake_options *options; /* as passed to mb_bake (floor) */
@@ -25,6 +34,9 @@ typedef struct mb_report {
     const char *low, *high, *cage;  /* input paths (cage, high may be NULL) */
     const char *const *outputs;     /* output paths written, output_count of them */
     int output_count;
+    const mb_report_material *materials; /* --per-material: one per texture set, else NULL; the
+                                       counts above are then their sums */
+    int material_count;
     double seconds_load, seconds_write, seconds_total;
     uint64_t peak_rss_bytes;
 } mb_report;

@@ -284,6 +284,12 @@ mb_result mb_layout_write(const char *path, const mb_layout *layout, const mb_ch
 
 /* ---------------------------------------------------------------- glTF export (pack/) */
 
+/* One low-poly material's own maps in an exported glTF (mb_gltf_export_options.material_maps):
+ * relative URIs, NULL for none, as orm_uri, mask_uri and normal_uri below. */
+typedef struct mb_gltf_material_maps {
+    const char *orm_uri, *mask_uri, *normal_uri;
+} mb_gltf_material_maps;
+
 typedef struct mb_gltf_export_options {
     const char *orm_uri;   /* relative URI of the ORM image, default "orm.png" */
     const char *mask_uri;  /* relative URI of the HDRP mask map, default "mask.png" */
@@ -298,6 +304,13 @@ typedef struct mb_gltf_export_options {
     const float *const *lower_uvs; /* uv_set arrays of 6 * triangle_count per-corner UVs: the
                                       low poly's TEXCOORD_0 .. TEXCOORD_<uv_set - 1>, in its
                                       triangle order, written so the file keeps its sets */
+    const mb_gltf_material_maps *material_maps; /* non-NULL: low->material_count entries (one texture
+                                      set per material, as --per-material bakes). The file keeps
+                                      low's materials (names, base colours), one primitive per
+                                      material used, each with its own maps; orm_uri, mask_uri,
+                                      normal_uri and material_name are then unused. Each material's
+                                      normals and tangents are computed on its triangles alone,
+                                      as a bake of that material alone encodes the normal map */
 } mb_gltf_export_options;
 
 /* Writes the low poly as glTF 2.0 (path.gltf + path.bin, or .glb): POSITION, NORMAL (welded
@@ -438,7 +451,26 @@ typedef struct mb_bake_options {
     int shard_count;        /* N */
     mb_progress_fn progress;
     void *progress_user;
+    /* A high poly's scene built once for several bakes (mb_high_scene_create), e.g. one per
+     * low-poly material; NULL: mb_bake builds its own. It must be of the high poly passed to
+     * mb_bake, with the same floor; it stays the caller's. */
+    const struct mb_high_scene *high_scene;
 } mb_bake_options;
+
+/* An Embree scene of a high poly, built once and shared, read-only, by the bakes given it in
+ * mb_bake_options.high_scene. Tracing it gives the same bits as the scene mb_bake builds. */
+typedef struct mb_high_scene mb_high_scene;
+
+/* Builds the scene of high as mb_bake would with opts (its threads, floor and progress; stage
+ * "scene"). high must outlive the scene. *out is NULL on failure. */
+mb_result mb_high_scene_create(const mb_mesh *high, const mb_bake_options *opts, mb_high_scene **out,
+                               mb_error *err);
+
+/* Seconds the BVH build took. */
+double mb_high_scene_build_seconds(const mb_high_scene *scene);
+
+/* Releases the scene; NULL is fine. */
+void mb_high_scene_free(mb_high_scene *scene);
 
 /* The plan: which passes run and why. A pass is a table entry in bake/ (bake/pass.h), one file
  * per pass. Passes: "projection", "ao", "normal", "normal-variance", "curvature",
@@ -501,7 +533,8 @@ typedef struct mb_bake_stats {
     double seconds_padding;
     int threads;
     uint64_t seed;
-    int scene_built;            /* nonzero when an Embree scene was built (a pass read the high poly) */
+    int scene_built;            /* nonzero when a pass traced an Embree scene of the high poly (its own,
+                                   or opts.high_scene: then seconds_scene_build is 0) */
     int pass_count;             /* passes that ran, in plan order */
     mb_pass_stats passes[MB_MAX_PASSES];
     /* The resolved options (defaults filled in). */

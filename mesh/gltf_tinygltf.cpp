@@ -1620,6 +1620,12 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
         return mb_error_set(err, MB_ERR_USAGE, "%s: image URI \"%s\" is not a relative URI", path, o->mask_uri);
     if (o->normal_uri && !uri_is_relative(o->normal_uri))
         return mb_error_set(err, MB_ERR_USAGE, "%s: image URI \"%s\" is not a relative URI", path, o->normal_uri);
+    if (o->material_maps && (!mesh->materials || !mesh->triangle_materials || !mesh->material_count))
+        return mb_error_set(err, MB_ERR_USAGE, "%s: per-material maps need a mesh with materials", path);
+    for (size_t i = 0; o->material_maps && i < mesh->material_count; ++i)
+        for (const char *uri : {o->material_maps[i].orm_uri, o->material_maps[i].mask_uri, o->material_maps[i].normal_uri})
+            if (uri && !uri_is_relative(uri))
+                return mb_error_set(err, MB_ERR_USAGE, "%s: image URI \"%s\" is not a relative URI", path, uri);
     if (o->corner_tangents && !o->corner_normals && !mesh->normals)
         return mb_error_set(err, MB_ERR_USAGE, "%s: tangents need normals", path);
     for (size_t i = 0; i < 3 * mesh->triangle_count; ++i)
@@ -1732,9 +1738,10 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
 
     // Primitives: one per used material, triangles in mesh order within each.
     std::vector<mb_material> mats;
+    std::vector<const mb_gltf_material_maps *> mat_maps; // per entry of mats: its baked maps, or none
     std::vector<uint32_t> tri_group(nt, 0);
     size_t groups = 1;
-    const bool baked_material = o->orm_uri || o->normal_uri || o->has_factors;
+    const bool baked_material = !o->material_maps && (o->orm_uri || o->normal_uri || o->has_factors);
     if (baked_material) {
         mb_material mm{};
         std::snprintf(mm.name, sizeof mm.name, "%s", o->material_name ? o->material_name : "maskbake");
@@ -1755,6 +1762,7 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
             if (group_of[mi] < 0) {
                 group_of[mi] = int(groups++);
                 mats.push_back(mesh->materials[mi]);
+                mat_maps.push_back(o->material_maps ? &o->material_maps[mi] : nullptr);
             }
             tri_group[t] = uint32_t(group_of[mi]);
         }
@@ -1807,13 +1815,22 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
     }
     m.meshes.push_back(gm);
 
-    for (const mb_material &mm : mats) {
+    for (size_t mi = 0; mi < mats.size(); ++mi) {
+        const mb_material &mm = mats[mi];
         tinygltf::Material gmat;
         gmat.name = mm.name;
         gmat.pbrMetallicRoughness.baseColorFactor.assign(mm.base_color, mm.base_color + 4);
         gmat.pbrMetallicRoughness.metallicFactor = mm.metallic;
         gmat.pbrMetallicRoughness.roughnessFactor = mm.roughness;
-        if (baked_material) {
+        // The baked maps of this material: the one baked material's, or (per material) its own.
+        const mb_gltf_material_maps one = {o->orm_uri, o->mask_uri, o->normal_uri};
+        const mb_gltf_material_maps *maps = baked_material ? &one : mi < mat_maps.size() ? mat_maps[mi] : nullptr;
+        if (maps && o->material_maps) {
+            // With the ORM texture the texture drives metallic and roughness: the factors are 1.
+            gmat.pbrMetallicRoughness.metallicFactor = maps->orm_uri || !o->has_factors ? 1.0 : o->metallic_factor;
+            gmat.pbrMetallicRoughness.roughnessFactor = maps->orm_uri || !o->has_factors ? 1.0 : o->roughness_factor;
+        }
+        if (maps) {
             // One image, sampler and texture per baked map; the maps share the sampler.
             auto add_texture = [&m](const char *uri, const char *name) {
                 if (m.samplers.empty()) {
@@ -1834,20 +1851,20 @@ mb_result write_mesh(const char *path, const mb_mesh *mesh, const mb_gltf_write_
                 m.textures.push_back(tex);
                 return int(m.textures.size() - 1);
             };
-            if (o->orm_uri) {
-                int t = add_texture(o->orm_uri, "orm");
+            if (maps->orm_uri) {
+                int t = add_texture(maps->orm_uri, "orm");
                 gmat.occlusionTexture.index = t;
                 gmat.occlusionTexture.texCoord = texcoord;
                 gmat.pbrMetallicRoughness.metallicRoughnessTexture.index = t;
                 gmat.pbrMetallicRoughness.metallicRoughnessTexture.texCoord = texcoord;
             }
-            if (o->normal_uri) {
-                gmat.normalTexture.index = add_texture(o->normal_uri, "normal");
+            if (maps->normal_uri) {
+                gmat.normalTexture.index = add_texture(maps->normal_uri, "normal");
                 gmat.normalTexture.texCoord = texcoord;
             }
             tinygltf::Value::Object extras;
-            if (o->mask_uri || o->orm_uri)
-                extras["hdrp_mask_map"] = tinygltf::Value(std::string(o->mask_uri ? o->mask_uri : "mask.png"));
+            if (maps->mask_uri || (maps->orm_uri && !o->material_maps))
+                extras["hdrp_mask_map"] = tinygltf::Value(std::string(maps->mask_uri ? maps->mask_uri : "mask.png"));
             extras["generator"] = tinygltf::Value(std::string("maskbake"));
             gmat.extras = tinygltf::Value(extras);
         }

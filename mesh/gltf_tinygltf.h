@@ -83,6 +83,11 @@ typedef struct mb_gltf_write_options {
                                      the baked textures sample (their texCoord) */
     const float *const *lower_uvs; /* texcoord arrays of 6 * triangle_count per-corner UVs,
                                       written as TEXCOORD_0 .. TEXCOORD_<texcoord - 1> */
+    const mb_gltf_material_maps *material_maps; /* non-NULL: mesh->material_count entries; the
+                                      mesh's materials are kept (name, base colour), one primitive
+                                      each, and material m's textures are material_maps[m]'s
+                                      (orm_uri, mask_uri, normal_uri and material_name unused;
+                                      has_factors applies to a material without an ORM map) */
 } mb_gltf_write_options;
 
 /* Writes mesh as glTF 2.0: one node, one mesh, one primitive per used material (or one). glTF

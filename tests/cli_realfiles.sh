@@ -123,7 +123,7 @@ expect 2 "$MASKBAKE" bake --low "$T/lightmap.gltf" --out "$T/set256" --uv-set 25
 expect 0 "$MASKBAKE" bake --low "$T/two_sets.gltf" --high "$T/two_sets.gltf" --out "$T/mat_all" --size 32 \
     --samples 4 --metallic 0
 [ "$(grep -c "covered by more than one triangle" "$T/err")" -eq 1 ] || fail "no single overlap warning: $(cat "$T/err")"
-grep -q "2 materials may each use the whole UV square: bake one at a time with --material NAME|INDEX" "$T/err" ||
+grep -q "2 materials may each use the whole UV square: bake one set of maps per material with --per-material, or one material with --material NAME|INDEX" "$T/err" ||
     fail "the warning lacks the fix: $(cat "$T/err")"
 grep -q "100.0% overlapping" "$T/out" || fail "summary: $(cat "$T/out")"
 for sel in right 1; do
