@@ -1,0 +1,3 @@
+# `maskbake bake --per-material` (cli/cmd_bake.c): one texture set per low-poly material, the
+# bits of a --material bake of each, one glTF keeping every material with its own maps.
+mb_add_cli_test(cli_permat ${CMAKE_CURRENT_SOURCE_DIR}/cli_permat.sh)
