@@ -714,7 +714,9 @@ static int bake_run(int argc, char **argv, const shard_parts *parts)
 static void stats_add(mb_bake_stats *sum, const mb_bake_stats *st, int first)
 {
     if (first) {
+        const double shared_scene = sum->seconds_scene_build;
         *sum = *st;
+        sum->seconds_scene_build += shared_scene;
         return;
     }
     sum->texels += st->texels;
@@ -850,6 +852,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
             goto done;
         }
         a.opts.high_scene = shared;
+        sum.seconds_scene_build = mb_high_scene_build_seconds(shared); /* the sets' own say 0 */
     }
     if (!(set_stats = calloc((size_t)files.set_count, sizeof *set_stats))) {
         r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
