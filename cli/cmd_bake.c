@@ -999,7 +999,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     mb_progress_finish(&progress);
     char sets_said[64] = "";
     if (a.per_material)
-        snprintf(sets_said, sizeof sets_said, "%d materials of ", files.set_count);
+        snprintf(sets_said, sizeof sets_said, "%d material%s of ", files.set_count, files.set_count == 1 ? "" : "s");
     if (!a.quiet)
         printf("maskbake bake: %s%dx%d, %llu of %llu texels covered (%.1f%% missed, %.1f%% overlapping), %.2f Mrays in "
                "%.2f s -> %s\n",
