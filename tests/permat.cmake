@@ -1,3 +1,5 @@
 # `maskbake bake --per-material` (cli/cmd_bake.c): one texture set per low-poly material, the
 # bits of a --material bake of each, one glTF keeping every material with its own maps.
 mb_add_cli_test(cli_permat ${CMAKE_CURRENT_SOURCE_DIR}/cli_permat.sh)
+# The shared high-poly scene (bake/high_scene.c) under it: the same bits as a scene of its own.
+mb_add_unit_test(bake_high_scene ${CMAKE_CURRENT_SOURCE_DIR}/bake_high_scene.c)
