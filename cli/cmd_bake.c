@@ -354,6 +354,8 @@ static const char *staged_fixed(const run_files *f, int k, int id)
     return f->staged[file_index(f, k, f->output_count + id)];
 }
 
+/* A note or warning on stderr, once: a line of text, or with --progress=json a JSON object
+ * {"note": ...} / {"warning": ...} so the stream stays machine-readable. */
 static void tell(mb_progress *progress, const char *kind, const char *text)
 {
     mb_progress_finish(progress);
