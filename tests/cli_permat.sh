@@ -205,6 +205,13 @@ expect 0 "$MASKBAKE" bake --job "$T/job.json" --channels-exr
 cmp -s "$T/job_out/mask_A_b_2.png" "$T/pm/mask_A_b_2.png" || fail "the job key per_material bakes otherwise"
 printf '{"low": "strips.gltf", "out": "job_out2", "per_material": true, "material": "a/b"}\n' >"$T/job2.json"
 expect 2 "$MASKBAKE" bake --job "$T/job2.json"
+# A batch job (one forked child, the high poly loaded by the batch) bakes the same sets.
+printf '{"jobs": [{"low": "strips.gltf", "high": "%s", "out": "batch_out", "size": 48, "samples": 16, "per_material": true, "channels": {"metallic": 0}}]}\n' \
+    "$HIGH" >"$T/manifest.json"
+expect 0 "$MASKBAKE" batch "$T/manifest.json"
+for s in left_side a_b_1 A_b_2; do
+    cmp -s "$T/batch_out/normal_$s.png" "$T/pm/normal_$s.png" || fail "batch: normal_$s.png differs"
+done
 # A mesh without materials has nothing to split: exit 3.
 "$MB_FIXTURES_BIN" plane "$T/plane" >/dev/null
 expect 3 "$MASKBAKE" bake --low "$T/plane/low.obj" --high "$T/plane/high.ply" --out "$T/nomat" --per-material
