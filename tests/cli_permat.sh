@@ -147,6 +147,27 @@ PY
 check_gltf "$T/pm/model.gltf" 0
 mb_validate_gltf "$T/pm/model.gltf"
 
+# With a lightmap set (--uv-set 1) each material's textures say texCoord 1 and the file keeps
+# TEXCOORD_0 as the low poly has it.
+python3 - "$T" <<'PY'
+import base64, json, struct, sys
+T = sys.argv[1]
+d = json.load(open(T + "/strips.gltf"))
+blob = base64.b64decode(d["buffers"][0]["uri"].split(",", 1)[1])
+uv1 = struct.pack("<24f", *[c * 0.5 for c in struct.unpack_from("<24f", blob, 144)])
+d["bufferViews"].append({"buffer": 0, "byteOffset": len(blob), "byteLength": len(uv1)})
+d["accessors"].append({"bufferView": 3, "componentType": 5126, "count": 12, "type": "VEC2"})
+for p in d["meshes"][0]["primitives"]:
+    p["attributes"]["TEXCOORD_1"] = len(d["accessors"]) - 1
+blob += uv1
+d["buffers"][0] = {"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}
+open(T + "/strips_uv1.gltf", "w").write(json.dumps(d))
+PY
+expect 0 "$MASKBAKE" bake --low "$T/strips_uv1.gltf" --out "$T/pm_uv1" "${COMMON[@]}" --per-material --uv-set 1
+check_gltf "$T/pm_uv1/model.gltf" 1
+grep -q '"TEXCOORD_0"' "$T/pm_uv1/model.gltf" || fail "--uv-set 1 lost TEXCOORD_0"
+mb_validate_gltf "$T/pm_uv1/model.gltf"
+
 # A re-bake into the same folder replaces its own files; GLB works alike.
 expect 0 "$MASKBAKE" bake --low "$T/strips.gltf" --out "$T/pm" "${COMMON[@]}" --per-material
 expect 0 "$MASKBAKE" bake --low "$T/strips.gltf" --out "$T/pmglb" "${COMMON[@]}" --per-material --glb
