@@ -237,6 +237,11 @@ done
 "$MB_FIXTURES_BIN" plane "$T/plane" >/dev/null
 expect 3 "$MASKBAKE" bake --low "$T/plane/low.obj" --high "$T/plane/high.ply" --out "$T/nomat" --per-material
 grep -q "has no materials, so --per-material has nothing to split" "$T/err" || fail "no materials: $(cat "$T/err")"
+# --max-miss holds for each set, and the failure names the material (a high poly elsewhere).
+expect 1 "$MASKBAKE" bake --low "$T/strips.gltf" --high "$T/plane/high.ply" --out "$T/missed" --size 16 --per-material
+grep -q "material 0 'left side': 100.0% of the 256 covered texels missed the high poly" "$T/err" ||
+    fail "miss failure: $(cat "$T/err")"
+[ -z "$(ls -A "$T/missed")" ] || fail "a failed bake left files: $(ls -A "$T/missed")"
 
 # --- The guard over the new names: a file of a material's name that no bake wrote needs
 # --force; a low poly whose glTF references a file of that name is never written over.
