@@ -205,8 +205,8 @@ static int shard_of_tile(int tile, int shard_count)
 }
 
 /* Runs every tile; tiles are independent, each writes only its own texels. */
-static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn progress, void *user,
-                            bake_counts *sum, mb_error *err)
+static mb_result bake_tiles(const bake_job *job, int threads, const mb_bake_options *opts, bake_counts *sum,
+                            mb_error *err)
 {
     const mb_raster_bins *bins = job->setup->bins;
     const int tile_count = bins->tiles_x * bins->tiles_y;
@@ -214,11 +214,12 @@ static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn pro
     const size_t tw = (size_t)(bins->tile_size < bins->width ? bins->tile_size : bins->width);
     const size_t th = (size_t)(bins->tile_size < bins->height ? bins->tile_size : bins->height);
     mb_throttle thr;
-    mb_throttle_start(&thr, progress, user, "bake");
+    mb_throttle_start(&thr, opts->progress, opts->progress_user, "bake");
     mb_throttle_report(&thr, 0, 1);
-    atomic_int done, failed;
+    atomic_int done, failed, cancelled;
     atomic_init(&done, 0);
     atomic_init(&failed, 0);
+    atomic_init(&cancelled, 0);
     memset(sum, 0, sizeof *sum);
 
 #pragma omp parallel num_threads(threads)
@@ -236,8 +237,13 @@ static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn pro
         memset(&mine, 0, sizeof mine);
 #pragma omp for schedule(dynamic, 1)
         for (int tile = 0; tile < tile_count; ++tile) {
-            if (atomic_load(&failed) || shard_of_tile(tile, job->shard_count) != job->shard_index)
+            if (atomic_load(&failed) || atomic_load(&cancelled) ||
+                shard_of_tile(tile, job->shard_count) != job->shard_index)
                 continue;
+            if (opts->cancel && opts->cancel(opts->cancel_user)) {
+                atomic_store(&cancelled, 1);
+                continue;
+            }
             bake_tile(job, tile, &wk, &mine);
             int d = atomic_fetch_add(&done, 1) + 1;
             mb_throttle_report(&thr, (double)d / job->tiles_baked, 0);
@@ -251,6 +257,8 @@ static mb_result bake_tiles(const bake_job *job, int threads, mb_progress_fn pro
     }
     if (atomic_load(&failed))
         return mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for the tile buffers (%zux%zu texels)", tw, th);
+    if (atomic_load(&cancelled))
+        return mb_error_set(err, MB_ERR_FAILED, "bake: cancelled");
     mb_throttle_report(&thr, 1, 1);
     return MB_OK;
 }
@@ -411,8 +419,9 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     const size_t texels = (size_t)st->texels;
     out->width = W;
     out->height = H;
-    mb_scene scene;
-    memset(&scene, 0, sizeof scene);
+    mb_scene own_scene; /* built here unless opts->scene gives one */
+    memset(&own_scene, 0, sizeof own_scene);
+    const mb_scene *scene = &own_scene;
     mb_raster_bins bins;
     memset(&bins, 0, sizeof bins);
     float *low_normals = NULL;
@@ -438,10 +447,21 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     }
     if (needs_high) {
         double t0 = mb_seconds_now();
-        mb_scene_options so = {st->threads, NULL, opts->floor, 0, opts->progress, opts->progress_user};
-        if ((r = mb_scene_create(&scene, high, &so, err)) != MB_OK || (r = mb_scene_build(&scene, err)) != MB_OK)
-            goto done;
-        st->seconds_scene_build = mb_seconds_now() - t0;
+        if (opts->scene) { /* a shared scene: its build is not this bake's */
+            if (opts->scene->scene.mesh != high || !mb_bake_options_same_scene(&opts->scene->shape, opts)) {
+                r = mb_error_set(err, MB_ERR_USAGE, "bake: the given scene was built from another high poly or "
+                                 "for another floor");
+                goto done;
+            }
+            scene = &opts->scene->scene;
+        } else {
+            mb_scene_options so;
+            mb_scene_options_of_bake(opts, st->threads, &so);
+            if ((r = mb_scene_create(&own_scene, high, &so, err)) != MB_OK ||
+                (r = mb_scene_build(&own_scene, err)) != MB_OK)
+                goto done;
+            st->seconds_scene_build = mb_seconds_now() - t0;
+        }
         st->scene_built = 1;
         low_normals = malloc(3 * low->vertex_count * sizeof(float));
         if (!low_normals) {
@@ -460,9 +480,9 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     st->uv_clipped_triangles = bins.clipped_triangles;
     mb_sampler sampler;
     mb_sampler_init(&sampler, st->sampler, st->seed);
-    mb_projector projector = {&scene, low, low_normals, opts->cage, (float)st->ray_front, (float)st->ray_back,
+    mb_projector projector = {scene, low, low_normals, opts->cage, (float)st->ray_front, (float)st->ray_back,
                               st->backface};
-    mb_ao_tracer tracer = {&scene, &sampler, (float)st->ao_distance};
+    mb_ao_tracer tracer = {scene, &sampler, (float)st->ao_distance};
     setup.low = low;
     setup.high = high;
     setup.opts = opts;
@@ -514,9 +534,9 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     }
 
     bake_counts counts;
-    r = bake_tiles(&job, st->threads, opts->progress, opts->progress_user, &counts, err);
-    if (r == MB_OK && scene.device_error[0])
-        r = mb_error_set(err, MB_ERR_FAILED, "embree: tracing failed: %s", scene.device_error);
+    r = bake_tiles(&job, st->threads, opts, &counts, err);
+    if (r == MB_OK && scene->device_error[0])
+        r = mb_error_set(err, MB_ERR_FAILED, "embree: tracing failed: %s", scene->device_error);
     st->seconds_bake = mb_seconds_now() - t_bake;
     if (r != MB_OK)
         goto done;
@@ -552,7 +572,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
             job.passes[p].valid = NULL;
         }
     if (!st->shard_count) {
-        mb_scene_free(&scene); /* tracing is over: padding's peak need not hold the BVH too */
+        mb_scene_free(&own_scene); /* tracing is over: padding's peak need not hold the BVH too */
         r = mb_bake_pad(out, opts->progress, opts->progress_user, err);
         for (int g = 0; g < out->valid_count; ++g)
             free(out->valid[g]), out->valid[g] = NULL;
@@ -566,7 +586,7 @@ done:
         free(job.passes[p].valid);
     }
     mb_raster_bins_free(&bins);
-    mb_scene_free(&scene);
+    mb_scene_free(&own_scene);
     free(low_normals);
     if (r != MB_OK)
         mb_bake_result_free(out);

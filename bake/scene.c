@@ -32,6 +32,10 @@ static bool scene_progress_callback(void *user, double n)
 {
     mb_scene *s = user;
     mb_throttle_report(&s->progress, n, 0);
+    if (s->cancel && s->cancel(s->cancel_user)) {
+        atomic_store(&s->cancelled, 1);
+        return false; /* Embree stops the build with RTC_ERROR_CANCELLED */
+    }
     return true;
 }
 
@@ -82,6 +86,7 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
     atomic_flag_clear(&s->error_taken);
     atomic_init(&s->embree_bytes, 0);
     atomic_init(&s->embree_peak_bytes, 0);
+    atomic_init(&s->cancelled, 0);
     s->high_geometry = s->floor_geometry = RTC_INVALID_GEOMETRY_ID;
     if (!high || high->triangle_count == 0 || high->vertex_count == 0)
         return mb_error_set(err, MB_ERR_INPUT, "high poly: no triangles");
@@ -95,6 +100,8 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
         return fits;
     s->mesh = high;
     mb_throttle_start(&s->progress, opts->progress, opts->progress_user, "scene");
+    s->cancel = opts->cancel;
+    s->cancel_user = opts->cancel_user;
 
     /* Explicit configuration: a user's ~/.embree3 must not change threads or ISA silently. */
     char config[128];
@@ -166,7 +173,7 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
                                          : q == MB_SCENE_QUALITY_HIGH ? RTC_BUILD_QUALITY_HIGH
                                                                       : RTC_BUILD_QUALITY_MEDIUM;
     rtcSetSceneBuildQuality(s->scene, quality);
-    if (opts->progress)
+    if (opts->progress || opts->cancel)
         rtcSetSceneProgressMonitorFunction(s->scene, scene_progress_callback, s);
 
     RTCGeometry g = rtcNewGeometry(s->device, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -201,6 +208,10 @@ mb_result mb_scene_build(mb_scene *s, mb_error *err)
         return mb_error_set(err, MB_ERR_FAILED, "embree: no scene to build");
     mb_throttle_report(&s->progress, 0, 1);
     rtcCommitScene(s->scene);
+    if (atomic_load(&s->cancelled)) {
+        mb_scene_free(s);
+        return mb_error_set(err, MB_ERR_FAILED, "bake: cancelled");
+    }
     if (s->device_error[0] || rtcGetDeviceError(s->device) != RTC_ERROR_NONE)
         return scene_fail(s, err, "the scene build (rtcCommitScene)");
     mb_throttle_report(&s->progress, 1, 1);
@@ -220,4 +231,73 @@ void mb_scene_free(mb_scene *s)
         free(s->shading_normals);
     memset(s, 0, sizeof *s);
     s->high_geometry = s->floor_geometry = RTC_INVALID_GEOMETRY_ID;
+}
+
+void mb_scene_options_of_bake(const mb_bake_options *opts, int threads, mb_scene_options *so)
+{
+    memset(so, 0, sizeof *so);
+    so->threads = threads;
+    so->floor = opts->floor;
+    so->progress = opts->progress;
+    so->progress_user = opts->progress_user;
+    so->cancel = opts->cancel;
+    so->cancel_user = opts->cancel_user;
+}
+
+/* ---------------------------------------------------------------- mb_high_scene (maskbake.h) */
+
+int mb_bake_options_same_scene(const mb_bake_options *a, const mb_bake_options *b)
+{
+    /* The frame depends on the mesh alone and the BVH flags are not a bake option; the floor is
+     * the one per-bake option that changes the scene. Keep this in step with
+     * mb_scene_options_of_bake. */
+    return !a->floor == !b->floor;
+}
+
+mb_result mb_high_scene_build(const mb_mesh *high, const mb_bake_options *opts, mb_high_scene **out,
+                              mb_error *err)
+{
+    mb_bake_options defaults;
+    memset(&defaults, 0, sizeof defaults);
+    if (!opts)
+        opts = &defaults;
+    *out = NULL;
+    mb_high_scene *hs = calloc(1, sizeof *hs);
+    if (!hs)
+        return mb_error_set(err, MB_ERR_NOMEM, "high poly: out of memory for a scene");
+    mb_scene_options so;
+    mb_scene_options_of_bake(opts, opts->threads, &so);
+    mb_result r = mb_mesh_validate(high, "high poly", 0, err);
+    if (r == MB_OK && (r = mb_scene_create(&hs->scene, high, &so, err)) == MB_OK)
+        r = mb_scene_build(&hs->scene, err);
+    if (r != MB_OK) {
+        free(hs);
+        return r;
+    }
+    /* The progress and cancel callbacks were the building bake's: a later bake must not call them. */
+    hs->scene.progress.fn = NULL;
+    hs->scene.cancel = NULL;
+    hs->shape = *opts;
+    hs->shape.progress = NULL, hs->shape.cancel = NULL, hs->shape.cage = NULL, hs->shape.scene = NULL;
+    *out = hs;
+    return MB_OK;
+}
+
+size_t mb_high_scene_bytes(const mb_high_scene *hs)
+{
+    if (!hs)
+        return 0;
+    const mb_scene *s = &hs->scene;
+    const long long embree = atomic_load((atomic_llong *)&s->embree_bytes);
+    const size_t v = s->mesh ? s->mesh->vertex_count : 0;
+    return (size_t)(embree > 0 ? embree : 0) + (3 * v + 4) * sizeof(float) +
+           (s->owns_shading_normals ? 3 * v * sizeof(float) : 0);
+}
+
+void mb_high_scene_free(mb_high_scene *hs)
+{
+    if (!hs)
+        return;
+    mb_scene_free(&hs->scene);
+    free(hs);
 }

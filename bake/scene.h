@@ -49,6 +49,9 @@ typedef struct mb_scene_options {
     /* Build progress (stage "scene"), rate-limited to about 10 calls a second, one at a time. */
     mb_progress_fn progress;
     void *progress_user;
+    /* Polled during the build; nonzero stops it (mb_scene_build: MB_ERR_FAILED "bake: cancelled"). */
+    int (*cancel)(void *user);
+    void *cancel_user;
 } mb_scene_options;
 
 /* Scene state; create with mb_scene_create, trace after mb_scene_build, release with
@@ -72,7 +75,19 @@ typedef struct mb_scene {
     atomic_flag error_taken;
     char device_error[256];
     mb_throttle progress;
+    int (*cancel)(void *user);
+    void *cancel_user;
+    atomic_int cancelled;     /* the build stopped because cancel said so */
 } mb_scene;
+
+/* The scene options a bake with opts uses (threads: its resolved thread count). */
+void mb_scene_options_of_bake(const mb_bake_options *opts, int threads, mb_scene_options *so);
+
+/* What mb_high_scene wraps: the scene and the options it was built for. */
+struct mb_high_scene {
+    mb_scene scene;
+    mb_bake_options shape; /* the building bake's options (only those mb_bake_options_same_scene reads matter) */
+};
 
 /* Creates the device ("threads=N[,isa=...]") and the geometry of high (local frame). high must
  * have at least one triangle. On failure the scene is released and zeroed. */

@@ -463,7 +463,7 @@ static mb_result bvh_pair(const fixture *f, int points, int samples, const bench
     for (int fast = 0; fast < 2 && r == MB_OK; ++fast) {
         mb_scene scene;
         memset(&scene, 0, sizeof scene);
-        mb_scene_options so = {threads, NULL, 0, fast, NULL, NULL};
+        mb_scene_options so = {.threads = threads, .bvh = fast};
         double t0 = mb_seconds_now();
         if ((r = mb_scene_create(&scene, high, &so, err)) != MB_OK || (r = mb_scene_build(&scene, err)) != MB_OK) {
             mb_scene_free(&scene);

@@ -12,6 +12,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
+#include <pthread.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -176,6 +177,9 @@ static const bake_option options[] = {
      "tty (bar on stderr), json (one JSON line per update on stderr),\nnone, or auto (tty when stderr is a "
      "terminal)       [auto]", NULL},
     {"quiet", T_FLAG, F(quiet), 0, 0, W_BAKE | W_JOB, NULL, "no progress and no summary line", NULL},
+    {"skip-unchanged", T_FLAG, F(skip_unchanged), 0, 0, W_BAKE, NULL,
+     "bake nothing when DIR/stamp.json matches the inputs' contents and\nthe settings and every output it "
+     "lists exists (exit 0)", NULL},
     {"json", T_FLAG, F(json), 0, 0, W_PLAN, NULL, "print the plan as one JSON object", NULL},
     {"help", T_HELP, 0, 0, 0, W_BAKE | W_PLAN, NULL, "this text", NULL},
 };
@@ -209,23 +213,33 @@ const bake_option *bake_option_for_key(const char *key, int in_channels)
     return NULL;
 }
 
+/* The job keys, built once for the process: batch jobs parse in parallel threads. */
+static char job_keys_text[2][OPTION_COUNT + 2][32];
+static const char *job_keys_list[2][OPTION_COUNT + 2];
+static pthread_once_t job_keys_once = PTHREAD_ONCE_INIT;
+
+static void job_keys_build(void)
+{
+    for (int in_channels = 0; in_channels < 2; ++in_channels) {
+        int n = 0;
+        for (size_t i = 0; i < OPTION_COUNT; ++i) {
+            const bake_option *o = &options[i];
+            if (!(o->where & W_JOB) || !!(o->where & W_CHANNELS) != !!in_channels)
+                continue;
+            job_key(o, job_keys_text[in_channels][n], sizeof job_keys_text[0][0]);
+            job_keys_list[in_channels][n] = job_keys_text[in_channels][n];
+            ++n;
+        }
+        if (!in_channels)
+            job_keys_list[0][n++] = "channels";
+        job_keys_list[in_channels][n] = NULL;
+    }
+}
+
 const char *const *bake_job_keys(int in_channels)
 {
-    static char keys[2][OPTION_COUNT + 2][32];
-    static const char *list[2][OPTION_COUNT + 2];
-    int n = 0;
-    for (size_t i = 0; i < OPTION_COUNT; ++i) {
-        const bake_option *o = &options[i];
-        if (!(o->where & W_JOB) || !!(o->where & W_CHANNELS) != !!in_channels)
-            continue;
-        job_key(o, keys[in_channels][n], sizeof keys[0][0]);
-        list[in_channels][n] = keys[in_channels][n];
-        ++n;
-    }
-    if (!in_channels)
-        list[0][n++] = "channels";
-    list[in_channels][n] = NULL;
-    return list[in_channels];
+    pthread_once(&job_keys_once, job_keys_build);
+    return job_keys_list[!!in_channels];
 }
 
 /* ---------------------------------------------------------------- value parsers */
@@ -1083,7 +1097,7 @@ static int finish(bake_args *a)
         static const char *const defaults[] = {"mask", "orm", "normal", "gltf"};
         for (size_t i = 0; i < sizeof defaults / sizeof defaults[0]; ++i)
             if (add_named_output(a, defaults[i], "the default outputs", why, sizeof why))
-                return mb_cli_usage_error(cmd, "%s", why);
+                return mb_cli_usage_error_to(a->log, cmd, "%s", why);
     }
     for (int i = 0; i < a->extra_layout_count; ++i) {
         mb_custom_layout layout;
@@ -1092,25 +1106,25 @@ static int finish(bake_args *a)
         for (int o = 0; o < a->output_count && !present; ++o)
             present = !strcmp(a->outputs[o].layout.name, layout.name);
         if (!present && add_named_output(a, a->extra_layouts[i], "--layout", why, sizeof why))
-            return mb_cli_usage_error(cmd, "%s", why);
+            return mb_cli_usage_error_to(a->log, cmd, "%s", why);
     }
     a->exr_first = a->output_count;
     if (a->channels_exr) {
         mb_output *o = new_output(a, "ao.exr", "--channels-exr", why, sizeof why);
         mb_error err = {{0}};
         if (!o || mb_layout_parse("ao", &o->layout, &err) != MB_OK)
-            return mb_cli_usage_error(cmd, "%s", o ? err.message : why);
+            return mb_cli_usage_error_to(a->log, cmd, "%s", o ? err.message : why);
         o->write.format = MB_FORMAT_FLOAT;
     }
     bake_args_apply_quality(a);
     if ((a->opts.samples_min || a->opts.samples_max) && a->opts.ao_error == 0)
-        return mb_cli_usage_error(cmd, "--samples-min and --samples-max need --ao-error");
+        return mb_cli_usage_error_to(a->log, cmd, "--samples-min and --samples-max need --ao-error");
     if (a->opts.samples && a->opts.ao_error != 0)
-        return mb_cli_usage_error(cmd, "--samples and --ao-error exclude each other (use --samples-max)");
+        return mb_cli_usage_error_to(a->log, cmd, "--samples and --ao-error exclude each other (use --samples-max)");
     if (a->command == BAKE_CMD_BAKE && !a->low.path)
-        return mb_cli_usage_error(cmd, "--low is required");
+        return mb_cli_usage_error_to(a->log, cmd, "--low is required");
     if (a->command == BAKE_CMD_BAKE && !a->out.path)
-        return mb_cli_usage_error(cmd, "--out is required");
+        return mb_cli_usage_error_to(a->log, cmd, "--out is required");
     if (a->quiet)
         a->progress = MB_PROGRESS_NONE;
     const uint32_t dither_seed = (uint32_t)(a->opts.seed ^ (a->opts.seed >> 32));
@@ -1118,7 +1132,7 @@ static int finish(bake_args *a)
         mb_output *o = &a->outputs[i];
         for (int j = 0; j < i; ++j)
             if (!strcmp(a->outputs[j].name, o->name)) {
-                fprintf(stderr, "maskbake %s: %s: %s is also written by %s\n", cmd, a->output_origin[i], o->name,
+                fprintf(a->log, "maskbake %s: %s: %s is also written by %s\n", cmd, a->output_origin[i], o->name,
                         a->output_origin[j]);
                 return a->job ? 3 : 2;
             }
@@ -1129,19 +1143,25 @@ static int finish(bake_args *a)
         o->write.dither_seed = dither_seed;
         mb_error err = {{0}};
         if (mb_image_check_format(o->name, o->write.format, &err) != MB_OK) {
-            fprintf(stderr, "maskbake %s: %s: %s\n", cmd, a->output_origin[i], err.message);
+            fprintf(a->log, "maskbake %s: %s: %s\n", cmd, a->output_origin[i], err.message);
             return a->job ? 3 : 2;
         }
         const char *dir = a->out.path ? a->out.path : ".";
         if (!(o->path = join_path(dir, o->name)))
-            return mb_cli_fail(cmd, MB_ERR_NOMEM, NULL);
+            return mb_cli_fail_to(a->log, cmd, MB_ERR_NOMEM, NULL);
     }
     return 0;
 }
 
 int bake_args_parse(int argc, char **argv, int command, bake_args *a)
 {
+    return bake_args_parse_to(stderr, argc, argv, command, a);
+}
+
+int bake_args_parse_to(FILE *log, int argc, char **argv, int command, bake_args *a)
+{
     memset(a, 0, sizeof *a);
+    a->log = log ? log : stderr;
     a->command = command;
     a->command_name = command == BAKE_CMD_PLAN ? "plan" : "bake";
     a->progress = MB_PROGRESS_AUTO;
@@ -1151,7 +1171,7 @@ int bake_args_parse(int argc, char **argv, int command, bake_args *a)
     const char *cmd = a->command_name;
     mb_error err = {{0}};
     if (mb_channel_sources_init(&a->channels, &err) != MB_OK)
-        return mb_cli_fail(cmd, MB_ERR_NOMEM, &err);
+        return mb_cli_fail_to(a->log, cmd, MB_ERR_NOMEM, &err);
 
     /* Every flag is read (and an unknown one refused) before anything is applied, so the job
      * can go first and the flags override it whatever their order. */
@@ -1161,7 +1181,7 @@ int bake_args_parse(int argc, char **argv, int command, bake_args *a)
     } flag_item;
     flag_item *items = calloc((size_t)(argc > 0 ? argc : 1), sizeof *items);
     if (!items)
-        return mb_cli_fail(cmd, MB_ERR_NOMEM, NULL);
+        return mb_cli_fail_to(a->log, cmd, MB_ERR_NOMEM, NULL);
     int count = 0, code = 0;
     for (int i = 1; i < argc && !code; ++i) {
         const char *arg = argv[i];
@@ -1171,7 +1191,7 @@ int bake_args_parse(int argc, char **argv, int command, bake_args *a)
             break;
         }
         if (strncmp(arg, "--", 2) != 0) {
-            code = mb_cli_usage_error(cmd, "unexpected argument '%s'", arg);
+            code = mb_cli_usage_error_to(a->log, cmd, "unexpected argument '%s'", arg);
             break;
         }
         /* Both "--opt value" and "--opt=value". */
@@ -1179,7 +1199,7 @@ int bake_args_parse(int argc, char **argv, int command, bake_args *a)
         const char *eq = strchr(arg, '=');
         size_t len = eq ? (size_t)(eq - arg) : strlen(arg);
         if (len - 2 >= sizeof name) {
-            code = mb_cli_usage_error(cmd, "unknown option '%s'", arg);
+            code = mb_cli_usage_error_to(a->log, cmd, "unknown option '%s'", arg);
             break;
         }
         memcpy(name, arg + 2, len - 2);
@@ -1193,15 +1213,15 @@ int bake_args_parse(int argc, char **argv, int command, bake_args *a)
                     flags[n++] = options[k].name;
             const char *near = mb_closest_name(name, flags, n);
             if (near)
-                code = mb_cli_usage_error(cmd, "unknown option '--%s' (did you mean '--%s'?)", name, near);
+                code = mb_cli_usage_error_to(a->log, cmd, "unknown option '--%s' (did you mean '--%s'?)", name, near);
             else
-                code = mb_cli_usage_error(cmd, "unknown option '--%s'", name);
+                code = mb_cli_usage_error_to(a->log, cmd, "unknown option '--%s'", name);
             break;
         }
         const char *value = eq ? eq + 1 : NULL;
         if (!takes_value(o)) {
             if (value) {
-                code = mb_cli_usage_error(cmd, "--%s takes no value", name);
+                code = mb_cli_usage_error_to(a->log, cmd, "--%s takes no value", name);
                 break;
             }
             if (o->type == T_HELP) {
@@ -1211,7 +1231,7 @@ int bake_args_parse(int argc, char **argv, int command, bake_args *a)
             }
         } else if (!value) {
             if (i + 1 >= argc) {
-                code = mb_cli_usage_error(cmd, "--%s needs a value", name);
+                code = mb_cli_usage_error_to(a->log, cmd, "--%s needs a value", name);
                 break;
             }
             value = argv[++i];
@@ -1224,7 +1244,7 @@ int bake_args_parse(int argc, char **argv, int command, bake_args *a)
         if (items[i].o->type == T_JOB) {
             free(a->job);
             if (!(a->job = malloc(strlen(items[i].value) + 1))) {
-                code = mb_cli_fail(cmd, MB_ERR_NOMEM, NULL);
+                code = mb_cli_fail_to(a->log, cmd, MB_ERR_NOMEM, NULL);
                 break;
             }
             strcpy(a->job, items[i].value);
@@ -1238,7 +1258,7 @@ int bake_args_parse(int argc, char **argv, int command, bake_args *a)
         char origin[BAKE_ORIGIN_MAX], why[1024];
         snprintf(origin, sizeof origin, "--%s", o->name);
         if (apply_text(o, a, items[i].value ? items[i].value : "true", NULL, origin, why, sizeof why))
-            code = mb_cli_usage_error(cmd, "%s", why);
+            code = mb_cli_usage_error_to(a->log, cmd, "%s", why);
     }
     free(items);
     if (!code)

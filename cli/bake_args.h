@@ -45,6 +45,7 @@ typedef struct bake_args {
     double base_smoothness;         /* < 0: not given */
     mb_normal_convention normal_convention;
     int channels_exr, glb, quiet, no_dither, depth, json, force;
+    int skip_unchanged;             /* --skip-unchanged: a matching DIR/stamp.json means nothing to do */
     mb_progress_mode progress;
 
     mb_channel_sources channels;
@@ -58,6 +59,13 @@ typedef struct bake_args {
     char extra_layouts[BAKE_MAX_OUTPUTS][32]; /* --layout: built-in maps added to the list */
     int extra_layout_count;
     int exr_first;                  /* index of the first --channels-exr output, or output_count */
+
+    /* Where the run's messages go (errors, warnings, notes; progress unless progress_stream):
+     * stderr, or a batch job's OUT/bake.log. Never NULL after bake_args_parse. */
+    FILE *log;
+    /* A batch's shared --progress=json stream and this job's name in it, or NULL. */
+    mb_progress_stream *progress_stream;
+    const char *progress_job;
 } bake_args;
 
 /* Parses argv (argv[0] is the subcommand) into *a: the job file first when --job is given,
@@ -65,6 +73,9 @@ typedef struct bake_args {
  * (bake_args_bake_options). Returns 0 to go on, -1 after printing --help, or an exit code
  * after printing the error (2 usage, 3 a bad job file or input); *a is released unless 0. */
 int bake_args_parse(int argc, char **argv, int command, bake_args *a);
+
+/* bake_args_parse with its messages written to log (NULL: stderr), which becomes a->log. */
+int bake_args_parse_to(FILE *log, int argc, char **argv, int command, bake_args *a);
 
 /* Releases everything bake_args_parse allocated. */
 void bake_args_free(bake_args *a);

@@ -4,6 +4,8 @@
 
 #include "maskbake.h"
 
+#include <stdio.h>
+
 /* Subcommands: each returns the process exit code (0 ok, 1 failed, 2 usage, 3 input, 4 output). */
 int mb_cmd_info(int argc, char **argv);
 int mb_cmd_bake(int argc, char **argv);
@@ -17,10 +19,20 @@ int mb_cmd_merge(int argc, char **argv);
 /* Prints "maskbake <command>: <message>" on stderr and returns the exit code for r. */
 int mb_cli_fail(const char *command, mb_result r, const mb_error *err);
 
+/* mb_cli_fail writing to log (a batch job's OUT/bake.log); NULL is stderr. */
+int mb_cli_fail_to(FILE *log, const char *command, mb_result r, const mb_error *err);
+
 /* Prints a usage error ("maskbake <command>: <printf message>" plus a --help hint) and returns 2. */
 int mb_cli_usage_error(const char *command, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* mb_cli_usage_error writing to log; NULL is stderr. */
+int mb_cli_usage_error_to(FILE *log, const char *command, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
 #endif
     ;
 

@@ -11,22 +11,43 @@
 #include <stdlib.h>
 #include <string.h>
 
+int mb_cli_fail_to(FILE *log, const char *command, mb_result r, const mb_error *err)
+{
+    fprintf(log ? log : stderr, "maskbake %s: %s\n", command, err && err->message[0] ? err->message : mb_result_string(r));
+    return mb_result_exit_code(r);
+}
+
 int mb_cli_fail(const char *command, mb_result r, const mb_error *err)
 {
-    fprintf(stderr, "maskbake %s: %s\n", command,
-            err && err->message[0] ? err->message : mb_result_string(r));
-    return mb_result_exit_code(r);
+    return mb_cli_fail_to(stderr, command, r, err);
+}
+
+static int usage_error(FILE *log, const char *command, const char *fmt, va_list ap)
+{
+    /* One fprintf for the line: jobs of a batch share no log, but a log shared with other
+     * writers (stderr) then gets the line whole. */
+    char text[2048];
+    vsnprintf(text, sizeof text, fmt, ap);
+    fprintf(log ? log : stderr, "maskbake %s: %s (see 'maskbake %s --help')\n", command, text, command);
+    return 2;
+}
+
+int mb_cli_usage_error_to(FILE *log, const char *command, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int code = usage_error(log, command, fmt, ap);
+    va_end(ap);
+    return code;
 }
 
 int mb_cli_usage_error(const char *command, const char *fmt, ...)
 {
     va_list ap;
-    fprintf(stderr, "maskbake %s: ", command);
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    int code = usage_error(stderr, command, fmt, ap);
     va_end(ap);
-    fprintf(stderr, " (see 'maskbake %s --help')\n", command);
-    return 2;
+    return code;
 }
 
 int mb_cli_option_default(const char *command, int c, char **argv, void (*print_help)(void))

@@ -9,6 +9,7 @@
 #include "cli/output_guard.h"
 #include "cli/progress.h"
 #include "cli/report.h"
+#include "cli/stamp.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -215,16 +216,16 @@ static mb_result stage_end(bake_args *a, run_files *f, staging *s, int commit, m
 static void tell(mb_progress *progress, const char *kind, const char *text)
 {
     mb_progress_finish(progress);
-    if (progress->mode == MB_PROGRESS_JSON) {
+    if (progress->mode == MB_PROGRESS_JSON && progress->log == progress->out) {
         json_t *o = json_object();
         json_object_set_new(o, kind, json_string(text));
         char *line = json_dumps(o, JSON_COMPACT);
         if (line)
-            fprintf(stderr, "%s\n", line);
+            fprintf(progress->log, "%s\n", line);
         free(line);
         json_decref(o);
     } else {
-        fprintf(stderr, "maskbake bake: %s: %s\n", kind, text);
+        fprintf(progress->log, "maskbake bake: %s: %s\n", kind, text);
     }
 }
 
@@ -534,36 +535,56 @@ static int bake_run(int argc, char **argv, const shard_parts *parts)
         a.opts.shard_index = a.opts.shard_count = 0;
     a.argc = argc;
     a.argv = argv;
-    code = mb_bake_job_run(&a, t_start, NULL, parts);
+    /* A whole bake's outputs get a stamp (cli/stamp.h) as a batch job's do, so a later batch
+     * or --skip-unchanged skips it while nothing changed. */
+    json_t *stamp = parts || a.opts.shard_count ? NULL : mb_stamp_of_bake(&a);
+    if (stamp && a.skip_unchanged && mb_stamp_matches(a.out.path, stamp)) {
+        if (!a.quiet)
+            printf("maskbake bake: %s is up to date (its stamp matches the inputs and settings); nothing baked\n",
+                   a.out.path);
+        code = 0;
+    } else {
+        if (stamp)
+            mb_stamp_remove(a.out.path); /* until the new outputs are in place */
+        code = mb_bake_job_run(&a, t_start, NULL, NULL, parts);
+        mb_error err = {{0}};
+        if (code == 0 && stamp && mb_stamp_write(a.out.path, stamp, &err) != MB_OK)
+            code = mb_cli_fail(CMD, MB_ERR_OUTPUT, &err);
+    }
+    json_decref(stamp);
     bake_args_free(&a);
     return code;
 }
 
-int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, const shard_parts *parts)
+int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, const mb_high_scene *scene,
+                    const shard_parts *parts)
 {
     bake_args a = *ap; /* the body reads a.; *ap keeps ownership and is freed by the caller */
+    FILE *log = a.log ? a.log : stderr;
     mb_error err = {{0}};
     mb_result r;
     run_files files;
     /* a.opts asks for exactly the signals the outputs read; the plan says if the high poly is. */
     mb_bake_plan plan;
     if ((r = mb_bake_plan_passes(NULL, &a.opts, &plan, &err)) != MB_OK) {
-        return mb_cli_fail(CMD, r, &err);
+        return mb_cli_fail_to(log, CMD, r, &err);
     }
     const int needs_high = plan.needs_high;
     if ((r = bake_args_check_inputs(&a, needs_high, &err)) != MB_OK || (r = plan_files(&a, &files, &err)) != MB_OK ||
         (r = check_overwrite(&a, &files, &err)) != MB_OK || (r = prepare_out_dir(a.out.path, &err)) != MB_OK) {
-        return mb_cli_fail(CMD, r, &err);
+        return mb_cli_fail_to(log, CMD, r, &err);
     }
     staging stage;
     if ((r = stage_begin(&a, &files, &stage, &err)) != MB_OK) {
-        stage_end(&a, &files, &stage, 0, &err);
-        bake_args_free(&a);
-        return mb_cli_fail(CMD, r, &err);
+        stage_end(&a, &files, &stage, 0, &err); /* *ap stays the caller's to free */
+        return mb_cli_fail_to(log, CMD, r, &err);
     }
 
     mb_progress progress;
-    mb_progress_init(&progress, a.progress, stderr);
+    if (a.progress_stream)
+        mb_progress_init_shared(&progress, a.progress_stream, a.progress_job, log);
+    else
+        mb_progress_init(&progress, a.progress, log);
     const char *notes[2];
     int note_count = 0;
     if (a.want_gltf && !a.channels.given[MB_CH_METALLIC])
@@ -606,6 +627,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     double seconds_load = mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
 
+    a.opts.scene = loaded_high && needs_high ? scene : NULL; /* a scene of loaded_high (cli/scene_cache.h) */
     r = parts ? shard_parts_merge(parts, a.opts.progress, a.opts.progress_user, &res, &err)
               : mb_bake(&low, needs_high ? high_mesh : NULL, &a.opts, &res, &err);
     if (r != MB_OK) {
@@ -694,7 +716,7 @@ done:
     mb_mesh_free(&low);
     mb_mesh_free(&high);
     mb_mesh_free(&cage);
-    return r == MB_OK ? 0 : mb_cli_fail(CMD, r, &err);
+    return r == MB_OK ? 0 : mb_cli_fail_to(log, CMD, r, &err);
 }
 
 int mb_cmd_bake(int argc, char **argv)

@@ -1,46 +1,68 @@
 /* cmd_batch.c - `maskbake batch MANIFEST [-j N]`: runs the bake jobs a manifest lists
- * ({"jobs": [path or inline job object, ...]}), N at a time, each in a forked child of this
- * process with cores / N threads, its stderr captured to OUT/bake.log. A job whose stamp
- * (cli/stamp.h) matches is skipped as cached. Writes batch.json and, with --junit, JUnit XML.
+ * ({"jobs": [path or inline job object, ...]}), N at a time, each in a thread of this process
+ * with cores / N threads, its messages in OUT/bake.log. A job whose stamp (cli/stamp.h)
+ * matches is skipped as cached. High polys and their scenes are shared through a bounded cache
+ * (cli/scene_cache.h). Writes batch.json and, with --junit, JUnit XML.
  * Exit 0 all passed, 1 any failed (or stopped by a signal), 2 usage, 3 a bad manifest. */
 #define _XOPEN_SOURCE 700
 #include "cli/bake_args.h"
 #include "cli/bake_job.h"
 #include "cli/cli.h"
+#include "cli/progress.h"
+#include "cli/scene_cache.h"
 #include "cli/stamp.h"
 
 #include <dirent.h>
 #include <errno.h>
 #include <limits.h>
+#include <pthread.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #define CMD "batch"
 
-/* Exit code of a child that found its stamp matching (not an exit code bake uses). */
-#define CHILD_CACHED 10
-/* Exit code of a probing child (one that only checks the stamp) whose job must be baked. */
-#define CHILD_MUST_BAKE 11
+/* A job's result code when its stamp matched (not an exit code bake uses). */
+#define JOB_CACHED 10
+
+/* The shared high polys and scenes: at most this many scenes and bytes of meshes and scenes
+ * (entries in use by running jobs are kept whatever they cost). */
+#define SCENE_CACHE_SLOTS 4
+#define SCENE_CACHE_BYTES ((size_t)2 << 30)
+
+enum { JOB_WAITING, JOB_RUNNING, JOB_ENDED, JOB_REPORTED };
 
 typedef struct batch_job {
     char name[128];
-    char path[PATH_MAX];   /* the job file, or for an inline job the temp file the child reads */
+    char path[PATH_MAX];   /* the job file, or for an inline job the temp file its parse reads */
     int is_inline;
     json_t *inline_job;    /* borrowed from the manifest */
-    char out[PATH_MAX];    /* output folder, as the child reported it */
+    char out[PATH_MAX];    /* output folder, as the job's settings give it */
     const char *status;    /* "ok", "failed", "cached", or NULL when never run */
     double seconds;
     json_t *outputs;
     char error[1024];
-    pid_t pid;
-    int pipe_fd;
     double t_start;
+    int state;             /* JOB_*: written under batch_run.lock */
+    int code;              /* the job's exit code, JOB_CACHED */
+    pthread_t thread;
+    struct batch_run *run;
 } batch_job;
+
+/* What the job threads share. */
+typedef struct batch_run {
+    pthread_mutex_t lock;
+    pthread_cond_t ended;      /* a job's state became JOB_ENDED */
+    int threads, force;
+    atomic_int cancel;         /* set once the batch is stopped: running bakes stop at their next tile */
+    mb_progress_stream *progress; /* --progress=json, else NULL */
+    scene_cache cache;
+} batch_run;
 
 static char *folder_of(const char *path)
 {
@@ -48,95 +70,13 @@ static char *folder_of(const char *path)
     return slash ? strndup(path, (size_t)(slash == path ? 1 : slash - path)) : strdup(".");
 }
 
-/* High polys shared between jobs: loaded in the batch process before a job's child is forked,
- * so every child reads the same copy-on-write pages instead of parsing the file again. Keyed
- * by the file's identity (device, inode, size, mtime); at most HIGH_CACHE_SLOTS meshes and
- * HIGH_CACHE_BYTES of files, the oldest loaded evicted first. */
-#define HIGH_CACHE_SLOTS 4
-#define HIGH_CACHE_BYTES ((off_t)2 << 30)
-
-typedef struct high_entry {
-    struct stat st;
-    mb_mesh mesh;
-    int used;
-} high_entry;
-
-typedef struct high_cache {
-    high_entry slot[HIGH_CACHE_SLOTS];
-    int next; /* the slot to fill next (round robin: the oldest) */
-    int loads, hits;
-} high_cache;
-
-static int same_file(const struct stat *a, const struct stat *b)
-{
-    return a->st_dev == b->st_dev && a->st_ino == b->st_ino && a->st_size == b->st_size &&
-           a->st_mtim.tv_sec == b->st_mtim.tv_sec && a->st_mtim.tv_nsec == b->st_mtim.tv_nsec;
-}
-
-/* The job's high poly path (its "high" key, resolved as the job resolves it), or 0. */
-static int job_high_path(const batch_job *b, const char *manifest_dir, char *out, size_t size)
-{
-    json_t *job = b->is_inline ? json_incref(b->inline_job) : json_load_file(b->path, 0, NULL);
-    const char *high = json_string_value(json_object_get(job, "high"));
-    int ok = 0;
-    if (high) {
-        char *dir = b->is_inline ? strdup(manifest_dir) : folder_of(b->path);
-        ok = snprintf(out, size, "%s%s%s", high[0] == '/' ? "" : dir, high[0] == '/' ? "" : "/", high) < (int)size;
-        free(dir);
-    }
-    json_decref(job);
-    return ok;
-}
-
-/* The cached mesh of the job's high poly, loading it on first use; NULL when the job names
- * none, it does not load (the child then reports why), or it is over the byte budget. */
-static const high_entry *high_for_job(high_cache *c, const batch_job *b, const char *manifest_dir)
-{
-    char path[PATH_MAX];
-    struct stat st;
-    if (!job_high_path(b, manifest_dir, path, sizeof path) || stat(path, &st) != 0 || st.st_size > HIGH_CACHE_BYTES)
-        return NULL;
-    for (int i = 0; i < HIGH_CACHE_SLOTS; ++i)
-        if (c->slot[i].used && same_file(&c->slot[i].st, &st)) {
-            ++c->hits;
-            return &c->slot[i];
-        }
-    off_t total = st.st_size;
-    for (int i = 0; i < HIGH_CACHE_SLOTS; ++i)
-        total += c->slot[i].used ? c->slot[i].st.st_size : 0;
-    while (total > HIGH_CACHE_BYTES || c->slot[c->next].used) {
-        high_entry *e = &c->slot[c->next];
-        if (e->used) {
-            total -= e->st.st_size;
-            mb_mesh_free(&e->mesh);
-            e->used = 0;
-        }
-        if (total <= HIGH_CACHE_BYTES)
-            break;
-        c->next = (c->next + 1) % HIGH_CACHE_SLOTS;
-    }
-    high_entry *e = &c->slot[c->next];
-    c->next = (c->next + 1) % HIGH_CACHE_SLOTS;
-    /* One reader thread: the batch process stays without a thread pool, so forked children
-     * start their own threads cleanly. */
-    mb_load_options lo = {.threads = 1};
-    mb_error err = {{0}};
-    memset(&e->mesh, 0, sizeof e->mesh);
-    if (mb_mesh_load(path, &lo, &e->mesh, &err) != MB_OK) {
-        mb_mesh_free(&e->mesh);
-        return NULL;
-    }
-    e->st = st;
-    e->used = 1;
-    ++c->loads;
-    return e;
-}
-
-static volatile sig_atomic_t stop_signal;
+/* The signal that stopped the batch; set by the handler (a lock-free atomic may be written
+ * there), read by the main thread, which then cancels the running bakes. */
+static atomic_int stop_signal;
 
 static void on_stop(int sig)
 {
-    stop_signal = sig;
+    atomic_store(&stop_signal, sig);
 }
 
 static void usage(FILE *f)
@@ -151,6 +91,7 @@ static void usage(FILE *f)
           "  --force          rebake jobs whose stamp matches (else they are reported cached)\n"
           "  --shard-jobs K/N run only the jobs i (0-based) with i mod N == K - 1\n"
           "  --progress=json  one JSON line on stderr per job event (start, done, failed, cached)\n"
+          "                   and per progress tick of a job ({\"event\":\"progress\",\"job\":..})\n"
           "exit codes: 0 all jobs passed, 1 a job failed, 2 usage error, 3 bad manifest\n",
           f);
 }
@@ -183,7 +124,6 @@ static int read_manifest(const char *path, const char *dir, batch_job **jobs_out
     for (size_t i = 0; i < n; ++i) {
         json_t *j = json_array_get(list, i);
         batch_job *b = &jobs[i];
-        b->pipe_fd = -1;
         if (json_is_string(j)) {
             const char *p = json_string_value(j);
             snprintf(b->path, sizeof b->path, "%s%s%s", p[0] == '/' ? "" : dir, p[0] == '/' ? "" : "/", p);
@@ -237,115 +177,129 @@ static void last_line(FILE *f, char *out, size_t size)
     }
 }
 
-/* The canonical text of a job's settings for its stamp: the job object with sorted keys plus
- * the flags the batch adds that change results (--force and --threads do not). */
+/* The settings' canonical text for the job's stamp: the job object (sorted keys); the flags
+ * the batch adds do not change results. */
 static char *settings_text(const batch_job *b)
 {
-    json_t *job = b->is_inline ? json_incref(b->inline_job) : json_load_file(b->path, 0, NULL);
-    char *text = job ? json_dumps(job, JSON_COMPACT | JSON_SORT_KEYS) : strdup("");
+    if (b->is_inline)
+        return mb_stamp_settings(b->inline_job, 0, NULL);
+    json_t *job = json_load_file(b->path, 0, NULL);
+    char *text = mb_stamp_settings(job, 0, NULL);
     json_decref(job);
     return text;
 }
 
-/* The forked child: parses the job, checks its stamp, bakes with stderr in OUT/bake.log, and
- * sends "OUT\n" then a JSON result line through fd. A probe stops before baking and exits
- * CHILD_MUST_BAKE (so the batch loads a shared high poly only for jobs that bake). Never
- * returns. */
-static void run_child(batch_job *b, int fd, int threads, int force, int probe, const high_entry *shared_high)
+/* mb_bake_options.cancel of every job: the batch was stopped. */
+static int job_cancelled(void *user)
 {
-    signal(SIGTERM, SIG_DFL);
-    signal(SIGINT, SIG_DFL);
-    double t0 = mb_seconds_now();
-    FILE *early = tmpfile();
-    if (early)
-        dup2(fileno(early), 2);
-    if (b->is_inline) {
-        FILE *f = fopen(b->path, "wx");
-        if (!f || json_dumpf(b->inline_job, f, JSON_INDENT(2)) != 0) {
-            fprintf(stderr, "maskbake bake: %s: cannot write the inline job: %s\n", b->path, strerror(errno));
-            if (f)
-                fclose(f);
-        } else {
-            fclose(f);
-        }
-    }
-    char threads_text[32];
-    snprintf(threads_text, sizeof threads_text, "%d", threads);
-    char *argv[] = {"bake", "--job", b->path, "--threads", threads_text, "--quiet", "--progress=none",
-                    force ? "--force" : NULL, NULL};
-    bake_args a;
-    int code = bake_args_parse(force ? 8 : 7, argv, BAKE_CMD_BAKE, &a);
-    if (b->is_inline)
-        remove(b->path);
-    json_t *result = json_object();
-    FILE *pipe_out = fdopen(fd, "w");
-    mb_error err = {{0}};
-    if (code) {
-        code = code == -1 ? 2 : code;
-        char e[1024];
-        if (early)
-            last_line(early, e, sizeof e);
-        fprintf(pipe_out, "\n");
-        json_object_set_new(result, "error", json_string(e));
-    } else {
-        fprintf(pipe_out, "%s\n", a.out.path);
-        fflush(pipe_out);
-        char *settings = settings_text(b);
-        mb_result r = MB_OK;
-        json_t *stamp = mb_stamp_compute(&a, settings, &r, &err);
-        free(settings);
-        char log[PATH_MAX];
-        if (!stamp) {
-            code = mb_result_exit_code(r);
-            json_object_set_new(result, "error", json_string(err.message));
-        } else if (!force && mb_stamp_matches(a.out.path, stamp)) {
-            code = CHILD_CACHED;
-        } else if (probe) {
-            fclose(pipe_out);
-            _exit(CHILD_MUST_BAKE);
-        } else if ((r = prepare_out_dir(a.out.path, &err)) != MB_OK ||
-                   snprintf(log, sizeof log, "%s/bake.log", a.out.path) >= (int)sizeof log) {
-            code = mb_result_exit_code(r != MB_OK ? r : MB_ERR_OUTPUT);
-            json_object_set_new(result, "error", json_string(err.message));
-        } else {
-            mb_stamp_remove(a.out.path);
-            FILE *lf = fopen(log, "w+");
-            if (lf)
-                dup2(fileno(lf), 2);
-            struct stat st;
-            const mb_mesh *high = shared_high && a.high.path && stat(a.high.path, &st) == 0 &&
-                                          same_file(&st, &shared_high->st) ? &shared_high->mesh : NULL;
-            code = mb_bake_job_run(&a, t0, high, NULL);
-            fflush(stderr);
-            if (code == 0 && mb_stamp_write(a.out.path, stamp, &err) != MB_OK) {
-                fprintf(stderr, "maskbake bake: %s\n", err.message);
-                code = 4;
-            }
-            if (code && lf) {
-                char e[1024];
-                last_line(lf, e, sizeof e);
-                json_object_set_new(result, "error", json_string(e));
-            }
-        }
-        json_decref(stamp);
-        if (code == 0 || code == CHILD_CACHED) {
-            char report[PATH_MAX];
-            snprintf(report, sizeof report, "%s/report.json", a.out.path);
-            json_t *r = json_load_file(report, 0, NULL);
-            json_object_set(result, "outputs", json_object_get(r, "outputs"));
-            json_decref(r);
-        }
-        bake_args_free(&a);
-    }
-    json_dumpf(result, pipe_out, JSON_COMPACT);
-    fputc('\n', pipe_out);
-    fclose(pipe_out);
-    _exit(code);
+    return atomic_load(&((batch_run *)user)->cancel) != 0;
 }
 
-static void event(int json, const batch_job *b, const char *what)
+/* The job's result into b (the caller holds no lock): the error is the last line of its log. */
+static void job_ended(batch_job *b, int code, FILE *log, json_t *outputs)
 {
-    if (!json)
+    char e[sizeof b->error] = "";
+    if (code && code != JOB_CACHED && log)
+        last_line(log, e, sizeof e);
+    batch_run *run = b->run;
+    pthread_mutex_lock(&run->lock);
+    b->code = code;
+    b->outputs = outputs;
+    snprintf(b->error, sizeof b->error, "%s", code && code != JOB_CACHED ? (e[0] ? e : "failed") : "");
+    b->state = JOB_ENDED;
+    pthread_cond_signal(&run->ended);
+    pthread_mutex_unlock(&run->lock);
+}
+
+/* One job, in its own thread: parses it (messages to a temp log until its folder is known),
+ * checks its stamp, then bakes with its messages in OUT/bake.log, the shared high poly and
+ * scene when it reads one, and writes its stamp. */
+static void *run_job(void *arg)
+{
+    batch_job *b = arg;
+    batch_run *run = b->run;
+    const double t0 = mb_seconds_now();
+    FILE *early = tmpfile();
+    if (b->is_inline) {
+        FILE *f = fopen(b->path, "wx");
+        if (!f || json_dumpf(b->inline_job, f, JSON_INDENT(2)) != 0)
+            fprintf(early ? early : stderr, "maskbake bake: %s: cannot write the inline job: %s\n", b->path,
+                    strerror(errno));
+        if (f)
+            fclose(f);
+    }
+    char threads_text[32];
+    snprintf(threads_text, sizeof threads_text, "%d", run->threads);
+    char *argv[] = {"bake", "--job", b->path, "--threads", threads_text, "--quiet", "--progress=none",
+                    run->force ? "--force" : NULL, NULL};
+    bake_args a;
+    int code = bake_args_parse_to(early, run->force ? 8 : 7, argv, BAKE_CMD_BAKE, &a);
+    if (b->is_inline)
+        remove(b->path);
+    if (code) {
+        job_ended(b, code == -1 ? 2 : code, early, NULL);
+        if (early)
+            fclose(early);
+        return NULL;
+    }
+    snprintf(b->out, sizeof b->out, "%s", a.out.path); /* only this thread writes it while running */
+    FILE *log = early, *bake_log = NULL;
+    mb_error err = {{0}};
+    char *settings = settings_text(b);
+    mb_result r = MB_OK;
+    json_t *stamp = mb_stamp_compute(&a, settings, &r, &err);
+    free(settings);
+    char log_path[PATH_MAX];
+    if (!stamp) {
+        code = mb_cli_fail_to(log, "bake", r, &err);
+    } else if (!run->force && mb_stamp_matches(a.out.path, stamp)) {
+        code = JOB_CACHED;
+    } else if ((r = prepare_out_dir(a.out.path, &err)) != MB_OK ||
+               snprintf(log_path, sizeof log_path, "%s/bake.log", a.out.path) >= (int)sizeof log_path) {
+        code = mb_cli_fail_to(log, "bake", r != MB_OK ? r : MB_ERR_OUTPUT, &err);
+    } else {
+        mb_stamp_remove(a.out.path);
+        if ((bake_log = fopen(log_path, "w+")))
+            log = bake_log;
+        a.log = log;
+        a.progress_stream = run->progress;
+        a.progress_job = b->name;
+        a.opts.cancel = job_cancelled;
+        a.opts.cancel_user = run;
+        /* The shared high poly and scene, when the plan reads the high poly. */
+        mb_bake_plan plan;
+        scene_cache_entry *shared = NULL;
+        if (a.high.path && !a.opts.shard_count && mb_bake_plan_passes(NULL, &a.opts, &plan, NULL) == MB_OK &&
+            plan.needs_high)
+            shared = scene_cache_acquire(&run->cache, a.high.path, &a.opts);
+        code = mb_bake_job_run(&a, t0, shared ? scene_cache_mesh(shared) : NULL,
+                               shared ? scene_cache_scene(shared) : NULL, NULL);
+        scene_cache_release(&run->cache, shared);
+        if (code == 0 && mb_stamp_write(a.out.path, stamp, &err) != MB_OK)
+            code = mb_cli_fail_to(log, "bake", MB_ERR_OUTPUT, &err);
+        fflush(log);
+    }
+    json_decref(stamp);
+    json_t *outputs = NULL;
+    if (code == 0 || code == JOB_CACHED) {
+        char report[PATH_MAX];
+        snprintf(report, sizeof report, "%s/report.json", a.out.path);
+        json_t *rep = json_load_file(report, 0, NULL);
+        outputs = json_incref(json_object_get(rep, "outputs"));
+        json_decref(rep);
+    }
+    bake_args_free(&a);
+    job_ended(b, code, log, outputs);
+    if (bake_log)
+        fclose(bake_log);
+    if (early)
+        fclose(early);
+    return NULL;
+}
+
+static void event(mb_progress_stream *stream, const batch_job *b, const char *what)
+{
+    if (!stream)
         return;
     json_t *o = json_pack("{s:s, s:s}", "event", what, "job", b->name);
     if (strcmp(what, "start"))
@@ -353,13 +307,16 @@ static void event(int json, const batch_job *b, const char *what)
     if (!strcmp(what, "failed"))
         json_object_set_new(o, "error", json_string(b->error));
     char *line = json_dumps(o, JSON_COMPACT);
-    fprintf(stderr, "%s\n", line);
+    if (line)
+        mb_progress_stream_line(stream, line);
     free(line);
     json_decref(o);
 }
 
-/* Removes what a stopped child left in its folder: temp files (NAME.tmp-PID, core/files.c) and
- * its staging folder (.maskbake-PID-XXXXXX, cli/cmd_bake.c) with the files inside it. */
+/* Removes what a stopped job may have left in its folder: temp files (NAME.tmp-PID,
+ * core/files.c) and staging folders (.maskbake-PID-XXXXXX, cli/cmd_bake.c) of this process with
+ * the files inside them. A cancelled bake removes its own; this sweeps what a failed removal
+ * left. */
 static void remove_temp_files(const char *dir, pid_t pid)
 {
     DIR *d = opendir(dir);
@@ -392,68 +349,11 @@ static void remove_temp_files(const char *dir, pid_t pid)
     closedir(d);
 }
 
-/* Reads the child's result after it ended with wait status ws. */
-static void finish_job(batch_job *b, int ws)
-{
-    b->seconds = mb_seconds_now() - b->t_start;
-    FILE *f = fdopen(b->pipe_fd, "r");
-    char line[PATH_MAX];
-    if (f && fgets(line, sizeof line, f)) {
-        line[strcspn(line, "\n")] = 0;
-        memcpy(b->out, line, sizeof line);
-    }
-    json_t *result = f ? json_loadf(f, JSON_DISABLE_EOF_CHECK, NULL) : NULL;
-    if (f)
-        fclose(f);
-    b->pipe_fd = -1;
-    const int code = WIFEXITED(ws) ? WEXITSTATUS(ws) : -1;
-    b->status = code == 0 ? "ok" : code == CHILD_CACHED ? "cached" : "failed";
-    const char *e = json_string_value(json_object_get(result, "error"));
-    if (code == -1)
-        snprintf(b->error, sizeof b->error, "stopped by signal %d", WTERMSIG(ws));
-    else if (code && code != CHILD_CACHED)
-        snprintf(b->error, sizeof b->error, "%s", e && e[0] ? e : "failed");
-    b->outputs = json_incref(json_object_get(result, "outputs"));
-    json_decref(result);
-    if (code == -1 && b->out[0])
-        remove_temp_files(b->out, b->pid);
-    if (b->is_inline)
-        remove(b->path);
-}
-
-/* Starts the child of job b (a probe, or the bake with the shared high poly): b->pid and
- * b->pipe_fd, or -1 with the job failed. */
-static pid_t spawn(batch_job *b, int threads, int force, int probe, const high_entry *shared_high)
-{
-    int fds[2];
-    if (pipe(fds) != 0) {
-        b->status = "failed";
-        snprintf(b->error, sizeof b->error, "cannot start: %s", strerror(errno));
-        return -1;
-    }
-    fflush(NULL);
-    pid_t pid = fork();
-    if (pid == 0) {
-        close(fds[0]);
-        run_child(b, fds[1], threads, force, probe, shared_high);
-    }
-    close(fds[1]);
-    if (pid < 0) {
-        close(fds[0]);
-        b->status = "failed";
-        snprintf(b->error, sizeof b->error, "cannot start: %s", strerror(errno));
-        return -1;
-    }
-    b->pid = pid;
-    b->pipe_fd = fds[0];
-    return pid;
-}
-
 /* The job's end: a JSON event with --progress=json, else a line on stdout. */
-static void report_job(const batch_job *b, int json_progress)
+static void report_job(const batch_job *b, mb_progress_stream *stream)
 {
-    event(json_progress, b, strcmp(b->status, "ok") ? b->status : "done");
-    if (!json_progress)
+    event(stream, b, strcmp(b->status, "ok") ? b->status : "done");
+    if (!stream)
         printf("maskbake batch: %-24s %-6s %7.2f s%s%s\n", b->name, b->status, b->seconds, b->error[0] ? "  " : "",
                b->error);
 }
@@ -583,67 +483,86 @@ int mb_cmd_batch(int argc, char **argv)
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     if (cores < 1)
         cores = 1;
-    const int threads = cores / parallel > 1 ? (int)(cores / parallel) : 1;
+    batch_run run;
+    memset(&run, 0, sizeof run);
+    pthread_mutex_init(&run.lock, NULL);
+    pthread_cond_init(&run.ended, NULL);
+    run.threads = cores / parallel > 1 ? (int)(cores / parallel) : 1;
+    run.force = force;
+    atomic_init(&run.cancel, 0);
+    mb_progress_stream stream = {stderr, PTHREAD_MUTEX_INITIALIZER};
+    run.progress = json_progress ? &stream : NULL;
+    scene_cache_init(&run.cache, SCENE_CACHE_SLOTS, SCENE_CACHE_BYTES);
 
+    /* The handler runs on this thread only: the job threads (and the threads they start)
+     * block both signals, so no bake's system call is interrupted. */
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_stop;
     sigaction(SIGTERM, &sa, NULL);
     sigaction(SIGINT, &sa, NULL);
+    sigset_t stop_set, main_set;
+    sigemptyset(&stop_set);
+    sigaddset(&stop_set, SIGTERM);
+    sigaddset(&stop_set, SIGINT);
 
-    high_cache cache;
-    memset(&cache, 0, sizeof cache);
     const double t0 = mb_seconds_now();
     size_t next = 0;
     long running = 0;
+    pthread_mutex_lock(&run.lock);
     for (;;) {
-        while (!stop_signal && running < parallel && next < n) {
+        while (!atomic_load(&stop_signal) && running < parallel && next < n) {
             batch_job *b = &jobs[next];
             if ((long)(next++ % (size_t)shard_n) != shard_k - 1)
                 continue;
             b->t_start = mb_seconds_now();
-            event(json_progress, b, "start");
-            const high_entry *shared_high = NULL;
-            char high_path[PATH_MAX];
-            if (job_high_path(b, dir, high_path, sizeof high_path)) {
-                if (spawn(b, threads, force, 1, NULL) < 0)
-                    continue;
-                int ws;
-                while (waitpid(b->pid, &ws, 0) < 0 && errno == EINTR)
-                    ;
-                if (!WIFEXITED(ws) || WEXITSTATUS(ws) != CHILD_MUST_BAKE) {
-                    finish_job(b, ws);
-                    report_job(b, json_progress);
-                    continue;
-                }
-                close(b->pipe_fd);
-                b->pipe_fd = -1;
-                if (stop_signal)
-                    break;
-                shared_high = high_for_job(&cache, b, dir);
-            }
-            if (spawn(b, threads, force, 0, shared_high) < 0)
+            b->run = &run;
+            b->state = JOB_RUNNING;
+            event(run.progress, b, "start");
+            pthread_sigmask(SIG_BLOCK, &stop_set, &main_set);
+            const int started = pthread_create(&b->thread, NULL, run_job, b);
+            pthread_sigmask(SIG_SETMASK, &main_set, NULL);
+            if (started != 0) {
+                b->state = JOB_REPORTED;
+                b->status = "failed";
+                snprintf(b->error, sizeof b->error, "cannot start: %s", strerror(started));
+                report_job(b, run.progress);
                 continue;
+            }
             ++running;
         }
         if (!running)
             break;
-        int ws;
-        pid_t pid = waitpid(-1, &ws, 0);
-        if (pid < 0) {
-            if (errno == EINTR && stop_signal)
-                for (size_t i = 0; i < n; ++i)
-                    if (jobs[i].pipe_fd >= 0)
-                        kill(jobs[i].pid, SIGTERM);
-            continue;
-        }
-        for (size_t i = 0; i < n; ++i)
-            if (jobs[i].pipe_fd >= 0 && jobs[i].pid == pid) {
-                finish_job(&jobs[i], ws);
-                --running;
-                report_job(&jobs[i], json_progress);
+        if (atomic_load(&stop_signal))
+            atomic_store(&run.cancel, 1);
+        /* Woken by a job's end, or every 0.1 s to notice a signal. */
+        struct timespec until;
+        clock_gettime(CLOCK_REALTIME, &until);
+        until.tv_nsec += 100 * 1000 * 1000;
+        if (until.tv_nsec >= 1000 * 1000 * 1000)
+            until.tv_sec += 1, until.tv_nsec -= 1000 * 1000 * 1000;
+        pthread_cond_timedwait(&run.ended, &run.lock, &until);
+        for (size_t i = 0; i < n; ++i) {
+            batch_job *b = &jobs[i];
+            if (b->state != JOB_ENDED)
+                continue;
+            pthread_mutex_unlock(&run.lock);
+            pthread_join(b->thread, NULL);
+            pthread_mutex_lock(&run.lock);
+            b->state = JOB_REPORTED;
+            --running;
+            b->seconds = mb_seconds_now() - b->t_start;
+            b->status = b->code == 0 ? "ok" : b->code == JOB_CACHED ? "cached" : "failed";
+            if (b->code && b->code != JOB_CACHED && atomic_load(&run.cancel)) {
+                snprintf(b->error, sizeof b->error, "stopped by signal %d", atomic_load(&stop_signal));
+                if (b->out[0])
+                    remove_temp_files(b->out, getpid());
             }
+            report_job(b, run.progress);
+        }
     }
+    pthread_mutex_unlock(&run.lock);
+    const int stopped = atomic_load(&stop_signal);
     const double seconds = mb_seconds_now() - t0;
     size_t failed = 0, ran = 0;
     for (size_t i = 0; i < n; ++i)
@@ -651,22 +570,23 @@ int mb_cmd_batch(int argc, char **argv)
             ++ran;
             failed += !strcmp(jobs[i].status, "failed");
         }
-    code = failed || stop_signal ? 1 : 0;
-    if (!write_summary(summary, jobs, n, seconds, stop_signal != 0)) {
+    code = failed || stopped ? 1 : 0;
+    if (!write_summary(summary, jobs, n, seconds, stopped != 0)) {
         fprintf(stderr, "maskbake batch: %s: cannot write the summary\n", summary);
         code = 4;
     }
+    /* Reports made from batch.json's results go here, once it is written. */
     if (junit && !write_junit(junit, jobs, n, seconds)) {
         fprintf(stderr, "maskbake batch: %s: cannot write the JUnit report\n", junit);
         code = 4;
     }
-    if (stop_signal)
-        fprintf(stderr, "maskbake batch: stopped by signal %d; finished outputs kept\n", (int)stop_signal);
-    printf("maskbake batch: %zu jobs, %zu failed, %.2f s, %d high polys loaded for %d jobs -> %s\n", ran, failed,
-           seconds, cache.loads, cache.loads + cache.hits, summary);
-    for (int i = 0; i < HIGH_CACHE_SLOTS; ++i)
-        if (cache.slot[i].used)
-            mb_mesh_free(&cache.slot[i].mesh);
+    if (stopped)
+        fprintf(stderr, "maskbake batch: stopped by signal %d; finished outputs kept\n", stopped);
+    printf("maskbake batch: %zu jobs, %zu failed, %.2f s, %d high polys loaded and %d scenes built for %d jobs -> %s\n",
+           ran, failed, seconds, run.cache.loads, run.cache.builds, run.cache.uses, summary);
+    scene_cache_free(&run.cache);
+    pthread_cond_destroy(&run.ended);
+    pthread_mutex_destroy(&run.lock);
     for (size_t i = 0; i < n; ++i)
         json_decref(jobs[i].outputs);
     free(jobs);

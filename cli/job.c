@@ -13,7 +13,7 @@
 
 static int job_error(const bake_args *a, const char *message)
 {
-    fprintf(stderr, "maskbake %s: %s\n", a->command_name, message);
+    fprintf(a->log ? a->log : stderr, "maskbake %s: %s\n", a->command_name, message);
     return 3;
 }
 

@@ -19,13 +19,43 @@ int mb_progress_parse(const char *text, mb_progress_mode *mode)
     return 0;
 }
 
+void mb_progress_stream_line(mb_progress_stream *s, const char *line)
+{
+    pthread_mutex_lock(&s->lock);
+    fprintf(s->out, "%s\n", line);
+    fflush(s->out);
+    pthread_mutex_unlock(&s->lock);
+}
+
 void mb_progress_init(mb_progress *p, mb_progress_mode mode, FILE *out)
 {
     memset(p, 0, sizeof *p);
-    p->out = out;
+    p->out = p->log = out;
     if (mode == MB_PROGRESS_AUTO)
         mode = isatty(fileno(out)) ? MB_PROGRESS_TTY : MB_PROGRESS_NONE;
     p->mode = mode;
+}
+
+void mb_progress_init_shared(mb_progress *p, mb_progress_stream *shared, const char *job, FILE *log)
+{
+    memset(p, 0, sizeof *p);
+    p->mode = MB_PROGRESS_JSON;
+    p->out = shared->out;
+    p->log = log;
+    p->shared = shared;
+    /* JSON string escapes of the name (quotes, backslashes, control characters). */
+    size_t n = 0;
+    p->job[n++] = '"';
+    for (const unsigned char *c = (const unsigned char *)job; *c && n + 8 < sizeof p->job; ++c) {
+        if (*c == '"' || *c == '\\')
+            n += (size_t)snprintf(p->job + n, sizeof p->job - n, "\\%c", *c);
+        else if (*c < 0x20)
+            n += (size_t)snprintf(p->job + n, sizeof p->job - n, "\\u%04x", *c);
+        else
+            p->job[n++] = (char)*c;
+    }
+    p->job[n++] = '"';
+    p->job[n] = 0;
 }
 
 /* Remaining seconds by linear extrapolation, or a negative value while unknown. */
@@ -76,12 +106,17 @@ void mb_progress_update(void *user, const char *stage, double fraction, double e
     }
     /* Stage names are fixed identifiers (no quoting needed). */
     double eta = eta_seconds(fraction, elapsed_seconds);
+    char eta_text[32] = "null", line[320];
     if (eta >= 0)
-        fprintf(p->out, "{\"stage\":\"%s\",\"fraction\":%.4f,\"elapsed\":%.3f,\"eta\":%.3f}\n",
-                stage, fraction, elapsed_seconds, eta);
-    else
-        fprintf(p->out, "{\"stage\":\"%s\",\"fraction\":%.4f,\"elapsed\":%.3f,\"eta\":null}\n",
-                stage, fraction, elapsed_seconds);
+        snprintf(eta_text, sizeof eta_text, "%.3f", eta);
+    if (p->shared) {
+        snprintf(line, sizeof line, "{\"event\":\"progress\",\"job\":%s,\"stage\":\"%s\",\"fraction\":%.4f,"
+                 "\"elapsed\":%.3f,\"eta\":%s}", p->job, stage, fraction, elapsed_seconds, eta_text);
+        mb_progress_stream_line(p->shared, line);
+        return;
+    }
+    fprintf(p->out, "{\"stage\":\"%s\",\"fraction\":%.4f,\"elapsed\":%.3f,\"eta\":%s}\n", stage, fraction,
+            elapsed_seconds, eta_text);
     fflush(p->out);
 }
 

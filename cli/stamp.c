@@ -60,8 +60,42 @@ static mb_result add_input(json_t *inputs, const char *path, XXH3_state_t *all, 
     return MB_OK;
 }
 
+char *mb_stamp_settings(const json_t *job, int argc, char **argv)
+{
+    static const struct { const char *flag; int takes_value; } ignored[] = {
+        {"--job", 1}, {"--threads", 1}, {"--progress", 1}, {"--quiet", 0}, {"--force", 0}, {"--skip-unchanged", 0}};
+    char *text = job ? json_dumps(job, JSON_COMPACT | JSON_SORT_KEYS) : strdup("");
+    size_t len = text ? strlen(text) : 0;
+    for (int i = 1; text && i < argc; ++i) {
+        const char *arg = argv[i];
+        size_t name_len = strcspn(arg, "=");
+        int skip = 0;
+        for (size_t k = 0; k < sizeof ignored / sizeof ignored[0] && !skip; ++k)
+            if (strlen(ignored[k].flag) == name_len && !strncmp(arg, ignored[k].flag, name_len)) {
+                skip = 1;
+                i += ignored[k].takes_value && !arg[name_len] && i + 1 < argc; /* "--flag value" */
+            }
+        if (skip)
+            continue;
+        char *grown = realloc(text, len + strlen(arg) + 2);
+        if (!grown) {
+            free(text);
+            return NULL;
+        }
+        text = grown;
+        text[len++] = '\n'; /* a separator no flag holds */
+        strcpy(text + len, arg);
+        len += strlen(arg);
+    }
+    return text;
+}
+
 json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_result *result, mb_error *err)
 {
+    if (!settings) {
+        *result = mb_error_set(err, MB_ERR_NOMEM, "out of memory for the stamp's settings");
+        return NULL;
+    }
     json_t *inputs = json_object();
     XXH3_state_t *all = XXH3_createState();
     XXH3_64bits_reset(all);
@@ -89,6 +123,19 @@ json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_result *re
     }
     return json_pack("{s:s, s:s, s:s, s:o, s:s}", "hash", "xxh3-64", "maskbake", MB_VERSION_STRING, "settings",
                      settings_hex, "inputs", inputs, "stamp", stamp_hex);
+}
+
+json_t *mb_stamp_of_bake(const bake_args *a)
+{
+    json_t *job = a->job ? json_load_file(a->job, 0, NULL) : NULL;
+    if (a->job && !job)
+        return NULL;
+    char *settings = mb_stamp_settings(job, a->argc, a->argv);
+    json_decref(job);
+    mb_result r;
+    json_t *stamp = mb_stamp_compute(a, settings, &r, NULL);
+    free(settings);
+    return stamp;
 }
 
 static int join(char *buf, size_t size, const char *dir, const char *name)

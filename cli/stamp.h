@@ -8,11 +8,22 @@
 
 #include <stdint.h>
 
+/* The canonical text of a bake's settings for its stamp (the caller frees it): the job object
+ * with sorted keys ("" without one), then each flag of argv[1..argc) in order except those that
+ * do not change results (--job and its file, which the object stands for, --threads,
+ * --progress, --quiet, --force, --skip-unchanged). A batch job and a `maskbake bake --job` of
+ * the same file so get the same text. */
+char *mb_stamp_settings(const json_t *job, int argc, char **argv);
+
 /* Computes the stamp of the settings in *a (every input file hashed; settings is the canonical
  * text of the job's settings, which the caller builds) as a JSON object the caller owns:
  * {"hash", "maskbake", "settings", "inputs": {path: hash}, "stamp"}. NULL with *result and err
  * set when an input cannot be read. */
 json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_result *result, mb_error *err);
+
+/* The stamp of a `maskbake bake` run: its job file's object and its flags (mb_stamp_settings)
+ * over its inputs. NULL when the job file or an input cannot be read (the bake reports it). */
+json_t *mb_stamp_of_bake(const bake_args *a);
 
 /* 1 when DIR/stamp.json holds the same "stamp" as stamp and every output that DIR/report.json
  * lists exists (as a file of DIR, whatever working directory wrote it); else 0. */

@@ -438,7 +438,42 @@ typedef struct mb_bake_options {
     int shard_count;        /* N */
     mb_progress_fn progress;
     void *progress_user;
+    /* Cancellation: when set, polled once per tile from any worker thread (concurrently, so it
+     * must be thread-safe, e.g. read an atomic flag); a nonzero return stops the bake after the
+     * tiles in flight, and mb_bake returns MB_ERR_FAILED "bake: cancelled". Also polled during
+     * the scene build. NULL: never cancelled. */
+    int (*cancel)(void *user);
+    void *cancel_user;
+    /* A scene of this bake's high poly built by mb_high_scene_build, traced instead of building
+     * one (several bakes share its BVH); NULL: mb_bake builds and frees its own. It must have
+     * been built from the same high pointer with options that shape the scene alike
+     * (mb_bake_options_same_scene), else MB_ERR_USAGE. It stays the caller's. */
+    const struct mb_high_scene *scene;
 } mb_bake_options;
+
+/* ---- a high poly's scene shared between bakes */
+
+/* An Embree scene (device, BVH, unit frame, optional floor) of one high poly, as mb_bake would
+ * build it; read-only once built, so any number of bakes may trace it at the same time. */
+typedef struct mb_high_scene mb_high_scene;
+
+/* Builds the scene a bake with opts builds for high: the same unit frame, BVH settings and
+ * floor (opts->threads build it; opts->progress sees stage "scene"; opts->cancel may stop it).
+ * high must outlive the scene. *out is NULL on failure. */
+mb_result mb_high_scene_build(const mb_mesh *high, const mb_bake_options *opts, mb_high_scene **out,
+                              mb_error *err);
+
+/* Nonzero when bakes with a and b build the same scene from one high poly: every option that
+ * shapes the BVH or the frame is equal (today the floor; threads, progress and the sampling do
+ * not matter). A cache of scenes keys on this and the high poly. */
+int mb_bake_options_same_scene(const mb_bake_options *a, const mb_bake_options *b);
+
+/* Bytes the scene holds (Embree's BVH and buffers, the local vertices and normals); the mesh
+ * it was built from is not counted. */
+size_t mb_high_scene_bytes(const mb_high_scene *scene);
+
+/* Releases the scene; safe on NULL. No bake may be tracing it. */
+void mb_high_scene_free(mb_high_scene *scene);
 
 /* The plan: which passes run and why. A pass is a table entry in bake/ (bake/pass.h), one file
  * per pass. Passes: "projection", "ao", "normal", "normal-variance", "curvature",

@@ -519,7 +519,7 @@ static void test_normal_round_trip(void **state)
     mb_test_check(mb_mesh_corner_frames(&low, cn, ct, &err), &err);
     mb_test_check(mb_mesh_welded_normals(&low, welded, &err), &err);
     mb_scene scene;
-    mb_scene_options so = {2, NULL, 0, 0, NULL, NULL};
+    mb_scene_options so = {.threads = 2};
     mb_test_check(mb_scene_create(&scene, &high, &so, &err), &err);
     mb_test_check(mb_scene_build(&scene, &err), &err);
     mb_projector projector = {&scene, &low, welded, NULL, (float)res.stats.ray_front, (float)res.stats.ray_back,

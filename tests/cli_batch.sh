@@ -44,7 +44,7 @@ expect 1 "$MASKBAKE" batch "$W/manifest.json" -j 1 --junit "$T/junit.xml"
 [ "$(statuses)" = "ok ok ok ok failed ok " ] || fail "statuses after the first run: $(statuses)"
 grep -q "missing.obj" "$W/batch.json" || fail "the failed job's error does not name its missing mesh"
 # The three jobs reading high.ply share one load of it, and bake the bytes of a job run alone.
-grep -q "1 high polys loaded for 3 jobs" "$T/out" || fail "the shared high poly was not loaded once: $(cat "$T/out")"
+grep -q "1 high polys loaded and 1 scenes built for 3 jobs" "$T/out" || fail "the shared high poly and its scene were not made once: $(cat "$T/out")"
 expect 0 "$MASKBAKE" bake --job "$W/jobs/ao1.json" --out "$T/solo" --quiet
 for f in mask.png orm.png model.bin; do
     cmp -s "$T/solo/$f" "$W/out/ao1/$f" || fail "$f of the batch differs from the job baked alone"
