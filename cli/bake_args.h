@@ -66,6 +66,9 @@ typedef struct bake_args {
     /* A batch's shared --progress=json stream and this job's name in it, or NULL. */
     mb_progress_stream *progress_stream;
     const char *progress_job;
+    /* The outputs' stamp (cli/stamp.h), committed as OUT/stamp.json with them: the old one is
+     * removed just before they move into place, the new one moved in after. NULL: none. */
+    const json_t *stamp;
 } bake_args;
 
 /* Parses argv (argv[0] is the subcommand) into *a: the job file first when --job is given,

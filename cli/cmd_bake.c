@@ -538,18 +538,14 @@ static int bake_run(int argc, char **argv, const shard_parts *parts)
     /* A whole bake's outputs get a stamp (cli/stamp.h) as a batch job's do, so a later batch
      * or --skip-unchanged skips it while nothing changed. */
     json_t *stamp = parts || a.opts.shard_count ? NULL : mb_stamp_of_bake(&a);
+    a.stamp = stamp;
     if (stamp && a.skip_unchanged && mb_stamp_matches(a.out.path, stamp)) {
         if (!a.quiet)
             printf("maskbake bake: %s is up to date (its stamp matches the inputs and settings); nothing baked\n",
                    a.out.path);
         code = 0;
     } else {
-        if (stamp)
-            mb_stamp_remove(a.out.path); /* until the new outputs are in place */
         code = mb_bake_job_run(&a, t_start, NULL, NULL, parts);
-        mb_error err = {{0}};
-        if (code == 0 && stamp && mb_stamp_write(a.out.path, stamp, &err) != MB_OK)
-            code = mb_cli_fail(CMD, MB_ERR_OUTPUT, &err);
     }
     json_decref(stamp);
     bake_args_free(&a);
@@ -575,6 +571,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         return mb_cli_fail_to(log, CMD, r, &err);
     }
     staging stage;
+    char stamp_tmp[PATH_MAX] = "";
     if ((r = stage_begin(&a, &files, &stage, &err)) != MB_OK) {
         stage_end(&a, &files, &stage, 0, &err); /* *ap stays the caller's to free */
         return mb_cli_fail_to(log, CMD, r, &err);
@@ -698,7 +695,12 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     report.seconds_total = mb_seconds_now() - t_start;
     report.peak_rss_bytes = mb_peak_rss_bytes();
     if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK ||
-        (r = stage_end(&a, &files, &stage, 1, &err)) != MB_OK)
+        (a.stamp && (r = mb_stamp_stage(a.out.path, a.stamp, stamp_tmp, sizeof stamp_tmp, &err)) != MB_OK))
+        goto done;
+    if (a.stamp)
+        mb_stamp_remove(a.out.path); /* the old outputs' stamp goes before they do */
+    if ((r = stage_end(&a, &files, &stage, 1, &err)) != MB_OK ||
+        (a.stamp && (r = mb_stamp_commit(a.out.path, stamp_tmp, &err)) != MB_OK))
         goto done;
     mb_progress_update(&progress, "write", 1, mb_seconds_now() - t0);
     mb_progress_finish(&progress);
@@ -710,6 +712,8 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
                (double)(st->rays_ao + st->rays_projection) * 1e-6, mb_seconds_now() - t_start, a.out.path);
 
 done:
+    if (stamp_tmp[0])
+        remove(stamp_tmp); /* a stamp staged for outputs that did not move in (gone once committed) */
     stage_end(&a, &files, &stage, 0, r == MB_OK ? NULL : &err);
     mb_progress_finish(&progress);
     mb_bake_result_free(&res);

@@ -258,7 +258,6 @@ static void *run_job(void *arg)
                snprintf(log_path, sizeof log_path, "%s/bake.log", a.out.path) >= (int)sizeof log_path) {
         code = mb_cli_fail_to(log, "bake", r != MB_OK ? r : MB_ERR_OUTPUT, &err);
     } else {
-        mb_stamp_remove(a.out.path);
         if ((bake_log = fopen(log_path, "w+")))
             log = bake_log;
         a.log = log;
@@ -266,6 +265,7 @@ static void *run_job(void *arg)
         a.progress_job = b->name;
         a.opts.cancel = job_cancelled;
         a.opts.cancel_user = run;
+        a.stamp = stamp; /* committed with the outputs */
         /* The shared high poly and scene, when the plan reads the high poly. */
         mb_bake_plan plan;
         scene_cache_entry *shared = NULL;
@@ -275,8 +275,6 @@ static void *run_job(void *arg)
         code = mb_bake_job_run(&a, t0, shared ? scene_cache_mesh(shared) : NULL,
                                shared ? scene_cache_scene(shared) : NULL, NULL);
         scene_cache_release(&run->cache, shared);
-        if (code == 0 && mb_stamp_write(a.out.path, stamp, &err) != MB_OK)
-            code = mb_cli_fail_to(log, "bake", MB_ERR_OUTPUT, &err);
         fflush(log);
     }
     json_decref(stamp);

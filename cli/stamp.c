@@ -19,6 +19,10 @@ static void hex64(uint64_t v, char out[17])
 /* The XXH3-64 of the file's bytes into *hash; MB_ERR_INPUT naming the file when unreadable. */
 static mb_result hash_file(const char *path, uint64_t *hash, mb_error *err)
 {
+    struct stat info;
+    /* A FIFO or device is refused unread (opening a FIFO would block); the bake names it. */
+    if (stat(path, &info) == 0 && !S_ISREG(info.st_mode))
+        return mb_error_set(err, MB_ERR_INPUT, "%s: not a regular file", path);
     FILE *f = fopen(path, "rb");
     if (!f)
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
@@ -169,16 +173,32 @@ int mb_stamp_matches(const char *dir, const json_t *stamp)
     return same;
 }
 
-mb_result mb_stamp_write(const char *dir, const json_t *stamp, mb_error *err)
+mb_result mb_stamp_stage(const char *dir, const json_t *stamp, char *tmp, size_t tmp_size, mb_error *err)
 {
-    char path[PATH_MAX], tmp[PATH_MAX];
-    if (!join(path, sizeof path, dir, "stamp.json") || !mb_temp_path(path, tmp, sizeof tmp))
+    char path[PATH_MAX];
+    if (!join(path, sizeof path, dir, "stamp.json") || !mb_temp_path(path, tmp, tmp_size))
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", dir);
     if (json_dump_file(stamp, tmp, JSON_INDENT(2) | JSON_SORT_KEYS) != 0) {
         remove(tmp);
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write", tmp);
+        tmp[0] = 0;
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s/stamp.json: write failed", dir);
     }
+    return MB_OK;
+}
+
+mb_result mb_stamp_commit(const char *dir, const char *tmp, mb_error *err)
+{
+    char path[PATH_MAX];
+    if (!join(path, sizeof path, dir, "stamp.json"))
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", dir);
     return mb_commit_file(tmp, path, err);
+}
+
+mb_result mb_stamp_write(const char *dir, const json_t *stamp, mb_error *err)
+{
+    char tmp[PATH_MAX];
+    mb_result r = mb_stamp_stage(dir, stamp, tmp, sizeof tmp, err);
+    return r == MB_OK ? mb_stamp_commit(dir, tmp, err) : r;
 }
 
 void mb_stamp_remove(const char *dir)

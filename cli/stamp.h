@@ -32,6 +32,12 @@ int mb_stamp_matches(const char *dir, const json_t *stamp);
 /* Writes stamp to DIR/stamp.json (temp name + rename). */
 mb_result mb_stamp_write(const char *dir, const json_t *stamp, mb_error *err);
 
+/* The two halves of mb_stamp_write, for a bake that commits its stamp with its outputs: the
+ * stage writes the temp file (its name into tmp; a full disk fails here, before any output
+ * moved), the commit renames it into place. */
+mb_result mb_stamp_stage(const char *dir, const json_t *stamp, char *tmp, size_t tmp_size, mb_error *err);
+mb_result mb_stamp_commit(const char *dir, const char *tmp, mb_error *err);
+
 /* Removes DIR/stamp.json, so that a bake that fails or is stopped leaves no stale stamp. */
 void mb_stamp_remove(const char *dir);
 
