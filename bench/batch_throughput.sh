@@ -6,7 +6,8 @@
 # utilisation ((user + sys) / (wall x cores)) and the ratio to the baseline.
 #
 # usage: bash bench/batch_throughput.sh [--jobs N] [--out DIR]   (default 20 jobs, a temp dir)
-# Needs the maskbake build in build/ (scripts/build.sh). Exit 0, 1 a run failed, 2 usage.
+# Needs the maskbake build in build/ (scripts/build.sh), or MASKBAKE=path/to/maskbake.
+# Exit 0, 1 a run failed, 2 usage.
 set -uo pipefail
 cd "$(dirname "$0")/.." || exit 1
 jobs=20 out=""
@@ -17,7 +18,7 @@ while [ $# -gt 0 ]; do
         *) echo "usage: bash bench/batch_throughput.sh [--jobs N] [--out DIR]" >&2; exit 2 ;;
     esac
 done
-M=$PWD/build/maskbake
+M=${MASKBAKE:-$PWD/build/maskbake} # MASKBAKE=path measures another build (an older version)
 [ -x "$M" ] || { echo "build maskbake first (scripts/build.sh)" >&2; exit 1; }
 [ -n "$out" ] || { out=$(mktemp -d); trap 'rm -rf "$out"' EXIT; }
 mkdir -p "$out/jobs"

@@ -81,4 +81,7 @@ grep -q 'up to date' "$T/out" || fail "--skip-unchanged with the same flags did 
 echo "# edited" >>"$W/low.obj"
 expect 0 "$MASKBAKE" bake --job "$W/jobs/solo.json" --samples 32 --skip-unchanged --quiet
 [ "$(md5sum <"$W/out/solo/report.json")" != "$md5" ] || fail "an edited input was skipped as unchanged"
+# A shard's part is not the outputs: it gets no stamp.
+expect 0 "$MASKBAKE" bake --job "$W/jobs/solo.json" --out "$T/part" --shard 1/2 --quiet
+[ ! -e "$T/part/stamp.json" ] || fail "a shard part wrote a stamp"
 echo "cli_batch_threads: ok"
