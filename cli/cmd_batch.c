@@ -213,7 +213,7 @@ static void job_ended(batch_job *b, int code, FILE *log, json_t *outputs)
 
 /* One job, in its own thread: parses it (messages to a temp log until its folder is known),
  * checks its stamp, then bakes with its messages in OUT/bake.log, the shared high poly and
- * scene when it reads one, and writes its stamp. */
+ * scene when it reads one, and its stamp committed with its outputs. */
 static void *run_job(void *arg)
 {
     batch_job *b = arg;
@@ -269,11 +269,14 @@ static void *run_job(void *arg)
         /* The shared high poly and scene, when the plan reads the high poly. */
         mb_bake_plan plan;
         scene_cache_entry *shared = NULL;
-        if (a.high.path && !a.opts.shard_count && mb_bake_plan_passes(NULL, &a.opts, &plan, NULL) == MB_OK &&
-            plan.needs_high)
+        if (a.high.path && !a.opts.shard_count && !job_cancelled(run) &&
+            mb_bake_plan_passes(NULL, &a.opts, &plan, NULL) == MB_OK && plan.needs_high)
             shared = scene_cache_acquire(&run->cache, a.high.path, &a.opts);
-        code = mb_bake_job_run(&a, t0, shared ? scene_cache_mesh(shared) : NULL,
-                               shared ? scene_cache_scene(shared) : NULL, NULL);
+        /* Stopped while the shared scene was loaded or built (a load cannot be cancelled): the
+         * job would only load the mesh again before its first tile. */
+        code = job_cancelled(run) ? 1
+                                  : mb_bake_job_run(&a, t0, shared ? scene_cache_mesh(shared) : NULL,
+                                                    shared ? scene_cache_scene(shared) : NULL, NULL);
         scene_cache_release(&run->cache, shared);
         fflush(log);
     }
@@ -504,6 +507,12 @@ int mb_cmd_batch(int argc, char **argv)
     sigaddset(&stop_set, SIGTERM);
     sigaddset(&stop_set, SIGINT);
 
+    /* A bake job holds its settings and its staged paths on the stack (about 0.5 MB): ask for
+     * room whatever RLIMIT_STACK the batch was started with. */
+    pthread_attr_t job_attr;
+    pthread_attr_init(&job_attr);
+    pthread_attr_setstacksize(&job_attr, (size_t)16 << 20);
+
     const double t0 = mb_seconds_now();
     size_t next = 0;
     long running = 0;
@@ -518,7 +527,7 @@ int mb_cmd_batch(int argc, char **argv)
             b->state = JOB_RUNNING;
             event(run.progress, b, "start");
             pthread_sigmask(SIG_BLOCK, &stop_set, &main_set);
-            const int started = pthread_create(&b->thread, NULL, run_job, b);
+            const int started = pthread_create(&b->thread, &job_attr, run_job, b);
             pthread_sigmask(SIG_SETMASK, &main_set, NULL);
             if (started != 0) {
                 b->state = JOB_REPORTED;
@@ -560,6 +569,7 @@ int mb_cmd_batch(int argc, char **argv)
         }
     }
     pthread_mutex_unlock(&run.lock);
+    pthread_attr_destroy(&job_attr);
     const int stopped = atomic_load(&stop_signal);
     const double seconds = mb_seconds_now() - t0;
     size_t failed = 0, ran = 0;
