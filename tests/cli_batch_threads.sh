@@ -84,4 +84,39 @@ expect 0 "$MASKBAKE" bake --job "$W/jobs/solo.json" --samples 32 --skip-unchange
 # A shard's part is not the outputs: it gets no stamp.
 expect 0 "$MASKBAKE" bake --job "$W/jobs/solo.json" --out "$T/part" --shard 1/2 --quiet
 [ ! -e "$T/part/stamp.json" ] || fail "a shard part wrote a stamp"
+# SIGINT with two jobs baking at once (-j 2, --force over a finished batch): both bakes are
+# cancelled, their staging folders removed, and their folders keep the previous outputs and
+# stamps byte for byte; exit 1 with batch.json saying stopped.
+for i in 1 2 3 4; do
+    cat >"$W/jobs/slow$i.json" <<JSON
+{"low": "../low.obj", "high": "../high.ply", "out": "../out/slow$i", "size": 256, "samples": 64, "seed": $i,
+ "channels": {"metallic": 0}, "outputs": ["mask", "orm"]}
+JSON
+done
+echo '{"jobs": ["jobs/slow1.json", "jobs/slow2.json", "jobs/slow3.json", "jobs/slow4.json"]}' >"$W/slow.json"
+expect 0 "$MASKBAKE" batch "$W/slow.json" -j 2
+(cd "$W/out" && md5sum slow*/mask.png slow*/stamp.json slow*/report.json) >"$T/before.md5"
+"$MASKBAKE" batch "$W/slow.json" -j 2 --force --progress=json >"$T/int.out" 2>"$T/int.err" &
+pid=$!
+# Until both first jobs report baking progress.
+for _ in $(seq 600); do
+    [ "$(grep -c '"event":"progress","job":"slow[12]","stage":"bake"' "$T/int.err")" -ge 2 ] &&
+        grep -q '"job":"slow1","stage":"bake"' "$T/int.err" && grep -q '"job":"slow2","stage":"bake"' "$T/int.err" && break
+    sleep 0.05
+done
+kill -INT $pid
+rc=0
+wait $pid || rc=$?
+[ "$rc" = 1 ] || fail "SIGINT: exit $rc, expected 1"
+python3 - "$W/batch.json" <<'PY' || fail "SIGINT: batch.json does not say stopped with the running jobs stopped"
+import json, sys
+b = json.load(open(sys.argv[1]))
+assert b["stopped"], b
+status = {j["name"]: (j["status"], j["error"]) for j in b["jobs"]}
+stopped = [n for n, (s, e) in status.items() if s == "failed" and e and e.startswith("stopped by signal 2")]
+assert len(stopped) >= 1 and all(s in ("ok", "failed") for s, _ in status.values()), status
+PY
+left=$(find "$W" -name '*.tmp-*' -o -name '.maskbake-*')
+[ -z "$left" ] || fail "SIGINT left temp files: $left"
+(cd "$W/out" && md5sum -c --quiet "$T/before.md5") || fail "SIGINT: a stopped job's previous outputs or stamp changed"
 echo "cli_batch_threads: ok"
