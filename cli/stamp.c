@@ -176,8 +176,10 @@ int mb_stamp_matches(const char *dir, const json_t *stamp)
 mb_result mb_stamp_stage(const char *dir, const json_t *stamp, char *tmp, size_t tmp_size, mb_error *err)
 {
     char path[PATH_MAX];
-    if (!join(path, sizeof path, dir, "stamp.json") || !mb_temp_path(path, tmp, tmp_size))
+    if (!join(path, sizeof path, dir, "stamp.json") || !mb_temp_path(path, tmp, tmp_size)) {
+        tmp[0] = 0;
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", dir);
+    }
     if (json_dump_file(stamp, tmp, JSON_INDENT(2) | JSON_SORT_KEYS) != 0) {
         remove(tmp);
         tmp[0] = 0;
