@@ -119,13 +119,7 @@ grep -q 'jobs\[0\].*nope.json' "$T/err" || fail "missing job file message: $(cat
 
 # SIGTERM mid-batch: the finished jobs keep their outputs and stamps, no temp file is left,
 # exit 1 and batch.json says it stopped.
-for i in 1 2 3 4 5 6; do
-    cat >"$W/jobs/slow$i.json" <<JSON
-{"low": "../low.obj", "high": "../high.ply", "out": "../slow/s$i", "size": 256, "samples": 64, "seed": $i,
- "channels": {"metallic": 0}, "outputs": ["mask", "orm"]}
-JSON
-done
-echo '{"jobs": ["jobs/slow1.json", "jobs/slow2.json", "jobs/slow3.json", "jobs/slow4.json", "jobs/slow5.json", "jobs/slow6.json"]}' >"$W/slow.json"
+mb_slow_jobs "$W" ../slow/s 6
 "$MASKBAKE" batch "$W/slow.json" -j 1 >"$T/slow.out" 2>&1 &
 pid=$!
 for _ in $(seq 600); do [ -f "$W/slow/s1/stamp.json" ] && break; sleep 0.05; done

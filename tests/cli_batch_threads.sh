@@ -87,13 +87,7 @@ expect 0 "$MASKBAKE" bake --job "$W/jobs/solo.json" --out "$T/part" --shard 1/2 
 # SIGINT with two jobs baking at once (-j 2, --force over a finished batch): both bakes are
 # cancelled, their staging folders removed, and their folders keep the previous outputs and
 # stamps byte for byte; exit 1 with batch.json saying stopped.
-for i in 1 2 3 4; do
-    cat >"$W/jobs/slow$i.json" <<JSON
-{"low": "../low.obj", "high": "../high.ply", "out": "../out/slow$i", "size": 256, "samples": 64, "seed": $i,
- "channels": {"metallic": 0}, "outputs": ["mask", "orm"]}
-JSON
-done
-echo '{"jobs": ["jobs/slow1.json", "jobs/slow2.json", "jobs/slow3.json", "jobs/slow4.json"]}' >"$W/slow.json"
+mb_slow_jobs "$W" ../out/slow 4
 expect 0 "$MASKBAKE" batch "$W/slow.json" -j 2
 (cd "$W/out" && md5sum slow*/mask.png slow*/stamp.json slow*/report.json) >"$T/before.md5"
 "$MASKBAKE" batch "$W/slow.json" -j 2 --force --progress=json >"$T/int.out" 2>"$T/int.err" &

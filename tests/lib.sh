@@ -102,3 +102,18 @@ mb_validate_gltf() {
     node "$MB_SOURCE_DIR/scripts/validate_gltf.mjs" "$1" >"$T/.validate" 2>&1 || rc=$?
     [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ] || { cat "$T/.validate" >&2; fail "$1 does not validate"; }
 }
+
+# mb_slow_jobs DIR OUT N : N job files DIR/jobs/slowI.json baking the well (DIR/low.obj,
+# DIR/high.ply) at 256x256, 64 samples, seed I into OUT<I> (relative to DIR/jobs), and the
+# manifest DIR/slow.json listing them: bakes long enough for a batch to be stopped midway.
+mb_slow_jobs() {
+    local dir=$1 out=$2 n=$3 list="" i
+    for i in $(seq "$n"); do
+        cat >"$dir/jobs/slow$i.json" <<JSON
+{"low": "../low.obj", "high": "../high.ply", "out": "$out$i", "size": 256, "samples": 64, "seed": $i,
+ "channels": {"metallic": 0}, "outputs": ["mask", "orm"]}
+JSON
+        list="$list${list:+, }\"jobs/slow$i.json\""
+    done
+    echo "{\"jobs\": [$list]}" >"$dir/slow.json"
+}
