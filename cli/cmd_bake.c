@@ -9,6 +9,7 @@
 #include "cli/output_guard.h"
 #include "cli/progress.h"
 #include "cli/report.h"
+#include "cli/stamp.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -359,16 +360,16 @@ static const char *staged_fixed(const run_files *f, int k, int id)
 static void tell(mb_progress *progress, const char *kind, const char *text)
 {
     mb_progress_finish(progress);
-    if (progress->mode == MB_PROGRESS_JSON) {
+    if (progress->mode == MB_PROGRESS_JSON && progress->log == progress->out) {
         json_t *o = json_object();
         json_object_set_new(o, kind, json_string(text));
         char *line = json_dumps(o, JSON_COMPACT);
         if (line)
-            fprintf(stderr, "%s\n", line);
+            fprintf(progress->log, "%s\n", line);
         free(line);
         json_decref(o);
     } else {
-        fprintf(stderr, "maskbake bake: %s: %s\n", kind, text);
+        fprintf(progress->log, "maskbake bake: %s: %s\n", kind, text);
     }
 }
 
@@ -706,7 +707,19 @@ static int bake_run(int argc, char **argv, const shard_parts *parts)
         a.opts.shard_index = a.opts.shard_count = 0;
     a.argc = argc;
     a.argv = argv;
-    code = mb_bake_job_run(&a, t_start, NULL, parts);
+    /* A whole bake's outputs get a stamp (cli/stamp.h) as a batch job's do, so a later batch
+     * or --skip-unchanged skips it while nothing changed. */
+    json_t *stamp = parts || a.opts.shard_count ? NULL : mb_stamp_of_bake(&a);
+    a.stamp = stamp;
+    if (stamp && a.skip_unchanged && mb_stamp_matches(a.out.path, stamp)) {
+        if (!a.quiet)
+            printf("maskbake bake: %s is up to date (its stamp matches the inputs and settings); nothing baked\n",
+                   a.out.path);
+        code = 0;
+    } else {
+        code = mb_bake_job_run(&a, t_start, NULL, NULL, parts);
+    }
+    json_decref(stamp);
     bake_args_free(&a);
     return code;
 }
@@ -753,9 +766,11 @@ static void prefix_error(mb_error *err, const char *what)
     snprintf(err->message, sizeof err->message, "%s%s", what, rest);
 }
 
-int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, const shard_parts *parts)
+int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, const mb_high_scene *scene,
+                    const shard_parts *parts)
 {
     bake_args a = *ap; /* the body reads a.; *ap keeps ownership and is freed by the caller */
+    FILE *log = a.log ? a.log : stderr;
     mb_error err = {{0}};
     mb_result r;
     run_files files;
@@ -763,7 +778,11 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     staging stage;
     memset(&stage, 0, sizeof stage);
     mb_progress progress;
-    mb_progress_init(&progress, a.progress, stderr);
+    if (a.progress_stream)
+        mb_progress_init_shared(&progress, a.progress_stream, a.progress_job, log);
+    else
+        mb_progress_init(&progress, a.progress, log);
+    char stamp_tmp[PATH_MAX] = "";
     mb_mesh low = {0}, high = {0}, cage = {0}, set_low = {0}, set_cage = {0};
     mb_bake_result res;
     memset(&res, 0, sizeof res);
@@ -847,13 +866,16 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     }
     seconds_load += mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
-    /* Every texture set traces one scene of the high poly, built once. */
-    if (files.set_count > 1 && needs_high) {
-        if ((r = mb_high_scene_create(high_mesh, &a.opts, &shared, &err)) != MB_OK) {
+    /* Every texture set traces one scene of the high poly, built once: the caller's (a scene of
+     * loaded_high, cli/scene_cache.h) or, for several sets, one built here. */
+    if (loaded_high && needs_high && scene) {
+        a.opts.scene = scene;
+    } else if (files.set_count > 1 && needs_high) {
+        if ((r = mb_high_scene_build(high_mesh, &a.opts, &shared, &err)) != MB_OK) {
             name_inputs(&a, &err);
             goto done;
         }
-        a.opts.high_scene = shared;
+        a.opts.scene = shared;
         sum.seconds_scene_build = mb_high_scene_build_seconds(shared); /* the sets' own say 0 */
     }
     if (!(set_stats = calloc((size_t)files.set_count, sizeof *set_stats))) {
@@ -995,7 +1017,12 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     report.seconds_total = mb_seconds_now() - t_start;
     report.peak_rss_bytes = mb_peak_rss_bytes();
     if ((r = mb_report_write(staged_fixed(&files, 0, FILE_REPORT), &report, &err)) != MB_OK ||
-        (r = stage_end(a.out.path, &files, &stage, 1, &err)) != MB_OK)
+        (a.stamp && (r = mb_stamp_stage(a.out.path, a.stamp, stamp_tmp, sizeof stamp_tmp, &err)) != MB_OK))
+        goto done;
+    if (a.stamp)
+        mb_stamp_remove(a.out.path); /* the old outputs' stamp goes before they do */
+    if ((r = stage_end(a.out.path, &files, &stage, 1, &err)) != MB_OK ||
+        (a.stamp && (r = mb_stamp_commit(a.out.path, stamp_tmp, &err)) != MB_OK))
         goto done;
     mb_progress_update(&progress, "write", 1, mb_seconds_now() - t0);
     mb_progress_finish(&progress);
@@ -1010,6 +1037,8 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
                (double)(sum.rays_ao + sum.rays_projection) * 1e-6, mb_seconds_now() - t_start, a.out.path);
 
 done:
+    if (stamp_tmp[0])
+        remove(stamp_tmp); /* a stamp staged for outputs that did not move in (gone once committed) */
     stage_end(a.out.path ? a.out.path : ".", &files, &stage, 0, r == MB_OK ? NULL : &err);
     mb_progress_finish(&progress);
     mb_high_scene_free(shared);
@@ -1024,7 +1053,7 @@ done:
     free(set_files);
     free(sets);
     free_files(&files);
-    return r == MB_OK ? 0 : mb_cli_fail(CMD, r, &err);
+    return r == MB_OK ? 0 : mb_cli_fail_to(log, CMD, r, &err);
 }
 
 int mb_cmd_bake(int argc, char **argv)

@@ -19,6 +19,10 @@ static void hex64(uint64_t v, char out[17])
 /* The XXH3-64 of the file's bytes into *hash; MB_ERR_INPUT naming the file when unreadable. */
 static mb_result hash_file(const char *path, uint64_t *hash, mb_error *err)
 {
+    struct stat info;
+    /* A FIFO or device is refused unread (opening a FIFO would block); the bake names it. */
+    if (stat(path, &info) == 0 && !S_ISREG(info.st_mode))
+        return mb_error_set(err, MB_ERR_INPUT, "%s: not a regular file", path);
     FILE *f = fopen(path, "rb");
     if (!f)
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
@@ -60,8 +64,42 @@ static mb_result add_input(json_t *inputs, const char *path, XXH3_state_t *all, 
     return MB_OK;
 }
 
+char *mb_stamp_settings(const json_t *job, int argc, char **argv)
+{
+    static const struct { const char *flag; int takes_value; } ignored[] = {
+        {"--job", 1}, {"--threads", 1}, {"--progress", 1}, {"--quiet", 0}, {"--force", 0}, {"--skip-unchanged", 0}};
+    char *text = job ? json_dumps(job, JSON_COMPACT | JSON_SORT_KEYS) : strdup("");
+    size_t len = text ? strlen(text) : 0;
+    for (int i = 1; text && i < argc; ++i) {
+        const char *arg = argv[i];
+        size_t name_len = strcspn(arg, "=");
+        int skip = 0;
+        for (size_t k = 0; k < sizeof ignored / sizeof ignored[0] && !skip; ++k)
+            if (strlen(ignored[k].flag) == name_len && !strncmp(arg, ignored[k].flag, name_len)) {
+                skip = 1;
+                i += ignored[k].takes_value && !arg[name_len] && i + 1 < argc; /* "--flag value" */
+            }
+        if (skip)
+            continue;
+        char *grown = realloc(text, len + strlen(arg) + 2);
+        if (!grown) {
+            free(text);
+            return NULL;
+        }
+        text = grown;
+        text[len++] = '\n'; /* a separator no flag holds */
+        strcpy(text + len, arg);
+        len += strlen(arg);
+    }
+    return text;
+}
+
 json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_result *result, mb_error *err)
 {
+    if (!settings) {
+        *result = mb_error_set(err, MB_ERR_NOMEM, "out of memory for the stamp's settings");
+        return NULL;
+    }
     json_t *inputs = json_object();
     XXH3_state_t *all = XXH3_createState();
     XXH3_64bits_reset(all);
@@ -89,6 +127,19 @@ json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_result *re
     }
     return json_pack("{s:s, s:s, s:s, s:o, s:s}", "hash", "xxh3-64", "maskbake", MB_VERSION_STRING, "settings",
                      settings_hex, "inputs", inputs, "stamp", stamp_hex);
+}
+
+json_t *mb_stamp_of_bake(const bake_args *a)
+{
+    json_t *job = a->job ? json_load_file(a->job, 0, NULL) : NULL;
+    if (a->job && !job)
+        return NULL;
+    char *settings = mb_stamp_settings(job, a->argc, a->argv);
+    json_decref(job);
+    mb_result r;
+    json_t *stamp = mb_stamp_compute(a, settings, &r, NULL);
+    free(settings);
+    return stamp;
 }
 
 static int join(char *buf, size_t size, const char *dir, const char *name)
@@ -122,16 +173,34 @@ int mb_stamp_matches(const char *dir, const json_t *stamp)
     return same;
 }
 
-mb_result mb_stamp_write(const char *dir, const json_t *stamp, mb_error *err)
+mb_result mb_stamp_stage(const char *dir, const json_t *stamp, char *tmp, size_t tmp_size, mb_error *err)
 {
-    char path[PATH_MAX], tmp[PATH_MAX];
-    if (!join(path, sizeof path, dir, "stamp.json") || !mb_temp_path(path, tmp, sizeof tmp))
+    char path[PATH_MAX];
+    if (!join(path, sizeof path, dir, "stamp.json") || !mb_temp_path(path, tmp, tmp_size)) {
+        tmp[0] = 0;
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", dir);
+    }
     if (json_dump_file(stamp, tmp, JSON_INDENT(2) | JSON_SORT_KEYS) != 0) {
         remove(tmp);
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write", tmp);
+        tmp[0] = 0;
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s/stamp.json: write failed", dir);
     }
+    return MB_OK;
+}
+
+mb_result mb_stamp_commit(const char *dir, const char *tmp, mb_error *err)
+{
+    char path[PATH_MAX];
+    if (!join(path, sizeof path, dir, "stamp.json"))
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", dir);
     return mb_commit_file(tmp, path, err);
+}
+
+mb_result mb_stamp_write(const char *dir, const json_t *stamp, mb_error *err)
+{
+    char tmp[PATH_MAX];
+    mb_result r = mb_stamp_stage(dir, stamp, tmp, sizeof tmp, err);
+    return r == MB_OK ? mb_stamp_commit(dir, tmp, err) : r;
 }
 
 void mb_stamp_remove(const char *dir)

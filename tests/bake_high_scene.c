@@ -58,7 +58,7 @@ static void check_halves(int adaptive)
     mb_test_check(mb_fixture_well(1.0, 1.0, 64, &low, &high, &err), &err);
     mb_bake_options o = traced_options(adaptive);
     mb_high_scene *scene = NULL;
-    mb_test_check(mb_high_scene_create(&high, &o, &scene, &err), &err);
+    mb_test_check(mb_high_scene_build(&high, &o, &scene, &err), &err);
     assert_non_null(scene);
     assert_true(mb_high_scene_build_seconds(scene) >= 0);
     unsigned char *keep = malloc(low.triangle_count);
@@ -71,7 +71,7 @@ static void check_halves(int adaptive)
         mb_bake_result own, shared;
         mb_test_check(mb_bake(&part, &high, &o, &own, &err), &err);
         mb_bake_options so = o;
-        so.high_scene = scene;
+        so.scene = scene;
         so.threads = 1; /* the scene's build threads do not decide the bits either */
         mb_test_check(mb_bake(&part, &high, &so, &shared, &err), &err);
         assert_true(own.stats.covered_texels > 0);
@@ -113,11 +113,11 @@ static void test_shared_scene_of_another_mesh_is_refused(void **state)
     mb_test_check(mb_mesh_copy(&high, &copy, &err), &err);
     mb_bake_options o = traced_options(0);
     mb_high_scene *scene = NULL;
-    mb_test_check(mb_high_scene_create(&high, &o, &scene, &err), &err);
-    o.high_scene = scene;
+    mb_test_check(mb_high_scene_build(&high, &o, &scene, &err), &err);
+    o.scene = scene;
     mb_bake_result res;
     assert_int_equal(mb_bake(&low, &copy, &o, &res, &err), MB_ERR_USAGE);
-    assert_non_null(strstr(err.message, "shared scene"));
+    assert_non_null(strstr(err.message, "the given scene was built from another high poly"));
     o.floor = 1;
     assert_int_equal(mb_bake(&low, &high, &o, &res, &err), MB_ERR_USAGE);
     /* Without the high poly's signals no scene is read, so a stale one does no harm. */
@@ -127,7 +127,7 @@ static void test_shared_scene_of_another_mesh_is_refused(void **state)
     assert_int_equal(res.stats.scene_built, 0);
     mb_bake_result_free(&res);
     mb_high_scene *none = scene;
-    assert_int_equal(mb_high_scene_create(NULL, NULL, &none, &err), MB_ERR_USAGE);
+    assert_int_equal(mb_high_scene_build(NULL, NULL, &none, &err), MB_ERR_USAGE);
     assert_null(none);
     mb_high_scene_free(scene);
     mb_high_scene_free(NULL);

@@ -44,7 +44,7 @@ expect 1 "$MASKBAKE" batch "$W/manifest.json" -j 1 --junit "$T/junit.xml"
 [ "$(statuses)" = "ok ok ok ok failed ok " ] || fail "statuses after the first run: $(statuses)"
 grep -q "missing.obj" "$W/batch.json" || fail "the failed job's error does not name its missing mesh"
 # The three jobs reading high.ply share one load of it, and bake the bytes of a job run alone.
-grep -q "1 high polys loaded for 3 jobs" "$T/out" || fail "the shared high poly was not loaded once: $(cat "$T/out")"
+grep -q "1 high polys loaded and 1 scenes built for 3 jobs" "$T/out" || fail "the shared high poly and its scene were not made once: $(cat "$T/out")"
 expect 0 "$MASKBAKE" bake --job "$W/jobs/ao1.json" --out "$T/solo" --quiet
 for f in mask.png orm.png model.bin; do
     cmp -s "$T/solo/$f" "$W/out/ao1/$f" || fail "$f of the batch differs from the job baked alone"
@@ -119,13 +119,7 @@ grep -q 'jobs\[0\].*nope.json' "$T/err" || fail "missing job file message: $(cat
 
 # SIGTERM mid-batch: the finished jobs keep their outputs and stamps, no temp file is left,
 # exit 1 and batch.json says it stopped.
-for i in 1 2 3 4 5 6; do
-    cat >"$W/jobs/slow$i.json" <<JSON
-{"low": "../low.obj", "high": "../high.ply", "out": "../slow/s$i", "size": 256, "samples": 64, "seed": $i,
- "channels": {"metallic": 0}, "outputs": ["mask", "orm"]}
-JSON
-done
-echo '{"jobs": ["jobs/slow1.json", "jobs/slow2.json", "jobs/slow3.json", "jobs/slow4.json", "jobs/slow5.json", "jobs/slow6.json"]}' >"$W/slow.json"
+mb_slow_jobs "$W" ../slow/s 6
 "$MASKBAKE" batch "$W/slow.json" -j 1 >"$T/slow.out" 2>&1 &
 pid=$!
 for _ in $(seq 600); do [ -f "$W/slow/s1/stamp.json" ] && break; sleep 0.05; done
