@@ -78,8 +78,26 @@ target_link_libraries(maskbake-fixtures PRIVATE mb_fixtures)
 
 # The command-line front end.
 # Its pieces are a static library too, so the job-file fuzz target drives the very parser.
-file(GLOB MB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.c)
+file(GLOB MB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.c ${CMAKE_SOURCE_DIR}/report/*.c)
 list(FILTER MB_CLI_SOURCES EXCLUDE REGEX "/cli/main\\.c$")
+
+# report.html's 3D view: web/report.js and three.js bundled by esbuild into one IIFE, as a C
+# array the binary inlines into every page. web/node_modules comes from `npm ci` in
+# scripts/setup.sh (three, esbuild and playwright-core at the versions of web/package-lock.json).
+find_program(MB_NODE node REQUIRED)
+if(NOT EXISTS ${CMAKE_SOURCE_DIR}/web/node_modules/esbuild/package.json OR
+   NOT EXISTS ${CMAKE_SOURCE_DIR}/web/node_modules/three/package.json)
+  message(FATAL_ERROR "web/node_modules is missing: run scripts/setup.sh (npm ci --prefix web)")
+endif()
+set(MB_REPORT_BUNDLE_C ${CMAKE_BINARY_DIR}/generated/report_bundle.c)
+add_custom_command(OUTPUT ${MB_REPORT_BUNDLE_C}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/generated
+  COMMAND ${MB_NODE} ${CMAKE_SOURCE_DIR}/web/bundle.mjs ${MB_REPORT_BUNDLE_C}
+  DEPENDS ${CMAKE_SOURCE_DIR}/web/report.js ${CMAKE_SOURCE_DIR}/web/bundle.mjs
+          ${CMAKE_SOURCE_DIR}/web/package-lock.json
+  COMMENT "Bundling web/report.js with three.js for report.html"
+  VERBATIM)
+list(APPEND MB_CLI_SOURCES ${MB_REPORT_BUNDLE_C})
 add_library(mb_cli STATIC ${MB_CLI_SOURCES})
 target_include_directories(mb_cli PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(mb_cli PUBLIC libmaskbake PkgConfig::JANSSON PkgConfig::XXHASH)

@@ -168,6 +168,12 @@ static const bake_option options[] = {
     {"channels-exr", T_FLAG, F(channels_exr), 0, 0, W_ALL, NULL,
      "also write ao.exr, coverage.exr, miss.exr (float); with\n--ao-error also ao_rays.exr (rays per texel) and "
      "ao_error.exr\n(the half-width each texel reached)", NULL},
+    {"preview", T_FLAG, F(preview), 0, 0, W_BAKE | W_JOB, NULL,
+     "also write preview.png: every channel as a labelled tile, coverage\nwith the ray misses over the UV "
+     "wireframe, and with --ao-error the\nrays-per-texel heat map (as maskbake preview draws it)", NULL},
+    {"report-html", T_FLAG, F(report_html), 0, 0, W_BAKE | W_JOB, NULL,
+     "also write report.html (and preview.png): report.json's figures, the\nsheet and a 3D view of the model "
+     "with the maps; one file, opens\noffline", NULL},
     {"glb", T_FLAG, F(glb), 0, 0, W_ALL, NULL, "write model.glb instead of model.gltf + model.bin", NULL},
     {"force", T_FLAG, F(force), 0, 0, W_BAKE | W_JOB, NULL,
      "replace files in DIR that no earlier bake wrote (without it, only\nfiles listed by DIR/report.json and "

@@ -45,6 +45,7 @@ typedef struct bake_args {
     double base_smoothness;         /* < 0: not given */
     mb_normal_convention normal_convention;
     int channels_exr, glb, quiet, no_dither, depth, json, force;
+    int preview, report_html;       /* --preview: preview.png; --report-html: report.html (and preview.png) */
     mb_progress_mode progress;
 
     mb_channel_sources channels;

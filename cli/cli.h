@@ -33,4 +33,7 @@ int mb_cli_option_default(const char *command, int c, char **argv, void (*print_
 int mb_cli_parse_int(const char *text, long min, long max, long *out);
 int mb_cli_parse_double(const char *text, double *out);
 
+/* 1 when path names an existing regular file (symlinks followed). */
+int mb_cli_is_file(const char *path);
+
 #endif

@@ -2,6 +2,8 @@
  * error and usage-error printers, the shared getopt fallbacks and the number parsers. */
 #include "cli/cli.h"
 
+#include <sys/stat.h>
+
 #include <errno.h>
 #include <getopt.h>
 #include <limits.h>
@@ -60,4 +62,10 @@ int mb_cli_parse_double(const char *text, double *out)
         return 0;
     *out = v;
     return 1;
+}
+
+int mb_cli_is_file(const char *path)
+{
+    struct stat st;
+    return path && stat(path, &st) == 0 && S_ISREG(st.st_mode);
 }

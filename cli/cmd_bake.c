@@ -8,7 +8,9 @@
 #include "cli/cli.h"
 #include "cli/output_guard.h"
 #include "cli/progress.h"
+#include "cli/preview_folder.h"
 #include "cli/report.h"
+#include "report/report_html.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -25,7 +27,7 @@
 
 /* Every file a run writes: the packed images, the EXR masks, the model and the report. */
 enum { FILE_COVERAGE_EXR, FILE_MISS_EXR, FILE_AO_RAYS_EXR, FILE_AO_ERROR_EXR, FILE_MODEL, FILE_MODEL_BIN,
-       FILE_REPORT, FILE_FIXED };
+       FILE_PREVIEW, FILE_REPORT_HTML, FILE_REPORT, FILE_FIXED };
 
 typedef struct run_files {
     char fixed[FILE_FIXED][PATH_MAX];
@@ -37,7 +39,8 @@ typedef struct run_files {
 static mb_result plan_files(const bake_args *a, run_files *f, mb_error *err)
 {
     static const char *const names[FILE_FIXED] = {"coverage.exr", "miss.exr", "ao_rays.exr", "ao_error.exr",
-                                                  "model.gltf", "model.bin", "report.json"};
+                                                  "model.gltf", "model.bin", "preview.png", "report.html",
+                                                  "report.json"};
     memset(f, 0, sizeof *f);
     for (int i = 0; i < FILE_FIXED; ++i) {
         const char *name = i == FILE_MODEL && a->glb ? "model.glb" : names[i];
@@ -50,6 +53,8 @@ static mb_result plan_files(const bake_args *a, run_files *f, mb_error *err)
         a->channels_exr && (a->opts.signals & MB_SIGNAL_BIT(MB_SIG_AO)) && a->opts.ao_error > 0;
     f->wanted[FILE_MODEL] = a->want_gltf;
     f->wanted[FILE_MODEL_BIN] = a->want_gltf && !a->glb;
+    f->wanted[FILE_PREVIEW] = a->preview || a->report_html; /* the page shows the sheet */
+    f->wanted[FILE_REPORT_HTML] = a->report_html;
     f->wanted[FILE_REPORT] = 1;
     for (int i = 0; i < a->output_count; ++i)
         f->all[f->count++] = a->outputs[i].path;
@@ -406,6 +411,42 @@ static mb_result write_outputs(const bake_args *a, const run_files *f, const mb_
     return r;
 }
 
+/* --preview and --report-html, drawn in the staging folder from the files just written there
+ * (report.json included), so they move into place with the rest or not at all. The coverage,
+ * misses and rays per texel come from the result when no EXR of them was written. */
+static mb_result write_looks(const bake_args *a, const run_files *f, const staging *s, const mb_mesh *low,
+                             const mb_bake_result *res, mb_error *err)
+{
+    if (!f->wanted[FILE_PREVIEW])
+        return MB_OK;
+    const int w = res->width, h = res->height;
+    mb_preview_plane planes[4];
+    int n = 0;
+    if (!a->channels_exr) {
+        planes[n++] = (mb_preview_plane){"coverage.exr", w, h, NULL, res->coverage};
+        planes[n++] = (mb_preview_plane){"miss.exr", w, h, NULL, res->miss};
+        if (res->ao_rays)
+            planes[n++] = (mb_preview_plane){"ao_rays.exr", w, h, res->ao_rays, NULL};
+        if (res->ao_error)
+            planes[n++] = (mb_preview_plane){"ao_error.exr", w, h, res->ao_error, NULL};
+    }
+    mb_preview_folder_options po = {0};
+    po.out = f->fixed[FILE_PREVIEW];
+    po.title_dir = a->out.path;
+    po.low_mesh = low;
+    po.planes = planes;
+    po.plane_count = n;
+    po.command = CMD;
+    mb_preview_sheet *sheet = malloc(sizeof *sheet);
+    if (!sheet)
+        return mb_error_set(err, MB_ERR_NOMEM, "out of memory");
+    mb_result r = mb_preview_folder(s->dir, &po, NULL, sheet, err);
+    if (r == MB_OK && f->wanted[FILE_REPORT_HTML])
+        r = mb_report_html_write(s->dir, f->fixed[FILE_REPORT_HTML], f->fixed[FILE_PREVIEW], sheet, err);
+    free(sheet);
+    return r;
+}
+
 /* ---------------------------------------------------------------- misses */
 
 static double percent(uint64_t part, uint64_t whole)
@@ -675,7 +716,9 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     report.seconds_write = seconds_write;
     report.seconds_total = mb_seconds_now() - t_start;
     report.peak_rss_bytes = mb_peak_rss_bytes();
+    report.plan = &plan;
     if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK ||
+        (r = write_looks(&a, &files, &stage, &low, &res, &err)) != MB_OK ||
         (r = stage_end(&a, &files, &stage, 1, &err)) != MB_OK)
         goto done;
     mb_progress_update(&progress, "write", 1, mb_seconds_now() - t0);

@@ -4,6 +4,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "cli/bake_args.h"
 #include "cli/cli.h"
+#include "cli/report.h"
 
 #include <jansson.h>
 #include <stdio.h>
@@ -11,35 +12,6 @@
 #include <string.h>
 
 #define CMD "plan"
-
-/* "mask.png:G orm.png:R" - every output slot whose source reads one of the signals. */
-static void slots_reading(const bake_args *a, uint32_t signals, char *text, size_t n, json_t *list)
-{
-    text[0] = 0;
-    size_t used = 0;
-    for (int i = 0; i < a->output_count; ++i) {
-        const mb_output *o = &a->outputs[i];
-        char slots[5] = "";
-        int k = 0;
-        for (int c = 0; c < o->layout.channel_count; ++c) {
-            mb_transform xf;
-            float constant;
-            const mb_source_expr *e = mb_output_slot_source(o, c, &a->channels, &xf, &constant);
-            if (e && (e->signals & signals))
-                slots[k++] = "RGBA"[c];
-        }
-        slots[k] = 0;
-        if (!k)
-            continue;
-        char item[300];
-        snprintf(item, sizeof item, "%s:%s", o->name, slots);
-        if (list)
-            json_array_append_new(list, json_string(item));
-        int w = snprintf(text + used, n - used, "%s%s", used ? " " : "", item);
-        if (w > 0 && (size_t)w < n - used)
-            used += (size_t)w;
-    }
-}
 
 static json_t *signal_names(uint32_t signals)
 {
@@ -86,7 +58,7 @@ static int print_json(const bake_args *a, const mb_bake_plan *plan, const mb_bak
         const mb_plan_pass *pp = &plan->passes[p];
         json_t *o = json_object(), *needed = json_array();
         char text[2048];
-        slots_reading(a, pp->needed_by, text, sizeof text, needed);
+        mb_report_slots_reading(a->outputs, a->output_count, &a->channels, pp->needed_by, text, sizeof text, needed);
         json_object_set_new(o, "name", json_string(pp->name));
         json_object_set_new(o, "signals", signal_names(pp->signals));
         json_object_set_new(o, "needed_by", needed);
@@ -126,7 +98,7 @@ static void print_text(const bake_args *a, const mb_bake_plan *plan, const mb_ba
     for (int p = 0; p < plan->pass_count; ++p) {
         const mb_plan_pass *pp = &plan->passes[p];
         char text[2048];
-        slots_reading(a, pp->needed_by, text, sizeof text, NULL);
+        mb_report_slots_reading(a->outputs, a->output_count, &a->channels, pp->needed_by, text, sizeof text, NULL);
         printf("%-16s %16s  %s\n", pp->name, grouped(pp->estimated_rays, n1, sizeof n1), text);
     }
     printf("%-16s %16s\n", "total", grouped(plan->estimated_rays, n1, sizeof n1));

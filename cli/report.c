@@ -137,7 +137,37 @@ static json_t *images_json(const mb_report *r)
     return list;
 }
 
-/* Each pass that ran: what it cost. */
+/* "mask.png:G orm.png:R" - every output slot whose source reads one of the signals. */
+void mb_report_slots_reading(const mb_output *outputs, int output_count, const mb_channel_sources *channels,
+                             uint32_t signals, char *text, size_t n, json_t *list)
+{
+    text[0] = 0;
+    size_t used = 0;
+    for (int i = 0; i < output_count; ++i) {
+        const mb_output *o = &outputs[i];
+        char slots[5] = "";
+        int k = 0;
+        for (int c = 0; c < o->layout.channel_count; ++c) {
+            mb_transform xf;
+            float constant;
+            const mb_source_expr *e = mb_output_slot_source(o, c, channels, &xf, &constant);
+            if (e && (e->signals & signals))
+                slots[k++] = "RGBA"[c];
+        }
+        slots[k] = 0;
+        if (!k)
+            continue;
+        char item[300];
+        snprintf(item, sizeof item, "%s:%s", o->name, slots);
+        if (list)
+            json_array_append_new(list, json_string(item));
+        int w = snprintf(text + used, n - used, "%s%s", used ? " " : "", item);
+        if (w > 0 && (size_t)w < n - used)
+            used += (size_t)w;
+    }
+}
+
+/* Each pass that ran: what it cost, and (with the plan) the output channels that needed it. */
 static int section_passes(json_t *root, const mb_report *r)
 {
     json_t *passes = json_array();
@@ -150,6 +180,17 @@ static int section_passes(json_t *root, const mb_report *r)
             !set(o, "rays", count(p->rays)) || !set(o, "texels", count(p->texels)) ||
             !set(o, "seconds", json_real(p->seconds)))
             return 0;
+        for (int k = 0; r->plan && k < r->plan->pass_count; ++k) {
+            json_t *needed = json_array();
+            char text[2048];
+            if (strcmp(r->plan->passes[k].name, p->name))
+                continue;
+            mb_report_slots_reading(r->images, r->image_count, r->channels, r->plan->passes[k].needed_by, text,
+                                    sizeof text, needed);
+            if (!set(o, "needed_by", needed))
+                return 0;
+            break;
+        }
     }
     return 1;
 }

@@ -373,6 +373,7 @@ typedef struct preview_state {
     int count;
     mb_preview_image images[MB_PREVIEW_MAX_IMAGES];
     const char *paths[MB_PREVIEW_MAX_IMAGES];
+    const mb_preview_plane *planes[MB_PREVIEW_MAX_IMAGES]; /* in memory, else NULL: read paths */
     mb_image full[MB_PREVIEW_MAX_IMAGES];   /* heat maps, read whole for their maximum */
     mb_image fitted[MB_PREVIEW_MAX_IMAGES]; /* each image at its picture size */
     mb_mesh loaded;
@@ -393,16 +394,45 @@ static void preview_state_free(preview_state *s)
     mb_image_free(&s->canvas);
 }
 
-/* Adds one file to the state; skips non-images and the sheet itself. */
-static mb_result add_image(preview_state *s, const char *path, int is_diff, const char *layout_name,
-                           const char *const *notes, const char *out_path, mb_error *err)
+/* The largest finite value of a heat map (the colour map's top), 1 when none is above 0. */
+static float plane_max(const float *values, size_t n)
+{
+    float top = 0.0f;
+    for (size_t i = 0; i < n; ++i)
+        if (isfinite(values[i]) && values[i] > top)
+            top = values[i];
+    return top > 0.0f ? top : 1.0f;
+}
+
+/* A plane in memory at a picture's size, box-filtered (as coverage, misses and heat maps from
+ * files are); a byte mask is widened to floats for the filter and the copy released. */
+static mb_result fitted_plane(const mb_preview_plane *p, const mb_preview_rect *pic, mb_image *out, mb_error *err)
+{
+    mb_image src = {p->width, p->height, 1, (float *)p->values};
+    const size_t n = (size_t)p->width * (size_t)p->height;
+    if (!p->values) {
+        if (!(src.pixels = malloc(n * sizeof *src.pixels)))
+            return mb_error_set(err, MB_ERR_NOMEM, "preview: out of memory for a %d x %d plane", p->width,
+                                p->height);
+        for (size_t i = 0; i < n; ++i)
+            src.pixels[i] = (float)p->mask[i];
+    }
+    mb_result r = mb_image_resample(&src, pic->width, pic->height, MB_RESAMPLE_BOX, out, err);
+    if (!p->values)
+        free(src.pixels);
+    return r;
+}
+
+/* Adds one file (or in-memory plane) to the state; skips non-images and the sheet itself. */
+static mb_result add_image(preview_state *s, const char *path, const mb_preview_plane *plane, int is_diff,
+                           const char *layout_name, const char *const *notes, const char *out_path, mb_error *err)
 {
     const mb_layout *layout = NULL;
     const char *unit = NULL;
     mb_preview_role role = mb_preview_role_of(path, &layout, &unit);
     if (is_diff)
         role = MB_PREVIEW_DIFF;
-    if (role == MB_PREVIEW_NONE || same_file(path, out_path))
+    if (role == MB_PREVIEW_NONE || (!plane && same_file(path, out_path)))
         return MB_OK;
     if (s->count == MB_PREVIEW_MAX_IMAGES)
         return mb_error_set(err, MB_ERR_USAGE, "%s: more than %d images for one preview sheet", path,
@@ -417,19 +447,28 @@ static mb_result add_image(preview_state *s, const char *path, int is_diff, cons
     im->unit = unit;
     for (int c = 0; c < 4 && notes; ++c)
         im->notes[c] = notes[c];
+    s->paths[s->count] = path;
+    s->planes[s->count] = plane;
+    if (plane) {
+        if (plane->width <= 0 || plane->height <= 0 || (!plane->values && !plane->mask))
+            return mb_error_set(err, MB_ERR_USAGE, "%s: an empty plane for the preview sheet", path);
+        im->width = plane->width;
+        im->height = plane->height;
+        im->channels = 1;
+        if (role == MB_PREVIEW_HEAT)
+            im->value_max = plane->values ? plane_max(plane->values, (size_t)plane->width * (size_t)plane->height)
+                                          : 1.0f;
+        ++s->count;
+        return MB_OK;
+    }
     mb_result r = mb_image_info(path, &im->width, &im->height, &im->channels, NULL, err);
     if (r != MB_OK)
         return r;
-    s->paths[s->count] = path;
     if (role == MB_PREVIEW_HEAT) {
         mb_image *full = &s->full[s->count];
         if ((r = mb_image_read_channels(path, 0, 1, full, err)) != MB_OK)
             return r;
-        float top = 0.0f;
-        for (size_t i = 0, n = (size_t)full->width * (size_t)full->height; i < n; ++i)
-            if (isfinite(full->pixels[i]) && full->pixels[i] > top)
-                top = full->pixels[i];
-        im->value_max = top > 0.0f ? top : 1.0f;
+        im->value_max = plane_max(full->pixels, (size_t)full->width * (size_t)full->height);
     }
     ++s->count;
     return MB_OK;
@@ -444,7 +483,9 @@ static mb_result fitted_image(preview_state *s, int i, const mb_preview_rect *pi
         mb_image_free(f);
         const mb_preview_role role = s->images[i].role;
         mb_result r;
-        if (role == MB_PREVIEW_HEAT)
+        if (s->planes[i])
+            r = fitted_plane(s->planes[i], pic, f, err);
+        else if (role == MB_PREVIEW_HEAT)
             r = mb_image_resample(&s->full[i], pic->width, pic->height, MB_RESAMPLE_BOX, f, err);
         else
             r = mb_image_read_fit(s->paths[i], pic->width, pic->height,
@@ -513,11 +554,13 @@ static mb_result preview_run(preview_state *s, const char *out_path, const char 
     mb_result r = MB_OK;
     for (int i = 0; r == MB_OK && i < image_count; ++i)
         if (images[i])
-            r = add_image(s, images[i], 0, opts->layouts ? opts->layouts[i] : NULL,
+            r = add_image(s, images[i], NULL, 0, opts->layouts ? opts->layouts[i] : NULL,
                           opts->notes ? opts->notes + 4 * i : NULL, out_path, err);
+    for (int i = 0; r == MB_OK && opts->planes && i < opts->plane_count; ++i)
+        r = add_image(s, opts->planes[i].name, &opts->planes[i], 0, NULL, NULL, out_path, err);
     for (int i = 0; r == MB_OK && i < opts->diff_count; ++i)
         if (opts->diffs && opts->diffs[i])
-            r = add_image(s, opts->diffs[i], 1, NULL, NULL, out_path, err);
+            r = add_image(s, opts->diffs[i], NULL, 1, NULL, NULL, out_path, err);
     if (r != MB_OK)
         return r;
     if (!s->count)
@@ -561,7 +604,7 @@ mb_result mb_preview_write(const char *out_path, const char *const *images, int 
         opts = &defaults;
     if (!out_path || !*out_path)
         return mb_error_set(err, MB_ERR_USAGE, "preview: no output path");
-    if (image_count < 0 || (image_count && !images) || opts->diff_count < 0)
+    if (image_count < 0 || (image_count && !images) || opts->diff_count < 0 || opts->plane_count < 0)
         return mb_error_set(err, MB_ERR_USAGE, "%s: invalid image list", out_path);
     preview_state *s = calloc(1, sizeof *s);
     if (!s)

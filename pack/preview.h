@@ -115,6 +115,15 @@ mb_result mb_preview_layout(const mb_preview_layout_input *in, mb_preview_sheet 
  * at least 1). */
 void mb_preview_fit(int width, int height, int box_w, int box_h, int *out_w, int *out_h);
 
+/* A plane held in memory, shown as the file `name` would be: a bake draws its coverage, misses
+ * and rays per texel from its result when no EXR of them is written. */
+typedef struct mb_preview_plane {
+    const char *name;            /* "coverage.exr", "miss.exr", "ao_rays.exr", ...: gives the role */
+    int width, height;
+    const float *values;         /* width * height values, or NULL ... */
+    const uint8_t *mask;         /* ... width * height bytes (0 or 1) */
+} mb_preview_plane;
+
 typedef struct mb_preview_options {
     int tile;                    /* box side; 0 -> MB_PREVIEW_DEFAULT_TILE */
     const char *title;           /* first line of the sheet, or NULL */
@@ -126,6 +135,8 @@ typedef struct mb_preview_options {
     const char *const *notes;    /* image_count * 4 channel notes (NULL entries: none), or NULL */
     const char *const *diffs;    /* compare difference images added as tiles */
     int diff_count;
+    const mb_preview_plane *planes; /* shown after the images, before the diffs; borrowed */
+    int plane_count;
 } mb_preview_options;
 
 /* Reads the images (paths; the role of each from its file name: non-images, such as

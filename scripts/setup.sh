@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package maskbake needs to build, test and benchmark, and the npm
-# packages of its test tools (the Khronos glTF validator). Idempotent: quick when all is there.
+# packages of its build and test tools (the Khronos glTF validator; web/: three.js, esbuild,
+# playwright-core). Idempotent: quick when all is there.
 # --fuzz (used by scripts/fuzz.sh) adds Debian's clang, its compiler-rt (libFuzzer, ASan and
 # UBSan runtimes), clang's OpenMP runtime and llvm-symbolizer, and checks that clang links a
 # libFuzzer target.
@@ -13,7 +14,7 @@ packages=(
   build-essential cmake pkg-config git python3
   libembree-dev libopenmesh-dev libopenimageio-dev openimageio-tools
   libtinygltf-dev nlohmann-json3-dev libmeshoptimizer-dev libjansson-dev libcmocka-dev libxxhash-dev
-  gnuplot-nox fonts-dejavu-core parallel
+  gnuplot-nox fonts-dejavu-core parallel chromium
 )
 [ $fuzz -eq 1 ] && packages+=(clang libclang-rt-dev libomp-dev llvm)
 
@@ -24,7 +25,8 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-# Node.js and npm run the glTF validator; any working node >= 18 will do.
+# Node.js and npm run the glTF validator, bundle report.html's 3D view (esbuild, three.js) and
+# drive chromium in its browser test (playwright-core); any working node >= 18 will do.
 need_node=0
 command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || need_node=1
 
@@ -40,6 +42,12 @@ if [ -f scripts/node/package.json ]; then
     echo "setup: installing the glTF validator (npm)"
     npm ci --prefix scripts/node --no-audit --no-fund --loglevel=error >/dev/null
   fi
+fi
+# web/: three.js and esbuild for the build (report.html's bundled 3D view), playwright-core for
+# its browser test (Debian's chromium; playwright downloads no browser).
+if [ ! -f web/node_modules/.package-lock.json ] || [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then
+  echo "setup: installing web/ (npm: three, esbuild, playwright-core)"
+  npm ci --prefix web --no-audit --no-fund --loglevel=error >/dev/null
 fi
 if [ $fuzz -eq 1 ]; then
   # The runtime must be the one of the clang that compiles: link a trivial target to be sure.

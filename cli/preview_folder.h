@@ -1,0 +1,34 @@
+/* preview_folder.h - the preview sheet of a bake's output folder, from the files its
+ * report.json lists: one piece that `maskbake preview DIR` and `maskbake bake --preview` (on its
+ * staging folder, before the files move into place) both call. */
+#ifndef MB_CLI_PREVIEW_FOLDER_H
+#define MB_CLI_PREVIEW_FOLDER_H
+
+#include "pack/preview.h"
+
+#include <limits.h>
+
+typedef struct mb_preview_folder_options {
+    const char *out;              /* the sheet; NULL: DIR/preview.png */
+    const char *title_dir;        /* the folder named in the sheet's title; NULL: DIR */
+    int tile;                     /* 0: MB_PREVIEW_DEFAULT_TILE */
+    const mb_mesh *low_mesh;      /* the low poly whose UV edges are drawn, or NULL ... */
+    const char *low;              /* ... this mesh, or NULL: report.json's inputs.low when it exists,
+                                     else DIR/model.gltf or .glb, else no wireframe (warned) */
+    const char *const *diffs;     /* compare difference images */
+    int diff_count;
+    const mb_preview_plane *planes; /* in-memory coverage, misses, heat maps (a bake's result) */
+    int plane_count;
+    int force;                    /* replace a file at out that is no sheet nor listed output */
+    const char *command;          /* names the command in warnings ("preview", "bake") */
+} mb_preview_folder_options;
+
+/* Reads DIR/report.json, draws the sheet of the images it lists (found in DIR by name; listed
+ * but missing ones are warned about and left out) and writes it (mb_preview_write). The output
+ * never lands on a file it reads. out_path (PATH_MAX, may be NULL) receives the sheet's path,
+ * sheet (may be NULL) its layout. MB_ERR_INPUT when DIR has no maskbake report.json or an image
+ * or the mesh cannot be read, MB_ERR_OUTPUT when the sheet cannot be written. */
+mb_result mb_preview_folder(const char *dir, const mb_preview_folder_options *opts, char *out_path,
+                            mb_preview_sheet *sheet, mb_error *err);
+
+#endif

@@ -1,0 +1,37 @@
+/* report_html.h - report.html: one self-contained page for a bake's output folder that opens
+ * offline from a file. It shows report.json's figures (texels, coverage, misses, back-face
+ * hits, rays and seconds per pass with the channels that needed each pass, resolved settings),
+ * the channel tiles and the whole preview sheet, and a 3D view (three.js, bundled into the
+ * binary at build time from web/report.js) of the exported model with the baked maps.
+ *
+ * Everything the page shows is inside it: the model and its buffers and textures are base64 in a
+ * JSON script element, and the sheet is a data: URI, so nothing is fetched when it is viewed
+ * (browsers refuse fetches of file:// URLs). Every figure is an element with data-key (its path
+ * in report.json, "rays.ao", "passes.1.seconds") and data-value (the JSON value), so a test can
+ * check the page against the report.
+ */
+#ifndef MB_REPORT_REPORT_HTML_H
+#define MB_REPORT_REPORT_HTML_H
+
+#include "maskbake.h"
+#include "pack/preview.h"
+
+#include <stdio.h>
+
+/* Writes out_path (atomically: a temporary name, then rename) from DIR/report.json, the model
+ * the report lists (model.gltf with its buffers and images, or model.glb with its external
+ * images) and sheet_path, the preview sheet drawn with layout sheet (both may be NULL: no sheet
+ * and no channel tiles). MB_ERR_INPUT when the report is missing or not a maskbake report, or a
+ * listed file cannot be read (named); MB_ERR_OUTPUT when the page cannot be written. */
+mb_result mb_report_html_write(const char *dir, const char *out_path, const char *sheet_path,
+                               const mb_preview_sheet *sheet, mb_error *err);
+
+/* Appends text to f with the five HTML specials escaped. */
+void mb_html_escape(FILE *f, const char *text);
+
+/* Writes f to path's temporary name and renames it into place; the shared end of the page
+ * writers. write fills the stream; MB_ERR_OUTPUT names path when any step fails. */
+mb_result mb_html_write_atomic(const char *path, mb_result (*write)(FILE *f, void *user, mb_error *err),
+                               void *user, mb_error *err);
+
+#endif
