@@ -13,6 +13,7 @@ int mb_cmd_batch(int argc, char **argv);
 int mb_cmd_plan(int argc, char **argv);
 int mb_cmd_preview(int argc, char **argv);
 int mb_cmd_merge(int argc, char **argv);
+int mb_cmd_report(int argc, char **argv);
 
 /* Prints "maskbake <command>: <message>" on stderr and returns the exit code for r. */
 int mb_cli_fail(const char *command, mb_result r, const mb_error *err);

@@ -9,6 +9,7 @@
 #include "cli/output_guard.h"
 #include "cli/progress.h"
 #include "cli/preview_folder.h"
+#include "pack/image_oiio.h"
 #include "cli/report.h"
 #include "report/report_html.h"
 
@@ -124,7 +125,28 @@ static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_erro
     for (int i = 0; i < count; ++i)
         for (int k = 0; k < used[i]->image_count; ++k)
             inputs[n++] = used[i]->images[k].path;
-    mb_result r = mb_output_guard_check(inputs, n, f->all, (size_t)f->count, a->force, err);
+    /* A sheet or page that maskbake preview / maskbake report drew after the bake is newer than
+     * report.json, yet maskbake's own: its tag lets it be replaced. */
+    const char *looks[2];
+    int looks_force[2], look_count = 0;
+    if (f->wanted[FILE_PREVIEW]) {
+        looks_force[look_count] = mb_image_is_preview_sheet(f->fixed[FILE_PREVIEW]);
+        looks[look_count++] = f->fixed[FILE_PREVIEW];
+    }
+    if (f->wanted[FILE_REPORT_HTML]) {
+        looks_force[look_count] = mb_html_is_maskbake_page(f->fixed[FILE_REPORT_HTML]);
+        looks[look_count++] = f->fixed[FILE_REPORT_HTML];
+    }
+    const char **others = malloc((size_t)f->count * sizeof *others);
+    size_t other_count = 0;
+    for (int i = 0; others && i < f->count; ++i)
+        if (f->all[i] != f->fixed[FILE_PREVIEW] && f->all[i] != f->fixed[FILE_REPORT_HTML])
+            others[other_count++] = f->all[i];
+    mb_result r = others ? mb_output_guard_check(inputs, n, others, other_count, a->force, err)
+                         : mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the outputs");
+    for (int i = 0; r == MB_OK && i < look_count; ++i)
+        r = mb_output_guard_check(inputs, n, &looks[i], 1, a->force || looks_force[i], err);
+    free(others);
     free(inputs);
     return r;
 }
@@ -717,9 +739,20 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     report.seconds_total = mb_seconds_now() - t_start;
     report.peak_rss_bytes = mb_peak_rss_bytes();
     report.plan = &plan;
-    if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK ||
-        (r = write_looks(&a, &files, &stage, &low, &res, &err)) != MB_OK ||
-        (r = stage_end(&a, &files, &stage, 1, &err)) != MB_OK)
+    /* The sheet and page read report.json; it is written again after them, so it stays the newest
+     * file (what makes the outputs the bake's own) and its seconds count them. */
+    if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK)
+        goto done;
+    if (files.wanted[FILE_PREVIEW]) {
+        if ((r = write_looks(&a, &files, &stage, &low, &res, &err)) != MB_OK)
+            goto done;
+        report.seconds_write = mb_seconds_now() - t0;
+        report.seconds_total = mb_seconds_now() - t_start;
+        report.peak_rss_bytes = mb_peak_rss_bytes();
+        if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK)
+            goto done;
+    }
+    if ((r = stage_end(&a, &files, &stage, 1, &err)) != MB_OK)
         goto done;
     mb_progress_update(&progress, "write", 1, mb_seconds_now() - t0);
     mb_progress_finish(&progress);

@@ -23,6 +23,7 @@ static const struct {
     {"batch", mb_cmd_batch, "run the bake jobs of a manifest, N at a time, skipping up-to-date ones"},
     {"compare", mb_cmd_compare, "compare two images or output folders per channel (regression bakes)"},
     {"preview", mb_cmd_preview, "draw a bake's maps, coverage and misses as one labelled sheet (preview.png)"},
+    {"report", mb_cmd_report, "write report.html for a bake's folder: figures, sheet, 3D view (opens offline)"},
 };
 
 static void print_usage(FILE *f)

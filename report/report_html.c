@@ -37,6 +37,18 @@ void mb_html_escape(FILE *f, const char *text)
     }
 }
 
+int mb_html_is_maskbake_page(const char *path)
+{
+    char head[513];
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    const size_t n = fread(head, 1, sizeof head - 1, f);
+    fclose(f);
+    head[n] = 0;
+    return strstr(head, MB_HTML_GENERATOR) != NULL;
+}
+
 mb_result mb_html_write_atomic(const char *path, mb_result (*write)(FILE *f, void *user, mb_error *err),
                                void *user, mb_error *err)
 {
@@ -490,7 +502,7 @@ static mb_result write_page(FILE *f, void *user, mb_error *err)
     const json_int_t w = json_integer_value(at(rep, "options", "width")),
                      h = json_integer_value(at(rep, "options", "height"));
     const char *folder = p->folder;
-    fputs("<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<link rel=\"icon\" href=\"data:,\">\n<title>maskbake report: ", f);
+    fputs("<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n" MB_HTML_GENERATOR "\n<link rel=\"icon\" href=\"data:,\">\n<title>maskbake report: ", f);
     mb_html_escape(f, folder);
     fprintf(f, "</title>\n<style>%s", kStyle);
     if (p->sheet_png) {

@@ -26,6 +26,13 @@
 mb_result mb_report_html_write(const char *dir, const char *out_path, const char *sheet_path,
                                const mb_preview_sheet *sheet, mb_error *err);
 
+/* 1 when path is a page a maskbake page writer wrote (its generator meta tag, within the first
+ * 512 bytes, says so), else 0: such a page may be replaced without --force. */
+int mb_html_is_maskbake_page(const char *path);
+
+/* The generator meta tag every page starts with; mb_html_is_maskbake_page looks for it. */
+#define MB_HTML_GENERATOR "<meta name=\"generator\" content=\"maskbake\">"
+
 /* Appends text to f with the five HTML specials escaped. */
 void mb_html_escape(FILE *f, const char *text);
 

@@ -1,0 +1,118 @@
+/* cmd_report.c - `maskbake report DIR`: report.html (report/report_html.c) for an output folder
+ * of `maskbake bake`, with its preview sheet drawn (or redrawn) first by the code `maskbake
+ * preview` uses, since the page shows the sheet and crops its channel tiles from it. */
+#define _XOPEN_SOURCE 700
+#include "cli/cli.h"
+#include "cli/output_guard.h"
+#include "cli/preview_folder.h"
+#include "report/report_html.h"
+
+#include <errno.h>
+#include <getopt.h>
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static const char *const cmd = "report";
+
+static void print_help(void)
+{
+    printf(
+        "usage: maskbake report DIR [--out FILE] [--tile N] [--low MESH] [--force]\n"
+        "\n"
+        "Writes DIR/report.html for an output folder of `maskbake bake`, as `bake --report-html`\n"
+        "does: one file that opens offline, with report.json's figures (texels, coverage,\n"
+        "misses, back-face hits, rays and seconds per pass and the channels that needed each,\n"
+        "the resolved settings), the channel tiles and the preview sheet, and a 3D view of the\n"
+        "model (model.gltf or model.glb) with the baked maps: full material, AO, roughness or\n"
+        "metallic only. The model, its textures and the sheet are inside the page.\n"
+        "DIR/preview.png is drawn first (as `maskbake preview DIR --tile N` draws it).\n"
+        "\n"
+        "options:\n"
+        "  --out FILE    the page                                             [DIR/report.html]\n"
+        "  --tile N      the sheet's tile side, %d..%d                             [%d]\n"
+        "  --low MESH    the mesh whose UV wireframe the sheet draws (see maskbake preview)\n"
+        "  --force       replace FILE (or preview.png) even when maskbake did not write it\n"
+        "  -h, --help    this text\n"
+        "\n"
+        "exit codes: 0 written, 2 usage, 3 DIR has no readable maskbake report.json or a file\n"
+        "it lists cannot be read, 4 the page or sheet cannot be written (or would replace a\n"
+        "file without --force)\n",
+        MB_PREVIEW_MIN_TILE, MB_PREVIEW_MAX_TILE, MB_PREVIEW_DEFAULT_TILE);
+}
+
+enum { OPT_OUT = 256, OPT_TILE, OPT_LOW, OPT_FORCE };
+
+int mb_cmd_report(int argc, char **argv)
+{
+    static const struct option long_options[] = {
+        {"out", required_argument, NULL, OPT_OUT}, {"tile", required_argument, NULL, OPT_TILE},
+        {"low", required_argument, NULL, OPT_LOW}, {"force", no_argument, NULL, OPT_FORCE},
+        {"help", no_argument, NULL, 'h'},          {NULL, 0, NULL, 0},
+    };
+    const char *out = NULL, *low = NULL;
+    int force = 0, code = -1, c;
+    long tile = MB_PREVIEW_DEFAULT_TILE;
+    optind = 1;
+    opterr = 0;
+    while (code < 0 && (c = getopt_long(argc, argv, ":h", long_options, NULL)) != -1) {
+        switch (c) {
+        case OPT_OUT: out = optarg; break;
+        case OPT_TILE:
+            if (!mb_cli_parse_int(optarg, MB_PREVIEW_MIN_TILE, MB_PREVIEW_MAX_TILE, &tile))
+                code = mb_cli_usage_error(cmd, "--tile: '%s' is not a whole number in %d..%d", optarg,
+                                          MB_PREVIEW_MIN_TILE, MB_PREVIEW_MAX_TILE);
+            break;
+        case OPT_LOW: low = optarg; break;
+        case OPT_FORCE: force = 1; break;
+        default: code = mb_cli_option_default(cmd, c, argv, print_help); break;
+        }
+    }
+    if (code >= 0)
+        return code;
+    if (argc - optind != 1)
+        return mb_cli_usage_error(cmd, "needs one output folder of 'maskbake bake' (%d arguments given)",
+                                  argc - optind);
+    const char *dir = argv[optind];
+    mb_error err = {{0}};
+    struct stat st;
+    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        mb_error_set(&err, MB_ERR_INPUT, "%s: %s", dir, errno == ENOENT ? "no such folder" : "not a folder");
+        return mb_cli_fail(cmd, MB_ERR_INPUT, &err);
+    }
+    if (low && !mb_cli_is_file(low)) {
+        mb_error_set(&err, MB_ERR_INPUT, "%s: no such mesh (--low)", low);
+        return mb_cli_fail(cmd, MB_ERR_INPUT, &err);
+    }
+    char out_default[PATH_MAX], report_path[PATH_MAX], sheet_path[PATH_MAX];
+    if (snprintf(out_default, sizeof out_default, "%s/report.html", dir) >= (int)sizeof out_default ||
+        snprintf(report_path, sizeof report_path, "%s/report.json", dir) >= (int)sizeof report_path) {
+        mb_error_set(&err, MB_ERR_USAGE, "%s: path too long", dir);
+        return mb_cli_fail(cmd, MB_ERR_USAGE, &err);
+    }
+    out = out ? out : out_default;
+    /* The page reads the report, the model, its files and the sheet: never over one of them. */
+    const char *inputs[] = {report_path, low};
+    mb_result r = mb_output_guard_check(inputs, 2, &out, 1, force || mb_html_is_maskbake_page(out), &err);
+    mb_preview_sheet *sheet = r == MB_OK ? malloc(sizeof *sheet) : NULL;
+    if (r == MB_OK && !sheet)
+        r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
+    if (r == MB_OK) {
+        mb_preview_folder_options po = {0};
+        po.tile = (int)tile;
+        po.low = low;
+        po.force = force;
+        po.command = cmd;
+        r = mb_preview_folder(dir, &po, sheet_path, sheet, &err);
+    }
+    if (r == MB_OK)
+        r = mb_report_html_write(dir, out, sheet_path, sheet, &err);
+    if (r == MB_OK) {
+        struct stat page;
+        printf("%s: %lld bytes\n", out, stat(out, &page) == 0 ? (long long)page.st_size : 0LL);
+    }
+    free(sheet);
+    return r == MB_OK ? 0 : mb_cli_fail(cmd, r, &err);
+}
