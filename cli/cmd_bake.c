@@ -14,6 +14,7 @@
 #include "report/report_html.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
@@ -739,18 +740,15 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     report.seconds_total = mb_seconds_now() - t_start;
     report.peak_rss_bytes = mb_peak_rss_bytes();
     report.plan = &plan;
-    /* The sheet and page read report.json; it is written again after them, so it stays the newest
-     * file (what makes the outputs the bake's own) and its seconds count them. */
-    if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK)
+    /* The sheet and page read report.json (the page shows its very figures, so their time is not
+     * in its seconds); it is then touched, so it stays the newest file, what makes the outputs
+     * the bake's own. */
+    if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK ||
+        (r = write_looks(&a, &files, &stage, &low, &res, &err)) != MB_OK)
         goto done;
-    if (files.wanted[FILE_PREVIEW]) {
-        if ((r = write_looks(&a, &files, &stage, &low, &res, &err)) != MB_OK)
-            goto done;
-        report.seconds_write = mb_seconds_now() - t0;
-        report.seconds_total = mb_seconds_now() - t_start;
-        report.peak_rss_bytes = mb_peak_rss_bytes();
-        if ((r = mb_report_write(files.fixed[FILE_REPORT], &report, &err)) != MB_OK)
-            goto done;
+    if (files.wanted[FILE_PREVIEW] && utimensat(AT_FDCWD, files.fixed[FILE_REPORT], NULL, 0) != 0) {
+        r = mb_error_set(&err, MB_ERR_OUTPUT, "%s: cannot touch: %s", files.fixed[FILE_REPORT], strerror(errno));
+        goto done;
     }
     if ((r = stage_end(&a, &files, &stage, 1, &err)) != MB_OK)
         goto done;

@@ -656,6 +656,7 @@ int mb_cmd_batch(int argc, char **argv)
         fprintf(stderr, "maskbake batch: %s: cannot write the summary\n", summary);
         code = 4;
     }
+    code = mb_batch_index_write(summary) ? 4 : code;
     if (junit && !write_junit(junit, jobs, n, seconds)) {
         fprintf(stderr, "maskbake batch: %s: cannot write the JUnit report\n", junit);
         code = 4;

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# cli_report_browser.sh - a bake's report.html in headless Chromium (web/test_report.mjs): served
+# on localhost and opened from file:// with every outside request refused; no console errors,
+# a 3D canvas that is not blank, AO only changes the picture, the figures equal report.json's.
+# Chromium missing is a failure (scripts/setup.sh installs Debian's chromium).
+set -euo pipefail
+: "${MASKBAKE:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
+source "$MB_SOURCE_DIR/tests/lib.sh"
+mb_scratch cli_report_browser
+D="$MB_SOURCE_DIR/fixtures/demo"
+[ -x "${MB_CHROMIUM:-/usr/bin/chromium}" ] || fail "no chromium at ${MB_CHROMIUM:-/usr/bin/chromium}: run scripts/setup.sh"
+[ -d "$MB_SOURCE_DIR/web/node_modules/playwright-core" ] || fail "web/node_modules has no playwright-core: run scripts/setup.sh"
+expect 0 "$MASKBAKE" bake --low "$D/low.obj" --high "$D/high.ply" --out "$T/page" --size 128 --samples 16 \
+    --metallic 0 --smoothness "normal-variance" --report-html --quiet
+# Chromium writes its profile and crash files under HOME; keep them in the scratch folder.
+HOME="$T" timeout 150 node "$MB_SOURCE_DIR/web/test_report.mjs" "$T/page" || fail "report.html failed in Chromium"
