@@ -9,7 +9,6 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
-import { RoomEnvironment } from 'three/examples/jsm/environments/RoomEnvironment.js';
 
 const view = { mode: 'full', ready: false, error: null, setMode: () => {} };
 window.mbView = view;
@@ -91,9 +90,11 @@ function start() {
   renderer.toneMappingExposure = 0.8;
   const scene = new THREE.Scene();
   scene.background = new THREE.Color(0x333333);
-  const pmrem = new THREE.PMREMGenerator(renderer);
-  scene.environment = pmrem.fromScene(new RoomEnvironment(), 0.04).texture;
-  const sun = new THREE.DirectionalLight(0xffffff, 1.0);
+  // Lights only, no environment map: PMREM filtering an environment took most of the page's
+  // start (over 10 s) in software WebGL (SwiftShader, the headless test's renderer). Metals
+  // therefore look darker than in an engine; "metallic only" shows the map itself.
+  scene.add(new THREE.HemisphereLight(0xdde4ee, 0x3a3632, 2.0));
+  const sun = new THREE.DirectionalLight(0xffffff, 1.6);
   sun.position.set(1, 2, 1.5);
   scene.add(sun);
   const camera = new THREE.PerspectiveCamera(40, canvas.width / canvas.height, 0.01, 1000);
