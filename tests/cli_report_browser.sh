@@ -12,5 +12,10 @@ D="$MB_SOURCE_DIR/fixtures/demo"
 [ -d "$MB_SOURCE_DIR/web/node_modules/playwright-core" ] || fail "web/node_modules has no playwright-core: run scripts/setup.sh"
 expect 0 "$MASKBAKE" bake --low "$D/low.obj" --high "$D/high.ply" --out "$T/page" --size 128 --samples 16 \
     --metallic 0 --smoothness "normal-variance" --report-html --quiet
+# The same as one model.glb (its textures beside it, embedded as well).
+expect 0 "$MASKBAKE" bake --low "$D/low.obj" --high "$D/high.ply" --out "$T/glb" --size 64 --samples 8 \
+    --metallic 1 --smoothness 0.8 --glb --report-html --quiet
 # Chromium writes its profile and crash files under HOME; keep them in the scratch folder.
-HOME="$T" timeout 150 node "$MB_SOURCE_DIR/web/test_report.mjs" "$T/page" || fail "report.html failed in Chromium"
+for page in page glb; do
+    HOME="$T" timeout 80 node "$MB_SOURCE_DIR/web/test_report.mjs" "$T/$page" || fail "$page/report.html failed in Chromium"
+done

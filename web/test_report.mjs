@@ -93,6 +93,10 @@ async function exercise(browser, url, label, offline) {
   const back = await canvas.screenshot();
   const again = await pixelStats(page, [full, back]);
   check(again.meanAbsDiff < 0.5, `${label}: back to full material gives the first picture again (mean |difference| ${again.meanAbsDiff.toFixed(3)})`);
+  for (const other of ['roughness', 'metallic']) {
+    await page.click(`#modes button[data-mode="${other}"]`);
+    check(await page.evaluate(() => window.mbView.mode) === other, `${label}: the ${other} only toggle switches the view`);
+  }
   if (offline) check(outside.length === 0, `${label}: nothing requested from outside (${outside.length}: ${outside.slice(0, 3).join(' ')})`);
   check(errors.length === 0, `${label}: no console errors (${errors.length}${errors.length ? ': ' + errors.slice(0, 3).join(' | ') : ''})`);
   await context.close();
