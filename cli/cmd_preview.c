@@ -118,25 +118,15 @@ int mb_cmd_preview(int argc, char **argv)
     }
     if (code >= 0)
         return code;
-    if (argc - optind != 1)
-        return mb_cli_usage_error(cmd, "needs one output folder of 'maskbake bake' (%d arguments given)",
-                                  argc - optind);
-    const char *dir = argv[optind];
+    const char *dir = NULL;
+    if ((code = mb_preview_folder_operand(cmd, argc, argv, optind, low, &dir)) != 0)
+        return code;
     mb_error err = {{0}};
-    struct stat st;
-    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        mb_error_set(&err, MB_ERR_INPUT, "%s: %s", dir, errno == ENOENT ? "no such folder" : "not a folder");
-        return mb_cli_fail(cmd, MB_ERR_INPUT, &err);
-    }
     for (int i = 0; i < diff_count; ++i)
         if (!mb_cli_is_file(diffs[i])) {
             mb_error_set(&err, MB_ERR_INPUT, "%s: no such image (--diff)", diffs[i]);
             return mb_cli_fail(cmd, MB_ERR_INPUT, &err);
         }
-    if (low && !mb_cli_is_file(low)) {
-        mb_error_set(&err, MB_ERR_INPUT, "%s: no such mesh (--low)", low);
-        return mb_cli_fail(cmd, MB_ERR_INPUT, &err);
-    }
 
     mb_preview_sheet *sheet = malloc(sizeof *sheet);
     char written[PATH_MAX];

@@ -72,20 +72,10 @@ int mb_cmd_report(int argc, char **argv)
     }
     if (code >= 0)
         return code;
-    if (argc - optind != 1)
-        return mb_cli_usage_error(cmd, "needs one output folder of 'maskbake bake' (%d arguments given)",
-                                  argc - optind);
-    const char *dir = argv[optind];
+    const char *dir = NULL;
+    if ((code = mb_preview_folder_operand(cmd, argc, argv, optind, low, &dir)) != 0)
+        return code;
     mb_error err = {{0}};
-    struct stat st;
-    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        mb_error_set(&err, MB_ERR_INPUT, "%s: %s", dir, errno == ENOENT ? "no such folder" : "not a folder");
-        return mb_cli_fail(cmd, MB_ERR_INPUT, &err);
-    }
-    if (low && !mb_cli_is_file(low)) {
-        mb_error_set(&err, MB_ERR_INPUT, "%s: no such mesh (--low)", low);
-        return mb_cli_fail(cmd, MB_ERR_INPUT, &err);
-    }
     char out_default[PATH_MAX], report_path[PATH_MAX], sheet_path[PATH_MAX];
     if (snprintf(out_default, sizeof out_default, "%s/report.html", dir) >= (int)sizeof out_default ||
         snprintf(report_path, sizeof report_path, "%s/report.json", dir) >= (int)sizeof report_path) {

@@ -7,6 +7,7 @@
 #include "cli/output_guard.h"
 #include "pack/image_oiio.h"
 
+#include <errno.h>
 #include <jansson.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -216,4 +217,22 @@ mb_result mb_preview_folder(const char *dir, const mb_preview_folder_options *op
     json_decref(root);
     free(v);
     return r;
+}
+
+int mb_preview_folder_operand(const char *command, int argc, char **argv, int optind, const char *low,
+                              const char **dir)
+{
+    if (argc - optind != 1)
+        return mb_cli_usage_error(command, "needs one output folder of 'maskbake bake' (%d arguments given)",
+                                  argc - optind);
+    *dir = argv[optind];
+    mb_error err = {{0}};
+    struct stat st;
+    if (stat(*dir, &st) != 0 || !S_ISDIR(st.st_mode))
+        mb_error_set(&err, MB_ERR_INPUT, "%s: %s", *dir, errno == ENOENT ? "no such folder" : "not a folder");
+    else if (low && !mb_cli_is_file(low))
+        mb_error_set(&err, MB_ERR_INPUT, "%s: no such mesh (--low)", low);
+    else
+        return 0;
+    return mb_cli_fail(command, MB_ERR_INPUT, &err);
 }

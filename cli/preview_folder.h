@@ -23,6 +23,12 @@ typedef struct mb_preview_folder_options {
     const char *command;          /* names the command in warnings ("preview", "bake") */
 } mb_preview_folder_options;
 
+/* The operand of `maskbake preview` and `maskbake report`: exactly one argument after optind,
+ * an existing folder, and low (--low, may be NULL) an existing file. Returns 0 with *dir set,
+ * else prints the one-line error and returns the exit code (2 usage, 3 input). */
+int mb_preview_folder_operand(const char *command, int argc, char **argv, int optind, const char *low,
+                              const char **dir);
+
 /* Reads DIR/report.json, draws the sheet of the images it lists (found in DIR by name; listed
  * but missing ones are warned about and left out) and writes it (mb_preview_write). The output
  * never lands on a file it reads. out_path (PATH_MAX, may be NULL) receives the sheet's path,

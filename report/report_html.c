@@ -392,22 +392,18 @@ static void passes_table(FILE *f, json_t *rep)
 /* Every key of an object as rows, nested objects and arrays with dotted keys. */
 static void settings_rows(FILE *f, const char *prefix, json_t *v)
 {
-    if (json_is_object(v)) {
-        const char *k;
-        json_t *item;
-        json_object_foreach(v, k, item) {
+    if (json_is_object(v) || json_is_array(v)) {
+        void *it = json_object_iter(v); /* NULL for an array */
+        for (size_t i = 0; json_is_array(v) ? i < json_array_size(v) : it != NULL; ++i) {
             char key[256];
-            snprintf(key, sizeof key, "%s.%s", prefix, k);
-            settings_rows(f, key, item);
-        }
-        return;
-    }
-    if (json_is_array(v)) {
-        size_t i;
-        json_t *item;
-        json_array_foreach(v, i, item) {
-            char key[256];
-            snprintf(key, sizeof key, "%s.%zu", prefix, i);
+            json_t *item = json_array_get(v, i);
+            if (it) {
+                snprintf(key, sizeof key, "%s.%s", prefix, json_object_iter_key(it));
+                item = json_object_iter_value(it);
+                it = json_object_iter_next(v, it);
+            } else {
+                snprintf(key, sizeof key, "%s.%zu", prefix, i);
+            }
             settings_rows(f, key, item);
         }
         return;
