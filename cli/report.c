@@ -181,10 +181,10 @@ static int section_passes(json_t *root, const mb_report *r)
             !set(o, "seconds", json_real(p->seconds)))
             return 0;
         for (int k = 0; r->plan && k < r->plan->pass_count; ++k) {
-            json_t *needed = json_array();
-            char text[2048];
             if (strcmp(r->plan->passes[k].name, p->name))
                 continue;
+            json_t *needed = json_array();
+            char text[2048];
             mb_report_slots_reading(r->images, r->image_count, r->channels, r->plan->passes[k].needed_by, text,
                                     sizeof text, needed);
             if (!set(o, "needed_by", needed))
