@@ -5,7 +5,7 @@
 //
 // Modes: "full" (the glTF's own PBR material), "ao", "roughness", "metallic" (one channel of
 // the map that carries it, as grey; the material's factor where it has no map). The page's
-// state is on window.mbView for tests: {mode, ready, error, setMode(name)}.
+// state is on window.mbView for tests: {mode, ready, model, error, setMode(name)}.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
@@ -80,7 +80,12 @@ function start() {
   const names = Object.keys(files);
   const modelName = names.find((n) => /\.(gltf|glb)$/.test(n));
   for (const b of document.querySelectorAll('#modes button')) b.disabled = !modelName;
-  if (!modelName) return;
+  if (!modelName) { // a bake without the gltf output: the page says so, and there is nothing to wait for
+    view.ready = true;
+    view.model = false;
+    return;
+  }
+  view.model = true;
 
   const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
   renderer.setPixelRatio(1);
