@@ -17,7 +17,7 @@
 
 static const char *const cmd = "preview";
 
-#define MAX_DIFFS 16
+#define MAX_DIFFS MB_PREVIEW_FOLDER_MAX_DIFFS
 
 static void print_help(void)
 {

@@ -3,7 +3,6 @@
 #include "cli/preview_folder.h"
 
 #include "cli/cli.h"
-
 #include "cli/output_guard.h"
 #include "pack/image_oiio.h"
 
@@ -14,7 +13,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#define MAX_INPUTS (MB_PREVIEW_MAX_IMAGES + 16 + 2)
+#define MAX_INPUTS (MB_PREVIEW_MAX_IMAGES + MB_PREVIEW_FOLDER_MAX_DIFFS + 2)
 
 /* What DIR's report.json says, as paths and labels for mb_preview_write. */
 typedef struct report_view {
@@ -34,7 +33,6 @@ static const char *base_name(const char *path)
     const char *slash = strrchr(path, '/');
     return slash ? slash + 1 : path;
 }
-
 
 /* The note of one channel: a constant, or the source's text unless it only repeats the
  * channel's own name (mask.png G baked from "ao"). */
@@ -165,8 +163,8 @@ mb_result mb_preview_folder(const char *dir, const mb_preview_folder_options *op
     static const mb_preview_folder_options defaults;
     const mb_preview_folder_options *o = opts ? opts : &defaults;
     const char *cmd = o->command ? o->command : "preview";
-    if (o->diff_count < 0 || o->diff_count > 16)
-        return mb_error_set(err, MB_ERR_USAGE, "preview: at most 16 difference images");
+    if (o->diff_count < 0 || o->diff_count > MB_PREVIEW_FOLDER_MAX_DIFFS)
+        return mb_error_set(err, MB_ERR_USAGE, "preview: at most %d difference images", MB_PREVIEW_FOLDER_MAX_DIFFS);
     report_view *v = calloc(1, sizeof *v);
     json_t *root = NULL;
     char out_default[PATH_MAX], report_path[PATH_MAX];
@@ -219,13 +217,13 @@ mb_result mb_preview_folder(const char *dir, const mb_preview_folder_options *op
     return r;
 }
 
-int mb_preview_folder_operand(const char *command, int argc, char **argv, int optind, const char *low,
+int mb_preview_folder_operand(const char *command, int argc, char **argv, int first, const char *low,
                               const char **dir)
 {
-    if (argc - optind != 1)
+    if (argc - first != 1)
         return mb_cli_usage_error(command, "needs one output folder of 'maskbake bake' (%d arguments given)",
-                                  argc - optind);
-    *dir = argv[optind];
+                                  argc - first);
+    *dir = argv[first];
     mb_error err = {{0}};
     struct stat st;
     if (stat(*dir, &st) != 0 || !S_ISDIR(st.st_mode))

@@ -8,6 +8,8 @@
 
 #include <limits.h>
 
+#define MB_PREVIEW_FOLDER_MAX_DIFFS 16
+
 typedef struct mb_preview_folder_options {
     const char *out;              /* the sheet; NULL: DIR/preview.png */
     const char *title_dir;        /* the folder named in the sheet's title; NULL: DIR */
@@ -15,7 +17,7 @@ typedef struct mb_preview_folder_options {
     const mb_mesh *low_mesh;      /* the low poly whose UV edges are drawn, or NULL ... */
     const char *low;              /* ... this mesh, or NULL: report.json's inputs.low when it exists,
                                      else DIR/model.gltf or .glb, else no wireframe (warned) */
-    const char *const *diffs;     /* compare difference images */
+    const char *const *diffs;     /* compare difference images, at most MB_PREVIEW_FOLDER_MAX_DIFFS */
     int diff_count;
     const mb_preview_plane *planes; /* in-memory coverage, misses, heat maps (a bake's result) */
     int plane_count;
@@ -23,10 +25,10 @@ typedef struct mb_preview_folder_options {
     const char *command;          /* names the command in warnings ("preview", "bake") */
 } mb_preview_folder_options;
 
-/* The operand of `maskbake preview` and `maskbake report`: exactly one argument after optind,
+/* The operand of `maskbake preview` and `maskbake report`: exactly one argument from first on,
  * an existing folder, and low (--low, may be NULL) an existing file. Returns 0 with *dir set,
  * else prints the one-line error and returns the exit code (2 usage, 3 input). */
-int mb_preview_folder_operand(const char *command, int argc, char **argv, int optind, const char *low,
+int mb_preview_folder_operand(const char *command, int argc, char **argv, int first, const char *low,
                               const char **dir);
 
 /* Reads DIR/report.json, draws the sheet of the images it lists (found in DIR by name; listed

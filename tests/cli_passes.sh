@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# cli_passes.sh - report.json's `passes`: one entry per pass that ran, with rays, texels and
-# seconds, whose rays add up to the `rays` section; a bake with nothing to bake lists none.
+# cli_passes.sh - report.json's `passes`: one entry per pass that ran, with rays, texels,
+# seconds and the output channels that needed it, whose rays add up to the `rays` section; a bake with nothing to bake lists none.
 set -euo pipefail
 : "${MASKBAKE:?}" "${MB_FIXTURES_BIN:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
 source "$MB_SOURCE_DIR/tests/lib.sh"
@@ -15,10 +15,13 @@ r = json.load(open(sys.argv[1]))
 p = r["passes"]
 assert [x["name"] for x in p] == ["projection", "ao", "normal"], p  # mask, orm, normal.png
 for x in p:
-    assert set(x) == {"name", "rays", "texels", "seconds"}, x
+    assert set(x) == {"name", "rays", "texels", "seconds", "needed_by"}, x
     assert x["texels"] == 256 and x["seconds"] >= 0, x
 assert p[0]["rays"] == r["rays"]["projection"] == 2 * 256, (p, r["rays"])
 assert p[1]["rays"] == r["rays"]["ao"] == 4 * 256, (p, r["rays"])
+# The output channels that needed each pass, as maskbake plan names them.
+assert [x["needed_by"] for x in p] == [["mask.png:G", "orm.png:R", "normal.png:RGB"], ["mask.png:G", "orm.png:R"],
+                                       ["normal.png:RGB"]], p
 PY
 
 expect 0 "$MASKBAKE" bake --low "$T/plane/low.obj" --high "$T/plane/high.ply" --out "$T/c" \
