@@ -4,18 +4,25 @@
 #define _XOPEN_SOURCE 700
 #include "report/report_html.h"
 
+#include "pack/image_oiio.h"
+
 #include <errno.h>
 #include <jansson.h>
 #include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 /* web/report.js bundled by esbuild into one IIFE at build time (CMake writes this array). */
 extern const unsigned char mb_report_bundle_js[];
 extern const size_t mb_report_bundle_js_size;
 
 #define MAX_EMBEDDED 40
+
+/* The 3D view gets maps of at most this side: a 4096^2 map's PNG in base64 would make a page of
+ * tens of megabytes that the browser decodes at full size, for a view a few hundred pixels wide. */
+#define VIEW_MAX_SIDE 2048
 
 static const char *base_name(const char *path)
 {
@@ -199,6 +206,38 @@ static void embedded_free(embedded *e)
         free(e->data[i]);
 }
 
+/* A PNG map larger than VIEW_MAX_SIDE, resampled to fit it (aspect kept; OIIO's lanczos3,
+ * clamped) and encoded as an 8-bit PNG through a scratch file in scratch_dir that is removed
+ * again; *data stays NULL for any other file (embedded as it is). */
+static mb_result view_size_copy(const char *path, const char *name, const char *scratch_dir, unsigned char **data,
+                                size_t *size, mb_error *err)
+{
+    *data = NULL;
+    const char *dot = strrchr(name, '.');
+    int w, h, c;
+    if (!dot || strcmp(dot, ".png") || mb_image_info(path, &w, &h, &c, NULL, err) != MB_OK ||
+        (w <= VIEW_MAX_SIDE && h <= VIEW_MAX_SIDE))
+        return MB_OK; /* an unreadable header is left to the browser, which shows what it can */
+    int fw, fh;
+    mb_preview_fit(w, h, VIEW_MAX_SIDE, VIEW_MAX_SIDE, &fw, &fh);
+    mb_image small = {0};
+    mb_result r = mb_image_read_fit(path, fw, fh, MB_RESAMPLE_DEFAULT, &small, err);
+    char scratch[PATH_MAX];
+    if (r == MB_OK && snprintf(scratch, sizeof scratch, "%s/.maskbake-view-%ld-%s", scratch_dir, (long)getpid(),
+                               name) >= (int)sizeof scratch)
+        r = mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", scratch_dir);
+    if (r == MB_OK) {
+        for (size_t i = 0, n = (size_t)fw * (size_t)fh * (size_t)small.channels; i < n; ++i)
+            small.pixels[i] = small.pixels[i] < 0.0f ? 0.0f : small.pixels[i] > 1.0f ? 1.0f : small.pixels[i];
+        const mb_image_write_options wo = {MB_FORMAT_U8, 1, 0};
+        if ((r = mb_image_write(scratch, &small, &wo, err)) == MB_OK)
+            r = read_whole(scratch, data, size, err);
+        remove(scratch);
+    }
+    mb_image_free(&small);
+    return r;
+}
+
 static mb_result embed_file(embedded *e, const char *dir, const char *name, mb_error *err)
 {
     for (int i = 0; i < e->count; ++i)
@@ -210,7 +249,9 @@ static mb_result embed_file(embedded *e, const char *dir, const char *name, mb_e
     if (snprintf(path, sizeof path, "%s/%s", dir, name) >= (int)sizeof path)
         return mb_error_set(err, MB_ERR_INPUT, "%s: path too long", dir);
     snprintf(e->names[e->count], sizeof e->names[0], "%s", name);
-    mb_result r = read_whole(path, &e->data[e->count], &e->size[e->count], err);
+    mb_result r = view_size_copy(path, name, dir, &e->data[e->count], &e->size[e->count], err);
+    if (r == MB_OK && !e->data[e->count])
+        r = read_whole(path, &e->data[e->count], &e->size[e->count], err);
     if (r == MB_OK)
         ++e->count;
     return r;

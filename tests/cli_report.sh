@@ -7,7 +7,8 @@
 #   - the sheet and page are listed in report.json, which stays the newest file, so a re-bake
 #     needs no --force, also after `maskbake preview` / `maskbake report` redrew them;
 #   - report.html inlines everything (no URL it would fetch), its figures carry report.json's
-#     values; a user's report.html is never replaced without --force;
+#     values, maps above 2048 a side reach its 3D view downsampled; a user's report.html is
+#     never replaced without --force;
 #   - `maskbake batch` writes index.html linking each job's report.html with its status.
 set -euo pipefail
 : "${MASKBAKE:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
@@ -92,6 +93,18 @@ assert not re.search(r"\bfetch\(\s*['\"]https?:", text)
 PY
 size=$(stat -c %s page/report.html)
 echo "report.html of a 96x96 demo bake: $size bytes"
+
+# Maps above 2048 a side reach the 3D view downsampled to fit 2048 (constant sources: no rays).
+expect 0 "$MASKBAKE" bake --low "$D/low.obj" --out wide --size 2100x1000 --ao 1 --metallic 0 --smoothness 0.5 \
+    --outputs mask,orm,gltf --report-html --quiet
+python3 - wide/report.html <<'PY' || fail "a 2100-wide orm.png was not embedded at 2048 x 975"
+import base64, json, re, struct, sys
+text = open(sys.argv[1]).read()
+files = json.loads(re.search(r'<script type="application/json" id="mb-files">(.*?)</script>', text, re.S).group(1))
+png = base64.b64decode(files["orm.png"]["data"])
+assert png[:8] == b"\x89PNG\r\n\x1a\n" and struct.unpack(">II", png[16:24]) == (2048, 975), png[:24]
+PY
+[ "$(find wide -name '.maskbake-*' | wc -l)" -eq 0 ] || fail "the downsampled copy's scratch file was left behind"
 
 # maskbake report DIR: the page for an existing folder; run twice (its own page is replaced);
 # a page that is not maskbake's is kept without --force.
