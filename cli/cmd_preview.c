@@ -81,37 +81,31 @@ static void print_json(const char *path, const mb_preview_sheet *sh)
     json_decref(root);
 }
 
-enum { OPT_OUT = 256, OPT_TILE, OPT_DIFF, OPT_LOW, OPT_FORCE, OPT_JSON };
+enum { OPT_DIFF = MB_PREVIEW_FLAG_OWN, OPT_JSON };
 
 int mb_cmd_preview(int argc, char **argv)
 {
     static const struct option long_options[] = {
-        {"out", required_argument, NULL, OPT_OUT},   {"tile", required_argument, NULL, OPT_TILE},
-        {"diff", required_argument, NULL, OPT_DIFF}, {"low", required_argument, NULL, OPT_LOW},
-        {"force", no_argument, NULL, OPT_FORCE},     {"json", no_argument, NULL, OPT_JSON},
-        {"help", no_argument, NULL, 'h'},            {NULL, 0, NULL, 0},
+        {"out", required_argument, NULL, MB_PREVIEW_FLAG_OUT},  {"tile", required_argument, NULL, MB_PREVIEW_FLAG_TILE},
+        {"diff", required_argument, NULL, OPT_DIFF},            {"low", required_argument, NULL, MB_PREVIEW_FLAG_LOW},
+        {"force", no_argument, NULL, MB_PREVIEW_FLAG_FORCE},    {"json", no_argument, NULL, OPT_JSON},
+        {"help", no_argument, NULL, 'h'},                       {NULL, 0, NULL, 0},
     };
-    const char *out = NULL, *low = NULL, *diffs[MAX_DIFFS];
-    int diff_count = 0, force = 0, json = 0, code = -1, c;
-    long tile = MB_PREVIEW_DEFAULT_TILE;
+    mb_preview_folder_flags fl = {NULL, NULL, MB_PREVIEW_DEFAULT_TILE, 0};
+    const char *diffs[MAX_DIFFS];
+    int diff_count = 0, json = 0, code = -1, c;
     optind = 1;
     opterr = 0;
     while (code < 0 && (c = getopt_long(argc, argv, ":h", long_options, NULL)) != -1) {
+        if (mb_preview_folder_flag(cmd, c, optarg, &fl, &code))
+            continue;
         switch (c) {
-        case OPT_OUT: out = optarg; break;
-        case OPT_TILE:
-            if (!mb_cli_parse_int(optarg, MB_PREVIEW_MIN_TILE, MB_PREVIEW_MAX_TILE, &tile))
-                code = mb_cli_usage_error(cmd, "--tile: '%s' is not a whole number in %d..%d", optarg,
-                                          MB_PREVIEW_MIN_TILE, MB_PREVIEW_MAX_TILE);
-            break;
         case OPT_DIFF:
             if (diff_count == MAX_DIFFS)
                 code = mb_cli_usage_error(cmd, "--diff: at most %d difference images", MAX_DIFFS);
             else
                 diffs[diff_count++] = optarg;
             break;
-        case OPT_LOW: low = optarg; break;
-        case OPT_FORCE: force = 1; break;
         case OPT_JSON: json = 1; break;
         default: code = mb_cli_option_default(cmd, c, argv, print_help); break;
         }
@@ -119,7 +113,7 @@ int mb_cmd_preview(int argc, char **argv)
     if (code >= 0)
         return code;
     const char *dir = NULL;
-    if ((code = mb_preview_folder_operand(cmd, argc, argv, optind, low, &dir)) != 0)
+    if ((code = mb_preview_folder_operand(cmd, argc, argv, optind, fl.low, &dir)) != 0)
         return code;
     mb_error err = {{0}};
     for (int i = 0; i < diff_count; ++i)
@@ -133,12 +127,12 @@ int mb_cmd_preview(int argc, char **argv)
     mb_result r = sheet ? MB_OK : mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
     if (r == MB_OK) {
         mb_preview_folder_options po = {0};
-        po.out = out;
-        po.tile = (int)tile;
-        po.low = low;
+        po.out = fl.out;
+        po.tile = (int)fl.tile;
+        po.low = fl.low;
         po.diffs = diffs;
         po.diff_count = diff_count;
-        po.force = force;
+        po.force = fl.force;
         po.command = cmd;
         r = mb_preview_folder(dir, &po, written, sheet, &err);
     }

@@ -9,6 +9,7 @@
 
 #include <errno.h>
 #include <getopt.h>
+#include <jansson.h>
 #include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,6 +17,8 @@
 #include <sys/stat.h>
 
 static const char *const cmd = "report";
+
+#define MAX_LISTED 64 /* report.json outputs protected from --out */
 
 static void print_help(void)
 {
@@ -43,37 +46,24 @@ static void print_help(void)
         MB_PREVIEW_MIN_TILE, MB_PREVIEW_MAX_TILE, MB_PREVIEW_DEFAULT_TILE);
 }
 
-enum { OPT_OUT = 256, OPT_TILE, OPT_LOW, OPT_FORCE };
-
 int mb_cmd_report(int argc, char **argv)
 {
     static const struct option long_options[] = {
-        {"out", required_argument, NULL, OPT_OUT}, {"tile", required_argument, NULL, OPT_TILE},
-        {"low", required_argument, NULL, OPT_LOW}, {"force", no_argument, NULL, OPT_FORCE},
-        {"help", no_argument, NULL, 'h'},          {NULL, 0, NULL, 0},
+        {"out", required_argument, NULL, MB_PREVIEW_FLAG_OUT},  {"tile", required_argument, NULL, MB_PREVIEW_FLAG_TILE},
+        {"low", required_argument, NULL, MB_PREVIEW_FLAG_LOW},  {"force", no_argument, NULL, MB_PREVIEW_FLAG_FORCE},
+        {"help", no_argument, NULL, 'h'},                       {NULL, 0, NULL, 0},
     };
-    const char *out = NULL, *low = NULL;
-    int force = 0, code = -1, c;
-    long tile = MB_PREVIEW_DEFAULT_TILE;
+    mb_preview_folder_flags fl = {NULL, NULL, MB_PREVIEW_DEFAULT_TILE, 0};
+    int code = -1, c;
     optind = 1;
     opterr = 0;
-    while (code < 0 && (c = getopt_long(argc, argv, ":h", long_options, NULL)) != -1) {
-        switch (c) {
-        case OPT_OUT: out = optarg; break;
-        case OPT_TILE:
-            if (!mb_cli_parse_int(optarg, MB_PREVIEW_MIN_TILE, MB_PREVIEW_MAX_TILE, &tile))
-                code = mb_cli_usage_error(cmd, "--tile: '%s' is not a whole number in %d..%d", optarg,
-                                          MB_PREVIEW_MIN_TILE, MB_PREVIEW_MAX_TILE);
-            break;
-        case OPT_LOW: low = optarg; break;
-        case OPT_FORCE: force = 1; break;
-        default: code = mb_cli_option_default(cmd, c, argv, print_help); break;
-        }
-    }
+    while (code < 0 && (c = getopt_long(argc, argv, ":h", long_options, NULL)) != -1)
+        if (!mb_preview_folder_flag(cmd, c, optarg, &fl, &code))
+            code = mb_cli_option_default(cmd, c, argv, print_help);
     if (code >= 0)
         return code;
     const char *dir = NULL;
-    if ((code = mb_preview_folder_operand(cmd, argc, argv, optind, low, &dir)) != 0)
+    if ((code = mb_preview_folder_operand(cmd, argc, argv, optind, fl.low, &dir)) != 0)
         return code;
     mb_error err = {{0}};
     char out_default[PATH_MAX], report_path[PATH_MAX], sheet_path[PATH_MAX];
@@ -82,18 +72,40 @@ int mb_cmd_report(int argc, char **argv)
         mb_error_set(&err, MB_ERR_USAGE, "%s: path too long", dir);
         return mb_cli_fail(cmd, MB_ERR_USAGE, &err);
     }
-    out = out ? out : out_default;
-    /* The page reads the report, the model, its files and the sheet: never over one of them. */
-    const char *inputs[] = {report_path, low};
-    mb_result r = mb_output_guard_check(inputs, 2, &out, 1, force || mb_html_is_maskbake_page(out), &err);
+    const char *out = fl.out ? fl.out : out_default;
+    /* The page reads the report, the files it lists (the maps, the model and its buffer) and the
+     * sheet: never over one of them. The report's own page is the one file it may replace. */
+    char (*listed)[PATH_MAX] = calloc(MAX_LISTED, sizeof *listed);
+    const char *inputs[MAX_LISTED + 3];
+    size_t n = 0;
+    json_t *report = json_load_file(report_path, 0, NULL);
+    size_t k;
+    json_t *item;
+    json_array_foreach(json_object_get(report, "outputs"), k, item) {
+        const char *name = json_string_value(item) ? strrchr(json_string_value(item), '/') : NULL;
+        name = name ? name + 1 : json_string_value(item);
+        if (listed && name && n < MAX_LISTED && strcmp(name, "report.html") &&
+            snprintf(listed[n], PATH_MAX, "%s/%s", dir, name) < PATH_MAX) {
+            inputs[n] = listed[n];
+            ++n;
+        }
+    }
+    json_decref(report);
+    inputs[n++] = report_path;
+    inputs[n++] = fl.low;
+    snprintf(sheet_path, sizeof sheet_path, "%s/preview.png", dir);
+    inputs[n++] = sheet_path;
+    mb_result r = listed ? mb_output_guard_check(inputs, n, &out, 1, fl.force || mb_html_is_maskbake_page(out), &err)
+                         : mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
+    free(listed);
     mb_preview_sheet *sheet = r == MB_OK ? malloc(sizeof *sheet) : NULL;
     if (r == MB_OK && !sheet)
         r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
     if (r == MB_OK) {
         mb_preview_folder_options po = {0};
-        po.tile = (int)tile;
-        po.low = low;
-        po.force = force;
+        po.tile = (int)fl.tile;
+        po.low = fl.low;
+        po.force = fl.force;
         po.command = cmd;
         r = mb_preview_folder(dir, &po, sheet_path, sheet, &err);
     }

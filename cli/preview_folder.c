@@ -234,3 +234,18 @@ int mb_preview_folder_operand(const char *command, int argc, char **argv, int fi
         return 0;
     return mb_cli_fail(command, MB_ERR_INPUT, &err);
 }
+
+int mb_preview_folder_flag(const char *command, int c, const char *arg, mb_preview_folder_flags *flags, int *code)
+{
+    switch (c) {
+    case MB_PREVIEW_FLAG_OUT: flags->out = arg; return 1;
+    case MB_PREVIEW_FLAG_LOW: flags->low = arg; return 1;
+    case MB_PREVIEW_FLAG_FORCE: flags->force = 1; return 1;
+    case MB_PREVIEW_FLAG_TILE:
+        if (!mb_cli_parse_int(arg, MB_PREVIEW_MIN_TILE, MB_PREVIEW_MAX_TILE, &flags->tile))
+            *code = mb_cli_usage_error(command, "--tile: '%s' is not a whole number in %d..%d", arg,
+                                       MB_PREVIEW_MIN_TILE, MB_PREVIEW_MAX_TILE);
+        return 1;
+    default: return 0;
+    }
+}

@@ -151,7 +151,7 @@ static const char *mime_of(const char *name)
 }
 
 /* The relative URIs a glTF's JSON references (buffers, images), percent-decoded, that name a
- * file beside it; data: and scheme URIs are skipped. names receive base names (64 each). */
+ * file beside it (data: and other scheme URIs, and paths into other folders, are skipped). */
 static int referenced_files(json_t *gltf, char names[][NAME_MAX + 1], int max)
 {
     int n = 0;

@@ -115,6 +115,8 @@ echo "<html>mine</html>" >exr/mine.html
 expect 4 "$MASKBAKE" report exr --out exr/mine.html
 grep -q mine exr/mine.html || fail "maskbake report replaced a user's page"
 expect 2 "$MASKBAKE" report exr --out exr/report.json
+expect 2 "$MASKBAKE" report exr --out exr/orm.png
+expect 2 "$MASKBAKE" report exr --out exr/preview.png
 expect 3 "$MASKBAKE" report "$T/nothing-here"
 expect 0 "$MASKBAKE" "${bake[@]}" --out exr --report-html --channels-exr
 
