@@ -47,6 +47,7 @@ typedef struct bake_args {
     mb_normal_convention normal_convention;
     int channels_exr, glb, quiet, no_dither, depth, json, force;
     int skip_unchanged;             /* --skip-unchanged: a matching DIR/stamp.json means nothing to do */
+    int preview, report_html;       /* --preview: preview.png; --report-html: report.html (and preview.png) */
     mb_progress_mode progress;
 
     mb_channel_sources channels;

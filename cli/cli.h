@@ -15,6 +15,7 @@ int mb_cmd_batch(int argc, char **argv);
 int mb_cmd_plan(int argc, char **argv);
 int mb_cmd_preview(int argc, char **argv);
 int mb_cmd_merge(int argc, char **argv);
+int mb_cmd_report(int argc, char **argv);
 
 /* Prints "maskbake <command>: <message>" on stderr and returns the exit code for r. */
 int mb_cli_fail(const char *command, mb_result r, const mb_error *err);
@@ -44,5 +45,14 @@ int mb_cli_option_default(const char *command, int c, char **argv, void (*print_
 /* Parses a whole decimal number / real number; returns 0 on junk, trailing text or overflow. */
 int mb_cli_parse_int(const char *text, long min, long max, long *out);
 int mb_cli_parse_double(const char *text, double *out);
+
+/* Writes index.html next to the batch summary at summary_path (report/batch_index.c): each job
+ * with its status, seconds, compare result and a link to its report.html. An index.html there
+ * that maskbake did not write is left alone. Returns 0, or prints the one-line error and
+ * returns 4. */
+int mb_batch_index_write(const char *summary_path);
+
+/* 1 when path names an existing regular file (symlinks followed). */
+int mb_cli_is_file(const char *path);
 
 #endif

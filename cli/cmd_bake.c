@@ -8,10 +8,14 @@
 #include "cli/cli.h"
 #include "cli/output_guard.h"
 #include "cli/progress.h"
+#include "cli/preview_folder.h"
+#include "pack/image_oiio.h"
 #include "cli/report.h"
 #include "cli/stamp.h"
+#include "report/report_html.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
@@ -28,7 +32,7 @@
 /* The files of a run besides its images. Each texture set has its own EXR masks; the model
  * and the report are the run's. */
 enum { FILE_COVERAGE_EXR, FILE_MISS_EXR, FILE_AO_RAYS_EXR, FILE_AO_ERROR_EXR, FILE_MODEL, FILE_MODEL_BIN,
-       FILE_REPORT, FILE_FIXED };
+       FILE_PREVIEW, FILE_REPORT_HTML, FILE_REPORT, FILE_FIXED };
 #define FILE_SET_FIXED FILE_MODEL /* the fixed files before it are per texture set */
 
 /* One set of maps: the whole selection, or (--per-material) one material's triangles, whose
@@ -71,6 +75,12 @@ static int file_wanted(const run_files *f, int index)
     return slot < f->output_count || f->wanted[slot - f->output_count];
 }
 
+/* The final path of the run's own file id (id >= FILE_SET_FIXED). */
+static const char *run_file(const run_files *f, int id)
+{
+    return f->path[file_index(f, 0, f->output_count + id)];
+}
+
 static void free_files(run_files *f)
 {
     for (int i = 0; i < f->total; ++i) {
@@ -103,7 +113,8 @@ static char *stemmed_path(const char *dir, const char *name, const char *stem)
 static mb_result plan_files(const bake_args *a, texture_set *sets, int set_count, run_files *f, mb_error *err)
 {
     static const char *const names[FILE_FIXED] = {"coverage.exr", "miss.exr", "ao_rays.exr", "ao_error.exr",
-                                                  "model.gltf", "model.bin", "report.json"};
+                                                  "model.gltf", "model.bin", "preview.png", "report.html",
+                                                  "report.json"};
     memset(f, 0, sizeof *f);
     f->sets = sets;
     f->set_count = set_count;
@@ -114,6 +125,8 @@ static mb_result plan_files(const bake_args *a, texture_set *sets, int set_count
         a->channels_exr && (a->opts.signals & MB_SIGNAL_BIT(MB_SIG_AO)) && a->opts.ao_error > 0;
     f->wanted[FILE_MODEL] = a->want_gltf;
     f->wanted[FILE_MODEL_BIN] = a->want_gltf && !a->glb;
+    f->wanted[FILE_PREVIEW] = a->preview || a->report_html; /* the page shows the sheet */
+    f->wanted[FILE_REPORT_HTML] = a->report_html;
     f->wanted[FILE_REPORT] = 1;
     f->total = set_count * (a->output_count + FILE_SET_FIXED) + FILE_FIXED - FILE_SET_FIXED;
     f->path = calloc((size_t)f->total, sizeof *f->path);
@@ -280,7 +293,28 @@ static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_erro
     for (int i = 0; i < count; ++i)
         for (int k = 0; k < used[i]->image_count; ++k)
             inputs[n++] = used[i]->images[k].path;
-    mb_result r = mb_output_guard_check(inputs, n, f->all, (size_t)f->count, a->force, err);
+    /* A sheet or page that maskbake preview / maskbake report drew after the bake is newer than
+     * report.json, yet maskbake's own: its tag lets it be replaced. */
+    const char *looks[2];
+    int looks_force[2], look_count = 0;
+    if (f->wanted[FILE_PREVIEW]) {
+        looks_force[look_count] = mb_image_is_preview_sheet(run_file(f, FILE_PREVIEW));
+        looks[look_count++] = run_file(f, FILE_PREVIEW);
+    }
+    if (f->wanted[FILE_REPORT_HTML]) {
+        looks_force[look_count] = mb_html_is_maskbake_page(run_file(f, FILE_REPORT_HTML));
+        looks[look_count++] = run_file(f, FILE_REPORT_HTML);
+    }
+    const char **others = malloc((size_t)f->count * sizeof *others);
+    size_t other_count = 0;
+    for (int i = 0; others && i < f->count; ++i)
+        if (f->all[i] != run_file(f, FILE_PREVIEW) && f->all[i] != run_file(f, FILE_REPORT_HTML))
+            others[other_count++] = f->all[i];
+    mb_result r = others ? mb_output_guard_check(inputs, n, others, other_count, a->force, err)
+                         : mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the outputs");
+    for (int i = 0; r == MB_OK && i < look_count; ++i)
+        r = mb_output_guard_check(inputs, n, &looks[i], 1, a->force || looks_force[i], err);
+    free(others);
     free(inputs);
     return r;
 }
@@ -572,6 +606,43 @@ static mb_result write_set(const bake_args *a, const run_files *f, int k, const 
         ((r = write_exr(staged_fixed(f, k, FILE_AO_RAYS_EXR), res->ao_rays, NULL, w, h, err)) != MB_OK ||
          (r = write_exr(staged_fixed(f, k, FILE_AO_ERROR_EXR), res->ao_error, NULL, w, h, err)) != MB_OK))
         return r;
+    return r;
+}
+
+/* --preview and --report-html, drawn in the staging folder from the files just written there
+ * (report.json included), so they move into place with the rest or not at all. The coverage,
+ * misses and rays per texel come from the result when no EXR of them was written. */
+static mb_result write_looks(const bake_args *a, const run_files *f, const staging *s, const mb_mesh *low,
+                             const mb_bake_result *res, mb_error *err)
+{
+    if (!f->wanted[FILE_PREVIEW])
+        return MB_OK;
+    const int w = res->width, h = res->height;
+    mb_preview_plane planes[4];
+    int n = 0;
+    if (!a->channels_exr && f->set_count == 1) { /* several sets' planes are gone by now */
+        planes[n++] = (mb_preview_plane){"coverage.exr", w, h, NULL, res->coverage};
+        planes[n++] = (mb_preview_plane){"miss.exr", w, h, NULL, res->miss};
+        if (res->ao_rays)
+            planes[n++] = (mb_preview_plane){"ao_rays.exr", w, h, res->ao_rays, NULL};
+        if (res->ao_error)
+            planes[n++] = (mb_preview_plane){"ao_error.exr", w, h, res->ao_error, NULL};
+    }
+    mb_preview_folder_options po = {0};
+    po.out = staged_fixed(f, 0, FILE_PREVIEW);
+    po.title_dir = a->out.path;
+    po.low_mesh = low;
+    po.planes = planes;
+    po.plane_count = n;
+    po.command = CMD;
+    mb_preview_sheet *sheet = malloc(sizeof *sheet);
+    if (!sheet)
+        return mb_error_set(err, MB_ERR_NOMEM, "out of memory");
+    mb_result r = mb_preview_folder(s->dir, &po, NULL, sheet, err);
+    if (r == MB_OK && f->wanted[FILE_REPORT_HTML])
+        r = mb_report_html_write(s->dir, staged_fixed(f, 0, FILE_REPORT_HTML), staged_fixed(f, 0, FILE_PREVIEW),
+                                 sheet, err);
+    free(sheet);
     return r;
 }
 
@@ -1016,8 +1087,19 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     report.seconds_write = seconds_write;
     report.seconds_total = mb_seconds_now() - t_start;
     report.peak_rss_bytes = mb_peak_rss_bytes();
-    if ((r = mb_report_write(staged_fixed(&files, 0, FILE_REPORT), &report, &err)) != MB_OK ||
-        (a.stamp && (r = mb_stamp_stage(a.out.path, a.stamp, stamp_tmp, sizeof stamp_tmp, &err)) != MB_OK))
+    report.plan = &plan;
+    /* The sheet and page read report.json (the page shows its very figures, so their time is not
+     * in its seconds); it is then touched, so it stays the newest file, what makes the outputs
+     * the bake's own. */
+    const char *staged_report = staged_fixed(&files, 0, FILE_REPORT);
+    if ((r = mb_report_write(staged_report, &report, &err)) != MB_OK ||
+        (r = write_looks(&a, &files, &stage, &low, &res, &err)) != MB_OK)
+        goto done;
+    if (files.wanted[FILE_PREVIEW] && utimensat(AT_FDCWD, staged_report, NULL, 0) != 0) {
+        r = mb_error_set(&err, MB_ERR_OUTPUT, "%s: cannot touch: %s", run_file(&files, FILE_REPORT), strerror(errno));
+        goto done;
+    }
+    if (a.stamp && (r = mb_stamp_stage(a.out.path, a.stamp, stamp_tmp, sizeof stamp_tmp, &err)) != MB_OK)
         goto done;
     if (a.stamp)
         mb_stamp_remove(a.out.path); /* the old outputs' stamp goes before they do */

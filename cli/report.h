@@ -18,6 +18,7 @@ typedef struct mb_report_material {
     const char *const *outputs;     /* its files, output_count of them */
     int output_count;
 } mb_report_material;
+#include <jansson.h>
 
 typedef struct mb_report {
     const mb_bake_stats *stats;     /* resolved options and counts of the bake */
@@ -39,7 +40,13 @@ typedef struct mb_report {
     int material_count;
     double seconds_load, seconds_write, seconds_total;
     uint64_t peak_rss_bytes;
+    const mb_bake_plan *plan;       /* the passes' needed_by, or NULL: passes[].needed_by left out */
 } mb_report;
+
+/* "mask.png:G orm.png:R" into text (n bytes): every slot of the outputs whose source reads one
+ * of signals; each also appended to list (a JSON array, may be NULL). */
+void mb_report_slots_reading(const mb_output *outputs, int output_count, const mb_channel_sources *channels,
+                             uint32_t signals, char *text, size_t n, json_t *list);
 
 /* Writes the report as JSON to path, atomically (temporary name, then rename).
  * MB_ERR_OUTPUT when it cannot be written. */
