@@ -272,4 +272,17 @@ expect 0 "$MASKBAKE" bake --low "$T/strips.gltf" --out "$T/all" "${COMMON[@]}"
 grep -q "bake one set of maps per material with --per-material, or one material with --material NAME|INDEX" \
     "$T/err" || fail "the overlap warning lacks --per-material: $(cat "$T/err")"
 
+# --- The sheet and page are the run's: one of each, showing every set's maps.
+expect 0 "$MASKBAKE" bake --low "$T/strips.gltf" --out "$T/looks" --high "$HIGH" --size 48 --samples 16 \
+    --metallic 0 --per-material --report-html
+for f in preview.png report.html mask_left_side.png mask_a_b_1.png mask_A_b_2.png; do
+    [ -f "$T/looks/$f" ] || fail "--per-material --report-html: no $f"
+done
+for f in preview_left_side.png report_left_side.html; do
+    [ ! -e "$T/looks/$f" ] || fail "--per-material --report-html: a per-set $f"
+done
+for stem in left_side a_b_1 A_b_2; do
+    grep -q "mask_$stem.png" "$T/looks/report.html" || fail "report.html does not show mask_$stem.png"
+done
+
 echo "cli_permat: ok"
