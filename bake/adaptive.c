@@ -6,9 +6,10 @@
 #define MB_ADAPTIVE_MAX_SAMPLES (1u << 20)
 /* Student's t, 97.5% quantile, MB_ADAPTIVE_BLOCKS - 1 = 7 degrees of freedom. */
 #define T_QUANTILE_7 2.364624
-/* ln(20): the 95% one-sided bound on an unseen occluder's share after T agreeing rays is
- * ln(20) / T. */
+/* ln(20): the 95% one-sided bound on an unseen occluder's share after T rays is ln(20) / T. */
 #define LN_20 2.995732
+/* 8^(-1/4): the block spread of a net over-states its error by B^(1/4) (adaptive.h). */
+#define NET_SPREAD_SCALE 0.594604
 
 static int is_power_of_two(uint32_t x) { return x && !(x & (x - 1)); }
 
@@ -31,6 +32,8 @@ mb_result mb_adaptive_init(mb_adaptive *a, double target, int samples_min, int s
     a->target = target;
     a->samples_min = (uint32_t)lo;
     a->samples_max = (uint32_t)hi;
+    a->spread_scale = sampler == MB_SAMPLER_SOBOL ? NET_SPREAD_SCALE : 1.0;
+    a->agree_bound = sampler == MB_SAMPLER_SOBOL ? 1.0 : LN_20;
     return MB_OK;
 }
 
@@ -56,21 +59,22 @@ int mb_adaptive_next_run(const mb_adaptive *a, const mb_adaptive_state *s, uint3
     return 1;
 }
 
-double mb_adaptive_half_width(const uint32_t *block_open, uint32_t blocks, uint32_t rays)
+double mb_adaptive_half_width(const mb_adaptive *a, const uint32_t *block_open, uint32_t blocks, uint32_t rays)
 {
     if (!rays || blocks < 2)
         return 1.0;
-    const double per_block = (double)rays / blocks;
-    double mean = 0;
+    uint32_t open = 0;
     for (uint32_t b = 0; b < blocks; ++b)
-        mean += block_open[b] / per_block;
-    mean /= blocks;
-    double ss = 0;
+        open += block_open[b];
+    if (open == 0 || open == rays)
+        return a->agree_bound / rays;
+    const double per_block = (double)rays / blocks;
+    double mean = (double)open / rays, ss = 0;
     for (uint32_t b = 0; b < blocks; ++b) {
         double d = block_open[b] / per_block - mean;
         ss += d * d;
     }
-    double spread = T_QUANTILE_7 * sqrt(ss / (blocks - 1) / blocks);
+    double spread = a->spread_scale * T_QUANTILE_7 * sqrt(ss / (blocks - 1) / blocks);
     double floor = LN_20 / rays;
     return spread > floor ? spread : floor;
 }
@@ -84,7 +88,7 @@ void mb_adaptive_record(const mb_adaptive *a, mb_adaptive_state *s, uint32_t ope
     s->open += open;
     if (s->blocks_filled < MB_ADAPTIVE_BLOCKS)
         return;
-    s->half_width = mb_adaptive_half_width(s->block_open, MB_ADAPTIVE_BLOCKS, s->rays);
+    s->half_width = mb_adaptive_half_width(a, s->block_open, MB_ADAPTIVE_BLOCKS, s->rays);
     if (s->half_width <= a->target || s->rays >= a->samples_max) {
         s->done = 1;
         return;

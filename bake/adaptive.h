@@ -1,6 +1,7 @@
 /* adaptive.h - adaptive AO sampling to an error target: a texel traces rays in doubling
- * batches until the 95% confidence half-width of its AO falls to the target E (or the texel
- * reaches samples_max) (internal to bake/).
+ * batches until the half-width of its AO (a 95% interval where its rays disagree, 1 / T where
+ * all T agree: below) falls to the target E, or the texel reaches samples_max (internal to
+ * bake/).
  *
  * Schedule. The texel's ray count T runs samples_min, 2 samples_min, ... samples_max (powers of
  * two), so every stopping point is a whole prefix of 2^k points of the sampler's sequence: for
@@ -8,24 +9,35 @@
  * open counts of the texel's own rays, so the result is deterministic for any thread count.
  *
  * The estimator. The T rays are split into B = MB_ADAPTIVE_BLOCKS aligned blocks of T/B rays
- * (each itself a net for sobol); the half-width is
- *     h = max(t_(B-1) * s / sqrt(B), ln(20) / T),
- * where s is the standard deviation of the B block means and t_(B-1) = 2.365 Student's 97.5%
- * quantile for B - 1 = 7 degrees of freedom.
- * - The spread term is honest for QMC. For independent random rays the blocks are independent,
- *   so this is the usual t interval (it needs no binomial model). For a net the blocks are
- *   parts of one stratified set whose errors partly cancel (they are negatively correlated), so
- *   the spread of the block means over-states the error of their mean: h is conservative (by
- *   about B^(1/4) = 1.7x when the error falls as N^-3/4), and the estimate keeps the accuracy
- *   of the full net. A binomial (Wilson) width would over-state a net's error far more (4x at
- *   256 rays on the well) and never stop in crevices.
- * - The floor ln(20) / T (the "rule of three") makes the texel's agreement honest when every ray
- *   agrees: if an occluder covers a fraction q of the cosine-weighted hemisphere, T rays all
- *   miss it with probability at most (1 - q)^T <= e^(-qT) (stratification only lowers it), so
- *   after T open rays q <= ln(20) / T with 95% confidence. The same floor keeps a lucky zero
- *   spread (every block with the same count) from stopping a texel early. It also means no
- *   texel stops before T >= 3 / E: open flats stop at the first power of two past 3 / E, while
- *   crevices go on up to samples_max.
+ * (each itself a net for sobol). When some rays are open and some not, the half-width is
+ *     h = max(c * t_(B-1) * s / sqrt(B), ln(20) / T),
+ * where s is the standard deviation of the B block means, t_(B-1) = 2.365 Student's 97.5%
+ * quantile for B - 1 = 7 degrees of freedom, and c the sampler's spread scale:
+ * - random: c = 1. The blocks are independent, so this is the usual t interval (no binomial
+ *   model needed).
+ * - sobol: c = B^(-1/4) = 0.595. The blocks are parts of one net whose errors partly cancel, so
+ *   their spread describes blocks of T/B rays, not the net of T: with the N^(-3/4) error of a
+ *   scrambled net on a 0/1 integrand with a smooth edge, the net's error is B^(-3/4) of a block's
+ *   where independent blocks' mean would be B^(-1/2). Unscaled, the interval over-stated the
+ *   error by 1.45-1.71x (measured on the sculpt at 16-2048 rays, near B^(1/4) = 1.68) and
+ *   covered 99.5-99.9% of texels instead of 95%.
+ * The floor ln(20) / T (the "rule of three") keeps a lucky zero spread (every block with the
+ * same count) from stopping a texel early: a disagreement the texel has seen once may cover a
+ * share of up to ln(20) / T, with 95% confidence, of what its rays have not resolved yet.
+ *
+ * Texels whose T rays all agree (all open: flat open areas; or all blocked) get h = a / T, so
+ * they stop at the first power of two T >= a / E. An occluder of share q of the cosine-weighted
+ * hemisphere escapes T independent rays with probability (1 - q)^T <= e^(-qT):
+ * - random: a = ln(20), the 95% bound for every q (the "rule of three").
+ * - sobol: a = 1. A net's T points leave no elementary interval of area 1/T empty, so a compact
+ *   occluder larger than about 8/T is always seen; what can escape is a thin one (a sliver at
+ *   the horizon), and for any q the EXPECTED error of an all-open texel is at most
+ *   max_q q e^(-qT) = 1 / (e T): h = 1 / T is 2.7 times that, though not a 95% bound for every
+ *   q (an adversarial sliver of share 2 / T would escape up to 13.5% of the time). ln(20) / T
+ *   made every near-open texel of a sculpt (most texels: AO 0.99-1 with no ray of the first
+ *   hundreds blocked) take 3 / E rays, as many as a crevice, and the adaptive bake then saved
+ *   no ray over a uniform one. Measured on the sculpt: all-open texels' RMS error is 0.35 / T,
+ *   and 96-99.9% of texels lie within their own half-width.
  */
 #ifndef MB_BAKE_ADAPTIVE_H
 #define MB_BAKE_ADAPTIVE_H
@@ -39,6 +51,8 @@ typedef struct mb_adaptive {
     double target;        /* E, the 95% half-width to reach; > 0 */
     uint32_t samples_min; /* power of two, >= MB_ADAPTIVE_BLOCKS */
     uint32_t samples_max; /* power of two, >= samples_min */
+    double spread_scale;  /* c above: B^(-1/4) for sobol, 1 for random */
+    double agree_bound;   /* a above: 1 for sobol, ln(20) for random */
 } mb_adaptive;
 
 /* One texel's running counts; a plain value, one per texel being traced. */
@@ -55,7 +69,8 @@ typedef struct mb_adaptive_state {
 /* Validates and resolves the settings: target > 0 and finite; samples_min 0 -> 16 and
  * samples_max 0 -> 1024, both powers of two in MB_ADAPTIVE_BLOCKS..2^20, min <= max; the
  * sampler must be progressive (sobol or random: the stratified grid is laid out for one count,
- * so its prefixes are not stratified). Usage errors name the option. */
+ * so its prefixes are not stratified), and sets the spread scale from it. Usage errors name the
+ * option. */
 mb_result mb_adaptive_init(mb_adaptive *a, double target, int samples_min, int samples_max,
                            mb_sampler_kind sampler, mb_error *err);
 
@@ -71,9 +86,9 @@ int mb_adaptive_next_run(const mb_adaptive *a, const mb_adaptive_state *s, uint3
  * updates half_width and decides: done when half_width <= target or rays == samples_max. */
 void mb_adaptive_record(const mb_adaptive *a, mb_adaptive_state *s, uint32_t open);
 
-/* The 95% half-width of the estimate open / rays over block counts (the formula above);
- * exposed for tests. blocks == MB_ADAPTIVE_BLOCKS, each of rays / blocks rays. */
-double mb_adaptive_half_width(const uint32_t *block_open, uint32_t blocks, uint32_t rays);
+/* The half-width of the estimate open / rays over block counts (the formulas above, with a's
+ * spread scale); exposed for tests. blocks == MB_ADAPTIVE_BLOCKS, each of rays / blocks rays. */
+double mb_adaptive_half_width(const mb_adaptive *a, const uint32_t *block_open, uint32_t blocks, uint32_t rays);
 
 /* What one texel's adaptive trace found. */
 typedef struct mb_adaptive_texel {

@@ -37,7 +37,14 @@ static mb_result ao_prepare(const mb_bake_setup *setup, void **data, mb_error *e
     ao_data *d = malloc(sizeof *d + kk * sizeof d->first[0]);
     if (!d)
         return mb_error_set(err, MB_ERR_NOMEM, "ao: out of memory");
-    d->adaptive = (mb_adaptive){st->ao_error, (uint32_t)st->samples_min, (uint32_t)st->samples_max};
+    d->adaptive = (mb_adaptive){0};
+    if (st->ao_error > 0) {
+        mb_result r = mb_adaptive_init(&d->adaptive, st->ao_error, st->samples_min, st->samples_max, st->sampler, err);
+        if (r != MB_OK) {
+            free(d);
+            return r;
+        }
+    }
     d->samples = (uint32_t)st->samples;
     d->kk = kk;
     d->total = 0;

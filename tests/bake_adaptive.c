@@ -57,21 +57,27 @@ static void test_init_validates(void **state)
     }
 }
 
-/* The half-width: ln(20)/T when every ray agrees, the t spread of the block means otherwise,
- * never below ln(20)/T. */
+/* The half-width: when every ray agrees 1/T for sobol, ln(20)/T for random; otherwise the t
+ * spread of the block means, scaled by 8^(-1/4) for sobol's nets and not for random's
+ * independent blocks, never below ln(20)/T. */
 static void test_half_width_formula(void **state)
 {
     (void)state;
+    mb_adaptive sobol = settings(0.01, 16, 1024), random;
+    mb_error err = {{0}};
+    assert_int_equal(mb_adaptive_init(&random, 0.01, 16, 1024, MB_SAMPLER_RANDOM, &err), MB_OK);
     uint32_t all_open[8] = {4, 4, 4, 4, 4, 4, 4, 4}, none[8] = {0};
-    assert_true(fabs(mb_adaptive_half_width(all_open, 8, 32) - 2.995732 / 32) < 1e-6);
-    assert_true(fabs(mb_adaptive_half_width(none, 8, 32) - 2.995732 / 32) < 1e-6);
+    assert_true(fabs(mb_adaptive_half_width(&sobol, all_open, 8, 32) - 1.0 / 32) < 1e-9);
+    assert_true(fabs(mb_adaptive_half_width(&sobol, none, 8, 32) - 1.0 / 32) < 1e-9);
+    assert_true(fabs(mb_adaptive_half_width(&random, none, 8, 32) - 2.995732 / 32) < 1e-6);
     /* Block means 0 and 1 alternating over 8 blocks of 64: s = sqrt(8 * 0.25 / 7). */
     uint32_t alt[8] = {0, 64, 0, 64, 0, 64, 0, 64};
-    double s = sqrt(8 * 0.25 / 7);
-    assert_true(fabs(mb_adaptive_half_width(alt, 8, 512) - 2.364624 * s / sqrt(8)) < 1e-6);
+    double t = 2.364624 * sqrt(8 * 0.25 / 7) / sqrt(8);
+    assert_true(fabs(mb_adaptive_half_width(&random, alt, 8, 512) - t) < 1e-6);
+    assert_true(fabs(mb_adaptive_half_width(&sobol, alt, 8, 512) - t * pow(8, -0.25)) < 1e-6);
     /* Equal mixed blocks (a lucky zero spread) still get the floor. */
     uint32_t equal[8] = {1, 1, 1, 1, 1, 1, 1, 1};
-    assert_true(fabs(mb_adaptive_half_width(equal, 8, 16) - 2.995732 / 16) < 1e-6);
+    assert_true(fabs(mb_adaptive_half_width(&sobol, equal, 8, 16) - 2.995732 / 16) < 1e-6);
 }
 
 /* Runs of one block each, contiguous from 0, batches doubling from samples_min; a texel whose
@@ -98,14 +104,19 @@ static void test_schedule(void **state)
     for (uint32_t i = 0; i < runs; ++i)
         assert_int_equal(sizes[i], expect[i]);
     assert_false(mb_adaptive_next_run(&a, &s, &first, &count));
-    /* All open: stops at the first power of two T with ln(20)/T <= E: E = 0.05 -> 64. */
-    mb_adaptive b = settings(0.05, 16, 1024);
-    mb_adaptive_start(&b, &s);
-    while (mb_adaptive_next_run(&b, &s, &first, &count))
-        mb_adaptive_record(&b, &s, count);
-    assert_int_equal(s.rays, 64);
-    assert_int_equal(s.open, 64);
-    assert_true(s.half_width <= 0.05);
+    /* All open: stops at the first power of two T with 1/T <= E: E = 0.04 -> 32; all blocked
+     * the same; and never before samples_min. */
+    const struct { double e; int lo; uint32_t open_share, rays; } agree[] = {{0.04, 16, 1, 32}, {0.04, 16, 0, 32},
+                                                                              {0.1, 16, 1, 16}, {0.1, 64, 1, 64}};
+    for (size_t c = 0; c < sizeof agree / sizeof agree[0]; ++c) {
+        mb_adaptive b = settings(agree[c].e, agree[c].lo, 1024);
+        mb_adaptive_start(&b, &s);
+        while (mb_adaptive_next_run(&b, &s, &first, &count))
+            mb_adaptive_record(&b, &s, count * agree[c].open_share);
+        assert_int_equal(s.rays, agree[c].rays);
+        assert_int_equal(s.open, agree[c].rays * agree[c].open_share);
+        assert_true(s.half_width <= agree[c].e);
+    }
 }
 
 /* Disk of radius r centred at c, inside the square. */
@@ -136,7 +147,7 @@ static void run_texel(const mb_adaptive *a, const mb_sampler *smp, uint64_t texe
 
 /* The interval is honest: over texels with varied exact answers (disks of radius 0.02..0.45),
  * for sobol at least 95% of the estimates lie within their half-width (minus 5 binomial sigmas
- * of the count; measured 99.4%: the block spread over-states a net's error), and the texels
+ * of the count; measured 95.9-96.6% with the spread scaled for nets, 99.4% without), and the texels
  * that stopped below samples_max are within the target itself as often. For random rays the
  * t interval is exact for a fixed count, but stopping when it happens to be narrow (optional
  * stopping) lowers its coverage a little (measured 93.6-95.1%), so the bound there is 90%.
@@ -152,7 +163,9 @@ static void test_interval_is_honest(void **state)
         for (size_t e = 0; e < 3; ++e) {
             mb_sampler smp;
             mb_sampler_init(&smp, kinds[k], 99 + e);
-            mb_adaptive a = settings(targets[e], 16, 1024);
+            mb_adaptive a;
+            mb_error err = {{0}};
+            assert_int_equal(mb_adaptive_init(&a, targets[e], 16, 1024, kinds[k], &err), MB_OK);
             int outside = 0, outside_target = 0, stopped = 0;
             double rays = 0;
             for (uint64_t t = 0; t < TEXELS; ++t) {
@@ -195,7 +208,7 @@ static void test_interval_is_honest(void **state)
 }
 
 /* Easy texels stop early, hard ones take the rays: an unoccluded texel stops at the first
- * power of two past ln(20)/E, a texel with a curved edge through it goes further. */
+ * power of two past 1/E, a texel with a curved edge through it goes further. */
 static void test_easy_stop_early_hard_go_on(void **state)
 {
     (void)state;
@@ -207,7 +220,7 @@ static void test_easy_stop_early_hard_go_on(void **state)
     for (uint64_t t = 0; t < 200; ++t) {
         mb_adaptive_state s;
         run_texel(&a, &smp, t, &empty, &s);
-        assert_int_equal(s.rays, 512); /* ln(20)/512 = 0.0059 <= 0.01 < ln(20)/256 */
+        assert_int_equal(s.rays, 128); /* 1/128 = 0.0078 <= 0.01 < 1/64 */
         easy += s.rays;
         run_texel(&a, &smp, t, &edge, &s);
         hard += s.rays;
