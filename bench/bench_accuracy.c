@@ -49,6 +49,7 @@
 #define SCULPT_TRIANGLES 200000
 enum { FIXTURES = 4, MAX_RUNS = 128, KNOBS = 16 };
 #define FOOTPRINT_GRID 8
+#define ADAPTIVE_SAMPLES_MIN 16 /* the bake's default; bake_spec leaves it unset */
 
 /* ---------------------------------------------------------------- fixtures and references */
 
@@ -159,6 +160,7 @@ typedef struct bake_spec {
 /* What a bake left for the comparison. */
 typedef struct bake_output {
     float *ao, *half_width;    /* half_width NULL unless adaptive */
+    float *rays;               /* rays per texel, NULL unless adaptive */
     uint8_t *valid;
     mb_bake_stats stats;       /* seconds_bake is the fastest of the repeats */
 } bake_output;
@@ -167,6 +169,7 @@ static void bake_output_free(bake_output *b)
 {
     free(b->ao);
     free(b->half_width);
+    free(b->rays);
     free(b->valid);
     memset(b, 0, sizeof *b);
 }
@@ -205,7 +208,9 @@ static mb_result bake_fixture(const fixture *f, const bake_spec *spec, uint64_t 
         out->ao = malloc(n * sizeof *out->ao);
         out->valid = malloc(n);
         out->half_width = res.ao_error ? malloc(n * sizeof *out->half_width) : NULL;
-        if (!out->ao || !out->valid || (res.ao_error && !out->half_width) || !res.signals[MB_SIG_AO]) {
+        out->rays = res.ao_rays ? malloc(n * sizeof *out->rays) : NULL;
+        if (!out->ao || !out->valid || (res.ao_error && !out->half_width) || (res.ao_rays && !out->rays) ||
+            !res.signals[MB_SIG_AO]) {
             mb_bake_result_free(&res);
             bake_output_free(out);
             return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory (or no AO plane)", f->name);
@@ -213,6 +218,8 @@ static mb_result bake_fixture(const fixture *f, const bake_spec *spec, uint64_t 
         memcpy(out->ao, res.signals[MB_SIG_AO], n * sizeof *out->ao);
         if (res.ao_error)
             memcpy(out->half_width, res.ao_error, n * sizeof *out->half_width);
+        if (res.ao_rays)
+            memcpy(out->rays, res.ao_rays, n * sizeof *out->rays);
         for (size_t i = 0; i < n; ++i)
             out->valid[i] = res.coverage[i] && !res.miss[i];
         mb_bake_result_free(&res);
@@ -289,6 +296,8 @@ typedef struct run_result {
     double rmse, p99, max, bias;  /* against the centre truth */
     double rmse_footprint;        /* against the footprint truth */
     double within_half, within_target; /* adaptive: fractions of texels; NAN otherwise */
+    double rays_p50, rays_p99, rays_max; /* adaptive: rays per compared texel; NAN otherwise */
+    double share_min;             /* adaptive: fraction of compared texels stopped at samples_min */
     double sys_ms, sys_se;        /* floor: two-seed mean square of the systematic error */
 } run_result;
 
@@ -340,10 +349,24 @@ static mb_result measure(const fixture *f, const bake_output *b, const bench_set
     r->within_half = b->half_width && m ? (double)half / m : NAN;
     r->within_target = b->half_width && m ? (double)target / m : NAN;
     r->sys_ms = r->sys_se = NAN;
+    r->rays_p50 = r->rays_p99 = r->rays_max = r->share_min = NAN;
     if (m) {
         qsort(abs_err, m, sizeof *abs_err, compare_double);
         size_t k = (size_t)ceil(0.99 * (double)m);
         r->p99 = abs_err[k ? k - 1 : 0];
+    }
+    if (b->rays && m) {
+        size_t k = 0, at_min = 0;
+        for (size_t i = 0; i < n; ++i)
+            if (b->valid[i] && !isnan(f->centre[i])) {
+                abs_err[k++] = b->rays[i];
+                at_min += b->rays[i] <= ADAPTIVE_SAMPLES_MIN;
+            }
+        qsort(abs_err, k, sizeof *abs_err, compare_double);
+        r->rays_p50 = abs_err[(k - 1) / 2];
+        r->rays_p99 = abs_err[(size_t)ceil(0.99 * (double)k) - 1];
+        r->rays_max = abs_err[k - 1];
+        r->share_min = (double)at_min / k;
     }
     free(abs_err);
     return MB_OK;
@@ -575,12 +598,13 @@ static mb_result csv_close(csv_file *c, mb_error *err)
 
 static void csv_run(FILE *f, const fixture *fx, const run_result *r, const bench_settings *bs)
 {
-    fprintf(f, "%s,%s,%s,%d,%d,%.4g,%d,%llu,%d,%llu,%llu,%.2f,%.6f,%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+    fprintf(f, "%s,%s,%s,%d,%d,%.4g,%d,%llu,%d,%llu,%llu,%.2f,%.6f,%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
             fx->name, r->role, mb_sampler_name(r->spec.sampler), r->spec.supersample,
             r->spec.ao_error > 0 ? 0 : r->spec.samples, r->spec.ao_error, bs->size, (unsigned long long)bs->seed,
             r->threads, (unsigned long long)r->texels, (unsigned long long)r->rays,
             r->texels ? (double)r->rays / (double)r->texels : 0, r->seconds, r->mrays, r->rmse, r->p99, r->max,
-            r->bias, r->rmse_footprint, r->within_half, r->within_target, r->sys_ms, r->sys_se);
+            r->bias, r->rmse_footprint, r->within_half, r->within_target, r->sys_ms, r->sys_se, r->rays_p50,
+            r->rays_p99, r->rays_max, r->share_min);
 }
 
 static mb_result write_run_csv(const char *path, const fixture *fixtures, const run_result *const *runs,
@@ -590,7 +614,7 @@ static mb_result write_run_csv(const char *path, const fixture *fixtures, const 
     mb_result r = csv_open(&c, path,
                            "fixture,role,sampler,supersample,samples,ao_error,size,seed,threads,texels,rays,"
                            "rays_per_texel,seconds,mrays_per_s,rmse,p99,max,bias,rmse_footprint,within_half_width,"
-                           "within_target,systematic_ms,systematic_ms_se\n",
+                           "within_target,systematic_ms,systematic_ms_se,rays_p50,rays_p99,rays_max,share_at_samples_min\n",
                            err);
     if (r != MB_OK)
         return r;
@@ -662,6 +686,25 @@ static double rays_for_rmse(const run_result *runs, int count, mb_sampler_kind k
     return NAN;
 }
 
+/* Rays per texel the adaptive runs need for a given RMSE, interpolated log-log between the two
+ * targets whose RMSEs bracket it (runs in decreasing target order: rising rays). */
+static double adaptive_rays_for_rmse(const run_result *runs, int count, double rmse)
+{
+    const run_result *prev = NULL;
+    for (int i = 0; i < count; ++i) {
+        const run_result *r = &runs[i];
+        if (strcmp(r->role, "adaptive"))
+            continue;
+        if (prev && prev->rmse >= rmse && r->rmse <= rmse) {
+            double t = (log(rmse) - log(prev->rmse)) / (log(r->rmse) - log(prev->rmse));
+            double a = (double)prev->rays / prev->texels, b = (double)r->rays / r->texels;
+            return exp(log(a) + t * log(b / a));
+        }
+        prev = r;
+    }
+    return NAN;
+}
+
 /* ---------------------------------------------------------------- main */
 
 static int usage(void)
@@ -700,12 +743,16 @@ int main(int argc, char **argv)
 
     static const int samples_full[] = {16, 32, 64, 128, 256, 512, 1024, 2048, 4096};
     static const int samples_quick[] = {16, 64, 256, 1024};
-    static const double targets_full[] = {0.05, 0.02, 0.01, 0.005}, targets_quick[] = {0.05, 0.02};
+    /* Adaptive targets: fine enough steps (about 1.4x) to interpolate the rays adaptive needs
+     * for the RMSE of uniform sobol at 64, 256 and 1024. */
+    static const double targets_full[] = {0.1,   0.07,  0.05,   0.035, 0.025, 0.018,
+                                          0.0125, 0.009, 0.0063, 0.0045, 0.0032, 0.0022},
+                        targets_quick[] = {0.05, 0.02, 0.01};
     static const int ss_samples_full[] = {64, 256}, ss_samples_quick[] = {256};
     const int *samples = quick ? samples_quick : samples_full;
     const int n_samples = quick ? 4 : 9;
     const double *targets = quick ? targets_quick : targets_full;
-    const int n_targets = quick ? 2 : 4;
+    const int n_targets = quick ? 3 : 12;
     const int *ss_samples = quick ? ss_samples_quick : ss_samples_full;
     const int n_ss_samples = quick ? 1 : 2;
     const int max_samples = samples[n_samples - 1];
@@ -898,9 +945,9 @@ int main(int argc, char **argv)
         printf("Within h: texels whose error is at most their own reported half-width; within E: at most the "
                "target. Uniform rays for this RMSE: the sobol sweep's rays per texel at the same RMSE "
                "(log-log interpolation).\n\n");
-        printf("| fixture | E | rays/texel | seconds | RMSE | p99 | max | within h | within E | uniform sobol rays "
-               "for this RMSE | ratio |\n");
-        printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+        printf("| fixture | E | rays/texel | rays p50 | rays p99 | rays max | at min | seconds | RMSE | p99 | max | "
+               "within h | within E | uniform sobol rays for this RMSE | ratio |\n");
+        printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
         for (int k = 0; k < FIXTURES; ++k)
             for (int i = 0; i < run_counts[k]; ++i) {
                 const run_result *r = &runs[k][i];
@@ -908,9 +955,26 @@ int main(int argc, char **argv)
                     continue;
                 double per = (double)r->rays / (double)r->texels;
                 double uniform = rays_for_rmse(runs[k], run_counts[k], MB_SAMPLER_SOBOL, r->rmse);
-                printf("| %s | %.3f | %.0f | %.3f | %.5f | %.5f | %.5f | %.3f | %.3f | %.0f | %.2f |\n",
-                       fixtures[k].name, r->spec.ao_error, per, r->seconds, r->rmse, r->p99, r->max, r->within_half,
-                       r->within_target, uniform, uniform / per);
+                printf("| %s | %.4f | %.0f | %.0f | %.0f | %.0f | %.1f%% | %.3f | %.5f | %.5f | %.5f | %.3f | %.3f | %.0f | "
+                       "%.2f |\n",
+                       fixtures[k].name, r->spec.ao_error, per, r->rays_p50, r->rays_p99, r->rays_max,
+                       100 * r->share_min, r->seconds, r->rmse, r->p99, r->max, r->within_half, r->within_target,
+                       uniform, uniform / per);
+            }
+
+        printf("\n### Target: adaptive reaches uniform sobol's RMSE with at least 2x fewer rays\n\n");
+        printf("Adaptive rays per texel for the RMSE of uniform sobol at N samples (log-log interpolation between "
+               "the targets above); the ratio is N over them.\n\n");
+        printf("| fixture | N | uniform RMSE | adaptive rays | ratio | met |\n|---|---:|---:|---:|---:|---|\n");
+        static const int goal_samples[] = {64, 256, 1024};
+        for (int k = 0; k < FIXTURES; ++k)
+            for (int g = 0; g < 3; ++g) {
+                const run_result *u = find_run(runs[k], run_counts[k], "sweep", MB_SAMPLER_SOBOL, 1, goal_samples[g]);
+                if (!u)
+                    continue;
+                double need = adaptive_rays_for_rmse(runs[k], run_counts[k], u->rmse);
+                printf("| %s | %d | %.5f | %.0f | %.2f | %s |\n", fixtures[k].name, goal_samples[g], u->rmse, need,
+                       goal_samples[g] / need, isnan(need) ? "not bracketed" : goal_samples[g] >= 2 * need ? "yes" : "**missed**");
             }
 
         printf("\n### The other knobs (sculpt, sobol, 256 samples, %dx%d)\n\n", 2 * bs.size, 2 * bs.size);
