@@ -85,8 +85,9 @@ static const bake_option options[] = {
      "where a texel's AO rays go: sobol (Owen-scrambled Sobol points,\nscrambled per texel), stratified (jittered "
      "grid), random\n(independent points)                                   [sobol]", NULL},
     {"ao-error", T_OPEN_UNIT, F(opts.ao_error), 0, 0, W_ALL, "E",
-     "adaptive sampling: each texel traces --samples-min rays, then\ndoubles until the 95% confidence half-width "
-     "of its AO is at most E\n(or --samples-max); replaces --samples          [off: fixed count]", NULL},
+     "adaptive sampling: each texel traces --samples-min rays, then\ndoubles until its AO's error bound is at most E "
+     "(a 95%\ninterval where its rays disagree; for sobol 1/rays where all agree)\n(or --samples-max); replaces "
+     "--samples          [off: fixed count]", NULL},
     {"samples-min", T_POW2, F(opts.samples_min), 8, 1 << 20, W_ALL, "N",
      "first batch of --ao-error, a power of two >= 8         [16]", NULL},
     {"samples-max", T_POW2, F(opts.samples_max), 8, 1 << 20, W_ALL, "N",
