@@ -6,24 +6,31 @@
 #
 # usage: bash bench/quality_presets.sh [--low LOW --high HIGH] [--size N] [--threads N]
 #            [--runs "draft production default ao-error=0.02 ..."] [--ref-quality Q]
-#            [--out DIR] [--timeout S]
+#            [--out DIR] [--timeout S] [--reuse-ref]
 #   default   the demo sculpt (fixtures/demo), 512 x 512, 2 threads, runs draft, default (64
 #             samples), production and adaptive 0.02 and 0.01 with production's 2 x 2,
 #             reference preset as the reference; report in bench-results/quality/presets.md
 #   --runs    words: a preset name, `default` (no --quality), or ao-error=E[,ss=K] (adaptive
 #             sobol with --supersample K, default 1)
 #   --timeout S  seconds allowed per bake (default 1800); a bake over it fails the run
+#   --reuse-ref  keep DIR/ref and DIR/ref2 from an earlier run with the same inputs
 # Errors are over covered texels (coverage.exr = 1), not the padding. Seconds are noisy on a
 # shared machine (the report prints the load average); rays and errors are exact.
 # Exit: 0 done, 1 a step failed, 2 usage.
 set -uo pipefail
 cd "$(dirname "$0")/.." || exit 1
 
-usage() { echo "usage: bash bench/quality_presets.sh [--low L --high H] [--size N] [--threads N] [--runs LIST] [--ref-quality Q] [--out DIR] [--timeout S]" >&2; exit 2; }
+usage() { echo "usage: bash bench/quality_presets.sh [--low L --high H] [--size N] [--threads N] [--runs LIST] [--ref-quality Q] [--out DIR] [--timeout S] [--reuse-ref]" >&2; exit 2; }
 
 low=fixtures/demo/low.obj high=fixtures/demo/high.ply size=512 threads=2 out=bench-results/quality
 runs="draft default production ao-error=0.02,ss=2 ao-error=0.01,ss=2" ref_quality=reference limit=1800
+reuse=0
 while [ $# -gt 0 ]; do
+    if [ "$1" = --reuse-ref ]; then
+        reuse=1
+        shift
+        continue
+    fi
     [ $# -ge 2 ] || usage
     case "$1" in
         --low) low=$2 ;; --high) high=$2 ;; --size) size=$2 ;; --threads) threads=$2 ;;
@@ -51,22 +58,25 @@ bake() {
     fi
 }
 
-# err A B: "rmse max" of A - B over covered texels (coverage of A).
+# err A B: "rmse max" of A - B over covered texels (the reference's coverage). The difference
+# is scaled by 1000 before squaring: --printstats prints 6 decimals.
 err() {
     local stats
-    stats=$(oiiotool "$1" --ch 0 "$2" --ch 0 --sub --abs "$out/ref/coverage.exr" --ch 0 --mul --dup --mul \
+    stats=$(oiiotool "$1" --ch 0 "$2" --ch 0 --sub --abs --mulc 1000 "$out/ref/coverage.exr" --ch 0 --mul --dup --mul \
         --printstats 2>&1 | grep -E "Stats (Avg|Max)") || return 1
     local cov
     cov=$(oiiotool "$out/ref/coverage.exr" --ch 0 --printstats | sed -n 's/.*Stats Avg: *\([0-9.e+-]*\).*/\1/p')
     local ms mx
     ms=$(echo "$stats" | sed -n 's/.*Stats Avg: *\([0-9.e+-]*\).*/\1/p')
     mx=$(echo "$stats" | sed -n 's/.*Stats Max: *\([0-9.e+-]*\).*/\1/p')
-    python3 -c "import math,sys; print('%.5f %.4f' % (math.sqrt(float(sys.argv[1]) / float(sys.argv[2])), math.sqrt(float(sys.argv[3]))))" "$ms" "$cov" "$mx"
+    python3 -c "import math,sys; print('%.5f %.4f' % (math.sqrt(float(sys.argv[1]) / float(sys.argv[2])) / 1000, math.sqrt(float(sys.argv[3])) / 1000))" "$ms" "$cov" "$mx"
 }
 
 # The shared reference: two seeds of the reference quality, averaged.
-bake ref --quality "$ref_quality" --seed 1
-bake ref2 --quality "$ref_quality" --seed 2
+if [ "$reuse" = 0 ] || [ ! -f "$out/ref/report.json" ] || [ ! -f "$out/ref2/report.json" ]; then
+    bake ref --quality "$ref_quality" --seed 1
+    bake ref2 --quality "$ref_quality" --seed 2
+fi
 oiiotool "$out/ref/ao.exr" --ch 0 "$out/ref2/ao.exr" --ch 0 --add --mulc 0.5 -o "$out/ref_mean.exr" || exit 1
 read -r ref_diff _ < <(err "$out/ref/ao.exr" "$out/ref2/ao.exr") || exit 1
 
