@@ -19,7 +19,7 @@
  *   their spread describes blocks of T/B rays, not the net of T: with the N^(-3/4) error of a
  *   scrambled net on a 0/1 integrand with a smooth edge, the net's error is B^(-3/4) of a block's
  *   where independent blocks' mean would be B^(-1/2). Unscaled, the interval over-stated the
- *   error by 1.45-1.71x (measured on the sculpt at 16-2048 rays, near B^(1/4) = 1.68) and
+ *   error by 1.44-1.73x (measured on the sculpt at 16-2048 rays, near B^(1/4) = 1.68) and
  *   covered 99.5-99.9% of texels instead of 95%.
  * The floor ln(20) / T (the "rule of three") keeps a lucky zero spread (every block with the
  * same count) from stopping a texel early: a disagreement the texel has seen once may cover a
@@ -37,7 +37,7 @@
  *   made every near-open texel of a sculpt (most texels: AO 0.99-1 with no ray of the first
  *   hundreds blocked) take 3 / E rays, as many as a crevice, and the adaptive bake then saved
  *   no ray over a uniform one. Measured on the sculpt: all-open texels' RMS error is 0.35 / T,
- *   and 96-99.9% of texels lie within their own half-width.
+ *   and 97.8-100% of texels lie within their own half-width (bench_accuracy).
  */
 #ifndef MB_BAKE_ADAPTIVE_H
 #define MB_BAKE_ADAPTIVE_H
