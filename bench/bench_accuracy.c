@@ -20,8 +20,9 @@
  * texels within their own reported half-width and within the target.
  *
  * usage: bench_accuracy [--quick] [--out DIR] [--seed N] [--threads N] [--repeat N]
- *   --quick    SIZE 48, samples 16/64/256/1024, REF 4096, adaptive 0.05/0.02 (under a minute)
- *   default    SIZE 64, samples 16..4096 (powers of 2), REF 16384, adaptive 0.05..0.005
+ *   --quick    SIZE 48, samples 16/64/256/1024, REF 4096, adaptive 0.1..0.005 (5 targets; under a
+ *              minute)
+ *   default    SIZE 64, samples 16..4096 (powers of 2), REF 16384, adaptive 0.1..0.0022 (12)
  *   --out DIR  writes DIR/accuracy.csv and DIR/accuracy_knobs.csv (default bench-results)
  *   --repeat N bake each point N times and keep the fastest (the bits are identical)
  * stdout is Markdown (tables README can embed); progress goes to stderr. bench/accuracy.gp plots
@@ -747,12 +748,12 @@ int main(int argc, char **argv)
      * for the RMSE of uniform sobol at 64, 256 and 1024. */
     static const double targets_full[] = {0.1,   0.07,  0.05,   0.035, 0.025, 0.018,
                                           0.0125, 0.009, 0.0063, 0.0045, 0.0032, 0.0022},
-                        targets_quick[] = {0.05, 0.02, 0.01};
+                        targets_quick[] = {0.1, 0.05, 0.02, 0.01, 0.005};
     static const int ss_samples_full[] = {64, 256}, ss_samples_quick[] = {256};
     const int *samples = quick ? samples_quick : samples_full;
     const int n_samples = quick ? 4 : 9;
     const double *targets = quick ? targets_quick : targets_full;
-    const int n_targets = quick ? 3 : 12;
+    const int n_targets = quick ? 5 : 12;
     const int *ss_samples = quick ? ss_samples_quick : ss_samples_full;
     const int n_ss_samples = quick ? 1 : 2;
     const int max_samples = samples[n_samples - 1];
