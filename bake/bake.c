@@ -133,10 +133,9 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
         memset(wk->hit, 0, (size_t)t.w * kk);
         if (job->project) {
             double t0 = mb_seconds_now();
-            for (size_t i = 0; i < (size_t)t.w * kk; ++i)
-                if (row[i].triangle != MB_NO_TRIANGLE)
-                    wk->hit[i] = (uint8_t)mb_project_sample_tallied(setup->projector, &row[i], &wk->hits[i],
-                                                                   &c->projection.rays, &c->projected);
+            /* The row's samples as streams: neighbouring texels' rays share the BVH's upper levels. */
+            mb_project_samples(setup->projector, row, (size_t)t.w * kk, wk->hits, wk->hit, &c->projection.rays,
+                               &c->projected);
             c->projection.seconds += mb_seconds_now() - t0;
         }
         for (int tx = 0; tx < t.w; ++tx) {
@@ -461,7 +460,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     mb_sampler sampler;
     mb_sampler_init(&sampler, st->sampler, st->seed);
     mb_projector projector = {&scene, low, low_normals, opts->cage, (float)st->ray_front, (float)st->ray_back,
-                              st->backface};
+                              st->backface, 0};
     mb_ao_tracer tracer = {&scene, &sampler, (float)st->ao_distance};
     setup.low = low;
     setup.high = high;

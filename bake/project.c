@@ -65,60 +65,91 @@ static int faces_away(const mb_surface_hit *hit, const float toward[3])
     return n[0] * toward[0] + n[1] * toward[1] + n[2] * toward[2] < 0.0f;
 }
 
+/* One sample's projection in flight: where its rays start and go, and what they met. */
+typedef struct projection_slot {
+    float org[3], dir[3];   /* no cage: P and N; with a cage: C and the direction C -> P */
+    float tfar;             /* with a cage: the cage ray's reach */
+    float toward[3];        /* the side the projection comes from (back-face test) */
+    float tf, tb;           /* the front (or cage) and back rays' distances, INFINITY on a miss */
+    uint32_t prim, prim_b;
+    float u, v, ub, vb;
+    int front_away;         /* FLIP: the front hit is back-facing */
+    int skipped;            /* IGNORE: a back-facing hit was passed over */
+} projection_slot;
+
 /* A projection query: Embree hands this pointer to the context filter, which reads the rest. */
 typedef struct projection_query {
     struct RTCIntersectContext ctx; /* first member, so the filter can cast back */
     const mb_scene *scene;
-    float toward[3];
-    int skipped;                    /* a back-facing hit was passed over */
+    projection_slot *slots;         /* a ray's id is its sample's slot */
 } projection_query;
+
+/* RTCRayN is structure-of-arrays (org x y z, tnear, dir x y z, time, tfar, mask, id, flags),
+ * each field N wide; rtcore_ray.h's RTCRayN accessors exist for C++ only. */
+enum { MB_RAYN_ID = 10 };
 
 /* Context filter of MB_BACKFACE_IGNORE: rejecting a candidate makes Embree continue the
  * traversal, so the nearest front-facing hit (if any) is what the query returns. */
 static void skip_back_faces(const struct RTCFilterFunctionNArguments *args)
 {
     projection_query *q = (projection_query *)args->context;
-    /* RTCHitN is structure-of-arrays: Ng x, y, z, u, v, primID, ... each N wide (rtcore_ray.h's
-     * RTCHitN_* accessors, which exist for C++ only). */
+    /* RTCHitN is structure-of-arrays too: Ng x, y, z, u, v, primID, ... each N wide. */
     const float *f = (const float *)args->hit;
     const unsigned *w = (const unsigned *)args->hit;
+    const unsigned *ray = (const unsigned *)args->ray;
     const unsigned N = args->N;
     for (unsigned i = 0; i < N; ++i) {
         if (!args->valid[i])
             continue;
+        projection_slot *slot = &q->slots[ray[MB_RAYN_ID * N + i]];
         mb_surface_hit h;
         mb_surface_hit_from_triangle(q->scene, w[5 * N + i], f[3 * N + i], f[4 * N + i], &h);
-        if (faces_away(&h, q->toward)) {
+        if (faces_away(&h, slot->toward)) {
             args->valid[i] = 0;
-            q->skipped = 1;
+            slot->skipped = 1;
         }
     }
 }
 
-/* Nearest high-poly hit along org + t dir, t in [0, tfar] (local frame); returns t or INFINITY. */
-static float intersect(projection_query *q, const float org[3], const float dir[3], float tfar,
-                       uint32_t *prim, float *u, float *v)
+/* Ray `slot` from org along sign * dir (sign +-1: exact), t in [0, tfar] (local frame). */
+static void ray_set(struct RTCRayHit *rh, uint32_t slot, const float org[3], const float dir[3], float sign,
+                    float tfar)
 {
-    const mb_scene *s = q->scene;
-    struct RTCRayHit rh; /* RTC_ALIGN(16) by declaration */
-    rh.ray.org_x = org[0], rh.ray.org_y = org[1], rh.ray.org_z = org[2];
-    rh.ray.dir_x = dir[0], rh.ray.dir_y = dir[1], rh.ray.dir_z = dir[2];
-    rh.ray.tnear = 0.0f;
-    rh.ray.tfar = tfar;
-    rh.ray.time = 0.0f;
-    rh.ray.mask = MB_SCENE_MASK_HIGH; /* the floor is an AO occluder, not a surface to bake */
-    rh.ray.id = 0;
-    rh.ray.flags = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(s->scene, &q->ctx, &rh);
-    if (rh.hit.geomID != s->high_geometry)
+    rh->ray.org_x = org[0], rh->ray.org_y = org[1], rh->ray.org_z = org[2];
+    rh->ray.dir_x = sign * dir[0], rh->ray.dir_y = sign * dir[1], rh->ray.dir_z = sign * dir[2];
+    rh->ray.tnear = 0.0f;
+    rh->ray.tfar = tfar;
+    rh->ray.time = 0.0f;
+    rh->ray.mask = MB_SCENE_MASK_HIGH; /* the floor is an AO occluder, not a surface to bake */
+    rh->ray.id = slot;
+    rh->ray.flags = 0;
+    rh->hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh->hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+}
+
+/* Traces rays[0..count) for their nearest high-poly hits. A stream of more than one ray goes to
+ * rtcIntersect1M; each ray's answer is rtcIntersect1's (bench_project checks it bit for bit on
+ * every hit), the stream only shares the traversal's upper levels between neighbouring rays. */
+static void trace_nearest(const mb_projector *p, projection_query *q, struct RTCRayHit *rays, unsigned count)
+{
+    if (p->single_rays || count == 1) {
+        for (unsigned i = 0; i < count; ++i)
+            rtcIntersect1(q->scene->scene, &q->ctx, &rays[i]);
+    } else if (count) {
+        rtcIntersect1M(q->scene->scene, &q->ctx, rays, count, sizeof rays[0]);
+    }
+}
+
+/* The distance of a traced ray's hit (INFINITY on a miss) and its triangle and barycentrics. */
+static float ray_result(const mb_scene *s, const struct RTCRayHit *rh, uint32_t *prim, float *u, float *v)
+{
+    if (rh->hit.geomID != s->high_geometry)
         return INFINITY;
-    *prim = rh.hit.primID;
-    *u = rh.hit.u;
-    *v = rh.hit.v;
-    return rh.ray.tfar;
+    *prim = rh->hit.primID;
+    *u = rh->hit.u;
+    *v = rh->hit.v;
+    return rh->ray.tfar;
 }
 
 /* Interpolates a corner attribute (double positions) of triangle tri with barycentrics b. */
@@ -131,13 +162,12 @@ static void interpolate_position(const mb_mesh *m, uint32_t tri, const float b[3
                  (double)b[2] * m->positions[3 * (size_t)t[2] + c];
 }
 
-int mb_project_sample(const mb_projector *p, const mb_texel_sample *sample, mb_surface_hit *hit,
-                      uint64_t *rays)
+/* The slot of one sample: its point and normal on the low poly, and with a cage, its cage ray. */
+static void slot_start(const mb_projector *p, const mb_texel_sample *sample, projection_slot *slot)
 {
     const mb_scene *s = p->scene;
     const uint32_t *t = p->low->indices + 3 * (size_t)sample->triangle;
     const float *b = sample->bary;
-    hit->backfacing = 0;
     double pw[3], n[3];
     interpolate_position(p->low, sample->triangle, b, pw);
     for (int c = 0; c < 3; ++c)
@@ -161,95 +191,180 @@ int mb_project_sample(const mb_projector *p, const mb_texel_sample *sample, mb_s
             n[0] = 0, n[1] = 1, n[2] = 0, ln = 1;
         }
     }
-    float org[3], dir[3];
-    mb_scene_local_point(s, pw, org);
+    mb_scene_local_point(s, pw, slot->org);
     for (int c = 0; c < 3; ++c)
-        dir[c] = (float)(n[c] / ln);
+        slot->dir[c] = (float)(n[c] / ln);
+    memcpy(slot->toward, slot->dir, sizeof slot->dir);
+    slot->skipped = 0;
+    slot->front_away = 0;
+    slot->tf = slot->tb = INFINITY;
+    slot->prim = slot->prim_b = 0;
+    slot->u = slot->v = slot->ub = slot->vb = 0;
+    if (!p->cage)
+        return;
+    double cw[3], d[3];
+    interpolate_position(p->cage, sample->triangle, b, cw);
+    for (int c = 0; c < 3; ++c)
+        d[c] = pw[c] - cw[c];
+    double len = sqrt(dot3(d, d));
+    if (len > 1e-9 * (s->diagonal > 0 ? s->diagonal : 1.0)) {
+        mb_scene_local_point(s, cw, slot->org);
+        for (int c = 0; c < 3; ++c)
+            slot->dir[c] = (float)(d[c] / len);
+        slot->tfar = mb_scene_local_distance(s, len + (double)p->ray_back);
+    } else {
+        /* The cage touches the low poly here: search inward along the normal. */
+        for (int c = 0; c < 3; ++c)
+            slot->dir[c] = -slot->dir[c];
+        slot->tfar = mb_scene_local_distance(s, p->ray_back);
+    }
+    /* The projection comes from the cage's side. */
+    for (int c = 0; c < 3; ++c)
+        slot->toward[c] = -slot->dir[c];
+}
 
+/* Up to this many samples are projected together. */
+enum { MB_PROJECT_CHUNK = 64 };
+
+/* The n <= MB_PROJECT_CHUNK covered samples samples[idx[0..n)]: all their first rays (the front
+ * ray, or the cage ray) in one stream, then all their back rays in another, then each sample's
+ * choice between its two hits. */
+static void project_chunk(const mb_projector *p, const mb_texel_sample *samples, const uint32_t *idx, uint32_t n,
+                          mb_surface_hit *hits, uint8_t *found, uint64_t *rays)
+{
+    const mb_scene *s = p->scene;
+    projection_slot slots[MB_PROJECT_CHUNK];
+    struct RTCRayHit rh[MB_PROJECT_CHUNK]; /* RTC_ALIGN(16) by declaration */
     projection_query q;
     rtcInitIntersectContext(&q.ctx);
     if (p->backface == MB_BACKFACE_IGNORE)
         q.ctx.filter = skip_back_faces;
     q.scene = s;
-    q.skipped = 0;
-    memcpy(q.toward, dir, sizeof dir);
-    uint32_t prim = 0;
-    float u = 0, v = 0, found;
+    q.slots = slots;
     const float front = mb_scene_local_distance(s, p->ray_front);
     const float back = mb_scene_local_distance(s, p->ray_back);
-    if (p->cage) {
-        double cw[3], d[3];
-        interpolate_position(p->cage, sample->triangle, b, cw);
-        for (int c = 0; c < 3; ++c)
-            d[c] = pw[c] - cw[c];
-        double len = sqrt(dot3(d, d));
-        float corg[3], cdir[3], tfar;
-        if (len > 1e-9 * (s->diagonal > 0 ? s->diagonal : 1.0)) {
-            mb_scene_local_point(s, cw, corg);
-            for (int c = 0; c < 3; ++c)
-                cdir[c] = (float)(d[c] / len);
-            tfar = mb_scene_local_distance(s, len + (double)p->ray_back);
-        } else {
-            /* The cage touches the low poly here: search inward along the normal. */
-            for (int c = 0; c < 3; ++c) {
-                corg[c] = org[c];
-                cdir[c] = -dir[c];
+    /* FLIP prefers a front-facing hit to a back-facing one whatever their distances: the two
+     * sides of a plate thinner than the search are otherwise a tie that rounding decides, and
+     * the wrong side's light leaks into the bake. */
+    const int prefer_front_facing = p->backface == MB_BACKFACE_FLIP;
+    for (uint32_t k = 0; k < n; ++k)
+        slot_start(p, &samples[idx[k]], &slots[k]);
+
+    unsigned m = 0;
+    for (uint32_t k = 0; k < n; ++k) {
+        const projection_slot *sl = &slots[k];
+        if (p->cage)
+            ray_set(&rh[m++], k, sl->org, sl->dir, 1.0f, sl->tfar);
+        else if (front > 0)
+            ray_set(&rh[m++], k, sl->org, sl->dir, 1.0f, front);
+    }
+    trace_nearest(p, &q, rh, m);
+    for (unsigned r = 0; r < m; ++r) {
+        projection_slot *sl = &slots[rh[r].ray.id];
+        sl->tf = ray_result(s, &rh[r], &sl->prim, &sl->u, &sl->v);
+    }
+    *rays += m;
+
+    if (!p->cage && back > 0) {
+        m = 0;
+        for (uint32_t k = 0; k < n; ++k) {
+            projection_slot *sl = &slots[k];
+            if (prefer_front_facing && !isinf(sl->tf)) {
+                mb_surface_hit h;
+                mb_surface_hit_from_triangle(s, sl->prim, sl->u, sl->v, &h);
+                sl->front_away = faces_away(&h, sl->toward);
             }
-            tfar = back;
+            /* Otherwise only a nearer back hit can win: the front hit's distance bounds the back
+             * ray, which makes it nearly free where the high poly lies on or just outside the
+             * low. */
+            const float back_far = sl->tf < back && !sl->front_away ? sl->tf : back;
+            ray_set(&rh[m++], k, sl->org, sl->dir, -1.0f, back_far);
         }
-        /* The projection comes from the cage's side. */
-        for (int c = 0; c < 3; ++c)
-            q.toward[c] = -cdir[c];
-        *rays += 1;
-        found = intersect(&q, corg, cdir, tfar, &prim, &u, &v);
-    } else {
-        float rev[3] = {-dir[0], -dir[1], -dir[2]};
-        uint32_t prim_b = 0;
-        float ub = 0, vb = 0;
-        float tf = front > 0 ? intersect(&q, org, dir, front, &prim, &u, &v) : INFINITY;
-        /* FLIP prefers a front-facing hit to a back-facing one whatever their distances: the
-         * two sides of a plate thinner than the search are otherwise a tie that rounding
-         * decides, and the wrong side's light leaks into the bake. */
-        const int prefer_front_facing = p->backface == MB_BACKFACE_FLIP;
-        int front_away = 0, back_away = 0;
-        mb_surface_hit h;
-        if (prefer_front_facing && !isinf(tf)) {
-            mb_surface_hit_from_triangle(s, prim, u, v, &h);
-            front_away = faces_away(&h, q.toward);
+        trace_nearest(p, &q, rh, m);
+        for (unsigned r = 0; r < m; ++r) {
+            projection_slot *sl = &slots[rh[r].ray.id];
+            sl->tb = ray_result(s, &rh[r], &sl->prim_b, &sl->ub, &sl->vb);
         }
-        /* Otherwise only a nearer back hit can win: the front hit's distance bounds the back
-         * ray, which makes it nearly free where the high poly lies on or just outside the low. */
-        float back_far = tf < back && !front_away ? tf : back;
-        float tb = back > 0 ? intersect(&q, org, rev, back_far, &prim_b, &ub, &vb) : INFINITY;
-        *rays += (front > 0) + (back > 0);
-        if (prefer_front_facing && !isinf(tb)) {
-            mb_surface_hit_from_triangle(s, prim_b, ub, vb, &h);
-            back_away = faces_away(&h, q.toward);
-        }
-        int take_back = isinf(tf) ? 1 : isinf(tb) ? 0 : front_away != back_away ? front_away : tb < tf;
-        if (take_back) {
-            prim = prim_b;
-            u = ub;
-            v = vb;
-        }
-        found = take_back ? tb : tf;
+        *rays += m;
     }
-    if (isinf(found)) {
-        hit->backfacing = q.skipped;
-        return 0;
-    }
-    mb_surface_hit_from_triangle(s, prim, u, v, hit);
-    if (p->backface == MB_BACKFACE_IGNORE) {
-        hit->backfacing = q.skipped;
-    } else if (faces_away(hit, q.toward)) {
-        hit->backfacing = 1;
-        if (p->backface == MB_BACKFACE_FLIP)
-            for (int c = 0; c < 3; ++c) {
-                hit->shading_normal[c] = -hit->shading_normal[c];
-                hit->geometric_normal[c] = -hit->geometric_normal[c];
+
+    for (uint32_t k = 0; k < n; ++k) {
+        projection_slot *sl = &slots[k];
+        mb_surface_hit *hit = &hits[idx[k]];
+        float t = sl->tf;
+        if (!p->cage) {
+            int back_away = 0;
+            if (prefer_front_facing && !isinf(sl->tb)) {
+                mb_surface_hit h;
+                mb_surface_hit_from_triangle(s, sl->prim_b, sl->ub, sl->vb, &h);
+                back_away = faces_away(&h, sl->toward);
             }
+            const float tf = sl->tf, tb = sl->tb;
+            const int take_back = isinf(tf) ? 1 : isinf(tb) ? 0 : sl->front_away != back_away ? sl->front_away : tb < tf;
+            if (take_back) {
+                sl->prim = sl->prim_b;
+                sl->u = sl->ub;
+                sl->v = sl->vb;
+                t = tb;
+            }
+        }
+        found[idx[k]] = 0;
+        hit->backfacing = sl->skipped;
+        if (isinf(t))
+            continue;
+        mb_surface_hit_from_triangle(s, sl->prim, sl->u, sl->v, hit);
+        if (p->backface == MB_BACKFACE_IGNORE) {
+            hit->backfacing = sl->skipped;
+        } else if (faces_away(hit, sl->toward)) {
+            hit->backfacing = 1;
+            if (p->backface == MB_BACKFACE_FLIP)
+                for (int c = 0; c < 3; ++c) {
+                    hit->shading_normal[c] = -hit->shading_normal[c];
+                    hit->geometric_normal[c] = -hit->geometric_normal[c];
+                }
+        }
+        found[idx[k]] = 1;
     }
-    return 1;
+}
+
+/* project_chunk, counting its samples into *tally (when given). */
+static void project_chunk_tallied(const mb_projector *p, const mb_texel_sample *samples, const uint32_t *idx,
+                                  uint32_t n, mb_surface_hit *hits, uint8_t *found, uint64_t *rays,
+                                  mb_projection_tally *tally)
+{
+    project_chunk(p, samples, idx, n, hits, found, rays);
+    for (uint32_t k = 0; k < n && tally; ++k) {
+        tally->samples++;
+        tally->met += (uint64_t)(found[idx[k]] || hits[idx[k]].backfacing);
+        tally->backfacing += (uint64_t)hits[idx[k]].backfacing;
+    }
+}
+
+void mb_project_samples(const mb_projector *p, const mb_texel_sample *samples, size_t count, mb_surface_hit *hits,
+                        uint8_t *found, uint64_t *rays, mb_projection_tally *tally)
+{
+    uint32_t idx[MB_PROJECT_CHUNK];
+    uint32_t n = 0;
+    for (size_t i = 0; i < count; ++i) {
+        found[i] = 0;
+        if (samples[i].triangle == MB_NO_TRIANGLE)
+            continue;
+        idx[n++] = (uint32_t)i;
+        if (n == MB_PROJECT_CHUNK) {
+            project_chunk_tallied(p, samples, idx, n, hits, found, rays, tally);
+            n = 0;
+        }
+    }
+    if (n)
+        project_chunk_tallied(p, samples, idx, n, hits, found, rays, tally);
+}
+
+int mb_project_sample(const mb_projector *p, const mb_texel_sample *sample, mb_surface_hit *hit, uint64_t *rays)
+{
+    const uint32_t first = 0;
+    uint8_t found = 0;
+    project_chunk(p, sample, &first, 1, hit, &found, rays);
+    return found;
 }
 
 /* Welded vertex of each vertex (by exact position), so splits along UV seams or normal

@@ -38,6 +38,8 @@ typedef struct mb_projector {
     const mb_mesh *cage;       /* same topology as low, or NULL */
     float ray_front, ray_back; /* search distances, world units (INFINITY allowed) */
     mb_backface_mode backface; /* what a back-facing hit does; zero = MB_BACKFACE_FLIP */
+    int single_rays;           /* trace each ray alone (rtcIntersect1), not as streams: the
+                                  benchmark's baseline; the answers are the same */
 } mb_projector;
 
 /* Where a projection landed on the high poly, in the scene's unit frame. */
@@ -78,6 +80,15 @@ static inline int mb_project_sample_tallied(const mb_projector *p, const mb_texe
     tally->backfacing += (uint64_t)hit->backfacing;
     return found;
 }
+
+/* Projects every covered sample of samples[0..count) (uncovered ones get found[i] = 0): found[i]
+ * and hits[i] are what mb_project_sample gives for samples[i], bit for bit. Up to 64 covered
+ * samples at a time go to Embree as one stream of front (or cage) rays, then one of back rays,
+ * which costs less than tracing each alone where neighbouring samples' rays are close (a tile
+ * row). Adds the rays cast to *rays and, when tally is not NULL, the samples to *tally
+ * (mb_projection_tally). Thread-safe; allocates nothing. */
+void mb_project_samples(const mb_projector *p, const mb_texel_sample *samples, size_t count, mb_surface_hit *hits,
+                        uint8_t *found, uint64_t *rays, mb_projection_tally *tally);
 
 /* Fills *hit from a high-poly triangle and Embree's (u, v): position from barycentrics,
  * shading and geometric normals, extent; backfacing 0. Exposed so the benchmark and AO tests

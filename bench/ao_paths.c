@@ -19,7 +19,7 @@ double bench_cpu_seconds(void)
            1e-6 * (double)ru.ru_stime.tv_usec;
 }
 
-static void set_ftz_daz(void)
+void bench_set_ftz_daz(void)
 {
 #if defined(__SSE2__) || defined(__x86_64__)
     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
@@ -48,7 +48,7 @@ mb_result bench_collect_hits(const mb_scene *scene, const mb_mesh *low, int widt
         free(normals);
         return r;
     }
-    const mb_projector pr = {scene, low, normals, NULL, (float)front, (float)back, MB_BACKFACE_FLIP};
+    const mb_projector pr = {scene, low, normals, NULL, (float)front, (float)back, MB_BACKFACE_FLIP, 0};
     const int tiles = bins.tiles_x * bins.tiles_y;
     const size_t tw = (size_t)(bins.tile_size < width ? bins.tile_size : width);
     const size_t th = (size_t)(bins.tile_size < height ? bins.tile_size : height);
@@ -58,12 +58,14 @@ mb_result bench_collect_hits(const mb_scene *scene, const mb_mesh *low, int widt
     int failed = !per_tile || !counts;
 #pragma omp parallel num_threads(threads) reduction(+ : rays)
     {
-        set_ftz_daz();
+        bench_set_ftz_daz();
         mb_texel_sample *samples = malloc(tw * th * sizeof *samples);
         bench_hit *scratch = malloc(tw * th * sizeof *scratch);
+        mb_surface_hit *row_hits = malloc(tw * sizeof *row_hits);
+        uint8_t *row_found = malloc(tw);
 #pragma omp for schedule(dynamic, 1)
         for (int tile = 0; tile < tiles; ++tile) {
-            if (failed || !samples || !scratch) {
+            if (failed || !samples || !scratch || !row_hits || !row_found) {
 #pragma omp atomic write
                 failed = 1;
                 continue;
@@ -74,9 +76,12 @@ mb_result bench_collect_hits(const mb_scene *scene, const mb_mesh *low, int widt
             mb_raster_tile(low, &bins, tile, 1, samples, &rs);
             mb_raster_tile_rect(&bins, tile, &x0, &y0, &w, &h);
             for (int i = 0; i < w * h; ++i) {
-                bench_hit *bh = &scratch[n];
-                if (samples[i].triangle == MB_NO_TRIANGLE || !mb_project_sample(&pr, &samples[i], &bh->hit, &rays))
+                if (i % w == 0) /* a new row: projected as the bake does, as streams */
+                    mb_project_samples(&pr, &samples[i], (size_t)w, row_hits, row_found, &rays, NULL);
+                if (!row_found[i % w])
                     continue;
+                bench_hit *bh = &scratch[n];
+                bh->hit = row_hits[i % w];
                 bh->texel = (uint64_t)(y0 + i / w) * (uint64_t)width + (uint64_t)(x0 + i % w);
                 mb_orthonormal_basis(bh->hit.shading_normal, bh->t, bh->b);
                 mb_offset_ray_origin(bh->hit.position, bh->hit.geometric_normal, bh->hit.extent, bh->org);
@@ -93,6 +98,8 @@ mb_result bench_collect_hits(const mb_scene *scene, const mb_mesh *low, int widt
         }
         free(samples);
         free(scratch);
+        free(row_hits);
+        free(row_found);
     }
     size_t total = 0;
     for (int t = 0; !failed && t < tiles; ++t)
@@ -277,7 +284,7 @@ bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, co
     double t0 = mb_seconds_now(), c0 = bench_cpu_seconds();
 #pragma omp parallel num_threads(threads) reduction(+ : rays, open)
     {
-        set_ftz_daz();
+        bench_set_ftz_daz();
         struct RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         ctx.flags = path->coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;

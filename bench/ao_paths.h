@@ -69,6 +69,9 @@ typedef struct bench_trace_result {
 bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, const bench_hits *hits,
                                const mb_sampler *sampler, float tfar, uint32_t n, int threads);
 
+/* Flush-to-zero and denormals-are-zero on the calling thread, as mb_bake's tile threads run. */
+void bench_set_ftz_daz(void);
+
 /* Process CPU seconds (user + system, all threads). */
 double bench_cpu_seconds(void);
 

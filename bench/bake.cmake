@@ -9,3 +9,7 @@ target_link_libraries(bench_ao PRIVATE mb_bench_ao_paths mb_fixtures)
 # robust on and off, and compact leaves. Not a test.
 add_executable(bench_bvh ${CMAKE_CURRENT_SOURCE_DIR}/bench_bvh.c)
 target_link_libraries(bench_bvh PRIVATE mb_bench_ao_paths mb_fixtures)
+# bench_project: the projection ray by ray (rtcIntersect1) against the bake's row streams
+# (rtcIntersect1M), for every back-face rule and a cage; exits 1 unless the hits are identical.
+add_executable(bench_project ${CMAKE_CURRENT_SOURCE_DIR}/bench_project.c)
+target_link_libraries(bench_project PRIVATE mb_bench_ao_paths mb_fixtures)
