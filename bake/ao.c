@@ -27,41 +27,64 @@ void mb_ao_direction(const mb_surface_hit *hit, const float t[3], const float b[
             dir[c] -= 2.0f * dg * ng[c];
 }
 
-uint32_t mb_ao_trace(const mb_ao_tracer *t, const mb_surface_hit *hit, uint64_t texel,
-                     uint32_t first, uint32_t count, uint32_t total)
+/* Rays per rtcOccluded1M call: 16 texels of 64 rays, the best stream in bench_ao. */
+enum { MB_AO_STREAM = 1024 };
+
+/* Traces rays[0..m) and counts each open one (no occluder) into open[its id]. */
+static void occlude_stream(const mb_scene *scene, struct RTCIntersectContext *ctx, struct RTCRay *rays, uint32_t m,
+                           uint32_t *open)
 {
-    float tangent[3], bitangent[3], org[3];
-    mb_orthonormal_basis(hit->shading_normal, tangent, bitangent);
-    mb_offset_ray_origin(hit->position, hit->geometric_normal, hit->extent, org);
+    rtcOccluded1M(scene->scene, ctx, rays, m, sizeof rays[0]);
+    for (uint32_t k = 0; k < m; ++k)
+        open[rays[k].id] += rays[k].tfar >= 0.0f; /* -inf on a hit */
+}
+
+void mb_ao_trace_runs(const mb_ao_tracer *t, const mb_ao_run *runs, uint32_t count, uint32_t *open)
+{
     const float tfar = mb_scene_local_distance(t->scene, t->distance);
-    /* A texel's rays share their origin: traced as one incoherent stream, Embree repacks them
-     * into packets of the native width and walks the upper BVH levels once for all of them
-     * (bench_ao: 1.5x single rays per core; the coherent flag loses on cosine rays). Each ray's
-     * answer is the same as rtcOccluded1's, so the output bits do not change. */
+    /* Rays that share an origin (a run's), or start near each other (a row's runs), traced as
+     * one incoherent stream: Embree repacks them into packets of the native width and walks the
+     * upper BVH levels once for all of them (bench_ao: 1.5x single rays per core; the coherent
+     * flag loses on cosine rays). Each ray's answer is the same as rtcOccluded1's, so the output
+     * bits do not change. */
     struct RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    enum { MB_AO_BATCH = 64 };
-    struct RTCRay rays[MB_AO_BATCH]; /* RTC_ALIGN(16) by declaration */
-    uint32_t open = 0;
-    for (uint32_t b = first; b < first + count; b += MB_AO_BATCH) {
-        const uint32_t m = first + count - b < MB_AO_BATCH ? first + count - b : MB_AO_BATCH;
-        for (uint32_t k = 0; k < m; ++k) {
+    struct RTCRay rays[MB_AO_STREAM]; /* RTC_ALIGN(16) by declaration */
+    uint32_t m = 0;
+    float tangent[3], bitangent[3], org[3];
+    for (uint32_t r = 0; r < count; ++r) {
+        const mb_ao_run *run = &runs[r];
+        open[r] = 0;
+        mb_orthonormal_basis(run->hit->shading_normal, tangent, bitangent);
+        mb_offset_ray_origin(run->hit->position, run->hit->geometric_normal, run->hit->extent, org);
+        for (uint32_t i = run->first; i < run->first + run->count; ++i) {
             float uv[2], dir[3];
-            t->sampler->point(t->sampler, texel, b + k, total, uv);
-            mb_ao_direction(hit, tangent, bitangent, uv, dir);
-            struct RTCRay *ray = &rays[k];
+            t->sampler->point(t->sampler, run->texel, i, run->total, uv);
+            mb_ao_direction(run->hit, tangent, bitangent, uv, dir);
+            struct RTCRay *ray = &rays[m++];
             ray->org_x = org[0], ray->org_y = org[1], ray->org_z = org[2];
             ray->dir_x = dir[0], ray->dir_y = dir[1], ray->dir_z = dir[2];
             ray->tnear = 0.0f; /* the offset origin already clears the surface */
             ray->tfar = tfar;
             ray->time = 0.0f;
             ray->mask = 0xffffffffu;
-            ray->id = 0;
+            ray->id = r;
             ray->flags = 0;
+            if (m == MB_AO_STREAM) {
+                occlude_stream(t->scene, &ctx, rays, m, open);
+                m = 0;
+            }
         }
-        rtcOccluded1M(t->scene->scene, &ctx, rays, m, sizeof rays[0]);
-        for (uint32_t k = 0; k < m; ++k)
-            open += rays[k].tfar >= 0.0f; /* -inf on a hit */
     }
+    if (m)
+        occlude_stream(t->scene, &ctx, rays, m, open);
+}
+
+uint32_t mb_ao_trace(const mb_ao_tracer *t, const mb_surface_hit *hit, uint64_t texel,
+                     uint32_t first, uint32_t count, uint32_t total)
+{
+    const mb_ao_run run = {hit, texel, first, count, total};
+    uint32_t open = 0;
+    mb_ao_trace_runs(t, &run, 1, &open);
     return open;
 }

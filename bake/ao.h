@@ -31,6 +31,18 @@ typedef struct mb_ao_tracer {
 uint32_t mb_ao_trace(const mb_ao_tracer *t, const mb_surface_hit *hit, uint64_t texel,
                      uint32_t first, uint32_t count, uint32_t total);
 
+/* A run of one texel's AO rays: sample indices first .. first+count-1 of total, from hit. */
+typedef struct mb_ao_run {
+    const mb_surface_hit *hit;
+    uint64_t texel;
+    uint32_t first, count, total;
+} mb_ao_run;
+
+/* Traces the rays of runs[0..count) (neighbouring texels' runs of a row, say) as streams of up
+ * to 1024 rays; open[r] = how many rays of run r found no occluder, exactly mb_ao_trace's
+ * answer for that run. Thread-safe; allocates nothing. */
+void mb_ao_trace_runs(const mb_ao_tracer *t, const mb_ao_run *runs, uint32_t count, uint32_t *open);
+
 /* Offsets p along the unit normal n (pointing to the side rays leave) by 2^-15 * extent, where
  * extent is the largest |coordinate| of the corners of the triangle p lies on (mb_surface_hit).
  * Why this size: p is rebuilt from barycentrics on exact float corners, so it lies on the

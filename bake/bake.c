@@ -175,6 +175,8 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
                 if (pp->valid)
                     pp->valid[texel.index] = (uint8_t)got;
             }
+            if (pass->row_end)
+                pass->row_end(run);
             c->passes[p].texels += texels;
             c->passes[p].rays += run->rays;
             projection_tally_add(&c->projected, &run->projections);
@@ -460,7 +462,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     mb_sampler sampler;
     mb_sampler_init(&sampler, st->sampler, st->seed);
     mb_projector projector = {&scene, low, low_normals, opts->cage, (float)st->ray_front, (float)st->ray_back,
-                              st->backface, 0};
+                              st->backface};
     mb_ao_tracer tracer = {&scene, &sampler, (float)st->ao_distance};
     setup.low = low;
     setup.high = high;

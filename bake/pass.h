@@ -9,7 +9,9 @@
  * How the tile loop (bake.c) drives a pass, per thread, for each tile:
  *   tile_begin (optional) once, then for each texel of the tile, row by row:
  *   begin; accumulate once per covered sample position (for a pass that reads the projection,
- *   only those whose projection hit); end, which writes the texel into the requested planes.
+ *   only those whose projection hit); end, which writes the texel into the requested planes;
+ *   after each row's texels, row_end (optional), where a pass that deferred its texels' work
+ *   (the ao pass traces a row's rays as streams) finishes them and writes them.
  * The projection itself is the table's first entry: the loop projects each covered sample
  * position once and hands the hit to every pass that reads it.
  *
@@ -113,6 +115,10 @@ typedef struct mb_pass {
     /* Writes the texel into setup->planes (those that are non-NULL); returns 1 when the value
      * came from samples, 0 when the texel got the neutral value. */
     int (*end)(mb_pass_run *run, const mb_pass_texel *texel);
+    /* Optional. After the last texel of each tile row: writes the texels whose end deferred
+     * their value (end's return must not depend on it). The samples' hits of the row are still
+     * valid here. */
+    void (*row_end)(mb_pass_run *run);
     uint64_t (*estimate_rays)(const mb_pass_estimate *e); /* optional: 0 rays without it */
 } mb_pass;
 

@@ -7,7 +7,9 @@
  * A fixed count (ao_error 0): the texel's `samples` rays are spread over its K x K
  * sub-positions: sub-position j gets mb_rays_of_sub(samples, K*K, j) rays, ray i counted over
  * all its sub-positions, covered or not. The texel's AO is the open fraction over the rays of
- * its sub-positions that hit the high poly; without any, 1 (unoccluded).
+ * its sub-positions that hit the high poly; without any, 1 (unoccluded). accumulate and end only
+ * queue a row's rays; row_end traces them as streams of neighbouring texels' rays
+ * (mb_ao_trace_runs: the same answer for each ray) and writes the row's texels.
  *
  * Adaptive (ao_error > 0): accumulate only keeps the texel's hits, in sub-position order; end
  * traces them in doubling batches until the 95% half-width reaches the target or samples_max
@@ -24,8 +26,24 @@ typedef struct ao_data {
     uint32_t first[];            /* kk entries: index of sub-position j's first ray */
 } ao_data;
 
+/* A fixed count's texel waiting for its row's rays. */
+typedef struct ao_pending {
+    size_t index;                /* the texel */
+    uint32_t first_run, runs;    /* its runs in ao_row.run */
+    uint32_t traced;             /* rays of those runs */
+} ao_pending;
+
+/* The queued rays of the current row (per-tile scratch). */
+typedef struct ao_row {
+    uint32_t run_count, texel_count;
+    mb_ao_run *run;              /* up to tile_w * K^2: one per hit sub-position */
+    uint32_t *open;              /* run_count: each run's open rays */
+    ao_pending *texel;           /* up to tile_w */
+} ao_row;
+
 typedef struct ao_state {
     uint32_t open, traced;
+    uint32_t first_run;          /* fixed count: the texel's first run in ao_row.run */
     uint32_t hit_count;          /* adaptive: hits kept so far */
     mb_surface_hit hits[MB_MAX_SUPERSAMPLE * MB_MAX_SUPERSAMPLE];
 } ao_state;
@@ -49,11 +67,35 @@ static mb_result ao_prepare(const mb_bake_setup *setup, void **data, mb_error *e
     return MB_OK;
 }
 
+static size_t ao_scratch_size(const mb_bake_setup *setup, int tile_w, int tile_h)
+{
+    (void)tile_h;
+    const size_t kk = (size_t)setup->resolved->supersample * (size_t)setup->resolved->supersample;
+    const size_t runs = (size_t)tile_w * kk;
+    return sizeof(ao_row) + runs * (sizeof(mb_ao_run) + sizeof(uint32_t)) + (size_t)tile_w * sizeof(ao_pending);
+}
+
+/* The scratch's arrays, laid out after its header; the row starts empty. */
+static void ao_tile_begin(mb_pass_run *run, const mb_pass_tile *tile)
+{
+    const ao_data *d = run->data;
+    ao_row *row = run->scratch;
+    const mb_raster_bins *b = run->setup->bins;
+    const size_t tile_w = (size_t)(b->tile_size < b->width ? b->tile_size : b->width); /* as bake.c sizes it */
+    (void)tile;
+    row->run_count = row->texel_count = 0;
+    row->run = (mb_ao_run *)(row + 1);
+    row->texel = (ao_pending *)(row->run + tile_w * d->kk);
+    row->open = (uint32_t *)(row->texel + tile_w);
+}
+
 static void ao_begin(mb_pass_run *run, const mb_pass_texel *texel)
 {
     (void)texel;
     ao_state *s = run->state;
+    const ao_row *row = run->scratch;
     s->open = s->traced = s->hit_count = 0;
+    s->first_run = row->run_count;
 }
 
 static void ao_accumulate(mb_pass_run *run, const mb_pass_texel *texel, const mb_pass_sample *sample)
@@ -65,9 +107,16 @@ static void ao_accumulate(mb_pass_run *run, const mb_pass_texel *texel, const mb
         return;
     }
     uint32_t n = mb_rays_of_sub(d->samples, d->kk, sample->sub);
-    s->open += mb_ao_trace(run->setup->tracer, sample->hit, texel->index, d->first[sample->sub], n, d->total);
+    ao_row *row = run->scratch;
+    row->run[row->run_count++] = (mb_ao_run){sample->hit, texel->index, d->first[sample->sub], n, d->total};
     s->traced += n;
     run->rays += n;
+}
+
+/* The AO of `traced` rays of which `open` found no occluder; 1 (unoccluded) without rays. */
+static float ao_value(uint32_t open, uint32_t traced)
+{
+    return traced ? (float)((double)open / (double)traced) : 1.0f;
 }
 
 static int ao_end(mb_pass_run *run, const mb_pass_texel *texel)
@@ -82,10 +131,27 @@ static int ao_end(mb_pass_run *run, const mb_pass_texel *texel)
         run->rays += at.rays;
         run->setup->ao_rays[texel->index] = (float)at.rays;
         run->setup->ao_error[texel->index] = at.half_width;
+        mb_pass_put(run->setup, MB_SIG_AO, texel->index, ao_value(s->open, s->traced));
+    } else {
+        ao_row *row = run->scratch;
+        row->texel[row->texel_count++] =
+            (ao_pending){texel->index, s->first_run, row->run_count - s->first_run, s->traced};
     }
-    mb_pass_put(run->setup, MB_SIG_AO, texel->index,
-                s->traced ? (float)((double)s->open / (double)s->traced) : 1.0f);
     return s->traced > 0;
+}
+
+static void ao_row_end(mb_pass_run *run)
+{
+    ao_row *row = run->scratch;
+    mb_ao_trace_runs(run->setup->tracer, row->run, row->run_count, row->open);
+    for (uint32_t k = 0; k < row->texel_count; ++k) {
+        const ao_pending *t = &row->texel[k];
+        uint32_t open = 0;
+        for (uint32_t r = t->first_run; r < t->first_run + t->runs; ++r)
+            open += row->open[r];
+        mb_pass_put(run->setup, MB_SIG_AO, t->index, ao_value(open, t->traced));
+    }
+    row->run_count = row->texel_count = 0;
 }
 
 /* Every covered sub-position's rays, as if every one hit. Adaptive: samples_max for every
@@ -111,10 +177,13 @@ const mb_pass mb_pass_ao = {
     .rays_are_ao = 1,
     .writes = MB_SIGNAL_BIT(MB_SIG_AO),
     .state_size = sizeof(ao_state),
+    .scratch_size = ao_scratch_size,
     .prepare = ao_prepare,
     .release = free,
+    .tile_begin = ao_tile_begin,
     .begin = ao_begin,
     .accumulate = ao_accumulate,
     .end = ao_end,
+    .row_end = ao_row_end,
     .estimate_rays = ao_rays,
 };

@@ -73,6 +73,8 @@ typedef struct projection_slot {
     float tf, tb;           /* the front (or cage) and back rays' distances, INFINITY on a miss */
     uint32_t prim, prim_b;
     float u, v, ub, vb;
+    mb_surface_hit front_hit; /* FLIP: the front ray's hit, made for the back-face test */
+    int front_made;           /* front_hit holds it */
     int front_away;         /* FLIP: the front hit is back-facing */
     int skipped;            /* IGNORE: a back-facing hit was passed over */
 } projection_slot;
@@ -82,6 +84,7 @@ typedef struct projection_query {
     struct RTCIntersectContext ctx; /* first member, so the filter can cast back */
     const mb_scene *scene;
     projection_slot *slots;         /* a ray's id is its sample's slot */
+    int ray_by_ray;                 /* rtcIntersect1 for each ray, not streams */
 } projection_query;
 
 /* RTCRayN is structure-of-arrays (org x y z, tnear, dir x y z, time, tfar, mask, id, flags),
@@ -131,9 +134,9 @@ static void ray_set(struct RTCRayHit *rh, uint32_t slot, const float org[3], con
 /* Traces rays[0..count) for their nearest high-poly hits. A stream of more than one ray goes to
  * rtcIntersect1M; each ray's answer is rtcIntersect1's (bench_project checks it bit for bit on
  * every hit), the stream only shares the traversal's upper levels between neighbouring rays. */
-static void trace_nearest(const mb_projector *p, projection_query *q, struct RTCRayHit *rays, unsigned count)
+static void trace_nearest(projection_query *q, struct RTCRayHit *rays, unsigned count)
 {
-    if (p->single_rays || count == 1) {
+    if (q->ray_by_ray || count == 1) {
         for (unsigned i = 0; i < count; ++i)
             rtcIntersect1(q->scene->scene, &q->ctx, &rays[i]);
     } else if (count) {
@@ -150,6 +153,32 @@ static float ray_result(const mb_scene *s, const struct RTCRayHit *rh, uint32_t 
     *u = rh->hit.u;
     *v = rh->hit.v;
     return rh->ray.tfar;
+}
+
+#if defined(__GNUC__)
+#define MB_PREFETCH(address) __builtin_prefetch(address)
+#else
+#define MB_PREFETCH(address) ((void)(address))
+#endif
+
+/* Asks the caches for what mb_surface_hit_from_triangle will read of the triangles the rays
+ * rays[0..count) hit: their corner indices, then their corners' positions and normals. A
+ * stream's hits are scattered over the high poly and cold (Embree's leaves hold their own
+ * copies), and asking for all of them at once lets the misses overlap rather than follow one
+ * another. Changes no value. */
+static void prefetch_hit_triangles(const mb_scene *s, const struct RTCRayHit *rays, unsigned count)
+{
+    for (unsigned r = 0; r < count; ++r)
+        if (rays[r].hit.geomID == s->high_geometry)
+            MB_PREFETCH(s->mesh->indices + 3 * (size_t)rays[r].hit.primID);
+    for (unsigned r = 0; r < count; ++r)
+        if (rays[r].hit.geomID == s->high_geometry) {
+            const uint32_t *t = s->mesh->indices + 3 * (size_t)rays[r].hit.primID;
+            for (int c = 0; c < 3; ++c) {
+                MB_PREFETCH(s->vertices + 3 * (size_t)t[c]);
+                MB_PREFETCH(s->shading_normals + 3 * (size_t)t[c]);
+            }
+        }
 }
 
 /* Interpolates a corner attribute (double positions) of triangle tri with barycentrics b. */
@@ -196,7 +225,7 @@ static void slot_start(const mb_projector *p, const mb_texel_sample *sample, pro
         slot->dir[c] = (float)(n[c] / ln);
     memcpy(slot->toward, slot->dir, sizeof slot->dir);
     slot->skipped = 0;
-    slot->front_away = 0;
+    slot->front_away = slot->front_made = 0;
     slot->tf = slot->tb = INFINITY;
     slot->prim = slot->prim_b = 0;
     slot->u = slot->v = slot->ub = slot->vb = 0;
@@ -230,7 +259,7 @@ enum { MB_PROJECT_CHUNK = 64 };
  * ray, or the cage ray) in one stream, then all their back rays in another, then each sample's
  * choice between its two hits. */
 static void project_chunk(const mb_projector *p, const mb_texel_sample *samples, const uint32_t *idx, uint32_t n,
-                          mb_surface_hit *hits, uint8_t *found, uint64_t *rays)
+                          mb_surface_hit *hits, uint8_t *found, uint64_t *rays, int ray_by_ray)
 {
     const mb_scene *s = p->scene;
     projection_slot slots[MB_PROJECT_CHUNK];
@@ -241,6 +270,7 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
         q.ctx.filter = skip_back_faces;
     q.scene = s;
     q.slots = slots;
+    q.ray_by_ray = ray_by_ray;
     const float front = mb_scene_local_distance(s, p->ray_front);
     const float back = mb_scene_local_distance(s, p->ray_back);
     /* FLIP prefers a front-facing hit to a back-facing one whatever their distances: the two
@@ -258,7 +288,8 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
         else if (front > 0)
             ray_set(&rh[m++], k, sl->org, sl->dir, 1.0f, front);
     }
-    trace_nearest(p, &q, rh, m);
+    trace_nearest(&q, rh, m);
+    prefetch_hit_triangles(s, rh, m);
     for (unsigned r = 0; r < m; ++r) {
         projection_slot *sl = &slots[rh[r].ray.id];
         sl->tf = ray_result(s, &rh[r], &sl->prim, &sl->u, &sl->v);
@@ -270,9 +301,9 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
         for (uint32_t k = 0; k < n; ++k) {
             projection_slot *sl = &slots[k];
             if (prefer_front_facing && !isinf(sl->tf)) {
-                mb_surface_hit h;
-                mb_surface_hit_from_triangle(s, sl->prim, sl->u, sl->v, &h);
-                sl->front_away = faces_away(&h, sl->toward);
+                mb_surface_hit_from_triangle(s, sl->prim, sl->u, sl->v, &sl->front_hit);
+                sl->front_made = 1;
+                sl->front_away = faces_away(&sl->front_hit, sl->toward);
             }
             /* Otherwise only a nearer back hit can win: the front hit's distance bounds the back
              * ray, which makes it nearly free where the high poly lies on or just outside the
@@ -280,7 +311,8 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
             const float back_far = sl->tf < back && !sl->front_away ? sl->tf : back;
             ray_set(&rh[m++], k, sl->org, sl->dir, -1.0f, back_far);
         }
-        trace_nearest(p, &q, rh, m);
+        trace_nearest(&q, rh, m);
+        prefetch_hit_triangles(s, rh, m);
         for (unsigned r = 0; r < m; ++r) {
             projection_slot *sl = &slots[rh[r].ray.id];
             sl->tb = ray_result(s, &rh[r], &sl->prim_b, &sl->ub, &sl->vb);
@@ -292,12 +324,14 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
         projection_slot *sl = &slots[k];
         mb_surface_hit *hit = &hits[idx[k]];
         float t = sl->tf;
+        /* The winner's hit, when the back-face test already made it. */
+        const mb_surface_hit *made = sl->front_made ? &sl->front_hit : NULL;
+        mb_surface_hit back_hit;
         if (!p->cage) {
             int back_away = 0;
             if (prefer_front_facing && !isinf(sl->tb)) {
-                mb_surface_hit h;
-                mb_surface_hit_from_triangle(s, sl->prim_b, sl->ub, sl->vb, &h);
-                back_away = faces_away(&h, sl->toward);
+                mb_surface_hit_from_triangle(s, sl->prim_b, sl->ub, sl->vb, &back_hit);
+                back_away = faces_away(&back_hit, sl->toward);
             }
             const float tf = sl->tf, tb = sl->tb;
             const int take_back = isinf(tf) ? 1 : isinf(tb) ? 0 : sl->front_away != back_away ? sl->front_away : tb < tf;
@@ -306,13 +340,17 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
                 sl->u = sl->ub;
                 sl->v = sl->vb;
                 t = tb;
+                made = prefer_front_facing && !isinf(tb) ? &back_hit : NULL;
             }
         }
         found[idx[k]] = 0;
         hit->backfacing = sl->skipped;
         if (isinf(t))
             continue;
-        mb_surface_hit_from_triangle(s, sl->prim, sl->u, sl->v, hit);
+        if (made)
+            *hit = *made;
+        else
+            mb_surface_hit_from_triangle(s, sl->prim, sl->u, sl->v, hit);
         if (p->backface == MB_BACKFACE_IGNORE) {
             hit->backfacing = sl->skipped;
         } else if (faces_away(hit, sl->toward)) {
@@ -327,43 +365,49 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
     }
 }
 
-/* project_chunk, counting its samples into *tally (when given). */
-static void project_chunk_tallied(const mb_projector *p, const mb_texel_sample *samples, const uint32_t *idx,
-                                  uint32_t n, mb_surface_hit *hits, uint8_t *found, uint64_t *rays,
-                                  mb_projection_tally *tally)
+/* Projects the covered samples of samples[0..count), MB_PROJECT_CHUNK at a time, counting them
+ * into *tally (when given). */
+static void project_covered(const mb_projector *p, const mb_texel_sample *samples, size_t count,
+                            mb_surface_hit *hits, uint8_t *found, uint64_t *rays, mb_projection_tally *tally,
+                            int ray_by_ray)
 {
-    project_chunk(p, samples, idx, n, hits, found, rays);
-    for (uint32_t k = 0; k < n && tally; ++k) {
-        tally->samples++;
-        tally->met += (uint64_t)(found[idx[k]] || hits[idx[k]].backfacing);
-        tally->backfacing += (uint64_t)hits[idx[k]].backfacing;
+    uint32_t idx[MB_PROJECT_CHUNK];
+    uint32_t n = 0;
+    for (size_t i = 0; i <= count; ++i) {
+        if (i < count) {
+            found[i] = 0;
+            if (samples[i].triangle != MB_NO_TRIANGLE)
+                idx[n++] = (uint32_t)i;
+        }
+        if (!n || (n < MB_PROJECT_CHUNK && i < count))
+            continue;
+        project_chunk(p, samples, idx, n, hits, found, rays, ray_by_ray);
+        for (uint32_t k = 0; k < n && tally; ++k) {
+            tally->samples++;
+            tally->met += (uint64_t)(found[idx[k]] || hits[idx[k]].backfacing);
+            tally->backfacing += (uint64_t)hits[idx[k]].backfacing;
+        }
+        n = 0;
     }
 }
 
 void mb_project_samples(const mb_projector *p, const mb_texel_sample *samples, size_t count, mb_surface_hit *hits,
                         uint8_t *found, uint64_t *rays, mb_projection_tally *tally)
 {
-    uint32_t idx[MB_PROJECT_CHUNK];
-    uint32_t n = 0;
-    for (size_t i = 0; i < count; ++i) {
-        found[i] = 0;
-        if (samples[i].triangle == MB_NO_TRIANGLE)
-            continue;
-        idx[n++] = (uint32_t)i;
-        if (n == MB_PROJECT_CHUNK) {
-            project_chunk_tallied(p, samples, idx, n, hits, found, rays, tally);
-            n = 0;
-        }
-    }
-    if (n)
-        project_chunk_tallied(p, samples, idx, n, hits, found, rays, tally);
+    project_covered(p, samples, count, hits, found, rays, tally, 0);
+}
+
+void mb_project_samples_ray_by_ray(const mb_projector *p, const mb_texel_sample *samples, size_t count,
+                                   mb_surface_hit *hits, uint8_t *found, uint64_t *rays, mb_projection_tally *tally)
+{
+    project_covered(p, samples, count, hits, found, rays, tally, 1);
 }
 
 int mb_project_sample(const mb_projector *p, const mb_texel_sample *sample, mb_surface_hit *hit, uint64_t *rays)
 {
     const uint32_t first = 0;
     uint8_t found = 0;
-    project_chunk(p, sample, &first, 1, hit, &found, rays);
+    project_chunk(p, sample, &first, 1, hit, &found, rays, 1);
     return found;
 }
 

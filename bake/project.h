@@ -38,8 +38,6 @@ typedef struct mb_projector {
     const mb_mesh *cage;       /* same topology as low, or NULL */
     float ray_front, ray_back; /* search distances, world units (INFINITY allowed) */
     mb_backface_mode backface; /* what a back-facing hit does; zero = MB_BACKFACE_FLIP */
-    int single_rays;           /* trace each ray alone (rtcIntersect1), not as streams: the
-                                  benchmark's baseline; the answers are the same */
 } mb_projector;
 
 /* Where a projection landed on the high poly, in the scene's unit frame. */
@@ -89,6 +87,11 @@ static inline int mb_project_sample_tallied(const mb_projector *p, const mb_texe
  * (mb_projection_tally). Thread-safe; allocates nothing. */
 void mb_project_samples(const mb_projector *p, const mb_texel_sample *samples, size_t count, mb_surface_hit *hits,
                         uint8_t *found, uint64_t *rays, mb_projection_tally *tally);
+
+/* mb_project_samples with every ray traced alone (rtcIntersect1): bench_project's baseline, and
+ * its check that the streams change no bit. */
+void mb_project_samples_ray_by_ray(const mb_projector *p, const mb_texel_sample *samples, size_t count,
+                                   mb_surface_hit *hits, uint8_t *found, uint64_t *rays, mb_projection_tally *tally);
 
 /* Fills *hit from a high-poly triangle and Embree's (u, v): position from barycentrics,
  * shading and geometric normals, extent; backfacing 0. Exposed so the benchmark and AO tests

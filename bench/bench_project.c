@@ -4,7 +4,7 @@
  *
  * On the sculpt fixture (default 2.1M high-poly triangles, 512², the bake's default tile and
  * search distances) every covered sample position of every tile is projected row by row through
- * mb_project_samples, once with the projector's single_rays set and once without, for each
+ * mb_project_samples_ray_by_ray (rtcIntersect1 per ray) and once through mb_project_samples, for each
  * back-face rule (flip, ignore, keep) and with a cage (the low poly pushed out along its welded
  * normals by 2% of its diagonal). Prints a Markdown table of projection rays per CPU second (the
  * rate of one busy core; the machine is shared, compare ratios) and exits 1 unless, for every
@@ -29,8 +29,8 @@ typedef struct projection_run {
     double cpu, wall;
 } projection_run;
 
-static int project_map(const mb_projector *pr, const mb_mesh *low, const mb_raster_bins *bins, int k,
-                       int threads, projection_run *out)
+static int project_map(const mb_projector *pr, int ray_by_ray, const mb_mesh *low, const mb_raster_bins *bins,
+                       int k, int threads, projection_run *out)
 {
     const int tiles = bins->tiles_x * bins->tiles_y;
     const size_t tw = (size_t)(bins->tile_size < bins->width ? bins->tile_size : bins->width);
@@ -59,8 +59,8 @@ static int project_map(const mb_projector *pr, const mb_mesh *low, const mb_rast
             mb_projection_tally tally = {0, 0, 0};
             for (int y = 0; y < h; ++y) {
                 const size_t at = (size_t)tile * per_tile + (size_t)y * row;
-                mb_project_samples(pr, samples + (size_t)y * row, row, out->hits + at, out->found + at, &rays,
-                                   &tally);
+                (ray_by_ray ? mb_project_samples_ray_by_ray : mb_project_samples)(
+                    pr, samples + (size_t)y * row, row, out->hits + at, out->found + at, &rays, &tally);
             }
             positions += tally.samples;
         }
@@ -185,10 +185,10 @@ int main(int argc, char **argv)
         for (long rep = 0; rep < repeat; ++rep)
             for (int m = 0; m < 2; ++m) {
                 mb_projector pr = {&scene, &low, normals, rules[r].cage ? &cage : NULL, (float)st.ray_front,
-                                   (float)st.ray_back, rules[r].mode, m == 0};
+                                   (float)st.ray_back, rules[r].mode};
                 memset(runs[m].found, 0, positions);
                 memset(runs[m].hits, 0xff, positions * sizeof *runs[m].hits);
-                if (!project_map(&pr, &low, &bins, (int)k, (int)threads, &runs[m])) {
+                if (!project_map(&pr, m == 0, &low, &bins, (int)k, (int)threads, &runs[m])) {
                     fprintf(stderr, "bench_project: out of memory\n");
                     return 1;
                 }
