@@ -155,32 +155,6 @@ static float ray_result(const mb_scene *s, const struct RTCRayHit *rh, uint32_t 
     return rh->ray.tfar;
 }
 
-#if defined(__GNUC__)
-#define MB_PREFETCH(address) __builtin_prefetch(address)
-#else
-#define MB_PREFETCH(address) ((void)(address))
-#endif
-
-/* Asks the caches for what mb_surface_hit_from_triangle will read of the triangles the rays
- * rays[0..count) hit: their corner indices, then their corners' positions and normals. A
- * stream's hits are scattered over the high poly and cold (Embree's leaves hold their own
- * copies), and asking for all of them at once lets the misses overlap rather than follow one
- * another. Changes no value. */
-static void prefetch_hit_triangles(const mb_scene *s, const struct RTCRayHit *rays, unsigned count)
-{
-    for (unsigned r = 0; r < count; ++r)
-        if (rays[r].hit.geomID == s->high_geometry)
-            MB_PREFETCH(s->mesh->indices + 3 * (size_t)rays[r].hit.primID);
-    for (unsigned r = 0; r < count; ++r)
-        if (rays[r].hit.geomID == s->high_geometry) {
-            const uint32_t *t = s->mesh->indices + 3 * (size_t)rays[r].hit.primID;
-            for (int c = 0; c < 3; ++c) {
-                MB_PREFETCH(s->vertices + 3 * (size_t)t[c]);
-                MB_PREFETCH(s->shading_normals + 3 * (size_t)t[c]);
-            }
-        }
-}
-
 /* Interpolates a corner attribute (double positions) of triangle tri with barycentrics b. */
 static void interpolate_position(const mb_mesh *m, uint32_t tri, const float b[3], double out[3])
 {
@@ -289,7 +263,6 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
             ray_set(&rh[m++], k, sl->org, sl->dir, 1.0f, front);
     }
     trace_nearest(&q, rh, m);
-    prefetch_hit_triangles(s, rh, m);
     for (unsigned r = 0; r < m; ++r) {
         projection_slot *sl = &slots[rh[r].ray.id];
         sl->tf = ray_result(s, &rh[r], &sl->prim, &sl->u, &sl->v);
@@ -312,8 +285,7 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
             ray_set(&rh[m++], k, sl->org, sl->dir, -1.0f, back_far);
         }
         trace_nearest(&q, rh, m);
-        prefetch_hit_triangles(s, rh, m);
-        for (unsigned r = 0; r < m; ++r) {
+            for (unsigned r = 0; r < m; ++r) {
             projection_slot *sl = &slots[rh[r].ray.id];
             sl->tb = ray_result(s, &rh[r], &sl->prim_b, &sl->ub, &sl->vb);
         }

@@ -129,8 +129,9 @@ static const bench_path paths[] = {
     {"rtcOccluded4, a texel's rays", BENCH_PATH_PACKET, 4, 1, 0, 0},
     {"rtcOccluded8, a texel's rays", BENCH_PATH_PACKET, 8, 1, 0, 0},
     {"rtcOccluded16, a texel's rays", BENCH_PATH_PACKET, 16, 1, 0, 0},
-    {"rtcOccluded1M, 1 texel, incoherent (the bake's path)", BENCH_PATH_STREAM1M, 1, 1, 0, 0},
-    {"rtcOccluded1M, 16 texels, incoherent", BENCH_PATH_STREAM1M, 1, 16, 0, 0},
+    {"rtcOccluded1M, 1 texel, incoherent (the bake's path before)", BENCH_PATH_STREAM1M, 1, 1, 0, 0},
+    {"rtcOccluded1M, 16 texels, incoherent (the bake's 1,024-ray streams)", BENCH_PATH_STREAM1M, 1, 16, 0, 0},
+    {"rtcOccluded1M, 64 texels (a tile row), incoherent", BENCH_PATH_STREAM1M, 1, 64, 0, 0},
     {"rtcOccluded1M, 1 texel, coherent", BENCH_PATH_STREAM1M, 1, 1, 1, 0},
     {"rtcOccluded1M, 16 texels, coherent", BENCH_PATH_STREAM1M, 1, 16, 1, 0},
     {"rtcOccluded1M, 16 texels by octant, coherent", BENCH_PATH_STREAM1M, 1, 16, 1, 1},
@@ -141,7 +142,8 @@ static const bench_path paths[] = {
 int bench_bake_path(void)
 {
     for (int p = 0; p < (int)(sizeof paths / sizeof paths[0]); ++p)
-        if (paths[p].kind == BENCH_PATH_STREAM1M && paths[p].texels == 1 && !paths[p].coherent)
+        if (paths[p].kind == BENCH_PATH_STREAM1M && paths[p].texels == 16 && !paths[p].coherent &&
+            !paths[p].octant_sort)
             return p;
     return 0;
 }
@@ -275,7 +277,7 @@ static uint64_t trace_stream(const bench_path *p, RTCScene scene, struct RTCInte
 }
 
 bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, const bench_hits *hits,
-                               const mb_sampler *sampler, float tfar, uint32_t n, int threads)
+                               const mb_sampler *sampler, float tfar, uint32_t n, int threads, uint32_t *hit_open)
 {
     uint64_t rays = 0, open = 0;
     int failed = 0;
@@ -310,14 +312,18 @@ bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, co
             const size_t k0 = c * batch, k1 = k0 + batch < hits->count ? k0 + batch : hits->count;
             const bench_hit *h = &hits->items[k0];
             if (path->kind == BENCH_PATH_SINGLE) {
+                uint32_t texel_open = 0;
                 for (uint32_t i = 0; i < n; ++i) {
                     float dir[3];
                     ray_direction(h, sampler, i, n, dir);
                     struct RTCRay ray;
                     fill_ray(&ray, h->org, dir, tfar);
                     rtcOccluded1(scene->scene, &ctx, &ray);
-                    open += ray.tfar >= 0;
+                    texel_open += ray.tfar >= 0;
                 }
+                open += texel_open;
+                if (hit_open)
+                    hit_open[k0] = texel_open;
             } else if (path->kind == BENCH_PATH_STREAM1M) {
                 open += trace_stream(path, scene->scene, &ctx, hits->items, k0, k1, sampler, tfar, n, stream, order);
             } else {

@@ -39,8 +39,9 @@ void bench_hits_free(bench_hits *h);
 typedef enum bench_path_kind {
     BENCH_PATH_SINGLE,   /* rtcOccluded1 per ray */
     BENCH_PATH_PACKET,   /* rtcOccluded4/8/16 over a texel's rays, valid mask for the remainder */
-    BENCH_PATH_STREAM1M, /* rtcOccluded1M over the rays of `texels` texels (AOS stream); one
-                            texel, incoherent, is the bake's path (bake/ao.c) */
+    BENCH_PATH_STREAM1M, /* rtcOccluded1M over the rays of `texels` texels (AOS stream); 16
+                            texels, incoherent, is the bake's stream at 64 samples (bake/ao.c
+                            streams a tile row's rays 1,024 at a time) */
     BENCH_PATH_STREAMNM  /* rtcOccludedNM: a texel's rays as a stream of `width`-wide packets */
 } bench_path_kind;
 
@@ -55,7 +56,7 @@ typedef struct bench_path {
 
 /* The paths bench_ao compares, the single-ray loop first. */
 
-/* The index in bench_paths of the bake's own path: one texel's rays as an incoherent stream. */
+/* The index in bench_paths of the bake's own path: 16 texels' rays as an incoherent stream. */
 int bench_bake_path(void);
 const bench_path *bench_paths(int *count);
 
@@ -65,9 +66,10 @@ typedef struct bench_trace_result {
 } bench_trace_result;
 
 /* Traces the n rays of every hit through path on `threads` threads with tfar (unit frame).
- * Returns rays = 0 when a buffer could not be allocated. */
+ * Returns rays = 0 when a buffer could not be allocated. The single-ray path also stores each
+ * hit's open rays in hit_open[hit] when hit_open is not NULL (the others ignore it). */
 bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, const bench_hits *hits,
-                               const mb_sampler *sampler, float tfar, uint32_t n, int threads);
+                               const mb_sampler *sampler, float tfar, uint32_t n, int threads, uint32_t *hit_open);
 
 /* Flush-to-zero and denormals-are-zero on the calling thread, as mb_bake's tile threads run. */
 void bench_set_ftz_daz(void);

@@ -4,16 +4,16 @@
  *    unavailable) and bakes AO through mb_bake: AO rays / bake seconds (the bake's time includes
  *    rasterization, projection and bookkeeping: that is the overhead measured).
  * 2. On the same mesh, the same Embree scene setup and thread count, traces the same rays through
- *    each of Embree's query paths (ao_paths.h): rtcOccluded1 per ray, one texel's rays as an
- *    incoherent rtcOccluded1M stream (the bake's own path, bake/ao.c),
- *    rtcOccluded4/8/16 packets of a texel's rays, rtcOccluded1M streams of one or 16 texels (in
- *    texel order or sorted by direction octant, coherent or incoherent context) and rtcOccludedNM
- *    streams of 16-wide packets: the bake's own hit points (projected beforehand, untimed), the
- *    same cosine directions from the same counter-based stream, the same tfar, in tile order.
+ *    each of Embree's query paths (ao_paths.h): rtcOccluded1 per ray, rtcOccluded4/8/16 packets
+ *    of a texel's rays, rtcOccluded1M streams of 1, 16 (the bake's own 1,024-ray streams at 64
+ *    samples, bake/ao.c) or 64 texels (in texel order or sorted by direction octant, coherent or
+ *    incoherent context) and rtcOccludedNM streams of 16-wide packets: the bake's own hit points
+ *    (projected beforehand as the bake projects, timed apart), the same cosine directions from
+ *    the same counter-based stream, the same tfar, in tile order.
  * Prints a Markdown table of Mrays/s per core (rays / CPU seconds) and wall for each path and the
  * bake, the ratio bake / best path (target >= 0.9), the same ratio with the projection (timed
  * alone: the paths start from its hits) added to the path, and exits 1 unless every path's open count
- * equals the bake's. Then the memory: peak RSS of the bake against the target 150 bytes per
+ * equals the bake's and every texel's AO is bit for bit the open fraction of its rtcOccluded1 rays. Then the memory: peak RSS of the bake against the target 150 bytes per
  * high-poly triangle + 16 per texel.
  *
  * usage: bench_ao [--triangles N] [--size N] [--samples N] [--threads N] [--tile-size N] [--repeat N]
@@ -254,6 +254,13 @@ int main(int argc, char **argv)
     for (size_t k = 0; k < hits.count; ++k)
         bake_open += (uint64_t)llround(res.signals[MB_SIG_AO][hits.items[k].texel] * n);
 
+    /* Each hit's open rays through rtcOccluded1 (paths[0]): the bake's AO of every texel must be
+     * exactly that fraction, bit for bit. */
+    uint32_t *hit_open = malloc((hits.count ? hits.count : 1) * sizeof *hit_open);
+    if (!hit_open) {
+        fprintf(stderr, "bench_ao: out of memory\n");
+        return 1;
+    }
     /* Runs alternate (bake, then every path, repeat times); the best of each counts, as the
      * machine is shared. */
     int path_count;
@@ -274,7 +281,8 @@ int main(int argc, char **argv)
             mb_bake_result_free(&again);
         }
         for (int p = 0; p < path_count; ++p) {
-            bench_trace_result r = bench_trace(&paths[p], &scene, &hits, &sampler, tfar, n, (int)threads);
+            bench_trace_result r = bench_trace(&paths[p], &scene, &hits, &sampler, tfar, n, (int)threads,
+                                               p == 0 ? hit_open : NULL);
             if (!r.rays) {
                 fprintf(stderr, "bench_ao: out of memory tracing %s\n", paths[p].name);
                 return 1;
@@ -312,6 +320,15 @@ int main(int argc, char **argv)
     const path_best *own = &best[bench_bake_path()];
     printf("ratio mb_bake / %s: %.3f per core, %.3f wall\n", paths[bench_bake_path()].name,
            bake_core / ((double)own->rays / own->cpu), bake_wall / ((double)own->rays / own->wall));
+    size_t texels_differ = 0;
+    for (size_t k = 0; k < hits.count; ++k) {
+        const float want = (float)((double)hit_open[k] / (double)n), got = res.signals[MB_SIG_AO][hits.items[k].texel];
+        texels_differ += memcmp(&want, &got, sizeof want) != 0;
+    }
+    free(hit_open);
+    mismatch |= texels_differ != 0;
+    printf("check: %zu of %zu texels' AO differ in any bit from their rtcOccluded1 rays' open fraction\n",
+           texels_differ, hits.count);
     if (mismatch)
         printf("MISMATCH: some path's open count differs from the bake's %llu (or from its own earlier run)\n",
                (unsigned long long)bake_open);
@@ -329,7 +346,7 @@ int main(int argc, char **argv)
             return 1;
         }
         tb = mb_seconds_now() - tb;
-        bench_trace_result rf = bench_trace(&paths[0], &fast, &hits, &sampler, tfar, n, (int)threads);
+        bench_trace_result rf = bench_trace(&paths[0], &fast, &hits, &sampler, tfar, n, (int)threads, NULL);
         printf("non-robust BVH (quality high): build %.2f s, %.1f B/triangle; rtcOccluded1 %.2f s (%.2f CPU s) = "
                "%.2f Mrays/s per core, open fraction %.4f\n", tb,
                (double)atomic_load(&fast.embree_bytes) / (double)high.triangle_count, rf.wall, rf.cpu,

@@ -125,7 +125,7 @@ int main(int argc, char **argv)
             sr->project_cpu = bench_cpu_seconds() - c0;
             for (int p = 0; p < 2; ++p) {
                 bench_trace_result r = bench_trace(trace_paths[p], &scene, &hits, &sampler, tfar, (uint32_t)samples,
-                                                   (int)threads);
+                                                   (int)threads, NULL);
                 if (!r.rays) {
                     fprintf(stderr, "bench_bvh: out of memory tracing\n");
                     return 1;

@@ -3,9 +3,10 @@
  * bit for bit.
  *
  * On the sculpt fixture (default 2.1M high-poly triangles, 512², the bake's default tile and
- * search distances) every covered sample position of every tile is projected row by row through
- * mb_project_samples_ray_by_ray (rtcIntersect1 per ray) and once through mb_project_samples, for each
- * back-face rule (flip, ignore, keep) and with a cage (the low poly pushed out along its welded
+ * search distances) every covered sample position of every tile is projected row by row, once
+ * through mb_project_samples_ray_by_ray (rtcIntersect1 per ray) and once through
+ * mb_project_samples (the bake's streams), for each back-face rule (flip, ignore, keep) and with
+ * a cage (the low poly pushed out along its welded
  * normals by 2% of its diagonal). Prints a Markdown table of projection rays per CPU second (the
  * rate of one busy core; the machine is shared, compare ratios) and exits 1 unless, for every
  * position, the found flag and every field of the hit are identical between the two.
