@@ -171,8 +171,8 @@ int main(int argc, char **argv)
     printf("mesh: mb_fixture_sculpt, high %zu triangles, low %zu triangles; %ldx%ld, K = %ld, %ld threads, "
            "tile %d, best of %ld runs\n\n", high.triangle_count, low.triangle_count, size, size, k, threads,
            st.tile_size, repeat);
-    printf("| rule | rays | rtcIntersect1 CPU s | Mrays/s per core | streams CPU s | Mrays/s per core | "
-           "streams / single | differing hits |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    printf("| rule | positions | hits | rays | rtcIntersect1 CPU s | Mrays/s per core | streams CPU s | Mrays/s per core | "
+           "streams / single | differing hits |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     static const struct { const char *name; mb_backface_mode mode; int cage; } rules[] = {
         {"flip (default)", MB_BACKFACE_FLIP, 0},
         {"ignore", MB_BACKFACE_IGNORE, 0},
@@ -201,8 +201,11 @@ int main(int argc, char **argv)
             }
         bad |= differ != 0;
         const double n = (double)runs[0].rays;
-        printf("| %s | %llu | %.3f | %.2f | %.3f | %.2f | %.2f | %zu%s |\n", rules[r].name,
-               (unsigned long long)runs[0].rays, best[0], n / best[0] * 1e-6, best[1], n / best[1] * 1e-6,
+        size_t found = 0;
+        for (size_t i = 0; i < positions; ++i)
+            found += runs[1].found[i];
+        printf("| %s | %llu | %zu | %llu | %.3f | %.2f | %.3f | %.2f | %.2f | %zu%s |\n", rules[r].name,
+               (unsigned long long)runs[0].positions, found, (unsigned long long)runs[0].rays, best[0], n / best[0] * 1e-6, best[1], n / best[1] * 1e-6,
                best[0] / best[1], differ, differ ? " MISMATCH" : "");
     }
     printf("\ncheck: %s\n", bad ? "streamed hits DIFFER from single-ray hits" : "every hit identical bit for bit");

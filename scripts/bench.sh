@@ -56,6 +56,7 @@ fi
 benchmarks=(
     "bench_accuracy|600|--quick --out $out|--out $out| yes .$|missed[*][*] .$|^Machine"
     "bench_ao|240|--triangles 300000 --size 256 --samples 32 --repeat 1||^. mb_bake|^best raw path|^ratio mb_bake|^check|^MISMATCH|^memory: peak"
+    "bench_project|90|--triangles 300000 --size 256 --repeat 1||^. flip|^. ignore|^. keep|^check"
     "bench_mesh_load|120|500000 @TMP@|4000000 @TMP@|: raw read|mb_mesh_load|peak RSS"
     "bench_fixtures|30|200000|1000000 4000000|^sculpt"
     "bench_gltf|60|200000 @TMP@ 500000|1000000 @TMP@ 4020000|^mb_gltf_export .glb|^raw read|^mb_mesh_load .glb|^mb_mesh_load peak"
