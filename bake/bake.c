@@ -133,7 +133,6 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
         memset(wk->hit, 0, (size_t)t.w * kk);
         if (job->project) {
             double t0 = mb_seconds_now();
-            /* The row's samples as streams: neighbouring texels' rays share the BVH's upper levels. */
             mb_project_samples(setup->projector, row, (size_t)t.w * kk, wk->hits, wk->hit, &c->projection.rays,
                                &c->projected);
             c->projection.seconds += mb_seconds_now() - t0;

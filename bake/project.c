@@ -84,7 +84,7 @@ typedef struct projection_query {
     struct RTCIntersectContext ctx; /* first member, so the filter can cast back */
     const mb_scene *scene;
     projection_slot *slots;         /* a ray's id is its sample's slot */
-    int ray_by_ray;                 /* rtcIntersect1 for each ray, not streams */
+    int streamed;                   /* rtcIntersect1M streams, not rtcIntersect1 for each ray */
 } projection_query;
 
 /* RTCRayN is structure-of-arrays (org x y z, tnear, dir x y z, time, tfar, mask, id, flags),
@@ -131,12 +131,12 @@ static void ray_set(struct RTCRayHit *rh, uint32_t slot, const float org[3], con
     rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
 }
 
-/* Traces rays[0..count) for their nearest high-poly hits. A stream of more than one ray goes to
- * rtcIntersect1M; each ray's answer is rtcIntersect1's (bench_project checks it bit for bit on
- * every hit), the stream only shares the traversal's upper levels between neighbouring rays. */
+/* Traces rays[0..count) for their nearest high-poly hits, one by one or as one rtcIntersect1M
+ * stream, whose answer for each ray is rtcIntersect1's (bench_project checks it bit for bit on
+ * every hit). */
 static void trace_nearest(projection_query *q, struct RTCRayHit *rays, unsigned count)
 {
-    if (q->ray_by_ray || count == 1) {
+    if (!q->streamed || count == 1) {
         for (unsigned i = 0; i < count; ++i)
             rtcIntersect1(q->scene->scene, &q->ctx, &rays[i]);
     } else if (count) {
@@ -233,7 +233,7 @@ enum { MB_PROJECT_CHUNK = 64 };
  * ray, or the cage ray) in one stream, then all their back rays in another, then each sample's
  * choice between its two hits. */
 static void project_chunk(const mb_projector *p, const mb_texel_sample *samples, const uint32_t *idx, uint32_t n,
-                          mb_surface_hit *hits, uint8_t *found, uint64_t *rays, int ray_by_ray)
+                          mb_surface_hit *hits, uint8_t *found, uint64_t *rays, int streamed)
 {
     const mb_scene *s = p->scene;
     projection_slot slots[MB_PROJECT_CHUNK];
@@ -244,7 +244,7 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
         q.ctx.filter = skip_back_faces;
     q.scene = s;
     q.slots = slots;
-    q.ray_by_ray = ray_by_ray;
+    q.streamed = streamed;
     const float front = mb_scene_local_distance(s, p->ray_front);
     const float back = mb_scene_local_distance(s, p->ray_back);
     /* FLIP prefers a front-facing hit to a back-facing one whatever their distances: the two
@@ -341,7 +341,7 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
  * into *tally (when given). */
 static void project_covered(const mb_projector *p, const mb_texel_sample *samples, size_t count,
                             mb_surface_hit *hits, uint8_t *found, uint64_t *rays, mb_projection_tally *tally,
-                            int ray_by_ray)
+                            int streamed)
 {
     uint32_t idx[MB_PROJECT_CHUNK];
     uint32_t n = 0;
@@ -353,7 +353,7 @@ static void project_covered(const mb_projector *p, const mb_texel_sample *sample
         }
         if (!n || (n < MB_PROJECT_CHUNK && i < count))
             continue;
-        project_chunk(p, samples, idx, n, hits, found, rays, ray_by_ray);
+        project_chunk(p, samples, idx, n, hits, found, rays, streamed);
         for (uint32_t k = 0; k < n && tally; ++k) {
             tally->samples++;
             tally->met += (uint64_t)(found[idx[k]] || hits[idx[k]].backfacing);
@@ -369,8 +369,8 @@ void mb_project_samples(const mb_projector *p, const mb_texel_sample *samples, s
     project_covered(p, samples, count, hits, found, rays, tally, 0);
 }
 
-void mb_project_samples_ray_by_ray(const mb_projector *p, const mb_texel_sample *samples, size_t count,
-                                   mb_surface_hit *hits, uint8_t *found, uint64_t *rays, mb_projection_tally *tally)
+void mb_project_samples_streamed(const mb_projector *p, const mb_texel_sample *samples, size_t count,
+                                 mb_surface_hit *hits, uint8_t *found, uint64_t *rays, mb_projection_tally *tally)
 {
     project_covered(p, samples, count, hits, found, rays, tally, 1);
 }
@@ -379,7 +379,7 @@ int mb_project_sample(const mb_projector *p, const mb_texel_sample *sample, mb_s
 {
     const uint32_t first = 0;
     uint8_t found = 0;
-    project_chunk(p, sample, &first, 1, hit, &found, rays, 1);
+    project_chunk(p, sample, &first, 1, hit, &found, rays, 0);
     return found;
 }
 

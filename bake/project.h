@@ -80,18 +80,19 @@ static inline int mb_project_sample_tallied(const mb_projector *p, const mb_texe
 }
 
 /* Projects every covered sample of samples[0..count) (uncovered ones get found[i] = 0): found[i]
- * and hits[i] are what mb_project_sample gives for samples[i], bit for bit. Up to 64 covered
- * samples at a time go to Embree as one stream of front (or cage) rays, then one of back rays,
- * which costs less than tracing each alone where neighbouring samples' rays are close (a tile
- * row). Adds the rays cast to *rays and, when tally is not NULL, the samples to *tally
- * (mb_projection_tally). Thread-safe; allocates nothing. */
+ * and hits[i] are what mb_project_sample gives for samples[i]. Up to 64 covered samples at a
+ * time go through each step together (all front or cage rays, then all back rays, then the
+ * choices), each ray traced alone with rtcIntersect1. Adds the rays cast to *rays and, when
+ * tally is not NULL, the samples to *tally (mb_projection_tally). Thread-safe; allocates
+ * nothing. */
 void mb_project_samples(const mb_projector *p, const mb_texel_sample *samples, size_t count, mb_surface_hit *hits,
                         uint8_t *found, uint64_t *rays, mb_projection_tally *tally);
 
-/* mb_project_samples with every ray traced alone (rtcIntersect1): bench_project's baseline, and
- * its check that the streams change no bit. */
-void mb_project_samples_ray_by_ray(const mb_projector *p, const mb_texel_sample *samples, size_t count,
-                                   mb_surface_hit *hits, uint8_t *found, uint64_t *rays, mb_projection_tally *tally);
+/* mb_project_samples with each step's rays given to Embree as one rtcIntersect1M stream: the
+ * same hits bit for bit, but no faster on closest-hit rays this long (bench_project measures
+ * both), so the bake does not use it. */
+void mb_project_samples_streamed(const mb_projector *p, const mb_texel_sample *samples, size_t count,
+                                 mb_surface_hit *hits, uint8_t *found, uint64_t *rays, mb_projection_tally *tally);
 
 /* Fills *hit from a high-poly triangle and Embree's (u, v): position from barycentrics,
  * shading and geometric normals, extent; backfacing 0. Exposed so the benchmark and AO tests

@@ -1,15 +1,15 @@
-/* bench_project.c - the bake's projection traced ray by ray (rtcIntersect1) against streams of a
- * tile row's rays (rtcIntersect1M, what mb_bake does), and a check that both give the same hits
- * bit for bit.
+/* bench_project.c - the bake's projection traced ray by ray (rtcIntersect1, what mb_bake does)
+ * against streams of a tile row's rays (rtcIntersect1M), and a check that both give the same
+ * hits bit for bit.
  *
  * On the sculpt fixture (default 2.1M high-poly triangles, 512², the bake's default tile and
  * search distances) every covered sample position of every tile is projected row by row, once
- * through mb_project_samples_ray_by_ray (rtcIntersect1 per ray) and once through
- * mb_project_samples (the bake's streams), for each back-face rule (flip, ignore, keep) and with
- * a cage (the low poly pushed out along its welded
- * normals by 2% of its diagonal). Prints a Markdown table of projection rays per CPU second (the
- * rate of one busy core; the machine is shared, compare ratios) and exits 1 unless, for every
- * position, the found flag and every field of the hit are identical between the two.
+ * through mb_project_samples (rtcIntersect1 per ray) and once through
+ * mb_project_samples_streamed, for each back-face rule (flip, ignore, keep) and with a cage
+ * (the low poly pushed out along its welded normals by 2% of its diagonal). Prints a Markdown
+ * table of projection rays per CPU second (the rate of one busy core; the machine is shared,
+ * compare ratios) and exits 1 unless, for every position, the found flag and every field of the
+ * hit are identical between the two.
  *
  * usage: bench_project [--triangles N] [--size N] [--supersample K] [--threads N] [--repeat N]
  */
@@ -30,7 +30,7 @@ typedef struct projection_run {
     double cpu, wall;
 } projection_run;
 
-static int project_map(const mb_projector *pr, int ray_by_ray, const mb_mesh *low, const mb_raster_bins *bins,
+static int project_map(const mb_projector *pr, int streamed, const mb_mesh *low, const mb_raster_bins *bins,
                        int k, int threads, projection_run *out)
 {
     const int tiles = bins->tiles_x * bins->tiles_y;
@@ -60,7 +60,7 @@ static int project_map(const mb_projector *pr, int ray_by_ray, const mb_mesh *lo
             mb_projection_tally tally = {0, 0, 0};
             for (int y = 0; y < h; ++y) {
                 const size_t at = (size_t)tile * per_tile + (size_t)y * row;
-                (ray_by_ray ? mb_project_samples_ray_by_ray : mb_project_samples)(
+                (streamed ? mb_project_samples_streamed : mb_project_samples)(
                     pr, samples + (size_t)y * row, row, out->hits + at, out->found + at, &rays, &tally);
             }
             positions += tally.samples;
@@ -172,7 +172,7 @@ int main(int argc, char **argv)
            "tile %d, best of %ld runs\n\n", high.triangle_count, low.triangle_count, size, size, k, threads,
            st.tile_size, repeat);
     printf("| rule | positions | hits | rays | rtcIntersect1 CPU s | Mrays/s per core | streams CPU s | Mrays/s per core | "
-           "streams / single | differing hits |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+           "speed-up of streams | differing hits |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     static const struct { const char *name; mb_backface_mode mode; int cage; } rules[] = {
         {"flip (default)", MB_BACKFACE_FLIP, 0},
         {"ignore", MB_BACKFACE_IGNORE, 0},
@@ -189,7 +189,7 @@ int main(int argc, char **argv)
                                    (float)st.ray_back, rules[r].mode};
                 memset(runs[m].found, 0, positions);
                 memset(runs[m].hits, 0xff, positions * sizeof *runs[m].hits);
-                if (!project_map(&pr, m == 0, &low, &bins, (int)k, (int)threads, &runs[m])) {
+                if (!project_map(&pr, m == 1, &low, &bins, (int)k, (int)threads, &runs[m])) {
                     fprintf(stderr, "bench_project: out of memory\n");
                     return 1;
                 }
