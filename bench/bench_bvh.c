@@ -5,7 +5,7 @@
  * (wall and CPU seconds, the bytes Embree holds after the build and at its peak during it), then
  * at each map size the bake's work is traced on it: the projection of every covered texel centre
  * (ao_paths.h, as mb_bake projects) and the AO rays of every hit, once through rtcOccluded1 per
- * ray and once through rtcOccluded1M streams of a texel's rays (the bake's own path). The total
+ * ray and once through rtcOccluded1M streams of 16 texels' rays (the bake's own path). The total
  * is build + projection + AO. CPU seconds are the
  * figure to compare on a shared machine: wall seconds depend on what else runs.
  * Robust configurations must agree on the open count (they test the same triangles
@@ -42,7 +42,7 @@ static const bvh_config configs[] = {
 
 typedef struct size_run {
     double project_wall, project_cpu;
-    double wall[2], cpu[2]; /* AO: [0] rtcOccluded1, [1] rtcOccluded1M of a texel's rays */
+    double wall[2], cpu[2]; /* AO: [0] rtcOccluded1, [1] rtcOccluded1M of 16 texels' rays */
     uint64_t rays, open[2];
 } size_run;
 
