@@ -42,9 +42,12 @@ typedef struct bake_args {
     char **argv;                    /* stores it for maskbake merge), or 0/NULL for a batch job */
     int uv_set;                     /* the low poly's and cage's UV set baked onto (TEXCOORD_N) */
     char material[BAKE_NAME_MAX];   /* --material: bake only this low-poly material; "" = all */
+    int per_material;               /* --per-material: one texture set per low-poly material */
     double base_smoothness;         /* < 0: not given */
     mb_normal_convention normal_convention;
     int channels_exr, glb, quiet, no_dither, depth, json, force;
+    int skip_unchanged;             /* --skip-unchanged: a matching DIR/stamp.json means nothing to do */
+    int preview, report_html;       /* --preview: preview.png; --report-html: report.html (and preview.png) */
     mb_progress_mode progress;
 
     mb_channel_sources channels;
@@ -58,6 +61,16 @@ typedef struct bake_args {
     char extra_layouts[BAKE_MAX_OUTPUTS][32]; /* --layout: built-in maps added to the list */
     int extra_layout_count;
     int exr_first;                  /* index of the first --channels-exr output, or output_count */
+
+    /* Where the run's messages go (errors, warnings, notes; progress unless progress_stream):
+     * stderr, or a batch job's OUT/bake.log. Never NULL after bake_args_parse. */
+    FILE *log;
+    /* A batch's shared --progress=json stream and this job's name in it, or NULL. */
+    mb_progress_stream *progress_stream;
+    const char *progress_job;
+    /* The outputs' stamp (cli/stamp.h), committed as OUT/stamp.json with them: the old one is
+     * removed just before they move into place, the new one moved in after. NULL: none. */
+    const json_t *stamp;
 } bake_args;
 
 /* Parses argv (argv[0] is the subcommand) into *a: the job file first when --job is given,
@@ -65,6 +78,9 @@ typedef struct bake_args {
  * (bake_args_bake_options). Returns 0 to go on, -1 after printing --help, or an exit code
  * after printing the error (2 usage, 3 a bad job file or input); *a is released unless 0. */
 int bake_args_parse(int argc, char **argv, int command, bake_args *a);
+
+/* bake_args_parse with its messages written to log (NULL: stderr), which becomes a->log. */
+int bake_args_parse_to(FILE *log, int argc, char **argv, int command, bake_args *a);
 
 /* Releases everything bake_args_parse allocated. */
 void bake_args_free(bake_args *a);
@@ -75,7 +91,8 @@ void bake_args_bake_options(const bake_args *a, uint32_t signals, mb_bake_option
 
 /* Every input the settings name exists (meshes) or has a readable image header (images of
  * every given source), reported with the flag or job key that gave it: MB_ERR_INPUT. With
- * needs_high and no high poly given, MB_ERR_USAGE. */
+ * needs_high and no high poly given, MB_ERR_USAGE. A bake with outputs loads the OpenImageIO
+ * module here (MB_ERR_FAILED when it cannot), so it fails before its work. */
 mb_result bake_args_check_inputs(const bake_args *a, int needs_high, mb_error *err);
 
 /* Prints the --help text of the command, generated from the option table, to f. */

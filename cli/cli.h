@@ -4,6 +4,8 @@
 
 #include "maskbake.h"
 
+#include <stdio.h>
+
 /* Subcommands: each returns the process exit code (0 ok, 1 failed, 2 usage, 3 input, 4 output). */
 int mb_cmd_info(int argc, char **argv);
 int mb_cmd_bake(int argc, char **argv);
@@ -13,14 +15,25 @@ int mb_cmd_batch(int argc, char **argv);
 int mb_cmd_plan(int argc, char **argv);
 int mb_cmd_preview(int argc, char **argv);
 int mb_cmd_merge(int argc, char **argv);
+int mb_cmd_report(int argc, char **argv);
 
 /* Prints "maskbake <command>: <message>" on stderr and returns the exit code for r. */
 int mb_cli_fail(const char *command, mb_result r, const mb_error *err);
+
+/* mb_cli_fail writing to log (a batch job's OUT/bake.log); NULL is stderr. */
+int mb_cli_fail_to(FILE *log, const char *command, mb_result r, const mb_error *err);
 
 /* Prints a usage error ("maskbake <command>: <printf message>" plus a --help hint) and returns 2. */
 int mb_cli_usage_error(const char *command, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* mb_cli_usage_error writing to log; NULL is stderr. */
+int mb_cli_usage_error_to(FILE *log, const char *command, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
 #endif
     ;
 
@@ -32,5 +45,14 @@ int mb_cli_option_default(const char *command, int c, char **argv, void (*print_
 /* Parses a whole decimal number / real number; returns 0 on junk, trailing text or overflow. */
 int mb_cli_parse_int(const char *text, long min, long max, long *out);
 int mb_cli_parse_double(const char *text, double *out);
+
+/* Writes index.html next to the batch summary at summary_path (report/batch_index.c): each job
+ * with its status, seconds, compare result and a link to its report.html. An index.html there
+ * that maskbake did not write is left alone. Returns 0, or prints the one-line error and
+ * returns 4. */
+int mb_batch_index_write(const char *summary_path);
+
+/* 1 when path names an existing regular file (symlinks followed). */
+int mb_cli_is_file(const char *path);
 
 #endif

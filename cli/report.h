@@ -10,6 +10,16 @@
 #include "maskbake.h"
 #include "pack/outputs.h"
 
+/* One texture set of a --per-material bake: its material, counts and files. */
+typedef struct mb_report_material {
+    size_t index;                   /* in the low poly's materials */
+    const char *name;
+    const mb_bake_stats *stats;     /* its bake's counts and resolved distances */
+    const char *const *outputs;     /* its files, output_count of them */
+    int output_count;
+} mb_report_material;
+#include <jansson.h>
+
 typedef struct mb_report {
     const mb_bake_stats *stats;     /* resolved options and counts of the bake */
     const mb_bake_options *options; /* as passed to mb_bake (floor) */
@@ -25,9 +35,18 @@ typedef struct mb_report {
     const char *low, *high, *cage;  /* input paths (cage, high may be NULL) */
     const char *const *outputs;     /* output paths written, output_count of them */
     int output_count;
+    const mb_report_material *materials; /* --per-material: one per texture set, else NULL; the
+                                       counts above are then their sums */
+    int material_count;
     double seconds_load, seconds_write, seconds_total;
     uint64_t peak_rss_bytes;
+    const mb_bake_plan *plan;       /* the passes' needed_by, or NULL: passes[].needed_by left out */
 } mb_report;
+
+/* "mask.png:G orm.png:R" into text (n bytes): every slot of the outputs whose source reads one
+ * of signals; each also appended to list (a JSON array, may be NULL). */
+void mb_report_slots_reading(const mb_output *outputs, int output_count, const mb_channel_sources *channels,
+                             uint32_t signals, char *text, size_t n, json_t *list);
 
 /* Writes the report as JSON to path, atomically (temporary name, then rename).
  * MB_ERR_OUTPUT when it cannot be written. */
