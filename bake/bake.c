@@ -133,10 +133,8 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
         memset(wk->hit, 0, (size_t)t.w * kk);
         if (job->project) {
             double t0 = mb_seconds_now();
-            for (size_t i = 0; i < (size_t)t.w * kk; ++i)
-                if (row[i].triangle != MB_NO_TRIANGLE)
-                    wk->hit[i] = (uint8_t)mb_project_sample_tallied(setup->projector, &row[i], &wk->hits[i],
-                                                                   &c->projection.rays, &c->projected);
+            mb_project_samples(setup->projector, row, (size_t)t.w * kk, wk->hits, wk->hit, &c->projection.rays,
+                               &c->projected);
             c->projection.seconds += mb_seconds_now() - t0;
         }
         for (int tx = 0; tx < t.w; ++tx) {
@@ -176,6 +174,8 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
                 if (pp->valid)
                     pp->valid[texel.index] = (uint8_t)got;
             }
+            if (pass->row_end)
+                pass->row_end(run);
             c->passes[p].texels += texels;
             c->passes[p].rays += run->rays;
             projection_tally_add(&c->projected, &run->projections);

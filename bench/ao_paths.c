@@ -19,7 +19,7 @@ double bench_cpu_seconds(void)
            1e-6 * (double)ru.ru_stime.tv_usec;
 }
 
-static void set_ftz_daz(void)
+void bench_set_ftz_daz(void)
 {
 #if defined(__SSE2__) || defined(__x86_64__)
     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
@@ -58,12 +58,14 @@ mb_result bench_collect_hits(const mb_scene *scene, const mb_mesh *low, int widt
     int failed = !per_tile || !counts;
 #pragma omp parallel num_threads(threads) reduction(+ : rays)
     {
-        set_ftz_daz();
+        bench_set_ftz_daz();
         mb_texel_sample *samples = malloc(tw * th * sizeof *samples);
         bench_hit *scratch = malloc(tw * th * sizeof *scratch);
+        mb_surface_hit *row_hits = malloc(tw * sizeof *row_hits);
+        uint8_t *row_found = malloc(tw);
 #pragma omp for schedule(dynamic, 1)
         for (int tile = 0; tile < tiles; ++tile) {
-            if (failed || !samples || !scratch) {
+            if (failed || !samples || !scratch || !row_hits || !row_found) {
 #pragma omp atomic write
                 failed = 1;
                 continue;
@@ -74,9 +76,12 @@ mb_result bench_collect_hits(const mb_scene *scene, const mb_mesh *low, int widt
             mb_raster_tile(low, &bins, tile, 1, samples, &rs);
             mb_raster_tile_rect(&bins, tile, &x0, &y0, &w, &h);
             for (int i = 0; i < w * h; ++i) {
-                bench_hit *bh = &scratch[n];
-                if (samples[i].triangle == MB_NO_TRIANGLE || !mb_project_sample(&pr, &samples[i], &bh->hit, &rays))
+                if (i % w == 0) /* a new row: projected as the bake does, as streams */
+                    mb_project_samples(&pr, &samples[i], (size_t)w, row_hits, row_found, &rays, NULL);
+                if (!row_found[i % w])
                     continue;
+                bench_hit *bh = &scratch[n];
+                bh->hit = row_hits[i % w];
                 bh->texel = (uint64_t)(y0 + i / w) * (uint64_t)width + (uint64_t)(x0 + i % w);
                 mb_orthonormal_basis(bh->hit.shading_normal, bh->t, bh->b);
                 mb_offset_ray_origin(bh->hit.position, bh->hit.geometric_normal, bh->hit.extent, bh->org);
@@ -93,6 +98,8 @@ mb_result bench_collect_hits(const mb_scene *scene, const mb_mesh *low, int widt
         }
         free(samples);
         free(scratch);
+        free(row_hits);
+        free(row_found);
     }
     size_t total = 0;
     for (int t = 0; !failed && t < tiles; ++t)
@@ -122,8 +129,9 @@ static const bench_path paths[] = {
     {"rtcOccluded4, a texel's rays", BENCH_PATH_PACKET, 4, 1, 0, 0},
     {"rtcOccluded8, a texel's rays", BENCH_PATH_PACKET, 8, 1, 0, 0},
     {"rtcOccluded16, a texel's rays", BENCH_PATH_PACKET, 16, 1, 0, 0},
-    {"rtcOccluded1M, 1 texel, incoherent (the bake's path)", BENCH_PATH_STREAM1M, 1, 1, 0, 0},
-    {"rtcOccluded1M, 16 texels, incoherent", BENCH_PATH_STREAM1M, 1, 16, 0, 0},
+    {"rtcOccluded1M, 1 texel, incoherent (the bake's path before)", BENCH_PATH_STREAM1M, 1, 1, 0, 0},
+    {"rtcOccluded1M, 16 texels, incoherent (the bake's 1,024-ray streams)", BENCH_PATH_STREAM1M, 1, 16, 0, 0},
+    {"rtcOccluded1M, 64 texels (a tile row), incoherent", BENCH_PATH_STREAM1M, 1, 64, 0, 0},
     {"rtcOccluded1M, 1 texel, coherent", BENCH_PATH_STREAM1M, 1, 1, 1, 0},
     {"rtcOccluded1M, 16 texels, coherent", BENCH_PATH_STREAM1M, 1, 16, 1, 0},
     {"rtcOccluded1M, 16 texels by octant, coherent", BENCH_PATH_STREAM1M, 1, 16, 1, 1},
@@ -134,7 +142,8 @@ static const bench_path paths[] = {
 int bench_bake_path(void)
 {
     for (int p = 0; p < (int)(sizeof paths / sizeof paths[0]); ++p)
-        if (paths[p].kind == BENCH_PATH_STREAM1M && paths[p].texels == 1 && !paths[p].coherent)
+        if (paths[p].kind == BENCH_PATH_STREAM1M && paths[p].texels == 16 && !paths[p].coherent &&
+            !paths[p].octant_sort)
             return p;
     return 0;
 }
@@ -268,7 +277,7 @@ static uint64_t trace_stream(const bench_path *p, RTCScene scene, struct RTCInte
 }
 
 bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, const bench_hits *hits,
-                               const mb_sampler *sampler, float tfar, uint32_t n, int threads)
+                               const mb_sampler *sampler, float tfar, uint32_t n, int threads, uint32_t *hit_open)
 {
     uint64_t rays = 0, open = 0;
     int failed = 0;
@@ -277,7 +286,7 @@ bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, co
     double t0 = mb_seconds_now(), c0 = bench_cpu_seconds();
 #pragma omp parallel num_threads(threads) reduction(+ : rays, open)
     {
-        set_ftz_daz();
+        bench_set_ftz_daz();
         struct RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         ctx.flags = path->coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
@@ -303,14 +312,18 @@ bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, co
             const size_t k0 = c * batch, k1 = k0 + batch < hits->count ? k0 + batch : hits->count;
             const bench_hit *h = &hits->items[k0];
             if (path->kind == BENCH_PATH_SINGLE) {
+                uint32_t texel_open = 0;
                 for (uint32_t i = 0; i < n; ++i) {
                     float dir[3];
                     ray_direction(h, sampler, i, n, dir);
                     struct RTCRay ray;
                     fill_ray(&ray, h->org, dir, tfar);
                     rtcOccluded1(scene->scene, &ctx, &ray);
-                    open += ray.tfar >= 0;
+                    texel_open += ray.tfar >= 0;
                 }
+                open += texel_open;
+                if (hit_open)
+                    hit_open[k0] = texel_open;
             } else if (path->kind == BENCH_PATH_STREAM1M) {
                 open += trace_stream(path, scene->scene, &ctx, hits->items, k0, k1, sampler, tfar, n, stream, order);
             } else {
