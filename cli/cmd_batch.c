@@ -2,12 +2,15 @@
  * ({"jobs": [path or inline job object, ...]}), N at a time, each in a thread of this process
  * with cores / N threads, its messages in OUT/bake.log. A job whose stamp (cli/stamp.h)
  * matches is skipped as cached. High polys and their scenes are shared through a bounded cache
- * (cli/scene_cache.h). Writes batch.json and, with --junit, JUnit XML.
+ * (cli/scene_cache.h). With --golden DIR, each baked or cached job's output folder is compared
+ * with DIR/<job's golden name> (cli/compare.h) and a difference over the limits fails the job.
+ * Writes batch.json and, with --junit, JUnit XML.
  * Exit 0 all passed, 1 any failed (or stopped by a signal), 2 usage, 3 a bad manifest. */
 #define _XOPEN_SOURCE 700
 #include "cli/bake_args.h"
 #include "cli/bake_job.h"
 #include "cli/cli.h"
+#include "cli/compare.h"
 #include "cli/progress.h"
 #include "cli/scene_cache.h"
 #include "cli/stamp.h"
@@ -15,6 +18,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <limits.h>
+#include <math.h>
 #include <pthread.h>
 #include <signal.h>
 #include <stdatomic.h>
@@ -29,6 +33,8 @@
 
 /* A job's result code when its stamp matched (not an exit code bake uses). */
 #define JOB_CACHED 10
+/* A job's result code when it baked (or was cached) but its outputs differ from its golden. */
+#define JOB_COMPARE_FAILED 11
 
 /* The shared high polys and scenes: at most this many scenes and bytes of meshes and scenes
  * (entries in use by running jobs are kept whatever they cost). */
@@ -46,6 +52,7 @@ typedef struct batch_job {
     const char *status;    /* "ok", "failed", "cached", or NULL when never run */
     double seconds;
     json_t *outputs;
+    json_t *compare;       /* with --golden: the compare object of batch.json, else NULL */
     char error[1024];
     double t_start;
     int state;             /* JOB_*: written under batch_run.lock */
@@ -61,6 +68,10 @@ typedef struct batch_run {
     int threads, force;
     atomic_int cancel;         /* set once the batch is stopped: running bakes stop at their next tile */
     mb_progress_stream *progress; /* --progress=json, else NULL */
+    const char *golden;        /* --golden DIR, else NULL */
+    mb_compare_limits limits;  /* --max-rmse ...: zero means the outputs must equal the goldens */
+    int golden_missing_ok;     /* --golden-missing ok: a job without a golden folder passes */
+    int golden_diff;           /* --golden-diff: difference images into OUT/compare-diff/ */
     scene_cache cache;
 } batch_run;
 
@@ -83,6 +94,8 @@ static void usage(FILE *f)
 {
     fputs("usage: maskbake batch MANIFEST [-j N] [--junit FILE] [--summary FILE] [--force]\n"
           "                      [--shard-jobs K/N] [--progress=json|none]\n"
+          "                      [--golden DIR [--max-rmse X] [--max-abs Y] [--psnr-min Z] [--max-bias B]\n"
+          "                                    [--golden-missing fail|ok] [--golden-diff]]\n"
           "  MANIFEST         {\"jobs\": [...]}: each a job file path (relative to the manifest's folder)\n"
           "                   or an inline job object (relative paths against the manifest's folder)\n"
           "  -j N             jobs run at a time (1); each gets cores / N threads\n"
@@ -92,7 +105,19 @@ static void usage(FILE *f)
           "  --shard-jobs K/N run only the jobs i (0-based) with i mod N == K - 1\n"
           "  --progress=json  one JSON line on stderr per job event (start, done, failed, cached)\n"
           "                   and per progress tick of a job ({\"event\":\"progress\",\"job\":..})\n"
-          "exit codes: 0 all jobs passed, 1 a job failed, 2 usage error, 3 bad manifest\n",
+          "  --golden DIR     after a job bakes (or is cached), compare its output folder's images with\n"
+          "                   DIR/NAME/ as `maskbake compare` does; NAME is the job's name with '[' and\n"
+          "                   '#' as '_' and ']' dropped (jobs[2] -> jobs_2, ao1#3 -> ao1_3). A compare\n"
+          "                   over a limit fails the job (batch.json \"compare\", JUnit <failure>)\n"
+          "  --max-rmse X     per channel RMSE <= X          (with no limit given, the images must\n"
+          "  --max-abs Y      largest |out - golden| <= Y     be equal: --max-abs 0)\n"
+          "  --psnr-min Z     PSNR >= Z dB\n"
+          "  --max-bias B     |mean(out) - mean(golden)| <= B\n"
+          "  --golden-missing fail|ok  a job without DIR/NAME/ is compare status \"missing\"; it fails\n"
+          "                   the job (fail, the default) or passes with a note (ok)\n"
+          "  --golden-diff    write difference images to OUT/compare-diff/NAME.diff.png per job\n"
+          "exit codes: 0 all jobs passed, 1 a job failed (or differs from its golden), 2 usage error,\n"
+          "            3 bad manifest, 4 batch.json, index.html or the JUnit file not written\n",
           f);
 }
 
@@ -196,19 +221,92 @@ static int job_cancelled(void *user)
 }
 
 /* The job's result into b (the caller holds no lock): the error is the last line of its log. */
-static void job_ended(batch_job *b, int code, FILE *log, json_t *outputs)
+static void job_ended(batch_job *b, int code, FILE *log, json_t *outputs, json_t *compare, const char *message)
 {
     char e[sizeof b->error] = "";
-    if (code && code != JOB_CACHED && log)
+    if (message)
+        snprintf(e, sizeof e, "%s", message);
+    else if (code && code != JOB_CACHED && log)
         last_line(log, e, sizeof e);
     batch_run *run = b->run;
     pthread_mutex_lock(&run->lock);
     b->code = code;
     b->outputs = outputs;
+    b->compare = compare;
     snprintf(b->error, sizeof b->error, "%s", code && code != JOB_CACHED ? (e[0] ? e : "failed") : "");
     b->state = JOB_ENDED;
     pthread_cond_signal(&run->ended);
     pthread_mutex_unlock(&run->lock);
+}
+
+/* The folder name of a job's golden: its name with '[' and '#' as '_' and ']' dropped, so
+ * inline jobs[2] is jobs_2 and a second job file ao1 (named ao1#3) is ao1_3. */
+static void golden_name(const char *name, char *out, size_t size)
+{
+    size_t n = 0;
+    for (; *name && n + 1 < size; ++name)
+        if (*name != ']')
+            out[n++] = *name == '[' || *name == '#' ? '_' : *name;
+    out[n] = 0;
+}
+
+static json_t *finite_or_null(double v)
+{
+    return isfinite(v) ? json_real(v) : json_null();
+}
+
+/* Compares the job's output folder out with its golden folder: the compare object of
+ * batch.json, and in message the one-line error when the job fails by it (else empty). Runs in
+ * the job's thread (mb_compare_paths keeps no shared state). */
+static json_t *golden_compare(const batch_job *b, const batch_run *run, const char *out, char *message, size_t size)
+{
+    char name[sizeof b->name], golden[PATH_MAX], diff[PATH_MAX], verdict[1024];
+    golden_name(b->name, name, sizeof name);
+    snprintf(golden, sizeof golden, "%s/%s", run->golden, name);
+    snprintf(diff, sizeof diff, "%s/compare-diff", out);
+    message[0] = 0;
+    struct stat st;
+    if (stat(golden, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        snprintf(verdict, sizeof verdict, "golden %.900s: no such folder%s", golden,
+                 run->golden_missing_ok ? " (passes: --golden-missing ok)" : "");
+        if (!run->golden_missing_ok)
+            snprintf(message, size, "%s", verdict);
+        return json_pack("{s:s, s:s, s:n, s:s}", "status", "missing", "golden", golden, "worst", "message", verdict);
+    }
+    mb_compare_summary s;
+    mb_error err = {{0}};
+    mb_result r = mb_compare_paths(out, golden, &run->limits, run->golden_diff ? diff : NULL, &s, &err);
+    json_t *worst = json_null();
+    int passed = 0;
+    if (r != MB_OK) {
+        snprintf(verdict, sizeof verdict, "%s", err.message);
+    } else {
+        size_t wp;
+        int wc;
+        mb_compare_worst(&s, &wp, &wc);
+        if (wp < s.count) {
+            const mb_compare_pair *pr = &s.pairs[wp];
+            const mb_image_channel_diff *d = &pr->diff[wc];
+            char buf[16];
+            json_decref(worst);
+            worst = json_pack("{s:s, s:s, s:o, s:o, s:o, s:o, s:[ii]}", "file", pr->name, "channel",
+                              mb_compare_channel_name(wc, pr->channels, buf), "rmse", finite_or_null(d->rmse),
+                              "max_abs", finite_or_null(d->max_abs), "psnr", finite_or_null(d->psnr), "bias",
+                              finite_or_null(d->bias), "max_at", d->max_x, d->max_y);
+        }
+        passed = s.tally[MB_COMPARE_PASS] == s.count && s.diff_result == MB_OK;
+        if (s.diff_result != MB_OK && s.tally[MB_COMPARE_PASS] == s.count)
+            snprintf(verdict, sizeof verdict, "%s", s.diff_err.message);
+        else
+            mb_compare_verdict(&s, verdict, sizeof verdict);
+        if (passed)
+            snprintf(verdict, sizeof verdict, "%zu image%s within the limits", s.count, s.count == 1 ? "" : "s");
+    }
+    mb_compare_summary_free(&s);
+    if (!passed)
+        snprintf(message, size, "golden %.300s: %.700s", golden, verdict);
+    return json_pack("{s:s, s:s, s:o, s:s}", "status", passed ? "passed" : "failed", "golden", golden, "worst",
+                     worst, "message", verdict);
 }
 
 /* One job, in its own thread: parses it (messages to a temp log until its folder is known),
@@ -237,7 +335,7 @@ static void *run_job(void *arg)
     if (b->is_inline)
         remove(b->path);
     if (code) {
-        job_ended(b, code == -1 ? 2 : code, early, NULL);
+        job_ended(b, code == -1 ? 2 : code, early, NULL, NULL, NULL);
         if (early)
             fclose(early);
         return NULL;
@@ -289,8 +387,18 @@ static void *run_job(void *arg)
         outputs = json_incref(json_object_get(rep, "outputs"));
         json_decref(rep);
     }
+    json_t *compare = NULL;
+    char message[sizeof b->error] = "";
+    if ((code == 0 || code == JOB_CACHED) && run->golden) {
+        compare = golden_compare(b, run, a.out.path, message, sizeof message);
+        if (message[0]) {
+            code = JOB_COMPARE_FAILED;
+            if (log != early)
+                fprintf(log, "maskbake batch: %s\n", message);
+        }
+    }
     bake_args_free(&a);
-    job_ended(b, code, log, outputs);
+    job_ended(b, code, log, outputs, compare, message[0] ? message : NULL);
     if (bake_log)
         fclose(bake_log);
     if (early)
@@ -357,6 +465,12 @@ static void report_job(const batch_job *b, mb_progress_stream *stream)
     if (!stream)
         printf("maskbake batch: %-24s %-6s %7.2f s%s%s\n", b->name, b->status, b->seconds, b->error[0] ? "  " : "",
                b->error);
+    /* A regression is the line a farm log is searched for: one line on stderr per job whose
+     * golden compare failed or found no golden (as a JSON event's error with --progress=json). */
+    const char *verdict = json_string_value(json_object_get(b->compare, "status"));
+    if (!stream && verdict && strcmp(verdict, "passed"))
+        fprintf(stderr, "maskbake batch: %s: %s\n", b->name,
+                b->code == JOB_COMPARE_FAILED ? b->error : json_string_value(json_object_get(b->compare, "message")));
 }
 
 static void xml_escaped(FILE *f, const char *s)
@@ -416,9 +530,9 @@ static int write_summary(const char *path, const batch_job *jobs, size_t n, doub
         const batch_job *b = &jobs[i];
         if (!b->status && !stopped)
             continue; /* another shard's job */
-        json_array_append_new(list, json_pack("{s:s, s:s, s:f, s:s, s:O?, s:s?}", "name", b->name, "status",
+        json_array_append_new(list, json_pack("{s:s, s:s, s:f, s:s, s:O?, s:O*, s:s?}", "name", b->name, "status",
                                               b->status ? b->status : "failed", "seconds", b->seconds, "out",
-                                              b->out, "outputs", b->outputs, "error",
+                                              b->out, "outputs", b->outputs, "compare", b->compare, "error",
                                               b->status && strcmp(b->status, "failed") ? NULL
                                               : b->status ? b->error : "not run: the batch was stopped"));
     }
@@ -436,7 +550,9 @@ int mb_cmd_batch(int argc, char **argv)
 {
     const char *manifest = NULL, *junit = NULL, *summary = NULL;
     long parallel = 1, shard_k = 1, shard_n = 1;
-    int force = 0, json_progress = 0;
+    int force = 0, json_progress = 0, golden_missing_ok = 0, golden_diff = 0, golden_options = 0;
+    const char *golden = NULL;
+    mb_compare_limits limits = {0};
     for (int i = 1; i < argc; ++i) {
         const char *o = argv[i];
         if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
@@ -451,6 +567,25 @@ int mb_cmd_batch(int argc, char **argv)
             *(o[2] == 'j' ? &junit : &summary) = argv[++i];
         } else if (!strcmp(o, "--force")) {
             force = 1;
+        } else if (!strcmp(o, "--golden")) {
+            struct stat st;
+            if (i + 1 >= argc || stat(argv[i + 1], &st) != 0 || !S_ISDIR(st.st_mode))
+                return mb_cli_usage_error(CMD, "--golden takes an existing folder of golden output folders%s%s",
+                                          i + 1 < argc ? ": " : "", i + 1 < argc ? argv[i + 1] : "");
+            golden = argv[++i];
+        } else if (!strcmp(o, "--max-rmse") || !strcmp(o, "--max-abs") || !strcmp(o, "--psnr-min") ||
+                   !strcmp(o, "--max-bias")) {
+            mb_error err = {{0}};
+            if (mb_compare_parse_limit(o, i + 1 < argc ? argv[++i] : NULL, &limits, &err))
+                return mb_cli_usage_error(CMD, "%s", err.message);
+            golden_options = 1;
+        } else if (!strcmp(o, "--golden-missing")) {
+            if (i + 1 >= argc || (strcmp(argv[i + 1], "ok") && strcmp(argv[i + 1], "fail")))
+                return mb_cli_usage_error(CMD, "--golden-missing takes ok or fail");
+            golden_missing_ok = !strcmp(argv[++i], "ok");
+            golden_options = 1;
+        } else if (!strcmp(o, "--golden-diff")) {
+            golden_diff = golden_options = 1;
         } else if (!strcmp(o, "--progress=json") || !strcmp(o, "--progress=none")) {
             json_progress = o[11] == 'j';
         } else if (!strcmp(o, "--shard-jobs")) {
@@ -466,6 +601,9 @@ int mb_cmd_batch(int argc, char **argv)
     }
     if (!manifest)
         return mb_cli_usage_error(CMD, "a MANIFEST is required");
+    if (golden_options && !golden)
+        return mb_cli_usage_error(CMD, "--max-rmse, --max-abs, --psnr-min, --max-bias, --golden-missing and "
+                                  "--golden-diff need --golden DIR");
 
     char *dir = folder_of(manifest);
     batch_job *jobs = NULL;
@@ -490,6 +628,10 @@ int mb_cmd_batch(int argc, char **argv)
     pthread_cond_init(&run.ended, NULL);
     run.threads = cores / parallel > 1 ? (int)(cores / parallel) : 1;
     run.force = force;
+    run.golden = golden;
+    run.limits = limits;
+    run.golden_missing_ok = golden_missing_ok;
+    run.golden_diff = golden_diff;
     atomic_init(&run.cancel, 0);
     mb_progress_stream stream = {stderr, PTHREAD_MUTEX_INITIALIZER};
     run.progress = json_progress ? &stream : NULL;
@@ -595,8 +737,10 @@ int mb_cmd_batch(int argc, char **argv)
     scene_cache_free(&run.cache);
     pthread_cond_destroy(&run.ended);
     pthread_mutex_destroy(&run.lock);
-    for (size_t i = 0; i < n; ++i)
+    for (size_t i = 0; i < n; ++i) {
         json_decref(jobs[i].outputs);
+        json_decref(jobs[i].compare);
+    }
     free(jobs);
     json_decref(root);
     free(dir);

@@ -42,8 +42,10 @@ static void put_href(FILE *f, const char *path)
 }
 
 /* What a job's compare result says, whatever its shape: a string, a boolean, or an object whose
- * "status", "passed" or "ok" gives the verdict (the rest shown compact). */
-static void put_compare(FILE *f, json_t *c)
+ * "status", "passed" or "ok" gives the verdict, followed by its "message" when it has one (the
+ * shape `batch --golden` writes), else by the rest shown compact. "missing" (no golden) is grey:
+ * the job's status says whether it failed the job. */
+static void put_compare(FILE *f, json_t *c, size_t job)
 {
     if (!c) {
         fputs("<td class=\"rem\">&mdash;</td>", f);
@@ -54,11 +56,18 @@ static void put_compare(FILE *f, json_t *c)
         verdict = json_object_get(c, "passed") ? json_object_get(c, "passed") : json_object_get(c, "ok");
     const char *word = json_is_string(verdict) ? json_string_value(verdict)
                        : json_is_true(verdict) ? "passed" : json_is_false(verdict) ? "failed" : NULL;
-    fprintf(f, "<td class=\"%s\">", word && (!strcmp(word, "passed") || !strcmp(word, "ok")) ? "ok"
-                                    : word ? "failed" : "");
+    fprintf(f, "<td class=\"%s\" data-key=\"jobs.%zu.compare.status\">",
+            word && (!strcmp(word, "passed") || !strcmp(word, "ok")) ? "ok"
+            : word && !strcmp(word, "missing")                      ? "cached"
+            : word                                                  ? "failed" : "", job);
     if (word)
         mb_html_escape(f, word);
-    if (json_is_object(c)) {
+    const char *message = json_string_value(json_object_get(c, "message"));
+    if (message) {
+        fputs(" <span class=\"rem\">", f);
+        mb_html_escape(f, message);
+        fputs("</span>", f);
+    } else if (json_is_object(c)) {
         char *text = json_dumps(c, JSON_COMPACT | JSON_PRESERVE_ORDER);
         fputs(" <span class=\"rem\">", f);
         mb_html_escape(f, text);
@@ -107,7 +116,7 @@ static mb_result write_index(FILE *f, void *user, mb_error *err)
         mb_html_escape(f, status ? status : "failed");
         fprintf(f, "</td><td class=\"num\" data-key=\"jobs.%zu.seconds\">%.2f</td>", i,
                 json_number_value(json_object_get(job, "seconds")));
-        put_compare(f, json_object_get(job, "compare"));
+        put_compare(f, json_object_get(job, "compare"), i);
         fputs("<td>", f);
         char page[PATH_MAX + 16], resolved[PATH_MAX], href[2 * PATH_MAX];
         if (out && snprintf(page, sizeof page, "%s/report.html", out) < (int)sizeof page && realpath(page, resolved)) {
