@@ -592,6 +592,7 @@ static mb_result write_set(const bake_args *a, const run_files *f, int k, const 
     in.width = res->width;
     in.height = res->height;
     in.images = &images;
+    in.threads = res->stats.threads; /* the bake's own thread count, as a batch job split it */
     for (int s = 0; s < MB_SIG_COUNT; ++s)
         in.signals[s] = planes[s];
     if (r == MB_OK)

@@ -755,6 +755,8 @@ typedef struct mb_source_inputs {
     int width, height;
     const float *signals[MB_SIG_COUNT];   /* width * height planes, NULL where not baked */
     const mb_source_image_set *images;    /* decoded at width x height, or NULL */
+    int threads;                          /* files mb_outputs_write encodes at once; 0 or 1: one at
+                                             a time (the bytes are the same either way) */
 } mb_source_inputs;
 
 /* MB_ERR_USAGE naming the first signal e reads that in lacks, or MB_ERR_INPUT naming an image

@@ -231,29 +231,44 @@ static mb_result write_resized(const mb_output *o, const mb_slot_image *slots, m
 mb_result mb_outputs_write(const mb_output *outputs, int count, const mb_channel_sources *s,
                            const mb_source_inputs *in, mb_error *err)
 {
+    /* Planes first (one cache, shared by every output), then the files: encoding a PNG is one
+     * zlib stream, so several outputs are written at once, each on its own thread. */
     plane_cache cache;
     memset(&cache, 0, sizeof cache);
+    mb_slot_image *slots = count > 0 ? calloc((size_t)count, sizeof *slots) : NULL;
+    mb_error *errs = count > 0 ? calloc((size_t)count, sizeof *errs) : NULL;
+    mb_result *results = count > 0 ? calloc((size_t)count, sizeof *results) : NULL;
     mb_result r = MB_OK;
+    if (count > 0 && (!slots || !errs || !results))
+        r = mb_error_set(err, MB_ERR_NOMEM, "out of memory for the outputs");
     for (int i = 0; i < count && r == MB_OK; ++i) {
         const mb_output *o = &outputs[i];
-        mb_slot_image slots;
-        memset(&slots, 0, sizeof slots);
-        slots.width = in->width;
-        slots.height = in->height;
-        slots.count = o->layout.channel_count;
-        for (int c = 0; c < slots.count && r == MB_OK; ++c) {
-            mb_slot *slot = &slots.slots[c];
+        slots[i].width = in->width;
+        slots[i].height = in->height;
+        slots[i].count = o->layout.channel_count;
+        for (int c = 0; c < slots[i].count && r == MB_OK; ++c) {
+            mb_slot *slot = &slots[i].slots[c];
             const mb_source_expr *e = mb_output_slot_source(o, c, s, &slot->transform, &slot->constant);
             if (e && !mb_source_is_constant(e, &slot->constant))
                 r = cache_plane(&cache, e, in, &slot->plane, err);
         }
-        if (r != MB_OK)
-            break;
-        if (o->width && (o->width != in->width || o->height != in->height))
-            r = write_resized(o, &slots, err);
-        else
-            r = mb_slots_write(o->path, &slots, &o->write, err);
     }
+    if (r == MB_OK) {
+        const int threads = in->threads > 1 ? (in->threads < count ? in->threads : count) : 1;
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1) if (threads > 1)
+        for (int i = 0; i < count; ++i) {
+            const mb_output *o = &outputs[i];
+            results[i] = o->width && (o->width != in->width || o->height != in->height)
+                             ? write_resized(o, &slots[i], &errs[i])
+                             : mb_slots_write(o->path, &slots[i], &o->write, &errs[i]);
+        }
+        for (int i = 0; i < count && r == MB_OK; ++i) /* the first failure in output order */
+            if ((r = results[i]) != MB_OK && err)
+                *err = errs[i];
+    }
+    free(slots);
+    free(errs);
+    free(results);
     cache_free(&cache);
     return r;
 }

@@ -71,8 +71,9 @@ uint32_t mb_outputs_signals(const mb_output *outputs, int count, const mb_channe
 int mb_outputs_sources(const mb_output *outputs, int count, const mb_channel_sources *s,
                        const mb_source_expr **list, int cap);
 
-/* Evaluates every source the outputs read from in (planes cached across outputs) and writes
- * each output (atomically, one after another). MB_ERR_USAGE when an input lacks a signal. */
+/* Evaluates every source the outputs read from in (planes cached across outputs), then writes
+ * each output atomically, up to in->threads of them at once. On failure err is the first
+ * failing output's. MB_ERR_USAGE when an input lacks a signal. */
 mb_result mb_outputs_write(const mb_output *outputs, int count, const mb_channel_sources *s,
                            const mb_source_inputs *in, mb_error *err);
 

@@ -54,6 +54,12 @@ mb_validate_gltf "$T/a/model.gltf"
 expect 0 "$MASKBAKE" "${B[@]}" --out "$T/b" --threads 2 --tile-size 16
 cmp "$T/a/mask.png" "$T/b/mask.png" || fail "mask.png differs between 1 and 2 threads"
 cmp "$T/a/orm.png" "$T/b/orm.png" || fail "orm.png differs between 1 and 2 threads"
+cmp "$T/a/normal.png" "$T/b/normal.png" || fail "normal.png differs between 1 and 2 threads"
+# With 2 threads the three maps are encoded at once (pack/outputs.c); 3 threads for 3 files too.
+expect 0 "$MASKBAKE" "${B[@]}" --out "$T/c" --threads 3
+for f in mask.png orm.png normal.png model.bin; do
+    cmp "$T/a/$f" "$T/c/$f" || fail "$f differs between 1 and 3 threads"
+done
 
 # A constant AO: no AO rays; unlimited AO distance reported as null; EXR channels and GLB.
 expect 0 "$MASKBAKE" "${B[@]}" --out "$T/c" --ao 0.25 --ao-distance 0 --channels-exr --glb --outputs mask,orm,gltf
