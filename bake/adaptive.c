@@ -101,6 +101,16 @@ void mb_adaptive_record(const mb_adaptive *a, mb_adaptive_state *s, uint32_t ope
     s->batch_end *= 2;
 }
 
+/* The rays [*lo, *hi) of the current batch that hit j of h takes: the batch [b0, b1) spread
+ * over the hits in contiguous ranges. */
+static void batch_share(const mb_adaptive *a, const mb_adaptive_state *s, uint32_t j, uint32_t h, uint32_t *lo,
+                        uint32_t *hi)
+{
+    const uint32_t b1 = s->batch_end, b0 = b1 == a->samples_min ? 0 : b1 / 2;
+    *lo = b0 + (uint32_t)((uint64_t)(b1 - b0) * j / h);
+    *hi = b0 + (uint32_t)((uint64_t)(b1 - b0) * (j + 1) / h);
+}
+
 void mb_adaptive_trace_texel(const mb_adaptive *a, const mb_ao_tracer *t, const mb_surface_hit *hits,
                              uint32_t hit_count, uint64_t texel, mb_adaptive_texel *out)
 {
@@ -112,13 +122,11 @@ void mb_adaptive_trace_texel(const mb_adaptive *a, const mb_ao_tracer *t, const 
     mb_adaptive_start(a, &s);
     uint32_t first, count;
     while (mb_adaptive_next_run(a, &s, &first, &count)) {
-        /* The batch [b0, b1) is spread over the hits in contiguous ranges; the run (one block)
-         * takes its intersection with each. */
-        const uint32_t b1 = s.batch_end, b0 = b1 == a->samples_min ? 0 : b1 / 2;
+        /* The run (one block) takes its intersection with each hit's share of the batch. */
         uint32_t open = 0;
         for (uint32_t j = 0; j < hit_count; ++j) {
-            uint32_t lo = b0 + (uint32_t)((uint64_t)(b1 - b0) * j / hit_count);
-            uint32_t hi = b0 + (uint32_t)((uint64_t)(b1 - b0) * (j + 1) / hit_count);
+            uint32_t lo, hi;
+            batch_share(a, &s, j, hit_count, &lo, &hi);
             lo = lo > first ? lo : first;
             hi = hi < first + count ? hi : first + count;
             if (lo < hi)
@@ -129,4 +137,68 @@ void mb_adaptive_trace_texel(const mb_adaptive *a, const mb_ao_tracer *t, const 
     out->rays = s.rays;
     out->open = s.open;
     out->half_width = (float)s.half_width;
+}
+
+/* Appends the runs of the texel's untraced blocks of its current batch: each block cut by the
+ * hits' shares, as mb_adaptive_trace_texel cuts it; block[r] is run r's block, 0 = the first
+ * untraced. Returns the runs appended. */
+static uint32_t batch_runs(const mb_adaptive *a, const mb_adaptive_row_texel *x, mb_ao_run *runs, uint8_t *block)
+{
+    const mb_adaptive_state *s = &x->state;
+    const uint32_t size = s->batch_end / MB_ADAPTIVE_BLOCKS;
+    uint32_t n = 0;
+    for (uint32_t b = 0; b < MB_ADAPTIVE_BLOCKS - s->blocks_filled; ++b) {
+        const uint32_t first = s->rays + b * size;
+        for (uint32_t j = 0; j < x->hit_count; ++j) {
+            uint32_t lo, hi;
+            batch_share(a, s, j, x->hit_count, &lo, &hi);
+            lo = lo > first ? lo : first;
+            hi = hi < first + size ? hi : first + size;
+            if (lo < hi) {
+                runs[n] = (mb_ao_run){x->hits[j], x->texel, lo, hi - lo, a->samples_max};
+                block[n++] = (uint8_t)b;
+            }
+        }
+    }
+    return n;
+}
+
+void mb_adaptive_trace_row(const mb_adaptive *a, const mb_ao_tracer *t, mb_adaptive_row_texel *texels,
+                           uint32_t count, mb_ao_run *runs, uint32_t *open, uint8_t *block,
+                           mb_adaptive_texel *out)
+{
+    for (uint32_t k = 0; k < count; ++k) {
+        mb_adaptive_start(a, &texels[k].state);
+        texels[k].state.done = texels[k].hit_count == 0;
+    }
+    for (;;) {
+        uint32_t run_count = 0;
+        for (uint32_t k = 0; k < count; ++k) {
+            mb_adaptive_row_texel *x = &texels[k];
+            x->first_run = run_count;
+            x->runs = x->state.done ? 0 : batch_runs(a, x, runs + run_count, block + run_count);
+            run_count += x->runs;
+        }
+        if (!run_count)
+            break;
+        mb_ao_trace_runs(t, runs, run_count, open);
+        for (uint32_t k = 0; k < count; ++k) {
+            mb_adaptive_row_texel *x = &texels[k];
+            if (!x->runs)
+                continue;
+            uint32_t block_open[MB_ADAPTIVE_BLOCKS] = {0};
+            for (uint32_t r = x->first_run; r < x->first_run + x->runs; ++r)
+                block_open[block[r]] += open[r];
+            const uint32_t blocks = MB_ADAPTIVE_BLOCKS - x->state.blocks_filled;
+            for (uint32_t b = 0; b < blocks; ++b)
+                mb_adaptive_record(a, &x->state, block_open[b]);
+        }
+    }
+    for (uint32_t k = 0; k < count; ++k) {
+        const mb_adaptive_state *s = &texels[k].state;
+        const int traced = texels[k].hit_count > 0;
+        out[k].rays = traced ? s->rays : 0;
+        out[k].open = traced ? s->open : 0;
+        out[k].half_width = traced ? (float)s->half_width : 0.0f;
+    }
 }

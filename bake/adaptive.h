@@ -104,4 +104,28 @@ typedef struct mb_adaptive_texel {
 void mb_adaptive_trace_texel(const mb_adaptive *a, const mb_ao_tracer *t, const mb_surface_hit *hits,
                              uint32_t hit_count, uint64_t texel, mb_adaptive_texel *out);
 
+/* One texel of a row traced with mb_adaptive_trace_row: its hits (pointers, valid during the
+ * call) and the running state, both the caller's. */
+typedef struct mb_adaptive_row_texel {
+    uint64_t texel;
+    const mb_surface_hit *const *hits;
+    uint32_t hit_count;
+    uint32_t first_run, runs;  /* its runs in the current round (mb_adaptive_trace_row's own) */
+    mb_adaptive_state state;
+} mb_adaptive_row_texel;
+
+/* Runs one batch can need per texel: its blocks cut by the hits' contiguous ranges. */
+#define MB_ADAPTIVE_BATCH_RUNS(hit_count) ((hit_count) + MB_ADAPTIVE_BLOCKS)
+
+/* Traces texels[0..count) adaptively together, in rounds: each round traces the current batch
+ * of every texel not yet done with one mb_ao_trace_runs call (streams of up to 1024 rays), then
+ * records it block by block (mb_adaptive_record). Each texel's rays, batches and decisions are
+ * exactly mb_adaptive_trace_texel's on the same hits (a texel's decision reads only its own
+ * rays), so out[k] is bit-identical to it. runs, open, block: scratch of
+ * sum over texels of MB_ADAPTIVE_BATCH_RUNS(hit_count) entries. Thread-safe; allocates
+ * nothing. */
+void mb_adaptive_trace_row(const mb_adaptive *a, const mb_ao_tracer *t, mb_adaptive_row_texel *texels,
+                           uint32_t count, mb_ao_run *runs, uint32_t *open, uint8_t *block,
+                           mb_adaptive_texel *out);
+
 #endif

@@ -12,9 +12,11 @@
  * (mb_ao_trace_runs: the same answer for each ray) and writes the row's texels.
  *
  * Adaptive (ao_error > 0): accumulate only keeps the texel's hits, in sub-position order; end
- * traces them in doubling batches until the 95% half-width reaches the target or samples_max
- * (bake/adaptive.h), and records rays and half-width in setup->ao_rays / ao_error. The decision
- * reads only the texel's own rays, so it is as deterministic as the fixed count. */
+ * queues the texel; row_end traces the row's texels in doubling batches until each one's 95%
+ * half-width reaches the target or samples_max (bake/adaptive.h), in rounds that trace every
+ * unfinished texel's next batch as one set of streams (mb_adaptive_trace_row), and records rays
+ * and half-width in setup->ao_rays / ao_error. The decision reads only the texel's own rays, so
+ * it is as deterministic as the fixed count, and the same as tracing texel by texel. */
 #include "bake/adaptive.h"
 #include "bake/pass.h"
 
@@ -33,19 +35,24 @@ typedef struct ao_pending {
     uint32_t traced;             /* rays of those runs */
 } ao_pending;
 
-/* The queued rays of the current row (per-tile scratch). */
+/* The queued rays (fixed count) or texels (adaptive) of the current row (per-tile scratch). */
 typedef struct ao_row {
-    uint32_t run_count, texel_count;
-    mb_ao_run *run;              /* up to tile_w * K^2: one per hit sub-position */
+    uint32_t run_count, texel_count, hit_count;
+    mb_ao_run *run;              /* up to tile_w * (K^2 + MB_ADAPTIVE_BLOCKS): fixed, one per hit
+                                    sub-position; adaptive, a round's runs */
     uint32_t *open;              /* run_count: each run's open rays */
-    ao_pending *texel;           /* up to tile_w */
+    ao_pending *texel;           /* fixed: up to tile_w */
+    /* Adaptive only (else NULL): */
+    mb_adaptive_row_texel *adaptive; /* up to tile_w */
+    const mb_surface_hit **hit;  /* up to tile_w * K^2: the row's hits, texel by texel */
+    mb_adaptive_texel *found;    /* tile_w */
+    uint8_t *block;              /* like open: each run's block */
 } ao_row;
 
 typedef struct ao_state {
-    uint32_t open, traced;
+    uint32_t traced;             /* fixed count */
     uint32_t first_run;          /* fixed count: the texel's first run in ao_row.run */
-    uint32_t hit_count;          /* adaptive: hits kept so far */
-    mb_surface_hit hits[MB_MAX_SUPERSAMPLE * MB_MAX_SUPERSAMPLE];
+    uint32_t first_hit;          /* adaptive: the texel's first hit in ao_row.hit */
 } ao_state;
 
 static mb_result ao_prepare(const mb_bake_setup *setup, void **data, mb_error *err)
@@ -74,12 +81,44 @@ static mb_result ao_prepare(const mb_bake_setup *setup, void **data, mb_error *e
     return MB_OK;
 }
 
+/* The scratch's layout for tiles tile_w wide: the header, then its arrays in order of
+ * alignment; row (when given) gets their addresses. Returns its size. */
+static size_t ao_row_layout(size_t kk, size_t tile_w, int adaptive, ao_row *row)
+{
+    const size_t runs = tile_w * (kk + (adaptive ? MB_ADAPTIVE_BLOCKS : 0));
+    const size_t sizes[] = {
+        runs * sizeof(mb_ao_run),
+        adaptive ? tile_w * sizeof(mb_adaptive_row_texel) : 0,
+        adaptive ? tile_w * kk * sizeof(const mb_surface_hit *) : 0,
+        adaptive ? 0 : tile_w * sizeof(ao_pending),
+        adaptive ? tile_w * sizeof(mb_adaptive_texel) : 0,
+        runs * sizeof(uint32_t),
+        adaptive ? runs : 0,
+    };
+    char *base = row ? (char *)(row + 1) : NULL;
+    void *at[sizeof sizes / sizeof sizes[0]];
+    size_t size = 0;
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; ++i) {
+        at[i] = sizes[i] && base ? base + size : NULL;
+        size += sizes[i];
+    }
+    if (row) {
+        row->run = at[0];
+        row->adaptive = at[1];
+        row->hit = at[2];
+        row->texel = at[3];
+        row->found = at[4];
+        row->open = at[5];
+        row->block = at[6];
+    }
+    return sizeof(ao_row) + size;
+}
+
 static size_t ao_scratch_size(const mb_bake_setup *setup, int tile_w, int tile_h)
 {
     (void)tile_h;
     const size_t kk = (size_t)setup->resolved->supersample * (size_t)setup->resolved->supersample;
-    const size_t runs = (size_t)tile_w * kk;
-    return sizeof(ao_row) + runs * (sizeof(mb_ao_run) + sizeof(uint32_t)) + (size_t)tile_w * sizeof(ao_pending);
+    return ao_row_layout(kk, (size_t)tile_w, setup->resolved->ao_error > 0, NULL);
 }
 
 /* The scratch's arrays, laid out after its header; the row starts empty. */
@@ -90,10 +129,8 @@ static void ao_tile_begin(mb_pass_run *run, const mb_pass_tile *tile)
     const mb_raster_bins *b = run->setup->bins;
     const size_t tile_w = (size_t)(b->tile_size < b->width ? b->tile_size : b->width); /* as bake.c sizes it */
     (void)tile;
-    row->run_count = row->texel_count = 0;
-    row->run = (mb_ao_run *)(row + 1);
-    row->texel = (ao_pending *)(row->run + tile_w * d->kk);
-    row->open = (uint32_t *)(row->texel + tile_w);
+    row->run_count = row->texel_count = row->hit_count = 0;
+    ao_row_layout(d->kk, tile_w, d->adaptive.target > 0, row);
 }
 
 static void ao_begin(mb_pass_run *run, const mb_pass_texel *texel)
@@ -101,20 +138,21 @@ static void ao_begin(mb_pass_run *run, const mb_pass_texel *texel)
     (void)texel;
     ao_state *s = run->state;
     const ao_row *row = run->scratch;
-    s->open = s->traced = s->hit_count = 0;
+    s->traced = 0;
     s->first_run = row->run_count;
+    s->first_hit = row->hit_count;
 }
 
 static void ao_accumulate(mb_pass_run *run, const mb_pass_texel *texel, const mb_pass_sample *sample)
 {
     const ao_data *d = run->data;
     ao_state *s = run->state;
+    ao_row *row = run->scratch;
     if (d->adaptive.target > 0) {
-        s->hits[s->hit_count++] = *sample->hit;
+        row->hit[row->hit_count++] = sample->hit; /* valid until row_end (pass.h) */
         return;
     }
     uint32_t n = mb_rays_of_sub(d->samples, d->kk, sample->sub);
-    ao_row *row = run->scratch;
     row->run[row->run_count++] = (mb_ao_run){sample->hit, texel->index, d->first[sample->sub], n, d->total};
     s->traced += n;
     run->rays += n;
@@ -130,26 +168,42 @@ static int ao_end(mb_pass_run *run, const mb_pass_texel *texel)
 {
     const ao_data *d = run->data;
     ao_state *s = run->state;
+    ao_row *row = run->scratch;
     if (d->adaptive.target > 0) {
-        mb_adaptive_texel at;
-        mb_adaptive_trace_texel(&d->adaptive, run->setup->tracer, s->hits, s->hit_count, texel->index, &at);
-        s->open = at.open;
-        s->traced = at.rays;
-        run->rays += at.rays;
-        run->setup->ao_rays[texel->index] = (float)at.rays;
-        run->setup->ao_error[texel->index] = at.half_width;
-        mb_pass_put(run->setup, MB_SIG_AO, texel->index, ao_value(s->open, s->traced));
-    } else {
-        ao_row *row = run->scratch;
-        row->texel[row->texel_count++] =
-            (ao_pending){texel->index, s->first_run, row->run_count - s->first_run, s->traced};
+        const uint32_t hits = row->hit_count - s->first_hit;
+        row->adaptive[row->texel_count++] =
+            (mb_adaptive_row_texel){.texel = texel->index, .hits = row->hit + s->first_hit, .hit_count = hits};
+        return hits > 0; /* every texel with a hit traces samples_min >= 8 rays */
     }
+    row->texel[row->texel_count++] =
+        (ao_pending){texel->index, s->first_run, row->run_count - s->first_run, s->traced};
     return s->traced > 0;
+}
+
+/* Adaptive: traces the row's texels together in rounds and writes them. */
+static void ao_adaptive_row_end(mb_pass_run *run, const ao_data *d, ao_row *row)
+{
+    mb_adaptive_trace_row(&d->adaptive, run->setup->tracer, row->adaptive, row->texel_count, row->run, row->open,
+                          row->block, row->found);
+    for (uint32_t k = 0; k < row->texel_count; ++k) {
+        const size_t index = (size_t)row->adaptive[k].texel;
+        const mb_adaptive_texel *at = &row->found[k];
+        run->rays += at->rays;
+        run->setup->ao_rays[index] = (float)at->rays;
+        run->setup->ao_error[index] = at->half_width;
+        mb_pass_put(run->setup, MB_SIG_AO, index, ao_value(at->open, at->rays));
+    }
+    row->texel_count = row->hit_count = 0;
 }
 
 static void ao_row_end(mb_pass_run *run)
 {
+    const ao_data *d = run->data;
     ao_row *row = run->scratch;
+    if (d->adaptive.target > 0) {
+        ao_adaptive_row_end(run, d, row);
+        return;
+    }
     mb_ao_trace_runs(run->setup->tracer, row->run, row->run_count, row->open);
     for (uint32_t k = 0; k < row->texel_count; ++k) {
         const ao_pending *t = &row->texel[k];
