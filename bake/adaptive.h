@@ -100,7 +100,9 @@ typedef struct mb_adaptive_texel {
  * each batch's rays are spread over the hits in contiguous ranges (hit j of h takes the j-th
  * h-th of the batch), so every sub-position gets rays in every batch and the union is the
  * sampler's prefix. Ray indices are the texel's own (0 .. rays-1); sampler counts are
- * samples_max. Thread-safe; allocates nothing. */
+ * samples_max. One mb_ao_trace per block (streams of 2 rays at samples_min 16): the bake
+ * traces rows with mb_adaptive_trace_row, and this stays as the reference it is tested
+ * against. Thread-safe; allocates nothing. */
 void mb_adaptive_trace_texel(const mb_adaptive *a, const mb_ao_tracer *t, const mb_surface_hit *hits,
                              uint32_t hit_count, uint64_t texel, mb_adaptive_texel *out);
 
