@@ -121,16 +121,14 @@ static size_t ao_scratch_size(const mb_bake_setup *setup, int tile_w, int tile_h
     return ao_row_layout(kk, (size_t)tile_w, setup->resolved->ao_error > 0, NULL);
 }
 
-/* The scratch's arrays, laid out after its header; the row starts empty. */
+/* The scratch's arrays for this tile's width (at most the width it was sized for), laid out
+ * after its header; the row starts empty. */
 static void ao_tile_begin(mb_pass_run *run, const mb_pass_tile *tile)
 {
     const ao_data *d = run->data;
     ao_row *row = run->scratch;
-    const mb_raster_bins *b = run->setup->bins;
-    const size_t tile_w = (size_t)(b->tile_size < b->width ? b->tile_size : b->width); /* as bake.c sizes it */
-    (void)tile;
     row->run_count = row->texel_count = row->hit_count = 0;
-    ao_row_layout(d->kk, tile_w, d->adaptive.target > 0, row);
+    ao_row_layout(d->kk, (size_t)tile->w, d->adaptive.target > 0, row);
 }
 
 static void ao_begin(mb_pass_run *run, const mb_pass_texel *texel)
