@@ -143,7 +143,7 @@ static uint64_t nv_rays(const mb_pass_estimate *e)
 {
     if (!own_footprint(e->resolved))
         return 0;
-    return mb_pass_estimate_covered(e, FOOTPRINT) * (e->opts->cage ? 1u : 2u);
+    return mb_pass_estimate_covered(e, FOOTPRINT);
 }
 
 const mb_pass mb_pass_normal_variance = {

@@ -3,14 +3,14 @@
  * so the entry carries no hooks; it states the cost. */
 #include "bake/pass.h"
 
-/* Two rays per covered sample position (front and back) without a cage, one with. */
+/* One ray per covered sample position (without a cage it spans both sides of the point). */
 static uint64_t projection_rays(const mb_pass_estimate *e)
 {
     const int kk = e->resolved->supersample * e->resolved->supersample;
     uint64_t covered = 0;
     for (int j = 0; j < kk; ++j)
         covered += e->covered_by_sub[j];
-    return covered * (e->opts->cage ? 1u : 2u);
+    return covered;
 }
 
 const mb_pass mb_pass_projection = {

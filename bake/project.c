@@ -65,17 +65,15 @@ static int faces_away(const mb_surface_hit *hit, const float toward[3])
     return n[0] * toward[0] + n[1] * toward[1] + n[2] * toward[2] < 0.0f;
 }
 
-/* One sample's projection in flight: where its rays start and go, and what they met. */
+/* One sample's projection in flight: where its ray starts and goes, and what it met. */
 typedef struct projection_slot {
-    float org[3], dir[3];   /* no cage: P and N; with a cage: C and the direction C -> P */
-    float tfar;             /* with a cage: the cage ray's reach */
+    float org[3], dir[3];   /* no cage: P + outer N and -N; with a cage: C and the direction C -> P */
+    float outer;            /* no cage: how far outside P the ray starts (<= ray_front) */
+    float tfar;             /* the ray's reach */
     float toward[3];        /* the side the projection comes from (back-face test) */
-    float tf, tb;           /* the front (or cage) and back rays' distances, INFINITY on a miss */
-    uint32_t prim, prim_b;
+    float t_outer;          /* no cage: ray distance of the outer side's hit nearest P, -1 for none */
+    uint32_t prim, prim_b;  /* the outer (or cage) and inner sides' hits */
     float u, v, ub, vb;
-    mb_surface_hit front_hit; /* FLIP: the front ray's hit, made for the back-face test */
-    int front_made;           /* front_hit holds it */
-    int front_away;         /* FLIP: the front hit is back-facing */
     int skipped;            /* IGNORE: a back-facing hit was passed over */
 } projection_slot;
 
@@ -84,42 +82,65 @@ typedef struct projection_query {
     struct RTCIntersectContext ctx; /* first member, so the filter can cast back */
     const mb_scene *scene;
     projection_slot *slots;         /* a ray's id is its sample's slot */
+    int ignore_back_faces;          /* MB_BACKFACE_IGNORE */
+    int windowed;                   /* no cage: each ray spans both sides of its sample point */
     int streamed;                   /* rtcIntersect1M streams, not rtcIntersect1 for each ray */
 } projection_query;
 
 /* RTCRayN is structure-of-arrays (org x y z, tnear, dir x y z, time, tfar, mask, id, flags),
  * each field N wide; rtcore_ray.h's RTCRayN accessors exist for C++ only. */
-enum { MB_RAYN_ID = 10 };
+enum { MB_RAYN_TFAR = 8, MB_RAYN_ID = 10 };
 
-/* Context filter of MB_BACKFACE_IGNORE: rejecting a candidate makes Embree continue the
- * traversal, so the nearest front-facing hit (if any) is what the query returns. */
-static void skip_back_faces(const struct RTCFilterFunctionNArguments *args)
+/* The context filter. Embree calls it for every candidate hit with the ray's tfar set to the
+ * candidate's distance, and rejecting one makes it continue the traversal without shrinking tfar.
+ * - IGNORE: back-facing candidates are rejected, so the nearest front-facing hit is what counts.
+ * - Windowed rays: candidates outside the sample point (t <= outer) are rejected and the farthest
+ *   of them (the nearest to P) is kept in the slot; candidates inside are accepted, so Embree's
+ *   own answer is the inner side's nearest. One ray thus finds the nearest hit on each side of P,
+ *   what a front ray and a back ray from P would find, while the BVH around P, where a projection
+ *   ray spends its time, is traversed once. */
+static void projection_filter(const struct RTCFilterFunctionNArguments *args)
 {
     projection_query *q = (projection_query *)args->context;
     /* RTCHitN is structure-of-arrays too: Ng x, y, z, u, v, primID, ... each N wide. */
     const float *f = (const float *)args->hit;
     const unsigned *w = (const unsigned *)args->hit;
+    const float *rf = (const float *)args->ray;
     const unsigned *ray = (const unsigned *)args->ray;
     const unsigned N = args->N;
     for (unsigned i = 0; i < N; ++i) {
         if (!args->valid[i])
             continue;
         projection_slot *slot = &q->slots[ray[MB_RAYN_ID * N + i]];
-        mb_surface_hit h;
-        mb_surface_hit_from_triangle(q->scene, w[5 * N + i], f[3 * N + i], f[4 * N + i], &h);
-        if (faces_away(&h, slot->toward)) {
-            args->valid[i] = 0;
-            slot->skipped = 1;
+        const uint32_t prim = w[5 * N + i];
+        const float u = f[3 * N + i], v = f[4 * N + i];
+        if (q->ignore_back_faces) {
+            mb_surface_hit h;
+            mb_surface_hit_from_triangle(q->scene, prim, u, v, &h);
+            if (faces_away(&h, slot->toward)) {
+                args->valid[i] = 0;
+                slot->skipped = 1;
+                continue;
+            }
+        }
+        const float t = rf[MB_RAYN_TFAR * N + i];
+        if (!q->windowed || t > slot->outer)
+            continue;
+        args->valid[i] = 0;
+        if (t > slot->t_outer) {
+            slot->t_outer = t;
+            slot->prim = prim;
+            slot->u = u;
+            slot->v = v;
         }
     }
 }
 
-/* Ray `slot` from org along sign * dir (sign +-1: exact), t in [0, tfar] (local frame). */
-static void ray_set(struct RTCRayHit *rh, uint32_t slot, const float org[3], const float dir[3], float sign,
-                    float tfar)
+/* Ray `slot` from org along dir, t in [0, tfar] (local frame). */
+static void ray_set(struct RTCRayHit *rh, uint32_t slot, const float org[3], const float dir[3], float tfar)
 {
     rh->ray.org_x = org[0], rh->ray.org_y = org[1], rh->ray.org_z = org[2];
-    rh->ray.dir_x = sign * dir[0], rh->ray.dir_y = sign * dir[1], rh->ray.dir_z = sign * dir[2];
+    rh->ray.dir_x = dir[0], rh->ray.dir_y = dir[1], rh->ray.dir_z = dir[2];
     rh->ray.tnear = 0.0f;
     rh->ray.tfar = tfar;
     rh->ray.time = 0.0f;
@@ -144,17 +165,6 @@ static void trace_nearest(projection_query *q, struct RTCRayHit *rays, unsigned 
     }
 }
 
-/* The distance of a traced ray's hit (INFINITY on a miss) and its triangle and barycentrics. */
-static float ray_result(const mb_scene *s, const struct RTCRayHit *rh, uint32_t *prim, float *u, float *v)
-{
-    if (rh->hit.geomID != s->high_geometry)
-        return INFINITY;
-    *prim = rh->hit.primID;
-    *u = rh->hit.u;
-    *v = rh->hit.v;
-    return rh->ray.tfar;
-}
-
 /* Interpolates a corner attribute (double positions) of triangle tri with barycentrics b. */
 static void interpolate_position(const mb_mesh *m, uint32_t tri, const float b[3], double out[3])
 {
@@ -165,8 +175,28 @@ static void interpolate_position(const mb_mesh *m, uint32_t tri, const float b[3
                  (double)b[2] * m->positions[3 * (size_t)t[2] + c];
 }
 
-/* The slot of one sample: its point and normal on the low poly, and with a cage, its cage ray. */
-static void slot_start(const mb_projector *p, const mb_texel_sample *sample, projection_slot *slot)
+/* How far along the unit direction d from p (local frame) the line stays inside the cube
+ * [-1, 1]^3, which holds every high-poly vertex (scene.h): 0 when it leaves at once or never
+ * enters ahead. Past that distance no ray can meet the high poly. */
+static float cube_exit(const float p[3], const float d[3])
+{
+    float exit = INFINITY;
+    for (int c = 0; c < 3; ++c) {
+        if (d[c] > 0)
+            exit = fminf(exit, (1.0f - p[c]) / d[c]);
+        else if (d[c] < 0)
+            exit = fminf(exit, (-1.0f - p[c]) / d[c]);
+        else if (fabsf(p[c]) > 1.0f)
+            return 0.0f;
+    }
+    return exit > 0 ? exit : 0.0f;
+}
+
+/* The slot of one sample: its point and normal on the low poly, and its ray. Without a cage the
+ * ray starts `outer` outside P (ray_front, cut where the line leaves the high poly's cube, so it
+ * stays finite) and runs inward through P to ray_back beyond it. */
+static void slot_start(const mb_projector *p, const mb_texel_sample *sample, float front, float back,
+                       projection_slot *slot)
 {
     const mb_scene *s = p->scene;
     const uint32_t *t = p->low->indices + 3 * (size_t)sample->triangle;
@@ -194,17 +224,24 @@ static void slot_start(const mb_projector *p, const mb_texel_sample *sample, pro
             n[0] = 0, n[1] = 1, n[2] = 0, ln = 1;
         }
     }
-    mb_scene_local_point(s, pw, slot->org);
+    float point[3];
+    mb_scene_local_point(s, pw, point);
     for (int c = 0; c < 3; ++c)
-        slot->dir[c] = (float)(n[c] / ln);
-    memcpy(slot->toward, slot->dir, sizeof slot->dir);
+        slot->toward[c] = (float)(n[c] / ln);
     slot->skipped = 0;
-    slot->front_away = slot->front_made = 0;
-    slot->tf = slot->tb = INFINITY;
+    slot->t_outer = -1.0f;
     slot->prim = slot->prim_b = 0;
     slot->u = slot->v = slot->ub = slot->vb = 0;
-    if (!p->cage)
+    if (!p->cage) {
+        slot->outer = fminf(front, cube_exit(point, slot->toward));
+        for (int c = 0; c < 3; ++c) {
+            slot->org[c] = point[c] + slot->outer * slot->toward[c];
+            slot->dir[c] = -slot->toward[c];
+        }
+        slot->tfar = slot->outer + back;
         return;
+    }
+    memcpy(slot->org, point, sizeof point);
     double cw[3], d[3];
     interpolate_position(p->cage, sample->triangle, b, cw);
     for (int c = 0; c < 3; ++c)
@@ -218,8 +255,8 @@ static void slot_start(const mb_projector *p, const mb_texel_sample *sample, pro
     } else {
         /* The cage touches the low poly here: search inward along the normal. */
         for (int c = 0; c < 3; ++c)
-            slot->dir[c] = -slot->dir[c];
-        slot->tfar = mb_scene_local_distance(s, p->ray_back);
+            slot->dir[c] = -slot->toward[c];
+        slot->tfar = back;
     }
     /* The projection comes from the cage's side. */
     for (int c = 0; c < 3; ++c)
@@ -229,9 +266,8 @@ static void slot_start(const mb_projector *p, const mb_texel_sample *sample, pro
 /* Up to this many samples are projected together. */
 enum { MB_PROJECT_CHUNK = 64 };
 
-/* The n <= MB_PROJECT_CHUNK covered samples samples[idx[0..n)]: all their first rays (the front
- * ray, or the cage ray) in one stream, then all their back rays in another, then each sample's
- * choice between its two hits. */
+/* The n <= MB_PROJECT_CHUNK covered samples samples[idx[0..n)]: all their rays (one a sample) in
+ * one step, then each sample's choice between its outer and inner hits. */
 static void project_chunk(const mb_projector *p, const mb_texel_sample *samples, const uint32_t *idx, uint32_t n,
                           mb_surface_hit *hits, uint8_t *found, uint64_t *rays, int streamed)
 {
@@ -240,87 +276,63 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
     struct RTCRayHit rh[MB_PROJECT_CHUNK]; /* RTC_ALIGN(16) by declaration */
     projection_query q;
     rtcInitIntersectContext(&q.ctx);
-    if (p->backface == MB_BACKFACE_IGNORE)
-        q.ctx.filter = skip_back_faces;
     q.scene = s;
     q.slots = slots;
+    q.ignore_back_faces = p->backface == MB_BACKFACE_IGNORE;
+    q.windowed = !p->cage;
     q.streamed = streamed;
+    if (q.ignore_back_faces || q.windowed)
+        q.ctx.filter = projection_filter;
     const float front = mb_scene_local_distance(s, p->ray_front);
     const float back = mb_scene_local_distance(s, p->ray_back);
     /* FLIP prefers a front-facing hit to a back-facing one whatever their distances: the two
      * sides of a plate thinner than the search are otherwise a tie that rounding decides, and
      * the wrong side's light leaks into the bake. */
     const int prefer_front_facing = p->backface == MB_BACKFACE_FLIP;
-    for (uint32_t k = 0; k < n; ++k)
-        slot_start(p, &samples[idx[k]], &slots[k]);
-
-    unsigned m = 0;
     for (uint32_t k = 0; k < n; ++k) {
-        const projection_slot *sl = &slots[k];
-        if (p->cage)
-            ray_set(&rh[m++], k, sl->org, sl->dir, 1.0f, sl->tfar);
-        else if (front > 0)
-            ray_set(&rh[m++], k, sl->org, sl->dir, 1.0f, front);
+        slot_start(p, &samples[idx[k]], front, back, &slots[k]);
+        ray_set(&rh[k], k, slots[k].org, slots[k].dir, slots[k].tfar);
     }
-    trace_nearest(&q, rh, m);
-    for (unsigned r = 0; r < m; ++r) {
-        projection_slot *sl = &slots[rh[r].ray.id];
-        sl->tf = ray_result(s, &rh[r], &sl->prim, &sl->u, &sl->v);
-    }
-    *rays += m;
-
-    if (!p->cage && back > 0) {
-        m = 0;
-        for (uint32_t k = 0; k < n; ++k) {
-            projection_slot *sl = &slots[k];
-            if (prefer_front_facing && !isinf(sl->tf)) {
-                mb_surface_hit_from_triangle(s, sl->prim, sl->u, sl->v, &sl->front_hit);
-                sl->front_made = 1;
-                sl->front_away = faces_away(&sl->front_hit, sl->toward);
-            }
-            /* Otherwise only a nearer back hit can win: the front hit's distance bounds the back
-             * ray, which makes it nearly free where the high poly lies on or just outside the
-             * low. */
-            const float back_far = sl->tf < back && !sl->front_away ? sl->tf : back;
-            ray_set(&rh[m++], k, sl->org, sl->dir, -1.0f, back_far);
-        }
-        trace_nearest(&q, rh, m);
-            for (unsigned r = 0; r < m; ++r) {
-            projection_slot *sl = &slots[rh[r].ray.id];
-            sl->tb = ray_result(s, &rh[r], &sl->prim_b, &sl->ub, &sl->vb);
-        }
-        *rays += m;
-    }
+    trace_nearest(&q, rh, n);
+    *rays += n;
 
     for (uint32_t k = 0; k < n; ++k) {
         projection_slot *sl = &slots[k];
         mb_surface_hit *hit = &hits[idx[k]];
-        float t = sl->tf;
-        /* The winner's hit, when the back-face test already made it. */
-        const mb_surface_hit *made = sl->front_made ? &sl->front_hit : NULL;
-        mb_surface_hit back_hit;
+        const int met = rh[k].hit.geomID == s->high_geometry;
+        /* The two sides' distances from P (INFINITY for none); a cage ray has one side. */
+        float tf = INFINITY, tb = INFINITY;
         if (!p->cage) {
-            int back_away = 0;
-            if (prefer_front_facing && !isinf(sl->tb)) {
-                mb_surface_hit_from_triangle(s, sl->prim_b, sl->ub, sl->vb, &back_hit);
-                back_away = faces_away(&back_hit, sl->toward);
+            if (sl->t_outer >= 0)
+                tf = sl->outer - sl->t_outer;
+            if (met) {
+                tb = rh[k].ray.tfar - sl->outer;
+                sl->prim_b = rh[k].hit.primID, sl->ub = rh[k].hit.u, sl->vb = rh[k].hit.v;
             }
-            const float tf = sl->tf, tb = sl->tb;
-            const int take_back = isinf(tf) ? 1 : isinf(tb) ? 0 : sl->front_away != back_away ? sl->front_away : tb < tf;
-            if (take_back) {
-                sl->prim = sl->prim_b;
-                sl->u = sl->ub;
-                sl->v = sl->vb;
-                t = tb;
-                made = prefer_front_facing && !isinf(tb) ? &back_hit : NULL;
-            }
+        } else if (met) {
+            tf = rh[k].ray.tfar;
+            sl->prim = rh[k].hit.primID, sl->u = rh[k].hit.u, sl->v = rh[k].hit.v;
         }
+        mb_surface_hit outer_hit, inner_hit;
+        int outer_away = 0, inner_away = 0;
+        if (prefer_front_facing && !isinf(tf) && !isinf(tb)) {
+            mb_surface_hit_from_triangle(s, sl->prim, sl->u, sl->v, &outer_hit);
+            mb_surface_hit_from_triangle(s, sl->prim_b, sl->ub, sl->vb, &inner_hit);
+            outer_away = faces_away(&outer_hit, sl->toward);
+            inner_away = faces_away(&inner_hit, sl->toward);
+        }
+        /* Nearest wins, a tie goes to the outer side, and under FLIP facing comes first. */
+        const int take_inner = isinf(tf) ? 1 : isinf(tb) ? 0 : outer_away != inner_away ? outer_away : tb < tf;
+        const int made = prefer_front_facing && !isinf(tf) && !isinf(tb);
+        const float t = take_inner ? tb : tf;
         found[idx[k]] = 0;
         hit->backfacing = sl->skipped;
         if (isinf(t))
             continue;
         if (made)
-            *hit = *made;
+            *hit = take_inner ? inner_hit : outer_hit;
+        else if (take_inner)
+            mb_surface_hit_from_triangle(s, sl->prim_b, sl->ub, sl->vb, hit);
         else
             mb_surface_hit_from_triangle(s, sl->prim, sl->u, sl->v, hit);
         if (p->backface == MB_BACKFACE_IGNORE) {

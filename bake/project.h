@@ -2,24 +2,26 @@
  * on the high poly along the low poly's welded averaged normal, or from an explicit cage
  * (internal to bake/).
  *
- * Without a cage, two rays leave the sample point P: along +N up to ray_front and along -N up to
- * ray_back; the hit nearest to P wins (a tie goes to the front ray), except that under
- * MB_BACKFACE_FLIP a front-facing hit beats a back-facing one (below). N is interpolated from
+ * Without a cage, the search runs along the line through the sample point P from ray_front
+ * outside (+N) to ray_back inside (-N); the hit nearest to P wins (a tie goes to the outer side),
+ * except that under MB_BACKFACE_FLIP a front-facing hit beats a back-facing one (below). It is one
+ * ray, cast inward from the outer end (cut where the line leaves the high poly's bounds), whose
+ * context filter keeps the nearest hit of each side of P. N is interpolated from
  * welded normals, so the rays of the two sides of a hard edge or a UV seam agree and no gap opens.
  * With a cage, one ray goes from the cage's corresponding point C through P and on by ray_back;
  * its first hit wins. Only the high poly is hit; the floor is invisible to projection rays.
  *
  * Scale: rays are traced in the scene's unit frame (scene.h) with tnear = 0; the search
- * distances are the only lengths, and they are converted from world units. A hit at t = 0
- * (a high poly coplanar with the low) is found by whichever of the two rays sees t >= 0.
+ * distances are the only lengths, and they are converted from world units. A high poly coplanar
+ * with the low lies inside the search line, not at an end of it, so it is found.
  *
  * Back faces: a hit is back-facing when its surface normal (the geometric normal oriented to
  * the shading normal's side, the normal the AO hemisphere stands on) points away from the side
  * the projection comes from: the low poly's outward normal N, or with a cage, the cage's side.
  * The projector's rule (mb_backface_mode) then
  * - FLIP (default): keeps the hit and negates both normals, so the hemisphere faces that side:
- *   an inside-out (reversed winding) high poly bakes like the right one. Of the two rays'
- *   hits, a front-facing one wins over a back-facing one at any distance, so the low poly of
+ *   an inside-out (reversed winding) high poly bakes like the right one. Of the two sides'
+ *   nearest hits, a front-facing one wins over a back-facing one at any distance, so the low poly of
  *   a thin plate bakes its own side, not whichever side rounding puts nearer;
  * - IGNORE: skips back-facing surfaces during traversal (an Embree context filter), so the ray
  *   goes on to the next front-facing one or misses, as xNormal's "ignore back-face hits";
@@ -54,7 +56,7 @@ typedef struct mb_surface_hit {
 } mb_surface_hit;
 
 /* Projects one covered texel sample (sample->triangle != MB_NO_TRIANGLE). Returns 1 and fills
- * *hit on a hit, 0 on a miss; adds the rays cast (1 or 2) to *rays. hit->backfacing is set in
+ * *hit on a hit, 0 on a miss; adds the ray cast (1) to *rays. hit->backfacing is set in
  * both cases: the returned hit is back-facing (FLIP: its normals are already negated; KEEP), or
  * with IGNORE, a back-facing surface was passed over (the sample may then miss). Thread-safe. */
 int mb_project_sample(const mb_projector *p, const mb_texel_sample *sample, mb_surface_hit *hit,
@@ -81,8 +83,8 @@ static inline int mb_project_sample_tallied(const mb_projector *p, const mb_texe
 
 /* Projects every covered sample of samples[0..count) (uncovered ones get found[i] = 0): found[i]
  * and hits[i] are what mb_project_sample gives for samples[i]. Up to 64 covered samples at a
- * time go through each step together (all front or cage rays, then all back rays, then the
- * choices), each ray traced alone with rtcIntersect1. Adds the rays cast to *rays and, when
+ * time go through each step together (all their rays, then the choices), each ray traced alone
+ * with rtcIntersect1. Adds the rays cast to *rays and, when
  * tally is not NULL, the samples to *tally (mb_projection_tally). Thread-safe; allocates
  * nothing. */
 void mb_project_samples(const mb_projector *p, const mb_texel_sample *samples, size_t count, mb_surface_hit *hits,

@@ -339,7 +339,7 @@ static void test_supersample_ray_budget(void **state)
         /* The low square covers the whole UV square: every sub-position is covered and hits. */
         assert_int_equal(res.stats.covered_texels, 16 * 16);
         assert_int_equal(res.stats.rays_ao, 16 * 16 * cases[c].per_texel);
-        assert_int_equal(res.stats.rays_projection, (uint64_t)16 * 16 * cases[c].k * cases[c].k * 2);
+        assert_int_equal(res.stats.rays_projection, (uint64_t)16 * 16 * cases[c].k * cases[c].k); /* one a sample */
         mb_bake_result_free(&res);
     }
     mb_mesh_free(&low);

@@ -579,6 +579,39 @@ static void test_high_far_smaller_than_low(void **state)
     mb_mesh_free(&high);
 }
 
+/* Unlimited search distances with the low poly 1000 units above the well (the projection finds
+ * the floor through the opening, on the inner side) and 1000 units below it (the floor from
+ * beneath, on the outer side): the projection ray starts where its line leaves the high poly's
+ * bounds, so it stays finite, and both bake the well's exact AO. */
+static void test_unlimited_search_far_low(void **state)
+{
+    (void)state;
+    const ao_well w = {1.0, 1.0, 0.7};
+    const struct { double dy; const char *name; } cases[] = {
+        {1000.0, "low 1000 above, unlimited search"},
+        {-1000.0, "low 1000 below, unlimited search"},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
+        mb_mesh low = {0}, high = {0};
+        mb_error err = {{0}};
+        mb_test_check(mb_fixture_well(w.r, w.h, 128, &low, &high, &err), &err);
+        const double t[3] = {0, cases[k].dy, 0};
+        mb_mesh_transform(&low, 1.0, NULL, t);
+        const int samples = 1024;
+        mb_bake_options o = ao_small_options(32, samples);
+        o.ray_front = o.ray_back = INFINITY;
+        mb_bake_result res;
+        bake_hostile(&low, &high, &o, &res, cases[k].name);
+        assert_int_equal(res.stats.covered_texels, 32 * 32);
+        assert_int_equal(res.stats.miss_texels, 0);
+        assert_int_equal(res.stats.backface_hits, 0);
+        ao_compare_map(&res, samples, ao_well_exact, &w, ao_well_focus, 4, cases[k].name);
+        mb_bake_result_free(&res);
+        mb_mesh_free(&low);
+        mb_mesh_free(&high);
+    }
+}
+
 /* ------------------------------------------------------------------ 5. UVs outside [0, 1] */
 
 /* DamagedHelmet's case: every UV in v 1.0005 .. 1.9987. Under the default repeat rule it bakes
@@ -723,6 +756,7 @@ int main(void)
         cmocka_unit_test(test_hard_room),
         cmocka_unit_test(test_high_far_larger_than_low),
         cmocka_unit_test(test_high_far_smaller_than_low),
+        cmocka_unit_test(test_unlimited_search_far_low),
         cmocka_unit_test(test_helmet_uvs_repeat),
         cmocka_unit_test(test_tiled_box),
         cmocka_unit_test(test_uv_tile_rule),

@@ -151,10 +151,10 @@ static void test_fine_facets_give_analytic_drop(void **state)
                                 n * sizeof(float));
             assert_memory_equal(res.signals[MB_SIG_FILTERED_SMOOTHNESS], res4.signals[MB_SIG_FILTERED_SMOOTHNESS],
                                 n * sizeof(float));
-            /* K = 1 projects its own 16 footprint positions per texel (two rays each, no cage);
+            /* K = 1 projects its own 16 footprint positions per texel (one ray each);
              * K = 4 reuses the projection's and traces none of its own. */
             assert_int_equal(res.stats.pass_count, 1);
-            assert_int_equal(res.stats.passes[0].rays, 2 * 16 * n);
+            assert_int_equal(res.stats.passes[0].rays, 16 * n);
             assert_int_equal(res4.stats.pass_count, 2);
             assert_string_equal(res4.stats.passes[1].name, "normal-variance");
             assert_int_equal(res4.stats.passes[1].rays, 0);
@@ -456,7 +456,7 @@ static void test_normal_flat_is_exact(void **state)
             assert_int_equal(res.stats.pass_count, 2);
             assert_string_equal(res.stats.passes[1].name, "normal");
             assert_int_equal(res.stats.passes[1].rays, 0);
-            assert_int_equal(res.stats.rays_projection, (uint64_t)24 * 24 * k * k * 2);
+            assert_int_equal(res.stats.rays_projection, (uint64_t)24 * 24 * k * k); /* one ray a sample */
             mb_bake_result_free(&res);
         }
     mb_mesh_free(&low), mb_mesh_free(&high);

@@ -17,7 +17,7 @@ assert [x["name"] for x in p] == ["projection", "ao", "normal"], p  # mask, orm,
 for x in p:
     assert set(x) == {"name", "rays", "texels", "seconds", "needed_by"}, x
     assert x["texels"] == 256 and x["seconds"] >= 0, x
-assert p[0]["rays"] == r["rays"]["projection"] == 2 * 256, (p, r["rays"])
+assert p[0]["rays"] == r["rays"]["projection"] == 256, (p, r["rays"])  # one ray a texel
 assert p[1]["rays"] == r["rays"]["ao"] == 4 * 256, (p, r["rays"])
 # The output channels that needed each pass, as maskbake plan names them.
 assert [x["needed_by"] for x in p] == [["mask.png:G", "orm.png:R", "normal.png:RGB"], ["mask.png:G", "orm.png:R"],

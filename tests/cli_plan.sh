@@ -65,7 +65,7 @@ done
 
 # Which channels need which pass, as the text says it (the derived job).
 grep -Eq "^ao +16,384  mask.png:G orm.png:R$" "$T/derived.plan.txt" || fail "derived ao line: $(cat "$T/derived.plan.txt")"
-grep -Eq "^normal-variance +32,768  mask.png:A orm.png:G$" "$T/derived.plan.txt" || fail "derived normal-variance line"
+grep -Eq "^normal-variance +16,384  mask.png:A orm.png:G$" "$T/derived.plan.txt" || fail "derived normal-variance line"
 grep -Eq "^material +0  mask.png:RA orm.png:GB detail.png:R$" "$T/derived.plan.txt" || fail "derived material line"
 grep -q "no high poly is loaded" "$T/low-material.plan.txt" || fail "low-material plan: $(cat "$T/low-material.plan.txt")"
 grep -q "^no pass" "$T/constants.plan.txt" || fail "constants plan: $(cat "$T/constants.plan.txt")"
