@@ -12,7 +12,7 @@
 uint64_t mb_budget_scene_bytes(const mb_mesh *high)
 {
     const uint64_t nv = high->vertex_count, nt = high->triangle_count;
-    return 12u * nv + 16u + (high->normals ? 0u : 12u * nv) + (uint64_t)MB_BUDGET_BVH_BUILD_BYTES * nt;
+    return 12u * nv + 16u + (high->normals || high->face_normals ? 0u : 12u * nv) + (uint64_t)MB_BUDGET_BVH_BUILD_BYTES * nt;
 }
 
 void mb_bake_estimate_memory(const mb_bake_stats *st, const mb_mesh *high, mb_memory_estimate *out)

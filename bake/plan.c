@@ -114,6 +114,9 @@ mb_result mb_bake_resolve_options(const mb_bake_options *o, mb_bake_stats *st, m
     if (o->uv_wrap != MB_UV_WRAP_REPEAT && o->uv_wrap != MB_UV_WRAP_CLIP)
         return mb_error_set(err, MB_ERR_USAGE, "unknown UV wrap rule %d", (int)o->uv_wrap);
     st->backface = o->backface;
+    if (o->projection != MB_PROJECTION_NEAREST && o->projection != MB_PROJECTION_CAGE_FIRST)
+        return mb_error_set(err, MB_ERR_USAGE, "unknown projection rule %d", (int)o->projection);
+    st->projection = o->projection;
     st->uv_wrap = o->uv_wrap;
     if (!(o->ao_distance >= 0) || !(o->ray_front >= 0) || !(o->ray_back >= 0))
         return mb_error_set(err, MB_ERR_USAGE, "ao distance and ray distances must be >= 0");

@@ -31,11 +31,17 @@ void mb_surface_hit_from_triangle(const mb_scene *scene, uint32_t triangle, floa
     ng[0] = e1[1] * e2[2] - e1[2] * e2[1];
     ng[1] = e1[2] * e2[0] - e1[0] * e2[2];
     ng[2] = e1[0] * e2[1] - e1[1] * e2[0];
-    const float *n0 = scene->shading_normals + 3 * (size_t)t[0];
-    const float *n1 = scene->shading_normals + 3 * (size_t)t[1];
-    const float *n2 = scene->shading_normals + 3 * (size_t)t[2];
-    for (int c = 0; c < 3; ++c)
-        ns[c] = w * n0[c] + (double)u * n1[c] + (double)v * n2[c];
+    if (scene->shading_normals) {
+        const float *n0 = scene->shading_normals + 3 * (size_t)t[0];
+        const float *n1 = scene->shading_normals + 3 * (size_t)t[1];
+        const float *n2 = scene->shading_normals + 3 * (size_t)t[2];
+        for (int c = 0; c < 3; ++c)
+            ns[c] = w * n0[c] + (double)u * n1[c] + (double)v * n2[c];
+    } else {
+        const float *nf = scene->face_normals + 3 * (size_t)triangle; /* a flat-shaded high poly */
+        for (int c = 0; c < 3; ++c)
+            ns[c] = nf[c];
+    }
     double lg = sqrt(dot3(ng, ng)), ls = sqrt(dot3(ns, ns));
     /* Embree does not report hits on zero-area triangles, but guard both normals anyway. */
     if (!(lg > 0)) {
@@ -279,7 +285,7 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
     q.scene = s;
     q.slots = slots;
     q.ignore_back_faces = p->backface == MB_BACKFACE_IGNORE;
-    q.windowed = !p->cage;
+    q.windowed = !p->cage && p->rule == MB_PROJECTION_NEAREST;
     q.streamed = streamed;
     if (q.ignore_back_faces || q.windowed)
         q.ctx.filter = projection_filter;
@@ -300,9 +306,9 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
         projection_slot *sl = &slots[k];
         mb_surface_hit *hit = &hits[idx[k]];
         const int met = rh[k].hit.geomID == s->high_geometry;
-        /* The two sides' distances from P (INFINITY for none); a cage ray has one side. */
+        /* The two sides' distances from P (INFINITY for none); a cage or cage-first ray has one. */
         float tf = INFINITY, tb = INFINITY;
-        if (!p->cage) {
+        if (q.windowed) {
             if (sl->t_outer >= 0)
                 tf = sl->outer - sl->t_outer;
             if (met) {

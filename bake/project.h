@@ -6,7 +6,8 @@
  * outside (+N) to ray_back inside (-N); the hit nearest to P wins (a tie goes to the outer side),
  * except that under MB_BACKFACE_FLIP a front-facing hit beats a back-facing one (below). It is one
  * ray, cast inward from the outer end (cut where the line leaves the high poly's bounds), whose
- * context filter keeps the nearest hit of each side of P. N is interpolated from
+ * context filter keeps the nearest hit of each side of P. Under MB_PROJECTION_CAGE_FIRST the
+ * same ray keeps its first hit instead, as a cage pushed out by ray_front would. N is interpolated from
  * welded normals, so the rays of the two sides of a hard edge or a UV seam agree and no gap opens.
  * With a cage, one ray goes from the cage's corresponding point C through P and on by ray_back;
  * its first hit wins. Only the high poly is hit; the floor is invisible to projection rays.
@@ -40,6 +41,7 @@ typedef struct mb_projector {
     const mb_mesh *cage;       /* same topology as low, or NULL */
     float ray_front, ray_back; /* search distances, world units (INFINITY allowed) */
     mb_backface_mode backface; /* what a back-facing hit does; zero = MB_BACKFACE_FLIP */
+    mb_projection_rule rule;   /* without a cage: nearest hit or first from outside; zero = NEAREST */
 } mb_projector;
 
 /* Where a projection landed on the high poly, in the scene's unit frame. */

@@ -139,6 +139,9 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
 
     if (high->normals) {
         s->shading_normals = high->normals;
+    } else if (high->face_normals) {
+        s->shading_normals = NULL;
+        s->face_normals = high->face_normals;
     } else {
         s->shading_normals = malloc(3 * high->vertex_count * sizeof(float));
         if (!s->shading_normals) {

@@ -67,6 +67,7 @@ typedef struct mb_scene {
     float *vertices;          /* 3 * vertex_count local floats + 16 bytes of padding */
     float *shading_normals;   /* 3 * vertex_count: mesh normals, or computed vertex normals */
     int owns_shading_normals;
+    const float *face_normals; /* 3 * triangle_count, the mesh's (shading_normals then NULL), or NULL */
     unsigned high_geometry;   /* geomID of the high poly */
     unsigned floor_geometry;  /* geomID of the floor, RTC_INVALID_GEOMETRY_ID if none */
     atomic_llong embree_bytes; /* memory Embree holds now (its memory monitor's running sum) */

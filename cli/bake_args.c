@@ -117,9 +117,14 @@ static const bake_option options[] = {
      NULL},
     {"backface", T_CHOICE, F(opts.backface), 0, 0, W_ALL, "flip|ignore|keep",
      "projection hits on high-poly faces turned away from the low poly\n(an inside-out high poly): flip = bake them "
-     "with the hemisphere\nturned towards the low poly's side, and prefer a front face when the\ntwo search rays "
-     "disagree; ignore = skip them (rays go on to a front\nface or miss); keep = bake them as they are. Counted in "
+     "with the hemisphere\nturned towards the low poly's side, and prefer a front face when the\nhits outside and "
+     "inside disagree; ignore = skip them (rays go on to a front\nface or miss); keep = bake them as they are. Counted in "
      "report.json;\nabove 5% of hits a warning says the high poly looks inside out [flip]", NULL},
+    {"projection", T_CHOICE, F(opts.projection), 0, 0, W_ALL, "nearest|cage-first",
+     "which hit of the search between --ray-front outside and --ray-back\ninside the low poly wins: nearest = the one "
+     "nearest the low-poly\nsurface, either side; cage-first = the first one met coming in from\n--ray-front outside, "
+     "as a cage pushed out by it (Blender's cage\nextrusion, Marmoset's cage). With --cage its first hit wins [nearest]",
+     NULL},
     {"uv-wrap", T_CHOICE, F(opts.uv_wrap), 0, 0, W_ALL, "repeat|clip",
      "UVs outside [0, 1]: repeat = each triangle is moved by the integer\nUV tile its centroid lies in (a REPEAT "
      "sampler's view); clip = only\n[0, 1] bakes. What still leaves [0, 1] is clipped and counted [repeat]", NULL},

@@ -213,6 +213,7 @@ static int section_options(json_t *root, const mb_report *r)
              set(o, "floor", json_boolean(r->options->floor)) &&
              set(o, "backface", json_string(s->backface == MB_BACKFACE_IGNORE ? "ignore"
                                             : s->backface == MB_BACKFACE_KEEP ? "keep" : "flip")) &&
+             set(o, "projection", json_string(s->projection == MB_PROJECTION_CAGE_FIRST ? "cage-first" : "nearest")) &&
              set(o, "uv_wrap", json_string(s->uv_wrap == MB_UV_WRAP_CLIP ? "clip" : "repeat")) &&
              set(o, "base_smoothness", r->base_smoothness < 0 ? json_null() : json_real(r->base_smoothness)) &&
              set(o, "normal_convention",

@@ -37,6 +37,7 @@ static size_t mesh_bytes(const mb_mesh *m)
 {
     const size_t v = m->vertex_count, t = m->triangle_count;
     return v * 3 * sizeof(double) + (m->normals ? v * 3 * sizeof(float) : 0) +
+           (m->face_normals ? t * 3 * sizeof(float) : 0) +
            (m->colors ? v * 4 * sizeof(float) : 0) + t * 3 * sizeof(uint32_t) + (m->uvs ? t * 6 * sizeof(float) : 0) +
            (m->triangle_materials ? t * sizeof(uint32_t) : 0) + m->material_count * sizeof(mb_material);
 }
@@ -146,7 +147,7 @@ scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const m
     mb_error err = {{0}};
     if (load) {
         /* As `maskbake bake` loads a high poly: no UVs required, set 0; its UVs are not read. */
-        mb_load_options lo = {.threads = opts->threads};
+        mb_load_options lo = {.threads = opts->threads, .flat_shading = 1};
         mb_mesh mesh = {0};
         const int ok = mb_mesh_load(path, &lo, &mesh, &err) == MB_OK;
         free(mesh.uvs);

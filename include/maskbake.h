@@ -89,6 +89,9 @@ typedef struct mb_mesh {
     size_t vertex_count;
     double *positions;      /* 3 * vertex_count */
     float *normals;         /* 3 * vertex_count, unit length, or NULL */
+    float *face_normals;    /* 3 * triangle_count: one shading normal a triangle, as a flat-shaded
+                               file gives it (mb_load_options.flat_shading), or NULL; normals is
+                               NULL when it is set */
     float *colors;          /* 4 * vertex_count, linear RGBA in [0, 1], or NULL */
 
     size_t triangle_count;
@@ -111,6 +114,10 @@ typedef struct mb_load_options {
                            STL hold at most set 0. */
     int threads;        /* threads an OBJ is parsed with; 0 -> OpenMP's default. The mesh is the
                            same for any count. */
+    int flat_shading;   /* nonzero: an OBJ whose every face carries one normal on all its corners
+                           (a flat-shaded export) loads with those as face_normals and its own
+                           vertices, instead of a vertex for every corner (3 a triangle): for a
+                           high poly, whose shading normals are all the bake reads of them */
 } mb_load_options;
 
 /* Loads OBJ, PLY, OFF, STL (maskbake's own readers, mesh/load_*.c) or glTF/GLB (tinygltf),
@@ -405,6 +412,15 @@ typedef enum mb_backface_mode {
     MB_BACKFACE_KEEP      /* keep the hit and its normals as they are */
 } mb_backface_mode;
 
+/* Which hit of the projection search wins when no cage is given (bake/project.h). With a cage
+ * the cage ray's first hit always wins. */
+typedef enum mb_projection_rule {
+    MB_PROJECTION_NEAREST = 0, /* the hit nearest the low-poly surface, outside or inside it */
+    MB_PROJECTION_CAGE_FIRST   /* the first hit of the ray cast inward from ray_front outside the
+                                  surface: a cage made by pushing the low poly out by ray_front, as
+                                  Blender's cage extrusion and Marmoset's offset cage cast */
+} mb_projection_rule;
+
 /* UVs outside [0, 1]. Each low-poly triangle belongs to the integer UV tile its UV centroid
  * lies in, (floor(u_c), floor(v_c)). A triangle that still leaves [0, 1] after the rule is
  * clipped to it and counted (mb_bake_stats.uv_clipped_triangles). */
@@ -436,6 +452,7 @@ typedef struct mb_bake_options {
     int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
     int tile_size;          /* texels per tile side; 0 -> 64 */
     mb_backface_mode backface; /* back-facing projection hits; 0 -> MB_BACKFACE_FLIP */
+    mb_projection_rule projection; /* which hit wins without a cage; 0 -> MB_PROJECTION_NEAREST */
     mb_uv_wrap uv_wrap;     /* UVs outside [0, 1]; 0 -> MB_UV_WRAP_REPEAT */
     uint32_t signals;       /* MB_SIGNAL_BIT set of the signals to bake (see signals_given) */
     int signals_given;      /* nonzero: `signals` is the exact set, possibly empty (then only the
@@ -563,6 +580,7 @@ typedef struct mb_bake_stats {
     int samples_min, samples_max; /* adaptive bounds (0 when off) */
     double ao_distance, ray_front, ray_back;
     mb_backface_mode backface;
+    mb_projection_rule projection;
     mb_uv_wrap uv_wrap;
     uint32_t signals;           /* the signals baked */
     int shard_index, shard_count; /* as asked (0, 0 unsharded) */

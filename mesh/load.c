@@ -109,7 +109,7 @@ mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *o
     mb_result r;
     switch (format) {
     case MB_MESH_FORMAT_OBJ:
-        r = mb_obj_load(path, opts ? opts->threads : 0, out, err);
+        r = mb_obj_load(path, opts ? opts->threads : 0, opts ? opts->flat_shading : 0, out, err);
         break;
     case MB_MESH_FORMAT_PLY:
         r = mb_ply_load(path, out, err);

@@ -536,6 +536,40 @@ static int same_normal(const float *vn, uint32_t a, uint32_t b)
     return a == b || !memcmp(vn + 3 * (size_t)a, vn + 3 * (size_t)b, 3 * sizeof(float));
 }
 
+/* Does every triangle carry one normal on all three corners (a flat-shaded export)? */
+static int faces_are_flat(const obj_chunk *chunks, size_t nchunks, const float *vn)
+{
+    for (size_t k = 0; k < nchunks; ++k) {
+        const uint32_t *corner_n = chunks[k].cn.data; /* a chunk holds whole faces */
+        for (size_t i = 0; i + 2 < chunks[k].cn.size; i += 3) {
+            const uint32_t n = corner_n[i];
+            if (n == OBJ_ABSENT || corner_n[i + 1] == OBJ_ABSENT || corner_n[i + 2] == OBJ_ABSENT ||
+                !same_normal(vn, n, corner_n[i + 1]) || !same_normal(vn, n, corner_n[i + 2]))
+                return 0;
+        }
+    }
+    return 1;
+}
+
+/* The flat-shaded case of assign_normals: the file's vertices stay whole and each triangle gets
+ * its corners' one normal in m->face_normals. Frees the chunks' cn arrays. */
+static mb_result assign_face_normals(mb_mesh *m, obj_chunk *chunks, size_t nchunks, const float *vn, const char *path,
+                                     mb_error *err)
+{
+    float *fn = malloc((m->triangle_count ? m->triangle_count : 1) * 3 * sizeof *fn);
+    if (!fn)
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for %zu face normals", path, m->triangle_count);
+    size_t t = 0;
+    for (size_t k = 0; k < nchunks; ++k) {
+        const uint32_t *corner_n = chunks[k].cn.data;
+        for (size_t i = 0; i + 2 < chunks[k].cn.size; i += 3, ++t)
+            memcpy(fn + 3 * t, vn + 3 * (size_t)corner_n[i], 3 * sizeof(float));
+        mb_grow_free(&chunks[k].cn);
+    }
+    m->face_normals = fn;
+    return MB_OK;
+}
+
 /* Gives every corner's vertex the corner's normal, splitting vertices as the file comment says.
  * The chunks' cn arrays hold absolute vn indices (OBJ_ABSENT: none), in corner order; each is
  * freed once walked. Fills m->normals and appends the split vertices (positions, colours). */
@@ -882,7 +916,7 @@ static void resolve_chunk(obj_chunk *c, const size_t base[3], size_t tri_base, c
     }
 }
 
-mb_result mb_obj_load(const char *path, int threads, mb_mesh *out, mb_error *err)
+mb_result mb_obj_load(const char *path, int threads, int flat_shading, mb_mesh *out, mb_error *err)
 {
     mb_mapped_file file;
     mb_result r = mb_reader_open(path, out, &file, err);
@@ -1019,7 +1053,8 @@ mb_result mb_obj_load(const char *path, int threads, mb_mesh *out, mb_error *err
     }
     free(faults);
     if (r == MB_OK && any_n)
-        r = assign_normals(&m, chunks, nchunks, vn, path, err);
+        r = flat_shading && faces_are_flat(chunks, nchunks, vn) ? assign_face_normals(&m, chunks, nchunks, vn, path, err)
+                                                                : assign_normals(&m, chunks, nchunks, vn, path, err);
     free(vt);
     free(vn);
     if (r == MB_OK)

@@ -12,6 +12,7 @@ void mb_mesh_free(mb_mesh *mesh)
         return;
     free(mesh->positions);
     free(mesh->normals);
+    free(mesh->face_normals);
     free(mesh->colors);
     free(mesh->indices);
     free(mesh->uvs);
@@ -82,6 +83,7 @@ mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err)
     size_t nv = src->vertex_count, nt = src->triangle_count;
     int ok = dup_array((void **)&m.positions, src->positions, 3 * nv, sizeof(double)) &&
              dup_array((void **)&m.normals, src->normals, 3 * nv, sizeof(float)) &&
+             dup_array((void **)&m.face_normals, src->face_normals, 3 * nt, sizeof(float)) &&
              dup_array((void **)&m.colors, src->colors, 4 * nv, sizeof(float)) &&
              dup_array((void **)&m.indices, src->indices, 3 * nt, sizeof(uint32_t)) &&
              dup_array((void **)&m.uvs, src->uvs, 6 * nt, sizeof(float)) &&
@@ -117,6 +119,10 @@ mb_result mb_mesh_select_triangles(const mb_mesh *src, const unsigned char *keep
             new_index[v] = (uint32_t)nv++;
     mb_mesh m;
     mb_result r = mb_mesh_alloc(&m, nv, nt, src->normals != NULL, src->colors != NULL, src->uvs != NULL, err);
+    if (r == MB_OK && src->face_normals && !(m.face_normals = alloc_array(3 * nt, sizeof(float)))) {
+        mb_mesh_free(&m);
+        r = mb_error_set(err, MB_ERR_NOMEM, "out of memory selecting %zu triangles", nt);
+    }
     if (r == MB_OK && src->triangle_materials &&
         (!(m.triangle_materials = alloc_array(nt, sizeof(uint32_t))) ||
          !dup_array((void **)&m.materials, src->materials, src->material_count, sizeof(mb_material)))) {
@@ -147,6 +153,8 @@ mb_result mb_mesh_select_triangles(const mb_mesh *src, const unsigned char *keep
             memcpy(m.uvs + 6 * o, src->uvs + 6 * t, 6 * sizeof(float));
         if (m.triangle_materials)
             m.triangle_materials[o] = src->triangle_materials[t];
+        if (m.face_normals)
+            memcpy(m.face_normals + 3 * o, src->face_normals + 3 * t, 3 * sizeof(float));
         ++o;
     }
     free(new_index);
@@ -166,13 +174,13 @@ void mb_mesh_transform(mb_mesh *mesh, double scale, const double rotation[9], co
         for (int r = 0; r < 3; ++r)
             p[r] = scale * (R[3 * r] * x + R[3 * r + 1] * y + R[3 * r + 2] * z) + t[r];
     }
-    if (!mesh->normals)
-        return;
     /* A negative scale mirrors the mesh, which reverses the direction normals must point to
      * stay consistent with the (now reversed) winding; the magnitude of scale does not matter. */
     double sign = scale < 0 ? -1.0 : 1.0;
-    for (size_t i = 0; i < mesh->vertex_count; ++i) {
-        float *n = mesh->normals + 3 * i;
+    float *normals = mesh->normals ? mesh->normals : mesh->face_normals;
+    const size_t count = mesh->normals ? mesh->vertex_count : mesh->face_normals ? mesh->triangle_count : 0;
+    for (size_t i = 0; i < count; ++i) {
+        float *n = normals + 3 * i;
         double x = n[0], y = n[1], z = n[2], q[3];
         for (int r = 0; r < 3; ++r)
             q[r] = sign * (R[3 * r] * x + R[3 * r + 1] * y + R[3 * r + 2] * z);

@@ -569,7 +569,7 @@ static mb_result preview_run(preview_state *s, const char *out_path, const char 
 
     const mb_mesh *low = opts->low_mesh;
     if (!low && opts->low_path) {
-        const mb_load_options lo = {1, 0, 0};
+        const mb_load_options lo = {.require_uvs = 1};
         if ((r = mb_mesh_load(opts->low_path, &lo, &s->loaded, err)) != MB_OK)
             return r;
         low = &s->loaded;

@@ -612,6 +612,111 @@ static void test_unlimited_search_far_low(void **state)
     }
 }
 
+/* Two layers under the low plane (y = 0): a plane 0.005 below it, and a lid 0.02 above it that
+ * shades the lower plane almost entirely. The nearest rule bakes the lower plane (AO near 0 under
+ * the lid); cage-first with ray_front 0.05 starts above the lid and bakes it (open: exactly 1),
+ * and with ray_front 0.01 it starts between the two and bakes the lower plane again. */
+static void test_projection_rules_two_layers(void **state)
+{
+    (void)state;
+    const struct { mb_projection_rule rule; double front; int lid; const char *name; } cases[] = {
+        {MB_PROJECTION_NEAREST, 0.05, 0, "nearest"},
+        {MB_PROJECTION_CAGE_FIRST, 0.05, 1, "cage-first, front 0.05"},
+        {MB_PROJECTION_CAGE_FIRST, 0.01, 0, "cage-first, front 0.01"},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
+        mb_mesh low = {0}, high = {0};
+        mb_error err = {{0}};
+        mb_test_check(mb_fixture_plane(8, &low, &high, &err), &err);
+        const double down[3] = {0, -0.005, 0};
+        mb_mesh_transform(&high, 1.0, NULL, down);
+        const double lid[2][3][3] = {{{-1, 0.02, -1}, {1, 0.02, -1}, {1, 0.02, 1}},
+                                     {{-1, 0.02, -1}, {1, 0.02, 1}, {-1, 0.02, 1}}};
+        append_up_triangles(&high, lid, 2);
+        mb_bake_options o = ao_small_options(32, 256);
+        o.projection = cases[k].rule;
+        o.ray_front = cases[k].front;
+        o.ray_back = 0.05;
+        mb_bake_result res;
+        bake_hostile(&low, &high, &o, &res, cases[k].name);
+        assert_int_equal(res.stats.miss_texels, 0);
+        assert_int_equal(res.stats.rays_projection, 32 * 32);
+        assert_int_equal(res.stats.projection, cases[k].rule);
+        for (int y = 8; y < 24; ++y) /* |x|, |z| < 0.5: the lid covers the AO distance around */
+            for (int x = 8; x < 24; ++x) {
+                const float a = res.signals[MB_SIG_AO][(size_t)y * 32 + x];
+                if (cases[k].lid ? a != 1.0f : !(a < 0.05f))
+                    fail_msg("%s: texel (%d, %d): AO %.4f, expected %s", cases[k].name, x, y, (double)a,
+                             cases[k].lid ? "exactly 1 (the lid)" : "under 0.05 (the plane under the lid)");
+            }
+        mb_bake_result_free(&res);
+        mb_mesh_free(&low);
+        mb_mesh_free(&high);
+    }
+}
+
+/* A flat-shaded OBJ export of the well (shared vertices, one vn per face, as Blender writes a
+ * mesh without smooth shading) loads with flat_shading as its own vertices and face normals,
+ * and bakes the AO of the general path (a vertex per face corner, each with the face's normal):
+ * the shading normals differ by rounding only, so no texel moves by more than a few rays. */
+static void test_flat_shaded_high_bakes_as_split(void **state)
+{
+    (void)state;
+    assert_non_null(mb_test_scratch_dir("bake-numerics-flat"));
+    mb_mesh low = {0}, well = {0};
+    mb_error err = {{0}};
+    mb_test_check(mb_fixture_well(1.0, 1.0, 64, &low, &well, &err), &err);
+    const char *path = mb_test_path("flat_well.obj");
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    for (size_t v = 0; v < well.vertex_count; ++v)
+        fprintf(f, "v %.17g %.17g %.17g\n", well.positions[3 * v], well.positions[3 * v + 1], well.positions[3 * v + 2]);
+    for (size_t t = 0; t < well.triangle_count; ++t) {
+        const double *p0 = well.positions + 3 * (size_t)well.indices[3 * t];
+        const double *p1 = well.positions + 3 * (size_t)well.indices[3 * t + 1];
+        const double *p2 = well.positions + 3 * (size_t)well.indices[3 * t + 2];
+        const double a[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+        const double b[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+        const double n[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+        const double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        fprintf(f, "vn %.4f %.4f %.4f\n", n[0] / l, n[1] / l, n[2] / l); /* 4 decimals, as Blender */
+    }
+    for (size_t t = 0; t < well.triangle_count; ++t)
+        fprintf(f, "f %u//%zu %u//%zu %u//%zu\n", well.indices[3 * t] + 1, t + 1, well.indices[3 * t + 1] + 1, t + 1,
+                well.indices[3 * t + 2] + 1, t + 1);
+    assert_int_equal(fclose(f), 0);
+
+    mb_mesh split = {0}, flat = {0};
+    mb_load_options general = {.flat_shading = 0}, faceted = {.flat_shading = 1};
+    mb_test_check(mb_mesh_load(path, &general, &split, &err), &err);
+    mb_test_check(mb_mesh_load(path, &faceted, &flat, &err), &err);
+    assert_null(split.face_normals);
+    assert_non_null(flat.face_normals);
+    assert_null(flat.normals);
+    assert_int_equal(flat.vertex_count, well.vertex_count);
+    assert_true(split.vertex_count > 2 * well.vertex_count);
+
+    const int samples = 256;
+    mb_bake_options o = ao_small_options(32, samples);
+    mb_bake_result a, b;
+    bake_hostile(&low, &split, &o, &a, "split flat well");
+    bake_hostile(&low, &flat, &o, &b, "flat-shaded well");
+    assert_int_equal(a.stats.miss_texels, 0);
+    assert_int_equal(b.stats.miss_texels, 0);
+    double worst = 0;
+    for (size_t i = 0; i < 32 * 32; ++i)
+        worst = fmax(worst, fabs((double)a.signals[MB_SIG_AO][i] - (double)b.signals[MB_SIG_AO][i]));
+    if (worst > 4.0 / samples)
+        fail_msg("flat-shaded and split high polys differ by %.4f AO at a texel (%.1f rays)", worst, worst * samples);
+    ao_compare_map(&b, samples, ao_well_exact, &(ao_well){1.0, 1.0, 0.7}, ao_well_focus, 4, "flat-shaded well");
+    mb_bake_result_free(&a);
+    mb_bake_result_free(&b);
+    mb_mesh_free(&split);
+    mb_mesh_free(&flat);
+    mb_mesh_free(&low);
+    mb_mesh_free(&well);
+}
+
 /* ------------------------------------------------------------------ 5. UVs outside [0, 1] */
 
 /* DamagedHelmet's case: every UV in v 1.0005 .. 1.9987. Under the default repeat rule it bakes
@@ -757,9 +862,11 @@ int main(void)
         cmocka_unit_test(test_high_far_larger_than_low),
         cmocka_unit_test(test_high_far_smaller_than_low),
         cmocka_unit_test(test_unlimited_search_far_low),
+        cmocka_unit_test(test_projection_rules_two_layers),
+        cmocka_unit_test(test_flat_shaded_high_bakes_as_split),
         cmocka_unit_test(test_helmet_uvs_repeat),
         cmocka_unit_test(test_tiled_box),
         cmocka_unit_test(test_uv_tile_rule),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    return cmocka_run_group_tests(tests, NULL, mb_test_scratch_teardown);
 }

@@ -68,6 +68,15 @@ expect 0 "$MASKBAKE" "${B[@]}" --high "$T/inv/high.ply" --out "$T/ignore" --back
 expect 2 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/bad" --backface sideways
 grep -q "flip, ignore or keep" "$T/err" || fail "bad --backface not explained"
 
+# --projection: reported; on the well (one surface under every texel) both rules bake the same
+# bits; an unknown rule is a usage error naming the choices.
+[ "$(report right options.projection)" = nearest ] || fail "default --projection is not nearest"
+expect 0 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/cagefirst" --projection cage-first
+[ "$(report cagefirst options.projection)" = cage-first ] || fail "cage-first not reported"
+cmp -s "$T/right/mask.png" "$T/cagefirst/mask.png" || fail "cage-first changed the well's bake"
+expect 2 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/bad" --projection farthest
+grep -q "nearest or cage-first" "$T/err" || fail "bad --projection not explained: $(cat "$T/err")"
+
 # Cages: renumbered vertices are the same cage (the projection reads the cage through its own
 # faces); triangles in another order are exit 3 naming the cage and the triangle; a cage
 # identical to the low poly bakes, with a warning that it does not enclose it.

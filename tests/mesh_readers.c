@@ -136,6 +136,56 @@ static void test_obj_hard_edges_split_vertices(void **state)
     mb_mesh_free(&m);
 }
 
+/* A flat-shaded export (every face's corners carry one normal) loads, when asked, with its 8
+ * vertices whole, no vertex normals and each triangle's normal as the file gave it, even one
+ * turned over; corners of one face that disagree keep the general split path. */
+static void test_obj_flat_shading(void **state)
+{
+    (void)state;
+    mb_error err = {{0}};
+    mb_load_options flat = {.flat_shading = 1};
+    mb_mesh m;
+    char turned[1024];
+    assert_true(strlen(hard_cube_obj) < sizeof turned);
+    strcpy(turned, hard_cube_obj);
+    char *bottom = strstr(turned, "vn 0 0 -1");
+    assert_non_null(bottom);
+    memcpy(bottom, "vn 0 0  1", 9); /* the first face's normal, turned into the cube */
+    assert_int_equal(mb_mesh_load(text("flat.obj", turned), &flat, &m, &err), MB_OK);
+    assert_int_equal(m.triangle_count, 12);
+    assert_int_equal(m.vertex_count, 8);
+    assert_null(m.normals);
+    assert_non_null(m.face_normals);
+    for (size_t t = 0; t < m.triangle_count; ++t) {
+        const double *p0 = vpos(&m, t, 0), *p1 = vpos(&m, t, 1), *p2 = vpos(&m, t, 2);
+        double a[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]}, b[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+        double n[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+        const float sign = t < 2 ? -1.0f : 1.0f; /* the first face's two triangles: turned */
+        for (int k = 0; k < 3; ++k)
+            assert_float_equal(m.face_normals[3 * t + k], sign * (float)n[k], 0.0f);
+    }
+    mb_mesh_stats s;
+    assert_int_equal(mb_mesh_compute_stats(&m, &s, &err), MB_OK);
+    assert_int_equal(s.boundary_edges, 0);
+    mb_mesh_free(&m);
+
+    /* corners of one face that disagree (a smooth patch) */
+    assert_int_equal(mb_mesh_load(text("smooth_flag.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n"
+                                                      "vn 0 0 1\nvn 0 0.6 0.8\n"
+                                                      "f 1//1 2//1 3//2\nf 2//1 4//1 3//1\n"),
+                                  &flat, &m, &err),
+                     MB_OK);
+    assert_non_null(m.normals);
+    assert_null(m.face_normals);
+    mb_mesh_free(&m);
+
+    /* without the option a flat export splits as before */
+    load_ok(text("flat_plain.obj", hard_cube_obj), &m);
+    assert_int_equal(m.vertex_count, 8 + 16);
+    assert_null(m.face_normals);
+    mb_mesh_free(&m);
+}
+
 static void test_obj_smooth_normals_keep_vertices(void **state)
 {
     (void)state;
@@ -758,6 +808,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_obj_hard_edges_split_vertices),
+        cmocka_unit_test(test_obj_flat_shading),
         cmocka_unit_test(test_obj_smooth_normals_keep_vertices),
         cmocka_unit_test(test_obj_vertex_colors_and_w),
         cmocka_unit_test(test_obj_materials),
