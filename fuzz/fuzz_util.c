@@ -165,6 +165,24 @@ int mb_fuzz_mesh_load(const uint8_t *data, size_t size, const char *ext)
         mb_fuzz_check_error(&err, path);
         MB_FUZZ_REQUIRE(mesh_is_zeroed(&mesh), "mb_mesh_load failed but left the mesh non-zero");
     }
+    /* The flat-shading path of the OBJ reader (a high poly's load): the same answer, and a mesh
+     * as sound, with either vertex normals or face normals, never both. */
+    if (!strcmp(ext, "obj")) {
+        mb_mesh flat;
+        memset(&flat, 0x5a, sizeof flat);
+        mb_error ferr = {{0}};
+        const mb_load_options lo = {.flat_shading = 1};
+        mb_result rf = mb_mesh_load(path, &lo, &flat, &ferr);
+        MB_FUZZ_REQUIRE(rf == r, "flat_shading changed mb_mesh_load's result");
+        if (rf == MB_OK) {
+            check_loaded_mesh(&flat, path);
+            MB_FUZZ_REQUIRE(flat.triangle_count == mesh.triangle_count, "flat_shading changed the triangle count");
+            MB_FUZZ_REQUIRE(!(flat.face_normals && flat.normals), "both vertex and face normals");
+        } else {
+            MB_FUZZ_REQUIRE(mesh_is_zeroed(&flat), "mb_mesh_load failed but left the mesh non-zero");
+        }
+        mb_mesh_free(&flat);
+    }
     mb_mesh_free(&mesh);
     return 0;
 }
