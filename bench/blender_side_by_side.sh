@@ -8,6 +8,7 @@
 # usage: bash bench/blender_side_by_side.sh [--quick] [--low LOW.obj --high HIGH.obj|.ply]
 #            [--suzanne LEVEL] [--size N] [--samples "16 64 256"] [--ref N] [--ao-distance D]
 #            [--cage-extrusion E] [--threads N] [--out DIR] [--no-build]
+#            [--maskbake-args "ARGS"] [--reuse-blender DIR]
 #   default   the demo sculpt (fixtures/demo: 200k triangles onto 1,200), 512 x 512,
 #             samples 16 64 256, converged references at 4096 samples, AO distance 0.25,
 #             cage extrusion 0.15 (Suzanne: 0.5 and 0.05), 2 threads; report in
@@ -16,26 +17,31 @@
 #   --suzanne LEVEL  first generates Blender's Suzanne at subdivision LEVEL with cloud
 #             displacement (6: about 4M triangles, a 486 MB OBJ: never commit it) onto a
 #             smart-UV level-1 low poly (bench/blender_make_suzanne.py), and bakes that
+#   --maskbake-args "ARGS"  extra flags for every maskbake bake (e.g. "--projection cage-first")
+#   --reuse-blender DIR  takes the Blender bakes of an earlier run's DIR/blender (same meshes,
+#             size and samples, checked against its blender.json) instead of baking again, to
+#             compare maskbake settings against one Blender run
 # Exit: 0 done (or skipped: blender not installed), 1 a step failed, 2 usage.
 # Needs: blender (Debian 12: `apt-get install blender`, about 110 MB to download) with numpy
 # in its Python (python3-numpy), /usr/bin/time, and the maskbake build (scripts/build.sh).
 set -uo pipefail
 cd "$(dirname "$0")/.." || exit 1
 
-usage() { echo "usage: bash bench/blender_side_by_side.sh [--quick] [--low L --high H] [--suzanne LEVEL] [--size N] [--samples LIST] [--ref N] [--ao-distance D] [--cage-extrusion E] [--threads N] [--out DIR] [--no-build]" >&2; exit 2; }
+usage() { echo "usage: bash bench/blender_side_by_side.sh [--quick] [--low L --high H] [--suzanne LEVEL] [--size N] [--samples LIST] [--ref N] [--ao-distance D] [--cage-extrusion E] [--threads N] [--out DIR] [--no-build] [--maskbake-args ARGS] [--reuse-blender DIR]" >&2; exit 2; }
 
 low=fixtures/demo/low.obj high=fixtures/demo/high.ply suzanne="" size=512 samples="16 64 256" ref=4096
-ao_distance="" extrusion="" threads=2 out=bench-results/blender build=1
+ao_distance="" extrusion="" threads=2 out=bench-results/blender build=1 maskbake_args="" reuse=""
 while [ $# -gt 0 ]; do
     case "$1" in
         --quick) size=256 samples="16 64" ref=1024; shift ;;
         --no-build) build=0; shift ;;
-        --low|--high|--suzanne|--size|--samples|--ref|--ao-distance|--cage-extrusion|--threads|--out)
+        --low|--high|--suzanne|--size|--samples|--ref|--ao-distance|--cage-extrusion|--threads|--out|--maskbake-args|--reuse-blender)
             [ $# -ge 2 ] || usage
             case "$1" in
                 --low) low=$2 ;; --high) high=$2 ;; --suzanne) suzanne=$2 ;; --size) size=$2 ;;
                 --samples) samples=$2 ;; --ref) ref=$2 ;; --ao-distance) ao_distance=$2 ;;
                 --cage-extrusion) extrusion=$2 ;; --threads) threads=$2 ;; --out) out=$2 ;;
+                --maskbake-args) maskbake_args=$2 ;; --reuse-blender) reuse=$2 ;;
             esac
             shift 2 ;;
         *) usage ;;
@@ -77,7 +83,8 @@ for n in $samples ref; do
     if [ "$n" = ref ]; then count=$ref seed=2 name=maskbake_ref; else count=$n seed=1 name=maskbake_$n; fi
     /usr/bin/time -f "%e %M" -o "$out/$name.time" "$maskbake" bake --low "$low" --high "$high" --out "$out/$name" \
         --size "$size" --samples "$count" --ao-distance "$ao_distance" --ray-front "$extrusion" \
-        --ray-back "$extrusion" --padding 0 --channels-exr --threads "$threads" --seed "$seed" --quiet >>"$log" 2>&1 ||
+        --ray-back "$extrusion" --padding 0 --channels-exr --threads "$threads" --seed "$seed" --quiet \
+        $maskbake_args >>"$log" 2>&1 ||
         { echo "blender_side_by_side.sh: maskbake failed (see $log)" >&2; exit 1; }
     read -r wall rss_kb <"$out/$name.time"
     entry=$(python3 - "$out/$name/report.json" "$name" "$count" "$wall" "$rss_kb" "$n" <<'PY'
@@ -98,12 +105,32 @@ echo "{\"ref_samples\": $ref, \"runs\": [$runs_json]}" >"$out/maskbake.json"
 configs=""
 for n in $samples; do configs="$configs${configs:+,}off:$n,default:$n"; done
 configs="$configs,ref:$ref"
-echo "== blender: $configs"
-/usr/bin/time -f "%e %M" -o "$out/blender.time" blender -b --factory-startup -noaudio -P bench/blender_bake_ao.py -- bake \
-    --low "$low" --high "$high" --out "$out/blender" --size "$size" --threads "$threads" \
-    --ao-distance "$ao_distance" --cage-extrusion "$extrusion" --configs "$configs" >>"$log" 2>&1 ||
-    { echo "blender_side_by_side.sh: the Blender bake failed (see $log)" >&2; exit 1; }
-echo "   whole Blender process: $(cut -d' ' -f1 "$out/blender.time") s"
+if [ -n "$reuse" ]; then
+    echo "== blender: reusing $reuse/blender ($configs)"
+    python3 - "$reuse/blender/blender.json" "$configs" "$size" <<'PY' ||
+import json, sys
+b = json.load(open(sys.argv[1]))
+names = {x["name"] for x in b["bakes"]}
+want = {c.replace(":", "_") for c in sys.argv[2].split(",")}
+assert want <= names, "the earlier run lacks %s" % sorted(want - names)
+import os
+size = int(sys.argv[3])
+for name in want:  # each bake is size x size floats
+    f = os.path.join(os.path.dirname(sys.argv[1]), name + ".f32")
+    assert os.path.getsize(f) == 4 * size * size, "%s is not a %d x %d bake" % (f, size, size)
+PY
+        { echo "blender_side_by_side.sh: $reuse/blender does not hold these Blender bakes" >&2; exit 1; }
+    if [ "$(cd "$reuse" && pwd)" != "$(cd "$out" && pwd)" ]; then
+        rm -rf "$out/blender" && cp -r "$reuse/blender" "$out/blender" && cp "$reuse/blender.time" "$out/blender.time" || exit 1
+    fi
+else
+    echo "== blender: $configs"
+    /usr/bin/time -f "%e %M" -o "$out/blender.time" blender -b --factory-startup -noaudio -P bench/blender_bake_ao.py -- bake \
+        --low "$low" --high "$high" --out "$out/blender" --size "$size" --threads "$threads" \
+        --ao-distance "$ao_distance" --cage-extrusion "$extrusion" --configs "$configs" >>"$log" 2>&1 ||
+        { echo "blender_side_by_side.sh: the Blender bake failed (see $log)" >&2; exit 1; }
+    echo "   whole Blender process: $(cut -d' ' -f1 "$out/blender.time") s"
+fi
 
 blender -b --factory-startup -noaudio -P bench/blender_bake_ao.py -- compare --out "$out" --size "$size" --threads "$threads" --ao-distance "$ao_distance" \
     --cage-extrusion "$extrusion" --report "$out/side_by_side.md" >>"$log" 2>&1 ||
