@@ -173,6 +173,9 @@ static const bake_option options[] = {
     {"layout", T_LAYOUT, 0, 0, 0, W_BAKE | W_PLAN, "NAME",
      "also write this layout's map, e.g. hdrp-detail (detail.png); repeatable", NULL},
     {"depth", T_DEPTH, F(depth), 0, 0, W_ALL, "8|16", "bits per channel of the PNG outputs             [8]", NULL},
+    {"png-compression", T_INT, F(png_compression), 1, 9, W_ALL, "N",
+     "zlib level of the PNG outputs: 1 = fastest to write, 9 = smallest;\nthe pixels are the same at every "
+     "level                              [6]", NULL},
     {"no-dither", T_FLAG, F(no_dither), 0, 0, W_ALL, NULL,
      "plain rounding for 8-bit output; by default 8-bit output is\ndithered (deterministic, keyed by --seed) "
      "so gradients do not band", NULL},
@@ -1166,6 +1169,7 @@ static int finish(bake_args *a)
             (has_ext(o->name, ".png") || has_ext(o->name, ".tif") || has_ext(o->name, ".tiff")))
             o->write.format = MB_FORMAT_U16;
         o->write.no_dither = a->no_dither;
+        o->write.png_compression = a->png_compression;
         o->write.dither_seed = dither_seed;
         mb_error err = {{0}};
         if (mb_image_check_format(o->name, o->write.format, &err) != MB_OK) {

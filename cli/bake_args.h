@@ -46,6 +46,7 @@ typedef struct bake_args {
     double base_smoothness;         /* < 0: not given */
     mb_normal_convention normal_convention;
     int channels_exr, glb, quiet, no_dither, depth, json, force;
+    int png_compression;  /* 1..9, 0 = the default (6) */
     int skip_unchanged;             /* --skip-unchanged: a matching DIR/stamp.json means nothing to do */
     int preview, report_html;       /* --preview: preview.png; --report-html: report.html (and preview.png) */
     mb_progress_mode progress;

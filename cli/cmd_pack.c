@@ -50,6 +50,9 @@ static void print_help(void)
         "  --format F   u8 | u16 | half | float (default u8 for .png/.tga/.tif, half for\n"
         "               .exr); .png u8/u16, .tga u8, .tif u8/u16/float, .exr half/float\n"
         "  --no-dither  plain rounding for 8-bit output (default: deterministic dither)\n"
+        "  --png-compression N\n"
+        "               zlib level of a .png output, 1 (fastest) to 9 (smallest); the\n"
+        "               pixels are the same at every level (default 6)\n"
         "  --dither-seed N\n"
         "               dither pattern seed (default 0); same inputs + seed = same bits\n"
         "  --force      replace OUT if it exists (an input file is never overwritten)\n"
@@ -105,7 +108,7 @@ static int parse_format(const char *text, mb_pixel_format *f)
 
 enum {
     OPT_LAYOUT = 256, OPT_R, OPT_G, OPT_B, OPT_A, OPT_NORMAL, OPT_ALBEDO, OPT_FLIP, OPT_RESIZE,
-    OPT_SIZE, OPT_FORMAT, OPT_NO_DITHER, OPT_SEED, OPT_FORCE
+    OPT_SIZE, OPT_FORMAT, OPT_NO_DITHER, OPT_SEED, OPT_FORCE, OPT_PNG_COMPRESSION
 };
 
 int mb_cmd_pack(int argc, char **argv)
@@ -123,6 +126,7 @@ int mb_cmd_pack(int argc, char **argv)
         {"size", required_argument, NULL, OPT_SIZE},
         {"format", required_argument, NULL, OPT_FORMAT},
         {"no-dither", no_argument, NULL, OPT_NO_DITHER},
+        {"png-compression", required_argument, NULL, OPT_PNG_COMPRESSION},
         {"dither-seed", required_argument, NULL, OPT_SEED},
         {"force", no_argument, NULL, OPT_FORCE},
         {"output", required_argument, NULL, 'o'},
@@ -176,6 +180,14 @@ int mb_cmd_pack(int argc, char **argv)
                 code = mb_cli_usage_error(cmd, "--format: '%s' is not u8, u16, half or float", optarg);
             break;
         case OPT_NO_DITHER: opts->write.no_dither = 1; break;
+        case OPT_PNG_COMPRESSION: {
+            long level;
+            if (!mb_cli_parse_int(optarg, 1, 9, &level))
+                code = mb_cli_usage_error(cmd, "--png-compression: '%s' is not a whole number from 1 to 9", optarg);
+            else
+                opts->write.png_compression = (int)level;
+            break;
+        }
         case OPT_SEED: {
             long seed;
             if (!mb_cli_parse_int(optarg, 0, 4294967295L, &seed))

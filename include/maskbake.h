@@ -207,6 +207,8 @@ typedef struct mb_image_write_options {
     mb_pixel_format format;
     int no_dither;          /* nonzero: plain rounding for 8-bit output (dither is the default) */
     uint32_t dither_seed;   /* dither pattern is a pure function of (x, y, channel, seed) */
+    int png_compression;    /* zlib level of PNG files, 1 (fastest) to 9 (smallest); 0 -> 6. The
+                               pixels are the same at every level */
 } mb_image_write_options;
 
 /* Fills row y (width * channels floats) of the image being written. */

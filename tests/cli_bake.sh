@@ -138,4 +138,15 @@ grep "Stats Min" "$T/stats" | grep -q "^ *Stats Min: 16384 " || fail "metallic 0
 grep "Stats Max" "$T/stats" | grep -q "^ *Stats Max: 16384 " || fail "undithered R not constant: $(grep Max "$T/stats")"
 expect 2 "$MASKBAKE" "${B[@]}" --out "$T/h" --depth 12
 
+# --png-compression: level 1 writes the same pixels as the default in larger files; out of
+# 1..9 is a usage error.
+expect 0 "$MASKBAKE" "${B[@]}" --out "$T/pc1" --png-compression 1
+expect 0 "$MASKBAKE" "${B[@]}" --out "$T/pc6"
+for f in mask orm normal; do
+    expect 0 "$MASKBAKE" compare "$T/pc1/$f.png" "$T/pc6/$f.png" --max-abs 0
+    [ "$(stat -c %s "$T/pc1/$f.png")" -ge "$(stat -c %s "$T/pc6/$f.png")" ] || fail "$f.png: level 1 smaller than 6"
+done
+expect 2 "$MASKBAKE" "${B[@]}" --out "$T/pc0" --png-compression 0
+grep -q "png-compression" "$T/err" || fail "bad --png-compression not named: $(cat "$T/err")"
+
 echo "cli_bake: ok"
