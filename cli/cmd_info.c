@@ -4,6 +4,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "bake/raster.h"
 #include "cli/cli.h"
+#include "mesh/mesh_format.h"
 
 #include <getopt.h>
 #include <jansson.h>
@@ -26,7 +27,8 @@ static void print_help(void)
            "UV-covered texels that more than one triangle covers (at %dx%d), degenerate\n"
            "triangles in 3D and in UV, boundary and non-manifold edges (vertices welded by\n"
            "exact position), faces a manifold surface cannot hold,\n"
-           "polygons it triangulated, and the materials.\n"
+           "polygons it triangulated, and the materials. For a flat-shaded OBJ (one normal\n"
+           "on every corner of each face) also the vertices it loads with as a high poly.\n"
            "\n"
            "FILE         .obj .ply .off .stl .gltf or .glb (by extension, any case)\n"
            "\n"
@@ -36,7 +38,8 @@ static void print_help(void)
            "             bbox_min, bbox_max, bbox_diagonal, uv_min, uv_max,\n"
            "             uv_overlap_fraction (null without UVs), degenerate_triangles,\n"
            "             degenerate_uv_triangles, boundary_edges, nonmanifold_edges,\n"
-           "             nonmanifold_faces, polygons_split, uv_set, materials (array of\n"
+           "             nonmanifold_faces, polygons_split, flat_shaded_high_vertices\n"
+           "             (null unless a flat-shaded OBJ), uv_set, materials (array of\n"
            "             name, base_color, metallic, roughness, triangles, uv_texture,\n"
            "             uv_texture_set, uv_transform: the 2x3 KHR_texture_transform matrix\n"
            "             applied to the material's UVs, or null)\n"
@@ -84,8 +87,23 @@ static size_t material_triangles(const mb_mesh *mesh, size_t m)
     return n;
 }
 
+/* A flat-shaded OBJ (one normal on every corner of each face) loads differently as a high poly
+ * (mb_load_options.flat_shading): its vertex count that way, or 0 when it is not one. */
+static size_t flat_shaded_vertices(const char *path, const mb_mesh *mesh, const mb_load_options *lo)
+{
+    if (!mesh->normals || mb_mesh_format_from_path(path) != MB_MESH_FORMAT_OBJ)
+        return 0;
+    mb_load_options flo = *lo;
+    flo.flat_shading = 1;
+    mb_mesh flat;
+    mb_error err = {{0}};
+    const size_t n = mb_mesh_load(path, &flo, &flat, &err) == MB_OK && flat.face_normals ? flat.vertex_count : 0;
+    mb_mesh_free(&flat); /* a failed load leaves it zeroed */
+    return n;
+}
+
 static json_t *info_json(const char *path, const mb_mesh *mesh, const mb_mesh_stats *s, int have_overlap,
-                         double overlap, int uv_set)
+                         double overlap, int uv_set, size_t flat_vertices)
 {
     json_t *o = json_object();
     json_object_set_new(o, "file", json_string(path));
@@ -107,6 +125,8 @@ static json_t *info_json(const char *path, const mb_mesh *mesh, const mb_mesh_st
     json_object_set_new(o, "nonmanifold_edges", json_integer((json_int_t)s->nonmanifold_edges));
     json_object_set_new(o, "nonmanifold_faces", json_integer((json_int_t)s->nonmanifold_faces));
     json_object_set_new(o, "polygons_split", json_integer((json_int_t)mesh->polygons_split));
+    json_object_set_new(o, "flat_shaded_high_vertices",
+                        flat_vertices ? json_integer((json_int_t)flat_vertices) : json_null());
     json_object_set_new(o, "uv_set", json_integer(uv_set));
     json_t *mats = json_array();
     for (size_t i = 0; i < mesh->material_count; ++i) {
@@ -127,7 +147,7 @@ static json_t *info_json(const char *path, const mb_mesh *mesh, const mb_mesh_st
 }
 
 static void info_text(const char *path, const mb_mesh *mesh, const mb_mesh_stats *s, int have_overlap,
-                      double overlap, int uv_set)
+                      double overlap, int uv_set, size_t flat_vertices)
 {
     printf("file:             %s\n", path);
     printf("triangles:        %zu\n", s->triangles);
@@ -140,6 +160,8 @@ static void info_text(const char *path, const mb_mesh *mesh, const mb_mesh_stats
     if (s->has_colors) strcat(attrs, " colors");
     if (s->material_count) strcat(attrs, " materials");
     printf("attributes:       %s\n", attrs[0] ? attrs + 1 : "none");
+    if (flat_vertices)
+        printf("flat-shaded:      one normal a face; as a high poly it loads with %zu vertices\n", flat_vertices);
     if (s->has_uv) {
         printf("uv set:           %d\n", uv_set);
         printf("uv bounds:        (%g, %g) - (%g, %g)\n", s->uv_min[0], s->uv_min[1], s->uv_max[0], s->uv_max[1]);
@@ -234,9 +256,10 @@ int mb_cmd_info(int argc, char **argv)
             fprintf(stderr, "maskbake %s: warning: UV overlap not computed: %s\n", cmd, oerr.message);
     }
 
+    const size_t flat_vertices = flat_shaded_vertices(path, &mesh, &lo);
     int code = 0;
     if (json) {
-        json_t *o = info_json(path, &mesh, &stats, have_overlap, overlap, uv_set);
+        json_t *o = info_json(path, &mesh, &stats, have_overlap, overlap, uv_set, flat_vertices);
         char *text = o ? json_dumps(o, JSON_INDENT(2)) : NULL;
         if (!text) {
             mb_error_set(&err, MB_ERR_NOMEM, "%s: out of memory formatting JSON", path);
@@ -248,7 +271,7 @@ int mb_cmd_info(int argc, char **argv)
         free(text);
         json_decref(o);
     } else {
-        info_text(path, &mesh, &stats, have_overlap, overlap, uv_set);
+        info_text(path, &mesh, &stats, have_overlap, overlap, uv_set, flat_vertices);
     }
     mb_mesh_free(&mesh);
     if (code == 0 && (fflush(stdout) != 0 || ferror(stdout))) {

@@ -99,6 +99,37 @@ out=$("$MASKBAKE" info "$T/low.obj") || fail "info text exited $?"
 grep -q "^triangles: *3$" <<<"$out" || fail "text output lacks the triangle count: $out"
 grep -q "polygons split: *1" <<<"$out" || fail "text output lacks polygons split: $out"
 
+# A flat-shaded cube (one normal per face): info names the high-poly load (8 vertices, not 24);
+# the quad above has no normals: no such line, and null in JSON.
+cat > "$T/flat.obj" <<'OBJ'
+v 0 0 0
+v 1 0 0
+v 1 1 0
+v 0 1 0
+v 0 0 1
+v 1 0 1
+v 1 1 1
+v 0 1 1
+vn 0 0 -1
+vn 0 0 1
+vn 0 -1 0
+vn 0 1 0
+vn -1 0 0
+vn 1 0 0
+f 1//1 4//1 3//1 2//1
+f 5//2 6//2 7//2 8//2
+f 1//3 2//3 6//3 5//3
+f 4//4 8//4 7//4 3//4
+f 1//5 5//5 8//5 4//5
+f 2//6 3//6 7//6 6//6
+OBJ
+"$MASKBAKE" info "$T/flat.obj" > "$T/flat.txt" || fail "info flat.obj exited $?"
+grep -q "^vertices: *24$" "$T/flat.txt" || fail "flat cube as written: $(cat "$T/flat.txt")"
+grep -q "^flat-shaded: .* loads with 8 vertices$" "$T/flat.txt" || fail "no flat-shaded line: $(cat "$T/flat.txt")"
+"$MASKBAKE" info --json "$T/flat.obj" | python3 -c "import json,sys; assert json.load(sys.stdin)['flat_shaded_high_vertices'] == 8"
+"$MASKBAKE" info "$T/low.obj" | grep -q "flat-shaded" && fail "flat-shaded line for a mesh without normals"
+"$MASKBAKE" info --json "$T/low.obj" | python3 -c "import json,sys; assert json.load(sys.stdin)['flat_shaded_high_vertices'] is None"
+
 # --help documents every flag and exits 0.
 help=$("$MASKBAKE" info --help) || fail "--help exited $?"
 for flag in --json --help; do grep -q -- "$flag" <<<"$help" || fail "--help does not document $flag"; done
