@@ -450,7 +450,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         if (opts->scene) { /* a shared scene: its build is not this bake's */
             if (opts->scene->scene.mesh != high || !mb_bake_options_same_scene(&opts->scene->shape, opts)) {
                 r = mb_error_set(err, MB_ERR_USAGE, "bake: the given scene was built from another high poly or "
-                                 "for another floor");
+                                 "for another floor or BVH build");
                 goto done;
             }
             scene = &opts->scene->scene;

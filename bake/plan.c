@@ -117,6 +117,9 @@ mb_result mb_bake_resolve_options(const mb_bake_options *o, mb_bake_stats *st, m
     if (o->projection != MB_PROJECTION_NEAREST && o->projection != MB_PROJECTION_CAGE_FIRST)
         return mb_error_set(err, MB_ERR_USAGE, "unknown projection rule %d", (int)o->projection);
     st->projection = o->projection;
+    if (o->bvh != MB_BVH_MEDIUM && o->bvh != MB_BVH_LOW && o->bvh != MB_BVH_HIGH)
+        return mb_error_set(err, MB_ERR_USAGE, "unknown BVH build %d", (int)o->bvh);
+    st->bvh = o->bvh;
     st->uv_wrap = o->uv_wrap;
     if (!(o->ao_distance >= 0) || !(o->ray_front >= 0) || !(o->ray_back >= 0))
         return mb_error_set(err, MB_ERR_USAGE, "ao distance and ray distances must be >= 0");

@@ -241,6 +241,7 @@ void mb_scene_options_of_bake(const mb_bake_options *opts, int threads, mb_scene
     memset(so, 0, sizeof *so);
     so->threads = threads;
     so->floor = opts->floor;
+    so->bvh = opts->bvh == MB_BVH_LOW ? MB_SCENE_QUALITY_LOW : opts->bvh == MB_BVH_HIGH ? MB_SCENE_QUALITY_HIGH : 0;
     so->progress = opts->progress;
     so->progress_user = opts->progress_user;
     so->cancel = opts->cancel;
@@ -251,10 +252,9 @@ void mb_scene_options_of_bake(const mb_bake_options *opts, int threads, mb_scene
 
 int mb_bake_options_same_scene(const mb_bake_options *a, const mb_bake_options *b)
 {
-    /* The frame depends on the mesh alone and the BVH flags are not a bake option; the floor is
-     * the one per-bake option that changes the scene. Keep this in step with
-     * mb_scene_options_of_bake. */
-    return !a->floor == !b->floor;
+    /* The frame depends on the mesh alone; the floor and the BVH build are the per-bake options
+     * that change the scene. Keep this in step with mb_scene_options_of_bake. */
+    return !a->floor == !b->floor && a->bvh == b->bvh;
 }
 
 mb_result mb_high_scene_build(const mb_mesh *high, const mb_bake_options *opts, mb_high_scene **out,

@@ -125,6 +125,11 @@ static const bake_option options[] = {
      "nearest the low-poly\nsurface, either side; cage-first = the first one met coming in from\n--ray-front outside, "
      "as a cage pushed out by it (Blender's cage\nextrusion, Marmoset's cage). With --cage its first hit wins [nearest]",
      NULL},
+    {"bvh", T_CHOICE, F(opts.bvh), 0, 0, W_ALL, "medium|low|high",
+     "how Embree builds the high poly's BVH: low builds in a quarter to a\nhalf of the time and traces 6-17% "
+     "slower, so it is faster in all up\nto about 8 AO rays a high-poly triangle (small maps of big sculpts);\n"
+     "high is no faster than medium here. Same results but for rounding\nwhere a projection ray meets a shared "
+     "edge                   [medium]", NULL},
     {"uv-wrap", T_CHOICE, F(opts.uv_wrap), 0, 0, W_ALL, "repeat|clip",
      "UVs outside [0, 1]: repeat = each triangle is moved by the integer\nUV tile its centroid lies in (a REPEAT "
      "sampler's view); clip = only\n[0, 1] bakes. What still leaves [0, 1] is clipped and counted [repeat]", NULL},

@@ -214,6 +214,7 @@ static int section_options(json_t *root, const mb_report *r)
              set(o, "backface", json_string(s->backface == MB_BACKFACE_IGNORE ? "ignore"
                                             : s->backface == MB_BACKFACE_KEEP ? "keep" : "flip")) &&
              set(o, "projection", json_string(s->projection == MB_PROJECTION_CAGE_FIRST ? "cage-first" : "nearest")) &&
+             set(o, "bvh", json_string(s->bvh == MB_BVH_LOW ? "low" : s->bvh == MB_BVH_HIGH ? "high" : "medium")) &&
              set(o, "uv_wrap", json_string(s->uv_wrap == MB_UV_WRAP_CLIP ? "clip" : "repeat")) &&
              set(o, "base_smoothness", r->base_smoothness < 0 ? json_null() : json_real(r->base_smoothness)) &&
              set(o, "normal_convention",

@@ -36,8 +36,8 @@ static const struct {
     S(samples, K_INT, 0), S(supersample, K_INT, 0), S(padding, K_INT, 0), S(tile_size, K_INT, 0),
     S(sampler, K_INT, 0), S(ao_error, K_DOUBLE, 0), S(samples_min, K_INT, 0), S(samples_max, K_INT, 0),
     S(ao_distance, K_DOUBLE, 0), S(ray_front, K_DOUBLE, 0), S(ray_back, K_DOUBLE, 0), S(backface, K_INT, 0),
-    S(projection, K_INT, 0), S(uv_wrap, K_INT, 0), S(signals, K_U64, 0), S(shard_index, K_INT, 0),
-    S(shard_count, K_INT, 0), S(tiles_total, K_INT, 0), S(tiles_baked, K_INT, 1),
+    S(projection, K_INT, 0), S(bvh, K_INT, 0), S(uv_wrap, K_INT, 0), S(signals, K_U64, 0),
+    S(shard_index, K_INT, 0), S(shard_count, K_INT, 0), S(tiles_total, K_INT, 0), S(tiles_baked, K_INT, 1),
 #undef S
 };
 #define STAT_FIELD_COUNT (sizeof stat_fields / sizeof stat_fields[0])

@@ -423,6 +423,15 @@ typedef enum mb_projection_rule {
                                   Blender's cage extrusion and Marmoset's offset cage cast */
 } mb_projection_rule;
 
+/* How Embree builds the high poly's BVH. The bake's results do not depend on it except where a
+ * projection ray meets two triangles at the same distance (a shared edge), and then by rounding. */
+typedef enum mb_bvh_build {
+    MB_BVH_MEDIUM = 0, /* binned SAH: the lowest build + trace time from 2048² maps up (README) */
+    MB_BVH_LOW,        /* Morton: builds in a quarter to a half of the time, traces 6-17% slower;
+                          faster in all up to about 8 AO rays a high-poly triangle (README) */
+    MB_BVH_HIGH        /* Embree's best quality: no faster than MEDIUM under the robust flag */
+} mb_bvh_build;
+
 /* UVs outside [0, 1]. Each low-poly triangle belongs to the integer UV tile its UV centroid
  * lies in, (floor(u_c), floor(v_c)). A triangle that still leaves [0, 1] after the rule is
  * clipped to it and counted (mb_bake_stats.uv_clipped_triangles). */
@@ -455,6 +464,7 @@ typedef struct mb_bake_options {
     int tile_size;          /* texels per tile side; 0 -> 64 */
     mb_backface_mode backface; /* back-facing projection hits; 0 -> MB_BACKFACE_FLIP */
     mb_projection_rule projection; /* which hit wins without a cage; 0 -> MB_PROJECTION_NEAREST */
+    mb_bvh_build bvh;       /* the high poly's BVH build; 0 -> MB_BVH_MEDIUM */
     mb_uv_wrap uv_wrap;     /* UVs outside [0, 1]; 0 -> MB_UV_WRAP_REPEAT */
     uint32_t signals;       /* MB_SIGNAL_BIT set of the signals to bake (see signals_given) */
     int signals_given;      /* nonzero: `signals` is the exact set, possibly empty (then only the
@@ -583,6 +593,7 @@ typedef struct mb_bake_stats {
     double ao_distance, ray_front, ray_back;
     mb_backface_mode backface;
     mb_projection_rule projection;
+    mb_bvh_build bvh;
     mb_uv_wrap uv_wrap;
     uint32_t signals;           /* the signals baked */
     int shard_index, shard_count; /* as asked (0, 0 unsharded) */

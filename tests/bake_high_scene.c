@@ -103,7 +103,7 @@ static void test_shared_scene_gives_the_same_bits_adaptive(void **state)
 }
 
 /* A scene of another mesh (even an identical copy) or built without the floor the bake asks
- * for is a usage error, not a silent bake of the wrong surface. */
+ * for, or with another BVH build, is a usage error, not a silent bake of the wrong surface. */
 static void test_shared_scene_of_another_mesh_is_refused(void **state)
 {
     (void)state;
@@ -120,6 +120,11 @@ static void test_shared_scene_of_another_mesh_is_refused(void **state)
     assert_non_null(strstr(err.message, "the given scene was built from another high poly"));
     o.floor = 1;
     assert_int_equal(mb_bake(&low, &high, &o, &res, &err), MB_ERR_USAGE);
+    o.floor = 0;
+    o.bvh = MB_BVH_LOW; /* built MEDIUM */
+    assert_int_equal(mb_bake(&low, &high, &o, &res, &err), MB_ERR_USAGE);
+    assert_non_null(strstr(err.message, "BVH build"));
+    o.bvh = MB_BVH_MEDIUM;
     /* Without the high poly's signals no scene is read, so a stale one does no harm. */
     o.floor = 0;
     o.signals = 0; /* coverage only */

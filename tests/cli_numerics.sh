@@ -77,6 +77,15 @@ cmp -s "$T/right/mask.png" "$T/cagefirst/mask.png" || fail "cage-first changed t
 expect 2 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/bad" --projection farthest
 grep -q "nearest or cage-first" "$T/err" || fail "bad --projection not explained: $(cat "$T/err")"
 
+# --bvh: reported; low bakes the well like the default (its AO rays' answers do not depend on
+# the BVH; a projection tie at a shared edge could move a hit by rounding only).
+[ "$(report right options.bvh)" = medium ] || fail "default --bvh is not medium"
+expect 0 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/bvhlow" --bvh low
+[ "$(report bvhlow options.bvh)" = low ] || fail "--bvh low not reported"
+expect 0 "$MASKBAKE" compare "$T/bvhlow/mask.png" "$T/right/mask.png" --max-abs 0.02
+expect 2 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/bad" --bvh fastest
+grep -q "medium, low or high" "$T/err" || fail "bad --bvh not explained: $(cat "$T/err")"
+
 # Cages: renumbered vertices are the same cage (the projection reads the cage through its own
 # faces); triangles in another order are exit 3 naming the cage and the triangle; a cage
 # identical to the low poly bakes, with a warning that it does not enclose it.
