@@ -321,7 +321,9 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
         }
         mb_surface_hit outer_hit, inner_hit;
         int outer_away = 0, inner_away = 0;
-        if (prefer_front_facing && !isinf(tf) && !isinf(tb)) {
+        /* FLIP with a hit on both sides: both hits are made for the facing test, and kept. */
+        const int made = prefer_front_facing && !isinf(tf) && !isinf(tb);
+        if (made) {
             mb_surface_hit_from_triangle(s, sl->prim, sl->u, sl->v, &outer_hit);
             mb_surface_hit_from_triangle(s, sl->prim_b, sl->ub, sl->vb, &inner_hit);
             outer_away = faces_away(&outer_hit, sl->toward);
@@ -329,7 +331,6 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
         }
         /* Nearest wins, a tie goes to the outer side, and under FLIP facing comes first. */
         const int take_inner = isinf(tf) ? 1 : isinf(tb) ? 0 : outer_away != inner_away ? outer_away : tb < tf;
-        const int made = prefer_front_facing && !isinf(tf) && !isinf(tb);
         const float t = take_inner ? tb : tf;
         found[idx[k]] = 0;
         hit->backfacing = sl->skipped;

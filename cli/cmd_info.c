@@ -88,11 +88,20 @@ static size_t material_triangles(const mb_mesh *mesh, size_t m)
 }
 
 /* A flat-shaded OBJ (one normal on every corner of each face) loads differently as a high poly
- * (mb_load_options.flat_shading): its vertex count that way, or 0 when it is not one. */
+ * (mb_load_options.flat_shading): its vertex count that way, or 0 when it is not one. The file
+ * is read again only when the mesh as loaded already has equal normals on every triangle's
+ * corners, so a smooth-shaded OBJ is parsed once. */
 static size_t flat_shaded_vertices(const char *path, const mb_mesh *mesh, const mb_load_options *lo)
 {
     if (!mesh->normals || mb_mesh_format_from_path(path) != MB_MESH_FORMAT_OBJ)
         return 0;
+    for (size_t t = 0; t < mesh->triangle_count; ++t) {
+        const float *n0 = mesh->normals + 3 * (size_t)mesh->indices[3 * t];
+        const float *n1 = mesh->normals + 3 * (size_t)mesh->indices[3 * t + 1];
+        const float *n2 = mesh->normals + 3 * (size_t)mesh->indices[3 * t + 2];
+        if (memcmp(n0, n1, 3 * sizeof *n0) || memcmp(n0, n2, 3 * sizeof *n0))
+            return 0;
+    }
     mb_load_options flo = *lo;
     flo.flat_shading = 1;
     mb_mesh flat;
