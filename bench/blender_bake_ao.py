@@ -175,7 +175,7 @@ def compare(opts):
     for run in mk["runs"]:
         d = os.path.join(out, run["name"])
         mk_maps[run["name"]] = read_exr(os.path.join(d, "ao.exr"), size)
-        if mk_valid is None:
+        if run["ref"]:  # the converged run writes the masks (the same texels in every run)
             mk_valid = (read_exr(os.path.join(d, "coverage.exr"), size) > 0.5) & (read_exr(os.path.join(d, "miss.exr"), size) < 0.5)
     bl_ref_name = [b["name"] for b in bl["bakes"] if b["mode"] == "ref"][0]
     mk_ref_name = [r["name"] for r in mk["runs"] if r["ref"]][0]

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Blender 3.4 Cycles and maskbake side by side: bakes the same high poly onto the same low poly
 # with both tools in one run (Cycles: CPU, AO bake selected-to-active, the same AO distance and
-# cage extrusion, adaptive sampling off and Cycles' default; maskbake: its default sampler) and
+# cage extrusion, adaptive sampling off and Cycles' default; maskbake: its default sampler,
+# writing the AO map alone with `--outputs ao`, since Blender's bake makes only that) and
 # writes a Markdown report: whole-process and bake-call seconds, peak memory, each tool's RMSE
 # against its own converged bake, and the RMSE between the two converged bakes.
 #
@@ -80,10 +81,12 @@ for f in "$low" "$high"; do [ -f "$f" ] || { echo "blender_side_by_side.sh: $f: 
 echo "== maskbake: $size x $size, samples $samples, converged $ref"
 runs_json=""
 for n in $samples ref; do
-    if [ "$n" = ref ]; then count=$ref seed=2 name=maskbake_ref; else count=$n seed=1 name=maskbake_$n; fi
+    # What Blender's bake makes, the AO map alone (ao.exr); the converged run also writes the
+    # coverage and miss masks the comparison reads.
+    if [ "$n" = ref ]; then count=$ref seed=2 name=maskbake_ref extra=--channels-exr; else count=$n seed=1 name=maskbake_$n extra=; fi
     /usr/bin/time -f "%e %M" -o "$out/$name.time" "$maskbake" bake --low "$low" --high "$high" --out "$out/$name" \
         --size "$size" --samples "$count" --ao-distance "$ao_distance" --ray-front "$extrusion" \
-        --ray-back "$extrusion" --padding 0 --channels-exr --threads "$threads" --seed "$seed" --quiet \
+        --ray-back "$extrusion" --padding 0 --outputs ao $extra --threads "$threads" --seed "$seed" --quiet \
         $maskbake_args >>"$log" 2>&1 ||
         { echo "blender_side_by_side.sh: maskbake failed (see $log)" >&2; exit 1; }
     read -r wall rss_kb <"$out/$name.time"

@@ -173,7 +173,8 @@ static const bake_option options[] = {
      NULL},
     {"outputs", T_OUTPUTS, 0, 0, 0, W_ALL, "LIST",
      "files to write, comma-separated: mask (mask.png), orm (orm.png),\nnormal (normal.png), detail "
-     "(detail.png, hdrp-detail), gltf (the\nmodel, its textures those of this list)  [mask,orm,normal,gltf]",
+     "(detail.png, hdrp-detail), ao (ao.exr,\nthe AO alone as floats: an AO-only bake traces no other pass),\n"
+     "gltf (the model, its textures those of this list)  [mask,orm,normal,gltf]",
      "output"},
     {"layout", T_LAYOUT, 0, 0, 0, W_BAKE | W_PLAN, "NAME",
      "also write this layout's map, e.g. hdrp-detail (detail.png); repeatable", NULL},
@@ -441,13 +442,33 @@ static mb_output *new_output(bake_args *a, const char *file, const char *origin,
     return o;
 }
 
-/* "gltf" or a built-in output name into the list. */
+/* ao.exr, the AO alone as floats (`--outputs ao`, and --channels-exr's): once, however many
+ * ask for it. Returns it, or NULL with *why set. */
+static mb_output *add_ao_exr(bake_args *a, const char *origin, char *why, size_t n)
+{
+    for (int i = 0; i < a->output_count; ++i)
+        if (!strcmp(a->outputs[i].name, "ao.exr"))
+            return &a->outputs[i];
+    mb_output *o = new_output(a, "ao.exr", origin, why, n);
+    mb_error err = {{0}};
+    if (o && mb_layout_parse("ao", &o->layout, &err) != MB_OK) {
+        say(why, n, origin, "%s", err.message);
+        return NULL;
+    }
+    if (o)
+        o->write.format = MB_FORMAT_FLOAT;
+    return o;
+}
+
+/* "gltf", "ao" or a built-in output name into the list. */
 static int add_named_output(bake_args *a, const char *name, const char *origin, char *why, size_t n)
 {
     if (!strcmp(name, "gltf")) {
         a->want_gltf = 1;
         return 0;
     }
+    if (!strcmp(name, "ao"))
+        return add_ao_exr(a, origin, why, n) ? 0 : -1;
     mb_custom_layout layout;
     const char *file;
     if (!mb_output_builtin(name, &layout, &file)) {
@@ -458,9 +479,11 @@ static int add_named_output(bake_args *a, const char *name, const char *origin, 
         const char *near = mb_closest_name(name, names, count);
         if (!near && mb_edit_distance(name, "gltf") <= 1)
             near = "gltf";
+        if (!near && mb_edit_distance(name, "ao") <= 1)
+            near = "ao";
         if (near)
             return say(why, n, origin, "unknown output '%s' (did you mean '%s'?)", name, near);
-        return say(why, n, origin, "unknown output '%s' (mask, orm, normal, detail, gltf)", name);
+        return say(why, n, origin, "unknown output '%s' (mask, orm, normal, detail, ao, gltf)", name);
     }
     mb_output *o = new_output(a, file, origin, why, n);
     if (!o)
@@ -485,7 +508,7 @@ static int apply_outputs_text(bake_args *a, const char *text, const char *origin
             --t;
         char name[64];
         if (t == b || (size_t)(t - b) >= sizeof name)
-            return say(why, n, origin, "'%s' is not a comma-separated list of outputs (mask, orm, normal, detail, gltf)",
+            return say(why, n, origin, "'%s' is not a comma-separated list of outputs (mask, orm, normal, detail, ao, gltf)",
                        text);
         memcpy(name, b, (size_t)(t - b));
         name[t - b] = 0;
@@ -1073,11 +1096,17 @@ mb_result bake_args_check_inputs(const bake_args *a, int needs_high, mb_error *e
     }
     if (needs_high && !a->high.path)
         return mb_error_set(err, MB_ERR_USAGE, "--high is required: the outputs' sources read signals of the high poly");
-    /* A bake's image outputs need the OpenImageIO module (pack/image_module.c): when it cannot
-     * be loaded, fail here, before the work, not when writing. plan does not load it. */
-    if (a->command == BAKE_CMD_BAKE && a->output_count > 0 && mb_image_module_load(err) != MB_OK)
-        return MB_ERR_FAILED;
+    /* A bake's image outputs need the OpenImageIO module (pack/image_module.c). It loads in the
+     * background while the inputs are read; the bake waits for it (and fails when it did not
+     * load) before its work. plan does not load it. */
+    if (bake_args_writes_images(a))
+        mb_image_module_load_start();
     return MB_OK;
+}
+
+int bake_args_writes_images(const bake_args *a)
+{
+    return a->command == BAKE_CMD_BAKE && a->output_count > 0;
 }
 
 void bake_args_free(bake_args *a)
@@ -1137,13 +1166,8 @@ static int finish(bake_args *a)
             return mb_cli_usage_error_to(a->log, cmd, "%s", why);
     }
     a->exr_first = a->output_count;
-    if (a->channels_exr) {
-        mb_output *o = new_output(a, "ao.exr", "--channels-exr", why, sizeof why);
-        mb_error err = {{0}};
-        if (!o || mb_layout_parse("ao", &o->layout, &err) != MB_OK)
-            return mb_cli_usage_error_to(a->log, cmd, "%s", o ? err.message : why);
-        o->write.format = MB_FORMAT_FLOAT;
-    }
+    if (a->channels_exr && !add_ao_exr(a, "--channels-exr", why, sizeof why))
+        return mb_cli_usage_error_to(a->log, cmd, "%s", why);
     bake_args_apply_quality(a);
     if ((a->opts.samples_min || a->opts.samples_max) && a->opts.ao_error == 0)
         return mb_cli_usage_error_to(a->log, cmd, "--samples-min and --samples-max need --ao-error");

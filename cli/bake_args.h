@@ -92,9 +92,14 @@ void bake_args_bake_options(const bake_args *a, uint32_t signals, mb_bake_option
 
 /* Every input the settings name exists (meshes) or has a readable image header (images of
  * every given source), reported with the flag or job key that gave it: MB_ERR_INPUT. With
- * needs_high and no high poly given, MB_ERR_USAGE. A bake with outputs loads the OpenImageIO
- * module here (MB_ERR_FAILED when it cannot), so it fails before its work. */
+ * needs_high and no high poly given, MB_ERR_USAGE. A bake with outputs starts loading the
+ * OpenImageIO module here, in the background (bake_args_writes_images). */
 mb_result bake_args_check_inputs(const bake_args *a, int needs_high, mb_error *err);
+
+/* Whether the command writes image files through the OpenImageIO module (a bake with outputs):
+ * bake_args_check_inputs then starts loading the module, and the bake waits for it
+ * (mb_image_module_load) before its work. */
+int bake_args_writes_images(const bake_args *a);
 
 /* Prints the --help text of the command, generated from the option table, to f. */
 void bake_args_usage(int command, FILE *f);

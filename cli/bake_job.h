@@ -19,7 +19,9 @@ int mb_bake_job_run(bake_args *a, double t_start, const mb_mesh *loaded_high, co
                     const shard_parts *parts);
 
 /* Creates DIR and any missing parents (mkdir -p) and checks that it is a writable directory:
- * MB_ERR_OUTPUT naming the component that is not a directory or cannot be created. */
-mb_result prepare_out_dir(const char *dir, mb_error *err);
+ * MB_ERR_OUTPUT naming the component that is not a directory or cannot be created. *created
+ * (may be NULL) gets the length of the shortest prefix of DIR it created (0: none), so a bake
+ * that fails can remove the folders it made. */
+mb_result prepare_out_dir(const char *dir, size_t *created, mb_error *err);
 
 #endif

@@ -239,9 +239,13 @@ static mb_result plan_material_sets(const bake_args *a, const mb_mesh *low, text
 }
 
 /* Creates DIR and any missing parents (mkdir -p) and checks that it is a writable directory.
- * A component that exists but is not a directory, or cannot be created, is named. */
-mb_result prepare_out_dir(const char *dir, mb_error *err)
+ * A component that exists but is not a directory, or cannot be created, is named. *created
+ * (may be NULL) gets the length of the shortest prefix of DIR this call created, 0 when it
+ * created none (remove_created_dirs undoes it). */
+mb_result prepare_out_dir(const char *dir, size_t *created, mb_error *err)
 {
+    if (created)
+        *created = 0;
     char path[PATH_MAX];
     if (snprintf(path, sizeof path, "%s", dir) >= (int)sizeof path)
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", dir);
@@ -253,7 +257,10 @@ mb_result prepare_out_dir(const char *dir, mb_error *err)
             continue;
         char saved = *p;
         *p = 0;
-        if (p[-1] != '/' && mkdir(path, 0777) != 0 && errno != EEXIST) {
+        if (p[-1] != '/' && mkdir(path, 0777) == 0) {
+            if (created && !*created)
+                *created = (size_t)(p - path);
+        } else if (p[-1] != '/' && errno != EEXIST) {
             int e = errno;
             return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create the output directory %s: %s", dir,
                                 path, strerror(e));
@@ -267,6 +274,24 @@ mb_result prepare_out_dir(const char *dir, mb_error *err)
     if (access(dir, W_OK | X_OK) != 0)
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: output directory not writable: %s", dir, strerror(errno));
     return MB_OK;
+}
+
+/* Removes the folders prepare_out_dir created for DIR (created: its *created), deepest first,
+ * each only while empty: a failed bake leaves no folder of its own making behind. */
+static void remove_created_dirs(const char *dir, size_t created)
+{
+    char path[PATH_MAX];
+    if (!created || snprintf(path, sizeof path, "%s", dir) >= (int)sizeof path)
+        return;
+    for (size_t len = strlen(path); len >= created;) {
+        if (rmdir(path) != 0)
+            return;
+        while (len > 0 && path[len - 1] != '/')
+            --len;
+        while (len > 0 && path[len - 1] == '/')
+            --len;
+        path[len] = 0;
+    }
 }
 
 /* Refuses outputs over the inputs (meshes and source images) or the files they reference, and
@@ -781,6 +806,10 @@ static int bake_run(int argc, char **argv, const shard_parts *parts)
         a.opts.shard_index = a.opts.shard_count = 0;
     a.argc = argc;
     a.argv = argv;
+    /* The OpenImageIO module loads (0.4 s) while the inputs are hashed for the stamp and
+     * scanned for the files they name; the bake waits for it after reading the meshes. */
+    if (bake_args_writes_images(&a))
+        mb_image_module_load_start();
     /* A whole bake's outputs get a stamp (cli/stamp.h) as a batch job's do, so a later batch
      * or --skip-unchanged skips it while nothing changed. */
     json_t *stamp = parts || a.opts.shard_count ? NULL : mb_stamp_of_bake(&a);
@@ -857,6 +886,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     else
         mb_progress_init(&progress, a.progress, log);
     char stamp_tmp[PATH_MAX] = "";
+    size_t out_dir_created = 0;
     mb_mesh low = {0}, high = {0}, cage = {0}, set_low = {0}, set_cage = {0};
     mb_bake_result res;
     memset(&res, 0, sizeof res);
@@ -897,7 +927,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     r = plan_files(&a, sets, set_count, &files, &err); /* files owns sets now */
     sets = NULL;
     if (r != MB_OK || (r = check_overwrite(&a, &files, &err)) != MB_OK ||
-        (r = prepare_out_dir(a.out.path, &err)) != MB_OK || (r = stage_begin(a.out.path, &files, &stage, &err)) != MB_OK)
+        (r = prepare_out_dir(a.out.path, &out_dir_created, &err)) != MB_OK || (r = stage_begin(a.out.path, &files, &stage, &err)) != MB_OK)
         goto done;
 
     const char *notes[3];
@@ -938,6 +968,10 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         if (r != MB_OK)
             goto done;
     }
+    /* The OpenImageIO module loaded while the meshes were read; without it no output can be
+     * written, so fail now, before the work. */
+    if (bake_args_writes_images(&a) && (r = mb_image_module_load(&err)) != MB_OK)
+        goto done;
     seconds_load += mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
     /* Every texture set traces one scene of the high poly, built once: the caller's (a scene of
@@ -1122,9 +1156,12 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
                (double)(sum.rays_ao + sum.rays_projection) * 1e-6, mb_seconds_now() - t_start, a.out.path);
 
 done:
+    mb_image_module_load_wait(); /* a bake that failed before its work leaves no load running */
     if (stamp_tmp[0])
         remove(stamp_tmp); /* a stamp staged for outputs that did not move in (gone once committed) */
     stage_end(a.out.path ? a.out.path : ".", &files, &stage, 0, r == MB_OK ? NULL : &err);
+    if (r != MB_OK && a.out.path)
+        remove_created_dirs(a.out.path, out_dir_created);
     mb_progress_finish(&progress);
     mb_high_scene_free(shared);
     mb_bake_result_free(&res);

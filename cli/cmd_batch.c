@@ -352,7 +352,7 @@ static void *run_job(void *arg)
         code = mb_cli_fail_to(log, "bake", r, &err);
     } else if (!run->force && mb_stamp_matches(a.out.path, stamp)) {
         code = JOB_CACHED;
-    } else if ((r = prepare_out_dir(a.out.path, &err)) != MB_OK ||
+    } else if ((r = prepare_out_dir(a.out.path, NULL, &err)) != MB_OK ||
                snprintf(log_path, sizeof log_path, "%s/bake.log", a.out.path) >= (int)sizeof log_path) {
         code = mb_cli_fail_to(log, "bake", r != MB_OK ? r : MB_ERR_OUTPUT, &err);
     } else {

@@ -146,8 +146,42 @@ static mb_result unavailable(mb_image *out)
     return MB_ERR_FAILED;
 }
 
+/* The background load of mb_image_module_load_start, joined by the next
+ * mb_image_module_load_wait or mb_image_module_load. */
+static pthread_mutex_t start_lock = PTHREAD_MUTEX_INITIALIZER;
+static pthread_t start_thread;
+static int start_running, start_used;
+
+static void *load_in_background(void *unused)
+{
+    (void)unused;
+    pthread_once(&load_once, load_module);
+    return NULL;
+}
+
+void mb_image_module_load_start(void)
+{
+    pthread_mutex_lock(&start_lock);
+    if (!start_used) {
+        start_used = 1;
+        start_running = pthread_create(&start_thread, NULL, load_in_background, NULL) == 0;
+    }
+    pthread_mutex_unlock(&start_lock);
+}
+
+void mb_image_module_load_wait(void)
+{
+    pthread_mutex_lock(&start_lock);
+    if (start_running) {
+        pthread_join(start_thread, NULL);
+        start_running = 0;
+    }
+    pthread_mutex_unlock(&start_lock);
+}
+
 mb_result mb_image_module_load(mb_error *err)
 {
+    mb_image_module_load_wait();
     return module(err) ? MB_OK : MB_ERR_FAILED;
 }
 

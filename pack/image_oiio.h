@@ -39,6 +39,16 @@ mb_result mb_image_check_format(const char *path, mb_pixel_format format, mb_err
  * with the message above. Thread-safe; the module is loaded once per process. */
 mb_result mb_image_module_load(mb_error *err);
 
+/* Starts loading the module on a thread of its own and returns at once, so the load overlaps
+ * work that needs no image (reading the meshes). mb_image_module_load waits for it and reports
+ * its result. Once per process: later calls start nothing (and when the thread cannot be made,
+ * the first image call loads the module). */
+void mb_image_module_load_start(void);
+
+/* Waits for a load mb_image_module_load_start began, if one runs; loads nothing itself. Call
+ * it before the process exits, so no load is left running. */
+void mb_image_module_load_wait(void);
+
 /* Reads only the header: size and channel count. MB_ERR_INPUT naming path on failure. */
 /* bits (may be NULL): bits per channel of an integer format as stored, 0 for half/float. */
 mb_result mb_image_info(const char *path, int *width, int *height, int *channels, int *bits,

@@ -111,6 +111,15 @@ grep -q "nonexistent.ply" "$T/err" || fail "missing high not named: $(cat "$T/er
 [ "$(wc -l < "$T/err")" -eq 1 ] || fail "error is not one line: $(cat "$T/err")"
 expect 3 "$MASKBAKE" "${B[@]}" --out "$T/f" --cage "$HIGH"
 grep -q "high.ply" "$T/err" || fail "bad cage not named: $(cat "$T/err")"
+# A bake that fails after creating its output folders (here on a broken high poly, read after
+# they are made) removes the ones it made, and only those.
+printf 'v 0 0 0\nv 1 0 0\nf 1 2 3\n' >"$T/broken.obj"
+expect 3 "$MASKBAKE" "${B[@]/$HIGH/$T/broken.obj}" --out "$T/made/for/it"
+grep -q "broken.obj" "$T/err" || fail "broken high not named: $(cat "$T/err")"
+[ ! -e "$T/made" ] || fail "a failed bake left the folders it made: $(find "$T/made")"
+mkdir -p "$T/theirs"
+expect 3 "$MASKBAKE" "${B[@]/$HIGH/$T/broken.obj}" --out "$T/theirs/new"
+[ -d "$T/theirs" ] && [ ! -e "$T/theirs/new" ] || fail "a failed bake removed a folder it did not make"
 
 # Unwritable output: exit 4 (a parent that is a regular file; a directory under /proc). Missing
 # parents are created (tests/cli_numerics.sh).
