@@ -47,7 +47,7 @@ int main(int argc, char **argv)
            "peak RSS MB");
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
         snprintf(path, sizeof path, "%s/bench_pack-%ld.%s", dir, (long)getpid(), cases[k].ext);
-        mb_image_write_options wo = {cases[k].format, cases[k].no_dither, 1, 0};
+        mb_image_write_options wo = {cases[k].format, cases[k].no_dither, 1, 0, 0};
         double t0 = mb_seconds_now();
         mb_result r = mb_image_write_rows(path, size, size, 4, gradient_rows, &size, &wo, &err);
         double t1 = mb_seconds_now();

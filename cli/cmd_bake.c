@@ -451,7 +451,7 @@ static mb_result write_exr(const char *path, const float *plane, const uint8_t *
                            mb_error *err)
 {
     plane_rows rows = {plane, bytes, width};
-    mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0, 0};
+    mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0, 0, 0};
     return mb_image_write_rows(path, width, height, 1, plane_row, &rows, &wo, err);
 }
 

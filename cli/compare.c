@@ -113,7 +113,7 @@ static mb_result write_diff(mb_compare_pair *pr, const mb_image *absdiff, const 
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: %d panels of %d texels are too wide", path,
                             absdiff->channels, absdiff->width);
     diff_panels panels = {absdiff, (float)pr->diff_gain};
-    mb_image_write_options wo = {MB_FORMAT_DEFAULT, 1, 0, 0};
+    mb_image_write_options wo = {MB_FORMAT_DEFAULT, 1, 0, 0, 0};
     r = mb_image_write_rows(path, absdiff->width * absdiff->channels, absdiff->height, 1,
                             diff_panel_row, &panels, &wo, err);
     if (r == MB_OK)

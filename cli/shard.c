@@ -210,7 +210,7 @@ mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_b
     rows.channels = c;
     char path[PATH_MAX + 32];
     part_name(a, st, "exr", path, sizeof path);
-    mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0, 0};
+    mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0, 0, 0};
     mb_result r = mb_image_write_named_rows(path, res->width, res->height, c, names, part_row, &rows, &wo, err);
     if (r != MB_OK)
         return r;

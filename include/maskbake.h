@@ -209,6 +209,9 @@ typedef struct mb_image_write_options {
     uint32_t dither_seed;   /* dither pattern is a pure function of (x, y, channel, seed) */
     int png_compression;    /* zlib level of PNG files, 1 (fastest) to 9 (smallest); 0 -> 6. The
                                pixels are the same at every level */
+    int png_unfiltered;     /* nonzero: PNG rows stored unfiltered instead of libpng's choice per
+                               row; same pixels. Noisy or constant data (AO, masks) then encodes
+                               faster and smaller, smooth data (normal maps) larger */
 } mb_image_write_options;
 
 /* Fills row y (width * channels floats) of the image being written. */

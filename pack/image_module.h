@@ -19,7 +19,7 @@
 extern "C" {
 #endif
 
-#define MB_OIIO_MODULE_ABI 2u
+#define MB_OIIO_MODULE_ABI 3u
 #define MB_OIIO_MODULE_ENTRY "mb_oiio_module_table"
 #define MB_OIIO_MODULE_FILE "libmaskbake-oiio.so"
 /* Names the file to load instead of searching for it (pack/image_module.c says where). */

@@ -216,9 +216,12 @@ mb_result write_rows(const char *path, int width, int height, int channels, cons
         }
         if (!std::strcmp(ff.plugin, "openexr") || !std::strcmp(ff.plugin, "tiff"))
             spec.attribute("compression", "zip");
-        if (!std::strcmp(ff.plugin, "png")) // zlib's level: time against size, same pixels
+        if (!std::strcmp(ff.plugin, "png")) { // zlib's level: time against size, same pixels
             spec.attribute("png:compressionLevel",
                            opts->png_compression >= 1 && opts->png_compression <= 9 ? opts->png_compression : 6);
+            if (opts->png_unfiltered)
+                spec.attribute("png:filter", 0x08); // libpng's PNG_FILTER_NONE
+        }
         if (!out->set_ioproxy(&proxy) || !out->open(tmp, spec)) {
             failure = "cannot create: " + one_line(out->geterror());
         } else {
@@ -764,7 +767,7 @@ mb_result mb_canvas_write(const char *path, const mb_image *canvas, mb_error *er
 {
     if (!valid_canvas(canvas))
         return mb_error_set(err, MB_ERR_USAGE, "%s: no sheet to write", path ? path : "preview");
-    const mb_image_write_options wo = {MB_FORMAT_DEFAULT, 1, 0, 0};
+    const mb_image_write_options wo = {MB_FORMAT_DEFAULT, 1, 0, 0, 0};
     return write_rows(path, canvas->width, canvas->height, 3, nullptr, canvas_row, (void *)canvas, &wo,
                       kPreviewSheetDescription, err);
 }

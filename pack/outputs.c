@@ -204,7 +204,8 @@ static void slots_row(void *user, int y, float *row)
 }
 
 /* Composes the slots at the bake's size, resamples to the output's, and writes. */
-static mb_result write_resized(const mb_output *o, const mb_slot_image *slots, mb_error *err)
+static mb_result write_resized(const mb_output *o, const mb_slot_image *slots, const mb_image_write_options *opts,
+                               mb_error *err)
 {
     const size_t w = (size_t)slots->width, n = (size_t)slots->count;
     mb_image full = {slots->width, slots->height, slots->count, malloc(w * (size_t)slots->height * n * sizeof(float))};
@@ -223,9 +224,27 @@ static mb_result write_resized(const mb_output *o, const mb_slot_image *slots, m
         float v = small.pixels[i];
         small.pixels[i] = v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f; /* the filter rings past [0, 1] */
     }
-    r = mb_image_write(o->path, &small, &o->write, err);
+    r = mb_image_write(o->path, &small, opts, err);
     mb_image_free(&small);
     return r;
+}
+
+/* o's write options, with 8-bit PNG rows unfiltered unless a slot carries a normal component:
+ * baked AO and masks are noisy or constant, where libpng's per-row filter choice costs time and
+ * size (Suzanne at 2048², level 6: the mask map 46% faster to encode and 43% smaller, the ORM
+ * map 17% and 25%), while a normal map's smooth rows predict well (unfiltered: 32% larger). */
+static mb_image_write_options write_options(const mb_output *o)
+{
+    mb_image_write_options w = o->write;
+    int smooth = 0;
+    for (int c = 0; c < o->layout.channel_count; ++c) {
+        const mb_custom_slot *slot = &o->layout.slots[c];
+        const mb_channel ch = slot->channel.source;
+        smooth |= !slot->is_constant && !o->overrides[c].node_count &&
+                  (ch == MB_CH_NORMAL_X || ch == MB_CH_NORMAL_Y || ch == MB_CH_NORMAL_Z);
+    }
+    w.png_unfiltered = !smooth && (w.format == MB_FORMAT_DEFAULT || w.format == MB_FORMAT_U8);
+    return w;
 }
 
 mb_result mb_outputs_write(const mb_output *outputs, int count, const mb_channel_sources *s,
@@ -258,9 +277,10 @@ mb_result mb_outputs_write(const mb_output *outputs, int count, const mb_channel
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1) if (threads > 1)
         for (int i = 0; i < count; ++i) {
             const mb_output *o = &outputs[i];
+            const mb_image_write_options w = write_options(o);
             results[i] = o->width && (o->width != in->width || o->height != in->height)
-                             ? write_resized(o, &slots[i], &errs[i])
-                             : mb_slots_write(o->path, &slots[i], &o->write, &errs[i]);
+                             ? write_resized(o, &slots[i], &w, &errs[i])
+                             : mb_slots_write(o->path, &slots[i], &w, &errs[i]);
         }
         for (int i = 0; i < count && r == MB_OK; ++i) /* the first failure in output order */
             if ((r = results[i]) != MB_OK && err)

@@ -229,7 +229,7 @@ static mb_result view_size_copy(const char *path, const char *name, const char *
     if (r == MB_OK) {
         for (size_t i = 0, n = (size_t)fw * (size_t)fh * (size_t)small.channels; i < n; ++i)
             small.pixels[i] = small.pixels[i] < 0.0f ? 0.0f : small.pixels[i] > 1.0f ? 1.0f : small.pixels[i];
-        const mb_image_write_options wo = {MB_FORMAT_U8, 1, 0, 0};
+        const mb_image_write_options wo = {MB_FORMAT_U8, 1, 0, 0, 0};
         if ((r = mb_image_write(scratch, &small, &wo, err)) == MB_OK)
             r = read_whole(scratch, data, size, err);
         remove(scratch);

@@ -158,4 +158,33 @@ done
 expect 2 "$MASKBAKE" "${B[@]}" --out "$T/pc0" --png-compression 0
 grep -q "png-compression" "$T/err" || fail "bad --png-compression not named: $(cat "$T/err")"
 
+# The row filters: the data maps (mask, ORM) are stored unfiltered, every row's filter byte 0;
+# the normal map keeps libpng's choice per row, which filters its smooth rows. Decoded here
+# with zlib alone, so the check does not depend on the reader maskbake writes with.
+python3 - "$T/pc6" <<'PY' || fail "PNG row filters"
+import struct, sys, zlib
+def filters(path):
+    data = open(path, "rb").read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", path
+    pos, idat, hdr = 8, b"", None
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            hdr = struct.unpack(">IIBBBBB", body)
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    w, h, depth, color = hdr[:4]
+    channels = {0: 1, 2: 3, 4: 2, 6: 4}[color]
+    raw = zlib.decompress(idat)
+    stride = 1 + w * channels * depth // 8
+    assert len(raw) == stride * h, path
+    return {raw[y * stride] for y in range(h)}
+d = sys.argv[1]
+for name in ("mask", "orm"):
+    assert filters("%s/%s.png" % (d, name)) == {0}, (name, filters("%s/%s.png" % (d, name)))
+assert filters(d + "/normal.png") - {0}, "normal.png: every row unfiltered"
+PY
+
 echo "cli_bake: ok"

@@ -78,7 +78,7 @@ static void concurrent_first_calls(void **state)
     const mb_image im = {3, 2, 4, px};
     const char *path = mb_test_path("probe.exr");
     mb_error err = {{0}};
-    const mb_image_write_options wo = {MB_FORMAT_FLOAT, 0, 0, 0};
+    const mb_image_write_options wo = {MB_FORMAT_FLOAT, 0, 0, 0, 0};
     mb_test_check(mb_image_write(path, &im, &wo, &err), &err);
     mb_image back;
     mb_test_check(mb_image_read(path, &back, &err), &err);

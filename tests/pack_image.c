@@ -74,7 +74,7 @@ static void test_round_trip_every_format(void **state)
             char name[64];
             snprintf(name, sizeof name, "rt_%zu_%d.%s", f, C, fc->ext);
             const char *path = mb_test_path(name);
-            mb_image_write_options wo = {fc->format, 1, 0, 0};
+            mb_image_write_options wo = {fc->format, 1, 0, 0, 0};
             mb_error err = {{0}};
             mb_result r = mb_image_write(path, &im, &wo, &err);
             if (r != MB_OK)
@@ -115,7 +115,7 @@ static void test_integer_formats_clamp(void **state)
     (void)state;
     float px[4] = {-0.5f, 1.5f, NAN, 0.25f};
     mb_image im = {4, 1, 1, px};
-    mb_image_write_options wo = {MB_FORMAT_U16, 1, 0, 0};
+    mb_image_write_options wo = {MB_FORMAT_U16, 1, 0, 0, 0};
     mb_error err = {{0}};
     const char *path = mb_test_path("clamp.png");
     assert_int_equal(mb_image_write(path, &im, &wo, &err), MB_OK);
@@ -160,7 +160,7 @@ static void test_alpha_does_not_touch_rgb(void **state)
         mb_image im = {W, H, 4, px};
         char name[32];
         snprintf(name, sizeof name, "alpha_%zu.%s", k, cases[k].ext);
-        mb_image_write_options wo = {cases[k].format, 1, 0, 0};
+        mb_image_write_options wo = {cases[k].format, 1, 0, 0, 0};
         mb_error err = {{0}};
         assert_int_equal(mb_image_write(mb_test_path(name), &im, &wo, &err), MB_OK);
         mb_image back = {0};
@@ -235,7 +235,7 @@ static void test_png_has_no_colour_chunks(void **state)
                  {4, MB_FORMAT_U16, 6, 16}, {4, MB_FORMAT_DEFAULT, 6, 8}};
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
         mb_image im = {8, 8, cases[k].channels, px};
-        mb_image_write_options wo = {cases[k].format, 0, 3, 0};
+        mb_image_write_options wo = {cases[k].format, 0, 3, 0, 0};
         char name[32];
         snprintf(name, sizeof name, "chunks_%zu.png", k);
         assert_int_equal(mb_image_write(mb_test_path(name), &im, &wo, &err), MB_OK);
@@ -261,7 +261,7 @@ static void test_png_compression_keeps_pixels(void **state)
     mb_image first = {0};
     for (size_t k = 0; k < 4; ++k) {
         mb_image im = {W, W, 4, px};
-        mb_image_write_options wo = {MB_FORMAT_U8, 1, 0, levels[k]};
+        mb_image_write_options wo = {MB_FORMAT_U8, 1, 0, levels[k], 0};
         char name[32];
         snprintf(name, sizeof name, "level_%zu.png", k);
         assert_int_equal(mb_image_write(mb_test_path(name), &im, &wo, &err), MB_OK);
@@ -302,7 +302,7 @@ static void test_dither_deterministic_and_unbiased(void **state)
         snprintf(c, sizeof c, "dither_c.%s", exts[e]);
         snprintf(plain, sizeof plain, "plain.%s", exts[e]);
         mb_error err = {{0}};
-        mb_image_write_options wo = {MB_FORMAT_U8, 0, 7, 0};
+        mb_image_write_options wo = {MB_FORMAT_U8, 0, 7, 0, 0};
         assert_int_equal(mb_image_write_rows(mb_test_path(a), 64, 64, 4, fill_constant, (void *)&value, &wo, &err), MB_OK);
         assert_int_equal(mb_image_write_rows(mb_test_path(b), 64, 64, 4, fill_constant, (void *)&value, &wo, &err), MB_OK);
         wo.dither_seed = 8;
@@ -351,7 +351,7 @@ static void test_dither_keeps_exact_ends(void **state)
     const float values[2] = {0.0f, 1.0f};
     for (int k = 0; k < 2; ++k) {
         mb_error err = {{0}};
-        mb_image_write_options wo = {MB_FORMAT_U8, 0, 11, 0};
+        mb_image_write_options wo = {MB_FORMAT_U8, 0, 11, 0, 0};
         assert_int_equal(mb_image_write_rows(mb_test_path("ends.png"), 64, 64, 4, fill_constant,
                                              (void *)&values[k], &wo, &err), MB_OK);
         mb_image back = {0};
@@ -383,7 +383,7 @@ static void test_rows_streamed_in_order(void **state)
     (void)state;
     row_log log = {50, 3, 0, 0, 0};
     mb_error err = {{0}};
-    mb_image_write_options wo = {MB_FORMAT_FLOAT, 0, 0, 0};
+    mb_image_write_options wo = {MB_FORMAT_FLOAT, 0, 0, 0, 0};
     assert_int_equal(mb_image_write_rows(mb_test_path("rows.exr"), 50, 100, 3, logged_rows, &log, &wo, &err), MB_OK);
     assert_int_equal(log.calls, 100);
     assert_int_equal(log.out_of_order, 0);
@@ -425,7 +425,7 @@ static void test_bad_output_paths(void **state)
                {"x.png", MB_FORMAT_HALF}, {"x.exr", MB_FORMAT_U8}, {"x.jpg", MB_FORMAT_U8},
                {"noext", MB_FORMAT_DEFAULT}};
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; ++k) {
-        mb_image_write_options wo = {bad[k].format, 0, 0, 0};
+        mb_image_write_options wo = {bad[k].format, 0, 0, 0, 0};
         memset(&err, 0, sizeof err);
         assert_int_equal(mb_image_write(mb_test_path(bad[k].name), &im, &wo, &err), MB_ERR_USAGE);
         assert_non_null(strstr(err.message, bad[k].name));
@@ -445,13 +445,13 @@ static void test_failed_write_keeps_existing_file(void **state)
         float small[4] = {0.25f, 0.5f, 0.75f, 1.0f};
         mb_image im = {2, 2, 1, small};
         mb_error err = {{0}};
-        mb_image_write_options wo = {MB_FORMAT_DEFAULT, 1, 0, 0};
+        mb_image_write_options wo = {MB_FORMAT_DEFAULT, 1, 0, 0, 0};
         assert_int_equal(mb_image_write(path, &im, &wo, &err), MB_OK);
         size_t n0;
         unsigned char *before = mb_test_read_file(path, &n0);
 
         /* Too-deep request: refused before anything is written. */
-        mb_image_write_options bad = {MB_FORMAT_U8, 0, 0, 0};
+        mb_image_write_options bad = {MB_FORMAT_U8, 0, 0, 0, 0};
         if (k == 0)
             assert_int_equal(mb_image_write(path, &im, &bad, &err), MB_ERR_USAGE);
 
@@ -469,7 +469,7 @@ static void test_failed_write_keeps_existing_file(void **state)
         struct rlimit lim = {16384, old.rlim_max};
         assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
         memset(&err, 0, sizeof err);
-        mb_image_write_options fo = {k == 0 ? MB_FORMAT_FLOAT : MB_FORMAT_U16, 1, 0, 0};
+        mb_image_write_options fo = {k == 0 ? MB_FORMAT_FLOAT : MB_FORMAT_U16, 1, 0, 0, 0};
         mb_result r = mb_image_write(path, &big, &fo, &err);
         assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);
         signal(SIGXFSZ, old_handler);
@@ -517,7 +517,7 @@ static void test_info_and_channel_range(void **state)
         px[i] = (float)i / 255.0f;
     mb_image im = {3, 2, 4, px};
     mb_error err = {{0}};
-    mb_image_write_options wo = {MB_FORMAT_U8, 1, 0, 0};
+    mb_image_write_options wo = {MB_FORMAT_U8, 1, 0, 0, 0};
     assert_int_equal(mb_image_write(mb_test_path("info.png"), &im, &wo, &err), MB_OK);
     int w = 0, h = 0, c = 0;
     assert_int_equal(mb_image_info(mb_test_path("info.png"), &w, &h, &c, NULL, &err), MB_OK);

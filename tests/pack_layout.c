@@ -215,7 +215,7 @@ static void test_custom_layout_compose_and_write(void **state)
     const char *dir = mb_test_scratch_dir("pack_layout");
     assert_non_null(dir);
     const char *path = mb_test_path("custom.png");
-    mb_image_write_options wo = {MB_FORMAT_U16, 0, 0, 0};
+    mb_image_write_options wo = {MB_FORMAT_U16, 0, 0, 0, 0};
     assert_int_equal(mb_custom_layout_write(path, &l, &set, &wo, &err), MB_OK);
     mb_image back = {0};
     assert_int_equal(mb_image_read(path, &back, &err), MB_OK);

@@ -30,7 +30,7 @@ static void make_image(const char *name, int w, int h, int channels, float (*f)(
     for (int i = 0; i < w * h; ++i)
         for (int c = 0; c < channels; ++c)
             im.pixels[i * channels + c] = f(i, c);
-    mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0, 0};
+    mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0, 0, 0};
     mb_error err = {{0}};
     assert_int_equal(mb_image_write(mb_test_path(name), &im, &wo, &err), MB_OK);
     free(im.pixels);

@@ -211,7 +211,7 @@ static void test_draw_channels(void **state)
             p[3] = 0.25f;
         }
     const char *mask_path = mb_test_path("mask.png"), *out = mb_test_path("preview.png");
-    const mb_image_write_options wo = {MB_FORMAT_U8, 1, 0, 0};
+    const mb_image_write_options wo = {MB_FORMAT_U8, 1, 0, 0, 0};
     mb_error err = {{0}};
     assert_int_equal(mb_image_write(mask_path, &mask, &wo, &err), MB_OK);
     mb_preview_options po = {0};
@@ -260,7 +260,7 @@ static void test_draw_miss(void **state)
         for (int x = n / 4; x < n; ++x)
             cov.pixels[y * n + x] = 1.0f;
     miss.pixels[100 * n + 201] = 1.0f;
-    const mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0, 0};
+    const mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0, 0, 0};
     mb_error err = {{0}};
     const char *paths[] = {mb_test_path("coverage.exr"), mb_test_path("miss.exr")};
     assert_int_equal(mb_image_write(paths[0], &cov, &wo, &err), MB_OK);
