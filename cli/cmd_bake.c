@@ -807,8 +807,9 @@ static int bake_run(int argc, char **argv, const shard_parts *parts)
     a.argc = argc;
     a.argv = argv;
     /* The OpenImageIO module loads (0.4 s) while the inputs are hashed for the stamp and
-     * scanned for the files they name; the bake waits for it after reading the meshes. */
-    if (bake_args_writes_images(&a))
+     * scanned for the files they name; the bake waits for it after reading the meshes. A bake
+     * that may be skipped starts it only once it is not. */
+    if (bake_args_writes_images(&a) && !a.skip_unchanged)
         mb_image_module_load_start();
     /* A whole bake's outputs get a stamp (cli/stamp.h) as a batch job's do, so a later batch
      * or --skip-unchanged skips it while nothing changed. */
@@ -822,6 +823,7 @@ static int bake_run(int argc, char **argv, const shard_parts *parts)
     } else {
         code = mb_bake_job_run(&a, t_start, NULL, NULL, parts);
     }
+    mb_image_module_load_wait();
     json_decref(stamp);
     bake_args_free(&a);
     return code;

@@ -41,6 +41,14 @@ done
 [ "$(mapped libOpenImageIO "$MASKBAKE" "${BAKE[@]}" --out "$T/mapped")" = yes ] ||
     fail "a bake does not map libOpenImageIO: the LD_DEBUG check proves nothing"
 [ -f "$T/mapped/mask.png" ] || fail "the bake wrote no mask.png"
+# A bake that --skip-unchanged finds up to date writes nothing, so it does not load the module;
+# one that is not up to date does.
+cp "$T/mapped/report.json" "$T/report-before.json"
+[ "$(mapped libmaskbake-oiio "$MASKBAKE" "${BAKE[@]}" --out "$T/mapped" --skip-unchanged)" = no ] ||
+    fail "an up-to-date bake loads the module"
+cmp -s "$T/mapped/report.json" "$T/report-before.json" || fail "the up-to-date rerun baked again"
+[ "$(mapped libmaskbake-oiio "$MASKBAKE" "${BAKE[@]}" --samples 8 --out "$T/mapped" --skip-unchanged)" = yes ] ||
+    fail "a changed bake with --skip-unchanged does not load the module"
 
 # --- a module that is missing, not a library, or from another build
 echo "not a library" > "$T/broken.so"
