@@ -120,6 +120,23 @@ mkdir "$T/obj2"
 { echo "mtllib report.json"; cat "$LOW"; } > "$T/obj2/duck.obj"
 printf 'newmtl m\nKd 1 1 1\n' > "$T/obj2/report.json"
 refused 2 "$T/obj2" "report.json" "$MASKBAKE" bake --low "$T/obj2/duck.obj" --high "$HIGH" "${Q[@]}" --out "$T/obj2" --force
+# An mtllib deep in a big OBJ is found too: after 3 MiB, and straddling the scan's 1 MiB chunks
+# (the chunks without "mtllib" are skipped whole, so the line cut by a chunk edge must not be).
+for at in straddle deep; do
+    python3 - "$LOW" "$T/obj2/big-$at.obj" "$at" <<'PY'
+import sys
+low = open(sys.argv[1], "rb").read()
+line = b"mtllib report.json\n"
+target = (1 << 20) - 3 if sys.argv[3] == "straddle" else 3 << 20
+comment = b"# " + b"x" * 37 + b"\n"
+n = (target - len(low)) // len(comment) - 1
+rest = target - len(low) - n * len(comment)
+data = low + comment * n + b"#" * (rest - 1) + b"\n" + line
+assert data.index(line) == target, (data.index(line), target)
+open(sys.argv[2], "wb").write(data)
+PY
+    refused 2 "$T/obj2" "report.json" "$MASKBAKE" bake --low "$T/obj2/big-$at.obj" --high "$HIGH" "${Q[@]}" --out "$T/obj2" --force
+done
 
 # --- PLY: MeshLab names its texture in the header (`comment TextureFile orm.png`).
 mkdir "$T/ply"
