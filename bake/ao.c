@@ -27,8 +27,9 @@ void mb_ao_direction(const mb_surface_hit *hit, const float t[3], const float b[
             dir[c] -= 2.0f * dg * ng[c];
 }
 
-/* Rays per rtcOccluded1M call: 16 texels of 64 rays, the best stream in bench_ao. */
-enum { MB_AO_STREAM = 1024 };
+/* Rays per rtcOccluded1M call: 16 texels of 64 rays, the best stream in bench_ao; sampler
+ * points generated at a time. */
+enum { MB_AO_STREAM = 1024, MB_AO_POINTS = 64 };
 
 /* Traces rays[0..m) and counts each open one (no occluder) into open[its id]. */
 static void occlude_stream(const mb_scene *scene, struct RTCIntersectContext *ctx, struct RTCRay *rays, uint32_t m,
@@ -57,10 +58,15 @@ void mb_ao_trace_runs(const mb_ao_tracer *t, const mb_ao_run *runs, uint32_t cou
         open[r] = 0;
         mb_orthonormal_basis(run->hit->shading_normal, tangent, bitangent);
         mb_offset_ray_origin(run->hit->position, run->hit->geometric_normal, run->hit->extent, org);
-        for (uint32_t i = run->first; i < run->first + run->count; ++i) {
-            float uv[2], dir[3];
-            t->sampler->point(t->sampler, run->texel, i, run->total, uv);
-            mb_ao_direction(run->hit, tangent, bitangent, uv, dir);
+        float uv[MB_AO_POINTS][2];
+        for (uint32_t i = run->first, got = 0, used = 0; i < run->first + run->count; ++i, ++used) {
+            if (used == got) { /* the next points of the run, generated together */
+                got = run->first + run->count - i < MB_AO_POINTS ? run->first + run->count - i : MB_AO_POINTS;
+                mb_sampler_points(t->sampler, run->texel, i, got, run->total, uv);
+                used = 0;
+            }
+            float dir[3];
+            mb_ao_direction(run->hit, tangent, bitangent, uv[used], dir);
             struct RTCRay *ray = &rays[m++];
             ray->org_x = org[0], ray->org_y = org[1], ray->org_z = org[2];
             ray->dir_x = dir[0], ray->dir_y = dir[1], ray->dir_z = dir[2];

@@ -4,8 +4,6 @@
 
 #include <math.h>
 
-#define MB_PI_4 0.785398163397448309616f
-#define MB_PI_2 1.57079632679489661923f
 
 /* Dimensions of mb_hash4 keys, so no two uses of one (seed, texel, sample) share bits. */
 enum {
@@ -150,8 +148,7 @@ void mb_sobol_2d(uint32_t index, uint32_t out[2])
      * polynomial x + 1, m_1 = 1): v_1 = 2^31, v_k = v_(k-1) ^ (v_(k-1) >> 1). */
     uint32_t y = 0, v = 0x80000000u;
     for (uint32_t i = index; i; i >>= 1, v ^= v >> 1)
-        if (i & 1)
-            y ^= v;
+        y ^= v & (0u - (i & 1u)); /* no branch on the index's bits */
     out[0] = reverse_bits(index);
     out[1] = y;
 }
@@ -175,13 +172,9 @@ uint32_t mb_owen_scramble(uint32_t x, uint32_t seed)
     return reverse_bits(nested_permute_low_first(reverse_bits(x), seed));
 }
 
-static void sobol_point(const mb_sampler *s, uint64_t texel, uint32_t index, uint32_t count,
-                        float out[2])
+/* Point index of a texel whose scramble key is k (sobol_point's body). */
+static inline void sobol_keyed_point(uint64_t k, uint32_t index, float out[2])
 {
-    (void)count;
-    /* One 64-bit hash of (seed, texel) keys both coordinates' scrambles; the sample index does
-     * not enter it, so all of a texel's points share one scramble and stay a net. */
-    uint64_t k = mb_hash4(s->seed, texel, 0, DIM_SOBOL_SCRAMBLE);
     uint32_t p[2];
     mb_sobol_2d(index, p);
     /* Dimension 0 is reverse_bits(index): its scramble needs no reversal of the index first. */
@@ -189,6 +182,28 @@ static void sobol_point(const mb_sampler *s, uint64_t texel, uint32_t index, uin
     uint32_t y = mb_owen_scramble(p[1], (uint32_t)(k >> 32));
     out[0] = unit_float(x);
     out[1] = unit_float(y);
+}
+
+static void sobol_point(const mb_sampler *s, uint64_t texel, uint32_t index, uint32_t count,
+                        float out[2])
+{
+    (void)count;
+    /* One 64-bit hash of (seed, texel) keys both coordinates' scrambles; the sample index does
+     * not enter it, so all of a texel's points share one scramble and stay a net. */
+    sobol_keyed_point(mb_hash4(s->seed, texel, 0, DIM_SOBOL_SCRAMBLE), index, out);
+}
+
+void mb_sampler_points(const mb_sampler *s, uint64_t texel, uint32_t first, uint32_t n, uint32_t count,
+                       float (*out)[2])
+{
+    if (s->kind == MB_SAMPLER_SOBOL) { /* the texel's key hashed once, not once a point */
+        const uint64_t k = mb_hash4(s->seed, texel, 0, DIM_SOBOL_SCRAMBLE);
+        for (uint32_t i = 0; i < n; ++i)
+            sobol_keyed_point(k, first + i, out[i]);
+        return;
+    }
+    for (uint32_t i = 0; i < n; ++i)
+        s->point(s, texel, first + i, count, out[i]);
 }
 
 /* ---------------------------------------------------------------- kinds */
@@ -225,28 +240,6 @@ void mb_sampler_init(mb_sampler *s, mb_sampler_kind kind, uint64_t seed)
 }
 
 /* ---------------------------------------------------------------- hemisphere */
-
-void mb_cosine_hemisphere(const float p[2], float out[3])
-{
-    float a = 2.0f * p[0] - 1.0f, b = 2.0f * p[1] - 1.0f;
-    float x = 0, y = 0;
-    if (a != 0 || b != 0) {
-        float r, phi;
-        if (fabsf(a) > fabsf(b)) {
-            r = a;
-            phi = MB_PI_4 * (b / a);
-        } else {
-            r = b;
-            phi = MB_PI_2 - MB_PI_4 * (a / b);
-        }
-        x = r * cosf(phi);
-        y = r * sinf(phi);
-    }
-    float z2 = 1.0f - x * x - y * y;
-    out[0] = x;
-    out[1] = y;
-    out[2] = z2 > 0 ? sqrtf(z2) : 0.0f;
-}
 
 void mb_orthonormal_basis(const float n[3], float t[3], float b[3])
 {

@@ -46,6 +46,8 @@
 
 #include "maskbake.h"
 
+#include <math.h>
+
 typedef struct mb_sampler mb_sampler;
 
 /* The 2-D point in [0, 1)^2 of sample `index` of `count` samples of texel `texel`.
@@ -89,10 +91,43 @@ void mb_stratified_grid(uint32_t n, uint32_t *columns, uint32_t *rows);
 /* The cell (column + columns * row) sample `index` of `count` of texel `texel` sits in. */
 uint32_t mb_stratified_cell(uint64_t seed, uint64_t texel, uint32_t index, uint32_t count);
 
+/* Points [first, first + n) of `count` samples of texel `texel` into out[0..n): the same
+ * points as n calls of s->point, for less (sobol hashes the texel's key once). */
+void mb_sampler_points(const mb_sampler *s, uint64_t texel, uint32_t first, uint32_t n, uint32_t count,
+                       float (*out)[2]);
+
+/* sin and cos of t * pi/4 for t in [-1, 1]: Taylor series to t^9 and t^10 (truncation below
+ * 2e-9, so float rounding, about 1e-7, is all the error). A libm sincosf call was a fifth of the
+ * time of an AO ray's set-up, and a branch on the mapping's two halves is unpredictable. */
+static inline void mb_sincos_quarter_pi(float t, float *sine, float *cosine)
+{
+    const float x = t * 0.785398163397448309616f, x2 = x * x;
+    *sine = x * (1.0f + x2 * (-1.0f / 6 + x2 * (1.0f / 120 + x2 * (-1.0f / 5040 + x2 * (1.0f / 362880)))));
+    *cosine = 1.0f + x2 * (-0.5f + x2 * (1.0f / 24 + x2 * (-1.0f / 720 + x2 * (1.0f / 40320 +
+                                                                                  x2 * (-1.0f / 3628800)))));
+}
+
 /* Maps a point of [0, 1)^2 to a cosine-weighted direction on the +z hemisphere (Shirley-Chiu
  * concentric disk, then lifted: z = sqrt(1 - x^2 - y^2)), low distortion so stratification of
- * the square survives on the hemisphere. out is unit length with out[2] >= 0. */
-void mb_cosine_hemisphere(const float p[2], float out[3]);
+ * the square survives on the hemisphere. out is unit length with out[2] >= 0. Inline: it runs
+ * once an AO ray. */
+static inline void mb_cosine_hemisphere(const float p[2], float out[3])
+{
+    /* The larger of |a|, |b| is the radius r; the angle is pi/4 * (smaller / r) off the axis of
+     * r: (x, y) = r (cos, sin) when |a| > |b|, else r (sin, cos) (phi = pi/2 - pi/4 * a/b).
+     * Chosen with selects, not branches. */
+    const float a = 2.0f * p[0] - 1.0f, b = 2.0f * p[1] - 1.0f;
+    const int a_major = (a < 0 ? -a : a) > (b < 0 ? -b : b);
+    const float r = a_major ? a : b, minor = a_major ? b : a;
+    const float t = r != 0.0f ? minor / r : 0.0f;
+    float sine, cosine;
+    mb_sincos_quarter_pi(t, &sine, &cosine);
+    const float x = r * (a_major ? cosine : sine), y = r * (a_major ? sine : cosine);
+    const float z2 = 1.0f - x * x - y * y;
+    out[0] = x;
+    out[1] = y;
+    out[2] = z2 > 0 ? sqrtf(z2) : 0.0f;
+}
 
 /* An orthonormal basis (t, b) completing unit n (Duff et al. 2017, branchless, no singularity). */
 void mb_orthonormal_basis(const float n[3], float t[3], float b[3]);

@@ -155,11 +155,16 @@ const bench_path *bench_paths(int *count)
     return paths;
 }
 
-/* Ray i of n of hit h: the direction of the bake's AO pass. */
-static inline void ray_direction(const bench_hit *h, const mb_sampler *s, uint32_t i, uint32_t n, float dir[3])
+/* The n sampler points of hit h's texel into uv, generated together as the bake's AO pass does
+ * (mb_sampler_points), so every path pays what the bake pays for them. */
+static inline void texel_points(const bench_hit *h, const mb_sampler *s, uint32_t n, float (*uv)[2])
 {
-    float uv[2];
-    s->point(s, h->texel, i, n, uv);
+    mb_sampler_points(s, h->texel, 0, n, n, uv);
+}
+
+/* The direction of hit h's ray with sampler point uv: the bake's AO direction. */
+static inline void ray_direction(const bench_hit *h, const float uv[2], float dir[3])
+{
     mb_ao_direction(&h->hit, h->t, h->b, uv, dir);
 }
 
@@ -210,9 +215,10 @@ static inline void occluded_packet(unsigned N, const int *valid, RTCScene scene,
 /* The open rays of one texel through the packet or packet-stream path. */
 static uint64_t trace_texel_packets(const bench_path *p, RTCScene scene, struct RTCIntersectContext *ctx,
                                     const bench_hit *h, const mb_sampler *s, float tfar, uint32_t n,
-                                    struct RTCRay16 *packets)
+                                    struct RTCRay16 *packets, float (*uv)[2])
 {
     const unsigned N = (unsigned)p->width, M = (n + N - 1) / N;
+    texel_points(h, s, n, uv);
     RTC_ALIGN(64) int valid[16];
     uint64_t open = 0;
     for (unsigned m = 0; m < M; ++m) {
@@ -221,7 +227,7 @@ static uint64_t trace_texel_packets(const bench_path *p, RTCScene scene, struct 
             const uint32_t i = m * N + l;
             float dir[3] = {0, 0, 1};
             if (i < n)
-                ray_direction(h, s, i, n, dir);
+                ray_direction(h, uv[i], dir);
             fill_lane(ray, N, l, h->org, dir, tfar);
             valid[l] = i < n ? -1 : 0;
             if (i >= n) /* an inactive ray in a stream: tnear > tfar */
@@ -244,14 +250,15 @@ static uint64_t trace_texel_packets(const bench_path *p, RTCScene scene, struct 
 /* The open rays of texels [k0, k1) through rtcOccluded1M, in texel order or by octant. */
 static uint64_t trace_stream(const bench_path *p, RTCScene scene, struct RTCIntersectContext *ctx,
                              const bench_hit *hits, size_t k0, size_t k1, const mb_sampler *s, float tfar,
-                             uint32_t n, struct RTCRay *rays, uint32_t *order)
+                             uint32_t n, struct RTCRay *rays, uint32_t *order, float (*uv)[2])
 {
     const size_t count = (k1 - k0) * n;
     size_t at[9] = {0};
-    for (size_t k = k0; k < k1; ++k)
+    for (size_t k = k0; k < k1; ++k) {
+        texel_points(&hits[k], s, n, uv);
         for (uint32_t i = 0; i < n; ++i) {
             float dir[3];
-            ray_direction(&hits[k], s, i, n, dir);
+            ray_direction(&hits[k], uv[i], dir);
             size_t slot = (k - k0) * n + i;
             if (p->octant_sort) {
                 /* a ray's octant; counted here, placed below */
@@ -261,6 +268,7 @@ static uint64_t trace_stream(const bench_path *p, RTCScene scene, struct RTCInte
             }
             fill_ray(&rays[slot], hits[k].org, dir, tfar);
         }
+    }
     if (p->octant_sort) {
         /* stable counting sort of the rays by octant, through the spare half of the buffer */
         struct RTCRay *sorted = rays + count;
@@ -295,6 +303,11 @@ bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, co
         struct RTCRay *stream = NULL;
         uint32_t *order = NULL;
         struct RTCRay16 *packets = NULL;
+        float(*uv)[2] = malloc((size_t)n * sizeof *uv);
+        if (!uv) {
+#pragma omp atomic write
+            failed = 1;
+        }
         if (path->kind == BENCH_PATH_STREAM1M) {
             stream = aligned_alloc(64, ((2 * batch * n * sizeof *stream + 63) / 64) * 64);
             order = malloc(batch * n * sizeof *order);
@@ -314,9 +327,10 @@ bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, co
             const bench_hit *h = &hits->items[k0];
             if (path->kind == BENCH_PATH_SINGLE) {
                 uint32_t texel_open = 0;
+                texel_points(h, sampler, n, uv);
                 for (uint32_t i = 0; i < n; ++i) {
                     float dir[3];
-                    ray_direction(h, sampler, i, n, dir);
+                    ray_direction(h, uv[i], dir);
                     struct RTCRay ray;
                     fill_ray(&ray, h->org, dir, tfar);
                     rtcOccluded1(scene->scene, &ctx, &ray);
@@ -326,15 +340,16 @@ bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, co
                 if (hit_open)
                     hit_open[k0] = texel_open;
             } else if (path->kind == BENCH_PATH_STREAM1M) {
-                open += trace_stream(path, scene->scene, &ctx, hits->items, k0, k1, sampler, tfar, n, stream, order);
+                open += trace_stream(path, scene->scene, &ctx, hits->items, k0, k1, sampler, tfar, n, stream, order, uv);
             } else {
-                open += trace_texel_packets(path, scene->scene, &ctx, h, sampler, tfar, n, packets);
+                open += trace_texel_packets(path, scene->scene, &ctx, h, sampler, tfar, n, packets, uv);
             }
             rays += (uint64_t)(k1 - k0) * n;
         }
         free(stream);
         free(order);
         free(packets);
+        free(uv);
     }
     bench_trace_result r = {mb_seconds_now() - t0, bench_cpu_seconds() - c0, failed ? 0 : rays, open};
     return r;

@@ -81,6 +81,44 @@ static void test_cosine_hemisphere_moments(void **state)
     float centre[2] = {0.5f, 0.5f}, d[3];
     mb_cosine_hemisphere(centre, d);
     assert_true(d[0] == 0 && d[1] == 0 && d[2] == 1);
+    /* The polynomial sine and cosine agree with the concentric map in double precision (libm),
+     * over the whole square, to float rounding. */
+    double worst = 0;
+    for (int i = 0; i <= 512; ++i)
+        for (int j = 0; j <= 512; ++j) {
+            float q[2] = {i / 512.0f * 0.99999994f, j / 512.0f * 0.99999994f}, e[3];
+            mb_cosine_hemisphere(q, e);
+            double a = 2.0 * q[0] - 1, b = 2.0 * q[1] - 1, r = 0, phi = 0;
+            if (fabs(a) > fabs(b))
+                r = a, phi = 0.78539816339744830962 * (b / a);
+            else if (b != 0)
+                r = b, phi = 1.57079632679489661923 - 0.78539816339744830962 * (a / b);
+            const double x = r * cos(phi), y = r * sin(phi);
+            worst = fmax(worst, fmax(fabs(e[0] - x), fabs(e[1] - y)));
+        }
+    assert_true(worst < 4e-7);
+}
+
+/* mb_sampler_points gives every kind's points bit for bit as point() does, from any first
+ * index (the AO trace takes a run's points in batches of 64). */
+static void test_points_batch_equals_point(void **state)
+{
+    (void)state;
+    const mb_sampler_kind kinds[] = {MB_SAMPLER_RANDOM, MB_SAMPLER_STRATIFIED, MB_SAMPLER_SOBOL};
+    for (size_t k = 0; k < sizeof kinds / sizeof kinds[0]; ++k) {
+        mb_sampler s;
+        mb_sampler_init(&s, kinds[k], 77);
+        for (uint64_t texel = 0; texel < 40; texel += 13)
+            for (uint32_t first = 0; first < 300; first += 97) {
+                float batch[100][2];
+                mb_sampler_points(&s, texel, first, 100, 512, batch);
+                for (uint32_t i = 0; i < 100; ++i) {
+                    float one[2];
+                    s.point(&s, texel, first + i, 512, one);
+                    assert_true(memcmp(one, batch[i], sizeof one) == 0);
+                }
+            }
+    }
 }
 
 static void test_orthonormal_basis(void **state)
@@ -145,6 +183,7 @@ int main(void)
         cmocka_unit_test(test_hash_keys),
         cmocka_unit_test(test_uniform_and_points),
         cmocka_unit_test(test_cosine_hemisphere_moments),
+        cmocka_unit_test(test_points_batch_equals_point),
         cmocka_unit_test(test_orthonormal_basis),
         cmocka_unit_test(test_offset_scales),
         cmocka_unit_test(test_direction_reflected_above_geometry),
