@@ -103,6 +103,9 @@ set_target_properties(libmaskbake PROPERTIES OUTPUT_NAME maskbake POSITION_INDEP
 target_include_directories(libmaskbake PUBLIC ${CMAKE_SOURCE_DIR}/include
   PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(libmaskbake PRIVATE _USE_MATH_DEFINES)
+# The AO pass makes its directions four at a time with SSE and promises mb_ao_direction's
+# bits: no multiply-add contraction in either (a -march with FMA would fuse them differently).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/bake/ao.c PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(libmaskbake
   PUBLIC m OpenMP::OpenMP_C
   PRIVATE embree OpenMeshCore OpenMeshTools TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json

@@ -2,6 +2,7 @@
 #include "bake/ao.h"
 
 #include <math.h>
+#include <xmmintrin.h>
 
 /* 2^-15: see mb_offset_ray_origin in ao.h. */
 #define MB_OFFSET_RELATIVE (1.0 / 32768.0)
@@ -25,6 +26,62 @@ void mb_ao_direction(const mb_surface_hit *hit, const float t[3], const float b[
     if (dg < 0)
         for (int c = 0; c < 3; ++c)
             dir[c] -= 2.0f * dg * ng[c];
+}
+
+/* Four lanes of mb_cosine_hemisphere then mb_ao_direction: every step as the scalar code does it
+ * (no FMA on this target's baseline, so the roundings are the same), selects for its branches. */
+static inline __m128 select_ps(__m128 mask, __m128 yes, __m128 no)
+{
+    return _mm_or_ps(_mm_and_ps(mask, yes), _mm_andnot_ps(mask, no));
+}
+
+static void ao_directions4(const mb_surface_hit *hit, const float t[3], const float b[3], const float (*uv)[2],
+                           float (*dir)[3])
+{
+    const __m128 lo = _mm_loadu_ps(uv[0]), hi = _mm_loadu_ps(uv[2]); /* u0 v0 u1 v1, u2 v2 u3 v3 */
+    const __m128 pu = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0)), pv = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
+    const __m128 one = _mm_set1_ps(1.0f), two = _mm_set1_ps(2.0f), zero = _mm_setzero_ps();
+    const __m128 sign = _mm_set1_ps(-0.0f);
+    const __m128 a = _mm_sub_ps(_mm_mul_ps(two, pu), one), bb = _mm_sub_ps(_mm_mul_ps(two, pv), one);
+    const __m128 a_major = _mm_cmpgt_ps(_mm_andnot_ps(sign, a), _mm_andnot_ps(sign, bb));
+    const __m128 r = select_ps(a_major, a, bb), minor = select_ps(a_major, bb, a);
+    const __m128 tt = select_ps(_mm_cmpneq_ps(r, zero), _mm_div_ps(minor, r), zero);
+    const __m128 x = _mm_mul_ps(tt, _mm_set1_ps(0.785398163397448309616f)), x2 = _mm_mul_ps(x, x);
+    __m128 sine = _mm_add_ps(_mm_set1_ps(-1.0f / 5040), _mm_mul_ps(x2, _mm_set1_ps(1.0f / 362880)));
+    sine = _mm_add_ps(_mm_set1_ps(1.0f / 120), _mm_mul_ps(x2, sine));
+    sine = _mm_add_ps(_mm_set1_ps(-1.0f / 6), _mm_mul_ps(x2, sine));
+    sine = _mm_mul_ps(x, _mm_add_ps(one, _mm_mul_ps(x2, sine)));
+    __m128 cosine = _mm_add_ps(_mm_set1_ps(1.0f / 40320), _mm_mul_ps(x2, _mm_set1_ps(-1.0f / 3628800)));
+    cosine = _mm_add_ps(_mm_set1_ps(-1.0f / 720), _mm_mul_ps(x2, cosine));
+    cosine = _mm_add_ps(_mm_set1_ps(1.0f / 24), _mm_mul_ps(x2, cosine));
+    cosine = _mm_add_ps(_mm_set1_ps(-0.5f), _mm_mul_ps(x2, cosine));
+    cosine = _mm_add_ps(one, _mm_mul_ps(x2, cosine));
+    const __m128 lx = _mm_mul_ps(r, select_ps(a_major, cosine, sine)), ly = _mm_mul_ps(r, select_ps(a_major, sine, cosine));
+    const __m128 z2 = _mm_sub_ps(_mm_sub_ps(one, _mm_mul_ps(lx, lx)), _mm_mul_ps(ly, ly));
+    const __m128 lz = select_ps(_mm_cmpgt_ps(z2, zero), _mm_sqrt_ps(z2), zero);
+    const float *ns = hit->shading_normal, *ng = hit->geometric_normal;
+    __m128 d[3];
+    for (int c = 0; c < 3; ++c)
+        d[c] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(lx, _mm_set1_ps(t[c])), _mm_mul_ps(ly, _mm_set1_ps(b[c]))),
+                          _mm_mul_ps(lz, _mm_set1_ps(ns[c])));
+    const __m128 dg = _mm_add_ps(_mm_add_ps(_mm_mul_ps(d[0], _mm_set1_ps(ng[0])), _mm_mul_ps(d[1], _mm_set1_ps(ng[1]))),
+                                 _mm_mul_ps(d[2], _mm_set1_ps(ng[2])));
+    const __m128 below = _mm_cmplt_ps(dg, zero), twice = _mm_mul_ps(two, dg);
+    float out[3][4];
+    for (int c = 0; c < 3; ++c)
+        _mm_storeu_ps(out[c], select_ps(below, _mm_sub_ps(d[c], _mm_mul_ps(twice, _mm_set1_ps(ng[c]))), d[c]));
+    for (int k = 0; k < 4; ++k)
+        dir[k][0] = out[0][k], dir[k][1] = out[1][k], dir[k][2] = out[2][k];
+}
+
+void mb_ao_directions(const mb_surface_hit *hit, const float t[3], const float b[3], const float (*uv)[2],
+                      uint32_t n, float (*dir)[3])
+{
+    uint32_t k = 0;
+    for (; k + 4 <= n; k += 4)
+        ao_directions4(hit, t, b, uv + k, dir + k);
+    for (; k < n; ++k)
+        mb_ao_direction(hit, t, b, uv[k], dir[k]);
 }
 
 /* Rays per rtcOccluded1M call: 16 texels of 64 rays, the best stream in bench_ao; sampler
@@ -58,15 +115,15 @@ void mb_ao_trace_runs(const mb_ao_tracer *t, const mb_ao_run *runs, uint32_t cou
         open[r] = 0;
         mb_orthonormal_basis(run->hit->shading_normal, tangent, bitangent);
         mb_offset_ray_origin(run->hit->position, run->hit->geometric_normal, run->hit->extent, org);
-        float uv[MB_AO_POINTS][2];
+        float uv[MB_AO_POINTS][2], dirs[MB_AO_POINTS][3];
         for (uint32_t i = run->first, got = 0, used = 0; i < run->first + run->count; ++i, ++used) {
-            if (used == got) { /* the next points of the run, generated together */
+            if (used == got) { /* the next points of the run and their directions, made together */
                 got = run->first + run->count - i < MB_AO_POINTS ? run->first + run->count - i : MB_AO_POINTS;
                 mb_sampler_points(t->sampler, run->texel, i, got, run->total, uv);
+                mb_ao_directions(run->hit, tangent, bitangent, (const float(*)[2])uv, got, dirs);
                 used = 0;
             }
-            float dir[3];
-            mb_ao_direction(run->hit, tangent, bitangent, uv[used], dir);
+            const float *dir = dirs[used];
             struct RTCRay *ray = &rays[m++];
             ray->org_x = org[0], ray->org_y = org[1], ray->org_z = org[2];
             ray->dir_x = dir[0], ray->dir_y = dir[1], ray->dir_z = dir[2];

@@ -155,17 +155,14 @@ const bench_path *bench_paths(int *count)
     return paths;
 }
 
-/* The n sampler points of hit h's texel into uv, generated together as the bake's AO pass does
- * (mb_sampler_points), so every path pays what the bake pays for them. */
-static inline void texel_points(const bench_hit *h, const mb_sampler *s, uint32_t n, float (*uv)[2])
+/* The n AO directions of hit h's texel into dir, made together as the bake's AO pass makes
+ * them (mb_sampler_points, then mb_ao_directions; uv is scratch of n points), so every path
+ * pays what the bake pays for them. */
+static inline void texel_directions(const bench_hit *h, const mb_sampler *s, uint32_t n, float (*uv)[2],
+                                    float (*dir)[3])
 {
     mb_sampler_points(s, h->texel, 0, n, n, uv);
-}
-
-/* The direction of hit h's ray with sampler point uv: the bake's AO direction. */
-static inline void ray_direction(const bench_hit *h, const float uv[2], float dir[3])
-{
-    mb_ao_direction(&h->hit, h->t, h->b, uv, dir);
+    mb_ao_directions(&h->hit, h->t, h->b, (const float(*)[2])uv, n, dir);
 }
 
 static inline void fill_ray(struct RTCRay *ray, const float org[3], const float dir[3], float tfar)
@@ -215,19 +212,17 @@ static inline void occluded_packet(unsigned N, const int *valid, RTCScene scene,
 /* The open rays of one texel through the packet or packet-stream path. */
 static uint64_t trace_texel_packets(const bench_path *p, RTCScene scene, struct RTCIntersectContext *ctx,
                                     const bench_hit *h, const mb_sampler *s, float tfar, uint32_t n,
-                                    struct RTCRay16 *packets, float (*uv)[2])
+                                    struct RTCRay16 *packets, float (*uv)[2], float (*dirs)[3])
 {
     const unsigned N = (unsigned)p->width, M = (n + N - 1) / N;
-    texel_points(h, s, n, uv);
+    texel_directions(h, s, n, uv, dirs);
     RTC_ALIGN(64) int valid[16];
     uint64_t open = 0;
     for (unsigned m = 0; m < M; ++m) {
         struct RTCRayN *ray = (struct RTCRayN *)&packets[p->kind == BENCH_PATH_STREAMNM ? m : 0];
         for (unsigned l = 0; l < N; ++l) {
             const uint32_t i = m * N + l;
-            float dir[3] = {0, 0, 1};
-            if (i < n)
-                ray_direction(h, uv[i], dir);
+            const float up[3] = {0, 0, 1}, *dir = i < n ? dirs[i] : up;
             fill_lane(ray, N, l, h->org, dir, tfar);
             valid[l] = i < n ? -1 : 0;
             if (i >= n) /* an inactive ray in a stream: tnear > tfar */
@@ -250,15 +245,14 @@ static uint64_t trace_texel_packets(const bench_path *p, RTCScene scene, struct 
 /* The open rays of texels [k0, k1) through rtcOccluded1M, in texel order or by octant. */
 static uint64_t trace_stream(const bench_path *p, RTCScene scene, struct RTCIntersectContext *ctx,
                              const bench_hit *hits, size_t k0, size_t k1, const mb_sampler *s, float tfar,
-                             uint32_t n, struct RTCRay *rays, uint32_t *order, float (*uv)[2])
+                             uint32_t n, struct RTCRay *rays, uint32_t *order, float (*uv)[2], float (*dirs)[3])
 {
     const size_t count = (k1 - k0) * n;
     size_t at[9] = {0};
     for (size_t k = k0; k < k1; ++k) {
-        texel_points(&hits[k], s, n, uv);
+        texel_directions(&hits[k], s, n, uv, dirs);
         for (uint32_t i = 0; i < n; ++i) {
-            float dir[3];
-            ray_direction(&hits[k], uv[i], dir);
+            const float *dir = dirs[i];
             size_t slot = (k - k0) * n + i;
             if (p->octant_sort) {
                 /* a ray's octant; counted here, placed below */
@@ -304,7 +298,8 @@ bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, co
         uint32_t *order = NULL;
         struct RTCRay16 *packets = NULL;
         float(*uv)[2] = malloc((size_t)n * sizeof *uv);
-        if (!uv) {
+        float(*dirs)[3] = malloc((size_t)n * sizeof *dirs);
+        if (!uv || !dirs) {
 #pragma omp atomic write
             failed = 1;
         }
@@ -327,10 +322,9 @@ bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, co
             const bench_hit *h = &hits->items[k0];
             if (path->kind == BENCH_PATH_SINGLE) {
                 uint32_t texel_open = 0;
-                texel_points(h, sampler, n, uv);
+                texel_directions(h, sampler, n, uv, dirs);
                 for (uint32_t i = 0; i < n; ++i) {
-                    float dir[3];
-                    ray_direction(h, uv[i], dir);
+                    const float *dir = dirs[i];
                     struct RTCRay ray;
                     fill_ray(&ray, h->org, dir, tfar);
                     rtcOccluded1(scene->scene, &ctx, &ray);
@@ -340,9 +334,9 @@ bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, co
                 if (hit_open)
                     hit_open[k0] = texel_open;
             } else if (path->kind == BENCH_PATH_STREAM1M) {
-                open += trace_stream(path, scene->scene, &ctx, hits->items, k0, k1, sampler, tfar, n, stream, order, uv);
+                open += trace_stream(path, scene->scene, &ctx, hits->items, k0, k1, sampler, tfar, n, stream, order, uv, dirs);
             } else {
-                open += trace_texel_packets(path, scene->scene, &ctx, h, sampler, tfar, n, packets, uv);
+                open += trace_texel_packets(path, scene->scene, &ctx, h, sampler, tfar, n, packets, uv, dirs);
             }
             rays += (uint64_t)(k1 - k0) * n;
         }
@@ -350,6 +344,7 @@ bench_trace_result bench_trace(const bench_path *path, const mb_scene *scene, co
         free(order);
         free(packets);
         free(uv);
+        free(dirs);
     }
     bench_trace_result r = {mb_seconds_now() - t0, bench_cpu_seconds() - c0, failed ? 0 : rays, open};
     return r;

@@ -121,6 +121,42 @@ static void test_points_batch_equals_point(void **state)
     }
 }
 
+/* mb_ao_directions (four lanes with SSE) gives mb_ao_direction's bits for every point, on a
+ * tilted shading normal whose lobe partly falls below the triangle (the reflected lanes), at
+ * the square's centre and edges, for batch lengths that leave a scalar tail. */
+static void test_directions_batch_equals_scalar(void **state)
+{
+    (void)state;
+    mb_surface_hit hit = {0};
+    const float ns[3] = {0.6f, 0.0f, 0.8f}, ng[3] = {0.0f, 0.0f, 1.0f};
+    memcpy(hit.shading_normal, ns, sizeof ns);
+    memcpy(hit.geometric_normal, ng, sizeof ng);
+    float t[3], b[3];
+    mb_orthonormal_basis(ns, t, b);
+    float uv[103][2], batch[103][3];
+    int reflected = 0;
+    for (int round = 0; round < 50; ++round) {
+        for (int i = 0; i < 103; ++i) {
+            uv[i][0] = mb_uniform(5, (uint64_t)round, (uint32_t)i, 0);
+            uv[i][1] = mb_uniform(5, (uint64_t)round, (uint32_t)i, 1);
+        }
+        uv[0][0] = uv[0][1] = 0.5f;                 /* the centre: r = 0 */
+        uv[1][0] = 0.0f, uv[1][1] = 0.5f;           /* an edge: |a| = 1, b = 0 */
+        uv[2][0] = uv[2][1] = 0.25f;                /* the diagonal: |a| = |b| */
+        const uint32_t n = 100 + (uint32_t)(round % 4);
+        mb_ao_directions(&hit, t, b, (const float(*)[2])uv, n, batch);
+        for (uint32_t i = 0; i < n; ++i) {
+            float one[3];
+            mb_ao_direction(&hit, t, b, uv[i], one);
+            assert_true(memcmp(one, batch[i], sizeof one) == 0);
+            float l[3];
+            mb_cosine_hemisphere(uv[i], l);
+            reflected += l[0] * t[2] + l[1] * b[2] + l[2] * ns[2] < 0;
+        }
+    }
+    assert_true(reflected > 100); /* the reflected lanes were exercised */
+}
+
 static void test_orthonormal_basis(void **state)
 {
     (void)state;
@@ -184,6 +220,7 @@ int main(void)
         cmocka_unit_test(test_uniform_and_points),
         cmocka_unit_test(test_cosine_hemisphere_moments),
         cmocka_unit_test(test_points_batch_equals_point),
+        cmocka_unit_test(test_directions_batch_equals_scalar),
         cmocka_unit_test(test_orthonormal_basis),
         cmocka_unit_test(test_offset_scales),
         cmocka_unit_test(test_direction_reflected_above_geometry),
