@@ -2,7 +2,9 @@
 #include "bake/ao.h"
 
 #include <math.h>
+#if defined(__SSE2__)
 #include <xmmintrin.h>
+#endif
 
 /* 2^-15: see mb_offset_ray_origin in ao.h. */
 #define MB_OFFSET_RELATIVE (1.0 / 32768.0)
@@ -28,6 +30,7 @@ void mb_ao_direction(const mb_surface_hit *hit, const float t[3], const float b[
             dir[c] -= 2.0f * dg * ng[c];
 }
 
+#if defined(__SSE2__)
 /* Four lanes of mb_cosine_hemisphere then mb_ao_direction: every step as the scalar code does it
  * (no FMA on this target's baseline, so the roundings are the same), selects for its branches. */
 static inline __m128 select_ps(__m128 mask, __m128 yes, __m128 no)
@@ -74,12 +77,16 @@ static void ao_directions4(const mb_surface_hit *hit, const float t[3], const fl
         dir[k][0] = out[0][k], dir[k][1] = out[1][k], dir[k][2] = out[2][k];
 }
 
+#endif
+
 void mb_ao_directions(const mb_surface_hit *hit, const float t[3], const float b[3], const float (*uv)[2],
                       uint32_t n, float (*dir)[3])
 {
     uint32_t k = 0;
+#if defined(__SSE2__) /* every x86-64; elsewhere the scalar loop below does all */
     for (; k + 4 <= n; k += 4)
         ao_directions4(hit, t, b, uv + k, dir + k);
+#endif
     for (; k < n; ++k)
         mb_ao_direction(hit, t, b, uv[k], dir[k]);
 }
