@@ -142,15 +142,29 @@ static inline uint32_t reverse_bits(uint32_t x)
     return (x >> 16) | (x << 16);
 }
 
+/* Dimension 1 of point index, bit-reversed (mb_sobol_2d says why it is these five steps). */
+static inline uint32_t sobol_dimension_one_reversed(uint32_t index)
+{
+    uint32_t w = index;
+    w ^= (w >> 1) & 0x55555555u;
+    w ^= (w >> 2) & 0x33333333u;
+    w ^= (w >> 4) & 0x0f0f0f0fu;
+    w ^= (w >> 8) & 0x00ff00ffu;
+    w ^= (w >> 16) & 0x0000ffffu;
+    return w;
+}
+
 void mb_sobol_2d(uint32_t index, uint32_t out[2])
 {
     /* Dimension 1's direction numbers are the rows of Pascal's triangle mod 2 (primitive
-     * polynomial x + 1, m_1 = 1): v_1 = 2^31, v_k = v_(k-1) ^ (v_(k-1) >> 1). */
-    uint32_t y = 0, v = 0x80000000u;
-    for (uint32_t i = index; i; i >>= 1, v ^= v >> 1)
-        y ^= v & (0u - (i & 1u)); /* no branch on the index's bits */
+     * polynomial x + 1, m_1 = 1): v_(k+1) = 2^31, then v_(k+1) = v_k ^ (v_k >> 1), so bit 31 - r
+     * of v_(k+1) is C(k, r) mod 2, which by Lucas's theorem is 1 exactly when r's bits are a
+     * subset of k's. The point, the XOR of v_(k+1) over the index's set bits k, therefore has
+     * bit 31 - r = the XOR of the index's bits at every superset k of r: five shift-and-mask
+     * steps (the subset-sum transform over the 5-bit positions), not a loop over the index's
+     * bits (tests/bake_sampler.c checks it against the direction numbers). */
     out[0] = reverse_bits(index);
-    out[1] = y;
+    out[1] = reverse_bits(sobol_dimension_one_reversed(index));
 }
 
 /* A nested permutation of the bits of x, least significant first: each step changes bit k by a
@@ -175,11 +189,11 @@ uint32_t mb_owen_scramble(uint32_t x, uint32_t seed)
 /* Point index of a texel whose scramble key is k (sobol_point's body). */
 static inline void sobol_keyed_point(uint64_t k, uint32_t index, float out[2])
 {
-    uint32_t p[2];
-    mb_sobol_2d(index, p);
-    /* Dimension 0 is reverse_bits(index): its scramble needs no reversal of the index first. */
+    /* Both coordinates are bit-reversed values (dimension 0 is reverse_bits(index), dimension 1
+     * reverse_bits(sobol_dimension_one_reversed(index))), so their Owen scrambles
+     * (mb_owen_scramble: reverse, permute, reverse) need no reversal before the permutation. */
     uint32_t x = reverse_bits(nested_permute_low_first(index, (uint32_t)k));
-    uint32_t y = mb_owen_scramble(p[1], (uint32_t)(k >> 32));
+    uint32_t y = reverse_bits(nested_permute_low_first(sobol_dimension_one_reversed(index), (uint32_t)(k >> 32)));
     out[0] = unit_float(x);
     out[1] = unit_float(y);
 }

@@ -157,6 +157,23 @@ static void test_directions_batch_equals_scalar(void **state)
     assert_true(reflected > 100); /* the reflected lanes were exercised */
 }
 
+/* mb_sobol_2d's second dimension is the XOR of the direction numbers v_(k+1) = v_k ^ (v_k >> 1),
+ * v_1 = 2^31, over the index's set bits: every index below 2^17 and a spread of larger ones. */
+static void test_sobol_dimension_one(void **state)
+{
+    (void)state;
+    for (uint64_t n = 0; n < (1u << 17) + 4096; ++n) {
+        const uint32_t index = n < (1u << 17) ? (uint32_t)n : (uint32_t)mb_hash4(9, n, 0, 0);
+        uint32_t y = 0, v = 0x80000000u;
+        for (uint32_t i = index; i; i >>= 1, v ^= v >> 1)
+            if (i & 1)
+                y ^= v;
+        uint32_t p[2];
+        mb_sobol_2d(index, p);
+        assert_int_equal(p[1], y);
+    }
+}
+
 static void test_orthonormal_basis(void **state)
 {
     (void)state;
@@ -221,6 +238,7 @@ int main(void)
         cmocka_unit_test(test_cosine_hemisphere_moments),
         cmocka_unit_test(test_points_batch_equals_point),
         cmocka_unit_test(test_directions_batch_equals_scalar),
+        cmocka_unit_test(test_sobol_dimension_one),
         cmocka_unit_test(test_orthonormal_basis),
         cmocka_unit_test(test_offset_scales),
         cmocka_unit_test(test_direction_reflected_above_geometry),
