@@ -283,7 +283,10 @@ static void remove_created_dirs(const char *dir, size_t created)
     char path[PATH_MAX];
     if (!created || snprintf(path, sizeof path, "%s", dir) >= (int)sizeof path)
         return;
-    for (size_t len = strlen(path); len >= created;) {
+    size_t len = strlen(path);
+    while (len > created && path[len - 1] == '/') /* "out/" names the folder "out" */
+        path[--len] = 0;
+    while (len >= created) {
         if (rmdir(path) != 0)
             return;
         while (len > 0 && path[len - 1] != '/')
