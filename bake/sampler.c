@@ -4,7 +4,6 @@
 
 #include <math.h>
 
-
 /* Dimensions of mb_hash4 keys, so no two uses of one (seed, texel, sample) share bits. */
 enum {
     DIM_RANDOM = 0,          /* random: both coordinates */

@@ -824,9 +824,8 @@ static int bake_run(int argc, char **argv, const shard_parts *parts)
                    a.out.path);
         code = 0;
     } else {
-        code = mb_bake_job_run(&a, t_start, NULL, NULL, parts);
+        code = mb_bake_job_run(&a, t_start, NULL, NULL, parts); /* it waits for a started load */
     }
-    mb_image_module_load_wait();
     json_decref(stamp);
     bake_args_free(&a);
     return code;

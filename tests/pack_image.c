@@ -256,12 +256,13 @@ static void test_png_compression_keeps_pixels(void **state)
             for (int c = 0; c < 4; ++c)
                 px[4 * (y * W + x) + c] = (float)((x * (c + 1) + y * (3 - c)) % 256) / 255.0f;
     mb_error err = {{0}};
-    const int levels[] = {1, 0, 6, 9};
-    size_t bytes[4];
+    /* The last case is level 6 with every row unfiltered (png_unfiltered): the same pixels too. */
+    const int levels[] = {1, 0, 6, 9, 6}, unfiltered[] = {0, 0, 0, 0, 1};
+    size_t bytes[5];
     mb_image first = {0};
-    for (size_t k = 0; k < 4; ++k) {
+    for (size_t k = 0; k < 5; ++k) {
         mb_image im = {W, W, 4, px};
-        mb_image_write_options wo = {MB_FORMAT_U8, 1, 0, levels[k], 0};
+        mb_image_write_options wo = {MB_FORMAT_U8, 1, 0, levels[k], unfiltered[k]};
         char name[32];
         snprintf(name, sizeof name, "level_%zu.png", k);
         assert_int_equal(mb_image_write(mb_test_path(name), &im, &wo, &err), MB_OK);
@@ -278,6 +279,7 @@ static void test_png_compression_keeps_pixels(void **state)
     mb_image_free(&first);
     assert_int_equal(bytes[1], bytes[2]); /* 0 is the default, 6 */
     assert_true(bytes[3] < bytes[0]);
+    assert_true(bytes[4] != bytes[2]); /* the unfiltered rows took effect (a gradient filters well) */
 }
 
 /* ---------------------------------------------------------------- dithering */
