@@ -147,11 +147,13 @@ static uint32_t batch_runs(const mb_adaptive *a, const mb_adaptive_row_texel *x,
     const mb_adaptive_state *s = &x->state;
     const uint32_t size = s->batch_end / MB_ADAPTIVE_BLOCKS;
     uint32_t n = 0;
-    for (uint32_t b = 0; b < MB_ADAPTIVE_BLOCKS - s->blocks_filled; ++b) {
-        const uint32_t first = s->rays + b * size;
-        for (uint32_t j = 0; j < x->hit_count; ++j) {
-            uint32_t lo, hi;
-            batch_share(a, s, j, x->hit_count, &lo, &hi);
+    /* Hit by hit, so each hit's runs follow on and mb_ao_trace_runs sets them up once. */
+    for (uint32_t j = 0; j < x->hit_count; ++j) {
+        uint32_t share_lo, share_hi;
+        batch_share(a, s, j, x->hit_count, &share_lo, &share_hi);
+        for (uint32_t b = 0; b < MB_ADAPTIVE_BLOCKS - s->blocks_filled; ++b) {
+            const uint32_t first = s->rays + b * size;
+            uint32_t lo = share_lo, hi = share_hi;
             lo = lo > first ? lo : first;
             hi = hi < first + size ? hi : first + size;
             if (lo < hi) {

@@ -104,6 +104,12 @@ static void occlude_stream(const mb_scene *scene, struct RTCIntersectContext *ct
         open[rays[k].id] += rays[k].tfar >= 0.0f; /* -inf on a hit */
 }
 
+/* Whether run b continues run a: the same hit, texel and sequence, starting where a ends. */
+static int run_continues(const mb_ao_run *a, const mb_ao_run *b)
+{
+    return b->hit == a->hit && b->texel == a->texel && b->total == a->total && b->first == a->first + a->count;
+}
+
 void mb_ao_trace_runs(const mb_ao_tracer *t, const mb_ao_run *runs, uint32_t count, uint32_t *open)
 {
     const float tfar = mb_scene_local_distance(t->scene, t->distance);
@@ -117,15 +123,28 @@ void mb_ao_trace_runs(const mb_ao_tracer *t, const mb_ao_run *runs, uint32_t cou
     struct RTCRay rays[MB_AO_STREAM]; /* RTC_ALIGN(16) by declaration */
     uint32_t m = 0;
     float tangent[3], bitangent[3], org[3];
-    for (uint32_t r = 0; r < count; ++r) {
+    for (uint32_t r = 0; r < count;) {
+        /* A segment: run r and the runs that continue it (an adaptive batch's blocks are runs of
+         * 2 rays and up), set up once: one frame and origin, points made 64 at a time across
+         * the runs. The points and directions are the same bits as run by run. */
+        uint32_t e = r + 1;
+        while (e < count && run_continues(&runs[e - 1], &runs[e]))
+            ++e;
         const mb_ao_run *run = &runs[r];
-        open[r] = 0;
+        const uint32_t end = runs[e - 1].first + runs[e - 1].count;
+        for (uint32_t q = r; q < e; ++q)
+            open[q] = 0;
         mb_orthonormal_basis(run->hit->shading_normal, tangent, bitangent);
         mb_offset_ray_origin(run->hit->position, run->hit->geometric_normal, run->hit->extent, org);
         float uv[MB_AO_POINTS][2], dirs[MB_AO_POINTS][3];
-        for (uint32_t i = run->first, got = 0, used = 0; i < run->first + run->count; ++i, ++used) {
-            if (used == got) { /* the next points of the run and their directions, made together */
-                got = run->first + run->count - i < MB_AO_POINTS ? run->first + run->count - i : MB_AO_POINTS;
+        uint32_t q = r, q_end = run->first + run->count;
+        for (uint32_t i = run->first, got = 0, used = 0; i < end; ++i, ++used) {
+            while (i >= q_end) { /* the ray's run (one of no rays is passed over) */
+                ++q;
+                q_end = runs[q].first + runs[q].count;
+            }
+            if (used == got) { /* the segment's next points and their directions, made together */
+                got = end - i < MB_AO_POINTS ? end - i : MB_AO_POINTS;
                 mb_sampler_points(t->sampler, run->texel, i, got, run->total, uv);
                 mb_ao_directions(run->hit, tangent, bitangent, (const float(*)[2])uv, got, dirs);
                 used = 0;
@@ -138,13 +157,14 @@ void mb_ao_trace_runs(const mb_ao_tracer *t, const mb_ao_run *runs, uint32_t cou
             ray->tfar = tfar;
             ray->time = 0.0f;
             ray->mask = 0xffffffffu;
-            ray->id = r;
+            ray->id = q;
             ray->flags = 0;
             if (m == MB_AO_STREAM) {
                 occlude_stream(t->scene, &ctx, rays, m, open);
                 m = 0;
             }
         }
+        r = e;
     }
     if (m)
         occlude_stream(t->scene, &ctx, rays, m, open);

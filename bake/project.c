@@ -118,8 +118,8 @@ static void projection_filter(const struct RTCFilterFunctionNArguments *args)
         if (!args->valid[i])
             continue;
         projection_slot *slot = &q->slots[ray[MB_RAYN_ID * N + i]];
-        const uint32_t prim = w[5 * N + i];
-        const float u = f[3 * N + i], v = f[4 * N + i];
+        float u = f[3 * N + i], v = f[4 * N + i];
+        const uint32_t prim = mb_scene_triangle_of(q->scene, w[5 * N + i], &u, &v);
         if (q->ignore_back_faces) {
             mb_surface_hit h;
             mb_surface_hit_from_triangle(q->scene, prim, u, v, &h);
@@ -313,11 +313,13 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
                 tf = sl->outer - sl->t_outer;
             if (met) {
                 tb = rh[k].ray.tfar - sl->outer;
-                sl->prim_b = rh[k].hit.primID, sl->ub = rh[k].hit.u, sl->vb = rh[k].hit.v;
+                sl->ub = rh[k].hit.u, sl->vb = rh[k].hit.v;
+                sl->prim_b = mb_scene_triangle_of(s, rh[k].hit.primID, &sl->ub, &sl->vb);
             }
         } else if (met) {
             tf = rh[k].ray.tfar;
-            sl->prim = rh[k].hit.primID, sl->u = rh[k].hit.u, sl->v = rh[k].hit.v;
+            sl->u = rh[k].hit.u, sl->v = rh[k].hit.v;
+            sl->prim = mb_scene_triangle_of(s, rh[k].hit.primID, &sl->u, &sl->v);
         }
         mb_surface_hit outer_hit, inner_hit;
         int outer_away = 0, inner_away = 0;

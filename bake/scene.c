@@ -162,7 +162,7 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
     /* Robust: rays must not leak through shared edges of a sculpt (it forces the static builder).
      * Context filters: projection rays may carry one (project.c skips back faces with it); rays
      * without one (every AO ray) are not affected. */
-    if (opts->bvh & ~(MB_SCENE_NOT_ROBUST | MB_SCENE_COMPACT | MB_SCENE_QUALITY_MASK)) {
+    if (opts->bvh & ~(MB_SCENE_NOT_ROBUST | MB_SCENE_COMPACT | MB_SCENE_TRIANGLES | MB_SCENE_QUALITY_MASK)) {
         mb_scene_free(s);
         return mb_error_set(err, MB_ERR_USAGE, "scene: unknown BVH flags 0x%x", opts->bvh);
     }
@@ -179,14 +179,30 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
     if (opts->progress || opts->cancel)
         rtcSetSceneProgressMonitorFunction(s->scene, scene_progress_callback, s);
 
-    RTCGeometry g = rtcNewGeometry(s->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    /* Quads when at least half of the triangles pair up: then fewer primitives outweigh the
+     * lone triangles' idle second halves (a scene of lone triangles only as quads traces about
+     * 5% slower than as triangles, on 4M-triangle Suzanne). */
+    if (!(opts->bvh & MB_SCENE_TRIANGLES)) {
+        mb_result r = mb_quads_pair(high->indices, high->triangle_count, high->vertex_count, &s->quads, err);
+        if (r != MB_OK) {
+            mb_scene_free(s);
+            return r;
+        }
+        if (4 * s->quads.pairs < high->triangle_count)
+            mb_quads_free(&s->quads);
+    }
+    RTCGeometry g = rtcNewGeometry(s->device, s->quads.count ? RTC_GEOMETRY_TYPE_QUAD : RTC_GEOMETRY_TYPE_TRIANGLE);
     if (!g)
         return scene_fail(s, err, "rtcNewGeometry");
     rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s->vertices, 0,
                                3 * sizeof(float), high->vertex_count);
-    /* The mesh's indices are shared, not copied: 12 bytes a triangle saved. */
-    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, high->indices, 0,
-                               3 * sizeof(uint32_t), high->triangle_count);
+    /* The mesh's triangle indices are shared, not copied: 12 bytes a triangle saved. */
+    if (s->quads.count)
+        rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4, s->quads.indices, 0,
+                                   4 * sizeof(uint32_t), s->quads.count);
+    else
+        rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, high->indices, 0,
+                                   3 * sizeof(uint32_t), high->triangle_count);
     rtcSetGeometryMask(g, MB_SCENE_MASK_HIGH);
     /* The scene's quality alone does not reach the builder: with LOW, Embree builds a two-level
      * BVH whose per-geometry builder follows the geometry's quality. */
@@ -230,6 +246,7 @@ void mb_scene_free(mb_scene *s)
     if (s->device)
         rtcReleaseDevice(s->device);
     free(s->vertices);
+    mb_quads_free(&s->quads);
     if (s->owns_shading_normals)
         free(s->shading_normals);
     memset(s, 0, sizeof *s);

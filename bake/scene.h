@@ -19,6 +19,7 @@
 
 #include "maskbake.h"
 
+#include "bake/quads.h"
 #include "bake/throttle.h"
 
 #include <embree3/rtcore.h>
@@ -35,6 +36,8 @@
                                          mode keeps rays from leaking through shared edges */
 #define MB_SCENE_COMPACT 0x2u         /* RTC_SCENE_FLAG_COMPACT: leaves index the shared vertices
                                          instead of copying them (less memory, slower rays) */
+#define MB_SCENE_TRIANGLES 0x4u       /* trace the high poly's triangles as they are, never paired
+                                         into quads (bake/quads.h): measurements and tests */
 #define MB_SCENE_QUALITY_LOW 0x10u    /* RTC_BUILD_QUALITY_LOW */
 #define MB_SCENE_QUALITY_MEDIUM 0x20u /* RTC_BUILD_QUALITY_MEDIUM (also when no quality is set) */
 #define MB_SCENE_QUALITY_HIGH 0x30u   /* RTC_BUILD_QUALITY_HIGH */
@@ -69,6 +72,10 @@ typedef struct mb_scene {
     int owns_shading_normals;
     const float *face_normals; /* 3 * triangle_count, the mesh's (shading_normals then NULL), or NULL */
     unsigned high_geometry;   /* geomID of the high poly */
+    /* The high poly's geometry is quads (count nonzero: Embree's primID is a quad, mapped back to
+     * triangles by mb_scene_triangle_of) when at least half of its triangles pair up; else its
+     * triangles, primID a triangle. */
+    mb_quads quads;
     unsigned floor_geometry;  /* geomID of the floor, RTC_INVALID_GEOMETRY_ID if none */
     atomic_llong embree_bytes; /* memory Embree holds now (its memory monitor's running sum) */
     atomic_llong embree_peak_bytes;
@@ -116,6 +123,17 @@ static inline void mb_scene_local_point(const mb_scene *s, const double world[3]
 {
     for (int c = 0; c < 3; ++c)
         out[c] = (float)((world[c] - s->centre[c]) / s->scale);
+}
+
+/* Embree's primitive prim of the high poly, hit at (u, v), as the mesh's triangle and its
+ * barycentrics: the identity for a triangle scene. */
+static inline uint32_t mb_scene_triangle_of(const mb_scene *s, uint32_t prim, float *u, float *v)
+{
+    if (!s->quads.count)
+        return prim;
+    uint32_t triangle;
+    mb_quads_hit_triangle(&s->quads, s->mesh->indices, prim, *u, *v, &triangle, u, v);
+    return triangle;
 }
 
 /* A world distance (or INFINITY) in local units, as Embree's tfar takes it. */

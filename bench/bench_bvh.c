@@ -28,7 +28,9 @@ typedef struct bvh_config {
 } bvh_config;
 
 static const bvh_config configs[] = {
-    {"robust, MEDIUM (default)", 0},
+    {"robust, MEDIUM (default: quads where the triangles pair up)", 0},
+    {"robust, MEDIUM, triangles never paired", MB_SCENE_TRIANGLES},
+    {"robust, LOW, triangles never paired", MB_SCENE_TRIANGLES | MB_SCENE_QUALITY_LOW},
     {"robust, LOW", MB_SCENE_QUALITY_LOW},
     {"robust, HIGH", MB_SCENE_QUALITY_HIGH},
     {"robust, compact, MEDIUM", MB_SCENE_COMPACT},

@@ -3,3 +3,5 @@ mb_add_unit_test(bake_ao ${CMAKE_CURRENT_SOURCE_DIR}/bake_ao.c ${CMAKE_CURRENT_S
 mb_add_cli_test(cli_bake ${CMAKE_CURRENT_SOURCE_DIR}/cli_bake.sh)
 mb_add_unit_test(bake_sampler ${CMAKE_CURRENT_SOURCE_DIR}/bake_sampler.c)
 mb_add_cli_test(cli_bake_channels ${CMAKE_CURRENT_SOURCE_DIR}/cli_bake_channels.sh)
+# The high poly's triangles paired into Embree quads (bake/quads.c) and their hits mapped back.
+mb_add_unit_test(bake_quads ${CMAKE_CURRENT_SOURCE_DIR}/bake_quads.c)
