@@ -18,8 +18,27 @@ static uint32_t partner_apex(const uint32_t *to, uint32_t a, uint32_t b, uint32_
     return to[(m + 2) % 3];
 }
 
-mb_result mb_quads_pair(const uint32_t *indices, size_t triangle_count, size_t vertex_count, mb_quads *out,
-                        mb_error *err)
+/* t's edges (k: tt[k] -> tt[k + 1]) longest first, ties in edge order. */
+static void edges_longest_first(const uint32_t *tt, const float *positions, int order[3])
+{
+    order[0] = 0, order[1] = 1, order[2] = 2;
+    if (!positions)
+        return;
+    float len[3];
+    for (int k = 0; k < 3; ++k) {
+        const float *p = positions + 3 * (size_t)tt[k], *q = positions + 3 * (size_t)tt[(k + 1) % 3];
+        const float d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+        len[k] = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    }
+    for (int i = 1; i < 3; ++i) /* insertion sort of three, stable */
+        for (int j = i; j > 0 && len[order[j]] > len[order[j - 1]]; --j) {
+            int x = order[j];
+            order[j] = order[j - 1], order[j - 1] = x;
+        }
+}
+
+mb_result mb_quads_pair(const uint32_t *indices, size_t triangle_count, size_t vertex_count, const float *positions,
+                        mb_quads *out, mb_error *err)
 {
     memset(out, 0, sizeof *out);
     const size_t corners = 3 * triangle_count;
@@ -47,10 +66,12 @@ mb_result mb_quads_pair(const uint32_t *indices, size_t triangle_count, size_t v
         start[v] = start[v - 1];
     start[0] = 0;
 
-    /* The first free partner: on Blender's 4M-triangle Suzanne it pairs every triangle in
-     * 0.09 s (2 cores' machine, one thread); on a shuffled heightfield (tests/bake_quads.c)
-     * 0.88 of them. Taking the partner with the fewest free partners of its own paired 0.93 of
-     * the heightfield but 0.99995 of Suzanne and took 0.25 s. */
+    /* Each triangle takes the first free partner across its longest edge, then the next: a
+     * triangulated quad's diagonal is its triangles' longest edge, so the quad comes back whole
+     * instead of as two triangles of neighbouring quads, whose box is twice as large. On the
+     * 2.1M-triangle sculpt fixture (bench_bvh, 2048², 64 samples) the first free partner in edge
+     * order traced the AO rays 8% slower than the triangles did. On Blender's 4M-triangle
+     * Suzanne every triangle pairs, in 0.1 s (one thread). */
     size_t q = 0;
     for (size_t t = 0; t < triangle_count; ++t) {
         if (taken[t])
@@ -59,8 +80,11 @@ mb_result mb_quads_pair(const uint32_t *indices, size_t triangle_count, size_t v
         const uint32_t *tt = indices + 3 * t;
         uint32_t *quad = out->indices + 4 * q, *tris = out->triangles + 2 * q;
         int paired = 0;
-        for (int k = 0; k < 3 && !paired && distinct3(tt); ++k) {
+        int order[3];
+        edges_longest_first(tt, positions, order);
+        for (int e = 0; e < 3 && !paired && distinct3(tt); ++e) {
             /* The edge b -> c of t = (.., b, c, a ..); the partner holds c -> b. */
+            const int k = order[e];
             const uint32_t b = tt[k], c = tt[(k + 1) % 3], a = tt[(k + 2) % 3];
             for (uint32_t j = start[c]; j < start[c + 1] && !paired; ++j) {
                 const uint32_t o = around[j];

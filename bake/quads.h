@@ -28,13 +28,14 @@ typedef struct mb_quads {
 } mb_quads;
 
 /* Pairs the triangles indices[0 .. 3 * triangle_count) (vertices < vertex_count) greedily in
- * triangle order: each unpaired triangle takes the first unpaired neighbour, in the order of its
- * edges and of the triangles around the edge's far vertex, that has the shared edge reversed
- * (the same winding) and three distinct vertices as it has. Every triangle lands in exactly one
- * quad. Deterministic; MB_ERR_NOMEM when the temporary vertex-to-triangle lists (12 bytes a
+ * triangle order: each unpaired triangle takes the first unpaired neighbour, across its edges
+ * longest first (positions: 3 floats a vertex; NULL = edge order) and in the order of the
+ * triangles around the edge's far vertex, that has the shared edge reversed (the same winding)
+ * and three distinct vertices as it has. Every triangle lands in exactly one quad.
+ * Deterministic; MB_ERR_NOMEM when the temporary vertex-to-triangle lists (12 bytes a
  * triangle) or the output do not fit. */
-mb_result mb_quads_pair(const uint32_t *indices, size_t triangle_count, size_t vertex_count, mb_quads *out,
-                        mb_error *err);
+mb_result mb_quads_pair(const uint32_t *indices, size_t triangle_count, size_t vertex_count, const float *positions,
+                        mb_quads *out, mb_error *err);
 
 /* Embree's hit (u, v) on quad q (its parametrization: (0,0) at v0, (1,0) at v1, (0,1) at v3,
  * (1,1) at v2) as the triangle it lies on and that triangle's own barycentrics (u, v) in the

@@ -183,7 +183,8 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
      * lone triangles' idle second halves (a scene of lone triangles only as quads traces about
      * 5% slower than as triangles, on 4M-triangle Suzanne). */
     if (!(opts->bvh & MB_SCENE_TRIANGLES)) {
-        mb_result r = mb_quads_pair(high->indices, high->triangle_count, high->vertex_count, &s->quads, err);
+        mb_result r = mb_quads_pair(high->indices, high->triangle_count, high->vertex_count, s->vertices, &s->quads,
+                                     err);
         if (r != MB_OK) {
             mb_scene_free(s);
             return r;

@@ -126,8 +126,8 @@ static const bake_option options[] = {
      "as a cage pushed out by it (Blender's cage\nextrusion, Marmoset's cage). With --cage its first hit wins [nearest]",
      NULL},
     {"bvh", T_CHOICE, F(opts.bvh), 0, 0, W_ALL, "medium|low|high",
-     "how Embree builds the high poly's BVH: low builds in a quarter to a\nhalf of the time and traces 6-17% "
-     "slower, so it is faster in all up\nto about 8 AO rays a high-poly triangle (small maps of big sculpts);\n"
+     "how Embree builds the high poly's BVH: low builds in about half the\ntime and traces 5-17% "
+     "slower, so it is faster in all up\nto a few AO rays a high-poly triangle (small maps of big sculpts);\n"
      "high is no faster than medium here. Same results but for rounding\nwhere a projection ray meets a shared "
      "edge                   [medium]", NULL},
     {"uv-wrap", T_CHOICE, F(opts.uv_wrap), 0, 0, W_ALL, "repeat|clip",

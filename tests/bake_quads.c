@@ -30,7 +30,7 @@ static void heightfield(mb_mesh *m)
         for (size_t i = 0; i < n; ++i) {
             double *p = m->positions + 3 * (j * n + i);
             p[0] = (double)i / GRID, p[1] = (double)j / GRID;
-            p[2] = 0.05 * (double)(mb_hash4(3, (uint32_t)i, (uint32_t)j, 0) % 1000) / 1000.0;
+            p[2] = 0.01 * (double)(mb_hash4(3, (uint32_t)i, (uint32_t)j, 0) % 1000) / 1000.0; /* below the cells' 1/GRID */
         }
     uint32_t *order = malloc(m->triangle_count * sizeof *order);
     assert_non_null(order);
@@ -105,10 +105,33 @@ static void test_heightfield_pairs(void **state)
     heightfield(&m);
     mb_quads q;
     mb_error err = {{0}};
-    mb_test_check(mb_quads_pair(m.indices, m.triangle_count, m.vertex_count, &q, &err), &err);
+    /* In edge order, a greedy matching in shuffled order still pairs most: 0.88 of the
+     * triangles (1,008 of 1,152), some of them as halves of neighbouring cells. */
+    mb_test_check(mb_quads_pair(m.indices, m.triangle_count, m.vertex_count, NULL, &q, &err), &err);
     assert_partition(&m, &q);
-    /* A greedy matching in shuffled order still pairs most: 0.88 of the triangles (1,008 of 1,152). */
     assert_true(2 * q.pairs >= 85 * m.triangle_count / 100);
+    mb_quads_free(&q);
+
+    /* Longest edge first, every cell comes back whole: its diagonal is its triangles' longest
+     * edge (the heights stay below the cell size). */
+    float *positions = malloc(3 * m.vertex_count * sizeof *positions);
+    assert_non_null(positions);
+    for (size_t i = 0; i < 3 * m.vertex_count; ++i)
+        positions[i] = (float)m.positions[i];
+    mb_test_check(mb_quads_pair(m.indices, m.triangle_count, m.vertex_count, positions, &q, &err), &err);
+    free(positions);
+    assert_partition(&m, &q);
+    assert_int_equal(2 * q.pairs, m.triangle_count);
+    for (size_t k = 0; k < q.count; ++k) {
+        const uint32_t *c = q.indices + 4 * k;
+        uint32_t lo = c[0];
+        for (int i = 1; i < 4; ++i)
+            lo = c[i] < lo ? c[i] : lo;
+        const uint32_t cell[4] = {lo, lo + 1, lo + GRID + 1, lo + GRID + 2};
+        for (int i = 0; i < 4; ++i)
+            assert_true(c[i] == cell[0] || c[i] == cell[1] || c[i] == cell[2] || c[i] == cell[3]);
+        assert_true(lo % (GRID + 1) < GRID); /* not a wrap across the grid's edge */
+    }
 
     /* Embree's (u, v) over a quad, on either triangle, maps to the same point on the triangle
      * and barycentrics mb_quads_hit_triangle gives. */
@@ -150,18 +173,18 @@ static void test_lone_cases(void **state)
     mb_error err = {{0}};
     mb_quads q;
     const uint32_t flipped[] = {0, 1, 2, 1, 2, 3}; /* both hold 1 -> 2 */
-    mb_test_check(mb_quads_pair(flipped, 2, 4, &q, &err), &err);
+    mb_test_check(mb_quads_pair(flipped, 2, 4, NULL, &q, &err), &err);
     assert_int_equal(q.pairs, 0);
     assert_int_equal(q.count, 2);
     mb_quads_free(&q);
 
     const uint32_t repeated[] = {0, 1, 1, 1, 0, 2}; /* (0,1,1) holds 1 -> 0's reverse */
-    mb_test_check(mb_quads_pair(repeated, 2, 3, &q, &err), &err);
+    mb_test_check(mb_quads_pair(repeated, 2, 3, NULL, &q, &err), &err);
     assert_int_equal(q.pairs, 0);
     mb_quads_free(&q);
 
     const uint32_t doubled[] = {0, 1, 2, 0, 2, 1};
-    mb_test_check(mb_quads_pair(doubled, 2, 3, &q, &err), &err);
+    mb_test_check(mb_quads_pair(doubled, 2, 3, NULL, &q, &err), &err);
     assert_int_equal(q.pairs, 0);
     mb_quads_free(&q);
 
@@ -169,14 +192,14 @@ static void test_lone_cases(void **state)
     mb_test_check(mb_mesh_alloc(&fan, 5, 3, 0, 0, 0, &err), &err);
     const uint32_t fan_indices[] = {0, 1, 2, 1, 0, 3, 1, 0, 4}; /* edge 0-1 in three triangles */
     memcpy(fan.indices, fan_indices, sizeof fan_indices);
-    mb_test_check(mb_quads_pair(fan.indices, 3, 5, &q, &err), &err);
+    mb_test_check(mb_quads_pair(fan.indices, 3, 5, NULL, &q, &err), &err);
     assert_int_equal(q.pairs, 1);
     assert_partition(&fan, &q);
     mb_quads_free(&q);
     mb_mesh_free(&fan);
 
     const uint32_t quad[] = {0, 1, 2, 2, 1, 3};
-    mb_test_check(mb_quads_pair(quad, 2, 4, &q, &err), &err);
+    mb_test_check(mb_quads_pair(quad, 2, 4, NULL, &q, &err), &err);
     assert_int_equal(q.pairs, 1);
     assert_int_equal(q.count, 1);
     const uint32_t want[4] = {0, 1, 3, 2};
