@@ -2,8 +2,9 @@
 #include "bake/ao.h"
 
 #include <math.h>
-#if defined(__SSE2__)
-#include <xmmintrin.h>
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define MB_AO_AVX2 1 /* 8 directions at a time where the CPU has AVX2 (checked at run time) */
 #endif
 
 /* 2^-15: see mb_offset_ray_origin in ao.h. */
@@ -30,62 +31,64 @@ void mb_ao_direction(const mb_surface_hit *hit, const float t[3], const float b[
             dir[c] -= 2.0f * dg * ng[c];
 }
 
-#if defined(__SSE2__)
-/* Four lanes of mb_cosine_hemisphere then mb_ao_direction: every step as the scalar code does it
- * (no FMA on this target's baseline, so the roundings are the same), selects for its branches. */
-static inline __m128 select_ps(__m128 mask, __m128 yes, __m128 no)
+#if MB_AO_AVX2
+/* Eight lanes of mb_cosine_hemisphere then mb_ao_direction: every step as the scalar code does
+ * it (target avx2 has no FMA and the file is built without contraction, so the roundings are
+ * the same), selects for its branches. The lanes hold points 0 1 4 5 2 3 6 7: the in-lane
+ * shuffles that split u from v keep each 128-bit half's points. */
+__attribute__((target("avx2"))) static void ao_directions8(const mb_surface_hit *hit, const float t[3],
+                                                           const float b[3], const float (*uv)[2], float (*dir)[3])
 {
-    return _mm_or_ps(_mm_and_ps(mask, yes), _mm_andnot_ps(mask, no));
-}
-
-static void ao_directions4(const mb_surface_hit *hit, const float t[3], const float b[3], const float (*uv)[2],
-                           float (*dir)[3])
-{
-    const __m128 lo = _mm_loadu_ps(uv[0]), hi = _mm_loadu_ps(uv[2]); /* u0 v0 u1 v1, u2 v2 u3 v3 */
-    const __m128 pu = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0)), pv = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
-    const __m128 one = _mm_set1_ps(1.0f), two = _mm_set1_ps(2.0f), zero = _mm_setzero_ps();
-    const __m128 sign = _mm_set1_ps(-0.0f);
-    const __m128 a = _mm_sub_ps(_mm_mul_ps(two, pu), one), bb = _mm_sub_ps(_mm_mul_ps(two, pv), one);
-    const __m128 a_major = _mm_cmpgt_ps(_mm_andnot_ps(sign, a), _mm_andnot_ps(sign, bb));
-    const __m128 r = select_ps(a_major, a, bb), minor = select_ps(a_major, bb, a);
-    const __m128 tt = select_ps(_mm_cmpneq_ps(r, zero), _mm_div_ps(minor, r), zero);
-    const __m128 x = _mm_mul_ps(tt, _mm_set1_ps(0.785398163397448309616f)), x2 = _mm_mul_ps(x, x);
-    __m128 sine = _mm_add_ps(_mm_set1_ps(-1.0f / 5040), _mm_mul_ps(x2, _mm_set1_ps(1.0f / 362880)));
-    sine = _mm_add_ps(_mm_set1_ps(1.0f / 120), _mm_mul_ps(x2, sine));
-    sine = _mm_add_ps(_mm_set1_ps(-1.0f / 6), _mm_mul_ps(x2, sine));
-    sine = _mm_mul_ps(x, _mm_add_ps(one, _mm_mul_ps(x2, sine)));
-    __m128 cosine = _mm_add_ps(_mm_set1_ps(1.0f / 40320), _mm_mul_ps(x2, _mm_set1_ps(-1.0f / 3628800)));
-    cosine = _mm_add_ps(_mm_set1_ps(-1.0f / 720), _mm_mul_ps(x2, cosine));
-    cosine = _mm_add_ps(_mm_set1_ps(1.0f / 24), _mm_mul_ps(x2, cosine));
-    cosine = _mm_add_ps(_mm_set1_ps(-0.5f), _mm_mul_ps(x2, cosine));
-    cosine = _mm_add_ps(one, _mm_mul_ps(x2, cosine));
-    const __m128 lx = _mm_mul_ps(r, select_ps(a_major, cosine, sine)), ly = _mm_mul_ps(r, select_ps(a_major, sine, cosine));
-    const __m128 z2 = _mm_sub_ps(_mm_sub_ps(one, _mm_mul_ps(lx, lx)), _mm_mul_ps(ly, ly));
-    const __m128 lz = select_ps(_mm_cmpgt_ps(z2, zero), _mm_sqrt_ps(z2), zero);
+    const __m256 lo = _mm256_loadu_ps(uv[0]), hi = _mm256_loadu_ps(uv[4]);
+    const __m256 pu = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0)), pv = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
+    const __m256 one = _mm256_set1_ps(1.0f), two = _mm256_set1_ps(2.0f), zero = _mm256_setzero_ps();
+    const __m256 sign = _mm256_set1_ps(-0.0f);
+    const __m256 a = _mm256_sub_ps(_mm256_mul_ps(two, pu), one), bb = _mm256_sub_ps(_mm256_mul_ps(two, pv), one);
+    const __m256 a_major = _mm256_cmp_ps(_mm256_andnot_ps(sign, a), _mm256_andnot_ps(sign, bb), _CMP_GT_OS);
+    const __m256 r = _mm256_blendv_ps(bb, a, a_major), minor = _mm256_blendv_ps(a, bb, a_major);
+    const __m256 tt = _mm256_blendv_ps(zero, _mm256_div_ps(minor, r), _mm256_cmp_ps(r, zero, _CMP_NEQ_UQ));
+    const __m256 x = _mm256_mul_ps(tt, _mm256_set1_ps(0.785398163397448309616f)), x2 = _mm256_mul_ps(x, x);
+    __m256 sine = _mm256_add_ps(_mm256_set1_ps(-1.0f / 5040), _mm256_mul_ps(x2, _mm256_set1_ps(1.0f / 362880)));
+    sine = _mm256_add_ps(_mm256_set1_ps(1.0f / 120), _mm256_mul_ps(x2, sine));
+    sine = _mm256_add_ps(_mm256_set1_ps(-1.0f / 6), _mm256_mul_ps(x2, sine));
+    sine = _mm256_mul_ps(x, _mm256_add_ps(one, _mm256_mul_ps(x2, sine)));
+    __m256 cosine = _mm256_add_ps(_mm256_set1_ps(1.0f / 40320), _mm256_mul_ps(x2, _mm256_set1_ps(-1.0f / 3628800)));
+    cosine = _mm256_add_ps(_mm256_set1_ps(-1.0f / 720), _mm256_mul_ps(x2, cosine));
+    cosine = _mm256_add_ps(_mm256_set1_ps(1.0f / 24), _mm256_mul_ps(x2, cosine));
+    cosine = _mm256_add_ps(_mm256_set1_ps(-0.5f), _mm256_mul_ps(x2, cosine));
+    cosine = _mm256_add_ps(one, _mm256_mul_ps(x2, cosine));
+    const __m256 lx = _mm256_mul_ps(r, _mm256_blendv_ps(sine, cosine, a_major));
+    const __m256 ly = _mm256_mul_ps(r, _mm256_blendv_ps(cosine, sine, a_major));
+    const __m256 z2 = _mm256_sub_ps(_mm256_sub_ps(one, _mm256_mul_ps(lx, lx)), _mm256_mul_ps(ly, ly));
+    const __m256 lz = _mm256_blendv_ps(zero, _mm256_sqrt_ps(z2), _mm256_cmp_ps(z2, zero, _CMP_GT_OS));
     const float *ns = hit->shading_normal, *ng = hit->geometric_normal;
-    __m128 d[3];
+    __m256 d[3];
     for (int c = 0; c < 3; ++c)
-        d[c] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(lx, _mm_set1_ps(t[c])), _mm_mul_ps(ly, _mm_set1_ps(b[c]))),
-                          _mm_mul_ps(lz, _mm_set1_ps(ns[c])));
-    const __m128 dg = _mm_add_ps(_mm_add_ps(_mm_mul_ps(d[0], _mm_set1_ps(ng[0])), _mm_mul_ps(d[1], _mm_set1_ps(ng[1]))),
-                                 _mm_mul_ps(d[2], _mm_set1_ps(ng[2])));
-    const __m128 below = _mm_cmplt_ps(dg, zero), twice = _mm_mul_ps(two, dg);
-    float out[3][4];
+        d[c] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(lx, _mm256_set1_ps(t[c])), _mm256_mul_ps(ly, _mm256_set1_ps(b[c]))),
+                             _mm256_mul_ps(lz, _mm256_set1_ps(ns[c])));
+    const __m256 dg = _mm256_add_ps(
+        _mm256_add_ps(_mm256_mul_ps(d[0], _mm256_set1_ps(ng[0])), _mm256_mul_ps(d[1], _mm256_set1_ps(ng[1]))),
+        _mm256_mul_ps(d[2], _mm256_set1_ps(ng[2])));
+    const __m256 below = _mm256_cmp_ps(dg, zero, _CMP_LT_OS), twice = _mm256_mul_ps(two, dg);
+    float out[3][8];
     for (int c = 0; c < 3; ++c)
-        _mm_storeu_ps(out[c], select_ps(below, _mm_sub_ps(d[c], _mm_mul_ps(twice, _mm_set1_ps(ng[c]))), d[c]));
-    for (int k = 0; k < 4; ++k)
-        dir[k][0] = out[0][k], dir[k][1] = out[1][k], dir[k][2] = out[2][k];
+        _mm256_storeu_ps(out[c], _mm256_blendv_ps(d[c], _mm256_sub_ps(d[c], _mm256_mul_ps(twice, _mm256_set1_ps(ng[c]))), below));
+    static const int point_of_lane[8] = {0, 1, 4, 5, 2, 3, 6, 7};
+    for (int l = 0; l < 8; ++l) {
+        float *o = dir[point_of_lane[l]];
+        o[0] = out[0][l], o[1] = out[1][l], o[2] = out[2][l];
+    }
 }
-
 #endif
 
 void mb_ao_directions(const mb_surface_hit *hit, const float t[3], const float b[3], const float (*uv)[2],
                       uint32_t n, float (*dir)[3])
 {
     uint32_t k = 0;
-#if defined(__SSE2__) /* every x86-64; elsewhere the scalar loop below does all */
-    for (; k + 4 <= n; k += 4)
-        ao_directions4(hit, t, b, uv + k, dir + k);
+#if MB_AO_AVX2
+    if (n >= 8 && __builtin_cpu_supports("avx2"))
+        for (; k + 8 <= n; k += 8)
+            ao_directions8(hit, t, b, uv + k, dir + k);
 #endif
     for (; k < n; ++k)
         mb_ao_direction(hit, t, b, uv[k], dir[k]);

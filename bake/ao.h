@@ -60,8 +60,9 @@ void mb_offset_ray_origin(const float p[3], const float n[3], float extent, floa
 void mb_ao_direction(const mb_surface_hit *hit, const float t[3], const float b[3],
                      const float uv[2], float dir[3]);
 
-/* mb_ao_direction of uv[0..n) into dir[0..n), four at a time with SSE: the same operations in
- * the same order, so the same bits (tested); the AO pass makes its rays' directions here. */
+/* mb_ao_direction of uv[0..n) into dir[0..n), eight at a time where the CPU has AVX2 (one by
+ * one elsewhere): the same operations in the same order, so the same bits (tested); the AO
+ * pass makes its rays' directions here. */
 void mb_ao_directions(const mb_surface_hit *hit, const float t[3], const float b[3], const float (*uv)[2],
                       uint32_t n, float (*dir)[3]);
 

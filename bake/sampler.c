@@ -3,6 +3,10 @@
 #include "bake/sampler.h"
 
 #include <math.h>
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define MB_SAMPLER_AVX2 1 /* 8 sobol points at a time where the CPU has AVX2 (checked at run time) */
+#endif
 
 /* Dimensions of mb_hash4 keys, so no two uses of one (seed, texel, sample) share bits. */
 enum {
@@ -206,12 +210,64 @@ static void sobol_point(const mb_sampler *s, uint64_t texel, uint32_t index, uin
     sobol_keyed_point(mb_hash4(s->seed, texel, 0, DIM_SOBOL_SCRAMBLE), index, out);
 }
 
+#if MB_SAMPLER_AVX2
+/* reverse_bits in eight lanes: the bits of each byte reversed, then the bytes (one shuffle). */
+__attribute__((target("avx2"))) static inline __m256i reverse_bits8(__m256i x)
+{
+    const __m256i m1 = _mm256_set1_epi32(0x55555555), m2 = _mm256_set1_epi32(0x33333333),
+                  m4 = _mm256_set1_epi32(0x0f0f0f0f);
+    x = _mm256_or_si256(_mm256_and_si256(_mm256_srli_epi32(x, 1), m1), _mm256_slli_epi32(_mm256_and_si256(x, m1), 1));
+    x = _mm256_or_si256(_mm256_and_si256(_mm256_srli_epi32(x, 2), m2), _mm256_slli_epi32(_mm256_and_si256(x, m2), 2));
+    x = _mm256_or_si256(_mm256_and_si256(_mm256_srli_epi32(x, 4), m4), _mm256_slli_epi32(_mm256_and_si256(x, m4), 4));
+    const __m256i bytes = _mm256_setr_epi8(3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12, 3, 2, 1, 0, 7, 6, 5, 4,
+                                           11, 10, 9, 8, 15, 14, 13, 12);
+    return _mm256_shuffle_epi8(x, bytes);
+}
+
+__attribute__((target("avx2"))) static inline __m256i nested_permute_low_first8(__m256i x, uint32_t seed)
+{
+    x = _mm256_add_epi32(x, _mm256_set1_epi32((int)seed));
+    x = _mm256_xor_si256(x, _mm256_mullo_epi32(x, _mm256_set1_epi32((int)0x6c50b47cu)));
+    x = _mm256_xor_si256(x, _mm256_mullo_epi32(x, _mm256_set1_epi32((int)0xb82f1e52u)));
+    x = _mm256_xor_si256(x, _mm256_mullo_epi32(x, _mm256_set1_epi32((int)0xc7afe638u)));
+    x = _mm256_xor_si256(x, _mm256_mullo_epi32(x, _mm256_set1_epi32((int)0x8d22f6e6u)));
+    return x;
+}
+
+/* sobol_keyed_point for indices first .. first + 7: the same integer steps in eight lanes, so
+ * the same bits. */
+__attribute__((target("avx2"))) static void sobol_keyed_points8(uint64_t k, uint32_t first, float (*out)[2])
+{
+    const __m256i index = _mm256_add_epi32(_mm256_set1_epi32((int)first), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+    __m256i w = index;
+    w = _mm256_xor_si256(w, _mm256_and_si256(_mm256_srli_epi32(w, 1), _mm256_set1_epi32(0x55555555)));
+    w = _mm256_xor_si256(w, _mm256_and_si256(_mm256_srli_epi32(w, 2), _mm256_set1_epi32(0x33333333)));
+    w = _mm256_xor_si256(w, _mm256_and_si256(_mm256_srli_epi32(w, 4), _mm256_set1_epi32(0x0f0f0f0f)));
+    w = _mm256_xor_si256(w, _mm256_and_si256(_mm256_srli_epi32(w, 8), _mm256_set1_epi32(0x00ff00ff)));
+    w = _mm256_xor_si256(w, _mm256_and_si256(_mm256_srli_epi32(w, 16), _mm256_set1_epi32(0x0000ffff)));
+    const __m256i x = reverse_bits8(nested_permute_low_first8(index, (uint32_t)k));
+    const __m256i y = reverse_bits8(nested_permute_low_first8(w, (uint32_t)(k >> 32)));
+    const __m256 scale = _mm256_set1_ps(1.0f / 16777216.0f); /* unit_float: 24 bits, exact */
+    const __m256 fx = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(x, 8)), scale);
+    const __m256 fy = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(y, 8)), scale);
+    const __m256 lo = _mm256_unpacklo_ps(fx, fy), hi = _mm256_unpackhi_ps(fx, fy); /* x0 y0 x1 y1 | x4 y4 x5 y5 */
+    _mm256_storeu_ps(out[0], _mm256_permute2f128_ps(lo, hi, 0x20));
+    _mm256_storeu_ps(out[4], _mm256_permute2f128_ps(lo, hi, 0x31));
+}
+#endif
+
 void mb_sampler_points(const mb_sampler *s, uint64_t texel, uint32_t first, uint32_t n, uint32_t count,
                        float (*out)[2])
 {
     if (s->kind == MB_SAMPLER_SOBOL) { /* the texel's key hashed once, not once a point */
         const uint64_t k = mb_hash4(s->seed, texel, 0, DIM_SOBOL_SCRAMBLE);
-        for (uint32_t i = 0; i < n; ++i)
+        uint32_t i = 0;
+#if MB_SAMPLER_AVX2
+        if (n >= 8 && __builtin_cpu_supports("avx2"))
+            for (; i + 8 <= n; i += 8)
+                sobol_keyed_points8(k, first + i, out + i);
+#endif
+        for (; i < n; ++i)
             sobol_keyed_point(k, first + i, out[i]);
         return;
     }

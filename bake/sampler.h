@@ -92,7 +92,8 @@ void mb_stratified_grid(uint32_t n, uint32_t *columns, uint32_t *rows);
 uint32_t mb_stratified_cell(uint64_t seed, uint64_t texel, uint32_t index, uint32_t count);
 
 /* Points [first, first + n) of `count` samples of texel `texel` into out[0..n): the same
- * points as n calls of s->point, for less (sobol hashes the texel's key once). */
+ * points as n calls of s->point, for less (sobol hashes the texel's key once and makes eight
+ * points at a time where the CPU has AVX2). */
 void mb_sampler_points(const mb_sampler *s, uint64_t texel, uint32_t first, uint32_t n, uint32_t count,
                        float (*out)[2]);
 

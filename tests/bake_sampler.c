@@ -121,7 +121,7 @@ static void test_points_batch_equals_point(void **state)
     }
 }
 
-/* mb_ao_directions (four lanes with SSE) gives mb_ao_direction's bits for every point, on a
+/* mb_ao_directions (eight lanes with AVX2 where the CPU has it) gives mb_ao_direction's bits for every point, on a
  * tilted shading normal whose lobe partly falls below the triangle (the reflected lanes), at
  * the square's centre and edges, for batch lengths that leave a scalar tail. */
 static void test_directions_batch_equals_scalar(void **state)
