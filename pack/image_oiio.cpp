@@ -33,9 +33,16 @@ using namespace OIIO;
 
 namespace {
 
-// Rows handed to OIIO per write_scanlines call. 16 is the block height of zip-compressed EXR,
-// so a chunk is one compression block; peak extra memory is width * channels * 16 floats.
-const int kRowsPerChunk = 16;
+// Rows handed to OIIO per write_scanlines call: whole 16-row blocks of zip-compressed EXR, as
+// many as fit in about 4 MiB of floats (16 to 256 rows), so OpenEXR compresses the blocks of a
+// call on its threads (a 2048² ao.exr: write 0.11 s -> 0.06-0.08 s on 2 cores) while the extra
+// memory stays bounded for any width.
+int rows_per_chunk(int width, int channels)
+{
+    const size_t row_bytes = (size_t)width * (size_t)channels * sizeof(float);
+    const size_t rows = ((size_t)4 << 20) / (row_bytes ? row_bytes : 1);
+    return rows >= 256 ? 256 : rows <= 16 ? 16 : (int)(rows / 16 * 16);
+}
 
 // OIIO keeps messages per thread with embedded newlines; the contract is one line.
 std::string one_line(std::string s)
@@ -176,7 +183,8 @@ mb_result write_rows(const char *path, int width, int height, int channels, cons
     const bool u8 = stored == TypeDesc::UINT8;
     const bool clamp = u8 || stored == TypeDesc::UINT16;
     const size_t row_values = (size_t)width * (size_t)channels;
-    const int chunk_rows = std::min(kRowsPerChunk, height);
+    const int rows_per_call = rows_per_chunk(width, channels);
+    const int chunk_rows = std::min(rows_per_call, height);
     std::vector<float> chunk;
     std::vector<uint8_t> chunk8;
     try {
@@ -225,8 +233,8 @@ mb_result write_rows(const char *path, int width, int height, int channels, cons
         if (!out->set_ioproxy(&proxy) || !out->open(tmp, spec)) {
             failure = "cannot create: " + one_line(out->geterror());
         } else {
-            for (int y0 = 0; y0 < height && failure.empty() && !proxy.failed; y0 += kRowsPerChunk) {
-                const int y1 = std::min(height, y0 + kRowsPerChunk);
+            for (int y0 = 0; y0 < height && failure.empty() && !proxy.failed; y0 += rows_per_call) {
+                const int y1 = std::min(height, y0 + rows_per_call);
                 for (int y = y0; y < y1; ++y)
                     rows(user, y, chunk.data() + (size_t)(y - y0) * row_values);
                 bool ok;
