@@ -789,11 +789,13 @@ static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mes
     }
 }
 
-/* flat_shading for the high poly only: its shading normals are all that is read of its normals. */
+/* flat_shading for the high poly only: its shading normals are all that is read of its normals,
+ * and its UVs are not read at all (skip_uvs). */
 static mb_result load_mesh(const char *path, int require_uvs, int uv_set, int flat_shading, int threads, mb_mesh *m,
                            mb_error *err)
 {
-    mb_load_options lo = {.require_uvs = require_uvs, .uv_set = uv_set, .threads = threads, .flat_shading = flat_shading};
+    mb_load_options lo = {.require_uvs = require_uvs, .uv_set = uv_set, .threads = threads, .flat_shading = flat_shading,
+                          .skip_uvs = flat_shading};
     return mb_mesh_load(path, &lo, m, err);
 }
 
@@ -958,8 +960,6 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     const mb_mesh *high_mesh = loaded_high ? loaded_high : &high;
     if (needs_high && !parts && !loaded_high && (r = load_mesh(a.high.path, 0, 0, 1, a.opts.threads, &high, &err)) != MB_OK)
         goto done;
-    free(high.uvs); /* only the low poly's atlas is read: 24 bytes a triangle back before the BVH build */
-    high.uvs = NULL;
     if (a.cage.path && (r = load_mesh(a.cage.path, 0, a.uv_set, 0, a.opts.threads, &cage, &err)) != MB_OK)
         goto done;
     if (a.material[0]) { /* the bake sees only that material's triangles, the cage's alike */

@@ -147,11 +147,9 @@ scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const m
     mb_error err = {{0}};
     if (load) {
         /* As `maskbake bake` loads a high poly: no UVs required, set 0; its UVs are not read. */
-        mb_load_options lo = {.threads = opts->threads, .flat_shading = 1};
+        mb_load_options lo = {.threads = opts->threads, .flat_shading = 1, .skip_uvs = 1};
         mb_mesh mesh = {0};
         const int ok = mb_mesh_load(path, &lo, &mesh, &err) == MB_OK;
-        free(mesh.uvs);
-        mesh.uvs = NULL;
         pthread_mutex_lock(&c->lock);
         m->mesh = mesh;
         m->bytes = mesh_bytes(&mesh);

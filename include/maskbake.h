@@ -118,6 +118,10 @@ typedef struct mb_load_options {
                            (a flat-shaded export) loads with those as face_normals and its own
                            vertices, instead of a vertex for every corner (3 a triangle): for a
                            high poly, whose shading normals are all the bake reads of them */
+    int skip_uvs;       /* nonzero (and require_uvs zero): mesh->uvs is NULL, for a high poly, whose
+                           atlas the bake never reads. An OBJ's vt lines are then passed over, not
+                           parsed or checked (a fifth of a sculpt's parse, 24 bytes a triangle);
+                           other formats read them and drop them */
 } mb_load_options;
 
 /* Loads OBJ, PLY, OFF, STL (maskbake's own readers, mesh/load_*.c) or glTF/GLB (tinygltf),

@@ -106,10 +106,11 @@ mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *o
         format != MB_MESH_FORMAT_UNKNOWN)
         return mb_error_set(err, MB_ERR_INPUT, "%s: has no UV set %d (this format holds at most UV set 0)",
                             path, uv_set);
+    const int skip_uvs = opts && opts->skip_uvs && !opts->require_uvs;
     mb_result r;
     switch (format) {
     case MB_MESH_FORMAT_OBJ:
-        r = mb_obj_load(path, opts ? opts->threads : 0, opts ? opts->flat_shading : 0, out, err);
+        r = mb_obj_load(path, opts ? opts->threads : 0, opts ? opts->flat_shading : 0, skip_uvs, out, err);
         break;
     case MB_MESH_FORMAT_PLY:
         r = mb_ply_load(path, out, err);
@@ -127,6 +128,10 @@ mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *o
     default:
         return mb_error_set(err, MB_ERR_INPUT,
                             "%s: unknown mesh format (expected .obj, .ply, .off, .stl, .gltf or .glb)", path);
+    }
+    if (r == MB_OK && skip_uvs) {
+        free(out->uvs);
+        out->uvs = NULL;
     }
     if (r == MB_OK)
         r = mb_mesh_validate(out, path, opts ? opts->require_uvs : 0, err);

@@ -66,6 +66,8 @@ typedef struct obj_chunk {
     mb_grow libs;     /* char: NUL-terminated mtllib names */
     size_t polygons_split;
     int has_colors, any_t, any_n;
+    int skip_uvs;     /* vt lines only counted (vt_skipped), face corners' vt indices not kept */
+    size_t vt_skipped;
     /* the first error: line within the chunk and message (without the path) */
     mb_result error;
     uint64_t error_line;
@@ -208,7 +210,7 @@ static void parse_face(obj_chunk *c, const char *p, const char *eol, uint64_t li
             break;
         const char *t = p;
         uint32_t idx[3] = {OBJ_ABSENT, OBJ_ABSENT, OBJ_ABSENT};
-        size_t counts[3] = {c->v.size, c->vt.size, c->vn.size};
+        size_t counts[3] = {c->v.size, c->skip_uvs ? c->vt_skipped : c->vt.size, c->vn.size};
         int ok = 1, have = 0;
         for (int k = 0; k < 3 && ok; ++k) {
             if (k > 0) {
@@ -261,9 +263,9 @@ static void parse_face(obj_chunk *c, const char *p, const char *eol, uint64_t li
         return;
     size_t tris = k - 2;
     uint32_t *cv = mb_grow_push(&c->cv, sizeof(uint32_t), 3 * tris);
-    uint32_t *ct = mb_grow_push(&c->ct, sizeof(uint32_t), 3 * tris);
+    uint32_t *ct = c->skip_uvs ? NULL : mb_grow_push(&c->ct, sizeof(uint32_t), 3 * tris);
     uint32_t *cn = mb_grow_push(&c->cn, sizeof(uint32_t), 3 * tris);
-    if (!cv || !ct || !cn) {
+    if (!cv || (!ct && !c->skip_uvs) || !cn) {
         chunk_fail(c, line, MB_ERR_NOMEM, "out of memory");
         return;
     }
@@ -273,12 +275,13 @@ static void parse_face(obj_chunk *c, const char *p, const char *eol, uint64_t li
         for (int j = 0; j < 3; ++j) {
             const uint32_t *src = poly + 3 * corner[j];
             cv[3 * i + j] = src[0];
-            ct[3 * i + j] = src[1];
+            if (ct)
+                ct[3 * i + j] = src[1];
             cn[3 * i + j] = src[2];
         }
     }
     c->polygons_split += k > 3;
-    c->any_t |= (form & 2) != 0;
+    c->any_t |= (form & 2) != 0 && !c->skip_uvs;
     c->any_n |= (form & 4) != 0;
 }
 
@@ -334,6 +337,10 @@ static void parse_chunk(obj_chunk *c, const mb_mapped_file *file, locale_t loc)
                 break;
             }
             case OBJ_VT: {
+                if (c->skip_uvs) {
+                    c->vt_skipped++;
+                    break;
+                }
                 n = read_numbers(c, p, eol, loc, x, 3, line, "texture coordinate");
                 if (n < 0)
                     break;
@@ -916,7 +923,7 @@ static void resolve_chunk(obj_chunk *c, const size_t base[3], size_t tri_base, c
     }
 }
 
-mb_result mb_obj_load(const char *path, int threads, int flat_shading, mb_mesh *out, mb_error *err)
+mb_result mb_obj_load(const char *path, int threads, int flat_shading, int skip_uvs, mb_mesh *out, mb_error *err)
 {
     mb_mapped_file file;
     mb_result r = mb_reader_open(path, out, &file, err);
@@ -948,6 +955,7 @@ mb_result mb_obj_load(const char *path, int threads, int flat_shading, mb_mesh *
         }
         chunks[k].begin = b;
         chunks[k].end = e;
+        chunks[k].skip_uvs = skip_uvs;
     }
 #pragma omp parallel for num_threads(nthreads) schedule(dynamic, 1)
     for (long k = 0; k < (long)nchunks; ++k)

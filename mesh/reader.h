@@ -21,7 +21,7 @@
 
 /* threads: how many parts the OBJ is parsed in at once (0: OpenMP's default); the mesh does not
  * depend on it. */
-mb_result mb_obj_load(const char *path, int threads, int flat_shading, mb_mesh *out, mb_error *err);
+mb_result mb_obj_load(const char *path, int threads, int flat_shading, int skip_uvs, mb_mesh *out, mb_error *err);
 mb_result mb_ply_load(const char *path, mb_mesh *out, mb_error *err);
 mb_result mb_off_load(const char *path, mb_mesh *out, mb_error *err);
 mb_result mb_stl_load(const char *path, mb_mesh *out, mb_error *err);

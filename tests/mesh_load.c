@@ -135,6 +135,48 @@ static void test_obj_uv_flip(void **state)
     mb_mesh_free(&m);
 }
 
+/* skip_uvs (a high poly's load): no UVs, every other array as a full load gives it, for OBJ
+ * (whose vt lines are passed over unparsed, even a malformed one) and the other readers; with
+ * require_uvs the UVs are read and checked as ever. */
+static void test_skip_uvs(void **state)
+{
+    (void)state;
+    const char *obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+                      "vn 0 0 1\nf 1/1/1 2/2/1 3/3/1 4/4/1\n";
+    const char *path = write_text("skip.obj", obj);
+    mb_mesh full, skipped;
+    load_ok(path, &full);
+    mb_load_options lo = {.skip_uvs = 1};
+    mb_error err = {{0}};
+    assert_int_equal(mb_mesh_load(path, &lo, &skipped, &err), MB_OK);
+    assert_null(skipped.uvs);
+    assert_non_null(full.uvs);
+    assert_int_equal(skipped.vertex_count, full.vertex_count);
+    assert_int_equal(skipped.triangle_count, full.triangle_count);
+    assert_memory_equal(skipped.positions, full.positions, 3 * full.vertex_count * sizeof(double));
+    assert_memory_equal(skipped.indices, full.indices, 3 * full.triangle_count * sizeof(uint32_t));
+    assert_memory_equal(skipped.normals, full.normals, 3 * full.vertex_count * sizeof(float));
+    mb_mesh_free(&skipped);
+    mb_mesh_free(&full);
+
+    const char *bad = write_text("skip_bad_vt.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt x y\nvt 1 0\nvt 0 1\n"
+                                                    "f 1/1 2/2 3/3\n");
+    assert_int_equal(mb_mesh_load(bad, &lo, &skipped, &err), MB_OK);
+    assert_null(skipped.uvs);
+    mb_mesh_free(&skipped);
+    expect_input_error(bad, 0, "texture coordinate");
+    mb_load_options need = {.skip_uvs = 1, .require_uvs = 1};
+    assert_int_equal(mb_mesh_load(path, &need, &skipped, &err), MB_OK);
+    assert_non_null(skipped.uvs);
+    mb_mesh_free(&skipped);
+
+    const char *off = write_text("skip.off", "STOFF\n3 1 0\n0 0 0 0 0\n1 0 0 1 0\n0 1 0 0 1\n3 0 1 2\n");
+    assert_int_equal(mb_mesh_load(off, &lo, &skipped, &err), MB_OK);
+    assert_null(skipped.uvs);
+    assert_int_equal(skipped.triangle_count, 1);
+    mb_mesh_free(&skipped);
+}
+
 /* A quad and a pentagon whose UVs equal their XY position: every triangle corner after the split
  * must carry its own vertex's UV (the stock TriMesh importer scrambles these). */
 static void test_obj_polygons_triangulated(void **state)
@@ -682,6 +724,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_obj_uv_flip),
+        cmocka_unit_test(test_skip_uvs),
         cmocka_unit_test(test_obj_polygons_triangulated),
         cmocka_unit_test(test_obj_seam_keeps_corner_uvs),
         cmocka_unit_test(test_obj_normals_unit_and_repaired),
