@@ -29,7 +29,8 @@
 #define MB_SCENE_MASK_FLOOR 0x2u
 
 /* mb_scene_options.bvh: how Embree builds the BVH; zero is the default (robust, MEDIUM quality,
- * leaves holding vertex copies), which NOTES-perf.md measured as the lowest build + trace time.
+ * leaves holding vertex copies, the triangles paired into quads where at least half pair up),
+ * which bench_bvh measured as the lowest build + trace time at the default 2048².
  * Under RTC_SCENE_FLAG_ROBUST Embree builds HIGH as MEDIUM (no spatial splits); LOW is its
  * Morton builder either way. */
 #define MB_SCENE_NOT_ROBUST 0x1u      /* drop RTC_SCENE_FLAG_ROBUST: measurements only, since robust
