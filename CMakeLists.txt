@@ -103,7 +103,7 @@ set_target_properties(libmaskbake PROPERTIES OUTPUT_NAME maskbake POSITION_INDEP
 target_include_directories(libmaskbake PUBLIC ${CMAKE_SOURCE_DIR}/include
   PRIVATE ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(libmaskbake PRIVATE _USE_MATH_DEFINES)
-# The AO pass makes its directions four at a time with SSE and promises mb_ao_direction's
+# The AO pass makes its directions eight at a time with AVX2 and promises mb_ao_direction's
 # bits: no multiply-add contraction in either (a -march with FMA would fuse them differently).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/bake/ao.c PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(libmaskbake

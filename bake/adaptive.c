@@ -153,9 +153,8 @@ static uint32_t batch_runs(const mb_adaptive *a, const mb_adaptive_row_texel *x,
         batch_share(a, s, j, x->hit_count, &share_lo, &share_hi);
         for (uint32_t b = 0; b < MB_ADAPTIVE_BLOCKS - s->blocks_filled; ++b) {
             const uint32_t first = s->rays + b * size;
-            uint32_t lo = share_lo, hi = share_hi;
-            lo = lo > first ? lo : first;
-            hi = hi < first + size ? hi : first + size;
+            const uint32_t lo = share_lo > first ? share_lo : first;
+            const uint32_t hi = share_hi < first + size ? share_hi : first + size;
             if (lo < hi) {
                 runs[n] = (mb_ao_run){x->hits[j], x->texel, lo, hi - lo, a->samples_max};
                 block[n++] = (uint8_t)b;

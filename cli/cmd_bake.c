@@ -789,13 +789,13 @@ static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mes
     }
 }
 
-/* flat_shading for the high poly only: its shading normals are all that is read of its normals,
- * and its UVs are not read at all (skip_uvs). */
-static mb_result load_mesh(const char *path, int require_uvs, int uv_set, int flat_shading, int threads, mb_mesh *m,
+/* as_high: loaded as a high poly, flat-shaded where it is (its shading normals are all that is
+ * read of its normals) and without its UVs (only the low poly's atlas is read). */
+static mb_result load_mesh(const char *path, int require_uvs, int uv_set, int as_high, int threads, mb_mesh *m,
                            mb_error *err)
 {
-    mb_load_options lo = {.require_uvs = require_uvs, .uv_set = uv_set, .threads = threads, .flat_shading = flat_shading,
-                          .skip_uvs = flat_shading};
+    mb_load_options lo = {.require_uvs = require_uvs, .uv_set = uv_set, .threads = threads, .flat_shading = as_high,
+                          .skip_uvs = as_high};
     return mb_mesh_load(path, &lo, m, err);
 }
 

@@ -120,8 +120,8 @@ typedef struct mb_load_options {
                            high poly, whose shading normals are all the bake reads of them */
     int skip_uvs;       /* nonzero (and require_uvs zero): mesh->uvs is NULL, for a high poly, whose
                            atlas the bake never reads. An OBJ's vt lines are then passed over, not
-                           parsed or checked (a fifth of a sculpt's parse, 24 bytes a triangle);
-                           other formats read them and drop them */
+                           parsed or checked, and its 24 bytes a triangle of corner UVs never
+                           built; other formats read them and drop them */
 } mb_load_options;
 
 /* Loads OBJ, PLY, OFF, STL (maskbake's own readers, mesh/load_*.c) or glTF/GLB (tinygltf),
