@@ -72,6 +72,9 @@ typedef struct bake_args {
     /* The outputs' stamp (cli/stamp.h), committed as OUT/stamp.json with them: the old one is
      * removed just before they move into place, the new one moved in after. NULL: none. */
     const json_t *stamp;
+    /* mb_bake_job_run takes the stamp itself, just after the output guard, whose reads of the
+     * OBJ inputs hash them on the way (a bake without --skip-unchanged: nothing to skip). */
+    int stamp_after_guard;
 } bake_args;
 
 /* Parses argv (argv[0] is the subcommand) into *a: the job file first when --job is given,

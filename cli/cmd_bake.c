@@ -299,7 +299,7 @@ static void remove_created_dirs(const char *dir, size_t created)
 
 /* Refuses outputs over the inputs (meshes and source images) or the files they reference, and
  * (without --force) over files no previous bake wrote: the rules of cli/output_guard.h. */
-static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_error *err)
+static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_file_digests *digests, mb_error *err)
 {
     const mb_source_expr *used[MB_CH_COUNT + 4 * BAKE_MAX_OUTPUTS];
     int count = 0;
@@ -338,10 +338,10 @@ static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_erro
     for (int i = 0; others && i < f->count; ++i)
         if (f->all[i] != run_file(f, FILE_PREVIEW) && f->all[i] != run_file(f, FILE_REPORT_HTML))
             others[other_count++] = f->all[i];
-    mb_result r = others ? mb_output_guard_check(inputs, n, others, other_count, a->force, err)
+    mb_result r = others ? mb_output_guard_check(inputs, n, others, other_count, a->force, digests, err)
                          : mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the outputs");
     for (int i = 0; r == MB_OK && i < look_count; ++i)
-        r = mb_output_guard_check(inputs, n, &looks[i], 1, a->force || looks_force[i], err);
+        r = mb_output_guard_check(inputs, n, &looks[i], 1, a->force || looks_force[i], digests, err);
     free(others);
     free(inputs);
     return r;
@@ -817,8 +817,15 @@ static int bake_run(int argc, char **argv, const shard_parts *parts)
     if (bake_args_writes_images(&a) && !a.skip_unchanged)
         mb_image_module_load_start();
     /* A whole bake's outputs get a stamp (cli/stamp.h) as a batch job's do, so a later batch
-     * or --skip-unchanged skips it while nothing changed. */
-    json_t *stamp = parts || a.opts.shard_count ? NULL : mb_stamp_of_bake(&a);
+     * or --skip-unchanged skips it while nothing changed. Only a bake that may be skipped needs
+     * it now; any other takes it after the output guard, reading each OBJ once for both. */
+    json_t *stamp = NULL;
+    if (!parts && !a.opts.shard_count) {
+        if (a.skip_unchanged)
+            stamp = mb_stamp_of_bake(&a, NULL);
+        else
+            a.stamp_after_guard = 1;
+    }
     a.stamp = stamp;
     if (stamp && a.skip_unchanged && mb_stamp_matches(a.out.path, stamp)) {
         if (!a.quiet)
@@ -892,6 +899,8 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     else
         mb_progress_init(&progress, a.progress, log);
     char stamp_tmp[PATH_MAX] = "";
+    json_t *owned_stamp = NULL; /* the stamp taken here (stamp_after_guard) */
+    mb_file_digests digests = {0};
     size_t out_dir_created = 0;
     mb_mesh low = {0}, high = {0}, cage = {0}, set_low = {0}, set_cage = {0};
     mb_bake_result res;
@@ -932,8 +941,12 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     }
     r = plan_files(&a, sets, set_count, &files, &err); /* files owns sets now */
     sets = NULL;
-    if (r != MB_OK || (r = check_overwrite(&a, &files, &err)) != MB_OK ||
-        (r = prepare_out_dir(a.out.path, &out_dir_created, &err)) != MB_OK || (r = stage_begin(a.out.path, &files, &stage, &err)) != MB_OK)
+    if (r != MB_OK || (r = check_overwrite(&a, &files, &digests, &err)) != MB_OK)
+        goto done;
+    if (a.stamp_after_guard)
+        a.stamp = owned_stamp = mb_stamp_of_bake(&a, &digests);
+    if ((r = prepare_out_dir(a.out.path, &out_dir_created, &err)) != MB_OK ||
+        (r = stage_begin(a.out.path, &files, &stage, &err)) != MB_OK)
         goto done;
 
     const char *notes[3];
@@ -1167,6 +1180,8 @@ done:
     if (r != MB_OK && a.out.path)
         remove_created_dirs(a.out.path, out_dir_created);
     mb_progress_finish(&progress);
+    json_decref(owned_stamp);
+    mb_file_digests_free(&digests);
     mb_high_scene_free(shared);
     mb_bake_result_free(&res);
     mb_mesh_free(&low);

@@ -345,7 +345,7 @@ static void *run_job(void *arg)
     mb_error err = {{0}};
     char *settings = settings_text(b);
     mb_result r = MB_OK;
-    json_t *stamp = mb_stamp_compute(&a, settings, &r, &err);
+    json_t *stamp = mb_stamp_compute(&a, settings, NULL, &r, &err);
     free(settings);
     char log_path[PATH_MAX];
     if (!stamp) {

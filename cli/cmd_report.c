@@ -95,7 +95,7 @@ int mb_cmd_report(int argc, char **argv)
     inputs[n++] = fl.low;
     snprintf(sheet_path, sizeof sheet_path, "%s/preview.png", dir);
     inputs[n++] = sheet_path;
-    mb_result r = listed ? mb_output_guard_check(inputs, n, &out, 1, fl.force || mb_html_is_maskbake_page(out), &err)
+    mb_result r = listed ? mb_output_guard_check(inputs, n, &out, 1, fl.force || mb_html_is_maskbake_page(out), NULL, &err)
                          : mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
     free(listed);
     mb_preview_sheet *sheet = r == MB_OK ? malloc(sizeof *sheet) : NULL;

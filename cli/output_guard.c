@@ -3,6 +3,8 @@
 #define _GNU_SOURCE /* memmem, memrchr */
 #include "cli/output_guard.h"
 
+#include "cli/file_digest.h"
+
 #include <ctype.h>
 #include <errno.h>
 #include <jansson.h>
@@ -26,6 +28,7 @@ typedef struct guard_list {
     guarded_file *files;
     size_t count, cap;
     int out_of_memory;
+    mb_file_digests *digests; /* the hashes of the files read whole, or NULL */
 } guard_list;
 
 static void guard_list_free(guard_list *l)
@@ -301,27 +304,50 @@ typedef int (*line_fn)(void *user, const char *line, size_t len);
 
 enum { CHUNK_BYTES = 1 << 20, LINE_KEEP = 4096 };
 
+/* Whether needle occurs in [p, p + len): memchr for its first byte, which in an OBJ sculpt's
+ * numbers ("mtllib"'s m) hardly ever occurs, so a 489 MB OBJ is passed in a third of
+ * memmem's time. */
+static int has_needle(const char *p, size_t len, const char *needle, size_t needle_len)
+{
+    const char *end = p + len;
+    while (end - p >= (ptrdiff_t)needle_len && (p = memchr(p, needle[0], (size_t)(end - p) - needle_len + 1))) {
+        if (!memcmp(p, needle, needle_len))
+            return 1;
+        ++p;
+    }
+    return 0;
+}
+
 /* Streams path line by line in 1 MiB chunks (OBJ sculpts run to hundreds of MB, and a
  * statement may sit anywhere). Only a line's first LINE_KEEP bytes are passed on, which holds
  * every statement read here. With a needle, a chunk's whole lines are passed on only when the
- * needle occurs in them: fn must ignore every line without it (a 500 MB OBJ is scanned in a
- * tenth of the time). Returns 0 when the file cannot be opened or memory runs out. */
-static int for_each_line(const char *path, line_fn fn, void *user, const char *needle)
+ * needle occurs in them: fn must ignore every line without it. A file read to its end is
+ * hashed on the way into l's digests, for the stamp. Returns 0 when the file cannot be opened
+ * or memory runs out. */
+static int for_each_line(guard_list *l, const char *path, line_fn fn, void *user, const char *needle)
 {
     FILE *f = open_regular(path);
     if (!f)
         return 0;
     char *buf = malloc(CHUNK_BYTES + LINE_KEEP);
+    struct stat st;
+    XXH3_state_t *hash = l->digests && fstat(fileno(f), &st) == 0 ? XXH3_createState() : NULL;
     if (!buf) {
+        XXH3_freeState(hash);
         fclose(f);
         return 0;
     }
+    if (hash)
+        XXH3_64bits_reset(hash);
+    const size_t needle_len = needle ? strlen(needle) : 0;
     size_t carry = 0; /* bytes of an unfinished line kept at buf's start */
     int skipping = 0; /* inside a line already passed on (cut at LINE_KEEP): drop to its end */
     int stop = 0;
     for (;;) {
         size_t got = fread(buf + carry, 1, CHUNK_BYTES, f);
         int eof = got == 0;
+        if (hash)
+            XXH3_64bits_update(hash, buf + carry, got);
         char *p = buf, *end = buf + carry + got;
         carry = 0;
         if (skipping) {
@@ -336,7 +362,7 @@ static int for_each_line(const char *path, line_fn fn, void *user, const char *n
         }
         if (needle) {
             char *last = memrchr(p, '\n', (size_t)(end - p));
-            if (last && !memmem(p, (size_t)(last - p), needle, strlen(needle)))
+            if (last && !has_needle(p, (size_t)(last - p), needle, needle_len))
                 p = last + 1;
         }
         while (p < end && !stop) {
@@ -357,6 +383,9 @@ static int for_each_line(const char *path, line_fn fn, void *user, const char *n
         if (eof || stop)
             break;
     }
+    if (hash && !stop && !ferror(f))
+        mb_file_digests_add(l->digests, &st, XXH3_64bits_digest(hash));
+    XXH3_freeState(hash);
     free(buf);
     fclose(f);
     return 1;
@@ -508,7 +537,7 @@ static void add_obj_files(guard_list *l, const char *input)
     line_scan s = {l, input, NULL, {0}};
     dir_of(input, s.dir);
     size_t first = l->count;
-    for_each_line(input, obj_line, &s, "mtllib");
+    for_each_line(l, input, obj_line, &s, "mtllib");
     /* The .mtl files just added, each scanned for its texture maps. A map is relative to the
      * .mtl as the OBJ names it (not to a symlink's target). */
     size_t last = l->count;
@@ -519,7 +548,7 @@ static void add_obj_files(guard_list *l, const char *input)
             continue;
         line_scan m = {l, input, name, {0}};
         dir_of(path, m.dir);
-        for_each_line(path, mtl_line, &m, NULL);
+        for_each_line(l, path, mtl_line, &m, NULL);
     }
 }
 
@@ -534,7 +563,7 @@ static mb_result add_referenced_files(guard_list *l, const char *input, mb_error
     else if (has_ext(input, ".ply")) {
         line_scan s = {l, input, NULL, {0}};
         dir_of(input, s.dir);
-        for_each_line(input, ply_header_line, &s, NULL);
+        for_each_line(l, input, ply_header_line, &s, NULL);
     }
     return MB_OK;
 }
@@ -636,9 +665,10 @@ static mb_result check_replacements(const char *const *outputs, size_t count, mb
 
 mb_result mb_output_guard_check(const char *const *inputs, size_t input_count,
                                 const char *const *outputs, size_t output_count, int force,
-                                mb_error *err)
+                                mb_file_digests *digests, mb_error *err)
 {
     guard_list l = {0};
+    l.digests = digests;
     mb_result r = MB_OK;
     /* The inputs themselves first, so an output named like an input is refused even when the
      * input cannot be parsed (a mesh with the wrong extension). */

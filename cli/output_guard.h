@@ -21,15 +21,18 @@
 #ifndef MB_CLI_OUTPUT_GUARD_H
 #define MB_CLI_OUTPUT_GUARD_H
 
+#include "cli/file_digest.h"
 #include "maskbake.h"
 
 #include <stddef.h>
 
 /* Checks outputs[0..output_count) against inputs[0..input_count) (NULL entries are skipped)
  * with the two rules above; force lifts rule 2 only. Reads files, writes nothing. The error
- * is one line naming the output and the input (or referencing input) it collides with. */
+ * is one line naming the output and the input (or referencing input) it collides with. Each
+ * file it reads to the end (an OBJ, an MTL) is hashed into digests when they are given (may
+ * be NULL), so a stamp taken next need not read it again. */
 mb_result mb_output_guard_check(const char *const *inputs, size_t input_count,
                                 const char *const *outputs, size_t output_count, int force,
-                                mb_error *err);
+                                mb_file_digests *digests, mb_error *err);
 
 #endif

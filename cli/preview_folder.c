@@ -193,7 +193,7 @@ mb_result mb_preview_folder(const char *dir, const mb_preview_folder_options *op
             inputs[n++] = o->diffs[i];
         inputs[n++] = low;
         inputs[n++] = report_path;
-        r = mb_output_guard_check(inputs, n, &out, 1, o->force || mb_image_is_preview_sheet(out), err);
+        r = mb_output_guard_check(inputs, n, &out, 1, o->force || mb_image_is_preview_sheet(out), NULL, err);
     }
     if (r == MB_OK) {
         mb_preview_options po = {0};

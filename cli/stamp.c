@@ -3,6 +3,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "cli/stamp.h"
 
+#include "cli/file_digest.h"
+
 #include <errno.h>
 #include <limits.h>
 #include <stdio.h>
@@ -16,45 +18,15 @@ static void hex64(uint64_t v, char out[17])
     snprintf(out, 17, "%016llx", (unsigned long long)v);
 }
 
-/* The XXH3-64 of the file's bytes into *hash; MB_ERR_INPUT naming the file when unreadable. */
-static mb_result hash_file(const char *path, uint64_t *hash, mb_error *err)
-{
-    struct stat info;
-    /* A FIFO or device is refused unread (opening a FIFO would block); the bake names it. */
-    if (stat(path, &info) == 0 && !S_ISREG(info.st_mode))
-        return mb_error_set(err, MB_ERR_INPUT, "%s: not a regular file", path);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
-    XXH3_state_t *st = XXH3_createState();
-    enum { CHUNK = 1 << 20 };
-    unsigned char *buf = malloc(CHUNK);
-    if (!st || !buf) {
-        fclose(f);
-        XXH3_freeState(st);
-        free(buf);
-        return mb_error_set(err, MB_ERR_NOMEM, "out of memory hashing %s", path);
-    }
-    XXH3_64bits_reset(st);
-    size_t n;
-    while ((n = fread(buf, 1, CHUNK, f)) > 0)
-        XXH3_64bits_update(st, buf, n);
-    int bad = ferror(f);
-    fclose(f);
-    *hash = XXH3_64bits_digest(st);
-    XXH3_freeState(st);
-    free(buf);
-    return bad ? mb_error_set(err, MB_ERR_INPUT, "%s: read error", path) : MB_OK;
-}
-
 /* Adds the input's content hash. The combined stamp takes the hashes in the settings' order,
  * not the path strings, so the same job run from another working directory matches. */
-static mb_result add_input(json_t *inputs, const char *path, XXH3_state_t *all, mb_error *err)
+static mb_result add_input(json_t *inputs, const char *path, const mb_file_digests *digests, XXH3_state_t *all,
+                           mb_error *err)
 {
     if (!path)
         return MB_OK;
     uint64_t h = 0;
-    mb_result r = hash_file(path, &h, err);
+    mb_result r = mb_file_hash(path, digests, &h, err);
     if (r != MB_OK)
         return r;
     char hex[17];
@@ -94,7 +66,8 @@ char *mb_stamp_settings(const json_t *job, int argc, char **argv)
     return text;
 }
 
-json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_result *result, mb_error *err)
+json_t *mb_stamp_compute(const bake_args *a, const char *settings, const mb_file_digests *digests, mb_result *result,
+                         mb_error *err)
 {
     if (!settings) {
         *result = mb_error_set(err, MB_ERR_NOMEM, "out of memory for the stamp's settings");
@@ -108,14 +81,14 @@ json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_result *re
     mb_result r = MB_OK;
     const char *meshes[3] = {a->low.path, a->high.path, a->cage.path};
     for (int i = 0; i < 3 && r == MB_OK; ++i)
-        r = add_input(inputs, meshes[i], all, err);
+        r = add_input(inputs, meshes[i], digests, all, err);
     for (int c = 0; c < MB_CH_COUNT && r == MB_OK; ++c)
         for (int k = 0; k < a->channels.source[c].image_count && r == MB_OK; ++k)
-            r = add_input(inputs, a->channels.source[c].images[k].path, all, err);
+            r = add_input(inputs, a->channels.source[c].images[k].path, digests, all, err);
     for (int o = 0; o < a->output_count && r == MB_OK; ++o)
         for (int s = 0; s < 4 && r == MB_OK; ++s)
             for (int k = 0; k < a->outputs[o].overrides[s].image_count && r == MB_OK; ++k)
-                r = add_input(inputs, a->outputs[o].overrides[s].images[k].path, all, err);
+                r = add_input(inputs, a->outputs[o].overrides[s].images[k].path, digests, all, err);
     char settings_hex[17], stamp_hex[17];
     hex64(XXH3_64bits(settings, strlen(settings)), settings_hex);
     hex64(XXH3_64bits_digest(all), stamp_hex);
@@ -129,7 +102,7 @@ json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_result *re
                      settings_hex, "inputs", inputs, "stamp", stamp_hex);
 }
 
-json_t *mb_stamp_of_bake(const bake_args *a)
+json_t *mb_stamp_of_bake(const bake_args *a, const mb_file_digests *digests)
 {
     json_t *job = a->job ? json_load_file(a->job, 0, NULL) : NULL;
     if (a->job && !job)
@@ -137,7 +110,7 @@ json_t *mb_stamp_of_bake(const bake_args *a)
     char *settings = mb_stamp_settings(job, a->argc, a->argv);
     json_decref(job);
     mb_result r;
-    json_t *stamp = mb_stamp_compute(a, settings, &r, NULL);
+    json_t *stamp = mb_stamp_compute(a, settings, digests, &r, NULL);
     free(settings);
     return stamp;
 }

@@ -5,6 +5,7 @@
 #define MB_CLI_STAMP_H
 
 #include "cli/bake_args.h"
+#include "cli/file_digest.h"
 
 #include <stdint.h>
 
@@ -15,15 +16,18 @@
  * the same file so get the same text. */
 char *mb_stamp_settings(const json_t *job, int argc, char **argv);
 
-/* Computes the stamp of the settings in *a (every input file hashed; settings is the canonical
- * text of the job's settings, which the caller builds) as a JSON object the caller owns:
+/* Computes the stamp of the settings in *a (every input file hashed, or its hash taken from
+ * digests when they hold it: may be NULL; settings is the canonical text of the job's settings,
+ * which the caller builds) as a JSON object the caller owns:
  * {"hash", "maskbake", "settings", "inputs": {path: hash}, "stamp"}. NULL with *result and err
  * set when an input cannot be read. */
-json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_result *result, mb_error *err);
+json_t *mb_stamp_compute(const bake_args *a, const char *settings, const mb_file_digests *digests, mb_result *result,
+                         mb_error *err);
 
 /* The stamp of a `maskbake bake` run: its job file's object and its flags (mb_stamp_settings)
- * over its inputs. NULL when the job file or an input cannot be read (the bake reports it). */
-json_t *mb_stamp_of_bake(const bake_args *a);
+ * over its inputs (digests as for mb_stamp_compute). NULL when the job file or an input cannot
+ * be read (the bake reports it). */
+json_t *mb_stamp_of_bake(const bake_args *a, const mb_file_digests *digests);
 
 /* 1 when DIR/stamp.json holds the same "stamp" as stamp and every output that DIR/report.json
  * lists exists (as a file of DIR, whatever working directory wrote it); else 0. */

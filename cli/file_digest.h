@@ -1,0 +1,41 @@
+/* file_digest.h - the XXH3-64 of a file's bytes, and a run's record of the hashes already taken
+ * (CLI only). The output guard reads a sculpt's OBJ whole for its mtllib lines; the stamp then
+ * takes that file's hash from the record instead of reading hundreds of MB a second time. */
+#ifndef MB_CLI_FILE_DIGEST_H
+#define MB_CLI_FILE_DIGEST_H
+
+#include "maskbake.h"
+
+#include <stddef.h>
+#include <stdint.h>
+#include <sys/stat.h>
+#include <xxhash.h>
+
+/* One file as it was when read whole: its identity (device, inode, size, modification time)
+ * and the XXH3-64 of its bytes. */
+typedef struct mb_file_digest {
+    dev_t device;
+    ino_t inode;
+    off_t size;
+    struct timespec modified;
+    uint64_t hash;
+} mb_file_digest;
+
+/* The hashes a run has taken; zero-initialised is empty, the caller frees it. */
+typedef struct mb_file_digests {
+    mb_file_digest *items;
+    size_t count, capacity;
+} mb_file_digests;
+
+/* Records hash for the file whose fstat before the read was *st (d may be NULL: nothing is
+ * recorded). Out of memory, nothing is recorded and the file is simply read again if asked. */
+void mb_file_digests_add(mb_file_digests *d, const struct stat *st, uint64_t hash);
+
+/* The XXH3-64 of path's bytes into *hash: from d (may be NULL) when it holds the same file
+ * unchanged, else read through. MB_ERR_INPUT naming the file when it is not a regular file or
+ * cannot be read (a FIFO is refused unopened: opening it would block). */
+mb_result mb_file_hash(const char *path, const mb_file_digests *d, uint64_t *hash, mb_error *err);
+
+void mb_file_digests_free(mb_file_digests *d);
+
+#endif
