@@ -14,6 +14,10 @@
 # MODE compare: reads those files and maskbake's ao.exr/coverage.exr/miss.exr of every run
 #   (Blender reads EXR too, so no other image library is needed) and writes the Markdown tables
 #   to REPORT.
+# MODE ceiling: for bench/adaptive_ceiling.sh, reads OUT/ceiling.json's maskbake runs (uniform
+#   counts under several seeds, adaptive targets, a converged reference) and writes REPORT: the
+#   rays adaptive sampling needs for each uniform count's RMSE, and those an oracle needs that
+#   knows each texel's error scale.
 import json
 import os
 import resource
@@ -220,12 +224,74 @@ def compare(opts):
         f.write("\n".join(lines) + "\n")
 
 
+def rays_at(points, target):
+    """Rays per texel at which the (rays, rmse) curve reaches target, log-log between the two
+    points that bracket it; nan when none do."""
+    points = sorted(points)
+    for (r0, e0), (r1, e1) in zip(points, points[1:]):
+        if e0 >= target >= e1 and e0 > e1:
+            return float(np.exp(np.log(r0) + (np.log(target) - np.log(e0)) * (np.log(r1) - np.log(r0)) / (np.log(e1) - np.log(e0))))
+    return float("nan")
+
+
+def ceiling(opts):
+    out = opts["out"]
+    size = int(opts["size"])
+    with open(os.path.join(out, "ceiling.json")) as f:
+        runs = json.load(f)
+    ref_dir = os.path.join(out, runs["ref"])
+    ref = read_exr(os.path.join(ref_dir, "ao.exr"), size)
+    mask = (read_exr(os.path.join(ref_dir, "coverage.exr"), size) > 0.5) & (read_exr(os.path.join(ref_dir, "miss.exr"), size) < 0.5)
+    counts = sorted(runs["counts"])
+    seeds = runs["seeds"]
+    # err2[s][k]: each covered texel's squared error, seed s, count k
+    err2 = np.stack([np.stack([((read_exr(os.path.join(out, "u%d_s%d" % (n, sd), "ao.exr"), size) - ref)[mask]).astype(np.float64) ** 2
+                               for n in counts]) for sd in seeds])
+    held = err2[-1]
+    uniform = [(float(n), float(np.sqrt(held[k].mean()))) for k, n in enumerate(counts)]
+    adaptive = []
+    for t in runs["targets"]:
+        d = os.path.join(out, "a%s" % t)
+        with open(os.path.join(d, "report.json")) as f:
+            rep = json.load(f)
+        adaptive.append((rep["rays"]["ao"] / rep["projection_hits"], rmse(read_exr(os.path.join(d, "ao.exr"), size), ref, mask)))
+    # The oracle: every texel's MSE as c * n^-alpha, alpha the uniform runs' own slope and c from
+    # every count of the other seeds, each texel given the count minimising MSE + lambda * n;
+    # scored on the held-out seed, so luck in the runs it learnt from does not count.
+    n_arr = np.array(counts, dtype=np.float64)
+    alpha = -np.polyfit(np.log(n_arr), np.log(err2.mean(axis=(0, 2))), 1)[0]
+    scale = n_arr ** -alpha
+    c = (err2[:-1] / scale[None, :, None]).mean(axis=(0, 1))
+    curve = []
+    for lam in np.geomspace(1e-14, 1e-2, 800):
+        k = np.argmin(c[:, None] * scale[None, :] + lam * n_arr[None, :], axis=1)
+        curve.append((float(n_arr[k].mean()), float(np.sqrt(held[k, np.arange(held.shape[1])].mean()))))
+    best = {}
+    for r, e in curve:
+        best[r] = min(best.get(r, e), e)
+    oracle = sorted(best.items())
+    lines = ["%d x %d, %d covered texels; RMSE against a %d-sample bake of another seed; uniform errors from seed %d "
+             "(the oracle learnt from seeds %s). MSE falls as n^-%.2f.\n"
+             % (size, size, int(mask.sum()), runs["ref_samples"], seeds[-1], ", ".join(str(x) for x in seeds[:-1]), alpha),
+             "| uniform samples | uniform RMSE | adaptive rays for it | adaptive: fewer rays | oracle rays for it | oracle: fewer rays |",
+             "|---:|---:|---:|---:|---:|---:|"]
+    for n, e in uniform:
+        a = rays_at(adaptive, e)
+        # the oracle's fewest rays reaching e
+        o = min([r for r, x in oracle if x <= e], default=float("nan"))
+        lines.append("| %d | %.5f | %.1f | %.2fx | %.1f | %.2fx |" % (n, e, a, n / a, o, n / o))
+    lines.append("\nAdaptive runs (target: rays per texel, RMSE): " +
+                 "; ".join("%s: %.1f, %.5f" % (t, r, e) for t, (r, e) in zip(runs["targets"], adaptive)))
+    with open(opts["report"], "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
 def main():
     argv = args_after_dashes()
-    if not argv or argv[0] not in ("bake", "compare"):
-        sys.exit("usage: blender -b --factory-startup -P blender_bake_ao.py -- bake|compare --key value ...")
-    opts = parse(argv)
-    bake(opts) if argv[0] == "bake" else compare(opts)
+    modes = {"bake": bake, "compare": compare, "ceiling": ceiling}
+    if not argv or argv[0] not in modes:
+        sys.exit("usage: blender -b --factory-startup -P blender_bake_ao.py -- bake|compare|ceiling --key value ...")
+    modes[argv[0]](parse(argv))
 
 
 main()

@@ -59,21 +59,10 @@ case "$pairs" in ''|*[!0-9]*) usage ;; esac
 # a few hundredths (the measurements used 0.5 and 0.05).
 if [ -n "$suzanne" ]; then : "${ao_distance:=0.5}" "${extrusion:=0.05}"; else : "${ao_distance:=0.25}" "${extrusion:=0.15}"; fi
 
-if ! command -v blender >/dev/null 2>&1; then
-    echo "blender_side_by_side.sh: skipped: blender is not installed (Debian: apt-get install blender python3-numpy)"
-    exit 0
-fi
+. bench/blender_lib.sh
+bench_need_blender blender_side_by_side.sh "it bakes with Blender"
 [ -x /usr/bin/time ] || { echo "blender_side_by_side.sh: /usr/bin/time is missing (apt-get install time)" >&2; exit 1; }
-
-mkdir -p "$out" || exit 1
-log="$out/side_by_side.log"
-: >"$log"
-build_dir="${MB_BUILD_DIR:-build}"
-if [ "$build" = 1 ]; then
-    MB_BUILD_DIR="$build_dir" bash scripts/build.sh >>"$log" 2>&1 || { echo "blender_side_by_side.sh: build failed (see $log)" >&2; exit 1; }
-fi
-maskbake="$build_dir/maskbake"
-[ -x "$maskbake" ] || { echo "blender_side_by_side.sh: $maskbake missing" >&2; exit 1; }
+bench_setup blender_side_by_side.sh "$out" side_by_side.log "$build"
 
 if [ -n "$suzanne" ]; then
     echo "== generating Suzanne level $suzanne into $out/suzanne"
