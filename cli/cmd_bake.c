@@ -338,10 +338,15 @@ static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_file
     for (int i = 0; others && i < f->count; ++i)
         if (f->all[i] != run_file(f, FILE_PREVIEW) && f->all[i] != run_file(f, FILE_REPORT_HTML))
             others[other_count++] = f->all[i];
-    mb_result r = others ? mb_output_guard_check(inputs, n, others, other_count, a->force, digests, err)
+    /* Rule 1 for every file in one pass over the inputs (a sculpt's OBJ is read once), then
+     * rule 2 with each file's own force. */
+    mb_result r = others ? mb_output_guard_check(inputs, n, f->all, (size_t)f->count, 1, digests, err)
                          : mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the outputs");
+    if (r == MB_OK && !a->force)
+        r = mb_output_guard_replacements(others, other_count, err);
     for (int i = 0; r == MB_OK && i < look_count; ++i)
-        r = mb_output_guard_check(inputs, n, &looks[i], 1, a->force || looks_force[i], digests, err);
+        if (!a->force && !looks_force[i])
+            r = mb_output_guard_replacements(&looks[i], 1, err);
     free(others);
     free(inputs);
     return r;

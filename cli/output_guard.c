@@ -1,6 +1,6 @@
 /* output_guard.c - the overwrite rules of output_guard.h: list every file the inputs reference,
  * then refuse outputs that land on one of them or on a file maskbake did not write. */
-#define _GNU_SOURCE /* memmem, memrchr */
+#define _GNU_SOURCE /* memrchr */
 #include "cli/output_guard.h"
 
 #include "cli/file_digest.h"
@@ -630,8 +630,7 @@ static ownership bake_ownership(const char *path, const struct stat *st)
     return own;
 }
 
-/* Rule 2: the first existing output a previous bake did not write, and how many there are. */
-static mb_result check_replacements(const char *const *outputs, size_t count, mb_error *err)
+mb_result mb_output_guard_replacements(const char *const *outputs, size_t count, mb_error *err)
 {
     size_t blocked = 0, first = 0;
     ownership first_own = NOT_LISTED;
@@ -689,7 +688,7 @@ mb_result mb_output_guard_check(const char *const *inputs, size_t input_count,
     if ((r = check_collisions(&l, outputs, output_count, err)) != MB_OK)
         goto done;
     if (!force)
-        r = check_replacements(outputs, output_count, err);
+        r = mb_output_guard_replacements(outputs, output_count, err);
 done:
     guard_list_free(&l);
     return r;

@@ -35,4 +35,9 @@ mb_result mb_output_guard_check(const char *const *inputs, size_t input_count,
                                 const char *const *outputs, size_t output_count, int force,
                                 mb_file_digests *digests, mb_error *err);
 
+/* Rule 2 alone, for outputs whose force differs from file to file (so rule 1 can read the
+ * inputs once for all of them): the first existing output a previous bake did not write, and
+ * how many there are. -> MB_ERR_OUTPUT. */
+mb_result mb_output_guard_replacements(const char *const *outputs, size_t count, mb_error *err);
+
 #endif
