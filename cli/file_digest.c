@@ -34,9 +34,10 @@ void mb_file_digests_add(mb_file_digests *d, const struct stat *st, uint64_t has
 mb_result mb_file_hash(const char *path, const mb_file_digests *d, uint64_t *hash, mb_error *err)
 {
     struct stat info;
-    if (stat(path, &info) == 0 && !S_ISREG(info.st_mode))
+    const int known = stat(path, &info) == 0;
+    if (known && !S_ISREG(info.st_mode))
         return mb_error_set(err, MB_ERR_INPUT, "%s: not a regular file", path);
-    for (size_t i = 0; d && i < d->count; ++i)
+    for (size_t i = 0; known && d && i < d->count; ++i)
         if (same_file(&d->items[i], &info)) {
             *hash = d->items[i].hash;
             return MB_OK;
