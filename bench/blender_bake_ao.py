@@ -266,10 +266,6 @@ def ceiling(opts):
     for lam in np.geomspace(1e-14, 1e-2, 800):
         k = np.argmin(c[:, None] * scale[None, :] + lam * n_arr[None, :], axis=1)
         curve.append((float(n_arr[k].mean()), float(np.sqrt(held[k, np.arange(held.shape[1])].mean()))))
-    best = {}
-    for r, e in curve:
-        best[r] = min(best.get(r, e), e)
-    oracle = sorted(best.items())
     lines = ["%d x %d, %d covered texels; RMSE against a %d-sample bake of another seed; uniform errors from seed %d "
              "(the oracle learnt from seeds %s). MSE falls as n^-%.2f.\n"
              % (size, size, int(mask.sum()), runs["ref_samples"], seeds[-1], ", ".join(str(x) for x in seeds[:-1]), alpha),
@@ -277,8 +273,7 @@ def ceiling(opts):
              "|---:|---:|---:|---:|---:|---:|"]
     for n, e in uniform:
         a = rays_at(adaptive, e)
-        # the oracle's fewest rays reaching e
-        o = min([r for r, x in oracle if x <= e], default=float("nan"))
+        o = min([r for r, x in curve if x <= e], default=float("nan"))  # the oracle's fewest rays to e
         lines.append("| %d | %.5f | %.1f | %.2fx | %.1f | %.2fx |" % (n, e, a, n / a, o, n / o))
     lines.append("\nAdaptive runs (target: rays per texel, RMSE): " +
                  "; ".join("%s: %.1f, %.5f" % (t, r, e) for t, (r, e) in zip(runs["targets"], adaptive)))

@@ -14,7 +14,7 @@ packages=(
   build-essential cmake pkg-config git python3
   libembree-dev libopenmesh-dev libopenimageio-dev openimageio-tools
   libtinygltf-dev nlohmann-json3-dev libmeshoptimizer-dev libjansson-dev libcmocka-dev libxxhash-dev
-  gnuplot-nox fonts-dejavu-core parallel chromium
+  gnuplot-nox fonts-dejavu-core parallel chromium strace
 )
 [ $fuzz -eq 1 ] && packages+=(clang libclang-rt-dev libomp-dev llvm)
 

@@ -180,6 +180,27 @@ echo "notes" > "$T/mixed/readme.txt"
 expect 0 "$MASKBAKE" bake --low "$LOW" --high "$HIGH" "${Q[@]}" --out "$T/mixed"
 [ "$(cat "$T/mixed/readme.txt")" = notes ] || fail "an unrelated file was touched"
 
+# --- The inputs are read once before the load: the guard's one scan serves every output (the
+# preview sheet and the report page, whose replacement rule differs, included) and hashes each
+# OBJ for the stamp, so an OBJ high poly is opened twice in all: that scan and the load.
+if strace -f -o /dev/null true 2>/dev/null; then
+    mkdir "$T/once"
+    cp "$LOW" "$T/once/high.obj"
+    expect 0 strace -f -e trace=openat -o "$T/once.strace" "$MASKBAKE" bake --low "$LOW" --high "$T/once/high.obj" \
+        "${Q[@]}" --out "$T/once/out" --preview --report-html
+    opens=$(grep -c 'once/high\.obj"' "$T/once.strace")
+    [ "$opens" -eq 2 ] || fail "the high poly was opened $opens times, expected 2 (the guard's scan and the load)"
+    # The stamp so taken is the one a --skip-unchanged run computes by reading the file itself:
+    # that run bakes nothing (report.json untouched).
+    report=$(cksum <"$T/once/out/report.json")
+    expect 0 "$MASKBAKE" bake --low "$LOW" --high "$T/once/high.obj" "${Q[@]}" --out "$T/once/out" --preview \
+        --report-html --skip-unchanged
+    [ "$(cksum <"$T/once/out/report.json")" = "$report" ] ||
+        fail "the stamp taken from the guard's read does not match a fresh one (the bake ran again)"
+else
+    echo "cli_guard: strace cannot trace here: the read count is not checked"
+fi
+
 expect 0 "$MASKBAKE" bake --help
 grep -q -- "--force" "$T/out" || fail "--help lacks --force"
 echo "cli_guard: ok"
