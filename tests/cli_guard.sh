@@ -186,8 +186,11 @@ expect 0 "$MASKBAKE" bake --low "$LOW" --high "$HIGH" "${Q[@]}" --out "$T/mixed"
 if strace -f -o /dev/null true 2>/dev/null; then
     mkdir "$T/once"
     cp "$LOW" "$T/once/high.obj"
-    expect 0 strace -f -e trace=openat -o "$T/once.strace" "$MASKBAKE" bake --low "$LOW" --high "$T/once/high.obj" \
-        "${Q[@]}" --out "$T/once/out" --preview --report-html
+    # LeakSanitizer cannot run under ptrace (a sanitizer build aborts): leaks are checked in
+    # every other run.
+    expect 0 env ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" strace -f -e trace=openat \
+        -o "$T/once.strace" "$MASKBAKE" bake --low "$LOW" --high "$T/once/high.obj" "${Q[@]}" --out "$T/once/out" \
+        --preview --report-html
     opens=$(grep -c 'once/high\.obj"' "$T/once.strace")
     [ "$opens" -eq 2 ] || fail "the high poly was opened $opens times, expected 2 (the guard's scan and the load)"
     # The stamp so taken is the one a --skip-unchanged run computes by reading the file itself:
