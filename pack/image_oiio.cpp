@@ -222,8 +222,13 @@ mb_result write_rows(const char *path, int width, int height, int channels, cons
                 spec.channelnames[c] = names[c];
             spec.alpha_channel = -1; // data channels, none of them alpha
         }
-        if (!std::strcmp(ff.plugin, "openexr") || !std::strcmp(ff.plugin, "tiff"))
+        if (!std::strcmp(ff.plugin, "openexr") || !std::strcmp(ff.plugin, "tiff")) {
             spec.attribute("compression", "zip");
+            // These writers stamp the wall-clock time into a file they are not given a date
+            // for, so two bakes of the same inputs would differ in bytes; given an empty date
+            // they write none.
+            spec.attribute("DateTime", "");
+        }
         if (!std::strcmp(ff.plugin, "png")) { // zlib's level: time against size, same pixels
             spec.attribute("png:compressionLevel",
                            opts->png_compression >= 1 && opts->png_compression <= 9 ? opts->png_compression : 6);

@@ -48,6 +48,14 @@ expect 0 "$MASKBAKE" pack --r ramp.png --g 1 -o ramp_dithered.png
 expect 0 "$MASKBAKE" pack --r 0.5012 --g 0.5012 --size 64x64 -o d1.png
 expect 0 "$MASKBAKE" pack --r 0.5012 --g 0.5012 --size 64x64 -o d2.png
 cmp -s d1.png d2.png || fail "dithered output is not deterministic"
+# EXR and TIFF writers put the time into a file unless told a date: a second apart, the same
+# command still writes the same bytes (it did not, before the writer was given an empty date).
+for ext in exr tif; do
+    expect 0 "$MASKBAKE" pack --r ao.exr --g 0.25 --size 16x8 -o "t1.$ext"
+    sleep 1.1
+    expect 0 "$MASKBAKE" pack --r ao.exr --g 0.25 --size 16x8 -o "t2.$ext"
+    cmp -s "t1.$ext" "t2.$ext" || fail "two packs to .$ext a second apart differ in bytes"
+done
 expect 0 "$MASKBAKE" pack --layout gltf-orm --r ao.exr --g rough.png --b metal.png --no-dither -o orm.png
 expect 0 "$MASKBAKE" pack --layout hdrp-detail --albedo metal.png --normal normal.png --b 0.5 \
     --no-dither -o detail.png

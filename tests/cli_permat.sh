@@ -72,9 +72,8 @@ for m in 0 1 2; do
     for f in mask orm normal; do
         cmp -s "$T/one$m/$f.png" "$T/pm/${f}_$s.png" || fail "material $m: ${f}_$s.png differs from --material $m"
     done
-    for f in ao coverage miss; do # EXRs carry a DateTime: their pixels, exactly
-        idiff -fail 0 -warn 0 "$T/one$m/$f.exr" "$T/pm/${f}_$s.exr" >/dev/null ||
-            fail "material $m: ${f}_$s.exr differs from --material $m"
+    for f in ao coverage miss; do
+        cmp -s "$T/one$m/$f.exr" "$T/pm/${f}_$s.exr" || fail "material $m: ${f}_$s.exr differs from --material $m"
     done
 done
 # The strips are not alike (the AO falls towards the well's wall), so the comparison has teeth.
