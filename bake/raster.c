@@ -1,6 +1,6 @@
 /* raster.c - UV-space rasterization of the low poly into texel samples (contract: raster.h).
  *
- * Conventions (the README's "UV rasterization" section states the same):
+ * Conventions (docs/formats.md's "UV rasterization" states the same):
  * - Pixel space is ((u - tu) * W, (v - tv) * H); UVs already follow glTF (v down, row 0 at
  *   the top). (tu, tv) is the triangle's UV tile under REPEAT and (0, 0) under CLIP.
  *   Texel (i, j) covers [i, i+1) x [j, j+1); what lies outside the image is clipped.

@@ -1,6 +1,6 @@
 /* raster.h - UV-space rasterization of the low poly into texel samples (internal to bake/).
  *
- * Rules (documented in README, tested in tests/bake_raster.c):
+ * Rules (documented in docs/formats.md, tested in tests/bake_raster.c):
  * - A sample position is inside a triangle by edge functions evaluated in double precision
  *   with the top-left rule, so a position on an edge shared by two triangles belongs to one.
  *   Winding is normalised per triangle, so mirrored UVs rasterize like unmirrored ones.

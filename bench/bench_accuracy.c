@@ -25,7 +25,7 @@
  *   default    SIZE 64, samples 16..4096 (powers of 2), REF 16384, adaptive 0.1..0.0022 (12)
  *   --out DIR  writes DIR/accuracy.csv and DIR/accuracy_knobs.csv (default bench-results)
  *   --repeat N bake each point N times and keep the fastest (the bits are identical)
- * stdout is Markdown (tables README can embed); progress goes to stderr. bench/accuracy.gp plots
+ * stdout is Markdown (tables docs/benchmarks.md can embed); progress goes to stderr. bench/accuracy.gp plots
  * the CSV (`bash scripts/bench.sh --only bench_accuracy [--quick]` runs both). */
 #define _GNU_SOURCE /* sched_getaffinity, for the same CPU count `nproc` prints */
 #include "bake/ao.h"

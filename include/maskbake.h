@@ -433,9 +433,10 @@ typedef enum mb_projection_rule {
 /* How Embree builds the high poly's BVH. The bake's results do not depend on it except where a
  * projection ray meets two triangles at the same distance (a shared edge), and then by rounding. */
 typedef enum mb_bvh_build {
-    MB_BVH_MEDIUM = 0, /* binned SAH: the lowest build + trace time from 2048² maps up (README) */
+    MB_BVH_MEDIUM = 0, /* binned SAH: the lowest build + trace time from 2048² maps up
+                          (docs/benchmarks.md) */
     MB_BVH_LOW,        /* Morton: builds in a quarter to a half of the time, traces 6-17% slower;
-                          faster in all up to about 8 AO rays a high-poly triangle (README) */
+                          faster in all up to about 8 AO rays a high-poly triangle (docs/benchmarks.md) */
     MB_BVH_HIGH        /* Embree's best quality: no faster than MEDIUM under the robust flag */
 } mb_bvh_build;
 

@@ -48,7 +48,7 @@ static int valid(const mb_bake_result *r, size_t i) { return r->coverage[i] && !
 
 /* ---------------------------------------------------------------- normal variance */
 
-/* The conversion README states (HDRP's): added alpha^2 = min(1, 2 / (4 kappa)), kappa from the
+/* The conversion docs/how-a-bake-works.md states (HDRP's): added alpha^2 = min(1, 2 / (4 kappa)), kappa from the
  * mean normal length l; smoothness = 1 - (min(1, (1 - base)^4 + added))^(1/4). */
 static double added_alpha2(double l)
 {

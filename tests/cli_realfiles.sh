@@ -94,7 +94,7 @@ for i in range(len(pos) // 3):
 PY
 mb_validate_gltf "$T/set1/model.gltf"
 
-# The PNG maps carry no colour-space chunk (README: "PNG colour space"): glTF says readers must
+# The PNG maps carry no colour-space chunk (docs/formats.md: "PNG colour space"): glTF says readers must
 # ignore one, and libpng-based importers that honour gAMA 1.0 would re-encode the data.
 python3 - "$T"/set1/*.png <<'PY'
 import struct, sys
