@@ -2,15 +2,16 @@
  * build the scene only when a planned pass reads the high poly, run the planned passes over
  * every tile in parallel (deterministically), then pad every baked plane.
  *
- * The tile loop, per tile: rasterize the K x K sample positions; then row by row, project every
- * covered position once (when the projection is planned) and run each planned pass's hooks
- * (pass.h) over the row's texels. Rows keep the projection's hits small (one row of K x K hits)
+ * The tile loop, per tile: rasterize the K x K sample positions, and the footprint's positions
+ * when a planned pass reads the footprint (footprint.h); then row by row, project every covered
+ * position once (the projection's and the footprint's, each when planned) and run each planned
+ * pass's hooks (pass.h) over the row's texels, with the hits of the input it reads. Rows keep the projection's hits small (one row of K x K hits)
  * and let each pass be timed per row rather than per texel. A texel's value depends only on its
  * own samples, never on the tile size or the thread.
  *
  * Validity (what padding grows from): for the passes that read the projection, a texel is valid
- * when it is covered and some sample position's projection hit; for the others, when the pass's
- * end hook reported a value from samples. Invalid texels hold the signal's neutral value until
+ * when it is covered and some sample position's projection hit; for the others (the footprint's
+ * readers too), when the pass's end hook reported a value from samples. Invalid texels hold the signal's neutral value until
  * padding fills those within reach of valid ones.
  */
 #include "maskbake.h"
@@ -46,6 +47,7 @@ typedef struct planned_pass {
 typedef struct bake_job {
     const mb_bake_setup *setup;
     int project;                          /* the projection runs */
+    int footprint;                        /* the footprint runs (setup->footprint's positions) */
     int pass_count;
     planned_pass passes[MB_MAX_PASSES];
     int width, supersample;
@@ -62,8 +64,8 @@ typedef struct pass_tally {
 /* Counts of one thread (or of the whole bake once summed). */
 typedef struct bake_counts {
     uint64_t covered, miss, overlap;
-    mb_projection_tally projected; /* every projection's, the passes' own included */
-    pass_tally projection;
+    mb_projection_tally projected; /* every projection's, the footprint's and the passes' own included */
+    pass_tally projection, footprint;
     pass_tally passes[MB_MAX_PASSES];
 } bake_counts;
 
@@ -72,6 +74,11 @@ typedef struct worker {
     mb_texel_sample *samples; /* tile_w * tile_h * K^2 */
     mb_surface_hit *hits;     /* tile_w * K^2: one row */
     uint8_t *hit;             /* tile_w * K^2: 1 where hits[] holds a hit */
+    /* The footprint's, with n positions a texel (NULL when it does not run): */
+    double (*fp_offsets)[2];  /* tile_w * tile_h * n */
+    mb_texel_sample *fp_samples; /* tile_w * tile_h * n */
+    mb_surface_hit *fp_hits;  /* tile_w * n: one row */
+    uint8_t *fp_hit;          /* tile_w * n */
     mb_pass_run runs[MB_MAX_PASSES];
 } worker;
 
@@ -80,6 +87,10 @@ static void worker_free(worker *w, int pass_count)
     free(w->samples);
     free(w->hits);
     free(w->hit);
+    free(w->fp_offsets);
+    free(w->fp_samples);
+    free(w->fp_hits);
+    free(w->fp_hit);
     for (int p = 0; p < pass_count; ++p) {
         free(w->runs[p].state);
         free(w->runs[p].scratch);
@@ -94,6 +105,14 @@ static int worker_alloc(worker *w, const bake_job *job, size_t tile_w, size_t ti
     w->hits = malloc(tile_w * kk * sizeof *w->hits);
     w->hit = malloc(tile_w * kk);
     int ok = w->samples && w->hits && w->hit;
+    if (job->footprint) {
+        const size_t n = job->setup->footprint->count;
+        w->fp_offsets = malloc(tile_w * tile_h * n * sizeof *w->fp_offsets);
+        w->fp_samples = malloc(tile_w * tile_h * n * sizeof *w->fp_samples);
+        w->fp_hits = malloc(tile_w * n * sizeof *w->fp_hits);
+        w->fp_hit = malloc(tile_w * n);
+        ok &= w->fp_offsets && w->fp_samples && w->fp_hits && w->fp_hit;
+    }
     for (int p = 0; p < job->pass_count; ++p) {
         const planned_pass *pp = &job->passes[p];
         mb_pass_run *run = &w->runs[p];
@@ -121,6 +140,13 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
     mb_raster_tile_rect(setup->bins, tile, &t.x0, &t.y0, &t.w, &t.h);
     c->overlap += rs.overlap_texels;
     const uint32_t kk = (uint32_t)(job->supersample * job->supersample);
+    const uint32_t fn = job->footprint ? setup->footprint->count : 0;
+    if (job->footprint) {
+        double t0 = mb_seconds_now();
+        mb_raster_tile_stats fs;
+        mb_footprint_tile(setup->footprint, setup->low, setup->bins, tile, wk->fp_offsets, wk->fp_samples, &fs);
+        c->footprint.seconds += mb_seconds_now() - t0;
+    }
     for (int p = 0; p < job->pass_count; ++p)
         if (job->passes[p].pass->tile_begin) {
             double t0 = mb_seconds_now();
@@ -129,6 +155,7 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
         }
     for (int ty = 0; ty < t.h; ++ty) {
         const mb_texel_sample *row = wk->samples + (size_t)ty * (size_t)t.w * kk;
+        const mb_texel_sample *fp_row = job->footprint ? wk->fp_samples + (size_t)ty * (size_t)t.w * fn : NULL;
         const size_t row_texel = (size_t)(t.y0 + ty) * (size_t)job->width + (size_t)t.x0;
         memset(wk->hit, 0, (size_t)t.w * kk);
         if (job->project) {
@@ -137,23 +164,40 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
                                &c->projected);
             c->projection.seconds += mb_seconds_now() - t0;
         }
+        if (job->footprint) {
+            double t0 = mb_seconds_now();
+            memset(wk->fp_hit, 0, (size_t)t.w * fn);
+            mb_project_samples(setup->projector, fp_row, (size_t)t.w * fn, wk->fp_hits, wk->fp_hit,
+                               &c->footprint.rays, &c->projected);
+            c->footprint.seconds += mb_seconds_now() - t0;
+        }
         for (int tx = 0; tx < t.w; ++tx) {
-            int covered = 0, hits = 0;
+            int covered = 0, hits = 0, fp_hits = 0;
             for (uint32_t j = 0; j < kk; ++j) {
                 covered |= row[(size_t)tx * kk + j].triangle != MB_NO_TRIANGLE;
                 hits |= wk->hit[(size_t)tx * kk + j];
             }
-            int missed = covered && job->project && !hits;
+            for (uint32_t j = 0; j < fn; ++j)
+                fp_hits |= wk->fp_hit[(size_t)tx * fn + j];
+            /* A miss is the projection's; without it, the footprint's. */
+            int missed = covered && (job->project ? !hits : job->footprint && !fp_hits);
             job->coverage[row_texel + (size_t)tx] = (uint8_t)covered;
             job->miss[row_texel + (size_t)tx] = (uint8_t)missed;
             c->covered += (uint64_t)covered;
             c->miss += (uint64_t)missed;
             c->projection.texels += (uint64_t)(job->project && hits);
+            c->footprint.texels += (uint64_t)fp_hits;
         }
         for (int p = 0; p < job->pass_count; ++p) {
             const planned_pass *pp = &job->passes[p];
             const mb_pass *pass = pp->pass;
-            const int reads_hits = (pp->inputs & MB_INPUT_PROJECTION) != 0;
+            const int reads_fp = (pp->inputs & MB_INPUT_FOOTPRINT) != 0;
+            const int reads_hits = reads_fp || (pp->inputs & MB_INPUT_PROJECTION) != 0;
+            /* The positions the pass reads: the footprint's or the K x K sub-positions. */
+            const mb_texel_sample *positions = reads_fp ? fp_row : row;
+            const mb_surface_hit *hit_of = reads_fp ? wk->fp_hits : wk->hits;
+            const uint8_t *found = reads_fp ? wk->fp_hit : wk->hit;
+            const uint32_t n = reads_fp ? fn : kk;
             mb_pass_run *run = &wk->runs[p];
             double t0 = mb_seconds_now();
             uint64_t texels = 0;
@@ -162,11 +206,11 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             for (int tx = 0; tx < t.w; ++tx) {
                 mb_pass_texel texel = {row_texel + (size_t)tx, t.x0 + tx, t.y0 + ty, tx, ty};
                 pass->begin(run, &texel);
-                for (uint32_t j = 0; j < kk; ++j) {
-                    const size_t i = (size_t)tx * kk + j;
-                    if (row[i].triangle == MB_NO_TRIANGLE || (reads_hits && !wk->hit[i]))
+                for (uint32_t j = 0; j < n; ++j) {
+                    const size_t i = (size_t)tx * n + j;
+                    if (positions[i].triangle == MB_NO_TRIANGLE || (reads_hits && !found[i]))
                         continue;
-                    mb_pass_sample s = {j, &row[i], reads_hits ? &wk->hits[i] : NULL};
+                    mb_pass_sample s = {j, &positions[i], reads_hits ? &hit_of[i] : NULL};
                     pass->accumulate(run, &texel, &s);
                 }
                 int got = pass->end(run, &texel);
@@ -191,11 +235,26 @@ static void counts_add(bake_counts *sum, const bake_counts *c, int pass_count)
     sum->projection.rays += c->projection.rays;
     sum->projection.texels += c->projection.texels;
     sum->projection.seconds += c->projection.seconds;
+    sum->footprint.rays += c->footprint.rays;
+    sum->footprint.texels += c->footprint.texels;
+    sum->footprint.seconds += c->footprint.seconds;
     for (int p = 0; p < pass_count; ++p) {
         sum->passes[p].rays += c->passes[p].rays;
         sum->passes[p].texels += c->passes[p].texels;
         sum->passes[p].seconds += c->passes[p].seconds;
     }
+}
+
+/* Appends the passes-table row of an input the tile loop produces (projection, footprint);
+ * its rays are projection rays. */
+static void input_row(mb_bake_stats *st, const char *name, const pass_tally *t)
+{
+    mb_pass_stats *ps = &st->passes[st->pass_count++];
+    ps->name = name;
+    ps->rays = t->rays;
+    ps->texels = t->texels;
+    ps->seconds = t->seconds;
+    st->rays_projection += t->rays;
 }
 
 /* Tile t's shard: interleaved, so dense and empty atlas regions spread over every shard. */
@@ -483,6 +542,8 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     mb_projector projector = {scene, low, low_normals, opts->cage, (float)st->ray_front, (float)st->ray_back,
                               st->backface, st->projection};
     mb_ao_tracer tracer = {scene, &sampler, (float)st->ao_distance};
+    mb_footprint footprint;
+    mb_footprint_init(&footprint, st->seed, (uint32_t)st->footprint_samples);
     setup.low = low;
     setup.high = high;
     setup.opts = opts;
@@ -490,6 +551,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     setup.bins = &bins;
     setup.projector = &projector;
     setup.tracer = &tracer;
+    setup.footprint = &footprint;
     setup.signals = st->signals;
     memcpy(setup.planes, out->signals, sizeof setup.planes);
     setup.ao_rays = out->ao_rays;
@@ -519,6 +581,10 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
             job.project = 1;
             continue;
         }
+        if (table[i]->provides & MB_INPUT_FOOTPRINT) {
+            job.footprint = 1;
+            continue;
+        }
         planned_pass *pp = &job.passes[job.pass_count++];
         pp->pass = table[i];
         pp->inputs = mb_pass_inputs(table[i], st);
@@ -546,14 +612,11 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     st->projection_samples = counts.projected.samples;
     st->projection_hits = counts.projected.met;
     st->backface_hits = counts.projected.backfacing;
-    if (job.project) {
-        mb_pass_stats *ps = &st->passes[st->pass_count++];
-        ps->name = mb_pass_projection.name;
-        ps->rays = counts.projection.rays;
-        ps->texels = counts.projection.texels;
-        ps->seconds = counts.projection.seconds;
-        st->rays_projection += ps->rays;
-    }
+    /* The inputs' rows, each ray once, here: the passes that read their hits trace none. */
+    if (job.project)
+        input_row(st, mb_pass_projection.name, &counts.projection);
+    if (job.footprint)
+        input_row(st, mb_pass_footprint.name, &counts.footprint);
     for (int p = 0; p < job.pass_count; ++p) {
         mb_pass_stats *ps = &st->passes[st->pass_count++];
         ps->name = job.passes[p].pass->name;

@@ -44,6 +44,12 @@ void mb_bake_estimate_memory(const mb_bake_stats *st, const mb_mesh *high, mb_me
     const uint64_t th = (uint64_t)(st->tile_size < st->height ? st->tile_size : st->height);
     /* a tile's samples and a row of hits (an mb_surface_hit is under 64 bytes) */
     out->threads = (uint64_t)st->threads * (tw * th * per_thread_texel + tw * kk * 64u);
+    if (reads & MB_INPUT_FOOTPRINT) {
+        /* the footprint's: a tile's offsets and samples, a row of its hits */
+        const uint64_t n = (uint64_t)st->footprint_samples;
+        out->threads += (uint64_t)st->threads * (tw * th * n * (sizeof(mb_texel_sample) + 2 * sizeof(double)) +
+                                                 tw * n * 65u);
+    }
     if (high && (reads & MB_INPUT_HIGH)) {
         out->scene = mb_budget_scene_bytes(high);
         if (st->signals & (MB_SIGNAL_BIT(MB_SIG_CURVATURE) | MB_SIGNAL_BIT(MB_SIG_CAVITY)))

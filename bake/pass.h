@@ -13,7 +13,13 @@
  *   after each row's texels, row_end (optional), where a pass that deferred its texels' work
  *   (the ao pass traces a row's rays as streams) finishes them and writes them.
  * The projection itself is the table's first entry: the loop projects each covered sample
- * position once and hands the hit to every pass that reads it.
+ * position once and hands the hit to every pass that reads it. The footprint (footprint.h) is
+ * the second: a pass whose inputs hold MB_INPUT_FOOTPRINT instead of the projection gets
+ * accumulate once per footprint position whose projection hit, which is how a signal that
+ * averages over the texel reads the texel's area rather than K x K points of it
+ * (normal-variance always; the normal, curvature, colours and materials when the bake asks for
+ * a footprint count, mb_pass_averaging_inputs). A pass's inputs hold one of the two, never
+ * both; its `reads` lists every input it may need.
  *
  * Determinism: a hook may depend only on the texel, its samples and the bake's inputs, never on
  * the tile size, the thread or the order of texels.
@@ -24,6 +30,7 @@
 #include "maskbake.h"
 
 #include "bake/ao.h"
+#include "bake/footprint.h"
 #include "bake/project.h"
 #include "bake/raster.h"
 #include "bake/sampler.h"
@@ -35,8 +42,10 @@
 enum {
     MB_INPUT_HIGH = 1u << 0,       /* the high poly (a scene is built) */
     MB_INPUT_PROJECTION = 1u << 1, /* each sample position's hit on the high poly */
-    MB_INPUT_LOW = 1u << 2         /* the low poly's own attributes (materials, tangent frames) */
+    MB_INPUT_LOW = 1u << 2,        /* the low poly's own attributes (materials, tangent frames) */
+    MB_INPUT_FOOTPRINT = 1u << 3   /* each texel's footprint positions' hits (bake/footprint.h) */
 };
+#define MB_INPUT_BITS 4
 
 /* Everything the passes share during a bake; read-only while tiles run. */
 typedef struct mb_bake_setup {
@@ -45,6 +54,7 @@ typedef struct mb_bake_setup {
     const mb_bake_stats *resolved; /* sizes, samples, supersample, distances (defaults filled in) */
     const mb_raster_bins *bins;
     const mb_projector *projector; /* scene NULL when nothing reads the high poly */
+    const mb_footprint *footprint; /* the texel footprint's positions (resolved count) */
     const mb_ao_tracer *tracer;
     uint32_t signals;              /* the requested signals: planes[s] is non-NULL exactly for them */
     float *planes[MB_SIG_COUNT];
@@ -70,7 +80,8 @@ typedef struct mb_pass_texel {
 } mb_pass_texel;
 
 typedef struct mb_pass_sample {
-    uint32_t sub;                  /* sub-position index s = b * K + a (raster.h) */
+    uint32_t sub;                  /* sub-position index s = b * K + a (raster.h), or for a pass
+                                      that reads the footprint, the footprint position's index */
     const mb_texel_sample *low;    /* the low-poly triangle and barycentrics there */
     const mb_surface_hit *hit;     /* the projection's hit, or NULL for a pass that does not read it */
 } mb_pass_sample;
@@ -91,6 +102,10 @@ typedef struct mb_pass_estimate {
 /* Covered sample positions of the whole map at k x k sub-positions per texel (rasterized when
  * e->low is given, else every position). */
 uint64_t mb_pass_estimate_covered(const mb_pass_estimate *e, int k);
+
+/* Covered footprint positions of the whole map (rasterized when e->low is given, else every
+ * position of every texel). */
+uint64_t mb_pass_estimate_footprint(const mb_pass_estimate *e);
 
 typedef struct mb_pass {
     const char *name;
@@ -126,6 +141,7 @@ typedef struct mb_pass {
  * that read it. */
 #define MB_PASS_TABLE(X) \
     X(projection)        \
+    X(footprint)         \
     X(ao)                \
     X(normal)            \
     X(normal_variance)   \
@@ -140,6 +156,11 @@ MB_PASS_TABLE(MB_PASS_DECLARE)
 
 /* The table: *count entries in dependency order. */
 const mb_pass *const *mb_pass_table(int *count);
+
+/* The inputs of a pass that averages a quantity over the texel (normal, curvature, vertex
+ * colours, materials): `reads` with the projection's K x K positions, or with the footprint's
+ * instead when the bake asked for a footprint count (mb_bake_stats.footprint_everywhere). */
+uint32_t mb_pass_averaging_inputs(uint32_t reads, const mb_bake_stats *resolved);
 
 /* The inputs pass p needs under the resolved options. */
 static inline uint32_t mb_pass_inputs(const mb_pass *p, const mb_bake_stats *resolved)

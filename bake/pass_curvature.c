@@ -5,7 +5,7 @@
  * percentile of |H| over the high poly (mb_curvature_scale), so the same sculpt at any unit size
  * gives the same map. curvature = 0.5 + 0.5 c (0.5 flat, 1 strongly convex), cavity = max(0, -c)
  * (the concave part). A flat high poly (scale 0) gives 0.5 and 0. The texel is the mean over its
- * hits. */
+ * hits (mb_pass_averaging_inputs). */
 #include "bake/pass.h"
 
 #include "mesh/curvature.h"
@@ -50,9 +50,15 @@ static int curvature_end(mb_pass_run *run, const mb_pass_texel *texel)
     return mb_pass_mean_end(run, texel, signals, 2);
 }
 
+static uint32_t curvature_inputs(const mb_bake_stats *resolved)
+{
+    return mb_pass_averaging_inputs(MB_INPUT_HIGH | MB_INPUT_PROJECTION, resolved);
+}
+
 const mb_pass mb_pass_curvature = {
     .name = "curvature",
-    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION,
+    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_FOOTPRINT,
+    .inputs = curvature_inputs,
     .writes = MB_SIGNAL_BIT(MB_SIG_CURVATURE) | MB_SIGNAL_BIT(MB_SIG_CAVITY),
     .state_size = sizeof(mb_pass_mean),
     .prepare = curvature_prepare,

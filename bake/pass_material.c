@@ -1,5 +1,6 @@
 /* pass_material.c - the material factors (metallic, perceptual roughness, base colour) of the
- * high-poly triangle each projection hit; the texel is the mean over its hits. No rays. */
+ * high-poly triangle each hit lies on; the texel is the mean over its hits
+ * (mb_pass_averaging_inputs). No rays. */
 #include "bake/pass.h"
 
 static const mb_signal material_signals[5] = {MB_SIG_MATERIAL_METALLIC, MB_SIG_MATERIAL_ROUGHNESS,
@@ -32,9 +33,15 @@ static int material_end(mb_pass_run *run, const mb_pass_texel *texel)
     return mb_pass_mean_end(run, texel, material_signals, 5);
 }
 
+static uint32_t material_inputs(const mb_bake_stats *resolved)
+{
+    return mb_pass_averaging_inputs(MB_INPUT_HIGH | MB_INPUT_PROJECTION, resolved);
+}
+
 const mb_pass mb_pass_material = {
     .name = "material",
-    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION,
+    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_FOOTPRINT,
+    .inputs = material_inputs,
     .writes = MB_SIGNAL_BIT(MB_SIG_MATERIAL_METALLIC) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_ROUGHNESS) |
               MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_R) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_G) |
               MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B),

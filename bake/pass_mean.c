@@ -17,3 +17,8 @@ int mb_pass_mean_end(const mb_pass_run *run, const mb_pass_texel *texel, const m
                     m->count ? (float)(m->sum[i] / m->count) : mb_signal_neutral(signals[i]));
     return m->count > 0;
 }
+
+uint32_t mb_pass_averaging_inputs(uint32_t reads, const mb_bake_stats *resolved)
+{
+    return resolved->footprint_everywhere ? (reads & ~MB_INPUT_PROJECTION) | MB_INPUT_FOOTPRINT : reads;
+}

@@ -7,7 +7,8 @@
  * b = w * cross(n, t). The shader computes normalize(m.x t + m.y b + m.z n) from the map's m, so
  * the bake solves [t b n] m = N for m (Cramer's rule in double) and normalises it: decoding then
  * gives N back exactly up to quantisation, also where t, b, n are not orthonormal. The texel's
- * vector is the normalised mean over its hits, stored as m * 0.5 + 0.5; DirectX negates m.y. */
+ * vector is the normalised mean over its hits (mb_pass_averaging_inputs: the projection's K x K
+ * positions, or the footprint's), each m in the frame at its own position, stored as m * 0.5 + 0.5; DirectX negates m.y. */
 #include "bake/pass.h"
 
 #include "mesh/tangents.h"
@@ -132,9 +133,15 @@ static int normal_end(mb_pass_run *run, const mb_pass_texel *texel)
     return s->count > 0;
 }
 
+static uint32_t normal_inputs(const mb_bake_stats *resolved)
+{
+    return mb_pass_averaging_inputs(MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_LOW, resolved);
+}
+
 const mb_pass mb_pass_normal = {
     .name = "normal",
-    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_LOW,
+    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_LOW | MB_INPUT_FOOTPRINT,
+    .inputs = normal_inputs,
     .writes = MB_SIGNAL_BIT(MB_SIG_NORMAL_X) | MB_SIGNAL_BIT(MB_SIG_NORMAL_Y) | MB_SIGNAL_BIT(MB_SIG_NORMAL_Z),
     .state_size = sizeof(normal_state),
     .prepare = normal_prepare,

@@ -1,13 +1,13 @@
 /* pass_normal_variance.c - the spread of the high poly's shading normals over each texel's
  * footprint, and the base smoothness with that spread folded in.
  *
- * The footprint is a grid of F x F positions per texel with F = max(K, 4): with --supersample
- * K >= 4 the pass reads the projection's K x K hits; below that it rasterizes and projects its
- * own 4 x 4 grid (raster.h sub-positions at K = 4), so the effect needs no supersampling. Those
- * extra projection rays are this pass's own; they follow the bake's back-face rule (the same
- * projector) and count in its projection and back-face figures like the projection's.
+ * The pass reads the texel footprint (footprint.h): the unit shading normals at the hits of the
+ * texel's footprint positions, whose mean estimates the texel's mean normal, the integral of the
+ * unit normal over the footprint divided by its area. No rays of its own: the footprint's are
+ * counted under the footprint.
  *
- * From the mean l of the unit shading normals of the footprint's hits (l = 1 when flat), the
+ * From the length l of the mean unit shading normal (estimated from the footprint's hits without
+ * the upward bias of the plain mean's length, mean_length below; l = 1 when flat), the
  * von Mises-Fisher fit gives kappa = (3l - l^3) / (1 - l^2) and variance 1 / (4 kappa), as HDRP's
  * normal filtering does; the added alpha^2 is min(1, 2 variance), which is the normal-variance
  * signal. Variances add: alpha'^2 = min(1, base alpha^2 + added), with HDRP's conventions
@@ -21,47 +21,16 @@
 #include <math.h>
 #include <stdlib.h>
 
-#define FOOTPRINT 4
-
-typedef struct nv_scratch {
-    int tile_w;
-    mb_texel_sample samples[]; /* the tile's FOOTPRINT^2 positions per texel (raster.h order) */
-} nv_scratch;
-
 typedef struct nv_state {
-    double normal[3];
+    double normal[3], norm2;        /* sum of the unit normals, sum of their squared lengths */
     double first_alpha2, deviation; /* base alpha^2 of the first hit, sum of the others' minus it */
     uint32_t count;
 } nv_state;
-
-static int own_footprint(const mb_bake_stats *resolved) { return resolved->supersample < FOOTPRINT; }
-
-static uint32_t nv_inputs(const mb_bake_stats *resolved)
-{
-    return own_footprint(resolved) ? MB_INPUT_HIGH : MB_INPUT_HIGH | MB_INPUT_PROJECTION;
-}
 
 static double alpha2_of_smoothness(double smoothness)
 {
     double perceptual = 1.0 - smoothness, alpha = perceptual * perceptual;
     return alpha * alpha;
-}
-
-static size_t nv_scratch_size(const mb_bake_setup *setup, int tile_w, int tile_h)
-{
-    if (!own_footprint(setup->resolved))
-        return 0;
-    return sizeof(nv_scratch) + (size_t)tile_w * (size_t)tile_h * FOOTPRINT * FOOTPRINT * sizeof(mb_texel_sample);
-}
-
-static void nv_tile_begin(mb_pass_run *run, const mb_pass_tile *tile)
-{
-    if (!own_footprint(run->setup->resolved))
-        return;
-    nv_scratch *s = run->scratch;
-    mb_raster_tile_stats rs;
-    s->tile_w = tile->w;
-    mb_raster_tile(run->setup->low, run->setup->bins, tile->index, FOOTPRINT, s->samples, &rs);
 }
 
 static void nv_add(const mb_bake_setup *setup, nv_state *s, const mb_surface_hit *hit)
@@ -75,8 +44,10 @@ static void nv_add(const mb_bake_setup *setup, nv_state *s, const mb_surface_hit
         double rough = m ? (m->roughness < 0 ? 0 : m->roughness > 1 ? 1 : m->roughness) : 0.5;
         alpha2 = alpha2_of_smoothness(1.0 - rough);
     }
-    for (int c = 0; c < 3; ++c)
+    for (int c = 0; c < 3; ++c) {
         s->normal[c] += hit->shading_normal[c];
+        s->norm2 += (double)hit->shading_normal[c] * hit->shading_normal[c];
+    }
     if (s->count == 0)
         s->first_alpha2 = alpha2;
     else
@@ -86,26 +57,15 @@ static void nv_add(const mb_bake_setup *setup, nv_state *s, const mb_surface_hit
 
 static void nv_begin(mb_pass_run *run, const mb_pass_texel *texel)
 {
+    (void)texel;
     nv_state *s = run->state;
-    *s = (nv_state){{0, 0, 0}, 0, 0, 0};
-    if (!own_footprint(run->setup->resolved))
-        return;
-    const nv_scratch *sc = run->scratch;
-    const mb_texel_sample *sub =
-        sc->samples + ((size_t)texel->ty * (size_t)sc->tile_w + (size_t)texel->tx) * FOOTPRINT * FOOTPRINT;
-    for (int j = 0; j < FOOTPRINT * FOOTPRINT; ++j) {
-        mb_surface_hit hit;
-        if (sub[j].triangle != MB_NO_TRIANGLE &&
-            mb_project_sample_tallied(run->setup->projector, &sub[j], &hit, &run->rays, &run->projections))
-            nv_add(run->setup, s, &hit);
-    }
+    *s = (nv_state){{0, 0, 0}, 0, 0, 0, 0};
 }
 
 static void nv_accumulate(mb_pass_run *run, const mb_pass_texel *texel, const mb_pass_sample *sample)
 {
     (void)texel;
-    if (!own_footprint(run->setup->resolved))
-        nv_add(run->setup, run->state, sample->hit);
+    nv_add(run->setup, run->state, sample->hit);
 }
 
 /* The added alpha^2 (normal-variance) and the filtered smoothness for mean normal length l. */
@@ -123,40 +83,39 @@ static void filter_smoothness(double l, double base_alpha2, float *variance, flo
     *smoothness = (float)(1.0 - sqrt(sqrt(a2)));
 }
 
+/* The length l of the texel's mean unit normal from n unit normals summing to S, with squared
+ * lengths summing to q. |S|^2 = q + the sum over pairs i != j of n_i . n_j, and for independent
+ * uniform positions each pair's expectation is l^2, so l^2 = (|S|^2 - q) / (n (n - 1)) is
+ * unbiased where |S|^2 / n^2 errs high by about (1 - l^2) / n (0.004 in smoothness at 32
+ * positions on the bumps of bench_footprint); a stratified set scatters less, which leaves this
+ * slightly low instead. Equal axis-aligned normals give l = 1 exactly. */
+static double mean_length(const nv_state *s)
+{
+    const double s2 = s->normal[0] * s->normal[0] + s->normal[1] * s->normal[1] + s->normal[2] * s->normal[2];
+    if (s->count < 2)
+        return sqrt(s2) / s->count;
+    const double n = s->count, l2 = (s2 - s->norm2) / (n * (n - 1.0));
+    return l2 > 0 ? sqrt(l2) : 0.0;
+}
+
 static int nv_end(mb_pass_run *run, const mb_pass_texel *texel)
 {
     const nv_state *s = run->state;
     const mb_bake_options *o = run->setup->opts;
     float variance = 0.0f, smoothness = o->has_base_smoothness ? o->base_smoothness : 0.5f;
-    if (s->count) {
-        double l = sqrt(s->normal[0] * s->normal[0] + s->normal[1] * s->normal[1] + s->normal[2] * s->normal[2]) /
-                   s->count;
-        filter_smoothness(l, s->first_alpha2 + s->deviation / s->count, &variance, &smoothness);
-    }
+    if (s->count)
+        filter_smoothness(mean_length(s), s->first_alpha2 + s->deviation / s->count, &variance, &smoothness);
     mb_pass_put(run->setup, MB_SIG_NORMAL_VARIANCE, texel->index, variance);
     mb_pass_put(run->setup, MB_SIG_FILTERED_SMOOTHNESS, texel->index, smoothness);
     return s->count > 0;
 }
 
-/* With its own footprint: the projection's rays for every covered footprint position. */
-static uint64_t nv_rays(const mb_pass_estimate *e)
-{
-    if (!own_footprint(e->resolved))
-        return 0;
-    return mb_pass_estimate_covered(e, FOOTPRINT);
-}
-
 const mb_pass mb_pass_normal_variance = {
     .name = "normal-variance",
-    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION,
-    .inputs = nv_inputs,
-    .traces_rays = 1,
+    .reads = MB_INPUT_HIGH | MB_INPUT_FOOTPRINT,
     .writes = MB_SIGNAL_BIT(MB_SIG_NORMAL_VARIANCE) | MB_SIGNAL_BIT(MB_SIG_FILTERED_SMOOTHNESS),
     .state_size = sizeof(nv_state),
-    .scratch_size = nv_scratch_size,
-    .tile_begin = nv_tile_begin,
     .begin = nv_begin,
     .accumulate = nv_accumulate,
     .end = nv_end,
-    .estimate_rays = nv_rays,
 };

@@ -1,5 +1,5 @@
 /* pass_vertex_color.c - the high poly's vertex colours (painted masks) interpolated at each
- * hit; the texel is the mean over its hits. No rays. */
+ * hit; the texel is the mean over its hits (mb_pass_averaging_inputs). No rays. */
 #include "bake/pass.h"
 
 static mb_result vertex_color_prepare(const mb_bake_setup *setup, void **data, mb_error *err)
@@ -30,9 +30,15 @@ static int vertex_color_end(mb_pass_run *run, const mb_pass_texel *texel)
     return mb_pass_mean_end(run, texel, signals, 4);
 }
 
+static uint32_t vertex_color_inputs(const mb_bake_stats *resolved)
+{
+    return mb_pass_averaging_inputs(MB_INPUT_HIGH | MB_INPUT_PROJECTION, resolved);
+}
+
 const mb_pass mb_pass_vertex_color = {
     .name = "vertex-color",
-    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION,
+    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_FOOTPRINT,
+    .inputs = vertex_color_inputs,
     .writes = MB_SIGNAL_BIT(MB_SIG_VERTEX_COLOR_R) | MB_SIGNAL_BIT(MB_SIG_VERTEX_COLOR_G) |
               MB_SIGNAL_BIT(MB_SIG_VERTEX_COLOR_B) | MB_SIGNAL_BIT(MB_SIG_VERTEX_COLOR_A),
     .state_size = sizeof(mb_pass_mean),

@@ -4,6 +4,7 @@
 
 #include "bake/adaptive.h"
 #include "bake/budget.h"
+#include "bake/footprint.h"
 #include "bake/pass.h"
 #include "bake/raster.h"
 
@@ -77,6 +78,11 @@ mb_result mb_bake_resolve_options(const mb_bake_options *o, mb_bake_stats *st, m
     if (st->supersample < 1 || st->supersample > MB_MAX_SUPERSAMPLE)
         return mb_error_set(err, MB_ERR_USAGE, "supersample %d out of range (1..%d)", o->supersample,
                             MB_MAX_SUPERSAMPLE);
+    st->footprint_samples = o->footprint_samples ? o->footprint_samples : MB_FOOTPRINT_SAMPLES_DEFAULT;
+    st->footprint_everywhere = o->footprint_samples > 0;
+    if (st->footprint_samples < 1 || st->footprint_samples > MB_FOOTPRINT_SAMPLES_MAX)
+        return mb_error_set(err, MB_ERR_USAGE, "footprint samples %d out of range (1..%d)", o->footprint_samples,
+                            MB_FOOTPRINT_SAMPLES_MAX);
     st->padding = o->padding ? o->padding : 16;
     if (st->padding < 0 && st->padding != MB_PADDING_NONE && st->padding != MB_PADDING_INFINITE)
         return mb_error_set(err, MB_ERR_USAGE, "padding %d invalid", o->padding);
@@ -146,9 +152,9 @@ void mb_bake_plan_of(const mb_bake_stats *st, mb_bake_plan *plan)
     int flags[MB_MAX_PASSES];
     uint32_t reads = mb_pass_select(st, flags);
     /* Which requested signals each input serves, for the providers' needed_by. */
-    uint32_t served[3] = {0, 0, 0};
+    uint32_t served[MB_INPUT_BITS] = {0};
     for (int i = 0; i < MB_PASS_COUNT; ++i)
-        for (int b = 0; b < 3; ++b)
+        for (int b = 0; b < MB_INPUT_BITS; ++b)
             if (flags[i] && (mb_pass_inputs(pass_table[i], st) & (1u << b)))
                 served[b] |= pass_table[i]->writes & st->signals;
     for (int i = 0; i < MB_PASS_COUNT; ++i) {
@@ -159,7 +165,7 @@ void mb_bake_plan_of(const mb_bake_stats *st, mb_bake_plan *plan)
         out->name = p->name;
         out->signals = p->writes & st->signals;
         out->needed_by = out->signals;
-        for (int b = 0; b < 3; ++b)
+        for (int b = 0; b < MB_INPUT_BITS; ++b)
             if (p->provides & (1u << b))
                 out->needed_by |= served[b];
         out->reads_high = ((mb_pass_inputs(p, st) | p->provides) & MB_INPUT_HIGH) != 0;
@@ -169,43 +175,51 @@ void mb_bake_plan_of(const mb_bake_stats *st, mb_bake_plan *plan)
     plan->needs_scene = plan->needs_high;
 }
 
-/* Counts covered sample positions of low at K sub-positions per axis, per sub-position index
- * (covered_by_sub, K*K entries), over every tile. */
-static mb_result count_coverage(const mb_mesh *low, const mb_bake_stats *st, int k, uint64_t *covered_by_sub,
-                                mb_error *err)
+/* Counts covered sample positions of low over every tile: at K sub-positions per axis per
+ * sub-position index (covered_by_sub, K*K entries) when footprint is NULL, else the footprint's
+ * positions (covered_by_sub[0] their total). */
+static mb_result count_coverage(const mb_mesh *low, const mb_bake_stats *st, int k, const mb_footprint *footprint,
+                                uint64_t *covered_by_sub, mb_error *err)
 {
     mb_raster_bins bins;
     mb_result r = mb_raster_bins_build_wrap(low, st->width, st->height, st->tile_size, st->uv_wrap, &bins, err);
     if (r != MB_OK)
         return r;
-    const int kk = k * k, tiles = bins.tiles_x * bins.tiles_y;
+    const int kk = footprint ? (int)footprint->count : k * k, tiles = bins.tiles_x * bins.tiles_y;
+    const int bins_kept = footprint ? 1 : kk;
     const size_t tw = (size_t)(bins.tile_size < bins.width ? bins.tile_size : bins.width);
     const size_t th = (size_t)(bins.tile_size < bins.height ? bins.tile_size : bins.height);
     int failed = 0;
-    memset(covered_by_sub, 0, (size_t)kk * sizeof *covered_by_sub);
+    memset(covered_by_sub, 0, (size_t)bins_kept * sizeof *covered_by_sub);
 #pragma omp parallel num_threads(st->threads)
     {
         mb_texel_sample *samples = malloc(tw * th * (size_t)kk * sizeof *samples);
-        uint64_t *mine = calloc((size_t)kk, sizeof *mine);
-        if (!samples || !mine) {
+        double(*offsets)[2] = footprint ? malloc(tw * th * (size_t)kk * sizeof *offsets) : NULL;
+        uint64_t *mine = calloc((size_t)bins_kept, sizeof *mine);
+        const int ok = samples && mine && (!footprint || offsets);
+        if (!ok) {
 #pragma omp atomic write
             failed = 1;
         }
 #pragma omp for schedule(dynamic, 1)
         for (int t = 0; t < tiles; ++t) {
-            if (!samples || !mine)
+            if (!ok)
                 continue;
             int x0, y0, w, h;
             mb_raster_tile_stats rs;
-            mb_raster_tile(low, &bins, t, k, samples, &rs);
+            if (footprint)
+                mb_footprint_tile(footprint, low, &bins, t, offsets, samples, &rs);
+            else
+                mb_raster_tile(low, &bins, t, k, samples, &rs);
             mb_raster_tile_rect(&bins, t, &x0, &y0, &w, &h);
             for (size_t i = 0; i < (size_t)w * (size_t)h * (size_t)kk; ++i)
-                mine[i % (size_t)kk] += samples[i].triangle != MB_NO_TRIANGLE;
+                mine[i % (size_t)bins_kept] += samples[i].triangle != MB_NO_TRIANGLE;
         }
 #pragma omp critical
-        for (int j = 0; mine && j < kk; ++j)
+        for (int j = 0; mine && j < bins_kept; ++j)
             covered_by_sub[j] += mine[j];
         free(samples);
+        free(offsets);
         free(mine);
     }
     mb_raster_bins_free(&bins);
@@ -218,10 +232,20 @@ uint64_t mb_pass_estimate_covered(const mb_pass_estimate *e, int k)
 {
     uint64_t by_sub[16 * 16], covered = 0;
     const uint64_t all = e->resolved->texels * (uint64_t)k * (uint64_t)k;
-    if (!e->low || k < 1 || k > 16 || count_coverage(e->low, e->resolved, k, by_sub, NULL) != MB_OK)
+    if (!e->low || k < 1 || k > 16 || count_coverage(e->low, e->resolved, k, NULL, by_sub, NULL) != MB_OK)
         return all; /* the bound without a low poly */
     for (int j = 0; j < k * k; ++j)
         covered += by_sub[j];
+    return covered;
+}
+
+uint64_t mb_pass_estimate_footprint(const mb_pass_estimate *e)
+{
+    mb_footprint f;
+    mb_footprint_init(&f, e->resolved->seed, (uint32_t)e->resolved->footprint_samples);
+    uint64_t covered;
+    if (!e->low || count_coverage(e->low, e->resolved, 0, &f, &covered, NULL) != MB_OK)
+        return e->resolved->texels * f.count; /* the bound without a low poly */
     return covered;
 }
 
@@ -248,7 +272,7 @@ mb_result mb_bake_plan_passes(const mb_mesh *low, const mb_bake_options *opts, m
 
     const int kk = st.supersample * st.supersample;
     uint64_t covered_by_sub[16 * 16];
-    if (low && (r = count_coverage(low, &st, st.supersample, covered_by_sub, err)) != MB_OK)
+    if (low && (r = count_coverage(low, &st, st.supersample, NULL, covered_by_sub, err)) != MB_OK)
         return r;
     for (int j = 0; !low && j < kk; ++j)
         covered_by_sub[j] = st.texels;
@@ -260,7 +284,6 @@ mb_result mb_bake_plan_passes(const mb_mesh *low, const mb_bake_options *opts, m
             if (table[t]->name == plan->passes[i].name && table[t]->estimate_rays) {
                 plan->passes[i].estimated_rays = table[t]->estimate_rays(&e);
                 plan->estimated_rays += plan->passes[i].estimated_rays;
-                /* normal-variance traces only with its own footprint */
                 plan->passes[i].traces_rays = plan->passes[i].estimated_rays > 0;
             }
     return MB_OK;

@@ -318,11 +318,11 @@ static int mb_tri_tile_range(const mb_mesh *low, const mb_raster_bins *bins, int
     return 1;
 }
 
-void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, int supersample,
-                    mb_texel_sample *samples, mb_raster_tile_stats *stats)
+void mb_raster_tile_points(const mb_mesh *low, const mb_raster_bins *bins, int tile, int count,
+                           const double (*offsets)[2], int per_texel, mb_texel_sample *samples,
+                           mb_raster_tile_stats *stats)
 {
-    int K = supersample < 1 ? 1 : supersample;
-    int KK = K * K;
+    const int KK = count < 1 ? 1 : count;
     int tx0, ty0, tw, th;
     mb_raster_tile_rect(bins, tile, &tx0, &ty0, &tw, &th);
     size_t n = (size_t)tw * th * KK;
@@ -344,32 +344,30 @@ void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, in
         if (!mb_tri_tile_range(low, bins, tile, t, &tri, &x0, &x1, &y0, &y1))
             continue;
         for (int y = y0; y <= y1; ++y)
-            for (int b = 0; b < K; ++b) {
-                double py = y + (b + 0.5) / K;
-                if (py < tri.min_y || py > tri.max_y)
-                    continue;
-                double row[3];
-                for (int k = 0; k < 3; ++k)
-                    row[k] = mb_edge_row_term(&tri.edge[k], py);
-                mb_texel_sample *srow = samples + ((size_t)(y - ty0) * tw) * KK + (size_t)b * K;
-                for (int x = x0; x <= x1; ++x)
-                    for (int a = 0; a < K; ++a) {
-                        double px = x + (a + 0.5) / K;
-                        double E[3];
-                        int inside = 1;
-                        for (int k = 0; k < 3 && inside; ++k) {
-                            const mb_edge *e = &tri.edge[k];
-                            E[k] = e->sign * (row[k] - mb_edge_col_term(e, px));
-                            inside = mb_edge_inside(e, E[k]);
-                        }
-                        if (!inside || !(E[0] + E[1] + E[2] > 0.0))
-                            continue;
-                        mb_texel_sample *s = srow + (size_t)(x - tx0) * KK + a;
-                        if (s->triangle == MB_NO_TRIANGLE)
-                            mb_store_bary(s, t, E);
-                        else
-                            s->bary[0] = -fabsf(s->bary[0]);  /* sign set, even for +0 */
+            for (int x = x0; x <= x1; ++x) {
+                const size_t texel = (size_t)(y - ty0) * tw + (size_t)(x - tx0);
+                const double(*off)[2] = offsets + (per_texel ? texel * (size_t)KK : 0);
+                mb_texel_sample *ts = samples + texel * KK;
+                for (int j = 0; j < KK; ++j) {
+                    double py = y + off[j][1];
+                    if (py < tri.min_y || py > tri.max_y)
+                        continue;
+                    double px = x + off[j][0];
+                    double E[3];
+                    int inside = 1;
+                    for (int k = 0; k < 3 && inside; ++k) {
+                        const mb_edge *e = &tri.edge[k];
+                        E[k] = e->sign * (mb_edge_row_term(e, py) - mb_edge_col_term(e, px));
+                        inside = mb_edge_inside(e, E[k]);
                     }
+                    if (!inside || !(E[0] + E[1] + E[2] > 0.0))
+                        continue;
+                    mb_texel_sample *s = ts + j;
+                    if (s->triangle == MB_NO_TRIANGLE)
+                        mb_store_bary(s, t, E);
+                    else
+                        s->bary[0] = -fabsf(s->bary[0]);  /* sign set, even for +0 */
+                }
             }
     }
 
@@ -396,18 +394,19 @@ void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, in
             continue;
         for (int y = y0; y <= y1; ++y)
             for (int x = x0; x <= x1; ++x) {
-                mb_texel_sample *ts = samples + ((size_t)(y - ty0) * tw + (x - tx0)) * KK;
+                const size_t texel = (size_t)(y - ty0) * tw + (size_t)(x - tx0);
+                const double(*off)[2] = offsets + (per_texel ? texel * (size_t)KK : 0);
+                mb_texel_sample *ts = samples + texel * KK;
                 int empty = 1;
                 for (int s = 0; s < KK && empty; ++s)
                     empty = ts[s].triangle == MB_NO_TRIANGLE;
                 if (!empty || !mb_tri_touches_texel(&tri, x, y))
                     continue;
-                for (int b = 0; b < K; ++b)
-                    for (int a = 0; a < K; ++a) {
-                        double bary[3];
-                        mb_closest_bary(&tri, x + (a + 0.5) / K, y + (b + 0.5) / K, bary);
-                        mb_store_bary(&ts[b * K + a], t, bary);
-                    }
+                for (int j = 0; j < KK; ++j) {
+                    double bary[3];
+                    mb_closest_bary(&tri, x + off[j][0], y + off[j][1], bary);
+                    mb_store_bary(&ts[j], t, bary);
+                }
             }
     }
 
@@ -421,6 +420,19 @@ void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, in
     }
     if (stats)
         *stats = st;
+}
+
+void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, int supersample,
+                    mb_texel_sample *samples, mb_raster_tile_stats *stats)
+{
+    const int K = supersample < 1 ? 1 : supersample > MB_RASTER_MAX_K ? MB_RASTER_MAX_K : supersample;
+    double offsets[MB_RASTER_MAX_K * MB_RASTER_MAX_K][2];
+    for (int b = 0; b < K; ++b)
+        for (int a = 0; a < K; ++a) {
+            offsets[b * K + a][0] = (a + 0.5) / K;
+            offsets[b * K + a][1] = (b + 0.5) / K;
+        }
+    mb_raster_tile_points(low, bins, tile, K * K, (const double(*)[2])offsets, 0, samples, stats);
 }
 
 mb_result mb_raster_uv_overlap(const mb_mesh *low, int res, double *fraction, mb_error *err)

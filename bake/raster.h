@@ -69,6 +69,19 @@ typedef struct mb_raster_tile_stats {
 void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, int supersample,
                     mb_texel_sample *samples, mb_raster_tile_stats *stats);
 
+/* The largest K mb_raster_tile takes (larger values are clamped to it). */
+#define MB_RASTER_MAX_K 16
+
+/* Rasterizes tile `tile` at `count` positions per texel given as offsets inside the texel, in
+ * [0, 1)^2: position j of texel (x, y) sits at ((x + offsets[j][0]) / W, (y + offsets[j][1]) / H),
+ * or with per_texel at offsets[texel * count + j], texel the row-major index within the tile.
+ * samples receives tile_w * tile_h * count entries, texel-major, position j last; the rules
+ * above hold (top-left, lowest index wins, the conservative fallback at the same offsets).
+ * mb_raster_tile is this at the K x K grid offsets, bit for bit. */
+void mb_raster_tile_points(const mb_mesh *low, const mb_raster_bins *bins, int tile, int count,
+                           const double (*offsets)[2], int per_texel, mb_texel_sample *samples,
+                           mb_raster_tile_stats *stats);
+
 /* Tile rectangle in texels. */
 void mb_raster_tile_rect(const mb_raster_bins *bins, int tile, int *x0, int *y0, int *w, int *h);
 

@@ -7,8 +7,9 @@
  * two materials: what the vertex-color, material and low-material passes cost does not depend
  * on the values.
  *
- * usage: bench_passes [--size N] [--samples S] [--supersample K] [--threads T] [--demo DIR]
- *        (defaults 1024, 64, 1, 2, fixtures/demo) */
+ * usage: bench_passes [--size N] [--samples S] [--supersample K] [--footprint-samples F] [--threads T]
+ *        [--demo DIR] [--only GROUP]   (defaults 1024, 64, 1, the bake's default, 2, fixtures/demo,
+ *        every group) */
 #include "maskbake.h"
 
 #include <math.h>
@@ -46,8 +47,8 @@ static int give_materials(mb_mesh *m, int count)
 
 int main(int argc, char **argv)
 {
-    int size = 1024, samples = 64, supersample = 1, threads = 2;
-    const char *demo = "fixtures/demo";
+    int size = 1024, samples = 64, supersample = 1, footprint = MB_FOOTPRINT_SAMPLES_DEFAULT, threads = 2;
+    const char *demo = "fixtures/demo", *only = NULL;
     for (int i = 1; i < argc; ++i) {
         int ok = i + 1 < argc;
         if (ok && !strcmp(argv[i], "--size"))
@@ -58,13 +59,17 @@ int main(int argc, char **argv)
             ok = parse_int(argv[++i], 1, 16, &supersample);
         else if (ok && !strcmp(argv[i], "--threads"))
             ok = parse_int(argv[++i], 1, 1024, &threads);
+        else if (ok && !strcmp(argv[i], "--footprint-samples"))
+            ok = parse_int(argv[++i], 1, MB_FOOTPRINT_SAMPLES_MAX, &footprint);
         else if (ok && !strcmp(argv[i], "--demo"))
             demo = argv[++i];
+        else if (ok && !strcmp(argv[i], "--only"))
+            only = argv[++i];
         else
             ok = 0;
         if (!ok) {
-            fprintf(stderr, "usage: bench_passes [--size N] [--samples S] [--supersample K] [--threads T] "
-                            "[--demo DIR]\n");
+            fprintf(stderr, "usage: bench_passes [--size N] [--samples S] [--supersample K] [--footprint-samples F] "
+                            "[--threads T] [--demo DIR] [--only GROUP]\n");
             return 2;
         }
     }
@@ -98,18 +103,22 @@ int main(int argc, char **argv)
         {"low-material", BIT(MB_SIG_LOW_MATERIAL_METALLIC) | BIT(MB_SIG_LOW_MATERIAL_ROUGHNESS)},
         {"all signals", MB_SIGNAL_ALL},
     };
-    printf("demo %s: %zu high triangles, %zu low triangles; %dx%d, %d samples, supersample %d, %d threads\n",
-           demo, high.triangle_count, low.triangle_count, size, size, samples, supersample, threads);
+    printf("demo %s: %zu high triangles, %zu low triangles; %dx%d, %d samples, supersample %d, footprint %d, "
+           "%d threads\n",
+           demo, high.triangle_count, low.triangle_count, size, size, samples, supersample, footprint, threads);
     printf("seconds: thread-seconds inside each pass's hooks (summed over threads; prepare included); "
            "bake: wall seconds of the bake stage; scene: wall seconds of the BVH build\n\n");
     printf("| bake | pass | rays | texels | seconds | bake s | scene s |\n");
     printf("|---|---|---:|---:|---:|---:|---:|\n");
     for (size_t g = 0; g < sizeof groups / sizeof groups[0]; ++g) {
+        if (only && strcmp(only, groups[g].what))
+            continue;
         mb_bake_options o;
         memset(&o, 0, sizeof o);
         o.width = o.height = size;
         o.samples = samples;
         o.supersample = supersample;
+        o.footprint_samples = footprint;
         o.threads = threads;
         o.signals_given = 1;
         o.signals = groups[g].signals;

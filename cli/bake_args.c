@@ -105,6 +105,9 @@ static const bake_option options[] = {
     {"supersample", T_INT, F(opts.supersample), 1, 16, W_ALL, "K",
      "K x K sub-texel positions, each projected on its own; the AO rays\nare spread over them (samples / K^2 "
      "each, the remainder to the first,\nat least 1 each), not multiplied        [1]", NULL},
+    {"footprint-samples", T_INT, F(opts.footprint_samples), 1, 4096, W_ALL, "N",
+     "positions per texel of the texel footprint: the averaged signals\n(normal, normal-variance, curvature, "
+     "vertex colours, materials) are\nthe mean over their hits; a power of two      [32]", NULL},
     {"padding", T_PADDING, F(opts.padding), 0, 0, W_ALL, "N | inf",
      "texels of dilation into the gutter; inf fills every empty texel;\n0 = none                    [16]", NULL},
     {"seed", T_SEED, F(opts.seed), 0, 0, W_ALL, "S", "random stream key (0..2^64-1); same seed, same bits  [0]",

@@ -44,6 +44,8 @@ static int print_json(const bake_args *a, const mb_bake_plan *plan, const mb_bak
     json_object_set_new(root, "height", json_integer(opts->height ? opts->height : 2048));
     json_object_set_new(root, "samples", json_integer(opts->samples ? opts->samples : 64));
     json_object_set_new(root, "supersample", json_integer(opts->supersample ? opts->supersample : 1));
+    json_object_set_new(root, "footprint_samples",
+                        json_integer(opts->footprint_samples ? opts->footprint_samples : MB_FOOTPRINT_SAMPLES_DEFAULT));
     json_object_set_new(root, "low", low_given ? json_string(a->low.path) : json_null());
     json_object_set_new(root, "signals", signal_names(plan->signals));
     for (int i = 0; i < a->output_count; ++i)
@@ -79,9 +81,10 @@ static int print_json(const bake_args *a, const mb_bake_plan *plan, const mb_bak
 static void print_text(const bake_args *a, const mb_bake_plan *plan, const mb_bake_options *opts, int low_given)
 {
     char n1[32];
-    printf("maskbake plan: %dx%d, %d samples, supersample %d; %s\n", opts->width ? opts->width : 2048,
+    printf("maskbake plan: %dx%d, %d samples, supersample %d, footprint %d; %s\n", opts->width ? opts->width : 2048,
            opts->height ? opts->height : 2048, opts->samples ? opts->samples : 64,
            opts->supersample ? opts->supersample : 1,
+           opts->footprint_samples ? opts->footprint_samples : MB_FOOTPRINT_SAMPLES_DEFAULT,
            low_given ? "rays counted over the low poly's covered texels"
                      : "no --low: rays counted as if every texel were covered (an upper bound)");
     printf("outputs:");

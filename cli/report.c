@@ -207,6 +207,7 @@ static int section_options(json_t *root, const mb_report *r)
              set(o, "ao_distance", distance(s->ao_distance)) &&
              set(o, "ray_front", distance(s->ray_front)) && set(o, "ray_back", distance(s->ray_back)) &&
              set(o, "supersample", json_integer(s->supersample)) &&
+             set(o, "footprint_samples", json_integer(s->footprint_samples)) &&
              set(o, "padding", s->padding == MB_PADDING_INFINITE ? json_string("inf")
                                : json_integer(s->padding == MB_PADDING_NONE ? 0 : s->padding)) &&
              set(o, "tile_size", json_integer(s->tile_size)) &&

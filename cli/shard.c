@@ -33,7 +33,7 @@ static const struct {
     S(projection_hits, K_U64, 1), S(backface_hits, K_U64, 1), S(uv_clipped_triangles, K_U64, 0),
     S(cage_vertices_not_enclosing, K_U64, 0), S(seconds_scene_build, K_DOUBLE, 1), S(seconds_bake, K_DOUBLE, 1),
     S(threads, K_INT, 0), S(seed, K_U64, 0), S(scene_built, K_INT, 0), S(width, K_INT, 0), S(height, K_INT, 0),
-    S(samples, K_INT, 0), S(supersample, K_INT, 0), S(padding, K_INT, 0), S(tile_size, K_INT, 0),
+    S(samples, K_INT, 0), S(supersample, K_INT, 0), S(footprint_samples, K_INT, 0), S(padding, K_INT, 0), S(tile_size, K_INT, 0),
     S(sampler, K_INT, 0), S(ao_error, K_DOUBLE, 0), S(samples_min, K_INT, 0), S(samples_max, K_INT, 0),
     S(ao_distance, K_DOUBLE, 0), S(ray_front, K_DOUBLE, 0), S(ray_back, K_DOUBLE, 0), S(backface, K_INT, 0),
     S(projection, K_INT, 0), S(bvh, K_INT, 0), S(uv_wrap, K_INT, 0), S(signals, K_U64, 0),
@@ -155,8 +155,8 @@ static void options_hash(const json_t *args, const mb_bake_stats *st, char out[1
         h = fnv(h, arg, strlen(arg) + 1);
     }
     char text[512];
-    int len = snprintf(text, sizeof text, "%d %d %d %d %d %d %d %.17g %d %d %.17g %.17g %.17g %d %d %d %u %llu", st->width,
-                       st->height, st->samples, st->supersample, st->padding, st->tile_size, (int)st->sampler,
+    int len = snprintf(text, sizeof text, "%d %d %d %d %d %d %d %d %.17g %d %d %.17g %.17g %.17g %d %d %d %u %llu",
+                       st->width, st->height, st->samples, st->supersample, st->footprint_samples, st->padding, st->tile_size, (int)st->sampler,
                        st->ao_error, st->samples_min, st->samples_max, st->ao_distance, st->ray_front, st->ray_back,
                        (int)st->backface, (int)st->projection, (int)st->uv_wrap, st->signals, (unsigned long long)st->seed);
     h = fnv(h, text, (size_t)len);

@@ -450,6 +450,11 @@ typedef enum mb_uv_wrap {
     MB_UV_WRAP_CLIP        /* no shift: only what lies in [0, 1] bakes */
 } mb_uv_wrap;
 
+/* The texel footprint's positions per texel (mb_bake_options.footprint_samples): the default,
+ * chosen from bench_footprint's curve (README "Texel footprint"), and the largest. */
+#define MB_FOOTPRINT_SAMPLES_DEFAULT 32
+#define MB_FOOTPRINT_SAMPLES_MAX 4096
+
 typedef struct mb_bake_options {
     int width, height;      /* texels; 0 -> 2048 */
     int samples;            /* AO rays per texel; 0 -> 64 */
@@ -458,6 +463,10 @@ typedef struct mb_bake_options {
     double ray_back;        /* projection search inward; 0 -> 5% of the low poly's bbox diagonal */
     const mb_mesh *cage;    /* explicit cage, same topology as the low poly, or NULL */
     int supersample;        /* K: K x K sub-texel positions; the AO rays are spread over them; 0 -> 1 */
+    int footprint_samples;  /* positions per texel of the texel footprint (bake/footprint.h);
+                               at most 4096. 0: normal-variance reads 32, and the normal,
+                               curvature, vertex colours and materials read the projection's
+                               K x K positions; N > 0: all of them read N footprint positions */
     int padding;            /* texels of dilation; 0 -> 16; MB_PADDING_NONE; MB_PADDING_INFINITE */
     uint64_t seed;          /* random stream key; 0 is a valid seed */
     mb_sampler_kind sampler; /* AO ray directions; 0 -> MB_SAMPLER_SOBOL */
@@ -529,7 +538,7 @@ size_t mb_high_scene_bytes(const mb_high_scene *scene);
 void mb_high_scene_free(mb_high_scene *scene);
 
 /* The plan: which passes run and why. A pass is a table entry in bake/ (bake/pass.h), one file
- * per pass. Passes: "projection", "ao", "normal", "normal-variance", "curvature",
+ * per pass. Passes: "projection", "footprint", "ao", "normal", "normal-variance", "curvature",
  * "vertex-color", "material", "low-material". */
 #define MB_MAX_PASSES 16
 typedef struct mb_plan_pass {
@@ -537,8 +546,8 @@ typedef struct mb_plan_pass {
     uint32_t signals;           /* requested signals this pass writes (MB_SIGNAL_BIT set) */
     uint32_t needed_by;         /* for "projection": the requested signals that need it; else == signals */
     int reads_high;             /* needs the high poly (scene + projection) */
-    int traces_rays;            /* casts rays: the projection, ao, and normal-variance below supersample 4
-                                   (its own 4 x 4 footprint); 0 when no covered texel needs any */
+    int traces_rays;            /* casts rays: the projection, the footprint and ao; 0 when no
+                                   covered texel needs any */
     uint64_t estimated_rays;    /* upper bound for the given size and samples: every covered
                                    sample position hits (every texel covered when low is NULL);
                                    adaptive AO: samples_max rays per covered texel */
@@ -574,11 +583,12 @@ typedef struct mb_bake_stats {
     uint64_t covered_texels;    /* texels some low-poly triangle covers */
     uint64_t miss_texels;       /* covered texels whose projection found no high-poly surface */
     uint64_t overlap_texels;    /* texels more than one triangle covers (first by index wins) */
-    uint64_t rays_projection;   /* every projection ray (the projection pass and normal-variance's
-                                   own footprint) */
+    uint64_t rays_projection;   /* every projection ray: the projection pass's and the footprint's
+                                   (the passes table counts each under its own entry) */
     uint64_t rays_ao;
     uint64_t projection_samples;  /* covered sample positions projected: the projection's
-                                     (texels x K^2 at most) plus normal-variance's own footprint */
+                                     (texels x K^2 at most) plus the footprint's (texels x
+                                     footprint_samples at most) */
     uint64_t projection_hits;     /* of those, the ones whose rays met the high poly (with
                                      MB_BACKFACE_IGNORE also those that met only back faces) */
     uint64_t backface_hits;       /* of those, the ones that met a back-facing surface */
@@ -595,6 +605,8 @@ typedef struct mb_bake_stats {
     mb_pass_stats passes[MB_MAX_PASSES];
     /* The resolved options (defaults filled in). */
     int width, height, samples, supersample, padding, tile_size;
+    int footprint_samples;      /* resolved: positions per texel of the footprint */
+    int footprint_everywhere;   /* footprint_samples was given: every averaged signal reads it */
     mb_sampler_kind sampler;    /* never MB_SAMPLER_DEFAULT */
     double ao_error;            /* 0 when adaptive sampling is off */
     int samples_min, samples_max; /* adaptive bounds (0 when off) */

@@ -253,15 +253,15 @@ static void test_inside_out_well(void **state)
     mb_mesh_free(&inverted);
 }
 
-/* The projections normal-variance makes of its own (supersample below 4: a 4 x 4 footprint per
- * texel) follow the back-face rule and count in the back-face figures like the projection's:
+/* The footprint's projections (normal-variance's input, the default count per texel) follow the
+ * back-face rule and count in the back-face figures like the projection's:
  * on the inside-out well every one of them meets a back face; flip bakes the floor's (zero)
  * variance everywhere, ignore skips every surface, so the pass gets no texel. Baked with AO,
  * the counts are the two sets together. */
 static void test_normal_variance_footprint_back_faces(void **state)
 {
     (void)state;
-    const size_t texels = 32 * 32, footprint = 16 * texels;
+    const size_t texels = 32 * 32, footprint = MB_FOOTPRINT_SAMPLES_DEFAULT * texels;
     mb_mesh low = {0}, right = {0}, inverted = {0};
     mb_error err = {{0}};
     mb_test_check(mb_fixture_well(1.0, 1.0, 128, &low, &right, &err), &err);
@@ -276,13 +276,15 @@ static void test_normal_variance_footprint_back_faces(void **state)
             mb_bake_result res;
             ao_bake(&low, inside_out ? &inverted : &right, &o, &res);
             const mb_bake_stats *st = &res.stats;
-            assert_int_equal(st->pass_count, 1);
-            assert_string_equal(st->passes[0].name, "normal-variance");
+            assert_int_equal(st->pass_count, 2);
+            assert_string_equal(st->passes[0].name, "footprint");
+            assert_string_equal(st->passes[1].name, "normal-variance");
+            assert_int_equal(st->passes[1].rays, 0);
             assert_int_equal(st->projection_samples, footprint);
             assert_int_equal(st->projection_hits, footprint);
             assert_int_equal(st->backface_hits, inside_out ? footprint : 0);
             const int baked = !(inside_out && rules[k] == MB_BACKFACE_IGNORE);
-            assert_int_equal(st->passes[0].texels, baked ? texels : 0);
+            assert_int_equal(st->passes[1].texels, baked ? texels : 0);
             for (size_t i = 0; i < texels; ++i)
                 if (!(res.signals[MB_SIG_NORMAL_VARIANCE][i] >= 0.0f && res.signals[MB_SIG_NORMAL_VARIANCE][i] < 1e-6f))
                     fail_msg("rule %d, inside out %d: texel %zu: normal variance %g on a flat floor", k, inside_out, i,

@@ -39,24 +39,32 @@ typedef struct job {
     int supersample;
     const char *passes; /* the expected passes, in order, space-separated */
     int needs_high;
+    int footprint;      /* mb_bake_options.footprint_samples (0 where not given) */
 } job;
 
 static const job jobs[] = {
-    {"default (ao)", 0, 0, 1, "projection ao", 1},
-    {"nothing (constants only)", 1, 0, 1, "", 0},
+    {"default (ao)", 0, 0, 1, "projection ao", 1, 0},
+    {"nothing (constants only)", 1, 0, 1, "", 0, 0},
     {"low-poly material only", 1, BIT(MB_SIG_LOW_MATERIAL_METALLIC) | BIT(MB_SIG_LOW_MATERIAL_ROUGHNESS), 1,
-     "low-material", 0},
-    {"vertex colours only", 1, BIT(MB_SIG_VERTEX_COLOR_R), 1, "projection vertex-color", 1},
+     "low-material", 0, 0},
+    {"vertex colours only", 1, BIT(MB_SIG_VERTEX_COLOR_R), 1, "projection vertex-color", 1, 0},
     {"normal map", 1, BIT(MB_SIG_NORMAL_X) | BIT(MB_SIG_NORMAL_Y) | BIT(MB_SIG_NORMAL_Z), 1,
-     "projection normal", 1},
-    {"curvature and cavity", 1, BIT(MB_SIG_CURVATURE) | BIT(MB_SIG_CAVITY), 1, "projection curvature", 1},
-    {"high material metallic", 1, BIT(MB_SIG_MATERIAL_METALLIC), 1, "projection material", 1},
-    {"filtered smoothness, K = 1 (own footprint)", 1, BIT(MB_SIG_FILTERED_SMOOTHNESS), 1, "normal-variance", 1},
-    {"normal variance, K = 4 (projection's hits)", 1, BIT(MB_SIG_NORMAL_VARIANCE), 4,
-     "projection normal-variance", 1},
-    {"ao and low material", 1, BIT(MB_SIG_AO) | BIT(MB_SIG_LOW_MATERIAL_METALLIC), 2, "projection ao low-material", 1},
+     "projection normal", 1, 0},
+    {"normal map, footprint asked for", 1, BIT(MB_SIG_NORMAL_X) | BIT(MB_SIG_NORMAL_Y) | BIT(MB_SIG_NORMAL_Z), 1,
+     "footprint normal", 1, 8},
+    {"ao, normal and material, footprint asked for", 1, BIT(MB_SIG_AO) | BIT(MB_SIG_NORMAL_X) |
+     BIT(MB_SIG_MATERIAL_METALLIC), 2, "projection footprint ao normal material", 1, 4},
+    {"curvature and cavity", 1, BIT(MB_SIG_CURVATURE) | BIT(MB_SIG_CAVITY), 1, "projection curvature", 1, 0},
+    {"high material metallic", 1, BIT(MB_SIG_MATERIAL_METALLIC), 1, "projection material", 1, 0},
+    {"filtered smoothness, K = 1", 1, BIT(MB_SIG_FILTERED_SMOOTHNESS), 1, "footprint normal-variance", 1, 0},
+    {"normal variance, K = 4", 1, BIT(MB_SIG_NORMAL_VARIANCE), 4, "footprint normal-variance", 1, 0},
+    {"ao and normal variance (both inputs)", 1, BIT(MB_SIG_AO) | BIT(MB_SIG_NORMAL_VARIANCE), 2,
+     "projection footprint ao normal-variance", 1, 0},
+    {"ao and low material", 1, BIT(MB_SIG_AO) | BIT(MB_SIG_LOW_MATERIAL_METALLIC), 2, "projection ao low-material", 1, 0},
     {"everything", 1, MB_SIGNAL_ALL, 2,
-     "projection ao normal normal-variance curvature vertex-color material low-material", 1},
+     "projection footprint ao normal normal-variance curvature vertex-color material low-material", 1, 0},
+    {"everything, footprint asked for", 1, MB_SIGNAL_ALL, 1,
+     "projection footprint ao normal normal-variance curvature vertex-color material low-material", 1, 16},
 };
 
 /* "a b c" -> names[] ; returns the count. */
@@ -99,6 +107,7 @@ static void test_plans_and_counters(void **state)
         o.signals_given = jb->given;
         o.signals = jb->signals;
         o.supersample = jb->supersample;
+        o.footprint_samples = jb->footprint;
         const uint32_t requested = jb->given ? jb->signals : BIT(MB_SIG_AO);
         char names[16][32];
         int expected = split_names(jb->passes, names);
@@ -123,7 +132,7 @@ static void test_plans_and_counters(void **state)
             assert_int_equal(plan.passes[i].estimated_rays, plan_low.passes[i].estimated_rays);
             assert_int_equal(plan.passes[i].traces_rays, plan.passes[i].estimated_rays > 0);
             assert_int_equal(plan.passes[i].reads_high, strcmp(names[i], "low-material") != 0);
-            if (!strcmp(names[i], "projection")) {
+            if (!strcmp(names[i], "projection") || !strcmp(names[i], "footprint")) {
                 assert_int_equal(plan.passes[i].signals, 0);
                 assert_true(plan.passes[i].needed_by != 0);
                 assert_int_equal(plan.passes[i].needed_by & ~requested, 0);
@@ -162,9 +171,9 @@ static void test_plans_and_counters(void **state)
         /* Passes nobody needs: absent, and no rays of their kind. */
         if (!strstr(jb->passes, "ao"))
             assert_int_equal(st->rays_ao, 0);
-        if (!strstr(jb->passes, "projection") && !strstr(jb->passes, "normal-variance"))
+        if (!strstr(jb->passes, "projection") && !strstr(jb->passes, "footprint"))
             assert_int_equal(st->rays_projection, 0);
-        static const char *const all[] = {"projection", "ao", "normal", "normal-variance", "curvature",
+        static const char *const all[] = {"projection", "footprint", "ao", "normal", "normal-variance", "curvature",
                                           "vertex-color", "material", "low-material"};
         for (size_t a = 0; a < sizeof all / sizeof all[0]; ++a) {
             int listed = 0;
@@ -292,6 +301,60 @@ static void test_uncovered_texels_are_neutral(void **state)
     mb_mesh_free(&high);
 }
 
+/* One way to count: the footprint's projection rays are counted once, under the footprint's
+ * entry of the passes table, and rays.projection is the projection's plus the footprint's; the
+ * pass that reads the footprint (normal-variance) and the normal trace none of their own, the plan
+ * estimates the footprint's exactly, and the totals add up. */
+static void test_footprint_rays_counted_once(void **state)
+{
+    (void)state;
+    mb_mesh low = {0}, high = {0};
+    everything_fixture(&low, &high);
+    const uint64_t texels = 16 * 16, n = MB_FOOTPRINT_SAMPLES_DEFAULT;
+    mb_bake_options o = options(16);
+    o.signals_given = 1;
+    o.signals = BIT(MB_SIG_AO) | BIT(MB_SIG_NORMAL_VARIANCE) | BIT(MB_SIG_NORMAL_X);
+    o.supersample = 2;
+    mb_error err = {{0}};
+    mb_bake_plan plan;
+    mb_bake_result res;
+    mb_test_check(mb_bake_plan_passes(&low, &o, &plan, &err), &err);
+    mb_test_check(mb_bake(&low, &high, &o, &res, &err), &err);
+    const mb_bake_stats *st = &res.stats;
+    const mb_pass_stats *projection = find_stats(st, "projection"), *footprint = find_stats(st, "footprint"),
+                        *ao = find_stats(st, "ao"), *nv = find_stats(st, "normal-variance"),
+                        *normal = find_stats(st, "normal");
+    assert_non_null(projection), assert_non_null(footprint), assert_non_null(ao), assert_non_null(nv);
+    assert_non_null(normal);
+    assert_int_equal(projection->rays, texels * 4);
+    assert_int_equal(footprint->rays, texels * n);
+    assert_int_equal(nv->rays, 0);
+    assert_int_equal(normal->rays, 0);
+    assert_int_equal(st->rays_projection, projection->rays + footprint->rays);
+    assert_int_equal(st->rays_ao, ao->rays);
+    uint64_t sum = 0;
+    for (int i = 0; i < st->pass_count; ++i)
+        sum += st->passes[i].rays;
+    assert_int_equal(sum, st->rays_projection + st->rays_ao);
+    assert_int_equal(st->projection_samples, texels * 4 + texels * n);
+    assert_int_equal(st->footprint_samples, (int)n);
+    for (int i = 0; i < plan.pass_count; ++i) {
+        const mb_plan_pass *pp = &plan.passes[i];
+        if (!strcmp(pp->name, "footprint")) {
+            assert_int_equal(pp->estimated_rays, footprint->rays);
+            assert_true(pp->traces_rays);
+            assert_int_equal(pp->needed_by, BIT(MB_SIG_NORMAL_VARIANCE)); /* the normal reads the projection */
+        } else if (!strcmp(pp->name, "normal-variance") || !strcmp(pp->name, "normal")) {
+            assert_int_equal(pp->estimated_rays, 0);
+            assert_false(pp->traces_rays);
+        }
+    }
+    assert_int_equal(plan.estimated_rays, sum);
+    mb_bake_result_free(&res);
+    mb_mesh_free(&low);
+    mb_mesh_free(&high);
+}
+
 static void test_option_errors(void **state)
 {
     (void)state;
@@ -309,6 +372,10 @@ static void test_option_errors(void **state)
     o.has_base_smoothness = 1;
     o.base_smoothness = 1.5f;
     assert_int_equal(mb_bake_plan_passes(NULL, &o, &plan, &err), MB_ERR_USAGE);
+    o = options(8);
+    o.footprint_samples = MB_FOOTPRINT_SAMPLES_MAX + 1;
+    assert_int_equal(mb_bake_plan_passes(NULL, &o, &plan, &err), MB_ERR_USAGE);
+    assert_non_null(strstr(err.message, "footprint"));
     o = options(8);
     o.normal_convention = (mb_normal_convention)7;
     assert_int_equal(mb_bake_plan_passes(&low, &o, &plan, &err), MB_ERR_USAGE);
@@ -341,6 +408,7 @@ int main(void)
         cmocka_unit_test(test_signal_names_and_neutrals),
         cmocka_unit_test(test_plans_and_counters),
         cmocka_unit_test(test_estimates_follow_coverage),
+        cmocka_unit_test(test_footprint_rays_counted_once),
         cmocka_unit_test(test_uncovered_texels_are_neutral),
         cmocka_unit_test(test_option_errors),
     };
