@@ -62,6 +62,7 @@ benchmarks=(
     "bench_gltf|60|200000 @TMP@ 500000|1000000 @TMP@ 4020000|^mb_gltf_export .glb|^raw read|^mb_mesh_load .glb|^mb_mesh_load peak"
     "bench_pack_write|75|1024 @TMP@|4096 @TMP@|^png"
     "bench_passes|150|--size 256 --samples 16||^demo|^. ao |^. normal-variance |^. all signals "
+    "bench_footprint|300|--seeds 1|--seeds 4|^worst"
     "bench_bvh|400|--triangles 300000 --sizes 256,512 --samples 16|--sizes 512,1024 --samples 16|^. robust|^. not robust|^MISMATCH"
     "bench_e2e|300|--triangles 300000 --sizes 256 --samples 8 --dir @TMP@|--dir @TMP@|^e2e: maskbake bake|^e2e: peak RSS|^e2e: at the end"
 )

@@ -17,7 +17,7 @@ JOBS=(
     "vertex-color:projection vertex-color"
     "curvature:projection curvature"
     "normal:projection normal"
-    "derived:projection ao normal normal-variance curvature material"
+    "derived:projection footprint ao normal normal-variance curvature material"
 )
 for entry in "${JOBS[@]}"; do
     job=${entry%%:*}
@@ -65,7 +65,9 @@ done
 
 # Which channels need which pass, as the text says it (the derived job).
 grep -Eq "^ao +16,384  mask.png:G orm.png:R$" "$T/derived.plan.txt" || fail "derived ao line: $(cat "$T/derived.plan.txt")"
-grep -Eq "^normal-variance +16,384  mask.png:A orm.png:G$" "$T/derived.plan.txt" || fail "derived normal-variance line"
+# normal-variance reads the footprint (32 positions a covered texel): the rays are the footprint's.
+grep -Eq "^footprint +32,768  mask.png:A orm.png:G$" "$T/derived.plan.txt" || fail "derived footprint line"
+grep -Eq "^normal-variance +0  mask.png:A orm.png:G$" "$T/derived.plan.txt" || fail "derived normal-variance line"
 grep -Eq "^material +0  mask.png:RA orm.png:GB detail.png:R$" "$T/derived.plan.txt" || fail "derived material line"
 grep -q "no high poly is loaded" "$T/low-material.plan.txt" || fail "low-material plan: $(cat "$T/low-material.plan.txt")"
 grep -q "^no pass" "$T/constants.plan.txt" || fail "constants plan: $(cat "$T/constants.plan.txt")"
