@@ -15,6 +15,7 @@
  */
 #include "maskbake.h"
 
+#include "bake/denoise.h"
 #include "bake/dilate.h"
 #include "bake/pass.h"
 #include "bake/plan.h"
@@ -52,6 +53,7 @@ typedef struct bake_job {
     int shard_index, shard_count;         /* the tiles baked (1, 0 unsharded: every tile) */
     int tiles_baked;                      /* how many: the progress's whole */
     uint8_t *coverage, *miss;
+    mb_denoise_guides *guides;            /* gathered for the denoiser, or NULL */
 } bake_job;
 
 typedef struct pass_tally {
@@ -149,6 +151,9 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             c->covered += (uint64_t)covered;
             c->miss += (uint64_t)missed;
             c->projection.texels += (uint64_t)(job->project && hits);
+            if (job->guides)
+                mb_denoise_guides_texel(job->guides, row_texel + (size_t)tx, row + (size_t)tx * kk,
+                                        wk->hits + (size_t)tx * kk, wk->hit + (size_t)tx * kk, kk);
         }
         for (int p = 0; p < job->pass_count; ++p) {
             const planned_pass *pp = &job->passes[p];
@@ -377,6 +382,42 @@ mb_result mb_bake_shard_merge(mb_bake_result *dst, const mb_bake_result *part, m
     return MB_OK;
 }
 
+/* Filters the denoised signals of an unpadded result (AO first: its variance weighs the filter)
+ * where the projection hit, and records the cost as the "denoise" entry of the passes. */
+static mb_result denoise_planes(mb_bake_result *out, uint32_t denoised, mb_denoise_guides *guides,
+                                const mb_mesh *low, mb_error *err)
+{
+    mb_bake_stats *st = &out->stats;
+    const size_t texels = (size_t)st->texels;
+    float *planes[8];
+    int count = 0;
+    planes[count++] = out->signals[MB_SIG_AO];
+    for (int s = 0; s < MB_SIG_COUNT && count < 8; ++s)
+        if (s != MB_SIG_AO && (denoised & MB_SIGNAL_BIT(s)))
+            planes[count++] = out->signals[s];
+    uint8_t *valid = malloc(texels);
+    if (!valid)
+        return mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for the denoiser's mask");
+    uint64_t filtered = 0;
+    for (size_t i = 0; i < texels; ++i) {
+        valid[i] = out->coverage[i] && !out->miss[i];
+        filtered += valid[i];
+    }
+    double t0 = mb_seconds_now();
+    mb_result r = mb_denoise_run(planes, count, valid, out->ao_rays, st->samples, guides, low, NULL, st->threads,
+                                 err);
+    free(valid);
+    st->seconds_denoise = mb_seconds_now() - t0;
+    if (r == MB_OK && st->pass_count < MB_MAX_PASSES) {
+        mb_pass_stats *ps = &st->passes[st->pass_count++];
+        ps->name = MB_DENOISE_PASS_NAME;
+        ps->rays = 0;
+        ps->texels = filtered;
+        ps->seconds = st->seconds_denoise * st->threads; /* as the passes count: thread-seconds */
+    }
+    return r;
+}
+
 mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *opts,
                   mb_bake_result *out, mb_error *err)
 {
@@ -429,6 +470,9 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     memset(&setup, 0, sizeof setup);
     bake_job job;
     memset(&job, 0, sizeof job);
+    mb_denoise_guides guides;
+    memset(&guides, 0, sizeof guides);
+    uint32_t denoised = 0; /* the baked signals the denoiser filters */
 
     out->coverage = calloc(texels, 1);
     out->miss = calloc(texels, 1);
@@ -532,6 +576,14 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
             goto done;
         }
     }
+    denoised = job.project ? mb_denoised_signals(st, flags) : 0;
+    if (!denoised)
+        st->denoise = MB_DENOISE_OFF; /* nothing it filters was baked */
+    if (denoised) {
+        if ((r = mb_denoise_guides_alloc(&guides, W, H, err)) != MB_OK)
+            goto done;
+        job.guides = &guides;
+    }
 
     bake_counts counts;
     r = bake_tiles(&job, st->threads, opts, &counts, err);
@@ -571,6 +623,11 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
             out->valid[out->valid_count++] = job.passes[p].valid; /* the result owns it now */
             job.passes[p].valid = NULL;
         }
+    if (job.guides) {
+        mb_scene_free(&own_scene); /* tracing is over */
+        if ((r = denoise_planes(out, denoised, &guides, low, err)) != MB_OK)
+            goto done;
+    }
     if (!st->shard_count) {
         mb_scene_free(&own_scene); /* tracing is over: padding's peak need not hold the BVH too */
         r = mb_bake_pad(out, opts->progress, opts->progress_user, err);
@@ -587,6 +644,7 @@ done:
     }
     mb_raster_bins_free(&bins);
     mb_scene_free(&own_scene);
+    mb_denoise_guides_free(&guides);
     free(low_normals);
     if (r != MB_OK)
         mb_bake_result_free(out);

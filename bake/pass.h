@@ -102,6 +102,8 @@ typedef struct mb_pass {
     int traces_rays;               /* casts rays (its own, or the projection's) */
     int rays_are_ao;               /* its rays count as stats.rays_ao (else rays_projection) */
     uint32_t writes;               /* MB_SIGNAL_BIT of every signal it can write */
+    uint32_t denoised;             /* of those, the ones estimated by rays that --denoise filters
+                                      (bake/denoise.h); AO first: its variance weighs the filter */
     size_t state_size;             /* bytes of per-texel state */
     /* Optional. Bytes of per-tile scratch for tiles up to tile_w x tile_h. */
     size_t (*scratch_size)(const mb_bake_setup *setup, int tile_w, int tile_h);

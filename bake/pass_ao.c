@@ -235,6 +235,7 @@ const mb_pass mb_pass_ao = {
     .traces_rays = 1,
     .rays_are_ao = 1,
     .writes = MB_SIGNAL_BIT(MB_SIG_AO),
+    .denoised = MB_SIGNAL_BIT(MB_SIG_AO),
     .state_size = sizeof(ao_state),
     .scratch_size = ao_scratch_size,
     .prepare = ao_prepare,

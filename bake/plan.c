@@ -4,6 +4,7 @@
 
 #include "bake/adaptive.h"
 #include "bake/budget.h"
+#include "bake/denoise.h"
 #include "bake/pass.h"
 #include "bake/raster.h"
 
@@ -121,6 +122,12 @@ mb_result mb_bake_resolve_options(const mb_bake_options *o, mb_bake_stats *st, m
         return mb_error_set(err, MB_ERR_USAGE, "unknown BVH build %d", (int)o->bvh);
     st->bvh = o->bvh;
     st->uv_wrap = o->uv_wrap;
+    st->denoise = o->denoise;
+    if (o->denoise != MB_DENOISE_OFF && o->denoise != MB_DENOISE_ON)
+        return mb_error_set(err, MB_ERR_USAGE, "unknown denoise mode %d", (int)o->denoise);
+    if (o->denoise == MB_DENOISE_ON && o->shard_count)
+        return mb_error_set(err, MB_ERR_USAGE, "denoise: a sharded bake cannot be denoised (the filter reads "
+                            "neighbouring tiles of other shards); bake unsharded or without it");
     if (!(o->ao_distance >= 0) || !(o->ray_front >= 0) || !(o->ray_back >= 0))
         return mb_error_set(err, MB_ERR_USAGE, "ao distance and ray distances must be >= 0");
     if (o->has_base_smoothness && !(o->base_smoothness >= 0.0f && o->base_smoothness <= 1.0f))
@@ -165,8 +172,24 @@ void mb_bake_plan_of(const mb_bake_stats *st, mb_bake_plan *plan)
         out->reads_high = ((mb_pass_inputs(p, st) | p->provides) & MB_INPUT_HIGH) != 0;
         out->traces_rays = p->traces_rays;
     }
+    /* The denoiser, after the passes whose ray-estimated signals it filters (AO weighs it). */
+    uint32_t denoised = mb_denoised_signals(st, flags);
+    if (denoised) {
+        mb_plan_pass *out = &plan->passes[plan->pass_count++];
+        out->name = MB_DENOISE_PASS_NAME;
+        out->signals = out->needed_by = denoised;
+    }
     plan->needs_high = (reads & MB_INPUT_HIGH) != 0;
     plan->needs_scene = plan->needs_high;
+}
+
+uint32_t mb_denoised_signals(const mb_bake_stats *st, const int flags[MB_MAX_PASSES])
+{
+    uint32_t denoised = 0;
+    for (int i = 0; st->denoise == MB_DENOISE_ON && i < MB_PASS_COUNT; ++i)
+        if (flags[i] && (mb_pass_inputs(pass_table[i], st) & MB_INPUT_PROJECTION))
+            denoised |= pass_table[i]->denoised & st->signals;
+    return denoised & MB_SIGNAL_BIT(MB_SIG_AO) ? denoised : 0;
 }
 
 /* Counts covered sample positions of low at K sub-positions per axis, per sub-position index

@@ -868,6 +868,7 @@ static void stats_add(mb_bake_stats *sum, const mb_bake_stats *st, int first)
     sum->cage_vertices_not_enclosing += st->cage_vertices_not_enclosing;
     sum->seconds_bake += st->seconds_bake;
     sum->seconds_padding += st->seconds_padding;
+    sum->seconds_denoise += st->seconds_denoise;
     sum->tiles_total += st->tiles_total;
     sum->tiles_baked += st->tiles_baked;
     for (int p = 0; p < sum->pass_count && p < st->pass_count; ++p) { /* one plan: the same passes */

@@ -75,6 +75,7 @@ static int section_seconds(json_t *root, const mb_report *r)
     return set(root, "seconds", t) && set(t, "load", json_real(r->seconds_load)) &&
            set(t, "scene_build", json_real(s->seconds_scene_build)) &&
            set(t, "bake", json_real(s->seconds_bake)) && set(t, "padding", json_real(s->seconds_padding)) &&
+           set(t, "denoise", json_real(s->seconds_denoise)) &&
            set(t, "write", json_real(r->seconds_write)) && set(t, "total", json_real(r->seconds_total));
 }
 
@@ -216,6 +217,7 @@ static int section_options(json_t *root, const mb_report *r)
              set(o, "projection", json_string(s->projection == MB_PROJECTION_CAGE_FIRST ? "cage-first" : "nearest")) &&
              set(o, "bvh", json_string(s->bvh == MB_BVH_LOW ? "low" : s->bvh == MB_BVH_HIGH ? "high" : "medium")) &&
              set(o, "uv_wrap", json_string(s->uv_wrap == MB_UV_WRAP_CLIP ? "clip" : "repeat")) &&
+             set(o, "denoise", json_string(s->denoise == MB_DENOISE_ON ? "on" : "off")) &&
              set(o, "base_smoothness", r->base_smoothness < 0 ? json_null() : json_real(r->base_smoothness)) &&
              set(o, "normal_convention",
                  json_string(r->normal_convention == MB_NORMAL_DIRECTX ? "directx" : "opengl")) &&

@@ -450,6 +450,14 @@ typedef enum mb_uv_wrap {
     MB_UV_WRAP_CLIP        /* no shift: only what lies in [0, 1] bakes */
 } mb_uv_wrap;
 
+/* The texel-space denoiser of ray-estimated signals (AO), run before padding (bake/denoise.h):
+ * an edge-avoiding a-trous filter that never mixes texels of different UV islands, nor across
+ * a seam, step or fold of the high poly, with weights from each texel's own binomial variance. */
+typedef enum mb_denoise_mode {
+    MB_DENOISE_OFF = 0, /* each texel from its own rays alone */
+    MB_DENOISE_ON
+} mb_denoise_mode;
+
 typedef struct mb_bake_options {
     int width, height;      /* texels; 0 -> 2048 */
     int samples;            /* AO rays per texel; 0 -> 64 */
@@ -474,6 +482,7 @@ typedef struct mb_bake_options {
     mb_projection_rule projection; /* which hit wins without a cage; 0 -> MB_PROJECTION_NEAREST */
     mb_bvh_build bvh;       /* the high poly's BVH build; 0 -> MB_BVH_MEDIUM */
     mb_uv_wrap uv_wrap;     /* UVs outside [0, 1]; 0 -> MB_UV_WRAP_REPEAT */
+    mb_denoise_mode denoise; /* ray-estimated signals (AO); 0 -> MB_DENOISE_OFF; not with sharding */
     uint32_t signals;       /* MB_SIGNAL_BIT set of the signals to bake (see signals_given) */
     int signals_given;      /* nonzero: `signals` is the exact set, possibly empty (then only the
                                coverage is rasterized and no high poly is needed); zero: AO only */
@@ -587,6 +596,7 @@ typedef struct mb_bake_stats {
     double seconds_scene_build;
     double seconds_bake;
     double seconds_padding;
+    double seconds_denoise;     /* the denoiser's wall seconds (0 when off) */
     int threads;
     uint64_t seed;
     int scene_built;            /* nonzero when a pass traced an Embree scene of the high poly (its own,
@@ -603,6 +613,7 @@ typedef struct mb_bake_stats {
     mb_projection_rule projection;
     mb_bvh_build bvh;
     mb_uv_wrap uv_wrap;
+    mb_denoise_mode denoise;    /* MB_DENOISE_ON only when a baked signal was filtered */
     uint32_t signals;           /* the signals baked */
     int shard_index, shard_count; /* as asked (0, 0 unsharded) */
     int tiles_total;            /* tiles of the whole atlas */

@@ -2,3 +2,4 @@
 mb_add_unit_test(bake_plan ${CMAKE_CURRENT_SOURCE_DIR}/bake_plan.c)
 mb_add_unit_test(bake_passes ${CMAKE_CURRENT_SOURCE_DIR}/bake_passes.c)
 mb_add_cli_test(cli_passes ${CMAKE_CURRENT_SOURCE_DIR}/cli_passes.sh)
+mb_add_cli_test(cli_denoise ${CMAKE_CURRENT_SOURCE_DIR}/cli_denoise.sh)
