@@ -13,7 +13,7 @@ void mb_denoise_default_params(mb_denoise_params *p)
     p->iterations = 3;
     p->normal_power = 32;
     p->position_sigma = 1.0;
-    p->value_sigma = 4.0;
+    p->value_sigma = 1.0;
 }
 
 mb_result mb_denoise_guides_alloc(mb_denoise_guides *g, int width, int height, mb_error *err)

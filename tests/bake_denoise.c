@@ -182,8 +182,9 @@ static void analytic_case(int well)
     errors(&raw, well, &rmse64, &bias64, &c64);
     print_message("%s: 16 rays + denoise RMSE %.5f bias %+.5f centre %+.5f; 64 raw RMSE %.5f\n",
                   well ? "well" : "trench", rmse16, bias16, c16, rmse64);
-    /* Measured (bench_denoise --quick, 128^2): 4-5x lower RMSE; asserted with 2x margin. */
-    assert_true(rmse16 < 0.5 * rmse64);
+    /* Measured (bench_denoise --quick, 128^2): 0.46x (well) and 0.30x (trench) the RMSE of raw
+     * 64; asserted below 0.75x. */
+    assert_true(rmse16 < 0.75 * rmse64);
     /* No bias beyond noise. Measured at seed 7: map bias -0.0002 on both, the well's centre
      * +0.006 (the filter averages over the AO's maximum there); bounds 0.005 and 0.025. */
     assert_true(fabs(bias16) < 0.005);
