@@ -579,10 +579,8 @@ typedef struct csv_file {
 static mb_result csv_open(csv_file *c, const char *path, const char *header, mb_error *err)
 {
     c->path = path;
-    if (!mb_temp_path(path, c->tmp, sizeof c->tmp))
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", path);
-    if (!(c->f = fopen(c->tmp, "w")))
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create", path);
+    if (!(c->f = mb_temp_fopen(path, c->tmp, sizeof c->tmp, err)))
+        return MB_ERR_OUTPUT;
     fputs(header, c->f);
     return MB_OK;
 }

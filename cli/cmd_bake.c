@@ -12,6 +12,7 @@
 #include "pack/image_oiio.h"
 #include "cli/report.h"
 #include "cli/stamp.h"
+#include "output/set.h"
 #include "report/report_html.h"
 
 #include <errno.h>
@@ -354,47 +355,59 @@ static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_file
 
 /* ---------------------------------------------------------------- writing */
 
-/* Every file of a bake is written into a staging folder inside DIR and moved into place only
- * once all are written, report.json last: a failed write (a full disk, a file-size limit)
- * leaves the previous bake's files and report as they were, so the next bake still owns them. */
+/* Every file of a bake is written into its output set's staging folder inside DIR and moved
+ * into place by the set's commit (output/set.h), report.json and the stamp last: a failed write
+ * (a full disk, a file-size limit) or a kill leaves the previous bake's set as it was, or a
+ * journal the next run finishes. A shard stages its part instead, as its own set. */
 typedef struct staging {
-    char dir[PATH_MAX]; /* "" when no staging folder exists */
+    mb_output_set *set; /* NULL when none is staged */
+    char dir[PATH_MAX]; /* its staging folder */
 } staging;
 
-/* Creates the staging folder and names each planned file inside it (f->staged). */
-static mb_result stage_begin(const char *out_dir, run_files *f, staging *s, mb_error *err)
+/* Begins the output set and names each planned file inside its staging folder (f->staged).
+ * A file that exists and that the folder's record does not own passed check_overwrite another
+ * way (--force, a legacy report.json, a preview's tag): it may be replaced; any other must be
+ * as the record says when the commit comes. */
+static mb_result stage_begin(const bake_args *a, run_files *f, staging *s, mb_error *err)
 {
     memset(s, 0, sizeof *s);
-    /* The pid in the name lets a batch that stops this process find and remove the folder. */
-    if (snprintf(s->dir, sizeof s->dir, "%s/.maskbake-%ld-XXXXXX", out_dir, (long)getpid()) >= (int)sizeof s->dir)
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", out_dir);
-    if (!mkdtemp(s->dir)) {
-        int e = errno;
-        s->dir[0] = 0;
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create a staging folder: %s", out_dir, strerror(e));
+    mb_output_set_options so = {0};
+    char group[64];
+    so.force = a->force;
+    if (a->opts.shard_count) {
+        snprintf(group, sizeof group, "part-%d-of-%d", a->opts.shard_index, a->opts.shard_count);
+        so.group = group;
     }
-    for (int i = 0; i < f->total; ++i)
-        if (f->name[i] && !(f->staged[i] = stemmed_path(s->dir, f->name[i], "")))
-            return mb_error_set(err, MB_ERR_NOMEM, "out of memory");
-    return MB_OK;
+    mb_result r = mb_output_set_begin(a->out.path, &so, &s->set, err);
+    if (r != MB_OK)
+        return r;
+    snprintf(s->dir, sizeof s->dir, "%s", mb_output_set_staging(s->set));
+    for (int i = 0; i < f->total && r == MB_OK && !a->opts.shard_count; ++i) {
+        const char *staged = NULL;
+        struct stat st;
+        if (!f->name[i])
+            continue;
+        const unsigned flags = lstat(f->path[i], &st) == 0 &&
+                                       mb_output_dir_owner(a->out.path, f->name[i], NULL) != MB_OUTPUT_OWNED
+                                   ? MB_OUTPUT_FILE_FORCE
+                                   : 0;
+        if ((r = mb_output_set_add(s->set, f->name[i], file_wanted(f, i) ? flags : 0, &staged, err)) == MB_OK &&
+            !(f->staged[i] = strdup(staged)))
+            r = mb_error_set(err, MB_ERR_NOMEM, "out of memory");
+    }
+    return r;
 }
 
-/* Moves the staged files into place in plan order (report.json last) when commit, then
- * removes the staging folder with whatever is left in it. */
-static mb_result stage_end(const char *out_dir, run_files *f, staging *s, int commit, mb_error *err)
+/* Commits the set when commit, then releases it with whatever is left in its staging folder. */
+static mb_result stage_end(const char *out_dir, staging *s, int commit, mb_error *err)
 {
     mb_result r = MB_OK;
-    if (!s->dir[0])
+    if (!s->set)
         return r;
-    for (int i = 0; i < f->total; ++i) {
-        if (!f->staged[i])
-            continue;
-        if (commit && r == MB_OK && file_wanted(f, i) && access(f->staged[i], F_OK) == 0 &&
-            rename(f->staged[i], f->path[i]) != 0)
-            r = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot move into place: %s", f->path[i], strerror(errno));
-        unlink(f->staged[i]);
-    }
-    rmdir(s->dir);
+    if (commit)
+        r = mb_output_set_commit(s->set, err);
+    mb_output_set_release(s->set);
+    s->set = NULL;
     /* A failed write names the file it was writing by its own path, not the staged one. */
     char *at = commit || !err ? NULL : strstr(err->message, s->dir);
     size_t dl = strlen(s->dir);
@@ -904,7 +917,6 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         mb_progress_init_shared(&progress, a.progress_stream, a.progress_job, log);
     else
         mb_progress_init(&progress, a.progress, log);
-    char stamp_tmp[PATH_MAX] = "";
     json_t *owned_stamp = NULL; /* the stamp taken here (stamp_after_guard) */
     mb_file_digests digests = {0};
     size_t out_dir_created = 0;
@@ -952,7 +964,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     if (a.stamp_after_guard)
         a.stamp = owned_stamp = mb_stamp_of_bake(&a, &digests);
     if ((r = prepare_out_dir(a.out.path, &out_dir_created, &err)) != MB_OK ||
-        (r = stage_begin(a.out.path, &files, &stage, &err)) != MB_OK)
+        (r = stage_begin(&a, &files, &stage, &err)) != MB_OK)
         goto done;
 
     const char *notes[3];
@@ -1075,7 +1087,9 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
                 goto done;
             }
             r = shard_write_part(&a, a.argc, a.argv, &res, (const double(*)[3])bbox_lo, (const double(*)[3])bbox_hi,
-                                 &err);
+                                 stage.set, &err);
+            if (r == MB_OK)
+                r = stage_end(a.out.path, &stage, 1, &err);
             goto done;
         }
         if (k == files.set_count - 1) { /* the writes need only the low poly: return the memory */
@@ -1159,12 +1173,18 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         r = mb_error_set(&err, MB_ERR_OUTPUT, "%s: cannot touch: %s", run_file(&files, FILE_REPORT), strerror(errno));
         goto done;
     }
-    if (a.stamp && (r = mb_stamp_stage(a.out.path, a.stamp, stamp_tmp, sizeof stamp_tmp, &err)) != MB_OK)
+    /* The stamp is the set's last file; a bake without one (a merge) leaves none of an earlier
+     * bake's behind: the commit removes it as stale. */
+    const char *staged_stamp = NULL;
+    char record_path[PATH_MAX];
+    struct stat record_st;
+    const int legacy = snprintf(record_path, sizeof record_path, "%s/" MB_OUTPUT_RECORD, a.out.path) <
+                           (int)sizeof record_path && lstat(record_path, &record_st) != 0; /* an older bake's folder */
+    if (a.stamp && ((r = mb_output_set_add(stage.set, "stamp.json", legacy ? MB_OUTPUT_FILE_FORCE : 0, &staged_stamp,
+                                           &err)) != MB_OK ||
+                    (r = mb_stamp_write_file(staged_stamp, a.stamp, &err)) != MB_OK))
         goto done;
-    if (a.stamp)
-        mb_stamp_remove(a.out.path); /* the old outputs' stamp goes before they do */
-    if ((r = stage_end(a.out.path, &files, &stage, 1, &err)) != MB_OK ||
-        (a.stamp && (r = mb_stamp_commit(a.out.path, stamp_tmp, &err)) != MB_OK))
+    if ((r = stage_end(a.out.path, &stage, 1, &err)) != MB_OK)
         goto done;
     mb_progress_update(&progress, "write", 1, mb_seconds_now() - t0);
     mb_progress_finish(&progress);
@@ -1180,9 +1200,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
 
 done:
     mb_image_module_load_wait(); /* a bake that failed before its work leaves no load running */
-    if (stamp_tmp[0])
-        remove(stamp_tmp); /* a stamp staged for outputs that did not move in (gone once committed) */
-    stage_end(a.out.path ? a.out.path : ".", &files, &stage, 0, r == MB_OK ? NULL : &err);
+    stage_end(a.out.path ? a.out.path : ".", &stage, 0, r == MB_OK ? NULL : &err);
     if (r != MB_OK && a.out.path)
         remove_created_dirs(a.out.path, out_dir_created);
     mb_progress_finish(&progress);

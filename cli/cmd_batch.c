@@ -422,7 +422,7 @@ static void event(mb_progress_stream *stream, const batch_job *b, const char *wh
     json_decref(o);
 }
 
-/* Removes what a stopped job may have left in its folder: temp files (NAME.tmp-PID,
+/* Removes what a stopped job may have left in its folder: temp files (.NAME.tmp-PID-XXXXXX,
  * core/files.c) and staging folders (.maskbake-PID-XXXXXX, cli/cmd_bake.c) of this process with
  * the files inside them. A cancelled bake removes its own; this sweeps what a failed removal
  * left. */
@@ -432,14 +432,14 @@ static void remove_temp_files(const char *dir, pid_t pid)
     if (!d)
         return;
     char tail[32], stage[48], path[PATH_MAX];
-    snprintf(tail, sizeof tail, ".tmp-%ld", (long)pid);
+    snprintf(tail, sizeof tail, ".tmp-%ld-", (long)pid);
     snprintf(stage, sizeof stage, ".maskbake-%ld-", (long)pid);
     struct dirent *e;
     while ((e = readdir(d))) {
         size_t n = strlen(e->d_name), t = strlen(tail);
         if (snprintf(path, sizeof path, "%s/%s", dir, e->d_name) >= (int)sizeof path)
             continue;
-        if (n > t && !strcmp(e->d_name + n - t, tail))
+        if (n > t && strstr(e->d_name, tail) && e->d_name[0] == '.')
             remove(path);
         else if (!strncmp(e->d_name, stage, strlen(stage))) {
             remove_temp_files(path, pid); /* the staged files are NAME.tmp-PID or final names */
@@ -491,7 +491,7 @@ static int write_junit(const char *path, const batch_job *jobs, size_t n, double
 {
     char tmp[PATH_MAX];
     mb_error err = {{0}};
-    FILE *f = mb_temp_path(path, tmp, sizeof tmp) ? fopen(tmp, "w") : NULL;
+    FILE *f = mb_temp_fopen(path, tmp, sizeof tmp, &err);
     if (!f)
         return 0;
     size_t failures = 0, tests = 0;
@@ -540,8 +540,12 @@ static int write_summary(const char *path, const batch_job *jobs, size_t n, doub
                              stopped, "jobs", list);
     char tmp[PATH_MAX];
     mb_error err = {{0}};
-    int ok = mb_temp_path(path, tmp, sizeof tmp) && json_dump_file(root, tmp, JSON_INDENT(2)) == 0 &&
-             mb_commit_file(tmp, path, &err) == MB_OK;
+    FILE *f = mb_temp_fopen(path, tmp, sizeof tmp, &err);
+    int ok = f && json_dumpf(root, f, JSON_INDENT(2)) == 0;
+    ok = f && fclose(f) == 0 && ok;
+    if (f && !ok)
+        remove(tmp);
+    ok = ok && mb_commit_file(tmp, path, &err) == MB_OK;
     json_decref(root);
     return ok;
 }

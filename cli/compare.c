@@ -3,6 +3,7 @@
  * the difference images. Shared by `maskbake compare` and `maskbake batch --golden`. */
 #define _XOPEN_SOURCE 700
 #include "cli/compare.h"
+#include "output/set.h"
 #include "cli/cli.h"
 #include "cli/output_guard.h"
 
@@ -314,6 +315,10 @@ mb_result mb_compare_paths(const char *a, const char *b, const mb_compare_limits
                             out->folders ? a : b, out->folders ? b : a);
     }
     mb_result r = MB_OK;
+    /* A folder with an interrupted commit (output/set.h) is finished first: what is compared
+     * is one whole output set. */
+    if (out->folders && ((r = mb_output_dir_recover(a, err)) != MB_OK || (r = mb_output_dir_recover(b, err)) != MB_OK))
+        return r;
     if (out->folders) {
         r = pair_folders(a, b, &out->pairs, &out->count, err);
         if (r == MB_OK && diff_dir)

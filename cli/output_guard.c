@@ -4,6 +4,7 @@
 #include "cli/output_guard.h"
 
 #include "cli/file_digest.h"
+#include "output/set.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -603,15 +604,22 @@ static int newer(const struct timespec *a, const struct timespec *b)
 
 typedef enum ownership { NOT_LISTED, CHANGED_SINCE, WRITTEN_BY_BAKE } ownership;
 
-/* Whether the report.json beside path is a maskbake report that lists path's file name, and
- * whether the file (st) is older than that report. */
+/* Whether maskbake owns path: the folder's record of its output sets lists it with its bytes
+ * (output/set.h). A folder without a record, baked by an older maskbake, is judged by its
+ * report.json: a maskbake report that lists path's file name, and the file (st) not newer. */
 static ownership bake_ownership(const char *path, const struct stat *st)
 {
     char dir[PATH_MAX], report[PATH_MAX];
     dir_of(path, dir);
+    struct stat rst;
+    if (snprintf(report, sizeof report, "%s/" MB_OUTPUT_RECORD, dir) >= (int)sizeof report)
+        return NOT_LISTED;
+    if (lstat(report, &rst) == 0) {
+        mb_output_owner own = mb_output_dir_owner(dir, base_of(path), NULL);
+        return own == MB_OUTPUT_OWNED ? WRITTEN_BY_BAKE : own == MB_OUTPUT_CHANGED ? CHANGED_SINCE : NOT_LISTED;
+    }
     if (snprintf(report, sizeof report, "%s/report.json", dir) >= (int)sizeof report)
         return NOT_LISTED;
-    struct stat rst;
     if (stat(report, &rst) != 0 || !S_ISREG(rst.st_mode))
         return NOT_LISTED;
     json_t *root = json_load_file(report, 0, NULL);
@@ -636,7 +644,14 @@ mb_result mb_output_guard_replacements(const char *const *outputs, size_t count,
     ownership first_own = NOT_LISTED;
     for (size_t o = 0; o < count; ++o) {
         struct stat st;
-        if (!outputs[o] || lstat(outputs[o], &st) != 0)
+        char dir[PATH_MAX];
+        if (!outputs[o])
+            continue;
+        dir_of(outputs[o], dir);
+        mb_result r = mb_output_dir_recover(dir, err); /* an interrupted commit is finished first */
+        if (r != MB_OK)
+            return r;
+        if (lstat(outputs[o], &st) != 0)
             continue; /* nothing there */
         ownership own = NOT_LISTED; /* a directory or a dangling symlink is never a bake's */
         if (stat(outputs[o], &st) == 0 && S_ISREG(st.st_mode))
@@ -655,10 +670,10 @@ mb_result mb_output_guard_replacements(const char *const *outputs, size_t count,
         snprintf(more, sizeof more, " (and %zu more output%s)", blocked - 1, blocked > 2 ? "s" : "");
     return mb_error_set(err, MB_ERR_OUTPUT,
                         first_own == CHANGED_SINCE
-                            ? "%s: changed since the maskbake bake that wrote it (newer than its "
-                              "report.json)%s; use --force to replace it"
-                            : "%s: exists and no maskbake report.json beside it lists it, so "
-                              "maskbake did not write it%s; use --force to replace it",
+                            ? "%s: changed since the maskbake bake that wrote it (not the bytes it "
+                              "recorded)%s; use --force to replace it"
+                            : "%s: exists and maskbake did not write it (no record of it beside it)%s; "
+                              "use --force to replace it",
                         outputs[first], more);
 }
 

@@ -9,12 +9,13 @@
  *    compared after realpath (symlinks followed); a path that does not exist yet is compared
  *    as the place it would be created (its deepest existing ancestor resolved, the rest
  *    appended), so a missing referenced texture is protected too. -> MB_ERR_USAGE (exit 2).
- * 2. An existing file is replaced only if a previous maskbake bake wrote it: the report.json
- *    in the same directory is a maskbake report (a "version" string and an "outputs" array)
- *    that lists a file of that name, and the file is not newer than that report.json (the
- *    report is written after every other output, so a file changed since, such as a mask map
- *    touched up in an editor, is the user's). Otherwise the caller's force flag is needed.
- *    -> MB_ERR_OUTPUT (exit 4), as `maskbake pack` does for an existing output.
+ * 2. An existing file is replaced only if maskbake owns it: the folder's record of its output
+ *    sets (DIR/.maskbake.owned, output/set.h) lists it with its very bytes (a file a user
+ *    edited, whatever its mtime, or put there is theirs). A folder without a record, baked by
+ *    an older maskbake, is judged by its report.json: a maskbake report (a "version" string
+ *    and an "outputs" array) that lists a file of that name, the file not newer than it. An
+ *    interrupted commit in the folder is finished first. Otherwise the caller's force flag is
+ *    needed. -> MB_ERR_OUTPUT (exit 4), as `maskbake pack` does for an existing output.
  * An input that cannot be parsed well enough to list its references (a .gltf that is not
  * JSON, a truncated .glb) is MB_ERR_INPUT: its references are unknown, so nothing is safe.
  */

@@ -340,15 +340,10 @@ mb_result mb_report_write(const char *path, const mb_report *report, mb_error *e
         return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory building the report", path);
     }
     char tmp[4096];
-    if (!mb_temp_path(path, tmp, sizeof tmp)) {
-        json_decref(root);
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", path);
-    }
-    FILE *f = fopen(tmp, "w");
+    FILE *f = mb_temp_fopen(path, tmp, sizeof tmp, err);
     if (!f) {
-        int e = errno;
         json_decref(root);
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write: %s", path, strerror(e));
+        return MB_ERR_OUTPUT;
     }
     errno = 0; /* a stale errno (isatty's ENOTTY) must not become the reason given */
     int bad = json_dumpf(root, f, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10)) != 0;

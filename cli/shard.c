@@ -179,13 +179,21 @@ static void part_row(void *user, int y, float *row)
                 p->planes[c] ? p->planes[c][base + (size_t)x] : (float)p->bytes[c][base + (size_t)x];
 }
 
-static void part_name(const bake_args *a, const mb_bake_stats *st, const char *ext, char *path, size_t n)
+/* The staged path of the part's file of extension ext (added to set), into path. */
+static mb_result part_name(mb_output_set *set, const mb_bake_stats *st, const char *ext, char *path, size_t n,
+                           mb_error *err)
 {
-    snprintf(path, n, "%s/part-%d-of-%d.%s", a->out.path, st->shard_index, st->shard_count, ext);
+    char name[64];
+    const char *staged = NULL;
+    snprintf(name, sizeof name, "part-%d-of-%d.%s", st->shard_index, st->shard_count, ext);
+    mb_result r = mb_output_set_add(set, name, 0, &staged, err);
+    if (r == MB_OK && snprintf(path, n, "%s", staged) >= (int)n)
+        r = mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", staged);
+    return r;
 }
 
 mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_bake_result *res,
-                           const double lo[2][3], const double hi[2][3], mb_error *err)
+                           const double lo[2][3], const double hi[2][3], mb_output_set *set, mb_error *err)
 {
     const mb_bake_stats *st = &res->stats;
     part_rows rows;
@@ -209,9 +217,10 @@ mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_b
     }
     rows.channels = c;
     char path[PATH_MAX + 32];
-    part_name(a, st, "exr", path, sizeof path);
     mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0, 0, 0};
-    mb_result r = mb_image_write_named_rows(path, res->width, res->height, c, names, part_row, &rows, &wo, err);
+    mb_result r = part_name(set, st, "exr", path, sizeof path, err);
+    if (r == MB_OK)
+        r = mb_image_write_named_rows(path, res->width, res->height, c, names, part_row, &rows, &wo, err);
     if (r != MB_OK)
         return r;
 
@@ -236,19 +245,19 @@ mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_b
     json_t *doc = json_pack("{s:i, s:i, s:s, s:o, s:s, s:o, s:o, s:o}", "shard", st->shard_index, "shards",
                             st->shard_count, "options_hash", hash, "args", args, "cwd", cwd, "valid_groups", groups,
                             "bounds", bounds, "counts", stats_json(st));
-    part_name(a, st, "json", path, sizeof path);
-    char tmp[PATH_MAX + 64];
-    if (!doc || !mb_temp_path(path, tmp, sizeof tmp)) {
+    if ((r = part_name(set, st, "json", path, sizeof path, err)) != MB_OK || !doc) {
         json_decref(doc);
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot build the part's description", path);
+        return r != MB_OK ? r : mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot build the part's description", path);
     }
-    if (json_dump_file(doc, tmp, JSON_INDENT(2) | JSON_SORT_KEYS) != 0) {
-        json_decref(doc);
-        remove(tmp);
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write", path);
-    }
+    /* Both files are staged in set and move into place together with its commit. */
+    FILE *f = fopen(path, "wx"); /* inside the set's private staging folder */
+    int bad = !f || json_dumpf(doc, f, JSON_INDENT(2) | JSON_SORT_KEYS) != 0;
+    bad |= f && fclose(f) != 0;
     json_decref(doc);
-    return mb_commit_file(tmp, path, err);
+    if (bad)
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s/part-%d-of-%d.json: cannot write", a->out.path, st->shard_index,
+                            st->shard_count);
+    return MB_OK;
 }
 
 /* ---------------------------------------------------------------- reading and merging */

@@ -5,12 +5,14 @@
 #include "cli/stamp.h"
 
 #include "cli/file_digest.h"
+#include "output/set.h"
 
 #include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <xxhash.h>
 
 static void hex64(uint64_t v, char out[17])
@@ -123,7 +125,8 @@ static int join(char *buf, size_t size, const char *dir, const char *name)
 int mb_stamp_matches(const char *dir, const json_t *stamp)
 {
     char path[PATH_MAX];
-    if (!join(path, sizeof path, dir, "stamp.json"))
+    /* An interrupted commit is finished first, so the stamp read is its set's. */
+    if (!join(path, sizeof path, dir, "stamp.json") || mb_output_dir_recover(dir, NULL) != MB_OK)
         return 0;
     json_t *old = json_load_file(path, 0, NULL);
     int same = old && json_equal(json_object_get(old, "stamp"), json_object_get(stamp, "stamp"));
@@ -136,49 +139,31 @@ int mb_stamp_matches(const char *dir, const json_t *stamp)
     const json_t *o;
     struct stat st;
     same = json_is_array(outputs) && json_array_size(outputs) > 0;
+    const int recorded = join(path, sizeof path, dir, MB_OUTPUT_RECORD) && lstat(path, &st) == 0;
     json_array_foreach(outputs, i, o) {
-        /* every output is a file of dir; report.json names it as the run that wrote it did */
+        /* every output is a file of dir; report.json names it as the run that wrote it did.
+         * Where the folder's record exists, each must still hold the bytes it was committed with. */
         const char *p = json_string_value(o), *base = p && strrchr(p, '/') ? strrchr(p, '/') + 1 : p;
-        if (!base || !join(path, sizeof path, dir, base) || stat(path, &st) != 0)
+        if (!base || !join(path, sizeof path, dir, base) || stat(path, &st) != 0 ||
+            (recorded && mb_output_dir_owner(dir, base, NULL) != MB_OUTPUT_OWNED))
             same = 0;
     }
     json_decref(report);
     return same;
 }
 
-mb_result mb_stamp_stage(const char *dir, const json_t *stamp, char *tmp, size_t tmp_size, mb_error *err)
+mb_result mb_stamp_write_file(const char *path, const json_t *stamp, mb_error *err)
 {
-    char path[PATH_MAX];
-    if (!join(path, sizeof path, dir, "stamp.json") || !mb_temp_path(path, tmp, tmp_size)) {
-        tmp[0] = 0;
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", dir);
-    }
-    if (json_dump_file(stamp, tmp, JSON_INDENT(2) | JSON_SORT_KEYS) != 0) {
-        remove(tmp);
-        tmp[0] = 0;
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s/stamp.json: write failed", dir);
+    int fd = mb_file_create_new(path, err);
+    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+    if (fd >= 0 && !f)
+        close(fd);
+    int bad = !f || json_dumpf(stamp, f, JSON_INDENT(2) | JSON_SORT_KEYS) != 0;
+    bad |= f && fclose(f) != 0;
+    if (bad) {
+        if (fd >= 0)
+            remove(path);
+        return fd >= 0 ? mb_error_set(err, MB_ERR_OUTPUT, "%s: write failed", path) : MB_ERR_OUTPUT;
     }
     return MB_OK;
-}
-
-mb_result mb_stamp_commit(const char *dir, const char *tmp, mb_error *err)
-{
-    char path[PATH_MAX];
-    if (!join(path, sizeof path, dir, "stamp.json"))
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", dir);
-    return mb_commit_file(tmp, path, err);
-}
-
-mb_result mb_stamp_write(const char *dir, const json_t *stamp, mb_error *err)
-{
-    char tmp[PATH_MAX];
-    mb_result r = mb_stamp_stage(dir, stamp, tmp, sizeof tmp, err);
-    return r == MB_OK ? mb_stamp_commit(dir, tmp, err) : r;
-}
-
-void mb_stamp_remove(const char *dir)
-{
-    char path[PATH_MAX];
-    if (join(path, sizeof path, dir, "stamp.json"))
-        remove(path);
 }

@@ -30,19 +30,13 @@ json_t *mb_stamp_compute(const bake_args *a, const char *settings, const mb_file
 json_t *mb_stamp_of_bake(const bake_args *a, const mb_file_digests *digests);
 
 /* 1 when DIR/stamp.json holds the same "stamp" as stamp and every output that DIR/report.json
- * lists exists (as a file of DIR, whatever working directory wrote it); else 0. */
+ * lists exists (as a file of DIR, whatever working directory wrote it) and, where DIR has a
+ * record of its output sets (output/set.h), holds the bytes it was committed with; else 0. An
+ * interrupted commit in DIR is finished first. */
 int mb_stamp_matches(const char *dir, const json_t *stamp);
 
-/* Writes stamp to DIR/stamp.json (temp name + rename). */
-mb_result mb_stamp_write(const char *dir, const json_t *stamp, mb_error *err);
-
-/* The two halves of mb_stamp_write, for a bake that commits its stamp with its outputs: the
- * stage writes the temp file (its name into tmp; a full disk fails here, before any output
- * moved), the commit renames it into place. */
-mb_result mb_stamp_stage(const char *dir, const json_t *stamp, char *tmp, size_t tmp_size, mb_error *err);
-mb_result mb_stamp_commit(const char *dir, const char *tmp, mb_error *err);
-
-/* Removes DIR/stamp.json, so that a bake that fails or is stopped leaves no stale stamp. */
-void mb_stamp_remove(const char *dir);
+/* Writes stamp to the new file path (created exclusively: a bake writes it into its output
+ * set, cli/cmd_bake.c, which commits it with the outputs). */
+mb_result mb_stamp_write_file(const char *path, const json_t *stamp, mb_error *err);
 
 #endif

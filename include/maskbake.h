@@ -15,6 +15,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -833,11 +834,32 @@ double mb_seconds_now(void);
 /* Peak resident set size of this process in bytes (0 if unknown). */
 uint64_t mb_peak_rss_bytes(void);
 
-/* Builds the temporary name used for an atomic write of final_path into buf
- * ("<dir>/.<name>.tmp-<pid>"); returns 0 when it does not fit. */
-int mb_temp_path(const char *final_path, char *buf, size_t buf_size);
+/* Every file maskbake creates is created exclusively: nothing planted at its name (a file, a
+ * symbolic link) is followed, truncated or written. A whole set of outputs in a folder goes
+ * through an output set (output/set.h), which also decides what may be replaced; these are the
+ * single-file pieces underneath it.
+ *
+ * mb_temp_create: creates a new temporary file beside final_path for an atomic write,
+ * "<dir>/.<name>.tmp-<pid>-<6 random>", with O_CREAT|O_EXCL|O_NOFOLLOW (mode 0666 less the
+ * umask), and returns its descriptor (-1 with err set on failure); its name goes into tmp.
+ * Write it, close it, then mb_commit_file(tmp, final_path) or remove(tmp). */
+int mb_temp_create(const char *final_path, char *tmp, size_t tmp_size, mb_error *err);
 
-/* Renames tmp_path onto final_path (atomic on one filesystem); on failure removes tmp_path. */
+/* mb_temp_create as a stdio stream opened for writing ("w"); NULL with err set on failure. */
+FILE *mb_temp_fopen(const char *final_path, char *tmp, size_t tmp_size, mb_error *err);
+
+/* Creates path itself exclusively (O_CREAT|O_EXCL|O_NOFOLLOW): fails (-1, MB_ERR_OUTPUT in
+ * err) when anything, a dangling symbolic link included, is already there. For files that must
+ * never replace one (a log). */
+int mb_file_create_new(const char *path, mb_error *err);
+
+/* Creates a private folder (mode 0700, mkdtemp) beside near_path, "<dir>/.maskbake-<pid>-XXXXXX",
+ * into dir: for writers that open files by path themselves (tinygltf, OpenMesh), which write
+ * there, where nothing can be planted, and rename the result into place. */
+mb_result mb_private_dir_create(const char *near_path, char *dir, size_t dir_size, mb_error *err);
+
+/* Renames tmp_path onto final_path (atomic on one filesystem; a symbolic link at final_path is
+ * replaced, never followed); on failure removes tmp_path. */
 mb_result mb_commit_file(const char *tmp_path, const char *final_path, mb_error *err);
 
 /* Edit distance (Levenshtein with adjacent transpositions, ASCII case ignored) between a and b. */

@@ -1559,40 +1559,42 @@ mb_result write_model(const char *path, tinygltf::Model &model, bool binary, mb_
 {
     tinygltf::TinyGLTF writer;
     writer.SetImageWriter(keep_image_uri, nullptr);
+    // tinygltf opens its files by path (a .gltf's .bin at <gltf's directory>/<buffer uri>):
+    // both are written into a private folder (mkdtemp, 0700), where no link can be planted,
+    // then the .bin and then the .gltf are moved into place, so the .gltf never names a .bin
+    // that is not complete.
     char tmp[4096];
-    if (!mb_temp_path(path, tmp, sizeof tmp))
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", path);
-    if (binary) {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        bool ok = f.is_open() && writer.WriteGltfSceneToStream(&model, f, false, true);
-        f.close();
-        if (!ok || f.fail()) {
-            std::remove(tmp);
-            return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write: %s", path, std::strerror(errno));
-        }
-        return mb_commit_file(tmp, path, err);
-    }
-    // tinygltf writes the .bin at <gltf's directory>/<buffer uri>: write both files into a
-    // private temporary directory, then move the .bin and then the .gltf into place, so the
-    // .gltf never names a .bin that is not complete.
+    mb_result res = mb_private_dir_create(path, tmp, sizeof tmp, err);
+    if (res != MB_OK)
+        return res;
     std::string final_path(path);
     size_t slash = final_path.rfind('/');
     std::string dir = slash == std::string::npos ? "" : final_path.substr(0, slash + 1);
     std::string name = slash == std::string::npos ? final_path : final_path.substr(slash + 1);
+    std::string tdir(tmp);
+    std::string tmp_gltf = tdir + "/" + uri_encode(name), tmp_bin;
+    if (binary) {
+        std::ofstream f(tmp_gltf, std::ios::binary | std::ios::trunc);
+        bool ok = f.is_open() && writer.WriteGltfSceneToStream(&model, f, false, true);
+        f.close();
+        if (!ok || f.fail())
+            res = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write: %s", path, std::strerror(errno));
+        if (res == MB_OK)
+            res = mb_commit_file(tmp_gltf.c_str(), path, err);
+        std::remove(tmp_gltf.c_str());
+        rmdir(tdir.c_str());
+        return res;
+    }
     std::string stem = name.substr(0, name.rfind('.'));
     std::string bin_name = stem + ".bin";
     std::string bin_uri = uri_encode(bin_name);
-    std::string tdir(tmp);
-    if (mkdir(tdir.c_str(), 0777) != 0)
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create %s: %s", path, tdir.c_str(), std::strerror(errno));
-    std::string tmp_gltf = tdir + "/" + uri_encode(name), tmp_bin = tdir + "/" + bin_uri;
+    tmp_bin = tdir + "/" + bin_uri;
     model.buffers[0].uri = bin_uri;
     bool ok = writer.WriteGltfSceneToFile(&model, tmp_gltf, false, false, true, false);
     // tinygltf does not check its streams: a short .bin (full disk) shows in its size.
     ok = ok && file_size_is(tmp_bin, model.buffers[0].data.size());
     struct stat st;
     ok = ok && stat(tmp_gltf.c_str(), &st) == 0 && st.st_size > 0;
-    mb_result res = MB_OK;
     if (!ok)
         res = mb_error_set(err, MB_ERR_OUTPUT, "%s: write failed: the file came out short or missing (no space left "
                            "on the device, or a file-size limit)", path);

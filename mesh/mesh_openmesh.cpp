@@ -15,6 +15,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
+#include <unistd.h>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 
@@ -283,23 +284,28 @@ mb_result save(const char *path, const mb_mesh *mesh, mb_error *err)
     if (corner_uvs) opt += OpenMesh::IO::Options::FaceTexCoord;
     if (fmt == MB_MESH_FORMAT_PLY || fmt == MB_MESH_FORMAT_STL) opt += OpenMesh::IO::Options::Binary;
 
-    // The writer is chosen by extension, so the temporary name keeps the real one at its end.
-    char tmp[4096];
-    const char *dot = std::strrchr(path, '.');
-    if (!mb_temp_path(path, tmp, sizeof tmp - 16) || !dot)
+    // OpenMesh opens the file by path and chooses its writer by extension: it writes under the
+    // output's own name inside a private folder (mkdtemp, 0700), where no link can be planted.
+    char dir[4096], tmp[4096 + 256];
+    const char *slash = std::strrchr(path, '/');
+    mb_result r = mb_private_dir_create(path, dir, sizeof dir, err);
+    if (r != MB_OK)
+        return r;
+    if (std::snprintf(tmp, sizeof tmp, "%s/%s", dir, slash ? slash + 1 : path) >= (int)sizeof tmp) {
+        rmdir(dir);
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", path);
-    std::strncat(tmp, dot, 15);
+    }
     // Failures still reach omerr: they are errors reported here as well.
     bool ok;
     {
         QuietWriter quiet;
         ok = OpenMesh::IO::write_mesh(m, tmp, opt, 9);
     }
-    if (!ok) {
-        std::remove(tmp);
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write the %s file", path, format_name(fmt));
-    }
-    return mb_commit_file(tmp, path, err);
+    r = ok ? mb_commit_file(tmp, path, err)
+           : mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write the %s file", path, format_name(fmt));
+    std::remove(tmp);
+    rmdir(dir);
+    return r;
 }
 
 } // namespace

@@ -178,8 +178,6 @@ mb_result write_rows(const char *path, int width, int height, int channels, cons
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: is a directory", path);
 
     char tmp[4096];
-    if (!mb_temp_path(path, tmp, sizeof tmp))
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", path);
     const bool u8 = stored == TypeDesc::UINT8;
     const bool clamp = u8 || stored == TypeDesc::UINT16;
     const size_t row_values = (size_t)width * (size_t)channels;
@@ -196,9 +194,10 @@ mb_result write_rows(const char *path, int width, int height, int channels, cons
                             width);
     }
 
-    FILE *fp = std::fopen(tmp, "wb");
+    // Created exclusively under a random name: a link planted beside the output is never followed.
+    FILE *fp = mb_temp_fopen(path, tmp, sizeof tmp, err);
     if (!fp)
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create: %s", path, std::strerror(errno));
+        return MB_ERR_OUTPUT;
     remove_on_exit guard{tmp};
     std::string failure;
     bool io_failed = false;

@@ -60,13 +60,9 @@ mb_result mb_html_write_atomic(const char *path, mb_result (*write)(FILE *f, voi
                                void *user, mb_error *err)
 {
     char tmp[PATH_MAX + 32];
-    if (!mb_temp_path(path, tmp, sizeof tmp))
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        int e = errno;
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write: %s", path, strerror(e));
-    }
+    FILE *f = mb_temp_fopen(path, tmp, sizeof tmp, err);
+    if (!f)
+        return MB_ERR_OUTPUT;
     errno = 0;
     mb_result r = write(f, user, err);
     int e = ferror(f) ? (errno ? errno : EIO) : 0;

@@ -157,8 +157,12 @@ python3 - "$T/again/report.json" <<'PY'
 import json, sys
 assert json.load(open(sys.argv[1]))["options"]["samples"] == 8, "the re-bake did not replace report.json"
 PY
-# ... but an output changed since that bake (newer than its report.json) is the user's now.
+# A file only touched still holds the bytes maskbake recorded: still maskbake's.
 touch -d '+1 minute' "$T/again/orm.png"
+expect 0 "$MASKBAKE" bake --low "$LOW" --high "$HIGH" "${Q[@]}" --out "$T/again"
+# ... but an output whose bytes changed since that bake is the user's now, whatever its mtime.
+printf 'edited' >> "$T/again/orm.png"
+touch -d '-1 day' "$T/again/orm.png"
 refused 4 "$T/again" "orm.png" "$MASKBAKE" bake --low "$LOW" --high "$HIGH" "${Q[@]}" --out "$T/again"
 grep -q -- "--force" "$T/err" || fail "the refusal does not mention --force: $(cat "$T/err")"
 expect 0 "$MASKBAKE" bake --low "$LOW" --high "$HIGH" "${Q[@]}" --out "$T/again" --force

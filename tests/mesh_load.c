@@ -495,9 +495,7 @@ static void round_trip(const char *name, int with_colors, float color_tol)
     for (size_t v = 0; v < back.vertex_count; ++v)
         assert_float_equal(back.normals[3 * v + 2], 1.0f, 1e-6f);
     /* no temporary file is left next to the output */
-    char tmp[1300];
-    assert_true(mb_temp_path(p, tmp, sizeof tmp));
-    assert_int_equal(access(tmp, F_OK), -1);
+    assert_int_equal(mb_test_temp_files(mb_test_scratch()), 0);
     mb_mesh_free(&m);
     mb_mesh_free(&back);
 }

@@ -87,7 +87,7 @@ int mb_test_temp_files(const char *dir)
         fail_msg("cannot open directory %s", dir);
     int count = 0;
     for (struct dirent *e; (e = readdir(d));)
-        count += strstr(e->d_name, ".tmp-") != NULL;
+        count += strstr(e->d_name, ".tmp-") != NULL || !strncmp(e->d_name, ".maskbake-", 10);
     closedir(d);
     return count;
 }

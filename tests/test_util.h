@@ -30,7 +30,8 @@ const char *mb_test_write_text(const char *path, const char *text);
  * a NUL byte (so text can be used as a string); *size (when size is not NULL) gets its length. */
 unsigned char *mb_test_read_file(const char *path, size_t *size);
 
-/* Number of entries of dir whose name contains ".tmp-" (mb_temp_path's marker): what an
+/* Number of entries of dir whose name contains ".tmp-" (mb_temp_create's marker) or starts
+ * with ".maskbake-" (mb_private_dir_create's): what an
  * interrupted or failed write would leave behind. Asserts that dir can be opened. */
 int mb_test_temp_files(const char *dir);
 
