@@ -119,6 +119,7 @@ CLASSES="rename renameat fsync" faults shard partsA partsA partsB part-1-of-2.ex
     part-2-of-2.json -- "${SHARD[@]}" --samples 8 --shard 1/2 --out run
 
 # ---- a merge: B's parts merged into a folder holding A's merge
+rm -rf run
 "${SHARD[@]}" --samples 8 --shard 1/2 --out pB && "${SHARD[@]}" --samples 8 --shard 2/2 --out pB
 "$MASKBAKE" merge partsA/part-1-of-2.exr partsA/part-2-of-2.exr --out run --quiet && mv run mergeA
 "$MASKBAKE" merge pB/part-1-of-2.exr pB/part-2-of-2.exr --out run --quiet && mv run mergeB

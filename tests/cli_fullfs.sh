@@ -21,7 +21,7 @@ bake() { # bake OUT SEED [more flags]
 check_failed() {
     [ "$rc" -eq 4 ] || fail "exit $rc, expected 4: $(cat "$T/err")"
     [ "$(wc -l <"$T/err")" -eq 1 ] || fail "not one line: $(cat "$T/err")"
-    grep -q "^maskbake [a-z]*: $1/[a-z_]*\.[a-z]*: " "$T/err" || fail "no output file named: $(cat "$T/err")"
+    grep -q "^maskbake [a-z]*: $1/[a-z_.]*\.[a-z]*: " "$T/err" || fail "no output file named: $(cat "$T/err")"
     (cd "$1" && md5sum -c --quiet "$T/before.md5") || fail "a previous output changed after: $(cat "$T/err")"
     ! ls -a "$1" | grep -q -- "maskbake-\|\.tmp" || fail "staging or temporary files left: $(ls -a "$1")"
 }
