@@ -98,13 +98,20 @@ void mb_ao_directions(const mb_surface_hit *hit, const float t[3], const float b
  * points generated at a time. */
 enum { MB_AO_STREAM = 1024, MB_AO_POINTS = 64 };
 
-/* Traces rays[0..m) and counts each open one (no occluder) into open[its id]. */
+/* Traces rays[0..m) and counts each open one (no occluder) into open[its id], and when bent is
+ * given adds its direction to bent[its id]. */
 static void occlude_stream(const mb_scene *scene, struct RTCIntersectContext *ctx, struct RTCRay *rays, uint32_t m,
-                           uint32_t *open)
+                           uint32_t *open, double (*bent)[3])
 {
     rtcOccluded1M(scene->scene, ctx, rays, m, sizeof rays[0]);
-    for (uint32_t k = 0; k < m; ++k)
-        open[rays[k].id] += rays[k].tfar >= 0.0f; /* -inf on a hit */
+    for (uint32_t k = 0; k < m; ++k) {
+        const int is_open = rays[k].tfar >= 0.0f; /* -inf on a hit */
+        open[rays[k].id] += (uint32_t)is_open;
+        if (bent && is_open) {
+            double *b = bent[rays[k].id];
+            b[0] += rays[k].dir_x, b[1] += rays[k].dir_y, b[2] += rays[k].dir_z;
+        }
+    }
 }
 
 /* Whether run b continues run a: the same hit, texel and sequence, starting where a ends. */
@@ -114,6 +121,12 @@ static int run_continues(const mb_ao_run *a, const mb_ao_run *b)
 }
 
 void mb_ao_trace_runs(const mb_ao_tracer *t, const mb_ao_run *runs, uint32_t count, uint32_t *open)
+{
+    mb_ao_trace_runs_bent(t, runs, count, open, NULL);
+}
+
+void mb_ao_trace_runs_bent(const mb_ao_tracer *t, const mb_ao_run *runs, uint32_t count, uint32_t *open,
+                           double (*bent)[3])
 {
     const float tfar = mb_scene_local_distance(t->scene, t->distance);
     /* Rays that share an origin (a run's), or start near each other (a row's runs), traced as
@@ -135,8 +148,11 @@ void mb_ao_trace_runs(const mb_ao_tracer *t, const mb_ao_run *runs, uint32_t cou
             ++e;
         const mb_ao_run *run = &runs[r];
         const uint32_t end = runs[e - 1].first + runs[e - 1].count;
-        for (uint32_t q = r; q < e; ++q)
+        for (uint32_t q = r; q < e; ++q) {
             open[q] = 0;
+            if (bent)
+                bent[q][0] = bent[q][1] = bent[q][2] = 0;
+        }
         mb_orthonormal_basis(run->hit->shading_normal, tangent, bitangent);
         mb_offset_ray_origin(run->hit->position, run->hit->geometric_normal, run->hit->extent, org);
         float uv[MB_AO_POINTS][2], dirs[MB_AO_POINTS][3];
@@ -163,14 +179,14 @@ void mb_ao_trace_runs(const mb_ao_tracer *t, const mb_ao_run *runs, uint32_t cou
             ray->id = q;
             ray->flags = 0;
             if (m == MB_AO_STREAM) {
-                occlude_stream(t->scene, &ctx, rays, m, open);
+                occlude_stream(t->scene, &ctx, rays, m, open, bent);
                 m = 0;
             }
         }
         r = e;
     }
     if (m)
-        occlude_stream(t->scene, &ctx, rays, m, open);
+        occlude_stream(t->scene, &ctx, rays, m, open, bent);
 }
 
 uint32_t mb_ao_trace(const mb_ao_tracer *t, const mb_surface_hit *hit, uint64_t texel,

@@ -43,6 +43,12 @@ typedef struct mb_ao_run {
  * answer for that run. Thread-safe; allocates nothing. */
 void mb_ao_trace_runs(const mb_ao_tracer *t, const mb_ao_run *runs, uint32_t count, uint32_t *open);
 
+/* mb_ao_trace_runs that also sums, per run, the directions of its open rays into bent[r] (world
+ * and scene frames differ by a uniform scale, so these are world directions): the bent normal's
+ * estimate, from the same rays and the same open counts. */
+void mb_ao_trace_runs_bent(const mb_ao_tracer *t, const mb_ao_run *runs, uint32_t count, uint32_t *open,
+                           double (*bent)[3]);
+
 /* Offsets p along the unit normal n (pointing to the side rays leave) by 2^-15 * extent, where
  * extent is the largest |coordinate| of the corners of the triangle p lies on (mb_surface_hit).
  * Why this size: p is rebuilt from barycentrics on exact float corners, so it lies on the

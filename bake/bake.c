@@ -269,7 +269,7 @@ static mb_result bake_tiles(const bake_job *job, int threads, const mb_bake_opti
 }
 
 /* Pads the planes of `signals` with validity `valid` (in place). */
-static mb_result pad_group(mb_bake_result *out, uint32_t signals, const uint8_t *valid, int padding,
+static mb_result pad_group(mb_bake_result *out, mb_signal_set signals, const uint8_t *valid, int padding,
                            mb_error *err)
 {
     float *planes[MB_SIG_COUNT];
@@ -293,7 +293,7 @@ mb_result mb_bake_pad(mb_bake_result *out, mb_progress_fn progress, void *progre
     mb_bake_stats *st = &out->stats;
     if (st->padding == MB_PADDING_NONE)
         return MB_OK;
-    uint32_t by_projection = st->signals;
+    mb_signal_set by_projection = st->signals;
     for (int g = 0; g < out->valid_count; ++g)
         by_projection &= ~out->valid_signals[g];
     double t0 = mb_seconds_now();
@@ -384,7 +384,7 @@ mb_result mb_bake_shard_merge(mb_bake_result *dst, const mb_bake_result *part, m
 
 /* Filters the denoised signals of an unpadded result (AO first: its variance weighs the filter)
  * where the projection hit, and records the cost as the "denoise" entry of the passes. */
-static mb_result denoise_planes(mb_bake_result *out, uint32_t denoised, mb_denoise_guides *guides,
+static mb_result denoise_planes(mb_bake_result *out, mb_signal_set denoised, mb_denoise_guides *guides,
                                 const mb_mesh *low, mb_error *err)
 {
     mb_bake_stats *st = &out->stats;
@@ -455,6 +455,20 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     st->ao_distance = opts->ao_distance > 0 ? opts->ao_distance : 0.1 * high_diag;
     st->ray_front = opts->ray_front > 0 ? opts->ray_front : 0.05 * low_diag;
     st->ray_back = opts->ray_back > 0 ? opts->ray_back : 0.05 * low_diag;
+    if (st->signals & mb_pass_thickness.writes)
+        st->thickness_distance = opts->thickness_distance > 0 ? opts->thickness_distance : 0.1 * high_diag;
+    if (high && (st->signals & mb_pass_position.writes)) {
+        double largest = 0;
+        for (int c = 0; c < 3; ++c)
+            largest = hi[c] - lo[c] > largest ? hi[c] - lo[c] : largest;
+        if (!(largest > 0))
+            largest = 1; /* a point */
+        for (int c = 0; c < 3; ++c) {
+            const int flat = !(hi[c] > lo[c]);
+            st->position_min[c] = flat ? lo[c] - 0.5 * largest : lo[c];
+            st->position_max[c] = flat ? lo[c] + 0.5 * largest : hi[c];
+        }
+    }
 
     const int W = st->width, H = st->height;
     const size_t texels = (size_t)st->texels;
@@ -472,7 +486,8 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     memset(&job, 0, sizeof job);
     mb_denoise_guides guides;
     memset(&guides, 0, sizeof guides);
-    uint32_t denoised = 0; /* the baked signals the denoiser filters */
+    mb_signal_set denoised = 0; /* the baked signals the denoiser filters */
+    float *bent_scratch[3] = {NULL, NULL, NULL};
 
     out->coverage = calloc(texels, 1);
     out->miss = calloc(texels, 1);
@@ -536,6 +551,15 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     setup.tracer = &tracer;
     setup.signals = st->signals;
     memcpy(setup.planes, out->signals, sizeof setup.planes);
+    /* The ao pass hands each texel's bent direction to the bent-normal pass in the three
+     * bent-normal planes: a request of some of them bakes the others into scratch planes. */
+    if (st->signals & mb_pass_bent_normal.writes)
+        for (int c = 0; c < 3; ++c)
+            if (!setup.planes[MB_SIG_BENT_NORMAL_X + c] &&
+                !(setup.planes[MB_SIG_BENT_NORMAL_X + c] = bent_scratch[c] = malloc(texels * sizeof(float)))) {
+                r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for %dx%d bent-normal planes", W, H);
+                goto done;
+            }
     setup.ao_rays = out->ao_rays;
     setup.ao_error = out->ao_error;
     job.setup = &setup;
@@ -612,11 +636,17 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         ps->rays = counts.passes[p].rays;
         ps->texels = counts.passes[p].texels;
         ps->seconds = counts.passes[p].seconds + prepare_seconds[p];
-        if (job.passes[p].pass->rays_are_ao)
-            st->rays_ao += ps->rays;
-        else
-            st->rays_projection += ps->rays;
+        switch (job.passes[p].pass->rays_tally) {
+        case MB_RAYS_AO: st->rays_ao += ps->rays; break;
+        case MB_RAYS_THICKNESS: st->rays_thickness += ps->rays; break;
+        default: st->rays_projection += ps->rays; break;
+        }
     }
+    for (int p = 0; p < job.pass_count && r == MB_OK; ++p)
+        if (job.passes[p].pass->finish)
+            r = job.passes[p].pass->finish(&setup, job.passes[p].data, out->coverage, out->miss, st, err);
+    if (r != MB_OK)
+        goto done;
     for (int p = 0; p < job.pass_count; ++p)
         if (job.passes[p].valid) {
             out->valid_signals[out->valid_count] = job.passes[p].pass->writes & st->signals;
@@ -646,6 +676,8 @@ done:
     mb_scene_free(&own_scene);
     mb_denoise_guides_free(&guides);
     free(low_normals);
+    for (int c = 0; c < 3; ++c)
+        free(bent_scratch[c]);
     if (r != MB_OK)
         mb_bake_result_free(out);
     return r;

@@ -21,11 +21,14 @@ void mb_bake_estimate_memory(const mb_bake_stats *st, const mb_mesh *high, mb_me
     int planes = 0;
     for (int s = 0; s < MB_SIG_COUNT; ++s)
         planes += (st->signals & MB_SIGNAL_BIT(s)) != 0;
+    int scratch_planes = 0; /* the bent-normal planes not asked for, which the ao pass hands over in */
+    for (int s = MB_SIG_BENT_NORMAL_X; (st->signals & mb_pass_bent_normal.writes) && s <= MB_SIG_BENT_NORMAL_Z; ++s)
+        scratch_planes += !(st->signals & MB_SIGNAL_BIT(s));
     int flags[MB_MAX_PASSES], count;
     const uint32_t reads = mb_pass_select(st, flags);
     const mb_pass *const *table = mb_pass_table(&count);
     /* the planes, coverage and miss, and adaptive AO's rays and error planes */
-    uint64_t per_texel = 4u * (uint64_t)planes + 2u +
+    uint64_t per_texel = 4u * (uint64_t)(planes + scratch_planes) + 2u +
                          (st->ao_error > 0 && (st->signals & MB_SIGNAL_BIT(MB_SIG_AO)) ? 8u : 0u),
              kk = (uint64_t)st->supersample * (uint64_t)st->supersample;
     uint64_t per_thread_texel = kk * sizeof(mb_texel_sample);

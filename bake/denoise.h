@@ -30,7 +30,7 @@
 /* The baked signals the denoiser filters under st (st->denoise on) given the planned passes
  * (flags as mb_pass_select sets them): the denoised signals of the planned passes that read the
  * projection, or none when AO, whose variance weighs the filter, is not among them (plan.c). */
-uint32_t mb_denoised_signals(const mb_bake_stats *st, const int flags[MB_MAX_PASSES]);
+mb_signal_set mb_denoised_signals(const mb_bake_stats *st, const int flags[MB_MAX_PASSES]);
 
 /* What the bake knows of each texel, gathered during the tile loop when a denoised signal is
  * baked (about 32 bytes a texel). */

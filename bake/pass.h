@@ -35,8 +35,11 @@
 enum {
     MB_INPUT_HIGH = 1u << 0,       /* the high poly (a scene is built) */
     MB_INPUT_PROJECTION = 1u << 1, /* each sample position's hit on the high poly */
-    MB_INPUT_LOW = 1u << 2         /* the low poly's own attributes (materials, tangent frames) */
+    MB_INPUT_LOW = 1u << 2,        /* the low poly's own attributes (materials, tangent frames) */
+    MB_INPUT_AO_BENT = 1u << 3     /* each texel's mean open AO direction, left by the ao pass in the
+                                      bent-normal planes before the row's later passes run */
 };
+#define MB_INPUT_COUNT 4
 
 /* Everything the passes share during a bake; read-only while tiles run. */
 typedef struct mb_bake_setup {
@@ -46,7 +49,7 @@ typedef struct mb_bake_setup {
     const mb_raster_bins *bins;
     const mb_projector *projector; /* scene NULL when nothing reads the high poly */
     const mb_ao_tracer *tracer;
-    uint32_t signals;              /* the requested signals: planes[s] is non-NULL exactly for them */
+    mb_signal_set signals;         /* the requested signals: planes[s] is non-NULL exactly for them */
     float *planes[MB_SIG_COUNT];
     /* Adaptive AO only (else NULL): rays traced and 95% half-width reached per texel, written by
      * the ao pass for every texel it ends (0 without a hit) and never padded. */
@@ -92,6 +95,9 @@ typedef struct mb_pass_estimate {
  * e->low is given, else every position). */
 uint64_t mb_pass_estimate_covered(const mb_pass_estimate *e, int k);
 
+/* Where a pass's own rays are counted (mb_bake_stats). */
+enum { MB_RAYS_PROJECTION = 0, MB_RAYS_AO, MB_RAYS_THICKNESS };
+
 typedef struct mb_pass {
     const char *name;
     uint32_t reads;                /* MB_INPUT_* it may need */
@@ -100,9 +106,9 @@ typedef struct mb_pass {
     uint32_t (*inputs)(const mb_bake_stats *resolved);
     uint32_t provides;             /* MB_INPUT_* it produces for other passes */
     int traces_rays;               /* casts rays (its own, or the projection's) */
-    int rays_are_ao;               /* its rays count as stats.rays_ao (else rays_projection) */
-    uint32_t writes;               /* MB_SIGNAL_BIT of every signal it can write */
-    uint32_t denoised;             /* of those, the ones estimated by rays that --denoise filters
+    int rays_tally;                /* which stats count its rays: MB_RAYS_* */
+    mb_signal_set writes;          /* MB_SIGNAL_BIT of every signal it can write */
+    mb_signal_set denoised;        /* of those, the ones estimated by rays that --denoise filters
                                       (bake/denoise.h); AO first: its variance weighs the filter */
     size_t state_size;             /* bytes of per-texel state */
     /* Optional. Bytes of per-tile scratch for tiles up to tile_w x tile_h. */
@@ -122,6 +128,10 @@ typedef struct mb_pass {
      * valid here. */
     void (*row_end)(mb_pass_run *run);
     uint64_t (*estimate_rays)(const mb_pass_estimate *e); /* optional: 0 rays without it */
+    /* Optional. Once after every tile, before padding: whole-map work (height's own range) and
+     * what the pass records in the bake's stats (its ranges, its region count). */
+    mb_result (*finish)(const mb_bake_setup *setup, void *data, const uint8_t *coverage, const uint8_t *miss,
+                        mb_bake_stats *stats, mb_error *err);
 } mb_pass;
 
 /* The pass table, in dependency order: a pass that provides an input comes before the passes
@@ -134,7 +144,13 @@ typedef struct mb_pass {
     X(curvature)         \
     X(vertex_color)      \
     X(material)          \
-    X(low_material)
+    X(low_material)      \
+    X(bent_normal)       \
+    X(thickness)         \
+    X(height)            \
+    X(object_normal)     \
+    X(position)          \
+    X(id)
 
 #define MB_PASS_DECLARE(name) extern const mb_pass mb_pass_##name;
 MB_PASS_TABLE(MB_PASS_DECLARE)
@@ -154,7 +170,7 @@ static inline uint32_t mb_pass_inputs(const mb_pass *p, const mb_bake_stats *res
 uint32_t mb_pass_select(const mb_bake_stats *resolved, int flags[MB_MAX_PASSES]);
 
 /* The requested signal set of opts (AO when !signals_given); MB_ERR_USAGE for unknown bits. */
-mb_result mb_pass_requested_signals(const mb_bake_options *opts, uint32_t *signals, mb_error *err);
+mb_result mb_pass_requested_signals(const mb_bake_options *opts, mb_signal_set *signals, mb_error *err);
 
 /* AO rays of sub-position j of n for `samples` per texel: an even share, the remainder to the
  * first ones, at least 1 (bake.c's supersampling rule). */
@@ -162,6 +178,36 @@ static inline uint32_t mb_rays_of_sub(uint32_t samples, uint32_t n, uint32_t j)
 {
     uint32_t r = samples / n + (j < samples % n);
     return r ? r : 1;
+}
+
+/* The first ray index of each of the kk sub-positions into first[kk] for `samples` per texel
+ * (mb_rays_of_sub); returns the rays a texel traces in all. */
+static inline uint32_t mb_rays_first_of_subs(uint32_t samples, uint32_t kk, uint32_t *first)
+{
+    uint32_t total = 0;
+    for (uint32_t j = 0; j < kk; ++j) {
+        first[j] = total;
+        total += mb_rays_of_sub(samples, kk, j);
+    }
+    return total;
+}
+
+/* Rays of a pass that spreads `samples` rays per texel over its sub-positions as AO does
+ * (mb_rays_of_sub), for every covered sub-position (as if every one hit). */
+static inline uint64_t mb_pass_estimate_spread(const mb_pass_estimate *e)
+{
+    const uint32_t kk = (uint32_t)(e->resolved->supersample * e->resolved->supersample);
+    uint64_t rays = 0;
+    for (uint32_t j = 0; j < kk; ++j)
+        rays += e->covered_by_sub[j] * mb_rays_of_sub((uint32_t)e->resolved->samples, kk, j);
+    return rays;
+}
+
+/* The world position of a hit (scene frame to world), in double. */
+static inline void mb_hit_world_position(const mb_scene *scene, const mb_surface_hit *hit, double out[3])
+{
+    for (int c = 0; c < 3; ++c)
+        out[c] = (double)hit->position[c] * scene->scale + scene->centre[c];
 }
 
 /* Writes v into plane s when that plane was requested. */
@@ -211,5 +257,26 @@ static inline const mb_material *mb_triangle_material(const mb_mesh *m, uint32_t
     return m->materials && m->triangle_materials && m->material_count ? &m->materials[m->triangle_materials[t]]
                                                                       : NULL;
 }
+
+/* The low poly's MikkTSpace corner frames (bake/tangent_space.c), made by a pass's prepare. */
+typedef struct mb_tangent_frames {
+    float *corner_normals;  /* 9 * low triangles */
+    float *corner_tangents; /* 12 * low triangles */
+} mb_tangent_frames;
+
+/* The frames of low (mb_mesh_corner_frames) into *out, freed with mb_tangent_frames_free (a
+ * pass's release). */
+mb_result mb_tangent_frames_make(const mb_mesh *low, mb_tangent_frames **out, mb_error *err);
+void mb_tangent_frames_free(void *frames);
+
+/* The unit tangent-space vector m that a MikkTSpace shader decodes to the direction of `world`
+ * at barycentrics bary of low triangle `triangle`; (0, 0, 1) where the frame is degenerate. */
+void mb_tangent_space_vector(const mb_tangent_frames *f, uint32_t triangle, const float bary[3],
+                             const double world[3], double m[3]);
+
+/* Writes the normalised sum (fallback when count is 0 or the sum is zero), Y negated when flip_y,
+ * remapped v * 0.5 + 0.5, into signals[0..3)'s planes; returns count > 0. */
+int mb_pass_put_unit_vector(const mb_pass_run *run, const mb_pass_texel *texel, const double sum[3], uint32_t count,
+                            const mb_signal signals[3], const double fallback[3], int flip_y);
 
 #endif

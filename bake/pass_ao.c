@@ -16,15 +16,23 @@
  * half-width reaches the target or samples_max (bake/adaptive.h), in rounds that trace every
  * unfinished texel's next batch as one set of streams (mb_adaptive_trace_row), and records rays
  * and half-width in setup->ao_rays / ao_error. The decision reads only the texel's own rays, so
- * it is as deterministic as the fixed count, and the same as tracing texel by texel. */
+ * it is as deterministic as the fixed count, and the same as tracing texel by texel.
+ *
+ * Bent normal (MB_INPUT_AO_BENT, fixed count only): when the bent-normal planes are requested,
+ * row_end also sums each texel's open ray directions (mb_ao_trace_runs_bent: the same rays, so no
+ * ray is added) and leaves the unit mean, in the world frame, in those planes (the hit's shading
+ * normal where no ray was open); the bent-normal pass, later in the same row, turns it into the
+ * map's encoding. */
 #include "bake/adaptive.h"
 #include "bake/pass.h"
 
+#include <math.h>
 #include <stdlib.h>
 
 typedef struct ao_data {
     mb_adaptive adaptive;        /* target 0: a fixed count */
     uint32_t samples, kk, total; /* rays per texel asked, sub-positions, rays per texel traced */
+    int bent;                    /* the bent-normal planes are requested */
     uint32_t first[];            /* kk entries: index of sub-position j's first ray */
 } ao_data;
 
@@ -41,6 +49,7 @@ typedef struct ao_row {
     mb_ao_run *run;              /* up to tile_w * (K^2 + MB_ADAPTIVE_BLOCKS): fixed, one per hit
                                     sub-position; adaptive, a round's runs */
     uint32_t *open;              /* run_count: each run's open rays */
+    double (*bent)[3];           /* run_count when bent: each run's sum of open directions */
     ao_pending *texel;           /* fixed: up to tile_w */
     /* Adaptive only (else NULL): */
     mb_adaptive_row_texel *adaptive; /* up to tile_w */
@@ -63,6 +72,11 @@ static mb_result ao_prepare(const mb_bake_setup *setup, void **data, mb_error *e
     if (!d)
         return mb_error_set(err, MB_ERR_NOMEM, "ao: out of memory");
     d->adaptive = (mb_adaptive){0};
+    d->bent = setup->planes[MB_SIG_BENT_NORMAL_X] != NULL;
+    if (d->bent && st->ao_error > 0) {
+        free(d);
+        return mb_error_set(err, MB_ERR_USAGE, "bent-normal: not with adaptive AO (--ao-error); give a fixed --samples");
+    }
     if (st->ao_error > 0) {
         mb_result r = mb_adaptive_init(&d->adaptive, st->ao_error, st->samples_min, st->samples_max, st->sampler, err);
         if (r != MB_OK) {
@@ -72,21 +86,18 @@ static mb_result ao_prepare(const mb_bake_setup *setup, void **data, mb_error *e
     }
     d->samples = (uint32_t)st->samples;
     d->kk = kk;
-    d->total = 0;
-    for (uint32_t j = 0; j < kk; ++j) {
-        d->first[j] = d->total;
-        d->total += mb_rays_of_sub(d->samples, kk, j);
-    }
+    d->total = mb_rays_first_of_subs(d->samples, kk, d->first);
     *data = d;
     return MB_OK;
 }
 
 /* The scratch's layout for tiles tile_w wide: the header, then its arrays in order of
  * alignment; row (when given) gets their addresses. Returns its size. */
-static size_t ao_row_layout(size_t kk, size_t tile_w, int adaptive, ao_row *row)
+static size_t ao_row_layout(size_t kk, size_t tile_w, int adaptive, int bent, ao_row *row)
 {
     const size_t runs = tile_w * (kk + (adaptive ? MB_ADAPTIVE_BLOCKS : 0));
     const size_t sizes[] = {
+        bent ? runs * sizeof(double[3]) : 0,
         runs * sizeof(mb_ao_run),
         adaptive ? tile_w * sizeof(mb_adaptive_row_texel) : 0,
         adaptive ? tile_w * kk * sizeof(const mb_surface_hit *) : 0,
@@ -103,13 +114,14 @@ static size_t ao_row_layout(size_t kk, size_t tile_w, int adaptive, ao_row *row)
         size += sizes[i];
     }
     if (row) {
-        row->run = at[0];
-        row->adaptive = at[1];
-        row->hit = at[2];
-        row->texel = at[3];
-        row->found = at[4];
-        row->open = at[5];
-        row->block = at[6];
+        row->bent = at[0];
+        row->run = at[1];
+        row->adaptive = at[2];
+        row->hit = at[3];
+        row->texel = at[4];
+        row->found = at[5];
+        row->open = at[6];
+        row->block = at[7];
     }
     return sizeof(ao_row) + size;
 }
@@ -118,7 +130,8 @@ static size_t ao_scratch_size(const mb_bake_setup *setup, int tile_w, int tile_h
 {
     (void)tile_h;
     const size_t kk = (size_t)setup->resolved->supersample * (size_t)setup->resolved->supersample;
-    return ao_row_layout(kk, (size_t)tile_w, setup->resolved->ao_error > 0, NULL);
+    return ao_row_layout(kk, (size_t)tile_w, setup->resolved->ao_error > 0,
+                         setup->planes[MB_SIG_BENT_NORMAL_X] != NULL, NULL);
 }
 
 /* The scratch's arrays for this tile's width (at most the width it was sized for), laid out
@@ -128,7 +141,7 @@ static void ao_tile_begin(mb_pass_run *run, const mb_pass_tile *tile)
     const ao_data *d = run->data;
     ao_row *row = run->scratch;
     row->run_count = row->texel_count = row->hit_count = 0;
-    ao_row_layout(d->kk, (size_t)tile->w, d->adaptive.target > 0, row);
+    ao_row_layout(d->kk, (size_t)tile->w, d->adaptive.target > 0, d->bent, row);
 }
 
 static void ao_begin(mb_pass_run *run, const mb_pass_texel *texel)
@@ -194,6 +207,23 @@ static void ao_adaptive_row_end(mb_pass_run *run, const ao_data *d, ao_row *row)
     row->texel_count = row->hit_count = 0;
 }
 
+/* The unit mean of texel t's open directions (world frame) into the bent-normal planes. */
+static void put_bent(const mb_bake_setup *setup, const ao_row *row, const ao_pending *t)
+{
+    double b[3] = {0, 0, 0};
+    for (uint32_t r = t->first_run; r < t->first_run + t->runs; ++r)
+        for (int c = 0; c < 3; ++c)
+            b[c] += row->bent[r][c];
+    double len = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+    if (!(len > 0) && t->runs) { /* every ray occluded: the surface's own normal */
+        const float *n = row->run[t->first_run].hit->shading_normal;
+        b[0] = n[0], b[1] = n[1], b[2] = n[2], len = 1;
+    }
+    static const mb_signal sig[3] = {MB_SIG_BENT_NORMAL_X, MB_SIG_BENT_NORMAL_Y, MB_SIG_BENT_NORMAL_Z};
+    for (int c = 0; c < 3; ++c)
+        setup->planes[sig[c]][t->index] = len > 0 ? (float)(b[c] / len) : 0.0f;
+}
+
 static void ao_row_end(mb_pass_run *run)
 {
     const ao_data *d = run->data;
@@ -202,13 +232,15 @@ static void ao_row_end(mb_pass_run *run)
         ao_adaptive_row_end(run, d, row);
         return;
     }
-    mb_ao_trace_runs(run->setup->tracer, row->run, row->run_count, row->open);
+    mb_ao_trace_runs_bent(run->setup->tracer, row->run, row->run_count, row->open, row->bent);
     for (uint32_t k = 0; k < row->texel_count; ++k) {
         const ao_pending *t = &row->texel[k];
         uint32_t open = 0;
         for (uint32_t r = t->first_run; r < t->first_run + t->runs; ++r)
             open += row->open[r];
         mb_pass_put(run->setup, MB_SIG_AO, t->index, ao_value(open, t->traced));
+        if (d->bent)
+            put_bent(run->setup, row, t);
     }
     row->run_count = row->texel_count = 0;
 }
@@ -219,21 +251,20 @@ static uint64_t ao_rays(const mb_pass_estimate *e)
 {
     const mb_bake_stats *st = e->resolved;
     const uint32_t kk = (uint32_t)(st->supersample * st->supersample);
-    uint64_t rays = 0, positions = 0;
-    for (uint32_t j = 0; j < kk; ++j) {
-        rays += e->covered_by_sub[j] * mb_rays_of_sub((uint32_t)st->samples, kk, j);
+    uint64_t positions = 0;
+    for (uint32_t j = 0; j < kk; ++j)
         positions += e->covered_by_sub[j];
-    }
     if (st->ao_error > 0)
         return (positions < st->texels ? positions : st->texels) * (uint64_t)st->samples_max;
-    return rays;
+    return mb_pass_estimate_spread(e);
 }
 
 const mb_pass mb_pass_ao = {
     .name = "ao",
     .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION,
+    .provides = MB_INPUT_AO_BENT,
     .traces_rays = 1,
-    .rays_are_ao = 1,
+    .rays_tally = MB_RAYS_AO,
     .writes = MB_SIGNAL_BIT(MB_SIG_AO),
     .denoised = MB_SIGNAL_BIT(MB_SIG_AO),
     .state_size = sizeof(ao_state),

@@ -9,6 +9,7 @@
 #include "bake/raster.h"
 
 #include <limits.h>
+#include <math.h>
 #include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,7 +33,7 @@ const mb_pass *const *mb_pass_table(int *count)
 
 uint32_t mb_pass_select(const mb_bake_stats *resolved, int flags[MB_MAX_PASSES])
 {
-    const uint32_t signals = resolved->signals;
+    const mb_signal_set signals = resolved->signals;
     uint32_t reads = 0;
     memset(flags, 0, MB_MAX_PASSES * sizeof flags[0]);
     /* The writers of the requested signals, then (backwards, since providers come first in the
@@ -50,15 +51,15 @@ uint32_t mb_pass_select(const mb_bake_stats *resolved, int flags[MB_MAX_PASSES])
     return reads;
 }
 
-mb_result mb_pass_requested_signals(const mb_bake_options *o, uint32_t *signals, mb_error *err)
+mb_result mb_pass_requested_signals(const mb_bake_options *o, mb_signal_set *signals, mb_error *err)
 {
     if (!o->signals_given) {
         *signals = MB_SIGNAL_BIT(MB_SIG_AO);
         return MB_OK;
     }
     if (o->signals & ~MB_SIGNAL_ALL)
-        return mb_error_set(err, MB_ERR_USAGE, "signals: unknown signal bits 0x%x",
-                            (unsigned)(o->signals & ~MB_SIGNAL_ALL));
+        return mb_error_set(err, MB_ERR_USAGE, "signals: unknown signal bits 0x%llx",
+                            (unsigned long long)(o->signals & ~MB_SIGNAL_ALL));
     *signals = o->signals;
     return MB_OK;
 }
@@ -130,6 +131,10 @@ mb_result mb_bake_resolve_options(const mb_bake_options *o, mb_bake_stats *st, m
                             "neighbouring tiles of other shards); bake unsharded or without it");
     if (!(o->ao_distance >= 0) || !(o->ray_front >= 0) || !(o->ray_back >= 0))
         return mb_error_set(err, MB_ERR_USAGE, "ao distance and ray distances must be >= 0");
+    if (!(o->thickness_distance >= 0) || isinf(o->thickness_distance))
+        return mb_error_set(err, MB_ERR_USAGE, "thickness distance %g: must be finite and >= 0", o->thickness_distance);
+    if ((unsigned)o->id_source >= MB_ID_COUNT)
+        return mb_error_set(err, MB_ERR_USAGE, "unknown id source %d", (int)o->id_source);
     if (o->has_base_smoothness && !(o->base_smoothness >= 0.0f && o->base_smoothness <= 1.0f))
         return mb_error_set(err, MB_ERR_USAGE, "base smoothness %g outside [0, 1]", (double)o->base_smoothness);
     if (o->normal_convention != MB_NORMAL_OPENGL && o->normal_convention != MB_NORMAL_DIRECTX)
@@ -153,9 +158,9 @@ void mb_bake_plan_of(const mb_bake_stats *st, mb_bake_plan *plan)
     int flags[MB_MAX_PASSES];
     uint32_t reads = mb_pass_select(st, flags);
     /* Which requested signals each input serves, for the providers' needed_by. */
-    uint32_t served[3] = {0, 0, 0};
+    mb_signal_set served[MB_INPUT_COUNT] = {0};
     for (int i = 0; i < MB_PASS_COUNT; ++i)
-        for (int b = 0; b < 3; ++b)
+        for (int b = 0; b < MB_INPUT_COUNT; ++b)
             if (flags[i] && (mb_pass_inputs(pass_table[i], st) & (1u << b)))
                 served[b] |= pass_table[i]->writes & st->signals;
     for (int i = 0; i < MB_PASS_COUNT; ++i) {
@@ -166,14 +171,14 @@ void mb_bake_plan_of(const mb_bake_stats *st, mb_bake_plan *plan)
         out->name = p->name;
         out->signals = p->writes & st->signals;
         out->needed_by = out->signals;
-        for (int b = 0; b < 3; ++b)
+        for (int b = 0; b < MB_INPUT_COUNT; ++b)
             if (p->provides & (1u << b))
                 out->needed_by |= served[b];
         out->reads_high = ((mb_pass_inputs(p, st) | p->provides) & MB_INPUT_HIGH) != 0;
         out->traces_rays = p->traces_rays;
     }
     /* The denoiser, after the passes whose ray-estimated signals it filters (AO weighs it). */
-    uint32_t denoised = mb_denoised_signals(st, flags);
+    mb_signal_set denoised = mb_denoised_signals(st, flags);
     if (denoised) {
         mb_plan_pass *out = &plan->passes[plan->pass_count++];
         out->name = MB_DENOISE_PASS_NAME;
@@ -183,9 +188,9 @@ void mb_bake_plan_of(const mb_bake_stats *st, mb_bake_plan *plan)
     plan->needs_scene = plan->needs_high;
 }
 
-uint32_t mb_denoised_signals(const mb_bake_stats *st, const int flags[MB_MAX_PASSES])
+mb_signal_set mb_denoised_signals(const mb_bake_stats *st, const int flags[MB_MAX_PASSES])
 {
-    uint32_t denoised = 0;
+    mb_signal_set denoised = 0;
     for (int i = 0; st->denoise == MB_DENOISE_ON && i < MB_PASS_COUNT; ++i)
         if (flags[i] && (mb_pass_inputs(pass_table[i], st) & MB_INPUT_PROJECTION))
             denoised |= pass_table[i]->denoised & st->signals;

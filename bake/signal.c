@@ -26,6 +26,20 @@ static const struct {
     [MB_SIG_MATERIAL_BASE_COLOR_R] = {"material.base-color.r", 0.0f},
     [MB_SIG_MATERIAL_BASE_COLOR_G] = {"material.base-color.g", 0.0f},
     [MB_SIG_MATERIAL_BASE_COLOR_B] = {"material.base-color.b", 0.0f},
+    [MB_SIG_BENT_NORMAL_X] = {"bent-normal.x", 0.5f},
+    [MB_SIG_BENT_NORMAL_Y] = {"bent-normal.y", 0.5f},
+    [MB_SIG_BENT_NORMAL_Z] = {"bent-normal.z", 1.0f},
+    [MB_SIG_THICKNESS] = {"thickness", 0.0f},
+    [MB_SIG_HEIGHT] = {"height", 0.0f},
+    [MB_SIG_OBJECT_NORMAL_X] = {"object-normal.x", 0.5f},
+    [MB_SIG_OBJECT_NORMAL_Y] = {"object-normal.y", 0.5f},
+    [MB_SIG_OBJECT_NORMAL_Z] = {"object-normal.z", 0.5f},
+    [MB_SIG_POSITION_X] = {"position.x", 0.0f},
+    [MB_SIG_POSITION_Y] = {"position.y", 0.0f},
+    [MB_SIG_POSITION_Z] = {"position.z", 0.0f},
+    [MB_SIG_ID_R] = {"id.r", 0.0f},
+    [MB_SIG_ID_G] = {"id.g", 0.0f},
+    [MB_SIG_ID_B] = {"id.b", 0.0f},
 };
 
 const char *mb_signal_name(mb_signal s)

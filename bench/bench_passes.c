@@ -87,7 +87,7 @@ int main(int argc, char **argv)
         for (int c = 0; c < 4; ++c)
             high.colors[4 * v + c] = (float)(0.5 + 0.5 * sin(4.0 * high.positions[3 * v + (size_t)c % 3] + c));
 
-    static const struct { const char *what; uint32_t signals; } groups[] = {
+    static const struct { const char *what; mb_signal_set signals; } groups[] = {
         {"ao", BIT(MB_SIG_AO)},
         {"normal", BIT(MB_SIG_NORMAL_X) | BIT(MB_SIG_NORMAL_Y) | BIT(MB_SIG_NORMAL_Z)},
         {"normal-variance", BIT(MB_SIG_NORMAL_VARIANCE) | BIT(MB_SIG_FILTERED_SMOOTHNESS)},

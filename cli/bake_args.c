@@ -40,6 +40,7 @@ typedef enum bake_type {
     T_DEPTH,         /* 8 or 16 */
     T_PROGRESS,      /* an mb_progress_mode */
     T_SHARD,         /* K/N into opts.shard_index, opts.shard_count */
+    T_RANGE,         /* MIN,MAX into opts.height_min, height_max (min < max, finite) */
     T_JOB,           /* the job file (flags only) */
     T_HELP           /* --help (flags only) */
 } bake_type;
@@ -175,10 +176,23 @@ static const bake_option options[] = {
     {"normal-convention", T_CHOICE, F(normal_convention), 0, 0, W_ALL, "opengl|directx",
      "green of the normal maps: opengl (+Y, glTF, Unity, Blender) or\ndirectx (-Y)               [opengl]",
      NULL},
+    {"bent-normal-space", T_CHOICE, F(opts.bent_normal_object), 0, 0, W_ALL, "tangent|object",
+     "frame of the bent normal: tangent (the normal map's MikkTSpace\nframe) or object       [tangent]", NULL},
+    {"thickness-distance", T_RAY, F(opts.thickness_distance), 0, 0, W_ALL, "D",
+     "how far thickness rays look for the far side, scene units; thickness\n1 means D or more (report.json: "
+     "ranges.thickness)\n                          [10% of the high poly's bbox diagonal]", NULL},
+    {"height-range", T_RANGE, 0, 0, 0, W_ALL, "MIN,MAX",
+     "height in scene units that the height map's 0 and 1 stand for\n(values beyond clamp); report.json: "
+     "ranges.height   [the bake's own]", NULL},
+    {"id-source", T_CHOICE, F(opts.id_source), MB_ID_DEFAULT, 0, W_ALL, "default|material|part|vertex-color",
+     "what the id map tells apart in the high poly: its materials, its\nconnected parts, or its vertex-colour "
+     "regions [material, else part]", NULL},
     {"outputs", T_OUTPUTS, 0, 0, 0, W_ALL, "LIST",
      "files to write, comma-separated: mask (mask.png), orm (orm.png),\nnormal (normal.png), detail "
      "(detail.png, hdrp-detail), ao (ao.exr,\nthe AO alone as floats: an AO-only bake traces no other pass),\n"
-     "gltf (the model, its textures those of this list)  [mask,orm,normal,gltf]",
+     "bent-normal, thickness, height (16-bit), object-normal, position\n(16-bit), id (bent_normal.png, ...), "
+     "hdrp-lit (MaskMap, NormalMap,\nBentNormalMap, HeightMap, ThicknessMap, DetailMap .png), gltf (the\n"
+     "model, its textures those of this list)  [mask,orm,normal,gltf]",
      "output"},
     {"layout", T_LAYOUT, 0, 0, 0, W_BAKE | W_PLAN, "NAME",
      "also write this layout's map, e.g. hdrp-detail (detail.png); repeatable", NULL},
@@ -464,7 +478,21 @@ static mb_output *add_ao_exr(bake_args *a, const char *origin, char *why, size_t
     return o;
 }
 
-/* "gltf", "ao" or a built-in output name into the list. */
+#define OUTPUT_NAMES                                                                                         \
+    "mask, orm, normal, detail, bent-normal, thickness, height, object-normal, position, id, hdrp-lit, ao, gltf"
+
+/* Built-in output `name` written as `file`. */
+static int add_builtin_output(bake_args *a, const char *name, const char *file, const char *origin, char *why,
+                              size_t n)
+{
+    mb_output *o = new_output(a, file, origin, why, n);
+    mb_error err = {{0}};
+    if (o && mb_output_builtin_init(name, o, &err) != MB_OK)
+        return say(why, n, origin, "%s", err.message);
+    return o ? 0 : -1;
+}
+
+/* "gltf", "ao", a built-in output or an output set's name into the list. */
 static int add_named_output(bake_args *a, const char *name, const char *origin, char *why, size_t n)
 {
     if (!strcmp(name, "gltf")) {
@@ -473,9 +501,15 @@ static int add_named_output(bake_args *a, const char *name, const char *origin, 
     }
     if (!strcmp(name, "ao"))
         return add_ao_exr(a, origin, why, n) ? 0 : -1;
-    mb_custom_layout layout;
+    int set_count;
+    const mb_output_set_entry *set = mb_output_set(name, &set_count);
+    for (int i = 0; i < set_count; ++i)
+        if (add_builtin_output(a, set[i].output, set[i].file, origin, why, n))
+            return -1;
+    if (set)
+        return 0;
     const char *file;
-    if (!mb_output_builtin(name, &layout, &file)) {
+    if (!mb_output_builtin(name, NULL, &file)) {
         const char *const *names = mb_output_builtin_names();
         size_t count = 0;
         while (names[count])
@@ -487,13 +521,9 @@ static int add_named_output(bake_args *a, const char *name, const char *origin, 
             near = "ao";
         if (near)
             return say(why, n, origin, "unknown output '%s' (did you mean '%s'?)", name, near);
-        return say(why, n, origin, "unknown output '%s' (mask, orm, normal, detail, ao, gltf)", name);
+        return say(why, n, origin, "unknown output '%s' (%s)", name, OUTPUT_NAMES);
     }
-    mb_output *o = new_output(a, file, origin, why, n);
-    if (!o)
-        return -1;
-    o->layout = layout;
-    return 0;
+    return add_builtin_output(a, name, file, origin, why, n);
 }
 
 static int apply_outputs_text(bake_args *a, const char *text, const char *origin, char *why, size_t n)
@@ -512,8 +542,7 @@ static int apply_outputs_text(bake_args *a, const char *text, const char *origin
             --t;
         char name[64];
         if (t == b || (size_t)(t - b) >= sizeof name)
-            return say(why, n, origin, "'%s' is not a comma-separated list of outputs (mask, orm, normal, detail, ao, gltf)",
-                       text);
+            return say(why, n, origin, "'%s' is not a comma-separated list of outputs (%s)", text, OUTPUT_NAMES);
         memcpy(name, b, (size_t)(t - b));
         name[t - b] = 0;
         if (add_named_output(a, name, origin, why, n))
@@ -600,6 +629,22 @@ static int apply_text(const bake_option *o, bake_args *a, const char *text, cons
             return say(why, n, origin, "'%s' is not K/N with 1 <= K <= N <= 65536", text);
         a->opts.shard_index = (int)k;
         a->opts.shard_count = (int)total;
+        return 0;
+    }
+    case T_RANGE: {
+        const char *comma = strchr(text, ',');
+        char lo_text[64];
+        double lo, hi;
+        if (!comma || (size_t)(comma - text) >= sizeof lo_text)
+            return say(why, n, origin, "'%s' is not MIN,MAX", text);
+        memcpy(lo_text, text, (size_t)(comma - text));
+        lo_text[comma - text] = 0;
+        if (!mb_cli_parse_double(lo_text, &lo) || !mb_cli_parse_double(comma + 1, &hi) || !isfinite(lo) ||
+            !isfinite(hi) || !(lo < hi))
+            return say(why, n, origin, "'%s' is not MIN,MAX with MIN < MAX", text);
+        a->opts.height_range_given = 1;
+        a->opts.height_min = lo;
+        a->opts.height_max = hi;
         return 0;
     }
     case T_SOURCE: {
@@ -700,6 +745,7 @@ static const struct {
     [T_DEPTH] = {J_INTEGER, "8 or 16"},
     [T_PROGRESS] = {J_STRING, "\"tty\", \"json\", \"none\" or \"auto\""},
     [T_SHARD] = {J_STRING, "\"K/N\""},
+    [T_RANGE] = {J_STRING, "\"MIN,MAX\""},
     [T_JOB] = {0, "nothing (a job cannot name another job)"},
     [T_HELP] = {0, "nothing"},
 };
@@ -826,7 +872,7 @@ int bake_args_add_output_json(bake_args *a, const json_t *value, const char *bas
     /* The layout: a built-in output or layout name, or a custom layout description. */
     mb_custom_layout layout;
     memset(&layout, 0, sizeof layout);
-    const char *file = NULL;
+    const char *file = NULL, *builtin = NULL;
     const json_t *jl = json_object_get(value, "layout"), *jc = json_object_get(value, "channels");
     if (jc && !json_is_object(jc)) {
         snprintf(sub, sizeof sub, "%s.channels", origin);
@@ -839,11 +885,14 @@ int bake_args_add_output_json(bake_args *a, const json_t *value, const char *bas
         const char *name = json_string_value(jl);
         if (!strcmp(name, "gltf"))
             return say(why, why_size, sub, "the glTF is the output \"gltf\", not a layout");
+        if (mb_output_set(name, &(int){0}))
+            return say(why, why_size, sub, "'%s' is a set of outputs: list it as an output name", name);
         if (!mb_output_builtin(name, &layout, &file)) {
             mb_error err = {{0}};
             if (mb_layout_parse(name, &layout, &err) != MB_OK)
                 return say(why, why_size, sub, "%s", err.message);
-        }
+        } else
+            builtin = name;
     } else {
         if (!jc || !json_object_size(jc))
             return say(why, why_size, origin, "an output needs a layout or channels");
@@ -879,6 +928,11 @@ int bake_args_add_output_json(bake_args *a, const json_t *value, const char *bas
     if (!o)
         return -1;
     o->layout = layout;
+    if (builtin) {
+        mb_error err = {{0}};
+        if (mb_output_builtin_init(builtin, o, &err) != MB_OK)
+            return say(why, why_size, origin, "%s", err.message);
+    }
     const json_t *jfmt = json_object_get(value, "format"), *jd = json_object_get(value, "depth");
     if (jfmt) {
         snprintf(sub, sizeof sub, "%s.format", origin);
@@ -1031,7 +1085,8 @@ void bake_args_usage(int command, FILE *f)
           "  a baked signal                ao, curvature, cavity, normal-variance,\n"
           "                                vertex-color.r|g|b|a, material.metallic|roughness,\n"
           "                                material.base-color.r|g|b, low-material.metallic|roughness,\n"
-          "                                normal.x|y|z\n"
+          "                                normal.x|y|z, bent-normal.x|y|z, thickness, height,\n"
+          "                                object-normal.x|y|z, position.x|y|z, id.r|g|b\n"
           "  an image (path with / or an image extension; quote it inside a function)\n"
           "                                paint.png, maps/mask.exr:g, rough.png:invert\n"
           "  a function of sources         invert(x) remap(x, lo, hi) smoothstep(x, a, b) gamma(x, g)\n"
@@ -1054,7 +1109,7 @@ void bake_args_usage(int command, FILE *f)
               f);
 }
 
-void bake_args_bake_options(const bake_args *a, uint32_t signals, mb_bake_options *opts)
+void bake_args_bake_options(const bake_args *a, mb_signal_set signals, mb_bake_options *opts)
 {
     if (opts != &a->opts)
         *opts = a->opts;
@@ -1149,6 +1204,24 @@ static void bake_args_apply_quality(bake_args *a)
         a->opts.supersample = presets[a->quality].supersample;
 }
 
+/* A height map in 8 bits has 256 levels over its range: said, not refused. */
+static void warn_8bit_height(const bake_args *a, int i)
+{
+    const mb_output *o = &a->outputs[i];
+    const int eight = o->write.format == MB_FORMAT_U8 ||
+                      (o->write.format == MB_FORMAT_DEFAULT && !has_ext(o->name, ".exr"));
+    int height = 0;
+    for (int c = 0; c < o->layout.channel_count; ++c) {
+        mb_transform xf;
+        float k;
+        const mb_source_expr *e = mb_output_slot_source(o, c, &a->channels, &xf, &k);
+        height |= e && (e->signals & MB_SIGNAL_BIT(MB_SIG_HEIGHT));
+    }
+    if (eight && height)
+        fprintf(a->log, "maskbake %s: warning: %s: %s holds the height in 8 bits (256 levels over its range); "
+                "give it depth 16 or format half or float\n", a->command_name, a->output_origin[i], o->name);
+}
+
 /* Defaults, output paths and formats, required inputs: after the job and the flags. */
 static int finish(bake_args *a)
 {
@@ -1201,10 +1274,11 @@ static int finish(bake_args *a)
         if (o->write.format == MB_FORMAT_DEFAULT && a->depth == 16 &&
             (has_ext(o->name, ".png") || has_ext(o->name, ".tif") || has_ext(o->name, ".tiff")))
             o->write.format = MB_FORMAT_U16;
-        o->write.no_dither = a->no_dither;
+        o->write.no_dither = a->no_dither || o->no_dither;
         o->write.png_compression = a->png_compression;
         o->write.dither_seed = dither_seed;
         mb_error err = {{0}};
+        warn_8bit_height(a, i);
         if (mb_image_check_format(o->name, o->write.format, &err) != MB_OK) {
             fprintf(a->log, "maskbake %s: %s: %s\n", cmd, a->output_origin[i], err.message);
             return a->job ? 3 : 2;

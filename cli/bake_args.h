@@ -91,7 +91,7 @@ void bake_args_free(bake_args *a);
 
 /* The bake options of these settings for exactly `signals` (signals_given set), with the base
  * smoothness and normal convention; opts may be &a->opts. */
-void bake_args_bake_options(const bake_args *a, uint32_t signals, mb_bake_options *opts);
+void bake_args_bake_options(const bake_args *a, mb_signal_set signals, mb_bake_options *opts);
 
 /* Every input the settings name exists (meshes) or has a readable image header (images of
  * every given source), reported with the flag or job key that gave it: MB_ERR_INPUT. With

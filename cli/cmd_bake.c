@@ -861,6 +861,7 @@ static void stats_add(mb_bake_stats *sum, const mb_bake_stats *st, int first)
     sum->overlap_texels += st->overlap_texels;
     sum->rays_projection += st->rays_projection;
     sum->rays_ao += st->rays_ao;
+    sum->rays_thickness += st->rays_thickness;
     sum->projection_samples += st->projection_samples;
     sum->projection_hits += st->projection_hits;
     sum->backface_hits += st->backface_hits;
@@ -915,6 +916,9 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     mb_bake_stats *set_stats = NULL, sum;
     mb_report_material *report_materials = NULL;
     const char **set_files = NULL;
+    char (*id_names)[sizeof ((mb_material *)0)->name] = NULL; /* the id regions' material names */
+    const char **id_name_list = NULL;
+    int id_name_count = 0;
     memset(&sum, 0, sizeof sum);
     texture_set *sets = NULL;
     int set_count = 1;
@@ -927,6 +931,11 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     const int needs_high = plan.needs_high;
     if (a.per_material && (parts || a.opts.shard_count)) {
         r = mb_error_set(&err, MB_ERR_USAGE, "%s: --per-material and --shard exclude each other", a.out.path);
+        goto done;
+    }
+    if (a.per_material && (a.opts.signals & MB_SIGNAL_BIT(MB_SIG_HEIGHT)) && !a.opts.height_range_given) {
+        r = mb_error_set(&err, MB_ERR_USAGE, "%s: a --per-material height map needs --height-range (each material's "
+                         "map would have a range of its own)", a.out.path);
         goto done;
     }
     if ((r = bake_args_check_inputs(&a, needs_high, &err)) != MB_OK)
@@ -1042,6 +1051,20 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         }
         for (int sg = 0; sg < MB_SIG_COUNT; ++sg)
             planes[sg] = res.signals[sg];
+        if (k == 0 && res.stats.id_count && res.stats.id_source == MB_ID_MATERIAL && high_mesh &&
+            high_mesh->material_count == res.stats.id_count) { /* the report's table; the high goes first */
+            id_names = calloc(res.stats.id_count, sizeof *id_names);
+            id_name_list = calloc(res.stats.id_count, sizeof *id_name_list);
+            if (!id_names || !id_name_list) {
+                r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
+                goto done;
+            }
+            for (uint32_t i = 0; i < res.stats.id_count; ++i) {
+                memcpy(id_names[i], high_mesh->materials[i].name, sizeof id_names[i]);
+                id_name_list[i] = id_names[i];
+            }
+            id_name_count = (int)res.stats.id_count;
+        }
         warn_about(&a, &res.stats, set_mesh, what, &progress);
         for (int i = 0; k == 0 && i < note_count; ++i) /* said once the bake ran, so a failed run says only why */
             tell(&progress, "note", notes[i]);
@@ -1148,6 +1171,8 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     report.seconds_total = mb_seconds_now() - t_start;
     report.peak_rss_bytes = mb_peak_rss_bytes();
     report.plan = &plan;
+    report.id_names = id_name_list;
+    report.id_name_count = id_name_count;
     /* The sheet and page read report.json (the page shows its very figures, so their time is not
      * in its seconds); it is then touched, so it stays the newest file, what makes the outputs
      * the bake's own. */
@@ -1176,7 +1201,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
                "%.2f s -> %s\n",
                sets_said, sum.width, sum.height, (unsigned long long)sum.covered_texels, (unsigned long long)sum.texels,
                percent(sum.miss_texels, sum.covered_texels), percent(sum.overlap_texels, sum.covered_texels),
-               (double)(sum.rays_ao + sum.rays_projection) * 1e-6, mb_seconds_now() - t_start, a.out.path);
+               (double)(sum.rays_ao + sum.rays_projection + sum.rays_thickness) * 1e-6, mb_seconds_now() - t_start, a.out.path);
 
 done:
     mb_image_module_load_wait(); /* a bake that failed before its work leaves no load running */
@@ -1198,6 +1223,8 @@ done:
     free(set_stats);
     free(report_materials);
     free(set_files);
+    free(id_names);
+    free(id_name_list);
     free(sets);
     free_files(&files);
     return r == MB_OK ? 0 : mb_cli_fail_to(log, CMD, r, &err);

@@ -13,7 +13,7 @@
 
 #define CMD "plan"
 
-static json_t *signal_names(uint32_t signals)
+static json_t *signal_names(mb_signal_set signals)
 {
     json_t *list = json_array();
     for (int s = 0; s < MB_SIG_COUNT; ++s)

@@ -65,7 +65,7 @@ static int section_rays(json_t *root, const mb_report *r)
 {
     json_t *rays = json_object();
     return set(root, "rays", rays) && set(rays, "projection", count(r->stats->rays_projection)) &&
-           set(rays, "ao", count(r->stats->rays_ao));
+           set(rays, "ao", count(r->stats->rays_ao)) && set(rays, "thickness", count(r->stats->rays_thickness));
 }
 
 static int section_seconds(json_t *root, const mb_report *r)
@@ -140,7 +140,7 @@ static json_t *images_json(const mb_report *r)
 
 /* "mask.png:G orm.png:R" - every output slot whose source reads one of the signals. */
 void mb_report_slots_reading(const mb_output *outputs, int output_count, const mb_channel_sources *channels,
-                             uint32_t signals, char *text, size_t n, json_t *list)
+                             mb_signal_set signals, char *text, size_t n, json_t *list)
 {
     text[0] = 0;
     size_t used = 0;
@@ -324,9 +324,75 @@ static int section_materials(json_t *root, const mb_report *r)
     return 1;
 }
 
+/* [x, y, z] */
+static json_t *triple(const double v[3])
+{
+    json_t *a = json_array();
+    for (int c = 0; c < 3; ++c)
+        json_array_append_new(a, json_real(v[c]));
+    return a;
+}
+
+/* What the signals that map scene units or regions to [0, 1] were mapped by, for each one baked:
+ * HDRP's thickness remap and height Min/Max (or Amplitude/Base) are set from these. */
+static int section_ranges(json_t *root, const mb_report *r)
+{
+    const mb_bake_stats *s = r->stats;
+    const mb_signal_set sig = s->signals;
+    if (!(sig & (MB_SIGNAL_BIT(MB_SIG_THICKNESS) | MB_SIGNAL_BIT(MB_SIG_HEIGHT) | MB_SIGNAL_BIT(MB_SIG_POSITION_X) |
+                 MB_SIGNAL_BIT(MB_SIG_POSITION_Y) | MB_SIGNAL_BIT(MB_SIG_POSITION_Z) | MB_SIGNAL_BIT(MB_SIG_ID_R) |
+                 MB_SIGNAL_BIT(MB_SIG_ID_G) | MB_SIGNAL_BIT(MB_SIG_ID_B))))
+        return 1;
+    json_t *ranges = json_object();
+    if (!set(root, "ranges", ranges))
+        return 0;
+    if (sig & MB_SIGNAL_BIT(MB_SIG_THICKNESS)) {
+        json_t *t = json_object();
+        if (!set(ranges, "thickness", t) || !set(t, "distance", json_real(s->thickness_distance)))
+            return 0;
+    }
+    if (sig & MB_SIGNAL_BIT(MB_SIG_HEIGHT)) {
+        json_t *h = json_object();
+        const double amplitude = s->height_max - s->height_min;
+        if (!set(ranges, "height", h) || !set(h, "min", json_real(s->height_min)) ||
+            !set(h, "max", json_real(s->height_max)) || !set(h, "amplitude", json_real(amplitude)) ||
+            !set(h, "base", amplitude > 0 ? json_real(-s->height_min / amplitude) : json_real(0.5)) ||
+            !set(h, "given", json_boolean(r->options->height_range_given)))
+            return 0;
+    }
+    if (sig & (MB_SIGNAL_BIT(MB_SIG_POSITION_X) | MB_SIGNAL_BIT(MB_SIG_POSITION_Y) | MB_SIGNAL_BIT(MB_SIG_POSITION_Z))) {
+        json_t *p = json_object();
+        if (!set(ranges, "position", p) || !set(p, "min", triple(s->position_min)) ||
+            !set(p, "max", triple(s->position_max)))
+            return 0;
+    }
+    if (sig & (MB_SIGNAL_BIT(MB_SIG_ID_R) | MB_SIGNAL_BIT(MB_SIG_ID_G) | MB_SIGNAL_BIT(MB_SIG_ID_B))) {
+        json_t *id = json_object(), *regions = json_array();
+        if (!set(ranges, "id", id) || !set(id, "source", json_string(mb_id_source_name(s->id_source))) ||
+            !set(id, "regions", regions))
+            return 0;
+        for (uint32_t k = 0; k < s->id_count; ++k) {
+            float rgb[3];
+            mb_id_color(k, rgb);
+            char hex[8];
+            snprintf(hex, sizeof hex, "#%02x%02x%02x", (unsigned)lrintf(rgb[0] * 255), (unsigned)lrintf(rgb[1] * 255),
+                     (unsigned)lrintf(rgb[2] * 255));
+            json_t *o = json_object(), *c = json_array();
+            for (int i = 0; i < 3; ++i)
+                json_array_append_new(c, json_real(rgb[i]));
+            if (json_array_append_new(regions, o) != 0 || !set(o, "index", json_integer(k)) ||
+                !set(o, "color", c) || !set(o, "hex", json_string(hex)) ||
+                (k < (uint32_t)r->id_name_count && !set(o, "name", json_string(r->id_names[k]))))
+                return 0;
+        }
+    }
+    return 1;
+}
+
 static const report_section_fn sections[] = {
-    section_identity, section_texels, section_projection, section_rays, section_passes, section_seconds,
-    section_memory, section_files, section_options, section_adaptive, section_materials, section_notes,
+    section_identity, section_texels,    section_projection, section_rays,   section_passes,
+    section_seconds,  section_memory,    section_files,      section_options, section_ranges,
+    section_adaptive, section_materials, section_notes,
 };
 
 mb_result mb_report_write(const char *path, const mb_report *report, mb_error *err)

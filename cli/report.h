@@ -41,12 +41,14 @@ typedef struct mb_report {
     double seconds_load, seconds_write, seconds_total;
     uint64_t peak_rss_bytes;
     const mb_bake_plan *plan;       /* the passes' needed_by, or NULL: passes[].needed_by left out */
+    const char *const *id_names;    /* the id map's region names (the high poly's materials), or NULL */
+    int id_name_count;
 } mb_report;
 
 /* "mask.png:G orm.png:R" into text (n bytes): every slot of the outputs whose source reads one
  * of signals; each also appended to list (a JSON array, may be NULL). */
 void mb_report_slots_reading(const mb_output *outputs, int output_count, const mb_channel_sources *channels,
-                             uint32_t signals, char *text, size_t n, json_t *list);
+                             mb_signal_set signals, char *text, size_t n, json_t *list);
 
 /* Writes the report as JSON to path, atomically (temporary name, then rename).
  * MB_ERR_OUTPUT when it cannot be written. */

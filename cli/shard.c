@@ -38,6 +38,10 @@ static const struct {
     S(ao_distance, K_DOUBLE, 0), S(ray_front, K_DOUBLE, 0), S(ray_back, K_DOUBLE, 0), S(backface, K_INT, 0),
     S(projection, K_INT, 0), S(bvh, K_INT, 0), S(uv_wrap, K_INT, 0), S(signals, K_U64, 0),
     S(shard_index, K_INT, 0), S(shard_count, K_INT, 0), S(tiles_total, K_INT, 0), S(tiles_baked, K_INT, 1),
+    S(rays_thickness, K_U64, 1), S(thickness_distance, K_DOUBLE, 0), S(height_min, K_DOUBLE, 0),
+    S(height_max, K_DOUBLE, 0), S(position_min[0], K_DOUBLE, 0), S(position_min[1], K_DOUBLE, 0),
+    S(position_min[2], K_DOUBLE, 0), S(position_max[0], K_DOUBLE, 0), S(position_max[1], K_DOUBLE, 0),
+    S(position_max[2], K_DOUBLE, 0), S(id_source, K_INT, 0), S(id_count, K_INT, 0),
 #undef S
 };
 #define STAT_FIELD_COUNT (sizeof stat_fields / sizeof stat_fields[0])
@@ -47,7 +51,7 @@ static double stat_get(const mb_bake_stats *st, size_t f, uint64_t *u)
     const char *p = (const char *)st + stat_fields[f].offset;
     switch (stat_fields[f].kind) {
     case K_U64:
-        *u = stat_fields[f].offset == offsetof(mb_bake_stats, signals) ? *(const uint32_t *)p : *(const uint64_t *)p;
+        *u = *(const uint64_t *)p;
         return (double)*u;
     case K_INT: *u = (uint64_t)(int64_t) * (const int *)p; return *(const int *)p;
     default: *u = 0; return *(const double *)p;
@@ -59,10 +63,7 @@ static void stat_set(mb_bake_stats *st, size_t f, uint64_t u, double d)
     char *p = (char *)st + stat_fields[f].offset;
     switch (stat_fields[f].kind) {
     case K_U64:
-        if (stat_fields[f].offset == offsetof(mb_bake_stats, signals))
-            *(uint32_t *)p = (uint32_t)u;
-        else
-            *(uint64_t *)p = u;
+        *(uint64_t *)p = u;
         break;
     case K_INT: *(int *)p = (int)(int64_t)u; break;
     default: *(double *)p = d;
@@ -155,10 +156,10 @@ static void options_hash(const json_t *args, const mb_bake_stats *st, char out[1
         h = fnv(h, arg, strlen(arg) + 1);
     }
     char text[512];
-    int len = snprintf(text, sizeof text, "%d %d %d %d %d %d %d %.17g %d %d %.17g %.17g %.17g %d %d %d %u %llu", st->width,
+    int len = snprintf(text, sizeof text, "%d %d %d %d %d %d %d %.17g %d %d %.17g %.17g %.17g %d %d %d %llu %llu", st->width,
                        st->height, st->samples, st->supersample, st->padding, st->tile_size, (int)st->sampler,
                        st->ao_error, st->samples_min, st->samples_max, st->ao_distance, st->ray_front, st->ray_back,
-                       (int)st->backface, (int)st->projection, (int)st->uv_wrap, st->signals, (unsigned long long)st->seed);
+                       (int)st->backface, (int)st->projection, (int)st->uv_wrap, (unsigned long long)st->signals, (unsigned long long)st->seed);
     h = fnv(h, text, (size_t)len);
     snprintf(out, 17, "%016llx", (unsigned long long)h);
 }
@@ -229,7 +230,7 @@ mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_b
     options_hash(args, st, hash);
     json_t *groups = json_array();
     for (int g = 0; g < res->valid_count; ++g)
-        json_array_append_new(groups, json_integer(res->valid_signals[g]));
+        json_array_append_new(groups, json_integer((json_int_t)res->valid_signals[g]));
     json_t *bounds = json_array();
     for (int m = 0; m < 2; ++m)
         json_array_append_new(bounds, json_pack("[ffffff]", lo[m][0], lo[m][1], lo[m][2], hi[m][0], hi[m][1], hi[m][2]));
@@ -377,7 +378,7 @@ static mb_result read_part(const char *exr, const json_t *doc, mb_bake_result *p
     if (part->valid_count > MB_MAX_PASSES)
         part->valid_count = 0;
     for (int g = 0; g < part->valid_count; ++g)
-        part->valid_signals[g] = (uint32_t)json_integer_value(json_array_get(groups, (size_t)g));
+        part->valid_signals[g] = (mb_signal_set)json_integer_value(json_array_get(groups, (size_t)g));
     int ok = 1;
     for (int s = 0; s < MB_SIG_COUNT; ++s)
         if (st->signals & MB_SIGNAL_BIT(s))

@@ -17,7 +17,7 @@ static void check_parsed(const mb_source_expr *e, const char *text, const mb_sou
 {
     MB_FUZZ_REQUIRE(e->node_count >= 1 && e->nodes, "a parsed source has no node");
     MB_FUZZ_REQUIRE(e->text && !strcmp(e->text, text), "the source's text is not the input");
-    uint32_t read = 0;
+    mb_signal_set read = 0;
     for (int i = 0; i < e->node_count; ++i) {
         const mb_source_node *n = &e->nodes[i];
         switch (n->op) {

@@ -368,9 +368,31 @@ typedef enum mb_signal {
                                       0.5, 0.5, 1); Y per opts.normal_convention */
     MB_SIG_MATERIAL_BASE_COLOR_R, MB_SIG_MATERIAL_BASE_COLOR_G, MB_SIG_MATERIAL_BASE_COLOR_B,
                                    /* "material.base-color.r|g|b": the hit's linear base colour */
+    MB_SIG_BENT_NORMAL_X, MB_SIG_BENT_NORMAL_Y, MB_SIG_BENT_NORMAL_Z,
+                                   /* "bent-normal.x|y|z": the mean unoccluded direction of the AO
+                                      hemisphere (cosine-weighted, the AO rays' own), in the normal
+                                      map's MikkTSpace frame (or object space: opts.bent_normal_object),
+                                      remapped v * 0.5 + 0.5; Y per opts.normal_convention */
+    MB_SIG_THICKNESS,              /* "thickness": mean distance to the far side along cosine rays
+                                      about the inverted normal, each capped at the thickness
+                                      distance D, over D (stats.thickness_distance): 1 = D or more */
+    MB_SIG_HEIGHT,                 /* "height": signed distance from the low poly to the projection's
+                                      hit along the projection direction (+ = outward), mapped from
+                                      [stats.height_min, stats.height_max] to [0, 1] */
+    MB_SIG_OBJECT_NORMAL_X, MB_SIG_OBJECT_NORMAL_Y, MB_SIG_OBJECT_NORMAL_Z,
+                                   /* "object-normal.x|y|z": the high poly's shading normal in its own
+                                      (object) frame, remapped v * 0.5 + 0.5 */
+    MB_SIG_POSITION_X, MB_SIG_POSITION_Y, MB_SIG_POSITION_Z,
+                                   /* "position.x|y|z": the hit in the object frame, mapped from
+                                      [stats.position_min, stats.position_max] to [0, 1] per axis */
+    MB_SIG_ID_R, MB_SIG_ID_G, MB_SIG_ID_B,
+                                   /* "id.r|g|b": the colour (mb_id_color) of the region the hit lies
+                                      in (opts.id_source): the region most of the texel's samples hit */
     MB_SIG_COUNT
 } mb_signal;
-#define MB_SIGNAL_BIT(s) ((uint32_t)1u << (unsigned)(s))
+/* A set of signals: bit s for signal s (MB_SIGNAL_BIT). */
+typedef uint64_t mb_signal_set;
+#define MB_SIGNAL_BIT(s) ((mb_signal_set)1u << (unsigned)(s))
 #define MB_SIGNAL_ALL (MB_SIGNAL_BIT(MB_SIG_COUNT) - 1u)
 
 /* The signal's name as above; "unknown" out of range. */
@@ -380,9 +402,28 @@ const char *mb_signal_name(mb_signal s);
 mb_signal mb_signal_from_name(const char *name);
 
 /* What invalid texels (uncovered, or missed by the projection) hold before padding: ao 1,
- * normal.x and .y 0.5, normal.z 1, curvature 0.5, filtered-smoothness 0.5 (the default base;
- * a bake uses its resolved base), others 0. */
+ * normal.x and .y 0.5, normal.z 1 (bent-normal alike), object-normal 0.5, curvature 0.5,
+ * filtered-smoothness 0.5 (the default base; a bake uses its resolved base), others 0. */
 float mb_signal_neutral(mb_signal s);
+
+/* What the id signal tells apart: regions of the high poly, numbered 0, 1, ... */
+typedef enum mb_id_source {
+    MB_ID_DEFAULT = 0,  /* MB_ID_MATERIAL when the high poly has materials, else MB_ID_PART */
+    MB_ID_MATERIAL,     /* one region per material (its index) */
+    MB_ID_PART,         /* one per connected part (triangles sharing vertex indices), in order of
+                           each part's first triangle */
+    MB_ID_VERTEX_COLOR, /* one per distinct 8-bit RGB colour of a triangle's first corner, in order
+                           of first use */
+    MB_ID_COUNT
+} mb_id_source;
+
+/* "material", "part", "vertex-color" ("default" for MB_ID_DEFAULT); NULL out of range. */
+const char *mb_id_source_name(mb_id_source source);
+
+/* Region index's colour in the id map (linear values in [0, 1]): hues a golden-ratio step apart,
+ * saturation and value cycling through 5 and 7 levels, so neighbouring indices differ strongly;
+ * the same for an index in every bake, and distinct in 8 bits for the first 4096 (tested). */
+void mb_id_color(uint32_t index, float rgb[3]);
 
 typedef enum mb_normal_convention {
     MB_NORMAL_OPENGL = 0,  /* +Y: green points to the top of the image (glTF, Unity, Blender) */
@@ -483,13 +524,21 @@ typedef struct mb_bake_options {
     mb_bvh_build bvh;       /* the high poly's BVH build; 0 -> MB_BVH_MEDIUM */
     mb_uv_wrap uv_wrap;     /* UVs outside [0, 1]; 0 -> MB_UV_WRAP_REPEAT */
     mb_denoise_mode denoise; /* ray-estimated signals (AO); 0 -> MB_DENOISE_OFF; not with sharding */
-    uint32_t signals;       /* MB_SIGNAL_BIT set of the signals to bake (see signals_given) */
+    mb_signal_set signals;  /* MB_SIGNAL_BIT set of the signals to bake (see signals_given) */
     int signals_given;      /* nonzero: `signals` is the exact set, possibly empty (then only the
                                coverage is rasterized and no high poly is needed); zero: AO only */
     int has_base_smoothness; /* nonzero: base_smoothness is the base of filtered-smoothness */
     float base_smoothness;  /* in [0, 1]; default: 1 - the high poly's material roughness at the
                                hit, 0.5 where the high poly has no material */
-    mb_normal_convention normal_convention; /* of normal.y; default OpenGL (+Y) */
+    mb_normal_convention normal_convention; /* of normal.y and bent-normal.y; default OpenGL (+Y) */
+    int bent_normal_object; /* nonzero: bent-normal in object space rather than tangent space */
+    double thickness_distance; /* D of the thickness signal, scene units; 0 -> 10% of the high poly's
+                               bbox diagonal (a scale-free default) */
+    int height_range_given; /* nonzero: height maps [height_min, height_max] (scene units) to
+                               [0, 1]; zero: the bake's own min and max over its valid texels
+                               (a sharded bake then needs the range) */
+    double height_min, height_max;
+    mb_id_source id_source; /* regions of the id signal; 0 -> MB_ID_DEFAULT */
     /* Sharding (both 0: unsharded). Tile t belongs to shard (t mod shard_count) + 1: interleaved
      * tiles spread dense and empty regions of the atlas evenly over the shards. A sharded bake
      * bakes only shard shard_index's tiles and skips padding (mb_bake_shard_merge, mb_bake_pad). */
@@ -539,12 +588,14 @@ void mb_high_scene_free(mb_high_scene *scene);
 
 /* The plan: which passes run and why. A pass is a table entry in bake/ (bake/pass.h), one file
  * per pass. Passes: "projection", "ao", "normal", "normal-variance", "curvature",
- * "vertex-color", "material", "low-material". */
-#define MB_MAX_PASSES 16
+ * "vertex-color", "material", "low-material", "bent-normal", "thickness", "height",
+ * "object-normal", "position", "id". */
+#define MB_MAX_PASSES 24
 typedef struct mb_plan_pass {
     const char *name;           /* static string */
-    uint32_t signals;           /* requested signals this pass writes (MB_SIGNAL_BIT set) */
-    uint32_t needed_by;         /* for "projection": the requested signals that need it; else == signals */
+    mb_signal_set signals;      /* requested signals this pass writes (MB_SIGNAL_BIT set) */
+    mb_signal_set needed_by;    /* the requested signals it writes, and those of the passes it feeds
+                                   ("projection": every one that reads hits; "ao": the bent normal) */
     int reads_high;             /* needs the high poly (scene + projection) */
     int traces_rays;            /* casts rays: the projection, ao, and normal-variance below supersample 4
                                    (its own 4 x 4 footprint); 0 when no covered texel needs any */
@@ -559,7 +610,7 @@ typedef struct mb_bake_plan {
     int needs_high;             /* the high poly must be loaded and a BVH built */
     int needs_scene;            /* a BVH is built (== needs_high today) */
     uint64_t estimated_rays;    /* sum over the passes */
-    uint32_t signals;           /* the requested signals (the default set resolved) */
+    mb_signal_set signals;      /* the requested signals (the default set resolved) */
 } mb_bake_plan;
 
 /* Plans the passes the options' signals need: a walk from each requested signal back through
@@ -586,6 +637,7 @@ typedef struct mb_bake_stats {
     uint64_t rays_projection;   /* every projection ray (the projection pass and normal-variance's
                                    own footprint) */
     uint64_t rays_ao;
+    uint64_t rays_thickness;    /* the thickness pass's own rays */
     uint64_t projection_samples;  /* covered sample positions projected: the projection's
                                      (texels x K^2 at most) plus normal-variance's own footprint */
     uint64_t projection_hits;     /* of those, the ones whose rays met the high poly (with
@@ -614,7 +666,14 @@ typedef struct mb_bake_stats {
     mb_bvh_build bvh;
     mb_uv_wrap uv_wrap;
     mb_denoise_mode denoise;    /* MB_DENOISE_ON only when a baked signal was filtered */
-    uint32_t signals;           /* the signals baked */
+    mb_signal_set signals;      /* the signals baked */
+    /* Ranges of the signals that map scene units to [0, 1] (0 where not baked): */
+    double thickness_distance;  /* D: thickness 1 = D scene units */
+    double height_min, height_max; /* height 0 and 1 (the given range, or the bake's own) */
+    double position_min[3], position_max[3]; /* position 0 and 1 per axis: the high poly's bounds
+                                   (an axis with no extent gets the largest extent, centred) */
+    mb_id_source id_source;     /* resolved (never MB_ID_DEFAULT) when id is baked */
+    uint32_t id_count;          /* regions the high poly has under id_source */
     int shard_index, shard_count; /* as asked (0, 0 unsharded) */
     int tiles_total;            /* tiles of the whole atlas */
     int tiles_baked;            /* tiles this bake ran (tiles_total unless sharded) */
@@ -633,7 +692,7 @@ typedef struct mb_bake_result {
      * for passes that keep their own (valid_signals[i] from valid[i]); every other baked signal
      * pads from coverage && !miss. */
     int valid_count;
-    uint32_t valid_signals[MB_MAX_PASSES];
+    mb_signal_set valid_signals[MB_MAX_PASSES];
     uint8_t *valid[MB_MAX_PASSES];
     mb_bake_stats stats;
 } mb_bake_result;
@@ -728,7 +787,7 @@ typedef struct mb_source_expr {
     mb_source_node *nodes;      /* the last node is the result */
     int image_count;
     mb_source_image *images;    /* distinct (path, channel) pairs read */
-    uint32_t signals;           /* MB_SIGNAL_BIT of every signal read */
+    mb_signal_set signals;      /* MB_SIGNAL_BIT of every signal read */
 } mb_source_expr;
 
 typedef struct mb_source_parse_options {

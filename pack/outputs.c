@@ -5,6 +5,7 @@
 
 #include "pack/image_oiio.h"
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -50,40 +51,113 @@ void mb_output_free(mb_output *o)
     memset(o, 0, sizeof *o);
 }
 
+/* The built-in outputs: a built-in layout, or (layout NULL) the slots' own sources, with the
+ * default pixel format and dither of the file. */
 static const struct {
     const char *name, *alias, *layout, *file;
+    const char *slots[4];       /* with layout NULL: each slot's source */
+    mb_pixel_format format;     /* MB_FORMAT_DEFAULT: the file type's (and --depth's) */
+    int no_dither;              /* labels, not levels: plain rounding */
 } builtin_outputs[] = {
-    {"mask", "hdrp-mask", "hdrp-mask", "mask.png"},
-    {"orm", "gltf-orm", "gltf-orm", "orm.png"},
-    {"normal", NULL, "normal", "normal.png"},
-    {"detail", "hdrp-detail", "hdrp-detail", "detail.png"},
+    {"mask", "hdrp-mask", "hdrp-mask", "mask.png", {NULL}, MB_FORMAT_DEFAULT, 0},
+    {"orm", "gltf-orm", "gltf-orm", "orm.png", {NULL}, MB_FORMAT_DEFAULT, 0},
+    {"normal", NULL, "normal", "normal.png", {NULL}, MB_FORMAT_DEFAULT, 0},
+    {"detail", "hdrp-detail", "hdrp-detail", "detail.png", {NULL}, MB_FORMAT_DEFAULT, 0},
+    {"bent-normal", NULL, NULL, "bent_normal.png", {"bent-normal.x", "bent-normal.y", "bent-normal.z"},
+     MB_FORMAT_DEFAULT, 0},
+    {"thickness", NULL, NULL, "thickness.png", {"thickness"}, MB_FORMAT_DEFAULT, 0},
+    {"height", NULL, NULL, "height.png", {"height"}, MB_FORMAT_U16, 0},
+    {"object-normal", NULL, NULL, "object_normal.png", {"object-normal.x", "object-normal.y", "object-normal.z"},
+     MB_FORMAT_DEFAULT, 0},
+    {"position", NULL, NULL, "position.png", {"position.x", "position.y", "position.z"}, MB_FORMAT_U16, 0},
+    {"id", NULL, NULL, "id.png", {"id.r", "id.g", "id.b"}, MB_FORMAT_U8, 1},
 };
 #define BUILTIN_COUNT (sizeof builtin_outputs / sizeof builtin_outputs[0])
 
+/* HDRP Lit's maps under the names of the shader's properties (_MaskMap, _NormalMap, ...). */
+static const mb_output_set_entry hdrp_lit[] = {
+    {"mask", "MaskMap.png"},         {"normal", "NormalMap.png"}, {"bent-normal", "BentNormalMap.png"},
+    {"height", "HeightMap.png"},     {"thickness", "ThicknessMap.png"}, {"detail", "DetailMap.png"},
+};
+
+const mb_output_set_entry *mb_output_set(const char *name, int *count)
+{
+    if (name && !strcmp(name, "hdrp-lit")) {
+        *count = (int)(sizeof hdrp_lit / sizeof hdrp_lit[0]);
+        return hdrp_lit;
+    }
+    *count = 0;
+    return NULL;
+}
+
+/* The table entry of a built-in output or its alias, or -1. */
+static int builtin_index(const char *name)
+{
+    for (size_t i = 0; name && i < BUILTIN_COUNT; ++i)
+        if (!strcmp(name, builtin_outputs[i].name) || (builtin_outputs[i].alias && !strcmp(name, builtin_outputs[i].alias)))
+            return (int)i;
+    return -1;
+}
+
+/* The layout of entry i: the built-in one, or as many slots as it has sources (placeholders
+ * that its overrides fill), named after the output. */
+static void builtin_layout(int i, mb_custom_layout *layout)
+{
+    if (builtin_outputs[i].layout) {
+        mb_custom_layout_from(mb_layout_find(builtin_outputs[i].layout), layout);
+        return;
+    }
+    memset(layout, 0, sizeof *layout);
+    snprintf(layout->name, sizeof layout->name, "%s", builtin_outputs[i].name);
+    for (int c = 0; c < 4; ++c) {
+        layout->slots[c].is_constant = 1;
+        layout->slots[c].constant = 0.5f;
+        layout->channel_count += builtin_outputs[i].slots[c] != NULL;
+    }
+}
+
 int mb_output_builtin(const char *name, mb_custom_layout *layout, const char **file_name)
 {
-    for (size_t i = 0; name && i < BUILTIN_COUNT; ++i) {
-        if (strcmp(name, builtin_outputs[i].name) &&
-            (!builtin_outputs[i].alias || strcmp(name, builtin_outputs[i].alias)))
-            continue;
-        if (layout)
-            mb_custom_layout_from(mb_layout_find(builtin_outputs[i].layout), layout);
-        if (file_name)
-            *file_name = builtin_outputs[i].file;
-        return 1;
+    const int i = builtin_index(name);
+    if (i < 0)
+        return 0;
+    if (layout)
+        builtin_layout(i, layout);
+    if (file_name)
+        *file_name = builtin_outputs[i].file;
+    return 1;
+}
+
+mb_result mb_output_builtin_init(const char *name, mb_output *o, mb_error *err)
+{
+    const int i = builtin_index(name);
+    if (i < 0)
+        return mb_error_set(err, MB_ERR_USAGE, "unknown output '%s'", name ? name : "(null)");
+    builtin_layout(i, &o->layout);
+    o->write.format = builtin_outputs[i].format;
+    o->no_dither = builtin_outputs[i].no_dither;
+    for (int c = 0; c < 4; ++c) {
+        mb_source_free(&o->overrides[c]);
+        if (builtin_outputs[i].slots[c]) {
+            const mb_source_parse_options po = {0, 0, NULL};
+            mb_result r = mb_source_parse(builtin_outputs[i].slots[c], &po, &o->overrides[c], NULL, err);
+            if (r != MB_OK)
+                return r;
+        }
     }
-    return 0;
+    return MB_OK;
 }
 
 const char *const *mb_output_builtin_names(void)
 {
-    static const char *names[2 * BUILTIN_COUNT + 1];
+    static const char *names[2 * BUILTIN_COUNT + 2];
     size_t n = 0;
     for (size_t i = 0; i < BUILTIN_COUNT; ++i) {
         names[n++] = builtin_outputs[i].name;
         if (builtin_outputs[i].alias)
             names[n++] = builtin_outputs[i].alias;
     }
+    names[n++] = "hdrp-lit";
     names[n] = NULL;
     return names;
 }
@@ -110,9 +184,9 @@ const mb_source_expr *mb_output_slot_source(const mb_output *o, int c, const mb_
     return (unsigned)slot->channel.source < MB_CH_COUNT ? &s->source[slot->channel.source] : NULL;
 }
 
-uint32_t mb_outputs_signals(const mb_output *outputs, int count, const mb_channel_sources *s)
+mb_signal_set mb_outputs_signals(const mb_output *outputs, int count, const mb_channel_sources *s)
 {
-    uint32_t bits = 0;
+    mb_signal_set bits = 0;
     for (int i = 0; i < count; ++i)
         for (int c = 0; c < outputs[i].layout.channel_count; ++c) {
             mb_transform xf;

@@ -16,6 +16,8 @@
  * - Each distinct source is evaluated once per bake, however many outputs read it.
  * - An output of another size than the bake is composed at the bake's size and resampled with
  *   OIIO's resize (values clamped back to [0, 1]).
+ * - A built-in map of signals (bent-normal, height, ...) is a layout of placeholders whose slots
+ *   are all overrides, so it is an output like any other: its slots can be given other sources.
  */
 #ifndef MB_PACK_OUTPUTS_H
 #define MB_PACK_OUTPUTS_H
@@ -42,16 +44,36 @@ typedef struct mb_output {
     mb_custom_layout layout;
     mb_source_expr overrides[4];/* node_count 0: the layout slot's own channel or constant */
     mb_image_write_options write;
+    int no_dither;              /* nonzero: never dithered, whatever the bake's setting (ID colours) */
     int width, height;          /* 0: the bake's size */
 } mb_output;
 
 /* The built-in outputs of `--outputs`: "mask" (hdrp-mask, mask.png), "orm" (gltf-orm, orm.png),
  * "normal" (normal, normal.png), "detail" (hdrp-detail, detail.png); the layout names
- * hdrp-mask, gltf-orm and hdrp-detail name the same. Fills layout and the default file name
- * into *file_name; returns 0 for an unknown name. */
+ * hdrp-mask, gltf-orm and hdrp-detail name the same. And maps of their own signals, each slot a
+ * signal: "bent-normal" (bent_normal.png, RGB = bent-normal.x|y|z), "thickness" (thickness.png),
+ * "height" (height.png, 16-bit), "object-normal" (object_normal.png), "position" (position.png,
+ * 16-bit), "id" (id.png, 8-bit, not dithered). Fills the layout (a signal map's slots are
+ * placeholders its overrides fill: mb_output_builtin_init) and the default file name into
+ * *file_name; returns 0 for an unknown name. */
 int mb_output_builtin(const char *name, mb_custom_layout *layout, const char **file_name);
 
-/* The names mb_output_builtin knows, NULL-terminated (for hints). */
+/* A built-in output as o's layout, slot overrides (replacing any), write format and dither;
+ * o's path and name are left. MB_ERR_USAGE for an unknown name. */
+mb_result mb_output_builtin_init(const char *name, mb_output *o, mb_error *err);
+
+/* An output set: several built-in outputs under file names of their own. */
+typedef struct mb_output_set_entry {
+    const char *output;         /* a built-in output name */
+    const char *file;
+} mb_output_set_entry;
+
+/* The entries of set `name` ("hdrp-lit": MaskMap.png, NormalMap.png, BentNormalMap.png,
+ * HeightMap.png, ThicknessMap.png, DetailMap.png, named after HDRP Lit's texture properties)
+ * and *count, or NULL and 0. */
+const mb_output_set_entry *mb_output_set(const char *name, int *count);
+
+/* The names mb_output_builtin knows and the set names, NULL-terminated (for hints). */
 const char *const *mb_output_builtin_names(void);
 
 /* Whether slot c's source is the smoothness channel as stored (so "normal-variance" in an
@@ -64,7 +86,7 @@ const mb_source_expr *mb_output_slot_source(const mb_output *o, int c, const mb_
                                             mb_transform *transform, float *constant);
 
 /* MB_SIGNAL_BIT set of every signal the outputs read. */
-uint32_t mb_outputs_signals(const mb_output *outputs, int count, const mb_channel_sources *s);
+mb_signal_set mb_outputs_signals(const mb_output *outputs, int count, const mb_channel_sources *s);
 
 /* The distinct sources the outputs read, in first-use order, into list (capacity cap); returns
  * how many there are (may exceed cap: then only cap were stored). */

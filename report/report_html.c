@@ -380,6 +380,8 @@ static void figures_table(FILE *f, json_t *rep)
                at(rep, "cage_vertices_not_enclosing", NULL), NULL, 0, NULL);
     figure_row(f, "projection rays", "rays.projection", at(rep, "rays", "projection"), NULL, 0, NULL);
     figure_row(f, "AO rays", "rays.ao", at(rep, "rays", "ao"), NULL, 0, NULL);
+    if (at(rep, "rays", "thickness"))
+        figure_row(f, "thickness rays", "rays.thickness", at(rep, "rays", "thickness"), NULL, 0, NULL);
     static const char *const steps[] = {"load", "scene_build", "bake", "padding", "write", "total"};
     for (size_t i = 0; i < sizeof steps / sizeof *steps; ++i) {
         char key[64], label[64];
@@ -466,6 +468,11 @@ static void settings_section(FILE *f, json_t *rep)
     if (at(rep, "adaptive", NULL)) {
         fputs("<h3>Adaptive sampling</h3><table class=\"fig\">\n", f);
         settings_rows(f, "adaptive", at(rep, "adaptive", NULL));
+        fputs("</table>", f);
+    }
+    if (at(rep, "ranges", NULL)) { /* what HDRP's thickness remap and height Min/Max are set from */
+        fputs("<h3>Ranges</h3><table class=\"fig\">\n", f);
+        settings_rows(f, "ranges", at(rep, "ranges", NULL));
         fputs("</table>", f);
     }
     fputs("<h3>Inputs</h3><table class=\"fig\">\n", f);

@@ -343,7 +343,7 @@ static void test_adaptive_in_the_plan(void **state)
     }
     /* No AO signal (a constant AO: nothing requested; or the normal map only): no AO pass, no AO
      * ray, no adaptive planes, though the adaptive settings are still checked. */
-    static const uint32_t without_ao[] = {0, MB_SIGNAL_BIT(MB_SIG_NORMAL_X)};
+    static const mb_signal_set without_ao[] = {0, MB_SIGNAL_BIT(MB_SIG_NORMAL_X)};
     for (size_t c = 0; c < sizeof without_ao / sizeof without_ao[0]; ++c) {
         mb_bake_options o = mb_test_bake_options(size, 0);
         o.ao_error = 0.02;

@@ -30,7 +30,7 @@
 
 #define BIT MB_SIGNAL_BIT
 
-static mb_bake_options options(int size, uint32_t signals)
+static mb_bake_options options(int size, mb_signal_set signals)
 {
     mb_bake_options o = mb_test_bake_options(size, 4);
     o.signals_given = 1;
@@ -400,10 +400,10 @@ static void test_materials(void **state)
     mb_error err = {{0}};
     mb_test_check(mb_fixture_two_materials(&low, &high, &err), &err);
     const int W = 32;
-    const uint32_t high_signals = BIT(MB_SIG_MATERIAL_METALLIC) | BIT(MB_SIG_MATERIAL_ROUGHNESS) |
+    const mb_signal_set high_signals = BIT(MB_SIG_MATERIAL_METALLIC) | BIT(MB_SIG_MATERIAL_ROUGHNESS) |
                                   BIT(MB_SIG_MATERIAL_BASE_COLOR_R) | BIT(MB_SIG_MATERIAL_BASE_COLOR_G) |
                                   BIT(MB_SIG_MATERIAL_BASE_COLOR_B);
-    const uint32_t low_signals = BIT(MB_SIG_LOW_MATERIAL_METALLIC) | BIT(MB_SIG_LOW_MATERIAL_ROUGHNESS);
+    const mb_signal_set low_signals = BIT(MB_SIG_LOW_MATERIAL_METALLIC) | BIT(MB_SIG_LOW_MATERIAL_ROUGHNESS);
     mb_bake_options o = options(W, high_signals | low_signals);
     mb_bake_result res, low_only;
     bake(&low, &high, &o, &res);
@@ -431,7 +431,7 @@ static void test_materials(void **state)
 
 /* ---------------------------------------------------------------- tangent-space normal */
 
-static const uint32_t normal_signals = BIT(MB_SIG_NORMAL_X) | BIT(MB_SIG_NORMAL_Y) | BIT(MB_SIG_NORMAL_Z);
+static const mb_signal_set normal_signals = BIT(MB_SIG_NORMAL_X) | BIT(MB_SIG_NORMAL_Y) | BIT(MB_SIG_NORMAL_Z);
 
 /* Flat over flat is exactly (0.5, 0.5, 1) in either convention and at any supersampling; the
  * normal pass adds no rays to the projection's. */

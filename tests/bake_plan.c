@@ -35,7 +35,7 @@ static void everything_fixture(mb_mesh *low, mb_mesh *high)
 typedef struct job {
     const char *what;
     int given;
-    uint32_t signals;
+    mb_signal_set signals;
     int supersample;
     const char *passes; /* the expected passes, in order, space-separated */
     int needs_high;
@@ -55,12 +55,21 @@ static const job jobs[] = {
     {"normal variance, K = 4 (projection's hits)", 1, BIT(MB_SIG_NORMAL_VARIANCE), 4,
      "projection normal-variance", 1},
     {"ao and low material", 1, BIT(MB_SIG_AO) | BIT(MB_SIG_LOW_MATERIAL_METALLIC), 2, "projection ao low-material", 1},
+    {"bent normal only (the ao pass's rays, no AO plane)", 1,
+     BIT(MB_SIG_BENT_NORMAL_X) | BIT(MB_SIG_BENT_NORMAL_Y) | BIT(MB_SIG_BENT_NORMAL_Z), 1, "projection ao bent-normal", 1},
+    {"ao and bent normal (one set of rays)", 1, BIT(MB_SIG_AO) | BIT(MB_SIG_BENT_NORMAL_Z), 2, "projection ao bent-normal", 1},
+    {"thickness", 1, BIT(MB_SIG_THICKNESS), 2, "projection thickness", 1},
+    {"height", 1, BIT(MB_SIG_HEIGHT), 1, "projection height", 1},
+    {"object normal and position", 1, BIT(MB_SIG_OBJECT_NORMAL_Y) | BIT(MB_SIG_POSITION_X), 1,
+     "projection object-normal position", 1},
+    {"id", 1, BIT(MB_SIG_ID_R) | BIT(MB_SIG_ID_G) | BIT(MB_SIG_ID_B), 2, "projection id", 1},
     {"everything", 1, MB_SIGNAL_ALL, 2,
-     "projection ao normal normal-variance curvature vertex-color material low-material", 1},
+     "projection ao normal normal-variance curvature vertex-color material low-material bent-normal thickness "
+     "height object-normal position id", 1},
 };
 
 /* "a b c" -> names[] ; returns the count. */
-static int split_names(const char *list, char names[16][32])
+static int split_names(const char *list, char names[24][32])
 {
     int n = 0;
     const char *p = list;
@@ -70,7 +79,7 @@ static int split_names(const char *list, char names[16][32])
         if (!*p)
             break;
         size_t len = strcspn(p, " ");
-        assert_true(len < 32 && n < 16);
+        assert_true(len < 32 && n < 24);
         memcpy(names[n], p, len);
         names[n][len] = 0;
         ++n;
@@ -99,8 +108,8 @@ static void test_plans_and_counters(void **state)
         o.signals_given = jb->given;
         o.signals = jb->signals;
         o.supersample = jb->supersample;
-        const uint32_t requested = jb->given ? jb->signals : BIT(MB_SIG_AO);
-        char names[16][32];
+        const mb_signal_set requested = jb->given ? jb->signals : BIT(MB_SIG_AO);
+        char names[24][32];
         int expected = split_names(jb->passes, names);
 
         /* The plan, without and with the low poly (which covers every texel here). */
@@ -114,7 +123,7 @@ static void test_plans_and_counters(void **state)
         assert_int_equal(plan.needs_scene, jb->needs_high);
         assert_int_equal(plan.signals, requested);
         assert_int_equal(plan_low.pass_count, expected);
-        uint32_t written = 0;
+        mb_signal_set written = 0;
         for (int i = 0; i < expected; ++i) {
             if (strcmp(plan.passes[i].name, names[i]))
                 fail_msg("%s: pass %d is %s, expected %s", jb->what, i, plan.passes[i].name, names[i]);
@@ -123,10 +132,14 @@ static void test_plans_and_counters(void **state)
             assert_int_equal(plan.passes[i].estimated_rays, plan_low.passes[i].estimated_rays);
             assert_int_equal(plan.passes[i].traces_rays, plan.passes[i].estimated_rays > 0);
             assert_int_equal(plan.passes[i].reads_high, strcmp(names[i], "low-material") != 0);
-            if (!strcmp(names[i], "projection")) {
+            if (!strcmp(names[i], "projection") || (!strcmp(names[i], "ao") && !(requested & BIT(MB_SIG_AO)))) {
+                /* a provider that writes nothing requested: there for the signals it serves */
                 assert_int_equal(plan.passes[i].signals, 0);
                 assert_true(plan.passes[i].needed_by != 0);
                 assert_int_equal(plan.passes[i].needed_by & ~requested, 0);
+            } else if (!strcmp(names[i], "ao")) { /* its own AO, and the bent normal it feeds */
+                const mb_signal_set bent = BIT(MB_SIG_BENT_NORMAL_X) | BIT(MB_SIG_BENT_NORMAL_Y) | BIT(MB_SIG_BENT_NORMAL_Z);
+                assert_int_equal(plan.passes[i].needed_by, plan.passes[i].signals | (requested & bent));
             } else {
                 assert_int_equal(plan.passes[i].needed_by, plan.passes[i].signals);
                 assert_true(plan.passes[i].signals != 0);
@@ -142,7 +155,7 @@ static void test_plans_and_counters(void **state)
         assert_int_equal(st->signals, requested);
         if (st->pass_count != expected)
             fail_msg("%s: %d passes ran, expected %d", jb->what, st->pass_count, expected);
-        uint64_t projection_rays = 0, ao_rays = 0;
+        uint64_t projection_rays = 0, ao_rays = 0, thickness_rays = 0;
         for (int i = 0; i < expected; ++i) {
             const mb_pass_stats *ps = &st->passes[i];
             assert_string_equal(ps->name, names[i]);
@@ -154,10 +167,15 @@ static void test_plans_and_counters(void **state)
             assert_true(ps->seconds >= 0);
             if (!strcmp(ps->name, "ao"))
                 ao_rays += ps->rays;
+            else if (!strcmp(ps->name, "thickness"))
+                thickness_rays += ps->rays;
             else
                 projection_rays += ps->rays;
         }
         assert_int_equal(st->rays_ao, ao_rays);
+        assert_int_equal(st->rays_thickness, thickness_rays);
+        if (!strstr(jb->passes, "thickness"))
+            assert_int_equal(st->rays_thickness, 0);
         assert_int_equal(st->rays_projection, projection_rays);
         /* Passes nobody needs: absent, and no rays of their kind. */
         if (!strstr(jb->passes, "ao"))
@@ -165,7 +183,8 @@ static void test_plans_and_counters(void **state)
         if (!strstr(jb->passes, "projection") && !strstr(jb->passes, "normal-variance"))
             assert_int_equal(st->rays_projection, 0);
         static const char *const all[] = {"projection", "ao", "normal", "normal-variance", "curvature",
-                                          "vertex-color", "material", "low-material"};
+                                          "vertex-color", "material", "low-material", "bent-normal",
+                                          "thickness", "height", "object-normal", "position", "id"};
         for (size_t a = 0; a < sizeof all / sizeof all[0]; ++a) {
             int listed = 0;
             for (int i = 0; i < expected; ++i)
@@ -200,7 +219,7 @@ static void test_estimates_follow_coverage(void **state)
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
     mb_test_check(mb_fixture_sculpt(20000, &low, &high, &err), &err);
-    static const struct { int k; uint32_t signals; } cases[] = {
+    static const struct { int k; mb_signal_set signals; } cases[] = {
         {1, 0},
         {3, 0},
         {1, BIT(MB_SIG_NORMAL_VARIANCE) | BIT(MB_SIG_AO)},
@@ -302,7 +321,7 @@ static void test_option_errors(void **state)
     mb_bake_result res;
     mb_bake_options o = options(8);
     o.signals_given = 1;
-    o.signals = 1u << 30;
+    o.signals = (mb_signal_set)1 << 40;
     assert_int_equal(mb_bake_plan_passes(NULL, &o, &plan, &err), MB_ERR_USAGE);
     assert_int_equal(mb_bake(&low, NULL, &o, &res, &err), MB_ERR_USAGE);
     o = options(8);
@@ -319,7 +338,7 @@ static void test_option_errors(void **state)
     /* A signal whose input the mesh lacks is an input error naming it. */
     mb_mesh high = {0};
     mb_test_check(mb_fixture_plane(2, NULL, &high, &err), &err);
-    static const struct { uint32_t signals; const char *needle; } lacking[] = {
+    static const struct { mb_signal_set signals; const char *needle; } lacking[] = {
         {BIT(MB_SIG_VERTEX_COLOR_G), "colour"},
         {BIT(MB_SIG_MATERIAL_ROUGHNESS), "material"},
         {BIT(MB_SIG_LOW_MATERIAL_METALLIC), "low poly"},

@@ -52,7 +52,7 @@ expect 0 "$MASKBAKE" bake --job "$J/constants.json" --out "$T/c" --quiet
 python3 - "$T/c/report.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
-assert r["rays"] == {"projection": 0, "ao": 0}, r["rays"]
+assert r["rays"] == {"projection": 0, "ao": 0, "thickness": 0}, r["rays"]
 assert r["inputs"]["high"] is None and r["options"]["width"] == 32 and r["options"]["height"] == 16
 PY
 # The glTF carries the ORM map, factors 1.

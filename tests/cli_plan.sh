@@ -45,7 +45,7 @@ assert plan["needs_high"] == any(p["reads_high"] for p in plan["passes"])
 if not plan["needs_high"]:
     assert report["inputs"]["high"] is None, report["inputs"]
     assert report["seconds"]["scene_build"] == 0, report["seconds"]
-    assert report["rays"] == {"projection": 0, "ao": 0}, report["rays"]
+    assert report["rays"] == {"projection": 0, "ao": 0, "thickness": 0}, report["rays"]
 if "ao" not in want:
     assert report["rays"]["ao"] == 0, report["rays"]
 # Every pass's rays stay within its estimate (the well and the planes are fully hit: equal).
