@@ -128,20 +128,40 @@ list(FILTER MB_CLI_SOURCES EXCLUDE REGEX "/cli/main\\.c$")
 # report.html's 3D view: web/report.js and three.js bundled by esbuild into one IIFE, as a C
 # array the binary inlines into every page. web/node_modules comes from `npm ci` in
 # scripts/setup.sh (three, esbuild and playwright-core at the versions of web/package-lock.json).
-find_program(MB_NODE node REQUIRED)
-if(NOT EXISTS ${CMAKE_SOURCE_DIR}/web/node_modules/esbuild/package.json OR
-   NOT EXISTS ${CMAKE_SOURCE_DIR}/web/node_modules/three/package.json)
-  message(FATAL_ERROR "web/node_modules is missing: run scripts/setup.sh (npm ci --prefix web)")
+# It is an optional part: AUTO bundles it when node and those packages are there, ON requires
+# them, OFF leaves it out. Without it the library and CLI build the same, and report.html says
+# it has no 3D view (a farm node that only bakes needs no Node.js).
+set(MB_REPORT_3D AUTO CACHE STRING "report.html's bundled three.js view: AUTO, ON or OFF")
+set_property(CACHE MB_REPORT_3D PROPERTY STRINGS AUTO ON OFF)
+set(MB_WEB_MODULES ${CMAKE_SOURCE_DIR}/web/node_modules)
+set(MB_REPORT_3D_BUILT 0)
+if(NOT MB_REPORT_3D STREQUAL "OFF")
+  find_program(MB_NODE node)
+  if(MB_NODE AND EXISTS ${MB_WEB_MODULES}/esbuild/package.json AND
+     EXISTS ${MB_WEB_MODULES}/three/package.json)
+    set(MB_REPORT_3D_BUILT 1)
+  elseif(MB_REPORT_3D STREQUAL "ON")
+    message(FATAL_ERROR "MB_REPORT_3D=ON needs node and web/node_modules (three, esbuild): "
+                        "run scripts/setup.sh (npm ci --prefix web)")
+  else()
+    message(WARNING "report.html is built without its 3D view: no node, or no three and esbuild "
+                    "in web/node_modules (scripts/setup.sh installs them; -DMB_REPORT_3D=OFF leaves "
+                    "the view out on purpose)")
+  endif()
 endif()
-set(MB_REPORT_BUNDLE_C ${CMAKE_BINARY_DIR}/generated/report_bundle.c)
-add_custom_command(OUTPUT ${MB_REPORT_BUNDLE_C}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/generated
-  COMMAND ${MB_NODE} ${CMAKE_SOURCE_DIR}/web/bundle.mjs ${MB_REPORT_BUNDLE_C}
-  DEPENDS ${CMAKE_SOURCE_DIR}/web/report.js ${CMAKE_SOURCE_DIR}/web/bundle.mjs
-          ${CMAKE_SOURCE_DIR}/web/package-lock.json
-  COMMENT "Bundling web/report.js with three.js for report.html"
-  VERBATIM)
-list(APPEND MB_CLI_SOURCES ${MB_REPORT_BUNDLE_C})
+if(MB_REPORT_3D_BUILT)
+  set(MB_REPORT_BUNDLE_C ${CMAKE_BINARY_DIR}/generated/report_bundle.c)
+  add_custom_command(OUTPUT ${MB_REPORT_BUNDLE_C}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/generated
+    COMMAND ${MB_NODE} ${CMAKE_SOURCE_DIR}/web/bundle.mjs ${MB_REPORT_BUNDLE_C}
+    DEPENDS ${CMAKE_SOURCE_DIR}/web/report.js ${CMAKE_SOURCE_DIR}/web/bundle.mjs
+            ${CMAKE_SOURCE_DIR}/web/package-lock.json
+    COMMENT "Bundling web/report.js with three.js for report.html"
+    VERBATIM)
+  list(APPEND MB_CLI_SOURCES ${MB_REPORT_BUNDLE_C})
+endif()
+set_source_files_properties(${CMAKE_SOURCE_DIR}/report/report_html.c PROPERTIES
+  COMPILE_DEFINITIONS MB_REPORT_3D=${MB_REPORT_3D_BUILT})
 add_library(mb_cli STATIC ${MB_CLI_SOURCES})
 target_include_directories(mb_cli PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(mb_cli PUBLIC libmaskbake PkgConfig::JANSSON PkgConfig::XXHASH Threads::Threads)

@@ -14,9 +14,13 @@
 #include <string.h>
 #include <unistd.h>
 
-/* web/report.js bundled by esbuild into one IIFE at build time (CMake writes this array). */
+/* web/report.js bundled by esbuild into one IIFE at build time (CMake writes this array), when
+ * the build has web/'s npm packages (MB_REPORT_3D=1); without them the page has no 3D view and
+ * says so, and carries no model files (only the view reads them). */
+#if MB_REPORT_3D
 extern const unsigned char mb_report_bundle_js[];
 extern const size_t mb_report_bundle_js_size;
+#endif
 
 #define MAX_EMBEDDED 40
 
@@ -134,6 +138,7 @@ static void put_base64(FILE *f, const unsigned char *d, size_t n)
     }
 }
 
+#if MB_REPORT_3D
 static const char *mime_of(const char *name)
 {
     const char *dot = strrchr(name, '.');
@@ -149,6 +154,7 @@ static const char *mime_of(const char *name)
         return "model/gltf-binary";
     return "application/octet-stream";
 }
+#endif
 
 /* The relative URIs a glTF's JSON references (buffers, images), percent-decoded, that name a
  * file beside it (data: and other scheme URIs, and paths into other folders, are skipped). */
@@ -554,6 +560,7 @@ static mb_result write_page(FILE *f, void *user, mb_error *err)
     fputs("</p>\n<div class=\"layout\"><div>", f);
     figures_table(f, rep);
     fputs("</div><div>", f);
+#if MB_REPORT_3D
     fputs("<section id=\"view\"><h2>3D view</h2><div id=\"modes\">"
           "<button data-mode=\"full\" class=\"on\">full material</button>"
           "<button data-mode=\"ao\">AO only</button><button data-mode=\"roughness\">roughness only</button>"
@@ -562,7 +569,13 @@ static mb_result write_page(FILE *f, void *user, mb_error *err)
           "<p id=\"view-status\" class=\"rem\">", f);
     fputs(p->files.count ? "loading the model&hellip;" : "no model.gltf or model.glb in this bake (add gltf to "
                                                          "--outputs)", f);
-    fputs("</p></section></div></div>\n", f);
+    fputs("</p></section>", f);
+#else
+    fputs("<section id=\"view\"><h2>3D view</h2><p id=\"view-status\" class=\"rem\">not included: this "
+          "maskbake was built without web/'s npm packages (three.js), which the 3D view is bundled "
+          "from (scripts/setup.sh installs them)</p></section>", f);
+#endif
+    fputs("</div></div>\n", f);
     passes_table(f, rep);
     if (p->sheet && p->sheet_png)
         channels_section(f, p->sheet);
@@ -572,7 +585,9 @@ static mb_result write_page(FILE *f, void *user, mb_error *err)
      * JSON (JSON_ESCAPE_SLASH), and base64 has no '<', so neither ends its script element. */
     fputs("<script type=\"application/json\" id=\"mb-report\">", f);
     json_dumpf(rep, f, JSON_COMPACT | JSON_ESCAPE_SLASH | JSON_REAL_PRECISION(10));
-    fputs("</script>\n<script type=\"application/json\" id=\"mb-files\">{", f);
+    fputs("</script>\n", f);
+#if MB_REPORT_3D
+    fputs("<script type=\"application/json\" id=\"mb-files\">{", f);
     for (int i = 0; i < p->files.count; ++i) {
         json_t *name = json_string(p->files.names[i]);
         char *quoted = json_dumps(name, JSON_ENCODE_ANY | JSON_ESCAPE_SLASH);
@@ -585,7 +600,9 @@ static mb_result write_page(FILE *f, void *user, mb_error *err)
     }
     fputs("}</script>\n<script>", f);
     fwrite(mb_report_bundle_js, 1, mb_report_bundle_js_size, f);
-    fputs("</script>\n</body></html>\n", f);
+    fputs("</script>\n", f);
+#endif
+    fputs("</body></html>\n", f);
     return MB_OK;
 }
 
@@ -606,7 +623,7 @@ mb_result mb_report_html_write(const char *dir, const char *out_path, const char
     mb_result r = MB_OK;
     if (!json_is_string(json_object_get(p.report, "version")) || !json_is_array(json_object_get(p.report, "outputs")))
         r = mb_error_set(err, MB_ERR_INPUT, "%s: not a maskbake report (no \"version\" and \"outputs\")", path);
-    if (r == MB_OK)
+    if (MB_REPORT_3D && r == MB_OK)
         r = embed_model(&p.files, dir, p.report, err);
     if (r == MB_OK && sheet_path)
         r = read_whole(sheet_path, &p.sheet_png, &p.sheet_size, err);

@@ -23,7 +23,7 @@ grep -q "texels" "$T/err" || fail "--size 65536: $(cat "$T/err")"
 # AddressSanitizer (scripts/sanitize.sh sets ASAN_OPTIONS) reserves terabytes of address space:
 # no binary of that build starts under an address-space limit.
 if [ -n "${ASAN_OPTIONS:-}" ]; then
-    echo "cli_budget: address-space limits skipped under AddressSanitizer"
+    mb_skip_part "cli_budget: the address-space limit cases (ulimit -v): AddressSanitizer reserves terabytes of it"
     exit 0
 fi
 

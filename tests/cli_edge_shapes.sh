@@ -40,7 +40,9 @@ cmp -s "$T/bigtile/mask.png" "$T/smalltile/mask.png" ||
 
 # Non-finite and out-of-range image values never reach a written map: every output value is
 # finite and in [0, 1], whatever the format.
-if command -v oiiotool >/dev/null 2>&1; then
+if ! command -v oiiotool >/dev/null 2>&1; then
+    mb_skip_part "cli_edge_shapes: the non-finite image values: oiiotool (openimageio-tools) is not installed"
+else
     oiiotool --pattern constant:color=nan,inf,-inf,1e30 4x3 4 -d float -o "$T/nonfinite.exr"
     for fmt in u8:png u16:png half:exr float:exr u16:tif; do
         out="$T/nf-${fmt%%:*}.${fmt##*:}"

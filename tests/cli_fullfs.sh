@@ -54,11 +54,10 @@ md5sum -c --quiet "$T/packed.md5" || fail "pack replaced its previous output"
 M="$T/mnt"
 mkdir "$M"
 if ! mount -t tmpfs -o size=1m tmpfs "$M" 2>/dev/null; then
-    echo "cli_fullfs: tmpfs mount not permitted here; the RLIMIT_FSIZE cases ran"
-    echo "cli_fullfs: ok"
+    mb_skip_part "cli_fullfs: the full-tmpfs (ENOSPC) cases: a tmpfs mount is not permitted here (the RLIMIT_FSIZE cases ran)"
     exit 0
 fi
-trap 'umount "$M" 2>/dev/null || true; mb_cleanup' EXIT
+trap 'rc=$?; umount "$M" 2>/dev/null || true; mb_cleanup $rc' EXIT
 bake "$M/out" 1 >/dev/null
 (cd "$M/out" && md5sum ./* >"$T/before.md5")
 need=$(du -sb "$M/out" | cut -f1)

@@ -201,7 +201,7 @@ if strace -f -o /dev/null true 2>/dev/null; then
     [ "$(cksum <"$T/once/out/report.json")" = "$report" ] ||
         fail "the stamp taken from the guard's read does not match a fresh one (the bake ran again)"
 else
-    echo "cli_guard: strace cannot trace here: the read count is not checked"
+    mb_skip_part "cli_guard: the high poly's read count: strace cannot trace here"
 fi
 
 expect 0 "$MASKBAKE" bake --help

@@ -52,9 +52,9 @@ check(d["uv_min"] == [0, 0] and d["uv_max"] == [1, 1], "uv bounds")
 check(d["boundary_edges"] == 4 + 3 and d["nonmanifold_edges"] == 0 and d["nonmanifold_faces"] == 0, "edges")
 check(d["degenerate_triangles"] == 0 and d["degenerate_uv_triangles"] == 0, "degenerate")
 f = d["uv_overlap_fraction"]
-if f is not None:  # null only while the rasterizer cannot compute it
-    # the small triangle (area 1/8) lies inside the quad's UV square: overlap ~ 1/8 of coverage 1
-    check(0.08 < f < 0.17, "uv overlap fraction")
+# The mesh has UVs, so the fraction is computed (null would be a lost check, not a pass): the
+# small triangle (area 1/8) lies inside the quad's UV square: overlap ~ 1/8 of coverage 1.
+check(f is not None and 0.08 < f < 0.17, "uv overlap fraction")
 PY
 
 # Non-manifold, degenerate and colours through an ASCII PLY.

@@ -88,7 +88,7 @@ esac
 
 # An installed tree outside the build tree, moved after installing: <bin>/../lib/maskbake.
 outside=$(mktemp -d "${TMPDIR:-/tmp}/mb_cli_lazy.XXXXXX")
-trap 'rm -rf "$outside"; mb_cleanup' EXIT
+trap 'rc=$?; rm -rf "$outside"; mb_cleanup $rc' EXIT
 "$CMAKE_COMMAND" --install "$MB_BUILD_DIR" --prefix "$outside/first" >/dev/null
 mv "$outside/first" "$outside/moved"
 installed=$(find "$outside/moved" -name maskbake -type f)

@@ -63,9 +63,10 @@ expect 0 "$MASKBAKE" "${bake[@]}" --out page --report-html
 [ -f page/report.html ] && [ -f page/preview.png ] || fail "bake --report-html wrote no page or no sheet"
 [ page/report.json -nt page/report.html ] || [ ! page/report.html -nt page/report.json ] ||
     fail "report.json is older than the page it lists"
-python3 - page <<'PY' || fail "report.html does not carry report.json's figures, or references outside files"
+python3 - page "${MB_REPORT_3D:-1}" <<'PY' || fail "report.html does not carry report.json's figures, or references outside files"
 import html.parser, json, re, sys
 d = sys.argv[1]
+view = sys.argv[2] == "1"  # built with the 3D view (web/'s packages)
 r = json.load(open(d + "/report.json"))
 text = open(d + "/report.html").read()
 assert any(o.endswith("/report.html") for o in r["outputs"]), r["outputs"]
@@ -87,19 +88,28 @@ for k in ("texels", "covered_texels", "miss_texels", "backface_hits", "rays.ao",
           "passes.0.rays", "options.width", "adaptive.rays_per_texel.max"):
     assert k in p.values, k
 assert not p.urls, p.urls
-for name in ("model.gltf", "model.bin", "orm.png", "normal.png"):
-    assert '"%s":{"type"' % name in text, name
+if view:
+    for name in ("model.gltf", "model.bin", "orm.png", "normal.png"):
+        assert '"%s":{"type"' % name in text, name
+else:
+    # No viewer: the page says so and carries neither the bundle nor the model's files.
+    assert "3D view</h2><p id=\"view-status\" class=\"rem\">not included" in text
+    assert 'id="mb-files"' not in text and "mb-canvas" not in text
 assert not re.search(r"\bfetch\(\s*['\"]https?:", text)
 PY
 size=$(stat -c %s page/report.html)
 echo "report.html of a 96x96 demo bake: $size bytes"
 
-# Maps above 2048 a side reach the 3D view downsampled to fit 2048 (constant sources: no rays).
+# Maps above 2048 a side reach the 3D view downsampled to fit 2048 (constant sources: no rays);
+# without the view no copy is made.
 expect 0 "$MASKBAKE" bake --low "$D/low.obj" --out wide --size 2100x1000 --ao 1 --metallic 0 --smoothness 0.5 \
     --outputs mask,orm,gltf --report-html --quiet
-python3 - wide/report.html <<'PY' || fail "a 2100-wide orm.png was not embedded at 2048 x 975"
+python3 - wide/report.html "${MB_REPORT_3D:-1}" <<'PY' || fail "a 2100-wide orm.png was not embedded at 2048 x 975"
 import base64, json, re, struct, sys
 text = open(sys.argv[1]).read()
+if sys.argv[2] != "1":
+    assert 'id="mb-files"' not in text and "not included" in text
+    sys.exit(0)
 files = json.loads(re.search(r'<script type="application/json" id="mb-files">(.*?)</script>', text, re.S).group(1))
 png = base64.b64decode(files["orm.png"]["data"])
 assert png[:8] == b"\x89PNG\r\n\x1a\n" and struct.unpack(">II", png[16:24]) == (2048, 975), png[:24]

@@ -13,13 +13,32 @@ mb_scratch() {
     trap mb_cleanup EXIT
 }
 
-# mb_cleanup : the EXIT trap of mb_scratch.
+# mb_cleanup [STATUS] : the EXIT trap of mb_scratch. A script that would exit 0 after a part of
+# it could not run (mb_skip_part) exits 77 instead, which ctest reports as skipped
+# (SKIP_RETURN_CODE). A trap of a script's own that runs commands first passes the script's
+# status: trap 'rc=$?; ...; mb_cleanup $rc' EXIT.
 mb_cleanup() {
+    local rc=$?
+    [ $# -eq 0 ] || rc=$1
     if [ "${mb_failures:-0}" -ne 0 ]; then
         echo "files kept in $T" >&2
     else
         rm -rf "$T"
     fi
+    if [ "$rc" -eq 0 ] && [ -n "${mb_skipped:-}" ]; then
+        printf 'SKIP: %s part(s) could not run here:%b\n' "$mb_skip_count" "$mb_skipped"
+        exit 77
+    fi
+}
+
+# mb_skip_part WHAT : notes (and prints) a part of the test that could not run here, e.g. a tool
+# that is missing; the script goes on, and exits 77 at the end instead of 0 (mb_cleanup).
+mb_skipped=""
+mb_skip_count=0
+mb_skip_part() {
+    echo "SKIP: $*"
+    mb_skipped="$mb_skipped\n  - $*"
+    mb_skip_count=$((mb_skip_count + 1))
 }
 
 # fail MESSAGE... : reports a failed check on stderr and exits 1; with MB_KEEP_GOING=1 it
@@ -95,12 +114,20 @@ mb_pixel() {
 }
 
 # mb_validate_gltf FILE : fails unless the Khronos validator passes FILE (with the buffers and
-# images it references); does nothing where node or the validator (scripts/node) is missing.
+# images it references); where node or the validator (scripts/node) is missing, the validation
+# is a skipped part (mb_skip_part): the script then ends as skipped, not passed.
 mb_validate_gltf() {
-    command -v node >/dev/null || return 0
+    if ! command -v node >/dev/null; then
+        mb_skip_part "glTF validation of ${1##*/}: node is not installed"
+        return 0
+    fi
     local rc=0
     node "$MB_SOURCE_DIR/scripts/validate_gltf.mjs" "$1" >"$T/.validate" 2>&1 || rc=$?
-    [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ] || { cat "$T/.validate" >&2; fail "$1 does not validate"; }
+    if [ "$rc" -eq 77 ]; then
+        mb_skip_part "glTF validation of ${1##*/}: $(tail -1 "$T/.validate")"
+        return 0
+    fi
+    [ "$rc" -eq 0 ] || { cat "$T/.validate" >&2; fail "$1 does not validate"; }
 }
 
 # mb_slow_jobs DIR OUT N : N job files DIR/jobs/slowI.json baking the well (DIR/low.obj,
