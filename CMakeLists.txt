@@ -53,8 +53,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
-# The library: every stage of the pipeline. C11 everywhere except the three library shims
-# (mesh/mesh_openmesh.cpp, mesh/gltf_tinygltf.cpp, pack/image_oiio.cpp).
+# The library: every stage of the pipeline. C11 everywhere except the four library shims
+# (mesh/mesh_openmesh.cpp, mesh/gltf_tinygltf.cpp, pack/gltf_write_tinygltf.cpp, pack/image_oiio.cpp).
 file(GLOB MB_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/core/*.c
   ${CMAKE_SOURCE_DIR}/mesh/*.c ${CMAKE_SOURCE_DIR}/mesh/*.cpp

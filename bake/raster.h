@@ -51,9 +51,7 @@ mb_result mb_raster_bins_build_wrap(const mb_mesh *low, int width, int height, i
 mb_result mb_raster_bins_build(const mb_mesh *low, int width, int height, int tile_size,
                                mb_raster_bins *bins, mb_error *err);
 
-/* The integer UV tile (floor of the UV centroid, computed in double) of a triangle's corner
- * UVs (u0 v0 u1 v1 u2 v2): the shift MB_UV_WRAP_REPEAT subtracts. */
-void mb_raster_uv_tile(const float uv[6], double tile[2]);
+/* mb_raster_uv_tile and mb_raster_uv_overlap are public (maskbake.h). */
 void mb_raster_bins_free(mb_raster_bins *bins);
 
 typedef struct mb_raster_tile_stats {
@@ -71,9 +69,5 @@ void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, in
 
 /* Tile rectangle in texels. */
 void mb_raster_tile_rect(const mb_raster_bins *bins, int tile, int *x0, int *y0, int *w, int *h);
-
-/* Fraction of covered texels at resolution res x res that two or more triangles cover
- * (for `maskbake info`; the default wrap rule); 0 when nothing is covered. */
-mb_result mb_raster_uv_overlap(const mb_mesh *low, int res, double *fraction, mb_error *err);
 
 #endif

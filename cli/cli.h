@@ -46,12 +46,6 @@ int mb_cli_option_default(const char *command, int c, char **argv, void (*print_
 int mb_cli_parse_int(const char *text, long min, long max, long *out);
 int mb_cli_parse_double(const char *text, double *out);
 
-/* Writes index.html next to the batch summary at summary_path (report/batch_index.c): each job
- * with its status, seconds, compare result and a link to its report.html. An index.html there
- * that maskbake did not write is left alone. Returns 0, or prints the one-line error and
- * returns 4. */
-int mb_batch_index_write(const char *summary_path);
-
 /* 1 when path names an existing regular file (symlinks followed). */
 int mb_cli_is_file(const char *path);
 

@@ -14,6 +14,7 @@
 #include "cli/progress.h"
 #include "cli/scene_cache.h"
 #include "cli/stamp.h"
+#include "report/report_html.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -725,7 +726,11 @@ int mb_cmd_batch(int argc, char **argv)
         fprintf(stderr, "maskbake batch: %s: cannot write the summary\n", summary);
         code = 4;
     }
-    code = mb_batch_index_write(summary) ? 4 : code;
+    mb_error index_err = {{0}};
+    if (mb_batch_index_write(summary, &index_err) != MB_OK) {
+        mb_cli_fail("batch", MB_ERR_OUTPUT, &index_err);
+        code = 4;
+    }
     if (junit && !write_junit(junit, jobs, n, seconds)) {
         fprintf(stderr, "maskbake batch: %s: cannot write the JUnit report\n", junit);
         code = 4;

@@ -2,7 +2,6 @@
  * or as one JSON object for build scripts. All facts come from the library (mb_mesh_load,
  * mb_mesh_compute_stats, mb_raster_uv_overlap); this file only formats them. */
 #define _POSIX_C_SOURCE 200809L
-#include "bake/raster.h"
 #include "cli/cli.h"
 #include "mesh/mesh_format.h"
 

@@ -5,7 +5,11 @@
  * - Every fallible call returns an mb_result and, when err is not NULL, fills err->message
  *   with one line naming the file (if any) and the problem. The caller owns all memory;
  *   a struct filled by a call is released with its matching *_free function.
- * - No hidden global state: nothing here keeps data between calls.
+ * - No hidden global state: nothing here keeps data between calls, except one documented
+ *   once-per-process state: the first image call (mb_image_*, mb_layout_write, ...) loads the
+ *   OpenImageIO module libmaskbake-oiio.so, found relative to the library's own file (or
+ *   $MASKBAKE_OIIO_MODULE). A loaded module stays loaded; a failed load is not kept, so the next
+ *   image call tries again.
  * - Units: positions and distances are scene units (whatever the mesh file uses);
  *   UVs use glTF's convention: origin at the image's top-left, v grows downward.
  *   Texel (i, j) covers [i, i+1) x [j, j+1) in pixel space; its centre is ((i+.5)/W, (j+.5)/H).
@@ -662,6 +666,16 @@ mb_result mb_bake_shard_merge(mb_bake_result *dst, const mb_bake_result *part, m
 /* Pads the baked planes of an unpadded result in place, exactly as mb_bake pads an unsharded
  * bake (stats.padding, stats.signals, the valid groups); sets stats.seconds_padding. */
 mb_result mb_bake_pad(mb_bake_result *result, mb_progress_fn progress, void *progress_user, mb_error *err);
+
+/* ---- UV atlas facts (bake/raster.c: the rasterizer's own rules) */
+
+/* The integer UV tile (floor of the UV centroid, computed in double) of a triangle's corner
+ * UVs (u0 v0 u1 v1 u2 v2): the shift MB_UV_WRAP_REPEAT subtracts. */
+void mb_raster_uv_tile(const float uv[6], double tile[2]);
+
+/* Fraction of covered texels at resolution res x res that two or more triangles of low (which
+ * needs UVs) cover, under the default wrap rule; 0 when nothing is covered. */
+mb_result mb_raster_uv_overlap(const mb_mesh *low, int res, double *fraction, mb_error *err);
 
 /* The texture sizes mb_bake accepts: at most MB_BAKE_MAX_SIDE texels a side and
  * MB_BAKE_MAX_TEXELS texels in all (so 65536 x 32768, or 46340 x 46340, not 65536 x 65536). */

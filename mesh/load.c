@@ -1,12 +1,10 @@
-/* load.c - mesh files in and out: checks the path, dispatches by extension to maskbake's own
- * readers (OBJ, PLY, OFF, STL) or the tinygltf shim, and validates what came back, so every
- * caller gets the same guarantees whatever the format. Writing OBJ, PLY, OFF and STL goes
- * through the OpenMesh shim. */
+/* load.c - mesh files in: checks the path, dispatches by extension to maskbake's own readers
+ * (OBJ, PLY, OFF, STL) or the tinygltf shim, and validates what came back, so every caller gets
+ * the same guarantees whatever the format. Writing is pack/mesh_save.c. */
 #define _POSIX_C_SOURCE 200809L
 #include "maskbake.h"
 #include "mesh/gltf_tinygltf.h"
 #include "mesh/mesh_format.h"
-#include "mesh/mesh_openmesh.h"
 #include "mesh/reader.h"
 
 #include <errno.h>
@@ -140,25 +138,4 @@ mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *o
     if (r != MB_OK)
         mb_mesh_free(out);
     return r;
-}
-
-mb_result mb_mesh_save(const char *path, const mb_mesh *mesh, mb_error *err)
-{
-    /* Refuse to write what mb_mesh_load would reject: a file we cannot read back is no output. */
-    mb_result r = mb_mesh_validate(mesh, path, 0, err);
-    if (r != MB_OK)
-        return r;
-    switch (mb_mesh_format_from_path(path)) {
-    case MB_MESH_FORMAT_OBJ:
-    case MB_MESH_FORMAT_PLY:
-    case MB_MESH_FORMAT_OFF:
-    case MB_MESH_FORMAT_STL:
-        return mb_openmesh_save(path, mesh, err);
-    case MB_MESH_FORMAT_GLTF:
-    case MB_MESH_FORMAT_GLB:
-        return mb_gltf_save_mesh(path, mesh, err);
-    default:
-        return mb_error_set(err, MB_ERR_USAGE,
-                            "%s: unknown mesh format (expected .obj, .ply, .off, .stl, .gltf or .glb)", path);
-    }
 }

@@ -6,7 +6,7 @@
  * The file itself is written by the tinygltf shim (vertex splitting at seams, buffers, atomic
  * rename); images are written by the caller (OIIO). */
 #include "maskbake.h"
-#include "mesh/gltf_tinygltf.h"
+#include "pack/gltf_write_tinygltf.h"
 #include "mesh/tangents.h"
 
 #include <stdlib.h>

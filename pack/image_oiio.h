@@ -36,13 +36,14 @@ mb_result mb_image_check_format(const char *path, mb_pixel_format format, mb_err
 
 /* Loads the OpenImageIO module now rather than on the first image call, so that a command that
  * will read or write images fails before its work when the module is missing. MB_ERR_FAILED
- * with the message above. Thread-safe; the module is loaded once per process. */
+ * with the message above. Thread-safe. State, once per process: a loaded module stays loaded;
+ * a failed load is not kept, so this call (or any image call) after a failure tries again. */
 mb_result mb_image_module_load(mb_error *err);
 
 /* Starts loading the module on a thread of its own and returns at once, so the load overlaps
  * work that needs no image (reading the meshes). mb_image_module_load waits for it and reports
- * its result. Once per process: later calls start nothing (and when the thread cannot be made,
- * the first image call loads the module). */
+ * its result. Starts nothing when the module is loaded or a load is running (and when the
+ * thread cannot be made, the first image call loads the module). */
 void mb_image_module_load_start(void);
 
 /* Waits for a load mb_image_module_load_start began, if one runs; loads nothing itself. Call

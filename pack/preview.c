@@ -2,7 +2,6 @@
  * bake's images and draws the sheet through the canvas functions of pack/image_oiio.h. */
 #include "pack/preview.h"
 
-#include "bake/raster.h"
 #include "pack/image_oiio.h"
 
 #include <math.h>

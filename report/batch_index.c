@@ -1,9 +1,10 @@
 /* batch_index.c - index.html of a `maskbake batch` run, next to its batch.json: one row per job
- * with its status, seconds, compare result and a link to its report.html (declared in
- * cli/cli.h as mb_batch_index_write, so the batch command calls it in one line). */
+ * with its status, seconds, compare result and a link to its report.html
+ * (report/report_html.h). */
 #define _XOPEN_SOURCE 700
-#include "cli/cli.h"
 #include "report/report_html.h"
+
+#include <sys/stat.h>
 
 #include <jansson.h>
 #include <limits.h>
@@ -137,29 +138,26 @@ static mb_result write_index(FILE *f, void *user, mb_error *err)
     return MB_OK;
 }
 
-int mb_batch_index_write(const char *summary_path)
+mb_result mb_batch_index_write(const char *summary_path, mb_error *err)
 {
-    mb_error err = {{0}};
     json_error_t je;
+    struct stat st;
     index_page p;
     memset(&p, 0, sizeof p);
     char path[PATH_MAX];
     const char *slash = strrchr(summary_path, '/');
     snprintf(p.folder, sizeof p.folder, "%.*s", slash ? (int)(slash - summary_path) : 1, slash ? summary_path : ".");
     mb_result r = snprintf(path, sizeof path, "%s/index.html", p.folder) < (int)sizeof path
-                      ? MB_OK : mb_error_set(&err, MB_ERR_OUTPUT, "%s: path too long", p.folder);
+                      ? MB_OK : mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", p.folder);
     if (r == MB_OK && !realpath(p.folder[0] ? p.folder : "/", p.folder))
-        r = mb_error_set(&err, MB_ERR_OUTPUT, "%s: cannot resolve its folder", summary_path);
-    if (r == MB_OK && mb_cli_is_file(path) && !mb_html_is_maskbake_page(path))
-        r = mb_error_set(&err, MB_ERR_OUTPUT, "%s: exists and maskbake did not write it; not replaced (move it "
+        r = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot resolve its folder", summary_path);
+    if (r == MB_OK && stat(path, &st) == 0 && S_ISREG(st.st_mode) && !mb_html_is_maskbake_page(path))
+        r = mb_error_set(err, MB_ERR_OUTPUT, "%s: exists and maskbake did not write it; not replaced (move it "
                          "away for the batch's index)", path);
     if (r == MB_OK && !(p.summary = json_load_file(summary_path, 0, &je)))
-        r = mb_error_set(&err, MB_ERR_INPUT, "%s: %s", summary_path, je.text);
+        r = mb_error_set(err, MB_ERR_INPUT, "%s: %s", summary_path, je.text);
     if (r == MB_OK)
-        r = mb_html_write_atomic(path, write_index, &p, &err);
+        r = mb_html_write_atomic(path, write_index, &p, err);
     json_decref(p.summary);
-    if (r == MB_OK)
-        return 0;
-    mb_cli_fail("batch", r, &err);
-    return 4;
+    return r;
 }

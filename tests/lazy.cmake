@@ -11,4 +11,4 @@ target_link_libraries(lazy_load PRIVATE Threads::Threads)
 # The same binary without a module: every image call fails naming the file, nothing crashes.
 add_test(NAME lazy_load_unloadable COMMAND lazy_load)
 set_tests_properties(lazy_load_unloadable PROPERTIES LABELS unit ENVIRONMENT
-  "MB_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp;MB_SOURCE_DIR=${CMAKE_SOURCE_DIR};MB_EXPECT_UNLOADABLE=1;MASKBAKE_OIIO_MODULE=${CMAKE_BINARY_DIR}/test-tmp/no-such-module.so")
+  "MB_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp;MB_SOURCE_DIR=${CMAKE_SOURCE_DIR};MB_EXPECT_UNLOADABLE=1;MASKBAKE_OIIO_MODULE=${CMAKE_BINARY_DIR}/test-tmp/no-such-module.so;MB_OIIO_MODULE_REAL=$<TARGET_FILE:maskbake-oiio>")

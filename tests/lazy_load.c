@@ -1,7 +1,8 @@
 /* The OpenImageIO module's one-time load (pack/image_module.c): the first image calls, made from
  * many threads at once, all see the loaded module; an image is then read and written through it.
  * Run with $MASKBAKE_OIIO_MODULE naming a missing file (MB_EXPECT_UNLOADABLE=1), every call fails
- * with MB_ERR_FAILED naming that file, leaves its image outputs empty, and nothing crashes. */
+ * with MB_ERR_FAILED naming that file, leaves its image outputs empty, and nothing crashes; a
+ * later load, with the module named, succeeds (a failed load is retried, not remembered). */
 #define _XOPEN_SOURCE 700
 #include <stdarg.h>
 #include <stddef.h>
@@ -113,6 +114,25 @@ static void unloadable_outputs_empty(void **state)
     assert_int_equal(mb_image_check_format("out.tga", MB_FORMAT_U16, &err), MB_ERR_USAGE);
 }
 
+/* A failed load is not final: with the module named after the failures (as after installing it),
+ * the next load succeeds and the module answers (a missing file is then MB_ERR_INPUT, which only
+ * the module reports). Runs last: a loaded module stays loaded. */
+static void failed_load_retried(void **state)
+{
+    (void)state;
+    if (!expect_unloadable())
+        skip();
+    const char *real = getenv("MB_OIIO_MODULE_REAL");
+    assert_non_null(real);
+    mb_error err = {{0}};
+    assert_int_equal(mb_image_module_load(&err), MB_ERR_FAILED);
+    assert_non_null(strstr(err.message, getenv("MASKBAKE_OIIO_MODULE")));
+    assert_int_equal(setenv("MASKBAKE_OIIO_MODULE", real, 1), 0);
+    mb_test_check(mb_image_module_load(&err), &err);
+    int w = 0, h = 0, c = 0;
+    assert_int_equal(mb_image_info(mb_test_path("missing.png"), &w, &h, &c, NULL, &err), MB_ERR_INPUT);
+}
+
 static int group_setup(void **state)
 {
     (void)state;
@@ -124,6 +144,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(concurrent_first_calls),
         cmocka_unit_test(unloadable_outputs_empty),
+        cmocka_unit_test(failed_load_retried),
     };
     return cmocka_run_group_tests(tests, group_setup, mb_test_scratch_teardown);
 }

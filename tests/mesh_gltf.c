@@ -17,6 +17,7 @@
 #include "maskbake.h"
 #include "gltf_synth.h"
 #include "mesh/gltf_tinygltf.h"
+#include "pack/gltf_write_tinygltf.h"
 #include "test_util.h"
 
 /* ------------------------------------------------------------------ helpers */
