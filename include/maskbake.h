@@ -10,6 +10,9 @@
  *   OpenImageIO module libmaskbake-oiio.so, found relative to the library's own file (or
  *   $MASKBAKE_OIIO_MODULE). A loaded module stays loaded; a failed load is not kept, so the next
  *   image call tries again.
+ * - libmaskbake.so exports exactly the functions declared here (its version script is made from
+ *   this file). python/maskbake/_capi.py mirrors the structs field for field: a struct changed
+ *   here is changed there too (tests/python_bindings.sh compares every offset and size).
  * - Units: positions and distances are scene units (whatever the mesh file uses);
  *   UVs use glTF's convention: origin at the image's top-left, v grows downward.
  *   Texel (i, j) covers [i, i+1) x [j, j+1) in pixel space; its centre is ((i+.5)/W, (j+.5)/H).

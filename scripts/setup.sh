@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian package maskbake needs to build, test and benchmark, and the npm
 # packages of its build and test tools (the Khronos glTF validator; web/: three.js, esbuild,
-# playwright-core). Idempotent: quick when all is there.
+# playwright-core). The Python module's test uses Debian's python3 with numpy, setuptools, wheel
+# and venv. Idempotent: quick when all is there.
 # --fuzz (used by scripts/fuzz.sh) adds Debian's clang, its compiler-rt (libFuzzer, ASan and
 # UBSan runtimes), clang's OpenMP runtime and llvm-symbolizer, and checks that clang links a
 # libFuzzer target.
@@ -15,6 +16,7 @@ packages=(
   libembree-dev libopenmesh-dev libopenimageio-dev openimageio-tools
   libtinygltf-dev nlohmann-json3-dev libmeshoptimizer-dev libjansson-dev libcmocka-dev libxxhash-dev
   gnuplot-nox fonts-dejavu-core parallel chromium strace
+  python3-numpy python3-setuptools python3-wheel python3-venv
 )
 [ $fuzz -eq 1 ] && packages+=(clang libclang-rt-dev libomp-dev llvm)
 
