@@ -24,7 +24,8 @@ expect 0 "$MASKBAKE" bake --low "$D/low.obj" --high "$D/high.ply" --out "$T/page
 # The same as one model.glb (its textures beside it, embedded as well).
 expect 0 "$MASKBAKE" bake --low "$D/low.obj" --high "$D/high.ply" --out "$T/glb" --size 64 --samples 8 \
     --metallic 1 --smoothness 0.8 --glb --report-html --quiet
-# Chromium writes its profile and crash files under HOME; keep them in the scratch folder.
+# Chromium writes its profile and crash files under HOME; keep them in the scratch folder. The
+# time limit only guards against a hang: on a loaded 2-core machine one page took over 80 s.
 for page in page glb; do
-    HOME="$T" timeout 80 node "$MB_SOURCE_DIR/web/test_report.mjs" "$T/$page" || fail "$page/report.html failed in Chromium"
+    HOME="$T" timeout 200 node "$MB_SOURCE_DIR/web/test_report.mjs" "$T/$page" || fail "$page/report.html failed in Chromium"
 done
