@@ -124,6 +124,7 @@ _ENUMS = {
     "bvh": {"medium": 0, "low": 1, "high": 2},
     "uv_wrap": {"repeat": 0, "clip": 1},
     "normal_convention": {"opengl": 0, "directx": 1},
+    "denoise": {"off": 0, "on": 1},
 }
 _NUMBERS = ("samples", "ao_distance", "ray_front", "ray_back", "supersample", "seed", "ao_error",
             "samples_min", "samples_max", "threads", "tile_size")
@@ -213,7 +214,8 @@ def bake(low, high=None, out=None, outputs=("mask",), metallic=None, smoothness=
     options: size (int or (width, height)), samples, signals (names, default ("ao",)), seed,
       ao_distance (math.inf: unlimited), ray_front, ray_back, supersample, padding (texels,
       'none', 'inf'), sampler, threads, floor, tile_size, backface, projection, bvh, uv_wrap,
-      ao_error, samples_min, samples_max, base_smoothness, normal_convention; None or absent
+      ao_error, samples_min, samples_max, base_smoothness, normal_convention, denoise ('off',
+      'on'); None or absent
       is the library's default.
     out: a folder to write into (made if missing): outputs names the layouts ("mask" ->
       mask.png, "orm" -> orm.png, "detail", "normal") and "exr" writes each baked plane as

@@ -104,8 +104,8 @@ class mb_bake_options(Structure):
                 ("supersample", c_int), ("padding", c_int), ("seed", c_uint64), ("sampler", c_int),
                 ("ao_error", c_double), ("samples_min", c_int), ("samples_max", c_int),
                 ("threads", c_int), ("floor", c_int), ("tile_size", c_int), ("backface", c_int),
-                ("projection", c_int), ("bvh", c_int), ("uv_wrap", c_int), ("signals", c_uint32),
-                ("signals_given", c_int), ("has_base_smoothness", c_int),
+                ("projection", c_int), ("bvh", c_int), ("uv_wrap", c_int), ("denoise", c_int),
+                ("signals", c_uint32), ("signals_given", c_int), ("has_base_smoothness", c_int),
                 ("base_smoothness", c_float), ("normal_convention", c_int), ("shard_index", c_int),
                 ("shard_count", c_int), ("progress", mb_progress_fn), ("progress_user", c_void_p),
                 ("cancel", mb_cancel_fn), ("cancel_user", c_void_p), ("scene", c_void_p)]
@@ -121,14 +121,15 @@ class mb_bake_stats(Structure):
                 ("projection_samples", c_uint64), ("projection_hits", c_uint64),
                 ("backface_hits", c_uint64), ("uv_clipped_triangles", c_uint64),
                 ("cage_vertices_not_enclosing", c_uint64), ("seconds_scene_build", c_double),
-                ("seconds_bake", c_double), ("seconds_padding", c_double), ("threads", c_int),
+                ("seconds_bake", c_double), ("seconds_padding", c_double),
+                ("seconds_denoise", c_double), ("threads", c_int),
                 ("seed", c_uint64), ("scene_built", c_int), ("pass_count", c_int),
                 ("passes", mb_pass_stats * MB_MAX_PASSES), ("width", c_int), ("height", c_int),
                 ("samples", c_int), ("supersample", c_int), ("padding", c_int), ("tile_size", c_int),
                 ("sampler", c_int), ("ao_error", c_double), ("samples_min", c_int),
                 ("samples_max", c_int), ("ao_distance", c_double), ("ray_front", c_double),
                 ("ray_back", c_double), ("backface", c_int), ("projection", c_int), ("bvh", c_int),
-                ("uv_wrap", c_int), ("signals", c_uint32), ("shard_index", c_int),
+                ("uv_wrap", c_int), ("denoise", c_int), ("signals", c_uint32), ("shard_index", c_int),
                 ("shard_count", c_int), ("tiles_total", c_int), ("tiles_baked", c_int)]
 
 
