@@ -502,7 +502,7 @@ static int add_named_output(bake_args *a, const char *name, const char *origin, 
     if (!strcmp(name, "ao"))
         return add_ao_exr(a, origin, why, n) ? 0 : -1;
     int set_count;
-    const mb_output_set_entry *set = mb_output_set(name, &set_count);
+    const mb_output_group_entry *set = mb_output_group(name, &set_count);
     for (int i = 0; i < set_count; ++i)
         if (add_builtin_output(a, set[i].output, set[i].file, origin, why, n))
             return -1;
@@ -885,7 +885,7 @@ int bake_args_add_output_json(bake_args *a, const json_t *value, const char *bas
         const char *name = json_string_value(jl);
         if (!strcmp(name, "gltf"))
             return say(why, why_size, sub, "the glTF is the output \"gltf\", not a layout");
-        if (mb_output_set(name, &(int){0}))
+        if (mb_output_group(name, &(int){0}))
             return say(why, why_size, sub, "'%s' is a set of outputs: list it as an output name", name);
         if (!mb_output_builtin(name, &layout, &file)) {
             mb_error err = {{0}};

@@ -75,12 +75,12 @@ static const struct {
 #define BUILTIN_COUNT (sizeof builtin_outputs / sizeof builtin_outputs[0])
 
 /* HDRP Lit's maps under the names of the shader's properties (_MaskMap, _NormalMap, ...). */
-static const mb_output_set_entry hdrp_lit[] = {
+static const mb_output_group_entry hdrp_lit[] = {
     {"mask", "MaskMap.png"},         {"normal", "NormalMap.png"}, {"bent-normal", "BentNormalMap.png"},
     {"height", "HeightMap.png"},     {"thickness", "ThicknessMap.png"}, {"detail", "DetailMap.png"},
 };
 
-const mb_output_set_entry *mb_output_set(const char *name, int *count)
+const mb_output_group_entry *mb_output_group(const char *name, int *count)
 {
     if (name && !strcmp(name, "hdrp-lit")) {
         *count = (int)(sizeof hdrp_lit / sizeof hdrp_lit[0]);

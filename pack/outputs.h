@@ -63,15 +63,15 @@ int mb_output_builtin(const char *name, mb_custom_layout *layout, const char **f
 mb_result mb_output_builtin_init(const char *name, mb_output *o, mb_error *err);
 
 /* An output set: several built-in outputs under file names of their own. */
-typedef struct mb_output_set_entry {
+typedef struct mb_output_group_entry {
     const char *output;         /* a built-in output name */
     const char *file;
-} mb_output_set_entry;
+} mb_output_group_entry;
 
 /* The entries of set `name` ("hdrp-lit": MaskMap.png, NormalMap.png, BentNormalMap.png,
  * HeightMap.png, ThicknessMap.png, DetailMap.png, named after HDRP Lit's texture properties)
  * and *count, or NULL and 0. */
-const mb_output_set_entry *mb_output_set(const char *name, int *count);
+const mb_output_group_entry *mb_output_group(const char *name, int *count);
 
 /* The names mb_output_builtin knows and the set names, NULL-terminated (for hints). */
 const char *const *mb_output_builtin_names(void);
