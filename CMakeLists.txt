@@ -107,9 +107,9 @@ target_compile_definitions(libmaskbake PRIVATE _USE_MATH_DEFINES)
 # bits: no multiply-add contraction in either (a -march with FMA would fuse them differently).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/bake/ao.c PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(libmaskbake
-  PUBLIC m OpenMP::OpenMP_C
+  PUBLIC m OpenMP::OpenMP_C PkgConfig::XXHASH
   PRIVATE embree OpenMeshCore OpenMeshTools TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
-          meshoptimizer::meshoptimizer ${CMAKE_DL_LIBS} Threads::Threads)
+          meshoptimizer::meshoptimizer PkgConfig::JANSSON ${CMAKE_DL_LIBS} Threads::Threads)
 # Whatever links the library can load the module from the build tree.
 add_dependencies(libmaskbake maskbake-oiio)
 

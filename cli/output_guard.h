@@ -2,9 +2,9 @@
  * what is on disk (CLI only).
  *
  * Two rules, checked for every output path:
- * 1. Never over an input, nor over a file an input references: a glTF's buffers[].uri and
- *    images[].uri (relative, percent-decoded; data: and other scheme URIs skipped), a GLB's
- *    JSON chunk's external URIs, an OBJ's `mtllib` files and the texture maps inside them
+ * 1. Never over an input, nor over a file an input references (mesh/references.h): a glTF's
+ *    buffers[].uri and images[].uri (relative, percent-decoded; data: and other scheme URIs
+ *    skipped), a GLB's JSON chunk's external URIs, an OBJ's `mtllib` files and the texture maps inside them
  *    (map_*, bump, disp, decal, refl, norm), a PLY's `comment TextureFile` names. Paths are
  *    compared after realpath (symlinks followed); a path that does not exist yet is compared
  *    as the place it would be created (its deepest existing ancestor resolved, the rest
@@ -21,7 +21,7 @@
 #ifndef MB_CLI_OUTPUT_GUARD_H
 #define MB_CLI_OUTPUT_GUARD_H
 
-#include "cli/file_digest.h"
+#include "core/file_digest.h"
 #include "maskbake.h"
 
 #include <stddef.h>

@@ -1,10 +1,10 @@
 /* stamp.c - incremental-bake stamps (cli/stamp.h). Each input's XXH3-64 comes from
- * cli/file_digest.c: one sequential read of a 400 MB OBJ (see NOTES-batch.md for the measured
+ * core/file_digest.c: one sequential read of a 400 MB OBJ (see NOTES-batch.md for the measured
  * cost), none when the output guard already read the file whole. */
 #define _POSIX_C_SOURCE 200809L
 #include "cli/stamp.h"
 
-#include "cli/file_digest.h"
+#include "core/file_digest.h"
 
 #include <limits.h>
 #include <stdio.h>

@@ -5,7 +5,7 @@
 #define MB_CLI_STAMP_H
 
 #include "cli/bake_args.h"
-#include "cli/file_digest.h"
+#include "core/file_digest.h"
 
 #include <stdint.h>
 

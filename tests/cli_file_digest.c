@@ -1,4 +1,4 @@
-/* cli_file_digest.c - the run's record of file hashes (cli/file_digest.h) and the output guard
+/* cli_file_digest.c - the run's record of file hashes (core/file_digest.h) and the output guard
  * that fills it: a file the guard read whole is recorded with the XXH3-64 of its bytes, the
  * stamp's hash then comes from the record (a planted hash proves it) until the file changes;
  * the guard's needle search finds an mtllib after a megabyte of near misses. */
@@ -9,7 +9,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include "cli/file_digest.h"
+#include "core/file_digest.h"
 #include "cli/output_guard.h"
 #include "test_util.h"
 

@@ -1,8 +1,9 @@
-/* file_digest.h - the XXH3-64 of a file's bytes, and a run's record of the hashes already taken
- * (CLI only). The output guard reads a sculpt's OBJ whole for its mtllib lines; the stamp then
- * takes that file's hash from the record instead of reading hundreds of MB a second time. */
-#ifndef MB_CLI_FILE_DIGEST_H
-#define MB_CLI_FILE_DIGEST_H
+/* file_digest.h - the XXH3-64 of a file's bytes, and a run's record of the hashes already taken.
+ * Listing a sculpt's references (mesh/references.h) reads its OBJ whole for the mtllib lines;
+ * the bake's identity then takes that file's hash from the record instead of reading hundreds
+ * of MB a second time. */
+#ifndef MB_CORE_FILE_DIGEST_H
+#define MB_CORE_FILE_DIGEST_H
 
 #include "maskbake.h"
 

@@ -1,6 +1,6 @@
 /* file_digest.c - file hashes and their record (file_digest.h). */
 #define _POSIX_C_SOURCE 200809L
-#include "cli/file_digest.h"
+#include "core/file_digest.h"
 
 #include <errno.h>
 #include <stdio.h>
