@@ -821,18 +821,18 @@ static int bake_run(int argc, char **argv, const shard_parts *parts)
      * that may be skipped starts it only once it is not. */
     if (bake_args_writes_images(&a) && !a.skip_unchanged)
         mb_image_module_load_start();
-    /* A whole bake's outputs get a stamp (cli/stamp.h) as a batch job's do, so a later batch
-     * or --skip-unchanged skips it while nothing changed. Only a bake that may be skipped needs
-     * it now; any other takes it after the output guard, reading each OBJ once for both. */
+    /* Every bake takes its identity (cli/stamp.h): a whole bake's or a merge's outputs get it
+     * as their stamp, as a batch job's do, so a later batch or --skip-unchanged skips it while
+     * nothing changed; a shard's part records it for merge. Only a bake that may be skipped
+     * needs it now; any other takes it after the output guard, reading each OBJ once for both. */
     json_t *stamp = NULL;
-    if (!parts && !a.opts.shard_count) {
-        if (a.skip_unchanged)
-            stamp = mb_stamp_of_bake(&a, NULL);
-        else
-            a.stamp_after_guard = 1;
-    }
+    if (parts)
+        a.command_name = "merge"; /* its messages are merge's */
+    if (a.skip_unchanged && !parts && !a.opts.shard_count)
+        stamp = mb_stamp_of_bake(&a, NULL, &(mb_result){0}, NULL);
+    a.stamp_after_guard = !stamp; /* without one yet, the bake takes it (or says why it cannot) */
     a.stamp = stamp;
-    if (stamp && a.skip_unchanged && mb_stamp_matches(a.out.path, stamp)) {
+    if (stamp && mb_stamp_matches(a.out.path, stamp)) {
         if (!a.quiet)
             printf("maskbake bake: %s is up to date (its stamp matches the inputs and settings); nothing baked\n",
                    a.out.path);
@@ -949,8 +949,10 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     sets = NULL;
     if (r != MB_OK || (r = check_overwrite(&a, &files, &digests, &err)) != MB_OK)
         goto done;
-    if (a.stamp_after_guard)
-        a.stamp = owned_stamp = mb_stamp_of_bake(&a, &digests);
+    if (a.stamp_after_guard && !(a.stamp = owned_stamp = mb_stamp_of_bake(&a, &digests, &r, &err)))
+        goto done;
+    if (parts && (r = shard_parts_check_inputs(parts, a.stamp, &err)) != MB_OK)
+        goto done;
     if ((r = prepare_out_dir(a.out.path, &out_dir_created, &err)) != MB_OK ||
         (r = stage_begin(a.out.path, &files, &stage, &err)) != MB_OK)
         goto done;
@@ -1200,7 +1202,7 @@ done:
     free(set_files);
     free(sets);
     free_files(&files);
-    return r == MB_OK ? 0 : mb_cli_fail_to(log, CMD, r, &err);
+    return r == MB_OK ? 0 : mb_cli_fail_to(log, a.command_name ? a.command_name : CMD, r, &err);
 }
 
 int mb_cmd_bake(int argc, char **argv)

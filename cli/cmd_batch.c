@@ -73,6 +73,7 @@ typedef struct batch_run {
     int golden_missing_ok;     /* --golden-missing ok: a job without a golden folder passes */
     int golden_diff;           /* --golden-diff: difference images into OUT/compare-diff/ */
     scene_cache cache;
+    uint64_t build;            /* the build's part of every job's stamp (output/identity.h), 0: unread */
 } batch_run;
 
 static char *folder_of(const char *path)
@@ -345,7 +346,7 @@ static void *run_job(void *arg)
     mb_error err = {{0}};
     char *settings = settings_text(b);
     mb_result r = MB_OK;
-    json_t *stamp = mb_stamp_compute(&a, settings, NULL, &r, &err);
+    json_t *stamp = mb_stamp_compute(&a, settings, NULL, run->build, &r, &err);
     free(settings);
     char log_path[PATH_MAX];
     if (!stamp) {
@@ -636,6 +637,8 @@ int mb_cmd_batch(int argc, char **argv)
     mb_progress_stream stream = {stderr, PTHREAD_MUTEX_INITIALIZER};
     run.progress = json_progress ? &stream : NULL;
     scene_cache_init(&run.cache, SCENE_CACHE_SLOTS, SCENE_CACHE_BYTES);
+    if (mb_identity_build(NULL, &run.build, NULL) != MB_OK)
+        run.build = 0; /* each job then says why it cannot be stamped */
 
     /* The handler runs on this thread only: the job threads (and the threads they start)
      * block both signals, so no bake's system call is interrupted. */

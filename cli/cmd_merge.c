@@ -1,6 +1,7 @@
 /* cmd_merge.c - `maskbake merge PARTS... --out DIR`: checks that the parts of a sharded bake
- * belong together, then runs the write stage of `maskbake bake` on their assembled, padded
- * planes, with the arguments the parts were baked with (cli/shard.h). */
+ * belong together (one identity, each image its JSON's) and that the inputs are unchanged, then
+ * runs the write stage of `maskbake bake` on their assembled, padded planes, with the arguments
+ * the parts were baked with and merge's own --force (cli/shard.h). */
 #define _XOPEN_SOURCE 700
 #include "cli/cli.h"
 #include "cli/shard.h"
@@ -18,11 +19,14 @@ static void usage(FILE *f)
 {
     fprintf(f,
             "usage: maskbake merge PARTS... --out DIR [--threads N] [--progress MODE] [--quiet] [--force]\n\n"
-            "Assembles the parts of 'maskbake bake ... --shard K/N' (DIR/part-K-of-N.json or .exr, every K of\n"
-            "1..N once, all with the same options hash) into the outputs an unsharded bake writes, bit for bit,\n"
-            "padding included, and report.json with the parts' counts summed. The bake's arguments are read\n"
-            "from the parts and its relative paths resolve in the directory the parts were baked in; the low\n"
-            "poly and any source images are read again, the high poly never.\n\n"
+            "Assembles the parts of 'maskbake bake ... --shard K/N' (DIR/part-K-of-N.json or .exr, or a folder\n"
+            "holding parts, every K of 1..N once) into the outputs an unsharded bake writes, bit for bit,\n"
+            "padding included, with report.json (the parts' counts summed) and a stamp.json of their own.\n"
+            "The parts must share one identity (the same bytes read, settings and build of maskbake), each\n"
+            "image must be the one its part's JSON names, and the inputs on disk must still be those the\n"
+            "shards read; the bake's arguments come from the parts and its relative paths resolve in the\n"
+            "directory the parts were baked in. Nothing a shard was given carries over: replacing files no\n"
+            "maskbake bake wrote needs merge's own --force.\n\n"
             "  --out DIR        output directory                           [required]\n"
             "  --threads N, --progress MODE, --quiet, --force   as for 'maskbake bake'\n\n"
             "Exit codes: 0 ok, 1 the work failed, 2 usage, 3 parts that are unreadable or do not agree,\n"

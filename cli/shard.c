@@ -8,13 +8,18 @@
 #define _XOPEN_SOURCE 700
 #include "cli/shard.h"
 
+#include "cli/stamp.h"
 #include "pack/image_oiio.h"
 
+#include <dirent.h>
+#include <errno.h>
 #include <limits.h>
+#include <math.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 /* ---------------------------------------------------------------- counts */
@@ -78,8 +83,10 @@ static json_t *stats_json(const mb_bake_stats *st)
         double d = stat_get(st, f, &u);
         char text[32];
         snprintf(text, sizeof text, "%llu", (unsigned long long)u);
+        if (stat_fields[f].kind == K_DOUBLE && !isfinite(d)) /* JSON has no infinity: --ao-distance 0 */
+            snprintf(text, sizeof text, "%s", isnan(d) ? "nan" : d > 0 ? "inf" : "-inf");
         json_object_set_new(o, stat_fields[f].name,
-                            stat_fields[f].kind == K_DOUBLE ? json_real(d) : json_string(text));
+                            stat_fields[f].kind == K_DOUBLE && isfinite(d) ? json_real(d) : json_string(text));
     }
     json_t *passes = json_array();
     for (int p = 0; p < st->pass_count; ++p)
@@ -97,9 +104,13 @@ static int stats_read(const json_t *o, mb_bake_stats *st)
     for (size_t f = 0; f < STAT_FIELD_COUNT; ++f) {
         const json_t *v = json_object_get(o, stat_fields[f].name);
         if (stat_fields[f].kind == K_DOUBLE) {
-            if (!json_is_number(v))
+            const char *text = json_string_value(v);
+            if (text && (!strcmp(text, "inf") || !strcmp(text, "-inf") || !strcmp(text, "nan")))
+                stat_set(st, f, 0, text[0] == 'n' ? NAN : text[0] == '-' ? -INFINITY : INFINITY);
+            else if (json_is_number(v))
+                stat_set(st, f, 0, json_number_value(v));
+            else
                 return 0;
-            stat_set(st, f, 0, json_number_value(v));
         } else {
             if (!json_is_string(v))
                 return 0;
@@ -233,9 +244,20 @@ mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_b
     json_t *bounds = json_array();
     for (int m = 0; m < 2; ++m)
         json_array_append_new(bounds, json_pack("[ffffff]", lo[m][0], lo[m][1], lo[m][2], hi[m][0], hi[m][1], hi[m][2]));
-    json_t *doc = json_pack("{s:i, s:i, s:s, s:o, s:s, s:o, s:o, s:o}", "shard", st->shard_index, "shards",
-                            st->shard_count, "options_hash", hash, "args", args, "cwd", cwd, "valid_groups", groups,
-                            "bounds", bounds, "counts", stats_json(st));
+    /* The plane file's own hash, so merge can tell it from another part's (a copy, or a shard
+     * stopped between the image's rename and this file's). */
+    uint64_t exr_hash = 0;
+    if ((r = mb_file_hash(path, NULL, &exr_hash, err)) != MB_OK) {
+        json_decref(args), json_decref(groups), json_decref(bounds);
+        return r;
+    }
+    char exr_hex[17];
+    snprintf(exr_hex, sizeof exr_hex, "%016llx", (unsigned long long)exr_hash);
+    const char *exr_name = strrchr(path, '/') ? strrchr(path, '/') + 1 : path;
+    json_t *doc = json_pack("{s:i, s:i, s:s, s:o, s:s, s:o, s:o, s:o, s:O, s:s, s:s}", "shard", st->shard_index,
+                            "shards", st->shard_count, "options_hash", hash, "args", args, "cwd", cwd, "valid_groups",
+                            groups, "bounds", bounds, "counts", stats_json(st), "identity", (json_t *)a->stamp,
+                            "exr", exr_name, "exr_xxh3", exr_hex);
     part_name(a, st, "json", path, sizeof path);
     char tmp[PATH_MAX + 64];
     if (!doc || !mb_temp_path(path, tmp, sizeof tmp)) {
@@ -261,6 +283,7 @@ void shard_parts_free(shard_parts *parts)
     }
     free(parts->docs);
     free(parts->exr);
+    mb_identity_free(&parts->identity);
     memset(parts, 0, sizeof *parts);
 }
 
@@ -275,17 +298,121 @@ static char *with_ext(const char *path, const char *ext)
     return out;
 }
 
-mb_result shard_parts_open(char *const *paths, int count, shard_parts *parts, mb_error *err)
+/* Whether name is "part-K-of-N.json". */
+static int is_part_name(const char *name)
+{
+    int k, n, end = 0;
+    return sscanf(name, "part-%d-of-%d.json%n", &k, &n, &end) == 2 && end > 0 && name[end] == 0;
+}
+
+static int compare_names(const void *x, const void *y)
+{
+    return strcmp(*(char *const *)x, *(char *const *)y);
+}
+
+/* The parts paths name: a part's .json or .exr as it is, a folder as every part-K-of-N.json
+ * in it (a farm gives each shard its own output folder). *out holds count + found strings the
+ * caller frees one by one; a folder without a part is MB_ERR_INPUT. */
+static mb_result expand_paths(char *const *paths, int count, char ***out, int *out_count, mb_error *err)
+{
+    size_t cap = (size_t)count + 8, n = 0;
+    char **list = calloc(cap, sizeof *list);
+    mb_result r = list ? MB_OK : mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the parts");
+    for (int i = 0; i < count && r == MB_OK; ++i) {
+        struct stat st;
+        if (stat(paths[i], &st) != 0 || !S_ISDIR(st.st_mode)) {
+            if (!(list[n++] = strdup(paths[i])))
+                r = mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the parts");
+            if (n == cap && r == MB_OK) {
+                char **grown = realloc(list, 2 * cap * sizeof *list);
+                if (!grown)
+                    r = mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the parts");
+                else
+                    list = grown, cap *= 2;
+            }
+            continue;
+        }
+        DIR *dir = opendir(paths[i]);
+        if (!dir) {
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: cannot list: %s", paths[i], strerror(errno));
+            break;
+        }
+        const size_t first = n;
+        struct dirent *e;
+        while (r == MB_OK && (e = readdir(dir))) {
+            if (!is_part_name(e->d_name))
+                continue;
+            size_t len = strlen(paths[i]) + strlen(e->d_name) + 2;
+            if (!(list[n] = malloc(len))) {
+                r = mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the parts");
+                break;
+            }
+            snprintf(list[n++], len, "%s/%s", paths[i], e->d_name);
+            if (n == cap) {
+                char **grown = realloc(list, 2 * cap * sizeof *list);
+                if (!grown)
+                    r = mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the parts");
+                else
+                    list = grown, cap *= 2;
+            }
+        }
+        closedir(dir);
+        if (r == MB_OK && n == first)
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: a folder without a part (no part-K-of-N.json in it)", paths[i]);
+        qsort(list + first, n - first, sizeof *list, compare_names);
+    }
+    *out = list;
+    *out_count = (int)n;
+    return r;
+}
+
+/* The part's identity (the stamp the shard took before it baked) into *id. */
+static mb_result part_identity(const json_t *doc, const char *json_path, mb_identity *id, mb_error *err)
+{
+    const json_t *o = json_object_get(doc, "identity");
+    mb_result r = o ? mb_stamp_identity_read(o, id, err)
+                    : mb_error_set(err, MB_ERR_INPUT, "no identity (a part of an older maskbake: bake the shard again)");
+    if (r != MB_OK) {
+        char why[sizeof err->message];
+        snprintf(why, sizeof why, "%s", err->message);
+        mb_error_set(err, r, "%s: %s", json_path, why);
+    }
+    return r;
+}
+
+/* The part's image is the one its JSON names: the same XXH3-64 as when the shard wrote it. */
+static mb_result check_part_image(const json_t *doc, const char *json_path, const char *exr, mb_error *err)
+{
+    const char *want = json_string_value(json_object_get(doc, "exr_xxh3"));
+    uint64_t hash = 0;
+    mb_result r = mb_file_hash(exr, NULL, &hash, err);
+    if (r != MB_OK)
+        return r;
+    char have[17];
+    snprintf(have, sizeof have, "%016llx", (unsigned long long)hash);
+    if (!want || strcmp(want, have))
+        return mb_error_set(err, MB_ERR_INPUT,
+                            "%s: not the image %s names (xxh3 %s, the part says %s): a copy of another part's, "
+                            "or a shard stopped while it wrote; bake that shard again",
+                            exr, json_path, have, want ? want : "nothing");
+    return MB_OK;
+}
+
+mb_result shard_parts_open(char *const *given, int given_count, shard_parts *parts, mb_error *err)
 {
     memset(parts, 0, sizeof *parts);
-    mb_result r = MB_OK;
-    const char *first_hash = NULL, *first_path = NULL;
+    char **paths = NULL;
+    int count = 0;
+    mb_result r = expand_paths(given, given_count, &paths, &count, err);
+    const char *first_hash = NULL;
+    char *first_path = NULL;
     for (int i = 0; i < count && r == MB_OK; ++i) {
         char *json_path = with_ext(paths[i], ".json");
         json_error_t je;
         json_t *doc = json_path ? json_load_file(json_path, 0, &je) : NULL;
         json_int_t k = 0, n = 0;
         const char *hash = NULL;
+        mb_identity id = {0};
         if (!doc)
             r = mb_error_set(err, MB_ERR_INPUT, "%s: not a readable part: %s", json_path ? json_path : paths[i],
                              json_path ? je.text : "out of memory");
@@ -299,21 +426,31 @@ mb_result shard_parts_open(char *const *paths, int count, shard_parts *parts, mb
         else if (first_hash && strcmp(hash, first_hash))
             r = mb_error_set(err, MB_ERR_INPUT, "%s: baked with other options than %s (options hash %s, not %s)",
                              json_path, first_path, hash, first_hash);
+        else if ((r = part_identity(doc, json_path, &id, err)) == MB_OK && parts->count) {
+            char why[900];
+            if (mb_identity_difference(&parts->identity, &id, why, sizeof why))
+                r = mb_error_set(err, MB_ERR_INPUT, "%s: baked from other inputs than %s: %s", json_path, first_path,
+                                 why);
+        }
         if (r == MB_OK && !parts->count) {
             parts->count = (int)n;
             parts->docs = calloc((size_t)n, sizeof *parts->docs);
             parts->exr = calloc((size_t)n, sizeof *parts->exr);
+            parts->identity = id;
+            memset(&id, 0, sizeof id);
             if (!parts->docs || !parts->exr)
                 r = mb_error_set(err, MB_ERR_NOMEM, "merge: out of memory");
         }
+        mb_identity_free(&id);
         if (r == MB_OK && parts->docs[k - 1])
             r = mb_error_set(err, MB_ERR_INPUT, "%s: shard %lld of %lld is given twice", json_path, (long long)k,
                              (long long)n);
-        if (r == MB_OK) {
+        if (r == MB_OK && !(parts->exr[k - 1] = with_ext(paths[i], ".exr")))
+            r = mb_error_set(err, MB_ERR_NOMEM, "merge: out of memory");
+        if (r == MB_OK && (r = check_part_image(doc, json_path, parts->exr[k - 1], err)) == MB_OK) {
             parts->docs[k - 1] = doc;
-            parts->exr[k - 1] = with_ext(paths[i], ".exr");
             if (!first_hash)
-                first_hash = hash, first_path = paths[i];
+                first_hash = hash, first_path = json_path, json_path = NULL;
             doc = NULL;
         }
         json_decref(doc);
@@ -332,8 +469,26 @@ mb_result shard_parts_open(char *const *paths, int count, shard_parts *parts, mb
             else
                 parts->hi[m][j - 3] = v;
         }
+    free(first_path);
+    for (int i = 0; i < count; ++i)
+        free(paths[i]);
+    free(paths);
     if (r != MB_OK)
         shard_parts_free(parts);
+    return r;
+}
+
+mb_result shard_parts_check_inputs(const shard_parts *parts, const json_t *stamp, mb_error *err)
+{
+    mb_identity now;
+    mb_result r = mb_stamp_identity_read(stamp, &now, err);
+    if (r != MB_OK)
+        return r;
+    char why[900];
+    if (mb_identity_difference(&parts->identity, &now, why, sizeof why))
+        r = mb_error_set(err, MB_ERR_INPUT, "the inputs changed since the shards read them: %s; bake the shards again",
+                         why);
+    mb_identity_free(&now);
     return r;
 }
 
@@ -344,10 +499,17 @@ int shard_parts_args(const shard_parts *parts, const char ***args, const char **
     *args = calloc(n + 1, sizeof **args);
     if (!*args)
         return -1;
-    for (size_t i = 0; i < n; ++i)
-        (*args)[i] = json_string_value(json_array_get(a, i));
+    size_t count = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const char *arg = json_string_value(json_array_get(a, i));
+        /* What the shards were allowed (--force) or asked to skip is none of merge's: it has
+         * its own --force, and its outputs are never skipped. */
+        if (arg && (arg_is(arg, "--force") || arg_is(arg, "--skip-unchanged")))
+            continue;
+        (*args)[count++] = arg;
+    }
     *cwd = json_string_value(json_object_get(parts->docs[0], "cwd"));
-    return (int)n;
+    return (int)count;
 }
 
 /* Reads one part's image into a result of its own shape. */

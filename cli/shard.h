@@ -5,12 +5,14 @@
  * (named as mb_signal_name), "coverage", "miss", "valid.G" per padding validity group and, with
  * adaptive AO, "ao_rays" and "ao_error", all unpadded; and part-K-of-N.json: the shard, the
  * options hash, the bake's arguments and working directory (what merge re-reads to write the
- * outputs exactly as bake would), the mesh bounds, the validity groups and every count.
+ * outputs exactly as bake would), the mesh bounds, the validity groups, every count, the
+ * bake's identity (cli/stamp.h) and the XXH3-64 of the image.
  */
 #ifndef MB_CLI_SHARD_H
 #define MB_CLI_SHARD_H
 
 #include "cli/bake_args.h"
+#include "output/identity.h"
 
 #include <jansson.h>
 
@@ -25,12 +27,19 @@ typedef struct shard_parts {
     json_t **docs;               /* docs[K - 1]: the part's JSON */
     char **exr;                  /* exr[K - 1]: its image */
     double lo[2][3], hi[2][3];   /* the meshes' bounds (the miss check's message) */
+    mb_identity identity;        /* the identity every part was baked under */
 } shard_parts;
 
-/* Reads the JSON of every part (paths name the .json or the .exr of a part) and checks they
- * belong together: the same options hash and N, every K from 1 to N exactly once. MB_ERR_INPUT
- * naming the file and the problem. */
+/* Reads the JSON of every part (paths name the .json or the .exr of a part, or a folder: every
+ * part-K-of-N.json in it) and checks they belong together: the same options hash, N and
+ * identity (output/identity.h: the same bytes read, settings and build), every K from 1 to N
+ * exactly once, each image the one its JSON names (its XXH3-64). MB_ERR_INPUT naming the part,
+ * and for other identities the file that differs. */
 mb_result shard_parts_open(char *const *paths, int count, shard_parts *parts, mb_error *err);
+
+/* Whether the inputs on disk are still those the shards read: stamp is the identity merge took
+ * of them (mb_stamp_of_bake). MB_ERR_INPUT naming the file that changed. */
+mb_result shard_parts_check_inputs(const shard_parts *parts, const json_t *stamp, mb_error *err);
 
 /* The arguments the parts were baked with and the directory they ran in (owned by parts). */
 int shard_parts_args(const shard_parts *parts, const char ***args, const char **cwd);

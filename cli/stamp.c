@@ -1,10 +1,11 @@
-/* stamp.c - incremental-bake stamps (cli/stamp.h). Each input's XXH3-64 comes from
- * core/file_digest.c: one sequential read of a 400 MB OBJ (see NOTES-batch.md for the measured
- * cost), none when the output guard already read the file whole. */
+/* stamp.c - incremental-bake stamps (cli/stamp.h): the bake's identity (output/identity.h) of
+ * a job's settings, as JSON. Each file's XXH3-64 comes from core/file_digest.c: one sequential
+ * read of a 400 MB OBJ, none when the output guard already read the file whole. */
 #define _POSIX_C_SOURCE 200809L
 #include "cli/stamp.h"
 
 #include "core/file_digest.h"
+#include "output/identity.h"
 
 #include <limits.h>
 #include <stdio.h>
@@ -18,28 +19,76 @@ static void hex64(uint64_t v, char out[17])
     snprintf(out, 17, "%016llx", (unsigned long long)v);
 }
 
-/* Adds the input's content hash. The combined stamp takes the hashes in the settings' order,
- * not the path strings, so the same job run from another working directory matches. */
-static mb_result add_input(json_t *inputs, const char *path, const mb_file_digests *digests, XXH3_state_t *all,
-                           mb_error *err)
+static int read_hex64(const json_t *v, uint64_t *out)
 {
-    if (!path)
-        return MB_OK;
-    uint64_t h = 0;
-    mb_result r = mb_file_hash(path, digests, &h, err);
-    if (r != MB_OK)
-        return r;
+    const char *text = json_string_value(v);
+    char *end;
+    if (!text || strlen(text) != 16)
+        return 0;
+    *out = strtoull(text, &end, 16);
+    return *end == 0;
+}
+
+json_t *mb_stamp_identity_json(const mb_identity *id)
+{
     char hex[17];
-    hex64(h, hex);
-    XXH3_64bits_update(all, hex, 16);
-    json_object_set_new(inputs, path, json_string(hex));
+    json_t *inputs = json_object(), *files = json_array();
+    for (size_t i = 0; i < id->file_count; ++i) {
+        const mb_identity_file *f = &id->files[i];
+        hex64(f->hash, hex);
+        json_object_set_new(inputs, f->path, json_string(f->present ? hex : "absent"));
+        json_array_append_new(files, json_pack("{s:s, s:s, s:b, s:s}", "path", f->path, "role",
+                                               mb_identity_role_name(f->role), "referenced", f->referenced,
+                                               "xxh3", f->present ? hex : "absent"));
+    }
+    char build[17], settings[17], stamp[17];
+    hex64(id->build, build);
+    hex64(id->settings, settings);
+    hex64(id->hash, stamp);
+    return json_pack("{s:s, s:s, s:s, s:s, s:o, s:o, s:s}", "hash", "xxh3-64", "maskbake", MB_VERSION_STRING, "build",
+                     build, "settings", settings, "inputs", inputs, "files", files, "stamp", stamp);
+}
+
+mb_result mb_stamp_identity_read(const json_t *o, mb_identity *id, mb_error *err)
+{
+    memset(id, 0, sizeof *id);
+    const json_t *files = json_object_get(o, "files"), *f;
+    if (!read_hex64(json_object_get(o, "stamp"), &id->hash) || !read_hex64(json_object_get(o, "build"), &id->build) ||
+        !read_hex64(json_object_get(o, "settings"), &id->settings) || !json_is_array(files))
+        return mb_error_set(err, MB_ERR_INPUT, "no identity (stamp, build, settings, files)");
+    if (!(id->files = calloc(json_array_size(files) + 1, sizeof *id->files)))
+        return mb_error_set(err, MB_ERR_NOMEM, "out of memory reading an identity");
+    size_t i;
+    json_array_foreach(files, i, f) {
+        mb_identity_file *g = &id->files[id->file_count];
+        const char *path = json_string_value(json_object_get(f, "path"));
+        const char *role = json_string_value(json_object_get(f, "role"));
+        const json_t *hash = json_object_get(f, "xxh3");
+        g->role = MB_IDENTITY_ROLE_COUNT;
+        for (int k = 0; role && k < MB_IDENTITY_ROLE_COUNT; ++k)
+            if (!strcmp(role, mb_identity_role_name((mb_identity_role)k)))
+                g->role = (mb_identity_role)k;
+        g->referenced = json_is_true(json_object_get(f, "referenced"));
+        g->present = !json_is_string(hash) || strcmp(json_string_value(hash), "absent");
+        if (!path || g->role == MB_IDENTITY_ROLE_COUNT || (g->present && !read_hex64(hash, &g->hash)) ||
+            !(g->path = strdup(path))) {
+            mb_identity_free(id);
+            return mb_error_set(err, MB_ERR_INPUT, "identity file %zu is malformed", i);
+        }
+        ++id->file_count;
+    }
+    if (mb_identity_combine(id) != id->hash) {
+        mb_identity_free(id);
+        return mb_error_set(err, MB_ERR_INPUT, "the identity's parts do not make its stamp");
+    }
     return MB_OK;
 }
 
 char *mb_stamp_settings(const json_t *job, int argc, char **argv)
 {
     static const struct { const char *flag; int takes_value; } ignored[] = {
-        {"--job", 1}, {"--threads", 1}, {"--progress", 1}, {"--quiet", 0}, {"--force", 0}, {"--skip-unchanged", 0}};
+        {"--job", 1},   {"--threads", 1}, {"--progress", 1},       {"--quiet", 0},
+        {"--force", 0}, {"--out", 1},     {"--skip-unchanged", 0}, {"--shard", 1}};
     char *text = job ? json_dumps(job, JSON_COMPACT | JSON_SORT_KEYS) : strdup("");
     size_t len = text ? strlen(text) : 0;
     for (int i = 1; text && i < argc; ++i) {
@@ -66,51 +115,58 @@ char *mb_stamp_settings(const json_t *job, int argc, char **argv)
     return text;
 }
 
-json_t *mb_stamp_compute(const bake_args *a, const char *settings, const mb_file_digests *digests, mb_result *result,
-                         mb_error *err)
+json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_file_digests *digests, uint64_t build,
+                         mb_result *result, mb_error *err)
 {
     if (!settings) {
         *result = mb_error_set(err, MB_ERR_NOMEM, "out of memory for the stamp's settings");
         return NULL;
     }
-    json_t *inputs = json_object();
-    XXH3_state_t *all = XXH3_createState();
-    XXH3_64bits_reset(all);
-    XXH3_64bits_update(all, MB_VERSION_STRING, sizeof MB_VERSION_STRING);
-    XXH3_64bits_update(all, settings, strlen(settings) + 1);
-    mb_result r = MB_OK;
-    const char *meshes[3] = {a->low.path, a->high.path, a->cage.path};
-    for (int i = 0; i < 3 && r == MB_OK; ++i)
-        r = add_input(inputs, meshes[i], digests, all, err);
-    for (int c = 0; c < MB_CH_COUNT && r == MB_OK; ++c)
-        for (int k = 0; k < a->channels.source[c].image_count && r == MB_OK; ++k)
-            r = add_input(inputs, a->channels.source[c].images[k].path, digests, all, err);
-    for (int o = 0; o < a->output_count && r == MB_OK; ++o)
-        for (int s = 0; s < 4 && r == MB_OK; ++s)
-            for (int k = 0; k < a->outputs[o].overrides[s].image_count && r == MB_OK; ++k)
-                r = add_input(inputs, a->outputs[o].overrides[s].images[k].path, digests, all, err);
-    char settings_hex[17], stamp_hex[17];
-    hex64(XXH3_64bits(settings, strlen(settings)), settings_hex);
-    hex64(XXH3_64bits_digest(all), stamp_hex);
-    XXH3_freeState(all);
-    *result = r;
-    if (r != MB_OK) {
-        json_decref(inputs);
+    size_t n = 0;
+    for (int c = 0; c < MB_CH_COUNT; ++c)
+        n += (size_t)a->channels.source[c].image_count;
+    for (int o = 0; o < a->output_count; ++o)
+        for (int s = 0; s < 4; ++s)
+            n += (size_t)a->outputs[o].overrides[s].image_count;
+    const char **images = malloc((n + 1) * sizeof *images);
+    if (!images) {
+        *result = mb_error_set(err, MB_ERR_NOMEM, "out of memory for the stamp's inputs");
         return NULL;
     }
-    return json_pack("{s:s, s:s, s:s, s:o, s:s}", "hash", "xxh3-64", "maskbake", MB_VERSION_STRING, "settings",
-                     settings_hex, "inputs", inputs, "stamp", stamp_hex);
+    n = 0;
+    for (int c = 0; c < MB_CH_COUNT; ++c)
+        for (int k = 0; k < a->channels.source[c].image_count; ++k)
+            images[n++] = a->channels.source[c].images[k].path;
+    for (int o = 0; o < a->output_count; ++o)
+        for (int s = 0; s < 4; ++s)
+            for (int k = 0; k < a->outputs[o].overrides[s].image_count; ++k)
+                images[n++] = a->outputs[o].overrides[s].images[k].path;
+    mb_identity_options io = {.low = a->low.path, .high = a->high.path, .cage = a->cage.path, .images = images,
+                              .image_count = n, .settings = settings, .build = build, .digests = digests};
+    mb_identity id;
+    *result = mb_identity_compute(&io, &id, err);
+    free(images);
+    if (*result != MB_OK)
+        return NULL;
+    json_t *stamp = mb_stamp_identity_json(&id);
+    mb_identity_free(&id);
+    if (!stamp)
+        *result = mb_error_set(err, MB_ERR_NOMEM, "out of memory for the stamp");
+    return stamp;
 }
 
-json_t *mb_stamp_of_bake(const bake_args *a, const mb_file_digests *digests)
+json_t *mb_stamp_of_bake(const bake_args *a, mb_file_digests *digests, mb_result *result, mb_error *err)
 {
-    json_t *job = a->job ? json_load_file(a->job, 0, NULL) : NULL;
-    if (a->job && !job)
+    json_error_t je;
+    json_t *job = a->job ? json_load_file(a->job, 0, &je) : NULL;
+    if (a->job && !job) {
+        *result = mb_error_set(err, MB_ERR_INPUT, "%s: cannot read the job for the bake's identity: %s", a->job,
+                               je.text);
         return NULL;
+    }
     char *settings = mb_stamp_settings(job, a->argc, a->argv);
     json_decref(job);
-    mb_result r;
-    json_t *stamp = mb_stamp_compute(a, settings, digests, &r, NULL);
+    json_t *stamp = mb_stamp_compute(a, settings, digests, 0, result, err);
     free(settings);
     return stamp;
 }

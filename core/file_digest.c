@@ -13,38 +13,54 @@ static int same_file(const mb_file_digest *f, const struct stat *st)
            f->modified.tv_sec == st->st_mtim.tv_sec && f->modified.tv_nsec == st->st_mtim.tv_nsec;
 }
 
-void mb_file_digests_add(mb_file_digests *d, const struct stat *st, uint64_t hash)
+const mb_file_digest *mb_file_digests_find(const mb_file_digests *d, const struct stat *st)
+{
+    for (size_t i = 0; d && i < d->count; ++i)
+        if (same_file(&d->items[i], st))
+            return &d->items[i];
+    return NULL;
+}
+
+void mb_file_digests_add(mb_file_digests *d, const struct stat *st, uint64_t hash, const char *names,
+                         size_t names_size)
 {
     if (!d)
         return;
-    for (size_t i = 0; i < d->count; ++i)
-        if (same_file(&d->items[i], st))
-            return;
-    if (d->count == d->capacity) {
-        size_t capacity = d->capacity ? 2 * d->capacity : 8;
-        mb_file_digest *grown = realloc(d->items, capacity * sizeof *grown);
-        if (!grown)
-            return;
-        d->items = grown;
-        d->capacity = capacity;
+    mb_file_digest *f = (mb_file_digest *)mb_file_digests_find(d, st);
+    if (!f) {
+        if (d->count == d->capacity) {
+            size_t capacity = d->capacity ? 2 * d->capacity : 8;
+            mb_file_digest *grown = realloc(d->items, capacity * sizeof *grown);
+            if (!grown)
+                return;
+            d->items = grown;
+            d->capacity = capacity;
+        }
+        f = &d->items[d->count++];
+        *f = (mb_file_digest){st->st_dev, st->st_ino, st->st_size, st->st_mtim, hash, NULL, 0, 0};
     }
-    d->items[d->count++] = (mb_file_digest){st->st_dev, st->st_ino, st->st_size, st->st_mtim, hash};
+    if (names && !f->has_names && (f->names = malloc(names_size ? names_size : 1))) {
+        memcpy(f->names, names, names_size);
+        f->names_size = names_size;
+        f->has_names = 1;
+    }
 }
 
-mb_result mb_file_hash(const char *path, const mb_file_digests *d, uint64_t *hash, mb_error *err)
+mb_result mb_file_hash(const char *path, mb_file_digests *d, uint64_t *hash, mb_error *err)
 {
     struct stat info;
     const int known = stat(path, &info) == 0;
     if (known && !S_ISREG(info.st_mode))
         return mb_error_set(err, MB_ERR_INPUT, "%s: not a regular file", path);
-    for (size_t i = 0; known && d && i < d->count; ++i)
-        if (same_file(&d->items[i], &info)) {
-            *hash = d->items[i].hash;
-            return MB_OK;
-        }
+    const mb_file_digest *recorded = known ? mb_file_digests_find(d, &info) : NULL;
+    if (recorded) {
+        *hash = recorded->hash;
+        return MB_OK;
+    }
     FILE *f = fopen(path, "rb");
     if (!f)
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
+    const int opened = fstat(fileno(f), &info) == 0; /* the file read, whatever stat saw */
     XXH3_state_t *st = XXH3_createState();
     enum { CHUNK = 1 << 20 };
     unsigned char *buf = malloc(CHUNK);
@@ -63,11 +79,17 @@ mb_result mb_file_hash(const char *path, const mb_file_digests *d, uint64_t *has
     *hash = XXH3_64bits_digest(st);
     XXH3_freeState(st);
     free(buf);
-    return bad ? mb_error_set(err, MB_ERR_INPUT, "%s: read error", path) : MB_OK;
+    if (bad)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: read error", path);
+    if (opened)
+        mb_file_digests_add(d, &info, *hash, NULL, 0);
+    return MB_OK;
 }
 
 void mb_file_digests_free(mb_file_digests *d)
 {
+    for (size_t i = 0; i < d->count; ++i)
+        free(d->items[i].names);
     free(d->items);
     memset(d, 0, sizeof *d);
 }

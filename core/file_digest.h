@@ -12,14 +12,18 @@
 #include <sys/stat.h>
 #include <xxhash.h>
 
-/* One file as it was when read whole: its identity (device, inode, size, modification time)
- * and the XXH3-64 of its bytes. */
+/* One file as it was when read whole: its identity (device, inode, size, modification time),
+ * the XXH3-64 of its bytes and, when a scan read it for the files it names
+ * (mesh/references.c), those names: names_size bytes of NUL-terminated strings. */
 typedef struct mb_file_digest {
     dev_t device;
     ino_t inode;
     off_t size;
     struct timespec modified;
     uint64_t hash;
+    char *names;
+    size_t names_size;
+    int has_names; /* names were recorded (none found is names_size 0) */
 } mb_file_digest;
 
 /* The hashes a run has taken; zero-initialised is empty, the caller frees it. */
@@ -29,13 +33,18 @@ typedef struct mb_file_digests {
 } mb_file_digests;
 
 /* Records hash for the file whose fstat before the read was *st (d may be NULL: nothing is
- * recorded). Out of memory, nothing is recorded and the file is simply read again if asked. */
-void mb_file_digests_add(mb_file_digests *d, const struct stat *st, uint64_t hash);
+ * recorded), with the names a scan found in it when names is not NULL (copied). Out of memory,
+ * nothing is recorded and the file is simply read again if asked. */
+void mb_file_digests_add(mb_file_digests *d, const struct stat *st, uint64_t hash, const char *names,
+                         size_t names_size);
+
+/* The record of the file *st describes, unchanged, or NULL (d may be NULL). */
+const mb_file_digest *mb_file_digests_find(const mb_file_digests *d, const struct stat *st);
 
 /* The XXH3-64 of path's bytes into *hash: from d (may be NULL) when it holds the same file
- * unchanged, else read through. MB_ERR_INPUT naming the file when it is not a regular file or
- * cannot be read (a FIFO is refused unopened: opening it would block). */
-mb_result mb_file_hash(const char *path, const mb_file_digests *d, uint64_t *hash, mb_error *err);
+ * unchanged, else read through and recorded in d. MB_ERR_INPUT naming the file when it is not a
+ * regular file or cannot be read (a FIFO is refused unopened: opening it would block). */
+mb_result mb_file_hash(const char *path, mb_file_digests *d, uint64_t *hash, mb_error *err);
 
 void mb_file_digests_free(mb_file_digests *d);
 

@@ -83,6 +83,68 @@ static int has_ext(const char *path, const char *ext)
     return n > e && !strcasecmp(path + n - e, ext);
 }
 
+/* Records the hash of the file *st describes with the names it added (the items from first on). */
+static void record_names(ref_list *l, size_t first, const struct stat *st, uint64_t hash)
+{
+    size_t size = 0;
+    for (size_t i = first; i < l->refs->count; ++i)
+        size += strlen(l->refs->items[i].name) + 1;
+    char *names = malloc(size ? size : 1);
+    if (!names)
+        return; /* not recorded: read again if asked */
+    size_t at = 0;
+    for (size_t i = first; i < l->refs->count; ++i) {
+        const size_t n = strlen(l->refs->items[i].name) + 1;
+        memcpy(names + at, l->refs->items[i].name, n);
+        at += n;
+    }
+    mb_file_digests_add(l->digests, st, hash, l->out_of_memory ? NULL : names, size);
+    free(names);
+}
+
+/* When the record holds the file *st describes with its names, adds them as they were (relative
+ * to dir, named by via) and returns 1: the file is not read again. */
+static int replay_names(ref_list *l, const struct stat *st, const char *dir, int via)
+{
+    const mb_file_digest *known = mb_file_digests_find(l->digests, st);
+    if (!known || !known->has_names)
+        return 0;
+    for (size_t at = 0; at < known->names_size; at += strlen(known->names + at) + 1)
+        add_file(l, dir, known->names + at, via);
+    return 1;
+}
+
+/* Hashes the rest of f into hash (NULL: nothing to do); 0 on a read error. A scan that needs
+ * only a file's start reads on when the hash is wanted, so that nothing reads it again. */
+static int hash_rest(FILE *f, XXH3_state_t *hash)
+{
+    if (!hash)
+        return 1;
+    enum { REST_CHUNK = 1 << 20 };
+    char *buf = malloc(REST_CHUNK);
+    size_t got;
+    while (buf && (got = fread(buf, 1, REST_CHUNK, f)) > 0)
+        XXH3_64bits_update(hash, buf, got);
+    free(buf);
+    return buf && !ferror(f);
+}
+
+/* Opens path for a scan, unless the record already answers it: 0 (nothing to read) when it is
+ * not a regular file (opening a FIFO would wait for a writer; the loader reports such inputs)
+ * or its names were replayed from the record. *st is the opened file's, *hash a started XXH3
+ * state when the digests want the file's hash (else NULL). */
+static FILE *open_scan(ref_list *l, const char *path, const char *dir, int via, struct stat *st,
+                       XXH3_state_t **hash)
+{
+    *hash = NULL;
+    if (stat(path, st) != 0 || !S_ISREG(st->st_mode) || replay_names(l, st, dir, via))
+        return NULL;
+    FILE *f = fopen(path, "rb");
+    if (f && l->digests && fstat(fileno(f), st) == 0 && (*hash = XXH3_createState()))
+        XXH3_64bits_reset(*hash);
+    return f;
+}
+
 /* ---------------------------------------------------------------- glTF and GLB */
 
 /* A URI with a scheme (data:, http:, file:) names no file beside the glTF (RFC 3986: a letter,
@@ -158,27 +220,20 @@ static mb_result parse_gltf_json(ref_list *l, const char *text, size_t size, con
     return MB_OK;
 }
 
-/* Reads size bytes at offset of f into a new buffer; NULL on a short read or no memory. */
-static char *read_bytes(FILE *f, long offset, size_t size)
+/* Reads size bytes of f (from where it is) into a new buffer, hashed into hash when given;
+ * NULL on a short read or no memory. */
+static char *read_bytes(FILE *f, size_t size, XXH3_state_t *hash)
 {
     char *buf = malloc(size ? size : 1);
     if (!buf)
         return NULL;
-    if (fseek(f, offset, SEEK_SET) != 0 || fread(buf, 1, size, f) != size) {
+    if (fread(buf, 1, size, f) != size) {
         free(buf);
         return NULL;
     }
+    if (hash)
+        XXH3_64bits_update(hash, buf, size);
     return buf;
-}
-
-/* fopen for reading that skips anything but a regular file: opening a FIFO would wait for a
- * writer, and the mesh loader reports such inputs itself. */
-static FILE *open_regular(const char *path)
-{
-    struct stat st;
-    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
-        return NULL;
-    return fopen(path, "rb");
 }
 
 static uint32_t le32(const unsigned char *p)
@@ -186,55 +241,56 @@ static uint32_t le32(const unsigned char *p)
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
 
-static mb_result add_gltf_files(ref_list *l, const char *input, mb_error *err)
+/* A .gltf, or a GLB: 12-byte header ("glTF", version 2, length), then the JSON chunk (length,
+ * "JSON"). The whole file is hashed on the way when the digests want it. */
+static mb_result add_gltf_files(ref_list *l, const char *input, int glb, mb_error *err)
 {
-    FILE *f = open_regular(input);
+    char dir[PATH_MAX];
+    dir_of(input, dir);
+    struct stat st;
+    XXH3_state_t *hash;
+    FILE *f = open_scan(l, input, dir, -1, &st, &hash);
     if (!f)
-        return MB_OK; /* the loader reports an unreadable input */
+        return MB_OK; /* nothing to read, or the loader reports an unreadable input */
+    const size_t first = l->refs->count;
     mb_result r = MB_OK;
-    char *text = NULL;
-    if (fseek(f, 0, SEEK_END) != 0) {
-        r = mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", input, strerror(errno));
-        goto done;
-    }
-    long size = ftell(f);
-    if (size < 0 || !(text = read_bytes(f, 0, (size_t)size))) {
-        r = mb_error_set(err, MB_ERR_INPUT, "%s: cannot read the whole file", input);
-        goto done;
-    }
-    r = parse_gltf_json(l, text, (size_t)size, input, err);
-done:
-    free(text);
-    fclose(f);
-    return r;
-}
-
-/* A GLB: 12-byte header ("glTF", version 2, length), then the JSON chunk (length, "JSON"). */
-static mb_result add_glb_files(ref_list *l, const char *input, mb_error *err)
-{
-    FILE *f = open_regular(input);
-    if (!f)
-        return MB_OK;
-    mb_result r = MB_OK;
-    unsigned char head[20];
     char *json = NULL;
-    if (fread(head, 1, sizeof head, f) != sizeof head || memcmp(head, "glTF", 4) ||
-        le32(head + 16) != 0x4E4F534Au) {
-        r = mb_error_set(err, MB_ERR_INPUT,
-                         "%s: not a GLB with a JSON chunk; cannot list the files it references", input);
-    } else if (!(json = read_bytes(f, 20, le32(head + 12)))) {
-        r = mb_error_set(err, MB_ERR_INPUT,
-                         "%s: the JSON chunk (%lu bytes) is truncated; cannot list the files it references",
-                         input, (unsigned long)le32(head + 12));
+    size_t size = 0;
+    unsigned char head[20];
+    if (!glb) {
+        size = (size_t)st.st_size;
+        if (!(json = read_bytes(f, size, hash)))
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: cannot read the whole file", input);
+    } else if (fread(head, 1, sizeof head, f) != sizeof head || memcmp(head, "glTF", 4) ||
+               le32(head + 16) != 0x4E4F534Au) {
+        r = mb_error_set(err, MB_ERR_INPUT, "%s: not a GLB with a JSON chunk; cannot list the files it references",
+                         input);
     } else {
-        r = parse_gltf_json(l, json, le32(head + 12), input, err);
+        if (hash)
+            XXH3_64bits_update(hash, head, sizeof head);
+        size = le32(head + 12);
+        if (!(json = read_bytes(f, size, hash)))
+            r = mb_error_set(err, MB_ERR_INPUT,
+                             "%s: the JSON chunk (%lu bytes) is truncated; cannot list the files it references",
+                             input, (unsigned long)size);
     }
+    if (r == MB_OK)
+        r = parse_gltf_json(l, json, size, input, err);
+    if (r == MB_OK && hash && hash_rest(f, hash))
+        record_names(l, first, &st, XXH3_64bits_digest(hash));
+    XXH3_freeState(hash);
     free(json);
     fclose(f);
     return r;
 }
 
 /* ---------------------------------------------------------------- line-based formats */
+
+typedef struct line_scan {
+    ref_list *list;
+    int via;
+    char dir[PATH_MAX];
+} line_scan;
 
 /* Called with each line (no newline, cut at LINE_KEEP bytes); a nonzero return stops. */
 typedef int (*line_fn)(void *user, const char *line, size_t len);
@@ -258,24 +314,25 @@ static int has_needle(const char *p, size_t len, const char *needle, size_t need
 /* Streams path line by line in 1 MiB chunks (OBJ sculpts run to hundreds of MB, and a
  * statement may sit anywhere). Only a line's first LINE_KEEP bytes are passed on, which holds
  * every statement read here. With a needle, a chunk's whole lines are passed on only when the
- * needle occurs in them: fn must ignore every line without it. A file read to its end is
- * hashed on the way into l's digests. Returns 0 when the file cannot be opened or memory runs
- * out. */
-static int for_each_line(ref_list *l, const char *path, line_fn fn, void *user, const char *needle)
+ * needle occurs in them: fn must ignore every line without it. When the digests want hashes,
+ * the whole file is hashed on the way (read to its end even when fn stopped early) and
+ * recorded with the names it added; a file the record holds with its names is not read, its
+ * names are added as they were. A file that cannot be opened adds nothing. */
+static void for_each_line(ref_list *l, const char *path, line_fn fn, line_scan *s, const char *needle)
 {
-    FILE *f = open_regular(path);
-    if (!f)
-        return 0;
-    char *buf = malloc(CHUNK_BYTES + LINE_KEEP);
     struct stat st;
-    XXH3_state_t *hash = l->digests && fstat(fileno(f), &st) == 0 ? XXH3_createState() : NULL;
+    XXH3_state_t *hash;
+    FILE *f = open_scan(l, path, s->dir, s->via, &st, &hash);
+    if (!f)
+        return; /* nothing to read, or replayed */
+    const size_t first = l->refs->count;
+    char *buf = malloc(CHUNK_BYTES + LINE_KEEP);
     if (!buf) {
+        l->out_of_memory = 1;
         XXH3_freeState(hash);
         fclose(f);
-        return 0;
+        return;
     }
-    if (hash)
-        XXH3_64bits_reset(hash);
     const size_t needle_len = needle ? strlen(needle) : 0;
     size_t carry = 0; /* bytes of an unfinished line kept at buf's start */
     int skipping = 0; /* inside a line already passed on (cut at LINE_KEEP): drop to its end */
@@ -310,7 +367,7 @@ static int for_each_line(ref_list *l, const char *path, line_fn fn, void *user, 
                 carry = len;
                 break;
             }
-            stop = fn(user, p, len < LINE_KEEP ? len : LINE_KEEP);
+            stop = fn(s, p, len < LINE_KEEP ? len : LINE_KEEP);
             if (!nl) {
                 skipping = !eof;
                 break;
@@ -320,12 +377,11 @@ static int for_each_line(ref_list *l, const char *path, line_fn fn, void *user, 
         if (eof || stop)
             break;
     }
-    if (hash && !stop && !ferror(f))
-        mb_file_digests_add(l->digests, &st, XXH3_64bits_digest(hash));
+    if (hash && !ferror(f) && hash_rest(f, hash)) /* a PLY's scan stops at its header */
+        record_names(l, first, &st, XXH3_64bits_digest(hash));
     XXH3_freeState(hash);
     free(buf);
     fclose(f);
-    return 1;
 }
 
 /* The line's words: whitespace-separated, at most MAX_WORDS, each a [begin, end) range. */
@@ -385,12 +441,6 @@ static void add_named_files(ref_list *l, const char *dir, const words *w, int fi
     for (int i = first; w->count - first > 1 && i < w->count; ++i)
         add_name(l, dir, w->begin[i], w->end[i], via);
 }
-
-typedef struct line_scan {
-    ref_list *list;
-    int via;
-    char dir[PATH_MAX];
-} line_scan;
 
 static int obj_line(void *user, const char *line, size_t len)
 {
@@ -487,10 +537,8 @@ mb_result mb_mesh_references_list(const char *path, mb_file_digests *digests, mb
 {
     ref_list l = {refs, 0, digests};
     mb_result r = MB_OK;
-    if (has_ext(path, ".gltf"))
-        r = add_gltf_files(&l, path, err);
-    else if (has_ext(path, ".glb"))
-        r = add_glb_files(&l, path, err);
+    if (has_ext(path, ".gltf") || has_ext(path, ".glb"))
+        r = add_gltf_files(&l, path, has_ext(path, ".glb"), err);
     else if (has_ext(path, ".obj"))
         add_obj_files(&l, path);
     else if (has_ext(path, ".ply")) {

@@ -39,14 +39,14 @@ static void load_from(const char *path)
     void *handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!handle) {
         const char *why = dlerror();
-        snprintf(load_failure, sizeof load_failure, "OpenImageIO module %s: cannot load: %s", path,
+        snprintf(load_failure, sizeof load_failure, "OpenImageIO module %.700s: cannot load: %s", path,
                  why ? why : "unknown dlopen error");
         return;
     }
     void *symbol = dlsym(handle, MB_OIIO_MODULE_ENTRY);
     if (!symbol) {
         snprintf(load_failure, sizeof load_failure,
-                 "OpenImageIO module %s: no %s function (not a maskbake module)", path,
+                 "OpenImageIO module %.700s: no %s function (not a maskbake module)", path,
                  MB_OIIO_MODULE_ENTRY);
         dlclose(handle);
         return;
@@ -56,7 +56,7 @@ static void load_from(const char *path)
     const mb_oiio_table *table = entry();
     if (!table || table->abi_version != MB_OIIO_MODULE_ABI || table->size != sizeof *table) {
         snprintf(load_failure, sizeof load_failure,
-                 "OpenImageIO module %s: ABI version %u (table of %u bytes), this maskbake needs "
+                 "OpenImageIO module %.700s: ABI version %u (table of %u bytes), this maskbake needs "
                  "%u (%zu bytes): a module from another build",
                  path, table ? table->abi_version : 0u, table ? table->size : 0u,
                  MB_OIIO_MODULE_ABI, sizeof *table);
@@ -73,21 +73,22 @@ static int module_path(char *buf, size_t size, const char *dir, size_t dir_len)
     return n > 0 && (size_t)n < size;
 }
 
-static void load_module(void)
+/* The module file to load into path: $MASKBAKE_OIIO_MODULE, else the first candidate that
+ * exists. Returns 0 with why (may be NULL) saying what was tried when there is none. */
+static int find_module(char path[PATH_MAX], char *why, size_t why_size)
 {
+    char none[1];
+    if (!why)
+        why = none, why_size = sizeof none;
     const char *chosen = getenv(MB_OIIO_MODULE_ENV);
     if (chosen && *chosen) {
         if (access(chosen, F_OK) != 0) {
-            snprintf(load_failure, sizeof load_failure, "OpenImageIO module %s (from %s): %s",
-                     chosen, MB_OIIO_MODULE_ENV, strerror(errno));
-            return;
+            snprintf(why, why_size, "OpenImageIO module %s (from %s): %s", chosen, MB_OIIO_MODULE_ENV,
+                     strerror(errno));
+            return 0;
         }
         /* A name without a slash would make dlopen search the library path instead. */
-        char relative[PATH_MAX];
-        if (!strchr(chosen, '/') && snprintf(relative, sizeof relative, "./%s", chosen) < (int)sizeof relative)
-            chosen = relative;
-        load_from(chosen);
-        return;
+        return snprintf(path, PATH_MAX, "%s%s", strchr(chosen, '/') ? "" : "./", chosen) < PATH_MAX;
     }
 
     char candidates[4][PATH_MAX];
@@ -116,16 +117,29 @@ static void load_module(void)
         ++count;
     for (int i = 0; i < count; ++i)
         if (access(candidates[i], F_OK) == 0) {
-            load_from(candidates[i]);
-            return;
+            memcpy(path, candidates[i], PATH_MAX);
+            return 1;
         }
-    int n = snprintf(load_failure, sizeof load_failure, "OpenImageIO module not found: tried");
-    for (int i = 0; i < count && n > 0 && (size_t)n < sizeof load_failure; ++i)
-        n += snprintf(load_failure + n, sizeof load_failure - (size_t)n, "%s %s", i ? "," : "",
-                      candidates[i]);
-    if (n > 0 && (size_t)n < sizeof load_failure)
-        snprintf(load_failure + n, sizeof load_failure - (size_t)n,
-                 " (reinstall maskbake, or set %s to the module's path)", MB_OIIO_MODULE_ENV);
+    int n = snprintf(why, why_size, "OpenImageIO module not found: tried");
+    for (int i = 0; i < count && n > 0 && (size_t)n < why_size; ++i)
+        n += snprintf(why + n, why_size - (size_t)n, "%s %s", i ? "," : "", candidates[i]);
+    if (n > 0 && (size_t)n < why_size)
+        snprintf(why + n, why_size - (size_t)n, " (reinstall maskbake, or set %s to the module's path)",
+                 MB_OIIO_MODULE_ENV);
+    return 0;
+}
+
+static void load_module(void)
+{
+    char path[PATH_MAX];
+    if (find_module(path, load_failure, sizeof load_failure))
+        load_from(path);
+}
+
+int mb_image_module_file(char *path, size_t size)
+{
+    char found[PATH_MAX];
+    return find_module(found, NULL, 0) && snprintf(path, size, "%s", found) < (int)size;
 }
 
 /* The module's table, loading it on the first call; NULL with err set when it cannot be loaded. */

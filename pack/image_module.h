@@ -25,6 +25,12 @@ extern "C" {
 /* Names the file to load instead of searching for it (pack/image_module.c says where). */
 #define MB_OIIO_MODULE_ENV "MASKBAKE_OIIO_MODULE"
 
+/* The module file the first image call would load ($MASKBAKE_OIIO_MODULE, else the first of
+ * the places pack/image_module.c searches that exists) into path, without loading it: the
+ * bake's identity hashes it as part of the build. Returns 0 when there is none or it does not
+ * fit. */
+int mb_image_module_file(char *path, size_t size);
+
 typedef struct mb_oiio_table {
     uint32_t abi_version;  /* MB_OIIO_MODULE_ABI of the module's build */
     uint32_t size;         /* sizeof(mb_oiio_table) of the module's build */

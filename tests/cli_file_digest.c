@@ -82,8 +82,9 @@ static void test_guard_records_what_it_read_whole(void **state)
     const char *inputs[2] = {obj, ply};
     const char *outputs[1] = {out};
     mb_test_check(mb_output_guard_check(inputs, 2, outputs, 1, 0, &digests, &err), &err);
-    /* The OBJ was read to its end, the PLY only to its header: one record. */
-    assert_int_equal(digests.count, 1);
+    /* Both were hashed whole on the way (the PLY read on past the header its scan needs), so
+     * the identity reads neither again. */
+    assert_int_equal(digests.count, 2);
     assert_int_equal(digests.items[0].hash, expected);
     uint64_t hash = 0;
     mb_test_check(mb_file_hash(obj, &digests, &hash, &err), &err);
