@@ -4,6 +4,7 @@
 #define _GNU_SOURCE /* dladdr1 */
 #include "output/identity.h"
 
+#include "mesh/mesh_format.h"
 #include "mesh/references.h"
 #include "pack/image_module.h"
 
@@ -93,6 +94,11 @@ static mb_result add_mesh(mb_identity *id, size_t *capacity, const char *path, m
 {
     if (!path)
         return MB_OK;
+    /* What the loader would refuse, refused in its words (a FIFO is never opened). */
+    struct stat st;
+    const char *problem = stat(path, &st) == 0 ? mb_file_status_problem(&st) : NULL;
+    if (problem)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: %s, not a mesh file", path, problem);
     uint64_t hash = 0;
     mb_result r = mb_file_hash(path, digests, &hash, err);
     if (r != MB_OK)
