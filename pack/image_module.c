@@ -102,21 +102,22 @@ static int own_file(char *buf, size_t size)
     return 1;
 }
 
-/* One load attempt (the search above); the table, or NULL with why set. */
-static const mb_oiio_table *load_module(char *why, size_t why_size)
+/* The module file to load into path: $MASKBAKE_OIIO_MODULE, else the first candidate of the
+ * search above that exists. 0 with why (may be NULL) saying what was tried when there is none. */
+static int find_module(char path[PATH_MAX], char *why, size_t why_size)
 {
+    char none[1];
+    if (!why)
+        why = none, why_size = sizeof none;
     const char *chosen = getenv(MB_OIIO_MODULE_ENV);
     if (chosen && *chosen) {
         if (access(chosen, F_OK) != 0) {
             snprintf(why, why_size, "OpenImageIO module %s (from %s): %s", chosen, MB_OIIO_MODULE_ENV,
                      strerror(errno));
-            return NULL;
+            return 0;
         }
         /* A name without a slash would make dlopen search the library path instead. */
-        char relative[PATH_MAX];
-        if (!strchr(chosen, '/') && snprintf(relative, sizeof relative, "./%s", chosen) < (int)sizeof relative)
-            chosen = relative;
-        return load_from(chosen, why, why_size);
+        return snprintf(path, PATH_MAX, "%s%s", strchr(chosen, '/') ? "" : "./", chosen) < PATH_MAX;
     }
 
     char candidates[5][PATH_MAX];
@@ -135,14 +136,27 @@ static const mb_oiio_table *load_module(char *why, size_t why_size)
     count += module_path(candidates[count], PATH_MAX, MB_OIIO_INSTALL_DIR, strlen(MB_OIIO_INSTALL_DIR), "");
     for (int i = 0; i < count; ++i)
         if (access(candidates[i], F_OK) == 0)
-            return load_from(candidates[i], why, why_size);
+            return snprintf(path, PATH_MAX, "%s", candidates[i]) < PATH_MAX;
     int n = snprintf(why, why_size, "OpenImageIO module not found: tried");
     for (int i = 0; i < count && n > 0 && (size_t)n < why_size; ++i)
         n += snprintf(why + n, why_size - (size_t)n, "%s %s", i ? "," : "", candidates[i]);
     if (n > 0 && (size_t)n < why_size)
         snprintf(why + n, why_size - (size_t)n, " (reinstall maskbake, or set %s to the module's path)",
                  MB_OIIO_MODULE_ENV);
-    return NULL;
+    return 0;
+}
+
+/* One load attempt (the search above); the table, or NULL with why set. */
+static const mb_oiio_table *load_module(char *why, size_t why_size)
+{
+    char path[PATH_MAX];
+    return find_module(path, why, why_size) ? load_from(path, why, why_size) : NULL;
+}
+
+int mb_image_module_file(char *path, size_t size)
+{
+    char found[PATH_MAX];
+    return find_module(found, NULL, 0) && snprintf(path, size, "%s", found) < (int)size;
 }
 
 /* The module's table, loading it when no earlier call did; NULL with err set when it cannot be
