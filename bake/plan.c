@@ -266,6 +266,10 @@ mb_result mb_bake_plan_passes(const mb_mesh *low, const mb_bake_options *opts, m
     if (low && (r = mb_mesh_validate(low, "low poly", 1, err)) != MB_OK)
         return r;
     mb_bake_plan_of(&st, plan);
+    plan->width = st.width;
+    plan->height = st.height;
+    plan->samples = st.samples;
+    plan->supersample = st.supersample;
     if (plan->pass_count == 0)
         return MB_OK;
 

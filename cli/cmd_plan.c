@@ -37,13 +37,13 @@ static const char *grouped(uint64_t v, char *buf, size_t n)
     return buf;
 }
 
-static int print_json(const bake_args *a, const mb_bake_plan *plan, const mb_bake_options *opts, int low_given)
+static int print_json(const bake_args *a, const mb_bake_plan *plan, int low_given)
 {
     json_t *root = json_object(), *passes = json_array(), *outputs = json_array();
-    json_object_set_new(root, "width", json_integer(opts->width ? opts->width : 2048));
-    json_object_set_new(root, "height", json_integer(opts->height ? opts->height : 2048));
-    json_object_set_new(root, "samples", json_integer(opts->samples ? opts->samples : 64));
-    json_object_set_new(root, "supersample", json_integer(opts->supersample ? opts->supersample : 1));
+    json_object_set_new(root, "width", json_integer(plan->width));
+    json_object_set_new(root, "height", json_integer(plan->height));
+    json_object_set_new(root, "samples", json_integer(plan->samples));
+    json_object_set_new(root, "supersample", json_integer(plan->supersample));
     json_object_set_new(root, "low", low_given ? json_string(a->low.path) : json_null());
     json_object_set_new(root, "signals", signal_names(plan->signals));
     for (int i = 0; i < a->output_count; ++i)
@@ -76,12 +76,11 @@ static int print_json(const bake_args *a, const mb_bake_plan *plan, const mb_bak
     return 0;
 }
 
-static void print_text(const bake_args *a, const mb_bake_plan *plan, const mb_bake_options *opts, int low_given)
+static void print_text(const bake_args *a, const mb_bake_plan *plan, int low_given)
 {
     char n1[32];
-    printf("maskbake plan: %dx%d, %d samples, supersample %d; %s\n", opts->width ? opts->width : 2048,
-           opts->height ? opts->height : 2048, opts->samples ? opts->samples : 64,
-           opts->supersample ? opts->supersample : 1,
+    printf("maskbake plan: %dx%d, %d samples, supersample %d; %s\n", plan->width, plan->height, plan->samples,
+           plan->supersample,
            low_given ? "rays counted over the low poly's covered texels"
                      : "no --low: rays counted as if every texel were covered (an upper bound)");
     printf("outputs:");
@@ -125,9 +124,9 @@ int mb_cmd_plan(int argc, char **argv)
         r = mb_bake_plan_passes(a.low.path ? &low : NULL, &opts, &plan, &err);
     if (r == MB_OK) {
         if (a.json)
-            code = print_json(&a, &plan, &opts, a.low.path != NULL);
+            code = print_json(&a, &plan, a.low.path != NULL);
         else
-            print_text(&a, &plan, &opts, a.low.path != NULL);
+            print_text(&a, &plan, a.low.path != NULL);
     }
     mb_mesh_free(&low);
     bake_args_free(&a);

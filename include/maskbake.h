@@ -561,6 +561,8 @@ typedef struct mb_bake_plan {
     int needs_scene;            /* a BVH is built (== needs_high today) */
     uint64_t estimated_rays;    /* sum over the passes */
     uint32_t signals;           /* the requested signals (the default set resolved) */
+    int width, height;          /* the resolved size, samples and supersample the estimates */
+    int samples, supersample;   /* count (mb_bake_options' zeros resolved to their defaults) */
 } mb_bake_plan;
 
 /* Plans the passes the options' signals need: a walk from each requested signal back through
