@@ -689,6 +689,7 @@ static mb_result write_looks(const bake_args *a, const run_files *f, const stagi
     if (r == MB_OK && f->wanted[FILE_REPORT_HTML])
         r = mb_report_html_write(s->dir, staged_fixed(f, 0, FILE_REPORT_HTML), staged_fixed(f, 0, FILE_PREVIEW),
                                  sheet, err);
+    mb_preview_sheet_free(sheet);
     free(sheet);
     return r;
 }

@@ -142,6 +142,8 @@ int mb_cmd_preview(int argc, char **argv)
         else
             printf("%s: %d x %d, %d tiles\n", written, sheet->width, sheet->height, sheet->tile_count);
     }
+    if (sheet)
+        mb_preview_sheet_free(sheet);
     free(sheet);
     return r == MB_OK ? 0 : mb_cli_fail(cmd, r, &err);
 }

@@ -115,6 +115,8 @@ int mb_cmd_report(int argc, char **argv)
         struct stat page;
         printf("%s: %lld bytes\n", out, stat(out, &page) == 0 ? (long long)page.st_size : 0LL);
     }
+    if (sheet)
+        mb_preview_sheet_free(sheet);
     free(sheet);
     return r == MB_OK ? 0 : mb_cli_fail(cmd, r, &err);
 }

@@ -13,20 +13,31 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#define MAX_INPUTS (MB_PREVIEW_MAX_IMAGES + MB_PREVIEW_FOLDER_MAX_DIFFS + 2)
-
-/* What DIR's report.json says, as paths and labels for mb_preview_write. */
+/* What DIR's report.json says, as paths and labels for mb_preview_write: as many images as it
+ * lists (capacity entries in each array). */
 typedef struct report_view {
-    int count;
-    char paths[MB_PREVIEW_MAX_IMAGES][PATH_MAX];
-    const char *path_list[MB_PREVIEW_MAX_IMAGES];
-    const char *layouts[MB_PREVIEW_MAX_IMAGES];
-    const char *notes[MB_PREVIEW_MAX_IMAGES * 4];
-    char note_text[MB_PREVIEW_MAX_IMAGES * 4][MB_PREVIEW_TEXT];
+    int count, capacity;
+    char (*paths)[PATH_MAX];
+    const char **path_list;
+    const char **layouts;
+    const char **notes;                  /* 4 a path */
+    char (*note_text)[MB_PREVIEW_TEXT];  /* 4 a path */
     char low[PATH_MAX];
     char title[MB_PREVIEW_TEXT];
     mb_uv_wrap uv_wrap;
 } report_view;
+
+static void report_view_free(report_view *v)
+{
+    if (v) {
+        free(v->paths);
+        free(v->path_list);
+        free(v->layouts);
+        free(v->notes);
+        free(v->note_text);
+    }
+    free(v);
+}
 
 static const char *base_name(const char *path)
 {
@@ -118,13 +129,20 @@ static mb_result read_report(const char *dir, const char *title_dir, const char 
     if (!json_is_string(json_object_get(*root, "version")) || !json_is_array(outputs))
         return mb_error_set(err, MB_ERR_INPUT, "%s: not a maskbake report (no \"version\" and \"outputs\")", path);
     json_t *options = json_object_get(*root, "options"), *item;
+    const size_t n_out = json_array_size(outputs) ? json_array_size(outputs) : 1;
+    v->capacity = (int)json_array_size(outputs);
+    v->paths = calloc(n_out, sizeof *v->paths);
+    v->path_list = calloc(n_out, sizeof *v->path_list);
+    v->layouts = calloc(n_out, sizeof *v->layouts);
+    v->notes = calloc(4 * n_out, sizeof *v->notes);
+    v->note_text = calloc(4 * n_out, sizeof *v->note_text);
+    if (!v->paths || !v->path_list || !v->layouts || !v->notes || !v->note_text)
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for %zu outputs", path, n_out);
     size_t k;
     json_array_foreach(outputs, k, item) {
         const char *out = json_string_value(item);
         if (!out || mb_preview_role_of(out, NULL, NULL) == MB_PREVIEW_NONE)
             continue;
-        if (v->count == MB_PREVIEW_MAX_IMAGES)
-            return mb_error_set(err, MB_ERR_INPUT, "%s: lists more than %d images", path, MB_PREVIEW_MAX_IMAGES);
         char *p = v->paths[v->count];
         if (snprintf(p, PATH_MAX, "%s/%s", dir, base_name(out)) >= PATH_MAX)
             return mb_error_set(err, MB_ERR_USAGE, "%s: path too long", dir);
@@ -163,6 +181,8 @@ mb_result mb_preview_folder(const char *dir, const mb_preview_folder_options *op
     static const mb_preview_folder_options defaults;
     const mb_preview_folder_options *o = opts ? opts : &defaults;
     const char *cmd = o->command ? o->command : "preview";
+    if (sheet)
+        memset(sheet, 0, sizeof *sheet);
     if (o->diff_count < 0 || o->diff_count > MB_PREVIEW_FOLDER_MAX_DIFFS)
         return mb_error_set(err, MB_ERR_USAGE, "preview: at most %d difference images", MB_PREVIEW_FOLDER_MAX_DIFFS);
     report_view *v = calloc(1, sizeof *v);
@@ -185,15 +205,19 @@ mb_result mb_preview_folder(const char *dir, const mb_preview_folder_options *op
             fprintf(stderr, "maskbake %s: warning: no low poly found (report.json's inputs.low, %s/model.gltf): "
                             "no UV wireframe; give one with --low\n", cmd, dir);
         /* Never over what is read; an earlier sheet (or a bake's listed output) may be replaced. */
-        const char *inputs[MAX_INPUTS];
+        const char **inputs = malloc(((size_t)v->count + (size_t)o->diff_count + 2) * sizeof *inputs);
         size_t n = 0;
-        for (int i = 0; i < v->count; ++i)
+        for (int i = 0; inputs && i < v->count; ++i)
             inputs[n++] = v->path_list[i];
-        for (int i = 0; i < o->diff_count; ++i)
+        for (int i = 0; inputs && i < o->diff_count; ++i)
             inputs[n++] = o->diffs[i];
-        inputs[n++] = low;
-        inputs[n++] = report_path;
-        r = mb_output_guard_check(inputs, n, &out, 1, o->force || mb_image_is_preview_sheet(out), NULL, err);
+        if (inputs) {
+            inputs[n++] = low;
+            inputs[n++] = report_path;
+        }
+        r = inputs ? mb_output_guard_check(inputs, n, &out, 1, o->force || mb_image_is_preview_sheet(out), NULL, err)
+                   : mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", dir);
+        free(inputs);
     }
     if (r == MB_OK) {
         mb_preview_options po = {0};
@@ -213,7 +237,7 @@ mb_result mb_preview_folder(const char *dir, const mb_preview_folder_options *op
     if (r == MB_OK && out_path)
         snprintf(out_path, PATH_MAX, "%s", out);
     json_decref(root);
-    free(v);
+    report_view_free(v);
     return r;
 }
 

@@ -48,7 +48,8 @@ int mb_preview_folder_operand(const char *command, int argc, char **argv, int fi
 /* Reads DIR/report.json, draws the sheet of the images it lists (found in DIR by name; listed
  * but missing ones are warned about and left out) and writes it (mb_preview_write). The output
  * never lands on a file it reads. out_path (PATH_MAX, may be NULL) receives the sheet's path,
- * sheet (may be NULL) its layout. MB_ERR_INPUT when DIR has no maskbake report.json or an image
+ * sheet (may be NULL) its layout, which the caller releases with mb_preview_sheet_free (also
+ * after a failure; zeroed when nothing was laid out). MB_ERR_INPUT when DIR has no maskbake report.json or an image
  * or the mesh cannot be read, MB_ERR_OUTPUT when the sheet cannot be written. */
 mb_result mb_preview_folder(const char *dir, const mb_preview_folder_options *opts, char *out_path,
                             mb_preview_sheet *sheet, mb_error *err);

@@ -111,6 +111,7 @@ typedef struct pending_tile {
 
 typedef struct layout_state {
     mb_preview_sheet *sheet;
+    int capacity;  /* tiles allocated in sheet->tiles */
     int band_h, y; /* the label band's height; the top of the next row */
     mb_error *err;
 } layout_state;
@@ -118,8 +119,14 @@ typedef struct layout_state {
 static mb_result add_tile(layout_state *st, const pending_tile *p, int *x, int *row_h)
 {
     mb_preview_sheet *sh = st->sheet;
-    if (sh->tile_count == MB_PREVIEW_MAX_TILES)
-        return mb_error_set(st->err, MB_ERR_USAGE, "preview: more than %d tiles", MB_PREVIEW_MAX_TILES);
+    if (sh->tile_count == st->capacity) {
+        const int capacity = st->capacity ? 2 * st->capacity : 32;
+        mb_preview_tile *grown = realloc(sh->tiles, (size_t)capacity * sizeof *grown);
+        if (!grown)
+            return mb_error_set(st->err, MB_ERR_NOMEM, "preview: out of memory for %d tiles", capacity);
+        sh->tiles = grown;
+        st->capacity = capacity;
+    }
     const int n = sh->tile;
     mb_preview_tile *t = &sh->tiles[sh->tile_count++];
     *t = p->tile;
@@ -191,13 +198,13 @@ static int is_row_map(const mb_preview_image *im)
     return (im->role == MB_PREVIEW_MAP || im->role == MB_PREVIEW_NORMAL) && im->channels > 1;
 }
 
-mb_result mb_preview_layout(const mb_preview_layout_input *in, mb_preview_sheet *sheet, mb_error *err)
+/* The layout at box side n (mb_preview_layout without the choice of n); *too_large is set when
+ * it failed only for the sheet's size. */
+static mb_result layout_at(const mb_preview_layout_input *in, int n, mb_preview_sheet *sheet, int *too_large,
+                           mb_error *err)
 {
-    memset(sheet, 0, sizeof *sheet);
-    if (!in || in->image_count < 0 || in->image_count > MB_PREVIEW_MAX_IMAGES ||
-        (in->image_count && !in->images))
-        return mb_error_set(err, MB_ERR_USAGE, "preview: 0 to %d images", MB_PREVIEW_MAX_IMAGES);
-    const int n = in->tile ? in->tile : MB_PREVIEW_DEFAULT_TILE;
+    mb_preview_sheet_free(sheet);
+    *too_large = 0;
     if (n < MB_PREVIEW_MIN_TILE || n > MB_PREVIEW_MAX_TILE)
         return mb_error_set(err, MB_ERR_USAGE, "preview: tile size %d is outside %d..%d", n,
                             MB_PREVIEW_MIN_TILE, MB_PREVIEW_MAX_TILE);
@@ -233,7 +240,7 @@ mb_result mb_preview_layout(const mb_preview_layout_input *in, mb_preview_sheet 
     any_note |= miss >= 0 || in->wireframe; /* the coverage tile's legend */
     sheet->width = 2 * MB_PREVIEW_MARGIN + columns * n + (columns - 1) * MB_PREVIEW_GAP;
 
-    layout_state st = {sheet, sheet->label_size + 6, MB_PREVIEW_MARGIN, err};
+    layout_state st = {sheet, 0, sheet->label_size + 6, MB_PREVIEW_MARGIN, err};
     if (any_note)
         st.band_h += sheet->note_size + 4;
     if (has_text(in->title)) {
@@ -252,8 +259,12 @@ mb_result mb_preview_layout(const mb_preview_layout_input *in, mb_preview_sheet 
     }
 
     /* The single tiles: coverage first, then heat maps, one-channel images and diffs in order. */
-    pending_tile flow[MB_PREVIEW_MAX_IMAGES + 1];
+    pending_tile *flow = r == MB_OK ? malloc(((size_t)in->image_count + 1) * sizeof *flow) : NULL;
     int flow_count = 0;
+    if (r == MB_OK && !flow)
+        r = mb_error_set(err, MB_ERR_NOMEM, "preview: out of memory laying out %d images", in->image_count);
+    if (r != MB_OK)
+        return r;
     if (coverage >= 0 || miss >= 0 || in->wireframe) {
         pending_tile *p = &flow[flow_count++];
         memset(p, 0, sizeof *p);
@@ -305,13 +316,41 @@ mb_result mb_preview_layout(const mb_preview_layout_input *in, mb_preview_sheet 
         r = place_row(&st, flow + i, count);
         i += count;
     }
+    free(flow);
     if (r != MB_OK)
         return r;
     sheet->height = st.y - MB_PREVIEW_GAP + MB_PREVIEW_MARGIN;
-    if (sheet->width > 32768 || sheet->height > 32768)
-        return mb_error_set(err, MB_ERR_USAGE, "preview: a %d x %d sheet is too large; use a smaller --tile",
-                            sheet->width, sheet->height);
+    *too_large = sheet->width > MB_PREVIEW_MAX_SIDE || sheet->height > MB_PREVIEW_MAX_SIDE;
+    if (*too_large)
+        return mb_error_set(err, MB_ERR_USAGE, "preview: a %d x %d sheet of %d images is too large%s",
+                            sheet->width, sheet->height, in->image_count,
+                            n > MB_PREVIEW_MIN_TILE ? "; use a smaller --tile" : "");
     return MB_OK;
+}
+
+mb_result mb_preview_layout(const mb_preview_layout_input *in, mb_preview_sheet *sheet, mb_error *err)
+{
+    memset(sheet, 0, sizeof *sheet);
+    if (!in || in->image_count < 0 || (in->image_count && !in->images))
+        return mb_error_set(err, MB_ERR_USAGE, "preview: invalid image list");
+    int too_large = 0;
+    if (in->tile)
+        return layout_at(in, in->tile, sheet, &too_large, err);
+    /* Left to the layout: the default side, or a smaller one where many maps would make the sheet
+     * too tall (a bake of many materials). */
+    static const int sides[] = {MB_PREVIEW_DEFAULT_TILE, 192, 128, 96, MB_PREVIEW_MIN_TILE};
+    mb_result r = MB_OK;
+    for (size_t i = 0; i < sizeof sides / sizeof *sides; ++i) {
+        if ((r = layout_at(in, sides[i], sheet, &too_large, err)) == MB_OK || !too_large)
+            break;
+    }
+    return r;
+}
+
+void mb_preview_sheet_free(mb_preview_sheet *sheet)
+{
+    free(sheet->tiles);
+    memset(sheet, 0, sizeof *sheet);
 }
 
 /* ---------------------------------------------------------------- drawing */
@@ -370,12 +409,12 @@ static mb_result wireframe_segments(const mb_mesh *low, mb_uv_wrap wrap, float *
 
 /* Everything mb_preview_write holds, released in one place. */
 typedef struct preview_state {
-    int count;
-    mb_preview_image images[MB_PREVIEW_MAX_IMAGES];
-    const char *paths[MB_PREVIEW_MAX_IMAGES];
-    const mb_preview_plane *planes[MB_PREVIEW_MAX_IMAGES]; /* in memory, else NULL: read paths */
-    mb_image full[MB_PREVIEW_MAX_IMAGES];   /* heat maps, read whole for their maximum */
-    mb_image fitted[MB_PREVIEW_MAX_IMAGES]; /* each image at its picture size */
+    int count, capacity;       /* images added; entries allocated in each array below */
+    mb_preview_image *images;
+    const char **paths;
+    const mb_preview_plane **planes; /* in memory, else NULL: read paths */
+    mb_image *full;            /* heat maps, read whole for their maximum */
+    mb_image *fitted;          /* each image at its picture size */
     mb_mesh loaded;
     float *segments;
     size_t segment_count;
@@ -383,12 +422,33 @@ typedef struct preview_state {
     mb_preview_sheet sheet;
 } preview_state;
 
+/* Room for capacity images in every array of s (zeroed); MB_ERR_NOMEM naming out_path. */
+static mb_result preview_state_alloc(preview_state *s, int capacity, const char *out_path, mb_error *err)
+{
+    const size_t n = capacity > 0 ? (size_t)capacity : 1;
+    s->capacity = capacity;
+    s->images = calloc(n, sizeof *s->images);
+    s->paths = calloc(n, sizeof *s->paths);
+    s->planes = calloc(n, sizeof *s->planes);
+    s->full = calloc(n, sizeof *s->full);
+    s->fitted = calloc(n, sizeof *s->fitted);
+    if (!s->images || !s->paths || !s->planes || !s->full || !s->fitted)
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for %d images", out_path, capacity);
+    return MB_OK;
+}
+
 static void preview_state_free(preview_state *s)
 {
     for (int i = 0; i < s->count; ++i) {
         mb_image_free(&s->full[i]);
         mb_image_free(&s->fitted[i]);
     }
+    free(s->images);
+    free(s->paths);
+    free(s->planes);
+    free(s->full);
+    free(s->fitted);
+    mb_preview_sheet_free(&s->sheet);
     mb_mesh_free(&s->loaded);
     free(s->segments);
     mb_image_free(&s->canvas);
@@ -434,9 +494,8 @@ static mb_result add_image(preview_state *s, const char *path, const mb_preview_
         role = MB_PREVIEW_DIFF;
     if (role == MB_PREVIEW_NONE || (!plane && same_file(path, out_path)))
         return MB_OK;
-    if (s->count == MB_PREVIEW_MAX_IMAGES)
-        return mb_error_set(err, MB_ERR_USAGE, "%s: more than %d images for one preview sheet", path,
-                            MB_PREVIEW_MAX_IMAGES);
+    if (s->count == s->capacity)
+        return mb_error_set(err, MB_ERR_USAGE, "%s: more images than the sheet was given", path);
     if (role == MB_PREVIEW_MAP && layout_name)
         layout = mb_layout_find(layout_name); /* a custom layout has no meanings to show */
     mb_preview_image *im = &s->images[s->count];
@@ -609,9 +668,13 @@ mb_result mb_preview_write(const char *out_path, const char *const *images, int 
     preview_state *s = calloc(1, sizeof *s);
     if (!s)
         return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", out_path);
-    mb_result r = preview_run(s, out_path, images, image_count, opts, err);
-    if (sheet)
-        *sheet = s->sheet;
+    mb_result r = preview_state_alloc(s, image_count + opts->plane_count + opts->diff_count, out_path, err);
+    if (r == MB_OK)
+        r = preview_run(s, out_path, images, image_count, opts, err);
+    if (sheet) {
+        *sheet = s->sheet; /* the tiles go to the caller */
+        memset(&s->sheet, 0, sizeof s->sheet);
+    }
     preview_state_free(s);
     free(s);
     return r;

@@ -32,8 +32,7 @@
 #define MB_PREVIEW_DEFAULT_TILE 256
 #define MB_PREVIEW_MIN_TILE 64
 #define MB_PREVIEW_MAX_TILE 2048
-#define MB_PREVIEW_MAX_IMAGES 32
-#define MB_PREVIEW_MAX_TILES 96
+#define MB_PREVIEW_MAX_SIDE 32768 /* a sheet's width and height at most */
 #define MB_PREVIEW_TEXT 128
 
 /* What a file is to the sheet, from its name (mb_preview_role_of). */
@@ -67,9 +66,10 @@ typedef struct mb_preview_image {
 
 typedef struct mb_preview_layout_input {
     const mb_preview_image *images;
-    int image_count;             /* at most MB_PREVIEW_MAX_IMAGES */
+    int image_count;             /* any number */
     int wireframe;               /* nonzero: a UV wireframe exists (the coverage tile shows it) */
-    int tile;                    /* box side N; 0 -> MB_PREVIEW_DEFAULT_TILE */
+    int tile;                    /* box side N; 0 -> MB_PREVIEW_DEFAULT_TILE, or the largest of
+                                    192, 128, 96 and 64 whose sheet fits MB_PREVIEW_MAX_SIDE */
     const char *title;           /* NULL or "": no title band */
 } mb_preview_layout_input;
 
@@ -103,13 +103,18 @@ typedef struct mb_preview_sheet {
     mb_preview_rect title_band;  /* zero size without a title */
     char title[MB_PREVIEW_TEXT];
     int tile_count;
-    mb_preview_tile tiles[MB_PREVIEW_MAX_TILES];
+    mb_preview_tile *tiles;      /* tile_count tiles, owned: mb_preview_sheet_free */
 } mb_preview_sheet;
 
-/* Lays the sheet out (the rules at the top of this file). Pure: reads only its input. An input
- * with nothing to show, more than MB_PREVIEW_MAX_IMAGES images, a tile side outside
- * [MB_PREVIEW_MIN_TILE, MB_PREVIEW_MAX_TILE] or a sheet over 32768 pixels is MB_ERR_USAGE. */
+/* Lays the sheet out (the rules at the top of this file) into *sheet, whose tiles it allocates
+ * (release them with mb_preview_sheet_free, also after a failure). Pure: reads only its input.
+ * An input with nothing to show, a tile side outside [MB_PREVIEW_MIN_TILE, MB_PREVIEW_MAX_TILE]
+ * or a sheet over MB_PREVIEW_MAX_SIDE pixels at that side (at 64 when the side was left to the
+ * layout) is MB_ERR_USAGE. */
 mb_result mb_preview_layout(const mb_preview_layout_input *in, mb_preview_sheet *sheet, mb_error *err);
+
+/* Releases a sheet's tiles and zeroes it. Safe on a zeroed sheet. */
+void mb_preview_sheet_free(mb_preview_sheet *sheet);
 
 /* The size of a width x height picture fitted into a box_w x box_h box, aspect kept (each side
  * at least 1). */
@@ -144,7 +149,8 @@ typedef struct mb_preview_options {
  * sheet to out_path (8-bit RGB, atomically, tagged as a maskbake preview sheet; see
  * mb_image_is_preview_sheet). The maps are downsampled with lanczos3 (enlarged with a box
  * filter, so texels stay square), clamped to [0, 1]; a miss anywhere under a sheet pixel marks
- * it magenta. sheet (may be NULL) receives the layout drawn. Unreadable images are MB_ERR_INPUT
+ * it magenta. sheet (may be NULL) receives the layout drawn (the caller releases it with
+ * mb_preview_sheet_free, also after a failure). Unreadable images are MB_ERR_INPUT
  * naming the file; MB_ERR_OUTPUT when the sheet cannot be written. */
 mb_result mb_preview_write(const char *out_path, const char *const *images, int image_count,
                            const mb_preview_options *opts, mb_preview_sheet *sheet, mb_error *err);

@@ -18,8 +18,6 @@
 extern const unsigned char mb_report_bundle_js[];
 extern const size_t mb_report_bundle_js_size;
 
-#define MAX_EMBEDDED 40
-
 /* The 3D view gets maps of at most this side: a 4096^2 map's PNG in base64 would make a page of
  * tens of megabytes that the browser decodes at full size, for a view a few hundred pixels wide. */
 #define VIEW_MAX_SIDE 2048
@@ -146,36 +144,25 @@ static const char *mime_of(const char *name)
     return "application/octet-stream";
 }
 
-/* The relative URIs a glTF's JSON references (buffers, images), percent-decoded, that name a
- * file beside it (data: and other scheme URIs, and paths into other folders, are skipped). */
-static int referenced_files(json_t *gltf, char names[][NAME_MAX + 1], int max)
+/* The relative URI of item, percent-decoded, when it names a file beside the glTF (data: and
+ * other scheme URIs, and paths into other folders, are not): 1 and the name in out, else 0. */
+static int referenced_file(json_t *item, char out[NAME_MAX + 1])
 {
-    int n = 0;
-    static const char *const arrays[] = {"buffers", "images"};
-    for (int k = 0; k < 2; ++k) {
-        size_t i;
-        json_t *item;
-        json_array_foreach(json_object_get(gltf, arrays[k]), i, item) {
-            const char *uri = json_string_value(json_object_get(item, "uri"));
-            if (!uri || strchr(uri, ':') || strchr(uri, '/') || n == max)
-                continue;
-            char *out = names[n];
-            size_t o = 0;
-            for (const char *p = uri; *p && o < NAME_MAX; ++p) {
-                unsigned code;
-                if (*p == '%' && sscanf(p + 1, "%2x", &code) == 1 && code) {
-                    out[o++] = (char)code;
-                    p += 2;
-                } else {
-                    out[o++] = *p;
-                }
-            }
-            out[o] = 0;
-            if (o && strcmp(out, ".") && strcmp(out, ".."))
-                ++n;
+    const char *uri = json_string_value(json_object_get(item, "uri"));
+    if (!uri || strchr(uri, ':') || strchr(uri, '/'))
+        return 0;
+    size_t o = 0;
+    for (const char *p = uri; *p && o < NAME_MAX; ++p) {
+        unsigned code;
+        if (*p == '%' && sscanf(p + 1, "%2x", &code) == 1 && code) {
+            out[o++] = (char)code;
+            p += 2;
+        } else {
+            out[o++] = *p;
         }
     }
-    return n;
+    out[o] = 0;
+    return o && strcmp(out, ".") && strcmp(out, "..");
 }
 
 /* The JSON chunk of a GLB (bytes), parsed, or NULL. */
@@ -189,17 +176,24 @@ static json_t *glb_json(const unsigned char *d, size_t n)
     return json_loadb((const char *)d + 20, len, 0, NULL);
 }
 
+/* One file of the page's model. */
+typedef struct embedded_file {
+    char name[NAME_MAX + 1];
+    unsigned char *data;
+    size_t size;
+} embedded_file;
+
+/* The model's files, as many as it references. */
 typedef struct embedded {
-    int count;
-    char names[MAX_EMBEDDED][NAME_MAX + 1];
-    unsigned char *data[MAX_EMBEDDED];
-    size_t size[MAX_EMBEDDED];
+    int count, capacity;
+    embedded_file *files;
 } embedded;
 
 static void embedded_free(embedded *e)
 {
     for (int i = 0; i < e->count; ++i)
-        free(e->data[i]);
+        free(e->files[i].data);
+    free(e->files);
 }
 
 /* A PNG map larger than VIEW_MAX_SIDE, resampled to fit it (aspect kept; OIIO's lanczos3,
@@ -237,17 +231,25 @@ static mb_result view_size_copy(const char *path, const char *name, const char *
 static mb_result embed_file(embedded *e, const char *dir, const char *name, mb_error *err)
 {
     for (int i = 0; i < e->count; ++i)
-        if (!strcmp(e->names[i], name))
+        if (!strcmp(e->files[i].name, name))
             return MB_OK;
-    if (e->count == MAX_EMBEDDED)
-        return mb_error_set(err, MB_ERR_INPUT, "%s: more than %d files to embed", dir, MAX_EMBEDDED);
+    if (e->count == e->capacity) {
+        const int capacity = e->capacity ? 2 * e->capacity : 16;
+        embedded_file *grown = realloc(e->files, (size_t)capacity * sizeof *grown);
+        if (!grown)
+            return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for %d files to embed", dir, capacity);
+        e->files = grown;
+        e->capacity = capacity;
+    }
     char path[PATH_MAX];
     if (snprintf(path, sizeof path, "%s/%s", dir, name) >= (int)sizeof path)
         return mb_error_set(err, MB_ERR_INPUT, "%s: path too long", dir);
-    snprintf(e->names[e->count], sizeof e->names[0], "%s", name);
-    mb_result r = view_size_copy(path, name, dir, &e->data[e->count], &e->size[e->count], err);
-    if (r == MB_OK && !e->data[e->count])
-        r = read_whole(path, &e->data[e->count], &e->size[e->count], err);
+    embedded_file *file = &e->files[e->count];
+    memset(file, 0, sizeof *file);
+    snprintf(file->name, sizeof file->name, "%s", name);
+    mb_result r = view_size_copy(path, name, dir, &file->data, &file->size, err);
+    if (r == MB_OK && !file->data)
+        r = read_whole(path, &file->data, &file->size, err);
     if (r == MB_OK)
         ++e->count;
     return r;
@@ -267,15 +269,22 @@ static mb_result embed_model(embedded *e, const char *dir, json_t *report, mb_er
         mb_result r = embed_file(e, dir, name, err);
         if (r != MB_OK)
             return r;
-        json_t *gltf = !strcmp(dot, ".glb") ? glb_json(e->data[0], e->size[0])
-                                            : json_loadb((const char *)e->data[0], e->size[0], 0, NULL);
+        const embedded_file *model = &e->files[0];
+        json_t *gltf = !strcmp(dot, ".glb") ? glb_json(model->data, model->size)
+                                            : json_loadb((const char *)model->data, model->size, 0, NULL);
         if (!gltf)
             return mb_error_set(err, MB_ERR_INPUT, "%s/%s: not a glTF", dir, name);
-        char refs[MAX_EMBEDDED][NAME_MAX + 1];
-        const int n = referenced_files(gltf, refs, MAX_EMBEDDED - 1);
+        static const char *const arrays[] = {"buffers", "images"};
+        char ref[NAME_MAX + 1];
+        for (int k = 0; k < 2 && r == MB_OK; ++k) {
+            size_t j;
+            json_t *entry;
+            json_array_foreach(json_object_get(gltf, arrays[k]), j, entry) {
+                if (r == MB_OK && referenced_file(entry, ref))
+                    r = embed_file(e, dir, ref, err);
+            }
+        }
         json_decref(gltf);
-        for (int k = 0; k < n && r == MB_OK; ++k)
-            r = embed_file(e, dir, refs[k], err);
         return r;
     }
     return MB_OK;
@@ -570,11 +579,12 @@ static mb_result write_page(FILE *f, void *user, mb_error *err)
     json_dumpf(rep, f, JSON_COMPACT | JSON_ESCAPE_SLASH | JSON_REAL_PRECISION(10));
     fputs("</script>\n<script type=\"application/json\" id=\"mb-files\">{", f);
     for (int i = 0; i < p->files.count; ++i) {
-        json_t *name = json_string(p->files.names[i]);
+        const embedded_file *file = &p->files.files[i];
+        json_t *name = json_string(file->name);
         char *quoted = json_dumps(name, JSON_ENCODE_ANY | JSON_ESCAPE_SLASH);
         fprintf(f, "%s%s:{\"type\":\"%s\",\"data\":\"", i ? "," : "", quoted ? quoted : "\"\"",
-                mime_of(p->files.names[i]));
-        put_base64(f, p->files.data[i], p->files.size[i]);
+                mime_of(file->name));
+        put_base64(f, file->data, file->size);
         fputs("\"}", f);
         free(quoted);
         json_decref(name);

@@ -10,6 +10,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "pack/image_oiio.h"
@@ -45,7 +46,8 @@ static void assert_rect(mb_preview_rect r, int x, int y, int w, int h)
  * sits right under its own band. */
 static void assert_disjoint(const mb_preview_sheet *sh)
 {
-    mb_preview_rect all[2 * MB_PREVIEW_MAX_TILES + 1];
+    mb_preview_rect *all = malloc((2 * (size_t)sh->tile_count + 1) * sizeof *all);
+    assert_non_null(all);
     int n = 0;
     if (sh->title[0])
         all[n++] = sh->title_band;
@@ -64,6 +66,7 @@ static void assert_disjoint(const mb_preview_sheet *sh)
         for (int j = i + 1; j < n; ++j)
             assert_false(rects_overlap(all[i], all[j]));
     }
+    free(all);
 }
 
 /* The case: a bake that wrote mask.png and orm.png (plus files that are not images). */
@@ -97,6 +100,44 @@ static void test_two_map_layout(void **state)
     }
     assert_int_equal(sh.height, 8 + 2 * (18 + 128) + 8 + 8);
     assert_disjoint(&sh);
+    mb_preview_sheet_free(&sh);
+}
+
+/* A --per-material bake of 19 materials: 57 maps and the coverage tile, 209 tiles, on one sheet
+ * (no fixed limit). Left to the layout, the side is the default while the sheet fits; 100
+ * materials (300 maps) no longer fit at 256 and are laid out at a smaller side. */
+static void test_many_materials_layout(void **state)
+{
+    (void)state;
+    enum { MANY = 300 };
+    mb_preview_image *ims = calloc(MANY + 1, sizeof *ims);
+    char (*names)[32] = calloc(MANY, sizeof *names);
+    assert_non_null(ims);
+    assert_non_null(names);
+    for (int i = 0; i < MANY; ++i) {
+        snprintf(names[i], sizeof names[i], "%s_m%03d.png", (const char *[]){"mask", "orm", "normal"}[i % 3], i / 3);
+        ims[i] = image_of(names[i], 64, 64, i % 3 == 0 ? 4 : 3);
+        ims[i].role = i % 3 == 2 ? MB_PREVIEW_NORMAL : MB_PREVIEW_MAP;
+    }
+    mb_preview_sheet sh;
+    mb_error err = {{0}};
+    mb_preview_layout_input in = {ims, 57, 1, 0, "out"};
+    assert_int_equal(mb_preview_layout(&in, &sh, &err), MB_OK);
+    assert_int_equal(sh.tile, MB_PREVIEW_DEFAULT_TILE);
+    assert_int_equal(sh.tile_count, 19 * (4 + 3 + 4) + 1);
+    assert_disjoint(&sh);
+    mb_preview_layout_input many = {ims, MANY, 1, 0, "out"};
+    assert_int_equal(mb_preview_layout(&many, &sh, &err), MB_OK);
+    assert_true(sh.tile < MB_PREVIEW_DEFAULT_TILE);
+    assert_true(sh.height <= MB_PREVIEW_MAX_SIDE);
+    assert_int_equal(sh.tile_count, 100 * (4 + 3 + 4) + 1);
+    /* Given a side, the layout keeps it and says the sheet is too large. */
+    many.tile = 256;
+    assert_int_equal(mb_preview_layout(&many, &sh, &err), MB_ERR_USAGE);
+    assert_non_null(strstr(err.message, "too large"));
+    mb_preview_sheet_free(&sh);
+    free(ims);
+    free(names);
 }
 
 /* Everything at once: title, notes, a normal map (3 channels + RGB), non-square maps, the coverage
@@ -153,6 +194,7 @@ static void test_full_layout(void **state)
     assert_rect(diff->picture, 8, y0 + 4 * row_h + band, 4 * 256 + 3 * 8, 131);
     assert_int_equal(sh.height, y0 + 4 * row_h + band + 131 + 8);
     assert_disjoint(&sh);
+    mb_preview_sheet_free(&sh);
 }
 
 static void test_roles_and_errors(void **state)
@@ -186,6 +228,7 @@ static void test_roles_and_errors(void **state)
     mb_preview_layout_input small = {&one, 1, 0, 32, NULL};
     assert_int_equal(mb_preview_layout(&small, &sh, &err), MB_ERR_USAGE);
     assert_non_null(strstr(err.message, "tile size 32"));
+    mb_preview_sheet_free(&sh);
 }
 
 /* The sheet pixel of picture p at (i, j), channel k of RGB. */
@@ -244,6 +287,7 @@ static void test_draw_channels(void **state)
             bright += sheet.pixels[((size_t)(b.y + j) * (size_t)sheet.width + (size_t)(b.x + i)) * 3] > 0.6f;
     assert_true(bright > 20);
     mb_image_free(&sheet);
+    mb_preview_sheet_free(&sh);
     free(mask.pixels);
 }
 
@@ -284,6 +328,7 @@ static void test_draw_miss(void **state)
         assert_true(fabsf(sheet_at(&sheet, p, 5, 40, k)) < 1e-6f);
     }
     mb_image_free(&sheet);
+    mb_preview_sheet_free(&sh);
     free(cov.pixels);
     free(miss.pixels);
 }
@@ -293,6 +338,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_two_map_layout),
         cmocka_unit_test(test_full_layout),
+        cmocka_unit_test(test_many_materials_layout),
         cmocka_unit_test(test_roles_and_errors),
         cmocka_unit_test(test_draw_channels),
         cmocka_unit_test(test_draw_miss),
