@@ -701,6 +701,39 @@ static double percent(uint64_t part, uint64_t whole)
     return whole ? 100.0 * (double)part / (double)whole : 0.0;
 }
 
+/* How far apart two boxes' extents are: the largest |log| of an axis's size ratio, with axes
+ * (u, v) of the high poly's box swapped when swap is set (u = v: none). */
+static double extent_mismatch(const double lo[2][3], const double hi[2][3], int u, int v)
+{
+    double worst = 0;
+    for (int k = 0; k < 3; ++k) {
+        const int j = k == u ? v : k == v ? u : k;
+        const double a = hi[0][k] - lo[0][k], b = hi[1][j] - lo[1][j], scale = fmax(fmax(a, b), 1e-30);
+        /* A flat axis (a plane) compares by its share of the box, not by a ratio of near zeros. */
+        const double ra = fmax(a, 1e-3 * scale), rb = fmax(b, 1e-3 * scale);
+        worst = fmax(worst, fabs(log(ra / rb)));
+    }
+    return worst;
+}
+
+/* A hint when the boxes match only under a 90-degree turn (a Y-up export against a Z-up one):
+ * the turn's axis into text, else "". */
+static void axis_turn_hint(const double lo[2][3], const double hi[2][3], char *text, size_t size)
+{
+    static const struct { int u, v; const char *what; } turns[] = {
+        {1, 2, "X (a Y-up mesh against a Z-up one)"}, {0, 2, "Y"}, {0, 1, "Z"}};
+    text[0] = 0;
+    const double direct = extent_mismatch(lo, hi, 0, 0);
+    for (size_t i = 0; i < sizeof turns / sizeof *turns; ++i) {
+        const double turned = extent_mismatch(lo, hi, turns[i].u, turns[i].v);
+        if (direct > log(1.25) && turned < log(1.1) && turned < 0.5 * direct) {
+            snprintf(text, size, "; their boxes match under a 90-degree turn about %s: the meshes are probably "
+                                 "exported with different up axes (export both with the same one)", turns[i].what);
+            return;
+        }
+    }
+}
+
 /* More misses than allowed: the likely cause is two meshes in different units or places, so
  * the message gives both boxes, their size ratio and the distance between their centres. */
 static mb_result miss_failure(const bake_args *a, const mb_bake_stats *st, const double lo[2][3],
@@ -719,7 +752,10 @@ static mb_result miss_failure(const bake_args *a, const mb_bake_stats *st, const
         dist += (centre[0][k] - centre[1][k]) * (centre[0][k] - centre[1][k]);
     dist = sqrt(dist);
     const double ratio = diag[0] > 0 ? diag[1] / diag[0] : INFINITY;
+    char turn[160];
+    axis_turn_hint(lo, hi, turn, sizeof turn);
     const char *cause = (ratio > 3 || ratio < 1.0 / 3) ? "the meshes are probably in different units (scale one)"
+                        : turn[0] ? turn + 2
                         : dist > 0.25 * (diag[0] > diag[1] ? diag[0] : diag[1])
                             ? "the meshes are probably in different places (move one)"
                             : "the projection search may be too short (--ray-front, --ray-back) or the cage wrong";
@@ -1071,11 +1107,13 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
             goto done;
         }
         if (needs_high && !a.opts.shard_count && miss_fraction > 0.01) {
-            char text[BAKE_NAME_MAX + 560];
+            char text[BAKE_NAME_MAX + 720], turn[160];
+            axis_turn_hint((const double(*)[3])bbox_lo, (const double(*)[3])bbox_hi, turn, sizeof turn);
             snprintf(text, sizeof text,
                      "%s%.1f%% of the covered texels (%llu of %llu) missed the high poly; padding filled them (see "
-                     "miss.exr with --channels-exr; widen --ray-front/--ray-back or give a --cage)", what,
-                     100 * miss_fraction, (unsigned long long)st->miss_texels, (unsigned long long)st->covered_texels);
+                     "miss.exr with --channels-exr; widen --ray-front/--ray-back or give a --cage)%s", what,
+                     100 * miss_fraction, (unsigned long long)st->miss_texels, (unsigned long long)st->covered_texels,
+                     turn);
             tell(&progress, "warning", text);
         }
 

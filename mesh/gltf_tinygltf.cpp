@@ -726,6 +726,50 @@ mb_result check_required_extensions(const char *path, const json &doc, mb_error 
     return MB_OK;
 }
 
+// A file may list KHR_draco_mesh_compression in extensionsUsed only, as an optional extension
+// whose primitives also carry uncompressed accessors. One whose Draco primitives' accessors
+// have no bufferView holds its geometry only in the Draco data: name Draco for it, not the
+// accessor that tinygltf would find empty.
+mb_result check_draco_fallbacks(const char *path, const json &doc, mb_error *err)
+{
+    if (!json_has_string(doc, "extensionsUsed", "KHR_draco_mesh_compression"))
+        return MB_OK;
+    auto meshes = doc.find("meshes"), accessors = doc.find("accessors");
+    if (meshes == doc.end() || !meshes->is_array())
+        return MB_OK;
+    auto has_data = [&](const json &index) {
+        if (!index.is_number_unsigned() || accessors == doc.end() || !accessors->is_array() ||
+            index.get<size_t>() >= accessors->size())
+            return true; // tinygltf names a bad index
+        const json &a = (*accessors)[index.get<size_t>()];
+        return !a.is_object() || a.contains("bufferView") || a.contains("sparse");
+    };
+    for (size_t m = 0; m < meshes->size(); ++m) {
+        const json &mesh = (*meshes)[m];
+        if (!mesh.is_object())
+            continue;
+        auto pit = mesh.find("primitives");
+        if (pit == mesh.end() || !pit->is_array())
+            continue;
+        for (size_t i = 0; i < pit->size(); ++i) {
+            const json &p = (*pit)[i];
+            if (!p.is_object() || !json_object(p, {"extensions", "KHR_draco_mesh_compression"}))
+                continue;
+            bool data = !p.contains("indices") || has_data(p["indices"]);
+            auto attrs = p.find("attributes");
+            if (attrs != p.end() && attrs->is_object())
+                for (auto it = attrs->begin(); it != attrs->end(); ++it)
+                    data = data && has_data(it.value());
+            if (!data)
+                return mb_error_set(err, MB_ERR_INPUT,
+                                    "%s: mesh %zu primitive %zu is compressed with KHR_draco_mesh_compression (listed "
+                                    "in extensionsUsed) and has no uncompressed data, and maskbake does not decode "
+                                    "Draco: re-export the file without Draco compression", path, m, i);
+        }
+    }
+    return MB_OK;
+}
+
 // tinygltf parses this 4-byte buffer in place of every real one; the data read here is
 // swapped in afterwards, so no buffer is read or copied twice.
 const char *const PLACEHOLDER_URI = "data:application/octet-stream;base64,AAAAAA==";
@@ -1026,7 +1070,7 @@ mb_result load_model(const char *path, Loaded &L, mb_error *err)
     if (!doc.is_object())
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot parse %s: the JSON is not an object", path, kind);
     std::vector<std::vector<unsigned char>> buffers;
-    if ((r = check_required_extensions(path, doc, err)) != MB_OK ||
+    if ((r = check_required_extensions(path, doc, err)) != MB_OK || (r = check_draco_fallbacks(path, doc, err)) != MB_OK ||
         (r = load_buffers(path, parts, doc, buffers, err)) != MB_OK ||
         (r = decode_meshopt_views(path, doc, buffers, L.decoded_views, L.view_is_decoded, err)) != MB_OK ||
         (r = material_uv_choices(path, doc, L.material_uvs, err)) != MB_OK)
@@ -1229,6 +1273,9 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
                     return fail("indices " + r.why);
                 corners = pl.idx.count;
             }
+            if (mode == TINYGLTF_MODE_TRIANGLES && corners % 3)
+                return fail(std::string("a TRIANGLES primitive of ") + std::to_string(corners) + (pl.indexed ? " indices" : " vertices") +
+                            ", not a multiple of 3 (glTF requires whole triangles): the file is cut or malformed");
             triangle_bound += mode == TINYGLTF_MODE_TRIANGLES ? corners / 3 : corners >= 3 ? corners - 2 : 0;
             ++li.primitives_loaded;
             pl.material = p.material >= 0 ? uint32_t(p.material) : default_material;

@@ -3,7 +3,10 @@
  * Read: v x y z [w] and v x y z r g b (vertex colours), vt u [v [w]], vn x y z, f with corners
  * v, v/t, v//n, v/t/n (1-based or negative = relative to the last element defined before the
  * line; forward references are allowed), polygons fan-triangulated, usemtl and mtllib.
- * Everything else (o, g, s, l, p, vp, comments) is skipped.
+ * ZBrush polypaint: comment lines "#MRGB " + 8 hex digits a vertex (MMRRGGBB: mask, red,
+ * green, blue; up to 64 vertices a line) give the vertices' colours in vertex order; the mask MM
+ * becomes alpha (FF = 1). Everything else (o, g, s, l, p, vp, other comments) is skipped. A UTF-8
+ * byte-order mark is skipped; UTF-16 or UTF-32 text is MB_ERR_INPUT naming the encoding.
  *
  * The mapped file is cut at line starts into parts (one per thread, more for large files); each
  * part is parsed on its own into its own arrays (relative indices are stored relative to the
@@ -57,6 +60,7 @@ typedef struct obj_chunk {
     uint64_t lines;
     mb_grow v;        /* double x 3 */
     mb_grow colors;   /* float x 3, one per v once any v of the chunk had a colour */
+    mb_grow mrgb;     /* uint32 MMRRGGBB per polypaint entry, in file order (#MRGB lines) */
     mb_grow vt;       /* float x 2 */
     mb_grow vn;       /* float x 3 */
     mb_grow cv, ct, cn; /* uint32 per triangle corner: v, vt, vn (OBJ_ABSENT: none) */
@@ -74,7 +78,7 @@ typedef struct obj_chunk {
     char message[320];
 } obj_chunk;
 
-typedef enum obj_kind { OBJ_OTHER, OBJ_V, OBJ_VT, OBJ_VN, OBJ_F, OBJ_USEMTL, OBJ_MTLLIB } obj_kind;
+typedef enum obj_kind { OBJ_OTHER, OBJ_V, OBJ_VT, OBJ_VN, OBJ_F, OBJ_USEMTL, OBJ_MTLLIB, OBJ_MRGB } obj_kind;
 
 static const char *skip_blank(const char *p, const char *eol)
 {
@@ -101,6 +105,8 @@ static obj_kind obj_classify(const char **pp, const char *eol)
         kind = OBJ_USEMTL, len = 6;
     } else if (n >= 7 && !memcmp(p, "mtllib", 6) && mb_is_blank(p[6])) {
         kind = OBJ_MTLLIB, len = 6;
+    } else if (n >= 6 && !memcmp(p, "#MRGB", 5) && mb_is_blank(p[5])) {
+        kind = OBJ_MRGB, len = 5;
     }
     *pp = p + len;
     return kind;
@@ -285,6 +291,44 @@ static void parse_face(obj_chunk *c, const char *p, const char *eol, uint64_t li
     c->any_n |= (form & 4) != 0;
 }
 
+static int hex_digit(char ch)
+{
+    return ch >= '0' && ch <= '9' ? ch - '0' : ch >= 'a' && ch <= 'f' ? ch - 'a' + 10 : ch >= 'A' && ch <= 'F' ? ch - 'A' + 10 : -1;
+}
+
+/* A "#MRGB" line's entries (p after the keyword): 8 hex digits each, MMRRGGBB, pushed in order. */
+static void parse_mrgb(obj_chunk *c, const char *p, const char *eol, uint64_t line)
+{
+    p = skip_blank(p, eol);
+    const char *stop = eol;
+    while (stop > p && mb_is_blank(stop[-1]))
+        --stop;
+    if ((stop - p) % 8) {
+        chunk_fail(c, line, MB_ERR_INPUT, "ZBrush polypaint (#MRGB) has %d hex digits, not 8 a vertex (MMRRGGBB)",
+                   (int)(stop - p));
+        return;
+    }
+    const size_t count = (size_t)(stop - p) / 8;
+    uint32_t *out = count ? mb_grow_push(&c->mrgb, sizeof(uint32_t), count) : NULL;
+    if (count && !out) {
+        chunk_fail(c, line, MB_ERR_NOMEM, "out of memory");
+        return;
+    }
+    for (size_t i = 0; i < count; ++i) {
+        uint32_t value = 0;
+        for (int k = 0; k < 8; ++k) {
+            const int d = hex_digit(p[8 * i + (size_t)k]);
+            if (d < 0) {
+                chunk_fail(c, line, MB_ERR_INPUT, "ZBrush polypaint (#MRGB) entry %zu: '%.8s' is not 8 hex digits",
+                           i + 1, p + 8 * i);
+                return;
+            }
+            value = value << 4 | (uint32_t)d;
+        }
+        out[i] = value;
+    }
+}
+
 static void parse_chunk(obj_chunk *c, const mb_mapped_file *file, locale_t loc)
 {
     const char *p = c->begin, *end = c->end, *released = c->begin;
@@ -394,6 +438,9 @@ static void parse_chunk(obj_chunk *c, const mb_mapped_file *file, locale_t loc)
                 if (!push_string(&c->libs, skip_blank(p, eol), eol))
                     chunk_fail(c, line, MB_ERR_NOMEM, "out of memory");
                 break;
+            case OBJ_MRGB:
+                parse_mrgb(c, p, eol, line);
+                break;
             case OBJ_OTHER:
                 break;
             }
@@ -439,7 +486,8 @@ static uint64_t line_of_triangle(const char *begin, const char *end, uint64_t ta
 
 static void chunk_free(obj_chunk *c)
 {
-    mb_grow *all[] = {&c->v, &c->colors, &c->vt, &c->vn, &c->cv, &c->ct, &c->cn, &c->polygon, &c->uses, &c->names, &c->libs};
+    mb_grow *all[] = {&c->v,  &c->colors,  &c->mrgb, &c->vt,    &c->vn,  &c->cv,
+                      &c->ct, &c->cn, &c->polygon, &c->uses, &c->names, &c->libs};
     for (size_t i = 0; i < sizeof all / sizeof all[0]; ++i)
         mb_grow_free(all[i]);
 }
@@ -475,6 +523,40 @@ static void *join(obj_chunk *chunks, size_t n, size_t offset, size_t elem, size_
 }
 
 static int chunk_has_colors(const obj_chunk *c) { return c->has_colors; }
+
+/* ZBrush polypaint: the #MRGB entries of every chunk, in file order, colour vertices 0, 1, ...
+ * (RGB from RRGGBB, alpha from the mask MM); they replace any "v x y z r g b" colours. More
+ * entries than vertices is MB_ERR_INPUT; vertices past the last entry stay white. */
+static mb_result apply_polypaint(mb_mesh *m, obj_chunk *chunks, size_t nchunks, const char *path, mb_error *err)
+{
+    size_t entries = 0;
+    for (size_t k = 0; k < nchunks; ++k)
+        entries += chunks[k].mrgb.size;
+    if (!entries)
+        return MB_OK;
+    if (entries > m->vertex_count)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: %zu ZBrush polypaint (#MRGB) entries for %zu vertices", path,
+                            entries, m->vertex_count);
+    if (!m->colors) {
+        if (!(m->colors = malloc((m->vertex_count ? m->vertex_count : 1) * 4 * sizeof(float))))
+            return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for vertex colours", path);
+        for (size_t i = 0; i < 4 * m->vertex_count; ++i)
+            m->colors[i] = 1.0f;
+    }
+    size_t v = 0;
+    for (size_t k = 0; k < nchunks; ++k) {
+        const uint32_t *e = chunks[k].mrgb.data;
+        for (size_t i = 0; i < chunks[k].mrgb.size; ++i, ++v) {
+            float *c = m->colors + 4 * v;
+            c[0] = (float)(e[i] >> 16 & 0xFF) / 255.0f;
+            c[1] = (float)(e[i] >> 8 & 0xFF) / 255.0f;
+            c[2] = (float)(e[i] & 0xFF) / 255.0f;
+            c[3] = (float)(e[i] >> 24 & 0xFF) / 255.0f;
+        }
+        mb_grow_free(&chunks[k].mrgb);
+    }
+    return MB_OK;
+}
 
 /* ------------------------------------------------------------------ normals and splits */
 
@@ -929,6 +1011,11 @@ mb_result mb_obj_load(const char *path, int threads, int flat_shading, int skip_
     mb_result r = mb_reader_open(path, out, &file, err);
     if (r != MB_OK)
         return r;
+    const int bom = mb_text_encoding_check(path, &file, err);
+    if (bom < 0) {
+        mb_unmap_file(&file);
+        return MB_ERR_INPUT;
+    }
     locale_t loc = mb_c_locale_new();
     int nthreads = threads > 0 ? threads : omp_get_max_threads();
     nthreads = nthreads < 1 ? 1 : nthreads > 64 ? 64 : nthreads;
@@ -945,7 +1032,7 @@ mb_result mb_obj_load(const char *path, int threads, int flat_shading, int skip_
     }
     const char *end = file.data + file.size;
     for (size_t k = 0; k < nchunks; ++k) {
-        const char *b = k ? chunks[k - 1].end : file.data;
+        const char *b = k ? chunks[k - 1].end : file.data + bom;
         const char *e = k + 1 == nchunks ? end : file.data + file.size / nchunks * (k + 1);
         if (e < b)
             e = b;
@@ -1029,6 +1116,8 @@ mb_result mb_obj_load(const char *path, int threads, int flat_shading, int skip_
                 free(rgb);
             }
         }
+        if (r == MB_OK && m.positions)
+            r = apply_polypaint(&m, chunks, nchunks, path, err);
         vt = any_t ? join(chunks, nchunks, offsetof(obj_chunk, vt), 2 * sizeof(float), total[1], NULL, NULL, NULL) : NULL;
         vn = any_n ? join(chunks, nchunks, offsetof(obj_chunk, vn), 3 * sizeof(float), total[2], NULL, NULL, NULL) : NULL;
         m.indices = malloc(3 * tris * sizeof(uint32_t));

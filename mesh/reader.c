@@ -209,6 +209,27 @@ mb_result mb_reader_open(const char *path, mb_mesh *out, mb_mapped_file *file, m
     return mb_map_file(path, file, err);
 }
 
+int mb_text_encoding_check(const char *path, const mb_mapped_file *file, mb_error *err)
+{
+    const unsigned char *d = (const unsigned char *)file->data;
+    const size_t n = file->size;
+    if (n >= 3 && d[0] == 0xEF && d[1] == 0xBB && d[2] == 0xBF)
+        return 3;
+    const char *what = NULL;
+    if (n >= 4 && ((d[0] == 0xFF && d[1] == 0xFE && !d[2] && !d[3]) || (!d[0] && !d[1] && d[2] == 0xFE && d[3] == 0xFF)))
+        what = "UTF-32";
+    else if (n >= 2 && ((d[0] == 0xFF && d[1] == 0xFE) || (d[0] == 0xFE && d[1] == 0xFF)))
+        what = "UTF-16";
+    else
+        for (size_t i = 0; i < n && i < 64 && !what; ++i)
+            what = d[i] ? NULL : "UTF-16 or UTF-32 (NUL bytes among the first characters)";
+    if (!what)
+        return 0;
+    mb_error_set(err, MB_ERR_INPUT, "%s: is %s text; save it as UTF-8 or ASCII (the format is plain text)", path,
+                 what);
+    return -1;
+}
+
 mb_result mb_reader_hand_over(mb_result r, mb_mesh *mesh, mb_mesh *out)
 {
     if (r != MB_OK) {

@@ -124,6 +124,12 @@ void *mb_grow_take(mb_grow *g, size_t elem_size);
 /* A reader's first step: zeroes *out and maps path (mb_map_file). */
 mb_result mb_reader_open(const char *path, mb_mesh *out, mb_mapped_file *file, mb_error *err);
 
+/* The text encoding of a text mesh file's first bytes: returns the bytes of a UTF-8 byte-order
+ * mark to skip (3, or 0), or -1 with MB_ERR_INPUT "path: ..." in err for UTF-16 or UTF-32 text
+ * (a byte-order mark, or NUL bytes among the first characters), which the ASCII parsers would
+ * otherwise read as lines of nothing. */
+int mb_text_encoding_check(const char *path, const mb_mapped_file *file, mb_error *err);
+
 /* A reader's last step: on MB_OK moves *mesh into *out, otherwise frees *mesh (and leaves
  * *out zeroed, as it was). Returns r. */
 mb_result mb_reader_hand_over(mb_result r, mb_mesh *mesh, mb_mesh *out);

@@ -1,3 +1,7 @@
 # Real assets bake right with the defaults (cli/, mesh/, pack/ preview, report/).
 # --per-material with 19 materials and --preview / --report-html: no fixed image limit loses the bake.
 mb_add_cli_test(cli_many_materials ${CMAKE_CURRENT_SOURCE_DIR}/cli_many_materials.sh)
+# Inputs as real exports give them: up axes, ZBrush polypaint, text encodings.
+mb_add_cli_test(cli_real_inputs ${CMAKE_CURRENT_SOURCE_DIR}/cli_real_inputs.sh)
+# OBJ as real tools write it: ZBrush polypaint as vertex colour, byte-order marks, UTF-16 named.
+mb_add_unit_test(mesh_real_exports ${CMAKE_CURRENT_SOURCE_DIR}/mesh_real_exports.c)
