@@ -598,6 +598,9 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     st->projection_samples = counts.projected.samples;
     st->projection_hits = counts.projected.met;
     st->backface_hits = counts.projected.backfacing;
+    if (out->signals[MB_SIG_AO]) /* black blobs: what a layered high poly bakes under the wrong rule */
+        for (size_t i = 0; i < texels; ++i)
+            st->ao_zero_texels += (uint64_t)(out->coverage[i] && !out->miss[i] && out->signals[MB_SIG_AO][i] == 0.0f);
     if (job.project) {
         mb_pass_stats *ps = &st->passes[st->pass_count++];
         ps->name = mb_pass_projection.name;

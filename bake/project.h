@@ -41,7 +41,7 @@ typedef struct mb_projector {
     const mb_mesh *cage;       /* same topology as low, or NULL */
     float ray_front, ray_back; /* search distances, world units (INFINITY allowed) */
     mb_backface_mode backface; /* what a back-facing hit does; zero = MB_BACKFACE_FLIP */
-    mb_projection_rule rule;   /* without a cage: nearest hit or first from outside; zero = NEAREST */
+    mb_projection_rule rule;   /* without a cage: first hit from outside or nearest; zero = CAGE_FIRST */
 } mb_projector;
 
 /* Where a projection landed on the high poly, in the scene's unit frame. */

@@ -120,10 +120,11 @@ static const bake_option options[] = {
      "with the hemisphere\nturned towards the low poly's side, and prefer a front face when the\nhits outside and "
      "inside disagree; ignore = skip them (rays go on to a front\nface or miss); keep = bake them as they are. Counted in "
      "report.json;\nabove 5% of hits a warning says the high poly looks inside out [flip]", NULL},
-    {"projection", T_CHOICE, F(opts.projection), 0, 0, W_ALL, "nearest|cage-first",
-     "which hit of the search between --ray-front outside and --ray-back\ninside the low poly wins: nearest = the one "
-     "nearest the low-poly\nsurface, either side; cage-first = the first one met coming in from\n--ray-front outside, "
-     "as a cage pushed out by it (Blender's cage\nextrusion, Marmoset's cage). With --cage its first hit wins [nearest]",
+    {"projection", T_CHOICE, F(opts.projection), 0, 0, W_ALL, "cage-first|nearest",
+     "which hit of the search between --ray-front outside and --ray-back\ninside the low poly wins: cage-first = the "
+     "first one met coming in\nfrom --ray-front outside, as a cage pushed out by it (Blender's cage\nextrusion, "
+     "Marmoset's cage): an outer shell wins over what it encloses;\nnearest = the one nearest the low-poly surface, "
+     "either side. With\n--cage its first hit wins [cage-first]",
      NULL},
     {"bvh", T_CHOICE, F(opts.bvh), 0, 0, W_ALL, "medium|low|high",
      "how Embree builds the high poly's BVH: low builds in about half the\ntime and traces 5-17% "

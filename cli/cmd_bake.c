@@ -793,6 +793,10 @@ static void name_inputs(const bake_args *a, mb_error *err)
 /* Warnings (also with --quiet) about a bake that ran but may not be what was meant. */
 /* Above this fraction of covered texels overlapping, a warning says how to bake apart. */
 #define OVERLAP_WARN_FRACTION 0.03
+/* Above this fraction of covered texels with AO exactly 0, the bake looks like a layering
+ * problem. Measured at 256^2/64 (bench/real_assets.sh): DamagedHelmet 6.9%, ogre 17.8%, Wuson
+ * 13.1% under --projection nearest; 1.5%, 3.3%, 0.7% under cage-first. */
+#define AO_ZERO_WARN_FRACTION 0.05
 
 /* what is "" or, for one texture set of --per-material, "material N 'name': ". */
 static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mesh *low, const char *what,
@@ -827,6 +831,22 @@ static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mes
                  100.0 * (double)st->backface_hits / (double)st->projection_hits,
                  st->backface == MB_BACKFACE_FLIP ? "baked facing the low poly"
                  : st->backface == MB_BACKFACE_IGNORE ? "skipped" : "baked as they are");
+        tell(progress, "warning", text);
+    }
+    if (st->covered_texels && (double)st->ao_zero_texels > AO_ZERO_WARN_FRACTION * (double)st->covered_texels) {
+        const char *advice =
+            a->cage.path ? "the cage may reach into or past other parts of the high poly; check the cage"
+            : st->projection == MB_PROJECTION_NEAREST
+                ? "the high poly looks layered (an outer shell over enclosed parts), and --projection nearest "
+                  "bakes the enclosed surfaces; bake with --projection cage-first (the default), which takes the "
+                  "first surface met coming in from --ray-front outside"
+                : "the projection may land inside enclosed or interpenetrating parts, or on parts floating within "
+                  "--ray-front above the low poly; shorten --ray-front, give a --cage, or compare with "
+                  "--projection nearest";
+        snprintf(text, sizeof text, "%s: %s%.1f%% of the covered texels (%llu of %llu) baked AO exactly 0 (black, "
+                 "every AO ray occluded): %s", a->high.path, what,
+                 100.0 * (double)st->ao_zero_texels / (double)st->covered_texels,
+                 (unsigned long long)st->ao_zero_texels, (unsigned long long)st->covered_texels, advice);
         tell(progress, "warning", text);
     }
     if (a->cage.path && st->cage_vertices_not_enclosing) {

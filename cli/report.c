@@ -46,7 +46,8 @@ static int section_texels(json_t *root, const mb_report *r)
     return set(root, "texels", count(s->texels)) &&
            set(root, "covered_texels", count(s->covered_texels)) &&
            set(root, "miss_texels", count(s->miss_texels)) &&
-           set(root, "overlap_texels", count(s->overlap_texels));
+           set(root, "overlap_texels", count(s->overlap_texels)) &&
+           set(root, "ao_zero_texels", count(s->ao_zero_texels));
 }
 
 /* How the projection went: samples projected, those that met the high poly, those that met a

@@ -425,10 +425,12 @@ typedef enum mb_backface_mode {
 /* Which hit of the projection search wins when no cage is given (bake/project.h). With a cage
  * the cage ray's first hit always wins. */
 typedef enum mb_projection_rule {
-    MB_PROJECTION_NEAREST = 0, /* the hit nearest the low-poly surface, outside or inside it */
-    MB_PROJECTION_CAGE_FIRST   /* the first hit of the ray cast inward from ray_front outside the
-                                  surface: a cage made by pushing the low poly out by ray_front, as
-                                  Blender's cage extrusion and Marmoset's offset cage cast */
+    MB_PROJECTION_CAGE_FIRST = 0, /* the first hit of the ray cast inward from ray_front outside the
+                                     surface: a cage made by pushing the low poly out by ray_front, as
+                                     Blender's cage extrusion and Marmoset's offset cage cast. An outer
+                                     shell wins over what it encloses (a helmet's padding, a
+                                     character's teeth), so enclosed parts bake no black blobs */
+    MB_PROJECTION_NEAREST         /* the hit nearest the low-poly surface, outside or inside it */
 } mb_projection_rule;
 
 /* How Embree builds the high poly's BVH. The bake's results do not depend on it except where a
@@ -480,7 +482,7 @@ typedef struct mb_bake_options {
     int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
     int tile_size;          /* texels per tile side; 0 -> 64 */
     mb_backface_mode backface; /* back-facing projection hits; 0 -> MB_BACKFACE_FLIP */
-    mb_projection_rule projection; /* which hit wins without a cage; 0 -> MB_PROJECTION_NEAREST */
+    mb_projection_rule projection; /* which hit wins without a cage; 0 -> MB_PROJECTION_CAGE_FIRST */
     mb_bvh_build bvh;       /* the high poly's BVH build; 0 -> MB_BVH_MEDIUM */
     mb_uv_wrap uv_wrap;     /* UVs outside [0, 1]; 0 -> MB_UV_WRAP_REPEAT */
     mb_denoise_mode denoise; /* ray-estimated signals (AO); 0 -> MB_DENOISE_OFF; not with sharding */
@@ -586,6 +588,9 @@ typedef struct mb_bake_stats {
     uint64_t covered_texels;    /* texels some low-poly triangle covers */
     uint64_t miss_texels;       /* covered texels whose projection found no high-poly surface */
     uint64_t overlap_texels;    /* texels more than one triangle covers (first by index wins) */
+    uint64_t ao_zero_texels;    /* covered texels that met the high poly and baked AO exactly 0
+                                   (every AO ray occluded): many of them are the black blobs of a
+                                   projection that lands on enclosed surfaces */
     uint64_t rays_projection;   /* every projection ray (the projection pass and normal-variance's
                                    own footprint) */
     uint64_t rays_ao;

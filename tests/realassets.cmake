@@ -5,3 +5,6 @@ mb_add_cli_test(cli_many_materials ${CMAKE_CURRENT_SOURCE_DIR}/cli_many_material
 mb_add_cli_test(cli_real_inputs ${CMAKE_CURRENT_SOURCE_DIR}/cli_real_inputs.sh)
 # OBJ as real tools write it: ZBrush polypaint as vertex colour, byte-order marks, UTF-16 named.
 mb_add_unit_test(mesh_real_exports ${CMAKE_CURRENT_SOURCE_DIR}/mesh_real_exports.c)
+# A layered high poly (outer shell over an enclosed part, a floating panel, a reversed copy)
+# baked with the defaults: no black texels, the analytic AO, the layering warning for nearest.
+mb_add_cli_test(cli_layered ${CMAKE_CURRENT_SOURCE_DIR}/cli_layered.sh)
