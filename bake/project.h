@@ -3,11 +3,12 @@
  * (internal to bake/).
  *
  * Without a cage, the search runs along the line through the sample point P from ray_front
- * outside (+N) to ray_back inside (-N); the hit nearest to P wins (a tie goes to the outer side),
- * except that under MB_BACKFACE_FLIP a front-facing hit beats a back-facing one (below). It is one
- * ray, cast inward from the outer end (cut where the line leaves the high poly's bounds), whose
- * context filter keeps the nearest hit of each side of P. Under MB_PROJECTION_CAGE_FIRST the
- * same ray keeps its first hit instead, as a cage pushed out by ray_front would. N is interpolated from
+ * outside (+N) to ray_back inside (-N), one ray cast inward from the outer end (cut where the
+ * line leaves the high poly's bounds). Under MB_PROJECTION_CAGE_FIRST (the default) its first
+ * hit wins, as a cage pushed out by ray_front would give. Under MB_PROJECTION_NEAREST a context
+ * filter keeps the nearest hit of each side of P and the one nearest to P wins (a tie goes to
+ * the outer side), except that under MB_BACKFACE_FLIP a front-facing hit beats a back-facing
+ * one (below). N is interpolated from
  * welded normals, so the rays of the two sides of a hard edge or a UV seam agree and no gap opens.
  * With a cage, one ray goes from the cage's corresponding point C through P and on by ray_back;
  * its first hit wins. Only the high poly is hit; the floor is invisible to projection rays.
