@@ -70,12 +70,12 @@ grep -q "flip, ignore or keep" "$T/err" || fail "bad --backface not explained"
 
 # --projection: reported; on the well (one surface under every texel) both rules bake the same
 # bits; an unknown rule is a usage error naming the choices.
-[ "$(report right options.projection)" = nearest ] || fail "default --projection is not nearest"
-expect 0 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/cagefirst" --projection cage-first
-[ "$(report cagefirst options.projection)" = cage-first ] || fail "cage-first not reported"
-cmp -s "$T/right/mask.png" "$T/cagefirst/mask.png" || fail "cage-first changed the well's bake"
+[ "$(report right options.projection)" = cage-first ] || fail "default --projection is not cage-first"
+expect 0 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/nearest" --projection nearest
+[ "$(report nearest options.projection)" = nearest ] || fail "nearest not reported"
+cmp -s "$T/right/mask.png" "$T/nearest/mask.png" || fail "nearest changed the well's bake"
 expect 2 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/bad" --projection farthest
-grep -q "nearest or cage-first" "$T/err" || fail "bad --projection not explained: $(cat "$T/err")"
+grep -q "cage-first or nearest" "$T/err" || fail "bad --projection not explained: $(cat "$T/err")"
 
 # --bvh: reported; low bakes the well like the default (its AO rays' answers do not depend on
 # the BVH; a projection tie at a shared edge could move a hit by rounding only).
