@@ -731,6 +731,25 @@ static mb_result miss_failure(const bake_args *a, const mb_bake_stats *st, const
                         a->high.path, lo[1][0], lo[1][1], lo[1][2], hi[1][0], hi[1][1], hi[1][2], ratio, dist, cause);
 }
 
+/* A low poly every UV triangle of which has zero area (all corners on one point or one line,
+ * the usual sign of a mesh exported without an unwrap) bakes nothing worth having, and a bake
+ * that covered no texel made maps of padding alone: both fail, naming the UVs' bounds. st is
+ * NULL before the bake (the zero-area check), else the bake's counts. */
+static mb_result empty_failure(const bake_args *a, const mb_mesh *low, const mb_bake_stats *st, mb_error *err)
+{
+    float lo[2], hi[2];
+    const size_t flat = mb_mesh_uv_bounds(low, lo, hi);
+    if (!st)
+        return mb_error_set(err, MB_ERR_FAILED, "%s: all %zu of its UV triangles (set %d) have zero area, their UVs "
+                            "spanning [%g %g]..[%g %g]: nothing can be baked onto them; unwrap the low poly",
+                            a->low.path, low->triangle_count, a->uv_set, lo[0], lo[1], hi[0], hi[1]);
+    return mb_error_set(err, MB_ERR_FAILED, "%s: 0 of the %llu texels covered: its UVs (set %d) span [%g %g]..[%g %g] "
+                        "and none of its %zu UV triangles (%zu of zero area) covers a texel at %dx%d%s", a->low.path,
+                        (unsigned long long)st->texels, a->uv_set, lo[0], lo[1], hi[0], hi[1], low->triangle_count,
+                        flat, st->width, st->height,
+                        st->uv_wrap == MB_UV_WRAP_CLIP ? "; --uv-wrap clip bakes only the UV square" : "");
+}
+
 /* ---------------------------------------------------------------- the command */
 
 /* mb_bake names its inputs by role ("low poly: ...", "cage: ..."): add the file, so the one
@@ -1045,6 +1064,12 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
                 goto done;
             set_mesh = &set_low;
         }
+        if (set_mesh->triangle_count && mb_mesh_uv_bounds(set_mesh, (float[2]){0}, (float[2]){0}) ==
+                                            set_mesh->triangle_count) {
+            r = empty_failure(&a, set_mesh, NULL, &err);
+            prefix_error(&err, what);
+            goto done;
+        }
         r = parts ? shard_parts_merge(parts, a.opts.progress, a.opts.progress_user, &res, &err)
                   : mb_bake(set_mesh, needs_high ? high_mesh : NULL, &a.opts, &res, &err);
         if (r != MB_OK) {
@@ -1063,6 +1088,11 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
             memcpy(bbox_lo, parts->lo, sizeof bbox_lo), memcpy(bbox_hi, parts->hi, sizeof bbox_hi);
 
         const mb_bake_stats *st = &res.stats;
+        if (!a.opts.shard_count && !st->covered_texels) { /* a shard's rows may hold no texel of the atlas */
+            r = empty_failure(&a, set_mesh, st, &err);
+            prefix_error(&err, what);
+            goto done;
+        }
         const double miss_fraction = st->covered_texels ? (double)st->miss_texels / (double)st->covered_texels : 0;
         if (needs_high && !a.opts.shard_count && miss_fraction > a.max_miss) { /* a shard's share says nothing */
             r = miss_failure(&a, st, bbox_lo, bbox_hi, &err);

@@ -181,6 +181,11 @@ typedef struct mb_mesh_stats {
  * diagonal length. */
 double mb_mesh_bounds(const mb_mesh *mesh, double lo[3], double hi[3]);
 
+/* Bounds of the mesh's UVs (the loaded set) into uv_min/uv_max, zeros without UVs or
+ * triangles; returns how many triangles have zero UV area (at most 1e-12 of the bounds'
+ * squared diagonal: all corners on one point or one line). */
+size_t mb_mesh_uv_bounds(const mb_mesh *mesh, float uv_min[2], float uv_max[2]);
+
 /* Fills stats. Edge counts weld vertices by exact position. */
 mb_result mb_mesh_compute_stats(const mb_mesh *mesh, mb_mesh_stats *stats, mb_error *err);
 

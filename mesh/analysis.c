@@ -196,6 +196,32 @@ static mb_result count_edges(const mb_mesh *mesh, const uint32_t *canon, size_t 
     return MB_OK;
 }
 
+size_t mb_mesh_uv_bounds(const mb_mesh *mesh, float uv_min[2], float uv_max[2])
+{
+    uv_min[0] = uv_min[1] = uv_max[0] = uv_max[1] = 0;
+    if (!mesh->uvs || !mesh->triangle_count)
+        return 0;
+    float lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (size_t i = 0; i < 3 * mesh->triangle_count; ++i)
+        for (int c = 0; c < 2; ++c) {
+            float x = mesh->uvs[2 * i + c];
+            lo[c] = x < lo[c] ? x : lo[c];
+            hi[c] = x > hi[c] ? x : hi[c];
+        }
+    memcpy(uv_min, lo, sizeof lo);
+    memcpy(uv_max, hi, sizeof hi);
+    double du = (double)hi[0] - lo[0], dv = (double)hi[1] - lo[1];
+    double uv_diag2 = du * du + dv * dv;
+    size_t degenerate = 0;
+    for (size_t t = 0; t < mesh->triangle_count; ++t) {
+        const float *u = mesh->uvs + 6 * t;
+        double area = 0.5 * fabs(((double)u[2] - u[0]) * ((double)u[5] - u[1]) -
+                                 ((double)u[4] - u[0]) * ((double)u[3] - u[1]));
+        degenerate += !(area > 1e-12 * uv_diag2);
+    }
+    return degenerate;
+}
+
 mb_result mb_mesh_compute_stats(const mb_mesh *mesh, mb_mesh_stats *stats, mb_error *err)
 {
     memset(stats, 0, sizeof *stats);
@@ -216,25 +242,7 @@ mb_result mb_mesh_compute_stats(const mb_mesh *mesh, mb_mesh_stats *stats, mb_er
         stats->degenerate_triangles += (size_t)is_degenerate(n, stats->bbox_diagonal);
     }
 
-    if (mesh->uvs && mesh->triangle_count) {
-        float lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
-        for (size_t i = 0; i < 3 * mesh->triangle_count; ++i)
-            for (int c = 0; c < 2; ++c) {
-                float x = mesh->uvs[2 * i + c];
-                lo[c] = x < lo[c] ? x : lo[c];
-                hi[c] = x > hi[c] ? x : hi[c];
-            }
-        memcpy(stats->uv_min, lo, sizeof lo);
-        memcpy(stats->uv_max, hi, sizeof hi);
-        double du = (double)hi[0] - lo[0], dv = (double)hi[1] - lo[1];
-        double uv_diag2 = du * du + dv * dv;
-        for (size_t t = 0; t < mesh->triangle_count; ++t) {
-            const float *u = mesh->uvs + 6 * t;
-            double area = 0.5 * fabs(((double)u[2] - u[0]) * ((double)u[5] - u[1]) -
-                                     ((double)u[4] - u[0]) * ((double)u[3] - u[1]));
-            stats->degenerate_uv_triangles += !(area > 1e-12 * uv_diag2);
-        }
-    }
+    stats->degenerate_uv_triangles = mb_mesh_uv_bounds(mesh, stats->uv_min, stats->uv_max);
 
     uint32_t *canon = malloc((mesh->vertex_count ? mesh->vertex_count : 1) * sizeof *canon);
     if (!canon)

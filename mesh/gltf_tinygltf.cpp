@@ -1009,6 +1009,37 @@ bool no_file_read(std::vector<unsigned char> *, std::string *why, const std::str
 }
 bool no_file_write(std::string *, const std::string &, const std::vector<unsigned char> &, void *) { return false; }
 
+// The deepest nesting of arrays and objects a glTF's JSON may have: jansson's own limit
+// (JSON_PARSER_MAX_DEPTH), so every JSON maskbake reads stops at the same depth. nlohmann's
+// dump and destruction and tinygltf's walk recurse once a level: a file nesting 70,000 deep
+// overflowed the stack before this check.
+constexpr size_t kMaxJsonDepth = 2048;
+
+// True when text nests arrays and objects deeper than limit (brackets inside strings, escaped
+// quotes included, are not counted). One pass, no recursion, before any parser sees the text.
+bool json_nests_deeper(const std::string &text, size_t limit)
+{
+    size_t depth = 0;
+    bool in_string = false;
+    for (size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (in_string) {
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                in_string = false;
+        } else if (c == '"') {
+            in_string = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > limit)
+                return true;
+        } else if ((c == ']' || c == '}') && depth) {
+            --depth;
+        }
+    }
+    return false;
+}
+
 mb_result load_model(const char *path, Loaded &L, mb_error *err)
 {
     FileParts parts;
@@ -1016,6 +1047,9 @@ mb_result load_model(const char *path, Loaded &L, mb_error *err)
     if (r != MB_OK)
         return r;
     const char *kind = parts.glb ? "GLB" : "glTF";
+    if (json_nests_deeper(parts.json, kMaxJsonDepth))
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot parse %s: its JSON nests arrays and objects deeper than %zu "
+                            "levels", path, kind, kMaxJsonDepth);
     json doc;
     try {
         doc = json::parse(parts.json);

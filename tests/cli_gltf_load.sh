@@ -8,15 +8,6 @@ set -euo pipefail
 source "$MB_SOURCE_DIR/tests/lib.sh"
 mb_scratch cli-gltf-load
 
-# one_line_error CODE FRAGMENT CMD... : CMD exits CODE with exactly one stderr line holding FRAGMENT.
-one_line_error() {
-    local code=$1 fragment=$2
-    shift 2
-    expect "$code" "$@"
-    [ "$(wc -l <"$T/err")" -eq 1 ] || fail "stderr is not one line: $(cat "$T/err")"
-    grep -qF -- "$fragment" "$T/err" || fail "stderr lacks '$fragment': $(cat "$T/err")"
-}
-
 python3 - "$T" <<'PY'
 import base64, json, struct, sys
 T = sys.argv[1]

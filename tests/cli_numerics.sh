@@ -118,16 +118,18 @@ expect 0 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/cage2" --cage "$LOW"
 grep -q "cage vertices lie on or under the low poly" "$T/err" || fail "no enclosure warning: $(cat "$T/err")"
 [ "$(report cage2 cage_vertices_not_enclosing)" -eq 81 ] || fail "not-enclosing count"
 
-# UVs in v 1.0005..1.9987: repeat (default) covers the atlas, clip covers nothing and warns.
+# UVs in v 1.0005..1.9987: repeat (default) covers the atlas; clip covers nothing, warns and
+# fails (exit 1: a bake that covers no texel writes nothing), naming the UVs' bounds.
 "$MB_FIXTURES_BIN" helmet-uvs "$T/helmet" >/dev/null
 expect 0 "$MASKBAKE" "${B[@]}" --low "$T/helmet/low.obj" --high "$T/helmet/high.ply" --out "$T/rep"
 [ "$(report rep covered_texels)" -ge 960 ] || fail "repeat covered $(report rep covered_texels) of 1024"
 [ "$(report rep uv_clipped_triangles)" -eq 0 ] || fail "repeat clipped triangles"
 [ "$(report rep options.uv_wrap)" = repeat ] || fail "default --uv-wrap is not repeat"
 [ -z "$(grep -v ': note: ' "$T/err")" ] || fail "warning with repeat: $(cat "$T/err")"
-expect 0 "$MASKBAKE" "${B[@]}" --low "$T/helmet/low.obj" --high "$T/helmet/high.ply" --out "$T/clip" --uv-wrap clip
-[ "$(report clip covered_texels)" -eq 0 ] || fail "clip covered texels"
-[ "$(report clip uv_clipped_triangles)" -eq 128 ] || fail "clip did not count 128 triangles"
+expect 1 "$MASKBAKE" "${B[@]}" --low "$T/helmet/low.obj" --high "$T/helmet/high.ply" --out "$T/clip" --uv-wrap clip
+[ ! -e "$T/clip" ] || fail "clip covered no texel, yet wrote $(ls "$T/clip")"
+grep -q "low.obj: 0 of the 1024 texels covered: its UVs (set 0) span \[0.0005 1.0005\]" "$T/err" ||
+    fail "no failure naming the UV bounds: $(cat "$T/err")"
 grep -q "128 of 128 triangles reach outside the UV square" "$T/err" || fail "no clip warning: $(cat "$T/err")"
 expect 2 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/bad" --uv-wrap mirror
 

@@ -51,6 +51,15 @@ expect() {
     [ "$got" -eq "$want" ] || { cat "$T/err" >&2; fail "exit $got, expected $want: $*"; }
 }
 
+# one_line_error CODE FRAGMENT CMD... : CMD exits CODE with exactly one stderr line holding FRAGMENT.
+one_line_error() {
+    local code=$1 fragment=$2
+    shift 2
+    expect "$code" "$@"
+    [ "$(wc -l <"$T/err")" -eq 1 ] || fail "stderr is not one line: $(cat "$T/err")"
+    grep -qF -- "$fragment" "$T/err" || fail "stderr lacks '$fragment': $(cat "$T/err")"
+}
+
 # mb_fixture NAME : sets W to a directory holding fixture NAME's low.obj and high.ply: the copy
 # committed under $MB_SOURCE_DIR/fixtures when there is one, else one that $MB_FIXTURES_BIN
 # generates into $T/NAME (call mb_scratch first).

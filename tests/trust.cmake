@@ -1,0 +1,4 @@
+# Inputs that leave nothing to bake (no UV area, no texel covered) and JSON nested past the
+# readers' limit: each a one-line failure, never an empty result or a crash.
+mb_add_cli_test(cli_empty_bake ${CMAKE_CURRENT_SOURCE_DIR}/cli_empty_bake.sh)
+mb_add_cli_test(cli_json_depth ${CMAKE_CURRENT_SOURCE_DIR}/cli_json_depth.sh)
