@@ -11,6 +11,7 @@
 #include "cli/bake_job.h"
 #include "cli/cli.h"
 #include "cli/compare.h"
+#include "cli/output_guard.h"
 #include "cli/progress.h"
 #include "cli/scene_cache.h"
 #include "cli/stamp.h"
@@ -25,6 +26,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -49,6 +51,9 @@ typedef struct batch_job {
     int is_inline;
     json_t *inline_job;    /* borrowed from the manifest */
     char out[PATH_MAX];    /* output folder, as the job's settings give it */
+    char *resolved_out;    /* the output folder resolved (mb_path_resolve), or NULL when the job's
+                              settings do not parse (it then fails when run) */
+    char golden[160];      /* the folder of its golden under --golden DIR (golden_names) */
     const char *status;    /* "ok", "failed", "cached", or NULL when never run */
     double seconds;
     json_t *outputs;
@@ -214,6 +219,95 @@ static char *settings_text(const batch_job *b)
     return text;
 }
 
+/* Parses the job's settings into *a as `maskbake bake --job FILE --threads N --quiet` would, with
+ * its messages on log; an inline job is first written to its temporary file (b->path, created
+ * exclusively, removed once read). Returns bake_args_parse_to's code (nonzero: *a is freed). */
+static int parse_job(const batch_job *b, int threads, int force, FILE *log, bake_args *a)
+{
+    if (b->is_inline) {
+        FILE *f = fopen(b->path, "wx");
+        int failed = !f || json_dumpf(b->inline_job, f, JSON_INDENT(2)) != 0;
+        const int e = errno;
+        if (f && fclose(f) != 0)
+            failed = 1;
+        if (failed) {
+            fprintf(log ? log : stderr, "maskbake bake: %s: cannot write the inline job: %s\n", b->path,
+                    f ? strerror(e) : e == EEXIST ? "a file of that name is in the way" : strerror(e));
+            if (f)
+                remove(b->path);
+            return 3;
+        }
+    }
+    char threads_text[32];
+    snprintf(threads_text, sizeof threads_text, "%d", threads);
+    char *argv[] = {"bake", "--job", (char *)b->path, "--threads", threads_text, "--quiet", "--progress=none",
+                    force ? "--force" : NULL, NULL};
+    const int code = bake_args_parse_to(log, force ? 8 : 7, argv, BAKE_CMD_BAKE, a);
+    if (b->is_inline)
+        remove(b->path);
+    return code;
+}
+
+/* "jobs[I]" for an inline job, "jobs[I] (NAME)" for a job file: where the manifest lists it. */
+static const char *job_label(const batch_job *jobs, size_t i, char *out, size_t size)
+{
+    if (jobs[i].is_inline)
+        snprintf(out, size, "jobs[%zu]", i);
+    else
+        snprintf(out, size, "jobs[%zu] (%s)", i, jobs[i].name);
+    return out;
+}
+
+/* Before anything runs: every job's output folder, resolved, is its own. Two jobs that write
+ * one folder, or one inside another's, would take each other's stamps and files (a rebake of
+ * one removing the other's), so they are exit 3 naming both. A job whose settings do not parse
+ * is left to fail when it runs. */
+static int check_outputs(const char *manifest, batch_job *jobs, size_t n)
+{
+    char *text = NULL;
+    size_t size = 0;
+    for (size_t i = 0; i < n; ++i) {
+        batch_job *b = &jobs[i];
+        FILE *sink = open_memstream(&text, &size); /* the job says it again when it runs */
+        bake_args a;
+        char resolved[PATH_MAX];
+        if (sink && parse_job(b, 1, 0, sink, &a) == 0) {
+            snprintf(b->out, sizeof b->out, "%s", a.out.path);
+            if (mb_path_resolve(a.out.path, resolved))
+                b->resolved_out = strdup(resolved);
+            bake_args_free(&a);
+        }
+        if (sink)
+            fclose(sink);
+        free(text);
+        text = NULL;
+    }
+    for (size_t i = 0; i < n; ++i)
+        for (size_t k = 0; k < i && jobs[i].resolved_out; ++k) {
+            const char *x = jobs[k].resolved_out, *y = jobs[i].resolved_out;
+            if (!x)
+                continue;
+            const size_t xl = strlen(x), yl = strlen(y);
+            char first[sizeof jobs->name + 40], second[sizeof jobs->name + 40];
+            if (!strcmp(x, y)) {
+                fprintf(stderr, "maskbake batch: %s: %s and %s both write %s: give each job its own out\n", manifest,
+                        job_label(jobs, k, first, sizeof first), job_label(jobs, i, second, sizeof second),
+                        jobs[i].out);
+                return 3;
+            }
+            const int y_in_x = yl > xl && !strncmp(x, y, xl) && (y[xl] == '/' || !strcmp(x, "/"));
+            const int x_in_y = xl > yl && !strncmp(x, y, yl) && (x[yl] == '/' || !strcmp(y, "/"));
+            if (y_in_x || x_in_y) {
+                const size_t inner = y_in_x ? i : k, outer = y_in_x ? k : i;
+                fprintf(stderr, "maskbake batch: %s: %s writes %s, inside %s, the output folder of %s: give each job "
+                        "its own out, none inside another's\n", manifest, job_label(jobs, inner, first, sizeof first),
+                        jobs[inner].out, jobs[outer].out, job_label(jobs, outer, second, sizeof second));
+                return 3;
+            }
+        }
+    return 0;
+}
+
 /* mb_bake_options.cancel of every job: the batch was stopped. */
 static int job_cancelled(void *user)
 {
@@ -239,15 +333,33 @@ static void job_ended(batch_job *b, int code, FILE *log, json_t *outputs, json_t
     pthread_mutex_unlock(&run->lock);
 }
 
-/* The folder name of a job's golden: its name with '[' and '#' as '_' and ']' dropped, so
- * inline jobs[2] is jobs_2 and a second job file ao1 (named ao1#3) is ao1_3. */
-static void golden_name(const char *name, char *out, size_t size)
+/* Each job's golden folder name (b->golden): its name with '[' and '#' as '_' and ']' dropped
+ * (inline jobs[2] is jobs_2, a second job file ao1, named ao1#3, is ao1_3), control bytes as
+ * '_' and leading dots as '_' (a job file "...json" would name the folder "..", outside DIR),
+ * "job" when nothing is left; a name an earlier job has (case ignored, as some file systems
+ * compare) gets "_INDEX" appended, so no two jobs compare against one folder. */
+static void golden_names(batch_job *jobs, size_t n)
 {
-    size_t n = 0;
-    for (; *name && n + 1 < size; ++name)
-        if (*name != ']')
-            out[n++] = *name == '[' || *name == '#' ? '_' : *name;
-    out[n] = 0;
+    for (size_t i = 0; i < n; ++i) {
+        char *out = jobs[i].golden;
+        const size_t size = sizeof jobs[i].golden - 24; /* room for the "_INDEX" suffixes */
+        size_t len = 0;
+        int dots = 1; /* only dots so far */
+        for (const char *c = jobs[i].name; *c && len + 1 < size; ++c) {
+            dots = dots && *c == '.';
+            if (*c != ']')
+                out[len++] = *c == '[' || *c == '#' || (unsigned char)*c < 0x20 || dots ? '_' : *c;
+        }
+        out[len] = 0;
+        if (!len)
+            snprintf(out, size, "job");
+        for (size_t k = 0; k < i; ++k)
+            if (!strcasecmp(jobs[k].golden, out)) {
+                len = strlen(out);
+                snprintf(out + len, sizeof jobs[i].golden - len, "_%zu", i);
+                k = (size_t)-1; /* check the new name against every earlier one again */
+            }
+    }
 }
 
 static json_t *finite_or_null(double v)
@@ -260,9 +372,8 @@ static json_t *finite_or_null(double v)
  * the job's thread (mb_compare_paths keeps no shared state). */
 static json_t *golden_compare(const batch_job *b, const batch_run *run, const char *out, char *message, size_t size)
 {
-    char name[sizeof b->name], golden[PATH_MAX], diff[PATH_MAX], verdict[1024];
-    golden_name(b->name, name, sizeof name);
-    snprintf(golden, sizeof golden, "%s/%s", run->golden, name);
+    char golden[PATH_MAX], diff[PATH_MAX], verdict[1024];
+    snprintf(golden, sizeof golden, "%s/%s", run->golden, b->golden);
     snprintf(diff, sizeof diff, "%s/compare-diff", out);
     message[0] = 0;
     struct stat st;
@@ -318,22 +429,8 @@ static void *run_job(void *arg)
     batch_run *run = b->run;
     const double t0 = mb_seconds_now();
     FILE *early = tmpfile();
-    if (b->is_inline) {
-        FILE *f = fopen(b->path, "wx");
-        if (!f || json_dumpf(b->inline_job, f, JSON_INDENT(2)) != 0)
-            fprintf(early ? early : stderr, "maskbake bake: %s: cannot write the inline job: %s\n", b->path,
-                    strerror(errno));
-        if (f)
-            fclose(f);
-    }
-    char threads_text[32];
-    snprintf(threads_text, sizeof threads_text, "%d", run->threads);
-    char *argv[] = {"bake", "--job", b->path, "--threads", threads_text, "--quiet", "--progress=none",
-                    run->force ? "--force" : NULL, NULL};
     bake_args a;
-    int code = bake_args_parse_to(early, run->force ? 8 : 7, argv, BAKE_CMD_BAKE, &a);
-    if (b->is_inline)
-        remove(b->path);
+    int code = parse_job(b, run->threads, run->force, early, &a);
     if (code) {
         job_ended(b, code == -1 ? 2 : code, early, NULL, NULL, NULL);
         if (early)
@@ -618,6 +715,15 @@ int mb_cmd_batch(int argc, char **argv)
         free(dir);
         return code;
     }
+    golden_names(jobs, n);
+    if ((code = check_outputs(manifest, jobs, n)) != 0) {
+        for (size_t i = 0; i < n; ++i)
+            free(jobs[i].resolved_out);
+        free(jobs);
+        json_decref(root);
+        free(dir);
+        return code;
+    }
     char summary_path[PATH_MAX];
     snprintf(summary_path, sizeof summary_path, "%s/batch.json", dir);
     if (!summary)
@@ -744,6 +850,7 @@ int mb_cmd_batch(int argc, char **argv)
     for (size_t i = 0; i < n; ++i) {
         json_decref(jobs[i].outputs);
         json_decref(jobs[i].compare);
+        free(jobs[i].resolved_out);
     }
     free(jobs);
     json_decref(root);

@@ -40,10 +40,7 @@ static void guard_list_free(guard_list *l)
     memset(l, 0, sizeof *l);
 }
 
-/* Resolves path to an absolute, symlink-free path: realpath when it exists, else the resolved
- * parent plus the last component ("." and ".." applied lexically). Returns 0 when the result
- * does not fit or the working directory itself cannot be resolved. */
-static int resolve_path(const char *path, char out[PATH_MAX])
+int mb_path_resolve(const char *path, char *out)
 {
     if (realpath(path, out))
         return 1;
@@ -67,7 +64,7 @@ static int resolve_path(const char *path, char out[PATH_MAX])
         *slash = 0;
         strcpy(parent, buf);
     }
-    if (!resolve_path(parent, out))
+    if (!mb_path_resolve(parent, out))
         return 0;
     if (!strcmp(base, "."))
         return 1;
@@ -111,7 +108,7 @@ static void add_file(guard_list *l, const char *dir, const char *name, const cha
         l->cap = cap;
     }
     guarded_file *f = &l->files[l->count];
-    if (!resolve_path(joined, f->resolved))
+    if (!mb_path_resolve(joined, f->resolved))
         return;
     if (!(f->name = strdup(name))) {
         l->out_of_memory = 1;
@@ -577,7 +574,7 @@ static mb_result check_collisions(const guard_list *l, const char *const *output
 {
     for (size_t o = 0; o < count; ++o) {
         char out[PATH_MAX];
-        if (!outputs[o] || !resolve_path(outputs[o], out))
+        if (!outputs[o] || !mb_path_resolve(outputs[o], out))
             continue;
         for (size_t i = 0; i < l->count; ++i) {
             const guarded_file *f = &l->files[i];

@@ -41,4 +41,10 @@ mb_result mb_output_guard_check(const char *const *inputs, size_t input_count,
  * how many there are. -> MB_ERR_OUTPUT. */
 mb_result mb_output_guard_replacements(const char *const *outputs, size_t count, mb_error *err);
 
+/* Resolves path to an absolute, symlink-free path: realpath when it exists, else the resolved
+ * parent plus the last component ("." and ".." applied lexically), so a path not yet created
+ * resolves to where it would be. Returns 0 when the result does not fit in PATH_MAX or the
+ * working directory itself cannot be resolved. */
+int mb_path_resolve(const char *path, char *out);
+
 #endif
