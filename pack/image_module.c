@@ -51,13 +51,13 @@ static const mb_oiio_table *load_from(const char *path, char *why, size_t why_si
     void *handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!handle) {
         const char *reason = dlerror();
-        snprintf(why, why_size, "OpenImageIO module %s: cannot load: %s", path,
+        snprintf(why, why_size, "OpenImageIO module %.700s: cannot load: %s", path,
                  reason ? reason : "unknown dlopen error");
         return NULL;
     }
     void *symbol = dlsym(handle, MB_OIIO_MODULE_ENTRY);
     if (!symbol) {
-        snprintf(why, why_size, "OpenImageIO module %s: no %s function (not a maskbake module)", path,
+        snprintf(why, why_size, "OpenImageIO module %.700s: no %s function (not a maskbake module)", path,
                  MB_OIIO_MODULE_ENTRY);
         dlclose(handle);
         return NULL;
@@ -67,7 +67,7 @@ static const mb_oiio_table *load_from(const char *path, char *why, size_t why_si
     const mb_oiio_table *table = entry();
     if (!table || table->abi_version != MB_OIIO_MODULE_ABI || table->size != sizeof *table) {
         snprintf(why, why_size,
-                 "OpenImageIO module %s: ABI version %u (table of %u bytes), this maskbake needs "
+                 "OpenImageIO module %.700s: ABI version %u (table of %u bytes), this maskbake needs "
                  "%u (%zu bytes): a module from another build",
                  path, table ? table->abi_version : 0u, table ? table->size : 0u,
                  MB_OIIO_MODULE_ABI, sizeof *table);

@@ -51,6 +51,9 @@ DESCRIPTIVE='--low|required
 --ao-distance|10% of the high poly'"'"'s bbox diagonal
 --ray-front|5% of the low poly'"'"'s bbox diagonal
 --ray-back|5% of the low poly'"'"'s bbox diagonal
+--thickness-distance|10% of the high poly'"'"'s bbox diagonal
+--height-range|the bake'"'"'s own
+--id-source|material, else part
 --threads|all cores
 --shard|off
 --material|all

@@ -13,21 +13,28 @@ set -euo pipefail
 python3 - "$MB_SOURCE_DIR" <<'PY'
 import os, re, sys
 root = sys.argv[1]
-# cli/ FILE -> non-public headers it still includes (to be made public API or moved).
+# cli/ FILE -> non-public headers it still includes (to be made public API or moved; output/,
+# the bake's identity and output sets, is built to become public API).
 ALLOWED = {
     "cli/bake_args.c": {"pack/image_oiio.h"},
     "cli/bake_args.h": {"pack/outputs.h"},
-    "cli/cmd_bake.c": {"pack/image_oiio.h", "report/report_html.h"},
+    "cli/cmd_bake.c": {"output/set.h", "pack/image_oiio.h", "report/report_html.h"},
     "cli/cmd_batch.c": {"report/report_html.h"},
     "cli/cmd_info.c": {"mesh/mesh_format.h"},
     "cli/cmd_pack.c": {"pack/pack.h"},
     "cli/cmd_preview.c": {"pack/image_oiio.h", "pack/preview.h"},
     "cli/cmd_report.c": {"report/report_html.h"},
+    "cli/compare.c": {"output/set.h"},
     "cli/compare.h": {"pack/image_oiio.h"},
+    "cli/output_guard.c": {"core/file_digest.h", "mesh/references.h", "output/set.h"},
+    "cli/output_guard.h": {"core/file_digest.h"},
     "cli/preview_folder.c": {"pack/image_oiio.h"},
     "cli/preview_folder.h": {"pack/preview.h"},
     "cli/report.h": {"pack/outputs.h"},
     "cli/shard.c": {"pack/image_oiio.h"},
+    "cli/shard.h": {"output/identity.h", "output/set.h"},
+    "cli/stamp.c": {"core/file_digest.h", "output/identity.h", "output/set.h"},
+    "cli/stamp.h": {"core/file_digest.h", "output/identity.h"},
 }
 inc = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 problems = []

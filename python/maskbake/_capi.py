@@ -12,7 +12,7 @@ from ctypes import (POINTER, Structure, c_char, c_char_p, c_double, c_float, c_i
                     c_uint8, c_uint32, c_uint64, c_void_p)
 
 MB_CH_COUNT = 9        # enum mb_channel
-MB_MAX_PASSES = 16
+MB_MAX_PASSES = 24
 
 
 def _library_path():
@@ -105,8 +105,10 @@ class mb_bake_options(Structure):
                 ("ao_error", c_double), ("samples_min", c_int), ("samples_max", c_int),
                 ("threads", c_int), ("floor", c_int), ("tile_size", c_int), ("backface", c_int),
                 ("projection", c_int), ("bvh", c_int), ("uv_wrap", c_int), ("denoise", c_int),
-                ("signals", c_uint32), ("signals_given", c_int), ("has_base_smoothness", c_int),
-                ("base_smoothness", c_float), ("normal_convention", c_int), ("shard_index", c_int),
+                ("signals", c_uint64), ("signals_given", c_int), ("has_base_smoothness", c_int),
+                ("base_smoothness", c_float), ("normal_convention", c_int), ("bent_normal_object", c_int),
+                ("thickness_distance", c_double), ("height_range_given", c_int), ("height_min", c_double),
+                ("height_max", c_double), ("id_source", c_int), ("shard_index", c_int),
                 ("shard_count", c_int), ("progress", mb_progress_fn), ("progress_user", c_void_p),
                 ("cancel", mb_cancel_fn), ("cancel_user", c_void_p), ("scene", c_void_p)]
 
@@ -117,7 +119,8 @@ class mb_pass_stats(Structure):
 
 class mb_bake_stats(Structure):
     _fields_ = [("texels", c_uint64), ("covered_texels", c_uint64), ("miss_texels", c_uint64),
-                ("overlap_texels", c_uint64), ("rays_projection", c_uint64), ("rays_ao", c_uint64),
+                ("overlap_texels", c_uint64), ("ao_zero_texels", c_uint64),
+                ("rays_projection", c_uint64), ("rays_ao", c_uint64), ("rays_thickness", c_uint64),
                 ("projection_samples", c_uint64), ("projection_hits", c_uint64),
                 ("backface_hits", c_uint64), ("uv_clipped_triangles", c_uint64),
                 ("cage_vertices_not_enclosing", c_uint64), ("seconds_scene_build", c_double),
@@ -129,7 +132,10 @@ class mb_bake_stats(Structure):
                 ("sampler", c_int), ("ao_error", c_double), ("samples_min", c_int),
                 ("samples_max", c_int), ("ao_distance", c_double), ("ray_front", c_double),
                 ("ray_back", c_double), ("backface", c_int), ("projection", c_int), ("bvh", c_int),
-                ("uv_wrap", c_int), ("denoise", c_int), ("signals", c_uint32), ("shard_index", c_int),
+                ("uv_wrap", c_int), ("denoise", c_int), ("signals", c_uint64),
+                ("thickness_distance", c_double), ("height_min", c_double), ("height_max", c_double),
+                ("position_min", c_double * 3), ("position_max", c_double * 3), ("id_source", c_int),
+                ("id_count", c_uint32), ("shard_index", c_int),
                 ("shard_count", c_int), ("tiles_total", c_int), ("tiles_baked", c_int)]
 
 
@@ -137,7 +143,7 @@ class mb_bake_result(Structure):
     _fields_ = [("width", c_int), ("height", c_int), ("signals", POINTER(c_float) * MB_SIG_COUNT),
                 ("coverage", POINTER(c_uint8)), ("miss", POINTER(c_uint8)),
                 ("ao_rays", POINTER(c_float)), ("ao_error", POINTER(c_float)),
-                ("valid_count", c_int), ("valid_signals", c_uint32 * MB_MAX_PASSES),
+                ("valid_count", c_int), ("valid_signals", c_uint64 * MB_MAX_PASSES),
                 ("valid", POINTER(c_uint8) * MB_MAX_PASSES), ("stats", mb_bake_stats)]
 
 
