@@ -13,6 +13,7 @@
 #include "cli/report.h"
 #include "cli/stamp.h"
 #include "output/set.h"
+#include "cli/stop.h"
 #include "report/report_html.h"
 
 #include <errno.h>
@@ -968,6 +969,21 @@ static void stats_add(mb_bake_stats *sum, const mb_bake_stats *st, int first)
     }
 }
 
+/* Whether the bake was asked to stop (a stop signal, or the batch the job runs in was
+ * stopped): then err says so, and that nothing it staged is committed. */
+static int stopped(const bake_args *a, mb_error *err)
+{
+    if (!a->opts.cancel || !a->opts.cancel(a->opts.cancel_user))
+        return 0;
+    const int sig = mb_stop_signal();
+    char by[32] = "";
+    if (sig)
+        snprintf(by, sizeof by, " by signal %d", sig);
+    mb_error_set(err, MB_ERR_FAILED, "%s: stopped%s before its outputs were committed: nothing in it changed",
+                 a->out.path, by);
+    return 1;
+}
+
 /* Prefixes err's message with what ("material N 'name': "). */
 static void prefix_error(mb_error *err, const char *what)
 {
@@ -1067,6 +1083,8 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     }
     a.opts.progress = mb_progress_update;
     a.opts.progress_user = &progress;
+    if (!a.opts.cancel) /* a batch job's is the batch's; a bake's own, its stop signals */
+        a.opts.cancel = mb_stop_requested;
 
     /* Load. The high poly is only read when some output's source needs it. */
     const float *planes[MB_SIG_COUNT] = {0};
@@ -1096,6 +1114,10 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         goto done;
     seconds_load += mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
+    if (stopped(&a, &err)) { /* a load cannot be cancelled: stop before the work instead */
+        r = MB_ERR_FAILED;
+        goto done;
+    }
     /* Every texture set traces one scene of the high poly, built once: the caller's (a scene of
      * loaded_high, cli/scene_cache.h) or, for several sets, one built here. */
     if (loaded_high && needs_high && scene) {
@@ -1143,6 +1165,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         if (r != MB_OK) {
             name_inputs(&a, &err);
             prefix_error(&err, what);
+            stopped(&a, &err); /* "cancelled" said why */
             goto done;
         }
         for (int sg = 0; sg < MB_SIG_COUNT; ++sg)
@@ -1287,6 +1310,10 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         goto done;
     if (files.wanted[FILE_PREVIEW] && utimensat(AT_FDCWD, staged_report, NULL, 0) != 0) {
         r = mb_error_set(&err, MB_ERR_OUTPUT, "%s: cannot touch: %s", run_file(&files, FILE_REPORT), strerror(errno));
+        goto done;
+    }
+    if (stopped(&a, &err)) { /* the last moment the folder can stay as it was */
+        r = MB_ERR_FAILED;
         goto done;
     }
     /* The stamp is the set's last file; a bake without one (a merge) leaves none of an earlier

@@ -6,7 +6,7 @@
  * with DIR/<job's golden name> (cli/compare.h) and a difference over the limits fails the job.
  * Writes batch.json and, with --junit, JUnit XML.
  * Exit 0 all passed, 1 any failed (or stopped by a signal), 2 usage, 3 a bad manifest. */
-#define _XOPEN_SOURCE 700
+#define _GNU_SOURCE /* fopencookie: a job log that keeps its last line (job_log) */
 #include "cli/bake_args.h"
 #include "cli/bake_job.h"
 #include "cli/cli.h"
@@ -16,9 +16,11 @@
 #include "cli/scene_cache.h"
 #include "cli/stamp.h"
 #include "report/report_html.h"
+#include "cli/stop.h"
 
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <math.h>
 #include <pthread.h>
@@ -86,15 +88,6 @@ static char *folder_of(const char *path)
 {
     const char *slash = strrchr(path, '/');
     return slash ? strndup(path, (size_t)(slash == path ? 1 : slash - path)) : strdup(".");
-}
-
-/* The signal that stopped the batch; set by the handler (a lock-free atomic may be written
- * there), read by the main thread, which then cancels the running bakes. */
-static atomic_int stop_signal;
-
-static void on_stop(int sig)
-{
-    atomic_store(&stop_signal, sig);
 }
 
 static void usage(FILE *f)
@@ -192,21 +185,111 @@ static int read_manifest(const char *path, const char *dir, batch_job **jobs_out
     return 0;
 }
 
-/* The last non-empty line of the file, without the "maskbake bake: " prefix. */
-static void last_line(FILE *f, char *out, size_t size)
+/* A job's messages: each goes to OUT/bake.log once that is open (line-buffered, so the log
+ * can be followed), and the last non-empty line stays in memory, so batch.json has the job's
+ * one-line error even when the log cannot be written (a full disk) or never opened. */
+typedef struct job_log {
+    int fd;                /* OUT/bake.log, or -1 */
+    int write_errno;       /* of the first write to it that failed (0: none); later ones are not tried */
+    char line[1024];       /* the line being written (a longer one is cut) */
+    size_t len;
+    char last[1024];       /* the last complete non-empty line */
+} job_log;
+
+static ssize_t job_log_write(void *cookie, const char *buf, size_t size)
 {
-    char line[2048];
-    out[0] = 0;
-    rewind(f);
-    while (fgets(line, sizeof line, f)) {
-        line[strcspn(line, "\n")] = 0;
-        if (!line[0])
-            continue;
-        const char *text = strncmp(line, "maskbake bake: ", 15) ? line : line + 15;
-        size_t n = strlen(text) < size ? strlen(text) : size - 1;
-        memcpy(out, text, n);
-        out[n] = 0;
+    job_log *l = cookie;
+    for (size_t i = 0; i < size; ++i) {
+        if (buf[i] != '\n') {
+            if (l->len + 1 < sizeof l->line)
+                l->line[l->len++] = buf[i];
+        } else if (l->len) {
+            memcpy(l->last, l->line, l->len);
+            l->last[l->len] = 0;
+            l->len = 0;
+        }
     }
+    for (size_t done = 0; l->fd >= 0 && !l->write_errno && done < size;) {
+        const ssize_t k = write(l->fd, buf + done, size - done);
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k <= 0)
+            l->write_errno = k < 0 ? errno : EIO;
+        else
+            done += (size_t)k;
+    }
+    return (ssize_t)size; /* the memory took it all, whatever the file did */
+}
+
+/* The stream of l (fd -1: memory only until a log is opened), or NULL without memory. */
+static FILE *job_log_open(job_log *l)
+{
+    memset(l, 0, sizeof *l);
+    l->fd = -1;
+    FILE *f = fopencookie(l, "w", (cookie_io_functions_t){NULL, job_log_write, NULL, NULL});
+    if (f)
+        setvbuf(f, NULL, _IOLBF, 0);
+    return f;
+}
+
+/* The job's error from its log: the last line (an unfinished one counts) without the
+ * "maskbake bake: " prefix. Flush the stream first. */
+static void job_log_error(const job_log *l, char *out, size_t size)
+{
+    char tail[sizeof l->line];
+    const char *line = l->last;
+    if (l->len) {
+        memcpy(tail, l->line, l->len);
+        tail[l->len] = 0;
+        line = tail;
+    }
+    snprintf(out, size, "%s", strncmp(line, "maskbake bake: ", 15) ? line : line + 15);
+}
+
+/* Creates path for writing, exclusively: never over an existing file, never through a symlink
+ * (O_EXCL with O_CREAT refuses both). -1 with errno on failure. */
+static int create_exclusive(const char *path)
+{
+    return open(path, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+}
+
+/* Whether path is a log a batch job writes: a regular file (not a symlink) of at most 1 MiB,
+ * empty (a job that said nothing) or every line of which begins "maskbake ". */
+static int is_job_log(const char *path)
+{
+    int fd = open(path, O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+    struct stat st;
+    if (fd < 0)
+        return 0;
+    int ours = fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size <= (1 << 20);
+    char *text = ours ? malloc((size_t)st.st_size + 1) : NULL;
+    ours = ours && text && read(fd, text, (size_t)st.st_size) == st.st_size;
+    for (off_t at = 0; ours && at < st.st_size;) {
+        ours = st.st_size - at >= 9 && !memcmp(text + at, "maskbake ", 9);
+        const char *nl = memchr(text + at, '\n', (size_t)(st.st_size - at));
+        at = nl ? nl - text + 1 : st.st_size;
+    }
+    free(text);
+    close(fd);
+    return ours;
+}
+
+/* Opens DIR/bake.log for the job (*fd), created exclusively. A bake.log already there is
+ * replaced only when it is a job's log (is_job_log) or with force; any other file, or a
+ * symlink, refuses the job and stays as it is. */
+static mb_result create_job_log(const char *dir, int force, int *fd, mb_error *err)
+{
+    char path[PATH_MAX];
+    if (snprintf(path, sizeof path, "%s/bake.log", dir) >= (int)sizeof path)
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", dir);
+    for (int tries = 0; (*fd = create_exclusive(path)) < 0 && errno == EEXIST && tries < 2; ++tries) {
+        if (!force && !is_job_log(path))
+            return mb_error_set(err, MB_ERR_OUTPUT, "%s: exists and is not a log maskbake wrote (its lines would "
+                                "begin 'maskbake '); move it away or give --force", path);
+        if (unlink(path) != 0 && errno != ENOENT)
+            return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot replace: %s", path, strerror(errno));
+    }
+    return *fd >= 0 ? MB_OK : mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create: %s", path, strerror(errno));
 }
 
 /* The settings' canonical text for the job's stamp: the job object (sorted keys); the flags
@@ -316,14 +399,16 @@ static int job_cancelled(void *user)
     return atomic_load(&((batch_run *)user)->cancel) != 0;
 }
 
-/* The job's result into b (the caller holds no lock): the error is the last line of its log. */
-static void job_ended(batch_job *b, int code, FILE *log, json_t *outputs, json_t *compare, const char *message)
+/* The job's result into b (the caller holds no lock): the error is message, else the last line of
+ * its log (flushed). */
+static void job_ended(batch_job *b, int code, const job_log *log, json_t *outputs, json_t *compare,
+                      const char *message)
 {
     char e[sizeof b->error] = "";
     if (message)
         snprintf(e, sizeof e, "%s", message);
-    else if (code && code != JOB_CACHED && log)
-        last_line(log, e, sizeof e);
+    else if (code && code != JOB_CACHED)
+        job_log_error(log, e, sizeof e);
     batch_run *run = b->run;
     pthread_mutex_lock(&run->lock);
     b->code = code;
@@ -422,41 +507,38 @@ static json_t *golden_compare(const batch_job *b, const batch_run *run, const ch
                      worst, "message", verdict);
 }
 
-/* One job, in its own thread: parses it (messages to a temp log until its folder is known),
- * checks its stamp, then bakes with its messages in OUT/bake.log, the shared high poly and
- * scene when it reads one, and its stamp committed with its outputs. */
+/* One job, in its own thread: parses it, checks its stamp, then bakes with its messages in
+ * OUT/bake.log (job_log: the last line kept in memory too), the shared high poly and scene
+ * when it reads one, and its stamp committed with its outputs. */
 static void *run_job(void *arg)
 {
     batch_job *b = arg;
     batch_run *run = b->run;
     const double t0 = mb_seconds_now();
-    FILE *early = tmpfile();
+    job_log jl;
+    FILE *log = job_log_open(&jl); /* NULL only without memory: messages then go to stderr */
     bake_args a;
-    int code = parse_job(b, run->threads, run->force, early, &a);
+    int code = parse_job(b, run->threads, run->force, log, &a);
     if (code) {
-        job_ended(b, code == -1 ? 2 : code, early, NULL, NULL, NULL);
-        if (early)
-            fclose(early);
+        if (log)
+            fclose(log);
+        job_ended(b, code == -1 ? 2 : code, &jl, NULL, NULL, NULL);
         return NULL;
     }
     snprintf(b->out, sizeof b->out, "%s", a.out.path); /* only this thread writes it while running */
-    FILE *log = early, *bake_log = NULL;
     mb_error err = {{0}};
     char *settings = settings_text(b);
     mb_result r = MB_OK;
     json_t *stamp = mb_stamp_compute(&a, settings, NULL, run->build, &r, &err);
     free(settings);
-    char log_path[PATH_MAX];
     if (!stamp) {
         code = mb_cli_fail_to(log, "bake", r, &err);
     } else if (!run->force && mb_stamp_matches(a.out.path, stamp)) {
         code = JOB_CACHED;
     } else if ((r = prepare_out_dir(a.out.path, NULL, &err)) != MB_OK ||
-               snprintf(log_path, sizeof log_path, "%s/bake.log", a.out.path) >= (int)sizeof log_path) {
-        code = mb_cli_fail_to(log, "bake", r != MB_OK ? r : MB_ERR_OUTPUT, &err);
+               (r = create_job_log(a.out.path, run->force, &jl.fd, &err)) != MB_OK) {
+        code = mb_cli_fail_to(log, "bake", r, &err);
     } else {
-        if ((bake_log = fopen(log_path, "w+")))
-            log = bake_log;
         a.log = log;
         a.progress_stream = run->progress;
         a.progress_job = b->name;
@@ -475,7 +557,6 @@ static void *run_job(void *arg)
                                   : mb_bake_job_run(&a, t0, shared ? scene_cache_mesh(shared) : NULL,
                                                     shared ? scene_cache_scene(shared) : NULL, NULL);
         scene_cache_release(&run->cache, shared);
-        fflush(log);
     }
     json_decref(stamp);
     json_t *outputs = NULL;
@@ -492,16 +573,16 @@ static void *run_job(void *arg)
         compare = golden_compare(b, run, a.out.path, message, sizeof message);
         if (message[0]) {
             code = JOB_COMPARE_FAILED;
-            if (log != early)
+            if (log)
                 fprintf(log, "maskbake batch: %s\n", message);
         }
     }
     bake_args_free(&a);
-    job_ended(b, code, log, outputs, compare, message[0] ? message : NULL);
-    if (bake_log)
-        fclose(bake_log);
-    if (early)
-        fclose(early);
+    if (log)
+        fclose(log); /* flushes into jl */
+    if (jl.fd >= 0)
+        close(jl.fd);
+    job_ended(b, code, &jl, outputs, compare, message[0] ? message : NULL);
     return NULL;
 }
 
@@ -618,8 +699,11 @@ static int write_junit(const char *path, const batch_job *jobs, size_t n, double
         }
     }
     fputs("  </testsuite>\n</testsuites>\n", f);
-    int ok = fclose(f) == 0;
-    return ok && mb_commit_file(tmp, path, &err) == MB_OK;
+    if (fclose(f) != 0) {
+        remove(tmp);
+        return 0;
+    }
+    return mb_commit_file(tmp, path, &err) == MB_OK;
 }
 
 static int write_summary(const char *path, const batch_job *jobs, size_t n, double seconds, int stopped)
@@ -708,6 +792,9 @@ int mb_cmd_batch(int argc, char **argv)
         return mb_cli_usage_error(CMD, "--max-rmse, --max-abs, --psnr-min, --max-bias, --golden-missing and "
                                   "--golden-diff need --golden DIR");
 
+    /* A job's line goes out when it ends, also into a pipe (a farm's log, `| tee`), so a reader
+     * that goes away stops the batch then (SIGPIPE, cli/stop.h), not at its exit. */
+    setvbuf(stdout, NULL, _IOLBF, 0);
     char *dir = folder_of(manifest);
     batch_job *jobs = NULL;
     size_t n = 0;
@@ -751,17 +838,13 @@ int mb_cmd_batch(int argc, char **argv)
     if (mb_identity_build(NULL, &run.build, NULL) != MB_OK)
         run.build = 0; /* each job then says why it cannot be stamped */
 
-    /* The handler runs on this thread only: the job threads (and the threads they start)
-     * block both signals, so no bake's system call is interrupted. */
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_stop;
-    sigaction(SIGTERM, &sa, NULL);
-    sigaction(SIGINT, &sa, NULL);
+    /* The stop handlers (cli/stop.h, installed by main) run on this thread: the job threads
+     * (and the threads they start) block the signals a kill sends, so no bake's system call is
+     * interrupted. A SIGPIPE goes to the thread whose write found the pipe closed. This thread
+     * notices the stop within 0.1 s and cancels the running bakes. */
     sigset_t stop_set, main_set;
     sigemptyset(&stop_set);
-    sigaddset(&stop_set, SIGTERM);
-    sigaddset(&stop_set, SIGINT);
+    mb_stop_blockable(&stop_set);
 
     /* A bake job holds its settings and its staged paths on the stack (about 0.5 MB): ask for
      * room whatever RLIMIT_STACK the batch was started with. */
@@ -774,7 +857,7 @@ int mb_cmd_batch(int argc, char **argv)
     long running = 0;
     pthread_mutex_lock(&run.lock);
     for (;;) {
-        while (!atomic_load(&stop_signal) && running < parallel && next < n) {
+        while (!mb_stop_signal() && running < parallel && next < n) {
             batch_job *b = &jobs[next];
             if ((long)(next++ % (size_t)shard_n) != shard_k - 1)
                 continue;
@@ -796,7 +879,7 @@ int mb_cmd_batch(int argc, char **argv)
         }
         if (!running)
             break;
-        if (atomic_load(&stop_signal))
+        if (mb_stop_signal())
             atomic_store(&run.cancel, 1);
         /* Woken by a job's end, or every 0.1 s to notice a signal. */
         struct timespec until;
@@ -817,7 +900,7 @@ int mb_cmd_batch(int argc, char **argv)
             b->seconds = mb_seconds_now() - b->t_start;
             b->status = b->code == 0 ? "ok" : b->code == JOB_CACHED ? "cached" : "failed";
             if (b->code && b->code != JOB_CACHED && atomic_load(&run.cancel)) {
-                snprintf(b->error, sizeof b->error, "stopped by signal %d", atomic_load(&stop_signal));
+                snprintf(b->error, sizeof b->error, "stopped by signal %d", mb_stop_signal());
                 if (b->out[0])
                     remove_temp_files(b->out, getpid());
             }
@@ -826,7 +909,7 @@ int mb_cmd_batch(int argc, char **argv)
     }
     pthread_mutex_unlock(&run.lock);
     pthread_attr_destroy(&job_attr);
-    const int stopped = atomic_load(&stop_signal);
+    const int stopped = mb_stop_signal();
     const double seconds = mb_seconds_now() - t0;
     size_t failed = 0, ran = 0;
     for (size_t i = 0; i < n; ++i)

@@ -1,5 +1,6 @@
 /* maskbake: the command-line front end. Dispatches to one file per subcommand. */
 #include "cli/cli.h"
+#include "cli/stop.h"
 
 #include <errno.h>
 #include <getopt.h>
@@ -13,17 +14,18 @@
 static const struct {
     const char *name;
     int (*run)(int argc, char **argv);
+    int stops;           /* writes an output set: a stop signal ends it cleanly (cli/stop.h) */
     const char *summary;
 } commands[] = {
-    {"bake", mb_cmd_bake, "bake AO and derived channels from a high poly into mask, ORM, normal and detail maps"},
-    {"plan", mb_cmd_plan, "print the passes a bake would run, which channels need them, and their rays"},
-    {"merge", mb_cmd_merge, "assemble the parts of a sharded bake (bake --shard K/N) into its outputs"},
-    {"pack", mb_cmd_pack, "pack grayscale images or constants into a mask, detail or ORM map"},
-    {"info", mb_cmd_info, "print facts about a mesh file (counts, bounds, attributes, defects)"},
-    {"batch", mb_cmd_batch, "run the bake jobs of a manifest, N at a time, skipping up-to-date ones"},
-    {"compare", mb_cmd_compare, "compare two images or output folders per channel (regression bakes)"},
-    {"preview", mb_cmd_preview, "draw a bake's maps, coverage and misses as one labelled sheet (preview.png)"},
-    {"report", mb_cmd_report, "write report.html for a bake's folder: figures, sheet, 3D view (opens offline)"},
+    {"bake", mb_cmd_bake, 1, "bake AO and derived channels from a high poly into mask, ORM, normal and detail maps"},
+    {"plan", mb_cmd_plan, 0, "print the passes a bake would run, which channels need them, and their rays"},
+    {"merge", mb_cmd_merge, 1, "assemble the parts of a sharded bake (bake --shard K/N) into its outputs"},
+    {"pack", mb_cmd_pack, 0, "pack grayscale images or constants into a mask, detail or ORM map"},
+    {"info", mb_cmd_info, 0, "print facts about a mesh file (counts, bounds, attributes, defects)"},
+    {"batch", mb_cmd_batch, 1, "run the bake jobs of a manifest, N at a time, skipping up-to-date ones"},
+    {"compare", mb_cmd_compare, 0, "compare two images or output folders per channel (regression bakes)"},
+    {"preview", mb_cmd_preview, 0, "draw a bake's maps, coverage and misses as one labelled sheet (preview.png)"},
+    {"report", mb_cmd_report, 0, "write report.html for a bake's folder: figures, sheet, 3D view (opens offline)"},
 };
 
 static void print_usage(FILE *f)
@@ -50,8 +52,11 @@ int main(int argc, char **argv)
         return 0;
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; ++i)
-        if (!strcmp(argv[1], commands[i].name))
+        if (!strcmp(argv[1], commands[i].name)) {
+            if (commands[i].stops)
+                mb_stop_install();
             return commands[i].run(argc - 1, argv + 1);
+        }
     fprintf(stderr, "maskbake: unknown command '%s' (see 'maskbake --help')\n", argv[1]);
     return 2;
 }

@@ -52,12 +52,10 @@ md5sum -c --quiet "$T/packed.md5" || fail "pack replaced its previous output"
 # A real full filesystem: a small tmpfs, filled to leave every amount of room from none to
 # what a whole bake needs, so each write path (PNG, EXR, glTF, .bin, report) meets ENOSPC.
 M="$T/mnt"
-mkdir "$M"
-if ! mount -t tmpfs -o size=1m tmpfs "$M" 2>/dev/null; then
+if ! mb_small_tmpfs "$M" 1m; then
     mb_skip_part "cli_fullfs: the full-tmpfs (ENOSPC) cases: a tmpfs mount is not permitted here (the RLIMIT_FSIZE cases ran)"
     exit 0
 fi
-trap 'rc=$?; umount "$M" 2>/dev/null || true; mb_cleanup $rc' EXIT
 bake "$M/out" 1 >/dev/null
 (cd "$M/out" && md5sum ./* >"$T/before.md5")
 need=$(du -sb "$M/out" | cut -f1)

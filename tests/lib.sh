@@ -79,6 +79,21 @@ one_line_error() {
     grep -qF -- "$fragment" "$T/err" || fail "stderr lacks '$fragment': $(cat "$T/err")"
 }
 
+# mb_small_tmpfs DIR SIZE : mounts a tmpfs of SIZE (e.g. 1m) at DIR (made here) and unmounts it
+# when the script exits; returns 1, mounting nothing, where the machine does not permit it.
+mb_small_tmpfs() {
+    mkdir -p "$1"
+    mount -t tmpfs -o "size=$2" tmpfs "$1" 2>/dev/null || return 1
+    mb_tmpfs_mounts="${mb_tmpfs_mounts:-} $1"
+    trap 'rc=$?; for m in $mb_tmpfs_mounts; do umount "$m" 2>/dev/null || true; done; mb_cleanup $rc' EXIT
+}
+
+# mb_fill DIR : fills the file system holding DIR (a small tmpfs) to its last byte with DIR/filler.
+mb_fill() {
+    head -c "$(df -B1 --output=avail "$1" | tail -1)" /dev/zero >"$1/filler" 2>/dev/null || true
+    cat /dev/zero >>"$1/filler" 2>/dev/null || true
+}
+
 # mb_fixture NAME : sets W to a directory holding fixture NAME's low.obj and high.ply: the copy
 # committed under $MB_SOURCE_DIR/fixtures when there is one, else one that $MB_FIXTURES_BIN
 # generates into $T/NAME (call mb_scratch first).
