@@ -120,17 +120,6 @@ static void add_file(guard_list *l, const char *path, const char *name, const ch
     ++l->count;
 }
 
-static void dir_of(const char *path, char out[PATH_MAX])
-{
-    const char *slash = strrchr(path, '/');
-    if (!slash)
-        strcpy(out, ".");
-    else if (slash == path)
-        strcpy(out, "/");
-    else
-        snprintf(out, PATH_MAX, "%.*s", (int)(slash - path), path);
-}
-
 static const char *base_of(const char *path)
 {
     const char *slash = strrchr(path, '/');
@@ -190,7 +179,7 @@ typedef enum ownership { NOT_LISTED, CHANGED_SINCE, WRITTEN_BY_BAKE } ownership;
 static ownership bake_ownership(const char *path, const struct stat *st)
 {
     char dir[PATH_MAX], report[PATH_MAX];
-    dir_of(path, dir);
+    mb_reference_dir(path, dir);
     struct stat rst;
     if (snprintf(report, sizeof report, "%s/" MB_OUTPUT_RECORD, dir) >= (int)sizeof report)
         return NOT_LISTED;
@@ -227,7 +216,7 @@ mb_result mb_output_guard_replacements(const char *const *outputs, size_t count,
         char dir[PATH_MAX];
         if (!outputs[o])
             continue;
-        dir_of(outputs[o], dir);
+        mb_reference_dir(outputs[o], dir);
         mb_result r = mb_output_dir_recover(dir, err); /* an interrupted commit is finished first */
         if (r != MB_OK)
             return r;

@@ -65,8 +65,7 @@ static void add_file(ref_list *l, const char *dir, const char *name, int via)
     ++r->count;
 }
 
-/* The directory part of path ("." when there is none), in out. */
-static void dir_of(const char *path, char out[PATH_MAX])
+void mb_reference_dir(const char *path, char out[PATH_MAX])
 {
     const char *slash = strrchr(path, '/');
     if (!slash)
@@ -186,7 +185,7 @@ static void add_gltf_json_files(ref_list *l, json_t *root, const char *input)
 {
     static const char *const arrays[] = {"buffers", "images"};
     char dir[PATH_MAX], name[PATH_MAX];
-    dir_of(input, dir);
+    mb_reference_dir(input, dir);
     for (size_t a = 0; a < sizeof arrays / sizeof arrays[0]; ++a) {
         json_t *items = json_object_get(root, arrays[a]), *item;
         size_t i;
@@ -246,7 +245,7 @@ static uint32_t le32(const unsigned char *p)
 static mb_result add_gltf_files(ref_list *l, const char *input, int glb, mb_error *err)
 {
     char dir[PATH_MAX];
-    dir_of(input, dir);
+    mb_reference_dir(input, dir);
     struct stat st;
     XXH3_state_t *hash;
     FILE *f = open_scan(l, input, dir, -1, &st, &hash);
@@ -519,7 +518,7 @@ static int ply_header_line(void *user, const char *line, size_t len)
 static void add_obj_files(ref_list *l, const char *input)
 {
     line_scan s = {l, -1, {0}};
-    dir_of(input, s.dir);
+    mb_reference_dir(input, s.dir);
     size_t first = l->refs->count;
     for_each_line(l, input, obj_line, &s, "mtllib");
     /* The .mtl files just added, each scanned for its texture maps. A map is relative to the
@@ -527,7 +526,7 @@ static void add_obj_files(ref_list *l, const char *input)
     size_t last = l->refs->count;
     for (size_t i = first; i < last; ++i) {
         line_scan m = {l, (int)i, {0}};
-        dir_of(l->refs->items[i].path, m.dir);
+        mb_reference_dir(l->refs->items[i].path, m.dir);
         for_each_line(l, l->refs->items[i].path, mtl_line, &m, NULL);
     }
 }
@@ -543,7 +542,7 @@ mb_result mb_mesh_references_list(const char *path, mb_file_digests *digests, mb
         add_obj_files(&l, path);
     else if (has_ext(path, ".ply")) {
         line_scan s = {&l, -1, {0}};
-        dir_of(path, s.dir);
+        mb_reference_dir(path, s.dir);
         for_each_line(&l, path, ply_header_line, &s, NULL);
     }
     if (r == MB_OK && l.out_of_memory)

@@ -16,6 +16,7 @@
 #include "core/file_digest.h"
 #include "maskbake.h"
 
+#include <limits.h>
 #include <stddef.h>
 
 /* One referenced file. */
@@ -42,5 +43,9 @@ mb_result mb_mesh_references_list(const char *path, mb_file_digests *digests, mb
                                   mb_error *err);
 
 void mb_mesh_references_free(mb_mesh_references *refs);
+
+/* The directory part of path ("." when there is none, "/" for a file at the root), in out: the
+ * folder a file's relative references resolve against. */
+void mb_reference_dir(const char *path, char out[PATH_MAX]);
 
 #endif
