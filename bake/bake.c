@@ -16,6 +16,7 @@
  */
 #include "maskbake.h"
 
+#include "bake/denoise.h"
 #include "bake/dilate.h"
 #include "bake/pass.h"
 #include "bake/plan.h"
@@ -54,6 +55,7 @@ typedef struct bake_job {
     int shard_index, shard_count;         /* the tiles baked (1, 0 unsharded: every tile) */
     int tiles_baked;                      /* how many: the progress's whole */
     uint8_t *coverage, *miss;
+    mb_denoise_guides *guides;            /* gathered for the denoiser, or NULL */
 } bake_job;
 
 typedef struct pass_tally {
@@ -187,6 +189,9 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             c->miss += (uint64_t)missed;
             c->projection.texels += (uint64_t)(job->project && hits);
             c->footprint.texels += (uint64_t)fp_hits;
+            if (job->guides)
+                mb_denoise_guides_texel(job->guides, row_texel + (size_t)tx, row + (size_t)tx * kk,
+                                        wk->hits + (size_t)tx * kk, wk->hit + (size_t)tx * kk, kk);
         }
         for (int p = 0; p < job->pass_count; ++p) {
             const planned_pass *pp = &job->passes[p];
@@ -323,7 +328,7 @@ static mb_result bake_tiles(const bake_job *job, int threads, const mb_bake_opti
 }
 
 /* Pads the planes of `signals` with validity `valid` (in place). */
-static mb_result pad_group(mb_bake_result *out, uint32_t signals, const uint8_t *valid, int padding,
+static mb_result pad_group(mb_bake_result *out, mb_signal_set signals, const uint8_t *valid, int padding,
                            mb_error *err)
 {
     float *planes[MB_SIG_COUNT];
@@ -347,7 +352,7 @@ mb_result mb_bake_pad(mb_bake_result *out, mb_progress_fn progress, void *progre
     mb_bake_stats *st = &out->stats;
     if (st->padding == MB_PADDING_NONE)
         return MB_OK;
-    uint32_t by_projection = st->signals;
+    mb_signal_set by_projection = st->signals;
     for (int g = 0; g < out->valid_count; ++g)
         by_projection &= ~out->valid_signals[g];
     double t0 = mb_seconds_now();
@@ -436,6 +441,42 @@ mb_result mb_bake_shard_merge(mb_bake_result *dst, const mb_bake_result *part, m
     return MB_OK;
 }
 
+/* Filters the denoised signals of an unpadded result (AO first: its variance weighs the filter)
+ * where the projection hit, and records the cost as the "denoise" entry of the passes. */
+static mb_result denoise_planes(mb_bake_result *out, mb_signal_set denoised, mb_denoise_guides *guides,
+                                const mb_mesh *low, mb_error *err)
+{
+    mb_bake_stats *st = &out->stats;
+    const size_t texels = (size_t)st->texels;
+    float *planes[8];
+    int count = 0;
+    planes[count++] = out->signals[MB_SIG_AO];
+    for (int s = 0; s < MB_SIG_COUNT && count < 8; ++s)
+        if (s != MB_SIG_AO && (denoised & MB_SIGNAL_BIT(s)))
+            planes[count++] = out->signals[s];
+    uint8_t *valid = malloc(texels);
+    if (!valid)
+        return mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for the denoiser's mask");
+    uint64_t filtered = 0;
+    for (size_t i = 0; i < texels; ++i) {
+        valid[i] = out->coverage[i] && !out->miss[i];
+        filtered += valid[i];
+    }
+    double t0 = mb_seconds_now();
+    mb_result r = mb_denoise_run(planes, count, valid, out->ao_rays, st->samples, guides, low, NULL, st->threads,
+                                 err);
+    free(valid);
+    st->seconds_denoise = mb_seconds_now() - t0;
+    if (r == MB_OK && st->pass_count < MB_MAX_PASSES) {
+        mb_pass_stats *ps = &st->passes[st->pass_count++];
+        ps->name = MB_DENOISE_PASS_NAME;
+        ps->rays = 0;
+        ps->texels = filtered;
+        ps->seconds = st->seconds_denoise * st->threads; /* as the passes count: thread-seconds */
+    }
+    return r;
+}
+
 mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *opts,
                   mb_bake_result *out, mb_error *err)
 {
@@ -473,6 +514,20 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     st->ao_distance = opts->ao_distance > 0 ? opts->ao_distance : 0.1 * high_diag;
     st->ray_front = opts->ray_front > 0 ? opts->ray_front : 0.05 * low_diag;
     st->ray_back = opts->ray_back > 0 ? opts->ray_back : 0.05 * low_diag;
+    if (st->signals & mb_pass_thickness.writes)
+        st->thickness_distance = opts->thickness_distance > 0 ? opts->thickness_distance : 0.1 * high_diag;
+    if (high && (st->signals & mb_pass_position.writes)) {
+        double largest = 0;
+        for (int c = 0; c < 3; ++c)
+            largest = hi[c] - lo[c] > largest ? hi[c] - lo[c] : largest;
+        if (!(largest > 0))
+            largest = 1; /* a point */
+        for (int c = 0; c < 3; ++c) {
+            const int flat = !(hi[c] > lo[c]);
+            st->position_min[c] = flat ? lo[c] - 0.5 * largest : lo[c];
+            st->position_max[c] = flat ? lo[c] + 0.5 * largest : hi[c];
+        }
+    }
 
     const int W = st->width, H = st->height;
     const size_t texels = (size_t)st->texels;
@@ -488,6 +543,10 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     memset(&setup, 0, sizeof setup);
     bake_job job;
     memset(&job, 0, sizeof job);
+    mb_denoise_guides guides;
+    memset(&guides, 0, sizeof guides);
+    mb_signal_set denoised = 0; /* the baked signals the denoiser filters */
+    float *bent_scratch[3] = {NULL, NULL, NULL};
 
     out->coverage = calloc(texels, 1);
     out->miss = calloc(texels, 1);
@@ -554,6 +613,15 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     setup.footprint = &footprint;
     setup.signals = st->signals;
     memcpy(setup.planes, out->signals, sizeof setup.planes);
+    /* The ao pass hands each texel's bent direction to the bent-normal pass in the three
+     * bent-normal planes: a request of some of them bakes the others into scratch planes. */
+    if (st->signals & mb_pass_bent_normal.writes)
+        for (int c = 0; c < 3; ++c)
+            if (!setup.planes[MB_SIG_BENT_NORMAL_X + c] &&
+                !(setup.planes[MB_SIG_BENT_NORMAL_X + c] = bent_scratch[c] = malloc(texels * sizeof(float)))) {
+                r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for %dx%d bent-normal planes", W, H);
+                goto done;
+            }
     setup.ao_rays = out->ao_rays;
     setup.ao_error = out->ao_error;
     job.setup = &setup;
@@ -598,6 +666,14 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
             goto done;
         }
     }
+    denoised = job.project ? mb_denoised_signals(st, flags) : 0;
+    if (!denoised)
+        st->denoise = MB_DENOISE_OFF; /* nothing it filters was baked */
+    if (denoised) {
+        if ((r = mb_denoise_guides_alloc(&guides, W, H, err)) != MB_OK)
+            goto done;
+        job.guides = &guides;
+    }
 
     bake_counts counts;
     r = bake_tiles(&job, st->threads, opts, &counts, err);
@@ -612,6 +688,9 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     st->projection_samples = counts.projected.samples;
     st->projection_hits = counts.projected.met;
     st->backface_hits = counts.projected.backfacing;
+    if (out->signals[MB_SIG_AO]) /* black blobs: what a layered high poly bakes under the wrong rule */
+        for (size_t i = 0; i < texels; ++i)
+            st->ao_zero_texels += (uint64_t)(out->coverage[i] && !out->miss[i] && out->signals[MB_SIG_AO][i] == 0.0f);
     /* The inputs' rows, each ray once, here: the passes that read their hits trace none. */
     if (job.project)
         input_row(st, mb_pass_projection.name, &counts.projection);
@@ -623,17 +702,28 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         ps->rays = counts.passes[p].rays;
         ps->texels = counts.passes[p].texels;
         ps->seconds = counts.passes[p].seconds + prepare_seconds[p];
-        if (job.passes[p].pass->rays_are_ao)
-            st->rays_ao += ps->rays;
-        else
-            st->rays_projection += ps->rays;
+        switch (job.passes[p].pass->rays_tally) {
+        case MB_RAYS_AO: st->rays_ao += ps->rays; break;
+        case MB_RAYS_THICKNESS: st->rays_thickness += ps->rays; break;
+        default: st->rays_projection += ps->rays; break;
+        }
     }
+    for (int p = 0; p < job.pass_count && r == MB_OK; ++p)
+        if (job.passes[p].pass->finish)
+            r = job.passes[p].pass->finish(&setup, job.passes[p].data, out->coverage, out->miss, st, err);
+    if (r != MB_OK)
+        goto done;
     for (int p = 0; p < job.pass_count; ++p)
         if (job.passes[p].valid) {
             out->valid_signals[out->valid_count] = job.passes[p].pass->writes & st->signals;
             out->valid[out->valid_count++] = job.passes[p].valid; /* the result owns it now */
             job.passes[p].valid = NULL;
         }
+    if (job.guides) {
+        mb_scene_free(&own_scene); /* tracing is over */
+        if ((r = denoise_planes(out, denoised, &guides, low, err)) != MB_OK)
+            goto done;
+    }
     if (!st->shard_count) {
         mb_scene_free(&own_scene); /* tracing is over: padding's peak need not hold the BVH too */
         r = mb_bake_pad(out, opts->progress, opts->progress_user, err);
@@ -650,7 +740,10 @@ done:
     }
     mb_raster_bins_free(&bins);
     mb_scene_free(&own_scene);
+    mb_denoise_guides_free(&guides);
     free(low_normals);
+    for (int c = 0; c < 3; ++c)
+        free(bent_scratch[c]);
     if (r != MB_OK)
         mb_bake_result_free(out);
     return r;

@@ -50,15 +50,10 @@ static int curvature_end(mb_pass_run *run, const mb_pass_texel *texel)
     return mb_pass_mean_end(run, texel, signals, 2);
 }
 
-static uint32_t curvature_inputs(const mb_bake_stats *resolved)
-{
-    return mb_pass_averaging_inputs(MB_INPUT_HIGH | MB_INPUT_PROJECTION, resolved);
-}
-
 const mb_pass mb_pass_curvature = {
     .name = "curvature",
     .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_FOOTPRINT,
-    .inputs = curvature_inputs,
+    .inputs = mb_pass_averaging_high_inputs,
     .writes = MB_SIGNAL_BIT(MB_SIG_CURVATURE) | MB_SIGNAL_BIT(MB_SIG_CAVITY),
     .state_size = sizeof(mb_pass_mean),
     .prepare = curvature_prepare,

@@ -22,3 +22,8 @@ uint32_t mb_pass_averaging_inputs(uint32_t reads, const mb_bake_stats *resolved)
 {
     return resolved->footprint_everywhere ? (reads & ~MB_INPUT_PROJECTION) | MB_INPUT_FOOTPRINT : reads;
 }
+
+uint32_t mb_pass_averaging_high_inputs(const mb_bake_stats *resolved)
+{
+    return mb_pass_averaging_inputs(MB_INPUT_HIGH | MB_INPUT_PROJECTION, resolved);
+}

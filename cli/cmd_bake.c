@@ -12,6 +12,8 @@
 #include "pack/image_oiio.h"
 #include "cli/report.h"
 #include "cli/stamp.h"
+#include "output/set.h"
+#include "cli/stop.h"
 #include "report/report_html.h"
 
 #include <errno.h>
@@ -354,47 +356,59 @@ static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_file
 
 /* ---------------------------------------------------------------- writing */
 
-/* Every file of a bake is written into a staging folder inside DIR and moved into place only
- * once all are written, report.json last: a failed write (a full disk, a file-size limit)
- * leaves the previous bake's files and report as they were, so the next bake still owns them. */
+/* Every file of a bake is written into its output set's staging folder inside DIR and moved
+ * into place by the set's commit (output/set.h), report.json and the stamp last: a failed write
+ * (a full disk, a file-size limit) or a kill leaves the previous bake's set as it was, or a
+ * journal the next run finishes. A shard stages its part instead, as its own set. */
 typedef struct staging {
-    char dir[PATH_MAX]; /* "" when no staging folder exists */
+    mb_output_set *set; /* NULL when none is staged */
+    char dir[PATH_MAX]; /* its staging folder */
 } staging;
 
-/* Creates the staging folder and names each planned file inside it (f->staged). */
-static mb_result stage_begin(const char *out_dir, run_files *f, staging *s, mb_error *err)
+/* Begins the output set and names each planned file inside its staging folder (f->staged).
+ * A file that exists and that the folder's record does not own passed check_overwrite another
+ * way (--force, a legacy report.json, a preview's tag): it may be replaced; any other must be
+ * as the record says when the commit comes. */
+static mb_result stage_begin(const bake_args *a, run_files *f, staging *s, mb_error *err)
 {
     memset(s, 0, sizeof *s);
-    /* The pid in the name lets a batch that stops this process find and remove the folder. */
-    if (snprintf(s->dir, sizeof s->dir, "%s/.maskbake-%ld-XXXXXX", out_dir, (long)getpid()) >= (int)sizeof s->dir)
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", out_dir);
-    if (!mkdtemp(s->dir)) {
-        int e = errno;
-        s->dir[0] = 0;
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create a staging folder: %s", out_dir, strerror(e));
+    mb_output_set_options so = {0};
+    char group[64];
+    so.force = a->force;
+    if (a->opts.shard_count) {
+        snprintf(group, sizeof group, "part-%d-of-%d", a->opts.shard_index, a->opts.shard_count);
+        so.group = group;
     }
-    for (int i = 0; i < f->total; ++i)
-        if (f->name[i] && !(f->staged[i] = stemmed_path(s->dir, f->name[i], "")))
-            return mb_error_set(err, MB_ERR_NOMEM, "out of memory");
-    return MB_OK;
+    mb_result r = mb_output_set_begin(a->out.path, &so, &s->set, err);
+    if (r != MB_OK)
+        return r;
+    snprintf(s->dir, sizeof s->dir, "%s", mb_output_set_staging(s->set));
+    for (int i = 0; i < f->total && r == MB_OK && !a->opts.shard_count; ++i) {
+        const char *staged = NULL;
+        struct stat st;
+        if (!f->name[i])
+            continue;
+        const unsigned flags = lstat(f->path[i], &st) == 0 &&
+                                       mb_output_dir_owner(a->out.path, f->name[i], NULL) != MB_OUTPUT_OWNED
+                                   ? MB_OUTPUT_FILE_FORCE
+                                   : 0;
+        if ((r = mb_output_set_add(s->set, f->name[i], file_wanted(f, i) ? flags : 0, &staged, err)) == MB_OK &&
+            !(f->staged[i] = strdup(staged)))
+            r = mb_error_set(err, MB_ERR_NOMEM, "out of memory");
+    }
+    return r;
 }
 
-/* Moves the staged files into place in plan order (report.json last) when commit, then
- * removes the staging folder with whatever is left in it. */
-static mb_result stage_end(const char *out_dir, run_files *f, staging *s, int commit, mb_error *err)
+/* Commits the set when commit, then releases it with whatever is left in its staging folder. */
+static mb_result stage_end(const char *out_dir, staging *s, int commit, mb_error *err)
 {
     mb_result r = MB_OK;
-    if (!s->dir[0])
+    if (!s->set)
         return r;
-    for (int i = 0; i < f->total; ++i) {
-        if (!f->staged[i])
-            continue;
-        if (commit && r == MB_OK && file_wanted(f, i) && access(f->staged[i], F_OK) == 0 &&
-            rename(f->staged[i], f->path[i]) != 0)
-            r = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot move into place: %s", f->path[i], strerror(errno));
-        unlink(f->staged[i]);
-    }
-    rmdir(s->dir);
+    if (commit)
+        r = mb_output_set_commit(s->set, err);
+    mb_output_set_release(s->set);
+    s->set = NULL;
     /* A failed write names the file it was writing by its own path, not the staged one. */
     char *at = commit || !err ? NULL : strstr(err->message, s->dir);
     size_t dl = strlen(s->dir);
@@ -676,6 +690,7 @@ static mb_result write_looks(const bake_args *a, const run_files *f, const stagi
     if (r == MB_OK && f->wanted[FILE_REPORT_HTML])
         r = mb_report_html_write(s->dir, staged_fixed(f, 0, FILE_REPORT_HTML), staged_fixed(f, 0, FILE_PREVIEW),
                                  sheet, err);
+    mb_preview_sheet_free(sheet);
     free(sheet);
     return r;
 }
@@ -685,6 +700,39 @@ static mb_result write_looks(const bake_args *a, const run_files *f, const stagi
 static double percent(uint64_t part, uint64_t whole)
 {
     return whole ? 100.0 * (double)part / (double)whole : 0.0;
+}
+
+/* How far apart two boxes' extents are: the largest |log| of an axis's size ratio, with axes
+ * (u, v) of the high poly's box swapped when swap is set (u = v: none). */
+static double extent_mismatch(const double lo[2][3], const double hi[2][3], int u, int v)
+{
+    double worst = 0;
+    for (int k = 0; k < 3; ++k) {
+        const int j = k == u ? v : k == v ? u : k;
+        const double a = hi[0][k] - lo[0][k], b = hi[1][j] - lo[1][j], scale = fmax(fmax(a, b), 1e-30);
+        /* A flat axis (a plane) compares by its share of the box, not by a ratio of near zeros. */
+        const double ra = fmax(a, 1e-3 * scale), rb = fmax(b, 1e-3 * scale);
+        worst = fmax(worst, fabs(log(ra / rb)));
+    }
+    return worst;
+}
+
+/* A hint when the boxes match only under a 90-degree turn (a Y-up export against a Z-up one):
+ * the turn's axis into text, else "". */
+static void axis_turn_hint(const double lo[2][3], const double hi[2][3], char *text, size_t size)
+{
+    static const struct { int u, v; const char *what; } turns[] = {
+        {1, 2, "X (a Y-up mesh against a Z-up one)"}, {0, 2, "Y"}, {0, 1, "Z"}};
+    text[0] = 0;
+    const double direct = extent_mismatch(lo, hi, 0, 0);
+    for (size_t i = 0; i < sizeof turns / sizeof *turns; ++i) {
+        const double turned = extent_mismatch(lo, hi, turns[i].u, turns[i].v);
+        if (direct > log(1.25) && turned < log(1.1) && turned < 0.5 * direct) {
+            snprintf(text, size, "; their boxes match under a 90-degree turn about %s: the meshes are probably "
+                                 "exported with different up axes (export both with the same one)", turns[i].what);
+            return;
+        }
+    }
 }
 
 /* More misses than allowed: the likely cause is two meshes in different units or places, so
@@ -705,7 +753,10 @@ static mb_result miss_failure(const bake_args *a, const mb_bake_stats *st, const
         dist += (centre[0][k] - centre[1][k]) * (centre[0][k] - centre[1][k]);
     dist = sqrt(dist);
     const double ratio = diag[0] > 0 ? diag[1] / diag[0] : INFINITY;
+    char turn[160];
+    axis_turn_hint(lo, hi, turn, sizeof turn);
     const char *cause = (ratio > 3 || ratio < 1.0 / 3) ? "the meshes are probably in different units (scale one)"
+                        : turn[0] ? turn + 2
                         : dist > 0.25 * (diag[0] > diag[1] ? diag[0] : diag[1])
                             ? "the meshes are probably in different places (move one)"
                             : "the projection search may be too short (--ray-front, --ray-back) or the cage wrong";
@@ -716,6 +767,25 @@ static mb_result miss_failure(const bake_args *a, const mb_bake_stats *st, const
                         percent(st->miss_texels, st->covered_texels), (unsigned long long)st->covered_texels,
                         a->max_miss, a->low.path, lo[0][0], lo[0][1], lo[0][2], hi[0][0], hi[0][1], hi[0][2],
                         a->high.path, lo[1][0], lo[1][1], lo[1][2], hi[1][0], hi[1][1], hi[1][2], ratio, dist, cause);
+}
+
+/* A low poly every UV triangle of which has zero area (all corners on one point or one line,
+ * the usual sign of a mesh exported without an unwrap) bakes nothing worth having, and a bake
+ * that covered no texel made maps of padding alone: both fail, naming the UVs' bounds. st is
+ * NULL before the bake (the zero-area check), else the bake's counts. */
+static mb_result empty_failure(const bake_args *a, const mb_mesh *low, const mb_bake_stats *st, mb_error *err)
+{
+    float lo[2], hi[2];
+    const size_t flat = mb_mesh_uv_bounds(low, lo, hi);
+    if (!st)
+        return mb_error_set(err, MB_ERR_FAILED, "%s: all %zu of its UV triangles (set %d) have zero area, their UVs "
+                            "spanning [%g %g]..[%g %g]: nothing can be baked onto them; unwrap the low poly",
+                            a->low.path, low->triangle_count, a->uv_set, lo[0], lo[1], hi[0], hi[1]);
+    return mb_error_set(err, MB_ERR_FAILED, "%s: 0 of the %llu texels covered: its UVs (set %d) span [%g %g]..[%g %g] "
+                        "and none of its %zu UV triangles (%zu of zero area) covers a texel at %dx%d%s", a->low.path,
+                        (unsigned long long)st->texels, a->uv_set, lo[0], lo[1], hi[0], hi[1], low->triangle_count,
+                        flat, st->width, st->height,
+                        st->uv_wrap == MB_UV_WRAP_CLIP ? "; --uv-wrap clip bakes only the UV square" : "");
 }
 
 /* ---------------------------------------------------------------- the command */
@@ -743,6 +813,10 @@ static void name_inputs(const bake_args *a, mb_error *err)
 /* Warnings (also with --quiet) about a bake that ran but may not be what was meant. */
 /* Above this fraction of covered texels overlapping, a warning says how to bake apart. */
 #define OVERLAP_WARN_FRACTION 0.03
+/* Above this fraction of covered texels with AO exactly 0, the bake looks like a layering
+ * problem. Measured at 256^2/64 (bench/real_assets.sh): DamagedHelmet 6.9%, ogre 17.8%, Wuson
+ * 13.1% under --projection nearest; 1.5%, 3.3%, 0.7% under cage-first. */
+#define AO_ZERO_WARN_FRACTION 0.05
 
 /* what is "" or, for one texture set of --per-material, "material N 'name': ". */
 static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mesh *low, const char *what,
@@ -777,6 +851,22 @@ static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mes
                  100.0 * (double)st->backface_hits / (double)st->projection_hits,
                  st->backface == MB_BACKFACE_FLIP ? "baked facing the low poly"
                  : st->backface == MB_BACKFACE_IGNORE ? "skipped" : "baked as they are");
+        tell(progress, "warning", text);
+    }
+    if (st->covered_texels && (double)st->ao_zero_texels > AO_ZERO_WARN_FRACTION * (double)st->covered_texels) {
+        const char *advice =
+            a->cage.path ? "the cage may reach into or past other parts of the high poly; check the cage"
+            : st->projection == MB_PROJECTION_NEAREST
+                ? "the high poly looks layered (an outer shell over enclosed parts), and --projection nearest "
+                  "bakes the enclosed surfaces; bake with --projection cage-first (the default), which takes the "
+                  "first surface met coming in from --ray-front outside"
+                : "the projection may land inside enclosed or interpenetrating parts, or on parts floating within "
+                  "--ray-front above the low poly; shorten --ray-front, give a --cage, or compare with "
+                  "--projection nearest";
+        snprintf(text, sizeof text, "%s: %s%.1f%% of the covered texels (%llu of %llu) baked AO exactly 0 (black, "
+                 "every AO ray occluded): %s", a->high.path, what,
+                 100.0 * (double)st->ao_zero_texels / (double)st->covered_texels,
+                 (unsigned long long)st->ao_zero_texels, (unsigned long long)st->covered_texels, advice);
         tell(progress, "warning", text);
     }
     if (a->cage.path && st->cage_vertices_not_enclosing) {
@@ -821,18 +911,18 @@ static int bake_run(int argc, char **argv, const shard_parts *parts)
      * that may be skipped starts it only once it is not. */
     if (bake_args_writes_images(&a) && !a.skip_unchanged)
         mb_image_module_load_start();
-    /* A whole bake's outputs get a stamp (cli/stamp.h) as a batch job's do, so a later batch
-     * or --skip-unchanged skips it while nothing changed. Only a bake that may be skipped needs
-     * it now; any other takes it after the output guard, reading each OBJ once for both. */
+    /* Every bake takes its identity (cli/stamp.h): a whole bake's or a merge's outputs get it
+     * as their stamp, as a batch job's do, so a later batch or --skip-unchanged skips it while
+     * nothing changed; a shard's part records it for merge. Only a bake that may be skipped
+     * needs it now; any other takes it after the output guard, reading each OBJ once for both. */
     json_t *stamp = NULL;
-    if (!parts && !a.opts.shard_count) {
-        if (a.skip_unchanged)
-            stamp = mb_stamp_of_bake(&a, NULL);
-        else
-            a.stamp_after_guard = 1;
-    }
+    if (parts)
+        a.command_name = "merge"; /* its messages are merge's */
+    if (a.skip_unchanged && !parts && !a.opts.shard_count)
+        stamp = mb_stamp_of_bake(&a, NULL, &(mb_result){0}, NULL);
+    a.stamp_after_guard = !stamp; /* without one yet, the bake takes it (or says why it cannot) */
     a.stamp = stamp;
-    if (stamp && a.skip_unchanged && mb_stamp_matches(a.out.path, stamp)) {
+    if (stamp && mb_stamp_matches(a.out.path, stamp)) {
         if (!a.quiet)
             printf("maskbake bake: %s is up to date (its stamp matches the inputs and settings); nothing baked\n",
                    a.out.path);
@@ -861,6 +951,7 @@ static void stats_add(mb_bake_stats *sum, const mb_bake_stats *st, int first)
     sum->overlap_texels += st->overlap_texels;
     sum->rays_projection += st->rays_projection;
     sum->rays_ao += st->rays_ao;
+    sum->rays_thickness += st->rays_thickness;
     sum->projection_samples += st->projection_samples;
     sum->projection_hits += st->projection_hits;
     sum->backface_hits += st->backface_hits;
@@ -868,6 +959,7 @@ static void stats_add(mb_bake_stats *sum, const mb_bake_stats *st, int first)
     sum->cage_vertices_not_enclosing += st->cage_vertices_not_enclosing;
     sum->seconds_bake += st->seconds_bake;
     sum->seconds_padding += st->seconds_padding;
+    sum->seconds_denoise += st->seconds_denoise;
     sum->tiles_total += st->tiles_total;
     sum->tiles_baked += st->tiles_baked;
     for (int p = 0; p < sum->pass_count && p < st->pass_count; ++p) { /* one plan: the same passes */
@@ -875,6 +967,21 @@ static void stats_add(mb_bake_stats *sum, const mb_bake_stats *st, int first)
         sum->passes[p].texels += st->passes[p].texels;
         sum->passes[p].seconds += st->passes[p].seconds;
     }
+}
+
+/* Whether the bake was asked to stop (a stop signal, or the batch the job runs in was
+ * stopped): then err says so, and that nothing it staged is committed. */
+static int stopped(const bake_args *a, mb_error *err)
+{
+    if (!a->opts.cancel || !a->opts.cancel(a->opts.cancel_user))
+        return 0;
+    const int sig = mb_stop_signal();
+    char by[32] = "";
+    if (sig)
+        snprintf(by, sizeof by, " by signal %d", sig);
+    mb_error_set(err, MB_ERR_FAILED, "%s: stopped%s before its outputs were committed: nothing in it changed",
+                 a->out.path, by);
+    return 1;
 }
 
 /* Prefixes err's message with what ("material N 'name': "). */
@@ -903,7 +1010,6 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         mb_progress_init_shared(&progress, a.progress_stream, a.progress_job, log);
     else
         mb_progress_init(&progress, a.progress, log);
-    char stamp_tmp[PATH_MAX] = "";
     json_t *owned_stamp = NULL; /* the stamp taken here (stamp_after_guard) */
     mb_file_digests digests = {0};
     size_t out_dir_created = 0;
@@ -914,6 +1020,9 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     mb_bake_stats *set_stats = NULL, sum;
     mb_report_material *report_materials = NULL;
     const char **set_files = NULL;
+    char (*id_names)[sizeof ((mb_material *)0)->name] = NULL; /* the id regions' material names */
+    const char **id_name_list = NULL;
+    int id_name_count = 0;
     memset(&sum, 0, sizeof sum);
     texture_set *sets = NULL;
     int set_count = 1;
@@ -926,6 +1035,11 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     const int needs_high = plan.needs_high;
     if (a.per_material && (parts || a.opts.shard_count)) {
         r = mb_error_set(&err, MB_ERR_USAGE, "%s: --per-material and --shard exclude each other", a.out.path);
+        goto done;
+    }
+    if (a.per_material && (a.opts.signals & MB_SIGNAL_BIT(MB_SIG_HEIGHT)) && !a.opts.height_range_given) {
+        r = mb_error_set(&err, MB_ERR_USAGE, "%s: a --per-material height map needs --height-range (each material's "
+                         "map would have a range of its own)", a.out.path);
         goto done;
     }
     if ((r = bake_args_check_inputs(&a, needs_high, &err)) != MB_OK)
@@ -948,10 +1062,12 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     sets = NULL;
     if (r != MB_OK || (r = check_overwrite(&a, &files, &digests, &err)) != MB_OK)
         goto done;
-    if (a.stamp_after_guard)
-        a.stamp = owned_stamp = mb_stamp_of_bake(&a, &digests);
+    if (a.stamp_after_guard && !(a.stamp = owned_stamp = mb_stamp_of_bake(&a, &digests, &r, &err)))
+        goto done;
+    if (parts && (r = shard_parts_check_inputs(parts, a.stamp, &err)) != MB_OK)
+        goto done;
     if ((r = prepare_out_dir(a.out.path, &out_dir_created, &err)) != MB_OK ||
-        (r = stage_begin(a.out.path, &files, &stage, &err)) != MB_OK)
+        (r = stage_begin(&a, &files, &stage, &err)) != MB_OK)
         goto done;
 
     const char *notes[3];
@@ -967,6 +1083,8 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     }
     a.opts.progress = mb_progress_update;
     a.opts.progress_user = &progress;
+    if (!a.opts.cancel) /* a batch job's is the batch's; a bake's own, its stop signals */
+        a.opts.cancel = mb_stop_requested;
 
     /* Load. The high poly is only read when some output's source needs it. */
     const float *planes[MB_SIG_COUNT] = {0};
@@ -996,6 +1114,10 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         goto done;
     seconds_load += mb_seconds_now() - t0;
     mb_progress_update(&progress, "load", 1, seconds_load);
+    if (stopped(&a, &err)) { /* a load cannot be cancelled: stop before the work instead */
+        r = MB_ERR_FAILED;
+        goto done;
+    }
     /* Every texture set traces one scene of the high poly, built once: the caller's (a scene of
      * loaded_high, cli/scene_cache.h) or, for several sets, one built here. */
     if (loaded_high && needs_high && scene) {
@@ -1032,15 +1154,36 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
                 goto done;
             set_mesh = &set_low;
         }
+        if (set_mesh->triangle_count && mb_mesh_uv_bounds(set_mesh, (float[2]){0}, (float[2]){0}) ==
+                                            set_mesh->triangle_count) {
+            r = empty_failure(&a, set_mesh, NULL, &err);
+            prefix_error(&err, what);
+            goto done;
+        }
         r = parts ? shard_parts_merge(parts, a.opts.progress, a.opts.progress_user, &res, &err)
                   : mb_bake(set_mesh, needs_high ? high_mesh : NULL, &a.opts, &res, &err);
         if (r != MB_OK) {
             name_inputs(&a, &err);
             prefix_error(&err, what);
+            stopped(&a, &err); /* "cancelled" said why */
             goto done;
         }
         for (int sg = 0; sg < MB_SIG_COUNT; ++sg)
             planes[sg] = res.signals[sg];
+        if (k == 0 && res.stats.id_count && res.stats.id_source == MB_ID_MATERIAL && high_mesh &&
+            high_mesh->material_count == res.stats.id_count) { /* the report's table; the high goes first */
+            id_names = calloc(res.stats.id_count, sizeof *id_names);
+            id_name_list = calloc(res.stats.id_count, sizeof *id_name_list);
+            if (!id_names || !id_name_list) {
+                r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
+                goto done;
+            }
+            for (uint32_t i = 0; i < res.stats.id_count; ++i) {
+                memcpy(id_names[i], high_mesh->materials[i].name, sizeof id_names[i]);
+                id_name_list[i] = id_names[i];
+            }
+            id_name_count = (int)res.stats.id_count;
+        }
         warn_about(&a, &res.stats, set_mesh, what, &progress);
         for (int i = 0; k == 0 && i < note_count; ++i) /* said once the bake ran, so a failed run says only why */
             tell(&progress, "note", notes[i]);
@@ -1050,6 +1193,11 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
             memcpy(bbox_lo, parts->lo, sizeof bbox_lo), memcpy(bbox_hi, parts->hi, sizeof bbox_hi);
 
         const mb_bake_stats *st = &res.stats;
+        if (!a.opts.shard_count && !st->covered_texels) { /* a shard's rows may hold no texel of the atlas */
+            r = empty_failure(&a, set_mesh, st, &err);
+            prefix_error(&err, what);
+            goto done;
+        }
         const double miss_fraction = st->covered_texels ? (double)st->miss_texels / (double)st->covered_texels : 0;
         if (needs_high && !a.opts.shard_count && miss_fraction > a.max_miss) { /* a shard's share says nothing */
             r = miss_failure(&a, st, bbox_lo, bbox_hi, &err);
@@ -1057,11 +1205,13 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
             goto done;
         }
         if (needs_high && !a.opts.shard_count && miss_fraction > 0.01) {
-            char text[BAKE_NAME_MAX + 560];
+            char text[BAKE_NAME_MAX + 720], turn[160];
+            axis_turn_hint((const double(*)[3])bbox_lo, (const double(*)[3])bbox_hi, turn, sizeof turn);
             snprintf(text, sizeof text,
                      "%s%.1f%% of the covered texels (%llu of %llu) missed the high poly; padding filled them (see "
-                     "miss.exr with --channels-exr; widen --ray-front/--ray-back or give a --cage)", what,
-                     100 * miss_fraction, (unsigned long long)st->miss_texels, (unsigned long long)st->covered_texels);
+                     "miss.exr with --channels-exr; widen --ray-front/--ray-back or give a --cage)%s", what,
+                     100 * miss_fraction, (unsigned long long)st->miss_texels, (unsigned long long)st->covered_texels,
+                     turn);
             tell(&progress, "warning", text);
         }
 
@@ -1074,7 +1224,9 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
                 goto done;
             }
             r = shard_write_part(&a, a.argc, a.argv, &res, (const double(*)[3])bbox_lo, (const double(*)[3])bbox_hi,
-                                 &err);
+                                 stage.set, &err);
+            if (r == MB_OK)
+                r = stage_end(a.out.path, &stage, 1, &err);
             goto done;
         }
         if (k == files.set_count - 1) { /* the writes need only the low poly: return the memory */
@@ -1147,6 +1299,8 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     report.seconds_total = mb_seconds_now() - t_start;
     report.peak_rss_bytes = mb_peak_rss_bytes();
     report.plan = &plan;
+    report.id_names = id_name_list;
+    report.id_name_count = id_name_count;
     /* The sheet and page read report.json (the page shows its very figures, so their time is not
      * in its seconds); it is then touched, so it stays the newest file, what makes the outputs
      * the bake's own. */
@@ -1158,12 +1312,22 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         r = mb_error_set(&err, MB_ERR_OUTPUT, "%s: cannot touch: %s", run_file(&files, FILE_REPORT), strerror(errno));
         goto done;
     }
-    if (a.stamp && (r = mb_stamp_stage(a.out.path, a.stamp, stamp_tmp, sizeof stamp_tmp, &err)) != MB_OK)
+    if (stopped(&a, &err)) { /* the last moment the folder can stay as it was */
+        r = MB_ERR_FAILED;
         goto done;
-    if (a.stamp)
-        mb_stamp_remove(a.out.path); /* the old outputs' stamp goes before they do */
-    if ((r = stage_end(a.out.path, &files, &stage, 1, &err)) != MB_OK ||
-        (a.stamp && (r = mb_stamp_commit(a.out.path, stamp_tmp, &err)) != MB_OK))
+    }
+    /* The stamp is the set's last file; a bake without one (a merge) leaves none of an earlier
+     * bake's behind: the commit removes it as stale. */
+    const char *staged_stamp = NULL;
+    char record_path[PATH_MAX];
+    struct stat record_st;
+    const int legacy = snprintf(record_path, sizeof record_path, "%s/" MB_OUTPUT_RECORD, a.out.path) <
+                           (int)sizeof record_path && lstat(record_path, &record_st) != 0; /* an older bake's folder */
+    if (a.stamp && ((r = mb_output_set_add(stage.set, "stamp.json", legacy ? MB_OUTPUT_FILE_FORCE : 0, &staged_stamp,
+                                           &err)) != MB_OK ||
+                    (r = mb_stamp_write_file(staged_stamp, a.stamp, &err)) != MB_OK))
+        goto done;
+    if ((r = stage_end(a.out.path, &stage, 1, &err)) != MB_OK)
         goto done;
     mb_progress_update(&progress, "write", 1, mb_seconds_now() - t0);
     mb_progress_finish(&progress);
@@ -1175,13 +1339,11 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
                "%.2f s -> %s\n",
                sets_said, sum.width, sum.height, (unsigned long long)sum.covered_texels, (unsigned long long)sum.texels,
                percent(sum.miss_texels, sum.covered_texels), percent(sum.overlap_texels, sum.covered_texels),
-               (double)(sum.rays_ao + sum.rays_projection) * 1e-6, mb_seconds_now() - t_start, a.out.path);
+               (double)(sum.rays_ao + sum.rays_projection + sum.rays_thickness) * 1e-6, mb_seconds_now() - t_start, a.out.path);
 
 done:
     mb_image_module_load_wait(); /* a bake that failed before its work leaves no load running */
-    if (stamp_tmp[0])
-        remove(stamp_tmp); /* a stamp staged for outputs that did not move in (gone once committed) */
-    stage_end(a.out.path ? a.out.path : ".", &files, &stage, 0, r == MB_OK ? NULL : &err);
+    stage_end(a.out.path ? a.out.path : ".", &stage, 0, r == MB_OK ? NULL : &err);
     if (r != MB_OK && a.out.path)
         remove_created_dirs(a.out.path, out_dir_created);
     mb_progress_finish(&progress);
@@ -1197,9 +1359,11 @@ done:
     free(set_stats);
     free(report_materials);
     free(set_files);
+    free(id_names);
+    free(id_name_list);
     free(sets);
     free_files(&files);
-    return r == MB_OK ? 0 : mb_cli_fail_to(log, CMD, r, &err);
+    return r == MB_OK ? 0 : mb_cli_fail_to(log, a.command_name ? a.command_name : CMD, r, &err);
 }
 
 int mb_cmd_bake(int argc, char **argv)

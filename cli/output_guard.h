@@ -2,26 +2,27 @@
  * what is on disk (CLI only).
  *
  * Two rules, checked for every output path:
- * 1. Never over an input, nor over a file an input references: a glTF's buffers[].uri and
- *    images[].uri (relative, percent-decoded; data: and other scheme URIs skipped), a GLB's
- *    JSON chunk's external URIs, an OBJ's `mtllib` files and the texture maps inside them
+ * 1. Never over an input, nor over a file an input references (mesh/references.h): a glTF's
+ *    buffers[].uri and images[].uri (relative, percent-decoded; data: and other scheme URIs
+ *    skipped), a GLB's JSON chunk's external URIs, an OBJ's `mtllib` files and the texture maps inside them
  *    (map_*, bump, disp, decal, refl, norm), a PLY's `comment TextureFile` names. Paths are
  *    compared after realpath (symlinks followed); a path that does not exist yet is compared
  *    as the place it would be created (its deepest existing ancestor resolved, the rest
  *    appended), so a missing referenced texture is protected too. -> MB_ERR_USAGE (exit 2).
- * 2. An existing file is replaced only if a previous maskbake bake wrote it: the report.json
- *    in the same directory is a maskbake report (a "version" string and an "outputs" array)
- *    that lists a file of that name, and the file is not newer than that report.json (the
- *    report is written after every other output, so a file changed since, such as a mask map
- *    touched up in an editor, is the user's). Otherwise the caller's force flag is needed.
- *    -> MB_ERR_OUTPUT (exit 4), as `maskbake pack` does for an existing output.
+ * 2. An existing file is replaced only if maskbake owns it: the folder's record of its output
+ *    sets (DIR/.maskbake.owned, output/set.h) lists it with its very bytes (a file a user
+ *    edited, whatever its mtime, or put there is theirs). A folder without a record, baked by
+ *    an older maskbake, is judged by its report.json: a maskbake report (a "version" string
+ *    and an "outputs" array) that lists a file of that name, the file not newer than it. An
+ *    interrupted commit in the folder is finished first. Otherwise the caller's force flag is
+ *    needed. -> MB_ERR_OUTPUT (exit 4), as `maskbake pack` does for an existing output.
  * An input that cannot be parsed well enough to list its references (a .gltf that is not
  * JSON, a truncated .glb) is MB_ERR_INPUT: its references are unknown, so nothing is safe.
  */
 #ifndef MB_CLI_OUTPUT_GUARD_H
 #define MB_CLI_OUTPUT_GUARD_H
 
-#include "cli/file_digest.h"
+#include "core/file_digest.h"
 #include "maskbake.h"
 
 #include <stddef.h>
@@ -39,5 +40,11 @@ mb_result mb_output_guard_check(const char *const *inputs, size_t input_count,
  * inputs once for all of them): the first existing output a previous bake did not write, and
  * how many there are. -> MB_ERR_OUTPUT. */
 mb_result mb_output_guard_replacements(const char *const *outputs, size_t count, mb_error *err);
+
+/* Resolves path to an absolute, symlink-free path: realpath when it exists, else the resolved
+ * parent plus the last component ("." and ".." applied lexically), so a path not yet created
+ * resolves to where it would be. Returns 0 when the result does not fit in PATH_MAX or the
+ * working directory itself cannot be resolved. */
+int mb_path_resolve(const char *path, char *out);
 
 #endif

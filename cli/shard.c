@@ -8,13 +8,18 @@
 #define _XOPEN_SOURCE 700
 #include "cli/shard.h"
 
+#include "cli/stamp.h"
 #include "pack/image_oiio.h"
 
+#include <dirent.h>
+#include <errno.h>
 #include <limits.h>
+#include <math.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 /* ---------------------------------------------------------------- counts */
@@ -38,6 +43,10 @@ static const struct {
     S(ao_distance, K_DOUBLE, 0), S(ray_front, K_DOUBLE, 0), S(ray_back, K_DOUBLE, 0), S(backface, K_INT, 0),
     S(projection, K_INT, 0), S(bvh, K_INT, 0), S(uv_wrap, K_INT, 0), S(signals, K_U64, 0),
     S(shard_index, K_INT, 0), S(shard_count, K_INT, 0), S(tiles_total, K_INT, 0), S(tiles_baked, K_INT, 1),
+    S(rays_thickness, K_U64, 1), S(thickness_distance, K_DOUBLE, 0), S(height_min, K_DOUBLE, 0),
+    S(height_max, K_DOUBLE, 0), S(position_min[0], K_DOUBLE, 0), S(position_min[1], K_DOUBLE, 0),
+    S(position_min[2], K_DOUBLE, 0), S(position_max[0], K_DOUBLE, 0), S(position_max[1], K_DOUBLE, 0),
+    S(position_max[2], K_DOUBLE, 0), S(id_source, K_INT, 0), S(id_count, K_INT, 0),
 #undef S
 };
 #define STAT_FIELD_COUNT (sizeof stat_fields / sizeof stat_fields[0])
@@ -47,7 +56,7 @@ static double stat_get(const mb_bake_stats *st, size_t f, uint64_t *u)
     const char *p = (const char *)st + stat_fields[f].offset;
     switch (stat_fields[f].kind) {
     case K_U64:
-        *u = stat_fields[f].offset == offsetof(mb_bake_stats, signals) ? *(const uint32_t *)p : *(const uint64_t *)p;
+        *u = *(const uint64_t *)p;
         return (double)*u;
     case K_INT: *u = (uint64_t)(int64_t) * (const int *)p; return *(const int *)p;
     default: *u = 0; return *(const double *)p;
@@ -59,10 +68,7 @@ static void stat_set(mb_bake_stats *st, size_t f, uint64_t u, double d)
     char *p = (char *)st + stat_fields[f].offset;
     switch (stat_fields[f].kind) {
     case K_U64:
-        if (stat_fields[f].offset == offsetof(mb_bake_stats, signals))
-            *(uint32_t *)p = (uint32_t)u;
-        else
-            *(uint64_t *)p = u;
+        *(uint64_t *)p = u;
         break;
     case K_INT: *(int *)p = (int)(int64_t)u; break;
     default: *(double *)p = d;
@@ -78,8 +84,10 @@ static json_t *stats_json(const mb_bake_stats *st)
         double d = stat_get(st, f, &u);
         char text[32];
         snprintf(text, sizeof text, "%llu", (unsigned long long)u);
+        if (stat_fields[f].kind == K_DOUBLE && !isfinite(d)) /* JSON has no infinity: --ao-distance 0 */
+            snprintf(text, sizeof text, "%s", isnan(d) ? "nan" : d > 0 ? "inf" : "-inf");
         json_object_set_new(o, stat_fields[f].name,
-                            stat_fields[f].kind == K_DOUBLE ? json_real(d) : json_string(text));
+                            stat_fields[f].kind == K_DOUBLE && isfinite(d) ? json_real(d) : json_string(text));
     }
     json_t *passes = json_array();
     for (int p = 0; p < st->pass_count; ++p)
@@ -97,9 +105,13 @@ static int stats_read(const json_t *o, mb_bake_stats *st)
     for (size_t f = 0; f < STAT_FIELD_COUNT; ++f) {
         const json_t *v = json_object_get(o, stat_fields[f].name);
         if (stat_fields[f].kind == K_DOUBLE) {
-            if (!json_is_number(v))
+            const char *text = json_string_value(v);
+            if (text && (!strcmp(text, "inf") || !strcmp(text, "-inf") || !strcmp(text, "nan")))
+                stat_set(st, f, 0, text[0] == 'n' ? NAN : text[0] == '-' ? -INFINITY : INFINITY);
+            else if (json_is_number(v))
+                stat_set(st, f, 0, json_number_value(v));
+            else
                 return 0;
-            stat_set(st, f, 0, json_number_value(v));
         } else {
             if (!json_is_string(v))
                 return 0;
@@ -155,10 +167,11 @@ static void options_hash(const json_t *args, const mb_bake_stats *st, char out[1
         h = fnv(h, arg, strlen(arg) + 1);
     }
     char text[512];
-    int len = snprintf(text, sizeof text, "%d %d %d %d %d %d %d %d %.17g %d %d %.17g %.17g %.17g %d %d %d %u %llu",
-                       st->width, st->height, st->samples, st->supersample, st->footprint_samples, st->padding, st->tile_size, (int)st->sampler,
+    int len = snprintf(text, sizeof text, "%d %d %d %d %d %d %d %d %.17g %d %d %.17g %.17g %.17g %d %d %d %llu %llu",
+                       st->width, st->height, st->samples, st->supersample, st->footprint_samples, st->padding,
+                       st->tile_size, (int)st->sampler,
                        st->ao_error, st->samples_min, st->samples_max, st->ao_distance, st->ray_front, st->ray_back,
-                       (int)st->backface, (int)st->projection, (int)st->uv_wrap, st->signals, (unsigned long long)st->seed);
+                       (int)st->backface, (int)st->projection, (int)st->uv_wrap, (unsigned long long)st->signals, (unsigned long long)st->seed);
     h = fnv(h, text, (size_t)len);
     snprintf(out, 17, "%016llx", (unsigned long long)h);
 }
@@ -179,13 +192,21 @@ static void part_row(void *user, int y, float *row)
                 p->planes[c] ? p->planes[c][base + (size_t)x] : (float)p->bytes[c][base + (size_t)x];
 }
 
-static void part_name(const bake_args *a, const mb_bake_stats *st, const char *ext, char *path, size_t n)
+/* The staged path of the part's file of extension ext (added to set), into path. */
+static mb_result part_name(mb_output_set *set, const mb_bake_stats *st, const char *ext, char *path, size_t n,
+                           mb_error *err)
 {
-    snprintf(path, n, "%s/part-%d-of-%d.%s", a->out.path, st->shard_index, st->shard_count, ext);
+    char name[64];
+    const char *staged = NULL;
+    snprintf(name, sizeof name, "part-%d-of-%d.%s", st->shard_index, st->shard_count, ext);
+    mb_result r = mb_output_set_add(set, name, 0, &staged, err);
+    if (r == MB_OK && snprintf(path, n, "%s", staged) >= (int)n)
+        r = mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", staged);
+    return r;
 }
 
 mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_bake_result *res,
-                           const double lo[2][3], const double hi[2][3], mb_error *err)
+                           const double lo[2][3], const double hi[2][3], mb_output_set *set, mb_error *err)
 {
     const mb_bake_stats *st = &res->stats;
     part_rows rows;
@@ -209,9 +230,10 @@ mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_b
     }
     rows.channels = c;
     char path[PATH_MAX + 32];
-    part_name(a, st, "exr", path, sizeof path);
     mb_image_write_options wo = {MB_FORMAT_FLOAT, 1, 0, 0, 0};
-    mb_result r = mb_image_write_named_rows(path, res->width, res->height, c, names, part_row, &rows, &wo, err);
+    mb_result r = part_name(set, st, "exr", path, sizeof path, err);
+    if (r == MB_OK)
+        r = mb_image_write_named_rows(path, res->width, res->height, c, names, part_row, &rows, &wo, err);
     if (r != MB_OK)
         return r;
 
@@ -229,26 +251,37 @@ mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_b
     options_hash(args, st, hash);
     json_t *groups = json_array();
     for (int g = 0; g < res->valid_count; ++g)
-        json_array_append_new(groups, json_integer(res->valid_signals[g]));
+        json_array_append_new(groups, json_integer((json_int_t)res->valid_signals[g]));
     json_t *bounds = json_array();
     for (int m = 0; m < 2; ++m)
         json_array_append_new(bounds, json_pack("[ffffff]", lo[m][0], lo[m][1], lo[m][2], hi[m][0], hi[m][1], hi[m][2]));
-    json_t *doc = json_pack("{s:i, s:i, s:s, s:o, s:s, s:o, s:o, s:o}", "shard", st->shard_index, "shards",
-                            st->shard_count, "options_hash", hash, "args", args, "cwd", cwd, "valid_groups", groups,
-                            "bounds", bounds, "counts", stats_json(st));
-    part_name(a, st, "json", path, sizeof path);
-    char tmp[PATH_MAX + 64];
-    if (!doc || !mb_temp_path(path, tmp, sizeof tmp)) {
-        json_decref(doc);
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot build the part's description", path);
+    /* The plane file's own hash, so merge can tell it from another part's (a copy, or a shard
+     * stopped between the image's rename and this file's). */
+    uint64_t exr_hash = 0;
+    if ((r = mb_file_hash(path, NULL, &exr_hash, err)) != MB_OK) {
+        json_decref(args), json_decref(groups), json_decref(bounds);
+        return r;
     }
-    if (json_dump_file(doc, tmp, JSON_INDENT(2) | JSON_SORT_KEYS) != 0) {
+    char exr_hex[17];
+    snprintf(exr_hex, sizeof exr_hex, "%016llx", (unsigned long long)exr_hash);
+    const char *exr_name = strrchr(path, '/') ? strrchr(path, '/') + 1 : path;
+    json_t *doc = json_pack("{s:i, s:i, s:s, s:o, s:s, s:o, s:o, s:o, s:O, s:s, s:s}", "shard", st->shard_index,
+                            "shards", st->shard_count, "options_hash", hash, "args", args, "cwd", cwd, "valid_groups",
+                            groups, "bounds", bounds, "counts", stats_json(st), "identity", (json_t *)a->stamp,
+                            "exr", exr_name, "exr_xxh3", exr_hex);
+    if ((r = part_name(set, st, "json", path, sizeof path, err)) != MB_OK || !doc) {
         json_decref(doc);
-        remove(tmp);
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write", path);
+        return r != MB_OK ? r : mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot build the part's description", path);
     }
+    /* Both files are staged in set and move into place together with its commit. */
+    FILE *f = fopen(path, "wx"); /* inside the set's private staging folder */
+    int bad = !f || json_dumpf(doc, f, JSON_INDENT(2) | JSON_SORT_KEYS) != 0;
+    bad |= f && fclose(f) != 0;
     json_decref(doc);
-    return mb_commit_file(tmp, path, err);
+    if (bad)
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s/part-%d-of-%d.json: cannot write", a->out.path, st->shard_index,
+                            st->shard_count);
+    return MB_OK;
 }
 
 /* ---------------------------------------------------------------- reading and merging */
@@ -261,6 +294,7 @@ void shard_parts_free(shard_parts *parts)
     }
     free(parts->docs);
     free(parts->exr);
+    mb_identity_free(&parts->identity);
     memset(parts, 0, sizeof *parts);
 }
 
@@ -275,17 +309,121 @@ static char *with_ext(const char *path, const char *ext)
     return out;
 }
 
-mb_result shard_parts_open(char *const *paths, int count, shard_parts *parts, mb_error *err)
+/* Whether name is "part-K-of-N.json". */
+static int is_part_name(const char *name)
+{
+    int k, n, end = 0;
+    return sscanf(name, "part-%d-of-%d.json%n", &k, &n, &end) == 2 && end > 0 && name[end] == 0;
+}
+
+static int compare_names(const void *x, const void *y)
+{
+    return strcmp(*(char *const *)x, *(char *const *)y);
+}
+
+/* The parts paths name: a part's .json or .exr as it is, a folder as every part-K-of-N.json
+ * in it (a farm gives each shard its own output folder). *out holds count + found strings the
+ * caller frees one by one; a folder without a part is MB_ERR_INPUT. */
+static mb_result expand_paths(char *const *paths, int count, char ***out, int *out_count, mb_error *err)
+{
+    size_t cap = (size_t)count + 8, n = 0;
+    char **list = calloc(cap, sizeof *list);
+    mb_result r = list ? MB_OK : mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the parts");
+    for (int i = 0; i < count && r == MB_OK; ++i) {
+        struct stat st;
+        if (stat(paths[i], &st) != 0 || !S_ISDIR(st.st_mode)) {
+            if (!(list[n++] = strdup(paths[i])))
+                r = mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the parts");
+            if (n == cap && r == MB_OK) {
+                char **grown = realloc(list, 2 * cap * sizeof *list);
+                if (!grown)
+                    r = mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the parts");
+                else
+                    list = grown, cap *= 2;
+            }
+            continue;
+        }
+        DIR *dir = opendir(paths[i]);
+        if (!dir) {
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: cannot list: %s", paths[i], strerror(errno));
+            break;
+        }
+        const size_t first = n;
+        struct dirent *e;
+        while (r == MB_OK && (e = readdir(dir))) {
+            if (!is_part_name(e->d_name))
+                continue;
+            size_t len = strlen(paths[i]) + strlen(e->d_name) + 2;
+            if (!(list[n] = malloc(len))) {
+                r = mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the parts");
+                break;
+            }
+            snprintf(list[n++], len, "%s/%s", paths[i], e->d_name);
+            if (n == cap) {
+                char **grown = realloc(list, 2 * cap * sizeof *list);
+                if (!grown)
+                    r = mb_error_set(err, MB_ERR_NOMEM, "out of memory listing the parts");
+                else
+                    list = grown, cap *= 2;
+            }
+        }
+        closedir(dir);
+        if (r == MB_OK && n == first)
+            r = mb_error_set(err, MB_ERR_INPUT, "%s: a folder without a part (no part-K-of-N.json in it)", paths[i]);
+        qsort(list + first, n - first, sizeof *list, compare_names);
+    }
+    *out = list;
+    *out_count = (int)n;
+    return r;
+}
+
+/* The part's identity (the stamp the shard took before it baked) into *id. */
+static mb_result part_identity(const json_t *doc, const char *json_path, mb_identity *id, mb_error *err)
+{
+    const json_t *o = json_object_get(doc, "identity");
+    mb_result r = o ? mb_stamp_identity_read(o, id, err)
+                    : mb_error_set(err, MB_ERR_INPUT, "no identity (a part of an older maskbake: bake the shard again)");
+    if (r != MB_OK) {
+        char why[sizeof err->message];
+        snprintf(why, sizeof why, "%s", err->message);
+        mb_error_set(err, r, "%s: %s", json_path, why);
+    }
+    return r;
+}
+
+/* The part's image is the one its JSON names: the same XXH3-64 as when the shard wrote it. */
+static mb_result check_part_image(const json_t *doc, const char *json_path, const char *exr, mb_error *err)
+{
+    const char *want = json_string_value(json_object_get(doc, "exr_xxh3"));
+    uint64_t hash = 0;
+    mb_result r = mb_file_hash(exr, NULL, &hash, err);
+    if (r != MB_OK)
+        return r;
+    char have[17];
+    snprintf(have, sizeof have, "%016llx", (unsigned long long)hash);
+    if (!want || strcmp(want, have))
+        return mb_error_set(err, MB_ERR_INPUT,
+                            "%s: not the image %s names (xxh3 %s, the part says %s): a copy of another part's, "
+                            "or a shard stopped while it wrote; bake that shard again",
+                            exr, json_path, have, want ? want : "nothing");
+    return MB_OK;
+}
+
+mb_result shard_parts_open(char *const *given, int given_count, shard_parts *parts, mb_error *err)
 {
     memset(parts, 0, sizeof *parts);
-    mb_result r = MB_OK;
-    const char *first_hash = NULL, *first_path = NULL;
+    char **paths = NULL;
+    int count = 0;
+    mb_result r = expand_paths(given, given_count, &paths, &count, err);
+    const char *first_hash = NULL;
+    char *first_path = NULL;
     for (int i = 0; i < count && r == MB_OK; ++i) {
         char *json_path = with_ext(paths[i], ".json");
         json_error_t je;
         json_t *doc = json_path ? json_load_file(json_path, 0, &je) : NULL;
         json_int_t k = 0, n = 0;
         const char *hash = NULL;
+        mb_identity id = {0};
         if (!doc)
             r = mb_error_set(err, MB_ERR_INPUT, "%s: not a readable part: %s", json_path ? json_path : paths[i],
                              json_path ? je.text : "out of memory");
@@ -299,21 +437,31 @@ mb_result shard_parts_open(char *const *paths, int count, shard_parts *parts, mb
         else if (first_hash && strcmp(hash, first_hash))
             r = mb_error_set(err, MB_ERR_INPUT, "%s: baked with other options than %s (options hash %s, not %s)",
                              json_path, first_path, hash, first_hash);
+        else if ((r = part_identity(doc, json_path, &id, err)) == MB_OK && parts->count) {
+            char why[900];
+            if (mb_identity_difference(&parts->identity, &id, why, sizeof why))
+                r = mb_error_set(err, MB_ERR_INPUT, "%s: baked from other inputs than %s: %s", json_path, first_path,
+                                 why);
+        }
         if (r == MB_OK && !parts->count) {
             parts->count = (int)n;
             parts->docs = calloc((size_t)n, sizeof *parts->docs);
             parts->exr = calloc((size_t)n, sizeof *parts->exr);
+            parts->identity = id;
+            memset(&id, 0, sizeof id);
             if (!parts->docs || !parts->exr)
                 r = mb_error_set(err, MB_ERR_NOMEM, "merge: out of memory");
         }
+        mb_identity_free(&id);
         if (r == MB_OK && parts->docs[k - 1])
             r = mb_error_set(err, MB_ERR_INPUT, "%s: shard %lld of %lld is given twice", json_path, (long long)k,
                              (long long)n);
-        if (r == MB_OK) {
+        if (r == MB_OK && !(parts->exr[k - 1] = with_ext(paths[i], ".exr")))
+            r = mb_error_set(err, MB_ERR_NOMEM, "merge: out of memory");
+        if (r == MB_OK && (r = check_part_image(doc, json_path, parts->exr[k - 1], err)) == MB_OK) {
             parts->docs[k - 1] = doc;
-            parts->exr[k - 1] = with_ext(paths[i], ".exr");
             if (!first_hash)
-                first_hash = hash, first_path = paths[i];
+                first_hash = hash, first_path = json_path, json_path = NULL;
             doc = NULL;
         }
         json_decref(doc);
@@ -332,8 +480,26 @@ mb_result shard_parts_open(char *const *paths, int count, shard_parts *parts, mb
             else
                 parts->hi[m][j - 3] = v;
         }
+    free(first_path);
+    for (int i = 0; i < count; ++i)
+        free(paths[i]);
+    free(paths);
     if (r != MB_OK)
         shard_parts_free(parts);
+    return r;
+}
+
+mb_result shard_parts_check_inputs(const shard_parts *parts, const json_t *stamp, mb_error *err)
+{
+    mb_identity now;
+    mb_result r = mb_stamp_identity_read(stamp, &now, err);
+    if (r != MB_OK)
+        return r;
+    char why[900];
+    if (mb_identity_difference(&parts->identity, &now, why, sizeof why))
+        r = mb_error_set(err, MB_ERR_INPUT, "the inputs changed since the shards read them: %s; bake the shards again",
+                         why);
+    mb_identity_free(&now);
     return r;
 }
 
@@ -344,10 +510,17 @@ int shard_parts_args(const shard_parts *parts, const char ***args, const char **
     *args = calloc(n + 1, sizeof **args);
     if (!*args)
         return -1;
-    for (size_t i = 0; i < n; ++i)
-        (*args)[i] = json_string_value(json_array_get(a, i));
+    size_t count = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const char *arg = json_string_value(json_array_get(a, i));
+        /* What the shards were allowed (--force) or asked to skip is none of merge's: it has
+         * its own --force, and its outputs are never skipped. */
+        if (arg && (arg_is(arg, "--force") || arg_is(arg, "--skip-unchanged")))
+            continue;
+        (*args)[count++] = arg;
+    }
     *cwd = json_string_value(json_object_get(parts->docs[0], "cwd"));
-    return (int)n;
+    return (int)count;
 }
 
 /* Reads one part's image into a result of its own shape. */
@@ -377,7 +550,7 @@ static mb_result read_part(const char *exr, const json_t *doc, mb_bake_result *p
     if (part->valid_count > MB_MAX_PASSES)
         part->valid_count = 0;
     for (int g = 0; g < part->valid_count; ++g)
-        part->valid_signals[g] = (uint32_t)json_integer_value(json_array_get(groups, (size_t)g));
+        part->valid_signals[g] = (mb_signal_set)json_integer_value(json_array_get(groups, (size_t)g));
     int ok = 1;
     for (int s = 0; s < MB_SIG_COUNT; ++s)
         if (st->signals & MB_SIGNAL_BIT(s))

@@ -5,7 +5,14 @@
  * - Every fallible call returns an mb_result and, when err is not NULL, fills err->message
  *   with one line naming the file (if any) and the problem. The caller owns all memory;
  *   a struct filled by a call is released with its matching *_free function.
- * - No hidden global state: nothing here keeps data between calls.
+ * - No hidden global state: nothing here keeps data between calls, except one documented
+ *   once-per-process state: the first image call (mb_image_*, mb_layout_write, ...) loads the
+ *   OpenImageIO module libmaskbake-oiio.so, found relative to the library's own file (or
+ *   $MASKBAKE_OIIO_MODULE). A loaded module stays loaded; a failed load is not kept, so the next
+ *   image call tries again.
+ * - libmaskbake.so exports exactly the functions declared here (its version script is made from
+ *   this file). python/maskbake/_capi.py mirrors the structs field for field: a struct changed
+ *   here is changed there too (tests/python_bindings.sh compares every offset and size).
  * - Units: positions and distances are scene units (whatever the mesh file uses);
  *   UVs use glTF's convention: origin at the image's top-left, v grows downward.
  *   Texel (i, j) covers [i, i+1) x [j, j+1) in pixel space; its centre is ((i+.5)/W, (j+.5)/H).
@@ -15,6 +22,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -179,6 +187,11 @@ typedef struct mb_mesh_stats {
 /* Axis-aligned bounds of the positions into lo/hi (zeros for an empty mesh); returns the
  * diagonal length. */
 double mb_mesh_bounds(const mb_mesh *mesh, double lo[3], double hi[3]);
+
+/* Bounds of the mesh's UVs (the loaded set) into uv_min/uv_max, zeros without UVs or
+ * triangles; returns how many triangles have zero UV area (at most 1e-12 of the bounds'
+ * squared diagonal: all corners on one point or one line). */
+size_t mb_mesh_uv_bounds(const mb_mesh *mesh, float uv_min[2], float uv_max[2]);
 
 /* Fills stats. Edge counts weld vertices by exact position. */
 mb_result mb_mesh_compute_stats(const mb_mesh *mesh, mb_mesh_stats *stats, mb_error *err);
@@ -368,9 +381,31 @@ typedef enum mb_signal {
                                       0.5, 0.5, 1); Y per opts.normal_convention */
     MB_SIG_MATERIAL_BASE_COLOR_R, MB_SIG_MATERIAL_BASE_COLOR_G, MB_SIG_MATERIAL_BASE_COLOR_B,
                                    /* "material.base-color.r|g|b": the hit's linear base colour */
+    MB_SIG_BENT_NORMAL_X, MB_SIG_BENT_NORMAL_Y, MB_SIG_BENT_NORMAL_Z,
+                                   /* "bent-normal.x|y|z": the mean unoccluded direction of the AO
+                                      hemisphere (cosine-weighted, the AO rays' own), in the normal
+                                      map's MikkTSpace frame (or object space: opts.bent_normal_object),
+                                      remapped v * 0.5 + 0.5; Y per opts.normal_convention */
+    MB_SIG_THICKNESS,              /* "thickness": mean distance to the far side along cosine rays
+                                      about the inverted normal, each capped at the thickness
+                                      distance D, over D (stats.thickness_distance): 1 = D or more */
+    MB_SIG_HEIGHT,                 /* "height": signed distance from the low poly to the projection's
+                                      hit along the projection direction (+ = outward), mapped from
+                                      [stats.height_min, stats.height_max] to [0, 1] */
+    MB_SIG_OBJECT_NORMAL_X, MB_SIG_OBJECT_NORMAL_Y, MB_SIG_OBJECT_NORMAL_Z,
+                                   /* "object-normal.x|y|z": the high poly's shading normal in its own
+                                      (object) frame, remapped v * 0.5 + 0.5 */
+    MB_SIG_POSITION_X, MB_SIG_POSITION_Y, MB_SIG_POSITION_Z,
+                                   /* "position.x|y|z": the hit in the object frame, mapped from
+                                      [stats.position_min, stats.position_max] to [0, 1] per axis */
+    MB_SIG_ID_R, MB_SIG_ID_G, MB_SIG_ID_B,
+                                   /* "id.r|g|b": the colour (mb_id_color) of the region the hit lies
+                                      in (opts.id_source): the region most of the texel's samples hit */
     MB_SIG_COUNT
 } mb_signal;
-#define MB_SIGNAL_BIT(s) ((uint32_t)1u << (unsigned)(s))
+/* A set of signals: bit s for signal s (MB_SIGNAL_BIT). */
+typedef uint64_t mb_signal_set;
+#define MB_SIGNAL_BIT(s) ((mb_signal_set)1u << (unsigned)(s))
 #define MB_SIGNAL_ALL (MB_SIGNAL_BIT(MB_SIG_COUNT) - 1u)
 
 /* The signal's name as above; "unknown" out of range. */
@@ -380,9 +415,28 @@ const char *mb_signal_name(mb_signal s);
 mb_signal mb_signal_from_name(const char *name);
 
 /* What invalid texels (uncovered, or missed by the projection) hold before padding: ao 1,
- * normal.x and .y 0.5, normal.z 1, curvature 0.5, filtered-smoothness 0.5 (the default base;
- * a bake uses its resolved base), others 0. */
+ * normal.x and .y 0.5, normal.z 1 (bent-normal alike), object-normal 0.5, curvature 0.5,
+ * filtered-smoothness 0.5 (the default base; a bake uses its resolved base), others 0. */
 float mb_signal_neutral(mb_signal s);
+
+/* What the id signal tells apart: regions of the high poly, numbered 0, 1, ... */
+typedef enum mb_id_source {
+    MB_ID_DEFAULT = 0,  /* MB_ID_MATERIAL when the high poly has materials, else MB_ID_PART */
+    MB_ID_MATERIAL,     /* one region per material (its index) */
+    MB_ID_PART,         /* one per connected part (triangles sharing vertex indices), in order of
+                           each part's first triangle */
+    MB_ID_VERTEX_COLOR, /* one per distinct 8-bit RGB colour of a triangle's first corner, in order
+                           of first use */
+    MB_ID_COUNT
+} mb_id_source;
+
+/* "material", "part", "vertex-color" ("default" for MB_ID_DEFAULT); NULL out of range. */
+const char *mb_id_source_name(mb_id_source source);
+
+/* Region index's colour in the id map (linear values in [0, 1]): hues a golden-ratio step apart,
+ * saturation and value cycling through 5 and 7 levels, so neighbouring indices differ strongly;
+ * the same for an index in every bake, and distinct in 8 bits for the first 4096 (tested). */
+void mb_id_color(uint32_t index, float rgb[3]);
 
 typedef enum mb_normal_convention {
     MB_NORMAL_OPENGL = 0,  /* +Y: green points to the top of the image (glTF, Unity, Blender) */
@@ -424,10 +478,12 @@ typedef enum mb_backface_mode {
 /* Which hit of the projection search wins when no cage is given (bake/project.h). With a cage
  * the cage ray's first hit always wins. */
 typedef enum mb_projection_rule {
-    MB_PROJECTION_NEAREST = 0, /* the hit nearest the low-poly surface, outside or inside it */
-    MB_PROJECTION_CAGE_FIRST   /* the first hit of the ray cast inward from ray_front outside the
-                                  surface: a cage made by pushing the low poly out by ray_front, as
-                                  Blender's cage extrusion and Marmoset's offset cage cast */
+    MB_PROJECTION_CAGE_FIRST = 0, /* the first hit of the ray cast inward from ray_front outside the
+                                     surface: a cage made by pushing the low poly out by ray_front, as
+                                     Blender's cage extrusion and Marmoset's offset cage cast. An outer
+                                     shell wins over what it encloses (a helmet's padding, a
+                                     character's teeth), so enclosed parts bake no black blobs */
+    MB_PROJECTION_NEAREST         /* the hit nearest the low-poly surface, outside or inside it */
 } mb_projection_rule;
 
 /* How Embree builds the high poly's BVH. The bake's results do not depend on it except where a
@@ -451,9 +507,17 @@ typedef enum mb_uv_wrap {
 } mb_uv_wrap;
 
 /* The texel footprint's positions per texel (mb_bake_options.footprint_samples): the default,
- * chosen from bench_footprint's curve (README "Texel footprint"), and the largest. */
+ * chosen from bench_footprint's curve (docs/benchmarks.md "Texel footprint"), and the largest. */
 #define MB_FOOTPRINT_SAMPLES_DEFAULT 32
 #define MB_FOOTPRINT_SAMPLES_MAX 4096
+
+/* The texel-space denoiser of ray-estimated signals (AO), run before padding (bake/denoise.h):
+ * an edge-avoiding a-trous filter that never mixes texels of different UV islands, nor across
+ * a seam, step or fold of the high poly, with weights from each texel's own binomial variance. */
+typedef enum mb_denoise_mode {
+    MB_DENOISE_OFF = 0, /* each texel from its own rays alone */
+    MB_DENOISE_ON
+} mb_denoise_mode;
 
 typedef struct mb_bake_options {
     int width, height;      /* texels; 0 -> 2048 */
@@ -465,8 +529,9 @@ typedef struct mb_bake_options {
     int supersample;        /* K: K x K sub-texel positions; the AO rays are spread over them; 0 -> 1 */
     int footprint_samples;  /* positions per texel of the texel footprint (bake/footprint.h);
                                at most 4096. 0: normal-variance reads 32, and the normal,
-                               curvature, vertex colours and materials read the projection's
-                               K x K positions; N > 0: all of them read N footprint positions */
+                               curvature, vertex colours, materials, object normal, position
+                               and height read the projection's K x K positions; N > 0: all
+                               of them read N footprint positions */
     int padding;            /* texels of dilation; 0 -> 16; MB_PADDING_NONE; MB_PADDING_INFINITE */
     uint64_t seed;          /* random stream key; 0 is a valid seed */
     mb_sampler_kind sampler; /* AO ray directions; 0 -> MB_SAMPLER_SOBOL */
@@ -480,16 +545,25 @@ typedef struct mb_bake_options {
     int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
     int tile_size;          /* texels per tile side; 0 -> 64 */
     mb_backface_mode backface; /* back-facing projection hits; 0 -> MB_BACKFACE_FLIP */
-    mb_projection_rule projection; /* which hit wins without a cage; 0 -> MB_PROJECTION_NEAREST */
+    mb_projection_rule projection; /* which hit wins without a cage; 0 -> MB_PROJECTION_CAGE_FIRST */
     mb_bvh_build bvh;       /* the high poly's BVH build; 0 -> MB_BVH_MEDIUM */
     mb_uv_wrap uv_wrap;     /* UVs outside [0, 1]; 0 -> MB_UV_WRAP_REPEAT */
-    uint32_t signals;       /* MB_SIGNAL_BIT set of the signals to bake (see signals_given) */
+    mb_denoise_mode denoise; /* ray-estimated signals (AO); 0 -> MB_DENOISE_OFF; not with sharding */
+    mb_signal_set signals;  /* MB_SIGNAL_BIT set of the signals to bake (see signals_given) */
     int signals_given;      /* nonzero: `signals` is the exact set, possibly empty (then only the
                                coverage is rasterized and no high poly is needed); zero: AO only */
     int has_base_smoothness; /* nonzero: base_smoothness is the base of filtered-smoothness */
     float base_smoothness;  /* in [0, 1]; default: 1 - the high poly's material roughness at the
                                hit, 0.5 where the high poly has no material */
-    mb_normal_convention normal_convention; /* of normal.y; default OpenGL (+Y) */
+    mb_normal_convention normal_convention; /* of normal.y and bent-normal.y; default OpenGL (+Y) */
+    int bent_normal_object; /* nonzero: bent-normal in object space rather than tangent space */
+    double thickness_distance; /* D of the thickness signal, scene units; 0 -> 10% of the high poly's
+                               bbox diagonal (a scale-free default) */
+    int height_range_given; /* nonzero: height maps [height_min, height_max] (scene units) to
+                               [0, 1]; zero: the bake's own min and max over its valid texels
+                               (a sharded bake then needs the range) */
+    double height_min, height_max;
+    mb_id_source id_source; /* regions of the id signal; 0 -> MB_ID_DEFAULT */
     /* Sharding (both 0: unsharded). Tile t belongs to shard (t mod shard_count) + 1: interleaved
      * tiles spread dense and empty regions of the atlas evenly over the shards. A sharded bake
      * bakes only shard shard_index's tiles and skips padding (mb_bake_shard_merge, mb_bake_pad). */
@@ -539,12 +613,14 @@ void mb_high_scene_free(mb_high_scene *scene);
 
 /* The plan: which passes run and why. A pass is a table entry in bake/ (bake/pass.h), one file
  * per pass. Passes: "projection", "footprint", "ao", "normal", "normal-variance", "curvature",
- * "vertex-color", "material", "low-material". */
-#define MB_MAX_PASSES 16
+ * "vertex-color", "material", "low-material", "bent-normal", "thickness", "height",
+ * "object-normal", "position", "id". */
+#define MB_MAX_PASSES 24
 typedef struct mb_plan_pass {
     const char *name;           /* static string */
-    uint32_t signals;           /* requested signals this pass writes (MB_SIGNAL_BIT set) */
-    uint32_t needed_by;         /* for "projection": the requested signals that need it; else == signals */
+    mb_signal_set signals;      /* requested signals this pass writes (MB_SIGNAL_BIT set) */
+    mb_signal_set needed_by;    /* the requested signals it writes, and those of the passes it feeds
+                                   ("projection": every one that reads hits; "ao": the bent normal) */
     int reads_high;             /* needs the high poly (scene + projection) */
     int traces_rays;            /* casts rays: the projection, the footprint and ao; 0 when no
                                    covered texel needs any */
@@ -559,7 +635,10 @@ typedef struct mb_bake_plan {
     int needs_high;             /* the high poly must be loaded and a BVH built */
     int needs_scene;            /* a BVH is built (== needs_high today) */
     uint64_t estimated_rays;    /* sum over the passes */
-    uint32_t signals;           /* the requested signals (the default set resolved) */
+    mb_signal_set signals;      /* the requested signals (the default set resolved) */
+    int width, height;          /* the resolved size, samples and supersample the estimates */
+    int samples, supersample;   /* count (mb_bake_options' zeros resolved to their defaults) */
+    int footprint_samples;      /* the texel footprint's positions per texel, resolved */
 } mb_bake_plan;
 
 /* Plans the passes the options' signals need: a walk from each requested signal back through
@@ -583,9 +662,13 @@ typedef struct mb_bake_stats {
     uint64_t covered_texels;    /* texels some low-poly triangle covers */
     uint64_t miss_texels;       /* covered texels whose projection found no high-poly surface */
     uint64_t overlap_texels;    /* texels more than one triangle covers (first by index wins) */
+    uint64_t ao_zero_texels;    /* covered texels that met the high poly and baked AO exactly 0
+                                   (every AO ray occluded): many of them are the black blobs of a
+                                   projection that lands on enclosed surfaces */
     uint64_t rays_projection;   /* every projection ray: the projection pass's and the footprint's
                                    (the passes table counts each under its own entry) */
     uint64_t rays_ao;
+    uint64_t rays_thickness;    /* the thickness pass's own rays */
     uint64_t projection_samples;  /* covered sample positions projected: the projection's
                                      (texels x K^2 at most) plus the footprint's (texels x
                                      footprint_samples at most) */
@@ -597,6 +680,7 @@ typedef struct mb_bake_stats {
     double seconds_scene_build;
     double seconds_bake;
     double seconds_padding;
+    double seconds_denoise;     /* the denoiser's wall seconds (0 when off) */
     int threads;
     uint64_t seed;
     int scene_built;            /* nonzero when a pass traced an Embree scene of the high poly (its own,
@@ -615,7 +699,15 @@ typedef struct mb_bake_stats {
     mb_projection_rule projection;
     mb_bvh_build bvh;
     mb_uv_wrap uv_wrap;
-    uint32_t signals;           /* the signals baked */
+    mb_denoise_mode denoise;    /* MB_DENOISE_ON only when a baked signal was filtered */
+    mb_signal_set signals;      /* the signals baked */
+    /* Ranges of the signals that map scene units to [0, 1] (0 where not baked): */
+    double thickness_distance;  /* D: thickness 1 = D scene units */
+    double height_min, height_max; /* height 0 and 1 (the given range, or the bake's own) */
+    double position_min[3], position_max[3]; /* position 0 and 1 per axis: the high poly's bounds
+                                   (an axis with no extent gets the largest extent, centred) */
+    mb_id_source id_source;     /* resolved (never MB_ID_DEFAULT) when id is baked */
+    uint32_t id_count;          /* regions the high poly has under id_source */
     int shard_index, shard_count; /* as asked (0, 0 unsharded) */
     int tiles_total;            /* tiles of the whole atlas */
     int tiles_baked;            /* tiles this bake ran (tiles_total unless sharded) */
@@ -634,7 +726,7 @@ typedef struct mb_bake_result {
      * for passes that keep their own (valid_signals[i] from valid[i]); every other baked signal
      * pads from coverage && !miss. */
     int valid_count;
-    uint32_t valid_signals[MB_MAX_PASSES];
+    mb_signal_set valid_signals[MB_MAX_PASSES];
     uint8_t *valid[MB_MAX_PASSES];
     mb_bake_stats stats;
 } mb_bake_result;
@@ -663,6 +755,16 @@ mb_result mb_bake_shard_merge(mb_bake_result *dst, const mb_bake_result *part, m
 /* Pads the baked planes of an unpadded result in place, exactly as mb_bake pads an unsharded
  * bake (stats.padding, stats.signals, the valid groups); sets stats.seconds_padding. */
 mb_result mb_bake_pad(mb_bake_result *result, mb_progress_fn progress, void *progress_user, mb_error *err);
+
+/* ---- UV atlas facts (bake/raster.c: the rasterizer's own rules) */
+
+/* The integer UV tile (floor of the UV centroid, computed in double) of a triangle's corner
+ * UVs (u0 v0 u1 v1 u2 v2): the shift MB_UV_WRAP_REPEAT subtracts. */
+void mb_raster_uv_tile(const float uv[6], double tile[2]);
+
+/* Fraction of covered texels at resolution res x res that two or more triangles of low (which
+ * needs UVs) cover, under the default wrap rule; 0 when nothing is covered. */
+mb_result mb_raster_uv_overlap(const mb_mesh *low, int res, double *fraction, mb_error *err);
 
 /* The texture sizes mb_bake accepts: at most MB_BAKE_MAX_SIDE texels a side and
  * MB_BAKE_MAX_TEXELS texels in all (so 65536 x 32768, or 46340 x 46340, not 65536 x 65536). */
@@ -729,7 +831,7 @@ typedef struct mb_source_expr {
     mb_source_node *nodes;      /* the last node is the result */
     int image_count;
     mb_source_image *images;    /* distinct (path, channel) pairs read */
-    uint32_t signals;           /* MB_SIGNAL_BIT of every signal read */
+    mb_signal_set signals;      /* MB_SIGNAL_BIT of every signal read */
 } mb_source_expr;
 
 typedef struct mb_source_parse_options {
@@ -834,11 +936,32 @@ double mb_seconds_now(void);
 /* Peak resident set size of this process in bytes (0 if unknown). */
 uint64_t mb_peak_rss_bytes(void);
 
-/* Builds the temporary name used for an atomic write of final_path into buf
- * ("<dir>/.<name>.tmp-<pid>"); returns 0 when it does not fit. */
-int mb_temp_path(const char *final_path, char *buf, size_t buf_size);
+/* Every file maskbake creates is created exclusively: nothing planted at its name (a file, a
+ * symbolic link) is followed, truncated or written. A whole set of outputs in a folder goes
+ * through an output set (output/set.h), which also decides what may be replaced; these are the
+ * single-file pieces underneath it.
+ *
+ * mb_temp_create: creates a new temporary file beside final_path for an atomic write,
+ * "<dir>/.<name>.tmp-<pid>-<6 random>", with O_CREAT|O_EXCL|O_NOFOLLOW (mode 0666 less the
+ * umask), and returns its descriptor (-1 with err set on failure); its name goes into tmp.
+ * Write it, close it, then mb_commit_file(tmp, final_path) or remove(tmp). */
+int mb_temp_create(const char *final_path, char *tmp, size_t tmp_size, mb_error *err);
 
-/* Renames tmp_path onto final_path (atomic on one filesystem); on failure removes tmp_path. */
+/* mb_temp_create as a stdio stream opened for writing ("w"); NULL with err set on failure. */
+FILE *mb_temp_fopen(const char *final_path, char *tmp, size_t tmp_size, mb_error *err);
+
+/* Creates path itself exclusively (O_CREAT|O_EXCL|O_NOFOLLOW): fails (-1, MB_ERR_OUTPUT in
+ * err) when anything, a dangling symbolic link included, is already there. For files that must
+ * never replace one (a log). */
+int mb_file_create_new(const char *path, mb_error *err);
+
+/* Creates a private folder (mode 0700, mkdtemp) beside near_path, "<dir>/.maskbake-<pid>-XXXXXX",
+ * into dir: for writers that open files by path themselves (tinygltf, OpenMesh), which write
+ * there, where nothing can be planted, and rename the result into place. */
+mb_result mb_private_dir_create(const char *near_path, char *dir, size_t dir_size, mb_error *err);
+
+/* Renames tmp_path onto final_path (atomic on one filesystem; a symbolic link at final_path is
+ * replaced, never followed); on failure removes tmp_path. */
 mb_result mb_commit_file(const char *tmp_path, const char *final_path, mb_error *err);
 
 /* Edit distance (Levenshtein with adjacent transpositions, ASCII case ignored) between a and b. */

@@ -21,7 +21,7 @@ bake() { # bake OUT SEED [more flags]
 check_failed() {
     [ "$rc" -eq 4 ] || fail "exit $rc, expected 4: $(cat "$T/err")"
     [ "$(wc -l <"$T/err")" -eq 1 ] || fail "not one line: $(cat "$T/err")"
-    grep -q "^maskbake [a-z]*: $1/[a-z_]*\.[a-z]*: " "$T/err" || fail "no output file named: $(cat "$T/err")"
+    grep -q "^maskbake [a-z]*: $1/[a-z_.]*\.[a-z]*: " "$T/err" || fail "no output file named: $(cat "$T/err")"
     (cd "$1" && md5sum -c --quiet "$T/before.md5") || fail "a previous output changed after: $(cat "$T/err")"
     ! ls -a "$1" | grep -q -- "maskbake-\|\.tmp" || fail "staging or temporary files left: $(ls -a "$1")"
 }
@@ -52,13 +52,10 @@ md5sum -c --quiet "$T/packed.md5" || fail "pack replaced its previous output"
 # A real full filesystem: a small tmpfs, filled to leave every amount of room from none to
 # what a whole bake needs, so each write path (PNG, EXR, glTF, .bin, report) meets ENOSPC.
 M="$T/mnt"
-mkdir "$M"
-if ! mount -t tmpfs -o size=1m tmpfs "$M" 2>/dev/null; then
-    echo "cli_fullfs: tmpfs mount not permitted here; the RLIMIT_FSIZE cases ran"
-    echo "cli_fullfs: ok"
+if ! mb_small_tmpfs "$M" 1m; then
+    mb_skip_part "cli_fullfs: the full-tmpfs (ENOSPC) cases: a tmpfs mount is not permitted here (the RLIMIT_FSIZE cases ran)"
     exit 0
 fi
-trap 'umount "$M" 2>/dev/null || true; mb_cleanup' EXIT
 bake "$M/out" 1 >/dev/null
 (cd "$M/out" && md5sum ./* >"$T/before.md5")
 need=$(du -sb "$M/out" | cut -f1)
