@@ -11,6 +11,7 @@
 #include "cli/preview_folder.h"
 #include "pack/image_oiio.h"
 #include "cli/report.h"
+#include "cli/scene_cache.h"
 #include "cli/stamp.h"
 #include "output/set.h"
 #include "cli/stop.h"
@@ -885,12 +886,13 @@ static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mes
 }
 
 /* as_high: loaded as a high poly, flat-shaded where it is (its shading normals are all that is
- * read of its normals) and without its UVs (only the low poly's atlas is read). */
-static mb_result load_mesh(const char *path, int require_uvs, int uv_set, int as_high, int threads, mb_mesh *m,
-                           mb_error *err)
+ * read of its normals) and without its UVs (only the low poly's atlas is read), but with the UV
+ * sets of its textures when textures (a material signal) are read. */
+static mb_result load_mesh(const char *path, int require_uvs, int uv_set, int as_high, int textures, int threads,
+                           mb_mesh *m, mb_error *err)
 {
     mb_load_options lo = {.require_uvs = require_uvs, .uv_set = uv_set, .threads = threads, .flat_shading = as_high,
-                          .skip_uvs = as_high};
+                          .skip_uvs = as_high, .texture_uvs = textures};
     return mb_mesh_load(path, &lo, m, err);
 }
 
@@ -1046,7 +1048,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         goto done;
     /* --per-material names its files after the low poly's materials: read it before planning. */
     double t0 = mb_seconds_now();
-    if (a.per_material && ((r = load_mesh(a.low.path, 1, a.uv_set, 0, a.opts.threads, &low, &err)) != MB_OK ||
+    if (a.per_material && ((r = load_mesh(a.low.path, 1, a.uv_set, 0, 0, a.opts.threads, &low, &err)) != MB_OK ||
                            (r = plan_material_sets(&a, &low, &sets, &set_count, skipped, sizeof skipped, &err)) != MB_OK))
         goto done;
     seconds_load = mb_seconds_now() - t0;
@@ -1091,12 +1093,13 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     double bbox_lo[2][3] = {{0}}, bbox_hi[2][3] = {{0}};
     t0 = mb_seconds_now();
     mb_progress_update(&progress, "load", 0, 0);
-    if (!a.per_material && (r = load_mesh(a.low.path, 1, a.uv_set, 0, a.opts.threads, &low, &err)) != MB_OK)
+    if (!a.per_material && (r = load_mesh(a.low.path, 1, a.uv_set, 0, 0, a.opts.threads, &low, &err)) != MB_OK)
         goto done;
     const mb_mesh *high_mesh = loaded_high ? loaded_high : &high;
-    if (needs_high && !parts && !loaded_high && (r = load_mesh(a.high.path, 0, 0, 1, a.opts.threads, &high, &err)) != MB_OK)
+    if (needs_high && !parts && !loaded_high &&
+        (r = load_mesh(a.high.path, 0, 0, 1, scene_cache_reads_textures(&a.opts), a.opts.threads, &high, &err)) != MB_OK)
         goto done;
-    if (a.cage.path && (r = load_mesh(a.cage.path, 0, a.uv_set, 0, a.opts.threads, &cage, &err)) != MB_OK)
+    if (a.cage.path && (r = load_mesh(a.cage.path, 0, a.uv_set, 0, 0, a.opts.threads, &cage, &err)) != MB_OK)
         goto done;
     if (a.material[0]) { /* the bake sees only that material's triangles, the cage's alike */
         unsigned char *keep = NULL;

@@ -15,6 +15,7 @@ struct cached_mesh {
     size_t bytes;
     int users; /* entries that use it, building ones included */
     int state;
+    int texture_uvs; /* loaded with its textures' UV sets (scene_cache_reads_textures) */
 };
 
 struct scene_cache_entry {
@@ -94,6 +95,15 @@ static void evict(scene_cache *c)
     }
 }
 
+int scene_cache_reads_textures(const mb_bake_options *opts)
+{
+    const mb_signal_set material = MB_SIGNAL_BIT(MB_SIG_MATERIAL_METALLIC) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_ROUGHNESS) |
+                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_R) |
+                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_G) |
+                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B);
+    return opts->signals_given && (opts->signals & material) != 0;
+}
+
 scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const mb_bake_options *opts)
 {
     struct stat st;
@@ -107,7 +117,8 @@ scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const m
         m = NULL;
         for (int i = 0; i < c->entry_count; ++i) {
             scene_cache_entry *x = c->entries[i];
-            if (!same_file(&x->mesh->st, &st) || x->mesh->state == FAILED)
+            if (!same_file(&x->mesh->st, &st) || x->mesh->state == FAILED ||
+                x->mesh->texture_uvs != scene_cache_reads_textures(opts))
                 continue;
             m = x->mesh;
             if (x->state != FAILED && mb_bake_options_same_scene(&x->shape, opts))
@@ -134,6 +145,7 @@ scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const m
     if (load) {
         m->st = st;
         m->state = PENDING;
+        m->texture_uvs = scene_cache_reads_textures(opts);
     }
     ++m->users;
     e->mesh = m;
@@ -146,8 +158,10 @@ scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const m
 
     mb_error err = {{0}};
     if (load) {
-        /* As `maskbake bake` loads a high poly: no UVs required, set 0; its UVs are not read. */
-        mb_load_options lo = {.threads = opts->threads, .flat_shading = 1, .skip_uvs = 1};
+        /* As `maskbake bake` loads a high poly: no UVs required, set 0; its UVs are not read, its
+         * textures' UV sets when a material signal reads them. */
+        mb_load_options lo = {.threads = opts->threads, .flat_shading = 1, .skip_uvs = 1,
+                              .texture_uvs = m->texture_uvs};
         mb_mesh mesh = {0};
         const int ok = mb_mesh_load(path, &lo, &mesh, &err) == MB_OK;
         pthread_mutex_lock(&c->lock);

@@ -75,6 +75,29 @@ typedef enum mb_texture_slot {
  * "normalTexture", "occlusionTexture", "emissiveTexture"), or "none". */
 const char *mb_texture_slot_name(mb_texture_slot slot);
 
+/* How a texture lookup treats UVs outside [0, 1] (glTF's sampler wrapS / wrapT). */
+typedef enum mb_texture_wrap {
+    MB_WRAP_REPEAT = 0, /* glTF's default (10497) */
+    MB_WRAP_CLAMP,      /* CLAMP_TO_EDGE (33071); an OBJ map's -clamp on */
+    MB_WRAP_MIRROR      /* MIRRORED_REPEAT (33648) */
+} mb_texture_wrap;
+
+/* The UV sets a mesh keeps for its materials' textures (mb_mesh.texcoords): TEXCOORD_0 and _1. */
+#define MB_TEXCOORD_SETS 2
+
+/* One image a material factor is multiplied by at the hit (a glTF textureInfo, an OBJ map_*).
+ * The value read is channel `channel` (base colour: channels 0..2) of the image, box-filtered
+ * over the sample's footprint, sRGB-decoded to linear first when srgb is set. */
+typedef struct mb_texture_ref {
+    int file;            /* 0: no texture; else mb_mesh.texture_files[file - 1] */
+    int channel;         /* first channel read: glTF roughness 1 (G), metallic 2 (B); OBJ 0 */
+    int texcoord;        /* the UV set it samples: mb_mesh.texcoords[texcoord] */
+    int srgb;            /* nonzero: the image holds sRGB-encoded colour (base colour) */
+    mb_texture_wrap wrap_s, wrap_t;
+    int has_transform;   /* nonzero: transform holds KHR_texture_transform (an OBJ map's -o/-s) */
+    float transform[6];  /* u' = t[0] u + t[1] v + t[2], v' = t[3] u + t[4] v + t[5] */
+} mb_texture_ref;
+
 typedef struct mb_material {
     char name[64];
     float base_color[4]; /* linear RGBA, default (1,1,1,1) */
@@ -90,6 +113,10 @@ typedef struct mb_material {
     int uv_texture_set;
     int uv_transform_applied;
     float uv_transform[6];
+    /* The textures the factors above are multiplied by, as glTF defines (factor x texture):
+     * glTF baseColorTexture and metallicRoughnessTexture (G roughness, B metallic), OBJ map_Kd,
+     * map_Pr and map_Pm. file 0 where there is none. */
+    mb_texture_ref base_color_texture, roughness_texture, metallic_texture;
 } mb_material;
 
 /* A triangle mesh as structure of arrays. Optional arrays are NULL when absent. */
@@ -113,6 +140,15 @@ typedef struct mb_mesh {
 
     /* Facts the loader learned (not errors). */
     size_t polygons_split;     /* polygons with more than 3 corners that were triangulated */
+
+    /* The image files the materials' textures read (mb_texture_ref.file), resolved against the
+     * mesh file's folder as its references are listed; texture_file_count entries, or NULL. */
+    size_t texture_file_count;
+    char **texture_files;
+    /* Per-corner UVs (6 * triangle_count) of the UV sets the textures sample, as the file
+     * holds them (no texture transform; OBJ, PLY v flipped as mesh->uvs), loaded only with
+     * mb_load_options.texture_uvs; NULL otherwise and for sets no texture samples. */
+    float *texcoords[MB_TEXCOORD_SETS];
 } mb_mesh;
 
 typedef struct mb_load_options {
@@ -130,6 +166,9 @@ typedef struct mb_load_options {
                            atlas the bake never reads. An OBJ's vt lines are then passed over, not
                            parsed or checked, and its 24 bytes a triangle of corner UVs never
                            built; other formats read them and drop them */
+    int texture_uvs;    /* nonzero: mesh->texcoords holds every UV set a material's texture
+                           samples (a high poly whose textures a bake reads; skip_uvs still drops
+                           mesh->uvs). A textured primitive without its set is MB_ERR_INPUT */
 } mb_load_options;
 
 /* Loads OBJ, PLY, OFF, STL (maskbake's own readers, mesh/load_*.c) or glTF/GLB (tinygltf),
@@ -249,6 +288,34 @@ mb_result mb_image_write(const char *path, const mb_image *image,
 mb_result mb_image_read(const char *path, mb_image *out, mb_error *err);
 
 void mb_image_free(mb_image *image);
+
+/* ---------------------------------------------------------------- texture lookups (pack/)
+ *
+ * The images a mesh's materials read (mb_mesh.texture_files, mb_texture_ref), looked up with
+ * OpenImageIO's TextureSystem in the OpenImageIO module: each lookup is filtered over its
+ * footprint in the texture's UV (a MIP-map lookup, anisotropic, of texels taken as squares:
+ * the box filter of the bake's texel footprint), so a texture finer than the sample does not
+ * alias. Untiled images are MIP-mapped in memory on first use; sRGB images are decoded to
+ * linear before they are MIP-mapped. One system per bake, created and freed explicitly; its
+ * cache is its own (no state shared with any other system). Lookups are thread-safe and their
+ * results do not depend on the cache's state, the thread or the order of lookups. */
+typedef struct mb_texture_system mb_texture_system;
+
+/* Opens every texture file of mesh (headers only; pixels are read on first lookup). A file
+ * that is missing or not an image, or has fewer channels than a reference reads, is
+ * MB_ERR_INPUT naming the file and the material. *out is NULL on failure. */
+mb_result mb_texture_system_create(const mb_mesh *mesh, mb_texture_system **out, mb_error *err);
+
+/* Releases the system and its cache; safe on NULL. No lookup may be running. */
+void mb_texture_system_free(mb_texture_system *ts);
+
+/* The filtered value of ref's channels [channel, channel + n) (n <= 4) at texture coordinate
+ * (s, t) (after ref's transform; glTF's convention, t down), whose footprint is the
+ * parallelogram spanned by (dsdx, dtdx) and (dsdy, dtdy), into out[0 .. n); a grey image gives
+ * its one channel n times. ref->file must be a file of the mesh the system was made for.
+ * Returns 0 (out zeroed) when the image could not be read. */
+int mb_texture_lookup(const mb_texture_system *ts, const mb_texture_ref *ref, float s, float t, float dsdx,
+                       float dtdx, float dsdy, float dtdy, int n, float *out);
 
 /* ---------------------------------------------------------------- channels and layouts (pack/) */
 
@@ -582,6 +649,10 @@ typedef struct mb_bake_options {
      * been built from the same high pointer with options that shape the scene alike
      * (mb_bake_options_same_scene), else MB_ERR_USAGE. It stays the caller's. */
     const struct mb_high_scene *scene;
+    /* The high poly's textures (mb_texture_system_create of this high poly), looked up by the
+     * material signals; NULL: mb_bake opens its own when a material signal reads a textured high
+     * poly, and frees it. It stays the caller's. */
+    const mb_texture_system *textures;
 } mb_bake_options;
 
 /* ---- a high poly's scene shared between bakes */

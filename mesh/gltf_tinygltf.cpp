@@ -3,6 +3,7 @@
 // in gltf_tinygltf.h. Nothing C++ escapes: every entry point catches and returns a result.
 #include "mesh/gltf_tinygltf.h"
 #include "mesh/mesh_format.h"
+#include "mesh/references.h"
 
 #include <meshoptimizer.h>
 #include <nlohmann/json.hpp>
@@ -933,11 +934,55 @@ struct MaterialUv {
     double t[6] = {1, 0, 0, 0, 1, 0};  // u' = t0 u + t1 v + t2, v' = t3 u + t4 v + t5
 };
 
+// Reads a textureInfo's texCoord and KHR_texture_transform (offset, rotation, scale, texCoord
+// override) into mu as the affine map T * R * S. Rotation turns counter-clockwise as seen in
+// the image (v down), which is how the specification's example maps the unit square onto the
+// image's lower-left quadrant. Returns what is wrong, or an empty string.
+std::string texture_mapping(const json &info, MaterialUv &mu)
+{
+    auto texcoord = [&](const json &o, int &set) {
+        size_t n = 0;
+        if (!o.contains("texCoord"))
+            return true;
+        if (!json_size(o, "texCoord", n) || n > 255)
+            return false;
+        set = int(n);
+        return true;
+    };
+    if (!texcoord(info, mu.texcoord))
+        return "texCoord is not a UV set number";
+    const json *x = json_object(info, {"extensions", "KHR_texture_transform"});
+    if (!x)
+        return "";
+    double offset[2] = {0, 0}, scale[2] = {1, 1}, rotation = 0;
+    auto pair = [&](const char *key, double *dst) {
+        auto it = x->find(key);
+        if (it == x->end())
+            return true;
+        if (!it->is_array() || it->size() != 2 || !(*it)[0].is_number() || !(*it)[1].is_number())
+            return false;
+        dst[0] = (*it)[0].get<double>(), dst[1] = (*it)[1].get<double>();
+        return std::isfinite(dst[0]) && std::isfinite(dst[1]);
+    };
+    if (!pair("offset", offset) || !pair("scale", scale))
+        return "KHR_texture_transform offset and scale must be two finite numbers";
+    if (x->contains("rotation")) {
+        const json &r = (*x)["rotation"];
+        if (!r.is_number() || !std::isfinite(r.get<double>()))
+            return "KHR_texture_transform rotation must be a finite number";
+        rotation = r.get<double>();
+    }
+    if (!texcoord(*x, mu.texcoord))
+        return "KHR_texture_transform texCoord is not a UV set number";
+    const double c = std::cos(rotation), s = std::sin(rotation);
+    const double t[6] = {c * scale[0], s * scale[1], offset[0], -s * scale[0], c * scale[1], offset[1]};
+    std::memcpy(mu.t, t, sizeof t);
+    mu.transformed = true;
+    return "";
+}
+
 // Picks per material the base-colour texture, else the first of metallicRoughness, normal,
-// occlusion, emissive, and reads its texCoord and KHR_texture_transform (offset, rotation,
-// scale, texCoord override) as the affine map T * R * S. Rotation turns counter-clockwise as
-// seen in the image (v down), which is how the specification's example maps the unit square
-// onto the image's lower-left quadrant.
+// occlusion, emissive, and reads its texCoord and KHR_texture_transform (texture_mapping).
 mb_result material_uv_choices(const char *path, const json &doc, std::vector<MaterialUv> &out, mb_error *err)
 {
     auto mats = doc.find("materials");
@@ -956,58 +1001,98 @@ mb_result material_uv_choices(const char *path, const json &doc, std::vector<Mat
             {MB_TEXTURE_OCCLUSION, json_object(m, {"occlusionTexture"})},
             {MB_TEXTURE_EMISSIVE, json_object(m, {"emissiveTexture"})},
         };
-        const json *info = nullptr;
         MaterialUv &mu = out[i];
         for (const auto &s : slots)
             if (s.info) {
                 mu.slot = s.slot;
-                info = s.info;
+                const std::string why = texture_mapping(*s.info, mu);
+                if (!why.empty())
+                    return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu: %s %s", path, i,
+                                        mb_texture_slot_name(mu.slot), why.c_str());
                 break;
             }
-        if (!info)
-            continue;
-        auto fail = [&](const std::string &what) {
-            return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu: %s %s", path, i, mb_texture_slot_name(mu.slot),
-                                what.c_str());
-        };
-        auto texcoord = [&](const json &o, int &set) {
-            size_t n = 0;
-            if (!o.contains("texCoord"))
-                return true;
-            if (!json_size(o, "texCoord", n) || n > 255)
-                return false;
-            set = int(n);
-            return true;
-        };
-        if (!texcoord(*info, mu.texcoord))
-            return fail("texCoord is not a UV set number");
-        const json *x = json_object(*info, {"extensions", "KHR_texture_transform"});
-        if (!x)
-            continue;
-        double offset[2] = {0, 0}, scale[2] = {1, 1}, rotation = 0;
-        auto pair = [&](const char *key, double *dst) {
-            auto it = x->find(key);
-            if (it == x->end())
-                return true;
-            if (!it->is_array() || it->size() != 2 || !(*it)[0].is_number() || !(*it)[1].is_number())
-                return false;
-            dst[0] = (*it)[0].get<double>(), dst[1] = (*it)[1].get<double>();
-            return std::isfinite(dst[0]) && std::isfinite(dst[1]);
-        };
-        if (!pair("offset", offset) || !pair("scale", scale))
-            return fail("KHR_texture_transform offset and scale must be two finite numbers");
-        if (x->contains("rotation")) {
-            const json &r = (*x)["rotation"];
-            if (!r.is_number() || !std::isfinite(r.get<double>()))
-                return fail("KHR_texture_transform rotation must be a finite number");
-            rotation = r.get<double>();
+    }
+    return MB_OK;
+}
+
+// The textures a material's factors are multiplied by (baseColorTexture, and
+// metallicRoughnessTexture for roughness and metallic), with the image file each reads.
+struct TextureUse {
+    bool present = false;
+    MaterialUv mapping;
+    mb_texture_wrap wrap_s = MB_WRAP_REPEAT, wrap_t = MB_WRAP_REPEAT;
+    std::string file;      // resolved path of the image, empty when embedded
+    std::string embedded;  // why the image has no file (a bufferView, a data: URI), or empty
+    size_t image = 0;
+};
+struct MaterialTextures {
+    TextureUse base_color, metallic_roughness;
+};
+
+// glTF's sampler wrap code as a texture wrap; false for a code glTF does not define.
+bool wrap_mode(const json &sampler, const char *key, mb_texture_wrap &out)
+{
+    size_t code = 10497;
+    if (sampler.contains(key) && !json_size(sampler, key, code))
+        return false;
+    out = code == 33071 ? MB_WRAP_CLAMP : code == 33648 ? MB_WRAP_MIRROR : MB_WRAP_REPEAT;
+    return code == 33071 || code == 33648 || code == 10497;
+}
+
+// Reads every material's baseColorTexture and metallicRoughnessTexture: the texture, its image
+// (a URI resolved as the reference listing resolves it, mesh/references.h), its sampler's wrap
+// modes, texCoord and KHR_texture_transform. A texture, image or sampler index that does not
+// exist is MB_ERR_INPUT naming the material.
+mb_result material_textures(const char *path, const json &doc, std::vector<MaterialTextures> &out, mb_error *err)
+{
+    auto mats = doc.find("materials");
+    if (mats == doc.end() || !mats->is_array())
+        return MB_OK;
+    out.assign(mats->size(), MaterialTextures{});
+    auto array = [&](const char *key) -> const json * {
+        auto it = doc.find(key);
+        return it != doc.end() && it->is_array() ? &*it : nullptr;
+    };
+    const json *textures = array("textures"), *images = array("images"), *samplers = array("samplers");
+    for (size_t i = 0; i < mats->size(); ++i) {
+        const struct {
+            const char *name;
+            TextureUse *use;
+        } slots[] = {{"baseColorTexture", &out[i].base_color}, {"metallicRoughnessTexture", &out[i].metallic_roughness}};
+        for (const auto &slot : slots) {
+            const json *info = json_object((*mats)[i], {"pbrMetallicRoughness", slot.name});
+            if (!info)
+                continue;
+            auto fail = [&](const std::string &what) {
+                return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu: %s %s", path, i, slot.name, what.c_str());
+            };
+            TextureUse &u = *slot.use;
+            std::string why = texture_mapping(*info, u.mapping);
+            if (!why.empty())
+                return fail(why);
+            size_t ti = 0, ii = 0, si = 0;
+            if (!json_size(*info, "index", ti) || !textures || ti >= textures->size() || !(*textures)[ti].is_object())
+                return fail("names texture " + std::to_string(ti) + ", which does not exist");
+            const json &tex = (*textures)[ti];
+            if (!json_size(tex, "source", ii) || !images || ii >= images->size() || !(*images)[ii].is_object())
+                return fail("(texture " + std::to_string(ti) + ") has no image the file holds");
+            if (tex.contains("sampler")) {
+                if (!json_size(tex, "sampler", si) || !samplers || si >= samplers->size() ||
+                    !(*samplers)[si].is_object())
+                    return fail("(texture " + std::to_string(ti) + ") names a sampler that does not exist");
+                if (!wrap_mode((*samplers)[si], "wrapS", u.wrap_s) || !wrap_mode((*samplers)[si], "wrapT", u.wrap_t))
+                    return fail("(sampler " + std::to_string(si) + ") has a wrap mode glTF does not define");
+            }
+            const json &image = (*images)[ii];
+            auto uri = image.find("uri");
+            char resolved[PATH_MAX];
+            u.image = ii;
+            if (uri != image.end() && uri->is_string() && mb_reference_gltf_uri(path, uri->get<std::string>().c_str(), resolved))
+                u.file = resolved;
+            else
+                u.embedded = uri != image.end() ? "a data URI" : "a bufferView";
+            u.present = true;
         }
-        if (!texcoord(*x, mu.texcoord))
-            return fail("KHR_texture_transform texCoord is not a UV set number");
-        const double c = std::cos(rotation), s = std::sin(rotation);
-        const double t[6] = {c * scale[0], s * scale[1], offset[0], -s * scale[0], c * scale[1], offset[1]};
-        std::memcpy(mu.t, t, sizeof t);
-        mu.transformed = true;
     }
     return MB_OK;
 }
@@ -1019,6 +1104,7 @@ struct Loaded {
     std::vector<std::vector<unsigned char>> decoded_views;
     std::vector<char> view_is_decoded;
     std::vector<MaterialUv> material_uvs;
+    std::vector<MaterialTextures> material_textures;
 };
 
 bool no_file_exists(const std::string &, void *) { return false; }
@@ -1085,7 +1171,8 @@ mb_result load_model(const char *path, Loaded &L, mb_error *err)
     if ((r = check_required_extensions(path, doc, err)) != MB_OK || (r = check_draco_fallbacks(path, doc, err)) != MB_OK ||
         (r = load_buffers(path, parts, doc, buffers, err)) != MB_OK ||
         (r = decode_meshopt_views(path, doc, buffers, L.decoded_views, L.view_is_decoded, err)) != MB_OK ||
-        (r = material_uv_choices(path, doc, L.material_uvs, err)) != MB_OK)
+        (r = material_uv_choices(path, doc, L.material_uvs, err)) != MB_OK ||
+        (r = material_textures(path, doc, L.material_textures, err)) != MB_OK)
         return r;
     // maskbake needs no pixels: without images tinygltf opens no image file and decodes no
     // embedded one.
@@ -1146,7 +1233,41 @@ struct PrimPlan {
     uint32_t base;       // first vertex of its vertex block
     bool new_vertices;   // false: reuses the block of an earlier primitive with the same attributes
     uint32_t material;
+    int atex[MB_TEXCOORD_SETS]; // TEXCOORD_s accessors of the sets the textures sample, or -1
+    Layout tex[MB_TEXCOORD_SETS];
 };
+
+// The UV sets the materials' textures sample (needed[s]), when the textures are read; a set
+// beyond MB_TEXCOORD_SETS or an image without a file is MB_ERR_INPUT naming the material.
+mb_result texture_sets(const char *path, const Loaded &L, bool needed[MB_TEXCOORD_SETS], mb_error *err)
+{
+    for (size_t m = 0; m < L.material_textures.size(); ++m)
+        for (const TextureUse *u : {&L.material_textures[m].base_color, &L.material_textures[m].metallic_roughness}) {
+            if (!u->present)
+                continue;
+            const char *slot = u == &L.material_textures[m].base_color ? "baseColorTexture" : "metallicRoughnessTexture";
+            if (u->mapping.texcoord >= MB_TEXCOORD_SETS)
+                return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu: %s samples TEXCOORD_%d; textures are read "
+                                    "from TEXCOORD_0 to TEXCOORD_%d", path, m, slot, u->mapping.texcoord,
+                                    MB_TEXCOORD_SETS - 1);
+            if (!u->embedded.empty())
+                return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu: %s: image %zu is embedded (%s); textures "
+                                    "are read from image files: export the glTF with separate textures", path, m,
+                                    slot, u->image, u->embedded.c_str());
+            needed[u->mapping.texcoord] = true;
+        }
+    return MB_OK;
+}
+
+// Whether material m has a texture sampling UV set s.
+bool material_samples_set(const Loaded &L, uint32_t m, int s)
+{
+    if (m >= L.material_textures.size())
+        return false;
+    const MaterialTextures &t = L.material_textures[m];
+    return (t.base_color.present && t.base_color.mapping.texcoord == s) ||
+           (t.metallic_roughness.present && t.metallic_roughness.mapping.texcoord == s);
+}
 
 // Normals transform by the inverse-transpose of the upper 3x3: its cofactor matrix, signed
 // by the determinant (the scale is irrelevant, normals are renormalised).
@@ -1173,8 +1294,42 @@ InstanceFrame instance_frame(const Instance &in)
     return f;
 }
 
-mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out, mb_gltf_load_info *info,
-                     mb_error *err)
+// Fills the materials' texture references and the mesh's texture file list (each file once).
+mb_result texture_refs(const char *path, const Loaded &L, mb_mesh *out, mb_error *err)
+{
+    std::vector<std::string> files;
+    auto ref = [&](const TextureUse &u, int channel, int srgb, mb_texture_ref &d) {
+        if (!u.present || u.file.empty())
+            return;
+        auto it = std::find(files.begin(), files.end(), u.file);
+        d.file = int(it - files.begin()) + 1;
+        if (it == files.end())
+            files.push_back(u.file);
+        d.channel = channel, d.srgb = srgb, d.texcoord = u.mapping.texcoord;
+        d.wrap_s = u.wrap_s, d.wrap_t = u.wrap_t;
+        d.has_transform = u.mapping.transformed;
+        for (int k = 0; k < 6; ++k)
+            d.transform[k] = float(u.mapping.t[k]);
+    };
+    for (size_t i = 0; i < out->material_count && i < L.material_textures.size(); ++i) {
+        const MaterialTextures &t = L.material_textures[i];
+        ref(t.base_color, 0, 1, out->materials[i].base_color_texture);
+        ref(t.metallic_roughness, 1, 0, out->materials[i].roughness_texture);
+        ref(t.metallic_roughness, 2, 0, out->materials[i].metallic_texture);
+    }
+    if (files.empty())
+        return MB_OK;
+    out->texture_files = static_cast<char **>(std::calloc(files.size(), sizeof(char *)));
+    if (!out->texture_files)
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for texture names", path);
+    for (const std::string &f : files)
+        if (!(out->texture_files[out->texture_file_count++] = strdup(f.c_str())))
+            return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for texture names", path);
+    return MB_OK;
+}
+
+mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture_uvs, mb_mesh *out,
+                     mb_gltf_load_info *info, mb_error *err)
 {
     const tinygltf::Model &model = L.model;
     // Which nodes are drawn.
@@ -1211,7 +1366,13 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
     mb_gltf_load_info li{};
     li.mesh_instances = instances.size();
     std::vector<PrimPlan> plans;
-    std::map<std::array<int, 5>, uint32_t> shared; // (instance, attribute accessors) -> first vertex
+    bool tex_needed[MB_TEXCOORD_SETS] = {};
+    if (texture_uvs) {
+        mb_result tr = texture_sets(path, L, tex_needed, err);
+        if (tr != MB_OK)
+            return tr;
+    }
+    std::map<std::array<int, 5 + MB_TEXCOORD_SETS>, uint32_t> shared; // (instance, attribute accessors) -> first vertex
     size_t total_vertices = 0, triangle_bound = 0;
     bool need_default = false, all_have_normals = true, any_uvs = false, any_colors = false;
     for (size_t ii = 0; ii < instances.size(); ++ii) {
@@ -1271,6 +1432,16 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
             if (!check(pl.anrm, "NORMAL", 3, 3, pl.nrm) || !check(pl.auv, uv_name.c_str(), 2, 2, pl.uv) ||
                 !check(pl.acol, "COLOR_0", 3, 4, pl.col))
                 return fail(r.why);
+            const uint32_t prim_material = p.material >= 0 ? uint32_t(p.material) : default_material;
+            for (int ts = 0; ts < MB_TEXCOORD_SETS; ++ts) {
+                const std::string name = "TEXCOORD_" + std::to_string(ts);
+                pl.atex[ts] = tex_needed[ts] ? attr(name) : -1;
+                if (pl.atex[ts] < 0 && tex_needed[ts] && material_samples_set(L, prim_material, ts))
+                    return fail("its material " + std::to_string(prim_material) + " has a texture on " + name +
+                                ", which the primitive lacks");
+                if (!check(pl.atex[ts], name.c_str(), 2, 2, pl.tex[ts]))
+                    return fail(r.why);
+            }
             size_t corners = nv;
             pl.indexed = p.indices >= 0;
             if (pl.indexed) {
@@ -1294,7 +1465,9 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
             need_default = need_default || p.material < 0;
             // Primitives that differ only in indices (typically one per material) share their
             // vertices: one block per instance, so the topology stays connected.
-            const std::array<int, 5> key = {int(ii), pl.apos, pl.anrm, pl.auv, pl.acol};
+            std::array<int, 5 + MB_TEXCOORD_SETS> key = {int(ii), pl.apos, pl.anrm, pl.auv, pl.acol};
+            for (int ts = 0; ts < MB_TEXCOORD_SETS; ++ts)
+                key[size_t(5 + ts)] = pl.atex[ts];
             auto seen = shared.find(key);
             pl.new_vertices = seen == shared.end();
             if (pl.new_vertices) {
@@ -1345,6 +1518,14 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
         out->material_count = nm;
     }
     std::vector<float> vertex_uvs(any_uvs ? 2 * total_vertices : 0, 0.0f); // corners get theirs at the end
+    std::vector<float> vertex_tex[MB_TEXCOORD_SETS];
+    for (int ts = 0; ts < MB_TEXCOORD_SETS; ++ts)
+        if (tex_needed[ts]) {
+            vertex_tex[ts].assign(2 * total_vertices, 0.0f);
+            out->texcoords[ts] = static_cast<float *>(std::calloc(triangle_bound ? 6 * triangle_bound : 1, sizeof(float)));
+            if (!out->texcoords[ts])
+                return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for texture UVs", path);
+        }
 
     // Pass 2: decode straight into the mesh.
     std::vector<uint32_t> idx, strip;
@@ -1402,6 +1583,19 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
                     return fail(uv_name + " " + r.why);
                 if (bad != SIZE_MAX)
                     return not_finite(uv_name.c_str());
+            }
+            for (int ts = 0; ts < MB_TEXCOORD_SETS; ++ts) {
+                if (pl.atex[ts] < 0)
+                    continue;
+                float *U = vertex_tex[ts].data() + 2 * base;
+                const std::string name = "TEXCOORD_" + std::to_string(ts);
+                if (!visit_accessor(r, pl.tex[ts], [&](size_t i, const double *v) {
+                        finite(i, v, 2);
+                        U[2 * i] = float(v[0]), U[2 * i + 1] = float(v[1]);
+                    }))
+                    return fail(name + " " + r.why);
+                if (bad != SIZE_MAX)
+                    return not_finite(name.c_str());
             }
             if (any_colors) {
                 float *K = out->colors + 4 * base;
@@ -1482,6 +1676,11 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
                 }
             }
         }
+        for (int ts = 0; ts < MB_TEXCOORD_SETS; ++ts)
+            for (size_t c = 0; out->texcoords[ts] && c < 3 * n; ++c) {
+                const float *st = vertex_tex[ts].data() + 2 * size_t(O[c]);
+                out->texcoords[ts][6 * nt + 2 * c] = st[0], out->texcoords[ts][6 * nt + 2 * c + 1] = st[1];
+            }
         nt += n;
     }
     out->triangle_count = nt; // strips and fans may drop stitching triangles below the bound
@@ -1504,7 +1703,7 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
         for (int k = 0; k < 6; ++k)
             d.uv_transform[k] = float(mu.t[k]);
     }
-    return MB_OK;
+    return texture_refs(path, L, out, err);
 }
 
 } // namespace
@@ -1525,7 +1724,7 @@ extern "C" mb_result mb_gltf_load_mesh_info(const char *path, const mb_load_opti
         Loaded loaded;
         mb_result r = load_model(path, loaded, err);
         if (r == MB_OK)
-            r = build_mesh(path, loaded, uv_set, out, info, err);
+            r = build_mesh(path, loaded, uv_set, opts && opts->texture_uvs, out, info, err);
         if (r != MB_OK)
             mb_mesh_free(out);
         return r;

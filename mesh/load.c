@@ -83,6 +83,32 @@ static mb_result repair_normals(mb_mesh *mesh, const char *path, mb_error *err)
     return r;
 }
 
+/* The UV set 0 of a format without texture transforms (OBJ) as texcoords[0], when a material's
+ * texture samples it: moved when the caller drops mesh->uvs, else copied. A textured mesh
+ * without UVs is MB_ERR_INPUT naming the material. */
+static mb_result keep_texture_uvs(mb_mesh *m, const char *path, int move, mb_error *err)
+{
+    const mb_material *textured = NULL;
+    for (size_t i = 0; i < m->material_count && !textured; ++i)
+        if (m->materials[i].base_color_texture.file || m->materials[i].roughness_texture.file ||
+            m->materials[i].metallic_texture.file)
+            textured = &m->materials[i];
+    if (!textured)
+        return MB_OK;
+    if (!m->uvs)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: material '%s' has a texture map, but the mesh has no texture "
+                            "coordinates", path, textured->name);
+    if (move) {
+        m->texcoords[0] = m->uvs;
+        m->uvs = NULL;
+        return MB_OK;
+    }
+    if (!(m->texcoords[0] = malloc(6 * m->triangle_count * sizeof(float))))
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for texture UVs", path);
+    memcpy(m->texcoords[0], m->uvs, 6 * m->triangle_count * sizeof(float));
+    return MB_OK;
+}
+
 mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *out, mb_error *err)
 {
     memset(out, 0, sizeof *out);
@@ -105,10 +131,12 @@ mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *o
         return mb_error_set(err, MB_ERR_INPUT, "%s: has no UV set %d (this format holds at most UV set 0)",
                             path, uv_set);
     const int skip_uvs = opts && opts->skip_uvs && !opts->require_uvs;
+    const int texture_uvs = opts && opts->texture_uvs;
     mb_result r;
     switch (format) {
     case MB_MESH_FORMAT_OBJ:
-        r = mb_obj_load(path, opts ? opts->threads : 0, opts ? opts->flat_shading : 0, skip_uvs, out, err);
+        r = mb_obj_load(path, opts ? opts->threads : 0, opts ? opts->flat_shading : 0, skip_uvs && !texture_uvs, out,
+                        err);
         break;
     case MB_MESH_FORMAT_PLY:
         r = mb_ply_load(path, out, err);
@@ -127,6 +155,8 @@ mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *o
         return mb_error_set(err, MB_ERR_INPUT,
                             "%s: unknown mesh format (expected .obj, .ply, .off, .stl, .gltf or .glb)", path);
     }
+    if (r == MB_OK && texture_uvs && format != MB_MESH_FORMAT_GLTF && format != MB_MESH_FORMAT_GLB)
+        r = keep_texture_uvs(out, path, skip_uvs, err);
     if (r == MB_OK && skip_uvs) {
         free(out->uvs);
         out->uvs = NULL;

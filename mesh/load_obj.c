@@ -22,17 +22,21 @@
  *
  * Materials: one mb_material per name used by usemtl, in order of first use, filled from the
  * mtllib files (relative to the OBJ's folder): Kd -> base_color rgb, d (or 1 - Tr) -> alpha,
- * the PBR extension's Pm -> metallic and Pr -> roughness. Without Pm an OBJ material is a
+ * the PBR extension's Pm -> metallic and Pr -> roughness; map_Kd (sRGB), map_Pr and map_Pm (linear,
+ * the first channel, or -imfchan's) -> the textures those factors are multiplied by. Without Pm an OBJ material is a
  * dielectric (metallic 0); without Pr roughness is 1. Triangles before the first usemtl get a
  * material "default". An mtllib file that is missing or empty is skipped (the geometry is still
  * good); a malformed one is an error naming its own file and line. */
 #define _POSIX_C_SOURCE 200809L
 #include "mesh/reader.h"
+#include "mesh/references.h"
 
+#include <limits.h>
 #include <math.h>
 #include <omp.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <unistd.h>
 
 /* A corner's index as stored while chunks are parsed: absolute (0-based) below OBJ_RELATIVE,
  * otherwise OBJ_RELATIVE | (index within the chunk + OBJ_BIAS), resolved once the number of
@@ -750,10 +754,61 @@ static mb_result assign_normals(mb_mesh *m, obj_chunk *chunks, size_t nchunks, c
 
 /* ------------------------------------------------------------------ materials */
 
+/* The maps a material's factors are multiplied by: map_Kd, map_Pr, map_Pm. */
+enum { MTL_MAP_KD, MTL_MAP_PR, MTL_MAP_PM, MTL_MAPS };
+
 typedef struct mtl_entry {
     char *name;
     mb_material material;
+    char *maps[MTL_MAPS]; /* resolved image paths (the mesh's texture_files), or NULL */
+    int pm_given;         /* a Pm statement set the metallic factor (else a map_Pm's factor is 1) */
 } mtl_entry;
+
+/* The material's texture reference of map slot k. */
+static mb_texture_ref *mtl_map_ref(mb_material *m, int k)
+{
+    return k == MTL_MAP_KD ? &m->base_color_texture : k == MTL_MAP_PR ? &m->roughness_texture : &m->metallic_texture;
+}
+
+/* A map_Kd, map_Pr or map_Pm statement (the line [key, stop)) into e: the file resolved
+ * against the .mtl's folder as its references are listed (mesh/references.h), -o / -s as
+ * the UV transform (in glTF's v-down convention), -clamp on, -imfchan. Other statements are
+ * left alone. */
+static mb_result mtl_map_statement(const char *key, const char *stop, const char *mtl_path, mtl_entry *e,
+                                   mb_error *err)
+{
+    static const char *const names[MTL_MAPS] = {"map_Kd", "map_Pr", "map_Pm"};
+    mb_mtl_map map;
+    if (!mb_mtl_map_parse(key, (size_t)(stop - key), &map))
+        return MB_OK;
+    int k = 0;
+    while (k < MTL_MAPS && strcmp(map.statement, names[k]))
+        ++k;
+    if (k == MTL_MAPS || !*map.name)
+        return MB_OK;
+    char dir[PATH_MAX], path[PATH_MAX];
+    mb_reference_dir(mtl_path, dir);
+    if (!mb_reference_join(dir, map.name, path))
+        return mb_error_set(err, MB_ERR_INPUT, "%s: %s %s: the path is too long", mtl_path, names[k], map.name);
+    if (strchr(map.name, '\\') && access(path, F_OK) != 0) /* a Windows exporter's backslashes */
+        for (char *c = path + strlen(dir); *c; ++c)
+            if (*c == '\\')
+                *c = '/';
+    free(e->maps[k]);
+    if (!(e->maps[k] = strdup(path)))
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", mtl_path);
+    mb_texture_ref *ref = mtl_map_ref(&e->material, k);
+    *ref = (mb_texture_ref){.channel = k == MTL_MAP_KD ? 0 : map.channel, .srgb = k == MTL_MAP_KD};
+    ref->wrap_s = ref->wrap_t = map.clamp ? MB_WRAP_CLAMP : MB_WRAP_REPEAT;
+    /* OBJ's v runs up and the mesh's down (v' = 1 - v): u' = s u + o, v' = s v + 1 - s - o. */
+    const float t[6] = {(float)map.scale[0], 0, (float)map.offset[0], 0, (float)map.scale[1],
+                        (float)(1.0 - map.scale[1] - map.offset[1])};
+    memcpy(ref->transform, t, sizeof t);
+    ref->has_transform = map.scale[0] != 1 || map.scale[1] != 1 || map.offset[0] != 0 || map.offset[1] != 0;
+    if (!ref->has_transform)
+        memcpy(ref->transform, (const float[6]){1, 0, 0, 0, 1, 0}, sizeof t);
+    return MB_OK;
+}
 
 static mb_material obj_default_material(const char *name)
 {
@@ -852,9 +907,14 @@ static mb_result read_mtl(const char *mtl_path, locale_t loc, mb_grow *entries, 
             name[e - p] = '\0';
             cur->name = name;
             cur->material = obj_default_material(name);
+            memset(cur->maps, 0, sizeof cur->maps);
+            cur->pm_given = 0;
         } else if (cur && (mtl_key_is(key, klen, "Kd") || mtl_key_is(key, klen, "d") || mtl_key_is(key, klen, "Tr") ||
                            mtl_key_is(key, klen, "Pm") || mtl_key_is(key, klen, "Pr"))) {
             r = mtl_statement(key, klen, p, stop, loc, &cur->material, mtl_path, line, err);
+            cur->pm_given |= mtl_key_is(key, klen, "Pm");
+        } else if (cur && klen > 4 && !memcmp(key, "map_", 4)) {
+            r = mtl_map_statement(key, stop, mtl_path, cur, err);
         }
         p = eol + 1;
     }
@@ -869,6 +929,21 @@ static int mtl_path_for(const char *obj_path, const char *lib, char *buf, size_t
     int n = lib[0] == '/' || !slash ? snprintf(buf, cap, "%s", lib)
                                     : snprintf(buf, cap, "%.*s/%s", (int)(slash - obj_path), obj_path, lib);
     return n >= 0 && (size_t)n < cap;
+}
+
+/* The 1-based index of path in m's texture files, added when new; 0 when out of memory. */
+static int add_texture_file(mb_mesh *m, const char *path)
+{
+    for (size_t i = 0; i < m->texture_file_count; ++i)
+        if (!strcmp(m->texture_files[i], path))
+            return (int)i + 1;
+    char **grown = realloc(m->texture_files, (m->texture_file_count + 1) * sizeof *grown);
+    if (!grown)
+        return 0;
+    m->texture_files = grown;
+    if (!(grown[m->texture_file_count] = strdup(path)))
+        return 0;
+    return (int)++m->texture_file_count;
 }
 
 /* Materials in order of first use and the triangle -> material map. */
@@ -934,11 +1009,16 @@ static mb_result build_materials(mb_mesh *m, obj_chunk *chunks, size_t nchunks, 
     if (r == MB_OK) {
         const char *const *names = used.data;
         const mtl_entry *e = entries.data;
-        for (size_t i = 0; i < used.size; ++i) {
+        for (size_t i = 0; i < used.size && r == MB_OK; ++i) {
             mats[i] = obj_default_material(names[i]);
             for (size_t j = entries.size; j-- > 0;) /* a later definition of a name wins */
                 if (!strcmp(e[j].name, names[i])) {
                     mats[i] = e[j].material;
+                    if (e[j].maps[MTL_MAP_PM] && !e[j].pm_given)
+                        mats[i].metallic = 1.0f; /* the map alone says how metallic */
+                    for (int k = 0; k < MTL_MAPS && r == MB_OK; ++k)
+                        if (e[j].maps[k] && !(mtl_map_ref(&mats[i], k)->file = add_texture_file(m, e[j].maps[k])))
+                            r = mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for materials", path);
                     break;
                 }
         }
@@ -948,8 +1028,11 @@ static mb_result build_materials(mb_mesh *m, obj_chunk *chunks, size_t nchunks, 
         tm = NULL;
     }
     free(tm);
-    for (size_t j = 0; j < entries.size; ++j)
+    for (size_t j = 0; j < entries.size; ++j) {
         free(((mtl_entry *)entries.data)[j].name);
+        for (int k = 0; k < MTL_MAPS; ++k)
+            free(((mtl_entry *)entries.data)[j].maps[k]);
+    }
     mb_grow_free(&entries);
     mb_grow_free(&used);
     return r;

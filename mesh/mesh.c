@@ -1,5 +1,6 @@
 /* mesh.c - the mb_mesh model: allocation, deep copy, rigid/scale transform and the invariant
  * check every loader result passes through. */
+#define _POSIX_C_SOURCE 200809L /* strdup */
 #include "maskbake.h"
 
 #include <math.h>
@@ -18,6 +19,11 @@ void mb_mesh_free(mb_mesh *mesh)
     free(mesh->uvs);
     free(mesh->triangle_materials);
     free(mesh->materials);
+    for (size_t i = 0; i < mesh->texture_file_count; ++i)
+        free(mesh->texture_files[i]);
+    free(mesh->texture_files);
+    for (int s = 0; s < MB_TEXCOORD_SETS; ++s)
+        free(mesh->texcoords[s]);
     memset(mesh, 0, sizeof *mesh);
 }
 
@@ -72,6 +78,19 @@ static int dup_array(void **dst, const void *src, size_t count, size_t size)
     return 1;
 }
 
+/* Copies src's texture file names into m (m's list empty before); 0 when out of memory. */
+static int dup_texture_files(mb_mesh *m, const mb_mesh *src)
+{
+    if (!src->texture_file_count)
+        return 1;
+    if (!(m->texture_files = alloc_array(src->texture_file_count, sizeof(char *))))
+        return 0;
+    for (; m->texture_file_count < src->texture_file_count; ++m->texture_file_count)
+        if (!(m->texture_files[m->texture_file_count] = strdup(src->texture_files[m->texture_file_count])))
+            return 0;
+    return 1;
+}
+
 mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err)
 {
     mb_mesh m;
@@ -88,7 +107,10 @@ mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err)
              dup_array((void **)&m.indices, src->indices, 3 * nt, sizeof(uint32_t)) &&
              dup_array((void **)&m.uvs, src->uvs, 6 * nt, sizeof(float)) &&
              dup_array((void **)&m.triangle_materials, src->triangle_materials, nt, sizeof(uint32_t)) &&
-             dup_array((void **)&m.materials, src->materials, src->material_count, sizeof(mb_material));
+             dup_array((void **)&m.materials, src->materials, src->material_count, sizeof(mb_material)) &&
+             dup_texture_files(&m, src);
+    for (int s = 0; ok && s < MB_TEXCOORD_SETS; ++s)
+        ok = dup_array((void **)&m.texcoords[s], src->texcoords[s], 6 * nt, sizeof(float));
     if (!ok) {
         mb_mesh_free(&m);
         memset(dst, 0, sizeof *dst);
@@ -129,6 +151,13 @@ mb_result mb_mesh_select_triangles(const mb_mesh *src, const unsigned char *keep
         mb_mesh_free(&m);
         r = mb_error_set(err, MB_ERR_NOMEM, "out of memory selecting %zu triangles", nt);
     }
+    int ok = r == MB_OK && dup_texture_files(&m, src);
+    for (int s = 0; ok && s < MB_TEXCOORD_SETS; ++s)
+        ok = !src->texcoords[s] || (m.texcoords[s] = alloc_array(6 * nt, sizeof(float))) != NULL;
+    if (r == MB_OK && !ok) {
+        mb_mesh_free(&m);
+        r = mb_error_set(err, MB_ERR_NOMEM, "out of memory selecting %zu triangles", nt);
+    }
     if (r != MB_OK) {
         free(new_index);
         return r;
@@ -151,6 +180,9 @@ mb_result mb_mesh_select_triangles(const mb_mesh *src, const unsigned char *keep
             m.indices[3 * o + (size_t)k] = new_index[src->indices[3 * t + (size_t)k]];
         if (src->uvs)
             memcpy(m.uvs + 6 * o, src->uvs + 6 * t, 6 * sizeof(float));
+        for (int s = 0; s < MB_TEXCOORD_SETS; ++s)
+            if (src->texcoords[s])
+                memcpy(m.texcoords[s] + 6 * o, src->texcoords[s] + 6 * t, 6 * sizeof(float));
         if (m.triangle_materials)
             m.triangle_materials[o] = src->triangle_materials[t];
         if (m.face_normals)
@@ -220,6 +252,19 @@ mb_result mb_mesh_validate(const mb_mesh *mesh, const char *path, int require_uv
             if (mesh->triangle_materials[i] >= mesh->material_count)
                 return mb_error_set(err, MB_ERR_INPUT, "%s: triangle %zu uses material %u, but there are only %zu",
                                     name, i, (unsigned)mesh->triangle_materials[i], mesh->material_count);
+    for (int s = 0; s < MB_TEXCOORD_SETS; ++s)
+        for (size_t i = 0; mesh->texcoords[s] && i < 6 * mesh->triangle_count; ++i)
+            if (!isfinite(mesh->texcoords[s][i]))
+                return mb_error_set(err, MB_ERR_INPUT, "%s: triangle %zu has a non-finite TEXCOORD_%d", name, i / 6, s);
+    for (size_t i = 0; mesh->materials && i < mesh->material_count; ++i) {
+        const mb_texture_ref *refs[3] = {&mesh->materials[i].base_color_texture, &mesh->materials[i].roughness_texture,
+                                         &mesh->materials[i].metallic_texture};
+        for (int k = 0; k < 3; ++k)
+            if (refs[k]->file < 0 || (size_t)refs[k]->file > mesh->texture_file_count || refs[k]->texcoord < 0 ||
+                refs[k]->texcoord >= MB_TEXCOORD_SETS || refs[k]->channel < 0 || refs[k]->channel > 3)
+                return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu ('%s') has a texture reference out of range",
+                                    name, i, mesh->materials[i].name);
+    }
     return MB_OK;
 }
 

@@ -30,6 +30,13 @@ void mb_mesh_references_free(mb_mesh_references *refs)
     memset(refs, 0, sizeof *refs);
 }
 
+int mb_reference_join(const char *dir, const char *name, char out[PATH_MAX])
+{
+    if (name[0] == '/' || !dir)
+        return snprintf(out, PATH_MAX, "%s", name) < PATH_MAX;
+    return snprintf(out, PATH_MAX, "%s/%s", dir, name) < PATH_MAX;
+}
+
 /* Adds name (relative to dir unless absolute) as a file named by the file at index via (-1:
  * the mesh file). A name too long to join is skipped: no file can be opened at it either. */
 static void add_file(ref_list *l, const char *dir, const char *name, int via)
@@ -38,9 +45,7 @@ static void add_file(ref_list *l, const char *dir, const char *name, int via)
     if (!*name || l->out_of_memory)
         return;
     char joined[PATH_MAX];
-    if (name[0] == '/' || !dir)
-        snprintf(joined, sizeof joined, "%s", name);
-    else if (snprintf(joined, sizeof joined, "%s/%s", dir, name) >= (int)sizeof joined)
+    if (!mb_reference_join(dir, name, joined))
         return;
     if (r->count == r->capacity) {
         size_t cap = r->capacity ? 2 * r->capacity : 16;
@@ -178,6 +183,16 @@ static void percent_decode(const char *uri, char out[PATH_MAX])
         }
     }
     out[o] = 0;
+}
+
+int mb_reference_gltf_uri(const char *gltf_path, const char *uri, char out[PATH_MAX])
+{
+    char dir[PATH_MAX], name[PATH_MAX];
+    if (!uri || has_uri_scheme(uri))
+        return 0;
+    mb_reference_dir(gltf_path, dir);
+    percent_decode(uri, name);
+    return *name && mb_reference_join(dir, name, out);
 }
 
 /* Adds the buffers[].uri and images[].uri of a glTF JSON document that name files. */
@@ -469,36 +484,67 @@ static int is_number(const char *b, const char *e)
 }
 
 /* A texture statement of a .mtl: `map_Kd [-options] file`. Options take one value, except
- * -mm (two) and -o/-s/-t (up to three numbers); an unknown option's numbers are skipped. */
-static int mtl_line(void *user, const char *line, size_t len)
+ * -mm (two) and -o/-s/-t (up to three numbers); an unknown option's numbers are skipped.
+ * Returns the index of the file name's first word (0: not a texture statement) and, when map
+ * is not NULL, fills in the options it knows. */
+static int mtl_map_words(const words *w, mb_mtl_map *map)
 {
     static const char *const statements[] = {"bump", "disp", "decal", "refl", "norm"};
     static const char *const one_value[] = {"-blendu", "-blendv", "-boost", "-cc", "-clamp",
                                             "-bm", "-texres", "-imfchan", "-type"};
-    line_scan *s = user;
-    words w;
-    split_words(line, len, &w);
-    if (w.count < 2)
+    if (w->count < 2)
         return 0;
-    int texture = w.end[0] - w.begin[0] > 4 && !strncasecmp(w.begin[0], "map_", 4);
+    int texture = w->end[0] - w->begin[0] > 4 && !strncasecmp(w->begin[0], "map_", 4);
     for (size_t i = 0; !texture && i < sizeof statements / sizeof statements[0]; ++i)
-        texture = word_is(&w, 0, statements[i]);
+        texture = word_is(w, 0, statements[i]);
     if (!texture)
         return 0;
     int i = 1;
-    while (i < w.count - 1 && w.begin[i][0] == '-') {
-        int values = word_is(&w, i, "-mm") ? 2 : 0, numbers = 0;
+    while (i < w->count - 1 && w->begin[i][0] == '-') {
+        const int option = i;
+        int values = word_is(w, i, "-mm") ? 2 : 0, numbers = 0;
         for (size_t k = 0; k < sizeof one_value / sizeof one_value[0]; ++k)
-            values = word_is(&w, i, one_value[k]) ? 1 : values;
+            values = word_is(w, i, one_value[k]) ? 1 : values;
         if (!values)
-            numbers = word_is(&w, i, "-o") || word_is(&w, i, "-s") || word_is(&w, i, "-t") ? 3 : 64;
+            numbers = word_is(w, i, "-o") || word_is(w, i, "-s") || word_is(w, i, "-t") ? 3 : 64;
         ++i;
-        for (; values > 0 && i < w.count - 1; --values)
+        if (map && values == 1 && i < w->count - 1) {
+            if (word_is(w, option, "-clamp"))
+                map->clamp = word_is(w, i, "on");
+            if (word_is(w, option, "-imfchan"))
+                map->channel = word_is(w, i, "g") ? 1 : word_is(w, i, "b") ? 2 : 0;
+        }
+        double *xyz = !map ? NULL : word_is(w, option, "-o") ? map->offset : word_is(w, option, "-s") ? map->scale : NULL;
+        for (; values > 0 && i < w->count - 1; --values)
             ++i;
-        for (; numbers > 0 && i < w.count - 1 && is_number(w.begin[i], w.end[i]); --numbers)
-            ++i;
+        for (int k = 0; numbers > 0 && i < w->count - 1 && is_number(w->begin[i], w->end[i]); --numbers, ++k, ++i)
+            if (xyz && k < 3)
+                xyz[k] = strtod(w->begin[i], NULL);
     }
-    add_named_files(s->list, s->dir, &w, i, s->via);
+    return i;
+}
+
+int mb_mtl_map_parse(const char *line, size_t len, mb_mtl_map *map)
+{
+    words w;
+    split_words(line, len, &w);
+    *map = (mb_mtl_map){.scale = {1, 1, 1}};
+    const int first = mtl_map_words(&w, map);
+    if (!first)
+        return 0;
+    snprintf(map->statement, sizeof map->statement, "%.*s", (int)(w.end[0] - w.begin[0]), w.begin[0]);
+    snprintf(map->name, sizeof map->name, "%.*s", (int)(w.line_end - w.begin[first]), w.begin[first]);
+    return 1;
+}
+
+static int mtl_line(void *user, const char *line, size_t len)
+{
+    line_scan *s = user;
+    words w;
+    split_words(line, len, &w);
+    const int first = mtl_map_words(&w, NULL);
+    if (first)
+        add_named_files(s->list, s->dir, &w, first, s->via);
     return 0;
 }
 

@@ -19,6 +19,10 @@
 #include <limits.h>
 #include <stddef.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* One referenced file. */
 typedef struct mb_mesh_reference {
     char *path; /* where a reader opens it: name joined to the referencing file's folder */
@@ -44,8 +48,34 @@ mb_result mb_mesh_references_list(const char *path, mb_file_digests *digests, mb
 
 void mb_mesh_references_free(mb_mesh_references *refs);
 
+/* name joined to dir ("dir/name"; an absolute name as it is), as every reference is resolved,
+ * into out; 0 when it does not fit. */
+int mb_reference_join(const char *dir, const char *name, char out[PATH_MAX]);
+
+/* The file a glTF at gltf_path names by uri (percent-decoded, relative to its folder) into out;
+ * 0 for a URI with a scheme (data:, http:) or one that does not fit: no file beside the glTF. */
+int mb_reference_gltf_uri(const char *gltf_path, const char *uri, char out[PATH_MAX]);
+
+/* An MTL texture statement (`map_Kd [-options] file`, bump, disp, decal, refl, norm) as the
+ * reference listing reads it. */
+typedef struct mb_mtl_map {
+    char statement[32];    /* "map_Kd", as written */
+    char name[PATH_MAX];   /* the file as written: the rest of the line after the options */
+    double offset[3];      /* -o u v w (0 0 0) */
+    double scale[3];       /* -s u v w (1 1 1) */
+    int clamp;             /* -clamp on */
+    int channel;           /* -imfchan r|g|b: 0, 1, 2 (others 0) */
+} mb_mtl_map;
+
+/* Parses line (len bytes, no newline) into *map; 0 when it is no texture statement. */
+int mb_mtl_map_parse(const char *line, size_t len, mb_mtl_map *map);
+
 /* The directory part of path ("." when there is none, "/" for a file at the root), in out: the
  * folder a file's relative references resolve against. */
 void mb_reference_dir(const char *path, char out[PATH_MAX]);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -360,3 +360,25 @@ mb_result mb_canvas_write(const char *path, const mb_image *canvas, mb_error *er
     const mb_oiio_table *m = module(err);
     return m ? m->canvas_write(path, canvas, err) : MB_ERR_FAILED;
 }
+
+mb_result mb_texture_system_create(const mb_mesh *mesh, mb_texture_system **out, mb_error *err)
+{
+    *out = NULL;
+    const mb_oiio_table *m = module(err);
+    return m ? m->texture_system_create(mesh, out, err) : MB_ERR_FAILED;
+}
+
+void mb_texture_system_free(mb_texture_system *ts)
+{
+    /* A system exists only once the module is loaded, and a loaded module stays loaded. */
+    const mb_oiio_table *m = ts ? atomic_load_explicit(&loaded, memory_order_acquire) : NULL;
+    if (m)
+        m->texture_system_free(ts);
+}
+
+int mb_texture_lookup(const mb_texture_system *ts, const mb_texture_ref *ref, float s, float t, float dsdx,
+                      float dtdx, float dsdy, float dtdy, int n, float *out)
+{
+    const mb_oiio_table *m = atomic_load_explicit(&loaded, memory_order_acquire);
+    return m->texture_lookup(ts, ref, s, t, dsdx, dtdx, dsdy, dtdy, n, out);
+}

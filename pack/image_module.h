@@ -19,7 +19,7 @@
 extern "C" {
 #endif
 
-#define MB_OIIO_MODULE_ABI 3u
+#define MB_OIIO_MODULE_ABI 4u
 #define MB_OIIO_MODULE_ENTRY "mb_oiio_module_table"
 #define MB_OIIO_MODULE_FILE "libmaskbake-oiio.so"
 /* Names the file to load instead of searching for it (pack/image_module.c says where). */
@@ -73,6 +73,10 @@ typedef struct mb_oiio_table {
                              const float rgb[3], int clip_x, int clip_y, int clip_w, int clip_h,
                              mb_error *err);
     mb_result (*canvas_write)(const char *path, const mb_image *canvas, mb_error *err);
+    mb_result (*texture_system_create)(const mb_mesh *mesh, mb_texture_system **out, mb_error *err);
+    void (*texture_system_free)(mb_texture_system *ts);
+    int (*texture_lookup)(const mb_texture_system *ts, const mb_texture_ref *ref, float s, float t, float dsdx,
+                          float dtdx, float dsdy, float dtdy, int n, float *out);
 } mb_oiio_table;
 
 /* The module's one exported function (named MB_OIIO_MODULE_ENTRY): its table, static, never

@@ -16,6 +16,8 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <OpenImageIO/imagecache.h>
+#include <OpenImageIO/texture.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -796,6 +798,189 @@ int mb_image_is_preview_sheet(const char *path)
 
 }  // extern "C"
 
+// ---------------------------------------------------------------- texture lookups
+//
+// One OIIO::TextureSystem per mb_texture_system, with a private ImageCache (create(false)), so
+// nothing is shared with another bake. Untiled images are MIP-mapped in memory ("automip");
+// lookups take the texels as squares (InterpClosest: the box filter's reading of an image)
+// and filter over the footprint anisotropically between MIP levels. sRGB images go through
+// SrgbInput, which decodes them to linear float before the cache MIP-maps them, so a colour
+// averages in linear light, as a renderer's sRGB texture does.
+
+namespace {
+
+// The cache name of an sRGB file: a prefix SrgbInput strips (the cache keys files by name, so
+// one image read both as colour and as data is two entries).
+const char kSrgbPrefix[] = "maskbake-srgb:";
+
+float srgb_to_linear(float c)
+{
+    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+// An ImageInput that reads a file through OIIO and hands it on as linear float: colour channels
+// (all but alpha) sRGB-decoded. The cache asks it for scanlines of its one level.
+class SrgbInput final : public ImageInput {
+public:
+    const char *format_name(void) const override { return "maskbake-srgb"; }
+    bool open(const std::string &name, ImageSpec &newspec) override
+    {
+        const std::string path = name.compare(0, sizeof kSrgbPrefix - 1, kSrgbPrefix) ? name
+                                                                                       : name.substr(sizeof kSrgbPrefix - 1);
+        ImageSpec config;
+        config.attribute("oiio:UnassociatedAlpha", 1);
+        auto in = ImageInput::open(path, &config);
+        if (!in) {
+            errorfmt("{}", one_line(OIIO::geterror()));
+            return false;
+        }
+        const ImageSpec &s = in->spec();
+        pixels_.resize((size_t)s.width * (size_t)s.height * (size_t)s.nchannels);
+        if (!in->read_image(0, 0, 0, s.nchannels, TypeDesc::FLOAT, pixels_.data())) {
+            errorfmt("{}", one_line(in->geterror()));
+            return false;
+        }
+        const int colour = s.nchannels >= 4 || s.nchannels == 2 ? s.nchannels - 1 : s.nchannels;
+        for (size_t i = 0; i < pixels_.size(); ++i)
+            if ((int)(i % (size_t)s.nchannels) < colour)
+                pixels_[i] = srgb_to_linear(pixels_[i]);
+        m_spec = ImageSpec(s.width, s.height, s.nchannels, TypeDesc::FLOAT);
+        m_spec.channelnames = s.channelnames;
+        m_spec.alpha_channel = s.alpha_channel;
+        newspec = m_spec;
+        return true;
+    }
+    bool read_native_scanline(int subimage, int miplevel, int y, int z, void *data) override
+    {
+        if (subimage || miplevel || z || y < 0 || y >= m_spec.height)
+            return false;
+        const size_t row = (size_t)m_spec.width * (size_t)m_spec.nchannels;
+        std::memcpy(data, pixels_.data() + (size_t)y * row, row * sizeof(float));
+        return true;
+    }
+    bool close() override
+    {
+        std::vector<float>().swap(pixels_);
+        return true;
+    }
+
+private:
+    std::vector<float> pixels_;
+};
+
+ImageInput *create_srgb_input() { return new SrgbInput; }
+
+TextureOpt::Wrap texture_wrap(mb_texture_wrap w)
+{
+    return w == MB_WRAP_CLAMP ? TextureOpt::WrapClamp : w == MB_WRAP_MIRROR ? TextureOpt::WrapMirror
+                                                                            : TextureOpt::WrapPeriodic;
+}
+
+}  // namespace
+
+struct mb_texture_system {
+    TextureSystem *ts = nullptr;
+    struct File {
+        TextureSystem::TextureHandle *linear = nullptr, *srgb = nullptr;
+        int channels = 0;
+    };
+    std::vector<File> files;
+};
+
+extern "C" {
+
+void mb_texture_system_free(mb_texture_system *ts)
+{
+    if (!ts)
+        return;
+    if (ts->ts)
+        TextureSystem::destroy(ts->ts);
+    delete ts;
+}
+
+mb_result mb_texture_system_create(const mb_mesh *mesh, mb_texture_system **out, mb_error *err)
+{
+    *out = nullptr;
+    std::unique_ptr<mb_texture_system> sys(new (std::nothrow) mb_texture_system);
+    if (!sys)
+        return mb_error_set(err, MB_ERR_NOMEM, "textures: out of memory");
+    try {
+        sys->files.resize(mesh->texture_file_count);
+        sys->ts = TextureSystem::create(false);
+        if (!sys->ts)
+            return mb_error_set(err, MB_ERR_FAILED, "textures: cannot create OpenImageIO's texture system");
+        sys->ts->attribute("automip", 1);
+        sys->ts->attribute("accept_untiled", 1);
+        sys->ts->attribute("unassociatedalpha", 1);
+        for (size_t m = 0; m < mesh->material_count; ++m) {
+            const mb_material &mat = mesh->materials[m];
+            const struct {
+                const mb_texture_ref *ref;
+                const char *role;
+            } uses[] = {{&mat.base_color_texture, "base colour"},
+                        {&mat.roughness_texture, "roughness"},
+                        {&mat.metallic_texture, "metallic"}};
+            for (const auto &u : uses) {
+                if (!u.ref->file)
+                    continue;
+                const char *path = mesh->texture_files[u.ref->file - 1];
+                mb_texture_system::File &f = sys->files[(size_t)u.ref->file - 1];
+                if (!f.channels) {
+                    std::unique_ptr<ImageInput> in;
+                    mb_error why;
+                    if (open_input(path, &in, &why) != MB_OK)
+                        return mb_error_set(err, MB_ERR_INPUT, "%s (the %s texture of material '%s')", why.message,
+                                            u.role, mat.name);
+                    f.channels = in->spec().nchannels;
+                }
+                if (u.ref->channel >= f.channels)
+                    return mb_error_set(err, MB_ERR_INPUT, "%s (the %s texture of material '%s'): has %d channel%s, "
+                                        "channel %d is read", path, u.role, mat.name, f.channels,
+                                        f.channels == 1 ? "" : "s", u.ref->channel + 1);
+                TextureSystem::TextureHandle *&h = u.ref->srgb ? f.srgb : f.linear;
+                if (h)
+                    continue;
+                const std::string name = u.ref->srgb ? std::string(kSrgbPrefix) + path : std::string(path);
+                if (u.ref->srgb)
+                    sys->ts->imagecache()->add_file(ustring(name), create_srgb_input);
+                h = sys->ts->get_texture_handle(ustring(name));
+                if (!h)
+                    return mb_error_set(err, MB_ERR_INPUT, "%s (the %s texture of material '%s'): cannot open: %s", path,
+                                        u.role, mat.name, one_line(sys->ts->geterror()).c_str());
+            }
+        }
+    } catch (const std::bad_alloc &) {
+        return mb_error_set(err, MB_ERR_NOMEM, "textures: out of memory");
+    }
+    *out = sys.release();
+    return MB_OK;
+}
+
+int mb_texture_lookup(const mb_texture_system *ts, const mb_texture_ref *ref, float s, float t, float dsdx,
+                      float dtdx, float dsdy, float dtdy, int n, float *out)
+{
+    const mb_texture_system::File &f = ts->files[(size_t)ref->file - 1];
+    TextureOpt opt;
+    opt.swrap = texture_wrap(ref->wrap_s);
+    opt.twrap = texture_wrap(ref->wrap_t);
+    opt.interpmode = TextureOpt::InterpClosest;
+    opt.mipmode = TextureOpt::MipModeAniso;
+    opt.firstchannel = ref->channel;
+    const int read = ref->channel + n > f.channels ? f.channels - ref->channel : n;
+    TextureSystem *sys = ts->ts;
+    if (!sys->texture(ref->srgb ? f.srgb : f.linear, sys->get_perthread_info(), opt, s, t, dsdx, dtdx, dsdy, dtdy,
+                      read, out)) {
+        (void)sys->geterror(); // cleared: the caller reports the failure
+        std::fill(out, out + n, 0.0f);
+        return 0;
+    }
+    for (int c = read; c < n; ++c)
+        out[c] = out[read - 1];
+    return 1;
+}
+
+}  // extern "C"
+
 // The module's one exported symbol (pack/image_module.map keeps every other one local, so the
 // names above never meet the library's forwarders of the same names in pack/image_module.c).
 extern "C" const mb_oiio_table *mb_oiio_module_table(void)
@@ -822,6 +1007,9 @@ extern "C" const mb_oiio_table *mb_oiio_module_table(void)
         mb_canvas_lines,
         mb_canvas_text,
         mb_canvas_write,
+        mb_texture_system_create,
+        mb_texture_system_free,
+        mb_texture_lookup,
     };
     return &table;
 }

@@ -1,0 +1,338 @@
+/* bake_textures.c - the high poly's own textures as sources of material.roughness,
+ * material.metallic and material.base-color.*, against exact answers.
+ *
+ * The scene: a flat square low poly over [0, 1]^2 (z = 0) whose UVs are its x, y, and a
+ * coplanar high poly (a glTF or OBJ written here) whose texture UVs map the square onto the
+ * whole texture, so bake texel (i, j) sees exactly the texture's UV square
+ * [i/W, (i+1)/W) x [j/H, (j+1)/H). Textures are PNGs written with mb_image_write. Texels are
+ * squares (the texture system's box reading), so the exact answer of a bake texel is the mean
+ * of the texture texels under it:
+ * - 1x (texture W x W): the texel itself; 4x (4W x 4W): the mean of its 4 x 4 block. With 256
+ *   footprint positions each position's own footprint is 1/16 of a texel, smaller than a
+ *   texture texel, so every lookup reads one texel; the 256 Sobol positions of a texel are a
+ *   (0,8,2)-net, which puts exactly 16 of them in each of the 16 texture texels of the 4x case:
+ *   the estimate is exact, and the tolerance is float rounding.
+ * - a checker of texture texels 16 times finer than the bake's, read at one position a texel
+ *   (no footprint): a point sample would give 0 or 1 (aliased); the filtered lookup gives the
+ *   checker's mean 0.5 (its MIP levels above 0 are all 0.5).
+ * - baseColorTexture is sRGB: code 128 decodes to 0.2158605; a fine black-and-white checker
+ *   averages to 0.5 in linear light (0.214 if it were averaged before decoding).
+ * - KHR_texture_transform (scale and offset) and a second UV set (texCoord 1) reproduce the
+ *   plain case; an OBJ with map_Pr (v flipped on load) too. 1- and 2-thread bakes are the same
+ *   bits. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include "maskbake.h"
+#include "test_util.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define W 16 /* the bake's size */
+#define BIT MB_SIGNAL_BIT
+#define EXACT 2e-6
+
+/* Writes a size x size RGB PNG whose texel (x, y) is value(x, y, channel) (8-bit codes). */
+static void write_png(const char *path, int size, int (*value)(int x, int y, int c))
+{
+    mb_image im = {size, size, 3, malloc((size_t)size * size * 3 * sizeof(float))};
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x)
+            for (int c = 0; c < 3; ++c)
+                im.pixels[((size_t)y * size + x) * 3 + c] = (float)value(x, y, c) / 255.0f;
+    mb_image_write_options o = {.format = MB_FORMAT_U8, .no_dither = 1};
+    mb_error err = {{0}};
+    mb_test_check(mb_image_write(path, &im, &o, &err), &err);
+    free(im.pixels);
+}
+
+/* G: a checker of texels; B: a gradient of codes over x and y; R: a constant. */
+static int checker_gradient(int x, int y, int c)
+{
+    return c == 1 ? ((x + y) % 2) * 255 : c == 2 ? (x * 7 + y * 3) % 256 : 100;
+}
+static int fine_checker(int x, int y, int c) { (void)c; return ((x + y) % 2) * 255; }
+static int grey_128(int x, int y, int c) { (void)x, (void)y, (void)c; return 128; }
+
+static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+/* base64 of n bytes into out (4 * ceil(n / 3) + 1 bytes). */
+static void base64(const unsigned char *in, size_t n, char *out)
+{
+    size_t o = 0;
+    for (size_t i = 0; i < n; i += 3) {
+        uint32_t v = (uint32_t)in[i] << 16 | (i + 1 < n ? (uint32_t)in[i + 1] << 8 : 0) | (i + 2 < n ? in[i + 2] : 0);
+        out[o++] = b64[v >> 18 & 63];
+        out[o++] = b64[v >> 12 & 63];
+        out[o++] = i + 1 < n ? b64[v >> 6 & 63] : '=';
+        out[o++] = i + 2 < n ? b64[v & 63] : '=';
+    }
+    out[o] = 0;
+}
+
+/* How the high poly's glTF maps its texture. */
+typedef struct gltf_case {
+    const char *slot;       /* "baseColorTexture" or "metallicRoughnessTexture" */
+    const char *image;      /* file name beside the glTF */
+    int texcoord;           /* the texture's set: its UVs map the square onto the texture */
+    int transformed;        /* the UVs are (x / 2 - 0.1, y / 2 + 0.2) and KHR_texture_transform undoes that */
+    const char *factors;    /* the pbrMetallicRoughness factors, JSON members */
+} gltf_case;
+
+/* Writes the coplanar high poly as name.gltf (an embedded buffer) and returns its path. */
+static const char *write_high_gltf(const char *name, const gltf_case *g)
+{
+    float pos[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+    float uv[2][8], plain[8] = {0, 0, 1, 0, 1, 1, 0, 1};
+    for (int i = 0; i < 8; ++i) {
+        const float t = g->transformed ? plain[i] / 2 + (i % 2 ? 0.2f : -0.1f) : plain[i];
+        uv[g->texcoord][i] = t;
+        uv[1 - g->texcoord][i] = 0.3f; /* the other set leads nowhere */
+    }
+    const uint16_t idx[6] = {0, 1, 2, 0, 2, 3};
+    unsigned char buf[48 + 32 + 32 + 12];
+    memcpy(buf, pos, 48), memcpy(buf + 48, uv[0], 32), memcpy(buf + 80, uv[1], 32), memcpy(buf + 112, idx, 12);
+    char data[256];
+    base64(buf, sizeof buf, data);
+    char transform[160] = "";
+    if (g->transformed)
+        snprintf(transform, sizeof transform,
+                 ", \"extensions\": {\"KHR_texture_transform\": {\"offset\": [0.2, -0.4], \"scale\": [2, 2]}}");
+    char json[4096];
+    snprintf(json, sizeof json,
+             "{\"asset\": {\"version\": \"2.0\"}, \"extensionsUsed\": [\"KHR_texture_transform\"],"
+             " \"scenes\": [{\"nodes\": [0]}], \"nodes\": [{\"mesh\": 0}],"
+             " \"meshes\": [{\"primitives\": [{\"attributes\": {\"POSITION\": 0, \"TEXCOORD_0\": 1, \"TEXCOORD_1\": 2},"
+             " \"indices\": 3, \"material\": 0}]}],"
+             " \"materials\": [{\"name\": \"scan\", \"pbrMetallicRoughness\": {%s \"%s\": {\"index\": 0, \"texCoord\": %d%s}}}],"
+             " \"textures\": [{\"source\": 0, \"sampler\": 0}], \"samplers\": [{\"wrapS\": 33071, \"wrapT\": 10497}],"
+             " \"images\": [{\"uri\": \"%s\"}],"
+             " \"buffers\": [{\"byteLength\": %zu, \"uri\": \"data:application/octet-stream;base64,%s\"}],"
+             " \"bufferViews\": [{\"buffer\": 0, \"byteOffset\": 0, \"byteLength\": 112},"
+             " {\"buffer\": 0, \"byteOffset\": 112, \"byteLength\": 12}],"
+             " \"accessors\": [{\"bufferView\": 0, \"byteOffset\": 0, \"componentType\": 5126, \"count\": 4, \"type\": \"VEC3\","
+             " \"min\": [0, 0, 0], \"max\": [1, 1, 0]},"
+             " {\"bufferView\": 0, \"byteOffset\": 48, \"componentType\": 5126, \"count\": 4, \"type\": \"VEC2\"},"
+             " {\"bufferView\": 0, \"byteOffset\": 80, \"componentType\": 5126, \"count\": 4, \"type\": \"VEC2\"},"
+             " {\"bufferView\": 1, \"componentType\": 5123, \"count\": 6, \"type\": \"SCALAR\"}]}",
+             g->factors ? g->factors : "", g->slot, g->texcoord, transform, g->image, sizeof buf, data);
+    char file[128];
+    snprintf(file, sizeof file, "%s.gltf", name);
+    return mb_test_write_text(mb_test_path(file), json);
+}
+
+/* The low poly: the unit square, UVs = (x, y), normal +z. */
+static void make_low(mb_mesh *low)
+{
+    mb_error err = {{0}};
+    mb_test_check(mb_mesh_alloc(low, 4, 2, 0, 0, 1, &err), &err);
+    const double p[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+    const uint32_t idx[6] = {0, 1, 2, 0, 2, 3};
+    memcpy(low->positions, p, sizeof p);
+    memcpy(low->indices, idx, sizeof idx);
+    for (int c = 0; c < 6; ++c) {
+        low->uvs[2 * c] = (float)p[3 * idx[c]];
+        low->uvs[2 * c + 1] = (float)p[3 * idx[c] + 1];
+    }
+}
+
+/* Loads high as a bake loads a high poly whose textures are read, bakes the material signals
+ * at W x W with `footprint` positions a texel (0: one projection position) on `threads`. */
+static void bake(const char *high_path, int footprint, int threads, mb_bake_result *out)
+{
+    mb_mesh low, high;
+    make_low(&low);
+    mb_error err = {{0}};
+    mb_load_options lo = {.flat_shading = 1, .skip_uvs = 1, .texture_uvs = 1};
+    mb_test_check(mb_mesh_load(high_path, &lo, &high, &err), &err);
+    mb_bake_options o = mb_test_bake_options(W, 1);
+    o.threads = threads;
+    o.footprint_samples = footprint;
+    o.signals_given = 1;
+    o.signals = BIT(MB_SIG_MATERIAL_METALLIC) | BIT(MB_SIG_MATERIAL_ROUGHNESS) | BIT(MB_SIG_MATERIAL_BASE_COLOR_R) |
+                BIT(MB_SIG_MATERIAL_BASE_COLOR_G) | BIT(MB_SIG_MATERIAL_BASE_COLOR_B);
+    mb_test_check(mb_bake(&low, &high, &o, out, &err), &err);
+    mb_mesh_free(&low);
+    mb_mesh_free(&high);
+}
+
+/* The exact mean of the texture texels under bake texel (x, y) of a (W * density)^2 texture. */
+static double texel_mean(int (*value)(int, int, int), int channel, int density, int x, int y)
+{
+    double sum = 0;
+    for (int j = 0; j < density; ++j)
+        for (int i = 0; i < density; ++i)
+            sum += value(x * density + i, y * density + j, channel) / 255.0;
+    return sum / (density * density);
+}
+
+/* Checks roughness (G) and metallic (B) of every texel against the exact box means. */
+static void check_metallic_roughness(const mb_bake_result *r, int density)
+{
+    double worst = 0;
+    for (int y = 0; y < W; ++y)
+        for (int x = 0; x < W; ++x) {
+            const size_t t = (size_t)y * W + x;
+            const double er = texel_mean(checker_gradient, 1, density, x, y);
+            const double em = texel_mean(checker_gradient, 2, density, x, y);
+            worst = fmax(worst, fabs(r->signals[MB_SIG_MATERIAL_ROUGHNESS][t] - er));
+            worst = fmax(worst, fabs(r->signals[MB_SIG_MATERIAL_METALLIC][t] - em));
+        }
+    printf("# density %dx: largest error %.3g\n", density, worst);
+    assert_true(worst <= EXACT);
+}
+
+static void test_exact_1x_and_4x(void **state)
+{
+    (void)state;
+    const int densities[2] = {1, 4};
+    for (int k = 0; k < 2; ++k) {
+        char png[64], name[64];
+        snprintf(png, sizeof png, "mr%d.png", densities[k]);
+        snprintf(name, sizeof name, "plain%d", densities[k]);
+        write_png(mb_test_path(png), W * densities[k], checker_gradient);
+        gltf_case g = {"metallicRoughnessTexture", png, 0, 0, NULL};
+        mb_bake_result r;
+        bake(write_high_gltf(name, &g), 256, 2, &r);
+        check_metallic_roughness(&r, densities[k]);
+        mb_bake_result_free(&r);
+    }
+}
+
+static void test_transform_and_second_set(void **state)
+{
+    (void)state;
+    write_png(mb_test_path("mr4.png"), W * 4, checker_gradient);
+    const gltf_case cases[2] = {{"metallicRoughnessTexture", "mr4.png", 0, 1, NULL},
+                                {"metallicRoughnessTexture", "mr4.png", 1, 0, NULL}};
+    for (int k = 0; k < 2; ++k) {
+        mb_bake_result r;
+        bake(write_high_gltf(k ? "set1" : "transformed", &cases[k]), 256, 2, &r);
+        check_metallic_roughness(&r, 4);
+        mb_bake_result_free(&r);
+    }
+}
+
+static void test_obj_maps(void **state)
+{
+    (void)state;
+    write_png(mb_test_path("obj_mr.png"), W, checker_gradient);
+    mb_test_write_text(mb_test_path("high.mtl"), "newmtl scan\nPm 1\nmap_Pr -imfchan g obj_mr.png\nmap_Pm -imfchan b obj_mr.png\n");
+    /* OBJ's v runs up: vt (x, 1 - y) is the glTF UV (x, y) the other cases use. */
+    const char *obj = mb_test_write_text(mb_test_path("high.obj"), "mtllib high.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+                                                                   "vt 0 1\nvt 1 1\nvt 1 0\nvt 0 0\nusemtl scan\n"
+                                                                   "f 1/1 2/2 3/3\nf 1/1 3/3 4/4\n");
+    mb_bake_result r;
+    bake(obj, 256, 2, &r);
+    check_metallic_roughness(&r, 1);
+    mb_bake_result_free(&r);
+}
+
+static void test_fine_texture_is_filtered(void **state)
+{
+    (void)state;
+    write_png(mb_test_path("fine.png"), W * 16, fine_checker);
+    gltf_case g = {"metallicRoughnessTexture", "fine.png", 0, 0, NULL};
+    const char *high = write_high_gltf("fine", &g);
+    const int footprints[2] = {0, 32};
+    for (int k = 0; k < 2; ++k) {
+        mb_bake_result r;
+        bake(high, footprints[k], 2, &r);
+        double worst = 0;
+        for (size_t t = 0; t < (size_t)W * W; ++t)
+            worst = fmax(worst, fabs(r.signals[MB_SIG_MATERIAL_ROUGHNESS][t] - 0.5));
+        printf("# fine checker, footprint %d: largest distance from 0.5 %.3g\n", footprints[k], worst);
+        assert_true(worst <= 0.02);
+        mb_bake_result_free(&r);
+    }
+}
+
+static void test_base_color_srgb(void **state)
+{
+    (void)state;
+    write_png(mb_test_path("grey.png"), W, grey_128);
+    write_png(mb_test_path("fine_colour.png"), W * 16, fine_checker);
+    const double grey = pow((128 / 255.0 + 0.055) / 1.055, 2.4);
+    const gltf_case cases[2] = {
+        {"baseColorTexture", "grey.png", 0, 0, "\"baseColorFactor\": [0.5, 1, 1, 1], \"roughnessFactor\": 0.25,"},
+        {"baseColorTexture", "fine_colour.png", 0, 0, NULL}};
+    for (int k = 0; k < 2; ++k) {
+        mb_bake_result r;
+        bake(write_high_gltf(k ? "fine_colour" : "grey", &cases[k]), k ? 0 : 32, 2, &r);
+        for (size_t t = 0; t < (size_t)W * W; ++t) {
+            if (!k) {
+                assert_true(fabs(r.signals[MB_SIG_MATERIAL_BASE_COLOR_R][t] - 0.5 * grey) <= EXACT);
+                assert_true(fabs(r.signals[MB_SIG_MATERIAL_BASE_COLOR_G][t] - grey) <= EXACT);
+                assert_true(fabs(r.signals[MB_SIG_MATERIAL_ROUGHNESS][t] - 0.25) <= EXACT); /* no texture: factor */
+            } else {
+                assert_true(fabs(r.signals[MB_SIG_MATERIAL_BASE_COLOR_B][t] - 0.5) <= 0.02);
+            }
+        }
+        mb_bake_result_free(&r);
+    }
+}
+
+static void test_threads_same_bits(void **state)
+{
+    (void)state;
+    write_png(mb_test_path("fine_t.png"), W * 16, fine_checker);
+    write_png(mb_test_path("mr_t.png"), W * 4, checker_gradient);
+    const gltf_case cases[2] = {{"baseColorTexture", "fine_t.png", 0, 0, NULL},
+                                {"metallicRoughnessTexture", "mr_t.png", 0, 1, NULL}};
+    for (int k = 0; k < 2; ++k) {
+        const char *high = write_high_gltf(k ? "threads_mr" : "threads_colour", &cases[k]);
+        mb_bake_result one, two;
+        bake(high, 32, 1, &one);
+        bake(high, 32, 2, &two);
+        for (int s = 0; s < MB_SIG_COUNT; ++s)
+            if (one.signals[s])
+                assert_memory_equal(one.signals[s], two.signals[s], (size_t)W * W * sizeof(float));
+        mb_bake_result_free(&one);
+        mb_bake_result_free(&two);
+    }
+}
+
+static void test_missing_texture(void **state)
+{
+    (void)state;
+    gltf_case g = {"baseColorTexture", "nowhere.png", 0, 0, NULL};
+    const char *high = write_high_gltf("missing", &g);
+    mb_mesh low, m;
+    make_low(&low);
+    mb_error err = {{0}};
+    mb_load_options lo = {.flat_shading = 1, .skip_uvs = 1, .texture_uvs = 1};
+    mb_test_check(mb_mesh_load(high, &lo, &m, &err), &err);
+    mb_bake_options o = mb_test_bake_options(W, 1);
+    o.signals_given = 1;
+    o.signals = BIT(MB_SIG_MATERIAL_BASE_COLOR_R);
+    mb_bake_result r;
+    assert_int_equal(mb_bake(&low, &m, &o, &r, &err), MB_ERR_INPUT);
+    printf("# %s\n", err.message);
+    assert_non_null(strstr(err.message, "nowhere.png"));
+    assert_non_null(strstr(err.message, "scan"));
+    mb_mesh_free(&low);
+    mb_mesh_free(&m);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    return mb_test_scratch_dir("bake_textures") ? 0 : -1;
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_exact_1x_and_4x),        cmocka_unit_test(test_transform_and_second_set),
+        cmocka_unit_test(test_obj_maps),               cmocka_unit_test(test_fine_texture_is_filtered),
+        cmocka_unit_test(test_base_color_srgb),        cmocka_unit_test(test_threads_same_bits),
+        cmocka_unit_test(test_missing_texture),
+    };
+    return cmocka_run_group_tests(tests, setup, mb_test_scratch_teardown);
+}
