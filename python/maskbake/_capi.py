@@ -51,10 +51,21 @@ class mb_error(Structure):
     _fields_ = [("message", c_char * 1024)]
 
 
+MB_TEXCOORD_SETS = 2
+
+
+class mb_texture_ref(Structure):
+    _fields_ = [("file", c_int), ("channel", c_int), ("texcoord", c_int), ("srgb", c_int),
+                ("wrap_s", c_int), ("wrap_t", c_int), ("has_transform", c_int),
+                ("transform", c_float * 6)]
+
+
 class mb_material(Structure):
     _fields_ = [("name", c_char * 64), ("base_color", c_float * 4), ("metallic", c_float),
                 ("roughness", c_float), ("uv_texture", c_int), ("uv_texture_set", c_int),
-                ("uv_transform_applied", c_int), ("uv_transform", c_float * 6)]
+                ("uv_transform_applied", c_int), ("uv_transform", c_float * 6),
+                ("base_color_texture", mb_texture_ref), ("roughness_texture", mb_texture_ref),
+                ("metallic_texture", mb_texture_ref)]
 
 
 class mb_mesh(Structure):
@@ -63,12 +74,14 @@ class mb_mesh(Structure):
                 ("colors", POINTER(c_float)), ("triangle_count", c_size_t),
                 ("indices", POINTER(c_uint32)), ("uvs", POINTER(c_float)),
                 ("triangle_materials", POINTER(c_uint32)), ("material_count", c_size_t),
-                ("materials", POINTER(mb_material)), ("polygons_split", c_size_t)]
+                ("materials", POINTER(mb_material)), ("polygons_split", c_size_t),
+                ("texture_file_count", c_size_t), ("texture_files", POINTER(c_char_p)),
+                ("texcoords", POINTER(c_float) * MB_TEXCOORD_SETS)]
 
 
 class mb_load_options(Structure):
     _fields_ = [("require_uvs", c_int), ("uv_set", c_int), ("threads", c_int),
-                ("flat_shading", c_int), ("skip_uvs", c_int)]
+                ("flat_shading", c_int), ("skip_uvs", c_int), ("texture_uvs", c_int)]
 
 
 class mb_image(Structure):
@@ -111,7 +124,8 @@ class mb_bake_options(Structure):
                 ("thickness_distance", c_double), ("height_range_given", c_int), ("height_min", c_double),
                 ("height_max", c_double), ("id_source", c_int), ("shard_index", c_int),
                 ("shard_count", c_int), ("progress", mb_progress_fn), ("progress_user", c_void_p),
-                ("cancel", mb_cancel_fn), ("cancel_user", c_void_p), ("scene", c_void_p)]
+                ("cancel", mb_cancel_fn), ("cancel_user", c_void_p), ("scene", c_void_p),
+                ("textures", c_void_p)]
 
 
 class mb_pass_stats(Structure):
@@ -150,7 +164,7 @@ class mb_bake_result(Structure):
 
 
 # Every struct above, by its C name, for the layout check.
-STRUCTS = [mb_error, mb_material, mb_mesh, mb_load_options, mb_image, mb_image_write_options,
+STRUCTS = [mb_error, mb_texture_ref, mb_material, mb_mesh, mb_load_options, mb_image, mb_image_write_options,
            mb_channel_set, mb_layout_channel, mb_layout, mb_bake_options, mb_pass_stats,
            mb_bake_stats, mb_bake_result]
 
