@@ -26,6 +26,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include "gltf_synth.h"
 #include "maskbake.h"
 #include "test_util.h"
 
@@ -60,22 +61,6 @@ static int checker_gradient(int x, int y, int c)
 static int fine_checker(int x, int y, int c) { (void)c; return ((x + y) % 2) * 255; }
 static int grey_128(int x, int y, int c) { (void)x, (void)y, (void)c; return 128; }
 
-static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-
-/* base64 of n bytes into out (4 * ceil(n / 3) + 1 bytes). */
-static void base64(const unsigned char *in, size_t n, char *out)
-{
-    size_t o = 0;
-    for (size_t i = 0; i < n; i += 3) {
-        uint32_t v = (uint32_t)in[i] << 16 | (i + 1 < n ? (uint32_t)in[i + 1] << 8 : 0) | (i + 2 < n ? in[i + 2] : 0);
-        out[o++] = b64[v >> 18 & 63];
-        out[o++] = b64[v >> 12 & 63];
-        out[o++] = i + 1 < n ? b64[v >> 6 & 63] : '=';
-        out[o++] = i + 2 < n ? b64[v & 63] : '=';
-    }
-    out[o] = 0;
-}
-
 /* How the high poly's glTF maps its texture. */
 typedef struct gltf_case {
     const char *slot;       /* "baseColorTexture" or "metallicRoughnessTexture" */
@@ -96,10 +81,9 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
         uv[1 - g->texcoord][i] = 0.3f; /* the other set leads nowhere */
     }
     const uint16_t idx[6] = {0, 1, 2, 0, 2, 3};
-    unsigned char buf[48 + 32 + 32 + 12];
-    memcpy(buf, pos, 48), memcpy(buf + 48, uv[0], 32), memcpy(buf + 80, uv[1], 32), memcpy(buf + 112, idx, 12);
-    char data[256];
-    base64(buf, sizeof buf, data);
+    static blob buf; /* 64 KiB: kept off the stack */
+    buf.size = 0;
+    blob_add(&buf, pos, 48), blob_add(&buf, uv[0], 32), blob_add(&buf, uv[1], 32), blob_add(&buf, idx, 12);
     char transform[160] = "";
     if (g->transformed)
         snprintf(transform, sizeof transform,
@@ -113,7 +97,7 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
              " \"materials\": [{\"name\": \"scan\", \"pbrMetallicRoughness\": {%s \"%s\": {\"index\": 0, \"texCoord\": %d%s}}}],"
              " \"textures\": [{\"source\": 0, \"sampler\": 0}], \"samplers\": [{\"wrapS\": 33071, \"wrapT\": 10497}],"
              " \"images\": [{\"uri\": \"%s\"}],"
-             " \"buffers\": [{\"byteLength\": %zu, \"uri\": \"data:application/octet-stream;base64,%s\"}],"
+             " " DATA_URI_BUFFER ","
              " \"bufferViews\": [{\"buffer\": 0, \"byteOffset\": 0, \"byteLength\": 112},"
              " {\"buffer\": 0, \"byteOffset\": 112, \"byteLength\": 12}],"
              " \"accessors\": [{\"bufferView\": 0, \"byteOffset\": 0, \"componentType\": 5126, \"count\": 4, \"type\": \"VEC3\","
@@ -121,10 +105,10 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
              " {\"bufferView\": 0, \"byteOffset\": 48, \"componentType\": 5126, \"count\": 4, \"type\": \"VEC2\"},"
              " {\"bufferView\": 0, \"byteOffset\": 80, \"componentType\": 5126, \"count\": 4, \"type\": \"VEC2\"},"
              " {\"bufferView\": 1, \"componentType\": 5123, \"count\": 6, \"type\": \"SCALAR\"}]}",
-             g->factors ? g->factors : "", g->slot, g->texcoord, transform, g->image, sizeof buf, data);
+             g->factors ? g->factors : "", g->slot, g->texcoord, transform, g->image);
     char file[128];
     snprintf(file, sizeof file, "%s.gltf", name);
-    return mb_test_write_text(mb_test_path(file), json);
+    return write_gltf(file, json, &buf);
 }
 
 /* The low poly: the unit square, UVs = (x, y), normal +z. */
@@ -142,15 +126,23 @@ static void make_low(mb_mesh *low)
     }
 }
 
-/* Loads high as a bake loads a high poly whose textures are read, bakes the material signals
- * at W x W with `footprint` positions a texel (0: one projection position) on `threads`. */
+/* The low poly (make_low) and high_path loaded as a bake loads a high poly whose textures are
+ * read. */
+static void load_pair(const char *high_path, mb_mesh *low, mb_mesh *high)
+{
+    make_low(low);
+    mb_error err = {{0}};
+    mb_load_options lo = {.flat_shading = 1, .skip_uvs = 1, .texture_uvs = 1};
+    mb_test_check(mb_mesh_load(high_path, &lo, high, &err), &err);
+}
+
+/* Bakes the material signals of high_path at W x W with `footprint` positions a texel (0: one
+ * projection position) on `threads`. */
 static void bake(const char *high_path, int footprint, int threads, mb_bake_result *out)
 {
     mb_mesh low, high;
-    make_low(&low);
+    load_pair(high_path, &low, &high);
     mb_error err = {{0}};
-    mb_load_options lo = {.flat_shading = 1, .skip_uvs = 1, .texture_uvs = 1};
-    mb_test_check(mb_mesh_load(high_path, &lo, &high, &err), &err);
     mb_bake_options o = mb_test_bake_options(W, 1);
     o.threads = threads;
     o.footprint_samples = footprint;
@@ -304,10 +296,8 @@ static void test_missing_texture(void **state)
     gltf_case g = {"baseColorTexture", "nowhere.png", 0, 0, NULL};
     const char *high = write_high_gltf("missing", &g);
     mb_mesh low, m;
-    make_low(&low);
+    load_pair(high, &low, &m);
     mb_error err = {{0}};
-    mb_load_options lo = {.flat_shading = 1, .skip_uvs = 1, .texture_uvs = 1};
-    mb_test_check(mb_mesh_load(high, &lo, &m, &err), &err);
     mb_bake_options o = mb_test_bake_options(W, 1);
     o.signals_given = 1;
     o.signals = BIT(MB_SIG_MATERIAL_BASE_COLOR_R);
