@@ -12,3 +12,6 @@ target_link_libraries(decimate PRIVATE libmaskbake meshoptimizer::meshoptimizer 
 # The figures of bench/real_assets.sh from a bake's ao, coverage and miss EXRs.
 add_executable(ao_stats ${CMAKE_CURRENT_SOURCE_DIR}/ao_stats.c)
 target_link_libraries(ao_stats PRIVATE libmaskbake m)
+
+add_executable(texture_stats ${CMAKE_CURRENT_SOURCE_DIR}/texture_stats.c)
+target_link_libraries(texture_stats PRIVATE libmaskbake m)

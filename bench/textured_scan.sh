@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# textured_scan.sh - a textured scan's own roughness and metallic maps baked into a mask map:
+# Khronos' DamagedHelmet (CC BY 4.0; not committed, see docs/testing.md) onto a decimation of
+# itself that keeps its UVs (bench/decimate --uv keep), with smoothness from
+# `invert(material.roughness)` and metallic from `material.metallic`. The low poly's UVs are
+# the high poly's, so each baked texel has the texture's texel at the same UV as its reference:
+# the metallicRoughness image box-filtered to the bake's size (oiiotool). Prints, over the
+# covered texels, the means of the baked roughness (1 - the mask map's A) and metallic (its R)
+# beside the reference's G and B, their correlation and RMSE, and the bake's seconds; for each
+# projection rule, and for the high poly baked onto itself (its own UVs: the lookups alone).
+#
+#   [MB_LOW_TRIANGLES=3000] [MB_RULES="cage-first nearest"] bash bench/textured_scan.sh ASSETS OUT [SIZE] [FOOTPRINT]
+#
+# ASSETS holds DamagedHelmet.glb (as bench/real_assets.sh reads it); without it the script says
+# so and exits 0. The GLB's embedded images are written out beside a .gltf first (textures are
+# read from files).
+set -euo pipefail
+assets=${1:?ASSETS folder}
+out=${2:?OUT folder}
+size=${3:-512}
+footprint=${4:-16}
+triangles=${MB_LOW_TRIANGLES:-3000}
+build=${MB_BUILD_DIR:-build}
+src=$assets/DamagedHelmet.glb
+[ -f "$src" ] || { echo "DamagedHelmet: $src missing, skipped"; exit 0; }
+mkdir -p "$out"
+python3 - "$src" "$out" <<'PY'
+import json, os, struct, sys
+src, out = sys.argv[1:3]
+data = open(src, "rb").read()
+json_len = struct.unpack_from("<I", data, 12)[0]
+doc = json.loads(data[20:20 + json_len])
+bin_at = 20 + json_len + 8
+blob = data[bin_at:bin_at + struct.unpack_from("<I", data, 20 + json_len)[0]]
+for i, image in enumerate(doc["images"]):  # each embedded image as its own file
+    view = doc["bufferViews"][image.pop("bufferView")]
+    name = "image%d.%s" % (i, "png" if image.pop("mimeType") == "image/png" else "jpg")
+    start = view.get("byteOffset", 0)
+    open(os.path.join(out, name), "wb").write(blob[start:start + view["byteLength"]])
+    image["uri"] = name
+doc["buffers"] = [{"byteLength": len(blob), "uri": "DamagedHelmet.bin"}]
+open(os.path.join(out, "DamagedHelmet.bin"), "wb").write(blob)
+json.dump(doc, open(os.path.join(out, "DamagedHelmet.gltf"), "w"))
+mr = doc["textures"][doc["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"]["index"]]["source"]
+open(os.path.join(out, "mr_image"), "w").write(doc["images"][mr]["uri"])
+PY
+high=$out/DamagedHelmet.gltf
+[ -f "$out/low.obj" ] || "$build/bench/decimate" "$high" "$out/low.obj" --triangles "$triangles" --uv keep 2>>"$out/log"
+oiiotool "$out/$(cat "$out/mr_image")" --ch 1,2 --resize:filter=box "${size}x${size}" -o "$out/reference.exr"
+rules=${MB_RULES:-"cage-first nearest"}
+for low in decimation self; do
+    lowfile=$out/low.obj
+    [ "$low" = self ] && lowfile=$high # the high poly as its own low: the lookups alone, no projection error
+    for rule in $rules; do
+        dir=$out/bake-$low-$rule
+        start=$(date +%s.%N)
+        "$build/maskbake" bake --low "$lowfile" --high "$high" --out "$dir" --size "$size" --ao 1 \
+            --smoothness "invert(material.roughness)" --metallic material.metallic --outputs mask --channels-exr \
+            --footprint-samples "$footprint" --projection "$rule" --no-dither --depth 16 --threads 2 --force \
+            --quiet >>"$out/log" 2>&1
+        seconds=$(echo "$(date +%s.%N) - $start" | bc)
+        printf '%s, %s, %s², footprint %s: %.1f s\n' "$low" "$rule" "$size" "$footprint" "$seconds"
+        echo "  roughness: $("$build/bench/texture_stats" "$dir/mask.png" '3!' "$out/reference.exr" 0 "$dir/coverage.exr")"
+        echo "  metallic:  $("$build/bench/texture_stats" "$dir/mask.png" 0 "$out/reference.exr" 1 "$dir/coverage.exr")"
+    done
+done
