@@ -12,8 +12,8 @@
 #   [MB_LOW_TRIANGLES=3000] [MB_RULES="cage-first nearest"] bash bench/textured_scan.sh ASSETS OUT [SIZE] [FOOTPRINT]
 #
 # ASSETS holds DamagedHelmet.glb (as bench/real_assets.sh reads it); without it the script says
-# so and exits 0. The GLB's embedded images are written out beside a .gltf first (textures are
-# read from files).
+# so and exits 0. The bake reads the GLB's embedded images; the metallicRoughness one is also
+# written out as a file for oiiotool.
 set -euo pipefail
 assets=${1:?ASSETS folder}
 out=${2:?OUT folder}
@@ -32,19 +32,15 @@ json_len = struct.unpack_from("<I", data, 12)[0]
 doc = json.loads(data[20:20 + json_len])
 bin_at = 20 + json_len + 8
 blob = data[bin_at:bin_at + struct.unpack_from("<I", data, 20 + json_len)[0]]
-for i, image in enumerate(doc["images"]):  # each embedded image as its own file
-    view = doc["bufferViews"][image.pop("bufferView")]
-    name = "image%d.%s" % (i, "png" if image.pop("mimeType") == "image/png" else "jpg")
-    start = view.get("byteOffset", 0)
-    open(os.path.join(out, name), "wb").write(blob[start:start + view["byteLength"]])
-    image["uri"] = name
-doc["buffers"] = [{"byteLength": len(blob), "uri": "DamagedHelmet.bin"}]
-open(os.path.join(out, "DamagedHelmet.bin"), "wb").write(blob)
-json.dump(doc, open(os.path.join(out, "DamagedHelmet.gltf"), "w"))
 mr = doc["textures"][doc["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"]["index"]]["source"]
-open(os.path.join(out, "mr_image"), "w").write(doc["images"][mr]["uri"])
+image = doc["images"][mr]  # the metallicRoughness image as a file, for oiiotool
+view = doc["bufferViews"][image["bufferView"]]
+name = "metallic_roughness." + ("png" if image["mimeType"] == "image/png" else "jpg")
+start = view.get("byteOffset", 0)
+open(os.path.join(out, name), "wb").write(blob[start:start + view["byteLength"]])
+open(os.path.join(out, "mr_image"), "w").write(name)
 PY
-high=$out/DamagedHelmet.gltf
+high=$src
 [ -f "$out/low.obj" ] || "$build/bench/decimate" "$high" "$out/low.obj" --triangles "$triangles" --uv keep 2>>"$out/log"
 oiiotool "$out/$(cat "$out/mr_image")" --ch 1,2 --resize:filter=box "${size}x${size}" -o "$out/reference.exr"
 rules=${MB_RULES:-"cage-first nearest"}

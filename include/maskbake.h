@@ -145,6 +145,11 @@ typedef struct mb_mesh {
      * mesh file's folder as its references are listed; texture_file_count entries, or NULL. */
     size_t texture_file_count;
     char **texture_files;
+    /* For images embedded in the mesh file (a glTF bufferView, as a GLB holds its images):
+     * their encoded bytes (PNG or JPEG) and sizes, texture_files naming them "FILE#imageN.png";
+     * NULL entries for images in files of their own. Both NULL when no image is embedded. */
+    unsigned char **texture_file_bytes;
+    size_t *texture_file_sizes;
     /* Per-corner UVs (6 * triangle_count) of the UV sets the textures sample, as the file
      * holds them (no texture transform; OBJ, PLY v flipped as mesh->uvs), loaded only with
      * mb_load_options.texture_uvs; NULL otherwise and for sets no texture samples. */
@@ -301,9 +306,10 @@ void mb_image_free(mb_image *image);
  * results do not depend on the cache's state, the thread or the order of lookups. */
 typedef struct mb_texture_system mb_texture_system;
 
-/* Opens every texture file of mesh (headers only; pixels are read on first lookup). A file
- * that is missing or not an image, or has fewer channels than a reference reads, is
- * MB_ERR_INPUT naming the file and the material. *out is NULL on failure. */
+/* Opens every texture file of mesh (headers only; pixels are read on first lookup), an
+ * embedded image from mesh->texture_file_bytes (which must outlive the system). A file that is
+ * missing or not an image, or has fewer channels than a reference reads, is MB_ERR_INPUT
+ * naming the file and the material. *out is NULL on failure. */
 mb_result mb_texture_system_create(const mb_mesh *mesh, mb_texture_system **out, mb_error *err);
 
 /* Releases the system and its cache; safe on NULL. No lookup may be running. */

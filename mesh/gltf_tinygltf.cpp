@@ -1022,8 +1022,10 @@ struct TextureUse {
     MaterialUv mapping;
     mb_texture_wrap wrap_s = MB_WRAP_REPEAT, wrap_t = MB_WRAP_REPEAT;
     std::string file;      // resolved path of the image, empty when embedded
-    std::string embedded;  // why the image has no file (a bufferView, a data: URI), or empty
+    std::string embedded;  // why the image has no file to read (a data: URI), or empty
     size_t image = 0;
+    int view = -1;         // the bufferView holding the image's encoded bytes, or -1
+    std::string ext;       // the extension its mimeType means (".png", ".jpg"), with a view
 };
 struct MaterialTextures {
     TextureUse base_color, metallic_roughness;
@@ -1087,10 +1089,21 @@ mb_result material_textures(const char *path, const json &doc, std::vector<Mater
             auto uri = image.find("uri");
             char resolved[PATH_MAX];
             u.image = ii;
-            if (uri != image.end() && uri->is_string() && mb_reference_gltf_uri(path, uri->get<std::string>().c_str(), resolved))
+            size_t view = 0;
+            if (uri != image.end() && uri->is_string() && mb_reference_gltf_uri(path, uri->get<std::string>().c_str(), resolved)) {
                 u.file = resolved;
-            else
-                u.embedded = uri != image.end() ? "a data URI" : "a bufferView";
+            } else if (uri == image.end() && json_size(image, "bufferView", view) && view <= INT_MAX) {
+                auto mime = image.find("mimeType");
+                const std::string type = mime != image.end() && mime->is_string() ? mime->get<std::string>() : "";
+                if (type != "image/png" && type != "image/jpeg")
+                    return fail("(image " + std::to_string(ii) + ") in a bufferView has mimeType '" + type +
+                                "' (image/png or image/jpeg expected)");
+                u.view = int(view);
+                u.ext = type == "image/png" ? ".png" : ".jpg";
+                u.file = std::string(path) + "#image" + std::to_string(ii) + u.ext;
+            } else {
+                u.embedded = "a data URI";
+            }
             u.present = true;
         }
     }
@@ -1251,9 +1264,9 @@ mb_result texture_sets(const char *path, const Loaded &L, bool needed[MB_TEXCOOR
                                     "from TEXCOORD_0 to TEXCOORD_%d", path, m, slot, u->mapping.texcoord,
                                     MB_TEXCOORD_SETS - 1);
             if (!u->embedded.empty())
-                return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu: %s: image %zu is embedded (%s); textures "
-                                    "are read from image files: export the glTF with separate textures", path, m,
-                                    slot, u->image, u->embedded.c_str());
+                return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu: %s: image %zu is %s, which textures are "
+                                    "not read from: export the glTF with image files or a GLB", path, m, slot,
+                                    u->image, u->embedded.c_str());
             needed[u->mapping.texcoord] = true;
         }
     return MB_OK;
@@ -1298,13 +1311,14 @@ InstanceFrame instance_frame(const Instance &in)
 mb_result texture_refs(const char *path, const Loaded &L, mb_mesh *out, mb_error *err)
 {
     std::vector<std::string> files;
+    std::vector<const TextureUse *> first_use; // per file: the use that named it first
     auto ref = [&](const TextureUse &u, int channel, int srgb, mb_texture_ref &d) {
         if (!u.present || u.file.empty())
             return;
         auto it = std::find(files.begin(), files.end(), u.file);
         d.file = int(it - files.begin()) + 1;
         if (it == files.end())
-            files.push_back(u.file);
+            files.push_back(u.file), first_use.push_back(&u);
         d.channel = channel, d.srgb = srgb, d.texcoord = u.mapping.texcoord;
         d.wrap_s = u.wrap_s, d.wrap_t = u.wrap_t;
         d.has_transform = u.mapping.transformed;
@@ -1325,6 +1339,28 @@ mb_result texture_refs(const char *path, const Loaded &L, mb_mesh *out, mb_error
     for (const std::string &f : files)
         if (!(out->texture_files[out->texture_file_count++] = strdup(f.c_str())))
             return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for texture names", path);
+    // Images in bufferViews: their encoded bytes, copied out of the buffers the mesh drops.
+    Reader r{L.model, L.decoded_views, L.view_is_decoded, {}};
+    for (size_t i = 0; i < files.size(); ++i) {
+        const TextureUse &u = *first_use[i];
+        if (u.view < 0)
+            continue;
+        if (!out->texture_file_bytes) {
+            out->texture_file_bytes = static_cast<unsigned char **>(std::calloc(files.size(), sizeof(unsigned char *)));
+            out->texture_file_sizes = static_cast<size_t *>(std::calloc(files.size(), sizeof(size_t)));
+            if (!out->texture_file_bytes || !out->texture_file_sizes)
+                return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for texture images", path);
+        }
+        const size_t n = size_t(u.view) < L.model.bufferViews.size() ? L.model.bufferViews[size_t(u.view)].byteLength : 0;
+        const unsigned char *bytes = n ? view_range(r, u.view, 0, 1, 0, n) : nullptr;
+        if (!bytes)
+            return mb_error_set(err, MB_ERR_INPUT, "%s: image %zu: bufferView %d %s", path, u.image, u.view,
+                                n ? r.why.c_str() : "is empty or does not exist");
+        if (!(out->texture_file_bytes[i] = static_cast<unsigned char *>(std::malloc(n))))
+            return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for texture images", path);
+        std::memcpy(out->texture_file_bytes[i], bytes, n);
+        out->texture_file_sizes[i] = n;
+    }
     return MB_OK;
 }
 

@@ -19,9 +19,14 @@ void mb_mesh_free(mb_mesh *mesh)
     free(mesh->uvs);
     free(mesh->triangle_materials);
     free(mesh->materials);
-    for (size_t i = 0; i < mesh->texture_file_count; ++i)
+    for (size_t i = 0; i < mesh->texture_file_count; ++i) {
         free(mesh->texture_files[i]);
+        if (mesh->texture_file_bytes)
+            free(mesh->texture_file_bytes[i]);
+    }
     free(mesh->texture_files);
+    free(mesh->texture_file_bytes);
+    free(mesh->texture_file_sizes);
     for (int s = 0; s < MB_TEXCOORD_SETS; ++s)
         free(mesh->texcoords[s]);
     memset(mesh, 0, sizeof *mesh);
@@ -78,16 +83,26 @@ static int dup_array(void **dst, const void *src, size_t count, size_t size)
     return 1;
 }
 
-/* Copies src's texture file names into m (m's list empty before); 0 when out of memory. */
+/* Copies src's texture file names and embedded images into m (m's lists empty before); 0 when
+ * out of memory. */
 static int dup_texture_files(mb_mesh *m, const mb_mesh *src)
 {
-    if (!src->texture_file_count)
+    const size_t n = src->texture_file_count;
+    if (!n)
         return 1;
-    if (!(m->texture_files = alloc_array(src->texture_file_count, sizeof(char *))))
+    if (!(m->texture_files = alloc_array(n, sizeof(char *))) ||
+        (src->texture_file_bytes && (!(m->texture_file_bytes = alloc_array(n, sizeof(unsigned char *))) ||
+                                     !dup_array((void **)&m->texture_file_sizes, src->texture_file_sizes, n,
+                                                sizeof(size_t)))))
         return 0;
-    for (; m->texture_file_count < src->texture_file_count; ++m->texture_file_count)
-        if (!(m->texture_files[m->texture_file_count] = strdup(src->texture_files[m->texture_file_count])))
+    for (; m->texture_file_count < n; ++m->texture_file_count) {
+        const size_t i = m->texture_file_count;
+        if (!(m->texture_files[i] = strdup(src->texture_files[i])))
             return 0;
+        if (m->texture_file_bytes &&
+            !dup_array((void **)&m->texture_file_bytes[i], src->texture_file_bytes[i], src->texture_file_sizes[i], 1))
+            return 0;
+    }
     return 1;
 }
 

@@ -803,35 +803,105 @@ int mb_image_is_preview_sheet(const char *path)
 // One OIIO::TextureSystem per mb_texture_system, with a private ImageCache (create(false)), so
 // nothing is shared with another bake. Untiled images are MIP-mapped in memory ("automip");
 // lookups take the texels as squares (InterpClosest: the box filter's reading of an image)
-// and filter over the footprint anisotropically between MIP levels. sRGB images go through
-// SrgbInput, which decodes them to linear float before the cache MIP-maps them, so a colour
-// averages in linear light, as a renderer's sRGB texture does.
+// and filter over the footprint anisotropically between MIP levels. sRGB images and images
+// embedded in the mesh file go through SourceInput, which decodes the former to linear float
+// before the cache MIP-maps them, so a colour averages in linear light, as a renderer's sRGB
+// texture does.
 
 namespace {
 
-// The cache name of an sRGB file: a prefix SrgbInput strips (the cache keys files by name, so
-// one image read both as colour and as data is two entries).
+// Cache names of images SourceInput serves: an sRGB file ("maskbake-srgb:PATH"), and an image
+// embedded in the mesh file ("maskbake-mem:ADDRESS:SIZE:SRGB:.EXT", the encoded bytes the mesh
+// holds). The cache keys files by name, so one image read both as colour and as data is two
+// entries.
 const char kSrgbPrefix[] = "maskbake-srgb:";
+const char kMemoryPrefix[] = "maskbake-mem:";
 
 float srgb_to_linear(float c)
 {
     return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
-// An ImageInput that reads a file through OIIO and hands it on as linear float: colour channels
-// (all but alpha) sRGB-decoded. The cache asks it for scanlines of its one level.
-class SrgbInput final : public ImageInput {
+// Where an image's encoded bytes are: a file, or memory (with the extension naming its format).
+struct ImageSource {
+    std::string path;
+    const unsigned char *bytes = nullptr;
+    size_t size = 0;
+    std::string ext;
+    bool srgb = false;
+};
+
+// The cache name of a source (a plain file read as data keeps its own path).
+std::string source_name(const ImageSource &src)
+{
+    if (src.bytes) {
+        char name[128];
+        std::snprintf(name, sizeof name, "%s%p:%zu:%d:%s", kMemoryPrefix, (const void *)src.bytes, src.size,
+                      src.srgb ? 1 : 0, src.ext.c_str());
+        return name;
+    }
+    return src.srgb ? kSrgbPrefix + src.path : src.path;
+}
+
+// The source a SourceInput cache name stands for; false when name is none of them.
+bool parse_source_name(const std::string &name, ImageSource &src)
+{
+    if (!name.compare(0, sizeof kSrgbPrefix - 1, kSrgbPrefix)) {
+        src.path = name.substr(sizeof kSrgbPrefix - 1);
+        src.srgb = true;
+        return true;
+    }
+    void *address = nullptr;
+    int srgb = 0, used = 0;
+    if (std::sscanf(name.c_str(), "maskbake-mem:%p:%zu:%d:%n", &address, &src.size, &srgb, &used) != 3 || !used)
+        return false;
+    src.bytes = static_cast<const unsigned char *>(address);
+    src.srgb = srgb != 0;
+    src.ext = name.substr((size_t)used);
+    return true;
+}
+
+// Opens src for reading with unassociated alpha (mem holds the reader of bytes in memory and
+// must outlive the input); NULL with why set on failure.
+std::unique_ptr<ImageInput> open_source(const ImageSource &src, Filesystem::IOMemReader *mem, std::string &why)
+{
+    ImageSpec config, spec;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    if (!src.bytes) {
+        auto in = ImageInput::open(src.path, &config);
+        if (!in)
+            why = one_line(OIIO::geterror());
+        return in;
+    }
+    void *proxy = mem;
+    config.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
+    auto in = ImageInput::create("embedded" + src.ext, false, nullptr, mem);
+    if (!in || !in->open("embedded" + src.ext, spec, config)) {
+        why = one_line(in ? in->geterror() : OIIO::geterror());
+        return nullptr;
+    }
+    return in;
+}
+
+// An ImageInput for the cache of an image that OIIO's own readers cannot hand it as it is: an
+// sRGB image, decoded to linear float (colour channels; alpha as stored) so that the cache
+// MIP-maps linear light, and an image embedded in the mesh file, read from its bytes. It reads
+// the whole image on open and serves scanlines of its one level.
+class SourceInput final : public ImageInput {
 public:
-    const char *format_name(void) const override { return "maskbake-srgb"; }
+    const char *format_name(void) const override { return "maskbake-source"; }
     bool open(const std::string &name, ImageSpec &newspec) override
     {
-        const std::string path = name.compare(0, sizeof kSrgbPrefix - 1, kSrgbPrefix) ? name
-                                                                                       : name.substr(sizeof kSrgbPrefix - 1);
-        ImageSpec config;
-        config.attribute("oiio:UnassociatedAlpha", 1);
-        auto in = ImageInput::open(path, &config);
+        ImageSource src;
+        if (!parse_source_name(name, src)) {
+            errorfmt("{}: not an image source of maskbake", name);
+            return false;
+        }
+        Filesystem::IOMemReader mem(src.bytes, src.size);
+        std::string why;
+        auto in = open_source(src, &mem, why);
         if (!in) {
-            errorfmt("{}", one_line(OIIO::geterror()));
+            errorfmt("{}", why);
             return false;
         }
         const ImageSpec &s = in->spec();
@@ -841,7 +911,7 @@ public:
             return false;
         }
         const int colour = s.nchannels >= 4 || s.nchannels == 2 ? s.nchannels - 1 : s.nchannels;
-        for (size_t i = 0; i < pixels_.size(); ++i)
+        for (size_t i = 0; src.srgb && i < pixels_.size(); ++i)
             if ((int)(i % (size_t)s.nchannels) < colour)
                 pixels_[i] = srgb_to_linear(pixels_[i]);
         m_spec = ImageSpec(s.width, s.height, s.nchannels, TypeDesc::FLOAT);
@@ -868,7 +938,7 @@ private:
     std::vector<float> pixels_;
 };
 
-ImageInput *create_srgb_input() { return new SrgbInput; }
+ImageInput *create_source_input() { return new SourceInput; }
 
 TextureOpt::Wrap texture_wrap(mb_texture_wrap w)
 {
@@ -925,11 +995,23 @@ mb_result mb_texture_system_create(const mb_mesh *mesh, mb_texture_system **out,
                     continue;
                 const char *path = mesh->texture_files[u.ref->file - 1];
                 mb_texture_system::File &f = sys->files[(size_t)u.ref->file - 1];
+                ImageSource src;
+                src.path = path;
+                src.srgb = u.ref->srgb != 0;
+                if (mesh->texture_file_bytes && mesh->texture_file_bytes[u.ref->file - 1]) {
+                    src.bytes = mesh->texture_file_bytes[u.ref->file - 1];
+                    src.size = mesh->texture_file_sizes[u.ref->file - 1];
+                    const char *dot = std::strrchr(path, '.');
+                    src.ext = dot ? dot : "";
+                }
                 if (!f.channels) {
+                    Filesystem::IOMemReader mem(src.bytes, src.size);
+                    std::string why;
+                    mb_error opened;
                     std::unique_ptr<ImageInput> in;
-                    mb_error why;
-                    if (open_input(path, &in, &why) != MB_OK)
-                        return mb_error_set(err, MB_ERR_INPUT, "%s (the %s texture of material '%s')", why.message,
+                    if (src.bytes ? !(in = open_source(src, &mem, why)) : open_input(path, &in, &opened) != MB_OK)
+                        return mb_error_set(err, MB_ERR_INPUT, "%s (the %s texture of material '%s')",
+                                            src.bytes ? (path + (": cannot read image: " + why)).c_str() : opened.message,
                                             u.role, mat.name);
                     f.channels = in->spec().nchannels;
                 }
@@ -940,9 +1022,9 @@ mb_result mb_texture_system_create(const mb_mesh *mesh, mb_texture_system **out,
                 TextureSystem::TextureHandle *&h = u.ref->srgb ? f.srgb : f.linear;
                 if (h)
                     continue;
-                const std::string name = u.ref->srgb ? std::string(kSrgbPrefix) + path : std::string(path);
-                if (u.ref->srgb)
-                    sys->ts->imagecache()->add_file(ustring(name), create_srgb_input);
+                const std::string name = source_name(src);
+                if (src.srgb || src.bytes)
+                    sys->ts->imagecache()->add_file(ustring(name), create_source_input);
                 h = sys->ts->get_texture_handle(ustring(name));
                 if (!h)
                     return mb_error_set(err, MB_ERR_INPUT, "%s (the %s texture of material '%s'): cannot open: %s", path,

@@ -68,9 +68,11 @@ typedef struct gltf_case {
     int texcoord;           /* the texture's set: its UVs map the square onto the texture */
     int transformed;        /* the UVs are (x / 2 - 0.1, y / 2 + 0.2) and KHR_texture_transform undoes that */
     const char *factors;    /* the pbrMetallicRoughness factors, JSON members */
+    int glb;                /* nonzero: a GLB holding the image (a PNG) in a bufferView */
 } gltf_case;
 
-/* Writes the coplanar high poly as name.gltf (an embedded buffer) and returns its path. */
+/* Writes the coplanar high poly as name.gltf (an embedded buffer; the image beside it), or as
+ * name.glb with the image inside, and returns its path. */
 static const char *write_high_gltf(const char *name, const gltf_case *g)
 {
     float pos[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
@@ -84,6 +86,18 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
     static blob buf; /* 64 KiB: kept off the stack */
     buf.size = 0;
     blob_add(&buf, pos, 48), blob_add(&buf, uv[0], 32), blob_add(&buf, uv[1], 32), blob_add(&buf, idx, 12);
+    char image[64], buffers[128], png_view[96] = "";
+    snprintf(image, sizeof image, "\"uri\": \"%s\"", g->image);
+    snprintf(buffers, sizeof buffers, "%s", DATA_URI_TAIL); /* write_gltf fills it */
+    if (g->glb) {
+        size_t png_size;
+        unsigned char *png = mb_test_read_file(mb_test_path(g->image), &png_size);
+        const size_t at = blob_add(&buf, png, png_size);
+        free(png);
+        snprintf(png_view, sizeof png_view, ", {\"buffer\": 0, \"byteOffset\": %zu, \"byteLength\": %zu}", at, png_size);
+        snprintf(image, sizeof image, "\"bufferView\": 2, \"mimeType\": \"image/png\"");
+        snprintf(buffers, sizeof buffers, "\"buffers\": [{\"byteLength\": %zu}]", buf.size);
+    }
     char transform[160] = "";
     if (g->transformed)
         snprintf(transform, sizeof transform,
@@ -96,19 +110,18 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
              " \"indices\": 3, \"material\": 0}]}],"
              " \"materials\": [{\"name\": \"scan\", \"pbrMetallicRoughness\": {%s \"%s\": {\"index\": 0, \"texCoord\": %d%s}}}],"
              " \"textures\": [{\"source\": 0, \"sampler\": 0}], \"samplers\": [{\"wrapS\": 33071, \"wrapT\": 10497}],"
-             " \"images\": [{\"uri\": \"%s\"}],"
-             " " DATA_URI_BUFFER ","
+             " \"images\": [{%s}], %s,"
              " \"bufferViews\": [{\"buffer\": 0, \"byteOffset\": 0, \"byteLength\": 112},"
-             " {\"buffer\": 0, \"byteOffset\": 112, \"byteLength\": 12}],"
+             " {\"buffer\": 0, \"byteOffset\": 112, \"byteLength\": 12}%s],"
              " \"accessors\": [{\"bufferView\": 0, \"byteOffset\": 0, \"componentType\": 5126, \"count\": 4, \"type\": \"VEC3\","
              " \"min\": [0, 0, 0], \"max\": [1, 1, 0]},"
              " {\"bufferView\": 0, \"byteOffset\": 48, \"componentType\": 5126, \"count\": 4, \"type\": \"VEC2\"},"
              " {\"bufferView\": 0, \"byteOffset\": 80, \"componentType\": 5126, \"count\": 4, \"type\": \"VEC2\"},"
              " {\"bufferView\": 1, \"componentType\": 5123, \"count\": 6, \"type\": \"SCALAR\"}]}",
-             g->factors ? g->factors : "", g->slot, g->texcoord, transform, g->image);
+             g->factors ? g->factors : "", g->slot, g->texcoord, transform, image, buffers, png_view);
     char file[128];
-    snprintf(file, sizeof file, "%s.gltf", name);
-    return write_gltf(file, json, &buf);
+    snprintf(file, sizeof file, "%s.%s", name, g->glb ? "glb" : "gltf");
+    return g->glb ? write_glb(file, json, &buf) : write_gltf(file, json, &buf);
 }
 
 /* The low poly: the unit square, UVs = (x, y), normal +z. */
@@ -189,7 +202,7 @@ static void test_exact_1x_and_4x(void **state)
         snprintf(png, sizeof png, "mr%d.png", densities[k]);
         snprintf(name, sizeof name, "plain%d", densities[k]);
         write_png(mb_test_path(png), W * densities[k], checker_gradient);
-        gltf_case g = {"metallicRoughnessTexture", png, 0, 0, NULL};
+        gltf_case g = {"metallicRoughnessTexture", png, 0, 0, NULL, 0};
         mb_bake_result r;
         bake(write_high_gltf(name, &g), 256, 2, &r);
         check_metallic_roughness(&r, densities[k]);
@@ -201,14 +214,27 @@ static void test_transform_and_second_set(void **state)
 {
     (void)state;
     write_png(mb_test_path("mr4.png"), W * 4, checker_gradient);
-    const gltf_case cases[2] = {{"metallicRoughnessTexture", "mr4.png", 0, 1, NULL},
-                                {"metallicRoughnessTexture", "mr4.png", 1, 0, NULL}};
+    const gltf_case cases[2] = {{"metallicRoughnessTexture", "mr4.png", 0, 1, NULL, 0},
+                                {"metallicRoughnessTexture", "mr4.png", 1, 0, NULL, 0}};
     for (int k = 0; k < 2; ++k) {
         mb_bake_result r;
         bake(write_high_gltf(k ? "set1" : "transformed", &cases[k]), 256, 2, &r);
         check_metallic_roughness(&r, 4);
         mb_bake_result_free(&r);
     }
+}
+
+static void test_glb_embedded_image(void **state)
+{
+    (void)state;
+    write_png(mb_test_path("glb_mr.png"), W * 4, checker_gradient);
+    gltf_case g = {"metallicRoughnessTexture", "glb_mr.png", 0, 0, NULL, 1};
+    const char *high = write_high_gltf("embedded", &g);
+    remove(mb_test_path("glb_mr.png")); /* the GLB's own copy is what is read */
+    mb_bake_result r;
+    bake(high, 256, 2, &r);
+    check_metallic_roughness(&r, 4);
+    mb_bake_result_free(&r);
 }
 
 static void test_obj_maps(void **state)
@@ -230,7 +256,7 @@ static void test_fine_texture_is_filtered(void **state)
 {
     (void)state;
     write_png(mb_test_path("fine.png"), W * 16, fine_checker);
-    gltf_case g = {"metallicRoughnessTexture", "fine.png", 0, 0, NULL};
+    gltf_case g = {"metallicRoughnessTexture", "fine.png", 0, 0, NULL, 0};
     const char *high = write_high_gltf("fine", &g);
     const int footprints[2] = {0, 32};
     for (int k = 0; k < 2; ++k) {
@@ -252,8 +278,8 @@ static void test_base_color_srgb(void **state)
     write_png(mb_test_path("fine_colour.png"), W * 16, fine_checker);
     const double grey = pow((128 / 255.0 + 0.055) / 1.055, 2.4);
     const gltf_case cases[2] = {
-        {"baseColorTexture", "grey.png", 0, 0, "\"baseColorFactor\": [0.5, 1, 1, 1], \"roughnessFactor\": 0.25,"},
-        {"baseColorTexture", "fine_colour.png", 0, 0, NULL}};
+        {"baseColorTexture", "grey.png", 0, 0, "\"baseColorFactor\": [0.5, 1, 1, 1], \"roughnessFactor\": 0.25,", 0},
+        {"baseColorTexture", "fine_colour.png", 0, 0, NULL, 0}};
     for (int k = 0; k < 2; ++k) {
         mb_bake_result r;
         bake(write_high_gltf(k ? "fine_colour" : "grey", &cases[k]), k ? 0 : 32, 2, &r);
@@ -275,8 +301,8 @@ static void test_threads_same_bits(void **state)
     (void)state;
     write_png(mb_test_path("fine_t.png"), W * 16, fine_checker);
     write_png(mb_test_path("mr_t.png"), W * 4, checker_gradient);
-    const gltf_case cases[2] = {{"baseColorTexture", "fine_t.png", 0, 0, NULL},
-                                {"metallicRoughnessTexture", "mr_t.png", 0, 1, NULL}};
+    const gltf_case cases[2] = {{"baseColorTexture", "fine_t.png", 0, 0, NULL, 0},
+                                {"metallicRoughnessTexture", "mr_t.png", 0, 1, NULL, 0}};
     for (int k = 0; k < 2; ++k) {
         const char *high = write_high_gltf(k ? "threads_mr" : "threads_colour", &cases[k]);
         mb_bake_result one, two;
@@ -293,7 +319,7 @@ static void test_threads_same_bits(void **state)
 static void test_missing_texture(void **state)
 {
     (void)state;
-    gltf_case g = {"baseColorTexture", "nowhere.png", 0, 0, NULL};
+    gltf_case g = {"baseColorTexture", "nowhere.png", 0, 0, NULL, 0};
     const char *high = write_high_gltf("missing", &g);
     mb_mesh low, m;
     load_pair(high, &low, &m);
@@ -320,7 +346,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exact_1x_and_4x),        cmocka_unit_test(test_transform_and_second_set),
-        cmocka_unit_test(test_obj_maps),               cmocka_unit_test(test_fine_texture_is_filtered),
+        cmocka_unit_test(test_obj_maps),               cmocka_unit_test(test_glb_embedded_image),               cmocka_unit_test(test_fine_texture_is_filtered),
         cmocka_unit_test(test_base_color_srgb),        cmocka_unit_test(test_threads_same_bits),
         cmocka_unit_test(test_missing_texture),
     };

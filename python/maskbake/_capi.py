@@ -76,6 +76,7 @@ class mb_mesh(Structure):
                 ("triangle_materials", POINTER(c_uint32)), ("material_count", c_size_t),
                 ("materials", POINTER(mb_material)), ("polygons_split", c_size_t),
                 ("texture_file_count", c_size_t), ("texture_files", POINTER(c_char_p)),
+                ("texture_file_bytes", POINTER(POINTER(c_uint8))), ("texture_file_sizes", POINTER(c_size_t)),
                 ("texcoords", POINTER(c_float) * MB_TEXCOORD_SETS)]
 
 
