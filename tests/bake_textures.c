@@ -18,8 +18,9 @@
  * - baseColorTexture is sRGB: code 128 decodes to 0.2158605; a fine black-and-white checker
  *   averages to 0.5 in linear light (0.214 if it were averaged before decoding).
  * - KHR_texture_transform (scale and offset) and a second UV set (texCoord 1) reproduce the
- *   plain case; an OBJ with map_Pr (v flipped on load) too. 1- and 2-thread bakes are the same
- *   bits. */
+ *   plain case; an OBJ with map_Pr (v flipped on load) and a GLB holding its image too; a
+ *   transform that leaves the texture meets the sampler's clamp in s and repeat in t. 1- and
+ *   2-thread bakes are the same bits. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -66,7 +67,9 @@ typedef struct gltf_case {
     const char *slot;       /* "baseColorTexture" or "metallicRoughnessTexture" */
     const char *image;      /* file name beside the glTF */
     int texcoord;           /* the texture's set: its UVs map the square onto the texture */
-    int transformed;        /* the UVs are (x / 2 - 0.1, y / 2 + 0.2) and KHR_texture_transform undoes that */
+    int transformed;        /* 1: the UVs are (x / 2 - 0.1, y / 2 + 0.2) and KHR_texture_transform undoes that;
+                               2: the UVs are (x, y) and the transform maps them to 2 (x, y) - 0.5, which
+                               leaves the texture on every side (the sampler clamps s, repeats t) */
     const char *factors;    /* the pbrMetallicRoughness factors, JSON members */
     int glb;                /* nonzero: a GLB holding the image (a PNG) in a bufferView */
 } gltf_case;
@@ -78,7 +81,7 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
     float pos[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
     float uv[2][8], plain[8] = {0, 0, 1, 0, 1, 1, 0, 1};
     for (int i = 0; i < 8; ++i) {
-        const float t = g->transformed ? plain[i] / 2 + (i % 2 ? 0.2f : -0.1f) : plain[i];
+        const float t = g->transformed == 1 ? plain[i] / 2 + (i % 2 ? 0.2f : -0.1f) : plain[i];
         uv[g->texcoord][i] = t;
         uv[1 - g->texcoord][i] = 0.3f; /* the other set leads nowhere */
     }
@@ -100,8 +103,8 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
     }
     char transform[160] = "";
     if (g->transformed)
-        snprintf(transform, sizeof transform,
-                 ", \"extensions\": {\"KHR_texture_transform\": {\"offset\": [0.2, -0.4], \"scale\": [2, 2]}}");
+        snprintf(transform, sizeof transform, ", \"extensions\": {\"KHR_texture_transform\": {\"offset\": %s, \"scale\": [2, 2]}}",
+                 g->transformed == 1 ? "[0.2, -0.4]" : "[-0.5, -0.5]");
     char json[4096];
     snprintf(json, sizeof json,
              "{\"asset\": {\"version\": \"2.0\"}, \"extensionsUsed\": [\"KHR_texture_transform\"],"
@@ -222,6 +225,32 @@ static void test_transform_and_second_set(void **state)
         check_metallic_roughness(&r, 4);
         mb_bake_result_free(&r);
     }
+}
+
+/* The sampler's wrap modes: with the transform of case 2 bake texel (x, y) reads texture texels
+ * 2x - 8 and 2x - 7 (clamped to the texture) by 2y - 8 and 2y - 7 (modulo its size) of a
+ * W x W texture, a quarter of the texel each: 64 of its 256 net positions each. */
+static void test_wrap_modes(void **state)
+{
+    (void)state;
+    write_png(mb_test_path("wrap.png"), W, checker_gradient);
+    gltf_case g = {"metallicRoughnessTexture", "wrap.png", 0, 2, NULL, 0};
+    mb_bake_result r;
+    bake(write_high_gltf("wrap", &g), 256, 2, &r);
+    double worst = 0;
+    for (int y = 0; y < W; ++y)
+        for (int x = 0; x < W; ++x) {
+            double sum = 0;
+            for (int j = 0; j < 2; ++j)
+                for (int i = 0; i < 2; ++i) {
+                    const int s = 2 * x - 8 + i, t = 2 * y - 8 + j;
+                    sum += checker_gradient(s < 0 ? 0 : s >= W ? W - 1 : s, (t + W) % W, 2) / 255.0;
+                }
+            worst = fmax(worst, fabs(r.signals[MB_SIG_MATERIAL_METALLIC][(size_t)y * W + x] - sum / 4));
+        }
+    printf("# wrap modes: largest error %.3g\n", worst);
+    assert_true(worst <= EXACT);
+    mb_bake_result_free(&r);
 }
 
 static void test_glb_embedded_image(void **state)
@@ -346,7 +375,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exact_1x_and_4x),        cmocka_unit_test(test_transform_and_second_set),
-        cmocka_unit_test(test_obj_maps),               cmocka_unit_test(test_glb_embedded_image),               cmocka_unit_test(test_fine_texture_is_filtered),
+        cmocka_unit_test(test_obj_maps),               cmocka_unit_test(test_glb_embedded_image),
+        cmocka_unit_test(test_wrap_modes),               cmocka_unit_test(test_fine_texture_is_filtered),
         cmocka_unit_test(test_base_color_srgb),        cmocka_unit_test(test_threads_same_bits),
         cmocka_unit_test(test_missing_texture),
     };
