@@ -275,6 +275,34 @@ static inline void mb_hit_weights(const mb_surface_hit *hit, double w[3])
  * (pass_material.c). */
 mb_result mb_pass_check_materials(const mb_mesh *mesh, const char *what, const char *pass, mb_error *err);
 
+/* The high poly's material textures as a pass reads them (pass_material.c): factor x texture
+ * at each hit, each lookup filtered over its sample position's footprint. */
+typedef struct mb_material_textures mb_material_textures;
+enum { MB_MATERIAL_READS_METALLIC = 1, MB_MATERIAL_READS_ROUGHNESS = 2, MB_MATERIAL_READS_BASE_COLOR = 4 };
+
+/* Opens the textures of the high poly's materials that `reads` names, for a pass reading
+ * `positions` sample positions a texel (mb_pass_sample_positions): opts->textures, or a
+ * texture system of its own. *out is NULL when no material has such a texture (factors alone).
+ * MB_ERR_USAGE when the high poly lacks a texture's UV set; a texture system's MB_ERR_INPUT. */
+mb_result mb_material_textures_open(const mb_bake_setup *setup, unsigned reads, uint32_t positions,
+                                    mb_material_textures **out, mb_error *err);
+
+/* Releases what mb_material_textures_open made (a pass's release hook); safe on NULL. */
+void mb_material_textures_close(void *textures);
+
+/* A pass's finish hook over its mb_material_textures (or NULL): MB_ERR_INPUT naming a texture
+ * whose image could not be read during the bake. */
+mb_result mb_material_textures_finish(const mb_bake_setup *setup, void *textures, const uint8_t *coverage,
+                                      const uint8_t *miss, mb_bake_stats *stats, mb_error *err);
+
+/* The material at the sample's hit, v = metallic, roughness, base colour r, g, b: the hit
+ * triangle's factors times what textures (may be NULL) reads of its textures there. */
+void mb_material_values(mb_pass_run *run, const mb_material_textures *textures, const mb_pass_sample *sample,
+                        double v[5]);
+
+/* The sample positions a texel of pass p reads under setup: the footprint's count, or K x K. */
+uint32_t mb_pass_sample_positions(const mb_pass *pass, const mb_bake_setup *setup);
+
 /* The material of triangle t, or NULL when the mesh has none. */
 static inline const mb_material *mb_triangle_material(const mb_mesh *m, uint32_t t)
 {

@@ -20,14 +20,15 @@ static const mb_signal material_signals[5] = {MB_SIG_MATERIAL_METALLIC, MB_SIG_M
                                               MB_SIG_MATERIAL_BASE_COLOR_R, MB_SIG_MATERIAL_BASE_COLOR_G,
                                               MB_SIG_MATERIAL_BASE_COLOR_B};
 
-/* What the pass's prepare made: the texture system when the high poly's textures are read. */
-typedef struct material_data {
-    const mb_texture_system *textures; /* NULL: factors alone (no material has a texture) */
+struct mb_material_textures {
+    const mb_texture_system *textures; /* the high poly's textures */
     mb_texture_system *owned;          /* the bake's own system (opts->textures was NULL) */
+    unsigned reads;                    /* MB_MATERIAL_READS_* */
     double position_side;              /* 1 / sqrt(sample positions a texel) */
     _Atomic uint64_t failed;           /* lookups whose image could not be read */
     _Atomic int failed_file;           /* the texture file of one of them (1-based) */
-} material_data;
+};
+typedef mb_material_textures material_data;
 
 mb_result mb_pass_check_materials(const mb_mesh *mesh, const char *what, const char *pass, mb_error *err)
 {
@@ -36,35 +37,24 @@ mb_result mb_pass_check_materials(const mb_mesh *mesh, const char *what, const c
     return MB_OK;
 }
 
-/* Nonzero when a requested plane of material_signals[first .. first + n) exists. */
-static int wants(const mb_bake_setup *setup, int first, int n)
+/* The texture references of material m that `reads` (MB_MATERIAL_READS_*) names, into
+ * refs[3] (metallic, roughness, base colour; NULL where none is read). */
+static void read_refs(unsigned reads, const mb_material *m, const mb_texture_ref *refs[3])
 {
-    for (int i = first; i < first + n; ++i)
-        if (setup->planes[material_signals[i]])
-            return 1;
-    return 0;
+    refs[0] = m->metallic_texture.file && (reads & MB_MATERIAL_READS_METALLIC) ? &m->metallic_texture : NULL;
+    refs[1] = m->roughness_texture.file && (reads & MB_MATERIAL_READS_ROUGHNESS) ? &m->roughness_texture : NULL;
+    refs[2] = m->base_color_texture.file && (reads & MB_MATERIAL_READS_BASE_COLOR) ? &m->base_color_texture : NULL;
 }
 
-/* The texture references of material m the requested signals read, into refs[3] (metallic,
- * roughness, base colour; NULL where none is read). */
-static void read_refs(const mb_bake_setup *setup, const mb_material *m, const mb_texture_ref *refs[3])
+mb_result mb_material_textures_open(const mb_bake_setup *setup, unsigned reads, uint32_t positions,
+                                    mb_material_textures **out, mb_error *err)
 {
-    refs[0] = m->metallic_texture.file && wants(setup, 0, 1) ? &m->metallic_texture : NULL;
-    refs[1] = m->roughness_texture.file && wants(setup, 1, 1) ? &m->roughness_texture : NULL;
-    refs[2] = m->base_color_texture.file && wants(setup, 2, 3) ? &m->base_color_texture : NULL;
-}
-
-static mb_result material_prepare(const mb_bake_setup *setup, void **data, mb_error *err)
-{
-    *data = NULL;
+    *out = NULL;
     const mb_mesh *high = setup->high;
-    mb_result r = mb_pass_check_materials(high, "high poly", "material", err);
-    if (r != MB_OK)
-        return r;
     int textured = 0;
     for (size_t i = 0; i < high->material_count; ++i) {
         const mb_texture_ref *refs[3];
-        read_refs(setup, &high->materials[i], refs);
+        read_refs(reads, &high->materials[i], refs);
         for (int k = 0; k < 3; ++k) {
             if (!refs[k])
                 continue;
@@ -75,33 +65,52 @@ static mb_result material_prepare(const mb_bake_setup *setup, void **data, mb_er
                                     high->materials[i].name, refs[k]->texcoord);
         }
     }
-    if (!textured)
+    if (!textured || !high->texture_file_count)
         return MB_OK;
     material_data *d = calloc(1, sizeof *d);
     if (!d)
         return mb_error_set(err, MB_ERR_NOMEM, "material: out of memory");
-    const int footprint = (mb_pass_inputs(&mb_pass_material, setup->resolved) & MB_INPUT_FOOTPRINT) != 0;
-    const double positions = footprint ? (double)setup->footprint->count
-                                       : (double)setup->resolved->supersample * setup->resolved->supersample;
-    d->position_side = 1.0 / sqrt(positions > 0 ? positions : 1.0);
+    d->reads = reads;
+    d->position_side = 1.0 / sqrt(positions ? (double)positions : 1.0);
     d->textures = setup->opts->textures;
     if (!d->textures) {
-        if ((r = mb_texture_system_create(high, &d->owned, err)) != MB_OK) {
+        mb_result r = mb_texture_system_create(high, &d->owned, err);
+        if (r != MB_OK) {
             free(d);
             return r;
         }
         d->textures = d->owned;
     }
-    *data = d;
+    *out = d;
     return MB_OK;
 }
 
-static void material_release(void *data)
+void mb_material_textures_close(void *textures)
 {
-    material_data *d = data;
+    material_data *d = textures;
     if (d)
         mb_texture_system_free(d->owned);
     free(d);
+}
+
+uint32_t mb_pass_sample_positions(const mb_pass *pass, const mb_bake_setup *setup)
+{
+    return mb_pass_inputs(pass, setup->resolved) & MB_INPUT_FOOTPRINT
+               ? setup->footprint->count
+               : (uint32_t)(setup->resolved->supersample * setup->resolved->supersample);
+}
+
+static mb_result material_prepare(const mb_bake_setup *setup, void **data, mb_error *err)
+{
+    *data = NULL;
+    mb_result r = mb_pass_check_materials(setup->high, "high poly", "material", err);
+    unsigned reads = 0;
+    for (int i = 0; i < 5; ++i)
+        if (setup->planes[material_signals[i]])
+            reads |= i == 0 ? MB_MATERIAL_READS_METALLIC : i == 1 ? MB_MATERIAL_READS_ROUGHNESS : MB_MATERIAL_READS_BASE_COLOR;
+    return r != MB_OK ? r
+                      : mb_material_textures_open(setup, reads, mb_pass_sample_positions(&mb_pass_material, setup),
+                                                  (mb_material_textures **)data, err);
 }
 
 /* The low poly's surface per unit of its UV at the sample: dp_du, dp_dv (zero where the UV
@@ -179,15 +188,14 @@ static int same_lookup(const mb_texture_ref *a, const mb_texture_ref *b)
     return !memcmp(&x, b, sizeof x);
 }
 
-static void material_accumulate(mb_pass_run *run, const mb_pass_texel *texel, const mb_pass_sample *sample)
+void mb_material_values(mb_pass_run *run, const mb_material_textures *d, const mb_pass_sample *sample, double v[5])
 {
-    (void)texel;
     const mb_material *m = mb_triangle_material(run->setup->high, sample->hit->triangle);
-    double v[5] = {m->metallic, m->roughness, m->base_color[0], m->base_color[1], m->base_color[2]};
-    const material_data *d = run->data;
+    v[0] = m->metallic, v[1] = m->roughness;
+    v[2] = m->base_color[0], v[3] = m->base_color[1], v[4] = m->base_color[2];
     if (d) {
         const mb_texture_ref *refs[3];
-        read_refs(run->setup, m, refs);
+        read_refs(d->reads, m, refs);
         float got[4];
         if (refs[0] && refs[1] && refs[0]->channel == refs[1]->channel + 1 && same_lookup(refs[0], refs[1])) {
             texture_value(run, d, sample, refs[1], 2, got); /* glTF's G roughness and B metallic in one lookup */
@@ -205,6 +213,13 @@ static void material_accumulate(mb_pass_run *run, const mb_pass_texel *texel, co
                 v[2 + k] *= got[k];
         }
     }
+}
+
+static void material_accumulate(mb_pass_run *run, const mb_pass_texel *texel, const mb_pass_sample *sample)
+{
+    (void)texel;
+    double v[5];
+    mb_material_values(run, run->data, sample, v);
     mb_pass_mean_add(run, v, 5);
 }
 
@@ -213,9 +228,8 @@ static int material_end(mb_pass_run *run, const mb_pass_texel *texel)
     return mb_pass_mean_end(run, texel, material_signals, 5);
 }
 
-/* MB_ERR_INPUT naming a texture whose image could not be read during the bake. */
-static mb_result material_finish(const mb_bake_setup *setup, void *data, const uint8_t *coverage, const uint8_t *miss,
-                                 mb_bake_stats *stats, mb_error *err)
+mb_result mb_material_textures_finish(const mb_bake_setup *setup, void *data, const uint8_t *coverage,
+                                      const uint8_t *miss, mb_bake_stats *stats, mb_error *err)
 {
     (void)coverage, (void)miss, (void)stats;
     material_data *d = data;
@@ -235,9 +249,9 @@ const mb_pass mb_pass_material = {
               MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B),
     .state_size = sizeof(mb_pass_mean),
     .prepare = material_prepare,
-    .release = material_release,
+    .release = mb_material_textures_close,
     .begin = mb_pass_mean_begin,
     .accumulate = material_accumulate,
     .end = material_end,
-    .finish = material_finish,
+    .finish = mb_material_textures_finish,
 };

@@ -13,7 +13,8 @@
  * signal. Variances add: alpha'^2 = min(1, base alpha^2 + added), with HDRP's conventions
  * perceptual roughness = 1 - smoothness and alpha = perceptual roughness^2, so
  * filtered-smoothness = 1 - (alpha'^2)^(1/4). The base alpha^2 is the mean over the hits of each
- * hit's base (opts.base_smoothness, else 1 - its material roughness, else 0.5), accumulated as
+ * hit's base (opts.base_smoothness, else 1 - its material roughness there, the roughness
+ * texture's value included (mb_material_values), else 0.5), accumulated as
  * deviations from the first one, so equal bases give exactly that base back (a flat high poly
  * gives the base smoothness bit for bit). */
 #include "bake/pass.h"
@@ -33,16 +34,31 @@ static double alpha2_of_smoothness(double smoothness)
     return alpha * alpha;
 }
 
-static void nv_add(const mb_bake_setup *setup, nv_state *s, const mb_surface_hit *hit)
+/* The roughness textures the base reads (none with a given base smoothness). */
+static mb_result nv_prepare(const mb_bake_setup *setup, void **data, mb_error *err)
 {
-    const mb_bake_options *o = setup->opts;
+    *data = NULL;
+    if (setup->opts->has_base_smoothness || !mb_triangle_material(setup->high, 0))
+        return MB_OK;
+    return mb_material_textures_open(setup, MB_MATERIAL_READS_ROUGHNESS,
+                                     mb_pass_sample_positions(&mb_pass_normal_variance, setup),
+                                     (mb_material_textures **)data, err);
+}
+
+static void nv_add(mb_pass_run *run, nv_state *s, const mb_pass_sample *sample)
+{
+    const mb_bake_options *o = run->setup->opts;
+    const mb_surface_hit *hit = sample->hit;
     double alpha2;
     if (o->has_base_smoothness) {
         alpha2 = alpha2_of_smoothness(o->base_smoothness);
-    } else {
-        const mb_material *m = mb_triangle_material(setup->high, hit->triangle);
-        double rough = m ? (m->roughness < 0 ? 0 : m->roughness > 1 ? 1 : m->roughness) : 0.5;
+    } else if (mb_triangle_material(run->setup->high, hit->triangle)) {
+        double v[5];
+        mb_material_values(run, run->data, sample, v);
+        const double rough = v[1] < 0 ? 0 : v[1] > 1 ? 1 : v[1];
         alpha2 = alpha2_of_smoothness(1.0 - rough);
+    } else {
+        alpha2 = alpha2_of_smoothness(0.5);
     }
     for (int c = 0; c < 3; ++c) {
         s->normal[c] += hit->shading_normal[c];
@@ -65,7 +81,7 @@ static void nv_begin(mb_pass_run *run, const mb_pass_texel *texel)
 static void nv_accumulate(mb_pass_run *run, const mb_pass_texel *texel, const mb_pass_sample *sample)
 {
     (void)texel;
-    nv_add(run->setup, run->state, sample->hit);
+    nv_add(run, run->state, sample);
 }
 
 /* The added alpha^2 (normal-variance) and the filtered smoothness for mean normal length l. */
@@ -115,6 +131,9 @@ const mb_pass mb_pass_normal_variance = {
     .reads = MB_INPUT_HIGH | MB_INPUT_FOOTPRINT,
     .writes = MB_SIGNAL_BIT(MB_SIG_NORMAL_VARIANCE) | MB_SIGNAL_BIT(MB_SIG_FILTERED_SMOOTHNESS),
     .state_size = sizeof(nv_state),
+    .prepare = nv_prepare,
+    .release = mb_material_textures_close,
+    .finish = mb_material_textures_finish,
     .begin = nv_begin,
     .accumulate = nv_accumulate,
     .end = nv_end,

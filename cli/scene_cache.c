@@ -101,7 +101,9 @@ int scene_cache_reads_textures(const mb_bake_options *opts)
                                    MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_R) |
                                    MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_G) |
                                    MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B);
-    return opts->signals_given && (opts->signals & material) != 0;
+    /* filtered-smoothness's base is 1 - the material roughness, texture included, unless given */
+    const mb_signal_set base = opts->has_base_smoothness ? 0 : MB_SIGNAL_BIT(MB_SIG_FILTERED_SMOOTHNESS);
+    return opts->signals_given && (opts->signals & (material | base)) != 0;
 }
 
 scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const mb_bake_options *opts)

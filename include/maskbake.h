@@ -626,8 +626,8 @@ typedef struct mb_bake_options {
     int signals_given;      /* nonzero: `signals` is the exact set, possibly empty (then only the
                                coverage is rasterized and no high poly is needed); zero: AO only */
     int has_base_smoothness; /* nonzero: base_smoothness is the base of filtered-smoothness */
-    float base_smoothness;  /* in [0, 1]; default: 1 - the high poly's material roughness at the
-                               hit, 0.5 where the high poly has no material */
+    float base_smoothness;  /* in [0, 1]; default: 1 - the high poly's material roughness (factor x
+                               texture) at the hit, 0.5 where the high poly has no material */
     mb_normal_convention normal_convention; /* of normal.y and bent-normal.y; default OpenGL (+Y) */
     int bent_normal_object; /* nonzero: bent-normal in object space rather than tangent space */
     double thickness_distance; /* D of the thickness signal, scene units; 0 -> 10% of the high poly's

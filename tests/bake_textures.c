@@ -253,6 +253,31 @@ static void test_wrap_modes(void **state)
     mb_bake_result_free(&r);
 }
 
+/* filtered-smoothness's base is 1 - the roughness at each hit, its texture included: on the flat
+ * high poly (no spread) at 1x, 1 - the texel's roughness. */
+static void test_filtered_smoothness_base(void **state)
+{
+    (void)state;
+    write_png(mb_test_path("base.png"), W, checker_gradient);
+    gltf_case g = {"metallicRoughnessTexture", "base.png", 0, 0, NULL, 0};
+    mb_mesh low, high;
+    load_pair(write_high_gltf("base", &g), &low, &high);
+    mb_bake_options o = mb_test_bake_options(W, 1);
+    o.footprint_samples = 256;
+    o.signals_given = 1;
+    o.signals = BIT(MB_SIG_FILTERED_SMOOTHNESS);
+    mb_bake_result r;
+    mb_error err = {{0}};
+    mb_test_check(mb_bake(&low, &high, &o, &r, &err), &err);
+    for (int y = 0; y < W; ++y)
+        for (int x = 0; x < W; ++x)
+            assert_true(fabs(r.signals[MB_SIG_FILTERED_SMOOTHNESS][(size_t)y * W + x] -
+                             (1.0 - checker_gradient(x, y, 1) / 255.0)) <= EXACT);
+    mb_bake_result_free(&r);
+    mb_mesh_free(&low);
+    mb_mesh_free(&high);
+}
+
 static void test_glb_embedded_image(void **state)
 {
     (void)state;
@@ -376,7 +401,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exact_1x_and_4x),        cmocka_unit_test(test_transform_and_second_set),
         cmocka_unit_test(test_obj_maps),               cmocka_unit_test(test_glb_embedded_image),
-        cmocka_unit_test(test_wrap_modes),               cmocka_unit_test(test_fine_texture_is_filtered),
+        cmocka_unit_test(test_wrap_modes),             cmocka_unit_test(test_filtered_smoothness_base),               cmocka_unit_test(test_fine_texture_is_filtered),
         cmocka_unit_test(test_base_color_srgb),        cmocka_unit_test(test_threads_same_bits),
         cmocka_unit_test(test_missing_texture),
     };
