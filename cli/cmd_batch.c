@@ -518,7 +518,7 @@ static void *run_job(void *arg)
     job_log jl;
     FILE *log = job_log_open(&jl); /* NULL only without memory: messages then go to stderr */
     bake_args a;
-    int code = parse_job(b, run->threads, run->force, log, &a);
+    int code = parse_job(b, run->threads, run->force, log, &a), cached = 0;
     if (code) {
         if (log)
             fclose(log);
@@ -533,7 +533,9 @@ static void *run_job(void *arg)
     free(settings);
     if (!stamp) {
         code = mb_cli_fail_to(log, "bake", r, &err);
-    } else if (!run->force && mb_stamp_matches(a.out.path, stamp)) {
+    } else if (!run->force && (r = mb_stamp_matches(a.out.path, stamp, &cached, &err)) != MB_OK) {
+        code = mb_cli_fail_to(log, "bake", r, &err);
+    } else if (cached) {
         code = JOB_CACHED;
     } else if ((r = prepare_out_dir(a.out.path, NULL, &err)) != MB_OK ||
                (r = create_job_log(a.out.path, run->force, &jl.fd, &err)) != MB_OK) {

@@ -178,18 +178,41 @@ static int join(char *buf, size_t size, const char *dir, const char *name)
     return snprintf(buf, size, "%s/%s", dir, name) < (int)size;
 }
 
-int mb_stamp_matches(const char *dir, const json_t *stamp)
+/* Reads dir/name, a JSON file a bake wrote, into *doc (NULL when there is none). One that is
+ * there but does not parse (malformed, or nested deeper than jansson's 2048 levels) is
+ * MB_ERR_INPUT naming it: it is not a stamp that differs, and a rebake over it would only be
+ * refused at its commit (the record owns other bytes). */
+static mb_result load_own_json(const char *dir, const char *name, json_t **doc, mb_error *err)
 {
     char path[PATH_MAX];
-    /* An interrupted commit is finished first, so the stamp read is its set's. */
-    if (!join(path, sizeof path, dir, "stamp.json") || mb_output_dir_recover(dir, NULL) != MB_OK)
-        return 0;
-    json_t *old = json_load_file(path, 0, NULL);
-    int same = old && json_equal(json_object_get(old, "stamp"), json_object_get(stamp, "stamp"));
+    struct stat st;
+    *doc = NULL;
+    if (!join(path, sizeof path, dir, name))
+        return mb_error_set(err, MB_ERR_INPUT, "%s: path too long", dir);
+    if (lstat(path, &st) != 0)
+        return MB_OK;
+    json_error_t je;
+    if (!(*doc = json_load_file(path, 0, &je)))
+        return je.line < 1 ? mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, je.text)
+                           : mb_error_set(err, MB_ERR_INPUT, "%s:%d:%d: not valid JSON: %s (move it away)", path,
+                                          je.line, je.column, je.text);
+    return MB_OK;
+}
+
+mb_result mb_stamp_matches(const char *dir, const json_t *stamp, int *matches, mb_error *err)
+{
+    char path[PATH_MAX];
+    *matches = 0;
+    /* An interrupted commit is finished first, so the stamp read is its set's (a folder that
+     * cannot be recovered is the bake's own error to give). */
+    if (mb_output_dir_recover(dir, NULL) != MB_OK)
+        return MB_OK;
+    json_t *old = NULL, *report = NULL;
+    mb_result r = load_own_json(dir, "stamp.json", &old, err);
+    int same = r == MB_OK && old && json_equal(json_object_get(old, "stamp"), json_object_get(stamp, "stamp"));
     json_decref(old);
-    if (!same || !join(path, sizeof path, dir, "report.json"))
-        return 0;
-    json_t *report = json_load_file(path, 0, NULL);
+    if (!same || (r = load_own_json(dir, "report.json", &report, err)) != MB_OK)
+        return r;
     const json_t *outputs = json_object_get(report, "outputs");
     size_t i;
     const json_t *o;
@@ -205,7 +228,8 @@ int mb_stamp_matches(const char *dir, const json_t *stamp)
             same = 0;
     }
     json_decref(report);
-    return same;
+    *matches = same;
+    return MB_OK;
 }
 
 mb_result mb_stamp_write_file(const char *path, const json_t *stamp, mb_error *err)

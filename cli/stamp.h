@@ -42,11 +42,13 @@ json_t *mb_stamp_identity_json(const mb_identity *id);
  * stamp. MB_ERR_INPUT saying what is malformed (the caller names the file). */
 mb_result mb_stamp_identity_read(const json_t *o, mb_identity *id, mb_error *err);
 
-/* 1 when DIR/stamp.json holds the same "stamp" as stamp and every output that DIR/report.json
- * lists exists (as a file of DIR, whatever working directory wrote it) and, where DIR has a
- * record of its output sets (output/set.h), holds the bytes it was committed with; else 0. An
- * interrupted commit in DIR is finished first. */
-int mb_stamp_matches(const char *dir, const json_t *stamp);
+/* *matches: 1 when DIR/stamp.json holds the same "stamp" as stamp and every output that
+ * DIR/report.json lists exists (as a file of DIR, whatever working directory wrote it) and,
+ * where DIR has a record of its output sets (output/set.h), holds the bytes it was committed
+ * with; else 0 (no stamp, another one). An interrupted commit in DIR is finished first. A
+ * stamp.json or report.json there that does not parse (nested past jansson's limit, malformed)
+ * is MB_ERR_INPUT naming it, *matches 0. */
+mb_result mb_stamp_matches(const char *dir, const json_t *stamp, int *matches, mb_error *err);
 
 /* Writes stamp to the new file path (created exclusively: a bake writes it into its output
  * set, cli/cmd_bake.c, which commits it with the outputs). */
