@@ -246,13 +246,6 @@ static void job_log_error(const job_log *l, char *out, size_t size)
     snprintf(out, size, "%s", strncmp(line, "maskbake bake: ", 15) ? line : line + 15);
 }
 
-/* Creates path for writing, exclusively: never over an existing file, never through a symlink
- * (O_EXCL with O_CREAT refuses both). -1 with errno on failure. */
-static int create_exclusive(const char *path)
-{
-    return open(path, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
-}
-
 /* Whether path is a log a batch job writes: a regular file (not a symlink) of at most 1 MiB,
  * empty (a job that said nothing) or every line of which begins "maskbake ". */
 static int is_job_log(const char *path)
@@ -282,14 +275,22 @@ static mb_result create_job_log(const char *dir, int force, int *fd, mb_error *e
     char path[PATH_MAX];
     if (snprintf(path, sizeof path, "%s/bake.log", dir) >= (int)sizeof path)
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", dir);
-    for (int tries = 0; (*fd = create_exclusive(path)) < 0 && errno == EEXIST && tries < 2; ++tries) {
+    /* Created exclusively (mb_file_create_new: never over a file, never through a link); one in
+     * the way is removed only when it is a job's log or forced, then the creation tried again. */
+    mb_error create_err = {{0}};
+    for (int tries = 0; (*fd = mb_file_create_new(path, &create_err)) < 0 && tries < 2; ++tries) {
+        struct stat st;
+        if (lstat(path, &st) != 0)
+            break; /* not in the way: create_err says why it cannot be created */
         if (!force && !is_job_log(path))
             return mb_error_set(err, MB_ERR_OUTPUT, "%s: exists and is not a log maskbake wrote (its lines would "
                                 "begin 'maskbake '); move it away or give --force", path);
         if (unlink(path) != 0 && errno != ENOENT)
             return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot replace: %s", path, strerror(errno));
     }
-    return *fd >= 0 ? MB_OK : mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot create: %s", path, strerror(errno));
+    if (*fd < 0 && err)
+        *err = create_err;
+    return *fd >= 0 ? MB_OK : MB_ERR_OUTPUT;
 }
 
 /* The settings' canonical text for the job's stamp: the job object (sorted keys); the flags
