@@ -124,7 +124,10 @@ int mb_cmd_preview(int argc, char **argv)
 
     mb_preview_sheet *sheet = malloc(sizeof *sheet);
     char written[PATH_MAX];
-    mb_result r = sheet ? MB_OK : mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
+    /* The sheet is committed through its folder's output set, as a file of the bake whose
+     * report.json it draws, so the record stays true (cli/output_guard.h). */
+    mb_output_stage *stage = mb_output_stage_new("preview", "report.json", fl.force);
+    mb_result r = sheet && stage ? MB_OK : mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
     if (r == MB_OK) {
         mb_preview_folder_options po = {0};
         po.out = fl.out;
@@ -134,8 +137,12 @@ int mb_cmd_preview(int argc, char **argv)
         po.diff_count = diff_count;
         po.force = fl.force;
         po.command = cmd;
+        po.stage = stage;
         r = mb_preview_folder(dir, &po, written, sheet, &err);
     }
+    if (r == MB_OK)
+        r = mb_output_stage_commit(stage, &err);
+    mb_output_stage_free(stage);
     if (r == MB_OK) {
         if (json)
             print_json(written, sheet);

@@ -95,11 +95,17 @@ int mb_cmd_report(int argc, char **argv)
     inputs[n++] = fl.low;
     snprintf(sheet_path, sizeof sheet_path, "%s/preview.png", dir);
     inputs[n++] = sheet_path;
-    mb_result r = listed ? mb_output_guard_check(inputs, n, &out, 1, fl.force || mb_html_is_maskbake_page(out), NULL, &err)
+    const int replace = fl.force || mb_html_is_maskbake_page(out);
+    mb_result r = listed ? mb_output_guard_check(inputs, n, &out, 1, replace, NULL, &err)
                          : mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
     free(listed);
+    /* The sheet and the page are committed together through their folders' output sets, as
+     * files of the bake whose report.json they show, so the record stays true. */
+    mb_output_stage *stage = r == MB_OK ? mb_output_stage_new("report", "report.json", fl.force) : NULL;
     mb_preview_sheet *sheet = r == MB_OK ? malloc(sizeof *sheet) : NULL;
-    if (r == MB_OK && !sheet)
+    char sheet_staged[PATH_MAX];
+    const char *page_staged = NULL;
+    if (r == MB_OK && (!sheet || !stage))
         r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
     if (r == MB_OK) {
         mb_preview_folder_options po = {0};
@@ -107,10 +113,17 @@ int mb_cmd_report(int argc, char **argv)
         po.low = fl.low;
         po.force = fl.force;
         po.command = cmd;
+        po.stage = stage;
+        po.staged_path = sheet_staged;
         r = mb_preview_folder(dir, &po, sheet_path, sheet, &err);
     }
     if (r == MB_OK)
-        r = mb_report_html_write(dir, out, sheet_path, sheet, &err);
+        r = mb_output_stage_add(stage, out, replace, &page_staged, &err);
+    if (r == MB_OK)
+        r = mb_report_html_write(dir, page_staged, sheet_staged, sheet, &err);
+    if (r == MB_OK)
+        r = mb_output_stage_commit(stage, &err);
+    mb_output_stage_free(stage);
     if (r == MB_OK) {
         struct stat page;
         printf("%s: %lld bytes\n", out, stat(out, &page) == 0 ? (long long)page.st_size : 0LL);

@@ -279,3 +279,99 @@ done:
     guard_list_free(&l);
     return r;
 }
+
+/* ---------------------------------------------------------------- staged files */
+
+#define STAGE_SETS 4 /* folders one command writes its own files into (a batch: 2) */
+
+struct mb_output_stage {
+    char group[64], follow[NAME_MAX + 1];
+    int force, count;
+    struct {
+        char resolved[PATH_MAX];
+        mb_output_set *set;
+    } sets[STAGE_SETS];
+};
+
+mb_result mb_output_guard_may_replace(const char *path, int allowed, int force, mb_error *err)
+{
+    char dir[PATH_MAX];
+    struct stat st;
+    mb_reference_dir(path, dir);
+    mb_result r = mb_output_dir_recover(dir, err);
+    if (r != MB_OK || force || allowed || lstat(path, &st) != 0)
+        return r;
+    const mb_output_owner own = mb_output_dir_owner(dir, base_of(path), NULL);
+    if (own == MB_OUTPUT_OWNED)
+        return MB_OK;
+    return mb_error_set(err, MB_ERR_OUTPUT,
+                        own == MB_OUTPUT_CHANGED
+                            ? "%s: changed since the maskbake run that wrote it (not the bytes %s/" MB_OUTPUT_RECORD
+                              " records); use --force to replace it"
+                            : "%s: exists and maskbake did not write it (%s/" MB_OUTPUT_RECORD
+                              " does not list it); use --force to replace it",
+                        path, dir);
+}
+
+mb_output_stage *mb_output_stage_new(const char *group, const char *follow, int force)
+{
+    mb_output_stage *st = calloc(1, sizeof *st);
+    if (st) {
+        snprintf(st->group, sizeof st->group, "%s", group);
+        snprintf(st->follow, sizeof st->follow, "%s", follow ? follow : "");
+        st->force = force;
+    }
+    return st;
+}
+
+mb_result mb_output_stage_add(mb_output_stage *st, const char *path, int allowed, const char **staged, mb_error *err)
+{
+    char dir[PATH_MAX], resolved[PATH_MAX];
+    struct stat lst;
+    mb_reference_dir(path, dir);
+    if (!mb_path_resolve(dir, resolved))
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot resolve its folder", path);
+    mb_result r = mb_output_guard_may_replace(path, allowed, st->force, err);
+    if (r != MB_OK)
+        return r;
+    int k = 0;
+    while (k < st->count && strcmp(st->sets[k].resolved, resolved))
+        ++k;
+    if (k == st->count) {
+        if (k == STAGE_SETS)
+            return mb_error_set(err, MB_ERR_USAGE, "%s: files in more than %d folders", path, STAGE_SETS);
+        char group[64];
+        const mb_output_owner follow = st->follow[0] ? mb_output_dir_owner(dir, st->follow, group) : MB_OUTPUT_ABSENT;
+        mb_output_set_options so = {0};
+        so.group = follow == MB_OUTPUT_OWNED || follow == MB_OUTPUT_CHANGED ? group : st->group;
+        so.force = st->force;
+        so.keep_stale = 1;
+        if ((r = mb_output_set_begin(dir, &so, &st->sets[k].set, err)) != MB_OK)
+            return r;
+        snprintf(st->sets[k].resolved, sizeof st->sets[k].resolved, "%s", resolved);
+        ++st->count;
+    }
+    /* allowed by the caller: the commit may replace what the record does not own */
+    const unsigned flags = allowed && lstat(path, &lst) == 0 &&
+                                   mb_output_dir_owner(dir, base_of(path), NULL) != MB_OUTPUT_OWNED
+                               ? MB_OUTPUT_FILE_FORCE
+                               : 0;
+    return mb_output_set_add(st->sets[k].set, base_of(path), flags, staged, err);
+}
+
+mb_result mb_output_stage_commit(mb_output_stage *st, mb_error *err)
+{
+    mb_result r = MB_OK;
+    for (int k = 0; k < st->count && r == MB_OK; ++k)
+        r = mb_output_set_commit(st->sets[k].set, err);
+    return r;
+}
+
+void mb_output_stage_free(mb_output_stage *st)
+{
+    if (!st)
+        return;
+    for (int k = 0; k < st->count; ++k)
+        mb_output_set_release(st->sets[k].set);
+    free(st);
+}

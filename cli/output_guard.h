@@ -47,4 +47,34 @@ mb_result mb_output_guard_replacements(const char *const *outputs, size_t count,
  * working directory itself cannot be resolved. */
 int mb_path_resolve(const char *path, char *out);
 
+/* ---------------------------------------------------------------- staged files
+ * Files a command writes outside a bake's output set (maskbake preview's sheet, maskbake
+ * report's page and sheet, a batch's summary, index.html and JUnit file) are staged each in the
+ * output set of its folder (output/set.h) and committed together, so that folder's record lists
+ * them with their bytes: a later bake, --skip-unchanged or ownership check sees the files as
+ * they are. The sets keep their group's other files (a redrawn sheet removes nothing). */
+typedef struct mb_output_stage mb_output_stage;
+
+/* Whether the existing file path may be replaced by a staged write: yes when nothing is there,
+ * with force, when its folder's record owns it (its very bytes), or when allowed (the caller
+ * knows it is maskbake's another way: a tag, an older maskbake's file in a folder without a
+ * record). Else MB_ERR_OUTPUT (exit 4) naming it. An interrupted commit there is finished first. */
+mb_result mb_output_guard_may_replace(const char *path, int allowed, int force, mb_error *err);
+
+/* A new, empty stage (NULL without memory). Its sets are named group ([A-Za-z0-9._-]), except
+ * in a folder whose record lists the file follow (may be NULL): there they join follow's set,
+ * so a sheet drawn for a bake's report.json is of that bake's set, and a rebake that no longer
+ * writes it removes it as it removes its other stale files. force: as --force. */
+mb_output_stage *mb_output_stage_new(const char *group, const char *follow, int force);
+
+/* Stages path (in the set of its folder, begun on first use) after mb_output_guard_may_replace
+ * allowed it; *staged gets the path to write it at, valid until mb_output_stage_free. */
+mb_result mb_output_stage_add(mb_output_stage *st, const char *path, int allowed, const char **staged, mb_error *err);
+
+/* Commits every set of the stage, in the order they were begun (the first error stops). */
+mb_result mb_output_stage_commit(mb_output_stage *st, mb_error *err);
+
+/* Removes what is left staged and frees st (NULL is ignored). */
+void mb_output_stage_free(mb_output_stage *st);
+
 #endif

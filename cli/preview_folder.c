@@ -188,7 +188,7 @@ mb_result mb_preview_folder(const char *dir, const mb_preview_folder_options *op
     report_view *v = calloc(1, sizeof *v);
     json_t *root = NULL;
     char out_default[PATH_MAX], report_path[PATH_MAX];
-    const char *out = o->out, *low = o->low_mesh ? NULL : o->low;
+    const char *out = o->out, *low = o->low_mesh ? NULL : o->low, *write_at = NULL;
     mb_result r = v ? read_report(dir, o->title_dir ? o->title_dir : dir, cmd, v, &root, err)
                     : mb_error_set(err, MB_ERR_NOMEM, "out of memory");
     if (r == MB_OK && !out && snprintf(out_default, sizeof out_default, "%s/preview.png", dir) >= (int)sizeof out_default)
@@ -215,9 +215,13 @@ mb_result mb_preview_folder(const char *dir, const mb_preview_folder_options *op
             inputs[n++] = low;
             inputs[n++] = report_path;
         }
-        r = inputs ? mb_output_guard_check(inputs, n, &out, 1, o->force || mb_image_is_preview_sheet(out), NULL, err)
+        const int replace = o->force || mb_image_is_preview_sheet(out);
+        r = inputs ? mb_output_guard_check(inputs, n, &out, 1, replace, NULL, err)
                    : mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", dir);
         free(inputs);
+        if (r == MB_OK && o->stage && (r = mb_output_stage_add(o->stage, out, replace, &write_at, err)) == MB_OK &&
+            o->staged_path)
+            snprintf(o->staged_path, PATH_MAX, "%s", write_at);
     }
     if (r == MB_OK) {
         mb_preview_options po = {0};
@@ -232,7 +236,7 @@ mb_result mb_preview_folder(const char *dir, const mb_preview_folder_options *op
         po.diff_count = o->diff_count;
         po.planes = o->planes;
         po.plane_count = o->plane_count;
-        r = mb_preview_write(out, v->path_list, v->count, &po, sheet, err);
+        r = mb_preview_write(write_at ? write_at : out, v->path_list, v->count, &po, sheet, err);
     }
     if (r == MB_OK && out_path)
         snprintf(out_path, PATH_MAX, "%s", out);

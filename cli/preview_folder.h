@@ -4,6 +4,7 @@
 #ifndef MB_CLI_PREVIEW_FOLDER_H
 #define MB_CLI_PREVIEW_FOLDER_H
 
+#include "cli/output_guard.h"
 #include "pack/preview.h"
 
 #include <limits.h>
@@ -23,6 +24,11 @@ typedef struct mb_preview_folder_options {
     int plane_count;
     int force;                    /* replace a file at out that is no sheet nor listed output */
     const char *command;          /* names the command in warnings ("preview", "bake") */
+    mb_output_stage *stage;       /* when given, the sheet is staged there for out (the caller commits
+                                     it, cli/output_guard.h); NULL: written at out itself (a bake's
+                                     --preview, whose out is inside its own staging folder) */
+    char *staged_path;            /* with stage, may be NULL: PATH_MAX bytes that get where the sheet
+                                     was written */
 } mb_preview_folder_options;
 
 /* The flags `maskbake preview` and `maskbake report` share, as getopt_long values; a command's
@@ -47,7 +53,8 @@ int mb_preview_folder_operand(const char *command, int argc, char **argv, int fi
 
 /* Reads DIR/report.json, draws the sheet of the images it lists (found in DIR by name; listed
  * but missing ones are warned about and left out) and writes it (mb_preview_write). The output
- * never lands on a file it reads. out_path (PATH_MAX, may be NULL) receives the sheet's path,
+ * never lands on a file it reads. out_path (PATH_MAX, may be NULL) receives the sheet's path
+ * (out, whether written there or staged for it),
  * sheet (may be NULL) its layout, which the caller releases with mb_preview_sheet_free (also
  * after a failure; zeroed when nothing was laid out). MB_ERR_INPUT when DIR has no maskbake report.json or an image
  * or the mesh cannot be read, MB_ERR_OUTPUT when the sheet cannot be written. */

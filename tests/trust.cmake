@@ -2,3 +2,5 @@
 # readers' limit: each a one-line failure, never an empty result or a crash.
 mb_add_cli_test(cli_empty_bake ${CMAKE_CURRENT_SOURCE_DIR}/cli_empty_bake.sh)
 mb_add_cli_test(cli_json_depth ${CMAKE_CURRENT_SOURCE_DIR}/cli_json_depth.sh)
+# maskbake preview / report redraw a bake folder's sheet and page through its output set.
+mb_add_cli_test(cli_views_owned ${CMAKE_CURRENT_SOURCE_DIR}/cli_views_owned.sh)
