@@ -15,8 +15,9 @@
 #include "cli/progress.h"
 #include "cli/scene_cache.h"
 #include "cli/stamp.h"
-#include "report/report_html.h"
 #include "cli/stop.h"
+#include "output/set.h"
+#include "report/report_html.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -670,13 +671,13 @@ static void xml_escaped(FILE *f, const char *s)
         }
 }
 
-static int write_junit(const char *path, const batch_job *jobs, size_t n, double seconds)
+/* Writes the JUnit XML to path (a temporary beside it, renamed); MB_ERR_OUTPUT when it cannot. */
+static mb_result write_junit(const char *path, const batch_job *jobs, size_t n, double seconds, mb_error *err)
 {
     char tmp[PATH_MAX];
-    mb_error err = {{0}};
-    FILE *f = mb_temp_fopen(path, tmp, sizeof tmp, &err);
+    FILE *f = mb_temp_fopen(path, tmp, sizeof tmp, err);
     if (!f)
-        return 0;
+        return MB_ERR_OUTPUT;
     size_t failures = 0, tests = 0;
     for (size_t i = 0; i < n; ++i)
         if (jobs[i].status) {
@@ -704,12 +705,14 @@ static int write_junit(const char *path, const batch_job *jobs, size_t n, double
     fputs("  </testsuite>\n</testsuites>\n", f);
     if (fclose(f) != 0) {
         remove(tmp);
-        return 0;
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: write failed: %s", path, strerror(errno));
     }
-    return mb_commit_file(tmp, path, &err) == MB_OK;
+    return mb_commit_file(tmp, path, err);
 }
 
-static int write_summary(const char *path, const batch_job *jobs, size_t n, double seconds, int stopped)
+/* Writes batch.json to path (a temporary beside it, renamed); MB_ERR_OUTPUT when it cannot. */
+static mb_result write_summary(const char *path, const batch_job *jobs, size_t n, double seconds, int stopped,
+                               mb_error *err)
 {
     json_t *list = json_array();
     for (size_t i = 0; i < n; ++i) {
@@ -725,15 +728,123 @@ static int write_summary(const char *path, const batch_job *jobs, size_t n, doub
     json_t *root = json_pack("{s:s, s:f, s:b, s:o}", "maskbake", MB_VERSION_STRING, "seconds", seconds, "stopped",
                              stopped, "jobs", list);
     char tmp[PATH_MAX];
-    mb_error err = {{0}};
-    FILE *f = mb_temp_fopen(path, tmp, sizeof tmp, &err);
+    FILE *f = mb_temp_fopen(path, tmp, sizeof tmp, err);
     int ok = f && json_dumpf(root, f, JSON_INDENT(2)) == 0;
     ok = f && fclose(f) == 0 && ok;
-    if (f && !ok)
-        remove(tmp);
-    ok = ok && mb_commit_file(tmp, path, &err) == MB_OK;
     json_decref(root);
-    return ok;
+    if (!f)
+        return MB_ERR_OUTPUT;
+    if (!ok) {
+        remove(tmp);
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: write failed: %s", path, strerror(errno ? errno : EIO));
+    }
+    return mb_commit_file(tmp, path, err);
+}
+
+/* ---------------------------------------------------------------- the batch's own files */
+
+/* Whether path is a file an older maskbake's batch wrote, in a folder without a record of its
+ * output sets (output/set.h), so it may be replaced as the batch's own: a summary (a JSON object
+ * with a "maskbake" version and a "jobs" list), a tagged page, a JUnit file of "maskbake batch". */
+static int older_batch_file(const char *path, int kind)
+{
+    char record[PATH_MAX];
+    struct stat st;
+    char *dir = folder_of(path);
+    const int recorded = !dir || snprintf(record, sizeof record, "%s/" MB_OUTPUT_RECORD, dir) >= (int)sizeof record ||
+                         lstat(record, &st) == 0;
+    free(dir);
+    if (recorded || lstat(path, &st) != 0 || !S_ISREG(st.st_mode))
+        return 0;
+    if (kind == 'i')
+        return mb_html_is_maskbake_page(path);
+    if (kind == 'j') {
+        char head[1024] = "";
+        FILE *f = fopen(path, "rb");
+        const size_t n = f ? fread(head, 1, sizeof head - 1, f) : 0;
+        if (f)
+            fclose(f);
+        head[n] = 0;
+        return strstr(head, "<testsuite name=\"maskbake batch\"") != NULL;
+    }
+    json_t *old = json_load_file(path, 0, NULL);
+    const int ours = json_is_string(json_object_get(old, "maskbake")) && json_is_array(json_object_get(old, "jobs"));
+    json_decref(old);
+    return ours;
+}
+
+/* The batch's own files: the summary (kind 's'), index.html beside it ('i'), the JUnit file
+ * ('j', when asked for). */
+typedef struct own_files {
+    const char *path[3];
+    int kind[3], count;
+    char index[PATH_MAX];
+    char *folder; /* the summary's */
+} own_files;
+
+/* Lists the files; o->folder is the caller's to free (NULL without memory). */
+static void own_files_list(const char *summary, const char *junit, own_files *o)
+{
+    o->folder = folder_of(summary);
+    snprintf(o->index, sizeof o->index, "%s/index.html", o->folder ? o->folder : ".");
+    o->count = 0;
+    o->path[o->count] = summary, o->kind[o->count++] = 's';
+    o->path[o->count] = o->index, o->kind[o->count++] = 'i';
+    if (junit)
+        o->path[o->count] = junit, o->kind[o->count++] = 'j';
+}
+
+/* Before any job runs: each of the batch's own files may be replaced (cli/output_guard.h), or
+ * exit 4 naming the first that may not, so a file of the user's in the way costs no bake. */
+static int check_own_files(const own_files *o, int force)
+{
+    mb_error err = {{0}};
+    for (int i = 0; i < o->count; ++i) {
+        mb_result r = mb_output_guard_may_replace(o->path[i], older_batch_file(o->path[i], o->kind[i]), force, &err);
+        if (r != MB_OK)
+            return mb_cli_fail(CMD, r, &err);
+    }
+    return 0;
+}
+
+/* Writes the batch's own files through the output sets of their folders (cli/output_guard.h),
+ * committed together at the end: 0, or 4 after saying which could not be written. A file that
+ * fails is left out and the others are still committed, so a summary is kept whenever it can be. */
+static int write_own_files(const own_files *o, int force, const batch_job *jobs, size_t n, double seconds,
+                           int stopped)
+{
+    mb_output_stage *stage = mb_output_stage_new("batch", NULL, force);
+    const char *staged[3] = {NULL, NULL, NULL};
+    int code = 0;
+    for (int i = 0; i < o->count; ++i) {
+        mb_error err = {{0}};
+        mb_result r = stage ? mb_output_stage_add(stage, o->path[i], older_batch_file(o->path[i], o->kind[i]),
+                                                  &staged[i], &err)
+                            : mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
+        if (r == MB_OK) {
+            if (o->kind[i] == 's')
+                r = write_summary(staged[i], jobs, n, seconds, stopped, &err);
+            else if (o->kind[i] == 'i')
+                r = staged[0] ? mb_batch_index_write(staged[0], staged[i], o->folder ? o->folder : ".", &err)
+                              : mb_error_set(&err, MB_ERR_OUTPUT, "%s: not written without its summary", o->path[i]);
+            else
+                r = write_junit(staged[i], jobs, n, seconds, &err);
+        }
+        if (r != MB_OK) {
+            /* said of the file, not of its staged copy (a staged write names the latter) */
+            const char *why = staged[i] && strstr(err.message, ": ") ? strrchr(err.message, ':') + 2 : err.message;
+            fprintf(stderr, "maskbake batch: %s%s%s\n", staged[i] ? o->path[i] : "", staged[i] ? ": not written: " : "",
+                    why);
+            if (o->kind[i] == 's')
+                staged[0] = NULL;
+            code = 4;
+        }
+    }
+    mb_error err = {{0}};
+    if (stage && mb_output_stage_commit(stage, &err) != MB_OK)
+        code = mb_cli_fail(CMD, MB_ERR_OUTPUT, &err);
+    mb_output_stage_free(stage);
+    return code;
 }
 
 int mb_cmd_batch(int argc, char **argv)
@@ -820,6 +931,17 @@ int mb_cmd_batch(int argc, char **argv)
     snprintf(summary_path, sizeof summary_path, "%s/batch.json", dir);
     if (!summary)
         summary = summary_path;
+    own_files own;
+    own_files_list(summary, junit, &own);
+    if ((code = check_own_files(&own, force)) != 0) {
+        for (size_t i = 0; i < n; ++i)
+            free(jobs[i].resolved_out);
+        free(jobs);
+        json_decref(root);
+        free(own.folder);
+        free(dir);
+        return code;
+    }
 
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     if (cores < 1)
@@ -921,19 +1043,9 @@ int mb_cmd_batch(int argc, char **argv)
             failed += !strcmp(jobs[i].status, "failed");
         }
     code = failed || stopped ? 1 : 0;
-    if (!write_summary(summary, jobs, n, seconds, stopped != 0)) {
-        fprintf(stderr, "maskbake batch: %s: cannot write the summary\n", summary);
+    if (write_own_files(&own, force, jobs, n, seconds, stopped != 0))
         code = 4;
-    }
-    mb_error index_err = {{0}};
-    if (mb_batch_index_write(summary, &index_err) != MB_OK) {
-        mb_cli_fail("batch", MB_ERR_OUTPUT, &index_err);
-        code = 4;
-    }
-    if (junit && !write_junit(junit, jobs, n, seconds)) {
-        fprintf(stderr, "maskbake batch: %s: cannot write the JUnit report\n", junit);
-        code = 4;
-    }
+    free(own.folder);
     if (stopped)
         fprintf(stderr, "maskbake batch: stopped by signal %d; finished outputs kept\n", stopped);
     printf("maskbake batch: %zu jobs, %zu failed, %.2f s, %d high polys loaded and %d scenes built for %d jobs -> %s\n",

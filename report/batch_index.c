@@ -4,8 +4,6 @@
 #define _XOPEN_SOURCE 700
 #include "report/report_html.h"
 
-#include <sys/stat.h>
-
 #include <jansson.h>
 #include <limits.h>
 #include <stdio.h>
@@ -138,26 +136,19 @@ static mb_result write_index(FILE *f, void *user, mb_error *err)
     return MB_OK;
 }
 
-mb_result mb_batch_index_write(const char *summary_path, mb_error *err)
+mb_result mb_batch_index_write(const char *summary_path, const char *page_path, const char *page_folder,
+                               mb_error *err)
 {
     json_error_t je;
-    struct stat st;
     index_page p;
     memset(&p, 0, sizeof p);
-    char path[PATH_MAX];
-    const char *slash = strrchr(summary_path, '/');
-    snprintf(p.folder, sizeof p.folder, "%.*s", slash ? (int)(slash - summary_path) : 1, slash ? summary_path : ".");
-    mb_result r = snprintf(path, sizeof path, "%s/index.html", p.folder) < (int)sizeof path
-                      ? MB_OK : mb_error_set(err, MB_ERR_OUTPUT, "%s: path too long", p.folder);
-    if (r == MB_OK && !realpath(p.folder[0] ? p.folder : "/", p.folder))
-        r = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot resolve its folder", summary_path);
-    if (r == MB_OK && stat(path, &st) == 0 && S_ISREG(st.st_mode) && !mb_html_is_maskbake_page(path))
-        r = mb_error_set(err, MB_ERR_OUTPUT, "%s: exists and maskbake did not write it; not replaced (move it "
-                         "away for the batch's index)", path);
+    mb_result r = MB_OK;
+    if (!realpath(page_folder, p.folder))
+        r = mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot resolve the folder of its index.html", page_folder);
     if (r == MB_OK && !(p.summary = json_load_file(summary_path, 0, &je)))
         r = mb_error_set(err, MB_ERR_INPUT, "%s: %s", summary_path, je.text);
     if (r == MB_OK)
-        r = mb_html_write_atomic(path, write_index, &p, err);
+        r = mb_html_write_atomic(page_path, write_index, &p, err);
     json_decref(p.summary);
     return r;
 }

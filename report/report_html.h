@@ -26,11 +26,13 @@
 mb_result mb_report_html_write(const char *dir, const char *out_path, const char *sheet_path,
                                const mb_preview_sheet *sheet, mb_error *err);
 
-/* Writes index.html next to the batch summary at summary_path (report/batch_index.c): each job
- * with its status, seconds, compare result and a link to its report.html. An index.html there
- * that maskbake did not write is left alone (MB_ERR_OUTPUT naming it); MB_ERR_INPUT when the
- * summary cannot be read. */
-mb_result mb_batch_index_write(const char *summary_path, mb_error *err);
+/* Writes page_path, the index.html of the batch summary at summary_path (report/batch_index.c):
+ * each job with its status, seconds, compare result and a link to its report.html relative to
+ * page_folder, the folder the page is committed to (page_path may be a staged file elsewhere;
+ * the caller decides what it may replace). MB_ERR_INPUT when the summary cannot be read,
+ * MB_ERR_OUTPUT when the page cannot be written. */
+mb_result mb_batch_index_write(const char *summary_path, const char *page_path, const char *page_folder,
+                               mb_error *err);
 
 /* 1 when path is a page a maskbake page writer wrote (its generator meta tag, within the first
  * 512 bytes, says so), else 0: such a page may be replaced without --force. */

@@ -19,7 +19,7 @@ ALLOWED = {
     "cli/bake_args.c": {"pack/image_oiio.h"},
     "cli/bake_args.h": {"pack/outputs.h"},
     "cli/cmd_bake.c": {"output/set.h", "pack/image_oiio.h", "report/report_html.h"},
-    "cli/cmd_batch.c": {"report/report_html.h"},
+    "cli/cmd_batch.c": {"output/set.h", "report/report_html.h"},
     "cli/cmd_info.c": {"mesh/mesh_format.h"},
     "cli/cmd_pack.c": {"pack/pack.h"},
     "cli/cmd_preview.c": {"pack/image_oiio.h", "pack/preview.h"},
