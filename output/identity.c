@@ -9,12 +9,16 @@
 #include "pack/image_module.h"
 
 #include <dlfcn.h>
+#include <elf.h>
+#include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <link.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <xxhash.h>
 
 const char *mb_identity_role_name(mb_identity_role role)
@@ -31,6 +35,54 @@ void mb_identity_free(mb_identity *id)
     memset(id, 0, sizeof *id);
 }
 
+/* The XXH3-64 of what runs of the ELF file at path: its program headers and the file bytes of its
+ * PT_LOAD segments (code, data, the ELF header and the build-id note among them), in order.
+ * The debug sections, most of a RelWithDebInfo binary (10 of its 12 MB), are never loaded and
+ * change nothing that runs, so they are left out: an up-to-date --skip-unchanged then reads
+ * 1.5 MB of the binary instead of all of it. Anything but a 64-bit ELF of this byte order, or
+ * one whose headers do not fit the file, is hashed whole (mb_file_hash). */
+static mb_result hash_loaded_segments(const char *path, mb_file_digests *digests, uint64_t *hash, mb_error *err)
+{
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    struct stat st;
+    Elf64_Ehdr eh;
+    Elf64_Phdr *ph = NULL;
+    int elf = fd >= 0 && fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
+              pread(fd, &eh, sizeof eh, 0) == (ssize_t)sizeof eh && !memcmp(eh.e_ident, ELFMAG, SELFMAG) && eh.e_ident[EI_CLASS] == ELFCLASS64 &&
+              eh.e_ident[EI_DATA] == (__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__ ? ELFDATA2LSB : ELFDATA2MSB) &&
+              eh.e_phentsize == sizeof *ph && eh.e_phnum > 0 && eh.e_phnum < 4096 &&
+              eh.e_phoff + (uint64_t)eh.e_phnum * sizeof *ph <= (uint64_t)st.st_size &&
+              (ph = malloc(eh.e_phnum * sizeof *ph)) &&
+              pread(fd, ph, eh.e_phnum * sizeof *ph, (off_t)eh.e_phoff) == (ssize_t)(eh.e_phnum * sizeof *ph);
+    for (int i = 0; elf && i < eh.e_phnum; ++i)
+        elf = ph[i].p_type != PT_LOAD || ph[i].p_offset + ph[i].p_filesz <= (uint64_t)st.st_size;
+    enum { CHUNK = 1 << 20 };
+    char *buf = elf ? malloc(CHUNK) : NULL;
+    XXH3_state_t *state = buf ? XXH3_createState() : NULL;
+    mb_result r = MB_OK;
+    if (state) {
+        XXH3_64bits_reset(state);
+        XXH3_64bits_update(state, ph, eh.e_phnum * sizeof *ph);
+        for (int i = 0; r == MB_OK && i < eh.e_phnum; ++i)
+            for (uint64_t at = 0; ph[i].p_type == PT_LOAD && at < ph[i].p_filesz && r == MB_OK;) {
+                const size_t want = ph[i].p_filesz - at < CHUNK ? (size_t)(ph[i].p_filesz - at) : CHUNK;
+                const ssize_t got = pread(fd, buf, want, (off_t)(ph[i].p_offset + at));
+                if (got <= 0)
+                    r = mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path,
+                                     got < 0 ? strerror(errno) : "shorter than its headers say");
+                else
+                    XXH3_64bits_update(state, buf, (size_t)got), at += (uint64_t)got;
+            }
+        *hash = XXH3_64bits_digest(state);
+        XXH3_freeState(state);
+    }
+    free(buf);
+    free(ph);
+    if (fd >= 0)
+        close(fd);
+    return state ? r : mb_file_hash(path, digests, hash, err);
+}
+
 mb_result mb_identity_build(mb_file_digests *digests, uint64_t *build, mb_error *err)
 {
     /* The object this very function is in: libmaskbake.so, or the executable it is linked
@@ -43,12 +95,13 @@ mb_result mb_identity_build(mb_file_digests *digests, uint64_t *build, mb_error 
         map->l_name && map->l_name[0] == '/')
         path = map->l_name;
     uint64_t binary[2] = {0, 0};
-    mb_result r = mb_file_hash(path, digests, &binary[0], err);
+    mb_result r = hash_loaded_segments(path, digests, &binary[0], err);
     if (r != MB_OK)
         return r;
     /* The OpenImageIO module writes every image: a rebuilt one is another build too. */
     char module[PATH_MAX];
-    if (mb_image_module_file(module, sizeof module) && (r = mb_file_hash(module, digests, &binary[1], err)) != MB_OK)
+    if (mb_image_module_file(module, sizeof module) &&
+        (r = hash_loaded_segments(module, digests, &binary[1], err)) != MB_OK)
         return r;
     XXH3_state_t *st = XXH3_createState();
     if (!st)

@@ -59,9 +59,11 @@ typedef struct mb_identity {
     size_t file_count;
 } mb_identity;
 
-/* The build's hash: MB_VERSION_STRING, the XXH3-64 of the file holding libmaskbake's code
- * (found with dladdr: the shared library, or the executable it is linked into) and that of the
- * OpenImageIO module images would be written with (pack/image_module.h), when there is one.
+/* The build's hash: MB_VERSION_STRING, the XXH3-64 of what runs of the file holding
+ * libmaskbake's code (found with dladdr: the shared library, or the executable it is linked
+ * into) and of the OpenImageIO module images would be written with (pack/image_module.h), when
+ * there is one: an ELF file's program headers and loaded segments (its debug sections left
+ * out), anything else whole.
  * MB_ERR_INPUT naming the file when it cannot be read. A batch computes it once for all its
  * jobs. */
 mb_result mb_identity_build(mb_file_digests *digests, uint64_t *build, mb_error *err);
