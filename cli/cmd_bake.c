@@ -924,9 +924,9 @@ static int bake_run(int argc, char **argv, const shard_parts *parts)
     a.stamp = stamp;
     int up_to_date = 0;
     mb_error stamp_err = {{0}};
-    const mb_result read = stamp ? mb_stamp_matches(a.out.path, stamp, &up_to_date, &stamp_err) : MB_OK;
-    if (read != MB_OK) {
-        code = mb_cli_fail("bake", read, &stamp_err);
+    const mb_result stamp_read = stamp ? mb_stamp_matches(a.out.path, stamp, &up_to_date, &stamp_err) : MB_OK;
+    if (stamp_read != MB_OK) {
+        code = mb_cli_fail("bake", stamp_read, &stamp_err);
     } else if (up_to_date) {
         if (!a.quiet)
             printf("maskbake bake: %s is up to date (its stamp matches the inputs and settings); nothing baked\n",
