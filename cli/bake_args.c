@@ -22,6 +22,7 @@
 typedef enum bake_type {
     T_PATH,          /* a bake_path */
     T_NAME,          /* a name or index into a char[BAKE_NAME_MAX] */
+    T_TEXT,          /* a text into a char[BAKE_TEXT_MAX] */
     T_SIZE,          /* N or WxH into opts.width, opts.height */
     T_INT,           /* an int in [min, max] */
     T_POW2,          /* a power of two in [min, max] */
@@ -152,6 +153,22 @@ static const bake_option options[] = {
      "one set of maps per low-poly material (mask_NAME.png, orm_NAME.png,\n...; NAME the material's name made "
      "a safe file stem), each baked\nfrom that material's triangles alone, and one glTF keeping every\nmaterial, "
      "each pointing at its own maps; not with --material or\n--shard", NULL},
+    {"groups", T_CHOICE, F(groups), 0, 0, W_ALL, "off|name",
+     "bake groups: name = each low-poly part (OBJ o/g, glTF node, else\nmesh name) is baked from the high-poly "
+     "parts of its name alone\n(NAME_low from NAME_high, see --low-suffixes); a low part with no\nhigh part is exit "
+     "3; high parts matching no low part only occlude\n(--ao-scope all); not with --per-material or --shard  [off]",
+     NULL},
+    {"ao-scope", T_CHOICE, F(ao_scope), 0, 0, W_ALL, "all|group",
+     "what a group's AO sees: all = the whole high poly, so parts shadow\neach other; group = its own high parts, "
+     "as a bake of that group\nalone                                                 [all]", NULL},
+    {"low-suffixes", T_NAME, F(low_suffixes), 0, 0, W_ALL, "LIST",
+     "suffixes a low part's name may end with, comma-separated, case\nignored                              "
+     "[_low,_lo,_lp]", NULL},
+    {"high-suffixes", T_NAME, F(high_suffixes), 0, 0, W_ALL, "LIST",
+     "suffixes a high part's name may end with            [_high,_hi,_hp]", NULL},
+    {"group-pairs", T_TEXT, F(group_pairs), 0, 0, W_ALL, "LOW=HIGH,...",
+     "explicit groups: low part LOW baked from high part HIGH (whole\nnames, case ignored), before the suffixes "
+     "match        [none]", NULL},
     {"max-miss", T_UNIT, F(max_miss), 0, 0, W_BAKE | W_JOB, "F",
      "fraction of covered texels whose projection may miss the high poly\nbefore the bake fails (exit 1) "
      "naming the likely cause        [0.5]", NULL},
@@ -581,6 +598,11 @@ static int apply_text(const bake_option *o, bake_args *a, const char *text, cons
             return say(why, n, origin, "a name of 1..%d characters", BAKE_NAME_MAX - 1);
         snprintf(field, BAKE_NAME_MAX, "%s", text);
         return 0;
+    case T_TEXT:
+        if (!*text || strlen(text) >= BAKE_TEXT_MAX)
+            return say(why, n, origin, "a text of 1..%d characters", BAKE_TEXT_MAX - 1);
+        snprintf(field, BAKE_TEXT_MAX, "%s", text);
+        return 0;
     case T_SIZE:
         return parse_size(text, &a->opts.width, &a->opts.height, origin, why, n);
     case T_INT:
@@ -728,6 +750,7 @@ static const struct {
 } type_json[] = {
     [T_PATH] = {J_STRING, "a path (string)"},
     [T_NAME] = {J_STRING | J_INTEGER, "a name (string) or an index"},
+    [T_TEXT] = {J_STRING, "a string"},
     [T_SIZE] = {J_INTEGER | J_STRING, "a whole number or \"WxH\""},
     [T_INT] = {J_INTEGER, "a whole number"},
     [T_POW2] = {J_INTEGER, "a power of two"},
@@ -1257,6 +1280,15 @@ static int finish(bake_args *a)
     if (a->per_material && a->opts.shard_count)
         return mb_cli_usage_error_to(a->log, cmd, "--per-material and --shard exclude each other (shard a bake of one "
                                      "material with --material NAME --shard K/N)");
+    if (a->groups && a->per_material)
+        return mb_cli_usage_error_to(a->log, cmd, "--groups name and --per-material exclude each other");
+    if (a->groups && a->opts.shard_count)
+        return mb_cli_usage_error_to(a->log, cmd, "--groups name and --shard exclude each other");
+    if (a->groups && a->opts.denoise == MB_DENOISE_ON)
+        return mb_cli_usage_error_to(a->log, cmd, "--groups name and --denoise on exclude each other (each group "
+                                     "bakes unpadded and the filter would stop at every group's border)");
+    if (!a->groups && a->group_pairs[0])
+        return mb_cli_usage_error_to(a->log, cmd, "--group-pairs needs --groups name");
     if (a->command == BAKE_CMD_BAKE && !a->low.path)
         return mb_cli_usage_error_to(a->log, cmd, "--low is required");
     if (a->command == BAKE_CMD_BAKE && !a->out.path)

@@ -17,6 +17,7 @@
 #define BAKE_MAX_OUTPUTS 32
 #define BAKE_ORIGIN_MAX 96
 #define BAKE_NAME_MAX 128
+#define BAKE_TEXT_MAX 2048
 
 enum { BAKE_CMD_BAKE = 1, BAKE_CMD_PLAN = 2 };
 
@@ -43,6 +44,10 @@ typedef struct bake_args {
     int uv_set;                     /* the low poly's and cage's UV set baked onto (TEXCOORD_N) */
     char material[BAKE_NAME_MAX];   /* --material: bake only this low-poly material; "" = all */
     int per_material;               /* --per-material: one texture set per low-poly material */
+    int groups;                     /* --groups: BAKE_GROUPS_OFF or BAKE_GROUPS_NAME (cli/bake_groups.h) */
+    int ao_scope;                   /* --ao-scope: an mb_ao_scope */
+    char low_suffixes[BAKE_NAME_MAX], high_suffixes[BAKE_NAME_MAX]; /* "": the defaults */
+    char group_pairs[BAKE_TEXT_MAX]; /* --group-pairs LOW=HIGH,...; "": none */
     double base_smoothness;         /* < 0: not given */
     mb_normal_convention normal_convention;
     int channels_exr, glb, quiet, no_dither, depth, json, force;

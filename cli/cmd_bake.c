@@ -3,6 +3,7 @@
  * the glTF and the report. */
 #define _XOPEN_SOURCE 700
 #include "cli/bake_args.h"
+#include "cli/bake_groups.h"
 #include "cli/bake_job.h"
 #include "cli/shard.h"
 #include "cli/cli.h"
@@ -949,24 +950,9 @@ static void stats_add(mb_bake_stats *sum, const mb_bake_stats *st, int first)
     sum->covered_texels += st->covered_texels;
     sum->miss_texels += st->miss_texels;
     sum->overlap_texels += st->overlap_texels;
-    sum->rays_projection += st->rays_projection;
-    sum->rays_ao += st->rays_ao;
-    sum->rays_thickness += st->rays_thickness;
-    sum->projection_samples += st->projection_samples;
-    sum->projection_hits += st->projection_hits;
-    sum->backface_hits += st->backface_hits;
-    sum->uv_clipped_triangles += st->uv_clipped_triangles;
-    sum->cage_vertices_not_enclosing += st->cage_vertices_not_enclosing;
-    sum->seconds_bake += st->seconds_bake;
-    sum->seconds_padding += st->seconds_padding;
-    sum->seconds_denoise += st->seconds_denoise;
     sum->tiles_total += st->tiles_total;
     sum->tiles_baked += st->tiles_baked;
-    for (int p = 0; p < sum->pass_count && p < st->pass_count; ++p) { /* one plan: the same passes */
-        sum->passes[p].rays += st->passes[p].rays;
-        sum->passes[p].texels += st->passes[p].texels;
-        sum->passes[p].seconds += st->passes[p].seconds;
-    }
+    mb_bake_stats_add_work(sum, st);
 }
 
 /* Whether the bake was asked to stop (a stop signal, or the batch the job runs in was
@@ -1023,6 +1009,10 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     char (*id_names)[sizeof ((mb_material *)0)->name] = NULL; /* the id regions' material names */
     const char **id_name_list = NULL;
     int id_name_count = 0;
+    bake_groups groups;
+    memset(&groups, 0, sizeof groups);
+    json_t *groups_json = NULL;
+
     memset(&sum, 0, sizeof sum);
     texture_set *sets = NULL;
     int set_count = 1;
@@ -1033,6 +1023,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     if ((r = mb_bake_plan_passes(NULL, &a.opts, &plan, &err)) != MB_OK)
         goto done;
     const int needs_high = plan.needs_high;
+    const int grouped = a.groups == BAKE_GROUPS_NAME && needs_high && !parts; /* groups split the projection */
     if (a.per_material && (parts || a.opts.shard_count)) {
         r = mb_error_set(&err, MB_ERR_USAGE, "%s: --per-material and --shard exclude each other", a.out.path);
         goto done;
@@ -1108,6 +1099,8 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         if (r != MB_OK)
             goto done;
     }
+    if (grouped && (r = bake_groups_match(&a, &low, high_mesh, &groups, log, &err)) != MB_OK)
+        goto done;
     /* The OpenImageIO module loaded while the meshes were read; without it no output can be
      * written, so fail now, before the work. */
     if (bake_args_writes_images(&a) && (r = mb_image_module_load(&err)) != MB_OK)
@@ -1160,8 +1153,9 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
             prefix_error(&err, what);
             goto done;
         }
-        r = parts ? shard_parts_merge(parts, a.opts.progress, a.opts.progress_user, &res, &err)
-                  : mb_bake(set_mesh, needs_high ? high_mesh : NULL, &a.opts, &res, &err);
+        r = parts     ? shard_parts_merge(parts, a.opts.progress, a.opts.progress_user, &res, &err)
+            : grouped ? bake_groups_bake(&a, set_mesh, high_mesh, &groups, &res, &err)
+                      : mb_bake(set_mesh, needs_high ? high_mesh : NULL, &a.opts, &res, &err);
         if (r != MB_OK) {
             name_inputs(&a, &err);
             prefix_error(&err, what);
@@ -1227,6 +1221,10 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
                                  stage.set, &err);
             if (r == MB_OK)
                 r = stage_end(a.out.path, &stage, 1, &err);
+            goto done;
+        }
+        if (grouped && !groups_json && !(groups_json = bake_groups_json(&a, &groups, &low, high_mesh))) {
+            r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
             goto done;
         }
         if (k == files.set_count - 1) { /* the writes need only the low poly: return the memory */
@@ -1301,6 +1299,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     report.plan = &plan;
     report.id_names = id_name_list;
     report.id_name_count = id_name_count;
+    report.groups = groups_json;
     /* The sheet and page read report.json (the page shows its very figures, so their time is not
      * in its seconds); it is then touched, so it stays the newest file, what makes the outputs
      * the bake's own. */
@@ -1361,6 +1360,8 @@ done:
     free(set_files);
     free(id_names);
     free(id_name_list);
+    bake_groups_free(&groups);
+    json_decref(groups_json);
     free(sets);
     free_files(&files);
     return r == MB_OK ? 0 : mb_cli_fail_to(log, a.command_name ? a.command_name : CMD, r, &err);

@@ -3,6 +3,7 @@
  * flags and job files as `maskbake bake`). */
 #define _POSIX_C_SOURCE 200809L
 #include "cli/bake_args.h"
+#include "cli/bake_groups.h"
 #include "cli/cli.h"
 #include "cli/report.h"
 
@@ -37,7 +38,7 @@ static const char *grouped(uint64_t v, char *buf, size_t n)
     return buf;
 }
 
-static int print_json(const bake_args *a, const mb_bake_plan *plan, int low_given)
+static int print_json(const bake_args *a, const mb_bake_plan *plan, int low_given, json_t *groups)
 {
     json_t *root = json_object(), *passes = json_array(), *outputs = json_array();
     json_object_set_new(root, "width", json_integer(plan->width));
@@ -68,12 +69,33 @@ static int print_json(const bake_args *a, const mb_bake_plan *plan, int low_give
         json_array_append_new(passes, o);
     }
     json_object_set_new(root, "passes", passes);
+    if (groups)
+        json_object_set(root, "groups", groups);
     int ok = json_dumpf(root, stdout, JSON_INDENT(2) | JSON_PRESERVE_ORDER) == 0;
     json_decref(root);
     if (!ok)
         return mb_cli_fail(CMD, MB_ERR_OUTPUT, NULL);
     putchar('\n');
     return 0;
+}
+
+/* One line a group: "group NAME: low A, B <- high C" and the high parts in none. */
+static void print_groups(const json_t *groups)
+{
+    size_t i, j;
+    json_t *g, *name;
+    printf("bake groups (AO sees %s):\n", json_string_value(json_object_get(groups, "ao_scope")));
+    json_array_foreach(json_object_get(groups, "groups"), i, g) {
+        printf("  group '%s': low", json_string_value(json_object_get(g, "name")));
+        json_array_foreach(json_object_get(g, "low_parts"), j, name)
+            printf("%s '%s'", j ? "," : "", json_string_value(name));
+        printf(" <- high");
+        json_array_foreach(json_object_get(g, "high_parts"), j, name)
+            printf("%s '%s'", j ? "," : "", json_string_value(name));
+        printf("\n");
+    }
+    json_array_foreach(json_object_get(groups, "unmatched_high_parts"), j, name)
+        printf("  high part '%s' is in no group (it only occludes)\n", json_string_value(name));
 }
 
 static void print_text(const bake_args *a, const mb_bake_plan *plan, int low_given)
@@ -122,12 +144,30 @@ int mb_cmd_plan(int argc, char **argv)
     mb_bake_plan plan;
     if (r == MB_OK)
         r = mb_bake_plan_passes(a.low.path ? &low : NULL, &opts, &plan, &err);
-    if (r == MB_OK) {
-        if (a.json)
-            code = print_json(&a, &plan, a.low.path != NULL);
-        else
-            print_text(&a, &plan, a.low.path != NULL);
+    /* Bake groups: the high poly is read for its part names, and the pairs are listed. */
+    mb_mesh high = {0};
+    bake_groups groups;
+    memset(&groups, 0, sizeof groups);
+    json_t *groups_json = NULL;
+    if (r == MB_OK && a.groups == BAKE_GROUPS_NAME && plan.needs_high && a.low.path && a.high.path) {
+        mb_load_options ho = {.threads = a.opts.threads, .skip_uvs = 1};
+        if ((r = mb_mesh_load(a.high.path, &ho, &high, &err)) == MB_OK &&
+            (r = bake_groups_match(&a, &low, &high, &groups, stderr, &err)) == MB_OK &&
+            !(groups_json = bake_groups_json(&a, &groups, &low, &high)))
+            r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
     }
+    if (r == MB_OK) {
+        if (a.json) {
+            code = print_json(&a, &plan, a.low.path != NULL, groups_json);
+        } else {
+            print_text(&a, &plan, a.low.path != NULL);
+            if (groups_json)
+                print_groups(groups_json);
+        }
+    }
+    json_decref(groups_json);
+    bake_groups_free(&groups);
+    mb_mesh_free(&high);
     mb_mesh_free(&low);
     bake_args_free(&a);
     return r == MB_OK ? code : mb_cli_fail(CMD, r, &err);

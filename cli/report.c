@@ -325,6 +325,12 @@ static int section_materials(json_t *root, const mb_report *r)
     return 1;
 }
 
+/* --groups name only: the groups, their parts and counts, as cli/bake_groups.c made them. */
+static int section_groups(json_t *root, const mb_report *r)
+{
+    return !r->groups || set(root, "groups", json_deep_copy(r->groups));
+}
+
 /* [x, y, z] */
 static json_t *triple(const double v[3])
 {
@@ -393,7 +399,7 @@ static int section_ranges(json_t *root, const mb_report *r)
 static const report_section_fn sections[] = {
     section_identity, section_texels,    section_projection, section_rays,   section_passes,
     section_seconds,  section_memory,    section_files,      section_options, section_ranges,
-    section_adaptive, section_materials, section_notes,
+    section_adaptive, section_materials, section_groups, section_notes,
 };
 
 mb_result mb_report_write(const char *path, const mb_report *report, mb_error *err)

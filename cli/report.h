@@ -42,6 +42,7 @@ typedef struct mb_report {
     uint64_t peak_rss_bytes;
     const mb_bake_plan *plan;       /* the passes' needed_by, or NULL: passes[].needed_by left out */
     const char *const *id_names;    /* the id map's region names (the high poly's materials), or NULL */
+    const json_t *groups;           /* --groups name: the "groups" section (cli/bake_groups.h), or NULL */
     int id_name_count;
 } mb_report;
 

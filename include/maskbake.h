@@ -92,6 +92,13 @@ typedef struct mb_material {
     float uv_transform[6];
 } mb_material;
 
+/* A named part of a mesh, as the file names it (bake groups match low and high parts by name):
+ * an OBJ's `o` or `g` statement, a glTF node's name (its mesh's when the node has none). "" is
+ * a part without a name (OBJ faces before the first `o`/`g`, a glTF node and mesh without one). */
+typedef struct mb_part {
+    char name[128];
+} mb_part;
+
 /* A triangle mesh as structure of arrays. Optional arrays are NULL when absent. */
 typedef struct mb_mesh {
     size_t vertex_count;
@@ -113,6 +120,11 @@ typedef struct mb_mesh {
 
     /* Facts the loader learned (not errors). */
     size_t polygons_split;     /* polygons with more than 3 corners that were triangulated */
+
+    uint32_t *triangle_parts;  /* triangle_count indices into parts, or NULL when the file names no
+                                  part (no OBJ `o`/`g`, no glTF node or mesh name; PLY, OFF, STL) */
+    size_t part_count;
+    mb_part *parts;            /* part_count entries in order of first use, or NULL */
 } mb_mesh;
 
 typedef struct mb_load_options {
@@ -158,8 +170,9 @@ mb_result mb_mesh_alloc(mb_mesh *mesh, size_t vertex_count, size_t triangle_coun
 mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err);
 
 /* A copy of the triangles t of src with keep[t] nonzero, in their order, and of only the
- * vertices they use, in their order (so two meshes with one topology stay alike); UVs and
- * triangle materials follow their triangles, the materials array is copied whole. Keeping no
+ * vertices they use, in their order (so two meshes with one topology stay alike); UVs,
+ * triangle materials and parts follow their triangles, the materials and parts arrays are
+ * copied whole. Keeping no
  * triangle is MB_ERR_USAGE. */
 mb_result mb_mesh_select_triangles(const mb_mesh *src, const unsigned char *keep, mb_mesh *dst, mb_error *err);
 
@@ -203,6 +216,38 @@ mb_result mb_mesh_welded_normals(const mb_mesh *mesh, float *out, mb_error *err)
 
 /* Per-vertex smooth normals from the topology as given (no welding), angle-weighted. */
 mb_result mb_mesh_vertex_normals(const mb_mesh *mesh, float *out, mb_error *err);
+
+/* ---- bake groups: the low poly's parts matched to the high poly's by name (mesh/parts.c) */
+
+#define MB_GROUP_NONE UINT32_MAX
+
+typedef struct mb_part_match_options {
+    const char *low_suffixes;  /* comma-separated suffixes a low part's name may end with, ASCII case
+                                  ignored; NULL -> "_low,_lo,_lp" */
+    const char *high_suffixes; /* the high parts'; NULL -> "_high,_hi,_hp" */
+    const char *pairs;         /* explicit pairs "LOW=HIGH,LOW2=HIGH2" of whole part names (case
+                                  ignored), matched before the suffixes; NULL: none */
+} mb_part_match_options;
+
+typedef struct mb_part_groups {
+    size_t group_count;
+    mb_part *names;              /* group_count: each group's name (the base name, or a pair's LOW) */
+    uint32_t *low_part_groups;   /* per low part (one for a mesh without parts): its group */
+    uint32_t *high_part_groups;  /* per high part: its group, MB_GROUP_NONE when no low part matches */
+    uint32_t *low_triangle_groups;  /* low->triangle_count: each triangle's group */
+    uint32_t *high_triangle_groups; /* high->triangle_count: each triangle's group or MB_GROUP_NONE */
+    size_t unmatched_high;       /* high parts in no group (they only occlude, see mb_ao_scope) */
+} mb_part_groups;
+
+/* Matches low's parts to high's: a part's base name is its name without the longest of its
+ * side's suffixes it ends with; a low part joins the group of its base name (groups in order of
+ * the low parts), a high part the group of its own base name. A mesh without parts is one part
+ * named "". A group without a high part is MB_ERR_INPUT listing the low parts without one; a
+ * malformed pair is MB_ERR_USAGE, a pair naming a missing part MB_ERR_INPUT. */
+mb_result mb_parts_match(const mb_mesh *low, const mb_mesh *high, const mb_part_match_options *opts,
+                         mb_part_groups *out, mb_error *err);
+
+void mb_part_groups_free(mb_part_groups *groups);
 
 /* ---------------------------------------------------------------- images (pack/) */
 
@@ -741,6 +786,43 @@ mb_result mb_bake_shard_merge(mb_bake_result *dst, const mb_bake_result *part, m
 /* Pads the baked planes of an unpadded result in place, exactly as mb_bake pads an unsharded
  * bake (stats.padding, stats.signals, the valid groups); sets stats.seconds_padding. */
 mb_result mb_bake_pad(mb_bake_result *result, mb_progress_fn progress, void *progress_user, mb_error *err);
+
+/* ---- bake groups (bake/groups.c): parts baked without exploding the asset */
+
+/* What a bake group's AO sees. */
+typedef enum mb_ao_scope {
+    MB_AO_SCOPE_ALL = 0, /* the whole high poly occludes (parts shadow each other where they touch;
+                            Marmoset's "ignore groups"); the projection still sees only the group */
+    MB_AO_SCOPE_GROUP    /* only the group's own high parts: each group bakes as it would alone */
+} mb_ao_scope;
+
+typedef struct mb_bake_groups {
+    size_t group_count;
+    const uint32_t *low_groups;  /* low->triangle_count: each low triangle's group (< group_count), or
+                                    MB_GROUP_NONE: not baked */
+    const uint32_t *high_groups; /* high->triangle_count: each high triangle's group, or MB_GROUP_NONE:
+                                    met by no projection, an occluder under MB_AO_SCOPE_ALL */
+    mb_ao_scope ao_scope;
+    mb_bake_stats *group_stats;  /* NULL, or group_count entries: each group's own bake's figures (zero
+                                    for a group without low triangles) */
+} mb_bake_groups;
+
+/* Bakes each group's low triangles from its high triangles alone, into one result: a group is
+ * mb_bake of the low and high triangles of that group (mb_mesh_select_triangles, the cage's
+ * alike), so its texels are the bits of that bake (MB_AO_SCOPE_GROUP) and its distances default
+ * to its own meshes' diagonals; under MB_AO_SCOPE_ALL its scene also holds the other high
+ * triangles as AO-only occluders (and the floor lies under all). A texel covered by several
+ * groups takes the first group's; padding runs once over the whole atlas. out->stats: the sums
+ * of rays, seconds and passes, the counts of the merged atlas and the first group's resolved
+ * options. Not with sharding, the denoiser, or height without a given range (MB_ERR_USAGE); a
+ * group with low triangles and no high ones is MB_ERR_INPUT. */
+mb_result mb_bake_grouped(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *opts,
+                          const mb_bake_groups *groups, mb_bake_result *out, mb_error *err);
+
+/* Adds the work of st into sum: rays, projection samples, hits and back faces, clipped
+ * triangles, cage vertices, the seconds and the per-pass figures (pass by pass: one plan). The
+ * atlas counts (texels, coverage, misses, tiles) are the caller's to combine. */
+void mb_bake_stats_add_work(mb_bake_stats *sum, const mb_bake_stats *st);
 
 /* ---- UV atlas facts (bake/raster.c: the rasterizer's own rules) */
 

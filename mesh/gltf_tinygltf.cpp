@@ -391,6 +391,7 @@ Mat4 node_local(const tinygltf::Node &n)
 struct Instance {
     int mesh;
     Mat4 world;
+    int node;
 };
 
 // Collects (mesh, world matrix) for root and its descendants in depth-first order, marking
@@ -419,7 +420,7 @@ bool collect_instances(const tinygltf::Model &m, int root, std::vector<char> &vi
         const tinygltf::Node &n = m.nodes[size_t(node)];
         Frame f{node, mat_mul(parent, node_local(n)), 0};
         if (n.mesh >= 0)
-            out.push_back(Instance{n.mesh, f.world});
+            out.push_back(Instance{n.mesh, f.world, node});
         stack.push_back(f);
         return true;
     };
@@ -1201,6 +1202,23 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
         if (!collect_instances(model, r, visited, instances, why))
             return mb_error_set(err, MB_ERR_INPUT, "%s: %s", path, why.c_str());
 
+    // Parts: each instance's node name, else its mesh's; one part per distinct name, in order of
+    // first use. A file without any such name has no parts.
+    std::vector<uint32_t> instance_part(instances.size(), 0);
+    std::vector<std::string> part_names;
+    std::unordered_map<std::string, uint32_t> part_of_name;
+    for (size_t ii = 0; ii < instances.size(); ++ii) {
+        const Instance &in = instances[ii];
+        std::string name = model.nodes[size_t(in.node)].name;
+        if (name.empty() && in.mesh >= 0 && size_t(in.mesh) < model.meshes.size())
+            name = model.meshes[size_t(in.mesh)].name;
+        auto found = part_of_name.emplace(name, uint32_t(part_names.size()));
+        if (found.second)
+            part_names.push_back(name);
+        instance_part[ii] = found.first->second;
+    }
+    const bool with_parts = part_names.size() > 1 || (part_names.size() == 1 && !part_names[0].empty());
+
     const bool with_materials = !model.materials.empty();
     const uint32_t default_material = uint32_t(model.materials.size());
     const std::string uv_name = "TEXCOORD_" + std::to_string(uv_set);
@@ -1344,6 +1362,15 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
             return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for materials", path);
         out->material_count = nm;
     }
+    if (with_parts) {
+        out->parts = static_cast<mb_part *>(std::calloc(part_names.size(), sizeof(mb_part)));
+        out->triangle_parts = static_cast<uint32_t *>(std::calloc(triangle_bound, sizeof(uint32_t)));
+        if (!out->parts || !out->triangle_parts)
+            return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for parts", path);
+        out->part_count = part_names.size();
+        for (size_t k = 0; k < part_names.size(); ++k)
+            std::snprintf(out->parts[k].name, sizeof out->parts[k].name, "%s", part_names[k].c_str());
+    }
     std::vector<float> vertex_uvs(any_uvs ? 2 * total_vertices : 0, 0.0f); // corners get theirs at the end
 
     // Pass 2: decode straight into the mesh.
@@ -1469,6 +1496,8 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, mb_mesh *out
         }
         if (out->triangle_materials)
             std::fill(out->triangle_materials + nt, out->triangle_materials + nt + n, pl.material);
+        if (out->triangle_parts)
+            std::fill(out->triangle_parts + nt, out->triangle_parts + nt + n, instance_part[pl.instance]);
         if (any_uvs) {
             const double *t = uv_map[pl.material];
             float *U = out->uvs + 6 * nt;

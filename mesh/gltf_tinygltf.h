@@ -33,6 +33,9 @@
  *   metallicRoughness, normal, occlusion, emissive: that texture's KHR_texture_transform
  *   (T * R * S) is applied to the material's corners when its texCoord is the loaded set, and
  *   recorded in mb_material (uv_texture, uv_texture_set, uv_transform_applied, uv_transform).
+ * - Parts (bake groups): each drawn node's name, else its mesh's name, names the triangles of
+ *   that instance; one part per distinct name in order of first use. A file where no drawn node
+ *   or its mesh has a name has no parts.
  * - Skins, morph targets and EXT_mesh_gpu_instancing (unless required) are ignored: the bind
  *   pose is loaded.
  * - Buffers are little-endian, as the specification says.

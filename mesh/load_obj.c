@@ -5,7 +5,7 @@
  * line; forward references are allowed), polygons fan-triangulated, usemtl and mtllib.
  * ZBrush polypaint: comment lines "#MRGB " + 8 hex digits a vertex (MMRRGGBB: mask, red,
  * green, blue; up to 64 vertices a line) give the vertices' colours in vertex order; the mask MM
- * becomes alpha (FF = 1). Everything else (o, g, s, l, p, vp, other comments) is skipped. A UTF-8
+ * becomes alpha (FF = 1). Everything else (s, l, p, vp, other comments) is skipped. A UTF-8
  * byte-order mark is skipped; UTF-16 or UTF-32 text is MB_ERR_INPUT naming the encoding.
  *
  * The mapped file is cut at line starts into parts (one per thread, more for large files); each
@@ -25,7 +25,12 @@
  * the PBR extension's Pm -> metallic and Pr -> roughness. Without Pm an OBJ material is a
  * dielectric (metallic 0); without Pr roughness is 1. Triangles before the first usemtl get a
  * material "default". An mtllib file that is missing or empty is skipped (the geometry is still
- * good); a malformed one is an error naming its own file and line. */
+ * good); a malformed one is an error naming its own file and line.
+ *
+ * Parts: `o NAME` and `g NAME` both start a part (the rest of the line, trimmed, is its name:
+ * `g a b` is the part "a b"); the last one before a face names its part. Parts are numbered in
+ * order of first use, a name used twice being one part; faces before the first `o` or `g` are in
+ * the part "". A file with neither statement has no parts (triangle_parts NULL). */
 #define _POSIX_C_SOURCE 200809L
 #include "mesh/reader.h"
 
@@ -65,8 +70,9 @@ typedef struct obj_chunk {
     mb_grow vn;       /* float x 3 */
     mb_grow cv, ct, cn; /* uint32 per triangle corner: v, vt, vn (OBJ_ABSENT: none) */
     mb_grow polygon;  /* uint32 x 3 per corner of the face being read */
-    mb_grow uses;     /* obj_use */
-    mb_grow names;    /* char */
+    mb_grow uses;     /* obj_use of usemtl */
+    mb_grow part_uses; /* obj_use of o and g */
+    mb_grow names;    /* char: the names of both */
     mb_grow libs;     /* char: NUL-terminated mtllib names */
     size_t polygons_split;
     int has_colors, any_t, any_n;
@@ -78,7 +84,7 @@ typedef struct obj_chunk {
     char message[320];
 } obj_chunk;
 
-typedef enum obj_kind { OBJ_OTHER, OBJ_V, OBJ_VT, OBJ_VN, OBJ_F, OBJ_USEMTL, OBJ_MTLLIB, OBJ_MRGB } obj_kind;
+typedef enum obj_kind { OBJ_OTHER, OBJ_V, OBJ_VT, OBJ_VN, OBJ_F, OBJ_USEMTL, OBJ_MTLLIB, OBJ_MRGB, OBJ_OBJECT } obj_kind;
 
 static const char *skip_blank(const char *p, const char *eol)
 {
@@ -101,6 +107,8 @@ static obj_kind obj_classify(const char **pp, const char *eol)
             kind = p[1] == 't' ? OBJ_VT : OBJ_VN, len = 2;
     } else if (n >= 2 && p[0] == 'f' && mb_is_blank(p[1])) {
         kind = OBJ_F, len = 1;
+    } else if (n >= 1 && (p[0] == 'o' || p[0] == 'g') && (n == 1 || mb_is_blank(p[1]))) {
+        kind = OBJ_OBJECT, len = 1;
     } else if (n >= 7 && !memcmp(p, "usemtl", 6) && mb_is_blank(p[6])) {
         kind = OBJ_USEMTL, len = 6;
     } else if (n >= 7 && !memcmp(p, "mtllib", 6) && mb_is_blank(p[6])) {
@@ -421,9 +429,10 @@ static void parse_chunk(obj_chunk *c, const mb_mapped_file *file, locale_t loc)
             case OBJ_F:
                 parse_face(c, p, eol, line);
                 break;
-            case OBJ_USEMTL: {
+            case OBJ_USEMTL:
+            case OBJ_OBJECT: {
                 p = skip_blank(p, eol);
-                obj_use *u = mb_grow_push(&c->uses, sizeof(obj_use), 1);
+                obj_use *u = mb_grow_push(kind == OBJ_OBJECT ? &c->part_uses : &c->uses, sizeof(obj_use), 1);
                 if (!u) {
                     chunk_fail(c, line, MB_ERR_NOMEM, "out of memory");
                     break;
@@ -487,7 +496,7 @@ static uint64_t line_of_triangle(const char *begin, const char *end, uint64_t ta
 static void chunk_free(obj_chunk *c)
 {
     mb_grow *all[] = {&c->v,  &c->colors,  &c->mrgb, &c->vt,    &c->vn,  &c->cv,
-                      &c->ct, &c->cn, &c->polygon, &c->uses, &c->names, &c->libs};
+                      &c->ct, &c->cn, &c->polygon, &c->uses, &c->part_uses, &c->names, &c->libs};
     for (size_t i = 0; i < sizeof all / sizeof all[0]; ++i)
         mb_grow_free(all[i]);
 }
@@ -871,6 +880,79 @@ static int mtl_path_for(const char *obj_path, const char *lib, char *buf, size_t
     return n >= 0 && (size_t)n < cap;
 }
 
+/* Walks one kind of naming statement (the obj_use list at uses_offset of each chunk: usemtl, or
+ * o/g) in file order: tm[t] gets triangle t's name's index in *used (the names, as char *, in
+ * order of first use; first names the triangles before the first statement). The walk that
+ * materials and parts share. */
+static mb_result name_triangles(const mb_mesh *m, obj_chunk *chunks, size_t nchunks, size_t uses_offset,
+                                const uint64_t *tri_base, const char *first, uint32_t *tm, mb_grow *used,
+                                const char *path, mb_error *err)
+{
+    const char *current = first;
+    uint32_t current_id = UINT32_MAX;
+    uint64_t t = 0;
+    for (size_t k = 0; k <= nchunks; ++k) {
+        const mb_grow *uses = k < nchunks ? (const mb_grow *)((const char *)&chunks[k] + uses_offset) : NULL;
+        size_t nu = uses ? uses->size : 1;
+        for (size_t u = 0; u < nu; ++u) {
+            uint64_t until = uses ? tri_base[k] + ((const obj_use *)uses->data)[u].triangle : m->triangle_count;
+            if (until > t && current_id == UINT32_MAX) { /* first triangle of this name: find or add it */
+                const char *const *names = used->data;
+                for (size_t i = 0; i < used->size && current_id == UINT32_MAX; ++i)
+                    if (!strcmp(names[i], current))
+                        current_id = (uint32_t)i;
+                if (current_id == UINT32_MAX) {
+                    const char **slot = mb_grow_push(used, sizeof(char *), 1);
+                    if (!slot)
+                        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for names", path);
+                    *slot = current;
+                    current_id = (uint32_t)(used->size - 1);
+                }
+            }
+            for (; t < until; ++t)
+                tm[t] = current_id;
+            if (uses) {
+                const char *next = (const char *)chunks[k].names.data + ((const obj_use *)uses->data)[u].name;
+                if (strcmp(next, current))
+                    current_id = UINT32_MAX;
+                current = next;
+            }
+        }
+    }
+    return MB_OK;
+}
+
+/* The parts (o and g) in order of first use and the triangle -> part map; none without o or g. */
+static mb_result build_parts(mb_mesh *m, obj_chunk *chunks, size_t nchunks, const uint64_t *tri_base,
+                             const char *path, mb_error *err)
+{
+    size_t uses = 0;
+    for (size_t k = 0; k < nchunks; ++k)
+        uses += chunks[k].part_uses.size;
+    if (!uses)
+        return MB_OK;
+    mb_grow used = {0};
+    uint32_t *tp = malloc((m->triangle_count ? m->triangle_count : 1) * sizeof *tp);
+    mb_result r = tp ? name_triangles(m, chunks, nchunks, offsetof(obj_chunk, part_uses), tri_base, "", tp, &used,
+                                      path, err)
+                     : mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for parts", path);
+    mb_part *parts = r == MB_OK ? calloc(used.size ? used.size : 1, sizeof *parts) : NULL;
+    if (r == MB_OK && !parts)
+        r = mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for parts", path);
+    if (r == MB_OK) {
+        const char *const *names = used.data;
+        for (size_t i = 0; i < used.size; ++i)
+            snprintf(parts[i].name, sizeof parts[i].name, "%s", names[i]);
+        m->parts = parts;
+        m->part_count = used.size;
+        m->triangle_parts = tp;
+        tp = NULL;
+    }
+    free(tp);
+    mb_grow_free(&used);
+    return r;
+}
+
 /* Materials in order of first use and the triangle -> material map. */
 static mb_result build_materials(mb_mesh *m, obj_chunk *chunks, size_t nchunks, const uint64_t *tri_base,
                                  const char *path, locale_t loc, mb_error *err)
@@ -894,40 +976,9 @@ static mb_result build_materials(mb_mesh *m, obj_chunk *chunks, size_t nchunks, 
     uint32_t *tm = r == MB_OK ? malloc((m->triangle_count ? m->triangle_count : 1) * sizeof *tm) : NULL;
     if (r == MB_OK && !tm)
         r = mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for materials", path);
-    /* Walk the uses in file order; the material before the first use is "default". */
-    const char *current = "default";
-    uint32_t current_id = UINT32_MAX;
-    uint64_t t = 0;
-    for (size_t k = 0; k <= nchunks && r == MB_OK; ++k) {
-        size_t nu = k < nchunks ? chunks[k].uses.size : 1;
-        for (size_t u = 0; u < nu && r == MB_OK; ++u) {
-            uint64_t until = k < nchunks ? tri_base[k] + ((const obj_use *)chunks[k].uses.data)[u].triangle
-                                         : m->triangle_count;
-            if (until > t && current_id == UINT32_MAX) { /* first triangle of this name: find or add it */
-                const char *const *names = used.data;
-                for (size_t i = 0; i < used.size && current_id == UINT32_MAX; ++i)
-                    if (!strcmp(names[i], current))
-                        current_id = (uint32_t)i;
-                if (current_id == UINT32_MAX) {
-                    const char **slot = mb_grow_push(&used, sizeof(char *), 1);
-                    if (!slot) {
-                        r = mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for materials", path);
-                        break;
-                    }
-                    *slot = current;
-                    current_id = (uint32_t)(used.size - 1);
-                }
-            }
-            for (; t < until; ++t)
-                tm[t] = current_id;
-            if (k < nchunks) {
-                const char *next = (const char *)chunks[k].names.data + ((const obj_use *)chunks[k].uses.data)[u].name;
-                if (strcmp(next, current))
-                    current_id = UINT32_MAX;
-                current = next;
-            }
-        }
-    }
+    /* The material before the first use is "default". */
+    if (r == MB_OK)
+        r = name_triangles(m, chunks, nchunks, offsetof(obj_chunk, uses), tri_base, "default", tm, &used, path, err);
     mb_material *mats = r == MB_OK ? calloc(used.size ? used.size : 1, sizeof *mats) : NULL;
     if (r == MB_OK && !mats)
         r = mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for materials", path);
@@ -1156,6 +1207,8 @@ mb_result mb_obj_load(const char *path, int threads, int flat_shading, int skip_
     free(vn);
     if (r == MB_OK)
         r = build_materials(&m, chunks, nchunks, tri_base, path, loc, err);
+    if (r == MB_OK)
+        r = build_parts(&m, chunks, nchunks, tri_base, path, err);
     for (size_t k = 0; k < nchunks; ++k)
         chunk_free(&chunks[k]);
     free(chunks);

@@ -18,6 +18,8 @@ void mb_mesh_free(mb_mesh *mesh)
     free(mesh->uvs);
     free(mesh->triangle_materials);
     free(mesh->materials);
+    free(mesh->triangle_parts);
+    free(mesh->parts);
     memset(mesh, 0, sizeof *mesh);
 }
 
@@ -79,6 +81,7 @@ mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err)
     m.vertex_count = src->vertex_count;
     m.triangle_count = src->triangle_count;
     m.material_count = src->material_count;
+    m.part_count = src->part_count;
     m.polygons_split = src->polygons_split;
     size_t nv = src->vertex_count, nt = src->triangle_count;
     int ok = dup_array((void **)&m.positions, src->positions, 3 * nv, sizeof(double)) &&
@@ -88,7 +91,9 @@ mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err)
              dup_array((void **)&m.indices, src->indices, 3 * nt, sizeof(uint32_t)) &&
              dup_array((void **)&m.uvs, src->uvs, 6 * nt, sizeof(float)) &&
              dup_array((void **)&m.triangle_materials, src->triangle_materials, nt, sizeof(uint32_t)) &&
-             dup_array((void **)&m.materials, src->materials, src->material_count, sizeof(mb_material));
+             dup_array((void **)&m.materials, src->materials, src->material_count, sizeof(mb_material)) &&
+             dup_array((void **)&m.triangle_parts, src->triangle_parts, nt, sizeof(uint32_t)) &&
+             dup_array((void **)&m.parts, src->parts, src->part_count, sizeof(mb_part));
     if (!ok) {
         mb_mesh_free(&m);
         memset(dst, 0, sizeof *dst);
@@ -129,11 +134,18 @@ mb_result mb_mesh_select_triangles(const mb_mesh *src, const unsigned char *keep
         mb_mesh_free(&m);
         r = mb_error_set(err, MB_ERR_NOMEM, "out of memory selecting %zu triangles", nt);
     }
+    if (r == MB_OK && src->triangle_parts &&
+        (!(m.triangle_parts = alloc_array(nt, sizeof(uint32_t))) ||
+         !dup_array((void **)&m.parts, src->parts, src->part_count, sizeof(mb_part)))) {
+        mb_mesh_free(&m);
+        r = mb_error_set(err, MB_ERR_NOMEM, "out of memory selecting %zu triangles", nt);
+    }
     if (r != MB_OK) {
         free(new_index);
         return r;
     }
     m.material_count = m.materials ? src->material_count : 0;
+    m.part_count = m.parts ? src->part_count : 0;
     for (size_t v = 0; v < src->vertex_count; ++v) {
         size_t w = new_index[v];
         if (w == UINT32_MAX)
@@ -153,6 +165,8 @@ mb_result mb_mesh_select_triangles(const mb_mesh *src, const unsigned char *keep
             memcpy(m.uvs + 6 * o, src->uvs + 6 * t, 6 * sizeof(float));
         if (m.triangle_materials)
             m.triangle_materials[o] = src->triangle_materials[t];
+        if (m.triangle_parts)
+            m.triangle_parts[o] = src->triangle_parts[t];
         if (m.face_normals)
             memcpy(m.face_normals + 3 * o, src->face_normals + 3 * t, 3 * sizeof(float));
         ++o;
@@ -220,6 +234,11 @@ mb_result mb_mesh_validate(const mb_mesh *mesh, const char *path, int require_uv
             if (mesh->triangle_materials[i] >= mesh->material_count)
                 return mb_error_set(err, MB_ERR_INPUT, "%s: triangle %zu uses material %u, but there are only %zu",
                                     name, i, (unsigned)mesh->triangle_materials[i], mesh->material_count);
+    if (mesh->triangle_parts)
+        for (size_t i = 0; i < mesh->triangle_count; ++i)
+            if (mesh->triangle_parts[i] >= mesh->part_count)
+                return mb_error_set(err, MB_ERR_INPUT, "%s: triangle %zu is in part %u, but there are only %zu", name,
+                                    i, (unsigned)mesh->triangle_parts[i], mesh->part_count);
     return MB_OK;
 }
 

@@ -57,13 +57,19 @@ class mb_material(Structure):
                 ("uv_transform_applied", c_int), ("uv_transform", c_float * 6)]
 
 
+class mb_part(Structure):
+    _fields_ = [("name", c_char * 128)]
+
+
 class mb_mesh(Structure):
     _fields_ = [("vertex_count", c_size_t), ("positions", POINTER(c_double)),
                 ("normals", POINTER(c_float)), ("face_normals", POINTER(c_float)),
                 ("colors", POINTER(c_float)), ("triangle_count", c_size_t),
                 ("indices", POINTER(c_uint32)), ("uvs", POINTER(c_float)),
                 ("triangle_materials", POINTER(c_uint32)), ("material_count", c_size_t),
-                ("materials", POINTER(mb_material)), ("polygons_split", c_size_t)]
+                ("materials", POINTER(mb_material)), ("polygons_split", c_size_t),
+                ("triangle_parts", POINTER(c_uint32)), ("part_count", c_size_t),
+                ("parts", POINTER(mb_part))]
 
 
 class mb_load_options(Structure):
@@ -148,7 +154,7 @@ class mb_bake_result(Structure):
 
 
 # Every struct above, by its C name, for the layout check.
-STRUCTS = [mb_error, mb_material, mb_mesh, mb_load_options, mb_image, mb_image_write_options,
+STRUCTS = [mb_error, mb_material, mb_part, mb_mesh, mb_load_options, mb_image, mb_image_write_options,
            mb_channel_set, mb_layout_channel, mb_layout, mb_bake_options, mb_pass_stats,
            mb_bake_stats, mb_bake_result]
 

@@ -1,0 +1,5 @@
+# Bake groups matched by name (mesh/parts.c, bake/groups.c, cli/bake_groups.c): two
+# interpenetrating parts bake without bleeding, each part's texels the bits of its own bake
+# (--ao-scope group), the other part occluding under --ao-scope all; OBJ o/g and glTF node names;
+# unmatched names exit 3 naming them; the same bits for 1 and 2 threads.
+mb_add_cli_test(cli_groups ${CMAKE_CURRENT_SOURCE_DIR}/cli_groups.sh)
