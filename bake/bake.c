@@ -540,7 +540,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     mb_sampler sampler;
     mb_sampler_init(&sampler, st->sampler, st->seed);
     mb_projector projector = {scene, low, low_normals, opts->cage, (float)st->ray_front, (float)st->ray_back,
-                              st->backface, st->projection};
+                              st->backface, st->projection, opts->projection_groups, opts->projection_group};
     mb_ao_tracer tracer = {scene, &sampler, (float)st->ao_distance};
     setup.low = low;
     setup.high = high;

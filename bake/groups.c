@@ -1,13 +1,15 @@
-/* groups.c - bake groups: each group's low triangles baked from its own high triangles, one
- * scene per group, merged into one atlas and padded once.
+/* groups.c - bake groups: each group's low triangles baked from its own high triangles, merged
+ * into one atlas and padded once.
  *
- * One scene per group (not one scene with a geometry mask per group): a group's scene is then
- * exactly the scene a bake of that group alone builds (its unit frame, its BVH), so under
- * MB_AO_SCOPE_GROUP its texels are that bake's bits, and Embree's 32 mask bits do not limit the
- * group count. Under MB_AO_SCOPE_ALL the rest of the high poly joins the group's scene as an
- * AO-only geometry (MB_SCENE_MASK_OCCLUDER), as the floor does. Each group bakes as shard 1 of 1,
- * which keeps the passes' validity and skips padding; the merge then pads the whole atlas. */
-#include "bake/scene.h"
+ * MB_AO_SCOPE_GROUP: one scene per group, of its own high triangles: exactly the scene a bake of
+ * that group alone builds (its unit frame, its BVH), so its texels are that bake's bits.
+ * MB_AO_SCOPE_ALL: one scene of the whole high poly, built once and traced by every group; the
+ * projection's context filter passes over the other groups' triangles (mb_bake_options'
+ * projection_groups), so they only occlude. One scene per group holding the rest as an AO-only
+ * geometry was measured first: every group then builds a BVH of the whole asset (36 parts: 7.1 s
+ * of builds against 0.37 s, bench/bake_groups.sh). Each group bakes as shard 1 of 1, which keeps
+ * the passes' validity and skips padding; the merge then pads the whole atlas. */
+#include "maskbake.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -69,37 +71,28 @@ static uint64_t merge_covered(mb_bake_result *dst, const mb_bake_result *part)
     return both;
 }
 
-/* Bakes group g (its low, cage and high triangles; under MB_AO_SCOPE_ALL the other high ones
- * occlude) into *res. */
+/* Bakes group g: its low and cage triangles from its high triangles alone (MB_AO_SCOPE_GROUP),
+ * or from the whole high poly's scene `all` with the projection kept to the group's (ALL). */
 static mb_result bake_group(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *opts,
-                            const mb_bake_groups *groups, uint32_t g, unsigned char *keep_low,
-                            unsigned char *keep_high, mb_bake_result *res, mb_error *err)
+                            const mb_bake_groups *groups, const mb_high_scene *all, uint32_t g,
+                            unsigned char *keep_low, unsigned char *keep_high, mb_bake_result *res, mb_error *err)
 {
-    mb_mesh low_g = {0}, cage_g = {0}, high_g = {0}, rest = {0};
-    mb_high_scene *scene = NULL;
+    mb_mesh low_g = {0}, cage_g = {0}, high_g = {0};
     mb_bake_options o = *opts;
     o.shard_index = o.shard_count = 1; /* validity kept, padding left to the merge */
-    o.scene = NULL;
-    const size_t rest_count = group_keep(groups->high_groups, high->triangle_count, g, 0, keep_high);
+    o.scene = all;
+    if (all)
+        o.projection_groups = groups->high_groups, o.projection_group = g;
     mb_result r = mb_mesh_select_triangles(low, keep_low, &low_g, err);
     if (r == MB_OK && opts->cage && (r = mb_mesh_select_triangles(opts->cage, keep_low, &cage_g, err)) == MB_OK)
         o.cage = &cage_g;
-    if (r == MB_OK && groups->ao_scope == MB_AO_SCOPE_ALL && rest_count)
-        r = mb_mesh_select_triangles(high, keep_high, &rest, err);
-    group_keep(groups->high_groups, high->triangle_count, g, 1, keep_high);
-    if (r == MB_OK)
+    if (r == MB_OK && !all)
         r = mb_mesh_select_triangles(high, keep_high, &high_g, err);
-    if (r == MB_OK && rest.triangle_count) {
-        if ((r = mb_high_scene_build_occluded(&high_g, &rest, &o, &scene, err)) == MB_OK)
-            o.scene = scene;
-    }
-    if (r == MB_OK && (r = mb_bake(&low_g, &high_g, &o, res, err)) == MB_OK && scene)
-        res->stats.seconds_scene_build = mb_high_scene_build_seconds(scene); /* the group's own build */
-    mb_high_scene_free(scene);
+    if (r == MB_OK)
+        r = mb_bake(&low_g, all ? high : &high_g, &o, res, err);
     mb_mesh_free(&low_g);
     mb_mesh_free(&cage_g);
     mb_mesh_free(&high_g);
-    mb_mesh_free(&rest);
     return r;
 }
 
@@ -139,9 +132,16 @@ mb_result mb_bake_grouped(const mb_mesh *low, const mb_mesh *high, const mb_bake
     mb_result r = MB_OK;
     mb_bake_result res;
     memset(&res, 0, sizeof res);
+    /* MB_AO_SCOPE_ALL: the whole high poly's scene, every group's: the caller's, or built here. */
+    mb_high_scene *built = NULL;
+    const mb_high_scene *all = groups->ao_scope == MB_AO_SCOPE_ALL ? opts->scene : NULL;
+    mb_bake_plan plan;
+    if ((r = mb_bake_plan_passes(NULL, opts, &plan, err)) == MB_OK && plan.needs_scene &&
+        groups->ao_scope == MB_AO_SCOPE_ALL && !all && (r = mb_high_scene_build(high, opts, &built, err)) == MB_OK)
+        all = built;
     uint64_t overlap = 0;
     int first = 1;
-    for (size_t g = 0; g < groups->group_count && r == MB_OK; ++g) {
+    for (size_t g = 0; g < groups->group_count && r == MB_OK; ++g) { /* r: the plan and the scene */
         if (groups->group_stats)
             memset(&groups->group_stats[g], 0, sizeof groups->group_stats[g]);
         if (!group_keep(groups->low_groups, low->triangle_count, (uint32_t)g, 1, keep_low))
@@ -150,8 +150,10 @@ mb_result mb_bake_grouped(const mb_mesh *low, const mb_mesh *high, const mb_bake
             r = mb_error_set(err, MB_ERR_INPUT, "bake groups: group %zu has low-poly triangles and no high-poly ones", g);
             break;
         }
-        if ((r = bake_group(low, high, opts, groups, (uint32_t)g, keep_low, keep_high, &res, err)) != MB_OK)
+        if ((r = bake_group(low, high, opts, groups, all, (uint32_t)g, keep_low, keep_high, &res, err)) != MB_OK)
             break;
+        if (built && first) /* the one build is the first group's */
+            res.stats.seconds_scene_build = mb_high_scene_build_seconds(built);
         if (groups->group_stats)
             groups->group_stats[g] = res.stats;
         overlap += res.stats.overlap_texels;
@@ -167,6 +169,7 @@ mb_result mb_bake_grouped(const mb_mesh *low, const mb_mesh *high, const mb_bake
     }
     free(keep_low);
     free(keep_high);
+    mb_high_scene_free(built);
     if (r == MB_OK && first)
         r = mb_error_set(err, MB_ERR_INPUT, "bake groups: no low-poly triangle is in a group");
     if (r != MB_OK) {

@@ -89,6 +89,8 @@ typedef struct projection_query {
     const mb_scene *scene;
     projection_slot *slots;         /* a ray's id is its sample's slot */
     int ignore_back_faces;          /* MB_BACKFACE_IGNORE */
+    const uint32_t *high_groups;    /* bake groups: the triangles' groups, or NULL */
+    uint32_t group;                 /* the one group met */
     int windowed;                   /* no cage: each ray spans both sides of its sample point */
     int streamed;                   /* rtcIntersect1M streams, not rtcIntersect1 for each ray */
 } projection_query;
@@ -99,6 +101,7 @@ enum { MB_RAYN_TFAR = 8, MB_RAYN_ID = 10 };
 
 /* The context filter. Embree calls it for every candidate hit with the ray's tfar set to the
  * candidate's distance, and rejecting one makes it continue the traversal without shrinking tfar.
+ * - Bake groups: candidates of another group are rejected first, as if they were not there.
  * - IGNORE: back-facing candidates are rejected, so the nearest front-facing hit is what counts.
  * - Windowed rays: candidates outside the sample point (t <= outer) are rejected and the farthest
  *   of them (the nearest to P) is kept in the slot; candidates inside are accepted, so Embree's
@@ -120,6 +123,10 @@ static void projection_filter(const struct RTCFilterFunctionNArguments *args)
         projection_slot *slot = &q->slots[ray[MB_RAYN_ID * N + i]];
         float u = f[3 * N + i], v = f[4 * N + i];
         const uint32_t prim = mb_scene_triangle_of(q->scene, w[5 * N + i], &u, &v);
+        if (q->high_groups && q->high_groups[prim] != q->group) {
+            args->valid[i] = 0;
+            continue;
+        }
         if (q->ignore_back_faces) {
             mb_surface_hit h;
             mb_surface_hit_from_triangle(q->scene, prim, u, v, &h);
@@ -287,7 +294,9 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
     q.ignore_back_faces = p->backface == MB_BACKFACE_IGNORE;
     q.windowed = !p->cage && p->rule == MB_PROJECTION_NEAREST;
     q.streamed = streamed;
-    if (q.ignore_back_faces || q.windowed)
+    q.high_groups = p->high_groups;
+    q.group = p->group;
+    if (q.ignore_back_faces || q.windowed || q.high_groups)
         q.ctx.filter = projection_filter;
     const float front = mb_scene_local_distance(s, p->ray_front);
     const float back = mb_scene_local_distance(s, p->ray_back);

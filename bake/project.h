@@ -43,6 +43,9 @@ typedef struct mb_projector {
     float ray_front, ray_back; /* search distances, world units (INFINITY allowed) */
     mb_backface_mode backface; /* what a back-facing hit does; zero = MB_BACKFACE_FLIP */
     mb_projection_rule rule;   /* without a cage: first hit from outside or nearest; zero = CAGE_FIRST */
+    const uint32_t *high_groups; /* bake groups: only high triangles t with high_groups[t] == group are
+                                  met (the others are passed through); NULL: every triangle */
+    uint32_t group;
 } mb_projector;
 
 /* Where a projection landed on the high poly, in the scene's unit frame. */

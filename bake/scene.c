@@ -76,31 +76,6 @@ static unsigned scene_add_floor(mb_scene *s)
     return id;
 }
 
-/* Adds the AO-only occluder triangles in the high poly's frame; the geomID, or invalid. */
-static unsigned scene_add_occluders(mb_scene *s, const mb_mesh *occ, enum RTCBuildQuality quality)
-{
-    s->occluder_vertices = malloc((3 * occ->vertex_count + 4) * sizeof(float));
-    if (!s->occluder_vertices)
-        return RTC_INVALID_GEOMETRY_ID;
-    s->occluder_vertex_count = occ->vertex_count;
-    for (size_t i = 0; i < 3 * occ->vertex_count; ++i)
-        s->occluder_vertices[i] = (float)((occ->positions[i] - s->centre[i % 3]) / s->scale);
-    memset(s->occluder_vertices + 3 * occ->vertex_count, 0, 4 * sizeof(float));
-    RTCGeometry g = rtcNewGeometry(s->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    if (!g)
-        return RTC_INVALID_GEOMETRY_ID;
-    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s->occluder_vertices, 0,
-                               3 * sizeof(float), occ->vertex_count);
-    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, occ->indices, 0, 3 * sizeof(uint32_t),
-                               occ->triangle_count);
-    rtcSetGeometryMask(g, MB_SCENE_MASK_OCCLUDER);
-    rtcSetGeometryBuildQuality(g, quality);
-    rtcCommitGeometry(g);
-    unsigned id = rtcAttachGeometry(s->scene, g);
-    rtcReleaseGeometry(g);
-    return id;
-}
-
 mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_options *opts,
                           mb_error *err)
 {
@@ -151,12 +126,6 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
         frexp(s->diagonal, &exponent);
     s->scale = ldexp(1.0, exponent);
     s->min_y = (lo[1] - s->centre[1]) / s->scale;
-    if (opts->occluders && opts->occluders->triangle_count) { /* the floor lies under them too */
-        double olo[3], ohi[3];
-        mb_mesh_bounds(opts->occluders, olo, ohi);
-        if ((olo[1] - s->centre[1]) / s->scale < s->min_y)
-            s->min_y = (olo[1] - s->centre[1]) / s->scale;
-    }
     /* 16 bytes of readable padding after the last float3: Embree loads vertices with SSE. */
     s->vertices = malloc((3 * high->vertex_count + 4) * sizeof(float));
     if (!s->vertices) {
@@ -245,9 +214,6 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
     if (s->high_geometry == RTC_INVALID_GEOMETRY_ID || s->device_error[0])
         return scene_fail(s, err, "the high poly's geometry");
 
-    if (opts->occluders && opts->occluders->triangle_count &&
-        (scene_add_occluders(s, opts->occluders, quality) == RTC_INVALID_GEOMETRY_ID || s->device_error[0]))
-        return scene_fail(s, err, "the occluders' geometry");
     if (opts->floor) {
         s->floor_geometry = scene_add_floor(s);
         if (s->floor_geometry == RTC_INVALID_GEOMETRY_ID || s->device_error[0])
@@ -281,7 +247,6 @@ void mb_scene_free(mb_scene *s)
     if (s->device)
         rtcReleaseDevice(s->device);
     free(s->vertices);
-    free(s->occluder_vertices);
     mb_quads_free(&s->quads);
     if (s->owns_shading_normals)
         free(s->shading_normals);
@@ -313,12 +278,6 @@ int mb_bake_options_same_scene(const mb_bake_options *a, const mb_bake_options *
 mb_result mb_high_scene_build(const mb_mesh *high, const mb_bake_options *opts, mb_high_scene **out,
                               mb_error *err)
 {
-    return mb_high_scene_build_occluded(high, NULL, opts, out, err);
-}
-
-mb_result mb_high_scene_build_occluded(const mb_mesh *high, const mb_mesh *occluders, const mb_bake_options *opts,
-                                       mb_high_scene **out, mb_error *err)
-{
     mb_bake_options defaults;
     memset(&defaults, 0, sizeof defaults);
     if (!opts)
@@ -333,7 +292,6 @@ mb_result mb_high_scene_build_occluded(const mb_mesh *high, const mb_mesh *occlu
         return mb_error_set(err, MB_ERR_NOMEM, "high poly: out of memory for a scene");
     mb_scene_options so;
     mb_scene_options_of_bake(opts, opts->threads, &so);
-    so.occluders = occluders;
     const double t0 = mb_seconds_now();
     mb_result r = mb_mesh_validate(high, "high poly", 0, err);
     if (r == MB_OK && (r = mb_scene_create(&hs->scene, high, &so, err)) == MB_OK)
@@ -365,7 +323,6 @@ size_t mb_high_scene_bytes(const mb_high_scene *hs)
     const long long embree = atomic_load((atomic_llong *)&s->embree_bytes);
     const size_t v = s->mesh ? s->mesh->vertex_count : 0;
     return (size_t)(embree > 0 ? embree : 0) + (3 * v + 4) * sizeof(float) +
-           (s->occluder_vertices ? (3 * s->occluder_vertex_count + 4) * sizeof(float) : 0) +
            (s->owns_shading_normals ? 3 * v * sizeof(float) : 0);
 }
 

@@ -12,9 +12,7 @@
  *
  * The low poly is never part of the scene. An optional floor (a large quad at the high poly's
  * lowest y, facing +y) occludes AO rays only: it carries geometry mask MB_SCENE_MASK_FLOOR, and
- * projection rays use MB_SCENE_MASK_HIGH so they never stop on it. Optional occluders (a bake
- * group's view of the rest of the asset, bake/groups.c) are likewise AO-only, with geometry mask
- * MB_SCENE_MASK_OCCLUDER, in the high poly's frame.
+ * projection rays use MB_SCENE_MASK_HIGH so they never stop on it.
  */
 #ifndef MB_BAKE_SCENE_H
 #define MB_BAKE_SCENE_H
@@ -29,7 +27,6 @@
 
 #define MB_SCENE_MASK_HIGH 0x1u
 #define MB_SCENE_MASK_FLOOR 0x2u
-#define MB_SCENE_MASK_OCCLUDER 0x4u
 
 /* mb_scene_options.bvh: how Embree builds the BVH; zero is the default (robust, MEDIUM quality,
  * leaves holding vertex copies, the triangles paired into quads where at least half pair up),
@@ -51,10 +48,7 @@ typedef struct mb_scene_options {
     int threads;        /* Embree build threads; 0 -> let Embree decide (all cores) */
     const char *isa;    /* Embree ISA pin ("sse4.2", "avx2", "avx512"...), NULL = best available;
                            pin it when bit-identical results are compared across machines */
-    int floor;          /* nonzero: add the AO-only floor quad (at the lowest y of the high poly
-                           and the occluders) */
-    const mb_mesh *occluders; /* AO-only triangles besides the high poly (its frame), or NULL; must
-                           outlive the scene */
+    int floor;          /* nonzero: add the AO-only floor quad */
     unsigned bvh;       /* MB_SCENE_* flags above; 0 = the default */
     /* Build progress (stage "scene"), rate-limited to about 10 calls a second, one at a time. */
     mb_progress_fn progress;
@@ -84,8 +78,6 @@ typedef struct mb_scene {
      * triangles, primID a triangle. */
     mb_quads quads;
     unsigned floor_geometry;  /* geomID of the floor, RTC_INVALID_GEOMETRY_ID if none */
-    float *occluder_vertices; /* 3 * occluders' vertex_count local floats + padding, or NULL */
-    size_t occluder_vertex_count;
     atomic_llong embree_bytes; /* memory Embree holds now (its memory monitor's running sum) */
     atomic_llong embree_peak_bytes;
     /* Embree reports errors through a callback (any thread); the first message is kept. */
@@ -106,11 +98,6 @@ struct mb_high_scene {
     mb_bake_options shape; /* the building bake's options (only those mb_bake_options_same_scene reads matter) */
     double seconds_build;  /* wall seconds of the BVH build */
 };
-
-/* mb_high_scene_build with AO-only occluders (mb_scene_options.occluders) in high's frame: the
- * scene a bake group traces when the rest of the asset occludes it. occluders may be NULL. */
-mb_result mb_high_scene_build_occluded(const mb_mesh *high, const mb_mesh *occluders, const mb_bake_options *opts,
-                                       mb_high_scene **out, mb_error *err);
 
 /* Creates the device ("threads=N[,isa=...]") and the geometry of high (local frame). high must
  * have at least one triangle. On failure the scene is released and zeroed. */

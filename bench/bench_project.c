@@ -186,7 +186,7 @@ int main(int argc, char **argv)
         for (long rep = 0; rep < repeat; ++rep)
             for (int m = 0; m < 2; ++m) {
                 mb_projector pr = {&scene, &low, normals, rules[r].cage ? &cage : NULL, (float)st.ray_front,
-                                   (float)st.ray_back, rules[r].mode, MB_PROJECTION_NEAREST};
+                                   (float)st.ray_back, rules[r].mode, MB_PROJECTION_NEAREST, NULL, 0};
                 memset(runs[m].found, 0, positions);
                 memset(runs[m].hits, 0xff, positions * sizeof *runs[m].hits);
                 if (!project_map(&pr, m == 1, &low, &bins, (int)k, (int)threads, &runs[m])) {

@@ -617,6 +617,11 @@ typedef struct mb_bake_options {
      * been built from the same high pointer with options that shape the scene alike
      * (mb_bake_options_same_scene), else MB_ERR_USAGE. It stays the caller's. */
     const struct mb_high_scene *scene;
+    /* Bake groups (mb_bake_grouped sets these): non-NULL, high->triangle_count entries, and the
+     * projection meets only the high triangles t with projection_groups[t] == projection_group;
+     * the others are passed through and only occlude. NULL: every triangle. */
+    const uint32_t *projection_groups;
+    uint32_t projection_group;
 } mb_bake_options;
 
 /* ---- a high poly's scene shared between bakes */

@@ -523,7 +523,7 @@ static void test_normal_round_trip(void **state)
     mb_test_check(mb_scene_create(&scene, &high, &so, &err), &err);
     mb_test_check(mb_scene_build(&scene, &err), &err);
     mb_projector projector = {&scene, &low, welded, NULL, (float)res.stats.ray_front, (float)res.stats.ray_back,
-                              res.stats.backface, res.stats.projection};
+                              res.stats.backface, res.stats.projection, NULL, 0};
     mb_raster_bins bins;
     mb_test_check(mb_raster_bins_build_wrap(&low, W, W, W, res.stats.uv_wrap, &bins, &err), &err);
     mb_texel_sample *samples = malloc((size_t)W * W * sizeof *samples);

@@ -57,6 +57,7 @@ DESCRIPTIVE='--low|required
 --threads|all cores
 --shard|off
 --material|all
+--group-pairs|none
 --base-smoothness|1 - the high poly'"'"'s material roughness, 0.5 without one'
 # Literal defaults that need another flag to be given (checked in the adaptive pair below), and
 # the size, which the plan resolves (bakes below run at 64 x 64).
@@ -194,6 +195,8 @@ if 'adaptive' in r:
     print("--ao-error: [off] but report.json has an adaptive section", file=sys.stderr); bad = 1
 if r['inputs'].get('cage') is not None:
     print("--cage: [none] but report.json names a cage", file=sys.stderr); bad = 1
+if 'groups' in r:
+    print("--groups: [off] but report.json lists groups", file=sys.stderr); bad = 1
 sys.exit(bad)
 EOF
 [ ! -e none/part-1-of-1.json ] && [ -f none/mask.png ] || fail "--shard [off]: the bake did not write the outputs"

@@ -116,7 +116,8 @@ class mb_bake_options(Structure):
                 ("thickness_distance", c_double), ("height_range_given", c_int), ("height_min", c_double),
                 ("height_max", c_double), ("id_source", c_int), ("shard_index", c_int),
                 ("shard_count", c_int), ("progress", mb_progress_fn), ("progress_user", c_void_p),
-                ("cancel", mb_cancel_fn), ("cancel_user", c_void_p), ("scene", c_void_p)]
+                ("cancel", mb_cancel_fn), ("cancel_user", c_void_p), ("scene", c_void_p),
+                ("projection_groups", POINTER(c_uint32)), ("projection_group", c_uint32)]
 
 
 class mb_pass_stats(Structure):
