@@ -99,12 +99,10 @@ static mb_result bake_group(const mb_mesh *low, const mb_mesh *high, const mb_ba
 mb_result mb_bake_grouped(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *opts,
                           const mb_bake_groups *groups, mb_bake_result *out, mb_error *err)
 {
-    mb_bake_options defaults;
-    memset(&defaults, 0, sizeof defaults);
-    if (!opts)
-        opts = &defaults;
+    static const mb_bake_options defaults;
+    opts = opts ? opts : &defaults;
     if (!out)
-        return mb_error_set(err, MB_ERR_USAGE, "bake: no result struct");
+        return mb_error_set(err, MB_ERR_USAGE, "bake groups: no result struct");
     memset(out, 0, sizeof *out);
     if (!low || !high || !groups || !groups->low_groups || !groups->high_groups || !groups->group_count)
         return mb_error_set(err, MB_ERR_USAGE, "bake groups: a low and a high poly and their groups are needed");
