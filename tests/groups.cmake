@@ -3,3 +3,5 @@
 # (--ao-scope group), the other part occluding under --ao-scope all; OBJ o/g and glTF node names;
 # unmatched names exit 3 naming them; the same bits for 1 and 2 threads.
 mb_add_cli_test(cli_groups ${CMAKE_CURRENT_SOURCE_DIR}/cli_groups.sh)
+# OBJ o/g part names in order of first use, and mb_parts_match's rules and errors.
+mb_add_unit_test(mesh_parts ${CMAKE_CURRENT_SOURCE_DIR}/mesh_parts.c)
