@@ -14,40 +14,16 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 MASKBAKE=${MASKBAKE:-$here/build/maskbake}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-python3 - "$work" "$N" "$LON" <<'PY'
-import math, sys
+python3 - "$work" "$N" "$LON" "$here/tests" <<'PY'
+import sys
 T, N, LON = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
-def sphere(c, r, nlon, nlat, cell):
-    v, vt, f = [], [], []
-    for j in range(nlat + 1):
-        th = math.pi * j / nlat
-        for i in range(nlon + 1):
-            ph = 2 * math.pi * i / nlon
-            v.append((c[0] + r * math.sin(th) * math.cos(ph), r * math.cos(th), c[1] + r * math.sin(th) * math.sin(ph)))
-            vt.append(((cell[0] + 0.05 + 0.9 * i / nlon) / N, (cell[1] + 0.05 + 0.9 * (1 - j / nlat)) / N))
-    for j in range(nlat):
-        for i in range(nlon):
-            a = j * (nlon + 1) + i
-            b = a + nlon + 1
-            if j > 0:
-                f.append((a, a + 1, b))
-            if j < nlat - 1:
-                f.append((a + 1, b + 1, b))
-    return v, vt, f
-for side, r, nlon, suffix in (("low", 0.6, 16, "_low"), ("high", 0.62, LON, "_high")):
-    with open(f"{T}/{side}.obj", "w") as out:
-        base = 0
-        for gx in range(N):
-            for gy in range(N):
-                v, vt, f = sphere((gx, gy), r, nlon, nlon // 2, (gx, gy))
-                out.write(f"o part{gx}_{gy}{suffix}\n")
-                out.writelines("v %.9g %.9g %.9g\n" % p for p in v)
-                if side == "low":
-                    out.writelines("vt %.9g %.9g\n" % t for t in vt)
-                    out.writelines("f %d/%d %d/%d %d/%d\n" % sum(((base + k + 1,) * 2 for k in tri), ()) for tri in f)
-                else:
-                    out.writelines("f %d %d %d\n" % tuple(base + k + 1 for k in tri) for tri in f)
-                base += len(v)
+sys.path.insert(0, sys.argv[4])
+from parts_fixture import sphere, write_obj
+cells = [(gx, gy) for gx in range(N) for gy in range(N)]
+box = lambda c: (c[0] / N, c[1] / N, (c[0] + 1) / N, (c[1] + 1) / N)
+write_obj(f"{T}/low.obj", [(f"part{c[0]}_{c[1]}_low", sphere(c, 0.6, 16, 8, box(c))) for c in cells])
+write_obj(f"{T}/high.obj", [(f"part{c[0]}_{c[1]}_high", sphere(c, 0.62, LON, LON // 2, box(c))) for c in cells],
+          uvs=False)
 PY
 "$MASKBAKE" info "$work/high.obj" | head -2
 printf '%-18s %8s %12s %10s %10s\n' bake groups scene_build bake total

@@ -16,78 +16,26 @@ source "$MB_SOURCE_DIR/tests/lib.sh"
 mb_scratch cli-groups
 command -v oiiotool >/dev/null || { echo "SKIP: no oiiotool"; exit 77; }
 
-python3 - "$T" <<'PY'
-import math, sys, json, struct, base64
+python3 - "$T" "$MB_SOURCE_DIR/tests" <<'PY'
+import sys
 T = sys.argv[1]
-def sphere(cx, r, nlon, nlat, u0):
-    v, vt, f = [], [], []
-    for j in range(nlat + 1):
-        th = math.pi * j / nlat
-        for i in range(nlon + 1):
-            ph = 2 * math.pi * i / nlon
-            v.append((cx + r * math.sin(th) * math.cos(ph), r * math.cos(th), r * math.sin(th) * math.sin(ph)))
-            vt.append((u0 + 0.46 * i / nlon + 0.02, 0.02 + 0.96 * (1 - j / nlat)))
-    for j in range(nlat):
-        for i in range(nlon):
-            a = j * (nlon + 1) + i
-            b = a + nlon + 1
-            if j > 0:
-                f.append((a, a + 1, b))
-            if j < nlat - 1:
-                f.append((a + 1, b + 1, b))
-    return v, vt, f
-low = {'A': sphere(-0.4, 0.6, 16, 8, 0.0), 'B': sphere(0.4, 0.6, 16, 8, 0.5)}
-high = {'A': sphere(-0.4, 0.62, 64, 32, 0.0), 'B': sphere(0.4, 0.62, 64, 32, 0.5)}
-def write_obj(path, parts, keyword, uvs):
-    with open(path, 'w') as out:
-        base = 0
-        for name, (v, vt, f) in parts:
-            out.write(f"{keyword} {name}\n")
-            for p in v:
-                out.write("v %.9g %.9g %.9g\n" % p)
-            if uvs:
-                for t in vt:
-                    out.write("vt %.9g %.9g\n" % t)
-            for tri in f:
-                if uvs:
-                    out.write("f " + " ".join(f"{base + k + 1}/{base + k + 1}" for k in tri) + "\n")
-                else:
-                    out.write("f " + " ".join(str(base + k + 1) for k in tri) + "\n")
-            base += len(v)
-write_obj(f"{T}/low.obj", [("A_low", low['A']), ("B_low", low['B'])], 'o', True)
-write_obj(f"{T}/high.obj", [("a_HIGH", high['A']), ("B_hi", high['B'])], 'o', False)
-write_obj(f"{T}/low_g.obj", [("A_lp", low['A']), ("B_lp", low['B'])], 'g', True)
-write_obj(f"{T}/high_g.obj", [("A_hp", high['A']), ("B_hp", high['B'])], 'g', False)
-write_obj(f"{T}/lowA.obj", [("A_low", low['A'])], 'o', True)
-write_obj(f"{T}/highA.obj", [("A_high", high['A'])], 'o', False)
-write_obj(f"{T}/lowB.obj", [("B_low", low['B'])], 'o', True)
-write_obj(f"{T}/highB.obj", [("B_high", high['B'])], 'o', False)
-write_obj(f"{T}/high_extra.obj", [("A_high", high['A']), ("B_high", high['B']), ("Cap_high", sphere(0, 0.1, 8, 4, 0)) ], 'o', False)
-write_obj(f"{T}/high_typo.obj", [("A_high", high['A']), ("Bee_high", high['B'])], 'o', False)
-write_obj(f"{T}/high_plain.obj", [("", high['A'])], '#', False)
-# The low poly as glTF: one node per part, named; the meshes unnamed (node names give the parts).
-blob, views, accessors, meshes, nodes = b"", [], [], [], []
-for name, (v, vt, f) in (("A_low", low['A']), ("B_low", low['B'])):
-    for data, comps, kind in ((v, 3, "VEC3"), ([(t[0], 1 - t[1]) for t in vt], 2, "VEC2")):
-        off = len(blob)
-        blob += b"".join(struct.pack("<%df" % comps, *p) for p in data)
-        views.append({"buffer": 0, "byteOffset": off, "byteLength": len(blob) - off})
-        acc = {"bufferView": len(views) - 1, "componentType": 5126, "count": len(data), "type": kind}
-        if comps == 3:
-            acc["min"] = [min(p[c] for p in data) for c in range(3)]
-            acc["max"] = [max(p[c] for p in data) for c in range(3)]
-        accessors.append(acc)
-    off = len(blob)
-    blob += b"".join(struct.pack("<3I", *t) for t in f)
-    views.append({"buffer": 0, "byteOffset": off, "byteLength": len(blob) - off})
-    accessors.append({"bufferView": len(views) - 1, "componentType": 5125, "count": 3 * len(f), "type": "SCALAR"})
-    n = len(accessors)
-    meshes.append({"primitives": [{"attributes": {"POSITION": n - 3, "TEXCOORD_0": n - 2}, "indices": n - 1}]})
-    nodes.append({"name": name, "mesh": len(meshes) - 1})
-gltf = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0, 1]}], "nodes": nodes, "meshes": meshes,
-        "accessors": accessors, "bufferViews": views,
-        "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}]}
-json.dump(gltf, open(f"{T}/low.gltf", "w"))
+sys.path.insert(0, sys.argv[2])
+from parts_fixture import sphere, write_obj, write_gltf
+low = {'A': sphere((-0.4, 0), 0.6, 16, 8, (0, 0, 0.5, 1)), 'B': sphere((0.4, 0), 0.6, 16, 8, (0.5, 0, 1, 1))}
+high = {'A': sphere((-0.4, 0), 0.62, 48, 24, (0, 0, 1, 1)), 'B': sphere((0.4, 0), 0.62, 48, 24, (0, 0, 1, 1))}
+write_obj(f"{T}/low.obj", [("A_low", low['A']), ("B_low", low['B'])])
+write_obj(f"{T}/high.obj", [("a_HIGH", high['A']), ("B_hi", high['B'])], uvs=False)
+write_obj(f"{T}/low_g.obj", [("A_lp", low['A']), ("B_lp", low['B'])], 'g')
+write_obj(f"{T}/high_g.obj", [("A_hp", high['A']), ("B_hp", high['B'])], 'g', uvs=False)
+for p in 'AB':
+    write_obj(f"{T}/low{p}.obj", [(p + "_low", low[p])])
+    write_obj(f"{T}/high{p}.obj", [(p + "_high", high[p])], uvs=False)
+write_obj(f"{T}/high_extra.obj", [("A_high", high['A']), ("B_high", high['B']),
+                                  ("Cap_high", sphere((0, 0), 0.1, 8, 4, (0, 0, 1, 1)))], uvs=False)
+write_obj(f"{T}/high_typo.obj", [("A_high", high['A']), ("Bee_high", high['B'])], uvs=False)
+write_obj(f"{T}/high_plain.obj", [(None, high['A'])], uvs=False)
+write_gltf(f"{T}/low.gltf", [("A_low", low['A']), ("B_low", low['B'])])
+write_gltf(f"{T}/low_meshnames.gltf", [("A_low", low['A']), ("B_low", low['B'])], name_nodes=False)
 PY
 cd "$T"
 common=(--size 128 --samples 32 --padding 0 --channels-exr --quiet --threads 2 --metallic 0)
@@ -157,6 +105,18 @@ import json, sys
 g = json.load(open(sys.argv[1]))['groups']['groups']
 assert [(x['name'], x['low_parts']) for x in g] == [('A', ['A_low']), ('B', ['B_low'])], g
 PY
+# Unnamed nodes: their meshes' names.
+"$MASKBAKE" plan --low low_meshnames.gltf --high high.obj --groups name >plan-meshnames.txt ||
+    fail "groups from glTF mesh names failed"
+grep -qF "group 'B': low 'B_low' <- high 'B_hi'" plan-meshnames.txt || fail "glTF mesh names: $(cat plan-meshnames.txt)"
+# A job file's keys are the flags'.
+cat >job.json <<'JSON'
+{"low": "low_g.obj", "high": "high_g.obj", "groups": "name", "ao_scope": "group", "low_suffixes": "_lp",
+ "high_suffixes": "_hp", "size": 128, "samples": 32, "padding": 0, "channels_exr": true, "quiet": true,
+ "threads": 2, "channels": {"metallic": 0}}
+JSON
+"$MASKBAKE" bake --job job.json --out from-job 2>/dev/null || fail "the job with group keys failed"
+"$MASKBAKE" compare from-job/ao.exr grouped/ao.exr >/dev/null || fail "the job's groups bake other AO"
 # Explicit pairs win over the suffixes.
 "$MASKBAKE" bake --low low.obj --high high_typo.obj --groups name --group-pairs B_low=Bee_high --ao-scope group \
     --out pairs "${common[@]}" 2>/dev/null || fail "--group-pairs failed"
