@@ -37,9 +37,11 @@ mb_result bake_groups_match(const bake_args *a, const mb_mesh *low, const mb_mes
             if (g->match.high_part_groups[p] == MB_GROUP_NONE && used + 4 < sizeof list)
                 snprintf(list + used, sizeof list - used, "%s'%s'", used ? ", " : "", part_name(high, p));
         }
-        fprintf(log, "maskbake %s: warning: %s: %zu high-poly part%s match no low-poly part and only occlude%s: %s\n",
-                a->command_name ? a->command_name : "bake", a->high.path, g->match.unmatched_high,
-                g->match.unmatched_high == 1 ? "" : "s", a->ao_scope == MB_AO_SCOPE_GROUP ? " (nothing: --ao-scope group)" : "",
+        const int one = g->match.unmatched_high == 1;
+        fprintf(log, "maskbake %s: warning: %s: %zu high-poly part%s match%s no low-poly part, so %s: %s\n",
+                a->command_name ? a->command_name : "bake", a->high.path, g->match.unmatched_high, one ? "" : "s",
+                one ? "es" : "", a->ao_scope == MB_AO_SCOPE_GROUP ? "nothing bakes from it (--ao-scope group)"
+                                                                 : "it only occludes",
                 list);
     }
     return MB_OK;

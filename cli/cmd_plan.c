@@ -94,8 +94,10 @@ static void print_groups(const json_t *groups)
             printf("%s '%s'", j ? "," : "", json_string_value(name));
         printf("\n");
     }
+    const int all = !strcmp(json_string_value(json_object_get(groups, "ao_scope")), "all");
     json_array_foreach(json_object_get(groups, "unmatched_high_parts"), j, name)
-        printf("  high part '%s' is in no group (it only occludes)\n", json_string_value(name));
+        printf("  high part '%s' is in no group (%s)\n", json_string_value(name),
+               all ? "it only occludes" : "nothing bakes from it");
 }
 
 static void print_text(const bake_args *a, const mb_bake_plan *plan, int low_given)

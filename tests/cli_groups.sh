@@ -138,7 +138,7 @@ set -e
 [ "$code" = 3 ] && grep -q "'A_low', 'B_low'" plainhigh.err || fail "a high poly without names: exit $code: $(cat plainhigh.err)"
 "$MASKBAKE" bake --low low.obj --high high_extra.obj --groups name --out extra "${common[@]}" 2>extra.err ||
     fail "an extra high part failed the bake"
-grep -q "warning: .*high_extra.obj: 1 high-poly part match no low-poly part and only occlude: 'Cap_high'" extra.err ||
+grep -q "warning: .*high_extra.obj: 1 high-poly part matches no low-poly part, so it only occludes: 'Cap_high'" extra.err ||
     fail "the extra high part is not named: $(cat extra.err)"
 set +e
 "$MASKBAKE" bake --low low.obj --high high.obj --group-pairs A_low=a_HIGH --out nogroups "${common[@]}" 2>/dev/null
