@@ -5,17 +5,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The name of part p of m ("" for a mesh without parts). */
-static const char *part_name(const mb_mesh *m, size_t p)
-{
-    return m->parts && p < m->part_count ? m->parts[p].name : "";
-}
-
-static size_t parts_of(const mb_mesh *m)
-{
-    return m->triangle_parts ? m->part_count : 1;
-}
-
 mb_result bake_groups_match(const bake_args *a, const mb_mesh *low, const mb_mesh *high, bake_groups *g,
                             FILE *log, mb_error *err)
 {
@@ -32,10 +21,10 @@ mb_result bake_groups_match(const bake_args *a, const mb_mesh *low, const mb_mes
         return mb_error_set(err, r, "%s, %s: %s", a->low.path, a->high.path, why.message);
     if (g->match.unmatched_high) {
         char list[640] = "";
-        for (size_t p = 0; p < parts_of(high); ++p) {
+        for (size_t p = 0; p < mb_mesh_part_count(high); ++p) {
             const size_t used = strlen(list);
             if (g->match.high_part_groups[p] == MB_GROUP_NONE && used + 4 < sizeof list)
-                snprintf(list + used, sizeof list - used, "%s'%s'", used ? ", " : "", part_name(high, p));
+                snprintf(list + used, sizeof list - used, "%s'%s'", used ? ", " : "", mb_mesh_part_name(high, p));
         }
         const int one = g->match.unmatched_high == 1;
         fprintf(log, "maskbake %s: warning: %s: %zu high-poly part%s match%s no low-poly part, so %s: %s\n",
@@ -64,9 +53,9 @@ static json_t *parts_list(const mb_mesh *m, const uint32_t *part_groups, uint32_
                           uint64_t *triangles)
 {
     json_t *list = json_array();
-    for (size_t p = 0; list && p < parts_of(m); ++p)
+    for (size_t p = 0; list && p < mb_mesh_part_count(m); ++p)
         if (part_groups[p] == grp)
-            json_array_append_new(list, json_string(part_name(m, p)));
+            json_array_append_new(list, json_string(mb_mesh_part_name(m, p)));
     *triangles = 0;
     for (size_t t = 0; t < m->triangle_count; ++t)
         *triangles += tri_groups[t] == grp;

@@ -239,6 +239,13 @@ typedef struct mb_part_groups {
     size_t unmatched_high;       /* high parts in no group (they only occlude, see mb_ao_scope) */
 } mb_part_groups;
 
+/* Parts of m as bake groups see them: part_count, or 1 for a mesh without parts (its one part,
+ * named ""). */
+size_t mb_mesh_part_count(const mb_mesh *m);
+
+/* The name of part p of m; "" for a mesh without parts or p out of range. */
+const char *mb_mesh_part_name(const mb_mesh *m, size_t p);
+
 /* Matches low's parts to high's: a part's base name is its name without the longest of its
  * side's suffixes it ends with; a low part joins the group of its base name (groups in order of
  * the low parts), a high part the group of its own base name. A mesh without parts is one part
@@ -247,6 +254,7 @@ typedef struct mb_part_groups {
 mb_result mb_parts_match(const mb_mesh *low, const mb_mesh *high, const mb_part_match_options *opts,
                          mb_part_groups *out, mb_error *err);
 
+/* Releases the arrays of a match and zeroes it; safe on a zeroed struct. */
 void mb_part_groups_free(mb_part_groups *groups);
 
 /* ---------------------------------------------------------------- images (pack/) */

@@ -17,18 +17,17 @@
 #define DEFAULT_LOW_SUFFIXES "_low,_lo,_lp"
 #define DEFAULT_HIGH_SUFFIXES "_high,_hi,_hp"
 
-/* The name of part p of m ("" for a mesh without parts). */
-static const char *part_name(const mb_mesh *m, size_t p)
+const char *mb_mesh_part_name(const mb_mesh *m, size_t p)
 {
-    return m->parts && p < m->part_count ? m->parts[p].name : "";
+    return m->triangle_parts && m->parts && p < m->part_count ? m->parts[p].name : "";
 }
 
-/* Parts of m as matching sees them: a mesh without parts is one. */
-static size_t part_count(const mb_mesh *m)
+size_t mb_mesh_part_count(const mb_mesh *m)
 {
     return m->triangle_parts ? m->part_count : 1;
 }
 
+/* Nonzero when a[0..na) and b[0..nb) are the same text, ASCII case ignored. */
 static int same_text(const char *a, size_t na, const char *b, size_t nb)
 {
     if (na != nb)
@@ -86,7 +85,7 @@ mb_result mb_parts_match(const mb_mesh *low, const mb_mesh *high, const mb_part_
         return mb_error_set(err, MB_ERR_USAGE, "parts: a low and a high poly are needed");
     const char *low_suffixes = opts->low_suffixes ? opts->low_suffixes : DEFAULT_LOW_SUFFIXES;
     const char *high_suffixes = opts->high_suffixes ? opts->high_suffixes : DEFAULT_HIGH_SUFFIXES;
-    const size_t nl = part_count(low), nh = part_count(high);
+    const size_t nl = mb_mesh_part_count(low), nh = mb_mesh_part_count(high);
 
     /* Explicit pairs, split into a copy: "A=B,C=D". */
     char *pair_text = strdup(opts->pairs ? opts->pairs : "");
@@ -125,9 +124,9 @@ mb_result mb_parts_match(const mb_mesh *low, const mb_mesh *high, const mb_part_
     for (int i = 0; i < pair_count && r == MB_OK; ++i) {
         int found[2] = {0, 0};
         for (size_t p = 0; p < nl; ++p)
-            found[0] |= same_text(part_name(low, p), strlen(part_name(low, p)), pairs[i][0], strlen(pairs[i][0]));
+            found[0] |= same_text(mb_mesh_part_name(low, p), strlen(mb_mesh_part_name(low, p)), pairs[i][0], strlen(pairs[i][0]));
         for (size_t p = 0; p < nh; ++p)
-            found[1] |= same_text(part_name(high, p), strlen(part_name(high, p)), pairs[i][1], strlen(pairs[i][1]));
+            found[1] |= same_text(mb_mesh_part_name(high, p), strlen(mb_mesh_part_name(high, p)), pairs[i][1], strlen(pairs[i][1]));
         if (!found[0] || !found[1])
             r = mb_error_set(err, MB_ERR_INPUT, "group pairs: the %s poly has no part '%s'", found[0] ? "high" : "low",
                              found[0] ? pairs[i][1] : pairs[i][0]);
@@ -137,7 +136,7 @@ mb_result mb_parts_match(const mb_mesh *low, const mb_mesh *high, const mb_part_
 
     /* Groups, in order of the low parts. */
     for (size_t p = 0; p < nl; ++p) {
-        const char *name = part_name(low, p);
+        const char *name = mb_mesh_part_name(low, p);
         const int pair = pair_of(pairs, pair_count, 0, name);
         const char *key = pair >= 0 ? pairs[pair][0] : name;
         const size_t base = pair >= 0 ? 0 : base_length(name, low_suffixes);
@@ -155,7 +154,7 @@ mb_result mb_parts_match(const mb_mesh *low, const mb_mesh *high, const mb_part_
         out->low_part_groups[p] = (uint32_t)g;
     }
     for (size_t p = 0; p < nh; ++p) {
-        const char *name = part_name(high, p);
+        const char *name = mb_mesh_part_name(high, p);
         const int pair = pair_of(pairs, pair_count, 1, name);
         out->high_part_groups[p] = MB_GROUP_NONE;
         if (pair >= 0) {
@@ -179,12 +178,12 @@ mb_result mb_parts_match(const mb_mesh *low, const mb_mesh *high, const mb_part_
         for (size_t q = 0; q < nh && !has_high; ++q)
             has_high = out->high_part_groups[q] == out->low_part_groups[p];
         if (!has_high)
-            list_add(missing, sizeof missing, part_name(low, p)), ++missing_count;
+            list_add(missing, sizeof missing, mb_mesh_part_name(low, p)), ++missing_count;
     }
     if (missing_count) {
         char known[320] = "";
         for (size_t q = 0; q < nh; ++q)
-            list_add(known, sizeof known, part_name(high, q));
+            list_add(known, sizeof known, mb_mesh_part_name(high, q));
         r = mb_error_set(err, MB_ERR_INPUT, "%zu low-poly part%s without a high-poly part: %s (the high poly's parts: %s; "
                          "suffixes low %s, high %s)", missing_count, missing_count == 1 ? "" : "s", missing, known,
                          low_suffixes, high_suffixes);
