@@ -9,7 +9,7 @@
 # - the same groups from OBJ `g` lines and from glTF node names;
 # - a low part with no high part is exit 3 naming it; a high part with no low part warns;
 # - a grouped bake gives the same bits with 1 and 2 threads;
-# - plan lists the pairs and report.json the groups.
+# - plan lists the pairs and report.json the groups; the grouped bake's glTF validates.
 set -euo pipefail
 : "${MASKBAKE:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
 source "$MB_SOURCE_DIR/tests/lib.sh"
@@ -65,6 +65,9 @@ oiiotool aloneA/coverage.exr aloneB/coverage.exr --add -o union.exr 2>/dev/null
 oiiotool aloneA/ao.exr aloneA/coverage.exr --mul aloneB/ao.exr aloneB/coverage.exr --mul --add -o alone-ao.exr 2>/dev/null
 oiiotool grouped/ao.exr union.exr --mul -o grouped-ao.exr 2>/dev/null
 "$MASKBAKE" compare grouped-ao.exr alone-ao.exr >/dev/null || fail "the grouped AO is not the two parts' own"
+
+# The grouped bake's glTF validates (the whole low poly, with the maps).
+mb_validate_gltf "$T/grouped/model.gltf"
 
 # report.json lists the groups, plan the pairs.
 python3 - grouped/report.json <<'PY' || fail "report.json's groups are wrong: $(head -c 600 grouped/report.json)"
