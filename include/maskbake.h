@@ -820,11 +820,12 @@ typedef struct mb_bake_groups {
                                     for a group without low triangles) */
 } mb_bake_groups;
 
-/* Bakes each group's low triangles from its high triangles alone, into one result: a group is
- * mb_bake of the low and high triangles of that group (mb_mesh_select_triangles, the cage's
- * alike), so its texels are the bits of that bake (MB_AO_SCOPE_GROUP) and its distances default
- * to its own meshes' diagonals; under MB_AO_SCOPE_ALL its scene also holds the other high
- * triangles as AO-only occluders (and the floor lies under all). A texel covered by several
+/* Bakes each group's low triangles from its high triangles alone, into one result. Under
+ * MB_AO_SCOPE_GROUP a group is mb_bake of the low and high triangles of that group
+ * (mb_mesh_select_triangles, the cage's alike), so its texels are the bits of that bake and its
+ * distances default to its own meshes' diagonals. Under MB_AO_SCOPE_ALL a group is mb_bake of its
+ * low triangles against the whole high poly (one scene, opts->scene if given, else built once)
+ * with projection_groups set, so the others only occlude. A texel covered by several
  * groups takes the first group's; padding runs once over the whole atlas. out->stats: the sums
  * of rays, seconds and passes, the counts of the merged atlas and the first group's resolved
  * options. Not with sharding, the denoiser, or height without a given range (MB_ERR_USAGE); a
