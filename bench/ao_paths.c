@@ -49,7 +49,7 @@ mb_result bench_collect_hits(const mb_scene *scene, const mb_mesh *low, int widt
         return r;
     }
     const mb_projector pr = {scene, low, normals, NULL, (float)front, (float)back, MB_BACKFACE_FLIP,
-                             MB_PROJECTION_NEAREST};
+                             MB_PROJECTION_NEAREST, NULL, 0};
     const int tiles = bins.tiles_x * bins.tiles_y;
     const size_t tw = (size_t)(bins.tile_size < width ? bins.tile_size : width);
     const size_t th = (size_t)(bins.tile_size < height ? bins.tile_size : height);
