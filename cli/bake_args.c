@@ -152,6 +152,11 @@ static const bake_option options[] = {
      "one set of maps per low-poly material (mask_NAME.png, orm_NAME.png,\n...; NAME the material's name made "
      "a safe file stem), each baked\nfrom that material's triangles alone, and one glTF keeping every\nmaterial, "
      "each pointing at its own maps; not with --material or\n--shard", NULL},
+    {"udim", T_FLAG, F(udim), 0, 0, W_ALL, NULL,
+     "one set of maps per UDIM tile the low poly's UVs use (1001 + u's\ncolumn + 10 x v's row, v up; a triangle's "
+     "UV centroid decides):\nmask.1001.png, ...; each tile's triangles baked moved into [0, 1],\none glTF "
+     "material per tile; with --per-material mask_NAME.1001.png;\nnot with --shard or --uv-wrap clip; off "
+     "unless given", NULL},
     {"max-miss", T_UNIT, F(max_miss), 0, 0, W_BAKE | W_JOB, "F",
      "fraction of covered texels whose projection may miss the high poly\nbefore the bake fails (exit 1) "
      "naming the likely cause        [0.5]", NULL},
@@ -1257,6 +1262,11 @@ static int finish(bake_args *a)
     if (a->per_material && a->opts.shard_count)
         return mb_cli_usage_error_to(a->log, cmd, "--per-material and --shard exclude each other (shard a bake of one "
                                      "material with --material NAME --shard K/N)");
+    if (a->udim && a->opts.shard_count)
+        return mb_cli_usage_error_to(a->log, cmd, "--udim and --shard exclude each other");
+    if (a->udim && a->opts.uv_wrap == MB_UV_WRAP_CLIP)
+        return mb_cli_usage_error_to(a->log, cmd, "--udim and --uv-wrap clip exclude each other (--udim bakes each "
+                                     "tile moved into [0, 1], as --uv-wrap repeat moves it)");
     if (a->command == BAKE_CMD_BAKE && !a->low.path)
         return mb_cli_usage_error_to(a->log, cmd, "--low is required");
     if (a->command == BAKE_CMD_BAKE && !a->out.path)

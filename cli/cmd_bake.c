@@ -14,6 +14,7 @@
 #include "cli/stamp.h"
 #include "output/set.h"
 #include "cli/stop.h"
+#include "cli/udim.h"
 #include "report/report_html.h"
 
 #include <errno.h>
@@ -37,12 +38,21 @@ enum { FILE_COVERAGE_EXR, FILE_MISS_EXR, FILE_AO_RAYS_EXR, FILE_AO_ERROR_EXR, FI
        FILE_PREVIEW, FILE_REPORT_HTML, FILE_REPORT, FILE_FIXED };
 #define FILE_SET_FIXED FILE_MODEL /* the fixed files before it are per texture set */
 
-/* One set of maps: the whole selection, or (--per-material) one material's triangles, whose
- * files carry the material's stem (mask.png -> mask_<stem>.png). */
+/* One set of maps: the whole selection, or the triangles of one material (--per-material), of one
+ * UDIM tile (--udim) or both, whose files carry the set's stem (mask.png -> mask_<stem>.png,
+ * mask.1001.png, mask_<stem>.1001.png). */
 typedef struct texture_set {
-    long material;                /* index into the low poly's materials, or -1 for the whole selection */
-    char stem[BAKE_NAME_MAX + 24]; /* "" or "_" + the material's safe file stem */
+    long material;                /* index into the low poly's materials, or -1 for every material */
+    int udim;                     /* its UDIM tile (cli/udim.h), or 0 for every tile */
+    char stem[BAKE_NAME_MAX + 32]; /* "", "_" + the material's safe file stem, then ".TILE" */
 } texture_set;
+
+/* Whether triangle t of low belongs to texture set s. */
+static int set_holds(const texture_set *s, const mb_mesh *low, size_t t)
+{
+    return (s->material < 0 || low->triangle_materials[t] == (uint32_t)s->material) &&
+           (!s->udim || mb_udim_of_triangle(low, t) == s->udim);
+}
 
 /* Every file a run may write, in the order they are moved into place: per texture set its
  * images then its EXRs, then the model, its buffer and report.json last. */
@@ -179,62 +189,83 @@ static void safe_stem(const char *name, char *out, size_t size)
         snprintf(out, size, "material");
 }
 
+/* Whether a set's material stem (its stem without the ".TILE" of four digits) is stem. */
 static int stem_taken(const texture_set *sets, int count, const char *stem)
 {
-    for (int k = 0; k < count; ++k)
-        if (!strcasecmp(sets[k].stem, stem))
+    for (int k = 0; k < count; ++k) {
+        const size_t len = strlen(sets[k].stem) - (sets[k].udim ? 5 : 0);
+        if (strlen(stem) == len && !strncasecmp(sets[k].stem, stem, len))
             return 1;
+    }
     return 0;
 }
 
-/* --per-material: a texture set for every material of low that has triangles, in material
- * order, each with a unique stem: materials whose safe names are alike (case ignored, as some
- * file systems compare) get "_INDEX" appended, again until unique. The materials without
- * triangles are listed in skipped ("" when none). */
-static mb_result plan_material_sets(const bake_args *a, const mb_mesh *low, texture_set **out, int *count,
-                                    char *skipped, size_t skipped_size, mb_error *err)
+/* The texture sets of a bake: one for the whole selection; with --per-material one for every
+ * material of low that has triangles, in material order, each with a unique stem (materials
+ * whose safe names are alike, case ignored as some file systems compare, get "_INDEX" appended,
+ * again until unique); with --udim each of those split into the UDIM tiles its triangles use,
+ * in tile order (stem + ".TILE"). low may be NULL when neither is asked. The materials without
+ * triangles are listed in skipped ("" when none); a UV outside the tiles is MB_ERR_INPUT. */
+static mb_result plan_sets(const bake_args *a, const mb_mesh *low, texture_set **out, int *count, char *skipped,
+                           size_t skipped_size, mb_error *err)
 {
     *out = NULL;
     *count = 0;
     skipped[0] = 0;
-    if (!low->triangle_materials || !low->material_count)
+    if (a->per_material && (!low->triangle_materials || !low->material_count))
         return mb_error_set(err, MB_ERR_INPUT, "%s: has no materials, so --per-material has nothing to split",
                             a->low.path);
-    size_t *used = calloc(low->material_count, sizeof *used);
-    char (*base)[BAKE_NAME_MAX] = calloc(low->material_count, sizeof *base);
-    texture_set *sets = calloc(low->material_count, sizeof *sets);
-    if (!used || !base || !sets) {
-        free(used), free(base), free(sets);
-        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", a->low.path);
-    }
-    for (size_t t = 0; t < low->triangle_count; ++t)
-        ++used[low->triangle_materials[t]];
-    for (size_t m = 0; m < low->material_count; ++m)
-        safe_stem(low->materials[m].name, base[m], sizeof base[m]);
+    const size_t groups = a->per_material ? low->material_count : 1; /* the sets before the tiles */
+    const size_t tiles = a->udim ? MB_UDIM_COUNT : 1;
+    size_t *used = calloc(groups, sizeof *used);
+    char (*base)[BAKE_NAME_MAX] = calloc(groups, sizeof *base);
+    unsigned char *tile_used = calloc(groups * tiles, 1);
+    texture_set *sets = calloc(groups * tiles, sizeof *sets);
+    mb_result r = used && base && tile_used && sets ? MB_OK : mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory",
+                                                                           a->low.path);
+    if (r == MB_OK && a->udim)
+        r = mb_udim_tiles_used(low, a->low.path, a->per_material, tile_used, err);
     int n = 0;
     size_t said = 0;
-    for (size_t m = 0; m < low->material_count; ++m) {
-        if (!used[m]) {
-            if (said + 16 < skipped_size)
-                said += (size_t)snprintf(skipped + said, skipped_size - said, "%s%zu '%s'", said ? ", " : "", m,
-                                         low->materials[m].name);
-            continue;
+    for (size_t t = 0; r == MB_OK && a->per_material && t < low->triangle_count; ++t)
+        ++used[low->triangle_materials[t]];
+    for (size_t m = 0; r == MB_OK && a->per_material && m < groups; ++m)
+        safe_stem(low->materials[m].name, base[m], sizeof base[m]);
+    for (size_t m = 0; r == MB_OK && m < groups; ++m) {
+        char stem[sizeof sets->stem] = "";
+        if (a->per_material) {
+            if (!used[m]) {
+                if (said + 16 < skipped_size)
+                    said += (size_t)snprintf(skipped + said, skipped_size - said, "%s%zu '%s'", said ? ", " : "", m,
+                                             low->materials[m].name);
+                continue;
+            }
+            int alike = 0;
+            for (size_t o = 0; o < groups; ++o)
+                alike |= o != m && used[o] && !strcasecmp(base[o], base[m]);
+            snprintf(stem, sizeof stem, "_%s", base[m]);
+            for (int tries = alike; (tries || stem_taken(sets, n, stem)) && strlen(stem) + 32 < sizeof stem;
+                 tries = 0) {
+                size_t len = strlen(stem);
+                snprintf(stem + len, sizeof stem - len, "_%zu", m);
+            }
         }
-        int alike = 0;
-        for (size_t o = 0; o < low->material_count; ++o)
-            alike |= o != m && used[o] && !strcasecmp(base[o], base[m]);
-        char stem[sizeof sets->stem];
-        snprintf(stem, sizeof stem, "_%s", base[m]);
-        for (int tries = alike; (tries || stem_taken(sets, n, stem)) && strlen(stem) + 24 < sizeof stem; tries = 0) {
-            size_t len = strlen(stem);
-            snprintf(stem + len, sizeof stem - len, "_%zu", m);
+        for (size_t i = 0; i < tiles; ++i) {
+            if (a->udim && !tile_used[m * tiles + i])
+                continue;
+            sets[n].material = a->per_material ? (long)m : -1;
+            sets[n].udim = a->udim ? MB_UDIM_FIRST + (int)i : 0;
+            snprintf(sets[n].stem, sizeof sets[n].stem, a->udim ? "%s.%d" : "%s", stem, sets[n].udim);
+            ++n;
         }
-        sets[n].material = (long)m;
-        memcpy(sets[n].stem, stem, sizeof stem);
-        ++n;
     }
     free(used);
     free(base);
+    free(tile_used);
+    if (r != MB_OK) {
+        free(sets);
+        return r;
+    }
     *out = sets;
     *count = n;
     return MB_OK;
@@ -486,16 +517,16 @@ static const mb_output *output_of_layout(const bake_args *a, const char *layout)
     return NULL;
 }
 
-/* The keep mask (one byte a triangle, caller frees) of low's triangles of material m; *kept
+/* The keep mask (one byte a triangle, caller frees) of low's triangles in texture set s; *kept
  * gets how many. */
-static mb_result material_keep(const bake_args *a, const mb_mesh *low, size_t m, unsigned char **keep, size_t *kept,
-                               mb_error *err)
+static mb_result set_keep(const bake_args *a, const mb_mesh *low, const texture_set *s, unsigned char **keep,
+                          size_t *kept, mb_error *err)
 {
     *kept = 0;
     if (!(*keep = malloc(low->triangle_count ? low->triangle_count : 1)))
         return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", a->low.path);
     for (size_t t = 0; t < low->triangle_count; ++t)
-        *kept += ((*keep)[t] = low->triangle_materials[t] == (uint32_t)m);
+        *kept += ((*keep)[t] = (unsigned char)set_holds(s, low, t));
     return MB_OK;
 }
 
@@ -522,7 +553,7 @@ static mb_result material_mask(const bake_args *a, const mb_mesh *low, size_t *i
     }
     *index = (size_t)i;
     size_t kept = 0;
-    mb_result r = material_keep(a, low, (size_t)i, keep, &kept, err);
+    mb_result r = set_keep(a, low, &(texture_set){.material = i}, keep, &kept, err);
     if (r != MB_OK || kept)
         return r;
     free(*keep);
@@ -546,10 +577,56 @@ static mb_result keep_triangles(mb_mesh *m, const unsigned char *keep, const cha
     return MB_OK;
 }
 
+/* as_high: loaded as a high poly, flat-shaded where it is (its shading normals are all that is
+ * read of its normals) and without its UVs (only the low poly's atlas is read). */
+static mb_result load_mesh(const char *path, int require_uvs, int uv_set, int as_high, int threads, mb_mesh *m,
+                           mb_error *err)
+{
+    mb_load_options lo = {.require_uvs = require_uvs, .uv_set = uv_set, .threads = threads, .flat_shading = as_high,
+                          .skip_uvs = as_high};
+    return mb_mesh_load(path, &lo, m, err);
+}
+
+/* The low poly as the bake sees it: with --material only that material's triangles, and the
+ * keep mask that chose them over the file's triangle_count ones (the cage's selection). */
+typedef struct low_selection {
+    unsigned char *keep; /* NULL without --material (owned) */
+    size_t triangle_count;
+} low_selection;
+
+/* Loads the low poly and applies --material; *selected gets its keep mask. */
+static mb_result load_low(const bake_args *a, mb_mesh *low, low_selection *selected, mb_error *err)
+{
+    mb_result r = load_mesh(a->low.path, 1, a->uv_set, 0, a->opts.threads, low, err);
+    if (r != MB_OK || !a->material[0])
+        return r;
+    size_t material = 0;
+    selected->triangle_count = low->triangle_count;
+    if ((r = material_mask(a, low, &material, &selected->keep, err)) == MB_OK)
+        r = keep_triangles(low, selected->keep, a->low.path, err);
+    return r;
+}
+
+/* What names texture set s in messages: "" for the whole selection, else "material N 'name': ",
+ * "tile 1002: " or "material N 'name', tile 1002: ". */
+static void set_label(const texture_set *s, const mb_mesh *low, char *what, size_t size)
+{
+    int n = 0;
+    what[0] = 0;
+    if (s->material >= 0)
+        n = snprintf(what, size, "material %ld '%s'%s", s->material, low->materials[s->material].name,
+                     s->udim ? ", " : ": ");
+    if (s->udim && n >= 0 && (size_t)n < size)
+        snprintf(what + n, size - (size_t)n, "tile %d: ", s->udim);
+}
+
 /* The glTF's material follows the same sources as the maps: the ORM map when written, else
- * the constant metallic and smoothness as factors. --per-material: every material of low
- * keeps its primitive and points at its own texture set's maps (the materials without a set,
- * having no triangles, are not in the file). */
+ * the constant metallic and smoothness as factors. --per-material and --udim: the file has a
+ * material and a primitive per texture set, pointing at that set's maps: the low poly's
+ * material (the materials without a set, having no triangles, are not in the file), for a
+ * tile named "NAME.TILE" (a set of every material white, NAME the one baked material's). The
+ * UVs stay as they are: a tile's REPEAT sampler reads its texture moved into [0, 1], as the
+ * tile was baked. */
 static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mesh *low, mb_progress *progress,
                             mb_error *err)
 {
@@ -561,20 +638,52 @@ static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mes
     go.orm_uri = orm ? orm->name : NULL;
     go.mask_uri = mask ? mask->name : NULL;
     go.normal_uri = normal ? normal->name : NULL;
-    mb_gltf_material_maps *maps = NULL;
-    if (a->per_material) {
-        if (!(maps = calloc(low->material_count, sizeof *maps)))
-            return mb_error_set(err, MB_ERR_NOMEM, "out of memory");
-        for (int k = 0; k < f->set_count; ++k) {
-            mb_gltf_material_maps *mm = &maps[f->sets[k].material];
-            mm->orm_uri = orm ? f->name[file_index(f, k, (int)(orm - a->outputs))] : NULL;
-            mm->mask_uri = mask ? f->name[file_index(f, k, (int)(mask - a->outputs))] : NULL;
-            mm->normal_uri = normal ? f->name[file_index(f, k, (int)(normal - a->outputs))] : NULL;
-        }
-        go.material_maps = maps;
-    }
     const char *model = f->path[file_index(f, 0, f->output_count + FILE_MODEL)];
     go.material_name = a->material[0] && low->materials ? low->materials[low->triangle_materials[0]].name : "maskbake";
+    mb_gltf_material_maps *maps = NULL;
+    mb_material *set_materials = NULL;
+    uint32_t *set_of = NULL; /* each triangle's texture set */
+    mb_mesh view = *low;
+    if (a->per_material || a->udim) {
+        maps = calloc((size_t)f->set_count, sizeof *maps);
+        set_materials = calloc((size_t)f->set_count, sizeof *set_materials);
+        set_of = malloc((low->triangle_count ? low->triangle_count : 1) * sizeof *set_of);
+        if (!maps || !set_materials || !set_of) {
+            free(maps), free(set_materials), free(set_of);
+            return mb_error_set(err, MB_ERR_NOMEM, "out of memory");
+        }
+        for (int k = 0; k < f->set_count; ++k) {
+            const texture_set *s = &f->sets[k];
+            maps[k].orm_uri = orm ? f->name[file_index(f, k, (int)(orm - a->outputs))] : NULL;
+            maps[k].mask_uri = mask ? f->name[file_index(f, k, (int)(mask - a->outputs))] : NULL;
+            maps[k].normal_uri = normal ? f->name[file_index(f, k, (int)(normal - a->outputs))] : NULL;
+            mb_material *sm = &set_materials[k];
+            if (s->material >= 0) {
+                *sm = low->materials[s->material];
+            } else {
+                sm->base_color[0] = sm->base_color[1] = sm->base_color[2] = sm->base_color[3] = 1;
+                sm->metallic = sm->roughness = 1;
+                snprintf(sm->name, sizeof sm->name, "%s", go.material_name);
+            }
+            if (s->udim) {
+                char named[sizeof sm->name];
+                snprintf(named, sizeof named, "%.58s.%d", sm->name, s->udim);
+                memcpy(sm->name, named, sizeof named);
+            }
+        }
+        for (size_t t = 0; t < low->triangle_count; ++t) {
+            set_of[t] = 0;
+            for (int k = 0; k < f->set_count; ++k)
+                if (set_holds(&f->sets[k], low, t)) {
+                    set_of[t] = (uint32_t)k;
+                    break;
+                }
+        }
+        view.materials = set_materials;
+        view.material_count = (size_t)f->set_count;
+        view.triangle_materials = set_of;
+        go.material_maps = maps;
+    }
     go.binary = a->glb;
     /* The file keeps TEXCOORD_0..N-1 next to the baked set N: each is read from the low poly in
      * the same triangle order, so the model still works with materials that sample them. */
@@ -614,10 +723,12 @@ static mb_result write_gltf(const bake_args *a, const run_files *f, const mb_mes
         go.roughness_factor = s ? 1.0f - smoothness : 1.0f;
     }
     if (r == MB_OK)
-        r = mb_gltf_export(staged_fixed(f, 0, FILE_MODEL), low, &go, err);
+        r = mb_gltf_export(staged_fixed(f, 0, FILE_MODEL), &view, &go, err);
     for (int set = 0; set < a->uv_set; ++set)
         free(lower[set]);
     free(maps);
+    free(set_materials);
+    free(set_of);
     return r;
 }
 
@@ -884,16 +995,6 @@ static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mes
     }
 }
 
-/* as_high: loaded as a high poly, flat-shaded where it is (its shading normals are all that is
- * read of its normals) and without its UVs (only the low poly's atlas is read). */
-static mb_result load_mesh(const char *path, int require_uvs, int uv_set, int as_high, int threads, mb_mesh *m,
-                           mb_error *err)
-{
-    mb_load_options lo = {.require_uvs = require_uvs, .uv_set = uv_set, .threads = threads, .flat_shading = as_high,
-                          .skip_uvs = as_high};
-    return mb_mesh_load(path, &lo, m, err);
-}
-
 /* The bake, or with parts the merge of a sharded bake's parts in place of mb_bake. */
 static int bake_run(int argc, char **argv, const shard_parts *parts)
 {
@@ -1026,6 +1127,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     memset(&sum, 0, sizeof sum);
     texture_set *sets = NULL;
     int set_count = 1;
+    low_selection selected = {0};
     char skipped[1024], skipped_note[1200];
     double seconds_load = 0;
     /* a.opts asks for exactly the signals the outputs read; the plan says if the high poly is. */
@@ -1033,31 +1135,27 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     if ((r = mb_bake_plan_passes(NULL, &a.opts, &plan, &err)) != MB_OK)
         goto done;
     const int needs_high = plan.needs_high;
-    if (a.per_material && (parts || a.opts.shard_count)) {
-        r = mb_error_set(&err, MB_ERR_USAGE, "%s: --per-material and --shard exclude each other", a.out.path);
+    const int split = a.per_material || a.udim; /* texture sets of parts of the low poly */
+    const char *split_flag = a.per_material ? "--per-material" : "--udim";
+    if (split && (parts || a.opts.shard_count)) {
+        r = mb_error_set(&err, MB_ERR_USAGE, "%s: %s and --shard exclude each other", a.out.path, split_flag);
         goto done;
     }
-    if (a.per_material && (a.opts.signals & MB_SIGNAL_BIT(MB_SIG_HEIGHT)) && !a.opts.height_range_given) {
-        r = mb_error_set(&err, MB_ERR_USAGE, "%s: a --per-material height map needs --height-range (each material's "
-                         "map would have a range of its own)", a.out.path);
+    if (split && (a.opts.signals & MB_SIGNAL_BIT(MB_SIG_HEIGHT)) && !a.opts.height_range_given) {
+        r = mb_error_set(&err, MB_ERR_USAGE, "%s: a %s height map needs --height-range (each %s's map would have a "
+                         "range of its own)", a.out.path, split_flag, a.per_material ? "material" : "tile");
         goto done;
     }
     if ((r = bake_args_check_inputs(&a, needs_high, &err)) != MB_OK)
         goto done;
-    /* --per-material names its files after the low poly's materials: read it before planning. */
+    /* --per-material and --udim name their files after the low poly's materials and tiles: read
+     * it before planning. */
     double t0 = mb_seconds_now();
-    if (a.per_material && ((r = load_mesh(a.low.path, 1, a.uv_set, 0, a.opts.threads, &low, &err)) != MB_OK ||
-                           (r = plan_material_sets(&a, &low, &sets, &set_count, skipped, sizeof skipped, &err)) != MB_OK))
+    if (split && (r = load_low(&a, &low, &selected, &err)) != MB_OK)
+        goto done;
+    if ((r = plan_sets(&a, split ? &low : NULL, &sets, &set_count, skipped, sizeof skipped, &err)) != MB_OK)
         goto done;
     seconds_load = mb_seconds_now() - t0;
-    if (!a.per_material) {
-        skipped[0] = 0;
-        if (!(sets = calloc(1, sizeof *sets))) {
-            r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
-            goto done;
-        }
-        sets[0].material = -1;
-    }
     r = plan_files(&a, sets, set_count, &files, &err); /* files owns sets now */
     sets = NULL;
     if (r != MB_OK || (r = check_overwrite(&a, &files, &digests, &err)) != MB_OK)
@@ -1091,23 +1189,16 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     double bbox_lo[2][3] = {{0}}, bbox_hi[2][3] = {{0}};
     t0 = mb_seconds_now();
     mb_progress_update(&progress, "load", 0, 0);
-    if (!a.per_material && (r = load_mesh(a.low.path, 1, a.uv_set, 0, a.opts.threads, &low, &err)) != MB_OK)
+    if (!split && (r = load_low(&a, &low, &selected, &err)) != MB_OK)
         goto done;
     const mb_mesh *high_mesh = loaded_high ? loaded_high : &high;
     if (needs_high && !parts && !loaded_high && (r = load_mesh(a.high.path, 0, 0, 1, a.opts.threads, &high, &err)) != MB_OK)
         goto done;
     if (a.cage.path && (r = load_mesh(a.cage.path, 0, a.uv_set, 0, a.opts.threads, &cage, &err)) != MB_OK)
         goto done;
-    if (a.material[0]) { /* the bake sees only that material's triangles, the cage's alike */
-        unsigned char *keep = NULL;
-        size_t material = 0, keep_size = low.triangle_count;
-        if ((r = material_mask(&a, &low, &material, &keep, &err)) == MB_OK &&
-            (r = keep_triangles(&low, keep, a.low.path, &err)) == MB_OK && a.cage.path)
-            r = cage.triangle_count == keep_size ? keep_triangles(&cage, keep, a.cage.path, &err) : MB_OK;
-        free(keep);
-        if (r != MB_OK)
-            goto done;
-    }
+    if (selected.keep && a.cage.path && cage.triangle_count == selected.triangle_count &&
+        (r = keep_triangles(&cage, selected.keep, a.cage.path, &err)) != MB_OK) /* the cage's triangles alike */
+        goto done;
     /* The OpenImageIO module loaded while the meshes were read; without it no output can be
      * written, so fail now, before the work. */
     if (bake_args_writes_images(&a) && (r = mb_image_module_load(&err)) != MB_OK)
@@ -1140,12 +1231,11 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         const mb_mesh *set_mesh = &low;
         char what[BAKE_NAME_MAX + 40] = "";
         a.opts.cage = a.cage.path ? &cage : NULL; /* mb_bake checks it against the low poly */
-        if (files.sets[k].material >= 0) { /* this material's triangles, and the cage's alike */
-            const size_t m = (size_t)files.sets[k].material;
+        if (split) { /* this set's triangles, and the cage's alike */
             unsigned char *keep = NULL;
             size_t kept = 0;
-            snprintf(what, sizeof what, "material %zu '%s': ", m, low.materials[m].name);
-            if ((r = material_keep(&a, &low, m, &keep, &kept, &err)) == MB_OK &&
+            set_label(&files.sets[k], &low, what, sizeof what);
+            if ((r = set_keep(&a, &low, &files.sets[k], &keep, &kept, &err)) == MB_OK &&
                 (r = mb_mesh_select_triangles(&low, keep, &set_low, &err)) == MB_OK && a.cage.path &&
                 cage.triangle_count == low.triangle_count && (r = mb_mesh_select_triangles(&cage, keep, &set_cage, &err)) == MB_OK)
                 a.opts.cage = &set_cage;
@@ -1273,7 +1363,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     report.cage = a.cage.path;
     report.outputs = files.all;
     report.output_count = files.count;
-    if (a.per_material) { /* each material's files and counts */
+    if (split) { /* each set's files and counts */
         const int per_set = files.output_count + FILE_SET_FIXED;
         report_materials = calloc((size_t)files.set_count, sizeof *report_materials);
         set_files = calloc((size_t)(files.set_count * per_set), sizeof *set_files);
@@ -1283,8 +1373,11 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         }
         for (int k = 0; k < files.set_count; ++k) {
             mb_report_material *rm = &report_materials[k];
-            rm->index = (size_t)files.sets[k].material;
-            rm->name = low.materials[rm->index].name;
+            if (files.sets[k].material >= 0) {
+                rm->index = (size_t)files.sets[k].material;
+                rm->name = low.materials[rm->index].name;
+            }
+            rm->udim = files.sets[k].udim;
             rm->stats = &set_stats[k];
             rm->outputs = set_files + k * per_set;
             for (int slot = 0; slot < per_set; ++slot)
@@ -1293,6 +1386,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         }
         report.materials = report_materials;
         report.material_count = files.set_count;
+        report.tiles = a.udim;
     }
     report.seconds_load = seconds_load;
     report.seconds_write = seconds_write;
@@ -1332,8 +1426,9 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     mb_progress_update(&progress, "write", 1, mb_seconds_now() - t0);
     mb_progress_finish(&progress);
     char sets_said[64] = "";
-    if (a.per_material)
-        snprintf(sets_said, sizeof sets_said, "%d material%s of ", files.set_count, files.set_count == 1 ? "" : "s");
+    if (split)
+        snprintf(sets_said, sizeof sets_said, "%d %s%s of ", files.set_count,
+                 a.per_material && a.udim ? "texture set" : a.udim ? "tile" : "material", files.set_count == 1 ? "" : "s");
     if (!a.quiet)
         printf("maskbake bake: %s%dx%d, %llu of %llu texels covered (%.1f%% missed, %.1f%% overlapping), %.2f Mrays in "
                "%.2f s -> %s\n",
@@ -1362,6 +1457,7 @@ done:
     free(id_names);
     free(id_name_list);
     free(sets);
+    free(selected.keep);
     free_files(&files);
     return r == MB_OK ? 0 : mb_cli_fail_to(log, a.command_name ? a.command_name : CMD, r, &err);
 }

@@ -5,6 +5,7 @@
 #include "cli/bake_args.h"
 #include "cli/cli.h"
 #include "cli/report.h"
+#include "cli/udim.h"
 
 #include <jansson.h>
 #include <stdio.h>
@@ -37,7 +38,50 @@ static const char *grouped(uint64_t v, char *buf, size_t n)
     return buf;
 }
 
-static int print_json(const bake_args *a, const mb_bake_plan *plan, int low_given)
+/* --udim: the tiles the low poly uses (used: MB_UDIM_COUNT flags), as a JSON array. */
+static json_t *tile_list(const unsigned char *used)
+{
+    json_t *list = json_array();
+    for (int i = 0; i < MB_UDIM_COUNT; ++i)
+        if (used[i])
+            json_array_append_new(list, json_integer(MB_UDIM_FIRST + i));
+    return list;
+}
+
+/* --udim: the plan of low with each pass's estimated rays summed over its tiles' own plans
+ * (tiles: MB_UDIM_COUNT flags), since every tile bakes a map of its own. */
+static mb_result plan_tiles(const mb_mesh *low, const mb_bake_options *opts, const unsigned char *tiles,
+                            mb_bake_plan *plan, mb_error *err)
+{
+    mb_result r = mb_bake_plan_passes(low, opts, plan, err);
+    unsigned char *keep = r == MB_OK ? malloc(low->triangle_count) : NULL;
+    if (r == MB_OK && !keep)
+        r = mb_error_set(err, MB_ERR_NOMEM, "out of memory");
+    plan->estimated_rays = 0;
+    for (int p = 0; p < plan->pass_count; ++p)
+        plan->passes[p].estimated_rays = 0, plan->passes[p].traces_rays = 0;
+    for (int i = 0; r == MB_OK && i < MB_UDIM_COUNT; ++i) {
+        if (!tiles[i])
+            continue;
+        for (size_t t = 0; t < low->triangle_count; ++t)
+            keep[t] = mb_udim_of_triangle(low, t) == MB_UDIM_FIRST + i;
+        mb_mesh tile = {0};
+        mb_bake_plan own;
+        if ((r = mb_mesh_select_triangles(low, keep, &tile, err)) == MB_OK &&
+            (r = mb_bake_plan_passes(&tile, opts, &own, err)) == MB_OK) {
+            for (int p = 0; p < plan->pass_count && p < own.pass_count; ++p) { /* one plan: the same passes */
+                plan->passes[p].estimated_rays += own.passes[p].estimated_rays;
+                plan->passes[p].traces_rays |= own.passes[p].traces_rays;
+            }
+            plan->estimated_rays += own.estimated_rays;
+        }
+        mb_mesh_free(&tile);
+    }
+    free(keep);
+    return r;
+}
+
+static int print_json(const bake_args *a, const mb_bake_plan *plan, int low_given, const unsigned char *tiles)
 {
     json_t *root = json_object(), *passes = json_array(), *outputs = json_array();
     json_object_set_new(root, "width", json_integer(plan->width));
@@ -51,6 +95,8 @@ static int print_json(const bake_args *a, const mb_bake_plan *plan, int low_give
     if (a->want_gltf)
         json_array_append_new(outputs, json_string(a->glb ? "model.glb" : "model.gltf"));
     json_object_set_new(root, "outputs", outputs);
+    if (a->udim) /* null without --low: the tiles are the low poly's */
+        json_object_set_new(root, "tiles", low_given ? tile_list(tiles) : json_null());
     json_object_set_new(root, "needs_high", json_boolean(plan->needs_high));
     json_object_set_new(root, "needs_scene", json_boolean(plan->needs_scene));
     json_object_set_new(root, "estimated_rays", json_integer((json_int_t)plan->estimated_rays));
@@ -76,7 +122,7 @@ static int print_json(const bake_args *a, const mb_bake_plan *plan, int low_give
     return 0;
 }
 
-static void print_text(const bake_args *a, const mb_bake_plan *plan, int low_given)
+static void print_text(const bake_args *a, const mb_bake_plan *plan, int low_given, const unsigned char *tiles)
 {
     char n1[32];
     printf("maskbake plan: %dx%d, %d samples, supersample %d; %s\n", plan->width, plan->height, plan->samples,
@@ -89,6 +135,13 @@ static void print_text(const bake_args *a, const mb_bake_plan *plan, int low_giv
     if (a->want_gltf)
         printf(" %s", a->glb ? "model.glb" : "model.gltf");
     printf("\n");
+    if (a->udim) {
+        printf("udim tiles:%s", low_given ? "" : " those of --low");
+        for (int i = 0; i < MB_UDIM_COUNT; ++i)
+            if (tiles[i])
+                printf(" %d", MB_UDIM_FIRST + i);
+        printf(" (one set of maps each, NAME.TILE.EXT)\n");
+    }
     if (!plan->pass_count) {
         printf("no pass: every source is a constant or an image (only the UV coverage is rasterized)\n");
         return;
@@ -119,14 +172,19 @@ int mb_cmd_plan(int argc, char **argv)
         mb_load_options lo = {.require_uvs = 1, .uv_set = a.uv_set, .threads = a.opts.threads};
         r = mb_mesh_load(a.low.path, &lo, &low, &err);
     }
+    unsigned char tiles[MB_UDIM_COUNT] = {0};
+    if (r == MB_OK && a.udim && a.low.path)
+        r = mb_udim_tiles_used(&low, a.low.path, 0, tiles, &err);
     mb_bake_plan plan;
-    if (r == MB_OK)
+    if (r == MB_OK && a.udim && a.low.path)
+        r = plan_tiles(&low, &opts, tiles, &plan, &err);
+    else if (r == MB_OK)
         r = mb_bake_plan_passes(a.low.path ? &low : NULL, &opts, &plan, &err);
     if (r == MB_OK) {
         if (a.json)
-            code = print_json(&a, &plan, a.low.path != NULL);
+            code = print_json(&a, &plan, a.low.path != NULL, tiles);
         else
-            print_text(&a, &plan, a.low.path != NULL);
+            print_text(&a, &plan, a.low.path != NULL, tiles);
     }
     mb_mesh_free(&low);
     bake_args_free(&a);

@@ -298,20 +298,22 @@ static int section_adaptive(json_t *root, const mb_report *r)
            set(hw, "max", json_real(half_max)) && set(hw, "texels_above_target", count(above));
 }
 
-/* --per-material only: each material's texture set, its counts and files. */
+/* --per-material and --udim only: each texture set (as "materials", or with --udim "tiles"),
+ * its material, its tile, its counts and files. */
 static int section_materials(json_t *root, const mb_report *r)
 {
     if (!r->materials)
         return 1;
     json_t *list = json_array();
-    if (!set(root, "materials", list))
+    if (!set(root, r->tiles ? "tiles" : "materials", list))
         return 0;
     for (int k = 0; k < r->material_count; ++k) {
         const mb_report_material *m = &r->materials[k];
         const mb_bake_stats *s = m->stats;
         json_t *o = json_object(), *files = json_array();
-        if (json_array_append_new(list, o) != 0 || !set(o, "index", count(m->index)) ||
-            !set(o, "name", json_string(m->name)) || !set(o, "texels", count(s->texels)) ||
+        if (json_array_append_new(list, o) != 0 || (m->udim && !set(o, "udim", json_integer(m->udim))) ||
+            (m->name && (!set(o, "index", count(m->index)) || !set(o, "name", json_string(m->name)))) ||
+            !set(o, "texels", count(s->texels)) ||
             !set(o, "covered_texels", count(s->covered_texels)) || !set(o, "miss_texels", count(s->miss_texels)) ||
             !set(o, "overlap_texels", count(s->overlap_texels)) ||
             !set(o, "coverage", json_real(s->texels ? (double)s->covered_texels / (double)s->texels : 0)) ||

@@ -10,10 +10,11 @@
 #include "maskbake.h"
 #include "pack/outputs.h"
 
-/* One texture set of a --per-material bake: its material, counts and files. */
+/* One texture set of a --per-material or --udim bake: its material, tile, counts and files. */
 typedef struct mb_report_material {
     size_t index;                   /* in the low poly's materials */
-    const char *name;
+    const char *name;               /* the material's name, or NULL for a set of every material */
+    int udim;                       /* its UDIM tile, or 0 */
     const mb_bake_stats *stats;     /* its bake's counts and resolved distances */
     const char *const *outputs;     /* its files, output_count of them */
     int output_count;
@@ -35,9 +36,10 @@ typedef struct mb_report {
     const char *low, *high, *cage;  /* input paths (cage, high may be NULL) */
     const char *const *outputs;     /* output paths written, output_count of them */
     int output_count;
-    const mb_report_material *materials; /* --per-material: one per texture set, else NULL; the
-                                       counts above are then their sums */
+    const mb_report_material *materials; /* --per-material, --udim: one per texture set, else NULL;
+                                       the counts above are then their sums */
     int material_count;
+    int tiles;                      /* --udim: the sets are listed as "tiles", not "materials" */
     double seconds_load, seconds_write, seconds_total;
     uint64_t peak_rss_bytes;
     const mb_bake_plan *plan;       /* the passes' needed_by, or NULL: passes[].needed_by left out */

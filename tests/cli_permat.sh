@@ -185,19 +185,13 @@ for m in metal paint; do
     done
 done
 python3 - "$T" <<'PY'
-import json, struct, sys
+import os, sys
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.environ["MB_SOURCE_DIR"] + "/tests")
+import gltf_accessors
 T = sys.argv[1]
 def corners(path, name):
-    d = json.load(open(path))
-    buf = open(path[:-len("model.gltf")] + d["buffers"][0]["uri"], "rb").read()
-    def read(a):
-        acc = d["accessors"][a]
-        v = d["bufferViews"][acc["bufferView"]]
-        n = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}[acc["type"]]
-        fmt = {5126: "f", 5123: "H", 5125: "I"}[acc["componentType"]]
-        off = v.get("byteOffset", 0) + acc.get("byteOffset", 0)
-        vals = struct.unpack_from("<%d%s" % (n * acc["count"], fmt), buf, off)
-        return [vals[i * n:(i + 1) * n] for i in range(acc["count"])]
+    d, read = gltf_accessors.load(path)
     m = [i for i, x in enumerate(d["materials"]) if x["name"] == name][0]
     p = [p for p in d["meshes"][0]["primitives"] if p["material"] == m][0]
     at = {k: read(v) for k, v in p["attributes"].items()}
