@@ -5,6 +5,7 @@
 #define _XOPEN_SOURCE 700
 #include "cli/bake_args.h"
 #include "cli/cli.h"
+#include "cli/udim.h"
 
 #include "pack/image_oiio.h"
 
@@ -22,6 +23,7 @@
 typedef enum bake_type {
     T_PATH,          /* a bake_path */
     T_NAME,          /* a name or index into a char[BAKE_NAME_MAX] */
+    T_UDIM_NAME,     /* a --udim-name pattern (cli/udim.h) into a char[BAKE_NAME_MAX] */
     T_SIZE,          /* N or WxH into opts.width, opts.height */
     T_INT,           /* an int in [min, max] */
     T_POW2,          /* a power of two in [min, max] */
@@ -157,6 +159,9 @@ static const bake_option options[] = {
      "UV centroid decides):\nmask.1001.png, ...; each tile's triangles baked moved into [0, 1],\none glTF "
      "material per tile; with --per-material mask_NAME.1001.png;\nnot with --shard or --uv-wrap clip; off "
      "unless given", NULL},
+    {"udim-name", T_UDIM_NAME, F(udim_name), 0, 0, W_ALL, "PATTERN",
+     "with --udim, what goes before each file's extension: <UDIM> is the\ntile, <U> and <V> its column and row "
+     "from 1 (_u<U>_v<V>: mask_u1_v1.png)\n                                             [.<UDIM>]", NULL},
     {"max-miss", T_UNIT, F(max_miss), 0, 0, W_BAKE | W_JOB, "F",
      "fraction of covered texels whose projection may miss the high poly\nbefore the bake fails (exit 1) "
      "naming the likely cause        [0.5]", NULL},
@@ -586,6 +591,13 @@ static int apply_text(const bake_option *o, bake_args *a, const char *text, cons
             return say(why, n, origin, "a name of 1..%d characters", BAKE_NAME_MAX - 1);
         snprintf(field, BAKE_NAME_MAX, "%s", text);
         return 0;
+    case T_UDIM_NAME: {
+        char example[MB_UDIM_NAME_MAX], what[200];
+        if (!mb_udim_name(text, MB_UDIM_FIRST, example, sizeof example, what, sizeof what))
+            return say(why, n, origin, "%s", what);
+        snprintf(field, BAKE_NAME_MAX, "%s", text);
+        return 0;
+    }
     case T_SIZE:
         return parse_size(text, &a->opts.width, &a->opts.height, origin, why, n);
     case T_INT:
@@ -733,6 +745,7 @@ static const struct {
 } type_json[] = {
     [T_PATH] = {J_STRING, "a path (string)"},
     [T_NAME] = {J_STRING | J_INTEGER, "a name (string) or an index"},
+    [T_UDIM_NAME] = {J_STRING, "a file-name pattern (string)"},
     [T_SIZE] = {J_INTEGER | J_STRING, "a whole number or \"WxH\""},
     [T_INT] = {J_INTEGER, "a whole number"},
     [T_POW2] = {J_INTEGER, "a power of two"},

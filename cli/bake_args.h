@@ -44,6 +44,7 @@ typedef struct bake_args {
     char material[BAKE_NAME_MAX];   /* --material: bake only this low-poly material; "" = all */
     int per_material;               /* --per-material: one texture set per low-poly material */
     int udim;                       /* --udim: one texture set per UDIM tile (cli/udim.h) */
+    char udim_name[BAKE_NAME_MAX];  /* --udim-name: a tile's part of its file names, "" = ".<UDIM>" */
     double base_smoothness;         /* < 0: not given */
     mb_normal_convention normal_convention;
     int channels_exr, glb, quiet, no_dither, depth, json, force;

@@ -44,7 +44,9 @@ enum { FILE_COVERAGE_EXR, FILE_MISS_EXR, FILE_AO_RAYS_EXR, FILE_AO_ERROR_EXR, FI
 typedef struct texture_set {
     long material;                /* index into the low poly's materials, or -1 for every material */
     int udim;                     /* its UDIM tile (cli/udim.h), or 0 for every tile */
-    char stem[BAKE_NAME_MAX + 32]; /* "", "_" + the material's safe file stem, then ".TILE" */
+    char stem[BAKE_NAME_MAX + 24 + MB_UDIM_NAME_MAX]; /* "" or "_" + the material's safe file stem,
+                                                       then the tile's --udim-name (".1001") */
+    size_t material_stem;         /* the length of the material's part of stem */
 } texture_set;
 
 /* Whether triangle t of low belongs to texture set s. */
@@ -189,11 +191,11 @@ static void safe_stem(const char *name, char *out, size_t size)
         snprintf(out, size, "material");
 }
 
-/* Whether a set's material stem (its stem without the ".TILE" of four digits) is stem. */
+/* Whether a set's material stem (its stem without the tile's part) is stem. */
 static int stem_taken(const texture_set *sets, int count, const char *stem)
 {
     for (int k = 0; k < count; ++k) {
-        const size_t len = strlen(sets[k].stem) - (sets[k].udim ? 5 : 0);
+        const size_t len = sets[k].material_stem;
         if (strlen(stem) == len && !strncasecmp(sets[k].stem, stem, len))
             return 1;
     }
@@ -232,7 +234,7 @@ static mb_result plan_sets(const bake_args *a, const mb_mesh *low, texture_set *
     for (size_t m = 0; r == MB_OK && a->per_material && m < groups; ++m)
         safe_stem(low->materials[m].name, base[m], sizeof base[m]);
     for (size_t m = 0; r == MB_OK && m < groups; ++m) {
-        char stem[sizeof sets->stem] = "";
+        char stem[BAKE_NAME_MAX + 24] = "";
         if (a->per_material) {
             if (!used[m]) {
                 if (said + 16 < skipped_size)
@@ -244,7 +246,7 @@ static mb_result plan_sets(const bake_args *a, const mb_mesh *low, texture_set *
             for (size_t o = 0; o < groups; ++o)
                 alike |= o != m && used[o] && !strcasecmp(base[o], base[m]);
             snprintf(stem, sizeof stem, "_%s", base[m]);
-            for (int tries = alike; (tries || stem_taken(sets, n, stem)) && strlen(stem) + 32 < sizeof stem;
+            for (int tries = alike; (tries || stem_taken(sets, n, stem)) && strlen(stem) + 24 < sizeof stem;
                  tries = 0) {
                 size_t len = strlen(stem);
                 snprintf(stem + len, sizeof stem - len, "_%zu", m);
@@ -253,9 +255,15 @@ static mb_result plan_sets(const bake_args *a, const mb_mesh *low, texture_set *
         for (size_t i = 0; i < tiles; ++i) {
             if (a->udim && !tile_used[m * tiles + i])
                 continue;
+            char tile[MB_UDIM_NAME_MAX] = "", why[200];
             sets[n].material = a->per_material ? (long)m : -1;
             sets[n].udim = a->udim ? MB_UDIM_FIRST + (int)i : 0;
-            snprintf(sets[n].stem, sizeof sets[n].stem, a->udim ? "%s.%d" : "%s", stem, sets[n].udim);
+            if (a->udim && !mb_udim_name(a->udim_name, sets[n].udim, tile, sizeof tile, why, sizeof why)) {
+                r = mb_error_set(err, MB_ERR_USAGE, "--udim-name: %s", why); /* checked when parsed */
+                break;
+            }
+            snprintf(sets[n].stem, sizeof sets[n].stem, "%s%s", stem, tile);
+            sets[n].material_stem = strlen(stem);
             ++n;
         }
     }

@@ -135,12 +135,19 @@ static void print_text(const bake_args *a, const mb_bake_plan *plan, int low_giv
     if (a->want_gltf)
         printf(" %s", a->glb ? "model.glb" : "model.gltf");
     printf("\n");
-    if (a->udim) {
+    if (a->udim) { /* the tiles, and the first one's first file as an example of their names */
+        int first = 0;
         printf("udim tiles:%s", low_given ? "" : " those of --low");
         for (int i = 0; i < MB_UDIM_COUNT; ++i)
-            if (tiles[i])
+            if (tiles[i]) {
                 printf(" %d", MB_UDIM_FIRST + i);
-        printf(" (one set of maps each, NAME.TILE.EXT)\n");
+                first = first ? first : MB_UDIM_FIRST + i;
+            }
+        char tile[MB_UDIM_NAME_MAX] = "", why[200];
+        const char *name = a->output_count ? a->outputs[0].name : "mask.png", *dot = strrchr(name, '.');
+        const int base = dot && dot != name ? (int)(dot - name) : (int)strlen(name);
+        mb_udim_name(a->udim_name, first ? first : MB_UDIM_FIRST, tile, sizeof tile, why, sizeof why);
+        printf(" (one set of maps each: %.*s%s%s, ...)\n", base, name, tile, name + base);
     }
     if (!plan->pass_count) {
         printf("no pass: every source is a constant or an image (only the UV coverage is rasterized)\n");

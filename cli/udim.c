@@ -1,7 +1,9 @@
 /* udim.c - UDIM tiles of a low poly's UVs (cli/udim.h). */
 #include "cli/udim.h"
 
-#include <math.h>
+#include <ctype.h>
+#include <stdio.h>
+#include <string.h>
 
 int mb_udim_of_triangle(const mb_mesh *m, size_t t)
 {
@@ -35,4 +37,35 @@ mb_result mb_udim_tiles_used(const mb_mesh *m, const char *path, int by_material
         used[group * MB_UDIM_COUNT + (size_t)(udim - MB_UDIM_FIRST)] = 1;
     }
     return MB_OK;
+}
+
+int mb_udim_name(const char *pattern, int udim, char *out, size_t size, char *why, size_t n)
+{
+    static const char *const tokens[3] = {"<UDIM>", "<U>", "<V>"};
+    const int values[3] = {udim, (udim - MB_UDIM_FIRST) % 10 + 1, (udim - MB_UDIM_FIRST) / 10 + 1};
+    int seen[3] = {0, 0, 0};
+    size_t len = 0;
+    if (!pattern || !*pattern)
+        pattern = MB_UDIM_NAME_DEFAULT;
+    for (const char *p = pattern; *p;) {
+        int k = 0;
+        while (k < 3 && strncmp(p, tokens[k], strlen(tokens[k])))
+            ++k;
+        if (k == 3 && *p == '<')
+            return snprintf(why, n, "'%s': unknown token at '%s' (the tokens are <UDIM>, <U> and <V>)", pattern, p), 0;
+        /* The names are the glTF's URIs too: the bytes of safe_stem's file stems only. */
+        if (k == 3 && !isalnum((unsigned char)*p) && !strchr("-_.", *p))
+            return snprintf(why, n, "'%s': '%c' is not a letter, digit, '-', '_' or '.'", pattern, *p), 0;
+        const int wrote = k < 3 ? snprintf(out + len, size > len ? size - len : 0, "%d", values[k])
+                                : snprintf(out + len, size > len ? size - len : 0, "%c", *p);
+        if (wrote < 0 || len + (size_t)wrote >= size || len + (size_t)wrote >= MB_UDIM_NAME_MAX)
+            return snprintf(why, n, "'%s' is longer than %d bytes", pattern, MB_UDIM_NAME_MAX - 1), 0;
+        len += (size_t)wrote;
+        p += k < 3 ? strlen(tokens[k]) : 1;
+        if (k < 3)
+            seen[k] = 1;
+    }
+    if (!seen[0] && !(seen[1] && seen[2]))
+        return snprintf(why, n, "'%s' names no tile: give <UDIM>, or <U> and <V>", pattern), 0;
+    return 1;
 }

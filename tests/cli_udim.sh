@@ -152,7 +152,7 @@ mb_validate_gltf "$T/udim/model.gltf"
 
 # plan lists the tiles, in text and JSON; the job key does what the flag does.
 expect 0 "$MASKBAKE" plan --low "$T/quad.obj" --high "$HIGH" --udim
-grep -qx "udim tiles: 1001 1002 1011 1012 (one set of maps each, NAME.TILE.EXT)" "$T/out" || fail "plan: $(cat "$T/out")"
+grep -qx "udim tiles: 1001 1002 1011 1012 (one set of maps each: mask.1001.png, ...)" "$T/out" || fail "plan: $(cat "$T/out")"
 expect 0 "$MASKBAKE" plan --low "$T/quad.obj" --high "$HIGH" --udim --json
 cp "$T/out" "$T/plan.json"
 # Each tile is a map of its own: the estimate is the sum of the parts' own plans.
@@ -187,6 +187,21 @@ expect 0 "$MASKBAKE" batch "$T/manifest.json"
 for t in "${TILES[@]}"; do
     cmp -s "$T/batch_out/normal.$t.png" "$T/udim/normal.$t.png" || fail "batch: normal.$t.png differs"
 done
+
+# --udim-name: the tile's part of the names; its default is what --udim writes without it.
+expect 0 "$MASKBAKE" bake --low "$T/quad.obj" --out "$T/named" "${COMMON[@]}" --udim --udim-name '_u<U>_v<V>' --outputs mask,gltf
+for uv in "1001 u1_v1" "1002 u2_v1" "1011 u1_v2" "1012 u2_v2"; do
+    cmp -s "$T/named/mask_${uv#* }.png" "$T/udim/mask.${uv%% *}.png" || fail "--udim-name: mask_${uv#* }.png: $(ls "$T/named")"
+    grep -q "\"mask_${uv#* }.png\"" "$T/named/model.gltf" || fail "--udim-name: the glTF lacks mask_${uv#* }.png"
+done
+expect 0 "$MASKBAKE" bake --low "$T/quad.obj" --out "$T/default_named" "${COMMON[@]}" --udim --udim-name '.<UDIM>'
+[ "$(ls "$T/default_named")" = "$(ls "$T/udim")" ] && cmp -s "$T/default_named/model.gltf" "$T/udim/model.gltf" ||
+    fail "--udim-name .<UDIM> (the default) names otherwise: $(ls "$T/default_named")"
+one_line_error 2 "--udim-name: '_<U>' names no tile: give <UDIM>, or <U> and <V>" \
+    "$MASKBAKE" bake --low "$T/quad.obj" --out "$T/x" "${COMMON[@]}" --udim --udim-name '_<U>'
+one_line_error 2 "unknown token at '<udim>'" "$MASKBAKE" bake --low "$T/quad.obj" --out "$T/x" --udim --udim-name '.<udim>'
+printf '{"low": "quad.obj", "out": "x", "udim": true, "udim_name": "/<UDIM>"}\n' >"$T/badname.json"
+one_line_error 3 "badname.json: udim_name: '/<UDIM>': '/' is not a letter, digit" "$MASKBAKE" bake --job "$T/badname.json"
 
 # --- --per-material with --udim: a set per material and tile (mask_a.1002.png), each the bits of
 # a --material bake of that material with --udim; materials name their glTF materials.
