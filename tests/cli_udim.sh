@@ -43,8 +43,9 @@ for n, q in enumerate(quads):
     write("%s/part_%d.obj" % (T, q[4]), [q[:4] + (q[4], 0, 0)])
     write("%s/shifted_%d.obj" % (T, q[4]), [q])
 # Outside the tiles: u at 10 and beyond, u below 0, v below 0.
-for name, du, dv in (("u10", 10, 0), ("uneg", -1, 0), ("vneg", 0, -1)):
+for name, du, dv in (("u10", 10, 0), ("uneg", -1, 0), ("vneg", 0, -1), ("v10", 0, 10)):
     write("%s/bad_%s.obj" % (T, name), [quads[0][:4] + (0, du, dv)])
+write(T + "/last.obj", [quads[0][:4] + (1100, 9, 9)])  # the last tile, u and v in [9, 10)
 # A triangle of tile 1001 reaching over its edge into 1002: clipped at it and counted.
 open(T + "/cross.obj", "w").write("v -0.7 -1 -0.7\nv 0.7 -1 -0.7\nv 0 -1 0.7\n"
                                   "vt 0 0\nvt 1.5 0\nvt 0 1\nf 1/1 2/2 3/3\n")
@@ -247,7 +248,7 @@ grep -q "tile 1001: 1 of 1 triangles reach outside the UV square" "$T/err" || fa
 python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); sys.exit(0 if r["uv_clipped_triangles"]==1 else "FAIL: clipped %s" % r["uv_clipped_triangles"])' "$T/cross/report.json"
 
 # --- UVs outside the tiles 1001..1100: exit 3, one line naming the file and the UVs; nothing written.
-for case in "u10 u 10..11, v 0..1" "uneg u -1..0, v 0..1" "vneg u 0..1, v -1..0"; do
+for case in "u10 u 10..11, v 0..1" "uneg u -1..0, v 0..1" "vneg u 0..1, v -1..0" "v10 u 0..1, v 10..11"; do
     b=${case%% *}
     one_line_error 3 "$T/bad_$b.obj: --udim: triangle 0's UV centroid" \
         "$MASKBAKE" bake --low "$T/bad_$b.obj" --out "$T/bad_$b" "${COMMON[@]}" --udim
@@ -256,6 +257,9 @@ for case in "u10 u 10..11, v 0..1" "uneg u -1..0, v 0..1" "vneg u 0..1, v -1..0"
     [ ! -e "$T/bad_$b" ] || fail "a refused bake left $T/bad_$b"
     one_line_error 3 "$T/bad_$b.obj: --udim:" "$MASKBAKE" plan --low "$T/bad_$b.obj" --udim
 done
+
+expect 0 "$MASKBAKE" bake --low "$T/last.obj" --out "$T/last" "${COMMON[@]}" --udim --outputs mask
+[ "$(ls "$T/last" | grep '\.png$')" = mask.1100.png ] || fail "tile 1100: $(ls "$T/last")"
 
 # --- what --udim excludes: usage errors.
 one_line_error 2 "--udim and --uv-wrap clip exclude each other" \
