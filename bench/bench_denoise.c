@@ -8,10 +8,14 @@
  * bias (mean signed error) and, for the well, the bias of the texels within 0.05 r of its axis;
  * seconds (bake + denoise, wall, all cores) and rays.
  *
- * usage: bench_denoise [--quick] [--threads N] [--demo DIR]
+ * usage: bench_denoise [--quick] [--threads N] [--demo DIR] [--low FILE --high FILE]
+ *            [--ao-distance D]
  *   --quick   SIZE 128 (demo 256), REF 2048; default SIZE 256 (demo 512), REF 8192
  *   --size N, --ref N   override them (the demo bakes at 2 N); --only K runs scene K (0-3) alone
- *   --demo    the folder with the demo's low.obj and high.ply (default fixtures/demo) */
+ *   --demo    the folder with the demo's low.obj and high.ply (default fixtures/demo)
+ *   --low, --high  scene 3 bakes these instead of the demo (e.g. the Suzanne sculpt that
+ *             bench/blender_make_suzanne.py makes), named "given"
+ *   --ao-distance D  scene 3's AO distance (default: the bake's, 10% of the diagonal) */
 #include "fixtures.h"
 #include "maskbake.h"
 
@@ -155,7 +159,8 @@ static void run(const scene *s, int samples, int denoise, int threads)
 int main(int argc, char **argv)
 {
     int quick = 0, threads = 0, size_given = 0, ref_given = 0, only = -1;
-    const char *demo = "fixtures/demo";
+    const char *demo = "fixtures/demo", *low_given = NULL, *high_given = NULL;
+    double ao_distance = 0;
     for (int i = 1; i < argc; ++i) {
         if (!strcmp(argv[i], "--quick"))
             quick = 1;
@@ -169,8 +174,15 @@ int main(int argc, char **argv)
             only = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--demo") && i + 1 < argc)
             demo = argv[++i];
+        else if (!strcmp(argv[i], "--low") && i + 1 < argc)
+            low_given = argv[++i];
+        else if (!strcmp(argv[i], "--high") && i + 1 < argc)
+            high_given = argv[++i];
+        else if (!strcmp(argv[i], "--ao-distance") && i + 1 < argc)
+            ao_distance = atof(argv[++i]);
         else {
-            fprintf(stderr, "usage: bench_denoise [--quick] [--size N] [--ref N] [--only K] [--threads N] [--demo DIR]\n");
+            fprintf(stderr, "usage: bench_denoise [--quick] [--size N] [--ref N] [--only K] [--threads N] [--demo DIR] "
+                            "[--low FILE --high FILE] [--ao-distance D]\n");
             return 2;
         }
     }
@@ -180,7 +192,7 @@ int main(int argc, char **argv)
         {"well", K_WELL, size, INFINITY, {0}, {0}, NULL},
         {"trench", K_TRENCH, size, INFINITY, {0}, {0}, NULL},
         {"sculpt", K_SCULPT, size, 0, {0}, {0}, NULL},
-        {"demo", K_DEMO, 2 * size, 0, {0}, {0}, NULL},
+        {low_given ? "given" : "demo", K_DEMO, 2 * size, ao_distance, {0}, {0}, NULL},
     };
     mb_error err;
     if (mb_fixture_well(1.0, 1.0, 128, &scenes[0].low, &scenes[0].high, &err) != MB_OK ||
@@ -190,8 +202,16 @@ int main(int argc, char **argv)
         return 1;
     }
     char low[1024], high[1024];
-    snprintf(low, sizeof low, "%s/low.obj", demo);
-    snprintf(high, sizeof high, "%s/high.ply", demo);
+    if (!low_given != !high_given) {
+        fprintf(stderr, "bench_denoise: --low and --high go together\n");
+        return 2;
+    }
+    snprintf(low, sizeof low, "%s", low_given ? low_given : "");
+    snprintf(high, sizeof high, "%s", high_given ? high_given : "");
+    if (!low_given) {
+        snprintf(low, sizeof low, "%s/low.obj", demo);
+        snprintf(high, sizeof high, "%s/high.ply", demo);
+    }
     mb_load_options lo = {.require_uvs = 1}, ho = {.skip_uvs = 1};
     if (mb_mesh_load(low, &lo, &scenes[3].low, &err) != MB_OK || mb_mesh_load(high, &ho, &scenes[3].high, &err) != MB_OK) {
         fprintf(stderr, "bench_denoise: %s\n", err.message);
