@@ -442,18 +442,25 @@ mb_result mb_bake_shard_merge(mb_bake_result *dst, const mb_bake_result *part, m
 }
 
 /* Filters the denoised signals of an unpadded result (AO first: its variance weighs the filter)
- * where the projection hit, and records the cost as the "denoise" entry of the passes. */
-static mb_result denoise_planes(mb_bake_result *out, mb_signal_set denoised, mb_denoise_guides *guides,
-                                const mb_mesh *low, mb_error *err)
+ * where the projection hit, and records the cost as the "denoise" entry of the passes. planes
+ * are the bake's (the setup's: a unit vector's components that were not requested are there as
+ * scratch planes), so a unit vector is filtered and renormalised whole. */
+static mb_result denoise_planes(mb_bake_result *out, float *const *planes_of, mb_signal_set denoised,
+                                mb_denoise_guides *guides, const mb_mesh *low, mb_error *err)
 {
     mb_bake_stats *st = &out->stats;
     const size_t texels = (size_t)st->texels;
+    int table_count;
+    const mb_pass *const *table = mb_pass_table(&table_count);
+    for (int p = 0; p < table_count; ++p)
+        if (table[p]->denoised_unit_vector && (denoised & table[p]->denoised))
+            denoised |= table[p]->denoised;
     float *planes[8];
     int count = 0;
-    planes[count++] = out->signals[MB_SIG_AO];
+    planes[count++] = planes_of[MB_SIG_AO];
     for (int s = 0; s < MB_SIG_COUNT && count < 8; ++s)
-        if (s != MB_SIG_AO && (denoised & MB_SIGNAL_BIT(s)))
-            planes[count++] = out->signals[s];
+        if (s != MB_SIG_AO && (denoised & MB_SIGNAL_BIT(s)) && planes_of[s])
+            planes[count++] = planes_of[s];
     uint8_t *valid = malloc(texels);
     if (!valid)
         return mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for the denoiser's mask");
@@ -465,6 +472,16 @@ static mb_result denoise_planes(mb_bake_result *out, mb_signal_set denoised, mb_
     double t0 = mb_seconds_now();
     mb_result r = mb_denoise_run(planes, count, valid, out->ao_rays, st->samples, guides, low, NULL, st->threads,
                                  err);
+    for (int p = 0; r == MB_OK && p < table_count; ++p)
+        if (table[p]->denoised_unit_vector && (denoised & table[p]->denoised)) {
+            float *xyz[3] = {NULL, NULL, NULL};
+            int c = 0;
+            for (int s = 0; s < MB_SIG_COUNT && c < 3; ++s)
+                if (table[p]->denoised & MB_SIGNAL_BIT(s))
+                    xyz[c++] = planes_of[s];
+            if (c == 3 && xyz[0] && xyz[1] && xyz[2])
+                mb_denoise_renormalize(xyz, valid, texels);
+        }
     free(valid);
     st->seconds_denoise = mb_seconds_now() - t0;
     if (r == MB_OK && st->pass_count < MB_MAX_PASSES) {
@@ -721,7 +738,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         }
     if (job.guides) {
         mb_scene_free(&own_scene); /* tracing is over */
-        if ((r = denoise_planes(out, denoised, &guides, low, err)) != MB_OK)
+        if ((r = denoise_planes(out, setup.planes, denoised, &guides, low, err)) != MB_OK)
             goto done;
     }
     if (!st->shard_count) {

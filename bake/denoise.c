@@ -272,3 +272,19 @@ done:
     free(var[1]);
     return r;
 }
+
+void mb_denoise_renormalize(float *const xyz[3], const uint8_t *valid, size_t texels)
+{
+    for (size_t i = 0; i < texels; ++i) {
+        if (!valid[i])
+            continue;
+        double v[3], len2 = 0;
+        for (int c = 0; c < 3; ++c) {
+            v[c] = 2.0 * (double)xyz[c][i] - 1.0;
+            len2 += v[c] * v[c];
+        }
+        if (len2 > 0)
+            for (int c = 0; c < 3; ++c)
+                xyz[c][i] = (float)(v[c] / sqrt(len2) * 0.5 + 0.5);
+    }
+}

@@ -70,4 +70,8 @@ mb_result mb_denoise_run(float *const *planes, int count, const uint8_t *valid, 
                          mb_denoise_guides *g, const mb_mesh *low, const mb_denoise_params *params, int threads,
                          mb_error *err);
 
+/* Renormalises the unit vector that planes xyz[0..3) store as v * 0.5 + 0.5 at every valid
+ * texel, after a filter averaged it (a zero mean is left as it is). */
+void mb_denoise_renormalize(float *const xyz[3], const uint8_t *valid, size_t texels);
+
 #endif

@@ -124,6 +124,8 @@ typedef struct mb_pass {
     mb_signal_set writes;          /* MB_SIGNAL_BIT of every signal it can write */
     mb_signal_set denoised;        /* of those, the ones estimated by rays that --denoise filters
                                       (bake/denoise.h); AO first: its variance weighs the filter */
+    int denoised_unit_vector;      /* its denoised signals are the three components (X, Y, Z, stored
+                                      v * 0.5 + 0.5) of a unit vector, renormalised after the filter */
     size_t state_size;             /* bytes of per-texel state */
     /* Optional. Bytes of per-tile scratch for tiles up to tile_w x tile_h. */
     size_t (*scratch_size)(const mb_bake_setup *setup, int tile_w, int tile_h);

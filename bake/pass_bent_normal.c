@@ -69,6 +69,10 @@ const mb_pass mb_pass_bent_normal = {
     .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_AO_BENT | MB_INPUT_LOW,
     .writes = MB_SIGNAL_BIT(MB_SIG_BENT_NORMAL_X) | MB_SIGNAL_BIT(MB_SIG_BENT_NORMAL_Y) |
               MB_SIGNAL_BIT(MB_SIG_BENT_NORMAL_Z),
+    /* Estimated by the AO rays: filtered with AO's weights, as a vector, then renormalised. */
+    .denoised = MB_SIGNAL_BIT(MB_SIG_BENT_NORMAL_X) | MB_SIGNAL_BIT(MB_SIG_BENT_NORMAL_Y) |
+                MB_SIGNAL_BIT(MB_SIG_BENT_NORMAL_Z),
+    .denoised_unit_vector = 1,
     .state_size = sizeof(bent_state),
     .prepare = bent_prepare,
     .release = mb_tangent_frames_free,

@@ -207,6 +207,94 @@ static void test_trench_beats_raw(void **state)
     analytic_case(0);
 }
 
+/* RMS angle (radians) between the bent normals of r and ref (or +Z, ref NULL) over r's valid
+ * texels; each of r's must be unit length (the filter renormalises). */
+static double bent_rms_angle(const mb_bake_result *r, const mb_bake_result *ref)
+{
+    double se = 0;
+    size_t n = 0;
+    for (size_t i = 0; i < (size_t)r->width * (size_t)r->height; ++i) {
+        if (!r->coverage[i] || r->miss[i])
+            continue;
+        double a[3], b[3] = {0, 0, 1}, la = 0, dot = 0;
+        for (int c = 0; c < 3; ++c) {
+            a[c] = 2.0 * r->signals[MB_SIG_BENT_NORMAL_X + c][i] - 1.0;
+            la += a[c] * a[c];
+            if (ref)
+                b[c] = 2.0 * ref->signals[MB_SIG_BENT_NORMAL_X + c][i] - 1.0;
+        }
+        assert_true(fabs(sqrt(la) - 1.0) < 1e-5);
+        double lb = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+        for (int c = 0; c < 3; ++c)
+            dot += a[c] * b[c] / (sqrt(la) * lb);
+        double angle = acos(fmin(1.0, fmax(-1.0, dot)));
+        se += angle * angle, n++;
+    }
+    assert_true(n > 0);
+    return sqrt(se / (double)n);
+}
+
+static mb_bake_result bake_bent(const mb_mesh *low, const mb_mesh *high, int size, int samples, int denoise,
+                                mb_signal_set signals, double ao_distance, uint64_t seed)
+{
+    mb_bake_options o = mb_test_bake_options(size, samples);
+    o.denoise = denoise ? MB_DENOISE_ON : MB_DENOISE_OFF;
+    o.threads = 2;
+    o.ao_distance = ao_distance;
+    o.signals_given = 1;
+    o.signals = signals;
+    o.seed = seed;
+    mb_bake_result r;
+    mb_error err;
+    mb_test_check(mb_bake(low, high, &o, &r, &err), &err);
+    return r;
+}
+
+/* The bent normal is estimated by the AO rays and filtered with AO's weights, as a vector: on an
+ * open plane (exact bent normal: the normal, +Z in tangent space) and in the well (against a
+ * 1024-ray bake), 16 rays and the filter beat 64 raw rays, and every texel stays unit length. */
+static void test_bent_normal_denoised(void **state)
+{
+    (void)state;
+    const mb_signal_set bent = MB_SIGNAL_BIT(MB_SIG_BENT_NORMAL_X) | MB_SIGNAL_BIT(MB_SIG_BENT_NORMAL_Y) |
+                               MB_SIGNAL_BIT(MB_SIG_BENT_NORMAL_Z);
+    mb_mesh low, high;
+    mb_error err;
+    assert_int_equal(mb_fixture_plane(8, &low, &high, &err), MB_OK);
+    mb_bake_result d = bake_bent(&low, &high, 32, 16, 1, bent | MB_SIGNAL_BIT(MB_SIG_AO), 0, 7);
+    mb_bake_result raw = bake_bent(&low, &high, 32, 64, 0, bent | MB_SIGNAL_BIT(MB_SIG_AO), 0, 7);
+    double a16 = bent_rms_angle(&d, NULL), a64 = bent_rms_angle(&raw, NULL);
+    print_message("plane: bent normal RMS angle 16 rays + denoise %.4f, 64 raw %.4f\n", a16, a64);
+    /* Measured at seeds 1-6: 0.30x-0.48x the raw 64's angle (0.0040-0.0041 rad); asserted below 0.75x. */
+    assert_true(a16 < 0.75 * a64);
+    mb_bake_result_free(&d);
+    mb_bake_result_free(&raw);
+    mb_mesh_free(&low);
+    mb_mesh_free(&high);
+
+    assert_int_equal(mb_fixture_well(1.0, 1.0, 128, &low, &high, &err), MB_OK);
+    mb_bake_result ref = bake_bent(&low, &high, 64, 1024, 0, bent | MB_SIGNAL_BIT(MB_SIG_AO), INFINITY, 99);
+    d = bake_bent(&low, &high, 64, 16, 1, bent | MB_SIGNAL_BIT(MB_SIG_AO), INFINITY, 7);
+    raw = bake_bent(&low, &high, 64, 64, 0, bent | MB_SIGNAL_BIT(MB_SIG_AO), INFINITY, 7);
+    a16 = bent_rms_angle(&d, &ref), a64 = bent_rms_angle(&raw, &ref);
+    print_message("well: bent normal RMS angle 16 rays + denoise %.4f, 64 raw %.4f\n", a16, a64);
+    /* Measured at seeds 1-6: 0.44x-0.51x the raw 64's angle (0.040 rad); asserted below 0.75x. */
+    assert_true(a16 < 0.75 * a64);
+    /* One component asked for: the others are filtered alongside (scratch planes), so the one
+     * written is the denoised vector's. */
+    mb_bake_result z = bake_bent(&low, &high, 64, 16, 1, MB_SIGNAL_BIT(MB_SIG_BENT_NORMAL_Z) | MB_SIGNAL_BIT(MB_SIG_AO),
+                                 INFINITY, 7);
+    for (size_t i = 0; i < 64 * 64; ++i)
+        if (d.coverage[i] && !d.miss[i])
+            assert_true(z.signals[MB_SIG_BENT_NORMAL_Z][i] == d.signals[MB_SIG_BENT_NORMAL_Z][i]);
+    mb_bake_result_free(&z);
+    mb_bake_result_free(&ref);
+    mb_bake_result_free(&d);
+    mb_bake_result_free(&raw);
+    mb_mesh_free(&low);
+    mb_mesh_free(&high);
+}
+
 static void test_plan_and_refusals(void **state)
 {
     (void)state;
@@ -248,6 +336,7 @@ int main(void)
         cmocka_unit_test(test_open_plane_stays_one),    cmocka_unit_test(test_islands_never_mix),
         cmocka_unit_test(test_same_bits_any_threads_and_tiles), cmocka_unit_test(test_well_beats_raw),
         cmocka_unit_test(test_trench_beats_raw),        cmocka_unit_test(test_plan_and_refusals),
+        cmocka_unit_test(test_bent_normal_denoised),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
