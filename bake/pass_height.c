@@ -107,7 +107,8 @@ static mb_result height_finish(const mb_bake_setup *setup, void *data, const uin
 
 const mb_pass mb_pass_height = {
     .name = "height",
-    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION,
+    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_FOOTPRINT,
+    .inputs = mb_pass_averaging_high_inputs,
     .writes = MB_SIGNAL_BIT(MB_SIG_HEIGHT),
     .state_size = sizeof(mb_pass_mean),
     .prepare = height_prepare,

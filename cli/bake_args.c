@@ -108,6 +108,10 @@ static const bake_option options[] = {
     {"supersample", T_INT, F(opts.supersample), 1, 16, W_ALL, "K",
      "K x K sub-texel positions, each projected on its own; the AO rays\nare spread over them (samples / K^2 "
      "each, the remainder to the first,\nat least 1 each), not multiplied        [1]", NULL},
+    {"footprint-samples", T_INT, F(opts.footprint_samples), 1, 4096, W_ALL, "N",
+     "positions per texel of the texel footprint; given, every averaged\nsignal (normal, curvature, colours, "
+     "materials, object normal,\nposition, height) is the mean over its hits; not given, only\nnormal-variance "
+     "reads it, the others the K x K positions; powers of two\nstratify best                [normal-variance only: 32]", NULL},
     {"padding", T_PADDING, F(opts.padding), 0, 0, W_ALL, "N | inf",
      "texels of dilation into the gutter; inf fills every empty texel;\n0 = none                    [16]", NULL},
     {"seed", T_SEED, F(opts.seed), 0, 0, W_ALL, "S", "random stream key (0..2^64-1); same seed, same bits  [0]",
@@ -138,9 +142,9 @@ static const bake_option options[] = {
      "UVs outside [0, 1]: repeat = each triangle is moved by the integer\nUV tile its centroid lies in (a REPEAT "
      "sampler's view); clip = only\n[0, 1] bakes. What still leaves [0, 1] is clipped and counted [repeat]", NULL},
     {"denoise", T_CHOICE, F(opts.denoise), 0, 0, W_ALL, "off|on",
-     "filter the AO in texel space before padding: an edge-avoiding\na-trous filter weighted by each texel's own "
-     "ray variance, the hit\nnormals and positions; never across UV islands, seams or folds.\nNot with --shard "
-     "                                    [off]", NULL},
+     "filter the AO (and the bent normal) in texel space before padding:\nan edge-avoiding a-trous filter "
+     "weighted by each texel's own ray\nvariance, the hit normals and positions; never across UV islands,\nseams "
+     "or folds. Not with --shard                               [off]", NULL},
     {"shard", T_SHARD, 0, 0, 0, W_BAKE | W_JOB, "K/N",
      "bake only tile set K of N (tile t is in set t mod N + 1) and write\nDIR/part-K-of-N.exr + .json for "
      "maskbake merge, not the outputs    [off]", NULL},

@@ -88,6 +88,7 @@ static int print_json(const bake_args *a, const mb_bake_plan *plan, int low_give
     json_object_set_new(root, "height", json_integer(plan->height));
     json_object_set_new(root, "samples", json_integer(plan->samples));
     json_object_set_new(root, "supersample", json_integer(plan->supersample));
+    json_object_set_new(root, "footprint_samples", json_integer(plan->footprint_samples));
     json_object_set_new(root, "low", low_given ? json_string(a->low.path) : json_null());
     json_object_set_new(root, "signals", signal_names(plan->signals));
     for (int i = 0; i < a->output_count; ++i)
@@ -125,8 +126,8 @@ static int print_json(const bake_args *a, const mb_bake_plan *plan, int low_give
 static void print_text(const bake_args *a, const mb_bake_plan *plan, int low_given, const unsigned char *tiles)
 {
     char n1[32];
-    printf("maskbake plan: %dx%d, %d samples, supersample %d; %s\n", plan->width, plan->height, plan->samples,
-           plan->supersample,
+    printf("maskbake plan: %dx%d, %d samples, supersample %d, footprint %d; %s\n", plan->width, plan->height,
+           plan->samples, plan->supersample, plan->footprint_samples,
            low_given ? "rays counted over the low poly's covered texels"
                      : "no --low: rays counted as if every texel were covered (an upper bound)");
     printf("outputs:");
