@@ -62,6 +62,11 @@ def import_mesh(path):
     return new[0]
 
 
+def obj_has_normals(path):
+    with open(path, "rb") as f:
+        return any(line.startswith(b"vn ") for line in f)
+
+
 def bake(opts):
     size = int(opts["size"])
     out = opts["out"]
@@ -71,6 +76,12 @@ def bake(opts):
     t0 = time.perf_counter()
     low = import_mesh(opts["low"])
     high = import_mesh(opts["high"])
+    # An OBJ low poly without normals: maskbake interpolates its welded vertex normals, while
+    # Blender's importer shades it flat, which moves the cage and the rays' directions. Shade it
+    # smooth so both tools project along the same normals.
+    if opts["low"].lower().endswith(".obj") and not obj_has_normals(opts["low"]):
+        for p in low.data.polygons:
+            p.use_smooth = True
     seconds_import = time.perf_counter() - t0
 
     scene = bpy.context.scene
