@@ -13,7 +13,13 @@
  *   after each row's texels, row_end (optional), where a pass that deferred its texels' work
  *   (the ao pass traces a row's rays as streams) finishes them and writes them.
  * The projection itself is the table's first entry: the loop projects each covered sample
- * position once and hands the hit to every pass that reads it.
+ * position once and hands the hit to every pass that reads it. The footprint (footprint.h) is
+ * the second: a pass whose inputs hold MB_INPUT_FOOTPRINT instead of the projection gets
+ * accumulate once per footprint position whose projection hit, which is how a signal that
+ * averages over the texel reads the texel's area rather than K x K points of it
+ * (normal-variance always; the normal, curvature, colours, materials, object normals, positions
+ * and height when the bake asks for a footprint count, mb_pass_averaging_inputs). A pass's inputs hold one of the two, never
+ * both; its `reads` lists every input it may need.
  *
  * Determinism: a hook may depend only on the texel, its samples and the bake's inputs, never on
  * the tile size, the thread or the order of texels.
@@ -24,6 +30,7 @@
 #include "maskbake.h"
 
 #include "bake/ao.h"
+#include "bake/footprint.h"
 #include "bake/project.h"
 #include "bake/raster.h"
 #include "bake/sampler.h"
@@ -36,10 +43,11 @@ enum {
     MB_INPUT_HIGH = 1u << 0,       /* the high poly (a scene is built) */
     MB_INPUT_PROJECTION = 1u << 1, /* each sample position's hit on the high poly */
     MB_INPUT_LOW = 1u << 2,        /* the low poly's own attributes (materials, tangent frames) */
-    MB_INPUT_AO_BENT = 1u << 3     /* each texel's mean open AO direction, left by the ao pass in the
+    MB_INPUT_AO_BENT = 1u << 3,    /* each texel's mean open AO direction, left by the ao pass in the
                                       bent-normal planes before the row's later passes run */
+    MB_INPUT_FOOTPRINT = 1u << 4   /* each texel's footprint positions' hits (bake/footprint.h) */
 };
-#define MB_INPUT_COUNT 4
+#define MB_INPUT_COUNT 5
 
 /* Everything the passes share during a bake; read-only while tiles run. */
 typedef struct mb_bake_setup {
@@ -48,6 +56,7 @@ typedef struct mb_bake_setup {
     const mb_bake_stats *resolved; /* sizes, samples, supersample, distances (defaults filled in) */
     const mb_raster_bins *bins;
     const mb_projector *projector; /* scene NULL when nothing reads the high poly */
+    const mb_footprint *footprint; /* the texel footprint's positions (resolved count) */
     const mb_ao_tracer *tracer;
     mb_signal_set signals;         /* the requested signals: planes[s] is non-NULL exactly for them */
     float *planes[MB_SIG_COUNT];
@@ -73,7 +82,8 @@ typedef struct mb_pass_texel {
 } mb_pass_texel;
 
 typedef struct mb_pass_sample {
-    uint32_t sub;                  /* sub-position index s = b * K + a (raster.h) */
+    uint32_t sub;                  /* sub-position index s = b * K + a (raster.h), or for a pass
+                                      that reads the footprint, the footprint position's index */
     const mb_texel_sample *low;    /* the low-poly triangle and barycentrics there */
     const mb_surface_hit *hit;     /* the projection's hit, or NULL for a pass that does not read it */
 } mb_pass_sample;
@@ -95,6 +105,10 @@ typedef struct mb_pass_estimate {
  * e->low is given, else every position). */
 uint64_t mb_pass_estimate_covered(const mb_pass_estimate *e, int k);
 
+/* Covered footprint positions of the whole map (rasterized when e->low is given, else every
+ * position of every texel). */
+uint64_t mb_pass_estimate_footprint(const mb_pass_estimate *e);
+
 /* Where a pass's own rays are counted (mb_bake_stats). */
 enum { MB_RAYS_PROJECTION = 0, MB_RAYS_AO, MB_RAYS_THICKNESS };
 
@@ -110,6 +124,8 @@ typedef struct mb_pass {
     mb_signal_set writes;          /* MB_SIGNAL_BIT of every signal it can write */
     mb_signal_set denoised;        /* of those, the ones estimated by rays that --denoise filters
                                       (bake/denoise.h); AO first: its variance weighs the filter */
+    int denoised_unit_vector;      /* its denoised signals are the three components (X, Y, Z, stored
+                                      v * 0.5 + 0.5) of a unit vector, renormalised after the filter */
     size_t state_size;             /* bytes of per-texel state */
     /* Optional. Bytes of per-tile scratch for tiles up to tile_w x tile_h. */
     size_t (*scratch_size)(const mb_bake_setup *setup, int tile_w, int tile_h);
@@ -138,6 +154,7 @@ typedef struct mb_pass {
  * that read it. */
 #define MB_PASS_TABLE(X) \
     X(projection)        \
+    X(footprint)         \
     X(ao)                \
     X(normal)            \
     X(normal_variance)   \
@@ -158,6 +175,15 @@ MB_PASS_TABLE(MB_PASS_DECLARE)
 
 /* The table: *count entries in dependency order. */
 const mb_pass *const *mb_pass_table(int *count);
+
+/* The inputs of a pass that averages a quantity over the texel (normal, curvature, vertex
+ * colours, materials, object normals, positions, height): `reads` with the projection's K x K positions, or with the footprint's
+ * instead when the bake asked for a footprint count (mb_bake_stats.footprint_everywhere). */
+uint32_t mb_pass_averaging_inputs(uint32_t reads, const mb_bake_stats *resolved);
+
+/* mb_pass_averaging_inputs of a pass that reads the high poly at its hits and nothing else: the
+ * `inputs` hook of curvature, vertex colours, materials, object normals, positions and height. */
+uint32_t mb_pass_averaging_high_inputs(const mb_bake_stats *resolved);
 
 /* The inputs pass p needs under the resolved options. */
 static inline uint32_t mb_pass_inputs(const mb_pass *p, const mb_bake_stats *resolved)

@@ -1,7 +1,8 @@
 /* pass_normal.c - the tangent-space normal map: the high poly's shading normal at each hit,
  * expressed in the low poly's MikkTSpace frame (bake/tangent_space.c). The texel's vector is the
- * normalised mean over its hits of each hit's tangent-space vector, stored as m * 0.5 + 0.5;
- * DirectX negates m.y. */
+ * normalised mean over its hits (mb_pass_averaging_inputs: the projection's K x K positions, or
+ * the footprint's) of each hit's tangent-space vector, stored as m * 0.5 + 0.5; DirectX negates
+ * m.y. */
 #include "bake/pass.h"
 
 typedef struct normal_state {
@@ -44,9 +45,15 @@ static int normal_end(mb_pass_run *run, const mb_pass_texel *texel)
                                    run->setup->opts->normal_convention == MB_NORMAL_DIRECTX);
 }
 
+static uint32_t normal_inputs(const mb_bake_stats *resolved)
+{
+    return mb_pass_averaging_inputs(MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_LOW, resolved);
+}
+
 const mb_pass mb_pass_normal = {
     .name = "normal",
-    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_LOW,
+    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_LOW | MB_INPUT_FOOTPRINT,
+    .inputs = normal_inputs,
     .writes = MB_SIGNAL_BIT(MB_SIG_NORMAL_X) | MB_SIGNAL_BIT(MB_SIG_NORMAL_Y) | MB_SIGNAL_BIT(MB_SIG_NORMAL_Z),
     .state_size = sizeof(normal_state),
     .prepare = normal_prepare,

@@ -559,6 +559,11 @@ typedef enum mb_uv_wrap {
     MB_UV_WRAP_CLIP        /* no shift: only what lies in [0, 1] bakes */
 } mb_uv_wrap;
 
+/* The texel footprint's positions per texel (mb_bake_options.footprint_samples): the default,
+ * chosen from bench_footprint's curve (docs/benchmarks.md "Texel footprint"), and the largest. */
+#define MB_FOOTPRINT_SAMPLES_DEFAULT 32
+#define MB_FOOTPRINT_SAMPLES_MAX 4096
+
 /* The texel-space denoiser of ray-estimated signals (AO), run before padding (bake/denoise.h):
  * an edge-avoiding a-trous filter that never mixes texels of different UV islands, nor across
  * a seam, step or fold of the high poly, with weights from each texel's own binomial variance. */
@@ -575,6 +580,11 @@ typedef struct mb_bake_options {
     double ray_back;        /* projection search inward; 0 -> 5% of the low poly's bbox diagonal */
     const mb_mesh *cage;    /* explicit cage, same topology as the low poly, or NULL */
     int supersample;        /* K: K x K sub-texel positions; the AO rays are spread over them; 0 -> 1 */
+    int footprint_samples;  /* positions per texel of the texel footprint (bake/footprint.h);
+                               at most 4096. 0: normal-variance reads 32, and the normal,
+                               curvature, vertex colours, materials, object normal, position
+                               and height read the projection's K x K positions; N > 0: all
+                               of them read N footprint positions */
     int padding;            /* texels of dilation; 0 -> 16; MB_PADDING_NONE; MB_PADDING_INFINITE */
     uint64_t seed;          /* random stream key; 0 is a valid seed */
     mb_sampler_kind sampler; /* AO ray directions; 0 -> MB_SAMPLER_SOBOL */
@@ -660,7 +670,7 @@ size_t mb_high_scene_bytes(const mb_high_scene *scene);
 void mb_high_scene_free(mb_high_scene *scene);
 
 /* The plan: which passes run and why. A pass is a table entry in bake/ (bake/pass.h), one file
- * per pass. Passes: "projection", "ao", "normal", "normal-variance", "curvature",
+ * per pass. Passes: "projection", "footprint", "ao", "normal", "normal-variance", "curvature",
  * "vertex-color", "material", "low-material", "bent-normal", "thickness", "height",
  * "object-normal", "position", "id". */
 #define MB_MAX_PASSES 24
@@ -670,8 +680,8 @@ typedef struct mb_plan_pass {
     mb_signal_set needed_by;    /* the requested signals it writes, and those of the passes it feeds
                                    ("projection": every one that reads hits; "ao": the bent normal) */
     int reads_high;             /* needs the high poly (scene + projection) */
-    int traces_rays;            /* casts rays: the projection, ao, and normal-variance below supersample 4
-                                   (its own 4 x 4 footprint); 0 when no covered texel needs any */
+    int traces_rays;            /* casts rays: the projection, the footprint and ao; 0 when no
+                                   covered texel needs any */
     uint64_t estimated_rays;    /* upper bound for the given size and samples: every covered
                                    sample position hits (every texel covered when low is NULL);
                                    adaptive AO: samples_max rays per covered texel */
@@ -686,6 +696,7 @@ typedef struct mb_bake_plan {
     mb_signal_set signals;      /* the requested signals (the default set resolved) */
     int width, height;          /* the resolved size, samples and supersample the estimates */
     int samples, supersample;   /* count (mb_bake_options' zeros resolved to their defaults) */
+    int footprint_samples;      /* the texel footprint's positions per texel, resolved */
 } mb_bake_plan;
 
 /* Plans the passes the options' signals need: a walk from each requested signal back through
@@ -712,12 +723,13 @@ typedef struct mb_bake_stats {
     uint64_t ao_zero_texels;    /* covered texels that met the high poly and baked AO exactly 0
                                    (every AO ray occluded): many of them are the black blobs of a
                                    projection that lands on enclosed surfaces */
-    uint64_t rays_projection;   /* every projection ray (the projection pass and normal-variance's
-                                   own footprint) */
+    uint64_t rays_projection;   /* every projection ray: the projection pass's and the footprint's
+                                   (the passes table counts each under its own entry) */
     uint64_t rays_ao;
     uint64_t rays_thickness;    /* the thickness pass's own rays */
     uint64_t projection_samples;  /* covered sample positions projected: the projection's
-                                     (texels x K^2 at most) plus normal-variance's own footprint */
+                                     (texels x K^2 at most) plus the footprint's (texels x
+                                     footprint_samples at most) */
     uint64_t projection_hits;     /* of those, the ones whose rays met the high poly (with
                                      MB_BACKFACE_IGNORE also those that met only back faces) */
     uint64_t backface_hits;       /* of those, the ones that met a back-facing surface */
@@ -735,6 +747,8 @@ typedef struct mb_bake_stats {
     mb_pass_stats passes[MB_MAX_PASSES];
     /* The resolved options (defaults filled in). */
     int width, height, samples, supersample, padding, tile_size;
+    int footprint_samples;      /* resolved: positions per texel of the footprint */
+    int footprint_everywhere;   /* footprint_samples was given: every averaged signal reads it */
     mb_sampler_kind sampler;    /* never MB_SAMPLER_DEFAULT */
     double ao_error;            /* 0 when adaptive sampling is off */
     int samples_min, samples_max; /* adaptive bounds (0 when off) */

@@ -107,7 +107,8 @@ mb_cancel_fn = ctypes.CFUNCTYPE(c_int, c_void_p)
 class mb_bake_options(Structure):
     _fields_ = [("width", c_int), ("height", c_int), ("samples", c_int), ("ao_distance", c_double),
                 ("ray_front", c_double), ("ray_back", c_double), ("cage", POINTER(mb_mesh)),
-                ("supersample", c_int), ("padding", c_int), ("seed", c_uint64), ("sampler", c_int),
+                ("supersample", c_int), ("footprint_samples", c_int), ("padding", c_int),
+                ("seed", c_uint64), ("sampler", c_int),
                 ("ao_error", c_double), ("samples_min", c_int), ("samples_max", c_int),
                 ("threads", c_int), ("floor", c_int), ("tile_size", c_int), ("backface", c_int),
                 ("projection", c_int), ("bvh", c_int), ("uv_wrap", c_int), ("denoise", c_int),
@@ -136,6 +137,7 @@ class mb_bake_stats(Structure):
                 ("seed", c_uint64), ("scene_built", c_int), ("pass_count", c_int),
                 ("passes", mb_pass_stats * MB_MAX_PASSES), ("width", c_int), ("height", c_int),
                 ("samples", c_int), ("supersample", c_int), ("padding", c_int), ("tile_size", c_int),
+                ("footprint_samples", c_int), ("footprint_everywhere", c_int),
                 ("sampler", c_int), ("ao_error", c_double), ("samples_min", c_int),
                 ("samples_max", c_int), ("ao_distance", c_double), ("ray_front", c_double),
                 ("ray_back", c_double), ("backface", c_int), ("projection", c_int), ("bvh", c_int),
