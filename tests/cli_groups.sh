@@ -148,6 +148,13 @@ set +e
 code=$?
 set -e
 [ "$code" = 2 ] || fail "--group-pairs without --groups name: exit $code, not 2"
+for other in --per-material --udim; do # a grouped bake is one atlas
+    set +e
+    "$MASKBAKE" bake --low low.obj --high high.obj --groups name "$other" --out "with$other" "${common[@]}" 2>/dev/null
+    code=$?
+    set -e
+    [ "$code" = 2 ] || fail "--groups name with $other: exit $code, not 2"
+done
 
 # The same bits for 1 and 2 threads, under both scopes.
 for scope in group all; do
