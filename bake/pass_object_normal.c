@@ -21,7 +21,8 @@ static int object_normal_end(mb_pass_run *run, const mb_pass_texel *texel)
 
 const mb_pass mb_pass_object_normal = {
     .name = "object-normal",
-    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION,
+    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_FOOTPRINT,
+    .inputs = mb_pass_averaging_high_inputs,
     .writes = MB_SIGNAL_BIT(MB_SIG_OBJECT_NORMAL_X) | MB_SIGNAL_BIT(MB_SIG_OBJECT_NORMAL_Y) |
               MB_SIGNAL_BIT(MB_SIG_OBJECT_NORMAL_Z),
     .state_size = sizeof(mb_pass_mean),

@@ -23,7 +23,8 @@ static int position_end(mb_pass_run *run, const mb_pass_texel *texel)
 
 const mb_pass mb_pass_position = {
     .name = "position",
-    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION,
+    .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_FOOTPRINT,
+    .inputs = mb_pass_averaging_high_inputs,
     .writes = MB_SIGNAL_BIT(MB_SIG_POSITION_X) | MB_SIGNAL_BIT(MB_SIG_POSITION_Y) | MB_SIGNAL_BIT(MB_SIG_POSITION_Z),
     .state_size = sizeof(mb_pass_mean),
     .begin = mb_pass_mean_begin,

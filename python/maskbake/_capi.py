@@ -57,13 +57,19 @@ class mb_material(Structure):
                 ("uv_transform_applied", c_int), ("uv_transform", c_float * 6)]
 
 
+class mb_part(Structure):
+    _fields_ = [("name", c_char * 128)]
+
+
 class mb_mesh(Structure):
     _fields_ = [("vertex_count", c_size_t), ("positions", POINTER(c_double)),
                 ("normals", POINTER(c_float)), ("face_normals", POINTER(c_float)),
                 ("colors", POINTER(c_float)), ("triangle_count", c_size_t),
                 ("indices", POINTER(c_uint32)), ("uvs", POINTER(c_float)),
                 ("triangle_materials", POINTER(c_uint32)), ("material_count", c_size_t),
-                ("materials", POINTER(mb_material)), ("polygons_split", c_size_t)]
+                ("materials", POINTER(mb_material)), ("polygons_split", c_size_t),
+                ("triangle_parts", POINTER(c_uint32)), ("part_count", c_size_t),
+                ("parts", POINTER(mb_part))]
 
 
 class mb_load_options(Structure):
@@ -101,7 +107,8 @@ mb_cancel_fn = ctypes.CFUNCTYPE(c_int, c_void_p)
 class mb_bake_options(Structure):
     _fields_ = [("width", c_int), ("height", c_int), ("samples", c_int), ("ao_distance", c_double),
                 ("ray_front", c_double), ("ray_back", c_double), ("cage", POINTER(mb_mesh)),
-                ("supersample", c_int), ("padding", c_int), ("seed", c_uint64), ("sampler", c_int),
+                ("supersample", c_int), ("footprint_samples", c_int), ("padding", c_int),
+                ("seed", c_uint64), ("sampler", c_int),
                 ("ao_error", c_double), ("samples_min", c_int), ("samples_max", c_int),
                 ("threads", c_int), ("floor", c_int), ("tile_size", c_int), ("backface", c_int),
                 ("projection", c_int), ("bvh", c_int), ("uv_wrap", c_int), ("denoise", c_int),
@@ -110,7 +117,8 @@ class mb_bake_options(Structure):
                 ("thickness_distance", c_double), ("height_range_given", c_int), ("height_min", c_double),
                 ("height_max", c_double), ("id_source", c_int), ("shard_index", c_int),
                 ("shard_count", c_int), ("progress", mb_progress_fn), ("progress_user", c_void_p),
-                ("cancel", mb_cancel_fn), ("cancel_user", c_void_p), ("scene", c_void_p)]
+                ("cancel", mb_cancel_fn), ("cancel_user", c_void_p), ("scene", c_void_p),
+                ("projection_groups", POINTER(c_uint32)), ("projection_group", c_uint32)]
 
 
 class mb_pass_stats(Structure):
@@ -129,6 +137,7 @@ class mb_bake_stats(Structure):
                 ("seed", c_uint64), ("scene_built", c_int), ("pass_count", c_int),
                 ("passes", mb_pass_stats * MB_MAX_PASSES), ("width", c_int), ("height", c_int),
                 ("samples", c_int), ("supersample", c_int), ("padding", c_int), ("tile_size", c_int),
+                ("footprint_samples", c_int), ("footprint_everywhere", c_int),
                 ("sampler", c_int), ("ao_error", c_double), ("samples_min", c_int),
                 ("samples_max", c_int), ("ao_distance", c_double), ("ray_front", c_double),
                 ("ray_back", c_double), ("backface", c_int), ("projection", c_int), ("bvh", c_int),
@@ -148,7 +157,7 @@ class mb_bake_result(Structure):
 
 
 # Every struct above, by its C name, for the layout check.
-STRUCTS = [mb_error, mb_material, mb_mesh, mb_load_options, mb_image, mb_image_write_options,
+STRUCTS = [mb_error, mb_material, mb_part, mb_mesh, mb_load_options, mb_image, mb_image_write_options,
            mb_channel_set, mb_layout_channel, mb_layout, mb_bake_options, mb_pass_stats,
            mb_bake_stats, mb_bake_result]
 
