@@ -63,8 +63,8 @@ static int grid_estimate(const mb_mesh *low, const mb_mesh *high, const double *
     }
     double lo[3], hi[3];
     const double diag = mb_mesh_bounds(low, lo, hi);
-    mb_projector p = {&scene, low, normals, NULL, (float)(0.05 * diag), (float)(0.05 * diag), MB_BACKFACE_FLIP,
-                      MB_PROJECTION_NEAREST};
+    mb_projector p = {.scene = &scene, .low = low, .low_normals = normals, .ray_front = (float)(0.05 * diag),
+                      .ray_back = (float)(0.05 * diag), .backface = MB_BACKFACE_FLIP, .rule = MB_PROJECTION_NEAREST};
     double t0 = mb_seconds_now();
     mb_raster_tile(low, &bins, 0, GRID, samples, NULL);
     uint64_t rays = 0;

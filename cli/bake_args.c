@@ -5,6 +5,7 @@
 #define _XOPEN_SOURCE 700
 #include "cli/bake_args.h"
 #include "cli/cli.h"
+#include "cli/udim.h"
 
 #include "pack/image_oiio.h"
 
@@ -22,6 +23,8 @@
 typedef enum bake_type {
     T_PATH,          /* a bake_path */
     T_NAME,          /* a name or index into a char[BAKE_NAME_MAX] */
+    T_TEXT,          /* a text into a char[BAKE_TEXT_MAX] */
+    T_UDIM_NAME,     /* a --udim-name pattern (cli/udim.h) into a char[BAKE_NAME_MAX] */
     T_SIZE,          /* N or WxH into opts.width, opts.height */
     T_INT,           /* an int in [min, max] */
     T_POW2,          /* a power of two in [min, max] */
@@ -140,9 +143,9 @@ static const bake_option options[] = {
      "UVs outside [0, 1]: repeat = each triangle is moved by the integer\nUV tile its centroid lies in (a REPEAT "
      "sampler's view); clip = only\n[0, 1] bakes. What still leaves [0, 1] is clipped and counted [repeat]", NULL},
     {"denoise", T_CHOICE, F(opts.denoise), 0, 0, W_ALL, "off|on",
-     "filter the AO in texel space before padding: an edge-avoiding\na-trous filter weighted by each texel's own "
-     "ray variance, the hit\nnormals and positions; never across UV islands, seams or folds.\nNot with --shard "
-     "                                    [off]", NULL},
+     "filter the AO (and the bent normal) in texel space before padding:\nan edge-avoiding a-trous filter "
+     "weighted by each texel's own ray\nvariance, the hit normals and positions; never across UV islands,\nseams "
+     "or folds. Not with --shard                               [off]", NULL},
     {"shard", T_SHARD, 0, 0, 0, W_BAKE | W_JOB, "K/N",
      "bake only tile set K of N (tile t is in set t mod N + 1) and write\nDIR/part-K-of-N.exr + .json for "
      "maskbake merge, not the outputs    [off]", NULL},
@@ -156,6 +159,30 @@ static const bake_option options[] = {
      "one set of maps per low-poly material (mask_NAME.png, orm_NAME.png,\n...; NAME the material's name made "
      "a safe file stem), each baked\nfrom that material's triangles alone, and one glTF keeping every\nmaterial, "
      "each pointing at its own maps; not with --material or\n--shard", NULL},
+    {"groups", T_CHOICE, F(groups), 0, 0, W_ALL, "off|name",
+     "bake groups: name = each low-poly part (OBJ o/g, glTF node, else\nmesh name) is baked from the high-poly "
+     "parts of its name alone\n(NAME_low from NAME_high, see --low-suffixes); a low part with no\nhigh part is exit "
+     "3; high parts matching no low part only occlude\n(--ao-scope all); not with --per-material, --udim or --shard\n                                                      [off]",
+     NULL},
+    {"ao-scope", T_CHOICE, F(ao_scope), 0, 0, W_ALL, "all|group",
+     "what a group's AO sees: all = the whole high poly, so parts shadow\neach other; group = its own high parts, "
+     "as a bake of that group\nalone                                                 [all]", NULL},
+    {"low-suffixes", T_NAME, F(low_suffixes), 0, 0, W_ALL, "LIST",
+     "suffixes a low part's name may end with, comma-separated, case\nignored                              "
+     "[_low,_lo,_lp]", NULL},
+    {"high-suffixes", T_NAME, F(high_suffixes), 0, 0, W_ALL, "LIST",
+     "suffixes a high part's name may end with            [_high,_hi,_hp]", NULL},
+    {"group-pairs", T_TEXT, F(group_pairs), 0, 0, W_ALL, "LOW=HIGH,...",
+     "explicit groups: low part LOW baked from high part HIGH (whole\nnames, case ignored), before the suffixes "
+     "match        [none]", NULL},
+    {"udim", T_FLAG, F(udim), 0, 0, W_ALL, NULL,
+     "one set of maps per UDIM tile the low poly's UVs use (1001 + u's\ncolumn + 10 x v's row, v up; a triangle's "
+     "UV centroid decides):\nmask.1001.png, ...; each tile's triangles baked moved into [0, 1],\none glTF "
+     "material per tile; with --per-material mask_NAME.1001.png;\nnot with --shard or --uv-wrap clip; off "
+     "unless given", NULL},
+    {"udim-name", T_UDIM_NAME, F(udim_name), 0, 0, W_ALL, "PATTERN",
+     "with --udim, what goes before each file's extension: <UDIM> is the\ntile, <U> and <V> its column and row "
+     "from 1 (_u<U>_v<V>: mask_u1_v1.png)\n                                             [.<UDIM>]", NULL},
     {"max-miss", T_UNIT, F(max_miss), 0, 0, W_BAKE | W_JOB, "F",
      "fraction of covered texels whose projection may miss the high poly\nbefore the bake fails (exit 1) "
      "naming the likely cause        [0.5]", NULL},
@@ -585,6 +612,18 @@ static int apply_text(const bake_option *o, bake_args *a, const char *text, cons
             return say(why, n, origin, "a name of 1..%d characters", BAKE_NAME_MAX - 1);
         snprintf(field, BAKE_NAME_MAX, "%s", text);
         return 0;
+    case T_TEXT:
+        if (!*text || strlen(text) >= BAKE_TEXT_MAX)
+            return say(why, n, origin, "a text of 1..%d characters", BAKE_TEXT_MAX - 1);
+        snprintf(field, BAKE_TEXT_MAX, "%s", text);
+        return 0;
+    case T_UDIM_NAME: {
+        char example[MB_UDIM_NAME_MAX], what[200];
+        if (!mb_udim_name(text, MB_UDIM_FIRST, example, sizeof example, what, sizeof what))
+            return say(why, n, origin, "%s", what);
+        snprintf(field, BAKE_NAME_MAX, "%s", text);
+        return 0;
+    }
     case T_SIZE:
         return parse_size(text, &a->opts.width, &a->opts.height, origin, why, n);
     case T_INT:
@@ -732,6 +771,8 @@ static const struct {
 } type_json[] = {
     [T_PATH] = {J_STRING, "a path (string)"},
     [T_NAME] = {J_STRING | J_INTEGER, "a name (string) or an index"},
+    [T_TEXT] = {J_STRING, "a string"},
+    [T_UDIM_NAME] = {J_STRING, "a file-name pattern (string)"},
     [T_SIZE] = {J_INTEGER | J_STRING, "a whole number or \"WxH\""},
     [T_INT] = {J_INTEGER, "a whole number"},
     [T_POW2] = {J_INTEGER, "a power of two"},
@@ -1261,6 +1302,22 @@ static int finish(bake_args *a)
     if (a->per_material && a->opts.shard_count)
         return mb_cli_usage_error_to(a->log, cmd, "--per-material and --shard exclude each other (shard a bake of one "
                                      "material with --material NAME --shard K/N)");
+    if (a->groups && a->per_material)
+        return mb_cli_usage_error_to(a->log, cmd, "--groups name and --per-material exclude each other");
+    if (a->groups && a->udim)
+        return mb_cli_usage_error_to(a->log, cmd, "--groups name and --udim exclude each other");
+    if (a->groups && a->opts.shard_count)
+        return mb_cli_usage_error_to(a->log, cmd, "--groups name and --shard exclude each other");
+    if (a->groups && a->opts.denoise == MB_DENOISE_ON)
+        return mb_cli_usage_error_to(a->log, cmd, "--groups name and --denoise on exclude each other (each group "
+                                     "bakes unpadded and the filter would stop at every group's border)");
+    if (!a->groups && a->group_pairs[0])
+        return mb_cli_usage_error_to(a->log, cmd, "--group-pairs needs --groups name");
+    if (a->udim && a->opts.shard_count)
+        return mb_cli_usage_error_to(a->log, cmd, "--udim and --shard exclude each other");
+    if (a->udim && a->opts.uv_wrap == MB_UV_WRAP_CLIP)
+        return mb_cli_usage_error_to(a->log, cmd, "--udim and --uv-wrap clip exclude each other (--udim bakes each "
+                                     "tile moved into [0, 1], as --uv-wrap repeat moves it)");
     if (a->command == BAKE_CMD_BAKE && !a->low.path)
         return mb_cli_usage_error_to(a->log, cmd, "--low is required");
     if (a->command == BAKE_CMD_BAKE && !a->out.path)

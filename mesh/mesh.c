@@ -29,6 +29,8 @@ void mb_mesh_free(mb_mesh *mesh)
     free(mesh->texture_file_sizes);
     for (int s = 0; s < MB_TEXCOORD_SETS; ++s)
         free(mesh->texcoords[s]);
+    free(mesh->triangle_parts);
+    free(mesh->parts);
     memset(mesh, 0, sizeof *mesh);
 }
 
@@ -113,6 +115,7 @@ mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err)
     m.vertex_count = src->vertex_count;
     m.triangle_count = src->triangle_count;
     m.material_count = src->material_count;
+    m.part_count = src->part_count;
     m.polygons_split = src->polygons_split;
     size_t nv = src->vertex_count, nt = src->triangle_count;
     int ok = dup_array((void **)&m.positions, src->positions, 3 * nv, sizeof(double)) &&
@@ -123,6 +126,8 @@ mb_result mb_mesh_copy(const mb_mesh *src, mb_mesh *dst, mb_error *err)
              dup_array((void **)&m.uvs, src->uvs, 6 * nt, sizeof(float)) &&
              dup_array((void **)&m.triangle_materials, src->triangle_materials, nt, sizeof(uint32_t)) &&
              dup_array((void **)&m.materials, src->materials, src->material_count, sizeof(mb_material)) &&
+             dup_array((void **)&m.triangle_parts, src->triangle_parts, nt, sizeof(uint32_t)) &&
+             dup_array((void **)&m.parts, src->parts, src->part_count, sizeof(mb_part)) &&
              dup_texture_files(&m, src);
     for (int s = 0; ok && s < MB_TEXCOORD_SETS; ++s)
         ok = dup_array((void **)&m.texcoords[s], src->texcoords[s], 6 * nt, sizeof(float));
@@ -166,6 +171,12 @@ mb_result mb_mesh_select_triangles(const mb_mesh *src, const unsigned char *keep
         mb_mesh_free(&m);
         r = mb_error_set(err, MB_ERR_NOMEM, "out of memory selecting %zu triangles", nt);
     }
+    if (r == MB_OK && src->triangle_parts &&
+        (!(m.triangle_parts = alloc_array(nt, sizeof(uint32_t))) ||
+         !dup_array((void **)&m.parts, src->parts, src->part_count, sizeof(mb_part)))) {
+        mb_mesh_free(&m);
+        r = mb_error_set(err, MB_ERR_NOMEM, "out of memory selecting %zu triangles", nt);
+    }
     int ok = r == MB_OK && dup_texture_files(&m, src);
     for (int s = 0; ok && s < MB_TEXCOORD_SETS; ++s)
         ok = !src->texcoords[s] || (m.texcoords[s] = alloc_array(6 * nt, sizeof(float))) != NULL;
@@ -178,6 +189,7 @@ mb_result mb_mesh_select_triangles(const mb_mesh *src, const unsigned char *keep
         return r;
     }
     m.material_count = m.materials ? src->material_count : 0;
+    m.part_count = m.parts ? src->part_count : 0;
     for (size_t v = 0; v < src->vertex_count; ++v) {
         size_t w = new_index[v];
         if (w == UINT32_MAX)
@@ -200,6 +212,8 @@ mb_result mb_mesh_select_triangles(const mb_mesh *src, const unsigned char *keep
                 memcpy(m.texcoords[s] + 6 * o, src->texcoords[s] + 6 * t, 6 * sizeof(float));
         if (m.triangle_materials)
             m.triangle_materials[o] = src->triangle_materials[t];
+        if (m.triangle_parts)
+            m.triangle_parts[o] = src->triangle_parts[t];
         if (m.face_normals)
             memcpy(m.face_normals + 3 * o, src->face_normals + 3 * t, 3 * sizeof(float));
         ++o;
@@ -280,6 +294,11 @@ mb_result mb_mesh_validate(const mb_mesh *mesh, const char *path, int require_uv
                 return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu ('%s') has a texture reference out of range",
                                     name, i, mesh->materials[i].name);
     }
+    if (mesh->triangle_parts)
+        for (size_t i = 0; i < mesh->triangle_count; ++i)
+            if (mesh->triangle_parts[i] >= mesh->part_count)
+                return mb_error_set(err, MB_ERR_INPUT, "%s: triangle %zu is in part %u, but there are only %zu", name,
+                                    i, (unsigned)mesh->triangle_parts[i], mesh->part_count);
     return MB_OK;
 }
 

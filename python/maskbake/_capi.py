@@ -68,6 +68,10 @@ class mb_material(Structure):
                 ("metallic_texture", mb_texture_ref)]
 
 
+class mb_part(Structure):
+    _fields_ = [("name", c_char * 128)]
+
+
 class mb_mesh(Structure):
     _fields_ = [("vertex_count", c_size_t), ("positions", POINTER(c_double)),
                 ("normals", POINTER(c_float)), ("face_normals", POINTER(c_float)),
@@ -77,7 +81,9 @@ class mb_mesh(Structure):
                 ("materials", POINTER(mb_material)), ("polygons_split", c_size_t),
                 ("texture_file_count", c_size_t), ("texture_files", POINTER(c_char_p)),
                 ("texture_file_bytes", POINTER(POINTER(c_uint8))), ("texture_file_sizes", POINTER(c_size_t)),
-                ("texcoords", POINTER(c_float) * MB_TEXCOORD_SETS)]
+                ("texcoords", POINTER(c_float) * MB_TEXCOORD_SETS),
+                ("triangle_parts", POINTER(c_uint32)), ("part_count", c_size_t),
+                ("parts", POINTER(mb_part))]
 
 
 class mb_load_options(Structure):
@@ -126,7 +132,8 @@ class mb_bake_options(Structure):
                 ("height_max", c_double), ("id_source", c_int), ("shard_index", c_int),
                 ("shard_count", c_int), ("progress", mb_progress_fn), ("progress_user", c_void_p),
                 ("cancel", mb_cancel_fn), ("cancel_user", c_void_p), ("scene", c_void_p),
-                ("textures", c_void_p)]
+                ("textures", c_void_p),
+                ("projection_groups", POINTER(c_uint32)), ("projection_group", c_uint32)]
 
 
 class mb_pass_stats(Structure):
@@ -165,7 +172,8 @@ class mb_bake_result(Structure):
 
 
 # Every struct above, by its C name, for the layout check.
-STRUCTS = [mb_error, mb_texture_ref, mb_material, mb_mesh, mb_load_options, mb_image, mb_image_write_options,
+STRUCTS = [mb_error, mb_texture_ref, mb_material, mb_part, mb_mesh, mb_load_options, mb_image,
+           mb_image_write_options,
            mb_channel_set, mb_layout_channel, mb_layout, mb_bake_options, mb_pass_stats,
            mb_bake_stats, mb_bake_result]
 
