@@ -1,12 +1,11 @@
 #!/usr/bin/env bash
 # cli_commit_faults.sh - a bake, a shard and a merge killed at every step of their output set's
 # commit (output/set.h). strace's fault injection (-e inject=SYSCALL:signal=KILL:when=N) kills
-# the run at the Nth rename, renameat, fsync and unlinkat (a bake), rename and renameat (a shard),
-# renameat and unlinkat (a merge), for N = 1, 2, ... until the run gets through. Its writes are
-# not killed: a bake's six write calls fill the staged files, the journal's temporary and the
-# record's temporary, and a kill there leaves a torn temporary where the kill at the rename
-# that follows leaves a whole one, which the sweep and the roll-forward treat alike (state A
-# before the journal's rename, C after it). After each kill the folder holds the whole previous set (A) or the whole new set
+# the run at the Nth rename, renameat, fsync, unlinkat and write (a bake), rename, renameat,
+# fsync and write (a shard), renameat, unlinkat, fsync and write (a merge), for N = 1, 2, ...
+# until the run gets through. A kill at a write leaves a torn temporary where the kill at the
+# rename that follows leaves a whole one, which the sweep and the roll-forward must treat alike
+# (state A before the journal's rename, C after it). After each kill the folder holds the whole previous set (A) or the whole new set
 # (B), each as its record lists it, or a journal (C); `compare` then sees one whole set, and the
 # next run succeeds without --force, leaving B with no staging folder or temporary behind.
 set -euo pipefail
@@ -90,7 +89,7 @@ faults() {
     local files=()
     while [ "$1" != -- ]; do files+=("$1"); shift; done
     shift
-    for class in ${CLASSES:-rename renameat fsync unlinkat}; do
+    for class in ${CLASSES:-rename renameat fsync unlinkat write}; do
         local n=1
         while :; do
             rm -rf run
@@ -138,14 +137,12 @@ BAKE=("$MASKBAKE" bake --low "$W/low.obj" --high "$W/high.ply" --size 32 --outpu
 COMPARE=1 faults bake base bakeA bakeB mask.png orm.png stamp.json -- "${BAKE[@]}" --samples 8
 bake_kills=$kills
 
-# ---- a shard: part 1 of 2 of A replaced by B's, beside part 2. Its commit is the bake's (an
-# output set of another group), whose every fsync is killed above; what a shard adds is the
-# other part beside it, which the renames (the commit point, each move) prove untouched.
+# ---- a shard: part 1 of 2 of A replaced by B's, beside part 2, which every kill leaves untouched.
 SHARD=("$MASKBAKE" bake --low "$W/low.obj" --high "$W/high.ply" --size 32 --outputs mask --quiet --progress none
        --threads 1)
 "${SHARD[@]}" --samples 4 --shard 1/2 --out run && "${SHARD[@]}" --samples 4 --shard 2/2 --out run && mv run partsA
 cp -a partsA run && "${SHARD[@]}" --samples 8 --shard 1/2 --out run && mv run partsB
-CLASSES="rename renameat" faults shard partsA partsA partsB part-1-of-2.exr part-1-of-2.json part-2-of-2.exr \
+CLASSES="rename renameat fsync write" faults shard partsA partsA partsB part-1-of-2.exr part-1-of-2.json part-2-of-2.exr \
     part-2-of-2.json -- "${SHARD[@]}" --samples 8 --shard 1/2 --out run
 
 # ---- a merge: B's parts merged into a folder holding A's merge
@@ -153,7 +150,7 @@ rm -rf run
 "${SHARD[@]}" --samples 8 --shard 1/2 --out pB && "${SHARD[@]}" --samples 8 --shard 2/2 --out pB
 "$MASKBAKE" merge partsA/part-1-of-2.exr partsA/part-2-of-2.exr --out run --quiet && mv run mergeA
 "$MASKBAKE" merge pB/part-1-of-2.exr pB/part-2-of-2.exr --out run --quiet && mv run mergeB
-CLASSES="renameat unlinkat" faults merge mergeA mergeA mergeB mask.png -- \
+CLASSES="renameat unlinkat fsync write" faults merge mergeA mergeA mergeB mask.png -- \
     "$MASKBAKE" merge pB/part-1-of-2.exr pB/part-2-of-2.exr --out run --quiet
 
 echo "killed $kills runs ($bake_kills bakes), each left a whole set or a journal the next run finished:"
