@@ -950,6 +950,14 @@ TextureOpt::Wrap texture_wrap(mb_texture_wrap w)
 
 struct mb_texture_system {
     TextureSystem *ts = nullptr;
+    /* The texture system goes with its owner, also when mb_texture_system_create fails after
+     * creating it (a texture that cannot be read), and its image cache with it: the cache is
+     * the system's private one (create(false)), which destroy keeps unless told. */
+    ~mb_texture_system()
+    {
+        if (ts)
+            TextureSystem::destroy(ts, true);
+    }
     struct File {
         TextureSystem::TextureHandle *linear = nullptr, *srgb = nullptr;
         int channels = 0;
@@ -961,10 +969,6 @@ extern "C" {
 
 void mb_texture_system_free(mb_texture_system *ts)
 {
-    if (!ts)
-        return;
-    if (ts->ts)
-        TextureSystem::destroy(ts->ts);
     delete ts;
 }
 

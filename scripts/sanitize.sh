@@ -28,9 +28,16 @@ mkdir -p "$logs"
 # TLS is dynamic, and the __tls_get_addr interceptor of GCC 12's runtime mistakes some of those
 # blocks for a pre-2.25 glibc header: LeakSanitizer's tracer then dies on a bogus range ("Tracer
 # caught signal 11", google/sanitizers#1322). Off, LSan does not scan dynamic TLS for pointers.
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:intercept_tls_get_addr=0:log_path=$logs/asan:${MB_ASAN_EXTRA:-}"
+# new_delete_type_mismatch=0: OpenImageIO 2.4's TextureSystem::destroy deletes the 184-byte
+# object TextureSystem::create made through its 1-byte base class (inside libOpenImageIO, with
+# maskbake's create/destroy pair in pack/image_oiio.cpp), which ASan reports on every bake that
+# reads a texture.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:intercept_tls_get_addr=0:new_delete_type_mismatch=0:log_path=$logs/asan:${MB_ASAN_EXTRA:-}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:abort_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
+# Programs the tests build or run against the installed library without the sanitizer (the
+# package test's examples, the Python interpreter) need the ASan runtime loaded first.
+export MB_ASAN_PRELOAD="$(${CC:-gcc} -print-file-name=libasan.so)"
 # OpenMP worker threads would otherwise spin after each parallel region and slow ASan runs.
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 

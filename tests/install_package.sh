@@ -65,7 +65,10 @@ oiiotool --iconfig oiio:UnassociatedAlpha 1 "$T/cli/mask.png" --ch 1 -o "$T/cli_
 for exe in "$outside/bake-pc" "$outside/proj/build/bake"; do
     out="$T/$(basename "$exe").png"
     rc=0
-    env -u MASKBAKE_OIIO_MODULE LD_DEBUG=files "$exe" "$W/low.obj" "$W/high.ply" "$out" 32 \
+    # A sanitizer build (scripts/sanitize.sh): the example is not instrumented, so the runtime
+    # the library needs is preloaded.
+    env -u MASKBAKE_OIIO_MODULE LD_DEBUG=files ${MB_ASAN_PRELOAD:+LD_PRELOAD=$MB_ASAN_PRELOAD} "$exe" \
+        "$W/low.obj" "$W/high.ply" "$out" 32 \
         >"$T/out" 2>"$T/ld" || rc=$?
     [ "$rc" -eq 0 ] || { grep -v "^ *[0-9]*:" "$T/ld" >&2; fail "$exe: exit $rc"; }
     # (pkg-config's libdir reads <prefix>/lib/pkgconfig/../../lib: compare real paths)

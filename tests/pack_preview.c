@@ -126,11 +126,13 @@ static void test_many_materials_layout(void **state)
     assert_int_equal(sh.tile, MB_PREVIEW_DEFAULT_TILE);
     assert_int_equal(sh.tile_count, 19 * (4 + 3 + 4) + 1);
     assert_disjoint(&sh);
+    mb_preview_sheet_free(&sh);
     mb_preview_layout_input many = {ims, MANY, 1, 0, "out"};
     assert_int_equal(mb_preview_layout(&many, &sh, &err), MB_OK);
     assert_true(sh.tile < MB_PREVIEW_DEFAULT_TILE);
     assert_true(sh.height <= MB_PREVIEW_MAX_SIDE);
     assert_int_equal(sh.tile_count, 100 * (4 + 3 + 4) + 1);
+    mb_preview_sheet_free(&sh);
     /* Given a side, the layout keeps it and says the sheet is too large. */
     many.tile = 256;
     assert_int_equal(mb_preview_layout(&many, &sh, &err), MB_ERR_USAGE);

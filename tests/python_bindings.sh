@@ -38,6 +38,11 @@ mb_fixture well
 "$MB_FIXTURES_BIN" plane "$T/plane" >/dev/null
 expect 0 "$MASKBAKE" bake --low "$W/low.obj" --high "$W/high.ply" --out "$T/cli" --size 32 --samples 32 --seed 3 \
     --metallic 0 --outputs mask --channels-exr --quiet
-(cd "$T" && env -u MASKBAKE_LIBRARY -u MASKBAKE_OIIO_MODULE PKG_CONFIG_PATH="$pc" \
+# A sanitizer build (scripts/sanitize.sh): the interpreter is not instrumented, so the runtime
+# the library needs is preloaded, and LeakSanitizer, which would count the interpreter's own
+# allocations at exit, is off for it.
+asan=()
+[ -z "${MB_ASAN_PRELOAD:-}" ] || asan=(LD_PRELOAD="$MB_ASAN_PRELOAD" ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0")
+(cd "$T" && env -u MASKBAKE_LIBRARY -u MASKBAKE_OIIO_MODULE PKG_CONFIG_PATH="$pc" "${asan[@]}" \
     "$outside/venv/bin/python" "$MB_SOURCE_DIR/tests/python_bindings.py" "$P/include" "$W" "$T/plane" "$T/cli") ||
     fail "tests/python_bindings.py failed"
