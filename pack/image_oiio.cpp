@@ -951,12 +951,14 @@ TextureOpt::Wrap texture_wrap(mb_texture_wrap w)
 struct mb_texture_system {
     TextureSystem *ts = nullptr;
     /* The texture system goes with its owner, also when mb_texture_system_create fails after
-     * creating it (a texture that cannot be read), and its image cache with it: the cache is
-     * the system's private one (create(false)), which destroy keeps unless told. */
+     * creating it (a texture that cannot be read). Its private image cache is not torn down:
+     * with OpenImageIO 2.4 a texture system created after a torn-down private cache fails an
+     * assertion in its first lookup (texturesys.cpp:2134, sample_closest), so about 25 KB of
+     * the cache stay allocated a bake (scripts/lsan.supp). */
     ~mb_texture_system()
     {
         if (ts)
-            TextureSystem::destroy(ts, true);
+            TextureSystem::destroy(ts);
     }
     struct File {
         TextureSystem::TextureHandle *linear = nullptr, *srgb = nullptr;
