@@ -42,10 +42,15 @@ for s in $(seq -f "%02g" 0 18); do
     done
 done
 [ -f "$T/pm/preview.png" ] && [ -f "$T/pm/report.html" ] || fail "no preview.png or report.html: $(ls "$T/pm" | tail)"
-# The page embeds every map the model references, not the first few.
-for s in 00 09 18; do
-    grep -q "\"orm_part$s.png\":{" "$T/pm/report.html" || fail "report.html does not embed orm_part$s.png"
-done
+# The page's 3D view embeds every map the model references, not the first few (a build without
+# web/'s packages has no 3D view, so nothing to embed).
+if [ "${MB_REPORT_3D:-1}" = 1 ]; then
+    for s in 00 09 18; do
+        grep -q "\"orm_part$s.png\":{" "$T/pm/report.html" || fail "report.html does not embed orm_part$s.png"
+    done
+else
+    mb_skip_part "report.html's 3D view embeds the maps (this build has no 3D view)"
+fi
 python3 - "$T/pm/report.json" <<'PY' || fail "report.json does not list the 57 maps"
 import json, sys
 outs = json.load(open(sys.argv[1]))["outputs"]
@@ -57,4 +62,5 @@ rm "$T/pm/preview.png"
 expect 0 "$MASKBAKE" preview "$T/pm"
 grep -q "preview.png: .* x .*, 191 tiles" "$T/out" || fail "preview: $(cat "$T/out") $(cat "$T/err")"
 expect 0 "$MASKBAKE" report "$T/pm"
-grep -q "\"normal_part18.png\":{" "$T/pm/report.html" || fail "maskbake report: normal_part18.png not embedded"
+[ "${MB_REPORT_3D:-1}" != 1 ] || grep -q "\"normal_part18.png\":{" "$T/pm/report.html" ||
+    fail "maskbake report: normal_part18.png not embedded"
