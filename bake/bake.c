@@ -557,6 +557,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     memset(&bins, 0, sizeof bins);
     float *low_normals = NULL;
     mb_bake_setup setup;
+    mb_bake_textures textures = {opts->textures, NULL};
     memset(&setup, 0, sizeof setup);
     bake_job job;
     memset(&job, 0, sizeof job);
@@ -628,6 +629,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     setup.projector = &projector;
     setup.tracer = &tracer;
     setup.footprint = &footprint;
+    setup.textures = &textures;
     setup.signals = st->signals;
     memcpy(setup.planes, out->signals, sizeof setup.planes);
     /* The ao pass hands each texel's bent direction to the bent-normal pass in the three
@@ -755,6 +757,7 @@ done:
             job.passes[p].pass->release(job.passes[p].data);
         free(job.passes[p].valid);
     }
+    mb_texture_system_free(textures.owned);
     mb_raster_bins_free(&bins);
     mb_scene_free(&own_scene);
     mb_denoise_guides_free(&guides);

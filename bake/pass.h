@@ -49,6 +49,14 @@ enum {
 };
 #define MB_INPUT_COUNT 5
 
+/* The high poly's texture system during a bake: the caller's (opts->textures), or the one the
+ * first pass that reads textures opens and every later one shares (mb_material_textures_open:
+ * prepare hooks run one at a time); mb_bake frees `owned` after the passes' release. */
+typedef struct mb_bake_textures {
+    const mb_texture_system *system;
+    mb_texture_system *owned;
+} mb_bake_textures;
+
 /* Everything the passes share during a bake; read-only while tiles run. */
 typedef struct mb_bake_setup {
     const mb_mesh *low, *high;     /* high is NULL when no planned pass reads it */
@@ -58,6 +66,7 @@ typedef struct mb_bake_setup {
     const mb_projector *projector; /* scene NULL when nothing reads the high poly */
     const mb_footprint *footprint; /* the texel footprint's positions (resolved count) */
     const mb_ao_tracer *tracer;
+    mb_bake_textures *textures;    /* never NULL; written only by prepare hooks */
     mb_signal_set signals;         /* the requested signals: planes[s] is non-NULL exactly for them */
     float *planes[MB_SIG_COUNT];
     /* Adaptive AO only (else NULL): rays traced and 95% half-width reached per texel, written by

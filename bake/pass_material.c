@@ -21,8 +21,7 @@ static const mb_signal material_signals[5] = {MB_SIG_MATERIAL_METALLIC, MB_SIG_M
                                               MB_SIG_MATERIAL_BASE_COLOR_B};
 
 struct mb_material_textures {
-    const mb_texture_system *textures; /* the high poly's textures */
-    mb_texture_system *owned;          /* the bake's own system (opts->textures was NULL) */
+    const mb_texture_system *textures; /* the high poly's textures (the bake's, setup->textures) */
     unsigned reads;                    /* MB_MATERIAL_READS_* */
     double position_side;              /* 1 / sqrt(sample positions a texel) */
     _Atomic uint64_t failed;           /* lookups whose image could not be read */
@@ -72,25 +71,23 @@ mb_result mb_material_textures_open(const mb_bake_setup *setup, unsigned reads, 
         return mb_error_set(err, MB_ERR_NOMEM, "material: out of memory");
     d->reads = reads;
     d->position_side = 1.0 / sqrt(positions ? (double)positions : 1.0);
-    d->textures = setup->opts->textures;
-    if (!d->textures) {
-        mb_result r = mb_texture_system_create(high, &d->owned, err);
+    mb_bake_textures *shared = setup->textures;
+    if (!shared->system) {
+        mb_result r = mb_texture_system_create(high, &shared->owned, err);
         if (r != MB_OK) {
             free(d);
             return r;
         }
-        d->textures = d->owned;
+        shared->system = shared->owned;
     }
+    d->textures = shared->system;
     *out = d;
     return MB_OK;
 }
 
 void mb_material_textures_close(void *textures)
 {
-    material_data *d = textures;
-    if (d)
-        mb_texture_system_free(d->owned);
-    free(d);
+    free(textures); /* the texture system is the bake's */
 }
 
 uint32_t mb_pass_sample_positions(const mb_pass *pass, const mb_bake_setup *setup)
