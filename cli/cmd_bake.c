@@ -7,14 +7,13 @@
 #include "cli/bake_job.h"
 #include "cli/shard.h"
 #include "cli/cli.h"
-#include "cli/output_guard.h"
+#include "maskbake/output.h"
 #include "cli/progress.h"
 #include "cli/preview_folder.h"
 #include "pack/image_oiio.h"
 #include "cli/report.h"
 #include "cli/scene_cache.h"
 #include "cli/stamp.h"
-#include "output/set.h"
 #include "cli/stop.h"
 #include "cli/udim.h"
 #include "report/report_html.h"
@@ -341,7 +340,7 @@ static void remove_created_dirs(const char *dir, size_t created)
 }
 
 /* Refuses outputs over the inputs (meshes and source images) or the files they reference, and
- * (without --force) over files no previous bake wrote: the rules of cli/output_guard.h. */
+ * (without --force) over files no previous bake wrote: the rules of the output guard (maskbake/output.h). */
 static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_file_digests *digests, mb_error *err)
 {
     const mb_source_expr *used[MB_CH_COUNT + 4 * BAKE_MAX_OUTPUTS];
@@ -398,7 +397,7 @@ static mb_result check_overwrite(const bake_args *a, const run_files *f, mb_file
 /* ---------------------------------------------------------------- writing */
 
 /* Every file of a bake is written into its output set's staging folder inside DIR and moved
- * into place by the set's commit (output/set.h), report.json and the stamp last: a failed write
+ * into place by the set's commit (maskbake/output.h), report.json and the stamp last: a failed write
  * (a full disk, a file-size limit) or a kill leaves the previous bake's set as it was, or a
  * journal the next run finishes. A shard stages its part instead, as its own set. */
 typedef struct staging {

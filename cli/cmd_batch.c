@@ -11,12 +11,11 @@
 #include "cli/bake_job.h"
 #include "cli/cli.h"
 #include "cli/compare.h"
-#include "cli/output_guard.h"
+#include "maskbake/output.h"
 #include "cli/progress.h"
 #include "cli/scene_cache.h"
 #include "cli/stamp.h"
 #include "cli/stop.h"
-#include "output/set.h"
 #include "report/report_html.h"
 
 #include <dirent.h>
@@ -82,7 +81,7 @@ typedef struct batch_run {
     int golden_missing_ok;     /* --golden-missing ok: a job without a golden folder passes */
     int golden_diff;           /* --golden-diff: difference images into OUT/compare-diff/ */
     scene_cache cache;
-    uint64_t build;            /* the build's part of every job's stamp (output/identity.h), 0: unread */
+    uint64_t build;            /* the build's part of every job's stamp (maskbake/output.h), 0: unread */
 } batch_run;
 
 static char *folder_of(const char *path)
@@ -744,7 +743,7 @@ static mb_result write_summary(const char *path, const batch_job *jobs, size_t n
 /* ---------------------------------------------------------------- the batch's own files */
 
 /* Whether path is a file an older maskbake's batch wrote, in a folder without a record of its
- * output sets (output/set.h), so it may be replaced as the batch's own: a summary (a JSON object
+ * output sets (maskbake/output.h), so it may be replaced as the batch's own: a summary (a JSON object
  * with a "maskbake" version and a "jobs" list), a tagged page, a JUnit file of "maskbake batch". */
 static int older_batch_file(const char *path, int kind)
 {
@@ -794,7 +793,7 @@ static void own_files_list(const char *summary, const char *junit, own_files *o)
         o->path[o->count] = junit, o->kind[o->count++] = 'j';
 }
 
-/* Before any job runs: each of the batch's own files may be replaced (cli/output_guard.h), or
+/* Before any job runs: each of the batch's own files may be replaced (maskbake/output.h), or
  * exit 4 naming the first that may not, so a file of the user's in the way costs no bake. */
 static int check_own_files(const own_files *o, int force)
 {
@@ -807,7 +806,7 @@ static int check_own_files(const own_files *o, int force)
     return 0;
 }
 
-/* Writes the batch's own files through the output sets of their folders (cli/output_guard.h),
+/* Writes the batch's own files through the output sets of their folders (maskbake/output.h),
  * committed together at the end: 0, or 4 after saying which could not be written. A file that
  * fails is left out and the others are still committed, so a summary is kept whenever it can be. */
 static int write_own_files(const own_files *o, int force, const batch_job *jobs, size_t n, double seconds,

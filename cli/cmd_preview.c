@@ -125,7 +125,7 @@ int mb_cmd_preview(int argc, char **argv)
     mb_preview_sheet *sheet = malloc(sizeof *sheet);
     char written[PATH_MAX];
     /* The sheet is committed through its folder's output set, as a file of the bake whose
-     * report.json it draws, so the record stays true (cli/output_guard.h). */
+     * report.json it draws, so the record stays true (maskbake/output.h). */
     mb_output_stage *stage = mb_output_stage_new("preview", "report.json", fl.force);
     mb_result r = sheet && stage ? MB_OK : mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
     if (r == MB_OK) {

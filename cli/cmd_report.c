@@ -3,7 +3,7 @@
  * preview` uses, since the page shows the sheet and crops its channel tiles from it. */
 #define _XOPEN_SOURCE 700
 #include "cli/cli.h"
-#include "cli/output_guard.h"
+#include "maskbake/output.h"
 #include "cli/preview_folder.h"
 #include "report/report_html.h"
 

@@ -3,9 +3,8 @@
  * the difference images. Shared by `maskbake compare` and `maskbake batch --golden`. */
 #define _XOPEN_SOURCE 700
 #include "cli/compare.h"
-#include "output/set.h"
+#include "maskbake/output.h"
 #include "cli/cli.h"
-#include "cli/output_guard.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -315,7 +314,7 @@ mb_result mb_compare_paths(const char *a, const char *b, const mb_compare_limits
                             out->folders ? a : b, out->folders ? b : a);
     }
     mb_result r = MB_OK;
-    /* A folder with an interrupted commit (output/set.h) is finished first: what is compared
+    /* A folder with an interrupted commit (maskbake/output.h) is finished first: what is compared
      * is one whole output set. */
     if (out->folders && ((r = mb_output_dir_recover(a, err)) != MB_OK || (r = mb_output_dir_recover(b, err)) != MB_OK))
         return r;

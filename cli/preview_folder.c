@@ -3,7 +3,7 @@
 #include "cli/preview_folder.h"
 
 #include "cli/cli.h"
-#include "cli/output_guard.h"
+#include "maskbake/output.h"
 #include "pack/image_oiio.h"
 
 #include <errno.h>

@@ -4,7 +4,7 @@
 #ifndef MB_CLI_PREVIEW_FOLDER_H
 #define MB_CLI_PREVIEW_FOLDER_H
 
-#include "cli/output_guard.h"
+#include "maskbake/output.h"
 #include "pack/preview.h"
 
 #include <limits.h>
@@ -25,7 +25,7 @@ typedef struct mb_preview_folder_options {
     int force;                    /* replace a file at out that is no sheet nor listed output */
     const char *command;          /* names the command in warnings ("preview", "bake") */
     mb_output_stage *stage;       /* when given, the sheet is staged there for out (the caller commits
-                                     it, cli/output_guard.h); NULL: written at out itself (a bake's
+                                     it, maskbake/output.h); NULL: written at out itself (a bake's
                                      --preview, whose out is inside its own staging folder) */
     char *staged_path;            /* with stage, may be NULL: PATH_MAX bytes that get where the sheet
                                      was written */

@@ -12,8 +12,7 @@
 #define MB_CLI_SHARD_H
 
 #include "cli/bake_args.h"
-#include "output/identity.h"
-#include "output/set.h"
+#include "maskbake/output.h"
 
 #include <jansson.h>
 
@@ -34,7 +33,7 @@ typedef struct shard_parts {
 
 /* Reads the JSON of every part (paths name the .json or the .exr of a part, or a folder: every
  * part-K-of-N.json in it) and checks they belong together: the same options hash, N and
- * identity (output/identity.h: the same bytes read, settings and build), every K from 1 to N
+ * identity (maskbake/output.h: the same bytes read, settings and build), every K from 1 to N
  * exactly once, each image the one its JSON names (its XXH3-64). MB_ERR_INPUT naming the part,
  * and for other identities the file that differs. */
 mb_result shard_parts_open(char *const *paths, int count, shard_parts *parts, mb_error *err);

@@ -1,12 +1,10 @@
-/* stamp.c - incremental-bake stamps (cli/stamp.h): the bake's identity (output/identity.h) of
+/* stamp.c - incremental-bake stamps (cli/stamp.h): the bake's identity (maskbake/output.h) of
  * a job's settings, as JSON. Each file's XXH3-64 comes from core/file_digest.c: one sequential
  * read of a 400 MB OBJ, none when the output guard already read the file whole. */
 #define _POSIX_C_SOURCE 200809L
 #include "cli/stamp.h"
 
-#include "core/file_digest.h"
-#include "output/identity.h"
-#include "output/set.h"
+#include "maskbake/output.h"
 
 #include <limits.h>
 #include <stdio.h>

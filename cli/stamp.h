@@ -1,13 +1,12 @@
 /* stamp.h - the stamp of a bake job's outputs (DIR/stamp.json), for incremental batches: the
- * bake's identity (output/identity.h: every byte the bake reads, its settings and the build of
+ * bake's identity (maskbake/output.h: every byte the bake reads, its settings and the build of
  * maskbake) as JSON. A rerun whose stamp matches, with every recorded output present, is
  * skipped. A shard's part records the same object, which merge checks. */
 #ifndef MB_CLI_STAMP_H
 #define MB_CLI_STAMP_H
 
 #include "cli/bake_args.h"
-#include "core/file_digest.h"
-#include "output/identity.h"
+#include "maskbake/output.h"
 
 #include <stdint.h>
 
@@ -44,7 +43,7 @@ mb_result mb_stamp_identity_read(const json_t *o, mb_identity *id, mb_error *err
 
 /* *matches: 1 when DIR/stamp.json holds the same "stamp" as stamp and every output that
  * DIR/report.json lists exists (as a file of DIR, whatever working directory wrote it) and,
- * where DIR has a record of its output sets (output/set.h), holds the bytes it was committed
+ * where DIR has a record of its output sets (maskbake/output.h), holds the bytes it was committed
  * with; else 0 (no stamp, another one). An interrupted commit in DIR is finished first. A
  * stamp.json or report.json there that does not parse (nested past jansson's limit, malformed)
  * is MB_ERR_INPUT naming it, *matches 0. */

@@ -1110,7 +1110,7 @@ uint64_t mb_peak_rss_bytes(void);
 
 /* Every file maskbake creates is created exclusively: nothing planted at its name (a file, a
  * symbolic link) is followed, truncated or written. A whole set of outputs in a folder goes
- * through an output set (output/set.h), which also decides what may be replaced; these are the
+ * through an output set (maskbake/output.h), which also decides what may be replaced; these are the
  * single-file pieces underneath it.
  *
  * mb_temp_create: creates a new temporary file beside final_path for an atomic write,

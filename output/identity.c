@@ -1,8 +1,8 @@
-/* identity.c - the identity of a bake (identity.h): every file it reads hashed once through
+/* identity.c - the identity of a bake (maskbake/output.h): every file it reads hashed once through
  * the run's record (core/file_digest.h), the references each mesh names (mesh/references.h),
  * the settings and the build, combined in one fixed order. */
 #define _GNU_SOURCE /* dladdr1 */
-#include "output/identity.h"
+#include "maskbake/output.h"
 
 #include "mesh/mesh_format.h"
 #include "mesh/references.h"

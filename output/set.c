@@ -1,7 +1,7 @@
-/* set.c - output sets and the folder's record of what maskbake owns (output/set.h): staging,
+/* set.c - output sets and the folder's record of what maskbake owns (maskbake/output.h): staging,
  * the journal that is the commit point, and the roll-forward every commit and reader runs first. */
 #define _GNU_SOURCE /* O_NOFOLLOW, O_DIRECTORY, O_CLOEXEC, flock */
-#include "output/set.h"
+#include "maskbake/output.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -363,7 +363,7 @@ static int lock_dir(const char *dir)
 
 /* ---------------------------------------------------------------- the roll-forward */
 
-/* Step 4 of a commit from its journal's text (output/set.h), in the locked folder dirfd: moves,
+/* Step 4 of a commit from its journal's text (maskbake/output.h), in the locked folder dirfd: moves,
  * removals, the record, the journal's removal, the staging folder's. Every part may already be
  * done (a commit interrupted part-way, or one that finished but for the journal's removal). */
 static mb_result roll_forward(const char *dir, int dirfd, char *journal, mb_error *err)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # cli_commit_faults.sh - a bake, a shard and a merge killed at every step of their output set's
-# commit (output/set.h). strace's fault injection (-e inject=SYSCALL:signal=KILL:when=N) kills
+# commit (maskbake/output.h). strace's fault injection (-e inject=SYSCALL:signal=KILL:when=N) kills
 # the run at the Nth rename, renameat, fsync, unlinkat and write (a bake), rename, renameat,
 # fsync and write (a shard), renameat, unlinkat, fsync and write (a merge), for N = 1, 2, ...
 # until the run gets through. A kill at a write leaves a torn temporary where the kill at the

@@ -10,7 +10,7 @@
 #include <cmocka.h>
 
 #include "core/file_digest.h"
-#include "cli/output_guard.h"
+#include "maskbake/output.h"
 #include "test_util.h"
 
 #include <stdio.h>

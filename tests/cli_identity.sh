@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# cli_identity.sh - a bake's identity (output/identity.h) covers every byte it reads. For each
+# cli_identity.sh - a bake's identity (maskbake/output.h) covers every byte it reads. For each
 # kind of file a bake reads (a glTF low poly, its .bin and its image, a PLY high poly and its
 # TextureFile, a GLB cage, a channel source's image, an OBJ low poly, its .mtl and the .mtl's
 # map), `bake --skip-unchanged` bakes again after one byte of that file changed, and again after

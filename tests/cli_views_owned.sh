@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # cli_views_owned.sh - `maskbake preview` and `maskbake report` redraw preview.png and
-# report.html of a bake folder through its output set (cli/output_guard.h's stage), so the
+# report.html of a bake folder through its output set (maskbake/output.h's stage), so the
 # folder's record (.maskbake.owned) keeps listing what is there: a later `bake --skip-unchanged`
 # is still up to date, a rebake is not refused (exit 4) over the redrawn files, and a narrower
 # rebake removes a sheet drawn for the bake it replaces, as it removes its other stale files.

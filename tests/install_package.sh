@@ -3,7 +3,8 @@
 #   - `cmake --install` into a temporary prefix (outside the build tree) gives libmaskbake.so
 #     with its soname, maskbake.h, the CMake package, maskbake.pc, the executable and the OIIO
 #     module in <libdir>/maskbake;
-#   - libmaskbake.so exports exactly the functions maskbake.h declares;
+#   - libmaskbake.so exports exactly the functions the public headers declare (maskbake.h and
+#     maskbake/*.h, each of which compiles on its own);
 #   - docs/examples/bake.c builds against that tree with pkg-config and with a small CMake
 #     project (find_package(maskbake), maskbake::maskbake), and both binaries bake the well
 #     fixture: the mask map's G (AO) is the CLI's for the same settings within one 8-bit step
@@ -23,23 +24,28 @@ libdir=$(dirname "$lib")
 soname=$(readelf -d "$lib" | sed -n 's/.*(SONAME).*\[\(.*\)\]/\1/p')
 [ "$soname" = "libmaskbake.so.0" ] || fail "soname is '$soname', not libmaskbake.so.0"
 [ -L "$libdir/libmaskbake.so" ] && [ -L "$libdir/libmaskbake.so.0" ] || fail "no libmaskbake.so / .so.0 links"
-for f in include/maskbake.h bin/maskbake; do [ -f "$P/$f" ] || fail "not installed: $f"; done
+for f in include/maskbake.h include/maskbake/output.h bin/maskbake; do [ -f "$P/$f" ] || fail "not installed: $f"; done
 [ -f "$libdir/maskbake/libmaskbake-oiio.so" ] || fail "the OIIO module is not in <libdir>/maskbake"
 [ -f "$libdir/pkgconfig/maskbake.pc" ] || fail "no maskbake.pc"
 [ -f "$libdir/cmake/maskbake/maskbakeConfig.cmake" ] || fail "no CMake package"
 
 # Exported functions == declared functions.
-python3 - "$lib" "$P/include/maskbake.h" <<'PY' || fail "libmaskbake.so's exports differ from maskbake.h"
+python3 - "$lib" "$P/include/maskbake.h" "$P"/include/maskbake/*.h <<'PY' || fail "libmaskbake.so's exports differ from the public headers"
 import re, subprocess, sys
 out = subprocess.run(["nm", "-D", "--defined-only", sys.argv[1]], capture_output=True, text=True, check=True).stdout
 exported = {l.split()[-1].split("@")[0] for l in out.splitlines() if l.split()[1] in ("T", "W")}
-text = open(sys.argv[2]).read()
+text = "".join(open(h).read() for h in sys.argv[2:])
 declared = set(re.findall(r"^(?!typedef)[a-z][^(\n]*[ *](mb_[a-z0-9_]+)\(", text, re.M))
 assert declared, "no declarations found"
 extra, missing = exported - declared, declared - exported
 assert not extra and not missing, ("exported, not declared: %s; declared, not exported: %s" % (sorted(extra), sorted(missing)))
-print("libmaskbake.so exports the %d functions maskbake.h declares" % len(declared))
+print("libmaskbake.so exports the %d functions the public headers declare" % len(declared))
 PY
+for h in "$P"/include/maskbake/*.h; do
+    printf '#include <maskbake/%s>\n' "$(basename "$h")" >"$outside/one_header.c"
+    cc -std=c11 -Wall -Wextra -Werror -fsyntax-only -I"$P/include" "$outside/one_header.c" ||
+        fail "the installed maskbake/$(basename "$h") does not compile on its own"
+done
 
 # The example, with pkg-config and with CMake.
 export PKG_CONFIG_PATH="$libdir/pkgconfig"

@@ -1,40 +1,35 @@
 #!/usr/bin/env bash
 # layering.sh - the include rules of the folders (DESIGN: the arrows point one way), read from
 # every #include "..." of the sources:
-#   - core/ and mesh/ include only maskbake.h, core/ and mesh/ headers; mesh/ never names a mask
-#     map (no hdrp_mask_map, mask_uri: the glTF writer with the baked material is pack/'s);
+#   - core/ and mesh/ include only the public headers (maskbake.h, maskbake/*.h), core/ and mesh/
+#     headers; mesh/ never names a mask map (no hdrp_mask_map, mask_uri: the glTF writer with
+#     the baked material is pack/'s);
 #   - bake/ includes no pack/, cli/ or report/ header and no OpenImageIO;
 #   - pack/ includes no bake/, cli/ or report/ header; report/ no cli/ or bake/ header;
-#   - cli/ includes only the public header (maskbake.h) and its own cli/ headers, except the pairs
-#     of ALLOWED below: today's remaining exceptions, a list that only shrinks. A new non-public
-#     include fails, and so does an entry that is no longer needed (remove it from the list).
+#   - output/ (identity, output sets, the guard) includes no bake/, cli/ or report/ header;
+#   - cli/ includes only the public headers (maskbake.h, maskbake/*.h) and its own cli/ headers,
+#     except the pairs of ALLOWED below: today's remaining exceptions, a list that only shrinks.
+#     A new non-public include fails, and so does an entry that is no longer needed (remove it).
 set -euo pipefail
 : "${MB_SOURCE_DIR:?}"
 python3 - "$MB_SOURCE_DIR" <<'PY'
 import os, re, sys
 root = sys.argv[1]
-# cli/ FILE -> non-public headers it still includes (to be made public API or moved; output/,
-# the bake's identity and output sets, is built to become public API).
+# cli/ FILE -> non-public headers it still includes (to be made public API or moved).
 ALLOWED = {
     "cli/bake_args.c": {"pack/image_oiio.h"},
     "cli/bake_args.h": {"pack/outputs.h"},
-    "cli/cmd_bake.c": {"output/set.h", "pack/image_oiio.h", "report/report_html.h"},
-    "cli/cmd_batch.c": {"output/set.h", "report/report_html.h"},
+    "cli/cmd_bake.c": {"pack/image_oiio.h", "report/report_html.h"},
+    "cli/cmd_batch.c": {"report/report_html.h"},
     "cli/cmd_info.c": {"mesh/mesh_format.h"},
     "cli/cmd_pack.c": {"pack/pack.h"},
     "cli/cmd_preview.c": {"pack/image_oiio.h", "pack/preview.h"},
     "cli/cmd_report.c": {"report/report_html.h"},
-    "cli/compare.c": {"output/set.h"},
     "cli/compare.h": {"pack/image_oiio.h"},
-    "cli/output_guard.c": {"core/file_digest.h", "mesh/references.h", "output/set.h"},
-    "cli/output_guard.h": {"core/file_digest.h"},
     "cli/preview_folder.c": {"pack/image_oiio.h"},
     "cli/preview_folder.h": {"pack/preview.h"},
     "cli/report.h": {"pack/outputs.h"},
     "cli/shard.c": {"pack/image_oiio.h"},
-    "cli/shard.h": {"output/identity.h", "output/set.h"},
-    "cli/stamp.c": {"core/file_digest.h", "output/identity.h", "output/set.h"},
-    "cli/stamp.h": {"core/file_digest.h", "output/identity.h"},
 }
 inc = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 problems = []
@@ -44,6 +39,7 @@ def sources(folder):
     for name in sorted(os.listdir(d)):
         if name.endswith((".c", ".h", ".cpp")):
             yield folder + "/" + name, open(os.path.join(d, name), encoding="utf-8").read()
+public = lambda h: h == "maskbake.h" or h.startswith("maskbake/")
 def check(folder, ok, why):
     for rel, text in sources(folder):
         for h in inc.findall(text):
@@ -51,14 +47,16 @@ def check(folder, ok, why):
                 seen.setdefault(rel, set()).add(h)
                 if h not in ALLOWED.get(rel, set()):
                     problems.append("%s includes \"%s\": %s" % (rel, h, why))
-check("core", lambda h: h == "maskbake.h" or h.startswith("core/"), "core/ is used by all and uses none")
-check("mesh", lambda h: h == "maskbake.h" or h.startswith(("core/", "mesh/")), "mesh/ knows meshes only")
+check("core", lambda h: public(h) or h.startswith("core/"), "core/ is used by all and uses none")
+check("mesh", lambda h: public(h) or h.startswith(("core/", "mesh/")), "mesh/ knows meshes only")
 check("bake", lambda h: not h.startswith(("pack/", "cli/", "report/")) and "OpenImageIO" not in h,
       "bake/ knows meshes, Embree and its passes")
 check("pack", lambda h: not h.startswith(("bake/", "cli/", "report/")), "pack/ knows images, layouts and glTF")
+check("output", lambda h: not h.startswith(("bake/", "cli/", "report/")),
+      "output/ knows files, meshes' references and images, not bakes or the CLI")
 check("report", lambda h: not h.startswith(("cli/", "bake/")), "report/ sits under cli/, over pack/")
-check("cli", lambda h: h == "maskbake.h" or h.startswith("cli/"),
-      "cli/ uses the public API only (maskbake.h)")
+check("cli", lambda h: public(h) or h.startswith("cli/"),
+      "cli/ uses the public API only (maskbake.h, maskbake/*.h)")
 for rel, text in sources("mesh"):
     for word in ("hdrp_mask_map", "mask_uri", "orm_uri"):
         if word in text:

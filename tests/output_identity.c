@@ -1,4 +1,4 @@
-/* output_identity.c - the bake's identity (output/identity.h) and the reference lists it reads
+/* output_identity.c - the bake's identity (maskbake/output.h) and the reference lists it reads
  * (mesh/references.h): a glTF's .bin and images, an OBJ's .mtl and its maps, a PLY's texture are
  * its files; one changed byte in any of them, a referenced file appearing, other settings or
  * another build change the identity, and the difference names the file; a file the run's record
@@ -11,7 +11,7 @@
 #include <cmocka.h>
 
 #include "mesh/references.h"
-#include "output/identity.h"
+#include "maskbake/output.h"
 #include "test_util.h"
 
 #include <stdio.h>

@@ -1,4 +1,4 @@
-/* output_set.c - output sets (output/set.h): a commit moves the staged files in and records
+/* output_set.c - output sets (maskbake/output.h): a commit moves the staged files in and records
  * them; ownership follows the recorded bytes, not the mtime; stale files of the set's group are
  * removed, other groups' kept; an interrupted commit (a journal left) is finished by the next
  * reader; nothing planted at a name (a file, a link) is followed or replaced without force. */
@@ -9,7 +9,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include "output/set.h"
+#include "maskbake/output.h"
 #include "tests/test_util.h"
 
 #include <errno.h>

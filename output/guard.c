@@ -1,12 +1,11 @@
-/* output_guard.c - the overwrite rules of output_guard.h: list every file the inputs reference
+/* guard.c - the output guard (maskbake/output.h): list every file the inputs reference
  * (mesh/references.h), then refuse outputs that land on one of them or on a file maskbake did
  * not write. */
 #define _XOPEN_SOURCE 700 /* realpath */
-#include "cli/output_guard.h"
+#include "maskbake/output.h"
 
 #include "core/file_digest.h"
 #include "mesh/references.h"
-#include "output/set.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -174,7 +173,7 @@ static int newer(const struct timespec *a, const struct timespec *b)
 typedef enum ownership { NOT_LISTED, CHANGED_SINCE, WRITTEN_BY_BAKE } ownership;
 
 /* Whether maskbake owns path: the folder's record of its output sets lists it with its bytes
- * (output/set.h). A folder without a record, baked by an older maskbake, is judged by its
+ * (maskbake/output.h). A folder without a record, baked by an older maskbake, is judged by its
  * report.json: a maskbake report that lists path's file name, and the file (st) not newer. */
 static ownership bake_ownership(const char *path, const struct stat *st)
 {
