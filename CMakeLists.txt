@@ -60,7 +60,7 @@ file(GLOB MB_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/mesh/*.c ${CMAKE_SOURCE_DIR}/mesh/*.cpp
   ${CMAKE_SOURCE_DIR}/bake/*.c
   ${CMAKE_SOURCE_DIR}/pack/*.c ${CMAKE_SOURCE_DIR}/pack/*.cpp
-  ${CMAKE_SOURCE_DIR}/output/*.c)
+  ${CMAKE_SOURCE_DIR}/output/*.c ${CMAKE_SOURCE_DIR}/report/*.c)
 
 # pack/image_oiio.cpp, the only code that links OpenImageIO, is a module loaded on the first
 # image call (pack/image_module.c): OpenImageIO's ~260 libraries cost 0.6 s and 130 MB at
@@ -165,7 +165,7 @@ target_link_libraries(maskbake-fixtures PRIVATE mb_fixtures)
 
 # The command-line front end.
 # Its pieces are a static library too, so the job-file fuzz target drives the very parser.
-file(GLOB MB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.c ${CMAKE_SOURCE_DIR}/report/*.c)
+file(GLOB MB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.c)
 list(FILTER MB_CLI_SOURCES EXCLUDE REGEX "/cli/main\\.c$")
 
 # report.html's 3D view: web/report.js and three.js bundled by esbuild into one IIFE, as a C
@@ -201,7 +201,7 @@ if(MB_REPORT_3D_BUILT)
             ${CMAKE_SOURCE_DIR}/web/package-lock.json
     COMMENT "Bundling web/report.js with three.js for report.html"
     VERBATIM)
-  list(APPEND MB_CLI_SOURCES ${MB_REPORT_BUNDLE_C})
+  target_sources(libmaskbake PRIVATE ${MB_REPORT_BUNDLE_C})
 endif()
 set_source_files_properties(${CMAKE_SOURCE_DIR}/report/report_html.c PROPERTIES
   COMPILE_DEFINITIONS MB_REPORT_3D=${MB_REPORT_3D_BUILT})

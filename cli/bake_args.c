@@ -7,7 +7,7 @@
 #include "cli/cli.h"
 #include "cli/udim.h"
 
-#include "pack/image_oiio.h"
+#include "maskbake/image.h"
 
 #include <ctype.h>
 #include <errno.h>

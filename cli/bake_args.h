@@ -10,7 +10,7 @@
 #define MB_CLI_BAKE_ARGS_H
 
 #include "cli/progress.h"
-#include "pack/outputs.h"
+#include "maskbake/outputs.h"
 
 #include <jansson.h>
 

@@ -10,13 +10,13 @@
 #include "maskbake/output.h"
 #include "cli/progress.h"
 #include "cli/preview_folder.h"
-#include "pack/image_oiio.h"
+#include "maskbake/image.h"
 #include "cli/report.h"
 #include "cli/scene_cache.h"
 #include "cli/stamp.h"
 #include "cli/stop.h"
 #include "cli/udim.h"
-#include "report/report_html.h"
+#include "maskbake/report.h"
 
 #include <errno.h>
 #include <fcntl.h>

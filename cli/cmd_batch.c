@@ -16,7 +16,7 @@
 #include "cli/scene_cache.h"
 #include "cli/stamp.h"
 #include "cli/stop.h"
-#include "report/report_html.h"
+#include "maskbake/report.h"
 
 #include <dirent.h>
 #include <errno.h>

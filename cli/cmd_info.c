@@ -3,7 +3,6 @@
  * mb_mesh_compute_stats, mb_raster_uv_overlap); this file only formats them. */
 #define _POSIX_C_SOURCE 200809L
 #include "cli/cli.h"
-#include "mesh/mesh_format.h"
 
 #include <getopt.h>
 #include <jansson.h>

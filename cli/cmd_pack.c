@@ -1,6 +1,6 @@
 /* cmd_pack.c - `maskbake pack`: parse arguments into mb_pack_options; pack/pack.c does the work. */
 #include "cli/cli.h"
-#include "pack/pack.h"
+#include "maskbake/pack.h"
 
 #include <getopt.h>
 #include <stdio.h>

@@ -3,8 +3,8 @@
 #define _XOPEN_SOURCE 700
 #include "cli/cli.h"
 #include "cli/preview_folder.h"
-#include "pack/image_oiio.h"
-#include "pack/preview.h"
+#include "maskbake/image.h"
+#include "maskbake/preview.h"
 
 #include <errno.h>
 #include <getopt.h>

@@ -5,7 +5,7 @@
 #include "cli/cli.h"
 #include "maskbake/output.h"
 #include "cli/preview_folder.h"
-#include "report/report_html.h"
+#include "maskbake/report.h"
 
 #include <errno.h>
 #include <getopt.h>

@@ -6,7 +6,7 @@
 #define MB_CLI_COMPARE_H
 
 #include "maskbake.h"
-#include "pack/image_oiio.h"
+#include "maskbake/image.h"
 
 #include <limits.h>
 #include <stddef.h>

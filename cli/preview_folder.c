@@ -4,7 +4,7 @@
 
 #include "cli/cli.h"
 #include "maskbake/output.h"
-#include "pack/image_oiio.h"
+#include "maskbake/image.h"
 
 #include <errno.h>
 #include <jansson.h>

@@ -5,7 +5,7 @@
 #define MB_CLI_PREVIEW_FOLDER_H
 
 #include "maskbake/output.h"
-#include "pack/preview.h"
+#include "maskbake/preview.h"
 
 #include <limits.h>
 

@@ -8,7 +8,7 @@
 #define MB_CLI_REPORT_H
 
 #include "maskbake.h"
-#include "pack/outputs.h"
+#include "maskbake/outputs.h"
 
 /* One texture set of a --per-material or --udim bake: its material, tile, counts and files. */
 typedef struct mb_report_material {

@@ -9,7 +9,7 @@
 #include "cli/shard.h"
 
 #include "cli/stamp.h"
-#include "pack/image_oiio.h"
+#include "maskbake/image.h"
 
 #include <dirent.h>
 #include <errno.h>

@@ -197,6 +197,21 @@ typedef struct mb_load_options {
  * (usemtl + mtllib) become materials and triangle_materials. On failure *out is left zeroed. */
 mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *out, mb_error *err);
 
+/* The mesh file formats. */
+typedef enum mb_mesh_format {
+    MB_MESH_FORMAT_UNKNOWN = 0,
+    MB_MESH_FORMAT_OBJ,
+    MB_MESH_FORMAT_PLY,
+    MB_MESH_FORMAT_OFF,
+    MB_MESH_FORMAT_STL,
+    MB_MESH_FORMAT_GLTF,
+    MB_MESH_FORMAT_GLB
+} mb_mesh_format;
+
+/* The format mb_mesh_load reads path as, from its extension compared case-insensitively
+ * ("MESH.OBJ" is OBJ); MB_MESH_FORMAT_UNKNOWN for any other. */
+mb_mesh_format mb_mesh_format_from_path(const char *path);
+
 /* Writes OBJ, PLY (binary) or OFF through OpenMesh, or glTF/GLB through tinygltf, by extension;
  * per-corner UVs, normals and colours where the format holds them. Written to a temporary name
  * and renamed when complete. */

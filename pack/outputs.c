@@ -1,9 +1,10 @@
 /* outputs.c - channel sources onto layouts: slot resolution, the signals a set of outputs
  * needs, and evaluation (each distinct source once) and writing. The rules are in outputs.h. */
 #define _POSIX_C_SOURCE 200809L
-#include "pack/outputs.h"
+#include "maskbake/outputs.h"
 
 #include "pack/image_oiio.h"
+#include "pack/layout.h"
 
 #include <stdio.h>
 #include <stdlib.h>

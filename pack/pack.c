@@ -3,7 +3,7 @@
  * once per file (pack/source_images.c), each channel is evaluated into a plane, and the planes
  * are written row by row through pack/layout.c's slot writer. */
 #define _POSIX_C_SOURCE 200809L
-#include "pack/pack.h"
+#include "maskbake/pack.h"
 
 #include "pack/layout.h"
 

@@ -1,6 +1,6 @@
 /* preview.c - the preview sheet: its layout as data (pure), and the one call that reads a
  * bake's images and draws the sheet through the canvas functions of pack/image_oiio.h. */
-#include "pack/preview.h"
+#include "maskbake/preview.h"
 
 #include "pack/image_oiio.h"
 

@@ -7,33 +7,15 @@
 #   - bake/ includes no pack/, cli/ or report/ header and no OpenImageIO;
 #   - pack/ includes no bake/, cli/ or report/ header; report/ no cli/ or bake/ header;
 #   - output/ (identity, output sets, the guard) includes no bake/, cli/ or report/ header;
-#   - cli/ includes only the public headers (maskbake.h, maskbake/*.h) and its own cli/ headers,
-#     except the pairs of ALLOWED below: today's remaining exceptions, a list that only shrinks.
-#     A new non-public include fails, and so does an entry that is no longer needed (remove it).
+#   - cli/ includes only the public headers (maskbake.h, maskbake/*.h) and its own cli/ headers:
+#     the command is a front end over the library's public API, nothing else.
 set -euo pipefail
 : "${MB_SOURCE_DIR:?}"
 python3 - "$MB_SOURCE_DIR" <<'PY'
 import os, re, sys
 root = sys.argv[1]
-# cli/ FILE -> non-public headers it still includes (to be made public API or moved).
-ALLOWED = {
-    "cli/bake_args.c": {"pack/image_oiio.h"},
-    "cli/bake_args.h": {"pack/outputs.h"},
-    "cli/cmd_bake.c": {"pack/image_oiio.h", "report/report_html.h"},
-    "cli/cmd_batch.c": {"report/report_html.h"},
-    "cli/cmd_info.c": {"mesh/mesh_format.h"},
-    "cli/cmd_pack.c": {"pack/pack.h"},
-    "cli/cmd_preview.c": {"pack/image_oiio.h", "pack/preview.h"},
-    "cli/cmd_report.c": {"report/report_html.h"},
-    "cli/compare.h": {"pack/image_oiio.h"},
-    "cli/preview_folder.c": {"pack/image_oiio.h"},
-    "cli/preview_folder.h": {"pack/preview.h"},
-    "cli/report.h": {"pack/outputs.h"},
-    "cli/shard.c": {"pack/image_oiio.h"},
-}
 inc = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 problems = []
-seen = {}
 def sources(folder):
     d = os.path.join(root, folder)
     for name in sorted(os.listdir(d)):
@@ -44,9 +26,7 @@ def check(folder, ok, why):
     for rel, text in sources(folder):
         for h in inc.findall(text):
             if not ok(h):
-                seen.setdefault(rel, set()).add(h)
-                if h not in ALLOWED.get(rel, set()):
-                    problems.append("%s includes \"%s\": %s" % (rel, h, why))
+                problems.append("%s includes \"%s\": %s" % (rel, h, why))
 check("core", lambda h: public(h) or h.startswith("core/"), "core/ is used by all and uses none")
 check("mesh", lambda h: public(h) or h.startswith(("core/", "mesh/")), "mesh/ knows meshes only")
 check("bake", lambda h: not h.startswith(("pack/", "cli/", "report/")) and "OpenImageIO" not in h,
@@ -61,12 +41,8 @@ for rel, text in sources("mesh"):
     for word in ("hdrp_mask_map", "mask_uri", "orm_uri"):
         if word in text:
             problems.append("%s names %s: mesh/ must not know mask maps" % (rel, word))
-for rel, headers in ALLOWED.items():
-    for h in sorted(headers - seen.get(rel, set())):
-        problems.append("ALLOWED lists %s -> %s, which it no longer includes: remove the entry" % (rel, h))
 for p in problems:
     print("FAIL:", p, file=sys.stderr)
-left = sum(len(v) for v in ALLOWED.values())
-print("layering: %d rule breaks, %d allowed cli/ exceptions left in %d files" % (len(problems), left, len(ALLOWED)))
+print("layering: %d rule breaks" % len(problems))
 sys.exit(1 if problems else 0)
 PY

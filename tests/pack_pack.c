@@ -13,7 +13,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "pack/pack.h"
+#include "maskbake/pack.h"
 #include "test_util.h"
 
 /* The scratch directory goes when the group ends (tests print what they compared on failure). */

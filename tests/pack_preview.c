@@ -14,7 +14,7 @@
 #include <string.h>
 
 #include "pack/image_oiio.h"
-#include "pack/preview.h"
+#include "maskbake/preview.h"
 #include "tests/test_util.h"
 
 static mb_preview_image image_of(const char *name, int w, int h, int channels)

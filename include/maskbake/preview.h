@@ -1,11 +1,11 @@
-/* preview.h - the preview sheet of a bake's output folder: every channel of every baked map as
+/* maskbake/preview.h - the preview sheet of a bake's output folder: every channel of every baked map as
  * a labelled grey tile, the normal map in colour, coverage with the ray misses in magenta over
  * the low poly's UV wireframe, heat maps of adaptive sampling, compare difference images.
  *
  * Two halves. mb_preview_layout computes the sheet as data (tile rectangles, labels, what each
  * tile shows) from image sizes alone, without OpenImageIO, so the layout is unit-tested exactly.
  * mb_preview_write reads the images, lays them out and draws them through the canvas
- * functions of pack/image_oiio.h (ImageBufAlgo resize, paste, render_text, render_line).
+ * functions of the OpenImageIO module (ImageBufAlgo resize, paste, render_text, render_line).
  *
  * Geometry, in sheet pixels (tile = the options' tile side, N):
  * - an outer margin of MB_PREVIEW_MARGIN, a gap of MB_PREVIEW_GAP between tiles and rows;
@@ -20,10 +20,14 @@
  *   boxes (at most columns) and fits their joint width;
  * - a row is as tall as its tallest picture; the sheet is 2 margins + columns boxes + gaps wide.
  */
-#ifndef MB_PACK_PREVIEW_H
-#define MB_PACK_PREVIEW_H
+#ifndef MASKBAKE_PREVIEW_H
+#define MASKBAKE_PREVIEW_H
 
 #include "maskbake.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 #define MB_PREVIEW_MARGIN 8
 #define MB_PREVIEW_GAP 8
@@ -155,4 +159,8 @@ typedef struct mb_preview_options {
 mb_result mb_preview_write(const char *out_path, const char *const *images, int image_count,
                            const mb_preview_options *opts, mb_preview_sheet *sheet, mb_error *err);
 
+#ifdef __cplusplus
+}
 #endif
+
+#endif /* MASKBAKE_PREVIEW_H */

@@ -1,4 +1,4 @@
-/* pack.h - library side of `maskbake pack`: build a packed map (HDRP mask, HDRP detail, glTF
+/* maskbake/pack.h - library side of `maskbake pack`: build a packed map (HDRP mask, HDRP detail, glTF
  * ORM) from grayscale images and constants, one source per output channel.
  *
  * Source rules (documented in `maskbake pack --help`):
@@ -27,10 +27,14 @@
  *   and nothing is written. An existing output file is replaced only with overwrite set
  *   (else MB_ERR_OUTPUT); the replacement is atomic (temporary name, then rename).
  */
-#ifndef MB_PACK_PACK_H
-#define MB_PACK_PACK_H
+#ifndef MASKBAKE_PACK_H
+#define MASKBAKE_PACK_H
 
 #include "maskbake.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 typedef struct mb_pack_options {
     const char *layout;          /* built-in layout name; NULL -> "hdrp-mask" */
@@ -57,4 +61,8 @@ typedef struct mb_pack_stats {
 mb_result mb_pack(const char *out_path, const mb_pack_options *opts, mb_pack_stats *stats,
                   mb_error *err);
 
+#ifdef __cplusplus
+}
 #endif
+
+#endif /* MASKBAKE_PACK_H */

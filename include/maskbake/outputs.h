@@ -1,4 +1,4 @@
-/* outputs.h - the one place where channel sources meet layouts (pack/outputs.c): which source
+/* maskbake/outputs.h - the one place where channel sources meet layouts (pack/outputs.c): which source
  * fills each slot of each packed image a bake writes, which signals that needs, and the
  * evaluation and writing of those images. `maskbake bake` (CLI flags and job files) and
  * `maskbake plan` both go through it.
@@ -19,11 +19,15 @@
  * - A built-in map of signals (bent-normal, height, ...) is a layout of placeholders whose slots
  *   are all overrides, so it is an output like any other: its slots can be given other sources.
  */
-#ifndef MB_PACK_OUTPUTS_H
-#define MB_PACK_OUTPUTS_H
+#ifndef MASKBAKE_OUTPUTS_H
+#define MASKBAKE_OUTPUTS_H
 
 #include "maskbake.h"
-#include "pack/layout.h"
+#include "maskbake/layout.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 typedef struct mb_channel_sources {
     mb_source_expr source[MB_CH_COUNT];
@@ -101,4 +105,8 @@ mb_result mb_outputs_write(const mb_output *outputs, int count, const mb_channel
 
 void mb_output_free(mb_output *o);
 
+#ifdef __cplusplus
+}
 #endif
+
+#endif /* MASKBAKE_OUTPUTS_H */
