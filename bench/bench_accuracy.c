@@ -33,6 +33,7 @@
 #include "bake/scene.h"
 #include "fixtures.h"
 #include "maskbake.h"
+#include "core/files.h"
 
 #include <errno.h>
 #include <math.h>

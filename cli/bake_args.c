@@ -5,7 +5,6 @@
 #define _XOPEN_SOURCE 700
 #include "cli/bake_args.h"
 #include "cli/cli.h"
-#include "cli/udim.h"
 
 #include "maskbake/image.h"
 
@@ -24,7 +23,7 @@ typedef enum bake_type {
     T_PATH,          /* a bake_path */
     T_NAME,          /* a name or index into a char[BAKE_NAME_MAX] */
     T_TEXT,          /* a text into a char[BAKE_TEXT_MAX] */
-    T_UDIM_NAME,     /* a --udim-name pattern (cli/udim.h) into a char[BAKE_NAME_MAX] */
+    T_UDIM_NAME,     /* a --udim-name pattern (maskbake.h, bake/udim.c) into a char[BAKE_NAME_MAX] */
     T_SIZE,          /* N or WxH into opts.width, opts.height */
     T_INT,           /* an int in [min, max] */
     T_POW2,          /* a power of two in [min, max] */
@@ -546,11 +545,12 @@ static int add_named_output(bake_args *a, const char *name, const char *origin, 
         size_t count = 0;
         while (names[count])
             ++count;
+        static const char *const model[] = {"gltf"}, *const ao_exr[] = {"ao"};
         const char *near = mb_closest_name(name, names, count);
-        if (!near && mb_edit_distance(name, "gltf") <= 1)
-            near = "gltf";
-        if (!near && mb_edit_distance(name, "ao") <= 1)
-            near = "ao";
+        if (!near)
+            near = mb_closest_name_within(name, model, 1, 1);
+        if (!near)
+            near = mb_closest_name_within(name, ao_exr, 1, 1);
         if (near)
             return say(why, n, origin, "unknown output '%s' (did you mean '%s'?)", name, near);
         return say(why, n, origin, "unknown output '%s' (%s)", name, OUTPUT_NAMES);

@@ -48,7 +48,7 @@ typedef struct bake_args {
     int ao_scope;                   /* --ao-scope: an mb_ao_scope */
     char low_suffixes[BAKE_NAME_MAX], high_suffixes[BAKE_NAME_MAX]; /* "": the defaults */
     char group_pairs[BAKE_TEXT_MAX]; /* --group-pairs LOW=HIGH,...; "": none */
-    int udim;                       /* --udim: one texture set per UDIM tile (cli/udim.h) */
+    int udim;                       /* --udim: one texture set per UDIM tile (maskbake.h, bake/udim.c) */
     char udim_name[BAKE_NAME_MAX];  /* --udim-name: a tile's part of its file names, "" = ".<UDIM>" */
     double base_smoothness;         /* < 0: not given */
     mb_normal_convention normal_convention;

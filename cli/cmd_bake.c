@@ -11,11 +11,10 @@
 #include "cli/progress.h"
 #include "cli/preview_folder.h"
 #include "maskbake/image.h"
-#include "cli/report.h"
+#include "maskbake/report.h"
 #include "cli/scene_cache.h"
 #include "cli/stamp.h"
 #include "cli/stop.h"
-#include "cli/udim.h"
 #include "maskbake/report.h"
 
 #include <errno.h>
@@ -44,7 +43,7 @@ enum { FILE_COVERAGE_EXR, FILE_MISS_EXR, FILE_AO_RAYS_EXR, FILE_AO_ERROR_EXR, FI
  * mask.1001.png, mask_<stem>.1001.png). */
 typedef struct texture_set {
     long material;                /* index into the low poly's materials, or -1 for every material */
-    int udim;                     /* its UDIM tile (cli/udim.h), or 0 for every tile */
+    int udim;                     /* its UDIM tile (maskbake.h, bake/udim.c), or 0 for every tile */
     char stem[BAKE_NAME_MAX + 24 + MB_UDIM_NAME_MAX]; /* "" or "_" + the material's safe file stem,
                                                        then the tile's --udim-name (".1001") */
     size_t material_stem;         /* the length of the material's part of stem */

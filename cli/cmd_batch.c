@@ -670,13 +670,20 @@ static void xml_escaped(FILE *f, const char *s)
         }
 }
 
-/* Writes the JUnit XML to path (a temporary beside it, renamed); MB_ERR_OUTPUT when it cannot. */
-static mb_result write_junit(const char *path, const batch_job *jobs, size_t n, double seconds, mb_error *err)
+/* The JUnit file's jobs and total seconds, for write_junit's stream. */
+typedef struct junit_file {
+    const batch_job *jobs;
+    size_t n;
+    double seconds;
+} junit_file;
+
+static mb_result junit_stream(FILE *f, void *user, mb_error *err)
 {
-    char tmp[PATH_MAX];
-    FILE *f = mb_temp_fopen(path, tmp, sizeof tmp, err);
-    if (!f)
-        return MB_ERR_OUTPUT;
+    (void)err;
+    const junit_file *j = user;
+    const batch_job *jobs = j->jobs;
+    const size_t n = j->n;
+    const double seconds = j->seconds;
     size_t failures = 0, tests = 0;
     for (size_t i = 0; i < n; ++i)
         if (jobs[i].status) {
@@ -702,11 +709,28 @@ static mb_result write_junit(const char *path, const batch_job *jobs, size_t n, 
         }
     }
     fputs("  </testsuite>\n</testsuites>\n", f);
-    if (fclose(f) != 0) {
-        remove(tmp);
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: write failed: %s", path, strerror(errno));
-    }
-    return mb_commit_file(tmp, path, err);
+    return MB_OK;
+}
+
+/* Writes the JUnit XML to path (a temporary beside it, renamed); MB_ERR_OUTPUT when it cannot. */
+static mb_result write_junit(const char *path, const batch_job *jobs, size_t n, double seconds, mb_error *err)
+{
+    junit_file j = {jobs, n, seconds};
+    return mb_file_write_atomic(path, junit_stream, &j, err);
+}
+
+/* batch.json's document, for write_summary's stream. */
+typedef struct summary_file {
+    const char *path;
+    const json_t *root;
+} summary_file;
+
+static mb_result summary_stream(FILE *f, void *user, mb_error *err)
+{
+    const summary_file *s = user;
+    if (json_dumpf(s->root, f, JSON_INDENT(2)) != 0)
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s: write failed: %s", s->path, strerror(errno ? errno : EIO));
+    return MB_OK;
 }
 
 /* Writes batch.json to path (a temporary beside it, renamed); MB_ERR_OUTPUT when it cannot. */
@@ -726,18 +750,10 @@ static mb_result write_summary(const char *path, const batch_job *jobs, size_t n
     }
     json_t *root = json_pack("{s:s, s:f, s:b, s:o}", "maskbake", MB_VERSION_STRING, "seconds", seconds, "stopped",
                              stopped, "jobs", list);
-    char tmp[PATH_MAX];
-    FILE *f = mb_temp_fopen(path, tmp, sizeof tmp, err);
-    int ok = f && json_dumpf(root, f, JSON_INDENT(2)) == 0;
-    ok = f && fclose(f) == 0 && ok;
+    summary_file s = {path, root};
+    mb_result r = mb_file_write_atomic(path, summary_stream, &s, err);
     json_decref(root);
-    if (!f)
-        return MB_ERR_OUTPUT;
-    if (!ok) {
-        remove(tmp);
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s: write failed: %s", path, strerror(errno ? errno : EIO));
-    }
-    return mb_commit_file(tmp, path, err);
+    return r;
 }
 
 /* ---------------------------------------------------------------- the batch's own files */

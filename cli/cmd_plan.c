@@ -5,8 +5,7 @@
 #include "cli/bake_args.h"
 #include "cli/bake_groups.h"
 #include "cli/cli.h"
-#include "cli/report.h"
-#include "cli/udim.h"
+#include "maskbake/report.h"
 
 #include <jansson.h>
 #include <stdio.h>

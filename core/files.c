@@ -3,10 +3,11 @@
  * farm trusts. The temporary is created with O_CREAT|O_EXCL|O_NOFOLLOW under a random name, so
  * a file or symbolic link planted where it would go is never followed, truncated or written. */
 #define _GNU_SOURCE /* O_NOFOLLOW, O_CLOEXEC, getrandom */
-#include "maskbake.h"
+#include "core/files.h"
 
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -121,4 +122,25 @@ mb_result mb_commit_file(const char *tmp_path, const char *final_path, mb_error 
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot write: %s", final_path, strerror(e));
     }
     return MB_OK;
+}
+
+mb_result mb_file_write_atomic(const char *path, mb_result (*write)(FILE *f, void *user, mb_error *err),
+                               void *user, mb_error *err)
+{
+    char tmp[PATH_MAX + 32];
+    FILE *f = mb_temp_fopen(path, tmp, sizeof tmp, err);
+    if (!f)
+        return MB_ERR_OUTPUT;
+    errno = 0;
+    mb_result r = write(f, user, err);
+    int e = ferror(f) ? (errno ? errno : EIO) : 0;
+    if (fclose(f) != 0 && !e)
+        e = errno ? errno : EIO;
+    if (r == MB_OK && e)
+        r = mb_error_set(err, MB_ERR_OUTPUT, "%s: write failed: %s", path, strerror(e));
+    if (r != MB_OK) {
+        remove(tmp);
+        return r;
+    }
+    return mb_commit_file(tmp, path, err);
 }

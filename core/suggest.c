@@ -1,4 +1,5 @@
 /* suggest.c - edit distance and the closest name, for "did you mean" hints in error messages. */
+#include "core/suggest.h"
 #include "maskbake.h"
 
 #include <ctype.h>
@@ -39,12 +40,10 @@ size_t mb_edit_distance(const char *a, const char *b)
     return n == 0 ? m : rows[n % 3][m];
 }
 
-const char *mb_closest_name(const char *word, const char *const *names, size_t count)
+const char *mb_closest_name_within(const char *word, const char *const *names, size_t count, size_t max_edits)
 {
-    if (!word || !*word)
+    if (!word)
         return NULL;
-    const size_t len = strlen(word);
-    const size_t limit = len < 5 ? 1 : len <= 8 ? 2 : 3;
     const char *best = NULL;
     size_t best_d = (size_t)-1;
     for (size_t i = 0; i < count; ++i) {
@@ -54,5 +53,16 @@ const char *mb_closest_name(const char *word, const char *const *names, size_t c
             best = names[i];
         }
     }
-    return best && best_d <= limit && best_d < len ? best : NULL;
+    return best && best_d <= max_edits ? best : NULL;
+}
+
+const char *mb_closest_name(const char *word, const char *const *names, size_t count)
+{
+    if (!word || !*word)
+        return NULL;
+    const size_t len = strlen(word);
+    size_t limit = len < 5 ? 1 : len <= 8 ? 2 : 3;
+    if (limit >= len)
+        limit = len - 1; /* fewer edits than the word has letters */
+    return mb_closest_name_within(word, names, count, limit);
 }

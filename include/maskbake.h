@@ -953,6 +953,40 @@ void mb_raster_uv_tile(const float uv[6], double tile[2]);
  * needs UVs) cover, under the default wrap rule; 0 when nothing is covered. */
 mb_result mb_raster_uv_overlap(const mb_mesh *low, int res, double *fraction, mb_error *err);
 
+/* ---- UDIM tiles (bake/udim.c): which tile each triangle of a low poly's UVs belongs to and
+ * which tiles a mesh uses, for a bake of one texture set per tile.
+ *
+ * A tile is 1001 + column + 10 * row, for u in [column, column + 1) and v in [row, row + 1)
+ * counted upwards (Mari's and Substance's numbering, v as OBJ stores it). A triangle belongs to
+ * the tile of its UV centroid, the tile mb_raster_uv_tile gives and MB_UV_WRAP_REPEAT moves
+ * it from (maskbake's UVs run downwards, so row = -that tile's v). Tiles 1001..1100 exist.
+ */
+
+#define MB_UDIM_FIRST 1001
+#define MB_UDIM_COUNT 100 /* tiles 1001..1100: ten columns, ten rows */
+#define MB_UDIM_NAME_DEFAULT ".<UDIM>" /* mask.png -> mask.1001.png (Mari, Substance) */
+#define MB_UDIM_NAME_MAX 64 /* bytes of a pattern, and of its expansion */
+
+/* The UDIM tile of triangle t of m (which has UVs), or 0 when its UV centroid lies in none
+ * (u or the upward v outside [0, 10), or not finite). */
+int mb_udim_of_triangle(const mb_mesh *m, size_t t);
+
+/* Expands a tile's file-name pattern (what goes before a file's extension; "" means
+ * MB_UDIM_NAME_DEFAULT) for tile udim into out (size bytes): <UDIM> is the tile, <U> and <V> its
+ * column and row counted from 1 (Mudbox's "_u1_v1" is "_u<U>_v<V>"). Returns 0, with why (n
+ * bytes) saying what is wrong, for a pattern that is not one: another <token>, a byte other than
+ * ASCII letters, digits, '-', '_' and '.', neither <UDIM> nor both <U> and <V> (two tiles would
+ * share a name), or longer than MB_UDIM_NAME_MAX. */
+int mb_udim_name(const char *pattern, int udim, char *out, size_t size, char *why, size_t n);
+
+/* Marks the tiles the triangles of m use: used[g * MB_UDIM_COUNT + i] = 1 for tile
+ * MB_UDIM_FIRST + i, with g the triangle's material when by_material (used then holds
+ * m->material_count * MB_UDIM_COUNT bytes), else 0 (MB_UDIM_COUNT bytes); the caller zeroes it.
+ * MB_ERR_INPUT naming path, the first such triangle and the UVs' range when a triangle lies in
+ * no tile. */
+mb_result mb_udim_tiles_used(const mb_mesh *m, const char *path, int by_material, unsigned char *used,
+                             mb_error *err);
+
 /* The texture sizes mb_bake accepts: at most MB_BAKE_MAX_SIDE texels a side and
  * MB_BAKE_MAX_TEXELS texels in all (so 65536 x 32768, or 46340 x 46340, not 65536 x 65536). */
 #define MB_BAKE_MAX_SIDE 65536
@@ -1125,39 +1159,31 @@ uint64_t mb_peak_rss_bytes(void);
 
 /* Every file maskbake creates is created exclusively: nothing planted at its name (a file, a
  * symbolic link) is followed, truncated or written. A whole set of outputs in a folder goes
- * through an output set (maskbake/output.h), which also decides what may be replaced; these are the
- * single-file pieces underneath it.
- *
- * mb_temp_create: creates a new temporary file beside final_path for an atomic write,
- * "<dir>/.<name>.tmp-<pid>-<6 random>", with O_CREAT|O_EXCL|O_NOFOLLOW (mode 0666 less the
- * umask), and returns its descriptor (-1 with err set on failure); its name goes into tmp.
- * Write it, close it, then mb_commit_file(tmp, final_path) or remove(tmp). */
-int mb_temp_create(const char *final_path, char *tmp, size_t tmp_size, mb_error *err);
-
-/* mb_temp_create as a stdio stream opened for writing ("w"); NULL with err set on failure. */
-FILE *mb_temp_fopen(const char *final_path, char *tmp, size_t tmp_size, mb_error *err);
+ * through an output set (maskbake/output.h), which also decides what may be replaced; these are
+ * the single-file pieces beside it. */
 
 /* Creates path itself exclusively (O_CREAT|O_EXCL|O_NOFOLLOW): fails (-1, MB_ERR_OUTPUT in
  * err) when anything, a dangling symbolic link included, is already there. For files that must
  * never replace one (a log). */
 int mb_file_create_new(const char *path, mb_error *err);
 
-/* Creates a private folder (mode 0700, mkdtemp) beside near_path, "<dir>/.maskbake-<pid>-XXXXXX",
- * into dir: for writers that open files by path themselves (tinygltf, OpenMesh), which write
- * there, where nothing can be planted, and rename the result into place. */
-mb_result mb_private_dir_create(const char *near_path, char *dir, size_t dir_size, mb_error *err);
+/* Writes path whole through a new temporary file beside it (created exclusively, as above),
+ * renamed onto path when write (which fills the stream) returns MB_OK and the stream had no
+ * error; otherwise the temporary is removed and path is untouched. A stream error is
+ * MB_ERR_OUTPUT "PATH: write failed: REASON"; write's own error is returned as it set it. */
+mb_result mb_file_write_atomic(const char *path, mb_result (*write)(FILE *f, void *user, mb_error *err),
+                               void *user, mb_error *err);
 
-/* Renames tmp_path onto final_path (atomic on one filesystem; a symbolic link at final_path is
- * replaced, never followed); on failure removes tmp_path. */
-mb_result mb_commit_file(const char *tmp_path, const char *final_path, mb_error *err);
-
-/* Edit distance (Levenshtein with adjacent transpositions, ASCII case ignored) between a and b. */
-size_t mb_edit_distance(const char *a, const char *b);
-
-/* The name in names[0..count) closest to word by mb_edit_distance when it is close enough to be
- * a likely misspelling (at most 1 edit for words under 5 characters, 2 up to 8, else 3, and
- * fewer than the word's length), else NULL. For "did you mean" hints. */
+/* The name in names[0..count) closest to word by edit distance (Levenshtein with adjacent
+ * transpositions, ASCII case ignored) when it is close enough to be a likely misspelling (at
+ * most 1 edit for words under 5 characters, 2 up to 8, else 3, and fewer than the word's
+ * length), else NULL. The one "did you mean" rule: the library's own parse errors use it
+ * (mb_source_parse), and so does the command for its option, key and output names. */
 const char *mb_closest_name(const char *word, const char *const *names, size_t count);
+
+/* The name in names[0..count) closest to word by that edit distance (the first of equals) when
+ * it is at most max_edits edits away, else NULL: mb_closest_name with a limit of the caller's. */
+const char *mb_closest_name_within(const char *word, const char *const *names, size_t count, size_t max_edits);
 
 #ifdef __cplusplus
 }

@@ -8,6 +8,7 @@
 // three questions add_face asks, so a refused face is never offered and nothing is printed.
 #include "mesh/mesh_openmesh.h"
 #include "mesh/mesh_format.h"
+#include "core/files.h"
 
 // OpenMesh's VectorT default constructor leaves its storage uninitialised on purpose, and GCC 12
 // reports every property push_back(T()) it inlines here. The importer below never reads an

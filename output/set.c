@@ -2,6 +2,7 @@
  * the journal that is the commit point, and the roll-forward every commit and reader runs first. */
 #define _GNU_SOURCE /* O_NOFOLLOW, O_DIRECTORY, O_CLOEXEC, flock */
 #include "maskbake/output.h"
+#include "core/files.h"
 
 #include <dirent.h>
 #include <errno.h>

@@ -4,6 +4,7 @@
 // entry point catches and returns a result.
 #include "pack/gltf_write_tinygltf.h"
 #include "mesh/mesh_format.h"
+#include "core/files.h"
 
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>

@@ -11,6 +11,7 @@
 #include "pack/image_format.h"
 #include "pack/image_module.h"
 #include "pack/image_oiio.h"
+#include "core/files.h"
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>

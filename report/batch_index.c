@@ -148,7 +148,7 @@ mb_result mb_batch_index_write(const char *summary_path, const char *page_path, 
     if (r == MB_OK && !(p.summary = json_load_file(summary_path, 0, &je)))
         r = mb_error_set(err, MB_ERR_INPUT, "%s: %s", summary_path, je.text);
     if (r == MB_OK)
-        r = mb_html_write_atomic(page_path, write_index, &p, err);
+        r = mb_file_write_atomic(page_path, write_index, &p, err);
     json_decref(p.summary);
     return r;
 }

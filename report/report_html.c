@@ -5,6 +5,7 @@
 #include "report/report_html.h"
 
 #include "pack/image_oiio.h"
+#include "core/files.h"
 
 #include <errno.h>
 #include <jansson.h>
@@ -56,27 +57,6 @@ int mb_html_is_maskbake_page(const char *path)
     fclose(f);
     head[n] = 0;
     return strstr(head, MB_HTML_GENERATOR) != NULL;
-}
-
-mb_result mb_html_write_atomic(const char *path, mb_result (*write)(FILE *f, void *user, mb_error *err),
-                               void *user, mb_error *err)
-{
-    char tmp[PATH_MAX + 32];
-    FILE *f = mb_temp_fopen(path, tmp, sizeof tmp, err);
-    if (!f)
-        return MB_ERR_OUTPUT;
-    errno = 0;
-    mb_result r = write(f, user, err);
-    int e = ferror(f) ? (errno ? errno : EIO) : 0;
-    if (fclose(f) != 0 && !e)
-        e = errno ? errno : EIO;
-    if (r == MB_OK && e)
-        r = mb_error_set(err, MB_ERR_OUTPUT, "%s: write failed: %s", path, strerror(e));
-    if (r != MB_OK) {
-        remove(tmp);
-        return r;
-    }
-    return mb_commit_file(tmp, path, err);
 }
 
 /* ---------------------------------------------------------------- files */
@@ -646,7 +626,7 @@ mb_result mb_report_html_write(const char *dir, const char *out_path, const char
         const char *out = json_string_value(first);
         const char *slash = out ? strrchr(out, '/') : NULL;
         snprintf(p.folder, sizeof p.folder, "%.*s", slash ? (int)(slash - out) : 1, slash ? out : ".");
-        r = mb_html_write_atomic(out_path, write_page, &p, err);
+        r = mb_file_write_atomic(out_path, write_page, &p, err);
     }
     embedded_free(&p.files);
     free(p.sheet_png);

@@ -13,9 +13,4 @@
 /* Appends text to f with the five HTML specials escaped. */
 void mb_html_escape(FILE *f, const char *text);
 
-/* Writes f to path's temporary name and renames it into place; the shared end of the page
- * writers. write fills the stream; MB_ERR_OUTPUT names path when any step fails. */
-mb_result mb_html_write_atomic(const char *path, mb_result (*write)(FILE *f, void *user, mb_error *err),
-                               void *user, mb_error *err);
-
 #endif

@@ -11,6 +11,7 @@
 
 #include "maskbake/output.h"
 #include "tests/test_util.h"
+#include "core/files.h"
 
 #include <errno.h>
 #include <fcntl.h>

@@ -15,6 +15,7 @@
 
 #include "maskbake.h"
 #include "test_util.h"
+#include "core/suggest.h"
 
 static int group_setup(void **state)
 {
@@ -269,6 +270,10 @@ static void test_suggestions(void **state)
     assert_string_equal(mb_closest_name("sise", names, 3), "size");
     assert_null(mb_closest_name("threads", names, 3));
     assert_null(mb_closest_name("x", names, 3)); /* one letter is no word to correct */
+    static const char *const ao[] = {"ao"};
+    assert_string_equal(mb_closest_name_within("a", ao, 1, 1), "ao"); /* the caller's limit alone */
+    assert_null(mb_closest_name_within("abc", ao, 1, 1));
+    assert_string_equal(mb_closest_name_within("sampels", names, 3, 1), "samples");
 }
 
 /* ---------------------------------------------------------------- evaluation */

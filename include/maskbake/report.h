@@ -1,5 +1,10 @@
-/* maskbake/report.h - report.html: one self-contained page for a bake's output folder that opens
- * offline from a file. It shows report.json's figures (texels, coverage, misses, back-face
+/* maskbake/report.h - a bake folder's reports. report.json (report/report_json.c): what was
+ * baked, with which resolved settings, how long each step took and how many rays it cost,
+ * written through jansson and assembled section by section (one function each, in a table), so
+ * a new pass or stage adds its figures by adding one function.
+ *
+ * report.html (report/report_html.c): one self-contained page for a bake's output folder that
+ * opens offline from a file. It shows report.json's figures (texels, coverage, misses, back-face
  * hits, rays and seconds per pass with the channels that needed each pass, resolved settings),
  * the channel tiles and the whole preview sheet, and a 3D view (three.js, bundled into the
  * binary at build time from web/report.js) of the exported model with the baked maps.
@@ -14,11 +19,62 @@
 #define MASKBAKE_REPORT_H
 
 #include "maskbake.h"
+#include "maskbake/outputs.h"
 #include "maskbake/preview.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+struct json_t; /* jansson's json_t */
+
+/* One texture set of a bake of several (one per material, per UDIM tile or both): its material,
+ * tile, counts and files. */
+typedef struct mb_report_material {
+    size_t index;                   /* in the low poly's materials */
+    const char *name;               /* the material's name, or NULL for a set of every material */
+    int udim;                       /* its UDIM tile, or 0 */
+    const mb_bake_stats *stats;     /* its bake's counts and resolved distances */
+    const char *const *outputs;     /* its files, output_count of them */
+    int output_count;
+} mb_report_material;
+
+/* What report.json states; every pointer is borrowed for the call. */
+typedef struct mb_report {
+    const mb_bake_stats *stats;     /* resolved options and counts of the bake */
+    const mb_bake_options *options; /* as passed to mb_bake (floor) */
+    const mb_bake_result *result;   /* the planes (adaptive rays per texel), or NULL */
+    const mb_channel_sources *channels; /* every layout channel's source */
+    const mb_output *images;        /* the packed images written, image_count of them */
+    int image_count;
+    double base_smoothness;         /* < 0: not given */
+    mb_normal_convention normal_convention;
+    double max_miss;
+    const char *const *notes;       /* things the user was told on stderr, note_count of them */
+    int note_count;
+    const char *low, *high, *cage;  /* input paths (cage, high may be NULL) */
+    const char *const *outputs;     /* output paths written, output_count of them */
+    int output_count;
+    const mb_report_material *materials; /* several texture sets: one per set, else NULL; the
+                                       counts above are then their sums */
+    int material_count;
+    int tiles;                      /* nonzero: the sets are UDIM tiles, listed as "tiles" */
+    double seconds_load, seconds_write, seconds_total;
+    uint64_t peak_rss_bytes;
+    const mb_bake_plan *plan;       /* the passes' needed_by, or NULL: passes[].needed_by left out */
+    const char *const *id_names;    /* the id map's region names (the high poly's materials), or NULL */
+    const struct json_t *groups;    /* bake groups: the "groups" section (a jansson object), or NULL */
+    int id_name_count;
+} mb_report;
+
+/* "mask.png:G orm.png:R" into text (n bytes): every slot of the outputs whose source reads one
+ * of signals; each also appended to list (a jansson array, may be NULL). */
+void mb_report_slots_reading(const mb_output *outputs, int output_count, const mb_channel_sources *channels,
+                             mb_signal_set signals, char *text, size_t n, struct json_t *list);
+
+/* Writes the report as JSON to path, atomically (temporary name, then rename).
+ * MB_ERR_OUTPUT when it cannot be written. */
+mb_result mb_report_write(const char *path, const mb_report *report, mb_error *err);
 
 /* Writes out_path (atomically: a temporary name, then rename) from DIR/report.json, the model
  * the report lists (model.gltf with its buffers and images, or model.glb with its external

@@ -1,5 +1,5 @@
-/* udim.c - UDIM tiles of a low poly's UVs (cli/udim.h). */
-#include "cli/udim.h"
+/* udim.c - UDIM tiles of a low poly's UVs (maskbake.h). */
+#include "maskbake.h"
 
 #include <ctype.h>
 #include <stdio.h>

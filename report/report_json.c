@@ -1,6 +1,8 @@
-/* report.c - report.json, one function per section. */
+/* report_json.c - report.json, one function per section. */
 #define _POSIX_C_SOURCE 200809L
-#include "cli/report.h"
+#include "maskbake/report.h"
+
+#include "core/files.h"
 
 #include <errno.h>
 #include <jansson.h>
