@@ -9,7 +9,11 @@
 #     project (find_package(maskbake), maskbake::maskbake), and both binaries bake the well
 #     fixture: the mask map's G (AO) is the CLI's for the same settings within one 8-bit step
 #     (dither) and not all open, and the OIIO module they load is the installed one, found
-#     relative to libmaskbake.so (not to the executable, which lies elsewhere).
+#     relative to libmaskbake.so (not to the executable, which lies elsewhere);
+#   - docs/examples/bake_folder.c (the output guard, an output set, report.json: the public
+#     headers of include/maskbake/) bakes into a folder: it then holds mask.png (the CLI's AO
+#     within one 8-bit step) and a report.json listing it, both in the folder's record; a file
+#     maskbake did not write in the way is exit 4 and left as it was.
 set -euo pipefail
 : "${MASKBAKE:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}" "${MB_BUILD_DIR:?}" "${MB_FIXTURES_BIN:?}" "${CMAKE_COMMAND:?}"
 source "$MB_SOURCE_DIR/tests/lib.sh"
@@ -89,4 +93,36 @@ for exe in "$outside/bake-pc" "$outside/proj/build/bake"; do
     idiff -fail 0.004 -failpercent 0 "$T/cli_ao.png" "$T/lib_ao.png" >"$T/idiff" ||
         { cat "$T/idiff" >&2; fail "$exe: AO differs from the CLI's by more than one 8-bit step"; }
 done
-echo "installed into a temporary prefix; docs/examples/bake.c built with pkg-config and CMake; both bake the CLI's AO"
+
+# A bake into a folder through the output stage's public headers.
+cc -std=c11 -Wall -Wextra -Werror "$MB_SOURCE_DIR/docs/examples/bake_folder.c" -o "$outside/bake-folder" \
+    $(pkg-config --cflags --libs maskbake) -Wl,-rpath,"$(pkg-config --variable=libdir maskbake)" ||
+    fail "docs/examples/bake_folder.c does not build with pkg-config"
+mkdir "$T/folder"
+rc=0
+env -u MASKBAKE_OIIO_MODULE ${MB_ASAN_PRELOAD:+LD_PRELOAD=$MB_ASAN_PRELOAD} "$outside/bake-folder" \
+    "$W/low.obj" "$W/high.ply" "$T/folder" 32 >"$T/out" 2>"$T/err" || rc=$?
+[ "$rc" -eq 0 ] || { cat "$T/err" >&2; fail "bake_folder: exit $rc"; }
+for f in mask.png report.json .maskbake.owned; do [ -f "$T/folder/$f" ] || fail "bake_folder wrote no $f"; done
+python3 - "$T/folder" <<'PY' || fail "bake_folder's report.json or record does not list its mask map"
+import json, sys
+d = sys.argv[1]
+report = json.load(open(d + "/report.json"))
+assert any(o.endswith("/mask.png") for o in report["outputs"]), report["outputs"]
+assert report["version"], report
+owned = open(d + "/.maskbake.owned").read()
+assert "mask.png" in owned and "report.json" in owned, owned
+PY
+oiiotool --iconfig oiio:UnassociatedAlpha 1 "$T/folder/mask.png" --ch 1 -o "$T/folder_ao.png"
+idiff -fail 0.004 -failpercent 0 "$T/cli_ao.png" "$T/folder_ao.png" >"$T/idiff" ||
+    { cat "$T/idiff" >&2; fail "bake_folder: AO differs from the CLI's by more than one 8-bit step"; }
+mkdir "$T/theirs" && echo "a user's file" >"$T/theirs/mask.png"
+rc=0
+env -u MASKBAKE_OIIO_MODULE ${MB_ASAN_PRELOAD:+LD_PRELOAD=$MB_ASAN_PRELOAD} "$outside/bake-folder" \
+    "$W/low.obj" "$W/high.ply" "$T/theirs" 32 >"$T/out" 2>"$T/err" || rc=$?
+[ "$rc" -eq 4 ] || fail "bake_folder over a user's mask.png: exit $rc, not 4"
+grep -q "mask.png" "$T/err" || fail "bake_folder's error does not name mask.png: $(cat "$T/err")"
+[ "$(cat "$T/theirs/mask.png")" = "a user's file" ] || fail "bake_folder replaced a user's file"
+[ ! -e "$T/theirs/report.json" ] || fail "bake_folder wrote report.json though the guard refused"
+echo "installed into a temporary prefix; docs/examples/bake.c built with pkg-config and CMake; both bake the CLI's AO;" \
+    "docs/examples/bake_folder.c bakes mask.png and report.json into a folder's output set"
