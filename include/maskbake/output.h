@@ -117,6 +117,32 @@ uint64_t mb_identity_combine(const mb_identity *id);
 
 void mb_identity_free(mb_identity *id);
 
+/* ---------------------------------------------------------------- stamps (output/stamp.c)
+ *
+ * The stamp of a folder's outputs (DIR/stamp.json, for incremental bakes and batches) and of a
+ * shard's part is an identity as JSON, through jansson (struct json_t is jansson's json_t). */
+struct json_t;
+
+/* An identity as JSON: {"hash": "xxh3-64", "maskbake": version, "build", "settings",
+ * "inputs": {path: xxh3}, "files": [{"path", "role", "referenced", "xxh3"}], "stamp": the
+ * identity}, hashes as 16 hex digits, "absent" for a referenced file that is not there. */
+struct json_t *mb_stamp_identity_json(const mb_identity *id);
+
+/* Reads such an object back into *id (the caller frees it), checking that its parts make its
+ * stamp. MB_ERR_INPUT saying what is malformed (the caller names the file). */
+mb_result mb_stamp_identity_read(const struct json_t *o, mb_identity *id, mb_error *err);
+
+/* *matches: 1 when DIR/stamp.json holds the same "stamp" as stamp and every output that
+ * DIR/report.json lists exists (as a file of DIR, whatever working directory wrote it) and,
+ * where DIR has a record of its output sets (below), holds the bytes it was committed with; else 0 (no stamp, another one). An interrupted commit in DIR is finished first. A
+ * stamp.json or report.json there that does not parse (nested past jansson's limit, malformed)
+ * is MB_ERR_INPUT naming it, *matches 0. */
+mb_result mb_stamp_matches(const char *dir, const struct json_t *stamp, int *matches, mb_error *err);
+
+/* Writes stamp to the new file path (created exclusively: a bake writes it into its output
+ * set, which commits it with the outputs). */
+mb_result mb_stamp_write_file(const char *path, const struct json_t *stamp, mb_error *err);
+
 /* ---------------------------------------------------------------- output sets (output/set.c)
  *
  * An output set: the files one command writes into one folder, committed as one.
