@@ -16,7 +16,8 @@ cmake -S "$src" -B "$src/b" -DMB_BUILD_TESTS=OFF -DMB_BUILD_BENCH=OFF -DCMAKE_C_
     >"$T/configure.log" 2>&1 || { cat "$T/configure.log" >&2; fail "configure without web/node_modules failed"; }
 grep -q "report.html is built without its 3D view" "$T/configure.log" ||
     { cat "$T/configure.log" >&2; fail "configure did not say the 3D view is left out"; }
-! grep -rq report_bundle "$src/b/CMakeFiles/mb_cli.dir/build.make" || fail "the build still bundles web/report.js"
+[ -f "$src/b/CMakeFiles/libmaskbake.dir/build.make" ] || fail "no libmaskbake target to look at in the copy's build"
+! grep -q report_bundle "$src/b"/CMakeFiles/*/build.make || fail "the build still bundles web/report.js"
 make -C "$src/b" report/report_html.c.o >"$T/make.log" 2>&1 ||
     { cat "$T/make.log" >&2; fail "report/report_html.c does not compile without the 3D view"; }
 rc=0
