@@ -76,12 +76,13 @@ def bake(opts):
     t0 = time.perf_counter()
     low = import_mesh(opts["low"])
     high = import_mesh(opts["high"])
-    # An OBJ low poly without normals: maskbake interpolates its welded vertex normals, while
-    # Blender's importer shades it flat, which moves the cage and the rays' directions. Shade it
-    # smooth so both tools project along the same normals.
-    if opts["low"].lower().endswith(".obj") and not obj_has_normals(opts["low"]):
-        for p in low.data.polygons:
-            p.use_smooth = True
+    # An OBJ without normals: maskbake interpolates its welded vertex normals, while Blender's
+    # importer shades it flat. On the low poly that moves the cage and the rays' directions, on
+    # the high poly it turns the AO hemispheres. Shade both smooth, as maskbake reads them.
+    for mesh, path in ((low, opts["low"]), (high, opts["high"])):
+        if path.lower().endswith(".obj") and not obj_has_normals(path):
+            for p in mesh.data.polygons:
+                p.use_smooth = True
     seconds_import = time.perf_counter() - t0
 
     scene = bpy.context.scene
