@@ -685,6 +685,8 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
             goto done;
         }
     }
+    if (st->backface == MB_BACKFACE_AUTO)
+        st->inside_out_triangles = scene->inside_out_count;
     denoised = job.project ? mb_denoised_signals(st, flags) : 0;
     if (!denoised)
         st->denoise = MB_DENOISE_OFF; /* nothing it filters was baked */

@@ -163,6 +163,8 @@ mb_result mb_bake_grouped(const mb_mesh *low, const mb_mesh *high, const mb_bake
         }
         overlap += merge_covered(out, &res);
         mb_bake_stats_add_work(&out->stats, &res.stats);
+        if (groups->ao_scope == MB_AO_SCOPE_GROUP) /* each group's own scene, of its own parts */
+            out->stats.inside_out_triangles += res.stats.inside_out_triangles;
         mb_bake_result_free(&res);
     }
     free(keep_low);

@@ -117,7 +117,8 @@ mb_result mb_bake_resolve_options(const mb_bake_options *o, mb_bake_stats *st, m
         st->samples_min = (int)a.samples_min;
         st->samples_max = (int)a.samples_max;
     }
-    if (o->backface != MB_BACKFACE_FLIP && o->backface != MB_BACKFACE_IGNORE && o->backface != MB_BACKFACE_KEEP)
+    if (o->backface != MB_BACKFACE_AUTO && o->backface != MB_BACKFACE_FLIP && o->backface != MB_BACKFACE_IGNORE &&
+        o->backface != MB_BACKFACE_KEEP)
         return mb_error_set(err, MB_ERR_USAGE, "unknown back-face rule %d", (int)o->backface);
     if (o->uv_wrap != MB_UV_WRAP_REPEAT && o->uv_wrap != MB_UV_WRAP_CLIP)
         return mb_error_set(err, MB_ERR_USAGE, "unknown UV wrap rule %d", (int)o->uv_wrap);

@@ -1,6 +1,7 @@
 /* project.c - finding the high-poly surface under each low-poly texel sample. */
 #include "bake/project.h"
 
+#include "mesh/orientation.h"
 #include "mesh/weld.h"
 
 #include <math.h>
@@ -353,11 +354,19 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
             mb_surface_hit_from_triangle(s, sl->prim_b, sl->ub, sl->vb, hit);
         else
             mb_surface_hit_from_triangle(s, sl->prim, sl->u, sl->v, hit);
+        /* AUTO: a closed part facing inward is turned the right way; a back-facing hit on a closed
+         * part means the search started inside it, and is flipped; an open part's back is kept. */
+        const int part = p->backface == MB_BACKFACE_AUTO && s->part_state ? s->part_state[hit->triangle] : MB_PART_OPEN;
+        if (part == MB_PART_INSIDE_OUT)
+            for (int c = 0; c < 3; ++c) {
+                hit->shading_normal[c] = -hit->shading_normal[c];
+                hit->geometric_normal[c] = -hit->geometric_normal[c];
+            }
         if (p->backface == MB_BACKFACE_IGNORE) {
             hit->backfacing = sl->skipped;
         } else if (faces_away(hit, sl->toward)) {
             hit->backfacing = 1;
-            if (p->backface == MB_BACKFACE_FLIP)
+            if (p->backface == MB_BACKFACE_FLIP || part != MB_PART_OPEN)
                 for (int c = 0; c < 3; ++c) {
                     hit->shading_normal[c] = -hit->shading_normal[c];
                     hit->geometric_normal[c] = -hit->geometric_normal[c];

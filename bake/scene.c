@@ -2,6 +2,7 @@
 #include "bake/scene.h"
 
 #include "bake/budget.h"
+#include "mesh/orientation.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -156,6 +157,23 @@ mb_result mb_scene_create(mb_scene *s, const mb_mesh *high, const mb_scene_optio
         }
     }
 
+    if (opts->orient) {
+        if (!(s->part_state = malloc(high->triangle_count))) {
+            mb_scene_free(s);
+            return mb_error_set(err, MB_ERR_NOMEM, "high poly: out of memory for its parts' orientation");
+        }
+        size_t closed = 0;
+        mb_result r = mb_mesh_part_orientation(high, s->part_state, &closed, &s->inside_out_count, err);
+        if (r != MB_OK) {
+            mb_scene_free(s);
+            return r;
+        }
+        if (!closed) { /* every part open: every hit kept as it is, nothing to look up */
+            free(s->part_state);
+            s->part_state = NULL;
+        }
+    }
+
     s->scene = rtcNewScene(s->device);
     if (!s->scene)
         return scene_fail(s, err, "rtcNewScene");
@@ -250,6 +268,7 @@ void mb_scene_free(mb_scene *s)
     mb_quads_free(&s->quads);
     if (s->owns_shading_normals)
         free(s->shading_normals);
+    free(s->part_state);
     memset(s, 0, sizeof *s);
     s->high_geometry = s->floor_geometry = RTC_INVALID_GEOMETRY_ID;
 }
@@ -260,6 +279,7 @@ void mb_scene_options_of_bake(const mb_bake_options *opts, int threads, mb_scene
     so->threads = threads;
     so->floor = opts->floor;
     so->bvh = opts->bvh == MB_BVH_LOW ? MB_SCENE_QUALITY_LOW : opts->bvh == MB_BVH_HIGH ? MB_SCENE_QUALITY_HIGH : 0;
+    so->orient = opts->backface == MB_BACKFACE_AUTO;
     so->progress = opts->progress;
     so->progress_user = opts->progress_user;
     so->cancel = opts->cancel;
@@ -270,9 +290,11 @@ void mb_scene_options_of_bake(const mb_bake_options *opts, int threads, mb_scene
 
 int mb_bake_options_same_scene(const mb_bake_options *a, const mb_bake_options *b)
 {
-    /* The frame depends on the mesh alone; the floor and the BVH build are the per-bake options
-     * that change the scene. Keep this in step with mb_scene_options_of_bake. */
-    return !a->floor == !b->floor && a->bvh == b->bvh;
+    /* The frame depends on the mesh alone; the floor, the BVH build and whether the parts'
+     * orientation is read are the per-bake options that change the scene. Keep this in step
+     * with mb_scene_options_of_bake. */
+    return !a->floor == !b->floor && a->bvh == b->bvh &&
+           (a->backface == MB_BACKFACE_AUTO) == (b->backface == MB_BACKFACE_AUTO);
 }
 
 mb_result mb_high_scene_build(const mb_mesh *high, const mb_bake_options *opts, mb_high_scene **out,
@@ -323,7 +345,8 @@ size_t mb_high_scene_bytes(const mb_high_scene *hs)
     const long long embree = atomic_load((atomic_llong *)&s->embree_bytes);
     const size_t v = s->mesh ? s->mesh->vertex_count : 0;
     return (size_t)(embree > 0 ? embree : 0) + (3 * v + 4) * sizeof(float) +
-           (s->owns_shading_normals ? 3 * v * sizeof(float) : 0);
+           (s->owns_shading_normals ? 3 * v * sizeof(float) : 0) +
+           (s->part_state && s->mesh ? s->mesh->triangle_count : 0);
 }
 
 void mb_high_scene_free(mb_high_scene *hs)

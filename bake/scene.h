@@ -50,6 +50,7 @@ typedef struct mb_scene_options {
                            pin it when bit-identical results are compared across machines */
     int floor;          /* nonzero: add the AO-only floor quad */
     unsigned bvh;       /* MB_SCENE_* flags above; 0 = the default */
+    int orient;         /* nonzero: find the high poly's closed parts and their sides (part_state) */
     /* Build progress (stage "scene"), rate-limited to about 10 calls a second, one at a time. */
     mb_progress_fn progress;
     void *progress_user;
@@ -72,6 +73,10 @@ typedef struct mb_scene {
     float *shading_normals;   /* 3 * vertex_count: mesh normals, or computed vertex normals */
     int owns_shading_normals;
     const float *face_normals; /* 3 * triangle_count, the mesh's (shading_normals then NULL), or NULL */
+    /* With mb_scene_options.orient: part_state[t] = the MB_PART_* of high triangle t's part
+     * (mesh/orientation.h), NULL when no part is closed; the triangles of inside-out parts. */
+    uint8_t *part_state;
+    size_t inside_out_count;
     unsigned high_geometry;   /* geomID of the high poly */
     /* The high poly's geometry is quads (count nonzero: Embree's primID is a quad, mapped back to
      * triangles by mb_scene_triangle_of) when at least half of its triangles pair up; else its

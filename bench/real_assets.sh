@@ -9,6 +9,8 @@
 # docs/testing.md): DamagedHelmet.glb (Khronos sample, CC BY 4.0), ogre.obj
 # (common-3d-test-models), Wuson.off (assimp's test models, BSD). Low polys are made here by
 # bench/decimate (meshoptimizer; a grid atlas), so the runs need nothing but those files.
+# MB_RULES: the rules, each a --projection or PROJECTION+BACKFACE (default
+# "nearest cage-first cage-first+flip": the defaults' --backface auto, and flip).
 set -euo pipefail
 assets=${1:?ASSETS folder}
 out=${2:?OUT folder}
@@ -18,20 +20,21 @@ build=${MB_BUILD_DIR:-build}
 maskbake=$build/maskbake
 decimate=$build/bench/decimate
 stats=$build/bench/ao_stats
-rules=${MB_RULES:-"nearest cage-first"}
+rules=${MB_RULES:-"nearest cage-first cage-first+flip"}
 mkdir -p "$out"
 
 low_of() { # NAME SOURCE TRIANGLES: the low poly $out/NAME_low.obj
     [ -f "$out/$1_low.obj" ] || "$decimate" "$2" "$out/$1_low.obj" --triangles "$3" --uv grid 2>>"$out/log"
 }
-bake() { # DIR LOW HIGH RULE [ARGS...]
-    local dir=$1 low=$2 high=$3 rule=$4
+bake() { # DIR LOW HIGH RULE [ARGS...]; RULE is a --projection, or PROJECTION+BACKFACE (cage-first+flip)
+    local dir=$1 low=$2 high=$3 rule=$4 backface=()
     shift 4
+    case $rule in *+*) backface=(--backface "${rule#*+}") rule=${rule%%+*} ;; esac
     "$maskbake" bake --low "$low" --high "$high" --out "$dir" --size "$size" --samples "$samples" --seed 1 \
-        --threads 2 --outputs ao --channels-exr --max-miss 1 --force --projection "$rule" "$@" >>"$out/log" 2>&1
+        --threads 2 --outputs ao --channels-exr --max-miss 1 --force --projection "$rule" "${backface[@]}" "$@" >>"$out/log" 2>&1
 }
 
-printf '%-34s %-11s %s\n' model rule figures
+printf '%-34s %-16s %s\n' model rule figures
 for model in helmet ogre wuson; do
     case $model in
         helmet) src=$assets/DamagedHelmet.glb tris=3000 ;;
@@ -42,13 +45,13 @@ for model in helmet ogre wuson; do
     low_of "$model" "$src" "$tris"
     for rule in $rules; do
         bake "$out/$model-$rule" "$out/${model}_low.obj" "$src" "$rule"
-        printf '%-34s %-11s %s\n' "$model ($tris-triangle low)" "$rule" "$("$stats" "$out/$model-$rule")"
+        printf '%-34s %-16s %s\n' "$model ($tris-triangle low)" "$rule" "$("$stats" "$out/$model-$rule")"
     done
     if [ "$model" = wuson ]; then # the same high poly inside out, against the right one's bake
         "$decimate" "$src" "$out/wuson_reversed.ply" --reverse 2>>"$out/log"
         for rule in $rules; do
             bake "$out/wuson-reversed-$rule" "$out/wuson_low.obj" "$out/wuson_reversed.ply" "$rule"
-            printf '%-34s %-11s %s\n' "wuson reversed vs right" "$rule" \
+            printf '%-34s %-16s %s\n' "wuson reversed vs right" "$rule" \
                 "$("$stats" "$out/wuson-reversed-$rule" "$out/wuson-$rule")"
         done
     fi

@@ -965,12 +965,24 @@ static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mes
                      (unsigned long long)st->overlap_texels, (unsigned long long)st->covered_texels);
         tell(progress, "warning", text);
     }
+    if (st->inside_out_triangles) {
+        snprintf(text, sizeof text,
+                 "%s: %s%llu triangles form closed parts that are inside out (reversed winding or normals): "
+                 "they were baked turned the right way (--backface auto)", a->high.path, what,
+                 (unsigned long long)st->inside_out_triangles);
+        tell(progress, "note", text);
+    }
     if (st->projection_hits && (double)st->backface_hits > BACKFACE_WARN_FRACTION * (double)st->projection_hits) {
         snprintf(text, sizeof text,
                  "%s: %s%llu of %llu projection hits (%.1f%%) met high-poly faces turned away from the low poly: "
-                 "the high poly looks inside out (reversed winding or normals); they were %s (--backface)",
+                 "%s; they were %s (--backface)",
                  a->high.path, what, (unsigned long long)st->backface_hits, (unsigned long long)st->projection_hits,
                  100.0 * (double)st->backface_hits / (double)st->projection_hits,
+                 st->backface == MB_BACKFACE_AUTO
+                     ? "an open part of the high poly, or one whose faces turn both ways, may be inside out "
+                       "(bake with --backface flip), or the projection meets parts from behind (shorten "
+                       "--ray-front or give a --cage)"
+                     : "the high poly looks inside out (reversed winding or normals)",
                  st->backface == MB_BACKFACE_FLIP ? "baked facing the low poly"
                  : st->backface == MB_BACKFACE_IGNORE ? "skipped" : "baked as they are");
         tell(progress, "warning", text);
@@ -982,9 +994,13 @@ static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mes
                 ? "the high poly looks layered (an outer shell over enclosed parts), and --projection nearest "
                   "bakes the enclosed surfaces; bake with --projection cage-first (the default), which takes the "
                   "first surface met coming in from --ray-front outside"
-                : "the projection may land inside enclosed or interpenetrating parts, or on parts floating within "
-                  "--ray-front above the low poly; shorten --ray-front, give a --cage, or compare with "
-                  "--projection nearest";
+                : st->backface == MB_BACKFACE_AUTO && st->projection_hits &&
+                          (double)st->backface_hits > BACKFACE_WARN_FRACTION * (double)st->projection_hits
+                      ? "the projection meets the backs of open parts (see the back-face warning); --backface flip "
+                        "bakes them facing the low poly, or shorten --ray-front, or give a --cage"
+                      : "the projection may land inside enclosed or interpenetrating parts, or on parts floating within "
+                        "--ray-front above the low poly; shorten --ray-front, give a --cage, or compare with "
+                        "--projection nearest";
         snprintf(text, sizeof text, "%s: %s%.1f%% of the covered texels (%llu of %llu) baked AO exactly 0 (black, "
                  "every AO ray occluded): %s", a->high.path, what,
                  100.0 * (double)st->ao_zero_texels / (double)st->covered_texels,

@@ -58,6 +58,7 @@ static int section_projection(json_t *root, const mb_report *r)
     return set(root, "projection_samples", count(s->projection_samples)) &&
            set(root, "projection_hits", count(s->projection_hits)) &&
            set(root, "backface_hits", count(s->backface_hits)) &&
+           set(root, "inside_out_triangles", count(s->inside_out_triangles)) &&
            set(root, "uv_clipped_triangles", count(s->uv_clipped_triangles)) &&
            set(root, "cage_vertices_not_enclosing", count(s->cage_vertices_not_enclosing));
 }
@@ -215,7 +216,8 @@ static int section_options(json_t *root, const mb_report *r)
              set(o, "tile_size", json_integer(s->tile_size)) &&
              set(o, "floor", json_boolean(r->options->floor)) &&
              set(o, "backface", json_string(s->backface == MB_BACKFACE_IGNORE ? "ignore"
-                                            : s->backface == MB_BACKFACE_KEEP ? "keep" : "flip")) &&
+                                            : s->backface == MB_BACKFACE_KEEP ? "keep"
+                                            : s->backface == MB_BACKFACE_FLIP ? "flip" : "auto")) &&
              set(o, "projection", json_string(s->projection == MB_PROJECTION_CAGE_FIRST ? "cage-first" : "nearest")) &&
              set(o, "bvh", json_string(s->bvh == MB_BVH_LOW ? "low" : s->bvh == MB_BVH_HIGH ? "high" : "medium")) &&
              set(o, "uv_wrap", json_string(s->uv_wrap == MB_UV_WRAP_CLIP ? "clip" : "repeat")) &&

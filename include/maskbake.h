@@ -595,7 +595,11 @@ mb_sampler_kind mb_sampler_resolve(mb_sampler_kind kind);
  * side) points away from the side the projection comes from (the low poly's outward normal,
  * or the cage). An inside-out export (reversed winding) makes every hit back-facing. */
 typedef enum mb_backface_mode {
-    MB_BACKFACE_FLIP = 0, /* keep the hit, turn its hemisphere towards the projection's side */
+    MB_BACKFACE_AUTO = 0, /* turn the normals of the high poly's closed parts that are inside out
+                             (negative signed volume: mb_bake_stats.inside_out_triangles), then
+                             keep every hit as MB_BACKFACE_KEEP does. Open parts are kept as they
+                             are: their shape does not tell their inside from their outside */
+    MB_BACKFACE_FLIP,     /* keep the hit, turn its hemisphere towards the projection's side */
     MB_BACKFACE_IGNORE,   /* skip back-facing surfaces: the ray goes on to a front face or misses */
     MB_BACKFACE_KEEP      /* keep the hit and its normals as they are */
 } mb_backface_mode;
@@ -669,7 +673,7 @@ typedef struct mb_bake_options {
     int threads;            /* 0 -> all cores */
     int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
     int tile_size;          /* texels per tile side; 0 -> 64 */
-    mb_backface_mode backface; /* back-facing projection hits; 0 -> MB_BACKFACE_FLIP */
+    mb_backface_mode backface; /* back-facing projection hits; 0 -> MB_BACKFACE_AUTO */
     mb_projection_rule projection; /* which hit wins without a cage; 0 -> MB_PROJECTION_CAGE_FIRST */
     mb_bvh_build bvh;       /* the high poly's BVH build; 0 -> MB_BVH_MEDIUM */
     mb_uv_wrap uv_wrap;     /* UVs outside [0, 1]; 0 -> MB_UV_WRAP_REPEAT */
@@ -809,6 +813,8 @@ typedef struct mb_bake_stats {
     uint64_t projection_hits;     /* of those, the ones whose rays met the high poly (with
                                      MB_BACKFACE_IGNORE also those that met only back faces) */
     uint64_t backface_hits;       /* of those, the ones that met a back-facing surface */
+    uint64_t inside_out_triangles; /* MB_BACKFACE_AUTO: high-poly triangles of closed parts that are
+                                     inside out, baked with their normals turned (else 0) */
     uint64_t uv_clipped_triangles; /* low-poly triangles partly outside [0, 1] after the wrap rule */
     uint64_t cage_vertices_not_enclosing; /* cage vertices on or under the low poly (no --cage: 0) */
     double seconds_scene_build;

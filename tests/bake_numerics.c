@@ -191,10 +191,11 @@ static void test_power_of_two_scales_bake_identical_bits(void **state)
 
 /* ------------------------------------------------------------------ 2. back faces */
 
-/* An inside-out well (reversed winding, negated normals) bakes the right well's AO under the
- * default rule (flip), and every hit counts as back-facing; keep reproduces the silent bug
- * (AO about 1); ignore skips every surface (all miss), and on the right well meets no back
- * face and bakes the exact AO. */
+/* An inside-out well (reversed winding, negated normals) bakes the right well's AO under flip,
+ * and every hit counts as back-facing; keep reproduces the silent bug (AO about 1), and so does
+ * the default (auto), since the well is open and its shape cannot say which side is out; ignore
+ * skips every surface (all miss), and on the right well meets no back face and bakes the exact
+ * AO. */
 static void test_inside_out_well(void **state)
 {
     (void)state;
@@ -205,8 +206,11 @@ static void test_inside_out_well(void **state)
     mb_test_check(mb_fixture_well(w.r, w.h, 128, &low, &right, &err), &err);
     mb_test_check(mb_fixture_well_inside_out(w.r, w.h, 128, NULL, &inverted, &err), &err);
     mb_bake_options o = ao_small_options(32, samples);
-    mb_bake_result ok, flipped;
+    mb_bake_result ok, flipped, automatic;
     ao_bake(&low, &right, &o, &ok);
+    ao_bake(&low, &inverted, &o, &automatic);
+    assert_int_equal(automatic.stats.inside_out_triangles, 0);
+    o.backface = MB_BACKFACE_FLIP;
     bake_hostile(&low, &inverted, &o, &flipped, "inside-out well, flip");
     assert_int_equal(ok.stats.backface_hits, 0);
     assert_int_equal(ok.stats.projection_hits, 32 * 32);
@@ -225,6 +229,8 @@ static void test_inside_out_well(void **state)
     for (size_t i = 0; i < 32 * 32; ++i)
         sum += kept.signals[MB_SIG_AO][i];
     assert_true(sum / (32 * 32) > 0.95); /* the hemisphere looks into the void under the floor */
+    for (size_t i = 0; i < 32 * 32; ++i)
+        assert_true(automatic.signals[MB_SIG_AO][i] == kept.signals[MB_SIG_AO][i]);
 
     o.backface = MB_BACKFACE_IGNORE;
     mb_bake_result skipped, ignored_right;
@@ -246,6 +252,7 @@ static void test_inside_out_well(void **state)
     mb_bake_result_free(&ok);
     mb_bake_result_free(&flipped);
     mb_bake_result_free(&kept);
+    mb_bake_result_free(&automatic);
     mb_bake_result_free(&skipped);
     mb_bake_result_free(&ignored_right);
     mb_mesh_free(&low);

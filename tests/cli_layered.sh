@@ -8,7 +8,9 @@
 # panel does not shade bakes AO exactly 1.
 # - defaults (cage-first): no texel AO 0, no miss, mean AO above 0.9, no warning;
 # - --projection nearest bakes the enclosed part black, and the warning names the flag;
-# - the same high poly with every triangle's winding reversed bakes the same AO (--backface flip).
+# - the same high poly with its closed parts' winding reversed bakes the same AO under the defaults
+#   (--backface auto turns closed parts that face inward) and says so; with every triangle's
+#   winding reversed, the open panel included, --backface flip bakes the same AO.
 set -euo pipefail
 : "${MASKBAKE:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
 source "$MB_SOURCE_DIR/tests/lib.sh"
@@ -57,6 +59,7 @@ pv, pf = panel(1.02, len(ov) + len(iv) + 1)
 v, f = ov + iv + pv, of + inner + pf
 write(T + "/high.obj", v, f)
 write(T + "/high_reversed.obj", v, [(a, c, b) for a, b, c in f])
+write(T + "/high_shells_reversed.obj", v, [(a, c, b) for a, b, c in of + inner] + pf)
 lv, lvt, lf = sphere(0.985, 64, 24, math.radians(30), math.radians(150), uv=True)
 write(T + "/low.obj", lv, lf, lvt)
 PY
@@ -84,6 +87,16 @@ read -r covered zero misses <<<"$(figures "$T/nearest")"
 [ $((zero * 2)) -gt "$covered" ] || fail "--projection nearest: only $zero of $covered texels AO 0 (the test has no teeth)"
 grep -q "baked AO exactly 0 .*--projection cage-first" "$T/err" || fail "no layering warning: $(cat "$T/err")"
 
-# Reversed winding bakes like the right one under the defaults.
-expect 0 "$MASKBAKE" bake --high "$T/high_reversed.obj" --out "$T/reversed" "${COMMON[@]}"
+# Closed parts wound inside out bake like the right ones under the defaults, and are named.
+expect 0 "$MASKBAKE" bake --high "$T/high_shells_reversed.obj" --out "$T/shells" "${COMMON[@]}"
+grep -q "$((2 * 96 * 48 * 2)) triangles form closed parts that are inside out" "$T/err" ||
+    fail "the inside-out shells are not named: $(cat "$T/err")"
+[ "$(python3 -c "import json; print(json.load(open('$T/shells/report.json'))['inside_out_triangles'])")" -eq $((2 * 96 * 48 * 2)) ] ||
+    fail "report.json does not count the inside-out triangles"
+expect 0 "$MASKBAKE" compare "$T/default/ao.exr" "$T/shells/ao.exr" --max-rmse 0.01 --max-bias 0.002
+# Without the rule (keep: every hit as it is) the same file bakes black: the test has teeth.
+expect 0 "$MASKBAKE" bake --high "$T/high_shells_reversed.obj" --out "$T/shells_keep" "${COMMON[@]}" --backface keep
+expect 1 "$MASKBAKE" compare "$T/default/ao.exr" "$T/shells_keep/ao.exr" --max-rmse 0.01 --max-bias 0.002
+# Every triangle reversed, the open panel too: its shape cannot say, --backface flip bakes it.
+expect 0 "$MASKBAKE" bake --high "$T/high_reversed.obj" --out "$T/reversed" "${COMMON[@]}" --backface flip
 expect 0 "$MASKBAKE" compare "$T/default/ao.exr" "$T/reversed/ao.exr" --max-rmse 0.01 --max-bias 0.002

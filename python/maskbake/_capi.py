@@ -145,7 +145,7 @@ class mb_bake_stats(Structure):
                 ("overlap_texels", c_uint64), ("ao_zero_texels", c_uint64),
                 ("rays_projection", c_uint64), ("rays_ao", c_uint64), ("rays_thickness", c_uint64),
                 ("projection_samples", c_uint64), ("projection_hits", c_uint64),
-                ("backface_hits", c_uint64), ("uv_clipped_triangles", c_uint64),
+                ("backface_hits", c_uint64), ("inside_out_triangles", c_uint64), ("uv_clipped_triangles", c_uint64),
                 ("cage_vertices_not_enclosing", c_uint64), ("seconds_scene_build", c_double),
                 ("seconds_bake", c_double), ("seconds_padding", c_double),
                 ("seconds_denoise", c_double), ("threads", c_int),
