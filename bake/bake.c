@@ -56,6 +56,7 @@ typedef struct bake_job {
     int tiles_baked;                      /* how many: the progress's whole */
     uint8_t *coverage, *miss;
     mb_denoise_guides *guides;            /* gathered for the denoiser, or NULL */
+    mb_normal_map *normal_map;            /* the high poly's, applied for passes with shading_normal, or NULL */
 } bake_job;
 
 typedef struct pass_tally {
@@ -203,6 +204,8 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             const mb_surface_hit *hit_of = reads_fp ? wk->fp_hits : wk->hits;
             const uint8_t *found = reads_fp ? wk->fp_hit : wk->hit;
             const uint32_t n = reads_fp ? fn : kk;
+            /* Each position's share of the texel, whose footprint the normal map is filtered over. */
+            const double position_side = 1.0 / sqrt((double)n);
             mb_pass_run *run = &wk->runs[p];
             double t0 = mb_seconds_now();
             uint64_t texels = 0;
@@ -215,7 +218,12 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
                     const size_t i = (size_t)tx * n + j;
                     if (positions[i].triangle == MB_NO_TRIANGLE || (reads_hits && !found[i]))
                         continue;
-                    mb_pass_sample s = {j, &positions[i], reads_hits ? &hit_of[i] : NULL};
+                    double normal[4];
+                    mb_pass_sample s = {j, &positions[i], reads_hits ? &hit_of[i] : NULL, NULL};
+                    if (pass->shading_normal && reads_hits) {
+                        mb_normal_map_apply(job->normal_map, setup, position_side, &positions[i], &hit_of[i], normal);
+                        s.normal = normal;
+                    }
                     pass->accumulate(run, &texel, &s);
                 }
                 int got = pass->end(run, &texel);
@@ -685,6 +693,11 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
             goto done;
         }
     }
+    int reads_shading = 0;
+    for (int p = 0; p < job.pass_count; ++p)
+        reads_shading |= job.passes[p].pass->shading_normal;
+    if (reads_shading && high && (r = mb_normal_map_open(&setup, &job.normal_map, err)) != MB_OK)
+        goto done;
     denoised = job.project ? mb_denoised_signals(st, flags) : 0;
     if (!denoised)
         st->denoise = MB_DENOISE_OFF; /* nothing it filters was baked */
@@ -727,6 +740,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         default: st->rays_projection += ps->rays; break;
         }
     }
+    r = mb_normal_map_finish(&setup, job.normal_map, err);
     for (int p = 0; p < job.pass_count && r == MB_OK; ++p)
         if (job.passes[p].pass->finish)
             r = job.passes[p].pass->finish(&setup, job.passes[p].data, out->coverage, out->miss, st, err);
@@ -757,6 +771,7 @@ done:
             job.passes[p].pass->release(job.passes[p].data);
         free(job.passes[p].valid);
     }
+    mb_normal_map_free(job.normal_map);
     mb_texture_system_free(textures.owned);
     mb_raster_bins_free(&bins);
     mb_scene_free(&own_scene);

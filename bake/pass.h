@@ -29,6 +29,8 @@
 
 #include "maskbake.h"
 
+#include <stdatomic.h>
+
 #include "bake/ao.h"
 #include "bake/footprint.h"
 #include "bake/project.h"
@@ -95,6 +97,12 @@ typedef struct mb_pass_sample {
                                       that reads the footprint, the footprint position's index */
     const mb_texel_sample *low;    /* the low-poly triangle and barycentrics there */
     const mb_surface_hit *hit;     /* the projection's hit, or NULL for a pass that does not read it */
+    /* For a pass with shading_normal: the hit's shading normal as the high poly's normal map
+     * perturbs it (mb_normal_map_apply), else NULL: [0..3) the unit direction, [3] the length of
+     * the mean of the normals it stands for. hit->shading_normal and exactly 1 where the hit's
+     * material has no normal map; below 1 where the map's normals spread under the position's
+     * footprint. */
+    const double *normal;
 } mb_pass_sample;
 
 typedef struct mb_pass_tile {
@@ -135,6 +143,8 @@ typedef struct mb_pass {
                                       (bake/denoise.h); AO first: its variance weighs the filter */
     int denoised_unit_vector;      /* its denoised signals are the three components (X, Y, Z, stored
                                       v * 0.5 + 0.5) of a unit vector, renormalised after the filter */
+    int shading_normal;            /* reads mb_pass_sample.normal: the tile loop applies the high
+                                      poly's normal map at each hit it hands the pass */
     size_t state_size;             /* bytes of per-texel state */
     /* Optional. Bytes of per-tile scratch for tiles up to tile_w x tile_h. */
     size_t (*scratch_size)(const mb_bake_setup *setup, int tile_w, int tile_h);
@@ -281,6 +291,48 @@ static inline void mb_hit_weights(const mb_surface_hit *hit, double w[3])
     w[2] = hit->v;
     w[0] = 1.0 - w[1] - w[2];
 }
+
+/* The high poly's textures as a pass reads them at its hits (hit_texture.c). */
+typedef struct mb_hit_textures {
+    const mb_texture_system *system; /* the bake's (setup->textures) */
+    _Atomic uint64_t failed;         /* lookups whose image could not be read */
+    _Atomic int failed_file;         /* the texture file of one of them (1-based) */
+} mb_hit_textures;
+
+/* The bake's texture system into out (the caller's, or one opened now and shared by every later
+ * caller: call from prepare hooks, which run one at a time); its MB_ERR_INPUT. */
+mb_result mb_hit_textures_open(const mb_bake_setup *setup, mb_hit_textures *out, mb_error *err);
+
+/* The value of ref's channels [channel, channel + n) at the hit, filtered over the footprint of
+ * one of the texel's sample positions (position_side: 1 / sqrt(positions a texel)) carried onto
+ * the texture, into out[0 .. n); a failed lookup (zeros) is tallied in t. Thread-safe. */
+void mb_hit_texture_value(const mb_bake_setup *setup, mb_hit_textures *t, double position_side,
+                          const mb_texel_sample *low, const mb_surface_hit *hit, const mb_texture_ref *ref, int n,
+                          float *out);
+
+/* MB_ERR_INPUT naming a texture whose image could not be read during the bake; MB_OK on NULL. */
+mb_result mb_hit_textures_finish(const mb_bake_setup *setup, mb_hit_textures *t, mb_error *err);
+
+/* The high poly's normal maps (normal_map.c): what the tile loop applies at each hit of a pass
+ * with shading_normal. */
+typedef struct mb_normal_map mb_normal_map;
+
+/* Opens the normal maps of the high poly's materials and the MikkTSpace frames of their UV sets
+ * on the high poly; *out is NULL when no material has one (the shading normals are read as
+ * they are). MB_ERR_USAGE when the high poly lacks a map's UV set; a texture system's
+ * MB_ERR_INPUT. Call once, before the tiles. */
+mb_result mb_normal_map_open(const mb_bake_setup *setup, mb_normal_map **out, mb_error *err);
+
+/* The shading normal at the hit with the normal map of its material applied, into n[4] (see
+ * mb_pass_sample.normal), the map filtered over one of position_side's footprints (as
+ * mb_hit_texture_value). nm NULL or a material without a map: the hit's own shading normal. */
+void mb_normal_map_apply(mb_normal_map *nm, const mb_bake_setup *setup, double position_side,
+                         const mb_texel_sample *low, const mb_surface_hit *hit, double n[4]);
+
+/* mb_hit_textures_finish of the maps; MB_OK on NULL. */
+mb_result mb_normal_map_finish(const mb_bake_setup *setup, mb_normal_map *nm, mb_error *err);
+
+void mb_normal_map_free(mb_normal_map *nm);
 
 /* MB_ERR_INPUT "<what>: no materials, which <pass> needs" unless mesh has materials
  * (pass_material.c). */

@@ -1,18 +1,11 @@
 /* pass_material.c - the material (metallic, perceptual roughness, base colour) of the high poly
  * at each hit: the hit triangle's factors times its textures' values there, as glTF defines
  * them (factor x texture; base colour linear, decoded from sRGB). The texel is the mean over
- * its hits (mb_pass_averaging_inputs). No rays.
- *
- * Each texture lookup is filtered over the sample's own footprint on the texture
- * (mb_texture_lookup): the texel's UV square, divided among the texel's N sample positions
- * (a square of 1 / sqrt(N) of its side each), carried onto the low poly's surface by the low
- * triangle's UV-to-surface Jacobian, onto the high triangle's plane (orthogonally) and into the
- * texture's UV by the high triangle's surface-to-UV Jacobian. So a texel's positions together
- * cover its footprint once: a texture finer than a position is averaged, not aliased. */
+ * its hits (mb_pass_averaging_inputs). No rays. Each texture lookup is filtered over the
+ * sample's own footprint on the texture (hit_texture.c). */
 #include "bake/pass.h"
 
 #include <math.h>
-#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -21,11 +14,9 @@ static const mb_signal material_signals[5] = {MB_SIG_MATERIAL_METALLIC, MB_SIG_M
                                               MB_SIG_MATERIAL_BASE_COLOR_B};
 
 struct mb_material_textures {
-    const mb_texture_system *textures; /* the high poly's textures (the bake's, setup->textures) */
+    mb_hit_textures lookups;           /* the high poly's textures (the bake's, setup->textures) */
     unsigned reads;                    /* MB_MATERIAL_READS_* */
     double position_side;              /* 1 / sqrt(sample positions a texel) */
-    _Atomic uint64_t failed;           /* lookups whose image could not be read */
-    _Atomic int failed_file;           /* the texture file of one of them (1-based) */
 };
 typedef mb_material_textures material_data;
 
@@ -71,16 +62,11 @@ mb_result mb_material_textures_open(const mb_bake_setup *setup, unsigned reads, 
         return mb_error_set(err, MB_ERR_NOMEM, "material: out of memory");
     d->reads = reads;
     d->position_side = 1.0 / sqrt(positions ? (double)positions : 1.0);
-    mb_bake_textures *shared = setup->textures;
-    if (!shared->system) {
-        mb_result r = mb_texture_system_create(high, &shared->owned, err);
-        if (r != MB_OK) {
-            free(d);
-            return r;
-        }
-        shared->system = shared->owned;
+    mb_result r = mb_hit_textures_open(setup, &d->lookups, err);
+    if (r != MB_OK) {
+        free(d);
+        return r;
     }
-    d->textures = shared->system;
     *out = d;
     return MB_OK;
 }
@@ -110,71 +96,12 @@ static mb_result material_prepare(const mb_bake_setup *setup, void **data, mb_er
                                                   (mb_material_textures **)data, err);
 }
 
-/* The low poly's surface per unit of its UV at the sample: dp_du, dp_dv (zero where the UV
- * triangle is degenerate). */
-static void low_jacobian(const mb_mesh *low, uint32_t t, double dp_du[3], double dp_dv[3])
-{
-    const uint32_t *c = low->indices + 3 * (size_t)t;
-    const float *uv = low->uvs + 6 * (size_t)t;
-    const double d1[2] = {uv[2] - uv[0], uv[3] - uv[1]}, d2[2] = {uv[4] - uv[0], uv[5] - uv[1]};
-    const double det = d1[0] * d2[1] - d2[0] * d1[1];
-    for (int k = 0; k < 3; ++k) {
-        const double p0 = low->positions[3 * c[0] + k];
-        const double e1 = low->positions[3 * c[1] + k] - p0, e2 = low->positions[3 * c[2] + k] - p0;
-        dp_du[k] = det != 0 ? (e1 * d2[1] - e2 * d1[1]) / det : 0;
-        dp_dv[k] = det != 0 ? (e2 * d1[0] - e1 * d2[0]) / det : 0;
-    }
-}
-
-/* Where a surface vector lands in the high triangle's UV set (its orthogonal projection onto
- * the triangle's plane, in the triangle's edge coordinates, times the UV edges). */
-static void to_high_uv(const double f1[3], const double f2[3], const double g[3], const double uv_edges[4],
-                       const double v[3], double out[2])
-{
-    const double b1 = f1[0] * v[0] + f1[1] * v[1] + f1[2] * v[2], b2 = f2[0] * v[0] + f2[1] * v[1] + f2[2] * v[2];
-    const double det = g[0] * g[2] - g[1] * g[1];
-    const double alpha = det > 0 ? (g[2] * b1 - g[1] * b2) / det : 0, beta = det > 0 ? (g[0] * b2 - g[1] * b1) / det : 0;
-    out[0] = alpha * uv_edges[0] + beta * uv_edges[2];
-    out[1] = alpha * uv_edges[1] + beta * uv_edges[3];
-}
-
 /* The value of ref at the sample's hit, filtered over the sample's footprint, into out[0 .. n). */
-static void texture_value(mb_pass_run *run, const material_data *d, const mb_pass_sample *sample,
+static void texture_value(const mb_pass_run *run, const material_data *d, const mb_pass_sample *sample,
                           const mb_texture_ref *ref, int n, float *out)
 {
-    const mb_bake_setup *setup = run->setup;
-    const mb_mesh *high = setup->high;
-    double dp_du[3], dp_dv[3];
-    low_jacobian(setup->low, sample->low->triangle, dp_du, dp_dv);
-    const double sx = d->position_side / setup->resolved->width, sy = d->position_side / setup->resolved->height;
-    const double a[3] = {dp_du[0] * sx, dp_du[1] * sx, dp_du[2] * sx}, b[3] = {dp_dv[0] * sy, dp_dv[1] * sy,
-                                                                                dp_dv[2] * sy};
-    const uint32_t t = sample->hit->triangle, *c = high->indices + 3 * (size_t)t;
-    double f1[3], f2[3];
-    for (int k = 0; k < 3; ++k) {
-        const double q0 = high->positions[3 * c[0] + k];
-        f1[k] = high->positions[3 * c[1] + k] - q0;
-        f2[k] = high->positions[3 * c[2] + k] - q0;
-    }
-    const double g[3] = {f1[0] * f1[0] + f1[1] * f1[1] + f1[2] * f1[2], f1[0] * f2[0] + f1[1] * f2[1] + f1[2] * f2[2],
-                         f2[0] * f2[0] + f2[1] * f2[1] + f2[2] * f2[2]};
-    const float *uv = high->texcoords[ref->texcoord] + 6 * (size_t)t;
-    const double uv_edges[4] = {uv[2] - uv[0], uv[3] - uv[1], uv[4] - uv[0], uv[5] - uv[1]};
-    double w[3], du[2], dv[2];
-    mb_hit_weights(sample->hit, w);
-    to_high_uv(f1, f2, g, uv_edges, a, du);
-    to_high_uv(f1, f2, g, uv_edges, b, dv);
-    const double u0 = w[0] * uv[0] + w[1] * uv[2] + w[2] * uv[4], v0 = w[0] * uv[1] + w[1] * uv[3] + w[2] * uv[5];
-    static const float identity[6] = {1, 0, 0, 0, 1, 0};
-    const float *m = ref->has_transform ? ref->transform : identity;
-    const float s = (float)(m[0] * u0 + m[1] * v0 + m[2]), tt = (float)(m[3] * u0 + m[4] * v0 + m[5]);
-    if (!mb_texture_lookup(d->textures, ref, s, tt, (float)(m[0] * du[0] + m[1] * du[1]),
-                           (float)(m[3] * du[0] + m[4] * du[1]), (float)(m[0] * dv[0] + m[1] * dv[1]),
-                           (float)(m[3] * dv[0] + m[4] * dv[1]), n, out)) {
-        material_data *md = (material_data *)d;
-        atomic_fetch_add_explicit(&md->failed, 1, memory_order_relaxed);
-        atomic_store_explicit(&md->failed_file, ref->file, memory_order_relaxed);
-    }
+    mb_hit_texture_value(run->setup, (mb_hit_textures *)&d->lookups, d->position_side, sample->low, sample->hit, ref,
+                         n, out);
 }
 
 /* Nonzero when a and b read the same image the same way but for their channel. */
@@ -230,11 +157,7 @@ mb_result mb_material_textures_finish(const mb_bake_setup *setup, void *data, co
 {
     (void)coverage, (void)miss, (void)stats;
     material_data *d = data;
-    const uint64_t failed = d ? atomic_load(&d->failed) : 0;
-    if (!failed)
-        return MB_OK;
-    return mb_error_set(err, MB_ERR_INPUT, "%s: %llu texture lookups failed: the image could not be read",
-                        setup->high->texture_files[atomic_load(&d->failed_file) - 1], (unsigned long long)failed);
+    return mb_hit_textures_finish(setup, d ? &d->lookups : NULL, err);
 }
 
 const mb_pass mb_pass_material = {

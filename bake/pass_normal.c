@@ -1,8 +1,9 @@
-/* pass_normal.c - the tangent-space normal map: the high poly's shading normal at each hit,
- * expressed in the low poly's MikkTSpace frame (bake/tangent_space.c). The texel's vector is the
- * normalised mean over its hits (mb_pass_averaging_inputs: the projection's K x K positions, or
- * the footprint's) of each hit's tangent-space vector, stored as m * 0.5 + 0.5; DirectX negates
- * m.y. */
+/* pass_normal.c - the tangent-space normal map: the high poly's shading normal at each hit (its
+ * own normal map applied, mb_pass_sample.normal), expressed in the low poly's MikkTSpace frame
+ * (bake/tangent_space.c). The texel's vector is the normalised mean over its hits
+ * (mb_pass_averaging_inputs: the projection's K x K positions, or the footprint's) of each hit's
+ * tangent-space vector times the shading normal's length (1 but where a filtered normal map
+ * spreads), stored as m * 0.5 + 0.5; DirectX negates m.y. */
 #include "bake/pass.h"
 
 typedef struct normal_state {
@@ -27,12 +28,11 @@ static void normal_accumulate(mb_pass_run *run, const mb_pass_texel *texel, cons
 {
     (void)texel;
     normal_state *s = run->state;
-    const float *n = sample->hit->shading_normal;
-    const double world[3] = {n[0], n[1], n[2]};
+    const double *n = sample->normal;
     double m[3];
-    mb_tangent_space_vector(run->data, sample->low->triangle, sample->low->bary, world, m);
+    mb_tangent_space_vector(run->data, sample->low->triangle, sample->low->bary, n, m);
     for (int c = 0; c < 3; ++c)
-        s->sum[c] += m[c];
+        s->sum[c] += m[c] * n[3];
     s->count++;
 }
 
@@ -54,6 +54,7 @@ const mb_pass mb_pass_normal = {
     .name = "normal",
     .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_LOW | MB_INPUT_FOOTPRINT,
     .inputs = normal_inputs,
+    .shading_normal = 1,
     .writes = MB_SIGNAL_BIT(MB_SIG_NORMAL_X) | MB_SIGNAL_BIT(MB_SIG_NORMAL_Y) | MB_SIGNAL_BIT(MB_SIG_NORMAL_Z),
     .state_size = sizeof(normal_state),
     .prepare = normal_prepare,

@@ -2,7 +2,8 @@
  * footprint, and the base smoothness with that spread folded in.
  *
  * The pass reads the texel footprint (footprint.h): the unit shading normals at the hits of the
- * texel's footprint positions, whose mean estimates the texel's mean normal, the integral of the
+ * texel's footprint positions (the high poly's normal map applied, mb_pass_sample.normal: where
+ * the filtered map spreads, its mean normal, shorter than 1), whose mean estimates the texel's mean normal, the integral of the
  * unit normal over the footprint divided by its area. No rays of its own: the footprint's are
  * counted under the footprint.
  *
@@ -60,9 +61,11 @@ static void nv_add(mb_pass_run *run, nv_state *s, const mb_pass_sample *sample)
     } else {
         alpha2 = alpha2_of_smoothness(0.5);
     }
+    const double *n = sample->normal; /* the normal map applied; n[3] exactly 1 without one */
     for (int c = 0; c < 3; ++c) {
-        s->normal[c] += hit->shading_normal[c];
-        s->norm2 += (double)hit->shading_normal[c] * hit->shading_normal[c];
+        const double v = n[c] * n[3];
+        s->normal[c] += v;
+        s->norm2 += v * v;
     }
     if (s->count == 0)
         s->first_alpha2 = alpha2;
@@ -129,6 +132,7 @@ static int nv_end(mb_pass_run *run, const mb_pass_texel *texel)
 const mb_pass mb_pass_normal_variance = {
     .name = "normal-variance",
     .reads = MB_INPUT_HIGH | MB_INPUT_FOOTPRINT,
+    .shading_normal = 1,
     .writes = MB_SIGNAL_BIT(MB_SIG_NORMAL_VARIANCE) | MB_SIGNAL_BIT(MB_SIG_FILTERED_SMOOTHNESS),
     .state_size = sizeof(nv_state),
     .prepare = nv_prepare,

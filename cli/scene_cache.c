@@ -103,7 +103,11 @@ int scene_cache_reads_textures(const mb_bake_options *opts)
                                    MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B);
     /* filtered-smoothness's base is 1 - the material roughness, texture included, unless given */
     const mb_signal_set base = opts->has_base_smoothness ? 0 : MB_SIGNAL_BIT(MB_SIG_FILTERED_SMOOTHNESS);
-    return opts->signals_given && (opts->signals & (material | base)) != 0;
+    /* the normal map perturbs the shading normal these read */
+    const mb_signal_set shading = MB_SIGNAL_BIT(MB_SIG_NORMAL_X) | MB_SIGNAL_BIT(MB_SIG_NORMAL_Y) |
+                                  MB_SIGNAL_BIT(MB_SIG_NORMAL_Z) | MB_SIGNAL_BIT(MB_SIG_NORMAL_VARIANCE) |
+                                  MB_SIGNAL_BIT(MB_SIG_FILTERED_SMOOTHNESS);
+    return opts->signals_given && (opts->signals & (material | base | shading)) != 0;
 }
 
 scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const mb_bake_options *opts)

@@ -96,6 +96,9 @@ typedef struct mb_texture_ref {
     mb_texture_wrap wrap_s, wrap_t;
     int has_transform;   /* nonzero: transform holds KHR_texture_transform (an OBJ map's -o/-s) */
     float transform[6];  /* u' = t[0] u + t[1] v + t[2], v' = t[3] u + t[4] v + t[5] */
+    int unit_vectors;    /* nonzero: each texel's RGB is a unit vector stored v * 0.5 + 0.5 (a normal
+                            map), made unit again in float before MIP-mapping, so a filtered value's
+                            length is the spread of the vectors it averages, not the 8-bit rounding */
 } mb_texture_ref;
 
 typedef struct mb_material {
@@ -117,6 +120,11 @@ typedef struct mb_material {
      * glTF baseColorTexture and metallicRoughnessTexture (G roughness, B metallic), OBJ map_Kd,
      * map_Pr and map_Pm. file 0 where there is none. */
     mb_texture_ref base_color_texture, roughness_texture, metallic_texture;
+    /* The tangent-space normal map that perturbs the shading normal (glTF normalTexture, RGB
+     * linear, +Y up; OBJ norm), in the MikkTSpace frame of its UV set; file 0 where there is
+     * none. normal_scale multiplies its X and Y (glTF's scale, OBJ's -bm; 1 when not given). */
+    mb_texture_ref normal_texture;
+    float normal_scale;
 } mb_material;
 
 /* A named part of a mesh, as the file names it (bake groups match low and high parts by name):
@@ -152,7 +160,8 @@ typedef struct mb_mesh {
      * mesh file's folder as its references are listed; texture_file_count entries, or NULL. */
     size_t texture_file_count;
     char **texture_files;
-    /* For images embedded in the mesh file (a glTF bufferView, as a GLB holds its images):
+    /* For images embedded in the mesh file (a glTF bufferView, as a GLB holds its images, or a
+     * base64 data: URI):
      * their encoded bytes (PNG or JPEG) and sizes, texture_files naming them "FILE#imageN.png";
      * NULL entries for images in files of their own. Both NULL when no image is embedded. */
     unsigned char **texture_file_bytes;
@@ -708,8 +717,9 @@ typedef struct mb_bake_options {
      * (mb_bake_options_same_scene), else MB_ERR_USAGE. It stays the caller's. */
     const struct mb_high_scene *scene;
     /* The high poly's textures (mb_texture_system_create of this high poly), looked up by the
-     * material signals; NULL: mb_bake opens its own when a material signal reads a textured high
-     * poly, and frees it. It stays the caller's. */
+     * material signals and, for its normal map, by the signals that read the shading normal;
+     * NULL: mb_bake opens its own when such a signal reads a textured high poly, and frees it.
+     * It stays the caller's. */
     const mb_texture_system *textures;
     /* Bake groups (mb_bake_grouped sets these): non-NULL, high->triangle_count entries, and the
      * projection meets only the high triangles t with projection_groups[t] == projection_group;

@@ -1017,19 +1017,28 @@ mb_result material_uv_choices(const char *path, const json &doc, std::vector<Mat
 }
 
 // The textures a material's factors are multiplied by (baseColorTexture, and
-// metallicRoughnessTexture for roughness and metallic), with the image file each reads.
+// metallicRoughnessTexture for roughness and metallic) and its normalTexture, with the image
+// file each reads.
 struct TextureUse {
     bool present = false;
     MaterialUv mapping;
+    double scale = 1;      // normalTexture's scale
     mb_texture_wrap wrap_s = MB_WRAP_REPEAT, wrap_t = MB_WRAP_REPEAT;
-    std::string file;      // resolved path of the image, empty when embedded
-    std::string embedded;  // why the image has no file to read (a data: URI), or empty
+    std::string file;      // resolved path of the image (FILE#imageN.ext when embedded)
+    std::string embedded;  // why the image has no file to read (a URI with another scheme), or empty
     size_t image = 0;
     int view = -1;         // the bufferView holding the image's encoded bytes, or -1
-    std::string ext;       // the extension its mimeType means (".png", ".jpg"), with a view
+    std::vector<unsigned char> data; // the bytes a base64 data: URI holds, else empty
+    std::string ext;       // the extension its mimeType means (".png", ".jpg"), with a view or data
 };
+
+// The extension of an image mimeType glTF allows (".png", ".jpg"), or NULL.
+const char *image_extension(const std::string &mime)
+{
+    return mime == "image/png" ? ".png" : mime == "image/jpeg" ? ".jpg" : nullptr;
+}
 struct MaterialTextures {
-    TextureUse base_color, metallic_roughness;
+    TextureUse base_color, metallic_roughness, normal;
 };
 
 // glTF's sampler wrap code as a texture wrap; false for a code glTF does not define.
@@ -1042,9 +1051,10 @@ bool wrap_mode(const json &sampler, const char *key, mb_texture_wrap &out)
     return code == 33071 || code == 33648 || code == 10497;
 }
 
-// Reads every material's baseColorTexture and metallicRoughnessTexture: the texture, its image
-// (a URI resolved as the reference listing resolves it, mesh/references.h), its sampler's wrap
-// modes, texCoord and KHR_texture_transform. A texture, image or sampler index that does not
+// Reads every material's baseColorTexture, metallicRoughnessTexture and normalTexture (with its
+// scale): the texture, its image
+// (a URI resolved as the reference listing resolves it, mesh/references.h; a bufferView's or a
+// base64 data: URI's bytes), its sampler's wrap modes, texCoord and KHR_texture_transform. A texture, image or sampler index that does not
 // exist is MB_ERR_INPUT naming the material.
 mb_result material_textures(const char *path, const json &doc, std::vector<MaterialTextures> &out, mb_error *err)
 {
@@ -1061,9 +1071,15 @@ mb_result material_textures(const char *path, const json &doc, std::vector<Mater
         const struct {
             const char *name;
             TextureUse *use;
-        } slots[] = {{"baseColorTexture", &out[i].base_color}, {"metallicRoughnessTexture", &out[i].metallic_roughness}};
+            const json *info;
+        } slots[] = {
+            {"baseColorTexture", &out[i].base_color, json_object((*mats)[i], {"pbrMetallicRoughness", "baseColorTexture"})},
+            {"metallicRoughnessTexture", &out[i].metallic_roughness,
+             json_object((*mats)[i], {"pbrMetallicRoughness", "metallicRoughnessTexture"})},
+            {"normalTexture", &out[i].normal, json_object((*mats)[i], {"normalTexture"})},
+        };
         for (const auto &slot : slots) {
-            const json *info = json_object((*mats)[i], {"pbrMetallicRoughness", slot.name});
+            const json *info = slot.info;
             if (!info)
                 continue;
             auto fail = [&](const std::string &what) {
@@ -1073,6 +1089,12 @@ mb_result material_textures(const char *path, const json &doc, std::vector<Mater
             std::string why = texture_mapping(*info, u.mapping);
             if (!why.empty())
                 return fail(why);
+            if (info->contains("scale")) {
+                const json &sc = (*info)["scale"];
+                if (!sc.is_number() || !std::isfinite(sc.get<double>()))
+                    return fail("scale must be a finite number");
+                u.scale = sc.get<double>();
+            }
             size_t ti = 0, ii = 0, si = 0;
             if (!json_size(*info, "index", ti) || !textures || ti >= textures->size() || !(*textures)[ti].is_object())
                 return fail("names texture " + std::to_string(ti) + ", which does not exist");
@@ -1091,19 +1113,34 @@ mb_result material_textures(const char *path, const json &doc, std::vector<Mater
             char resolved[PATH_MAX];
             u.image = ii;
             size_t view = 0;
-            if (uri != image.end() && uri->is_string() && mb_reference_gltf_uri(path, uri->get<std::string>().c_str(), resolved)) {
+            const std::string name = uri != image.end() && uri->is_string() ? uri->get<std::string>() : "";
+            const std::string in_image = "(image " + std::to_string(ii) + ") ";
+            if (!name.empty() && mb_reference_gltf_uri(path, name.c_str(), resolved)) {
                 u.file = resolved;
             } else if (uri == image.end() && json_size(image, "bufferView", view) && view <= INT_MAX) {
                 auto mime = image.find("mimeType");
                 const std::string type = mime != image.end() && mime->is_string() ? mime->get<std::string>() : "";
-                if (type != "image/png" && type != "image/jpeg")
-                    return fail("(image " + std::to_string(ii) + ") in a bufferView has mimeType '" + type +
+                if (!image_extension(type))
+                    return fail(in_image + "in a bufferView has mimeType '" + type +
                                 "' (image/png or image/jpeg expected)");
                 u.view = int(view);
-                u.ext = type == "image/png" ? ".png" : ".jpg";
+                u.ext = image_extension(type);
+                u.file = std::string(path) + "#image" + std::to_string(ii) + u.ext;
+            } else if (!name.compare(0, 5, "data:")) {
+                // data:<mimeType>;base64,<payload>, decoded as a buffer's data URI is
+                const size_t comma = name.find(',');
+                if (comma == std::string::npos || comma < 12 || name.compare(comma - 7, 7, ";base64") != 0)
+                    return fail(in_image + "has a data URI that is not base64");
+                const std::string type = name.substr(5, comma - 12);
+                if (!image_extension(type))
+                    return fail(in_image + "has a data URI of type '" + one_line(type) +
+                                "' (image/png or image/jpeg expected)");
+                if (!base64_decode(name.data() + comma + 1, name.size() - comma - 1, u.data) || u.data.empty())
+                    return fail(in_image + "has a data URI with invalid base64");
+                u.ext = image_extension(type);
                 u.file = std::string(path) + "#image" + std::to_string(ii) + u.ext;
             } else {
-                u.embedded = "a data URI";
+                u.embedded = "named by a URI that is no file beside the glTF";
             }
             u.present = true;
         }
@@ -1256,18 +1293,21 @@ struct PrimPlan {
 mb_result texture_sets(const char *path, const Loaded &L, bool needed[MB_TEXCOORD_SETS], mb_error *err)
 {
     for (size_t m = 0; m < L.material_textures.size(); ++m)
-        for (const TextureUse *u : {&L.material_textures[m].base_color, &L.material_textures[m].metallic_roughness}) {
+        for (const TextureUse *u : {&L.material_textures[m].base_color, &L.material_textures[m].metallic_roughness,
+                                    &L.material_textures[m].normal}) {
             if (!u->present)
                 continue;
-            const char *slot = u == &L.material_textures[m].base_color ? "baseColorTexture" : "metallicRoughnessTexture";
+            const char *slot = u == &L.material_textures[m].base_color           ? "baseColorTexture"
+                               : u == &L.material_textures[m].metallic_roughness ? "metallicRoughnessTexture"
+                                                                                 : "normalTexture";
             if (u->mapping.texcoord >= MB_TEXCOORD_SETS)
                 return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu: %s samples TEXCOORD_%d; textures are read "
                                     "from TEXCOORD_0 to TEXCOORD_%d", path, m, slot, u->mapping.texcoord,
                                     MB_TEXCOORD_SETS - 1);
             if (!u->embedded.empty())
                 return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu: %s: image %zu is %s, which textures are "
-                                    "not read from: export the glTF with image files or a GLB", path, m, slot,
-                                    u->image, u->embedded.c_str());
+                                    "not read from: export the glTF with image files, data URIs or a GLB", path, m,
+                                    slot, u->image, u->embedded.c_str());
             needed[u->mapping.texcoord] = true;
         }
     return MB_OK;
@@ -1280,7 +1320,8 @@ bool material_samples_set(const Loaded &L, uint32_t m, int s)
         return false;
     const MaterialTextures &t = L.material_textures[m];
     return (t.base_color.present && t.base_color.mapping.texcoord == s) ||
-           (t.metallic_roughness.present && t.metallic_roughness.mapping.texcoord == s);
+           (t.metallic_roughness.present && t.metallic_roughness.mapping.texcoord == s) ||
+           (t.normal.present && t.normal.mapping.texcoord == s);
 }
 
 // Normals transform by the inverse-transpose of the upper 3x3: its cofactor matrix, signed
@@ -1331,6 +1372,9 @@ mb_result texture_refs(const char *path, const Loaded &L, mb_mesh *out, mb_error
         ref(t.base_color, 0, 1, out->materials[i].base_color_texture);
         ref(t.metallic_roughness, 1, 0, out->materials[i].roughness_texture);
         ref(t.metallic_roughness, 2, 0, out->materials[i].metallic_texture);
+        ref(t.normal, 0, 0, out->materials[i].normal_texture);
+        out->materials[i].normal_texture.unit_vectors = t.normal.present && !t.normal.file.empty();
+        out->materials[i].normal_scale = float(t.normal.scale);
     }
     if (files.empty())
         return MB_OK;
@@ -1340,11 +1384,12 @@ mb_result texture_refs(const char *path, const Loaded &L, mb_mesh *out, mb_error
     for (const std::string &f : files)
         if (!(out->texture_files[out->texture_file_count++] = strdup(f.c_str())))
             return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for texture names", path);
-    // Images in bufferViews: their encoded bytes, copied out of the buffers the mesh drops.
+    // Images in bufferViews and data: URIs: their encoded bytes, copied out of the buffers the
+    // mesh drops (or the decoded URI).
     Reader r{L.model, L.decoded_views, L.view_is_decoded, {}};
     for (size_t i = 0; i < files.size(); ++i) {
         const TextureUse &u = *first_use[i];
-        if (u.view < 0)
+        if (u.view < 0 && u.data.empty())
             continue;
         if (!out->texture_file_bytes) {
             out->texture_file_bytes = static_cast<unsigned char **>(std::calloc(files.size(), sizeof(unsigned char *)));
@@ -1352,8 +1397,10 @@ mb_result texture_refs(const char *path, const Loaded &L, mb_mesh *out, mb_error
             if (!out->texture_file_bytes || !out->texture_file_sizes)
                 return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for texture images", path);
         }
-        const size_t n = size_t(u.view) < L.model.bufferViews.size() ? L.model.bufferViews[size_t(u.view)].byteLength : 0;
-        const unsigned char *bytes = n ? view_range(r, u.view, 0, 1, 0, n) : nullptr;
+        const size_t n = !u.data.empty()                                ? u.data.size()
+                         : size_t(u.view) < L.model.bufferViews.size() ? L.model.bufferViews[size_t(u.view)].byteLength
+                                                                       : 0;
+        const unsigned char *bytes = !u.data.empty() ? u.data.data() : n ? view_range(r, u.view, 0, 1, 0, n) : nullptr;
         if (!bytes)
             return mb_error_set(err, MB_ERR_INPUT, "%s: image %zu: bufferView %d %s", path, u.image, u.view,
                                 n ? r.why.c_str() : "is empty or does not exist");
@@ -1761,6 +1808,7 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
                                   ? float(s->pbrMetallicRoughness.baseColorFactor[size_t(c)]) : 1.0f;
         d.metallic = s ? float(s->pbrMetallicRoughness.metallicFactor) : 1.0f;
         d.roughness = s ? float(s->pbrMetallicRoughness.roughnessFactor) : 1.0f;
+        d.normal_scale = 1.0f;
         const MaterialUv mu = i < L.material_uvs.size() && s ? L.material_uvs[i] : MaterialUv{};
         d.uv_texture = mu.slot;
         d.uv_texture_set = mu.texcoord;

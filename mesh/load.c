@@ -91,7 +91,7 @@ static mb_result keep_texture_uvs(mb_mesh *m, const char *path, int move, mb_err
     const mb_material *textured = NULL;
     for (size_t i = 0; i < m->material_count && !textured; ++i)
         if (m->materials[i].base_color_texture.file || m->materials[i].roughness_texture.file ||
-            m->materials[i].metallic_texture.file)
+            m->materials[i].metallic_texture.file || m->materials[i].normal_texture.file)
             textured = &m->materials[i];
     if (!textured)
         return MB_OK;

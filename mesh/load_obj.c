@@ -23,7 +23,8 @@
  * Materials: one mb_material per name used by usemtl, in order of first use, filled from the
  * mtllib files (relative to the OBJ's folder): Kd -> base_color rgb, d (or 1 - Tr) -> alpha,
  * the PBR extension's Pm -> metallic and Pr -> roughness; map_Kd (sRGB), map_Pr and map_Pm (linear,
- * the first channel, or -imfchan's) -> the textures those factors are multiplied by. Without Pm an OBJ material is a
+ * the first channel, or -imfchan's) -> the textures those factors are multiplied by; norm (RGB, linear, -bm its
+ * scale) -> the normal map (map_Bump and bump, height maps, are not read). Without Pm an OBJ material is a
  * dielectric (metallic 0); without Pr roughness is 1. Triangles before the first usemtl get a
  * material "default". An mtllib file that is missing or empty is skipped (the geometry is still
  * good); a malformed one is an error naming its own file and line.
@@ -763,8 +764,9 @@ static mb_result assign_normals(mb_mesh *m, obj_chunk *chunks, size_t nchunks, c
 
 /* ------------------------------------------------------------------ materials */
 
-/* The maps a material's factors are multiplied by: map_Kd, map_Pr, map_Pm. */
-enum { MTL_MAP_KD, MTL_MAP_PR, MTL_MAP_PM, MTL_MAPS };
+/* The maps a material's factors are multiplied by (map_Kd, map_Pr, map_Pm) and its normal map
+ * (norm; map_Bump and bump are height maps, which are not read). */
+enum { MTL_MAP_KD, MTL_MAP_PR, MTL_MAP_PM, MTL_MAP_NORM, MTL_MAPS };
 
 typedef struct mtl_entry {
     char *name;
@@ -776,17 +778,20 @@ typedef struct mtl_entry {
 /* The material's texture reference of map slot k. */
 static mb_texture_ref *mtl_map_ref(mb_material *m, int k)
 {
-    return k == MTL_MAP_KD ? &m->base_color_texture : k == MTL_MAP_PR ? &m->roughness_texture : &m->metallic_texture;
+    return k == MTL_MAP_KD   ? &m->base_color_texture
+           : k == MTL_MAP_PR ? &m->roughness_texture
+           : k == MTL_MAP_PM ? &m->metallic_texture
+                             : &m->normal_texture;
 }
 
-/* A map_Kd, map_Pr or map_Pm statement (the line [key, stop)) into e: the file resolved
+/* A map_Kd, map_Pr, map_Pm or norm statement (the line [key, stop)) into e: the file resolved
  * against the .mtl's folder as its references are listed (mesh/references.h), -o / -s as
- * the UV transform (in glTF's v-down convention), -clamp on, -imfchan. Other statements are
- * left alone. */
+ * the UV transform (in glTF's v-down convention), -clamp on, -imfchan (norm: RGB, -bm its
+ * scale). Other statements are left alone. */
 static mb_result mtl_map_statement(const char *key, const char *stop, const char *mtl_path, mtl_entry *e,
                                    mb_error *err)
 {
-    static const char *const names[MTL_MAPS] = {"map_Kd", "map_Pr", "map_Pm"};
+    static const char *const names[MTL_MAPS] = {"map_Kd", "map_Pr", "map_Pm", "norm"};
     mb_mtl_map map;
     if (!mb_mtl_map_parse(key, (size_t)(stop - key), &map))
         return MB_OK;
@@ -807,7 +812,11 @@ static mb_result mtl_map_statement(const char *key, const char *stop, const char
     if (!(e->maps[k] = strdup(path)))
         return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", mtl_path);
     mb_texture_ref *ref = mtl_map_ref(&e->material, k);
-    *ref = (mb_texture_ref){.channel = k == MTL_MAP_KD ? 0 : map.channel, .srgb = k == MTL_MAP_KD};
+    *ref = (mb_texture_ref){.channel = k == MTL_MAP_KD || k == MTL_MAP_NORM ? 0 : map.channel, .srgb = k == MTL_MAP_KD};
+    if (k == MTL_MAP_NORM) {
+        ref->unit_vectors = 1;
+        e->material.normal_scale = (float)map.bump_multiplier;
+    }
     ref->wrap_s = ref->wrap_t = map.clamp ? MB_WRAP_CLAMP : MB_WRAP_REPEAT;
     /* OBJ's v runs up and the mesh's down (v' = 1 - v): u' = s u + o, v' = s v + 1 - s - o. */
     const float t[6] = {(float)map.scale[0], 0, (float)map.offset[0], 0, (float)map.scale[1],
@@ -828,6 +837,7 @@ static mb_material obj_default_material(const char *name)
         m.base_color[k] = 1.0f;
     m.metallic = 0.0f;
     m.roughness = 1.0f;
+    m.normal_scale = 1.0f;
     return m;
 }
 
@@ -922,7 +932,7 @@ static mb_result read_mtl(const char *mtl_path, locale_t loc, mb_grow *entries, 
                            mtl_key_is(key, klen, "Pm") || mtl_key_is(key, klen, "Pr"))) {
             r = mtl_statement(key, klen, p, stop, loc, &cur->material, mtl_path, line, err);
             cur->pm_given |= mtl_key_is(key, klen, "Pm");
-        } else if (cur && klen > 4 && !memcmp(key, "map_", 4)) {
+        } else if (cur && ((klen > 4 && !memcmp(key, "map_", 4)) || mtl_key_is(key, klen, "norm"))) {
             r = mtl_map_statement(key, stop, mtl_path, cur, err);
         }
         p = eol + 1;

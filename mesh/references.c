@@ -513,6 +513,8 @@ static int mtl_map_words(const words *w, mb_mtl_map *map)
                 map->clamp = word_is(w, i, "on");
             if (word_is(w, option, "-imfchan"))
                 map->channel = word_is(w, i, "g") ? 1 : word_is(w, i, "b") ? 2 : 0;
+            if (word_is(w, option, "-bm") && is_number(w->begin[i], w->end[i]))
+                map->bump_multiplier = strtod(w->begin[i], NULL);
         }
         double *xyz = !map ? NULL : word_is(w, option, "-o") ? map->offset : word_is(w, option, "-s") ? map->scale : NULL;
         for (; values > 0 && i < w->count - 1; --values)
@@ -528,7 +530,7 @@ int mb_mtl_map_parse(const char *line, size_t len, mb_mtl_map *map)
 {
     words w;
     split_words(line, len, &w);
-    *map = (mb_mtl_map){.scale = {1, 1, 1}};
+    *map = (mb_mtl_map){.scale = {1, 1, 1}, .bump_multiplier = 1};
     const int first = mtl_map_words(&w, map);
     if (!first)
         return 0;

@@ -65,6 +65,7 @@ typedef struct mb_mtl_map {
     double scale[3];       /* -s u v w (1 1 1) */
     int clamp;             /* -clamp on */
     int channel;           /* -imfchan r|g|b: 0, 1, 2 (others 0) */
+    double bump_multiplier; /* -bm (1) */
 } mb_mtl_map;
 
 /* Parses line (len bytes, no newline) into *map; 0 when it is no texture statement. */

@@ -94,7 +94,13 @@ static void corner_normal(const mb_mesh *mesh, const float *corner_normals, size
 mb_result mb_mesh_corner_tangents(const mb_mesh *mesh, const float *corner_normals, float *out,
                                   mb_error *err)
 {
-    if (!mesh || !mesh->uvs || !corner_normals || !out)
+    return mb_mesh_corner_tangents_of(mesh, mesh ? mesh->uvs : NULL, corner_normals, out, err);
+}
+
+mb_result mb_mesh_corner_tangents_of(const mb_mesh *mesh, const float *uvs, const float *corner_normals, float *out,
+                                     mb_error *err)
+{
+    if (!mesh || !uvs || !corner_normals || !out)
         return mb_error_set(err, MB_ERR_USAGE, "tangents: the mesh needs UVs and corner normals");
     const size_t nt = mesh->triangle_count, nc = 3 * nt;
     if (nc >= UINT32_MAX / 2)
@@ -122,7 +128,7 @@ mb_result mb_mesh_corner_tangents(const mb_mesh *mesh, const float *corner_norma
 
     for (size_t t = 0; t < nt; ++t) {
         const double *p[3];
-        const float *uv = mesh->uvs + 6 * t;
+        const float *uv = uvs + 6 * t;
         for (int k = 0; k < 3; ++k)
             p[k] = mesh->positions + 3 * (size_t)mesh->indices[3 * t + (size_t)k];
         double d1[3], d2[3];
@@ -169,8 +175,8 @@ mb_result mb_mesh_corner_tangents(const mb_mesh *mesh, const float *corner_norma
                 key.position[i] = canon_d(p[k][i]);
             for (int i = 0; i < 3; ++i)
                 key.normal[i] = canon_f(corner_normals[3 * c + (size_t)i]);
-            key.uv[0] = canon_f(mesh->uvs[2 * c]);
-            key.uv[1] = canon_f(mesh->uvs[2 * c + 1]);
+            key.uv[0] = canon_f(uvs[2 * c]);
+            key.uv[1] = canon_f(uvs[2 * c + 1]);
             /* Linear probing; groups are numbered in order of first appearance and summed in
              * corner order, so nothing depends on the hash but the speed. */
             size_t at = (size_t)hash_key(&key) & (slots - 1);

@@ -29,6 +29,11 @@ extern "C" {
 mb_result mb_mesh_corner_tangents(const mb_mesh *mesh, const float *corner_normals, float *out,
                                   mb_error *err);
 
+/* mb_mesh_corner_tangents on the UV set uvs (6 * triangle_count floats, per corner, glTF's v
+ * down) instead of mesh->uvs: the frames of a texture's own UV set (a high poly's normal map). */
+mb_result mb_mesh_corner_tangents_of(const mb_mesh *mesh, const float *uvs, const float *corner_normals, float *out,
+                                     mb_error *err);
+
 /* The tangent frame an engine sees on the exported low poly, per corner: corner_normals
  * (9 * triangle_count floats) are the mesh's own vertex normals, else welded angle-weighted ones
  * (mb_mesh_welded_normals), and corner_tangents (12 * triangle_count) their MikkTSpace-compatible

@@ -803,19 +803,23 @@ int mb_image_is_preview_sheet(const char *path)
 // One OIIO::TextureSystem per mb_texture_system, with a private ImageCache (create(false)), so
 // nothing is shared with another bake. Untiled images are MIP-mapped in memory ("automip");
 // lookups take the texels as squares (InterpClosest: the box filter's reading of an image)
-// and filter over the footprint anisotropically between MIP levels. sRGB images and images
-// embedded in the mesh file go through SourceInput, which decodes the former to linear float
-// before the cache MIP-maps them, so a colour averages in linear light, as a renderer's sRGB
-// texture does.
+// and filter over the footprint anisotropically between MIP levels. sRGB images, normal maps
+// and images embedded in the mesh file go through SourceInput, which decodes sRGB to linear
+// float before the cache MIP-maps them, so a colour averages in linear light, as a renderer's
+// sRGB texture does, and makes a normal map's texels unit vectors again in float.
 
 namespace {
 
-// Cache names of images SourceInput serves: an sRGB file ("maskbake-srgb:PATH"), and an image
-// embedded in the mesh file ("maskbake-mem:ADDRESS:SIZE:SRGB:.EXT", the encoded bytes the mesh
-// holds). The cache keys files by name, so one image read both as colour and as data is two
-// entries.
+// Cache names of images SourceInput serves: an sRGB file ("maskbake-srgb:PATH"), a normal map
+// ("maskbake-unit:PATH"), and an image embedded in the mesh file
+// ("maskbake-mem:ADDRESS:SIZE:DECODE:.EXT", the encoded bytes the mesh holds). The cache keys
+// files by name, so one image read both as colour and as data is two entries.
 const char kSrgbPrefix[] = "maskbake-srgb:";
+const char kUnitPrefix[] = "maskbake-unit:";
 const char kMemoryPrefix[] = "maskbake-mem:";
+
+// How SourceInput decodes an image's texels.
+enum Decode { kAsStored = 0, kSrgb = 1, kUnitVectors = 2 };
 
 float srgb_to_linear(float c)
 {
@@ -828,7 +832,7 @@ struct ImageSource {
     const unsigned char *bytes = nullptr;
     size_t size = 0;
     std::string ext;
-    bool srgb = false;
+    Decode decode = kAsStored;
 };
 
 // The cache name of a source (a plain file read as data keeps its own path).
@@ -837,26 +841,28 @@ std::string source_name(const ImageSource &src)
     if (src.bytes) {
         char name[128];
         std::snprintf(name, sizeof name, "%s%p:%zu:%d:%s", kMemoryPrefix, (const void *)src.bytes, src.size,
-                      src.srgb ? 1 : 0, src.ext.c_str());
+                      (int)src.decode, src.ext.c_str());
         return name;
     }
-    return src.srgb ? kSrgbPrefix + src.path : src.path;
+    return src.decode == kSrgb ? kSrgbPrefix + src.path : src.decode == kUnitVectors ? kUnitPrefix + src.path : src.path;
 }
 
 // The source a SourceInput cache name stands for; false when name is none of them.
 bool parse_source_name(const std::string &name, ImageSource &src)
 {
-    if (!name.compare(0, sizeof kSrgbPrefix - 1, kSrgbPrefix)) {
-        src.path = name.substr(sizeof kSrgbPrefix - 1);
-        src.srgb = true;
-        return true;
-    }
+    for (const auto &p : {std::make_pair(kSrgbPrefix, kSrgb), std::make_pair(kUnitPrefix, kUnitVectors)})
+        if (!name.compare(0, std::strlen(p.first), p.first)) {
+            src.path = name.substr(std::strlen(p.first));
+            src.decode = p.second;
+            return true;
+        }
     void *address = nullptr;
-    int srgb = 0, used = 0;
-    if (std::sscanf(name.c_str(), "maskbake-mem:%p:%zu:%d:%n", &address, &src.size, &srgb, &used) != 3 || !used)
+    int decode = 0, used = 0;
+    if (std::sscanf(name.c_str(), "maskbake-mem:%p:%zu:%d:%n", &address, &src.size, &decode, &used) != 3 || !used ||
+        decode < kAsStored || decode > kUnitVectors)
         return false;
     src.bytes = static_cast<const unsigned char *>(address);
-    src.srgb = srgb != 0;
+    src.decode = Decode(decode);
     src.ext = name.substr((size_t)used);
     return true;
 }
@@ -885,8 +891,10 @@ std::unique_ptr<ImageInput> open_source(const ImageSource &src, Filesystem::IOMe
 
 // An ImageInput for the cache of an image that OIIO's own readers cannot hand it as it is: an
 // sRGB image, decoded to linear float (colour channels; alpha as stored) so that the cache
-// MIP-maps linear light, and an image embedded in the mesh file, read from its bytes. It reads
-// the whole image on open and serves scanlines of its one level.
+// MIP-maps linear light; a normal map, each texel's RGB made a unit vector again (v = 2c - 1
+// normalised, stored v * 0.5 + 0.5 in float), so that the MIP levels average unit vectors; and
+// an image embedded in the mesh file, read from its bytes. It reads the whole image on open and
+// serves scanlines of its one level.
 class SourceInput final : public ImageInput {
 public:
     const char *format_name(void) const override { return "maskbake-source"; }
@@ -911,9 +919,16 @@ public:
             return false;
         }
         const int colour = s.nchannels >= 4 || s.nchannels == 2 ? s.nchannels - 1 : s.nchannels;
-        for (size_t i = 0; src.srgb && i < pixels_.size(); ++i)
+        for (size_t i = 0; src.decode == kSrgb && i < pixels_.size(); ++i)
             if ((int)(i % (size_t)s.nchannels) < colour)
                 pixels_[i] = srgb_to_linear(pixels_[i]);
+        for (size_t i = 0; src.decode == kUnitVectors && s.nchannels >= 3 && i < pixels_.size(); i += s.nchannels) {
+            double v[3], len2 = 0;
+            for (int c = 0; c < 3; ++c)
+                v[c] = 2.0 * pixels_[i + c] - 1.0, len2 += v[c] * v[c];
+            for (int c = 0; c < 3 && len2 > 0; ++c)
+                pixels_[i + c] = float(v[c] / std::sqrt(len2) * 0.5 + 0.5);
+        }
         m_spec = ImageSpec(s.width, s.height, s.nchannels, TypeDesc::FLOAT);
         m_spec.channelnames = s.channelnames;
         m_spec.alpha_channel = s.alpha_channel;
@@ -961,11 +976,21 @@ struct mb_texture_system {
             TextureSystem::destroy(ts);
     }
     struct File {
-        TextureSystem::TextureHandle *linear = nullptr, *srgb = nullptr;
+        TextureSystem::TextureHandle *linear = nullptr, *srgb = nullptr, *unit = nullptr;
         int channels = 0;
     };
     std::vector<File> files;
 };
+
+namespace {
+
+// The handle of f that ref reads (as stored, sRGB-decoded, or as unit vectors).
+TextureSystem::TextureHandle *&handle(mb_texture_system::File &f, const mb_texture_ref &ref)
+{
+    return ref.srgb ? f.srgb : ref.unit_vectors ? f.unit : f.linear;
+}
+
+}  // namespace
 
 extern "C" {
 
@@ -995,7 +1020,8 @@ mb_result mb_texture_system_create(const mb_mesh *mesh, mb_texture_system **out,
                 const char *role;
             } uses[] = {{&mat.base_color_texture, "base colour"},
                         {&mat.roughness_texture, "roughness"},
-                        {&mat.metallic_texture, "metallic"}};
+                        {&mat.metallic_texture, "metallic"},
+                        {&mat.normal_texture, "normal"}};
             for (const auto &u : uses) {
                 if (!u.ref->file)
                     continue;
@@ -1003,7 +1029,7 @@ mb_result mb_texture_system_create(const mb_mesh *mesh, mb_texture_system **out,
                 mb_texture_system::File &f = sys->files[(size_t)u.ref->file - 1];
                 ImageSource src;
                 src.path = path;
-                src.srgb = u.ref->srgb != 0;
+                src.decode = u.ref->srgb ? kSrgb : u.ref->unit_vectors ? kUnitVectors : kAsStored;
                 if (mesh->texture_file_bytes && mesh->texture_file_bytes[u.ref->file - 1]) {
                     src.bytes = mesh->texture_file_bytes[u.ref->file - 1];
                     src.size = mesh->texture_file_sizes[u.ref->file - 1];
@@ -1025,11 +1051,11 @@ mb_result mb_texture_system_create(const mb_mesh *mesh, mb_texture_system **out,
                     return mb_error_set(err, MB_ERR_INPUT, "%s (the %s texture of material '%s'): has %d channel%s, "
                                         "channel %d is read", path, u.role, mat.name, f.channels,
                                         f.channels == 1 ? "" : "s", u.ref->channel + 1);
-                TextureSystem::TextureHandle *&h = u.ref->srgb ? f.srgb : f.linear;
+                TextureSystem::TextureHandle *&h = handle(f, *u.ref);
                 if (h)
                     continue;
                 const std::string name = source_name(src);
-                if (src.srgb || src.bytes)
+                if (src.decode != kAsStored || src.bytes)
                     sys->ts->imagecache()->add_file(ustring(name), create_source_input);
                 h = sys->ts->get_texture_handle(ustring(name));
                 if (!h)
@@ -1056,7 +1082,7 @@ int mb_texture_lookup(const mb_texture_system *ts, const mb_texture_ref *ref, fl
     opt.firstchannel = ref->channel;
     const int read = ref->channel + n > f.channels ? f.channels - ref->channel : n;
     TextureSystem *sys = ts->ts;
-    if (!sys->texture(ref->srgb ? f.srgb : f.linear, sys->get_perthread_info(), opt, s, t, dsdx, dtdx, dsdy, dtdy,
+    if (!sys->texture(handle(const_cast<mb_texture_system::File &>(f), *ref), sys->get_perthread_info(), opt, s, t, dsdx, dtdx, dsdy, dtdy,
                       read, out)) {
         (void)sys->geterror(); // cleared: the caller reports the failure
         std::fill(out, out + n, 0.0f);

@@ -18,7 +18,8 @@
  * - baseColorTexture is sRGB: code 128 decodes to 0.2158605; a fine black-and-white checker
  *   averages to 0.5 in linear light (0.214 if it were averaged before decoding).
  * - KHR_texture_transform (scale and offset) and a second UV set (texCoord 1) reproduce the
- *   plain case; an OBJ with map_Pr (v flipped on load) and a GLB holding its image too; a
+ *   plain case; an OBJ with map_Pr (v flipped on load), a GLB holding its image and a glTF
+ *   holding it in a base64 data: URI too; a
  *   transform that leaves the texture meets the sampler's clamp in s and repeat in t. 1- and
  *   2-thread bakes are the same bits. */
 #include <setjmp.h>
@@ -71,7 +72,8 @@ typedef struct gltf_case {
                                2: the UVs are (x, y) and the transform maps them to 2 (x, y) - 0.5, which
                                leaves the texture on every side (the sampler clamps s, repeats t) */
     const char *factors;    /* the pbrMetallicRoughness factors, JSON members */
-    int glb;                /* nonzero: a GLB holding the image (a PNG) in a bufferView */
+    int glb;                /* 1: a GLB holding the image (a PNG) in a bufferView; 2: a glTF holding it in a
+                               base64 data: URI */
 } gltf_case;
 
 /* Writes the coplanar high poly as name.gltf (an embedded buffer; the image beside it), or as
@@ -89,10 +91,20 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
     static blob buf; /* 64 KiB: kept off the stack */
     buf.size = 0;
     blob_add(&buf, pos, 48), blob_add(&buf, uv[0], 32), blob_add(&buf, uv[1], 32), blob_add(&buf, idx, 12);
-    char image[64], buffers[128], png_view[96] = "";
+    static char image[1 << 17], json[1 << 18]; /* a data URI's image: kept off the stack */
+    char buffers[128], png_view[96] = "";
     snprintf(image, sizeof image, "\"uri\": \"%s\"", g->image);
+    if (g->glb == 2) {
+        size_t png_size;
+        unsigned char *png = mb_test_read_file(mb_test_path(g->image), &png_size);
+        char *text = base64(png, png_size);
+        assert_true(strlen(text) + 64 < sizeof image);
+        snprintf(image, sizeof image, "\"uri\": \"data:image/png;base64,%s\"", text);
+        free(text);
+        free(png);
+    }
     snprintf(buffers, sizeof buffers, "%s", DATA_URI_TAIL); /* write_gltf fills it */
-    if (g->glb) {
+    if (g->glb == 1) {
         size_t png_size;
         unsigned char *png = mb_test_read_file(mb_test_path(g->image), &png_size);
         const size_t at = blob_add(&buf, png, png_size);
@@ -105,7 +117,6 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
     if (g->transformed)
         snprintf(transform, sizeof transform, ", \"extensions\": {\"KHR_texture_transform\": {\"offset\": %s, \"scale\": [2, 2]}}",
                  g->transformed == 1 ? "[0.2, -0.4]" : "[-0.5, -0.5]");
-    char json[4096];
     snprintf(json, sizeof json,
              "{\"asset\": {\"version\": \"2.0\"}, \"extensionsUsed\": [\"KHR_texture_transform\"],"
              " \"scenes\": [{\"nodes\": [0]}], \"nodes\": [{\"mesh\": 0}],"
@@ -123,30 +134,15 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
              " {\"bufferView\": 1, \"componentType\": 5123, \"count\": 6, \"type\": \"SCALAR\"}]}",
              g->factors ? g->factors : "", g->slot, g->texcoord, transform, image, buffers, png_view);
     char file[128];
-    snprintf(file, sizeof file, "%s.%s", name, g->glb ? "glb" : "gltf");
-    return g->glb ? write_glb(file, json, &buf) : write_gltf(file, json, &buf);
+    snprintf(file, sizeof file, "%s.%s", name, g->glb == 1 ? "glb" : "gltf");
+    return g->glb == 1 ? write_glb(file, json, &buf) : write_gltf(file, json, &buf);
 }
 
-/* The low poly: the unit square, UVs = (x, y), normal +z. */
-static void make_low(mb_mesh *low)
-{
-    mb_error err = {{0}};
-    mb_test_check(mb_mesh_alloc(low, 4, 2, 0, 0, 1, &err), &err);
-    const double p[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
-    const uint32_t idx[6] = {0, 1, 2, 0, 2, 3};
-    memcpy(low->positions, p, sizeof p);
-    memcpy(low->indices, idx, sizeof idx);
-    for (int c = 0; c < 6; ++c) {
-        low->uvs[2 * c] = (float)p[3 * idx[c]];
-        low->uvs[2 * c + 1] = (float)p[3 * idx[c] + 1];
-    }
-}
-
-/* The low poly (make_low) and high_path loaded as a bake loads a high poly whose textures are
+/* The low poly (mb_test_unit_square) and high_path loaded as a bake loads a high poly whose textures are
  * read. */
 static void load_pair(const char *high_path, mb_mesh *low, mb_mesh *high)
 {
-    make_low(low);
+    mb_test_unit_square(low, 0);
     mb_error err = {{0}};
     mb_load_options lo = {.flat_shading = 1, .skip_uvs = 1, .texture_uvs = 1};
     mb_test_check(mb_mesh_load(high_path, &lo, high, &err), &err);
@@ -278,17 +274,20 @@ static void test_filtered_smoothness_base(void **state)
     mb_mesh_free(&high);
 }
 
-static void test_glb_embedded_image(void **state)
+/* The image inside the mesh file: a GLB's bufferView (kind 1), a glTF's base64 data: URI (2). */
+static void test_embedded_images(void **state)
 {
     (void)state;
-    write_png(mb_test_path("glb_mr.png"), W * 4, checker_gradient);
-    gltf_case g = {"metallicRoughnessTexture", "glb_mr.png", 0, 0, NULL, 1};
-    const char *high = write_high_gltf("embedded", &g);
-    remove(mb_test_path("glb_mr.png")); /* the GLB's own copy is what is read */
-    mb_bake_result r;
-    bake(high, 256, 2, &r);
-    check_metallic_roughness(&r, 4);
-    mb_bake_result_free(&r);
+    for (int kind = 1; kind <= 2; ++kind) {
+        write_png(mb_test_path("embedded_mr.png"), W * 4, checker_gradient);
+        gltf_case g = {"metallicRoughnessTexture", "embedded_mr.png", 0, 0, NULL, kind};
+        const char *high = write_high_gltf(kind == 1 ? "embedded" : "data_uri", &g);
+        remove(mb_test_path("embedded_mr.png")); /* the mesh file's own copy is what is read */
+        mb_bake_result r;
+        bake(high, 256, 2, &r);
+        check_metallic_roughness(&r, 4);
+        mb_bake_result_free(&r);
+    }
 }
 
 static void test_obj_maps(void **state)
@@ -362,9 +361,7 @@ static void test_threads_same_bits(void **state)
         mb_bake_result one, two;
         bake(high, 32, 1, &one);
         bake(high, 32, 2, &two);
-        for (int s = 0; s < MB_SIG_COUNT; ++s)
-            if (one.signals[s])
-                assert_memory_equal(one.signals[s], two.signals[s], (size_t)W * W * sizeof(float));
+        mb_test_same_planes(&one, &two);
         mb_bake_result_free(&one);
         mb_bake_result_free(&two);
     }
@@ -400,7 +397,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exact_1x_and_4x),        cmocka_unit_test(test_transform_and_second_set),
-        cmocka_unit_test(test_obj_maps),               cmocka_unit_test(test_glb_embedded_image),
+        cmocka_unit_test(test_obj_maps),               cmocka_unit_test(test_embedded_images),
         cmocka_unit_test(test_wrap_modes),             cmocka_unit_test(test_filtered_smoothness_base),               cmocka_unit_test(test_fine_texture_is_filtered),
         cmocka_unit_test(test_base_color_srgb),        cmocka_unit_test(test_threads_same_bits),
         cmocka_unit_test(test_missing_texture),

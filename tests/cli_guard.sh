@@ -90,6 +90,7 @@ g = json.load(open(sys.argv[1]))
 binary = open(sys.argv[2], "rb").read()
 g["buffers"] = [{"byteLength": len(binary)}]
 g["images"] = [{"uri": "orm.png"}]
+g["textures"] = [{"source": 0}, {"source": 0}]  # the normal texture's image is gone: a valid index
 text = json.dumps(g).encode()
 text += b" " * (-len(text) % 4)
 binary += b"\0" * (-len(binary) % 4)

@@ -130,3 +130,26 @@ mb_bake_options mb_test_bake_options(int size, int samples)
     o.threads = 2;
     return o;
 }
+
+void mb_test_unit_square(mb_mesh *m, double z)
+{
+    mb_error err = {{0}};
+    mb_test_check(mb_mesh_alloc(m, 4, 2, 0, 0, 1, &err), &err);
+    const double p[12] = {0, 0, z, 1, 0, z, 1, 1, z, 0, 1, z};
+    const uint32_t idx[6] = {0, 1, 2, 0, 2, 3};
+    memcpy(m->positions, p, sizeof p);
+    memcpy(m->indices, idx, sizeof idx);
+    for (int c = 0; c < 6; ++c) {
+        m->uvs[2 * c] = (float)p[3 * idx[c]];
+        m->uvs[2 * c + 1] = (float)p[3 * idx[c] + 1];
+    }
+}
+
+void mb_test_same_planes(const mb_bake_result *a, const mb_bake_result *b)
+{
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        if (a->signals[s]) {
+            assert_non_null(b->signals[s]);
+            assert_memory_equal(a->signals[s], b->signals[s], (size_t)a->width * (size_t)a->height * sizeof(float));
+        }
+}

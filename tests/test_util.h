@@ -50,4 +50,11 @@ void mb_test_check(mb_result result, const mb_error *err);
  * seed 7, defaults elsewhere. */
 mb_bake_options mb_test_bake_options(int size, int samples);
 
+/* The unit square [0, 1]^2 at height z as two triangles, UVs (x, y) (glTF's v down: texel row j
+ * of a bake is y in [j/H, (j+1)/H)), normal +z: a flat low poly. Asserts. */
+void mb_test_unit_square(mb_mesh *m, double z);
+
+/* Asserts that every plane a baked is baked in b with the same bits (width * height floats). */
+void mb_test_same_planes(const mb_bake_result *a, const mb_bake_result *b);
+
 #endif

@@ -57,7 +57,7 @@ MB_TEXCOORD_SETS = 2
 class mb_texture_ref(Structure):
     _fields_ = [("file", c_int), ("channel", c_int), ("texcoord", c_int), ("srgb", c_int),
                 ("wrap_s", c_int), ("wrap_t", c_int), ("has_transform", c_int),
-                ("transform", c_float * 6)]
+                ("transform", c_float * 6), ("unit_vectors", c_int)]
 
 
 class mb_material(Structure):
@@ -65,7 +65,8 @@ class mb_material(Structure):
                 ("roughness", c_float), ("uv_texture", c_int), ("uv_texture_set", c_int),
                 ("uv_transform_applied", c_int), ("uv_transform", c_float * 6),
                 ("base_color_texture", mb_texture_ref), ("roughness_texture", mb_texture_ref),
-                ("metallic_texture", mb_texture_ref)]
+                ("metallic_texture", mb_texture_ref), ("normal_texture", mb_texture_ref),
+                ("normal_scale", c_float)]
 
 
 class mb_part(Structure):
