@@ -1,7 +1,9 @@
 /* pass_material.c - the material (metallic, perceptual roughness, base colour) of the high poly
  * at each hit: the hit triangle's factors times its textures' values there, as glTF defines
  * them (factor x texture; base colour linear, decoded from sRGB). The texel is the mean over
- * its hits (mb_pass_averaging_inputs). No rays. Each texture lookup is filtered over the
+ * its hits (mb_pass_averaging_inputs); its desaturated base colour is the Rec.709 luminance of
+ * that mean colour, sRGB-encoded (what an albedo image's grey stores, which is what HDRP's
+ * detail map reads in R). No rays. Each texture lookup is filtered over the
  * sample's own footprint on the texture (hit_texture.c). */
 #include "bake/pass.h"
 
@@ -91,6 +93,8 @@ static mb_result material_prepare(const mb_bake_setup *setup, void **data, mb_er
     for (int i = 0; i < 5; ++i)
         if (setup->planes[material_signals[i]])
             reads |= i == 0 ? MB_MATERIAL_READS_METALLIC : i == 1 ? MB_MATERIAL_READS_ROUGHNESS : MB_MATERIAL_READS_BASE_COLOR;
+    if (setup->planes[MB_SIG_MATERIAL_BASE_COLOR_DESATURATED])
+        reads |= MB_MATERIAL_READS_BASE_COLOR;
     return r != MB_OK ? r
                       : mb_material_textures_open(setup, reads, mb_pass_sample_positions(&mb_pass_material, setup),
                                                   (mb_material_textures **)data, err);
@@ -147,8 +151,23 @@ static void material_accumulate(mb_pass_run *run, const mb_pass_texel *texel, co
     mb_pass_mean_add(run, v, 5);
 }
 
+/* The sRGB encoding of linear c in [0, 1]. */
+static double srgb_of_linear(double c)
+{
+    c = c > 0 ? (c < 1 ? c : 1) : 0;
+    return c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1.0 / 2.4) - 0.055;
+}
+
 static int material_end(mb_pass_run *run, const mb_pass_texel *texel)
 {
+    const mb_pass_mean *m = run->state;
+    if (m->count) {
+        const double n = m->count, luminance = (0.2126 * m->sum[2] + 0.7152 * m->sum[3] + 0.0722 * m->sum[4]) / n;
+        mb_pass_put(run->setup, MB_SIG_MATERIAL_BASE_COLOR_DESATURATED, texel->index, (float)srgb_of_linear(luminance));
+    } else {
+        mb_pass_put(run->setup, MB_SIG_MATERIAL_BASE_COLOR_DESATURATED, texel->index,
+                    mb_signal_neutral(MB_SIG_MATERIAL_BASE_COLOR_DESATURATED));
+    }
     return mb_pass_mean_end(run, texel, material_signals, 5);
 }
 
@@ -166,7 +185,7 @@ const mb_pass mb_pass_material = {
     .inputs = mb_pass_averaging_high_inputs,
     .writes = MB_SIGNAL_BIT(MB_SIG_MATERIAL_METALLIC) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_ROUGHNESS) |
               MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_R) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_G) |
-              MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B),
+              MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_DESATURATED),
     .state_size = sizeof(mb_pass_mean),
     .prepare = material_prepare,
     .release = mb_material_textures_close,

@@ -100,7 +100,8 @@ int scene_cache_reads_textures(const mb_bake_options *opts)
     const mb_signal_set material = MB_SIGNAL_BIT(MB_SIG_MATERIAL_METALLIC) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_ROUGHNESS) |
                                    MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_R) |
                                    MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_G) |
-                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B);
+                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B) |
+                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_DESATURATED);
     /* filtered-smoothness's base is 1 - the material roughness, texture included, unless given */
     const mb_signal_set base = opts->has_base_smoothness ? 0 : MB_SIGNAL_BIT(MB_SIG_FILTERED_SMOOTHNESS);
     /* the normal map perturbs the shading normal these read */

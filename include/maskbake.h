@@ -535,6 +535,10 @@ typedef enum mb_signal {
     MB_SIG_ID_R, MB_SIG_ID_G, MB_SIG_ID_B,
                                    /* "id.r|g|b": the colour (mb_id_color) of the region the hit lies
                                       in (opts.id_source): the region most of the texel's samples hit */
+    MB_SIG_MATERIAL_BASE_COLOR_DESATURATED, /* "material.base-color.desaturated": the Rec.709
+                                   luminance of the texel's linear base colour (material.base-color.*),
+                                   sRGB-encoded as an albedo image stores it: the HDRP detail map's R
+                                   (desaturated albedo) from the high poly's base colour */
     MB_SIG_COUNT
 } mb_signal;
 /* A set of signals: bit s for signal s (MB_SIGNAL_BIT). */

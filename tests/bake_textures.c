@@ -16,7 +16,9 @@
  *   (no footprint): a point sample would give 0 or 1 (aliased); the filtered lookup gives the
  *   checker's mean 0.5 (its MIP levels above 0 are all 0.5).
  * - baseColorTexture is sRGB: code 128 decodes to 0.2158605; a fine black-and-white checker
- *   averages to 0.5 in linear light (0.214 if it were averaged before decoding).
+ *   averages to 0.5 in linear light (0.214 if it were averaged before decoding). The
+ *   desaturated colour (the detail map's R) is the Rec.709 luminance of the linear colour,
+ *   sRGB-encoded: 0.7354 for linear grey 0.5.
  * - KHR_texture_transform (scale and offset) and a second UV set (texCoord 1) reproduce the
  *   plain case; an OBJ with map_Pr (v flipped on load), a GLB holding its image and a glTF
  *   holding it in a base64 data: URI too; a
@@ -160,7 +162,8 @@ static void bake(const char *high_path, int footprint, int threads, mb_bake_resu
     o.footprint_samples = footprint;
     o.signals_given = 1;
     o.signals = BIT(MB_SIG_MATERIAL_METALLIC) | BIT(MB_SIG_MATERIAL_ROUGHNESS) | BIT(MB_SIG_MATERIAL_BASE_COLOR_R) |
-                BIT(MB_SIG_MATERIAL_BASE_COLOR_G) | BIT(MB_SIG_MATERIAL_BASE_COLOR_B);
+                BIT(MB_SIG_MATERIAL_BASE_COLOR_G) | BIT(MB_SIG_MATERIAL_BASE_COLOR_B) |
+                BIT(MB_SIG_MATERIAL_BASE_COLOR_DESATURATED);
     mb_test_check(mb_bake(&low, &high, &o, out, &err), &err);
     mb_mesh_free(&low);
     mb_mesh_free(&high);
@@ -330,6 +333,9 @@ static void test_base_color_srgb(void **state)
     write_png(mb_test_path("grey.png"), W, grey_128);
     write_png(mb_test_path("fine_colour.png"), W * 16, fine_checker);
     const double grey = pow((128 / 255.0 + 0.055) / 1.055, 2.4);
+    /* the desaturated colour of (0.5 grey, grey, grey): its Rec.709 luminance, sRGB-encoded */
+    const double luminance = (0.2126 * 0.5 + 0.7152 + 0.0722) * grey;
+    const double desaturated = 1.055 * pow(luminance, 1 / 2.4) - 0.055;
     const gltf_case cases[2] = {
         {"baseColorTexture", "grey.png", 0, 0, "\"baseColorFactor\": [0.5, 1, 1, 1], \"roughnessFactor\": 0.25,", 0},
         {"baseColorTexture", "fine_colour.png", 0, 0, NULL, 0}};
@@ -341,8 +347,11 @@ static void test_base_color_srgb(void **state)
                 assert_true(fabs(r.signals[MB_SIG_MATERIAL_BASE_COLOR_R][t] - 0.5 * grey) <= EXACT);
                 assert_true(fabs(r.signals[MB_SIG_MATERIAL_BASE_COLOR_G][t] - grey) <= EXACT);
                 assert_true(fabs(r.signals[MB_SIG_MATERIAL_ROUGHNESS][t] - 0.25) <= EXACT); /* no texture: factor */
+                assert_true(fabs(r.signals[MB_SIG_MATERIAL_BASE_COLOR_DESATURATED][t] - desaturated) <= EXACT);
             } else {
                 assert_true(fabs(r.signals[MB_SIG_MATERIAL_BASE_COLOR_B][t] - 0.5) <= 0.02);
+                /* a fine black-and-white checker: linear grey 0.5 everywhere, sRGB-encoded */
+                assert_true(fabs(r.signals[MB_SIG_MATERIAL_BASE_COLOR_DESATURATED][t] - 0.7354) <= 0.01);
             }
         }
         mb_bake_result_free(&r);
