@@ -10,6 +10,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 static const char *const cmd = "info";
 
@@ -26,7 +28,8 @@ static void print_help(void)
            "UV-covered texels that more than one triangle covers (at %dx%d), degenerate\n"
            "triangles in 3D and in UV, boundary and non-manifold edges (vertices welded by\n"
            "exact position), faces a manifold surface cannot hold,\n"
-           "polygons it triangulated, and the materials. For a flat-shaded OBJ (one normal\n"
+           "polygons it triangulated, and the materials with the textures each reads. For a\n"
+           "flat-shaded OBJ (one normal\n"
            "on every corner of each face) also the vertices it loads with as a high poly.\n"
            "\n"
            "FILE         .obj .ply .off .stl .gltf or .glb (by extension, any case)\n"
@@ -41,7 +44,9 @@ static void print_help(void)
            "             (null unless a flat-shaded OBJ), uv_set, materials (array of\n"
            "             name, base_color, metallic, roughness, triangles, uv_texture,\n"
            "             uv_texture_set, uv_transform: the 2x3 KHR_texture_transform matrix\n"
-           "             applied to the material's UVs, or null)\n"
+           "             applied to the material's UVs, or null; textures: array of slot\n"
+           "             (base_color, metallic_roughness, roughness, metallic, normal),\n"
+           "             file, texcoord, embedded, found)\n"
            "  --uv-set N which UV set to report (glTF TEXCOORD_N; default 0); a set the\n"
            "             file does not have is exit 3\n"
            "  -h, --help this text\n"
@@ -76,6 +81,45 @@ static json_t *json_vecf(const float *v, int n)
     return json_vec(d, n);
 }
 
+
+/* One texture a material reads, as info lists it. */
+typedef struct info_texture {
+    const char *slot;   /* base_color, metallic_roughness (one image for both), roughness, metallic, normal */
+    const char *file;   /* the mesh's texture file (FILE#imageN.ext for an embedded image) */
+    int texcoord;
+    int embedded;       /* its bytes are in the mesh file */
+    int found;          /* embedded, or a readable regular file */
+} info_texture;
+
+/* The textures material m of mesh reads into out[4]; returns how many. Roughness and metallic
+ * reading one image on one UV set are one entry. */
+static int material_textures(const mb_mesh *mesh, const mb_material *m, info_texture out[4])
+{
+    const mb_texture_ref *rough = &m->roughness_texture, *metal = &m->metallic_texture;
+    const int shared = rough->file && rough->file == metal->file && rough->texcoord == metal->texcoord;
+    const struct {
+        const char *slot;
+        const mb_texture_ref *ref;
+    } uses[4] = {{"base_color", &m->base_color_texture},
+                 {shared ? "metallic_roughness" : "roughness", rough},
+                 {"metallic", shared ? NULL : metal},
+                 {"normal", &m->normal_texture}};
+    int n = 0;
+    for (int k = 0; k < 4; ++k) {
+        const mb_texture_ref *ref = uses[k].ref;
+        if (!ref || ref->file < 1 || (size_t)ref->file > mesh->texture_file_count)
+            continue;
+        const size_t f = (size_t)ref->file - 1;
+        info_texture *t = &out[n++];
+        struct stat st;
+        t->slot = uses[k].slot;
+        t->file = mesh->texture_files[f];
+        t->texcoord = ref->texcoord;
+        t->embedded = mesh->texture_file_bytes && mesh->texture_file_bytes[f];
+        t->found = t->embedded || (stat(t->file, &st) == 0 && S_ISREG(st.st_mode) && access(t->file, R_OK) == 0);
+    }
+    return n;
+}
 
 /* Triangles that use material m. */
 static size_t material_triangles(const mb_mesh *mesh, size_t m)
@@ -148,6 +192,19 @@ static json_t *info_json(const char *path, const mb_mesh *mesh, const mb_mesh_st
         json_object_set_new(jm, "uv_texture", m->uv_texture ? json_string(mb_texture_slot_name(m->uv_texture)) : json_null());
         json_object_set_new(jm, "uv_texture_set", json_integer(m->uv_texture_set));
         json_object_set_new(jm, "uv_transform", m->uv_transform_applied ? json_vecf(m->uv_transform, 6) : json_null());
+        info_texture tex[4];
+        const int nt = material_textures(mesh, m, tex);
+        json_t *jt = json_array();
+        for (int k = 0; k < nt; ++k) {
+            json_t *t = json_object();
+            json_object_set_new(t, "slot", json_string(tex[k].slot));
+            json_object_set_new(t, "file", json_string(tex[k].file));
+            json_object_set_new(t, "texcoord", json_integer(tex[k].texcoord));
+            json_object_set_new(t, "embedded", json_boolean(tex[k].embedded));
+            json_object_set_new(t, "found", json_boolean(tex[k].found));
+            json_array_append_new(jt, t);
+        }
+        json_object_set_new(jm, "textures", jt);
         json_array_append_new(mats, jm);
     }
     json_object_set_new(o, "materials", mats);
@@ -203,6 +260,11 @@ static void info_text(const char *path, const mb_mesh *mesh, const mb_mesh_stats
                 printf(", not the set reported (its transform, if any, is not applied)");
             printf("\n");
         }
+        info_texture tex[4];
+        const int nt = material_textures(mesh, m, tex);
+        for (int k = 0; k < nt; ++k)
+            printf("       texture %-18s TEXCOORD_%d  %s  (%s)\n", tex[k].slot, tex[k].texcoord, tex[k].file,
+                   tex[k].embedded ? "embedded" : tex[k].found ? "found" : "missing");
     }
 }
 

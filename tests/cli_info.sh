@@ -130,6 +130,71 @@ grep -q "^flat-shaded: .* loads with 8 vertices$" "$T/flat.txt" || fail "no flat
 "$MASKBAKE" info "$T/low.obj" | grep -q "flat-shaded" && fail "flat-shaded line for a mesh without normals"
 "$MASKBAKE" info --json "$T/low.obj" | python3 -c "import json,sys; assert json.load(sys.stdin)['flat_shaded_high_vertices'] is None"
 
+# Textures per material: an OBJ whose material reads map_Kd (present), map_Pr and map_Pm from one
+# image (present) and a norm (missing), and a glTF with a normalTexture in a data: URI.
+printf 'P3\n1 1\n255\n0 0 0\n' > "$T/kd.ppm"
+cp "$T/kd.ppm" "$T/pbr.ppm"
+cat > "$T/tex.mtl" <<'MTL'
+newmtl painted
+map_Kd kd.ppm
+map_Pr -imfchan g pbr.ppm
+map_Pm -imfchan g pbr.ppm
+norm -bm 0.5 gone.png
+MTL
+cat > "$T/tex.obj" <<'OBJ'
+mtllib tex.mtl
+v 0 0 0
+v 1 0 0
+v 0 1 0
+vt 0 0
+vt 1 0
+vt 0 1
+usemtl painted
+f 1/1 2/2 3/3
+OBJ
+"$MASKBAKE" info "$T/tex.obj" > "$T/tex.txt" || fail "info tex.obj exited $?"
+grep -q "texture base_color .*TEXCOORD_0 .*kd.ppm  (found)" "$T/tex.txt" || fail "no base colour line: $(cat "$T/tex.txt")"
+grep -q "texture metallic_roughness .*pbr.ppm  (found)" "$T/tex.txt" || fail "no metallic-roughness line: $(cat "$T/tex.txt")"
+grep -q "texture normal .*gone.png  (missing)" "$T/tex.txt" || fail "no missing normal map line: $(cat "$T/tex.txt")"
+"$MASKBAKE" info --json "$T/tex.obj" > "$json" || fail "info --json tex.obj exited $?"
+python3 - "$json" "$T" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+t = {x["slot"]: x for x in d["materials"][0]["textures"]}
+ok = (sorted(t) == ["base_color", "metallic_roughness", "normal"]
+      and t["base_color"]["file"] == sys.argv[2] + "/kd.ppm" and t["base_color"]["found"] is True
+      and t["normal"]["found"] is False and t["normal"]["texcoord"] == 0 and t["normal"]["embedded"] is False)
+if not ok:
+    sys.exit("FAIL: OBJ textures: %s" % json.dumps(d["materials"]))
+PY
+python3 - "$T/tex.gltf" <<'PY'
+import base64, json, struct, sys
+pos = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+uv = struct.pack("<6f", 0, 0, 1, 0, 0, 1)
+data = base64.b64encode(pos + uv).decode()
+png = base64.b64encode(b"\x89PNG\r\n\x1a\n").decode()
+g = {"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+     "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "material": 0}]}],
+     "materials": [{"name": "scan", "normalTexture": {"index": 0, "texCoord": 0}}],
+     "textures": [{"source": 0}], "images": [{"uri": "data:image/png;base64," + png}],
+     "buffers": [{"byteLength": 60, "uri": "data:application/octet-stream;base64," + data}],
+     "bufferViews": [{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 24}],
+     "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                    "min": [0, 0, 0], "max": [1, 1, 0]},
+                   {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}]}
+json.dump(g, open(sys.argv[1], "w"))
+PY
+"$MASKBAKE" info --json "$T/tex.gltf" > "$json" || fail "info --json tex.gltf exited $?"
+python3 - "$json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+t = d["materials"][0]["textures"]
+ok = (len(t) == 1 and t[0]["slot"] == "normal" and t[0]["embedded"] is True and t[0]["found"] is True
+      and t[0]["file"].endswith("tex.gltf#image0.png"))
+if not ok:
+    sys.exit("FAIL: glTF data-URI normal map: %s" % json.dumps(d["materials"]))
+PY
+
 # --help documents every flag and exits 0.
 help=$("$MASKBAKE" info --help) || fail "--help exited $?"
 for flag in --json --help; do grep -q -- "$flag" <<<"$help" || fail "--help does not document $flag"; done
