@@ -87,5 +87,30 @@ except FileExistsError:
     pass
 check(maskbake.bake(low, high, size=8, out=out, force=True).files, "force=True wrote nothing")
 
+# 5. A high poly loaded from a path reads its normal map (its textures' UV sets are loaded): a
+#    plane whose normalTexture holds a constant tilt, baked onto itself, bakes that tilt.
+import base64, json, struct
+tilt = np.array([0.3, -0.2, 1.0]) / np.linalg.norm([0.3, -0.2, 1.0])
+maskbake.write_image("tilt.png", np.tile((tilt * 0.5 + 0.5).astype(np.float32), (4, 4, 1)), format="u16")
+pos, uv = struct.pack("<12f", 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0), struct.pack("<8f", 0, 1, 1, 1, 1, 0, 0, 0)
+idx = struct.pack("<6H", 0, 1, 2, 0, 2, 3) + bytes(4)
+data = base64.b64encode(pos + uv + idx).decode()
+json.dump({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+           "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2,
+                                       "material": 0}]}],
+           "materials": [{"name": "tilted", "normalTexture": {"index": 0}}],
+           "textures": [{"source": 0}], "images": [{"uri": "tilt.png"}],
+           "buffers": [{"byteLength": 96, "uri": "data:application/octet-stream;base64," + data}],
+           "bufferViews": [{"buffer": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 32},
+                           {"buffer": 0, "byteOffset": 80, "byteLength": 12}],
+           "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+                          "min": [0, 0, 0], "max": [1, 1, 0]},
+                         {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"},
+                         {"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}]},
+          open("tilted.gltf", "w"))
+r = maskbake.bake("tilted.gltf", "tilted.gltf", size=8, signals=("normal.x", "normal.y", "normal.z"), padding="none")
+got = np.stack([r.planes["normal." + c][r.coverage == 1] for c in "xyz"], axis=-1) * 2 - 1
+check(r.coverage.sum() == 64 and np.abs(got - tilt).max() < 1e-3, "the normal map's tilt: %s" % got[:1])
+
 print("python bindings: %d failure(s)" % len(failures))
 sys.exit(1 if failures else 0)

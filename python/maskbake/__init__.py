@@ -87,8 +87,9 @@ def _array(ptr, shape, dtype):
     return np.ctypeslib.as_array(ptr, shape=shape).astype(dtype, copy=True)
 
 
-def _load_c(path, require_uvs=False, skip_uvs=False, uv_set=0):
-    opts = C.mb_load_options(require_uvs=int(require_uvs), uv_set=uv_set, skip_uvs=int(skip_uvs))
+def _load_c(path, require_uvs=False, skip_uvs=False, uv_set=0, texture_uvs=False):
+    opts = C.mb_load_options(require_uvs=int(require_uvs), uv_set=uv_set, skip_uvs=int(skip_uvs),
+                             texture_uvs=int(texture_uvs))
     mesh, err = C.mb_mesh(), C.mb_error()
     _check(C.lib.mb_mesh_load(os.fsencode(path), ctypes.byref(opts), ctypes.byref(mesh), ctypes.byref(err)), err)
     return mesh
@@ -225,6 +226,11 @@ def bake(low, high=None, out=None, outputs=("mask",), metallic=None, smoothness=
     """
     opts = _options(options)
     owned, refs = [], []
+    # A high poly's textures' UV sets are loaded when a signal reads its textures (its material
+    # signals, or the shading normal its normal map perturbs), as `maskbake bake` loads it.
+    reads_textures = bool(opts.signals_given) and any(
+        opts.signals >> i & 1 for i in range(C.MB_SIG_COUNT)
+        if C.lib.mb_signal_name(i).decode().startswith(("material.", "normal", "filtered-smoothness")))
 
     def c_mesh(m, role):
         if m is None:
@@ -232,7 +238,8 @@ def bake(low, high=None, out=None, outputs=("mask",), metallic=None, smoothness=
         if isinstance(m, Mesh):
             refs.append(m)
             return ctypes.pointer(m._c())
-        cm = _load_c(m, require_uvs=(role == "low"), skip_uvs=(role == "high"))
+        cm = _load_c(m, require_uvs=(role == "low"), skip_uvs=(role == "high"),
+                     texture_uvs=(role == "high" and reads_textures))
         owned.append(cm)
         return ctypes.pointer(cm)
 
