@@ -7,7 +7,8 @@
 # the metallicRoughness image box-filtered to the bake's size (oiiotool). Prints, over the
 # covered texels, the means of the baked roughness (1 - the mask map's A) and metallic (its R)
 # beside the reference's G and B, their correlation and RMSE, and the bake's seconds; for each
-# projection rule, and for the high poly baked onto itself (its own UVs: the lookups alone).
+# projection rule, and for the high poly baked onto itself (its own UVs: the lookups alone); then
+# its normal map through the normal pass (the helmet onto itself, with and without the map).
 #
 #   [MB_LOW_TRIANGLES=3000] [MB_RULES="cage-first nearest"] bash bench/textured_scan.sh ASSETS OUT [SIZE] [FOOTPRINT]
 #
@@ -39,6 +40,19 @@ name = "metallic_roughness." + ("png" if image["mimeType"] == "image/png" else "
 start = view.get("byteOffset", 0)
 open(os.path.join(out, name), "wb").write(blob[start:start + view["byteLength"]])
 open(os.path.join(out, "mr_image"), "w").write(name)
+material = doc["materials"][0]  # the normalTexture's image, and the helmet without it
+image = doc["images"][doc["textures"][material["normalTexture"]["index"]]["source"]]
+view = doc["bufferViews"][image["bufferView"]]
+name = "normal_texture." + ("png" if image["mimeType"] == "image/png" else "jpg")
+start = view.get("byteOffset", 0)
+open(os.path.join(out, name), "wb").write(blob[start:start + view["byteLength"]])
+open(os.path.join(out, "normal_image"), "w").write(name)
+del material["normalTexture"]
+text = json.dumps(doc).encode()
+text += b" " * (-len(text) % 4)
+blob += b"\0" * (-len(blob) % 4)
+body = struct.pack("<I4s", len(text), b"JSON") + text + struct.pack("<I4s", len(blob), b"BIN\0") + blob
+open(os.path.join(out, "no_normal_map.glb"), "wb").write(struct.pack("<4sII", b"glTF", 2, 12 + len(body)) + body)
 PY
 high=$src
 [ -f "$out/low.obj" ] || "$build/bench/decimate" "$high" "$out/low.obj" --triangles "$triangles" --uv keep 2>>"$out/log"
@@ -58,5 +72,26 @@ for low in decimation self; do
         printf '%s, %s, %s², footprint %s: %.1f s\n' "$low" "$rule" "$size" "$footprint" "$seconds"
         echo "  roughness: $("$build/bench/texture_stats" "$dir/mask.png" '3!' "$out/reference.exr" 0 "$dir/coverage.exr")"
         echo "  metallic:  $("$build/bench/texture_stats" "$dir/mask.png" 0 "$out/reference.exr" 1 "$dir/coverage.exr")"
+    done
+done
+
+# The helmet's normalTexture through the normal pass: the helmet baked onto itself (nearest) with
+# its normal map and with a copy whose material has none. Over the covered texels where the bake
+# without the map gives the flat normal (within 0.005 in X and Y: the projection met the texel's
+# own surface), the normal map's X, Y, Z against the normalTexture box-filtered to the bake's size.
+oiiotool "$out/$(cat "$out/normal_image")" --resize:filter=box "${size}x${size}" -o "$out/normal_reference.exr"
+for variant in with without; do
+    file=$high
+    [ "$variant" = without ] && file=$out/no_normal_map.glb
+    "$build/maskbake" bake --low "$file" --high "$file" --out "$out/normal-$variant" --size "$size" --ao 1 --metallic 0 \
+        --outputs normal --channels-exr --projection nearest --no-dither --depth 16 --threads 2 --force --quiet \
+        >>"$out/log" 2>&1
+done
+oiiotool "$out/normal-without/normal.png" --ch 0,1 --absdiffc 0.5 --maxchan --mulc -100 --addc 1 --clamp:min=0:max=1 \
+    "$out/normal-without/coverage.exr" --ch 0 --mul -o "$out/normal_flat_mask.exr"
+for variant in with without; do
+    echo "helmet onto itself, nearest, $size², $variant its normal map ($(python3 -c "import json,sys; print(', '.join('%s %.2f s' % (p['name'], p['seconds']) for p in json.load(open(sys.argv[1]))['passes']))" "$out/normal-$variant/report.json")):"
+    for c in 0 1 2; do
+        echo "  normal $(echo XYZ | cut -c$((c + 1))): $("$build/bench/texture_stats" "$out/normal-$variant/normal.png" $c "$out/normal_reference.exr" $c "$out/normal_flat_mask.exr")"
     done
 done
