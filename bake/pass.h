@@ -19,7 +19,9 @@
  * averages over the texel reads the texel's area rather than K x K points of it
  * (normal-variance always; the normal, curvature, colours, materials, object normals, positions
  * and height when the bake asks for a footprint count, mb_pass_averaging_inputs). A pass's inputs hold one of the two, never
- * both; its `reads` lists every input it may need.
+ * both; its `reads` lists every input it may need. A pass with shading_normal gets each hit's
+ * shading normal with the high poly's normal map applied (normal_map.c), computed by the loop
+ * for it, so every pass that reads the shading normal reads the same perturbed one.
  *
  * Determinism: a hook may depend only on the texel, its samples and the bake's inputs, never on
  * the tile size, the thread or the order of texels.

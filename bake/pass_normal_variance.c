@@ -3,8 +3,8 @@
  *
  * The pass reads the texel footprint (footprint.h): the unit shading normals at the hits of the
  * texel's footprint positions (the high poly's normal map applied, mb_pass_sample.normal: where
- * the filtered map spreads, its mean normal, shorter than 1), whose mean estimates the texel's mean normal, the integral of the
- * unit normal over the footprint divided by its area. No rays of its own: the footprint's are
+ * the filtered map spreads, its mean normal, shorter than 1), whose mean estimates the texel's
+ * mean normal, the integral of the unit normal over the footprint divided by its area. No rays of its own: the footprint's are
  * counted under the footprint.
  *
  * From the length l of the mean unit shading normal (estimated from the footprint's hits without
