@@ -20,6 +20,10 @@ int mb_cmd_report(int argc, char **argv);
 /* Prints "maskbake <command>: <message>" on stderr and returns the exit code for r. */
 int mb_cli_fail(const char *command, mb_result r, const mb_error *err);
 
+/* A loader's warning (mb_load_options.warning) on stderr as "maskbake COMMAND: warning: ...";
+ * user is the command's name. */
+void mb_cli_load_warning(void *command, const char *message);
+
 /* mb_cli_fail writing to log (a batch job's OUT/bake.log); NULL is stderr. */
 int mb_cli_fail_to(FILE *log, const char *command, mb_result r, const mb_error *err);
 

@@ -19,6 +19,11 @@ int mb_cli_fail_to(FILE *log, const char *command, mb_result r, const mb_error *
     return mb_result_exit_code(r);
 }
 
+void mb_cli_load_warning(void *command, const char *message)
+{
+    fprintf(stderr, "maskbake %s: warning: %s\n", (const char *)command, message);
+}
+
 int mb_cli_fail(const char *command, mb_result r, const mb_error *err)
 {
     return mb_cli_fail_to(stderr, command, r, err);

@@ -587,14 +587,30 @@ static mb_result keep_triangles(mb_mesh *m, const unsigned char *keep, const cha
     return MB_OK;
 }
 
+/* The loaders' warnings about the inputs: said as warnings and listed in report.json. */
+typedef struct input_warnings {
+    mb_progress *progress;
+    mb_report_lines lines;
+} input_warnings;
+
+static void tell(mb_progress *progress, const char *kind, const char *text);
+
+static void say_input_warning(void *user, const char *message)
+{
+    input_warnings *w = user;
+    tell(w->progress, "warning", message);
+    mb_report_lines_add(&w->lines, message);
+}
+
 /* as_high: loaded as a high poly, flat-shaded where it is (its shading normals are all that is
  * read of its normals) and without its UVs (only the low poly's atlas is read), but with the UV
- * sets of its textures when textures (a material signal) are read. */
+ * sets of its textures when textures (a material signal) are read. Warnings go to w. */
 static mb_result load_mesh(const char *path, int require_uvs, int uv_set, int as_high, int textures, int threads,
-                           mb_mesh *m, mb_error *err)
+                           input_warnings *w, mb_mesh *m, mb_error *err)
 {
     mb_load_options lo = {.require_uvs = require_uvs, .uv_set = uv_set, .threads = threads, .flat_shading = as_high,
-                          .skip_uvs = as_high, .texture_uvs = textures};
+                          .skip_uvs = as_high, .texture_uvs = textures, .warning = say_input_warning,
+                          .warning_user = w};
     return mb_mesh_load(path, &lo, m, err);
 }
 
@@ -606,9 +622,10 @@ typedef struct low_selection {
 } low_selection;
 
 /* Loads the low poly and applies --material; *selected gets its keep mask. */
-static mb_result load_low(const bake_args *a, mb_mesh *low, low_selection *selected, mb_error *err)
+static mb_result load_low(const bake_args *a, mb_mesh *low, low_selection *selected, input_warnings *w,
+                          mb_error *err)
 {
-    mb_result r = load_mesh(a->low.path, 1, a->uv_set, 0, 0, a->opts.threads, low, err);
+    mb_result r = load_mesh(a->low.path, 1, a->uv_set, 0, 0, a->opts.threads, w, low, err);
     if (r != MB_OK || !a->material[0])
         return r;
     size_t material = 0;
@@ -1112,6 +1129,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
         mb_progress_init_shared(&progress, a.progress_stream, a.progress_job, log);
     else
         mb_progress_init(&progress, a.progress, log);
+    input_warnings warned = {&progress, {0}};
     json_t *owned_stamp = NULL; /* the stamp taken here (stamp_after_guard) */
     mb_file_digests digests = {0};
     size_t out_dir_created = 0;
@@ -1157,7 +1175,7 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     /* --per-material and --udim name their files after the low poly's materials and tiles: read
      * it before planning. */
     double t0 = mb_seconds_now();
-    if (split && (r = load_low(&a, &low, &selected, &err)) != MB_OK)
+    if (split && (r = load_low(&a, &low, &selected, &warned, &err)) != MB_OK)
         goto done;
     if ((r = plan_sets(&a, split ? &low : NULL, &sets, &set_count, skipped, sizeof skipped, &err)) != MB_OK)
         goto done;
@@ -1195,13 +1213,13 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     double bbox_lo[2][3] = {{0}}, bbox_hi[2][3] = {{0}};
     t0 = mb_seconds_now();
     mb_progress_update(&progress, "load", 0, 0);
-    if (!split && (r = load_low(&a, &low, &selected, &err)) != MB_OK)
+    if (!split && (r = load_low(&a, &low, &selected, &warned, &err)) != MB_OK)
         goto done;
     const mb_mesh *high_mesh = loaded_high ? loaded_high : &high;
     if (needs_high && !parts && !loaded_high &&
-        (r = load_mesh(a.high.path, 0, 0, 1, scene_cache_reads_textures(&a.opts), a.opts.threads, &high, &err)) != MB_OK)
+        (r = load_mesh(a.high.path, 0, 0, 1, scene_cache_reads_textures(&a.opts), a.opts.threads, &warned, &high, &err)) != MB_OK)
         goto done;
-    if (a.cage.path && (r = load_mesh(a.cage.path, 0, a.uv_set, 0, 0, a.opts.threads, &cage, &err)) != MB_OK)
+    if (a.cage.path && (r = load_mesh(a.cage.path, 0, a.uv_set, 0, 0, a.opts.threads, &warned, &cage, &err)) != MB_OK)
         goto done;
     if (selected.keep && a.cage.path && cage.triangle_count == selected.triangle_count &&
         (r = keep_triangles(&cage, selected.keep, a.cage.path, &err)) != MB_OK) /* the cage's triangles alike */
@@ -1372,6 +1390,8 @@ int mb_bake_job_run(bake_args *ap, double t_start, const mb_mesh *loaded_high, c
     report.max_miss = a.max_miss;
     report.notes = notes;
     report.note_count = note_count;
+    report.input_warnings = (const char *const *)warned.lines.items;
+    report.input_warning_count = warned.lines.count;
     report.low = a.low.path;
     report.high = a.high.path;
     report.cage = a.cage.path;
@@ -1458,6 +1478,7 @@ done:
         remove_created_dirs(a.out.path, out_dir_created);
     mb_progress_finish(&progress);
     json_decref(owned_stamp);
+    mb_report_lines_free(&warned.lines);
     mb_file_digests_free(&digests);
     mb_high_scene_free(shared);
     mb_bake_result_free(&res);

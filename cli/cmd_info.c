@@ -103,6 +103,7 @@ static size_t flat_shaded_vertices(const char *path, const mb_mesh *mesh, const 
     }
     mb_load_options flo = *lo;
     flo.flat_shading = 1;
+    flo.warning = NULL; /* said by the first load */
     mb_mesh flat;
     mb_error err = {{0}};
     const size_t n = mb_mesh_load(path, &flo, &flat, &err) == MB_OK && flat.face_normals ? flat.vertex_count : 0;
@@ -242,7 +243,7 @@ int mb_cmd_info(int argc, char **argv)
 
     mb_error err = {{0}};
     mb_mesh mesh;
-    mb_load_options lo = {.uv_set = uv_set};
+    mb_load_options lo = {.uv_set = uv_set, .warning = mb_cli_load_warning, .warning_user = (void *)cmd};
     mb_result r = mb_mesh_load(path, &lo, &mesh, &err);
     if (r != MB_OK)
         return mb_cli_fail(cmd, r, &err);

@@ -6,6 +6,7 @@
 #include <jansson.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* A section adds its keys to the root object; returns 0 when jansson ran out of memory. */
@@ -230,15 +231,23 @@ static int section_options(json_t *root, const mb_report *r)
     return ok;
 }
 
-static int section_notes(json_t *root, const mb_report *r)
+/* root[key]: an array of the count strings of list. */
+static int string_list(json_t *root, const char *key, const char *const *list, int count)
 {
-    json_t *notes = json_array();
-    if (!set(root, "notes", notes))
+    json_t *a = json_array();
+    if (!set(root, key, a))
         return 0;
-    for (int i = 0; i < r->note_count; ++i)
-        if (json_array_append_new(notes, json_string(r->notes[i])) != 0)
+    for (int i = 0; i < count; ++i)
+        if (json_array_append_new(a, json_string(list[i])) != 0)
             return 0;
     return 1;
+}
+
+/* What the user was told: the bake's notes and the loaders' warnings about the input files. */
+static int section_notes(json_t *root, const mb_report *r)
+{
+    return string_list(root, "notes", r->notes, r->note_count) &&
+           string_list(root, "input_warnings", r->input_warnings, r->input_warning_count);
 }
 
 /* Adaptive sampling (only when it ran): the settings, rays per valid texel (mean, p50, p99,
@@ -404,6 +413,24 @@ static const report_section_fn sections[] = {
     section_seconds,  section_memory,    section_files,      section_options, section_ranges,
     section_adaptive, section_materials, section_groups, section_notes,
 };
+
+void mb_report_lines_add(mb_report_lines *lines, const char *line)
+{
+    char **grown = realloc(lines->items, ((size_t)lines->count + 1) * sizeof *grown);
+    if (!grown)
+        return;
+    lines->items = grown;
+    if ((grown[lines->count] = strdup(line)))
+        ++lines->count;
+}
+
+void mb_report_lines_free(mb_report_lines *lines)
+{
+    for (int i = 0; i < lines->count; ++i)
+        free(lines->items[i]);
+    free(lines->items);
+    memset(lines, 0, sizeof *lines);
+}
 
 mb_result mb_report_write(const char *path, const mb_report *report, mb_error *err)
 {

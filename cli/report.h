@@ -33,6 +33,9 @@ typedef struct mb_report {
     double max_miss;
     const char *const *notes;       /* things the user was told on stderr, note_count of them */
     int note_count;
+    const char *const *input_warnings; /* the loaders' warnings about the input files, as said on
+                                       stderr (mb_load_options.warning) */
+    int input_warning_count;
     const char *low, *high, *cage;  /* input paths (cage, high may be NULL) */
     const char *const *outputs;     /* output paths written, output_count of them */
     int output_count;
@@ -52,6 +55,18 @@ typedef struct mb_report {
  * of signals; each also appended to list (a JSON array, may be NULL). */
 void mb_report_slots_reading(const mb_output *outputs, int output_count, const mb_channel_sources *channels,
                              mb_signal_set signals, char *text, size_t n, json_t *list);
+
+/* Lines said to the user that the report lists (mb_report.input_warnings); zero-initialised is
+ * empty, mb_report_lines_free releases it. */
+typedef struct mb_report_lines {
+    char **items;
+    int count;
+} mb_report_lines;
+
+/* Appends a copy of line; out of memory, the line is left out of the report (it was said). */
+void mb_report_lines_add(mb_report_lines *lines, const char *line);
+
+void mb_report_lines_free(mb_report_lines *lines);
 
 /* Writes the report as JSON to path, atomically (temporary name, then rename).
  * MB_ERR_OUTPUT when it cannot be written. */

@@ -167,6 +167,11 @@ typedef struct mb_mesh {
     mb_part *parts;            /* part_count entries in order of first use, or NULL */
 } mb_mesh;
 
+/* A loader's warning about a file it still read as the file says (a glTF accessor whose type
+ * its attribute may not have, POSITION without min/max, ...): message is one line, no newline,
+ * that names the file and the rule broken. Called from the loading thread, once a warning. */
+typedef void (*mb_load_warning_fn)(void *user, const char *message);
+
 typedef struct mb_load_options {
     int require_uvs;    /* nonzero: a mesh without the UV set below is MB_ERR_INPUT */
     int uv_set;         /* which UV set becomes mesh->uvs: glTF TEXCOORD_<uv_set>; 0 = TEXCOORD_0.
@@ -185,6 +190,8 @@ typedef struct mb_load_options {
     int texture_uvs;    /* nonzero: mesh->texcoords holds every UV set a material's texture
                            samples (a high poly whose textures a bake reads; skip_uvs still drops
                            mesh->uvs). A textured primitive without its set is MB_ERR_INPUT */
+    mb_load_warning_fn warning; /* called once for each warning, or NULL: warnings are not said */
+    void *warning_user;         /* handed to warning */
 } mb_load_options;
 
 /* Loads OBJ, PLY, OFF, STL (maskbake's own readers, mesh/load_*.c) or glTF/GLB (tinygltf),

@@ -25,6 +25,7 @@
 #include <fstream>
 #include <map>
 #include <new>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -1365,8 +1366,99 @@ mb_result texture_refs(const char *path, const Loaded &L, mb_mesh *out, mb_error
     return MB_OK;
 }
 
+// glTF's names of its component types, for messages.
+const char *component_type_name(int ctype)
+{
+    switch (ctype) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: return "byte";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return "unsigned byte";
+    case TINYGLTF_COMPONENT_TYPE_SHORT: return "short";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return "unsigned short";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return "unsigned int";
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return "float";
+    default: return "unknown";
+    }
+}
+
+// The schema rules a file breaks while its data still reads as it says (the loader's warnings,
+// not errors): each rule once, at its first place, with how many more places break it.
+struct SchemaWarnings {
+    struct Rule {
+        std::string where, what;
+        size_t more = 0;
+    };
+    std::vector<Rule> rules;
+    std::set<std::string> seen; // where + what: a mesh drawn by several nodes is one place
+
+    void add(const std::string &where, const std::string &what)
+    {
+        if (!seen.insert(where + '\n' + what).second)
+            return;
+        for (Rule &r : rules)
+            if (r.what == what) {
+                ++r.more;
+                return;
+            }
+        rules.push_back(Rule{where, what, 0});
+    }
+
+    void say(const char *path, const mb_load_options *opts) const
+    {
+        for (const Rule &r : rules)
+            mb_load_warn(opts, "%s: %s: %s%s", path, r.where.c_str(), r.what.c_str(),
+                         r.more ? (" (and at " + std::to_string(r.more) + (r.more == 1 ? " more place)" : " more places)")).c_str()
+                                 : "");
+    }
+};
+
+// Checks the component type an attribute accessor may have (glTF 2.0's attribute table, and
+// KHR_mesh_quantization's when the file uses it) and its view's byteStride against its element
+// size; what breaks a rule goes to w. name is the attribute ("TEXCOORD_0").
+void check_attribute_schema(const tinygltf::Model &m, int accessor, const std::string &name, bool quantized,
+                            const std::string &where, SchemaWarnings &w)
+{
+    if (accessor < 0 || size_t(accessor) >= m.accessors.size())
+        return;
+    const tinygltf::Accessor &a = m.accessors[size_t(accessor)];
+    const int ct = a.componentType;
+    const bool f = ct == TINYGLTF_COMPONENT_TYPE_FLOAT, n = a.normalized;
+    const bool ub = ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, us = ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+    const bool sb = ct == TINYGLTF_COMPONENT_TYPE_BYTE, ss = ct == TINYGLTF_COMPONENT_TYPE_SHORT;
+    bool ok = true;
+    const char *allowed = "";
+    if (name == "POSITION") {
+        ok = f || (quantized && (ub || us || sb || ss));
+        allowed = quantized ? "float, byte or short (KHR_mesh_quantization)" : "float";
+    } else if (name == "NORMAL") {
+        ok = f || (quantized && n && (sb || ss));
+        allowed = quantized ? "float, or normalized signed byte or short (KHR_mesh_quantization)" : "float";
+    } else if (name.compare(0, 9, "TEXCOORD_") == 0) {
+        ok = f || (n && (ub || us)) || (quantized && (ub || us || sb || ss));
+        allowed = quantized ? "float, byte or short (KHR_mesh_quantization)"
+                            : "float, or normalized unsigned byte or short";
+    } else if (name.compare(0, 6, "COLOR_") == 0) {
+        ok = f || (n && (ub || us));
+        allowed = "float, or normalized unsigned byte or short";
+    }
+    const std::string acc = name + " (accessor " + std::to_string(accessor) + ")";
+    if (!ok)
+        w.add(where, acc + " has componentType " + std::to_string(ct) + " (" + (n ? "normalized " : "") +
+                         component_type_name(ct) + "), but glTF allows " + allowed + " for " + name +
+                         "; its values are read as they are");
+    if (name == "POSITION" && (a.minValues.size() != 3 || a.maxValues.size() != 3))
+        w.add(where, acc + " has no min and max, which glTF requires on POSITION");
+    if (a.bufferView >= 0 && size_t(a.bufferView) < m.bufferViews.size()) {
+        const size_t stride = m.bufferViews[size_t(a.bufferView)].byteStride;
+        const size_t elem = size_t(component_count(a.type)) * size_t(component_size(ct));
+        if (stride && stride < elem)
+            w.add(where, acc + ": its bufferView " + std::to_string(a.bufferView) + " has byteStride " +
+                             std::to_string(stride) + ", smaller than its element (" + std::to_string(elem) +
+                             " bytes), so its elements overlap; glTF requires a stride of at least the element");
+    }
+}
+
 mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture_uvs, mb_mesh *out,
-                     mb_gltf_load_info *info, mb_error *err)
+                     mb_gltf_load_info *info, const mb_load_options *opts, mb_error *err)
 {
     const tinygltf::Model &model = L.model;
     // Which nodes are drawn.
@@ -1426,6 +1518,9 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
         if (tr != MB_OK)
             return tr;
     }
+    SchemaWarnings schema;
+    const bool quantized = std::find(model.extensionsUsed.begin(), model.extensionsUsed.end(),
+                                     "KHR_mesh_quantization") != model.extensionsUsed.end();
     std::map<std::array<int, 5 + MB_TEXCOORD_SETS>, uint32_t> shared; // (instance, attribute accessors) -> first vertex
     size_t total_vertices = 0, triangle_bound = 0;
     bool need_default = false, all_have_normals = true, any_uvs = false, any_colors = false;
@@ -1486,6 +1581,11 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
             if (!check(pl.anrm, "NORMAL", 3, 3, pl.nrm) || !check(pl.auv, uv_name.c_str(), 2, 2, pl.uv) ||
                 !check(pl.acol, "COLOR_0", 3, 4, pl.col))
                 return fail(r.why);
+            const std::string where = "mesh " + std::to_string(in.mesh) + " primitive " + std::to_string(pi);
+            check_attribute_schema(model, pl.apos, "POSITION", quantized, where, schema);
+            check_attribute_schema(model, pl.anrm, "NORMAL", quantized, where, schema);
+            check_attribute_schema(model, pl.auv, uv_name, quantized, where, schema);
+            check_attribute_schema(model, pl.acol, "COLOR_0", quantized, where, schema);
             const uint32_t prim_material = p.material >= 0 ? uint32_t(p.material) : default_material;
             for (int ts = 0; ts < MB_TEXCOORD_SETS; ++ts) {
                 const std::string name = "TEXCOORD_" + std::to_string(ts);
@@ -1495,6 +1595,8 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
                                 ", which the primitive lacks");
                 if (!check(pl.atex[ts], name.c_str(), 2, 2, pl.tex[ts]))
                     return fail(r.why);
+                if (pl.atex[ts] != pl.auv)
+                    check_attribute_schema(model, pl.atex[ts], name, quantized, where, schema);
             }
             size_t corners = nv;
             pl.indexed = p.indices >= 0;
@@ -1541,6 +1643,7 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
     }
     if (info)
         *info = li;
+    schema.say(path, opts);
     auto no_triangles = [&]() {
         return mb_error_set(err, MB_ERR_INPUT, "%s: no triangles in the default scene (%zu mesh instances, %zu "
                             "point/line primitives skipped)", path, li.mesh_instances, li.primitives_skipped);
@@ -1789,7 +1892,7 @@ extern "C" mb_result mb_gltf_load_mesh_info(const char *path, const mb_load_opti
         Loaded loaded;
         mb_result r = load_model(path, loaded, err);
         if (r == MB_OK)
-            r = build_mesh(path, loaded, uv_set, opts && opts->texture_uvs, out, info, err);
+            r = build_mesh(path, loaded, uv_set, opts && opts->texture_uvs, out, info, opts, err);
         if (r != MB_OK)
             mb_mesh_free(out);
         return r;

@@ -9,6 +9,8 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -49,6 +51,18 @@ const char *mb_file_status_problem(const struct stat *st)
     if (st->st_size == 0)
         return "is empty (0 bytes)";
     return NULL;
+}
+
+void mb_load_warn(const mb_load_options *opts, const char *fmt, ...)
+{
+    if (!opts || !opts->warning)
+        return;
+    char message[sizeof ((mb_error *)0)->message];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(message, sizeof message, fmt, ap);
+    va_end(ap);
+    opts->warning(opts->warning_user, message);
 }
 
 /* Loader normals may be missing for some vertices (an OBJ whose faces do not all name a "vn",

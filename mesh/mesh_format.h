@@ -3,6 +3,8 @@
 #ifndef MB_MESH_FORMAT_H
 #define MB_MESH_FORMAT_H
 
+#include "maskbake.h"
+
 #include <sys/stat.h>
 
 #ifdef __cplusplus
@@ -27,6 +29,14 @@ mb_mesh_format mb_mesh_format_from_path(const char *path);
  * data. Callers take the status before opening (stat) or from a descriptor opened with
  * O_NONBLOCK, so that a FIFO can never block a load. */
 const char *mb_file_status_problem(const struct stat *st);
+
+/* Says one warning (printf-style, one line naming the file) through opts->warning; nothing
+ * when opts or its callback is NULL. A message longer than mb_error's is truncated. */
+void mb_load_warn(const mb_load_options *opts, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
 
 #ifdef __cplusplus
 }

@@ -5,3 +5,6 @@ mb_add_unit_test(mesh_gltf_variants ${CMAKE_CURRENT_SOURCE_DIR}/mesh_gltf_varian
 target_link_libraries(mesh_gltf_variants PRIVATE meshoptimizer::meshoptimizer)
 
 mb_add_cli_test(cli_gltf_load ${CMAKE_CURRENT_SOURCE_DIR}/cli_gltf_load.sh)
+
+# Schema-breaking glTF that still reads: a warning naming the rule, on the log and in report.json.
+mb_add_cli_test(cli_gltf_schema ${CMAKE_CURRENT_SOURCE_DIR}/cli_gltf_schema.sh)

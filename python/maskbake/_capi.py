@@ -88,7 +88,8 @@ class mb_mesh(Structure):
 
 class mb_load_options(Structure):
     _fields_ = [("require_uvs", c_int), ("uv_set", c_int), ("threads", c_int),
-                ("flat_shading", c_int), ("skip_uvs", c_int), ("texture_uvs", c_int)]
+                ("flat_shading", c_int), ("skip_uvs", c_int), ("texture_uvs", c_int),
+                ("warning", c_void_p), ("warning_user", c_void_p)]
 
 
 class mb_image(Structure):
