@@ -130,6 +130,7 @@ static int worker_alloc(worker *w, const bake_job *job, size_t tile_w, size_t ti
 static void projection_tally_add(mb_projection_tally *sum, const mb_projection_tally *t)
 {
     sum->samples += t->samples, sum->met += t->met, sum->backfacing += t->backfacing;
+    sum->outside_in_differs += t->outside_in_differs;
 }
 
 static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
@@ -707,6 +708,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     st->projection_samples = counts.projected.samples;
     st->projection_hits = counts.projected.met;
     st->backface_hits = counts.projected.backfacing;
+    st->outside_in_disagreements = counts.projected.outside_in_differs;
     if (out->signals[MB_SIG_AO]) /* black blobs: what a layered high poly bakes under the wrong rule */
         for (size_t i = 0; i < texels; ++i)
             st->ao_zero_texels += (uint64_t)(out->coverage[i] && !out->miss[i] && out->signals[MB_SIG_AO][i] == 0.0f);

@@ -22,6 +22,7 @@ void mb_bake_stats_add_work(mb_bake_stats *sum, const mb_bake_stats *st)
     sum->projection_samples += st->projection_samples;
     sum->projection_hits += st->projection_hits;
     sum->backface_hits += st->backface_hits;
+    sum->outside_in_disagreements += st->outside_in_disagreements;
     sum->uv_clipped_triangles += st->uv_clipped_triangles;
     sum->cage_vertices_not_enclosing += st->cage_vertices_not_enclosing;
     sum->seconds_scene_build += st->seconds_scene_build;

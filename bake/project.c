@@ -58,6 +58,7 @@ void mb_surface_hit_from_triangle(const mb_scene *scene, uint32_t triangle, floa
     hit->v = v;
     hit->extent = (float)extent;
     hit->backfacing = 0;
+    hit->outside_in_differs = 0;
     for (int c = 0; c < 3; ++c) {
         hit->shading_normal[c] = (float)(ns[c] / ls);
         hit->geometric_normal[c] = (float)(flip * ng[c] / lg);
@@ -78,6 +79,8 @@ typedef struct projection_slot {
     float tfar;             /* the ray's reach */
     float toward[3];        /* the side the projection comes from (back-face test) */
     float t_outer;          /* no cage: ray distance of the outer side's hit nearest P, -1 for none */
+    float t_first;          /* windowed: ray distance of the outer side's first hit (the one
+                               CAGE_FIRST takes), INFINITY for none */
     uint32_t prim, prim_b;  /* the outer (or cage) and inner sides' hits */
     float u, v, ub, vb;
     int skipped;            /* IGNORE: a back-facing hit was passed over */
@@ -107,7 +110,8 @@ enum { MB_RAYN_TFAR = 8, MB_RAYN_ID = 10 };
  *   of them (the nearest to P) is kept in the slot; candidates inside are accepted, so Embree's
  *   own answer is the inner side's nearest. One ray thus finds the nearest hit on each side of P,
  *   what a front ray and a back ray from P would find, while the BVH around P, where a projection
- *   ray spends its time, is traversed once. */
+ *   ray spends its time, is traversed once. Every candidate outside P is seen (none is beyond an
+ *   accepted one), so the first of them, the hit CAGE_FIRST would take, is kept too. */
 static void projection_filter(const struct RTCFilterFunctionNArguments *args)
 {
     projection_query *q = (projection_query *)args->context;
@@ -140,6 +144,7 @@ static void projection_filter(const struct RTCFilterFunctionNArguments *args)
         if (!q->windowed || t > slot->outer)
             continue;
         args->valid[i] = 0;
+        slot->t_first = fminf(slot->t_first, t);
         if (t > slot->t_outer) {
             slot->t_outer = t;
             slot->prim = prim;
@@ -243,6 +248,7 @@ static void slot_start(const mb_projector *p, const mb_texel_sample *sample, flo
         slot->toward[c] = (float)(n[c] / ln);
     slot->skipped = 0;
     slot->t_outer = -1.0f;
+    slot->t_first = INFINITY;
     slot->prim = slot->prim_b = 0;
     slot->u = slot->v = slot->ub = slot->vb = 0;
     if (!p->cage) {
@@ -343,8 +349,11 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
         /* Nearest wins, a tie goes to the outer side, and under FLIP facing comes first. */
         const int take_inner = isinf(tf) ? 1 : isinf(tb) ? 0 : outer_away != inner_away ? outer_away : tb < tf;
         const float t = take_inner ? tb : tf;
+        /* CAGE_FIRST takes the first hit outside P when there is one, else the inner nearest. */
+        const int differs = q.windowed && !isinf(tf) && (take_inner || sl->t_first < sl->t_outer);
         found[idx[k]] = 0;
         hit->backfacing = sl->skipped;
+        hit->outside_in_differs = 0;
         if (isinf(t))
             continue;
         if (made)
@@ -353,6 +362,7 @@ static void project_chunk(const mb_projector *p, const mb_texel_sample *samples,
             mb_surface_hit_from_triangle(s, sl->prim_b, sl->ub, sl->vb, hit);
         else
             mb_surface_hit_from_triangle(s, sl->prim, sl->u, sl->v, hit);
+        hit->outside_in_differs = differs;
         if (p->backface == MB_BACKFACE_IGNORE) {
             hit->backfacing = sl->skipped;
         } else if (faces_away(hit, sl->toward)) {
@@ -388,6 +398,7 @@ static void project_covered(const mb_projector *p, const mb_texel_sample *sample
             tally->samples++;
             tally->met += (uint64_t)(found[idx[k]] || hits[idx[k]].backfacing);
             tally->backfacing += (uint64_t)hits[idx[k]].backfacing;
+            tally->outside_in_differs += (uint64_t)hits[idx[k]].outside_in_differs;
         }
         n = 0;
     }

@@ -59,6 +59,9 @@ typedef struct mb_surface_hit {
     float extent;               /* largest |coordinate| of the triangle's corners: the scale of
                                    the rounding error of everything computed on it (ao.h) */
     int backfacing;             /* the projection met a back-facing surface (see above) */
+    int outside_in_differs;     /* MB_PROJECTION_NEAREST without a cage: the hit is not the first
+                                   surface the ray met coming in from outside (what CAGE_FIRST
+                                   takes), known from the same ray; else 0 */
 } mb_surface_hit;
 
 /* Projects one covered texel sample (sample->triangle != MB_NO_TRIANGLE). Returns 1 and fills
@@ -69,10 +72,11 @@ int mb_project_sample(const mb_projector *p, const mb_texel_sample *sample, mb_s
                       uint64_t *rays);
 
 /* What a bake's projections met (mb_bake_stats.projection_samples, projection_hits,
- * backface_hits): sample positions projected, those whose rays met the high poly (under
- * MB_BACKFACE_IGNORE also those that met only back faces), those that met a back-facing one. */
+ * backface_hits, outside_in_differs): sample positions projected, those whose rays met the high
+ * poly (under MB_BACKFACE_IGNORE also those that met only back faces), those that met a
+ * back-facing one, those whose hit is not the outside-in first hit. */
 typedef struct mb_projection_tally {
-    uint64_t samples, met, backfacing;
+    uint64_t samples, met, backfacing, outside_in_differs;
 } mb_projection_tally;
 
 /* mb_project_sample, counting the sample into *tally: every projection of a bake goes through
@@ -84,6 +88,7 @@ static inline int mb_project_sample_tallied(const mb_projector *p, const mb_texe
     tally->samples++;
     tally->met += (uint64_t)(found || hit->backfacing);
     tally->backfacing += (uint64_t)hit->backfacing;
+    tally->outside_in_differs += (uint64_t)hit->outside_in_differs;
     return found;
 }
 

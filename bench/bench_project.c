@@ -57,7 +57,7 @@ static int project_map(const mb_projector *pr, int streamed, const mb_mesh *low,
             mb_raster_tile(low, bins, tile, k, samples, &rs);
             mb_raster_tile_rect(bins, tile, &x0, &y0, &w, &h);
             const size_t row = (size_t)w * (size_t)k * (size_t)k;
-            mb_projection_tally tally = {0, 0, 0};
+            mb_projection_tally tally = {0, 0, 0, 0};
             for (int y = 0; y < h; ++y) {
                 const size_t at = (size_t)tile * per_tile + (size_t)y * row;
                 (streamed ? mb_project_samples_streamed : mb_project_samples)(

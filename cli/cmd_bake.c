@@ -956,6 +956,10 @@ static void name_inputs(const bake_args *a, mb_error *err)
  * problem. Measured at 256^2/64 (bench/real_assets.sh): DamagedHelmet 6.9%, ogre 17.8%, Wuson
  * 13.1% under --projection nearest; 1.5%, 3.3%, 0.7% under cage-first. */
 #define AO_ZERO_WARN_FRACTION 0.05
+/* Above this fraction of projection hits, --projection nearest's hit not being the first surface
+ * met from outside (cage-first's) says the high poly is layered. Measured at 256^2 under nearest:
+ * DamagedHelmet 26.0%, ogre 24.4%, Wuson 39.7%; the demo, sculpt and spheres fixtures 0-0.02%. */
+#define OUTSIDE_IN_WARN_FRACTION 0.05
 
 /* what is "" or, for one texture set of --per-material, "material N 'name': ". */
 static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mesh *low, const char *what,
@@ -1006,6 +1010,15 @@ static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mes
                  "every AO ray occluded): %s", a->high.path, what,
                  100.0 * (double)st->ao_zero_texels / (double)st->covered_texels,
                  (unsigned long long)st->ao_zero_texels, (unsigned long long)st->covered_texels, advice);
+        tell(progress, "warning", text);
+    }
+    if (st->projection_hits &&
+        (double)st->outside_in_disagreements > OUTSIDE_IN_WARN_FRACTION * (double)st->projection_hits) {
+        snprintf(text, sizeof text, "%s: %s%.1f%% of the projection hits (%llu of %llu) are not the first surface met "
+                 "coming in from --ray-front outside: the high poly looks layered, and --projection nearest bakes the "
+                 "surfaces under the outer one; bake with --projection cage-first (the default)", a->high.path, what,
+                 100.0 * (double)st->outside_in_disagreements / (double)st->projection_hits,
+                 (unsigned long long)st->outside_in_disagreements, (unsigned long long)st->projection_hits);
         tell(progress, "warning", text);
     }
     if (a->cage.path && st->cage_vertices_not_enclosing) {

@@ -59,6 +59,7 @@ static int section_projection(json_t *root, const mb_report *r)
     return set(root, "projection_samples", count(s->projection_samples)) &&
            set(root, "projection_hits", count(s->projection_hits)) &&
            set(root, "backface_hits", count(s->backface_hits)) &&
+           set(root, "outside_in_disagreements", count(s->outside_in_disagreements)) &&
            set(root, "uv_clipped_triangles", count(s->uv_clipped_triangles)) &&
            set(root, "cage_vertices_not_enclosing", count(s->cage_vertices_not_enclosing));
 }

@@ -35,7 +35,8 @@ static const struct {
 #define S(f, k, s) {#f, offsetof(mb_bake_stats, f), k, s}
     S(texels, K_U64, 0), S(covered_texels, K_U64, 1), S(miss_texels, K_U64, 1), S(overlap_texels, K_U64, 1),
     S(rays_projection, K_U64, 1), S(rays_ao, K_U64, 1), S(projection_samples, K_U64, 1),
-    S(projection_hits, K_U64, 1), S(backface_hits, K_U64, 1), S(uv_clipped_triangles, K_U64, 0),
+    S(projection_hits, K_U64, 1), S(backface_hits, K_U64, 1), S(outside_in_disagreements, K_U64, 1),
+    S(uv_clipped_triangles, K_U64, 0),
     S(cage_vertices_not_enclosing, K_U64, 0), S(seconds_scene_build, K_DOUBLE, 1), S(seconds_bake, K_DOUBLE, 1),
     S(threads, K_INT, 0), S(seed, K_U64, 0), S(scene_built, K_INT, 0), S(width, K_INT, 0), S(height, K_INT, 0),
     S(samples, K_INT, 0), S(supersample, K_INT, 0), S(footprint_samples, K_INT, 0), S(padding, K_INT, 0), S(tile_size, K_INT, 0),

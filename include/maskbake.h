@@ -816,6 +816,10 @@ typedef struct mb_bake_stats {
     uint64_t projection_hits;     /* of those, the ones whose rays met the high poly (with
                                      MB_BACKFACE_IGNORE also those that met only back faces) */
     uint64_t backface_hits;       /* of those, the ones that met a back-facing surface */
+    uint64_t outside_in_disagreements; /* of those, under MB_PROJECTION_NEAREST without a cage, the
+                                     ones whose nearest hit is not the first surface met coming in
+                                     from outside (MB_PROJECTION_CAGE_FIRST's hit): both are known
+                                     from the one ray, so no ray is added. 0 under other rules */
     uint64_t uv_clipped_triangles; /* low-poly triangles partly outside [0, 1] after the wrap rule */
     uint64_t cage_vertices_not_enclosing; /* cage vertices on or under the low poly (no --cage: 0) */
     double seconds_scene_build;

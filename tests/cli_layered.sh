@@ -8,6 +8,8 @@
 # panel does not shade bakes AO exactly 1.
 # - defaults (cage-first): no texel AO 0, no miss, mean AO above 0.9, no warning;
 # - --projection nearest bakes the enclosed part black, and the warning names the flag;
+# - under nearest every hit is counted as not the outside-in first hit, and warned of; the count
+#   is exact on a plane whose left half has a panel over it;
 # - the same high poly with every triangle's winding reversed bakes the same AO (--backface flip).
 set -euo pipefail
 : "${MASKBAKE:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
@@ -71,6 +73,7 @@ PY
 }
 expect 0 "$MASKBAKE" bake --high "$T/high.obj" --out "$T/default" "${COMMON[@]}"
 ! grep -q "baked AO exactly 0" "$T/err" || fail "defaults warn of black texels: $(cat "$T/err")"
+! grep -q "are not the first surface met" "$T/err" || fail "defaults warn of disagreements: $(cat "$T/err")"
 read -r covered zero misses <<<"$(figures "$T/default")"
 [ "$covered" -gt 1000 ] && [ "$zero" -eq 0 ] && [ "$misses" -eq 0 ] ||
     fail "defaults: $covered covered, $zero with AO 0, $misses missed (expected none black, none missed)"
@@ -83,6 +86,39 @@ expect 0 "$MASKBAKE" bake --high "$T/high.obj" --out "$T/nearest" "${COMMON[@]}"
 read -r covered zero misses <<<"$(figures "$T/nearest")"
 [ $((zero * 2)) -gt "$covered" ] || fail "--projection nearest: only $zero of $covered texels AO 0 (the test has no teeth)"
 grep -q "baked AO exactly 0 .*--projection cage-first" "$T/err" || fail "no layering warning: $(cat "$T/err")"
+# Every hit is the enclosed sphere, under the shell the ray met first: all disagree, and say so.
+python3 - "$T/nearest/report.json" "$T/default/report.json" <<'PY' || fail "outside_in_disagreements in report.json"
+import json, sys
+near, default = (json.load(open(p)) for p in sys.argv[1:])
+assert near["projection_hits"] > 1000 and near["outside_in_disagreements"] == near["projection_hits"], near
+assert default["outside_in_disagreements"] == 0, default["outside_in_disagreements"]
+assert near["rays"]["projection"] == default["rays"]["projection"], "the count costs rays"
+PY
+grep -q "are not the first surface met coming in from --ray-front outside: .*--projection cage-first" "$T/err" ||
+    fail "no outside-in warning under --projection nearest: $(cat "$T/err")"
+
+# The count is exact: a 16 x 16 plane over a floor 0.01 below it, with a panel 0.015 above its
+# left half. nearest takes the floor everywhere; where the panel is, the ray met the panel first.
+python3 - "$T" <<'PY'
+import sys
+T = sys.argv[1]
+open(T + "/plane_low.obj", "w").write("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+                                      "f 1/1 2/2 3/3\nf 1/1 3/3 4/4\n")
+open(T + "/plane_high.obj", "w").write("v -0.2 -0.2 -0.01\nv 1.2 -0.2 -0.01\nv 1.2 1.2 -0.01\nv -0.2 1.2 -0.01\n"
+                                       "v -0.2 -0.2 0.015\nv 0.5 -0.2 0.015\nv 0.5 1.2 0.015\nv -0.2 1.2 0.015\n"
+                                       "f 1 2 3\nf 1 3 4\nf 5 6 7\nf 5 7 8\n")
+PY
+PLANE=(--low "$T/plane_low.obj" --high "$T/plane_high.obj" --size 16 --samples 4 --outputs ao --ray-front 0.05 --ray-back 0.05)
+expect 0 "$MASKBAKE" bake "${PLANE[@]}" --out "$T/plane-nearest" --projection nearest
+python3 - "$T/plane-nearest/report.json" <<'PY' || fail "the plane's count"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["projection_hits"] == 256 and r["outside_in_disagreements"] == 128, (r["projection_hits"], r["outside_in_disagreements"])
+PY
+grep -q "50.0% of the projection hits (128 of 256) are not the first surface met" "$T/err" ||
+    fail "the plane's warning: $(cat "$T/err")"
+expect 0 "$MASKBAKE" bake "${PLANE[@]}" --out "$T/plane-first"
+! grep -q "are not the first surface met" "$T/err" || fail "cage-first warns of disagreements: $(cat "$T/err")"
 
 # Reversed winding bakes like the right one under the defaults.
 expect 0 "$MASKBAKE" bake --high "$T/high_reversed.obj" --out "$T/reversed" "${COMMON[@]}"
