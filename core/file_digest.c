@@ -2,6 +2,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "core/file_digest.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -46,10 +47,52 @@ void mb_file_digests_add(mb_file_digests *d, const struct stat *st, uint64_t has
     }
 }
 
+static int by_name(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* The XXH3-64 of a folder's entry names in byte order, each with its NUL. */
+static mb_result hash_folder(const char *path, uint64_t *hash, mb_error *err)
+{
+    DIR *dir = opendir(path);
+    if (!dir)
+        return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
+    char **names = NULL;
+    size_t count = 0, capacity = 0;
+    int ok = 1;
+    for (struct dirent *e; ok && (e = readdir(dir));) {
+        if (count == capacity) {
+            capacity = capacity ? 2 * capacity : 32;
+            char **grown = realloc(names, capacity * sizeof *grown);
+            ok = grown != NULL;
+            names = ok ? grown : names;
+        }
+        if (ok && (ok = (names[count] = strdup(e->d_name)) != NULL))
+            ++count;
+    }
+    closedir(dir);
+    XXH3_state_t *st = ok ? XXH3_createState() : NULL;
+    if (st) {
+        qsort(names, count, sizeof *names, by_name);
+        XXH3_64bits_reset(st);
+        for (size_t i = 0; i < count; ++i)
+            XXH3_64bits_update(st, names[i], strlen(names[i]) + 1);
+        *hash = XXH3_64bits_digest(st);
+        XXH3_freeState(st);
+    }
+    for (size_t i = 0; i < count; ++i)
+        free(names[i]);
+    free(names);
+    return st ? MB_OK : mb_error_set(err, MB_ERR_NOMEM, "out of memory hashing %s", path);
+}
+
 mb_result mb_file_hash(const char *path, mb_file_digests *d, uint64_t *hash, mb_error *err)
 {
     struct stat info;
     const int known = stat(path, &info) == 0;
+    if (known && S_ISDIR(info.st_mode))
+        return hash_folder(path, hash, err);
     if (known && !S_ISREG(info.st_mode))
         return mb_error_set(err, MB_ERR_INPUT, "%s: not a regular file", path);
     const mb_file_digest *recorded = known ? mb_file_digests_find(d, &info) : NULL;

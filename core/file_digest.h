@@ -42,8 +42,10 @@ void mb_file_digests_add(mb_file_digests *d, const struct stat *st, uint64_t has
 const mb_file_digest *mb_file_digests_find(const mb_file_digests *d, const struct stat *st);
 
 /* The XXH3-64 of path's bytes into *hash: from d (may be NULL) when it holds the same file
- * unchanged, else read through and recorded in d. MB_ERR_INPUT naming the file when it is not a
- * regular file or cannot be read (a FIFO is refused unopened: opening it would block). */
+ * unchanged, else read through and recorded in d. A folder (a part folder of meshes) hashes the
+ * names of its entries, not their contents: whoever reads it lists its files (mesh/references.h)
+ * and hashes them. MB_ERR_INPUT naming the file when it is not a regular file or folder or cannot
+ * be read (a FIFO is refused unopened: opening it would block). */
 mb_result mb_file_hash(const char *path, mb_file_digests *d, uint64_t *hash, mb_error *err);
 
 void mb_file_digests_free(mb_file_digests *d);

@@ -195,9 +195,12 @@ typedef struct mb_load_options {
 } mb_load_options;
 
 /* Loads OBJ, PLY, OFF, STL (maskbake's own readers, mesh/load_*.c) or glTF/GLB (tinygltf),
- * chosen by extension. The path must name a regular, non-empty file: directories, FIFOs,
+ * chosen by extension. The path must name a regular, non-empty file or a part folder: FIFOs,
  * devices and empty files are MB_ERR_INPUT, checked before the file is opened (a FIFO never
- * blocks a load). Validates: no triangles, NaN/Inf positions or UVs, indices out of range are
+ * blocks a load). A folder loads its mesh files (by name, in byte order) as the parts of one
+ * mesh, a file without part names as one part named by its file name without the extension; a
+ * symbolic link, a folder or a file of another kind inside it, or no mesh file, is MB_ERR_INPUT
+ * naming it. Validates: no triangles, NaN/Inf positions or UVs, indices out of range are
  * MB_ERR_INPUT, with the file (and for text formats the line) in the message.
  * UVs of bottom-left-origin formats (OBJ, PLY, OFF) are flipped to glTF's convention. OBJ
  * vertices are split where their corners carry different normals (hard edges); OBJ materials

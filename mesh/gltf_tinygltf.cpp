@@ -458,7 +458,9 @@ int open_regular(const std::string &path, size_t &size, std::string &why, int &e
         return -1;
     }
     struct stat st;
-    const char *problem = fstat(fd, &st) != 0 ? std::strerror(errno) : mb_file_status_problem(&st);
+    const char *problem = fstat(fd, &st) != 0   ? std::strerror(errno)
+                          : S_ISDIR(st.st_mode) ? "is a directory"
+                                                : mb_file_status_problem(&st);
     if (problem) {
         why = problem;
         close(fd);

@@ -39,7 +39,7 @@ mb_mesh_format mb_mesh_format_from_path(const char *path)
 const char *mb_file_status_problem(const struct stat *st)
 {
     if (S_ISDIR(st->st_mode))
-        return "is a directory";
+        return NULL; /* a part folder */
     if (S_ISFIFO(st->st_mode))
         return "is a FIFO (named pipe)";
     if (S_ISSOCK(st->st_mode))
@@ -136,6 +136,14 @@ mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *o
         return mb_error_set(err, MB_ERR_INPUT, "%s: %s, not a mesh file", path, problem);
     if (access(path, R_OK) != 0)
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
+    if (S_ISDIR(st.st_mode)) {
+        mb_result r = mb_mesh_load_folder(path, opts, out, err);
+        if (r == MB_OK)
+            r = mb_mesh_validate(out, path, opts ? opts->require_uvs : 0, err);
+        if (r != MB_OK)
+            mb_mesh_free(out);
+        return r;
+    }
     mb_mesh_format format = mb_mesh_format_from_path(path);
     const int uv_set = opts ? opts->uv_set : 0;
     if (uv_set < 0)

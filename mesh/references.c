@@ -2,6 +2,7 @@
  * JSON, OBJ mtllib lines and the maps of those .mtl files, a PLY header's TextureFile. */
 #define _GNU_SOURCE /* memrchr */
 #include "mesh/references.h"
+#include "mesh/mesh_format.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -577,12 +578,47 @@ static void add_obj_files(ref_list *l, const char *input)
     }
 }
 
+/* A part folder's files (mesh_format.h), each followed by the files it references. A folder
+ * that cannot be listed lists nothing: its loader says why. */
+static mb_result add_folder_files(ref_list *l, const char *dir, mb_error *err)
+{
+    char **paths = NULL;
+    size_t n = 0;
+    if (mb_mesh_folder_files(dir, &paths, &n, NULL) != MB_OK)
+        return MB_OK;
+    mb_result r = MB_OK;
+    for (size_t i = 0; i < n && r == MB_OK && !l->out_of_memory; ++i) {
+        const int via = (int)l->refs->count;
+        const char *slash = strrchr(paths[i], '/');
+        add_file(l, dir, slash ? slash + 1 : paths[i], -1);
+        mb_mesh_references own = {0};
+        r = mb_mesh_references_list(paths[i], l->digests, &own, err);
+        const int base = (int)l->refs->count;
+        for (size_t k = 0; r == MB_OK && k < own.count; ++k) {
+            /* The name stays as its file writes it; the path is already joined to that file's folder. */
+            const int before = (int)l->refs->count;
+            add_file(l, NULL, own.items[k].path, own.items[k].via < 0 ? via : base + own.items[k].via);
+            if ((int)l->refs->count > before) {
+                free(l->refs->items[before].name);
+                if (!(l->refs->items[before].name = strdup(own.items[k].name)))
+                    l->out_of_memory = 1;
+            }
+        }
+        mb_mesh_references_free(&own);
+    }
+    mb_mesh_folder_files_free(paths, n);
+    return r;
+}
+
 mb_result mb_mesh_references_list(const char *path, mb_file_digests *digests, mb_mesh_references *refs,
                                   mb_error *err)
 {
     ref_list l = {refs, 0, digests};
     mb_result r = MB_OK;
-    if (has_ext(path, ".gltf") || has_ext(path, ".glb"))
+    struct stat st;
+    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
+        r = add_folder_files(&l, path, err);
+    else if (has_ext(path, ".gltf") || has_ext(path, ".glb"))
         r = add_gltf_files(&l, path, has_ext(path, ".glb"), err);
     else if (has_ext(path, ".obj"))
         add_obj_files(&l, path);

@@ -1,7 +1,8 @@
 /* references.h - the files a mesh file reads besides itself, listed without loading it: a
  * glTF's buffers[].uri and images[].uri (relative, percent-decoded; data: and other scheme URIs
  * skipped), a GLB's JSON chunk's external URIs, an OBJ's `mtllib` files and the texture maps
- * inside them (map_*, bump, disp, decal, refl, norm), a PLY's `comment TextureFile` names.
+ * inside them (map_*, bump, disp, decal, refl, norm), a PLY's `comment TextureFile` names; a
+ * part folder's mesh files (mesh_format.h), each followed by the files it references.
  *
  * A name that can be read two ways is listed both ways: the rest of the line and each word
  * alone (OBJ allows several mtllib files on one line; Blender writes names with spaces), and
@@ -38,8 +39,9 @@ typedef struct mb_mesh_references {
 } mb_mesh_references;
 
 /* Appends to *refs the files the mesh file at path references, chosen by its extension (.gltf,
- * .glb, .obj with its .mtl files, .ply; other formats reference nothing). A mesh file that is
- * not a regular file or cannot be opened lists nothing (its loader reports it). Each file read
+ * .glb, .obj with its .mtl files, .ply; other formats reference nothing), or for a part folder
+ * its mesh files (via -1) and theirs. A mesh file or folder that is not a regular file or
+ * cannot be opened or listed lists nothing (its loader reports it). Each file read
  * to its end (an OBJ, an MTL) is hashed into digests (may be NULL), so a hash taken next need
  * not read it again. MB_ERR_INPUT naming the file when a .gltf or .glb cannot be parsed well
  * enough to list its references; MB_ERR_NOMEM. */

@@ -59,9 +59,22 @@ static void test_hash_is_the_files_xxh3(void **state)
     mb_error err = {{0}};
     mb_test_check(mb_file_hash(obj, NULL, &hash, &err), &err);
     assert_int_equal(hash, expected);
-    /* Not a regular file: refused by name, unopened. */
-    const char *dir = mb_test_path("");
-    assert_int_equal(mb_file_hash(dir, NULL, &hash, &err), MB_ERR_INPUT);
+    /* A folder (a part folder of meshes) hashes its entries' names: another name changes it. */
+    char dir[1024];
+    snprintf(dir, sizeof dir, "%s", mb_test_path("folder"));
+    assert_int_equal(mkdir(dir, 0777), 0);
+    mb_test_write_text(mb_test_path("folder/a.obj"), "v 0 0 0\n");
+    uint64_t before = 0, again = 0, after = 0;
+    mb_test_check(mb_file_hash(dir, NULL, &before, &err), &err);
+    mb_test_check(mb_file_hash(dir, NULL, &again, &err), &err);
+    mb_test_write_text(mb_test_path("folder/b.obj"), "v 0 0 0\n");
+    mb_test_check(mb_file_hash(dir, NULL, &after, &err), &err);
+    assert_true(before == again && before != after);
+    /* Neither a regular file nor a folder: refused by name, unopened. */
+    char fifo[1024];
+    snprintf(fifo, sizeof fifo, "%s", mb_test_path("pipe"));
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    assert_int_equal(mb_file_hash(fifo, NULL, &hash, &err), MB_ERR_INPUT);
     assert_non_null(strstr(err.message, "not a regular file"));
 }
 

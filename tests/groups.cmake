@@ -5,3 +5,6 @@
 mb_add_cli_test(cli_groups ${CMAKE_CURRENT_SOURCE_DIR}/cli_groups.sh)
 # OBJ o/g part names in order of first use, and mb_parts_match's rules and errors.
 mb_add_unit_test(mesh_parts ${CMAKE_CURRENT_SOURCE_DIR}/mesh_parts.c)
+# Bake groups from one file a part: --low/--high naming folders (mesh/load_folder.c) bake the
+# bits of one OBJ with o lines; --skip-unchanged sees every part file; bad folders exit 3.
+mb_add_cli_test(cli_part_folder ${CMAKE_CURRENT_SOURCE_DIR}/cli_part_folder.sh)

@@ -573,15 +573,52 @@ static void test_save_errors(void **state)
     mb_mesh_free(&m);
 }
 
+/* ------------------------------------------------------------------ part folders */
+
+/* A folder of a PLY (no parts, no normals) and an OBJ (faces before its first o, then two o
+ * parts, with normals): the files in name order, the PLY one part named by its stem, the OBJ's
+ * unnamed faces by its stem, its o parts by their names; the PLY gets its smooth normals; a
+ * hidden file is passed over, a symbolic link refused naming it. */
+static void test_folder_parts(void **state)
+{
+    (void)state;
+    mkdir(mb_test_path("parts"), 0777);
+    write_text("parts/b.obj", "v 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\nvn 0 0 1\nf 1//1 2//1 3//1\no x\n"
+                              "f 2//1 4//1 3//1\no y\nf 1//1 2//1 4//1\n");
+    write_text("parts/a.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                              "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                              "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+    write_text("parts/.hidden.txt", "not read\n");
+    mb_mesh m;
+    mb_error err = {{0}};
+    assert_int_equal(mb_mesh_load(mb_test_path("parts"), NULL, &m, &err), MB_OK);
+    assert_int_equal(m.triangle_count, 4);
+    assert_int_equal(m.part_count, 4);
+    const char *names[] = {"a", "b", "x", "y"};
+    for (int t = 0; t < 4; ++t) {
+        assert_string_equal(m.parts[m.triangle_parts[t]].name, names[t]);
+        assert_int_equal(m.triangle_parts[t], (uint32_t)t);
+    }
+    assert_int_equal(m.indices[3], 3); /* the OBJ's vertices follow the PLY's three */
+    assert_non_null(m.normals);
+    assert_true(fabsf(m.normals[2] - 1.0f) < 1e-6f);
+    mb_mesh_free(&m);
+    assert_int_equal(symlink(mb_test_path("parts/a.ply"), mb_test_path("parts/c.ply")), 0);
+    expect_input_error(mb_test_path("parts"), 0, "parts/c.ply: is a symbolic link");
+}
+
 /* ------------------------------------------------------------------ bad input */
 
 static void test_errors_files(void **state)
 {
     (void)state;
     expect_input_error(mb_test_path("missing.obj"), 0, "cannot open");
-    expect_input_error(mb_test_scratch(), 0, "directory");
+    /* A folder is a part folder (one mesh file a part): an empty one, or one holding a file
+     * that is no mesh, is refused naming that. */
     mkdir(mb_test_path("dir.obj"), 0777);
-    expect_input_error(mb_test_path("dir.obj"), 0, "directory");
+    expect_input_error(mb_test_path("dir.obj"), 0, "is a directory with no mesh files in it");
+    write_text("dir.obj/readme.txt", "parts\n");
+    expect_input_error(mb_test_path("dir.obj"), 0, "dir.obj/readme.txt: is not a mesh file");
     expect_input_error(write_text("mesh.xyz", "v 0 0 0\n"), 0, "unknown mesh format");
     expect_input_error(write_text("noextension", "v 0 0 0\n"), 0, "unknown mesh format");
     expect_input_error(write_text("empty.obj", ""), 0, "empty");
@@ -739,6 +776,7 @@ int main(void)
         cmocka_unit_test(test_round_trip_nonmanifold),
         cmocka_unit_test(test_cross_format_uv_convention),
         cmocka_unit_test(test_save_errors),
+        cmocka_unit_test(test_folder_parts),
         cmocka_unit_test(test_errors_files),
         cmocka_unit_test(test_errors_garbage),
         cmocka_unit_test(test_errors_reader_traps),
