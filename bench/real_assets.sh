@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # real_assets.sh - bakes layered public sample models with each projection rule and prints, per
 # model and rule, the share of covered texels whose AO is exactly 0, the mean AO, the share
-# missed, and for a reversed-winding copy the agreement with the right winding's bake.
+# missed, the share of projection hits that are not the outside-in first hit, and for a
+# reversed-winding copy the agreement with the right winding's bake.
 #
 #   bash bench/real_assets.sh ASSETS OUT [SIZE] [SAMPLES]
 #
@@ -31,6 +32,11 @@ bake() { # DIR LOW HIGH RULE [ARGS...]
         --threads 2 --outputs ao --channels-exr --max-miss 1 --force --projection "$rule" "$@" >>"$out/log" 2>&1
 }
 
+disagreements() { # DIR: the share of projection hits that are not the outside-in first hit
+    python3 -c 'import json, sys; r = json.load(open(sys.argv[1] + "/report.json"))
+print("%.1f%% of hits not the outside-in first" % (100.0 * r["outside_in_disagreements"] / max(1, r["projection_hits"])))' "$1"
+}
+
 printf '%-34s %-11s %s\n' model rule figures
 for model in helmet ogre wuson; do
     case $model in
@@ -42,7 +48,8 @@ for model in helmet ogre wuson; do
     low_of "$model" "$src" "$tris"
     for rule in $rules; do
         bake "$out/$model-$rule" "$out/${model}_low.obj" "$src" "$rule"
-        printf '%-34s %-11s %s\n' "$model ($tris-triangle low)" "$rule" "$("$stats" "$out/$model-$rule")"
+        printf '%-34s %-11s %s, %s\n' "$model ($tris-triangle low)" "$rule" "$("$stats" "$out/$model-$rule")" \
+            "$(disagreements "$out/$model-$rule")"
     done
     if [ "$model" = wuson ]; then # the same high poly inside out, against the right one's bake
         "$decimate" "$src" "$out/wuson_reversed.ply" --reverse 2>>"$out/log"

@@ -47,6 +47,7 @@ void mb_file_digests_add(mb_file_digests *d, const struct stat *st, uint64_t has
     }
 }
 
+/* qsort's order of two names: byte order, the same on every machine and locale. */
 static int by_name(const void *a, const void *b)
 {
     return strcmp(*(char *const *)a, *(char *const *)b);

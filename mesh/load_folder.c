@@ -12,6 +12,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+/* qsort's order of two paths: byte order, the same on every machine and locale. */
 static int by_name(const void *a, const void *b)
 {
     return strcmp(*(char *const *)a, *(char *const *)b);
@@ -107,8 +108,8 @@ static void file_stem(const char *path, char out[sizeof ((mb_part *)0)->name])
     snprintf(out, sizeof ((mb_part *)0)->name, "%.*s", (int)n, name);
 }
 
-/* Index of name in a list of count names (appended when absent, capacity permitting: the list
- * is sized for every name of every file). */
+/* Index of name in a list of *count names, appended when absent (the caller sizes the list for
+ * every name of every file). */
 static uint32_t name_index(char (*names)[sizeof ((mb_part *)0)->name], size_t *count, const char *name)
 {
     for (size_t i = 0; i < *count; ++i)
@@ -118,7 +119,8 @@ static uint32_t name_index(char (*names)[sizeof ((mb_part *)0)->name], size_t *c
     return (uint32_t)(*count)++;
 }
 
-static int grow_copy(void **dst, size_t total, size_t size)
+/* *dst = total zeroed elements of size bytes (at least one); 0 when out of memory. */
+static int alloc_zeroed(void **dst, size_t total, size_t size)
 {
     return (*dst = calloc(total ? total : 1, size)) != NULL;
 }
@@ -136,8 +138,8 @@ static mb_result append_files(mb_mesh *files, char **paths, size_t n, mb_mesh *o
         V += m->vertex_count;
         T += m->triangle_count;
         textures += m->texture_file_count;
-        materials += m->material_count ? m->material_count : 1;
-        part_names += m->part_count ? m->part_count : 1;
+        materials += m->material_count + 1; /* its own, or "default" */
+        part_names += m->part_count + 1;     /* its own, or its stem */
         all_normals &= m->normals != NULL;
         any_normals |= m->normals != NULL;
         all_face_normals &= m->face_normals != NULL;
@@ -166,19 +168,19 @@ static mb_result append_files(mb_mesh *files, char **paths, size_t n, mb_mesh *o
     char (*names)[sizeof ((mb_part *)0)->name] = calloc(part_names + materials, sizeof *names);
     int ok = names != NULL;
     if (ok && all_face_normals)
-        ok = grow_copy((void **)&out->face_normals, 3 * T, sizeof(float));
+        ok = alloc_zeroed((void **)&out->face_normals, 3 * T, sizeof(float));
     if (ok)
-        ok = grow_copy((void **)&out->triangle_parts, T, sizeof(uint32_t));
+        ok = alloc_zeroed((void **)&out->triangle_parts, T, sizeof(uint32_t));
     if (ok && any_materials)
-        ok = grow_copy((void **)&out->triangle_materials, T, sizeof(uint32_t)) &&
-             grow_copy((void **)&out->materials, materials, sizeof(mb_material));
+        ok = alloc_zeroed((void **)&out->triangle_materials, T, sizeof(uint32_t)) &&
+             alloc_zeroed((void **)&out->materials, materials, sizeof(mb_material));
     if (ok && textures)
-        ok = grow_copy((void **)&out->texture_files, textures, sizeof(char *)) &&
-             (!any_bytes || (grow_copy((void **)&out->texture_file_bytes, textures, sizeof(unsigned char *)) &&
-                             grow_copy((void **)&out->texture_file_sizes, textures, sizeof(size_t))));
+        ok = alloc_zeroed((void **)&out->texture_files, textures, sizeof(char *)) &&
+             (!any_bytes || (alloc_zeroed((void **)&out->texture_file_bytes, textures, sizeof(unsigned char *)) &&
+                             alloc_zeroed((void **)&out->texture_file_sizes, textures, sizeof(size_t))));
     for (int s = 0; ok && s < MB_TEXCOORD_SETS; ++s)
         if (any_texcoords[s])
-            ok = grow_copy((void **)&out->texcoords[s], 6 * T, sizeof(float));
+            ok = alloc_zeroed((void **)&out->texcoords[s], 6 * T, sizeof(float));
     if (!ok) {
         free(names);
         mb_mesh_free(out);
@@ -245,7 +247,8 @@ static mb_result append_files(mb_mesh *files, char **paths, size_t n, mb_mesh *o
                 m->texture_file_bytes[x] = NULL;
             }
         }
-        out->texture_file_count = x0 += m->texture_file_count;
+        x0 += m->texture_file_count;
+        out->texture_file_count = x0;
         out->polygons_split += m->polygons_split;
         v0 += nv;
         t0 += nt;
