@@ -2,6 +2,7 @@
  * run outside the lock; other jobs wanting the same entry wait on the condition variable. */
 #define _XOPEN_SOURCE 700
 #include "cli/scene_cache.h"
+#include "cli/cli.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -161,9 +162,11 @@ scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const m
     mb_error err = {{0}};
     if (load) {
         /* As `maskbake bake` loads a high poly: no UVs required, set 0; its UVs are not read, its
-         * textures' UV sets when a material signal reads them. */
+         * textures' UV sets when a material signal reads them. Its warnings are said once, on the
+         * batch's stderr, not in each job's log. */
         mb_load_options lo = {.threads = opts->threads, .flat_shading = 1, .skip_uvs = 1,
-                              .texture_uvs = m->texture_uvs};
+                              .texture_uvs = m->texture_uvs, .warning = mb_cli_load_warning,
+                              .warning_user = (void *)"batch"};
         mb_mesh mesh = {0};
         const int ok = mb_mesh_load(path, &lo, &mesh, &err) == MB_OK;
         pthread_mutex_lock(&c->lock);

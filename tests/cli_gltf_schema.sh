@@ -2,7 +2,8 @@
 # cli_gltf_schema.sh - glTF that breaks the schema but still reads as it says loads with a
 # warning naming the rule (accessor component types per attribute, POSITION's min/max, a
 # byteStride smaller than the element), said once a rule on the log and listed in report.json's
-# input_warnings; KHR_mesh_quantization's types warn nothing; what cannot be read right stays
+# input_warnings (a batch's shared high poly: once on its stderr); KHR_mesh_quantization's types
+# warn nothing; what cannot be read right stays
 # exit 3. Every input is a small glTF generated here.
 set -euo pipefail
 : "${MASKBAKE:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
@@ -145,4 +146,11 @@ expect 0 "$MASKBAKE" bake --low "$T/valid.gltf" --high "$T/valid.gltf" --out "$T
 ! grep -q "warning" "$T/err" || fail "bake of valid files warned: $(cat "$T/err")"
 python3 -c 'import json,sys; assert json.load(open(sys.argv[1]))["input_warnings"] == []' "$T/b3/report.json" ||
     fail "report.json lists warnings for valid inputs"
+# batch: the shared high poly's warning once on the batch's stderr.
+echo '{"low": "valid.gltf", "high": "position_no_minmax.gltf", "out": "bj", "size": 16, "samples": 4, "outputs": ["mask"]}' \
+    >"$T/job.json"
+echo '{"jobs": ["job.json"]}' >"$T/manifest.json"
+expect 0 "$MASKBAKE" batch "$T/manifest.json" --summary "$T/batch.json"
+[ "$(grep -c "maskbake batch: warning: $T/position_no_minmax.gltf: mesh 0 primitive 0: POSITION (accessor 0) has no min" \
+    "$T/err")" -eq 1 ] || fail "batch: the high poly's warning not said once: $(cat "$T/err")"
 echo "cli_gltf_schema: ok"
