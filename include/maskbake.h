@@ -176,6 +176,11 @@ typedef struct mb_mesh {
     mb_part *parts;            /* part_count entries in order of first use, or NULL */
 } mb_mesh;
 
+/* A loader's warning about a file it still read as the file says (a glTF accessor whose type
+ * its attribute may not have, POSITION without min/max, ...): message is one line, no newline,
+ * that names the file and the rule broken. Called from the loading thread, once a warning. */
+typedef void (*mb_load_warning_fn)(void *user, const char *message);
+
 typedef struct mb_load_options {
     int require_uvs;    /* nonzero: a mesh without the UV set below is MB_ERR_INPUT */
     int uv_set;         /* which UV set becomes mesh->uvs: glTF TEXCOORD_<uv_set>; 0 = TEXCOORD_0.
@@ -194,12 +199,17 @@ typedef struct mb_load_options {
     int texture_uvs;    /* nonzero: mesh->texcoords holds every UV set a material's texture
                            samples (a high poly whose textures a bake reads; skip_uvs still drops
                            mesh->uvs). A textured primitive without its set is MB_ERR_INPUT */
+    mb_load_warning_fn warning; /* called once for each warning, or NULL: warnings are not said */
+    void *warning_user;         /* handed to warning */
 } mb_load_options;
 
 /* Loads OBJ, PLY, OFF, STL (maskbake's own readers, mesh/load_*.c) or glTF/GLB (tinygltf),
- * chosen by extension. The path must name a regular, non-empty file: directories, FIFOs,
+ * chosen by extension. The path must name a regular, non-empty file or a part folder: FIFOs,
  * devices and empty files are MB_ERR_INPUT, checked before the file is opened (a FIFO never
- * blocks a load). Validates: no triangles, NaN/Inf positions or UVs, indices out of range are
+ * blocks a load). A folder loads its mesh files (by name, in byte order) as the parts of one
+ * mesh, a file without part names as one part named by its file name without the extension; a
+ * symbolic link, a folder or a file of another kind inside it, or no mesh file, is MB_ERR_INPUT
+ * naming it. Validates: no triangles, NaN/Inf positions or UVs, indices out of range are
  * MB_ERR_INPUT, with the file (and for text formats the line) in the message.
  * UVs of bottom-left-origin formats (OBJ, PLY, OFF) are flipped to glTF's convention. OBJ
  * vertices are split where their corners carry different normals (hard edges); OBJ materials
@@ -823,6 +833,10 @@ typedef struct mb_bake_stats {
     uint64_t projection_hits;     /* of those, the ones whose rays met the high poly (with
                                      MB_BACKFACE_IGNORE also those that met only back faces) */
     uint64_t backface_hits;       /* of those, the ones that met a back-facing surface */
+    uint64_t outside_in_disagreements; /* of those, under MB_PROJECTION_NEAREST without a cage, the
+                                     ones whose nearest hit is not the first surface met coming in
+                                     from outside (MB_PROJECTION_CAGE_FIRST's hit): both are known
+                                     from the one ray, so no ray is added. 0 under other rules */
     uint64_t uv_clipped_triangles; /* low-poly triangles partly outside [0, 1] after the wrap rule */
     uint64_t cage_vertices_not_enclosing; /* cage vertices on or under the low poly (no --cage: 0) */
     double seconds_scene_build;

@@ -89,7 +89,8 @@ class mb_mesh(Structure):
 
 class mb_load_options(Structure):
     _fields_ = [("require_uvs", c_int), ("uv_set", c_int), ("threads", c_int),
-                ("flat_shading", c_int), ("skip_uvs", c_int), ("texture_uvs", c_int)]
+                ("flat_shading", c_int), ("skip_uvs", c_int), ("texture_uvs", c_int),
+                ("warning", c_void_p), ("warning_user", c_void_p)]
 
 
 class mb_image(Structure):
@@ -146,7 +147,8 @@ class mb_bake_stats(Structure):
                 ("overlap_texels", c_uint64), ("ao_zero_texels", c_uint64),
                 ("rays_projection", c_uint64), ("rays_ao", c_uint64), ("rays_thickness", c_uint64),
                 ("projection_samples", c_uint64), ("projection_hits", c_uint64),
-                ("backface_hits", c_uint64), ("uv_clipped_triangles", c_uint64),
+                ("backface_hits", c_uint64), ("outside_in_disagreements", c_uint64),
+                ("uv_clipped_triangles", c_uint64),
                 ("cage_vertices_not_enclosing", c_uint64), ("seconds_scene_build", c_double),
                 ("seconds_bake", c_double), ("seconds_padding", c_double),
                 ("seconds_denoise", c_double), ("threads", c_int),
