@@ -9,6 +9,8 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -37,7 +39,7 @@ mb_mesh_format mb_mesh_format_from_path(const char *path)
 const char *mb_file_status_problem(const struct stat *st)
 {
     if (S_ISDIR(st->st_mode))
-        return "is a directory";
+        return NULL; /* a part folder */
     if (S_ISFIFO(st->st_mode))
         return "is a FIFO (named pipe)";
     if (S_ISSOCK(st->st_mode))
@@ -49,6 +51,18 @@ const char *mb_file_status_problem(const struct stat *st)
     if (st->st_size == 0)
         return "is empty (0 bytes)";
     return NULL;
+}
+
+void mb_load_warn(const mb_load_options *opts, const char *fmt, ...)
+{
+    if (!opts || !opts->warning)
+        return;
+    char message[sizeof ((mb_error *)0)->message];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(message, sizeof message, fmt, ap);
+    va_end(ap);
+    opts->warning(opts->warning_user, message);
 }
 
 /* Loader normals may be missing for some vertices (an OBJ whose faces do not all name a "vn",
@@ -91,7 +105,7 @@ static mb_result keep_texture_uvs(mb_mesh *m, const char *path, int move, mb_err
     const mb_material *textured = NULL;
     for (size_t i = 0; i < m->material_count && !textured; ++i)
         if (m->materials[i].base_color_texture.file || m->materials[i].roughness_texture.file ||
-            m->materials[i].metallic_texture.file)
+            m->materials[i].metallic_texture.file || m->materials[i].normal_texture.file)
             textured = &m->materials[i];
     if (!textured)
         return MB_OK;
@@ -122,6 +136,14 @@ mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *o
         return mb_error_set(err, MB_ERR_INPUT, "%s: %s, not a mesh file", path, problem);
     if (access(path, R_OK) != 0)
         return mb_error_set(err, MB_ERR_INPUT, "%s: cannot read: %s", path, strerror(errno));
+    if (S_ISDIR(st.st_mode)) {
+        mb_result r = mb_mesh_load_folder(path, opts, out, err);
+        if (r == MB_OK)
+            r = mb_mesh_validate(out, path, opts ? opts->require_uvs : 0, err);
+        if (r != MB_OK)
+            mb_mesh_free(out);
+        return r;
+    }
     mb_mesh_format format = mb_mesh_format_from_path(path);
     const int uv_set = opts ? opts->uv_set : 0;
     if (uv_set < 0)
