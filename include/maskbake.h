@@ -96,6 +96,9 @@ typedef struct mb_texture_ref {
     mb_texture_wrap wrap_s, wrap_t;
     int has_transform;   /* nonzero: transform holds KHR_texture_transform (an OBJ map's -o/-s) */
     float transform[6];  /* u' = t[0] u + t[1] v + t[2], v' = t[3] u + t[4] v + t[5] */
+    int unit_vectors;    /* nonzero: each texel's RGB is a unit vector stored v * 0.5 + 0.5 (a normal
+                            map), made unit again in float before MIP-mapping, so a filtered value's
+                            length is the spread of the vectors it averages, not the 8-bit rounding */
 } mb_texture_ref;
 
 typedef struct mb_material {
@@ -117,6 +120,11 @@ typedef struct mb_material {
      * glTF baseColorTexture and metallicRoughnessTexture (G roughness, B metallic), OBJ map_Kd,
      * map_Pr and map_Pm. file 0 where there is none. */
     mb_texture_ref base_color_texture, roughness_texture, metallic_texture;
+    /* The tangent-space normal map that perturbs the shading normal (glTF normalTexture, RGB
+     * linear, +Y up; OBJ norm), in the MikkTSpace frame of its UV set; file 0 where there is
+     * none. normal_scale multiplies its X and Y (glTF's scale, OBJ's -bm; 1 when not given). */
+    mb_texture_ref normal_texture;
+    float normal_scale;
 } mb_material;
 
 /* A named part of a mesh, as the file names it (bake groups match low and high parts by name):
@@ -152,7 +160,8 @@ typedef struct mb_mesh {
      * mesh file's folder as its references are listed; texture_file_count entries, or NULL. */
     size_t texture_file_count;
     char **texture_files;
-    /* For images embedded in the mesh file (a glTF bufferView, as a GLB holds its images):
+    /* For images embedded in the mesh file (a glTF bufferView, as a GLB holds its images, or a
+     * base64 data: URI):
      * their encoded bytes (PNG or JPEG) and sizes, texture_files naming them "FILE#imageN.png";
      * NULL entries for images in files of their own. Both NULL when no image is embedded. */
     unsigned char **texture_file_bytes;
@@ -166,6 +175,11 @@ typedef struct mb_mesh {
     size_t part_count;
     mb_part *parts;            /* part_count entries in order of first use, or NULL */
 } mb_mesh;
+
+/* A loader's warning about a file it still read as the file says (a glTF accessor whose type
+ * its attribute may not have, POSITION without min/max, ...): message is one line, no newline,
+ * that names the file and the rule broken. Called from the loading thread, once a warning. */
+typedef void (*mb_load_warning_fn)(void *user, const char *message);
 
 typedef struct mb_load_options {
     int require_uvs;    /* nonzero: a mesh without the UV set below is MB_ERR_INPUT */
@@ -185,12 +199,17 @@ typedef struct mb_load_options {
     int texture_uvs;    /* nonzero: mesh->texcoords holds every UV set a material's texture
                            samples (a high poly whose textures a bake reads; skip_uvs still drops
                            mesh->uvs). A textured primitive without its set is MB_ERR_INPUT */
+    mb_load_warning_fn warning; /* called once for each warning, or NULL: warnings are not said */
+    void *warning_user;         /* handed to warning */
 } mb_load_options;
 
 /* Loads OBJ, PLY, OFF, STL (maskbake's own readers, mesh/load_*.c) or glTF/GLB (tinygltf),
- * chosen by extension. The path must name a regular, non-empty file: directories, FIFOs,
+ * chosen by extension. The path must name a regular, non-empty file or a part folder: FIFOs,
  * devices and empty files are MB_ERR_INPUT, checked before the file is opened (a FIFO never
- * blocks a load). Validates: no triangles, NaN/Inf positions or UVs, indices out of range are
+ * blocks a load). A folder loads its mesh files (by name, in byte order) as the parts of one
+ * mesh, a file without part names as one part named by its file name without the extension; a
+ * symbolic link, a folder or a file of another kind inside it, or no mesh file, is MB_ERR_INPUT
+ * naming it. Validates: no triangles, NaN/Inf positions or UVs, indices out of range are
  * MB_ERR_INPUT, with the file (and for text formats the line) in the message.
  * UVs of bottom-left-origin formats (OBJ, PLY, OFF) are flipped to glTF's convention. OBJ
  * vertices are split where their corners carry different normals (hard edges); OBJ materials
@@ -541,6 +560,10 @@ typedef enum mb_signal {
     MB_SIG_ID_R, MB_SIG_ID_G, MB_SIG_ID_B,
                                    /* "id.r|g|b": the colour (mb_id_color) of the region the hit lies
                                       in (opts.id_source): the region most of the texel's samples hit */
+    MB_SIG_MATERIAL_BASE_COLOR_DESATURATED, /* "material.base-color.desaturated": the Rec.709
+                                   luminance of the texel's linear base colour (material.base-color.*),
+                                   sRGB-encoded as an albedo image stores it: the HDRP detail map's R
+                                   (desaturated albedo) from the high poly's base colour */
     MB_SIG_COUNT
 } mb_signal;
 /* A set of signals: bit s for signal s (MB_SIGNAL_BIT). */
@@ -610,7 +633,11 @@ mb_sampler_kind mb_sampler_resolve(mb_sampler_kind kind);
  * side) points away from the side the projection comes from (the low poly's outward normal,
  * or the cage). An inside-out export (reversed winding) makes every hit back-facing. */
 typedef enum mb_backface_mode {
-    MB_BACKFACE_FLIP = 0, /* keep the hit, turn its hemisphere towards the projection's side */
+    MB_BACKFACE_AUTO = 0, /* turn the normals of the high poly's closed parts that are inside out
+                             (negative signed volume: mb_bake_stats.inside_out_triangles), then
+                             keep every hit as MB_BACKFACE_KEEP does. Open parts are kept as they
+                             are: their shape does not tell their inside from their outside */
+    MB_BACKFACE_FLIP,     /* keep the hit, turn its hemisphere towards the projection's side */
     MB_BACKFACE_IGNORE,   /* skip back-facing surfaces: the ray goes on to a front face or misses */
     MB_BACKFACE_KEEP      /* keep the hit and its normals as they are */
 } mb_backface_mode;
@@ -684,7 +711,7 @@ typedef struct mb_bake_options {
     int threads;            /* 0 -> all cores */
     int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
     int tile_size;          /* texels per tile side; 0 -> 64 */
-    mb_backface_mode backface; /* back-facing projection hits; 0 -> MB_BACKFACE_FLIP */
+    mb_backface_mode backface; /* back-facing projection hits; 0 -> MB_BACKFACE_AUTO */
     mb_projection_rule projection; /* which hit wins without a cage; 0 -> MB_PROJECTION_CAGE_FIRST */
     mb_bvh_build bvh;       /* the high poly's BVH build; 0 -> MB_BVH_MEDIUM */
     mb_uv_wrap uv_wrap;     /* UVs outside [0, 1]; 0 -> MB_UV_WRAP_REPEAT */
@@ -723,8 +750,9 @@ typedef struct mb_bake_options {
      * (mb_bake_options_same_scene), else MB_ERR_USAGE. It stays the caller's. */
     const struct mb_high_scene *scene;
     /* The high poly's textures (mb_texture_system_create of this high poly), looked up by the
-     * material signals; NULL: mb_bake opens its own when a material signal reads a textured high
-     * poly, and frees it. It stays the caller's. */
+     * material signals and, for its normal map, by the signals that read the shading normal;
+     * NULL: mb_bake opens its own when such a signal reads a textured high poly, and frees it.
+     * It stays the caller's. */
     const mb_texture_system *textures;
     /* Bake groups (mb_bake_grouped sets these): non-NULL, high->triangle_count entries, and the
      * projection meets only the high triangles t with projection_groups[t] == projection_group;
@@ -824,6 +852,12 @@ typedef struct mb_bake_stats {
     uint64_t projection_hits;     /* of those, the ones whose rays met the high poly (with
                                      MB_BACKFACE_IGNORE also those that met only back faces) */
     uint64_t backface_hits;       /* of those, the ones that met a back-facing surface */
+    uint64_t inside_out_triangles; /* MB_BACKFACE_AUTO: high-poly triangles of closed parts that are
+                                     inside out, baked with their normals turned (else 0) */
+    uint64_t outside_in_disagreements; /* of those, under MB_PROJECTION_NEAREST without a cage, the
+                                     ones whose nearest hit is not the first surface met coming in
+                                     from outside (MB_PROJECTION_CAGE_FIRST's hit): both are known
+                                     from the one ray, so no ray is added. 0 under other rules */
     uint64_t uv_clipped_triangles; /* low-poly triangles partly outside [0, 1] after the wrap rule */
     uint64_t cage_vertices_not_enclosing; /* cage vertices on or under the low poly (no --cage: 0) */
     double seconds_scene_build;

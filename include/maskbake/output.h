@@ -27,8 +27,10 @@ typedef struct mb_file_digests {
 } mb_file_digests;
 
 /* The XXH3-64 of path's bytes into *hash: from d (may be NULL) when it holds the same file
- * unchanged, else read through and recorded in d. MB_ERR_INPUT naming the file when it is not a
- * regular file or cannot be read (a FIFO is refused unopened: opening it would block). */
+ * unchanged, else read through and recorded in d. A folder (a part folder of meshes) hashes the
+ * names of its entries, not their contents: whoever reads it lists its files (mesh/references.h)
+ * and hashes them. MB_ERR_INPUT naming the file when it is not a regular file or folder or cannot
+ * be read (a FIFO is refused unopened: opening it would block). */
 mb_result mb_file_hash(const char *path, mb_file_digests *d, uint64_t *hash, mb_error *err);
 
 /* Releases the record's entries and zeroes it. Safe on a zeroed record. */

@@ -52,6 +52,9 @@ typedef struct mb_report {
     double max_miss;
     const char *const *notes;       /* things the user was told on stderr, note_count of them */
     int note_count;
+    const char *const *input_warnings; /* the loaders' warnings about the input files, as said on
+                                       stderr (mb_load_options.warning) */
+    int input_warning_count;
     const char *low, *high, *cage;  /* input paths (cage, high may be NULL) */
     const char *const *outputs;     /* output paths written, output_count of them */
     int output_count;
@@ -66,6 +69,18 @@ typedef struct mb_report {
     const struct json_t *groups;    /* bake groups: the "groups" section (a jansson object), or NULL */
     int id_name_count;
 } mb_report;
+
+/* Lines said to the user that the report lists (mb_report.input_warnings); zero-initialised is
+ * empty, mb_report_lines_free releases it. */
+typedef struct mb_report_lines {
+    char **items;
+    int count;
+} mb_report_lines;
+
+/* Appends a copy of line; out of memory, the line is left out of the report (it was said). */
+void mb_report_lines_add(mb_report_lines *lines, const char *line);
+
+void mb_report_lines_free(mb_report_lines *lines);
 
 /* "mask.png:G orm.png:R" into text (n bytes): every slot of the outputs whose source reads one
  * of signals; each also appended to list (a jansson array, may be NULL). */

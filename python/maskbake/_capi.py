@@ -57,7 +57,7 @@ MB_TEXCOORD_SETS = 2
 class mb_texture_ref(Structure):
     _fields_ = [("file", c_int), ("channel", c_int), ("texcoord", c_int), ("srgb", c_int),
                 ("wrap_s", c_int), ("wrap_t", c_int), ("has_transform", c_int),
-                ("transform", c_float * 6)]
+                ("transform", c_float * 6), ("unit_vectors", c_int)]
 
 
 class mb_material(Structure):
@@ -65,7 +65,8 @@ class mb_material(Structure):
                 ("roughness", c_float), ("uv_texture", c_int), ("uv_texture_set", c_int),
                 ("uv_transform_applied", c_int), ("uv_transform", c_float * 6),
                 ("base_color_texture", mb_texture_ref), ("roughness_texture", mb_texture_ref),
-                ("metallic_texture", mb_texture_ref)]
+                ("metallic_texture", mb_texture_ref), ("normal_texture", mb_texture_ref),
+                ("normal_scale", c_float)]
 
 
 class mb_part(Structure):
@@ -88,7 +89,8 @@ class mb_mesh(Structure):
 
 class mb_load_options(Structure):
     _fields_ = [("require_uvs", c_int), ("uv_set", c_int), ("threads", c_int),
-                ("flat_shading", c_int), ("skip_uvs", c_int), ("texture_uvs", c_int)]
+                ("flat_shading", c_int), ("skip_uvs", c_int), ("texture_uvs", c_int),
+                ("warning", c_void_p), ("warning_user", c_void_p)]
 
 
 class mb_image(Structure):
@@ -145,7 +147,8 @@ class mb_bake_stats(Structure):
                 ("overlap_texels", c_uint64), ("ao_zero_texels", c_uint64),
                 ("rays_projection", c_uint64), ("rays_ao", c_uint64), ("rays_thickness", c_uint64),
                 ("projection_samples", c_uint64), ("projection_hits", c_uint64),
-                ("backface_hits", c_uint64), ("uv_clipped_triangles", c_uint64),
+                ("backface_hits", c_uint64), ("inside_out_triangles", c_uint64), ("outside_in_disagreements", c_uint64),
+                ("uv_clipped_triangles", c_uint64),
                 ("cage_vertices_not_enclosing", c_uint64), ("seconds_scene_build", c_double),
                 ("seconds_bake", c_double), ("seconds_padding", c_double),
                 ("seconds_denoise", c_double), ("threads", c_int),
