@@ -125,8 +125,11 @@ scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const m
         m = NULL;
         for (int i = 0; i < c->entry_count; ++i) {
             scene_cache_entry *x = c->entries[i];
+            /* A mesh loaded with its textures' UV sets serves every job; one without, the jobs
+             * that read no texture, and every job once it is loaded and has no texture at all. */
             if (!same_file(&x->mesh->st, &st) || x->mesh->state == FAILED ||
-                x->mesh->texture_uvs != scene_cache_reads_textures(opts))
+                (x->mesh->texture_uvs < scene_cache_reads_textures(opts) &&
+                 (x->mesh->state != READY || x->mesh->mesh.texture_file_count)))
                 continue;
             m = x->mesh;
             if (x->state != FAILED && mb_bake_options_same_scene(&x->shape, opts))
