@@ -41,7 +41,7 @@ typedef struct mb_projector {
     const float *low_normals;  /* 3 * low->vertex_count welded averaged normals */
     const mb_mesh *cage;       /* same topology as low, or NULL */
     float ray_front, ray_back; /* search distances, world units (INFINITY allowed) */
-    mb_backface_mode backface; /* what a back-facing hit does; zero = MB_BACKFACE_AUTO */
+    mb_backface_mode backface; /* what a back-facing hit does; zero = MB_BACKFACE_FLIP */
     mb_projection_rule rule;   /* without a cage: first hit from outside or nearest; zero = CAGE_FIRST */
     const uint32_t *high_groups; /* bake groups: only high triangles t with high_groups[t] == group are
                                   met (the others are passed through); NULL: every triangle */

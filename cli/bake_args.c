@@ -123,12 +123,13 @@ static const bake_option options[] = {
      "texels per tile side; results do not depend on it      [64]", NULL},
     {"floor", T_FLAG, F(opts.floor), 0, 0, W_ALL, NULL, "add a ground plane at the high poly's lowest y as an AO occluder",
      NULL},
-    {"backface", T_CHOICE, F(opts.backface), 0, 0, W_ALL, "auto|flip|ignore|keep",
-     "projection hits on high-poly faces turned away from the low poly:\nauto = turn the closed parts of the high poly "
-     "that are inside out\n(negative enclosed volume) the right way, then bake every hit as it\nis, as Blender does; "
-     "flip = bake them with the hemisphere turned\ntowards the low poly's side, and prefer a front face when the hits\n"
-     "outside and inside disagree (an open high poly exported inside out);\nignore = skip them (rays go on to a front "
-     "face or miss); keep = bake\nthem as they are. Counted in report.json; above 5% of hits a warning\nsays so [auto]", NULL},
+    {"backface", T_CHOICE, F(opts.backface), 0, 0, W_ALL, "flip|ignore|keep|auto",
+     "projection hits on high-poly faces turned away from the low poly:\nflip = bake them with the hemisphere turned "
+     "towards the low poly's\nside, and prefer a front face when the hits outside and inside\ndisagree (an inside-out "
+     "export, open or closed, bakes like the\nright one); ignore = skip them (rays go on to a front face or miss);\n"
+     "keep = bake them as they are (Blender's cage bake); auto = keep,\nbut turn the high poly's closed parts that face "
+     "inward (negative\nenclosed volume) the right way and flip hits from inside a closed\npart. Counted in report.json; "
+     "above 5% of hits a warning says so [flip]", NULL},
     {"projection", T_CHOICE, F(opts.projection), 0, 0, W_ALL, "cage-first|nearest",
      "which hit of the search between --ray-front outside and --ray-back\ninside the low poly wins: cage-first = the "
      "first one met coming in\nfrom --ray-front outside, as a cage pushed out by it (Blender's cage\nextrusion, "

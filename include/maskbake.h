@@ -618,13 +618,14 @@ mb_sampler_kind mb_sampler_resolve(mb_sampler_kind kind);
  * side) points away from the side the projection comes from (the low poly's outward normal,
  * or the cage). An inside-out export (reversed winding) makes every hit back-facing. */
 typedef enum mb_backface_mode {
-    MB_BACKFACE_AUTO = 0, /* turn the normals of the high poly's closed parts that are inside out
-                             (negative signed volume: mb_bake_stats.inside_out_triangles), then
-                             keep every hit as MB_BACKFACE_KEEP does. Open parts are kept as they
-                             are: their shape does not tell their inside from their outside */
-    MB_BACKFACE_FLIP,     /* keep the hit, turn its hemisphere towards the projection's side */
+    MB_BACKFACE_FLIP = 0, /* keep the hit, turn its hemisphere towards the projection's side */
     MB_BACKFACE_IGNORE,   /* skip back-facing surfaces: the ray goes on to a front face or misses */
-    MB_BACKFACE_KEEP      /* keep the hit and its normals as they are */
+    MB_BACKFACE_KEEP,     /* keep the hit and its normals as they are */
+    MB_BACKFACE_AUTO      /* Blender's rule (KEEP) where the shape does not say otherwise: the high
+                             poly's closed parts that face inward (negative enclosed volume:
+                             mb_bake_stats.inside_out_triangles) are turned the right way, and a
+                             back-facing hit on a closed part (the search started inside it) is
+                             flipped; an open part's back is kept as it is */
 } mb_backface_mode;
 
 /* Which hit of the projection search wins when no cage is given (bake/project.h). With a cage
@@ -696,7 +697,7 @@ typedef struct mb_bake_options {
     int threads;            /* 0 -> all cores */
     int floor;              /* nonzero: an infinite ground plane at the high poly's lowest y occludes */
     int tile_size;          /* texels per tile side; 0 -> 64 */
-    mb_backface_mode backface; /* back-facing projection hits; 0 -> MB_BACKFACE_AUTO */
+    mb_backface_mode backface; /* back-facing projection hits; 0 -> MB_BACKFACE_FLIP */
     mb_projection_rule projection; /* which hit wins without a cage; 0 -> MB_PROJECTION_CAGE_FIRST */
     mb_bvh_build bvh;       /* the high poly's BVH build; 0 -> MB_BVH_MEDIUM */
     mb_uv_wrap uv_wrap;     /* UVs outside [0, 1]; 0 -> MB_UV_WRAP_REPEAT */
@@ -837,8 +838,8 @@ typedef struct mb_bake_stats {
     uint64_t projection_hits;     /* of those, the ones whose rays met the high poly (with
                                      MB_BACKFACE_IGNORE also those that met only back faces) */
     uint64_t backface_hits;       /* of those, the ones that met a back-facing surface */
-    uint64_t inside_out_triangles; /* MB_BACKFACE_AUTO: high-poly triangles of closed parts that are
-                                     inside out, baked with their normals turned (else 0) */
+    uint64_t inside_out_triangles; /* MB_BACKFACE_AUTO: high-poly triangles of closed parts that face
+                                     inward, baked with their normals turned (else 0) */
     uint64_t outside_in_disagreements; /* of those, under MB_PROJECTION_NEAREST without a cage, the
                                      ones whose nearest hit is not the first surface met coming in
                                      from outside (MB_PROJECTION_CAGE_FIRST's hit): both are known

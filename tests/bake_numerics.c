@@ -191,11 +191,11 @@ static void test_power_of_two_scales_bake_identical_bits(void **state)
 
 /* ------------------------------------------------------------------ 2. back faces */
 
-/* An inside-out well (reversed winding, negated normals) bakes the right well's AO under flip,
- * and every hit counts as back-facing; keep reproduces the silent bug (AO about 1), and so does
- * the default (auto), since the well is open and its shape cannot say which side is out; ignore
- * skips every surface (all miss), and on the right well meets no back face and bakes the exact
- * AO. */
+/* An inside-out well (reversed winding, negated normals) bakes the right well's AO under the
+ * default rule (flip), and every hit counts as back-facing; keep reproduces the silent bug (AO
+ * about 1), and so does auto, since the well is open and its shape cannot say which side is out;
+ * ignore skips every surface (all miss), and on the right well meets no back face and bakes the
+ * exact AO. */
 static void test_inside_out_well(void **state)
 {
     (void)state;
@@ -208,10 +208,11 @@ static void test_inside_out_well(void **state)
     mb_bake_options o = ao_small_options(32, samples);
     mb_bake_result ok, flipped, automatic;
     ao_bake(&low, &right, &o, &ok);
+    bake_hostile(&low, &inverted, &o, &flipped, "inside-out well, flip");
+    o.backface = MB_BACKFACE_AUTO;
     ao_bake(&low, &inverted, &o, &automatic);
     assert_int_equal(automatic.stats.inside_out_triangles, 0);
     o.backface = MB_BACKFACE_FLIP;
-    bake_hostile(&low, &inverted, &o, &flipped, "inside-out well, flip");
     assert_int_equal(ok.stats.backface_hits, 0);
     assert_int_equal(ok.stats.projection_hits, 32 * 32);
     assert_int_equal(flipped.stats.miss_texels, 0);

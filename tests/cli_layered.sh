@@ -10,9 +10,9 @@
 # - --projection nearest bakes the enclosed part black, and the warning names the flag;
 # - under nearest every hit is counted as not the outside-in first hit, and warned of; the count
 #   is exact on a plane whose left half has a panel over it;
-# - the same high poly with its closed parts' winding reversed bakes the same AO under the defaults
-#   (--backface auto turns closed parts that face inward) and says so; with every triangle's
-#   winding reversed, the open panel included, --backface flip bakes the same AO.
+# - the same high poly with every triangle's winding reversed bakes the same AO under the defaults
+#   (--backface flip); with its closed parts' winding reversed, --backface auto turns them the
+#   right way and says so, and --backface keep does not.
 set -euo pipefail
 : "${MASKBAKE:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
 source "$MB_SOURCE_DIR/tests/lib.sh"
@@ -123,8 +123,8 @@ grep -q "50.0% of the projection hits (128 of 256) are not the first surface met
 expect 0 "$MASKBAKE" bake "${PLANE[@]}" --out "$T/plane-first"
 ! grep -q "are not the first surface met" "$T/err" || fail "cage-first warns of disagreements: $(cat "$T/err")"
 
-# Closed parts wound inside out bake like the right ones under the defaults, and are named.
-expect 0 "$MASKBAKE" bake --high "$T/high_shells_reversed.obj" --out "$T/shells" "${COMMON[@]}"
+# Closed parts wound inside out bake like the right ones under auto, and are named.
+expect 0 "$MASKBAKE" bake --high "$T/high_shells_reversed.obj" --out "$T/shells" "${COMMON[@]}" --backface auto
 grep -q "$((2 * 96 * 48 * 2)) triangles form closed parts that are inside out" "$T/err" ||
     fail "the inside-out shells are not named: $(cat "$T/err")"
 [ "$(python3 -c "import json; print(json.load(open('$T/shells/report.json'))['inside_out_triangles'])")" -eq $((2 * 96 * 48 * 2)) ] ||
@@ -133,6 +133,6 @@ expect 0 "$MASKBAKE" compare "$T/default/ao.exr" "$T/shells/ao.exr" --max-rmse 0
 # Without the rule (keep: every hit as it is) the same file bakes black: the test has teeth.
 expect 0 "$MASKBAKE" bake --high "$T/high_shells_reversed.obj" --out "$T/shells_keep" "${COMMON[@]}" --backface keep
 expect 1 "$MASKBAKE" compare "$T/default/ao.exr" "$T/shells_keep/ao.exr" --max-rmse 0.01 --max-bias 0.002
-# Every triangle reversed, the open panel too: its shape cannot say, --backface flip bakes it.
-expect 0 "$MASKBAKE" bake --high "$T/high_reversed.obj" --out "$T/reversed" "${COMMON[@]}" --backface flip
+# Every triangle reversed, the open panel too: the default (flip) bakes it like the right one.
+expect 0 "$MASKBAKE" bake --high "$T/high_reversed.obj" --out "$T/reversed" "${COMMON[@]}"
 expect 0 "$MASKBAKE" compare "$T/default/ao.exr" "$T/reversed/ao.exr" --max-rmse 0.01 --max-bias 0.002

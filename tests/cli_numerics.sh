@@ -44,18 +44,12 @@ grep -q "file is not a directory" "$T/err" || fail "parent file not named: $(cat
 expect 0 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/right"
 [ -z "$(grep -v ': note: ' "$T/err")" ] || fail "warning on the right well: $(cat "$T/err")"  # the metallic note may stand
 [ "$(report right backface_hits)" -eq 0 ] || fail "back faces counted on the right well"
-[ "$(report right options.backface)" = auto ] || fail "default --backface is not auto"
+[ "$(report right options.backface)" = flip ] || fail "default --backface is not flip"
 
-# Inside out (an open surface: its shape cannot say which side is out): under the default every
-# hit is baked as it is, counted, and the warning names --backface flip, which bakes it like the
-# right one.
+# Inside out: counted, warned about, and (flip, the default) baked like the right one.
 "$MB_FIXTURES_BIN" well-inside-out "$T/inv" >/dev/null
-expect 0 "$MASKBAKE" "${B[@]}" --high "$T/inv/high.ply" --out "$T/auto"
-grep -q "may be inside out (bake with --backface flip)" "$T/err" || fail "no inside-out warning: $(cat "$T/err")"
-[ "$(report auto inside_out_triangles)" -eq 0 ] || fail "an open surface called inside out"
-python3 -c "import sys; assert float(sys.argv[1]) > 0.95, sys.argv[1]" "$(mean_g auto)"
-expect 0 "$MASKBAKE" "${B[@]}" --high "$T/inv/high.ply" --out "$T/flip" --backface flip
-grep -q "looks inside out" "$T/err" || fail "no inside-out warning under flip: $(cat "$T/err")"
+expect 0 "$MASKBAKE" "${B[@]}" --high "$T/inv/high.ply" --out "$T/flip"
+grep -q "looks inside out" "$T/err" || fail "no inside-out warning: $(cat "$T/err")"
 hits=$(report flip projection_hits)
 [ "$hits" -gt 0 ] && [ "$(report flip backface_hits)" -eq "$hits" ] || fail "back-face hits not counted"
 python3 - "$(mean_g right)" "$(mean_g flip)" <<'PY'
@@ -68,11 +62,18 @@ PY
 expect 0 "$MASKBAKE" "${B[@]}" --high "$T/inv/high.ply" --out "$T/keep" --backface keep
 grep -q "baked as they are" "$T/err" || fail "keep not said: $(cat "$T/err")"
 python3 -c "import sys; assert float(sys.argv[1]) > 0.95, sys.argv[1]" "$(mean_g keep)"
+# auto: an open surface's shape cannot say which side is out, so it is kept, and the warning
+# names --backface flip.
+expect 0 "$MASKBAKE" "${B[@]}" --high "$T/inv/high.ply" --out "$T/auto" --backface auto
+grep -q "may be inside out (bake with --backface flip)" "$T/err" || fail "auto: no inside-out warning: $(cat "$T/err")"
+[ "$(report auto inside_out_triangles)" -eq 0 ] || fail "auto: an open surface called inside out"
+[ "$(report auto options.backface)" = auto ] || fail "auto not reported"
+python3 -c "import sys; assert float(sys.argv[1]) > 0.95, sys.argv[1]" "$(mean_g auto)"
 expect 0 "$MASKBAKE" "${B[@]}" --high "$T/inv/high.ply" --out "$T/ignore" --backface=ignore --max-miss 1
 [ "$(report ignore miss_texels)" -eq "$(report ignore covered_texels)" ] || fail "ignore: not every texel missed"
 [ "$(report ignore options.backface)" = ignore ] || fail "ignore not reported"
 expect 2 "$MASKBAKE" "${B[@]}" --high "$HIGH" --out "$T/bad" --backface sideways
-grep -q "auto, flip, ignore or keep" "$T/err" || fail "bad --backface not explained"
+grep -q "flip, ignore, keep or auto" "$T/err" || fail "bad --backface not explained"
 
 # --projection: reported; on the well (one surface under every texel) both rules bake the same
 # bits; an unknown rule is a usage error naming the choices.

@@ -120,7 +120,7 @@ class BakeResult:
 
 _ENUMS = {
     "sampler": {"sobol": 3, "random": 1, "stratified": 2},
-    "backface": {"auto": 0, "flip": 1, "ignore": 2, "keep": 3},
+    "backface": {"flip": 0, "ignore": 1, "keep": 2, "auto": 3},
     "projection": {"nearest": 0, "cage-first": 1},
     "bvh": {"medium": 0, "low": 1, "high": 2},
     "uv_wrap": {"repeat": 0, "clip": 1},
