@@ -174,7 +174,7 @@ int main(int argc, char **argv)
     printf("| rule | positions | hits | rays | rtcIntersect1 CPU s | Mrays/s per core | streams CPU s | Mrays/s per core | "
            "speed-up of streams | differing hits |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     static const struct { const char *name; mb_backface_mode mode; int cage; } rules[] = {
-        {"flip", MB_BACKFACE_FLIP, 0},
+        {"flip (default)", MB_BACKFACE_FLIP, 0},
         {"ignore", MB_BACKFACE_IGNORE, 0},
         {"keep", MB_BACKFACE_KEEP, 0},
         {"flip, cage", MB_BACKFACE_FLIP, 1},
