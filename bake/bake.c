@@ -441,26 +441,38 @@ mb_result mb_bake_shard_merge(mb_bake_result *dst, const mb_bake_result *part, m
     return MB_OK;
 }
 
-/* Filters the denoised signals of an unpadded result (AO first: its variance weighs the filter)
- * where the projection hit, and records the cost as the "denoise" entry of the passes. planes
- * are the bake's (the setup's: a unit vector's components that were not requested are there as
+/* Filters the denoised signals of an unpadded result where the projection hit, and records the
+ * cost as the "denoise" entry of the passes: one set of the signals AO's values weigh (AO first),
+ * and one set for each signal weighed by its own (setup->variance holds its estimate's). The
+ * planes are the setup's (a unit vector's components that were not requested are there as
  * scratch planes), so a unit vector is filtered and renormalised whole. */
-static mb_result denoise_planes(mb_bake_result *out, float *const *planes_of, mb_signal_set denoised,
+static mb_result denoise_planes(mb_bake_result *out, const mb_bake_setup *setup, mb_signal_set denoised,
                                 mb_denoise_guides *guides, const mb_mesh *low, mb_error *err)
 {
     mb_bake_stats *st = &out->stats;
+    float *const *planes_of = setup->planes;
     const size_t texels = (size_t)st->texels;
     int table_count;
     const mb_pass *const *table = mb_pass_table(&table_count);
     for (int p = 0; p < table_count; ++p)
         if (table[p]->denoised_unit_vector && (denoised & table[p]->denoised))
             denoised |= table[p]->denoised;
-    float *planes[8];
-    int count = 0;
-    planes[count++] = planes_of[MB_SIG_AO];
-    for (int s = 0; s < MB_SIG_COUNT && count < 8; ++s)
-        if (s != MB_SIG_AO && (denoised & MB_SIGNAL_BIT(s)) && planes_of[s])
-            planes[count++] = planes_of[s];
+    mb_denoise_set sets[MB_DENOISE_MAX_SETS];
+    int set_count = 0;
+    memset(sets, 0, sizeof sets);
+    if (denoised & MB_SIGNAL_BIT(MB_SIG_AO)) {
+        mb_denoise_set *by_ao = &sets[set_count++];
+        by_ao->planes[by_ao->count++] = planes_of[MB_SIG_AO];
+        for (int s = 0; s < MB_SIG_COUNT && by_ao->count < 8; ++s)
+            if (s != MB_SIG_AO && (denoised & MB_SIGNAL_BIT(s)) && planes_of[s] && !setup->variance[s])
+                by_ao->planes[by_ao->count++] = planes_of[s];
+    }
+    for (int s = 0; s < MB_SIG_COUNT && set_count < MB_DENOISE_MAX_SETS; ++s)
+        if ((denoised & MB_SIGNAL_BIT(s)) && planes_of[s] && setup->variance[s]) {
+            mb_denoise_set *own = &sets[set_count++];
+            own->planes[own->count++] = planes_of[s];
+            own->variance = setup->variance[s];
+        }
     uint8_t *valid = malloc(texels);
     if (!valid)
         return mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for the denoiser's mask");
@@ -470,7 +482,7 @@ static mb_result denoise_planes(mb_bake_result *out, float *const *planes_of, mb
         filtered += valid[i];
     }
     double t0 = mb_seconds_now();
-    mb_result r = mb_denoise_run(planes, count, valid, out->ao_rays, st->samples, guides, low, NULL, st->threads,
+    mb_result r = mb_denoise_run(sets, set_count, valid, out->ao_rays, st->samples, guides, low, NULL, st->threads,
                                  err);
     for (int p = 0; r == MB_OK && p < table_count; ++p)
         if (table[p]->denoised_unit_vector && (denoised & table[p]->denoised)) {
@@ -692,6 +704,14 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         if ((r = mb_denoise_guides_alloc(&guides, W, H, err)) != MB_OK)
             goto done;
         job.guides = &guides;
+        for (int p = 0; p < job.pass_count; ++p)
+            for (int s = 0; s < MB_SIG_COUNT; ++s)
+                if (job.passes[p].pass->denoise_weights == MB_DENOISE_BY_OWN &&
+                    (job.passes[p].pass->denoised & denoised & MB_SIGNAL_BIT(s)) &&
+                    !(setup.variance[s] = calloc(texels, sizeof(float)))) {
+                    r = mb_error_set(err, MB_ERR_NOMEM, "bake: out of memory for the denoiser's variance");
+                    goto done;
+                }
     }
 
     bake_counts counts;
@@ -740,7 +760,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
         }
     if (job.guides) {
         mb_scene_free(&own_scene); /* tracing is over */
-        if ((r = denoise_planes(out, setup.planes, denoised, &guides, low, err)) != MB_OK)
+        if ((r = denoise_planes(out, &setup, denoised, &guides, low, err)) != MB_OK)
             goto done;
     }
     if (!st->shard_count) {
@@ -761,6 +781,8 @@ done:
     mb_raster_bins_free(&bins);
     mb_scene_free(&own_scene);
     mb_denoise_guides_free(&guides);
+    for (int s = 0; s < MB_SIG_COUNT; ++s)
+        free(setup.variance[s]);
     free(low_normals);
     for (int c = 0; c < 3; ++c)
         free(bent_scratch[c]);

@@ -11,7 +11,10 @@
  *     the surface, so a seam, a step or a fold between the two hits (far apart on the high poly
  *     though near in the atlas) stops the filter;
  *   - the values: exp(-|a_i - a_j| / (value_sigma * sqrt(var_i + var_j))), var the estimate's
- *     variance, carried through the iterations (sum w^2 var / (sum w)^2).
+ *     variance, carried through the iterations (sum w^2 var / (sum w)^2). AO's variance is
+ *     binomial; a signal whose features the guides do not see (thickness: a rib behind a flat
+ *     face) brings its own from its samples and is filtered as a set of its own, by its own
+ *     values, so texels average only where their values agree within noise.
  * It runs before padding on unpadded planes, texel by texel from the previous iteration's
  * planes in double sums, so the result is the same bits for any thread count, and a plane of
  * one value (an open plane's AO of exactly 1) keeps that value exactly.
@@ -29,15 +32,16 @@
 
 /* The baked signals the denoiser filters under st (st->denoise on) given the planned passes
  * (flags as mb_pass_select sets them): the denoised signals of the planned passes that read the
- * projection, or none when AO, whose variance weighs the filter, is not among them (plan.c). */
+ * projection; of those weighed by AO's values (mb_pass.denoise_weights MB_DENOISE_BY_AO), none
+ * when AO is not among them (plan.c). */
 mb_signal_set mb_denoised_signals(const mb_bake_stats *st, const int flags[MB_MAX_PASSES]);
 
 /* What the bake knows of each texel, gathered during the tile loop when a denoised signal is
  * baked (about 32 bytes a texel). */
 typedef struct mb_denoise_guides {
     int width, height;
-    float *position;      /* 3 a texel: the mean of its sample positions' projection hits */
-    float *normal;        /* 3 a texel: the mean of their shading normals, unit (0 where invalid) */
+    float *position[3];   /* x, y, z planes: the mean of its sample positions' projection hits */
+    float *normal[3];     /* x, y, z planes: the mean of their shading normals, unit (0 where invalid) */
     uint32_t *triangle;   /* the low-poly triangle of its first covered sample position, then
                              (mb_denoise_run) its UV island; MB_NO_TRIANGLE where uncovered */
 } mb_denoise_guides;
@@ -61,14 +65,30 @@ typedef struct mb_denoise_params {
 
 void mb_denoise_default_params(mb_denoise_params *p);
 
-/* Filters the planes planes[0..count) of a width x height map in place, with the weights that
- * plane 0 (the AO: values in [0, 1]) and its variance give, applied alike to every plane.
- * valid[i] nonzero where the texel holds an estimate; rays[i] (or all `samples` when rays is
- * NULL) the rays it took. low is the low poly (its UV islands are labelled here). threads as
- * OpenMP's; the result does not depend on it. MB_ERR_NOMEM on failure, planes untouched. */
-mb_result mb_denoise_run(float *const *planes, int count, const uint8_t *valid, const float *rays, int samples,
-                         mb_denoise_guides *g, const mb_mesh *low, const mb_denoise_params *params, int threads,
-                         mb_error *err);
+/* Planes filtered with one set of weights: the guides' terms times a value term on planes[0]
+ * (values in [0, 1]) and the variance of its estimate. */
+typedef struct mb_denoise_set {
+    float *planes[8];
+    int count;              /* 1 to 8 */
+    /* planes[0]'s estimate's variance per texel (thickness: its chords' sample variance over
+     * their count), or NULL: planes[0] is a mean of 0/1 rays (AO), whose binomial variance
+     * follows from its value and ray count. */
+    const float *variance;
+} mb_denoise_set;
+
+/* At most this many sets are filtered in one run (they share the guides' terms per tap). */
+#define MB_DENOISE_MAX_SETS 4
+
+/* Filters the planes of sets[0..set_count) of a width x height map in place, each set with its
+ * own weights: the guides' terms (island, normals, positions), the same for every set, times
+ * the set's value term on its planes[0] against the noise of the estimates, pooled over each
+ * texel's 3 x 3 neighbours of its island. valid[i] nonzero where the texel holds an estimate;
+ * rays[i] (or all `samples` when rays is NULL) the rays it took, read for the sets without a
+ * variance plane. low is the low poly (its UV islands are labelled here). threads as OpenMP's;
+ * the result does not depend on it. MB_ERR_NOMEM on failure, planes untouched. */
+mb_result mb_denoise_run(const mb_denoise_set *sets, int set_count, const uint8_t *valid, const float *rays,
+                         int samples, mb_denoise_guides *g, const mb_mesh *low, const mb_denoise_params *params,
+                         int threads, mb_error *err);
 
 /* Renormalises the unit vector that planes xyz[0..3) store as v * 0.5 + 0.5 at every valid
  * texel, after a filter averaged it (a zero mean is left as it is). */

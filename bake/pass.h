@@ -69,6 +69,9 @@ typedef struct mb_bake_setup {
     mb_bake_textures *textures;    /* never NULL; written only by prepare hooks */
     mb_signal_set signals;         /* the requested signals: planes[s] is non-NULL exactly for them */
     float *planes[MB_SIG_COUNT];
+    /* While the denoiser runs, the variance of the estimate of each denoised signal weighed by its
+     * own (MB_DENOISE_BY_OWN) per texel; else NULL. */
+    float *variance[MB_SIG_COUNT];
     /* Adaptive AO only (else NULL): rays traced and 95% half-width reached per texel, written by
      * the ao pass for every texel it ends (0 without a hit) and never padded. */
     float *ao_rays, *ao_error;
@@ -118,6 +121,15 @@ uint64_t mb_pass_estimate_covered(const mb_pass_estimate *e, int k);
  * position of every texel). */
 uint64_t mb_pass_estimate_footprint(const mb_pass_estimate *e);
 
+/* What weighs the denoiser's filter of a pass's denoised signals (mb_pass.denoise_weights). */
+enum {
+    MB_DENOISE_BY_AO = 0,  /* AO's values and binomial variance: the AO itself, and the signals its
+                              rays estimate (the bent normal); filtered only when AO is baked */
+    MB_DENOISE_BY_OWN = 1  /* each signal's own values and the variance of its estimate, which the
+                              pass's end writes (mb_pass_put_variance): a signal whose features
+                              AO and the hits' guides do not see (thickness behind a flat face) */
+};
+
 /* Where a pass's own rays are counted (mb_bake_stats). */
 enum { MB_RAYS_PROJECTION = 0, MB_RAYS_AO, MB_RAYS_THICKNESS };
 
@@ -135,6 +147,7 @@ typedef struct mb_pass {
                                       (bake/denoise.h); AO first: its variance weighs the filter */
     int denoised_unit_vector;      /* its denoised signals are the three components (X, Y, Z, stored
                                       v * 0.5 + 0.5) of a unit vector, renormalised after the filter */
+    int denoise_weights;           /* what weighs the filter of its denoised signals: MB_DENOISE_BY_* */
     size_t state_size;             /* bytes of per-texel state */
     /* Optional. Bytes of per-tile scratch for tiles up to tile_w x tile_h. */
     size_t (*scratch_size)(const mb_bake_setup *setup, int tile_w, int tile_h);
@@ -250,6 +263,13 @@ static inline void mb_pass_put(const mb_bake_setup *setup, mb_signal s, size_t t
 {
     if (setup->planes[s])
         setup->planes[s][texel] = v;
+}
+
+/* Writes the variance of signal s's estimate at texel when the denoiser reads it. */
+static inline void mb_pass_put_variance(const mb_bake_setup *setup, mb_signal s, size_t texel, float v)
+{
+    if (setup->variance[s])
+        setup->variance[s][texel] = v;
 }
 
 /* Per-texel means of up to 8 values: the state of the passes that average their samples. */

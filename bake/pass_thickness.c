@@ -12,7 +12,12 @@
  *
  * Rays: `samples` per texel, spread over the sub-positions as AO's fixed count is, at the same
  * sampler points (mb_sampler_points keyed by the texel), traced with rtcIntersect1 one by one;
- * counted as rays_thickness. Only the high poly is hit (not the floor). */
+ * counted as rays_thickness. Only the high poly is hit (not the floor).
+ *
+ * Denoising: its features (a rib behind a flat face) are invisible to the hits' normals and
+ * positions and to the AO, so --denoise filters it by its own values (MB_DENOISE_BY_OWN): each
+ * texel reports the variance of its mean, its chords' sample variance over their count, from the
+ * sum of squares kept beside the sum. */
 #include "bake/pass.h"
 
 #include <stdlib.h>
@@ -24,7 +29,7 @@ typedef struct thickness_data {
 } thickness_data;
 
 typedef struct thickness_state {
-    double sum;                  /* of min(distance, D) / D */
+    double sum, sum2;            /* of min(distance, D) / D and of its square */
     uint32_t rays;
 } thickness_state;
 
@@ -50,6 +55,7 @@ static void thickness_begin(mb_pass_run *run, const mb_pass_texel *texel)
     (void)texel;
     thickness_state *s = run->state;
     s->sum = 0;
+    s->sum2 = 0;
     s->rays = 0;
 }
 
@@ -92,11 +98,23 @@ static void thickness_accumulate(mb_pass_run *run, const mb_pass_texel *texel, c
             rtcIntersect1(scene->scene, &ctx, &rh);
             const float t = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID && rh.ray.tfar < d->distance ? rh.ray.tfar
                                                                                                    : d->distance;
-            s->sum += (double)t / (double)d->distance;
+            const double x = (double)t / (double)d->distance;
+            s->sum += x;
+            s->sum2 += x * x;
         }
     }
     s->rays += n;
     run->rays += n;
+}
+
+/* The variance of the mean of n values in [0, 1] whose sum and sum of squares are given: the
+ * unbiased sample variance over n, or a single value's largest, 1/4, when n is 1. */
+static double variance_of_mean(double sum, double sum2, uint32_t n)
+{
+    if (n < 2)
+        return 0.25;
+    const double mean = sum / n, s2 = (sum2 - mean * sum) / (n - 1);
+    return s2 > 0 ? s2 / n : 0.0;
 }
 
 static int thickness_end(mb_pass_run *run, const mb_pass_texel *texel)
@@ -104,6 +122,8 @@ static int thickness_end(mb_pass_run *run, const mb_pass_texel *texel)
     const thickness_state *s = run->state;
     mb_pass_put(run->setup, MB_SIG_THICKNESS, texel->index,
                 s->rays ? (float)(s->sum / s->rays) : mb_signal_neutral(MB_SIG_THICKNESS));
+    mb_pass_put_variance(run->setup, MB_SIG_THICKNESS, texel->index,
+                         s->rays ? (float)variance_of_mean(s->sum, s->sum2, s->rays) : 0.0f);
     return s->rays > 0;
 }
 
@@ -113,6 +133,8 @@ const mb_pass mb_pass_thickness = {
     .traces_rays = 1,
     .rays_tally = MB_RAYS_THICKNESS,
     .writes = MB_SIGNAL_BIT(MB_SIG_THICKNESS),
+    .denoised = MB_SIGNAL_BIT(MB_SIG_THICKNESS),
+    .denoise_weights = MB_DENOISE_BY_OWN,
     .state_size = sizeof(thickness_state),
     .prepare = thickness_prepare,
     .release = free,

@@ -183,7 +183,7 @@ void mb_bake_plan_of(const mb_bake_stats *st, mb_bake_plan *plan)
         out->reads_high = ((mb_pass_inputs(p, st) | p->provides) & MB_INPUT_HIGH) != 0;
         out->traces_rays = p->traces_rays;
     }
-    /* The denoiser, after the passes whose ray-estimated signals it filters (AO weighs it). */
+    /* The denoiser, after the passes whose ray-estimated signals it filters. */
     mb_signal_set denoised = mb_denoised_signals(st, flags);
     if (denoised) {
         mb_plan_pass *out = &plan->passes[plan->pass_count++];
@@ -196,11 +196,15 @@ void mb_bake_plan_of(const mb_bake_stats *st, mb_bake_plan *plan)
 
 mb_signal_set mb_denoised_signals(const mb_bake_stats *st, const int flags[MB_MAX_PASSES])
 {
-    mb_signal_set denoised = 0;
+    mb_signal_set by_ao = 0, by_own = 0;
     for (int i = 0; st->denoise == MB_DENOISE_ON && i < MB_PASS_COUNT; ++i)
-        if (flags[i] && (mb_pass_inputs(pass_table[i], st) & MB_INPUT_PROJECTION))
-            denoised |= pass_table[i]->denoised & st->signals;
-    return denoised & MB_SIGNAL_BIT(MB_SIG_AO) ? denoised : 0;
+        if (flags[i] && (mb_pass_inputs(pass_table[i], st) & MB_INPUT_PROJECTION)) {
+            if (pass_table[i]->denoise_weights == MB_DENOISE_BY_OWN)
+                by_own |= pass_table[i]->denoised & st->signals;
+            else
+                by_ao |= pass_table[i]->denoised & st->signals;
+        }
+    return (by_ao & MB_SIGNAL_BIT(MB_SIG_AO) ? by_ao : 0) | by_own;
 }
 
 /* Counts covered sample positions of low over every tile: at K sub-positions per axis per

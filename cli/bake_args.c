@@ -143,8 +143,8 @@ static const bake_option options[] = {
      "UVs outside [0, 1]: repeat = each triangle is moved by the integer\nUV tile its centroid lies in (a REPEAT "
      "sampler's view); clip = only\n[0, 1] bakes. What still leaves [0, 1] is clipped and counted [repeat]", NULL},
     {"denoise", T_CHOICE, F(opts.denoise), 0, 0, W_ALL, "off|on",
-     "filter the AO (and the bent normal) in texel space before padding:\nan edge-avoiding a-trous filter "
-     "weighted by each texel's own ray\nvariance, the hit normals and positions; never across UV islands,\nseams "
+     "filter the AO, the bent normal and thickness in texel space before\npadding: an edge-avoiding a-trous filter "
+     "weighted by each texel's own\nray variance, the hit normals and positions; never across UV islands,\nseams "
      "or folds. Not with --shard                               [off]", NULL},
     {"shard", T_SHARD, 0, 0, 0, W_BAKE | W_JOB, "K/N",
      "bake only tile set K of N (tile t is in set t mod N + 1) and write\nDIR/part-K-of-N.exr + .json for "

@@ -636,9 +636,10 @@ typedef enum mb_uv_wrap {
 #define MB_FOOTPRINT_SAMPLES_DEFAULT 32
 #define MB_FOOTPRINT_SAMPLES_MAX 4096
 
-/* The texel-space denoiser of ray-estimated signals (AO), run before padding (bake/denoise.h):
- * an edge-avoiding a-trous filter that never mixes texels of different UV islands, nor across
- * a seam, step or fold of the high poly, with weights from each texel's own binomial variance. */
+/* The texel-space denoiser of ray-estimated signals (AO, bent normal, thickness), run before
+ * padding (bake/denoise.h): an edge-avoiding a-trous filter that never mixes texels of different
+ * UV islands, nor across a seam, step or fold of the high poly, with weights from each texel's
+ * own variance (AO's binomial, thickness's from its chords). */
 typedef enum mb_denoise_mode {
     MB_DENOISE_OFF = 0, /* each texel from its own rays alone */
     MB_DENOISE_ON
@@ -673,7 +674,7 @@ typedef struct mb_bake_options {
     mb_projection_rule projection; /* which hit wins without a cage; 0 -> MB_PROJECTION_CAGE_FIRST */
     mb_bvh_build bvh;       /* the high poly's BVH build; 0 -> MB_BVH_MEDIUM */
     mb_uv_wrap uv_wrap;     /* UVs outside [0, 1]; 0 -> MB_UV_WRAP_REPEAT */
-    mb_denoise_mode denoise; /* ray-estimated signals (AO); 0 -> MB_DENOISE_OFF; not with sharding */
+    mb_denoise_mode denoise; /* ray-estimated signals; 0 -> MB_DENOISE_OFF; not with sharding */
     mb_signal_set signals;  /* MB_SIGNAL_BIT set of the signals to bake (see signals_given) */
     int signals_given;      /* nonzero: `signals` is the exact set, possibly empty (then only the
                                coverage is rasterized and no high poly is needed); zero: AO only */

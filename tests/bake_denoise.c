@@ -2,7 +2,9 @@
  * texel never takes a value from another UV island, even where the two islands' hits are
  * continuous on the surface; the same bits for any thread count and tile size; on the
  * analytic well and trench, 16 rays and the filter beat 64 raw rays with no bias beyond noise;
- * islands are labelled by shared UV edges; the plan lists the filter only when it runs. */
+ * islands are labelled by shared UV edges; the plan lists the filter only when it runs;
+ * thickness, filtered by its own values and variance, stays within noise on a slab and keeps a
+ * rib's step that AO's weights smear. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -102,14 +104,14 @@ static void test_islands_never_mix(void **state)
             size_t i = (size_t)y * W + (size_t)x;
             int right = x >= W / 2;
             /* a continuous surface: positions step one texel, normals all up */
-            g.position[3 * i] = (float)x, g.position[3 * i + 2] = (float)y;
-            g.normal[3 * i + 1] = 1.0f;
+            g.position[0][i] = (float)x, g.position[2][i] = (float)y;
+            g.normal[1][i] = 1.0f;
             g.triangle[i] = right ? 2 + (uint32_t)(y & 1) : (uint32_t)(y & 1);
             ao[i] = right ? 0.2f : 1.0f;
             valid[i] = 1;
         }
-    float *planes[1] = {ao};
-    assert_int_equal(mb_denoise_run(planes, 1, valid, NULL, 4, &g, &low, NULL, 2, &err), MB_OK);
+    mb_denoise_set set = {{ao}, 1, NULL};
+    assert_int_equal(mb_denoise_run(&set, 1, valid, NULL, 4, &g, &low, NULL, 2, &err), MB_OK);
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x)
             assert_true(ao[(size_t)y * W + (size_t)x] == (x >= W / 2 ? 0.2f : 1.0f));
@@ -234,20 +236,32 @@ static double bent_rms_angle(const mb_bake_result *r, const mb_bake_result *ref)
     return sqrt(se / (double)n);
 }
 
-static mb_bake_result bake_bent(const mb_mesh *low, const mb_mesh *high, int size, int samples, int denoise,
-                                mb_signal_set signals, double ao_distance, uint64_t seed)
+/* Options of a bake of the given signals on 2 threads (callers change the rest). */
+static mb_bake_options signal_options(int size, int samples, int denoise, mb_signal_set signals, uint64_t seed)
 {
     mb_bake_options o = mb_test_bake_options(size, samples);
     o.denoise = denoise ? MB_DENOISE_ON : MB_DENOISE_OFF;
     o.threads = 2;
-    o.ao_distance = ao_distance;
     o.signals_given = 1;
     o.signals = signals;
     o.seed = seed;
+    return o;
+}
+
+static mb_bake_result bake_with(const mb_mesh *low, const mb_mesh *high, const mb_bake_options *o)
+{
     mb_bake_result r;
     mb_error err;
-    mb_test_check(mb_bake(low, high, &o, &r, &err), &err);
+    mb_test_check(mb_bake(low, high, o, &r, &err), &err);
     return r;
+}
+
+static mb_bake_result bake_bent(const mb_mesh *low, const mb_mesh *high, int size, int samples, int denoise,
+                                mb_signal_set signals, double ao_distance, uint64_t seed)
+{
+    mb_bake_options o = signal_options(size, samples, denoise, signals, seed);
+    o.ao_distance = ao_distance;
+    return bake_with(low, high, &o);
 }
 
 /* The bent normal is estimated by the AO rays and filtered with AO's weights, as a vector: on an
@@ -295,6 +309,152 @@ static void test_bent_normal_denoised(void **state)
     mb_mesh_free(&high);
 }
 
+/* ---------------------------------------------------------------- thickness */
+
+/* A 32^2 thickness bake (with AO too when with_ao) at D = distance. */
+static mb_bake_result bake_thickness_of(const mb_mesh *low, const mb_mesh *high, int samples, int denoise,
+                                        int threads, int tile, double distance, uint64_t seed, int with_ao)
+{
+    mb_bake_options o = signal_options(
+        32, samples, denoise, MB_SIGNAL_BIT(MB_SIG_THICKNESS) | (with_ao ? MB_SIGNAL_BIT(MB_SIG_AO) : 0), seed);
+    o.threads = threads;
+    o.tile_size = tile;
+    o.thickness_distance = distance;
+    return bake_with(low, high, &o);
+}
+
+/* bake_thickness_of with AO. */
+static mb_bake_result bake_thickness(const mb_mesh *low, const mb_mesh *high, int samples, int denoise, int threads,
+                                     int tile, double distance, uint64_t seed)
+{
+    return bake_thickness_of(low, high, samples, denoise, threads, tile, distance, seed, 1);
+}
+
+/* RMSE of r's thickness against want (a plane, or the constant c when want is NULL) over the
+ * valid texels whose column x satisfies |x + 0.5 - edge| >= margin for both edges (in texels;
+ * margin 0: all), and the largest |error| among them into *worst. */
+static double thickness_error(const mb_bake_result *r, const float *want, double c, const double edges[2],
+                              double margin, double *worst)
+{
+    double se = 0, w = 0;
+    size_t n = 0;
+    for (int y = 0; y < r->height; ++y)
+        for (int x = 0; x < r->width; ++x) {
+            const size_t i = (size_t)y * (size_t)r->width + (size_t)x;
+            if (!r->coverage[i] || r->miss[i])
+                continue;
+            if (edges && (fabs(x + 0.5 - edges[0]) < margin || fabs(x + 0.5 - edges[1]) < margin))
+                continue;
+            double e = r->signals[MB_SIG_THICKNESS][i] - (want ? want[i] : c);
+            se += e * e, n++;
+            w = fmax(w, fabs(e));
+        }
+    assert_true(n > 0);
+    if (worst)
+        *worst = w;
+    return sqrt(se / (double)n);
+}
+
+/* A slab of constant thickness t: 16 rays and the filter stay within noise of the exact mean
+ * chord 2t - t^2 / D everywhere and beat 16 raw rays' RMSE; the same bits for 1 or 2 threads
+ * and any tile size. */
+static void test_thickness_slab_denoised(void **state)
+{
+    (void)state;
+    mb_mesh low, high;
+    mb_error err;
+    const double t = 0.05, D = 0.5, exact = (2 * t - t * t / D) / D;
+    mb_test_check(mb_fixture_slab(t, &low, &high, &err), &err);
+    mb_bake_result d = bake_thickness(&low, &high, 16, 1, 2, 64, D, 7);
+    mb_bake_result d1 = bake_thickness(&low, &high, 16, 1, 1, 7, D, 7);
+    mb_bake_result raw = bake_thickness(&low, &high, 16, 0, 2, 64, D, 7);
+    assert_int_equal(d.stats.denoise, MB_DENOISE_ON);
+    assert_memory_equal(d.signals[MB_SIG_THICKNESS], d1.signals[MB_SIG_THICKNESS], sizeof(float) * 32 * 32);
+    assert_memory_not_equal(d.signals[MB_SIG_THICKNESS], raw.signals[MB_SIG_THICKNESS], sizeof(float) * 32 * 32);
+    double worst_d, worst_raw;
+    double rmse_d = thickness_error(&d, NULL, exact, NULL, 0, &worst_d);
+    double rmse_raw = thickness_error(&raw, NULL, exact, NULL, 0, &worst_raw);
+    double mean = 0;
+    for (size_t i = 0; i < 32 * 32; ++i)
+        mean += d.signals[MB_SIG_THICKNESS][i] / (32.0 * 32.0);
+    print_message("slab: thickness 16 rays + denoise RMSE %.5f (worst %.5f, mean %.5f), 16 raw %.5f (worst %.5f), "
+                  "exact %.5f\n", rmse_d, worst_d, mean, rmse_raw, worst_raw, exact);
+    /* Measured at seeds 1-9: RMSE 0.15x-0.24x raw 16's (0.022), worst |error| 0.012-0.020, map
+     * mean within 0.0022 of exact (the filter weighs down the chords' long upper tail a little). */
+    assert_true(rmse_d < 0.5 * rmse_raw);
+    assert_true(worst_d < 0.05);
+    assert_true(fabs(mean - exact) < 0.005);
+    /* Its own set: AO beside it changes nothing, and without AO it is still filtered. */
+    mb_bake_result alone = bake_thickness_of(&low, &high, 16, 1, 2, 64, D, 7, 0);
+    assert_int_equal(alone.stats.denoise, MB_DENOISE_ON);
+    assert_memory_equal(alone.signals[MB_SIG_THICKNESS], d.signals[MB_SIG_THICKNESS], sizeof(float) * 32 * 32);
+    mb_bake_result_free(&alone);
+    mb_bake_result_free(&d);
+    mb_bake_result_free(&d1);
+    mb_bake_result_free(&raw);
+    mb_mesh_free(&low);
+    mb_mesh_free(&high);
+}
+
+/* A rib behind a flat face: the top face, its normals and its AO (exactly 1) are the same over
+ * the rib and beside it, so AO's weights average straight across the thickness step; thickness's
+ * own weights keep it. Against a 1024-ray bake. */
+static void test_thickness_rib_keeps_step(void **state)
+{
+    (void)state;
+    mb_mesh low, high;
+    mb_error err;
+    const double D = 0.2;
+    mb_test_check(mb_fixture_ribbed_slab(0.02, 0.06, -0.125, 0.125, &low, &high, &err), &err);
+    const double edges[2] = {12.0, 20.0}; /* x = -0.125 and 0.125 in texel columns of 32 */
+    mb_bake_result ref = bake_thickness(&low, &high, 1024, 0, 2, 64, D, 99);
+    mb_bake_result d = bake_thickness(&low, &high, 16, 1, 2, 64, D, 7);
+    mb_bake_result raw = bake_thickness(&low, &high, 16, 0, 2, 64, D, 7);
+    /* The same raw planes filtered with AO's weights: the guides of a flat face (the texel
+     * centres, normal +Y, one island) and the AO as the set's first plane. */
+    mb_bake_result by_ao = bake_thickness(&low, &high, 16, 0, 2, 64, D, 7);
+    mb_denoise_guides g;
+    assert_int_equal(mb_denoise_guides_alloc(&g, 32, 32, &err), MB_OK);
+    uint8_t valid[32 * 32];
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            const size_t i = (size_t)y * 32 + (size_t)x;
+            g.position[0][i] = (float)((x + 0.5) / 32 - 0.5);
+            g.position[2][i] = (float)((y + 0.5) / 32 - 0.5);
+            g.normal[1][i] = 1.0f;
+            g.triangle[i] = 0;
+            valid[i] = by_ao.coverage[i] && !by_ao.miss[i];
+            assert_true(by_ao.signals[MB_SIG_AO][i] == 1.0f);
+        }
+    mb_denoise_set set = {{by_ao.signals[MB_SIG_AO], by_ao.signals[MB_SIG_THICKNESS]}, 2, NULL};
+    assert_int_equal(mb_denoise_run(&set, 1, valid, NULL, 16, &g, &low, NULL, 2, &err), MB_OK);
+    mb_denoise_guides_free(&g);
+    const float *want = ref.signals[MB_SIG_THICKNESS];
+    double far_d, far_ao, far_raw;
+    double rmse_d = thickness_error(&d, want, 0, NULL, 0, NULL);
+    double rmse_raw = thickness_error(&raw, want, 0, NULL, 0, NULL);
+    double rmse_ao = thickness_error(&by_ao, want, 0, NULL, 0, NULL);
+    thickness_error(&d, want, 0, edges, 2.0, &far_d);
+    thickness_error(&by_ao, want, 0, edges, 2.0, &far_ao);
+    thickness_error(&raw, want, 0, edges, 2.0, &far_raw);
+    print_message("rib: thickness RMSE 16 + denoise %.5f, 16 + AO's weights %.5f, 16 raw %.5f; worst |error| "
+                  "2+ texels from the step: %.5f, %.5f, raw %.5f\n",
+                  rmse_d, rmse_ao, rmse_raw, far_d, far_ao, far_raw);
+    /* The step is 0.30 (0.19 beside the rib, 0.49 over it). Measured at seeds 1-9: RMSE 0.37x-0.41x
+     * raw 16's, AO's weights 3x raw 16's; worst |error| two texels or more from the step 0.022-0.041,
+     * AO's weights 0.131-0.135 (the step smeared over the kernel's reach), raw 0.072-0.082. */
+    assert_true(rmse_d < 0.6 * rmse_raw);
+    assert_true(rmse_ao > 2.0 * rmse_raw);
+    assert_true(far_d < 0.06);
+    assert_true(far_ao > 0.1);
+    mb_bake_result_free(&ref);
+    mb_bake_result_free(&d);
+    mb_bake_result_free(&raw);
+    mb_bake_result_free(&by_ao);
+    mb_mesh_free(&low);
+    mb_mesh_free(&high);
+}
+
 static void test_plan_and_refusals(void **state)
 {
     (void)state;
@@ -320,6 +480,11 @@ static void test_plan_and_refusals(void **state)
     assert_int_equal(mb_bake(&low, &high, &o, &r, &err), MB_OK);
     assert_int_equal(r.stats.denoise, MB_DENOISE_OFF);
     mb_bake_result_free(&r);
+    /* Thickness brings its own variance: filtered without AO. */
+    o.signals = MB_SIGNAL_BIT(MB_SIG_THICKNESS);
+    assert_int_equal(mb_bake_plan_passes(&low, &o, &plan, &err), MB_OK);
+    assert_string_equal(plan.passes[plan.pass_count - 1].name, MB_DENOISE_PASS_NAME);
+    assert_true(plan.passes[plan.pass_count - 1].signals == MB_SIGNAL_BIT(MB_SIG_THICKNESS));
     o.signals_given = 0;
     o.shard_count = 2, o.shard_index = 1;
     assert_int_equal(mb_bake_plan_passes(&low, &o, &plan, &err), MB_ERR_USAGE);
@@ -336,7 +501,8 @@ int main(void)
         cmocka_unit_test(test_open_plane_stays_one),    cmocka_unit_test(test_islands_never_mix),
         cmocka_unit_test(test_same_bits_any_threads_and_tiles), cmocka_unit_test(test_well_beats_raw),
         cmocka_unit_test(test_trench_beats_raw),        cmocka_unit_test(test_plan_and_refusals),
-        cmocka_unit_test(test_bent_normal_denoised),
+        cmocka_unit_test(test_bent_normal_denoised),   cmocka_unit_test(test_thickness_slab_denoised),
+        cmocka_unit_test(test_thickness_rib_keeps_step),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
