@@ -107,6 +107,8 @@ target_compile_definitions(libmaskbake PRIVATE _USE_MATH_DEFINES)
 # The AO pass makes its directions eight at a time with AVX2 and promises mb_ao_direction's
 # bits: no multiply-add contraction in either (a -march with FMA would fuse them differently).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/bake/ao.c PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# The denoiser's AVX2 taps promise its portable taps' bits the same way.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/bake/denoise.c PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(libmaskbake
   PUBLIC m OpenMP::OpenMP_C PkgConfig::XXHASH
   PRIVATE embree OpenMeshCore OpenMeshTools TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json

@@ -14,6 +14,7 @@ void mb_denoise_default_params(mb_denoise_params *p)
     p->normal_power = 32;
     p->position_sigma = 1.0;
     p->value_sigma = 1.0;
+    p->portable = 0;
 }
 
 mb_result mb_denoise_guides_alloc(mb_denoise_guides *g, int width, int height, mb_error *err)
@@ -119,6 +120,51 @@ static double power_of(double c, int k)
     return r;
 }
 
+/* A tap whose exponent (position and value terms together) exceeds this is dropped: its weight,
+ * below 4e-18 of the kernel's, moves no sum of doubles. */
+#define EXP_CUT 40.0
+
+/* exp(-x) for 0 <= x <= EXP_CUT: 2^n e^f with n = round(-x / ln 2) (rounded by the 1.5 * 2^52
+ * trick, which also leaves n in the low bits), f = -x - n ln 2 in two parts (fdlibm's split, exact
+ * for |n| < 2^20) and e^f by its Taylor series to f^12 in Horner form: within 2 ulp (4.5e-16) of
+ * exp(-x). Plain IEEE operations in a fixed order, so the AVX2 path (exp_neg4) gives the same bits. */
+static const double EXP_LOG2E = 1.4426950408889634, EXP_LN2_HI = 6.93147180369123816490e-01,
+                    EXP_LN2_LO = 1.90821492927058770002e-10, EXP_ROUND = 6755399441055744.0 /* 1.5 * 2^52 */;
+static const double EXP_TAYLOR[13] = {1.0,
+                                      1.0,
+                                      1.0 / 2,
+                                      1.0 / 6,
+                                      1.0 / 24,
+                                      1.0 / 120,
+                                      1.0 / 720,
+                                      1.0 / 5040,
+                                      1.0 / 40320,
+                                      1.0 / 362880,
+                                      1.0 / 3628800,
+                                      1.0 / 39916800,
+                                      1.0 / 479001600};
+
+static double exp_neg(double x)
+{
+    const double y = -x, t = y * EXP_LOG2E + EXP_ROUND, n = t - EXP_ROUND;
+    const double f = (y - n * EXP_LN2_HI) - n * EXP_LN2_LO;
+    double p = EXP_TAYLOR[12];
+    for (int k = 11; k >= 0; --k)
+        p = p * f + EXP_TAYLOR[k];
+    uint64_t tb, round_bits, scale_bits;
+    double round = EXP_ROUND, scale;
+    memcpy(&tb, &t, sizeof tb);
+    memcpy(&round_bits, &round, sizeof round_bits);
+    scale_bits = (tb - round_bits + 1023u) << 52;
+    memcpy(&scale, &scale_bits, sizeof scale);
+    return p * scale;
+}
+
+double mb_denoise_exp_neg(double x)
+{
+    return x > EXP_CUT ? 0.0 : exp_neg(x);
+}
+
 /* One set's planes at one level: read from `from`, written to `to`. */
 typedef struct level_set {
     int count;
@@ -139,7 +185,8 @@ typedef struct level_in {
 static const double KERNEL[5] = {1.0 / 16, 1.0 / 4, 3.0 / 8, 1.0 / 4, 1.0 / 16};
 
 /* Texel (x, y) of one level: its weighted mean over its 5 x 5 taps at the level's step, per set,
- * the guides' terms computed once a tap and shared by the sets. */
+ * the guides' terms computed once a tap and shared by the sets. A tap's weight is the kernel's
+ * times the normals' term times exp_neg(position exponent + the set's value exponent). */
 static void level_texel(const level_in *L, int x, int y)
 {
     const mb_denoise_guides *g = L->g;
@@ -174,7 +221,7 @@ static void level_texel(const level_in *L, int x, int y)
             if (!L->valid[j] || g->triangle[j] != g->triangle[i])
                 continue;
             const int centre = j == i;
-            double w_guides = KERNEL[kx + 2] * KERNEL[ky + 2];
+            double w_guides = KERNEL[kx + 2] * KERNEL[ky + 2], position_exponent = 0.0;
             if (!centre) {
                 double cosine = (double)g->normal[0][i] * g->normal[0][j] + (double)g->normal[1][i] * g->normal[1][j] +
                                 (double)g->normal[2][i] * g->normal[2][j];
@@ -188,20 +235,23 @@ static void level_texel(const level_in *L, int x, int y)
                     double r = d / expected - 1.0; /* +inf where expected is 0 */
                     if (!(r < 8.0 * position_sigma))
                         continue;
-                    w_guides *= exp(-0.5 * r * r / position_scale);
+                    position_exponent = 0.5 * r * r / position_scale;
                 }
             }
             for (int k = 0; k < S; ++k) {
                 const level_set *ls = &L->sets[k];
                 double w = w_guides;
                 if (!centre) {
-                    double diff = fabs(ai[k] - ls->from[0][j]);
+                    double exponent = position_exponent, diff = fabs(ai[k] - ls->from[0][j]);
                     if (diff > 0) {
                         double sd = sqrt(vi[k] + ls->var_from[j]);
                         if (!(sd > 0))
                             continue;
-                        w *= exp(-diff / (L->params->value_sigma * sd));
+                        exponent = exponent + diff / (L->params->value_sigma * sd);
                     }
+                    if (!(exponent <= EXP_CUT))
+                        continue;
+                    w = w * exp_neg(exponent);
                 }
                 sum_w[k] += w;
                 sum_w2v[k] += w * w * ls->var_from[j];
@@ -218,10 +268,169 @@ static void level_texel(const level_in *L, int x, int y)
     }
 }
 
-/* One row of one level. */
-static void level_row(const level_in *L, int y)
+#if defined(__x86_64__)
+#include <immintrin.h>
+
+/* exp_neg of four lanes, the same operations in the same order (no FMA: target avx2 has none,
+ * and the file is built without contraction). */
+__attribute__((target("avx2"))) static inline __m256d exp_neg4(__m256d x)
 {
-    for (int x = 0; x < L->g->width; ++x)
+    const __m256d round = _mm256_set1_pd(EXP_ROUND);
+    const __m256d y = _mm256_sub_pd(_mm256_setzero_pd(), x);
+    const __m256d t = _mm256_add_pd(_mm256_mul_pd(y, _mm256_set1_pd(EXP_LOG2E)), round);
+    const __m256d n = _mm256_sub_pd(t, round);
+    const __m256d f = _mm256_sub_pd(_mm256_sub_pd(y, _mm256_mul_pd(n, _mm256_set1_pd(EXP_LN2_HI))),
+                                    _mm256_mul_pd(n, _mm256_set1_pd(EXP_LN2_LO)));
+    __m256d p = _mm256_set1_pd(EXP_TAYLOR[12]);
+    for (int k = 11; k >= 0; --k)
+        p = _mm256_add_pd(_mm256_mul_pd(p, f), _mm256_set1_pd(EXP_TAYLOR[k]));
+    __m256i bits = _mm256_sub_epi64(_mm256_castpd_si256(t), _mm256_castpd_si256(round));
+    bits = _mm256_slli_epi64(_mm256_add_epi64(bits, _mm256_set1_epi64x(1023)), 52);
+    return _mm256_mul_pd(p, _mm256_castsi256_pd(bits));
+}
+
+__attribute__((target("avx2"))) static inline __m256d load4(const float *p)
+{
+    return _mm256_cvtps_pd(_mm_loadu_ps(p));
+}
+
+/* Lanes of a 0/1 byte mask as all-ones doubles. */
+__attribute__((target("avx2"))) static inline __m256d mask_of_bytes(const uint8_t *p)
+{
+    int32_t v;
+    memcpy(&v, p, sizeof v);
+    __m256i wide = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(v));
+    return _mm256_castsi256_pd(_mm256_cmpgt_epi64(wide, _mm256_setzero_si256()));
+}
+
+/* Texels x .. x + 3 of row y as level_texel computes each (the same bits): every tap of the four
+ * lies inside the row (x - 2 step >= 0, x + 3 + 2 step < W). A lane whose tap level_texel skips
+ * adds a weight of +0, which leaves its sums as they were. */
+__attribute__((target("avx2"))) static void level_block4(const level_in *L, int x, int y)
+{
+    const mb_denoise_guides *g = L->g;
+    const int W = g->width, H = g->height, S = L->set_count;
+    const size_t i = (size_t)y * (size_t)W + (size_t)x;
+    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+    const __m256d valid_i = mask_of_bytes(L->valid + i);
+    const __m128i island_i = _mm_loadu_si128((const __m128i *)(const void *)(g->triangle + i));
+    const __m256d sx = load4(L->size_x + i), sy = load4(L->size_y + i);
+    const __m256d pix = load4(g->position[0] + i), piy = load4(g->position[1] + i), piz = load4(g->position[2] + i);
+    const __m256d nix = load4(g->normal[0] + i), niy = load4(g->normal[1] + i), niz = load4(g->normal[2] + i);
+    const double position_sigma = L->params->position_sigma;
+    const __m256d position_limit = _mm256_set1_pd(8.0 * position_sigma);
+    const __m256d position_scale = _mm256_set1_pd(position_sigma * position_sigma);
+    const __m256d value_sigma = _mm256_set1_pd(L->params->value_sigma), cut = _mm256_set1_pd(EXP_CUT);
+    const __m256d half = _mm256_set1_pd(0.5), sign = _mm256_set1_pd(-0.0);
+    __m256d ai[MB_DENOISE_MAX_SETS], vi[MB_DENOISE_MAX_SETS];
+    __m256d sum_w[MB_DENOISE_MAX_SETS], sum_w2v[MB_DENOISE_MAX_SETS], sum_wa[MB_DENOISE_MAX_SETS][8];
+    for (int k = 0; k < S; ++k) {
+        ai[k] = load4(L->sets[k].from[0] + i), vi[k] = load4(L->sets[k].var_from + i);
+        sum_w[k] = sum_w2v[k] = zero;
+        for (int c = 0; c < L->sets[k].count; ++c)
+            sum_wa[k][c] = zero;
+    }
+    for (int ky = -2; ky <= 2; ++ky) {
+        const int yy = y + ky * L->step;
+        if (yy < 0 || yy >= H)
+            continue;
+        for (int kx = -2; kx <= 2; ++kx) {
+            const size_t j = (size_t)yy * (size_t)W + (size_t)(x + kx * L->step);
+            const int centre = kx == 0 && ky == 0;
+            const __m128i island_j = _mm_loadu_si128((const __m128i *)(const void *)(g->triangle + j));
+            __m256d keep = _mm256_and_pd(valid_i, mask_of_bytes(L->valid + j));
+            keep = _mm256_and_pd(keep, _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_cmpeq_epi32(island_i, island_j))));
+            if (_mm256_movemask_pd(keep) == 0)
+                continue;
+            __m256d w_guides = _mm256_set1_pd(KERNEL[kx + 2] * KERNEL[ky + 2]), position_exponent = zero;
+            if (!centre) {
+                __m256d cosine = _mm256_add_pd(
+                    _mm256_add_pd(_mm256_mul_pd(nix, load4(g->normal[0] + j)), _mm256_mul_pd(niy, load4(g->normal[1] + j))),
+                    _mm256_mul_pd(niz, load4(g->normal[2] + j)));
+                keep = _mm256_and_pd(keep, _mm256_cmp_pd(cosine, zero, _CMP_GT_OQ));
+                __m256d power = one, c = cosine;
+                for (int k = L->params->normal_power; k; k >>= 1, c = _mm256_mul_pd(c, c))
+                    if (k & 1)
+                        power = _mm256_mul_pd(power, c);
+                w_guides = _mm256_mul_pd(w_guides, power);
+                const __m256d ex = _mm256_mul_pd(_mm256_set1_pd((double)(kx * L->step)), sx);
+                const __m256d ey = _mm256_mul_pd(_mm256_set1_pd((double)(ky * L->step)), sy);
+                const __m256d expected = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey)));
+                const __m256d dx = _mm256_sub_pd(pix, load4(g->position[0] + j));
+                const __m256d dy = _mm256_sub_pd(piy, load4(g->position[1] + j));
+                const __m256d dz = _mm256_sub_pd(piz, load4(g->position[2] + j));
+                const __m256d d = _mm256_sqrt_pd(
+                    _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)));
+                const __m256d far = _mm256_and_pd(keep, _mm256_cmp_pd(d, expected, _CMP_GT_OQ));
+                if (_mm256_movemask_pd(far)) {
+                    const __m256d r = _mm256_sub_pd(_mm256_div_pd(d, expected), one);
+                    /* keep unless far and !(r < limit) */
+                    keep = _mm256_andnot_pd(_mm256_andnot_pd(_mm256_cmp_pd(r, position_limit, _CMP_LT_OQ), far), keep);
+                    position_exponent = _mm256_and_pd(
+                        far, _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(half, r), r), position_scale));
+                    if (_mm256_movemask_pd(keep) == 0)
+                        continue;
+                }
+            }
+            for (int k = 0; k < S; ++k) {
+                const level_set *ls = &L->sets[k];
+                const __m256d vj = load4(ls->var_from + j);
+                __m256d w = _mm256_and_pd(w_guides, keep);
+                if (!centre) {
+                    const __m256d diff = _mm256_andnot_pd(sign, _mm256_sub_pd(ai[k], load4(ls->from[0] + j)));
+                    const __m256d sd = _mm256_sqrt_pd(_mm256_add_pd(vi[k], vj));
+                    const __m256d differs = _mm256_cmp_pd(diff, zero, _CMP_GT_OQ);
+                    __m256d keep_k = _mm256_andnot_pd(_mm256_andnot_pd(_mm256_cmp_pd(sd, zero, _CMP_GT_OQ), differs), keep);
+                    const __m256d value_exponent = _mm256_div_pd(diff, _mm256_mul_pd(value_sigma, sd));
+                    const __m256d exponent =
+                        _mm256_blendv_pd(position_exponent, _mm256_add_pd(position_exponent, value_exponent), differs);
+                    keep_k = _mm256_and_pd(keep_k, _mm256_cmp_pd(exponent, cut, _CMP_LE_OQ));
+                    if (_mm256_movemask_pd(keep_k) == 0)
+                        continue;
+                    /* exp_neg of a dropped lane's exponent (maybe inf or NaN) is masked away. */
+                    const __m256d safe = _mm256_and_pd(exponent, keep_k);
+                    w = _mm256_and_pd(_mm256_mul_pd(w_guides, exp_neg4(safe)), keep_k);
+                }
+                sum_w[k] = _mm256_add_pd(sum_w[k], w);
+                sum_w2v[k] = _mm256_add_pd(sum_w2v[k], _mm256_mul_pd(_mm256_mul_pd(w, w), vj));
+                for (int c = 0; c < ls->count; ++c)
+                    sum_wa[k][c] = _mm256_add_pd(sum_wa[k][c], _mm256_mul_pd(w, load4(ls->from[c] + j)));
+            }
+        }
+    }
+    for (int k = 0; k < S; ++k) {
+        const level_set *ls = &L->sets[k];
+        float out[4];
+        for (int c = 0; c < ls->count; ++c) {
+            _mm_storeu_ps(out, _mm256_cvtpd_ps(_mm256_div_pd(sum_wa[k][c], sum_w[k])));
+            for (int l = 0; l < 4; ++l)
+                ls->to[c][i + (size_t)l] = L->valid[i + (size_t)l] ? out[l] : ls->from[c][i + (size_t)l];
+        }
+        _mm_storeu_ps(out, _mm256_cvtpd_ps(_mm256_div_pd(sum_w2v[k], _mm256_mul_pd(sum_w[k], sum_w[k]))));
+        for (int l = 0; l < 4; ++l)
+            ls->var_to[i + (size_t)l] = L->valid[i + (size_t)l] ? out[l] : ls->var_from[i + (size_t)l];
+    }
+}
+#endif
+
+/* One row of one level: blocks of four texels whose taps all lie inside the row on the AVX2 path
+ * where the CPU has it and params->portable is 0, every other texel by level_texel (the same
+ * bits either way). */
+static void level_row(const level_in *L, int y, int vector)
+{
+    const int W = L->g->width, reach = 2 * L->step;
+    int x = 0;
+#if defined(__x86_64__)
+    if (vector) {
+        for (; x < reach && x < W; ++x)
+            level_texel(L, x, y);
+        for (; x + 3 + reach < W; x += 4)
+            level_block4(L, x, y);
+    }
+#else
+    (void)vector;
+#endif
+    for (; x < W; ++x)
         level_texel(L, x, y);
 }
 
@@ -305,6 +514,11 @@ mb_result mb_denoise_run(const mb_denoise_set *sets, int set_count, const uint8_
     for (int k = 0; k < set_count; ++k)
         for (int c = 0; c < sets[k].count; ++c)
             a[k][c] = sets[k].planes[c], b[k][c] = spare[k][c];
+#if defined(__x86_64__)
+    const int vector = !params->portable && __builtin_cpu_supports("avx2");
+#else
+    const int vector = 0;
+#endif
     int cur = 0;
     for (int it = 0; it < params->iterations; ++it) {
         level_in L = {g, valid, size_x, size_y, params, 1 << it, set_count, {{0}}};
@@ -318,7 +532,7 @@ mb_result mb_denoise_run(const mb_denoise_set *sets, int set_count, const uint8_
         }
 #pragma omp parallel for schedule(static) num_threads(threads)
         for (int y = 0; y < H; ++y)
-            level_row(&L, y);
+            level_row(&L, y, vector);
         for (int k = 0; k < set_count; ++k)
             for (int c = 0; c < sets[k].count; ++c) {
                 float *t = a[k][c];

@@ -15,6 +15,9 @@
  *     binomial; a signal whose features the guides do not see (thickness: a rib behind a flat
  *     face) brings its own from its samples and is filtered as a set of its own, by its own
  *     values, so texels average only where their values agree within noise.
+ * A tap's position and value terms are one exponential of their exponents' sum
+ * (mb_denoise_exp_neg), four texels at a time with AVX2 where the CPU has it (the same bits as
+ * the portable path).
  * It runs before padding on unpadded planes, texel by texel from the previous iteration's
  * planes in double sums, so the result is the same bits for any thread count, and a plane of
  * one value (an open plane's AO of exactly 1) keeps that value exactly.
@@ -61,9 +64,14 @@ typedef struct mb_denoise_params {
     int normal_power;     /* exponent of the normals' cosine */
     double position_sigma;/* tolerated ratio of 3D distance to (UV distance x texel size) */
     double value_sigma;   /* value difference in units of the pair's standard deviation */
+    int portable;         /* 1: the portable path alone, not the AVX2 one (the same bits: for tests) */
 } mb_denoise_params;
 
 void mb_denoise_default_params(mb_denoise_params *p);
+
+/* A tap's weight factor exp(-x) for x >= 0 as the filter computes it: within 2 ulp (4.5e-16) of
+ * exp(-x) up to x = 40, and 0 beyond (a weight that moves no sum). */
+double mb_denoise_exp_neg(double x);
 
 /* Planes filtered with one set of weights: the guides' terms times a value term on planes[0]
  * (values in [0, 1]) and the variance of its estimate. */

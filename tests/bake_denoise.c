@@ -455,6 +455,103 @@ static void test_thickness_rib_keeps_step(void **state)
     mb_mesh_free(&high);
 }
 
+/* The taps' exp(-x) stays within 2 ulp (4.5e-16 relative) of libm's up to the cut at 40, and is exactly 1
+ * at 0 (so an open plane's weights are the kernel's). */
+static void test_tap_exp(void **state)
+{
+    (void)state;
+    assert_true(mb_denoise_exp_neg(0.0) == 1.0);
+    double worst = 0;
+    for (int k = 0; k <= 400000; ++k) {
+        const double x = 40.0 * k / 400000.0, e = exp(-x);
+        worst = fmax(worst, fabs(mb_denoise_exp_neg(x) - e) / e);
+    }
+    print_message("tap exp: worst relative error %.3g over [0, 40]\n", worst);
+    assert_true(worst < 4.5e-16); /* measured 3.2e-16 */
+    assert_true(mb_denoise_exp_neg(40.5) == 0.0);
+}
+
+/* The AVX2 taps give the portable taps' bits, on guides that exercise every term: two islands,
+ * folds (normals apart), steps in position, uncovered texels, two sets (AO-like binomial, and a
+ * plane with its own variance), and widths that leave texels to the portable path at each end. */
+static void test_vector_taps_same_bits(void **state)
+{
+    (void)state;
+    mb_mesh low;
+    two_islands(&low);
+    mb_error err;
+    for (int W = 29; W <= 40; W += 11) {
+        const int H = 24;
+        const size_t n = (size_t)W * H;
+        mb_denoise_guides g;
+        assert_int_equal(mb_denoise_guides_alloc(&g, W, H, &err), MB_OK);
+        float *planes[2][4];
+        float *variance = malloc(n * sizeof(float));
+        uint8_t *valid = malloc(n);
+        for (int k = 0; k < 2; ++k)
+            for (int c = 0; c < 4; ++c)
+                planes[k][c] = malloc(n * sizeof(float));
+        uint32_t h = 12345;
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x) {
+                const size_t i = (size_t)y * (size_t)W + (size_t)x;
+                double u = x / 8.0, v = y / 8.0;
+                g.position[0][i] = (float)(u + (x > W / 2 ? 0.3 : 0.0)); /* a step */
+                g.position[1][i] = (float)(0.2 * sin(u * 3) * cos(v * 2));
+                g.position[2][i] = (float)v;
+                double nx = 0.6 * cos(u * 3) * cos(v * 2), nz = -0.4 * sin(u * 3) * sin(v * 2), ny = 1.0;
+                if (y == 9)
+                    ny = -1.0; /* a fold */
+                double len = sqrt(nx * nx + ny * ny + nz * nz);
+                g.normal[0][i] = (float)(nx / len), g.normal[1][i] = (float)(ny / len), g.normal[2][i] = (float)(nz / len);
+                g.triangle[i] = y < H / 2 ? (uint32_t)(x & 1) : 2 + (uint32_t)(x & 1);
+                valid[i] = (x * 7 + y * 3) % 11 != 0;
+                for (int k = 0; k < 2; ++k)
+                    for (int c = 0; c < 4; ++c) {
+                        h = h * 1664525u + 1013904223u;
+                        planes[k][c][i] = (float)((h >> 8) / 16777216.0) * (c == 0 && x % 5 == 0 ? 0.0f : 1.0f);
+                    }
+                h = h * 1664525u + 1013904223u;
+                variance[i] = (x + y) % 13 == 0 ? 0.0f : (float)((h >> 8) / 16777216.0 * 0.01);
+            }
+        float *result[2][2][4];
+        for (int portable = 0; portable < 2; ++portable) {
+            mb_denoise_set sets[2] = {{{0}, 4, NULL}, {{0}, 1, variance}};
+            for (int k = 0; k < 2; ++k)
+                for (int c = 0; c < sets[k].count; ++c) {
+                    result[portable][k][c] = malloc(n * sizeof(float));
+                    memcpy(result[portable][k][c], planes[k][c], n * sizeof(float));
+                    sets[k].planes[c] = result[portable][k][c];
+                }
+            mb_denoise_params params;
+            mb_denoise_default_params(&params);
+            params.portable = portable;
+            /* the island labels are rewritten by a run: start each run from the same triangles */
+            for (size_t i = 0; i < n; ++i)
+                g.triangle[i] = (i / (size_t)W) < (size_t)H / 2 ? (uint32_t)((i % (size_t)W) & 1)
+                                                               : 2 + (uint32_t)((i % (size_t)W) & 1);
+            assert_int_equal(mb_denoise_run(sets, 2, valid, NULL, 16, &g, &low, &params, 2, &err), MB_OK);
+        }
+        size_t changed = 0;
+        for (int k = 0; k < 2; ++k)
+            for (int c = 0; c < (k ? 1 : 4); ++c) {
+                assert_memory_equal(result[0][k][c], result[1][k][c], n * sizeof(float));
+                for (size_t i = 0; i < n; ++i)
+                    changed += result[0][k][c][i] != planes[k][c][i];
+                free(result[0][k][c]);
+                free(result[1][k][c]);
+            }
+        assert_true(changed > n); /* the filter did something */
+        for (int k = 0; k < 2; ++k)
+            for (int c = 0; c < 4; ++c)
+                free(planes[k][c]);
+        free(variance);
+        free(valid);
+        mb_denoise_guides_free(&g);
+    }
+    mb_mesh_free(&low);
+}
+
 static void test_plan_and_refusals(void **state)
 {
     (void)state;
@@ -502,7 +599,8 @@ int main(void)
         cmocka_unit_test(test_same_bits_any_threads_and_tiles), cmocka_unit_test(test_well_beats_raw),
         cmocka_unit_test(test_trench_beats_raw),        cmocka_unit_test(test_plan_and_refusals),
         cmocka_unit_test(test_bent_normal_denoised),   cmocka_unit_test(test_thickness_slab_denoised),
-        cmocka_unit_test(test_thickness_rib_keeps_step),
+        cmocka_unit_test(test_thickness_rib_keeps_step), cmocka_unit_test(test_tap_exp),
+        cmocka_unit_test(test_vector_taps_same_bits),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
