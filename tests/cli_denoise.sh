@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # cli_denoise.sh - `--denoise off|on` and the job key `denoise`: report.json records it, its
 # seconds and its entry in `passes` (no rays), `maskbake plan` lists it, a denoised bake differs
-# from a raw one and is the same for 1 and 2 threads, and a sharded bake refuses it (exit 2).
+# from a raw one and is the same for 1 and 2 threads, thickness alone is filtered too, and a
+# sharded bake refuses it (exit 2).
 set -euo pipefail
 : "${MASKBAKE:?}" "${MB_FIXTURES_BIN:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
 source "$MB_SOURCE_DIR/tests/lib.sh"
@@ -26,6 +27,21 @@ assert raw["seconds"]["denoise"] == 0 and d["seconds"]["denoise"] > 0
 assert "denoise" not in [p["name"] for p in raw["passes"]]
 e = [p for p in d["passes"] if p["name"] == "denoise"]
 assert len(e) == 1 and e[0]["rays"] == 0 and e[0]["texels"] == 32 * 32 and e[0]["needed_by"] == ["mask.png:G", "ao.exr:R"], e
+PY
+# Thickness alone (a sphere: the well's open surface has no far side): filtered by its own
+# values and variance, no AO baked.
+expect 0 "$MB_FIXTURES_BIN" spheres "$T/spheres" --triangles 20000
+thick=(--low "$T/spheres/low.obj" --high "$T/spheres/high.ply" --size 32 --samples 8 --quiet --outputs thickness)
+expect 0 "$MASKBAKE" bake "${thick[@]}" --out "$T/thick_raw"
+expect 0 "$MASKBAKE" bake "${thick[@]}" --out "$T/thick_d" --denoise on
+cmp -s "$T/thick_raw/thickness.png" "$T/thick_d/thickness.png" && fail "the denoised thickness is the raw thickness"
+python3 - "$T/thick_d/report.json" <<'PY' || fail "report.json of a denoised thickness bake"
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["options"]["denoise"] == "on"
+e = [p for p in d["passes"] if p["name"] == "denoise"]
+assert len(e) == 1 and e[0]["needed_by"] == ["thickness.png:R"], e
+assert "ao" not in [p["name"] for p in d["passes"]], d["passes"]
 PY
 "$MASKBAKE" plan --low "$T/well/low.obj" --high "$T/well/high.ply" --denoise on --size 32 --outputs mask \
     >"$T/plan.txt" 2>/dev/null || fail "plan --denoise on"
