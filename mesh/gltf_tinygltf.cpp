@@ -25,6 +25,7 @@
 #include <fstream>
 #include <map>
 #include <new>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -457,7 +458,9 @@ int open_regular(const std::string &path, size_t &size, std::string &why, int &e
         return -1;
     }
     struct stat st;
-    const char *problem = fstat(fd, &st) != 0 ? std::strerror(errno) : mb_file_status_problem(&st);
+    const char *problem = fstat(fd, &st) != 0   ? std::strerror(errno)
+                          : S_ISDIR(st.st_mode) ? "is a directory"
+                                                : mb_file_status_problem(&st);
     if (problem) {
         why = problem;
         close(fd);
@@ -1017,19 +1020,28 @@ mb_result material_uv_choices(const char *path, const json &doc, std::vector<Mat
 }
 
 // The textures a material's factors are multiplied by (baseColorTexture, and
-// metallicRoughnessTexture for roughness and metallic), with the image file each reads.
+// metallicRoughnessTexture for roughness and metallic) and its normalTexture, with the image
+// file each reads.
 struct TextureUse {
     bool present = false;
     MaterialUv mapping;
+    double scale = 1;      // normalTexture's scale
     mb_texture_wrap wrap_s = MB_WRAP_REPEAT, wrap_t = MB_WRAP_REPEAT;
-    std::string file;      // resolved path of the image, empty when embedded
-    std::string embedded;  // why the image has no file to read (a data: URI), or empty
+    std::string file;      // resolved path of the image (FILE#imageN.ext when embedded)
+    std::string embedded;  // why the image has no file to read (a URI with another scheme), or empty
     size_t image = 0;
     int view = -1;         // the bufferView holding the image's encoded bytes, or -1
-    std::string ext;       // the extension its mimeType means (".png", ".jpg"), with a view
+    std::vector<unsigned char> data; // the bytes a base64 data: URI holds, else empty
+    std::string ext;       // the extension its mimeType means (".png", ".jpg"), with a view or data
 };
+
+// The extension of an image mimeType glTF allows (".png", ".jpg"), or NULL.
+const char *image_extension(const std::string &mime)
+{
+    return mime == "image/png" ? ".png" : mime == "image/jpeg" ? ".jpg" : nullptr;
+}
 struct MaterialTextures {
-    TextureUse base_color, metallic_roughness;
+    TextureUse base_color, metallic_roughness, normal;
 };
 
 // glTF's sampler wrap code as a texture wrap; false for a code glTF does not define.
@@ -1042,9 +1054,10 @@ bool wrap_mode(const json &sampler, const char *key, mb_texture_wrap &out)
     return code == 33071 || code == 33648 || code == 10497;
 }
 
-// Reads every material's baseColorTexture and metallicRoughnessTexture: the texture, its image
-// (a URI resolved as the reference listing resolves it, mesh/references.h), its sampler's wrap
-// modes, texCoord and KHR_texture_transform. A texture, image or sampler index that does not
+// Reads every material's baseColorTexture, metallicRoughnessTexture and normalTexture (with its
+// scale): the texture, its image
+// (a URI resolved as the reference listing resolves it, mesh/references.h; a bufferView's or a
+// base64 data: URI's bytes), its sampler's wrap modes, texCoord and KHR_texture_transform. A texture, image or sampler index that does not
 // exist is MB_ERR_INPUT naming the material.
 mb_result material_textures(const char *path, const json &doc, std::vector<MaterialTextures> &out, mb_error *err)
 {
@@ -1061,9 +1074,15 @@ mb_result material_textures(const char *path, const json &doc, std::vector<Mater
         const struct {
             const char *name;
             TextureUse *use;
-        } slots[] = {{"baseColorTexture", &out[i].base_color}, {"metallicRoughnessTexture", &out[i].metallic_roughness}};
+            const json *info;
+        } slots[] = {
+            {"baseColorTexture", &out[i].base_color, json_object((*mats)[i], {"pbrMetallicRoughness", "baseColorTexture"})},
+            {"metallicRoughnessTexture", &out[i].metallic_roughness,
+             json_object((*mats)[i], {"pbrMetallicRoughness", "metallicRoughnessTexture"})},
+            {"normalTexture", &out[i].normal, json_object((*mats)[i], {"normalTexture"})},
+        };
         for (const auto &slot : slots) {
-            const json *info = json_object((*mats)[i], {"pbrMetallicRoughness", slot.name});
+            const json *info = slot.info;
             if (!info)
                 continue;
             auto fail = [&](const std::string &what) {
@@ -1073,6 +1092,12 @@ mb_result material_textures(const char *path, const json &doc, std::vector<Mater
             std::string why = texture_mapping(*info, u.mapping);
             if (!why.empty())
                 return fail(why);
+            if (info->contains("scale")) {
+                const json &sc = (*info)["scale"];
+                if (!sc.is_number() || !std::isfinite(sc.get<double>()))
+                    return fail("scale must be a finite number");
+                u.scale = sc.get<double>();
+            }
             size_t ti = 0, ii = 0, si = 0;
             if (!json_size(*info, "index", ti) || !textures || ti >= textures->size() || !(*textures)[ti].is_object())
                 return fail("names texture " + std::to_string(ti) + ", which does not exist");
@@ -1091,19 +1116,34 @@ mb_result material_textures(const char *path, const json &doc, std::vector<Mater
             char resolved[PATH_MAX];
             u.image = ii;
             size_t view = 0;
-            if (uri != image.end() && uri->is_string() && mb_reference_gltf_uri(path, uri->get<std::string>().c_str(), resolved)) {
+            const std::string name = uri != image.end() && uri->is_string() ? uri->get<std::string>() : "";
+            const std::string in_image = "(image " + std::to_string(ii) + ") ";
+            if (!name.empty() && mb_reference_gltf_uri(path, name.c_str(), resolved)) {
                 u.file = resolved;
             } else if (uri == image.end() && json_size(image, "bufferView", view) && view <= INT_MAX) {
                 auto mime = image.find("mimeType");
                 const std::string type = mime != image.end() && mime->is_string() ? mime->get<std::string>() : "";
-                if (type != "image/png" && type != "image/jpeg")
-                    return fail("(image " + std::to_string(ii) + ") in a bufferView has mimeType '" + type +
+                if (!image_extension(type))
+                    return fail(in_image + "in a bufferView has mimeType '" + type +
                                 "' (image/png or image/jpeg expected)");
                 u.view = int(view);
-                u.ext = type == "image/png" ? ".png" : ".jpg";
+                u.ext = image_extension(type);
+                u.file = std::string(path) + "#image" + std::to_string(ii) + u.ext;
+            } else if (!name.compare(0, 5, "data:")) {
+                // data:<mimeType>;base64,<payload>, decoded as a buffer's data URI is
+                const size_t comma = name.find(',');
+                if (comma == std::string::npos || comma < 12 || name.compare(comma - 7, 7, ";base64") != 0)
+                    return fail(in_image + "has a data URI that is not base64");
+                const std::string type = name.substr(5, comma - 12);
+                if (!image_extension(type))
+                    return fail(in_image + "has a data URI of type '" + one_line(type) +
+                                "' (image/png or image/jpeg expected)");
+                if (!base64_decode(name.data() + comma + 1, name.size() - comma - 1, u.data) || u.data.empty())
+                    return fail(in_image + "has a data URI with invalid base64");
+                u.ext = image_extension(type);
                 u.file = std::string(path) + "#image" + std::to_string(ii) + u.ext;
             } else {
-                u.embedded = "a data URI";
+                u.embedded = "named by a URI that is no file beside the glTF";
             }
             u.present = true;
         }
@@ -1256,18 +1296,21 @@ struct PrimPlan {
 mb_result texture_sets(const char *path, const Loaded &L, bool needed[MB_TEXCOORD_SETS], mb_error *err)
 {
     for (size_t m = 0; m < L.material_textures.size(); ++m)
-        for (const TextureUse *u : {&L.material_textures[m].base_color, &L.material_textures[m].metallic_roughness}) {
+        for (const TextureUse *u : {&L.material_textures[m].base_color, &L.material_textures[m].metallic_roughness,
+                                    &L.material_textures[m].normal}) {
             if (!u->present)
                 continue;
-            const char *slot = u == &L.material_textures[m].base_color ? "baseColorTexture" : "metallicRoughnessTexture";
+            const char *slot = u == &L.material_textures[m].base_color           ? "baseColorTexture"
+                               : u == &L.material_textures[m].metallic_roughness ? "metallicRoughnessTexture"
+                                                                                 : "normalTexture";
             if (u->mapping.texcoord >= MB_TEXCOORD_SETS)
                 return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu: %s samples TEXCOORD_%d; textures are read "
                                     "from TEXCOORD_0 to TEXCOORD_%d", path, m, slot, u->mapping.texcoord,
                                     MB_TEXCOORD_SETS - 1);
             if (!u->embedded.empty())
                 return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu: %s: image %zu is %s, which textures are "
-                                    "not read from: export the glTF with image files or a GLB", path, m, slot,
-                                    u->image, u->embedded.c_str());
+                                    "not read from: export the glTF with image files, data URIs or a GLB", path, m,
+                                    slot, u->image, u->embedded.c_str());
             needed[u->mapping.texcoord] = true;
         }
     return MB_OK;
@@ -1280,7 +1323,8 @@ bool material_samples_set(const Loaded &L, uint32_t m, int s)
         return false;
     const MaterialTextures &t = L.material_textures[m];
     return (t.base_color.present && t.base_color.mapping.texcoord == s) ||
-           (t.metallic_roughness.present && t.metallic_roughness.mapping.texcoord == s);
+           (t.metallic_roughness.present && t.metallic_roughness.mapping.texcoord == s) ||
+           (t.normal.present && t.normal.mapping.texcoord == s);
 }
 
 // Normals transform by the inverse-transpose of the upper 3x3: its cofactor matrix, signed
@@ -1331,6 +1375,9 @@ mb_result texture_refs(const char *path, const Loaded &L, mb_mesh *out, mb_error
         ref(t.base_color, 0, 1, out->materials[i].base_color_texture);
         ref(t.metallic_roughness, 1, 0, out->materials[i].roughness_texture);
         ref(t.metallic_roughness, 2, 0, out->materials[i].metallic_texture);
+        ref(t.normal, 0, 0, out->materials[i].normal_texture);
+        out->materials[i].normal_texture.unit_vectors = t.normal.present && !t.normal.file.empty();
+        out->materials[i].normal_scale = float(t.normal.scale);
     }
     if (files.empty())
         return MB_OK;
@@ -1340,11 +1387,12 @@ mb_result texture_refs(const char *path, const Loaded &L, mb_mesh *out, mb_error
     for (const std::string &f : files)
         if (!(out->texture_files[out->texture_file_count++] = strdup(f.c_str())))
             return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for texture names", path);
-    // Images in bufferViews: their encoded bytes, copied out of the buffers the mesh drops.
+    // Images in bufferViews and data: URIs: their encoded bytes, copied out of the buffers the
+    // mesh drops (or the decoded URI).
     Reader r{L.model, L.decoded_views, L.view_is_decoded, {}};
     for (size_t i = 0; i < files.size(); ++i) {
         const TextureUse &u = *first_use[i];
-        if (u.view < 0)
+        if (u.view < 0 && u.data.empty())
             continue;
         if (!out->texture_file_bytes) {
             out->texture_file_bytes = static_cast<unsigned char **>(std::calloc(files.size(), sizeof(unsigned char *)));
@@ -1352,8 +1400,10 @@ mb_result texture_refs(const char *path, const Loaded &L, mb_mesh *out, mb_error
             if (!out->texture_file_bytes || !out->texture_file_sizes)
                 return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for texture images", path);
         }
-        const size_t n = size_t(u.view) < L.model.bufferViews.size() ? L.model.bufferViews[size_t(u.view)].byteLength : 0;
-        const unsigned char *bytes = n ? view_range(r, u.view, 0, 1, 0, n) : nullptr;
+        const size_t n = !u.data.empty()                                ? u.data.size()
+                         : size_t(u.view) < L.model.bufferViews.size() ? L.model.bufferViews[size_t(u.view)].byteLength
+                                                                       : 0;
+        const unsigned char *bytes = !u.data.empty() ? u.data.data() : n ? view_range(r, u.view, 0, 1, 0, n) : nullptr;
         if (!bytes)
             return mb_error_set(err, MB_ERR_INPUT, "%s: image %zu: bufferView %d %s", path, u.image, u.view,
                                 n ? r.why.c_str() : "is empty or does not exist");
@@ -1365,8 +1415,99 @@ mb_result texture_refs(const char *path, const Loaded &L, mb_mesh *out, mb_error
     return MB_OK;
 }
 
+// glTF's names of its component types, for messages.
+const char *component_type_name(int ctype)
+{
+    switch (ctype) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: return "byte";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return "unsigned byte";
+    case TINYGLTF_COMPONENT_TYPE_SHORT: return "short";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return "unsigned short";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return "unsigned int";
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return "float";
+    default: return "unknown";
+    }
+}
+
+// The schema rules a file breaks while its data still reads as it says (the loader's warnings,
+// not errors): each rule once, at its first place, with how many more places break it.
+struct SchemaWarnings {
+    struct Rule {
+        std::string where, what;
+        size_t more = 0;
+    };
+    std::vector<Rule> rules;
+    std::set<std::string> seen; // where + what: a mesh drawn by several nodes is one place
+
+    void add(const std::string &where, const std::string &what)
+    {
+        if (!seen.insert(where + '\n' + what).second)
+            return;
+        for (Rule &r : rules)
+            if (r.what == what) {
+                ++r.more;
+                return;
+            }
+        rules.push_back(Rule{where, what, 0});
+    }
+
+    void say(const char *path, const mb_load_options *opts) const
+    {
+        for (const Rule &r : rules)
+            mb_load_warn(opts, "%s: %s: %s%s", path, r.where.c_str(), r.what.c_str(),
+                         r.more ? (" (and at " + std::to_string(r.more) + (r.more == 1 ? " more place)" : " more places)")).c_str()
+                                 : "");
+    }
+};
+
+// Checks the component type an attribute accessor may have (glTF 2.0's attribute table, and
+// KHR_mesh_quantization's when the file uses it) and its view's byteStride against its element
+// size; what breaks a rule goes to w. name is the attribute ("TEXCOORD_0").
+void check_attribute_schema(const tinygltf::Model &m, int accessor, const std::string &name, bool quantized,
+                            const std::string &where, SchemaWarnings &w)
+{
+    if (accessor < 0 || size_t(accessor) >= m.accessors.size())
+        return;
+    const tinygltf::Accessor &a = m.accessors[size_t(accessor)];
+    const int ct = a.componentType;
+    const bool f = ct == TINYGLTF_COMPONENT_TYPE_FLOAT, n = a.normalized;
+    const bool ub = ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, us = ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+    const bool sb = ct == TINYGLTF_COMPONENT_TYPE_BYTE, ss = ct == TINYGLTF_COMPONENT_TYPE_SHORT;
+    bool ok = true;
+    const char *allowed = "";
+    if (name == "POSITION") {
+        ok = f || (quantized && (ub || us || sb || ss));
+        allowed = quantized ? "float, byte or short (KHR_mesh_quantization)" : "float";
+    } else if (name == "NORMAL") {
+        ok = f || (quantized && n && (sb || ss));
+        allowed = quantized ? "float, or normalized signed byte or short (KHR_mesh_quantization)" : "float";
+    } else if (name.compare(0, 9, "TEXCOORD_") == 0) {
+        ok = f || (n && (ub || us)) || (quantized && (ub || us || sb || ss));
+        allowed = quantized ? "float, byte or short (KHR_mesh_quantization)"
+                            : "float, or normalized unsigned byte or short";
+    } else if (name.compare(0, 6, "COLOR_") == 0) {
+        ok = f || (n && (ub || us));
+        allowed = "float, or normalized unsigned byte or short";
+    }
+    const std::string acc = name + " (accessor " + std::to_string(accessor) + ")";
+    if (!ok)
+        w.add(where, acc + " has componentType " + std::to_string(ct) + " (" + (n ? "normalized " : "") +
+                         component_type_name(ct) + "), but glTF allows " + allowed + " for " + name +
+                         "; its values are read as they are");
+    if (name == "POSITION" && (a.minValues.size() != 3 || a.maxValues.size() != 3))
+        w.add(where, acc + " has no min and max, which glTF requires on POSITION");
+    if (a.bufferView >= 0 && size_t(a.bufferView) < m.bufferViews.size()) {
+        const size_t stride = m.bufferViews[size_t(a.bufferView)].byteStride;
+        const size_t elem = size_t(component_count(a.type)) * size_t(component_size(ct));
+        if (stride && stride < elem)
+            w.add(where, acc + ": its bufferView " + std::to_string(a.bufferView) + " has byteStride " +
+                             std::to_string(stride) + ", smaller than its element (" + std::to_string(elem) +
+                             " bytes), so its elements overlap; glTF requires a stride of at least the element");
+    }
+}
+
 mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture_uvs, mb_mesh *out,
-                     mb_gltf_load_info *info, mb_error *err)
+                     mb_gltf_load_info *info, const mb_load_options *opts, mb_error *err)
 {
     const tinygltf::Model &model = L.model;
     // Which nodes are drawn.
@@ -1426,6 +1567,9 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
         if (tr != MB_OK)
             return tr;
     }
+    SchemaWarnings schema;
+    const bool quantized = std::find(model.extensionsUsed.begin(), model.extensionsUsed.end(),
+                                     "KHR_mesh_quantization") != model.extensionsUsed.end();
     std::map<std::array<int, 5 + MB_TEXCOORD_SETS>, uint32_t> shared; // (instance, attribute accessors) -> first vertex
     size_t total_vertices = 0, triangle_bound = 0;
     bool need_default = false, all_have_normals = true, any_uvs = false, any_colors = false;
@@ -1486,6 +1630,11 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
             if (!check(pl.anrm, "NORMAL", 3, 3, pl.nrm) || !check(pl.auv, uv_name.c_str(), 2, 2, pl.uv) ||
                 !check(pl.acol, "COLOR_0", 3, 4, pl.col))
                 return fail(r.why);
+            const std::string where = "mesh " + std::to_string(in.mesh) + " primitive " + std::to_string(pi);
+            check_attribute_schema(model, pl.apos, "POSITION", quantized, where, schema);
+            check_attribute_schema(model, pl.anrm, "NORMAL", quantized, where, schema);
+            check_attribute_schema(model, pl.auv, uv_name, quantized, where, schema);
+            check_attribute_schema(model, pl.acol, "COLOR_0", quantized, where, schema);
             const uint32_t prim_material = p.material >= 0 ? uint32_t(p.material) : default_material;
             for (int ts = 0; ts < MB_TEXCOORD_SETS; ++ts) {
                 const std::string name = "TEXCOORD_" + std::to_string(ts);
@@ -1495,6 +1644,8 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
                                 ", which the primitive lacks");
                 if (!check(pl.atex[ts], name.c_str(), 2, 2, pl.tex[ts]))
                     return fail(r.why);
+                if (pl.atex[ts] != pl.auv)
+                    check_attribute_schema(model, pl.atex[ts], name, quantized, where, schema);
             }
             size_t corners = nv;
             pl.indexed = p.indices >= 0;
@@ -1541,6 +1692,7 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
     }
     if (info)
         *info = li;
+    schema.say(path, opts);
     auto no_triangles = [&]() {
         return mb_error_set(err, MB_ERR_INPUT, "%s: no triangles in the default scene (%zu mesh instances, %zu "
                             "point/line primitives skipped)", path, li.mesh_instances, li.primitives_skipped);
@@ -1761,6 +1913,7 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
                                   ? float(s->pbrMetallicRoughness.baseColorFactor[size_t(c)]) : 1.0f;
         d.metallic = s ? float(s->pbrMetallicRoughness.metallicFactor) : 1.0f;
         d.roughness = s ? float(s->pbrMetallicRoughness.roughnessFactor) : 1.0f;
+        d.normal_scale = 1.0f;
         const MaterialUv mu = i < L.material_uvs.size() && s ? L.material_uvs[i] : MaterialUv{};
         d.uv_texture = mu.slot;
         d.uv_texture_set = mu.texcoord;
@@ -1789,7 +1942,7 @@ extern "C" mb_result mb_gltf_load_mesh_info(const char *path, const mb_load_opti
         Loaded loaded;
         mb_result r = load_model(path, loaded, err);
         if (r == MB_OK)
-            r = build_mesh(path, loaded, uv_set, opts && opts->texture_uvs, out, info, err);
+            r = build_mesh(path, loaded, uv_set, opts && opts->texture_uvs, out, info, opts, err);
         if (r != MB_OK)
             mb_mesh_free(out);
         return r;
