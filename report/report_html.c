@@ -366,6 +366,10 @@ static void figures_table(FILE *f, json_t *rep)
     figure_row(f, "projection samples", "projection_samples", at(rep, "projection_samples", NULL), NULL, 0, NULL);
     figure_row(f, "projection hits", "projection_hits", at(rep, "projection_hits", NULL), NULL, samples, "samples");
     figure_row(f, "back-face hits", "backface_hits", at(rep, "backface_hits", NULL), NULL, hits, "hits");
+    figure_row(f, "hits not the outside-in first", "outside_in_disagreements",
+               at(rep, "outside_in_disagreements", NULL), NULL, hits, "hits");
+    figure_row(f, "inside-out triangles turned", "inside_out_triangles", at(rep, "inside_out_triangles", NULL), NULL, 0,
+               NULL);
     figure_row(f, "UV-clipped triangles", "uv_clipped_triangles", at(rep, "uv_clipped_triangles", NULL), NULL, 0, NULL);
     figure_row(f, "cage vertices not enclosing", "cage_vertices_not_enclosing",
                at(rep, "cage_vertices_not_enclosing", NULL), NULL, 0, NULL);

@@ -84,7 +84,8 @@ def at(path):
     for k in path.split("."): v = v[int(k)] if isinstance(v, list) else v[k]
     return v
 for k, v in p.values.items(): assert at(k) == v, (k, v, at(k))
-for k in ("texels", "covered_texels", "miss_texels", "backface_hits", "rays.ao", "seconds.total",
+for k in ("texels", "covered_texels", "miss_texels", "backface_hits", "outside_in_disagreements",
+          "inside_out_triangles", "rays.ao", "seconds.total",
           "passes.0.rays", "options.width", "adaptive.rays_per_texel.max"):
     assert k in p.values, k
 assert not p.urls, p.urls
