@@ -53,7 +53,9 @@ static int by_name(const void *a, const void *b)
     return strcmp(*(char *const *)a, *(char *const *)b);
 }
 
-/* The XXH3-64 of a folder's entry names in byte order, each with its NUL. */
+/* The XXH3-64 of a folder's entry names in byte order, each with its NUL. Names starting with '.'
+ * are left out, as the part-folder loader passes them over (".", "..", a file manager's
+ * .DS_Store): a hidden file appearing is no change to the parts. */
 static mb_result hash_folder(const char *path, uint64_t *hash, mb_error *err)
 {
     DIR *dir = opendir(path);
@@ -63,6 +65,8 @@ static mb_result hash_folder(const char *path, uint64_t *hash, mb_error *err)
     size_t count = 0, capacity = 0;
     int ok = 1;
     for (struct dirent *e; ok && (e = readdir(dir));) {
+        if (e->d_name[0] == '.')
+            continue;
         if (count == capacity) {
             capacity = capacity ? 2 * capacity : 32;
             char **grown = realloc(names, capacity * sizeof *grown);

@@ -81,6 +81,11 @@ expect 0 "$MASKBAKE" bake --low "$T/lowparts" --high "$T/highparts" --out "$T/un
 expect 0 "$MASKBAKE" bake --low "$T/lowparts" --high "$T/highparts" --out "$T/skip" "${COMMON[@]}" --skip-unchanged
 expect 0 "$MASKBAKE" bake --low "$T/lowparts" --high "$T/highparts" --out "$T/skip" "${COMMON[@]}" --skip-unchanged
 grep -q "is up to date" "$T/out" || fail "an unchanged part folder rebaked: $(cat "$T/out")"
+# A hidden file (a file manager's .DS_Store) is no part: still up to date.
+echo x >"$T/highparts/.DS_Store"
+expect 0 "$MASKBAKE" bake --low "$T/lowparts" --high "$T/highparts" --out "$T/skip" "${COMMON[@]}" --skip-unchanged
+grep -q "is up to date" "$T/out" || fail "a hidden file in a part folder made it rebake: $(cat "$T/out")"
+rm "$T/highparts/.DS_Store"
 sed -i '1s/^v \([-0-9.]*\) /v 0.0001 /' "$T/highparts/plate_high.obj"
 expect 0 "$MASKBAKE" bake --low "$T/lowparts" --high "$T/highparts" --out "$T/skip" "${COMMON[@]}" --skip-unchanged
 ! grep -q "is up to date" "$T/out" || fail "a changed part file was not rebaked"
