@@ -17,6 +17,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <limits.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 typedef enum bake_type {
@@ -1169,6 +1171,41 @@ void bake_args_bake_options(const bake_args *a, mb_signal_set signals, mb_bake_o
     opts->normal_convention = a->normal_convention;
 }
 
+/* Does path, resolved through its longest existing ancestor (it need not exist yet), lie in or
+ * at the folder `folder` resolves to? */
+static int lies_in_folder(const char *path, const char *folder)
+{
+    char f[PATH_MAX], base[PATH_MAX], abs[2 * PATH_MAX + 2], full[3 * PATH_MAX + 2];
+    if (!realpath(folder, f))
+        return 0;
+    if (path[0] == '/') {
+        snprintf(abs, sizeof abs, "%s", path);
+    } else {
+        char cwd[PATH_MAX];
+        if (!getcwd(cwd, sizeof cwd))
+            return 0;
+        snprintf(abs, sizeof abs, "%s/%s", cwd, path);
+    }
+    size_t cut = strlen(abs); /* abs[0, cut) the ancestor tried, abs + cut the rest ("" or "/...") */
+    for (;;) {
+        const char saved = abs[cut];
+        abs[cut] = '\0';
+        const int found = realpath(cut ? abs : "/", base) != NULL;
+        abs[cut] = saved;
+        if (found)
+            break;
+        if (cut == 0)
+            return 0;
+        while (cut > 0 && abs[cut - 1] != '/')
+            --cut;
+        if (cut > 0)
+            --cut; /* the slash goes with the rest */
+    }
+    snprintf(full, sizeof full, "%s%s", strcmp(base, "/") ? base : "", abs + cut);
+    const size_t n = strlen(f);
+    return !strncmp(full, f, n) && (full[n] == '\0' || full[n] == '/');
+}
+
 mb_result bake_args_check_inputs(const bake_args *a, int needs_high, mb_error *err)
 {
     const bake_path *paths[3] = {&a->low, &a->high, &a->cage};
@@ -1176,6 +1213,16 @@ mb_result bake_args_check_inputs(const bake_args *a, int needs_high, mb_error *e
         if (paths[i]->path && access(paths[i]->path, R_OK) != 0)
             return mb_error_set(err, MB_ERR_INPUT, "%s: %s: cannot read: %s", paths[i]->origin, paths[i]->path,
                                 strerror(errno));
+    /* A part folder's every entry is read as a part: the bake's own files inside one would be
+     * read back (or refused) by the next bake. */
+    for (int i = 0; i < 3 && a->out.path; ++i) {
+        struct stat st;
+        if (paths[i]->path && stat(paths[i]->path, &st) == 0 && S_ISDIR(st.st_mode) &&
+            lies_in_folder(a->out.path, paths[i]->path))
+            return mb_error_set(err, MB_ERR_USAGE, "%s: %s lies inside the part folder %s (%s), whose every file is read "
+                                "as a part: write the bake elsewhere", a->out.origin, a->out.path, paths[i]->path,
+                                paths[i]->origin);
+    }
     /* Images of every given source, read or not: a missing file is a mistake either way. */
     for (int c = 0; c < MB_CH_COUNT + BAKE_MAX_OUTPUTS * 4; ++c) {
         const mb_source_expr *e;

@@ -91,6 +91,12 @@ expect 0 "$MASKBAKE" bake --low "$T/lowparts" --high "$T/highparts" --out "$T/sk
 ! grep -q "is up to date" "$T/out" || fail "a changed part file was not rebaked"
 grep -q "texels covered" "$T/out" || fail "no bake after a part file changed: $(cat "$T/out") $(cat "$T/err")"
 
+# The bake may not write into a part folder (its files would be read back as parts): exit 2,
+# named, nothing made there.
+one_line_error 2 "--out: $T/highparts/baked lies inside the part folder $T/highparts (--high)" \
+    "$MASKBAKE" bake --low "$T/lowparts" --high "$T/highparts" --out "$T/highparts/baked" "${COMMON[@]}"
+[ ! -e "$T/highparts/baked" ] || fail "a refused bake made its folder inside the part folder"
+
 # What a part folder may not hold, named; nothing is written.
 one_line_error 3 "$T/empty: is a directory with no mesh files in it" \
     "$MASKBAKE" bake --low "$T/lowparts" --high "$T/empty" --out "$T/bad1" "${COMMON[@]}"
