@@ -1001,7 +1001,8 @@ static void warn_about(const bake_args *a, const mb_bake_stats *st, const mb_mes
                      ? "an open part of the high poly, or one whose faces turn both ways, may be inside out "
                        "(bake with --backface flip), or the projection meets parts from behind (shorten "
                        "--ray-front or give a --cage)"
-                     : "the high poly looks inside out (reversed winding or normals)",
+                     : "the high poly looks inside out (reversed winding or normals), or the projection meets "
+                       "parts from behind (a layered model: ogre and DamagedHelmet do on 7-9% of their hits)",
                  st->backface == MB_BACKFACE_FLIP ? "baked facing the low poly"
                  : st->backface == MB_BACKFACE_IGNORE ? "skipped" : "baked as they are");
         tell(progress, "warning", text);
