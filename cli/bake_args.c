@@ -7,6 +7,7 @@
 #include "cli/cli.h"
 
 #include "maskbake/image.h"
+#include "maskbake/output.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -1171,39 +1172,15 @@ void bake_args_bake_options(const bake_args *a, mb_signal_set signals, mb_bake_o
     opts->normal_convention = a->normal_convention;
 }
 
-/* Does path, resolved through its longest existing ancestor (it need not exist yet), lie in or
- * at the folder `folder` resolves to? */
+/* Does path (which need not exist yet) lie in or at the folder `folder`, both resolved as the
+ * output guard resolves paths (mb_path_resolve)? */
 static int lies_in_folder(const char *path, const char *folder)
 {
-    char f[PATH_MAX], base[PATH_MAX], abs[2 * PATH_MAX + 2], full[3 * PATH_MAX + 2];
-    if (!realpath(folder, f))
+    char p[PATH_MAX], f[PATH_MAX];
+    if (!mb_path_resolve(path, p) || !mb_path_resolve(folder, f))
         return 0;
-    if (path[0] == '/') {
-        snprintf(abs, sizeof abs, "%s", path);
-    } else {
-        char cwd[PATH_MAX];
-        if (!getcwd(cwd, sizeof cwd))
-            return 0;
-        snprintf(abs, sizeof abs, "%s/%s", cwd, path);
-    }
-    size_t cut = strlen(abs); /* abs[0, cut) the ancestor tried, abs + cut the rest ("" or "/...") */
-    for (;;) {
-        const char saved = abs[cut];
-        abs[cut] = '\0';
-        const int found = realpath(cut ? abs : "/", base) != NULL;
-        abs[cut] = saved;
-        if (found)
-            break;
-        if (cut == 0)
-            return 0;
-        while (cut > 0 && abs[cut - 1] != '/')
-            --cut;
-        if (cut > 0)
-            --cut; /* the slash goes with the rest */
-    }
-    snprintf(full, sizeof full, "%s%s", strcmp(base, "/") ? base : "", abs + cut);
     const size_t n = strlen(f);
-    return !strncmp(full, f, n) && (full[n] == '\0' || full[n] == '/');
+    return !strncmp(p, f, n) && (p[n] == '\0' || p[n] == '/' || !strcmp(f, "/"));
 }
 
 mb_result bake_args_check_inputs(const bake_args *a, int needs_high, mb_error *err)
