@@ -69,14 +69,21 @@ static int decimate(const mb_mesh *in, size_t target, int keep_uvs, mb_mesh *out
     size_t n = meshopt_simplify(simplified, index, nc, pos, nv, 3 * sizeof(float), 3 * target, 1.0f, 0, &err_out);
     if (n > 3 * target * 13 / 10) /* stuck above the target: let the simplifier pass over topology */
         n = meshopt_simplifySloppy(simplified, index, nc, pos, nv, 3 * sizeof(float), 3 * target, 1.0f, &err_out);
+    /* Only the vertices the simplified triangles use, in the order they first appear. */
+    size_t used = 0;
+    for (size_t v = 0; v < nv; ++v)
+        index[v] = UINT32_MAX;
+    for (size_t c = 0; c < n; ++c)
+        if (index[simplified[c]] == UINT32_MAX)
+            index[simplified[c]] = (uint32_t)used++;
     mb_error e = {{0}};
-    if (mb_mesh_alloc(out, nv, n / 3, 0, 0, 1, &e) != MB_OK)
+    if (mb_mesh_alloc(out, used, n / 3, 0, 0, 1, &e) != MB_OK)
         return 1;
     for (size_t v = 0; v < nv; ++v)
-        for (int k = 0; k < 3; ++k)
-            out->positions[3 * v + k] = pos[3 * v + k];
+        for (int k = 0; k < 3 && index[v] != UINT32_MAX; ++k)
+            out->positions[3 * index[v] + k] = pos[3 * v + k];
     for (size_t c = 0; c < n; ++c) {
-        out->indices[c] = simplified[c];
+        out->indices[c] = index[simplified[c]];
         memcpy(out->uvs + 2 * c, uv + 2 * simplified[c], 8);
     }
     free(keys), free(index), free(simplified), free(pos), free(uv);

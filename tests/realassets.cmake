@@ -8,3 +8,6 @@ mb_add_unit_test(mesh_real_exports ${CMAKE_CURRENT_SOURCE_DIR}/mesh_real_exports
 # A layered high poly (outer shell over an enclosed part, a floating panel, a reversed copy)
 # baked with the defaults: no black texels, the analytic AO, the layering warning for nearest.
 mb_add_cli_test(cli_layered ${CMAKE_CURRENT_SOURCE_DIR}/cli_layered.sh)
+# The real-asset suite: stand-ins of layered models (tests/real_asset_standins.py) and assimp's
+# Wuson, baked with the defaults, against stored references (fixtures/real_assets).
+mb_add_cli_test(cli_real_assets ${CMAKE_CURRENT_SOURCE_DIR}/cli_real_assets.sh)
