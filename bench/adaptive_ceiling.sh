@@ -15,7 +15,7 @@
 #             distances; report in bench-results/adaptive_ceiling/ceiling.md. Suzanne (made by
 #             bench/blender_side_by_side.sh --suzanne 6) with --ao-distance 0.5 --cage-extrusion
 #             0.05 took about 4 minutes on 2 cores.
-# Exit: 0 done (or skipped: blender not installed), 1 a step failed, 2 usage.
+# Exit: 0 done, 1 a step failed, 2 usage, 77 skipped (blender is not installed).
 set -uo pipefail
 cd "$(dirname "$0")/.." || exit 1
 

@@ -1,11 +1,11 @@
 # blender_lib.sh - the set-up the Blender benchmark scripts share (sourced from the project root).
 
-# bench_need_blender NAME WHAT: exits 0 with a message naming what needs Blender when it is not
-# installed (the scripts skip rather than fail on a machine without it).
+# bench_need_blender NAME WHAT: exits 77 (skipped, as ctest counts it) with a message naming what
+# needs Blender when it is not installed: the scripts skip rather than fail or pass without it.
 bench_need_blender() {
     command -v blender >/dev/null 2>&1 && return 0
     echo "$1: skipped: blender is not installed ($2; Debian: apt-get install blender python3-numpy)"
-    exit 0
+    exit 77
 }
 
 # bench_setup NAME OUT LOG BUILD: creates OUT, starts OUT/LOG afresh, builds maskbake when BUILD

@@ -27,7 +27,7 @@
 #             then maskbake at the same count, one right after the other; prints each pair's
 #             whole-process seconds and ratio and the median ratio (DIR/pairs.md). The error
 #             side of "equal error" comes from a full run.
-# Exit: 0 done (or skipped: blender not installed), 1 a step failed, 2 usage.
+# Exit: 0 done, 1 a step failed, 2 usage, 77 skipped (blender is not installed).
 # Needs: blender (Debian 12: `apt-get install blender`, about 110 MB to download) with numpy
 # in its Python (python3-numpy), /usr/bin/time, and the maskbake build (scripts/build.sh).
 set -uo pipefail

@@ -1159,6 +1159,7 @@ struct Loaded {
     std::vector<char> view_is_decoded;
     std::vector<MaterialUv> material_uvs;
     std::vector<MaterialTextures> material_textures;
+    std::vector<std::pair<std::string, std::string>> json_type_faults; // (where, what): json_type_rules
 };
 
 bool no_file_exists(const std::string &, void *) { return false; }
@@ -1202,6 +1203,75 @@ bool json_nests_deeper(const std::string &text, size_t limit)
     return false;
 }
 
+// The optional properties whose value tinygltf replaces by its default when the JSON type is
+// wrong ("byteOffset": "12" reads as 0), checked against the schema's types: each one that breaks
+// it goes to out as (where, what), in document order.
+void json_type_rules(const json &doc, std::vector<std::pair<std::string, std::string>> &out)
+{
+    enum Kind { INTEGER, BOOLEAN, ARRAY, STRING };
+    struct Rule {
+        const char *collection, *where, *property;
+        Kind kind;
+        const char *reads_as;
+    };
+    static const Rule rules[] = {
+        {"accessors", "accessor", "bufferView", INTEGER, "none (all zeros)"},
+        {"accessors", "accessor", "byteOffset", INTEGER, "0"},
+        {"accessors", "accessor", "normalized", BOOLEAN, "false"},
+        {"accessors", "accessor", "min", ARRAY, "absent"},
+        {"accessors", "accessor", "max", ARRAY, "absent"},
+        {"bufferViews", "bufferView", "byteOffset", INTEGER, "0"},
+        {"bufferViews", "bufferView", "byteStride", INTEGER, "0 (tightly packed)"},
+        {"nodes", "node", "mesh", INTEGER, "none"},
+        {"nodes", "node", "children", ARRAY, "none"},
+        {"nodes", "node", "matrix", ARRAY, "the identity"},
+        {"nodes", "node", "translation", ARRAY, "0 0 0"},
+        {"nodes", "node", "rotation", ARRAY, "no rotation"},
+        {"nodes", "node", "scale", ARRAY, "1 1 1"},
+        {"nodes", "node", "name", STRING, "no name (no part)"},
+        {"meshes", "mesh", "name", STRING, "no name (no part)"},
+    };
+    static const char *const kind_name[] = {"an integer", "a boolean", "an array", "a string"};
+    auto type_of = [](const json &v) -> std::string {
+        return v.is_string() ? "a string" : v.is_boolean() ? "a boolean" : v.is_number_float() ? "a fractional number"
+             : v.is_number() ? "an integer" : v.is_array() ? "an array" : v.is_object() ? "an object" : "null";
+    };
+    auto fits = [](const json &v, Kind k) {
+        return k == INTEGER ? v.is_number_integer() // tinygltf reads 4.0 as absent too
+             : k == BOOLEAN ? v.is_boolean() : k == ARRAY ? v.is_array() : v.is_string();
+    };
+    for (const Rule &rule : rules) {
+        const auto c = doc.find(rule.collection);
+        if (c == doc.end() || !c->is_array())
+            continue;
+        for (size_t i = 0; i < c->size(); ++i) {
+            const json &item = (*c)[i];
+            const auto v = item.is_object() ? item.find(rule.property) : item.end();
+            if (!item.is_object() || v == item.end() || fits(*v, rule.kind))
+                continue;
+            out.emplace_back(std::string(rule.where) + " " + std::to_string(i),
+                             std::string(rule.property) + " is " + type_of(*v) + ", but glTF requires " +
+                                 kind_name[rule.kind] + ": it reads as " + rule.reads_as);
+        }
+    }
+    const auto meshes = doc.find("meshes");
+    for (size_t i = 0; meshes != doc.end() && meshes->is_array() && i < meshes->size(); ++i) {
+        const json &mesh = (*meshes)[i];
+        const auto prims = mesh.is_object() ? mesh.find("primitives") : mesh.end();
+        if (!mesh.is_object() || prims == mesh.end() || !prims->is_array())
+            continue;
+        for (size_t j = 0; j < prims->size(); ++j)
+            for (const char *property : {"indices", "material", "mode"}) {
+                const json &prim = (*prims)[j];
+                const auto v = prim.is_object() ? prim.find(property) : prim.end();
+                if (prim.is_object() && v != prim.end() && !fits(*v, INTEGER))
+                    out.emplace_back("mesh " + std::to_string(i) + " primitive " + std::to_string(j),
+                                     std::string(property) + " is " + type_of(*v) +
+                                         ", but glTF requires an integer: it reads as absent");
+            }
+    }
+}
+
 mb_result load_model(const char *path, Loaded &L, mb_error *err)
 {
     FileParts parts;
@@ -1228,6 +1298,7 @@ mb_result load_model(const char *path, Loaded &L, mb_error *err)
         (r = material_uv_choices(path, doc, L.material_uvs, err)) != MB_OK ||
         (r = material_textures(path, doc, L.material_textures, err)) != MB_OK)
         return r;
+    json_type_rules(doc, L.json_type_faults);
     // maskbake needs no pixels: without images tinygltf opens no image file and decodes no
     // embedded one.
     doc.erase("images");
@@ -1506,6 +1577,37 @@ void check_attribute_schema(const tinygltf::Model &m, int accessor, const std::s
     }
 }
 
+// Checks that a float POSITION accessor's min and max (when it has both) are its data's bounds,
+// within a float's rounding of the written decimals; a mismatch goes to w. False, with r.why,
+// only when the data cannot be read (a sparse index out of range).
+bool check_position_bounds(Reader &r, const tinygltf::Accessor &a, const Layout &l, int accessor,
+                           const std::string &where, SchemaWarnings &w)
+{
+    if (!l.is_float || a.minValues.size() != 3 || a.maxValues.size() != 3 || !l.count)
+        return true;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    if (!visit_accessor(r, l, [&](size_t, const double *v) {
+            for (int c = 0; c < 3; ++c)
+                lo[c] = std::min(lo[c], v[c]), hi[c] = std::max(hi[c], v[c]);
+        }))
+        return false;
+    bool match = true;
+    for (int c = 0; c < 3; ++c) {
+        const double tol = 1e-6 * std::max({1.0, std::fabs(lo[c]), std::fabs(hi[c])});
+        match = match && std::fabs(a.minValues[size_t(c)] - lo[c]) <= tol && std::fabs(a.maxValues[size_t(c)] - hi[c]) <= tol;
+    }
+    if (!match) {
+        char text[400];
+        snprintf(text, sizeof text, "POSITION (accessor %d) declares min (%g, %g, %g) and max (%g, %g, %g), but its "
+                 "data spans (%g, %g, %g) to (%g, %g, %g): glTF requires min and max to be the data's bounds "
+                 "(the file's data or its bounds are wrong)", accessor, a.minValues[0], a.minValues[1],
+                 a.minValues[2], a.maxValues[0], a.maxValues[1], a.maxValues[2], lo[0], lo[1], lo[2], hi[0], hi[1],
+                 hi[2]);
+        w.add(where, text);
+    }
+    return true;
+}
+
 mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture_uvs, mb_mesh *out,
                      mb_gltf_load_info *info, const mb_load_options *opts, mb_error *err)
 {
@@ -1568,6 +1670,8 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
             return tr;
     }
     SchemaWarnings schema;
+    for (const auto &fault : L.json_type_faults)
+        schema.add(fault.first, fault.second);
     const bool quantized = std::find(model.extensionsUsed.begin(), model.extensionsUsed.end(),
                                      "KHR_mesh_quantization") != model.extensionsUsed.end();
     std::map<std::array<int, 5 + MB_TEXCOORD_SETS>, uint32_t> shared; // (instance, attribute accessors) -> first vertex
@@ -1632,6 +1736,8 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
                 return fail(r.why);
             const std::string where = "mesh " + std::to_string(in.mesh) + " primitive " + std::to_string(pi);
             check_attribute_schema(model, pl.apos, "POSITION", quantized, where, schema);
+            if (!check_position_bounds(r, model.accessors[size_t(pl.apos)], pl.pos, pl.apos, where, schema))
+                return fail("POSITION " + r.why);
             check_attribute_schema(model, pl.anrm, "NORMAL", quantized, where, schema);
             check_attribute_schema(model, pl.auv, uv_name, quantized, where, schema);
             check_attribute_schema(model, pl.acol, "COLOR_0", quantized, where, schema);
@@ -1660,6 +1766,11 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
                 if (!accessor_layout(r, p.indices, 1, 1, pl.idx))
                     return fail("indices " + r.why);
                 corners = pl.idx.count;
+                if (ia->bufferView >= 0 && model.bufferViews[size_t(ia->bufferView)].byteStride)
+                    schema.add(where, "indices (accessor " + std::to_string(p.indices) + "): its bufferView " +
+                                          std::to_string(ia->bufferView) + " has byteStride " +
+                                          std::to_string(model.bufferViews[size_t(ia->bufferView)].byteStride) +
+                                          ", which glTF forbids on an index view; the indices are read with that stride");
             }
             if (mode == TINYGLTF_MODE_TRIANGLES && corners % 3)
                 return fail(std::string("a TRIANGLES primitive of ") + std::to_string(corners) + (pl.indexed ? " indices" : " vertices") +

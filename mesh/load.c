@@ -157,17 +157,17 @@ mb_result mb_mesh_load(const char *path, const mb_load_options *opts, mb_mesh *o
     mb_result r;
     switch (format) {
     case MB_MESH_FORMAT_OBJ:
-        r = mb_obj_load(path, opts ? opts->threads : 0, opts ? opts->flat_shading : 0, skip_uvs && !texture_uvs, out,
+        r = mb_obj_load(path, opts, opts ? opts->threads : 0, opts ? opts->flat_shading : 0, skip_uvs && !texture_uvs, out,
                         err);
         break;
     case MB_MESH_FORMAT_PLY:
-        r = mb_ply_load(path, out, err);
+        r = mb_ply_load(path, opts, out, err);
         break;
     case MB_MESH_FORMAT_OFF:
-        r = mb_off_load(path, out, err);
+        r = mb_off_load(path, opts, out, err);
         break;
     case MB_MESH_FORMAT_STL:
-        r = mb_stl_load(path, out, err);
+        r = mb_stl_load(path, opts, out, err);
         break;
     case MB_MESH_FORMAT_GLTF:
     case MB_MESH_FORMAT_GLB:

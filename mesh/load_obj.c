@@ -5,7 +5,9 @@
  * line; forward references are allowed), polygons fan-triangulated, usemtl and mtllib.
  * ZBrush polypaint: comment lines "#MRGB " + 8 hex digits a vertex (MMRRGGBB: mask, red,
  * green, blue; up to 64 vertices a line) give the vertices' colours in vertex order; the mask MM
- * becomes alpha (FF = 1). Everything else (s, l, p, vp, other comments) is skipped. A UTF-8
+ * becomes alpha (FF = 1). Everything else (s, l, p, vp, other comments) is skipped; free-form
+ * geometry (curv, curv2, surf), which has surface the skipping loses, is named in a warning (its
+ * first line, how many statements). A UTF-8
  * byte-order mark is skipped; UTF-16 or UTF-32 text is MB_ERR_INPUT naming the encoding.
  *
  * The mapped file is cut at line starts into parts (one per thread, more for large files); each
@@ -27,13 +29,16 @@
  * scale) -> the normal map (map_Bump and bump, height maps, are not read). Without Pm an OBJ material is a
  * dielectric (metallic 0); without Pr roughness is 1. Triangles before the first usemtl get a
  * material "default". An mtllib file that is missing or empty is skipped (the geometry is still
- * good); a malformed one is an error naming its own file and line.
+ * good; a file with usemtl is warned of it); a malformed one is an error naming its own file and
+ * line. Where mtllib files were named and every one was read, a usemtl naming a material none
+ * defines is warned of (its first line): it reads as the default material.
  *
  * Parts: `o NAME` and `g NAME` both start a part (the rest of the line, trimmed, is its name:
  * `g a b` is the part "a b"); the last one before a face names its part. Parts are numbered in
  * order of first use, a name used twice being one part; faces before the first `o` or `g` are in
  * the part "". A file with neither statement has no parts (triangle_parts NULL). */
 #define _POSIX_C_SOURCE 200809L
+#include "mesh/mesh_format.h"
 #include "mesh/reader.h"
 #include "mesh/references.h"
 
@@ -63,6 +68,7 @@
 typedef struct obj_use {
     uint64_t triangle; /* first triangle (within the chunk) of the material */
     size_t name;       /* offset of its NUL-terminated name in the chunk's names */
+    uint64_t line;     /* the statement's line within the chunk */
 } obj_use;
 
 typedef struct obj_chunk {
@@ -83,6 +89,8 @@ typedef struct obj_chunk {
     int has_colors, any_t, any_n;
     int skip_uvs;     /* vt lines only counted (vt_skipped), face corners' vt indices not kept */
     size_t vt_skipped;
+    size_t freeform;       /* curv, curv2 and surf statements (not read) */
+    uint64_t freeform_line; /* the first one's line within the chunk */
     /* the first error: line within the chunk and message (without the path) */
     mb_result error;
     uint64_t error_line;
@@ -444,6 +452,7 @@ static void parse_chunk(obj_chunk *c, const mb_mapped_file *file, locale_t loc)
                 }
                 u->triangle = c->cv.size / 3;
                 u->name = c->names.size;
+                u->line = line;
                 if (!push_string(&c->names, p, eol))
                     chunk_fail(c, line, MB_ERR_NOMEM, "out of memory");
                 break;
@@ -455,8 +464,15 @@ static void parse_chunk(obj_chunk *c, const mb_mapped_file *file, locale_t loc)
             case OBJ_MRGB:
                 parse_mrgb(c, p, eol, line);
                 break;
-            case OBJ_OTHER:
+            case OBJ_OTHER: {
+                size_t n = (size_t)(eol - p);
+                if ((n >= 5 && !memcmp(p, "curv", 4) && mb_is_blank(p[4])) ||
+                    (n >= 6 && !memcmp(p, "curv2", 5) && mb_is_blank(p[5])) ||
+                    (n >= 5 && !memcmp(p, "surf", 4) && mb_is_blank(p[4])))
+                    if (!c->freeform++)
+                        c->freeform_line = line;
                 break;
+            }
             }
         }
         p = eol + 1;
@@ -888,11 +904,12 @@ static int mtl_key_is(const char *key, size_t klen, const char *word)
 }
 
 /* Reads one MTL file into entries (appended). A missing or empty file adds nothing. */
-static mb_result read_mtl(const char *mtl_path, locale_t loc, mb_grow *entries, mb_error *err)
+static mb_result read_mtl(const char *mtl_path, locale_t loc, mb_grow *entries, int *opened, mb_error *err)
 {
     mb_mapped_file f;
     mb_error ignored;
-    if (mb_map_file(mtl_path, &f, &ignored) != MB_OK)
+    *opened = mb_map_file(mtl_path, &f, &ignored) == MB_OK;
+    if (!*opened)
         return MB_OK;
     mb_result r = MB_OK;
     mtl_entry *cur = NULL;
@@ -1039,8 +1056,31 @@ static mb_result build_parts(mb_mesh *m, obj_chunk *chunks, size_t nchunks, cons
 }
 
 /* Materials in order of first use and the triangle -> material map. */
+/* Warns of the first usemtl (in file order) whose name no entry defines: it reads as the default
+ * material. chunks' lines count from line_base[k]. */
+static void warn_undefined_material(const obj_chunk *chunks, size_t nchunks, const uint64_t *line_base,
+                                    const mb_grow *entries, const char *path, const mb_load_options *opts)
+{
+    const mtl_entry *e = entries->data;
+    for (size_t k = 0; k < nchunks; ++k)
+        for (size_t u = 0; u < chunks[k].uses.size; ++u) {
+            const obj_use *use = (const obj_use *)chunks[k].uses.data + u;
+            const char *name = (const char *)chunks[k].names.data + use->name;
+            size_t j = 0;
+            while (j < entries->size && strcmp(e[j].name, name))
+                ++j;
+            if (j == entries->size) {
+                mb_load_warn(opts, "%s: line %llu: usemtl '%s' names a material no mtllib defines: it reads as "
+                             "the default material (white, dielectric, roughness 1)", path,
+                             (unsigned long long)(line_base[k] + use->line), name);
+                return;
+            }
+        }
+}
+
 static mb_result build_materials(mb_mesh *m, obj_chunk *chunks, size_t nchunks, const uint64_t *tri_base,
-                                 const char *path, locale_t loc, mb_error *err)
+                                 const uint64_t *line_base, const char *path, locale_t loc,
+                                 const mb_load_options *opts, mb_error *err)
 {
     size_t uses = 0;
     for (size_t k = 0; k < nchunks; ++k)
@@ -1049,15 +1089,24 @@ static mb_result build_materials(mb_mesh *m, obj_chunk *chunks, size_t nchunks, 
         return MB_OK;
     mb_grow entries = {0}, used = {0}; /* mtl_entry from the files; char * names in use order */
     mb_result r = MB_OK;
+    int all_read = 1, any_read = 0; /* every mtllib named was read; one was */
     for (size_t k = 0; k < nchunks && r == MB_OK; ++k)
         for (const char *lib = chunks[k].libs.data; lib && lib < (const char *)chunks[k].libs.data + chunks[k].libs.size;
              lib += strlen(lib) + 1) {
             char mtl[4096];
+            int opened = 0;
             if (*lib && mtl_path_for(path, lib, mtl, sizeof mtl))
-                r = read_mtl(mtl, loc, &entries, err);
+                r = read_mtl(mtl, loc, &entries, &opened, err);
             if (r != MB_OK)
                 break;
+            if (!opened && all_read)
+                mb_load_warn(opts, "%s: mtllib '%s' cannot be read: its materials (usemtl) read as the default "
+                             "material (white, dielectric, roughness 1)", path, lib);
+            all_read &= opened;
+            any_read |= opened;
         }
+    if (r == MB_OK && all_read && any_read) /* without a library, usemtl names only group triangles */
+        warn_undefined_material(chunks, nchunks, line_base, &entries, path, opts);
     uint32_t *tm = r == MB_OK ? malloc((m->triangle_count ? m->triangle_count : 1) * sizeof *tm) : NULL;
     if (r == MB_OK && !tm)
         r = mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory for materials", path);
@@ -1149,7 +1198,8 @@ static void resolve_chunk(obj_chunk *c, const size_t base[3], size_t tri_base, c
     }
 }
 
-mb_result mb_obj_load(const char *path, int threads, int flat_shading, int skip_uvs, mb_mesh *out, mb_error *err)
+mb_result mb_obj_load(const char *path, const mb_load_options *opts, int threads, int flat_shading, int skip_uvs,
+                      mb_mesh *out, mb_error *err)
 {
     mb_mapped_file file;
     mb_result r = mb_reader_open(path, out, &file, err);
@@ -1192,6 +1242,12 @@ mb_result mb_obj_load(const char *path, int threads, int flat_shading, int skip_
     for (long k = 0; k < (long)nchunks; ++k)
         parse_chunk(&chunks[k], &file, loc);
 
+    /* each chunk's first line number less one, for what is said of a chunk's lines */
+    uint64_t *line_bases = calloc(nchunks, sizeof *line_bases);
+    if (!line_bases)
+        r = mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory", path);
+    for (size_t k = 1; line_bases && k < nchunks; ++k)
+        line_bases[k] = line_bases[k - 1] + chunks[k - 1].lines;
     /* the first error in file order */
     uint64_t line_base = 0;
     for (size_t k = 0; k < nchunks && r == MB_OK; ++k) {
@@ -1299,14 +1355,25 @@ mb_result mb_obj_load(const char *path, int threads, int flat_shading, int skip_
     free(vt);
     free(vn);
     if (r == MB_OK)
-        r = build_materials(&m, chunks, nchunks, tri_base, path, loc, err);
+        r = build_materials(&m, chunks, nchunks, tri_base, line_bases, path, loc, opts, err);
     if (r == MB_OK)
         r = build_parts(&m, chunks, nchunks, tri_base, path, err);
+    size_t freeform = 0, first = nchunks; /* free-form statements, the chunk of the first */
+    for (size_t k = 0; r == MB_OK && k < nchunks; ++k) {
+        if (chunks[k].freeform && first == nchunks)
+            first = k;
+        freeform += chunks[k].freeform;
+    }
+    if (r == MB_OK && freeform)
+        mb_load_warn(opts, "%s: line %llu: free-form geometry (curv, curv2, surf: %zu statements) is not read: only "
+                     "polygon faces (f) become triangles", path,
+                     (unsigned long long)(line_bases[first] + chunks[first].freeform_line), freeform);
     for (size_t k = 0; k < nchunks; ++k)
         chunk_free(&chunks[k]);
     free(chunks);
     free(bases);
     free(tri_base);
+    free(line_bases);
     mb_unmap_file(&file);
     mb_c_locale_free(loc);
     return mb_reader_hand_over(r, &m, out);

@@ -5,8 +5,10 @@
  * the counts glued to the keyword, too). Comments may follow '#' on any line. Then one vertex
  * per line: x y z, then nx ny nz (N), then a colour (C: 3 or 4 components, or none: integers
  * 0..255, or floats 0..1 when any component is written with a point or exponent), then s t (ST); and one face per line: k i1 .. ik, then an optional face
- * colour that is not read. 4OFF, nOFF and binary OFF are refused by name. */
+ * colour that is not read (a warning names the first face that has one, and how many do). 4OFF,
+ * nOFF and binary OFF are refused by name. */
 #define _POSIX_C_SOURCE 200809L
+#include "mesh/mesh_format.h"
 #include "mesh/reader.h"
 
 #include <math.h>
@@ -75,7 +77,7 @@ static int line_numbers(off_lines *c, locale_t loc, double *x, int *is_int, int 
     return n;
 }
 
-mb_result mb_off_load(const char *path, mb_mesh *out, mb_error *err)
+mb_result mb_off_load(const char *path, const mb_load_options *opts, mb_mesh *out, mb_error *err)
 {
     mb_mapped_file f;
     mb_result r = mb_reader_open(path, out, &f, err);
@@ -191,6 +193,7 @@ mb_result mb_off_load(const char *path, mb_mesh *out, mb_error *err)
             }
         }
     }
+    uint64_t colored_faces = 0, colored_line = 0; /* faces with a colour after their indices */
     for (uint64_t fi = 0; r == MB_OK && fi < nf; ++fi) {
         if (!next_line(&c)) {
             r = mb_error_set(err, MB_ERR_INPUT, "%s: truncated OFF: the file ends before face %llu of %llu", path,
@@ -237,7 +240,13 @@ mb_result mb_off_load(const char *path, mb_mesh *out, mb_error *err)
             }
         }
         m.polygons_split += k > 3;
+        if (r == MB_OK && next_token(&c, &t) && !colored_faces++)
+            colored_line = c.line;
     }
+    if (r == MB_OK && colored_faces)
+        mb_load_warn(opts, "%s: line %llu: face colours are not read (%llu of %llu faces carry one): only vertex "
+                     "colours (COFF) become vertex-color", path, (unsigned long long)colored_line,
+                     (unsigned long long)colored_faces, (unsigned long long)nf);
     if (r == MB_OK) {
         m.vertex_count = (size_t)nv;
         m.triangle_count = tris.size;

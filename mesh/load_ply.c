@@ -11,10 +11,13 @@
  *   "texcoord" list (u v per corner), which wins over vertex UVs;
  * - tristrips: vertex_indices strips as Stanford's scans store them, -1 restarting a strip;
  *   triangles of a strip with a repeated vertex are stitching, not surface, and are dropped.
- * Every other element and property is skipped by its declared size. Counts are checked against
+ * Every other element and property is skipped by its declared size; per-face colours (red, green,
+ * blue on element face), which some exporters write instead of vertex colours, are named in a
+ * warning, since the bake's vertex-color reads only the vertices'. Counts are checked against
  * the bytes that follow before anything is allocated, so a header announcing billions of
  * elements in a small file is "truncated", never a huge allocation. */
 #define _POSIX_C_SOURCE 200809L
+#include "mesh/mesh_format.h"
 #include "mesh/reader.h"
 
 #include <math.h>
@@ -53,6 +56,7 @@ typedef struct ply_header {
     ply_element elements[PLY_MAX_ELEMENTS];
     size_t body;        /* offset of the first body byte */
     uint64_t body_line; /* line number of the body's first line (ascii) */
+    uint64_t face_color_line; /* header line of the first face colour property, 0 for none */
 } ply_header;
 
 static const struct {
@@ -222,6 +226,9 @@ static mb_result parse_header(const mb_mapped_file *f, const char *path, ply_hea
             if (pr->type == PT_NONE)
                 return header_error(err, path, line, "unknown property type");
             pr->role = role_of(el->kind, name, pr->count_type != PT_NONE);
+            if (el->kind == E_FACE && pr->count_type == PT_NONE && !h->face_color_line &&
+                role_of(E_VERTEX, name, 0) >= R_RED && role_of(E_VERTEX, name, 0) <= R_BLUE)
+                h->face_color_line = line;
             if (pr->role == R_INDICES && type_is_float(pr->type))
                 return header_error(err, path, line, "vertex indices must be integers");
             for (int i = 0; i < el->prop_count; ++i)
@@ -583,7 +590,7 @@ static mb_result skip_element(ply_state *s, const ply_element *el)
     return MB_OK;
 }
 
-mb_result mb_ply_load(const char *path, mb_mesh *out, mb_error *err)
+mb_result mb_ply_load(const char *path, const mb_load_options *opts, mb_mesh *out, mb_error *err)
 {
     mb_mapped_file f;
     mb_result r = mb_reader_open(path, out, &f, err);
@@ -634,6 +641,9 @@ mb_result mb_ply_load(const char *path, mb_mesh *out, mb_error *err)
         default: r = skip_element(&s, el); break;
         }
     }
+    if (r == MB_OK && h->face_color_line)
+        mb_load_warn(opts, "%s: line %llu: face colours (red, green, blue of element face) are not read: only vertex "
+                     "colours become vertex-color", path, (unsigned long long)h->face_color_line);
     if (r == MB_OK) {
         m.vertex_count = (size_t)s.nv;
         m.triangle_count = s.tris.size;

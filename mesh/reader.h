@@ -20,11 +20,13 @@
 #include <string.h>
 
 /* threads: how many parts the OBJ is parsed in at once (0: OpenMP's default); the mesh does not
- * depend on it. */
-mb_result mb_obj_load(const char *path, int threads, int flat_shading, int skip_uvs, mb_mesh *out, mb_error *err);
-mb_result mb_ply_load(const char *path, mb_mesh *out, mb_error *err);
-mb_result mb_off_load(const char *path, mb_mesh *out, mb_error *err);
-mb_result mb_stl_load(const char *path, mb_mesh *out, mb_error *err);
+ * depend on it. opts (may be NULL) only carries the warning callback: what a file says that the
+ * reader reads past (mb_load_warn, one warning a rule, naming its first place). */
+mb_result mb_obj_load(const char *path, const mb_load_options *opts, int threads, int flat_shading, int skip_uvs,
+                      mb_mesh *out, mb_error *err);
+mb_result mb_ply_load(const char *path, const mb_load_options *opts, mb_mesh *out, mb_error *err);
+mb_result mb_off_load(const char *path, const mb_load_options *opts, mb_mesh *out, mb_error *err);
+mb_result mb_stl_load(const char *path, const mb_load_options *opts, mb_mesh *out, mb_error *err);
 
 /* ------------------------------------------------------------------ the file */
 

@@ -89,6 +89,30 @@ v[2] = bytes([0, 1, 1, 1, 1, 0, 0, 0])
 d["meshes"][0]["primitives"].append(dict(d["meshes"][0]["primitives"][0]))
 write("uv_ubyte_twice", d, v)
 
+# The indices' view with a byteStride (glTF forbids one on index views): 4, the element size.
+d, v = quad()
+d["accessors"][3].update(componentType=5125)
+v[3] = struct.pack("<6I", 0, 1, 2, 0, 2, 3)
+d["_view_extra"] = [{}, {}, {}, {"byteStride": 4}]
+write("index_stride", d, v)
+
+# POSITION's min and max not the data's bounds (max z 0.5, the data's 0).
+d, v = quad()
+d["accessors"][0]["max"] = [1, 1, 0.5]
+write("minmax_wrong", d, v)
+
+# Optional properties of the wrong JSON type, which tinygltf reads as their defaults: an
+# accessor's byteOffset as a string or as 0.0 (a fractional number), a node's name as a number.
+d, v = quad()
+d["accessors"][2]["byteOffset"] = "0"
+write("type_offset_string", d, v)
+d, v = quad()
+d["nodes"][0]["name"] = 7
+write("type_name_number", d, v)
+d, v = quad()
+d["accessors"][2]["byteOffset"] = 0.0
+write("type_offset_float", d, v)
+
 # What stays an error: a material that does not exist, float indices, 5 indices of TRIANGLES.
 d, v = quad()
 d["meshes"][0]["primitives"][0]["material"] = 3
@@ -120,6 +144,16 @@ check_warning position_no_minmax "POSITION (accessor 0) has no min and max"
 check_warning stride_small "NORMAL (accessor 1): its bufferView 1 has byteStride 4, smaller than its element (12 bytes)"
 check_warning uv_ubyte_twice "TEXCOORD_0 (accessor 2) has componentType 5121"
 grep -qF "(and at 1 more place)" "$T/err" || fail "the second primitive is not counted: $(cat "$T/err")"
+check_warning index_stride "indices (accessor 3): its bufferView 3 has byteStride 4, which glTF forbids on an index view"
+check_warning minmax_wrong "POSITION (accessor 0) declares min (0, 0, 0) and max (1, 1, 0.5), but its data spans (0, 0, 0) to (1, 1, 0)"
+check_any_warning() { # FILE TEXT: info says one warning, holding TEXT (after the file name)
+    expect 0 "$MASKBAKE" info "$T/$1.gltf"
+    [ "$(wc -l <"$T/err")" -eq 1 ] || fail "$1.gltf: not one warning line: $(cat "$T/err")"
+    grep -qF -- "maskbake info: warning: $T/$1.gltf: $2" "$T/err" || fail "$1.gltf: the warning lacks '$2': $(cat "$T/err")"
+}
+check_any_warning type_offset_string "accessor 2: byteOffset is a string, but glTF requires an integer: it reads as 0"
+check_any_warning type_name_number "node 0: name is an integer, but glTF requires a string: it reads as no name (no part)"
+check_any_warning type_offset_float "accessor 2: byteOffset is a fractional number, but glTF requires an integer: it reads as 0"
 
 one_line_error 3 "$T/material_missing.gltf: mesh 0 primitive 0: material 3 does not exist" \
     "$MASKBAKE" info "$T/material_missing.gltf"
@@ -133,11 +167,8 @@ expect 0 "$MASKBAKE" bake --low "$T/uv_ubyte.gltf" --high "$T/valid.gltf" --out 
     --outputs mask
 grep -qF "maskbake bake: warning: $T/uv_ubyte.gltf: mesh 0 primitive 0: TEXCOORD_0 (accessor 2)" "$T/err" ||
     fail "bake: no warning about the low poly: $(cat "$T/err")"
-python3 - "$T/b1/report.json" "$T/uv_ubyte.gltf" <<'PY' || fail "report.json's input_warnings"
-import json, sys
-w = json.load(open(sys.argv[1]))["input_warnings"]
-assert len(w) == 1 and w[0].startswith(sys.argv[2] + ": mesh 0 primitive 0: TEXCOORD_0 (accessor 2)"), w
-PY
+mb_input_warning "$T/b1/report.json" "$T/uv_ubyte.gltf: mesh 0 primitive 0: TEXCOORD_0 (accessor 2)" ||
+    fail "report.json's input_warnings"
 expect 0 "$MASKBAKE" bake --low "$T/valid.gltf" --high "$T/position_no_minmax.gltf" --out "$T/b2" --size 16 \
     --samples 4 --outputs mask
 grep -qF "maskbake bake: warning: $T/position_no_minmax.gltf: mesh 0 primitive 0: POSITION (accessor 0) has no min and max" \

@@ -168,3 +168,11 @@ JSON
     done
     echo "{\"jobs\": [$list]}" >"$dir/slow.json"
 }
+
+# mb_input_warning REPORT PREFIX : report.json REPORT's input_warnings is exactly one line and it
+# starts with PREFIX; exit 1 (with the list) otherwise.
+mb_input_warning() {
+    python3 -c 'import json, sys
+w = json.load(open(sys.argv[1]))["input_warnings"]
+assert len(w) == 1 and w[0].startswith(sys.argv[2]), w' "$1" "$2"
+}

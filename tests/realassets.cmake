@@ -11,3 +11,6 @@ mb_add_cli_test(cli_layered ${CMAKE_CURRENT_SOURCE_DIR}/cli_layered.sh)
 # The real-asset suite: stand-ins of layered models (tests/real_asset_standins.py) and assimp's
 # Wuson, baked with the defaults, against stored references (fixtures/real_assets).
 mb_add_cli_test(cli_real_assets ${CMAKE_CURRENT_SOURCE_DIR}/cli_real_assets.sh)
+# OBJ, PLY, OFF and STL that say what the readers read past (free-form geometry, a missing
+# mtllib, an undefined usemtl, STL normals against the winding, face colours): one warning a rule.
+mb_add_cli_test(cli_mesh_warnings ${CMAKE_CURRENT_SOURCE_DIR}/cli_mesh_warnings.sh)
