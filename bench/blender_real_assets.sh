@@ -8,19 +8,25 @@
 # the share more than 0.1 apart and the RMSE without those; and the same for maskbake's
 # `--backface auto` (Blender's own back-face rule) against the same Blender bake.
 #
-#   bash bench/blender_real_assets.sh [--out DIR] [--size N] [--samples N] [--ref N] [--no-build]
+#   bash bench/blender_real_assets.sh [--out DIR] [--size N] [--samples N] [--ref N] [--no-build] [--check]
 #   defaults: bench-results/blender-real-assets, 256 x 256, 16 samples, converged bakes at 256
+#   --check   exit 1 unless the defaults agree with Blender where no rule differs by design: on
+#             the sculpt and the helmet at most 0.5% of texels apart and RMSE 0.01 without them;
+#             on the hard-surface kit (its panels' edges differ, unexplained) at most 4% apart;
+#             on Wuson (51 open parts of mixed winding, whose backs Blender bakes as they are)
+#             under --backface auto at most 10% apart (ctest -L blender runs it so)
 #
 # Bounded: each Blender run under `timeout` (MB_BLENDER_TIMEOUT seconds, default 900); at the
 # defaults about 1-2 minutes a model on 2 cores. Exit: 0 done, 1 a step failed or timed out,
 # 2 usage, 77 skipped (blender is not installed).
 set -uo pipefail
 cd "$(dirname "$0")/.." || exit 1
-usage() { echo "usage: bash bench/blender_real_assets.sh [--out DIR] [--size N] [--samples N] [--ref N] [--no-build]" >&2; exit 2; }
-out=bench-results/blender-real-assets size=256 samples=16 ref=256 build=1
+usage() { echo "usage: bash bench/blender_real_assets.sh [--out DIR] [--size N] [--samples N] [--ref N] [--no-build] [--check]" >&2; exit 2; }
+out=bench-results/blender-real-assets size=256 samples=16 ref=256 build=1 check=0
 while [ $# -gt 0 ]; do
     case "$1" in
         --no-build) build=0; shift ;;
+        --check) check=1; shift ;;
         --out|--size|--samples|--ref)
             [ $# -ge 2 ] || usage
             case "$1" in --out) out=$2 ;; --size) size=$2 ;; --samples) samples=$2 ;; --ref) ref=$2 ;; esac
@@ -57,5 +63,16 @@ print(o["ao_distance"], o["ray_front"])' "$out/$name-defaults/report.json")
         --reuse-blender "$out/$name" --maskbake-args "--backface auto" >>"$log" 2>&1 ||
         { echo "blender_real_assets.sh: $name: the --backface auto run failed (see $log)" >&2; exit 1; }
     printf '%-12s %-44s %s\n' "$name" "$(summary "$out/$name/side_by_side.md")" "$(summary "$out/$name-auto/side_by_side.md")"
+    if [ "$check" = 1 ]; then
+        case $name in
+            sculpt|helmet) report=$out/$name/side_by_side.md apart=0.5 without=0.01 ;;
+            hardsurface) report=$out/$name/side_by_side.md apart=4 without=1 ;;
+            wuson) report=$out/$name-auto/side_by_side.md apart=10 without=1 ;;
+        esac
+        read -r _ _ p _ w _ < <(summary "$report" | tr -d ',%')
+        python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) <= float(sys.argv[2]) and float(sys.argv[3]) <= float(sys.argv[4]) else 1)' \
+            "$p" "$apart" "$w" "$without" || { echo "blender_real_assets.sh: $name: $p% apart (limit $apart%), RMSE $w without (limit $without)" >&2; failed=1; }
+    fi
 done
 echo "blender_real_assets.sh: reports in $out/*/side_by_side.md"
+exit "${failed:-0}"

@@ -14,3 +14,10 @@ mb_add_cli_test(cli_real_assets ${CMAKE_CURRENT_SOURCE_DIR}/cli_real_assets.sh)
 # OBJ, PLY, OFF and STL that say what the readers read past (free-form geometry, a missing
 # mtllib, an undefined usemtl, STL normals against the winding, face colours): one warning a rule.
 mb_add_cli_test(cli_mesh_warnings ${CMAKE_CURRENT_SOURCE_DIR}/cli_mesh_warnings.sh)
+# Blender's cage bake against the defaults on the suite's models (bench/blender_real_assets.sh
+# --check: agreement where no rule differs by design); labelled slow and blender, skipped (77)
+# without Blender; about 2 minutes on 2 cores, at most 30.
+add_test(NAME blender_real_assets COMMAND bash ${CMAKE_SOURCE_DIR}/bench/blender_real_assets.sh --no-build --check
+         --out ${CMAKE_BINARY_DIR}/test-tmp/blender-real-assets)
+set_tests_properties(blender_real_assets PROPERTIES LABELS "slow;blender" SKIP_RETURN_CODE 77 TIMEOUT 1800
+  ENVIRONMENT "MB_BUILD_DIR=${CMAKE_BINARY_DIR};MB_BLENDER_TIMEOUT=600")
