@@ -10,9 +10,10 @@
 #   window over a visor and a padding shell);
 # - wuson: a real model, assimp's Wuson.off (BSD-3-Clause, THIRD_PARTY_NOTICES) as binary PLY,
 #   onto a 400-triangle decimation (bench/decimate, grid atlas): 51 open parts of mixed winding.
-# Limits: measured over seeds 0-7 (fixtures/real_assets/README.md), each limit is at least 8
-# standard deviations above the seeds' mean and 1.5 times the largest seen, so any seed passes;
-# the nearest rule breaks them on hardsurface and helmet (checked last: the suite has teeth).
+# Limits (judge's table): measured over seeds 0-7 (fixtures/real_assets/README.md), each at
+# least 6 standard deviations above the seeds' mean and 1.5 times the largest seen, so any seed
+# passes; the nearest rule breaks them on hardsurface and helmet (checked last: the suite has
+# teeth).
 set -euo pipefail
 : "${MASKBAKE:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
 source "$MB_SOURCE_DIR/tests/lib.sh"
@@ -20,52 +21,63 @@ mb_scratch cli-real-assets
 REF=$MB_SOURCE_DIR/fixtures/real_assets
 python3 "$MB_SOURCE_DIR/tests/real_asset_standins.py" "$T"
 
-# figures DIR: "covered zero dark missed" - covered texels (report.json), those with AO exactly 0
-# (report.json), those covered with AO below 0.05 (read from ao.exr and coverage.exr), missed.
-figures() {
-    oiiotool --dumpdata "$1/ao.exr" "$1/coverage.exr" >"$T/texels.txt"
-    python3 - "$1/report.json" "$T/texels.txt" <<'PY'
+# bake SET NAME LOW HIGH [FLAGS...]: the model baked with the defaults into $T/SET/NAME.
+bake() {
+    expect 0 "$MASKBAKE" bake --low "$3" --high "$4" --out "$T/$1/$2" --size 64 --outputs ao --channels-exr "${@:5}"
+}
+
+# judge SET NAME...: checks each model's bake in $T/SET against its limits (the table below):
+# the shares of covered texels with AO exactly 0 and below 0.05 (ao.exr and coverage.exr), the
+# share missed (report.json), and RMSE, largest error and bias against its reference (one
+# `maskbake compare --json` of the set's maps against fixtures/real_assets). Prints a line a
+# model and one for each limit broken; exit 1 when any is.
+judge() {
+    local set=$1 rc=0
+    shift
+    mkdir -p "$T/$set/maps"
+    for name in "$@"; do cp "$T/$set/$name/ao.exr" "$T/$set/maps/${name}_ao.exr"; done
+    "$MASKBAKE" compare "$T/$set/maps" "$REF" --json >"$T/$set/compare.json" 2>"$T/$set/compare.err" || rc=$?
+    [ "$rc" -le 1 ] || fail "$set: maskbake compare exit $rc: $(cat "$T/$set/compare.err")"
+    for name in "$@"; do oiiotool --dumpdata "$T/$set/$name/ao.exr" "$T/$set/$name/coverage.exr"; done >"$T/$set/texels.txt"
+    python3 - "$T/$set" "$@" <<'PY'
 import json, sys
-r = json.load(open(sys.argv[1]))
-texels = [float(l.split(":")[1]) for l in open(sys.argv[2]) if l.lstrip().startswith("Pixel")]
-assert len(texels) == 2 * 64 * 64, "two 64 x 64 maps"
-ao, cov = texels[:64 * 64], texels[64 * 64:]
-dark = sum(1 for a, c in zip(ao, cov) if c > 0.5 and a < 0.05)
-print(r["covered_texels"], r["ao_zero_texels"], dark, r["miss_texels"])
+d, names = sys.argv[1], sys.argv[2:]
+# name: AO exactly 0 %, AO below 0.05 %, missed %, RMSE, largest texel error, |bias|
+limits = {"sculpt": (0, 0.1, 0.2, 0.006, 0.2, 0.001), "hardsurface": (0, 0.1, 0, 0.008, 0.2, 0.001),
+          "helmet": (0, 0.1, 0, 0.006, 0.2, 0.001), "wuson": (2, 3.5, 1, 0.025, 0.2, 0.004)}
+texels = [float(l.split(":")[1]) for l in open(d + "/texels.txt") if l.lstrip().startswith("Pixel")]
+assert len(texels) == 2 * 64 * 64 * len(names), "two 64 x 64 maps a model"
+files = {f["name"]: f for f in json.load(open(d + "/compare.json"))["files"]}
+over = 0
+for k, name in enumerate(names):
+    ao, cov = texels[2 * k * 4096:(2 * k + 1) * 4096], texels[(2 * k + 1) * 4096:(2 * k + 2) * 4096]
+    r = json.load(open("%s/%s/report.json" % (d, name)))
+    c, z, m = r["covered_texels"], r["ao_zero_texels"], r["miss_texels"]
+    dark = sum(1 for a, v in zip(ao, cov) if v > 0.5 and a < 0.05)
+    ch = files[name + "_ao.exr"]["channels"][0]
+    got = (100.0 * z / c, 100.0 * dark / c, 100.0 * m / (c + m), ch["rmse"], ch["max_abs"], abs(ch["bias"]))
+    print("%s: %d covered, %d AO 0, %d below 0.05, %d missed; against its reference RMSE %.5f, largest %.4f, bias %+.6f"
+          % (name, c, z, dark, m, ch["rmse"], ch["max_abs"], ch["bias"]))
+    for what, g, lim in zip(("AO 0 %", "below 0.05 %", "missed %", "RMSE", "largest error", "|bias|"), got, limits[name]):
+        if c < 1000 or g > lim:
+            print("%s: over a limit: %s %.6g > %g" % (name, what, g, lim))
+            over += 1
+sys.exit(1 if over else 0)
 PY
 }
 
-# check NAME LOW HIGH MAX_ZERO% MAX_DARK% MAX_MISS% MAX_RMSE MAX_ABS MAX_BIAS [FLAGS...]: bakes
-# and checks one model; returns 1 (after saying why) when a limit is broken.
-check() {
-    local name=$1 low=$2 high=$3 zero_pc=$4 dark_pc=$5 miss_pc=$6 rmse=$7 abs=$8 bias=$9 covered zero dark missed
-    shift 9
-    expect 0 "$MASKBAKE" bake --low "$low" --high "$high" --out "$T/$name" --size 64 --outputs ao --channels-exr "$@"
-    read -r covered zero dark missed <<<"$(figures "$T/$name")"
-    echo "$name $*: $covered covered, $zero AO 0, $dark below 0.05, $missed missed"
-    python3 -c "import sys; c, z, d, m = map(int, sys.argv[1:5]); lz, ld, lm = map(float, sys.argv[5:8])
-sys.exit(0 if c > 1000 and 100 * z <= lz * c and 100 * d <= ld * c and 100 * m <= lm * (c + m) else 1)" \
-        "$covered" "$zero" "$dark" "$missed" "$zero_pc" "$dark_pc" "$miss_pc" ||
-        { echo "$name $*: over a share limit (AO 0 $zero_pc%, dark $dark_pc%, missed $miss_pc%)"; return 1; }
-    local rc=0
-    "$MASKBAKE" compare "$T/$name/ao.exr" "$REF/${name}_ao.exr" --max-rmse "$rmse" --max-abs "$abs" --max-bias "$bias" || rc=$?
-    [ "$rc" -le 1 ] || fail "$name: maskbake compare exit $rc"
-    [ "$rc" -eq 0 ] || { echo "$name $*: over a limit against $REF/${name}_ao.exr"; return 1; }
-}
-
-S=$T
-check sculpt "$S/sculpt_low.obj" "$S/sculpt_high.obj" 0 0.1 0.2 0.006 0.2 0.001 || fail "sculpt"
-check hardsurface "$S/hardsurface_low.obj" "$S/hardsurface_high.obj" 0 0.1 0 0.008 0.2 0.001 || fail "hardsurface"
-check helmet "$S/helmet_low.obj" "$S/helmet_high.obj" 0 0.1 0 0.006 0.2 0.001 || fail "helmet"
-check wuson "$REF/wuson_low.ply" "$REF/wuson_high.ply" 2 3.5 1 0.025 0.2 0.004 || fail "wuson"
+MODELS=(sculpt hardsurface helmet wuson)
+for name in sculpt hardsurface helmet; do bake default "$name" "$T/${name}_low.obj" "$T/${name}_high.obj"; done
+bake default wuson "$REF/wuson_low.ply" "$REF/wuson_high.ply"
 # The real model is met from behind on a fifth of its hits, which the defaults turn and say.
 grep -q "met high-poly faces turned away from the low poly" "$T/err" || fail "wuson: no back-face warning: $(cat "$T/err")"
+judge default "${MODELS[@]}" || fail "a model baked with the defaults is over a limit"
 
 # Teeth: the nearest rule (the defaults' old rule) lands under the panels and the shell and
-# bakes them black; the same limits catch it.
+# bakes them black; the same limits catch it on both.
+for name in hardsurface helmet; do bake nearest "$name" "$T/${name}_low.obj" "$T/${name}_high.obj" --projection nearest; done
+! judge nearest hardsurface helmet >"$T/teeth" || fail "--projection nearest passes the suite's limits: they cannot fail"
+cat "$T/teeth"
 for name in hardsurface helmet; do
-    ! check "$name" "$S/${name}_low.obj" "$S/${name}_high.obj" 0 0.1 0 0.008 0.2 0.001 --projection nearest --force >"$T/teeth" ||
-        fail "$name under --projection nearest passes the suite's limits: they cannot fail"
-    grep -q "over a share limit\|over a limit against" "$T/teeth" || fail "$name under nearest: $(cat "$T/teeth")"
-    grep -v "^  \\|^compare\\|: ok\\|: FAIL" "$T/teeth"
+    grep -q "^$name: over a limit" "$T/teeth" || fail "$name under --projection nearest passes the suite's limits"
 done
