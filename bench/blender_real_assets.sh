@@ -12,7 +12,8 @@
 #   defaults: bench-results/blender-real-assets, 256 x 256, 16 samples, converged bakes at 256
 #   --check   exit 1 unless the defaults agree with Blender where no rule differs by design: on
 #             the sculpt and the helmet at most 0.5% of texels apart and RMSE 0.01 without them;
-#             on the hard-surface kit (its panels' edges differ, unexplained) at most 4% apart;
+#             on the hard-surface kit at most 1% apart and RMSE 0.02 without them (its
+#             16-sample noise is larger);
 #             on Wuson (51 open parts of mixed winding, whose backs Blender bakes as they are)
 #             under --backface auto at most 10% apart (ctest -L blender runs it so)
 #
@@ -66,7 +67,7 @@ print(o["ao_distance"], o["ray_front"])' "$out/$name-defaults/report.json")
     if [ "$check" = 1 ]; then
         case $name in
             sculpt|helmet) report=$out/$name/side_by_side.md apart=0.5 without=0.01 ;;
-            hardsurface) report=$out/$name/side_by_side.md apart=4 without=1 ;;
+            hardsurface) report=$out/$name/side_by_side.md apart=1 without=0.02 ;;
             wuson) report=$out/$name-auto/side_by_side.md apart=10 without=1 ;;
         esac
         read -r _ _ p _ w _ < <(summary "$report" | tr -d ',%')

@@ -12,7 +12,8 @@ tessellations, coordinates printed to 6 decimals):
   its ends; low poly: a UV sphere of radius 0.99, between the lips' two surfaces as a
   decimation or a retopology averages them.
 - hardsurface: a box hull with detail panels (thin closed slabs) floating 0.02 off its faces,
-  the classic floating-geometry case; low poly: the box with a six-square atlas.
+  the classic floating-geometry case; low poly: the box (8 shared corners) with a six-square
+  atlas.
 - helmet: an outer shell (radius 1) with a window cut out, a visor (radius 0.96) inside it wider
   than the window, and a closed padding shell (radius 0.92) inside both, as DamagedHelmet and
   FlightHelmet nest theirs; low poly: a UV sphere of radius 0.975 between the shell and visor,
@@ -155,18 +156,20 @@ def hardsurface(out):
             parts.append(box(tuple(lo), tuple(hi)))
     v, f = merge(parts)
     write_obj(os.path.join(out, "hardsurface_high.obj"), v, f)
-    # The low poly: the hull alone, each face its own square of a 3 x 2 atlas.
+    # The low poly: the hull alone, its 8 corners shared by the faces (as Blender and most tools
+    # export a box: UV seams split only the vt), each face its own square of a 3 x 2 atlas.
     corners = [(x, y, z) for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]
     quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
-    lv, lvt, lf = [], [], []
+    lines = ["v %d %d %d" % c for c in corners]
+    faces = []
     for n, q in enumerate(quads):
         u0, v0 = (n % 3) / 3 + 0.01, (n // 3) / 2 + 0.01
         su, sv = 1 / 3 - 0.02, 1 / 2 - 0.02
-        base = len(lv)
-        lv += [corners[k] for k in q]
-        lvt += [(u0, v0), (u0 + su, v0), (u0 + su, v0 + sv), (u0, v0 + sv)]
-        lf += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
-    write_obj(os.path.join(out, "hardsurface_low.obj"), lv, lf, lvt)
+        lines += ["vt %.6f %.6f" % t for t in ((u0, v0), (u0 + su, v0), (u0 + su, v0 + sv), (u0, v0 + sv))]
+        c = [(q[k] + 1, 4 * n + k + 1) for k in range(4)]
+        faces += ["f %d/%d %d/%d %d/%d" % (c[0] + c[1] + c[2]), "f %d/%d %d/%d %d/%d" % (c[0] + c[2] + c[3])]
+    with open(os.path.join(out, "hardsurface_low.obj"), "w") as fh:
+        fh.write("\n".join(lines + faces) + "\n")
 
 
 def helmet(out):
