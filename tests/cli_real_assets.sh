@@ -17,6 +17,7 @@
 set -euo pipefail
 : "${MASKBAKE:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}"
 source "$MB_SOURCE_DIR/tests/lib.sh"
+command -v oiiotool >/dev/null || { echo "SKIP: oiiotool is not installed (it reads the maps)"; exit 77; }
 mb_scratch cli-real-assets
 REF=$MB_SOURCE_DIR/fixtures/real_assets
 python3 "$MB_SOURCE_DIR/tests/real_asset_standins.py" "$T"
