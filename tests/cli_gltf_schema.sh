@@ -112,6 +112,9 @@ write("type_name_number", d, v)
 d, v = quad()
 d["accessors"][2]["byteOffset"] = 0.0
 write("type_offset_float", d, v)
+d, v = quad()
+d["meshes"][0]["primitives"][0]["material"] = "0"
+write("type_material_string", d, v)
 
 # What stays an error: a material that does not exist, float indices, 5 indices of TRIANGLES.
 d, v = quad()
@@ -154,6 +157,7 @@ check_any_warning() { # FILE TEXT: info says one warning, holding TEXT (after th
 check_any_warning type_offset_string "accessor 2: byteOffset is a string, but glTF requires an integer: it reads as 0"
 check_any_warning type_name_number "node 0: name is an integer, but glTF requires a string: it reads as no name (no part)"
 check_any_warning type_offset_float "accessor 2: byteOffset is a fractional number, but glTF requires an integer: it reads as 0"
+check_any_warning type_material_string "mesh 0 primitive 0: material is a string, but glTF requires an integer: it reads as absent"
 
 one_line_error 3 "$T/material_missing.gltf: mesh 0 primitive 0: material 3 does not exist" \
     "$MASKBAKE" info "$T/material_missing.gltf"
