@@ -578,7 +578,7 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
     memset(&bins, 0, sizeof bins);
     float *low_normals = NULL;
     mb_bake_setup setup;
-    mb_bake_textures textures = {opts->textures, NULL};
+    mb_bake_textures textures = {opts->textures, NULL, NULL, 0};
     memset(&setup, 0, sizeof setup);
     bake_job job;
     memset(&job, 0, sizeof job);
@@ -797,6 +797,7 @@ done:
     }
     mb_normal_map_free(job.normal_map);
     mb_texture_system_free(textures.owned);
+    free(textures.decoded);
     mb_raster_bins_free(&bins);
     mb_scene_free(&own_scene);
     mb_denoise_guides_free(&guides);

@@ -15,6 +15,13 @@ uint64_t mb_budget_scene_bytes(const mb_mesh *high)
     return 12u * nv + 16u + (high->normals || high->face_normals ? 0u : 12u * nv) + (uint64_t)MB_BUDGET_BVH_BUILD_BYTES * nt;
 }
 
+uint64_t mb_budget_texture_bytes(int width, int height, int channels)
+{
+    const uint64_t level0 = (uint64_t)(width > 0 ? width : 0) * (uint64_t)(height > 0 ? height : 0) *
+                            (uint64_t)(channels > 0 ? channels : 0) * 4u;
+    return level0 + level0 / 3u;
+}
+
 void mb_bake_estimate_memory(const mb_bake_stats *st, const mb_mesh *high, mb_memory_estimate *out)
 {
     memset(out, 0, sizeof *out);

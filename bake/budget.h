@@ -9,7 +9,8 @@
  * and frontier lists, or push-pull's pyramid). Per high-poly vertex and triangle: the scene's
  * float vertices, computed shading normals when the mesh has none, Embree's BVH at its build
  * peak (MB_BUDGET_BVH_BUILD_BYTES, measured) and the curvature pass's per-vertex sums. Per
- * thread: the tile buffers.
+ * thread: the tile buffers. The high poly's textures are counted when a pass opens them
+ * (mb_hit_textures_reserve: each image a bake reads, from its header, before it is decoded).
  */
 #ifndef MB_BAKE_BUDGET_H
 #define MB_BAKE_BUDGET_H
@@ -30,6 +31,15 @@ typedef struct mb_memory_estimate {
 /* Bytes the scene of high holds at the peak of its build: float vertices (and shading normals
  * when high has none) and the BVH. */
 uint64_t mb_budget_scene_bytes(const mb_mesh *high);
+
+/* Resident bytes a bake's first texture lookup adds beside its image's own: OpenImageIO's
+ * texture system, image cache and readers (measured: a 64^2 occlusion texture added 102 MiB to
+ * the peak RSS of a 256^2 DamagedHelmet bake, 2 threads). Counted once a bake that reads any. */
+#define MB_BUDGET_TEXTURE_SYSTEM_BYTES (100u * 1024u * 1024u)
+
+/* Bytes the texture system holds for one decoded image of width x height x channels: 4-byte
+ * floats and the MIP levels below it (a third more). */
+uint64_t mb_budget_texture_bytes(int width, int height, int channels);
 
 /* What a bake with the resolved options st (mb_bake_resolve_options) will allocate, over high
  * (NULL: the scene is not counted, as when the high poly is not loaded yet). */

@@ -8,7 +8,10 @@
  * footprint once: a texture finer than a position is averaged, not aliased. */
 #include "bake/pass.h"
 
+#include "bake/budget.h"
+
 #include <math.h>
+#include <stdlib.h>
 
 mb_result mb_hit_textures_open(const mb_bake_setup *setup, mb_hit_textures *out, mb_error *err)
 {
@@ -23,6 +26,44 @@ mb_result mb_hit_textures_open(const mb_bake_setup *setup, mb_hit_textures *out,
     }
     out->system = shared->system;
     return MB_OK;
+}
+
+mb_result mb_hit_textures_reserve(const mb_bake_setup *setup, const mb_texture_ref *ref, mb_error *err)
+{
+    mb_bake_textures *shared = setup->textures;
+    const mb_mesh *high = setup->high;
+    if (!ref->file || (size_t)ref->file > high->texture_file_count)
+        return MB_OK;
+    if (!shared->decoded && !(shared->decoded = calloc(high->texture_file_count, 1)))
+        return mb_error_set(err, MB_ERR_NOMEM, "textures: out of memory");
+    const uint8_t decoding = ref->srgb ? 2 : ref->unit_vectors ? 4 : 1;
+    uint8_t *seen = &shared->decoded[ref->file - 1];
+    if (*seen & decoding)
+        return MB_OK;
+    *seen |= decoding;
+    int w, h, c;
+    if (!mb_texture_system_image_size(shared->system, ref->file, &w, &h, &c))
+        return MB_OK; /* no header read: the lookups report the image */
+    shared->bytes += (shared->bytes ? 0 : MB_BUDGET_TEXTURE_SYSTEM_BYTES) + mb_budget_texture_bytes(w, h, c);
+    /* the largest image counted so far, which the message names */
+    uint64_t largest = 0;
+    int lw = 0, lh = 0, lc = 0;
+    size_t lf = 0;
+    for (size_t f = 0; f < high->texture_file_count; ++f) {
+        int fw, fh, fc;
+        if (!shared->decoded[f] || !mb_texture_system_image_size(shared->system, (int)f + 1, &fw, &fh, &fc))
+            continue;
+        const uint64_t b = mb_budget_texture_bytes(fw, fh, fc);
+        if (b > largest)
+            largest = b, lw = fw, lh = fh, lc = fc, lf = f;
+    }
+    const uint64_t avail = mb_memory_available();
+    if (shared->bytes <= avail)
+        return MB_OK;
+    const double gib = 1024.0 * 1024.0 * 1024.0;
+    return mb_error_set(err, MB_ERR_NOMEM, "%s (%dx%d, %d channel%s): the high poly's textures need about %.2f GiB "
+                        "decoded, %.2f GiB available", high->texture_files[lf], lw, lh, lc, lc == 1 ? "" : "s",
+                        (double)shared->bytes / gib, (double)avail / gib);
 }
 
 mb_result mb_hit_textures_finish(const mb_bake_setup *setup, mb_hit_textures *t, mb_error *err)

@@ -88,6 +88,8 @@ mb_result mb_normal_map_open(const mb_bake_setup *setup, mb_normal_map **out, mb
     free(normals);
     if (r == MB_OK)
         r = mb_hit_textures_open(setup, &nm->lookups, err);
+    for (size_t i = 0; r == MB_OK && i < high->material_count; ++i)
+        r = mb_hit_textures_reserve(setup, &high->materials[i].normal_texture, err);
     if (r != MB_OK) {
         mb_normal_map_free(nm);
         return r;

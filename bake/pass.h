@@ -55,10 +55,14 @@ enum {
 
 /* The high poly's texture system during a bake: the caller's (opts->textures), or the one the
  * first pass that reads textures opens and every later one shares (mb_material_textures_open:
- * prepare hooks run one at a time); mb_bake frees `owned` after the passes' release. */
+ * prepare hooks run one at a time); mb_bake frees `owned` and `decoded` after the passes'
+ * release. decoded[file - 1] holds a bit per decoding (mb_hit_textures_reserve) of the images
+ * the passes will read, bytes what the texture system will hold for them. */
 typedef struct mb_bake_textures {
     const mb_texture_system *system;
     mb_texture_system *owned;
+    uint8_t *decoded;
+    uint64_t bytes;
 } mb_bake_textures;
 
 /* Everything the passes share during a bake; read-only while tiles run. */
@@ -332,6 +336,12 @@ void mb_hit_texture_value(const mb_bake_setup *setup, mb_hit_textures *t, double
                           const mb_texel_sample *low, const mb_surface_hit *hit, const mb_texture_ref *ref, int n,
                           float *out);
 
+/* Counts the image ref reads (each file and decoding once a bake: as stored, sRGB-decoded or as
+ * unit vectors) into the bake's texture memory (mb_budget_texture_bytes of its header's size),
+ * before any pixel is decoded; call from prepare hooks after mb_hit_textures_open. MB_ERR_NOMEM
+ * naming the largest image counted when the total exceeds the memory left (mb_memory_check). */
+mb_result mb_hit_textures_reserve(const mb_bake_setup *setup, const mb_texture_ref *ref, mb_error *err);
+
 /* MB_ERR_INPUT naming a texture whose image could not be read during the bake; MB_OK on NULL. */
 mb_result mb_hit_textures_finish(const mb_bake_setup *setup, mb_hit_textures *t, mb_error *err);
 
@@ -363,7 +373,12 @@ mb_result mb_pass_check_materials(const mb_mesh *mesh, const char *what, const c
 /* The high poly's material textures as a pass reads them (pass_material.c): factor x texture
  * at each hit, each lookup filtered over its sample position's footprint. */
 typedef struct mb_material_textures mb_material_textures;
-enum { MB_MATERIAL_READS_METALLIC = 1, MB_MATERIAL_READS_ROUGHNESS = 2, MB_MATERIAL_READS_BASE_COLOR = 4 };
+enum {
+    MB_MATERIAL_READS_METALLIC = 1,
+    MB_MATERIAL_READS_ROUGHNESS = 2,
+    MB_MATERIAL_READS_BASE_COLOR = 4,
+    MB_MATERIAL_READS_OCCLUSION = 8
+};
 
 /* Opens the textures of the high poly's materials that `reads` names, for a pass reading
  * `positions` sample positions a texel (mb_pass_sample_positions): opts->textures, or a

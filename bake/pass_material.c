@@ -1,6 +1,7 @@
-/* pass_material.c - the material (metallic, perceptual roughness, base colour) of the high poly
- * at each hit: the hit triangle's factors times its textures' values there, as glTF defines
- * them (factor x texture; base colour linear, decoded from sRGB). The texel is the mean over
+/* pass_material.c - the material (metallic, perceptual roughness, base colour, occlusion) of the
+ * high poly at each hit: the hit triangle's factors times its textures' values there, as glTF
+ * defines them (factor x texture; base colour linear, decoded from sRGB; occlusion the
+ * occlusionTexture's R as 1 + strength (R - 1), 1 without it). The texel is the mean over
  * its hits (mb_pass_averaging_inputs); its desaturated base colour is the Rec.709 luminance of
  * that mean colour, sRGB-encoded (what an albedo image's grey stores, which is what HDRP's
  * detail map reads in R). No rays. Each texture lookup is filtered over the
@@ -11,9 +12,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const mb_signal material_signals[5] = {MB_SIG_MATERIAL_METALLIC, MB_SIG_MATERIAL_ROUGHNESS,
+static const mb_signal material_signals[6] = {MB_SIG_MATERIAL_METALLIC, MB_SIG_MATERIAL_ROUGHNESS,
                                               MB_SIG_MATERIAL_BASE_COLOR_R, MB_SIG_MATERIAL_BASE_COLOR_G,
-                                              MB_SIG_MATERIAL_BASE_COLOR_B};
+                                              MB_SIG_MATERIAL_BASE_COLOR_B, MB_SIG_MATERIAL_OCCLUSION};
 
 struct mb_material_textures {
     mb_hit_textures lookups;           /* the high poly's textures (the bake's, setup->textures) */
@@ -30,12 +31,13 @@ mb_result mb_pass_check_materials(const mb_mesh *mesh, const char *what, const c
 }
 
 /* The texture references of material m that `reads` (MB_MATERIAL_READS_*) names, into
- * refs[3] (metallic, roughness, base colour; NULL where none is read). */
-static void read_refs(unsigned reads, const mb_material *m, const mb_texture_ref *refs[3])
+ * refs[4] (metallic, roughness, base colour, occlusion; NULL where none is read). */
+static void read_refs(unsigned reads, const mb_material *m, const mb_texture_ref *refs[4])
 {
     refs[0] = m->metallic_texture.file && (reads & MB_MATERIAL_READS_METALLIC) ? &m->metallic_texture : NULL;
     refs[1] = m->roughness_texture.file && (reads & MB_MATERIAL_READS_ROUGHNESS) ? &m->roughness_texture : NULL;
     refs[2] = m->base_color_texture.file && (reads & MB_MATERIAL_READS_BASE_COLOR) ? &m->base_color_texture : NULL;
+    refs[3] = m->occlusion_texture.file && (reads & MB_MATERIAL_READS_OCCLUSION) ? &m->occlusion_texture : NULL;
 }
 
 mb_result mb_material_textures_open(const mb_bake_setup *setup, unsigned reads, uint32_t positions,
@@ -45,9 +47,9 @@ mb_result mb_material_textures_open(const mb_bake_setup *setup, unsigned reads, 
     const mb_mesh *high = setup->high;
     int textured = 0;
     for (size_t i = 0; i < high->material_count; ++i) {
-        const mb_texture_ref *refs[3];
+        const mb_texture_ref *refs[4];
         read_refs(reads, &high->materials[i], refs);
-        for (int k = 0; k < 3; ++k) {
+        for (int k = 0; k < 4; ++k) {
             if (!refs[k])
                 continue;
             textured = 1;
@@ -65,6 +67,13 @@ mb_result mb_material_textures_open(const mb_bake_setup *setup, unsigned reads, 
     d->reads = reads;
     d->position_side = 1.0 / sqrt(positions ? (double)positions : 1.0);
     mb_result r = mb_hit_textures_open(setup, &d->lookups, err);
+    for (size_t i = 0; r == MB_OK && i < high->material_count; ++i) {
+        const mb_texture_ref *refs[4];
+        read_refs(reads, &high->materials[i], refs);
+        for (int k = 0; k < 4 && r == MB_OK; ++k)
+            if (refs[k])
+                r = mb_hit_textures_reserve(setup, refs[k], err);
+    }
     if (r != MB_OK) {
         free(d);
         return r;
@@ -95,6 +104,8 @@ static mb_result material_prepare(const mb_bake_setup *setup, void **data, mb_er
             reads |= i == 0 ? MB_MATERIAL_READS_METALLIC : i == 1 ? MB_MATERIAL_READS_ROUGHNESS : MB_MATERIAL_READS_BASE_COLOR;
     if (setup->planes[MB_SIG_MATERIAL_BASE_COLOR_DESATURATED])
         reads |= MB_MATERIAL_READS_BASE_COLOR;
+    if (setup->planes[MB_SIG_MATERIAL_OCCLUSION])
+        reads |= MB_MATERIAL_READS_OCCLUSION;
     return r != MB_OK ? r
                       : mb_material_textures_open(setup, reads, mb_pass_sample_positions(&mb_pass_material, setup),
                                                   (mb_material_textures **)data, err);
@@ -122,7 +133,7 @@ void mb_material_values(mb_pass_run *run, const mb_material_textures *d, const m
     v[0] = m->metallic, v[1] = m->roughness;
     v[2] = m->base_color[0], v[3] = m->base_color[1], v[4] = m->base_color[2];
     if (d) {
-        const mb_texture_ref *refs[3];
+        const mb_texture_ref *refs[4];
         read_refs(d->reads, m, refs);
         float got[4];
         if (refs[0] && refs[1] && refs[0]->channel == refs[1]->channel + 1 && same_lookup(refs[0], refs[1])) {
@@ -143,12 +154,25 @@ void mb_material_values(mb_pass_run *run, const mb_material_textures *d, const m
     }
 }
 
+/* The occlusion the material at the sample's hit bakes in: 1 + strength (R - 1) of its occlusion
+ * texture there (glTF's lerp(1, R, strength)), 1 without one or when it is not read. */
+static double occlusion_value(const mb_pass_run *run, const material_data *d, const mb_pass_sample *sample)
+{
+    const mb_material *m = mb_triangle_material(run->setup->high, sample->hit->triangle);
+    if (!d || !(d->reads & MB_MATERIAL_READS_OCCLUSION) || !m->occlusion_texture.file)
+        return 1.0;
+    float r;
+    texture_value(run, d, sample, &m->occlusion_texture, 1, &r);
+    return 1.0 + (double)m->occlusion_strength * ((double)r - 1.0);
+}
+
 static void material_accumulate(mb_pass_run *run, const mb_pass_texel *texel, const mb_pass_sample *sample)
 {
     (void)texel;
-    double v[5];
+    double v[6];
     mb_material_values(run, run->data, sample, v);
-    mb_pass_mean_add(run, v, 5);
+    v[5] = occlusion_value(run, run->data, sample);
+    mb_pass_mean_add(run, v, 6);
 }
 
 /* The sRGB encoding of linear c in [0, 1]. */
@@ -168,7 +192,7 @@ static int material_end(mb_pass_run *run, const mb_pass_texel *texel)
         mb_pass_put(run->setup, MB_SIG_MATERIAL_BASE_COLOR_DESATURATED, texel->index,
                     mb_signal_neutral(MB_SIG_MATERIAL_BASE_COLOR_DESATURATED));
     }
-    return mb_pass_mean_end(run, texel, material_signals, 5);
+    return mb_pass_mean_end(run, texel, material_signals, 6);
 }
 
 mb_result mb_material_textures_finish(const mb_bake_setup *setup, void *data, const uint8_t *coverage,
@@ -185,7 +209,8 @@ const mb_pass mb_pass_material = {
     .inputs = mb_pass_averaging_high_inputs,
     .writes = MB_SIGNAL_BIT(MB_SIG_MATERIAL_METALLIC) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_ROUGHNESS) |
               MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_R) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_G) |
-              MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_DESATURATED),
+              MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_DESATURATED) |
+              MB_SIGNAL_BIT(MB_SIG_MATERIAL_OCCLUSION),
     .state_size = sizeof(mb_pass_mean),
     .prepare = material_prepare,
     .release = mb_material_textures_close,

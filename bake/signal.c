@@ -41,6 +41,7 @@ static const struct {
     [MB_SIG_ID_G] = {"id.g", 0.0f},
     [MB_SIG_ID_B] = {"id.b", 0.0f},
     [MB_SIG_MATERIAL_BASE_COLOR_DESATURATED] = {"material.base-color.desaturated", 0.5f},
+    [MB_SIG_MATERIAL_OCCLUSION] = {"material.occlusion", 1.0f},
 };
 
 const char *mb_signal_name(mb_signal s)

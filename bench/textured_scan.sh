@@ -8,7 +8,8 @@
 # covered texels, the means of the baked roughness (1 - the mask map's A) and metallic (its R)
 # beside the reference's G and B, their correlation and RMSE, and the bake's seconds; for each
 # projection rule, and for the high poly baked onto itself (its own UVs: the lookups alone); then
-# its normal map through the normal pass (the helmet onto itself, with and without the map).
+# its normal map through the normal pass (the helmet onto itself, with and without the map); and the
+# peak memory its textures add against the memory budget's estimate of them.
 #
 #   [MB_LOW_TRIANGLES=3000] [MB_RULES="cage-first nearest"] bash bench/textured_scan.sh ASSETS OUT [SIZE] [FOOTPRINT]
 #
@@ -95,3 +96,54 @@ for variant in with without; do
         echo "  normal $(echo XYZ | cut -c$((c + 1))): $("$build/bench/texture_stats" "$out/normal-$variant/normal.png" $c "$out/normal_reference.exr" $c "$out/normal_flat_mask.exr")"
     done
 done
+
+# Texture memory: the helmet onto itself at 256², reading its occlusion, metallicRoughness,
+# base colour and normal textures (mask and normal map), its occlusion texture alone, and none
+# (constants, the detail mask from position.x so the high poly is still projected). The peak RSS they add
+# (/usr/bin/time -v) beside the budget's estimate (bake/budget.h: each image read, width x
+# height x channels x 4 bytes and a third for its MIP levels, and 100 MiB once for the texture
+# system), from the images' headers (oiiotool --info).
+if [ -x /usr/bin/time ]; then
+    peak_kb() { # LABEL ARGS...: the bake's peak RSS in KiB
+        local label=$1; shift
+        /usr/bin/time -v "$build/maskbake" bake --low "$high" --high "$high" --out "$out/memory-$label" --size 256 \
+            --projection nearest --no-dither --threads 2 --force --quiet "$@" 2>"$out/memory-$label.time" >>"$out/log"
+        awk -F': ' '/Maximum resident/ {print $2}' "$out/memory-$label.time"
+    }
+    none=$(peak_kb none --ao 1 --metallic 0 --smoothness 0.5 --detail-mask position.x --outputs mask)
+    one=$(peak_kb one --ao material.occlusion --metallic 0 --smoothness 0.5 --detail-mask position.x --outputs mask)
+    four=$(peak_kb four --ao material.occlusion --metallic material.metallic --smoothness "invert(material.roughness)" \
+        --detail-mask material.base-color.r --outputs mask,normal)
+    estimate=$(python3 - "$src" "$out" <<'PY'
+import json, os, struct, subprocess, sys
+src, out = sys.argv[1:3]
+data = open(src, "rb").read()
+json_len = struct.unpack_from("<I", data, 12)[0]
+doc = json.loads(data[20:20 + json_len])
+bin_at = 20 + json_len + 8
+m = doc["materials"][0]
+slots = [m["occlusionTexture"], m["normalTexture"], m["pbrMetallicRoughness"]["baseColorTexture"],
+         m["pbrMetallicRoughness"]["metallicRoughnessTexture"]]
+total, first = 100 * 2**20, 0
+for slot in slots:
+    image = doc["images"][doc["textures"][slot["index"]]["source"]]
+    view = doc["bufferViews"][image["bufferView"]]
+    path = os.path.join(out, "memory_image.jpg")
+    start = bin_at + view.get("byteOffset", 0)
+    open(path, "wb").write(data[start:start + view["byteLength"]])
+    w, h, c = (int(x) for x in subprocess.check_output(
+        ["oiiotool", path, "--echo", "{TOP.width} {TOP.height} {TOP.nchannels}"], text=True).split()[-3:])
+    level = w * h * c * 4
+    total += level + level // 3
+    first = first or total
+print(first // 1024, total // 1024)
+PY
+)
+    read -r est_one est_four <<<"$estimate"
+    awk -v none="$none" -v one="$one" -v four="$four" -v e1="$est_one" -v e4="$est_four" 'BEGIN {
+        printf "texture memory, helmet onto itself 256², peak RSS reading none: %.1f MiB\n", none / 1024
+        printf "  its occlusion texture: %.1f MiB added; estimate %.1f MiB (%.2f of it)\n",
+               (one - none) / 1024, e1 / 1024, e1 / (one - none)
+        printf "  its four textures: %.1f MiB added; estimate %.1f MiB (%.2f of it)\n",
+               (four - none) / 1024, e4 / 1024, e4 / (four - none) }'
+fi

@@ -1136,7 +1136,7 @@ void bake_args_usage(int command, FILE *f)
           "  a baked signal                ao, curvature, cavity, normal-variance,\n"
           "                                vertex-color.r|g|b|a, material.metallic|roughness,\n"
           "                                material.base-color.r|g|b|desaturated,\n"
-          "                                low-material.metallic|roughness,\n"
+          "                                material.occlusion, low-material.metallic|roughness,\n"
           "                                normal.x|y|z, bent-normal.x|y|z, thickness, height,\n"
           "                                object-normal.x|y|z, position.x|y|z, id.r|g|b\n"
           "  an image (path with / or an image extension; quote it inside a function)\n"

@@ -90,21 +90,22 @@ typedef struct info_texture {
     int found;          /* embedded, or a readable regular file */
 } info_texture;
 
-/* The textures material m of mesh reads into out[4]; returns how many. Roughness and metallic
+/* The textures material m of mesh reads into out[5]; returns how many. Roughness and metallic
  * reading one image on one UV set are one entry. */
-static int material_textures(const mb_mesh *mesh, const mb_material *m, info_texture out[4])
+static int material_textures(const mb_mesh *mesh, const mb_material *m, info_texture out[5])
 {
     const mb_texture_ref *rough = &m->roughness_texture, *metal = &m->metallic_texture;
     const int shared = rough->file && rough->file == metal->file && rough->texcoord == metal->texcoord;
     const struct {
         const char *slot;
         const mb_texture_ref *ref;
-    } uses[4] = {{"base_color", &m->base_color_texture},
+    } uses[5] = {{"base_color", &m->base_color_texture},
                  {shared ? "metallic_roughness" : "roughness", rough},
                  {"metallic", shared ? NULL : metal},
-                 {"normal", &m->normal_texture}};
+                 {"normal", &m->normal_texture},
+                 {"occlusion", &m->occlusion_texture}};
     int n = 0;
-    for (int k = 0; k < 4; ++k) {
+    for (int k = 0; k < 5; ++k) {
         const mb_texture_ref *ref = uses[k].ref;
         if (!ref || ref->file < 1 || (size_t)ref->file > mesh->texture_file_count)
             continue;
@@ -192,7 +193,7 @@ static json_t *info_json(const char *path, const mb_mesh *mesh, const mb_mesh_st
         json_object_set_new(jm, "uv_texture", m->uv_texture ? json_string(mb_texture_slot_name(m->uv_texture)) : json_null());
         json_object_set_new(jm, "uv_texture_set", json_integer(m->uv_texture_set));
         json_object_set_new(jm, "uv_transform", m->uv_transform_applied ? json_vecf(m->uv_transform, 6) : json_null());
-        info_texture tex[4];
+        info_texture tex[5];
         const int nt = material_textures(mesh, m, tex);
         json_t *jt = json_array();
         for (int k = 0; k < nt; ++k) {
@@ -260,7 +261,7 @@ static void info_text(const char *path, const mb_mesh *mesh, const mb_mesh_stats
                 printf(", not the set reported (its transform, if any, is not applied)");
             printf("\n");
         }
-        info_texture tex[4];
+        info_texture tex[5];
         const int nt = material_textures(mesh, m, tex);
         for (int k = 0; k < nt; ++k)
             printf("       texture %-18s TEXCOORD_%d  %s  (%s)\n", tex[k].slot, tex[k].texcoord, tex[k].file,

@@ -125,6 +125,11 @@ typedef struct mb_material {
      * none. normal_scale multiplies its X and Y (glTF's scale, OBJ's -bm; 1 when not given). */
     mb_texture_ref normal_texture;
     float normal_scale;
+    /* The occlusion the material's texture bakes in (glTF occlusionTexture: R, linear), read as
+     * glTF defines it: 1 + strength (R - 1), so strength 0 is no occlusion; file 0 where there is
+     * none (occlusion 1). occlusion_strength is glTF's strength (1 when not given). */
+    mb_texture_ref occlusion_texture;
+    float occlusion_strength;
 } mb_material;
 
 /* A named part of a mesh, as the file names it (bake groups match low and high parts by name):
@@ -409,6 +414,12 @@ void mb_texture_system_free(mb_texture_system *ts);
 int mb_texture_lookup(const mb_texture_system *ts, const mb_texture_ref *ref, float s, float t, float dsdx,
                        float dtdx, float dsdy, float dtdy, int n, float *out);
 
+/* The width, height and channels of texture file `file` (mb_texture_ref.file) as its header
+ * gives them, read when the system was made (no pixels decoded): what a bake's memory budget
+ * counts before the lookups decode it. Returns 0 (zeros) for a file no material's texture
+ * reads, or ts NULL. */
+int mb_texture_system_image_size(const mb_texture_system *ts, int file, int *width, int *height, int *channels);
+
 /* ---------------------------------------------------------------- channels and layouts (pack/) */
 
 /* What a texel can carry. A layout picks four of these. */
@@ -564,6 +575,9 @@ typedef enum mb_signal {
                                    luminance of the texel's linear base colour (material.base-color.*),
                                    sRGB-encoded as an albedo image stores it: the HDRP detail map's R
                                    (desaturated albedo) from the high poly's base colour */
+    MB_SIG_MATERIAL_OCCLUSION,     /* "material.occlusion": the occlusion the high poly's material
+                                   bakes in at the hit (glTF occlusionTexture's R, 1 + strength
+                                   (R - 1)), 1 = open; 1 where a material has no such texture */
     MB_SIG_COUNT
 } mb_signal;
 /* A set of signals: bit s for signal s (MB_SIGNAL_BIT). */
@@ -577,7 +591,8 @@ const char *mb_signal_name(mb_signal s);
 /* The signal of that name (exact, case-sensitive); MB_SIG_COUNT when unknown. */
 mb_signal mb_signal_from_name(const char *name);
 
-/* What invalid texels (uncovered, or missed by the projection) hold before padding: ao 1,
+/* What invalid texels (uncovered, or missed by the projection) hold before padding: ao and
+ * material.occlusion 1,
  * normal.x and .y 0.5, normal.z 1 (bent-normal alike), object-normal 0.5, curvature 0.5,
  * filtered-smoothness 0.5 (the default base; a bake uses its resolved base), others 0. */
 float mb_signal_neutral(mb_signal s);

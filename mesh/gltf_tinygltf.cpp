@@ -1025,7 +1025,7 @@ mb_result material_uv_choices(const char *path, const json &doc, std::vector<Mat
 struct TextureUse {
     bool present = false;
     MaterialUv mapping;
-    double scale = 1;      // normalTexture's scale
+    double scale = 1;      // normalTexture's scale, occlusionTexture's strength
     mb_texture_wrap wrap_s = MB_WRAP_REPEAT, wrap_t = MB_WRAP_REPEAT;
     std::string file;      // resolved path of the image (FILE#imageN.ext when embedded)
     std::string embedded;  // why the image has no file to read (a URI with another scheme), or empty
@@ -1041,8 +1041,21 @@ const char *image_extension(const std::string &mime)
     return mime == "image/png" ? ".png" : mime == "image/jpeg" ? ".jpg" : nullptr;
 }
 struct MaterialTextures {
-    TextureUse base_color, metallic_roughness, normal;
+    TextureUse base_color, metallic_roughness, normal, occlusion;
 };
+
+// The textures of t with the glTF names of their slots, in slot order.
+struct NamedUse {
+    const char *slot;
+    const TextureUse *use;
+};
+std::array<NamedUse, 4> named_uses(const MaterialTextures &t)
+{
+    return {{{"baseColorTexture", &t.base_color},
+             {"metallicRoughnessTexture", &t.metallic_roughness},
+             {"normalTexture", &t.normal},
+             {"occlusionTexture", &t.occlusion}}};
+}
 
 // glTF's sampler wrap code as a texture wrap; false for a code glTF does not define.
 bool wrap_mode(const json &sampler, const char *key, mb_texture_wrap &out)
@@ -1054,8 +1067,8 @@ bool wrap_mode(const json &sampler, const char *key, mb_texture_wrap &out)
     return code == 33071 || code == 33648 || code == 10497;
 }
 
-// Reads every material's baseColorTexture, metallicRoughnessTexture and normalTexture (with its
-// scale): the texture, its image
+// Reads every material's baseColorTexture, metallicRoughnessTexture, normalTexture (with its
+// scale) and occlusionTexture (with its strength, in [0, 1]): the texture, its image
 // (a URI resolved as the reference listing resolves it, mesh/references.h; a bufferView's or a
 // base64 data: URI's bytes), its sampler's wrap modes, texCoord and KHR_texture_transform. A texture, image or sampler index that does not
 // exist is MB_ERR_INPUT naming the material.
@@ -1080,6 +1093,7 @@ mb_result material_textures(const char *path, const json &doc, std::vector<Mater
             {"metallicRoughnessTexture", &out[i].metallic_roughness,
              json_object((*mats)[i], {"pbrMetallicRoughness", "metallicRoughnessTexture"})},
             {"normalTexture", &out[i].normal, json_object((*mats)[i], {"normalTexture"})},
+            {"occlusionTexture", &out[i].occlusion, json_object((*mats)[i], {"occlusionTexture"})},
         };
         for (const auto &slot : slots) {
             const json *info = slot.info;
@@ -1092,11 +1106,18 @@ mb_result material_textures(const char *path, const json &doc, std::vector<Mater
             std::string why = texture_mapping(*info, u.mapping);
             if (!why.empty())
                 return fail(why);
-            if (info->contains("scale")) {
-                const json &sc = (*info)["scale"];
+            const bool occlusion = slot.use == &out[i].occlusion;
+            const char *scale_key = occlusion ? "strength" : "scale";
+            if (info->contains(scale_key)) {
+                const json &sc = (*info)[scale_key];
                 if (!sc.is_number() || !std::isfinite(sc.get<double>()))
-                    return fail("scale must be a finite number");
+                    return fail(std::string(scale_key) + " must be a finite number");
                 u.scale = sc.get<double>();
+                if (occlusion && !(u.scale >= 0 && u.scale <= 1)) {
+                    char text[64];
+                    std::snprintf(text, sizeof text, "strength %g is outside [0, 1]", u.scale);
+                    return fail(text);
+                }
             }
             size_t ti = 0, ii = 0, si = 0;
             if (!json_size(*info, "index", ti) || !textures || ti >= textures->size() || !(*textures)[ti].is_object())
@@ -1296,13 +1317,11 @@ struct PrimPlan {
 mb_result texture_sets(const char *path, const Loaded &L, bool needed[MB_TEXCOORD_SETS], mb_error *err)
 {
     for (size_t m = 0; m < L.material_textures.size(); ++m)
-        for (const TextureUse *u : {&L.material_textures[m].base_color, &L.material_textures[m].metallic_roughness,
-                                    &L.material_textures[m].normal}) {
+        for (const NamedUse &named : named_uses(L.material_textures[m])) {
+            const TextureUse *u = named.use;
+            const char *slot = named.slot;
             if (!u->present)
                 continue;
-            const char *slot = u == &L.material_textures[m].base_color           ? "baseColorTexture"
-                               : u == &L.material_textures[m].metallic_roughness ? "metallicRoughnessTexture"
-                                                                                 : "normalTexture";
             if (u->mapping.texcoord >= MB_TEXCOORD_SETS)
                 return mb_error_set(err, MB_ERR_INPUT, "%s: material %zu: %s samples TEXCOORD_%d; textures are read "
                                     "from TEXCOORD_0 to TEXCOORD_%d", path, m, slot, u->mapping.texcoord,
@@ -1321,10 +1340,10 @@ bool material_samples_set(const Loaded &L, uint32_t m, int s)
 {
     if (m >= L.material_textures.size())
         return false;
-    const MaterialTextures &t = L.material_textures[m];
-    return (t.base_color.present && t.base_color.mapping.texcoord == s) ||
-           (t.metallic_roughness.present && t.metallic_roughness.mapping.texcoord == s) ||
-           (t.normal.present && t.normal.mapping.texcoord == s);
+    for (const NamedUse &named : named_uses(L.material_textures[m]))
+        if (named.use->present && named.use->mapping.texcoord == s)
+            return true;
+    return false;
 }
 
 // Normals transform by the inverse-transpose of the upper 3x3: its cofactor matrix, signed
@@ -1378,6 +1397,8 @@ mb_result texture_refs(const char *path, const Loaded &L, mb_mesh *out, mb_error
         ref(t.normal, 0, 0, out->materials[i].normal_texture);
         out->materials[i].normal_texture.unit_vectors = t.normal.present && !t.normal.file.empty();
         out->materials[i].normal_scale = float(t.normal.scale);
+        ref(t.occlusion, 0, 0, out->materials[i].occlusion_texture);
+        out->materials[i].occlusion_strength = float(t.occlusion.scale);
     }
     if (files.empty())
         return MB_OK;
@@ -1914,6 +1935,7 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
         d.metallic = s ? float(s->pbrMetallicRoughness.metallicFactor) : 1.0f;
         d.roughness = s ? float(s->pbrMetallicRoughness.roughnessFactor) : 1.0f;
         d.normal_scale = 1.0f;
+        d.occlusion_strength = 1.0f;
         const MaterialUv mu = i < L.material_uvs.size() && s ? L.material_uvs[i] : MaterialUv{};
         d.uv_texture = mu.slot;
         d.uv_texture_set = mu.texcoord;

@@ -382,3 +382,12 @@ int mb_texture_lookup(const mb_texture_system *ts, const mb_texture_ref *ref, fl
     const mb_oiio_table *m = atomic_load_explicit(&loaded, memory_order_acquire);
     return m->texture_lookup(ts, ref, s, t, dsdx, dtdx, dsdy, dtdy, n, out);
 }
+
+int mb_texture_system_image_size(const mb_texture_system *ts, int file, int *width, int *height, int *channels)
+{
+    const mb_oiio_table *m = ts ? atomic_load_explicit(&loaded, memory_order_acquire) : NULL;
+    if (m)
+        return m->texture_system_image_size(ts, file, width, height, channels);
+    *width = *height = *channels = 0;
+    return 0;
+}

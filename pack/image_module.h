@@ -19,7 +19,7 @@
 extern "C" {
 #endif
 
-#define MB_OIIO_MODULE_ABI 4u
+#define MB_OIIO_MODULE_ABI 5u
 #define MB_OIIO_MODULE_ENTRY "mb_oiio_module_table"
 #define MB_OIIO_MODULE_FILE "libmaskbake-oiio.so"
 /* Names the file to load instead of searching for it (pack/image_module.c says where). */
@@ -77,6 +77,7 @@ typedef struct mb_oiio_table {
     void (*texture_system_free)(mb_texture_system *ts);
     int (*texture_lookup)(const mb_texture_system *ts, const mb_texture_ref *ref, float s, float t, float dsdx,
                           float dtdx, float dsdy, float dtdy, int n, float *out);
+    int (*texture_system_image_size)(const mb_texture_system *ts, int file, int *width, int *height, int *channels);
 } mb_oiio_table;
 
 /* The module's one exported function (named MB_OIIO_MODULE_ENTRY): its table, static, never

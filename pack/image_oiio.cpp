@@ -978,7 +978,7 @@ struct mb_texture_system {
     }
     struct File {
         TextureSystem::TextureHandle *linear = nullptr, *srgb = nullptr, *unit = nullptr;
-        int channels = 0;
+        int channels = 0, width = 0, height = 0; // from the header
     };
     std::vector<File> files;
 };
@@ -1022,7 +1022,8 @@ mb_result mb_texture_system_create(const mb_mesh *mesh, mb_texture_system **out,
             } uses[] = {{&mat.base_color_texture, "base colour"},
                         {&mat.roughness_texture, "roughness"},
                         {&mat.metallic_texture, "metallic"},
-                        {&mat.normal_texture, "normal"}};
+                        {&mat.normal_texture, "normal"},
+                        {&mat.occlusion_texture, "occlusion"}};
             for (const auto &u : uses) {
                 if (!u.ref->file)
                     continue;
@@ -1047,6 +1048,8 @@ mb_result mb_texture_system_create(const mb_mesh *mesh, mb_texture_system **out,
                                             src.bytes ? (path + (": cannot read image: " + why)).c_str() : opened.message,
                                             u.role, mat.name);
                     f.channels = in->spec().nchannels;
+                    f.width = in->spec().width;
+                    f.height = in->spec().height;
                 }
                 if (u.ref->channel >= f.channels)
                     return mb_error_set(err, MB_ERR_INPUT, "%s (the %s texture of material '%s'): has %d channel%s, "
@@ -1071,6 +1074,14 @@ mb_result mb_texture_system_create(const mb_mesh *mesh, mb_texture_system **out,
     return MB_OK;
 }
 
+int mb_texture_system_image_size(const mb_texture_system *ts, int file, int *width, int *height, int *channels)
+{
+    const bool known = ts && file >= 1 && (size_t)file <= ts->files.size() && ts->files[(size_t)file - 1].channels;
+    const mb_texture_system::File none, &f = known ? ts->files[(size_t)file - 1] : none;
+    *width = f.width, *height = f.height, *channels = f.channels;
+    return known ? 1 : 0;
+}
+
 int mb_texture_lookup(const mb_texture_system *ts, const mb_texture_ref *ref, float s, float t, float dsdx,
                       float dtdx, float dsdy, float dtdy, int n, float *out)
 {
@@ -1083,8 +1094,16 @@ int mb_texture_lookup(const mb_texture_system *ts, const mb_texture_ref *ref, fl
     opt.firstchannel = ref->channel;
     const int read = ref->channel + n > f.channels ? f.channels - ref->channel : n;
     TextureSystem *sys = ts->ts;
-    if (!sys->texture(handle(const_cast<mb_texture_system::File &>(f), *ref), sys->get_perthread_info(), opt, s, t, dsdx, dtdx, dsdy, dtdy,
-                      read, out)) {
+    bool ok = false;
+    try {
+        ok = sys->texture(handle(const_cast<mb_texture_system::File &>(f), *ref), sys->get_perthread_info(), opt, s, t,
+                          dsdx, dtdx, dsdy, dtdy, read, out);
+    } catch (...) {
+        // The first lookup decodes the image: out of memory there (std::bad_alloc from the
+        // reader) is a failed lookup the caller reports, not an exception through C frames.
+        ok = false;
+    }
+    if (!ok) {
         (void)sys->geterror(); // cleared: the caller reports the failure
         std::fill(out, out + n, 0.0f);
         return 0;
@@ -1125,6 +1144,7 @@ extern "C" const mb_oiio_table *mb_oiio_module_table(void)
         mb_texture_system_create,
         mb_texture_system_free,
         mb_texture_lookup,
+        mb_texture_system_image_size,
     };
     return &table;
 }

@@ -2,7 +2,9 @@
  * it would need (bake/budget.h): under an address-space limit (RLIMIT_AS, set in a child process
  * so the test runner keeps its own), a map too large for the limit and a high poly whose scene
  * is too large are refused with "needs about X GiB, Y GiB available", and bakes that fit still
- * run. Without a limit, the estimate of a real bake covers the memory it touched, within 3x. */
+ * run. Without a limit, the estimate of a real bake covers the memory it touched, within 3x.
+ * The high poly's textures count too: under one limit a bake reading a small roughness texture
+ * runs and one reading a large texture is refused before decoding it, naming it and its size. */
 #define _GNU_SOURCE
 #include <setjmp.h>
 #include <stdarg.h>
@@ -17,6 +19,7 @@
 #include "maskbake.h"
 #include "test_util.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -252,6 +255,100 @@ static void test_estimate_covers_a_real_bake(void **state)
     assert_true(estimated <= 3 * measured);
 }
 
+/* One grey row of an RGBA image (user: its width). */
+static void grey_row(void *user, int y, float *row)
+{
+    (void)y;
+    for (int i = 0; i < *(const int *)user * 4; ++i)
+        row[i] = 0.5f;
+}
+
+/* Writes NAME.png (width x height RGBA grey), NAME.mtl (map_Pr reading its G) and NAME.obj (the
+ * unit square, UVs x, y, the material's); returns the OBJ's path (static storage). */
+static const char *write_textured_high(const char *name, int width, int height)
+{
+    static char obj[2][512];
+    static int which;
+    char png[96], text[256];
+    snprintf(png, sizeof png, "%s.png", name);
+    mb_image_write_options o = {.format = MB_FORMAT_U8, .no_dither = 1};
+    mb_error err = {{0}};
+    mb_test_check(mb_image_write_rows(mb_test_path(png), width, height, 4, grey_row, &width, &o, &err), &err);
+    snprintf(text, sizeof text, "newmtl scan\nmap_Pr -imfchan g %s\n", png);
+    char mtl[96];
+    snprintf(mtl, sizeof mtl, "%s.mtl", name);
+    mb_test_write_text(mb_test_path(mtl), text);
+    snprintf(text, sizeof text, "mtllib %s\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+             "usemtl scan\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n", mtl);
+    char file[96];
+    snprintf(file, sizeof file, "%s.obj", name);
+    which ^= 1;
+    snprintf(obj[which], sizeof obj[which], "%s", mb_test_write_text(mb_test_path(file), text));
+    return obj[which];
+}
+
+/* Bakes material.roughness of the high poly at path arg onto the unit square at 64^2; figure 0
+ * the mean roughness. */
+static void textured_bake(const void *arg, child_report *out)
+{
+    mb_mesh low = {0}, high = {0};
+    mb_error err = {{0}};
+    mb_test_unit_square(&low, 0);
+    mb_load_options lo = {.skip_uvs = 1, .texture_uvs = 1};
+    if (mb_mesh_load(arg, &lo, &high, &err) != MB_OK) {
+        snprintf(out->message, sizeof out->message, "%s", err.message);
+        mb_mesh_free(&low);
+        return;
+    }
+    mb_bake_options o = mb_test_bake_options(64, 1);
+    o.threads = 1;
+    o.signals_given = 1;
+    o.signals = MB_SIGNAL_BIT(MB_SIG_MATERIAL_ROUGHNESS);
+    mb_bake_result res;
+    out->code = (int)mb_bake(&low, &high, &o, &res, &err);
+    snprintf(out->message, sizeof out->message, "%s", err.message);
+    if (out->code == MB_OK) {
+        double sum = 0;
+        for (size_t t = 0; t < 64 * 64; ++t)
+            sum += res.signals[MB_SIG_MATERIAL_ROUGHNESS][t];
+        out->figure[0] = sum / (64 * 64);
+    }
+    mb_bake_result_free(&res);
+    mb_mesh_free(&low);
+    mb_mesh_free(&high);
+}
+
+/* Under 384 MiB of headroom (OpenImageIO's reader threads take about 300 MiB of address space
+ * for a 64^2 image): a 64^2 texture decodes and bakes its grey (code 128); an 8192 x 4096 RGBA
+ * one (683 MiB as floats with its MIP levels, and the texture system's 100) is refused before a
+ * pixel is decoded, the message naming the file, its size and the need. (The image module is
+ * loaded before the fork, by writing the images, so its code counts as used, not as headroom.) */
+static void test_textures_count_in_the_budget(void **state)
+{
+    (void)state;
+    SKIP_UNDER_ASAN();
+    assert_non_null(mb_test_scratch_dir("bake_budget"));
+    const char *small = write_textured_high("small_texture", 64, 64);
+    child_report r = run_in_child(384 * MIB, textured_bake, small);
+    if (r.code != MB_OK)
+        print_message("%s\n", r.message);
+    assert_int_equal(r.code, MB_OK);
+    assert_true(fabs(r.figure[0] - 128.0 / 255.0) < 1e-6);
+    const char *large = write_textured_high("large_texture", 8192, 4096);
+    r = run_in_child(384 * MIB, textured_bake, large);
+    print_message("%s\n", r.message);
+    assert_int_equal(r.code, MB_ERR_NOMEM);
+    assert_non_null(strstr(r.message, "large_texture.png (8192x4096, 4 channels)"));
+    double needs, available;
+    const char *p = strstr(r.message, "need about ");
+    assert_non_null(p);
+    assert_int_equal(sscanf(p, "need about %lf GiB decoded, %lf GiB available", &needs, &available), 2);
+    /* the image's floats and MIP levels, and the texture system's own resident memory */
+    assert_true(fabs(needs - (8192.0 * 4096 * 4 * 4 * 4 / 3 + 100.0 * MIB) / GIB) < 0.01);
+    assert_true(available <= 384.0 / 1024.0 + 0.01);
+    mb_test_scratch_teardown(NULL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -259,6 +356,7 @@ int main(void)
         cmocka_unit_test(test_bake_refuses_before_allocating),
         cmocka_unit_test(test_scene_refuses_a_high_poly_that_cannot_fit),
         cmocka_unit_test(test_estimate_covers_a_real_bake),
+        cmocka_unit_test(test_textures_count_in_the_budget),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

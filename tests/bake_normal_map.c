@@ -1,5 +1,6 @@
-/* bake_normal_map.c - the high poly's normal map perturbs the shading normal that the normal map
- * and normal variance (filtered smoothness) read, against exact answers.
+/* bake_normal_map.c - the high poly's normal map perturbs the shading normal that the normal map,
+ * the object-space normal and normal variance (filtered smoothness) read, against exact answers;
+ * AO, the bent normal and thickness trace the geometry around the unperturbed normal.
  *
  * The scene: a flat high poly, the unit square at z = 0 (a glTF, or an OBJ with `norm`, written
  * here) carrying a tangent-space normal map on its texture UVs, under a flat low poly, the same
@@ -121,15 +122,17 @@ static const char *write_high(const char *name, const char *image, double scale,
     return write_gltf(file, json, &buf);
 }
 
-/* Bakes `signals` of high_path (loaded as a bake loads a high poly whose textures it reads) on
- * `threads`, base smoothness 0.5. */
-static void bake(const char *high_path, mb_signal_set signals, int threads, mb_bake_result *out)
+/* Bakes `signals` of high_path (loaded as a bake loads a high poly whose textures it reads; its
+ * normal maps dropped when without_maps) on `threads`, base smoothness 0.5. */
+static void bake_maps(const char *high_path, mb_signal_set signals, int threads, int without_maps, mb_bake_result *out)
 {
     mb_mesh low, high;
     mb_test_unit_square(&low, 0.02);
     mb_error err = {{0}};
     mb_load_options lo = {.flat_shading = 1, .skip_uvs = 1, .texture_uvs = 1};
     mb_test_check(mb_mesh_load(high_path, &lo, &high, &err), &err);
+    for (size_t i = 0; without_maps && i < high.material_count; ++i)
+        high.materials[i].normal_texture.file = 0;
     mb_bake_options o = mb_test_bake_options(W, 1);
     o.threads = threads;
     o.signals_given = 1;
@@ -141,19 +144,35 @@ static void bake(const char *high_path, mb_signal_set signals, int threads, mb_b
     mb_mesh_free(&high);
 }
 
+static void bake(const char *high_path, mb_signal_set signals, int threads, mb_bake_result *out)
+{
+    bake_maps(high_path, signals, threads, 0, out);
+}
+
 #define NORMAL_SIGNALS (BIT(MB_SIG_NORMAL_X) | BIT(MB_SIG_NORMAL_Y) | BIT(MB_SIG_NORMAL_Z))
 
-/* The largest distance of any texel's baked normal (decoded) from the unit vector along e. */
-static double normal_error(const mb_bake_result *r, const double e[3])
+#define OBJECT_NORMAL_SIGNALS (BIT(MB_SIG_OBJECT_NORMAL_X) | BIT(MB_SIG_OBJECT_NORMAL_Y) | BIT(MB_SIG_OBJECT_NORMAL_Z))
+
+/* The largest distance of any texel's baked vector (decoded) from the unit vector along e: the
+ * planes of signals x, x + 1, x + 2 (normal.x or object-normal.x). */
+static double vector_error(const mb_bake_result *r, mb_signal x, const double e[3])
 {
     const double l = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
     double worst = 0;
     for (size_t t = 0; t < (size_t)W * W; ++t)
         for (int c = 0; c < 3; ++c)
-            worst = fmax(worst, fabs((r->signals[MB_SIG_NORMAL_X + c][t] * 2.0 - 1.0) - e[c] / l));
+            worst = fmax(worst, fabs((r->signals[x + c][t] * 2.0 - 1.0) - e[c] / l));
     return worst;
 }
 
+static double normal_error(const mb_bake_result *r, const double e[3])
+{
+    return vector_error(r, MB_SIG_NORMAL_X, e);
+}
+
+/* The tilt in the tangent-space normal, and in the object-space normal, which reads the
+ * perturbed normal too: the high poly's frame is tangent +y, bitangent +x, so the map's m is the
+ * world vector (s m.y, s m.x, m.z), normalised, at scale s. 1 and 2 threads the same bits. */
 static void test_constant_tilt(void **state)
 {
     (void)state;
@@ -164,14 +183,42 @@ static void test_constant_tilt(void **state)
     for (int k = 0; k < 3; ++k) {
         char name[32];
         snprintf(name, sizeof name, "tilt%d", k);
+        const char *high = write_high(name, "tilt.png", scales[k], 1);
         mb_bake_result r;
-        bake(write_high(name, "tilt.png", scales[k], 1), NORMAL_SIGNALS, 2, &r);
-        const double s = scales[k], expect[3] = {s * m[1], -s * m[0], m[2]};
-        const double err = normal_error(&r, expect);
-        printf("# constant tilt, scale %g: largest error %.3g\n", s, err);
+        bake(high, NORMAL_SIGNALS | OBJECT_NORMAL_SIGNALS, 2, &r);
+        const double s = scales[k], expect[3] = {s * m[1], -s * m[0], m[2]}, world[3] = {s * m[1], s * m[0], m[2]};
+        const double err = normal_error(&r, expect), object_err = vector_error(&r, MB_SIG_OBJECT_NORMAL_X, world);
+        printf("# constant tilt, scale %g: largest error %.3g, object space %.3g\n", s, err, object_err);
         assert_true(err <= 1e-4);
+        assert_true(object_err <= 1e-4);
+        if (!k) {
+            mb_bake_result one;
+            bake(high, NORMAL_SIGNALS | OBJECT_NORMAL_SIGNALS, 1, &one);
+            mb_test_same_planes(&one, &r);
+            mb_bake_result_free(&one);
+        }
         mb_bake_result_free(&r);
     }
+}
+
+/* AO, the bent normal and thickness trace the geometry from its positions around the normal the
+ * mesh interpolates, not around the normal map's (a tilted hemisphere would send rays into the
+ * flat surface itself): with the tilt map they are the bits of the same high poly without it. */
+static void test_ao_reads_geometry(void **state)
+{
+    (void)state;
+    write_map(mb_test_path("ao_tilt.png"), 16, tilt_normal);
+    const char *high = write_high("ao_tilt", "ao_tilt.png", 1, 1);
+    const mb_signal_set signals = BIT(MB_SIG_AO) | BIT(MB_SIG_BENT_NORMAL_X) | BIT(MB_SIG_BENT_NORMAL_Y) |
+                                  BIT(MB_SIG_BENT_NORMAL_Z) | BIT(MB_SIG_THICKNESS);
+    mb_bake_result with, without;
+    bake_maps(high, signals, 2, 0, &with);
+    bake_maps(high, signals, 2, 1, &without);
+    mb_test_same_planes(&with, &without);
+    for (size_t t = 0; t < (size_t)W * W; ++t)
+        assert_true(with.signals[MB_SIG_AO][t] == 1.0f); /* the open plane */
+    mb_bake_result_free(&with);
+    mb_bake_result_free(&without);
 }
 
 static void test_obj_norm(void **state)
@@ -262,6 +309,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_constant_tilt),
+        cmocka_unit_test(test_ao_reads_geometry),
         cmocka_unit_test(test_obj_norm),
         cmocka_unit_test(test_fine_bumps),
         cmocka_unit_test(test_threads_same_bits),

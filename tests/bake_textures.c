@@ -1,5 +1,6 @@
 /* bake_textures.c - the high poly's own textures as sources of material.roughness,
- * material.metallic and material.base-color.*, against exact answers.
+ * material.metallic, material.base-color.* and material.occlusion (glTF occlusionTexture's R as
+ * 1 + strength (R - 1)), against exact answers.
  *
  * The scene: a flat square low poly over [0, 1]^2 (z = 0) whose UVs are its x, y, and a
  * coplanar high poly (a glTF or OBJ written here) whose texture UVs map the square onto the
@@ -67,7 +68,8 @@ static int grey_128(int x, int y, int c) { (void)x, (void)y, (void)c; return 128
 
 /* How the high poly's glTF maps its texture. */
 typedef struct gltf_case {
-    const char *slot;       /* "baseColorTexture" or "metallicRoughnessTexture" */
+    const char *slot;       /* "baseColorTexture", "metallicRoughnessTexture" or (the material's own)
+                               "occlusionTexture" */
     const char *image;      /* file name beside the glTF */
     int texcoord;           /* the texture's set: its UVs map the square onto the texture */
     int transformed;        /* 1: the UVs are (x / 2 - 0.1, y / 2 + 0.2) and KHR_texture_transform undoes that;
@@ -76,6 +78,7 @@ typedef struct gltf_case {
     const char *factors;    /* the pbrMetallicRoughness factors, JSON members */
     int glb;                /* 1: a GLB holding the image (a PNG) in a bufferView; 2: a glTF holding it in a
                                base64 data: URI */
+    const char *info;       /* more members of the textureInfo (", \"strength\": 0.5"), or NULL */
 } gltf_case;
 
 /* Writes the coplanar high poly as name.gltf (an embedded buffer; the image beside it), or as
@@ -115,16 +118,19 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
         snprintf(image, sizeof image, "\"bufferView\": 2, \"mimeType\": \"image/png\"");
         snprintf(buffers, sizeof buffers, "\"buffers\": [{\"byteLength\": %zu}]", buf.size);
     }
-    char transform[160] = "";
+    char transform[160] = "", material[512];
     if (g->transformed)
         snprintf(transform, sizeof transform, ", \"extensions\": {\"KHR_texture_transform\": {\"offset\": %s, \"scale\": [2, 2]}}",
                  g->transformed == 1 ? "[0.2, -0.4]" : "[-0.5, -0.5]");
+    const int own = !strcmp(g->slot, "occlusionTexture"); /* a member of the material, not of pbrMetallicRoughness */
+    snprintf(material, sizeof material, "\"%s\": {\"index\": 0, \"texCoord\": %d%s%s}", g->slot, g->texcoord,
+             g->info ? g->info : "", transform);
     snprintf(json, sizeof json,
              "{\"asset\": {\"version\": \"2.0\"}, \"extensionsUsed\": [\"KHR_texture_transform\"],"
              " \"scenes\": [{\"nodes\": [0]}], \"nodes\": [{\"mesh\": 0}],"
              " \"meshes\": [{\"primitives\": [{\"attributes\": {\"POSITION\": 0, \"TEXCOORD_0\": 1, \"TEXCOORD_1\": 2},"
              " \"indices\": 3, \"material\": 0}]}],"
-             " \"materials\": [{\"name\": \"scan\", \"pbrMetallicRoughness\": {%s \"%s\": {\"index\": 0, \"texCoord\": %d%s}}}],"
+             " \"materials\": [{\"name\": \"scan\", \"pbrMetallicRoughness\": {%s %s}%s%s}],"
              " \"textures\": [{\"source\": 0, \"sampler\": 0}], \"samplers\": [{\"wrapS\": 33071, \"wrapT\": 10497}],"
              " \"images\": [{%s}], %s,"
              " \"bufferViews\": [{\"buffer\": 0, \"byteOffset\": 0, \"byteLength\": 112},"
@@ -134,7 +140,8 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
              " {\"bufferView\": 0, \"byteOffset\": 48, \"componentType\": 5126, \"count\": 4, \"type\": \"VEC2\"},"
              " {\"bufferView\": 0, \"byteOffset\": 80, \"componentType\": 5126, \"count\": 4, \"type\": \"VEC2\"},"
              " {\"bufferView\": 1, \"componentType\": 5123, \"count\": 6, \"type\": \"SCALAR\"}]}",
-             g->factors ? g->factors : "", g->slot, g->texcoord, transform, image, buffers, png_view);
+             g->factors ? g->factors : (own ? "\"roughnessFactor\": 1" : ""), own ? "" : material, own ? ", " : "",
+             own ? material : "", image, buffers, png_view);
     char file[128];
     snprintf(file, sizeof file, "%s.%s", name, g->glb == 1 ? "glb" : "gltf");
     return g->glb == 1 ? write_glb(file, json, &buf) : write_gltf(file, json, &buf);
@@ -163,7 +170,7 @@ static void bake(const char *high_path, int footprint, int threads, mb_bake_resu
     o.signals_given = 1;
     o.signals = BIT(MB_SIG_MATERIAL_METALLIC) | BIT(MB_SIG_MATERIAL_ROUGHNESS) | BIT(MB_SIG_MATERIAL_BASE_COLOR_R) |
                 BIT(MB_SIG_MATERIAL_BASE_COLOR_G) | BIT(MB_SIG_MATERIAL_BASE_COLOR_B) |
-                BIT(MB_SIG_MATERIAL_BASE_COLOR_DESATURATED);
+                BIT(MB_SIG_MATERIAL_BASE_COLOR_DESATURATED) | BIT(MB_SIG_MATERIAL_OCCLUSION);
     mb_test_check(mb_bake(&low, &high, &o, out, &err), &err);
     mb_mesh_free(&low);
     mb_mesh_free(&high);
@@ -204,7 +211,7 @@ static void test_exact_1x_and_4x(void **state)
         snprintf(png, sizeof png, "mr%d.png", densities[k]);
         snprintf(name, sizeof name, "plain%d", densities[k]);
         write_png(mb_test_path(png), W * densities[k], checker_gradient);
-        gltf_case g = {"metallicRoughnessTexture", png, 0, 0, NULL, 0};
+        gltf_case g = {"metallicRoughnessTexture", png, 0, 0, NULL, 0, NULL};
         mb_bake_result r;
         bake(write_high_gltf(name, &g), 256, 2, &r);
         check_metallic_roughness(&r, densities[k]);
@@ -216,8 +223,8 @@ static void test_transform_and_second_set(void **state)
 {
     (void)state;
     write_png(mb_test_path("mr4.png"), W * 4, checker_gradient);
-    const gltf_case cases[2] = {{"metallicRoughnessTexture", "mr4.png", 0, 1, NULL, 0},
-                                {"metallicRoughnessTexture", "mr4.png", 1, 0, NULL, 0}};
+    const gltf_case cases[2] = {{"metallicRoughnessTexture", "mr4.png", 0, 1, NULL, 0, NULL},
+                                {"metallicRoughnessTexture", "mr4.png", 1, 0, NULL, 0, NULL}};
     for (int k = 0; k < 2; ++k) {
         mb_bake_result r;
         bake(write_high_gltf(k ? "set1" : "transformed", &cases[k]), 256, 2, &r);
@@ -233,7 +240,7 @@ static void test_wrap_modes(void **state)
 {
     (void)state;
     write_png(mb_test_path("wrap.png"), W, checker_gradient);
-    gltf_case g = {"metallicRoughnessTexture", "wrap.png", 0, 2, NULL, 0};
+    gltf_case g = {"metallicRoughnessTexture", "wrap.png", 0, 2, NULL, 0, NULL};
     mb_bake_result r;
     bake(write_high_gltf("wrap", &g), 256, 2, &r);
     double worst = 0;
@@ -258,7 +265,7 @@ static void test_filtered_smoothness_base(void **state)
 {
     (void)state;
     write_png(mb_test_path("base.png"), W, checker_gradient);
-    gltf_case g = {"metallicRoughnessTexture", "base.png", 0, 0, NULL, 0};
+    gltf_case g = {"metallicRoughnessTexture", "base.png", 0, 0, NULL, 0, NULL};
     mb_mesh low, high;
     load_pair(write_high_gltf("base", &g), &low, &high);
     mb_bake_options o = mb_test_bake_options(W, 1);
@@ -283,7 +290,7 @@ static void test_embedded_images(void **state)
     (void)state;
     for (int kind = 1; kind <= 2; ++kind) {
         write_png(mb_test_path("embedded_mr.png"), W * 4, checker_gradient);
-        gltf_case g = {"metallicRoughnessTexture", "embedded_mr.png", 0, 0, NULL, kind};
+        gltf_case g = {"metallicRoughnessTexture", "embedded_mr.png", 0, 0, NULL, kind, NULL};
         const char *high = write_high_gltf(kind == 1 ? "embedded" : "data_uri", &g);
         remove(mb_test_path("embedded_mr.png")); /* the mesh file's own copy is what is read */
         mb_bake_result r;
@@ -312,7 +319,7 @@ static void test_fine_texture_is_filtered(void **state)
 {
     (void)state;
     write_png(mb_test_path("fine.png"), W * 16, fine_checker);
-    gltf_case g = {"metallicRoughnessTexture", "fine.png", 0, 0, NULL, 0};
+    gltf_case g = {"metallicRoughnessTexture", "fine.png", 0, 0, NULL, 0, NULL};
     const char *high = write_high_gltf("fine", &g);
     const int footprints[2] = {0, 32};
     for (int k = 0; k < 2; ++k) {
@@ -337,8 +344,8 @@ static void test_base_color_srgb(void **state)
     const double luminance = (0.2126 * 0.5 + 0.7152 + 0.0722) * grey;
     const double desaturated = 1.055 * pow(luminance, 1 / 2.4) - 0.055;
     const gltf_case cases[2] = {
-        {"baseColorTexture", "grey.png", 0, 0, "\"baseColorFactor\": [0.5, 1, 1, 1], \"roughnessFactor\": 0.25,", 0},
-        {"baseColorTexture", "fine_colour.png", 0, 0, NULL, 0}};
+        {"baseColorTexture", "grey.png", 0, 0, "\"baseColorFactor\": [0.5, 1, 1, 1], \"roughnessFactor\": 0.25,", 0, NULL},
+        {"baseColorTexture", "fine_colour.png", 0, 0, NULL, 0, NULL}};
     for (int k = 0; k < 2; ++k) {
         mb_bake_result r;
         bake(write_high_gltf(k ? "fine_colour" : "grey", &cases[k]), k ? 0 : 32, 2, &r);
@@ -363,10 +370,12 @@ static void test_threads_same_bits(void **state)
     (void)state;
     write_png(mb_test_path("fine_t.png"), W * 16, fine_checker);
     write_png(mb_test_path("mr_t.png"), W * 4, checker_gradient);
-    const gltf_case cases[2] = {{"baseColorTexture", "fine_t.png", 0, 0, NULL, 0},
-                                {"metallicRoughnessTexture", "mr_t.png", 0, 1, NULL, 0}};
-    for (int k = 0; k < 2; ++k) {
-        const char *high = write_high_gltf(k ? "threads_mr" : "threads_colour", &cases[k]);
+    const gltf_case cases[3] = {{"baseColorTexture", "fine_t.png", 0, 0, NULL, 0, NULL},
+                                {"metallicRoughnessTexture", "mr_t.png", 0, 1, NULL, 0, NULL},
+                                {"occlusionTexture", "fine_t.png", 0, 1, NULL, 0, ", \"strength\": 0.5"}};
+    const char *names[3] = {"threads_colour", "threads_mr", "threads_occlusion"};
+    for (int k = 0; k < 3; ++k) {
+        const char *high = write_high_gltf(names[k], &cases[k]);
         mb_bake_result one, two;
         bake(high, 32, 1, &one);
         bake(high, 32, 2, &two);
@@ -379,7 +388,7 @@ static void test_threads_same_bits(void **state)
 static void test_missing_texture(void **state)
 {
     (void)state;
-    gltf_case g = {"baseColorTexture", "nowhere.png", 0, 0, NULL, 0};
+    gltf_case g = {"baseColorTexture", "nowhere.png", 0, 0, NULL, 0, NULL};
     const char *high = write_high_gltf("missing", &g);
     mb_mesh low, m;
     load_pair(high, &low, &m);
@@ -396,6 +405,74 @@ static void test_missing_texture(void **state)
     mb_mesh_free(&m);
 }
 
+/* R: a checker of a gradient's codes and white, what the occlusion reads; G, B: constants. */
+static int occlusion_codes(int x, int y, int c)
+{
+    return c ? 40 : (x + y) % 2 ? (x * 7 + y * 3) % 256 : 255;
+}
+
+/* Checks material.occlusion of every texel against 1 + strength (the exact box mean of R - 1). */
+static void check_occlusion(const mb_bake_result *r, int density, double strength)
+{
+    double worst = 0;
+    for (int y = 0; y < W; ++y)
+        for (int x = 0; x < W; ++x) {
+            const double e = 1.0 + strength * (texel_mean(occlusion_codes, 0, density, x, y) - 1.0);
+            worst = fmax(worst, fabs(r->signals[MB_SIG_MATERIAL_OCCLUSION][(size_t)y * W + x] - e));
+        }
+    printf("# occlusion, density %dx, strength %g: largest error %.3g\n", density, strength, worst);
+    assert_true(worst <= EXACT);
+}
+
+/* glTF occlusionTexture: R, 1 + strength (R - 1), the exact box means at 1x and 4x (strength 1
+ * by default), strength 0 bakes 1 and 0.5 half the occlusion; on a second UV set through
+ * KHR_texture_transform the same; the other material signals are their factors (the occlusion
+ * texture is read by material.occlusion alone). (1 and 2 threads: test_threads_same_bits.) */
+static void test_occlusion_texture(void **state)
+{
+    (void)state;
+    write_png(mb_test_path("ao1.png"), W, occlusion_codes);
+    write_png(mb_test_path("ao4.png"), W * 4, occlusion_codes);
+    const struct {
+        gltf_case g;
+        int density;
+        double strength;
+    } cases[] = {
+        {{"occlusionTexture", "ao1.png", 0, 0, NULL, 0, NULL}, 1, 1.0},
+        {{"occlusionTexture", "ao4.png", 0, 0, NULL, 0, NULL}, 4, 1.0},
+        {{"occlusionTexture", "ao4.png", 0, 0, NULL, 0, ", \"strength\": 0"}, 4, 0.0},
+        {{"occlusionTexture", "ao4.png", 0, 0, NULL, 0, ", \"strength\": 0.5"}, 4, 0.5},
+        {{"occlusionTexture", "ao4.png", 1, 1, NULL, 0, ", \"strength\": 0.5"}, 4, 0.5},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
+        char name[32];
+        snprintf(name, sizeof name, "occlusion%zu", k);
+        const char *high = write_high_gltf(name, &cases[k].g);
+        mb_bake_result r;
+        bake(high, 256, 2, &r);
+        check_occlusion(&r, cases[k].density, cases[k].strength);
+        for (size_t t = 0; t < (size_t)W * W; ++t)
+            assert_true(r.signals[MB_SIG_MATERIAL_ROUGHNESS][t] == 1.0f && r.signals[MB_SIG_MATERIAL_BASE_COLOR_G][t] == 1.0f);
+        mb_bake_result_free(&r);
+    }
+}
+
+/* A strength outside [0, 1] (glTF's range) is an input error naming the file and the material. */
+static void test_occlusion_strength_range(void **state)
+{
+    (void)state;
+    write_png(mb_test_path("ao_range.png"), W, occlusion_codes);
+    gltf_case g = {"occlusionTexture", "ao_range.png", 0, 0, NULL, 0, ", \"strength\": 1.5"};
+    const char *high = write_high_gltf("occlusion_range", &g);
+    mb_mesh m;
+    mb_error err = {{0}};
+    mb_load_options lo = {.texture_uvs = 1};
+    assert_int_equal(mb_mesh_load(high, &lo, &m, &err), MB_ERR_INPUT);
+    printf("# %s\n", err.message);
+    assert_non_null(strstr(err.message, "occlusion_range.gltf"));
+    assert_non_null(strstr(err.message, "occlusionTexture strength"));
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -409,7 +486,8 @@ int main(void)
         cmocka_unit_test(test_obj_maps),               cmocka_unit_test(test_embedded_images),
         cmocka_unit_test(test_wrap_modes),             cmocka_unit_test(test_filtered_smoothness_base),               cmocka_unit_test(test_fine_texture_is_filtered),
         cmocka_unit_test(test_base_color_srgb),        cmocka_unit_test(test_threads_same_bits),
-        cmocka_unit_test(test_missing_texture),
+        cmocka_unit_test(test_missing_texture),        cmocka_unit_test(test_occlusion_texture),
+        cmocka_unit_test(test_occlusion_strength_range),
     };
     return cmocka_run_group_tests(tests, setup, mb_test_scratch_teardown);
 }

@@ -66,7 +66,8 @@ class mb_material(Structure):
                 ("uv_transform_applied", c_int), ("uv_transform", c_float * 6),
                 ("base_color_texture", mb_texture_ref), ("roughness_texture", mb_texture_ref),
                 ("metallic_texture", mb_texture_ref), ("normal_texture", mb_texture_ref),
-                ("normal_scale", c_float)]
+                ("normal_scale", c_float),
+                ("occlusion_texture", mb_texture_ref), ("occlusion_strength", c_float)]
 
 
 class mb_part(Structure):
