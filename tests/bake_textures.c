@@ -68,8 +68,9 @@ static int grey_128(int x, int y, int c) { (void)x, (void)y, (void)c; return 128
 
 /* How the high poly's glTF maps its texture. */
 typedef struct gltf_case {
-    const char *slot;       /* "baseColorTexture", "metallicRoughnessTexture" or (the material's own)
-                               "occlusionTexture" */
+    const char *slot;       /* "baseColorTexture", "metallicRoughnessTexture", (the material's own)
+                               "occlusionTexture", or "orm": metallicRoughness and occlusion on the
+                               image (glTF's ORM packing) */
     const char *image;      /* file name beside the glTF */
     int texcoord;           /* the texture's set: its UVs map the square onto the texture */
     int transformed;        /* 1: the UVs are (x / 2 - 0.1, y / 2 + 0.2) and KHR_texture_transform undoes that;
@@ -123,8 +124,12 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
         snprintf(transform, sizeof transform, ", \"extensions\": {\"KHR_texture_transform\": {\"offset\": %s, \"scale\": [2, 2]}}",
                  g->transformed == 1 ? "[0.2, -0.4]" : "[-0.5, -0.5]");
     const int own = !strcmp(g->slot, "occlusionTexture"); /* a member of the material, not of pbrMetallicRoughness */
-    snprintf(material, sizeof material, "\"%s\": {\"index\": 0, \"texCoord\": %d%s%s}", g->slot, g->texcoord,
-             g->info ? g->info : "", transform);
+    const int orm = !strcmp(g->slot, "orm");              /* metallicRoughness and occlusion on one image */
+    char also[256] = "";
+    snprintf(material, sizeof material, "\"%s\": {\"index\": 0, \"texCoord\": %d%s%s}",
+             orm ? "metallicRoughnessTexture" : g->slot, g->texcoord, g->info ? g->info : "", transform);
+    if (orm)
+        snprintf(also, sizeof also, ", \"occlusionTexture\": {\"index\": 0, \"texCoord\": %d%s}", g->texcoord, transform);
     snprintf(json, sizeof json,
              "{\"asset\": {\"version\": \"2.0\"}, \"extensionsUsed\": [\"KHR_texture_transform\"],"
              " \"scenes\": [{\"nodes\": [0]}], \"nodes\": [{\"mesh\": 0}],"
@@ -141,7 +146,7 @@ static const char *write_high_gltf(const char *name, const gltf_case *g)
              " {\"bufferView\": 0, \"byteOffset\": 80, \"componentType\": 5126, \"count\": 4, \"type\": \"VEC2\"},"
              " {\"bufferView\": 1, \"componentType\": 5123, \"count\": 6, \"type\": \"SCALAR\"}]}",
              g->factors ? g->factors : (own ? "\"roughnessFactor\": 1" : ""), own ? "" : material, own ? ", " : "",
-             own ? material : "", image, buffers, png_view);
+             own ? material : also, image, buffers, png_view);
     char file[128];
     snprintf(file, sizeof file, "%s.%s", name, g->glb == 1 ? "glb" : "gltf");
     return g->glb == 1 ? write_glb(file, json, &buf) : write_gltf(file, json, &buf);
@@ -457,6 +462,37 @@ static void test_occlusion_texture(void **state)
     }
 }
 
+/* glTF's ORM packing, one image for occlusion (R), roughness (G) and metallic (B): each exact. */
+static int orm_codes(int x, int y, int c)
+{
+    return c ? checker_gradient(x, y, c) : occlusion_codes(x, y, 0);
+}
+
+static void test_orm_image(void **state)
+{
+    (void)state;
+    write_png(mb_test_path("orm4.png"), W * 4, orm_codes);
+    gltf_case g = {"orm", "orm4.png", 0, 0, NULL, 0, NULL};
+    char path[512];
+    snprintf(path, sizeof path, "%s", write_high_gltf("orm", &g));
+    mb_mesh low, high;
+    load_pair(path, &low, &high);
+    assert_int_equal(high.texture_file_count, 1); /* one image, read for all three */
+    mb_mesh_free(&low);
+    mb_mesh_free(&high);
+    mb_bake_result r;
+    bake(path, 256, 2, &r);
+    check_metallic_roughness(&r, 4);
+    double worst = 0;
+    for (int y = 0; y < W; ++y)
+        for (int x = 0; x < W; ++x)
+            worst = fmax(worst, fabs(r.signals[MB_SIG_MATERIAL_OCCLUSION][(size_t)y * W + x] -
+                                     texel_mean(orm_codes, 0, 4, x, y)));
+    printf("# ORM image: occlusion largest error %.3g\n", worst);
+    assert_true(worst <= EXACT);
+    mb_bake_result_free(&r);
+}
+
 /* A strength outside [0, 1] (glTF's range) is an input error naming the file and the material. */
 static void test_occlusion_strength_range(void **state)
 {
@@ -487,7 +523,7 @@ int main(void)
         cmocka_unit_test(test_wrap_modes),             cmocka_unit_test(test_filtered_smoothness_base),               cmocka_unit_test(test_fine_texture_is_filtered),
         cmocka_unit_test(test_base_color_srgb),        cmocka_unit_test(test_threads_same_bits),
         cmocka_unit_test(test_missing_texture),        cmocka_unit_test(test_occlusion_texture),
-        cmocka_unit_test(test_occlusion_strength_range),
+        cmocka_unit_test(test_occlusion_strength_range), cmocka_unit_test(test_orm_image),
     };
     return cmocka_run_group_tests(tests, setup, mb_test_scratch_teardown);
 }
