@@ -483,13 +483,7 @@ static void test_orm_image(void **state)
     mb_bake_result r;
     bake(path, 256, 2, &r);
     check_metallic_roughness(&r, 4);
-    double worst = 0;
-    for (int y = 0; y < W; ++y)
-        for (int x = 0; x < W; ++x)
-            worst = fmax(worst, fabs(r.signals[MB_SIG_MATERIAL_OCCLUSION][(size_t)y * W + x] -
-                                     texel_mean(orm_codes, 0, 4, x, y)));
-    printf("# ORM image: occlusion largest error %.3g\n", worst);
-    assert_true(worst <= EXACT);
+    check_occlusion(&r, 4, 1.0); /* R is occlusion_codes' */
     mb_bake_result_free(&r);
 }
 
