@@ -22,6 +22,12 @@ uint64_t mb_budget_texture_bytes(int width, int height, int channels)
     return level0 + level0 / 3u;
 }
 
+uint64_t mb_budget_textures_bytes(uint64_t images, uint64_t largest)
+{
+    const uint64_t cached = (uint64_t)MB_TEXTURE_CACHE_MB * 1024u * 1024u + largest;
+    return images ? MB_BUDGET_TEXTURE_SYSTEM_BYTES + (images < cached ? images : cached) : 0;
+}
+
 void mb_bake_estimate_memory(const mb_bake_stats *st, const mb_mesh *high, mb_memory_estimate *out)
 {
     memset(out, 0, sizeof *out);

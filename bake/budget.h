@@ -41,6 +41,11 @@ uint64_t mb_budget_scene_bytes(const mb_mesh *high);
  * floats and the MIP levels below it (a third more). */
 uint64_t mb_budget_texture_bytes(int width, int height, int channels);
 
+/* Bytes a bake's textures hold: MB_BUDGET_TEXTURE_SYSTEM_BYTES and the images' bytes (images:
+ * their sum of mb_budget_texture_bytes), of which the texture cache keeps at most
+ * MB_TEXTURE_CACHE_MB beyond the largest image (its tile in use). */
+uint64_t mb_budget_textures_bytes(uint64_t images, uint64_t largest);
+
 /* What a bake with the resolved options st (mb_bake_resolve_options) will allocate, over high
  * (NULL: the scene is not counted, as when the high poly is not loaded yet). */
 void mb_bake_estimate_memory(const mb_bake_stats *st, const mb_mesh *high, mb_memory_estimate *out);

@@ -44,7 +44,7 @@ mb_result mb_hit_textures_reserve(const mb_bake_setup *setup, const mb_texture_r
     int w, h, c;
     if (!mb_texture_system_image_size(shared->system, ref->file, &w, &h, &c))
         return MB_OK; /* no header read: the lookups report the image */
-    shared->bytes += (shared->bytes ? 0 : MB_BUDGET_TEXTURE_SYSTEM_BYTES) + mb_budget_texture_bytes(w, h, c);
+    shared->bytes += mb_budget_texture_bytes(w, h, c);
     /* the largest image counted so far, which the message names */
     uint64_t largest = 0;
     int lw = 0, lh = 0, lc = 0;
@@ -57,13 +57,13 @@ mb_result mb_hit_textures_reserve(const mb_bake_setup *setup, const mb_texture_r
         if (b > largest)
             largest = b, lw = fw, lh = fh, lc = fc, lf = f;
     }
-    const uint64_t avail = mb_memory_available();
-    if (shared->bytes <= avail)
+    const uint64_t need = mb_budget_textures_bytes(shared->bytes, largest), avail = mb_memory_available();
+    if (need <= avail)
         return MB_OK;
     const double gib = 1024.0 * 1024.0 * 1024.0;
     return mb_error_set(err, MB_ERR_NOMEM, "%s (%dx%d, %d channel%s): the high poly's textures need about %.2f GiB "
                         "decoded, %.2f GiB available", high->texture_files[lf], lw, lh, lc, lc == 1 ? "" : "s",
-                        (double)shared->bytes / gib, (double)avail / gib);
+                        (double)need / gib, (double)avail / gib);
 }
 
 mb_result mb_hit_textures_finish(const mb_bake_setup *setup, mb_hit_textures *t, mb_error *err)

@@ -57,7 +57,7 @@ enum {
  * first pass that reads textures opens and every later one shares (mb_material_textures_open:
  * prepare hooks run one at a time); mb_bake frees `owned` and `decoded` after the passes'
  * release. decoded[file - 1] holds a bit per decoding (mb_hit_textures_reserve) of the images
- * the passes will read, bytes what the texture system will hold for them. */
+ * the passes will read, bytes the sum of their mb_budget_texture_bytes. */
 typedef struct mb_bake_textures {
     const mb_texture_system *system;
     mb_texture_system *owned;
@@ -337,9 +337,9 @@ void mb_hit_texture_value(const mb_bake_setup *setup, mb_hit_textures *t, double
                           float *out);
 
 /* Counts the image ref reads (each file and decoding once a bake: as stored, sRGB-decoded or as
- * unit vectors) into the bake's texture memory (mb_budget_texture_bytes of its header's size),
- * before any pixel is decoded; call from prepare hooks after mb_hit_textures_open. MB_ERR_NOMEM
- * naming the largest image counted when the total exceeds the memory left (mb_memory_check). */
+ * unit vectors) into the bake's texture memory (mb_budget_textures_bytes of the images' header
+ * sizes), before any pixel is decoded; call from prepare hooks after mb_hit_textures_open.
+ * MB_ERR_NOMEM naming the largest image counted when that exceeds the memory left. */
 mb_result mb_hit_textures_reserve(const mb_bake_setup *setup, const mb_texture_ref *ref, mb_error *err);
 
 /* MB_ERR_INPUT naming a texture whose image could not be read during the bake; MB_OK on NULL. */

@@ -101,8 +101,9 @@ done
 # base colour and normal textures (mask and normal map), its occlusion texture alone, and none
 # (constants, the detail mask from position.x so the high poly is still projected). The peak RSS they add
 # (/usr/bin/time -v) beside the budget's estimate (bake/budget.h: each image read, width x
-# height x channels x 4 bytes and a third for its MIP levels, and 100 MiB once for the texture
-# system), from the images' headers (oiiotool --info).
+# height x channels x 4 bytes and a third for its MIP levels, of the sum at most the texture
+# cache's 1 GiB beyond the largest image, and 100 MiB once for the texture system), from the
+# images' headers (oiiotool).
 if [ -x /usr/bin/time ]; then
     peak_kb() { # LABEL ARGS...: the bake's peak RSS in KiB
         local label=$1; shift
@@ -124,7 +125,7 @@ bin_at = 20 + json_len + 8
 m = doc["materials"][0]
 slots = [m["occlusionTexture"], m["normalTexture"], m["pbrMetallicRoughness"]["baseColorTexture"],
          m["pbrMetallicRoughness"]["metallicRoughnessTexture"]]
-total, first = 100 * 2**20, 0
+images, largest, first = 0, 0, 0
 for slot in slots:
     image = doc["images"][doc["textures"][slot["index"]]["source"]]
     view = doc["bufferViews"][image["bufferView"]]
@@ -134,9 +135,10 @@ for slot in slots:
     w, h, c = (int(x) for x in subprocess.check_output(
         ["oiiotool", path, "--echo", "{TOP.width} {TOP.height} {TOP.nchannels}"], text=True).split()[-3:])
     level = w * h * c * 4
-    total += level + level // 3
-    first = first or total
-print(first // 1024, total // 1024)
+    images += level + level // 3
+    largest = max(largest, level + level // 3)
+    first = first or 100 * 2**20 + images
+print(first // 1024, (100 * 2**20 + min(images, 1024 * 2**20 + largest)) // 1024)
 PY
 )
     read -r est_one est_four <<<"$estimate"

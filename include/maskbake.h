@@ -397,6 +397,11 @@ void mb_image_free(mb_image *image);
  * results do not depend on the cache's state, the thread or the order of lookups. */
 typedef struct mb_texture_system mb_texture_system;
 
+/* The cache limit (MiB of decoded texels) each texture system is made with (OpenImageIO's
+ * max_memory_MB, its 2.4 default): past it the cache drops tiles not used lately and reads them
+ * again when a lookup needs them (a whole untiled image is one tile, decoded again each time). */
+#define MB_TEXTURE_CACHE_MB 1024
+
 /* Opens every texture file of mesh (headers only; pixels are read on first lookup), an
  * embedded image from mesh->texture_file_bytes (which must outlive the system). A file that is
  * missing or not an image, or has fewer channels than a reference reads, is MB_ERR_INPUT

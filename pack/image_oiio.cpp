@@ -1012,6 +1012,7 @@ mb_result mb_texture_system_create(const mb_mesh *mesh, mb_texture_system **out,
         if (!sys->ts)
             return mb_error_set(err, MB_ERR_FAILED, "textures: cannot create OpenImageIO's texture system");
         sys->ts->attribute("automip", 1);
+        sys->ts->attribute("max_memory_MB", float(MB_TEXTURE_CACHE_MB));
         sys->ts->attribute("accept_untiled", 1);
         sys->ts->attribute("unassociatedalpha", 1);
         for (size_t m = 0; m < mesh->material_count; ++m) {

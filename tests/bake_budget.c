@@ -349,6 +349,19 @@ static void test_textures_count_in_the_budget(void **state)
     mb_test_scratch_teardown(NULL);
 }
 
+/* The textures' rule: nothing without images; the sum of the images while it is under the
+ * cache's limit beyond the largest; past that the limit and the largest; and the texture
+ * system's own share once. */
+static void test_texture_cache_bounds_the_estimate(void **state)
+{
+    (void)state;
+    const uint64_t mib = MIB, system = MB_BUDGET_TEXTURE_SYSTEM_BYTES, cache = MB_TEXTURE_CACHE_MB * MIB;
+    assert_int_equal(mb_budget_textures_bytes(0, 0), 0);
+    assert_int_equal(mb_budget_texture_bytes(2048, 2048, 3), 64 * mib);
+    assert_int_equal(mb_budget_textures_bytes(4 * 64 * mib, 64 * mib), system + 256 * mib);
+    assert_int_equal(mb_budget_textures_bytes(40 * 256 * mib, 256 * mib), system + cache + 256 * mib);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -357,6 +370,7 @@ int main(void)
         cmocka_unit_test(test_scene_refuses_a_high_poly_that_cannot_fit),
         cmocka_unit_test(test_estimate_covers_a_real_bake),
         cmocka_unit_test(test_textures_count_in_the_budget),
+        cmocka_unit_test(test_texture_cache_bounds_the_estimate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
