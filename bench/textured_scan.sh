@@ -8,8 +8,9 @@
 # covered texels, the means of the baked roughness (1 - the mask map's A) and metallic (its R)
 # beside the reference's G and B, their correlation and RMSE, and the bake's seconds; for each
 # projection rule, and for the high poly baked onto itself (its own UVs: the lookups alone); then
-# its normal map through the normal pass (the helmet onto itself, with and without the map); and the
-# peak memory its textures add against the memory budget's estimate of them.
+# its normal map through the normal pass (the helmet onto itself, with and without the map), its
+# occlusion texture as the mask map's AO, and the peak memory its textures add against the
+# memory budget's estimate of them.
 #
 #   [MB_LOW_TRIANGLES=3000] [MB_RULES="cage-first nearest"] bash bench/textured_scan.sh ASSETS OUT [SIZE] [FOOTPRINT]
 #
@@ -48,6 +49,12 @@ name = "normal_texture." + ("png" if image["mimeType"] == "image/png" else "jpg"
 start = view.get("byteOffset", 0)
 open(os.path.join(out, name), "wb").write(blob[start:start + view["byteLength"]])
 open(os.path.join(out, "normal_image"), "w").write(name)
+image = doc["images"][doc["textures"][material["occlusionTexture"]["index"]]["source"]]
+view = doc["bufferViews"][image["bufferView"]]
+name = "occlusion_texture." + ("png" if image["mimeType"] == "image/png" else "jpg")
+start = view.get("byteOffset", 0)
+open(os.path.join(out, name), "wb").write(blob[start:start + view["byteLength"]])
+open(os.path.join(out, "occlusion_image"), "w").write(name)
 del material["normalTexture"]
 text = json.dumps(doc).encode()
 text += b" " * (-len(text) % 4)
@@ -96,6 +103,16 @@ for variant in with without; do
         echo "  normal $(echo XYZ | cut -c$((c + 1))): $("$build/bench/texture_stats" "$out/normal-$variant/normal.png" $c "$out/normal_reference.exr" $c "$out/normal_flat_mask.exr")"
     done
 done
+
+# The helmet's occlusionTexture as the mask map's AO (material.occlusion, no AO ray): the helmet
+# onto itself, nearest, against the texture box-filtered to the bake's size, over the covered
+# texels where the projection met the texel's own surface (the normal-map mask above).
+oiiotool "$out/$(cat "$out/occlusion_image")" --ch 0 --resize:filter=box "${size}x${size}" -o "$out/occlusion_reference.exr"
+"$build/maskbake" bake --low "$high" --high "$high" --out "$out/occlusion" --size "$size" --ao material.occlusion \
+    --metallic 0 --smoothness 0.5 --outputs mask --channels-exr --projection nearest --no-dither --depth 16 --threads 2 \
+    --force --quiet >>"$out/log" 2>&1
+echo "helmet onto itself, nearest, $size², AO from its occlusion texture:"
+echo "  occlusion: $("$build/bench/texture_stats" "$out/occlusion/mask.png" 1 "$out/occlusion_reference.exr" 0 "$out/normal_flat_mask.exr")"
 
 # Texture memory: the helmet onto itself at 256², reading its occlusion, metallicRoughness,
 # base colour and normal textures (mask and normal map), its occlusion texture alone, and none
