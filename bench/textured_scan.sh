@@ -35,26 +35,18 @@ json_len = struct.unpack_from("<I", data, 12)[0]
 doc = json.loads(data[20:20 + json_len])
 bin_at = 20 + json_len + 8
 blob = data[bin_at:bin_at + struct.unpack_from("<I", data, 20 + json_len)[0]]
-mr = doc["textures"][doc["materials"][0]["pbrMetallicRoughness"]["metallicRoughnessTexture"]["index"]]["source"]
-image = doc["images"][mr]  # the metallicRoughness image as a file, for oiiotool
-view = doc["bufferViews"][image["bufferView"]]
-name = "metallic_roughness." + ("png" if image["mimeType"] == "image/png" else "jpg")
-start = view.get("byteOffset", 0)
-open(os.path.join(out, name), "wb").write(blob[start:start + view["byteLength"]])
-open(os.path.join(out, "mr_image"), "w").write(name)
-material = doc["materials"][0]  # the normalTexture's image, and the helmet without it
-image = doc["images"][doc["textures"][material["normalTexture"]["index"]]["source"]]
-view = doc["bufferViews"][image["bufferView"]]
-name = "normal_texture." + ("png" if image["mimeType"] == "image/png" else "jpg")
-start = view.get("byteOffset", 0)
-open(os.path.join(out, name), "wb").write(blob[start:start + view["byteLength"]])
-open(os.path.join(out, "normal_image"), "w").write(name)
-image = doc["images"][doc["textures"][material["occlusionTexture"]["index"]]["source"]]
-view = doc["bufferViews"][image["bufferView"]]
-name = "occlusion_texture." + ("png" if image["mimeType"] == "image/png" else "jpg")
-start = view.get("byteOffset", 0)
-open(os.path.join(out, name), "wb").write(blob[start:start + view["byteLength"]])
-open(os.path.join(out, "occlusion_image"), "w").write(name)
+material = doc["materials"][0]
+def save(texture, stem):  # a texture's image as a file, for oiiotool; its name in OUT/<stem>_image
+    image = doc["images"][doc["textures"][texture["index"]]["source"]]
+    view = doc["bufferViews"][image["bufferView"]]
+    name = stem + "." + ("png" if image["mimeType"] == "image/png" else "jpg")
+    start = view.get("byteOffset", 0)
+    open(os.path.join(out, name), "wb").write(blob[start:start + view["byteLength"]])
+    open(os.path.join(out, stem + "_image"), "w").write(name)
+save(material["pbrMetallicRoughness"]["metallicRoughnessTexture"], "mr")
+save(material["normalTexture"], "normal")
+save(material["occlusionTexture"], "occlusion")
+# and the helmet without its normal map
 del material["normalTexture"]
 text = json.dumps(doc).encode()
 text += b" " * (-len(text) % 4)
