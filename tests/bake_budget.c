@@ -17,6 +17,7 @@
 #include "bake/scene.h"
 #include "fixtures/fixtures.h"
 #include "maskbake.h"
+#include "maskbake/image.h"
 #include "test_util.h"
 
 #include <math.h>
@@ -263,28 +264,48 @@ static void grey_row(void *user, int y, float *row)
         row[i] = 0.5f;
 }
 
-/* Writes NAME.png (width x height RGBA grey), NAME.mtl (map_Pr reading its G) and NAME.obj (the
- * unit square, UVs x, y, the material's); returns the OBJ's path (static storage). */
-static const char *write_textured_high(const char *name, int width, int height)
+/* A high poly to write: NAME.png (width x height RGBA grey), NAME.mtl (map_Pr reading its G)
+ * and NAME.obj (the unit square, UVs x, y, the material's). */
+typedef struct textured_high {
+    const char *name;
+    int width, height;
+} textured_high;
+
+/* Writes the files of arg (a textured_high) into the scratch directory: in a child process, so
+ * the threads OpenImageIO's writer may start never meet a fork; code 0 when all were written. */
+static void write_textured_high(const void *arg, child_report *out)
 {
-    static char obj[2][512];
-    static int which;
-    char png[96], text[256];
-    snprintf(png, sizeof png, "%s.png", name);
+    const textured_high *t = arg;
+    char png[96], mtl[96], obj[96], text[256];
+    snprintf(png, sizeof png, "%s.png", t->name);
+    snprintf(mtl, sizeof mtl, "%s.mtl", t->name);
+    snprintf(obj, sizeof obj, "%s.obj", t->name);
     mb_image_write_options o = {.format = MB_FORMAT_U8, .no_dither = 1};
     mb_error err = {{0}};
-    mb_test_check(mb_image_write_rows(mb_test_path(png), width, height, 4, grey_row, &width, &o, &err), &err);
+    int width = t->width;
+    out->code = (int)mb_image_write_rows(mb_test_path(png), t->width, t->height, 4, grey_row, &width, &o, &err);
+    snprintf(out->message, sizeof out->message, "%s", err.message);
     snprintf(text, sizeof text, "newmtl scan\nmap_Pr -imfchan g %s\n", png);
-    char mtl[96];
-    snprintf(mtl, sizeof mtl, "%s.mtl", name);
-    mb_test_write_text(mb_test_path(mtl), text);
+    if (out->code == MB_OK && !mb_test_write_text(mb_test_path(mtl), text))
+        out->code = -1;
     snprintf(text, sizeof text, "mtllib %s\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
              "usemtl scan\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n", mtl);
-    char file[96];
-    snprintf(file, sizeof file, "%s.obj", name);
+    if (out->code == MB_OK && !mb_test_write_text(mb_test_path(obj), text))
+        out->code = -1;
+}
+
+/* Writes t's files (write_textured_high) and returns the OBJ's path (static storage). */
+static const char *textured_high_written(const textured_high *t)
+{
+    static char path[2][512];
+    static int which;
+    child_report r = run_in_child(0, write_textured_high, t);
+    assert_int_equal(r.code, MB_OK);
+    char obj[96];
+    snprintf(obj, sizeof obj, "%s.obj", t->name);
     which ^= 1;
-    snprintf(obj[which], sizeof obj[which], "%s", mb_test_write_text(mb_test_path(file), text));
-    return obj[which];
+    snprintf(path[which], sizeof path[which], "%s", mb_test_path(obj));
+    return path[which];
 }
 
 /* Bakes material.roughness of the high poly at path arg onto the unit square at 64^2; figure 0
@@ -322,19 +343,22 @@ static void textured_bake(const void *arg, child_report *out)
  * for a 64^2 image): a 64^2 texture decodes and bakes its grey (code 128); an 8192 x 4096 RGBA
  * one (683 MiB as floats with its MIP levels, and the texture system's 100) is refused before a
  * pixel is decoded, the message naming the file, its size and the need. (The image module is
- * loaded before the fork, by writing the images, so its code counts as used, not as headroom.) */
+ * loaded before the fork, by reading a header, so its code counts as used, not as headroom.) */
 static void test_textures_count_in_the_budget(void **state)
 {
     (void)state;
     SKIP_UNDER_ASAN();
     assert_non_null(mb_test_scratch_dir("bake_budget"));
-    const char *small = write_textured_high("small_texture", 64, 64);
+    const textured_high small_high = {"small_texture", 64, 64}, large_high = {"large_texture", 8192, 4096};
+    const char *small = textured_high_written(&small_high), *large = textured_high_written(&large_high);
+    int w, h, c;
+    mb_error err = {{0}};
+    mb_test_check(mb_image_info(mb_test_path("small_texture.png"), &w, &h, &c, NULL, &err), &err); /* loads the module */
     child_report r = run_in_child(384 * MIB, textured_bake, small);
     if (r.code != MB_OK)
         print_message("%s\n", r.message);
     assert_int_equal(r.code, MB_OK);
     assert_true(fabs(r.figure[0] - 128.0 / 255.0) < 1e-6);
-    const char *large = write_textured_high("large_texture", 8192, 4096);
     r = run_in_child(384 * MIB, textured_bake, large);
     print_message("%s\n", r.message);
     assert_int_equal(r.code, MB_ERR_NOMEM);
