@@ -340,8 +340,8 @@ static void textured_bake(const void *arg, child_report *out)
 }
 
 /* Under 384 MiB of headroom (OpenImageIO's reader threads take about 300 MiB of address space
- * for a 64^2 image): a 64^2 texture decodes and bakes its grey (code 128); an 8192 x 4096 RGBA
- * one (683 MiB as floats with its MIP levels, and the texture system's 100) is refused before a
+ * for a 64^2 image): a 64^2 texture decodes and bakes its grey (code 128); a 4096^2 RGBA
+ * one (341 MiB as floats with its MIP levels, and the texture system's 100) is refused before a
  * pixel is decoded, the message naming the file, its size and the need. (The image module is
  * loaded before the fork, by reading a header, so its code counts as used, not as headroom.) */
 static void test_textures_count_in_the_budget(void **state)
@@ -349,7 +349,7 @@ static void test_textures_count_in_the_budget(void **state)
     (void)state;
     SKIP_UNDER_ASAN();
     assert_non_null(mb_test_scratch_dir("bake_budget"));
-    const textured_high small_high = {"small_texture", 64, 64}, large_high = {"large_texture", 8192, 4096};
+    const textured_high small_high = {"small_texture", 64, 64}, large_high = {"large_texture", 4096, 4096};
     const char *small = textured_high_written(&small_high), *large = textured_high_written(&large_high);
     int w, h, c;
     mb_error err = {{0}};
@@ -362,13 +362,13 @@ static void test_textures_count_in_the_budget(void **state)
     r = run_in_child(384 * MIB, textured_bake, large);
     print_message("%s\n", r.message);
     assert_int_equal(r.code, MB_ERR_NOMEM);
-    assert_non_null(strstr(r.message, "large_texture.png (8192x4096, 4 channels)"));
+    assert_non_null(strstr(r.message, "large_texture.png (4096x4096, 4 channels)"));
     double needs, available;
     const char *p = strstr(r.message, "need about ");
     assert_non_null(p);
     assert_int_equal(sscanf(p, "need about %lf GiB decoded, %lf GiB available", &needs, &available), 2);
     /* the image's floats and MIP levels, and the texture system's own resident memory */
-    assert_true(fabs(needs - (8192.0 * 4096 * 4 * 4 * 4 / 3 + 100.0 * MIB) / GIB) < 0.01);
+    assert_true(fabs(needs - (4096.0 * 4096 * 4 * 4 * 4 / 3 + 100.0 * MIB) / GIB) < 0.01);
     assert_true(available <= 384.0 / 1024.0 + 0.01);
     mb_test_scratch_teardown(NULL);
 }
