@@ -60,7 +60,7 @@ file(GLOB MB_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/mesh/*.c ${CMAKE_SOURCE_DIR}/mesh/*.cpp
   ${CMAKE_SOURCE_DIR}/bake/*.c
   ${CMAKE_SOURCE_DIR}/pack/*.c ${CMAKE_SOURCE_DIR}/pack/*.cpp
-  ${CMAKE_SOURCE_DIR}/output/*.c ${CMAKE_SOURCE_DIR}/report/*.c)
+  ${CMAKE_SOURCE_DIR}/output/*.c ${CMAKE_SOURCE_DIR}/report/*.c ${CMAKE_SOURCE_DIR}/job/*.c)
 
 # pack/image_oiio.cpp, the only code that links OpenImageIO, is a module loaded on the first
 # image call (pack/image_module.c): OpenImageIO's ~260 libraries cost 0.6 s and 130 MB at

@@ -4,6 +4,7 @@
  * type, then turned into the same text a flag would carry. */
 #define _XOPEN_SOURCE 700
 #include "cli/bake_args.h"
+#include "cli/bake_job.h"
 #include "cli/cli.h"
 
 #include "maskbake/image.h"
@@ -1172,68 +1173,11 @@ void bake_args_bake_options(const bake_args *a, mb_signal_set signals, mb_bake_o
     opts->normal_convention = a->normal_convention;
 }
 
-/* Does path (which need not exist yet) lie in or at the folder `folder`, both resolved as the
- * output guard resolves paths (mb_path_resolve)? */
-static int lies_in_folder(const char *path, const char *folder)
-{
-    char p[PATH_MAX], f[PATH_MAX];
-    if (!mb_path_resolve(path, p) || !mb_path_resolve(folder, f))
-        return 0;
-    const size_t n = strlen(f);
-    return !strncmp(p, f, n) && (p[n] == '\0' || p[n] == '/' || !strcmp(f, "/"));
-}
-
 mb_result bake_args_check_inputs(const bake_args *a, int needs_high, mb_error *err)
 {
-    const bake_path *paths[3] = {&a->low, &a->high, &a->cage};
-    for (int i = 0; i < 3; ++i)
-        if (paths[i]->path && access(paths[i]->path, R_OK) != 0)
-            return mb_error_set(err, MB_ERR_INPUT, "%s: %s: cannot read: %s", paths[i]->origin, paths[i]->path,
-                                strerror(errno));
-    /* A part folder's every entry is read as a part: the bake's own files inside one would be
-     * read back (or refused) by the next bake. */
-    for (int i = 0; i < 3 && a->out.path; ++i) {
-        struct stat st;
-        if (paths[i]->path && stat(paths[i]->path, &st) == 0 && S_ISDIR(st.st_mode) &&
-            lies_in_folder(a->out.path, paths[i]->path))
-            return mb_error_set(err, MB_ERR_USAGE, "%s: %s lies inside the part folder %s (%s), whose every file is read "
-                                "as a part: write the bake elsewhere", a->out.origin, a->out.path, paths[i]->path,
-                                paths[i]->origin);
-    }
-    /* Images of every given source, read or not: a missing file is a mistake either way. */
-    for (int c = 0; c < MB_CH_COUNT + BAKE_MAX_OUTPUTS * 4; ++c) {
-        const mb_source_expr *e;
-        const char *origin;
-        char sub[BAKE_ORIGIN_MAX + 16];
-        if (c < MB_CH_COUNT) {
-            e = &a->channels.source[c];
-            origin = a->channel_origin[c];
-        } else {
-            int o = (c - MB_CH_COUNT) / 4, s = (c - MB_CH_COUNT) % 4;
-            if (o >= a->output_count)
-                break;
-            e = &a->outputs[o].overrides[s];
-            snprintf(sub, sizeof sub, "%s.channels.%c", a->output_origin[o], "rgba"[s]);
-            origin = sub;
-        }
-        if (!e->image_count)
-            continue;
-        mb_source_image_set set;
-        const mb_source_image_options io = {0, 0, 1};
-        mb_error e2 = {{0}};
-        mb_result r = mb_source_images_open(&set, &e, 1, &io, &e2);
-        mb_source_images_free(&set);
-        if (r != MB_OK)
-            return mb_error_set(err, r, "%s: %s", origin, e2.message);
-    }
-    if (needs_high && !a->high.path)
-        return mb_error_set(err, MB_ERR_USAGE, "--high is required: the outputs' sources read signals of the high poly");
-    /* A bake's image outputs need the OpenImageIO module (pack/image_module.c). It loads in the
-     * background while the inputs are read; the bake waits for it (and fails when it did not
-     * load) before its work. plan does not load it. */
-    if (bake_args_writes_images(a))
-        mb_image_module_load_start();
-    return MB_OK;
+    bake_job_view v;
+    bake_args_job(a, &v);
+    return mb_job_check_inputs(&v.o, needs_high, err);
 }
 
 int bake_args_writes_images(const bake_args *a)

@@ -44,7 +44,7 @@ typedef struct bake_args {
     int uv_set;                     /* the low poly's and cage's UV set baked onto (TEXCOORD_N) */
     char material[BAKE_NAME_MAX];   /* --material: bake only this low-poly material; "" = all */
     int per_material;               /* --per-material: one texture set per low-poly material */
-    int groups;                     /* --groups: BAKE_GROUPS_OFF or BAKE_GROUPS_NAME (cli/bake_groups.h) */
+    int groups;                     /* --groups: an mb_job_groups (maskbake/job.h) */
     int ao_scope;                   /* --ao-scope: an mb_ao_scope */
     char low_suffixes[BAKE_NAME_MAX], high_suffixes[BAKE_NAME_MAX]; /* "": the defaults */
     char group_pairs[BAKE_TEXT_MAX]; /* --group-pairs LOW=HIGH,...; "": none */
@@ -102,13 +102,12 @@ void bake_args_bake_options(const bake_args *a, mb_signal_set signals, mb_bake_o
 
 /* Every input the settings name exists (meshes) or has a readable image header (images of
  * every given source), reported with the flag or job key that gave it: MB_ERR_INPUT. With
- * needs_high and no high poly given, MB_ERR_USAGE. A bake with outputs starts loading the
- * OpenImageIO module here, in the background (bake_args_writes_images). */
+ * needs_high and no high poly given, MB_ERR_USAGE (mb_job_check_inputs). */
 mb_result bake_args_check_inputs(const bake_args *a, int needs_high, mb_error *err);
 
 /* Whether the command writes image files through the OpenImageIO module (a bake with outputs):
- * bake_args_check_inputs then starts loading the module, and the bake waits for it
- * (mb_image_module_load) before its work. */
+ * the bake starts loading it early (mb_image_module_load_start) and waits for it before its
+ * work. */
 int bake_args_writes_images(const bake_args *a);
 
 /* Prints the --help text of the command, generated from the option table, to f. */

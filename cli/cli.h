@@ -17,6 +17,9 @@ int mb_cmd_preview(int argc, char **argv);
 int mb_cmd_merge(int argc, char **argv);
 int mb_cmd_report(int argc, char **argv);
 
+/* What the library's output guard tells a user to do about a file maskbake did not write. */
+#define MB_CLI_FORCE_HINT "use --force"
+
 /* Prints "maskbake <command>: <message>" on stderr and returns the exit code for r. */
 int mb_cli_fail(const char *command, mb_result r, const mb_error *err);
 

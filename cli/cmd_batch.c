@@ -538,7 +538,7 @@ static void *run_job(void *arg)
         code = mb_cli_fail_to(log, "bake", r, &err);
     } else if (cached) {
         code = JOB_CACHED;
-    } else if ((r = prepare_out_dir(a.out.path, NULL, &err)) != MB_OK ||
+    } else if ((r = mb_job_out_dir_create(a.out.path, NULL, &err)) != MB_OK ||
                (r = create_job_log(a.out.path, run->force, &jl.fd, &err)) != MB_OK) {
         code = mb_cli_fail_to(log, "bake", r, &err);
     } else {
@@ -815,7 +815,8 @@ static int check_own_files(const own_files *o, int force)
 {
     mb_error err = {{0}};
     for (int i = 0; i < o->count; ++i) {
-        mb_result r = mb_output_guard_may_replace(o->path[i], older_batch_file(o->path[i], o->kind[i]), force, &err);
+        mb_result r = mb_output_guard_may_replace(o->path[i], older_batch_file(o->path[i], o->kind[i]), force,
+                                                    MB_CLI_FORCE_HINT, &err);
         if (r != MB_OK)
             return mb_cli_fail(CMD, r, &err);
     }
@@ -828,7 +829,7 @@ static int check_own_files(const own_files *o, int force)
 static int write_own_files(const own_files *o, int force, const batch_job *jobs, size_t n, double seconds,
                            int stopped)
 {
-    mb_output_stage *stage = mb_output_stage_new("batch", NULL, force);
+    mb_output_stage *stage = mb_output_stage_new("batch", NULL, force, MB_CLI_FORCE_HINT);
     const char *staged[3] = {NULL, NULL, NULL};
     int code = 0;
     for (int i = 0; i < o->count; ++i) {

@@ -3,7 +3,7 @@
  * flags and job files as `maskbake bake`). */
 #define _POSIX_C_SOURCE 200809L
 #include "cli/bake_args.h"
-#include "cli/bake_groups.h"
+#include "cli/bake_job.h"
 #include "cli/cli.h"
 #include "maskbake/report.h"
 
@@ -190,6 +190,13 @@ static void print_text(const bake_args *a, const mb_bake_plan *plan, int low_giv
                                     : "no high poly is loaded and no scene built");
 }
 
+/* The bake groups' warning (high parts in no group), as bake says it. */
+static void plan_warning(void *user, mb_job_message kind, const char *text)
+{
+    (void)user;
+    fprintf(stderr, "maskbake " CMD ": %s: %s\n", kind == MB_JOB_NOTE ? "note" : "warning", text);
+}
+
 int mb_cmd_plan(int argc, char **argv)
 {
     bake_args a;
@@ -214,15 +221,14 @@ int mb_cmd_plan(int argc, char **argv)
         r = mb_bake_plan_passes(a.low.path ? &low : NULL, &opts, &plan, &err);
     /* Bake groups: the high poly is read for its part names, and the pairs are listed. */
     mb_mesh high = {0};
-    bake_groups groups;
-    memset(&groups, 0, sizeof groups);
     json_t *groups_json = NULL;
-    if (r == MB_OK && a.groups == BAKE_GROUPS_NAME && plan.needs_high && a.low.path && a.high.path) {
+    if (r == MB_OK && a.groups == MB_JOB_GROUPS_NAME && plan.needs_high && a.low.path && a.high.path) {
         mb_load_options ho = {.threads = a.opts.threads, .skip_uvs = 1};
-        if ((r = mb_mesh_load(a.high.path, &ho, &high, &err)) == MB_OK &&
-            (r = bake_groups_match(&a, &low, &high, &groups, stderr, &err)) == MB_OK &&
-            !(groups_json = bake_groups_json(&a, &groups, &low, &high)))
-            r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
+        bake_job_view v;
+        bake_args_job(&a, &v);
+        v.o.log = plan_warning;
+        if ((r = mb_mesh_load(a.high.path, &ho, &high, &err)) == MB_OK)
+            r = mb_job_groups_plan(&v.o, &low, &high, &groups_json, &err);
     }
     if (r == MB_OK) {
         if (a.json) {
@@ -234,7 +240,6 @@ int mb_cmd_plan(int argc, char **argv)
         }
     }
     json_decref(groups_json);
-    bake_groups_free(&groups);
     mb_mesh_free(&high);
     mb_mesh_free(&low);
     bake_args_free(&a);

@@ -126,7 +126,7 @@ int mb_cmd_preview(int argc, char **argv)
     char written[PATH_MAX];
     /* The sheet is committed through its folder's output set, as a file of the bake whose
      * report.json it draws, so the record stays true (maskbake/output.h). */
-    mb_output_stage *stage = mb_output_stage_new("preview", "report.json", fl.force);
+    mb_output_stage *stage = mb_output_stage_new("preview", "report.json", fl.force, MB_CLI_FORCE_HINT);
     mb_result r = sheet && stage ? MB_OK : mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
     if (r == MB_OK) {
         mb_preview_folder_options po = {0};
@@ -136,7 +136,10 @@ int mb_cmd_preview(int argc, char **argv)
         po.diffs = diffs;
         po.diff_count = diff_count;
         po.force = fl.force;
-        po.command = cmd;
+        po.warning = mb_cli_load_warning;
+        po.warning_user = (void *)cmd;
+        po.low_option = "--low";
+        po.force_hint = MB_CLI_FORCE_HINT;
         po.stage = stage;
         r = mb_preview_folder(dir, &po, written, sheet, &err);
     }

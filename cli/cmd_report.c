@@ -96,12 +96,12 @@ int mb_cmd_report(int argc, char **argv)
     snprintf(sheet_path, sizeof sheet_path, "%s/preview.png", dir);
     inputs[n++] = sheet_path;
     const int replace = fl.force || mb_html_is_maskbake_page(out);
-    mb_result r = listed ? mb_output_guard_check(inputs, n, &out, 1, replace, NULL, &err)
+    mb_result r = listed ? mb_output_guard_check(inputs, n, &out, 1, replace, MB_CLI_FORCE_HINT, NULL, &err)
                          : mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
     free(listed);
     /* The sheet and the page are committed together through their folders' output sets, as
      * files of the bake whose report.json they show, so the record stays true. */
-    mb_output_stage *stage = r == MB_OK ? mb_output_stage_new("report", "report.json", fl.force) : NULL;
+    mb_output_stage *stage = r == MB_OK ? mb_output_stage_new("report", "report.json", fl.force, MB_CLI_FORCE_HINT) : NULL;
     mb_preview_sheet *sheet = r == MB_OK ? malloc(sizeof *sheet) : NULL;
     char sheet_staged[PATH_MAX];
     const char *page_staged = NULL;
@@ -112,7 +112,10 @@ int mb_cmd_report(int argc, char **argv)
         po.tile = (int)fl.tile;
         po.low = fl.low;
         po.force = fl.force;
-        po.command = cmd;
+        po.warning = mb_cli_load_warning;
+        po.warning_user = (void *)cmd;
+        po.low_option = "--low";
+        po.force_hint = MB_CLI_FORCE_HINT;
         po.stage = stage;
         po.staged_path = sheet_staged;
         r = mb_preview_folder(dir, &po, sheet_path, sheet, &err);

@@ -101,7 +101,7 @@ static void diff_panel_row(void *user, int y, float *row)
 static mb_result write_diff(mb_compare_pair *pr, const mb_image *absdiff, const char *path, mb_error *err)
 {
     const char *inputs[2] = {pr->a, pr->b};
-    mb_result r = mb_output_guard_check(inputs, 2, &path, 1, 1, NULL, err);
+    mb_result r = mb_output_guard_check(inputs, 2, &path, 1, 1, NULL, NULL, err);
     if (r != MB_OK)
         return r;
     double largest = 0;

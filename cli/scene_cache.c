@@ -2,6 +2,8 @@
  * run outside the lock; other jobs wanting the same entry wait on the condition variable. */
 #define _XOPEN_SOURCE 700
 #include "cli/scene_cache.h"
+
+#include "maskbake/job.h"
 #include "cli/cli.h"
 
 #include <stdlib.h>
@@ -16,7 +18,7 @@ struct cached_mesh {
     size_t bytes;
     int users; /* entries that use it, building ones included */
     int state;
-    int texture_uvs; /* loaded with its textures' UV sets (scene_cache_reads_textures) */
+    int texture_uvs; /* loaded with its textures' UV sets (mb_job_reads_high_textures) */
 };
 
 struct scene_cache_entry {
@@ -96,22 +98,6 @@ static void evict(scene_cache *c)
     }
 }
 
-int scene_cache_reads_textures(const mb_bake_options *opts)
-{
-    const mb_signal_set material = MB_SIGNAL_BIT(MB_SIG_MATERIAL_METALLIC) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_ROUGHNESS) |
-                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_R) |
-                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_G) |
-                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B) |
-                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_DESATURATED);
-    /* filtered-smoothness's base is 1 - the material roughness, texture included, unless given */
-    const mb_signal_set base = opts->has_base_smoothness ? 0 : MB_SIGNAL_BIT(MB_SIG_FILTERED_SMOOTHNESS);
-    /* the normal map perturbs the shading normal these read */
-    const mb_signal_set shading = MB_SIGNAL_BIT(MB_SIG_NORMAL_X) | MB_SIGNAL_BIT(MB_SIG_NORMAL_Y) |
-                                  MB_SIGNAL_BIT(MB_SIG_NORMAL_Z) | MB_SIGNAL_BIT(MB_SIG_NORMAL_VARIANCE) |
-                                  MB_SIGNAL_BIT(MB_SIG_FILTERED_SMOOTHNESS);
-    return opts->signals_given && (opts->signals & (material | base | shading)) != 0;
-}
-
 scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const mb_bake_options *opts)
 {
     struct stat st;
@@ -128,7 +114,7 @@ scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const m
             /* A mesh loaded with its textures' UV sets serves every job; one without, the jobs
              * that read no texture, and every job once it is loaded and has no texture at all. */
             if (!same_file(&x->mesh->st, &st) || x->mesh->state == FAILED ||
-                (x->mesh->texture_uvs < scene_cache_reads_textures(opts) &&
+                (x->mesh->texture_uvs < mb_job_reads_high_textures(opts) &&
                  (x->mesh->state != READY || x->mesh->mesh.texture_file_count)))
                 continue;
             m = x->mesh;
@@ -156,7 +142,7 @@ scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const m
     if (load) {
         m->st = st;
         m->state = PENDING;
-        m->texture_uvs = scene_cache_reads_textures(opts);
+        m->texture_uvs = mb_job_reads_high_textures(opts);
     }
     ++m->users;
     e->mesh = m;

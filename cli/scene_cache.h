@@ -39,12 +39,6 @@ void scene_cache_init(scene_cache *c, int slots, size_t max_bytes);
  * cancel may stop the build), holding a reference: found, waited for, or loaded and built here.
  * NULL when the file cannot be stat'ed, loaded or built: the job then loads it itself and
  * reports why in its own log. Thread-safe. */
-/* Nonzero when a bake with opts reads its high poly's textures (a material signal,
- * filtered-smoothness without a given base, or a signal its normal map perturbs: normal.*,
- * normal-variance, filtered-smoothness): the high poly is then loaded with the UV sets they
- * sample (mb_load_options.texture_uvs). */
-int scene_cache_reads_textures(const mb_bake_options *opts);
-
 scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const mb_bake_options *opts);
 
 /* The entry's mesh and scene, valid while the reference is held. */

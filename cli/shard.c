@@ -206,8 +206,9 @@ static mb_result part_name(mb_output_set *set, const mb_bake_stats *st, const ch
     return r;
 }
 
-mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_bake_result *res,
-                           const double lo[2][3], const double hi[2][3], mb_output_set *set, mb_error *err)
+mb_result shard_write_part(const char *out_dir, const json_t *identity, int argc, char **argv,
+                           const mb_bake_result *res, const double lo[2][3], const double hi[2][3], mb_output_set *set,
+                           mb_error *err)
 {
     const mb_bake_stats *st = &res->stats;
     part_rows rows;
@@ -268,7 +269,7 @@ mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_b
     const char *exr_name = strrchr(path, '/') ? strrchr(path, '/') + 1 : path;
     json_t *doc = json_pack("{s:i, s:i, s:s, s:o, s:s, s:o, s:o, s:o, s:O, s:s, s:s}", "shard", st->shard_index,
                             "shards", st->shard_count, "options_hash", hash, "args", args, "cwd", cwd, "valid_groups",
-                            groups, "bounds", bounds, "counts", stats_json(st), "identity", (json_t *)a->stamp,
+                            groups, "bounds", bounds, "counts", stats_json(st), "identity", (json_t *)identity,
                             "exr", exr_name, "exr_xxh3", exr_hex);
     if ((r = part_name(set, st, "json", path, sizeof path, err)) != MB_OK || !doc) {
         json_decref(doc);
@@ -280,7 +281,7 @@ mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_b
     bad |= f && fclose(f) != 0;
     json_decref(doc);
     if (bad)
-        return mb_error_set(err, MB_ERR_OUTPUT, "%s/part-%d-of-%d.json: cannot write", a->out.path, st->shard_index,
+        return mb_error_set(err, MB_ERR_OUTPUT, "%s/part-%d-of-%d.json: cannot write", out_dir, st->shard_index,
                             st->shard_count);
     return MB_OK;
 }

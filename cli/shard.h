@@ -17,10 +17,11 @@
 #include <jansson.h>
 
 /* Stages the part of a sharded bake in set (its two files, committed together with the set
- * into a->out). argv are the bake's own (argv[0] the subcommand); lo/hi the low and high
- * poly's bounds. */
-mb_result shard_write_part(const bake_args *a, int argc, char **argv, const mb_bake_result *res,
-                           const double lo[2][3], const double hi[2][3], mb_output_set *set, mb_error *err);
+ * into out_dir), recording identity (the bake's stamp, may be NULL). argv are the bake's own
+ * (argv[0] the subcommand); lo/hi the low and high poly's bounds. */
+mb_result shard_write_part(const char *out_dir, const json_t *identity, int argc, char **argv,
+                           const mb_bake_result *res, const double lo[2][3], const double hi[2][3], mb_output_set *set,
+                           mb_error *err);
 
 /* The parts of one sharded bake, checked to agree. */
 typedef struct shard_parts {

@@ -5,6 +5,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "cli/stamp.h"
 
+#include "cli/bake_job.h"
+
 #include "maskbake/output.h"
 
 #include <limits.h>
@@ -13,7 +15,6 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <xxhash.h>
 
 char *mb_stamp_settings(const json_t *job, int argc, char **argv)
 {
@@ -49,44 +50,14 @@ char *mb_stamp_settings(const json_t *job, int argc, char **argv)
 json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_file_digests *digests, uint64_t build,
                          mb_result *result, mb_error *err)
 {
-    if (!settings) {
-        *result = mb_error_set(err, MB_ERR_NOMEM, "out of memory for the stamp's settings");
-        return NULL;
-    }
-    size_t n = 0;
-    for (int c = 0; c < MB_CH_COUNT; ++c)
-        n += (size_t)a->channels.source[c].image_count;
-    for (int o = 0; o < a->output_count; ++o)
-        for (int s = 0; s < 4; ++s)
-            n += (size_t)a->outputs[o].overrides[s].image_count;
-    const char **images = malloc((n + 1) * sizeof *images);
-    if (!images) {
-        *result = mb_error_set(err, MB_ERR_NOMEM, "out of memory for the stamp's inputs");
-        return NULL;
-    }
-    n = 0;
-    for (int c = 0; c < MB_CH_COUNT; ++c)
-        for (int k = 0; k < a->channels.source[c].image_count; ++k)
-            images[n++] = a->channels.source[c].images[k].path;
-    for (int o = 0; o < a->output_count; ++o)
-        for (int s = 0; s < 4; ++s)
-            for (int k = 0; k < a->outputs[o].overrides[s].image_count; ++k)
-                images[n++] = a->outputs[o].overrides[s].images[k].path;
-    mb_identity_options io = {.low = a->low.path, .high = a->high.path, .cage = a->cage.path, .images = images,
-                              .image_count = n, .settings = settings, .build = build, .digests = digests};
-    mb_identity id;
-    *result = mb_identity_compute(&io, &id, err);
-    free(images);
-    if (*result != MB_OK)
-        return NULL;
-    json_t *stamp = mb_stamp_identity_json(&id);
-    mb_identity_free(&id);
-    if (!stamp)
-        *result = mb_error_set(err, MB_ERR_NOMEM, "out of memory for the stamp");
+    bake_job_view v;
+    bake_args_job(a, &v);
+    json_t *stamp = NULL;
+    *result = mb_job_identity(&v.o, settings, digests, build, &stamp, err);
     return stamp;
 }
 
-json_t *mb_stamp_of_bake(const bake_args *a, mb_file_digests *digests, mb_result *result, mb_error *err)
+char *mb_stamp_settings_of_bake(const bake_args *a, mb_result *result, mb_error *err)
 {
     json_error_t je;
     json_t *job = a->job ? json_load_file(a->job, 0, &je) : NULL;
@@ -97,7 +68,15 @@ json_t *mb_stamp_of_bake(const bake_args *a, mb_file_digests *digests, mb_result
     }
     char *settings = mb_stamp_settings(job, a->argc, a->argv);
     json_decref(job);
-    json_t *stamp = mb_stamp_compute(a, settings, digests, 0, result, err);
+    if (!settings)
+        *result = mb_error_set(err, MB_ERR_NOMEM, "out of memory for the stamp's settings");
+    return settings;
+}
+
+json_t *mb_stamp_of_bake(const bake_args *a, mb_file_digests *digests, mb_result *result, mb_error *err)
+{
+    char *settings = mb_stamp_settings_of_bake(a, result, err);
+    json_t *stamp = settings ? mb_stamp_compute(a, settings, digests, 0, result, err) : NULL;
     free(settings);
     return stamp;
 }

@@ -29,6 +29,11 @@ char *mb_stamp_settings(const json_t *job, int argc, char **argv);
 json_t *mb_stamp_compute(const bake_args *a, const char *settings, mb_file_digests *digests, uint64_t build,
                          mb_result *result, mb_error *err);
 
+/* The canonical settings of a `maskbake bake` run (the caller frees them): its job file's object
+ * and its flags (mb_stamp_settings). NULL with *result and err set when the job file cannot be
+ * read. */
+char *mb_stamp_settings_of_bake(const bake_args *a, mb_result *result, mb_error *err);
+
 /* The stamp of a `maskbake bake` run: its job file's object and its flags (mb_stamp_settings)
  * over its inputs (digests as for mb_stamp_compute). NULL with *result and err set when the job
  * file or an input cannot be read. */

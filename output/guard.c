@@ -206,7 +206,8 @@ static ownership bake_ownership(const char *path, const struct stat *st)
     return own;
 }
 
-mb_result mb_output_guard_replacements(const char *const *outputs, size_t count, mb_error *err)
+mb_result mb_output_guard_replacements(const char *const *outputs, size_t count, const char *force_hint,
+                                       mb_error *err)
 {
     size_t blocked = 0, first = 0;
     ownership first_own = NOT_LISTED;
@@ -239,15 +240,15 @@ mb_result mb_output_guard_replacements(const char *const *outputs, size_t count,
     return mb_error_set(err, MB_ERR_OUTPUT,
                         first_own == CHANGED_SINCE
                             ? "%s: changed since the maskbake bake that wrote it (not the bytes it "
-                              "recorded)%s; use --force to replace it"
+                              "recorded)%s; %s to replace it"
                             : "%s: exists and maskbake did not write it (no record of it beside it)%s; "
-                              "use --force to replace it",
-                        outputs[first], more);
+                              "%s to replace it",
+                        outputs[first], more, force_hint ? force_hint : MB_OUTPUT_FORCE_HINT);
 }
 
 mb_result mb_output_guard_check(const char *const *inputs, size_t input_count,
                                 const char *const *outputs, size_t output_count, int force,
-                                mb_file_digests *digests, mb_error *err)
+                                const char *force_hint, mb_file_digests *digests, mb_error *err)
 {
     guard_list l = {0};
     l.digests = digests;
@@ -273,7 +274,7 @@ mb_result mb_output_guard_check(const char *const *inputs, size_t input_count,
     if ((r = check_collisions(&l, outputs, output_count, err)) != MB_OK)
         goto done;
     if (!force)
-        r = mb_output_guard_replacements(outputs, output_count, err);
+        r = mb_output_guard_replacements(outputs, output_count, force_hint, err);
 done:
     guard_list_free(&l);
     return r;
@@ -284,7 +285,7 @@ done:
 #define STAGE_SETS 4 /* folders one command writes its own files into (a batch: 2) */
 
 struct mb_output_stage {
-    char group[64], follow[NAME_MAX + 1];
+    char group[64], follow[NAME_MAX + 1], force_hint[128];
     int force, count;
     struct {
         char resolved[PATH_MAX];
@@ -292,7 +293,8 @@ struct mb_output_stage {
     } sets[STAGE_SETS];
 };
 
-mb_result mb_output_guard_may_replace(const char *path, int allowed, int force, mb_error *err)
+mb_result mb_output_guard_may_replace(const char *path, int allowed, int force, const char *force_hint,
+                                      mb_error *err)
 {
     char dir[PATH_MAX];
     struct stat st;
@@ -306,18 +308,19 @@ mb_result mb_output_guard_may_replace(const char *path, int allowed, int force, 
     return mb_error_set(err, MB_ERR_OUTPUT,
                         own == MB_OUTPUT_CHANGED
                             ? "%s: changed since the maskbake run that wrote it (not the bytes %s/" MB_OUTPUT_RECORD
-                              " records); use --force to replace it"
+                              " records); %s to replace it"
                             : "%s: exists and maskbake did not write it (%s/" MB_OUTPUT_RECORD
-                              " does not list it); use --force to replace it",
-                        path, dir);
+                              " does not list it); %s to replace it",
+                        path, dir, force_hint ? force_hint : MB_OUTPUT_FORCE_HINT);
 }
 
-mb_output_stage *mb_output_stage_new(const char *group, const char *follow, int force)
+mb_output_stage *mb_output_stage_new(const char *group, const char *follow, int force, const char *force_hint)
 {
     mb_output_stage *st = calloc(1, sizeof *st);
     if (st) {
         snprintf(st->group, sizeof st->group, "%s", group);
         snprintf(st->follow, sizeof st->follow, "%s", follow ? follow : "");
+        snprintf(st->force_hint, sizeof st->force_hint, "%s", force_hint ? force_hint : "");
         st->force = force;
     }
     return st;
@@ -330,7 +333,7 @@ mb_result mb_output_stage_add(mb_output_stage *st, const char *path, int allowed
     mb_reference_dir(path, dir);
     if (!mb_path_resolve(dir, resolved))
         return mb_error_set(err, MB_ERR_OUTPUT, "%s: cannot resolve its folder", path);
-    mb_result r = mb_output_guard_may_replace(path, allowed, st->force, err);
+    mb_result r = mb_output_guard_may_replace(path, allowed, st->force, st->force_hint[0] ? st->force_hint : NULL, err);
     if (r != MB_OK)
         return r;
     int k = 0;
@@ -345,6 +348,7 @@ mb_result mb_output_stage_add(mb_output_stage *st, const char *path, int allowed
         so.group = follow == MB_OUTPUT_OWNED || follow == MB_OUTPUT_CHANGED ? group : st->group;
         so.force = st->force;
         so.keep_stale = 1;
+        so.force_hint = st->force_hint[0] ? st->force_hint : NULL;
         if ((r = mb_output_set_begin(dir, &so, &st->sets[k].set, err)) != MB_OK)
             return r;
         snprintf(st->sets[k].resolved, sizeof st->sets[k].resolved, "%s", resolved);

@@ -526,6 +526,7 @@ struct mb_output_set {
     int staging_fd; /* held locked while the set lives: a sweeper can tell a live one */
     char group[GROUP_MAX];
     int force, keep_stale, committed;
+    char force_hint[128]; /* the options' hint, "": the default */
     set_file *files;
     size_t count, cap;
 };
@@ -546,6 +547,7 @@ mb_result mb_output_set_begin(const char *dir, const mb_output_set_options *opts
     s->staging_fd = -1;
     snprintf(s->group, sizeof s->group, "%s", group);
     s->force = opts->force;
+    snprintf(s->force_hint, sizeof s->force_hint, "%s", opts->force_hint ? opts->force_hint : "");
     s->keep_stale = opts->keep_stale;
     char near[PATH_MAX];
     mb_result r = MB_OK;
@@ -658,10 +660,10 @@ static mb_result check_files(mb_output_set *s, int dirfd, const record *old, mb_
             return mb_error_set(err, MB_ERR_OUTPUT,
                                 o && S_ISREG(st.st_mode)
                                     ? "%s/%s: changed since the maskbake run that wrote it (its bytes are not those "
-                                      "recorded in " MB_OUTPUT_RECORD "); use --force to replace it"
+                                      "recorded in " MB_OUTPUT_RECORD "); %s to replace it"
                                     : "%s/%s: exists and maskbake did not write it (" MB_OUTPUT_RECORD
-                                      " does not list it); use --force to replace it",
-                                s->dir, f->name);
+                                      " does not list it); %s to replace it",
+                                s->dir, f->name, s->force_hint[0] ? s->force_hint : MB_OUTPUT_FORCE_HINT);
     }
     return MB_OK;
 }

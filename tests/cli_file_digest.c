@@ -94,7 +94,7 @@ static void test_guard_records_what_it_read_whole(void **state)
     mb_error err = {{0}};
     const char *inputs[2] = {obj, ply};
     const char *outputs[1] = {out};
-    mb_test_check(mb_output_guard_check(inputs, 2, outputs, 1, 0, &digests, &err), &err);
+    mb_test_check(mb_output_guard_check(inputs, 2, outputs, 1, 0, NULL, &digests, &err), &err);
     /* Both were hashed whole on the way (the PLY read on past the header its scan needs), so
      * the identity reads neither again. */
     assert_int_equal(digests.count, 2);
@@ -132,7 +132,7 @@ static void test_mtllib_after_near_misses_is_found(void **state)
     mb_error err = {{0}};
     const char *inputs[1] = {obj};
     const char *outputs[1] = {out};
-    assert_int_equal(mb_output_guard_check(inputs, 1, outputs, 1, 1, NULL, &err), MB_ERR_USAGE);
+    assert_int_equal(mb_output_guard_check(inputs, 1, outputs, 1, 1, NULL, NULL, &err), MB_ERR_USAGE);
     assert_non_null(strstr(err.message, "report.json"));
 }
 

@@ -143,6 +143,16 @@ set -e
     fail "an extra high part failed the bake"
 grep -q "warning: .*high_extra.obj: 1 high-poly part matches no low-poly part, so it only occludes: 'Cap_high'" extra.err ||
     fail "the extra high part is not named: $(cat extra.err)"
+# With --progress json that warning is a JSON line like every other one: the stream stays
+# machine-readable.
+"$MASKBAKE" bake --low low.obj --high high_extra.obj --groups name --out extra_json --progress json --size 64 \
+    --samples 8 --metallic 0 >/dev/null \
+    2>extra_json.err || fail "an extra high part failed the bake under --progress json"
+python3 - extra_json.err <<'PY' || fail "--progress json: a line that is not JSON: $(cat extra_json.err)"
+import json, sys
+lines = [json.loads(l) for l in open(sys.argv[1])]
+assert any("Cap_high" in l.get("warning", "") for l in lines), lines
+PY
 set +e
 "$MASKBAKE" bake --low low.obj --high high.obj --group-pairs A_low=a_HIGH --out nogroups "${common[@]}" 2>/dev/null
 code=$?

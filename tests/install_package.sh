@@ -10,10 +10,11 @@
 #     fixture: the mask map's G (AO) is the CLI's for the same settings within one 8-bit step
 #     (dither) and not all open, and the OIIO module they load is the installed one, found
 #     relative to libmaskbake.so (not to the executable, which lies elsewhere);
-#   - docs/examples/bake_folder.c (the output guard, an output set, report.json: the public
-#     headers of include/maskbake/) bakes into a folder: it then holds mask.png (the CLI's AO
-#     within one 8-bit step) and a report.json listing it, both in the folder's record; a file
-#     maskbake did not write in the way is exit 4 and left as it was.
+#   - docs/examples/bake_job.c (the job API, maskbake/job.h: one call) bakes into a folder the
+#     mask, ORM and normal maps, model.gltf + model.bin and report.json, all in the folder's
+#     record, the mask map's AO the CLI's within one 8-bit step; its notes come through its log
+#     callback in the library's own spellings (job keys, not flags); a file maskbake did not
+#     write in the way is exit 4, left as it was, and the error says "set force".
 set -euo pipefail
 : "${MASKBAKE:?}" "${MB_TEST_TMP:?}" "${MB_SOURCE_DIR:?}" "${MB_BUILD_DIR:?}" "${MB_FIXTURES_BIN:?}" "${CMAKE_COMMAND:?}"
 source "$MB_SOURCE_DIR/tests/lib.sh"
@@ -94,35 +95,47 @@ for exe in "$outside/bake-pc" "$outside/proj/build/bake"; do
         { cat "$T/idiff" >&2; fail "$exe: AO differs from the CLI's by more than one 8-bit step"; }
 done
 
-# A bake into a folder through the output stage's public headers.
-cc -std=c11 -Wall -Wextra -Werror "$MB_SOURCE_DIR/docs/examples/bake_folder.c" -o "$outside/bake-folder" \
+# A whole bake into a folder through the job API.
+cc -std=c11 -Wall -Wextra -Werror "$MB_SOURCE_DIR/docs/examples/bake_job.c" -o "$outside/bake-job" \
     $(pkg-config --cflags --libs maskbake) -Wl,-rpath,"$(pkg-config --variable=libdir maskbake)" ||
-    fail "docs/examples/bake_folder.c does not build with pkg-config"
-mkdir "$T/folder"
+    fail "docs/examples/bake_job.c does not build with pkg-config"
 rc=0
-env -u MASKBAKE_OIIO_MODULE ${MB_ASAN_PRELOAD:+LD_PRELOAD=$MB_ASAN_PRELOAD} "$outside/bake-folder" \
-    "$W/low.obj" "$W/high.ply" "$T/folder" 32 >"$T/out" 2>"$T/err" || rc=$?
-[ "$rc" -eq 0 ] || { cat "$T/err" >&2; fail "bake_folder: exit $rc"; }
-for f in mask.png report.json .maskbake.owned; do [ -f "$T/folder/$f" ] || fail "bake_folder wrote no $f"; done
-python3 - "$T/folder" <<'PY' || fail "bake_folder's report.json or record does not list its mask map"
+env -u MASKBAKE_OIIO_MODULE ${MB_ASAN_PRELOAD:+LD_PRELOAD=$MB_ASAN_PRELOAD} "$outside/bake-job" \
+    "$W/low.obj" "$W/high.ply" "$T/folder/new" 32 >"$T/out" 2>"$T/err" || rc=$?
+[ "$rc" -eq 0 ] || { cat "$T/err" >&2; fail "bake_job: exit $rc"; }
+for f in mask.png orm.png normal.png model.gltf model.bin report.json .maskbake.owned; do
+    [ -f "$T/folder/new/$f" ] || fail "bake_job wrote no $f"
+done
+grep -q "files in $T/folder/new" "$T/out" || fail "bake_job printed no result: $(cat "$T/out")"
+grep -q "note: no metallic source was given.*set it with metallic 0" "$T/err" ||
+    fail "bake_job's log did not say the metallic note in job keys: $(cat "$T/err")"
+if grep -q -- "--" "$T/err"; then fail "bake_job's messages name command-line flags: $(cat "$T/err")"; fi
+python3 - "$T/folder/new" <<'PY' || fail "bake_job's report.json, glTF or record does not list its files"
 import json, sys
 d = sys.argv[1]
 report = json.load(open(d + "/report.json"))
-assert any(o.endswith("/mask.png") for o in report["outputs"]), report["outputs"]
-assert report["version"], report
+for f in ("mask.png", "orm.png", "normal.png", "model.gltf", "model.bin"):
+    assert any(o.endswith("/" + f) for o in report["outputs"]), (f, report["outputs"])
+gltf = json.load(open(d + "/model.gltf"))
+uris = [i["uri"] for i in gltf["images"]]
+assert sorted(uris) == ["normal.png", "orm.png"], uris
+assert gltf["materials"][0]["extras"]["hdrp_mask_map"] == "mask.png", gltf["materials"]
 owned = open(d + "/.maskbake.owned").read()
-assert "mask.png" in owned and "report.json" in owned, owned
+for f in ("mask.png", "model.gltf", "report.json"):
+    assert f in owned, owned
 PY
-oiiotool --iconfig oiio:UnassociatedAlpha 1 "$T/folder/mask.png" --ch 1 -o "$T/folder_ao.png"
+mb_validate_gltf "$T/folder/new/model.gltf"
+oiiotool --iconfig oiio:UnassociatedAlpha 1 "$T/folder/new/mask.png" --ch 1 -o "$T/folder_ao.png"
 idiff -fail 0.004 -failpercent 0 "$T/cli_ao.png" "$T/folder_ao.png" >"$T/idiff" ||
-    { cat "$T/idiff" >&2; fail "bake_folder: AO differs from the CLI's by more than one 8-bit step"; }
+    { cat "$T/idiff" >&2; fail "bake_job: AO differs from the CLI's by more than one 8-bit step"; }
 mkdir "$T/theirs" && echo "a user's file" >"$T/theirs/mask.png"
 rc=0
-env -u MASKBAKE_OIIO_MODULE ${MB_ASAN_PRELOAD:+LD_PRELOAD=$MB_ASAN_PRELOAD} "$outside/bake-folder" \
+env -u MASKBAKE_OIIO_MODULE ${MB_ASAN_PRELOAD:+LD_PRELOAD=$MB_ASAN_PRELOAD} "$outside/bake-job" \
     "$W/low.obj" "$W/high.ply" "$T/theirs" 32 >"$T/out" 2>"$T/err" || rc=$?
-[ "$rc" -eq 4 ] || fail "bake_folder over a user's mask.png: exit $rc, not 4"
-grep -q "mask.png" "$T/err" || fail "bake_folder's error does not name mask.png: $(cat "$T/err")"
-[ "$(cat "$T/theirs/mask.png")" = "a user's file" ] || fail "bake_folder replaced a user's file"
-[ ! -e "$T/theirs/report.json" ] || fail "bake_folder wrote report.json though the guard refused"
+[ "$rc" -eq 4 ] || fail "bake_job over a user's mask.png: exit $rc, not 4"
+grep -q "theirs/mask.png: exists and maskbake did not write it.*; set force to replace it" "$T/err" ||
+    fail "bake_job's refusal does not name mask.png and force: $(cat "$T/err")"
+[ "$(cat "$T/theirs/mask.png")" = "a user's file" ] || fail "bake_job replaced a user's file"
+[ "$(ls -A "$T/theirs")" = "mask.png" ] || fail "bake_job left files beside a refused mask.png: $(ls -A "$T/theirs")"
 echo "installed into a temporary prefix; docs/examples/bake.c built with pkg-config and CMake; both bake the CLI's AO;" \
-    "docs/examples/bake_folder.c bakes mask.png and report.json into a folder's output set"
+    "docs/examples/bake_job.c bakes the maps, the glTF and report.json into a folder in one call"

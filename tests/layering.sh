@@ -7,6 +7,8 @@
 #   - bake/ includes no pack/, cli/ or report/ header and no OpenImageIO;
 #   - pack/ includes no bake/, cli/ or report/ header; report/ no cli/ or bake/ header;
 #   - output/ (identity, output sets, the guard) includes no bake/, cli/ or report/ header;
+#   - job/ (a whole bake into a folder, maskbake/job.h) includes only the public headers and its
+#     own job/ headers: it is built on the library's public API, under cli/;
 #   - cli/ includes only the public headers (maskbake.h, maskbake/*.h) and its own cli/ headers:
 #     the command is a front end over the library's public API, nothing else.
 set -euo pipefail
@@ -29,12 +31,14 @@ def check(folder, ok, why):
                 problems.append("%s includes \"%s\": %s" % (rel, h, why))
 check("core", lambda h: public(h) or h.startswith("core/"), "core/ is used by all and uses none")
 check("mesh", lambda h: public(h) or h.startswith(("core/", "mesh/")), "mesh/ knows meshes only")
-check("bake", lambda h: not h.startswith(("pack/", "cli/", "report/")) and "OpenImageIO" not in h,
+check("bake", lambda h: not h.startswith(("pack/", "cli/", "report/", "job/")) and "OpenImageIO" not in h,
       "bake/ knows meshes, Embree and its passes")
-check("pack", lambda h: not h.startswith(("bake/", "cli/", "report/")), "pack/ knows images, layouts and glTF")
-check("output", lambda h: not h.startswith(("bake/", "cli/", "report/")),
+check("pack", lambda h: not h.startswith(("bake/", "cli/", "report/", "job/")), "pack/ knows images, layouts and glTF")
+check("output", lambda h: not h.startswith(("bake/", "cli/", "report/", "job/")),
       "output/ knows files, meshes' references and images, not bakes or the CLI")
-check("report", lambda h: not h.startswith(("cli/", "bake/")), "report/ sits under cli/, over pack/")
+check("report", lambda h: not h.startswith(("cli/", "bake/", "job/")), "report/ sits under cli/, over pack/")
+check("job", lambda h: public(h) or h.startswith("job/"),
+      "job/ runs a bake on the public API only (maskbake.h, maskbake/*.h)")
 check("cli", lambda h: public(h) or h.startswith("cli/"),
       "cli/ uses the public API only (maskbake.h, maskbake/*.h)")
 for rel, text in sources("mesh"):

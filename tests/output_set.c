@@ -52,9 +52,11 @@ static void put(mb_output_set *s, const char *name, const char *text)
 }
 
 /* Commits the files name=text... (NULL-terminated pairs) as group (NULL: bake) into dir. */
+static const char *commit_hint; /* the set's force_hint; NULL: the default */
+
 static mb_result commit(const char *dir, const char *group, int force, mb_error *err, ...)
 {
-    mb_output_set_options o = {group, force, 0};
+    mb_output_set_options o = {.group = group, .force = force, .force_hint = commit_hint};
     mb_output_set *s = NULL;
     mb_result r = mb_output_set_begin(dir, &o, &s, err);
     if (r != MB_OK)
@@ -99,7 +101,11 @@ static void test_commit_and_ownership(void **state)
     mb_test_write_text(in(d, "mask.png"), "two");
     assert_int_equal(mb_output_dir_owner(d, "mask.png", NULL), MB_OUTPUT_CHANGED);
     assert_int_equal(commit(d, NULL, 0, &err, "mask.png", "three", NULL), MB_ERR_OUTPUT);
-    assert_non_null(strstr(err.message, "--force"));
+    assert_non_null(strstr(err.message, "; set force to replace it")); /* the library's own hint */
+    commit_hint = "use --force";
+    assert_int_equal(commit(d, NULL, 0, &err, "mask.png", "three", NULL), MB_ERR_OUTPUT);
+    commit_hint = NULL;
+    assert_non_null(strstr(err.message, "; use --force to replace it")); /* the caller's */
     expect_text(in(d, "mask.png"), "two"); /* refused: the user's bytes stay */
     assert_int_equal(mb_test_temp_files(d), 0);
     mb_test_check(commit(d, NULL, 1, &err, "mask.png", "three", NULL), &err);
@@ -129,7 +135,7 @@ static void test_stale_files_and_groups(void **state)
     mb_test_check(commit(d, NULL, 0, &err, "mask.png", "m", "orm.png", "o", NULL), &err);
     expect_text(in(d, "orm.png"), "o");
     /* keep_stale keeps the group's earlier files, owned */
-    mb_output_set_options o = {NULL, 0, 1};
+    mb_output_set_options o = {.keep_stale = 1};
     mb_output_set *s;
     mb_test_check(mb_output_set_begin(d, &o, &s, &err), &err);
     put(s, "mask.png", "m3");

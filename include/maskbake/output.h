@@ -191,7 +191,12 @@ typedef struct mb_output_set_options {
     const char *group; /* the set's name in the record, [A-Za-z0-9._-], NULL: "bake" */
     int force;         /* replace existing files the record does not own */
     int keep_stale;    /* keep the group's earlier files this set does not write (owned) instead of removing them */
+    const char *force_hint; /* what a refusal tells the user to do ("use --force"); NULL: MB_OUTPUT_FORCE_HINT */
 } mb_output_set_options;
+
+/* What the guard's and a set's refusals tell the user to do ("...; set force to replace it")
+ * when the caller gives no hint of its own (a command gives "use --force"). */
+#define MB_OUTPUT_FORCE_HINT "set force"
 
 /* Per-file flag of mb_output_set_add: this file may replace one the record does not own (the
  * caller checked it is maskbake's by other means, or was told to). */
@@ -267,18 +272,20 @@ mb_result mb_output_file_hash(const char *path, uint64_t *hash, uint64_t *size, 
  */
 
 /* Checks outputs[0..output_count) against inputs[0..input_count) (NULL entries are skipped)
- * with the two rules above; force lifts rule 2 only. Reads files, writes nothing. The error
+ * with the two rules above; force lifts rule 2 only, whose refusal says force_hint (NULL:
+ * MB_OUTPUT_FORCE_HINT). Reads files, writes nothing. The error
  * is one line naming the output and the input (or referencing input) it collides with. Each
  * file it reads to the end (an OBJ, an MTL) is hashed into digests when they are given (may
  * be NULL), so a stamp taken next need not read it again. */
 mb_result mb_output_guard_check(const char *const *inputs, size_t input_count,
                                 const char *const *outputs, size_t output_count, int force,
-                                mb_file_digests *digests, mb_error *err);
+                                const char *force_hint, mb_file_digests *digests, mb_error *err);
 
 /* Rule 2 alone, for outputs whose force differs from file to file (so rule 1 can read the
  * inputs once for all of them): the first existing output a previous bake did not write, and
  * how many there are. -> MB_ERR_OUTPUT. */
-mb_result mb_output_guard_replacements(const char *const *outputs, size_t count, mb_error *err);
+mb_result mb_output_guard_replacements(const char *const *outputs, size_t count, const char *force_hint,
+                                       mb_error *err);
 
 /* Resolves path to an absolute, symlink-free path: realpath when it exists, else the resolved
  * parent plus the last component ("." and ".." applied lexically), so a path not yet created
@@ -297,15 +304,17 @@ typedef struct mb_output_stage mb_output_stage;
 /* Whether the existing file path may be replaced by a staged write: yes when nothing is there,
  * with force, when its folder's record owns it (its very bytes), or when allowed (the caller
  * knows it is maskbake's another way: a tag, an older maskbake's file in a folder without a
- * record). Else MB_ERR_OUTPUT (exit 4) naming it. An interrupted commit there is finished first. */
-mb_result mb_output_guard_may_replace(const char *path, int allowed, int force, mb_error *err);
+ * record). Else MB_ERR_OUTPUT (exit 4) naming it and saying force_hint (NULL: MB_OUTPUT_FORCE_HINT).
+ * An interrupted commit there is finished first. */
+mb_result mb_output_guard_may_replace(const char *path, int allowed, int force, const char *force_hint,
+                                      mb_error *err);
 
 /* A new, empty stage (NULL without memory). Its sets are named group ([A-Za-z0-9._-]), except
  * in a folder whose record lists the file follow (may be NULL): there they join follow's set,
  * so a sheet drawn for a bake's report.json is of that bake's set, and a rebake that no longer
  * writes it removes it as it removes its other stale files. force: replace files the record
- * does not own (a command's --force). */
-mb_output_stage *mb_output_stage_new(const char *group, const char *follow, int force);
+ * does not own (a command's --force), force_hint what refusals say (copied; NULL: the default). */
+mb_output_stage *mb_output_stage_new(const char *group, const char *follow, int force, const char *force_hint);
 
 /* Stages path (in the set of its folder, begun on first use) after mb_output_guard_may_replace
  * allowed it; *staged gets the path to write it at, valid until mb_output_stage_free. */

@@ -19,6 +19,7 @@
 #define MASKBAKE_REPORT_H
 
 #include "maskbake.h"
+#include "maskbake/output.h"
 #include "maskbake/outputs.h"
 #include "maskbake/preview.h"
 
@@ -110,6 +111,44 @@ mb_result mb_batch_index_write(const char *summary_path, const char *page_path, 
 /* 1 when path is a page a maskbake page writer wrote (its generator meta tag, within the first
  * 512 bytes, says so), else 0: such a page may be replaced without force. */
 int mb_html_is_maskbake_page(const char *path);
+
+/* ---------------------------------------------------------------- a folder's sheet (report/preview_folder.c) */
+
+#define MB_PREVIEW_FOLDER_MAX_DIFFS 16
+
+/* The sheet of a bake's output folder. Zero means defaults. */
+typedef struct mb_preview_folder_options {
+    const char *out;              /* the sheet; NULL: DIR/preview.png */
+    const char *title_dir;        /* the folder named in the sheet's title; NULL: DIR */
+    int tile;                     /* 0: MB_PREVIEW_DEFAULT_TILE */
+    const mb_mesh *low_mesh;      /* the low poly whose UV edges are drawn, or NULL ... */
+    const char *low;              /* ... this mesh, or NULL: report.json's inputs.low when it exists,
+                                     else DIR/model.gltf or .glb, else no wireframe (warned) */
+    const char *const *diffs;     /* compare difference images, at most MB_PREVIEW_FOLDER_MAX_DIFFS */
+    int diff_count;
+    const mb_preview_plane *planes; /* in-memory coverage, misses, heat maps (a bake's result) */
+    int plane_count;
+    int force;                    /* replace a file at out that is no sheet nor listed output */
+    mb_output_stage *stage;       /* when given, the sheet is staged there for out (the caller commits
+                                     it, maskbake/output.h); NULL: written at out itself (a bake's
+                                     preview, whose out is inside its own staging folder) */
+    char *staged_path;            /* with stage, may be NULL: PATH_MAX bytes that get where the sheet
+                                     was written */
+    void (*warning)(void *user, const char *text); /* a listed image missing, no low poly found;
+                                     NULL: not said */
+    void *warning_user;
+    const char *low_option;       /* how the warning names the setting low ("--low"); NULL: "low" */
+    const char *force_hint;       /* how the guard's refusal names force ("use --force"); NULL: "set force" */
+} mb_preview_folder_options;
+
+/* Reads DIR/report.json, draws the sheet of the images it lists (found in DIR by name; listed
+ * but missing ones are warned about and left out) and writes it (mb_preview_write), never over
+ * a file it reads. out_path (PATH_MAX, may be NULL) gets the sheet's path (out, written there or
+ * staged for it), sheet (may be NULL) its layout, released with mb_preview_sheet_free (also
+ * after a failure). MB_ERR_INPUT when DIR has no maskbake report.json or an image or the mesh
+ * cannot be read, MB_ERR_OUTPUT when the sheet cannot be written. */
+mb_result mb_preview_folder(const char *dir, const mb_preview_folder_options *opts, char *out_path,
+                            mb_preview_sheet *sheet, mb_error *err);
 
 #ifdef __cplusplus
 }

@@ -1,4 +1,4 @@
-"""ctypes declarations of libmaskbake's public API (include/maskbake.h).
+"""ctypes declarations of libmaskbake's public API (include/maskbake.h, maskbake/job.h).
 
 Each Structure mirrors its C struct field for field; tests/python_bindings.sh compiles a C
 program against the installed maskbake.h that checks every field's offset and every struct's
@@ -174,11 +174,53 @@ class mb_bake_result(Structure):
                 ("valid", POINTER(c_uint8) * MB_MAX_PASSES), ("stats", mb_bake_stats)]
 
 
+# maskbake/job.h: a whole bake into a folder (mb_job_run).
+mb_job_log_fn = ctypes.CFUNCTYPE(None, c_void_p, c_int, c_char_p)
+mb_job_option_name_fn = ctypes.CFUNCTYPE(None, c_void_p, c_char_p, c_void_p, c_size_t)
+mb_job_stop_reason_fn = ctypes.CFUNCTYPE(None, c_void_p, c_void_p, c_size_t)
+
+
+class mb_job_path(Structure):
+    _fields_ = [("path", c_char_p), ("origin", c_char_p)]
+
+
+class mb_job_parts(Structure):
+    _fields_ = [("check", c_void_p), ("merge", c_void_p), ("user", c_void_p),
+                ("lo", (c_double * 3) * 2), ("hi", (c_double * 3) * 2)]
+
+
+class mb_job_part_writer(Structure):
+    _fields_ = [("write", c_void_p), ("user", c_void_p)]
+
+
+class mb_job_options(Structure):
+    _fields_ = [("low", mb_job_path), ("high", mb_job_path), ("cage", mb_job_path), ("out", mb_job_path),
+                ("bake", mb_bake_options), ("max_miss", c_double), ("max_miss_given", c_int),
+                ("uv_set", c_int), ("material", c_char_p), ("per_material", c_int), ("udim", c_int),
+                ("udim_name", c_char_p), ("groups", c_int), ("ao_scope", c_int),
+                ("low_suffixes", c_char_p), ("high_suffixes", c_char_p), ("group_pairs", c_char_p),
+                ("base_smoothness", c_double), ("base_smoothness_given", c_int),
+                ("normal_convention", c_int), ("channels", c_void_p), ("channel_origins", c_void_p),
+                ("outputs", c_void_p), ("output_count", c_int), ("output_origins", c_void_p),
+                ("gltf_output_count", c_int), ("gltf", c_int), ("glb", c_int), ("channels_exr", c_int),
+                ("preview", c_int), ("report_html", c_int), ("force", c_int), ("force_hint", c_char_p),
+                ("stamp", c_void_p), ("identity_settings", c_char_p), ("start_seconds", c_double),
+                ("log", mb_job_log_fn), ("option_name", mb_job_option_name_fn),
+                ("stop_reason", mb_job_stop_reason_fn), ("user", c_void_p), ("high_mesh", c_void_p),
+                ("high_scene", c_void_p), ("parts", c_void_p), ("part_writer", mb_job_part_writer)]
+
+
+class mb_job_result(Structure):
+    _fields_ = [("stats", mb_bake_stats), ("set_count", c_int), ("seconds", c_double),
+                ("files", POINTER(c_char_p)), ("file_count", c_size_t)]
+
+
 # Every struct above, by its C name, for the layout check.
 STRUCTS = [mb_error, mb_texture_ref, mb_material, mb_part, mb_mesh, mb_load_options, mb_image,
            mb_image_write_options,
            mb_channel_set, mb_layout_channel, mb_layout, mb_bake_options, mb_pass_stats,
-           mb_bake_stats, mb_bake_result]
+           mb_bake_stats, mb_bake_result, mb_job_path, mb_job_parts, mb_job_part_writer, mb_job_options,
+           mb_job_result]
 
 
 def _declare(name, restype, *argtypes):
@@ -195,6 +237,8 @@ _declare("mb_mesh_free", None, POINTER(mb_mesh))
 _declare("mb_bake", c_int, POINTER(mb_mesh), POINTER(mb_mesh), POINTER(mb_bake_options),
          POINTER(mb_bake_result), POINTER(mb_error))
 _declare("mb_bake_result_free", None, POINTER(mb_bake_result))
+_declare("mb_job_run", c_int, POINTER(mb_job_options), POINTER(mb_job_result), POINTER(mb_error))
+_declare("mb_job_result_free", None, POINTER(mb_job_result))
 _declare("mb_channel_set_init", None, POINTER(mb_channel_set), c_int, c_int)
 _declare("mb_layout_find", POINTER(mb_layout), c_char_p)
 _declare("mb_layout_write", c_int, c_char_p, POINTER(mb_layout), POINTER(mb_channel_set),

@@ -1,20 +1,20 @@
-/* bake_groups.c - the bake command's glue for bake groups: matching, the grouped bake and the
- * groups list of report.json and plan. */
-#include "cli/bake_groups.h"
+/* groups.c - a bake job's bake groups: the low and high parts matched by name (mesh/parts.c),
+ * the grouped bake (bake/groups.c) and the "groups" list of report.json and plan. */
+#include "job/job_internal.h"
 
 #include <stdlib.h>
 #include <string.h>
 
-mb_result bake_groups_match(const bake_args *a, const mb_mesh *low, const mb_mesh *high, bake_groups *g,
-                            FILE *log, mb_error *err)
+mb_result job_groups_match(const mb_job_options *a, const mb_mesh *low, const mb_mesh *high, job_groups *g,
+                           mb_error *err)
 {
     memset(g, 0, sizeof *g);
     if (!low->triangle_parts && !high->triangle_parts)
-        return mb_error_set(err, MB_ERR_INPUT, "%s, %s: --groups name, but neither names its parts (OBJ o or g, "
+        return mb_error_set(err, MB_ERR_INPUT, "%s, %s: " OPT("groups") " name, but neither names its parts (OBJ o or g, "
                             "glTF node or mesh names)", a->low.path, a->high.path);
-    mb_part_match_options mo = {.low_suffixes = a->low_suffixes[0] ? a->low_suffixes : NULL,
-                                .high_suffixes = a->high_suffixes[0] ? a->high_suffixes : NULL,
-                                .pairs = a->group_pairs[0] ? a->group_pairs : NULL};
+    mb_part_match_options mo = {.low_suffixes = a->low_suffixes && a->low_suffixes[0] ? a->low_suffixes : NULL,
+                                .high_suffixes = a->high_suffixes && a->high_suffixes[0] ? a->high_suffixes : NULL,
+                                .pairs = a->group_pairs && a->group_pairs[0] ? a->group_pairs : NULL};
     mb_error why = {{0}};
     mb_result r = mb_parts_match(low, high, &mo, &g->match, &why);
     if (r != MB_OK)
@@ -27,17 +27,18 @@ mb_result bake_groups_match(const bake_args *a, const mb_mesh *low, const mb_mes
                 snprintf(list + used, sizeof list - used, "%s'%s'", used ? ", " : "", mb_mesh_part_name(high, p));
         }
         const int one = g->match.unmatched_high == 1;
-        fprintf(log, "maskbake %s: warning: %s: %zu high-poly part%s match%s no low-poly part, so %s: %s\n",
-                a->command_name ? a->command_name : "bake", a->high.path, g->match.unmatched_high, one ? "" : "s",
-                one ? "es" : "", a->ao_scope == MB_AO_SCOPE_GROUP ? "nothing bakes from it (--ao-scope group)"
-                                                                 : "it only occludes",
-                list);
+        char text[1024];
+        snprintf(text, sizeof text, "%s: %zu high-poly part%s match%s no low-poly part, so %s: %s", a->high.path,
+                 g->match.unmatched_high, one ? "" : "s", one ? "es" : "",
+                 a->ao_scope == MB_AO_SCOPE_GROUP ? "nothing bakes from it (" OPT("ao_scope") " group)" : "it only occludes",
+                 list);
+        job_say(a, MB_JOB_WARNING, text);
     }
     return MB_OK;
 }
 
-mb_result bake_groups_bake(const bake_args *a, const mb_mesh *low, const mb_mesh *high, bake_groups *g,
-                           mb_bake_result *res, mb_error *err)
+mb_result job_groups_bake(const mb_job_options *a, const mb_mesh *low, const mb_mesh *high, job_groups *g,
+                          mb_bake_result *res, mb_error *err)
 {
     free(g->stats);
     if (!(g->stats = calloc(g->match.group_count, sizeof *g->stats)))
@@ -45,7 +46,7 @@ mb_result bake_groups_bake(const bake_args *a, const mb_mesh *low, const mb_mesh
     mb_bake_groups bg = {.group_count = g->match.group_count, .low_groups = g->match.low_triangle_groups,
                          .high_groups = g->match.high_triangle_groups, .ao_scope = (mb_ao_scope)a->ao_scope,
                          .group_stats = g->stats};
-    return mb_bake_grouped(low, high, &a->opts, &bg, res, err);
+    return mb_bake_grouped(low, high, &a->bake, &bg, res, err);
 }
 
 /* The names of m's parts in group grp, as a JSON list; *triangles gets their triangle count. */
@@ -62,7 +63,7 @@ static json_t *parts_list(const mb_mesh *m, const uint32_t *part_groups, uint32_
     return list;
 }
 
-json_t *bake_groups_json(const bake_args *a, const bake_groups *g, const mb_mesh *low, const mb_mesh *high)
+json_t *job_groups_json(const mb_job_options *a, const job_groups *g, const mb_mesh *low, const mb_mesh *high)
 {
     json_t *o = json_object(), *list = json_array();
     if (!o || !list || json_object_set_new(o, "ao_scope", json_string(a->ao_scope == MB_AO_SCOPE_GROUP ? "group" : "all")) ||
@@ -98,11 +99,26 @@ json_t *bake_groups_json(const bake_args *a, const bake_groups *g, const mb_mesh
     return o;
 }
 
-void bake_groups_free(bake_groups *g)
+void job_groups_free(job_groups *g)
 {
     if (!g)
         return;
     mb_part_groups_free(&g->match);
     free(g->stats);
     memset(g, 0, sizeof *g);
+}
+
+mb_result mb_job_groups_plan(const mb_job_options *o, const mb_mesh *low, const mb_mesh *high, struct json_t **groups,
+                             mb_error *err)
+{
+    job_groups g;
+    mb_error e = {{0}};
+    *groups = NULL;
+    mb_result r = job_groups_match(o, low, high, &g, &e);
+    if (r == MB_OK && !(*groups = job_groups_json(o, &g, low, high)))
+        r = mb_error_set(&e, MB_ERR_NOMEM, "out of memory");
+    job_groups_free(&g);
+    if (r != MB_OK && err)
+        job_spell(o, e.message, err->message, sizeof err->message);
+    return r;
 }
