@@ -1098,6 +1098,7 @@ static mb_result run(const mb_job_options *o, mb_job_result *out, mb_error *errp
     mb_bake_result res;
     memset(&res, 0, sizeof res);
     mb_high_scene *shared = NULL;
+    mb_texture_system *textures = NULL; /* the high poly's, shared by the texture sets */
     mb_bake_stats *set_stats = NULL, sum;
     mb_report_material *report_materials = NULL;
     const char **set_files = NULL;
@@ -1216,6 +1217,13 @@ static mb_result run(const mb_job_options *o, mb_job_result *out, mb_error *errp
         a.bake.scene = shared;
         sum.seconds_scene_build = mb_high_scene_build_seconds(shared); /* the sets' own say 0 */
     }
+    /* Every texture set samples the high poly's textures through one texture system, so each
+     * image is decoded and MIP-mapped once for the run, not once a set. Lookups do not depend
+     * on the cache's state, so the bits are those of a system per set. When it cannot be opened
+     * here, each set's bake opens its own as it would alone, and says why it cannot. */
+    if (files.set_count > 1 && needs_high && !a.bake.textures && high_mesh->texture_file_count &&
+        mb_job_reads_high_textures(&a.bake) && mb_texture_system_create(high_mesh, &textures, NULL) == MB_OK)
+        a.bake.textures = textures;
     if (!(set_stats = calloc((size_t)files.set_count, sizeof *set_stats))) {
         r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");
         goto done;
@@ -1325,6 +1333,9 @@ static mb_result run(const mb_job_options *o, mb_job_result *out, mb_error *errp
         if (k == files.set_count - 1) { /* the writes need only the low poly: return the memory */
             mb_high_scene_free(shared);
             shared = NULL;
+            mb_texture_system_free(textures);
+            textures = NULL;
+            a.bake.textures = NULL;
             mb_mesh_free(&high);
         }
         point_outputs(outputs, &files, k);
@@ -1452,6 +1463,7 @@ done:
     mb_report_lines_free(&warned.lines);
     mb_file_digests_free(&digests);
     mb_high_scene_free(shared);
+    mb_texture_system_free(textures);
     mb_bake_result_free(&res);
     mb_mesh_free(&low);
     mb_mesh_free(&high);
