@@ -11,6 +11,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+static void output_origin(const mb_job_options *o, int i, char *out, size_t size);
+
 mb_result job_resolve(const mb_job_options *o, mb_job_options *a, mb_output *outputs, mb_channel_sources *channels,
                       mb_error *err)
 {
@@ -34,10 +36,19 @@ mb_result job_resolve(const mb_job_options *o, mb_job_options *a, mb_output *out
                             a->output_count, JOB_MAX_OUTPUTS);
     if (!a->low.path)
         return mb_error_set(err, MB_ERR_USAGE, OPT("low") " is required");
+    if (a->parts && !a->parts->merge)
+        return mb_error_set(err, MB_ERR_USAGE, "%s: parts without a merge (mb_job_parts.merge)",
+                            o->out.path ? o->out.path : "out");
     if (!a->out.path)
         return mb_error_set(err, MB_ERR_USAGE, OPT("out") " is required");
-    for (int i = 0; i < a->output_count; ++i)
+    for (int i = 0; i < a->output_count; ++i) {
+        char origin[160];
+        if (!o->outputs[i].name || !o->outputs[i].name[0]) {
+            output_origin(o, i, origin, sizeof origin);
+            return mb_error_set(err, MB_ERR_USAGE, "%s: no file name (mb_output.name)", origin);
+        }
         outputs[i] = o->outputs[i];
+    }
     a->outputs = outputs;
     if (a->gltf_output_count <= 0 || a->gltf_output_count > a->output_count)
         a->gltf_output_count = a->output_count;

@@ -870,9 +870,11 @@ static mb_result miss_failure(const mb_job_options *a, const mb_bake_stats *st, 
                         : turn[0] ? turn + 2
                         : dist > 0.25 * (diag[0] > diag[1] ? diag[0] : diag[1])
                             ? "the meshes are probably in different places (move one)"
-                            : "the projection search may be too short (" OPT("ray_front") ", " OPT("ray_back") ") or the cage wrong";
+                            : "the projection search may be too short (" OPT("ray_front") ", " OPT("ray_back")
+                              ") or the cage wrong";
     return mb_error_set(err, MB_ERR_FAILED,
-                        "%.1f%% of the %llu covered texels missed the high poly (more than " OPT("max_miss") " %g): low poly "
+                        "%.1f%% of the %llu covered texels missed the high poly (more than " OPT("max_miss")
+                        " %g): low poly "
                         "%s spans [%g %g %g]..[%g %g %g], high poly %s spans [%g %g %g]..[%g %g %g]; the high "
                         "poly's size is %.3gx the low poly's and their centres are %g apart: %s",
                         percent(st->miss_texels, st->covered_texels), (unsigned long long)st->covered_texels,
@@ -992,8 +994,8 @@ static void warn_about(const mb_job_options *a, const mb_bake_stats *st, const m
                       ? "the projection meets the backs of open parts (see the back-face warning); " OPT("backface") " flip "
                         "bakes them facing the low poly, or shorten " OPT("ray_front") ", or give a " OPT("cage")
                       : "the projection may land inside enclosed or interpenetrating parts, or on parts floating within "
-                        OPT("ray_front") " above the low poly; shorten " OPT("ray_front") ", give a " OPT("cage") ", or compare with "
-                        OPT("projection") " nearest";
+                        OPT("ray_front") " above the low poly; shorten " OPT("ray_front") ", give a " OPT("cage")
+                        ", or compare with " OPT("projection") " nearest";
         snprintf(text, sizeof text, "%s: %s%.1f%% of the covered texels (%llu of %llu) baked AO exactly 0 (black, "
                  "every AO ray occluded): %s", a->high.path, what,
                  100.0 * (double)st->ao_zero_texels / (double)st->covered_texels,
@@ -1003,8 +1005,9 @@ static void warn_about(const mb_job_options *a, const mb_bake_stats *st, const m
     if (st->projection_hits &&
         (double)st->outside_in_disagreements > OUTSIDE_IN_WARN_FRACTION * (double)st->projection_hits) {
         snprintf(text, sizeof text, "%s: %s%.1f%% of the projection hits (%llu of %llu) are not the first surface met "
-                 "coming in from " OPT("ray_front") " outside: the high poly looks layered, and " OPT("projection") " nearest bakes the "
-                 "surfaces under the outer one; bake with " OPT("projection") " cage-first (the default)", a->high.path, what,
+                 "coming in from " OPT("ray_front") " outside: the high poly looks layered, and " OPT("projection")
+                 " nearest bakes the surfaces under the outer one; bake with " OPT("projection")
+                 " cage-first (the default)", a->high.path, what,
                  100.0 * (double)st->outside_in_disagreements / (double)st->projection_hits,
                  (unsigned long long)st->outside_in_disagreements, (unsigned long long)st->projection_hits);
         job_say(a, MB_JOB_WARNING, text);
@@ -1303,7 +1306,8 @@ static mb_result run(const mb_job_options *o, mb_job_result *out, mb_error *errp
             axis_turn_hint((const double(*)[3])bbox_lo, (const double(*)[3])bbox_hi, turn, sizeof turn);
             snprintf(text, sizeof text,
                      "%s%.1f%% of the covered texels (%llu of %llu) missed the high poly; padding filled them (see "
-                     "miss.exr with " OPT("channels_exr") "; widen " OPT("ray_front") "/" OPT("ray_back") " or give a " OPT("cage") ")%s", what,
+                     "miss.exr with " OPT("channels_exr") "; widen " OPT("ray_front") "/" OPT("ray_back")
+                     " or give a " OPT("cage") ")%s", what,
                      100 * miss_fraction, (unsigned long long)st->miss_texels, (unsigned long long)st->covered_texels,
                      turn);
             job_say(&a, MB_JOB_WARNING, text);

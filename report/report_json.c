@@ -342,7 +342,7 @@ static int section_materials(json_t *root, const mb_report *r)
     return 1;
 }
 
-/* --groups name only: the groups, their parts and counts, as cli/bake_groups.c made them. */
+/* --groups name only: the groups, their parts and counts, as job/groups.c makes them. */
 static int section_groups(json_t *root, const mb_report *r)
 {
     return !r->groups || set(root, "groups", json_deep_copy(r->groups));

@@ -222,6 +222,14 @@ static void spellings_and_origins(void **state)
     assert_int_equal(mb_job_run(&o, &r, &err), MB_ERR_USAGE);
     assert_int_equal(strncmp(err.message, "<high> is required", 18), 0);
 
+    /* An output without a file name is a usage error naming it. */
+    o.high.path = high_path;
+    char *name = outputs[1].name;
+    outputs[1].name = NULL;
+    assert_int_equal(mb_job_run(&o, &r, &err), MB_ERR_USAGE);
+    assert_string_equal(err.message, "outputs[1]: no file name (mb_output.name)");
+    outputs[1].name = name;
+
     /* Zeroed options: nothing to bake, a usage error naming the setting. */
     mb_job_options none = {0};
     assert_int_equal(mb_job_run(&none, &r, &err), MB_ERR_USAGE);
