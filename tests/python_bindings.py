@@ -22,7 +22,7 @@ def check(cond, what):
 
 
 # 1. The ctypes mirror against the installed header: every field's offset, every struct's size.
-lines = ['#include <maskbake.h>', '#include <maskbake/job.h>', '#include <stddef.h>', '#include <stdio.h>', 'int main(void) {']
+lines = ['#include <maskbake.h>', '#include <maskbake/job.h>', '#include <maskbake/report.h>', '#include <stddef.h>', '#include <stdio.h>', 'int main(void) {']
 for s in _capi.STRUCTS:
     lines.append('printf("%s %%zu\\n", sizeof(%s));' % (s.__name__, s.__name__))
     for name, _ in s._fields_:

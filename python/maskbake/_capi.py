@@ -1,4 +1,5 @@
-"""ctypes declarations of libmaskbake's public API (include/maskbake.h, maskbake/job.h).
+"""ctypes declarations of libmaskbake's public API (include/maskbake.h, maskbake/job.h and the
+output set's and folder sheet's options of maskbake/output.h and maskbake/report.h).
 
 Each Structure mirrors its C struct field for field; tests/python_bindings.sh compiles a C
 program against the installed maskbake.h that checks every field's offset and every struct's
@@ -215,12 +216,25 @@ class mb_job_result(Structure):
                 ("files", POINTER(c_char_p)), ("file_count", c_size_t)]
 
 
+# maskbake/output.h and maskbake/report.h: what a front end sets for an output set and a folder's sheet.
+class mb_output_set_options(Structure):
+    _fields_ = [("group", c_char_p), ("force", c_int), ("keep_stale", c_int), ("force_hint", c_char_p)]
+
+
+class mb_preview_folder_options(Structure):
+    _fields_ = [("out", c_char_p), ("title_dir", c_char_p), ("tile", c_int), ("low_mesh", c_void_p),
+                ("low", c_char_p), ("diffs", c_void_p), ("diff_count", c_int), ("planes", c_void_p),
+                ("plane_count", c_int), ("force", c_int), ("stage", c_void_p), ("staged_path", c_void_p),
+                ("warning", c_void_p), ("warning_user", c_void_p), ("low_option", c_char_p),
+                ("force_hint", c_char_p)]
+
+
 # Every struct above, by its C name, for the layout check.
 STRUCTS = [mb_error, mb_texture_ref, mb_material, mb_part, mb_mesh, mb_load_options, mb_image,
            mb_image_write_options,
            mb_channel_set, mb_layout_channel, mb_layout, mb_bake_options, mb_pass_stats,
            mb_bake_stats, mb_bake_result, mb_job_path, mb_job_parts, mb_job_part_writer, mb_job_options,
-           mb_job_result]
+           mb_job_result, mb_output_set_options, mb_preview_folder_options]
 
 
 def _declare(name, restype, *argtypes):
