@@ -4,9 +4,11 @@
  *
  * The tile loop, per tile: rasterize the K x K sample positions, and the footprint's positions
  * when a planned pass reads the footprint (footprint.h); then row by row, project every covered
- * position once (the projection's and the footprint's, each when planned) and run each planned
- * pass's hooks (pass.h) over the row's texels, with the hits of the input it reads. Rows keep the projection's hits small (one row of K x K hits)
- * and let each pass be timed per row rather than per texel. A texel's value depends only on its
+ * position once (the projection's and the footprint's, each when planned; then the further
+ * positions of the row's texels the footprint refines, rasterized and projected texel by texel)
+ * and run each planned pass's hooks (pass.h) over the row's texels, with the hits of the input
+ * it reads. Rows keep the projection's hits small (one row of K x K hits) and let each pass be
+ * timed per row rather than per texel. A texel's value depends only on its
  * own samples, never on the tile size or the thread.
  *
  * Validity (what padding grows from): for the passes that read the projection, a texel is valid
@@ -82,6 +84,12 @@ typedef struct worker {
     mb_texel_sample *fp_samples; /* tile_w * tile_h * n */
     mb_surface_hit *fp_hits;  /* tile_w * n: one row */
     uint8_t *fp_hit;          /* tile_w * n */
+    /* The refined texels' further positions, e = refined - n of them (NULL when e = 0): */
+    double (*rf_offsets)[2];  /* e: scratch */
+    mb_texel_sample *rf_samples; /* tile_w * e: one row */
+    mb_surface_hit *rf_hits;  /* tile_w * e */
+    uint8_t *rf_hit;          /* tile_w * e */
+    uint8_t *rf_on;           /* tile_w: 1 where the row's texel is refined */
     mb_pass_run runs[MB_MAX_PASSES];
 } worker;
 
@@ -94,6 +102,11 @@ static void worker_free(worker *w, int pass_count)
     free(w->fp_samples);
     free(w->fp_hits);
     free(w->fp_hit);
+    free(w->rf_offsets);
+    free(w->rf_samples);
+    free(w->rf_hits);
+    free(w->rf_hit);
+    free(w->rf_on);
     for (int p = 0; p < pass_count; ++p) {
         free(w->runs[p].state);
         free(w->runs[p].scratch);
@@ -115,6 +128,15 @@ static int worker_alloc(worker *w, const bake_job *job, size_t tile_w, size_t ti
         w->fp_hits = malloc(tile_w * n * sizeof *w->fp_hits);
         w->fp_hit = malloc(tile_w * n);
         ok &= w->fp_offsets && w->fp_samples && w->fp_hits && w->fp_hit;
+        const size_t e = job->setup->footprint->refined - n;
+        if (e) {
+            w->rf_offsets = malloc(e * sizeof *w->rf_offsets);
+            w->rf_samples = malloc(tile_w * e * sizeof *w->rf_samples);
+            w->rf_hits = malloc(tile_w * e * sizeof *w->rf_hits);
+            w->rf_hit = malloc(tile_w * e);
+            w->rf_on = malloc(tile_w);
+            ok &= w->rf_offsets && w->rf_samples && w->rf_hits && w->rf_hit && w->rf_on;
+        }
     }
     for (int p = 0; p < job->pass_count; ++p) {
         const planned_pass *pp = &job->passes[p];
@@ -145,6 +167,7 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
     c->overlap += rs.overlap_texels;
     const uint32_t kk = (uint32_t)(job->supersample * job->supersample);
     const uint32_t fn = job->footprint ? setup->footprint->count : 0;
+    const uint32_t fe = job->footprint ? setup->footprint->refined - fn : 0; /* a refined texel's further positions */
     if (job->footprint) {
         double t0 = mb_seconds_now();
         mb_raster_tile_stats fs;
@@ -173,6 +196,18 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             memset(wk->fp_hit, 0, (size_t)t.w * fn);
             mb_project_samples(setup->projector, fp_row, (size_t)t.w * fn, wk->fp_hits, wk->fp_hit,
                                &c->footprint.rays, &c->projected);
+            for (int tx = 0; fe && tx < t.w; ++tx) {
+                const size_t at = (size_t)tx * fe;
+                wk->rf_on[tx] = (uint8_t)mb_footprint_refines(setup->footprint, wk->fp_hits + (size_t)tx * fn,
+                                                              wk->fp_hit + (size_t)tx * fn, fn);
+                if (!wk->rf_on[tx])
+                    continue;
+                mb_footprint_refined_texel(setup->footprint, setup->low, setup->bins, tile, t.x0 + tx, t.y0 + ty,
+                                           wk->rf_offsets, wk->rf_samples + at);
+                memset(wk->rf_hit + at, 0, fe);
+                mb_project_samples(setup->projector, wk->rf_samples + at, fe, wk->rf_hits + at, wk->rf_hit + at,
+                                   &c->footprint.rays, &c->projected);
+            }
             c->footprint.seconds += mb_seconds_now() - t0;
         }
         for (int tx = 0; tx < t.w; ++tx) {
@@ -205,8 +240,6 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             const mb_surface_hit *hit_of = reads_fp ? wk->fp_hits : wk->hits;
             const uint8_t *found = reads_fp ? wk->fp_hit : wk->hit;
             const uint32_t n = reads_fp ? fn : kk;
-            /* Each position's share of the texel, whose footprint the normal map is filtered over. */
-            const double position_side = 1.0 / sqrt((double)n);
             mb_pass_run *run = &wk->runs[p];
             double t0 = mb_seconds_now();
             uint64_t texels = 0;
@@ -214,15 +247,22 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             memset(&run->projections, 0, sizeof run->projections);
             for (int tx = 0; tx < t.w; ++tx) {
                 mb_pass_texel texel = {row_texel + (size_t)tx, t.x0 + tx, t.y0 + ty, tx, ty};
+                /* A refined texel's positions: its first n, then its further fe. */
+                const int refined = reads_fp && fe && wk->rf_on[tx];
+                const uint32_t total = n + (refined ? fe : 0);
+                /* Each position's share of the texel, whose footprint the normal map is filtered over. */
+                const double position_side = 1.0 / sqrt((double)total);
                 pass->begin(run, &texel);
-                for (uint32_t j = 0; j < n; ++j) {
-                    const size_t i = (size_t)tx * n + j;
-                    if (positions[i].triangle == MB_NO_TRIANGLE || (reads_hits && !found[i]))
+                for (uint32_t j = 0; j < total; ++j) {
+                    const size_t i = j < n ? (size_t)tx * n + j : (size_t)tx * fe + (j - n);
+                    const mb_texel_sample *at = j < n ? &positions[i] : &wk->rf_samples[i];
+                    const mb_surface_hit *hit = j < n ? &hit_of[i] : &wk->rf_hits[i];
+                    if (at->triangle == MB_NO_TRIANGLE || (reads_hits && !(j < n ? found[i] : wk->rf_hit[i])))
                         continue;
                     double normal[4];
-                    mb_pass_sample s = {j, &positions[i], reads_hits ? &hit_of[i] : NULL, NULL};
+                    mb_pass_sample s = {j, at, reads_hits ? hit : NULL, NULL};
                     if (pass->shading_normal && reads_hits) {
-                        mb_normal_map_apply(job->normal_map, setup, position_side, &positions[i], &hit_of[i], normal);
+                        mb_normal_map_apply(job->normal_map, setup, position_side, at, hit, normal);
                         s.normal = normal;
                     }
                     pass->accumulate(run, &texel, &s);
@@ -641,7 +681,8 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
                               st->backface, st->projection, opts->projection_groups, opts->projection_group};
     mb_ao_tracer tracer = {scene, &sampler, (float)st->ao_distance};
     mb_footprint footprint;
-    mb_footprint_init(&footprint, st->seed, (uint32_t)st->footprint_samples);
+    /* The default count refines where the texel spreads; a given count is that count everywhere. */
+    mb_footprint_init(&footprint, st->seed, (uint32_t)st->footprint_samples, !st->footprint_everywhere);
     setup.low = low;
     setup.high = high;
     setup.opts = opts;

@@ -1,25 +1,34 @@
-/* footprint.c - the texel footprint's positions (contract: footprint.h). */
+/* footprint.c - the texel footprint's positions and their refinement (contract: footprint.h). */
 #include "bake/footprint.h"
+
+#include <math.h>
 
 /* The footprint's key, mixed into the bake's seed so its scrambles are not the AO sampler's. */
 #define FOOTPRINT_KEY 0x666f6f747072696eull
 
-void mb_footprint_init(mb_footprint *f, uint64_t seed, uint32_t count)
+void mb_footprint_init(mb_footprint *f, uint64_t seed, uint32_t count, int refine)
 {
     f->count = count ? count : 1;
+    f->refined = refine && f->count < MB_FOOTPRINT_SAMPLES_REFINED ? MB_FOOTPRINT_SAMPLES_REFINED : f->count;
     mb_sampler_init(&f->sampler, MB_SAMPLER_SOBOL, mb_hash4(seed, FOOTPRINT_KEY, 0, 0));
+}
+
+void mb_footprint_offsets_range(const mb_footprint *f, uint64_t texel, uint32_t first, uint32_t n, double (*out)[2])
+{
+    enum { CHUNK = 64 };
+    float p[CHUNK][2];
+    for (uint32_t done = 0; done < n; done += CHUNK) {
+        const uint32_t m = n - done < CHUNK ? n - done : CHUNK;
+        /* Sobol ignores the count argument: the points are one progressive sequence. */
+        mb_sampler_points(&f->sampler, texel, first + done, m, f->refined, p);
+        for (uint32_t i = 0; i < m; ++i) /* 24-bit fixed point: exact in double */
+            out[done + i][0] = p[i][0], out[done + i][1] = p[i][1];
+    }
 }
 
 void mb_footprint_offsets(const mb_footprint *f, uint64_t texel, double (*out)[2])
 {
-    enum { CHUNK = 64 };
-    float p[CHUNK][2];
-    for (uint32_t first = 0; first < f->count; first += CHUNK) {
-        const uint32_t n = f->count - first < CHUNK ? f->count - first : CHUNK;
-        mb_sampler_points(&f->sampler, texel, first, n, f->count, p);
-        for (uint32_t i = 0; i < n; ++i) /* 24-bit fixed point: exact in double */
-            out[first + i][0] = p[i][0], out[first + i][1] = p[i][1];
-    }
+    mb_footprint_offsets_range(f, texel, 0, f->count, out);
 }
 
 void mb_footprint_tile(const mb_footprint *f, const mb_mesh *low, const mb_raster_bins *bins, int tile,
@@ -32,4 +41,40 @@ void mb_footprint_tile(const mb_footprint *f, const mb_mesh *low, const mb_raste
             mb_footprint_offsets(f, (uint64_t)(y0 + y) * (uint64_t)bins->width + (uint64_t)(x0 + x),
                                  offsets + ((size_t)y * (size_t)w + (size_t)x) * f->count);
     mb_raster_tile_points(low, bins, tile, (int)f->count, (const double(*)[2])offsets, 1, samples, stats);
+}
+
+double mb_footprint_mean_length(const double sum[3], double norm2, uint32_t n)
+{
+    const double s2 = sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2];
+    if (n < 2)
+        return n ? sqrt(s2) / n : 0.0;
+    const double l2 = (s2 - norm2) / ((double)n * ((double)n - 1.0));
+    return l2 > 0 ? sqrt(l2) : 0.0;
+}
+
+int mb_footprint_refines(const mb_footprint *f, const mb_surface_hit *hits, const uint8_t *found, uint32_t n)
+{
+    if (f->refined <= f->count)
+        return 0;
+    double sum[3] = {0, 0, 0}, norm2 = 0;
+    uint32_t m = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+        if (!found[i])
+            continue;
+        for (int c = 0; c < 3; ++c) {
+            const double v = hits[i].shading_normal[c];
+            sum[c] += v;
+            norm2 += v * v;
+        }
+        m++;
+    }
+    return m > 1 && mb_footprint_mean_length(sum, norm2, m) < 1.0 - MB_FOOTPRINT_REFINE_SPREAD;
+}
+
+void mb_footprint_refined_texel(const mb_footprint *f, const mb_mesh *low, const mb_raster_bins *bins, int tile,
+                                int x, int y, double (*offsets)[2], mb_texel_sample *samples)
+{
+    const uint32_t extra = f->refined - f->count;
+    mb_footprint_offsets_range(f, (uint64_t)y * (uint64_t)bins->width + (uint64_t)x, f->count, extra, offsets);
+    mb_raster_texel_points(low, bins, tile, x, y, (int)extra, (const double(*)[2])offsets, samples);
 }

@@ -18,24 +18,64 @@
  * length of the mean normal has a bias of order 1/count); with a power of two the positions of
  * every texel form a (0,m,2)-net: each of its count elementary intervals holds one. Positions
  * depend only on (seed, texel index, count): the same for any thread count, tile size or shard.
+ *
+ * Refinement: a texel whose first `count` hits spread (their shading normals' mean length l,
+ * by mb_footprint_mean_length, below 1 - MB_FOOTPRINT_REFINE_SPREAD) takes the next positions
+ * of the same sequence up to `refined` (MB_FOOTPRINT_SAMPLES_REFINED; a bake given a count
+ * keeps it everywhere), so its positions are the first `refined` points of its sequence,
+ * again a net at a power of two.
+ * Smooth texels, most of a real sculpt's, keep `count`; detail finer than a texel, where the
+ * few positions err most, gets the many. The decision reads only the texel's own hits, so it
+ * is the same for any thread count, tile size or shard too.
  */
 #ifndef MB_BAKE_FOOTPRINT_H
 #define MB_BAKE_FOOTPRINT_H
 
+#include "bake/project.h"
 #include "bake/raster.h"
 #include "bake/sampler.h"
 
+/* The spread 1 - l of a texel's first positions' normals above which the default footprint
+ * refines it to MB_FOOTPRINT_SAMPLES_REFINED positions (maskbake.h): l = 0.996 is an added
+ * alpha^2 of about 2e-3, 0.004 in smoothness at base 0.5. Chosen on the demo (docs/benchmarks.md:
+ * 0.4% of its texels at 1024^2 refine, and those that do not stay within 0.0014 of 1024
+ * positions at 512^2), so the bake's seconds stay within 2x the 4 x 4 grid's. */
+#define MB_FOOTPRINT_REFINE_SPREAD 4e-3
+
 typedef struct mb_footprint {
     uint32_t count;     /* positions per texel, >= 1 */
+    uint32_t refined;   /* positions of a refined texel, >= count (== count: never refined) */
     mb_sampler sampler; /* Owen-scrambled Sobol, keyed by the footprint's seed */
 } mb_footprint;
 
-/* Sets up the footprint of a bake with this seed and count positions per texel. */
-void mb_footprint_init(mb_footprint *f, uint64_t seed, uint32_t count);
+/* Sets up the footprint of a bake with this seed and count positions per texel; with refine,
+ * a texel whose first positions spread takes MB_FOOTPRINT_SAMPLES_REFINED (refined = the
+ * larger of the two), else none does (refined = count). */
+void mb_footprint_init(mb_footprint *f, uint64_t seed, uint32_t count, int refine);
 
-/* The count offsets, in [0, 1)^2 within the texel, of the texel with row-major map index
- * `texel` (y * width + x), into out[0 .. count). */
+/* The offsets, in [0, 1)^2 within the texel, of positions first .. first + n - 1 of the texel
+ * with row-major map index `texel` (y * width + x), into out[0 .. n). */
+void mb_footprint_offsets_range(const mb_footprint *f, uint64_t texel, uint32_t first, uint32_t n, double (*out)[2]);
+
+/* The count offsets of the texel's first positions (mb_footprint_offsets_range from 0). */
 void mb_footprint_offsets(const mb_footprint *f, uint64_t texel, double (*out)[2]);
+
+/* The length l of a texel's mean unit normal from n normals of lengths up to 1 summing to
+ * sum, with squared lengths summing to norm2: (|sum|^2 - norm2) / (n (n - 1)) estimates l^2
+ * without the plain mean's upward bias of about (1 - l^2) / n for independent uniform
+ * positions (a stratified set scatters less, which leaves this slightly low instead); n = 1:
+ * the plain length. Equal axis-aligned normals give exactly 1; 0 when nothing is left. */
+double mb_footprint_mean_length(const double sum[3], double norm2, uint32_t n);
+
+/* Does the texel whose first positions' hits are hits[0 .. n) (found[i] != 0 where hits[i]
+ * holds one) take its refined positions? Yes when f refines at all and the found hits' unit
+ * shading normals have a mean length below 1 - MB_FOOTPRINT_REFINE_SPREAD. */
+int mb_footprint_refines(const mb_footprint *f, const mb_surface_hit *hits, const uint8_t *found, uint32_t n);
+
+/* The positions count .. refined - 1 of texel (x, y) of tile `tile`, rasterized onto the low
+ * poly: samples gets refined - count entries, offsets is scratch of as many. */
+void mb_footprint_refined_texel(const mb_footprint *f, const mb_mesh *low, const mb_raster_bins *bins, int tile,
+                                int x, int y, double (*offsets)[2], mb_texel_sample *samples);
 
 /* Rasterizes tile `tile` of a width-texel-wide map at the footprint's positions: samples gets
  * tile_w * tile_h * count entries (texel-major, as mb_raster_tile_points), offsets is scratch

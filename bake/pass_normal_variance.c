@@ -8,7 +8,7 @@
  * counted under the footprint.
  *
  * From the length l of the mean unit shading normal (estimated from the footprint's hits without
- * the upward bias of the plain mean's length, mean_length below; l = 1 when flat), the
+ * the upward bias of the plain mean's length, mb_footprint_mean_length; l = 1 when flat), the
  * von Mises-Fisher fit gives kappa = (3l - l^3) / (1 - l^2) and variance 1 / (4 kappa), as HDRP's
  * normal filtering does; the added alpha^2 is min(1, 2 variance), which is the normal-variance
  * signal. Variances add: alpha'^2 = min(1, base alpha^2 + added), with HDRP's conventions
@@ -102,28 +102,13 @@ static void filter_smoothness(double l, double base_alpha2, float *variance, flo
     *smoothness = (float)(1.0 - sqrt(sqrt(a2)));
 }
 
-/* The length l of the texel's mean unit normal from n unit normals summing to S, with squared
- * lengths summing to q. |S|^2 = q + the sum over pairs i != j of n_i . n_j, and for independent
- * uniform positions each pair's expectation is l^2, so l^2 = (|S|^2 - q) / (n (n - 1)) is
- * unbiased where |S|^2 / n^2 errs high by about (1 - l^2) / n (0.004 in smoothness at 32
- * positions on the bumps of bench_footprint); a stratified set scatters less, which leaves this
- * slightly low instead. Equal axis-aligned normals give l = 1 exactly. */
-static double mean_length(const nv_state *s)
-{
-    const double s2 = s->normal[0] * s->normal[0] + s->normal[1] * s->normal[1] + s->normal[2] * s->normal[2];
-    if (s->count < 2)
-        return sqrt(s2) / s->count;
-    const double n = s->count, l2 = (s2 - s->norm2) / (n * (n - 1.0));
-    return l2 > 0 ? sqrt(l2) : 0.0;
-}
-
 static int nv_end(mb_pass_run *run, const mb_pass_texel *texel)
 {
     const nv_state *s = run->state;
     const mb_bake_options *o = run->setup->opts;
     float variance = 0.0f, smoothness = o->has_base_smoothness ? o->base_smoothness : 0.5f;
     if (s->count)
-        filter_smoothness(mean_length(s), s->first_alpha2 + s->deviation / s->count, &variance, &smoothness);
+        filter_smoothness(mb_footprint_mean_length(s->normal, s->norm2, s->count), s->first_alpha2 + s->deviation / s->count, &variance, &smoothness);
     mb_pass_put(run->setup, MB_SIG_NORMAL_VARIANCE, texel->index, variance);
     mb_pass_put(run->setup, MB_SIG_FILTERED_SMOOTHNESS, texel->index, smoothness);
     return s->count > 0;

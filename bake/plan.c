@@ -275,7 +275,7 @@ uint64_t mb_pass_estimate_covered(const mb_pass_estimate *e, int k)
 uint64_t mb_pass_estimate_footprint(const mb_pass_estimate *e)
 {
     mb_footprint f;
-    mb_footprint_init(&f, e->resolved->seed, (uint32_t)e->resolved->footprint_samples);
+    mb_footprint_init(&f, e->resolved->seed, (uint32_t)e->resolved->footprint_samples, 0);
     uint64_t covered;
     if (!e->low || count_coverage(e->low, e->resolved, 0, &f, &covered, NULL) != MB_OK)
         return e->resolved->texels * f.count; /* the bound without a low poly */

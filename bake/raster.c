@@ -318,13 +318,26 @@ static int mb_tri_tile_range(const mb_mesh *low, const mb_raster_bins *bins, int
     return 1;
 }
 
-void mb_raster_tile_points(const mb_mesh *low, const mb_raster_bins *bins, int tile, int count,
-                           const double (*offsets)[2], int per_texel, mb_texel_sample *samples,
-                           mb_raster_tile_stats *stats)
+/* mb_tri_tile_range clipped further to the rectangle (rx0, ry0, rw, rh) inside the tile. */
+static int mb_tri_rect_range(const mb_mesh *low, const mb_raster_bins *bins, int tile, uint32_t t, int rx0, int ry0,
+                             int rw, int rh, mb_raster_tri *tri, int *x0, int *x1, int *y0, int *y1)
+{
+    if (!mb_tri_tile_range(low, bins, tile, t, tri, x0, x1, y0, y1))
+        return 0;
+    if (*x0 < rx0) *x0 = rx0;
+    if (*y0 < ry0) *y0 = ry0;
+    if (*x1 > rx0 + rw - 1) *x1 = rx0 + rw - 1;
+    if (*y1 > ry0 + rh - 1) *y1 = ry0 + rh - 1;
+    return 1;
+}
+
+/* mb_raster_tile_points over the texels of the rectangle (tx0, ty0, tw, th) of tile `tile`
+ * only: every rule is a texel's own, so each texel gets what the whole tile's call gives it. */
+static void raster_rect_points(const mb_mesh *low, const mb_raster_bins *bins, int tile, int tx0, int ty0, int tw,
+                               int th, int count, const double (*offsets)[2], int per_texel,
+                               mb_texel_sample *samples, mb_raster_tile_stats *stats)
 {
     const int KK = count < 1 ? 1 : count;
-    int tx0, ty0, tw, th;
-    mb_raster_tile_rect(bins, tile, &tx0, &ty0, &tw, &th);
     size_t n = (size_t)tw * th * KK;
     for (size_t i = 0; i < n; ++i) {
         samples[i].triangle = MB_NO_TRIANGLE;
@@ -341,7 +354,7 @@ void mb_raster_tile_points(const mb_mesh *low, const mb_raster_bins *bins, int t
         uint32_t t = list[li];
         mb_raster_tri tri;
         int x0, x1, y0, y1;
-        if (!mb_tri_tile_range(low, bins, tile, t, &tri, &x0, &x1, &y0, &y1))
+        if (!mb_tri_rect_range(low, bins, tile, t, tx0, ty0, tw, th, &tri, &x0, &x1, &y0, &y1))
             continue;
         for (int y = y0; y <= y1; ++y)
             for (int x = x0; x <= x1; ++x) {
@@ -390,7 +403,7 @@ void mb_raster_tile_points(const mb_mesh *low, const mb_raster_bins *bins, int t
         uint32_t t = list[li];
         mb_raster_tri tri;
         int x0, x1, y0, y1;
-        if (!mb_tri_tile_range(low, bins, tile, t, &tri, &x0, &x1, &y0, &y1))
+        if (!mb_tri_rect_range(low, bins, tile, t, tx0, ty0, tw, th, &tri, &x0, &x1, &y0, &y1))
             continue;
         for (int y = y0; y <= y1; ++y)
             for (int x = x0; x <= x1; ++x) {
@@ -420,6 +433,21 @@ void mb_raster_tile_points(const mb_mesh *low, const mb_raster_bins *bins, int t
     }
     if (stats)
         *stats = st;
+}
+
+void mb_raster_tile_points(const mb_mesh *low, const mb_raster_bins *bins, int tile, int count,
+                           const double (*offsets)[2], int per_texel, mb_texel_sample *samples,
+                           mb_raster_tile_stats *stats)
+{
+    int tx0, ty0, tw, th;
+    mb_raster_tile_rect(bins, tile, &tx0, &ty0, &tw, &th);
+    raster_rect_points(low, bins, tile, tx0, ty0, tw, th, count, offsets, per_texel, samples, stats);
+}
+
+void mb_raster_texel_points(const mb_mesh *low, const mb_raster_bins *bins, int tile, int x, int y, int count,
+                            const double (*offsets)[2], mb_texel_sample *samples)
+{
+    raster_rect_points(low, bins, tile, x, y, 1, 1, count, offsets, 0, samples, NULL);
 }
 
 void mb_raster_tile(const mb_mesh *low, const mb_raster_bins *bins, int tile, int supersample,

@@ -80,6 +80,12 @@ void mb_raster_tile_points(const mb_mesh *low, const mb_raster_bins *bins, int t
                            const double (*offsets)[2], int per_texel, mb_texel_sample *samples,
                            mb_raster_tile_stats *stats);
 
+/* mb_raster_tile_points for the one texel (x, y) of tile `tile` (map coordinates), at `count`
+ * offsets inside it: samples gets count entries, exactly what the whole tile's call gives that
+ * texel at those offsets. Pure function of its inputs. */
+void mb_raster_texel_points(const mb_mesh *low, const mb_raster_bins *bins, int tile, int x, int y, int count,
+                            const double (*offsets)[2], mb_texel_sample *samples);
+
 /* Tile rectangle in texels. */
 void mb_raster_tile_rect(const mb_raster_bins *bins, int tile, int *x0, int *y0, int *w, int *h);
 

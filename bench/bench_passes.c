@@ -10,6 +10,7 @@
  * usage: bench_passes [--size N] [--samples S] [--supersample K] [--footprint-samples F] [--threads T]
  *        [--demo DIR] [--only GROUP]   (defaults 1024, 64, 1, the bake's default, 2, fixtures/demo,
  *        every group) */
+#include "demo_files.h"
 #include "maskbake.h"
 
 #include <math.h>
@@ -73,13 +74,9 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-    char low_path[4096], high_path[4096];
-    snprintf(low_path, sizeof low_path, "%s/low.obj", demo);
-    snprintf(high_path, sizeof high_path, "%s/high.ply", demo);
     mb_mesh low = {0}, high = {0};
     mb_error err = {{0}};
-    mb_load_options lo = {.require_uvs = 1};
-    if (mb_mesh_load(low_path, &lo, &low, &err) != MB_OK || mb_mesh_load(high_path, NULL, &high, &err) != MB_OK) {
+    if (bench_load_demo(demo, &low, &high, &err) != MB_OK) {
         fprintf(stderr, "bench_passes: %s\n", err.message);
         return 3;
     }

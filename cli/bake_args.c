@@ -114,7 +114,7 @@ static const bake_option options[] = {
     {"footprint-samples", T_INT, F(opts.footprint_samples), 1, 4096, W_ALL, "N",
      "positions per texel of the texel footprint; given, every averaged\nsignal (normal, curvature, colours, "
      "materials, object normal,\nposition, height) is the mean over its hits; not given, only\nnormal-variance "
-     "reads it, the others the K x K positions; powers of two\nstratify best                [normal-variance only: 32]", NULL},
+     "reads it, the others the K x K positions; powers of two\nstratify best   [normal-variance only: 16, 1024 where they spread]", NULL},
     {"padding", T_PADDING, F(opts.padding), 0, 0, W_ALL, "N | inf",
      "texels of dilation into the gutter; inf fills every empty texel;\n0 = none                    [16]", NULL},
     {"seed", T_SEED, F(opts.seed), 0, 0, W_ALL, "S", "random stream key (0..2^64-1); same seed, same bits  [0]",

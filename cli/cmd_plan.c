@@ -150,8 +150,11 @@ static void print_groups(const json_t *groups)
 static void print_text(const bake_args *a, const mb_bake_plan *plan, int low_given, const unsigned char *tiles)
 {
     char n1[32];
-    printf("maskbake plan: %dx%d, %d samples, supersample %d, footprint %d; %s\n", plan->width, plan->height,
-           plan->samples, plan->supersample, plan->footprint_samples,
+    char refined[48] = "";
+    if (!a->opts.footprint_samples) /* the default: the plan counts each texel's first positions */
+        snprintf(refined, sizeof refined, " (%d where they spread)", MB_FOOTPRINT_SAMPLES_REFINED);
+    printf("maskbake plan: %dx%d, %d samples, supersample %d, footprint %d%s; %s\n", plan->width, plan->height,
+           plan->samples, plan->supersample, plan->footprint_samples, refined,
            low_given ? "rays counted over the low poly's covered texels"
                      : "no --low: rays counted as if every texel were covered (an upper bound)");
     printf("outputs:");

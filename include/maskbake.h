@@ -675,8 +675,11 @@ typedef enum mb_uv_wrap {
 } mb_uv_wrap;
 
 /* The texel footprint's positions per texel (mb_bake_options.footprint_samples): the default,
- * chosen from bench_footprint's curve (docs/benchmarks.md "Texel footprint"), and the largest. */
-#define MB_FOOTPRINT_SAMPLES_DEFAULT 32
+ * the default's count for a texel whose first positions' normals spread (bake/footprint.h),
+ * both chosen from bench_footprint's curve (docs/benchmarks.md "Texel footprint"), and the
+ * largest. */
+#define MB_FOOTPRINT_SAMPLES_DEFAULT 16
+#define MB_FOOTPRINT_SAMPLES_REFINED 1024
 #define MB_FOOTPRINT_SAMPLES_MAX 4096
 
 /* The texel-space denoiser of ray-estimated signals (AO, bent normal, thickness), run before
@@ -697,7 +700,8 @@ typedef struct mb_bake_options {
     const mb_mesh *cage;    /* explicit cage, same topology as the low poly, or NULL */
     int supersample;        /* K: K x K sub-texel positions; the AO rays are spread over them; 0 -> 1 */
     int footprint_samples;  /* positions per texel of the texel footprint (bake/footprint.h);
-                               at most 4096. 0: normal-variance reads 32, and the normal,
+                               at most 4096. 0: normal-variance reads 16, 1024 where the
+                               16's normals spread (l < 0.996), and the normal,
                                curvature, vertex colours, materials, object normal, position
                                and height read the projection's K x K positions; N > 0: all
                                of them read N footprint positions */

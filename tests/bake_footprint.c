@@ -1,6 +1,6 @@
 /* bake_footprint.c - derived smoothness against the exact texel mean of the unit normals, on
  * detail finer than a texel (mb_fixture_bumps): whole and fractional periods a texel, one-way
- * ridges and random-phase waves, at several seeds.
+ * ridges and random-phase waves, at several seeds, at the default footprint.
  *
  * The exact answer of a texel: l, the length of the mean of the high poly's unit shading normals
  * over the texel's square (the footprint of a flat low poly projected straight down), by a fine
@@ -36,8 +36,9 @@ static const bumps_case cases[] = {
     {"eggcrate 2", MB_BUMPS_EGGCRATE, 2},    {"eggcrate 3", MB_BUMPS_EGGCRATE, 3},
     {"eggcrate 4", MB_BUMPS_EGGCRATE, 4},    {"eggcrate 4.37", MB_BUMPS_EGGCRATE, 4.37},
     {"eggcrate 5.3", MB_BUMPS_EGGCRATE, 5.3}, {"eggcrate 6", MB_BUMPS_EGGCRATE, 6},
-    {"ridges 4", MB_BUMPS_RIDGES, 4},        {"ridges 4.37", MB_BUMPS_RIDGES, 4.37},
-    {"random 6", MB_BUMPS_RANDOM, 6},
+    {"ridges 2", MB_BUMPS_RIDGES, 2},        {"ridges 4", MB_BUMPS_RIDGES, 4},
+    {"ridges 4.37", MB_BUMPS_RIDGES, 4.37},  {"ridges 6", MB_BUMPS_RIDGES, 6},
+    {"random 3", MB_BUMPS_RANDOM, 3},        {"random 6", MB_BUMPS_RANDOM, 6},
 };
 
 /* The window of the 16 x 16 map the low covers: 4 x 4 texels, so fractional periods meet the
@@ -82,10 +83,10 @@ static void test_fixture_reproduces_exact_figures(void **state)
     }
 }
 
-/* One case at one footprint count and seed: the largest |error| of a texel and the error of the
- * map's mean (the covered texels'). */
+/* One case at one footprint count (0: the default) and seed: the largest |error| of a texel,
+ * the sum of the squared errors and the footprint's rays. */
 static void bake_case(const mb_mesh *low, const mb_mesh *high, const mb_bumps *b, const double *exact, int count,
-                      uint64_t seed, double *max_err, double *mean_err)
+                      uint64_t seed, double *max_err, double *sum2, uint64_t *rays)
 {
     mb_error err = {{0}};
     mb_bake_options o = mb_test_bake_options(16, 4);
@@ -97,8 +98,6 @@ static void bake_case(const mb_mesh *low, const mb_mesh *high, const mb_bumps *b
     o.footprint_samples = count;
     mb_bake_result res;
     mb_test_check(mb_bake(low, high, &o, &res, &err), &err);
-    double sum = 0;
-    int n = 0;
     *max_err = 0;
     for (int j = b->first; j < b->first + b->count; ++j)
         for (int i = b->first; i < b->first + b->count; ++i) {
@@ -106,57 +105,94 @@ static void bake_case(const mb_mesh *low, const mb_mesh *high, const mb_bumps *b
             assert_true(res.coverage[t] && !res.miss[t]);
             const double e = res.signals[MB_SIG_FILTERED_SMOOTHNESS][t] - exact[t];
             *max_err = fmax(*max_err, fabs(e));
-            sum += e, ++n;
+            *sum2 += e * e;
         }
-    *mean_err = sum / n;
+    assert_string_equal(res.stats.passes[0].name, "footprint");
+    *rays = res.stats.passes[0].rays;
     mb_bake_result_free(&res);
 }
 
-/* At the default footprint the map's mean smoothness is within TOLERANCE of the exact mean
- * and every texel within TEXEL_TOLERANCE; at 512 positions every texel is within
- * FINE_TOLERANCE. On every case at several seeds. bench_footprint measured, over 4 seeds of 64
- * texels each: at 32 positions the largest texel error 0.025 and rms errors up to 0.0096, bias
- * up to +0.0044 (so the mean of 16 texels errs by about 0.005 at most); at 512, the largest
- * 0.013 and rms 0.0027 at most. Every case runs before the test fails. */
-#define TEXEL_TOLERANCE 0.06
-#define FINE_TOLERANCE 0.025
+/* At the default footprint every texel is within TOLERANCE of its exact smoothness, on every
+ * case at several seeds: every texel of these fixtures spreads, so each takes
+ * MB_FOOTPRINT_SAMPLES_REFINED positions. bench_footprint measured, over 4 seeds of 64 texels
+ * each, the largest texel error 0.0025 (eggcrate 4) and rms errors up to 0.0009: TOLERANCE is
+ * more than ten of those rms, and the test also checks that the rms over all texels and seeds
+ * stays below RMS_TOLERANCE (a third of TOLERANCE). Before the refinement, the default of 32
+ * positions everywhere erred by up to 0.027. Every case runs before the test fails. */
+#define RMS_TOLERANCE 0.0033
 static void test_smoothness_within_tolerance_of_exact(void **state)
 {
     (void)state;
     static const uint64_t seeds[] = {7, 1, 12345};
-    double worst_mean = 0, worst_texel = 0, worst_fine = 0;
+    double worst_texel = 0, sum2 = 0;
+    long n = 0;
     int failures = 0;
     for (size_t ci = 0; ci < sizeof cases / sizeof cases[0]; ++ci) {
         mb_bumps b = bumps_of(&cases[ci]);
         mb_mesh low = {0}, high = {0};
         mb_error err = {{0}};
         mb_test_check(mb_fixture_bumps(&b, &low, &high, &err), &err);
-        double exact[16 * 16], exact_mean = 0;
+        double exact[16 * 16];
         for (int j = b.first; j < b.first + b.count; ++j)
-            for (int i = b.first; i < b.first + b.count; ++i) {
+            for (int i = b.first; i < b.first + b.count; ++i)
                 exact[j * 16 + i] = mb_fixture_smoothness_of_length(mb_fixture_bumps_mean_length(&b, &high, i, j, QUADRATURE, 0), BASE);
-                exact_mean += exact[j * 16 + i] / (b.count * b.count);
-            }
         for (size_t si = 0; si < sizeof seeds / sizeof seeds[0]; ++si) {
-            double max_err, mean_err, fine_max, fine_mean;
-            bake_case(&low, &high, &b, exact, 0, seeds[si], &max_err, &mean_err);
-            bake_case(&low, &high, &b, exact, 512, seeds[si], &fine_max, &fine_mean);
-            print_message("%-14s seed %5llu: exact mean %.4f; default: mean error %+.4f, max |error| %.4f; 512: max "
-                          "|error| %.4f\n",
-                          cases[ci].name, (unsigned long long)seeds[si], exact_mean, mean_err, max_err, fine_max);
-            worst_mean = fmax(worst_mean, fabs(mean_err));
+            double max_err, case2 = 0;
+            uint64_t rays;
+            bake_case(&low, &high, &b, exact, 0, seeds[si], &max_err, &case2, &rays);
+            const int texels = b.count * b.count;
+            print_message("%-14s seed %5llu: max |error| %.4f, rms %.4f, %.0f positions a texel\n", cases[ci].name,
+                          (unsigned long long)seeds[si], max_err, sqrt(case2 / texels), (double)rays / texels);
             worst_texel = fmax(worst_texel, max_err);
-            worst_fine = fmax(worst_fine, fine_max);
-            if (fabs(mean_err) > TOLERANCE || max_err > TEXEL_TOLERANCE || fine_max > FINE_TOLERANCE) {
-                print_error("%s seed %llu: off its exact smoothness by %.4f (mean), %.4f (a texel), %.4f (a texel at 512)\n",
-                            cases[ci].name, (unsigned long long)seeds[si], fabs(mean_err), max_err, fine_max);
+            sum2 += case2, n += texels;
+            if (max_err > TOLERANCE) {
+                print_error("%s seed %llu: a texel off its exact smoothness by %.4f\n", cases[ci].name,
+                            (unsigned long long)seeds[si], max_err);
                 failures++;
             }
         }
         mb_mesh_free(&low), mb_mesh_free(&high);
     }
-    print_message("worst: mean %.4f, texel %.4f, texel at 512 %.4f\n", worst_mean, worst_texel, worst_fine);
+    print_message("worst texel %.4f, rms %.4f over %ld texels\n", worst_texel, sqrt(sum2 / n), n);
     assert_int_equal(failures, 0);
+    assert_true(sqrt(sum2 / n) < RMS_TOLERANCE);
+}
+
+/* The refinement decides per texel from the texel's own positions: ridges of slope 0.13 spread
+ * by about the threshold (1 - l near s^2 / 4 = 0.004), so some texels refine and others do
+ * not, and the bake gives the same bits at 1 thread with 5-texel tiles as at 2 threads with 64-texel ones.
+ * A count that is given is that count everywhere: no texel refines. */
+static void test_refinement_is_per_texel(void **state)
+{
+    (void)state;
+    const bumps_case c = {"ridges", MB_BUMPS_RIDGES, 4.37};
+    mb_bumps b = bumps_of(&c);
+    b.slope = 0.13;
+    b.first = 0, b.count = 16;
+    mb_mesh low = {0}, high = {0};
+    mb_error err = {{0}};
+    mb_test_check(mb_fixture_bumps(&b, &low, &high, &err), &err);
+    mb_bake_options o = mb_test_bake_options(16, 4);
+    o.signals_given = 1;
+    o.signals = BIT(MB_SIG_NORMAL_VARIANCE) | BIT(MB_SIG_FILTERED_SMOOTHNESS);
+    mb_bake_result a, one, given;
+    mb_test_check(mb_bake(&low, &high, &o, &a, &err), &err);
+    o.threads = 1, o.tile_size = 5;
+    mb_test_check(mb_bake(&low, &high, &o, &one, &err), &err);
+    o.footprint_samples = MB_FOOTPRINT_SAMPLES_DEFAULT;
+    mb_test_check(mb_bake(&low, &high, &o, &given, &err), &err);
+    const uint64_t texels = 16 * 16, rays = a.stats.passes[0].rays;
+    const uint64_t refined = (rays - MB_FOOTPRINT_SAMPLES_DEFAULT * texels) /
+                             (MB_FOOTPRINT_SAMPLES_REFINED - MB_FOOTPRINT_SAMPLES_DEFAULT);
+    print_message("%llu of %llu texels refined\n", (unsigned long long)refined, (unsigned long long)texels);
+    assert_true(refined > 0 && refined < texels);
+    assert_int_equal(one.stats.passes[0].rays, rays);
+    assert_int_equal(given.stats.passes[0].rays, MB_FOOTPRINT_SAMPLES_DEFAULT * texels);
+    assert_memory_equal(a.signals[MB_SIG_NORMAL_VARIANCE], one.signals[MB_SIG_NORMAL_VARIANCE], texels * sizeof(float));
+    assert_memory_equal(a.signals[MB_SIG_FILTERED_SMOOTHNESS], one.signals[MB_SIG_FILTERED_SMOOTHNESS],
+                        texels * sizeof(float));
+    mb_bake_result_free(&a), mb_bake_result_free(&one), mb_bake_result_free(&given);
+    mb_mesh_free(&low), mb_mesh_free(&high);
 }
 
 int main(void)
@@ -164,6 +200,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fixture_reproduces_exact_figures),
         cmocka_unit_test(test_smoothness_within_tolerance_of_exact),
+        cmocka_unit_test(test_refinement_is_per_texel),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -116,15 +116,15 @@ static void test_flat_gives_base_exactly(void **state)
 /* Facets of slope +-s finer than a texel (a triangle wave, 2.5 periods a texel at W = 32, 5 at
  * W = 16): a texel holds 5 facets at W = 32 (3 of one slope, 2 of the other) and 10 at W = 16 (5
  * and 5), so the exact mean normal has length sqrt(n_y^2 + (n_x / 5)^2) at W = 32 and n_y =
- * 1 / sqrt(1 + s^2) at W = 16. The footprint's 32 positions estimate the split: every texel within
- * FACET_TEXEL of the exact smoothness and the map's mean within FACET_MEAN. Measured: the worst
- * texel 0.0174, the mean -0.0142, both at slope 2 (l = 0.45), where the net resolves the facets
- * far better than independent positions would and mean_length's correction for the scatter of
- * independent positions (pass_normal_variance.c) leaves l low; at slopes up to 1, 0.0145 and
- * -0.0054. The footprint does not depend on K: K = 4 gives the same bits, and its rays are the
- * footprint's, none of normal-variance's own. */
-#define FACET_TEXEL 0.04
-#define FACET_MEAN 0.025
+ * 1 / sqrt(1 + s^2) at W = 16. The default footprint estimates the split: every texel spreads,
+ * so each takes MB_FOOTPRINT_SAMPLES_REFINED positions, every texel within FACET_TEXEL of the
+ * exact smoothness and the map's mean within FACET_MEAN. Measured: the worst texel 0.0013, the
+ * mean -0.0005, both at slope 2 (l = 0.45), where mb_footprint_mean_length's correction for the
+ * scatter of independent positions leaves l slightly low on the net (32 positions everywhere,
+ * the default before the refinement: 0.0174 and -0.0142). The footprint does not depend on K:
+ * K = 4 gives the same bits, and its rays are the footprint's, none of normal-variance's own. */
+#define FACET_TEXEL 0.006
+#define FACET_MEAN 0.003
 static void test_fine_facets_give_analytic_drop(void **state)
 {
     (void)state;
@@ -166,7 +166,8 @@ static void test_fine_facets_give_analytic_drop(void **state)
                                 n * sizeof(float));
             assert_int_equal(res.stats.pass_count, 2);
             assert_string_equal(res.stats.passes[0].name, "footprint");
-            assert_int_equal(res.stats.passes[0].rays, (uint64_t)MB_FOOTPRINT_SAMPLES_DEFAULT * n);
+            /* every texel spreads, so each takes the refined count */
+            assert_int_equal(res.stats.passes[0].rays, (uint64_t)MB_FOOTPRINT_SAMPLES_REFINED * n);
             assert_string_equal(res.stats.passes[1].name, "normal-variance");
             assert_int_equal(res.stats.passes[1].rays, 0);
             assert_int_equal(res4.stats.pass_count, 2);

@@ -223,7 +223,8 @@ static void test_plans_and_counters(void **state)
 
 /* On a low poly that covers part of the map (the sculpt's six charts with gutters), the plan
  * with the low counts the covered positions: its estimates equal what the bake traced (no
- * projection misses here), and the plan without the low is an upper bound. */
+ * projection misses here), the footprint's at most (the bake refines the texels that spread),
+ * and the plan without the low is an upper bound of the plan with it. */
 static void test_estimates_follow_coverage(void **state)
 {
     (void)state;
@@ -253,12 +254,16 @@ static void test_estimates_follow_coverage(void **state)
         uint64_t total = 0;
         for (int i = 0; i < exact.pass_count; ++i) {
             assert_string_equal(exact.passes[i].name, res.stats.passes[i].name);
-            if (exact.passes[i].estimated_rays != res.stats.passes[i].rays)
+            /* The default footprint refines the texels that spread, which the plan cannot see
+             * without the high poly: it counts every texel's first positions, a lower bound. */
+            const int footprint = !strcmp(exact.passes[i].name, "footprint");
+            if (footprint ? exact.passes[i].estimated_rays > res.stats.passes[i].rays
+                          : exact.passes[i].estimated_rays != res.stats.passes[i].rays)
                 fail_msg("K=%d: %s estimated %llu rays, traced %llu", cases[c].k, exact.passes[i].name,
                          (unsigned long long)exact.passes[i].estimated_rays,
                          (unsigned long long)res.stats.passes[i].rays);
             assert_true(bound.passes[i].estimated_rays >= exact.passes[i].estimated_rays);
-            total += res.stats.passes[i].rays;
+            total += exact.passes[i].estimated_rays;
         }
         assert_int_equal(exact.estimated_rays, total);
         assert_true(bound.estimated_rays > exact.estimated_rays);

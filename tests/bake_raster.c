@@ -719,6 +719,40 @@ static void test_tile_size_independence(void **state)
     mb_mesh_free(&mesh);
 }
 
+/* One texel rasterized alone (mb_raster_texel_points, what the footprint's refined texels use)
+ * gets exactly what the whole tile's call gives it at the same offsets: on a soup of
+ * overlapping triangles, every texel of two tiles, the fallback's slivers included. */
+static void test_texel_points_match_tile(void **state)
+{
+    (void)state;
+    mb_mesh mesh;
+    make_soup(&mesh, 60);
+    enum { W = 101, H = 77, TS = 16, N = 5 };
+    const double offsets[N][2] = {{0.5, 0.5}, {0.0, 0.0}, {0.999, 0.25}, {0.125, 0.875}, {0.75, 0.0}};
+    mb_raster_bins bins;
+    mb_error err = {{0}};
+    assert_int_equal(mb_raster_bins_build(&mesh, W, H, TS, &bins, &err), MB_OK);
+    mb_texel_sample *tile = malloc((size_t)TS * TS * N * sizeof *tile), one[N];
+    assert_non_null(tile);
+    long covered = 0;
+    for (int t = 12; t < 14; ++t) {
+        int x0, y0, w, h;
+        mb_raster_tile_rect(&bins, t, &x0, &y0, &w, &h);
+        mb_raster_tile_points(&mesh, &bins, t, N, offsets, 0, tile, NULL);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                mb_raster_texel_points(&mesh, &bins, t, x0 + x, y0 + y, N, offsets, one);
+                const mb_texel_sample *want = tile + ((size_t)y * (size_t)w + (size_t)x) * N;
+                assert_memory_equal(one, want, sizeof one);
+                covered += want[0].triangle != MB_NO_TRIANGLE;
+            }
+    }
+    assert_true(covered > 100);
+    free(tile);
+    mb_raster_bins_free(&bins);
+    mb_mesh_free(&mesh);
+}
+
 /* ---------------------------------------------------------------- uv overlap */
 
 static void test_uv_overlap_fraction(void **state)
@@ -791,6 +825,7 @@ int main(void)
         cmocka_unit_test(test_uvs_outside_are_clipped),
         cmocka_unit_test(test_bins_span_tiles),
         cmocka_unit_test(test_tile_size_independence),
+        cmocka_unit_test(test_texel_points_match_tile),
         cmocka_unit_test(test_uv_overlap_fraction),
         cmocka_unit_test(test_errors),
     };

@@ -51,7 +51,7 @@ DESCRIPTIVE='--low|required
 --ao-distance|10% of the high poly'"'"'s bbox diagonal
 --ray-front|5% of the low poly'"'"'s bbox diagonal
 --ray-back|5% of the low poly'"'"'s bbox diagonal
---footprint-samples|normal-variance only: 32
+--footprint-samples|normal-variance only: 16, 1024 where they spread
 --thickness-distance|10% of the high poly'"'"'s bbox diagonal
 --height-range|the bake'"'"'s own
 --id-source|material, else part

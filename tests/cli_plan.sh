@@ -65,8 +65,10 @@ done
 
 # Which channels need which pass, as the text says it (the derived job).
 grep -Eq "^ao +16,384  mask.png:G orm.png:R$" "$T/derived.plan.txt" || fail "derived ao line: $(cat "$T/derived.plan.txt")"
-# normal-variance reads the footprint (32 positions a covered texel): the rays are the footprint's.
-grep -Eq "^footprint +32,768  mask.png:A orm.png:G$" "$T/derived.plan.txt" || fail "derived footprint line"
+# normal-variance reads the footprint (16 positions a covered texel, the first of the 1024 a
+# texel that spreads takes): the rays are the footprint's.
+grep -Eq "^footprint +16,384  mask.png:A orm.png:G$" "$T/derived.plan.txt" || fail "derived footprint line"
+grep -q "footprint 16 (1024 where they spread)" "$T/derived.plan.txt" || fail "derived header: $(head -1 "$T/derived.plan.txt")"
 grep -Eq "^normal-variance +0  mask.png:A orm.png:G$" "$T/derived.plan.txt" || fail "derived normal-variance line"
 grep -Eq "^material +0  mask.png:RA orm.png:GB detail.png:R$" "$T/derived.plan.txt" || fail "derived material line"
 grep -q "no high poly is loaded" "$T/low-material.plan.txt" || fail "low-material plan: $(cat "$T/low-material.plan.txt")"
