@@ -156,6 +156,32 @@ static void projection_tally_add(mb_projection_tally *sum, const mb_projection_t
     sum->outside_in_differs += t->outside_in_differs;
 }
 
+/* Hands a texel's positions to the pass: its first n (positions, hit_of and found from
+ * texel->tx * n on; found is read only with reads_hits), then its `extra` further ones, those of
+ * a refined texel (the worker's, from texel->tx * extra on). */
+static void accumulate_texel(const bake_job *job, const mb_pass *pass, mb_pass_run *run, const mb_pass_texel *texel,
+                             const mb_texel_sample *positions, const mb_surface_hit *hit_of, const uint8_t *found,
+                             uint32_t n, const worker *wk, uint32_t extra, int reads_hits)
+{
+    const size_t tx = (size_t)texel->tx;
+    /* Each position's share of the texel, whose footprint the normal map is filtered over. */
+    const double position_side = 1.0 / sqrt((double)(n + extra));
+    for (uint32_t j = 0; j < n + extra; ++j) {
+        const size_t i = j < n ? tx * n + j : tx * extra + (j - n);
+        const mb_texel_sample *at = j < n ? &positions[i] : &wk->rf_samples[i];
+        const mb_surface_hit *hit = j < n ? &hit_of[i] : &wk->rf_hits[i];
+        if (at->triangle == MB_NO_TRIANGLE || (reads_hits && !(j < n ? found[i] : wk->rf_hit[i])))
+            continue;
+        double normal[4];
+        mb_pass_sample s = {j, at, reads_hits ? hit : NULL, NULL};
+        if (pass->shading_normal && reads_hits) {
+            mb_normal_map_apply(job->normal_map, job->setup, position_side, at, hit, normal);
+            s.normal = normal;
+        }
+        pass->accumulate(run, texel, &s);
+    }
+}
+
 static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
 {
     const mb_bake_setup *setup = job->setup;
@@ -196,18 +222,32 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             memset(wk->fp_hit, 0, (size_t)t.w * fn);
             mb_project_samples(setup->projector, fp_row, (size_t)t.w * fn, wk->fp_hits, wk->fp_hit,
                                &c->footprint.rays, &c->projected);
-            for (int tx = 0; fe && tx < t.w; ++tx) {
-                const size_t at = (size_t)tx * fe;
-                wk->rf_on[tx] = (uint8_t)mb_footprint_refines(setup->footprint, wk->fp_hits + (size_t)tx * fn,
-                                                              wk->fp_hit + (size_t)tx * fn, fn);
-                if (!wk->rf_on[tx])
+            c->footprint.seconds += mb_seconds_now() - t0;
+        }
+        /* Refinement: each pass that reads the footprint and can tell looks at every texel's
+         * first positions; a texel any of them finds unsure takes the further positions. */
+        for (int tx = 0; fe && tx < t.w; ++tx) {
+            mb_pass_texel texel = {row_texel + (size_t)tx, t.x0 + tx, t.y0 + ty, tx, ty};
+            wk->rf_on[tx] = 0;
+            for (int p = 0; p < job->pass_count && !wk->rf_on[tx]; ++p) {
+                const mb_pass *pass = job->passes[p].pass;
+                if (!pass->refine || !(job->passes[p].inputs & MB_INPUT_FOOTPRINT))
                     continue;
-                mb_footprint_refined_texel(setup->footprint, setup->low, setup->bins, tile, t.x0 + tx, t.y0 + ty,
-                                           wk->rf_offsets, wk->rf_samples + at);
-                memset(wk->rf_hit + at, 0, fe);
-                mb_project_samples(setup->projector, wk->rf_samples + at, fe, wk->rf_hits + at, wk->rf_hit + at,
-                                   &c->footprint.rays, &c->projected);
+                double t0 = mb_seconds_now();
+                pass->begin(&wk->runs[p], &texel);
+                accumulate_texel(job, pass, &wk->runs[p], &texel, fp_row, wk->fp_hits, wk->fp_hit, fn, wk, 0, 1);
+                wk->rf_on[tx] = (uint8_t)(pass->refine(&wk->runs[p], &texel) != 0);
+                c->passes[p].seconds += mb_seconds_now() - t0;
             }
+            if (!wk->rf_on[tx])
+                continue;
+            double t0 = mb_seconds_now();
+            const size_t at = (size_t)tx * fe;
+            mb_footprint_refined_texel(setup->footprint, setup->low, setup->bins, tile, t.x0 + tx, t.y0 + ty,
+                                       wk->rf_offsets, wk->rf_samples + at);
+            memset(wk->rf_hit + at, 0, fe);
+            mb_project_samples(setup->projector, wk->rf_samples + at, fe, wk->rf_hits + at, wk->rf_hit + at,
+                               &c->footprint.rays, &c->projected);
             c->footprint.seconds += mb_seconds_now() - t0;
         }
         for (int tx = 0; tx < t.w; ++tx) {
@@ -247,26 +287,9 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             memset(&run->projections, 0, sizeof run->projections);
             for (int tx = 0; tx < t.w; ++tx) {
                 mb_pass_texel texel = {row_texel + (size_t)tx, t.x0 + tx, t.y0 + ty, tx, ty};
-                /* A refined texel's positions: its first n, then its further fe. */
                 const int refined = reads_fp && fe && wk->rf_on[tx];
-                const uint32_t total = n + (refined ? fe : 0);
-                /* Each position's share of the texel, whose footprint the normal map is filtered over. */
-                const double position_side = 1.0 / sqrt((double)total);
                 pass->begin(run, &texel);
-                for (uint32_t j = 0; j < total; ++j) {
-                    const size_t i = j < n ? (size_t)tx * n + j : (size_t)tx * fe + (j - n);
-                    const mb_texel_sample *at = j < n ? &positions[i] : &wk->rf_samples[i];
-                    const mb_surface_hit *hit = j < n ? &hit_of[i] : &wk->rf_hits[i];
-                    if (at->triangle == MB_NO_TRIANGLE || (reads_hits && !(j < n ? found[i] : wk->rf_hit[i])))
-                        continue;
-                    double normal[4];
-                    mb_pass_sample s = {j, at, reads_hits ? hit : NULL, NULL};
-                    if (pass->shading_normal && reads_hits) {
-                        mb_normal_map_apply(job->normal_map, setup, position_side, at, hit, normal);
-                        s.normal = normal;
-                    }
-                    pass->accumulate(run, &texel, &s);
-                }
+                accumulate_texel(job, pass, run, &texel, positions, hit_of, found, n, wk, refined ? fe : 0, reads_hits);
                 int got = pass->end(run, &texel);
                 texels += (uint64_t)got;
                 if (pp->valid)

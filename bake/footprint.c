@@ -43,32 +43,27 @@ void mb_footprint_tile(const mb_footprint *f, const mb_mesh *low, const mb_raste
     mb_raster_tile_points(low, bins, tile, (int)f->count, (const double(*)[2])offsets, 1, samples, stats);
 }
 
-double mb_footprint_mean_length(const double sum[3], double norm2, uint32_t n)
+double mb_footprint_mean_length(const double sum[3], double norm2, uint32_t n, const double first[3], uint32_t n_first)
 {
-    const double s2 = sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2];
+    if (n == 0)
+        return 0.0;
+    const double m2 = (sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]) / ((double)n * (double)n);
+    const uint32_t n_second = n - n_first;
     if (n < 2)
-        return n ? sqrt(s2) / n : 0.0;
-    const double l2 = (s2 - norm2) / ((double)n * ((double)n - 1.0));
-    return l2 > 0 ? sqrt(l2) : 0.0;
-}
-
-int mb_footprint_refines(const mb_footprint *f, const mb_surface_hit *hits, const uint8_t *found, uint32_t n)
-{
-    if (f->refined <= f->count)
-        return 0;
-    double sum[3] = {0, 0, 0}, norm2 = 0;
-    uint32_t m = 0;
-    for (uint32_t i = 0; i < n; ++i) {
-        if (!found[i])
-            continue;
+        return sqrt(m2);
+    /* the normals' own scatter over n - 1: the variance of the mean of independent positions */
+    double correction = (norm2 / n - m2) / ((double)n - 1.0);
+    if (n_first && n_second) {
+        double d2 = 0;
         for (int c = 0; c < 3; ++c) {
-            const double v = hits[i].shading_normal[c];
-            sum[c] += v;
-            norm2 += v * v;
+            const double d = first[c] / n_first - (sum[c] - first[c]) / n_second;
+            d2 += d * d;
         }
-        m++;
+        const double halves = d2 * ((double)n_first * (double)n_second) / ((double)n * (double)n);
+        correction = halves < correction ? halves : correction;
     }
-    return m > 1 && mb_footprint_mean_length(sum, norm2, m) < 1.0 - MB_FOOTPRINT_REFINE_SPREAD;
+    const double l2 = m2 - correction;
+    return l2 > 0 ? sqrt(l2) : 0.0;
 }
 
 void mb_footprint_refined_texel(const mb_footprint *f, const mb_mesh *low, const mb_raster_bins *bins, int tile,

@@ -19,9 +19,9 @@
  * every texel form a (0,m,2)-net: each of its count elementary intervals holds one. Positions
  * depend only on (seed, texel index, count): the same for any thread count, tile size or shard.
  *
- * Refinement: a texel whose first `count` hits spread (their shading normals' mean length l,
- * by mb_footprint_mean_length, below 1 - MB_FOOTPRINT_REFINE_SPREAD) takes the next positions
- * of the same sequence up to `refined` (MB_FOOTPRINT_SAMPLES_REFINED; a bake given a count
+ * Refinement: a texel whose first `count` hits leave a pass that reads the footprint unsure
+ * (its refine hook, pass.h: normal-variance asks where the hits' normals spread, their mean
+ * length below 1 - MB_FOOTPRINT_REFINE_SPREAD) takes the next positions of the same sequence up to `refined` (MB_FOOTPRINT_SAMPLES_REFINED; a bake given a count
  * keeps it everywhere), so its positions are the first `refined` points of its sequence,
  * again a net at a power of two.
  * Smooth texels, most of a real sculpt's, keep `count`; detail finer than a texel, where the
@@ -35,11 +35,10 @@
 #include "bake/raster.h"
 #include "bake/sampler.h"
 
-/* The spread 1 - l of a texel's first positions' normals above which the default footprint
- * refines it to MB_FOOTPRINT_SAMPLES_REFINED positions (maskbake.h): l = 0.996 is an added
- * alpha^2 of about 2e-3, 0.004 in smoothness at base 0.5. Chosen on the demo (docs/benchmarks.md:
- * 0.4% of its texels at 1024^2 refine, and those that do not stay within 0.0014 of 1024
- * positions at 512^2), so the bake's seconds stay within 2x the 4 x 4 grid's. */
+/* The spread 1 - l of a texel's first positions' normals above which normal-variance refines
+ * it to MB_FOOTPRINT_SAMPLES_REFINED positions (maskbake.h): l = 0.996 is an added alpha^2 of
+ * about 2e-3, 0.004 in smoothness at base 0.5. Chosen on the demo (docs/benchmarks.md), so the
+ * bake's seconds stay within 2x the 4 x 4 grid's. */
 #define MB_FOOTPRINT_REFINE_SPREAD 4e-3
 
 typedef struct mb_footprint {
@@ -60,17 +59,15 @@ void mb_footprint_offsets_range(const mb_footprint *f, uint64_t texel, uint32_t 
 /* The count offsets of the texel's first positions (mb_footprint_offsets_range from 0). */
 void mb_footprint_offsets(const mb_footprint *f, uint64_t texel, double (*out)[2]);
 
-/* The length l of a texel's mean unit normal from n normals of lengths up to 1 summing to
- * sum, with squared lengths summing to norm2: (|sum|^2 - norm2) / (n (n - 1)) estimates l^2
- * without the plain mean's upward bias of about (1 - l^2) / n for independent uniform
- * positions (a stratified set scatters less, which leaves this slightly low instead); n = 1:
- * the plain length. Equal axis-aligned normals give exactly 1; 0 when nothing is left. */
-double mb_footprint_mean_length(const double sum[3], double norm2, uint32_t n);
-
-/* Does the texel whose first positions' hits are hits[0 .. n) (found[i] != 0 where hits[i]
- * holds one) take its refined positions? Yes when f refines at all and the found hits' unit
- * shading normals have a mean length below 1 - MB_FOOTPRINT_REFINE_SPREAD. */
-int mb_footprint_refines(const mb_footprint *f, const mb_surface_hit *hits, const uint8_t *found, uint32_t n);
+/* The length l of a texel's mean unit normal from n normals summing to sum with squared
+ * lengths summing to norm2, the first n_first of them (the texel's first half of positions, a
+ * net of its own) summing to first. |sum / n|^2 errs high by the variance of the mean, and
+ * l^2 = |sum / n|^2 - c with c the smaller of two estimates of it: the normals' own scatter,
+ * (norm2 / n - |sum / n|^2) / (n - 1), right for independent positions but too large where the
+ * net resolves smooth normals (l would err low there), and the halves' disagreement,
+ * |m1 - m2|^2 n_first n_second / n^2, near zero there. n = 1: the plain length. Equal
+ * axis-aligned normals give exactly 1; 0 when nothing is left. */
+double mb_footprint_mean_length(const double sum[3], double norm2, uint32_t n, const double first[3], uint32_t n_first);
 
 /* The positions count .. refined - 1 of texel (x, y) of tile `tile`, rasterized onto the low
  * poly: samples gets refined - count entries, offsets is scratch of as many. */

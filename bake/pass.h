@@ -182,6 +182,12 @@ typedef struct mb_pass {
      * what the pass records in the bake's stats (its ranges, its region count). */
     mb_result (*finish)(const mb_bake_setup *setup, void *data, const uint8_t *coverage, const uint8_t *miss,
                         mb_bake_stats *stats, mb_error *err);
+    /* Optional, for a pass that reads the footprint: after begin and the accumulate of a
+     * texel's first footprint positions (a first look, whose state is then discarded), returns
+     * nonzero when they leave the texel's value unsure, and the texel takes the footprint's
+     * refined positions (footprint.h) for every pass that reads it. Only the default footprint
+     * refines. */
+    int (*refine)(mb_pass_run *run, const mb_pass_texel *texel);
 } mb_pass;
 
 /* The pass table, in dependency order: a pass that provides an input comes before the passes

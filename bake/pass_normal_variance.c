@@ -22,9 +22,14 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 typedef struct nv_state {
     double normal[3], norm2;        /* sum of the unit normals, sum of their squared lengths */
+    double half[2][3];              /* their sums over the first halves of the texel's first
+                                       positions and of its refined positions (footprint.h) */
+    uint32_t half_count[2];
+    uint32_t last;                  /* the largest position index seen */
     double first_alpha2, deviation; /* base alpha^2 of the first hit, sum of the others' minus it */
     uint32_t count;
 } nv_state;
@@ -62,11 +67,18 @@ static void nv_add(mb_pass_run *run, nv_state *s, const mb_pass_sample *sample)
         alpha2 = alpha2_of_smoothness(0.5);
     }
     const double *n = sample->normal; /* the normal map applied; n[3] exactly 1 without one */
+    const mb_footprint *f = run->setup->footprint;
+    const int first[2] = {sample->sub < f->count / 2, sample->sub < f->refined / 2};
     for (int c = 0; c < 3; ++c) {
         const double v = n[c] * n[3];
         s->normal[c] += v;
         s->norm2 += v * v;
+        for (int h = 0; h < 2; ++h)
+            s->half[h][c] += first[h] ? v : 0.0;
     }
+    for (int h = 0; h < 2; ++h)
+        s->half_count[h] += (uint32_t)first[h];
+    s->last = sample->sub > s->last ? sample->sub : s->last;
     if (s->count == 0)
         s->first_alpha2 = alpha2;
     else
@@ -78,7 +90,7 @@ static void nv_begin(mb_pass_run *run, const mb_pass_texel *texel)
 {
     (void)texel;
     nv_state *s = run->state;
-    *s = (nv_state){{0, 0, 0}, 0, 0, 0, 0};
+    memset(s, 0, sizeof *s);
 }
 
 static void nv_accumulate(mb_pass_run *run, const mb_pass_texel *texel, const mb_pass_sample *sample)
@@ -102,13 +114,30 @@ static void filter_smoothness(double l, double base_alpha2, float *variance, flo
     *smoothness = (float)(1.0 - sqrt(sqrt(a2)));
 }
 
+/* l from the texel's positions, split into halves at the first positions' middle, or at the
+ * refined positions' when the texel took them. */
+static double nv_length(const mb_pass_run *run, const nv_state *s)
+{
+    const int h = s->last >= run->setup->footprint->count;
+    return mb_footprint_mean_length(s->normal, s->norm2, s->count, s->half[h], s->half_count[h]);
+}
+
+/* Refine (pass.h), from the texel's first positions: where their normals spread, the mean
+ * length under 1 - MB_FOOTPRINT_REFINE_SPREAD. */
+static int nv_refine(mb_pass_run *run, const mb_pass_texel *texel)
+{
+    (void)texel;
+    const nv_state *s = run->state;
+    return s->count > 1 && nv_length(run, s) < 1.0 - MB_FOOTPRINT_REFINE_SPREAD;
+}
+
 static int nv_end(mb_pass_run *run, const mb_pass_texel *texel)
 {
     const nv_state *s = run->state;
     const mb_bake_options *o = run->setup->opts;
     float variance = 0.0f, smoothness = o->has_base_smoothness ? o->base_smoothness : 0.5f;
     if (s->count)
-        filter_smoothness(mb_footprint_mean_length(s->normal, s->norm2, s->count), s->first_alpha2 + s->deviation / s->count, &variance, &smoothness);
+        filter_smoothness(nv_length(run, s), s->first_alpha2 + s->deviation / s->count, &variance, &smoothness);
     mb_pass_put(run->setup, MB_SIG_NORMAL_VARIANCE, texel->index, variance);
     mb_pass_put(run->setup, MB_SIG_FILTERED_SMOOTHNESS, texel->index, smoothness);
     return s->count > 0;
@@ -126,4 +155,5 @@ const mb_pass mb_pass_normal_variance = {
     .begin = nv_begin,
     .accumulate = nv_accumulate,
     .end = nv_end,
+    .refine = nv_refine,
 };

@@ -19,10 +19,11 @@
  *
  * --demo DIR: the cost on the demo sculpt instead (DIR/low.obj, DIR/high.ply) at --size N
  * (1024): CPU seconds and the passes' thread-seconds of the 4 x 4 grid against the default
- * footprint and 16 and 32 everywhere, --rounds R times interleaved, as same-run ratios.
+ * footprint and 16 and 32 everywhere, --rounds R times interleaved, as same-run ratios. With
+ * --accuracy: their smoothness at base --base B (0.5) against 1024 positions everywhere.
  *
- * usage: bench_footprint [--seeds S] [--threads T] [--demo DIR [--size N] [--rounds R]]
- *        (defaults 8, 2, 1024, 3) */
+ * usage: bench_footprint [--seeds S] [--threads T] [--demo DIR [--size N] [--rounds R]
+ *        [--accuracy [--base B]]]   (defaults 8, 2, 1024, 3, 0.5) */
 #include "bake/project.h"
 #include "bake/raster.h"
 #include "bake/scene.h"
@@ -126,7 +127,7 @@ static void print_row(const char *name, const char *estimator, double positions,
 /* One bake of normal-variance at footprint_samples `count` (0: the default, refined); its
  * thread-seconds (the footprint's and the pass's) and footprint rays into *seconds, *rays. */
 static int bake_nv(const mb_mesh *low, const mb_mesh *high, int map, int threads, uint64_t seed, int count,
-                   mb_bake_result *res, double *seconds, uint64_t *rays)
+                   double base, mb_bake_result *res, double *seconds, uint64_t *rays)
 {
     mb_error err = {{0}};
     mb_bake_options o;
@@ -138,7 +139,7 @@ static int bake_nv(const mb_mesh *low, const mb_mesh *high, int map, int threads
     o.signals_given = 1;
     o.signals = MB_SIGNAL_BIT(MB_SIG_FILTERED_SMOOTHNESS);
     o.has_base_smoothness = 1;
-    o.base_smoothness = (float)BASE;
+    o.base_smoothness = (float)base;
     o.footprint_samples = count;
     if (mb_bake(low, high, &o, res, &err) != MB_OK) {
         fprintf(stderr, "bench_footprint: %s\n", err.message);
@@ -163,16 +164,23 @@ static double cpu_seconds(void)
 /* --demo: normal-variance's cost on the demo sculpt, the 4 x 4 grid against the default
  * footprint and fixed counts, `rounds` times interleaved: CPU seconds of each whole call (scene
  * build included in both), and the passes' own thread-seconds (wall time inside them). */
-static int demo_cost(const char *demo, int size, int threads, int rounds)
+/* The estimators the --demo modes compare: the default, and 16 and 32 everywhere. */
+static const int demo_counts[] = {0, 16, 32};
+enum { N = sizeof demo_counts / sizeof demo_counts[0] };
+
+/* The first cell of an estimator's row (footprint_samples `count`, 0: the default). */
+static void print_estimator(int count)
 {
-    mb_mesh low = {0}, high = {0};
-    mb_error err = {{0}};
-    if (bench_load_demo(demo, &low, &high, &err) != MB_OK) {
-        fprintf(stderr, "bench_footprint: %s\n", err.message);
-        return 3;
-    }
-    static const int counts[] = {0, 16, 32};
-    enum { N = sizeof counts / sizeof counts[0] };
+    if (count)
+        printf("| footprint, %d everywhere | ", count);
+    else
+        printf("| footprint, default (%d, %u where they spread) | ", MB_FOOTPRINT_SAMPLES_DEFAULT,
+               MB_FOOTPRINT_SAMPLES_REFINED);
+}
+
+static int demo_cost(const char *demo, const mb_mesh *low, const mb_mesh *high, int size, int threads, int rounds)
+{
+    const int *counts = demo_counts;
     double grid_s = 0, s[N] = {0}, grid_cpu = 0, cpu[N] = {0};
     uint64_t grid_rays = 0, rays[N] = {0};
     long texels = 0;
@@ -180,14 +188,14 @@ static int demo_cost(const char *demo, int size, int threads, int rounds)
         tally g;
         memset(&g, 0, sizeof g);
         double c0 = cpu_seconds();
-        if (!grid_estimate(&low, &high, size, NULL, &g, &grid_rays))
+        if (!grid_estimate(low, high, size, NULL, &g, &grid_rays))
             return 1;
         grid_cpu += cpu_seconds() - c0;
         grid_s += g.seconds, texels = g.texels;
         for (int k = 0; k < N; ++k) {
             mb_bake_result res;
             c0 = cpu_seconds();
-            if (!bake_nv(&low, &high, size, threads, 0, counts[k], &res, &s[k], &rays[k]))
+            if (!bake_nv(low, high, size, threads, 0, counts[k], BASE, &res, &s[k], &rays[k]))
                 return 1;
             cpu[k] += cpu_seconds() - c0;
             mb_bake_result_free(&res);
@@ -201,21 +209,56 @@ static int demo_cost(const char *demo, int size, int threads, int rounds)
     printf("| 4 x 4 grid (before) | %.2f | %.2f | 1 | %.2f | 1 |\n", (double)grid_rays / rounds / texels, grid_cpu,
            grid_s);
     for (int k = 0; k < N; ++k) {
-        if (counts[k])
-            printf("| footprint, %d everywhere | ", counts[k]);
-        else
-            printf("| footprint, default (%d, %u where they spread) | ", MB_FOOTPRINT_SAMPLES_DEFAULT,
-                   MB_FOOTPRINT_SAMPLES_REFINED);
+        print_estimator(counts[k]);
         printf("%.2f | %.2f | %.2fx | %.2f | %.2fx |\n", (double)rays[k] / rounds / texels, cpu[k], cpu[k] / grid_cpu,
                s[k], s[k] / grid_s);
     }
-    mb_mesh_free(&low), mb_mesh_free(&high);
+    return 0;
+}
+
+/* --demo with --accuracy: the demo's filtered smoothness at base `base` against 1024 positions
+ * everywhere (seed 0 for all, so the default's refined texels are the reference's own and the
+ * figures are those of the texels it leaves at its first positions). */
+static int demo_accuracy(const char *demo, const mb_mesh *low, const mb_mesh *high, int size, int threads,
+                         double base)
+{
+    const int *counts = demo_counts;
+    mb_bake_result ref;
+    double seconds = 0;
+    uint64_t rays = 0;
+    if (!bake_nv(low, high, size, threads, 0, MB_FOOTPRINT_SAMPLES_REFINED, base, &ref, &seconds, &rays))
+        return 1;
+    printf("demo %s at %d x %d, base smoothness %.2f, against %u positions everywhere\n\n", demo, size, size, base,
+           MB_FOOTPRINT_SAMPLES_REFINED);
+    printf("| estimator | rays a texel | max abs error | rms error | mean error | texels over 0.01 |\n"
+           "|---|---:|---:|---:|---:|---:|\n");
+    for (int k = 0; k < N; ++k) {
+        mb_bake_result res;
+        rays = 0;
+        if (!bake_nv(low, high, size, threads, 0, counts[k], base, &res, &seconds, &rays))
+            return 1;
+        tally t;
+        memset(&t, 0, sizeof t);
+        long over = 0;
+        for (size_t i = 0; i < (size_t)size * size; ++i)
+            if (res.coverage[i] && !res.miss[i]) {
+                const double e = (double)res.signals[MB_SIG_FILTERED_SMOOTHNESS][i] - ref.signals[MB_SIG_FILTERED_SMOOTHNESS][i];
+                tally_add(&t, e);
+                over += fabs(e) > 0.01;
+            }
+        print_estimator(counts[k]);
+        printf("%.2f | %.4f | %.5f | %+.5f | %ld |\n", (double)rays / (double)t.n, t.max, sqrt(t.sum2 / t.n),
+               t.sum / t.n, over);
+        mb_bake_result_free(&res);
+    }
+    mb_bake_result_free(&ref);
     return 0;
 }
 
 int main(int argc, char **argv)
 {
-    int seeds = 8, threads = 2, size = 1024, rounds = 3;
+    int seeds = 8, threads = 2, size = 1024, rounds = 3, accuracy = 0;
+    double base = BASE;
     const char *demo = NULL;
     for (int i = 1; i < argc; ++i) {
         if (i + 1 < argc && !strcmp(argv[i], "--seeds"))
@@ -228,17 +271,32 @@ int main(int argc, char **argv)
             size = atoi(argv[++i]);
         else if (i + 1 < argc && !strcmp(argv[i], "--rounds"))
             rounds = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--accuracy"))
+            accuracy = 1;
+        else if (i + 1 < argc && !strcmp(argv[i], "--base"))
+            base = atof(argv[++i]);
         else {
-            fprintf(stderr, "usage: bench_footprint [--seeds S] [--threads T] [--demo DIR [--size N] [--rounds R]]\n");
+            fprintf(stderr, "usage: bench_footprint [--seeds S] [--threads T] [--demo DIR [--size N] [--rounds R] "
+                            "[--accuracy [--base B]]]\n");
             return 2;
         }
     }
-    if (seeds < 1 || threads < 1 || size < 1 || size > 16384 || rounds < 1) {
-        fprintf(stderr, "bench_footprint: seeds, threads, size and rounds must be >= 1 (size <= 16384)\n");
+    if (seeds < 1 || threads < 1 || size < 1 || size > 16384 || rounds < 1 || !(base >= 0 && base <= 1)) {
+        fprintf(stderr, "bench_footprint: seeds, threads, size and rounds must be >= 1 (size <= 16384), base in [0, 1]\n");
         return 2;
     }
-    if (demo)
-        return demo_cost(demo, size, threads, rounds);
+    if (demo) {
+        mb_mesh low = {0}, high = {0};
+        mb_error err = {{0}};
+        if (bench_load_demo(demo, &low, &high, &err) != MB_OK) {
+            fprintf(stderr, "bench_footprint: %s\n", err.message);
+            return 3;
+        }
+        const int r = accuracy ? demo_accuracy(demo, &low, &high, size, threads, base)
+                               : demo_cost(demo, &low, &high, size, threads, rounds);
+        mb_mesh_free(&low), mb_mesh_free(&high);
+        return r;
+    }
     static const struct {
         const char *name;
         mb_bumps_kind kind;
@@ -287,7 +345,8 @@ int main(int argc, char **argv)
             uint64_t rays = 0;
             for (int s = 0; s < seeds; ++s) {
                 mb_bake_result res;
-                if (!bake_nv(&low, &high, MAP, threads, (uint64_t)s * 7919u + 1u, counts[k], &res, &t.seconds, &rays))
+                if (!bake_nv(&low, &high, MAP, threads, (uint64_t)s * 7919u + 1u, counts[k], BASE, &res, &t.seconds,
+                             &rays))
                     return 1;
                 for (size_t i = 0; i < (size_t)MAP * MAP; ++i)
                     if (res.coverage[i] && !res.miss[i]) {

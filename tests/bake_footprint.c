@@ -158,6 +158,62 @@ static void test_smoothness_within_tolerance_of_exact(void **state)
     assert_true(sqrt(sum2 / n) < RMS_TOLERANCE);
 }
 
+/* Smooth normals (ridges of 0.1 period a texel: the normal turns a little across each texel)
+ * under a glossy base, where a small error in l is a large one in smoothness: at 16 positions
+ * everywhere the map's mean smoothness is unbiased, within SMOOTH_BIAS of the exact mean at
+ * every seed, and every texel within SMOOTH_TEXEL. Measured (seeds 7, 1, 12345): mean errors
+ * -0.0003, -0.0005, +0.0000 (the mean of 16 texels scatters by about 0.0003), worst texel
+ * 0.0025. Estimating l^2 as (|S|^2 - sum |n_i|^2) / (n (n - 1)), right for independent
+ * positions, over-corrects on the net's, which resolve smooth normals: the mean erred low by
+ * 0.0031 to 0.0036, a texel by up to 0.0063. */
+#define SMOOTH_BIAS 0.0015
+#define SMOOTH_TEXEL 0.006
+static void test_smooth_normals_unbiased_at_glossy_base(void **state)
+{
+    (void)state;
+    const bumps_case c = {"ridges", MB_BUMPS_RIDGES, 0.1};
+    mb_bumps b = bumps_of(&c);
+    b.segments_per_period = 256;
+    mb_mesh low = {0}, high = {0};
+    mb_error err = {{0}};
+    mb_test_check(mb_fixture_bumps(&b, &low, &high, &err), &err);
+    const double base = 0.9;
+    double exact[16 * 16];
+    for (int j = b.first; j < b.first + b.count; ++j)
+        for (int i = b.first; i < b.first + b.count; ++i)
+            exact[j * 16 + i] = mb_fixture_smoothness_of_length(mb_fixture_bumps_mean_length(&b, &high, i, j, QUADRATURE, 0), base);
+    static const uint64_t seeds[] = {7, 1, 12345};
+    for (size_t si = 0; si < sizeof seeds / sizeof seeds[0]; ++si) {
+        mb_bake_options o = mb_test_bake_options(16, 4);
+        o.signals_given = 1;
+        o.signals = BIT(MB_SIG_FILTERED_SMOOTHNESS);
+        o.has_base_smoothness = 1;
+        o.base_smoothness = (float)base;
+        o.seed = seeds[si];
+        o.footprint_samples = 16;
+        o.ray_front = o.ray_back = 1.0; /* the long waves stand far off the low */
+        mb_bake_result res;
+        mb_test_check(mb_bake(&low, &high, &o, &res, &err), &err);
+        double worst = 0, mean = 0, shift = 0;
+        for (int j = b.first; j < b.first + b.count; ++j)
+            for (int i = b.first; i < b.first + b.count; ++i) {
+                const size_t t = (size_t)j * 16 + (size_t)i;
+                assert_true(res.coverage[t] && !res.miss[t]);
+                const double e = res.signals[MB_SIG_FILTERED_SMOOTHNESS][t] - exact[t];
+                worst = fmax(worst, fabs(e));
+                mean += e / (b.count * b.count);
+                shift += (base - exact[t]) / (b.count * b.count);
+            }
+        print_message("seed %llu: base minus exact %.4f, mean error %+.5f, worst texel %.5f\n",
+                      (unsigned long long)seeds[si], shift, mean, worst);
+        assert_true(shift > 0.02); /* the detail moves the smoothness: there is something to get right */
+        assert_true(fabs(mean) < SMOOTH_BIAS);
+        assert_true(worst < SMOOTH_TEXEL);
+        mb_bake_result_free(&res);
+    }
+    mb_mesh_free(&low), mb_mesh_free(&high);
+}
+
 /* The refinement decides per texel from the texel's own positions: ridges of slope 0.13 spread
  * by about the threshold (1 - l near s^2 / 4 = 0.004), so some texels refine and others do
  * not, and the bake gives the same bits at 1 thread with 5-texel tiles as at 2 threads with 64-texel ones.
@@ -201,6 +257,7 @@ int main(void)
         cmocka_unit_test(test_fixture_reproduces_exact_figures),
         cmocka_unit_test(test_smoothness_within_tolerance_of_exact),
         cmocka_unit_test(test_refinement_is_per_texel),
+        cmocka_unit_test(test_smooth_normals_unbiased_at_glossy_base),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

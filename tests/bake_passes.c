@@ -118,13 +118,13 @@ static void test_flat_gives_base_exactly(void **state)
  * and 5), so the exact mean normal has length sqrt(n_y^2 + (n_x / 5)^2) at W = 32 and n_y =
  * 1 / sqrt(1 + s^2) at W = 16. The default footprint estimates the split: every texel spreads,
  * so each takes MB_FOOTPRINT_SAMPLES_REFINED positions, every texel within FACET_TEXEL of the
- * exact smoothness and the map's mean within FACET_MEAN. Measured: the worst texel 0.0013, the
- * mean -0.0005, both at slope 2 (l = 0.45), where mb_footprint_mean_length's correction for the
- * scatter of independent positions leaves l slightly low on the net (32 positions everywhere,
- * the default before the refinement: 0.0174 and -0.0142). The footprint does not depend on K:
- * K = 4 gives the same bits, and its rays are the footprint's, none of normal-variance's own. */
-#define FACET_TEXEL 0.006
-#define FACET_MEAN 0.003
+ * exact smoothness and the map's mean within FACET_MEAN. Measured: the worst texel 0.0008 (slope
+ * 2, W = 32, l = 0.45), every mean within 5e-5 (32 positions everywhere, the default before
+ * the refinement, with l^2 corrected for the scatter of independent positions: 0.0174 and
+ * -0.0142). The footprint does not depend on K: K = 4 gives the same bits, and its rays are the
+ * footprint's, none of normal-variance's own. */
+#define FACET_TEXEL 0.004
+#define FACET_MEAN 0.001
 static void test_fine_facets_give_analytic_drop(void **state)
 {
     (void)state;
