@@ -18,8 +18,12 @@
  * accumulate once per footprint position whose projection hit, which is how a signal that
  * averages over the texel reads the texel's area rather than K x K points of it
  * (normal-variance always; the normal, curvature, colours, materials, object normals, positions
- * and height when the bake asks for a footprint count, mb_pass_averaging_inputs). A pass's inputs hold one of the two, never
- * both; its `reads` lists every input it may need. A pass with shading_normal gets each hit's
+ * and height when the bake asks for a footprint count, mb_pass_averaging_inputs). At the
+ * default count the footprint refines: before a row's texels run, each footprint reader with a
+ * refine hook takes a first look at every texel (begin, accumulate over its first positions,
+ * refine), and a texel one of them finds unsure gets its further positions projected, which
+ * every footprint reader then accumulates after the first ones. A pass's inputs hold one of
+ * the two, never both; its `reads` lists every input it may need. A pass with shading_normal gets each hit's
  * shading normal with the high poly's normal map applied (normal_map.c), computed by the loop
  * for it, so every pass that reads the shading normal reads the same perturbed one.
  *
