@@ -89,7 +89,7 @@ typedef struct worker {
     mb_texel_sample *rf_samples; /* tile_w * e: one row */
     mb_surface_hit *rf_hits;  /* tile_w * e */
     uint8_t *rf_hit;          /* tile_w * e */
-    uint8_t *rf_on;           /* tile_w: 1 where the row's texel is refined */
+    uint32_t *rf_total;       /* tile_w: the positions the row's texel takes in all, 0 unrefined */
     mb_pass_run runs[MB_MAX_PASSES];
 } worker;
 
@@ -106,7 +106,7 @@ static void worker_free(worker *w, int pass_count)
     free(w->rf_samples);
     free(w->rf_hits);
     free(w->rf_hit);
-    free(w->rf_on);
+    free(w->rf_total);
     for (int p = 0; p < pass_count; ++p) {
         free(w->runs[p].state);
         free(w->runs[p].scratch);
@@ -134,8 +134,8 @@ static int worker_alloc(worker *w, const bake_job *job, size_t tile_w, size_t ti
             w->rf_samples = malloc(tile_w * e * sizeof *w->rf_samples);
             w->rf_hits = malloc(tile_w * e * sizeof *w->rf_hits);
             w->rf_hit = malloc(tile_w * e);
-            w->rf_on = malloc(tile_w);
-            ok &= w->rf_offsets && w->rf_samples && w->rf_hits && w->rf_hit && w->rf_on;
+            w->rf_total = malloc(tile_w * sizeof *w->rf_total);
+            ok &= w->rf_offsets && w->rf_samples && w->rf_hits && w->rf_hit && w->rf_total;
         }
     }
     for (int p = 0; p < job->pass_count; ++p) {
@@ -158,16 +158,16 @@ static void projection_tally_add(mb_projection_tally *sum, const mb_projection_t
 
 /* Hands a texel's positions to the pass: its first n (positions, hit_of and found from
  * texel->tx * n on; found is read only with reads_hits), then its `extra` further ones, those of
- * a refined texel (the worker's, from texel->tx * extra on). */
+ * a refined texel (the worker's, from texel->tx * stride on). */
 static void accumulate_texel(const bake_job *job, const mb_pass *pass, mb_pass_run *run, const mb_pass_texel *texel,
                              const mb_texel_sample *positions, const mb_surface_hit *hit_of, const uint8_t *found,
-                             uint32_t n, const worker *wk, uint32_t extra, int reads_hits)
+                             uint32_t n, const worker *wk, uint32_t extra, uint32_t stride, int reads_hits)
 {
     const size_t tx = (size_t)texel->tx;
     /* Each position's share of the texel, whose footprint the normal map is filtered over. */
     const double position_side = 1.0 / sqrt((double)(n + extra));
     for (uint32_t j = 0; j < n + extra; ++j) {
-        const size_t i = j < n ? tx * n + j : tx * extra + (j - n);
+        const size_t i = j < n ? tx * n + j : tx * stride + (j - n);
         const mb_texel_sample *at = j < n ? &positions[i] : &wk->rf_samples[i];
         const mb_surface_hit *hit = j < n ? &hit_of[i] : &wk->rf_hits[i];
         if (at->triangle == MB_NO_TRIANGLE || (reads_hits && !(j < n ? found[i] : wk->rf_hit[i])))
@@ -228,25 +228,28 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
          * first positions; a texel any of them finds unsure takes the further positions. */
         for (int tx = 0; fe && tx < t.w; ++tx) {
             mb_pass_texel texel = {row_texel + (size_t)tx, t.x0 + tx, t.y0 + ty, tx, ty};
-            wk->rf_on[tx] = 0;
-            for (int p = 0; p < job->pass_count && !wk->rf_on[tx]; ++p) {
+            uint32_t total = 0;
+            for (int p = 0; p < job->pass_count; ++p) {
                 const mb_pass *pass = job->passes[p].pass;
                 if (!pass->refine || !(job->passes[p].inputs & MB_INPUT_FOOTPRINT))
                     continue;
                 double t0 = mb_seconds_now();
                 pass->begin(&wk->runs[p], &texel);
-                accumulate_texel(job, pass, &wk->runs[p], &texel, fp_row, wk->fp_hits, wk->fp_hit, fn, wk, 0, 1);
-                wk->rf_on[tx] = (uint8_t)(pass->refine(&wk->runs[p], &texel) != 0);
+                accumulate_texel(job, pass, &wk->runs[p], &texel, fp_row, wk->fp_hits, wk->fp_hit, fn, wk, 0, 0, 1);
+                const uint32_t want = pass->refine(&wk->runs[p], &texel);
+                total = want > total ? want : total;
                 c->passes[p].seconds += mb_seconds_now() - t0;
             }
-            if (!wk->rf_on[tx])
+            total = total > fn + fe ? fn + fe : total;
+            wk->rf_total[tx] = total > fn ? total : 0;
+            if (!wk->rf_total[tx])
                 continue;
             double t0 = mb_seconds_now();
             const size_t at = (size_t)tx * fe;
-            mb_footprint_refined_texel(setup->footprint, setup->low, setup->bins, tile, t.x0 + tx, t.y0 + ty,
+            mb_footprint_refined_texel(setup->footprint, setup->low, setup->bins, tile, t.x0 + tx, t.y0 + ty, total,
                                        wk->rf_offsets, wk->rf_samples + at);
-            memset(wk->rf_hit + at, 0, fe);
-            mb_project_samples(setup->projector, wk->rf_samples + at, fe, wk->rf_hits + at, wk->rf_hit + at,
+            memset(wk->rf_hit + at, 0, total - fn);
+            mb_project_samples(setup->projector, wk->rf_samples + at, total - fn, wk->rf_hits + at, wk->rf_hit + at,
                                &c->footprint.rays, &c->projected);
             c->footprint.seconds += mb_seconds_now() - t0;
         }
@@ -287,9 +290,9 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             memset(&run->projections, 0, sizeof run->projections);
             for (int tx = 0; tx < t.w; ++tx) {
                 mb_pass_texel texel = {row_texel + (size_t)tx, t.x0 + tx, t.y0 + ty, tx, ty};
-                const int refined = reads_fp && fe && wk->rf_on[tx];
+                const uint32_t extra = reads_fp && fe && wk->rf_total[tx] ? wk->rf_total[tx] - fn : 0;
                 pass->begin(run, &texel);
-                accumulate_texel(job, pass, run, &texel, positions, hit_of, found, n, wk, refined ? fe : 0, reads_hits);
+                accumulate_texel(job, pass, run, &texel, positions, hit_of, found, n, wk, extra, fe, reads_hits);
                 int got = pass->end(run, &texel);
                 texels += (uint64_t)got;
                 if (pp->valid)

@@ -67,9 +67,9 @@ double mb_footprint_mean_length(const double sum[3], double norm2, uint32_t n, c
 }
 
 void mb_footprint_refined_texel(const mb_footprint *f, const mb_mesh *low, const mb_raster_bins *bins, int tile,
-                                int x, int y, double (*offsets)[2], mb_texel_sample *samples)
+                                int x, int y, uint32_t total, double (*offsets)[2], mb_texel_sample *samples)
 {
-    const uint32_t extra = f->refined - f->count;
+    const uint32_t extra = total - f->count;
     mb_footprint_offsets_range(f, (uint64_t)y * (uint64_t)bins->width + (uint64_t)x, f->count, extra, offsets);
     mb_raster_texel_points(low, bins, tile, x, y, (int)extra, (const double(*)[2])offsets, samples);
 }

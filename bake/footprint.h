@@ -20,11 +20,12 @@
  * depend only on (seed, texel index, count): the same for any thread count, tile size or shard.
  *
  * Refinement: a texel whose first `count` hits leave a pass that reads the footprint unsure
- * (its refine hook, pass.h: normal-variance asks where the hits' normals spread, their mean
- * length below 1 - MB_FOOTPRINT_REFINE_SPREAD) takes the next positions of the same sequence up to `refined` (MB_FOOTPRINT_SAMPLES_REFINED; a bake given a count
- * keeps it everywhere), so its positions are the first `refined` points of its sequence,
- * again a net at a power of two.
- * Smooth texels, most of a real sculpt's, keep `count`; detail finer than a texel, where the
+ * (its refine hook, pass.h: normal-variance asks for all of them where the hits' normals
+ * spread, their mean length below 1 - MB_FOOTPRINT_REFINE_SPREAD, and for
+ * MB_FOOTPRINT_SHIFTED where the smoothness moves far from its base) takes the next positions
+ * of the same sequence, up to `refined` at most (MB_FOOTPRINT_SAMPLES_REFINED; a bake given a
+ * count keeps it everywhere), so its positions are the first points of its sequence, again a
+ * net at a power of two. Smooth texels, most of a real sculpt's, keep `count`; detail finer than a texel, where the
  * few positions err most, gets the many. The decision reads only the texel's own hits, so it
  * is the same for any thread count, tile size or shard too.
  */
@@ -40,6 +41,12 @@
  * about 2e-3, 0.004 in smoothness at base 0.5. Chosen on the demo (docs/benchmarks.md), so the
  * bake's seconds stay within 2x the 4 x 4 grid's. */
 #define MB_FOOTPRINT_REFINE_SPREAD 4e-3
+
+/* A texel whose first positions do not spread that much but move its smoothness more than
+ * MB_FOOTPRINT_REFINE_SHIFT from its base (a glossy base magnifies a small spread) takes
+ * MB_FOOTPRINT_SHIFTED positions: its normals are smooth, where the net converges fast. */
+#define MB_FOOTPRINT_REFINE_SHIFT 0.025
+#define MB_FOOTPRINT_SHIFTED 64u
 
 typedef struct mb_footprint {
     uint32_t count;     /* positions per texel, >= 1 */
@@ -69,10 +76,11 @@ void mb_footprint_offsets(const mb_footprint *f, uint64_t texel, double (*out)[2
  * axis-aligned normals give exactly 1; 0 when nothing is left. */
 double mb_footprint_mean_length(const double sum[3], double norm2, uint32_t n, const double first[3], uint32_t n_first);
 
-/* The positions count .. refined - 1 of texel (x, y) of tile `tile`, rasterized onto the low
- * poly: samples gets refined - count entries, offsets is scratch of as many. */
+/* The positions count .. total - 1 (total <= refined) of texel (x, y) of tile `tile`,
+ * rasterized onto the low poly: samples gets total - count entries, offsets is scratch of as
+ * many. */
 void mb_footprint_refined_texel(const mb_footprint *f, const mb_mesh *low, const mb_raster_bins *bins, int tile,
-                                int x, int y, double (*offsets)[2], mb_texel_sample *samples);
+                                int x, int y, uint32_t total, double (*offsets)[2], mb_texel_sample *samples);
 
 /* Rasterizes tile `tile` of a width-texel-wide map at the footprint's positions: samples gets
  * tile_w * tile_h * count entries (texel-major, as mb_raster_tile_points), offsets is scratch

@@ -190,8 +190,9 @@ typedef struct mb_pass {
      * texel's first footprint positions (a first look, whose state is then discarded), returns
      * nonzero when they leave the texel's value unsure, and the texel takes the footprint's
      * refined positions (footprint.h) for every pass that reads it. Only the default footprint
-     * refines. */
-    int (*refine)(mb_pass_run *run, const mb_pass_texel *texel);
+     * refines. Returns the positions the texel should take in all (footprint->count ..
+     * footprint->refined; 0 or count: no more); the texel takes the most any reader asks. */
+    uint32_t (*refine)(mb_pass_run *run, const mb_pass_texel *texel);
 } mb_pass;
 
 /* The pass table, in dependency order: a pass that provides an input comes before the passes

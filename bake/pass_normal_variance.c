@@ -26,9 +26,9 @@
 
 typedef struct nv_state {
     double normal[3], norm2;        /* sum of the unit normals, sum of their squared lengths */
-    double half[2][3];              /* their sums over the first halves of the texel's first
-                                       positions and of its refined positions (footprint.h) */
-    uint32_t half_count[2];
+    double half[3][3];              /* their sums over the first halves of the texel's first
+                                       positions and of the two refined counts (footprint.h) */
+    uint32_t half_count[3];
     uint32_t last;                  /* the largest position index seen */
     double first_alpha2, deviation; /* base alpha^2 of the first hit, sum of the others' minus it */
     uint32_t count;
@@ -68,15 +68,16 @@ static void nv_add(mb_pass_run *run, nv_state *s, const mb_pass_sample *sample)
     }
     const double *n = sample->normal; /* the normal map applied; n[3] exactly 1 without one */
     const mb_footprint *f = run->setup->footprint;
-    const int first[2] = {sample->sub < f->count / 2, sample->sub < f->refined / 2};
+    const int first[3] = {sample->sub < f->count / 2, sample->sub < MB_FOOTPRINT_SHIFTED / 2,
+                          sample->sub < f->refined / 2};
     for (int c = 0; c < 3; ++c) {
         const double v = n[c] * n[3];
         s->normal[c] += v;
         s->norm2 += v * v;
-        for (int h = 0; h < 2; ++h)
+        for (int h = 0; h < 3; ++h)
             s->half[h][c] += first[h] ? v : 0.0;
     }
-    for (int h = 0; h < 2; ++h)
+    for (int h = 0; h < 3; ++h)
         s->half_count[h] += (uint32_t)first[h];
     s->last = sample->sub > s->last ? sample->sub : s->last;
     if (s->count == 0)
@@ -114,21 +115,30 @@ static void filter_smoothness(double l, double base_alpha2, float *variance, flo
     *smoothness = (float)(1.0 - sqrt(sqrt(a2)));
 }
 
-/* l from the texel's positions, split into halves at the first positions' middle, or at the
- * refined positions' when the texel took them. */
+/* l from the texel's positions, split into halves at the middle of the positions it took
+ * (its first ones, or one of the refined counts). */
 static double nv_length(const mb_pass_run *run, const nv_state *s)
 {
-    const int h = s->last >= run->setup->footprint->count;
+    const int h = s->last < run->setup->footprint->count ? 0 : s->last < MB_FOOTPRINT_SHIFTED ? 1 : 2;
     return mb_footprint_mean_length(s->normal, s->norm2, s->count, s->half[h], s->half_count[h]);
 }
 
-/* Refine (pass.h), from the texel's first positions: where their normals spread, the mean
- * length under 1 - MB_FOOTPRINT_REFINE_SPREAD. */
-static int nv_refine(mb_pass_run *run, const mb_pass_texel *texel)
+/* Refine (pass.h), from the texel's first positions: all the refined ones where their normals
+ * spread (the mean length under 1 - MB_FOOTPRINT_REFINE_SPREAD); MB_FOOTPRINT_SHIFTED where
+ * they do not but the smoothness moves more than MB_FOOTPRINT_REFINE_SHIFT from the base. */
+static uint32_t nv_refine(mb_pass_run *run, const mb_pass_texel *texel)
 {
     (void)texel;
     const nv_state *s = run->state;
-    return s->count > 1 && nv_length(run, s) < 1.0 - MB_FOOTPRINT_REFINE_SPREAD;
+    if (s->count < 2)
+        return 0;
+    const double l = nv_length(run, s), base = s->first_alpha2 + s->deviation / s->count;
+    if (l < 1.0 - MB_FOOTPRINT_REFINE_SPREAD)
+        return run->setup->footprint->refined;
+    float variance, moved, flat;
+    filter_smoothness(l, base, &variance, &moved);
+    filter_smoothness(1.0, base, &variance, &flat);
+    return flat - moved > MB_FOOTPRINT_REFINE_SHIFT ? MB_FOOTPRINT_SHIFTED : 0;
 }
 
 static int nv_end(mb_pass_run *run, const mb_pass_texel *texel)

@@ -701,7 +701,8 @@ typedef struct mb_bake_options {
     int supersample;        /* K: K x K sub-texel positions; the AO rays are spread over them; 0 -> 1 */
     int footprint_samples;  /* positions per texel of the texel footprint (bake/footprint.h);
                                at most 4096. 0: normal-variance reads 16, 1024 where the
-                               16's normals spread (l < 0.996), and the normal,
+                               16's normals spread (l < 0.996), 64 where they move a glossy
+                               base far (bake/footprint.h), and the normal,
                                curvature, vertex colours, materials, object normal, position
                                and height read the projection's K x K positions; N > 0: all
                                of them read N footprint positions */

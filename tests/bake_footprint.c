@@ -165,9 +165,12 @@ static void test_smoothness_within_tolerance_of_exact(void **state)
  * -0.0003, -0.0005, +0.0000 (the mean of 16 texels scatters by about 0.0003), worst texel
  * 0.0025. Estimating l^2 as (|S|^2 - sum |n_i|^2) / (n (n - 1)), right for independent
  * positions, over-corrects on the net's, which resolve smooth normals: the mean erred low by
- * 0.0031 to 0.0036, a texel by up to 0.0063. */
+ * 0.0031 to 0.0036, a texel by up to 0.0063. At the default every texel refines, most to 1024
+ * for their spread, the smoothest to 64 for their smoothness's move from the base (784
+ * positions a texel on average): every texel within SMOOTH_DEFAULT (measured 0.0002). */
 #define SMOOTH_BIAS 0.0015
 #define SMOOTH_TEXEL 0.006
+#define SMOOTH_DEFAULT 0.0015
 static void test_smooth_normals_unbiased_at_glossy_base(void **state)
 {
     (void)state;
@@ -209,6 +212,21 @@ static void test_smooth_normals_unbiased_at_glossy_base(void **state)
         assert_true(shift > 0.02); /* the detail moves the smoothness: there is something to get right */
         assert_true(fabs(mean) < SMOOTH_BIAS);
         assert_true(worst < SMOOTH_TEXEL);
+        mb_bake_result_free(&res);
+        /* The default: these texels do not spread past the threshold, but their smoothness moves
+         * far from the base, so they take the shifted count (64), between 16 and 1024. */
+        o.footprint_samples = 0;
+        mb_test_check(mb_bake(&low, &high, &o, &res, &err), &err);
+        double worst_default = 0;
+        for (int j = b.first; j < b.first + b.count; ++j)
+            for (int i = b.first; i < b.first + b.count; ++i) {
+                const size_t t = (size_t)j * 16 + (size_t)i;
+                worst_default = fmax(worst_default, fabs(res.signals[MB_SIG_FILTERED_SMOOTHNESS][t] - exact[t]));
+            }
+        const double positions = (double)res.stats.passes[0].rays / (b.count * b.count);
+        print_message("  default: %.0f positions a texel, worst texel %.5f\n", positions, worst_default);
+        assert_true(positions > 16 && positions < MB_FOOTPRINT_SAMPLES_REFINED);
+        assert_true(worst_default < SMOOTH_DEFAULT);
         mb_bake_result_free(&res);
     }
     mb_mesh_free(&low), mb_mesh_free(&high);
