@@ -4,9 +4,11 @@
  *
  * The tile loop, per tile: rasterize the K x K sample positions, and the footprint's positions
  * when a planned pass reads the footprint (footprint.h); then row by row, project every covered
- * position once (the projection's and the footprint's, each when planned) and run each planned
- * pass's hooks (pass.h) over the row's texels, with the hits of the input it reads. Rows keep the projection's hits small (one row of K x K hits)
- * and let each pass be timed per row rather than per texel. A texel's value depends only on its
+ * position once (the projection's and the footprint's, each when planned; then the further
+ * positions of the row's texels the footprint refines, rasterized and projected texel by texel)
+ * and run each planned pass's hooks (pass.h) over the row's texels, with the hits of the input
+ * it reads. Rows keep the projection's hits small (one row of K x K hits) and let each pass be
+ * timed per row rather than per texel. A texel's value depends only on its
  * own samples, never on the tile size or the thread.
  *
  * Validity (what padding grows from): for the passes that read the projection, a texel is valid
@@ -82,6 +84,12 @@ typedef struct worker {
     mb_texel_sample *fp_samples; /* tile_w * tile_h * n */
     mb_surface_hit *fp_hits;  /* tile_w * n: one row */
     uint8_t *fp_hit;          /* tile_w * n */
+    /* The refined texels' further positions, e = refined - n of them (NULL when e = 0): */
+    double (*rf_offsets)[2];  /* e: scratch */
+    mb_texel_sample *rf_samples; /* tile_w * e: one row */
+    mb_surface_hit *rf_hits;  /* tile_w * e */
+    uint8_t *rf_hit;          /* tile_w * e */
+    uint32_t *rf_total;       /* tile_w: the positions the row's texel takes in all, 0 unrefined */
     mb_pass_run runs[MB_MAX_PASSES];
 } worker;
 
@@ -94,6 +102,11 @@ static void worker_free(worker *w, int pass_count)
     free(w->fp_samples);
     free(w->fp_hits);
     free(w->fp_hit);
+    free(w->rf_offsets);
+    free(w->rf_samples);
+    free(w->rf_hits);
+    free(w->rf_hit);
+    free(w->rf_total);
     for (int p = 0; p < pass_count; ++p) {
         free(w->runs[p].state);
         free(w->runs[p].scratch);
@@ -115,6 +128,15 @@ static int worker_alloc(worker *w, const bake_job *job, size_t tile_w, size_t ti
         w->fp_hits = malloc(tile_w * n * sizeof *w->fp_hits);
         w->fp_hit = malloc(tile_w * n);
         ok &= w->fp_offsets && w->fp_samples && w->fp_hits && w->fp_hit;
+        const size_t e = job->setup->footprint->refined - n;
+        if (e) {
+            w->rf_offsets = malloc(e * sizeof *w->rf_offsets);
+            w->rf_samples = malloc(tile_w * e * sizeof *w->rf_samples);
+            w->rf_hits = malloc(tile_w * e * sizeof *w->rf_hits);
+            w->rf_hit = malloc(tile_w * e);
+            w->rf_total = malloc(tile_w * sizeof *w->rf_total);
+            ok &= w->rf_offsets && w->rf_samples && w->rf_hits && w->rf_hit && w->rf_total;
+        }
     }
     for (int p = 0; p < job->pass_count; ++p) {
         const planned_pass *pp = &job->passes[p];
@@ -134,6 +156,32 @@ static void projection_tally_add(mb_projection_tally *sum, const mb_projection_t
     sum->outside_in_differs += t->outside_in_differs;
 }
 
+/* Hands a texel's positions to the pass: its first n (positions, hit_of and found from
+ * texel->tx * n on; found is read only with reads_hits), then its `extra` further ones, those of
+ * a refined texel (the worker's, from texel->tx * stride on). */
+static void accumulate_texel(const bake_job *job, const mb_pass *pass, mb_pass_run *run, const mb_pass_texel *texel,
+                             const mb_texel_sample *positions, const mb_surface_hit *hit_of, const uint8_t *found,
+                             uint32_t n, const worker *wk, uint32_t extra, uint32_t stride, int reads_hits)
+{
+    const size_t tx = (size_t)texel->tx;
+    /* Each position's share of the texel, whose footprint the normal map is filtered over. */
+    const double position_side = 1.0 / sqrt((double)(n + extra));
+    for (uint32_t j = 0; j < n + extra; ++j) {
+        const size_t i = j < n ? tx * n + j : tx * stride + (j - n);
+        const mb_texel_sample *at = j < n ? &positions[i] : &wk->rf_samples[i];
+        const mb_surface_hit *hit = j < n ? &hit_of[i] : &wk->rf_hits[i];
+        if (at->triangle == MB_NO_TRIANGLE || (reads_hits && !(j < n ? found[i] : wk->rf_hit[i])))
+            continue;
+        double normal[4];
+        mb_pass_sample s = {j, at, reads_hits ? hit : NULL, NULL};
+        if (pass->shading_normal && reads_hits) {
+            mb_normal_map_apply(job->normal_map, job->setup, position_side, at, hit, normal);
+            s.normal = normal;
+        }
+        pass->accumulate(run, texel, &s);
+    }
+}
+
 static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
 {
     const mb_bake_setup *setup = job->setup;
@@ -145,6 +193,7 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
     c->overlap += rs.overlap_texels;
     const uint32_t kk = (uint32_t)(job->supersample * job->supersample);
     const uint32_t fn = job->footprint ? setup->footprint->count : 0;
+    const uint32_t fe = job->footprint ? setup->footprint->refined - fn : 0; /* a refined texel's further positions */
     if (job->footprint) {
         double t0 = mb_seconds_now();
         mb_raster_tile_stats fs;
@@ -172,6 +221,35 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             double t0 = mb_seconds_now();
             memset(wk->fp_hit, 0, (size_t)t.w * fn);
             mb_project_samples(setup->projector, fp_row, (size_t)t.w * fn, wk->fp_hits, wk->fp_hit,
+                               &c->footprint.rays, &c->projected);
+            c->footprint.seconds += mb_seconds_now() - t0;
+        }
+        /* Refinement: each pass that reads the footprint and can tell looks at every texel's
+         * first positions; a texel any of them finds unsure takes the further positions. */
+        for (int tx = 0; fe && tx < t.w; ++tx) {
+            mb_pass_texel texel = {row_texel + (size_t)tx, t.x0 + tx, t.y0 + ty, tx, ty};
+            uint32_t total = 0;
+            for (int p = 0; p < job->pass_count; ++p) {
+                const mb_pass *pass = job->passes[p].pass;
+                if (!pass->refine || !(job->passes[p].inputs & MB_INPUT_FOOTPRINT))
+                    continue;
+                double t0 = mb_seconds_now();
+                pass->begin(&wk->runs[p], &texel);
+                accumulate_texel(job, pass, &wk->runs[p], &texel, fp_row, wk->fp_hits, wk->fp_hit, fn, wk, 0, 0, 1);
+                const uint32_t want = pass->refine(&wk->runs[p], &texel);
+                total = want > total ? want : total;
+                c->passes[p].seconds += mb_seconds_now() - t0;
+            }
+            total = total > fn + fe ? fn + fe : total;
+            wk->rf_total[tx] = total > fn ? total : 0;
+            if (!wk->rf_total[tx])
+                continue;
+            double t0 = mb_seconds_now();
+            const size_t at = (size_t)tx * fe;
+            mb_footprint_refined_texel(setup->footprint, setup->low, setup->bins, tile, t.x0 + tx, t.y0 + ty, total,
+                                       wk->rf_offsets, wk->rf_samples + at);
+            memset(wk->rf_hit + at, 0, total - fn);
+            mb_project_samples(setup->projector, wk->rf_samples + at, total - fn, wk->rf_hits + at, wk->rf_hit + at,
                                &c->footprint.rays, &c->projected);
             c->footprint.seconds += mb_seconds_now() - t0;
         }
@@ -205,8 +283,6 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             const mb_surface_hit *hit_of = reads_fp ? wk->fp_hits : wk->hits;
             const uint8_t *found = reads_fp ? wk->fp_hit : wk->hit;
             const uint32_t n = reads_fp ? fn : kk;
-            /* Each position's share of the texel, whose footprint the normal map is filtered over. */
-            const double position_side = 1.0 / sqrt((double)n);
             mb_pass_run *run = &wk->runs[p];
             double t0 = mb_seconds_now();
             uint64_t texels = 0;
@@ -214,19 +290,9 @@ static void bake_tile(const bake_job *job, int tile, worker *wk, bake_counts *c)
             memset(&run->projections, 0, sizeof run->projections);
             for (int tx = 0; tx < t.w; ++tx) {
                 mb_pass_texel texel = {row_texel + (size_t)tx, t.x0 + tx, t.y0 + ty, tx, ty};
+                const uint32_t extra = reads_fp && fe && wk->rf_total[tx] ? wk->rf_total[tx] - fn : 0;
                 pass->begin(run, &texel);
-                for (uint32_t j = 0; j < n; ++j) {
-                    const size_t i = (size_t)tx * n + j;
-                    if (positions[i].triangle == MB_NO_TRIANGLE || (reads_hits && !found[i]))
-                        continue;
-                    double normal[4];
-                    mb_pass_sample s = {j, &positions[i], reads_hits ? &hit_of[i] : NULL, NULL};
-                    if (pass->shading_normal && reads_hits) {
-                        mb_normal_map_apply(job->normal_map, setup, position_side, &positions[i], &hit_of[i], normal);
-                        s.normal = normal;
-                    }
-                    pass->accumulate(run, &texel, &s);
-                }
+                accumulate_texel(job, pass, run, &texel, positions, hit_of, found, n, wk, extra, fe, reads_hits);
                 int got = pass->end(run, &texel);
                 texels += (uint64_t)got;
                 if (pp->valid)
@@ -641,7 +707,8 @@ mb_result mb_bake(const mb_mesh *low, const mb_mesh *high, const mb_bake_options
                               st->backface, st->projection, opts->projection_groups, opts->projection_group};
     mb_ao_tracer tracer = {scene, &sampler, (float)st->ao_distance};
     mb_footprint footprint;
-    mb_footprint_init(&footprint, st->seed, (uint32_t)st->footprint_samples);
+    /* The default count refines where the texel spreads; a given count is that count everywhere. */
+    mb_footprint_init(&footprint, st->seed, (uint32_t)st->footprint_samples, !st->footprint_everywhere);
     setup.low = low;
     setup.high = high;
     setup.opts = opts;

@@ -8,7 +8,7 @@
  * counted under the footprint.
  *
  * From the length l of the mean unit shading normal (estimated from the footprint's hits without
- * the upward bias of the plain mean's length, mean_length below; l = 1 when flat), the
+ * the upward bias of the plain mean's length, mb_footprint_mean_length; l = 1 when flat), the
  * von Mises-Fisher fit gives kappa = (3l - l^3) / (1 - l^2) and variance 1 / (4 kappa), as HDRP's
  * normal filtering does; the added alpha^2 is min(1, 2 variance), which is the normal-variance
  * signal. Variances add: alpha'^2 = min(1, base alpha^2 + added), with HDRP's conventions
@@ -22,9 +22,14 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 typedef struct nv_state {
     double normal[3], norm2;        /* sum of the unit normals, sum of their squared lengths */
+    double half[3][3];              /* their sums over the first halves of the texel's first
+                                       positions and of the two refined counts (footprint.h) */
+    uint32_t half_count[3];
+    uint32_t last;                  /* the largest position index seen */
     double first_alpha2, deviation; /* base alpha^2 of the first hit, sum of the others' minus it */
     uint32_t count;
 } nv_state;
@@ -62,11 +67,19 @@ static void nv_add(mb_pass_run *run, nv_state *s, const mb_pass_sample *sample)
         alpha2 = alpha2_of_smoothness(0.5);
     }
     const double *n = sample->normal; /* the normal map applied; n[3] exactly 1 without one */
+    const mb_footprint *f = run->setup->footprint;
+    const int first[3] = {sample->sub < f->count / 2, sample->sub < MB_FOOTPRINT_SHIFTED / 2,
+                          sample->sub < f->refined / 2};
     for (int c = 0; c < 3; ++c) {
         const double v = n[c] * n[3];
         s->normal[c] += v;
         s->norm2 += v * v;
+        for (int h = 0; h < 3; ++h)
+            s->half[h][c] += first[h] ? v : 0.0;
     }
+    for (int h = 0; h < 3; ++h)
+        s->half_count[h] += (uint32_t)first[h];
+    s->last = sample->sub > s->last ? sample->sub : s->last;
     if (s->count == 0)
         s->first_alpha2 = alpha2;
     else
@@ -78,7 +91,7 @@ static void nv_begin(mb_pass_run *run, const mb_pass_texel *texel)
 {
     (void)texel;
     nv_state *s = run->state;
-    *s = (nv_state){{0, 0, 0}, 0, 0, 0, 0};
+    memset(s, 0, sizeof *s);
 }
 
 static void nv_accumulate(mb_pass_run *run, const mb_pass_texel *texel, const mb_pass_sample *sample)
@@ -102,19 +115,30 @@ static void filter_smoothness(double l, double base_alpha2, float *variance, flo
     *smoothness = (float)(1.0 - sqrt(sqrt(a2)));
 }
 
-/* The length l of the texel's mean unit normal from n unit normals summing to S, with squared
- * lengths summing to q. |S|^2 = q + the sum over pairs i != j of n_i . n_j, and for independent
- * uniform positions each pair's expectation is l^2, so l^2 = (|S|^2 - q) / (n (n - 1)) is
- * unbiased where |S|^2 / n^2 errs high by about (1 - l^2) / n (0.004 in smoothness at 32
- * positions on the bumps of bench_footprint); a stratified set scatters less, which leaves this
- * slightly low instead. Equal axis-aligned normals give l = 1 exactly. */
-static double mean_length(const nv_state *s)
+/* l from the texel's positions, split into halves at the middle of the positions it took
+ * (its first ones, or one of the refined counts). */
+static double nv_length(const mb_pass_run *run, const nv_state *s)
 {
-    const double s2 = s->normal[0] * s->normal[0] + s->normal[1] * s->normal[1] + s->normal[2] * s->normal[2];
+    const int h = s->last < run->setup->footprint->count ? 0 : s->last < MB_FOOTPRINT_SHIFTED ? 1 : 2;
+    return mb_footprint_mean_length(s->normal, s->norm2, s->count, s->half[h], s->half_count[h]);
+}
+
+/* Refine (pass.h), from the texel's first positions: all the refined ones where their normals
+ * spread (the mean length under 1 - MB_FOOTPRINT_REFINE_SPREAD); MB_FOOTPRINT_SHIFTED where
+ * they do not but the smoothness moves more than MB_FOOTPRINT_REFINE_SHIFT from the base. */
+static uint32_t nv_refine(mb_pass_run *run, const mb_pass_texel *texel)
+{
+    (void)texel;
+    const nv_state *s = run->state;
     if (s->count < 2)
-        return sqrt(s2) / s->count;
-    const double n = s->count, l2 = (s2 - s->norm2) / (n * (n - 1.0));
-    return l2 > 0 ? sqrt(l2) : 0.0;
+        return 0;
+    const double l = nv_length(run, s), base = s->first_alpha2 + s->deviation / s->count;
+    if (l < 1.0 - MB_FOOTPRINT_REFINE_SPREAD)
+        return run->setup->footprint->refined;
+    float variance, moved, flat;
+    filter_smoothness(l, base, &variance, &moved);
+    filter_smoothness(1.0, base, &variance, &flat);
+    return flat - moved > MB_FOOTPRINT_REFINE_SHIFT ? MB_FOOTPRINT_SHIFTED : 0;
 }
 
 static int nv_end(mb_pass_run *run, const mb_pass_texel *texel)
@@ -123,7 +147,7 @@ static int nv_end(mb_pass_run *run, const mb_pass_texel *texel)
     const mb_bake_options *o = run->setup->opts;
     float variance = 0.0f, smoothness = o->has_base_smoothness ? o->base_smoothness : 0.5f;
     if (s->count)
-        filter_smoothness(mean_length(s), s->first_alpha2 + s->deviation / s->count, &variance, &smoothness);
+        filter_smoothness(nv_length(run, s), s->first_alpha2 + s->deviation / s->count, &variance, &smoothness);
     mb_pass_put(run->setup, MB_SIG_NORMAL_VARIANCE, texel->index, variance);
     mb_pass_put(run->setup, MB_SIG_FILTERED_SMOOTHNESS, texel->index, smoothness);
     return s->count > 0;
@@ -141,4 +165,5 @@ const mb_pass mb_pass_normal_variance = {
     .begin = nv_begin,
     .accumulate = nv_accumulate,
     .end = nv_end,
+    .refine = nv_refine,
 };
