@@ -26,7 +26,8 @@
  * mtllib files (relative to the OBJ's folder): Kd -> base_color rgb, d (or 1 - Tr) -> alpha,
  * the PBR extension's Pm -> metallic and Pr -> roughness; map_Kd (sRGB), map_Pr and map_Pm (linear,
  * the first channel, or -imfchan's) -> the textures those factors are multiplied by; norm (RGB, linear, -bm its
- * scale) -> the normal map (map_Bump and bump, height maps, are not read). Without Pm an OBJ material is a
+ * scale) -> the normal map (map_Bump and bump, height maps, are not read; a load that reads
+ * textures warns of the first, since Blender exports normal maps there). Without Pm an OBJ material is a
  * dielectric (metallic 0); without Pr roughness is 1. Triangles before the first usemtl get a
  * material "default". An mtllib file that is missing or empty is skipped (the geometry is still
  * good; a file with usemtl is warned of it); a malformed one is an error naming its own file and
@@ -904,8 +905,10 @@ static int mtl_key_is(const char *key, size_t klen, const char *word)
 }
 
 /* Reads one MTL file into entries (appended). A missing or empty file adds nothing. */
-static mb_result read_mtl(const char *mtl_path, locale_t loc, mb_grow *entries, int *opened, mb_error *err)
+static mb_result read_mtl(const char *mtl_path, locale_t loc, mb_grow *entries, int *opened,
+                          const mb_load_options *opts, mb_error *err)
 {
+    int bump_warned = 0;
     mb_mapped_file f;
     mb_error ignored;
     *opened = mb_map_file(mtl_path, &f, &ignored) == MB_OK;
@@ -951,6 +954,16 @@ static mb_result read_mtl(const char *mtl_path, locale_t loc, mb_grow *entries, 
             cur->pm_given |= mtl_key_is(key, klen, "Pm");
         } else if (cur && ((klen > 4 && !memcmp(key, "map_", 4)) || mtl_key_is(key, klen, "norm"))) {
             r = mtl_map_statement(key, stop, mtl_path, cur, err);
+        }
+        /* Blender writes a normal map as map_Bump (and reads it back so); by the MTL format it is
+         * a height map, which no pass reads: a bake that reads the high poly's textures says so
+         * once rather than bake without the user's normal map. */
+        if (cur && !bump_warned && opts && opts->texture_uvs && p < stop &&
+            (mtl_key_is(key, klen, "map_Bump") || mtl_key_is(key, klen, "bump"))) {
+            bump_warned = 1;
+            mb_load_warn(opts, "%s: line %llu: %.*s is a height map by the MTL format and is not read: a normal map "
+                         "written there (as Blender exports one) is read when the statement is 'norm'", mtl_path,
+                         (unsigned long long)line, (int)klen, key);
         }
         p = eol + 1;
     }
@@ -1096,7 +1109,7 @@ static mb_result build_materials(mb_mesh *m, obj_chunk *chunks, size_t nchunks, 
             char mtl[4096];
             int opened = 0;
             if (*lib && mtl_path_for(path, lib, mtl, sizeof mtl))
-                r = read_mtl(mtl, loc, &entries, &opened, err);
+                r = read_mtl(mtl, loc, &entries, &opened, opts, err);
             if (r != MB_OK)
                 break;
             if (!opened && all_read)

@@ -6,7 +6,9 @@
 # - an OBJ mtllib that cannot be read, while the file uses materials;
 # - an OBJ usemtl naming a material the (read) mtllib does not define: its line;
 # - STL facet normals pointing against the vertex order on most facets (binary and ASCII);
-# - OFF and PLY face colours, which vertex-color does not read.
+# - OFF and PLY face colours, which vertex-color does not read;
+# - an MTL map_Bump (a height map by the format, where Blender writes its normal maps) when the
+#   bake reads the high poly's textures: it is not read.
 # Files that say nothing wrong warn nothing: usemtl names without a library (names only group
 # triangles), STL with zero or agreeing normals, a PLY with vertex colours, an OFF without face
 # colours. Every input is generated here.
@@ -26,6 +28,8 @@ w("freeform.obj", quad + "f 1/1 2/2 3/3\ncstype bspline\ndeg 3\ncurv 0.0 1.0 1 2
 w("nomtl.obj", "mtllib missing.mtl\n" + quad + "usemtl paint\n" + faces)
 w("undefined.obj", "mtllib lib.mtl\n" + quad + "usemtl metal\nf 1/1 2/2 3/3\nusemtl paint\nf 1/1 3/3 4/4\n")
 w("lib.mtl", "newmtl metal\nKd 0.5 0.5 0.5\nPm 1\n")
+w("bumped.obj", "mtllib bumped.mtl\n" + quad + "usemtl skin\n" + faces)
+w("bumped.mtl", "newmtl skin\nKd 0.5 0.5 0.5\nmap_Bump -bm 1.0 skin_normal.png\n")
 w("names_only.obj", quad + "usemtl a\nf 1/1 2/2 3/3\nusemtl b\nf 1/1 3/3 4/4\n")
 tris = [((0, 0, 0), (1, 0, 0), (1, 1, 0)), ((0, 0, 0), (1, 1, 0), (0, 1, 0)), ((0, 1, 0), (1, 1, 0), (1, 2, 0))]
 def stl(name, normals):
@@ -78,3 +82,13 @@ expect 0 "$MASKBAKE" bake --low "$T/names_only.obj" --high "$T/freeform.obj" --o
 grep -qF "maskbake bake: warning: $T/freeform.obj: line 12: free-form geometry" "$T/err" ||
     fail "bake: no warning about the high poly: $(cat "$T/err")"
 mb_input_warning "$T/bake/report.json" "$T/freeform.obj: line 12: free-form geometry" || fail "report.json's input_warnings"
+
+# map_Bump: a bake that reads the high poly's normal (here normal-variance) names it once; one
+# that reads no texture (AO only) says nothing of it.
+expect 0 "$MASKBAKE" bake --low "$T/names_only.obj" --high "$T/bumped.obj" --out "$T/bump" --size 8 --samples 4 \
+    --outputs mask --metallic 0 --smoothness normal-variance
+n=$(grep -c "warning: $T/bumped.mtl: line 3: map_Bump is a height map by the MTL format and is not read" "$T/err" || true)
+[ "$n" -eq 1 ] || fail "map_Bump: $n warnings, expected 1: $(cat "$T/err")"
+expect 0 "$MASKBAKE" bake --low "$T/names_only.obj" --high "$T/bumped.obj" --out "$T/bump_ao" --size 8 --samples 4 \
+    --outputs ao
+! grep -q "map_Bump" "$T/err" || fail "an AO bake warns of map_Bump: $(cat "$T/err")"
