@@ -301,6 +301,15 @@ void mb_raster_tile_rect(const mb_raster_bins *bins, int tile, int *x0, int *y0,
     *h = bins->height - *y0 < ts ? bins->height - *y0 : ts;
 }
 
+/* Clips the inclusive texel range [x0, x1] x [y0, y1] to the rectangle (rx0, ry0, rw, rh). */
+static void clip_range(int rx0, int ry0, int rw, int rh, int *x0, int *x1, int *y0, int *y1)
+{
+    if (*x0 < rx0) *x0 = rx0;
+    if (*y0 < ry0) *y0 = ry0;
+    if (*x1 > rx0 + rw - 1) *x1 = rx0 + rw - 1;
+    if (*y1 > ry0 + rh - 1) *y1 = ry0 + rh - 1;
+}
+
 /* mb_tri_texel_range clipped to the rectangle of `tile`; the clipped range may be empty (then
  * x0 > x1 or y0 > y1 and the callers' loops do nothing). */
 static int mb_tri_tile_range(const mb_mesh *low, const mb_raster_bins *bins, int tile, uint32_t t,
@@ -311,10 +320,7 @@ static int mb_tri_tile_range(const mb_mesh *low, const mb_raster_bins *bins, int
         !mb_tri_texel_range(tri, bins->width, bins->height, x0, x1, y0, y1))
         return 0;
     mb_raster_tile_rect(bins, tile, &tx0, &ty0, &tw, &th);
-    if (*x0 < tx0) *x0 = tx0;
-    if (*y0 < ty0) *y0 = ty0;
-    if (*x1 > tx0 + tw - 1) *x1 = tx0 + tw - 1;
-    if (*y1 > ty0 + th - 1) *y1 = ty0 + th - 1;
+    clip_range(tx0, ty0, tw, th, x0, x1, y0, y1);
     return 1;
 }
 
@@ -324,10 +330,7 @@ static int mb_tri_rect_range(const mb_mesh *low, const mb_raster_bins *bins, int
 {
     if (!mb_tri_tile_range(low, bins, tile, t, tri, x0, x1, y0, y1))
         return 0;
-    if (*x0 < rx0) *x0 = rx0;
-    if (*y0 < ry0) *y0 = ry0;
-    if (*x1 > rx0 + rw - 1) *x1 = rx0 + rw - 1;
-    if (*y1 > ry0 + rh - 1) *y1 = ry0 + rh - 1;
+    clip_range(rx0, ry0, rw, rh, x0, x1, y0, y1);
     return 1;
 }
 
