@@ -3,6 +3,7 @@
 #define MB_CLI_H
 
 #include "maskbake.h"
+#include "maskbake/compare.h"
 
 #include <stdio.h>
 
@@ -52,6 +53,11 @@ int mb_cli_option_default(const char *command, int c, char **argv, void (*print_
 /* Parses a whole decimal number / real number; returns 0 on junk, trailing text or overflow. */
 int mb_cli_parse_int(const char *text, long min, long max, long *out);
 int mb_cli_parse_double(const char *text, double *out);
+
+/* Parses a limit option's value ("--max-rmse", "--max-abs", "--psnr-min", "--max-bias": the
+ * option name as given) into limits. Returns 0, or fills err (MB_ERR_USAGE: not a number, or
+ * negative where that is meaningless; an unknown option name) and returns 1. */
+int mb_cli_parse_compare_limit(const char *option, const char *text, mb_compare_limits *limits, mb_error *err);
 
 /* 1 when path names an existing regular file (symlinks followed). */
 int mb_cli_is_file(const char *path);

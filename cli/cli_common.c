@@ -90,6 +90,31 @@ int mb_cli_parse_double(const char *text, double *out)
     return 1;
 }
 
+int mb_cli_parse_compare_limit(const char *option, const char *text, mb_compare_limits *limits, mb_error *err)
+{
+    double *value = NULL;
+    int *given = NULL, may_be_negative = 0;
+    if (!strcmp(option, "--max-rmse"))
+        value = &limits->max_rmse, given = &limits->has_max_rmse;
+    else if (!strcmp(option, "--max-abs"))
+        value = &limits->max_abs, given = &limits->has_max_abs;
+    else if (!strcmp(option, "--psnr-min"))
+        value = &limits->psnr_min, given = &limits->has_psnr_min, may_be_negative = 1;
+    else if (!strcmp(option, "--max-bias"))
+        value = &limits->max_bias, given = &limits->has_max_bias;
+    else {
+        mb_error_set(err, MB_ERR_USAGE, "%s: not a compare limit", option);
+        return 1;
+    }
+    if (!text || !mb_cli_parse_double(text, value) || (!may_be_negative && *value < 0)) {
+        mb_error_set(err, MB_ERR_USAGE, "%s: '%s' is not a number%s", option, text ? text : "",
+                     may_be_negative ? "" : " >= 0");
+        return 1;
+    }
+    *given = 1;
+    return 0;
+}
+
 int mb_cli_is_file(const char *path)
 {
     struct stat st;

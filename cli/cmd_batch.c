@@ -3,14 +3,14 @@
  * with cores / N threads, its messages in OUT/bake.log. A job whose stamp (cli/stamp.h)
  * matches is skipped as cached. High polys and their scenes are shared through a bounded cache
  * (cli/scene_cache.h). With --golden DIR, each baked or cached job's output folder is compared
- * with DIR/<job's golden name> (cli/compare.h) and a difference over the limits fails the job.
+ * with DIR/<job's golden name> (maskbake/compare.h) and a difference over the limits fails the job.
  * Writes batch.json and, with --junit, JUnit XML.
  * Exit 0 all passed, 1 any failed (or stopped by a signal), 2 usage, 3 a bad manifest. */
 #define _GNU_SOURCE /* fopencookie: a job log that keeps its last line (job_log) */
 #include "cli/bake_args.h"
 #include "cli/bake_job.h"
 #include "cli/cli.h"
-#include "cli/compare.h"
+#include "maskbake/compare.h"
 #include "maskbake/output.h"
 #include "cli/progress.h"
 #include "cli/scene_cache.h"
@@ -474,7 +474,8 @@ static json_t *golden_compare(const batch_job *b, const batch_run *run, const ch
     }
     mb_compare_summary s;
     mb_error err = {{0}};
-    mb_result r = mb_compare_paths(out, golden, &run->limits, run->golden_diff ? diff : NULL, &s, &err);
+    mb_compare_options co = {run->limits, run->golden_diff ? diff : NULL};
+    mb_result r = mb_compare_paths(out, golden, &co, &s, &err);
     json_t *worst = json_null();
     int passed = 0;
     if (r != MB_OK) {
@@ -893,7 +894,7 @@ int mb_cmd_batch(int argc, char **argv)
         } else if (!strcmp(o, "--max-rmse") || !strcmp(o, "--max-abs") || !strcmp(o, "--psnr-min") ||
                    !strcmp(o, "--max-bias")) {
             mb_error err = {{0}};
-            if (mb_compare_parse_limit(o, i + 1 < argc ? argv[++i] : NULL, &limits, &err))
+            if (mb_cli_parse_compare_limit(o, i + 1 < argc ? argv[++i] : NULL, &limits, &err))
                 return mb_cli_usage_error(CMD, "%s", err.message);
             golden_options = 1;
         } else if (!strcmp(o, "--golden-missing")) {

@@ -1,8 +1,8 @@
 /* cmd_compare.c - `maskbake compare A B`: regression checks of two images or of two output
- * folders (mb_compare_paths in cli/compare.c), printed as text or JSON. */
+ * folders (mb_compare_paths, maskbake/compare.h), printed as text or JSON. */
 #define _XOPEN_SOURCE 700
 #include "cli/cli.h"
-#include "cli/compare.h"
+#include "maskbake/compare.h"
 
 #include <getopt.h>
 #include <jansson.h>
@@ -156,9 +156,8 @@ int mb_cmd_compare(int argc, char **argv)
         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0},
     };
-    mb_compare_limits limits = {0};
+    mb_compare_options opts = {0};
     mb_error err = {{0}};
-    const char *diff = NULL;
     int json = 0, code = -1, c, index = 0;
     optind = 1;
     opterr = 0;
@@ -170,11 +169,11 @@ int mb_cmd_compare(int argc, char **argv)
         case OPT_MAX_BIAS: {
             char option[32];
             snprintf(option, sizeof option, "--%s", long_options[c - OPT_MAX_RMSE].name);
-            if (mb_compare_parse_limit(option, optarg, &limits, &err))
+            if (mb_cli_parse_compare_limit(option, optarg, &opts.limits, &err))
                 code = mb_cli_usage_error(cmd, "%s", err.message);
             break;
         }
-        case OPT_DIFF: diff = optarg; break;
+        case OPT_DIFF: opts.diff_dir = optarg; break;
         case OPT_JSON: json = 1; break;
         default: code = mb_cli_option_default(cmd, c, argv, print_help); break;
         }
@@ -186,7 +185,7 @@ int mb_cmd_compare(int argc, char **argv)
     const char *a = argv[optind], *b = argv[optind + 1];
 
     mb_compare_summary s;
-    mb_result r = mb_compare_paths(a, b, &limits, diff, &s, &err);
+    mb_result r = mb_compare_paths(a, b, &opts, &s, &err);
     if (r != MB_OK) {
         const int mismatched = s.mismatched_kinds;
         mb_compare_summary_free(&s);

@@ -1,13 +1,13 @@
-/* compare.c - regression checks of two images or two output folders (cli/compare.h): pairs
- * the files, compares each pair with mb_image_compare, judges it against the limits and writes
- * the difference images. Shared by `maskbake compare` and `maskbake batch --golden`. */
+/* compare.c - regression checks of two images or two output folders (maskbake/compare.h):
+ * pairs the files, compares each pair with mb_image_compare, judges it against the limits and
+ * writes the difference images. `maskbake compare` and `maskbake batch --golden` are this. */
 #define _XOPEN_SOURCE 700
-#include "cli/compare.h"
+#include "maskbake/compare.h"
 #include "maskbake/output.h"
-#include "cli/cli.h"
 
 #include <dirent.h>
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -291,12 +291,13 @@ static mb_result prepare_diff_dir(const char *dir, const char *a, const char *b,
 
 /* ---------------------------------------------------------------- the comparison */
 
-mb_result mb_compare_paths(const char *a, const char *b, const mb_compare_limits *limits,
-                           const char *diff_dir, mb_compare_summary *out, mb_error *err)
+mb_result mb_compare_paths(const char *a, const char *b, const mb_compare_options *opts,
+                           mb_compare_summary *out, mb_error *err)
 {
     memset(out, 0, sizeof *out);
-    if (limits)
-        out->limits = *limits;
+    const char *diff_dir = opts ? opts->diff_dir : NULL;
+    if (opts)
+        out->limits = opts->limits;
     mb_compare_limits *l = &out->limits;
     if (!l->has_max_rmse && !l->has_max_abs && !l->has_psnr_min && !l->has_max_bias) {
         l->has_max_abs = 1; /* no limit given: equal or nothing */
@@ -417,29 +418,4 @@ void mb_compare_verdict(const mb_compare_summary *s, char *out, size_t size)
         size_t n = strlen(out);
         snprintf(out + n, size - n, " (+%zu more file%s failed)", failed - 1, failed == 2 ? "" : "s");
     }
-}
-
-int mb_compare_parse_limit(const char *option, const char *text, mb_compare_limits *limits, mb_error *err)
-{
-    double *value = NULL;
-    int *given = NULL, may_be_negative = 0;
-    if (!strcmp(option, "--max-rmse"))
-        value = &limits->max_rmse, given = &limits->has_max_rmse;
-    else if (!strcmp(option, "--max-abs"))
-        value = &limits->max_abs, given = &limits->has_max_abs;
-    else if (!strcmp(option, "--psnr-min"))
-        value = &limits->psnr_min, given = &limits->has_psnr_min, may_be_negative = 1;
-    else if (!strcmp(option, "--max-bias"))
-        value = &limits->max_bias, given = &limits->has_max_bias;
-    else {
-        mb_error_set(err, MB_ERR_USAGE, "%s: not a compare limit", option);
-        return 1;
-    }
-    if (!text || !mb_cli_parse_double(text, value) || (!may_be_negative && *value < 0)) {
-        mb_error_set(err, MB_ERR_USAGE, "%s: '%s' is not a number%s", option, text ? text : "",
-                     may_be_negative ? "" : " >= 0");
-        return 1;
-    }
-    *given = 1;
-    return 0;
 }
