@@ -7,6 +7,7 @@
 
 #include "cli/cli.h"
 #include "cli/progress.h"
+#include "cli/shard_args.h"
 #include "cli/stamp.h"
 #include "cli/stop.h"
 #include "maskbake/image.h"
@@ -76,7 +77,7 @@ void bake_option_spelling(void *user, const char *key, char *out, size_t size)
 typedef struct bake_cli {
     const bake_args *a;
     mb_progress progress;
-    const shard_parts *parts;
+    const mb_shard_parts *parts;
 } bake_cli;
 
 /* A note or warning on the run's log, once: a line of text, or with --progress=json a JSON
@@ -114,18 +115,14 @@ static mb_result write_part(void *user, const mb_bake_result *res, const double 
     if (!a->argv)
         return mb_error_set(err, MB_ERR_USAGE, "%s: a shard of a batch job (use maskbake batch --shard-jobs, or "
                             "maskbake bake --shard)", a->out.path);
-    return shard_write_part(a->out.path, identity, a->argc, a->argv, res, lo, hi, set, err);
-}
-
-static mb_result parts_check(void *user, const json_t *identity, mb_error *err)
-{
-    return shard_parts_check_inputs(((bake_cli *)user)->parts, identity, err);
-}
-
-static mb_result parts_merge(void *user, mb_progress_fn progress, void *progress_user, mb_bake_result *res,
-                             mb_error *err)
-{
-    return shard_parts_merge(((bake_cli *)user)->parts, progress, progress_user, res, err);
+    shard_args recorded;
+    if (shard_args_make(a->argc, a->argv, &recorded))
+        return mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory recording the shard's arguments", a->out.path);
+    const mb_shard_part_options po = {a->out.path, recorded.args, recorded.count, recorded.key, recorded.key_size,
+                                      identity};
+    mb_result r = mb_shard_write_part(&po, res, lo, hi, set, err);
+    shard_args_free(&recorded);
+    return r;
 }
 
 static double percent(uint64_t part, uint64_t whole)
@@ -134,7 +131,7 @@ static double percent(uint64_t part, uint64_t whole)
 }
 
 int mb_bake_job_run(bake_args *a, double t_start, const mb_mesh *loaded_high, const mb_high_scene *scene,
-                    const shard_parts *parts)
+                    const mb_shard_parts *parts)
 {
     FILE *log = a->log ? a->log : stderr;
     bake_cli cli = {a, {0}, parts};
@@ -158,9 +155,7 @@ int mb_bake_job_run(bake_args *a, double t_start, const mb_mesh *loaded_high, co
     o->part_writer = (mb_job_part_writer){write_part, &cli};
     mb_job_parts merged;
     if (parts) {
-        merged = (mb_job_parts){parts_check, parts_merge, &cli, {{0}}, {{0}}};
-        memcpy(merged.lo, parts->lo, sizeof merged.lo);
-        memcpy(merged.hi, parts->hi, sizeof merged.hi);
+        mb_shard_parts_job(parts, &merged);
         o->parts = &merged;
     }
     /* Without a stamp yet (a bake that is not --skip-unchanged), the run takes the identity

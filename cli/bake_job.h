@@ -5,8 +5,8 @@
 #define MB_CLI_BAKE_JOB_H
 
 #include "cli/bake_args.h"
-#include "cli/shard.h"
 #include "maskbake/job.h"
+#include "maskbake/shard.h"
 
 /* The job options of parsed settings, with the arrays of origins they point at. */
 typedef struct bake_job_view {
@@ -33,6 +33,10 @@ void bake_option_spelling(void *user, const char *key, char *out, size_t size);
  * replace the bake (`maskbake merge`). Touches no process-wide state but the stop signal's, so
  * batch jobs run it in parallel threads. */
 int mb_bake_job_run(bake_args *a, double t_start, const mb_mesh *loaded_high, const mb_high_scene *scene,
-                    const shard_parts *parts);
+                    const mb_shard_parts *parts);
+
+/* `maskbake bake` with argv whose bake is the merge of parts (cli/cmd_bake.c): the outputs,
+ * report and checks of an unsharded bake, the high poly never read. */
+int mb_cmd_bake_from_parts(int argc, char **argv, const mb_shard_parts *parts);
 
 #endif

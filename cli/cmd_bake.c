@@ -4,7 +4,6 @@
 #include "cli/bake_args.h"
 #include "cli/bake_job.h"
 #include "cli/cli.h"
-#include "cli/shard.h"
 #include "cli/stamp.h"
 #include "maskbake/image.h"
 #include "maskbake/output.h"
@@ -12,7 +11,7 @@
 #include <stdio.h>
 
 /* The bake, or with parts the merge of a sharded bake's parts in place of mb_bake. */
-static int bake_run(int argc, char **argv, const shard_parts *parts)
+static int bake_run(int argc, char **argv, const mb_shard_parts *parts)
 {
     double t_start = mb_seconds_now();
     bake_args a;
@@ -62,7 +61,7 @@ int mb_cmd_bake(int argc, char **argv)
     return bake_run(argc, argv, NULL);
 }
 
-int mb_cmd_bake_from_parts(int argc, char **argv, const shard_parts *parts)
+int mb_cmd_bake_from_parts(int argc, char **argv, const mb_shard_parts *parts)
 {
     return bake_run(argc, argv, parts);
 }

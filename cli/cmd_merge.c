@@ -1,10 +1,12 @@
 /* cmd_merge.c - `maskbake merge PARTS... --out DIR`: checks that the parts of a sharded bake
  * belong together (one identity, each image its JSON's) and that the inputs are unchanged, then
  * runs the write stage of `maskbake bake` on their assembled, padded planes, with the arguments
- * the parts were baked with and merge's own --force (cli/shard.h). */
+ * the parts were baked with and merge's own --force (maskbake/shard.h, cli/shard_args.h). */
 #define _XOPEN_SOURCE 700
 #include "cli/cli.h"
-#include "cli/shard.h"
+#include "cli/bake_job.h"
+#include "cli/shard_args.h"
+#include "maskbake/shard.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -68,18 +70,18 @@ int mb_cmd_merge(int argc, char **argv)
         code = mb_cli_usage_error(CMD, "--out DIR is required");
     if (!code && !path_count)
         code = mb_cli_usage_error(CMD, "no parts given");
-    shard_parts parts = {0};
+    mb_shard_parts *parts = NULL;
     mb_error err = {{0}};
     mb_result r = MB_OK;
-    if (!code && (r = shard_parts_open(paths, path_count, &parts, &err)) != MB_OK)
+    if (!code && (r = mb_shard_parts_open((const char *const *)paths, path_count, &parts, &err)) != MB_OK)
         code = mb_cli_fail(CMD, r, &err);
 
     /* The parts' relative paths are relative to where they were baked; --out to here. */
     char abs_out[PATH_MAX + 2];
-    const char **args = NULL, *cwd = NULL;
-    int arg_count = code ? 0 : shard_parts_args(&parts, &args, &cwd);
-    if (!code && arg_count < 0)
-        code = mb_cli_fail(CMD, MB_ERR_NOMEM, NULL);
+    const char *const *args = NULL, *cwd = NULL;
+    int arg_count = 0;
+    if (!code)
+        args = mb_shard_parts_args(parts, &arg_count, &cwd);
     if (!code) {
         char here[PATH_MAX];
         if (out[0] == '/')
@@ -98,17 +100,17 @@ int mb_cmd_merge(int argc, char **argv)
             int n = 0;
             bake_argv[n++] = "bake";
             for (int i = 0; i < arg_count; ++i)
-                bake_argv[n++] = (char *)args[i];
+                if (shard_arg_kept_by_merge(args[i]))
+                    bake_argv[n++] = (char *)args[i];
             for (int i = 0; i < extra_count; ++i)
                 bake_argv[n++] = (char *)extra[i];
             bake_argv[n++] = "--out";
             bake_argv[n++] = abs_out;
-            code = mb_cmd_bake_from_parts(n, bake_argv, &parts);
+            code = mb_cmd_bake_from_parts(n, bake_argv, parts);
             free(bake_argv);
         }
     }
-    free(args);
-    shard_parts_free(&parts);
+    mb_shard_parts_free(parts);
     free(paths);
     free(extra);
     return code == -1 ? 0 : code;

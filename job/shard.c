@@ -1,15 +1,15 @@
-/* shard.c - partial results of sharded bakes and their merge (contract: shard.h).
+/* shard.c - partial results of sharded bakes and their merge (contract: maskbake/shard.h).
  *
- * The parts carry the bake's arguments, not a copy of every resolved setting: merge parses them
- * again with the same option table, so the outputs, their channel sources and report.json come
- * out of the same code as an unsharded bake's. The options hash covers those arguments (minus
- * --shard, --out, --threads, --progress and --quiet, which change no bit) and the resolved
- * settings, so parts of different bakes are refused. */
+ * The parts carry the caller's arguments, not a copy of every resolved setting: a front end's
+ * merge parses them again with its own option table, so the outputs, their channel sources and
+ * report.json come out of the same code as an unsharded bake's. The options hash covers the
+ * caller's settings key and the resolved settings, so parts of different bakes are refused. */
 #define _XOPEN_SOURCE 700
-#include "cli/shard.h"
+#include "maskbake/shard.h"
 
-#include "cli/stamp.h"
 #include "maskbake/image.h"
+
+#include <jansson.h>
 
 #include <dirent.h>
 #include <errno.h>
@@ -138,13 +138,6 @@ static int stats_read(const json_t *o, mb_bake_stats *st)
 
 /* ---------------------------------------------------------------- writing a part */
 
-/* The flags that change no bit of a bake (or name where it goes), skipped by the hash. */
-static int arg_is(const char *arg, const char *name)
-{
-    size_t n = strlen(name);
-    return !strncmp(arg, name, n) && (arg[n] == 0 || arg[n] == '=');
-}
-
 /* FNV-1a, 64 bits. */
 static uint64_t fnv(uint64_t h, const char *s, size_t n)
 {
@@ -153,20 +146,9 @@ static uint64_t fnv(uint64_t h, const char *s, size_t n)
     return h;
 }
 
-static void options_hash(const json_t *args, const mb_bake_stats *st, char out[17])
+static void options_hash(const void *key, size_t key_size, const mb_bake_stats *st, char out[17])
 {
-    uint64_t h = 14695981039346656037ull;
-    size_t n = json_array_size(args);
-    for (size_t i = 0; i < n; ++i) {
-        const char *arg = json_string_value(json_array_get(args, i));
-        if (arg_is(arg, "--quiet"))
-            continue;
-        if (arg_is(arg, "--threads") || arg_is(arg, "--progress")) {
-            i += strchr(arg, '=') == NULL; /* and its value */
-            continue;
-        }
-        h = fnv(h, arg, strlen(arg) + 1);
-    }
+    uint64_t h = fnv(14695981039346656037ull, key ? key : "", key ? key_size : 0);
     char text[512];
     int len = snprintf(text, sizeof text, "%d %d %d %d %d %d %d %d %.17g %d %d %.17g %.17g %.17g %d %d %d %llu %llu",
                        st->width, st->height, st->samples, st->supersample, st->footprint_samples, st->padding,
@@ -206,11 +188,11 @@ static mb_result part_name(mb_output_set *set, const mb_bake_stats *st, const ch
     return r;
 }
 
-mb_result shard_write_part(const char *out_dir, const json_t *identity, int argc, char **argv,
-                           const mb_bake_result *res, const double lo[2][3], const double hi[2][3], mb_output_set *set,
-                           mb_error *err)
+mb_result mb_shard_write_part(const mb_shard_part_options *opts, const mb_bake_result *res,
+                              const double lo[2][3], const double hi[2][3], mb_output_set *set, mb_error *err)
 {
     const mb_bake_stats *st = &res->stats;
+    const char *out_dir = opts->out_dir ? opts->out_dir : "";
     part_rows rows;
     memset(&rows, 0, sizeof rows);
     rows.width = res->width;
@@ -240,17 +222,12 @@ mb_result shard_write_part(const char *out_dir, const json_t *identity, int argc
         return r;
 
     json_t *args = json_array();
-    for (int i = 1; i < argc; ++i) {
-        if (arg_is(argv[i], "--shard") || arg_is(argv[i], "--out")) {
-            i += strchr(argv[i], '=') == NULL;
-            continue;
-        }
-        json_array_append_new(args, json_string(argv[i]));
-    }
+    for (int i = 0; i < opts->arg_count; ++i)
+        json_array_append_new(args, json_string(opts->args[i]));
     char cwd[PATH_MAX], hash[17];
     if (!getcwd(cwd, sizeof cwd))
         cwd[0] = 0;
-    options_hash(args, st, hash);
+    options_hash(opts->settings_key, opts->settings_key_size, st, hash);
     json_t *groups = json_array();
     for (int g = 0; g < res->valid_count; ++g)
         json_array_append_new(groups, json_integer((json_int_t)res->valid_signals[g]));
@@ -269,7 +246,7 @@ mb_result shard_write_part(const char *out_dir, const json_t *identity, int argc
     const char *exr_name = strrchr(path, '/') ? strrchr(path, '/') + 1 : path;
     json_t *doc = json_pack("{s:i, s:i, s:s, s:o, s:s, s:o, s:o, s:o, s:O, s:s, s:s}", "shard", st->shard_index,
                             "shards", st->shard_count, "options_hash", hash, "args", args, "cwd", cwd, "valid_groups",
-                            groups, "bounds", bounds, "counts", stats_json(st), "identity", (json_t *)identity,
+                            groups, "bounds", bounds, "counts", stats_json(st), "identity", (json_t *)opts->identity,
                             "exr", exr_name, "exr_xxh3", exr_hex);
     if ((r = part_name(set, st, "json", path, sizeof path, err)) != MB_OK || !doc) {
         json_decref(doc);
@@ -288,16 +265,29 @@ mb_result shard_write_part(const char *out_dir, const json_t *identity, int argc
 
 /* ---------------------------------------------------------------- reading and merging */
 
-void shard_parts_free(shard_parts *parts)
+struct mb_shard_parts {
+    int count;                   /* N */
+    json_t **docs;               /* docs[K - 1]: the part's JSON */
+    char **exr;                  /* exr[K - 1]: its image */
+    double lo[2][3], hi[2][3];   /* the meshes' bounds (the miss check's message) */
+    mb_identity identity;        /* the identity every part was baked under */
+    const char **args;           /* the first part's recorded arguments, arg_count of them */
+    int arg_count;
+};
+
+void mb_shard_parts_free(mb_shard_parts *parts)
 {
+    if (!parts)
+        return;
     for (int k = 0; k < parts->count; ++k) {
         json_decref(parts->docs ? parts->docs[k] : NULL);
         free(parts->exr ? parts->exr[k] : NULL);
     }
     free(parts->docs);
     free(parts->exr);
+    free(parts->args);
     mb_identity_free(&parts->identity);
-    memset(parts, 0, sizeof *parts);
+    free(parts);
 }
 
 /* path with its extension (.json or .exr) replaced by ext. */
@@ -326,7 +316,7 @@ static int compare_names(const void *x, const void *y)
 /* The parts paths name: a part's .json or .exr as it is, a folder as every part-K-of-N.json
  * in it (a farm gives each shard its own output folder). *out holds count + found strings the
  * caller frees one by one; a folder without a part is MB_ERR_INPUT. */
-static mb_result expand_paths(char *const *paths, int count, char ***out, int *out_count, mb_error *err)
+static mb_result expand_paths(const char *const *paths, int count, char ***out, int *out_count, mb_error *err)
 {
     size_t cap = (size_t)count + 8, n = 0;
     char **list = calloc(cap, sizeof *list);
@@ -411,9 +401,27 @@ static mb_result check_part_image(const json_t *doc, const char *json_path, cons
     return MB_OK;
 }
 
-mb_result shard_parts_open(char *const *given, int given_count, shard_parts *parts, mb_error *err)
+/* The first part's recorded arguments into parts->args. */
+static mb_result read_args(mb_shard_parts *parts, mb_error *err)
 {
-    memset(parts, 0, sizeof *parts);
+    const json_t *a = json_object_get(parts->docs[0], "args");
+    const size_t n = json_array_size(a);
+    if (!(parts->args = calloc(n + 1, sizeof *parts->args)))
+        return mb_error_set(err, MB_ERR_NOMEM, "merge: out of memory");
+    for (size_t i = 0; i < n; ++i) {
+        const char *arg = json_string_value(json_array_get(a, i));
+        if (arg)
+            parts->args[parts->arg_count++] = arg;
+    }
+    return MB_OK;
+}
+
+mb_result mb_shard_parts_open(const char *const *given, int given_count, mb_shard_parts **out, mb_error *err)
+{
+    *out = NULL;
+    mb_shard_parts *parts = calloc(1, sizeof *parts);
+    if (!parts)
+        return mb_error_set(err, MB_ERR_NOMEM, "merge: out of memory");
     char **paths = NULL;
     int count = 0;
     mb_result r = expand_paths(given, given_count, &paths, &count, err);
@@ -482,19 +490,23 @@ mb_result shard_parts_open(char *const *given, int given_count, shard_parts *par
             else
                 parts->hi[m][j - 3] = v;
         }
+    if (r == MB_OK)
+        r = read_args(parts, err);
     free(first_path);
     for (int i = 0; i < count; ++i)
         free(paths[i]);
     free(paths);
     if (r != MB_OK)
-        shard_parts_free(parts);
+        mb_shard_parts_free(parts);
+    else
+        *out = parts;
     return r;
 }
 
-mb_result shard_parts_check_inputs(const shard_parts *parts, const json_t *stamp, mb_error *err)
+mb_result mb_shard_parts_check_inputs(const mb_shard_parts *parts, const json_t *identity, mb_error *err)
 {
     mb_identity now;
-    mb_result r = mb_stamp_identity_read(stamp, &now, err);
+    mb_result r = mb_stamp_identity_read(identity, &now, err);
     if (r != MB_OK)
         return r;
     char why[900];
@@ -505,24 +517,14 @@ mb_result shard_parts_check_inputs(const shard_parts *parts, const json_t *stamp
     return r;
 }
 
-int shard_parts_args(const shard_parts *parts, const char ***args, const char **cwd)
+const char *const *mb_shard_parts_args(const mb_shard_parts *parts, int *count, const char **cwd)
 {
-    const json_t *a = json_object_get(parts->docs[0], "args");
-    size_t n = json_array_size(a);
-    *args = calloc(n + 1, sizeof **args);
-    if (!*args)
-        return -1;
-    size_t count = 0;
-    for (size_t i = 0; i < n; ++i) {
-        const char *arg = json_string_value(json_array_get(a, i));
-        /* What the shards were allowed (--force) or asked to skip is none of merge's: it has
-         * its own --force, and its outputs are never skipped. */
-        if (arg && (arg_is(arg, "--force") || arg_is(arg, "--skip-unchanged")))
-            continue;
-        (*args)[count++] = arg;
+    *count = parts->arg_count;
+    if (cwd) {
+        const char *dir = json_string_value(json_object_get(parts->docs[0], "cwd"));
+        *cwd = dir ? dir : "";
     }
-    *cwd = json_string_value(json_object_get(parts->docs[0], "cwd"));
-    return (int)count;
+    return parts->args;
 }
 
 /* Reads one part's image into a result of its own shape. */
@@ -604,8 +606,8 @@ static mb_result read_part(const char *exr, const json_t *doc, mb_bake_result *p
     return r;
 }
 
-mb_result shard_parts_merge(const shard_parts *parts, mb_progress_fn progress, void *user, mb_bake_result *res,
-                            mb_error *err)
+mb_result mb_shard_parts_merge(const mb_shard_parts *parts, mb_progress_fn progress, void *user,
+                               mb_bake_result *res, mb_error *err)
 {
     memset(res, 0, sizeof *res);
     mb_result r = MB_OK;
@@ -645,4 +647,25 @@ mb_result shard_parts_merge(const shard_parts *parts, mb_progress_fn progress, v
     if (r != MB_OK)
         mb_bake_result_free(res);
     return r;
+}
+
+static mb_result job_check(void *user, const json_t *identity, mb_error *err)
+{
+    return mb_shard_parts_check_inputs(user, identity, err);
+}
+
+static mb_result job_merge(void *user, mb_progress_fn progress, void *progress_user, mb_bake_result *res,
+                           mb_error *err)
+{
+    return mb_shard_parts_merge(user, progress, progress_user, res, err);
+}
+
+void mb_shard_parts_job(const mb_shard_parts *parts, mb_job_parts *out)
+{
+    memset(out, 0, sizeof *out);
+    out->check = job_check;
+    out->merge = job_merge;
+    out->user = (void *)parts;
+    memcpy(out->lo, parts->lo, sizeof out->lo);
+    memcpy(out->hi, parts->hi, sizeof out->hi);
 }
