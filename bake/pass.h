@@ -168,6 +168,10 @@ typedef struct mb_pass {
     int denoise_weights;           /* what weighs the filter of its denoised signals: MB_DENOISE_BY_* */
     int shading_normal;            /* reads mb_pass_sample.normal: the tile loop applies the high
                                       poly's normal map at each hit it hands the pass */
+    int reads_textures;            /* samples the high poly's material textures at its hits (the
+                                      high poly is loaded with their UV sets); a pass with
+                                      shading_normal reads its normal map (and normal-variance the
+                                      base's roughness texture) without saying so here */
     size_t state_size;             /* bytes of per-texel state */
     /* Optional. Bytes of per-tile scratch for tiles up to tile_w x tile_h. */
     size_t (*scratch_size)(const mb_bake_setup *setup, int tile_w, int tile_h);

@@ -207,6 +207,7 @@ const mb_pass mb_pass_material = {
     .name = "material",
     .reads = MB_INPUT_HIGH | MB_INPUT_PROJECTION | MB_INPUT_FOOTPRINT,
     .inputs = mb_pass_averaging_high_inputs,
+    .reads_textures = 1,
     .writes = MB_SIGNAL_BIT(MB_SIG_MATERIAL_METALLIC) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_ROUGHNESS) |
               MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_R) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_G) |
               MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_DESATURATED) |

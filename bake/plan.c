@@ -52,6 +52,22 @@ uint32_t mb_pass_select(const mb_bake_stats *resolved, int flags[MB_MAX_PASSES])
     return reads;
 }
 
+int mb_bake_reads_high_textures(const mb_bake_options *o)
+{
+    mb_bake_stats st;
+    mb_error ignored;
+    int flags[MB_MAX_PASSES];
+    memset(&st, 0, sizeof st);
+    /* Invalid options read nothing here: the bake refuses them with its own message. */
+    if (!o->signals_given || mb_bake_resolve_options(o, &st, &ignored) != MB_OK)
+        return 0;
+    mb_pass_select(&st, flags);
+    for (int i = 0; i < MB_PASS_COUNT; ++i)
+        if (flags[i] && (pass_table[i]->reads_textures || pass_table[i]->shading_normal))
+            return 1;
+    return 0;
+}
+
 mb_result mb_pass_requested_signals(const mb_bake_options *o, mb_signal_set *signals, mb_error *err)
 {
     if (!o->signals_given) {

@@ -18,7 +18,7 @@ struct cached_mesh {
     size_t bytes;
     int users; /* entries that use it, building ones included */
     int state;
-    int texture_uvs; /* loaded with its textures' UV sets (mb_job_reads_high_textures) */
+    int texture_uvs; /* loaded with its textures' UV sets (mb_bake_reads_high_textures) */
 };
 
 struct scene_cache_entry {
@@ -114,7 +114,7 @@ scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const m
             /* A mesh loaded with its textures' UV sets serves every job; one without, the jobs
              * that read no texture, and every job once it is loaded and has no texture at all. */
             if (!same_file(&x->mesh->st, &st) || x->mesh->state == FAILED ||
-                (x->mesh->texture_uvs < mb_job_reads_high_textures(opts) &&
+                (x->mesh->texture_uvs < mb_bake_reads_high_textures(opts) &&
                  (x->mesh->state != READY || x->mesh->mesh.texture_file_count)))
                 continue;
             m = x->mesh;
@@ -142,7 +142,7 @@ scene_cache_entry *scene_cache_acquire(scene_cache *c, const char *path, const m
     if (load) {
         m->st = st;
         m->state = PENDING;
-        m->texture_uvs = mb_job_reads_high_textures(opts);
+        m->texture_uvs = mb_bake_reads_high_textures(opts);
     }
     ++m->users;
     e->mesh = m;

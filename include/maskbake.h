@@ -805,6 +805,11 @@ mb_result mb_high_scene_build(const mb_mesh *high, const mb_bake_options *opts, 
  * not matter). A cache of scenes keys on this and the high poly. */
 int mb_bake_options_same_scene(const mb_bake_options *a, const mb_bake_options *b);
 
+/* Nonzero when a bake with opts samples its high poly's textures: a planned pass reads its
+ * material textures or its normal map (the pass table's reads_textures and shading_normal).
+ * The high poly is then loaded with the UV sets they sample (mb_load_options.texture_uvs). */
+int mb_bake_reads_high_textures(const mb_bake_options *opts);
+
 /* Wall seconds the scene's BVH build took. */
 double mb_high_scene_build_seconds(const mb_high_scene *scene);
 

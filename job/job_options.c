@@ -249,21 +249,3 @@ mb_result mb_job_identity(const mb_job_options *a, const char *settings, mb_file
     mb_identity_free(&id);
     return *stamp ? MB_OK : mb_error_set(err, MB_ERR_NOMEM, "out of memory for the stamp");
 }
-
-int mb_job_reads_high_textures(const mb_bake_options *opts)
-{
-    const mb_signal_set material = MB_SIGNAL_BIT(MB_SIG_MATERIAL_METALLIC) | MB_SIGNAL_BIT(MB_SIG_MATERIAL_ROUGHNESS) |
-                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_R) |
-                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_G) |
-                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_B) |
-                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_BASE_COLOR_DESATURATED) |
-                                   MB_SIGNAL_BIT(MB_SIG_MATERIAL_OCCLUSION);
-    /* filtered-smoothness's base is 1 - the material roughness, texture included, unless given */
-    const mb_signal_set base = opts->has_base_smoothness ? 0 : MB_SIGNAL_BIT(MB_SIG_FILTERED_SMOOTHNESS);
-    /* the normal map perturbs the shading normal these read */
-    const mb_signal_set shading = MB_SIGNAL_BIT(MB_SIG_NORMAL_X) | MB_SIGNAL_BIT(MB_SIG_NORMAL_Y) |
-                                  MB_SIGNAL_BIT(MB_SIG_NORMAL_Z) | MB_SIGNAL_BIT(MB_SIG_NORMAL_VARIANCE) |
-                                  MB_SIGNAL_BIT(MB_SIG_FILTERED_SMOOTHNESS) | MB_SIGNAL_BIT(MB_SIG_OBJECT_NORMAL_X) |
-                                  MB_SIGNAL_BIT(MB_SIG_OBJECT_NORMAL_Y) | MB_SIGNAL_BIT(MB_SIG_OBJECT_NORMAL_Z);
-    return opts->signals_given && (opts->signals & (material | base | shading)) != 0;
-}

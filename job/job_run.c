@@ -1189,7 +1189,7 @@ static mb_result run(const mb_job_options *o, mb_job_result *out, mb_error *errp
         goto done;
     const mb_mesh *high_mesh = loaded_high ? loaded_high : &high;
     if (needs_high && !parts && !loaded_high &&
-        (r = load_mesh(a.high.path, 0, 0, 1, mb_job_reads_high_textures(&a.bake), a.bake.threads, &warned, &high, &err)) != MB_OK)
+        (r = load_mesh(a.high.path, 0, 0, 1, mb_bake_reads_high_textures(&a.bake), a.bake.threads, &warned, &high, &err)) != MB_OK)
         goto done;
     if (a.cage.path && (r = load_mesh(a.cage.path, 0, a.uv_set, 0, 0, a.bake.threads, &warned, &cage, &err)) != MB_OK)
         goto done;
@@ -1225,7 +1225,7 @@ static mb_result run(const mb_job_options *o, mb_job_result *out, mb_error *errp
      * on the cache's state, so the bits are those of a system per set. When it cannot be opened
      * here, each set's bake opens its own as it would alone, and says why it cannot. */
     if (files.set_count > 1 && needs_high && !a.bake.textures && high_mesh->texture_file_count &&
-        mb_job_reads_high_textures(&a.bake) && mb_texture_system_create(high_mesh, &textures, NULL) == MB_OK)
+        mb_bake_reads_high_textures(&a.bake) && mb_texture_system_create(high_mesh, &textures, NULL) == MB_OK)
         a.bake.textures = textures;
     if (!(set_stats = calloc((size_t)files.set_count, sizeof *set_stats))) {
         r = mb_error_set(&err, MB_ERR_NOMEM, "out of memory");

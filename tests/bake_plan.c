@@ -381,6 +381,46 @@ static void test_footprint_rays_counted_once(void **state)
     mb_mesh_free(&high);
 }
 
+
+/* Which bakes read the high poly's textures comes from the planned passes: the material pass
+ * and the passes its normal map perturbs do; AO, thickness, vertex colours, position and the low
+ * poly's own materials do not; nor do options that ask for nothing or are invalid. */
+static void test_texture_readers_from_the_table(void **state)
+{
+    (void)state;
+    static const struct {
+        mb_signal signal;
+        int reads;
+    } cases[] = {
+        {MB_SIG_AO, 0},
+        {MB_SIG_THICKNESS, 0},
+        {MB_SIG_VERTEX_COLOR_R, 0},
+        {MB_SIG_POSITION_X, 0},
+        {MB_SIG_BENT_NORMAL_X, 0},
+        {MB_SIG_MATERIAL_METALLIC, 1},
+        {MB_SIG_MATERIAL_OCCLUSION, 1},
+        {MB_SIG_MATERIAL_BASE_COLOR_DESATURATED, 1},
+        {MB_SIG_NORMAL_X, 1},
+        {MB_SIG_OBJECT_NORMAL_Z, 1},
+        {MB_SIG_FILTERED_SMOOTHNESS, 1},
+    };
+    mb_bake_options o;
+    memset(&o, 0, sizeof o);
+    assert_int_equal(mb_bake_reads_high_textures(&o), 0); /* nothing asked: AO */
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        memset(&o, 0, sizeof o);
+        o.signals_given = 1;
+        o.signals = MB_SIGNAL_BIT(cases[i].signal);
+        if (mb_bake_reads_high_textures(&o) != cases[i].reads)
+            fail_msg("%s: reads textures %d, expected %d", mb_signal_name(cases[i].signal), !cases[i].reads,
+                     cases[i].reads);
+    }
+    memset(&o, 0, sizeof o);
+    o.signals_given = 1;
+    o.signals = MB_SIGNAL_BIT(MB_SIG_NORMAL_X);
+    o.width = -4; /* invalid: the bake refuses it itself */
+    assert_int_equal(mb_bake_reads_high_textures(&o), 0);
+}
 static void test_option_errors(void **state)
 {
     (void)state;
@@ -437,6 +477,7 @@ int main(void)
         cmocka_unit_test(test_footprint_rays_counted_once),
         cmocka_unit_test(test_uncovered_texels_are_neutral),
         cmocka_unit_test(test_option_errors),
+        cmocka_unit_test(test_texture_readers_from_the_table),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

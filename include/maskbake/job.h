@@ -138,11 +138,6 @@ mb_result mb_job_check_inputs(const mb_job_options *o, int needs_high, mb_error 
 mb_result mb_job_identity(const mb_job_options *o, const char *settings, mb_file_digests *digests, uint64_t build,
                           struct json_t **stamp, mb_error *err);
 
-/* Whether a bake with opts reads its high poly's textures (a material signal, filtered
- * smoothness without a given base, or a signal its normal map perturbs): the high poly is then
- * loaded with the UV sets they sample (mb_load_options.texture_uvs). */
-int mb_job_reads_high_textures(const mb_bake_options *opts);
-
 /* The bake groups o would bake (o->groups, its suffixes and pairs) of low and high as the
  * "groups" JSON of report.json into *groups (the caller owns it): the groups with their parts
  * and triangles, and the high parts in no group (said as a warning through o->log). */
