@@ -65,6 +65,13 @@ void mb_bake_estimate_memory(const mb_bake_stats *st, const mb_mesh *high, mb_me
         const uint64_t n = (uint64_t)st->footprint_samples;
         out->threads += (uint64_t)st->threads * (tw * th * n * (sizeof(mb_texel_sample) + 2 * sizeof(double)) +
                                                  tw * n * 65u);
+        /* the default footprint's refinement: a row of refined texels' further positions, their
+         * samples and hits (bake.c's worker), about 5 MB a thread at 64-texel tiles */
+        const uint64_t e = !st->footprint_everywhere && n < MB_FOOTPRINT_SAMPLES_REFINED
+                               ? MB_FOOTPRINT_SAMPLES_REFINED - n
+                               : 0;
+        out->threads += (uint64_t)st->threads * (e * 2 * sizeof(double) + tw * e * (sizeof(mb_texel_sample) + 65u) +
+                                                 tw * sizeof(uint32_t));
     }
     if (high && (reads & MB_INPUT_HIGH)) {
         out->scene = mb_budget_scene_bytes(high);

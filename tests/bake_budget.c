@@ -14,6 +14,7 @@
 
 #include "bake/budget.h"
 #include "bake/plan.h"
+#include "bake/raster.h"
 #include "bake/scene.h"
 #include "fixtures/fixtures.h"
 #include "maskbake.h"
@@ -386,6 +387,37 @@ static void test_texture_cache_bounds_the_estimate(void **state)
     assert_int_equal(mb_budget_textures_bytes(40 * 256 * mib, 256 * mib), system + cache + 256 * mib);
 }
 
+/* The default footprint's refinement holds a row of refined texels' further positions a thread
+ * (1008 beyond the first 16): counted in the thread buffers, a few megabytes a thread at 64-texel
+ * tiles; a given count, which never refines, holds none. */
+static void test_refinement_counts_in_the_budget(void **state)
+{
+    (void)state;
+    mb_bake_options o;
+    memset(&o, 0, sizeof o);
+    o.width = o.height = 256;
+    o.threads = 2;
+    o.tile_size = 64;
+    o.signals_given = 1;
+    o.signals = MB_SIGNAL_BIT(MB_SIG_FILTERED_SMOOTHNESS);
+    mb_bake_stats refining, given;
+    mb_error err;
+    assert_int_equal(mb_bake_resolve_options(&o, &refining, &err), MB_OK);
+    o.footprint_samples = MB_FOOTPRINT_SAMPLES_DEFAULT;
+    assert_int_equal(mb_bake_resolve_options(&o, &given, &err), MB_OK);
+    assert_false(refining.footprint_everywhere);
+    assert_true(given.footprint_everywhere);
+    mb_memory_estimate a, b;
+    mb_bake_estimate_memory(&refining, NULL, &a);
+    mb_bake_estimate_memory(&given, NULL, &b);
+    const uint64_t e = MB_FOOTPRINT_SAMPLES_REFINED - MB_FOOTPRINT_SAMPLES_DEFAULT;
+    const uint64_t row = 2 * 64 * e * sizeof(mb_texel_sample); /* at least the row's samples, 2 threads */
+    print_message("refinement adds %.2f MiB over 2 threads\n", (double)(a.threads - b.threads) / MIB);
+    assert_true(a.threads >= b.threads + row);
+    assert_true(a.threads - b.threads < 2 * 16 * MIB);
+    assert_int_equal(a.texels, b.texels);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -395,6 +427,7 @@ int main(void)
         cmocka_unit_test(test_estimate_covers_a_real_bake),
         cmocka_unit_test(test_textures_count_in_the_budget),
         cmocka_unit_test(test_texture_cache_bounds_the_estimate),
+        cmocka_unit_test(test_refinement_counts_in_the_budget),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
