@@ -9,8 +9,9 @@
  * and frontier lists, or push-pull's pyramid). Per high-poly vertex and triangle: the scene's
  * float vertices, computed shading normals when the mesh has none, Embree's BVH at its build
  * peak (MB_BUDGET_BVH_BUILD_BYTES, measured) and the curvature pass's per-vertex sums. Per
- * thread: the tile buffers (with the default footprint, a row of refined texels' positions). The high poly's textures are counted when a pass opens them
- * (mb_hit_textures_reserve: each image a bake reads, from its header, before it is decoded).
+ * thread: the tile buffers (with the default footprint, a row of refined texels' positions).
+ * The high poly's textures are counted when a pass opens them (mb_hit_textures_reserve: each
+ * image a bake reads, from its header, before it is decoded).
  */
 #ifndef MB_BAKE_BUDGET_H
 #define MB_BAKE_BUDGET_H
