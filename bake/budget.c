@@ -1,6 +1,7 @@
 /* budget.c - a bake's memory, estimated before it is allocated (contract: budget.h). */
 #define _DEFAULT_SOURCE
 #include "bake/budget.h"
+#include "bake/footprint.h"
 
 #include "bake/pass.h"
 
@@ -67,9 +68,9 @@ void mb_bake_estimate_memory(const mb_bake_stats *st, const mb_mesh *high, mb_me
                                                  tw * n * 65u);
         /* the default footprint's refinement: a row of refined texels' further positions, their
          * samples and hits (bake.c's worker), about 5 MB a thread at 64-texel tiles */
-        const uint64_t e = !st->footprint_everywhere && n < MB_FOOTPRINT_SAMPLES_REFINED
-                               ? MB_FOOTPRINT_SAMPLES_REFINED - n
-                               : 0;
+        mb_footprint f;
+        mb_footprint_init(&f, 0, (uint32_t)n, !st->footprint_everywhere);
+        const uint64_t e = f.refined - f.count;
         out->threads += (uint64_t)st->threads * (e * 2 * sizeof(double) + tw * e * (sizeof(mb_texel_sample) + 65u) +
                                                  tw * sizeof(uint32_t));
     }

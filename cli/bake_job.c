@@ -77,7 +77,6 @@ void bake_option_spelling(void *user, const char *key, char *out, size_t size)
 typedef struct bake_cli {
     const bake_args *a;
     mb_progress progress;
-    const mb_shard_parts *parts;
 } bake_cli;
 
 /* A note or warning on the run's log, once: a line of text, or with --progress=json a JSON
@@ -134,7 +133,7 @@ int mb_bake_job_run(bake_args *a, double t_start, const mb_mesh *loaded_high, co
                     const mb_shard_parts *parts)
 {
     FILE *log = a->log ? a->log : stderr;
-    bake_cli cli = {a, {0}, parts};
+    bake_cli cli = {a, {0}};
     if (a->progress_stream)
         mb_progress_init_shared(&cli.progress, a->progress_stream, a->progress_job, log);
     else

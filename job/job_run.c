@@ -415,7 +415,8 @@ static mb_result stage_begin(const mb_job_options *a, run_files *f, staging *s, 
         struct stat st;
         if (!f->name[i])
             continue;
-        const unsigned flags = lstat(f->path[i], &st) == 0 &&
+        /* Under force the set replaces every file already: no owner check (a whole file's hash) */
+        const unsigned flags = !a->force && lstat(f->path[i], &st) == 0 &&
                                        mb_output_dir_owner(a->out.path, f->name[i], NULL) != MB_OUTPUT_OWNED
                                    ? MB_OUTPUT_FILE_FORCE
                                    : 0;

@@ -1698,6 +1698,9 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
     std::map<std::array<int, 5 + MB_TEXCOORD_SETS>, uint32_t> shared; // (instance, attribute accessors) -> first vertex
     size_t total_vertices = 0, triangle_bound = 0;
     bool need_default = false, all_have_normals = true, any_uvs = false, any_colors = false;
+    // A mesh's schema is checked at its first instance: its warnings name the mesh, not the
+    // instance, and a bounds scan of every POSITION again per instance would find nothing new.
+    std::vector<char> schema_checked(model.meshes.size(), 0);
     for (size_t ii = 0; ii < instances.size(); ++ii) {
         const Instance &in = instances[ii];
         if (in.mesh < 0 || size_t(in.mesh) >= model.meshes.size())
@@ -1707,6 +1710,8 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
                 return mb_error_set(err, MB_ERR_INPUT, "%s: the transform of an instance of mesh %d is not finite",
                                     path, in.mesh);
         const tinygltf::Mesh &mesh = model.meshes[size_t(in.mesh)];
+        const bool check_schema = !schema_checked[size_t(in.mesh)];
+        schema_checked[size_t(in.mesh)] = 1;
         for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
             const tinygltf::Primitive &p = mesh.primitives[pi];
             auto fail = [&](const std::string &what) {
@@ -1756,12 +1761,14 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
                 !check(pl.acol, "COLOR_0", 3, 4, pl.col))
                 return fail(r.why);
             const std::string where = "mesh " + std::to_string(in.mesh) + " primitive " + std::to_string(pi);
-            check_attribute_schema(model, pl.apos, "POSITION", quantized, where, schema);
-            if (!check_position_bounds(r, model.accessors[size_t(pl.apos)], pl.pos, pl.apos, where, schema))
-                return fail("POSITION " + r.why);
-            check_attribute_schema(model, pl.anrm, "NORMAL", quantized, where, schema);
-            check_attribute_schema(model, pl.auv, uv_name, quantized, where, schema);
-            check_attribute_schema(model, pl.acol, "COLOR_0", quantized, where, schema);
+            if (check_schema) {
+                check_attribute_schema(model, pl.apos, "POSITION", quantized, where, schema);
+                if (!check_position_bounds(r, model.accessors[size_t(pl.apos)], pl.pos, pl.apos, where, schema))
+                    return fail("POSITION " + r.why);
+                check_attribute_schema(model, pl.anrm, "NORMAL", quantized, where, schema);
+                check_attribute_schema(model, pl.auv, uv_name, quantized, where, schema);
+                check_attribute_schema(model, pl.acol, "COLOR_0", quantized, where, schema);
+            }
             const uint32_t prim_material = p.material >= 0 ? uint32_t(p.material) : default_material;
             for (int ts = 0; ts < MB_TEXCOORD_SETS; ++ts) {
                 const std::string name = "TEXCOORD_" + std::to_string(ts);
@@ -1771,7 +1778,7 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
                                 ", which the primitive lacks");
                 if (!check(pl.atex[ts], name.c_str(), 2, 2, pl.tex[ts]))
                     return fail(r.why);
-                if (pl.atex[ts] != pl.auv)
+                if (check_schema && pl.atex[ts] != pl.auv)
                     check_attribute_schema(model, pl.atex[ts], name, quantized, where, schema);
             }
             size_t corners = nv;
@@ -1787,7 +1794,7 @@ mb_result build_mesh(const char *path, const Loaded &L, int uv_set, bool texture
                 if (!accessor_layout(r, p.indices, 1, 1, pl.idx))
                     return fail("indices " + r.why);
                 corners = pl.idx.count;
-                if (ia->bufferView >= 0 && model.bufferViews[size_t(ia->bufferView)].byteStride)
+                if (check_schema && ia->bufferView >= 0 && model.bufferViews[size_t(ia->bufferView)].byteStride)
                     schema.add(where, "indices (accessor " + std::to_string(p.indices) + "): its bufferView " +
                                           std::to_string(ia->bufferView) + " has byteStride " +
                                           std::to_string(model.bufferViews[size_t(ia->bufferView)].byteStride) +

@@ -1262,16 +1262,14 @@ mb_result mb_obj_load(const char *path, const mb_load_options *opts, int threads
     for (size_t k = 1; line_bases && k < nchunks; ++k)
         line_bases[k] = line_bases[k - 1] + chunks[k - 1].lines;
     /* the first error in file order */
-    uint64_t line_base = 0;
     for (size_t k = 0; k < nchunks && r == MB_OK; ++k) {
         if (chunks[k].error != MB_OK) {
             if (chunks[k].error == MB_ERR_NOMEM)
                 r = mb_error_set(err, MB_ERR_NOMEM, "%s: out of memory reading line %llu", path,
-                                 (unsigned long long)(line_base + chunks[k].error_line));
+                                 (unsigned long long)(line_bases[k] + chunks[k].error_line));
             else
-                r = mb_read_error_at(err, path, line_base + chunks[k].error_line, "%s", chunks[k].message);
+                r = mb_read_error_at(err, path, line_bases[k] + chunks[k].error_line, "%s", chunks[k].message);
         }
-        line_base += chunks[k].lines;
     }
 
     size_t total[3] = {0, 0, 0}, tris = 0, split = 0;
@@ -1348,17 +1346,15 @@ mb_result mb_obj_load(const char *path, const mb_load_options *opts, int threads
             mb_grow_free(&chunks[k].cv);
             mb_grow_free(&chunks[k].ct);
         }
-        line_base = 0;
         for (size_t k = 0; k < nchunks && r == MB_OK; ++k) {
             if (faults[k].corner != UINT64_MAX) {
                 static const char *const what[3] = {"vertex", "texture coordinate (vt)", "normal (vn)"};
                 uint64_t line = line_of_triangle(chunks[k].begin, chunks[k].end, faults[k].corner / 3);
                 int kind = faults[k].kind;
-                r = mb_read_error_at(err, path, line_base + line,
+                r = mb_read_error_at(err, path, line_bases[k] + line,
                                      "face uses %s %lld, out of range (the file has %zu)", what[kind],
                                      faults[k].index + 1, total[kind]);
             }
-            line_base += chunks[k].lines;
         }
     }
     free(faults);
