@@ -1132,6 +1132,10 @@ static mb_result run(const mb_job_options *o, mb_job_result *out, mb_error *errp
         r = mb_error_set(&err, MB_ERR_USAGE, "%s: %s and " OPT("shard") " exclude each other", a.out.path, split_flag);
         goto done;
     }
+    if (split && a.groups == MB_JOB_GROUPS_NAME) { /* groups match parts of the whole low poly, not of a set */
+        r = mb_error_set(&err, MB_ERR_USAGE, "%s: %s and " OPT("groups") " exclude each other", a.out.path, split_flag);
+        goto done;
+    }
     if (split && (a.bake.signals & MB_SIGNAL_BIT(MB_SIG_HEIGHT)) && !a.bake.height_range_given) {
         r = mb_error_set(&err, MB_ERR_USAGE, "%s: a %s height map needs " OPT("height_range") " (each %s's map would have a "
                          "range of its own)", a.out.path, split_flag, a.per_material ? "material" : "tile");

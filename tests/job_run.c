@@ -181,6 +181,13 @@ static void per_material_sets(void **state)
         assert_true(lists(&r, files[i]) && exists(out, files[i]));
     assert_false(exists(out, "mask.png"));
 
+    /* Bake groups match parts of the whole low poly: with texture sets a usage error. */
+    mb_job_result refused;
+    o.groups = MB_JOB_GROUPS_NAME;
+    assert_int_equal(mb_job_run(&o, &refused, &err), MB_ERR_USAGE);
+    assert_non_null(strstr(err.message, "per_material and groups exclude each other"));
+    o.groups = MB_JOB_GROUPS_NONE;
+
     /* The two sets together cover what the whole low poly covers. */
     mb_job_result whole;
     o.per_material = 0;
